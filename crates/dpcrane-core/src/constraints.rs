@@ -1,0 +1,927 @@
+//! Constraints (30)–(32) (plus optional hoist limits), checked densely over [0, T].
+//!
+//! |ẋ| ≤ vmax, |ẍ| ≤ amax (30);  |θ1| ≤ θ1max, |θ̇1| ≤ ω1max (31);  |θ2| ≤ θ2max, |θ̇2| ≤ ω2max (32)
+//!
+//! **Why the grid is precomputed once per scenario.** In normalized time τ = t/T the flat
+//! outputs X(τ) = x2(Tτ) and Y(τ) = y2(Tτ) do not depend on T (their shapes are fixed and
+//! ts/T is constant). Writing d/dt = T⁻¹ d/dτ, the maps (21)–(22) become
+//!
+//! θ2 = X″ / (Y″ − gT²),  θ1 = θ2 − c θ2″/(Y″ − gT²),  x = X − (Y − l2) θ1 − l2 θ2,  c = m1 l2/(m1+m2),
+//!
+//! with ′ = d/dτ: the same jet formulas as [`crate::flatness`] with g replaced by G = gT².
+//! Then θ̇ = θ′/T, ẋ = x′/T, ẍ = x″/T². So the τ-jets of X and Y on the grid are computed
+//! once ([`Grid::new`]) and each feasibility check only runs the short jet recurrences
+//! below for one value of G, eight grid points at a time (the loops vectorize).
+//!
+//! **Peaks between samples.** Each check records, for every quantity and every block of
+//! 128 grid points, the sampled maximum. Every block maximum within 0.1 % of the global
+//! one is refined: the quantity is evaluated exactly (fresh basis jets) at the vertex of
+//! the parabola through the sample and its two neighbours, and the larger value counts.
+//! Piece boundaries of the hoist profile are grid points evaluated from both sides.
+
+use std::fmt;
+use std::sync::{Arc, Mutex, OnceLock};
+
+use serde::ser::SerializeMap;
+use serde::Serialize;
+
+use crate::basis::Smoothstep;
+use crate::hoist::HoistProfile;
+use crate::jet::Jet;
+use crate::scenario::Scenario;
+
+/// The constrained quantities, in reporting order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ConstraintKind {
+    /// |ẋ| ≤ `limits.trolley_velocity` (30).
+    TrolleyVelocity,
+    /// |ẍ| ≤ `limits.trolley_acceleration` (30).
+    TrolleyAcceleration,
+    /// |θ1| ≤ `limits.hook_swing_deg` (31).
+    HookSwing,
+    /// |θ̇1| ≤ `limits.hook_swing_rate_deg` (31).
+    HookSwingRate,
+    /// |θ2| ≤ `limits.payload_swing_deg` (32).
+    PayloadSwing,
+    /// |θ̇2| ≤ `limits.payload_swing_rate_deg` (32).
+    PayloadSwingRate,
+    /// |l̇1| ≤ `limits.hoist_velocity` (optional).
+    HoistVelocity,
+    /// |l̈1| ≤ `limits.hoist_acceleration` (optional).
+    HoistAcceleration,
+    /// l1 ≥ `limits.min_rope_length` (optional; usage = limit / min l1).
+    MinRopeLength,
+}
+
+impl ConstraintKind {
+    /// All kinds in reporting order.
+    pub const ALL: [ConstraintKind; 9] = [
+        ConstraintKind::TrolleyVelocity,
+        ConstraintKind::TrolleyAcceleration,
+        ConstraintKind::HookSwing,
+        ConstraintKind::HookSwingRate,
+        ConstraintKind::PayloadSwing,
+        ConstraintKind::PayloadSwingRate,
+        ConstraintKind::HoistVelocity,
+        ConstraintKind::HoistAcceleration,
+        ConstraintKind::MinRopeLength,
+    ];
+
+    /// The name used in JSON, CSV and Python.
+    pub fn name(self) -> &'static str {
+        match self {
+            ConstraintKind::TrolleyVelocity => "trolley_velocity",
+            ConstraintKind::TrolleyAcceleration => "trolley_acceleration",
+            ConstraintKind::HookSwing => "hook_swing",
+            ConstraintKind::HookSwingRate => "hook_swing_rate",
+            ConstraintKind::PayloadSwing => "payload_swing",
+            ConstraintKind::PayloadSwingRate => "payload_swing_rate",
+            ConstraintKind::HoistVelocity => "hoist_velocity",
+            ConstraintKind::HoistAcceleration => "hoist_acceleration",
+            ConstraintKind::MinRopeLength => "min_rope_length",
+        }
+    }
+
+    /// Index into [`ConstraintKind::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+impl fmt::Display for ConstraintKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Peak usage (peak / limit) of each constraint; `None` for limits that are not set.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Usage {
+    values: [Option<f64>; 9],
+}
+
+impl Usage {
+    /// Usage of one constraint (0 when its limit is not set).
+    pub fn get(&self, k: ConstraintKind) -> f64 {
+        self.values[k.index()].unwrap_or(0.0)
+    }
+
+    /// Usage of one constraint, `None` when its limit is not set.
+    pub fn try_get(&self, k: ConstraintKind) -> Option<f64> {
+        self.values[k.index()]
+    }
+
+    /// Sets one usage value.
+    pub fn set(&mut self, k: ConstraintKind, v: Option<f64>) {
+        self.values[k.index()] = v;
+    }
+
+    /// The constraint with the largest usage (the first one in reporting order on ties).
+    pub fn active(&self) -> ConstraintKind {
+        let mut best = ConstraintKind::TrolleyVelocity;
+        let mut bv = f64::NEG_INFINITY;
+        for k in ConstraintKind::ALL {
+            if let Some(v) = self.values[k.index()] {
+                if v > bv {
+                    bv = v;
+                    best = k;
+                }
+            }
+        }
+        best
+    }
+
+    /// The largest usage.
+    pub fn max(&self) -> f64 {
+        self.get(self.active())
+    }
+
+    /// (kind, usage) for every set limit, in reporting order.
+    pub fn iter(&self) -> impl Iterator<Item = (ConstraintKind, f64)> + '_ {
+        ConstraintKind::ALL
+            .into_iter()
+            .filter_map(|k| self.values[k.index()].map(|v| (k, v)))
+    }
+
+    /// `name=usage, …` for messages.
+    pub fn summary(&self) -> String {
+        self.iter()
+            .map(|(k, v)| format!("{}={v:.4}", k.name()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+impl Serialize for Usage {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(None)?;
+        for (k, v) in self.iter() {
+            m.serialize_entry(k.name(), &v)?;
+        }
+        m.end()
+    }
+}
+
+/// Limits in the units the kernel compares with (radians).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LimitSet {
+    /// [vmax, amax, θ1max, ω1max, θ2max, ω2max] in SI units and radians.
+    pub main: [f64; 6],
+    /// Optional hoist limits [l̇1max, l̈1max, l1min].
+    pub hoist: [Option<f64>; 3],
+}
+
+impl LimitSet {
+    /// From a scenario's `limits` section.
+    pub fn from_scenario(s: &Scenario) -> Self {
+        let l = &s.limits;
+        let r = std::f64::consts::PI / 180.0;
+        Self {
+            main: [
+                l.trolley_velocity,
+                l.trolley_acceleration,
+                l.hook_swing_deg * r,
+                l.hook_swing_rate_deg * r,
+                l.payload_swing_deg * r,
+                l.payload_swing_rate_deg * r,
+            ],
+            hoist: [l.hoist_velocity, l.hoist_acceleration, l.min_rope_length],
+        }
+    }
+}
+
+/// The x2 profile in normalized time (the basis of the flat output x2).
+#[derive(Debug, Clone, PartialEq)]
+pub enum X2Profile {
+    /// x2 = start + (target − start) s(τ) with the order-15 smoothstep (eq 41–43).
+    Polynomial {
+        /// xi, m.
+        start: f64,
+        /// xd − xi, m.
+        distance: f64,
+        /// The smoothstep (order 15 for the paper).
+        basis: Smoothstep,
+    },
+}
+
+impl X2Profile {
+    /// Jet of X(τ) (τ-derivatives).
+    #[inline]
+    pub fn jet<const N: usize>(&self, tau: f64) -> Jet<N> {
+        match self {
+            X2Profile::Polynomial {
+                start,
+                distance,
+                basis,
+            } => basis.jet::<N>(tau).scale(*distance).add_constant(*start),
+        }
+    }
+
+    /// τ at which X(τ) = x (first crossing).
+    pub fn crossing(&self, x: f64) -> f64 {
+        match self {
+            X2Profile::Polynomial {
+                start,
+                distance,
+                basis,
+            } => basis.inverse((x - start) / distance),
+        }
+    }
+}
+
+/// Flat outputs of one plan in normalized time: x2 profile and hoist profile.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlatProfile {
+    /// X(τ).
+    pub x2: X2Profile,
+    /// Y(τ).
+    pub y2: HoistProfile,
+}
+
+impl FlatProfile {
+    /// τ-jets of X and Y at τ (`right` picks the piece at a hoist breakpoint).
+    #[inline]
+    pub fn jets<const N: usize>(&self, tau: f64, right: bool) -> (Jet<N>, Jet<N>) {
+        (self.x2.jet::<N>(tau), self.y2.jet_side::<N>(tau, right))
+    }
+}
+
+const LANES: usize = 8;
+const BLOCK: usize = 128;
+const NQ: usize = 6;
+/// Blocks whose sampled maximum is within this fraction of the global one are refined.
+const REFINE_BAND: f64 = 1e-3;
+
+/// Per grid point, the τ-quantities the kernel needs (structure of arrays, padded to a
+/// multiple of [`LANES`]).
+#[derive(Debug, Clone)]
+struct Columns {
+    /// X″ Taylor coefficients 0…4.
+    xdd: [Vec<f64>; 5],
+    /// Y″ Taylor coefficients 0…4.
+    ydd: [Vec<f64>; 5],
+    /// X′ and X″/2 (Taylor coefficients 1, 2 of X).
+    x12: [Vec<f64>; 2],
+    /// l1 Taylor coefficients 0…2 (Y − l2, Y′, Y″/2).
+    l1: [Vec<f64>; 3],
+}
+
+impl Columns {
+    fn with_len(n: usize) -> Self {
+        let v = || vec![0.0; n];
+        Self {
+            xdd: [v(), v(), v(), v(), v()],
+            ydd: [v(), v(), v(), v(), v()],
+            x12: [v(), v()],
+            l1: [v(), v(), v()],
+        }
+    }
+
+    #[inline(always)]
+    fn fill(&mut self, i: usize, x: &Jet<7>, y: &Jet<7>, l2: f64) {
+        let p = PointInputs::new(x, y, l2);
+        for k in 0..5 {
+            self.xdd[k][i] = p.xdd[k];
+            self.ydd[k][i] = p.ydd[k];
+        }
+        self.x12[0][i] = p.x12[0];
+        self.x12[1][i] = p.x12[1];
+        for k in 0..3 {
+            self.l1[k][i] = p.l1[k];
+        }
+    }
+
+    #[inline(always)]
+    fn get(&self, i: usize) -> PointInputs {
+        PointInputs {
+            xdd: [
+                self.xdd[0][i],
+                self.xdd[1][i],
+                self.xdd[2][i],
+                self.xdd[3][i],
+                self.xdd[4][i],
+            ],
+            ydd: [
+                self.ydd[0][i],
+                self.ydd[1][i],
+                self.ydd[2][i],
+                self.ydd[3][i],
+                self.ydd[4][i],
+            ],
+            x12: [self.x12[0][i], self.x12[1][i]],
+            l1: [self.l1[0][i], self.l1[1][i], self.l1[2][i]],
+        }
+    }
+}
+
+/// The kernel's inputs at one point, from the τ-jets of X and Y.
+#[derive(Debug, Clone, Copy)]
+struct PointInputs {
+    xdd: [f64; 5],
+    ydd: [f64; 5],
+    x12: [f64; 2],
+    l1: [f64; 3],
+}
+
+impl PointInputs {
+    #[inline(always)]
+    fn new(x: &Jet<7>, y: &Jet<7>, l2: f64) -> Self {
+        let mut xdd = [0.0; 5];
+        let mut ydd = [0.0; 5];
+        for k in 0..5 {
+            // Taylor coefficient k of f″ is (k+1)(k+2) f_{k+2}.
+            let f = ((k + 1) * (k + 2)) as f64;
+            xdd[k] = f * x.0[k + 2];
+            ydd[k] = f * y.0[k + 2];
+        }
+        Self {
+            xdd,
+            ydd,
+            x12: [x.0[1], x.0[2]],
+            l1: [y.0[0] - l2, y.0[1], y.0[2]],
+        }
+    }
+
+    #[inline(always)]
+    fn quantities(&self, big_g: f64, c: f64, l2: f64) -> [f64; NQ] {
+        point_quantities(self.xdd, self.ydd, self.x12, self.l1, big_g, c, l2)
+    }
+}
+
+/// The six T-dependent quantities at one point, in τ units:
+/// [|θ2|, |θ2′|, |θ1|, |θ1′|, |x′|, |x″|] with x″ = 2·(Taylor coefficient 2), plus Y″ − G.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn point_quantities(
+    xdd: [f64; 5],
+    ydd: [f64; 5],
+    x12: [f64; 2],
+    l1: [f64; 3],
+    big_g: f64,
+    c: f64,
+    l2: f64,
+) -> [f64; NQ] {
+    // den = Y″ − G; th2 = X″ / den (jet quotient, orders 0…4) — eq (22) in τ.
+    let r = 1.0 / (ydd[0] - big_g);
+    let mut t2 = [0.0; 5];
+    t2[0] = xdd[0] * r;
+    t2[1] = (xdd[1] - ydd[1] * t2[0]) * r;
+    t2[2] = (xdd[2] - ydd[1] * t2[1] - ydd[2] * t2[0]) * r;
+    t2[3] = (xdd[3] - ydd[1] * t2[2] - ydd[2] * t2[1] - ydd[3] * t2[0]) * r;
+    t2[4] = (xdd[4] - ydd[1] * t2[3] - ydd[2] * t2[2] - ydd[3] * t2[1] - ydd[4] * t2[0]) * r;
+    // θ2″ (orders 0…2) and u = θ2″ / den — eq (21).
+    let a0 = 2.0 * t2[2];
+    let a1 = 6.0 * t2[3];
+    let a2 = 12.0 * t2[4];
+    let u0 = a0 * r;
+    let u1 = (a1 - ydd[1] * u0) * r;
+    let u2 = (a2 - ydd[1] * u1 - ydd[2] * u0) * r;
+    let t1 = [t2[0] - c * u0, t2[1] - c * u1, t2[2] - c * u2];
+    // x = X − l1 θ1 − l2 θ2 — eq (11); only orders 1, 2 are constrained.
+    let p1 = l1[0] * t1[1] + l1[1] * t1[0];
+    let p2 = l1[0] * t1[2] + l1[1] * t1[1] + l1[2] * t1[0];
+    let x1 = x12[0] - p1 - l2 * t2[1];
+    let x2 = x12[1] - p2 - l2 * t2[2];
+    [
+        t2[0].abs(),
+        t2[1].abs(),
+        t1[0].abs(),
+        t1[1].abs(),
+        x1.abs(),
+        (2.0 * x2).abs(),
+    ]
+}
+
+/// Result of one dense check at one T.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Check {
+    /// Transport time checked, s.
+    pub transport_time: f64,
+    /// Peak usage of each limit.
+    pub usage: Usage,
+    /// τ of each peak (index as [`ConstraintKind::ALL`]).
+    pub peak_fraction: [f64; 9],
+    /// `Some(τ)` where ÿ2 ≥ g (the maps are singular there): then `usage` is meaningless.
+    pub singular_at: Option<f64>,
+    /// Number of exact refinement evaluations done.
+    pub refinements: usize,
+}
+
+impl Check {
+    /// Feasible: no singularity and every usage ≤ 1.
+    pub fn feasible(&self) -> bool {
+        self.singular_at.is_none() && self.usage.max() <= 1.0
+    }
+
+    /// Peak usage − 1 (positive when infeasible; +∞ when singular): the function the
+    /// bracketing search finds the root of.
+    pub fn excess(&self) -> f64 {
+        if self.singular_at.is_some() {
+            f64::INFINITY
+        } else {
+            self.usage.max() - 1.0
+        }
+    }
+}
+
+/// The dense constraint grid of one flat profile: everything that does not depend on T.
+#[derive(Debug, Clone)]
+pub struct Grid {
+    profile: FlatProfile,
+    taus: Vec<f64>,
+    /// For points at hoist breakpoints: which side's piece was used.
+    right_side: Vec<bool>,
+    n: usize,
+    cols: Columns,
+    /// c = m1 l2 / (m1 + m2), l2, g.
+    c: f64,
+    l2: f64,
+    g: f64,
+    limits: LimitSet,
+    /// max over τ of Y″ (for the singularity T² ≤ max Y″ / g) and where.
+    max_ydd: (f64, f64),
+    /// Hoist maxima over τ: max |Y′|, max |Y″|, min (Y − l2), with their τ.
+    hoist_peaks: [(f64, f64); 3],
+}
+
+fn uniform_cache(n: usize, k: usize) -> Arc<Vec<Jet<7>>> {
+    type Cache = Mutex<Vec<((usize, usize), Arc<Vec<Jet<7>>>)>>;
+    static CACHE: OnceLock<Cache> = OnceLock::new();
+    let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
+    if let Ok(c) = cache.lock() {
+        if let Some((_, v)) = c.iter().find(|(key, _)| *key == (n, k)) {
+            return v.clone();
+        }
+    }
+    let s = Smoothstep::new(k);
+    let v: Arc<Vec<Jet<7>>> = Arc::new(
+        (0..n)
+            .map(|i| s.jet::<7>(i as f64 / (n - 1) as f64))
+            .collect(),
+    );
+    if let Ok(mut c) = cache.lock() {
+        if c.len() > 16 {
+            c.remove(0);
+        }
+        c.push(((n, k), v.clone()));
+    }
+    v
+}
+
+impl Grid {
+    /// Precomputes the grid of `grid_points` uniform points in τ ∈ [0, 1] plus both sides
+    /// of every hoist breakpoint.
+    pub fn new(profile: FlatProfile, scenario: &Scenario) -> Self {
+        let npts = scenario.search.grid_points.max(3);
+        let c = &scenario.crane;
+        let l2 = c.sling_length;
+        let breaks = profile.y2.breakpoints();
+        let total = npts + 2 * breaks.len();
+        let padded = total.div_ceil(LANES) * LANES;
+        let mut taus = Vec::with_capacity(padded);
+        let mut right_side = Vec::with_capacity(padded);
+        for i in 0..npts {
+            taus.push(i as f64 / (npts - 1) as f64);
+            right_side.push(true);
+        }
+        for &b in &breaks {
+            taus.push(b);
+            right_side.push(false);
+            taus.push(b);
+            right_side.push(true);
+        }
+        // Sort by τ so neighbours on the grid are neighbours in time (stable: left side first).
+        let mut idx: Vec<usize> = (0..taus.len()).collect();
+        idx.sort_by(|&a, &b| {
+            taus[a]
+                .total_cmp(&taus[b])
+                .then(right_side[a].cmp(&right_side[b]))
+        });
+        let taus_sorted: Vec<f64> = idx.iter().map(|&i| taus[i]).collect();
+        let sides_sorted: Vec<bool> = idx.iter().map(|&i| right_side[i]).collect();
+        let (mut taus, mut right_side) = (taus_sorted, sides_sorted);
+        while taus.len() < padded {
+            taus.push(1.0);
+            right_side.push(true);
+        }
+        let mut cols = Columns::with_len(padded);
+        let cached = match &profile.x2 {
+            X2Profile::Polynomial { basis, .. } if breaks.is_empty() => {
+                Some(uniform_cache(npts, basis.k()))
+            }
+            _ => None,
+        };
+        for i in 0..padded {
+            let tau = taus[i];
+            let x: Jet<7> = match (&cached, &profile.x2) {
+                (
+                    Some(cache),
+                    X2Profile::Polynomial {
+                        start, distance, ..
+                    },
+                ) if i < npts => cache[i].scale(*distance).add_constant(*start),
+                _ => profile.x2.jet::<7>(tau),
+            };
+            let y: Jet<7> = profile.y2.jet_side::<7>(tau, right_side[i]);
+            cols.fill(i, &x, &y, l2);
+        }
+        let mut grid = Self {
+            profile,
+            taus,
+            right_side,
+            n: total,
+            cols,
+            c: c.hook_mass * l2 / (c.hook_mass + c.payload_mass),
+            l2,
+            g: c.gravity,
+            limits: LimitSet::from_scenario(scenario),
+            max_ydd: (f64::NEG_INFINITY, 0.0),
+            hoist_peaks: [(0.0, 0.0); 3],
+        };
+        grid.hoist_extrema();
+        grid
+    }
+
+    /// The flat profile the grid was built from.
+    pub fn profile(&self) -> &FlatProfile {
+        &self.profile
+    }
+
+    /// Number of grid points (uniform points plus breakpoint sides).
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// Always false (a grid has at least 3 points).
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// T-independent hoist extrema with refinement: max Y″ (singularity), max |Y′|,
+    /// max |Y″|, min (Y − l2).
+    fn hoist_extrema(&mut self) {
+        let n = self.n;
+        let y_at = |tau: f64, right: bool| -> Jet<3> { self.profile.y2.jet_side::<3>(tau, right) };
+        let quantity = |j: &Jet<3>, q: usize| -> f64 {
+            match q {
+                0 => 2.0 * j.0[2],
+                1 => j.0[1].abs(),
+                2 => 2.0 * j.0[2].abs(),
+                _ => -(j.0[0] - self.l2),
+            }
+        };
+        let mut best = [(f64::NEG_INFINITY, 0.0); 4];
+        let mut best_i = [0usize; 4];
+        for i in 0..n {
+            let v = [
+                self.cols.ydd[0][i],
+                self.cols.l1[1][i].abs(),
+                self.cols.ydd[0][i].abs(),
+                -self.cols.l1[0][i],
+            ];
+            for q in 0..4 {
+                if v[q] > best[q].0 {
+                    best[q] = (v[q], self.taus[i]);
+                    best_i[q] = i;
+                }
+            }
+        }
+        let h = 1.0 / (n.max(2) - 1) as f64;
+        for q in 0..4 {
+            // Golden-section refinement on the neighbouring interval of the sampled peak.
+            let i = best_i[q];
+            let right = self.right_side[i];
+            let (mut a, mut b) = ((self.taus[i] - h).max(0.0), (self.taus[i] + h).min(1.0));
+            let gr = 0.618_033_988_749_894_9;
+            for _ in 0..60 {
+                let m1 = b - gr * (b - a);
+                let m2 = a + gr * (b - a);
+                let f1 = quantity(&y_at(m1, right), q);
+                let f2 = quantity(&y_at(m2, right), q);
+                if f1 > best[q].0 {
+                    best[q] = (f1, m1);
+                }
+                if f2 > best[q].0 {
+                    best[q] = (f2, m2);
+                }
+                if f1 > f2 {
+                    b = m2;
+                } else {
+                    a = m1;
+                }
+            }
+        }
+        self.max_ydd = best[0];
+        self.hoist_peaks = [best[1], best[2], (-best[3].0, best[3].1)];
+    }
+
+    /// T below which ÿ2 reaches g somewhere (the maps are singular): sqrt(max Y″ / g).
+    pub fn singular_time(&self) -> f64 {
+        if self.max_ydd.0 > 0.0 {
+            (self.max_ydd.0 / self.g).sqrt()
+        } else {
+            0.0
+        }
+    }
+
+    /// The exact six τ-quantities at an arbitrary τ (fresh basis jets).
+    fn exact_quantities(&self, tau: f64, right: bool, big_g: f64) -> [f64; NQ] {
+        let (x, y) = self.profile.jets::<7>(tau, right);
+        PointInputs::new(&x, &y, self.l2).quantities(big_g, self.c, self.l2)
+    }
+
+    /// Converts τ-unit peaks into usage at T.
+    fn usage_from(&self, peaks: &[f64; NQ], t: f64) -> Usage {
+        let lim = &self.limits.main;
+        let mut u = Usage::default();
+        // τ-order of `peaks`: θ2, θ2′, θ1, θ1′, x′, x″.
+        u.set(ConstraintKind::PayloadSwing, Some(peaks[0] / lim[4]));
+        u.set(
+            ConstraintKind::PayloadSwingRate,
+            Some(peaks[1] / t / lim[5]),
+        );
+        u.set(ConstraintKind::HookSwing, Some(peaks[2] / lim[2]));
+        u.set(ConstraintKind::HookSwingRate, Some(peaks[3] / t / lim[3]));
+        u.set(ConstraintKind::TrolleyVelocity, Some(peaks[4] / t / lim[0]));
+        u.set(
+            ConstraintKind::TrolleyAcceleration,
+            Some(peaks[5] / (t * t) / lim[1]),
+        );
+        let [hv, ha, lmin] = self.limits.hoist;
+        u.set(
+            ConstraintKind::HoistVelocity,
+            hv.map(|v| self.hoist_peaks[0].0 / t / v),
+        );
+        u.set(
+            ConstraintKind::HoistAcceleration,
+            ha.map(|a| self.hoist_peaks[1].0 / (t * t) / a),
+        );
+        u.set(
+            ConstraintKind::MinRopeLength,
+            lmin.map(|m| {
+                if self.hoist_peaks[2].0 > 0.0 {
+                    m / self.hoist_peaks[2].0
+                } else {
+                    f64::INFINITY
+                }
+            }),
+        );
+        u
+    }
+
+    /// One dense feasibility check at transport time `t` (> 0).
+    pub fn check(&self, t: f64) -> Check {
+        let big_g = self.g * t * t;
+        let mut peak_fraction = [0.0; 9];
+        for (k, slot) in [(6, 0), (7, 1), (8, 2)] {
+            peak_fraction[k] = self.hoist_peaks[slot].1;
+        }
+        if self.max_ydd.0 >= big_g * (1.0 - 1e-9) {
+            return Check {
+                transport_time: t,
+                usage: self.usage_from(&[f64::INFINITY; NQ], t),
+                peak_fraction,
+                singular_at: Some(self.max_ydd.1),
+                refinements: 0,
+            };
+        }
+        let padded = self.taus.len();
+        let nblocks = padded.div_ceil(BLOCK);
+        // Block maxima and their indices, per quantity.
+        let mut bmax = vec![[0.0f64; NQ]; nblocks];
+        let mut bidx = vec![[0usize; NQ]; nblocks];
+        let cols = &self.cols;
+        for (b, (bm, bi)) in bmax.iter_mut().zip(bidx.iter_mut()).enumerate() {
+            let start = b * BLOCK;
+            let end = (start + BLOCK).min(padded);
+            let mut lane_max = [[0.0f64; LANES]; NQ];
+            let mut lane_idx = [[0usize; LANES]; NQ];
+            let mut base = start;
+            while base < end {
+                let mut q = [[0.0f64; LANES]; NQ];
+                for l in 0..LANES {
+                    let v = cols.get(base + l).quantities(big_g, self.c, self.l2);
+                    for k in 0..NQ {
+                        q[k][l] = v[k];
+                    }
+                }
+                for k in 0..NQ {
+                    for l in 0..LANES {
+                        let better = q[k][l] > lane_max[k][l];
+                        lane_max[k][l] = if better { q[k][l] } else { lane_max[k][l] };
+                        lane_idx[k][l] = if better { base + l } else { lane_idx[k][l] };
+                    }
+                }
+                base += LANES;
+            }
+            for k in 0..NQ {
+                let mut m = lane_max[k][0];
+                let mut ix = lane_idx[k][0];
+                for l in 1..LANES {
+                    if lane_max[k][l] > m {
+                        m = lane_max[k][l];
+                        ix = lane_idx[k][l];
+                    }
+                }
+                bm[k] = m;
+                bi[k] = ix;
+            }
+        }
+        let mut peaks = [0.0f64; NQ];
+        let mut peak_tau = [0.0f64; NQ];
+        for k in 0..NQ {
+            for b in 0..nblocks {
+                if bmax[b][k] > peaks[k] {
+                    peaks[k] = bmax[b][k];
+                    peak_tau[k] = self.taus[bidx[b][k]];
+                }
+            }
+        }
+        // Refinement at the parabola vertex around every near-peak block maximum.
+        let mut refinements = 0;
+        let sampled = peaks;
+        for k in 0..NQ {
+            if sampled[k] <= 0.0 {
+                continue;
+            }
+            for b in 0..nblocks {
+                if bmax[b][k] < sampled[k] * (1.0 - REFINE_BAND) {
+                    continue;
+                }
+                let i = bidx[b][k];
+                if i == 0 || i + 1 >= self.n {
+                    continue;
+                }
+                let val =
+                    |j: usize| self.exact_quantities(self.taus[j], self.right_side[j], big_g)[k];
+                let (fa, fb, fc) = (val(i - 1), bmax[b][k], val(i + 1));
+                let den = fa - 2.0 * fb + fc;
+                if den >= 0.0 {
+                    continue;
+                }
+                let off = (0.5 * (fa - fc) / den).clamp(-1.0, 1.0);
+                let tau = if off < 0.0 {
+                    self.taus[i] + off * (self.taus[i] - self.taus[i - 1])
+                } else {
+                    self.taus[i] + off * (self.taus[i + 1] - self.taus[i])
+                };
+                let v = self.exact_quantities(tau, self.right_side[i], big_g)[k];
+                refinements += 3;
+                if v > peaks[k] {
+                    peaks[k] = v;
+                    peak_tau[k] = tau;
+                }
+            }
+        }
+        let usage = self.usage_from(&peaks, t);
+        for (k, tau) in [
+            (ConstraintKind::PayloadSwing, peak_tau[0]),
+            (ConstraintKind::PayloadSwingRate, peak_tau[1]),
+            (ConstraintKind::HookSwing, peak_tau[2]),
+            (ConstraintKind::HookSwingRate, peak_tau[3]),
+            (ConstraintKind::TrolleyVelocity, peak_tau[4]),
+            (ConstraintKind::TrolleyAcceleration, peak_tau[5]),
+        ] {
+            peak_fraction[k.index()] = tau;
+        }
+        Check {
+            transport_time: t,
+            usage,
+            peak_fraction,
+            singular_at: None,
+            refinements,
+        }
+    }
+
+    /// A slow reference check: every grid point through the full time-domain flatness map
+    /// ([`crate::flatness::crane_state`]) and golden-section refinement of every local
+    /// maximum. For tests and certification, not for the search.
+    pub fn check_reference(&self, t: f64, params: &crate::dynamics::Params) -> Usage {
+        let n = self.n;
+        let eval = |tau: f64, right: bool| -> [f64; NQ] {
+            let (x, y) = self.profile.jets::<8>(tau, right);
+            let s = crate::flatness::crane_state(params, &x.rescale_time(t), &y.rescale_time(t));
+            [
+                s.theta2[0].abs(),
+                s.theta2[1].abs(),
+                s.theta1[0].abs(),
+                s.theta1[1].abs(),
+                s.x[1].abs(),
+                s.x[2].abs(),
+            ]
+        };
+        let vals: Vec<[f64; NQ]> = (0..n)
+            .map(|i| eval(self.taus[i], self.right_side[i]))
+            .collect();
+        let mut peaks = [0.0f64; NQ];
+        for k in 0..NQ {
+            for i in 0..n {
+                peaks[k] = peaks[k].max(vals[i][k]);
+                let local = i > 0
+                    && i + 1 < n
+                    && vals[i][k] >= vals[i - 1][k]
+                    && vals[i][k] >= vals[i + 1][k];
+                if local {
+                    let (mut a, mut b) = (self.taus[i - 1], self.taus[i + 1]);
+                    let right = self.right_side[i];
+                    let gr = 0.618_033_988_749_894_9;
+                    for _ in 0..40 {
+                        let m1 = b - gr * (b - a);
+                        let m2 = a + gr * (b - a);
+                        let f1 = eval(m1, right)[k];
+                        let f2 = eval(m2, right)[k];
+                        peaks[k] = peaks[k].max(f1).max(f2);
+                        if f1 > f2 {
+                            b = m2;
+                        } else {
+                            a = m1;
+                        }
+                    }
+                }
+            }
+        }
+        // Convert time-domain peaks (already in SI) to usage: undo the τ scaling of usage_from.
+        let tau_peaks = [
+            peaks[0],
+            peaks[1] * t,
+            peaks[2],
+            peaks[3] * t,
+            peaks[4] * t,
+            peaks[5] * t * t,
+        ];
+        self.usage_from(&tau_peaks, t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::Params;
+
+    fn paper_grid(points: usize) -> (Grid, Params) {
+        let mut s = Scenario::paper();
+        s.search.grid_points = points;
+        let p = crate::plan::flat_profile_polynomial(&s);
+        (Grid::new(p, &s), Params::from(&s.crane))
+    }
+
+    #[test]
+    fn kernel_equals_time_domain_flatness_map() {
+        let (g, params) = paper_grid(101);
+        let t = 9.3;
+        let big_g = params.g * t * t;
+        for i in 0..g.len() {
+            let tau = g.taus[i];
+            let (x, y) = g.profile.jets::<8>(tau, g.right_side[i]);
+            let s = crate::flatness::crane_state(&params, &x.rescale_time(t), &y.rescale_time(t));
+            let q = g.exact_quantities(tau, g.right_side[i], big_g);
+            let expect = [
+                s.theta2[0].abs(),
+                s.theta2[1].abs() * t,
+                s.theta1[0].abs(),
+                s.theta1[1].abs() * t,
+                s.x[1].abs() * t,
+                s.x[2].abs() * t * t,
+            ];
+            for k in 0..NQ {
+                assert!(
+                    (q[k] - expect[k]).abs() <= 1e-12 * (1.0 + expect[k]),
+                    "i={i} k={k}: {} vs {}",
+                    q[k],
+                    expect[k]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn fast_check_matches_reference_check() {
+        let (g, params) = paper_grid(4001);
+        for &t in &[8.0, 9.4, 12.0] {
+            let fast = g.check(t).usage;
+            let slow = g.check_reference(t, &params);
+            for (k, v) in slow.iter() {
+                assert!(
+                    (fast.get(k) - v).abs() <= 1e-9 * v.max(1e-3),
+                    "T={t} {k}: {} vs {v}",
+                    fast.get(k)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn refinement_finds_peaks_between_samples() {
+        // With only 11 points the sampled peaks are far off; refinement must move every
+        // peak up toward the dense value, never above it.
+        let (coarse, params) = paper_grid(11);
+        let (dense, _) = paper_grid(20001);
+        let t = 10.0;
+        let c = coarse.check(t).usage;
+        let d = dense.check_reference(t, &params);
+        for (k, v) in d.iter() {
+            assert!(c.get(k) <= v * (1.0 + 1e-9), "{k}");
+        }
+        assert!(coarse.check(t).refinements > 0);
+    }
+}

@@ -1,0 +1,364 @@
+//! The hoist profile y2(τ) through the obstacles, eq (44) generalized.
+//!
+//! y2 is piecewise: constant holds joined by smoothstep moves of configurable order
+//! (`planner.hoist_order`, default 7 as in the paper's eq (44)–(45)):
+//!
+//! y2(τ) = y_a + (y_b − y_a) s((τ − τ_a)/(τ_b − τ_a)),  τ ∈ [τ_a, τ_b],
+//!
+//! so on each move the τ-derivatives are (y_b − y_a) s⁽ⁿ⁾ / (τ_b − τ_a)ⁿ. For the paper's form
+//! (one zero-width wall at xb, top lb) the moves are li → lb on [0, τs] and lb → li on
+//! [τs, 1], with τs = ts/T from x2(ts) = xb.
+//!
+//! General obstacles (boxes `[left, right]` with a top depth) need the payload centre at or
+//! above `top − payload_half_height − clearance` while x2 is over the box. The levels are
+//! made unimodal — rise in steps up to the tallest requirement, then lower in steps — so
+//! the payload is never lowered between two obstacles only to be raised again; boxes that
+//! touch or overlap are merged. Each step happens in the gap between two boxes.
+
+use crate::basis::Smoothstep;
+use crate::error::Violation;
+use crate::jet::Jet;
+use crate::scenario::Scenario;
+
+/// One obstacle as the planner sees it, in the direction of travel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObstacleSpan {
+    /// Position where the payload must already be at `level` (first edge met), m.
+    pub entry: f64,
+    /// Position after which the payload may leave `level` (last edge met), m.
+    pub exit: f64,
+    /// Required payload-centre depth (at most), m.
+    pub level: f64,
+    /// Obstacle top depth, m (for clearance reports).
+    pub top: f64,
+}
+
+/// The obstacles of a scenario in the direction of travel, with required levels, merged
+/// where they touch. The paper form gives one zero-width span at xb with level lb.
+pub fn obstacle_spans(s: &Scenario) -> Vec<ObstacleSpan> {
+    let t = &s.task;
+    if let (Some(xb), Some(lb)) = (t.obstacle_position, t.obstacle_top) {
+        return vec![ObstacleSpan {
+            entry: xb,
+            exit: xb,
+            level: lb,
+            top: lb,
+        }];
+    }
+    let dir = if t.target >= t.start { 1.0 } else { -1.0 };
+    let margin = t.payload_half_height + t.clearance;
+    // Work in the travel coordinate u = dir * x so that entry < exit.
+    let mut boxes: Vec<(f64, f64, f64, f64)> = s
+        .obstacles
+        .iter()
+        .map(|o| {
+            let (a, b) = if dir > 0.0 {
+                (o.left, o.right)
+            } else {
+                (-o.right, -o.left)
+            };
+            (a, b, (o.top - margin).min(t.depth), o.top)
+        })
+        .collect();
+    boxes.sort_by(|p, q| p.0.total_cmp(&q.0));
+    let mut merged: Vec<(f64, f64, f64, f64)> = Vec::new();
+    for b in boxes {
+        if let Some(last) = merged.last_mut() {
+            if b.0 <= last.1 {
+                last.1 = last.1.max(b.1);
+                last.2 = last.2.min(b.2);
+                last.3 = last.3.min(b.3);
+                continue;
+            }
+        }
+        merged.push(b);
+    }
+    // Unimodal levels: L_i = max(min_{j<=i} r_j, min_{j>=i} r_j) <= r_i.
+    let n = merged.len();
+    let mut prefix = vec![f64::INFINITY; n];
+    let mut suffix = vec![f64::INFINITY; n];
+    for i in 0..n {
+        prefix[i] = if i == 0 {
+            merged[i].2
+        } else {
+            prefix[i - 1].min(merged[i].2)
+        };
+    }
+    for i in (0..n).rev() {
+        suffix[i] = if i + 1 == n {
+            merged[i].2
+        } else {
+            suffix[i + 1].min(merged[i].2)
+        };
+    }
+    merged
+        .iter()
+        .enumerate()
+        .map(|(i, b)| ObstacleSpan {
+            entry: dir * b.0,
+            exit: dir * b.1,
+            level: prefix[i].max(suffix[i]),
+            top: b.3,
+        })
+        .collect()
+}
+
+/// Validation rules of the `[[obstacles]]` list (called from [`Scenario::violations`]).
+pub fn validate_obstacles(s: &Scenario, v: &mut Vec<Violation>) {
+    let t = &s.task;
+    let l2 = s.crane.sling_length;
+    let (lo, hi) = (t.start.min(t.target), t.start.max(t.target));
+    let margin = t.payload_half_height + t.clearance;
+    for (i, o) in s.obstacles.iter().enumerate() {
+        let f = |name: &str| format!("obstacles.{i}.{name}");
+        let mut ok = true;
+        for (name, x) in [("left", o.left), ("right", o.right), ("top", o.top)] {
+            if !x.is_finite() {
+                v.push(Violation::number(f(name), x, "must be finite"));
+                ok = false;
+            }
+        }
+        if !ok {
+            continue;
+        }
+        if o.left > o.right {
+            v.push(Violation::number(
+                f("left"),
+                o.left,
+                format!("must be <= obstacles.{i}.right = {}", o.right),
+            ));
+        }
+        if !(o.left > lo && o.right < hi) {
+            v.push(Violation::number(
+                f("left"),
+                o.left,
+                format!("obstacle [{}, {}] must lie strictly between task.start = {} and task.target = {}", o.left, o.right, t.start, t.target),
+            ));
+        }
+        let level = o.top - margin;
+        if l2.is_finite() && level <= l2 {
+            v.push(Violation::number(
+                f("top"),
+                o.top,
+                format!(
+                    "obstacle too tall for the rope: the payload centre would have to rise to top − payload_half_height − clearance = {level}, but the rope length (that minus crane.sling_length = {l2}) must stay > 0"
+                ),
+            ));
+        } else if let Some(minr) = s.limits.min_rope_length {
+            if l2.is_finite() && minr.is_finite() && level.min(t.depth) - l2 < minr {
+                v.push(Violation::number(
+                    f("top"),
+                    o.top,
+                    format!("obstacle too tall for the rope: rope length over it {} would be below limits.min_rope_length = {minr}", level - l2),
+                ));
+            }
+        }
+    }
+}
+
+/// One smoothstep move of y2 between two levels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Move {
+    tau_a: f64,
+    tau_b: f64,
+    y_a: f64,
+    y_b: f64,
+}
+
+/// The piecewise hoist profile y2(τ), τ = t/T.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HoistProfile {
+    depth: f64,
+    moves: Vec<Move>,
+    basis: Smoothstep,
+}
+
+impl HoistProfile {
+    /// Builds the profile through `spans`, given the crossing map `tau_of(x)` (the τ at
+    /// which x2 reaches x) and the move order.
+    pub fn through(
+        depth: f64,
+        spans: &[ObstacleSpan],
+        tau_of: impl Fn(f64) -> f64,
+        order: usize,
+    ) -> Self {
+        let mut moves = Vec::new();
+        let mut level = depth;
+        let mut tau_prev = 0.0;
+        for sp in spans {
+            let ta = tau_of(sp.entry);
+            if sp.level != level {
+                moves.push(Move {
+                    tau_a: tau_prev,
+                    tau_b: ta,
+                    y_a: level,
+                    y_b: sp.level,
+                });
+                level = sp.level;
+            }
+            tau_prev = tau_of(sp.exit);
+        }
+        if level != depth {
+            moves.push(Move {
+                tau_a: tau_prev,
+                tau_b: 1.0,
+                y_a: level,
+                y_b: depth,
+            });
+        }
+        Self {
+            depth,
+            moves,
+            basis: Smoothstep::with_order(order),
+        }
+    }
+
+    /// A constant profile (no obstacle).
+    pub fn constant(depth: f64) -> Self {
+        Self {
+            depth,
+            moves: Vec::new(),
+            basis: Smoothstep::new(3),
+        }
+    }
+
+    /// Piece boundaries in τ (where higher derivatives may jump), excluding 0 and 1.
+    pub fn breakpoints(&self) -> Vec<f64> {
+        let mut b: Vec<f64> = self
+            .moves
+            .iter()
+            .flat_map(|m| [m.tau_a, m.tau_b])
+            .filter(|&t| t > 0.0 && t < 1.0)
+            .collect();
+        b.sort_by(f64::total_cmp);
+        b.dedup();
+        b
+    }
+
+    /// Order of each move.
+    pub fn order(&self) -> usize {
+        self.basis.order()
+    }
+
+    /// Jet of y2 in τ at τ. At a breakpoint, `right = true` takes the piece that starts
+    /// there, `false` the one that ends there (they agree in value and the first k
+    /// derivatives).
+    #[inline]
+    pub fn jet_side<const N: usize>(&self, tau: f64, right: bool) -> Jet<N> {
+        for m in &self.moves {
+            let inside = if right {
+                tau >= m.tau_a && tau < m.tau_b
+            } else {
+                tau > m.tau_a && tau <= m.tau_b
+            };
+            if inside {
+                let w = m.tau_b - m.tau_a;
+                let u = (tau - m.tau_a) / w;
+                let s: Jet<N> = self.basis.jet_unclamped(u);
+                return s.rescale_time(w).scale(m.y_b - m.y_a).add_constant(m.y_a);
+            }
+        }
+        // In a hold: the level is that of the last move ended before tau (or depth).
+        let mut level = self.depth;
+        for m in &self.moves {
+            if m.tau_b <= tau {
+                level = m.y_b;
+            }
+        }
+        Jet::constant(level)
+    }
+
+    /// Jet of y2 in τ (right-continuous at breakpoints, as the paper's eq (44)).
+    #[inline]
+    pub fn jet<const N: usize>(&self, tau: f64) -> Jet<N> {
+        self.jet_side(tau, true)
+    }
+
+    /// The resting depth li.
+    pub fn depth(&self) -> f64 {
+        self.depth
+    }
+
+    /// The highest (smallest-depth) level the profile reaches.
+    pub fn top_level(&self) -> f64 {
+        self.moves.iter().fold(self.depth, |a, m| a.min(m.y_b))
+    }
+}
+
+impl Smoothstep {
+    /// Jet at u ∈ [0, 1] without the clamping branch (the caller guarantees the range).
+    #[inline]
+    pub(crate) fn jet_unclamped<const N: usize>(&self, u: f64) -> Jet<N> {
+        crate::basis::smoothstep::taylor_shift::<N>(self.coefficients(), u)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_profile_meets_eq29() {
+        let p = HoistProfile::through(
+            2.6,
+            &[ObstacleSpan {
+                entry: 0.6,
+                exit: 0.6,
+                level: 0.8,
+                top: 0.8,
+            }],
+            |_| 0.4678,
+            7,
+        );
+        let a: Jet<4> = p.jet(0.0);
+        assert_eq!(a.0, [2.6, 0.0, 0.0, 0.0]);
+        for right in [false, true] {
+            let b: Jet<4> = p.jet_side(0.4678, right);
+            assert!((b.0[0] - 0.8).abs() < 1e-15);
+            for k in 1..4 {
+                assert!(b.0[k].abs() < 1e-9, "k={k} {:?}", b);
+            }
+        }
+        let c: Jet<4> = p.jet_side(1.0, false);
+        assert!((c.0[0] - 2.6).abs() < 1e-15 && c.0[1].abs() < 1e-12);
+        assert_eq!(p.breakpoints(), vec![0.4678]);
+    }
+
+    #[test]
+    fn levels_are_unimodal_and_merged() {
+        let mut s = Scenario::paper();
+        s.task.obstacle_position = None;
+        s.task.obstacle_top = None;
+        s.obstacles = vec![
+            crate::scenario::Obstacle {
+                left: 0.2,
+                right: 0.3,
+                top: 1.5,
+            },
+            crate::scenario::Obstacle {
+                left: 0.5,
+                right: 0.6,
+                top: 1.0,
+            },
+            crate::scenario::Obstacle {
+                left: 0.6,
+                right: 0.7,
+                top: 1.2,
+            },
+            crate::scenario::Obstacle {
+                left: 0.9,
+                right: 1.0,
+                top: 2.0,
+            },
+            crate::scenario::Obstacle {
+                left: 1.1,
+                right: 1.2,
+                top: 1.8,
+            },
+        ];
+        let sp = obstacle_spans(&s);
+        assert_eq!(sp.len(), 4);
+        let levels: Vec<f64> = sp.iter().map(|x| x.level).collect();
+        assert_eq!(levels, vec![1.5, 1.0, 1.8, 1.8]);
+    }
+}

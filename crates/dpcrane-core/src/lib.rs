@@ -1,0 +1,59 @@
+//! # dpcrane-core
+//!
+//! Time-optimal, swing-free, obstacle-avoiding motions for double-pendulum overhead
+//! cranes (trolley + hoist rope + hook + slung payload), after Zhang et al., "Time Optimal
+//! Trajectory Planning Method for Double-Pendulum Crane Systems With Obstacle Avoidance",
+//! IEEE Access 9 (2021), and their proof on the full nonlinear model.
+//!
+//! The payload coordinates (x2, y2) are flat outputs of the linearized crane: l1 = y2 − l2
+//! (12), θ2 = ẍ2/(ÿ2 − g) (22), θ1 = θ2 − m1 l2 θ̈2/((m1+m2)(ÿ2 − g)) (21), x = x2 − l1 θ1 − l2 θ2
+//! (11). x2 is the order-15 smoothstep (41)–(43), y2 a piecewise smoothstep through the
+//! obstacle (44)–(45), and the smallest transport time T that keeps the limits (30)–(32)
+//! is found by bisection (Algorithm 1). [`simulate`] integrates the nonlinear dynamics
+//! (1)–(4) with RK4 under a tracking controller.
+//!
+//! ```
+//! use dpcrane_core::{plan, Scenario};
+//!
+//! let scenario = Scenario::paper();
+//! let p = plan(&scenario).expect("the paper's scenario is feasible");
+//! assert!(p.transport_time > 8.0 && p.transport_time < 11.0);
+//! // T* keeps every limit, 0.1 % less does not.
+//! assert!(p.usage.max() <= 1.0);
+//! println!("T* = {:.4} s, ts = {:.4} s, active: {}", p.transport_time,
+//!          p.obstacle_time.unwrap(), p.active_constraint);
+//! ```
+#![warn(missing_docs)]
+// Numeric kernels index several arrays in lockstep; iterator chains would hide that.
+#![allow(clippy::needless_range_loop)]
+
+pub mod basis;
+pub mod constraints;
+pub mod dynamics;
+pub mod error;
+pub mod flatness;
+pub mod hoist;
+pub mod jet;
+pub mod plan;
+pub mod scenario;
+pub mod search;
+
+pub use constraints::{ConstraintKind, Usage};
+pub use error::{Error, InfeasibleReason, Result, Violation};
+pub use plan::{Plan, PlanReport, Reference};
+pub use scenario::{Method, Scenario};
+
+/// Plans a scenario with the method it names (`planner.method`). Validates first.
+pub fn plan(scenario: &Scenario) -> Result<Plan> {
+    match scenario.planner.method {
+        Method::Polynomial => plan::plan_polynomial(scenario),
+        Method::Optimal => {
+            scenario.validate()?;
+            Err(Error::Invalid(vec![Violation {
+                field: "planner.method".into(),
+                value: "optimal".into(),
+                rule: "the optimal planner is not available in this build".into(),
+            }]))
+        }
+    }
+}

@@ -1,0 +1,762 @@
+//! The scenario: crane, task, limits, search and controller settings, in SI units.
+//!
+//! Read from TOML or JSON (unknown keys are rejected by name), overridden by dotted paths
+//! ([`Scenario::set`]), and checked by one validation pass ([`Scenario::validate`]) that
+//! every entry point runs and that lists every broken rule, not only the first.
+//!
+//! [`Scenario::paper`] holds the numbers of the paper's Section IV and is the default
+//! everywhere. Sections `crane`, `task` and `limits` are required in files; `search`,
+//! `planner` and `control` default to the paper's values field by field.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result, Violation};
+
+/// Physical parameters of the double-pendulum crane.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Crane {
+    /// Trolley mass m, kg. Paper: 20.
+    pub trolley_mass: f64,
+    /// Hook mass m1, kg. Paper: 5.
+    pub hook_mass: f64,
+    /// Payload mass m2, kg. Paper: 1.
+    pub payload_mass: f64,
+    /// Sling length l2 (hook centre to payload centre), m. Paper: 0.4.
+    pub sling_length: f64,
+    /// Gravitational acceleration g, m/s². Paper: 9.8.
+    pub gravity: f64,
+}
+
+/// The transport task. Depths are measured downward from the trolley rail.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Task {
+    /// Start position xi of trolley and payload, m. Paper: 0.
+    pub start: f64,
+    /// Target position xd of trolley and payload, m. Paper: 1.5.
+    pub target: f64,
+    /// Payload depth li below the rail at rest (start and end), m. Paper: 2.6.
+    pub depth: f64,
+    /// Paper form of the obstacle: horizontal position xb of a zero-width wall, m
+    /// (strictly between start and target). Paper: 0.6. Give it together with
+    /// `obstacle_top`; leave both out for a transport without obstacle.
+    #[serde(default)]
+    pub obstacle_position: Option<f64>,
+    /// Paper form of the obstacle: payload-centre depth lb over the obstacle top, m
+    /// (above `depth`, below `sling_length`). Paper: 0.8.
+    #[serde(default)]
+    pub obstacle_top: Option<f64>,
+    /// Half height of the payload box (centre to bottom), m, used with `[[obstacles]]`.
+    /// Default 0 (a point payload, as in the paper).
+    #[serde(default)]
+    pub payload_half_height: f64,
+    /// Safety margin between payload bottom and each obstacle top, m, used with
+    /// `[[obstacles]]`. Default 0.
+    #[serde(default)]
+    pub clearance: f64,
+}
+
+/// A box-shaped obstacle on the floor (general form, `[[obstacles]]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    /// Left edge of the obstacle, m.
+    pub left: f64,
+    /// Right edge of the obstacle, m (≥ left).
+    pub right: f64,
+    /// Depth of the obstacle top below the rail, m.
+    pub top: f64,
+}
+
+/// Limits of the motion, eqs (30)–(32), plus optional hoist limits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Limits {
+    /// vmax: bound on |ẋ|, m/s. Paper: 0.5.
+    pub trolley_velocity: f64,
+    /// amax: bound on |ẍ|, m/s². Paper: 0.5.
+    pub trolley_acceleration: f64,
+    /// θ1max: bound on |θ1|, degrees. Paper: 2.
+    pub hook_swing_deg: f64,
+    /// θ2max: bound on |θ2|, degrees. Paper: 2.
+    pub payload_swing_deg: f64,
+    /// ω1max: bound on |θ̇1|, degrees/s. Paper: 5.
+    pub hook_swing_rate_deg: f64,
+    /// ω2max: bound on |θ̇2|, degrees/s. Paper: 5.
+    pub payload_swing_rate_deg: f64,
+    /// Optional bound on the rope speed |l̇1|, m/s. Default: none.
+    #[serde(default)]
+    pub hoist_velocity: Option<f64>,
+    /// Optional bound on the rope acceleration |l̈1|, m/s². Default: none.
+    #[serde(default)]
+    pub hoist_acceleration: Option<f64>,
+    /// Optional lower bound on the rope length l1, m. Default: none.
+    #[serde(default)]
+    pub min_rope_length: Option<f64>,
+}
+
+/// How the transport time is searched (Algorithm 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SearchAlgorithm {
+    /// The paper's bisection: halve [T1, T2] until T2 − T1 ≤ δ, return T2.
+    #[default]
+    Bisection,
+    /// ITP (interpolate–truncate–project) bracketing on peak usage − 1: same bracket
+    /// guarantee (T* feasible, T* − δ infeasible under monotonicity), fewer checks.
+    Itp,
+}
+
+/// Time-search settings. Defaults (the paper's): `lower = 0`, `upper = 20`,
+/// `tolerance = 1e-4`, `grid_points = 4001`, `algorithm = "bisection"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Search {
+    /// T1: lower end of the transport-time search, s. Paper: 0.
+    pub lower: f64,
+    /// T2: upper end of the search, s; must itself be feasible. Paper: 20.
+    pub upper: f64,
+    /// δ: width of the final bracket, s. Paper: 1e-4.
+    pub tolerance: f64,
+    /// Number of uniformly spaced points in t/T ∈ [0, 1] at which the constraints are
+    /// checked (plus piece boundaries, plus a refinement around each sampled peak).
+    pub grid_points: usize,
+    /// Bracketing algorithm.
+    pub algorithm: SearchAlgorithm,
+}
+
+impl Default for Search {
+    fn default() -> Self {
+        Self {
+            lower: 0.0,
+            upper: 20.0,
+            tolerance: 1e-4,
+            grid_points: 4001,
+            algorithm: SearchAlgorithm::Bisection,
+        }
+    }
+}
+
+/// Which planner shapes the flat outputs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// The paper's method: x2 is the order-15 smoothstep, T is the only freedom.
+    #[default]
+    Polynomial,
+    /// Free-form x2 (B-spline) optimized by linear programming for each T.
+    Optimal,
+}
+
+impl Method {
+    /// The name used in files, JSON and the CLI.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Polynomial => "polynomial",
+            Method::Optimal => "optimal",
+        }
+    }
+}
+
+/// Planner settings. Defaults: `method = "polynomial"`, `hoist_order = 7` (the paper's).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Planner {
+    /// Which planner.
+    pub method: Method,
+    /// Odd polynomial order 2k+1 of each hoist piece of y2 (eq 44). The paper's 7 is
+    /// only C3 at the obstacle crossing; 15 makes y2 C7, so every map is continuous.
+    pub hoist_order: usize,
+}
+
+impl Default for Planner {
+    fn default() -> Self {
+        Self {
+            method: Method::Polynomial,
+            hoist_order: 7,
+        }
+    }
+}
+
+/// Tracking-controller gains and actuator limits. Defaults: the paper's gains
+/// `kp1 = 200`, `kd1 = 100`, `kp2 = 1000`, `kd2 = 100`, no saturation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Control {
+    /// kp1: trolley position gain, N/m.
+    pub kp1: f64,
+    /// kd1: trolley velocity gain, N·s/m.
+    pub kd1: f64,
+    /// kp2: rope length gain, N/m.
+    pub kp2: f64,
+    /// kd2: rope speed gain, N·s/m.
+    pub kd2: f64,
+    /// Optional actuator saturation |fx| ≤ max_trolley_force, N. Default: none.
+    pub max_trolley_force: Option<f64>,
+    /// Optional actuator saturation |fl| ≤ max_hoist_force, N. Default: none.
+    pub max_hoist_force: Option<f64>,
+}
+
+impl Default for Control {
+    fn default() -> Self {
+        Self {
+            kp1: 200.0,
+            kd1: 100.0,
+            kp2: 1000.0,
+            kd2: 100.0,
+            max_trolley_force: None,
+            max_hoist_force: None,
+        }
+    }
+}
+
+/// A complete planning (and simulation) scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Crane parameters.
+    pub crane: Crane,
+    /// Transport task (start, target, depth, paper-form obstacle).
+    pub task: Task,
+    /// Motion limits.
+    pub limits: Limits,
+    /// Time search.
+    #[serde(default)]
+    pub search: Search,
+    /// Planner choice.
+    #[serde(default)]
+    pub planner: Planner,
+    /// Controller gains for simulation.
+    #[serde(default)]
+    pub control: Control,
+    /// General obstacles (boxes); empty for the paper form.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<Obstacle>,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+impl Scenario {
+    /// The paper's Section IV scenario (Zhang et al. 2021).
+    pub fn paper() -> Self {
+        Self {
+            crane: Crane {
+                trolley_mass: 20.0,
+                hook_mass: 5.0,
+                payload_mass: 1.0,
+                sling_length: 0.4,
+                gravity: 9.8,
+            },
+            task: Task {
+                start: 0.0,
+                target: 1.5,
+                depth: 2.6,
+                obstacle_position: Some(0.6),
+                obstacle_top: Some(0.8),
+                payload_half_height: 0.0,
+                clearance: 0.0,
+            },
+            limits: Limits {
+                trolley_velocity: 0.5,
+                trolley_acceleration: 0.5,
+                hook_swing_deg: 2.0,
+                payload_swing_deg: 2.0,
+                hook_swing_rate_deg: 5.0,
+                payload_swing_rate_deg: 5.0,
+                hoist_velocity: None,
+                hoist_acceleration: None,
+                min_rope_length: None,
+            },
+            search: Search::default(),
+            planner: Planner::default(),
+            control: Control::default(),
+            obstacles: Vec::new(),
+        }
+    }
+
+    /// Parses a TOML scenario (unknown keys are errors). Does not validate.
+    pub fn from_toml_str(text: &str) -> Result<Self> {
+        toml::from_str(text).map_err(|e| Error::Parse {
+            format: "toml",
+            message: e.to_string().trim().replace('\n', " "),
+        })
+    }
+
+    /// Parses a JSON scenario (unknown keys are errors). Does not validate.
+    pub fn from_json_str(text: &str) -> Result<Self> {
+        serde_json::from_str(text).map_err(|e| Error::Parse {
+            format: "json",
+            message: e.to_string(),
+        })
+    }
+
+    /// The scenario as TOML text (optional fields that are unset are left out).
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("a scenario always serializes to TOML")
+    }
+
+    /// The scenario as pretty JSON (unset optional fields are `null`).
+    pub fn to_json_string(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a scenario always serializes to JSON")
+    }
+
+    /// All dotted field paths that [`Scenario::set`] accepts (for help texts).
+    pub fn field_paths(&self) -> Vec<String> {
+        fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<String>) {
+            match v {
+                serde_json::Value::Object(m) => {
+                    for (k, x) in m {
+                        let p = if prefix.is_empty() {
+                            k.clone()
+                        } else {
+                            format!("{prefix}.{k}")
+                        };
+                        walk(&p, x, out);
+                    }
+                }
+                serde_json::Value::Array(a) => {
+                    for (i, x) in a.iter().enumerate() {
+                        walk(&format!("{prefix}.{i}"), x, out);
+                    }
+                }
+                _ => out.push(prefix.to_string()),
+            }
+        }
+        let mut out = Vec::new();
+        walk(
+            "",
+            &serde_json::to_value(self).expect("serializable"),
+            &mut out,
+        );
+        out
+    }
+
+    /// Overrides one field by its dotted path, e.g. `crane.payload_mass` = `"5"`, or
+    /// `obstacles.0.top`. Numbers, `none` (unsets an optional field) and enum names are
+    /// accepted. An unknown path or an unparsable value is an [`Error::Override`].
+    /// Does not validate the result.
+    pub fn set(&mut self, path: &str, value: &str) -> Result<()> {
+        let err = |message: String| Error::Override {
+            path: path.to_string(),
+            message,
+        };
+        let mut root = serde_json::to_value(&*self).expect("serializable");
+        {
+            let mut node = &mut root;
+            for part in path.split('.') {
+                node = match node {
+                    serde_json::Value::Object(m) => m.get_mut(part),
+                    serde_json::Value::Array(a) => {
+                        part.parse::<usize>().ok().and_then(|i| a.get_mut(i))
+                    }
+                    _ => None,
+                }
+                .ok_or_else(|| {
+                    err("unknown scenario field (see `dpcrane scenario` for the fields)".into())
+                })?;
+            }
+            if node.is_object() || node.is_array() {
+                return Err(err("names a section, not a field".into()));
+            }
+            let text = value.trim();
+            let new = if text.eq_ignore_ascii_case("none") || text.eq_ignore_ascii_case("null") {
+                serde_json::Value::Null
+            } else if node.is_string() {
+                serde_json::Value::String(text.to_string())
+            } else if let Ok(i) = text.parse::<i64>() {
+                serde_json::Value::from(i)
+            } else if let Ok(x) = text.parse::<f64>() {
+                match serde_json::Number::from_f64(x) {
+                    Some(n) => serde_json::Value::Number(n),
+                    None => return Err(err(format!("value `{text}` must be a finite number"))),
+                }
+            } else if let Ok(b) = text.parse::<bool>() {
+                serde_json::Value::Bool(b)
+            } else {
+                return Err(err(format!("value `{text}` is not a number")));
+            };
+            *node = new;
+        }
+        let parsed: Scenario = serde_json::from_value(root)
+            .map_err(|e| err(format!("value `{}` is not accepted: {e}", value.trim())))?;
+        *self = parsed;
+        Ok(())
+    }
+
+    /// Runs every validation rule and returns all violations (empty when valid).
+    pub fn violations(&self) -> Vec<Violation> {
+        let mut v = Vec::new();
+        let mut positive = |field: &str, x: f64| {
+            if !(x.is_finite() && x > 0.0) {
+                v.push(Violation::number(field, x, "must be finite and > 0"));
+            }
+        };
+        let c = &self.crane;
+        positive("crane.trolley_mass", c.trolley_mass);
+        positive("crane.hook_mass", c.hook_mass);
+        positive("crane.payload_mass", c.payload_mass);
+        positive("crane.sling_length", c.sling_length);
+        positive("crane.gravity", c.gravity);
+        let l = &self.limits;
+        positive("limits.trolley_velocity", l.trolley_velocity);
+        positive("limits.trolley_acceleration", l.trolley_acceleration);
+        positive("limits.hook_swing_deg", l.hook_swing_deg);
+        positive("limits.payload_swing_deg", l.payload_swing_deg);
+        positive("limits.hook_swing_rate_deg", l.hook_swing_rate_deg);
+        positive("limits.payload_swing_rate_deg", l.payload_swing_rate_deg);
+        if let Some(x) = l.hoist_velocity {
+            positive("limits.hoist_velocity", x);
+        }
+        if let Some(x) = l.hoist_acceleration {
+            positive("limits.hoist_acceleration", x);
+        }
+        if let Some(x) = l.min_rope_length {
+            positive("limits.min_rope_length", x);
+        }
+        let ctl = &self.control;
+        if let Some(x) = ctl.max_trolley_force {
+            positive("control.max_trolley_force", x);
+        }
+        if let Some(x) = ctl.max_hoist_force {
+            positive("control.max_hoist_force", x);
+        }
+        for (name, g) in [
+            ("control.kp1", ctl.kp1),
+            ("control.kd1", ctl.kd1),
+            ("control.kp2", ctl.kp2),
+            ("control.kd2", ctl.kd2),
+        ] {
+            if !(g.is_finite() && g >= 0.0) {
+                v.push(Violation::number(name, g, "must be finite and >= 0"));
+            }
+        }
+
+        let t = &self.task;
+        let mut finite = |field: &str, x: f64| {
+            if !x.is_finite() {
+                v.push(Violation::number(field, x, "must be finite"));
+                false
+            } else {
+                true
+            }
+        };
+        let ok_start = finite("task.start", t.start);
+        let ok_target = finite("task.target", t.target);
+        let ok_depth = finite("task.depth", t.depth);
+        if ok_start && ok_target && t.start == t.target {
+            v.push(Violation::number(
+                "task.target",
+                t.target,
+                "must differ from task.start",
+            ));
+        }
+        let l2 = c.sling_length;
+        let l2_ok = l2.is_finite() && l2 > 0.0;
+        if ok_depth && l2_ok && t.depth <= l2 {
+            v.push(Violation::number(
+                "task.depth",
+                t.depth,
+                format!("must be > crane.sling_length = {l2} (rope length depth − sling_length must stay > 0)"),
+            ));
+        }
+        if let (Some(minr), true, true) = (l.min_rope_length, ok_depth, l2_ok) {
+            if minr.is_finite() && t.depth - l2 < minr {
+                v.push(Violation::number(
+                    "task.depth",
+                    t.depth,
+                    format!("rope length at rest depth − sling_length = {} is below limits.min_rope_length = {minr}", t.depth - l2),
+                ));
+            }
+        }
+        for (field, x) in [
+            ("task.payload_half_height", t.payload_half_height),
+            ("task.clearance", t.clearance),
+        ] {
+            if !(x.is_finite() && x >= 0.0) {
+                v.push(Violation::number(field, x, "must be finite and >= 0"));
+            }
+        }
+        match (t.obstacle_position, t.obstacle_top) {
+            (Some(_), None) => v.push(Violation {
+                field: "task.obstacle_top".into(),
+                value: "missing".into(),
+                rule: "must be given together with task.obstacle_position".into(),
+            }),
+            (None, Some(_)) => v.push(Violation {
+                field: "task.obstacle_position".into(),
+                value: "missing".into(),
+                rule: "must be given together with task.obstacle_top".into(),
+            }),
+            (Some(xb), Some(lb)) => {
+                if !self.obstacles.is_empty() {
+                    v.push(Violation::number(
+                        "task.obstacle_position",
+                        xb,
+                        "give either the paper form (task.obstacle_position/obstacle_top) or [[obstacles]], not both",
+                    ));
+                }
+                let (lo, hi) = (t.start.min(t.target), t.start.max(t.target));
+                if !(xb.is_finite() && xb > lo && xb < hi) {
+                    v.push(Violation::number(
+                        "task.obstacle_position",
+                        xb,
+                        format!(
+                            "must lie strictly between task.start = {} and task.target = {}",
+                            t.start, t.target
+                        ),
+                    ));
+                }
+                if !lb.is_finite() {
+                    v.push(Violation::number("task.obstacle_top", lb, "must be finite"));
+                } else {
+                    if ok_depth && lb >= t.depth {
+                        v.push(Violation::number(
+                            "task.obstacle_top",
+                            lb,
+                            format!("must be above (less deep than) task.depth = {}", t.depth),
+                        ));
+                    }
+                    if l2_ok && lb <= l2 {
+                        v.push(Violation::number(
+                            "task.obstacle_top",
+                            lb,
+                            format!("must be > crane.sling_length = {l2}: the rope length obstacle_top − sling_length would vanish"),
+                        ));
+                    }
+                    if let Some(minr) = l.min_rope_length {
+                        if minr.is_finite() && l2_ok && lb - l2 < minr {
+                            v.push(Violation::number(
+                                "task.obstacle_top",
+                                lb,
+                                format!("rope length over the obstacle obstacle_top − sling_length = {} is below limits.min_rope_length = {minr}", lb - l2),
+                            ));
+                        }
+                    }
+                }
+            }
+            (None, None) => {}
+        }
+        crate::hoist::validate_obstacles(self, &mut v);
+
+        let s = &self.search;
+        if !(s.lower.is_finite() && s.lower >= 0.0) {
+            v.push(Violation::number(
+                "search.lower",
+                s.lower,
+                "must be finite and >= 0",
+            ));
+        }
+        if !(s.upper.is_finite() && s.upper > 0.0) {
+            v.push(Violation::number(
+                "search.upper",
+                s.upper,
+                "must be finite and > 0",
+            ));
+        } else if s.lower.is_finite() && s.lower >= s.upper {
+            v.push(Violation::number(
+                "search.lower",
+                s.lower,
+                format!("must be < search.upper = {}", s.upper),
+            ));
+        }
+        if !(s.tolerance.is_finite() && s.tolerance > 0.0) {
+            v.push(Violation::number(
+                "search.tolerance",
+                s.tolerance,
+                "must be finite and > 0",
+            ));
+        } else if s.upper.is_finite() && s.tolerance < s.upper * 1e-14 {
+            v.push(Violation::number(
+                "search.tolerance",
+                s.tolerance,
+                format!(
+                    "must be >= 1e-14 × search.upper = {} (below double precision)",
+                    s.upper * 1e-14
+                ),
+            ));
+        }
+        if !(3..=10_000_000).contains(&s.grid_points) {
+            v.push(Violation::number(
+                "search.grid_points",
+                s.grid_points as f64,
+                "must be in 3..=10000000",
+            ));
+        }
+        let ho = self.planner.hoist_order;
+        if ho.is_multiple_of(2) || !(3..=31).contains(&ho) {
+            v.push(Violation::number(
+                "planner.hoist_order",
+                ho as f64,
+                "must be odd and in 3..=31",
+            ));
+        }
+        v
+    }
+
+    /// Validates the scenario: `Ok(())` or [`Error::Invalid`] listing every violation.
+    pub fn validate(&self) -> Result<()> {
+        let v = self.violations();
+        if v.is_empty() {
+            Ok(())
+        } else {
+            Err(Error::Invalid(v))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_is_valid_and_round_trips() {
+        let s = Scenario::paper();
+        s.validate().unwrap();
+        let t = s.to_toml_string();
+        assert_eq!(Scenario::from_toml_str(&t).unwrap(), s);
+        let j = s.to_json_string();
+        assert_eq!(Scenario::from_json_str(&j).unwrap(), s);
+    }
+
+    #[test]
+    fn unknown_keys_are_rejected_by_name() {
+        let t = Scenario::paper()
+            .to_toml_string()
+            .replace("payload_mass", "payload_mas");
+        let e = Scenario::from_toml_str(&t).unwrap_err().to_string();
+        assert!(e.contains("payload_mas"), "{e}");
+    }
+
+    #[test]
+    fn set_overrides_and_rejects_unknown_paths() {
+        let mut s = Scenario::paper();
+        s.set("crane.payload_mass", "5").unwrap();
+        assert_eq!(s.crane.payload_mass, 5.0);
+        s.set("limits.hoist_velocity", "1.5").unwrap();
+        assert_eq!(s.limits.hoist_velocity, Some(1.5));
+        s.set("limits.hoist_velocity", "none").unwrap();
+        assert_eq!(s.limits.hoist_velocity, None);
+        s.set("search.algorithm", "itp").unwrap();
+        assert_eq!(s.search.algorithm, SearchAlgorithm::Itp);
+        let e = s.set("crane.payload_mas", "5").unwrap_err().to_string();
+        assert!(
+            e.contains("crane.payload_mas") && e.contains("unknown"),
+            "{e}"
+        );
+        let e = s
+            .set("crane.payload_mass", "heavy")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("heavy"), "{e}");
+        let e = s.set("search.grid_points", "2.5").unwrap_err().to_string();
+        assert!(e.contains("search.grid_points"), "{e}");
+        let e = s.set("crane.payload_mass", "nan").unwrap_err().to_string();
+        assert!(e.contains("finite"), "{e}");
+    }
+
+    fn messages(s: &Scenario) -> String {
+        s.violations()
+            .iter()
+            .map(|v| v.to_string())
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
+    #[test]
+    fn every_rule_names_field_value_and_rule() {
+        let cases: Vec<(&str, &str, &str)> = vec![
+            (
+                "crane.payload_mass",
+                "-1",
+                "crane.payload_mass = -1: must be finite and > 0",
+            ),
+            (
+                "crane.hook_mass",
+                "0",
+                "crane.hook_mass = 0: must be finite and > 0",
+            ),
+            (
+                "limits.trolley_velocity",
+                "0",
+                "limits.trolley_velocity = 0: must be finite and > 0",
+            ),
+            (
+                "task.obstacle_position",
+                "1.5",
+                "task.obstacle_position = 1.5: must lie strictly between",
+            ),
+            (
+                "task.obstacle_position",
+                "-0.1",
+                "task.obstacle_position = -0.1: must lie strictly between",
+            ),
+            (
+                "task.obstacle_top",
+                "2.6",
+                "task.obstacle_top = 2.6: must be above",
+            ),
+            (
+                "task.obstacle_top",
+                "0.4",
+                "task.obstacle_top = 0.4: must be > crane.sling_length",
+            ),
+            (
+                "search.lower",
+                "20",
+                "search.lower = 20: must be < search.upper",
+            ),
+            (
+                "search.tolerance",
+                "0",
+                "search.tolerance = 0: must be finite and > 0",
+            ),
+            (
+                "search.tolerance",
+                "-1",
+                "search.tolerance = -1: must be finite and > 0",
+            ),
+            (
+                "planner.hoist_order",
+                "8",
+                "planner.hoist_order = 8: must be odd",
+            ),
+        ];
+        for (path, value, expect) in cases {
+            let mut s = Scenario::paper();
+            s.set(path, value).unwrap();
+            let m = messages(&s);
+            assert!(m.contains(expect), "{path}={value}: {m}");
+            assert!(s
+                .validate()
+                .unwrap_err()
+                .to_string()
+                .starts_with("invalid scenario: "));
+        }
+    }
+
+    #[test]
+    fn non_finite_values_are_rejected() {
+        let mut s = Scenario::paper();
+        s.crane.payload_mass = f64::NAN;
+        s.limits.payload_swing_deg = f64::INFINITY;
+        s.search.upper = f64::NEG_INFINITY;
+        let m = messages(&s);
+        assert!(m.contains("crane.payload_mass = NaN"), "{m}");
+        assert!(m.contains("limits.payload_swing_deg = inf"), "{m}");
+        assert!(m.contains("search.upper = -inf"), "{m}");
+    }
+
+    #[test]
+    fn all_violations_are_collected() {
+        let mut s = Scenario::paper();
+        s.crane.payload_mass = -1.0;
+        s.crane.trolley_mass = 0.0;
+        s.search.tolerance = 0.0;
+        assert_eq!(s.violations().len(), 3);
+    }
+}

@@ -1,0 +1,1 @@
+//! Umbrella package holding the workspace integration tests and benchmarks.
