@@ -37,11 +37,13 @@ pub mod jet;
 pub mod plan;
 pub mod scenario;
 pub mod search;
+pub mod simulate;
 
 pub use constraints::{ConstraintKind, Usage};
 pub use error::{Error, InfeasibleReason, Result, Violation};
 pub use plan::{Plan, PlanReport, Reference};
 pub use scenario::{Method, Scenario};
+pub use simulate::{simulate, Controller, SimOptions, Simulation};
 
 /// Plans a scenario with the method it names (`planner.method`). Validates first.
 pub fn plan(scenario: &Scenario) -> Result<Plan> {
