@@ -38,6 +38,7 @@ pub mod plan;
 pub mod scenario;
 pub mod search;
 pub mod simulate;
+pub mod sweep;
 
 pub use constraints::{ConstraintKind, Usage};
 pub use error::{Error, InfeasibleReason, Result, Violation};

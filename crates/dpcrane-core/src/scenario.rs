@@ -388,6 +388,89 @@ impl Scenario {
         Ok(())
     }
 
+    /// Sets a numeric field by its dotted path without a text round trip (the fast path
+    /// of sweeps); any other path falls back to [`Scenario::set`]. Non-finite values are
+    /// stored as given so that validation reports them by name.
+    pub fn set_number(&mut self, path: &str, v: f64) -> Result<()> {
+        let slot: Option<&mut f64> = match path {
+            "crane.trolley_mass" => Some(&mut self.crane.trolley_mass),
+            "crane.hook_mass" => Some(&mut self.crane.hook_mass),
+            "crane.payload_mass" => Some(&mut self.crane.payload_mass),
+            "crane.sling_length" => Some(&mut self.crane.sling_length),
+            "crane.gravity" => Some(&mut self.crane.gravity),
+            "task.start" => Some(&mut self.task.start),
+            "task.target" => Some(&mut self.task.target),
+            "task.depth" => Some(&mut self.task.depth),
+            "task.payload_half_height" => Some(&mut self.task.payload_half_height),
+            "task.clearance" => Some(&mut self.task.clearance),
+            "limits.trolley_velocity" => Some(&mut self.limits.trolley_velocity),
+            "limits.trolley_acceleration" => Some(&mut self.limits.trolley_acceleration),
+            "limits.hook_swing_deg" => Some(&mut self.limits.hook_swing_deg),
+            "limits.payload_swing_deg" => Some(&mut self.limits.payload_swing_deg),
+            "limits.hook_swing_rate_deg" => Some(&mut self.limits.hook_swing_rate_deg),
+            "limits.payload_swing_rate_deg" => Some(&mut self.limits.payload_swing_rate_deg),
+            "search.lower" => Some(&mut self.search.lower),
+            "search.upper" => Some(&mut self.search.upper),
+            "search.tolerance" => Some(&mut self.search.tolerance),
+            "control.kp1" => Some(&mut self.control.kp1),
+            "control.kd1" => Some(&mut self.control.kd1),
+            "control.kp2" => Some(&mut self.control.kp2),
+            "control.kd2" => Some(&mut self.control.kd2),
+            _ => None,
+        };
+        if let Some(slot) = slot {
+            *slot = v;
+            return Ok(());
+        }
+        let opt: Option<&mut Option<f64>> = match path {
+            "task.obstacle_position" => Some(&mut self.task.obstacle_position),
+            "task.obstacle_top" => Some(&mut self.task.obstacle_top),
+            "limits.hoist_velocity" => Some(&mut self.limits.hoist_velocity),
+            "limits.hoist_acceleration" => Some(&mut self.limits.hoist_acceleration),
+            "limits.min_rope_length" => Some(&mut self.limits.min_rope_length),
+            "control.max_trolley_force" => Some(&mut self.control.max_trolley_force),
+            "control.max_hoist_force" => Some(&mut self.control.max_hoist_force),
+            _ => None,
+        };
+        if let Some(slot) = opt {
+            *slot = Some(v);
+            return Ok(());
+        }
+        if let Some(rest) = path.strip_prefix("obstacles.") {
+            if let Some((i, field)) = rest.split_once('.') {
+                if let (Ok(i), true) = (i.parse::<usize>(), i.chars().all(|c| c.is_ascii_digit())) {
+                    if let Some(o) = self.obstacles.get_mut(i) {
+                        let slot = match field {
+                            "left" => Some(&mut o.left),
+                            "right" => Some(&mut o.right),
+                            "top" => Some(&mut o.top),
+                            _ => None,
+                        };
+                        if let Some(slot) = slot {
+                            *slot = v;
+                            return Ok(());
+                        }
+                    }
+                }
+            }
+        }
+        if !v.is_finite() {
+            return Err(Error::Override {
+                path: path.to_string(),
+                message: format!(
+                    "value `{}` must be a finite number",
+                    crate::error::format_value(v)
+                ),
+            });
+        }
+        let text = if v.fract() == 0.0 && v.abs() < 1e15 {
+            format!("{}", v as i64)
+        } else {
+            format!("{v}")
+        };
+        self.set(path, &text)
+    }
+
     /// Runs every validation rule and returns all violations (empty when valid).
     pub fn violations(&self) -> Vec<Violation> {
         let mut v = Vec::new();
@@ -737,6 +820,27 @@ mod tests {
                 .to_string()
                 .starts_with("invalid scenario: "));
         }
+    }
+
+    #[test]
+    fn set_number_agrees_with_set_for_every_numeric_path() {
+        let base = Scenario::paper();
+        for path in base.field_paths() {
+            let mut a = base.clone();
+            let mut b = base.clone();
+            let ra = a.set_number(&path, 3.0);
+            let rb = b.set(&path, "3");
+            assert_eq!(ra.is_ok(), rb.is_ok(), "{path}");
+            assert_eq!(a, b, "{path}");
+        }
+        let mut s = base.clone();
+        assert!(s.set_number("crane.nope", 1.0).is_err());
+        s.set_number("crane.payload_mass", f64::NAN).unwrap();
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("crane.payload_mass = NaN"));
     }
 
     #[test]

@@ -306,7 +306,7 @@ pub fn simulate(scenario: &Scenario, plan: &Plan, opts: &SimOptions) -> Result<S
     ];
     let ctl = opts.controller;
     let record = opts.record_every;
-    let mut rows = Vec::with_capacity(if record > 0 { steps / record + 2 } else { 0 });
+    let mut rows = Vec::with_capacity(steps.checked_div(record).map_or(0, |n| n + 2));
     let mut acc = metrics::Accumulator::new(scenario, tt);
     let deg = 180.0 / std::f64::consts::PI;
     for n in 0..=steps {
