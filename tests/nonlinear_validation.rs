@@ -83,7 +83,7 @@ fn planned_identities_hold_along_the_plan() {
     // x2 = x + l1 θ1 + l2 θ2 (11) and y2 = l1 + l2 (12), at every sample.
     let s = Scenario::paper();
     let p = plan(&s).unwrap();
-    for t in p.sample_times(0.01) {
+    for t in p.sample_times(0.01).unwrap() {
         let st = p.state(t);
         let x2 = st.x[0] + st.l1[0] * st.theta1[0] + s.crane.sling_length * st.theta2[0];
         assert!((x2 - st.x2[0]).abs() < 1e-12, "t={t}");

@@ -13,9 +13,8 @@
 //! once ([`Grid::new`]) and each feasibility check only runs the short jet recurrences
 //! below for one value of G, eight grid points at a time (the loops vectorize).
 //!
-//! **Peaks between samples.** Each check records, for every quantity and every block of
-//! 128 grid points, the sampled maximum. Every block maximum within 0.1 % of the global
-//! one is refined: the quantity is evaluated exactly (fresh basis jets) at the vertex of
+//! **Peaks between samples.** Each check keeps every sampled value; every sampled local
+//! maximum within 0.1 % of the sampled peak is refined: the quantity is evaluated exactly (fresh basis jets) at the vertex of
 //! the parabola through the sample and its two neighbours, and the larger value counts.
 //! Piece boundaries of the hoist profile are grid points evaluated from both sides.
 
@@ -202,6 +201,8 @@ pub enum X2Profile {
         /// The smoothstep (order 15 for the paper).
         basis: Smoothstep,
     },
+    /// x2 = a clamped B-spline in τ (the optimal planner's free-form profile).
+    Spline(crate::basis::bspline::BSplineCurve),
 }
 
 impl X2Profile {
@@ -214,6 +215,7 @@ impl X2Profile {
                 distance,
                 basis,
             } => basis.jet::<N>(tau).scale(*distance).add_constant(*start),
+            X2Profile::Spline(curve) => curve.jet::<N>(tau),
         }
     }
 
@@ -225,6 +227,7 @@ impl X2Profile {
                 distance,
                 basis,
             } => basis.inverse((x - start) / distance),
+            X2Profile::Spline(curve) => curve.crossing(x),
         }
     }
 }
@@ -246,11 +249,24 @@ impl FlatProfile {
     }
 }
 
-const LANES: usize = 8;
-const BLOCK: usize = 128;
+const LANES: usize = 16;
+/// Chunks of LANES points per block maximum.
+const BLOCK_CHUNKS: usize = 4;
 const NQ: usize = 6;
 /// Blocks whose sampled maximum is within this fraction of the global one are refined.
 const REFINE_BAND: f64 = 1e-3;
+
+thread_local! {
+    /// Per-thread scratch for the sampled quantities of one check (reused, no allocation
+    /// per check after the first).
+    static SCRATCH: std::cell::RefCell<Scratch> = const { std::cell::RefCell::new(Scratch { values: Vec::new(), chunk_max: Vec::new() }) };
+}
+
+/// Reusable buffers of one check: every sampled value, and the maximum of each block.
+struct Scratch {
+    values: Vec<f64>,
+    chunk_max: Vec<f64>,
+}
 
 /// Per grid point, the τ-quantities the kernel needs (structure of arrays, padded to a
 /// multiple of [`LANES`]).
@@ -267,8 +283,8 @@ struct Columns {
 }
 
 impl Columns {
-    fn with_len(n: usize) -> Self {
-        let v = || vec![0.0; n];
+    fn with_capacity(n: usize) -> Self {
+        let v = || Vec::with_capacity(n);
         Self {
             xdd: [v(), v(), v(), v(), v()],
             ydd: [v(), v(), v(), v(), v()],
@@ -277,21 +293,122 @@ impl Columns {
         }
     }
 
+    /// Appends LANES points from lane-major τ-jets of X and Y (coefficients 0…6).
     #[inline(always)]
-    fn fill(&mut self, i: usize, x: &Jet<7>, y: &Jet<7>, l2: f64) {
-        let p = PointInputs::new(x, y, l2);
+    fn extend_lanes(&mut self, x: &[[f64; LANES]; 7], y: &[[f64; LANES]; 7], l2: f64) {
         for k in 0..5 {
-            self.xdd[k][i] = p.xdd[k];
-            self.ydd[k][i] = p.ydd[k];
+            // Taylor coefficient k of f″ is (k+1)(k+2) f_{k+2}.
+            let f = ((k + 1) * (k + 2)) as f64;
+            let mut a = [0.0; LANES];
+            let mut b = [0.0; LANES];
+            for l in 0..LANES {
+                a[l] = f * x[k + 2][l];
+                b[l] = f * y[k + 2][l];
+            }
+            self.xdd[k].extend_from_slice(&a);
+            self.ydd[k].extend_from_slice(&b);
         }
-        self.x12[0][i] = p.x12[0];
-        self.x12[1][i] = p.x12[1];
-        for k in 0..3 {
-            self.l1[k][i] = p.l1[k];
+        self.x12[0].extend_from_slice(&x[1]);
+        self.x12[1].extend_from_slice(&x[2]);
+        let mut l1 = y[0];
+        for v in l1.iter_mut() {
+            *v -= l2;
         }
+        self.l1[0].extend_from_slice(&l1);
+        self.l1[1].extend_from_slice(&y[1]);
+        self.l1[2].extend_from_slice(&y[2]);
+    }
+
+    /// The six quantities at the [`LANES`] points from `base` (a multiple of LANES within
+    /// the padded length): one bounds check per column, then the recurrences of
+    /// [`point_quantities`] lane-wise on fixed-size arrays (they compile to vector FMAs).
+    #[inline(always)]
+    fn lane_quantities(&self, base: usize, big_g: f64, c: f64, l2: f64) -> [[f64; LANES]; NQ] {
+        #[inline(always)]
+        fn lane(v: &[f64], base: usize) -> &[f64; LANES] {
+            <&[f64; LANES]>::try_from(&v[base..base + LANES])
+                .expect("columns are padded to whole lanes")
+        }
+        // Lane-wise map: a plain indexed loop over a fixed-size array (vectorizes;
+        // `std::array::from_fn` did not).
+        macro_rules! vmap {
+            (|$l:ident| $e:expr) => {{
+                let mut o = [0.0f64; LANES];
+                for $l in 0..LANES {
+                    o[$l] = $e;
+                }
+                o
+            }};
+        }
+        let [x0, x1, x2, x3, x4] = [
+            lane(&self.xdd[0], base),
+            lane(&self.xdd[1], base),
+            lane(&self.xdd[2], base),
+            lane(&self.xdd[3], base),
+            lane(&self.xdd[4], base),
+        ];
+        let [y0, y1, y2, y3, y4] = [
+            lane(&self.ydd[0], base),
+            lane(&self.ydd[1], base),
+            lane(&self.ydd[2], base),
+            lane(&self.ydd[3], base),
+            lane(&self.ydd[4], base),
+        ];
+        let (xa, xb) = (lane(&self.x12[0], base), lane(&self.x12[1], base));
+        let (la, lb, lc) = (
+            lane(&self.l1[0], base),
+            lane(&self.l1[1], base),
+            lane(&self.l1[2], base),
+        );
+        // Same recurrences as `point_quantities` (which the tests compare against).
+        let r = vmap!(|l| 1.0 / (y0[l] - big_g));
+        let p1 = vmap!(|l| -r[l] * (y1[l] * r[l]));
+        let p2 = vmap!(|l| -r[l] * y1[l].mul_add(p1[l], y2[l] * r[l]));
+        let p3 = vmap!(|l| -r[l] * y1[l].mul_add(p2[l], y2[l].mul_add(p1[l], y3[l] * r[l])));
+        let p4 = vmap!(|l| -r[l]
+            * y1[l].mul_add(
+                p3[l],
+                y2[l].mul_add(p2[l], y3[l].mul_add(p1[l], y4[l] * r[l]))
+            ));
+        let t20 = vmap!(|l| x0[l] * r[l]);
+        let t21 = vmap!(|l| x0[l].mul_add(p1[l], x1[l] * r[l]));
+        let t22 = vmap!(|l| x0[l].mul_add(p2[l], x1[l].mul_add(p1[l], x2[l] * r[l])));
+        let t23 = vmap!(|l| x0[l].mul_add(
+            p3[l],
+            x1[l].mul_add(p2[l], x2[l].mul_add(p1[l], x3[l] * r[l]))
+        ));
+        let t24 = vmap!(|l| x0[l].mul_add(
+            p4[l],
+            x1[l].mul_add(
+                p3[l],
+                x2[l].mul_add(p2[l], x3[l].mul_add(p1[l], x4[l] * r[l]))
+            )
+        ));
+        let u0 = vmap!(|l| 2.0 * t22[l] * r[l]);
+        let u1 = vmap!(|l| (2.0 * t22[l]).mul_add(p1[l], 6.0 * t23[l] * r[l]));
+        let u2 =
+            vmap!(|l| (2.0 * t22[l])
+                .mul_add(p2[l], (6.0 * t23[l]).mul_add(p1[l], 12.0 * t24[l] * r[l])));
+        let t10 = vmap!(|l| (-c).mul_add(u0[l], t20[l]));
+        let t11 = vmap!(|l| (-c).mul_add(u1[l], t21[l]));
+        let t12 = vmap!(|l| (-c).mul_add(u2[l], t22[l]));
+        let v1 = vmap!(|l| (-l2).mul_add(t21[l], xa[l] - la[l].mul_add(t11[l], lb[l] * t10[l])));
+        let v2 = vmap!(|l| (-l2).mul_add(
+            t22[l],
+            xb[l] - la[l].mul_add(t12[l], lb[l].mul_add(t11[l], lc[l] * t10[l]))
+        ));
+        [
+            vmap!(|l| t20[l].abs()),
+            vmap!(|l| t21[l].abs()),
+            vmap!(|l| t10[l].abs()),
+            vmap!(|l| t11[l].abs()),
+            vmap!(|l| v1[l].abs()),
+            vmap!(|l| (2.0 * v2[l]).abs()),
+        ]
     }
 
     #[inline(always)]
+    #[allow(dead_code)]
     fn get(&self, i: usize) -> PointInputs {
         PointInputs {
             xdd: [
@@ -361,32 +478,41 @@ fn point_quantities(
     c: f64,
     l2: f64,
 ) -> [f64; NQ] {
-    // den = Y″ − G; th2 = X″ / den (jet quotient, orders 0…4) — eq (22) in τ.
+    // ρ = 1/(Y″ − G) as a jet (orders 0…4): ρ_k = −ρ₀ Σ_{i=1}^{k} d_i ρ_{k−i}, d = Y″ − G.
+    // Then θ2 = X″·ρ (22) and θ2″/(Y″ − G) = θ2″·ρ (21) are plain Cauchy products, whose
+    // terms are independent (short dependency chains, fused multiply-adds).
     let r = 1.0 / (ydd[0] - big_g);
-    let mut t2 = [0.0; 5];
-    t2[0] = xdd[0] * r;
-    t2[1] = (xdd[1] - ydd[1] * t2[0]) * r;
-    t2[2] = (xdd[2] - ydd[1] * t2[1] - ydd[2] * t2[0]) * r;
-    t2[3] = (xdd[3] - ydd[1] * t2[2] - ydd[2] * t2[1] - ydd[3] * t2[0]) * r;
-    t2[4] = (xdd[4] - ydd[1] * t2[3] - ydd[2] * t2[2] - ydd[3] * t2[1] - ydd[4] * t2[0]) * r;
-    // θ2″ (orders 0…2) and u = θ2″ / den — eq (21).
-    let a0 = 2.0 * t2[2];
-    let a1 = 6.0 * t2[3];
-    let a2 = 12.0 * t2[4];
+    let nr = -r;
+    let p1 = nr * (ydd[1] * r);
+    let p2 = nr * ydd[1].mul_add(p1, ydd[2] * r);
+    let p3 = nr * ydd[1].mul_add(p2, ydd[2].mul_add(p1, ydd[3] * r));
+    let p4 = nr * ydd[1].mul_add(p3, ydd[2].mul_add(p2, ydd[3].mul_add(p1, ydd[4] * r)));
+    let t20 = xdd[0] * r;
+    let t21 = xdd[0].mul_add(p1, xdd[1] * r);
+    let t22 = xdd[0].mul_add(p2, xdd[1].mul_add(p1, xdd[2] * r));
+    let t23 = xdd[0].mul_add(p3, xdd[1].mul_add(p2, xdd[2].mul_add(p1, xdd[3] * r)));
+    let t24 = xdd[0].mul_add(
+        p4,
+        xdd[1].mul_add(p3, xdd[2].mul_add(p2, xdd[3].mul_add(p1, xdd[4] * r))),
+    );
+    // θ2″ Taylor coefficients 0…2 are 2 t22, 6 t23, 12 t24; u = θ2″ ρ.
+    let (a0, a1, a2) = (2.0 * t22, 6.0 * t23, 12.0 * t24);
     let u0 = a0 * r;
-    let u1 = (a1 - ydd[1] * u0) * r;
-    let u2 = (a2 - ydd[1] * u1 - ydd[2] * u0) * r;
-    let t1 = [t2[0] - c * u0, t2[1] - c * u1, t2[2] - c * u2];
+    let u1 = a0.mul_add(p1, a1 * r);
+    let u2 = a0.mul_add(p2, a1.mul_add(p1, a2 * r));
+    let t10 = (-c).mul_add(u0, t20);
+    let t11 = (-c).mul_add(u1, t21);
+    let t12 = (-c).mul_add(u2, t22);
     // x = X − l1 θ1 − l2 θ2 — eq (11); only orders 1, 2 are constrained.
-    let p1 = l1[0] * t1[1] + l1[1] * t1[0];
-    let p2 = l1[0] * t1[2] + l1[1] * t1[1] + l1[2] * t1[0];
-    let x1 = x12[0] - p1 - l2 * t2[1];
-    let x2 = x12[1] - p2 - l2 * t2[2];
+    let q1 = l1[0].mul_add(t11, l1[1] * t10);
+    let q2 = l1[0].mul_add(t12, l1[1].mul_add(t11, l1[2] * t10));
+    let x1 = (-l2).mul_add(t21, x12[0] - q1);
+    let x2 = (-l2).mul_add(t22, x12[1] - q2);
     [
-        t2[0].abs(),
-        t2[1].abs(),
-        t1[0].abs(),
-        t1[1].abs(),
+        t20.abs(),
+        t21.abs(),
+        t10.abs(),
+        t11.abs(),
         x1.abs(),
         (2.0 * x2).abs(),
     ]
@@ -444,8 +570,10 @@ pub struct Grid {
     hoist_peaks: [(f64, f64); 3],
 }
 
-fn uniform_cache(n: usize, k: usize) -> Arc<Vec<Jet<7>>> {
-    type Cache = Mutex<Vec<((usize, usize), Arc<Vec<Jet<7>>>)>>;
+/// Taylor coefficients 0…6 of the smoothstep of order 2k+1 on the uniform grid of n
+/// points, column-major (`[k][i]`). Scenario-independent, so computed once per (n, k).
+fn uniform_cache(n: usize, k: usize) -> Arc<[Vec<f64>; 7]> {
+    type Cache = Mutex<Vec<((usize, usize), Arc<[Vec<f64>; 7]>)>>;
     static CACHE: OnceLock<Cache> = OnceLock::new();
     let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
     if let Ok(c) = cache.lock() {
@@ -454,11 +582,14 @@ fn uniform_cache(n: usize, k: usize) -> Arc<Vec<Jet<7>>> {
         }
     }
     let s = Smoothstep::new(k);
-    let v: Arc<Vec<Jet<7>>> = Arc::new(
-        (0..n)
-            .map(|i| s.jet::<7>(i as f64 / (n - 1) as f64))
-            .collect(),
-    );
+    let mut cols: [Vec<f64>; 7] = Default::default();
+    for i in 0..n {
+        let j = s.jet::<7>(i as f64 / (n - 1) as f64);
+        for (c, v) in cols.iter_mut().zip(j.0) {
+            c.push(v);
+        }
+    }
+    let v = Arc::new(cols);
     if let Ok(mut c) = cache.lock() {
         if c.len() > 16 {
             c.remove(0);
@@ -478,52 +609,82 @@ impl Grid {
         let breaks = profile.y2.breakpoints();
         let total = npts + 2 * breaks.len();
         let padded = total.div_ceil(LANES) * LANES;
+        // Uniform points with both sides of every breakpoint merged in, in τ order; a
+        // breakpoint on a uniform point contributes only its left side.
         let mut taus = Vec::with_capacity(padded);
         let mut right_side = Vec::with_capacity(padded);
-        for i in 0..npts {
-            taus.push(i as f64 / (npts - 1) as f64);
+        let mut uniform = Vec::with_capacity(padded);
+        let mut bi = 0;
+        for j in 0..npts {
+            let tau = j as f64 / (npts - 1) as f64;
+            while bi < breaks.len() && breaks[bi] <= tau {
+                taus.push(breaks[bi]);
+                right_side.push(false);
+                uniform.push(None);
+                if breaks[bi] < tau {
+                    taus.push(breaks[bi]);
+                    right_side.push(true);
+                    uniform.push(None);
+                }
+                bi += 1;
+            }
+            taus.push(tau);
             right_side.push(true);
+            uniform.push(Some(j));
         }
-        for &b in &breaks {
-            taus.push(b);
-            right_side.push(false);
-            taus.push(b);
-            right_side.push(true);
-        }
-        // Sort by τ so neighbours on the grid are neighbours in time (stable: left side first).
-        let mut idx: Vec<usize> = (0..taus.len()).collect();
-        idx.sort_by(|&a, &b| {
-            taus[a]
-                .total_cmp(&taus[b])
-                .then(right_side[a].cmp(&right_side[b]))
-        });
-        let taus_sorted: Vec<f64> = idx.iter().map(|&i| taus[i]).collect();
-        let sides_sorted: Vec<bool> = idx.iter().map(|&i| right_side[i]).collect();
-        let (mut taus, mut right_side) = (taus_sorted, sides_sorted);
+        let total = taus.len();
+        let padded = total.div_ceil(LANES) * LANES;
         while taus.len() < padded {
             taus.push(1.0);
             right_side.push(true);
+            uniform.push(None);
         }
-        let mut cols = Columns::with_len(padded);
+        let mut cols = Columns::with_capacity(padded);
+        // The x2 smoothstep on the uniform grid does not depend on the scenario: cached.
         let cached = match &profile.x2 {
-            X2Profile::Polynomial { basis, .. } if breaks.is_empty() => {
-                Some(uniform_cache(npts, basis.k()))
-            }
+            X2Profile::Polynomial { basis, .. } => Some(uniform_cache(npts, basis.k())),
+            #[allow(unreachable_patterns)]
             _ => None,
         };
-        for i in 0..padded {
-            let tau = taus[i];
-            let x: Jet<7> = match (&cached, &profile.x2) {
+        for base in (0..padded).step_by(LANES) {
+            let t: &[f64; LANES] = taus[base..base + LANES].try_into().expect("padded");
+            let side: &[bool; LANES] = right_side[base..base + LANES].try_into().expect("padded");
+            let y = profile.y2.jets_lanes::<LANES>(t, side);
+            let mut x = [[0.0f64; LANES]; 7];
+            match (&cached, &profile.x2) {
                 (
                     Some(cache),
                     X2Profile::Polynomial {
                         start, distance, ..
                     },
-                ) if i < npts => cache[i].scale(*distance).add_constant(*start),
-                _ => profile.x2.jet::<7>(tau),
-            };
-            let y: Jet<7> = profile.y2.jet_side::<7>(tau, right_side[i]);
-            cols.fill(i, &x, &y, l2);
+                ) => {
+                    for l in 0..LANES {
+                        match uniform[base + l] {
+                            Some(j) => {
+                                for k in 0..7 {
+                                    x[k][l] = cache[k][j] * distance;
+                                }
+                                x[0][l] += start;
+                            }
+                            None => {
+                                let jx = profile.x2.jet::<7>(t[l]);
+                                for k in 0..7 {
+                                    x[k][l] = jx.0[k];
+                                }
+                            }
+                        }
+                    }
+                }
+                _ => {
+                    for l in 0..LANES {
+                        let jx = profile.x2.jet::<7>(t[l]);
+                        for k in 0..7 {
+                            x[k][l] = jx.0[k];
+                        }
+                    }
+                }
+            }
+            cols.extend_lanes(&x, &y, l2);
         }
         let mut grid = Self {
             profile,
@@ -686,93 +847,103 @@ impl Grid {
             };
         }
         let padded = self.taus.len();
-        let nblocks = padded.div_ceil(BLOCK);
-        // Block maxima and their indices, per quantity.
-        let mut bmax = vec![[0.0f64; NQ]; nblocks];
-        let mut bidx = vec![[0usize; NQ]; nblocks];
+        let n = self.n;
         let cols = &self.cols;
-        for (b, (bm, bi)) in bmax.iter_mut().zip(bidx.iter_mut()).enumerate() {
-            let start = b * BLOCK;
-            let end = (start + BLOCK).min(padded);
-            let mut lane_max = [[0.0f64; LANES]; NQ];
-            let mut lane_idx = [[0usize; LANES]; NQ];
-            let mut base = start;
-            while base < end {
-                let mut q = [[0.0f64; LANES]; NQ];
-                for l in 0..LANES {
-                    let v = cols.get(base + l).quantities(big_g, self.c, self.l2);
+        SCRATCH.with(|cell| {
+            let mut guard = cell.borrow_mut();
+            let scratch = &mut *guard;
+            // Blocks of BLOCK_CHUNKS·LANES points share one maximum per quantity.
+            let nchunks = padded / LANES;
+            let nblocks = nchunks.div_ceil(BLOCK_CHUNKS);
+            scratch.values.resize(NQ * padded, 0.0);
+            scratch.chunk_max.resize(NQ * nblocks, 0.0);
+            // Pass 1: every quantity at every grid point (vectorized over lanes), and the
+            // maximum of each block (vertical lane maxima, one horizontal reduction).
+            for b in 0..nblocks {
+                let mut acc = [[0.0f64; LANES]; NQ];
+                for ch in b * BLOCK_CHUNKS..((b + 1) * BLOCK_CHUNKS).min(nchunks) {
+                    let base = ch * LANES;
+                    let q = cols.lane_quantities(base, big_g, self.c, self.l2);
                     for k in 0..NQ {
-                        q[k][l] = v[k];
+                        scratch.values[k * padded + base..k * padded + base + LANES]
+                            .copy_from_slice(&q[k]);
+                        for l in 0..LANES {
+                            acc[k][l] = if q[k][l] > acc[k][l] {
+                                q[k][l]
+                            } else {
+                                acc[k][l]
+                            };
+                        }
                     }
                 }
                 for k in 0..NQ {
-                    for l in 0..LANES {
-                        let better = q[k][l] > lane_max[k][l];
-                        lane_max[k][l] = if better { q[k][l] } else { lane_max[k][l] };
-                        lane_idx[k][l] = if better { base + l } else { lane_idx[k][l] };
-                    }
+                    scratch.chunk_max[k * nblocks + b] =
+                        acc[k]
+                            .iter()
+                            .fold(0.0f64, |a, &x| if x > a { x } else { a });
                 }
-                base += LANES;
             }
+            // Pass 2: sampled maxima (padding repeats the last point, so it changes nothing).
+            let mut peaks = [0.0f64; NQ];
+            let mut peak_tau = [0.0f64; NQ];
             for k in 0..NQ {
-                let mut m = lane_max[k][0];
-                let mut ix = lane_idx[k][0];
-                for l in 1..LANES {
-                    if lane_max[k][l] > m {
-                        m = lane_max[k][l];
-                        ix = lane_idx[k][l];
+                peaks[k] = scratch.chunk_max[k * nblocks..(k + 1) * nblocks]
+                    .iter()
+                    .fold(0.0f64, |a, &x| if x > a { x } else { a });
+            }
+            // Pass 3: refine every sampled local maximum within REFINE_BAND of the peak at
+            // the vertex of the parabola through it and its neighbours.
+            let mut refinements = 0;
+            let sampled = peaks;
+            for k in 0..NQ {
+                let v = &scratch.values[k * padded..k * padded + n];
+                let thr = sampled[k] * (1.0 - REFINE_BAND);
+                for b in 0..nblocks {
+                    if scratch.chunk_max[k * nblocks + b] < thr {
+                        continue;
+                    }
+                    for j in b * BLOCK_CHUNKS * LANES..((b + 1) * BLOCK_CHUNKS * LANES).min(n) {
+                        if v[j] < thr {
+                            continue;
+                        }
+                        if v[j] == sampled[k] && peak_tau[k] == 0.0 {
+                            peak_tau[k] = self.taus[j];
+                        }
+                        if j == 0 || j + 1 >= n || v[j] < v[j - 1] || v[j] < v[j + 1] {
+                            continue;
+                        }
+                        let (fa, fb, fc) = (v[j - 1], v[j], v[j + 1]);
+                        let den = fa - 2.0 * fb + fc;
+                        if den >= 0.0 {
+                            continue;
+                        }
+                        let off = (0.5 * (fa - fc) / den).clamp(-1.0, 1.0);
+                        let tau = if off < 0.0 {
+                            self.taus[j] + off * (self.taus[j] - self.taus[j - 1])
+                        } else {
+                            self.taus[j] + off * (self.taus[j + 1] - self.taus[j])
+                        };
+                        let val = self.exact_quantities(tau, self.right_side[j], big_g)[k];
+                        refinements += 1;
+                        if val > peaks[k] {
+                            peaks[k] = val;
+                            peak_tau[k] = tau;
+                        }
                     }
                 }
-                bm[k] = m;
-                bi[k] = ix;
             }
-        }
-        let mut peaks = [0.0f64; NQ];
-        let mut peak_tau = [0.0f64; NQ];
-        for k in 0..NQ {
-            for b in 0..nblocks {
-                if bmax[b][k] > peaks[k] {
-                    peaks[k] = bmax[b][k];
-                    peak_tau[k] = self.taus[bidx[b][k]];
-                }
-            }
-        }
-        // Refinement at the parabola vertex around every near-peak block maximum.
-        let mut refinements = 0;
-        let sampled = peaks;
-        for k in 0..NQ {
-            if sampled[k] <= 0.0 {
-                continue;
-            }
-            for b in 0..nblocks {
-                if bmax[b][k] < sampled[k] * (1.0 - REFINE_BAND) {
-                    continue;
-                }
-                let i = bidx[b][k];
-                if i == 0 || i + 1 >= self.n {
-                    continue;
-                }
-                let val =
-                    |j: usize| self.exact_quantities(self.taus[j], self.right_side[j], big_g)[k];
-                let (fa, fb, fc) = (val(i - 1), bmax[b][k], val(i + 1));
-                let den = fa - 2.0 * fb + fc;
-                if den >= 0.0 {
-                    continue;
-                }
-                let off = (0.5 * (fa - fc) / den).clamp(-1.0, 1.0);
-                let tau = if off < 0.0 {
-                    self.taus[i] + off * (self.taus[i] - self.taus[i - 1])
-                } else {
-                    self.taus[i] + off * (self.taus[i + 1] - self.taus[i])
-                };
-                let v = self.exact_quantities(tau, self.right_side[i], big_g)[k];
-                refinements += 3;
-                if v > peaks[k] {
-                    peaks[k] = v;
-                    peak_tau[k] = tau;
-                }
-            }
-        }
+            self.finish_check(t, peaks, peak_tau, peak_fraction, refinements)
+        })
+    }
+
+    fn finish_check(
+        &self,
+        t: f64,
+        peaks: [f64; NQ],
+        peak_tau: [f64; NQ],
+        mut peak_fraction: [f64; 9],
+        refinements: usize,
+    ) -> Check {
         let usage = self.usage_from(&peaks, t);
         for (k, tau) in [
             (ConstraintKind::PayloadSwing, peak_tau[0]),
@@ -791,6 +962,39 @@ impl Grid {
             singular_at: None,
             refinements,
         }
+    }
+
+    /// A cheap infeasibility test: the six quantities evaluated exactly at the given τ
+    /// points only (e.g. the peaks of an earlier check). Its usage is a lower bound of the
+    /// dense check's, so a usage above 1 proves T infeasible; a usage at or below 1 proves
+    /// nothing (run [`Grid::check`]).
+    pub fn probe(&self, t: f64, taus: &[f64]) -> Check {
+        let big_g = self.g * t * t;
+        let mut peak_fraction = [0.0; 9];
+        if self.max_ydd.0 >= big_g * (1.0 - 1e-9) {
+            return Check {
+                transport_time: t,
+                usage: self.usage_from(&[f64::INFINITY; NQ], t),
+                peak_fraction,
+                singular_at: Some(self.max_ydd.1),
+                refinements: 0,
+            };
+        }
+        let mut peaks = [0.0f64; NQ];
+        let mut peak_tau = [0.0f64; NQ];
+        for &tau in taus {
+            let q = self.exact_quantities(tau, true, big_g);
+            for k in 0..NQ {
+                if q[k] > peaks[k] {
+                    peaks[k] = q[k];
+                    peak_tau[k] = tau;
+                }
+            }
+        }
+        for (k, slot) in [(6, 0), (7, 1), (8, 2)] {
+            peak_fraction[k] = self.hoist_peaks[slot].1;
+        }
+        self.finish_check(t, peaks, peak_tau, peak_fraction, taus.len())
     }
 
     /// A slow reference check: every grid point through the full time-domain flatness map

@@ -146,9 +146,14 @@ pub fn accelerations(
     let (mm, mut b) = mass_matrix_and_bias(p, q, qd);
     b[0] += fx;
     b[1] += fl;
-    let ch = mm.cholesky()?;
-    let a = ch.solve(&b);
-    Some([a[0], a[1], a[2], a[3]])
+    if !(q[1] > 0.0) {
+        return None;
+    }
+    // M is SPD while l1 > 0; a breakdown shows up as a non-finite solution (checked).
+    let ch = nalgebra::Cholesky::new_unchecked(mm);
+    ch.solve_mut(&mut b);
+    let a = [b[0], b[1], b[2], b[3]];
+    a.iter().all(|v| v.is_finite()).then_some(a)
 }
 
 /// θ̈1, θ̈2 from eqs (3)–(4) when ẍ and l̈1 are prescribed (kinematic trolley and hoist).

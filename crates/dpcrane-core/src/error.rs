@@ -47,6 +47,14 @@ pub fn format_value(v: f64) -> String {
     }
 }
 
+fn invalid_prefix(v: &[Violation]) -> &'static str {
+    if v.iter().any(|x| x.field.contains('.')) {
+        "invalid scenario"
+    } else {
+        "invalid options"
+    }
+}
+
 fn join(v: &[Violation]) -> String {
     v.iter()
         .map(|x| x.to_string())
@@ -80,7 +88,9 @@ pub enum InfeasibleReason {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Error {
     /// The scenario (or options) break one or more validation rules; all are listed.
-    #[error("invalid scenario: {}", join(.0))]
+    /// Printed as `invalid scenario: …` when a scenario field (a dotted path) is named,
+    /// `invalid options: …` otherwise (`dt`, `controller`, `vary`, …).
+    #[error("{}: {}", invalid_prefix(.0), join(.0))]
     Invalid(Vec<Violation>),
 
     /// A scenario text could not be parsed.

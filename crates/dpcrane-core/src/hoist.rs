@@ -268,6 +268,44 @@ impl HoistProfile {
         Jet::constant(level)
     }
 
+    /// Jets at `L` sorted points at once, lane-major (`out[k][l]` = Taylor coefficient k
+    /// at `taus[l]`): vectorized when the points share one move, otherwise point by point;
+    /// the same values as [`HoistProfile::jet_side`].
+    #[inline]
+    pub fn jets_lanes<const L: usize>(&self, taus: &[f64; L], right: &[bool; L]) -> [[f64; L]; 7] {
+        let mv = self
+            .moves
+            .iter()
+            .find(|m| taus[0] > m.tau_a && taus[0] < m.tau_b);
+        if let Some(m) = mv.filter(|m| taus[L - 1] > m.tau_a && taus[L - 1] < m.tau_b) {
+            let w = m.tau_b - m.tau_a;
+            let mut u = [0.0; L];
+            for l in 0..L {
+                u[l] = (taus[l] - m.tau_a) / w;
+            }
+            let mut c = self.basis.jet_lanes::<7, L>(&u);
+            let mut p = m.y_b - m.y_a;
+            for ck in c.iter_mut() {
+                for v in ck.iter_mut() {
+                    *v *= p;
+                }
+                p /= w;
+            }
+            for v in c[0].iter_mut() {
+                *v += m.y_a;
+            }
+            return c;
+        }
+        let mut out = [[0.0; L]; 7];
+        for l in 0..L {
+            let j: Jet<7> = self.jet_side(taus[l], right[l]);
+            for k in 0..7 {
+                out[k][l] = j.0[k];
+            }
+        }
+        out
+    }
+
     /// Jet of y2 in τ (right-continuous at breakpoints, as the paper's eq (44)).
     #[inline]
     pub fn jet<const N: usize>(&self, tau: f64) -> Jet<N> {
@@ -282,14 +320,6 @@ impl HoistProfile {
     /// The highest (smallest-depth) level the profile reaches.
     pub fn top_level(&self) -> f64 {
         self.moves.iter().fold(self.depth, |a, m| a.min(m.y_b))
-    }
-}
-
-impl Smoothstep {
-    /// Jet at u ∈ [0, 1] without the clamping branch (the caller guarantees the range).
-    #[inline]
-    pub(crate) fn jet_unclamped<const N: usize>(&self, u: f64) -> Jet<N> {
-        crate::basis::smoothstep::taylor_shift::<N>(self.coefficients(), u)
     }
 }
 

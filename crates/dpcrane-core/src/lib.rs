@@ -34,6 +34,7 @@ pub mod error;
 pub mod flatness;
 pub mod hoist;
 pub mod jet;
+pub mod optimal;
 pub mod plan;
 pub mod scenario;
 pub mod search;
@@ -50,13 +51,6 @@ pub use simulate::{simulate, Controller, SimOptions, Simulation};
 pub fn plan(scenario: &Scenario) -> Result<Plan> {
     match scenario.planner.method {
         Method::Polynomial => plan::plan_polynomial(scenario),
-        Method::Optimal => {
-            scenario.validate()?;
-            Err(Error::Invalid(vec![Violation {
-                field: "planner.method".into(),
-                value: "optimal".into(),
-                rule: "the optimal planner is not available in this build".into(),
-            }]))
-        }
+        Method::Optimal => optimal::plan_optimal(scenario),
     }
 }

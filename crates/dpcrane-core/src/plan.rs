@@ -163,14 +163,26 @@ impl Plan {
         ]
     }
 
-    /// Sample times 0, dt, 2dt, … up to T* (T* included).
-    pub fn sample_times(&self, dt: f64) -> Vec<f64> {
-        let n = (self.transport_time / dt).floor() as usize;
+    /// Sample times 0, dt, 2dt, … up to T* (T* included). `dt` must be finite, > 0 and
+    /// give at most 1e8 samples.
+    pub fn sample_times(&self, dt: f64) -> Result<Vec<f64>> {
+        let count = self.transport_time / dt;
+        if !(dt.is_finite() && dt > 0.0 && count <= 1e8) {
+            return Err(crate::Error::Invalid(vec![crate::Violation::number(
+                "sample_dt",
+                dt,
+                format!(
+                    "must be finite, > 0 and give at most 1e8 samples over T* = {} s",
+                    self.transport_time
+                ),
+            )]));
+        }
+        let n = count.floor() as usize;
         let mut v: Vec<f64> = (0..=n).map(|i| i as f64 * dt).collect();
         if v.last().is_none_or(|&l| l < self.transport_time - 1e-12) {
             v.push(self.transport_time);
         }
-        v
+        Ok(v)
     }
 
     /// A dense reference check of the plan (the full time-domain maps at every grid point,

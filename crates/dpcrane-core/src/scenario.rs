@@ -159,15 +159,20 @@ impl Method {
     }
 }
 
-/// Planner settings. Defaults: `method = "polynomial"`, `hoist_order = 7` (the paper's).
+/// Planner settings. Defaults: `method = "polynomial"`, `hoist_order = 7` (the paper's),
+/// `optimal` = [`OptimalOptions::default`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Planner {
     /// Which planner.
     pub method: Method,
-    /// Odd polynomial order 2k+1 of each hoist piece of y2 (eq 44). The paper's 7 is
-    /// only C3 at the obstacle crossing; 15 makes y2 C7, so every map is continuous.
+    /// Odd polynomial order 2k+1 of each hoist piece of y2 (eq 44) for the polynomial
+    /// method. The paper's 7 is only C3 at the obstacle crossing; 15 makes y2 C7, so
+    /// every map is continuous. The optimal method uses `optimal.hoist_order` instead.
     pub hoist_order: usize,
+    /// Settings of the optimal (B-spline + LP) planner, used when `method = "optimal"`.
+    #[serde(default)]
+    pub optimal: OptimalOptions,
 }
 
 impl Default for Planner {
@@ -175,6 +180,161 @@ impl Default for Planner {
         Self {
             method: Method::Polynomial,
             hoist_order: 7,
+            optimal: OptimalOptions::default(),
+        }
+    }
+}
+
+/// Settings of the optimal planner ([`crate::optimal`]): x2 is a clamped B-spline whose
+/// coefficients a linear program chooses for each transport time T.
+///
+/// Defaults: `degree = 9`, `coefficients = 40`, `lp_grid_points = 161`, `hoist_order = 15`,
+/// `tau_min = 0.2`, `tau_max = 0.8`, `tau_tolerance = 1e-3`, `certification_factor = 10`,
+/// `max_refinements = 10`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OptimalOptions {
+    /// Degree p of the B-spline x2 (9…15). Default 9: the trolley acceleration needs
+    /// x2⁽⁶⁾ and the trolley jerk of the reference x2⁽⁷⁾, both continuous for p ≥ 9
+    /// (simple knots give C^{p−1}).
+    pub degree: usize,
+    /// Number n of B-spline coefficients. Default 40. The rest conditions (33) fix the
+    /// first 8 and the last 8, so n − 16 are free; n must be in 20..=400 and ≥ degree + 1.
+    pub coefficients: usize,
+    /// Uniformly spaced points in t/T ∈ [0, 1] at which the LP imposes the limits (plus
+    /// the obstacle crossing times, and points added by certification). Default 161;
+    /// must be in 3·coefficients..=20000 (more rows than free coefficients).
+    pub lp_grid_points: usize,
+    /// Odd order 2k+1 of each hoist piece of y2 for this planner. Default 15 (y2 is C7,
+    /// so the maps do not jump at the crossing); must be odd and in 15..=31.
+    pub hoist_order: usize,
+    /// Lower end of the search for τs = ts/T, the fraction of T at which the payload
+    /// reaches the (first) obstacle edge. Default 0.2; 0 < tau_min < tau_max < 1.
+    pub tau_min: f64,
+    /// Upper end of the τs search. Default 0.8.
+    pub tau_max: f64,
+    /// Width of the final τs bracket (golden-section / parabolic search). Default 1e-3;
+    /// must be in [1e-9, tau_max − tau_min].
+    pub tau_tolerance: f64,
+    /// The final plan is certified on a grid `certification_factor` times denser than the
+    /// LP's ((lp_grid_points − 1)·factor + 1 points, so it contains the LP grid), with
+    /// peak refinement. Default 10; must be in 2..=1000.
+    pub certification_factor: usize,
+    /// Rounds of LP-grid refinement (adding the τ of every certification violation and
+    /// solving again) before giving up. Default 10; must be ≤ 100.
+    pub max_refinements: usize,
+}
+
+impl Default for OptimalOptions {
+    fn default() -> Self {
+        Self {
+            degree: 9,
+            coefficients: 40,
+            lp_grid_points: 161,
+            hoist_order: 15,
+            tau_min: 0.2,
+            tau_max: 0.8,
+            tau_tolerance: 1e-3,
+            certification_factor: 10,
+            max_refinements: 10,
+        }
+    }
+}
+
+impl OptimalOptions {
+    /// Appends the violations of these options (field paths under `planner.optimal`).
+    pub fn violations(&self, v: &mut Vec<Violation>) {
+        let f = |name: &str| format!("planner.optimal.{name}");
+        if !(9..=15).contains(&self.degree) {
+            v.push(Violation::number(
+                f("degree"),
+                self.degree as f64,
+                "must be in 9..=15 (the trolley acceleration needs a continuous x2⁽⁶⁾)",
+            ));
+        }
+        if !(20..=400).contains(&self.coefficients) {
+            v.push(Violation::number(
+                f("coefficients"),
+                self.coefficients as f64,
+                "must be in 20..=400 (16 are fixed by the rest conditions)",
+            ));
+        } else if self.coefficients < self.degree + 1 {
+            v.push(Violation::number(
+                f("coefficients"),
+                self.coefficients as f64,
+                format!(
+                    "must be >= planner.optimal.degree + 1 = {}",
+                    self.degree + 1
+                ),
+            ));
+        }
+        let min_grid = 3 * self.coefficients;
+        if !(min_grid..=20_000).contains(&self.lp_grid_points) {
+            v.push(Violation::number(
+                f("lp_grid_points"),
+                self.lp_grid_points as f64,
+                format!("must be in 3 × planner.optimal.coefficients = {min_grid}..=20000"),
+            ));
+        }
+        let ho = self.hoist_order;
+        if ho.is_multiple_of(2) || !(15..=31).contains(&ho) {
+            v.push(Violation::number(
+                f("hoist_order"),
+                ho as f64,
+                "must be odd and in 15..=31 (y2 must be C7 for the optimal planner)",
+            ));
+        }
+        let (a, b) = (self.tau_min, self.tau_max);
+        let a_ok = a.is_finite() && a > 0.0 && a < 1.0;
+        let b_ok = b.is_finite() && b > 0.0 && b < 1.0;
+        if !a_ok {
+            v.push(Violation::number(
+                f("tau_min"),
+                a,
+                "must be finite and in (0, 1)",
+            ));
+        }
+        if !b_ok {
+            v.push(Violation::number(
+                f("tau_max"),
+                b,
+                "must be finite and in (0, 1)",
+            ));
+        }
+        if a_ok && b_ok && a >= b {
+            v.push(Violation::number(
+                f("tau_min"),
+                a,
+                format!("must be < planner.optimal.tau_max = {b}"),
+            ));
+        }
+        let tol = self.tau_tolerance;
+        if !(tol.is_finite() && tol >= 1e-9) {
+            v.push(Violation::number(
+                f("tau_tolerance"),
+                tol,
+                "must be finite and >= 1e-9",
+            ));
+        } else if a_ok && b_ok && a < b && tol > b - a {
+            v.push(Violation::number(
+                f("tau_tolerance"),
+                tol,
+                format!("must be <= planner.optimal.tau_max − tau_min = {}", b - a),
+            ));
+        }
+        if !(2..=1000).contains(&self.certification_factor) {
+            v.push(Violation::number(
+                f("certification_factor"),
+                self.certification_factor as f64,
+                "must be in 2..=1000",
+            ));
+        }
+        if self.max_refinements > 100 {
+            v.push(Violation::number(
+                f("max_refinements"),
+                self.max_refinements as f64,
+                "must be <= 100",
+            ));
         }
     }
 }
@@ -678,6 +838,7 @@ impl Scenario {
                 "must be odd and in 3..=31",
             ));
         }
+        self.planner.optimal.violations(&mut v);
         v
     }
 

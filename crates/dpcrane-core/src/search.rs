@@ -29,8 +29,30 @@ pub struct SearchOutcome {
 }
 
 /// Finds the smallest feasible transport time on `grid` within `search`.
+///
+/// Before each dense check, the quantities are evaluated at the peak locations of the
+/// previous dense check ([`Grid::probe`]); if one of them already breaks a limit, T is
+/// infeasible and the dense check is skipped. A T is only ever declared feasible by a
+/// dense check, so T* and its reported usage always come from the full grid.
 pub fn minimal_time(grid: &Grid, search: &Search) -> Result<SearchOutcome> {
-    minimal_time_with(|t| grid.check(t), search)
+    let mut probes: Vec<f64> = Vec::new();
+    minimal_time_with(
+        |t| {
+            if !probes.is_empty() {
+                let p = grid.probe(t, &probes);
+                if !p.feasible() {
+                    return p;
+                }
+            }
+            let c = grid.check(t);
+            if c.singular_at.is_none() {
+                probes.clear();
+                probes.extend_from_slice(&c.peak_fraction[..6]);
+            }
+            c
+        },
+        search,
+    )
 }
 
 /// The same search over any feasibility oracle (`check(T)` returns a [`Check`]).

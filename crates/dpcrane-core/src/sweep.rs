@@ -179,18 +179,22 @@ pub fn header(axes: &[Axis], simulate: bool) -> Vec<String> {
 }
 
 fn fmt_opt(v: Option<f64>) -> String {
-    v.map(|x| format!("{x}")).unwrap_or_default()
+    v.map(crate::error::format_value).unwrap_or_default()
 }
 
 impl Row {
     /// The row as text fields matching [`header`] (empty fields for missing values).
     pub fn fields(&self, simulate: bool) -> Vec<String> {
-        let mut f: Vec<String> = self.values.iter().map(|v| format!("{v}")).collect();
+        let mut f: Vec<String> = self
+            .values
+            .iter()
+            .map(|&v| crate::error::format_value(v))
+            .collect();
         f.push(self.status.name().into());
         f.push(self.error.clone());
         match &self.plan {
             Some(p) => {
-                f.push(format!("{}", p.transport_time));
+                f.push(crate::error::format_value(p.transport_time));
                 f.push(fmt_opt(p.obstacle_time));
                 f.push(p.active_constraint.into());
                 f.push(format!("{}", p.feasibility_checks));

@@ -1,8 +1,65 @@
 //! Python bindings of dpcrane (module `dpcrane._dpcrane`).
+//!
+//! Thin over `dpcrane-core`: arguments become owned Rust values, the heavy calls (plan,
+//! simulate, sweep, sampling) run with the GIL released, and every core error goes
+//! through [`errors::to_py_err`]. The Python package `dpcrane` re-exports this module and
+//! adds `dpcrane.sweep(..., as_frame=True)` and `dpcrane.plot`.
+
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+pub mod convert;
+pub mod errors;
+pub mod plan;
+pub mod scenario;
+pub mod simulate;
+pub mod sweep;
 
 /// The native module.
 #[pymodule]
-fn _dpcrane(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+fn _dpcrane(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<scenario::PyScenario>()?;
+    m.add_class::<scenario::Section>()?;
+    m.add_class::<plan::PyPlan>()?;
+    m.add_class::<simulate::PySimulation>()?;
+    m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add("InfeasibleError", py.get_type::<errors::InfeasibleError>())?;
+    m.add("DivergedError", py.get_type::<errors::DivergedError>())?;
+    m.add(
+        "SAMPLE_COLUMNS",
+        PyTuple::new(py, dpcrane_core::plan::SAMPLE_COLUMNS)?,
+    )?;
+    m.add(
+        "SERIES_COLUMNS",
+        PyTuple::new(py, dpcrane_core::simulate::SERIES_COLUMNS)?,
+    )?;
+    m.add(
+        "METRIC_COLUMNS",
+        PyTuple::new(py, dpcrane_core::simulate::METRIC_COLUMNS)?,
+    )?;
+    m.add(
+        "CONSTRAINTS",
+        PyTuple::new(
+            py,
+            dpcrane_core::ConstraintKind::ALL.iter().map(|k| k.name()),
+        )?,
+    )?;
+    m.add(
+        "CONTROLLERS",
+        PyTuple::new(
+            py,
+            [
+                dpcrane_core::Controller::Pd,
+                dpcrane_core::Controller::FlatnessPd,
+                dpcrane_core::Controller::Prescribed,
+            ]
+            .iter()
+            .map(|c| c.name()),
+        )?,
+    )?;
     Ok(())
 }

@@ -20,6 +20,12 @@ pub struct Smoothstep {
     k: usize,
     /// Coefficients a₀…a_{2k+1} of τ⁰…τ^{2k+1}.
     coeffs: Vec<f64>,
+    /// Taylor-coefficient polynomials: `taylor[j][m] = a_{j+m} C(j+m, j)`, so that the
+    /// j-th Taylor coefficient at τ is Σ_m taylor[j][m] τ^m (evaluated by Horner, with the
+    /// chains of different j independent of each other).
+    taylor: Vec<Vec<f64>>,
+    /// The same table zero-padded to 16 × 16 for degree ≤ 15 (fixed-length, unrolled Horner).
+    taylor16: Option<Box<[[f64; 16]; 16]>>,
 }
 
 fn binomial(n: i128, r: i128) -> i128 {
@@ -52,11 +58,29 @@ impl Smoothstep {
     /// (scenario validation rejects them before they get here).
     pub fn new(k: usize) -> Self {
         let k = k.clamp(1, MAX_K);
-        let coeffs = integer_coefficients(k)
-            .into_iter()
-            .map(|c| c as f64)
+        let ints = integer_coefficients(k);
+        let coeffs: Vec<f64> = ints.iter().map(|&c| c as f64).collect();
+        let deg = ints.len() - 1;
+        let taylor: Vec<Vec<f64>> = (0..=deg)
+            .map(|j| {
+                (0..=deg - j)
+                    .map(|m| (ints[j + m] * binomial((j + m) as i128, j as i128)) as f64)
+                    .collect()
+            })
             .collect();
-        Self { k, coeffs }
+        let taylor16 = (deg < 16).then(|| {
+            let mut t = Box::new([[0.0; 16]; 16]);
+            for (j, row) in taylor.iter().enumerate() {
+                t[j][..row.len()].copy_from_slice(row);
+            }
+            t
+        });
+        Self {
+            k,
+            coeffs,
+            taylor,
+            taylor16,
+        }
     }
 
     /// The smoothstep of the given odd order 2k+1 (3 ≤ order ≤ 31).
@@ -77,6 +101,24 @@ impl Smoothstep {
     /// Coefficients a₀…a_{2k+1}.
     pub fn coefficients(&self) -> &[f64] {
         &self.coeffs
+    }
+
+    /// Taylor jet at `L` points in [0, 1] at once (no clamping): `out[j][l]` is Taylor
+    /// coefficient j at `tau[l]`, by Horner on the Taylor-coefficient polynomials, lane-wise.
+    #[inline(always)]
+    pub fn jet_lanes<const N: usize, const L: usize>(&self, tau: &[f64; L]) -> [[f64; L]; N] {
+        let mut out = [[0.0; L]; N];
+        for (j, o) in out.iter_mut().enumerate() {
+            let Some(p) = self.taylor.get(j) else { break };
+            let mut acc = [p[p.len() - 1]; L];
+            for &c in p[..p.len() - 1].iter().rev() {
+                for l in 0..L {
+                    acc[l] = acc[l].mul_add(tau[l], c);
+                }
+            }
+            *o = acc;
+        }
+        out
     }
 
     /// Value s(τ) (held at 0 for τ < 0 and 1 for τ > 1).
@@ -115,7 +157,34 @@ impl Smoothstep {
         if tau >= 1.0 {
             return Jet::constant(1.0);
         }
-        taylor_shift::<N>(&self.coeffs, tau)
+        self.jet_unclamped(tau)
+    }
+
+    /// Jet at τ without the clamping to [0, 1], by Horner on the Taylor-coefficient
+    /// polynomials (the N chains are independent, so they overlap in the pipeline).
+    #[inline]
+    pub fn jet_unclamped<const N: usize>(&self, tau: f64) -> Jet<N> {
+        let mut out = [0.0; N];
+        if let Some(t) = &self.taylor16 {
+            for (j, o) in out.iter_mut().enumerate().take(16) {
+                let row = &t[j];
+                let mut acc = row[15];
+                for m in (0..15).rev() {
+                    acc = acc.mul_add(tau, row[m]);
+                }
+                *o = acc;
+            }
+            return Jet(out);
+        }
+        for (j, o) in out.iter_mut().enumerate() {
+            let Some(p) = self.taylor.get(j) else { break };
+            let mut acc = p[p.len() - 1];
+            for &c in p[..p.len() - 1].iter().rev() {
+                acc = acc.mul_add(tau, c);
+            }
+            *o = acc;
+        }
+        Jet(out)
     }
 
     /// The τ ∈ [0, 1] with s(τ) = `level` (level clamped into [0, 1]); s is strictly
@@ -255,6 +324,33 @@ mod tests {
                 let scale = 1.0 + d.abs() + s.derivative(n, t).abs();
                 let tol = 1e-6 * scale + bound(n) / h;
                 assert!((fd - d).abs() <= tol, "n={n} t={t}: {fd} vs {d}");
+            }
+        }
+    }
+
+    #[test]
+    fn lane_jets_equal_scalar_jets() {
+        for k in [3, 7] {
+            let s = Smoothstep::new(k);
+            let t = [0.01, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9, 0.99];
+            let lanes = s.jet_lanes::<7, 8>(&t);
+            for l in 0..8 {
+                let j = taylor_shift::<7>(s.coefficients(), t[l]);
+                for n in 0..7 {
+                    // Both are rounded evaluations of a cancelling sum: compare within the
+                    // rounding bound eps · Σ_i |a_i| C(i, n).
+                    let bound: f64 = s
+                        .coefficients()
+                        .iter()
+                        .enumerate()
+                        .filter(|(i, _)| *i >= n)
+                        .map(|(i, a)| a.abs() * binomial(i as i128, n as i128) as f64)
+                        .sum();
+                    assert!(
+                        (lanes[n][l] - j.0[n]).abs() <= 64.0 * f64::EPSILON * bound,
+                        "k={k} n={n} l={l}"
+                    );
+                }
             }
         }
     }

@@ -96,6 +96,32 @@ impl Default for SimOptions {
 }
 
 impl SimOptions {
+    /// Checks the rules that do not depend on a plan (dt, settle, duration finite and
+    /// positive); [`SimOptions::validate`] checks them against a plan.
+    pub fn validate_static(&self) -> Result<()> {
+        let mut v = Vec::new();
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            v.push(Violation::number("dt", self.dt, "must be finite and > 0"));
+        }
+        if !(self.settle.is_finite() && self.settle >= 0.0) {
+            v.push(Violation::number(
+                "settle",
+                self.settle,
+                "must be finite and >= 0",
+            ));
+        }
+        if let Some(d) = self.duration {
+            if !(d.is_finite() && d > 0.0) {
+                v.push(Violation::number("duration", d, "must be finite and > 0"));
+            }
+        }
+        if v.is_empty() {
+            Ok(())
+        } else {
+            Err(Error::Invalid(v))
+        }
+    }
+
     /// Checks the options against a plan; lists every violation.
     pub fn validate(&self, plan: &Plan) -> Result<()> {
         let mut v = Vec::new();

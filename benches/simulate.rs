@@ -1,0 +1,59 @@
+//! A 15 s closed-loop RK4 simulation of the paper plan at dt = 1 ms (15,000 steps, plus
+//! the reference table at every half step), metrics only and with every step recorded.
+//!
+//! `cargo bench --bench simulate`; `DPCRANE_BENCH_QUICK=1` selects the short CI profile.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
+use dpcrane_core::{simulate, Controller, Scenario, SimOptions};
+
+/// `DPCRANE_BENCH_QUICK=1`: the short CI profile.
+fn quick() -> bool {
+    std::env::var("DPCRANE_BENCH_QUICK").is_ok_and(|v| v == "1")
+}
+
+fn config() -> Criterion {
+    let c = Criterion::default();
+    if quick() {
+        c.sample_size(10)
+            .measurement_time(Duration::from_millis(200))
+            .warm_up_time(Duration::from_millis(100))
+    } else {
+        c
+    }
+}
+
+fn sim(c: &mut Criterion) {
+    let s = Scenario::paper();
+    let p = dpcrane_core::plan(&s).expect("the paper scenario is feasible");
+    let mut g = c.benchmark_group("simulate");
+    // Milliseconds per run: equal-size samples (linear sampling would need 55 runs per
+    // 10 samples, which the quick profile cannot fit in its time budget).
+    g.sampling_mode(SamplingMode::Flat);
+    for (name, controller, record_every) in [
+        ("pd_15s_metrics_only", Controller::Pd, 0),
+        ("pd_15s_recorded", Controller::Pd, 1),
+        ("flatness_pd_15s_metrics_only", Controller::FlatnessPd, 0),
+    ] {
+        let o = SimOptions {
+            controller,
+            dt: 1e-3,
+            duration: Some(15.0),
+            record_every,
+            ..SimOptions::default()
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| simulate(black_box(&s), &p, &o).expect("does not diverge"))
+        });
+    }
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = config();
+    targets = sim
+}
+criterion_main!(benches);

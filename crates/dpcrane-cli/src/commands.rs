@@ -1,0 +1,215 @@
+//! `scenario`, `plan` and `simulate`.
+
+use std::fmt::Write as _;
+use std::fs;
+
+use dpcrane_core::plan::SAMPLE_COLUMNS;
+use dpcrane_core::simulate::{Metrics, METRIC_COLUMNS, SERIES_COLUMNS};
+use dpcrane_core::{Controller, Plan, Scenario, SimOptions};
+
+use crate::error::{CliError, CliResult};
+use crate::output::{csv_line, csv_numbers, print, AtomicFile};
+use crate::{Format, PlanCmd, ScenarioArgs, ScenarioCmd, ScenarioFormat, SimArgs, SimulateCmd};
+
+/// At most this many rows in a `--trajectory` file (guards against a tiny --sample-dt).
+
+/// The header of `dpcrane scenario` (TOML comments, so the output parses back).
+const TOML_HEADER: &str = "\
+# dpcrane scenario. SI units (m, kg, s, N); angles and swing rates in degrees.
+# y points down: task.depth, task.obstacle_top and obstacles.*.top are depths below the rail.
+";
+
+impl ScenarioArgs {
+    /// The paper's scenario or the file's, with `--set` and `--method` applied. Not
+    /// validated (the core validates when it plans; sweeps validate per point).
+    pub fn load(&self) -> CliResult<Scenario> {
+        let mut s = match &self.scenario {
+            None => Scenario::paper(),
+            Some(path) => {
+                let text = fs::read_to_string(path).map_err(|e| CliError::read(path, e))?;
+                let json = path
+                    .extension()
+                    .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+                let parsed = if json {
+                    Scenario::from_json_str(&text)
+                } else {
+                    Scenario::from_toml_str(&text)
+                };
+                parsed.map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?
+            }
+        };
+        for kv in &self.set {
+            let (key, value) = kv
+                .split_once('=')
+                .ok_or_else(|| CliError::Usage(format!("--set `{kv}`: expected KEY=VALUE")))?;
+            s.set(key.trim(), value)?;
+        }
+        if let Some(m) = self.method {
+            s.set("planner.method", m.name())?;
+        }
+        Ok(s)
+    }
+
+    /// [`ScenarioArgs::load`], then the core's validation.
+    pub fn load_valid(&self) -> CliResult<Scenario> {
+        let s = self.load()?;
+        s.validate()?;
+        Ok(s)
+    }
+}
+
+impl SimArgs {
+    /// The core's simulation options.
+    pub fn options(&self, record_every: usize) -> CliResult<SimOptions> {
+        Ok(SimOptions {
+            controller: Controller::parse(self.controller.name())?,
+            dt: self.dt,
+            settle: self.settle,
+            duration: None,
+            record_every,
+        })
+    }
+}
+
+/// A number with about six significant digits for tables.
+fn sig(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || (1e-3..1e6).contains(&a) {
+        format!("{v:.6}")
+    } else {
+        format!("{v:.5e}")
+    }
+}
+
+/// `dpcrane scenario`.
+pub fn scenario(cmd: &ScenarioCmd) -> CliResult<()> {
+    let s = cmd.scenario.load_valid()?;
+    if cmd.fields {
+        let mut text = String::new();
+        for p in s.field_paths() {
+            text.push_str(&p);
+            text.push('\n');
+        }
+        return print(&text);
+    }
+    match cmd.format {
+        ScenarioFormat::Toml => print(&format!("{TOML_HEADER}{}", s.to_toml_string())),
+        ScenarioFormat::Json => print(&format!("{}\n", s.to_json_string())),
+    }
+}
+
+/// The `plan --format table` summary.
+fn plan_table(p: &Plan) -> String {
+    let r = p.report();
+    let mut t = String::new();
+    let _ = writeln!(t, "dpcrane plan ({} planner)", r.method);
+    let _ = writeln!(t, "  transport time T*    {} s", sig(r.transport_time));
+    match r.obstacle_time {
+        Some(ts) => {
+            let _ = writeln!(t, "  obstacle time ts     {} s", sig(ts));
+        }
+        None => {
+            let _ = writeln!(t, "  obstacle time ts     - (no obstacle)");
+        }
+    }
+    for (i, c) in r.crossings.iter().enumerate() {
+        let _ = writeln!(
+            t,
+            "  crossing {:<11} entry {} s, exit {} s",
+            i + 1,
+            sig(c.entry_time),
+            sig(c.exit_time)
+        );
+    }
+    let _ = writeln!(t, "  infeasible below     {} s", sig(r.infeasible_below));
+    let _ = writeln!(t, "  feasibility checks   {}", r.feasibility_checks);
+    let _ = writeln!(t, "  usage (peak / limit):");
+    for (k, u) in r.usage.iter() {
+        let mark = if k == p.active_constraint {
+            "  <- active"
+        } else {
+            ""
+        };
+        let _ = writeln!(t, "    {:<22} {:.6}{mark}", k.name(), u);
+    }
+    t
+}
+
+/// `dpcrane plan`.
+pub fn plan(cmd: &PlanCmd) -> CliResult<()> {
+    let s = cmd.scenario.load_valid()?;
+    let p = dpcrane_core::plan(&s)?;
+    if let Some(path) = &cmd.trajectory {
+        let times = p.sample_times(cmd.sample_dt)?;
+        let mut f = AtomicFile::create(path)?;
+        f.write_str(&csv_line(SAMPLE_COLUMNS))?;
+        for t in times {
+            f.write_str(&csv_numbers(&p.sample_row(t)))?;
+        }
+        f.commit()?;
+    }
+    match cmd.format {
+        Format::Json => {
+            let j = serde_json::to_string_pretty(&p.report())
+                .map_err(|e| CliError::Io(format!("cannot serialize the plan: {e}")))?;
+            print(&format!("{j}\n"))
+        }
+        Format::Table => print(&plan_table(&p)),
+    }
+}
+
+/// The `simulate --format table` summary.
+fn metrics_table(p: &Plan, o: &SimOptions, m: &Metrics) -> String {
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "dpcrane simulate (controller {}, dt {} s, T* = {} s, duration {} s)",
+        o.controller.name(),
+        o.dt,
+        sig(p.transport_time),
+        sig(m.duration)
+    );
+    for (name, v) in METRIC_COLUMNS.iter().zip(m.values()) {
+        if *name == "duration" {
+            continue;
+        }
+        let v = v.map_or_else(|| "- (no obstacle)".to_string(), sig);
+        let _ = writeln!(t, "  {name:<28} {v}");
+    }
+    if m.obstacle_clearance.len() > 1 {
+        for (i, c) in m.obstacle_clearance.iter().enumerate() {
+            let v = c.map_or_else(|| "- (not reached)".to_string(), sig);
+            let _ = writeln!(t, "  {:<28} {v}", format!("obstacle_clearance[{i}]"));
+        }
+    }
+    t
+}
+
+/// `dpcrane simulate`.
+pub fn simulate(cmd: &SimulateCmd) -> CliResult<()> {
+    let s = cmd.scenario.load_valid()?;
+    let p = dpcrane_core::plan(&s)?;
+    let record = if cmd.output.is_some() {
+        usize::try_from(cmd.record_every).unwrap_or(usize::MAX)
+    } else {
+        0
+    };
+    let o = cmd.sim.options(record)?;
+    let sim = dpcrane_core::simulate(&s, &p, &o)?;
+    if let Some(path) = &cmd.output {
+        let mut f = AtomicFile::create(path)?;
+        f.write_str(&csv_line(SERIES_COLUMNS))?;
+        for row in &sim.rows {
+            f.write_str(&csv_numbers(row))?;
+        }
+        f.commit()?;
+    }
+    match cmd.format {
+        Format::Json => {
+            let j = serde_json::to_string_pretty(&sim.metrics)
+                .map_err(|e| CliError::Io(format!("cannot serialize the metrics: {e}")))?;
+            print(&format!("{j}\n"))
+        }
+        Format::Table => print(&metrics_table(&p, &o, &sim.metrics)),
+    }
+}

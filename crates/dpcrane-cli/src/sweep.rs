@@ -1,0 +1,332 @@
+//! `dpcrane sweep`: the cartesian product of `--vary` axes, planned (and simulated) in
+//! parallel by the core, streamed to a CSV file row by row in point order.
+//!
+//! Durability: every row is formatted first and written with one `write_all` straight to
+//! the file (no user-space buffer), so a killed sweep leaves only complete rows, except
+//! at worst one partial last line, which `--resume` drops before continuing.
+
+use std::fs::{File, OpenOptions};
+use std::io::{self, BufRead, BufReader, IsTerminal, Read, Seek, SeekFrom, Write};
+use std::path::Path;
+use std::time::Instant;
+
+use dpcrane_core::sweep::{self, Axis, Status, SweepOptions};
+use dpcrane_core::{Controller, SimOptions};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::error::{CliError, CliResult};
+use crate::output::{csv_line, fmt_f64, note};
+use crate::SweepCmd;
+
+/// Points per parallel chunk and worker thread when `--chunk` is not given.
+const CHUNK_PER_JOB: usize = 256;
+
+#[derive(Debug, Default)]
+struct Counts {
+    ok: usize,
+    infeasible: usize,
+    invalid: usize,
+    diverged: usize,
+}
+
+impl Counts {
+    fn add(&mut self, s: Status) {
+        match s {
+            Status::Ok => self.ok += 1,
+            Status::Infeasible => self.infeasible += 1,
+            Status::Invalid => self.invalid += 1,
+            Status::Diverged => self.diverged += 1,
+        }
+    }
+
+    fn total(&self) -> usize {
+        self.ok + self.infeasible + self.invalid + self.diverged
+    }
+}
+
+/// What an existing sweep file holds.
+struct Existing {
+    /// Byte length of the header and the complete rows (where writing continues).
+    keep: u64,
+    /// Number of complete rows.
+    rows: usize,
+}
+
+/// Scans `path` for record ends (`\n` outside quotes): the end of the first (the header)
+/// and of the last complete record, and the bytes of the file if it has no complete line.
+fn record_ends(path: &Path) -> CliResult<(Option<u64>, u64, Vec<u8>)> {
+    let f = File::open(path).map_err(|e| CliError::read(path, e))?;
+    let mut r = BufReader::with_capacity(1 << 16, f);
+    let mut in_quotes = false;
+    let mut offset = 0u64;
+    let mut first = None;
+    let mut last = 0u64;
+    let mut head = Vec::new();
+    loop {
+        let buf = r.fill_buf().map_err(|e| CliError::read(path, e))?;
+        if buf.is_empty() {
+            break;
+        }
+        for (i, &b) in buf.iter().enumerate() {
+            match b {
+                b'"' => in_quotes = !in_quotes,
+                b'\n' if !in_quotes => {
+                    last = offset + i as u64 + 1;
+                    first.get_or_insert(last);
+                }
+                _ => {}
+            }
+        }
+        if first.is_none() && head.len() < 1 << 20 {
+            head.extend_from_slice(buf);
+        }
+        let n = buf.len();
+        offset += n as u64;
+        r.consume(n);
+    }
+    Ok((first, last, head))
+}
+
+fn list(names: &[&String]) -> String {
+    let mut s: Vec<String> = names.iter().take(5).map(|n| format!("`{n}`")).collect();
+    if names.len() > 5 {
+        s.push(format!("and {} more", names.len() - 5));
+    }
+    s.join(", ")
+}
+
+/// Describes how the header of a file differs from the expected one.
+fn header_difference(found: &[String], want: &[String]) -> String {
+    let missing: Vec<&String> = want.iter().filter(|w| !found.contains(w)).collect();
+    let extra: Vec<&String> = found.iter().filter(|f| !want.contains(f)).collect();
+    let mut parts = Vec::new();
+    if !missing.is_empty() {
+        parts.push(format!("missing column(s) {}", list(&missing)));
+    }
+    if !extra.is_empty() {
+        parts.push(format!("unexpected column(s) {}", list(&extra)));
+    }
+    if parts.is_empty() {
+        let i = found
+            .iter()
+            .zip(want)
+            .position(|(a, b)| a != b)
+            .unwrap_or(found.len().min(want.len()));
+        parts.push(format!(
+            "column {} is `{}` but this sweep has `{}` there",
+            i + 1,
+            found.get(i).map_or("", |s| s.as_str()),
+            want.get(i).map_or("", |s| s.as_str())
+        ));
+    }
+    parts.join("; ")
+}
+
+/// Checks an existing sweep file against this sweep and counts its complete rows.
+/// `None`: the file holds no complete header line but the start of this sweep's header
+/// (killed while writing it) or nothing, so the sweep starts over.
+fn inspect(
+    path: &Path,
+    header: &[String],
+    axes: &[Axis],
+    total: usize,
+) -> CliResult<Option<Existing>> {
+    let (first, keep, head) = record_ends(path)?;
+    let usage = |m: String| {
+        CliError::Usage(format!(
+            "{}: {m} (remove the file or drop --resume)",
+            path.display()
+        ))
+    };
+    if first.is_none() {
+        return if csv_line(header).as_bytes().starts_with(&head) {
+            Ok(None)
+        } else {
+            Err(usage(
+                "has no complete header line: not a dpcrane sweep file".into(),
+            ))
+        };
+    }
+    let f = File::open(path).map_err(|e| CliError::read(path, e))?;
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(BufReader::with_capacity(1 << 16, f.take(keep)));
+    let mut records = rdr.records();
+    let found: Vec<String> = match records.next() {
+        Some(Ok(r)) => r.iter().map(|s| s.to_string()).collect(),
+        Some(Err(e)) => return Err(usage(format!("cannot parse the header: {e}"))),
+        None => Vec::new(),
+    };
+    if found != header {
+        return Err(usage(format!(
+            "the header does not match this sweep: {}",
+            header_difference(&found, header)
+        )));
+    }
+    let mut rows = 0usize;
+    for rec in records {
+        let rec = rec.map_err(|e| usage(format!("cannot parse row {}: {e}", rows + 1)))?;
+        if rec.len() != header.len() {
+            return Err(usage(format!(
+                "row {} has {} fields, the header {}",
+                rows + 1,
+                rec.len(),
+                header.len()
+            )));
+        }
+        if rows >= total {
+            return Err(usage(format!(
+                "has more rows than the {total} points of this sweep"
+            )));
+        }
+        let want = sweep::point_values(axes, rows);
+        for ((axis, w), got) in axes.iter().zip(&want).zip(rec.iter()) {
+            if got.parse::<f64>().ok() != Some(*w) {
+                return Err(usage(format!(
+                    "row {} has {} = {got}, but point {} of this sweep has {}: the file comes from another sweep",
+                    rows + 1,
+                    axis.path,
+                    rows,
+                    fmt_f64(*w)
+                )));
+            }
+        }
+        rows += 1;
+    }
+    Ok(Some(Existing { keep, rows }))
+}
+
+/// Opens the output: a new file with the header, or (with `--resume`) the existing one
+/// cut back to its complete rows. Returns the file and the index of the first point to run.
+fn open_output(
+    path: &Path,
+    header: &[String],
+    axes: &[Axis],
+    total: usize,
+    resume: bool,
+) -> CliResult<(File, usize)> {
+    if resume && path.exists() {
+        if let Some(ex) = inspect(path, header, axes, total)? {
+            let mut f = OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(|e| CliError::write(path, e))?;
+            f.set_len(ex.keep).map_err(|e| CliError::write(path, e))?;
+            f.seek(SeekFrom::End(0))
+                .map_err(|e| CliError::write(path, e))?;
+            return Ok((f, ex.rows));
+        }
+    }
+    let mut f = File::create(path).map_err(|e| CliError::write(path, e))?;
+    f.write_all(csv_line(header).as_bytes())
+        .map_err(|e| CliError::write(path, e))?;
+    Ok((f, 0))
+}
+
+fn progress(total: usize, start: usize) -> ProgressBar {
+    if !io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template(
+        "[{elapsed_precise}] {wide_bar} {pos}/{len} points ({per_sec}, eta {eta})",
+    ) {
+        bar.set_style(style);
+    }
+    bar.set_position(start as u64);
+    bar
+}
+
+/// `dpcrane sweep`.
+pub fn run(cmd: &SweepCmd) -> CliResult<()> {
+    let base = cmd.scenario.load()?;
+    let axes = cmd
+        .vary
+        .iter()
+        .map(|v| Axis::parse(v))
+        .collect::<dpcrane_core::Result<Vec<Axis>>>()?;
+    for (i, a) in axes.iter().enumerate() {
+        if axes[..i].iter().any(|b| b.path == a.path) {
+            return Err(CliError::Usage(format!(
+                "--vary {} is given more than once",
+                a.path
+            )));
+        }
+    }
+    sweep::validate_axes(&base, &axes)?;
+    let total = sweep::point_count(&axes);
+    if total == usize::MAX {
+        return Err(CliError::Usage("the sweep has too many points".into()));
+    }
+    let simulate = if cmd.simulate {
+        let d = SimOptions::default();
+        Some(SimOptions {
+            controller: match cmd.controller {
+                Some(c) => Controller::parse(c.name())?,
+                None => d.controller,
+            },
+            dt: cmd.dt.unwrap_or(d.dt),
+            settle: cmd.settle.unwrap_or(d.settle),
+            duration: None,
+            record_every: 0,
+        })
+    } else {
+        None
+    };
+    let header = sweep::header(&axes, cmd.simulate);
+    let jobs = match cmd.jobs {
+        Some(j) => usize::try_from(j).unwrap_or(usize::MAX),
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| CliError::Io(format!("cannot start {jobs} worker threads: {e}")))?;
+    let chunk = match cmd.chunk {
+        Some(c) => usize::try_from(c).unwrap_or(usize::MAX),
+        None => CHUNK_PER_JOB.saturating_mul(jobs),
+    };
+    let opts = SweepOptions { simulate, chunk };
+
+    let (mut file, start) = open_output(&cmd.out, &header, &axes, total, cmd.resume)?;
+    let bar = progress(total, start);
+    let mut counts = Counts::default();
+    let t0 = Instant::now();
+    let result = pool.install(|| {
+        sweep::sweep(&base, &axes, &opts, start, |row| {
+            let line = csv_line(row.fields(cmd.simulate));
+            file.write_all(line.as_bytes())?;
+            counts.add(row.status);
+            bar.inc(1);
+            Ok::<(), io::Error>(())
+        })
+    });
+    bar.finish_and_clear();
+    result.map_err(|e| CliError::write(&cmd.out, e))?;
+    file.flush().map_err(|e| CliError::write(&cmd.out, e))?;
+    drop(file);
+
+    let secs = t0.elapsed().as_secs_f64();
+    let n = counts.total();
+    let rate = if secs > 0.0 { n as f64 / secs } else { 0.0 };
+    let diverged = if cmd.simulate {
+        format!(", {} diverged", counts.diverged)
+    } else {
+        String::new()
+    };
+    let kept = if start > 0 {
+        format!(" ({start} kept from the existing file)")
+    } else {
+        String::new()
+    };
+    note(&format!(
+        "dpcrane sweep: {n} points: {} ok, {} infeasible, {} invalid{diverged}; {secs:.2} s, {rate:.0} points/s; {} rows in {}{kept}",
+        counts.ok,
+        counts.infeasible,
+        counts.invalid,
+        start + n,
+        cmd.out.display()
+    ));
+    Ok(())
+}

@@ -1,0 +1,902 @@
+//! The linear program of the optimal planner for one transport time T and one hoist
+//! profile, and its clarabel adapter.
+//!
+//! In normalized time τ = t/T with G = gT², X(τ) = x2(Tτ), Y(τ) = y2(Tτ) and ′ = d/dτ:
+//!
+//! θ2 = X″/(Y″ − G) (22),  θ1 = θ2 − c θ2″/(Y″ − G) (21),  x = X − (Y − l2) θ1 − l2 θ2 (11),
+//!
+//! with c = m1 l2/(m1 + m2), and θ̇ = θ′/T, ẋ = x′/T, ẍ = x″/T². For a fixed Y every one of
+//! the six constrained quantities q ∈ {x′, x″, θ1, θ1′, θ2, θ2′} is a *linear* function of
+//! the Taylor coefficients X_1…X_6 of X at τ (X_0 drops out: a shift of x2 shifts x), so
+//! with X = Σ_j c_j B_j (a clamped B-spline, [`crate::basis::bspline`])
+//!
+//! q(τ_i) = Σ_j c_j Σ_{k=1}^{6} M_{q,k}(τ_i; G) B_{j,k}(τ_i),
+//!
+//! where M(τ_i; G) is the 6 × 6 matrix of the jet recurrences of [`crate::constraints`]
+//! applied to unit coefficient vectors and B_{j,k} are the basis functions' Taylor
+//! coefficients. The LP in the free coefficients z and the peak usage u is
+//!
+//! minimize u  subject to  −u ≤ q(τ_i)/L_q(T) ≤ u        for every grid point τ_i and q,
+//!                         X(τ_e) = x_e                  at each obstacle edge crossing,
+//!                         dir·X(τ_i) ≤ dir·entry_k       for τ_i < τ_entry_k,
+//!                         dir·X(τ_i) ≥ dir·exit_k        for τ_i > τ_exit_k,
+//!
+//! with L = (vmax T, amax T², θ1max, ω1max T, θ2max, ω2max T) and dir = sign(xd − xi); the
+//! rest conditions (33) (x2(0) = xi, x2(T) = xd, derivatives 1…7 zero at both ends) fix
+//! c_0 = … = c_7 = xi and c_{n−8} = … = c_{n−1} = xd. The corridor rows keep the payload
+//! out of every obstacle's x-range while the hoist is not at that obstacle's level
+//! (the paper's zero-width wall: X < xb before τs, X > xb after). u* ≤ 1 means that T is
+//! feasible on the grid.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT,
+    SolverStatus, SupportedConeT, ZeroConeT,
+};
+
+use crate::basis::bspline::{BSplineBasis, BSplineCurve, MAX_DEGREE};
+use crate::constraints::{ConstraintKind, LimitSet};
+use crate::error::{Error, Result};
+use crate::hoist::HoistProfile;
+use crate::jet::Jet;
+
+/// Number of X coefficients fixed at each end by the rest conditions (value and
+/// derivatives 1…7 at τ = 0 and at τ = 1).
+pub const FIXED_PER_END: usize = 8;
+
+/// The six x2-dependent quantities in the order of their [`ConstraintKind`] index.
+pub const QUANTITIES: [ConstraintKind; 6] = [
+    ConstraintKind::TrolleyVelocity,
+    ConstraintKind::TrolleyAcceleration,
+    ConstraintKind::HookSwing,
+    ConstraintKind::HookSwingRate,
+    ConstraintKind::PayloadSwing,
+    ConstraintKind::PayloadSwingRate,
+];
+
+/// The six quantities at one point, signed, in τ units, in [`QUANTITIES`] order:
+/// [x′, x″, θ1, θ1′, θ2, θ2′], from the Taylor coefficients of X (1…6) and Y (0…6).
+///
+/// The same recurrences as the dense checker of [`crate::constraints`]: θ2 = X″/den with
+/// den = Y″ − G (jet quotient, orders 0…4), θ1 = θ2 − c θ2″/den (orders 0…2), x from (11).
+#[inline(always)]
+pub fn signed_quantities(x: &[f64; 7], y: &Jet<7>, big_g: f64, c: f64, l2: f64) -> [f64; 6] {
+    let mut xdd = [0.0; 5];
+    let mut ydd = [0.0; 5];
+    for k in 0..5 {
+        let f = ((k + 1) * (k + 2)) as f64;
+        xdd[k] = f * x[k + 2];
+        ydd[k] = f * y.0[k + 2];
+    }
+    let l1 = [y.0[0] - l2, y.0[1], y.0[2]];
+    let r = 1.0 / (ydd[0] - big_g);
+    let mut t2 = [0.0; 5];
+    t2[0] = xdd[0] * r;
+    t2[1] = (xdd[1] - ydd[1] * t2[0]) * r;
+    t2[2] = (xdd[2] - ydd[1] * t2[1] - ydd[2] * t2[0]) * r;
+    t2[3] = (xdd[3] - ydd[1] * t2[2] - ydd[2] * t2[1] - ydd[3] * t2[0]) * r;
+    t2[4] = (xdd[4] - ydd[1] * t2[3] - ydd[2] * t2[2] - ydd[3] * t2[1] - ydd[4] * t2[0]) * r;
+    let a0 = 2.0 * t2[2];
+    let a1 = 6.0 * t2[3];
+    let a2 = 12.0 * t2[4];
+    let u0 = a0 * r;
+    let u1 = (a1 - ydd[1] * u0) * r;
+    let u2 = (a2 - ydd[1] * u1 - ydd[2] * u0) * r;
+    let t1 = [t2[0] - c * u0, t2[1] - c * u1, t2[2] - c * u2];
+    let p1 = l1[0] * t1[1] + l1[1] * t1[0];
+    let p2 = l1[0] * t1[2] + l1[1] * t1[1] + l1[2] * t1[0];
+    let x1 = x[1] - p1 - l2 * t2[1];
+    let x2 = x[2] - p2 - l2 * t2[2];
+    [x1, 2.0 * x2, t1[0], t1[1], t2[0], t2[1]]
+}
+
+/// The 6 × 6 linear map of [`signed_quantities`] at one point: `m[q][k − 1]` is the
+/// coefficient of X's Taylor coefficient k (1…6) in quantity q.
+pub fn quantity_map(y: &Jet<7>, big_g: f64, c: f64, l2: f64) -> [[f64; 6]; 6] {
+    let mut m = [[0.0; 6]; 6];
+    for k in 1..=6 {
+        let mut x = [0.0; 7];
+        x[k] = 1.0;
+        let q = signed_quantities(&x, y, big_g, c, l2);
+        for (row, v) in m.iter_mut().zip(q) {
+            row[k - 1] = v;
+        }
+    }
+    m
+}
+
+/// Limits L_q(T) in τ units, in [`QUANTITIES`] order.
+pub fn tau_limits(limits: &LimitSet, t: f64) -> [f64; 6] {
+    let l = &limits.main;
+    [l[0] * t, l[1] * t * t, l[2], l[3] * t, l[4], l[5] * t]
+}
+
+/// Physical constants the maps need.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapConstants {
+    /// c = m1 l2 / (m1 + m2), m.
+    pub hook_ratio: f64,
+    /// l2, m.
+    pub sling_length: f64,
+    /// g, m/s².
+    pub gravity: f64,
+}
+
+/// One point of the LP grid: τ, the hoist jet there and the nonzero basis jets.
+#[derive(Debug, Clone, Copy)]
+pub struct LpPoint {
+    /// τ ∈ [0, 1].
+    pub tau: f64,
+    /// Taylor coefficients 0…6 of Y at τ.
+    pub y: Jet<7>,
+    /// Taylor coefficients 0…6 of the nonzero basis functions at τ.
+    pub basis: crate::basis::bspline::BasisJets<7>,
+    /// Corridor bound from above on dir·X(τ) (travel coordinate), if any.
+    pub upper: Option<f64>,
+    /// Corridor bound from below on dir·X(τ), if any.
+    pub lower: Option<f64>,
+    /// Index of the crossing this point sits on (it moves with the crossing time).
+    pub crossing: Option<usize>,
+}
+
+/// An obstacle-edge crossing: X(τ) = x.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crossing {
+    /// τ of the crossing.
+    pub tau: f64,
+    /// Position x2 at that τ, m.
+    pub x: f64,
+}
+
+/// Everything of the LP that does not depend on T (basis, grid, hoist, crossings).
+#[derive(Debug, Clone)]
+pub struct LpSetup {
+    basis: BSplineBasis,
+    /// Fixed value of each coefficient, or `None` when free.
+    fixed: Vec<Option<f64>>,
+    /// Column of each free coefficient.
+    column: Vec<Option<usize>>,
+    nfree: usize,
+    points: Vec<LpPoint>,
+    crossings: Vec<Crossing>,
+    dir: f64,
+    start: f64,
+    target: f64,
+    consts: MapConstants,
+    limits: LimitSet,
+    /// max over the grid of Y″ (the maps are singular for G ≤ this).
+    max_ydd: f64,
+    /// Per-quantity factors on the limits (1 = the scenario's limits).
+    targets: [f64; 6],
+}
+
+/// A row of the LP with a nonzero dual value at the optimum.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DualRow {
+    /// The equality X(τ_k) = x_k of crossing k.
+    Crossing(usize),
+    /// A quantity row at τ (code 2q + s as in [`RowKey`]); `crossing` when the point
+    /// sits on a crossing and so moves with it.
+    Quantity {
+        /// τ of the grid point.
+        tau: f64,
+        /// 2q + s.
+        code: u8,
+        /// The crossing the point sits on, if any.
+        crossing: Option<usize>,
+    },
+}
+
+/// The LP optimum at one T.
+#[derive(Debug, Clone)]
+pub struct LpSolution {
+    /// Transport time, s.
+    pub transport_time: f64,
+    /// Peak usage on the LP grid: max_i,q |q(τ_i)| / L_q (recomputed from the coefficients).
+    pub usage: f64,
+    /// All n coefficients (fixed ones included).
+    pub coefficients: Vec<f64>,
+    /// Interior-point iterations of the last clarabel solve.
+    pub iterations: u32,
+    /// The rows of the final subset within [`HINT_BAND`] of u* (a hint for the next
+    /// solve).
+    pub binding: Vec<RowKey>,
+    /// Dual values z_r of the equality and quantity rows of the final subset program
+    /// (clarabel's convention: Ax + s = b, s ∈ K, z ∈ K*), for sensitivities: if the
+    /// rows depend on a parameter p, du*/dp = Σ_r z_r ∂(A_r x − b_r)/∂p at the optimum.
+    pub duals: Vec<(DualRow, f64)>,
+}
+
+impl LpSolution {
+    /// The x2 profile of this solution.
+    pub fn curve(&self, basis: &BSplineBasis) -> Result<BSplineCurve> {
+        BSplineCurve::new(basis.clone(), self.coefficients.clone())
+    }
+}
+
+/// What one LP solve says about a transport time.
+#[derive(Debug, Clone)]
+pub enum LpOutcome {
+    /// The program was solved: u* and the coefficients.
+    Solved(LpSolution),
+    /// G = gT² ≤ max Y″ on the grid: the maps are singular at this T.
+    Singular,
+    /// The equality and corridor constraints cannot be met.
+    Infeasible,
+}
+
+impl LpOutcome {
+    /// u* − 1, +∞ when singular or infeasible (the function the time search roots).
+    pub fn excess(&self) -> f64 {
+        match self {
+            LpOutcome::Solved(s) => s.usage - 1.0,
+            _ => f64::INFINITY,
+        }
+    }
+}
+
+/// Clarabel settings: default tolerances (1e-8), quiet, and no iterative refinement of
+/// the KKT solves (these LPs are small and equilibrated; refinement doubled the solve
+/// time without changing any result — every solution is re-checked row by row anyway).
+fn settings() -> DefaultSettings<f64> {
+    DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(100)
+        .iterative_refinement_enable(false)
+        .build()
+        .expect("static clarabel settings are valid")
+}
+
+impl LpSetup {
+    /// Builds the T-independent part. `taus` are the LP grid points (any order; the
+    /// crossings are added), `y2` the hoist profile (at least C7, so one side suffices at
+    /// its breakpoints), `start`/`target` the rest positions xi, xd, `crossings` the
+    /// obstacle-edge equalities, `corridor(τ)` the (upper, lower) bounds on dir·X(τ).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        basis: BSplineBasis,
+        taus: &[f64],
+        y2: &HoistProfile,
+        start: f64,
+        target: f64,
+        crossings: Vec<Crossing>,
+        corridor: impl Fn(f64) -> (Option<f64>, Option<f64>),
+        consts: MapConstants,
+        limits: LimitSet,
+    ) -> Self {
+        let n = basis.len();
+        let mut fixed = vec![None; n];
+        for j in 0..FIXED_PER_END.min(n) {
+            fixed[j] = Some(start);
+            fixed[n - 1 - j] = Some(target);
+        }
+        let mut column = vec![None; n];
+        let mut nfree = 0;
+        for j in 0..n {
+            if fixed[j].is_none() {
+                column[j] = Some(nfree);
+                nfree += 1;
+            }
+        }
+        let dir = if target >= start { 1.0 } else { -1.0 };
+        let mut all: Vec<f64> = taus.to_vec();
+        all.extend(crossings.iter().map(|c| c.tau));
+        all.retain(|t| (0.0..=1.0).contains(t));
+        all.sort_by(f64::total_cmp);
+        all.dedup_by(|a, b| (*a - *b).abs() <= 1e-14);
+        let mut max_ydd = f64::NEG_INFINITY;
+        let points = all
+            .iter()
+            .map(|&tau| {
+                let y: Jet<7> = y2.jet_side(tau, true);
+                max_ydd = max_ydd.max(2.0 * y.0[2]);
+                let crossing = crossings.iter().position(|c| (c.tau - tau).abs() <= 1e-14);
+                let (upper, lower) = if crossing.is_some() {
+                    (None, None)
+                } else {
+                    corridor(tau)
+                };
+                LpPoint {
+                    tau,
+                    y,
+                    basis: basis.jets::<7>(tau),
+                    upper,
+                    lower,
+                    crossing,
+                }
+            })
+            .collect();
+        Self {
+            basis,
+            fixed,
+            column,
+            nfree,
+            points,
+            crossings,
+            dir,
+            start,
+            target,
+            consts,
+            limits,
+            max_ydd,
+            targets: [1.0; 6],
+        }
+    }
+
+    /// The same program with every limit L_q multiplied by `targets[q]` (in
+    /// [`QUANTITIES`] order): the LP's usage is then relative to the tightened limits.
+    pub fn with_targets(mut self, targets: [f64; 6]) -> Self {
+        self.targets = targets;
+        self
+    }
+
+    /// The basis.
+    pub fn basis(&self) -> &BSplineBasis {
+        &self.basis
+    }
+
+    /// The grid points.
+    pub fn points(&self) -> &[LpPoint] {
+        &self.points
+    }
+
+    /// Number of free coefficients.
+    pub fn free_count(&self) -> usize {
+        self.nfree
+    }
+
+    /// T at or below which G = gT² ≤ max Y″ on the grid (the maps are singular).
+    pub fn singular_time(&self) -> f64 {
+        if self.max_ydd > 0.0 {
+            (self.max_ydd / self.consts.gravity).sqrt()
+        } else {
+            0.0
+        }
+    }
+
+    /// Index of the grid point nearest to τ.
+    fn nearest_point(&self, tau: f64) -> usize {
+        let i = self.points.partition_point(|p| p.tau < tau);
+        if i == 0 {
+            0
+        } else if i >= self.points.len() {
+            self.points.len() - 1
+        } else if (self.points[i].tau - tau).abs() < (tau - self.points[i - 1].tau).abs() {
+            i
+        } else {
+            i - 1
+        }
+    }
+
+    /// The scaled rows a_{q,r} = (Σ_k M_{q,k} B_{first+r,k}) / L_q(T) at every point.
+    fn point_rows(&self, t: f64) -> Vec<PointRows> {
+        let big_g = self.consts.gravity * t * t;
+        let mut lim = tau_limits(&self.limits, t);
+        for (l, f) in lim.iter_mut().zip(self.targets) {
+            *l *= f;
+        }
+        let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
+        self.points
+            .iter()
+            .map(|p| {
+                let m = quantity_map(&p.y, big_g, c, l2);
+                let mut a = [[0.0f64; MAX_DEGREE + 1]; 6];
+                for r in 0..p.basis.len {
+                    let bj = &p.basis.jets[r].0;
+                    for q in 0..6 {
+                        let mut s = 0.0;
+                        for k in 1..=6 {
+                            s += m[q][k - 1] * bj[k];
+                        }
+                        a[q][r] = s / lim[q];
+                    }
+                }
+                PointRows {
+                    first: p.basis.first,
+                    len: p.basis.len,
+                    a,
+                }
+            })
+            .collect()
+    }
+
+    /// Signed scaled values q/L of the six quantities at every point for coefficients `c`.
+    fn values(rows: &[PointRows], c: &[f64]) -> Vec<[f64; 6]> {
+        rows.iter()
+            .map(|pr| {
+                let mut v = [0.0; 6];
+                for r in 0..pr.len {
+                    let cj = c[pr.first + r];
+                    for q in 0..6 {
+                        v[q] += pr.a[q][r] * cj;
+                    }
+                }
+                v
+            })
+            .collect()
+    }
+
+    /// dir·X(τ_i) − bound for the corridor rows of point i ([upper, lower]; ≤ 0 is kept).
+    fn corridor_excess(&self, i: usize, c: &[f64]) -> [f64; 2] {
+        let p = &self.points[i];
+        let mut x = 0.0;
+        for r in 0..p.basis.len {
+            x += p.basis.jets[r].0[0] * c[p.basis.first + r];
+        }
+        let dx = self.dir * x;
+        [
+            p.upper.map_or(f64::NEG_INFINITY, |u| dx - u),
+            p.lower.map_or(f64::NEG_INFINITY, |l| l - dx),
+        ]
+    }
+
+    /// Solves the LP at transport time `t` by row generation (an exchange method): a
+    /// subset of the rows — the `hint` rows (e.g. the near-binding rows of the previous
+    /// optimum, [`LpSolution::binding`]) at the nearest grid point and its two
+    /// neighbours, plus the rows at the local peaks (within [`PRESEED_BAND`] of the top)
+    /// of the hint's coefficients evaluated at this T; or without a hint all rows at
+    /// [`SEED_POINTS`] evenly spaced points — is solved, every row is evaluated at the
+    /// solution, the row at each local maximum of each violated quantity is added, and
+    /// this repeats until no row is violated: then the subset optimum is the optimum of
+    /// the full program. Every subset program also bounds each free coefficient to
+    /// [min(xi, xd) − 10 d, max(xi, xd) + 10 d] (d = |xd − xi|), so it is bounded; the
+    /// bound is far from any useful x2 and is reported if it binds. Returns the outcome
+    /// and the number of clarabel solves.
+    pub fn solve(&self, t: f64, hint: Option<&Hint>) -> Result<(LpOutcome, usize)> {
+        let big_g = self.consts.gravity * t * t;
+        if !(t > 0.0) || big_g <= self.max_ydd * (1.0 + 1e-9) {
+            return Ok((LpOutcome::Singular, 0));
+        }
+        let rows = self.point_rows(t);
+        let np = self.points.len();
+        // Mask over the inequality rows: point i, quantity q, sign s → 12 i + 2 q + s;
+        // corridor rows: 12 np + 2 i + (0 upper, 1 lower).
+        let mut mask = vec![false; 14 * np];
+        let seeds = if hint.is_some_and(|h| !h.rows.is_empty()) {
+            0
+        } else {
+            SEED_POINTS
+        };
+        for i in (0..seeds).map(|k| k * (np - 1) / (seeds - 1)) {
+            for k in 0..12 {
+                mask[12 * i + k] = true;
+            }
+            mask[12 * np + 2 * i] = self.points[i].upper.is_some();
+            mask[12 * np + 2 * i + 1] = self.points[i].lower.is_some();
+        }
+        if let Some(c) = hint
+            .map(|h| h.coefficients.as_slice())
+            .filter(|c| c.len() == self.basis.len())
+        {
+            // The hint's coefficients at this T: rows at their local peaks near the top.
+            let v = Self::values(&rows, c);
+            let top = v
+                .iter()
+                .flat_map(|x| x.iter())
+                .fold(0.0f64, |m, x| m.max(x.abs()));
+            for q in 0..6 {
+                for (s, sign) in [(0usize, 1.0), (1, -1.0)] {
+                    let w = |i: usize| sign * v[i][q];
+                    for i in 0..np {
+                        let wi = w(i);
+                        let left = if i > 0 { w(i - 1) } else { f64::NEG_INFINITY };
+                        let right = if i + 1 < np {
+                            w(i + 1)
+                        } else {
+                            f64::NEG_INFINITY
+                        };
+                        if wi >= (1.0 - PRESEED_BAND) * top && wi >= left && wi >= right {
+                            mask[12 * i + 2 * q + s] = true;
+                        }
+                    }
+                }
+            }
+        }
+        for &(tau, code) in hint.map_or(&[][..], |h| h.rows.as_slice()) {
+            let i = self.nearest_point(tau);
+            let code = code as usize;
+            if code < 12 {
+                for j in i.saturating_sub(1)..=(i + 1).min(np - 1) {
+                    mask[12 * j + code] = true;
+                }
+            } else {
+                let s = code - 12;
+                let present = if s == 0 {
+                    self.points[i].upper.is_some()
+                } else {
+                    self.points[i].lower.is_some()
+                };
+                mask[12 * np + 2 * i + s] = present;
+            }
+        }
+        let mut solves = 0;
+        loop {
+            let out = self.solve_subset(t, &rows, &mask)?;
+            solves += 1;
+            let LpOutcome::Solved(mut sol) = out else {
+                return Ok((out, solves));
+            };
+            let v = Self::values(&rows, &sol.coefficients);
+            let u_lp = sol.usage;
+            let tol = 1e-9 + 1e-8 * u_lp;
+            let mut added = 0;
+            let peak = v
+                .iter()
+                .flat_map(|x| x.iter())
+                .fold(0.0f64, |m, x| m.max(x.abs()));
+            // Exchange step: add the row at every local maximum (along τ) of each
+            // violated quantity and sign.
+            for q in 0..6 {
+                for (s, sign) in [(0usize, 1.0), (1, -1.0)] {
+                    let w = |i: usize| sign * v[i][q] - u_lp;
+                    for i in 0..np {
+                        let wi = w(i);
+                        if wi <= tol {
+                            continue;
+                        }
+                        let left = if i > 0 { w(i - 1) } else { f64::NEG_INFINITY };
+                        let right = if i + 1 < np {
+                            w(i + 1)
+                        } else {
+                            f64::NEG_INFINITY
+                        };
+                        let k = 12 * i + 2 * q + s;
+                        if wi >= left && wi >= right && !mask[k] {
+                            mask[k] = true;
+                            added += 1;
+                        }
+                    }
+                }
+            }
+            for i in 0..np {
+                let ce = self.corridor_excess(i, &sol.coefficients);
+                for s in 0..2 {
+                    let k = 12 * np + 2 * i + s;
+                    if ce[s] > 1e-12 && !mask[k] {
+                        mask[k] = true;
+                        added += 1;
+                    }
+                }
+            }
+            if added == 0 || solves >= MAX_GENERATION_ROUNDS {
+                if added > 0 {
+                    // Give the full program one last solve.
+                    mask.iter_mut().enumerate().for_each(|(k, m)| {
+                        *m = k < 12 * np
+                            || self.points[(k - 12 * np) / 2].upper.is_some()
+                            || self.points[(k - 12 * np) / 2].lower.is_some()
+                    });
+                    continue;
+                }
+                let d = (self.target - self.start).abs();
+                let (lo, hi) = (self.start.min(self.target), self.start.max(self.target));
+                if sol
+                    .coefficients
+                    .iter()
+                    .any(|&c| c <= lo - 9.99 * d || c >= hi + 9.99 * d)
+                {
+                    return Err(Error::Solver(format!(
+                        "the LP at T = {t} s pushes a B-spline coefficient to its safety bound (10 × the travel distance beyond the span)"
+                    )));
+                }
+                let mut binding = Vec::new();
+                for (i, vi) in v.iter().enumerate() {
+                    let tau = self.points[i].tau;
+                    for q in 0..6 {
+                        let k = 2 * q + usize::from(vi[q] < 0.0);
+                        if mask[12 * i + k] && vi[q].abs() >= (1.0 - HINT_BAND) * u_lp {
+                            binding.push((tau, k as u8));
+                        }
+                    }
+                    let ce = self.corridor_excess(i, &sol.coefficients);
+                    for s in 0..2 {
+                        if mask[12 * np + 2 * i + s] && ce[s] > -1e-9 {
+                            binding.push((tau, (12 + s) as u8));
+                        }
+                    }
+                }
+                sol.binding = binding;
+                sol.usage = peak;
+                return Ok((LpOutcome::Solved(sol), solves));
+            }
+        }
+    }
+
+    /// One clarabel solve of the rows selected by `mask`.
+    fn solve_subset(&self, t: f64, rows: &[PointRows], mask: &[bool]) -> Result<LpOutcome> {
+        let nf = self.nfree;
+        let ucol = nf;
+        let np = self.points.len();
+        // Columns as (row, value) lists; rows appended in increasing order.
+        let mut cols: Vec<Vec<(usize, f64)>> = vec![Vec::new(); nf + 1];
+        let mut b: Vec<f64> = Vec::new();
+        let mut refs: Vec<Option<DualRow>> = Vec::new();
+        let mut row = 0usize;
+        // Equalities first (zero cone): Σ_free B_j z_j = x − Σ_fixed B_j c_j.
+        for (k, cr) in self.crossings.iter().enumerate() {
+            refs.push(Some(DualRow::Crossing(k)));
+            let bj = self.basis.jets::<1>(cr.tau);
+            let mut rhs = cr.x;
+            for r in 0..bj.len {
+                let j = bj.first + r;
+                let v = bj.jets[r].0[0];
+                match (self.fixed[j], self.column[j]) {
+                    (Some(c), _) => rhs -= v * c,
+                    (None, Some(col)) => cols[col].push((row, v)),
+                    _ => {}
+                }
+            }
+            b.push(rhs);
+            row += 1;
+        }
+        let n_eq = row;
+        for (i, pr) in rows.iter().enumerate() {
+            for q in 0..6 {
+                let mut offset = 0.0;
+                for r in 0..pr.len {
+                    if let Some(cv) = self.fixed[pr.first + r] {
+                        offset += pr.a[q][r] * cv;
+                    }
+                }
+                // s = 0:  a·z + off ≤ u  →  a·z − u + slack = −off
+                // s = 1: −a·z − off ≤ u  → −a·z − u + slack = off
+                for (s, sign) in [(0usize, 1.0), (1, -1.0)] {
+                    if !mask[12 * i + 2 * q + s] {
+                        continue;
+                    }
+                    for r in 0..pr.len {
+                        if let Some(col) = self.column[pr.first + r] {
+                            cols[col].push((row, sign * pr.a[q][r]));
+                        }
+                    }
+                    cols[ucol].push((row, -1.0));
+                    b.push(-sign * offset);
+                    refs.push(Some(DualRow::Quantity {
+                        tau: self.points[i].tau,
+                        code: (2 * q + s) as u8,
+                        crossing: self.points[i].crossing,
+                    }));
+                    row += 1;
+                }
+            }
+            let p = &self.points[i];
+            for (s, bound, sign) in [(0usize, p.upper, 1.0), (1, p.lower, -1.0)] {
+                let Some(bound) = bound else { continue };
+                if !mask[12 * np + 2 * i + s] {
+                    continue;
+                }
+                // sign·dir·X ≤ sign·bound.
+                let sd = sign * self.dir;
+                let mut fixed_part = 0.0;
+                for r in 0..p.basis.len {
+                    let j = p.basis.first + r;
+                    let v = p.basis.jets[r].0[0];
+                    match (self.fixed[j], self.column[j]) {
+                        (Some(cv), _) => fixed_part += v * cv,
+                        (None, Some(col)) => cols[col].push((row, sd * v)),
+                        _ => {}
+                    }
+                }
+                b.push(sign * bound - sd * fixed_part);
+                refs.push(None);
+                row += 1;
+            }
+        }
+        // Box rows on the free coefficients (see `solve`).
+        let d = (self.target - self.start).abs();
+        let (box_lo, box_hi) = (
+            self.start.min(self.target) - 10.0 * d,
+            self.start.max(self.target) + 10.0 * d,
+        );
+        for col in cols.iter_mut().take(nf) {
+            col.push((row, 1.0));
+            b.push(box_hi);
+            col.push((row + 1, -1.0));
+            b.push(-box_lo);
+            refs.push(None);
+            refs.push(None);
+            row += 2;
+        }
+        let m_rows = row;
+        let mut colptr = Vec::with_capacity(nf + 2);
+        let mut rowval = Vec::new();
+        let mut nzval = Vec::new();
+        colptr.push(0);
+        for col in &cols {
+            for &(r, v) in col {
+                rowval.push(r);
+                nzval.push(v);
+            }
+            colptr.push(rowval.len());
+        }
+        let a_mat = CscMatrix::new(m_rows, nf + 1, colptr, rowval, nzval);
+        let p_mat = CscMatrix::<f64>::zeros((nf + 1, nf + 1));
+        let mut obj = vec![0.0; nf + 1];
+        obj[ucol] = 1.0;
+        let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
+        if n_eq > 0 {
+            cones.push(ZeroConeT(n_eq));
+        }
+        cones.push(NonnegativeConeT(m_rows - n_eq));
+        let mut solver = DefaultSolver::new(&p_mat, &obj, &a_mat, &b, &cones, settings())
+            .map_err(|e| Error::Solver(format!("clarabel setup: {e}")))?;
+        solver.solve();
+        let status = solver.solution.status;
+        match status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                return Ok(LpOutcome::Infeasible)
+            }
+            other => {
+                return Err(Error::Solver(format!(
+                    "clarabel stopped with status {other:?} at T = {t} s ({} rows, {} columns)",
+                    m_rows,
+                    nf + 1
+                )))
+            }
+        }
+        let duals: Vec<(DualRow, f64)> = refs
+            .iter()
+            .zip(&solver.solution.z)
+            .filter_map(|(r, &zv)| r.map(|r| (r, zv)))
+            .filter(|&(_, zv)| zv.abs() > 1e-12)
+            .collect();
+        let z = &solver.solution.x;
+        let coefficients: Vec<f64> = (0..self.basis.len())
+            .map(|j| match (self.fixed[j], self.column[j]) {
+                (Some(c), _) => c,
+                (None, Some(col)) => z[col],
+                _ => 0.0,
+            })
+            .collect();
+        Ok(LpOutcome::Solved(LpSolution {
+            transport_time: t,
+            usage: z[ucol],
+            coefficients,
+            iterations: solver.solution.iterations,
+            binding: Vec::new(),
+            duals,
+        }))
+    }
+
+    /// Peak usage max_{i,q} |q(τ_i)| / L_q(T) of given coefficients on the LP grid
+    /// (relative to the limits scaled by the targets).
+    pub fn grid_usage(&self, coefficients: &[f64], t: f64) -> f64 {
+        let rows = self.point_rows(t);
+        Self::values(&rows, coefficients)
+            .iter()
+            .flat_map(|x| x.iter())
+            .fold(0.0f64, |m, x| m.max(x.abs()))
+    }
+}
+
+/// Scaled rows of one LP point (see [`LpSetup::solve`]).
+#[derive(Debug, Clone, Copy)]
+struct PointRows {
+    first: usize,
+    len: usize,
+    a: [[f64; MAX_DEGREE + 1]; 6],
+}
+
+/// Without a hint, the rows of this many evenly spaced grid points enter the first
+/// subset LP.
+pub const SEED_POINTS: usize = 16;
+
+/// The rows of the final subset within this fraction of u* form the hint for the next
+/// solve ([`LpSolution::binding`]).
+pub const HINT_BAND: f64 = 0.01;
+
+/// Rows at local peaks of the hint's coefficients within this fraction of their top
+/// usage (at the new T) also enter the first subset LP.
+pub const PRESEED_BAND: f64 = 0.05;
+
+/// What a previous solve tells the next one (see [`LpSetup::solve`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Hint {
+    /// Rows near-binding at the previous optimum.
+    pub rows: Vec<RowKey>,
+    /// The previous optimal coefficients (empty: unknown).
+    pub coefficients: Vec<f64>,
+}
+
+/// Identifies an LP row independently of the grid: (τ, code) with code 2q + s for
+/// quantity q of [`QUANTITIES`] and sign s (0: q ≤ u L, 1: −q ≤ u L), 12 for the upper
+/// and 13 for the lower corridor row.
+pub type RowKey = (f64, u8);
+
+/// Row-generation rounds before the full program is solved.
+pub const MAX_GENERATION_ROUNDS: usize = 12;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    #[test]
+    fn signed_kernel_matches_time_domain_maps() {
+        // Arbitrary smooth X and Y jets; compare with flatness::angle_and_trolley_jets.
+        let x = [0.3, 0.9, -0.4, 1.7, -2.2, 0.8, 3.1];
+        let y = Jet([2.1, -0.7, 0.9, -0.2, 1.4, 0.3, -0.6]);
+        let (c, l2, g) = (0.333, 0.4, 9.8 * 25.0);
+        let q = signed_quantities(&x, &y, g, c, l2);
+        let xj = Jet([x[0], x[1], x[2], x[3], x[4], x[5], x[6], 0.0]);
+        let yj = Jet([y.0[0], y.0[1], y.0[2], y.0[3], y.0[4], y.0[5], y.0[6], 0.0]);
+        let (t2, t1, xt) = crate::flatness::angle_and_trolley_jets(&xj, &yj, l2, c, g);
+        let expect = [xt.0[1], 2.0 * xt.0[2], t1.0[0], t1.0[1], t2.0[0], t2.0[1]];
+        for k in 0..6 {
+            assert!(
+                (q[k] - expect[k]).abs() < 1e-13,
+                "k={k}: {} vs {}",
+                q[k],
+                expect[k]
+            );
+        }
+        // Linearity: the map reproduces the kernel.
+        let m = quantity_map(&y, g, c, l2);
+        for k in 0..6 {
+            let lin: f64 = (1..=6).map(|i| m[k][i - 1] * x[i]).sum();
+            assert!((lin - q[k]).abs() < 1e-13);
+        }
+    }
+
+    /// No obstacle, constant hoist, every limit loose except the trolley velocity: the
+    /// minimal T is close to the rest-to-rest bound distance / vmax, and for T well above
+    /// it u*(T) is below 1, and u* decreases with T.
+    #[test]
+    fn velocity_only_lp_is_sane() {
+        let mut s = Scenario::paper();
+        s.limits.trolley_acceleration = 1e3;
+        s.limits.hook_swing_deg = 80.0;
+        s.limits.payload_swing_deg = 80.0;
+        s.limits.hook_swing_rate_deg = 1e6;
+        s.limits.payload_swing_rate_deg = 1e6;
+        let basis = BSplineBasis::uniform(9, 40).unwrap();
+        let taus: Vec<f64> = (0..=160).map(|i| i as f64 / 160.0).collect();
+        let y2 = HoistProfile::constant(2.6);
+        let c = &s.crane;
+        let setup = LpSetup::new(
+            basis,
+            &taus,
+            &y2,
+            0.0,
+            1.5,
+            Vec::new(),
+            |_| (None, None),
+            MapConstants {
+                hook_ratio: c.hook_mass * c.sling_length / (c.hook_mass + c.payload_mass),
+                sling_length: c.sling_length,
+                gravity: c.gravity,
+            },
+            LimitSet::from_scenario(&s),
+        );
+        assert_eq!(setup.free_count(), 24);
+        let u = |t: f64| match setup.solve(t, None).unwrap().0 {
+            LpOutcome::Solved(sol) => sol.usage,
+            o => panic!("{o:?}"),
+        };
+        // Pure velocity limit: T ≥ 1.5 / 0.5 = 3 s; the smooth rest conditions cost a bit.
+        let (u3, u35, u5) = (u(3.0), u(3.5), u(5.0));
+        assert!(u3 > 1.0, "u*(3) = {u3}: no motion beats distance/vmax");
+        assert!(
+            u35 < 1.0,
+            "u*(3.5) = {u35}: a flat-top velocity profile fits"
+        );
+        assert!(u5 < u35 && u35 < u3);
+        // Peak |x′| / (vmax T) scales exactly like 1/T at fixed shape when only the
+        // velocity row binds: u*(T)·T is nearly constant (the hoist is constant and the
+        // swing terms are tiny compared with loose limits).
+        let (a, b2) = (u35 * 3.5, u5 * 5.0);
+        assert!((a - b2).abs() / a < 0.02, "{a} vs {b2}");
+        // The optimum is near-trapezoidal: x2 reaches ≈ vmax.
+        let sol = match setup.solve(3.5, None).unwrap().0 {
+            LpOutcome::Solved(s) => s,
+            _ => unreachable!(),
+        };
+        let curve = sol.curve(setup.basis()).unwrap();
+        let peak = (0..=1000)
+            .map(|i| curve.jet::<2>(i as f64 / 1000.0).0[1] / 3.5)
+            .fold(0.0f64, f64::max);
+        assert!(peak > 0.45 && peak < 0.5 + 1e-6, "peak ẋ2 = {peak}");
+        assert!((curve.value(0.0)).abs() < 1e-12 && (curve.value(1.0) - 1.5).abs() < 1e-12);
+    }
+}

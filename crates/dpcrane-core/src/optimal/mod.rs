@@ -1,0 +1,968 @@
+//! The optimal planner: free-form x2 (a clamped B-spline) chosen by linear programming.
+//!
+//! For a fixed T, crossing fraction τs = ts/T and hoist profile y2, every constrained
+//! quantity is linear in the B-spline coefficients c of x2 (see [`lp`]), so
+//!
+//! u*(T, τs) = min_c max_{i,q} |q(τ_i; c, T)| / L_q(T)   s.t. (33), x2(τs T) = xb, corridor
+//!
+//! is a linear program, T*(τs) = min { T : u*(T, τs) ≤ 1 }, and the plan is
+//! T* = min_τs T*(τs). y2 is the hoist profile of eq (44) with pieces of order
+//! `planner.optimal.hoist_order` (15 by default: y2 is C7, so the maps are continuous at ts).
+//!
+//! **Searches.** u*(T) falls roughly like a power of T, so T*(τs) is found by a safeguarded
+//! secant on log u* against log T, with the bracket invariant of Algorithm 1: the returned
+//! T* is feasible and T* − δ is not (δ = `search.tolerance`). τs enters through y2
+//! nonlinearly; T*(τs) is unimodal but kinked (V-shaped: one side's hoist move is too fast
+//! on each side of the optimum), and argmin_τs u*(T, τs) barely moves with T. So the
+//! planner (1) finds T0 = T*(τ0) at the polynomial's crossing fraction τ0, (2) minimizes
+//! u*(T0, τs) over τs ∈ [`tau_min`, `tau_max`] (expanding bracket from τ0, then Brent's
+//! golden-section/parabolic search to `tau_tolerance`), (3) finds T*(τs*), and (4) repeats
+//! (2)–(3) in a narrow bracket when T moved by more than 2 %.
+//!
+//! For several obstacle spans the edge crossing times come from one parameter σ, the τ of
+//! the first edge: τ(x) = σ r(x)/r(e₁) before the first edge and
+//! σ + (1 − σ)(r(x) − r(e₁))/(1 − r(e₁)) after it, with r the crossing map of the paper's
+//! order-15 polynomial; for the paper's single wall σ = τs.
+//!
+//! **Certification.** The LP only sees its grid. The plan is checked by the dense checker
+//! [`crate::constraints::Grid::check`] on a grid `certification_factor` times denser
+//! (containing the LP grid), and every local peak of every quantity on that grid is
+//! located exactly (golden section). Peaks that exceed a limit by more than
+//! [`REFINE_THRESHOLD`] (0.5 %) are added to the LP grid and T* is searched again; smaller
+//! excesses are removed by lowering the LP's target usage by the measured excess. The
+//! earlier infeasible end stays infeasible either way (more rows and a lower target only
+//! raise u*), so each round costs a few LP solves. The returned plan keeps every limit to
+//! within [`CERT_TOLERANCE`] on the certification grid; if `max_refinements` rounds do
+//! not achieve that, the planner fails with [`Error::Solver`].
+//!
+//! `feasibility_checks` of the plan counts clarabel LP solves (one (T, τs) feasibility
+//! test may take several, see the row generation of [`lp::LpSetup::solve`]); the dense
+//! certification checks are not counted.
+//!
+//! [`tau_min`]: crate::scenario::OptimalOptions::tau_min
+//! [`tau_max`]: crate::scenario::OptimalOptions::tau_max
+//! [`tau_tolerance`]: crate::scenario::OptimalOptions::tau_tolerance
+
+pub mod lp;
+
+use crate::basis::bspline::BSplineBasis;
+use crate::basis::Smoothstep;
+use crate::constraints::{Check, ConstraintKind, FlatProfile, Grid, LimitSet, X2Profile};
+use crate::dynamics::Params;
+use crate::error::{Error, InfeasibleReason, Result};
+use crate::hoist::{obstacle_spans, HoistProfile, ObstacleSpan};
+use crate::plan::{crossings_of, Plan, X2_ORDER};
+use crate::scenario::{Method, OptimalOptions, Scenario};
+
+use lp::{Crossing, LpOutcome, LpSetup, LpSolution, MapConstants};
+
+/// Usage above 1 that certification tolerates: 1e-6 (relative), the order of the LP's
+/// feasibility tolerance and of the exact peak location.
+pub const CERT_TOLERANCE: f64 = 1e-6;
+
+/// A quantity's limit factor is set to (1 − TARGET_MARGIN)/excess when certification
+/// finds it exceeded by less than [`REFINE_THRESHOLD`]: 1e-5, so one correction suffices.
+pub const TARGET_MARGIN: f64 = 1e-5;
+
+/// Certification peaks above 1 + this are added to the LP grid (0.5 %); smaller ones are
+/// removed by lowering the LP's target usage.
+pub const REFINE_THRESHOLD: f64 = 5e-3;
+
+/// Everything of one planning problem that does not depend on τs or T.
+struct Problem<'a> {
+    s: &'a Scenario,
+    opts: &'a OptimalOptions,
+    basis: BSplineBasis,
+    spans: Vec<ObstacleSpan>,
+    /// The order-15 smoothstep, whose inverse is the reference crossing map r.
+    reference: Smoothstep,
+    dir: f64,
+    consts: MapConstants,
+    limits: LimitSet,
+    lp_taus: Vec<f64>,
+    /// Clarabel solves so far.
+    solves: usize,
+    /// Near-binding rows of earlier LP optima by crossing parameter σ (the nearest σ's
+    /// rows seed the next row generation).
+    hints: Vec<(f64, lp::Hint)>,
+}
+
+/// Result of the time search at one τs.
+#[derive(Debug, Clone)]
+struct TimeOutcome {
+    /// Feasible end, s.
+    hi: f64,
+    /// Infeasible end, s.
+    lo: f64,
+    /// LP optimum at `hi`.
+    solution: LpSolution,
+}
+
+impl<'a> Problem<'a> {
+    fn new(s: &'a Scenario) -> Result<Self> {
+        let opts = &s.planner.optimal;
+        let basis = BSplineBasis::uniform(opts.degree, opts.coefficients)?;
+        let c = &s.crane;
+        let m = opts.lp_grid_points;
+        Ok(Self {
+            s,
+            opts,
+            basis,
+            spans: obstacle_spans(s),
+            reference: Smoothstep::with_order(X2_ORDER),
+            dir: if s.task.target >= s.task.start {
+                1.0
+            } else {
+                -1.0
+            },
+            consts: MapConstants {
+                hook_ratio: c.hook_mass * c.sling_length / (c.hook_mass + c.payload_mass),
+                sling_length: c.sling_length,
+                gravity: c.gravity,
+            },
+            limits: LimitSet::from_scenario(s),
+            lp_taus: (0..m).map(|i| i as f64 / (m - 1) as f64).collect(),
+            solves: 0,
+            hints: Vec::new(),
+        })
+    }
+
+    /// Reference crossing fraction r(x) of the paper's polynomial.
+    fn r(&self, x: f64) -> f64 {
+        let t = &self.s.task;
+        self.reference.inverse((x - t.start) / (t.target - t.start))
+    }
+
+    /// The crossing parameter of the paper's polynomial: σ0 = r(first entry).
+    fn sigma0(&self) -> f64 {
+        let s0 = self.spans.first().map_or(0.5, |sp| self.r(sp.entry));
+        s0.clamp(self.opts.tau_min, self.opts.tau_max)
+    }
+
+    /// τ at which x2 is planned to pass x, for the crossing parameter σ.
+    fn tau_of(&self, sigma: f64, x: f64) -> f64 {
+        let Some(first) = self.spans.first() else {
+            return self.r(x);
+        };
+        let r1 = self.r(first.entry);
+        let r = self.r(x);
+        if r <= r1 {
+            sigma * r / r1
+        } else {
+            sigma + (1.0 - sigma) * (r - r1) / (1.0 - r1)
+        }
+    }
+
+    fn hoist(&self, sigma: f64) -> HoistProfile {
+        if self.spans.is_empty() {
+            HoistProfile::constant(self.s.task.depth)
+        } else {
+            HoistProfile::through(
+                self.s.task.depth,
+                &self.spans,
+                |x| self.tau_of(sigma, x),
+                self.opts.hoist_order,
+            )
+        }
+    }
+
+    /// (τ_entry, dir·entry, τ_exit, dir·exit) of every span.
+    fn edges(&self, sigma: f64) -> Vec<(f64, f64, f64, f64)> {
+        self.spans
+            .iter()
+            .map(|sp| {
+                (
+                    self.tau_of(sigma, sp.entry),
+                    self.dir * sp.entry,
+                    self.tau_of(sigma, sp.exit),
+                    self.dir * sp.exit,
+                )
+            })
+            .collect()
+    }
+
+    /// The obstacle-edge equalities for σ, in the order the LP numbers them.
+    fn crossings(&self, sigma: f64) -> Vec<Crossing> {
+        let mut crossings = Vec::new();
+        for sp in &self.spans {
+            let ta = self.tau_of(sigma, sp.entry);
+            let tb = self.tau_of(sigma, sp.exit);
+            crossings.push(Crossing {
+                tau: ta,
+                x: sp.entry,
+            });
+            if tb != ta {
+                crossings.push(Crossing {
+                    tau: tb,
+                    x: sp.exit,
+                });
+            }
+        }
+        crossings
+    }
+
+    fn setup(&self, sigma: f64, extras: &[f64]) -> LpSetup {
+        let y2 = self.hoist(sigma);
+        let edges = self.edges(sigma);
+        let crossings = self.crossings(sigma);
+        let corridor = |tau: f64| {
+            let mut upper: Option<f64> = None;
+            let mut lower: Option<f64> = None;
+            for &(ta, ea, tb, eb) in &edges {
+                if tau < ta {
+                    upper = Some(upper.map_or(ea, |u| u.min(ea)));
+                }
+                if tau > tb {
+                    lower = Some(lower.map_or(eb, |l| l.max(eb)));
+                }
+            }
+            (upper, lower)
+        };
+        let mut taus = self.lp_taus.clone();
+        taus.extend_from_slice(extras);
+        let t = &self.s.task;
+        LpSetup::new(
+            self.basis.clone(),
+            &taus,
+            &y2,
+            t.start,
+            t.target,
+            crossings,
+            corridor,
+            self.consts,
+            self.limits,
+        )
+    }
+
+    /// Lower bound on T from the hoist alone: the singularity (ÿ2 < g) and the optional
+    /// hoist speed/acceleration limits, which do not depend on x2.
+    fn hoist_bound(&self, setup: &LpSetup) -> f64 {
+        let (mut max_yd, mut max_ydd) = (0.0f64, 0.0f64);
+        for p in setup.points() {
+            max_yd = max_yd.max(p.y.0[1].abs());
+            max_ydd = max_ydd.max(2.0 * p.y.0[2].abs());
+        }
+        let mut lo = setup.singular_time();
+        if let Some(v) = self.s.limits.hoist_velocity {
+            lo = lo.max(max_yd / v);
+        }
+        if let Some(a) = self.s.limits.hoist_acceleration {
+            lo = lo.max((max_ydd / a).sqrt());
+        }
+        lo
+    }
+
+    /// One LP evaluation at T for crossing parameter σ (row generation seeded by the
+    /// optimum at the nearest σ evaluated so far).
+    fn evaluate(&mut self, setup: &LpSetup, sigma: f64, t: f64) -> Result<LpOutcome> {
+        // The rows of the nearest σ, moved with the crossing: τ ↦ τ σ/σ' before it and
+        // σ + (τ − σ')(1 − σ)/(1 − σ') after it (features sit relative to the hoist).
+        let hint: Option<lp::Hint> = self
+            .hints
+            .iter()
+            .min_by(|a, b| (a.0 - sigma).abs().total_cmp(&(b.0 - sigma).abs()))
+            .map(|(from, h)| {
+                let from = *from;
+                if self.spans.is_empty() || from == sigma {
+                    return h.clone();
+                }
+                let rows = h
+                    .rows
+                    .iter()
+                    .map(|&(tau, code)| {
+                        let moved = if tau <= from {
+                            tau * sigma / from
+                        } else {
+                            sigma + (tau - from) * (1.0 - sigma) / (1.0 - from)
+                        };
+                        (moved, code)
+                    })
+                    .collect();
+                lp::Hint {
+                    rows,
+                    coefficients: h.coefficients.clone(),
+                }
+            });
+        let (out, n) = setup.solve(t, hint.as_ref())?;
+        self.solves += n;
+        if std::env::var("DPC_DEBUG").is_ok() {
+            eprintln!(
+                "eval sigma={sigma:.6} T={t:.6} u={:.8} solves={n} total={}",
+                out.excess() + 1.0,
+                self.solves
+            );
+        }
+        if let LpOutcome::Solved(sol) = &out {
+            let h = lp::Hint {
+                rows: sol.binding.clone(),
+                coefficients: sol.coefficients.clone(),
+            };
+            match self.hints.iter_mut().find(|(x, _)| *x == sigma) {
+                Some(entry) => entry.1 = h,
+                None => self.hints.push((sigma, h)),
+            }
+        }
+        Ok(out)
+    }
+
+    /// Smallest T with u*(T) ≤ 1 for one setup, to bracket width `tol`: safeguarded
+    /// secant on log u* vs log T. `lo` is known infeasible (or a lower bound), `guess` a
+    /// starting point.
+    fn min_time(
+        &mut self,
+        setup: &LpSetup,
+        sigma: f64,
+        lo: f64,
+        guess: f64,
+        tol: f64,
+    ) -> Result<TimeOutcome> {
+        let upper = self.s.search.upper;
+        let mut lo = lo.max(self.s.search.lower);
+        if lo >= upper {
+            return Err(self.infeasible());
+        }
+        let mut hi: Option<(f64, LpSolution)> = None;
+        let mut t = guess.clamp(lo + 0.5 * tol, upper);
+        // Evaluated (T, u/target) with finite u, for the secant.
+        let mut pts: Vec<(f64, f64)> = Vec::new();
+        let mut widths: Vec<f64> = Vec::new();
+        loop {
+            let out = self.evaluate(setup, sigma, t)?;
+            let mut feasible = false;
+            match out {
+                LpOutcome::Solved(sol) => {
+                    let ratio = sol.usage;
+                    pts.push((t, ratio));
+                    if ratio <= 1.0 {
+                        feasible = true;
+                        if hi.as_ref().is_none_or(|(h, _)| t < *h) {
+                            hi = Some((t, sol));
+                        }
+                    } else {
+                        lo = lo.max(t);
+                    }
+                }
+                _ => lo = lo.max(t),
+            }
+            let Some(h) = hi.as_ref().map(|(h, _)| *h) else {
+                if t >= upper {
+                    return Err(self.infeasible());
+                }
+                // Extrapolate upward: u ∝ T^−2 with one point, the log–log secant with two
+                // (at least doubling the step when that fails to reach feasibility).
+                let n = pts.len();
+                t = match (n, pts.last()) {
+                    (_, Some(&(pt, _))) if pt != t => t * 1.5,
+                    (0, _) => t * 1.5,
+                    (1, Some(&(pt, pu))) => pt * pu.sqrt() + tol,
+                    (_, Some(&(t2, u2))) => {
+                        let (t1, u1) = pts[n - 2];
+                        let slope = (u2.ln() - u1.ln()) / (t2.ln() - t1.ln());
+                        let est = if slope < -1e-3 {
+                            (t2.ln() - u2.ln() / slope).exp()
+                        } else {
+                            f64::INFINITY
+                        };
+                        est.min(t2 + 2.0 * (t2 - t1).abs()).max(t2 * (1.0 + 1e-3)) + tol
+                    }
+                    _ => t * 1.5,
+                }
+                .min(upper);
+                continue;
+            };
+            if h - lo <= tol {
+                break;
+            }
+            widths.push(h - lo);
+            // Secant through the last two finite points in log–log, else u ∝ T^−2.
+            let est = match pts.len() {
+                0 => 0.5 * (lo + h),
+                1 => pts[0].0 * pts[0].1.sqrt(),
+                n => {
+                    let (t1, u1) = pts[n - 2];
+                    let (t2, u2) = pts[n - 1];
+                    let (x1, y1, x2, y2) = (t1.ln(), u1.ln(), t2.ln(), u2.ln());
+                    let slope = if (x2 - x1).abs() > 1e-15 {
+                        (y2 - y1) / (x2 - x1)
+                    } else {
+                        0.0
+                    };
+                    if slope < -1e-3 {
+                        (x2 - y2 / slope).exp()
+                    } else {
+                        t2 * u2.sqrt()
+                    }
+                }
+            };
+            // Aim a little past the estimate, toward the end not yet closed.
+            let mut next = if feasible {
+                est - 0.45 * tol
+            } else {
+                est + 0.45 * tol
+            };
+            let stalled =
+                widths.len() >= 3 && widths[widths.len() - 1] > 0.5 * widths[widths.len() - 3];
+            let margin = 0.05 * (h - lo).min(tol);
+            if stalled || !next.is_finite() {
+                next = 0.5 * (lo + h);
+                widths.clear();
+            } else {
+                next = next.clamp(lo + margin, h - margin);
+            }
+            t = next;
+        }
+        let (h, solution) = hi.expect("the loop exits with a feasible end");
+        Ok(TimeOutcome {
+            hi: h,
+            lo,
+            solution,
+        })
+    }
+
+    fn infeasible(&self) -> Error {
+        // Report the usage of the paper's polynomial plan at the upper end, which names
+        // the limit in the way.
+        let profile = crate::plan::flat_profile_polynomial(self.s);
+        let check = Grid::new(profile, self.s).check(self.s.search.upper);
+        Error::Infeasible {
+            reason: InfeasibleReason::NoFeasibleProgram {
+                upper: self.s.search.upper,
+            },
+            usage: Box::new(check.usage),
+        }
+    }
+
+    /// T*(σ) with its LP optimum (limits scaled by `targets`, LP grid plus `extras`),
+    /// to bracket width `tol`.
+    #[allow(clippy::too_many_arguments)]
+    fn time_at(
+        &mut self,
+        sigma: f64,
+        extras: &[f64],
+        targets: [f64; 6],
+        guess: f64,
+        lo: f64,
+        tol: f64,
+    ) -> Result<TimeOutcome> {
+        let setup = self.setup(sigma, extras).with_targets(targets);
+        let bound = self.hoist_bound(&setup);
+        self.min_time(&setup, sigma, lo.max(bound), guess.max(bound * 1.01), tol)
+    }
+
+    /// T with |u*(T, σ) − 1| ≤ `rel` by secant steps on log u* vs log T (no bracket),
+    /// with the LP optimum there.
+    #[allow(clippy::too_many_arguments)]
+    fn approximate_time(
+        &mut self,
+        sigma: f64,
+        extras: &[f64],
+        targets: [f64; 6],
+        guess: f64,
+        lo: f64,
+        rel: f64,
+    ) -> Result<(f64, LpSolution)> {
+        let setup = self.setup(sigma, extras).with_targets(targets);
+        let bound = self.hoist_bound(&setup).max(lo);
+        let upper = self.s.search.upper;
+        let mut t = guess.max(bound * 1.01).min(upper);
+        let mut prev: Option<(f64, f64)> = None;
+        for _ in 0..20 {
+            let (u, sol) = match self.evaluate(&setup, sigma, t)? {
+                LpOutcome::Solved(s) => (s.usage, Some(s)),
+                _ => (f64::INFINITY, None),
+            };
+            if let Some(sol) = sol.filter(|_| (u - 1.0).abs() <= rel) {
+                return Ok((t, sol));
+            }
+            let next = if !u.is_finite() {
+                0.5 * (t + upper)
+            } else {
+                let k = match prev {
+                    Some((t1, u1)) if u1.is_finite() && (t.ln() - t1.ln()).abs() > 1e-12 => {
+                        (-(u.ln() - u1.ln()) / (t.ln() - t1.ln())).clamp(0.5, 4.0)
+                    }
+                    _ => 2.0,
+                };
+                t * u.powf(1.0 / k)
+            };
+            prev = Some((t, u));
+            t = next.clamp(bound * 1.001, upper);
+            if t >= upper && u > 1.0 && prev.is_some_and(|(pt, _)| pt >= upper) {
+                return Err(self.infeasible());
+            }
+        }
+        // Not converged (non-monotone u*): fall back to the bracketing search.
+        let out = self.min_time(&setup, sigma, bound, t, self.s.search.tolerance)?;
+        Ok((out.hi, out.solution))
+    }
+
+    /// Peak |q|/L_q (unscaled limits) of each quantity over the LP grid of σ (uniform
+    /// points, crossings and `extras`) for a profile at T.
+    fn lp_grid_peaks(&self, profile: &FlatProfile, t: f64, sigma: f64, extras: &[f64]) -> [f64; 6] {
+        let big_g = self.consts.gravity * t * t;
+        let lim = lp::tau_limits(&self.limits, t);
+        let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
+        let mut peak = [0.0f64; 6];
+        let crossings = self.crossings(sigma);
+        for tau in self
+            .lp_taus
+            .iter()
+            .copied()
+            .chain(extras.iter().copied())
+            .chain(crossings.iter().map(|c| c.tau))
+        {
+            let (x, y) = profile.jets::<7>(tau, true);
+            let q = lp::signed_quantities(&x.0, &y, big_g, c, l2);
+            for k in 0..6 {
+                peak[k] = peak[k].max(q[k].abs() / lim[k]);
+            }
+        }
+        peak
+    }
+
+    /// u*(T, σ) and du*/dσ (+∞, 0 where singular or infeasible), for the τs search.
+    ///
+    /// The slope is the envelope-theorem sensitivity of the LP optimum: with the dual
+    /// values z_r of the final subset program, du*/dσ = Σ_r z_r ∂g_r/∂σ, where g_r is row
+    /// r (quantity q(τ_r)/L_q ∓ u, or X(τ_k) − x_k for a crossing) evaluated at the optimal
+    /// coefficients; ∂g_r/∂σ comes from central differences (±1e-6) of the hoist profile
+    /// and of the crossing times.
+    fn usage_and_slope(&mut self, sigma: f64, t: f64) -> Result<(f64, f64)> {
+        let setup = self.setup(sigma, &[]);
+        if t <= self.hoist_bound(&setup) {
+            return Ok((f64::INFINITY, 0.0));
+        }
+        let sol = match self.evaluate(&setup, sigma, t)? {
+            LpOutcome::Solved(s) => s,
+            _ => return Ok((f64::INFINITY, 0.0)),
+        };
+        Ok((sol.usage, self.slope(&sol, sigma, t)?))
+    }
+
+    /// du*/dσ at the LP optimum `sol` (see [`Problem::usage_and_slope`]).
+    fn slope(&self, sol: &LpSolution, sigma: f64, t: f64) -> Result<f64> {
+        let curve = sol.curve(&self.basis)?;
+        let big_g = self.consts.gravity * t * t;
+        let lim = lp::tau_limits(&self.limits, t);
+        let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
+        let eps = 1e-6;
+        let g_sum = |sg: f64| -> f64 {
+            let sp = sigma + sg * eps;
+            let y2 = self.hoist(sp);
+            let cr = self.crossings(sp);
+            let mut acc = 0.0;
+            for &(row, z) in &sol.duals {
+                let g = match row {
+                    lp::DualRow::Crossing(k) => curve.value(cr[k].tau) - cr[k].x,
+                    lp::DualRow::Quantity {
+                        tau,
+                        code,
+                        crossing,
+                    } => {
+                        let tau = crossing.map_or(tau, |k| cr[k].tau);
+                        let (q, s) = (code as usize / 2, code as usize % 2);
+                        let x: crate::jet::Jet<7> = curve.jet(tau);
+                        let y: crate::jet::Jet<7> = y2.jet_side(tau, true);
+                        let v = lp::signed_quantities(&x.0, &y, big_g, c, l2)[q] / lim[q];
+                        if s == 0 {
+                            v
+                        } else {
+                            -v
+                        }
+                    }
+                };
+                acc += z * g;
+            }
+            acc
+        };
+        Ok((g_sum(1.0) - g_sum(-1.0)) / (2.0 * eps))
+    }
+
+    /// argmin_σ u*(T, σ) on [a, b] and the minimum, starting from x0 (with its LP optimum
+    /// at T when known), using the values
+    /// and slopes of [`Problem::usage_and_slope`]: bracket the sign change of the slope
+    /// (steps of `step`, doubling, or secant steps on the slope), then shrink the bracket
+    /// by intersecting the tangents at its ends (exact for a V-shaped minimum), with
+    /// bisection as the safeguard, to `tau_tolerance`.
+    fn sigma_search(
+        &mut self,
+        t: f64,
+        a: f64,
+        b: f64,
+        x0: f64,
+        start: Option<&LpSolution>,
+        step: f64,
+    ) -> Result<(f64, f64)> {
+        let tol = self.opts.tau_tolerance;
+        let (f0, s0) = match start {
+            Some(sol) => (sol.usage, self.slope(sol, x0, t)?),
+            None => self.usage_and_slope(x0, t)?,
+        };
+        let mut best = (x0, f0);
+        // lo: slope < 0 (the minimum is to its right); hi: slope > 0.
+        let mut lo: Option<(f64, f64, f64)> = None;
+        let mut hi: Option<(f64, f64, f64)> = None;
+        let place = |p: (f64, f64, f64),
+                     lo: &mut Option<(f64, f64, f64)>,
+                     hi: &mut Option<(f64, f64, f64)>| {
+            if p.2 < 0.0 {
+                *lo = Some(p);
+            } else {
+                *hi = Some(p);
+            }
+        };
+        if !f0.is_finite() {
+            return Ok(best);
+        }
+        place((x0, f0, s0), &mut lo, &mut hi);
+        if s0 == 0.0 {
+            return Ok(best);
+        }
+        // Bracket.
+        let mut h = step;
+        let mut prev: Option<(f64, f64)> = None; // (x, slope) of the previous same-side point
+        let mut cur = (x0, f0, s0);
+        while lo.is_none() || hi.is_none() {
+            let dir = if cur.2 > 0.0 { -1.0 } else { 1.0 };
+            let mut next = cur.0 + dir * h;
+            if let Some((xp, sp)) = prev {
+                // Secant on the slope toward its zero, if it points the right way.
+                if (cur.2 - sp).abs() > 1e-300 {
+                    let xs = cur.0 - cur.2 * (cur.0 - xp) / (cur.2 - sp);
+                    if (xs - cur.0) * dir > 0.0 && (xs - cur.0).abs() <= 4.0 * h {
+                        next = xs + dir * 0.5 * tol;
+                    }
+                }
+            }
+            let next = next.clamp(a, b);
+            if (next - cur.0).abs() < 0.5 * tol {
+                // At the end of the interval with the slope still pointing out.
+                return Ok(best);
+            }
+            let (f, sl) = self.usage_and_slope(next, t)?;
+            if f < best.1 {
+                best = (next, f);
+            }
+            if !f.is_finite() {
+                // Singular/infeasible there: treat as the far side of the minimum.
+                let p = (next, f, -dir);
+                place(p, &mut lo, &mut hi);
+                break;
+            }
+            prev = Some((cur.0, cur.2));
+            cur = (next, f, sl);
+            place(cur, &mut lo, &mut hi);
+            h *= 2.0;
+        }
+        // Shrink.
+        let (mut l, mut r) = (lo.expect("bracketed"), hi.expect("bracketed"));
+        if l.0 > r.0 {
+            // The slopes disagree with the order (non-convex noise): plain bracket.
+            std::mem::swap(&mut l, &mut r);
+        }
+        let mut last_side = 0i32;
+        let mut same = 0;
+        for _ in 0..60 {
+            let w = r.0 - l.0;
+            if w <= tol {
+                break;
+            }
+            let mut x = 0.5 * (l.0 + r.0);
+            if l.1.is_finite() && r.1.is_finite() && l.2 < 0.0 && r.2 > 0.0 && same < 2 {
+                let xi = (r.1 - l.1 + l.2 * l.0 - r.2 * r.0) / (l.2 - r.2);
+                if xi.is_finite() {
+                    x = xi.clamp(l.0 + 0.01 * w, r.0 - 0.01 * w);
+                }
+            }
+            let (f, sl) = self.usage_and_slope(x, t)?;
+            if f < best.1 {
+                best = (x, f);
+            }
+            let side = if !f.is_finite() {
+                // Unknown side: keep the better half.
+                if l.1 <= r.1 {
+                    1
+                } else {
+                    -1
+                }
+            } else if sl < 0.0 {
+                -1
+            } else {
+                1
+            };
+            if side < 0 {
+                l = (x, f, sl.min(-1e-300));
+            } else {
+                r = (x, f, sl.max(1e-300));
+            }
+            same = if side == last_side { same + 1 } else { 0 };
+            last_side = side;
+        }
+        Ok(best)
+    }
+}
+
+/// A certification finding.
+#[derive(Debug, Clone, Copy)]
+struct Peak {
+    /// Where.
+    tau: f64,
+    /// Index into [`lp::QUANTITIES`]; `None` for a corridor (obstacle) violation.
+    quantity: Option<usize>,
+    /// Usage at the peak (+∞ for a corridor violation).
+    usage: f64,
+}
+
+/// Local peaks of the six usages on the certification grid, located exactly by golden
+/// section between the neighbouring samples, that exceed 1 + [`CERT_TOLERANCE`]; plus
+/// the corridor (obstacle) violations.
+fn certification_peaks(
+    p: &Problem<'_>,
+    profile: &FlatProfile,
+    sigma: f64,
+    t: f64,
+    points: usize,
+) -> Vec<Peak> {
+    let big_g = p.consts.gravity * t * t;
+    let lim = lp::tau_limits(&p.limits, t);
+    let (c, l2) = (p.consts.hook_ratio, p.consts.sling_length);
+    let usage = |tau: f64| -> [f64; 6] {
+        let (x, y) = profile.jets::<7>(tau, true);
+        let q = lp::signed_quantities(&x.0, &y, big_g, c, l2);
+        let mut u = [0.0; 6];
+        for k in 0..6 {
+            u[k] = q[k].abs() / lim[k];
+        }
+        u
+    };
+    let n = points;
+    let tau_i = |i: usize| i as f64 / (n - 1) as f64;
+    let vals: Vec<[f64; 6]> = (0..n).map(|i| usage(tau_i(i))).collect();
+    let mut out = Vec::new();
+    for i in 0..n {
+        for k in 0..6 {
+            let v = vals[i][k];
+            let left = if i > 0 {
+                vals[i - 1][k]
+            } else {
+                f64::NEG_INFINITY
+            };
+            let right = if i + 1 < n {
+                vals[i + 1][k]
+            } else {
+                f64::NEG_INFINITY
+            };
+            // A peak between samples exceeds its best sample by O(h²); 1 % covers it.
+            if !(v >= left && v >= right && v > 0.99) {
+                continue;
+            }
+            let (mut a, mut b) = (tau_i(i.saturating_sub(1)), tau_i((i + 1).min(n - 1)));
+            let (mut best_tau, mut best) = (tau_i(i), v);
+            let gr = 0.618_033_988_749_894_9;
+            let mut m1 = b - gr * (b - a);
+            let mut m2 = a + gr * (b - a);
+            let (mut f1, mut f2) = (usage(m1)[k], usage(m2)[k]);
+            for _ in 0..40 {
+                if f1 > f2 {
+                    b = m2;
+                    m2 = m1;
+                    f2 = f1;
+                    m1 = b - gr * (b - a);
+                    f1 = usage(m1)[k];
+                } else {
+                    a = m1;
+                    m1 = m2;
+                    f1 = f2;
+                    m2 = a + gr * (b - a);
+                    f2 = usage(m2)[k];
+                }
+                if b - a < 1e-12 {
+                    break;
+                }
+            }
+            for (m, f) in [(m1, f1), (m2, f2)] {
+                if f > best {
+                    best = f;
+                    best_tau = m;
+                }
+            }
+            if best > 1.0 + CERT_TOLERANCE {
+                out.push(Peak {
+                    tau: best_tau,
+                    quantity: Some(k),
+                    usage: best,
+                });
+            }
+        }
+    }
+    // Corridor: the payload must not be over an obstacle before/after its crossing.
+    for (ta, ea, tb, eb) in p.edges(sigma) {
+        let tol = 1e-9 * (1.0 + ea.abs().max(eb.abs()));
+        for i in 0..n {
+            let tau = tau_i(i);
+            let v = p.dir * profile.x2.jet::<1>(tau).0[0];
+            if (tau < ta && v > ea + tol) || (tau > tb && v < eb - tol) {
+                out.push(Peak {
+                    tau,
+                    quantity: None,
+                    usage: f64::INFINITY,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Plans a scenario with the optimal planner (validates first). See the module docs.
+pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
+    s.validate()?;
+    let mut p = Problem::new(s)?;
+    let opts = s.planner.optimal.clone();
+    // Starting guess: 1.6 × distance / vmax (the rest-to-rest time at the velocity limit
+    // with smooth ramps); the secant corrects it in a few LP solves.
+    let distance = (s.task.target - s.task.start).abs();
+    let guess0 = 1.6 * distance / s.limits.trolley_velocity;
+    let lo0 = s.search.lower;
+    let tol = s.search.tolerance;
+    let sigma0 = p.sigma0();
+    let ones = [1.0; 6];
+    let mut sigma = sigma0;
+    // (1)–(4): σ* and an approximate T*(σ*) (|u* − 1| ≤ 1e-3) with its LP optimum.
+    let (mut t_cur, mut sol_cur) = if p.spans.is_empty() {
+        p.approximate_time(sigma0, &[], ones, guess0, lo0, 1e-3)?
+    } else {
+        // (1) T0 ≈ T*(σ0) to 1 % in usage (the σ search only needs T near T*).
+        let (mut t_sigma, first) = p.approximate_time(sigma0, &[], ones, guess0, lo0, 0.01)?;
+        let mut start = Some(first);
+        let (a, b) = (opts.tau_min, opts.tau_max);
+        let step = 0.02f64.min(0.25 * (b - a));
+        // (2) σ* = argmin u*(T0, σ); (3) T*(σ*); (4) again in a narrow bracket if T moved.
+        let mut bracket = (a, b, step);
+        let mut pass = 0;
+        loop {
+            let (best, u_best) = p.sigma_search(
+                t_sigma,
+                bracket.0,
+                bracket.1,
+                sigma,
+                start.take().as_ref(),
+                bracket.2,
+            )?;
+            sigma = best;
+            // u* ∝ T^−k with k ≈ 2 near the optimum.
+            let guess = t_sigma * u_best.max(0.5).sqrt();
+            let (t, sol) = p.approximate_time(sigma, &[], ones, guess, lo0, 1e-3)?;
+            pass += 1;
+            if pass == 3 || (t - t_sigma).abs() <= 0.02 * t_sigma {
+                break (t, sol);
+            }
+            t_sigma = t;
+            start = Some(sol);
+            let narrow = (10.0 * opts.tau_tolerance).max(0.005);
+            bracket = (
+                (sigma - 2.0 * narrow).max(a),
+                (sigma + 2.0 * narrow).min(b),
+                narrow,
+            );
+        }
+    };
+    // Certification: dense check of the current optimum; big excesses refine the LP grid,
+    // small ones scale that quantity's limit by its overshoot ratio ρ_q = dense peak / LP
+    // grid peak (so that the final optimum, at LP usage ≤ 1, is ≤ 1 densely). Once no
+    // big excess remains, T* is searched to the full bracket tolerance; the plan is the
+    // first bracketed T* that certifies.
+    let mut cert = s.clone();
+    cert.search.grid_points = (opts.lp_grid_points - 1) * opts.certification_factor + 1;
+    let mut extras: Vec<f64> = Vec::new();
+    let mut targets = ones;
+    let mut lo_cur = lo0;
+    let mut fine = false;
+    let mut round = 0;
+    loop {
+        let curve = sol_cur.curve(&p.basis)?;
+        let profile = FlatProfile {
+            x2: X2Profile::Spline(curve),
+            y2: p.hoist(sigma),
+        };
+        let check: Check = Grid::new(profile.clone(), &cert).check(t_cur);
+        let peaks = certification_peaks(&p, &profile, sigma, t_cur, cert.search.grid_points);
+        // Per-quantity dense peak: the exact peaks, or the checker's value if it saw more.
+        let mut dense = [0.0f64; 6];
+        for (q, k) in lp::QUANTITIES.iter().enumerate() {
+            dense[q] = check.usage.get(*k);
+        }
+        for pk in &peaks {
+            if let Some(q) = pk.quantity {
+                dense[q] = dense[q].max(pk.usage);
+            }
+        }
+        let worst = peaks
+            .iter()
+            .map(|pk| pk.usage)
+            .fold(check.usage.max(), f64::max);
+        if fine && check.singular_at.is_none() && worst <= 1.0 + CERT_TOLERANCE {
+            let crossings = crossings_of(s, &profile.x2, t_cur);
+            return Ok(Plan {
+                method: Method::Optimal,
+                transport_time: t_cur,
+                obstacle_time: crossings.first().map(|c| c.entry_time),
+                crossings,
+                usage: check.usage,
+                active_constraint: check.usage.active(),
+                feasibility_checks: p.solves,
+                infeasible_below: lo_cur,
+                profile,
+                params: Params::from(&s.crane),
+            });
+        }
+        if round >= opts.max_refinements {
+            return Err(Error::Solver(format!(
+                "optimal plan not certified after {round} refinement rounds: at T = {t_cur} s the dense check finds a peak usage of {worst} (usage: {})",
+                check.usage.summary()
+            )));
+        }
+        round += 1;
+        // Hoist limits do not depend on x2: raise the lower end of the time search.
+        let hv = check.usage.get(ConstraintKind::HoistVelocity);
+        let ha = check.usage.get(ConstraintKind::HoistAcceleration);
+        if hv > 1.0 + CERT_TOLERANCE || ha > 1.0 + CERT_TOLERANCE {
+            lo_cur = lo_cur.max(t_cur * hv).max(t_cur * ha.sqrt());
+        }
+        // Large excesses (and corridor violations): new LP points there.
+        let mut refined = [false; 6];
+        let mut any_big = false;
+        for pk in &peaks {
+            if pk.usage > 1.0 + REFINE_THRESHOLD {
+                any_big = true;
+                if let Some(q) = pk.quantity {
+                    refined[q] = true;
+                }
+                if !extras.iter().any(|&e| (e - pk.tau).abs() <= 1e-12) {
+                    extras.push(pk.tau);
+                }
+            }
+        }
+        // Other quantities: limit factor from the overshoot ratio, if that binds.
+        let lp_peak = p.lp_grid_peaks(&profile, t_cur, sigma, &extras);
+        for q in 0..6 {
+            if refined[q] || lp_peak[q] <= 0.0 {
+                continue;
+            }
+            let rho = dense[q] / lp_peak[q];
+            if rho * targets[q] > 1.0 + CERT_TOLERANCE {
+                targets[q] = targets[q].min((1.0 - TARGET_MARGIN) / rho);
+            }
+        }
+        if any_big && !fine {
+            let (t, sol) = p.approximate_time(sigma, &extras, targets, t_cur, lo_cur, 1e-3)?;
+            t_cur = t;
+            sol_cur = sol;
+        } else {
+            let out = p.time_at(sigma, &extras, targets, t_cur, lo_cur, tol)?;
+            t_cur = out.hi;
+            lo_cur = out.lo;
+            sol_cur = out.solution;
+            fine = true;
+        }
+    }
+}

@@ -1,0 +1,212 @@
+"""Type stubs of the native module ``dpcrane._dpcrane`` (PyO3 bindings of dpcrane-core)."""
+
+import os
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+from typing_extensions import TypeAlias, final
+
+__all__ = [
+    "__version__",
+    "Scenario",
+    "Section",
+    "Plan",
+    "Simulation",
+    "plan",
+    "simulate",
+    "sweep",
+    "InfeasibleError",
+    "DivergedError",
+    "SAMPLE_COLUMNS",
+    "SERIES_COLUMNS",
+    "METRIC_COLUMNS",
+    "CONSTRAINTS",
+    "CONTROLLERS",
+]
+
+__version__: str
+
+#: Columns of :meth:`Plan.sample` (the CLI's trajectory CSV).
+SAMPLE_COLUMNS: Tuple[str, ...]
+#: Columns of :attr:`Simulation.series` (the CLI's simulation CSV).
+SERIES_COLUMNS: Tuple[str, ...]
+#: Scalar metric columns of a simulated sweep, in CSV order.
+METRIC_COLUMNS: Tuple[str, ...]
+#: Constraint names, in reporting order (keys of ``usage``).
+CONSTRAINTS: Tuple[str, ...]
+#: Controller names accepted by :func:`simulate` and :func:`sweep`.
+CONTROLLERS: Tuple[str, ...]
+
+#: ``"polynomial"`` or ``"optimal"`` (checked at run time).
+_MethodName: TypeAlias = str
+#: ``"pd"``, ``"flatness_pd"`` or ``"prescribed"`` (checked at run time).
+_ControllerName: TypeAlias = str
+_Value: TypeAlias = Union[float, int, str, bool, None]
+_ArrayLike: TypeAlias = Union[float, Sequence[float], npt.NDArray[np.floating[Any]]]
+
+class InfeasibleError(ValueError):
+    """No transport time in the search interval keeps every limit."""
+
+    #: Constraint name -> peak / limit at ``search.upper`` (inf when singular).
+    usage: Dict[str, float]
+    #: ``upper_bound_infeasible``, ``singular`` or ``no_feasible_program``.
+    reason: str
+    #: ``search.upper``, s.
+    upper: float
+    #: t/T at which the flatness maps are singular (reason ``singular``), else None.
+    at_fraction: Optional[float]
+
+class DivergedError(RuntimeError):
+    """The simulation left the physical domain or produced a non-finite state."""
+
+    #: Simulated time of the failure, s.
+    time: float
+    #: What happened.
+    reason: str
+
+@final
+class Section:
+    """A read-only view of one scenario section (fields as attributes or items)."""
+
+    @property
+    def name(self) -> str:
+        """The dotted name of the section, e.g. ``crane`` or ``planner.optimal``."""
+    def keys(self) -> List[str]:
+        """The field names, in struct (TOML) order."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The section as a new plain dict."""
+    def __getattr__(self, key: str) -> Any: ...
+    def __getitem__(self, key: str, /) -> Any: ...
+    def __contains__(self, key: str, /) -> bool: ...
+    def __len__(self) -> int: ...
+    def __eq__(self, other: object, /) -> bool: ...
+
+@final
+class Scenario:
+    """A planning and simulation scenario (immutable; see :meth:`replace`)."""
+
+    def __init__(self) -> None:
+        """The paper's scenario (same as :meth:`paper`)."""
+    @staticmethod
+    def paper() -> "Scenario":
+        """The paper's Section IV scenario."""
+    @staticmethod
+    def from_toml(source: Union[str, "os.PathLike[str]"]) -> "Scenario":
+        """From TOML text, a path-like, or a str naming an existing file."""
+    @staticmethod
+    def from_dict(d: Mapping[str, Any]) -> "Scenario":
+        """From a dict of sections (as :meth:`to_dict` returns)."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The scenario as a dict of sections."""
+    def to_toml(self) -> str:
+        """The scenario as TOML text."""
+    def replace(
+        self, changes: Optional[Mapping[str, _Value]] = None, /, **kwargs: _Value
+    ) -> "Scenario":
+        """A copy with fields overridden by dotted path."""
+    def validate(self) -> None:
+        """Raises ValueError listing every violated rule."""
+    def field_paths(self) -> List[str]:
+        """Every dotted field path that :meth:`replace` and :func:`sweep` accept."""
+    @property
+    def crane(self) -> Section: ...
+    @property
+    def task(self) -> Section: ...
+    @property
+    def limits(self) -> Section: ...
+    @property
+    def search(self) -> Section: ...
+    @property
+    def planner(self) -> Section: ...
+    @property
+    def control(self) -> Section: ...
+    @property
+    def obstacles(self) -> List[Section]: ...
+    def __eq__(self, other: object, /) -> bool: ...
+
+@final
+class Plan:
+    """A planned motion (made by :func:`plan`)."""
+
+    @property
+    def transport_time(self) -> float:
+        """T*, s."""
+    @property
+    def obstacle_time(self) -> Optional[float]:
+        """ts, s (None without obstacle)."""
+    @property
+    def active_constraint(self) -> str:
+        """Name of the constraint with the largest usage."""
+    @property
+    def usage(self) -> Dict[str, float]:
+        """Constraint name -> peak / limit at T* (set limits only)."""
+    @property
+    def feasibility_checks(self) -> int:
+        """Dense feasibility checks made by the search."""
+    @property
+    def method(self) -> str:
+        """``polynomial`` or ``optimal``."""
+    @property
+    def crossings(self) -> List[Dict[str, float]]:
+        """``[{"entry_time": s, "exit_time": s}]`` per obstacle span."""
+    @property
+    def infeasible_below(self) -> float:
+        """The infeasible end of the final bracket, s."""
+    @property
+    def scenario(self) -> Scenario:
+        """The scenario planned."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The summary with the CLI's JSON keys."""
+    def sample(
+        self, t: Optional[_ArrayLike] = None, n: int = 2001
+    ) -> Dict[str, npt.NDArray[np.float64]]:
+        """The reference as ``{SAMPLE_COLUMNS[i]: float64 array}``."""
+
+@final
+class Simulation:
+    """A closed-loop simulation run (made by :func:`simulate`)."""
+
+    @property
+    def metrics(self) -> Dict[str, Any]:
+        """Summary metrics (the CLI's JSON keys)."""
+    @property
+    def series(self) -> Dict[str, npt.NDArray[np.float64]]:
+        """Recorded series ``{SERIES_COLUMNS[i]: float64 array}``."""
+    @property
+    def plan(self) -> Plan:
+        """The plan tracked."""
+    @property
+    def scenario(self) -> Scenario:
+        """The scenario simulated."""
+    @property
+    def controller(self) -> str:
+        """The controller name."""
+    @property
+    def dt(self) -> float:
+        """The RK4 step, s."""
+
+def plan(scenario: Optional[Scenario] = None, method: Optional[_MethodName] = "polynomial") -> Plan:
+    """Plans a scenario (None: the paper's)."""
+
+def simulate(
+    scenario: Optional[Scenario] = None,
+    plan: Optional[Plan] = None,
+    controller: _ControllerName = "pd",
+    dt: float = 1e-3,
+    settle: float = 5.0,
+    duration: Optional[float] = None,
+    record_every: int = 1,
+) -> Simulation:
+    """Simulates a plan on the nonlinear model."""
+
+def sweep(
+    scenario: Optional[Scenario],
+    axes: Mapping[str, _ArrayLike],
+    simulate: bool = False,
+    controller: _ControllerName = "pd",
+    dt: float = 1e-3,
+    settle: float = 5.0,
+    jobs: Optional[int] = None,
+) -> Dict[str, npt.NDArray[Any]]:
+    """Runs a sweep; returns the CLI's sweep columns as arrays."""

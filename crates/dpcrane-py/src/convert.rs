@@ -1,0 +1,159 @@
+//! Conversions between the core's serde forms (JSON) and Python objects.
+
+use dpcrane_core::{Error, Violation};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use serde::Serialize;
+use serde_json::Value;
+
+/// Any serializable core value (scenario, metrics, reports) as plain Python objects,
+/// with the keys in the order the core serializes them (struct field order; through
+/// JSON text, since `serde_json::Value` maps sort their keys).
+pub fn serialize_to_py<'py, T: Serialize + ?Sized>(
+    py: Python<'py>,
+    value: &T,
+) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("cannot serialize: {e}")))?;
+    PyModule::import(py, "json")?.call_method1("loads", (text,))
+}
+
+/// A usage as `{constraint: peak / limit}` for every set limit, in reporting order
+/// (NaN kept as NaN, unlike JSON).
+pub fn usage_to_py<'py>(
+    py: Python<'py>,
+    usage: &dpcrane_core::Usage,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (k, v) in usage.iter() {
+        d.set_item(k.name(), v)?;
+    }
+    Ok(d)
+}
+
+fn not_json(py: Python<'_>, path: &str, what: String) -> PyErr {
+    let field = if path.is_empty() { "<root>" } else { path };
+    crate::errors::to_py_err(
+        py,
+        Error::Parse {
+            format: "json",
+            message: format!("{field}: {what}"),
+        },
+    )
+}
+
+fn join(path: &str, key: &str) -> String {
+    if path.is_empty() {
+        key.to_string()
+    } else {
+        format!("{path}.{key}")
+    }
+}
+
+/// A Python object (dict, list, tuple, str, int, float, bool, None, NumPy scalars and
+/// arrays) as a JSON value. `path` names the position for error messages.
+pub fn py_to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
+    if obj.is_none() {
+        return Ok(Value::Null);
+    }
+    if let Ok(b) = obj.cast::<PyBool>() {
+        return Ok(Value::Bool(b.is_true()));
+    }
+    if obj.is_instance_of::<PyInt>() {
+        return int_to_json(obj, path);
+    }
+    if let Ok(f) = obj.cast::<PyFloat>() {
+        return float_to_json(obj.py(), f.value(), path);
+    }
+    if let Ok(s) = obj.cast::<PyString>() {
+        return Ok(Value::String(s.to_str()?.to_string()));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let mut m = serde_json::Map::new();
+        for (k, v) in d.iter() {
+            let key: String = k.extract().map_err(|_| {
+                not_json(
+                    obj.py(),
+                    path,
+                    format!("dict key {} is not a string", repr(&k)),
+                )
+            })?;
+            let p = join(path, &key);
+            let v = py_to_json(&v, &p)?;
+            m.insert(key, v);
+        }
+        return Ok(Value::Object(m));
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        return seq_to_json(obj, path);
+    }
+    // NumPy scalars and other number-likes: integers first (`__index__`), then floats.
+    if obj.hasattr("__index__")? {
+        return int_to_json(obj, path);
+    }
+    if obj.hasattr("__float__")? && !obj.hasattr("__len__")? {
+        let f: f64 = obj.extract()?;
+        return float_to_json(obj.py(), f, path);
+    }
+    if obj.hasattr("__len__")? && obj.hasattr("__iter__")? {
+        return seq_to_json(obj, path);
+    }
+    Err(PyTypeError::new_err(format!(
+        "cannot convert {} at `{}` to a scenario value (expected dict, list, str, number, bool or None)",
+        repr(obj),
+        if path.is_empty() { "<root>" } else { path }
+    )))
+}
+
+fn int_to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
+    if let Ok(i) = obj.extract::<i64>() {
+        Ok(Value::from(i))
+    } else if let Ok(u) = obj.extract::<u64>() {
+        Ok(Value::from(u))
+    } else {
+        Err(not_json(
+            obj.py(),
+            path,
+            format!("integer {} is out of range", repr(obj)),
+        ))
+    }
+}
+
+fn float_to_json(py: Python<'_>, f: f64, path: &str) -> PyResult<Value> {
+    serde_json::Number::from_f64(f)
+        .map(Value::Number)
+        .ok_or_else(|| {
+            not_json(
+                py,
+                path,
+                format!(
+                    "{} is not a finite number (use Scenario.replace to set non-finite values)",
+                    dpcrane_core::error::format_value(f)
+                ),
+            )
+        })
+}
+
+fn seq_to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
+    let mut out = Vec::new();
+    for (i, item) in obj.try_iter()?.enumerate() {
+        out.push(py_to_json(&item?, &join(path, &i.to_string()))?);
+    }
+    Ok(Value::Array(out))
+}
+
+fn repr(obj: &Bound<'_, PyAny>) -> String {
+    obj.repr()
+        .map(|r| r.to_string())
+        .unwrap_or_else(|_| "<object>".into())
+}
+
+/// A core validation error naming one field (for argument checks made here).
+pub fn invalid(field: &str, value: String, rule: &str) -> Error {
+    Error::Invalid(vec![Violation {
+        field: field.to_string(),
+        value,
+        rule: rule.to_string(),
+    }])
+}

@@ -1,0 +1,207 @@
+//! `dpcrane.plan` and `dpcrane.Plan`.
+
+use dpcrane_core::plan::SAMPLE_COLUMNS;
+use dpcrane_core::{Method, Plan, Scenario};
+use numpy::ndarray::IxDyn;
+use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyFloat};
+
+use crate::convert::{invalid, serialize_to_py, usage_to_py};
+use crate::errors::OrRaise;
+use crate::scenario::PyScenario;
+
+/// A planned motion: the transport time T*, the obstacle crossing, the usage of every
+/// limit, and the reference trajectory at any time (:meth:`sample`).
+///
+/// Made by :func:`dpcrane.plan`; keeps the scenario it was planned for (``.scenario``).
+#[pyclass(frozen, module = "dpcrane", name = "Plan")]
+pub struct PyPlan {
+    pub inner: Plan,
+    pub scenario: Scenario,
+}
+
+/// Applies the `method` argument of `plan` (None keeps `planner.method`).
+pub fn with_method(py: Python<'_>, s: &mut Scenario, method: Option<&str>) -> PyResult<()> {
+    let Some(name) = method else { return Ok(()) };
+    for m in [Method::Polynomial, Method::Optimal] {
+        if m.name() == name {
+            s.planner.method = m;
+            return Ok(());
+        }
+    }
+    // Unknown name: the core's text setter reports it.
+    s.set("planner.method", name).or_raise(py)
+}
+
+/// Plans a scenario (``None``: the paper's) with the paper's Algorithm 1.
+///
+/// ``method`` (``"polynomial"`` or ``"optimal"``) overrides ``planner.method``; pass
+/// ``None`` to keep the scenario's own. Raises ``ValueError`` for an invalid scenario
+/// (the message lists every broken rule by field path) and
+/// :class:`dpcrane.InfeasibleError` when no transport time up to ``search.upper`` keeps
+/// the limits. The GIL is released while planning.
+#[pyfunction]
+#[pyo3(signature = (scenario=None, method=Some("polynomial")), text_signature = "(scenario=None, method='polynomial')")]
+pub fn plan(
+    py: Python<'_>,
+    scenario: Option<&Bound<'_, PyScenario>>,
+    method: Option<&str>,
+) -> PyResult<PyPlan> {
+    let mut s = match scenario {
+        Some(b) => b.get().inner.clone(),
+        None => Scenario::paper(),
+    };
+    with_method(py, &mut s, method)?;
+    let (inner, s) = py
+        .detach(move || dpcrane_core::plan(&s).map(|p| (p, s)))
+        .or_raise(py)?;
+    Ok(PyPlan { inner, scenario: s })
+}
+
+#[pymethods]
+impl PyPlan {
+    /// T*: the minimal transport time that keeps every limit, s.
+    #[getter]
+    fn transport_time(&self) -> f64 {
+        self.inner.transport_time
+    }
+
+    /// ts: the time the payload reaches the (first) obstacle, s; ``None`` without obstacle.
+    #[getter]
+    fn obstacle_time(&self) -> Option<f64> {
+        self.inner.obstacle_time
+    }
+
+    /// Name of the constraint with the largest usage at T* (e.g. ``"payload_swing"``).
+    #[getter]
+    fn active_constraint(&self) -> &'static str {
+        self.inner.active_constraint.name()
+    }
+
+    /// Peak usage (peak / limit) of every set limit at T*: ``{name: usage}``.
+    #[getter]
+    fn usage<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        usage_to_py(py, &self.inner.usage)
+    }
+
+    /// Number of dense feasibility checks the time search made.
+    #[getter]
+    fn feasibility_checks(&self) -> usize {
+        self.inner.feasibility_checks
+    }
+
+    /// The planner that made the plan: ``"polynomial"`` or ``"optimal"``.
+    #[getter]
+    fn method(&self) -> &'static str {
+        self.inner.method.name()
+    }
+
+    /// Entry and exit time of every obstacle span: ``[{"entry_time": s, "exit_time": s}]``.
+    #[getter]
+    fn crossings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        serialize_to_py(py, &self.inner.crossings)
+    }
+
+    /// The infeasible end of the search's final bracket, s (T* − δ ≤ this < T*).
+    #[getter]
+    fn infeasible_below(&self) -> f64 {
+        self.inner.infeasible_below
+    }
+
+    /// The scenario the plan was made for.
+    #[getter]
+    fn scenario(&self) -> PyScenario {
+        PyScenario {
+            inner: self.scenario.clone(),
+        }
+    }
+
+    /// The plan summary as a dict, with the keys of the CLI's ``plan --format json``.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        serialize_to_py(py, &self.inner.report())
+    }
+
+    /// The reference trajectory as ``{column: numpy.ndarray}`` (float64), with the
+    /// columns of the CLI's trajectory CSV (``dpcrane.SAMPLE_COLUMNS``: ``t``, ``x_r``,
+    /// ``xdot_r``, …, angles in degrees).
+    ///
+    /// ``t=None`` samples ``n`` points ``numpy.linspace(0, T*, n)``; a scalar or an
+    /// array-like ``t`` samples those times (any finite t; the reference is held before
+    /// 0 and after T*) and every column has the shape of ``numpy.asarray(t)``.
+    #[pyo3(signature = (t=None, n=2001))]
+    fn sample<'py>(
+        &self,
+        py: Python<'py>,
+        t: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
+        n: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (times, shape): (Vec<f64>, Vec<usize>) = match &t {
+            Some(a) => {
+                let view = a.as_array();
+                (view.iter().copied().collect(), view.shape().to_vec())
+            }
+            None => {
+                let tt = self.inner.transport_time;
+                let mut v: Vec<f64> = if n > 1 {
+                    let step = tt / (n - 1) as f64;
+                    (0..n).map(|i| i as f64 * step).collect()
+                } else {
+                    vec![0.0; n]
+                };
+                if n > 1 {
+                    v[n - 1] = tt;
+                }
+                (v, vec![n])
+            }
+        };
+        drop(t);
+        if let Some(bad) = times.iter().find(|x| !x.is_finite()) {
+            return Err(crate::errors::to_py_err(
+                py,
+                invalid(
+                    "t",
+                    dpcrane_core::error::format_value(*bad),
+                    "sample times must be finite",
+                ),
+            ));
+        }
+        let plan = &self.inner;
+        let columns: Vec<Vec<f64>> = py.detach(|| {
+            let mut cols = vec![Vec::with_capacity(times.len()); SAMPLE_COLUMNS.len()];
+            for &ti in &times {
+                let row = plan.sample_row(ti);
+                for (c, v) in cols.iter_mut().zip(row) {
+                    c.push(v);
+                }
+            }
+            cols
+        });
+        let out = PyDict::new(py);
+        for (name, col) in SAMPLE_COLUMNS.iter().zip(columns) {
+            let arr = PyArray1::from_vec(py, col);
+            if shape.len() == 1 {
+                out.set_item(name, arr)?;
+            } else {
+                out.set_item(name, arr.reshape(IxDyn(&shape))?)?;
+            }
+        }
+        Ok(out)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let f = |v: f64| -> PyResult<String> { Ok(PyFloat::new(py, v).repr()?.to_string()) };
+        let ts = match self.inner.obstacle_time {
+            Some(v) => f(v)?,
+            None => "None".into(),
+        };
+        Ok(format!(
+            "Plan(method='{}', transport_time={}, obstacle_time={}, active_constraint='{}', feasibility_checks={})",
+            self.inner.method.name(),
+            f(self.inner.transport_time)?,
+            ts,
+            self.inner.active_constraint.name(),
+            self.inner.feasibility_checks
+        ))
+    }
+}

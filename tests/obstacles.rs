@@ -1,0 +1,158 @@
+//! Real obstacles and hoist limits (boxes with width, several obstacles, clearance).
+
+use dpcrane_core::scenario::Obstacle;
+use dpcrane_core::{plan, simulate, ConstraintKind, Controller, Scenario, SimOptions};
+
+/// Two boxes of different heights with a payload box and a safety margin.
+pub fn two_obstacles() -> Scenario {
+    let mut s = Scenario::paper();
+    s.task.target = 2.0;
+    s.task.obstacle_position = None;
+    s.task.obstacle_top = None;
+    s.task.payload_half_height = 0.1;
+    s.task.clearance = 0.05;
+    s.planner.hoist_order = 15;
+    s.obstacles = vec![
+        Obstacle {
+            left: 0.4,
+            right: 0.6,
+            top: 1.5,
+        },
+        Obstacle {
+            left: 1.3,
+            right: 1.6,
+            top: 1.3,
+        },
+    ];
+    s
+}
+
+#[test]
+fn two_obstacles_plan_and_simulate_with_positive_clearance() {
+    let s = two_obstacles();
+    let p = plan(&s).unwrap();
+    assert_eq!(p.crossings.len(), 2);
+    // The plan keeps the required level over each box: sample it densely.
+    for t in p.sample_times(0.002).unwrap() {
+        let st = p.state(t);
+        for o in &s.obstacles {
+            if st.x2[0] >= o.left && st.x2[0] <= o.right {
+                let clearance = o.top - (st.y2[0] + s.task.payload_half_height);
+                assert!(
+                    clearance >= s.task.clearance - 1e-9,
+                    "t={t}: planned clearance {clearance}"
+                );
+            }
+        }
+    }
+    let sim = simulate(
+        &s,
+        &p,
+        &SimOptions {
+            controller: Controller::FlatnessPd,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let m = &sim.metrics;
+    assert_eq!(m.obstacle_clearance.len(), 2);
+    for c in &m.obstacle_clearance {
+        let c = c.expect("the payload passes over every obstacle");
+        assert!(c > 0.0, "simulated clearance {c}");
+    }
+    assert!(m.final_trolley_error < 1e-3);
+    println!(
+        "T* = {:.4} s, clearances {:?}",
+        p.transport_time, m.obstacle_clearance
+    );
+}
+
+#[test]
+fn paper_form_equals_a_zero_width_obstacle_list() {
+    let paper = Scenario::paper();
+    let a = plan(&paper).unwrap();
+    let mut s = paper.clone();
+    s.task.obstacle_position = None;
+    s.task.obstacle_top = None;
+    s.obstacles = vec![Obstacle {
+        left: 0.6,
+        right: 0.6,
+        top: 0.8,
+    }];
+    let b = plan(&s).unwrap();
+    assert_eq!(a.transport_time, b.transport_time);
+    assert_eq!(a.obstacle_time, b.obstacle_time);
+    assert_eq!(a.usage, b.usage);
+}
+
+#[test]
+fn an_obstacle_too_tall_for_the_rope_is_rejected() {
+    let mut s = two_obstacles();
+    s.obstacles[1].top = 0.5; // level 0.35 < sling length 0.4
+    let e = plan(&s).unwrap_err().to_string();
+    assert!(
+        e.contains("obstacles.1.top") && e.contains("too tall for the rope"),
+        "{e}"
+    );
+}
+
+#[test]
+fn tight_hoist_limits_become_active_and_hold_in_simulation() {
+    let mut s = Scenario::paper();
+    s.planner.hoist_order = 15;
+    let free = plan(&s).unwrap();
+    s.limits.hoist_velocity = Some(1.0);
+    let p = plan(&s).unwrap();
+    assert_eq!(p.active_constraint, ConstraintKind::HoistVelocity);
+    assert!(p.transport_time > free.transport_time);
+    let sim = simulate(
+        &s,
+        &p,
+        &SimOptions {
+            controller: Controller::FlatnessPd,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        sim.metrics.max_hoist_velocity <= 1.0 * 1.001,
+        "{}",
+        sim.metrics.max_hoist_velocity
+    );
+
+    let mut s = Scenario::paper();
+    s.planner.hoist_order = 15;
+    s.limits.hoist_acceleration = Some(0.5);
+    let p = plan(&s).unwrap();
+    assert_eq!(p.active_constraint, ConstraintKind::HoistAcceleration);
+    let sim = simulate(
+        &s,
+        &p,
+        &SimOptions {
+            controller: Controller::Prescribed,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        sim.metrics.max_hoist_acceleration <= 0.5 * 1.001,
+        "{}",
+        sim.metrics.max_hoist_acceleration
+    );
+}
+
+#[test]
+fn sweeps_can_vary_obstacle_fields() {
+    use dpcrane_core::sweep::{sweep, Axis, SweepOptions};
+    let s = two_obstacles();
+    let axes = vec![Axis::parse("obstacles.0.top=1.4,1.6,0.3").unwrap()];
+    let mut rows = Vec::new();
+    sweep(&s, &axes, &SweepOptions::default(), 0, |r| {
+        rows.push(r);
+        Ok::<(), ()>(())
+    })
+    .unwrap();
+    let st: Vec<&str> = rows.iter().map(|r| r.status.name()).collect();
+    assert_eq!(st, vec!["ok", "ok", "invalid"]);
+    assert!(rows[2].error.contains("obstacles.0.top"));
+}

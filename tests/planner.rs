@@ -1,0 +1,125 @@
+//! The planner's derived quantities against independent routes.
+
+use dpcrane_core::basis::smoothstep::taylor_shift;
+use dpcrane_core::constraints::Grid;
+use dpcrane_core::dynamics::Params;
+use dpcrane_core::flatness::{crane_state, CraneState, ORDER};
+use dpcrane_core::{plan, Scenario};
+use proptest::prelude::*;
+
+fn state_of(p: &Params, cx: &[f64], cy: &[f64], t: f64) -> CraneState {
+    crane_state(
+        p,
+        &taylor_shift::<ORDER>(cx, t),
+        &taylor_shift::<ORDER>(cy, t),
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// Every derivative the flatness maps return equals the central finite difference of
+    /// the map's own lower-order output (random degree-9 flat outputs, ÿ2 well below g).
+    #[test]
+    fn flatness_maps_match_finite_differences(
+        cx in proptest::collection::vec(-0.3f64..0.3, 10),
+        cy in proptest::collection::vec(-0.05f64..0.05, 10),
+        t in 0.2f64..0.8,
+        depth in 1.0f64..3.0,
+        m in 1.0f64..50.0, m1 in 0.5f64..20.0, m2 in 0.1f64..20.0, l2 in 0.1f64..1.0,
+    ) {
+        let p = Params { m, m1, m2, l2, g: 9.81 };
+        let mut cy = cy;
+        cy[0] += depth + l2;
+        let s = state_of(&p, &cx, &cy, t);
+        prop_assume!(s.denominator < -1.0);
+        let h = 1e-4;
+        let a = state_of(&p, &cx, &cy, t - h);
+        let b = state_of(&p, &cx, &cy, t + h);
+        let fd = |fa: f64, fb: f64| (fb - fa) / (2.0 * h);
+        let pairs = [
+            ("x'", fd(a.x[0], b.x[0]), s.x[1]),
+            ("x''", fd(a.x[1], b.x[1]), s.x[2]),
+            ("x'''", fd(a.x[2], b.x[2]), s.x[3]),
+            ("l1'", fd(a.l1[0], b.l1[0]), s.l1[1]),
+            ("l1''", fd(a.l1[1], b.l1[1]), s.l1[2]),
+            ("th1'", fd(a.theta1[0], b.theta1[0]), s.theta1[1]),
+            ("th1''", fd(a.theta1[1], b.theta1[1]), s.theta1[2]),
+            ("th2'", fd(a.theta2[0], b.theta2[0]), s.theta2[1]),
+            ("th2''", fd(a.theta2[1], b.theta2[1]), s.theta2[2]),
+        ];
+        for (name, f, exact) in pairs {
+            // central differences: error ~ h² f'''/6; scale by the magnitudes involved.
+            let scale = 1.0 + exact.abs() + f.abs();
+            prop_assert!((f - exact).abs() <= 1e-5 * scale, "{name}: fd {f} vs exact {exact}");
+        }
+        // The identities (11) and (12) hold exactly.
+        prop_assert!((s.x[0] + s.l1[0] * s.theta1[0] + l2 * s.theta2[0] - s.x2[0]).abs() < 1e-12 * (1.0 + s.x2[0].abs()));
+        prop_assert!((s.l1[0] + l2 - s.y2[0]).abs() < 1e-12 * (1.0 + s.y2[0].abs()));
+        // The feedforward forces reproduce the planned accelerations through eqs (1)–(4)'s
+        // actuated rows.
+        let q = [s.x[0], s.l1[0], s.theta1[0], s.theta2[0]];
+        let qd = [s.x[1], s.l1[1], s.theta1[1], s.theta2[1]];
+        let acc = dpcrane_core::dynamics::accelerations(&p, &q, &qd, s.fx, s.fl);
+        prop_assert!(acc.is_some());
+    }
+}
+
+#[test]
+fn paper_plan_is_optimal_within_the_tolerance() {
+    let s = Scenario::paper();
+    let p = plan(&s).unwrap();
+    let grid = Grid::new(p.profile.clone(), &s);
+    let at = grid.check(p.transport_time);
+    assert!(
+        at.feasible(),
+        "T* must be feasible: {:?}",
+        at.usage.summary()
+    );
+    let below = grid.check(p.transport_time * (1.0 - 1e-3));
+    assert!(!below.feasible(), "T*(1 - 1e-3) must be infeasible");
+    assert!(p.transport_time - p.infeasible_below <= s.search.tolerance);
+    // The plan reports its own dense check.
+    assert_eq!(p.usage, at.usage);
+}
+
+#[test]
+fn obstacle_time_ratio_is_independent_of_t() {
+    let s = Scenario::paper();
+    let p = plan(&s).unwrap();
+    let ratio = p.obstacle_time.unwrap() / p.transport_time;
+    let basis = dpcrane_core::basis::Smoothstep::new(7);
+    assert!((basis.value(ratio) - 0.6 / 1.5).abs() < 1e-12);
+    // And the same ratio for another transport time (the crossing only depends on τ).
+    let mut s2 = s.clone();
+    s2.limits.trolley_velocity = 0.25;
+    let p2 = plan(&s2).unwrap();
+    assert!((p2.obstacle_time.unwrap() / p2.transport_time - ratio).abs() < 1e-12);
+}
+
+#[test]
+fn itp_and_bisection_agree_within_the_tolerance() {
+    let mut s = Scenario::paper();
+    let a = plan(&s).unwrap();
+    s.search.algorithm = dpcrane_core::scenario::SearchAlgorithm::Itp;
+    let b = plan(&s).unwrap();
+    assert!((a.transport_time - b.transport_time).abs() <= s.search.tolerance);
+    assert!(b.feasibility_checks < a.feasibility_checks);
+}
+
+#[test]
+fn upper_bound_infeasible_is_a_typed_error_with_usage() {
+    let mut s = Scenario::paper();
+    s.search.upper = 5.0;
+    let e = plan(&s).unwrap_err();
+    match &e {
+        dpcrane_core::Error::Infeasible { reason, usage } => {
+            assert!(
+                matches!(reason, dpcrane_core::InfeasibleReason::UpperBoundInfeasible { upper } if *upper == 5.0)
+            );
+            assert!(usage.max() > 1.0);
+        }
+        other => panic!("unexpected {other}"),
+    }
+    assert!(e.to_string().contains("search.upper = 5"), "{e}");
+}

@@ -1,0 +1,156 @@
+"""plan(): agreement with the Rust CLI bit for bit, determinism, sampling."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import dpcrane
+from conftest import find_dict
+
+REPORT_KEYS = {
+    "transport_time",
+    "obstacle_time",
+    "active_constraint",
+    "usage",
+    "feasibility_checks",
+    "method",
+    "crossings",
+    "infeasible_below",
+}
+
+
+def test_paper_plan_summary(paper_plan):
+    p = paper_plan
+    assert p.method == "polynomial"
+    assert 8.0 < p.transport_time < 11.0
+    assert 0.0 < p.obstacle_time < p.transport_time
+    assert p.active_constraint in dpcrane.CONSTRAINTS
+    assert set(p.usage) <= set(dpcrane.CONSTRAINTS)
+    assert max(p.usage.values()) <= 1.0
+    assert p.usage[p.active_constraint] == max(p.usage.values())
+    assert isinstance(p.feasibility_checks, int) and p.feasibility_checks > 0
+    assert p.crossings == [{"entry_time": p.obstacle_time, "exit_time": p.obstacle_time}]
+    assert p.transport_time - p.infeasible_below <= p.scenario.search.tolerance
+    assert p.scenario == dpcrane.Scenario.paper()
+    d = p.to_dict()
+    assert set(d) == REPORT_KEYS
+    assert d["transport_time"] == p.transport_time and d["usage"] == p.usage
+    assert "transport_time=" in repr(p)
+
+
+def test_plan_defaults_to_paper(paper_plan):
+    assert dpcrane.plan().to_dict() == paper_plan.to_dict()
+
+
+def test_plan_is_deterministic(paper):
+    a, b = dpcrane.plan(paper), dpcrane.plan(paper)
+    assert a.transport_time.hex() == b.transport_time.hex()
+    assert a.to_dict() == b.to_dict()
+    sa, sb = a.sample(n=301), b.sample(n=301)
+    for k in dpcrane.SAMPLE_COLUMNS:
+        assert np.array_equal(sa[k], sb[k]), k
+
+
+def test_paper_plan_equals_cli_bit_for_bit(paper_plan, cli):
+    out = cli("plan", "--format", "json")
+    rep = find_dict(out, "transport_time")
+    assert rep is not None, out
+    assert float(rep["transport_time"]).hex() == paper_plan.transport_time.hex()
+    mine = paper_plan.to_dict()
+    for key in REPORT_KEYS & set(rep):
+        assert rep[key] == mine[key], key
+
+
+def test_method_argument(paper):
+    assert dpcrane.plan(paper, method="polynomial").method == "polynomial"
+    assert dpcrane.plan(paper, method=None).method == "polynomial"
+    with pytest.raises(ValueError, match="planner.method"):
+        dpcrane.plan(paper, method="quadratic")
+
+
+def test_sample_default_grid(paper_plan):
+    d = paper_plan.sample()
+    assert list(d) == list(dpcrane.SAMPLE_COLUMNS)
+    for k, v in d.items():
+        assert isinstance(v, np.ndarray) and v.dtype == np.float64 and v.shape == (2001,), k
+        assert np.all(np.isfinite(v)), k
+    T = paper_plan.transport_time
+    assert np.array_equal(d["t"], np.linspace(0.0, T, 2001))
+    s = paper_plan.scenario
+    assert d["x_r"][0] == pytest.approx(s.task.start, abs=1e-12)
+    assert d["x_r"][-1] == pytest.approx(s.task.target, abs=1e-9)
+    assert d["x2"][-1] == pytest.approx(s.task.target, abs=1e-9)
+    assert d["y2"][0] == pytest.approx(s.task.depth, abs=1e-12)
+    assert d["l1_r"][0] == pytest.approx(s.task.depth - s.crane.sling_length, abs=1e-12)
+    assert np.max(np.abs(d["theta2_deg"])) <= s.limits.payload_swing_deg * (1 + 1e-9)
+    assert np.max(np.abs(d["xdot_r"])) <= s.limits.trolley_velocity * (1 + 1e-6)
+    assert paper_plan.sample(n=7)["t"].shape == (7,)
+    assert paper_plan.sample(n=1)["t"].tolist() == [0.0]
+
+
+def test_sample_at_single_times_agrees(paper_plan):
+    d = paper_plan.sample(n=101)
+    for i in (0, 1, 37, 50, 99, 100):
+        one = paper_plan.sample(t=float(d["t"][i]))
+        for k in dpcrane.SAMPLE_COLUMNS:
+            assert one[k].shape == ()
+            assert float(one[k]) == d[k][i], (k, i)
+    some = paper_plan.sample(t=d["t"][[3, 60, 80]])
+    for k in dpcrane.SAMPLE_COLUMNS:
+        assert np.array_equal(some[k], d[k][[3, 60, 80]]), k
+
+
+def test_sample_shapes_and_hold(paper_plan):
+    T = paper_plan.transport_time
+    grid = paper_plan.sample(t=[[0.0, 1.0, 2.0], [3.0, 4.0, 5.0]])
+    assert all(v.shape == (2, 3) for v in grid.values())
+    assert grid["t"][1, 2] == 5.0
+    held = paper_plan.sample(t=[T, T + 3.0, -1.0])
+    assert held["x_r"][1] == pytest.approx(held["x_r"][0], abs=1e-9)
+    assert held["xdot_r"][1] == 0.0 and held["theta2_deg"][1] == 0.0
+    assert held["x_r"][2] == pytest.approx(0.0, abs=1e-12)
+    with pytest.raises(ValueError, match="t = NaN"):
+        paper_plan.sample(t=[1.0, float("nan")])
+    with pytest.raises(ValueError, match="t = inf"):
+        paper_plan.sample(t=float("inf"))
+
+
+def test_no_obstacle_plan(paper):
+    s = paper.replace(**{"task.obstacle_position": None, "task.obstacle_top": None})
+    p = dpcrane.plan(s)
+    assert p.obstacle_time is None and p.crossings == []
+    assert p.transport_time < dpcrane.plan(paper).transport_time
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {"crane.payload_mass": 4.0, "limits.payload_swing_deg": 1.5},
+        {"task.obstacle_position": None, "task.obstacle_top": None, "search.algorithm": "itp"},
+        {"limits.hoist_velocity": 0.8, "planner.hoist_order": 15},
+    ],
+)
+def test_other_scenarios_equal_cli(paper, cli, tmp_path, changes):
+    s = paper.replace(**changes)
+    f = tmp_path / "scenario.toml"
+    f.write_text(s.to_toml())
+    rep = find_dict(cli("plan", "--scenario", str(f), "--format", "json"), "transport_time")
+    mine = dpcrane.plan(s).to_dict()
+    for key in REPORT_KEYS & set(rep):
+        assert rep[key] == mine[key], key
+
+
+def test_optimal_method_equals_cli(paper, cli):
+    """method="optimal" selects the core's LP planner (when this build has it)."""
+    try:
+        p = dpcrane.plan(paper, method="optimal")
+    except ValueError as e:
+        pytest.skip(f"optimal planner unavailable: {e}")
+    assert p.method == "optimal" and p.scenario.planner.method == "optimal"
+    assert dpcrane.plan(paper.replace(**{"planner.method": "optimal"}), method=None).to_dict() \
+        == p.to_dict()
+    rep = find_dict(cli("plan", "--method", "optimal", "--format", "json"), "transport_time")
+    mine = p.to_dict()
+    for key in REPORT_KEYS & set(rep):
+        assert rep[key] == mine[key], key

@@ -1,0 +1,170 @@
+"""Scenario: constructors, conversions, sections, replace, equality."""
+
+from __future__ import annotations
+
+import copy
+import pickle
+
+import pytest
+
+import dpcrane
+from dpcrane import Scenario
+
+
+def test_paper_values(paper):
+    assert paper == Scenario() == Scenario.paper()
+    assert paper.crane.trolley_mass == 20.0
+    assert paper.crane.hook_mass == 5.0
+    assert paper.crane.payload_mass == 1.0
+    assert paper.crane.sling_length == 0.4
+    assert paper.task.start == 0.0 and paper.task.target == 1.5
+    assert paper.task.depth == 2.6
+    assert paper.task.obstacle_position == 0.6
+    assert paper.task.obstacle_top == 0.8
+    assert paper.limits.payload_swing_deg == 2.0
+    assert paper.limits.hoist_velocity is None
+    assert paper.search.upper == 20.0 and paper.search.tolerance == 1e-4
+    assert paper.search.grid_points == 4001 and isinstance(paper.search.grid_points, int)
+    assert paper.planner.method == "polynomial"
+    assert paper.planner.optimal.degree == 9
+    assert paper.control.kp2 == 1000.0
+    assert paper.obstacles == []
+    paper.validate()
+
+
+def test_sections_read_only_and_named(paper):
+    c = paper.crane
+    assert c.name == "crane" and paper.planner.optimal.name == "planner.optimal"
+    assert c["payload_mass"] == 1.0 and "payload_mass" in c and len(c) == 5
+    assert c.keys() == ["trolley_mass", "hook_mass", "payload_mass", "sling_length", "gravity"]
+    assert c == c.to_dict() == paper.to_dict()["crane"]
+    with pytest.raises(AttributeError, match="replace"):
+        c.payload_mass = 2.0
+    with pytest.raises(AttributeError, match="payload_mas.*payload_mass"):
+        c.payload_mas
+    with pytest.raises(KeyError):
+        c["nope"]
+    d = c.to_dict()
+    d["payload_mass"] = 99.0
+    assert paper.crane.payload_mass == 1.0
+    assert "payload_mass=1.0" in repr(c)
+
+
+def test_dict_round_trip(paper):
+    d = paper.to_dict()
+    assert list(d) == ["crane", "task", "limits", "search", "planner", "control"]
+    assert Scenario.from_dict(d) == paper
+    d["crane"]["payload_mass"] = 3.5
+    s = Scenario.from_dict(d)
+    assert s.crane.payload_mass == 3.5 and s != paper
+
+
+def test_from_dict_defaults_and_numpy_values(paper):
+    np = pytest.importorskip("numpy")
+    d = paper.to_dict()
+    for k in ("search", "planner", "control"):
+        del d[k]
+    d["crane"]["payload_mass"] = np.float64(1.0)
+    d["crane"]["hook_mass"] = np.int64(5)
+    assert Scenario.from_dict(d) == paper
+
+
+def test_from_dict_errors(paper):
+    d = paper.to_dict()
+    d["crane"]["payload_mas"] = 1.0
+    with pytest.raises(ValueError, match="payload_mas"):
+        Scenario.from_dict(d)
+    d = paper.to_dict()
+    d["extra_section"] = {}
+    with pytest.raises(ValueError, match="extra_section"):
+        Scenario.from_dict(d)
+    d = paper.to_dict()
+    d["crane"]["payload_mass"] = float("nan")
+    with pytest.raises(ValueError, match="crane.payload_mass"):
+        Scenario.from_dict(d)
+    d = paper.to_dict()
+    del d["crane"]
+    with pytest.raises(ValueError, match="crane"):
+        Scenario.from_dict(d)
+    with pytest.raises(TypeError):
+        Scenario.from_dict([1, 2])
+
+
+def test_toml_text_path_and_str_path(paper, tmp_path):
+    text = paper.to_toml()
+    assert "[crane]" in text and "payload_mass = 1.0" in text
+    assert Scenario.from_toml(text) == paper
+    f = tmp_path / "s.toml"
+    f.write_text(text.replace("payload_mass = 1.0", "payload_mass = 2.0"))
+    assert Scenario.from_toml(f).crane.payload_mass == 2.0
+    assert Scenario.from_toml(str(f)).crane.payload_mass == 2.0
+    with pytest.raises(FileNotFoundError):
+        Scenario.from_toml(tmp_path / "missing.toml")
+    with pytest.raises(FileNotFoundError):
+        Scenario.from_toml(str(tmp_path / "missing.toml"))
+    assert str(paper) == text
+
+
+def test_from_toml_unknown_key_is_named(paper):
+    bad = paper.to_toml().replace("payload_mass", "payload_mas")
+    with pytest.raises(ValueError, match="payload_mas") as e:
+        Scenario.from_toml(bad)
+    assert str(e.value).startswith("cannot parse scenario (toml)")
+
+
+def test_replace_returns_new_scenario(paper):
+    s = paper.replace(**{"crane.payload_mass": 5.0, "search.algorithm": "itp"})
+    assert s.crane.payload_mass == 5.0 and s.search.algorithm == "itp"
+    assert paper.crane.payload_mass == 1.0 and paper.search.algorithm == "bisection"
+    s2 = paper.replace({"limits.hoist_velocity": 1.5, "search.grid_points": 2001})
+    assert s2.limits.hoist_velocity == 1.5 and s2.search.grid_points == 2001
+    assert s2.replace(**{"limits.hoist_velocity": None}).limits.hoist_velocity is None
+    assert paper.replace() == paper
+    no_obstacle = paper.replace(**{"task.obstacle_position": None, "task.obstacle_top": None})
+    assert no_obstacle.task.obstacle_position is None
+    with pytest.raises(ValueError, match="crane.payload_mas"):
+        paper.replace(**{"crane.payload_mas": 1.0})
+    with pytest.raises(ValueError, match="search.grid_points"):
+        paper.replace(**{"search.grid_points": 2.5})
+    with pytest.raises(TypeError):
+        paper.replace(**{"crane.payload_mass": [1.0]})
+
+
+def test_replace_non_finite_is_reported_by_validation(paper):
+    s = paper.replace(**{"crane.payload_mass": float("nan")})
+    with pytest.raises(ValueError, match="crane.payload_mass = NaN"):
+        s.validate()
+
+
+def test_obstacle_boxes(paper):
+    d = paper.replace(**{"task.obstacle_position": None, "task.obstacle_top": None}).to_dict()
+    d["obstacles"] = [{"left": 0.4, "right": 0.5, "top": 1.2}, {"left": 0.9, "right": 1.0, "top": 1.8}]
+    s = Scenario.from_dict(d)
+    assert [o.top for o in s.obstacles] == [1.2, 1.8]
+    assert s.obstacles[1].name == "obstacles.1"
+    assert s.replace(**{"obstacles.0.top": 1.1}).obstacles[0].top == 1.1
+    assert Scenario.from_toml(s.to_toml()) == s
+    p = dpcrane.plan(s)
+    assert len(p.crossings) == 2
+
+
+def test_equality_repr_pickle(paper):
+    assert paper == Scenario.paper()
+    assert paper != paper.replace(**{"crane.gravity": 9.81})
+    assert (paper == 3) is False
+    assert eval(repr(paper), {"Scenario": Scenario}) == paper
+    assert pickle.loads(pickle.dumps(paper)) == paper
+    assert copy.deepcopy(paper) == paper
+
+
+def test_field_paths(paper):
+    paths = paper.field_paths()
+    assert "crane.payload_mass" in paths and "planner.optimal.degree" in paths
+    d = paper.to_dict()
+    for path in paths:
+        section, *rest = path.split(".")
+        node = getattr(paper, section)
+        value = d[section]
+        for part in rest:
+            node, value = getattr(node, part), value[part]
+        assert node == value, path

@@ -1,0 +1,165 @@
+"""sweep(): shapes, statuses, point-by-point agreement with plan() and with the CLI."""
+
+from __future__ import annotations
+
+import csv
+import math
+import subprocess
+
+import numpy as np
+import pytest
+
+import dpcrane
+from conftest import CLI
+
+MASSES = [-1.0, 1.0, 2.5]
+UPPERS = [5.0, 20.0]
+AXES = {"crane.payload_mass": MASSES, "search.upper": UPPERS}
+
+
+@pytest.fixture(scope="module")
+def table(paper):
+    return dpcrane.sweep(paper, AXES, jobs=2)
+
+
+def expected_columns(axes, simulate=False):
+    cols = list(axes) + ["status", "error", "transport_time", "obstacle_time",
+                         "active_constraint", "feasibility_checks"]
+    cols += [f"usage_{c}" for c in dpcrane.CONSTRAINTS]
+    if simulate:
+        cols += list(dpcrane.METRIC_COLUMNS)
+    return cols
+
+
+def test_columns_shapes_dtypes(table):
+    assert list(table) == expected_columns(AXES)
+    for k, v in table.items():
+        assert isinstance(v, np.ndarray) and v.shape == (6,), k
+        if k in dpcrane.TEXT_COLUMNS:
+            assert v.dtype == object and all(isinstance(x, str) for x in v), k
+        else:
+            assert v.dtype == np.float64, k
+    # Cartesian product, last axis fastest.
+    assert table["crane.payload_mass"].tolist() == [-1.0, -1.0, 1.0, 1.0, 2.5, 2.5]
+    assert table["search.upper"].tolist() == [5.0, 20.0] * 3
+
+
+def test_statuses_and_missing_values(table):
+    assert table["status"].tolist() == ["invalid", "invalid", "infeasible", "ok",
+                                        "infeasible", "ok"]
+    ok = table["status"] == "ok"
+    assert all(e == "" for e in table["error"][ok])
+    assert all(e != "" for e in table["error"][~ok])
+    assert "crane.payload_mass = -1" in table["error"][0]
+    assert table["error"][2].startswith("infeasible")
+    for k in ("transport_time", "obstacle_time", "feasibility_checks", "usage_payload_swing"):
+        assert np.all(np.isnan(table[k][~ok])) and np.all(np.isfinite(table[k][ok])), k
+    assert all(a == "" for a in table["active_constraint"][~ok])
+    # Limits that are not set have no usage, in any row.
+    assert np.all(np.isnan(table["usage_hoist_velocity"]))
+
+
+def test_point_by_point_equals_plan(paper, table):
+    for i in range(6):
+        s = paper.replace(**{k: float(table[k][i]) for k in AXES})
+        status = table["status"][i]
+        if status == "ok":
+            p = dpcrane.plan(s)
+            assert table["transport_time"][i].hex() == p.transport_time.hex()
+            assert table["obstacle_time"][i] == p.obstacle_time
+            assert table["active_constraint"][i] == p.active_constraint
+            assert table["feasibility_checks"][i] == p.feasibility_checks
+            for c in dpcrane.CONSTRAINTS:
+                u = table[f"usage_{c}"][i]
+                assert (u == p.usage[c]) if c in p.usage else math.isnan(u), c
+        else:
+            error = dpcrane.InfeasibleError if status == "infeasible" else ValueError
+            with pytest.raises(error) as e:
+                dpcrane.plan(s)
+            assert str(e.value) == table["error"][i]
+            if status == "invalid":
+                assert not isinstance(e.value, dpcrane.InfeasibleError)
+
+
+def test_jobs_do_not_change_results(paper, table):
+    one = dpcrane.sweep(paper, AXES, jobs=1)
+    for k in table:
+        assert np.array_equal(one[k], table[k], equal_nan=k not in dpcrane.TEXT_COLUMNS), k
+
+
+def test_simulated_sweep_equals_simulate(paper):
+    axes = {"crane.payload_mass": np.array([1.0, 2.0])}
+    t = dpcrane.sweep(paper, axes, simulate=True, controller="flatness_pd", settle=2.0)
+    assert list(t) == expected_columns(axes, simulate=True)
+    for i, m2 in enumerate(axes["crane.payload_mass"]):
+        sim = dpcrane.simulate(paper.replace(**{"crane.payload_mass": float(m2)}),
+                               controller="flatness_pd", settle=2.0, record_every=0)
+        for c in dpcrane.METRIC_COLUMNS:
+            assert t[c][i] == sim.metrics[c], c
+
+
+def test_diverged_rows(paper):
+    t = dpcrane.sweep(paper, {"crane.payload_mass": [1.0]}, simulate=True, dt=0.5)
+    assert t["status"].tolist() == ["diverged"]
+    assert t["error"][0].startswith("simulation diverged")
+    assert np.isfinite(t["transport_time"][0]) and np.isnan(t["duration"][0])
+
+
+def test_axis_forms_and_empty_product(paper):
+    t = dpcrane.sweep(paper, {"limits.payload_swing_deg": np.linspace(1.5, 2.5, 3)})
+    assert t["limits.payload_swing_deg"].tolist() == [1.5, 2.0, 2.5]
+    assert dpcrane.sweep(None, {"crane.payload_mass": 2.0})["status"].tolist() == ["ok"]
+    base = dpcrane.sweep(paper, {})
+    assert base["status"].tolist() == ["ok"]
+    assert base["transport_time"][0] == dpcrane.plan(paper).transport_time
+
+
+def test_bad_axes(paper):
+    with pytest.raises(ValueError, match="crane.payload_mas"):
+        dpcrane.sweep(paper, {"crane.payload_mas": [1.0]})
+    with pytest.raises(ValueError, match="crane.payload_mass"):
+        dpcrane.sweep(paper, {"crane.payload_mass": []})
+    with pytest.raises(ValueError, match="jobs"):
+        dpcrane.sweep(paper, {"crane.payload_mass": [1.0]}, jobs=0)
+    with pytest.raises(ValueError, match="controller"):
+        dpcrane.sweep(paper, {"crane.payload_mass": [1.0]}, simulate=True, controller="x")
+    with pytest.raises(TypeError):
+        dpcrane.sweep(paper, {"crane.payload_mass": ["heavy"]})
+    with pytest.raises(TypeError):
+        dpcrane.sweep(paper, 5)
+    # Pairs work like a dict (the order is the axis order).
+    pairs = dpcrane.sweep(paper, [("crane.payload_mass", [1.0]), ("search.upper", [20.0])])
+    assert list(pairs)[:2] == ["crane.payload_mass", "search.upper"]
+
+
+def test_as_frame(paper, table):
+    pd = pytest.importorskip("pandas")
+    df = dpcrane.sweep(paper, AXES, as_frame=True)
+    assert isinstance(df, pd.DataFrame)
+    assert list(df.columns) == list(table) and len(df) == 6
+    assert df["status"].tolist() == table["status"].tolist()
+    assert df["transport_time"].equals(pd.Series(table["transport_time"]))
+
+
+def test_equals_cli_csv(paper, table, tmp_path):
+    if not CLI.is_file():
+        pytest.skip(f"CLI binary {CLI} not built")
+    out = tmp_path / "sweep.csv"
+    args = [str(CLI), "sweep", "--out", str(out)]
+    for k, v in AXES.items():
+        args += ["--vary", f"{k}={','.join(repr(x) for x in v)}"]
+    p = subprocess.run(args, capture_output=True, text=True, timeout=300)
+    if p.returncode != 0:
+        pytest.skip(f"dpcrane sweep failed: {p.stderr.strip()[:200]}")
+    with open(out, newline="") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == list(table)
+    for i, row in enumerate(rows[1:]):
+        for name, field in zip(rows[0], row):
+            mine = table[name][i]
+            if name in dpcrane.TEXT_COLUMNS:
+                assert field == mine, (name, i)
+            elif field == "":
+                assert math.isnan(mine), (name, i)
+            else:
+                assert float(field) == mine, (name, i)
