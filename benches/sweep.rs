@@ -3,10 +3,11 @@
 //! in points (elements) per second.
 //!
 //! `cargo bench --bench sweep` sweeps 100 × 100 = 10,000 points per iteration;
-//! `DPCRANE_BENCH_QUICK=1` selects the short CI profile and 20 × 20 = 400 points.
+//! `DPCRANE_BENCH_QUICK=1` selects the short CI profile and 20 × 20 = 400 points (as does
+//! criterion's test mode, `cargo test --benches`).
 
 use std::hint::black_box;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode, Throughput};
 use dpcrane_core::sweep::{point_count, sweep, Axis, Status, SweepOptions};
@@ -27,10 +28,9 @@ fn config() -> Criterion {
             .measurement_time(Duration::from_millis(200))
             .warm_up_time(Duration::from_millis(100))
     } else {
-        // Each iteration takes seconds: the minimum sample count, and enough time for it.
-        c.sample_size(10)
-            .measurement_time(Duration::from_secs(20))
-            .warm_up_time(Duration::from_secs(2))
+        // Each iteration takes seconds: the minimum sample count (the measurement time is
+        // set from a timed first sweep below).
+        c.sample_size(10).warm_up_time(Duration::from_secs(1))
     }
 }
 
@@ -44,7 +44,9 @@ fn masses(c: &mut Criterion) {
         .num_threads(THREADS)
         .build_global()
         .expect("the global pool is built once, before any parallel work");
-    let side = if quick() { 20 } else { 100 };
+    // `cargo test --benches` runs each bench once without `--bench`: use the small sweep.
+    let bench_mode = std::env::args().any(|a| a == "--bench");
+    let side = if quick() || !bench_mode { 20 } else { 100 };
     let base = Scenario::paper();
     let axes = vec![
         axis("crane.payload_mass", 0.5, 10.0, side),
@@ -54,15 +56,20 @@ fn masses(c: &mut Criterion) {
     let opts = SweepOptions::default();
     // Every point of this product is feasible: the bench measures planning, not errors.
     let mut ok = 0;
+    let first = Instant::now();
     sweep(&base, &axes, &opts, 0, |r| {
         ok += usize::from(r.status == Status::Ok);
         Ok::<(), ()>(())
     })
     .expect("the sink never fails");
     assert_eq!(ok, n, "every point of the mass sweep plans");
+    let once = first.elapsed();
 
     let mut g = c.benchmark_group("sweep");
+    // Flat sampling: 10 samples of one sweep each; give them the time they need (the
+    // first sweep's time with a margin), so criterion does not warn about the budget.
     g.sampling_mode(SamplingMode::Flat);
+    g.measurement_time(once.mul_f64(10.0 * 1.25).max(Duration::from_millis(200)));
     g.throughput(Throughput::Elements(n as u64));
     g.bench_function(format!("masses_{side}x{side}_plan_{THREADS}threads"), |b| {
         b.iter(|| {

@@ -20,7 +20,7 @@ if [ ! -x .venv/bin/python ]; then
   python3 -m venv .venv
 fi
 .venv/bin/python -m pip install --quiet --upgrade pip
-.venv/bin/python -m pip install --quiet "maturin>=1.5,<2" numpy pytest matplotlib pandas
+.venv/bin/python -m pip install --quiet "maturin>=1.5,<2" numpy pytest matplotlib pandas "dask[distributed]"
 (cd crates/dpcrane-py && VIRTUAL_ENV="$root/.venv" PATH="$root/.venv/bin:$PATH" \
   "$root/.venv/bin/maturin" develop --release --quiet)
 

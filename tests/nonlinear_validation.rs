@@ -114,3 +114,91 @@ fn planned_identities_hold_along_the_plan() {
     let c = p.state(ts);
     assert!((c.x2[0] - 0.6).abs() < 1e-9 && (c.y2[0] - 0.8).abs() < 1e-12);
 }
+
+#[test]
+fn bad_simulation_options_are_rejected_with_the_option_named() {
+    let s = Scenario::paper();
+    let p = plan(&s).unwrap();
+    let cases: Vec<(SimOptions, &str)> = vec![
+        (
+            SimOptions {
+                dt: 0.0,
+                ..Default::default()
+            },
+            "dt = 0: must be finite and > 0",
+        ),
+        (
+            SimOptions {
+                dt: -1e-3,
+                ..Default::default()
+            },
+            "dt = -0.001: must be finite and > 0",
+        ),
+        (
+            SimOptions {
+                dt: f64::NAN,
+                ..Default::default()
+            },
+            "dt = NaN",
+        ),
+        (
+            SimOptions {
+                dt: 20.0,
+                ..Default::default()
+            },
+            "dt = 20: must not exceed the plan's transport time",
+        ),
+        (
+            SimOptions {
+                settle: -1.0,
+                ..Default::default()
+            },
+            "settle = -1",
+        ),
+        (
+            SimOptions {
+                duration: Some(1.0),
+                ..Default::default()
+            },
+            "duration = 1: must be finite and >= the plan's transport time",
+        ),
+    ];
+    for (o, expect) in cases {
+        let e = simulate(&s, &p, &o).unwrap_err().to_string();
+        assert!(
+            e.starts_with("invalid options: ") && e.contains(expect),
+            "{e}"
+        );
+    }
+    let mut bad = s.clone();
+    bad.control.kd1 = -1.0;
+    let e = simulate(&bad, &p, &SimOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("control.kd1 = -1: must be finite and >= 0"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_diverging_run_stops_with_when_and_why() {
+    // A hoist gain far beyond what RK4 at dt = 1 ms can integrate: the rope loop is
+    // numerically unstable and blows up; the simulator must stop with a reason, not NaN.
+    let mut s = Scenario::paper();
+    s.control.kp2 = 1e9;
+    s.control.kd2 = 0.0;
+    let p = plan(&s).unwrap();
+    let e = simulate(&s, &p, &SimOptions::default()).unwrap_err();
+    match &e {
+        dpcrane_core::Error::Diverged { time, reason } => {
+            assert!(time.is_finite() && *time >= 0.0 && *time < p.transport_time + 5.0);
+            assert!(!reason.is_empty());
+        }
+        other => panic!("expected Diverged, got {other}"),
+    }
+    assert!(
+        e.to_string().starts_with("simulation diverged at t = "),
+        "{e}"
+    );
+}

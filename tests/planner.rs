@@ -123,3 +123,41 @@ fn upper_bound_infeasible_is_a_typed_error_with_usage() {
     }
     assert!(e.to_string().contains("search.upper = 5"), "{e}");
 }
+
+#[test]
+fn reference_table_equals_pointwise_references() {
+    for order in [7, 15] {
+        let mut s = Scenario::paper();
+        s.planner.hoist_order = order;
+        let p = plan(&s).unwrap();
+        let step = 0.0137;
+        let n = (p.transport_time * 1.3 / step) as usize;
+        let table = p.reference_table(step, n);
+        assert_eq!(table.len(), n);
+        for (k, r) in table.iter().enumerate() {
+            let e = p.reference(k as f64 * step);
+            let pairs = [
+                (r.x[0], e.x[0]),
+                (r.x[1], e.x[1]),
+                (r.x[2], e.x[2]),
+                (r.l1[0], e.l1[0]),
+                (r.l1[1], e.l1[1]),
+                (r.l1[2], e.l1[2]),
+                (r.theta1[0], e.theta1[0]),
+                (r.theta1[1], e.theta1[1]),
+                (r.theta2[0], e.theta2[0]),
+                (r.theta2[1], e.theta2[1]),
+                (r.force[0], e.force[0]),
+                (r.force[1], e.force[1]),
+                (r.payload[0], e.payload[0]),
+                (r.payload[1], e.payload[1]),
+            ];
+            for (i, (a, b)) in pairs.iter().enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-9 * (1.0 + b.abs()),
+                    "order {order} k={k} field {i}: {a} vs {b}"
+                );
+            }
+        }
+    }
+}

@@ -29,6 +29,22 @@ fn main() {
         }
         return;
     }
+    if std::env::args().any(|a| a == "sim") {
+        let n: usize = std::env::args()
+            .nth(2)
+            .and_then(|a| a.parse().ok())
+            .unwrap_or(100);
+        let p = dpcrane_core::plan(&s).unwrap();
+        let o = dpcrane_core::SimOptions {
+            duration: Some(15.0),
+            record_every: 0,
+            ..Default::default()
+        };
+        for _ in 0..n {
+            black_box(dpcrane_core::simulate(black_box(&s), &p, &o).unwrap());
+        }
+        return;
+    }
     if std::env::args().any(|a| a == "plan") {
         let n: usize = std::env::args()
             .nth(2)

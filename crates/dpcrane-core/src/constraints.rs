@@ -360,43 +360,16 @@ impl Columns {
             lane(&self.l1[1], base),
             lane(&self.l1[2], base),
         );
-        // Same recurrences as `point_quantities` (which the tests compare against).
-        let r = vmap!(|l| 1.0 / (y0[l] - big_g));
-        let p1 = vmap!(|l| -r[l] * (y1[l] * r[l]));
-        let p2 = vmap!(|l| -r[l] * y1[l].mul_add(p1[l], y2[l] * r[l]));
-        let p3 = vmap!(|l| -r[l] * y1[l].mul_add(p2[l], y2[l].mul_add(p1[l], y3[l] * r[l])));
-        let p4 = vmap!(|l| -r[l]
-            * y1[l].mul_add(
-                p3[l],
-                y2[l].mul_add(p2[l], y3[l].mul_add(p1[l], y4[l] * r[l]))
-            ));
-        let t20 = vmap!(|l| x0[l] * r[l]);
-        let t21 = vmap!(|l| x0[l].mul_add(p1[l], x1[l] * r[l]));
-        let t22 = vmap!(|l| x0[l].mul_add(p2[l], x1[l].mul_add(p1[l], x2[l] * r[l])));
-        let t23 = vmap!(|l| x0[l].mul_add(
-            p3[l],
-            x1[l].mul_add(p2[l], x2[l].mul_add(p1[l], x3[l] * r[l]))
-        ));
-        let t24 = vmap!(|l| x0[l].mul_add(
-            p4[l],
-            x1[l].mul_add(
-                p3[l],
-                x2[l].mul_add(p2[l], x3[l].mul_add(p1[l], x4[l] * r[l]))
-            )
-        ));
-        let u0 = vmap!(|l| 2.0 * t22[l] * r[l]);
-        let u1 = vmap!(|l| (2.0 * t22[l]).mul_add(p1[l], 6.0 * t23[l] * r[l]));
-        let u2 =
-            vmap!(|l| (2.0 * t22[l])
-                .mul_add(p2[l], (6.0 * t23[l]).mul_add(p1[l], 12.0 * t24[l] * r[l])));
-        let t10 = vmap!(|l| (-c).mul_add(u0[l], t20[l]));
-        let t11 = vmap!(|l| (-c).mul_add(u1[l], t21[l]));
-        let t12 = vmap!(|l| (-c).mul_add(u2[l], t22[l]));
-        let v1 = vmap!(|l| (-l2).mul_add(t21[l], xa[l] - la[l].mul_add(t11[l], lb[l] * t10[l])));
-        let v2 = vmap!(|l| (-l2).mul_add(
-            t22[l],
-            xb[l] - la[l].mul_add(t12[l], lb[l].mul_add(t11[l], lc[l] * t10[l]))
-        ));
+        let m = lane_maps(
+            [x0, x1, x2, x3, x4],
+            [y0, y1, y2, y3, y4],
+            [xa, xb],
+            [la, lb, lc],
+            big_g,
+            c,
+            l2,
+        );
+        let [t20, t21, _, t10, t11, _, v1, v2] = m;
         [
             vmap!(|l| t20[l].abs()),
             vmap!(|l| t21[l].abs()),
@@ -463,6 +436,76 @@ impl PointInputs {
     fn quantities(&self, big_g: f64, c: f64, l2: f64) -> [f64; NQ] {
         point_quantities(self.xdd, self.ydd, self.x12, self.l1, big_g, c, l2)
     }
+}
+
+/// The flatness maps at `L` points at once, lane-wise (vector FMAs), from the Taylor
+/// coefficients of X″ (`x`, orders 0…4), Y″ (`y`, 0…4), X′, X″/2 (`x12`) and
+/// l1 = Y − l2 (`l1`, 0…2), with gravity `g` (G = gT² in normalized time):
+/// returns the Taylor coefficients [θ2₀, θ2₁, θ2₂, θ1₀, θ1₁, θ1₂, x₁, x₂].
+/// The recurrences are those of [`point_quantities`] (compared in the tests).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn lane_maps<const L: usize>(
+    x: [&[f64; L]; 5],
+    y: [&[f64; L]; 5],
+    x12: [&[f64; L]; 2],
+    l1: [&[f64; L]; 3],
+    g: f64,
+    c: f64,
+    l2: f64,
+) -> [[f64; L]; 8] {
+    macro_rules! vmap {
+        (|$l:ident| $e:expr) => {{
+            let mut o = [0.0f64; L];
+            for $l in 0..L {
+                o[$l] = $e;
+            }
+            o
+        }};
+    }
+    let [x0, x1, x2, x3, x4] = x;
+    let [y0, y1, y2, y3, y4] = y;
+    let [xa, xb] = x12;
+    let [la, lb, lc] = l1;
+    let big_g = g;
+    // Same recurrences as `point_quantities` (which the tests compare against).
+    let r = vmap!(|l| 1.0 / (y0[l] - big_g));
+    let p1 = vmap!(|l| -r[l] * (y1[l] * r[l]));
+    let p2 = vmap!(|l| -r[l] * y1[l].mul_add(p1[l], y2[l] * r[l]));
+    let p3 = vmap!(|l| -r[l] * y1[l].mul_add(p2[l], y2[l].mul_add(p1[l], y3[l] * r[l])));
+    let p4 = vmap!(|l| -r[l]
+        * y1[l].mul_add(
+            p3[l],
+            y2[l].mul_add(p2[l], y3[l].mul_add(p1[l], y4[l] * r[l]))
+        ));
+    let t20 = vmap!(|l| x0[l] * r[l]);
+    let t21 = vmap!(|l| x0[l].mul_add(p1[l], x1[l] * r[l]));
+    let t22 = vmap!(|l| x0[l].mul_add(p2[l], x1[l].mul_add(p1[l], x2[l] * r[l])));
+    let t23 = vmap!(|l| x0[l].mul_add(
+        p3[l],
+        x1[l].mul_add(p2[l], x2[l].mul_add(p1[l], x3[l] * r[l]))
+    ));
+    let t24 = vmap!(|l| x0[l].mul_add(
+        p4[l],
+        x1[l].mul_add(
+            p3[l],
+            x2[l].mul_add(p2[l], x3[l].mul_add(p1[l], x4[l] * r[l]))
+        )
+    ));
+    let u0 = vmap!(|l| 2.0 * t22[l] * r[l]);
+    let u1 = vmap!(|l| (2.0 * t22[l]).mul_add(p1[l], 6.0 * t23[l] * r[l]));
+    let u2 = vmap!(
+        |l| (2.0 * t22[l]).mul_add(p2[l], (6.0 * t23[l]).mul_add(p1[l], 12.0 * t24[l] * r[l]))
+    );
+    let t10 = vmap!(|l| (-c).mul_add(u0[l], t20[l]));
+    let t11 = vmap!(|l| (-c).mul_add(u1[l], t21[l]));
+    let t12 = vmap!(|l| (-c).mul_add(u2[l], t22[l]));
+    let v1 = vmap!(|l| (-l2).mul_add(t21[l], xa[l] - la[l].mul_add(t11[l], lb[l] * t10[l])));
+    let v2 = vmap!(|l| (-l2).mul_add(
+        t22[l],
+        xb[l] - la[l].mul_add(t12[l], lb[l].mul_add(t11[l], lc[l] * t10[l]))
+    ));
+    [t20, t21, t22, t10, t11, t12, v1, v2]
 }
 
 /// The six T-dependent quantities at one point, in τ units:

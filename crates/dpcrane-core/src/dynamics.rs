@@ -133,7 +133,7 @@ pub fn mass_matrix_and_bias(
     (mm, b)
 }
 
-/// q̈ from M(q) q̈ = f(q, q̇, fx, fl), solved with nalgebra's Cholesky factorization
+/// q̈ from M(q) q̈ = f(q, q̇, fx, fl), solved with nalgebra's closed-form 4×4 inverse
 /// (M is symmetric positive definite while l1 > 0). `None` if M is not.
 #[inline(always)]
 pub fn accelerations(
@@ -149,10 +149,12 @@ pub fn accelerations(
     if !(q[1] > 0.0) {
         return None;
     }
-    // M is SPD while l1 > 0; a breakdown shows up as a non-finite solution (checked).
-    let ch = nalgebra::Cholesky::new_unchecked(mm);
-    ch.solve_mut(&mut b);
-    let a = [b[0], b[1], b[2], b[3]];
+    // M is SPD while l1 > 0. nalgebra's closed-form 4×4 inverse (cofactors, one division)
+    // has a much shorter dependency chain than a factorization, which is what bounds a
+    // sequential RK4 stage; a singular M shows up as None or a non-finite solution.
+    let inv = mm.try_inverse()?;
+    let x = inv * b;
+    let a = [x[0], x[1], x[2], x[3]];
     a.iter().all(|v| v.is_finite()).then_some(a)
 }
 

@@ -139,6 +139,116 @@ impl Plan {
         }
     }
 
+    /// References at t_k = k·`step`, k = 0…`count`−1: the same values as
+    /// [`Plan::reference`] (to rounding), computed eight times at once on vector lanes.
+    /// This is the simulator's reference table.
+    pub fn reference_table(&self, step: f64, count: usize) -> Vec<Reference> {
+        const L: usize = 8;
+        let tt = self.transport_time;
+        let hold = self.reference(tt * 2.0);
+        let p = &self.params;
+        let c = p.m1 * p.l2 / (p.m1 + p.m2);
+        let mut out = Vec::with_capacity(count);
+        let mut k = 0;
+        while k < count {
+            let t0 = k as f64 * step;
+            if t0 >= tt {
+                out.push(hold);
+                k += 1;
+                continue;
+            }
+            if k + L > count || (k + L - 1) as f64 * step >= tt {
+                out.push(self.reference(t0));
+                k += 1;
+                continue;
+            }
+            let mut tau = [0.0; L];
+            for l in 0..L {
+                tau[l] = (k + l) as f64 * step / tt;
+            }
+            let mut x = match &self.profile.x2 {
+                X2Profile::Polynomial {
+                    start,
+                    distance,
+                    basis,
+                } => {
+                    let mut j = basis.jet_lanes::<7, L>(&tau);
+                    for row in j.iter_mut() {
+                        for v in row.iter_mut() {
+                            *v *= distance;
+                        }
+                    }
+                    for v in j[0].iter_mut() {
+                        *v += start;
+                    }
+                    j
+                }
+                #[allow(unreachable_patterns)]
+                other => {
+                    let mut j = [[0.0; L]; 7];
+                    for l in 0..L {
+                        let jx = other.jet::<7>(tau[l]);
+                        for n in 0..7 {
+                            j[n][l] = jx.0[n];
+                        }
+                    }
+                    j
+                }
+            };
+            let mut y = self.profile.y2.jets_lanes::<L>(&tau, &[true; L]);
+            // Normalized time to time: Taylor coefficient n divided by Tⁿ.
+            let mut scale = 1.0;
+            for n in 0..7 {
+                for l in 0..L {
+                    x[n][l] *= scale;
+                    y[n][l] *= scale;
+                }
+                scale /= tt;
+            }
+            let mut xdd = [[0.0; L]; 5];
+            let mut ydd = [[0.0; L]; 5];
+            for n in 0..5 {
+                let f = ((n + 1) * (n + 2)) as f64;
+                for l in 0..L {
+                    xdd[n][l] = f * x[n + 2][l];
+                    ydd[n][l] = f * y[n + 2][l];
+                }
+            }
+            let mut l1 = [[0.0; L]; 3];
+            for l in 0..L {
+                l1[0][l] = y[0][l] - p.l2;
+                l1[1][l] = y[1][l];
+                l1[2][l] = y[2][l];
+            }
+            let [t20, t21, t22, t10, t11, t12, v1, v2] = crate::constraints::lane_maps(
+                [&xdd[0], &xdd[1], &xdd[2], &xdd[3], &xdd[4]],
+                [&ydd[0], &ydd[1], &ydd[2], &ydd[3], &ydd[4]],
+                [&x[1], &x[2]],
+                [&l1[0], &l1[1], &l1[2]],
+                p.g,
+                c,
+                p.l2,
+            );
+            for l in 0..L {
+                let xr = x[0][l] - l1[0][l] * t10[l] - p.l2 * t20[l];
+                let q = [xr, l1[0][l], t10[l], t20[l]];
+                let qd = [v1[l], l1[1][l], t11[l], t21[l]];
+                let qdd = [2.0 * v2[l], 2.0 * l1[2][l], 2.0 * t12[l], 2.0 * t22[l]];
+                let (fx, fl) = crate::dynamics::actuator_forces(p, &q, &qd, &qdd);
+                out.push(Reference {
+                    x: [q[0], qd[0], qdd[0]],
+                    l1: [q[1], qd[1], qdd[1]],
+                    theta1: [q[2], qd[2]],
+                    theta2: [q[3], qd[3]],
+                    force: [fx, fl],
+                    payload: [x[0][l], y[0][l]],
+                });
+            }
+            k += L;
+        }
+        out
+    }
+
     /// One row of [`SAMPLE_COLUMNS`] at time t (SI units, angles in degrees).
     pub fn sample_row(&self, t: f64) -> [f64; 16] {
         let s = self.state(t);
@@ -179,8 +289,10 @@ impl Plan {
         }
         let n = count.floor() as usize;
         let mut v: Vec<f64> = (0..=n).map(|i| i as f64 * dt).collect();
-        if v.last().is_none_or(|&l| l < self.transport_time - 1e-12) {
-            v.push(self.transport_time);
+        // n·dt may round to just below or above T*: the last sample is T* exactly.
+        match v.last_mut() {
+            Some(l) if (self.transport_time - *l).abs() <= 1e-6 * dt => *l = self.transport_time,
+            _ => v.push(self.transport_time),
         }
         Ok(v)
     }

@@ -150,6 +150,9 @@ pub enum Method {
 }
 
 impl Method {
+    /// Every planner method.
+    pub const ALL: [Method; 2] = [Method::Polynomial, Method::Optimal];
+
     /// The name used in files, JSON and the CLI.
     pub fn name(self) -> &'static str {
         match self {
@@ -188,22 +191,23 @@ impl Default for Planner {
 /// Settings of the optimal planner ([`crate::optimal`]): x2 is a clamped B-spline whose
 /// coefficients a linear program chooses for each transport time T.
 ///
-/// Defaults: `degree = 9`, `coefficients = 40`, `lp_grid_points = 161`, `hoist_order = 15`,
+/// Defaults: `degree = 11`, `coefficients = 40`, `lp_grid_points = 121`, `hoist_order = 15`,
 /// `tau_min = 0.2`, `tau_max = 0.8`, `tau_tolerance = 1e-3`, `certification_factor = 10`,
 /// `max_refinements = 10`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OptimalOptions {
-    /// Degree p of the B-spline x2 (9…15). Default 9: the trolley acceleration needs
-    /// x2⁽⁶⁾ and the trolley jerk of the reference x2⁽⁷⁾, both continuous for p ≥ 9
-    /// (simple knots give C^{p−1}).
+    /// Degree p of the B-spline x2 (9…15). The trolley acceleration needs x2⁽⁶⁾ and the
+    /// trolley jerk of the reference x2⁽⁷⁾, both continuous for p ≥ 9 (simple knots give
+    /// C^{p−1}). Default 11: on the paper's scenario it gives a 1.5 % shorter T* than 9
+    /// at about the same solve time; higher degrees gain a little more and cost more.
     pub degree: usize,
     /// Number n of B-spline coefficients. Default 40. The rest conditions (33) fix the
     /// first 8 and the last 8, so n − 16 are free; n must be in 20..=400 and ≥ degree + 1.
     pub coefficients: usize,
     /// Uniformly spaced points in t/T ∈ [0, 1] at which the LP imposes the limits (plus
-    /// the obstacle crossing times, and points added by certification). Default 161;
-    /// must be in 3·coefficients..=20000 (more rows than free coefficients).
+    /// the obstacle crossing times, and points added by certification). Default 121
+    /// (certification refines where needed); must be in 3·coefficients..=20000.
     pub lp_grid_points: usize,
     /// Odd order 2k+1 of each hoist piece of y2 for this planner. Default 15 (y2 is C7,
     /// so the maps do not jump at the crossing); must be odd and in 15..=31.
@@ -213,24 +217,27 @@ pub struct OptimalOptions {
     pub tau_min: f64,
     /// Upper end of the τs search. Default 0.8.
     pub tau_max: f64,
-    /// Width of the final τs bracket (golden-section / parabolic search). Default 1e-3;
-    /// must be in [1e-9, tau_max − tau_min].
+    /// Width of the final τs bracket of the τs search (values and slopes from the LP
+    /// duals, tangent intersection with bisection safeguard). Default 1e-3; must be in
+    /// [1e-9, tau_max − tau_min].
     pub tau_tolerance: f64,
-    /// The final plan is certified on a grid `certification_factor` times denser than the
-    /// LP's ((lp_grid_points − 1)·factor + 1 points, so it contains the LP grid), with
-    /// peak refinement. Default 10; must be in 2..=1000.
+    /// Certification factor: each candidate plan is checked on a grid this many times
+    /// denser than the LP's ((lp_grid_points − 1)·factor + 1 points, so it contains the
+    /// uniform LP grid), with exact location of every peak; the final plan keeps every
+    /// limit there to within 1e-6. Default 10; must be in 2..=1000.
     pub certification_factor: usize,
-    /// Rounds of LP-grid refinement (adding the τ of every certification violation and
-    /// solving again) before giving up. Default 10; must be ≤ 100.
+    /// Certification rounds (each adds the τ of every excess above 0.5 % to the LP grid,
+    /// or scales a limit by its measured overshoot, and solves again) before the planner
+    /// gives up with a solver error. Default 10; must be ≤ 100.
     pub max_refinements: usize,
 }
 
 impl Default for OptimalOptions {
     fn default() -> Self {
         Self {
-            degree: 9,
+            degree: 11,
             coefficients: 40,
-            lp_grid_points: 161,
+            lp_grid_points: 121,
             hoist_order: 15,
             tau_min: 0.2,
             tau_max: 0.8,
@@ -668,6 +675,29 @@ impl Scenario {
         if let Some(x) = ctl.max_hoist_force {
             positive("control.max_hoist_force", x);
         }
+        // Angle limits so small that they underflow to 0 rad would divide 0 by 0.
+        for (field, x) in [
+            ("limits.hook_swing_deg", l.hook_swing_deg),
+            ("limits.payload_swing_deg", l.payload_swing_deg),
+            ("limits.hook_swing_rate_deg", l.hook_swing_rate_deg),
+            ("limits.payload_swing_rate_deg", l.payload_swing_rate_deg),
+        ] {
+            if x.is_finite() && x > 0.0 && x * (std::f64::consts::PI / 180.0) == 0.0 {
+                v.push(Violation::number(field, x, "underflows to 0 in radians"));
+            }
+        }
+        // Finite inputs whose products overflow would give ±inf / NaN forces in the plan.
+        let crane_ok = [c.trolley_mass, c.hook_mass, c.payload_mass, c.gravity]
+            .iter()
+            .all(|x| x.is_finite() && *x > 0.0);
+        let weight = (c.trolley_mass + c.hook_mass + c.payload_mass) * c.gravity;
+        if crane_ok && !weight.is_finite() {
+            v.push(Violation::number(
+                "crane.gravity",
+                c.gravity,
+                "(trolley_mass + hook_mass + payload_mass) × gravity overflows double precision",
+            ));
+        }
         for (name, g) in [
             ("control.kp1", ctl.kp1),
             ("control.kd1", ctl.kd1),
@@ -696,6 +726,16 @@ impl Scenario {
                 "task.target",
                 t.target,
                 "must differ from task.start",
+            ));
+        }
+        if ok_start && ok_target && !(t.target - t.start).is_finite() {
+            v.push(Violation::number(
+                "task.target",
+                t.target,
+                format!(
+                    "target − start overflows double precision (task.start = {})",
+                    t.start
+                ),
             ));
         }
         let l2 = c.sling_length;

@@ -238,8 +238,15 @@ pub fn point_values(axes: &[Axis], index: usize) -> Vec<f64> {
 /// Checks that every axis names a numeric scenario field (before any point runs).
 pub fn validate_axes(base: &Scenario, axes: &[Axis]) -> Result<()> {
     for axis in axes {
+        let Some(&first) = axis.values.first() else {
+            return Err(Error::Invalid(vec![Violation {
+                field: "vary".into(),
+                value: axis.path.clone(),
+                rule: "an axis needs at least one value".into(),
+            }]));
+        };
         let mut s = base.clone();
-        s.set_number(&axis.path, axis.values[0])?;
+        s.set_number(&axis.path, first)?;
     }
     Ok(())
 }

@@ -258,7 +258,7 @@ impl BSplineBasis {
             len: 1,
             jets: [Jet([0.0; N]); MAX_DEGREE + 1],
         };
-        if tau < 0.0 || tau > 1.0 || tau.is_nan() {
+        if !(0.0..=1.0).contains(&tau) {
             out.first = if tau > 1.0 { self.count - 1 } else { 0 };
             out.jets[0] = Jet::constant(1.0);
             return out;
@@ -286,7 +286,7 @@ impl BSplineBasis {
     /// optimal planner's LP is built from). Orders above p are zero rows.
     pub fn rows(&self, tau: f64, order: usize) -> BasisRows {
         let p = self.degree;
-        if tau < 0.0 || tau > 1.0 || tau.is_nan() {
+        if !(0.0..=1.0).contains(&tau) {
             let mut values = vec![vec![0.0; 1]; order + 1];
             values[0][0] = 1.0;
             return BasisRows {
@@ -319,6 +319,9 @@ impl BSplineBasis {
 pub struct BSplineCurve {
     basis: BSplineBasis,
     coeffs: Vec<f64>,
+    /// Per knot span i (index i − p): the Taylor coefficients X⁽ᵏ⁾(t_i)/k!, k = 0…p, of
+    /// the span's polynomial at its left knot (zero for empty spans).
+    pieces: Vec<[f64; MAX_DEGREE + 1]>,
 }
 
 impl BSplineCurve {
@@ -334,7 +337,33 @@ impl BSplineCurve {
         if let Some(c) = coeffs.iter().find(|c| !c.is_finite()) {
             return Err(invalid("coefficients", *c, "must be finite"));
         }
-        Ok(Self { basis, coeffs })
+        let p = basis.degree;
+        let n = basis.count;
+        let mut pieces = vec![[0.0; MAX_DEGREE + 1]; n - p];
+        let mut d = [[0.0f64; MAX_DEGREE + 1]; MAX_DEGREE + 1];
+        for i in p..n {
+            let t = basis.knots[i];
+            if basis.knots[i + 1] <= t {
+                continue;
+            }
+            basis.ders(i, t, p, &mut d);
+            let mut fact = 1.0;
+            for k in 0..=p {
+                if k > 1 {
+                    fact *= k as f64;
+                }
+                let mut v = 0.0;
+                for r in 0..=p {
+                    v += coeffs[i - p + r] * d[k][r];
+                }
+                pieces[i - p][k] = v / fact;
+            }
+        }
+        Ok(Self {
+            basis,
+            coeffs,
+            pieces,
+        })
     }
 
     /// The basis.
@@ -353,9 +382,25 @@ impl BSplineCurve {
     }
 
     /// Taylor jet (τ-derivatives 0…N−1 divided by k!) at τ; constant outside [0, 1]
-    /// (at τ = 0 and τ = 1 the one-sided derivatives from inside).
+    /// (at τ = 0 and τ = 1 the one-sided derivatives from inside). Evaluated from the
+    /// span's polynomial (Taylor shift from its left knot, exact to rounding).
     #[inline]
     pub fn jet<const N: usize>(&self, tau: f64) -> Jet<N> {
+        if tau < 0.0 || tau.is_nan() {
+            return Jet::constant(self.coeffs[0]);
+        }
+        if tau > 1.0 {
+            return Jet::constant(self.coeffs[self.coeffs.len() - 1]);
+        }
+        let i = self.basis.span(tau);
+        let p = self.basis.degree;
+        let h = tau - self.basis.knots[i];
+        crate::basis::smoothstep::taylor_shift::<N>(&self.pieces[i - p][..=p], h)
+    }
+
+    /// Taylor jet from the basis functions directly (Σ c_j B_j jets); the same values as
+    /// [`BSplineCurve::jet`] up to rounding, kept as a cross-check.
+    pub fn jet_from_basis<const N: usize>(&self, tau: f64) -> Jet<N> {
         if tau < 0.0 {
             return Jet::constant(self.coeffs[0]);
         }
@@ -516,6 +561,33 @@ mod tests {
         }
     }
 
+    /// Scale of the k-th derivative of a basis function: p!/(p−k)! · spansᵏ.
+    fn deriv_scale(p: usize, n: usize, k: usize) -> f64 {
+        let falling: f64 = (0..k.min(p)).map(|j| (p - j) as f64).product();
+        falling * ((n - p) as f64).powi(k as i32)
+    }
+
+    #[test]
+    fn piecewise_polynomial_jets_match_basis_sums() {
+        for &(p, n) in &[(3, 7), (9, 40), (11, 40), (15, 20)] {
+            let c = curve(p, n);
+            for i in 0..=400 {
+                let t = i as f64 / 400.0;
+                let a = c.jet::<8>(t).derivatives();
+                let b = c.jet_from_basis::<8>(t).derivatives();
+                for k in 0..8 {
+                    let tol = 1e-12 * deriv_scale(p, n, k) * 10.0;
+                    assert!(
+                        (a[k] - b[k]).abs() <= tol,
+                        "p={p} t={t} k={k}: {} vs {}",
+                        a[k],
+                        b[k]
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn rows_agree_with_jets() {
         let b = BSplineBasis::uniform(9, 25).unwrap();
@@ -557,7 +629,8 @@ mod tests {
             let j = cu.jet::<10>(t).derivatives();
             assert!((j[0] - v).abs() < 1e-14);
             for (k, d) in j.iter().enumerate().take(8).skip(1) {
-                assert!(d.abs() < 1e-6, "k={k} at {t}: {d}");
+                // Exactly zero up to the cancellation of terms of size deriv_scale.
+                assert!(d.abs() < 1e-13 * deriv_scale(p, n, k), "k={k} at {t}: {d}");
             }
             assert!(j[8].abs() > 1.0, "order 8 is free");
         }

@@ -26,7 +26,15 @@
 //! c_0 = … = c_7 = xi and c_{n−8} = … = c_{n−1} = xd. The corridor rows keep the payload
 //! out of every obstacle's x-range while the hoist is not at that obstacle's level
 //! (the paper's zero-width wall: X < xb before τs, X > xb after). u* ≤ 1 means that T is
-//! feasible on the grid.
+//! feasible on the grid. Limits may be scaled per quantity ([`LpSetup::with_targets`]).
+//!
+//! **Solving.** With 121 grid points the program has ~1450 rows but only ~25 columns, and
+//! at the optimum a few hundred rows matter. [`LpSetup::solve`] therefore solves subsets
+//! (row generation / exchange method: add the row at every local peak of each violated
+//! quantity, repeat until no row of the full program is violated), seeded by the rows
+//! that were near-binding in a previous, nearby solve; each subset program goes to
+//! clarabel's interior-point solver. Its dual values give the sensitivity of u* to
+//! parameters of the rows (used for the τs search).
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -34,7 +42,7 @@ use clarabel::solver::{
     SolverStatus, SupportedConeT, ZeroConeT,
 };
 
-use crate::basis::bspline::{BSplineBasis, BSplineCurve, MAX_DEGREE};
+use crate::basis::bspline::{BSplineBasis, BSplineCurve, BasisJets, MAX_DEGREE};
 use crate::constraints::{ConstraintKind, LimitSet};
 use crate::error::{Error, Result};
 use crate::hoist::HoistProfile;
@@ -130,7 +138,7 @@ pub struct LpPoint {
     /// Taylor coefficients 0…6 of Y at τ.
     pub y: Jet<7>,
     /// Taylor coefficients 0…6 of the nonzero basis functions at τ.
-    pub basis: crate::basis::bspline::BasisJets<7>,
+    pub basis: BasisJets<7>,
     /// Corridor bound from above on dir·X(τ) (travel coordinate), if any.
     pub upper: Option<f64>,
     /// Corridor bound from below on dir·X(τ), if any.
@@ -249,13 +257,15 @@ fn settings() -> DefaultSettings<f64> {
 
 impl LpSetup {
     /// Builds the T-independent part. `taus` are the LP grid points (any order; the
-    /// crossings are added), `y2` the hoist profile (at least C7, so one side suffices at
-    /// its breakpoints), `start`/`target` the rest positions xi, xd, `crossings` the
+    /// crossings are added), `cache` precomputed basis jets at some of them (sorted by τ;
+    /// may be empty), `y2` the hoist profile (at least C7, so one side suffices at its
+    /// breakpoints), `start`/`target` the rest positions xi, xd, `crossings` the
     /// obstacle-edge equalities, `corridor(τ)` the (upper, lower) bounds on dir·X(τ).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         basis: BSplineBasis,
         taus: &[f64],
+        cache: &[(f64, BasisJets<7>)],
         y2: &HoistProfile,
         start: f64,
         target: f64,
@@ -296,10 +306,14 @@ impl LpSetup {
                 } else {
                     corridor(tau)
                 };
+                let cached = cache
+                    .binary_search_by(|(t, _)| t.total_cmp(&tau))
+                    .ok()
+                    .map(|k| cache[k].1);
                 LpPoint {
                     tau,
                     y,
-                    basis: basis.jets::<7>(tau),
+                    basis: cached.unwrap_or_else(|| basis.jets::<7>(tau)),
                     upper,
                     lower,
                     crossing,
@@ -444,7 +458,7 @@ impl LpSetup {
     /// and the number of clarabel solves.
     pub fn solve(&self, t: f64, hint: Option<&Hint>) -> Result<(LpOutcome, usize)> {
         let big_g = self.consts.gravity * t * t;
-        if !(t > 0.0) || big_g <= self.max_ydd * (1.0 + 1e-9) {
+        if t.is_nan() || t <= 0.0 || big_g <= self.max_ydd * (1.0 + 1e-9) {
             return Ok((LpOutcome::Singular, 0));
         }
         let rows = self.point_rows(t);
@@ -839,9 +853,11 @@ mod tests {
         }
     }
 
-    /// No obstacle, constant hoist, every limit loose except the trolley velocity: the
-    /// minimal T is close to the rest-to-rest bound distance / vmax, and for T well above
-    /// it u*(T) is below 1, and u* decreases with T.
+    /// No obstacle, constant hoist, every limit loose except the trolley velocity.
+    /// Every rest-to-rest motion has mean trolley speed d/T, so u*(T) ≥ d/(vmax T)
+    /// (u*(3 s) > 1 for d = 1.5 m, vmax = 0.5 m/s); a flat-top velocity profile with
+    /// smooth ramps comes close, so u*(3.5 s) < 1; u* falls with T; and the LP's usage is
+    /// what the time-domain flatness maps give for its coefficients on its grid.
     #[test]
     fn velocity_only_lp_is_sane() {
         let mut s = Scenario::paper();
@@ -854,9 +870,11 @@ mod tests {
         let taus: Vec<f64> = (0..=160).map(|i| i as f64 / 160.0).collect();
         let y2 = HoistProfile::constant(2.6);
         let c = &s.crane;
+        let limits = LimitSet::from_scenario(&s);
         let setup = LpSetup::new(
             basis,
             &taus,
+            &[],
             &y2,
             0.0,
             1.5,
@@ -867,36 +885,67 @@ mod tests {
                 sling_length: c.sling_length,
                 gravity: c.gravity,
             },
-            LimitSet::from_scenario(&s),
+            limits,
         );
         assert_eq!(setup.free_count(), 24);
-        let u = |t: f64| match setup.solve(t, None).unwrap().0 {
-            LpOutcome::Solved(sol) => sol.usage,
-            o => panic!("{o:?}"),
-        };
-        // Pure velocity limit: T ≥ 1.5 / 0.5 = 3 s; the smooth rest conditions cost a bit.
-        let (u3, u35, u5) = (u(3.0), u(3.5), u(5.0));
-        assert!(u3 > 1.0, "u*(3) = {u3}: no motion beats distance/vmax");
-        assert!(
-            u35 < 1.0,
-            "u*(3.5) = {u35}: a flat-top velocity profile fits"
-        );
-        assert!(u5 < u35 && u35 < u3);
-        // Peak |x′| / (vmax T) scales exactly like 1/T at fixed shape when only the
-        // velocity row binds: u*(T)·T is nearly constant (the hoist is constant and the
-        // swing terms are tiny compared with loose limits).
-        let (a, b2) = (u35 * 3.5, u5 * 5.0);
-        assert!((a - b2).abs() / a < 0.02, "{a} vs {b2}");
-        // The optimum is near-trapezoidal: x2 reaches ≈ vmax.
-        let sol = match setup.solve(3.5, None).unwrap().0 {
-            LpOutcome::Solved(s) => s,
-            _ => unreachable!(),
-        };
-        let curve = sol.curve(setup.basis()).unwrap();
-        let peak = (0..=1000)
-            .map(|i| curve.jet::<2>(i as f64 / 1000.0).0[1] / 3.5)
-            .fold(0.0f64, f64::max);
-        assert!(peak > 0.45 && peak < 0.5 + 1e-6, "peak ẋ2 = {peak}");
-        assert!((curve.value(0.0)).abs() < 1e-12 && (curve.value(1.0) - 1.5).abs() < 1e-12);
+        let params = crate::dynamics::Params::from(&s.crane);
+        let mut usages = Vec::new();
+        for &t in &[3.0, 3.5, 5.0] {
+            let sol = match setup.solve(t, None).unwrap().0 {
+                LpOutcome::Solved(sol) => sol,
+                o => panic!("{o:?}"),
+            };
+            let bound = 1.5 / (0.5 * t);
+            assert!(
+                sol.usage >= bound * (1.0 - 1e-9),
+                "T={t}: {} < {bound}",
+                sol.usage
+            );
+            assert!(sol.usage <= 1.4 * bound, "T={t}: {} vs {bound}", sol.usage);
+            // Independent path: full time-domain maps at the LP grid points.
+            let curve = sol.curve(setup.basis()).unwrap();
+            let mut peak: f64 = 0.0;
+            for &tau in &taus {
+                let x: Jet<8> = curve.jet(tau);
+                let y: Jet<8> = y2.jet(tau);
+                let st =
+                    crate::flatness::crane_state(&params, &x.rescale_time(t), &y.rescale_time(t));
+                let m = &limits.main;
+                for v in [
+                    st.x[1].abs() / m[0],
+                    st.x[2].abs() / m[1],
+                    st.theta1[0].abs() / m[2],
+                    st.theta1[1].abs() / m[3],
+                    st.theta2[0].abs() / m[4],
+                    st.theta2[1].abs() / m[5],
+                ] {
+                    peak = peak.max(v);
+                }
+            }
+            assert!(
+                (peak - sol.usage).abs() <= 1e-7 * sol.usage,
+                "T={t}: {peak} vs {}",
+                sol.usage
+            );
+            // Rest conditions (33): x2 from 0 to 1.5 with derivatives 1…7 zero.
+            let (a, b): (Jet<8>, Jet<8>) = (curve.jet(0.0), curve.jet(1.0));
+            assert!(a.0[0].abs() < 1e-12 && (b.0[0] - 1.5).abs() < 1e-12);
+            let (da, db) = (a.derivatives(), b.derivatives());
+            for k in 1..8 {
+                // Zero up to the cancellation of terms of size p!/(p−k)! · spansᵏ.
+                let scale: f64 =
+                    (0..k).map(|j| (9 - j) as f64).product::<f64>() * 31f64.powi(k as i32);
+                assert!(
+                    da[k].abs() < 1e-12 * scale && db[k].abs() < 1e-12 * scale,
+                    "k={k}: {} {}",
+                    da[k],
+                    db[k]
+                );
+            }
+            usages.push(sol.usage);
+        }
+        assert!(usages[0] > 1.0, "u*(3) = {}", usages[0]);
+        assert!(usages[1] < 1.0, "u*(3.5) = {}", usages[1]);
+        assert!(usages[2] < usages[1] && usages[1] < usages[0]);
     }
 }

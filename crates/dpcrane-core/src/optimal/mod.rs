@@ -9,31 +9,41 @@
 //! T* = min_τs T*(τs). y2 is the hoist profile of eq (44) with pieces of order
 //! `planner.optimal.hoist_order` (15 by default: y2 is C7, so the maps are continuous at ts).
 //!
-//! **Searches.** u*(T) falls roughly like a power of T, so T*(τs) is found by a safeguarded
-//! secant on log u* against log T, with the bracket invariant of Algorithm 1: the returned
-//! T* is feasible and T* − δ is not (δ = `search.tolerance`). τs enters through y2
-//! nonlinearly; T*(τs) is unimodal but kinked (V-shaped: one side's hoist move is too fast
-//! on each side of the optimum), and argmin_τs u*(T, τs) barely moves with T. So the
-//! planner (1) finds T0 = T*(τ0) at the polynomial's crossing fraction τ0, (2) minimizes
-//! u*(T0, τs) over τs ∈ [`tau_min`, `tau_max`] (expanding bracket from τ0, then Brent's
-//! golden-section/parabolic search to `tau_tolerance`), (3) finds T*(τs*), and (4) repeats
-//! (2)–(3) in a narrow bracket when T moved by more than 2 %.
+//! **Searches.** u*(T) falls roughly like a power of T (velocity limits like 1/T, the
+//! others faster), so T is searched by secant steps on log u* against log T. τs enters
+//! through y2 nonlinearly; T*(τs) is unimodal with a sharp (nearly V-shaped) minimum —
+//! on each side one of the two hoist moves is too fast — and argmin_τs u*(T, τs) barely
+//! moves with T. So the planner
+//!
+//! 1. finds T0 with u*(T0, τ0) within 1 % of 1 at the polynomial's crossing fraction τ0;
+//! 2. minimizes u*(T0, τs) over τs ∈ [`tau_min`, `tau_max`] from τ0, using the LP value
+//!    and its slope du*/dτs from the LP's dual values (envelope theorem, no extra
+//!    solve): bracket the sign change of the slope, then intersect the tangents at the
+//!    bracket ends (exact for a V), with bisection as the safeguard, to `tau_tolerance`;
+//!    where the optional hoist limits bind harder, their usage is minimized instead;
+//! 3. finds T with u*(T, τs*) within 0.1 % of 1, repeating 2–3 in a narrow bracket when
+//!    T moved by more than 2 %;
+//! 4. certifies (below), and brackets T* to δ = `search.tolerance` with the invariant of
+//!    Algorithm 1: the returned T* is feasible and T* − δ is not (on the final LP).
 //!
 //! For several obstacle spans the edge crossing times come from one parameter σ, the τ of
 //! the first edge: τ(x) = σ r(x)/r(e₁) before the first edge and
 //! σ + (1 − σ)(r(x) − r(e₁))/(1 − r(e₁)) after it, with r the crossing map of the paper's
 //! order-15 polynomial; for the paper's single wall σ = τs.
 //!
-//! **Certification.** The LP only sees its grid. The plan is checked by the dense checker
-//! [`crate::constraints::Grid::check`] on a grid `certification_factor` times denser
-//! (containing the LP grid), and every local peak of every quantity on that grid is
-//! located exactly (golden section). Peaks that exceed a limit by more than
-//! [`REFINE_THRESHOLD`] (0.5 %) are added to the LP grid and T* is searched again; smaller
-//! excesses are removed by lowering the LP's target usage by the measured excess. The
-//! earlier infeasible end stays infeasible either way (more rows and a lower target only
-//! raise u*), so each round costs a few LP solves. The returned plan keeps every limit to
-//! within [`CERT_TOLERANCE`] on the certification grid; if `max_refinements` rounds do
-//! not achieve that, the planner fails with [`Error::Solver`].
+//! **Certification.** The LP only sees its grid; between grid points its optimum
+//! overshoots (≈ 2 % for 121 points on the paper's scenario). Each candidate is checked on
+//! a grid `certification_factor` times denser (containing the uniform LP grid), where
+//! every local peak of every quantity is located exactly (successive parabolic
+//! interpolation). Peaks above 1 + [`REFINE_THRESHOLD`] (0.5 %) are added to the LP grid;
+//! a quantity with smaller excesses gets its limit scaled by 1/ρ_q, ρ_q = dense peak / LP
+//! grid peak, so that the LP optimum at usage 1 is ≤ 1 densely. Once no large excess is
+//! left, T* is bracketed to δ and checked again, now also by the crate's dense checker
+//! [`crate::constraints::Grid::check`] (which covers the hoist limits); the plan is the
+//! first bracketed T* with every usage ≤ 1 + [`CERT_TOLERANCE`] on the certification
+//! grid. More rows and smaller limit factors only raise u*, so an infeasible end stays
+//! infeasible across rounds. If `max_refinements` rounds do not certify a plan, the
+//! planner fails with [`Error::Solver`]. `usage` of the plan is the dense checker's.
 //!
 //! `feasibility_checks` of the plan counts clarabel LP solves (one (T, τs) feasibility
 //! test may take several, see the row generation of [`lp::LpSetup::solve`]); the dense
@@ -76,10 +86,14 @@ struct Problem<'a> {
     spans: Vec<ObstacleSpan>,
     /// The order-15 smoothstep, whose inverse is the reference crossing map r.
     reference: Smoothstep,
+    /// max |s′| and max |s″| of the hoist pieces' smoothstep.
+    hoist_shape: (f64, f64),
     dir: f64,
     consts: MapConstants,
     limits: LimitSet,
     lp_taus: Vec<f64>,
+    /// Basis jets at the uniform LP grid points (the same for every setup).
+    lp_basis: Vec<(f64, crate::basis::bspline::BasisJets<7>)>,
     /// Clarabel solves so far.
     solves: usize,
     /// Near-binding rows of earlier LP optima by crossing parameter σ (the nearest σ's
@@ -104,12 +118,19 @@ impl<'a> Problem<'a> {
         let basis = BSplineBasis::uniform(opts.degree, opts.coefficients)?;
         let c = &s.crane;
         let m = opts.lp_grid_points;
+        let lp_basis = (0..m)
+            .map(|i| {
+                let tau = i as f64 / (m - 1) as f64;
+                (tau, basis.jets::<7>(tau))
+            })
+            .collect();
         Ok(Self {
             s,
             opts,
             basis,
             spans: obstacle_spans(s),
             reference: Smoothstep::with_order(X2_ORDER),
+            hoist_shape: smoothstep_extrema(&Smoothstep::with_order(opts.hoist_order)),
             dir: if s.task.target >= s.task.start {
                 1.0
             } else {
@@ -122,6 +143,7 @@ impl<'a> Problem<'a> {
             },
             limits: LimitSet::from_scenario(s),
             lp_taus: (0..m).map(|i| i as f64 / (m - 1) as f64).collect(),
+            lp_basis,
             solves: 0,
             hints: Vec::new(),
         })
@@ -224,6 +246,7 @@ impl<'a> Problem<'a> {
         LpSetup::new(
             self.basis.clone(),
             &taus,
+            &self.lp_basis,
             &y2,
             t.start,
             t.target,
@@ -234,20 +257,43 @@ impl<'a> Problem<'a> {
         )
     }
 
+    /// Exact extrema of the hoist profile of σ in τ: (max Y″, max |Y′|, max |Y″|). Each
+    /// move between breakpoints a < b is y_a + Δy s((τ − a)/w) with w = b − a, so its
+    /// extrema are |Δy| s′max/w and |Δy| s″max/w² (s″ is antisymmetric about ½, so the
+    /// largest positive Y″ is |Δy| s″max/w² too).
+    fn hoist_extrema(&self, sigma: f64) -> (f64, f64, f64) {
+        if self.spans.is_empty() {
+            return (0.0, 0.0, 0.0);
+        }
+        let y2 = self.hoist(sigma);
+        let mut knots = vec![0.0];
+        knots.extend(y2.breakpoints());
+        knots.push(1.0);
+        let (s1, s2) = self.hoist_shape;
+        let (mut yd, mut ydd) = (0.0f64, 0.0f64);
+        for w in knots.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let ya: crate::jet::Jet<1> = y2.jet_side(a, true);
+            let yb: crate::jet::Jet<1> = y2.jet_side(b, false);
+            let dy = (yb.0[0] - ya.0[0]).abs();
+            if dy > 0.0 && b > a {
+                yd = yd.max(dy * s1 / (b - a));
+                ydd = ydd.max(dy * s2 / ((b - a) * (b - a)));
+            }
+        }
+        (ydd, yd, ydd)
+    }
+
     /// Lower bound on T from the hoist alone: the singularity (ÿ2 < g) and the optional
     /// hoist speed/acceleration limits, which do not depend on x2.
-    fn hoist_bound(&self, setup: &LpSetup) -> f64 {
-        let (mut max_yd, mut max_ydd) = (0.0f64, 0.0f64);
-        for p in setup.points() {
-            max_yd = max_yd.max(p.y.0[1].abs());
-            max_ydd = max_ydd.max(2.0 * p.y.0[2].abs());
-        }
-        let mut lo = setup.singular_time();
+    fn hoist_bound(&self, sigma: f64) -> f64 {
+        let (max_ydd, max_yd, max_abs_ydd) = self.hoist_extrema(sigma);
+        let mut lo = (max_ydd / self.consts.gravity).sqrt();
         if let Some(v) = self.s.limits.hoist_velocity {
             lo = lo.max(max_yd / v);
         }
         if let Some(a) = self.s.limits.hoist_acceleration {
-            lo = lo.max((max_ydd / a).sqrt());
+            lo = lo.max((max_abs_ydd / a).sqrt());
         }
         lo
     }
@@ -285,13 +331,6 @@ impl<'a> Problem<'a> {
             });
         let (out, n) = setup.solve(t, hint.as_ref())?;
         self.solves += n;
-        if std::env::var("DPC_DEBUG").is_ok() {
-            eprintln!(
-                "eval sigma={sigma:.6} T={t:.6} u={:.8} solves={n} total={}",
-                out.excess() + 1.0,
-                self.solves
-            );
-        }
         if let LpOutcome::Solved(sol) = &out {
             let h = lp::Hint {
                 rows: sol.binding.clone(),
@@ -317,13 +356,15 @@ impl<'a> Problem<'a> {
         tol: f64,
     ) -> Result<TimeOutcome> {
         let upper = self.s.search.upper;
-        let mut lo = lo.max(self.s.search.lower);
+        let lo0 = lo.max(self.s.search.lower);
+        let mut lo = lo0;
         if lo >= upper {
             return Err(self.infeasible());
         }
         let mut hi: Option<(f64, LpSolution)> = None;
+        let mut infeasible: Vec<f64> = Vec::new();
         let mut t = guess.clamp(lo + 0.5 * tol, upper);
-        // Evaluated (T, u/target) with finite u, for the secant.
+        // Evaluated (T, u*) with finite u*, for the secant.
         let mut pts: Vec<(f64, f64)> = Vec::new();
         let mut widths: Vec<f64> = Vec::new();
         loop {
@@ -339,11 +380,20 @@ impl<'a> Problem<'a> {
                             hi = Some((t, sol));
                         }
                     } else {
-                        lo = lo.max(t);
+                        infeasible.push(t);
                     }
                 }
-                _ => lo = lo.max(t),
+                _ => infeasible.push(t),
             }
+            // The bracket: the smallest feasible T, and the largest infeasible T below it
+            // (u* need not be monotone in T, so an infeasible T above a feasible one is
+            // possible and ignored).
+            let h_now = hi.as_ref().map_or(f64::INFINITY, |(h, _)| *h);
+            lo = infeasible
+                .iter()
+                .copied()
+                .filter(|&x| x < h_now)
+                .fold(lo0, f64::max);
             let Some(h) = hi.as_ref().map(|(h, _)| *h) else {
                 if t >= upper {
                     return Err(self.infeasible());
@@ -445,7 +495,7 @@ impl<'a> Problem<'a> {
         tol: f64,
     ) -> Result<TimeOutcome> {
         let setup = self.setup(sigma, extras).with_targets(targets);
-        let bound = self.hoist_bound(&setup);
+        let bound = self.hoist_bound(sigma);
         self.min_time(&setup, sigma, lo.max(bound), guess.max(bound * 1.01), tol)
     }
 
@@ -462,8 +512,13 @@ impl<'a> Problem<'a> {
         rel: f64,
     ) -> Result<(f64, LpSolution)> {
         let setup = self.setup(sigma, extras).with_targets(targets);
-        let bound = self.hoist_bound(&setup).max(lo);
+        let bound = self.hoist_bound(sigma).max(lo);
         let upper = self.s.search.upper;
+        // Just above the x2-independent lower bound (singularity, hoist limits).
+        let floor = bound * 1.001;
+        if floor >= upper {
+            return Err(self.infeasible());
+        }
         let mut t = guess.max(bound * 1.01).min(upper);
         let mut prev: Option<(f64, f64)> = None;
         for _ in 0..20 {
@@ -471,7 +526,9 @@ impl<'a> Problem<'a> {
                 LpOutcome::Solved(s) => (s.usage, Some(s)),
                 _ => (f64::INFINITY, None),
             };
-            if let Some(sol) = sol.filter(|_| (u - 1.0).abs() <= rel) {
+            // Converged, or feasible at the floor (the hoist bound decides T).
+            let at_floor = u <= 1.0 && t <= floor * (1.0 + 1e-12);
+            if let Some(sol) = sol.filter(|_| (u - 1.0).abs() <= rel || at_floor) {
                 return Ok((t, sol));
             }
             let next = if !u.is_finite() {
@@ -486,7 +543,7 @@ impl<'a> Problem<'a> {
                 t * u.powf(1.0 / k)
             };
             prev = Some((t, u));
-            t = next.clamp(bound * 1.001, upper);
+            t = next.clamp(floor, upper);
             if t >= upper && u > 1.0 && prev.is_some_and(|(pt, _)| pt >= upper) {
                 return Err(self.infeasible());
             }
@@ -520,7 +577,9 @@ impl<'a> Problem<'a> {
         peak
     }
 
-    /// u*(T, σ) and du*/dσ (+∞, 0 where singular or infeasible), for the τs search.
+    /// u*(T, σ) and du*/dσ (+∞, 0 where singular or infeasible), for the τs search; where
+    /// the optional hoist limits bind harder than the LP's limits, their usage and slope
+    /// instead ([`Problem::with_hoist`]).
     ///
     /// The slope is the envelope-theorem sensitivity of the LP optimum: with the dual
     /// values z_r of the final subset program, du*/dσ = Σ_r z_r ∂g_r/∂σ, where g_r is row
@@ -529,14 +588,42 @@ impl<'a> Problem<'a> {
     /// and of the crossing times.
     fn usage_and_slope(&mut self, sigma: f64, t: f64) -> Result<(f64, f64)> {
         let setup = self.setup(sigma, &[]);
-        if t <= self.hoist_bound(&setup) {
+        if t <= setup.singular_time() * (1.0 + 1e-9) {
             return Ok((f64::INFINITY, 0.0));
         }
         let sol = match self.evaluate(&setup, sigma, t)? {
             LpOutcome::Solved(s) => s,
             _ => return Ok((f64::INFINITY, 0.0)),
         };
-        Ok((sol.usage, self.slope(&sol, sigma, t)?))
+        self.with_hoist(&sol, sigma, t)
+    }
+
+    /// (u, du/dσ) of an LP optimum combined with the hoist usage: the larger of the two
+    /// with its slope (the hoist limits do not depend on x2, only on σ and T).
+    fn with_hoist(&self, sol: &LpSolution, sigma: f64, t: f64) -> Result<(f64, f64)> {
+        let uh = self.hoist_usage(sigma, t);
+        if uh > sol.usage {
+            let eps = 1e-6;
+            let slope =
+                (self.hoist_usage(sigma + eps, t) - self.hoist_usage(sigma - eps, t)) / (2.0 * eps);
+            Ok((uh, slope))
+        } else {
+            Ok((sol.usage, self.slope(sol, sigma, t)?))
+        }
+    }
+
+    /// Usage of the optional hoist limits at T for σ: max |Y′|/(T l̇1max) and
+    /// max |Y″|/(T² l̈1max) from the exact extrema; 0 when neither limit is set.
+    fn hoist_usage(&self, sigma: f64, t: f64) -> f64 {
+        let (_, yd, ydd) = self.hoist_extrema(sigma);
+        let mut u: f64 = 0.0;
+        if let Some(v) = self.s.limits.hoist_velocity {
+            u = u.max(yd / (t * v));
+        }
+        if let Some(a) = self.s.limits.hoist_acceleration {
+            u = u.max(ydd / (t * t * a));
+        }
+        u
     }
 
     /// du*/dσ at the LP optimum `sol` (see [`Problem::usage_and_slope`]).
@@ -595,7 +682,7 @@ impl<'a> Problem<'a> {
     ) -> Result<(f64, f64)> {
         let tol = self.opts.tau_tolerance;
         let (f0, s0) = match start {
-            Some(sol) => (sol.usage, self.slope(sol, x0, t)?),
+            Some(sol) => self.with_hoist(sol, x0, t)?,
             None => self.usage_and_slope(x0, t)?,
         };
         let mut best = (x0, f0);
@@ -644,9 +731,9 @@ impl<'a> Problem<'a> {
                 best = (next, f);
             }
             if !f.is_finite() {
-                // Singular/infeasible there: treat as the far side of the minimum.
-                let p = (next, f, -dir);
-                place(p, &mut lo, &mut hi);
+                // Singular/infeasible there: treat it as the far side of the minimum
+                // (a slope pointing back toward `cur`).
+                place((next, f, dir), &mut lo, &mut hi);
                 break;
             }
             prev = Some((cur.0, cur.2));
@@ -655,7 +742,9 @@ impl<'a> Problem<'a> {
             h *= 2.0;
         }
         // Shrink.
-        let (mut l, mut r) = (lo.expect("bracketed"), hi.expect("bracketed"));
+        let (Some(mut l), Some(mut r)) = (lo, hi) else {
+            return Ok(best);
+        };
         if l.0 > r.0 {
             // The slopes disagree with the order (non-convex noise): plain bracket.
             std::mem::swap(&mut l, &mut r);
@@ -702,6 +791,42 @@ impl<'a> Problem<'a> {
     }
 }
 
+/// max |s′| and max |s″| of a smoothstep on [0, 1]: dense samples, then golden section
+/// around the best sample (to rounding).
+fn smoothstep_extrema(s: &Smoothstep) -> (f64, f64) {
+    let mut out = [0.0f64; 2];
+    for (k, o) in out.iter_mut().enumerate() {
+        let f = |t: f64| s.derivative(k + 1, t).abs();
+        let n = 4000;
+        let (mut bi, mut bv) = (0, 0.0);
+        for i in 0..=n {
+            let v = f(i as f64 / n as f64);
+            if v > bv {
+                bi = i;
+                bv = v;
+            }
+        }
+        let (mut a, mut b) = (
+            (bi as f64 - 1.0).max(0.0) / n as f64,
+            (bi as f64 + 1.0).min(n as f64) / n as f64,
+        );
+        let gr = 0.618_033_988_749_894_9;
+        for _ in 0..80 {
+            let m1 = b - gr * (b - a);
+            let m2 = a + gr * (b - a);
+            let (f1, f2) = (f(m1), f(m2));
+            bv = bv.max(f1).max(f2);
+            if f1 > f2 {
+                b = m2;
+            } else {
+                a = m1;
+            }
+        }
+        *o = bv;
+    }
+    (out[0], out[1])
+}
+
 /// A certification finding.
 #[derive(Debug, Clone, Copy)]
 struct Peak {
@@ -713,16 +838,17 @@ struct Peak {
     usage: f64,
 }
 
-/// Local peaks of the six usages on the certification grid, located exactly by golden
-/// section between the neighbouring samples, that exceed 1 + [`CERT_TOLERANCE`]; plus
-/// the corridor (obstacle) violations.
+/// Local peaks of the six usages on the certification grid, located exactly (successive
+/// parabolic interpolation between the neighbouring samples), that exceed
+/// 1 + [`CERT_TOLERANCE`], plus the corridor (obstacle) violations; and the dense peak
+/// usage of each quantity.
 fn certification_peaks(
     p: &Problem<'_>,
     profile: &FlatProfile,
     sigma: f64,
     t: f64,
     points: usize,
-) -> Vec<Peak> {
+) -> (Vec<Peak>, [f64; 6]) {
     let big_g = p.consts.gravity * t * t;
     let lim = lp::tau_limits(&p.limits, t);
     let (c, l2) = (p.consts.hook_ratio, p.consts.sling_length);
@@ -739,6 +865,7 @@ fn certification_peaks(
     let tau_i = |i: usize| i as f64 / (n - 1) as f64;
     let vals: Vec<[f64; 6]> = (0..n).map(|i| usage(tau_i(i))).collect();
     let mut out = Vec::new();
+    let mut dense = [0.0f64; 6];
     for i in 0..n {
         for k in 0..6 {
             let v = vals[i][k];
@@ -756,36 +883,36 @@ fn certification_peaks(
             if !(v >= left && v >= right && v > 0.99) {
                 continue;
             }
-            let (mut a, mut b) = (tau_i(i.saturating_sub(1)), tau_i((i + 1).min(n - 1)));
+            // Successive parabolic interpolation through the best three points (the
+            // peak is smooth: a few steps reach it to rounding).
             let (mut best_tau, mut best) = (tau_i(i), v);
-            let gr = 0.618_033_988_749_894_9;
-            let mut m1 = b - gr * (b - a);
-            let mut m2 = a + gr * (b - a);
-            let (mut f1, mut f2) = (usage(m1)[k], usage(m2)[k]);
-            for _ in 0..40 {
-                if f1 > f2 {
-                    b = m2;
-                    m2 = m1;
-                    f2 = f1;
-                    m1 = b - gr * (b - a);
-                    f1 = usage(m1)[k];
-                } else {
-                    a = m1;
-                    m1 = m2;
-                    f1 = f2;
-                    m2 = a + gr * (b - a);
-                    f2 = usage(m2)[k];
-                }
-                if b - a < 1e-12 {
-                    break;
-                }
-            }
-            for (m, f) in [(m1, f1), (m2, f2)] {
-                if f > best {
-                    best = f;
-                    best_tau = m;
+            if i > 0 && i + 1 < n {
+                let mut pts = [(tau_i(i - 1), left), (tau_i(i), v), (tau_i(i + 1), right)];
+                for _ in 0..4 {
+                    let [(x0, f0), (x1, f1), (x2, f2)] = pts;
+                    let num = (x1 - x0).powi(2) * (f1 - f2) - (x1 - x2).powi(2) * (f1 - f0);
+                    let den = (x1 - x0) * (f1 - f2) - (x1 - x2) * (f1 - f0);
+                    if den.abs() <= f64::MIN_POSITIVE {
+                        break;
+                    }
+                    let x = x1 - 0.5 * num / den;
+                    if !(x > x0 && x < x2) || (x - x1).abs() <= 1e-13 {
+                        break;
+                    }
+                    let fx = usage(x)[k];
+                    if fx > best {
+                        best = fx;
+                        best_tau = x;
+                    }
+                    pts = match (x < x1, fx > f1) {
+                        (true, true) => [(x0, f0), (x, fx), (x1, f1)],
+                        (true, false) => [(x, fx), (x1, f1), (x2, f2)],
+                        (false, true) => [(x1, f1), (x, fx), (x2, f2)],
+                        (false, false) => [(x0, f0), (x1, f1), (x, fx)],
+                    };
                 }
             }
+            dense[k] = dense[k].max(best);
             if best > 1.0 + CERT_TOLERANCE {
                 out.push(Peak {
                     tau: best_tau,
@@ -810,7 +937,12 @@ fn certification_peaks(
             }
         }
     }
-    out
+    for vi in &vals {
+        for k in 0..6 {
+            dense[k] = dense[k].max(vi[k]);
+        }
+    }
+    (out, dense)
 }
 
 /// Plans a scenario with the optimal planner (validates first). See the module docs.
@@ -884,23 +1016,24 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
             x2: X2Profile::Spline(curve),
             y2: p.hoist(sigma),
         };
-        let check: Check = Grid::new(profile.clone(), &cert).check(t_cur);
-        let peaks = certification_peaks(&p, &profile, sigma, t_cur, cert.search.grid_points);
-        // Per-quantity dense peak: the exact peaks, or the checker's value if it saw more.
-        let mut dense = [0.0f64; 6];
-        for (q, k) in lp::QUANTITIES.iter().enumerate() {
-            dense[q] = check.usage.get(*k);
-        }
-        for pk in &peaks {
-            if let Some(q) = pk.quantity {
-                dense[q] = dense[q].max(pk.usage);
+        let (peaks, mut dense) =
+            certification_peaks(&p, &profile, sigma, t_cur, cert.search.grid_points);
+        // The crate's dense checker certifies the bracketed T* (and covers the hoist
+        // limits); before that, the exact peaks are enough to steer.
+        let check: Option<Check> = fine.then(|| Grid::new(profile.clone(), &cert).check(t_cur));
+        if let Some(check) = &check {
+            for (q, k) in lp::QUANTITIES.iter().enumerate() {
+                dense[q] = dense[q].max(check.usage.get(*k));
             }
         }
         let worst = peaks
             .iter()
             .map(|pk| pk.usage)
-            .fold(check.usage.max(), f64::max);
-        if fine && check.singular_at.is_none() && worst <= 1.0 + CERT_TOLERANCE {
+            .chain(dense.iter().copied())
+            .fold(check.as_ref().map_or(0.0, |c| c.usage.max()), f64::max);
+        if let Some(check) =
+            check.filter(|c| c.singular_at.is_none() && worst <= 1.0 + CERT_TOLERANCE)
+        {
             let crossings = crossings_of(s, &profile.x2, t_cur);
             return Ok(Plan {
                 method: Method::Optimal,
@@ -917,16 +1050,18 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
         }
         if round >= opts.max_refinements {
             return Err(Error::Solver(format!(
-                "optimal plan not certified after {round} refinement rounds: at T = {t_cur} s the dense check finds a peak usage of {worst} (usage: {})",
-                check.usage.summary()
+                "optimal plan not certified after {round} refinement rounds: at T = {t_cur} s the dense check finds a peak usage of {worst} (dense peaks {dense:?} in {:?} order)",
+                lp::QUANTITIES.map(|k| k.name())
             )));
         }
         round += 1;
         // Hoist limits do not depend on x2: raise the lower end of the time search.
-        let hv = check.usage.get(ConstraintKind::HoistVelocity);
-        let ha = check.usage.get(ConstraintKind::HoistAcceleration);
-        if hv > 1.0 + CERT_TOLERANCE || ha > 1.0 + CERT_TOLERANCE {
-            lo_cur = lo_cur.max(t_cur * hv).max(t_cur * ha.sqrt());
+        if let Some(check) = &check {
+            let hv = check.usage.get(ConstraintKind::HoistVelocity);
+            let ha = check.usage.get(ConstraintKind::HoistAcceleration);
+            if hv > 1.0 + CERT_TOLERANCE || ha > 1.0 + CERT_TOLERANCE {
+                lo_cur = lo_cur.max(t_cur * hv).max(t_cur * ha.sqrt());
+            }
         }
         // Large excesses (and corridor violations): new LP points there.
         let mut refined = [false; 6];

@@ -42,6 +42,13 @@ pub enum Controller {
 }
 
 impl Controller {
+    /// Every controller, in documentation order.
+    pub const ALL: [Controller; 3] = [
+        Controller::Pd,
+        Controller::FlatnessPd,
+        Controller::Prescribed,
+    ];
+
     /// Parses `pd`, `flatness_pd` or `prescribed`.
     pub fn parse(name: &str) -> Result<Self> {
         match name {
@@ -291,19 +298,6 @@ fn diverged(time: f64, reason: &str) -> Error {
     }
 }
 
-/// Tabulates the plan's reference at every half step 0, h/2, h, … up to `duration`.
-fn reference_table(plan: &Plan, dt: f64, steps: usize) -> Vec<Reference> {
-    let n = 2 * steps + 1;
-    let tt = plan.transport_time;
-    let hold = plan.reference(tt * 2.0);
-    let mut table = Vec::with_capacity(n);
-    for k in 0..n {
-        let t = 0.5 * dt * k as f64;
-        table.push(if t >= tt { hold } else { plan.reference(t) });
-    }
-    table
-}
-
 /// Simulates `plan` on the nonlinear model of `scenario` with `opts`.
 ///
 /// Errors: invalid options ([`Error::Invalid`]), or [`Error::Diverged`] with the time and
@@ -318,7 +312,7 @@ pub fn simulate(scenario: &Scenario, plan: &Plan, opts: &SimOptions) -> Result<S
     let tt = plan.transport_time;
     let duration = opts.duration.unwrap_or(tt + opts.settle);
     let steps = (duration / dt).ceil() as usize;
-    let refs = reference_table(plan, dt, steps);
+    let refs = plan.reference_table(0.5 * dt, 2 * steps + 1);
     let r0 = refs[0];
     let mut z = [
         r0.x[0],

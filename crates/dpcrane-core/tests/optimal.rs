@@ -1,0 +1,272 @@
+//! The optimal planner (free-form B-spline x2 chosen by linear programming): the paper's
+//! scenario, its mirror image, general obstacles, the nonlinear model, and the options'
+//! validation.
+
+use dpcrane_core::optimal::CERT_TOLERANCE;
+use dpcrane_core::scenario::{Method, Obstacle};
+use dpcrane_core::{plan, simulate, Controller, Plan, Scenario, SimOptions};
+
+fn optimal(mut s: Scenario) -> Scenario {
+    s.planner.method = Method::Optimal;
+    s
+}
+
+/// Every limit kept on the planner's certification grid and on an independent
+/// reference check (full time-domain maps, golden refinement of every local maximum).
+fn assert_certified(s: &Scenario, p: &Plan) {
+    assert_eq!(p.method, Method::Optimal);
+    assert!(
+        p.usage.max() <= 1.0 + CERT_TOLERANCE,
+        "certification usage: {}",
+        p.usage.summary()
+    );
+    let reference = p.certify(s, 20001);
+    for (k, v) in reference.iter() {
+        assert!(v <= 1.0 + 1e-5, "reference check: {k} = {v}");
+    }
+    // Optimal means some limit is active.
+    assert!(reference.max() > 0.999, "{}", reference.summary());
+    // The bracket of the time search.
+    assert!(p.infeasible_below < p.transport_time);
+    assert!(p.transport_time - p.infeasible_below <= s.search.tolerance * (1.0 + 1e-9));
+    assert!(p.feasibility_checks > 0);
+}
+
+/// At rest at both ends (the rest conditions (33) carry over to the trolley and swing).
+fn assert_rest_to_rest(s: &Scenario, p: &Plan) {
+    for (t, x) in [(0.0, s.task.start), (p.transport_time, s.task.target)] {
+        let st = p.state(t);
+        assert!((st.x[0] - x).abs() < 1e-9, "x({t}) = {}", st.x[0]);
+        assert!((st.x2[0] - x).abs() < 1e-9);
+        for v in [
+            st.x[1],
+            st.x[2],
+            st.theta1[0],
+            st.theta1[1],
+            st.theta2[0],
+            st.theta2[1],
+        ] {
+            assert!(v.abs() < 1e-7, "not at rest at t = {t}: {v}");
+        }
+        assert!((st.y2[0] - s.task.depth).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn paper_scenario_is_far_shorter_and_keeps_every_limit() {
+    let s = optimal(Scenario::paper());
+    let polynomial = plan(&Scenario::paper()).unwrap();
+    let p = plan(&s).unwrap();
+    let t = p.transport_time;
+    println!(
+        "optimal T* = {t:.5} s (polynomial {:.5} s), ts = {:.5} s, LP solves {}, usage: {}",
+        polynomial.transport_time,
+        p.obstacle_time.unwrap(),
+        p.feasibility_checks,
+        p.usage.summary()
+    );
+    assert!(t <= 5.8, "T* = {t}");
+    assert!(t < 0.7 * polynomial.transport_time);
+    assert_certified(&s, &p);
+    assert_rest_to_rest(&s, &p);
+    // The obstacle: at ts the payload is over the wall at the wall's top, before ts on
+    // the near side and after ts on the far side.
+    let ts = p.obstacle_time.unwrap();
+    let frac = ts / t;
+    let o = &s.planner.optimal;
+    assert!(frac > o.tau_min && frac < o.tau_max, "ts/T = {frac}");
+    let at = p.state(ts);
+    assert!((at.x2[0] - 0.6).abs() < 1e-9, "x2(ts) = {}", at.x2[0]);
+    assert!((at.y2[0] - 0.8).abs() < 1e-9, "y2(ts) = {}", at.y2[0]);
+    for i in 0..=4000 {
+        let ti = t * i as f64 / 4000.0;
+        let x2 = p.state(ti).x2[0];
+        if ti < ts - 1e-6 {
+            assert!(x2 < 0.6, "t = {ti}: x2 = {x2} already past the wall");
+        } else if ti > ts + 1e-6 {
+            assert!(x2 > 0.6, "t = {ti}: x2 = {x2} back behind the wall");
+        }
+    }
+    // y2 is C7 (order-15 hoist pieces), so no constrained quantity jumps at ts.
+    let (l, r) = (p.state(ts - 1e-9), p.state(ts + 1e-9));
+    assert!(
+        (l.x[2] - r.x[2]).abs() < 1e-5,
+        "ẍ jumps: {} vs {}",
+        l.x[2],
+        r.x[2]
+    );
+    assert!((l.theta1[1] - r.theta1[1]).abs() < 1e-6);
+    // Sampling goes through the same flat-output jets.
+    for ti in p.sample_times(0.05).unwrap() {
+        assert!(p.sample_row(ti).iter().all(|v| v.is_finite()));
+    }
+}
+
+#[test]
+fn optimal_plan_holds_on_the_nonlinear_model() {
+    let s = optimal(Scenario::paper());
+    let p = plan(&s).unwrap();
+    let sim = simulate(
+        &s,
+        &p,
+        &SimOptions {
+            controller: Controller::Prescribed,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let th1 = sim.column("theta1_deg").unwrap();
+    let th2 = sim.column("theta2_deg").unwrap();
+    let r1 = sim.column("theta1_r_deg").unwrap();
+    let r2 = sim.column("theta2_r_deg").unwrap();
+    let worst = (0..th1.len())
+        .map(|i| (th1[i] - r1[i]).abs().max((th2[i] - r2[i]).abs()))
+        .fold(0.0f64, f64::max);
+    let m = &sim.metrics;
+    println!(
+        "optimal, prescribed: max deviation {worst:.5}°, residual {:.5}° / {:.5}°, clearance {:?}",
+        m.residual_hook_swing_deg, m.residual_payload_swing_deg, m.min_obstacle_clearance
+    );
+    // The faster plan swings harder, so the linearization gap is larger than for the
+    // polynomial plan, but stays a small fraction of the 2° limits.
+    assert!(worst < 0.1, "max deviation from planned angles {worst}°");
+    assert!(m.residual_hook_swing_deg < 0.05 && m.residual_payload_swing_deg < 0.05);
+    assert!(m.max_payload_swing_deg <= 2.0 * 1.02 && m.max_hook_swing_deg <= 2.0 * 1.02);
+    assert!(m.min_obstacle_clearance.unwrap() > -1e-3);
+}
+
+#[test]
+fn mirrored_task_gives_the_mirrored_plan() {
+    let fwd = plan(&optimal(Scenario::paper())).unwrap();
+    let mut s = optimal(Scenario::paper());
+    s.task.start = 1.5;
+    s.task.target = 0.0;
+    s.task.obstacle_position = Some(0.9);
+    let rev = plan(&s).unwrap();
+    assert_certified(&s, &rev);
+    assert_rest_to_rest(&s, &rev);
+    let (a, b) = (fwd.transport_time, rev.transport_time);
+    assert!((a - b).abs() <= 1e-3 * a, "forward {a} s, mirrored {b} s");
+    let (ta, tb) = (fwd.obstacle_time.unwrap(), rev.obstacle_time.unwrap());
+    assert!((ta / a - tb / b).abs() < 1e-3);
+}
+
+#[test]
+fn no_obstacle_and_two_boxes() {
+    // Without obstacle: constant hoist, still far shorter than the polynomial.
+    let mut free = Scenario::paper();
+    free.task.obstacle_position = None;
+    free.task.obstacle_top = None;
+    let poly = plan(&free).unwrap();
+    let s = optimal(free);
+    let p = plan(&s).unwrap();
+    assert!(p.obstacle_time.is_none() && p.crossings.is_empty());
+    assert!(p.transport_time < 0.7 * poly.transport_time);
+    assert_certified(&s, &p);
+    assert_rest_to_rest(&s, &p);
+
+    // Two boxes with a payload half height and a clearance: several crossings.
+    let mut s = optimal(Scenario::paper());
+    s.task.target = 2.0;
+    s.task.obstacle_position = None;
+    s.task.obstacle_top = None;
+    s.task.payload_half_height = 0.1;
+    s.task.clearance = 0.05;
+    s.obstacles = vec![
+        Obstacle {
+            left: 0.4,
+            right: 0.6,
+            top: 1.5,
+        },
+        Obstacle {
+            left: 1.3,
+            right: 1.6,
+            top: 1.3,
+        },
+    ];
+    let p = plan(&s).unwrap();
+    assert_eq!(p.crossings.len(), 2);
+    assert_certified(&s, &p);
+    assert_rest_to_rest(&s, &p);
+    for i in 0..=4000 {
+        let st = p.state(p.transport_time * i as f64 / 4000.0);
+        for o in &s.obstacles {
+            if st.x2[0] >= o.left && st.x2[0] <= o.right {
+                let clearance = o.top - (st.y2[0] + s.task.payload_half_height);
+                assert!(
+                    clearance >= s.task.clearance - 1e-9,
+                    "x2 = {}: planned clearance {clearance}",
+                    st.x2[0]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn optimal_options_are_validated_with_field_value_and_rule() {
+    let cases = [
+        (
+            "planner.optimal.degree",
+            "8",
+            "planner.optimal.degree = 8: must be in 9..=15",
+        ),
+        (
+            "planner.optimal.coefficients",
+            "10",
+            "planner.optimal.coefficients = 10: must be in 20..=400",
+        ),
+        (
+            "planner.optimal.lp_grid_points",
+            "50",
+            "planner.optimal.lp_grid_points = 50: must be in 3 × planner.optimal.coefficients",
+        ),
+        (
+            "planner.optimal.hoist_order",
+            "7",
+            "planner.optimal.hoist_order = 7: must be odd and in 15..=31",
+        ),
+        (
+            "planner.optimal.tau_min",
+            "0.9",
+            "planner.optimal.tau_min = 0.9: must be < planner.optimal.tau_max",
+        ),
+        (
+            "planner.optimal.tau_max",
+            "1",
+            "planner.optimal.tau_max = 1: must be finite and in (0, 1)",
+        ),
+        (
+            "planner.optimal.tau_tolerance",
+            "0",
+            "planner.optimal.tau_tolerance = 0: must be finite and >= 1e-9",
+        ),
+        (
+            "planner.optimal.certification_factor",
+            "1",
+            "planner.optimal.certification_factor = 1: must be in 2..=1000",
+        ),
+        (
+            "planner.optimal.max_refinements",
+            "101",
+            "planner.optimal.max_refinements = 101: must be <= 100",
+        ),
+    ];
+    for (path, value, expect) in cases {
+        let mut s = optimal(Scenario::paper());
+        s.set(path, value).unwrap();
+        let msg = s
+            .violations()
+            .iter()
+            .map(|v| v.to_string())
+            .collect::<Vec<_>>()
+            .join("\n");
+        assert!(msg.contains(expect), "{path} = {value}: {msg}");
+        let e = plan(&s).unwrap_err().to_string();
+        assert!(e.starts_with("invalid scenario: "), "{e}");
+    }
+    // The defaults are valid and survive a round trip through TOML.
+    let s = optimal(Scenario::paper());
+    assert!(s.violations().is_empty());
+    assert_eq!(Scenario::from_toml_str(&s.to_toml_string()).unwrap(), s);
+}

@@ -1,0 +1,548 @@
+"""Sweeps beyond one machine: :func:`dpcrane.sweep` on a Dask cluster.
+
+::
+
+    from dask.distributed import Client
+    import dpcrane, dpcrane.distributed
+
+    client = Client("tcp://scheduler-host:8786")      # or Client(LocalCluster(...))
+    table = dpcrane.distributed.sweep(
+        dpcrane.Scenario.paper(),
+        {"crane.payload_mass": np.linspace(0.5, 5, 100), "limits.payload_swing_deg": [1, 2]},
+        client=client,
+    )
+    dpcrane.distributed.sweep(scenario, axes, client=client, out="sweep.csv")  # streamed
+
+The cartesian product of the axes (last axis fastest, the row order of
+:func:`dpcrane.sweep`) is cut into chunks of contiguous rows; every chunk is a smaller
+product (one value of each leading axis, a slice of one axis, all values of the axes
+after it), so the Rust sweep runs it unchanged on a worker, with the GIL released. The
+scenario travels as TOML text. Chunks are pure functions of their inputs: a chunk lost
+with a worker is recomputed by Dask's scheduler elsewhere, and every row appears exactly
+once, in order.
+
+Needs Dask's distributed scheduler: ``pip install "dpcrane[distributed]"``. Scheduler and
+workers are Dask's own (``dask scheduler``, ``dask worker tcp://host:8786``); the workers
+need this same ``dpcrane`` installed. See ``docs/distributed.md``.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import os
+import uuid
+from dataclasses import dataclass
+from decimal import Decimal
+from typing import (
+    IO,
+    Any,
+    Callable,
+    Dict,
+    Iterator,
+    List,
+    Mapping,
+    Optional,
+    Sequence,
+    Tuple,
+    Union,
+)
+
+import numpy as np
+
+try:
+    from distributed import Client, Future, as_completed, get_client
+except ImportError as _e:  # pragma: no cover - depends on the environment
+    raise ImportError(
+        "dpcrane.distributed needs Dask's distributed scheduler, which is not installed: "
+        'pip install "dpcrane[distributed]"  (or: pip install "dask[distributed]")'
+    ) from _e
+
+from . import _dpcrane
+from ._dpcrane import Scenario
+
+__all__ = ["DEFAULT_CHUNK", "sweep"]
+
+#: Points per chunk (one Dask task) when ``chunk`` is not given; the CLI's chunk per thread.
+DEFAULT_CHUNK = 256
+
+#: Sweep columns that hold text (as :data:`dpcrane.TEXT_COLUMNS`).
+_TEXT_COLUMNS = ("status", "error", "active_constraint")
+
+ArrayLike = Union[float, Sequence[float], "np.ndarray"]
+Columns = Dict[str, np.ndarray]
+_Axes = Tuple[Tuple[str, np.ndarray], ...]
+
+# Fields set to an invalid number to make a probe point fail validation at once (the
+# first one that is not a sweep axis is used).
+_PROBE_FIELDS = (
+    "crane.gravity",
+    "crane.trolley_mass",
+    "crane.hook_mass",
+    "crane.sling_length",
+    "limits.trolley_velocity",
+    "limits.trolley_acceleration",
+)
+
+
+# --------------------------------------------------------------------------- chunks
+
+
+@dataclass(frozen=True)
+class _Chunk:
+    """Rows ``start..stop`` of the sweep, as the product of ``axes`` (sub-axes)."""
+
+    index: int
+    start: int
+    stop: int
+    axes: _Axes
+    #: ``(axis position, value)``: leading axes whose values here do not begin with the
+    #: axis' first value (see :func:`_compute_chunk`).
+    anchors: Tuple[Tuple[int, float], ...]
+
+
+def _chunk_selections(
+    sizes: Sequence[int], chunk: int
+) -> Iterator[Tuple[int, int, Tuple[Union[int, slice], ...]]]:
+    """Cuts the row-major product of axes of ``sizes`` into runs of contiguous rows, each a
+    product itself: yields ``(start, stop, selection)`` in row order, where ``selection``
+    holds one index for each of the leading axes ``0..k-1``, a slice of axis ``k``, and
+    nothing for the axes after ``k`` (all values). ``k`` is the first axis whose trailing
+    block (the product of the sizes after it) has at most ``chunk`` rows, so every run has
+    at most ``max(chunk, 1)`` rows."""
+    chunk = max(int(chunk), 1)
+    n = len(sizes)
+    if n == 0:
+        yield 0, 1, ()
+        return
+    inner = [1] * n  # inner[j] = prod(sizes[j+1:])
+    for j in range(n - 2, -1, -1):
+        inner[j] = inner[j + 1] * sizes[j + 1]
+    k = next(j for j in range(n) if inner[j] <= chunk)
+    # Axis k in `parts` near-equal slices of at most chunk // inner[k] values.
+    parts = -(-sizes[k] // max(1, chunk // inner[k]))
+    cuts = [sizes[k] * p // parts for p in range(parts + 1)]
+    for outer_flat, outer in enumerate(itertools.product(*(range(s) for s in sizes[:k]))):
+        base = outer_flat * sizes[k]
+        for lo, hi in zip(cuts, cuts[1:]):
+            yield (base + lo) * inner[k], (base + hi) * inner[k], (*outer, slice(lo, hi))
+
+
+def _chunks(axes: _Axes, chunk: int) -> Iterator[_Chunk]:
+    """The chunks of the sweep over ``axes``, in row order (lazily: a sweep of any size)."""
+    sizes = [len(v) for _, v in axes]
+    for index, (start, stop, sel) in enumerate(_chunk_selections(sizes, chunk)):
+        sub: List[Tuple[str, np.ndarray]] = []
+        anchors: List[Tuple[int, float]] = []
+        for j, (path, values) in enumerate(axes):
+            if j < len(sel):
+                s = sel[j]
+                part = values[s : s + 1] if isinstance(s, int) else values[s]
+                if float(part[0]).hex() != float(values[0]).hex():
+                    anchors.append((j, float(values[0])))
+            else:
+                part = values
+            sub.append((path, part))
+        yield _Chunk(index, start, stop, tuple(sub), tuple(anchors))
+
+
+# --------------------------------------------------------------------------- workers
+
+
+def _probe(
+    base: Scenario,
+    axes: Mapping[str, np.ndarray],
+    simulate: bool,
+    controller: str,
+    dt: float,
+    settle: float,
+    jobs: Optional[int],
+) -> None:
+    """Runs the Rust sweep's argument checks for ``axes`` (the same exceptions as
+    :func:`dpcrane.sweep`: unknown path, value not accepted by a field, bad controller or
+    jobs) without planning: the one point run has an invalid scenario, so it stops at
+    validation."""
+    firsts = {p: v[:1] for p, v in axes.items()}
+    field = next((f for f in _PROBE_FIELDS if f not in firsts), None)
+    if field is not None:
+        base = base.replace(**{field: -1.0})
+    _dpcrane.sweep(base, firsts, simulate=simulate, controller=controller, dt=dt,
+                   settle=settle, jobs=jobs)
+
+
+@dataclass(frozen=True)
+class _CsvText:
+    """A chunk as CSV text (formatted on the worker): the header line and the rows."""
+
+    header: str
+    rows: str
+    n: int
+
+
+def _run_chunk(
+    toml: str,
+    axes: _Axes,
+    anchors: Tuple[Tuple[int, float], ...],
+    simulate: bool,
+    controller: str,
+    dt: float,
+    settle: float,
+    jobs: Optional[int],
+    csv: bool,
+) -> Union[Columns, _CsvText]:
+    """One chunk on a worker (the Dask task): its columns, or with ``csv`` its CSV text
+    (so that the formatting too is spread over the workers)."""
+    cols = _compute_chunk(toml, axes, anchors, simulate, controller, dt, settle, jobs)
+    if not csv:
+        return cols
+    names = list(cols)
+    return _CsvText(_csv_line(names), _csv_rows(cols, [p for p, _ in axes]),
+                    len(cols[names[0]]))
+
+
+def _compute_chunk(
+    toml: str,
+    axes: _Axes,
+    anchors: Tuple[Tuple[int, float], ...],
+    simulate: bool,
+    controller: str,
+    dt: float,
+    settle: float,
+    jobs: Optional[int],
+) -> Columns:
+    """The Rust sweep over a chunk's sub-axes (GIL released).
+
+    The Rust sweep checks the first value of every axis before it runs (a value that a
+    field does not accept, e.g. ``search.grid_points = 100.5``, raises there but is an
+    ``invalid`` row elsewhere in a sweep). The whole sweep passed that check on the
+    client; a chunk whose leading axes start at another value may not. Then each such
+    axis whose first value fails the check gets the axis' first value (which passed)
+    prepended, and the extra rows are dropped: the rows are exactly the local sweep's.
+    """
+    base = Scenario.from_toml(toml)
+    kw: Dict[str, Any] = dict(simulate=simulate, controller=controller, dt=dt,
+                              settle=settle, jobs=jobs)
+    try:
+        return _dpcrane.sweep(base, dict(axes), **kw)
+    except ValueError:
+        if not anchors:
+            raise
+    fix: Dict[int, float] = {}
+    for j, value in anchors:
+        path, values = axes[j]
+        try:
+            _probe(base, {path: values}, **kw)
+        except ValueError:
+            fix[j] = value
+    if not fix:
+        raise RuntimeError("dpcrane.distributed: a chunk failed the Rust sweep's checks "
+                           "although the whole sweep passed them")  # pragma: no cover
+    padded = {
+        path: (np.concatenate(([fix[j]], values)) if j in fix else values)
+        for j, (path, values) in enumerate(axes)
+    }
+    cols = _dpcrane.sweep(base, padded, **kw)
+    shape = tuple(len(v) for v in padded.values())
+    keep = tuple(slice(1, None) if j in fix else slice(None) for j in range(len(shape)))
+    return {k: np.ascontiguousarray(v.reshape(shape)[keep]).ravel() for k, v in cols.items()}
+
+
+# --------------------------------------------------------------------------- output
+
+
+def _rust_number(v: float) -> str:
+    """``v`` as Rust's ``{}`` prints an f64 (the CLI's CSV): the shortest digits that
+    round-trip, in plain notation, without ``.0`` (``1``, ``0.5``, ``-0``, ``0.00001``,
+    ``inf``). Python's ``repr`` has the same digits except in a tie (two shortest
+    candidates equally near ``v``, common for bisection results such as
+    ``8.8889312744140625``): Python takes the even one, Rust the one farther from zero."""
+    r = repr(float(v))
+    if "n" in r:  # inf, -inf (NaN is never printed through here)
+        return r
+    if "e" not in r and len(r) < 17:  # plain, under 16 digits: no tie possible
+        return r[:-2] if r.endswith(".0") else r
+    d = Decimal(r)
+    digits = d.as_tuple().digits
+    e_digits = Decimal(v).as_tuple().digits  # the exact value
+    if (len(digits) >= 16 and len(e_digits) == len(digits) + 1 and e_digits[-1] == 5
+            and e_digits[:-1] == digits):
+        # A tie that Python broke toward zero: step the last digit away from zero.
+        ulp = Decimal(1).scaleb(int(d.as_tuple().exponent))
+        d = (d.copy_abs() + ulp).copy_sign(d)
+    text = format(d, "f")
+    if "." in text:
+        text = text.rstrip("0").rstrip(".")
+    return text
+
+
+def _csv_field(s: str) -> str:
+    if any(c in s for c in ',"\n\r'):
+        return '"' + s.replace('"', '""') + '"'
+    return s
+
+
+def _csv_line(fields: Sequence[str]) -> str:
+    return ",".join(_csv_field(f) for f in fields) + "\n"
+
+
+def _csv_rows(cols: Columns, axis_names: Sequence[str]) -> str:
+    """The rows of the CLI's sweep CSV (same number format and quoting; NaN in an axis
+    column as ``NaN``, a missing value as an empty field)."""
+    axes = set(axis_names)
+    fields: List[List[str]] = []
+    for name, col in cols.items():
+        if name in _TEXT_COLUMNS:
+            fields.append([_csv_field(str(s)) for s in col.tolist()])
+        else:
+            nan = "NaN" if name in axes else ""
+            fields.append([nan if x != x else _rust_number(x) for x in col.tolist()])
+    return "".join(",".join(r) + "\n" for r in zip(*fields))
+
+
+class _CsvSink:
+    """Writes chunks (as CSV text) to the CLI's sweep CSV: the header before the first,
+    then one ``write`` per chunk and a flush, so the file holds complete rows in order."""
+
+    def __init__(self, path: "os.PathLike[str] | str") -> None:
+        self._f: Optional[IO[str]] = open(path, "w", encoding="utf-8", newline="")
+        self._header = False
+
+    def write(self, part: _CsvText) -> None:
+        assert self._f is not None
+        text = part.rows
+        if not self._header:
+            text = part.header + text
+            self._header = True
+        self._f.write(text)
+        self._f.flush()
+
+    def close(self) -> None:
+        if self._f is not None:
+            self._f.close()
+            self._f = None
+
+
+class _ParquetSink:
+    """Writes chunks as row groups of a Parquet file (needs pyarrow): numeric columns
+    float64 (NaN where the CSV field is empty), text columns string."""
+
+    def __init__(self, path: "os.PathLike[str] | str") -> None:
+        try:
+            import pyarrow as pa  # type: ignore[import-untyped,unused-ignore]
+            import pyarrow.parquet as pq  # type: ignore[import-untyped,unused-ignore]
+        except ImportError as e:
+            raise ImportError(
+                "dpcrane.distributed.sweep(..., out='*.parquet') needs pyarrow: "
+                "pip install pyarrow (or write a .csv)"
+            ) from e
+        self._pa = pa
+        self._pq = pq
+        self._path = path
+        self._w: Any = None
+
+    def write(self, cols: Columns) -> None:
+        pa = self._pa
+        arrays = [
+            pa.array(v.tolist(), type=pa.string()) if k in _TEXT_COLUMNS
+            else pa.array(v, type=pa.float64())
+            for k, v in cols.items()
+        ]
+        table = pa.Table.from_arrays(arrays, names=list(cols))
+        if self._w is None:
+            self._w = self._pq.ParquetWriter(self._path, table.schema)
+        self._w.write_table(table)
+
+    def close(self) -> None:
+        if self._w is not None:
+            self._w.close()
+            self._w = None
+
+
+class _MemorySink:
+    def __init__(self) -> None:
+        self.parts: List[Columns] = []
+
+    def write(self, cols: Columns) -> None:
+        self.parts.append(cols)
+
+    def close(self) -> None:
+        pass
+
+    def columns(self) -> Columns:
+        if len(self.parts) == 1:
+            return self.parts[0]
+        return {k: np.concatenate([p[k] for p in self.parts]) for k in self.parts[0]}
+
+
+# --------------------------------------------------------------------------- sweep
+
+
+def _as_axes(axes: Union[Mapping[str, ArrayLike], Sequence[Tuple[str, ArrayLike]]]) -> _Axes:
+    """``{path: values}`` (or pairs) as float64 1-D arrays, with the type errors of
+    :func:`dpcrane.sweep`."""
+    if isinstance(axes, Mapping):
+        items = list(axes.items())
+    elif isinstance(axes, (list, tuple)):
+        items = list(dict(axes).items())
+    else:
+        raise TypeError(f"axes must be a dict {{path: values}}, not {type(axes).__name__}")
+    out = []
+    for path, values in items:
+        if not isinstance(path, str):
+            raise TypeError(f"axis names must be str, not {path!r}")
+        arr = np.asarray(values)
+        if arr.dtype.kind not in "biuf":
+            raise TypeError(
+                f"axis `{path}`: values must be numbers or an array of numbers "
+                f"(got {arr.dtype} values)"
+            )
+        out.append((path, np.ascontiguousarray(arr, dtype=np.float64).ravel()))
+    return tuple(out)
+
+
+def sweep(
+    scenario: Optional[Scenario],
+    axes: Union[Mapping[str, ArrayLike], Sequence[Tuple[str, ArrayLike]]],
+    client: Optional[Client] = None,
+    chunk: int = DEFAULT_CHUNK,
+    simulate: bool = False,
+    controller: str = "pd",
+    method: Optional[str] = None,
+    out: "Optional[Union[str, os.PathLike[str]]]" = None,
+    as_frame: bool = False,
+    *,
+    dt: float = 1e-3,
+    settle: float = 5.0,
+    jobs: Optional[int] = 1,
+    window: Optional[int] = None,
+    progress: Optional[Callable[[int, int], None]] = None,
+) -> Union[Columns, Any, int]:
+    """:func:`dpcrane.sweep` on a Dask cluster: the same rows, in the same order.
+
+    ``scenario``, ``axes``, ``simulate``, ``controller``, ``dt``, ``settle`` and
+    ``as_frame`` are those of :func:`dpcrane.sweep`; without ``out`` the result is the
+    same ``{column: numpy.ndarray}`` (or DataFrame), number for number, including the
+    ``invalid``, ``infeasible`` and ``diverged`` rows.
+
+    ``client``: a ``distributed.Client`` (``Client("tcp://host:8786")``); ``None`` uses
+    the current one (the last ``Client`` made in this process). ``chunk``: points per
+    Dask task (default :data:`DEFAULT_CHUNK`); a chunk is a run of contiguous rows, so a
+    chunk may have fewer points where an axis boundary falls. ``jobs``: threads of the
+    Rust sweep per task (default 1: a worker runs as many tasks at once as it has
+    threads, ``dask worker --nthreads``). ``method``: ``"polynomial"`` or
+    ``"optimal"`` sets the scenario's ``planner.method``; ``None`` keeps it.
+
+    ``out``: a path; the rows are written there as the chunks finish, in row order
+    (chunks that finish early wait in memory for their predecessors; at most ``window``
+    chunks, default twice the cluster's threads, are submitted or waiting at a time,
+    so memory stays at a few chunks whatever the sweep size), and the number of rows
+    written is returned. ``*.parquet`` / ``*.pq`` writes Parquet (row group per chunk;
+    needs pyarrow), any other name the CLI's sweep CSV (same header, numbers printed the
+    same way, empty fields for missing values). If the sweep fails the file holds the
+    rows finished before, in order.
+
+    ``progress(rows_done, rows_total)`` is called after each chunk is delivered.
+
+    Axis and argument errors raise before any task is submitted, as in
+    :func:`dpcrane.sweep`; an exception in a task is re-raised here (the remaining tasks
+    are cancelled). A worker that dies mid-chunk is handled by Dask (the chunk is run
+    again elsewhere; after ``distributed.scheduler.allowed-failures`` deaths of the same
+    chunk Dask raises ``KilledWorker``).
+    """
+    if out is not None and as_frame:
+        raise ValueError("as_frame=True applies to the in-memory result, not with out=")
+    if chunk < 1:
+        raise ValueError(f"chunk = {chunk}: must be >= 1")
+    if window is not None and window < 1:
+        raise ValueError(f"window = {window}: must be >= 1")
+    base = Scenario.paper() if scenario is None else scenario
+    if method is not None:
+        base = base.replace(**{"planner.method": method})
+    sub_axes = _as_axes(axes)
+    # The Rust sweep's own checks of the whole sweep, here, before any task.
+    _probe(base, dict(sub_axes), simulate, controller, dt, settle, jobs)
+    if as_frame:
+        try:
+            import pandas as pd  # type: ignore[import-untyped,unused-ignore]
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError(
+                "dpcrane.distributed.sweep(..., as_frame=True) needs pandas: pip install pandas"
+            ) from e
+    if client is None:
+        try:
+            client = get_client()
+        except ValueError as e:
+            raise ValueError(
+                "dpcrane.distributed.sweep needs a Dask client: pass client=Client("
+                '"tcp://host:8786") or create one first (see docs/distributed.md)'
+            ) from e
+    if window is None:
+        threads = sum(client.nthreads().values())
+        window = max(4, 2 * threads)
+
+    total = math.prod(len(v) for _, v in sub_axes)
+    toml = base.to_toml()
+    sink: Union[_CsvSink, _ParquetSink, _MemorySink]
+    if out is None:
+        sink = _MemorySink()
+    elif os.fspath(out).lower().endswith((".parquet", ".pq")):
+        sink = _ParquetSink(out)
+    else:
+        sink = _CsvSink(out)
+    csv = isinstance(sink, _CsvSink)
+
+    tag = f"dpcrane-sweep-{uuid.uuid4().hex}"
+    todo = _chunks(sub_axes, chunk)
+    index_of: Dict[str, int] = {}
+    live: Dict[int, "Future[Any]"] = {}
+    ready: Dict[int, Any] = {}
+    next_out = 0
+    rows = 0
+    ac = as_completed(loop=client.loop)  # the client's loop: it need not be the default
+
+    def submit() -> None:
+        while len(live) + len(ready) < window:
+            c = next(todo, None)
+            if c is None:
+                return
+            key = f"{tag}-{c.index}"
+            f = client.submit(_run_chunk, toml, c.axes, c.anchors, simulate, controller,
+                              dt, settle, jobs, csv, key=key, pure=False)
+            index_of[key] = c.index
+            live[c.index] = f
+            ac.add(f)
+
+    try:
+        submit()
+        for f in ac:
+            i = index_of.pop(f.key)
+            result = f.result()  # raises the task's exception
+            # Let the cluster forget the chunk now: a result still held there would be
+            # recomputed if its worker died.
+            f.release()
+            live.pop(i, None)
+            if i < next_out or i in ready:
+                continue  # delivered already: each chunk is written once
+            ready[i] = result
+            while next_out in ready:
+                part = ready.pop(next_out)
+                sink.write(part)
+                next_out += 1
+                rows += part.n if csv else len(next(iter(part.values())))
+                if progress is not None:
+                    progress(rows, total)
+            submit()
+    except BaseException:
+        client.cancel(list(live.values()))
+        sink.close()
+        raise
+    sink.close()
+    if rows != total:  # pragma: no cover - a bug, not a condition
+        raise RuntimeError(f"dpcrane.distributed.sweep delivered {rows} of {total} rows")
+
+    if isinstance(sink, _MemorySink):
+        cols = sink.columns()
+        if as_frame:
+            return pd.DataFrame(cols)
+        return cols
+    return rows
