@@ -29,13 +29,21 @@
 //! Separately, ε_grid must stay below [`EPS_GRID_MAX`], and the fast check's usage at T*
 //! must agree with the reference's to [`USAGE_GAP_MAX`] (relative): the discretization
 //! error of the 4001-point grid with refinement, stated here instead of absorbed into a
-//! looser δ. The only other slack is [`ROUNDING`] for floating-point subtraction.
+//! looser δ. The only other slack is [`ROUNDING`] for floating-point subtraction. A third
+//! test runs the same comparison with a deliberately coarse fast grid, so the ε_grid
+//! measurement (which the real grid never triggers) is itself exercised.
+//!
+//! Measured (seed below): bisection gives the reference's T* bit for bit in all 101
+//! scenarios; ITP stops elsewhere in the final bracket, at most 7.6e-5 s from it (< δ);
+//! the reference never disagrees with a fast bracket end (ε_grid = 0), and the largest
+//! usage gap at T* (5.5e-8) implies a threshold shift of 1.2e-8 s.
 //!
 //! Runtime: ~10 s in release on this 2-core machine (the two tests run in parallel;
 //! ~45 s while a sweep occupies both cores); run with
 //! `cargo test --release --test fast_path -- --nocapture` to see the measured numbers.
-//! Debug builds (un-optimized kernels, ~20× slower) sweep fewer random scenarios and
-//! say so in the output.
+//! Unoptimized (debug) builds are ~150× slower here (a 100,000-point reference check
+//! takes ~5 s instead of ~30 ms), so there the tests are `#[ignore]`d with that reason;
+//! `cargo test --test fast_path -- --ignored` still runs them.
 
 use std::time::Instant;
 
@@ -51,10 +59,8 @@ const PAPER_REFERENCE_POINTS: usize = 100_000;
 /// scenario with the largest fast-vs-reference gap, the 20,000-point reference agrees
 /// with a 400,000-point one to 3e-13 in usage.
 const RANDOM_REFERENCE_POINTS: usize = 20_000;
-/// Number of accepted random scenarios (release builds).
+/// Number of accepted random scenarios.
 const RANDOM_SCENARIOS: usize = 100;
-/// Number of accepted random scenarios in debug builds.
-const RANDOM_SCENARIOS_DEBUG: usize = 10;
 /// Seed of the scenario generator.
 const SEED: u64 = 0x00d1_ce5e_ed00_0006;
 /// Largest allowed threshold shift between the fast grid and the reference, s, measured
@@ -220,8 +226,9 @@ impl DenseReference {
         Some(hi)
     }
 
-    /// The reference threshold, to `width`, between an infeasible `lo` and a feasible `hi`.
-    fn threshold(&self, mut lo: f64, mut hi: f64, width: f64) -> f64 {
+    /// A bracket (infeasible, feasible] of the reference threshold, `width` wide, from an
+    /// infeasible `lo` and a feasible `hi`.
+    fn threshold(&self, mut lo: f64, mut hi: f64, width: f64) -> (f64, f64) {
         while hi - lo > width {
             let t = 0.5 * (lo + hi);
             if self.feasible(t) {
@@ -230,12 +237,13 @@ impl DenseReference {
                 lo = t;
             }
         }
-        hi
+        (lo, hi)
     }
 
     /// ε_grid of one fast result, given the reference peaks at its bracket ends: 0 when
     /// the reference agrees with both ends (lo infeasible, hi feasible), else the
-    /// distance from the bracket to the reference threshold (located to δ/1024).
+    /// distance from the bracket to the reference threshold, located to δ/1024 and
+    /// rounded up (the far end of the threshold's bracket is used).
     fn grid_shift(
         &self,
         (lo, peak_lo): (f64, f64),
@@ -255,7 +263,7 @@ impl DenseReference {
                 step *= 2.0;
                 above = (hi + step).min(search.upper);
             }
-            return self.threshold(below, above, width) - hi;
+            return self.threshold(below, above, width).1 - hi;
         }
         if lo > search.lower && peak_lo <= 1.0 {
             // The fast check called a feasible T infeasible: the threshold is below lo.
@@ -267,7 +275,7 @@ impl DenseReference {
                 step *= 2.0;
                 below = (lo - step).max(search.lower);
             }
-            return lo - self.threshold(below, above, width);
+            return lo - self.threshold(below, above, width).0;
         }
         0.0
     }
@@ -291,7 +299,9 @@ struct Outcome {
     checks: usize,
 }
 
-/// Plans `s` with `algorithm` on the fast path and compares with the reference T*.
+/// Plans `s` with `algorithm` on the fast path, compares with the reference T* and
+/// asserts |T*_fast − T*_ref| ≤ δ + ε_grid (ε_grid measured); [`assert_grid_accuracy`]
+/// then bounds ε_grid and the usage gaps.
 fn compare(
     label: &str,
     s: &Scenario,
@@ -333,10 +343,6 @@ fn compare(
         } else {
             (v - f) / v.abs().max(f.abs())
         };
-        assert!(
-            gap.abs() <= USAGE_GAP_MAX,
-            "{label} {algorithm:?}: {k} at T* = {hi}: fast {f} vs reference {v} (relative gap {gap:e} > {USAGE_GAP_MAX:e})"
-        );
         if gap.abs() > worst_kind_gap.abs() {
             worst_kind_gap = gap;
         }
@@ -347,13 +353,9 @@ fn compare(
         diff <= tol + eps_grid + ROUNDING,
         "{label} {algorithm:?}: T*_fast = {hi}, T*_ref = {t_ref}: |diff| = {diff:e} > δ + ε_grid = {tol:e} + {eps_grid:e}"
     );
-    assert!(
-        eps_grid.max(eps_implied) <= EPS_GRID_MAX,
-        "{label} {algorithm:?}: the fast grid shifts the threshold by {eps_grid:e} s (implied by the usage gap: {eps_implied:e} s), more than {EPS_GRID_MAX:e}; T*_fast = {hi}, T*_ref = {t_ref}"
-    );
     let active = p.usage.active();
     let label = format!(
-        "{label} {algorithm:?} (hoist order {}, breakpoints {:.6?}, active {active} at τ = {:.6})",
+        "{label} {algorithm:?} (T*_fast = {hi}, T*_ref = {t_ref}, hoist order {}, breakpoints {:.6?}, active {active} at τ = {:.6})",
         s.planner.hoist_order,
         flat_profile_polynomial(&s).y2.breakpoints(),
         fast_peak_fraction(&s, hi, active)
@@ -368,6 +370,25 @@ fn compare(
         worst_kind_gap,
         checks: p.feasibility_checks,
     }
+}
+
+/// The fast grid's own discretization stays small: the threshold shift (measured and
+/// implied) below [`EPS_GRID_MAX`], every usage gap at T* below [`USAGE_GAP_MAX`].
+fn assert_grid_accuracy(o: &Outcome) {
+    assert!(
+        o.eps_grid.max(o.eps_implied) <= EPS_GRID_MAX,
+        "{}: the fast grid shifts the threshold by {:e} s (implied by the usage gap: {:e} s), more than {EPS_GRID_MAX:e}",
+        o.label,
+        o.eps_grid,
+        o.eps_implied
+    );
+    assert!(
+        o.usage_gap.abs().max(o.worst_kind_gap.abs()) <= USAGE_GAP_MAX,
+        "{}: relative usage gap at T*: peak {:e}, worst constraint {:e}; more than {USAGE_GAP_MAX:e}",
+        o.label,
+        o.usage_gap,
+        o.worst_kind_gap
+    );
 }
 
 /// τ of the fast check's peak of `kind` at T (for messages).
@@ -407,6 +428,10 @@ fn summarize(name: &str, outcomes: &[Outcome]) {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimized (~150x); run with --release, or pass --ignored"
+)]
 fn paper_scenario_fast_t_star_matches_dense_reference() {
     let start = Instant::now();
     let s = Scenario::paper();
@@ -417,6 +442,7 @@ fn paper_scenario_fast_t_star_matches_dense_reference() {
     let mut outcomes = Vec::new();
     for algorithm in [SearchAlgorithm::Bisection, SearchAlgorithm::Itp] {
         let o = compare("paper", &s, algorithm, &reference, t_ref);
+        assert_grid_accuracy(&o);
         println!(
             "paper {algorithm:?}: T*_fast = {:.9} s, T*_ref = {:.9} s ({} points), ε_grid = {:.3e} s (implied {:.3e} s), usage gap {:.3e}, {} checks",
             o.fast, o.reference, PAPER_REFERENCE_POINTS, o.eps_grid, o.eps_implied, o.usage_gap, o.checks
@@ -432,17 +458,13 @@ fn paper_scenario_fast_t_star_matches_dense_reference() {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimized (~150x); run with --release, or pass --ignored"
+)]
 fn random_scenarios_fast_t_star_matches_dense_reference() {
     let start = Instant::now();
-    let wanted = if cfg!(debug_assertions) {
-        println!(
-            "debug build: {RANDOM_SCENARIOS_DEBUG} of the {RANDOM_SCENARIOS} random scenarios \
-             (run with --release for all)"
-        );
-        RANDOM_SCENARIOS_DEBUG
-    } else {
-        RANDOM_SCENARIOS
-    };
+    let wanted = RANDOM_SCENARIOS;
     let mut rng = SplitMix64(SEED);
     let (mut invalid, mut infeasible, mut drawn) = (0usize, 0usize, 0usize);
     let mut per_algorithm: [Vec<Outcome>; 2] = [Vec::new(), Vec::new()];
@@ -473,7 +495,9 @@ fn random_scenarios_fast_t_star_matches_dense_reference() {
             .into_iter()
             .enumerate()
         {
-            per_algorithm[k].push(compare(&label, &s, algorithm, &reference, t_ref));
+            let o = compare(&label, &s, algorithm, &reference, t_ref);
+            assert_grid_accuracy(&o);
+            per_algorithm[k].push(o);
         }
         reference_checks += reference.checks.get();
         accepted += 1;
@@ -487,4 +511,34 @@ fn random_scenarios_fast_t_star_matches_dense_reference() {
     summarize("random bisection", &per_algorithm[0]);
     summarize("random itp", &per_algorithm[1]);
     println!("random: {:.2} s", start.elapsed().as_secs_f64());
+}
+
+/// The ε_grid measurement itself is exercised: a deliberately coarse fast grid (21
+/// points: the refined peak usage is 2.6e-5 low, another constraint's 4.7e-3) calls T
+/// feasible below the reference threshold. The bound |T*_fast − T*_ref| ≤ δ + ε_grid
+/// must still hold with the measured ε_grid (≈ 2.3e-4 s here, so above δ: the bound is
+/// needed and nearly tight, |diff| ≈ 3.1e-4 s), and the threshold shift implied by the
+/// usage gap must agree with the measured one within a factor 2.
+#[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimized (~150x); run with --release, or pass --ignored"
+)]
+fn coarse_fast_grid_shows_a_measured_grid_shift() {
+    let mut s = Scenario::paper();
+    let reference = DenseReference::new(&s, RANDOM_REFERENCE_POINTS);
+    let t_ref = reference.bisection(&s.search).expect("feasible at upper");
+    s.search.grid_points = 21;
+    for algorithm in [SearchAlgorithm::Bisection, SearchAlgorithm::Itp] {
+        let o = compare("coarse paper", &s, algorithm, &reference, t_ref);
+        println!(
+            "coarse paper {algorithm:?}: T*_fast = {:.9} s, T*_ref = {:.9} s, ε_grid = {:.3e} s (implied {:.3e} s), usage gap {:.3e}",
+            o.fast, o.reference, o.eps_grid, o.eps_implied, o.usage_gap
+        );
+        assert!(o.eps_grid > s.search.tolerance, "{o:?}");
+        assert!(
+            o.eps_implied > 0.5 * o.eps_grid && o.eps_implied < 2.0 * o.eps_grid,
+            "{o:?}"
+        );
+    }
 }

@@ -276,7 +276,7 @@ fn must_name(s: &Scenario) -> Vec<String> {
         out.push("search.grid_points".into());
     }
     let ho = s.planner.hoist_order;
-    if ho % 2 == 0 || !(3..=31).contains(&ho) {
+    if ho.is_multiple_of(2) || !(3..=31).contains(&ho) {
         out.push("planner.hoist_order".into());
     }
     out
@@ -652,7 +652,7 @@ fn check_ok_plan(s: &Scenario, p: &Plan, tally: &Tally) -> Result<(), TestCaseEr
         p.infeasible_below
     );
     for (k, u) in p.usage.iter() {
-        prop_assert!(u.is_finite() && u >= 0.0 && u <= 1.0, "usage {k} = {u}");
+        prop_assert!((0.0..=1.0).contains(&u), "usage {k} = {u}");
     }
     let mut times: Vec<f64> = (0..=240)
         .map(|i| t * (-0.25 + 1.5 * i as f64 / 240.0))
@@ -1027,6 +1027,26 @@ proptest! {
                 None => s.set(path, text),
                 Some(v) => s.set_number(path, *v),
             };
+            // A catalog field set to a finite number (text or f64) must take exactly that
+            // value and leave every other field as it was (NaN, inf and None included).
+            let catalog = FIELDS.iter().any(|(f, _)| f == path);
+            let wanted = match number {
+                Some(v) => Some(*v),
+                None => text.trim().parse::<f64>().ok().filter(|v| v.is_finite()),
+            };
+            if let (true, Some(v)) = (catalog, wanted) {
+                prop_assert!(r.is_ok(), "set({path}, {text}/{number:?}) failed: {r:?}");
+                // Bitwise, NaN included; `"-0"` parses as the integer 0, so ±0 are one.
+                let bits = |x: f64| if x == 0.0 { 0 } else { x.to_bits() };
+                prop_assert_eq!(get(&s, path).map(bits), Some(bits(v)), "{}", path);
+                for (f, _) in FIELDS.iter().filter(|(f, _)| f != path) {
+                    prop_assert_eq!(
+                        get(&s, f).map(f64::to_bits),
+                        get(&before, f).map(f64::to_bits),
+                        "set({}) changed {}", path, f
+                    );
+                }
+            }
             match r {
                 Ok(()) => SET.add("ok"),
                 Err(Error::Override { path: p, message }) => {
@@ -1405,8 +1425,9 @@ fn absurd_gains_diverge_with_time_and_reason() {
     eprintln!("[tally] divergence guard: {} diverging runs, kp2 sweep stable up to {stable} of 10 decades", outcomes.len());
 }
 
-/// `task.start`/`task.target` each finite but so far apart that target − start overflows:
-/// a NaN guard case found by the property tests.
+/// `task.start`/`task.target` each finite but so far apart that target − start overflows
+/// (found by `near_valid_scenarios`): was an "infeasible … payload_swing = inf" with the
+/// other usages silently 0 (NaN peaks), now a violation naming `task.target`.
 #[test]
 fn overflowing_distance_is_rejected_not_nan() {
     let mut s = Scenario::paper();
@@ -1415,14 +1436,12 @@ fn overflowing_distance_is_rejected_not_nan() {
     s.task.start = -f64::MAX;
     s.task.target = f64::MAX;
     match plan(&s) {
-        Ok(p) => {
-            let row = p.sample_row(0.5 * p.transport_time);
-            panic!("planned T* = {} with row {row:?}", p.transport_time);
+        Err(Error::Invalid(v)) => {
+            assert_eq!(v.len(), 1, "{v:?}");
+            assert_eq!(v[0].field, "task.target");
+            assert!(v[0].rule.contains("overflows"), "{}", v[0]);
         }
-        Err(e) => {
-            let msg = e.to_string();
-            assert!(msg.contains("task."), "{msg}");
-        }
+        other => panic!("{:?}", other.map(|p| p.sample_row(0.5 * p.transport_time))),
     }
 }
 
@@ -1580,15 +1599,106 @@ const OPTIMAL_BRACKETED_REPRO: &str = r#"{
     "grid_points": 239, "algorithm": "bisection" },
   "planner": { "method": "optimal", "hoist_order": 25 }
 }"#;
+
+/// `Scenario::set` round-trips the scenario through JSON, which has no NaN/inf. Found by
+/// `set_random_paths_and_values`: a non-finite value stored earlier (by `set_number`, a
+/// TOML `nan`/`inf` or Python) made every later `set` of another field fail with an
+/// error blaming that other field, and a non-finite optional limit was silently dropped
+/// to `None` (no limit). Both must survive, so that validation names them.
 #[test]
-fn zz_set_after_nan() {
+fn set_keeps_non_finite_values_elsewhere() {
     let mut s = Scenario::paper();
     s.set_number("crane.payload_mass", f64::NAN).unwrap();
-    println!("grid: {:?}", s.set("search.grid_points", "301"));
-    println!("mass: {:?}", s.set("crane.hook_mass", "3"));
-    println!("algo: {:?}", s.set("search.algorithm", "itp"));
+    s.set_number("limits.hoist_velocity", f64::INFINITY)
+        .unwrap();
+    s.set_number("task.obstacle_top", f64::NEG_INFINITY)
+        .unwrap();
+    s.set("search.grid_points", "301").unwrap();
+    s.set("crane.hook_mass", "3").unwrap();
+    s.set("search.algorithm", "itp").unwrap();
+    assert_eq!(s.search.grid_points, 301);
+    assert_eq!(s.crane.hook_mass, 3.0);
+    assert!(s.crane.payload_mass.is_nan());
+    assert_eq!(s.limits.hoist_velocity, Some(f64::INFINITY));
+    assert_eq!(s.task.obstacle_top, Some(f64::NEG_INFINITY));
+    let msg = s.validate().unwrap_err().to_string();
+    for f in [
+        "crane.payload_mass = NaN",
+        "limits.hoist_velocity = inf",
+        "task.obstacle_top = -inf",
+    ] {
+        assert!(msg.contains(f), "{msg}");
+    }
+    // The field being set may itself be the non-finite one.
+    s.set("crane.payload_mass", "2").unwrap();
+    s.set("limits.hoist_velocity", "none").unwrap();
+    assert_eq!((s.crane.payload_mass, s.limits.hoist_velocity), (2.0, None));
+    // Parsed from TOML: an optional `inf` survives an unrelated override.
+    let text = Scenario::paper()
+        .to_toml_string()
+        .replace("[limits]\n", "[limits]\nhoist_acceleration = inf\n");
+    let mut t = Scenario::from_toml_str(&text).unwrap();
+    t.set("crane.hook_mass", "4").unwrap();
+    assert!(t
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("limits.hoist_acceleration = inf"));
+}
+
+/// Finite inputs whose combinations overflow or underflow (found by the properties):
+/// each is an `Error::Invalid` naming the field, never an `Ok` plan with inf/NaN samples
+/// or an infeasibility with NaN usage.
+#[test]
+fn overflow_and_underflow_of_finite_inputs_are_named() {
+    let cases: [(&str, f64, &str); 5] = [
+        ("crane.gravity", f64::MAX, "crane.gravity"),
+        ("crane.trolley_mass", f64::MAX, "crane.gravity"),
+        (
+            "limits.payload_swing_deg",
+            5e-324,
+            "limits.payload_swing_deg",
+        ),
+        (
+            "limits.hook_swing_rate_deg",
+            1e-323,
+            "limits.hook_swing_rate_deg",
+        ),
+        ("search.upper", 5e-324, "search.upper"),
+    ];
+    for (path, v, named) in cases {
+        let mut s = Scenario::paper();
+        s.limits.hoist_acceleration = Some(1.0);
+        s.set_number(path, v).unwrap();
+        match plan(&s) {
+            Err(Error::Invalid(list)) => {
+                assert!(list.iter().any(|x| x.field == named), "{path}: {list:?}")
+            }
+            other => panic!("{path} = {v}: {:?}", other.map(|p| p.transport_time)),
+        }
+    }
+}
+
+/// `Plan::sample_times` ends exactly at T* (found by `near_valid_scenarios`: n·dt rounded
+/// to 1 ulp off T* and was kept as the last sample).
+#[test]
+fn sample_times_end_exactly_at_transport_time() {
     let mut s = Scenario::paper();
-    s.limits.hoist_velocity = Some(f64::INFINITY);
-    println!("opt: {:?}", s.set("crane.hook_mass", "3"));
-    println!("opt after: {:?}", s.limits.hoist_velocity);
+    s.search.grid_points = 401;
+    let p = plan(&s).unwrap();
+    let t = p.transport_time;
+    for n in [1.0, 3.0, 7.0, 10.0, 100.0, 1000.0, 12345.0] {
+        for dt in [
+            t / n,
+            t / n * (1.0 + 1e-15),
+            t / n * (1.0 - 1e-15),
+            0.01,
+            0.001,
+        ] {
+            let v = p.sample_times(dt).unwrap();
+            assert_eq!(*v.last().unwrap(), t, "dt = {dt}");
+            assert!(v.windows(2).all(|w| w[1] > w[0]), "dt = {dt}");
+            assert!(v.iter().all(|&x| x <= t));
+        }
+    }
 }

@@ -11,8 +11,6 @@ use crate::error::{CliError, CliResult};
 use crate::output::{csv_line, csv_numbers, print, AtomicFile};
 use crate::{Format, PlanCmd, ScenarioArgs, ScenarioCmd, ScenarioFormat, SimArgs, SimulateCmd};
 
-/// At most this many rows in a `--trajectory` file (guards against a tiny --sample-dt).
-
 /// The header of `dpcrane scenario` (TOML comments, so the output parses back).
 const TOML_HEADER: &str = "\
 # dpcrane scenario. SI units (m, kg, s, N); angles and swing rates in degrees.

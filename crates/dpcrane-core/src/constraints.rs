@@ -614,16 +614,8 @@ pub struct Grid {
 }
 
 /// Taylor coefficients 0…6 of the smoothstep of order 2k+1 on the uniform grid of n
-/// points, column-major (`[k][i]`). Scenario-independent, so computed once per (n, k).
-fn uniform_cache(n: usize, k: usize) -> Arc<[Vec<f64>; 7]> {
-    type Cache = Mutex<Vec<((usize, usize), Arc<[Vec<f64>; 7]>)>>;
-    static CACHE: OnceLock<Cache> = OnceLock::new();
-    let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
-    if let Ok(c) = cache.lock() {
-        if let Some((_, v)) = c.iter().find(|(key, _)| *key == (n, k)) {
-            return v.clone();
-        }
-    }
+/// points, column-major (`[k][i]`).
+fn uniform_table(n: usize, k: usize) -> [Vec<f64>; 7] {
     let s = Smoothstep::new(k);
     let mut cols: [Vec<f64>; 7] = Default::default();
     for i in 0..n {
@@ -632,7 +624,26 @@ fn uniform_cache(n: usize, k: usize) -> Arc<[Vec<f64>; 7]> {
             c.push(v);
         }
     }
-    let v = Arc::new(cols);
+    cols
+}
+
+/// [`uniform_table`], cached: it is scenario-independent, so computed once per (n, k)
+/// (at most 17 tables, none above 200,001 points).
+fn uniform_cache(n: usize, k: usize) -> Arc<[Vec<f64>; 7]> {
+    /// Grids above this size are computed, not cached (a 1e7-point table is 560 MB).
+    const MAX_CACHED_POINTS: usize = 200_001;
+    if n > MAX_CACHED_POINTS {
+        return Arc::new(uniform_table(n, k));
+    }
+    type Cache = Mutex<Vec<((usize, usize), Arc<[Vec<f64>; 7]>)>>;
+    static CACHE: OnceLock<Cache> = OnceLock::new();
+    let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
+    if let Ok(c) = cache.lock() {
+        if let Some((_, v)) = c.iter().find(|(key, _)| *key == (n, k)) {
+            return v.clone();
+        }
+    }
+    let v = Arc::new(uniform_table(n, k));
     if let Ok(mut c) = cache.lock() {
         if c.len() > 16 {
             c.remove(0);
@@ -1045,6 +1056,10 @@ impl Grid {
     /// maximum. For tests and certification, not for the search.
     pub fn check_reference(&self, t: f64, params: &crate::dynamics::Params) -> Usage {
         let n = self.n;
+        if t <= self.singular_time() * (1.0 + 1e-9) {
+            // ÿ2 reaches g somewhere: the maps are singular, nothing is feasible.
+            return self.usage_from(&[f64::INFINITY; NQ], t);
+        }
         let eval = |tau: f64, right: bool| -> [f64; NQ] {
             let (x, y) = self.profile.jets::<8>(tau, right);
             let s = crate::flatness::crane_state(params, &x.rescale_time(t), &y.rescale_time(t));
@@ -1063,7 +1078,13 @@ impl Grid {
         let mut peaks = [0.0f64; NQ];
         for k in 0..NQ {
             for i in 0..n {
-                peaks[k] = peaks[k].max(vals[i][k]);
+                // NaN must not be dropped by f64::max: it makes the usage NaN (> nothing),
+                // so propagate it as +inf (infeasible).
+                peaks[k] = if vals[i][k].is_nan() {
+                    f64::INFINITY
+                } else {
+                    peaks[k].max(vals[i][k])
+                };
                 let local = i > 0
                     && i + 1 < n
                     && vals[i][k] >= vals[i - 1][k]

@@ -146,7 +146,7 @@ pub fn accelerations(
     let (mm, mut b) = mass_matrix_and_bias(p, q, qd);
     b[0] += fx;
     b[1] += fl;
-    if !(q[1] > 0.0) {
+    if q[1].is_nan() || q[1] <= 0.0 {
         return None;
     }
     // M is SPD while l1 > 0. nalgebra's closed-form 4×4 inverse (cofactors, one division)

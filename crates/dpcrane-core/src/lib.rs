@@ -9,7 +9,7 @@
 //! (12), θ2 = ẍ2/(ÿ2 − g) (22), θ1 = θ2 − m1 l2 θ̈2/((m1+m2)(ÿ2 − g)) (21), x = x2 − l1 θ1 − l2 θ2
 //! (11). x2 is the order-15 smoothstep (41)–(43), y2 a piecewise smoothstep through the
 //! obstacle (44)–(45), and the smallest transport time T that keeps the limits (30)–(32)
-//! is found by bisection (Algorithm 1). [`simulate`] integrates the nonlinear dynamics
+//! is found by bisection (Algorithm 1). [`simulate()`] integrates the nonlinear dynamics
 //! (1)–(4) with RK4 under a tracking controller.
 //!
 //! ```

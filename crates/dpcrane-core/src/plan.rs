@@ -70,7 +70,8 @@ pub struct Plan {
     pub usage: Usage,
     /// The constraint with the largest usage.
     pub active_constraint: ConstraintKind,
-    /// Dense feasibility checks made by the search.
+    /// Feasibility decisions made by the search: dense checks and peak probes for the
+    /// polynomial method, LP solves for the optimal method.
     pub feasibility_checks: usize,
     /// The infeasible end of the final bracket, s.
     pub infeasible_below: f64,
@@ -331,7 +332,8 @@ pub struct PlanReport {
     pub active_constraint: &'static str,
     /// Constraint name → peak / limit.
     pub usage: Usage,
-    /// Number of dense feasibility checks.
+    /// Number of feasibility decisions (polynomial: dense checks and probes; optimal: LP
+    /// solves).
     pub feasibility_checks: usize,
     /// `polynomial` or `optimal`.
     pub method: &'static str,

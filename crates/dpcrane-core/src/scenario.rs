@@ -512,7 +512,18 @@ impl Scenario {
             path: path.to_string(),
             message,
         };
-        let mut root = serde_json::to_value(&*self).expect("serializable");
+        // JSON has no NaN/inf (they become null): stand non-finite values in by 0 for the
+        // round trip and restore them after, so that setting one field neither fails on nor
+        // silently drops (an optional limit := None) a non-finite value elsewhere.
+        let mut clean = self.clone();
+        let mut held = Vec::new();
+        for (p, x) in clean.f64_slots() {
+            if !x.is_finite() && p != path {
+                held.push((p, *x));
+                *x = 0.0;
+            }
+        }
+        let mut root = serde_json::to_value(&clean).expect("serializable");
         {
             let mut node = &mut root;
             for part in path.split('.') {
@@ -549,10 +560,73 @@ impl Scenario {
             };
             *node = new;
         }
-        let parsed: Scenario = serde_json::from_value(root)
+        let mut parsed: Scenario = serde_json::from_value(root)
             .map_err(|e| err(format!("value `{}` is not accepted: {e}", value.trim())))?;
+        for (p, x) in parsed.f64_slots() {
+            if let Some(&(_, v)) = held.iter().find(|(q, _)| *q == p) {
+                *x = v;
+            }
+        }
         *self = parsed;
         Ok(())
+    }
+
+    /// Every f64 field (and every set optional f64 field) with its dotted path.
+    fn f64_slots(&mut self) -> Vec<(String, &mut f64)> {
+        let (c, t, l) = (&mut self.crane, &mut self.task, &mut self.limits);
+        let (k, o) = (&mut self.control, &mut self.planner.optimal);
+        let mut out: Vec<(&str, &mut f64)> = vec![
+            ("crane.trolley_mass", &mut c.trolley_mass),
+            ("crane.hook_mass", &mut c.hook_mass),
+            ("crane.payload_mass", &mut c.payload_mass),
+            ("crane.sling_length", &mut c.sling_length),
+            ("crane.gravity", &mut c.gravity),
+            ("task.start", &mut t.start),
+            ("task.target", &mut t.target),
+            ("task.depth", &mut t.depth),
+            ("task.payload_half_height", &mut t.payload_half_height),
+            ("task.clearance", &mut t.clearance),
+            ("limits.trolley_velocity", &mut l.trolley_velocity),
+            ("limits.trolley_acceleration", &mut l.trolley_acceleration),
+            ("limits.hook_swing_deg", &mut l.hook_swing_deg),
+            ("limits.payload_swing_deg", &mut l.payload_swing_deg),
+            ("limits.hook_swing_rate_deg", &mut l.hook_swing_rate_deg),
+            (
+                "limits.payload_swing_rate_deg",
+                &mut l.payload_swing_rate_deg,
+            ),
+            ("search.lower", &mut self.search.lower),
+            ("search.upper", &mut self.search.upper),
+            ("search.tolerance", &mut self.search.tolerance),
+            ("control.kp1", &mut k.kp1),
+            ("control.kd1", &mut k.kd1),
+            ("control.kp2", &mut k.kp2),
+            ("control.kd2", &mut k.kd2),
+            ("planner.optimal.tau_min", &mut o.tau_min),
+            ("planner.optimal.tau_max", &mut o.tau_max),
+            ("planner.optimal.tau_tolerance", &mut o.tau_tolerance),
+        ];
+        for (p, x) in [
+            ("task.obstacle_position", &mut t.obstacle_position),
+            ("task.obstacle_top", &mut t.obstacle_top),
+            ("limits.hoist_velocity", &mut l.hoist_velocity),
+            ("limits.hoist_acceleration", &mut l.hoist_acceleration),
+            ("limits.min_rope_length", &mut l.min_rope_length),
+            ("control.max_trolley_force", &mut k.max_trolley_force),
+            ("control.max_hoist_force", &mut k.max_hoist_force),
+        ] {
+            if let Some(x) = x.as_mut() {
+                out.push((p, x));
+            }
+        }
+        let mut out: Vec<(String, &mut f64)> =
+            out.into_iter().map(|(p, x)| (p.to_string(), x)).collect();
+        for (i, b) in self.obstacles.iter_mut().enumerate() {
+            out.push((format!("obstacles.{i}.left"), &mut b.left));
+            out.push((format!("obstacles.{i}.right"), &mut b.right));
+            out.push((format!("obstacles.{i}.top"), &mut b.top));
+        }
+        out
     }
 
     /// Sets a numeric field by its dotted path without a text round trip (the fast path
@@ -839,6 +913,12 @@ impl Scenario {
                 "search.upper",
                 s.upper,
                 "must be finite and > 0",
+            ));
+        } else if s.upper < 1e-9 {
+            v.push(Violation::number(
+                "search.upper",
+                s.upper,
+                "must be >= 1e-9 s (T² of shorter times underflows in the limit checks)",
             ));
         } else if s.lower.is_finite() && s.lower >= s.upper {
             v.push(Violation::number(

@@ -127,10 +127,10 @@ fn optimal_plan_holds_on_the_nonlinear_model() {
         "optimal, prescribed: max deviation {worst:.5}°, residual {:.5}° / {:.5}°, clearance {:?}",
         m.residual_hook_swing_deg, m.residual_payload_swing_deg, m.min_obstacle_clearance
     );
-    // The faster plan swings harder, so the linearization gap is larger than for the
-    // polynomial plan, but stays a small fraction of the 2° limits.
-    assert!(worst < 0.1, "max deviation from planned angles {worst}°");
-    assert!(m.residual_hook_swing_deg < 0.05 && m.residual_payload_swing_deg < 0.05);
+    // The faster plan swings and hoists harder; the linearization gap stays a small
+    // fraction of the 2° limits (measured: ≈ 0.005° deviation, ≤ 0.005° residual).
+    assert!(worst < 0.03, "max deviation from planned angles {worst}°");
+    assert!(m.residual_hook_swing_deg < 0.02 && m.residual_payload_swing_deg < 0.02);
     assert!(m.max_payload_swing_deg <= 2.0 * 1.02 && m.max_hook_swing_deg <= 2.0 * 1.02);
     assert!(m.min_obstacle_clearance.unwrap() > -1e-3);
 }
@@ -146,6 +146,7 @@ fn mirrored_task_gives_the_mirrored_plan() {
     assert_certified(&s, &rev);
     assert_rest_to_rest(&s, &rev);
     let (a, b) = (fwd.transport_time, rev.transport_time);
+    println!("forward T* = {a:.5} s, mirrored T* = {b:.5} s");
     assert!((a - b).abs() <= 1e-3 * a, "forward {a} s, mirrored {b} s");
     let (ta, tb) = (fwd.obstacle_time.unwrap(), rev.obstacle_time.unwrap());
     assert!((ta / a - tb / b).abs() < 1e-3);
@@ -161,6 +162,10 @@ fn no_obstacle_and_two_boxes() {
     let s = optimal(free);
     let p = plan(&s).unwrap();
     assert!(p.obstacle_time.is_none() && p.crossings.is_empty());
+    println!(
+        "no obstacle: optimal T* = {:.5} s, polynomial {:.5} s",
+        p.transport_time, poly.transport_time
+    );
     assert!(p.transport_time < 0.7 * poly.transport_time);
     assert_certified(&s, &p);
     assert_rest_to_rest(&s, &p);
@@ -185,6 +190,7 @@ fn no_obstacle_and_two_boxes() {
         },
     ];
     let p = plan(&s).unwrap();
+    println!("two boxes: optimal T* = {:.5} s", p.transport_time);
     assert_eq!(p.crossings.len(), 2);
     assert_certified(&s, &p);
     assert_rest_to_rest(&s, &p);

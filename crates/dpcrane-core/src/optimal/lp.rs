@@ -20,13 +20,17 @@
 //!                         X(τ_e) = x_e                  at each obstacle edge crossing,
 //!                         dir·X(τ_i) ≤ dir·entry_k       for τ_i < τ_entry_k,
 //!                         dir·X(τ_i) ≥ dir·exit_k        for τ_i > τ_exit_k,
+//!                         dir·xi ≤ dir·X(τ_i) ≤ dir·xd   at every grid point,
+//!                         |z_j − (xi + xd)/2| ≤ 10.5 |xd − xi|,
 //!
 //! with L = (vmax T, amax T², θ1max, ω1max T, θ2max, ω2max T) and dir = sign(xd − xi); the
 //! rest conditions (33) (x2(0) = xi, x2(T) = xd, derivatives 1…7 zero at both ends) fix
 //! c_0 = … = c_7 = xi and c_{n−8} = … = c_{n−1} = xd. The corridor rows keep the payload
 //! out of every obstacle's x-range while the hoist is not at that obstacle's level
-//! (the paper's zero-width wall: X < xb before τs, X > xb after). u* ≤ 1 means that T is
-//! feasible on the grid. Limits may be scaled per quantity ([`LpSetup::with_targets`]).
+//! (the paper's zero-width wall: X < xb before τs, X > xb after) and between start and
+//! target (no overshoot); the coefficient box keeps every subset program bounded. u* ≤ 1
+//! means that T is feasible on the grid. Limits may be scaled per quantity
+//! ([`LpSetup::with_targets`]).
 //!
 //! **Solving.** With 121 grid points the program has ~1450 rows but only ~25 columns, and
 //! at the optimum a few hundred rows matter. [`LpSetup::solve`] therefore solves subsets
@@ -231,10 +235,14 @@ pub enum LpOutcome {
     Singular,
     /// The equality and corridor constraints cannot be met.
     Infeasible,
+    /// Clarabel stopped without a solution or certificate (also with refinement on);
+    /// the searches treat this T as infeasible and say so if no plan results.
+    Failed(String),
 }
 
 impl LpOutcome {
-    /// u* − 1, +∞ when singular or infeasible (the function the time search roots).
+    /// u* − 1, +∞ when singular, infeasible or failed (the function the time search
+    /// roots).
     pub fn excess(&self) -> f64 {
         match self {
             LpOutcome::Solved(s) => s.usage - 1.0,
@@ -243,14 +251,16 @@ impl LpOutcome {
     }
 }
 
-/// Clarabel settings: default tolerances (1e-8), quiet, and no iterative refinement of
-/// the KKT solves (these LPs are small and equilibrated; refinement doubled the solve
-/// time without changing any result — every solution is re-checked row by row anyway).
-fn settings() -> DefaultSettings<f64> {
+/// Clarabel settings: default tolerances (1e-8), quiet. The first attempt skips the
+/// iterative refinement of the KKT solves (it doubles the solve time and changes no
+/// result on well-conditioned programs; every solution is re-checked row by row anyway);
+/// a solve that stops without a solution is repeated with refinement on
+/// (`robust = true`) and more iterations.
+fn settings(robust: bool) -> DefaultSettings<f64> {
     DefaultSettingsBuilder::default()
         .verbose(false)
-        .max_iter(100)
-        .iterative_refinement_enable(false)
+        .max_iter(if robust { 300 } else { 100 })
+        .iterative_refinement_enable(robust)
         .build()
         .expect("static clarabel settings are valid")
 }
@@ -452,10 +462,11 @@ impl LpSetup {
     /// [`SEED_POINTS`] evenly spaced points — is solved, every row is evaluated at the
     /// solution, the row at each local maximum of each violated quantity is added, and
     /// this repeats until no row is violated: then the subset optimum is the optimum of
-    /// the full program. Every subset program also bounds each free coefficient to
-    /// [min(xi, xd) − 10 d, max(xi, xd) + 10 d] (d = |xd − xi|), so it is bounded; the
-    /// bound is far from any useful x2 and is reported if it binds. Returns the outcome
-    /// and the number of clarabel solves.
+    /// the full program. The program also bounds each free coefficient to
+    /// [min(xi, xd) − 10 d, max(xi, xd) + 10 d] (d = |xd − xi|), so every subset program
+    /// is bounded; the bound only binds far from feasibility (high-degree B-splines can
+    /// hide large alternating coefficients behind a small x2). Returns the outcome and the
+    /// number of clarabel solves.
     pub fn solve(&self, t: f64, hint: Option<&Hint>) -> Result<(LpOutcome, usize)> {
         let big_g = self.consts.gravity * t * t;
         if t.is_nan() || t <= 0.0 || big_g <= self.max_ydd * (1.0 + 1e-9) {
@@ -582,17 +593,6 @@ impl LpSetup {
                     });
                     continue;
                 }
-                let d = (self.target - self.start).abs();
-                let (lo, hi) = (self.start.min(self.target), self.start.max(self.target));
-                if sol
-                    .coefficients
-                    .iter()
-                    .any(|&c| c <= lo - 9.99 * d || c >= hi + 9.99 * d)
-                {
-                    return Err(Error::Solver(format!(
-                        "the LP at T = {t} s pushes a B-spline coefficient to its safety bound (10 × the travel distance beyond the span)"
-                    )));
-                }
                 let mut binding = Vec::new();
                 for (i, vi) in v.iter().enumerate() {
                     let tau = self.points[i].tau;
@@ -625,10 +625,13 @@ impl LpSetup {
         let mut cols: Vec<Vec<(usize, f64)>> = vec![Vec::new(); nf + 1];
         let mut b: Vec<f64> = Vec::new();
         let mut refs: Vec<Option<DualRow>> = Vec::new();
+        // Factor each row was multiplied by (duals of the original rows are z / factor).
+        let mut row_scale: Vec<f64> = Vec::new();
         let mut row = 0usize;
         // Equalities first (zero cone): Σ_free B_j z_j = x − Σ_fixed B_j c_j.
         for (k, cr) in self.crossings.iter().enumerate() {
             refs.push(Some(DualRow::Crossing(k)));
+            row_scale.push(1.0);
             let bj = self.basis.jets::<1>(cr.tau);
             let mut rhs = cr.x;
             for r in 0..bj.len {
@@ -654,17 +657,24 @@ impl LpSetup {
                 }
                 // s = 0:  a·z + off ≤ u  →  a·z − u + slack = −off
                 // s = 1: −a·z − off ≤ u  → −a·z − u + slack = off
+                // Rows with large coefficients (near the singularity ÿ2 → g) are divided
+                // by their largest one: the same constraint, better conditioned.
+                let big = (0..pr.len)
+                    .filter(|&r| self.column[pr.first + r].is_some())
+                    .fold(0.0f64, |m, r| m.max(pr.a[q][r].abs()));
+                let scale = 1.0 / big.max(1.0);
                 for (s, sign) in [(0usize, 1.0), (1, -1.0)] {
                     if !mask[12 * i + 2 * q + s] {
                         continue;
                     }
                     for r in 0..pr.len {
                         if let Some(col) = self.column[pr.first + r] {
-                            cols[col].push((row, sign * pr.a[q][r]));
+                            cols[col].push((row, scale * sign * pr.a[q][r]));
                         }
                     }
-                    cols[ucol].push((row, -1.0));
-                    b.push(-sign * offset);
+                    cols[ucol].push((row, -scale));
+                    b.push(-scale * sign * offset);
+                    row_scale.push(scale);
                     refs.push(Some(DualRow::Quantity {
                         tau: self.points[i].tau,
                         code: (2 * q + s) as u8,
@@ -679,7 +689,12 @@ impl LpSetup {
                 if !mask[12 * np + 2 * i + s] {
                     continue;
                 }
-                // sign·dir·X ≤ sign·bound.
+                // sign·dir·X ≤ sign·bound (only where a free coefficient acts: near the
+                // ends X is fixed and at its bound, and a zero row with a rounding-level
+                // negative right-hand side would make the program infeasible).
+                if !(0..p.basis.len).any(|r| self.column[p.basis.first + r].is_some()) {
+                    continue;
+                }
                 let sd = sign * self.dir;
                 let mut fixed_part = 0.0;
                 for r in 0..p.basis.len {
@@ -693,6 +708,7 @@ impl LpSetup {
                 }
                 b.push(sign * bound - sd * fixed_part);
                 refs.push(None);
+                row_scale.push(1.0);
                 row += 1;
             }
         }
@@ -709,6 +725,7 @@ impl LpSetup {
             b.push(-box_lo);
             refs.push(None);
             refs.push(None);
+            row_scale.extend([1.0, 1.0]);
             row += 2;
         }
         let m_rows = row;
@@ -732,9 +749,23 @@ impl LpSetup {
             cones.push(ZeroConeT(n_eq));
         }
         cones.push(NonnegativeConeT(m_rows - n_eq));
-        let mut solver = DefaultSolver::new(&p_mat, &obj, &a_mat, &b, &cones, settings())
+        let mut solver = DefaultSolver::new(&p_mat, &obj, &a_mat, &b, &cones, settings(false))
             .map_err(|e| Error::Solver(format!("clarabel setup: {e}")))?;
         solver.solve();
+        let done = |st: SolverStatus| {
+            matches!(
+                st,
+                SolverStatus::Solved
+                    | SolverStatus::AlmostSolved
+                    | SolverStatus::PrimalInfeasible
+                    | SolverStatus::AlmostPrimalInfeasible
+            )
+        };
+        if !done(solver.solution.status) {
+            solver = DefaultSolver::new(&p_mat, &obj, &a_mat, &b, &cones, settings(true))
+                .map_err(|e| Error::Solver(format!("clarabel setup: {e}")))?;
+            solver.solve();
+        }
         let status = solver.solution.status;
         match status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {}
@@ -742,7 +773,7 @@ impl LpSetup {
                 return Ok(LpOutcome::Infeasible)
             }
             other => {
-                return Err(Error::Solver(format!(
+                return Ok(LpOutcome::Failed(format!(
                     "clarabel stopped with status {other:?} at T = {t} s ({} rows, {} columns)",
                     m_rows,
                     nf + 1
@@ -752,8 +783,9 @@ impl LpSetup {
         let duals: Vec<(DualRow, f64)> = refs
             .iter()
             .zip(&solver.solution.z)
-            .filter_map(|(r, &zv)| r.map(|r| (r, zv)))
-            .filter(|&(_, zv)| zv.abs() > 1e-12)
+            .zip(&row_scale)
+            .filter_map(|((r, &zv), &sc)| r.map(|r| (r, zv * sc)))
+            .filter(|&(_, zv)| zv.abs() > 1e-14)
             .collect();
         let z = &solver.solution.x;
         let coefficients: Vec<f64> = (0..self.basis.len())

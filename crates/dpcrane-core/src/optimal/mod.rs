@@ -37,7 +37,9 @@
 //! every local peak of every quantity is located exactly (successive parabolic
 //! interpolation). Peaks above 1 + [`REFINE_THRESHOLD`] (0.5 %) are added to the LP grid;
 //! a quantity with smaller excesses gets its limit scaled by 1/ρ_q, ρ_q = dense peak / LP
-//! grid peak, so that the LP optimum at usage 1 is ≤ 1 densely. Once no large excess is
+//! grid peak, so that the LP optimum at usage 1 is ≤ 1 densely; a quantity whose dense
+//! peak the LP grid does not see (not active on the grid, or the last scaling did not at
+//! least halve its excess) gets its peaks added instead. Once no large excess is
 //! left, T* is bracketed to δ and checked again, now also by the crate's dense checker
 //! [`crate::constraints::Grid::check`] (which covers the hoist limits); the plan is the
 //! first bracketed T* with every usage ≤ 1 + [`CERT_TOLERANCE`] on the certification
@@ -47,7 +49,19 @@
 //!
 //! `feasibility_checks` of the plan counts clarabel LP solves (one (T, τs) feasibility
 //! test may take several, see the row generation of [`lp::LpSetup::solve`]); the dense
-//! certification checks are not counted.
+//! certification checks are not counted. An LP that clarabel cannot finish (also with
+//! iterative refinement) counts as an infeasible T; if no plan results, the error is an
+//! [`Error::Solver`] that quotes the failure instead of [`Error::Infeasible`].
+//!
+//! ```
+//! use dpcrane_core::{optimal::CERT_TOLERANCE, plan, scenario::Method, Scenario};
+//!
+//! let mut s = Scenario::paper();
+//! s.planner.method = Method::Optimal;
+//! let p = plan(&s).unwrap();
+//! assert!(p.transport_time < 5.8); // the polynomial method needs 8.89 s here
+//! assert!(p.usage.max() <= 1.0 + CERT_TOLERANCE);
+//! ```
 //!
 //! [`tau_min`]: crate::scenario::OptimalOptions::tau_min
 //! [`tau_max`]: crate::scenario::OptimalOptions::tau_max
@@ -99,6 +113,8 @@ struct Problem<'a> {
     /// Near-binding rows of earlier LP optima by crossing parameter σ (the nearest σ's
     /// rows seed the next row generation).
     hints: Vec<(f64, lp::Hint)>,
+    /// The first LP solve that failed numerically, if any.
+    failure: Option<String>,
 }
 
 /// Result of the time search at one τs.
@@ -146,6 +162,7 @@ impl<'a> Problem<'a> {
             lp_basis,
             solves: 0,
             hints: Vec::new(),
+            failure: None,
         })
     }
 
@@ -227,18 +244,21 @@ impl<'a> Problem<'a> {
         let y2 = self.hoist(sigma);
         let edges = self.edges(sigma);
         let crossings = self.crossings(sigma);
+        // The payload stays between start and target (no overshoot), and off every
+        // obstacle's x-range while the hoist is not at that obstacle's level.
+        let (start, target) = (self.dir * self.s.task.start, self.dir * self.s.task.target);
         let corridor = |tau: f64| {
-            let mut upper: Option<f64> = None;
-            let mut lower: Option<f64> = None;
+            let mut upper = target;
+            let mut lower = start;
             for &(ta, ea, tb, eb) in &edges {
                 if tau < ta {
-                    upper = Some(upper.map_or(ea, |u| u.min(ea)));
+                    upper = upper.min(ea);
                 }
                 if tau > tb {
-                    lower = Some(lower.map_or(eb, |l| l.max(eb)));
+                    lower = lower.max(eb);
                 }
             }
-            (upper, lower)
+            (Some(upper), Some(lower))
         };
         let mut taus = self.lp_taus.clone();
         taus.extend_from_slice(extras);
@@ -331,6 +351,9 @@ impl<'a> Problem<'a> {
             });
         let (out, n) = setup.solve(t, hint.as_ref())?;
         self.solves += n;
+        if let LpOutcome::Failed(msg) = &out {
+            self.failure.get_or_insert_with(|| msg.clone());
+        }
         if let LpOutcome::Solved(sol) = &out {
             let h = lp::Hint {
                 rows: sol.binding.clone(),
@@ -346,7 +369,8 @@ impl<'a> Problem<'a> {
 
     /// Smallest T with u*(T) ≤ 1 for one setup, to bracket width `tol`: safeguarded
     /// secant on log u* vs log T. `lo` is known infeasible (or a lower bound), `guess` a
-    /// starting point.
+    /// starting point. With `early = Some(rel)` the search stops at the first T with
+    /// |u* − 1| ≤ rel and returns it (then `hi` may be slightly infeasible).
     fn min_time(
         &mut self,
         setup: &LpSetup,
@@ -354,6 +378,7 @@ impl<'a> Problem<'a> {
         lo: f64,
         guess: f64,
         tol: f64,
+        early: Option<f64>,
     ) -> Result<TimeOutcome> {
         let upper = self.s.search.upper;
         let lo0 = lo.max(self.s.search.lower);
@@ -363,12 +388,21 @@ impl<'a> Problem<'a> {
         }
         let mut hi: Option<(f64, LpSolution)> = None;
         let mut infeasible: Vec<f64> = Vec::new();
-        let mut t = guess.clamp(lo + 0.5 * tol, upper);
+        let mut t = guess.max(lo + 0.5 * tol).min(upper);
         // Evaluated (T, u*) with finite u*, for the secant.
         let mut pts: Vec<(f64, f64)> = Vec::new();
         let mut widths: Vec<f64> = Vec::new();
         loop {
             let out = self.evaluate(setup, sigma, t)?;
+            if let (Some(rel), LpOutcome::Solved(sol)) = (early, &out) {
+                if (sol.usage - 1.0).abs() <= rel {
+                    return Ok(TimeOutcome {
+                        hi: t,
+                        lo,
+                        solution: sol.clone(),
+                    });
+                }
+            }
             let mut feasible = false;
             match out {
                 LpOutcome::Solved(sol) => {
@@ -470,6 +504,13 @@ impl<'a> Problem<'a> {
     }
 
     fn infeasible(&self) -> Error {
+        // An LP that failed numerically may have hidden a feasible T: say so.
+        if let Some(msg) = &self.failure {
+            return Error::Solver(format!(
+                "no feasible T found up to search.upper = {} s, and an LP failed on the way: {msg}",
+                self.s.search.upper
+            ));
+        }
         // Report the usage of the paper's polynomial plan at the upper end, which names
         // the limit in the way.
         let profile = crate::plan::flat_profile_polynomial(self.s);
@@ -496,11 +537,18 @@ impl<'a> Problem<'a> {
     ) -> Result<TimeOutcome> {
         let setup = self.setup(sigma, extras).with_targets(targets);
         let bound = self.hoist_bound(sigma);
-        self.min_time(&setup, sigma, lo.max(bound), guess.max(bound * 1.01), tol)
+        self.min_time(
+            &setup,
+            sigma,
+            lo.max(bound),
+            guess.max(bound * 1.01),
+            tol,
+            None,
+        )
     }
 
-    /// T with |u*(T, σ) − 1| ≤ `rel` by secant steps on log u* vs log T (no bracket),
-    /// with the LP optimum there.
+    /// A T with |u*(T, σ) − 1| ≤ `rel` (the bracketing search of [`Problem::min_time`],
+    /// stopped early), with the LP optimum there; or the bracketed T* if that comes first.
     #[allow(clippy::too_many_arguments)]
     fn approximate_time(
         &mut self,
@@ -513,43 +561,15 @@ impl<'a> Problem<'a> {
     ) -> Result<(f64, LpSolution)> {
         let setup = self.setup(sigma, extras).with_targets(targets);
         let bound = self.hoist_bound(sigma).max(lo);
-        let upper = self.s.search.upper;
-        // Just above the x2-independent lower bound (singularity, hoist limits).
-        let floor = bound * 1.001;
-        if floor >= upper {
-            return Err(self.infeasible());
-        }
-        let mut t = guess.max(bound * 1.01).min(upper);
-        let mut prev: Option<(f64, f64)> = None;
-        for _ in 0..20 {
-            let (u, sol) = match self.evaluate(&setup, sigma, t)? {
-                LpOutcome::Solved(s) => (s.usage, Some(s)),
-                _ => (f64::INFINITY, None),
-            };
-            // Converged, or feasible at the floor (the hoist bound decides T).
-            let at_floor = u <= 1.0 && t <= floor * (1.0 + 1e-12);
-            if let Some(sol) = sol.filter(|_| (u - 1.0).abs() <= rel || at_floor) {
-                return Ok((t, sol));
-            }
-            let next = if !u.is_finite() {
-                0.5 * (t + upper)
-            } else {
-                let k = match prev {
-                    Some((t1, u1)) if u1.is_finite() && (t.ln() - t1.ln()).abs() > 1e-12 => {
-                        (-(u.ln() - u1.ln()) / (t.ln() - t1.ln())).clamp(0.5, 4.0)
-                    }
-                    _ => 2.0,
-                };
-                t * u.powf(1.0 / k)
-            };
-            prev = Some((t, u));
-            t = next.clamp(floor, upper);
-            if t >= upper && u > 1.0 && prev.is_some_and(|(pt, _)| pt >= upper) {
-                return Err(self.infeasible());
-            }
-        }
-        // Not converged (non-monotone u*): fall back to the bracketing search.
-        let out = self.min_time(&setup, sigma, bound, t, self.s.search.tolerance)?;
+        let tol = self.s.search.tolerance.max(1e-4 * guess);
+        let out = self.min_time(
+            &setup,
+            sigma,
+            bound,
+            guess.max(bound * 1.01),
+            tol,
+            Some(rel),
+        )?;
         Ok((out.hi, out.solution))
     }
 
@@ -922,7 +942,21 @@ fn certification_peaks(
             }
         }
     }
-    // Corridor: the payload must not be over an obstacle before/after its crossing.
+    // Corridor: the payload stays within [start, target] and is not over an obstacle
+    // before/after its crossing.
+    let (start, target) = (p.dir * p.s.task.start, p.dir * p.s.task.target);
+    for i in 0..n {
+        let tau = tau_i(i);
+        let v = p.dir * profile.x2.jet::<1>(tau).0[0];
+        let tol = 1e-9 * (1.0 + start.abs().max(target.abs()));
+        if v > target + tol || v < start - tol {
+            out.push(Peak {
+                tau,
+                quantity: None,
+                usage: f64::INFINITY,
+            });
+        }
+    }
     for (ta, ea, tb, eb) in p.edges(sigma) {
         let tol = 1e-9 * (1.0 + ea.abs().max(eb.abs()));
         for i in 0..n {
@@ -1007,6 +1041,9 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     cert.search.grid_points = (opts.lp_grid_points - 1) * opts.certification_factor + 1;
     let mut extras: Vec<f64> = Vec::new();
     let mut targets = ones;
+    // Quantities whose limit was scaled in the last round, and the dense peaks then.
+    let mut lowered = [false; 6];
+    let mut prev_dense = [0.0f64; 6];
     let mut lo_cur = lo0;
     let mut fine = false;
     let mut round = 0;
@@ -1063,12 +1100,27 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
                 lo_cur = lo_cur.max(t_cur * hv).max(t_cur * ha.sqrt());
             }
         }
+        // Where the LP grid does not see a quantity's dense peak — it is not active on the
+        // grid, or scaling its limit last round did not lower the peak — scaling cannot
+        // help: its peaks are refined like large ones.
+        let lp_peak = p.lp_grid_peaks(&profile, t_cur, sigma, &extras);
+        let mut refine_q = [false; 6];
+        for q in 0..6 {
+            if dense[q] > 1.0 + CERT_TOLERANCE {
+                let active = lp_peak[q] >= 0.999 * targets[q] * sol_cur.usage.min(1.0);
+                // Scaling removes the excess in one round when it works; if it did not
+                // even halve it, the grid is missing the peak.
+                let stalled = lowered[q] && dense[q] - 1.0 > 0.5 * (prev_dense[q] - 1.0);
+                refine_q[q] = !active || stalled;
+            }
+        }
         // Large excesses (and corridor violations): new LP points there.
         let mut refined = [false; 6];
         let mut any_big = false;
         for pk in &peaks {
-            if pk.usage > 1.0 + REFINE_THRESHOLD {
-                any_big = true;
+            let forced = pk.quantity.is_some_and(|q| refine_q[q]);
+            if pk.usage > 1.0 + REFINE_THRESHOLD || forced {
+                any_big |= pk.usage > 1.0 + REFINE_THRESHOLD;
                 if let Some(q) = pk.quantity {
                     refined[q] = true;
                 }
@@ -1079,6 +1131,7 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
         }
         // Other quantities: limit factor from the overshoot ratio, if that binds.
         let lp_peak = p.lp_grid_peaks(&profile, t_cur, sigma, &extras);
+        lowered = [false; 6];
         for q in 0..6 {
             if refined[q] || lp_peak[q] <= 0.0 {
                 continue;
@@ -1086,8 +1139,10 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
             let rho = dense[q] / lp_peak[q];
             if rho * targets[q] > 1.0 + CERT_TOLERANCE {
                 targets[q] = targets[q].min((1.0 - TARGET_MARGIN) / rho);
+                lowered[q] = true;
             }
         }
+        prev_dense = dense;
         if any_big && !fine {
             let (t, sol) = p.approximate_time(sigma, &extras, targets, t_cur, lo_cur, 1e-3)?;
             t_cur = t;
