@@ -939,10 +939,12 @@ proptest! {
     #![proptest_config(config(24))]
 
     /// The optimal (B-spline + LP) planner on sensible scenarios with 0–1 corruption.
-    /// Ignored: optimal/mod.rs panics on ~28 % of sensible scenarios (see
-    /// `optimal_planner_survey` and docs/reliability.md); un-ignore once fixed.
+    /// Ignored: optimal/ still returns `Error::Solver` (no field, no reason) for some
+    /// extreme-but-valid inputs, e.g. `task.start = 1.8e308` (see
+    /// `optimal_planner_solver_error_repro`); un-ignore once fixed. Run with
+    /// `cargo test --release --test reliability -- --ignored optimal_planner`.
     #[test]
-    #[ignore = "optimal/mod.rs panics (expect \"bracketed\", clamp min > max): docs/reliability.md"]
+    #[ignore = "optimal/ returns Error::Solver for extreme valid inputs: docs/reliability.md"]
     fn optimal_planner_scenarios(
         base in sensible(),
         changes in prop::collection::vec(corruption(), 0..=1),
@@ -1500,10 +1502,12 @@ fn coarse_grid_short_hoist_move_is_certified() {
 
 /// A survey of the optimal planner on 300 sensible scenarios (deterministic seed): counts
 /// outcomes and fails on any panic or any error that is neither `Invalid` nor
-/// `Infeasible` (`Error::Solver` names no field and no reason). Ignored until optimal/ is
-/// fixed; run with `cargo test --release --test reliability -- --ignored optimal_planner_survey --nocapture`.
+/// `Infeasible` (`Error::Solver` names no field and no reason). Found 83 panics and 24
+/// solver errors in 300 when first run; 0 after the optimal planner's fixes. Ignored
+/// because it takes ~25 s; run with
+/// `cargo test --release --test reliability -- --ignored optimal_planner_survey --nocapture`.
 #[test]
-#[ignore = "optimal/mod.rs panics and returns Error::Solver on sensible scenarios: docs/reliability.md"]
+#[ignore = "slow (~25 s): the optimal planner on 300 scenarios"]
 fn optimal_planner_survey() {
     use proptest::strategy::ValueTree;
     use proptest::test_runner::TestRunner;
@@ -1550,9 +1554,9 @@ fn optimal_planner_survey() {
     );
 }
 
-/// The two optimal-planner panics as fixed inputs (found by `optimal_planner_scenarios`).
+/// The two optimal-planner panics found by `optimal_planner_scenarios`, as fixed inputs
+/// (both fixed in optimal/ since; kept as regression tests).
 #[test]
-#[ignore = "optimal/mod.rs panics: docs/reliability.md"]
 fn optimal_planner_panics_repro() {
     // 1. approximate_time: `next.clamp(bound * 1.001, upper)` with the hoist bound above
     //    search.upper (min = 8.70 > max = 5.0).
@@ -1700,5 +1704,39 @@ fn sample_times_end_exactly_at_transport_time() {
             assert!(v.windows(2).all(|w| w[1] > w[0]), "dt = {dt}");
             assert!(v.iter().all(|&x| x <= t));
         }
+    }
+}
+
+/// `Error::Solver` from the optimal planner for a valid scenario whose numbers are extreme
+/// (found by `optimal_planner_scenarios`): `task.start = f64::MAX`, target 0.2. The
+/// polynomial planner reports this as infeasible (usage inf at search.upper); the optimal
+/// planner's LP stops with clarabel's `NumericalError`, an error naming no field and no
+/// reason. Un-ignore once optimal/ maps it to `Error::Infeasible` (or validation bounds
+/// the distance).
+#[test]
+#[ignore = "optimal/: Error::Solver(NumericalError) for task.start = f64::MAX: docs/reliability.md"]
+fn optimal_planner_solver_error_repro() {
+    let mut s = Scenario::paper();
+    (
+        s.crane.trolley_mass,
+        s.crane.hook_mass,
+        s.crane.payload_mass,
+    ) = (1.0, 0.5, 0.1);
+    (s.crane.sling_length, s.crane.gravity) = (0.1, 1.0);
+    (s.task.start, s.task.target, s.task.depth) = (f64::MAX, 0.2, 0.6);
+    (s.task.obstacle_position, s.task.obstacle_top) = (None, None);
+    let l = &mut s.limits;
+    (l.trolley_velocity, l.trolley_acceleration) = (0.1, 0.1);
+    (l.hook_swing_deg, l.payload_swing_deg) = (0.5, 0.5);
+    (l.hook_swing_rate_deg, l.payload_swing_rate_deg) = (1.0, 1.0);
+    s.search.upper = 5.0;
+    s.search.tolerance = 1e-5;
+    s.search.grid_points = 101;
+    s.planner.hoist_order = 3;
+    assert!(plan(&s).unwrap_err().is_infeasible(), "polynomial");
+    s.planner.method = Method::Optimal;
+    match plan(&s) {
+        Err(e) => assert!(e.is_infeasible(), "optimal: {e}"),
+        Ok(p) => panic!("optimal planned T* = {}", p.transport_time),
     }
 }

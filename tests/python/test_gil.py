@@ -53,7 +53,14 @@ def test_gil_released_during_sweep(paper):
 
 
 def test_gil_released_during_simulate(paper_plan):
-    grown, elapsed = progress_during(
-        lambda: dpcrane.simulate(plan=paper_plan, dt=2e-4, record_every=0))
+    # A long, fine simulation (grown until it lasts long enough to tell: the simulator
+    # keeps getting faster, so a fixed size would not stay long enough).
+    dt = 2e-4
+    while True:
+        grown, elapsed = progress_during(
+            lambda: dpcrane.simulate(plan=paper_plan, dt=dt, settle=20.0, record_every=0))
+        if elapsed > 0.2 or dt < 1e-6:
+            break
+        dt /= 4
     assert elapsed > 0.05
     assert grown > 1_000, (grown, elapsed)

@@ -26,7 +26,7 @@ def test_paper_values(paper):
     assert paper.search.upper == 20.0 and paper.search.tolerance == 1e-4
     assert paper.search.grid_points == 4001 and isinstance(paper.search.grid_points, int)
     assert paper.planner.method == "polynomial"
-    assert paper.planner.optimal.degree == 9
+    assert paper.planner.optimal.degree == 11
     assert paper.control.kp2 == 1000.0
     assert paper.obstacles == []
     paper.validate()
