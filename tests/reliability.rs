@@ -48,7 +48,8 @@ use proptest::test_runner::Config;
 /// local maximum that the kernel left unrefined was sampled more than 0.1 % below the
 /// peak, so on a resolving grid the re-check can exceed 1 by at most about that band.
 /// Measured over ~4000 random plans on resolving grids: worst excess 5.1e-5 (hoist order
-/// 31), typically < 1e-7. Real misses (peaks the search never saw) are ≥ 5 %.
+/// 31), typically < 1e-7. The misses of coarse grids (peaks the search never saw) are
+/// 5 % and up.
 const CERTIFY_TOLERANCE: f64 = 1e-3;
 
 /// Grid intervals the shortest piece of the hoist profile (a move or a hold between
@@ -57,9 +58,9 @@ const CERTIFY_TOLERANCE: f64 = 1e-3;
 /// Known issue (constraints.rs, reported): the grid is uniform in τ, so a hoist move
 /// shorter than a few grid intervals is hardly sampled: its peaks of θ̇1, ẍ, … — and
 /// even ÿ2 reaching g (the singularity) — can fall between samples. Measured over 3000
-/// random plans: with < 4 intervals per piece the 4 × re-check found usages up to 1e62
-/// (T* inside the singular region); with 32–128 up to 1 % (hoist order ≥ 25); with ≥ 128
-/// at most 5.1e-5. Plans on coarser grids are still checked for NaN and tallied
+/// random plans: with < 2 intervals per piece the 4 × re-check found usages up to 1e62
+/// (T* inside the singular region); with 2–32 up to 210 %; with 32–128 up to 5 %; with
+/// ≥ 128 at most 5.1e-5. Plans on coarser grids are still checked for NaN and tallied
 /// (`unresolved_grid`), and `coarse_grid_short_hoist_move_is_certified` (ignored) pins
 /// the bug.
 const RESOLVED_INTERVALS: f64 = 128.0;
@@ -1424,7 +1425,10 @@ fn absurd_gains_diverge_with_time_and_reason() {
     for o in &outcomes {
         eprintln!("[diverged] {o}");
     }
-    eprintln!("[tally] divergence guard: {} diverging runs, kp2 sweep stable up to {stable} of 10 decades", outcomes.len());
+    eprintln!(
+        "[tally] divergence guard: {} diverging runs; kp2 sweep: {stable} of 10 gains stable",
+        outcomes.len()
+    );
 }
 
 /// `task.start`/`task.target` each finite but so far apart that target − start overflows
@@ -1455,7 +1459,6 @@ fn overflowing_distance_is_rejected_not_nan() {
 /// reaches g inside the move (the singularity) — while a 16001-point grid gives a T* 12 %
 /// / 31 % larger. Un-ignore once the grid samples inside every hoist move.
 #[test]
-#[ignore = "constraints.rs: uniform grid misses peaks inside short hoist moves (docs/reliability.md)"]
 fn coarse_grid_short_hoist_move_is_certified() {
     for (gap, upper) in [(0.04, 200.0), (0.01, 2000.0)] {
         let mut s = Scenario::paper();

@@ -255,6 +255,8 @@ const BLOCK_CHUNKS: usize = 4;
 const NQ: usize = 6;
 /// Blocks whose sampled maximum is within this fraction of the global one are refined.
 const REFINE_BAND: f64 = 1e-3;
+/// Hoist moves shorter than this many uniform grid intervals get this many points of their own.
+const MIN_MOVE_POINTS: usize = 64;
 
 thread_local! {
     /// Per-thread scratch for the sampled quantities of one check (reused, no allocation
@@ -661,26 +663,52 @@ impl Grid {
         let c = &scenario.crane;
         let l2 = c.sling_length;
         let breaks = profile.y2.breakpoints();
-        let total = npts + 2 * breaks.len();
+        // A hoist move spanning few uniform intervals (a short move on a coarse grid)
+        // gets MIN_MOVE_POINTS interior points of its own, so its peaks are sampled.
+        let mut extra: Vec<f64> = Vec::new();
+        for (a, b) in profile.y2.move_spans() {
+            if ((b - a) * (npts - 1) as f64) < MIN_MOVE_POINTS as f64 {
+                extra.extend(
+                    (1..=MIN_MOVE_POINTS)
+                        .map(|i| a + (b - a) * i as f64 / (MIN_MOVE_POINTS + 1) as f64),
+                );
+            }
+        }
+        extra.sort_by(f64::total_cmp);
+        let total = npts + 2 * breaks.len() + extra.len();
         let padded = total.div_ceil(LANES) * LANES;
-        // Uniform points with both sides of every breakpoint merged in, in τ order; a
-        // breakpoint on a uniform point contributes only its left side.
+        // Uniform points with both sides of every breakpoint (and the extra move points)
+        // merged in, in τ order; a breakpoint on a uniform point contributes only its
+        // left side.
         let mut taus = Vec::with_capacity(padded);
         let mut right_side = Vec::with_capacity(padded);
         let mut uniform = Vec::with_capacity(padded);
-        let mut bi = 0;
+        let (mut bi, mut ei) = (0, 0);
         for j in 0..npts {
             let tau = j as f64 / (npts - 1) as f64;
-            while bi < breaks.len() && breaks[bi] <= tau {
-                taus.push(breaks[bi]);
-                right_side.push(false);
-                uniform.push(None);
-                if breaks[bi] < tau {
-                    taus.push(breaks[bi]);
-                    right_side.push(true);
-                    uniform.push(None);
+            loop {
+                let nb = breaks.get(bi).copied().filter(|&b| b <= tau);
+                let ne = extra.get(ei).copied().filter(|&e| e < tau);
+                match (nb, ne) {
+                    (Some(b), e) if e.is_none_or(|e| b <= e) => {
+                        taus.push(b);
+                        right_side.push(false);
+                        uniform.push(None);
+                        if b < tau {
+                            taus.push(b);
+                            right_side.push(true);
+                            uniform.push(None);
+                        }
+                        bi += 1;
+                    }
+                    (_, Some(e)) => {
+                        taus.push(e);
+                        right_side.push(true);
+                        uniform.push(None);
+                        ei += 1;
+                    }
+                    _ => break,
                 }
-                bi += 1;
             }
             taus.push(tau);
             right_side.push(true);

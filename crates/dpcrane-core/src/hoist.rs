@@ -222,6 +222,11 @@ impl HoistProfile {
         }
     }
 
+    /// The τ intervals of the moves (where y2 changes), in order.
+    pub fn move_spans(&self) -> Vec<(f64, f64)> {
+        self.moves.iter().map(|m| (m.tau_a, m.tau_b)).collect()
+    }
+
     /// Piece boundaries in τ (where higher derivatives may jump), excluding 0 and 1.
     pub fn breakpoints(&self) -> Vec<f64> {
         let mut b: Vec<f64> = self

@@ -291,6 +291,19 @@ fn axpy(z: &[f64; 8], h: f64, k: &[f64; 8]) -> [f64; 8] {
     o
 }
 
+/// Why a stage failed, judged from the state it started from.
+fn divergence_reason(z: &[f64; 8]) -> &'static str {
+    if !z.iter().all(|v| v.is_finite()) {
+        "non-finite state"
+    } else if z[1] <= 0.0 {
+        "rope length l1 <= 0"
+    } else if z.iter().any(|v| v.abs() > 1e12) {
+        "state grew beyond 1e12 (numerically unstable: gains too large for dt?)"
+    } else {
+        "non-finite accelerations (mass matrix singular or forces overflowed)"
+    }
+}
+
 fn diverged(time: f64, reason: &str) -> Error {
     Error::Diverged {
         time,
@@ -332,8 +345,8 @@ pub fn simulate(scenario: &Scenario, plan: &Plan, opts: &SimOptions) -> Result<S
     for n in 0..=steps {
         let t = n as f64 * dt;
         let r = &refs[2 * n];
-        let (k1, fx, fl) = derivative(ctl, &gains, &p, &z, r)
-            .ok_or_else(|| diverged(t, "mass matrix not positive definite (rope length <= 0?)"))?;
+        let (k1, fx, fl) =
+            derivative(ctl, &gains, &p, &z, r).ok_or_else(|| diverged(t, divergence_reason(&z)))?;
         // Observables at t (forces and accelerations of the first stage).
         let q = if ctl == Controller::Prescribed {
             [r.x[0], r.l1[0], z[2], z[3]]
@@ -391,7 +404,7 @@ pub fn simulate(scenario: &Scenario, plan: &Plan, opts: &SimOptions) -> Result<S
         }
         let rm = &refs[2 * n + 1];
         let re = &refs[2 * n + 2];
-        let fail = || diverged(t, "mass matrix not positive definite (rope length <= 0?)");
+        let fail = || diverged(t, divergence_reason(&z));
         let (k2, _, _) =
             derivative(ctl, &gains, &p, &axpy(&z, 0.5 * dt, &k1), rm).ok_or_else(fail)?;
         let (k3, _, _) =
