@@ -15,6 +15,11 @@ cargo clippy --workspace --all-targets --release -- -D warnings
 echo "== cargo test (release)"
 cargo test --workspace --release
 
+echo "== benches (quick profile)"
+if ls benches/*.rs >/dev/null 2>&1; then
+  DPCRANE_BENCH_QUICK=1 cargo bench --quiet
+fi
+
 echo "== python venv"
 if [ ! -x .venv/bin/python ]; then
   python3 -m venv .venv
@@ -27,8 +32,4 @@ fi
 echo "== pytest"
 MPLBACKEND=Agg .venv/bin/python -m pytest -q tests/python
 
-echo "== benches (quick profile)"
-if ls benches/*.rs >/dev/null 2>&1; then
-  DPCRANE_BENCH_QUICK=1 cargo bench --quiet
-fi
 echo "== all tests passed"
