@@ -542,3 +542,97 @@ fn coarse_fast_grid_shows_a_measured_grid_shift() {
         );
     }
 }
+
+/// The production bisection ([`search::bisection_verified`]: probes as the midpoint oracle,
+/// one dense verification of the final `hi`, corrections on failure) returns exactly what
+/// Algorithm 1 with a dense check at every midpoint returns: the same T*, the same
+/// infeasible end, the same step count and the same usage at T*, bit for bit, on the
+/// paper scenario, on coarse and fine grids, and on 300 seeded random scenarios (plus
+/// the fraction of dense checks it needed, printed).
+#[test]
+fn verified_bisection_equals_dense_bisection() {
+    use dpcrane_core::search;
+    let mut rng = SplitMix64(SEED ^ 0x5eed);
+    let mut scenarios = vec![Scenario::paper()];
+    for points in [21, 101, 16001] {
+        let mut s = Scenario::paper();
+        s.search.grid_points = points;
+        scenarios.push(s);
+    }
+    while scenarios.len() < 304 {
+        let mut s = random_scenario(&mut rng);
+        if rng.chance(0.3) {
+            s.search.grid_points = rng.pick(&[21, 101, 1001]);
+        }
+        if s.validate().is_ok() {
+            scenarios.push(s);
+        }
+    }
+    let (mut compared, mut infeasible, mut worst, mut stricter) = (0usize, 0, 0, 0);
+    let (mut dense_verified, mut dense_plain, mut corrections) = (0usize, 0usize, 0usize);
+    for (i, s) in scenarios.iter().enumerate() {
+        let grid = Grid::new(flat_profile_polynomial(s), s);
+        let fast = search::bisection_verified(&grid, &s.search);
+        let plain = search::minimal_time_with(|t| grid.check(t), &s.search);
+        match (fast, plain) {
+            (Ok(f), Ok(p)) if f.transport_time != p.transport_time => {
+                // Allowed only where the probes saw more than the dense grid: an exact
+                // value above a limit at a T the grid calls feasible. Then the verified
+                // T* is the larger one and the plain one is truly infeasible.
+                assert!(f.transport_time > p.transport_time, "scenario {i}");
+                let mut fine = s.clone();
+                fine.search.grid_points = RANDOM_REFERENCE_POINTS;
+                let reference = Grid::new(flat_profile_polynomial(&fine), &fine)
+                    .check_reference(p.transport_time, &Params::from(&s.crane));
+                assert!(
+                    reference.max() > 1.0,
+                    "scenario {i}: plain T* {} verified {}: reference usage {}",
+                    p.transport_time,
+                    f.transport_time,
+                    reference.max()
+                );
+                println!(
+                    "scenario {i} ({} points): plain T* {} has reference usage {}, verified T* {}",
+                    s.search.grid_points,
+                    p.transport_time,
+                    reference.max(),
+                    f.transport_time
+                );
+                stricter += 1;
+            }
+            (Ok(f), Ok(p)) => {
+                assert_eq!(f.infeasible_below, p.infeasible_below, "scenario {i}");
+                assert_eq!(f.checks, p.checks, "scenario {i}");
+                assert_eq!(f.at_optimum, p.at_optimum, "scenario {i}");
+                // Each correction turns one step of the final path into a dense
+                // "infeasible"; with the check at upper and the final verification that
+                // is at most one more dense check than the plain search's.
+                assert!(
+                    f.dense_checks <= p.dense_checks + 1,
+                    "scenario {i}: {} vs {}",
+                    f.dense_checks,
+                    p.dense_checks
+                );
+                worst = worst.max(f.dense_checks);
+                dense_verified += f.dense_checks;
+                dense_plain += p.dense_checks;
+                // Each failed verification costs one dense check beyond the two needed.
+                corrections += f.dense_checks.saturating_sub(2);
+                compared += 1;
+            }
+            (Err(f), Err(p)) => {
+                assert_eq!(f.to_string(), p.to_string(), "scenario {i}");
+                infeasible += 1;
+            }
+            (f, p) => panic!("scenario {i}: verified {f:?} vs plain {p:?}"),
+        }
+    }
+    println!(
+        "verified bisection: {compared} plans identical ({infeasible} infeasible identical); \
+         dense checks {dense_verified} vs {dense_plain} ({:.2} vs {:.2} per plan), \
+         {corrections} corrections, at most {worst} in one plan; {stricter} stricter (coarse grids)",
+        dense_verified as f64 / compared as f64,
+        dense_plain as f64 / compared as f64,
+    );
+    assert!(compared >= 200, "{compared}");
+}

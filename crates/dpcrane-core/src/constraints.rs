@@ -295,30 +295,52 @@ impl Columns {
         }
     }
 
-    /// Appends LANES points from lane-major τ-jets of X and Y (coefficients 0…6).
+    /// Appends the Y columns of LANES points from lane-major τ-jets of Y (coefficients
+    /// 0…6).
     #[inline(always)]
-    fn extend_lanes(&mut self, x: &[[f64; LANES]; 7], y: &[[f64; LANES]; 7], l2: f64) {
+    fn push_y_lanes(&mut self, y: &[[f64; LANES]; 7], l2: f64) {
         for k in 0..5 {
             // Taylor coefficient k of f″ is (k+1)(k+2) f_{k+2}.
             let f = ((k + 1) * (k + 2)) as f64;
-            let mut a = [0.0; LANES];
-            let mut b = [0.0; LANES];
-            for l in 0..LANES {
-                a[l] = f * x[k + 2][l];
-                b[l] = f * y[k + 2][l];
-            }
-            self.xdd[k].extend_from_slice(&a);
-            self.ydd[k].extend_from_slice(&b);
+            self.ydd[k].extend(y[k + 2].iter().map(|v| f * v));
         }
-        self.x12[0].extend_from_slice(&x[1]);
-        self.x12[1].extend_from_slice(&x[2]);
-        let mut l1 = y[0];
-        for v in l1.iter_mut() {
-            *v -= l2;
-        }
-        self.l1[0].extend_from_slice(&l1);
+        self.l1[0].extend(y[0].iter().map(|v| v - l2));
         self.l1[1].extend_from_slice(&y[1]);
         self.l1[2].extend_from_slice(&y[2]);
+    }
+
+    /// Appends the X columns of uniform-table rows `rows` of the unit smoothstep
+    /// (coefficients 0…6) scaled by `distance`, rounded exactly as
+    /// [`Columns::push_x_point`] on the scaled jet.
+    #[inline(always)]
+    fn push_x_scaled(
+        &mut self,
+        table: &[Vec<f64>; 7],
+        rows: std::ops::Range<usize>,
+        distance: f64,
+    ) {
+        for k in 0..5 {
+            let f = ((k + 1) * (k + 2)) as f64;
+            self.xdd[k].extend(
+                table[k + 2][rows.clone()]
+                    .iter()
+                    .map(|s| f * (s * distance)),
+            );
+        }
+        for m in 0..2 {
+            self.x12[m].extend(table[m + 1][rows.clone()].iter().map(|s| s * distance));
+        }
+    }
+
+    /// Appends the X columns of one point from the τ-jet of X.
+    #[inline(always)]
+    fn push_x_point(&mut self, x: &Jet<7>) {
+        for k in 0..5 {
+            let f = ((k + 1) * (k + 2)) as f64;
+            self.xdd[k].push(f * x.0[k + 2]);
+        }
+        self.x12[0].push(x.0[1]);
+        self.x12[1].push(x.0[2]);
     }
 
     /// The six quantities at the [`LANES`] points from `base` (a multiple of LANES within
@@ -563,6 +585,36 @@ fn point_quantities(
     ]
 }
 
+/// Points at which [`Grid::probe_set`] evaluates the constraint quantities exactly, with
+/// their T-independent kernel inputs (built by [`Grid::add_probe`]).
+#[derive(Debug, Clone, Default)]
+pub struct ProbeSet {
+    taus: Vec<f64>,
+    inputs: Vec<PointInputs>,
+}
+
+impl ProbeSet {
+    /// An empty set.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The probe points, τ.
+    pub fn taus(&self) -> &[f64] {
+        &self.taus
+    }
+
+    /// Number of probe points.
+    pub fn len(&self) -> usize {
+        self.taus.len()
+    }
+
+    /// No probe points.
+    pub fn is_empty(&self) -> bool {
+        self.taus.is_empty()
+    }
+}
+
 /// Result of one dense check at one T.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Check {
@@ -675,98 +727,91 @@ impl Grid {
             }
         }
         extra.sort_by(f64::total_cmp);
-        let total = npts + 2 * breaks.len() + extra.len();
-        let padded = total.div_ceil(LANES) * LANES;
+        let capacity = (npts + 2 * breaks.len() + extra.len()).div_ceil(LANES) * LANES;
         // Uniform points with both sides of every breakpoint (and the extra move points)
         // merged in, in τ order; a breakpoint on a uniform point contributes only its
-        // left side.
-        let mut taus = Vec::with_capacity(padded);
-        let mut right_side = Vec::with_capacity(padded);
-        let mut uniform = Vec::with_capacity(padded);
+        // left side. `runs` lists the stretches of consecutive uniform points:
+        // (first grid index, first uniform index, length).
+        let mut taus = Vec::with_capacity(capacity);
+        let mut right_side = Vec::with_capacity(capacity);
+        let mut runs: Vec<(usize, usize, usize)> =
+            Vec::with_capacity(breaks.len() + extra.len() + 1);
         let (mut bi, mut ei) = (0, 0);
+        let next_event = |bi: usize, ei: usize| -> f64 {
+            breaks
+                .get(bi)
+                .copied()
+                .unwrap_or(f64::INFINITY)
+                .min(extra.get(ei).copied().unwrap_or(f64::INFINITY))
+        };
+        let mut event = next_event(bi, ei);
+        let last = (npts - 1) as f64;
         for j in 0..npts {
-            let tau = j as f64 / (npts - 1) as f64;
-            loop {
-                let nb = breaks.get(bi).copied().filter(|&b| b <= tau);
-                let ne = extra.get(ei).copied().filter(|&e| e < tau);
-                match (nb, ne) {
-                    (Some(b), e) if e.is_none_or(|e| b <= e) => {
-                        taus.push(b);
-                        right_side.push(false);
-                        uniform.push(None);
-                        if b < tau {
+            let tau = j as f64 / last;
+            if event <= tau {
+                loop {
+                    let nb = breaks.get(bi).copied().filter(|&b| b <= tau);
+                    let ne = extra.get(ei).copied().filter(|&e| e < tau);
+                    match (nb, ne) {
+                        (Some(b), e) if e.is_none_or(|e| b <= e) => {
                             taus.push(b);
-                            right_side.push(true);
-                            uniform.push(None);
+                            right_side.push(false);
+                            if b < tau {
+                                taus.push(b);
+                                right_side.push(true);
+                            }
+                            bi += 1;
                         }
-                        bi += 1;
+                        (_, Some(e)) => {
+                            taus.push(e);
+                            right_side.push(true);
+                            ei += 1;
+                        }
+                        _ => break,
                     }
-                    (_, Some(e)) => {
-                        taus.push(e);
-                        right_side.push(true);
-                        uniform.push(None);
-                        ei += 1;
-                    }
-                    _ => break,
                 }
+                event = next_event(bi, ei);
+            }
+            match runs.last_mut() {
+                Some((i0, j0, len)) if *i0 + *len == taus.len() && *j0 + *len == j => *len += 1,
+                _ => runs.push((taus.len(), j, 1)),
             }
             taus.push(tau);
             right_side.push(true);
-            uniform.push(Some(j));
         }
         let total = taus.len();
         let padded = total.div_ceil(LANES) * LANES;
-        while taus.len() < padded {
-            taus.push(1.0);
-            right_side.push(true);
-            uniform.push(None);
-        }
+        taus.resize(padded, 1.0);
+        right_side.resize(padded, true);
         let mut cols = Columns::with_capacity(padded);
-        // The x2 smoothstep on the uniform grid does not depend on the scenario: cached.
-        let cached = match &profile.x2 {
-            X2Profile::Polynomial { basis, .. } => Some(uniform_cache(npts, basis.k())),
-            #[allow(unreachable_patterns)]
-            _ => None,
-        };
+        // y2: lane-wise jets of the hoist profile.
         for base in (0..padded).step_by(LANES) {
             let t: &[f64; LANES] = taus[base..base + LANES].try_into().expect("padded");
             let side: &[bool; LANES] = right_side[base..base + LANES].try_into().expect("padded");
             let y = profile.y2.jets_lanes::<LANES>(t, side);
-            let mut x = [[0.0f64; LANES]; 7];
-            match (&cached, &profile.x2) {
-                (
-                    Some(cache),
-                    X2Profile::Polynomial {
-                        start, distance, ..
-                    },
-                ) => {
-                    for l in 0..LANES {
-                        match uniform[base + l] {
-                            Some(j) => {
-                                for k in 0..7 {
-                                    x[k][l] = cache[k][j] * distance;
-                                }
-                                x[0][l] += start;
-                            }
-                            None => {
-                                let jx = profile.x2.jet::<7>(t[l]);
-                                for k in 0..7 {
-                                    x[k][l] = jx.0[k];
-                                }
-                            }
-                        }
-                    }
+            cols.push_y_lanes(&y, l2);
+        }
+        // x2, in grid order: the uniform runs from the cached uniform table when x2 is the
+        // smoothstep (it does not depend on the scenario), every other point from its jet.
+        let cached = match &profile.x2 {
+            X2Profile::Polynomial {
+                basis, distance, ..
+            } => Some((uniform_cache(npts, basis.k()), *distance)),
+            #[allow(unreachable_patterns)]
+            _ => None,
+        };
+        let mut i = 0;
+        if let Some((cache, distance)) = &cached {
+            for &(i0, j0, len) in &runs {
+                for &tau in &taus[i..i0] {
+                    cols.push_x_point(&profile.x2.jet::<7>(tau));
                 }
-                _ => {
-                    for l in 0..LANES {
-                        let jx = profile.x2.jet::<7>(t[l]);
-                        for k in 0..7 {
-                            x[k][l] = jx.0[k];
-                        }
-                    }
-                }
+                cols.push_x_scaled(cache, j0..j0 + len, *distance);
+                i = i0 + len;
             }
-            cols.extend_lanes(&x, &y, l2);
+        }
+        for &tau in &taus[i..] {
+            cols.push_x_point(&profile.x2.jet::<7>(tau));
         }
         let mut grid = Self {
             profile,
@@ -1047,10 +1092,39 @@ impl Grid {
     }
 
     /// A cheap infeasibility test: the six quantities evaluated exactly at the given τ
-    /// points only (e.g. the peaks of an earlier check). Its usage is a lower bound of the
-    /// dense check's, so a usage above 1 proves T infeasible; a usage at or below 1 proves
-    /// nothing (run [`Grid::check`]).
+    /// points only (e.g. the peaks of an earlier check). They are exact values of the
+    /// constrained quantities, so a usage above 1 proves T infeasible; a usage at or below
+    /// 1 proves nothing (run [`Grid::check`]). Builds a [`ProbeSet`] each call; searches
+    /// keep one and call [`Grid::probe_set`].
     pub fn probe(&self, t: f64, taus: &[f64]) -> Check {
+        let mut probes = ProbeSet::new();
+        for &tau in taus {
+            self.add_probe(&mut probes, tau);
+        }
+        self.probe_set(t, &probes)
+    }
+
+    /// Adds `tau` to a probe set (both sides of y2 when `tau` is a hoist breakpoint,
+    /// where the quantities jump): its kernel inputs are T-independent, so they are
+    /// computed once here and every later [`Grid::probe_set`] costs a few dozen flops per
+    /// point.
+    pub fn add_probe(&self, probes: &mut ProbeSet, tau: f64) {
+        if !tau.is_finite() || probes.taus.contains(&tau) {
+            return;
+        }
+        let at_break = self.profile.y2.breakpoints().contains(&tau);
+        for right in [true, false] {
+            if right || at_break {
+                let (x, y) = self.profile.jets::<7>(tau, right);
+                probes.taus.push(tau);
+                probes.inputs.push(PointInputs::new(&x, &y, self.l2));
+            }
+        }
+    }
+
+    /// The exact quantities at the points of a [`ProbeSet`] (see [`Grid::probe`]), without
+    /// recomputing the basis jets.
+    pub fn probe_set(&self, t: f64, probes: &ProbeSet) -> Check {
         let big_g = self.g * t * t;
         let mut peak_fraction = [0.0; 9];
         if self.max_ydd.0 >= big_g * (1.0 - 1e-9) {
@@ -1064,8 +1138,8 @@ impl Grid {
         }
         let mut peaks = [0.0f64; NQ];
         let mut peak_tau = [0.0f64; NQ];
-        for &tau in taus {
-            let q = self.exact_quantities(tau, true, big_g);
+        for (p, &tau) in probes.inputs.iter().zip(&probes.taus) {
+            let q = p.quantities(big_g, self.c, self.l2);
             for k in 0..NQ {
                 if q[k] > peaks[k] {
                     peaks[k] = q[k];
@@ -1076,7 +1150,7 @@ impl Grid {
         for (k, slot) in [(6, 0), (7, 1), (8, 2)] {
             peak_fraction[k] = self.hoist_peaks[slot].1;
         }
-        self.finish_check(t, peaks, peak_tau, peak_fraction, taus.len())
+        self.finish_check(t, peaks, peak_tau, peak_fraction, probes.taus.len())
     }
 
     /// A slow reference check: every grid point through the full time-domain flatness map

@@ -9,15 +9,25 @@
 //!
 //! Coefficients are formed in exact integer arithmetic and converted to f64 once.
 
+use std::sync::{Arc, OnceLock};
+
 use crate::jet::Jet;
 
 /// Largest supported k (order 2k+1 = 31): keeps every coefficient exact in i128 and f64.
 pub const MAX_K: usize = 15;
 
 /// Smoothstep polynomial of order 2k+1 with exact derivatives of any order.
+///
+/// The tables depend on k only, so they are built once per k and shared ([`Arc`]):
+/// constructing or cloning a smoothstep allocates nothing after the first time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Smoothstep {
     k: usize,
+    tables: Arc<Tables>,
+}
+
+#[derive(Debug, PartialEq)]
+struct Tables {
     /// Coefficients a₀…a_{2k+1} of τ⁰…τ^{2k+1}.
     coeffs: Vec<f64>,
     /// Taylor-coefficient polynomials: `taylor[j][m] = a_{j+m} C(j+m, j)`, so that the
@@ -26,6 +36,33 @@ pub struct Smoothstep {
     taylor: Vec<Vec<f64>>,
     /// The same table zero-padded to 16 × 16 for degree ≤ 15 (fixed-length, unrolled Horner).
     taylor16: Option<Box<[[f64; 16]; 16]>>,
+}
+
+impl Tables {
+    fn new(k: usize) -> Self {
+        let ints = integer_coefficients(k);
+        let coeffs: Vec<f64> = ints.iter().map(|&c| c as f64).collect();
+        let deg = ints.len() - 1;
+        let taylor: Vec<Vec<f64>> = (0..=deg)
+            .map(|j| {
+                (0..=deg - j)
+                    .map(|m| (ints[j + m] * binomial((j + m) as i128, j as i128)) as f64)
+                    .collect()
+            })
+            .collect();
+        let taylor16 = (deg < 16).then(|| {
+            let mut t = Box::new([[0.0; 16]; 16]);
+            for (j, row) in taylor.iter().enumerate() {
+                t[j][..row.len()].copy_from_slice(row);
+            }
+            t
+        });
+        Self {
+            coeffs,
+            taylor,
+            taylor16,
+        }
+    }
 }
 
 fn binomial(n: i128, r: i128) -> i128 {
@@ -57,29 +94,12 @@ impl Smoothstep {
     /// Never for k in 1…=[`MAX_K`]; other values are clamped into that range
     /// (scenario validation rejects them before they get here).
     pub fn new(k: usize) -> Self {
+        static TABLES: OnceLock<Vec<Arc<Tables>>> = OnceLock::new();
         let k = k.clamp(1, MAX_K);
-        let ints = integer_coefficients(k);
-        let coeffs: Vec<f64> = ints.iter().map(|&c| c as f64).collect();
-        let deg = ints.len() - 1;
-        let taylor: Vec<Vec<f64>> = (0..=deg)
-            .map(|j| {
-                (0..=deg - j)
-                    .map(|m| (ints[j + m] * binomial((j + m) as i128, j as i128)) as f64)
-                    .collect()
-            })
-            .collect();
-        let taylor16 = (deg < 16).then(|| {
-            let mut t = Box::new([[0.0; 16]; 16]);
-            for (j, row) in taylor.iter().enumerate() {
-                t[j][..row.len()].copy_from_slice(row);
-            }
-            t
-        });
+        let all = TABLES.get_or_init(|| (1..=MAX_K).map(|k| Arc::new(Tables::new(k))).collect());
         Self {
             k,
-            coeffs,
-            taylor,
-            taylor16,
+            tables: all[k - 1].clone(),
         }
     }
 
@@ -100,7 +120,7 @@ impl Smoothstep {
 
     /// Coefficients a₀…a_{2k+1}.
     pub fn coefficients(&self) -> &[f64] {
-        &self.coeffs
+        &self.tables.coeffs
     }
 
     /// Taylor jet at `L` points in [0, 1] at once (no clamping): `out[j][l]` is Taylor
@@ -109,7 +129,9 @@ impl Smoothstep {
     pub fn jet_lanes<const N: usize, const L: usize>(&self, tau: &[f64; L]) -> [[f64; L]; N] {
         let mut out = [[0.0; L]; N];
         for (j, o) in out.iter_mut().enumerate() {
-            let Some(p) = self.taylor.get(j) else { break };
+            let Some(p) = self.tables.taylor.get(j) else {
+                break;
+            };
             let mut acc = [p[p.len() - 1]; L];
             for &c in p[..p.len() - 1].iter().rev() {
                 for l in 0..L {
@@ -131,7 +153,7 @@ impl Smoothstep {
         if !(0.0..=1.0).contains(&tau) {
             return if n == 0 { self.value(tau) } else { 0.0 };
         }
-        let deg = self.coeffs.len() - 1;
+        let deg = self.tables.coeffs.len() - 1;
         if n > deg {
             return 0.0;
         }
@@ -142,7 +164,7 @@ impl Smoothstep {
             for j in 0..n {
                 f *= (i - j) as f64;
             }
-            acc = acc * tau + self.coeffs[i] * f;
+            acc = acc * tau + self.tables.coeffs[i] * f;
         }
         acc
     }
@@ -165,7 +187,7 @@ impl Smoothstep {
     #[inline]
     pub fn jet_unclamped<const N: usize>(&self, tau: f64) -> Jet<N> {
         let mut out = [0.0; N];
-        if let Some(t) = &self.taylor16 {
+        if let Some(t) = &self.tables.taylor16 {
             for (j, o) in out.iter_mut().enumerate().take(16) {
                 let row = &t[j];
                 let mut acc = row[15];
@@ -177,7 +199,9 @@ impl Smoothstep {
             return Jet(out);
         }
         for (j, o) in out.iter_mut().enumerate() {
-            let Some(p) = self.taylor.get(j) else { break };
+            let Some(p) = self.tables.taylor.get(j) else {
+                break;
+            };
             let mut acc = p[p.len() - 1];
             for &c in p[..p.len() - 1].iter().rev() {
                 acc = acc.mul_add(tau, c);
