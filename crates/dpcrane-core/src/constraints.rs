@@ -251,7 +251,7 @@ impl FlatProfile {
 
 const LANES: usize = 16;
 /// Chunks of LANES points per block maximum.
-const BLOCK_CHUNKS: usize = 4;
+const BLOCK_CHUNKS: usize = 64 / LANES;
 const NQ: usize = 6;
 /// Blocks whose sampled maximum is within this fraction of the global one are refined.
 const REFINE_BAND: f64 = 1e-3;
@@ -858,44 +858,60 @@ impl Grid {
                 _ => -(j.0[0] - self.l2),
             }
         };
+        // Sampled peaks: the maximum of each quantity (a branch-free max reduction), then
+        // its first grid index.
+        let ydd0 = &self.cols.ydd[0][..n];
+        let yd = &self.cols.l1[1][..n];
+        let depth = &self.cols.l1[0][..n];
+        let fmax = |it: &mut dyn Iterator<Item = f64>| {
+            it.fold(f64::NEG_INFINITY, |a, x| if x > a { x } else { a })
+        };
+        let peak = [
+            fmax(&mut ydd0.iter().copied()),
+            fmax(&mut yd.iter().map(|v| v.abs())),
+            fmax(&mut ydd0.iter().map(|v| v.abs())),
+            fmax(&mut depth.iter().map(|v| -v)),
+        ];
+        let value = |q: usize, i: usize| match q {
+            0 => ydd0[i],
+            1 => yd[i].abs(),
+            2 => ydd0[i].abs(),
+            _ => -depth[i],
+        };
         let mut best = [(f64::NEG_INFINITY, 0.0); 4];
         let mut best_i = [0usize; 4];
-        for i in 0..n {
-            let v = [
-                self.cols.ydd[0][i],
-                self.cols.l1[1][i].abs(),
-                self.cols.ydd[0][i].abs(),
-                -self.cols.l1[0][i],
-            ];
-            for q in 0..4 {
-                if v[q] > best[q].0 {
-                    best[q] = (v[q], self.taus[i]);
-                    best_i[q] = i;
-                }
-            }
+        for q in 0..4 {
+            let i = (0..n).position(|i| value(q, i) == peak[q]).unwrap_or(0);
+            best[q] = (value(q, i), self.taus[i]);
+            best_i[q] = i;
         }
         let h = 1.0 / (n.max(2) - 1) as f64;
         for q in 0..4 {
-            // Golden-section refinement on the neighbouring interval of the sampled peak.
+            // Golden-section refinement on the neighbouring interval of the sampled peak
+            // (one new evaluation per step).
             let i = best_i[q];
             let right = self.right_side[i];
+            let f = |tau: f64| quantity(&y_at(tau, right), q);
             let (mut a, mut b) = ((self.taus[i] - h).max(0.0), (self.taus[i] + h).min(1.0));
             let gr = 0.618_033_988_749_894_9;
+            let (mut m1, mut m2) = (b - gr * (b - a), a + gr * (b - a));
+            let (mut f1, mut f2) = (f(m1), f(m2));
             for _ in 0..60 {
-                let m1 = b - gr * (b - a);
-                let m2 = a + gr * (b - a);
-                let f1 = quantity(&y_at(m1, right), q);
-                let f2 = quantity(&y_at(m2, right), q);
-                if f1 > best[q].0 {
-                    best[q] = (f1, m1);
-                }
-                if f2 > best[q].0 {
-                    best[q] = (f2, m2);
+                for (fv, m) in [(f1, m1), (f2, m2)] {
+                    if fv > best[q].0 {
+                        best[q] = (fv, m);
+                    }
                 }
                 if f1 > f2 {
                     b = m2;
+                    (m2, f2) = (m1, f1);
+                    m1 = b - gr * (b - a);
+                    f1 = f(m1);
                 } else {
                     a = m1;
+                    (m1, f1) = (m2, f2);
+                    m2 = a + gr * (b - a);
+                    f2 = f(m2);
                 }
             }
         }
