@@ -249,7 +249,7 @@ impl FlatProfile {
     }
 }
 
-const LANES: usize = 16;
+const LANES: usize = 8;
 /// Chunks of LANES points per block maximum.
 const BLOCK_CHUNKS: usize = 64 / LANES;
 const NQ: usize = 6;
@@ -707,6 +707,73 @@ fn uniform_cache(n: usize, k: usize) -> Arc<[Vec<f64>; 7]> {
     v
 }
 
+/// Pass 1 of [`Grid::check`]: the six quantities at every grid point into
+/// `scratch.values`, and the maximum of each block of BLOCK_CHUNKS·LANES points into
+/// `scratch.chunk_max`. Runs the AVX-512 build of the same code where the CPU has it
+/// (elementwise IEEE operations and maxima: bit-identical results, twice the lanes per
+/// instruction), the x86-64-v3 (AVX2 + FMA) build otherwise.
+fn sampled_pass(cols: &Columns, big_g: f64, c: f64, l2: f64, padded: usize, scratch: &mut Scratch) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F (checked on the line above), the only
+            // requirement of a `target_feature` function beyond those of a safe one.
+            unsafe { sampled_pass_avx512(cols, big_g, c, l2, padded, scratch) };
+            return;
+        }
+    }
+    sampled_pass_generic(cols, big_g, c, l2, padded, scratch);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn sampled_pass_avx512(
+    cols: &Columns,
+    big_g: f64,
+    c: f64,
+    l2: f64,
+    padded: usize,
+    scratch: &mut Scratch,
+) {
+    sampled_pass_generic(cols, big_g, c, l2, padded, scratch);
+}
+
+#[inline(always)]
+fn sampled_pass_generic(
+    cols: &Columns,
+    big_g: f64,
+    c: f64,
+    l2: f64,
+    padded: usize,
+    scratch: &mut Scratch,
+) {
+    let nchunks = padded / LANES;
+    let nblocks = nchunks.div_ceil(BLOCK_CHUNKS);
+    for b in 0..nblocks {
+        let mut acc = [[0.0f64; LANES]; NQ];
+        for ch in b * BLOCK_CHUNKS..((b + 1) * BLOCK_CHUNKS).min(nchunks) {
+            let base = ch * LANES;
+            let q = cols.lane_quantities(base, big_g, c, l2);
+            for k in 0..NQ {
+                scratch.values[k * padded + base..k * padded + base + LANES].copy_from_slice(&q[k]);
+                for l in 0..LANES {
+                    acc[k][l] = if q[k][l] > acc[k][l] {
+                        q[k][l]
+                    } else {
+                        acc[k][l]
+                    };
+                }
+            }
+        }
+        for k in 0..NQ {
+            scratch.chunk_max[k * nblocks + b] =
+                acc[k]
+                    .iter()
+                    .fold(0.0f64, |a, &x| if x > a { x } else { a });
+        }
+    }
+}
+
 impl Grid {
     /// Precomputes the grid of `grid_points` uniform points in τ ∈ [0, 1] plus both sides
     /// of every hoist breakpoint.
@@ -1002,30 +1069,7 @@ impl Grid {
             scratch.chunk_max.resize(NQ * nblocks, 0.0);
             // Pass 1: every quantity at every grid point (vectorized over lanes), and the
             // maximum of each block (vertical lane maxima, one horizontal reduction).
-            for b in 0..nblocks {
-                let mut acc = [[0.0f64; LANES]; NQ];
-                for ch in b * BLOCK_CHUNKS..((b + 1) * BLOCK_CHUNKS).min(nchunks) {
-                    let base = ch * LANES;
-                    let q = cols.lane_quantities(base, big_g, self.c, self.l2);
-                    for k in 0..NQ {
-                        scratch.values[k * padded + base..k * padded + base + LANES]
-                            .copy_from_slice(&q[k]);
-                        for l in 0..LANES {
-                            acc[k][l] = if q[k][l] > acc[k][l] {
-                                q[k][l]
-                            } else {
-                                acc[k][l]
-                            };
-                        }
-                    }
-                }
-                for k in 0..NQ {
-                    scratch.chunk_max[k * nblocks + b] =
-                        acc[k]
-                            .iter()
-                            .fold(0.0f64, |a, &x| if x > a { x } else { a });
-                }
-            }
+            sampled_pass(cols, big_g, self.c, self.l2, padded, scratch);
             // Pass 2: sampled maxima (padding repeats the last point, so it changes nothing).
             let mut peaks = [0.0f64; NQ];
             let mut peak_tau = [0.0f64; NQ];
@@ -1276,6 +1320,44 @@ mod tests {
                     q[k],
                     expect[k]
                 );
+            }
+        }
+    }
+
+    /// The AVX-512 build of the sampled pass gives the generic build's values bit for
+    /// bit (skipped, with a note, on CPUs without AVX-512).
+    #[test]
+    fn avx512_pass_equals_generic_pass() {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if !std::arch::is_x86_feature_detected!("avx512f") {
+                eprintln!("no AVX-512 on this CPU: only the generic pass runs");
+                return;
+            }
+            let mut s = Scenario::paper();
+            s.obstacles = vec![crate::scenario::Obstacle {
+                left: 0.8,
+                right: 1.1,
+                top: 1.2,
+            }];
+            for scenario in [Scenario::paper(), s] {
+                let g = Grid::new(crate::plan::flat_profile_polynomial(&scenario), &scenario);
+                let padded = g.taus.len();
+                let nblocks = (padded / LANES).div_ceil(BLOCK_CHUNKS);
+                let fresh = || Scratch {
+                    values: vec![0.0; NQ * padded],
+                    chunk_max: vec![0.0; NQ * nblocks],
+                };
+                for t in [3.0, 8.888931274414063, 9.4, 20.0] {
+                    let big_g = g.g * t * t;
+                    let (mut a, mut b) = (fresh(), fresh());
+                    sampled_pass_generic(&g.cols, big_g, g.c, g.l2, padded, &mut a);
+                    // SAFETY: AVX-512F is available (checked above).
+                    unsafe { sampled_pass_avx512(&g.cols, big_g, g.c, g.l2, padded, &mut b) };
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&a.values), bits(&b.values), "T = {t}");
+                    assert_eq!(bits(&a.chunk_max), bits(&b.chunk_max), "T = {t}");
+                }
             }
         }
     }
