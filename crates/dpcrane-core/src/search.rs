@@ -4,7 +4,10 @@
 //! `hi` feasible, and stop when `hi − lo ≤ δ`, returning `hi`. `upper` is checked first;
 //! when it is infeasible the search fails with a typed error instead of returning it.
 //!
-//! * [`SearchAlgorithm::Bisection`]: T = (T1 + T2)/2 each step (the paper's).
+//! * [`SearchAlgorithm::Bisection`]: T = (T1 + T2)/2 each step (the paper's), run as
+//!   [`bisection_verified`]: the midpoints are decided by exact probes at known peak
+//!   locations and only the final `hi` (plus any step found wrong) gets a dense check —
+//!   the same T* as a dense check at every midpoint, with ~2.6 instead of 19 dense checks.
 //! * [`SearchAlgorithm::Itp`]: the ITP method (Oliveira & Takahashi 2020) on the peak
 //!   usage minus one: regula-falsi steps truncated and projected into a shrinking interval
 //!   around the midpoint, so it never needs more checks than bisection and usually needs
