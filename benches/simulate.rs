@@ -1,5 +1,7 @@
-//! A 15 s closed-loop RK4 simulation of the paper plan at dt = 1 ms (15,000 steps, plus
-//! the reference table at every half step), metrics only and with every step recorded.
+//! A 15 s closed-loop RK4 simulation of the paper plan at dt = 1 ms (15,000 steps of four
+//! stages; the references at every half step come from the flatness maps while the plan
+//! runs, 8.9 s, and are the rest state after it), metrics only and with every step
+//! recorded.
 //!
 //! `cargo bench --bench simulate`; `DPCRANE_BENCH_QUICK=1` selects the short CI profile.
 

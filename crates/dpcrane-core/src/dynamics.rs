@@ -13,8 +13,31 @@
 //! Rows 1–4 are eqs (1)–(4); M(q) is the symmetric positive-definite Euler–Lagrange mass
 //! matrix of the kinetic energy ½ m ẋ² + ½ m1 |ṗ_hook|² + ½ m2 |ṗ_payload|² with potential
 //! −m1 g y1 − m2 g y2, which [`energy`] evaluates (conserved when fx = fl = 0).
+//!
+//! **Solving for q̈ in closed form.** Order the unknowns as (ẍ, θ̈2 | l̈1, θ̈1). Because
+//! M[1][2] = 0, the (l1, θ1) block D = diag(m12, m12 l1²) is diagonal, and its Schur
+//! complement S = A − B D⁻¹ Bᵀ on the (x, θ2) block is, with s1² + c1² = 1,
+//! sδ² + cδ² = 1 and s1 sδ + c1 cδ = c2,
+//!
+//! ```text
+//! S = diag(m,  m1 m2 l2² / m12)        (constant: no trigonometry, no q dependence)
+//! ```
+//!
+//! and the reduced right-hand sides collapse the same way (the velocity terms cancel), so
+//!
+//! ```text
+//! ẍ  = (fx − fl sθ1) / m                 (the trolley's own Newton equation)
+//! θ̈2 = −fl sδ / (m1 l2)                 (the payload swing relative to the hook)
+//! l̈1 = l1 θ̇1² + ρ θ̇2² cδ + g cθ1 + fl / m12 − sθ1 ẍ − ρ sδ θ̈2        ρ = m2 l2 / m12
+//! θ̈1 = (−2 l̇1 θ̇1 − ρ θ̇2² sδ − g sθ1 − cθ1 ẍ − ρ cδ θ̈2) / l1
+//! ```
+//!
+//! (back substitution through the diagonal D). This is the exact inverse of M(q) applied
+//! to f; [`Solver`] evaluates it with one division (by l1, off the critical path) and
+//! short chains from the forces to q̈; the unit tests check it against nalgebra's LU
+//! solve and the Euler–Lagrange equations.
 
-use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
+use nalgebra::{Matrix4, Vector4};
 
 use crate::scenario::Crane;
 
@@ -45,56 +68,114 @@ impl From<&Crane> for Params {
     }
 }
 
-/// sin and cos; exact to rounding, with a short polynomial for the small swing angles of a
-/// crane (|θ| ≤ 0.2 rad: the truncation error θ¹⁵/15! < 1e-23) and libm beyond.
+/// sin and cos; exact to rounding, with short polynomials for the small swing angles of a
+/// crane and libm beyond: for |θ| ≤ 0.05 rad (2.9°) the series to θ⁹ and θ⁸ (truncation
+/// below 3e-20 relative), for |θ| ≤ 0.2 rad to θ¹³ and θ¹⁴ (below 1e-23). The polynomials
+/// in θ² are evaluated by Horner's rule with fused multiply-adds (one rounding per term).
 #[inline(always)]
 pub fn sin_cos(t: f64) -> (f64, f64) {
-    if t.abs() <= 0.2 {
+    let a = t.abs();
+    if a <= 0.05 {
+        sin_cos_small(t)
+    } else if a <= 0.2 {
         let t2 = t * t;
-        let s = t
-            * (1.0
-                + t2 * (-1.0 / 6.0
-                    + t2 * (1.0 / 120.0
-                        + t2 * (-1.0 / 5040.0
-                            + t2 * (1.0 / 362880.0
-                                + t2 * (-1.0 / 39916800.0 + t2 * (1.0 / 6227020800.0)))))));
-        let c = 1.0
-            + t2 * (-0.5
-                + t2 * (1.0 / 24.0
-                    + t2 * (-1.0 / 720.0
-                        + t2 * (1.0 / 40320.0
-                            + t2 * (-1.0 / 3628800.0
-                                + t2 * (1.0 / 479001600.0 + t2 * (-1.0 / 87178291200.0)))))));
-        (s, c)
+        let s = t2.mul_add(1.0 / 6227020800.0, -1.0 / 39916800.0);
+        let s = s.mul_add(t2, 1.0 / 362880.0);
+        let s = s.mul_add(t2, -1.0 / 5040.0);
+        let s = s.mul_add(t2, 1.0 / 120.0);
+        let s = s.mul_add(t2, -1.0 / 6.0);
+        let s = s.mul_add(t2, 1.0);
+        let c = t2.mul_add(-1.0 / 87178291200.0, 1.0 / 479001600.0);
+        let c = c.mul_add(t2, -1.0 / 3628800.0);
+        let c = c.mul_add(t2, 1.0 / 40320.0);
+        let c = c.mul_add(t2, -1.0 / 720.0);
+        let c = c.mul_add(t2, 1.0 / 24.0);
+        let c = c.mul_add(t2, -0.5);
+        let c = c.mul_add(t2, 1.0);
+        (t * s, c)
     } else {
         t.sin_cos()
     }
 }
 
-/// Trigonometric terms shared by the equations.
-#[derive(Clone, Copy)]
-struct Trig {
-    s1: f64,
-    c1: f64,
-    s2: f64,
-    c2: f64,
-    sd: f64,
-    cd: f64,
+/// The first tier of [`sin_cos`] (|t| ≤ 0.05), branch-free.
+#[inline(always)]
+fn sin_cos_small(t: f64) -> (f64, f64) {
+    let t2 = t * t;
+    let s = t2.mul_add(1.0 / 362880.0, -1.0 / 5040.0);
+    let s = s.mul_add(t2, 1.0 / 120.0);
+    let s = s.mul_add(t2, -1.0 / 6.0);
+    let s = s.mul_add(t2, 1.0);
+    let c = t2.mul_add(1.0 / 40320.0, -1.0 / 720.0);
+    let c = c.mul_add(t2, 1.0 / 24.0);
+    let c = c.mul_add(t2, -0.5);
+    let c = c.mul_add(t2, 1.0);
+    (t * s, c)
+}
+
+/// Trigonometric terms shared by the equations: sin and cos of θ1, θ2 and δ = θ1 − θ2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Trig {
+    pub(crate) s1: f64,
+    pub(crate) c1: f64,
+    pub(crate) s2: f64,
+    pub(crate) c2: f64,
+    pub(crate) sd: f64,
+    pub(crate) cd: f64,
 }
 
 #[inline(always)]
-fn trig(th1: f64, th2: f64) -> Trig {
+pub(crate) fn trig(th1: f64, th2: f64) -> Trig {
+    if th1.abs() <= 0.05 && th2.abs() <= 0.05 {
+        // The first tier of `sin_cos` for both angles on two vector lanes (the same
+        // operations, so the same values, in half the instructions).
+        let t = [th1, th2];
+        let mut s = [0.0; 2];
+        let mut c = [0.0; 2];
+        for l in 0..2 {
+            (s[l], c[l]) = sin_cos_small(t[l]);
+        }
+        return Trig::of(s[0], c[0], s[1], c[1]);
+    }
     let (s1, c1) = sin_cos(th1);
     let (s2, c2) = sin_cos(th2);
-    // sin(θ1−θ2), cos(θ1−θ2) by the difference identities: no further trig calls.
-    Trig {
-        s1,
-        c1,
-        s2,
-        c2,
-        sd: s1 * c2 - c1 * s2,
-        cd: c1 * c2 + s1 * s2,
+    Trig::of(s1, c1, s2, c2)
+}
+
+impl Trig {
+    /// With sin(θ1−θ2), cos(θ1−θ2) by the difference identities (no further trig calls).
+    #[inline(always)]
+    fn of(s1: f64, c1: f64, s2: f64, c2: f64) -> Self {
+        Self {
+            s1,
+            c1,
+            s2,
+            c2,
+            sd: s1.mul_add(c2, -(c1 * s2)),
+            cd: c1.mul_add(c2, s1 * s2),
+        }
     }
+}
+
+/// [`trig`] at `L` pairs of angles at once (lane l: the same values as `trig(th1[l],
+/// th2[l])`, bit for bit): branch-free polynomial lanes when every angle is within the
+/// first tier of [`sin_cos`], lane by lane otherwise.
+#[inline(always)]
+pub(crate) fn trig_lanes<const L: usize>(th1: &[f64; L], th2: &[f64; L]) -> [Trig; L] {
+    let small = th1.iter().chain(th2).all(|t| t.abs() <= 0.05);
+    let mut out = [Trig::of(0.0, 1.0, 0.0, 1.0); L];
+    if small {
+        for l in 0..L {
+            let (s1, c1) = sin_cos_small(th1[l]);
+            let (s2, c2) = sin_cos_small(th2[l]);
+            out[l] = Trig::of(s1, c1, s2, c2);
+        }
+    } else {
+        for l in 0..L {
+            out[l] = trig(th1[l], th2[l]);
+        }
+    }
+    out
 }
 
 /// Mass matrix M(q) and the right-hand side without the forces (f(q, q̇, 0, 0)).
@@ -133,8 +214,175 @@ pub fn mass_matrix_and_bias(
     (mm, b)
 }
 
-/// q̈ from M(q) q̈ = f(q, q̇, fx, fl), solved with nalgebra's closed-form 4×4 inverse
-/// (M is symmetric positive definite while l1 > 0). `None` if M is not.
+/// Constants of the closed-form solve of M(q) q̈ = f (module docs), computed once per
+/// parameter set so that a stage of the integrator only multiplies and adds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Solver {
+    g: f64,
+    l2: f64,
+    m12: f64,
+    /// m + m1 + m2.
+    mt: f64,
+    /// m2 l2.
+    ml: f64,
+    /// 1 / m.
+    inv_m: f64,
+    /// 1 / (m1 + m2).
+    inv_m12: f64,
+    /// ρ = m2 l2 / (m1 + m2).
+    rho: f64,
+    /// −1 / (m1 l2): θ̈2 = −fl sδ / (m1 l2).
+    k2: f64,
+}
+
+impl Solver {
+    #[inline]
+    pub(crate) fn new(p: &Params) -> Self {
+        let m12 = p.m1 + p.m2;
+        let ml = p.m2 * p.l2;
+        Self {
+            g: p.g,
+            l2: p.l2,
+            m12,
+            mt: p.m + m12,
+            ml,
+            inv_m: 1.0 / p.m,
+            inv_m12: 1.0 / m12,
+            rho: ml / m12,
+            k2: -1.0 / (p.m1 * p.l2),
+        }
+    }
+
+    /// q̈ of the free crane under (fx, fl) at rope length l1 and velocities (l̇1, θ̇1, θ̇2)
+    /// (ẋ and x do not enter), with the angles' trigonometry `t`. No checks: l1 ≤ 0 gives
+    /// garbage, non-finite inputs give non-finite output.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(crate) fn accelerations(
+        &self,
+        t: &Trig,
+        l1: f64,
+        l1d: f64,
+        w1: f64,
+        w2: f64,
+        fx: f64,
+        fl: f64,
+    ) -> [f64; 4] {
+        let Trig {
+            s1,
+            c1,
+            s2: _,
+            c2: _,
+            sd,
+            cd,
+        } = *t;
+        let rw2 = self.rho * (w2 * w2);
+        // Velocity and gravity terms of rows 2 and 3 after elimination (D⁻¹ f).
+        let b1 = l1.mul_add(w1 * w1, rw2.mul_add(cd, self.g * c1));
+        let b2 = (-2.0 * l1d).mul_add(w1, (-rw2).mul_add(sd, -self.g * s1));
+        let inv_l1 = 1.0 / l1;
+        // The Schur-complement unknowns.
+        let xdd = (-fl).mul_add(s1, fx) * self.inv_m;
+        let th2dd = fl * (sd * self.k2);
+        // Back substitution through D = diag(m12, m12 l1²).
+        let l1dd = (-s1).mul_add(
+            xdd,
+            (-self.rho * sd).mul_add(th2dd, fl.mul_add(self.inv_m12, b1)),
+        );
+        let th1dd = (-c1).mul_add(xdd, (-self.rho * cd).mul_add(th2dd, b2)) * inv_l1;
+        [xdd, l1dd, th1dd, th2dd]
+    }
+
+    /// θ̈1, θ̈2 from rows 3–4 when ẍ and l̈1 are prescribed, by elimination on the 2×2 swing
+    /// block (the same as its Cholesky solve), with a flag that the block is positive
+    /// definite (m12 l1² > 0 and its Schur complement l2 − ρ cδ² > 0).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(crate) fn swing_accelerations(
+        &self,
+        t: &Trig,
+        l1: f64,
+        l1d: f64,
+        w1: f64,
+        w2: f64,
+        xdd: f64,
+        l1dd: f64,
+    ) -> ([f64; 2], bool) {
+        let Trig { s1, c1, sd, cd, .. } = *t;
+        let rw2 = self.rho * (w2 * w2);
+        // Row 3 / (m12 l1): l1 θ̈1 + ρ cδ θ̈2 = a;  row 4 / (m2 l2) − cδ · that: the θ̈1 terms
+        // cancel and the rest collapses to sδ (…) by the same identities as above.
+        let a = (-c1).mul_add(
+            xdd,
+            (-2.0 * l1d).mul_add(w1, (-rw2).mul_add(sd, -self.g * s1)),
+        );
+        let e = l1.mul_add(
+            w1 * w1,
+            rw2.mul_add(cd, self.g.mul_add(c1, (-s1).mul_add(xdd, -l1dd))),
+        );
+        let den = (-self.rho * cd).mul_add(cd, self.l2);
+        let ok = self.m12 * l1 * l1 > 0.0 && den > 0.0;
+        let th2dd = sd * e / den;
+        let th1dd = (-self.rho * cd).mul_add(th2dd, a) / l1;
+        ([th1dd, th2dd], ok)
+    }
+
+    /// (fx, fl): rows 1–2 of M q̈ − f(q, q̇, 0, 0), the inverse dynamics of the actuated
+    /// coordinates.
+    #[inline(always)]
+    pub(crate) fn actuator_forces(
+        &self,
+        t: &Trig,
+        l1: f64,
+        qd: &[f64; 4],
+        qdd: &[f64; 4],
+    ) -> (f64, f64) {
+        let Trig {
+            s1,
+            c1,
+            s2,
+            c2,
+            sd,
+            cd,
+        } = *t;
+        let [_, l1d, w1, w2] = *qd;
+        let [xdd, l1dd, th1dd, th2dd] = *qdd;
+        let m12 = self.m12;
+        let ml = self.ml;
+        let w1s = w1 * w1;
+        let w2s = w2 * w2;
+        let b0 = -m12 * (2.0 * l1d * w1 * c1 - l1 * w1s * s1) + ml * w2s * s2;
+        let b1 = m12 * l1 * w1s + ml * w2s * cd + m12 * self.g * c1;
+        let fx = self.mt * xdd + m12 * s1 * l1dd + m12 * l1 * c1 * th1dd + ml * c2 * th2dd - b0;
+        let fl = m12 * s1 * xdd + m12 * l1dd + ml * sd * th2dd - b1;
+        (fx, fl)
+    }
+}
+
+impl Solver {
+    /// [`Solver::actuator_forces`] at `L` states at once (lane by lane the same values),
+    /// coordinates, velocities and accelerations given lane-major (`q[i][l]`).
+    #[inline(never)]
+    pub(crate) fn actuator_forces_lanes<const L: usize>(
+        &self,
+        q: &[[f64; L]; 4],
+        qd: &[[f64; L]; 4],
+        qdd: &[[f64; L]; 4],
+    ) -> [[f64; L]; 2] {
+        let tr = trig_lanes(&q[2], &q[3]);
+        let mut f = [[0.0; L]; 2];
+        for l in 0..L {
+            let v = [qd[0][l], qd[1][l], qd[2][l], qd[3][l]];
+            let a = [qdd[0][l], qdd[1][l], qdd[2][l], qdd[3][l]];
+            (f[0][l], f[1][l]) = self.actuator_forces(&tr[l], q[1][l], &v, &a);
+        }
+        f
+    }
+}
+
+/// q̈ from M(q) q̈ = f(q, q̇, fx, fl) by the closed form of the module docs (exact inverse
+/// of M, which is symmetric positive definite while l1 > 0). `None` if l1 ≤ 0 (or NaN) or
+/// the solution is not finite.
 #[inline(always)]
 pub fn accelerations(
     p: &Params,
@@ -143,22 +391,16 @@ pub fn accelerations(
     fx: f64,
     fl: f64,
 ) -> Option<[f64; 4]> {
-    let (mm, mut b) = mass_matrix_and_bias(p, q, qd);
-    b[0] += fx;
-    b[1] += fl;
     if q[1].is_nan() || q[1] <= 0.0 {
         return None;
     }
-    // M is SPD while l1 > 0. nalgebra's closed-form 4×4 inverse (cofactors, one division)
-    // has a much shorter dependency chain than a factorization, which is what bounds a
-    // sequential RK4 stage; a singular M shows up as None or a non-finite solution.
-    let inv = mm.try_inverse()?;
-    let x = inv * b;
-    let a = [x[0], x[1], x[2], x[3]];
+    let t = trig(q[2], q[3]);
+    let a = Solver::new(p).accelerations(&t, q[1], qd[1], qd[2], qd[3], fx, fl);
     a.iter().all(|v| v.is_finite()).then_some(a)
 }
 
-/// θ̈1, θ̈2 from eqs (3)–(4) when ẍ and l̈1 are prescribed (kinematic trolley and hoist).
+/// θ̈1, θ̈2 from eqs (3)–(4) when ẍ and l̈1 are prescribed (kinematic trolley and hoist);
+/// `None` if the swing block of M is not positive definite (l1 = 0).
 #[inline(always)]
 pub fn swing_accelerations(
     p: &Params,
@@ -167,25 +409,17 @@ pub fn swing_accelerations(
     xdd: f64,
     l1dd: f64,
 ) -> Option<[f64; 2]> {
-    let (mm, b) = mass_matrix_and_bias(p, q, qd);
-    let a = Matrix2::new(mm[(2, 2)], mm[(2, 3)], mm[(3, 2)], mm[(3, 3)]);
-    let r = Vector2::new(
-        b[2] - mm[(2, 0)] * xdd - mm[(2, 1)] * l1dd,
-        b[3] - mm[(3, 0)] * xdd - mm[(3, 1)] * l1dd,
-    );
-    let ch = a.cholesky()?;
-    let s = ch.solve(&r);
-    Some([s[0], s[1]])
+    let t = trig(q[2], q[3]);
+    let (a, ok) = Solver::new(p).swing_accelerations(&t, q[1], qd[1], qd[2], qd[3], xdd, l1dd);
+    ok.then_some(a)
 }
 
 /// (fx, fl) of eqs (1)–(2) that produce q̈ at (q, q̇): the inverse dynamics of the
 /// actuated rows.
 #[inline(always)]
 pub fn actuator_forces(p: &Params, q: &[f64; 4], qd: &[f64; 4], qdd: &[f64; 4]) -> (f64, f64) {
-    let (mm, b) = mass_matrix_and_bias(p, q, qd);
-    let a = Vector4::new(qdd[0], qdd[1], qdd[2], qdd[3]);
-    let lhs = mm * a;
-    (lhs[0] - b[0], lhs[1] - b[1])
+    let t = trig(q[2], q[3]);
+    Solver::new(p).actuator_forces(&t, q[1], qd, qdd)
 }
 
 /// Residuals of eqs (3)–(4) (should vanish along a motion of the free swing).
@@ -199,8 +433,14 @@ pub fn swing_residuals(p: &Params, q: &[f64; 4], qd: &[f64; 4], qdd: &[f64; 4]) 
 /// Hook and payload positions (x1, y1), (x2, y2), y downward, eqs (7)–(9).
 #[inline(always)]
 pub fn positions(p: &Params, q: &[f64; 4]) -> [f64; 4] {
-    let [x, l1, th1, th2] = *q;
-    let Trig { s1, c1, s2, c2, .. } = trig(th1, th2);
+    positions_trig(p, q, &trig(q[2], q[3]))
+}
+
+/// [`positions`] with the angles' trigonometry already at hand.
+#[inline(always)]
+pub(crate) fn positions_trig(p: &Params, q: &[f64; 4], t: &Trig) -> [f64; 4] {
+    let [x, l1, _, _] = *q;
+    let Trig { s1, c1, s2, c2, .. } = *t;
     let x1 = x + l1 * s1;
     let y1 = l1 * c1;
     [x1, y1, x1 + p.l2 * s2, y1 + p.l2 * c2]
@@ -247,6 +487,7 @@ mod tests {
 
     #[test]
     fn fast_sin_cos_is_exact() {
+        // Both polynomial tiers (|t| ≤ 0.05, ≤ 0.2) and the libm branch beyond.
         for i in -400..=400 {
             let t = i as f64 * 0.0006;
             let (s, c) = sin_cos(t);
@@ -256,6 +497,199 @@ mod tests {
             );
             assert!((c - t.cos()).abs() <= 2.0 * f64::EPSILON, "t={t}");
         }
+    }
+
+    #[test]
+    fn fast_sin_cos_is_exact_on_a_dense_grid_and_at_the_tier_edges() {
+        let check = |t: f64| {
+            let (s, c) = sin_cos(t);
+            assert!(
+                (s - t.sin()).abs() <= 2.0 * f64::EPSILON * t.abs().max(1e-300),
+                "sin t={t:e}: {s:e} vs {:e}",
+                t.sin()
+            );
+            assert!(
+                (c - t.cos()).abs() <= 2.0 * f64::EPSILON,
+                "cos t={t:e}: {c:e} vs {:e}",
+                t.cos()
+            );
+        };
+        for i in -250_000..=250_000 {
+            check(i as f64 * 1e-6);
+        }
+        for edge in [0.05f64, 0.2] {
+            let mut t = edge;
+            for _ in 0..64 {
+                check(t);
+                check(-t);
+                t = f64::from_bits(t.to_bits() - 1);
+            }
+            let mut t = edge;
+            for _ in 0..64 {
+                t = f64::from_bits(t.to_bits() + 1);
+                check(t);
+                check(-t);
+            }
+        }
+        for t in [0.0, -0.0, 1e-300, 5e-324, 1e-8, 0.7, -1.3, 3.0] {
+            check(t);
+        }
+    }
+
+    /// Deterministic xorshift64* uniform numbers in [lo, hi).
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self, lo: f64, hi: f64) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            let u = (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
+            lo + (hi - lo) * u
+        }
+    }
+
+    /// Max-norm relative error of `a` against `b`.
+    fn rel_err(a: &[f64], b: &[f64]) -> f64 {
+        let num = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        let den = b.iter().map(|y| y.abs()).fold(0.0, f64::max);
+        num / den
+    }
+
+    #[test]
+    fn closed_form_solve_matches_nalgebra_lu_and_inverse() {
+        // Random crane parameters and configurations (swing angles up to ±0.6 rad, so both
+        // branches of `sin_cos` are exercised), velocities and forces: the closed form of
+        // M(q) q̈ = f must agree with nalgebra's LU solve and closed-form inverse of the
+        // assembled M, which must be SPD (Cholesky succeeds), to 1e-12 relative.
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let (mut worst_lu, mut worst_inv, mut worst_swing, mut worst_f) =
+            (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for _ in 0..20_000 {
+            let p = Params {
+                m: rng.next(1.0, 50.0),
+                m1: rng.next(0.5, 20.0),
+                m2: rng.next(0.1, 20.0),
+                l2: rng.next(0.1, 1.0),
+                g: rng.next(9.7, 9.9),
+            };
+            let q = [
+                rng.next(-1.0, 3.0),
+                rng.next(0.2, 5.0),
+                rng.next(-0.6, 0.6),
+                rng.next(-0.6, 0.6),
+            ];
+            let qd = [
+                rng.next(-1.0, 1.0),
+                rng.next(-1.0, 1.0),
+                rng.next(-0.5, 0.5),
+                rng.next(-0.5, 0.5),
+            ];
+            let fx = rng.next(-20.0, 20.0);
+            let fl = rng.next(-400.0, 0.0);
+            let (mm, mut b) = mass_matrix_and_bias(&p, &q, &qd);
+            b[0] += fx;
+            b[1] += fl;
+            assert!(mm.cholesky().is_some(), "M must be SPD at {q:?}");
+            let lu = mm.lu().solve(&b).unwrap();
+            let inv = mm.try_inverse().unwrap() * b;
+            let a = accelerations(&p, &q, &qd, fx, fl).unwrap();
+            worst_lu = worst_lu.max(rel_err(&a, lu.as_slice()));
+            worst_inv = worst_inv.max(rel_err(&a, inv.as_slice()));
+            // The prescribed-input solve against the Cholesky solve of the swing block.
+            let (xdd, l1dd) = (rng.next(-1.0, 1.0), rng.next(-1.0, 1.0));
+            let blk = nalgebra::Matrix2::new(mm[(2, 2)], mm[(2, 3)], mm[(3, 2)], mm[(3, 3)]);
+            let r = nalgebra::Vector2::new(
+                b[2] - mm[(2, 0)] * xdd - mm[(2, 1)] * l1dd,
+                b[3] - mm[(3, 0)] * xdd - mm[(3, 1)] * l1dd,
+            );
+            let chol = blk.cholesky().unwrap().solve(&r);
+            let sw = swing_accelerations(&p, &q, &qd, xdd, l1dd).unwrap();
+            worst_swing = worst_swing.max(rel_err(&sw, chol.as_slice()));
+            // Inverse dynamics: rows 1–2 of M q̈ − f against the assembled product.
+            let (gx, gl) = actuator_forces(&p, &q, &qd, &a);
+            let lhs = mm * Vector4::new(a[0], a[1], a[2], a[3]);
+            let (b0, b1) = (b[0] - fx, b[1] - fl);
+            worst_f = worst_f.max(rel_err(&[gx, gl], &[lhs[0] - b0, lhs[1] - b1]));
+            assert!(
+                rel_err(&[gx, gl], &[fx, fl]) < 1e-12,
+                "{gx} {gl} vs {fx} {fl}"
+            );
+        }
+        println!("worst relative error: LU {worst_lu:.2e}, inverse {worst_inv:.2e}, swing {worst_swing:.2e}, forces {worst_f:.2e}");
+        assert!(worst_lu < 1e-12, "LU {worst_lu}");
+        assert!(worst_inv < 1e-12, "inverse {worst_inv}");
+        assert!(worst_swing < 1e-12, "swing {worst_swing}");
+        assert!(worst_f < 1e-12, "forces {worst_f}");
+    }
+
+    #[test]
+    fn lane_trigonometry_and_forces_are_the_scalar_ones_bit_for_bit() {
+        let p = Params {
+            m: 20.0,
+            m1: 5.0,
+            m2: 1.0,
+            l2: 0.4,
+            g: 9.8,
+        };
+        let solver = Solver::new(&p);
+        let mut rng = Rng(0x1234_5678_9abc_def1);
+        for i in 0..4000 {
+            // Both angles in the first tier, one beyond it, both in the second, libm.
+            let r = [0.05, 0.06, 0.2, 2.0][i % 4];
+            let th1: [f64; 8] = std::array::from_fn(|_| rng.next(-r, r));
+            let th2: [f64; 8] = std::array::from_fn(|_| rng.next(-0.05, 0.05));
+            let lanes = trig_lanes(&th1, &th2);
+            for l in 0..8 {
+                let t = trig(th1[l], th2[l]);
+                let (s1, c1) = sin_cos(th1[l]);
+                let (s2, c2) = sin_cos(th2[l]);
+                let want = Trig::of(s1, c1, s2, c2);
+                assert_eq!(t, want, "{} {}", th1[l], th2[l]);
+                assert_eq!(lanes[l], want);
+            }
+            let q = [
+                [0.3; 8],
+                std::array::from_fn(|_| rng.next(0.4, 2.6)),
+                th1,
+                th2,
+            ];
+            let qd: [[f64; 8]; 4] =
+                std::array::from_fn(|_| std::array::from_fn(|_| rng.next(-1.0, 1.0)));
+            let qdd: [[f64; 8]; 4] =
+                std::array::from_fn(|_| std::array::from_fn(|_| rng.next(-1.0, 1.0)));
+            let f = solver.actuator_forces_lanes(&q, &qd, &qdd);
+            for l in 0..8 {
+                let col = |a: &[[f64; 8]; 4]| [a[0][l], a[1][l], a[2][l], a[3][l]];
+                let (fx, fl) = actuator_forces(&p, &col(&q), &col(&qd), &col(&qdd));
+                assert_eq!(
+                    (f[0][l].to_bits(), f[1][l].to_bits()),
+                    (fx.to_bits(), fl.to_bits())
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn singular_or_non_finite_configurations_give_none() {
+        let p = Params {
+            m: 20.0,
+            m1: 5.0,
+            m2: 1.0,
+            l2: 0.4,
+            g: 9.8,
+        };
+        let qd = [0.1, 0.0, 0.0, 0.2];
+        for l1 in [0.0, -0.5, f64::NAN] {
+            assert!(accelerations(&p, &[0.0, l1, 0.01, 0.0], &qd, 1.0, -60.0).is_none());
+        }
+        assert!(swing_accelerations(&p, &[0.0, 0.0, 0.01, 0.0], &qd, 0.0, 0.0).is_none());
+        assert!(accelerations(&p, &[0.0, 2.0, f64::NAN, 0.0], &qd, 1.0, -60.0).is_none());
+        assert!(accelerations(&p, &[0.0, 2.0, 0.01, 0.0], &qd, f64::INFINITY, -60.0).is_none());
+        assert!(accelerations(&p, &[0.0, 2.0, 0.01, 0.0], &qd, 1.0, -60.0).is_some());
     }
 
     #[test]

@@ -142,112 +142,39 @@ impl Plan {
 
     /// References at t_k = k·`step`, k = 0…`count`−1: the same values as
     /// [`Plan::reference`] (to rounding), computed eight times at once on vector lanes.
-    /// This is the simulator's reference table.
+    /// The simulator streams the same values through a small buffer instead of
+    /// tabulating them.
     pub fn reference_table(&self, step: f64, count: usize) -> Vec<Reference> {
-        const L: usize = 8;
-        let tt = self.transport_time;
-        let hold = self.reference(tt * 2.0);
-        let p = &self.params;
-        let c = p.m1 * p.l2 / (p.m1 + p.m2);
+        const N: usize = 64;
+        let lanes = self.reference_lanes();
+        let mut block = ReferenceBlock::<N>::new();
         let mut out = Vec::with_capacity(count);
-        let mut k = 0;
-        while k < count {
-            let t0 = k as f64 * step;
-            if t0 >= tt {
-                out.push(hold);
-                k += 1;
-                continue;
-            }
-            if k + L > count || (k + L - 1) as f64 * step >= tt {
-                out.push(self.reference(t0));
-                k += 1;
-                continue;
-            }
-            let mut tau = [0.0; L];
-            for l in 0..L {
-                tau[l] = (k + l) as f64 * step / tt;
-            }
-            let mut x = match &self.profile.x2 {
-                X2Profile::Polynomial {
-                    start,
-                    distance,
-                    basis,
-                } => {
-                    let mut j = basis.jet_lanes::<7, L>(&tau);
-                    for row in j.iter_mut() {
-                        for v in row.iter_mut() {
-                            *v *= distance;
-                        }
-                    }
-                    for v in j[0].iter_mut() {
-                        *v += start;
-                    }
-                    j
-                }
-                #[allow(unreachable_patterns)]
-                other => {
-                    let mut j = [[0.0; L]; 7];
-                    for l in 0..L {
-                        let jx = other.jet::<7>(tau[l]);
-                        for n in 0..7 {
-                            j[n][l] = jx.0[n];
-                        }
-                    }
-                    j
-                }
-            };
-            let mut y = self.profile.y2.jets_lanes::<L>(&tau, &[true; L]);
-            // Normalized time to time: Taylor coefficient n divided by Tⁿ.
-            let mut scale = 1.0;
-            for n in 0..7 {
-                for l in 0..L {
-                    x[n][l] *= scale;
-                    y[n][l] *= scale;
-                }
-                scale /= tt;
-            }
-            let mut xdd = [[0.0; L]; 5];
-            let mut ydd = [[0.0; L]; 5];
-            for n in 0..5 {
-                let f = ((n + 1) * (n + 2)) as f64;
-                for l in 0..L {
-                    xdd[n][l] = f * x[n + 2][l];
-                    ydd[n][l] = f * y[n + 2][l];
-                }
-            }
-            let mut l1 = [[0.0; L]; 3];
-            for l in 0..L {
-                l1[0][l] = y[0][l] - p.l2;
-                l1[1][l] = y[1][l];
-                l1[2][l] = y[2][l];
-            }
-            let [t20, t21, t22, t10, t11, t12, v1, v2] = crate::constraints::lane_maps(
-                [&xdd[0], &xdd[1], &xdd[2], &xdd[3], &xdd[4]],
-                [&ydd[0], &ydd[1], &ydd[2], &ydd[3], &ydd[4]],
-                [&x[1], &x[2]],
-                [&l1[0], &l1[1], &l1[2]],
-                p.g,
-                c,
-                p.l2,
-            );
-            for l in 0..L {
-                let xr = x[0][l] - l1[0][l] * t10[l] - p.l2 * t20[l];
-                let q = [xr, l1[0][l], t10[l], t20[l]];
-                let qd = [v1[l], l1[1][l], t11[l], t21[l]];
-                let qdd = [2.0 * v2[l], 2.0 * l1[2][l], 2.0 * t12[l], 2.0 * t22[l]];
-                let (fx, fl) = crate::dynamics::actuator_forces(p, &q, &qd, &qdd);
-                out.push(Reference {
-                    x: [q[0], qd[0], qdd[0]],
-                    l1: [q[1], qd[1], qdd[1]],
-                    theta1: [q[2], qd[2]],
-                    theta2: [q[3], qd[3]],
-                    force: [fx, fl],
-                    payload: [x[0][l], y[0][l]],
-                });
-            }
-            k += L;
+        let mut k0 = 0;
+        while k0 < count {
+            lanes.fill(step, count, k0, &mut block, 0, true);
+            out.extend((0..N.min(count - k0)).map(|i| block.get(i)));
+            k0 += N;
         }
         out
+    }
+
+    /// The lane kernels of [`Plan::reference_table`], set up once (Taylor tables of x2, the
+    /// rest state, the inverse-dynamics constants) for repeated [`ReferenceLanes::fill`]s.
+    pub(crate) fn reference_lanes(&self) -> ReferenceLanes<'_> {
+        let x2 = match &self.profile.x2 {
+            X2Profile::Polynomial {
+                start,
+                distance,
+                basis,
+            } => X2Lanes::new(basis, *start, *distance),
+            _ => None,
+        };
+        ReferenceLanes {
+            plan: self,
+            x2,
+            solver: crate::dynamics::Solver::new(&self.params),
+            hold: self.reference(self.transport_time * 2.0),
+        }
     }
 
     /// One row of [`SAMPLE_COLUMNS`] at time t (SI units, angles in degrees).
@@ -319,6 +246,344 @@ impl Plan {
             infeasible_below: self.infeasible_below,
         }
     }
+}
+
+/// Lanes per batch of [`ReferenceLanes::fill`].
+const LANES: usize = 8;
+
+/// Taylor-coefficient tables `t[j][m] = a_{j+m} C(j+m, j)` (j < 7) of the smoothstep with
+/// k vanishing derivatives (exact integer products, as in [`Smoothstep`]); `None` above
+/// degree 15.
+fn taylor_tables(k: usize) -> Option<[[f64; 16]; 7]> {
+    let ints = crate::basis::smoothstep::integer_coefficients(k);
+    if ints.len() > 16 {
+        return None;
+    }
+    let binomial = |n: i128, r: i128| (0..r).fold(1i128, |acc, i| acc * (n - i) / (i + 1));
+    let mut t = [[0.0; 16]; 7];
+    for (j, row) in t.iter_mut().enumerate() {
+        for (m, v) in row
+            .iter_mut()
+            .enumerate()
+            .take(ints.len().saturating_sub(j))
+        {
+            *v = (ints[j + m] * binomial((j + m) as i128, j as i128)) as f64;
+        }
+    }
+    Some(t)
+}
+
+/// Taylor coefficients 0…6 in u of the degree-D smoothstep at eight points: Horner on
+/// the tables with loops of fixed length, which vectorize across the lanes; the same
+/// operations, so the same values, as [`Smoothstep::jet_lanes`].
+#[inline(always)]
+fn smoothstep_jets<const D: usize>(t: &[[f64; 16]; 7], u: &[f64; LANES]) -> [[f64; LANES]; 7] {
+    let mut out = [[0.0; LANES]; 7];
+    for (j, o) in out.iter_mut().enumerate().take(D + 1) {
+        let row = &t[j];
+        let mut acc = [row[D - j]; LANES];
+        for m in (0..D - j).rev() {
+            for l in 0..LANES {
+                acc[l] = acc[l].mul_add(u[l], row[m]);
+            }
+        }
+        *o = acc;
+    }
+    out
+}
+
+/// The order-15 x2 polynomial's lane kernel (x2 = start + distance·s(τ)).
+#[derive(Debug, Clone)]
+struct X2Lanes {
+    t: [[f64; 16]; 7],
+    start: f64,
+    distance: f64,
+}
+
+impl X2Lanes {
+    /// The kernel of `basis`, if it has degree 15 and reproduces
+    /// [`Smoothstep::jet_lanes`] bit for bit (checked on a few points).
+    fn new(basis: &Smoothstep, start: f64, distance: f64) -> Option<Self> {
+        let t = taylor_tables(basis.k()).filter(|_| basis.order() == 15)?;
+        let x = Self { t, start, distance };
+        let probe: [f64; LANES] = std::array::from_fn(|l| (l as f64 + 0.37) / LANES as f64);
+        let raw = smoothstep_jets::<15>(&x.t, &probe);
+        (raw == basis.jet_lanes::<7, LANES>(&probe)).then_some(x)
+    }
+
+    /// Taylor coefficients 0…6 of x2 in τ at eight points in [0, 1].
+    #[inline(never)]
+    fn jets(&self, tau: &[f64; LANES]) -> [[f64; LANES]; 7] {
+        let mut out = smoothstep_jets::<15>(&self.t, tau);
+        for o in out.iter_mut() {
+            for v in o.iter_mut() {
+                *v *= self.distance;
+            }
+        }
+        for v in out[0].iter_mut() {
+            *v += self.start;
+        }
+        out
+    }
+}
+
+/// The reference lane kernels of a plan ([`Plan::reference_lanes`]).
+pub(crate) struct ReferenceLanes<'a> {
+    plan: &'a Plan,
+    /// `None`: x2 is not the order-15 polynomial (the generic jets are used).
+    x2: Option<X2Lanes>,
+    solver: crate::dynamics::Solver,
+    /// The rest state after T*.
+    hold: Reference,
+}
+
+/// References at consecutive times as lanes (structure of arrays): `x[j][i]` is x_r's
+/// j-th derivative at the i-th time, and so on for every field of [`Reference`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ReferenceBlock<const N: usize> {
+    x: [[f64; N]; 3],
+    l1: [[f64; N]; 3],
+    theta1: [[f64; N]; 2],
+    theta2: [[f64; N]; 2],
+    force: [[f64; N]; 2],
+    payload: [[f64; N]; 2],
+}
+
+impl<const N: usize> ReferenceBlock<N> {
+    pub(crate) fn new() -> Self {
+        Self {
+            x: [[0.0; N]; 3],
+            l1: [[0.0; N]; 3],
+            theta1: [[0.0; N]; 2],
+            theta2: [[0.0; N]; 2],
+            force: [[0.0; N]; 2],
+            payload: [[0.0; N]; 2],
+        }
+    }
+
+    /// Each row of the block, for operations on all fields alike.
+    fn rows_mut(&mut self) -> [&mut [f64; N]; 14] {
+        let [x0, x1, x2] = &mut self.x;
+        let [l0, l1, l2] = &mut self.l1;
+        let [a0, a1] = &mut self.theta1;
+        let [b0, b1] = &mut self.theta2;
+        let [f0, f1] = &mut self.force;
+        let [p0, p1] = &mut self.payload;
+        [x0, x1, x2, l0, l1, l2, a0, a1, b0, b1, f0, f1, p0, p1]
+    }
+
+    /// The reference at index i (only the fields used are loaded, once inlined).
+    #[inline(always)]
+    pub(crate) fn get(&self, i: usize) -> Reference {
+        Reference {
+            x: [self.x[0][i], self.x[1][i], self.x[2][i]],
+            l1: [self.l1[0][i], self.l1[1][i], self.l1[2][i]],
+            theta1: [self.theta1[0][i], self.theta1[1][i]],
+            theta2: [self.theta2[0][i], self.theta2[1][i]],
+            force: [self.force[0][i], self.force[1][i]],
+            payload: [self.payload[0][i], self.payload[1][i]],
+        }
+    }
+
+    pub(crate) fn set(&mut self, i: usize, r: &Reference) {
+        let v = [
+            r.x[0],
+            r.x[1],
+            r.x[2],
+            r.l1[0],
+            r.l1[1],
+            r.l1[2],
+            r.theta1[0],
+            r.theta1[1],
+            r.theta2[0],
+            r.theta2[1],
+            r.force[0],
+            r.force[1],
+            r.payload[0],
+            r.payload[1],
+        ];
+        for (row, v) in self.rows_mut().into_iter().zip(v) {
+            row[i] = v;
+        }
+    }
+
+    /// Moves entries `from..N` to the front.
+    pub(crate) fn shift(&mut self, from: usize) {
+        for row in self.rows_mut() {
+            row.copy_within(from.., 0);
+        }
+    }
+}
+
+impl ReferenceLanes<'_> {
+    /// The rest state held after T*.
+    pub(crate) fn hold(&self) -> &Reference {
+        &self.hold
+    }
+
+    /// Entries `start..N` of `out` = entries k0, k0 + 1, … of
+    /// [`Plan::reference_table`]`(step, count)`, as far as they are < `count` (later ones
+    /// are left alone): lane batches of eight where the table has them (the same values
+    /// when k0 and N − start are multiples of 8), the pointwise reference elsewhere before
+    /// T*, the rest state from T* on. With `forces = false` the feedforward forces of
+    /// batched points are not computed (left 0): the `pd` controller does not need them.
+    pub(crate) fn fill<const N: usize>(
+        &self,
+        step: f64,
+        count: usize,
+        k0: usize,
+        out: &mut ReferenceBlock<N>,
+        start: usize,
+        forces: bool,
+    ) {
+        let tt = self.plan.transport_time;
+        let end = count.min(k0 + (N - start));
+        let at = |k: usize| k - k0 + start;
+        let mut k = k0;
+        while k < end {
+            let t0 = k as f64 * step;
+            if t0 >= tt {
+                // Held from here on: every later t is beyond T* too.
+                for i in at(k)..at(end) {
+                    out.set(i, &self.hold);
+                }
+                return;
+            }
+            if k + LANES > end || (k + LANES - 1) as f64 * step >= tt {
+                out.set(at(k), &self.plan.reference(t0));
+                k += 1;
+                continue;
+            }
+            self.batch(step, k, out, at(k), forces);
+            k += LANES;
+        }
+    }
+
+    /// Eight planned references at t = (k + l)·`step`, l = 0…7 (all before T*), into
+    /// entries `i..i + 8` of `out`.
+    #[inline(never)]
+    fn batch<const N: usize>(
+        &self,
+        step: f64,
+        k: usize,
+        out: &mut ReferenceBlock<N>,
+        i: usize,
+        forces: bool,
+    ) {
+        const L: usize = LANES;
+        let plan = self.plan;
+        let tt = plan.transport_time;
+        let p = &plan.params;
+        let mut tau = [0.0; L];
+        for l in 0..L {
+            tau[l] = (k + l) as f64 * step / tt;
+        }
+        let mut x = match &self.x2 {
+            Some(x2) => x2.jets(&tau),
+            None => {
+                let mut j = [[0.0; L]; 7];
+                for l in 0..L {
+                    let jx = plan.profile.x2.jet::<7>(tau[l]);
+                    for n in 0..7 {
+                        j[n][l] = jx.0[n];
+                    }
+                }
+                j
+            }
+        };
+        let mut y = hoist_jets(&plan.profile.y2, &tau);
+        let maps = flat_maps(&mut x, &mut y, p, tt);
+        let [t20, t21, t22, t10, t11, t12, v1, v2] = maps.angles;
+        let l1 = maps.l1;
+        let mut xr = [0.0; L];
+        let mut qdd = [[0.0; L]; 4];
+        for l in 0..L {
+            xr[l] = x[0][l] - l1[0][l] * t10[l] - p.l2 * t20[l];
+            qdd[0][l] = 2.0 * v2[l];
+            qdd[1][l] = 2.0 * l1[2][l];
+            qdd[2][l] = 2.0 * t12[l];
+            qdd[3][l] = 2.0 * t22[l];
+        }
+        let lanes = |row: &mut [f64; N], v: &[f64; L]| row[i..i + L].copy_from_slice(v);
+        lanes(&mut out.x[0], &xr);
+        lanes(&mut out.x[1], &v1);
+        lanes(&mut out.x[2], &qdd[0]);
+        lanes(&mut out.l1[0], &l1[0]);
+        lanes(&mut out.l1[1], &l1[1]);
+        lanes(&mut out.l1[2], &qdd[1]);
+        lanes(&mut out.theta1[0], &t10);
+        lanes(&mut out.theta1[1], &t11);
+        lanes(&mut out.theta2[0], &t20);
+        lanes(&mut out.theta2[1], &t21);
+        lanes(&mut out.payload[0], &x[0]);
+        lanes(&mut out.payload[1], &y[0]);
+        let f = if forces {
+            self.solver
+                .actuator_forces_lanes(&[xr, l1[0], t10, t20], &[v1, l1[1], t11, t21], &qdd)
+        } else {
+            [[0.0; L]; 2]
+        };
+        lanes(&mut out.force[0], &f[0]);
+        lanes(&mut out.force[1], &f[1]);
+    }
+}
+
+/// Jets of y2 at eight points (its own small function, so that it vectorizes).
+#[inline(never)]
+fn hoist_jets(y2: &HoistProfile, tau: &[f64; LANES]) -> [[f64; LANES]; 7] {
+    y2.jets_lanes::<LANES>(tau, &[true; LANES])
+}
+
+/// The flatness maps of a batch: swing angles and trolley Taylor coefficients
+/// ([`crate::constraints::lane_maps`]) and l1 = y2 − l2, from the jets in τ.
+struct BatchMaps {
+    angles: [[f64; LANES]; 8],
+    l1: [[f64; LANES]; 3],
+}
+
+/// Rescales the jets from τ to time (coefficient n divided by Tⁿ) and applies the maps.
+#[inline(never)]
+fn flat_maps(
+    x: &mut [[f64; LANES]; 7],
+    y: &mut [[f64; LANES]; 7],
+    p: &Params,
+    tt: f64,
+) -> BatchMaps {
+    const L: usize = LANES;
+    let c = p.m1 * p.l2 / (p.m1 + p.m2);
+    let mut scale = 1.0;
+    for n in 0..7 {
+        for l in 0..L {
+            x[n][l] *= scale;
+            y[n][l] *= scale;
+        }
+        scale /= tt;
+    }
+    let mut xdd = [[0.0; L]; 5];
+    let mut ydd = [[0.0; L]; 5];
+    for n in 0..5 {
+        let f = ((n + 1) * (n + 2)) as f64;
+        for l in 0..L {
+            xdd[n][l] = f * x[n + 2][l];
+            ydd[n][l] = f * y[n + 2][l];
+        }
+    }
+    let mut l1 = [[0.0; L]; 3];
+    for l in 0..L {
+        l1[0][l] = y[0][l] - p.l2;
+        l1[1][l] = y[1][l];
+        l1[2][l] = y[2][l];
+    }
+    let angles = crate::constraints::lane_maps(
+        [&xdd[0], &xdd[1], &xdd[2], &xdd[3], &xdd[4]],
+        [&ydd[0], &ydd[1], &ydd[2], &ydd[3], &ydd[4]],
+        [&x[1], &x[2]],
+        [&l1[0], &l1[1], &l1[2]],
+        p.g,
+        c,
+        p.l2,
+    );
+    BatchMaps { angles, l1 }
 }
 
 /// Serializable plan summary (JSON keys are part of the public contract).

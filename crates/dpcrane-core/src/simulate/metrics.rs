@@ -107,13 +107,38 @@ struct Box2 {
     top: f64,
 }
 
+/// `m[i] = v[i]` where `v[i] > m[i]` (a NaN never replaces a maximum): one vector max.
+#[inline(always)]
+fn update_max<const N: usize>(m: &mut [f64; N], v: [f64; N]) {
+    for i in 0..N {
+        m[i] = if v[i] > m[i] { v[i] } else { m[i] };
+    }
+}
+
+/// Running extrema of a run, updated once per step with a few vector maxima in groups of
+/// four laid out like the state, and no multiplications: angles are kept in radians and
+/// converted to degrees at the end (rounding is monotone, so the maximum of the converted
+/// values is the converted maximum, bit for bit).
 pub(crate) struct Accumulator {
-    transport_time: f64,
+    /// Residual swing is measured from this time on (T* − 1e-12).
+    residual_from: f64,
     half_height: f64,
     boxes: Vec<Box2>,
+    /// The smallest left edge and largest right edge of all boxes: a step whose payload
+    /// stays on one side of that span cannot touch or cross any box.
+    span: (f64, f64),
     clearance: Vec<Option<f64>>,
-    prev_payload: Option<(f64, f64)>,
-    m: [f64; 16],
+    /// Previous payload sample (NaN before the first: no edge crossing).
+    prev_payload: (f64, f64),
+    /// max |x − x_r|, |l1 − l1_r|, |θ1|, |θ2|.
+    m_q: [f64; 4],
+    /// max |ẋ|, |l̇1|, |θ̇1|, |θ̇2|.
+    m_qd: [f64; 4],
+    /// max |ẍ|, |l̈1|, |fx|, |fl|.
+    m_f: [f64; 4],
+    /// max |θ1|, |θ2| from T* on.
+    m_res: [f64; 2],
+    min_l1: f64,
     last_x: f64,
     last_t: f64,
 }
@@ -136,10 +161,13 @@ impl Accumulator {
                 })
                 .collect(),
         };
-        let mut m = [0.0; 16];
-        m[15] = f64::INFINITY;
+        let span = boxes
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), b| {
+                (lo.min(b.lo), hi.max(b.hi))
+            });
         Self {
-            transport_time,
+            residual_from: transport_time - 1e-12,
             half_height: if s.task.obstacle_position.is_some() {
                 0.0
             } else {
@@ -147,8 +175,13 @@ impl Accumulator {
             },
             clearance: vec![None; boxes.len()],
             boxes,
-            prev_payload: None,
-            m,
+            span,
+            prev_payload: (f64::NAN, f64::NAN),
+            m_q: [0.0; 4],
+            m_qd: [0.0; 4],
+            m_f: [0.0; 4],
+            m_res: [0.0; 2],
+            min_l1: f64::INFINITY,
             last_x: 0.0,
             last_t: 0.0,
         }
@@ -159,98 +192,88 @@ impl Accumulator {
         self.clearance[i] = Some(self.clearance[i].map_or(c, |v: f64| v.min(c)));
     }
 
+    /// One sample at time t: coordinates q, velocities q̇, ẍ and l̈1 (of the first
+    /// stage), the forces, the payload position and the reference.
     #[allow(clippy::too_many_arguments)]
-    #[inline]
+    #[inline(always)]
     pub(crate) fn observe(
         &mut self,
         t: f64,
         q: &[f64; 4],
         qd: &[f64; 4],
         xdd: f64,
+        l1dd: f64,
         fx: f64,
         fl: f64,
         x2: f64,
         y2: f64,
         r: &Reference,
     ) {
-        let deg = 180.0 / std::f64::consts::PI;
-        let m = &mut self.m;
-        let upd = |m: &mut [f64; 16], k: usize, v: f64| {
-            if v > m[k] {
-                m[k] = v;
-            }
-        };
-        upd(m, 0, (q[0] - r.x[0]).abs());
-        upd(m, 1, (q[1] - r.l1[0]).abs());
-        upd(m, 2, q[2].abs() * deg);
-        upd(m, 3, q[3].abs() * deg);
-        upd(m, 4, qd[2].abs() * deg);
-        upd(m, 5, qd[3].abs() * deg);
-        if t >= self.transport_time - 1e-12 {
-            upd(m, 6, q[2].abs() * deg);
-            upd(m, 7, q[3].abs() * deg);
+        let rq = [r.x[0], r.l1[0], 0.0, 0.0];
+        let mut dq = [0.0; 4];
+        for i in 0..4 {
+            dq[i] = (q[i] - rq[i]).abs();
         }
-        upd(m, 8, qd[0].abs());
-        upd(m, 9, xdd.abs());
-        upd(m, 10, fx.abs());
-        upd(m, 11, fl.abs());
-        upd(m, 12, qd[1].abs());
-        if q[1] < m[15] {
-            m[15] = q[1];
+        update_max(&mut self.m_q, dq);
+        update_max(&mut self.m_qd, qd.map(f64::abs));
+        update_max(&mut self.m_f, [xdd.abs(), l1dd.abs(), fx.abs(), fl.abs()]);
+        if t >= self.residual_from {
+            update_max(&mut self.m_res, [q[2].abs(), q[3].abs()]);
+        }
+        if q[1] < self.min_l1 {
+            self.min_l1 = q[1];
         }
         self.last_x = q[0];
         self.last_t = t;
         // Collision check: samples over each box, plus interpolated edge crossings.
+        let (px, py) = self.prev_payload;
+        self.prev_payload = (x2, y2);
+        let (lo, hi) = self.span;
+        if (x2 < lo && px < lo) || (x2 > hi && px > hi) {
+            return;
+        }
         for i in 0..self.boxes.len() {
             let b = self.boxes[i];
             if x2 >= b.lo && x2 <= b.hi {
                 self.clear(i, y2);
             }
-            if let Some((px, py)) = self.prev_payload {
-                for edge in [b.lo, b.hi] {
-                    if (px - edge) * (x2 - edge) < 0.0 {
-                        let y = py + (edge - px) / (x2 - px) * (y2 - py);
-                        self.clear(i, y);
-                    }
+            for edge in [b.lo, b.hi] {
+                if (px - edge) * (x2 - edge) < 0.0 {
+                    let y = py + (edge - px) / (x2 - px) * (y2 - py);
+                    self.clear(i, y);
                 }
             }
-        }
-        self.prev_payload = Some((x2, y2));
-    }
-
-    /// Records the hoist acceleration l̈1 (from the stage derivative).
-    #[inline]
-    pub(crate) fn observe_hoist_acceleration(&mut self, l1dd: f64) {
-        if l1dd.abs() > self.m[13] {
-            self.m[13] = l1dd.abs();
         }
     }
 
     pub(crate) fn finish(self, plan: &Plan) -> Metrics {
-        let m = self.m;
+        let deg = 180.0 / std::f64::consts::PI;
         let target = plan.reference(plan.transport_time * 2.0).x[0];
         let min_c = self
             .clearance
             .iter()
             .flatten()
             .fold(None, |a: Option<f64>, &c| Some(a.map_or(c, |v| v.min(c))));
+        let [dx, dl, th1, th2] = self.m_q;
+        let [xd, l1d, w1, w2] = self.m_qd;
+        let [xdd, l1dd, fx, fl] = self.m_f;
         Metrics {
             final_trolley_error: (self.last_x - target).abs(),
-            max_trolley_tracking_error: m[0],
-            max_rope_tracking_error: m[1],
-            max_hook_swing_deg: m[2],
-            max_payload_swing_deg: m[3],
-            max_hook_swing_rate_deg: m[4],
-            max_payload_swing_rate_deg: m[5],
-            residual_hook_swing_deg: m[6],
-            residual_payload_swing_deg: m[7],
-            max_trolley_velocity: m[8],
-            max_trolley_acceleration: m[9],
-            max_trolley_force: m[10],
-            max_hoist_force: m[11],
-            max_hoist_velocity: m[12],
-            max_hoist_acceleration: m[13],
-            min_rope_length: m[15],
+            max_trolley_tracking_error: dx,
+            max_rope_tracking_error: dl,
+            max_hook_swing_deg: th1 * deg,
+            max_payload_swing_deg: th2 * deg,
+            max_hook_swing_rate_deg: w1 * deg,
+            max_payload_swing_rate_deg: w2 * deg,
+            residual_hook_swing_deg: self.m_res[0] * deg,
+            residual_payload_swing_deg: self.m_res[1] * deg,
+            max_trolley_velocity: xd,
+            max_trolley_acceleration: xdd,
+            max_trolley_force: fx,
+            max_hoist_force: fl,
+            max_hoist_velocity: l1d,
+            max_hoist_acceleration: l1dd,
+            min_rope_length: self.min_l1,
             min_obstacle_clearance: min_c,
             obstacle_clearance: self.clearance,
             duration: self.last_t,

@@ -14,8 +14,11 @@
 //! * `prescribed` — x(t), l1(t) follow the reference exactly (kinematic inputs) and only
 //!   θ1, θ2 are integrated from eqs (3)–(4): the check of the plan itself.
 //!
-//! The references are tabulated once at every half step before the loop, so the step loop
-//! allocates nothing (the recorded series are reserved up front).
+//! The references at every half step are streamed through a small buffer (64 at a time, on
+//! vector lanes) while the plan runs and are the constant rest state after T*; only what
+//! the controller needs is evaluated (no feedforward forces for `pd` unless recorded). The
+//! step loop allocates nothing (the recorded series are reserved up front), and each
+//! controller has its own specialized loop.
 
 mod metrics;
 
@@ -25,7 +28,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::dynamics::{self, Params};
 use crate::error::{Error, Result, Violation};
-use crate::plan::{Plan, Reference};
+use crate::plan::{Plan, Reference, ReferenceBlock, ReferenceLanes};
 use crate::scenario::{Control, Scenario};
 
 /// Tracking controller of a simulation run.
@@ -227,58 +230,176 @@ impl Simulation {
     }
 }
 
-/// Forces of the controller at one stage.
+// Controllers as const parameters: each gets its own specialized step loop.
+const PD: u8 = 0;
+const FLATNESS_PD: u8 = 1;
+const PRESCRIBED: u8 = 2;
+
+/// References streamed per refill of the buffer (32 steps), and the buffer length: a
+/// refill keeps the last lane batch and computes eight more, all batches aligned as in
+/// [`Plan::reference_table`].
+const CHUNK: usize = 64;
+const BUF: usize = CHUNK + 8;
+
+/// The references of a run at every half step, k·dt/2 for k < `count`: entry k equals
+/// entry k of `plan.reference_table(dt / 2, count)` (tested), computed 64 at a time into a
+/// small buffer while the plan runs; from `hold_from` on, every entry is the rest state.
+struct RefStream<'a> {
+    lanes: ReferenceLanes<'a>,
+    step: f64,
+    count: usize,
+    forces: bool,
+    buf: ReferenceBlock<BUF>,
+    /// Table index of `buf`'s first entry.
+    base: usize,
+    /// The first k with k·step ≥ T*.
+    hold_from: usize,
+}
+
+impl<'a> RefStream<'a> {
+    fn new(plan: &'a Plan, step: f64, count: usize, forces: bool) -> Self {
+        let tt = plan.transport_time;
+        let mut hold_from = ((tt / step).ceil() as usize).min(count);
+        while hold_from > 0 && (hold_from - 1) as f64 * step >= tt {
+            hold_from -= 1;
+        }
+        while hold_from < count && (hold_from as f64 * step) < tt {
+            hold_from += 1;
+        }
+        let lanes = plan.reference_lanes();
+        let mut buf = ReferenceBlock::new();
+        lanes.fill(step, count, 0, &mut buf, 0, forces);
+        Self {
+            lanes,
+            step,
+            count,
+            forces,
+            buf,
+            base: 0,
+            hold_from,
+        }
+    }
+
+    /// The buffer index of entry k, for k = 0, 2, 4, … in turn (entries k, k + 1, k + 2
+    /// are then at hand).
+    #[inline(always)]
+    fn at(&mut self, k: usize) -> usize {
+        let i = k - self.base;
+        if i < CHUNK {
+            return i;
+        }
+        self.refill();
+        k - self.base
+    }
+
+    #[inline(never)]
+    fn refill(&mut self) {
+        self.buf.shift(CHUNK);
+        self.base += CHUNK;
+        let keep = BUF - CHUNK;
+        let (step, count, forces) = (self.step, self.count, self.forces);
+        self.lanes
+            .fill(step, count, self.base + keep, &mut self.buf, keep, forces);
+    }
+}
+
+/// What one stage needs besides the state and the reference: constants of the run.
+struct Env {
+    solver: dynamics::Solver,
+    /// The controller's gains and saturations (a copy: no pointer to chase per stage).
+    gains: Control,
+    /// (m1 + m2) g, the static hoist compensation of `pd`.
+    m12g: f64,
+}
+
+/// One stage of RK4: ż, the forces applied, the trigonometry of the stage's angles and
+/// whether the stage is admissible (l1 > 0 for the force-driven controllers, a positive
+/// definite swing block for `prescribed`).
+struct Stage {
+    k: [f64; 8],
+    fx: f64,
+    fl: f64,
+    trig: dynamics::Trig,
+    ok: bool,
+}
+
+/// Forces of the controller at one stage. The velocities are the newest inputs of a
+/// stage (they carry the previous stage's accelerations), so each force is one fused
+/// multiply-add on its velocity, the rest formed from the positions and the reference.
 #[inline(always)]
-fn control_forces(
-    ctl: Controller,
-    gains: &Control,
-    p: &Params,
-    z: &[f64; 8],
-    r: &Reference,
-) -> (f64, f64) {
-    let pd_x = -gains.kp1 * (z[0] - r.x[0]) - gains.kd1 * (z[4] - r.x[1]);
-    let pd_l = -gains.kp2 * (z[1] - r.l1[0]) - gains.kd2 * (z[5] - r.l1[1]);
-    let (mut fx, mut fl) = match ctl {
-        Controller::Pd => (pd_x, pd_l - (p.m1 + p.m2) * p.g),
-        _ => (r.force[0] + pd_x, r.force[1] + pd_l),
+fn control_forces<const C: u8>(e: &Env, z: &[f64; 8], r: &Reference) -> (f64, f64) {
+    let g = &e.gains;
+    // −kp (q − q_r) + kd q̇_r (+ the feedforward or the static compensation).
+    let (bx, bl) = if C == PD {
+        (0.0, -e.m12g)
+    } else {
+        (r.force[0], r.force[1])
     };
-    if let Some(m) = gains.max_trolley_force {
+    let off_x = g.kd1.mul_add(r.x[1], (-g.kp1).mul_add(z[0] - r.x[0], bx));
+    let off_l = g.kd2.mul_add(r.l1[1], (-g.kp2).mul_add(z[1] - r.l1[0], bl));
+    let mut fx = (-g.kd1).mul_add(z[4], off_x);
+    let mut fl = (-g.kd2).mul_add(z[5], off_l);
+    if let Some(m) = g.max_trolley_force {
         fx = fx.clamp(-m, m);
     }
-    if let Some(m) = gains.max_hoist_force {
+    if let Some(m) = g.max_hoist_force {
         fl = fl.clamp(-m, m);
     }
     (fx, fl)
 }
 
-/// ż at one stage; also returns the forces applied.
+/// ż at one stage, unchecked (see [`Stage::ok`] and [`admissible`]).
 #[inline(always)]
-fn derivative(
-    ctl: Controller,
-    gains: &Control,
-    p: &Params,
-    z: &[f64; 8],
-    r: &Reference,
-) -> Option<([f64; 8], f64, f64)> {
-    let q = [z[0], z[1], z[2], z[3]];
-    let qd = [z[4], z[5], z[6], z[7]];
-    match ctl {
-        Controller::Prescribed => {
-            let qk = [r.x[0], r.l1[0], z[2], z[3]];
-            let qdk = [r.x[1], r.l1[1], z[6], z[7]];
-            let a = dynamics::swing_accelerations(p, &qk, &qdk, r.x[2], r.l1[2])?;
-            let (fx, fl) = dynamics::actuator_forces(p, &qk, &qdk, &[r.x[2], r.l1[2], a[0], a[1]]);
-            Some((
-                [r.x[1], r.l1[1], z[6], z[7], r.x[2], r.l1[2], a[0], a[1]],
-                fx,
-                fl,
-            ))
+fn stage<const C: u8>(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
+    let trig = dynamics::trig(z[2], z[3]);
+    if C == PRESCRIBED {
+        let (l1, l1d) = (r.l1[0], r.l1[1]);
+        let (a, ok) = e
+            .solver
+            .swing_accelerations(&trig, l1, l1d, z[6], z[7], r.x[2], r.l1[2]);
+        let (fx, fl) = e.solver.actuator_forces(
+            &trig,
+            l1,
+            &[r.x[1], l1d, z[6], z[7]],
+            &[r.x[2], r.l1[2], a[0], a[1]],
+        );
+        Stage {
+            k: [r.x[1], l1d, z[6], z[7], r.x[2], r.l1[2], a[0], a[1]],
+            fx,
+            fl,
+            trig,
+            ok,
         }
-        _ => {
-            let (fx, fl) = control_forces(ctl, gains, p, z, r);
-            let a = dynamics::accelerations(p, &q, &qd, fx, fl)?;
-            Some(([qd[0], qd[1], qd[2], qd[3], a[0], a[1], a[2], a[3]], fx, fl))
+    } else {
+        let (fx, fl) = control_forces::<C>(e, z, r);
+        let a = e
+            .solver
+            .accelerations(&trig, z[1], z[5], z[6], z[7], fx, fl);
+        Stage {
+            k: [z[4], z[5], z[6], z[7], a[0], a[1], a[2], a[3]],
+            fx,
+            fl,
+            trig,
+            ok: z[1] > 0.0,
         }
+    }
+}
+
+/// Whether a stage has a derivative: admissible and, driven by forces, finite
+/// accelerations (the conditions under which [`dynamics::accelerations`] and
+/// [`dynamics::swing_accelerations`] return `Some`).
+#[inline(always)]
+fn admissible<const C: u8>(s: &Stage) -> bool {
+    s.ok && (C == PRESCRIBED || s.k[4..].iter().all(|v| v.is_finite()))
+}
+
+/// Trolley and rope coordinates as observed: the reference's for `prescribed`.
+#[inline(always)]
+fn observed<const C: u8>(z: &[f64; 8], r: &Reference) -> ([f64; 4], [f64; 4]) {
+    if C == PRESCRIBED {
+        ([r.x[0], r.l1[0], z[2], z[3]], [r.x[1], r.l1[1], z[6], z[7]])
+    } else {
+        ([z[0], z[1], z[2], z[3]], [z[4], z[5], z[6], z[7]])
     }
 }
 
@@ -286,9 +407,71 @@ fn derivative(
 fn axpy(z: &[f64; 8], h: f64, k: &[f64; 8]) -> [f64; 8] {
     let mut o = [0.0; 8];
     for i in 0..8 {
-        o[i] = z[i] + h * k[i];
+        o[i] = h.mul_add(k[i], z[i]);
     }
     o
+}
+
+/// True iff every value is finite (v·0 is 0 for finite v and NaN otherwise; the sum of
+/// the products is formed pairwise, a short chain).
+#[inline(always)]
+fn all_finite<const N: usize>(v: &[f64; N]) -> bool {
+    let mut p = [0.0; N];
+    for i in 0..N {
+        p[i] = v[i] * 0.0;
+    }
+    let mut n = N;
+    while n > 1 {
+        let h = n / 2;
+        for i in 0..h {
+            p[i] += p[n - 1 - i];
+        }
+        n -= h;
+    }
+    N == 0 || p[0] == 0.0
+}
+
+/// Stages 2–4 and the RK4 update from z with first stage `s1`; with the stages' flags
+/// [`Stage::ok`] and whether each stage [`admissible`] (unused by the fast path, which
+/// lets the compiler drop it there).
+#[inline(always)]
+fn rk4_rest<const C: u8>(
+    e: &Env,
+    z: &[f64; 8],
+    s1: &Stage,
+    rm: &Reference,
+    re: &Reference,
+    dt: f64,
+) -> ([f64; 8], bool, [bool; 3]) {
+    // The weighted sum k1 + 2 k2 + 2 k3 + k4, accumulated stage by stage (only one
+    // stage's derivative is live at a time).
+    let s2 = stage::<C>(e, &axpy(z, 0.5 * dt, &s1.k), rm);
+    let mut sum = [0.0; 8];
+    for i in 0..8 {
+        sum[i] = 2.0f64.mul_add(s2.k[i], s1.k[i]);
+    }
+    let s3 = stage::<C>(e, &axpy(z, 0.5 * dt, &s2.k), rm);
+    for i in 0..8 {
+        sum[i] = 2.0f64.mul_add(s3.k[i], sum[i]);
+    }
+    let s4 = stage::<C>(e, &axpy(z, dt, &s3.k), re);
+    let mut zn = [0.0; 8];
+    for i in 0..8 {
+        zn[i] = (dt / 6.0).mul_add(sum[i] + s4.k[i], z[i]);
+    }
+    if C == PRESCRIBED {
+        // Trolley and rope are kinematic: take them from the reference exactly.
+        zn[0] = re.x[0];
+        zn[1] = re.l1[0];
+        zn[4] = re.x[1];
+        zn[5] = re.l1[1];
+    }
+    let adm = [
+        admissible::<C>(&s2),
+        admissible::<C>(&s3),
+        admissible::<C>(&s4),
+    ];
+    (zn, s2.ok & s3.ok & s4.ok, adm)
 }
 
 /// Why a stage failed, judged from the state it started from.
@@ -311,6 +494,135 @@ fn diverged(time: f64, reason: &str) -> Error {
     }
 }
 
+/// The checks of one step in their order (first stage, observables, later stages), for a
+/// step whose fast path flagged a problem: the error it ends with, if any.
+#[inline(never)]
+fn check_step<const C: u8, const N: usize>(
+    e: &Env,
+    z: &[f64; 8],
+    refs: (&ReferenceBlock<N>, usize),
+    dt: f64,
+    t: f64,
+    last: bool,
+) -> Result<()> {
+    let (r0, rm, re) = (
+        refs.0.get(refs.1),
+        refs.0.get(refs.1 + 1),
+        refs.0.get(refs.1 + 2),
+    );
+    let s1 = stage::<C>(e, z, &r0);
+    if !admissible::<C>(&s1) {
+        return Err(diverged(t, divergence_reason(z)));
+    }
+    let (q, qd) = observed::<C>(z, &r0);
+    if !(q.iter().chain(qd.iter()).all(|v| v.is_finite())
+        && s1.fx.is_finite()
+        && s1.fl.is_finite()
+        && s1.k.iter().all(|v| v.is_finite()))
+    {
+        return Err(diverged(t, "non-finite state"));
+    }
+    if q[1] <= 0.0 {
+        return Err(diverged(t, "rope length l1 <= 0"));
+    }
+    if !last {
+        let (_, _, adm) = rk4_rest::<C>(e, z, &s1, &rm, &re, dt);
+        if adm.contains(&false) {
+            return Err(diverged(t, divergence_reason(z)));
+        }
+    }
+    Ok(())
+}
+
+/// The state of a run between steps.
+struct Run {
+    env: Env,
+    p: Params,
+    dt: f64,
+    steps: usize,
+    z: [f64; 8],
+    acc: metrics::Accumulator,
+    rows: Vec<[f64; 24]>,
+    record: usize,
+    next_record: usize,
+}
+
+impl Run {
+    /// Step n from t = n·dt with the references at t, t + dt/2, t + dt (entries i, i + 1,
+    /// i + 2 of `blk`): observes the state at t and (unless n is the last step) advances z.
+    ///
+    /// The fast path computes the whole step and only then tests one combined flag
+    /// (every stage admissible, the new state and the first stage's forces finite, the
+    /// observed rope length > 0); when it fails, [`check_step`] replays the step with the
+    /// individual checks in their order, so a divergence is reported at the same time
+    /// with the same reason. A non-finite stage always shows in the new state (every
+    /// stage enters the update with a nonzero weight), so nothing is missed.
+    #[inline(always)]
+    fn step<const C: u8, const N: usize>(
+        &mut self,
+        n: usize,
+        blk: &ReferenceBlock<N>,
+        i: usize,
+    ) -> Result<()> {
+        assert!(i + 2 < N);
+        let (r0, rm, re) = (&blk.get(i), &blk.get(i + 1), &blk.get(i + 2));
+        let dt = self.dt;
+        let t = n as f64 * dt;
+        let last = n == self.steps;
+        let z = self.z;
+        let s1 = stage::<C>(&self.env, &z, r0);
+        let (q, qd) = observed::<C>(&z, r0);
+        let pos = dynamics::positions_trig(&self.p, &q, &s1.trig);
+        self.acc.observe(
+            t, &q, &qd, s1.k[4], s1.k[5], s1.fx, s1.fl, pos[2], pos[3], r0,
+        );
+        if n == self.next_record {
+            self.next_record = self.next_record.saturating_add(self.record);
+            let deg = 180.0 / std::f64::consts::PI;
+            self.rows.push([
+                t,
+                q[0],
+                qd[0],
+                s1.k[4],
+                q[1],
+                qd[1],
+                q[2] * deg,
+                qd[2] * deg,
+                q[3] * deg,
+                qd[3] * deg,
+                s1.fx,
+                s1.fl,
+                pos[2],
+                pos[3],
+                r0.x[0],
+                r0.x[1],
+                r0.l1[0],
+                r0.l1[1],
+                r0.theta1[0] * deg,
+                r0.theta2[0] * deg,
+                r0.payload[0],
+                r0.payload[1],
+                r0.force[0],
+                r0.force[1],
+            ]);
+        }
+        // Finite accelerations of every stage are implied by a finite new state.
+        let first_ok = s1.ok & (q[1] > 0.0) & all_finite(&[s1.fx, s1.fl]);
+        if last {
+            if !(first_ok && all_finite(&q) && all_finite(&qd) && all_finite(&s1.k)) {
+                check_step::<C, N>(&self.env, &z, (blk, i), dt, t, true)?;
+            }
+            return Ok(());
+        }
+        let (zn, ok, _) = rk4_rest::<C>(&self.env, &z, &s1, rm, re, dt);
+        if !(first_ok & ok & all_finite(&zn)) {
+            check_step::<C, N>(&self.env, &z, (blk, i), dt, t, false)?;
+        }
+        self.z = zn;
+        Ok(())
+    }
+}
+
 /// Simulates `plan` on the nonlinear model of `scenario` with `opts`.
 ///
 /// Errors: invalid options ([`Error::Invalid`]), or [`Error::Diverged`] with the time and
@@ -319,112 +631,71 @@ fn diverged(time: f64, reason: &str) -> Error {
 pub fn simulate(scenario: &Scenario, plan: &Plan, opts: &SimOptions) -> Result<Simulation> {
     scenario.validate()?;
     opts.validate(plan)?;
+    match opts.controller {
+        Controller::Pd => simulate_with::<PD>(scenario, plan, opts),
+        Controller::FlatnessPd => simulate_with::<FLATNESS_PD>(scenario, plan, opts),
+        Controller::Prescribed => simulate_with::<PRESCRIBED>(scenario, plan, opts),
+    }
+}
+
+fn simulate_with<const C: u8>(
+    scenario: &Scenario,
+    plan: &Plan,
+    opts: &SimOptions,
+) -> Result<Simulation> {
     let p = Params::from(&scenario.crane);
-    let gains = scenario.control.clone();
     let dt = opts.dt;
+    let half = 0.5 * dt;
     let tt = plan.transport_time;
     let duration = opts.duration.unwrap_or(tt + opts.settle);
     let steps = (duration / dt).ceil() as usize;
-    let refs = plan.reference_table(0.5 * dt, 2 * steps + 1);
-    let r0 = refs[0];
-    let mut z = [
-        r0.x[0],
-        r0.l1[0],
-        r0.theta1[0],
-        r0.theta2[0],
-        r0.x[1],
-        r0.l1[1],
-        r0.theta1[1],
-        r0.theta2[1],
-    ];
-    let ctl = opts.controller;
     let record = opts.record_every;
-    let mut rows = Vec::with_capacity(steps.checked_div(record).map_or(0, |n| n + 2));
-    let mut acc = metrics::Accumulator::new(scenario, tt);
-    let deg = 180.0 / std::f64::consts::PI;
-    for n in 0..=steps {
-        let t = n as f64 * dt;
-        let r = &refs[2 * n];
-        let (k1, fx, fl) =
-            derivative(ctl, &gains, &p, &z, r).ok_or_else(|| diverged(t, divergence_reason(&z)))?;
-        // Observables at t (forces and accelerations of the first stage).
-        let q = if ctl == Controller::Prescribed {
-            [r.x[0], r.l1[0], z[2], z[3]]
-        } else {
-            [z[0], z[1], z[2], z[3]]
-        };
-        let qd = if ctl == Controller::Prescribed {
-            [r.x[1], r.l1[1], z[6], z[7]]
-        } else {
-            [z[4], z[5], z[6], z[7]]
-        };
-        if !(q.iter().chain(qd.iter()).all(|v| v.is_finite())
-            && fx.is_finite()
-            && fl.is_finite()
-            && k1.iter().all(|v| v.is_finite()))
-        {
-            return Err(diverged(t, "non-finite state"));
-        }
-        if q[1] <= 0.0 {
-            return Err(diverged(t, "rope length l1 <= 0"));
-        }
-        let pos = dynamics::positions(&p, &q);
-        acc.observe(t, &q, &qd, k1[4], fx, fl, pos[2], pos[3], r);
-        acc.observe_hoist_acceleration(k1[5]);
-        if record > 0 && n % record == 0 {
-            rows.push([
-                t,
-                q[0],
-                qd[0],
-                k1[4],
-                q[1],
-                qd[1],
-                q[2] * deg,
-                qd[2] * deg,
-                q[3] * deg,
-                qd[3] * deg,
-                fx,
-                fl,
-                pos[2],
-                pos[3],
-                r.x[0],
-                r.x[1],
-                r.l1[0],
-                r.l1[1],
-                r.theta1[0] * deg,
-                r.theta2[0] * deg,
-                r.payload[0],
-                r.payload[1],
-                r.force[0],
-                r.force[1],
-            ]);
-        }
-        if n == steps {
-            break;
-        }
-        let rm = &refs[2 * n + 1];
-        let re = &refs[2 * n + 2];
-        let fail = || diverged(t, divergence_reason(&z));
-        let (k2, _, _) =
-            derivative(ctl, &gains, &p, &axpy(&z, 0.5 * dt, &k1), rm).ok_or_else(fail)?;
-        let (k3, _, _) =
-            derivative(ctl, &gains, &p, &axpy(&z, 0.5 * dt, &k2), rm).ok_or_else(fail)?;
-        let (k4, _, _) = derivative(ctl, &gains, &p, &axpy(&z, dt, &k3), re).ok_or_else(fail)?;
-        for i in 0..8 {
-            z[i] += dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        }
-        if ctl == Controller::Prescribed {
-            // Trolley and rope are kinematic: take them from the reference exactly.
-            z[0] = re.x[0];
-            z[1] = re.l1[0];
-            z[4] = re.x[1];
-            z[5] = re.l1[1];
-        }
+    // Feedforward forces: the `flatness_pd` law, and the recorded series.
+    let forces = C == FLATNESS_PD || record > 0;
+    let mut refs = RefStream::new(plan, half, 2 * steps + 1, forces);
+    let r0 = refs.buf.get(0);
+    let mut run = Run {
+        env: Env {
+            solver: dynamics::Solver::new(&p),
+            gains: scenario.control.clone(),
+            m12g: (p.m1 + p.m2) * p.g,
+        },
+        p,
+        dt,
+        steps,
+        z: [
+            r0.x[0],
+            r0.l1[0],
+            r0.theta1[0],
+            r0.theta2[0],
+            r0.x[1],
+            r0.l1[1],
+            r0.theta1[1],
+            r0.theta2[1],
+        ],
+        acc: metrics::Accumulator::new(scenario, tt),
+        rows: Vec::with_capacity(steps.checked_div(record).map_or(0, |n| n + 2)),
+        record,
+        next_record: if record > 0 { 0 } else { usize::MAX },
+    };
+    // While the plan runs (steps n with 2n < hold_from): streamed references.
+    let planned = refs.hold_from.div_ceil(2).min(steps + 1);
+    for n in 0..planned {
+        let i = refs.at(2 * n);
+        run.step::<C, BUF>(n, &refs.buf, i)?;
+    }
+    // At rest: every reference is the held final state, no maps evaluated.
+    let mut hold = ReferenceBlock::<3>::new();
+    for i in 0..3 {
+        hold.set(i, refs.lanes.hold());
+    }
+    for n in planned..=steps {
+        run.step::<C, 3>(n, &hold, 0)?;
     }
     Ok(Simulation {
-        rows,
-        metrics: acc.finish(plan),
-        controller: ctl,
+        rows: run.rows,
+        metrics: run.acc.finish(plan),
+        controller: opts.controller,
         dt,
     })
 }
@@ -438,26 +709,201 @@ pub fn integrate_free(
     steps: usize,
     mut each: impl FnMut(&[f64; 8]),
 ) -> Option<[f64; 8]> {
+    let solver = dynamics::Solver::new(p);
+    // The conditions of `dynamics::accelerations`: l1 > 0 and finite accelerations.
     let f = |z: &[f64; 8]| -> Option<[f64; 8]> {
-        let a = dynamics::accelerations(
-            p,
-            &[z[0], z[1], z[2], z[3]],
-            &[z[4], z[5], z[6], z[7]],
-            0.0,
-            0.0,
-        )?;
-        Some([z[4], z[5], z[6], z[7], a[0], a[1], a[2], a[3]])
+        if z[1].is_nan() || z[1] <= 0.0 {
+            return None;
+        }
+        let t = dynamics::trig(z[2], z[3]);
+        let a = solver.accelerations(&t, z[1], z[5], z[6], z[7], 0.0, 0.0);
+        a.iter()
+            .all(|v| v.is_finite())
+            .then_some([z[4], z[5], z[6], z[7], a[0], a[1], a[2], a[3]])
     };
     let mut z = z0;
     for _ in 0..steps {
         let k1 = f(&z)?;
         let k2 = f(&axpy(&z, 0.5 * dt, &k1))?;
+        let mut sum = [0.0; 8];
+        for i in 0..8 {
+            sum[i] = 2.0f64.mul_add(k2[i], k1[i]);
+        }
         let k3 = f(&axpy(&z, 0.5 * dt, &k2))?;
+        for i in 0..8 {
+            sum[i] = 2.0f64.mul_add(k3[i], sum[i]);
+        }
         let k4 = f(&axpy(&z, dt, &k3))?;
         for i in 0..8 {
-            z[i] += dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+            z[i] = (dt / 6.0).mul_add(sum[i] + k4[i], z[i]);
         }
         each(&z);
     }
     Some(z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn streamed_references_are_the_reference_table() {
+        for order in [7, 15] {
+            let mut s = Scenario::paper();
+            s.planner.hoist_order = order;
+            let plan = crate::plan(&s).unwrap();
+            for dt in [1e-3, 3.7e-3] {
+                let steps = ((plan.transport_time + 1.0) / dt).ceil() as usize;
+                let count = 2 * steps + 1;
+                let table = plan.reference_table(0.5 * dt, count);
+                for forces in [true, false] {
+                    let mut st = RefStream::new(&plan, 0.5 * dt, count, forces);
+                    let planned = st.hold_from.div_ceil(2).min(steps + 1);
+                    for n in 0..planned {
+                        let i = st.at(2 * n);
+                        for j in 0..3.min(count - 2 * n) {
+                            let (mut got, mut want) = (st.buf.get(i + j), table[2 * n + j]);
+                            if !forces {
+                                // Not computed (batches) or computed (pointwise): unused.
+                                (got.force, want.force) = ([0.0; 2], [0.0; 2]);
+                            }
+                            assert_eq!(got, want, "order {order} dt {dt} k {}", 2 * n + j);
+                        }
+                    }
+                    assert!(table[st.hold_from..].iter().all(|r| r == st.lanes.hold()));
+                    assert!(table[..st.hold_from]
+                        .iter()
+                        .enumerate()
+                        .all(|(k, _)| (k as f64 * 0.5 * dt) < plan.transport_time));
+                }
+            }
+        }
+    }
+
+    /// The step loop read plainly: the whole reference table up front, every stage
+    /// checked as soon as it is made, in order (the simulator before the fast path).
+    fn simulate_checked<const C: u8>(
+        s: &Scenario,
+        plan: &Plan,
+        opts: &SimOptions,
+    ) -> Result<Metrics> {
+        let p = Params::from(&s.crane);
+        let dt = opts.dt;
+        let tt = plan.transport_time;
+        let steps = (opts.duration.unwrap_or(tt + opts.settle) / dt).ceil() as usize;
+        let refs = plan.reference_table(0.5 * dt, 2 * steps + 1);
+        let r0 = refs[0];
+        let mut z = [
+            r0.x[0],
+            r0.l1[0],
+            r0.theta1[0],
+            r0.theta2[0],
+            r0.x[1],
+            r0.l1[1],
+            r0.theta1[1],
+            r0.theta2[1],
+        ];
+        let env = Env {
+            solver: dynamics::Solver::new(&p),
+            gains: s.control.clone(),
+            m12g: (p.m1 + p.m2) * p.g,
+        };
+        let mut acc = metrics::Accumulator::new(s, tt);
+        for n in 0..=steps {
+            let t = n as f64 * dt;
+            let r = &refs[2 * n];
+            let s1 = stage::<C>(&env, &z, r);
+            if !admissible::<C>(&s1) {
+                return Err(diverged(t, divergence_reason(&z)));
+            }
+            let (q, qd) = observed::<C>(&z, r);
+            if !(q.iter().chain(&qd).chain(&s1.k).all(|v| v.is_finite())
+                && s1.fx.is_finite()
+                && s1.fl.is_finite())
+            {
+                return Err(diverged(t, "non-finite state"));
+            }
+            if q[1] <= 0.0 {
+                return Err(diverged(t, "rope length l1 <= 0"));
+            }
+            let pos = dynamics::positions(&p, &q);
+            acc.observe(
+                t, &q, &qd, s1.k[4], s1.k[5], s1.fx, s1.fl, pos[2], pos[3], r,
+            );
+            if n == steps {
+                break;
+            }
+            let (rm, re) = (&refs[2 * n + 1], &refs[2 * n + 2]);
+            let fail = || diverged(t, divergence_reason(&z));
+            let s2 = stage::<C>(&env, &axpy(&z, 0.5 * dt, &s1.k), rm);
+            if !admissible::<C>(&s2) {
+                return Err(fail());
+            }
+            let s3 = stage::<C>(&env, &axpy(&z, 0.5 * dt, &s2.k), rm);
+            if !admissible::<C>(&s3) {
+                return Err(fail());
+            }
+            let s4 = stage::<C>(&env, &axpy(&z, dt, &s3.k), re);
+            if !admissible::<C>(&s4) {
+                return Err(fail());
+            }
+            for i in 0..8 {
+                let sum = 2.0f64.mul_add(s3.k[i], 2.0f64.mul_add(s2.k[i], s1.k[i]));
+                z[i] = (dt / 6.0).mul_add(sum + s4.k[i], z[i]);
+            }
+            if C == PRESCRIBED {
+                z[0] = re.x[0];
+                z[1] = re.l1[0];
+                z[4] = re.x[1];
+                z[5] = re.l1[1];
+            }
+        }
+        Ok(acc.finish(plan))
+    }
+
+    #[test]
+    fn fast_path_gives_the_checked_loops_metrics_and_errors() {
+        type Tweak = fn(&mut Scenario);
+        let tweaks: [(&str, Tweak); 8] = [
+            ("paper", |_| {}),
+            ("kp2 = 1e9", |s| (s.control.kp2, s.control.kd2) = (1e9, 0.0)),
+            ("kd2 = 1e6", |s| s.control.kd2 = 1e6),
+            ("kp1 = 1e9", |s| s.control.kp1 = 1e9),
+            ("kd1 = 1e5", |s| s.control.kd1 = 1e5),
+            ("kp2 = 1e5", |s| (s.control.kp2, s.control.kd2) = (1e5, 0.0)),
+            ("no hoist loop", |s| {
+                (s.control.kp2, s.control.kd2) = (0.0, 0.0)
+            }),
+            ("saturated", |s| {
+                s.control.max_trolley_force = Some(5.0);
+                s.control.max_hoist_force = Some(70.0);
+            }),
+        ];
+        let base = Scenario::paper();
+        let plan = crate::plan(&base).unwrap();
+        let mut diverged_runs = 0;
+        for (name, tweak) in tweaks {
+            let mut s = base.clone();
+            tweak(&mut s);
+            for ctl in Controller::ALL {
+                for dt in [1e-3, 2.9e-3] {
+                    let opts = SimOptions {
+                        controller: ctl,
+                        dt,
+                        record_every: 0,
+                        ..SimOptions::default()
+                    };
+                    let fast = simulate(&s, &plan, &opts).map(|sim| sim.metrics);
+                    let checked = match ctl {
+                        Controller::Pd => simulate_checked::<PD>(&s, &plan, &opts),
+                        Controller::FlatnessPd => simulate_checked::<FLATNESS_PD>(&s, &plan, &opts),
+                        Controller::Prescribed => simulate_checked::<PRESCRIBED>(&s, &plan, &opts),
+                    };
+                    diverged_runs += usize::from(checked.is_err());
+                    assert_eq!(fast, checked, "{name}, {ctl:?}, dt {dt}");
+                }
+            }
+        }
+        assert!(diverged_runs >= 8, "only {diverged_runs} runs diverged");
+    }
 }
