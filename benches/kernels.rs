@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use dpcrane_core::basis::Smoothstep;
-use dpcrane_core::constraints::Grid;
+use dpcrane_core::constraints::{Grid, ProbeSet};
 use dpcrane_core::dynamics::Params;
 use dpcrane_core::flatness::{crane_state, ORDER};
 use dpcrane_core::plan::flat_profile_polynomial;
@@ -81,9 +81,17 @@ fn check(c: &mut Criterion) {
     g.bench_function("dense_4001_at_tstar", |b| {
         b.iter(|| grid.check(black_box(t)))
     });
-    // The search's cheap infeasibility probe at the six previous peak locations.
+    // The cheap infeasibility probe at the six previous peak locations: `probe` builds
+    // the probe set (basis jets) each call, `probe_set` reuses it (what the search does).
     g.bench_function("probe_6_at_tstar", |b| {
         b.iter(|| grid.probe(black_box(t), &peaks[..6]))
+    });
+    let mut probes = ProbeSet::new();
+    for &tau in &peaks[..6] {
+        grid.add_probe(&mut probes, tau);
+    }
+    g.bench_function("probe_set_6_at_tstar", |b| {
+        b.iter(|| grid.probe_set(black_box(t), &probes))
     });
     // The slow reference check (time-domain maps at every point + golden section).
     g.bench_function("reference_4001_at_tstar", |b| {
