@@ -1,6 +1,7 @@
-//! A parameter sweep over payload × hook mass of the paper scenario (plans only) on the
-//! global rayon pool with 2 threads, rows discarded by the sink; reported as throughput
-//! in points (elements) per second.
+//! Parameter sweeps of the paper scenario (plans only) on the global rayon pool with 2
+//! threads, rows discarded by the sink, reported as throughput in points (elements) per
+//! second: payload × hook mass (the grid is reused within each worker) and target ×
+//! obstacle height (a new flat profile and grid at every point).
 //!
 //! `cargo bench --bench sweep` sweeps 100 × 100 = 10,000 points per iteration;
 //! `DPCRANE_BENCH_QUICK=1` selects the short CI profile and 20 × 20 = 400 points (as does
@@ -38,7 +39,7 @@ fn axis(path: &str, start: f64, stop: f64, count: usize) -> Axis {
     Axis::parse(&format!("{path}={start}:{stop}:{count}")).expect("a valid axis")
 }
 
-fn masses(c: &mut Criterion) {
+fn sweeps(c: &mut Criterion) {
     // The global pool: `sweep` runs on the current pool, which is the global one here.
     rayon::ThreadPoolBuilder::new()
         .num_threads(THREADS)
@@ -47,45 +48,53 @@ fn masses(c: &mut Criterion) {
     // `cargo test --benches` runs each bench once without `--bench`: use the small sweep.
     let bench_mode = std::env::args().any(|a| a == "--bench");
     let side = if quick() || !bench_mode { 20 } else { 100 };
-    let base = Scenario::paper();
-    let axes = vec![
+    let mut g = c.benchmark_group("sweep");
+    // Masses only: every point keeps the flat profile, so each worker reuses its grid
+    // (only the T-dependent search runs per point).
+    let masses = vec![
         axis("crane.payload_mass", 0.5, 10.0, side),
         axis("crane.hook_mass", 1.0, 20.0, side),
     ];
-    let n = point_count(&axes);
-    let opts = SweepOptions::default();
-    // Every point of this product is feasible: the bench measures planning, not errors.
-    let mut ok = 0;
-    let first = Instant::now();
-    sweep(&base, &axes, &opts, 0, |r| {
-        ok += usize::from(r.status == Status::Ok);
-        Ok::<(), ()>(())
-    })
-    .expect("the sink never fails");
-    assert_eq!(ok, n, "every point of the mass sweep plans");
-    let once = first.elapsed();
-
-    let mut g = c.benchmark_group("sweep");
-    // Flat sampling: 10 samples of one sweep each; give them the time they need (the
-    // first sweep's time with a margin), so criterion does not warn about the budget.
-    g.sampling_mode(SamplingMode::Flat);
-    g.measurement_time(once.mul_f64(10.0 * 1.25).max(Duration::from_millis(200)));
-    g.throughput(Throughput::Elements(n as u64));
-    g.bench_function(format!("masses_{side}x{side}_plan_{THREADS}threads"), |b| {
-        b.iter(|| {
-            sweep(black_box(&base), &axes, &opts, 0, |r| {
-                black_box(r);
-                Ok::<(), ()>(())
-            })
-            .expect("the sink never fails")
+    // Target and obstacle height: every point has its own flat profile and grid.
+    let geometry = vec![
+        axis("task.target", 2.0, 2.4, side),
+        axis("task.obstacle_top", 1.0, 1.4, side),
+    ];
+    for (name, axes) in [("masses", masses), ("geometry", geometry)] {
+        let base = Scenario::paper();
+        let n = point_count(&axes);
+        let opts = SweepOptions::default();
+        // Every point of these products is feasible: the bench measures planning.
+        let mut ok = 0;
+        let first = Instant::now();
+        sweep(&base, &axes, &opts, 0, |r| {
+            ok += usize::from(r.status == Status::Ok);
+            Ok::<(), ()>(())
         })
-    });
+        .expect("the sink never fails");
+        assert_eq!(ok, n, "every point of the {name} sweep plans");
+        let once = first.elapsed();
+        // Flat sampling: 10 samples of one sweep each; give them the time they need (the
+        // first sweep's time with a margin), so criterion does not warn about the budget.
+        g.sampling_mode(SamplingMode::Flat);
+        g.measurement_time(once.mul_f64(10.0 * 1.25).max(Duration::from_millis(200)));
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_function(format!("{name}_{side}x{side}_plan_{THREADS}threads"), |b| {
+            b.iter(|| {
+                sweep(black_box(&base), &axes, &opts, 0, |r| {
+                    black_box(r);
+                    Ok::<(), ()>(())
+                })
+                .expect("the sink never fails")
+            })
+        });
+    }
     g.finish();
 }
 
 criterion_group! {
     name = benches;
     config = config();
-    targets = masses
+    targets = sweeps
 }
 criterion_main!(benches);

@@ -655,6 +655,8 @@ pub struct Grid {
     /// For points at hoist breakpoints: which side's piece was used.
     right_side: Vec<bool>,
     n: usize,
+    /// `search.grid_points` it was built with (at least 3).
+    npts: usize,
     cols: Columns,
     /// c = m1 l2 / (m1 + m2), l2, g.
     c: f64,
@@ -885,6 +887,7 @@ impl Grid {
             taus,
             right_side,
             n: total,
+            npts,
             cols,
             c: c.hook_mass * l2 / (c.hook_mass + c.payload_mass),
             l2,
@@ -895,6 +898,24 @@ impl Grid {
         };
         grid.hoist_extrema();
         grid
+    }
+
+    /// Whether this grid's columns are the ones [`Grid::new`] would build for `profile`
+    /// and `scenario`: they depend only on the flat profile, `search.grid_points` and
+    /// `crane.sling_length` (masses, gravity and limits enter as scalars at check time).
+    pub fn columns_match(&self, profile: &FlatProfile, scenario: &Scenario) -> bool {
+        self.npts == scenario.search.grid_points.max(3)
+            && self.l2.to_bits() == scenario.crane.sling_length.to_bits()
+            && self.profile == *profile
+    }
+
+    /// Takes the scalars of `scenario` (masses, gravity, limits), keeping the columns:
+    /// the grid [`Grid::new`] would build, when [`Grid::columns_match`] holds.
+    pub fn retarget(&mut self, scenario: &Scenario) {
+        let c = &scenario.crane;
+        self.c = c.hook_mass * self.l2 / (c.hook_mass + c.payload_mass);
+        self.g = c.gravity;
+        self.limits = LimitSet::from_scenario(scenario);
     }
 
     /// The flat profile the grid was built from.

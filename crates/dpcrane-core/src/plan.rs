@@ -621,10 +621,26 @@ pub fn crossings_of(s: &Scenario, x2: &X2Profile, transport_time: f64) -> Vec<Cr
 
 /// The paper's method: order-15 x2, piecewise y2, Algorithm 1 over T. Validates first.
 pub fn plan_polynomial(s: &Scenario) -> Result<Plan> {
+    plan_polynomial_reusing(s, &mut None)
+}
+
+/// [`plan_polynomial`], reusing the grid of the previous call when its columns fit this
+/// scenario ([`Grid::columns_match`]: same flat profile, grid size and sling length — a
+/// sweep over masses, gravity or limits), and leaving this scenario's grid in `grid` for
+/// the next call. The result is the same plan, bit for bit (the columns are the same
+/// numbers; only the T-independent precompute is skipped).
+pub fn plan_polynomial_reusing(s: &Scenario, grid: &mut Option<Grid>) -> Result<Plan> {
     s.validate()?;
     let profile = flat_profile_polynomial(s);
-    let grid = Grid::new(profile, s);
-    let out = minimal_time(&grid, &s.search)?;
+    let reused = match grid.take() {
+        Some(mut g) if g.columns_match(&profile, s) => {
+            g.retarget(s);
+            g
+        }
+        _ => Grid::new(profile, s),
+    };
+    let grid = &*grid.insert(reused);
+    let out = minimal_time(grid, &s.search)?;
     let profile = grid.profile().clone();
     let t = out.transport_time;
     let crossings = crossings_of(s, &profile.x2, t);

@@ -9,10 +9,10 @@
 
 use rayon::prelude::*;
 
-use crate::constraints::ConstraintKind;
+use crate::constraints::{ConstraintKind, Grid};
 use crate::error::{Error, Result, Violation};
 use crate::plan::PlanReport;
-use crate::scenario::Scenario;
+use crate::scenario::{Method, Scenario};
 use crate::simulate::{simulate, Metrics, SimOptions, METRIC_COLUMNS};
 
 /// One sweep axis: a scenario field path and its values.
@@ -253,6 +253,19 @@ pub fn validate_axes(base: &Scenario, axes: &[Axis]) -> Result<()> {
 
 /// Plans (and simulates) one point.
 pub fn run_point(base: &Scenario, axes: &[Axis], index: usize, opts: &SweepOptions) -> Row {
+    run_point_reusing(base, axes, index, opts, &mut None)
+}
+
+/// [`run_point`] with a grid kept between the points of one worker: the polynomial
+/// planner reuses it when only masses, gravity or limits changed
+/// ([`crate::plan::plan_polynomial_reusing`]); the same row, bit for bit.
+pub fn run_point_reusing(
+    base: &Scenario,
+    axes: &[Axis],
+    index: usize,
+    opts: &SweepOptions,
+    grid: &mut Option<Grid>,
+) -> Row {
     let values = point_values(axes, index);
     let mut s = base.clone();
     let mut row = Row {
@@ -270,7 +283,11 @@ pub fn run_point(base: &Scenario, axes: &[Axis], index: usize, opts: &SweepOptio
             return row;
         }
     }
-    match crate::plan(&s) {
+    let planned = match s.planner.method {
+        Method::Polynomial => crate::plan::plan_polynomial_reusing(&s, grid),
+        Method::Optimal => crate::plan(&s),
+    };
+    match planned {
         Err(e) => {
             row.status = if e.is_infeasible() {
                 Status::Infeasible
@@ -303,6 +320,11 @@ pub fn run_point(base: &Scenario, axes: &[Axis], index: usize, opts: &SweepOptio
     row
 }
 
+thread_local! {
+    /// The last grid of this worker thread (see [`run_point_reusing`]).
+    static WORKER_GRID: std::cell::RefCell<Option<Grid>> = const { std::cell::RefCell::new(None) };
+}
+
 /// Runs points `start..` of the sweep in parallel chunks on the current rayon pool and
 /// hands each row to `sink` in index order. `sink` may stop the sweep by returning an
 /// error (which is passed through). Returns the number of rows delivered.
@@ -321,7 +343,13 @@ pub fn sweep<E>(
         let end = (next + chunk).min(total);
         let rows: Vec<Row> = (next..end)
             .into_par_iter()
-            .map(|i| run_point(base, axes, i, opts))
+            .map(|i| {
+                WORKER_GRID.with(|g| match g.try_borrow_mut() {
+                    Ok(mut grid) => run_point_reusing(base, axes, i, opts, &mut grid),
+                    // Not reached (no re-entry), but never panic on it: plan afresh.
+                    Err(_) => run_point(base, axes, i, opts),
+                })
+            })
             .collect();
         for r in rows {
             sink(r)?;
@@ -371,6 +399,41 @@ mod tests {
         assert_eq!(point_values(&axes, 0), vec![1.0, 10.0]);
         assert_eq!(point_values(&axes, 2), vec![1.0, 30.0]);
         assert_eq!(point_values(&axes, 3), vec![2.0, 10.0]);
+    }
+
+    /// Rows computed with the worker's reused grid equal rows planned afresh, field for
+    /// field, over axes that keep the grid (masses, gravity, limits) and axes that change
+    /// it (sling length, obstacle height, grid size), including invalid and infeasible
+    /// points between them.
+    #[test]
+    fn reused_grid_gives_the_rows_of_fresh_plans() {
+        let base = Scenario::paper();
+        let axes = vec![
+            Axis::parse("crane.sling_length=0.3,0.4").unwrap(),
+            Axis::parse("task.obstacle_top=1.1,1.2").unwrap(),
+            Axis::parse("search.grid_points=401,4001").unwrap(),
+            Axis::parse("crane.payload_mass=-1,1,2").unwrap(),
+            Axis::parse("crane.gravity=9.79,9.81").unwrap(),
+            Axis::parse("limits.payload_swing_deg=0.2,1.5,2").unwrap(),
+        ];
+        let opts = SweepOptions {
+            chunk: 7,
+            ..Default::default()
+        };
+        let mut rows = Vec::new();
+        sweep(&base, &axes, &opts, 0, |r| {
+            rows.push(r);
+            Ok::<(), ()>(())
+        })
+        .unwrap();
+        assert_eq!(rows.len(), point_count(&axes));
+        let mut statuses = std::collections::BTreeSet::new();
+        for r in &rows {
+            let fresh = run_point(&base, &axes, r.index, &opts);
+            assert_eq!(r.fields(false), fresh.fields(false), "point {}", r.index);
+            statuses.insert(r.status.name());
+        }
+        assert_eq!(statuses.len(), 3, "{statuses:?}");
     }
 
     #[test]
