@@ -23,7 +23,7 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::Mutex;
 
-use dpcrane_core::constraints::Grid;
+use dpcrane_core::constraints::{ConstraintKind, Grid};
 use dpcrane_core::plan::flat_profile_polynomial;
 use dpcrane_core::scenario::{Obstacle, SearchAlgorithm};
 use dpcrane_core::sweep::{self, Axis, Status, SweepOptions};
@@ -939,13 +939,11 @@ proptest! {
 proptest! {
     #![proptest_config(config(24))]
 
-    /// The optimal (B-spline + LP) planner on sensible scenarios with 0–1 corruption.
-    /// Ignored: optimal/ still returns `Error::Solver` (no field, no reason) for some
-    /// extreme-but-valid inputs, e.g. `task.start = 1.8e308` (see
-    /// `optimal_planner_solver_error_repro`); un-ignore once fixed. Run with
-    /// `cargo test --release --test reliability -- --ignored optimal_planner`.
+    /// The optimal (B-spline + LP) planner on sensible scenarios with 0–1 corruption: the
+    /// same contract as the polynomial planner (`Error::Solver`, which names no field and
+    /// no infeasibility reason, is a failure). Few cases by default (each plan takes tens
+    /// of milliseconds); soak with `PROPTEST_CASES=2000`.
     #[test]
-    #[ignore = "optimal/ returns Error::Solver for extreme valid inputs: docs/reliability.md"]
     fn optimal_planner_scenarios(
         base in sensible(),
         changes in prop::collection::vec(corruption(), 0..=1),
@@ -1506,11 +1504,11 @@ fn coarse_grid_short_hoist_move_is_certified() {
 /// A survey of the optimal planner on 300 sensible scenarios (deterministic seed): counts
 /// outcomes and fails on any panic or any error that is neither `Invalid` nor
 /// `Infeasible` (`Error::Solver` names no field and no reason). Found 83 panics and 24
-/// solver errors in 300 when first run; 0 after the optimal planner's fixes. Ignored
-/// because it takes ~25 s; run with
+/// solver errors in 300 when first run; 0 after the optimal planner's fixes (255 ok, 45
+/// infeasible). Ignored because it takes ~17 s; run with
 /// `cargo test --release --test reliability -- --ignored optimal_planner_survey --nocapture`.
 #[test]
-#[ignore = "slow (~25 s): the optimal planner on 300 scenarios"]
+#[ignore = "slow (~17 s): the optimal planner on 300 scenarios"]
 fn optimal_planner_survey() {
     use proptest::strategy::ValueTree;
     use proptest::test_runner::TestRunner;
@@ -1713,11 +1711,11 @@ fn sample_times_end_exactly_at_transport_time() {
 /// `Error::Solver` from the optimal planner for a valid scenario whose numbers are extreme
 /// (found by `optimal_planner_scenarios`): `task.start = f64::MAX`, target 0.2. The
 /// polynomial planner reports this as infeasible (usage inf at search.upper); the optimal
-/// planner's LP stops with clarabel's `NumericalError`, an error naming no field and no
-/// reason. Un-ignore once optimal/ maps it to `Error::Infeasible` (or validation bounds
-/// the distance).
+/// planner's LP stopped with clarabel's `NumericalError`, an error naming no field and no
+/// reason. Fixed in optimal/: before any LP it checks necessary lower bounds on the usage
+/// (here the mean trolley speed |xd − xi|/T = 3.6e307 m/s at T = search.upper against
+/// 0.1 m/s), and reports `UpperBoundInfeasible` with those bounds as usage.
 #[test]
-#[ignore = "optimal/: Error::Solver(NumericalError) for task.start = f64::MAX: docs/reliability.md"]
 fn optimal_planner_solver_error_repro() {
     let mut s = Scenario::paper();
     (
@@ -1739,7 +1737,18 @@ fn optimal_planner_solver_error_repro() {
     assert!(plan(&s).unwrap_err().is_infeasible(), "polynomial");
     s.planner.method = Method::Optimal;
     match plan(&s) {
-        Err(e) => assert!(e.is_infeasible(), "optimal: {e}"),
+        Err(Error::Infeasible { reason, usage }) => {
+            assert_eq!(
+                reason,
+                InfeasibleReason::UpperBoundInfeasible { upper: 5.0 },
+                "optimal"
+            );
+            // |xd − xi| / (vmax T) = 1.8e308 / 0.5 overflows: the bound is +inf, not NaN.
+            assert_eq!(usage.active(), ConstraintKind::TrolleyVelocity);
+            assert_eq!(usage.max(), f64::INFINITY);
+            assert!(usage.iter().all(|(_, u)| !u.is_nan()), "{usage:?}");
+        }
+        Err(e) => panic!("optimal: {e}"),
         Ok(p) => panic!("optimal planned T* = {}", p.transport_time),
     }
 }

@@ -276,3 +276,83 @@ fn optimal_options_are_validated_with_field_value_and_rule() {
     assert!(s.violations().is_empty());
     assert_eq!(Scenario::from_toml_str(&s.to_toml_string()).unwrap(), s);
 }
+
+/// Valid scenarios that no motion of the planner can serve before `search.upper` are
+/// `Error::Infeasible` with the polynomial planner's reason and the necessary lower bounds
+/// as usage, decided before any LP: the paper's travel in 2 s needs a mean speed of
+/// 0.75 m/s (usage ≥ 1.5) and a bang–bang acceleration of 1.5 m/s² (usage ≥ 3); a travel of
+/// f64::MAX metres needs an infinite speed; a swing rate limit of f64::MIN_POSITIVE degrees
+/// per second, or gravity 1e-300, cannot move the payload at all (these made clarabel fail
+/// with NumericalError before).
+#[test]
+fn unreachable_scenarios_are_infeasible_with_the_bounds_as_usage() {
+    use dpcrane_core::constraints::ConstraintKind;
+    use dpcrane_core::{Error, InfeasibleReason};
+    let mut s = optimal(Scenario::paper());
+    s.search.upper = 2.0;
+    let Err(e @ Error::Infeasible { .. }) = plan(&s) else {
+        panic!("paper in 2 s was not infeasible");
+    };
+    let Error::Infeasible { reason, usage } = &e else {
+        unreachable!()
+    };
+    assert_eq!(
+        *reason,
+        InfeasibleReason::UpperBoundInfeasible { upper: 2.0 }
+    );
+    let (v, a) = (
+        usage.get(ConstraintKind::TrolleyVelocity),
+        usage.get(ConstraintKind::TrolleyAcceleration),
+    );
+    assert!((v - 1.5).abs() < 1e-8 && (a - 3.0).abs() < 1e-8, "{v} {a}");
+    assert_eq!(usage.active(), ConstraintKind::TrolleyAcceleration);
+    let msg = e.to_string();
+    assert!(msg.contains("search.upper = 2 s"), "{msg}");
+    let extreme: [(&str, f64); 5] = [
+        ("task.start", f64::MAX),
+        ("task.start", -1e300),
+        ("limits.payload_swing_rate_deg", f64::MIN_POSITIVE),
+        ("limits.hook_swing_rate_deg", f64::MIN_POSITIVE),
+        ("crane.gravity", 1e-300),
+    ];
+    for (obstacle, (path, value)) in [false, true]
+        .into_iter()
+        .flat_map(|o| extreme.map(|x| (o, x)))
+    {
+        let mut s = optimal(Scenario::paper());
+        if !obstacle {
+            (s.task.obstacle_position, s.task.obstacle_top) = (None, None);
+        }
+        s.set_number(path, value).unwrap();
+        if s.violations().is_empty() {
+            match plan(&s) {
+                Err(Error::Infeasible { usage, .. }) => {
+                    assert!(usage.iter().all(|(_, u)| !u.is_nan()), "{path}: {usage:?}");
+                    assert!(usage.max() > 1.0, "{path}: {}", usage.summary());
+                }
+                other => panic!("{path} = {value} (obstacle {obstacle}): {other:?}"),
+            }
+        }
+    }
+}
+
+/// The LP is solved in coordinates normalized by the travel, so the plan does not depend
+/// on where the travel is: the paper's move shifted by 100 m, and by −1e4 m, gives the
+/// same T* (within the search tolerance).
+#[test]
+fn the_plan_does_not_depend_on_the_position_of_the_travel() {
+    let reference = plan(&optimal(Scenario::paper())).unwrap().transport_time;
+    for shift in [100.0, -1e4] {
+        let mut s = optimal(Scenario::paper());
+        s.task.start += shift;
+        s.task.target += shift;
+        s.task.obstacle_position = s.task.obstacle_position.map(|x| x + shift);
+        let p = plan(&s).unwrap();
+        assert_certified(&s, &p);
+        let t = p.transport_time;
+        assert!(
+            (t - reference).abs() <= 2.0 * s.search.tolerance,
+            "shift {shift}: T* = {t} s, unshifted {reference} s"
+        );
+    }
+}

@@ -30,7 +30,18 @@
 //! (the paper's zero-width wall: X < xb before τs, X > xb after) and between start and
 //! target (no overshoot); the coefficient box keeps every subset program bounded. u* ≤ 1
 //! means that T is feasible on the grid. Limits may be scaled per quantity
-//! ([`LpSetup::with_targets`]).
+//! ([`LpSetup::with_targets`]), and the box replaced by the convex-hull bounds
+//! dir·xi ≤ dir·z_j (and/or dir·z_j ≤ dir·xd), which keep X between start and target at
+//! every τ ([`LpSetup::with_hull`]).
+//!
+//! **Scaling.** Clarabel sees the program in the normalized coordinate
+//! ξ = (X − xi)/(xd − xi), which runs from 0 to 1 in the direction of travel whatever
+//! the position and length of the travel: the unknowns are ξ_j = (z_j − xi)/(xd − xi)
+//! (the box is ξ_j ∈ [−10, 11]), the quantity rows are multiplied by xd − xi (q is linear
+//! in X′…X⁽⁶⁾, so this is exact), and the equality and corridor rows are in units of the
+//! travel. Coefficients, hints and dual values are converted back at the interface, so
+//! callers see metres. Without this a travel far from the origin (xi = 1e15) or of
+//! extreme length loses the motion to rounding in the fixed coefficients.
 //!
 //! **Solving.** With 121 grid points the program has ~1450 rows but only ~25 columns, and
 //! at the optimum a few hundred rows matter. [`LpSetup::solve`] therefore solves subsets
@@ -166,20 +177,28 @@ pub struct LpSetup {
     basis: BSplineBasis,
     /// Fixed value of each coefficient, or `None` when free.
     fixed: Vec<Option<f64>>,
+    /// The same in the normalized coordinate ξ (0 at the start, 1 at the target).
+    fixed_xi: Vec<Option<f64>>,
     /// Column of each free coefficient.
     column: Vec<Option<usize>>,
     nfree: usize,
     points: Vec<LpPoint>,
     crossings: Vec<Crossing>,
+    /// sign(xd − xi).
     dir: f64,
+    /// xi, m: the origin of the normalized coordinate ξ = (X − xi)/(xd − xi).
     start: f64,
-    target: f64,
+    /// xd − xi, m (signed): the unit of ξ.
+    span: f64,
     consts: MapConstants,
     limits: LimitSet,
     /// max over the grid of Y″ (the maps are singular for G ≤ this).
     max_ydd: f64,
     /// Per-quantity factors on the limits (1 = the scenario's limits).
     targets: [f64; 6],
+    /// Bound every free ξ_j from below by 0 / from above by 1 instead of the box
+    /// ([`LpSetup::with_hull`]).
+    hull: [bool; 2],
 }
 
 /// A row of the LP with a nonzero dual value at the optimum.
@@ -286,9 +305,10 @@ impl LpSetup {
     ) -> Self {
         let n = basis.len();
         let mut fixed = vec![None; n];
+        let mut fixed_xi = vec![None; n];
         for j in 0..FIXED_PER_END.min(n) {
-            fixed[j] = Some(start);
-            fixed[n - 1 - j] = Some(target);
+            (fixed[j], fixed_xi[j]) = (Some(start), Some(0.0));
+            (fixed[n - 1 - j], fixed_xi[n - 1 - j]) = (Some(target), Some(1.0));
         }
         let mut column = vec![None; n];
         let mut nfree = 0;
@@ -333,18 +353,31 @@ impl LpSetup {
         Self {
             basis,
             fixed,
+            fixed_xi,
             column,
             nfree,
             points,
             crossings,
             dir,
             start,
-            target,
+            span: target - start,
             consts,
             limits,
             max_ydd,
             targets: [1.0; 6],
+            hull: [false; 2],
         }
+    }
+
+    /// The same program with the free coefficients bounded by the rest positions instead
+    /// of the box: ξ_j ≥ 0 (`lower`) and/or ξ_j ≤ 1 (`upper`). A B-spline lies in the
+    /// convex hull of its coefficients, so X then stays on that side of xi (xd) at every
+    /// τ, not only at the grid points: the no-overshoot corridor holds continuously.
+    /// Used once the corridor rows alone let x2 dip past a rest position between grid
+    /// points (where it waits at xi or xd while the hoist moves).
+    pub fn with_hull(mut self, lower: bool, upper: bool) -> Self {
+        self.hull = [lower, upper];
+        self
     }
 
     /// The same program with every limit L_q multiplied by `targets[q]` (in
@@ -400,6 +433,9 @@ impl LpSetup {
             *l *= f;
         }
         let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
+        // Rows act on ξ: X = xi + (xd − xi) ξ, and q is linear in X′…X⁽⁶⁾, so the row of
+        // ξ_j is (xd − xi) times that of c_j.
+        let unit: [f64; 6] = std::array::from_fn(|q| self.span / lim[q]);
         self.points
             .iter()
             .map(|p| {
@@ -412,7 +448,7 @@ impl LpSetup {
                         for k in 1..=6 {
                             s += m[q][k - 1] * bj[k];
                         }
-                        a[q][r] = s / lim[q];
+                        a[q][r] = s * unit[q];
                     }
                 }
                 PointRows {
@@ -424,7 +460,22 @@ impl LpSetup {
             .collect()
     }
 
-    /// Signed scaled values q/L of the six quantities at every point for coefficients `c`.
+    /// Normalized coefficients ξ_j = (c_j − xi)/(xd − xi) of coefficients in metres
+    /// (the fixed ones exactly 0 and 1).
+    fn normalized(&self, c: &[f64]) -> Vec<f64> {
+        c.iter()
+            .enumerate()
+            .map(|(j, &cj)| self.fixed_xi[j].unwrap_or((cj - self.start) / self.span))
+            .collect()
+    }
+
+    /// A travel-coordinate bound b on dir·X as a bound on ξ: (b − dir·xi)/|xd − xi|.
+    fn xi_bound(&self, b: f64) -> f64 {
+        (b - self.dir * self.start) / self.span.abs()
+    }
+
+    /// Signed scaled values q/L of the six quantities at every point for normalized
+    /// coefficients `c` (ξ).
     fn values(rows: &[PointRows], c: &[f64]) -> Vec<[f64; 6]> {
         rows.iter()
             .map(|pr| {
@@ -440,17 +491,17 @@ impl LpSetup {
             .collect()
     }
 
-    /// dir·X(τ_i) − bound for the corridor rows of point i ([upper, lower]; ≤ 0 is kept).
+    /// ξ(τ_i) − bound for the corridor rows of point i ([upper, lower]; ≤ 0 is kept), in
+    /// units of the travel |xd − xi|, for normalized coefficients `c`.
     fn corridor_excess(&self, i: usize, c: &[f64]) -> [f64; 2] {
         let p = &self.points[i];
         let mut x = 0.0;
         for r in 0..p.basis.len {
             x += p.basis.jets[r].0[0] * c[p.basis.first + r];
         }
-        let dx = self.dir * x;
         [
-            p.upper.map_or(f64::NEG_INFINITY, |u| dx - u),
-            p.lower.map_or(f64::NEG_INFINITY, |l| l - dx),
+            p.upper.map_or(f64::NEG_INFINITY, |u| x - self.xi_bound(u)),
+            p.lower.map_or(f64::NEG_INFINITY, |l| self.xi_bound(l) - x),
         ]
     }
 
@@ -494,7 +545,7 @@ impl LpSetup {
             .filter(|c| c.len() == self.basis.len())
         {
             // The hint's coefficients at this T: rows at their local peaks near the top.
-            let v = Self::values(&rows, c);
+            let v = Self::values(&rows, &self.normalized(c));
             let top = v
                 .iter()
                 .flat_map(|x| x.iter())
@@ -541,7 +592,8 @@ impl LpSetup {
             let LpOutcome::Solved(mut sol) = out else {
                 return Ok((out, solves));
             };
-            let v = Self::values(&rows, &sol.coefficients);
+            let xi = self.normalized(&sol.coefficients);
+            let v = Self::values(&rows, &xi);
             let u_lp = sol.usage;
             let tol = 1e-9 + 1e-8 * u_lp;
             let mut added = 0;
@@ -574,7 +626,7 @@ impl LpSetup {
                 }
             }
             for i in 0..np {
-                let ce = self.corridor_excess(i, &sol.coefficients);
+                let ce = self.corridor_excess(i, &xi);
                 for s in 0..2 {
                     let k = 12 * np + 2 * i + s;
                     if ce[s] > 1e-12 && !mask[k] {
@@ -602,7 +654,7 @@ impl LpSetup {
                             binding.push((tau, k as u8));
                         }
                     }
-                    let ce = self.corridor_excess(i, &sol.coefficients);
+                    let ce = self.corridor_excess(i, &xi);
                     for s in 0..2 {
                         if mask[12 * np + 2 * i + s] && ce[s] > -1e-9 {
                             binding.push((tau, (12 + s) as u8));
@@ -628,16 +680,20 @@ impl LpSetup {
         // Factor each row was multiplied by (duals of the original rows are z / factor).
         let mut row_scale: Vec<f64> = Vec::new();
         let mut row = 0usize;
-        // Equalities first (zero cone): Σ_free B_j z_j = x − Σ_fixed B_j c_j.
+        // The unknowns are the normalized coefficients ξ_j = (c_j − xi)/(xd − xi) (ξ = 0 at
+        // the start, 1 at the target), so that every row is of order one whatever the
+        // position and length of the travel. Equalities first (zero cone):
+        // Σ_free B_j ξ_j = ξ(x) − Σ_fixed B_j ξ_j. A crossing row in ξ is the row in metres
+        // divided by xd − xi, so the dual value of the row in metres is z/(xd − xi).
         for (k, cr) in self.crossings.iter().enumerate() {
             refs.push(Some(DualRow::Crossing(k)));
-            row_scale.push(1.0);
+            row_scale.push(1.0 / self.span);
             let bj = self.basis.jets::<1>(cr.tau);
-            let mut rhs = cr.x;
+            let mut rhs = (cr.x - self.start) / self.span;
             for r in 0..bj.len {
                 let j = bj.first + r;
                 let v = bj.jets[r].0[0];
-                match (self.fixed[j], self.column[j]) {
+                match (self.fixed_xi[j], self.column[j]) {
                     (Some(c), _) => rhs -= v * c,
                     (None, Some(col)) => cols[col].push((row, v)),
                     _ => {}
@@ -651,7 +707,7 @@ impl LpSetup {
             for q in 0..6 {
                 let mut offset = 0.0;
                 for r in 0..pr.len {
-                    if let Some(cv) = self.fixed[pr.first + r] {
+                    if let Some(cv) = self.fixed_xi[pr.first + r] {
                         offset += pr.a[q][r] * cv;
                     }
                 }
@@ -689,35 +745,33 @@ impl LpSetup {
                 if !mask[12 * np + 2 * i + s] {
                     continue;
                 }
-                // sign·dir·X ≤ sign·bound (only where a free coefficient acts: near the
-                // ends X is fixed and at its bound, and a zero row with a rounding-level
-                // negative right-hand side would make the program infeasible).
+                // sign·ξ ≤ sign·ξ(bound) (ξ grows in the direction of travel; only where a
+                // free coefficient acts: near the ends X is fixed and at its bound, and a
+                // zero row with a rounding-level negative right-hand side would make the
+                // program infeasible).
                 if !(0..p.basis.len).any(|r| self.column[p.basis.first + r].is_some()) {
                     continue;
                 }
-                let sd = sign * self.dir;
                 let mut fixed_part = 0.0;
                 for r in 0..p.basis.len {
                     let j = p.basis.first + r;
                     let v = p.basis.jets[r].0[0];
-                    match (self.fixed[j], self.column[j]) {
+                    match (self.fixed_xi[j], self.column[j]) {
                         (Some(cv), _) => fixed_part += v * cv,
-                        (None, Some(col)) => cols[col].push((row, sd * v)),
+                        (None, Some(col)) => cols[col].push((row, sign * v)),
                         _ => {}
                     }
                 }
-                b.push(sign * bound - sd * fixed_part);
+                b.push(sign * (self.xi_bound(bound) - fixed_part));
                 refs.push(None);
                 row_scale.push(1.0);
                 row += 1;
             }
         }
-        // Box rows on the free coefficients (see `solve`).
-        let d = (self.target - self.start).abs();
-        let (box_lo, box_hi) = (
-            self.start.min(self.target) - 10.0 * d,
-            self.start.max(self.target) + 10.0 * d,
-        );
+        // Box rows on the free coefficients (see `solve`): ξ ∈ [−10, 11], or the convex
+        // hull bounds 0 / 1 ([`LpSetup::with_hull`]).
+        let box_lo = if self.hull[0] { 0.0 } else { -10.0 };
+        let box_hi = if self.hull[1] { 1.0 } else { 11.0 };
         for col in cols.iter_mut().take(nf) {
             col.push((row, 1.0));
             b.push(box_hi);
@@ -773,11 +827,29 @@ impl LpSetup {
                 return Ok(LpOutcome::Infeasible)
             }
             other => {
+                // Name the quantities whose rows are extreme: the largest |coefficient| of
+                // each quantity's rows (q/L_q per unit of ξ, before the row scaling).
+                let mut scale = [0.0f64; 6];
+                for (i, pr) in rows.iter().enumerate() {
+                    for (q, sc) in scale.iter_mut().enumerate() {
+                        if mask[12 * i + 2 * q] || mask[12 * i + 2 * q + 1] {
+                            for r in 0..pr.len {
+                                *sc = sc.max(pr.a[q][r].abs());
+                            }
+                        }
+                    }
+                }
+                let scales = QUANTITIES
+                    .iter()
+                    .zip(scale)
+                    .map(|(k, v)| format!("{}={v:.3e}", k.name()))
+                    .collect::<Vec<_>>()
+                    .join(", ");
                 return Ok(LpOutcome::Failed(format!(
-                    "clarabel stopped with status {other:?} at T = {t} s ({} rows, {} columns)",
+                    "clarabel stopped with status {other:?} at T = {t} s ({} rows, {} columns; largest row coefficient of each quantity, usage per unit of the travel: {scales})",
                     m_rows,
                     nf + 1
-                )))
+                )));
             }
         }
         let duals: Vec<(DualRow, f64)> = refs
@@ -791,7 +863,7 @@ impl LpSetup {
         let coefficients: Vec<f64> = (0..self.basis.len())
             .map(|j| match (self.fixed[j], self.column[j]) {
                 (Some(c), _) => c,
-                (None, Some(col)) => z[col],
+                (None, Some(col)) => self.start + self.span * z[col],
                 _ => 0.0,
             })
             .collect();
@@ -809,7 +881,7 @@ impl LpSetup {
     /// (relative to the limits scaled by the targets).
     pub fn grid_usage(&self, coefficients: &[f64], t: f64) -> f64 {
         let rows = self.point_rows(t);
-        Self::values(&rows, coefficients)
+        Self::values(&rows, &self.normalized(coefficients))
             .iter()
             .flat_map(|x| x.iter())
             .fold(0.0f64, |m, x| m.max(x.abs()))

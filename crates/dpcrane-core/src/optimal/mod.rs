@@ -9,6 +9,16 @@
 //! T* = min_τs T*(τs). y2 is the hoist profile of eq (44) with pieces of order
 //! `planner.optimal.hoist_order` (15 by default: y2 is C7, so the maps are continuous at ts).
 //!
+//! **Necessary conditions first.** Before any LP, `Problem::usage_floor` gives lower
+//! bounds on the peak usage of every motion of duration T the planner can produce (mean
+//! trolley speed D/T, the bang–bang acceleration 4D/T², and the swing limits through the
+//! maps; D = |xd − xi|). If one exceeds 1 at `search.upper`, the planner returns
+//! [`Error::Infeasible`] with the polynomial planner's reason `UpperBoundInfeasible` and
+//! those bounds as `usage` (e.g. `task.start = f64::MAX`: trolley velocity usage ≥ ∞);
+//! otherwise the time search starts above the largest T they rule out. This also keeps
+//! clarabel away from the programs whose optimum is astronomically above 1 (rows of
+//! 1e300), which it cannot solve.
+//!
 //! **Searches.** u*(T) falls roughly like a power of T (velocity limits like 1/T, the
 //! others faster), so T is searched by secant steps on log u* against log T. τs enters
 //! through y2 nonlinearly; T*(τs) is unimodal with a sharp (nearly V-shaped) minimum —
@@ -33,25 +43,45 @@
 //!
 //! **Certification.** The LP only sees its grid; between grid points its optimum
 //! overshoots (≈ 2 % for 121 points on the paper's scenario). Each candidate is checked on
-//! a grid `certification_factor` times denser (containing the uniform LP grid), where
-//! every local peak of every quantity is located exactly (successive parabolic
-//! interpolation). Peaks above 1 + [`REFINE_THRESHOLD`] (0.5 %) are added to the LP grid;
+//! a grid `certification_factor` times denser (containing the uniform LP grid; never
+//! coarser than `search.grid_points`), plus a sub-grid of at least [`MOVE_POINTS`]
+//! intervals in every hoist move (more where the move comes close to the singularity,
+//! see `certification_taus`), where every local peak of every quantity is located
+//! exactly (successive parabolic interpolation). Peaks above 1 + [`REFINE_THRESHOLD`]
+//! (0.5 %) are added to the LP grid;
 //! a quantity with smaller excesses gets its limit scaled by 1/ρ_q, ρ_q = dense peak / LP
 //! grid peak, so that the LP optimum at usage 1 is ≤ 1 densely; a quantity whose dense
 //! peak the LP grid does not see (not active on the grid, or the last scaling did not at
-//! least halve its excess) gets its peaks added instead. Once no large excess is
-//! left, T* is bracketed to δ and checked again, now also by the crate's dense checker
+//! least halve its excess) gets its peaks added instead. Where x2 waits at a bound
+//! (at the start or the target while the hoist moves, or at an obstacle's edge) the
+//! corridor rows let it dip past the bound between LP points: past a rest position, the
+//! coefficients are bounded by the convex hull from then on ([`lp::LpSetup::with_hull`]);
+//! at an edge, every certification sample of the waiting stretch becomes an LP point;
+//! where x2 is past the corridor at a point the LP already has (clarabel meets a row to
+//! its feasibility tolerance, ~1e-8 of the travel; certification allows 1e-9 m), that
+//! point's corridor rows are tightened by twice the excess.
+//! After every [`DENSIFY_EVERY`] rounds without a certificate the uniform LP grid is
+//! doubled (at most twice). Once no large excess is left, T* is bracketed to δ and
+//! checked again, now also by the crate's dense checker
 //! [`crate::constraints::Grid::check`] (which covers the hoist limits); the plan is the
-//! first bracketed T* with every usage ≤ 1 + [`CERT_TOLERANCE`] on the certification
-//! grid. More rows and smaller limit factors only raise u*, so an infeasible end stays
-//! infeasible across rounds. If `max_refinements` rounds do not certify a plan, the
-//! planner fails with [`Error::Solver`]. `usage` of the plan is the dense checker's.
+//! first bracketed T* with every usage ≤ 1 (+ [`CERT_TOLERANCE`], which is 0) on the
+//! certification grid. More rows, smaller limit factors and hull bounds only raise u*, so
+//! an infeasible end stays infeasible across rounds. If `max_refinements` rounds do not
+//! certify a plan, the planner fails with [`Error::Solver`]. `usage` of the plan is the
+//! exact certification peaks (which include the dense checker's) for the six x2-dependent
+//! quantities and the dense checker's for the hoist limits.
 //!
 //! `feasibility_checks` of the plan counts clarabel LP solves (one (T, τs) feasibility
 //! test may take several, see the row generation of [`lp::LpSetup::solve`]); the dense
-//! certification checks are not counted. An LP that clarabel cannot finish (also with
-//! iterative refinement) counts as an infeasible T; if no plan results, the error is an
-//! [`Error::Solver`] that quotes the failure instead of [`Error::Infeasible`].
+//! certification checks are not counted. The LP is solved in coordinates normalized by
+//! the travel ([`lp`], *Scaling*). An LP that clarabel cannot finish (also with
+//! iterative refinement) leaves its T unknown: it is never taken as the infeasible end
+//! of a bracket; the search probes around it, and gives up after [`MAX_LP_FAILURES`]
+//! failures in one bracket, or if no feasible T is found up to `search.upper`, with an
+//! [`Error::Solver`] that quotes clarabel's status, the size of each quantity's rows, and
+//! the scenario quantities that set them (travel, gravity, the six limits by field, and
+//! the necessary bounds at that T) — never with [`Error::Infeasible`], which would claim
+//! more than is known.
 //!
 //! ```
 //! use dpcrane_core::{optimal::CERT_TOLERANCE, plan, scenario::Method, Scenario};
@@ -80,9 +110,19 @@ use crate::scenario::{Method, OptimalOptions, Scenario};
 
 use lp::{Crossing, LpOutcome, LpSetup, LpSolution, MapConstants};
 
-/// Usage above 1 that certification tolerates: 1e-6 (relative), the order of the LP's
-/// feasibility tolerance and of the exact peak location.
-pub const CERT_TOLERANCE: f64 = 1e-6;
+/// Usage above 1 that certification tolerates: none. (It was 1e-6, the order of the LP's
+/// feasibility tolerance; a certified plan now reports every usage ≤ 1, like the
+/// polynomial planner's: excesses of that size are removed by lowering the LP's target
+/// usage by [`TARGET_MARGIN`].)
+pub const CERT_TOLERANCE: f64 = 0.0;
+
+/// Certification rounds after which the uniform LP grid is doubled when no plan is
+/// certified yet (see the certification loop of [`plan_optimal`]).
+pub const DENSIFY_EVERY: usize = 6;
+
+/// LP failures one time search tolerates inside its bracket before it gives up with
+/// [`Error::Solver`] (each failed T is probed around, never taken as infeasible).
+pub const MAX_LP_FAILURES: usize = 8;
 
 /// A quantity's limit factor is set to (1 − TARGET_MARGIN)/excess when certification
 /// finds it exceeded by less than [`REFINE_THRESHOLD`]: 1e-5, so one correction suffices.
@@ -113,8 +153,24 @@ struct Problem<'a> {
     /// Near-binding rows of earlier LP optima by crossing parameter σ (the nearest σ's
     /// rows seed the next row generation).
     hints: Vec<(f64, lp::Hint)>,
-    /// The first LP solve that failed numerically, if any.
-    failure: Option<String>,
+    /// The first LP solve that failed numerically, if any: its T and clarabel's story.
+    failure: Option<(f64, String)>,
+    /// Convex-hull bounds on the coefficients (below by xi, above by xd), switched on
+    /// when certification finds x2 past a rest position ([`LpSetup::with_hull`]).
+    hull: [bool; 2],
+    /// (τ, m): LP points whose corridor rows are tightened by m metres, because x2 was
+    /// found past the corridor there although the point was in the LP (clarabel meets
+    /// its rows to its feasibility tolerance, ~1e-8 of the travel, and certification
+    /// allows 1e-9 m).
+    corridor_margins: Vec<(f64, f64)>,
+    /// |xd − xi|, m.
+    distance: f64,
+    /// max |Y″| (τ units) over the hoist profiles of every σ in [`tau_min`, `tau_max`]
+    /// (0 without obstacles): see `Problem::usage_floor`.
+    ///
+    /// [`tau_min`]: crate::scenario::OptimalOptions::tau_min
+    /// [`tau_max`]: crate::scenario::OptimalOptions::tau_max
+    ydd_bound: f64,
 }
 
 /// Result of the time search at one τs.
@@ -140,7 +196,7 @@ impl<'a> Problem<'a> {
                 (tau, basis.jets::<7>(tau))
             })
             .collect();
-        Ok(Self {
+        let mut p = Self {
             s,
             opts,
             basis,
@@ -163,7 +219,32 @@ impl<'a> Problem<'a> {
             solves: 0,
             hints: Vec::new(),
             failure: None,
-        })
+            hull: [false; 2],
+            corridor_margins: Vec::new(),
+            distance: (s.task.target - s.task.start).abs(),
+            ydd_bound: 0.0,
+        };
+        // Every breakpoint of the hoist profile is τ(σ, x) for a fixed x, linear in σ (see
+        // `tau_of`), so every move's width is linear in σ and its |Y″| ∝ 1/width² is convex
+        // in σ: the largest over [tau_min, tau_max] is at an end.
+        if !p.spans.is_empty() {
+            p.ydd_bound = p
+                .hoist_extrema(opts.tau_min)
+                .2
+                .max(p.hoist_extrema(opts.tau_max).2);
+        }
+        Ok(p)
+    }
+
+    /// Doubles the uniform LP grid (m → 2m − 1 points, the old ones kept).
+    fn densify(&mut self) {
+        let m = 2 * self.lp_taus.len() - 1;
+        self.lp_taus = (0..m).map(|i| i as f64 / (m - 1) as f64).collect();
+        self.lp_basis = self
+            .lp_taus
+            .iter()
+            .map(|&tau| (tau, self.basis.jets::<7>(tau)))
+            .collect();
     }
 
     /// Reference crossing fraction r(x) of the paper's polynomial.
@@ -258,6 +339,13 @@ impl<'a> Problem<'a> {
                     lower = lower.max(eb);
                 }
             }
+            if let Some(&(_, m)) = self
+                .corridor_margins
+                .iter()
+                .find(|(t, _)| (t - tau).abs() <= 1e-14)
+            {
+                (upper, lower) = (upper - m, lower + m);
+            }
             (Some(upper), Some(lower))
         };
         let mut taus = self.lp_taus.clone();
@@ -275,6 +363,7 @@ impl<'a> Problem<'a> {
             self.consts,
             self.limits,
         )
+        .with_hull(self.hull[0], self.hull[1])
     }
 
     /// Exact extrema of the hoist profile of σ in τ: (max Y″, max |Y′|, max |Y″|). Each
@@ -318,6 +407,109 @@ impl<'a> Problem<'a> {
         lo
     }
 
+    /// Necessary lower bounds on the peak usage, at transport time T, of the six
+    /// x2-dependent quantities (in [`lp::QUANTITIES`] order) for *every* rest-to-rest
+    /// motion this planner can produce: any x2, any hoist profile of the family (any σ
+    /// in [`tau_min`, `tau_max`]). They follow from the maps of the LP alone (θ2 = ẍ2/(ÿ2 − g),
+    /// θ1 = θ2 + c θ̈2/(g − ÿ2), x(0) = x2(0) = xi, x(T) = x2(T) = xd, everything at rest at
+    /// both ends), with D = |xd − xi| and h = g − ÿ2 ≤ H = g + A, A = min(Ȳ″/T², l̈1max)
+    /// the largest |ÿ2| of the family (Ȳ″ = `ydd_bound`):
+    ///
+    /// * trolley velocity: the mean speed is D/T, so u ≥ D/(vmax T);
+    /// * trolley acceleration: a rest-to-rest move of D in T needs a peak of at least 4D/T²
+    ///   (bang–bang), so u ≥ 4D/(amax T²);
+    /// * payload swing: |ẍ2| = h|θ2| ≤ H u θ2max, and ẍ2 must reach 4D/T²:
+    ///   u ≥ 4D/(θ2max H T²);
+    /// * payload swing rate: θ2 = 0 at both ends, so |θ2(t)| ≤ u ω2max min(t, T − t) and
+    ///   |ẍ2(t)| ≤ H u ω2max min(t, T − t); the longest move under |ẍ2(t)| ≤ b(t) (b
+    ///   symmetric about T/2) is ∫|T/2 − t| b(t) dt = H u ω2max T³/24, so
+    ///   u ≥ 24D/(ω2max H T³);
+    /// * hook swing and its rate: θ̈2 = ω(t)²(θ1 − θ2) with ω² = h/c ≤ W = H/c and
+    ///   θ2 = θ̇2 = 0 at both ends. For r = (θ̇2² + W θ2²)^½, ṙ ≤ W|θ1| + √W r, so (Grönwall)
+    ///   |θ2(t)| ≤ √W ∫₀ᵗ e^{√W(t−s)} |θ1(s)| ds, from either end: with |θ1| ≤ u θ1max,
+    ///   |θ2(t)| ≤ u θ1max ψ(min(t, T − t)), ψ(t) = e^{√W t} − 1; with |θ̇1| ≤ u ω1max,
+    ///   ψ(t) = (e^{√W t} − 1 − √W t)/√W. Then D ≤ ∫|T/2 − t| H|θ2| dt ≤ H u L ψ(T/2) T²/4
+    ///   (L the limit): u ≥ 4D/(L H T² ψ(T/2)). Weak (exponential in √W T) but enough for
+    ///   absurd limits. Without obstacles h = g exactly, and the driven oscillator
+    ///   p̈ + (g/c) p = −(g²/c) θ1 of p = ẍ2 gives (Duhamel) |ẍ2(t)| ≤ √(g/c) g u θ1max
+    ///   min(t, T − t), so u ≥ 24D/(√(g/c) g θ1max T³), and with the rate limit
+    ///   |ẍ2(t)| ≤ √(g/c) g u ω1max min(t, T − t)²/2, so u ≥ 192D/(√(g/c) g ω1max T⁴).
+    /// * trolley velocity, long rope (no obstacles): with the hoist at rest, (11) reads
+    ///   x = x2 + A ẍ2 + B x2⁽⁴⁾ (A = depth/g). With φ = t(T − t)/T² (∫φ = T/6,
+    ///   φ″ = −2/T², φ⁗ = 0) and x2′…x2⁽⁴⁾ zero at both ends, integration by parts gives
+    ///   ∫ẋφ = ∫ẋ2 φ − 2A(xd − xi)/T², and |∫ẋ2 φ| = |∫(x2 − xi)φ′| ≤ 11D · ½ because
+    ///   the LP's box keeps |x2 − xi| ≤ 11D. So max|ẋ| T/6 ≥ 2AD/T² − 5.5D:
+    ///   u ≥ (12AD/T³ − 33D/T)/vmax.
+    ///
+    /// Every bound falls with T. They are computed from logarithms (no overflow or
+    /// underflow to NaN; inf and 0 are the limits) and lowered by a relative 1e-9 against
+    /// rounding. Any T with a bound above 1 is infeasible without solving an LP.
+    ///
+    /// [`tau_min`]: crate::scenario::OptimalOptions::tau_min
+    /// [`tau_max`]: crate::scenario::OptimalOptions::tau_max
+    fn usage_floor(&self, t: f64) -> [f64; 6] {
+        let [v, a, th1, w1, th2, w2] = self.limits.main.map(f64::ln);
+        let (ld, lt) = (self.distance.ln(), t.ln());
+        let lg = self.consts.gravity.ln();
+        let lc = self.consts.hook_ratio.ln();
+        // ln(H T²) = ln(g T² + min(Ȳ″, l̈1max T²)).
+        let mut la = self.ydd_bound.ln();
+        if let Some(ah) = self.s.limits.hoist_acceleration {
+            la = la.min(ah.ln() + 2.0 * lt);
+        }
+        let lht2 = log_add_exp(lg + 2.0 * lt, la);
+        // x = √W T/2 with W = H/c.
+        let lx = 0.5 * (lht2 - lc) - std::f64::consts::LN_2;
+        let lsw = lht2 - lc - 2.0 * lt; // ln W
+        let (l4, l24) = (4f64.ln(), 24f64.ln());
+        let mut lu = [
+            ld - v - lt,
+            l4 + ld - a - 2.0 * lt,
+            l4 + ld - th1 - lht2 - ln_expm1(lx),
+            l4 + ld - w1 - lht2 - (ln_expm1_minus_x(lx) - 0.5 * lsw),
+            l4 + ld - th2 - lht2,
+            l24 + ld - w2 - lht2 - lt,
+        ];
+        if self.spans.is_empty() {
+            let lk = 0.5 * (lg - lc) + lg;
+            lu[2] = lu[2].max(l24 + ld - lk - th1 - 3.0 * lt);
+            lu[3] = lu[3].max(192f64.ln() + ld - lk - w1 - 4.0 * lt);
+            // Long rope: 12 A D/T³ − 33 D/T with A = depth/g.
+            let t1 = 12f64.ln() + self.s.task.depth.ln() - lg + ld - 3.0 * lt - v;
+            let t2 = 33f64.ln() + ld - lt - v;
+            if t1 > t2 {
+                lu[0] = lu[0].max(t1 + (-(t2 - t1).exp_m1()).ln());
+            }
+        }
+        lu.map(|l| if l.is_nan() { 0.0 } else { (l - 1e-9).exp() })
+    }
+
+    /// The largest T (found by bisection on ln T) that `Problem::usage_floor` proves
+    /// infeasible, or 0.
+    fn time_floor(&self) -> f64 {
+        let over = |t: f64| self.usage_floor(t).iter().any(|&u| u > 1.0);
+        let upper = self.s.search.upper;
+        if over(upper) {
+            return upper;
+        }
+        let (mut a, mut b) = (f64::MIN_POSITIVE.ln(), upper.ln());
+        if !over(a.exp()) {
+            return 0.0;
+        }
+        for _ in 0..200 {
+            let m = 0.5 * (a + b);
+            if !(m > a && m < b) {
+                break;
+            }
+            if over(m.exp()) {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        a.exp()
+    }
+
     /// One LP evaluation at T for crossing parameter σ (row generation seeded by the
     /// optimum at the nearest σ evaluated so far).
     fn evaluate(&mut self, setup: &LpSetup, sigma: f64, t: f64) -> Result<LpOutcome> {
@@ -352,7 +544,7 @@ impl<'a> Problem<'a> {
         let (out, n) = setup.solve(t, hint.as_ref())?;
         self.solves += n;
         if let LpOutcome::Failed(msg) = &out {
-            self.failure.get_or_insert_with(|| msg.clone());
+            self.failure.get_or_insert_with(|| (t, msg.clone()));
         }
         if let LpOutcome::Solved(sol) = &out {
             let h = lp::Hint {
@@ -392,6 +584,8 @@ impl<'a> Problem<'a> {
         // Evaluated (T, u*) with finite u*, for the secant.
         let mut pts: Vec<(f64, f64)> = Vec::new();
         let mut widths: Vec<f64> = Vec::new();
+        // LPs clarabel could not finish in this search (their T is neither end).
+        let mut failures = 0usize;
         loop {
             let out = self.evaluate(setup, sigma, t)?;
             if let (Some(rel), LpOutcome::Solved(sol)) = (early, &out) {
@@ -404,6 +598,7 @@ impl<'a> Problem<'a> {
                 }
             }
             let mut feasible = false;
+            let failed = matches!(out, LpOutcome::Failed(_));
             match out {
                 LpOutcome::Solved(sol) => {
                     let ratio = sol.usage;
@@ -417,7 +612,9 @@ impl<'a> Problem<'a> {
                         infeasible.push(t);
                     }
                 }
-                _ => infeasible.push(t),
+                // Unknown, not infeasible: such a T never becomes the infeasible end.
+                LpOutcome::Failed(_) => failures += 1,
+                LpOutcome::Singular | LpOutcome::Infeasible => infeasible.push(t),
             }
             // The bracket: the smallest feasible T, and the largest infeasible T below it
             // (u* need not be monotone in T, so an infeasible T above a feasible one is
@@ -456,6 +653,22 @@ impl<'a> Problem<'a> {
             };
             if h - lo <= tol {
                 break;
+            }
+            if failed {
+                // Probe elsewhere in the bracket: halfway to the feasible end, or to the
+                // infeasible end when the failed T is next to the feasible one.
+                if failures > MAX_LP_FAILURES {
+                    return Err(self.solver_error(format!(
+                        "the LP failed {failures} times while bracketing T* in [{lo} s, {h} s] (to search.tolerance = {} s)",
+                        self.s.search.tolerance
+                    )));
+                }
+                t = if h - t > 0.1 * tol {
+                    0.5 * (t + h)
+                } else {
+                    0.5 * (lo + t)
+                };
+                continue;
             }
             widths.push(h - lo);
             // Secant through the last two finite points in log–log, else u ∝ T^−2.
@@ -503,11 +716,70 @@ impl<'a> Problem<'a> {
         })
     }
 
+    /// [`Error::Infeasible`] proved by `Problem::usage_floor` at `search.upper` (some
+    /// bound above 1, so every T ≤ upper is infeasible): the reason is the polynomial
+    /// planner's `UpperBoundInfeasible`, and `usage` holds the six lower bounds at upper
+    /// (the least peak usage any motion of that duration can have; 0 where no bound
+    /// applies), not the usage of a particular plan. The hoist limits are not reported.
+    fn floor_infeasible(&self, floor: [f64; 6]) -> Error {
+        let mut usage = crate::constraints::Usage::default();
+        for (k, u) in lp::QUANTITIES.iter().zip(floor) {
+            usage.set(*k, Some(u));
+        }
+        Error::Infeasible {
+            reason: InfeasibleReason::UpperBoundInfeasible {
+                upper: self.s.search.upper,
+            },
+            usage: Box::new(usage),
+        }
+    }
+
+    /// [`Error::Solver`] for LPs clarabel could not finish: `what` happened, the first
+    /// failure (status, T, and the size of each quantity's rows), and the scenario
+    /// quantities that set the scales: the travel, the six limits by field, and the
+    /// necessary lower bounds of `Problem::usage_floor` at the T of the failure.
+    fn solver_error(&self, what: String) -> Error {
+        let (at, msg) = match &self.failure {
+            Some((t, m)) => (Some(*t), m.as_str()),
+            None => (None, "none recorded"),
+        };
+        let t = &self.s.task;
+        let l = &self.s.limits;
+        let limits = [
+            ("limits.trolley_velocity", l.trolley_velocity),
+            ("limits.trolley_acceleration", l.trolley_acceleration),
+            ("limits.hook_swing_deg", l.hook_swing_deg),
+            ("limits.hook_swing_rate_deg", l.hook_swing_rate_deg),
+            ("limits.payload_swing_deg", l.payload_swing_deg),
+            ("limits.payload_swing_rate_deg", l.payload_swing_rate_deg),
+        ]
+        .iter()
+        .map(|(f, v)| format!("{f} = {v}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+        let floor = at.map_or(String::new(), |tf| {
+            let f = self.usage_floor(tf);
+            format!(
+                "; necessary lower bounds on the usage at that T: {}",
+                lp::QUANTITIES
+                    .iter()
+                    .zip(f)
+                    .map(|(k, v)| format!("{}={v:.3e}", k.name()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        });
+        Error::Solver(format!(
+            "{what}; first failure: {msg}; scenario: task.start = {}, task.target = {} (travel {} m), crane.gravity = {}, {limits}{floor}",
+            t.start, t.target, self.distance, self.s.crane.gravity
+        ))
+    }
+
     fn infeasible(&self) -> Error {
         // An LP that failed numerically may have hidden a feasible T: say so.
-        if let Some(msg) = &self.failure {
-            return Error::Solver(format!(
-                "no feasible T found up to search.upper = {} s, and an LP failed on the way: {msg}",
+        if self.failure.is_some() {
+            return self.solver_error(format!(
+                "no feasible T found up to search.upper = {} s, and an LP failed on the way (its T is unknown, not infeasible)",
                 self.s.search.upper
             ));
         }
@@ -811,6 +1083,53 @@ impl<'a> Problem<'a> {
     }
 }
 
+/// ln(e^a + e^b), for a, b in [−∞, ∞].
+fn log_add_exp(a: f64, b: f64) -> f64 {
+    let (hi, lo) = if a >= b { (a, b) } else { (b, a) };
+    if hi.is_infinite() {
+        return hi;
+    }
+    hi + (lo - hi).exp().ln_1p()
+}
+
+/// ln(eˣ − 1) from ln x (x > 0), without overflow or cancellation.
+fn ln_expm1(lx: f64) -> f64 {
+    let x = lx.exp();
+    if x < 1e-8 {
+        // ln(1 + x/2 + …) = x/2 + O(x²) (also where x underflows to 0).
+        lx + 0.5 * x
+    } else if x > 1.0 {
+        // eˣ − 1 = eˣ (1 − e⁻ˣ).
+        x + (-(-x).exp()).ln_1p()
+    } else {
+        // eˣ − 1 = x (1 + x/2 + x²/6 + …) with the series in (1, e − 1].
+        lx + (x.exp_m1() / x).ln()
+    }
+}
+
+/// ln(eˣ − 1 − x) from ln x (x > 0), without overflow or cancellation.
+fn ln_expm1_minus_x(lx: f64) -> f64 {
+    let x = lx.exp();
+    if x > 700.0 {
+        // (1 + x) e⁻ˣ < 1e-300.
+        x
+    } else if x > 1.0 {
+        // eˣ − 1 − x = eˣ (1 − (1 + x) e⁻ˣ), and (1 + x) e⁻ˣ ≤ 2/e there.
+        x + (-(1.0 + x) * (-x).exp()).ln_1p()
+    } else {
+        // eˣ − 1 − x = x²/2 · Σ_k 2 xᵏ/(k + 2)!, the sum in [1, 2(e − 2)].
+        let (mut term, mut sum) = (1.0f64, 1.0f64);
+        for k in 1..30 {
+            term *= x / (k + 2) as f64;
+            sum += term;
+            if term < 1e-18 * sum {
+                break;
+            }
+        }
+        2.0 * lx - std::f64::consts::LN_2 + sum.ln()
+    }
+}
+
 /// max |s′| and max |s″| of a smoothstep on [0, 1]: dense samples, then golden section
 /// around the best sample (to rounding).
 fn smoothstep_extrema(s: &Smoothstep) -> (f64, f64) {
@@ -847,6 +1166,51 @@ fn smoothstep_extrema(s: &Smoothstep) -> (f64, f64) {
     (out[0], out[1])
 }
 
+/// Fewest sample intervals certification puts into each hoist move
+/// (`certification_taus`).
+pub const MOVE_POINTS: usize = 256;
+
+/// Most sample intervals certification puts into one hoist move.
+pub const MAX_MOVE_POINTS: usize = 16384;
+
+/// The certification samples: `points` uniform points, plus a uniform sub-grid in each
+/// hoist move (sorted). Inside a move the denominator Y″ − G of the maps varies, and
+/// where max Y″ of the move comes close to G the quantities have a narrow spike there:
+/// near the peak of s″ at s₀, G − Y″ ≈ G(1 − ρ) + ½ Δy |s⁗(s₀)| (s − s₀)²/w² with
+/// ρ = max Y″/G, so its width in the move's own coordinate s shrinks like √(1 − ρ). A
+/// move gets 128/√(1 − ρ) intervals, at least [`MOVE_POINTS`] and at most
+/// [`MAX_MOVE_POINTS`], so a short move between two boxes or a move close to the
+/// singularity is resolved like the rest of the profile.
+fn certification_taus(p: &Problem<'_>, y2: &HoistProfile, big_g: f64, points: usize) -> Vec<f64> {
+    let mut taus: Vec<f64> = (0..points)
+        .map(|i| i as f64 / (points - 1) as f64)
+        .collect();
+    let s2 = p.hoist_shape.1;
+    for (a, b) in y2.move_spans() {
+        let w = b - a;
+        if w.is_nan() || w <= 0.0 {
+            continue;
+        }
+        let ya: crate::jet::Jet<1> = y2.jet_side(a, true);
+        let yb: crate::jet::Jet<1> = y2.jet_side(b, false);
+        let rho = (yb.0[0] - ya.0[0]).abs() * s2 / (w * w * big_g);
+        let k = if rho.is_finite() {
+            (128.0 / (1.0 - rho).max(1e-8).sqrt()).ceil()
+        } else {
+            f64::INFINITY
+        };
+        let k = if k.is_finite() {
+            (k as usize).clamp(MOVE_POINTS, MAX_MOVE_POINTS)
+        } else {
+            MAX_MOVE_POINTS
+        };
+        taus.extend((0..=k).map(|i| a + w * i as f64 / k as f64));
+    }
+    taus.sort_by(f64::total_cmp);
+    taus.dedup();
+    taus
+}
+
 /// A certification finding.
 #[derive(Debug, Clone, Copy)]
 struct Peak {
@@ -856,19 +1220,22 @@ struct Peak {
     quantity: Option<usize>,
     /// Usage at the peak (+∞ for a corridor violation).
     usage: f64,
+    /// For a corridor finding: how far x2 is past the bound, m (≤ 0 for the samples of a
+    /// waiting stretch that are not past it).
+    excess: f64,
 }
 
 /// Local peaks of the six usages on the certification grid, located exactly (successive
 /// parabolic interpolation between the neighbouring samples), that exceed
-/// 1 + [`CERT_TOLERANCE`], plus the corridor (obstacle) violations; and the dense peak
-/// usage of each quantity.
+/// 1 + [`CERT_TOLERANCE`], plus the corridor (obstacle) violations; the dense peak
+/// usage of each quantity; and whether x2 passed behind the start / beyond the target.
 fn certification_peaks(
     p: &Problem<'_>,
     profile: &FlatProfile,
     sigma: f64,
     t: f64,
     points: usize,
-) -> (Vec<Peak>, [f64; 6]) {
+) -> (Vec<Peak>, [f64; 6], [bool; 2]) {
     let big_g = p.consts.gravity * t * t;
     let lim = lp::tau_limits(&p.limits, t);
     let (c, l2) = (p.consts.hook_ratio, p.consts.sling_length);
@@ -881,8 +1248,9 @@ fn certification_peaks(
         }
         u
     };
-    let n = points;
-    let tau_i = |i: usize| i as f64 / (n - 1) as f64;
+    let taus = certification_taus(p, &profile.y2, big_g, points);
+    let n = taus.len();
+    let tau_i = |i: usize| taus[i];
     let vals: Vec<[f64; 6]> = (0..n).map(|i| usage(tau_i(i))).collect();
     let mut out = Vec::new();
     let mut dense = [0.0f64; 6];
@@ -938,6 +1306,7 @@ fn certification_peaks(
                     tau: best_tau,
                     quantity: Some(k),
                     usage: best,
+                    excess: 0.0,
                 });
             }
         }
@@ -945,29 +1314,53 @@ fn certification_peaks(
     // Corridor: the payload stays within [start, target] and is not over an obstacle
     // before/after its crossing.
     let (start, target) = (p.dir * p.s.task.start, p.dir * p.s.task.target);
+    let mut passed = [false; 2];
     for i in 0..n {
         let tau = tau_i(i);
         let v = p.dir * profile.x2.jet::<1>(tau).0[0];
         let tol = 1e-9 * (1.0 + start.abs().max(target.abs()));
+        passed[0] |= v < start - tol;
+        passed[1] |= v > target + tol;
         if v > target + tol || v < start - tol {
             out.push(Peak {
                 tau,
                 quantity: None,
                 usage: f64::INFINITY,
+                excess: (v - target).max(start - v),
             });
         }
     }
     for (ta, ea, tb, eb) in p.edges(sigma) {
         let tol = 1e-9 * (1.0 + ea.abs().max(eb.abs()));
-        for i in 0..n {
-            let tau = tau_i(i);
-            let v = p.dir * profile.x2.jet::<1>(tau).0[0];
-            if (tau < ta && v > ea + tol) || (tau > tb && v < eb - tol) {
-                out.push(Peak {
-                    tau,
-                    quantity: None,
-                    usage: f64::INFINITY,
-                });
+        // How far x2 is past the obstacle's edge before its entry / after its exit.
+        let excess: Vec<f64> = (0..n)
+            .map(|i| {
+                let tau = tau_i(i);
+                let v = p.dir * profile.x2.jet::<1>(tau).0[0];
+                if tau < ta {
+                    v - ea
+                } else if tau > tb {
+                    eb - v
+                } else {
+                    f64::NEG_INFINITY
+                }
+            })
+            .collect();
+        let worst = excess.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if worst > tol {
+            // x2 waits at the edge: between LP points it dips past it. Every sample of
+            // that stretch (within 4 × the worst excess of the edge) becomes an LP point,
+            // so the dip cannot just move along the stretch to the next LP interval.
+            let band = 4.0 * worst;
+            for (i, &e) in excess.iter().enumerate() {
+                if e > -band {
+                    out.push(Peak {
+                        tau: tau_i(i),
+                        quantity: None,
+                        usage: f64::INFINITY,
+                        excess: e,
+                    });
+                }
             }
         }
     }
@@ -976,7 +1369,7 @@ fn certification_peaks(
             dense[k] = dense[k].max(vi[k]);
         }
     }
-    (out, dense)
+    (out, dense, passed)
 }
 
 /// Plans a scenario with the optimal planner (validates first). See the module docs.
@@ -984,11 +1377,17 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     s.validate()?;
     let mut p = Problem::new(s)?;
     let opts = s.planner.optimal.clone();
+    // Necessary conditions first: if a lower bound on some usage exceeds 1 at
+    // search.upper, no T up to it is feasible (and no LP is solved); otherwise the search
+    // starts above the largest T they rule out.
+    let floor = p.usage_floor(s.search.upper);
+    if floor.iter().any(|&u| u > 1.0) {
+        return Err(p.floor_infeasible(floor));
+    }
+    let lo0 = s.search.lower.max(p.time_floor());
     // Starting guess: 1.6 × distance / vmax (the rest-to-rest time at the velocity limit
     // with smooth ramps); the secant corrects it in a few LP solves.
-    let distance = (s.task.target - s.task.start).abs();
-    let guess0 = 1.6 * distance / s.limits.trolley_velocity;
-    let lo0 = s.search.lower;
+    let guess0 = 1.6 * p.distance / s.limits.trolley_velocity;
     let tol = s.search.tolerance;
     let sigma0 = p.sigma0();
     let ones = [1.0; 6];
@@ -1037,8 +1436,11 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     // grid peak (so that the final optimum, at LP usage ≤ 1, is ≤ 1 densely). Once no
     // big excess remains, T* is searched to the full bracket tolerance; the plan is the
     // first bracketed T* that certifies.
+    // The certification grid is `certification_factor` times denser than the LP's, and
+    // never coarser than the scenario's own check grid (`search.grid_points`).
     let mut cert = s.clone();
-    cert.search.grid_points = (opts.lp_grid_points - 1) * opts.certification_factor + 1;
+    cert.search.grid_points =
+        ((opts.lp_grid_points - 1) * opts.certification_factor + 1).max(s.search.grid_points);
     let mut extras: Vec<f64> = Vec::new();
     let mut targets = ones;
     // Quantities whose limit was scaled in the last round, and the dense peaks then.
@@ -1053,7 +1455,7 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
             x2: X2Profile::Spline(curve),
             y2: p.hoist(sigma),
         };
-        let (peaks, mut dense) =
+        let (peaks, mut dense, passed) =
             certification_peaks(&p, &profile, sigma, t_cur, cert.search.grid_points);
         // The crate's dense checker certifies the bracketed T* (and covers the hoist
         // limits); before that, the exact peaks are enough to steer.
@@ -1072,13 +1474,19 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
             check.filter(|c| c.singular_at.is_none() && worst <= 1.0 + CERT_TOLERANCE)
         {
             let crossings = crossings_of(s, &profile.x2, t_cur);
+            // The six x2-dependent usages from the exact peaks (they include the dense
+            // checker's), the hoist limits from the dense checker.
+            let mut usage = check.usage;
+            for (q, k) in lp::QUANTITIES.iter().enumerate() {
+                usage.set(*k, Some(dense[q]));
+            }
             return Ok(Plan {
                 method: Method::Optimal,
                 transport_time: t_cur,
                 obstacle_time: crossings.first().map(|c| c.entry_time),
                 crossings,
-                usage: check.usage,
-                active_constraint: check.usage.active(),
+                usage,
+                active_constraint: usage.active(),
                 feasibility_checks: p.solves,
                 infeasible_below: lo_cur,
                 profile,
@@ -1092,6 +1500,12 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
             )));
         }
         round += 1;
+        // Every DENSIFY_EVERY rounds without a certificate: the excesses keep moving to
+        // other LP intervals (x2 waits at a bound, or a limit is active along a stretch),
+        // so the LP grid is too coarse for this profile. Double it (at most twice).
+        if round % DENSIFY_EVERY == 0 && p.lp_taus.len() < 4 * opts.lp_grid_points {
+            p.densify();
+        }
         // Hoist limits do not depend on x2: raise the lower end of the time search.
         if let Some(check) = &check {
             let hv = check.usage.get(ConstraintKind::HoistVelocity);
@@ -1114,6 +1528,11 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
                 refine_q[q] = !active || stalled;
             }
         }
+        // x2 behind the start or beyond the target between LP points (it waits there
+        // while the hoist moves): bound the coefficients by the convex hull from then on.
+        for k in 0..2 {
+            p.hull[k] |= passed[k];
+        }
         // Large excesses (and corridor violations): new LP points there.
         let mut refined = [false; 6];
         let mut any_big = false;
@@ -1123,6 +1542,23 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
                 any_big |= pk.usage > 1.0 + REFINE_THRESHOLD;
                 if let Some(q) = pk.quantity {
                     refined[q] = true;
+                }
+                let in_lp = extras
+                    .iter()
+                    .chain(&p.lp_taus)
+                    .any(|&e| (e - pk.tau).abs() <= 1e-14);
+                if pk.quantity.is_none() && pk.excess > 0.0 && in_lp {
+                    // Past the corridor at an LP point: the LP met the row only to its
+                    // tolerance. Tighten that row by twice the excess (and twice again if
+                    // that was not enough).
+                    match p
+                        .corridor_margins
+                        .iter_mut()
+                        .find(|(t, _)| (*t - pk.tau).abs() <= 1e-14)
+                    {
+                        Some(entry) => entry.1 = (2.0 * entry.1).max(2.0 * pk.excess),
+                        None => p.corridor_margins.push((pk.tau, 2.0 * pk.excess)),
+                    }
                 }
                 if !extras.iter().any(|&e| (e - pk.tau).abs() <= 1e-12) {
                     extras.push(pk.tau);
@@ -1153,6 +1589,138 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
             lo_cur = out.lo;
             sol_cur = out.solution;
             fine = true;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::flat_profile_polynomial;
+
+    /// `Problem::usage_floor` at T is below the usage `usage` of a motion of duration T
+    /// (with 0.1 % for the sampled peaks of the check); returns floor/usage per quantity.
+    fn floor_ratios(s: &Scenario, t: f64, usage: &crate::constraints::Usage) -> [f64; 6] {
+        let p = Problem::new(s).unwrap();
+        let f = p.usage_floor(t);
+        let mut r = [0.0; 6];
+        for (q, k) in lp::QUANTITIES.iter().enumerate() {
+            let u = usage.get(*k);
+            assert!(
+                f[q] <= u * (1.0 + 1e-3),
+                "T = {t}: the bound {} on {} is above the usage {u} of a motion",
+                f[q],
+                k.name()
+            );
+            r[q] = f[q] / u;
+        }
+        r
+    }
+
+    /// The necessary bounds hold for actual motions: without obstacles the polynomial
+    /// plan has the optimal planner's constant hoist, so it is one of its motions; it is
+    /// checked at T from 0.2 s to 200 s on the paper's crane, a long rope, low gravity and a
+    /// heavy hook. With obstacles, the optimal plans themselves at T*. And the bounds are
+    /// not vacuous: somewhere each is above a tenth of the polynomial's usage, the trolley
+    /// velocity bound D/(vmax T) above half.
+    #[test]
+    fn usage_floor_is_below_the_usage_of_actual_motions() {
+        let mut base = Scenario::paper();
+        (base.task.obstacle_position, base.task.obstacle_top) = (None, None);
+        base.search.grid_points = 8001;
+        let mut long = base.clone();
+        long.task.depth = 1e3;
+        let mut low_g = base.clone();
+        low_g.crane.gravity = 0.1;
+        let mut hook = base.clone();
+        hook.crane.hook_mass = 50.0;
+        let mut best = [0.0f64; 6];
+        for s in [base, long, low_g, hook] {
+            let grid = Grid::new(flat_profile_polynomial(&s), &s);
+            for i in 0..=50 {
+                let t = 0.2 * 1.148_153_6f64.powi(i);
+                let r = floor_ratios(&s, t, &grid.check(t).usage);
+                for q in 0..6 {
+                    best[q] = best[q].max(r[q]);
+                }
+            }
+        }
+        // Measured: 0.66, 0.55, 0.22, 0.22, 0.26, 0.14.
+        assert!(
+            best[0] > 0.5,
+            "trolley velocity bound / usage at most {}",
+            best[0]
+        );
+        assert!(
+            best.iter().all(|&r| r > 0.1),
+            "bound / usage at most {best:?}"
+        );
+        let mut two = Scenario::paper();
+        (two.task.obstacle_position, two.task.obstacle_top) = (None, None);
+        (two.task.start, two.task.target, two.task.depth) = (0.0, 2.0, 2.6);
+        (two.task.payload_half_height, two.task.clearance) = (0.1, 0.05);
+        two.obstacles = vec![
+            crate::scenario::Obstacle {
+                left: 0.4,
+                right: 0.6,
+                top: 1.5,
+            },
+            crate::scenario::Obstacle {
+                left: 1.3,
+                right: 1.6,
+                top: 1.3,
+            },
+        ];
+        for mut s in [Scenario::paper(), two] {
+            s.planner.method = Method::Optimal;
+            let p = plan_optimal(&s).unwrap();
+            let usage = p.certify(&s, 20001);
+            floor_ratios(&s, p.transport_time, &usage);
+        }
+    }
+
+    /// The bounds at a few T in closed form (paper's numbers, no obstacle): trolley
+    /// velocity D/(vmax T), trolley acceleration 4D/(amax T²), payload swing 4D/(θ2max g T²),
+    /// payload swing rate 24D/(ω2max g T³); and no NaN for extreme numbers.
+    #[test]
+    fn usage_floor_in_closed_form_and_without_nan() {
+        let mut s = Scenario::paper();
+        (s.task.obstacle_position, s.task.obstacle_top) = (None, None);
+        let p = Problem::new(&s).unwrap();
+        let (d, g) = (1.5, s.crane.gravity);
+        let l = LimitSet::from_scenario(&s).main;
+        for t in [0.5, 2.0, 5.0, 40.0] {
+            let f = p.usage_floor(t);
+            let want = [
+                d / (l[0] * t),
+                4.0 * d / (l[1] * t * t),
+                f[2],
+                f[3],
+                4.0 * d / (l[4] * g * t * t),
+                24.0 * d / (l[5] * g * t * t * t),
+            ];
+            for q in [0, 1, 4, 5] {
+                assert!(
+                    (f[q] - want[q]).abs() <= 1e-8 * want[q],
+                    "{q}: {} vs {}",
+                    f[q],
+                    want[q]
+                );
+            }
+        }
+        for (start, depth, t) in [
+            (f64::MAX, 2.6, 5.0),
+            (-f64::MAX, 2.6, 1e300),
+            (0.0, f64::MAX, 1e-300),
+            (0.0, 0.4 + 1e-15, f64::MAX),
+        ] {
+            let mut e = s.clone();
+            (e.task.start, e.task.target, e.task.depth) = (start, 0.2, depth);
+            let p = Problem::new(&e).unwrap();
+            let f = p.usage_floor(t);
+            assert!(f.iter().all(|u| !u.is_nan() && *u >= 0.0), "{f:?}");
+            let tf = p.time_floor();
+            assert!(!tf.is_nan() && tf >= 0.0, "{tf}");
         }
     }
 }
