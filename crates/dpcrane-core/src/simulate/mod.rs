@@ -312,6 +312,30 @@ struct Env {
     m12g: f64,
 }
 
+impl Env {
+    fn new(p: &Params, control: &Control) -> Self {
+        Self {
+            solver: dynamics::Solver::new(p),
+            gains: control.clone(),
+            m12g: (p.m1 + p.m2) * p.g,
+        }
+    }
+}
+
+/// The state z = (q, q̇) on the reference `r` (the plan's start).
+fn initial_state(r: &Reference) -> [f64; 8] {
+    [
+        r.x[0],
+        r.l1[0],
+        r.theta1[0],
+        r.theta2[0],
+        r.x[1],
+        r.l1[1],
+        r.theta1[1],
+        r.theta2[1],
+    ]
+}
+
 /// One stage of RK4: ż, the forces applied, the trigonometry of the stage's angles and
 /// whether the stage is admissible (l1 > 0 for the force-driven controllers, a positive
 /// definite swing block for `prescribed`).
@@ -655,24 +679,11 @@ fn simulate_with<const C: u8>(
     let mut refs = RefStream::new(plan, half, 2 * steps + 1, forces);
     let r0 = refs.buf.get(0);
     let mut run = Run {
-        env: Env {
-            solver: dynamics::Solver::new(&p),
-            gains: scenario.control.clone(),
-            m12g: (p.m1 + p.m2) * p.g,
-        },
+        env: Env::new(&p, &scenario.control),
         p,
         dt,
         steps,
-        z: [
-            r0.x[0],
-            r0.l1[0],
-            r0.theta1[0],
-            r0.theta2[0],
-            r0.x[1],
-            r0.l1[1],
-            r0.theta1[1],
-            r0.theta2[1],
-        ],
+        z: initial_state(&r0),
         acc: metrics::Accumulator::new(scenario, tt),
         rows: Vec::with_capacity(steps.checked_div(record).map_or(0, |n| n + 2)),
         record,
@@ -792,22 +803,8 @@ mod tests {
         let tt = plan.transport_time;
         let steps = (opts.duration.unwrap_or(tt + opts.settle) / dt).ceil() as usize;
         let refs = plan.reference_table(0.5 * dt, 2 * steps + 1);
-        let r0 = refs[0];
-        let mut z = [
-            r0.x[0],
-            r0.l1[0],
-            r0.theta1[0],
-            r0.theta2[0],
-            r0.x[1],
-            r0.l1[1],
-            r0.theta1[1],
-            r0.theta2[1],
-        ];
-        let env = Env {
-            solver: dynamics::Solver::new(&p),
-            gains: s.control.clone(),
-            m12g: (p.m1 + p.m2) * p.g,
-        };
+        let mut z = initial_state(&refs[0]);
+        let env = Env::new(&p, &s.control);
         let mut acc = metrics::Accumulator::new(s, tt);
         for n in 0..=steps {
             let t = n as f64 * dt;
