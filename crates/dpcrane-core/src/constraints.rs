@@ -709,6 +709,12 @@ fn uniform_cache(n: usize, k: usize) -> Arc<[Vec<f64>; 7]> {
     v
 }
 
+/// c = m1 l2 / (m1 + m2), the hook's share in θ1 = θ2 − c θ2″/(ÿ2 − g).
+fn hook_ratio(scenario: &Scenario) -> f64 {
+    let c = &scenario.crane;
+    c.hook_mass * c.sling_length / (c.hook_mass + c.payload_mass)
+}
+
 /// Pass 1 of [`Grid::check`]: the six quantities at every grid point into
 /// `scratch.values`, and the maximum of each block of BLOCK_CHUNKS·LANES points into
 /// `scratch.chunk_max`. Runs the AVX-512 build of the same code where the CPU has it
@@ -889,7 +895,7 @@ impl Grid {
             n: total,
             npts,
             cols,
-            c: c.hook_mass * l2 / (c.hook_mass + c.payload_mass),
+            c: hook_ratio(scenario),
             l2,
             g: c.gravity,
             limits: LimitSet::from_scenario(scenario),
@@ -912,9 +918,8 @@ impl Grid {
     /// Takes the scalars of `scenario` (masses, gravity, limits), keeping the columns:
     /// the grid [`Grid::new`] would build, when [`Grid::columns_match`] holds.
     pub fn retarget(&mut self, scenario: &Scenario) {
-        let c = &scenario.crane;
-        self.c = c.hook_mass * self.l2 / (c.hook_mass + c.payload_mass);
-        self.g = c.gravity;
+        self.c = hook_ratio(scenario);
+        self.g = scenario.crane.gravity;
         self.limits = LimitSet::from_scenario(scenario);
     }
 
