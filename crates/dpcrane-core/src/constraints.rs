@@ -272,7 +272,7 @@ struct Scratch {
 
 /// Per grid point, the τ-quantities the kernel needs (structure of arrays, padded to a
 /// multiple of [`LANES`]).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 struct Columns {
     /// X″ Taylor coefficients 0…4.
     xdd: [Vec<f64>; 5],
@@ -285,14 +285,14 @@ struct Columns {
 }
 
 impl Columns {
-    fn with_capacity(n: usize) -> Self {
-        let v = || Vec::with_capacity(n);
-        Self {
-            xdd: [v(), v(), v(), v(), v()],
-            ydd: [v(), v(), v(), v(), v()],
-            x12: [v(), v()],
-            l1: [v(), v(), v()],
+    /// Empty columns with room for `n` points, in `self`'s allocations.
+    fn cleared(mut self, n: usize) -> Self {
+        let Self { xdd, ydd, x12, l1 } = &mut self;
+        for v in xdd.iter_mut().chain(ydd).chain(x12).chain(l1) {
+            v.clear();
+            v.reserve(n);
         }
+        self
     }
 
     /// Appends the Y columns of LANES points from lane-major τ-jets of Y (coefficients
@@ -669,6 +669,49 @@ pub struct Grid {
     hoist_peaks: [(f64, f64); 3],
 }
 
+/// The allocations of a dropped [`Grid`], kept (one set per thread) for the next
+/// [`Grid::new`]. A grid holds about half a megabyte; freeing it let the allocator hand
+/// the pages back to the OS (glibc trims the top of the heap), so every new grid took
+/// page faults on first touch: a third of a `plan`'s time in a loop of plans.
+#[derive(Default)]
+struct GridBuffers {
+    taus: Vec<f64>,
+    right_side: Vec<bool>,
+    cols: Columns,
+}
+
+thread_local! {
+    static GRID_BUFFERS: std::cell::RefCell<Option<GridBuffers>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+impl GridBuffers {
+    /// The thread's kept buffers, or new ones.
+    fn take() -> Self {
+        GRID_BUFFERS
+            .try_with(|b| b.try_borrow_mut().ok().and_then(|mut b| b.take()))
+            .ok()
+            .flatten()
+            .unwrap_or_default()
+    }
+}
+
+impl Drop for Grid {
+    fn drop(&mut self) {
+        let kept = GridBuffers {
+            taus: std::mem::take(&mut self.taus),
+            right_side: std::mem::take(&mut self.right_side),
+            cols: std::mem::take(&mut self.cols),
+        };
+        // During thread teardown the slot may be gone: then the buffers are just freed.
+        let _ = GRID_BUFFERS.try_with(|b| {
+            if let Ok(mut b) = b.try_borrow_mut() {
+                *b = Some(kept);
+            }
+        });
+    }
+}
+
 /// Taylor coefficients 0…6 of the smoothstep of order 2k+1 on the uniform grid of n
 /// points, column-major (`[k][i]`).
 fn uniform_table(n: usize, k: usize) -> [Vec<f64>; 7] {
@@ -807,8 +850,12 @@ impl Grid {
         // merged in, in τ order; a breakpoint on a uniform point contributes only its
         // left side. `runs` lists the stretches of consecutive uniform points:
         // (first grid index, first uniform index, length).
-        let mut taus = Vec::with_capacity(capacity);
-        let mut right_side = Vec::with_capacity(capacity);
+        let kept = GridBuffers::take();
+        let (mut taus, mut right_side) = (kept.taus, kept.right_side);
+        taus.clear();
+        taus.reserve(capacity);
+        right_side.clear();
+        right_side.reserve(capacity);
         let mut runs: Vec<(usize, usize, usize)> =
             Vec::with_capacity(breaks.len() + extra.len() + 1);
         let (mut bi, mut ei) = (0, 0);
@@ -821,44 +868,71 @@ impl Grid {
         };
         let mut event = next_event(bi, ei);
         let last = (npts - 1) as f64;
-        for j in 0..npts {
-            let tau = j as f64 / last;
-            if event <= tau {
-                loop {
-                    let nb = breaks.get(bi).copied().filter(|&b| b <= tau);
-                    let ne = extra.get(ei).copied().filter(|&e| e < tau);
-                    match (nb, ne) {
-                        (Some(b), e) if e.is_none_or(|e| b <= e) => {
-                            taus.push(b);
-                            right_side.push(false);
-                            if b < tau {
-                                taus.push(b);
-                                right_side.push(true);
-                            }
-                            bi += 1;
-                        }
-                        (_, Some(e)) => {
-                            taus.push(e);
-                            right_side.push(true);
-                            ei += 1;
-                        }
-                        _ => break,
-                    }
+        // Extends `runs` by `len` uniform points from uniform index j at grid index i.
+        let add_run =
+            |runs: &mut Vec<(usize, usize, usize)>, i: usize, j: usize, len: usize| match runs
+                .last_mut()
+            {
+                Some((i0, j0, l)) if *i0 + *l == i && *j0 + *l == j => *l += len,
+                _ => runs.push((i, j, len)),
+            };
+        let mut j = 0;
+        while j < npts {
+            // The uniform points before the next event (τ_j < event), as one stretch.
+            let mut stop = if event.is_finite() {
+                ((event * last).ceil().max(0.0) as usize).clamp(j, npts)
+            } else {
+                npts
+            };
+            while stop > j && event <= (stop - 1) as f64 / last {
+                stop -= 1;
+            }
+            while stop < npts && (stop as f64 / last) < event {
+                stop += 1;
+            }
+            if stop > j {
+                add_run(&mut runs, taus.len(), j, stop - j);
+                taus.extend((j..stop).map(|i| i as f64 / last));
+                right_side.resize(taus.len(), true);
+                j = stop;
+                if j == npts {
+                    break;
                 }
-                event = next_event(bi, ei);
             }
-            match runs.last_mut() {
-                Some((i0, j0, len)) if *i0 + *len == taus.len() && *j0 + *len == j => *len += 1,
-                _ => runs.push((taus.len(), j, 1)),
+            // Point j, with the events at or before it merged in first.
+            let tau = j as f64 / last;
+            loop {
+                let nb = breaks.get(bi).copied().filter(|&b| b <= tau);
+                let ne = extra.get(ei).copied().filter(|&e| e < tau);
+                match (nb, ne) {
+                    (Some(b), e) if e.is_none_or(|e| b <= e) => {
+                        taus.push(b);
+                        right_side.push(false);
+                        if b < tau {
+                            taus.push(b);
+                            right_side.push(true);
+                        }
+                        bi += 1;
+                    }
+                    (_, Some(e)) => {
+                        taus.push(e);
+                        right_side.push(true);
+                        ei += 1;
+                    }
+                    _ => break,
+                }
             }
+            event = next_event(bi, ei);
+            add_run(&mut runs, taus.len(), j, 1);
             taus.push(tau);
             right_side.push(true);
+            j += 1;
         }
         let total = taus.len();
         let padded = total.div_ceil(LANES) * LANES;
         taus.resize(padded, 1.0);
         right_side.resize(padded, true);
-        let mut cols = Columns::with_capacity(padded);
+        let mut cols = kept.cols.cleared(padded);
         // y2: lane-wise jets of the hoist profile.
         for base in (0..padded).step_by(LANES) {
             let t: &[f64; LANES] = taus[base..base + LANES].try_into().expect("padded");
@@ -956,14 +1030,30 @@ impl Grid {
         let ydd0 = &self.cols.ydd[0][..n];
         let yd = &self.cols.l1[1][..n];
         let depth = &self.cols.l1[0][..n];
-        let fmax = |it: &mut dyn Iterator<Item = f64>| {
-            it.fold(f64::NEG_INFINITY, |a, x| if x > a { x } else { a })
-        };
+        // Eight independent running maxima, then across them: a single running maximum is
+        // a chain of dependent max instructions, 4 cycles per point. The maximum of a set
+        // does not depend on the order, so this is the plain fold's value.
+        #[inline(always)]
+        fn fmax(v: &[f64], f: impl Fn(f64) -> f64) -> f64 {
+            let m = |a: f64, x: f64| if x > a { x } else { a };
+            let mut acc = [f64::NEG_INFINITY; LANES];
+            let chunks = v.chunks_exact(LANES);
+            let rest = chunks.remainder();
+            for c in chunks {
+                for l in 0..LANES {
+                    acc[l] = m(acc[l], f(c[l]));
+                }
+            }
+            for &x in rest {
+                acc[0] = m(acc[0], f(x));
+            }
+            acc.iter().fold(f64::NEG_INFINITY, |a, &x| m(a, x))
+        }
         let peak = [
-            fmax(&mut ydd0.iter().copied()),
-            fmax(&mut yd.iter().map(|v| v.abs())),
-            fmax(&mut ydd0.iter().map(|v| v.abs())),
-            fmax(&mut depth.iter().map(|v| -v)),
+            fmax(ydd0, |v| v),
+            fmax(yd, f64::abs),
+            fmax(ydd0, f64::abs),
+            fmax(depth, |v| -v),
         ];
         let value = |q: usize, i: usize| match q {
             0 => ydd0[i],
@@ -1383,6 +1473,90 @@ mod tests {
                     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                     assert_eq!(bits(&a.values), bits(&b.values), "T = {t}");
                     assert_eq!(bits(&a.chunk_max), bits(&b.chunk_max), "T = {t}");
+                }
+            }
+        }
+    }
+
+    /// The grid's points against their definition, sorted plainly: every uniform point,
+    /// both sides of every breakpoint (only the left one on a uniform point, whose own
+    /// entry is the right side) and the extra points of short moves; at equal τ the order
+    /// is left side, right side, uniform point, extra point. Also checks that a grid
+    /// built in a dropped grid's buffers equals one built fresh.
+    #[test]
+    fn grid_points_are_the_merged_point_sets() {
+        let mut scenarios = Vec::new();
+        for (points, obstacles) in [
+            (3, vec![]),
+            (21, vec![(0.8, 1.1, 1.2)]),
+            (101, vec![(0.3, 0.4, 0.9), (1.2, 1.25, 1.1)]),
+            (4001, vec![]),
+            (
+                4001,
+                vec![(0.5, 0.52, 1.3), (0.9, 1.0, 1.0), (1.5, 1.9, 1.2)],
+            ),
+        ] {
+            let mut s = Scenario::paper();
+            s.search.grid_points = points;
+            s.obstacles = obstacles
+                .into_iter()
+                .map(|(left, right, top)| crate::scenario::Obstacle { left, right, top })
+                .collect();
+            scenarios.push(s);
+        }
+        for s in &scenarios {
+            let profile = crate::plan::flat_profile_polynomial(s);
+            let npts = s.search.grid_points.max(3);
+            let last = (npts - 1) as f64;
+            // (τ, rank, right side)
+            let mut want: Vec<(f64, u8, bool)> =
+                (0..npts).map(|j| (j as f64 / last, 2, true)).collect();
+            for b in profile.y2.breakpoints() {
+                want.push((b, 0, false));
+                if !(0..npts).any(|j| j as f64 / last == b) {
+                    want.push((b, 1, true));
+                }
+            }
+            for (a, b) in profile.y2.move_spans() {
+                if ((b - a) * last) < MIN_MOVE_POINTS as f64 {
+                    for i in 1..=MIN_MOVE_POINTS {
+                        let e = a + (b - a) * i as f64 / (MIN_MOVE_POINTS + 1) as f64;
+                        want.push((e, 3, true));
+                    }
+                }
+            }
+            want.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+            let fresh = Grid::new(profile.clone(), s);
+            let got: Vec<(u64, bool)> = fresh.taus[..fresh.n]
+                .iter()
+                .zip(&fresh.right_side)
+                .map(|(t, r)| (t.to_bits(), *r))
+                .collect();
+            let want: Vec<(u64, bool)> = want.iter().map(|w| (w.0.to_bits(), w.2)).collect();
+            assert_eq!(got, want, "grid_points = {npts}");
+            // Built again in the buffers of a dropped (larger or smaller) grid.
+            for other in &scenarios {
+                drop(Grid::new(
+                    crate::plan::flat_profile_polynomial(other),
+                    other,
+                ));
+                let again = Grid::new(profile.clone(), s);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&again.taus), bits(&fresh.taus));
+                assert_eq!(again.right_side, fresh.right_side);
+                for (a, b) in [
+                    (&again.cols.xdd, &fresh.cols.xdd),
+                    (&again.cols.ydd, &fresh.cols.ydd),
+                ] {
+                    for k in 0..5 {
+                        assert_eq!(bits(&a[k]), bits(&b[k]));
+                    }
+                }
+                for k in 0..2 {
+                    assert_eq!(bits(&again.cols.x12[k]), bits(&fresh.cols.x12[k]));
+                }
+                for k in 0..3 {
+                    assert_eq!(bits(&again.cols.l1[k]), bits(&fresh.cols.l1[k]));
                 }
             }
         }

@@ -163,6 +163,28 @@ struct Move {
     tau_b: f64,
     y_a: f64,
     y_b: f64,
+    /// w⁻ᵏ for k = 0…6, w = tau_b − tau_a, formed as [`Jet::rescale_time`] forms them:
+    /// the factors of [`HoistProfile::jets_lanes`], computed once per move.
+    inv_w_powers: [f64; 7],
+}
+
+impl Move {
+    fn new(tau_a: f64, tau_b: f64, y_a: f64, y_b: f64) -> Self {
+        let inv = 1.0 / (tau_b - tau_a);
+        let mut inv_w_powers = [0.0; 7];
+        let mut p = 1.0;
+        for v in inv_w_powers.iter_mut() {
+            *v = p;
+            p *= inv;
+        }
+        Self {
+            tau_a,
+            tau_b,
+            y_a,
+            y_b,
+            inv_w_powers,
+        }
+    }
 }
 
 /// The piecewise hoist profile y2(τ), τ = t/T.
@@ -188,23 +210,13 @@ impl HoistProfile {
         for sp in spans {
             let ta = tau_of(sp.entry);
             if sp.level != level {
-                moves.push(Move {
-                    tau_a: tau_prev,
-                    tau_b: ta,
-                    y_a: level,
-                    y_b: sp.level,
-                });
+                moves.push(Move::new(tau_prev, ta, level, sp.level));
                 level = sp.level;
             }
             tau_prev = tau_of(sp.exit);
         }
         if level != depth {
-            moves.push(Move {
-                tau_a: tau_prev,
-                tau_b: 1.0,
-                y_a: level,
-                y_b: depth,
-            });
+            moves.push(Move::new(tau_prev, 1.0, level, depth));
         }
         Self {
             depth,
@@ -288,13 +300,13 @@ impl HoistProfile {
             for l in 0..L {
                 u[l] = (taus[l] - m.tau_a) / w;
             }
+            // The operations of `jet_side`: rescale_time(w), then scale(y_b − y_a).
             let mut c = self.basis.jet_lanes::<7, L>(&u);
-            let mut p = m.y_b - m.y_a;
-            for ck in c.iter_mut() {
+            let dy = m.y_b - m.y_a;
+            for (ck, p) in c.iter_mut().zip(m.inv_w_powers) {
                 for v in ck.iter_mut() {
-                    *v *= p;
+                    *v = *v * p * dy;
                 }
-                p /= w;
             }
             for v in c[0].iter_mut() {
                 *v += m.y_a;
@@ -357,6 +369,29 @@ mod tests {
         let c: Jet<4> = p.jet_side(1.0, false);
         assert!((c.0[0] - 2.6).abs() < 1e-15 && c.0[1].abs() < 1e-12);
         assert_eq!(p.breakpoints(), vec![0.4678]);
+    }
+
+    /// Lane jets (precomputed move scales, fixed-degree chains) are the scalar jets of
+    /// `jet_side`, bit for bit, inside moves and across move ends.
+    #[test]
+    fn lane_jets_are_the_scalar_jets_bit_for_bit() {
+        let s = crate::Scenario::paper();
+        let y2 = crate::plan::flat_profile_polynomial(&s).y2;
+        for start in 0..2000 {
+            let taus: [f64; 8] = std::array::from_fn(|l| (start * 8 + l) as f64 / 16007.0);
+            let lanes = y2.jets_lanes::<8>(&taus, &[true; 8]);
+            for l in 0..8 {
+                let j: Jet<7> = y2.jet_side(taus[l], true);
+                for k in 0..7 {
+                    assert_eq!(
+                        lanes[k][l].to_bits(),
+                        j.0[k].to_bits(),
+                        "τ={} k={k}",
+                        taus[l]
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -166,7 +166,7 @@ impl Plan {
                 start,
                 distance,
                 basis,
-            } => X2Lanes::new(basis, *start, *distance),
+            } => Some(X2Lanes::new(basis, *start, *distance)),
             _ => None,
         };
         ReferenceLanes {
@@ -251,70 +251,28 @@ impl Plan {
 /// Lanes per batch of [`ReferenceLanes::fill`].
 const LANES: usize = 8;
 
-/// Taylor-coefficient tables `t[j][m] = a_{j+m} C(j+m, j)` (j < 7) of the smoothstep with
-/// k vanishing derivatives (exact integer products, as in [`Smoothstep`]); `None` above
-/// degree 15.
-fn taylor_tables(k: usize) -> Option<[[f64; 16]; 7]> {
-    let ints = crate::basis::smoothstep::integer_coefficients(k);
-    if ints.len() > 16 {
-        return None;
-    }
-    let binomial = |n: i128, r: i128| (0..r).fold(1i128, |acc, i| acc * (n - i) / (i + 1));
-    let mut t = [[0.0; 16]; 7];
-    for (j, row) in t.iter_mut().enumerate() {
-        for (m, v) in row
-            .iter_mut()
-            .enumerate()
-            .take(ints.len().saturating_sub(j))
-        {
-            *v = (ints[j + m] * binomial((j + m) as i128, j as i128)) as f64;
-        }
-    }
-    Some(t)
-}
-
-/// Taylor coefficients 0…6 in u of the degree-D smoothstep at eight points: Horner on
-/// the tables with loops of fixed length, which vectorize across the lanes; the same
-/// operations, so the same values, as [`Smoothstep::jet_lanes`].
-#[inline(always)]
-fn smoothstep_jets<const D: usize>(t: &[[f64; 16]; 7], u: &[f64; LANES]) -> [[f64; LANES]; 7] {
-    let mut out = [[0.0; LANES]; 7];
-    for (j, o) in out.iter_mut().enumerate().take(D + 1) {
-        let row = &t[j];
-        let mut acc = [row[D - j]; LANES];
-        for m in (0..D - j).rev() {
-            for l in 0..LANES {
-                acc[l] = acc[l].mul_add(u[l], row[m]);
-            }
-        }
-        *o = acc;
-    }
-    out
-}
-
-/// The order-15 x2 polynomial's lane kernel (x2 = start + distance·s(τ)).
+/// The x2 polynomial's lane kernel (x2 = start + distance·s(τ)).
 #[derive(Debug, Clone)]
 struct X2Lanes {
-    t: [[f64; 16]; 7],
+    basis: Smoothstep,
     start: f64,
     distance: f64,
 }
 
 impl X2Lanes {
-    /// The kernel of `basis`, if it has degree 15 and reproduces
-    /// [`Smoothstep::jet_lanes`] bit for bit (checked on a few points).
-    fn new(basis: &Smoothstep, start: f64, distance: f64) -> Option<Self> {
-        let t = taylor_tables(basis.k()).filter(|_| basis.order() == 15)?;
-        let x = Self { t, start, distance };
-        let probe: [f64; LANES] = std::array::from_fn(|l| (l as f64 + 0.37) / LANES as f64);
-        let raw = smoothstep_jets::<15>(&x.t, &probe);
-        (raw == basis.jet_lanes::<7, LANES>(&probe)).then_some(x)
+    fn new(basis: &Smoothstep, start: f64, distance: f64) -> Self {
+        Self {
+            basis: basis.clone(),
+            start,
+            distance,
+        }
     }
 
-    /// Taylor coefficients 0…6 of x2 in τ at eight points in [0, 1].
+    /// Taylor coefficients 0…6 of x2 in τ at eight points in [0, 1] (the basis's
+    /// fixed-degree lane chains: the values of its scalar jets, bit for bit).
     #[inline(never)]
     fn jets(&self, tau: &[f64; LANES]) -> [[f64; LANES]; 7] {
-        let mut out = smoothstep_jets::<15>(&self.t, tau);
+        let mut out = self.basis.jet_lanes::<7, LANES>(tau);
         for o in out.iter_mut() {
             for v in o.iter_mut() {
                 *v *= self.distance;
@@ -330,7 +288,7 @@ impl X2Lanes {
 /// The reference lane kernels of a plan ([`Plan::reference_lanes`]).
 pub(crate) struct ReferenceLanes<'a> {
     plan: &'a Plan,
-    /// `None`: x2 is not the order-15 polynomial (the generic jets are used).
+    /// `None`: x2 is not the smoothstep polynomial (the generic jets are used).
     x2: Option<X2Lanes>,
     solver: crate::dynamics::Solver,
     /// The rest state after T*.

@@ -38,6 +38,28 @@ struct Tables {
     taylor16: Option<Box<[[f64; 16]; 16]>>,
 }
 
+/// [`Smoothstep::jet_lanes`] for degree D from the zero-padded table: chain j starts at
+/// its leading coefficient `t[j][D − j]` and runs Horner down to `t[j][0]`, as the loop
+/// over `taylor[j]` does.
+#[inline(always)]
+fn horner_lanes<const D: usize, const N: usize, const L: usize>(
+    t: &[[f64; 16]; 16],
+    tau: &[f64; L],
+) -> [[f64; L]; N] {
+    let mut out = [[0.0; L]; N];
+    for (j, o) in out.iter_mut().enumerate().take(D + 1) {
+        let row = &t[j];
+        let mut acc = [row[D - j]; L];
+        for m in (0..D - j).rev() {
+            for l in 0..L {
+                acc[l] = acc[l].mul_add(tau[l], row[m]);
+            }
+        }
+        *o = acc;
+    }
+    out
+}
+
 impl Tables {
     fn new(k: usize) -> Self {
         let ints = integer_coefficients(k);
@@ -125,8 +147,22 @@ impl Smoothstep {
 
     /// Taylor jet at `L` points in [0, 1] at once (no clamping): `out[j][l]` is Taylor
     /// coefficient j at `tau[l]`, by Horner on the Taylor-coefficient polynomials, lane-wise.
+    /// For degrees up to 15 the chains have compile-time lengths (unrolled, interleaved);
+    /// they perform the same operations as the loop below, so they give the same values.
     #[inline(always)]
     pub fn jet_lanes<const N: usize, const L: usize>(&self, tau: &[f64; L]) -> [[f64; L]; N] {
+        if let Some(t) = &self.tables.taylor16 {
+            match self.tables.coeffs.len() - 1 {
+                3 => return horner_lanes::<3, N, L>(t, tau),
+                5 => return horner_lanes::<5, N, L>(t, tau),
+                7 => return horner_lanes::<7, N, L>(t, tau),
+                9 => return horner_lanes::<9, N, L>(t, tau),
+                11 => return horner_lanes::<11, N, L>(t, tau),
+                13 => return horner_lanes::<13, N, L>(t, tau),
+                15 => return horner_lanes::<15, N, L>(t, tau),
+                _ => {}
+            }
+        }
         let mut out = [[0.0; L]; N];
         for (j, o) in out.iter_mut().enumerate() {
             let Some(p) = self.tables.taylor.get(j) else {
@@ -348,6 +384,30 @@ mod tests {
                 let scale = 1.0 + d.abs() + s.derivative(n, t).abs();
                 let tol = 1e-6 * scale + bound(n) / h;
                 assert!((fd - d).abs() <= tol, "n={n} t={t}: {fd} vs {d}");
+            }
+        }
+    }
+
+    /// The compile-time-degree lane chains and the scalar zero-padded chains perform the
+    /// same operations after the padding's exact zeros: the same bits.
+    #[test]
+    fn fixed_degree_lane_jets_are_the_scalar_jets_bit_for_bit() {
+        for k in 1..=7 {
+            let s = Smoothstep::new(k);
+            for i in 0..64 {
+                let t: [f64; 8] = std::array::from_fn(|l| ((i * 8 + l) as f64 * 0.618_034).fract());
+                let lanes = s.jet_lanes::<7, 8>(&t);
+                for l in 0..8 {
+                    let j = s.jet_unclamped::<7>(t[l]);
+                    for n in 0..7 {
+                        assert_eq!(
+                            lanes[n][l].to_bits(),
+                            j.0[n].to_bits(),
+                            "k={k} τ={} n={n}",
+                            t[l]
+                        );
+                    }
+                }
             }
         }
     }
