@@ -1,97 +1,96 @@
-//! Rough timings of the planner's pieces (the criterion benches are the reference).
+//! Timings of the planner's pieces on the paper scenario as best-of and median, for a
+//! noisy (shared) host where criterion's medians wander; the criterion benches remain the
+//! reference.
+//!
+//! `cargo run --release -p dpcrane-core --example timing` prints, for one dense check at
+//! T*, one grid build, one plan and one 15 s `pd` simulation (dt = 1 ms, metrics only):
+//! the best and the median per call over batches (check, grid, plan: 300 batches of 20
+//! calls; simulation: 200 single runs).
+//!
+//! `... --example timing -- <check|grid|plan|sim> N` runs N calls of one piece and prints
+//! nothing: for `valgrind --tool=callgrind` instruction counts (subtract N = 1 from N = 101
+//! and divide by 100).
+
 use dpcrane_core::constraints::Grid;
 use dpcrane_core::plan::flat_profile_polynomial;
-use dpcrane_core::Scenario;
+use dpcrane_core::{Controller, Scenario, SimOptions};
 use std::hint::black_box;
 use std::time::Instant;
 
-fn time<F: FnMut()>(name: &str, n: usize, mut f: F) {
-    let t0 = Instant::now();
-    for _ in 0..n {
-        f();
-    }
-    println!(
-        "{name}: {:.2} us",
-        t0.elapsed().as_secs_f64() / n as f64 * 1e6
-    );
+/// Best and median seconds per call over `batches` batches of `per_batch` calls.
+fn best_and_median(batches: usize, per_batch: usize, mut f: impl FnMut()) -> (f64, f64) {
+    let mut t: Vec<f64> = (0..batches)
+        .map(|_| {
+            let t0 = Instant::now();
+            for _ in 0..per_batch {
+                f();
+            }
+            t0.elapsed().as_secs_f64() / per_batch as f64
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    (t[0], t[t.len() / 2])
 }
 
 fn main() {
     let s = Scenario::paper();
-    if std::env::args().any(|a| a == "grid") {
-        let prof = flat_profile_polynomial(&s);
-        let n: usize = std::env::args()
-            .nth(2)
-            .and_then(|a| a.parse().ok())
-            .unwrap_or(3000);
+    let t_star = dpcrane_core::plan(&s)
+        .expect("the paper scenario is feasible")
+        .transport_time;
+    let grid = Grid::new(flat_profile_polynomial(&s), &s);
+    let plan = dpcrane_core::plan(&s).expect("the paper scenario is feasible");
+    let sim = SimOptions {
+        controller: Controller::Pd,
+        dt: 1e-3,
+        duration: Some(15.0),
+        record_every: 0,
+        ..SimOptions::default()
+    };
+    let mut pieces: Vec<(&str, Box<dyn FnMut()>)> = vec![
+        (
+            "check",
+            Box::new(|| {
+                black_box(grid.check(black_box(t_star)));
+            }),
+        ),
+        (
+            "grid",
+            Box::new(|| {
+                black_box(Grid::new(flat_profile_polynomial(black_box(&s)), &s));
+            }),
+        ),
+        (
+            "plan",
+            Box::new(|| {
+                black_box(dpcrane_core::plan(black_box(&s)).expect("feasible"));
+            }),
+        ),
+        (
+            "sim",
+            Box::new(|| {
+                black_box(dpcrane_core::simulate(black_box(&s), &plan, &sim).expect("stable"));
+            }),
+        ),
+    ];
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if let [name, n] = args.as_slice() {
+        let n: usize = n.parse().expect("N is a count");
+        let (_, f) = pieces
+            .iter_mut()
+            .find(|(p, _)| p == name)
+            .expect("piece is one of check, grid, plan, sim");
         for _ in 0..n {
-            black_box(Grid::new(black_box(prof.clone()), &s));
+            f();
         }
         return;
     }
-    if std::env::args().any(|a| a == "sim") {
-        let n: usize = std::env::args()
-            .nth(2)
-            .and_then(|a| a.parse().ok())
-            .unwrap_or(100);
-        let p = dpcrane_core::plan(&s).unwrap();
-        let o = dpcrane_core::SimOptions {
-            duration: Some(15.0),
-            record_every: 0,
-            ..Default::default()
-        };
-        for _ in 0..n {
-            black_box(dpcrane_core::simulate(black_box(&s), &p, &o).unwrap());
-        }
-        return;
+    for (name, f) in pieces.iter_mut() {
+        let (batches, per_batch) = if *name == "sim" { (200, 1) } else { (300, 20) };
+        let (best, median) = best_and_median(batches, per_batch, f);
+        println!(
+            "{name:>5}: best {:9.2} us   median {:9.2} us",
+            best * 1e6,
+            median * 1e6
+        );
     }
-    if std::env::args().any(|a| a == "plan") {
-        let n: usize = std::env::args()
-            .nth(2)
-            .and_then(|a| a.parse().ok())
-            .unwrap_or(2000);
-        for _ in 0..n {
-            black_box(dpcrane_core::plan(black_box(&s)).unwrap());
-        }
-        return;
-    }
-    if std::env::args().any(|a| a == "check") {
-        let g = Grid::new(flat_profile_polynomial(&s), &s);
-        let n: usize = std::env::args()
-            .nth(2)
-            .and_then(|a| a.parse().ok())
-            .unwrap_or(20000);
-        for _ in 0..n {
-            black_box(g.check(black_box(8.9)));
-        }
-        return;
-    }
-    time("flat_profile", 1000, || {
-        black_box(flat_profile_polynomial(black_box(&s)));
-    });
-    let prof = flat_profile_polynomial(&s);
-    time("grid new", 200, || {
-        black_box(Grid::new(black_box(prof.clone()), &s));
-    });
-    let mut s3 = s.clone();
-    s3.search.grid_points = 3;
-    time("grid new 3 points", 200, || {
-        black_box(Grid::new(black_box(prof.clone()), &s3));
-    });
-    let mut s40 = s.clone();
-    s40.search.grid_points = 40001;
-    time("grid new 40001 points", 20, || {
-        black_box(Grid::new(black_box(prof.clone()), &s40));
-    });
-    let g = Grid::new(prof.clone(), &s);
-    time("check", 2000, || {
-        black_box(g.check(black_box(8.9)));
-    });
-    println!("refinements {}", g.check(8.9).refinements);
-    time("plan", 200, || {
-        black_box(dpcrane_core::plan(black_box(&s)).unwrap());
-    });
 }
-
-#[allow(dead_code)]
-fn extra() {}
