@@ -17,6 +17,9 @@ use dpcrane_core::{Controller, Scenario, SimOptions};
 use std::hint::black_box;
 use std::time::Instant;
 
+/// A named piece to time.
+type Piece<'a> = (&'static str, Box<dyn FnMut() + 'a>);
+
 /// Best and median seconds per call over `batches` batches of `per_batch` calls.
 fn best_and_median(batches: usize, per_batch: usize, mut f: impl FnMut()) -> (f64, f64) {
     let mut t: Vec<f64> = (0..batches)
@@ -46,7 +49,7 @@ fn main() {
         record_every: 0,
         ..SimOptions::default()
     };
-    let mut pieces: Vec<(&str, Box<dyn FnMut()>)> = vec![
+    let mut pieces: Vec<Piece> = vec![
         (
             "check",
             Box::new(|| {
