@@ -166,7 +166,11 @@ impl Plan {
                 start,
                 distance,
                 basis,
-            } => Some(X2Lanes::new(basis, *start, *distance)),
+            } => Some(X2Lanes {
+                basis,
+                start: *start,
+                distance: *distance,
+            }),
             _ => None,
         };
         ReferenceLanes {
@@ -251,23 +255,16 @@ impl Plan {
 /// Lanes per batch of [`ReferenceLanes::fill`].
 const LANES: usize = 8;
 
-/// The x2 polynomial's lane kernel (x2 = start + distance·s(τ)).
+/// The x2 polynomial's lane kernel (x2 = start + distance·s(τ)), borrowing the plan's
+/// basis.
 #[derive(Debug, Clone)]
-struct X2Lanes {
-    basis: Smoothstep,
+struct X2Lanes<'a> {
+    basis: &'a Smoothstep,
     start: f64,
     distance: f64,
 }
 
-impl X2Lanes {
-    fn new(basis: &Smoothstep, start: f64, distance: f64) -> Self {
-        Self {
-            basis: basis.clone(),
-            start,
-            distance,
-        }
-    }
-
+impl X2Lanes<'_> {
     /// Taylor coefficients 0…6 of x2 in τ at eight points in [0, 1] (the basis's
     /// fixed-degree lane chains: the values of its scalar jets, bit for bit).
     #[inline(never)]
@@ -289,7 +286,7 @@ impl X2Lanes {
 pub(crate) struct ReferenceLanes<'a> {
     plan: &'a Plan,
     /// `None`: x2 is not the smoothstep polynomial (the generic jets are used).
-    x2: Option<X2Lanes>,
+    x2: Option<X2Lanes<'a>>,
     solver: crate::dynamics::Solver,
     /// The rest state after T*.
     hold: Reference,
