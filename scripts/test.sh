@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Runs every test of dpcrane: Rust (unit, integration, doc), Python (pytest), and a short
 # benchmark profile (compiles and runs every criterion bench once, quickly).
-# Installs what it needs: a Python venv in .venv with maturin, numpy, pytest, matplotlib.
+# Installs what it needs: a fresh Python venv in .venv with maturin, the dpcrane wheel built
+# by `maturin build --release` (abi3: tagged cp39-abi3) and its [plot] and [distributed]
+# extras, pytest, pandas and mypy (for the stub test); pytest runs against that installed
+# wheel.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -20,16 +23,33 @@ if ls benches/*.rs >/dev/null 2>&1; then
   DPCRANE_BENCH_QUICK=1 cargo bench --quiet
 fi
 
-echo "== python venv"
-if [ ! -x .venv/bin/python ]; then
-  python3 -m venv .venv
-fi
+echo "== python wheel (maturin build --release)"
+# A fresh venv every run: nothing left over from an earlier run (or from an editable
+# `maturin develop`) can stand in for what the wheel ships.
+python3 -m venv --clear .venv
 .venv/bin/python -m pip install --quiet --upgrade pip
-.venv/bin/python -m pip install --quiet "maturin>=1.5,<2" numpy pytest matplotlib pandas "dask[distributed]"
-(cd crates/dpcrane-py && VIRTUAL_ENV="$root/.venv" PATH="$root/.venv/bin:$PATH" \
-  "$root/.venv/bin/maturin" develop --release --quiet)
+.venv/bin/python -m pip install --quiet "maturin>=1.5,<2"
+wheels="$root/target/wheels"
+rm -f "$wheels"/dpcrane-*.whl
+(cd crates/dpcrane-py && "$root/.venv/bin/maturin" build --release --quiet --out "$wheels")
+wheel=$(ls "$wheels"/dpcrane-*.whl)
+echo "wheel: $(basename "$wheel")"
+tags=$(.venv/bin/python -c '
+import sys, zipfile
+with zipfile.ZipFile(sys.argv[1]) as z:
+    name = next(n for n in z.namelist() if n.endswith(".dist-info/WHEEL"))
+    print(" ".join(l.split(":", 1)[1].strip() for l in z.read(name).decode().splitlines()
+                   if l.startswith("Tag:")))' "$wheel")
+echo "wheel tags: $tags"
+case " $tags " in
+  *" cp39-abi3-"*) ;;
+  *) echo "the wheel is not tagged cp39-abi3 (pyo3 feature abi3-py39)" >&2; exit 1 ;;
+esac
 
-echo "== pytest"
-MPLBACKEND=Agg .venv/bin/python -m pytest -q tests/python
+echo "== python venv with the installed wheel"
+.venv/bin/python -m pip install --quiet "$wheel[plot,distributed]" pytest pandas mypy
+
+echo "== pytest (against the installed wheel, not the source tree)"
+DPCRANE_TEST_INSTALLED=1 MPLBACKEND=Agg .venv/bin/python -m pytest -q tests/python
 
 echo "== all tests passed"

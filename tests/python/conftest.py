@@ -1,5 +1,11 @@
 """Shared fixtures of the dpcrane Python tests (run from the repository root:
-``.venv/bin/pytest tests/python``)."""
+``.venv/bin/pytest tests/python``).
+
+``scripts/test.sh`` runs them against the installed wheel with
+``DPCRANE_TEST_INSTALLED=1``: then the session refuses to start unless ``dpcrane`` is
+imported from a ``site-packages`` directory outside the source tree (a packaging
+mistake, such as a file missing from the wheel, cannot be hidden by the sources).
+The pytest header names the ``dpcrane`` that is tested."""
 
 from __future__ import annotations
 
@@ -15,6 +21,22 @@ import dpcrane
 REPO = Path(__file__).resolve().parents[2]
 #: The CLI binary compared against (override with DPCRANE_CLI=/path/to/dpcrane).
 CLI = Path(os.environ.get("DPCRANE_CLI", REPO / "target" / "release" / "dpcrane"))
+#: Set by scripts/test.sh: the tests must run against the installed wheel.
+INSTALLED = os.environ.get("DPCRANE_TEST_INSTALLED") == "1"
+PACKAGE = Path(dpcrane.__file__).resolve().parent
+SOURCES = REPO / "crates" / "dpcrane-py" / "python"
+
+
+def pytest_report_header(config):
+    return f"dpcrane {dpcrane.__version__} from {PACKAGE}"
+
+
+def pytest_configure(config):
+    if INSTALLED and (PACKAGE.parent.name != "site-packages" or SOURCES in PACKAGE.parents):
+        raise pytest.UsageError(
+            f"DPCRANE_TEST_INSTALLED=1 but dpcrane is imported from {PACKAGE}, not from an "
+            "installed wheel in site-packages"
+        )
 
 
 @pytest.fixture(scope="session")

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import importlib.metadata
+import importlib.util
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -9,14 +12,41 @@ from pathlib import Path
 import pytest
 
 import dpcrane
+from conftest import INSTALLED
 
 HERE = Path(__file__).resolve().parent
+CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
+#: The files the wheel must ship in the package (typing: PEP 561 marker and the stubs).
+SHIPPED = ("__init__.py", "_frames.py", "plot.py", "distributed.py", "py.typed", "_dpcrane.pyi")
 
 
 def test_package_is_typed():
     pkg = Path(dpcrane.__file__).parent
-    for name in ("py.typed", "_dpcrane.pyi", "__init__.py", "plot.py"):
+    for name in SHIPPED:
         assert (pkg / name).is_file(), name
+
+
+def test_extension_is_built_for_the_stable_abi():
+    # abi3-py39: one extension (and wheel) for every CPython >= 3.9.
+    if sys.platform == "win32":
+        pytest.skip("the .abi3 suffix is a POSIX naming")
+    assert Path(dpcrane._dpcrane.__file__).name == "_dpcrane.abi3.so"
+
+
+def test_installed_wheel_ships_the_typing_files():
+    """The installed distribution's RECORD lists the stubs and py.typed next to the
+    extension (what `pip install dpcrane-*.whl` put into site-packages)."""
+    if not INSTALLED:
+        pytest.skip("run against an installed wheel (scripts/test.sh sets DPCRANE_TEST_INSTALLED=1)")
+    files = {str(f).replace(os.sep, "/") for f in importlib.metadata.files("dpcrane") or []}
+    for name in SHIPPED + ("_dpcrane.abi3.so",):
+        assert f"dpcrane/{name}" in files, (name, sorted(files))
+    pkg = Path(dpcrane.__file__).resolve().parent
+    assert pkg.parent.name == "site-packages"
+    for name in SHIPPED:
+        assert (pkg / name).is_file(), name
+    wheel = importlib.metadata.distribution("dpcrane").read_text("WHEEL") or ""
+    assert "Tag: cp39-abi3-" in wheel, wheel
 
 
 def test_public_objects_have_docstrings():
@@ -36,7 +66,10 @@ def test_public_objects_have_docstrings():
 
 
 def test_stubtest():
-    pytest.importorskip("mypy")
+    if importlib.util.find_spec("mypy") is None:
+        if CI:
+            pytest.fail("mypy is not installed: scripts/test.sh installs it for the stub test")
+        pytest.skip("mypy not installed")
     p = subprocess.run(
         [sys.executable, "-m", "mypy.stubtest", "dpcrane._dpcrane",
          "--allowlist", str(HERE / "stubtest_allowlist.txt")],

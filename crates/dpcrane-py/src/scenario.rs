@@ -54,7 +54,7 @@ fn apply(py: Python<'_>, s: &mut Scenario, path: &str, value: &Bound<'_, PyAny>)
         return s.set(path, &text).or_raise(py);
     }
     if let Ok(text) = value.cast::<PyString>() {
-        return s.set(path, text.to_str()?).or_raise(py);
+        return s.set(path, &text.to_cow()?).or_raise(py);
     }
     if let Ok(v) = value.extract::<f64>() {
         return s.set_number(path, v).or_raise(py);
@@ -91,7 +91,9 @@ impl PyScenario {
     #[staticmethod]
     fn from_toml(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Self> {
         let text = if let Ok(s) = source.cast::<PyString>() {
-            let s = s.to_str()?;
+            // `to_cow`: `to_str` is not in the stable ABI before Python 3.10 (abi3-py39).
+            let s = s.to_cow()?;
+            let s: &str = &s;
             let p = std::path::Path::new(s);
             let one_line = !s.contains('\n');
             if one_line && p.is_file() {

@@ -18,7 +18,11 @@ prints, naming every broken field); no feasible transport time raises
 :class:`InfeasibleError` (a ``ValueError``) with ``.usage``; a diverging simulation
 raises :class:`DivergedError` (a ``RuntimeError``).
 
-Plots of the paper's Figures 2-5: :mod:`dpcrane.plot` (needs matplotlib, extra ``[plot]``).
+Tables as pandas DataFrames (pandas optional): ``p.to_pandas()``, ``sim.to_pandas()``
+(indexed by ``t``, the CLI's CSV column names), ``sweep(..., as_frame=True)``.
+
+Plots of the paper's Figures 2-5 and animations of a move: :mod:`dpcrane.plot` (needs
+matplotlib, extra ``[plot]``).
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _dpcrane
+from . import _dpcrane, _frames
 from ._dpcrane import (
     CONSTRAINTS,
     CONTROLLERS,
@@ -45,6 +49,11 @@ from ._dpcrane import (
 )
 
 __version__: str = _dpcrane.__version__
+
+# pandas forms (pure Python, pandas optional): methods of the native classes, typed in
+# _dpcrane.pyi.
+Plan.to_pandas = _frames.plan_to_pandas  # type: ignore[method-assign]
+Simulation.to_pandas = _frames.simulation_to_pandas  # type: ignore[method-assign]
 
 __all__ = [
     "CONSTRAINTS",
@@ -106,8 +115,9 @@ def sweep(
     ``active_constraint`` (:data:`TEXT_COLUMNS`) are object arrays of str.
 
     ``jobs`` threads run the points (default: one per core); the GIL is released for the
-    whole sweep. ``as_frame=True`` returns a ``pandas.DataFrame`` with the same columns
-    (requires pandas). An unknown axis path raises ``ValueError`` before any point runs;
+    whole sweep. ``as_frame=True`` returns a ``pandas.DataFrame`` with the same columns,
+    one row per point (requires pandas; the naming of :meth:`Plan.to_pandas` and
+    :meth:`Simulation.to_pandas`). An unknown axis path raises ``ValueError`` before any point runs;
     invalid or infeasible points do not raise, they are rows with that status.
     """
     cols = _dpcrane.sweep(
@@ -121,10 +131,4 @@ def sweep(
     )
     if not as_frame:
         return cols
-    try:
-        import pandas as pd  # type: ignore[import-untyped,unused-ignore]
-    except ImportError as e:  # pragma: no cover - depends on the environment
-        raise ImportError(
-            "dpcrane.sweep(..., as_frame=True) needs pandas: pip install pandas"
-        ) from e
-    return pd.DataFrame(cols)
+    return _frames.frame(cols, "dpcrane.sweep(..., as_frame=True)")

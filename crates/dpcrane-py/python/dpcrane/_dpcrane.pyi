@@ -162,6 +162,8 @@ class Plan:
         self, t: Optional[_ArrayLike] = None, n: int = 2001
     ) -> Dict[str, npt.NDArray[np.float64]]:
         """The reference as ``{SAMPLE_COLUMNS[i]: float64 array}``."""
+    def to_pandas(self, t: Optional[_ArrayLike] = None, n: int = 2001) -> Any:
+        """The reference as a ``pandas.DataFrame`` indexed by ``t`` (set by ``dpcrane``)."""
 
 @final
 class Simulation:
@@ -185,6 +187,8 @@ class Simulation:
     @property
     def dt(self) -> float:
         """The RK4 step, s."""
+    def to_pandas(self) -> Any:
+        """The series as a ``pandas.DataFrame`` indexed by ``t`` (set by ``dpcrane``)."""
 
 def plan(scenario: Optional[Scenario] = None, method: Optional[_MethodName] = "polynomial") -> Plan:
     """Plans a scenario (None: the paper's)."""

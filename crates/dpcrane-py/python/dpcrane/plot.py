@@ -11,15 +11,21 @@ for references and limits, red dotted for the swing-angle limits.
 >>> import dpcrane, dpcrane.plot
 >>> sim = dpcrane.simulate()                     # the paper's scenario, PD control
 >>> figs = dpcrane.plot.figures(sim, outdir="figures")   # figure2.png ... figure5.png
+>>> anim = dpcrane.plot.animate(sim, "crane.gif")          # the move as a GIF (or .mp4)
 """
 
 from __future__ import annotations
 
+import math
+import numbers
 import os
 import sys
+import tempfile
 from typing import TYPE_CHECKING, Any, Dict, List, Optional, Tuple, Union, cast
 
 if TYPE_CHECKING:  # pragma: no cover
+    import numpy as np
+    from matplotlib.animation import FuncAnimation
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
@@ -33,6 +39,7 @@ __all__ = [
     "figure5",
     "payload_path",
     "draw_obstacles",
+    "animate",
 ]
 
 _BLACK = "k"
@@ -288,3 +295,200 @@ def figures(
         for number, fig in zip((2, 3, 4, 5), figs):
             fig.savefig(os.path.join(os.fspath(outdir), f"{prefix}{number}.png"), dpi=dpi)
     return figs
+
+
+#: File extensions :func:`animate` writes, and the matplotlib writer of each.
+_WRITERS = {".gif": "pillow", ".mp4": "ffmpeg"}
+
+
+def _positive(name: str, value: Any) -> float:
+    """``value`` as a float if it is a finite number > 0, else one clear ValueError."""
+    real = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    v = float(value) if real else math.nan
+    if not (math.isfinite(v) and v > 0):
+        raise ValueError(f"dpcrane.plot.animate: {name} = {value!r}: must be a finite number > 0")
+    return v
+
+
+def _frame_indices(t: "np.ndarray", fps: float, speed: float) -> "np.ndarray":
+    """Indices into the recorded times ``t`` of the frames of an animation at ``fps``
+    frames per second of video that plays ``speed`` seconds of simulated time per second:
+    frame k shows the last recorded sample at or before ``k * speed / fps`` (and the
+    last frame the end of the record)."""
+    import numpy as np
+
+    t = np.asarray(t, dtype=float)
+    if t.size == 0:
+        return np.zeros(0, dtype=np.intp)
+    step = speed / fps
+    n = int(math.floor((t[-1] - t[0]) / step + 1e-9)) + 1
+    want = t[0] + step * np.arange(n)
+    idx = np.searchsorted(t, want, side="right") - 1
+    idx = np.clip(idx, 0, t.size - 1)
+    if idx[-1] != t.size - 1:
+        idx = np.append(idx, t.size - 1)
+    return idx
+
+
+def _crane_geometry(sim: "Simulation") -> Dict[str, "np.ndarray"]:
+    """The points an animation draws, per recorded sample (depth y downward, m):
+    ``trolley_x`` (the trolley on the rail, y = 0), ``hook_x``, ``hook_y`` (end of the
+    hoist rope: x + l1 sin θ1, l1 cos θ1) and ``payload_x``, ``payload_y`` (the
+    simulated x2, y2, one sling length l2 below the hook along θ2)."""
+    import numpy as np
+
+    d = sim.series
+    th1 = np.radians(d["theta1_deg"])
+    return {
+        "t": d["t"],
+        "trolley_x": d["x"],
+        "hook_x": d["x"] + d["l1"] * np.sin(th1),
+        "hook_y": d["l1"] * np.cos(th1),
+        "payload_x": d["x2"],
+        "payload_y": d["y2"],
+    }
+
+
+def animate(
+    sim: "Simulation",
+    path: Optional[Union[str, "os.PathLike[str]"]] = None,
+    fps: float = 30,
+    speed: float = 1.0,
+    trail: bool = True,
+    dpi: int = 100,
+    figsize: Tuple[float, float] = (8.0, 4.5),
+) -> "FuncAnimation":
+    """The simulated move as a :class:`matplotlib.animation.FuncAnimation`: the trolley
+    on the rail, the hoist rope to the hook, the sling to the payload, the obstacles,
+    the planned payload path (red dashed) and, with ``trail``, the path the payload has
+    taken so far (black). The title shows the simulated time.
+
+    ``fps`` frames per second of video, ``speed`` seconds of simulated time per second
+    of video (2.0 plays twice as fast); every recorded sample of ``sim.series`` up to its
+    end is covered (simulate with ``record_every`` small enough for the ``fps``). With
+    ``path`` the animation is also written, by the extension: ``.gif`` (Pillow, which
+    matplotlib depends on) or ``.mp4`` (needs ffmpeg on ``PATH``). The file is written to a
+    temporary file beside it and renamed when complete, so an existing file is replaced
+    only by a whole new one.
+
+    Raises ``ValueError`` for ``fps`` or ``speed`` that is not a finite number > 0, an
+    extension other than ``.gif`` or ``.mp4``, or a simulation recorded with
+    ``record_every=0``; ``RuntimeError`` for ``.mp4`` without ffmpeg.
+    """
+    fps = _positive("fps", fps)
+    speed = _positive("speed", speed)
+    ext = None
+    if path is not None:
+        ext = os.path.splitext(os.fspath(path))[1].lower()
+        if ext not in _WRITERS:
+            raise ValueError(
+                f"dpcrane.plot.animate: path = {os.fspath(path)!r}: the extension must be "
+                f"{' or '.join(_WRITERS)}"
+            )
+    if sim is None:
+        raise ValueError("dpcrane.plot.animate: a Simulation is required (dpcrane.simulate(...))")
+    if len(sim.series["t"]) == 0:
+        raise ValueError(
+            "dpcrane.plot.animate: sim.series is empty: simulate with record_every >= 1"
+        )
+    mpl = _matplotlib()
+    from matplotlib import animation
+    from matplotlib.patches import Rectangle
+
+    if ext == ".mp4" and not animation.writers.is_available("ffmpeg"):
+        raise RuntimeError(
+            "dpcrane.plot.animate: writing .mp4 needs ffmpeg, which is not on PATH "
+            f"(matplotlib's animation.ffmpeg_path = {mpl.rcParams['animation.ffmpeg_path']!r}); "
+            "install ffmpeg or write a .gif"
+        )
+
+    s = sim.scenario
+    task = s.task
+    g = _crane_geometry(sim)
+    idx = _frame_indices(g["t"], fps, speed)
+    ref = sim.plan.sample(n=1001)
+    half = task.payload_half_height or 0.0
+    floor = task.depth + half
+    trolley_w, trolley_h = 0.16, 0.08
+
+    fig = _new_figure(figsize)
+    ax = fig.subplots()
+    xs = [g["trolley_x"], g["payload_x"], ref["x2"], [task.start, task.target]]
+    for o in s.obstacles:
+        xs.append([o.left, o.right])
+    if task.obstacle_position is not None:
+        xs.append([task.obstacle_position])
+    lo = min(float(min(v)) for v in xs) - 0.3
+    hi = max(float(max(v)) for v in xs) + 0.3
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(floor + 0.15, -trolley_h - 0.15)  # depth downward
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("depth below the rail [m]")
+    ax.axhline(0.0, color="0.2", lw=2.0, zorder=1)  # the rail
+    draw_obstacles(ax, s, floor=floor)
+    ax.plot(ref["x2"], ref["y2"], color=_RED, ls="--", lw=1.0, label="planned path", zorder=2)
+    ax.plot([task.target], [task.depth], "s", color="tab:green", ms=5, label="target xd", zorder=2)
+
+    trolley = Rectangle((0, 0), trolley_w, trolley_h, facecolor="tab:blue", edgecolor="k",
+                        zorder=5)
+    ax.add_patch(trolley)
+    (rope,) = ax.plot([], [], color="0.25", lw=1.2, zorder=4)
+    (sling,) = ax.plot([], [], color="0.25", lw=1.2, zorder=4)
+    (hook,) = ax.plot([], [], "o", color="k", ms=4, zorder=6)
+    side = 2.0 * half if half > 0 else 0.1
+    payload = Rectangle((0, 0), side, side, facecolor="tab:orange", edgecolor="k", zorder=6,
+                        label="payload")
+    ax.add_patch(payload)
+    (path_line,) = ax.plot([], [], color=_BLACK, lw=1.2, label="payload path", zorder=3)
+    ax.legend(loc="lower right", fontsize="x-small")
+    title = ax.set_title("")
+
+    def draw(k: int) -> List[Any]:
+        i = int(idx[k])
+        x = float(g["trolley_x"][i])
+        hx, hy = float(g["hook_x"][i]), float(g["hook_y"][i])
+        px, py = float(g["payload_x"][i]), float(g["payload_y"][i])
+        trolley.set_xy((x - trolley_w / 2, -trolley_h))
+        rope.set_data([x, hx], [0.0, hy])
+        sling.set_data([hx, px], [hy, py])
+        hook.set_data([hx], [hy])
+        payload.set_xy((px - side / 2, py - side / 2))
+        if trail:
+            path_line.set_data(g["payload_x"][: i + 1], g["payload_y"][: i + 1])
+        title.set_text(f"t = {float(g['t'][i]):5.2f} s   (T* = {sim.plan.transport_time:.2f} s)")
+        return [trolley, rope, sling, hook, payload, path_line, title]
+
+    draw(0)
+    anim = animation.FuncAnimation(fig, draw, frames=len(idx), interval=1000.0 / fps,
+                                   blit=False, repeat=True)
+    if path is not None:
+        _save_animation(anim, os.fspath(path), cast(str, ext), fps, dpi)
+    return anim
+
+
+def _save_animation(anim: Any, path: str, ext: str, fps: float, dpi: int) -> None:
+    """Writes ``anim`` to ``path`` through a temporary file in the same directory (same
+    extension, so that the writer picks the format) and renames it when complete."""
+    from matplotlib import animation
+
+    directory = os.path.dirname(os.path.abspath(path))
+    os.makedirs(directory, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=ext,
+                               dir=directory)
+    os.close(fd)
+    try:
+        if ext == ".gif":
+            writer: Any = animation.PillowWriter(fps=fps)
+        else:
+            writer = animation.FFMpegWriter(fps=fps)
+        anim.save(tmp, writer=writer, dpi=dpi)
+        # mkstemp makes the file private (0600): give it the mode of the file it
+        # replaces, or the usual 0644.
+        mode = os.stat(path).st_mode & 0o777 if os.path.exists(path) else 0o644
+        os.chmod(tmp, mode)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
