@@ -1,6 +1,6 @@
 """Writes GIF animations of two crane moves: the paper's and the two-box scenario.
 
-Usage:  python examples/animations.py [OUTDIR] [--fps 12] [--speed 1.5] [--dpi 60]
+Usage:  python examples/animations.py [OUTDIR] [--fps 12] [--speed 1.5] [--dpi 72]
 
 paper_move.gif: the paper's Section IV scenario, planned by Algorithm 1 and tracked by
 the paper's PD controller on the nonlinear model. two_obstacles.gif: the scenario of
@@ -36,7 +36,7 @@ def main(argv=None) -> int:
     ap.add_argument("--fps", type=float, default=12.0, help="frames per second of video")
     ap.add_argument("--speed", type=float, default=1.5,
                     help="seconds of simulated time per second of video")
-    ap.add_argument("--dpi", type=int, default=60)
+    ap.add_argument("--dpi", type=int, default=72)
     ap.add_argument("--settle", type=float, default=3.0,
                     help="simulated time after T*, s (the swing that is left)")
     a = ap.parse_args(argv)

@@ -243,3 +243,14 @@ def test_readme_console_block(block, tmp_path):
         assert p.returncode == 0, f"{block.id}: $ {cmd}\n{p.stdout}{p.stderr}"
         got = p.stdout + p.stderr
         assert _normal(got) == _normal(want), f"{block.id}: $ {cmd}\n--- got\n{got}\n--- README\n{want}"
+
+
+def test_docs_gifs_are_small_animations():
+    """The README's animations (python examples/animations.py) stay small."""
+    gifs = sorted((REPO / "docs" / "figures").glob("*.gif"))
+    assert [g.name for g in gifs] == ["paper_move.gif", "two_obstacles.gif"]
+    pil = pytest.importorskip("PIL.Image")
+    for g in gifs:
+        assert g.stat().st_size < 2_000_000, g.name
+        with pil.open(g) as im:
+            assert im.format == "GIF" and im.n_frames > 50, g.name

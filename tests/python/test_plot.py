@@ -117,7 +117,7 @@ def test_animate_returns_a_funcanimation_that_draws_the_crane(coarse_sim):
     assert rope.get_xydata().tolist() == [[g["trolley_x"][i], 0.0], [g["hook_x"][i], g["hook_y"][i]]]
     assert sling.get_xydata()[1].tolist() == [g["payload_x"][i], g["payload_y"][i]]
     assert len(path.get_xdata()) == i + 1  # the trail: the payload's path so far
-    assert f"{g['t'][i]:5.2f} s" in title.get_text()
+    assert f"t = {g['t'][i]:.2f} s" in title.get_text()
     assert len(ax.lines) > 0 and any(line.get_label() == "obstacle" for line in ax.lines)
     no_trail = dpcrane.plot.animate(coarse_sim, fps=10, speed=2.0, trail=False)
     assert len(no_trail._func(k)[5].get_xdata()) == 0

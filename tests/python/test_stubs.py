@@ -65,14 +65,30 @@ def test_public_objects_have_docstrings():
         assert getattr(dpcrane.plot, n).__doc__, n
 
 
-def test_stubtest():
+def _need_mypy() -> None:
     if importlib.util.find_spec("mypy") is None:
         if CI:
             pytest.fail("mypy is not installed: scripts/test.sh installs it for the stub test")
         pytest.skip("mypy not installed")
+
+
+def test_package_type_checks(tmp_path):
+    """mypy accepts the package's inline annotations against the stubs (optional imports
+    such as pyarrow need not be installed)."""
+    _need_mypy()
+    p = subprocess.run(
+        [sys.executable, "-m", "mypy", "--ignore-missing-imports", "--cache-dir", str(tmp_path),
+         "-p", "dpcrane"],
+        capture_output=True, text=True, timeout=600, cwd=tmp_path,
+    )
+    assert p.returncode == 0, p.stdout + p.stderr
+
+
+def test_stubtest(tmp_path):
+    _need_mypy()
     p = subprocess.run(
         [sys.executable, "-m", "mypy.stubtest", "dpcrane._dpcrane",
          "--allowlist", str(HERE / "stubtest_allowlist.txt")],
-        capture_output=True, text=True, timeout=600,
+        capture_output=True, text=True, timeout=600, cwd=tmp_path,
     )
     assert p.returncode == 0, p.stdout + p.stderr

@@ -356,7 +356,7 @@ def animate(
     speed: float = 1.0,
     trail: bool = True,
     dpi: int = 100,
-    figsize: Tuple[float, float] = (8.0, 4.5),
+    figsize: Optional[Tuple[float, float]] = None,
 ) -> "FuncAnimation":
     """The simulated move as a :class:`matplotlib.animation.FuncAnimation`: the trolley
     on the rail, the hoist rope to the hook, the sling to the payload, the obstacles,
@@ -374,9 +374,14 @@ def animate(
     Raises ``ValueError`` for ``fps`` or ``speed`` that is not a finite number > 0, an
     extension other than ``.gif`` or ``.mp4``, or a simulation recorded with
     ``record_every=0``; ``RuntimeError`` for ``.mp4`` without ffmpeg.
+
+    The axes have equal scales (the swing angles look as they are); ``figsize`` (inches)
+    defaults to a height of 4 and the width that fits the move; ``dpi`` is the resolution
+    of a written file.
     """
     fps = _positive("fps", fps)
     speed = _positive("speed", speed)
+    _positive("dpi", dpi)
     ext = None
     if path is not None:
         ext = os.path.splitext(os.fspath(path))[1].lower()
@@ -411,17 +416,21 @@ def animate(
     floor = task.depth + half
     trolley_w, trolley_h = 0.16, 0.08
 
-    fig = _new_figure(figsize)
-    ax = fig.subplots()
-    xs = [g["trolley_x"], g["payload_x"], ref["x2"], [task.start, task.target]]
+    xs: List[Any] = [g["trolley_x"], g["payload_x"], ref["x2"], [task.start, task.target]]
     for o in s.obstacles:
         xs.append([o.left, o.right])
     if task.obstacle_position is not None:
         xs.append([task.obstacle_position])
     lo = min(float(min(v)) for v in xs) - 0.3
     hi = max(float(max(v)) for v in xs) + 0.3
+    top, bottom = -trolley_h - 0.15, floor + 0.15
+    if figsize is None:
+        # Equal scales: the axes' width follows the move; room for labels and legend.
+        figsize = (4.0 * (hi - lo) / (bottom - top) + 2.4, 4.0)
+    fig = _new_figure(figsize)
+    ax = fig.subplots()
     ax.set_xlim(lo, hi)
-    ax.set_ylim(floor + 0.15, -trolley_h - 0.15)  # depth downward
+    ax.set_ylim(bottom, top)  # depth downward
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("depth below the rail [m]")
@@ -441,7 +450,7 @@ def animate(
                         label="payload")
     ax.add_patch(payload)
     (path_line,) = ax.plot([], [], color=_BLACK, lw=1.2, label="payload path", zorder=3)
-    ax.legend(loc="lower right", fontsize="x-small")
+    ax.legend(loc="center left", bbox_to_anchor=(1.02, 0.5), fontsize="x-small")
     title = ax.set_title("")
 
     def draw(k: int) -> List[Any]:
@@ -456,7 +465,7 @@ def animate(
         payload.set_xy((px - side / 2, py - side / 2))
         if trail:
             path_line.set_data(g["payload_x"][: i + 1], g["payload_y"][: i + 1])
-        title.set_text(f"t = {float(g['t'][i]):5.2f} s   (T* = {sim.plan.transport_time:.2f} s)")
+        title.set_text(f"t = {float(g['t'][i]):.2f} s   (T* = {sim.plan.transport_time:.2f} s)")
         return [trolley, rope, sling, hook, payload, path_line, title]
 
     draw(0)
@@ -478,10 +487,9 @@ def _save_animation(anim: Any, path: str, ext: str, fps: float, dpi: int) -> Non
                                dir=directory)
     os.close(fd)
     try:
-        if ext == ".gif":
-            writer: Any = animation.PillowWriter(fps=fps)
-        else:
-            writer = animation.FFMpegWriter(fps=fps)
+        # Both writers take a float fps (matplotlib's annotations say int).
+        writer_cls: Any = animation.PillowWriter if ext == ".gif" else animation.FFMpegWriter
+        writer = writer_cls(fps=fps)
         anim.save(tmp, writer=writer, dpi=dpi)
         # mkstemp makes the file private (0600): give it the mode of the file it
         # replaces, or the usual 0644.
