@@ -52,4 +52,25 @@ echo "== python venv with the installed wheel"
 echo "== pytest (against the installed wheel, not the source tree)"
 DPCRANE_TEST_INSTALLED=1 MPLBACKEND=Agg .venv/bin/python -m pytest -q tests/python
 
+echo "== the same wheel on CPython 3.9, the oldest the abi3 wheel supports (when present)"
+py39=""
+for c in "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.9*/bin/python3.9 "$(command -v python3.9 || true)"; do
+  # A pyenv shim may exist without the version behind it: take one that runs as 3.9.
+  if [ -x "$c" ] && "$c" -c 'import sys; assert sys.version_info[:2] == (3, 9)' 2>/dev/null; then
+    py39=$c
+    break
+  fi
+done
+if [ -n "$py39" ]; then
+  "$py39" -m venv --clear target/venv-py39
+  target/venv-py39/bin/python -m pip install --quiet "$wheel"
+  .venv/bin/python scripts/wheel_smoke.py > target/wheel-smoke.txt
+  target/venv-py39/bin/python scripts/wheel_smoke.py > target/wheel-smoke-py39.txt
+  cat target/wheel-smoke-py39.txt
+  # Identical results on both Pythons (the first line names the version).
+  diff <(tail -n +2 target/wheel-smoke.txt) <(tail -n +2 target/wheel-smoke-py39.txt)
+else
+  echo "no CPython 3.9 found: skipped"
+fi
+
 echo "== all tests passed"
