@@ -77,8 +77,7 @@ def test_package_type_checks(tmp_path):
     such as pyarrow need not be installed)."""
     _need_mypy()
     p = subprocess.run(
-        [sys.executable, "-m", "mypy", "--ignore-missing-imports", "--cache-dir", str(tmp_path),
-         "-p", "dpcrane"],
+        [sys.executable, "-m", "mypy", "--ignore-missing-imports", "-p", "dpcrane"],
         capture_output=True, text=True, timeout=600, cwd=tmp_path,
     )
     assert p.returncode == 0, p.stdout + p.stderr
