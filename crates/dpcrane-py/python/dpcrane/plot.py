@@ -297,8 +297,8 @@ def figures(
     return figs
 
 
-#: File extensions :func:`animate` writes, and the matplotlib writer of each.
-_WRITERS = {".gif": "pillow", ".mp4": "ffmpeg"}
+#: File extensions :func:`animate` writes: GIF by Pillow, MP4 by ffmpeg.
+_EXTENSIONS = (".gif", ".mp4")
 
 
 def _positive(name: str, value: Any) -> float:
@@ -385,10 +385,10 @@ def animate(
     ext = None
     if path is not None:
         ext = os.path.splitext(os.fspath(path))[1].lower()
-        if ext not in _WRITERS:
+        if ext not in _EXTENSIONS:
             raise ValueError(
                 f"dpcrane.plot.animate: path = {os.fspath(path)!r}: the extension must be "
-                f"{' or '.join(_WRITERS)}"
+                f"{' or '.join(_EXTENSIONS)}"
             )
     if sim is None:
         raise ValueError("dpcrane.plot.animate: a Simulation is required (dpcrane.simulate(...))")
