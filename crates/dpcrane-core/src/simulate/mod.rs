@@ -18,11 +18,16 @@
 //! vector lanes) while the plan runs and are the constant rest state after T*; only what
 //! the controller needs is evaluated (no feedforward forces for `pd` unless recorded). The
 //! step loop allocates nothing (the recorded series are reserved up front), and each
-//! controller has its own specialized loop.
+//! controller has its own specialized loop: the loop is generic over a `Drive` (one impl
+//! per controller), the force laws are [`tracker::ForceLaw`]s, shared with [`Tracker`].
 
 mod metrics;
+pub mod tracker;
 
 pub use metrics::{Metrics, METRIC_COLUMNS};
+pub use tracker::{Tracker, REFERENCE_COLUMNS};
+
+use std::marker::PhantomData;
 
 use serde::{Deserialize, Serialize};
 
@@ -30,6 +35,7 @@ use crate::dynamics::{self, Params};
 use crate::error::{Error, Result, Violation};
 use crate::plan::{Plan, Reference, ReferenceBlock, ReferenceLanes};
 use crate::scenario::{Control, Scenario};
+use tracker::{FlatnessPdLaw, ForceLaw, PdLaw};
 
 /// Tracking controller of a simulation run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -230,11 +236,6 @@ impl Simulation {
     }
 }
 
-// Controllers as const parameters: each gets its own specialized step loop.
-const PD: u8 = 0;
-const FLATNESS_PD: u8 = 1;
-const PRESCRIBED: u8 = 2;
-
 /// References streamed per refill of the buffer (32 steps), and the buffer length: a
 /// refill keeps the last lane batch and computes eight more, all batches aligned as in
 /// [`Plan::reference_table`].
@@ -347,36 +348,69 @@ struct Stage {
     ok: bool,
 }
 
-/// Forces of the controller at one stage. The velocities are the newest inputs of a
-/// stage (they carry the previous stage's accelerations), so each force is one fused
-/// multiply-add on its velocity, the rest formed from the positions and the reference.
-#[inline(always)]
-fn control_forces<const C: u8>(e: &Env, z: &[f64; 8], r: &Reference) -> (f64, f64) {
-    let g = &e.gains;
-    // −kp (q − q_r) + kd q̇_r (+ the feedforward or the static compensation).
-    let (bx, bl) = if C == PD {
-        (0.0, -e.m12g)
-    } else {
-        (r.force[0], r.force[1])
-    };
-    let off_x = g.kd1.mul_add(r.x[1], (-g.kp1).mul_add(z[0] - r.x[0], bx));
-    let off_l = g.kd2.mul_add(r.l1[1], (-g.kp2).mul_add(z[1] - r.l1[0], bl));
-    let mut fx = (-g.kd1).mul_add(z[4], off_x);
-    let mut fl = (-g.kd2).mul_add(z[5], off_l);
-    if let Some(m) = g.max_trolley_force {
-        fx = fx.clamp(-m, m);
+/// What a controller makes of one RK4 stage: one impl per [`Controller`], so that the
+/// step loop, generic over it, is specialized for each.
+trait Drive {
+    /// Whether the stages read the references' feedforward forces.
+    const FEEDFORWARD: bool;
+
+    /// ż at one stage, unchecked (see [`Stage::ok`] and [`Drive::admissible`]).
+    fn stage(e: &Env, z: &[f64; 8], r: &Reference) -> Stage;
+
+    /// Whether a stage has a derivative (the conditions under which the dynamics' solves
+    /// return `Some`).
+    fn admissible(s: &Stage) -> bool;
+
+    /// Trolley and rope coordinates (q, q̇) as observed at state z on reference r.
+    #[inline(always)]
+    fn observed(z: &[f64; 8], _r: &Reference) -> ([f64; 4], [f64; 4]) {
+        ([z[0], z[1], z[2], z[3]], [z[4], z[5], z[6], z[7]])
     }
-    if let Some(m) = g.max_hoist_force {
-        fl = fl.clamp(-m, m);
-    }
-    (fx, fl)
+
+    /// Corrects the new state of a step whose end reference is `re` (kinematic inputs).
+    #[inline(always)]
+    fn pin(_zn: &mut [f64; 8], _re: &Reference) {}
 }
 
-/// ż at one stage, unchecked (see [`Stage::ok`] and [`admissible`]).
-#[inline(always)]
-fn stage<const C: u8>(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
-    let trig = dynamics::trig(z[2], z[3]);
-    if C == PRESCRIBED {
+/// The forces of the law `L` drive eqs (1)–(4); a stage is admissible with l1 > 0 and
+/// finite accelerations.
+struct Forced<L>(PhantomData<L>);
+
+impl<L: ForceLaw> Drive for Forced<L> {
+    const FEEDFORWARD: bool = L::FEEDFORWARD;
+
+    #[inline(always)]
+    fn stage(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
+        let trig = dynamics::trig(z[2], z[3]);
+        let (fx, fl) = tracker::forces::<L>(&e.gains, e.m12g, [z[0], z[1]], [z[4], z[5]], r);
+        let a = e
+            .solver
+            .accelerations(&trig, z[1], z[5], z[6], z[7], fx, fl);
+        Stage {
+            k: [z[4], z[5], z[6], z[7], a[0], a[1], a[2], a[3]],
+            fx,
+            fl,
+            trig,
+            ok: z[1] > 0.0,
+        }
+    }
+
+    #[inline(always)]
+    fn admissible(s: &Stage) -> bool {
+        s.ok && s.k[4..].iter().all(|v| v.is_finite())
+    }
+}
+
+/// `prescribed`: x(t), l1(t) follow the reference exactly and only the swing is
+/// integrated, eqs (3)–(4); the forces reported are those of eqs (1)–(2) on that motion.
+struct Prescribed;
+
+impl Drive for Prescribed {
+    const FEEDFORWARD: bool = false;
+
+    #[inline(always)]
+    fn stage(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
+        let trig = dynamics::trig(z[2], z[3]);
         let (l1, l1d) = (r.l1[0], r.l1[1]);
         let (a, ok) = e
             .solver
@@ -394,36 +428,27 @@ fn stage<const C: u8>(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
             trig,
             ok,
         }
-    } else {
-        let (fx, fl) = control_forces::<C>(e, z, r);
-        let a = e
-            .solver
-            .accelerations(&trig, z[1], z[5], z[6], z[7], fx, fl);
-        Stage {
-            k: [z[4], z[5], z[6], z[7], a[0], a[1], a[2], a[3]],
-            fx,
-            fl,
-            trig,
-            ok: z[1] > 0.0,
-        }
     }
-}
 
-/// Whether a stage has a derivative: admissible and, driven by forces, finite
-/// accelerations (the conditions under which [`dynamics::accelerations`] and
-/// [`dynamics::swing_accelerations`] return `Some`).
-#[inline(always)]
-fn admissible<const C: u8>(s: &Stage) -> bool {
-    s.ok && (C == PRESCRIBED || s.k[4..].iter().all(|v| v.is_finite()))
-}
+    /// A positive definite swing block ([`Stage::ok`]).
+    #[inline(always)]
+    fn admissible(s: &Stage) -> bool {
+        s.ok
+    }
 
-/// Trolley and rope coordinates as observed: the reference's for `prescribed`.
-#[inline(always)]
-fn observed<const C: u8>(z: &[f64; 8], r: &Reference) -> ([f64; 4], [f64; 4]) {
-    if C == PRESCRIBED {
+    /// The reference's trolley and rope coordinates.
+    #[inline(always)]
+    fn observed(z: &[f64; 8], r: &Reference) -> ([f64; 4], [f64; 4]) {
         ([r.x[0], r.l1[0], z[2], z[3]], [r.x[1], r.l1[1], z[6], z[7]])
-    } else {
-        ([z[0], z[1], z[2], z[3]], [z[4], z[5], z[6], z[7]])
+    }
+
+    /// Trolley and rope are kinematic: taken from the reference exactly.
+    #[inline(always)]
+    fn pin(zn: &mut [f64; 8], re: &Reference) {
+        zn[0] = re.x[0];
+        zn[1] = re.l1[0];
+        zn[4] = re.x[1];
+        zn[5] = re.l1[1];
     }
 }
 
@@ -456,10 +481,10 @@ fn all_finite<const N: usize>(v: &[f64; N]) -> bool {
 }
 
 /// Stages 2–4 and the RK4 update from z with first stage `s1`; with the stages' flags
-/// [`Stage::ok`] and whether each stage [`admissible`] (unused by the fast path, which
-/// lets the compiler drop it there).
+/// [`Stage::ok`] and whether each stage is [`Drive::admissible`] (unused by the fast path,
+/// which lets the compiler drop it there).
 #[inline(always)]
-fn rk4_rest<const C: u8>(
+fn rk4_rest<D: Drive>(
     e: &Env,
     z: &[f64; 8],
     s1: &Stage,
@@ -469,32 +494,22 @@ fn rk4_rest<const C: u8>(
 ) -> ([f64; 8], bool, [bool; 3]) {
     // The weighted sum k1 + 2 k2 + 2 k3 + k4, accumulated stage by stage (only one
     // stage's derivative is live at a time).
-    let s2 = stage::<C>(e, &axpy(z, 0.5 * dt, &s1.k), rm);
+    let s2 = D::stage(e, &axpy(z, 0.5 * dt, &s1.k), rm);
     let mut sum = [0.0; 8];
     for i in 0..8 {
         sum[i] = 2.0f64.mul_add(s2.k[i], s1.k[i]);
     }
-    let s3 = stage::<C>(e, &axpy(z, 0.5 * dt, &s2.k), rm);
+    let s3 = D::stage(e, &axpy(z, 0.5 * dt, &s2.k), rm);
     for i in 0..8 {
         sum[i] = 2.0f64.mul_add(s3.k[i], sum[i]);
     }
-    let s4 = stage::<C>(e, &axpy(z, dt, &s3.k), re);
+    let s4 = D::stage(e, &axpy(z, dt, &s3.k), re);
     let mut zn = [0.0; 8];
     for i in 0..8 {
         zn[i] = (dt / 6.0).mul_add(sum[i] + s4.k[i], z[i]);
     }
-    if C == PRESCRIBED {
-        // Trolley and rope are kinematic: take them from the reference exactly.
-        zn[0] = re.x[0];
-        zn[1] = re.l1[0];
-        zn[4] = re.x[1];
-        zn[5] = re.l1[1];
-    }
-    let adm = [
-        admissible::<C>(&s2),
-        admissible::<C>(&s3),
-        admissible::<C>(&s4),
-    ];
+    D::pin(&mut zn, re);
+    let adm = [D::admissible(&s2), D::admissible(&s3), D::admissible(&s4)];
     (zn, s2.ok & s3.ok & s4.ok, adm)
 }
 
@@ -521,7 +536,7 @@ fn diverged(time: f64, reason: &str) -> Error {
 /// The checks of one step in their order (first stage, observables, later stages), for a
 /// step whose fast path flagged a problem: the error it ends with, if any.
 #[inline(never)]
-fn check_step<const C: u8, const N: usize>(
+fn check_step<D: Drive, const N: usize>(
     e: &Env,
     z: &[f64; 8],
     refs: (&ReferenceBlock<N>, usize),
@@ -534,11 +549,11 @@ fn check_step<const C: u8, const N: usize>(
         refs.0.get(refs.1 + 1),
         refs.0.get(refs.1 + 2),
     );
-    let s1 = stage::<C>(e, z, &r0);
-    if !admissible::<C>(&s1) {
+    let s1 = D::stage(e, z, &r0);
+    if !D::admissible(&s1) {
         return Err(diverged(t, divergence_reason(z)));
     }
-    let (q, qd) = observed::<C>(z, &r0);
+    let (q, qd) = D::observed(z, &r0);
     if !(q.iter().chain(qd.iter()).all(|v| v.is_finite())
         && s1.fx.is_finite()
         && s1.fl.is_finite()
@@ -550,7 +565,7 @@ fn check_step<const C: u8, const N: usize>(
         return Err(diverged(t, "rope length l1 <= 0"));
     }
     if !last {
-        let (_, _, adm) = rk4_rest::<C>(e, z, &s1, &rm, &re, dt);
+        let (_, _, adm) = rk4_rest::<D>(e, z, &s1, &rm, &re, dt);
         if adm.contains(&false) {
             return Err(diverged(t, divergence_reason(z)));
         }
@@ -582,7 +597,7 @@ impl Run {
     /// with the same reason. A non-finite stage always shows in the new state (every
     /// stage enters the update with a nonzero weight), so nothing is missed.
     #[inline(always)]
-    fn step<const C: u8, const N: usize>(
+    fn step<D: Drive, const N: usize>(
         &mut self,
         n: usize,
         blk: &ReferenceBlock<N>,
@@ -594,8 +609,8 @@ impl Run {
         let t = n as f64 * dt;
         let last = n == self.steps;
         let z = self.z;
-        let s1 = stage::<C>(&self.env, &z, r0);
-        let (q, qd) = observed::<C>(&z, r0);
+        let s1 = D::stage(&self.env, &z, r0);
+        let (q, qd) = D::observed(&z, r0);
         let pos = dynamics::positions_trig(&self.p, &q, &s1.trig);
         self.acc.observe(
             t, &q, &qd, s1.k[4], s1.k[5], s1.fx, s1.fl, pos[2], pos[3], r0,
@@ -634,13 +649,13 @@ impl Run {
         let first_ok = s1.ok & (q[1] > 0.0) & all_finite(&[s1.fx, s1.fl]);
         if last {
             if !(first_ok && all_finite(&q) && all_finite(&qd) && all_finite(&s1.k)) {
-                check_step::<C, N>(&self.env, &z, (blk, i), dt, t, true)?;
+                check_step::<D, N>(&self.env, &z, (blk, i), dt, t, true)?;
             }
             return Ok(());
         }
-        let (zn, ok, _) = rk4_rest::<C>(&self.env, &z, &s1, rm, re, dt);
+        let (zn, ok, _) = rk4_rest::<D>(&self.env, &z, &s1, rm, re, dt);
         if !(first_ok & ok & all_finite(&zn)) {
-            check_step::<C, N>(&self.env, &z, (blk, i), dt, t, false)?;
+            check_step::<D, N>(&self.env, &z, (blk, i), dt, t, false)?;
         }
         self.z = zn;
         Ok(())
@@ -656,13 +671,13 @@ pub fn simulate(scenario: &Scenario, plan: &Plan, opts: &SimOptions) -> Result<S
     scenario.validate()?;
     opts.validate(plan)?;
     match opts.controller {
-        Controller::Pd => simulate_with::<PD>(scenario, plan, opts),
-        Controller::FlatnessPd => simulate_with::<FLATNESS_PD>(scenario, plan, opts),
-        Controller::Prescribed => simulate_with::<PRESCRIBED>(scenario, plan, opts),
+        Controller::Pd => simulate_with::<Forced<PdLaw>>(scenario, plan, opts),
+        Controller::FlatnessPd => simulate_with::<Forced<FlatnessPdLaw>>(scenario, plan, opts),
+        Controller::Prescribed => simulate_with::<Prescribed>(scenario, plan, opts),
     }
 }
 
-fn simulate_with<const C: u8>(
+fn simulate_with<D: Drive>(
     scenario: &Scenario,
     plan: &Plan,
     opts: &SimOptions,
@@ -675,7 +690,7 @@ fn simulate_with<const C: u8>(
     let steps = (duration / dt).ceil() as usize;
     let record = opts.record_every;
     // Feedforward forces: the `flatness_pd` law, and the recorded series.
-    let forces = C == FLATNESS_PD || record > 0;
+    let forces = D::FEEDFORWARD || record > 0;
     let mut refs = RefStream::new(plan, half, 2 * steps + 1, forces);
     let r0 = refs.buf.get(0);
     let mut run = Run {
@@ -693,7 +708,7 @@ fn simulate_with<const C: u8>(
     let planned = refs.hold_from.div_ceil(2).min(steps + 1);
     for n in 0..planned {
         let i = refs.at(2 * n);
-        run.step::<C, BUF>(n, &refs.buf, i)?;
+        run.step::<D, BUF>(n, &refs.buf, i)?;
     }
     // At rest: every reference is the held final state, no maps evaluated.
     let mut hold = ReferenceBlock::<3>::new();
@@ -701,7 +716,7 @@ fn simulate_with<const C: u8>(
         hold.set(i, refs.lanes.hold());
     }
     for n in planned..=steps {
-        run.step::<C, 3>(n, &hold, 0)?;
+        run.step::<D, 3>(n, &hold, 0)?;
     }
     Ok(Simulation {
         rows: run.rows,
@@ -793,11 +808,7 @@ mod tests {
 
     /// The step loop read plainly: the whole reference table up front, every stage
     /// checked as soon as it is made, in order (the simulator before the fast path).
-    fn simulate_checked<const C: u8>(
-        s: &Scenario,
-        plan: &Plan,
-        opts: &SimOptions,
-    ) -> Result<Metrics> {
+    fn simulate_checked<D: Drive>(s: &Scenario, plan: &Plan, opts: &SimOptions) -> Result<Metrics> {
         let p = Params::from(&s.crane);
         let dt = opts.dt;
         let tt = plan.transport_time;
@@ -809,11 +820,11 @@ mod tests {
         for n in 0..=steps {
             let t = n as f64 * dt;
             let r = &refs[2 * n];
-            let s1 = stage::<C>(&env, &z, r);
-            if !admissible::<C>(&s1) {
+            let s1 = D::stage(&env, &z, r);
+            if !D::admissible(&s1) {
                 return Err(diverged(t, divergence_reason(&z)));
             }
-            let (q, qd) = observed::<C>(&z, r);
+            let (q, qd) = D::observed(&z, r);
             if !(q.iter().chain(&qd).chain(&s1.k).all(|v| v.is_finite())
                 && s1.fx.is_finite()
                 && s1.fl.is_finite())
@@ -832,28 +843,23 @@ mod tests {
             }
             let (rm, re) = (&refs[2 * n + 1], &refs[2 * n + 2]);
             let fail = || diverged(t, divergence_reason(&z));
-            let s2 = stage::<C>(&env, &axpy(&z, 0.5 * dt, &s1.k), rm);
-            if !admissible::<C>(&s2) {
+            let s2 = D::stage(&env, &axpy(&z, 0.5 * dt, &s1.k), rm);
+            if !D::admissible(&s2) {
                 return Err(fail());
             }
-            let s3 = stage::<C>(&env, &axpy(&z, 0.5 * dt, &s2.k), rm);
-            if !admissible::<C>(&s3) {
+            let s3 = D::stage(&env, &axpy(&z, 0.5 * dt, &s2.k), rm);
+            if !D::admissible(&s3) {
                 return Err(fail());
             }
-            let s4 = stage::<C>(&env, &axpy(&z, dt, &s3.k), re);
-            if !admissible::<C>(&s4) {
+            let s4 = D::stage(&env, &axpy(&z, dt, &s3.k), re);
+            if !D::admissible(&s4) {
                 return Err(fail());
             }
             for i in 0..8 {
                 let sum = 2.0f64.mul_add(s3.k[i], 2.0f64.mul_add(s2.k[i], s1.k[i]));
                 z[i] = (dt / 6.0).mul_add(sum + s4.k[i], z[i]);
             }
-            if C == PRESCRIBED {
-                z[0] = re.x[0];
-                z[1] = re.l1[0];
-                z[4] = re.x[1];
-                z[5] = re.l1[1];
-            }
+            D::pin(&mut z, re);
         }
         Ok(acc.finish(plan))
     }
@@ -892,9 +898,11 @@ mod tests {
                     };
                     let fast = simulate(&s, &plan, &opts).map(|sim| sim.metrics);
                     let checked = match ctl {
-                        Controller::Pd => simulate_checked::<PD>(&s, &plan, &opts),
-                        Controller::FlatnessPd => simulate_checked::<FLATNESS_PD>(&s, &plan, &opts),
-                        Controller::Prescribed => simulate_checked::<PRESCRIBED>(&s, &plan, &opts),
+                        Controller::Pd => simulate_checked::<Forced<PdLaw>>(&s, &plan, &opts),
+                        Controller::FlatnessPd => {
+                            simulate_checked::<Forced<FlatnessPdLaw>>(&s, &plan, &opts)
+                        }
+                        Controller::Prescribed => simulate_checked::<Prescribed>(&s, &plan, &opts),
                     };
                     diverged_runs += usize::from(checked.is_err());
                     assert_eq!(fast, checked, "{name}, {ctl:?}, dt {dt}");
