@@ -14,6 +14,7 @@ pub mod plan;
 pub mod scenario;
 pub mod simulate;
 pub mod sweep;
+pub mod tracker;
 
 /// The native module.
 #[pymodule]
@@ -24,6 +25,7 @@ fn _dpcrane(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scenario::Section>()?;
     m.add_class::<plan::PyPlan>()?;
     m.add_class::<simulate::PySimulation>()?;
+    m.add_class::<tracker::PyTracker>()?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
@@ -36,6 +38,10 @@ fn _dpcrane(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add(
         "SERIES_COLUMNS",
         PyTuple::new(py, dpcrane_core::simulate::SERIES_COLUMNS)?,
+    )?;
+    m.add(
+        "REFERENCE_COLUMNS",
+        PyTuple::new(py, dpcrane_core::simulate::REFERENCE_COLUMNS)?,
     )?;
     m.add(
         "METRIC_COLUMNS",

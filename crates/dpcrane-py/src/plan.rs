@@ -1,6 +1,7 @@
 //! `dpcrane.plan` and `dpcrane.Plan`.
 
 use dpcrane_core::plan::SAMPLE_COLUMNS;
+use dpcrane_core::simulate::tracker::{reference_row, REFERENCE_COLUMNS};
 use dpcrane_core::{Method, Plan, Scenario};
 use numpy::ndarray::IxDyn;
 use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods};
@@ -57,6 +58,17 @@ pub fn plan(
         .detach(move || dpcrane_core::plan(&s).map(|p| (p, s)))
         .or_raise(py)?;
     Ok(PyPlan { inner, scenario: s })
+}
+
+/// `ValueError` naming `t` and its first non-finite value, if any (`rule` says why).
+fn finite_times(py: Python<'_>, times: &[f64], rule: &str) -> PyResult<()> {
+    match times.iter().find(|x| !x.is_finite()) {
+        Some(bad) => Err(crate::errors::to_py_err(
+            py,
+            invalid("t", dpcrane_core::error::format_value(*bad), rule),
+        )),
+        None => Ok(()),
+    }
 }
 
 #[pymethods]
@@ -156,16 +168,7 @@ impl PyPlan {
             }
         };
         drop(t);
-        if let Some(bad) = times.iter().find(|x| !x.is_finite()) {
-            return Err(crate::errors::to_py_err(
-                py,
-                invalid(
-                    "t",
-                    dpcrane_core::error::format_value(*bad),
-                    "sample times must be finite",
-                ),
-            ));
-        }
+        finite_times(py, &times, "sample times must be finite")?;
         let plan = &self.inner;
         let columns: Vec<Vec<f64>> = py.detach(|| {
             let mut cols = vec![Vec::with_capacity(times.len()); SAMPLE_COLUMNS.len()];
@@ -185,6 +188,50 @@ impl PyPlan {
             } else {
                 out.set_item(name, arr.reshape(IxDyn(&shape))?)?;
             }
+        }
+        Ok(out)
+    }
+
+    /// The reference a controller tracks, at any time(s) ``t`` (s): a dict with the keys
+    /// ``dpcrane.REFERENCE_COLUMNS`` — ``t``, ``x_r``, ``xdot_r``, ``xddot_r``, ``l1_r``,
+    /// ``l1dot_r``, ``l1ddot_r``, ``theta1_r``, ``theta1dot_r``, ``theta2_r``,
+    /// ``theta2dot_r`` (rad, rad/s), ``x2_r``, ``y2_r`` (payload) and the feedforward
+    /// forces ``fx_ff``, ``fl_ff`` (N) of eqs (1)–(2); the states in the order of
+    /// :class:`Tracker`'s ``state``.
+    ///
+    /// A scalar ``t`` gives floats, an array-like ``t`` float64 arrays of its shape. Any
+    /// finite t: the start state before 0, the rest state from T* on (as
+    /// :func:`simulate` holds it). A non-finite t raises ``ValueError``.
+    fn reference<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let view = t.as_array();
+        let shape = view.shape().to_vec();
+        let times: Vec<f64> = view.iter().copied().collect();
+        drop(t);
+        finite_times(py, &times, "reference times must be finite")?;
+        let out = PyDict::new(py);
+        let plan = &self.inner;
+        if shape.is_empty() {
+            let row = reference_row(&plan.reference(times[0]), times[0]);
+            for (name, v) in REFERENCE_COLUMNS.iter().zip(row) {
+                out.set_item(name, v)?;
+            }
+            return Ok(out);
+        }
+        let columns: Vec<Vec<f64>> = py.detach(|| {
+            let mut cols = vec![Vec::with_capacity(times.len()); REFERENCE_COLUMNS.len()];
+            for &ti in &times {
+                for (c, v) in cols.iter_mut().zip(reference_row(&plan.reference(ti), ti)) {
+                    c.push(v);
+                }
+            }
+            cols
+        });
+        for (name, col) in REFERENCE_COLUMNS.iter().zip(columns) {
+            out.set_item(name, PyArray1::from_vec(py, col).reshape(IxDyn(&shape))?)?;
         }
         Ok(out)
     }

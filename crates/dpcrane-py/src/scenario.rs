@@ -38,7 +38,12 @@ impl PyScenario {
 
 /// Applies one override: numbers through the core's fast numeric setter, text, booleans
 /// and `None` through its text setter (enum names, `none` unsets an optional field).
-fn apply(py: Python<'_>, s: &mut Scenario, path: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
+pub(crate) fn apply(
+    py: Python<'_>,
+    s: &mut Scenario,
+    path: &str,
+    value: &Bound<'_, PyAny>,
+) -> PyResult<()> {
     if value.is_none() {
         return s.set(path, "none").or_raise(py);
     }

@@ -12,6 +12,9 @@ A thin Python layer over the Rust core ``dpcrane-core``::
     sim = dpcrane.simulate(s, p, controller="pd")
     sim.metrics["residual_payload_swing_deg"], sim.series["theta2_deg"]
     table = dpcrane.sweep(s, {"crane.payload_mass": [0.5, 1, 2, 4]})
+    ctl = dpcrane.Tracker(p, "flatness_pd")      # the plan as a controller elsewhere
+    fx, fl = ctl(t, state)                       # state: x, xdot, l1, l1dot, theta1, ..., theta2dot
+    p.reference(t)                               # reference states and fx_ff, fl_ff at any t
 
 Errors: invalid input raises ``ValueError`` with the core's message (the text the CLI
 prints, naming every broken field); no feasible transport time raises
@@ -32,6 +35,7 @@ from ._dpcrane import (
     CONSTRAINTS,
     CONTROLLERS,
     METRIC_COLUMNS,
+    REFERENCE_COLUMNS,
     SAMPLE_COLUMNS,
     SERIES_COLUMNS,
     DivergedError,
@@ -40,6 +44,7 @@ from ._dpcrane import (
     Scenario,
     Section,
     Simulation,
+    Tracker,
     plan,
     simulate,
 )
@@ -50,6 +55,7 @@ __all__ = [
     "CONSTRAINTS",
     "CONTROLLERS",
     "METRIC_COLUMNS",
+    "REFERENCE_COLUMNS",
     "SAMPLE_COLUMNS",
     "SERIES_COLUMNS",
     "TEXT_COLUMNS",
@@ -59,6 +65,7 @@ __all__ = [
     "Scenario",
     "Section",
     "Simulation",
+    "Tracker",
     "plan",
     "simulate",
     "sweep",

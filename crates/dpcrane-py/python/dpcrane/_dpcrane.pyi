@@ -1,7 +1,7 @@
 """Type stubs of the native module ``dpcrane._dpcrane`` (PyO3 bindings of dpcrane-core)."""
 
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -13,6 +13,7 @@ __all__ = [
     "Section",
     "Plan",
     "Simulation",
+    "Tracker",
     "plan",
     "simulate",
     "sweep",
@@ -20,6 +21,7 @@ __all__ = [
     "DivergedError",
     "SAMPLE_COLUMNS",
     "SERIES_COLUMNS",
+    "REFERENCE_COLUMNS",
     "METRIC_COLUMNS",
     "CONSTRAINTS",
     "CONTROLLERS",
@@ -31,6 +33,10 @@ __version__: str
 SAMPLE_COLUMNS: Tuple[str, ...]
 #: Columns of :attr:`Simulation.series` (the CLI's simulation CSV).
 SERIES_COLUMNS: Tuple[str, ...]
+#: Keys of :meth:`Plan.reference`: ``t``, the reference states in :class:`Tracker` state
+#: order (SI units, angles in rad) with ``xddot_r``, ``l1ddot_r``, the payload ``x2_r``,
+#: ``y2_r`` and the feedforward forces ``fx_ff``, ``fl_ff`` (N).
+REFERENCE_COLUMNS: Tuple[str, ...]
 #: Scalar metric columns of a simulated sweep, in CSV order.
 METRIC_COLUMNS: Tuple[str, ...]
 #: Constraint names, in reporting order (keys of ``usage``).
@@ -162,6 +168,14 @@ class Plan:
         self, t: Optional[_ArrayLike] = None, n: int = 2001
     ) -> Dict[str, npt.NDArray[np.float64]]:
         """The reference as ``{SAMPLE_COLUMNS[i]: float64 array}``."""
+    @overload
+    def reference(self, t: float) -> Dict[str, float]:
+        """The reference at one time: ``{REFERENCE_COLUMNS[i]: float}``."""
+    @overload
+    def reference(
+        self, t: Union[Sequence[float], npt.NDArray[np.floating[Any]]]
+    ) -> Dict[str, npt.NDArray[np.float64]]:
+        """The reference at many times: ``{REFERENCE_COLUMNS[i]: float64 array of t's shape}``."""
 
 @final
 class Simulation:
@@ -185,6 +199,39 @@ class Simulation:
     @property
     def dt(self) -> float:
         """The RK4 step, s."""
+
+#: ``"pd"`` or ``"flatness_pd"`` (checked at run time).
+_TrackerLaw: TypeAlias = str
+_State: TypeAlias = Union[Sequence[float], npt.NDArray[np.floating[Any]]]
+
+@final
+class Tracker:
+    """A plan as a controller: ``tracker(t, state) -> (fx, fl)`` for any simulator.
+
+    ``state = (x, xdot, l1, l1dot, theta1, theta1dot, theta2, theta2dot)`` (m, m/s, rad,
+    rad/s); ``gains`` overrides fields of ``plan.scenario.control`` (``kp1``, ``kd1``,
+    ``kp2``, ``kd2``, ``max_trolley_force``, ``max_hoist_force``).
+    """
+
+    def __new__(
+        cls,
+        plan: Plan,
+        controller: _TrackerLaw = "flatness_pd",
+        gains: Optional[Union[Mapping[str, Optional[float]], Section]] = None,
+    ) -> "Tracker": ...
+    def __call__(self, t: float, state: _State) -> Tuple[float, float]:
+        """The forces ``(fx, fl)`` in N."""
+    def reset(self, plant: Optional[Any] = None) -> None:
+        """Does nothing (stateless); accepts a harness's ``plant`` argument."""
+    @property
+    def plan(self) -> Plan:
+        """The plan tracked."""
+    @property
+    def controller(self) -> str:
+        """``pd`` or ``flatness_pd``."""
+    @property
+    def gains(self) -> Dict[str, Optional[float]]:
+        """The gains and saturations used (the keys of ``scenario.control``)."""
 
 def plan(scenario: Optional[Scenario] = None, method: Optional[_MethodName] = "polynomial") -> Plan:
     """Plans a scenario (None: the paper's)."""
