@@ -156,9 +156,10 @@ type LawFn = fn(&Control, f64, [f64; 2], [f64; 2], &Reference) -> (f64, f64);
 /// let p = plan(&s).unwrap();
 /// let tracker = Tracker::new(&p, Controller::FlatnessPd, &s.control).unwrap();
 /// let r = tracker.reference(1.0);
-/// // On the reference, flatness_pd applies exactly the feedforward forces.
+/// // On the reference, flatness_pd applies the feedforward forces (to rounding).
 /// let on = [r.x[0], r.x[1], r.l1[0], r.l1[1], r.theta1[0], r.theta1[1], r.theta2[0], r.theta2[1]];
-/// assert_eq!(tracker.control(1.0, &on).unwrap(), (r.force[0], r.force[1]));
+/// let (fx, fl) = tracker.control(1.0, &on).unwrap();
+/// assert!((fx - r.force[0]).abs() < 1e-12 && (fl - r.force[1]).abs() < 1e-12);
 /// ```
 #[derive(Debug, Clone)]
 pub struct Tracker {
