@@ -47,7 +47,7 @@ case " $tags " in
 esac
 
 echo "== python venv with the installed wheel"
-.venv/bin/python -m pip install --quiet "$wheel[plot,distributed]" pytest pandas mypy
+.venv/bin/python -m pip install --quiet "$wheel[plot,distributed]" pytest pandas mypy scipy
 
 echo "== pytest (against the installed wheel, not the source tree)"
 DPCRANE_TEST_INSTALLED=1 MPLBACKEND=Agg .venv/bin/python -m pytest -q tests/python

@@ -44,6 +44,7 @@ EXAMPLE_ARGS = {
     "paper_figures.py": ["{out}"],
     "two_obstacles.py": ["{out}/two_obstacles.png"],
     "animations.py": ["{out}", "--fps", "4", "--speed", "4", "--dpi", "40"],
+    "external_simulator.py": ["--controller", "pd"],
 }
 
 #: What each example must leave in ``{out}`` (file names), when it writes files.
