@@ -1,14 +1,17 @@
 //! `scenario`, `plan` and `simulate`.
 
 use std::fmt::Write as _;
-use std::fs;
+use std::fs::File;
+use std::io::Read;
+use std::path::Path;
 
 use dpcrane_core::plan::SAMPLE_COLUMNS;
 use dpcrane_core::simulate::{Metrics, METRIC_COLUMNS, SERIES_COLUMNS};
+use dpcrane_core::scenario::{echo, MAX_SCENARIO_BYTES};
 use dpcrane_core::{Controller, Plan, Scenario, SimOptions};
 
 use crate::error::{CliError, CliResult};
-use crate::output::{csv_line, csv_numbers, print, AtomicFile};
+use crate::output::{check_output_rows, csv_line, csv_numbers, print, shown, OutputFile};
 use crate::{Format, PlanCmd, ScenarioArgs, ScenarioCmd, ScenarioFormat, SimArgs, SimulateCmd};
 
 /// The header of `dpcrane scenario` (TOML comments, so the output parses back).
@@ -17,6 +20,24 @@ const TOML_HEADER: &str = "\
 # y points down: task.depth, task.obstacle_top and obstacles.*.top are depths below the rail.
 ";
 
+/// Reads a scenario file of at most [`MAX_SCENARIO_BYTES`] (never more is read, so
+/// `/dev/zero` is refused at once).
+fn read_scenario_file(path: &Path) -> CliResult<String> {
+    let f = File::open(path).map_err(|e| CliError::read(path, e))?;
+    let mut bytes = Vec::new();
+    f.take(MAX_SCENARIO_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| CliError::read(path, e))?;
+    if bytes.len() > MAX_SCENARIO_BYTES {
+        return Err(CliError::Usage(format!(
+            "{}: a scenario file may have at most {MAX_SCENARIO_BYTES} bytes (1 MiB); this one has more",
+            shown(path)
+        )));
+    }
+    String::from_utf8(bytes)
+        .map_err(|e| CliError::Usage(format!("{}: not UTF-8 text ({e})", shown(path))))
+}
+
 impl ScenarioArgs {
     /// The paper's scenario or the file's, with `--set` and `--method` applied. Not
     /// validated (the core validates when it plans; sweeps validate per point).
@@ -24,7 +45,7 @@ impl ScenarioArgs {
         let mut s = match &self.scenario {
             None => Scenario::paper(),
             Some(path) => {
-                let text = fs::read_to_string(path).map_err(|e| CliError::read(path, e))?;
+                let text = read_scenario_file(path)?;
                 let json = path
                     .extension()
                     .is_some_and(|e| e.eq_ignore_ascii_case("json"));
@@ -33,13 +54,15 @@ impl ScenarioArgs {
                 } else {
                     Scenario::from_toml_str(&text)
                 };
-                parsed.map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?
+                parsed.map_err(|e| CliError::Usage(format!("{}: {e}", shown(path))))?
             }
         };
         for kv in &self.set {
             let (key, value) = kv
                 .split_once('=')
-                .ok_or_else(|| CliError::Usage(format!("--set `{kv}`: expected KEY=VALUE")))?;
+                .ok_or_else(|| {
+                    CliError::Usage(format!("--set `{}`: expected KEY=VALUE", echo(kv)))
+                })?;
             s.set(key.trim(), value)?;
         }
         if let Some(m) = self.method {
@@ -138,8 +161,14 @@ pub fn plan(cmd: &PlanCmd) -> CliResult<()> {
     let s = cmd.scenario.load_valid()?;
     let p = dpcrane_core::plan(&s)?;
     if let Some(path) = &cmd.trajectory {
+        check_output_rows(
+            "--sample-dt",
+            cmd.sample_dt,
+            p.transport_time / cmd.sample_dt + 2.0,
+            SAMPLE_COLUMNS.len(),
+        )?;
         let times = p.sample_times(cmd.sample_dt)?;
-        let mut f = AtomicFile::create(path)?;
+        let mut f = OutputFile::create(path)?;
         f.write_str(&csv_line(SAMPLE_COLUMNS))?;
         for t in times {
             f.write_str(&csv_numbers(&p.sample_row(t)))?;
@@ -193,9 +222,20 @@ pub fn simulate(cmd: &SimulateCmd) -> CliResult<()> {
         0
     };
     let o = cmd.sim.options(record)?;
+    if cmd.output.is_some() {
+        // The series of (T* + settle) / dt steps, every record_every-th kept.
+        let steps = (p.transport_time + o.settle) / o.dt;
+        check_output_rows(
+            "--dt",
+            o.dt,
+            steps / cmd.record_every as f64 + 2.0,
+            SERIES_COLUMNS.len(),
+        )?;
+    }
+    // The output is opened before the simulation so that an unwritable path fails first.
+    let mut out = cmd.output.as_deref().map(OutputFile::create).transpose()?;
     let sim = dpcrane_core::simulate(&s, &p, &o)?;
-    if let Some(path) = &cmd.output {
-        let mut f = AtomicFile::create(path)?;
+    if let Some(mut f) = out.take() {
         f.write_str(&csv_line(SERIES_COLUMNS))?;
         for row in &sim.rows {
             f.write_str(&csv_numbers(row))?;

@@ -34,12 +34,12 @@ impl CliError {
 
     /// An error reading an input file (exit 2), naming the path.
     pub fn read(path: &Path, e: io::Error) -> Self {
-        CliError::Usage(format!("cannot read {}: {}", path.display(), e))
+        CliError::Usage(format!("cannot read {}: {}", crate::output::shown(path), e))
     }
 
     /// An error writing an output file (exit 1), naming the path.
     pub fn write(path: &Path, e: io::Error) -> Self {
-        CliError::Io(format!("cannot write {}: {}", path.display(), e))
+        CliError::Io(format!("cannot write {}: {}", crate::output::shown(path), e))
     }
 
     /// An error writing to stdout: a closed pipe is a quiet exit.

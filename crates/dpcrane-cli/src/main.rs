@@ -8,12 +8,16 @@
 mod commands;
 mod error;
 mod output;
+mod signals;
 mod sweep;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::error::ErrorKind;
+use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
+use dpcrane_core::scenario::{echo, echo_within};
+use dpcrane_core::sweep::{MAX_CHUNK, MAX_JOBS};
 
 use crate::error::CliError;
 
@@ -135,7 +139,7 @@ struct PlanCmd {
     #[arg(long, value_name = "FILE.csv")]
     trajectory: Option<PathBuf>,
     /// Sample step of --trajectory, s.
-    #[arg(long, value_name = "S", default_value_t = 0.01, value_parser = positive)]
+    #[arg(long, value_name = "S", default_value_t = 0.01, value_parser = positive, allow_negative_numbers = true)]
     sample_dt: f64,
 }
 
@@ -146,10 +150,10 @@ struct SimArgs {
     #[arg(long, value_enum, default_value_t)]
     controller: ControllerArg,
     /// RK4 step, s.
-    #[arg(long, value_name = "S", default_value_t = dpcrane_core::SimOptions::default().dt, value_parser = positive)]
+    #[arg(long, value_name = "S", default_value_t = dpcrane_core::SimOptions::default().dt, value_parser = positive, allow_negative_numbers = true)]
     dt: f64,
     /// Window after T* over which residual swing is measured, s.
-    #[arg(long, value_name = "S", default_value_t = dpcrane_core::SimOptions::default().settle, value_parser = non_negative)]
+    #[arg(long, value_name = "S", default_value_t = dpcrane_core::SimOptions::default().settle, value_parser = non_negative, allow_negative_numbers = true)]
     settle: f64,
 }
 
@@ -166,8 +170,7 @@ struct SimulateCmd {
     #[arg(long, value_name = "FILE.csv")]
     output: Option<PathBuf>,
     /// With --output, keep every N-th step of the series.
-    #[arg(long, value_name = "N", default_value_t = 1,
-          value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = record_every, allow_negative_numbers = true)]
     record_every: u64,
 }
 
@@ -180,7 +183,9 @@ struct SweepCmd {
     /// last axis varying fastest.
     #[arg(long, value_name = "SPEC", required = true)]
     vary: Vec<String>,
-    /// The CSV file the rows are streamed to.
+    /// The CSV file the rows are streamed to (`-`: stdout). Beside a regular file,
+    /// FILE.csv.sweep.json holds the fingerprint of the sweep (base scenario, simulation
+    /// options, axes) that --resume checks.
     #[arg(long, value_name = "FILE.csv")]
     out: PathBuf,
     /// Also simulate every planned point and add the metric columns.
@@ -190,32 +195,35 @@ struct SweepCmd {
     #[arg(long, value_enum, requires = "simulate")]
     controller: Option<ControllerArg>,
     /// RK4 step, s (with --simulate; default 0.001).
-    #[arg(long, value_name = "S", value_parser = positive, requires = "simulate")]
+    #[arg(long, value_name = "S", value_parser = positive, requires = "simulate", allow_negative_numbers = true)]
     dt: Option<f64>,
     /// Residual-swing window after T*, s (with --simulate; default 5).
-    #[arg(long, value_name = "S", value_parser = non_negative, requires = "simulate")]
+    #[arg(long, value_name = "S", value_parser = non_negative, requires = "simulate", allow_negative_numbers = true)]
     settle: Option<f64>,
-    /// Worker threads (default: all cores).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
-    jobs: Option<u64>,
+    /// Worker threads, 1 to 1024 (default: all cores; never more than the sweep has
+    /// points).
+    #[arg(long, value_name = "N", value_parser = jobs, allow_negative_numbers = true)]
+    jobs: Option<usize>,
     /// Continue an interrupted sweep in FILE: keep its complete rows, drop a trailing
-    /// partial line, and compute only the remaining points.
+    /// partial line, and compute only the remaining points. Refused when FILE comes from
+    /// another sweep (its fingerprint file names what differs) or is not a regular file.
     #[arg(long)]
     resume: bool,
-    /// Points computed in parallel before their rows are written (default 256 × jobs).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
-    chunk: Option<u64>,
+    /// Points computed in parallel before their rows are written, 1 to 1048576
+    /// (default 256 × jobs).
+    #[arg(long, value_name = "N", value_parser = chunk, allow_negative_numbers = true)]
+    chunk: Option<usize>,
 }
 
 fn number(s: &str) -> Result<f64, String> {
     let v: f64 = s
         .trim()
         .parse()
-        .map_err(|_| format!("`{s}` is not a number"))?;
+        .map_err(|_| format!("`{}` is not a number", echo(s)))?;
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(format!("`{s}` is not finite"))
+        Err(format!("`{}` is not finite", echo(s)))
     }
 }
 
@@ -224,7 +232,7 @@ fn positive(s: &str) -> Result<f64, String> {
     if v > 0.0 {
         Ok(v)
     } else {
-        Err(format!("{s} must be > 0"))
+        Err(format!("{} must be > 0", echo(s)))
     }
 }
 
@@ -233,12 +241,101 @@ fn non_negative(s: &str) -> Result<f64, String> {
     if v >= 0.0 {
         Ok(v)
     } else {
-        Err(format!("{s} must be >= 0"))
+        Err(format!("{} must be >= 0", echo(s)))
     }
 }
 
+/// An integer in `lo..=hi`, the rule stated when it is not.
+fn integer_in(s: &str, lo: u64, hi: u64) -> Result<u64, String> {
+    let rule = || format!("`{}` must be an integer from {lo} to {hi}", echo(s));
+    let v: i128 = s.trim().parse().map_err(|_| rule())?;
+    u64::try_from(v)
+        .ok()
+        .filter(|v| (lo..=hi).contains(v))
+        .ok_or_else(rule)
+}
+
+fn jobs(s: &str) -> Result<usize, String> {
+    integer_in(s, 1, MAX_JOBS as u64).map(|v| v as usize)
+}
+
+fn chunk(s: &str) -> Result<usize, String> {
+    integer_in(s, 1, MAX_CHUNK as u64).map(|v| v as usize)
+}
+
+fn record_every(s: &str) -> Result<u64, String> {
+    integer_in(s, 1, u64::MAX)
+}
+
+/// A clap error in the CLI's format: one `dpcrane: ` line (clap's message, then its tips
+/// and usage in parentheses), exit 2. Help and version go to stdout, exit 0 — or 1 when
+/// stdout cannot take them (`--help > /dev/full`).
+fn clap_exit(e: clap::Error) -> ExitCode {
+    let text = e.render().to_string();
+    match e.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+            return match output::print(&text) {
+                Ok(()) | Err(CliError::BrokenPipe) => ExitCode::SUCCESS,
+                Err(err) => {
+                    output::note(&format!("dpcrane: {err}"));
+                    ExitCode::from(err.exit_code())
+                }
+            };
+        }
+        ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            let cmd = Cli::command();
+            let names: Vec<&str> = cmd.get_subcommands().map(|c| c.get_name()).collect();
+            output::note(&format!(
+                "dpcrane: a command is required: {} (see `dpcrane --help`)",
+                names.join(", ")
+            ));
+            return ExitCode::from(2);
+        }
+        _ => {}
+    }
+    let mut lines = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .peekable();
+    let first = lines.next().unwrap_or("invalid arguments");
+    let mut first = first.strip_prefix("error: ").unwrap_or(first).to_string();
+    // A list after a colon (the missing arguments) continues the message.
+    if first.ends_with(':') {
+        let mut items = Vec::new();
+        while let Some(l) = lines.next_if(|l| {
+            !["Usage:", "tip:", "For more"]
+                .iter()
+                .any(|p| l.starts_with(p))
+        }) {
+            items.push(l);
+        }
+        first = format!("{} {}", first, items.join(", "));
+    }
+    let rest: Vec<String> = lines
+        .map(|l| {
+            let l = l
+                .strip_prefix("Usage: ")
+                .map_or(l.to_string(), |u| format!("usage: {u}"));
+            let l = l.replace("For more information, try", "for more, try");
+            l.trim_end_matches('.').to_string()
+        })
+        .collect();
+    let line = if rest.is_empty() {
+        first
+    } else {
+        format!("{first} ({})", rest.join("; "))
+    };
+    output::note(&format!("dpcrane: {}", echo_within(&line, 1000)));
+    ExitCode::from(2)
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    signals::install();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => return clap_exit(e),
+    };
     let result = match cli.command {
         Command::Scenario(c) => commands::scenario(&c),
         Command::Plan(c) => commands::plan(&c),

@@ -3,6 +3,7 @@
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use crate::error::{CliError, CliResult};
 
@@ -18,106 +19,248 @@ pub fn fmt_f64(v: f64) -> String {
     }
 }
 
-/// Appends one CSV field, quoted when it must be (RFC 4180).
-fn push_field(line: &mut String, field: &str) {
-    if field.contains([',', '"', '\n', '\r']) {
-        line.push('"');
-        line.push_str(&field.replace('"', "\"\""));
-        line.push('"');
-    } else {
-        line.push_str(field);
-    }
-}
-
-/// One complete CSV line (terminated by `\n`) of text fields.
-pub fn csv_line<S: AsRef<str>>(fields: impl IntoIterator<Item = S>) -> String {
-    let mut line = String::new();
-    for (i, f) in fields.into_iter().enumerate() {
-        if i > 0 {
-            line.push(',');
-        }
-        push_field(&mut line, f.as_ref());
-    }
-    line.push('\n');
-    line
-}
+pub use dpcrane_core::sweep::csv_line;
 
 /// One complete CSV line of numbers.
 pub fn csv_numbers(values: &[f64]) -> String {
     csv_line(values.iter().map(|v| fmt_f64(*v)))
 }
 
-/// A file written to a temporary name in the destination's directory and renamed onto the
-/// destination by [`AtomicFile::commit`]: readers never see a half-written output. The
-/// temporary file is removed if the writer is dropped without commit.
-pub struct AtomicFile {
-    dest: PathBuf,
-    tmp: PathBuf,
-    out: Option<BufWriter<File>>,
-    /// Set once the rename succeeded: the temporary name no longer exists.
-    done: bool,
+/// Most rows a `plan --trajectory` or `simulate --output` file may have: larger outputs
+/// (`--sample-dt 1e-7`, `--dt 1e-6`) are refused before any work with the estimate.
+/// The simulated series is held in memory until it is written (about 200 bytes a row),
+/// so this also bounds the memory of `simulate --output`.
+pub const MAX_OUTPUT_ROWS: u64 = 2_000_000;
+
+/// Refuses an output of `rows` rows of `columns` numbers over [`MAX_OUTPUT_ROWS`],
+/// naming the option that sets its size.
+pub fn check_output_rows(option: &str, value: f64, rows: f64, columns: usize) -> CliResult<()> {
+    if rows.is_finite() && rows <= MAX_OUTPUT_ROWS as f64 {
+        return Ok(());
+    }
+    // About 18 characters a number in these files.
+    let gib = rows * columns as f64 * 18.0 / (1u64 << 30) as f64;
+    Err(CliError::Usage(format!(
+        "{option} = {}: the output would have about {} rows (about {} GiB), more than the {MAX_OUTPUT_ROWS} rows an output may have",
+        fmt_f64(value),
+        fmt_f64(rows.ceil()),
+        fmt_f64((gib * 100.0).round() / 100.0)
+    )))
 }
 
-impl AtomicFile {
-    /// Creates the temporary file next to `dest`.
-    pub fn create(dest: &Path) -> CliResult<Self> {
-        let name = dest
-            .file_name()
-            .ok_or_else(|| CliError::Usage(format!("{} is not a file name", dest.display())))?;
-        let dir = match dest.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
+/// Where an output path leads.
+#[derive(Debug)]
+pub enum Destination {
+    /// `-`: standard output.
+    Stdout,
+    /// A device, FIFO, socket or an open file of a process (`/dev/stdout`,
+    /// `/proc/self/fd/N`): written in place, never replaced.
+    Direct(PathBuf),
+    /// A regular file or a name that does not exist yet (symlinks resolved): replaced
+    /// by a complete new file.
+    Regular(PathBuf),
+}
+
+/// Most symbolic links followed when resolving an output path (as the kernel's limit).
+const MAX_LINKS: usize = 40;
+
+/// Resolves an output path: symbolic links are followed to their target (the target is
+/// written, the link stays); a link inside `/proc` (a process's open file, as
+/// `/dev/stdout` leads to) and every non-regular file are written directly.
+pub fn destination(path: &Path) -> CliResult<Destination> {
+    if path.as_os_str() == "-" {
+        return Ok(Destination::Stdout);
+    }
+    if path.as_os_str().is_empty() {
+        return Err(CliError::Usage("an output path is empty".into()));
+    }
+    let mut p = path.to_path_buf();
+    for _ in 0..MAX_LINKS {
+        let meta = match fs::symlink_metadata(&p) {
+            Ok(m) => m,
+            Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Destination::Regular(p)),
+            Err(e) => return Err(CliError::write(path, e)),
         };
-        let pid = std::process::id();
-        let mut last = None;
-        for k in 0..100u32 {
-            let tmp = dir.join(format!(".{}.{pid}.{k}.tmp", name.to_string_lossy()));
-            match OpenOptions::new().write(true).create_new(true).open(&tmp) {
-                Ok(f) => {
-                    return Ok(Self {
-                        dest: dest.to_path_buf(),
-                        tmp,
-                        out: Some(BufWriter::with_capacity(1 << 16, f)),
-                        done: false,
-                    })
-                }
-                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => last = Some(e),
-                Err(e) => return Err(CliError::write(dest, e)),
+        let kind = meta.file_type();
+        if kind.is_symlink() {
+            if p.starts_with("/proc") {
+                return Ok(Destination::Direct(p));
             }
+            let target = fs::read_link(&p).map_err(|e| CliError::write(path, e))?;
+            p = match p.parent() {
+                Some(dir) if target.is_relative() => dir.join(target),
+                _ => target,
+            };
+        } else if kind.is_file() {
+            return Ok(Destination::Regular(p));
+        } else if kind.is_dir() {
+            return Err(CliError::Usage(format!(
+                "{} is a directory, not a file",
+                shown(path)
+            )));
+        } else {
+            return Ok(Destination::Direct(p));
         }
-        Err(CliError::write(
-            dest,
-            last.unwrap_or_else(|| io::Error::other("no temporary name")),
-        ))
+    }
+    Err(CliError::Usage(format!(
+        "{}: more than {MAX_LINKS} symbolic links to follow",
+        shown(path)
+    )))
+}
+
+/// A path as messages show it (escaped and cut, see [`dpcrane_core::scenario::echo`]).
+pub fn shown(path: &Path) -> String {
+    dpcrane_core::scenario::echo(&path.to_string_lossy())
+}
+
+/// The temporary files that exist now: removed by the signal handler ([`cleanup`]).
+static TEMPORARY: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn temporary() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    TEMPORARY.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn forget(tmp: &Path) {
+    temporary().retain(|p| p != tmp);
+}
+
+/// Removes every temporary file of this process (on SIGINT, SIGTERM, SIGHUP), then runs
+/// `end` (which ends the process) with the list still locked, so that no new temporary
+/// file can appear in between.
+pub fn cleanup_then(end: impl FnOnce()) {
+    let mut list = temporary();
+    for p in list.drain(..) {
+        let _ = fs::remove_file(p);
+    }
+    end();
+}
+
+enum Sink {
+    /// A temporary file renamed onto `dest` by commit.
+    Replace {
+        dest: PathBuf,
+        tmp: PathBuf,
+        out: BufWriter<File>,
+    },
+    /// Written in place.
+    Direct(BufWriter<Box<dyn Write>>),
+}
+
+/// An output file. A regular destination is written to a temporary name in its directory
+/// and renamed onto it by [`OutputFile::commit`]: readers never see a half-written
+/// output, and the temporary file is removed if the writer is dropped without commit or
+/// the process gets SIGINT, SIGTERM or SIGHUP. Other destinations ([`Destination`]) are
+/// written directly.
+pub struct OutputFile {
+    /// The path as given (for messages).
+    name: PathBuf,
+    sink: Option<Sink>,
+}
+
+impl OutputFile {
+    /// Opens the output for `path` (see [`destination`]).
+    pub fn create(path: &Path) -> CliResult<Self> {
+        let sink = match destination(path)? {
+            Destination::Stdout => Sink::Direct(BufWriter::with_capacity(
+                1 << 16,
+                Box::new(io::stdout()) as Box<dyn Write>,
+            )),
+            Destination::Direct(p) => {
+                let f = OpenOptions::new()
+                    .write(true)
+                    .open(&p)
+                    .map_err(|e| CliError::write(path, e))?;
+                Sink::Direct(BufWriter::with_capacity(1 << 16, Box::new(f)))
+            }
+            Destination::Regular(dest) => {
+                let (tmp, out) = create_temporary(path, &dest)?;
+                Sink::Replace { dest, tmp, out }
+            }
+        };
+        Ok(Self {
+            name: path.to_path_buf(),
+            sink: Some(sink),
+        })
+    }
+
+    fn err(&self, e: io::Error) -> CliError {
+        if e.kind() == io::ErrorKind::BrokenPipe {
+            CliError::BrokenPipe
+        } else {
+            CliError::write(&self.name, e)
+        }
     }
 
     /// Writes text.
     pub fn write_str(&mut self, s: &str) -> CliResult<()> {
-        let out = self.out.as_mut().expect("not committed");
-        out.write_all(s.as_bytes())
-            .map_err(|e| CliError::write(&self.dest, e))
+        let r = match self.sink.as_mut() {
+            Some(Sink::Replace { out, .. }) => out.write_all(s.as_bytes()),
+            Some(Sink::Direct(out)) => out.write_all(s.as_bytes()),
+            None => Ok(()),
+        };
+        r.map_err(|e| self.err(e))
     }
 
-    /// Flushes, syncs and renames the file onto its destination.
+    /// Flushes and, for a regular file, syncs and renames it onto its destination.
     pub fn commit(mut self) -> CliResult<()> {
-        let out = self.out.take().expect("not committed");
-        let file = out
-            .into_inner()
-            .map_err(|e| CliError::write(&self.dest, e.into_error()))?;
-        file.sync_all()
-            .map_err(|e| CliError::write(&self.dest, e))?;
-        drop(file);
-        fs::rename(&self.tmp, &self.dest).map_err(|e| CliError::write(&self.dest, e))?;
-        self.done = true;
-        Ok(())
+        match self.sink.take() {
+            Some(Sink::Replace { dest, tmp, out }) => {
+                let done = (|| {
+                    let file = out.into_inner().map_err(|e| e.into_error())?;
+                    file.sync_all()?;
+                    drop(file);
+                    fs::rename(&tmp, &dest)
+                })();
+                if done.is_err() {
+                    let _ = fs::remove_file(&tmp);
+                }
+                forget(&tmp);
+                done.map_err(|e| self.err(e))
+            }
+            Some(Sink::Direct(mut out)) => out.flush().map_err(|e| self.err(e)),
+            None => Ok(()),
+        }
     }
 }
 
-impl Drop for AtomicFile {
+/// Creates a new temporary file beside `dest` (registered for [`cleanup`] before it
+/// exists, so that a signal never leaves it behind).
+fn create_temporary(name: &Path, dest: &Path) -> CliResult<(PathBuf, BufWriter<File>)> {
+    let file_name = dest
+        .file_name()
+        .ok_or_else(|| CliError::Usage(format!("{} is not a file name", shown(name))))?;
+    let dir = match dest.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let pid = std::process::id();
+    let mut last = None;
+    for k in 0..100u32 {
+        let tmp = dir.join(format!(".{}.{pid}.{k}.tmp", file_name.to_string_lossy()));
+        temporary().push(tmp.clone());
+        match OpenOptions::new().write(true).create_new(true).open(&tmp) {
+            Ok(f) => return Ok((tmp, BufWriter::with_capacity(1 << 16, f))),
+            Err(e) => {
+                forget(&tmp);
+                if e.kind() != io::ErrorKind::AlreadyExists {
+                    return Err(CliError::write(name, e));
+                }
+                last = Some(e);
+            }
+        }
+    }
+    Err(CliError::write(
+        name,
+        last.unwrap_or_else(|| io::Error::other("no temporary name")),
+    ))
+}
+
+impl Drop for OutputFile {
     fn drop(&mut self) {
-        if !self.done {
-            drop(self.out.take());
-            let _ = fs::remove_file(&self.tmp);
+        if let Some(Sink::Replace { tmp, out, .. }) = self.sink.take() {
+            drop(out);
+            let _ = fs::remove_file(&tmp);
+            forget(&tmp);
         }
     }
 }
@@ -165,22 +308,27 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("dpcrane-atomic-{}", std::process::id()));
         fs::create_dir_all(&dir).unwrap();
         let dest = dir.join("out.csv");
-        let mut f = AtomicFile::create(&dest).unwrap();
+        let mut f = OutputFile::create(&dest).unwrap();
         f.write_str("a,b\n").unwrap();
         assert!(!dest.exists());
         f.commit().unwrap();
         assert_eq!(fs::read_to_string(&dest).unwrap(), "a,b\n");
         // Dropped without commit: nothing appears, nothing is left.
         let other = dir.join("other.csv");
-        let mut g = AtomicFile::create(&other).unwrap();
+        let mut g = OutputFile::create(&other).unwrap();
         g.write_str("x").unwrap();
         drop(g);
         assert!(!other.exists());
-        // A failed rename (onto a directory) leaves no temporary file either.
+        // A directory is refused up front; a failed rename (the name became a directory
+        // meanwhile) leaves no temporary file either.
         let sub = dir.join("sub");
         fs::create_dir_all(sub.join("inner")).unwrap();
-        let h = AtomicFile::create(&sub).unwrap();
+        assert!(OutputFile::create(&sub).is_err());
+        let late = dir.join("late");
+        let h = OutputFile::create(&late).unwrap();
+        fs::create_dir_all(late.join("inner")).unwrap();
         assert!(h.commit().is_err());
+        assert!(temporary().is_empty());
         let names: Vec<String> = fs::read_dir(&dir)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())

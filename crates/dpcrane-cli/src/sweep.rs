@@ -7,15 +7,16 @@
 
 use std::fs::{File, OpenOptions};
 use std::io::{self, BufRead, BufReader, IsTerminal, Read, Seek, SeekFrom, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use dpcrane_core::sweep::{self, Axis, Status, SweepOptions};
+use dpcrane_core::scenario::echo;
+use dpcrane_core::sweep::{self, Axis, Status, SweepOptions, MAX_CHUNK, MAX_JOBS};
 use dpcrane_core::{Controller, SimOptions};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::error::{CliError, CliResult};
-use crate::output::{csv_line, fmt_f64, note};
+use crate::output::{csv_line, destination, fmt_f64, note, shown, Destination, OutputFile};
 use crate::SweepCmd;
 
 /// Points per parallel chunk and worker thread when `--chunk` is not given.
@@ -88,7 +89,7 @@ fn record_ends(path: &Path) -> CliResult<(Option<u64>, u64, Vec<u8>)> {
 }
 
 fn list(names: &[&String]) -> String {
-    let mut s: Vec<String> = names.iter().take(5).map(|n| format!("`{n}`")).collect();
+    let mut s: Vec<String> = names.iter().take(5).map(|n| format!("`{}`", echo(n))).collect();
     if names.len() > 5 {
         s.push(format!("and {} more", names.len() - 5));
     }
@@ -115,8 +116,8 @@ fn header_difference(found: &[String], want: &[String]) -> String {
         parts.push(format!(
             "column {} is `{}` but this sweep has `{}` there",
             i + 1,
-            found.get(i).map_or("", |s| s.as_str()),
-            want.get(i).map_or("", |s| s.as_str())
+            echo(found.get(i).map_or("", |s| s.as_str())),
+            echo(want.get(i).map_or("", |s| s.as_str()))
         ));
     }
     parts.join("; ")
@@ -135,7 +136,7 @@ fn inspect(
     let usage = |m: String| {
         CliError::Usage(format!(
             "{}: {m} (remove the file or drop --resume)",
-            path.display()
+            shown(path)
         ))
     };
     if first.is_none() {
@@ -184,9 +185,10 @@ fn inspect(
         for ((axis, w), got) in axes.iter().zip(&want).zip(rec.iter()) {
             if got.parse::<f64>().ok() != Some(*w) {
                 return Err(usage(format!(
-                    "row {} has {} = {got}, but point {} of this sweep has {}: the file comes from another sweep",
+                    "row {} has {} = {}, but point {} of this sweep has {}: the file comes from another sweep",
                     rows + 1,
-                    axis.path,
+                    echo(&axis.path),
+                    echo(got),
                     rows,
                     fmt_f64(*w)
                 )));
@@ -197,31 +199,144 @@ fn inspect(
     Ok(Some(Existing { keep, rows }))
 }
 
+/// The fingerprint file of a sweep file: `FILE.csv.sweep.json` beside it.
+fn fingerprint_path(csv: &Path) -> PathBuf {
+    let mut name = csv.as_os_str().to_owned();
+    name.push(".sweep.json");
+    PathBuf::from(name)
+}
+
+/// Largest fingerprint file read back (the base scenario is at most 1 MiB, the axes
+/// listed on a command line a few MiB at most).
+const MAX_FINGERPRINT_BYTES: u64 = 16 << 20;
+
+/// Refuses to resume `csv` unless its fingerprint file describes this sweep.
+fn check_fingerprint(csv: &Path, want: &str) -> CliResult<()> {
+    let path = fingerprint_path(csv);
+    let usage = |m: String| {
+        CliError::Usage(format!(
+            "{}: {m} (remove the file or drop --resume)",
+            shown(csv)
+        ))
+    };
+    let mut text = String::new();
+    match File::open(&path) {
+        Ok(f) => {
+            f.take(MAX_FINGERPRINT_BYTES)
+                .read_to_string(&mut text)
+                .map_err(|e| CliError::read(&path, e))?;
+        }
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {
+            return Err(usage(format!(
+                "its fingerprint file {} is missing, so it cannot be checked that the rows come from this sweep",
+                shown(&path)
+            )))
+        }
+        Err(e) => return Err(CliError::read(&path, e)),
+    }
+    match sweep::fingerprint_difference(&text, want) {
+        None => Ok(()),
+        Some(d) => Err(usage(format!(
+            "the file comes from another sweep: {d}"
+        ))),
+    }
+}
+
+/// Where the rows go.
+enum Sink {
+    File(File),
+    Other(Box<dyn Write + Send>),
+}
+
+impl Write for Sink {
+    fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+        match self {
+            Sink::File(f) => f.write(b),
+            Sink::Other(w) => w.write(b),
+        }
+    }
+    fn write_all(&mut self, b: &[u8]) -> io::Result<()> {
+        match self {
+            Sink::File(f) => f.write_all(b),
+            Sink::Other(w) => w.write_all(b),
+        }
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        match self {
+            Sink::File(f) => f.flush(),
+            Sink::Other(w) => w.flush(),
+        }
+    }
+}
+
 /// Opens the output: a new file with the header, or (with `--resume`) the existing one
-/// cut back to its complete rows. Returns the file and the index of the first point to run.
+/// cut back to its complete rows after its fingerprint matched. A regular file (symlinks
+/// resolved) gets its fingerprint file; a device, FIFO or `-` is written directly and
+/// cannot be resumed. Returns the sink and the index of the first point to run.
 fn open_output(
-    path: &Path,
+    out: &Path,
     header: &[String],
     axes: &[Axis],
     total: usize,
     resume: bool,
-) -> CliResult<(File, usize)> {
+    fingerprint: &str,
+) -> CliResult<(Sink, usize)> {
+    let head = csv_line(header);
+    let path = match destination(out)? {
+        Destination::Regular(p) => p,
+        dest => {
+            if resume {
+                return Err(CliError::Usage(format!(
+                    "{}: --resume needs a regular file, and this is a device, FIFO or stream",
+                    shown(out)
+                )));
+            }
+            let mut w: Box<dyn Write + Send> = match dest {
+                Destination::Direct(p) => Box::new(
+                    OpenOptions::new()
+                        .write(true)
+                        .open(p)
+                        .map_err(|e| CliError::write(out, e))?,
+                ),
+                _ => Box::new(io::stdout()),
+            };
+            w.write_all(head.as_bytes())
+                .map_err(|e| CliError::write(out, e))?;
+            return Ok((Sink::Other(w), 0));
+        }
+    };
     if resume && path.exists() {
-        if let Some(ex) = inspect(path, header, axes, total)? {
+        if let Some(ex) = inspect(&path, header, axes, total)? {
+            check_fingerprint(&path, fingerprint)?;
             let mut f = OpenOptions::new()
                 .write(true)
-                .open(path)
-                .map_err(|e| CliError::write(path, e))?;
-            f.set_len(ex.keep).map_err(|e| CliError::write(path, e))?;
+                .open(&path)
+                .map_err(|e| CliError::write(out, e))?;
+            f.set_len(ex.keep).map_err(|e| CliError::write(out, e))?;
             f.seek(SeekFrom::End(0))
-                .map_err(|e| CliError::write(path, e))?;
-            return Ok((f, ex.rows));
+                .map_err(|e| CliError::write(out, e))?;
+            return Ok((Sink::File(f), ex.rows));
         }
     }
-    let mut f = File::create(path).map_err(|e| CliError::write(path, e))?;
-    f.write_all(csv_line(header).as_bytes())
-        .map_err(|e| CliError::write(path, e))?;
-    Ok((f, 0))
+    // The CSV first (a kill before the fingerprint is written leaves a file that
+    // --resume refuses, never rows that it would take for another sweep's).
+    let mut f = File::create(&path).map_err(|e| CliError::write(out, e))?;
+    f.write_all(head.as_bytes())
+        .map_err(|e| CliError::write(out, e))?;
+    let mut fp = OutputFile::create(&fingerprint_path(&path))?;
+    fp.write_str(fingerprint)?;
+    fp.commit()?;
+    Ok((Sink::File(f), 0))
+}
+
+/// Test hook: with `DPCRANE_TEST_KILL_AFTER_ROWS=N` the process kills itself with SIGKILL
+/// right after writing row N (counted from the first row of this run), so that tests of
+/// an interrupted sweep stop it at a known row, whatever the scheduling.
+fn kill_after_rows() -> Option<usize> {
+    std::env::var("DPCRANE_TEST_KILL_AFTER_ROWS")
+        .ok()?
+        .parse()
+        .ok()
 }
 
 fn progress(total: usize, start: usize) -> ProgressBar {
@@ -250,15 +365,12 @@ pub fn run(cmd: &SweepCmd) -> CliResult<()> {
         if axes[..i].iter().any(|b| b.path == a.path) {
             return Err(CliError::Usage(format!(
                 "--vary {} is given more than once",
-                a.path
+                echo(&a.path)
             )));
         }
     }
     sweep::validate_axes(&base, &axes)?;
-    let total = sweep::point_count(&axes);
-    if total == usize::MAX {
-        return Err(CliError::Usage("the sweep has too many points".into()));
-    }
+    let total = sweep::checked_point_count(&axes)?;
     let simulate = if cmd.simulate {
         let d = SimOptions::default();
         Some(SimOptions {
@@ -275,23 +387,28 @@ pub fn run(cmd: &SweepCmd) -> CliResult<()> {
         None
     };
     let header = sweep::header(&axes, cmd.simulate);
-    let jobs = match cmd.jobs {
-        Some(j) => usize::try_from(j).unwrap_or(usize::MAX),
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    let fingerprint = sweep::fingerprint(&base, &axes, simulate.as_ref());
+    // Bounded by clap (1..=MAX_JOBS); no more threads than points.
+    let jobs = cmd
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .clamp(1, MAX_JOBS)
+        .min(total.max(1));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()
         .map_err(|e| CliError::Io(format!("cannot start {jobs} worker threads: {e}")))?;
-    let chunk = match cmd.chunk {
-        Some(c) => usize::try_from(c).unwrap_or(usize::MAX),
-        None => CHUNK_PER_JOB.saturating_mul(jobs),
-    };
+    let chunk = cmd
+        .chunk
+        .unwrap_or(CHUNK_PER_JOB.saturating_mul(jobs))
+        .clamp(1, MAX_CHUNK);
     let opts = SweepOptions { simulate, chunk };
 
-    let (mut file, start) = open_output(&cmd.out, &header, &axes, total, cmd.resume)?;
+    let (mut file, start) =
+        open_output(&cmd.out, &header, &axes, total, cmd.resume, &fingerprint)?;
     let bar = progress(total, start);
     let mut counts = Counts::default();
+    let kill_after = kill_after_rows();
     let t0 = Instant::now();
     let result = pool.install(|| {
         sweep::sweep(&base, &axes, &opts, start, |row| {
@@ -299,12 +416,22 @@ pub fn run(cmd: &SweepCmd) -> CliResult<()> {
             file.write_all(line.as_bytes())?;
             counts.add(row.status);
             bar.inc(1);
+            if kill_after == Some(counts.total()) {
+                let _ = signal_hook::low_level::raise(signal_hook::consts::SIGKILL);
+            }
             Ok::<(), io::Error>(())
         })
     });
     bar.finish_and_clear();
-    result.map_err(|e| CliError::write(&cmd.out, e))?;
-    file.flush().map_err(|e| CliError::write(&cmd.out, e))?;
+    let broken = |e: io::Error| {
+        if e.kind() == io::ErrorKind::BrokenPipe {
+            CliError::BrokenPipe
+        } else {
+            CliError::write(&cmd.out, e)
+        }
+    };
+    result.map_err(broken)?;
+    file.flush().map_err(broken)?;
     drop(file);
 
     let secs = t0.elapsed().as_secs_f64();
@@ -326,7 +453,7 @@ pub fn run(cmd: &SweepCmd) -> CliResult<()> {
         counts.infeasible,
         counts.invalid,
         start + n,
-        cmd.out.display()
+        shown(&cmd.out)
     ));
     Ok(())
 }

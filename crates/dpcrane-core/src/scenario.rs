@@ -12,6 +12,101 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, Violation};
 
+/// Largest scenario text (TOML or JSON) accepted, bytes: a scenario is a few KiB, so a
+/// larger input is a mistake (`--scenario /dev/zero`) and is refused before parsing.
+pub const MAX_SCENARIO_BYTES: usize = 1 << 20;
+
+/// Most characters of one piece of user text echoed in a message ([`echo`]).
+pub const MAX_ECHO_CHARS: usize = 200;
+
+/// User text as every message echoes it (field paths, values, file names, axis specs):
+/// control characters (ESC, newlines, ...) and invisible direction overrides escaped as
+/// `\u{1b}`, `\n`, ..., so that a message is one line and cannot drive the terminal,
+/// and cut after [`MAX_ECHO_CHARS`] characters with the size of the rest.
+pub fn echo(text: &str) -> String {
+    echo_within(text, MAX_ECHO_CHARS)
+}
+
+/// [`echo`] with another length limit (for a whole message that holds user text).
+pub fn echo_within(text: &str, max_chars: usize) -> String {
+    let mut out = String::new();
+    for (n, (i, c)) in text.char_indices().enumerate() {
+        if n == max_chars {
+            out.push_str(&format!("… ({} more bytes)", text.len() - i));
+            break;
+        }
+        let invisible = matches!(c, '\u{200b}'..='\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}' | '\u{feff}');
+        if c.is_control() || invisible {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// A message of a scenario text that cannot be used, as [`Error::Parse`].
+fn parse_error(format: &'static str, message: String) -> Error {
+    Error::Parse {
+        format,
+        message: echo_within(&message, 4 * MAX_ECHO_CHARS),
+    }
+}
+
+/// The dotted path (`obstacles.0.top`) of a `serde_path_to_error` path; empty at the root.
+fn dotted(path: &serde_path_to_error::Path) -> String {
+    use serde_path_to_error::Segment;
+    let parts: Vec<String> = path
+        .iter()
+        .filter_map(|s| match s {
+            Segment::Seq { index } => Some(index.to_string()),
+            Segment::Map { key } | Segment::Enum { variant: key } => Some(echo(key)),
+            Segment::Unknown => None,
+        })
+        .collect();
+    parts.join(".")
+}
+
+/// Line and column (1-based) of byte `offset` of `text`.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let head = &text.as_bytes()[..offset.min(text.len())];
+    let line = head.iter().filter(|&&b| b == b'\n').count() + 1;
+    let start = head.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    let column = String::from_utf8_lossy(&head[start..]).chars().count() + 1;
+    (line, column)
+}
+
+/// The first TOML datetime in `v` (no scenario field holds one), with its dotted path.
+fn find_datetime(prefix: &str, v: &toml::Value) -> Option<(String, String)> {
+    let join = |k: &str| {
+        if prefix.is_empty() {
+            k.to_string()
+        } else {
+            format!("{prefix}.{k}")
+        }
+    };
+    match v {
+        toml::Value::Datetime(d) => Some((prefix.to_string(), d.to_string())),
+        toml::Value::Table(t) => t.iter().find_map(|(k, x)| find_datetime(&join(k), x)),
+        toml::Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .find_map(|(i, x)| find_datetime(&join(&i.to_string()), x)),
+        _ => None,
+    }
+}
+
+/// Refuses a scenario text over [`MAX_SCENARIO_BYTES`].
+fn check_size(format: &'static str, len: usize) -> Result<()> {
+    if len > MAX_SCENARIO_BYTES {
+        return Err(parse_error(
+            format,
+            format!("the text has {len} bytes, more than the {MAX_SCENARIO_BYTES} a scenario may have"),
+        ));
+    }
+    Ok(())
+}
+
 /// Physical parameters of the double-pendulum crane.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -446,20 +541,58 @@ impl Scenario {
         }
     }
 
-    /// Parses a TOML scenario (unknown keys are errors). Does not validate.
+    /// Parses a TOML scenario (unknown keys are errors). Does not validate. Errors name
+    /// the dotted field path and the line and column; texts over [`MAX_SCENARIO_BYTES`]
+    /// are refused.
     pub fn from_toml_str(text: &str) -> Result<Self> {
-        toml::from_str(text).map_err(|e| Error::Parse {
-            format: "toml",
-            message: e.to_string().trim().replace('\n', " "),
+        check_size("toml", text.len())?;
+        let at = |e: &toml::de::Error| match e.span() {
+            Some(span) => {
+                let (l, c) = line_column(text, span.start);
+                format!(" (line {l}, column {c})")
+            }
+            None => String::new(),
+        };
+        let de = toml::Deserializer::parse(text)
+            .map_err(|e| parse_error("toml", format!("{}{}", e.message().trim(), at(&e))))?;
+        // A datetime deserializes as a private map; name it for what it is.
+        if let Ok(v) = toml::from_str::<toml::Value>(text) {
+            if let Some((path, d)) = find_datetime("", &v) {
+                return Err(parse_error(
+                    "toml",
+                    format!("`{path}`: a TOML datetime ({d}) is not a value of any scenario field"),
+                ));
+            }
+        }
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = dotted(e.path());
+            let inner = e.inner();
+            let field = if path.is_empty() {
+                String::new()
+            } else {
+                format!("`{path}`: ")
+            };
+            parse_error("toml", format!("{field}{}{}", inner.message().trim(), at(inner)))
         })
     }
 
-    /// Parses a JSON scenario (unknown keys are errors). Does not validate.
+    /// Parses a JSON scenario (unknown keys are errors). Does not validate. Errors name
+    /// the dotted field path; texts over [`MAX_SCENARIO_BYTES`] are refused.
     pub fn from_json_str(text: &str) -> Result<Self> {
-        serde_json::from_str(text).map_err(|e| Error::Parse {
-            format: "json",
-            message: e.to_string(),
-        })
+        check_size("json", text.len())?;
+        let mut de = serde_json::Deserializer::from_str(text);
+        let parsed: Self = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let path = dotted(e.path());
+            let field = if path.is_empty() {
+                String::new()
+            } else {
+                format!("`{path}`: ")
+            };
+            parse_error("json", format!("{field}{}", e.inner()))
+        })?;
+        de.end()
+            .map_err(|e| parse_error("json", e.to_string()))?;
+        Ok(parsed)
     }
 
     /// The scenario as TOML text (optional fields that are unset are left out).
@@ -509,7 +642,7 @@ impl Scenario {
     /// Does not validate the result.
     pub fn set(&mut self, path: &str, value: &str) -> Result<()> {
         let err = |message: String| Error::Override {
-            path: path.to_string(),
+            path: echo(path),
             message,
         };
         // JSON has no NaN/inf (they become null): stand non-finite values in by 0 for the
@@ -551,17 +684,28 @@ impl Scenario {
             } else if let Ok(x) = text.parse::<f64>() {
                 match serde_json::Number::from_f64(x) {
                     Some(n) => serde_json::Value::Number(n),
-                    None => return Err(err(format!("value `{text}` must be a finite number"))),
+                    None => {
+                        return Err(err(format!(
+                            "value `{}` must be a finite number",
+                            echo(text)
+                        )))
+                    }
                 }
             } else if let Ok(b) = text.parse::<bool>() {
                 serde_json::Value::Bool(b)
             } else {
-                return Err(err(format!("value `{text}` is not a number")));
+                return Err(err(format!("value `{}` is not a number", echo(text))));
             };
             *node = new;
         }
         let mut parsed: Scenario = serde_json::from_value(root)
-            .map_err(|e| err(format!("value `{}` is not accepted: {e}", value.trim())))?;
+            .map_err(|e| {
+                err(format!(
+                    "value `{}` is not accepted: {}",
+                    echo(value.trim()),
+                    echo(&e.to_string())
+                ))
+            })?;
         for (p, x) in parsed.f64_slots() {
             if let Some(&(_, v)) = held.iter().find(|(q, _)| *q == p) {
                 *x = v;
@@ -697,7 +841,7 @@ impl Scenario {
         }
         if !v.is_finite() {
             return Err(Error::Override {
-                path: path.to_string(),
+                path: echo(path),
                 message: format!(
                     "value `{}` must be a finite number",
                     crate::error::format_value(v)

@@ -7,13 +7,76 @@
 //! by one chunk whatever the sweep size, and a sink that writes rows as they come keeps
 //! every finished row if the process dies.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 
 use crate::constraints::{ConstraintKind, Grid};
 use crate::error::{Error, Result, Violation};
 use crate::plan::PlanReport;
-use crate::scenario::{Method, Scenario};
+use crate::scenario::{echo, Method, Scenario};
 use crate::simulate::{simulate, Metrics, SimOptions, METRIC_COLUMNS};
+
+/// Most points a sweep may have: a sweep of 10¹² points runs for years at any speed this
+/// planner reaches, so a larger count is a typo or an attack; the bound also keeps every
+/// point index and the range formula `a + (b − a)·i/(n − 1)` exact in f64 (< 2⁵³).
+pub const MAX_POINTS: usize = 1_000_000_000_000;
+
+/// Most points computed in parallel before their rows are handed on (memory per chunk is
+/// about 1 KiB per point, so this is about 1 GiB at most).
+pub const MAX_CHUNK: usize = 1 << 20;
+
+/// Most worker threads of a sweep (and never more than the sweep has points).
+pub const MAX_JOBS: usize = 1024;
+
+/// The values of an axis: a list, or an evenly spaced range generated on demand (a range
+/// of 10¹² values takes no memory).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Values {
+    /// These values, in order.
+    List(Vec<f64>),
+    /// `count` evenly spaced values from `start` to `stop`, both included.
+    Range {
+        /// First value.
+        start: f64,
+        /// Last value (when `count` > 1).
+        stop: f64,
+        /// Number of values, 1..=[`MAX_POINTS`].
+        count: usize,
+    },
+}
+
+impl From<Vec<f64>> for Values {
+    fn from(v: Vec<f64>) -> Self {
+        Values::List(v)
+    }
+}
+
+impl Values {
+    /// Number of values.
+    pub fn len(&self) -> usize {
+        match self {
+            Values::List(v) => v.len(),
+            Values::Range { count, .. } => *count,
+        }
+    }
+
+    /// True when there are no values.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Value `i` (`i < len()`).
+    pub fn get(&self, i: usize) -> f64 {
+        match self {
+            Values::List(v) => v[i],
+            Values::Range { start, count: 1, .. } => *start,
+            Values::Range { start, stop, count } => {
+                start + (stop - start) * i as f64 / (count - 1) as f64
+            }
+        }
+    }
+}
 
 /// One sweep axis: a scenario field path and its values.
 #[derive(Debug, Clone, PartialEq)]
@@ -21,17 +84,25 @@ pub struct Axis {
     /// Dotted scenario path, e.g. `crane.payload_mass`.
     pub path: String,
     /// Values, in order.
-    pub values: Vec<f64>,
+    pub values: Values,
 }
 
 impl Axis {
-    /// Parses `KEY=START:STOP:COUNT` (COUNT evenly spaced values, both ends included) or
-    /// `KEY=V1,V2,...`.
+    /// An axis of listed values.
+    pub fn list(path: impl Into<String>, values: Vec<f64>) -> Self {
+        Self {
+            path: path.into(),
+            values: Values::List(values),
+        }
+    }
+
+    /// Parses `KEY=START:STOP:COUNT` (COUNT evenly spaced values, both ends included,
+    /// at most [`MAX_POINTS`], every one finite) or `KEY=V1,V2,...`.
     pub fn parse(spec: &str) -> Result<Self> {
         let bad = |rule: &str| {
             Error::Invalid(vec![Violation {
                 field: "vary".into(),
-                value: spec.to_string(),
+                value: echo(spec),
                 rule: rule.to_string(),
             }])
         };
@@ -46,11 +117,11 @@ impl Axis {
             let v: f64 = t
                 .trim()
                 .parse()
-                .map_err(|_| bad(&format!("`{}` is not a number", t.trim())))?;
+                .map_err(|_| bad(&format!("`{}` is not a number", echo(t.trim()))))?;
             if v.is_finite() {
                 Ok(v)
             } else {
-                Err(bad(&format!("`{}` is not finite", t.trim())))
+                Err(bad(&format!("`{}` is not finite", echo(t.trim()))))
             }
         };
         let values = if rest.contains(':') {
@@ -58,25 +129,36 @@ impl Axis {
             if parts.len() != 3 {
                 return Err(bad("a range must be START:STOP:COUNT"));
             }
-            let (a, b) = (num(parts[0])?, num(parts[1])?);
-            let n: usize = parts[2].trim().parse().map_err(|_| {
+            let (start, stop) = (num(parts[0])?, num(parts[1])?);
+            let count_text = parts[2].trim();
+            let count: u128 = count_text.parse().map_err(|_| {
                 bad(&format!(
                     "COUNT `{}` is not a positive integer",
-                    parts[2].trim()
+                    echo(count_text)
                 ))
             })?;
-            if n == 0 {
+            if count == 0 {
                 return Err(bad("COUNT must be >= 1"));
             }
-            if n == 1 {
-                vec![a]
-            } else {
-                (0..n)
-                    .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
-                    .collect()
+            let count = usize::try_from(count)
+                .ok()
+                .filter(|&n| n <= MAX_POINTS)
+                .ok_or_else(|| {
+                    bad(&format!(
+                        "COUNT {count} is more than the {MAX_POINTS} points a sweep may have"
+                    ))
+                })?;
+            let values = Values::Range { start, stop, count };
+            // The points are monotone in i, so the ends bound them all; the step overflows
+            // for ends of opposite sign near ±f64::MAX.
+            if !(stop - start).is_finite() || !values.get(count - 1).is_finite() {
+                return Err(bad(
+                    "the range's points are not all finite (STOP − START overflows)",
+                ));
             }
+            values
         } else {
-            rest.split(',').map(num).collect::<Result<Vec<f64>>>()?
+            Values::List(rest.split(',').map(num).collect::<Result<Vec<f64>>>()?)
         };
         if values.is_empty() {
             return Err(bad("has no values"));
@@ -217,10 +299,39 @@ impl Row {
     }
 }
 
-/// Number of points of the cartesian product (saturating).
+/// Number of points of the cartesian product (saturating; [`checked_point_count`] refuses
+/// more than [`MAX_POINTS`]).
 pub fn point_count(axes: &[Axis]) -> usize {
     axes.iter()
         .fold(1usize, |a, x| a.saturating_mul(x.values.len()))
+}
+
+/// Number of points of the cartesian product, or [`Error::Invalid`] (field `vary`) when it
+/// exceeds [`MAX_POINTS`].
+pub fn checked_point_count(axes: &[Axis]) -> Result<usize> {
+    let mut n: u128 = 1;
+    for a in axes {
+        n = n.saturating_mul(a.values.len() as u128);
+    }
+    match usize::try_from(n) {
+        Ok(n) if n <= MAX_POINTS => Ok(n),
+        _ => Err(Error::Invalid(vec![Violation {
+            field: "vary".into(),
+            value: axes
+                .iter()
+                .map(|a| a.values.len().to_string())
+                .collect::<Vec<_>>()
+                .join(" × "),
+            rule: format!(
+                "the sweep has {} points, more than the {MAX_POINTS} a sweep may have",
+                if n == u128::MAX {
+                    "over 2^128".to_string()
+                } else {
+                    n.to_string()
+                }
+            ),
+        }])),
+    }
 }
 
 /// The axis values of point `index`.
@@ -229,25 +340,27 @@ pub fn point_values(axes: &[Axis], index: usize) -> Vec<f64> {
     let mut out = vec![0.0; axes.len()];
     for (a, axis) in axes.iter().enumerate().rev() {
         let n = axis.values.len();
-        out[a] = axis.values[rem % n];
+        out[a] = axis.values.get(rem % n);
         rem /= n;
     }
     out
 }
 
-/// Checks that every axis names a numeric scenario field (before any point runs).
+/// Checks that every axis has values, names a numeric scenario field and that the product
+/// has at most [`MAX_POINTS`] points (before any point runs).
 pub fn validate_axes(base: &Scenario, axes: &[Axis]) -> Result<()> {
     for axis in axes {
-        let Some(&first) = axis.values.first() else {
+        if axis.values.is_empty() {
             return Err(Error::Invalid(vec![Violation {
                 field: "vary".into(),
-                value: axis.path.clone(),
+                value: echo(&axis.path),
                 rule: "an axis needs at least one value".into(),
             }]));
-        };
+        }
         let mut s = base.clone();
-        s.set_number(&axis.path, first)?;
+        s.set_number(&axis.path, axis.values.get(0))?;
     }
+    checked_point_count(axes)?;
     Ok(())
 }
 
@@ -333,31 +446,157 @@ pub fn sweep<E>(
     axes: &[Axis],
     opts: &SweepOptions,
     start: usize,
+    sink: impl FnMut(Row) -> std::result::Result<(), E>,
+) -> std::result::Result<usize, E> {
+    sweep_until(base, axes, opts, start, &AtomicBool::new(false), sink)
+}
+
+/// [`sweep`] that stops early once `stop` is set (by another thread, e.g. on Ctrl-C): no
+/// point starts after that, and the rows of the chunk under way are not delivered.
+/// Returns the number of rows delivered (fewer than the sweep's when stopped).
+pub fn sweep_until<E>(
+    base: &Scenario,
+    axes: &[Axis],
+    opts: &SweepOptions,
+    start: usize,
+    stop: &AtomicBool,
     mut sink: impl FnMut(Row) -> std::result::Result<(), E>,
 ) -> std::result::Result<usize, E> {
     let total = point_count(axes);
-    let chunk = opts.chunk.max(1);
+    let chunk = opts.chunk.clamp(1, MAX_CHUNK);
     let mut next = start.min(total);
-    let mut delivered = 0;
+    let mut delivered = 0usize;
     while next < total {
-        let end = (next + chunk).min(total);
-        let rows: Vec<Row> = (next..end)
+        // Checked: `next + chunk` cannot pass `total`, whatever `chunk` and `start` are.
+        let end = next.saturating_add(chunk).min(total);
+        let rows: Vec<Option<Row>> = (next..end)
             .into_par_iter()
             .map(|i| {
-                WORKER_GRID.with(|g| match g.try_borrow_mut() {
+                if stop.load(Ordering::Relaxed) {
+                    return None;
+                }
+                Some(WORKER_GRID.with(|g| match g.try_borrow_mut() {
                     Ok(mut grid) => run_point_reusing(base, axes, i, opts, &mut grid),
                     // Not reached (no re-entry), but never panic on it: plan afresh.
                     Err(_) => run_point(base, axes, i, opts),
-                })
+                }))
             })
             .collect();
-        for r in rows {
+        if stop.load(Ordering::Relaxed) {
+            break;
+        }
+        for r in rows.into_iter().flatten() {
             sink(r)?;
             delivered += 1;
         }
         next = end;
     }
     Ok(delivered)
+}
+
+/// Appends one CSV field, quoted when it must be (RFC 4180).
+fn push_field(line: &mut String, field: &str) {
+    if field.contains([',', '"', '\n', '\r']) {
+        line.push('"');
+        line.push_str(&field.replace('"', "\"\""));
+        line.push('"');
+    } else {
+        line.push_str(field);
+    }
+}
+
+/// One complete CSV line (terminated by `\n`) of text fields: the one CSV writer of the
+/// CLI's files and of `dpcrane.sweep(out=...)`.
+pub fn csv_line<S: AsRef<str>>(fields: impl IntoIterator<Item = S>) -> String {
+    let mut line = String::new();
+    for (i, f) in fields.into_iter().enumerate() {
+        if i > 0 {
+            line.push(',');
+        }
+        push_field(&mut line, f.as_ref());
+    }
+    line.push('\n');
+    line
+}
+
+/// Everything that determines the rows of a sweep besides the point index, as one JSON
+/// object: the crate version, the base scenario (after overrides, with its planner
+/// method), the simulation options and the axes. A sweep file carries it so that
+/// resuming refuses the rows of another sweep ([`fingerprint_difference`]).
+pub fn fingerprint(base: &Scenario, axes: &[Axis], simulate: Option<&SimOptions>) -> String {
+    use serde_json::{json, Value};
+    let axes: Vec<Value> = axes
+        .iter()
+        .map(|a| match &a.values {
+            Values::List(v) => json!({ "path": a.path, "values": v }),
+            Values::Range { start, stop, count } => {
+                json!({ "path": a.path, "start": start, "stop": stop, "count": count })
+            }
+        })
+        .collect();
+    let simulate = simulate.map_or(Value::Null, |o| {
+        json!({ "controller": o.controller.name(), "dt": o.dt, "settle": o.settle })
+    });
+    let scenario: Value = serde_json::from_str(&base.to_json_string()).unwrap_or(Value::Null);
+    let v = json!({
+        "dpcrane_sweep": 1,
+        "version": env!("CARGO_PKG_VERSION"),
+        "scenario": scenario,
+        "simulate": simulate,
+        "axes": axes,
+    });
+    format!("{v}\n")
+}
+
+/// How two [`fingerprint`]s differ, naming up to three differing dotted paths with both
+/// values (`None`: they describe the same sweep).
+pub fn fingerprint_difference(found: &str, want: &str) -> Option<String> {
+    use serde_json::Value;
+    fn walk(path: &str, a: &Value, b: &Value, out: &mut Vec<String>) {
+        match (a, b) {
+            (Value::Object(x), Value::Object(y)) => {
+                let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+                keys.sort();
+                keys.dedup();
+                for k in keys {
+                    let p = if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    };
+                    walk(&p, x.get(k).unwrap_or(&Value::Null), y.get(k).unwrap_or(&Value::Null), out);
+                }
+            }
+            (Value::Array(x), Value::Array(y)) if x.len() == y.len() => {
+                for (i, (u, v)) in x.iter().zip(y).enumerate() {
+                    walk(&format!("{path}.{i}"), u, v, out);
+                }
+            }
+            _ if a == b => {}
+            _ => out.push(format!(
+                "{path} is {} in the file but {} here",
+                echo(&a.to_string()),
+                echo(&b.to_string())
+            )),
+        }
+    }
+    let found: Value = match serde_json::from_str(found) {
+        Ok(v) => v,
+        Err(e) => return Some(format!("the fingerprint does not parse ({})", echo(&e.to_string()))),
+    };
+    let want: Value = serde_json::from_str(want).unwrap_or(Value::Null);
+    let mut diffs = Vec::new();
+    walk("", &found, &want, &mut diffs);
+    if diffs.is_empty() {
+        return None;
+    }
+    let more = diffs.len().saturating_sub(3);
+    diffs.truncate(3);
+    let mut text = diffs.join("; ");
+    if more > 0 {
+        text.push_str(&format!("; and {more} more"));
+    }
+    Some(text)
 }
 
 #[cfg(test)]
@@ -367,9 +606,10 @@ mod tests {
     #[test]
     fn axes_parse_ranges_and_lists() {
         let a = Axis::parse("crane.payload_mass=1:5:5").unwrap();
-        assert_eq!(a.values, vec![1.0, 2.0, 3.0, 4.0, 5.0]);
+        let got: Vec<f64> = (0..a.values.len()).map(|i| a.values.get(i)).collect();
+        assert_eq!(got, vec![1.0, 2.0, 3.0, 4.0, 5.0]);
         let b = Axis::parse("limits.payload_swing_deg=1.5, 2,3").unwrap();
-        assert_eq!(b.values, vec![1.5, 2.0, 3.0]);
+        assert_eq!(b.values, Values::List(vec![1.5, 2.0, 3.0]));
         for bad in [
             "crane.payload_mass",
             "=1,2",
@@ -386,14 +626,8 @@ mod tests {
     #[test]
     fn product_order_is_last_axis_fastest() {
         let axes = vec![
-            Axis {
-                path: "a".into(),
-                values: vec![1.0, 2.0],
-            },
-            Axis {
-                path: "b".into(),
-                values: vec![10.0, 20.0, 30.0],
-            },
+            Axis::list("a", vec![1.0, 2.0]),
+            Axis::list("b", vec![10.0, 20.0, 30.0]),
         ];
         assert_eq!(point_count(&axes), 6);
         assert_eq!(point_values(&axes, 0), vec![1.0, 10.0]);
@@ -468,5 +702,95 @@ mod tests {
         assert!(rows[0].error.contains("crane.payload_mass = -1"));
         let h = header(&axes, false);
         assert!(rows.iter().all(|r| r.fields(false).len() == h.len()));
+    }
+
+    /// Ranges are generated on demand (a 10¹²-point axis takes no memory and gives the
+    /// values of the formula), counts past [`MAX_POINTS`] and products past it are
+    /// refused, and so are ranges whose points overflow (issue 16.3, 16.12).
+    #[test]
+    fn huge_and_non_finite_ranges() {
+        let a = Axis::parse("crane.payload_mass=1:2:1000000000000").unwrap();
+        assert_eq!(a.values.len(), 1_000_000_000_000);
+        assert_eq!(a.values.get(0), 1.0);
+        assert_eq!(a.values.get(999_999_999_999), 2.0);
+        let base = Scenario::paper();
+        validate_axes(&base, std::slice::from_ref(&a)).unwrap();
+        for bad in [
+            "crane.payload_mass=1:2:1000000000001",
+            "crane.payload_mass=1:2:18446744073709551615",
+            "crane.payload_mass=1:2:99999999999999999999999999",
+            "crane.payload_mass=1e308:-1e308:3",
+            "crane.payload_mass=-1.7e308:1.7e308:2",
+            "crane.payload_mass=1e300:-1e300:1000000000000",
+        ] {
+            let e = Axis::parse(bad).unwrap_err().to_string();
+            assert!(e.contains("vary") && e.contains(bad), "{bad}: {e}");
+        }
+        // Two axes of 2^32 points: the product passes the cap.
+        let two = vec![
+            Axis::parse("crane.payload_mass=1:2:4294967296").unwrap(),
+            Axis::parse("crane.hook_mass=1:2:4294967296").unwrap(),
+        ];
+        let e = validate_axes(&base, &two).unwrap_err().to_string();
+        assert!(e.contains("18446744073709551616 points"), "{e}");
+        assert_eq!(point_count(&two), usize::MAX);
+    }
+
+    /// A chunk of usize::MAX with a start past 0 delivers exactly the remaining points
+    /// once each (issue 16.5: `next + chunk` overflowed).
+    #[test]
+    fn chunk_and_start_arithmetic_is_checked() {
+        let base = Scenario::paper();
+        let axes = vec![Axis::parse("crane.payload_mass=-1:-2:10").unwrap()];
+        for (start, chunk) in [(3, usize::MAX), (9, usize::MAX - 1), (usize::MAX, 1), (0, 0)] {
+            let mut idx = Vec::new();
+            let n = sweep(&base, &axes, &SweepOptions { chunk, ..Default::default() }, start, |r| {
+                idx.push(r.index);
+                Ok::<(), ()>(())
+            })
+            .unwrap();
+            let want: Vec<usize> = (start.min(10)..10).collect();
+            assert_eq!(idx, want, "start {start} chunk {chunk}");
+            assert_eq!(n, want.len());
+        }
+    }
+
+    /// A set stop flag ends the sweep before the next chunk: rows already delivered stay,
+    /// no later row comes.
+    #[test]
+    fn stop_flag_ends_the_sweep() {
+        let base = Scenario::paper();
+        let axes = vec![Axis::parse("crane.payload_mass=-1:-2:100").unwrap()];
+        let stop = AtomicBool::new(false);
+        let opts = SweepOptions { chunk: 10, ..Default::default() };
+        let mut seen = 0;
+        let n = sweep_until(&base, &axes, &opts, 0, &stop, |_| {
+            seen += 1;
+            if seen == 25 {
+                stop.store(true, Ordering::Relaxed);
+            }
+            Ok::<(), ()>(())
+        })
+        .unwrap();
+        assert_eq!((n, seen), (30, 30));
+    }
+
+    /// The fingerprint names what differs: base field, simulation option, axis.
+    #[test]
+    fn fingerprints_name_the_difference() {
+        let base = Scenario::paper();
+        let axes = vec![Axis::parse("crane.payload_mass=1:2:3").unwrap()];
+        let a = fingerprint(&base, &axes, None);
+        assert_eq!(fingerprint_difference(&a, &a), None);
+        let mut g = base.clone();
+        g.crane.gravity = 3.0;
+        let d = fingerprint_difference(&a, &fingerprint(&g, &axes, None)).unwrap();
+        assert!(d.contains("scenario.crane.gravity is 9.8 in the file but 3"), "{d}");
+        let o = SimOptions::default();
+        let d = fingerprint_difference(&a, &fingerprint(&base, &axes, Some(&o))).unwrap();
+        assert!(d.starts_with("simulate is null in the file"), "{d}");
+        let other = vec![Axis::parse("crane.payload_mass=1:2:4").unwrap()];
+        let d = fingerprint_difference(&a, &fingerprint(&base, &other, None)).unwrap();
+        assert!(d.contains("axes.0.count is 3 in the file but 4"), "{d}");
     }
 }
