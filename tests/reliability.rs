@@ -1122,7 +1122,7 @@ proptest! {
                     .into_iter()
                     .map(|v| if path == "search.grid_points" && v > 2001.0 && v <= 1e7 { 2001.0 } else { v })
                     .collect();
-                Axis { path, values }
+                Axis { path, values: sweep::Values::List(values) }
             })
             .collect();
         let opts = SweepOptions {

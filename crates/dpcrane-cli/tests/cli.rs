@@ -6,6 +6,7 @@ use std::io::Read;
 use std::path::Path;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
+use std::os::unix::process::ExitStatusExt;
 
 use assert_cmd::Command;
 use dpcrane_core::plan::SAMPLE_COLUMNS;
@@ -59,11 +60,12 @@ fn fails(args: &[&str], code: i32) -> String {
     o.stderr
 }
 
-/// A usage error that clap reports (exit 2, its own message).
-fn clap_error(args: &[&str]) {
-    let o = run(args);
-    assert_eq!(o.code, 2, "{args:?}: {}", o.stderr);
-    assert!(o.stderr.contains("error:"), "{args:?}: {}", o.stderr);
+/// A usage error that clap finds: exit 2 and one `dpcrane: ` line like every other
+/// usage error (clap's message, tips and usage in it); returns the line.
+fn clap_error(args: &[&str]) -> String {
+    let e = fails(args, 2);
+    assert!(!e.contains("error:"), "{args:?}: {e}");
+    e
 }
 
 fn json(text: &str) -> Value {
@@ -490,6 +492,7 @@ fn sweep_resume_after_a_cut_row_equals_the_uninterrupted_file() {
     for cut in cuts {
         let part = dir.path().join(format!("cut{cut}.csv"));
         fs::write(&part, &bytes[..cut]).unwrap();
+        fs::copy(fingerprint_of(&full), fingerprint_of(&part)).unwrap();
         let a = args(&part, true);
         let o = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
         assert_eq!(o.code, 0, "cut at {cut}: {}", o.stderr);
@@ -564,6 +567,13 @@ fn sweep_resume_rejects_a_file_of_another_sweep() {
     );
 }
 
+/// The fingerprint file beside a sweep file.
+fn fingerprint_of(csv: &Path) -> std::path::PathBuf {
+    let mut s = csv.as_os_str().to_owned();
+    s.push(".sweep.json");
+    s.into()
+}
+
 fn complete_rows(path: &Path) -> usize {
     let mut s = String::new();
     if let Ok(mut f) = fs::File::open(path) {
@@ -590,24 +600,21 @@ fn sweep_killed_with_sigkill_resumes_to_the_uninterrupted_rows() {
         ]
     };
 
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_dpcrane"))
+    // The test hook kills the sweep with SIGKILL right after its 137th row: the same
+    // cut whatever the scheduling (a kill from outside would race the sweep's end).
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_dpcrane"))
         .args(args(&killed))
         .args(["--jobs", "1", "--chunk", "20"])
+        .env("DPCRANE_TEST_KILL_AFTER_ROWS", "137")
         .stdout(Stdio::null())
         .stderr(Stdio::null())
-        .spawn()
+        .status()
         .unwrap();
-    let t0 = Instant::now();
-    while complete_rows(&killed) < 100 {
-        assert!(child.try_wait().unwrap().is_none(), "the sweep ended early");
-        assert!(t0.elapsed() < Duration::from_secs(30), "no rows appeared");
-        std::thread::sleep(Duration::from_millis(2));
+    {
+        use std::os::unix::process::ExitStatusExt;
+        assert_eq!(status.signal(), Some(9), "{status:?}");
     }
-    child.kill().unwrap(); // SIGKILL
-    let status = child.wait().unwrap();
-    assert!(!status.success(), "the sweep finished before it was killed");
-    let at_kill = complete_rows(&killed);
-    assert!(at_kill >= 100 && at_kill < total, "{at_kill}");
+    assert_eq!(complete_rows(&killed), 137);
 
     let mut a = args(&killed);
     a.extend(["--resume".into(), "--jobs".into(), "2".into()]);
@@ -776,4 +783,405 @@ fn unwritable_outputs_exit_1_naming_the_path() {
     );
     assert!(!g.exists());
     no_temp_files(dir.path());
+}
+
+// ---------------------------------------------------------------- issue 16
+
+/// A bounded wait that fails only on a real hang (minutes), never on a slow machine.
+const HANG: Duration = Duration::from_secs(300);
+
+/// Waits for `cond`, polling; panics only after [`HANG`].
+fn wait_for(what: &str, mut cond: impl FnMut() -> bool) {
+    let t0 = Instant::now();
+    while !cond() {
+        assert!(t0.elapsed() < HANG, "hung waiting for {what}");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// Runs with a hang guard: a command that must end at once but loops fails the test
+/// after minutes instead of blocking the suite.
+fn run_bounded(args: &[&str]) -> Out {
+    let o = dpcrane().args(args).timeout(HANG).output().expect("dpcrane runs");
+    Out {
+        code: o.status.code().expect("exited normally, not by the hang guard"),
+        stdout: String::from_utf8(o.stdout).expect("utf-8 stdout"),
+        stderr: String::from_utf8(o.stderr).expect("utf-8 stderr"),
+    }
+}
+
+/// 16.3, 16.12: absurd counts (2⁶⁴−1, a product of 2⁶⁴, 10¹² + 1) and ranges whose points
+/// are not finite are refused with exit 2 before any work; a 10¹²-point range is
+/// generated lazily: it starts streaming rows at once (killed after 5 by the test hook).
+#[test]
+fn sweep_absurd_counts_and_non_finite_ranges_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("x.csv");
+    for (vary, word) in [
+        ("crane.payload_mass=1:2:18446744073709551615", "COUNT 18446744073709551615"),
+        ("crane.payload_mass=1:2:1000000000001", "1000000000000 points"),
+        ("crane.payload_mass=1:2:1e12", "COUNT `1e12` is not a positive integer"),
+        ("crane.payload_mass=1e308:-1e308:3", "not all finite"),
+        ("crane.payload_mass=1e300:-1e300:1000000000000", "not all finite"),
+    ] {
+        let e = fails(&["sweep", "--vary", vary, "--out", p(&f)], 2);
+        assert!(e.contains(word) && e.contains("vary"), "{vary}: {e}");
+    }
+    let e = fails(
+        &[
+            "sweep",
+            "--vary",
+            "crane.payload_mass=1:2:4294967296",
+            "--vary",
+            "crane.hook_mass=1:2:4294967296",
+            "--out",
+            p(&f),
+        ],
+        2,
+    );
+    assert!(e.contains("18446744073709551616 points"), "{e}");
+    assert!(!f.exists(), "a refused sweep wrote its file");
+
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_dpcrane"))
+        .args(["sweep", "--vary", "crane.payload_mass=1:2:1000000000000"])
+        .args(["--out", p(&f), "--jobs", "1", "--chunk", "5"])
+        .env("DPCRANE_TEST_KILL_AFTER_ROWS", "5")
+        .stderr(Stdio::null())
+        .status()
+        .unwrap();
+    assert_eq!(status.signal(), Some(9), "{status:?}");
+    let (h, rows) = csv_rows(&f);
+    assert_eq!(h[0], "crane.payload_mass");
+    let got: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(got, ["1", "1.000000000001", "1.000000000002", "1.000000000003", "1.000000000004"]);
+}
+
+/// 16.5: --chunk and --jobs have upper bounds (stated in the message), a negative value
+/// states the rule, and the largest chunk resumes a half-finished file to exactly its
+/// rows (no duplicates: the core's `next + chunk` is checked).
+#[test]
+fn sweep_chunk_and_jobs_are_bounded_and_resume_never_duplicates() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("s.csv");
+    let base = ["sweep", "--vary", "crane.payload_mass=-1:-2:100", "--out", p(&f)];
+    for (flag, value, rule) in [
+        ("--chunk", "18446744073709551615", "from 1 to 1048576"),
+        ("--chunk", "0", "from 1 to 1048576"),
+        ("--chunk", "-1", "from 1 to 1048576"),
+        ("--jobs", "5000", "from 1 to 1024"),
+        ("--jobs", "-3", "from 1 to 1024"),
+    ] {
+        let mut a = base.to_vec();
+        a.extend([flag, value]);
+        let e = clap_error(&a);
+        assert!(e.contains(flag) && e.contains(rule), "{e}");
+    }
+    let mut a = base.to_vec();
+    a.extend(["--jobs", "1024"]);
+    ok(&a);
+    let whole = fs::read(&f).unwrap();
+    assert_eq!(complete_rows(&f), 100);
+    // Half the rows, then resume with the largest chunk.
+    let text = String::from_utf8(whole.clone()).unwrap();
+    let cut: usize = text.split_inclusive('\n').take(51).map(str::len).sum();
+    fs::write(&f, &whole[..cut]).unwrap();
+    let mut a = base.to_vec();
+    a.extend(["--resume", "--chunk", "1048576"]);
+    ok(&a);
+    assert_eq!(fs::read(&f).unwrap(), whole);
+}
+
+/// 16.6: resuming with another base scenario (--set, another --scenario, --method) or
+/// other simulation options is refused naming what differs, and leaves the file as it
+/// was; a sweep file without its fingerprint file is refused too.
+#[test]
+fn sweep_resume_refuses_another_base_scenario_naming_the_difference() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("s.csv");
+    let scen = dir.path().join("g.toml");
+    fs::write(&scen, ok(&["scenario", "--set", "crane.gravity=9.81"])).unwrap();
+    let axes = ["sweep", "--vary", "crane.payload_mass=1,2", "--out", p(&f)];
+    let mut a = axes.to_vec();
+    a.extend(["--simulate", "--dt", "0.01", "--settle", "1"]);
+    ok(&a);
+    let full = fs::read(&f).unwrap();
+    // Half-finished: the header and one row.
+    let text = String::from_utf8(full.clone()).unwrap();
+    let cut: usize = text.split_inclusive('\n').take(2).map(str::len).sum();
+    fs::write(&f, &full[..cut]).unwrap();
+    let before = fs::read(&f).unwrap();
+    for (extra, word) in [
+        (vec!["--set", "crane.gravity=3"], "scenario.crane.gravity is 9.8 in the file but 3"),
+        (vec!["--scenario", p(&scen)], "scenario.crane.gravity is 9.8 in the file but 9.81"),
+        (vec!["--method", "optimal"], "scenario.planner.method"),
+        (vec!["--controller", "flatness_pd"], "simulate.controller"),
+        (vec!["--set", "search.grid_points=2001"], "scenario.search.grid_points"),
+    ] {
+        let mut a = axes.to_vec();
+        a.extend(["--simulate", "--dt", "0.01", "--settle", "1", "--resume"]);
+        a.extend(extra.iter().copied());
+        let e = fails(&a, 2);
+        assert!(e.contains("another sweep") && e.contains(word), "{extra:?}: {e}");
+        assert_eq!(fs::read(&f).unwrap(), before, "{extra:?} changed the file");
+    }
+    let mut a = axes.to_vec();
+    a.extend(["--simulate", "--dt", "0.02", "--settle", "1", "--resume"]);
+    let e = fails(&a, 2);
+    assert!(e.contains("simulate.dt is 0.01 in the file but 0.02"), "{e}");
+    // The same sweep resumes to the whole file.
+    let mut a = axes.to_vec();
+    a.extend(["--simulate", "--dt", "0.01", "--settle", "1", "--resume"]);
+    ok(&a);
+    assert_eq!(fs::read(&f).unwrap(), full);
+    // Without its fingerprint file the rows cannot be checked.
+    fs::remove_file(fingerprint_of(&f)).unwrap();
+    let e = fails(&a, 2);
+    assert!(e.contains("fingerprint file") && e.contains("missing"), "{e}");
+}
+
+/// 16.4: a device node stays a device (written in place), a symlink stays a link and its
+/// target gets the output, a FIFO is written into, `-` and `/dev/stdout` are stdout; a
+/// full device is an exit-1 write error and stays a device.
+#[test]
+fn outputs_to_devices_fifos_symlinks_and_stdout() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = tempfile::tempdir().unwrap();
+    let mknod = |name: &str, minor: &str| {
+        let node = dir.path().join(name);
+        let made = std::process::Command::new("mknod")
+            .args([p(&node), "c", "1", minor])
+            .status()
+            .is_ok_and(|s| s.success());
+        made.then_some(node)
+    };
+    // A FIFO needs no privileges: always tested.
+    let fifo = dir.path().join("fifo");
+    assert!(std::process::Command::new("mkfifo")
+        .arg(p(&fifo))
+        .status()
+        .unwrap()
+        .success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || fs::read_to_string(fifo).unwrap())
+    };
+    ok(&["plan", "--trajectory", p(&fifo)]);
+    let got = reader.join().unwrap();
+    assert!(got.starts_with(&SAMPLE_COLUMNS.join(",")), "{}", &got[..80]);
+    assert!(fs::metadata(&fifo).unwrap().file_type().is_fifo());
+
+    // Character devices (we may be root in CI: mknod in the temporary directory).
+    if let Some(null) = mknod("null", "3") {
+        ok(&["plan", "--trajectory", p(&null)]);
+        ok(&["simulate", "--output", p(&null)]);
+        ok(&["sweep", "--vary", "crane.payload_mass=1,2", "--out", p(&null)]);
+        assert!(fs::metadata(&null).unwrap().file_type().is_char_device());
+    }
+    if let Some(full) = mknod("full", "7") {
+        let e = fails(&["simulate", "--output", p(&full)], 1);
+        assert!(e.contains("cannot write") && e.contains("full"), "{e}");
+        fails(&["plan", "--trajectory", p(&full)], 1);
+        assert!(fs::metadata(&full).unwrap().file_type().is_char_device());
+    }
+
+    // A symlink: the target is replaced, the link stays.
+    let target = dir.path().join("target.csv");
+    fs::write(&target, "old").unwrap();
+    let link = dir.path().join("link.csv");
+    std::os::unix::fs::symlink("target.csv", &link).unwrap();
+    ok(&["plan", "--trajectory", p(&link)]);
+    assert!(fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert!(fs::read_to_string(&target).unwrap().starts_with("t,"));
+    // A link to a process's open file (as /dev/stdout is) is written directly.
+    let out = ok(&["plan", "--trajectory", "/dev/stdout", "--format", "json"]);
+    assert!(out.starts_with(&SAMPLE_COLUMNS.join(",")), "{}", &out[..80]);
+    assert!(out.contains("\"transport_time\""));
+    let out = ok(&["plan", "--trajectory", "-", "--format", "json"]);
+    assert!(out.starts_with(&SAMPLE_COLUMNS.join(",")));
+    let out = ok(&["sweep", "--vary", "crane.payload_mass=1,2", "--out", "-"]);
+    assert_eq!(out.lines().count(), 3, "{out}");
+    no_temp_files(dir.path());
+}
+
+/// 16.7: SIGINT, SIGTERM or SIGHUP while a trajectory is written: the process ends by
+/// that signal and leaves no temporary file. The signal is sent once the temporary file
+/// exists (the wait fails only on a hang); if the write won the race, the output is
+/// complete, and the test still checks that no temporary file is left.
+#[test]
+fn signals_during_a_write_leave_no_temporary_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut by_signal = 0;
+    for (sig, name) in [(2, "INT"), (15, "TERM"), (1, "HUP")] {
+        let out = dir.path().join(format!("t{sig}.csv"));
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_dpcrane"))
+            .args(["plan", "--trajectory", p(&out), "--sample-dt", "1e-5"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let has_temp = || {
+            fs::read_dir(dir.path())
+                .unwrap()
+                .any(|e| e.unwrap().file_name().to_string_lossy().ends_with(".tmp"))
+        };
+        wait_for("the temporary file", || {
+            has_temp() || child.try_wait().unwrap().is_some()
+        });
+        assert!(std::process::Command::new("kill")
+            .args([&format!("-{name}"), &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success());
+        let status = child.wait().unwrap();
+        if status.signal() == Some(sig) {
+            by_signal += 1;
+            assert!(!out.exists(), "SIG{name}: a partial output appeared");
+        } else {
+            assert!(status.success(), "SIG{name}: {status:?}");
+        }
+        no_temp_files(dir.path());
+    }
+    assert!(by_signal > 0, "every write finished before its signal");
+}
+
+/// 16.8: the scenario file is read up to 1 MiB (so /dev/zero is refused at once), outputs
+/// over the row cap are refused up front with the estimate and write nothing, and
+/// `sweep --out /dev/full --resume` ends at once (the hang guard fails only a loop).
+#[test]
+fn input_and_output_sizes_are_capped() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run_bounded(&["plan", "--scenario", "/dev/zero"]);
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(o.stderr.contains("at most 1048576 bytes"), "{}", o.stderr);
+    let big = dir.path().join("big.toml");
+    let mut text = ok(&["scenario"]);
+    text.push_str(&format!("# {}\n", "x".repeat(1 << 20)));
+    fs::write(&big, text).unwrap();
+    let e = fails(&["plan", "--scenario", p(&big)], 2);
+    assert!(e.contains("big.toml") && e.contains("1 MiB"), "{e}");
+
+    let t = dir.path().join("t.csv");
+    let e = fails(&["plan", "--trajectory", p(&t), "--sample-dt", "1e-7"], 2);
+    assert!(
+        e.contains("--sample-dt = 1e-7") && e.contains("rows") && e.contains("GiB"),
+        "{e}"
+    );
+    let e = fails(&["simulate", "--output", p(&t), "--dt", "1e-6"], 2);
+    assert!(e.contains("--dt = 1e-6") && e.contains("2000000 rows"), "{e}");
+    assert!(!t.exists());
+    no_temp_files(dir.path());
+
+    let o = run_bounded(&[
+        "sweep", "--vary", "crane.payload_mass=1,2", "--out", "/dev/full", "--resume",
+    ]);
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(o.stderr.contains("--resume needs a regular file"), "{}", o.stderr);
+}
+
+/// 16.18: user text in messages is escaped (ESC, newlines) and cut: one short line.
+#[test]
+fn messages_escape_and_cut_user_text() {
+    let dir = tempfile::tempdir().unwrap();
+    let long = "k".repeat(100_000);
+    for arg in [
+        "crane.pay\u{1b}[31mload\nmass=5".to_string(),
+        format!("{long}=1"),
+        "crane.payload_mass=\u{1b}]0;pwned\u{7}".to_string(),
+    ] {
+        let e = fails(&["plan", "--set", &arg], 2);
+        assert!(!e.contains('\u{1b}') && !e.contains('\u{7}'), "{e:?}");
+        assert!(e.len() < 600, "{} bytes", e.len());
+    }
+    let e = fails(&["plan", "--set", "crane.pay\u{1b}load\nx=5"], 2);
+    assert!(e.contains("crane.pay\\u{1b}load\\nx"), "{e}");
+    let e = fails(&["sweep", "--vary", &format!("crane.payload_mass=1,{long}"), "--out", "x.csv"], 2);
+    assert!(e.len() < 1000, "{} bytes", e.len());
+    let f = dir.path().join("s.toml");
+    fs::write(
+        &f,
+        format!("[crane]\n\"\u{1b}[2J{}\" = 1\n", "y".repeat(900_000)),
+    )
+    .unwrap();
+    let e = fails(&["plan", "--scenario", p(&f)], 2);
+    assert!(!e.contains('\u{1b}') && e.len() < 1200, "{} bytes: {e:.200}", e.len());
+    let e = clap_error(&["plan", "--format", "x\u{1b}[31m"]);
+    assert!(!e.contains('\u{1b}'), "{e:?}");
+}
+
+/// 16.19: clap's errors are one `dpcrane: ` line with exit 2 that keep the tip; a
+/// negative number states the rule; help to a full device exits non-zero.
+#[test]
+fn argument_errors_are_one_line_and_help_checks_its_write() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.csv");
+    let sweep = |extra: &[&str]| {
+        let mut a = vec!["sweep", "--vary", "crane.payload_mass=1,2", "--out", p(&out)];
+        a.extend(extra);
+        a.iter().map(|s| s.to_string()).collect::<Vec<_>>()
+    };
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec!["simulate".into(), "--dt".into(), "0".into()], "0 must be > 0"),
+        (vec!["simulate".into(), "--dt".into(), "-1".into()], "-1 must be > 0"),
+        (vec!["simulate".into(), "--settle".into(), "-1".into()], "-1 must be >= 0"),
+        (vec!["plan".into(), "--sample-dt".into(), "-0.5".into()], "-0.5 must be > 0"),
+        (vec!["simulate".into(), "--controller".into(), "lqr".into()], "possible values"),
+        (vec!["simulate".into(), "--record-every".into(), "0".into()], "from 1 to"),
+        (sweep(&["--jobs", "0"]), "from 1 to 1024"),
+        (sweep(&["--chunk", "0"]), "from 1 to 1048576"),
+        (sweep(&["--dt", "0.1"]), "--simulate"),
+        (vec!["sweep".into(), "--vary".into(), "a=1".into(), "--out".into(), "".into()], "--out"),
+        (vec!["plna".into()], "tip: a similar subcommand exists: 'plan'"),
+        (vec!["plan".into(), "--sett".into(), "x=1".into()], "tip: a similar argument exists: '--set'"),
+        (vec![], "a command is required"),
+    ];
+    for (args, word) in cases {
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let e = clap_error(&a);
+        assert!(e.contains(word), "{a:?}: {e}");
+    }
+    assert!(ok(&["--help"]).contains("Usage: dpcrane"));
+    let full = fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_dpcrane"))
+        .arg("--help")
+        .stdout(full)
+        .stderr(Stdio::null())
+        .status()
+        .unwrap();
+    assert_eq!(status.code(), Some(1), "{status:?}");
+}
+
+/// 16.20: TOML and JSON type errors name the dotted field path (and the line); a TOML
+/// datetime is reported as a datetime.
+#[test]
+fn scenario_file_type_errors_name_the_field_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let toml = ok(&["scenario"]);
+    let cases = [
+        (
+            "a.toml",
+            toml.replace("payload_mass = 1.0", "payload_mass = \"heavy\""),
+            "`crane.payload_mass`: invalid type: string \"heavy\", expected f64 (line",
+        ),
+        (
+            "b.toml",
+            toml.replace("payload_mass = 1.0", "payload_mass = 1979-05-27T07:32:00Z"),
+            "`crane.payload_mass`: a TOML datetime (1979-05-27T07:32:00Z)",
+        ),
+        (
+            "c.toml",
+            format!("{toml}\n[[obstacles]]\nleft = 1\nright = 2\ntop = \"x\"\n"),
+            "`obstacles.0.top`: invalid type: string",
+        ),
+    ];
+    for (name, text, word) in cases {
+        let f = dir.path().join(name);
+        fs::write(&f, text).unwrap();
+        let e = fails(&["plan", "--scenario", p(&f)], 2);
+        assert!(e.contains(word), "{name}: {e}");
+    }
+    let json = ok(&["scenario", "--format", "json"]);
+    let f = dir.path().join("a.json");
+    fs::write(&f, json.replacen("\"payload_mass\": 1.0", "\"payload_mass\": [1]", 1)).unwrap();
+    let e = fails(&["plan", "--scenario", p(&f)], 2);
+    assert!(e.contains("`crane.payload_mass`: invalid type: sequence"), "{e}");
 }
