@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import math
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -163,3 +164,108 @@ def test_equals_cli_csv(paper, table, tmp_path):
                 assert math.isnan(mine), (name, i)
             else:
                 assert float(field) == mine, (name, i)
+
+
+# ------------------------------------------------------------------ issue 16 (16.14, 16.16)
+
+
+def test_repeated_axes_and_2d_values_are_refused(paper):
+    # A list of pairs with a repeated path is refused (the CLI refuses a repeated --vary).
+    with pytest.raises(ValueError, match="crane.payload_mass.*only once"):
+        dpcrane.sweep(paper, [("crane.payload_mass", [1.0]), ("crane.payload_mass", [2.0])])
+    # 2-D arrays are refused, not flattened.
+    with pytest.raises(ValueError, match=r"crane.payload_mass.*shape \[2, 2\].*1-D"):
+        dpcrane.sweep(paper, {"crane.payload_mass": np.ones((2, 2))})
+    with pytest.raises(TypeError, match="pairs"):
+        dpcrane.sweep(paper, [("crane.payload_mass", [1.0], 3)])
+    with pytest.raises(TypeError):
+        dpcrane.sweep(paper, "crane.payload_mass")
+
+
+@pytest.mark.parametrize("jobs", [-1, 0, 1025, 5000, 2**70])
+def test_jobs_out_of_range_is_a_value_error_naming_it(paper, jobs):
+    with pytest.raises(ValueError, match=r"jobs = .*must be from 1 to 1024"):
+        dpcrane.sweep(paper, {"crane.payload_mass": [1.0, 2.0]}, jobs=jobs)
+
+
+def test_jobs_beyond_the_points_run_on_as_many_threads_as_points(paper):
+    # 1024 requested for 2 points: 2 threads are started, the rows are those of jobs=1.
+    t = dpcrane.sweep(paper, {"crane.payload_mass": [1.0, 2.0]}, jobs=1024)
+    one = dpcrane.sweep(paper, {"crane.payload_mass": [1.0, 2.0]}, jobs=1)
+    assert t["transport_time"].tolist() == one["transport_time"].tolist()
+    with pytest.raises(TypeError, match="jobs"):
+        dpcrane.sweep(paper, {"crane.payload_mass": [1.0]}, jobs=1.5)
+
+
+def test_out_streams_the_cli_csv(paper, table, tmp_path):
+    out = tmp_path / "py.csv"
+    n = dpcrane.sweep(paper, AXES, jobs=2, out=out)
+    assert n == 6
+    with open(out, newline="") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == list(table)
+    assert [r[rows[0].index("status")] for r in rows[1:]] == table["status"].tolist()
+    assert (tmp_path / "py.csv.sweep.json").is_file()
+    with pytest.raises(ValueError, match="as_frame"):
+        dpcrane.sweep(paper, AXES, out=out, as_frame=True)
+    with pytest.raises(OSError, match="no-such-dir"):
+        dpcrane.sweep(paper, AXES, out=tmp_path / "no-such-dir" / "x.csv")
+    if not CLI.is_file():
+        pytest.skip(f"CLI binary {CLI} not built")
+    # Byte for byte the CLI's file, and the CLI resumes it (same fingerprint).
+    cli = tmp_path / "cli.csv"
+    args = [str(CLI), "sweep"]
+    for k, v in AXES.items():
+        args += ["--vary", f"{k}={','.join(repr(x) for x in v)}"]
+    p = subprocess.run(args + ["--out", str(cli)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert out.read_bytes() == cli.read_bytes()
+    whole = out.read_bytes()
+    out.write_bytes(whole[: whole.index(b"\n", whole.index(b"\n") + 1) + 1])  # header + 1 row
+    p = subprocess.run(args + ["--out", str(out), "--resume"], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert out.read_bytes() == whole
+
+
+INTERRUPT = r"""
+import os, signal, sys, threading, time
+import numpy as np
+import dpcrane
+
+out = sys.argv[1]
+
+def rows():
+    try:
+        with open(out) as f:
+            return sum(1 for _ in f) - 1
+    except FileNotFoundError:
+        return 0
+
+def interrupt():
+    while rows() < 3:
+        time.sleep(0.005)
+    os.kill(os.getpid(), signal.SIGINT)
+
+threading.Thread(target=interrupt, daemon=True).start()
+try:
+    # 10**7 points on one thread: hours of work, so only Ctrl-C ends it.
+    dpcrane.sweep(None, {"crane.payload_mass": np.linspace(1, 2, 10**7)}, jobs=1, out=out)
+except KeyboardInterrupt:
+    print("KeyboardInterrupt", rows())
+    sys.exit(0)
+print("finished")
+sys.exit(1)
+"""
+
+
+def test_ctrl_c_stops_a_sweep_with_keyboard_interrupt(tmp_path):
+    out = tmp_path / "interrupted.csv"
+    # The timeout only guards against a real hang (the sweep ignoring SIGINT).
+    p = subprocess.run([sys.executable, "-c", INTERRUPT, str(out)], capture_output=True,
+                       text=True, timeout=600)
+    assert p.returncode == 0, p.stdout + p.stderr
+    word, n = p.stdout.split()
+    assert word == "KeyboardInterrupt" and int(n) >= 3
+    # Only complete rows were written.
+    assert out.read_bytes().endswith(b"\n")

@@ -1,11 +1,20 @@
-//! `dpcrane._dpcrane.sweep`: the core's parallel sweep, delivered as NumPy columns.
+//! `dpcrane._dpcrane.sweep`: the core's parallel sweep, delivered as NumPy columns or
+//! streamed to the CLI's sweep CSV.
 
-use dpcrane_core::sweep::{self as core_sweep, Axis, SweepOptions};
+use std::fs::File;
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
+
+use dpcrane_core::scenario::echo;
+use dpcrane_core::sweep::{self as core_sweep, Axis, Row, SweepOptions, MAX_JOBS};
 use dpcrane_core::{Controller, Scenario, SimOptions};
-use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn};
-use pyo3::exceptions::{PyRuntimeError, PyTypeError};
+use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyInt, PyList};
 
 use crate::convert::invalid;
 use crate::errors::{to_py_err, OrRaise};
@@ -14,14 +23,18 @@ use crate::scenario::PyScenario;
 /// Columns of the CLI's sweep CSV that hold text; every other column is numeric.
 pub const TEXT_COLUMNS: [&str; 3] = ["status", "error", "active_constraint"];
 
+/// How often the waiting caller checks for Ctrl-C (with the GIL taken back briefly).
+const SIGNAL_POLL: Duration = Duration::from_millis(20);
+
 enum Column {
     Number(Vec<f64>),
     Text(Vec<String>),
 }
 
-/// Runs a sweep over the cartesian product of ``axes`` (``{path: values}``, the last axis
-/// varying fastest) and returns ``{column: numpy.ndarray}`` with the columns of the CLI's
-/// sweep CSV: the axis paths, ``status`` (``ok``, ``infeasible``, ``invalid``,
+/// Runs a sweep over the cartesian product of ``axes`` (``{path: values}`` or a sequence
+/// of ``(path, values)`` pairs, each path once, values a number or a 1-D array; the last
+/// axis varies fastest) and returns ``{column: numpy.ndarray}`` with the columns of the
+/// CLI's sweep CSV: the axis paths, ``status`` (``ok``, ``infeasible``, ``invalid``,
 /// ``diverged``), ``error``, ``transport_time``, ``obstacle_time``,
 /// ``active_constraint``, ``feasibility_checks``, ``usage_<constraint>`` and, with
 /// ``simulate=True``, the metric columns. Numeric columns are float64 with NaN where the
@@ -29,10 +42,17 @@ enum Column {
 /// limits, no obstacle); ``status``, ``error`` and ``active_constraint`` are object
 /// arrays of str (empty where the CSV field is empty).
 ///
-/// ``jobs`` threads (default: one per core) run the points; the GIL is released for the
-/// whole sweep. Unknown axis paths raise ``ValueError`` before any point runs.
+/// With ``out=PATH`` the rows are streamed to that CSV file instead (the CLI's header,
+/// rows and number format, written row by row by the core's CSV writer; memory stays at
+/// one chunk) with its fingerprint file ``PATH.sweep.json`` as ``dpcrane sweep`` writes
+/// it, and the number of rows is returned.
+///
+/// ``jobs`` threads (1 to 1024, default one per core, never more than the points) run
+/// the points; the GIL is released for the whole sweep, and Ctrl-C stops it with
+/// KeyboardInterrupt within a point's time. Unknown axis paths raise ``ValueError``
+/// before any point runs.
 #[pyfunction]
-#[pyo3(signature = (scenario, axes, simulate=false, controller="pd", dt=1e-3, settle=5.0, jobs=None))]
+#[pyo3(signature = (scenario, axes, simulate=false, controller="pd", dt=1e-3, settle=5.0, jobs=None, out=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep<'py>(
     py: Python<'py>,
@@ -42,14 +62,16 @@ pub fn sweep<'py>(
     controller: &str,
     dt: f64,
     settle: f64,
-    jobs: Option<usize>,
-) -> PyResult<Bound<'py, PyDict>> {
+    jobs: Option<&Bound<'py, PyAny>>,
+    out: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyAny>> {
     let base = match scenario {
         Some(s) => s.get().inner.clone(),
         None => Scenario::paper(),
     };
     let axes = to_axes(py, axes)?;
     core_sweep::validate_axes(&base, &axes).or_raise(py)?;
+    let total = core_sweep::checked_point_count(&axes).or_raise(py)?;
     let sim = if simulate {
         Some(SimOptions {
             controller: Controller::parse(controller).or_raise(py)?,
@@ -61,22 +83,83 @@ pub fn sweep<'py>(
     } else {
         None
     };
-    if jobs == Some(0) {
-        return Err(to_py_err(
-            py,
-            invalid("jobs", "0".into(), "must be >= 1 (or None: one per core)"),
-        ));
-    }
+    let jobs = to_jobs(py, jobs)?;
+    let threads = jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .min(total.max(1));
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.unwrap_or(0))
+        .num_threads(threads)
         .build()
-        .map_err(|e| PyRuntimeError::new_err(format!("cannot start {jobs:?} threads: {e}")))?;
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start {threads} threads: {e}")))?;
     let header = core_sweep::header(&axes, simulate);
     let opts = SweepOptions {
         simulate: sim,
         ..Default::default()
     };
-    let columns: Vec<Column> = py.detach(|| {
+    match out {
+        Some(path) => {
+            let fingerprint = core_sweep::fingerprint(&base, &axes, opts.simulate.as_ref());
+            let n = stream_to_csv(py, &pool, &base, &axes, &opts, &header, &path, &fingerprint)?;
+            Ok(n.into_pyobject(py)?.into_any())
+        }
+        None => Ok(collect_columns(py, &pool, &base, &axes, &opts, &header)?.into_any()),
+    }
+}
+
+/// Runs `work` (the sweep, handed the stop flag) on a scoped thread while this thread
+/// waits without the GIL, taking it back every [`SIGNAL_POLL`] to check for signals: on
+/// KeyboardInterrupt (or any exception of a signal handler) the sweep is stopped and the
+/// exception raised.
+fn run_interruptible<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce(&AtomicBool) -> T + Send,
+) -> PyResult<T> {
+    let stop = AtomicBool::new(false);
+    std::thread::scope(|s| {
+        let (tx, rx) = mpsc::channel();
+        // Only this thread receives; the mutex makes the receiver shareable with detach.
+        let rx = std::sync::Mutex::new(rx);
+        let stop = &stop;
+        let handle = s.spawn(move || {
+            let r = work(stop);
+            let _ = tx.send(());
+            r
+        });
+        loop {
+            let done = py.detach(|| {
+                let rx = rx.lock().unwrap_or_else(|e| e.into_inner());
+                !matches!(
+                    rx.recv_timeout(SIGNAL_POLL),
+                    Err(mpsc::RecvTimeoutError::Timeout)
+                )
+            });
+            if done {
+                break;
+            }
+            if let Err(e) = py.check_signals() {
+                stop.store(true, Ordering::Relaxed);
+                py.detach(|| {
+                    let _ = handle.join();
+                });
+                return Err(e);
+            }
+        }
+        handle
+            .join()
+            .map_err(|_| PyRuntimeError::new_err("dpcrane.sweep: a worker thread panicked"))
+    })
+}
+
+fn collect_columns<'py>(
+    py: Python<'py>,
+    pool: &rayon::ThreadPool,
+    base: &Scenario,
+    axes: &[Axis],
+    opts: &SweepOptions,
+    header: &[String],
+) -> PyResult<Bound<'py, PyDict>> {
+    let simulate = opts.simulate.is_some();
+    let columns: Vec<Column> = run_interruptible(py, |stop| {
         let mut cols: Vec<Column> = header
             .iter()
             .map(|h| {
@@ -88,7 +171,7 @@ pub fn sweep<'py>(
             })
             .collect();
         let run = pool.install(|| {
-            core_sweep::sweep(&base, &axes, &opts, 0, |row| {
+            core_sweep::sweep_until(base, axes, opts, 0, stop, |row| {
                 // The CLI's fields, so that columns and values match its CSV exactly
                 // (`{}` of an f64 round-trips).
                 for (c, f) in cols.iter_mut().zip(row.fields(simulate)) {
@@ -108,7 +191,7 @@ pub fn sweep<'py>(
             Ok(_) => cols,
             Err(never) => match never {},
         }
-    });
+    })?;
     let numpy = PyModule::import(py, "numpy")?;
     let object = numpy.getattr("object_")?;
     let out = PyDict::new(py);
@@ -126,37 +209,134 @@ pub fn sweep<'py>(
     Ok(out)
 }
 
-/// `{path: values}` (a dict, or a sequence of `(path, values)` pairs) as core axes.
+/// Streams the rows to `path` (header first, then one `write_all` per row, as the CLI)
+/// and writes the fingerprint file beside a regular file. Returns the number of rows.
+#[allow(clippy::too_many_arguments)]
+fn stream_to_csv(
+    py: Python<'_>,
+    pool: &rayon::ThreadPool,
+    base: &Scenario,
+    axes: &[Axis],
+    opts: &SweepOptions,
+    header: &[String],
+    path: &PathBuf,
+    fingerprint: &str,
+) -> PyResult<usize> {
+    let simulate = opts.simulate.is_some();
+    let io_err = |e: std::io::Error| {
+        PyOSError::new_err(format!(
+            "cannot write {}: {e}",
+            echo(&path.to_string_lossy())
+        ))
+    };
+    let mut file = File::create(path).map_err(io_err)?;
+    file.write_all(core_sweep::csv_line(header).as_bytes())
+        .map_err(io_err)?;
+    if std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
+        let mut side = path.as_os_str().to_owned();
+        side.push(".sweep.json");
+        std::fs::write(PathBuf::from(side), fingerprint).map_err(io_err)?;
+    }
+    let result = run_interruptible(py, |stop| {
+        pool.install(|| {
+            core_sweep::sweep_until(base, axes, opts, 0, stop, |row: Row| {
+                file.write_all(core_sweep::csv_line(row.fields(simulate)).as_bytes())
+            })
+        })
+    })?;
+    result.map_err(io_err)
+}
+
+/// `jobs`: None, or an int from 1 to [`MAX_JOBS`] (ValueError naming it otherwise,
+/// TypeError for a non-int).
+fn to_jobs(py: Python<'_>, jobs: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    let Some(j) = jobs.filter(|j| !j.is_none()) else {
+        return Ok(None);
+    };
+    if !j.is_instance_of::<PyInt>() || j.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(PyTypeError::new_err(format!(
+            "jobs must be an int or None, not {}",
+            j.get_type().name()?
+        )));
+    }
+    let text = j.str()?.to_string();
+    match j.extract::<i64>() {
+        Ok(n) if (1..=MAX_JOBS as i64).contains(&n) => Ok(Some(n as usize)),
+        _ => Err(to_py_err(
+            py,
+            invalid(
+                "jobs",
+                echo(&text),
+                &format!("must be from 1 to {MAX_JOBS} (or None: one per core)"),
+            ),
+        )),
+    }
+}
+
+/// `{path: values}` (a dict, or a sequence of `(path, values)` pairs) as core axes. A
+/// path given twice and values that are not 0-D or 1-D are ValueErrors.
 fn to_axes(py: Python<'_>, axes: &Bound<'_, PyAny>) -> PyResult<Vec<Axis>> {
     let items: Vec<(Bound<'_, PyAny>, Bound<'_, PyAny>)> = if let Ok(d) = axes.cast::<PyDict>() {
         d.iter().collect()
-    } else {
+    } else if axes.is_instance_of::<pyo3::types::PyString>() || !axes.hasattr("__iter__")? {
         return Err(PyTypeError::new_err(format!(
-            "axes must be a dict {{path: values}}, not {}",
+            "axes must be a dict {{path: values}} or a sequence of (path, values) pairs, not {}",
             axes.get_type().name()?
         )));
+    } else {
+        let mut v = Vec::new();
+        for item in axes.try_iter()? {
+            let item = item?;
+            let pair: (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract().map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "axes pairs must be (path, values), not {}",
+                    echo(&item.repr().map(|r| r.to_string()).unwrap_or_default())
+                ))
+            })?;
+            v.push(pair);
+        }
+        v
     };
-    let mut out = Vec::with_capacity(items.len());
+    let mut out: Vec<Axis> = Vec::with_capacity(items.len());
     for (k, v) in items {
         let path: String = k.extract().map_err(|_| {
             PyTypeError::new_err(format!(
                 "axis names must be str, not {}",
-                k.repr().map(|r| r.to_string()).unwrap_or_default()
+                echo(&k.repr().map(|r| r.to_string()).unwrap_or_default())
             ))
         })?;
-        let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = v.extract().map_err(|e| {
+        if out.iter().any(|a| a.path == path) {
+            return Err(to_py_err(
+                py,
+                invalid(&echo(&path), "(repeated)".into(), "an axis may be given only once"),
+            ));
+        }
+        let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = v.extract().map_err(|e: PyErr| {
             PyTypeError::new_err(format!(
-                "axis `{path}`: values must be numbers or an array of numbers ({e})"
+                "axis `{}`: values must be numbers or an array of numbers ({})",
+                echo(&path),
+                echo(&e.to_string())
             ))
         })?;
+        let ndim = arr.ndim();
+        if ndim > 1 {
+            return Err(to_py_err(
+                py,
+                invalid(
+                    &echo(&path),
+                    format!("an array of shape {:?}", arr.shape()),
+                    "axis values must be a number or a 1-D array",
+                ),
+            ));
+        }
         let values: Vec<f64> = arr.as_array().iter().copied().collect();
         if values.is_empty() {
             return Err(to_py_err(
                 py,
-                invalid(&path, "[]".into(), "a sweep axis needs at least one value"),
+                invalid(&echo(&path), "[]".into(), "a sweep axis needs at least one value"),
             ));
         }
-        out.push(Axis { path, values });
+        out.push(Axis::list(path, values));
     }
     Ok(out)
 }

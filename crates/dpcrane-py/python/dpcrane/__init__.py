@@ -23,6 +23,7 @@ Plots of the paper's Figures 2-5: :mod:`dpcrane.plot` (needs matplotlib, extra `
 
 from __future__ import annotations
 
+import os
 from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -81,12 +82,14 @@ def sweep(
     *,
     dt: float = 1e-3,
     settle: float = 5.0,
-) -> Union[Dict[str, np.ndarray], Any]:
+    out: Union[str, "os.PathLike[str]", None] = None,
+) -> Union[Dict[str, np.ndarray], int, Any]:
     """Plan (and optionally simulate) every point of a parameter grid, in parallel.
 
     ``axes`` maps dotted scenario paths to values (a number or a 1-D array-like), e.g.
     ``{"crane.payload_mass": np.linspace(0.5, 5, 10), "limits.payload_swing_deg": [1, 2]}``
-    (a sequence of ``(path, values)`` pairs works too); the axis order is the key order;
+    (a sequence of ``(path, values)`` pairs works too; a path given twice and values of
+    more than one dimension raise ``ValueError``); the axis order is the key order;
     the points are the cartesian product in row-major order (the last axis varies
     fastest), as in the CLI's ``dpcrane sweep``. ``scenario=None`` sweeps around the
     paper's scenario.
@@ -105,21 +108,30 @@ def sweep(
     ``min_obstacle_clearance`` without obstacle. ``status``, ``error`` and
     ``active_constraint`` (:data:`TEXT_COLUMNS`) are object arrays of str.
 
-    ``jobs`` threads run the points (default: one per core); the GIL is released for the
-    whole sweep. ``as_frame=True`` returns a ``pandas.DataFrame`` with the same columns
-    (requires pandas). An unknown axis path raises ``ValueError`` before any point runs;
+    ``jobs`` threads run the points (1 to 1024, default: one per core, never more than the
+    points); the GIL is released for the whole sweep, and Ctrl-C stops it with
+    ``KeyboardInterrupt``. ``as_frame=True`` returns a ``pandas.DataFrame`` with the same
+    columns (requires pandas).
+
+    ``out=PATH`` streams the rows to that CSV file instead of returning them (the CLI's
+    ``dpcrane sweep --out`` file: same header, rows and number format, and its fingerprint
+    file ``PATH.sweep.json``, so ``dpcrane sweep --resume`` can continue it) and returns
+    the number of rows; memory stays at one chunk of rows whatever the sweep size. An unknown axis path raises ``ValueError`` before any point runs;
     invalid or infeasible points do not raise, they are rows with that status.
     """
+    if out is not None and as_frame:
+        raise ValueError("sweep: out= streams the rows to a file; as_frame=True cannot be used with it")
     cols = _dpcrane.sweep(
         scenario,
-        dict(axes),
+        axes,
         simulate=simulate,
         controller=controller,
         dt=dt,
         settle=settle,
         jobs=jobs,
+        out=None if out is None else os.fspath(out),
     )
-    if not as_frame:
+    if out is not None or not as_frame:
         return cols
     try:
         import pandas as pd  # type: ignore[import-untyped,unused-ignore]

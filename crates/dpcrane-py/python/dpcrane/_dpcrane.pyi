@@ -202,11 +202,13 @@ def simulate(
 
 def sweep(
     scenario: Optional[Scenario],
-    axes: Mapping[str, _ArrayLike],
+    axes: Union[Mapping[str, _ArrayLike], Sequence[Tuple[str, _ArrayLike]]],
     simulate: bool = False,
     controller: _ControllerName = "pd",
     dt: float = 1e-3,
     settle: float = 5.0,
     jobs: Optional[int] = None,
-) -> Dict[str, npt.NDArray[Any]]:
-    """Runs a sweep; returns the CLI's sweep columns as arrays."""
+    out: Optional[str] = None,
+) -> Union[Dict[str, npt.NDArray[Any]], int]:
+    """Runs a sweep; returns the CLI's sweep columns as arrays, or with ``out`` streams
+    them to that CSV file and returns the number of rows."""
