@@ -6,8 +6,8 @@ use std::io::Read;
 use std::path::Path;
 
 use dpcrane_core::plan::SAMPLE_COLUMNS;
-use dpcrane_core::simulate::{Metrics, METRIC_COLUMNS, SERIES_COLUMNS};
 use dpcrane_core::scenario::{echo, MAX_SCENARIO_BYTES};
+use dpcrane_core::simulate::{Metrics, METRIC_COLUMNS, SERIES_COLUMNS};
 use dpcrane_core::{Controller, Plan, Scenario, SimOptions};
 
 use crate::error::{CliError, CliResult};
@@ -58,11 +58,9 @@ impl ScenarioArgs {
             }
         };
         for kv in &self.set {
-            let (key, value) = kv
-                .split_once('=')
-                .ok_or_else(|| {
-                    CliError::Usage(format!("--set `{}`: expected KEY=VALUE", echo(kv)))
-                })?;
+            let (key, value) = kv.split_once('=').ok_or_else(|| {
+                CliError::Usage(format!("--set `{}`: expected KEY=VALUE", echo(kv)))
+            })?;
             s.set(key.trim(), value)?;
         }
         if let Some(m) = self.method {

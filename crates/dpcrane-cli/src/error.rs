@@ -39,7 +39,11 @@ impl CliError {
 
     /// An error writing an output file (exit 1), naming the path.
     pub fn write(path: &Path, e: io::Error) -> Self {
-        CliError::Io(format!("cannot write {}: {}", crate::output::shown(path), e))
+        CliError::Io(format!(
+            "cannot write {}: {}",
+            crate::output::shown(path),
+            e
+        ))
     }
 
     /// An error writing to stdout: a closed pipe is a quiet exit.

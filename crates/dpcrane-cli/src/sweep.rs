@@ -89,7 +89,11 @@ fn record_ends(path: &Path) -> CliResult<(Option<u64>, u64, Vec<u8>)> {
 }
 
 fn list(names: &[&String]) -> String {
-    let mut s: Vec<String> = names.iter().take(5).map(|n| format!("`{}`", echo(n))).collect();
+    let mut s: Vec<String> = names
+        .iter()
+        .take(5)
+        .map(|n| format!("`{}`", echo(n)))
+        .collect();
     if names.len() > 5 {
         s.push(format!("and {} more", names.len() - 5));
     }
@@ -236,9 +240,7 @@ fn check_fingerprint(csv: &Path, want: &str) -> CliResult<()> {
     }
     match sweep::fingerprint_difference(&text, want) {
         None => Ok(()),
-        Some(d) => Err(usage(format!(
-            "the file comes from another sweep: {d}"
-        ))),
+        Some(d) => Err(usage(format!("the file comes from another sweep: {d}"))),
     }
 }
 
@@ -404,8 +406,7 @@ pub fn run(cmd: &SweepCmd) -> CliResult<()> {
         .clamp(1, MAX_CHUNK);
     let opts = SweepOptions { simulate, chunk };
 
-    let (mut file, start) =
-        open_output(&cmd.out, &header, &axes, total, cmd.resume, &fingerprint)?;
+    let (mut file, start) = open_output(&cmd.out, &header, &axes, total, cmd.resume, &fingerprint)?;
     let bar = progress(total, start);
     let mut counts = Counts::default();
     let kill_after = kill_after_rows();

@@ -3,10 +3,10 @@
 use std::collections::BTreeSet;
 use std::fs;
 use std::io::Read;
+use std::os::unix::process::ExitStatusExt;
 use std::path::Path;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
-use std::os::unix::process::ExitStatusExt;
 
 use assert_cmd::Command;
 use dpcrane_core::plan::SAMPLE_COLUMNS;
@@ -802,9 +802,16 @@ fn wait_for(what: &str, mut cond: impl FnMut() -> bool) {
 /// Runs with a hang guard: a command that must end at once but loops fails the test
 /// after minutes instead of blocking the suite.
 fn run_bounded(args: &[&str]) -> Out {
-    let o = dpcrane().args(args).timeout(HANG).output().expect("dpcrane runs");
+    let o = dpcrane()
+        .args(args)
+        .timeout(HANG)
+        .output()
+        .expect("dpcrane runs");
     Out {
-        code: o.status.code().expect("exited normally, not by the hang guard"),
+        code: o
+            .status
+            .code()
+            .expect("exited normally, not by the hang guard"),
         stdout: String::from_utf8(o.stdout).expect("utf-8 stdout"),
         stderr: String::from_utf8(o.stderr).expect("utf-8 stderr"),
     }
@@ -818,11 +825,23 @@ fn sweep_absurd_counts_and_non_finite_ranges_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("x.csv");
     for (vary, word) in [
-        ("crane.payload_mass=1:2:18446744073709551615", "COUNT 18446744073709551615"),
-        ("crane.payload_mass=1:2:1000000000001", "1000000000000 points"),
-        ("crane.payload_mass=1:2:1e12", "COUNT `1e12` is not a positive integer"),
+        (
+            "crane.payload_mass=1:2:18446744073709551615",
+            "COUNT 18446744073709551615",
+        ),
+        (
+            "crane.payload_mass=1:2:1000000000001",
+            "1000000000000 points",
+        ),
+        (
+            "crane.payload_mass=1:2:1e12",
+            "COUNT `1e12` is not a positive integer",
+        ),
         ("crane.payload_mass=1e308:-1e308:3", "not all finite"),
-        ("crane.payload_mass=1e300:-1e300:1000000000000", "not all finite"),
+        (
+            "crane.payload_mass=1e300:-1e300:1000000000000",
+            "not all finite",
+        ),
     ] {
         let e = fails(&["sweep", "--vary", vary, "--out", p(&f)], 2);
         assert!(e.contains(word) && e.contains("vary"), "{vary}: {e}");
@@ -853,7 +872,16 @@ fn sweep_absurd_counts_and_non_finite_ranges_are_refused() {
     let (h, rows) = csv_rows(&f);
     assert_eq!(h[0], "crane.payload_mass");
     let got: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
-    assert_eq!(got, ["1", "1.000000000001", "1.000000000002", "1.000000000003", "1.000000000004"]);
+    assert_eq!(
+        got,
+        [
+            "1",
+            "1.000000000001",
+            "1.000000000002",
+            "1.000000000003",
+            "1.000000000004"
+        ]
+    );
 }
 
 /// 16.5: --chunk and --jobs have upper bounds (stated in the message), a negative value
@@ -863,7 +891,13 @@ fn sweep_absurd_counts_and_non_finite_ranges_are_refused() {
 fn sweep_chunk_and_jobs_are_bounded_and_resume_never_duplicates() {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("s.csv");
-    let base = ["sweep", "--vary", "crane.payload_mass=-1:-2:100", "--out", p(&f)];
+    let base = [
+        "sweep",
+        "--vary",
+        "crane.payload_mass=-1:-2:100",
+        "--out",
+        p(&f),
+    ];
     for (flag, value, rule) in [
         ("--chunk", "18446744073709551615", "from 1 to 1048576"),
         ("--chunk", "0", "from 1 to 1048576"),
@@ -911,23 +945,38 @@ fn sweep_resume_refuses_another_base_scenario_naming_the_difference() {
     fs::write(&f, &full[..cut]).unwrap();
     let before = fs::read(&f).unwrap();
     for (extra, word) in [
-        (vec!["--set", "crane.gravity=3"], "scenario.crane.gravity is 9.8 in the file but 3"),
-        (vec!["--scenario", p(&scen)], "scenario.crane.gravity is 9.8 in the file but 9.81"),
+        (
+            vec!["--set", "crane.gravity=3"],
+            "scenario.crane.gravity is 9.8 in the file but 3",
+        ),
+        (
+            vec!["--scenario", p(&scen)],
+            "scenario.crane.gravity is 9.8 in the file but 9.81",
+        ),
         (vec!["--method", "optimal"], "scenario.planner.method"),
         (vec!["--controller", "flatness_pd"], "simulate.controller"),
-        (vec!["--set", "search.grid_points=2001"], "scenario.search.grid_points"),
+        (
+            vec!["--set", "search.grid_points=2001"],
+            "scenario.search.grid_points",
+        ),
     ] {
         let mut a = axes.to_vec();
         a.extend(["--simulate", "--dt", "0.01", "--settle", "1", "--resume"]);
         a.extend(extra.iter().copied());
         let e = fails(&a, 2);
-        assert!(e.contains("another sweep") && e.contains(word), "{extra:?}: {e}");
+        assert!(
+            e.contains("another sweep") && e.contains(word),
+            "{extra:?}: {e}"
+        );
         assert_eq!(fs::read(&f).unwrap(), before, "{extra:?} changed the file");
     }
     let mut a = axes.to_vec();
     a.extend(["--simulate", "--dt", "0.02", "--settle", "1", "--resume"]);
     let e = fails(&a, 2);
-    assert!(e.contains("simulate.dt is 0.01 in the file but 0.02"), "{e}");
+    assert!(
+        e.contains("simulate.dt is 0.01 in the file but 0.02"),
+        "{e}"
+    );
     // The same sweep resumes to the whole file.
     let mut a = axes.to_vec();
     a.extend(["--simulate", "--dt", "0.01", "--settle", "1", "--resume"]);
@@ -936,7 +985,10 @@ fn sweep_resume_refuses_another_base_scenario_naming_the_difference() {
     // Without its fingerprint file the rows cannot be checked.
     fs::remove_file(fingerprint_of(&f)).unwrap();
     let e = fails(&a, 2);
-    assert!(e.contains("fingerprint file") && e.contains("missing"), "{e}");
+    assert!(
+        e.contains("fingerprint file") && e.contains("missing"),
+        "{e}"
+    );
 }
 
 /// 16.4: a device node stays a device (written in place), a symlink stays a link and its
@@ -974,7 +1026,13 @@ fn outputs_to_devices_fifos_symlinks_and_stdout() {
     if let Some(null) = mknod("null", "3") {
         ok(&["plan", "--trajectory", p(&null)]);
         ok(&["simulate", "--output", p(&null)]);
-        ok(&["sweep", "--vary", "crane.payload_mass=1,2", "--out", p(&null)]);
+        ok(&[
+            "sweep",
+            "--vary",
+            "crane.payload_mass=1,2",
+            "--out",
+            p(&null),
+        ]);
         assert!(fs::metadata(&null).unwrap().file_type().is_char_device());
     }
     if let Some(full) = mknod("full", "7") {
@@ -990,7 +1048,10 @@ fn outputs_to_devices_fifos_symlinks_and_stdout() {
     let link = dir.path().join("link.csv");
     std::os::unix::fs::symlink("target.csv", &link).unwrap();
     ok(&["plan", "--trajectory", p(&link)]);
-    assert!(fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert!(fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
     assert!(fs::read_to_string(&target).unwrap().starts_with("t,"));
     // A link to a process's open file (as /dev/stdout is) is written directly.
     let out = ok(&["plan", "--trajectory", "/dev/stdout", "--format", "json"]);
@@ -1067,15 +1128,27 @@ fn input_and_output_sizes_are_capped() {
         "{e}"
     );
     let e = fails(&["simulate", "--output", p(&t), "--dt", "1e-6"], 2);
-    assert!(e.contains("--dt = 1e-6") && e.contains("2000000 rows"), "{e}");
+    assert!(
+        e.contains("--dt = 1e-6") && e.contains("2000000 rows"),
+        "{e}"
+    );
     assert!(!t.exists());
     no_temp_files(dir.path());
 
     let o = run_bounded(&[
-        "sweep", "--vary", "crane.payload_mass=1,2", "--out", "/dev/full", "--resume",
+        "sweep",
+        "--vary",
+        "crane.payload_mass=1,2",
+        "--out",
+        "/dev/full",
+        "--resume",
     ]);
     assert_eq!(o.code, 2, "{}", o.stderr);
-    assert!(o.stderr.contains("--resume needs a regular file"), "{}", o.stderr);
+    assert!(
+        o.stderr.contains("--resume needs a regular file"),
+        "{}",
+        o.stderr
+    );
 }
 
 /// 16.18: user text in messages is escaped (ESC, newlines) and cut: one short line.
@@ -1094,7 +1167,16 @@ fn messages_escape_and_cut_user_text() {
     }
     let e = fails(&["plan", "--set", "crane.pay\u{1b}load\nx=5"], 2);
     assert!(e.contains("crane.pay\\u{1b}load\\nx"), "{e}");
-    let e = fails(&["sweep", "--vary", &format!("crane.payload_mass=1,{long}"), "--out", "x.csv"], 2);
+    let e = fails(
+        &[
+            "sweep",
+            "--vary",
+            &format!("crane.payload_mass=1,{long}"),
+            "--out",
+            "x.csv",
+        ],
+        2,
+    );
     assert!(e.len() < 1000, "{} bytes", e.len());
     let f = dir.path().join("s.toml");
     fs::write(
@@ -1103,7 +1185,11 @@ fn messages_escape_and_cut_user_text() {
     )
     .unwrap();
     let e = fails(&["plan", "--scenario", p(&f)], 2);
-    assert!(!e.contains('\u{1b}') && e.len() < 1200, "{} bytes: {e:.200}", e.len());
+    assert!(
+        !e.contains('\u{1b}') && e.len() < 1200,
+        "{} bytes: {e:.200}",
+        e.len()
+    );
     let e = clap_error(&["plan", "--format", "x\u{1b}[31m"]);
     assert!(!e.contains('\u{1b}'), "{e:?}");
 }
@@ -1115,23 +1201,62 @@ fn argument_errors_are_one_line_and_help_checks_its_write() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.csv");
     let sweep = |extra: &[&str]| {
-        let mut a = vec!["sweep", "--vary", "crane.payload_mass=1,2", "--out", p(&out)];
+        let mut a = vec![
+            "sweep",
+            "--vary",
+            "crane.payload_mass=1,2",
+            "--out",
+            p(&out),
+        ];
         a.extend(extra);
         a.iter().map(|s| s.to_string()).collect::<Vec<_>>()
     };
     let cases: Vec<(Vec<String>, &str)> = vec![
-        (vec!["simulate".into(), "--dt".into(), "0".into()], "0 must be > 0"),
-        (vec!["simulate".into(), "--dt".into(), "-1".into()], "-1 must be > 0"),
-        (vec!["simulate".into(), "--settle".into(), "-1".into()], "-1 must be >= 0"),
-        (vec!["plan".into(), "--sample-dt".into(), "-0.5".into()], "-0.5 must be > 0"),
-        (vec!["simulate".into(), "--controller".into(), "lqr".into()], "possible values"),
-        (vec!["simulate".into(), "--record-every".into(), "0".into()], "from 1 to"),
+        (
+            vec!["simulate".into(), "--dt".into(), "0".into()],
+            "0 must be > 0",
+        ),
+        (
+            vec!["simulate".into(), "--dt".into(), "-1".into()],
+            "-1 must be > 0",
+        ),
+        (
+            vec!["simulate".into(), "--settle".into(), "-1".into()],
+            "-1 must be >= 0",
+        ),
+        (
+            vec!["plan".into(), "--sample-dt".into(), "-0.5".into()],
+            "-0.5 must be > 0",
+        ),
+        (
+            vec!["simulate".into(), "--controller".into(), "lqr".into()],
+            "possible values",
+        ),
+        (
+            vec!["simulate".into(), "--record-every".into(), "0".into()],
+            "from 1 to",
+        ),
         (sweep(&["--jobs", "0"]), "from 1 to 1024"),
         (sweep(&["--chunk", "0"]), "from 1 to 1048576"),
         (sweep(&["--dt", "0.1"]), "--simulate"),
-        (vec!["sweep".into(), "--vary".into(), "a=1".into(), "--out".into(), "".into()], "--out"),
-        (vec!["plna".into()], "tip: a similar subcommand exists: 'plan'"),
-        (vec!["plan".into(), "--sett".into(), "x=1".into()], "tip: a similar argument exists: '--set'"),
+        (
+            vec![
+                "sweep".into(),
+                "--vary".into(),
+                "a=1".into(),
+                "--out".into(),
+                "".into(),
+            ],
+            "--out",
+        ),
+        (
+            vec!["plna".into()],
+            "tip: a similar subcommand exists: 'plan'",
+        ),
+        (
+            vec!["plan".into(), "--sett".into(), "x=1".into()],
+            "tip: a similar argument exists: '--set'",
+        ),
         (vec![], "a command is required"),
     ];
     for (args, word) in cases {
@@ -1140,7 +1265,10 @@ fn argument_errors_are_one_line_and_help_checks_its_write() {
         assert!(e.contains(word), "{a:?}: {e}");
     }
     assert!(ok(&["--help"]).contains("Usage: dpcrane"));
-    let full = fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let full = fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
     let status = std::process::Command::new(env!("CARGO_BIN_EXE_dpcrane"))
         .arg("--help")
         .stdout(full)
@@ -1181,7 +1309,14 @@ fn scenario_file_type_errors_name_the_field_path() {
     }
     let json = ok(&["scenario", "--format", "json"]);
     let f = dir.path().join("a.json");
-    fs::write(&f, json.replacen("\"payload_mass\": 1.0", "\"payload_mass\": [1]", 1)).unwrap();
+    fs::write(
+        &f,
+        json.replacen("\"payload_mass\": 1.0", "\"payload_mass\": [1]", 1),
+    )
+    .unwrap();
     let e = fails(&["plan", "--scenario", p(&f)], 2);
-    assert!(e.contains("`crane.payload_mass`: invalid type: sequence"), "{e}");
+    assert!(
+        e.contains("`crane.payload_mass`: invalid type: sequence"),
+        "{e}"
+    );
 }

@@ -101,7 +101,9 @@ fn check_size(format: &'static str, len: usize) -> Result<()> {
     if len > MAX_SCENARIO_BYTES {
         return Err(parse_error(
             format,
-            format!("the text has {len} bytes, more than the {MAX_SCENARIO_BYTES} a scenario may have"),
+            format!(
+                "the text has {len} bytes, more than the {MAX_SCENARIO_BYTES} a scenario may have"
+            ),
         ));
     }
     Ok(())
@@ -572,7 +574,10 @@ impl Scenario {
             } else {
                 format!("`{path}`: ")
             };
-            parse_error("toml", format!("{field}{}{}", inner.message().trim(), at(inner)))
+            parse_error(
+                "toml",
+                format!("{field}{}{}", inner.message().trim(), at(inner)),
+            )
         })
     }
 
@@ -590,8 +595,7 @@ impl Scenario {
             };
             parse_error("json", format!("{field}{}", e.inner()))
         })?;
-        de.end()
-            .map_err(|e| parse_error("json", e.to_string()))?;
+        de.end().map_err(|e| parse_error("json", e.to_string()))?;
         Ok(parsed)
     }
 
@@ -698,14 +702,13 @@ impl Scenario {
             };
             *node = new;
         }
-        let mut parsed: Scenario = serde_json::from_value(root)
-            .map_err(|e| {
-                err(format!(
-                    "value `{}` is not accepted: {}",
-                    echo(value.trim()),
-                    echo(&e.to_string())
-                ))
-            })?;
+        let mut parsed: Scenario = serde_json::from_value(root).map_err(|e| {
+            err(format!(
+                "value `{}` is not accepted: {}",
+                echo(value.trim()),
+                echo(&e.to_string())
+            ))
+        })?;
         for (p, x) in parsed.f64_slots() {
             if let Some(&(_, v)) = held.iter().find(|(q, _)| *q == p) {
                 *x = v;

@@ -70,7 +70,9 @@ impl Values {
     pub fn get(&self, i: usize) -> f64 {
         match self {
             Values::List(v) => v[i],
-            Values::Range { start, count: 1, .. } => *start,
+            Values::Range {
+                start, count: 1, ..
+            } => *start,
             Values::Range { start, stop, count } => {
                 start + (stop - start) * i as f64 / (count - 1) as f64
             }
@@ -534,9 +536,10 @@ pub fn fingerprint(base: &Scenario, axes: &[Axis], simulate: Option<&SimOptions>
             }
         })
         .collect();
-    let simulate = simulate.map_or(Value::Null, |o| {
-        json!({ "controller": o.controller.name(), "dt": o.dt, "settle": o.settle })
-    });
+    let simulate = simulate.map_or(
+        Value::Null,
+        |o| json!({ "controller": o.controller.name(), "dt": o.dt, "settle": o.settle }),
+    );
     let scenario: Value = serde_json::from_str(&base.to_json_string()).unwrap_or(Value::Null);
     let v = json!({
         "dpcrane_sweep": 1,
@@ -564,7 +567,12 @@ pub fn fingerprint_difference(found: &str, want: &str) -> Option<String> {
                     } else {
                         format!("{path}.{k}")
                     };
-                    walk(&p, x.get(k).unwrap_or(&Value::Null), y.get(k).unwrap_or(&Value::Null), out);
+                    walk(
+                        &p,
+                        x.get(k).unwrap_or(&Value::Null),
+                        y.get(k).unwrap_or(&Value::Null),
+                        out,
+                    );
                 }
             }
             (Value::Array(x), Value::Array(y)) if x.len() == y.len() => {
@@ -582,7 +590,12 @@ pub fn fingerprint_difference(found: &str, want: &str) -> Option<String> {
     }
     let found: Value = match serde_json::from_str(found) {
         Ok(v) => v,
-        Err(e) => return Some(format!("the fingerprint does not parse ({})", echo(&e.to_string()))),
+        Err(e) => {
+            return Some(format!(
+                "the fingerprint does not parse ({})",
+                echo(&e.to_string())
+            ))
+        }
     };
     let want: Value = serde_json::from_str(want).unwrap_or(Value::Null);
     let mut diffs = Vec::new();
@@ -742,12 +755,26 @@ mod tests {
     fn chunk_and_start_arithmetic_is_checked() {
         let base = Scenario::paper();
         let axes = vec![Axis::parse("crane.payload_mass=-1:-2:10").unwrap()];
-        for (start, chunk) in [(3, usize::MAX), (9, usize::MAX - 1), (usize::MAX, 1), (0, 0)] {
+        for (start, chunk) in [
+            (3, usize::MAX),
+            (9, usize::MAX - 1),
+            (usize::MAX, 1),
+            (0, 0),
+        ] {
             let mut idx = Vec::new();
-            let n = sweep(&base, &axes, &SweepOptions { chunk, ..Default::default() }, start, |r| {
-                idx.push(r.index);
-                Ok::<(), ()>(())
-            })
+            let n = sweep(
+                &base,
+                &axes,
+                &SweepOptions {
+                    chunk,
+                    ..Default::default()
+                },
+                start,
+                |r| {
+                    idx.push(r.index);
+                    Ok::<(), ()>(())
+                },
+            )
             .unwrap();
             let want: Vec<usize> = (start.min(10)..10).collect();
             assert_eq!(idx, want, "start {start} chunk {chunk}");
@@ -762,7 +789,10 @@ mod tests {
         let base = Scenario::paper();
         let axes = vec![Axis::parse("crane.payload_mass=-1:-2:100").unwrap()];
         let stop = AtomicBool::new(false);
-        let opts = SweepOptions { chunk: 10, ..Default::default() };
+        let opts = SweepOptions {
+            chunk: 10,
+            ..Default::default()
+        };
         let mut seen = 0;
         let n = sweep_until(&base, &axes, &opts, 0, &stop, |_| {
             seen += 1;
@@ -785,7 +815,10 @@ mod tests {
         let mut g = base.clone();
         g.crane.gravity = 3.0;
         let d = fingerprint_difference(&a, &fingerprint(&g, &axes, None)).unwrap();
-        assert!(d.contains("scenario.crane.gravity is 9.8 in the file but 3"), "{d}");
+        assert!(
+            d.contains("scenario.crane.gravity is 9.8 in the file but 3"),
+            "{d}"
+        );
         let o = SimOptions::default();
         let d = fingerprint_difference(&a, &fingerprint(&base, &axes, Some(&o))).unwrap();
         assert!(d.starts_with("simulate is null in the file"), "{d}");

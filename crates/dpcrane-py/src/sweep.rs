@@ -308,7 +308,11 @@ fn to_axes(py: Python<'_>, axes: &Bound<'_, PyAny>) -> PyResult<Vec<Axis>> {
         if out.iter().any(|a| a.path == path) {
             return Err(to_py_err(
                 py,
-                invalid(&echo(&path), "(repeated)".into(), "an axis may be given only once"),
+                invalid(
+                    &echo(&path),
+                    "(repeated)".into(),
+                    "an axis may be given only once",
+                ),
             ));
         }
         let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = v.extract().map_err(|e: PyErr| {
@@ -333,7 +337,11 @@ fn to_axes(py: Python<'_>, axes: &Bound<'_, PyAny>) -> PyResult<Vec<Axis>> {
         if values.is_empty() {
             return Err(to_py_err(
                 py,
-                invalid(&echo(&path), "[]".into(), "a sweep axis needs at least one value"),
+                invalid(
+                    &echo(&path),
+                    "[]".into(),
+                    "a sweep axis needs at least one value",
+                ),
             ));
         }
         out.push(Axis::list(path, values));
