@@ -1291,4 +1291,64 @@ mod tests {
         s.search.tolerance = 0.0;
         assert_eq!(s.violations().len(), 3);
     }
+
+    /// Issue 16.18: user text is escaped and cut in one place.
+    #[test]
+    fn echo_escapes_control_characters_and_cuts() {
+        assert_eq!(
+            echo("a\u{1b}[31mb\nc\u{202e}"),
+            "a\\u{1b}[31mb\\nc\\u{202e}"
+        );
+        let long = "é".repeat(1000);
+        let e = echo(&long);
+        assert!(e.starts_with(&"é".repeat(MAX_ECHO_CHARS)));
+        assert!(e.ends_with("… (1600 more bytes)"), "{e}");
+        let err = Scenario::paper()
+            .set("x\u{1b}\ny", "1")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("`x\\u{1b}\\ny`") && !err.contains('\u{1b}'),
+            "{err}"
+        );
+    }
+
+    /// Issue 16.8 and 16.20: a size cap before parsing; type errors name the dotted
+    /// field path (TOML with line and column); a TOML datetime is named as one.
+    #[test]
+    fn parse_errors_name_the_field_path_and_texts_are_capped() {
+        let big = " ".repeat(MAX_SCENARIO_BYTES + 1);
+        for e in [Scenario::from_toml_str(&big), Scenario::from_json_str(&big)] {
+            assert!(e.unwrap_err().to_string().contains("more than the 1048576"));
+        }
+        let toml = Scenario::paper().to_toml_string();
+        let bad = toml.replace("payload_mass = 1.0", "payload_mass = \"heavy\"");
+        let e = Scenario::from_toml_str(&bad).unwrap_err().to_string();
+        assert!(
+            e.contains("`crane.payload_mass`: invalid type: string") && e.contains("(line "),
+            "{e}"
+        );
+        let bad = toml.replace("payload_mass = 1.0", "payload_mass = 1979-05-27");
+        let e = Scenario::from_toml_str(&bad).unwrap_err().to_string();
+        assert!(
+            e.contains("`crane.payload_mass`: a TOML datetime (1979-05-27)"),
+            "{e}"
+        );
+        let bad = format!("{toml}\n[[obstacles]]\nleft = 1\nright = 2\ntop = true\n");
+        let e = Scenario::from_toml_str(&bad).unwrap_err().to_string();
+        assert!(
+            e.contains("`obstacles.0.top`: invalid type: boolean"),
+            "{e}"
+        );
+        let json = Scenario::paper().to_json_string().replacen(
+            "\"gravity\": 9.8",
+            "\"gravity\": \"g\"",
+            1,
+        );
+        let e = Scenario::from_json_str(&json).unwrap_err().to_string();
+        assert!(e.contains("`crane.gravity`: invalid type: string"), "{e}");
+        // Trailing text after the JSON document is still an error.
+        let e = Scenario::from_json_str(&format!("{} x", Scenario::paper().to_json_string()));
+        assert!(e.is_err());
+    }
 }
