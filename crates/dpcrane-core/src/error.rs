@@ -4,12 +4,16 @@ use std::fmt;
 
 use crate::constraints::{ConstraintKind, Usage};
 
+/// The most samples one call produces: `Plan::sample_times` (the CLI's `--sample-dt`)
+/// and `Plan.sample` in Python refuse more. At 16 columns of `f64` that is 12.8 GB.
+pub const MAX_SAMPLES: usize = 100_000_000;
+
 /// One broken validation rule: the dotted field path, the offending value and the rule.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Violation {
     /// Dotted path of the field, e.g. `crane.payload_mass` or `obstacles.0.top`.
     pub field: String,
-    /// The value found, as text (numbers printed in full precision).
+    /// The value found, as text (numbers as [`format_value`] prints them).
     pub value: String,
     /// The rule it breaks, e.g. `must be finite and > 0`.
     pub rule: String,
@@ -32,18 +36,48 @@ impl fmt::Display for Violation {
     }
 }
 
-/// Prints a number so that it round-trips, and names the non-finite ones plainly.
+/// Prints a number for a message: the shortest decimal that parses back to the same
+/// `f64`, in plain notation for magnitudes in [1e-5, 1e16) (and 0), with an exponent
+/// otherwise (`1e300`, `2.5e-12`, never a 300-digit decimal). Non-finite values are
+/// `NaN`, `inf` and `-inf`, the spellings a scenario file and `--set` accept. This is the
+/// one number format of every message; [`format_rounded`] and [`format_usage`] build on it.
 pub fn format_value(v: f64) -> String {
     if v.is_nan() {
-        "NaN".into()
-    } else if v.is_infinite() {
-        if v > 0.0 {
-            "inf".into()
-        } else {
-            "-inf".into()
-        }
-    } else {
+        return "NaN".into();
+    }
+    if v.is_infinite() {
+        return if v > 0.0 { "inf" } else { "-inf" }.into();
+    }
+    let a = v.abs();
+    if a == 0.0 || (1e-5..1e16).contains(&a) {
         format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// `v` rounded to `digits` significant digits (at least 1), printed as [`format_value`]
+/// prints the rounded number: for derived quantities whose last digits carry no meaning.
+pub fn format_rounded(v: f64, digits: usize) -> String {
+    if !v.is_finite() {
+        return format_value(v);
+    }
+    let text = format!("{:.*e}", digits.max(1) - 1, v);
+    format_value(text.parse().unwrap_or(v))
+}
+
+/// A usage (peak / limit) for messages: 4 significant digits, except that a usage other
+/// than exactly 1 is never shown as `1` (then all digits are printed, so a peak just
+/// above its limit reads as above it); `unbounded` for an infinite peak.
+pub fn format_usage(u: f64) -> String {
+    if u == f64::INFINITY {
+        return "unbounded".into();
+    }
+    let r = format_rounded(u, 4);
+    if r == "1" && u != 1.0 {
+        format_value(u)
+    } else {
+        r
     }
 }
 
@@ -121,7 +155,7 @@ pub enum Error {
     },
 
     /// The simulation left the physical domain or produced a non-finite state.
-    #[error("simulation diverged at t = {time} s: {reason}")]
+    #[error("simulation diverged at t = {} s: {reason}", format_value(*.time))]
     Diverged {
         /// Simulated time of the failure, s.
         time: f64,
@@ -134,26 +168,58 @@ pub enum Error {
     Solver(String),
 }
 
+/// How many broken limits an infeasibility message names (the largest usages first);
+/// the full usage is in the error's `usage` field.
+const BROKEN_LISTED: usize = 3;
+
+/// `, 3 limits broken: a=…, b=…, +1 more` for the limits whose usage is above 1 (empty
+/// when at most one is: the message names that one already).
+fn broken_limits(usage: &Usage) -> String {
+    let mut broken: Vec<(ConstraintKind, f64)> =
+        usage.iter().filter(|(_, u)| !(*u <= 1.0)).collect();
+    if broken.len() < 2 {
+        return String::new();
+    }
+    // Largest first; a NaN usage (a peak that could not be evaluated) sorts first too.
+    broken.sort_by(|a, b| b.1.partial_cmp(&a.1).unwrap_or(std::cmp::Ordering::Greater));
+    let listed: Vec<String> = broken
+        .iter()
+        .take(BROKEN_LISTED)
+        .map(|(k, u)| format!("{}={}", k.name(), format_usage(*u)))
+        .collect();
+    let more = broken.len().saturating_sub(BROKEN_LISTED);
+    let rest = if more > 0 {
+        format!(", +{more} more")
+    } else {
+        String::new()
+    };
+    format!(
+        " ({} limits broken: {}{rest})",
+        broken.len(),
+        listed.join(", ")
+    )
+}
+
 fn infeasible_message(reason: &InfeasibleReason, usage: &Usage) -> String {
     let active: ConstraintKind = usage.active();
     match reason {
         InfeasibleReason::UpperBoundInfeasible { upper } => format!(
-            "infeasible: no transport time up to search.upper = {} s keeps every limit; at T = {} s the peak usage is {:.4} of the {} limit (usage: {})",
+            "infeasible: no transport time up to search.upper = {} s keeps every limit; at T = search.upper the peak usage is {} of the {} limit{}",
             format_value(*upper),
-            format_value(*upper),
-            usage.get(active),
+            format_usage(usage.get(active)),
             active.name(),
-            usage.summary()
+            broken_limits(usage)
         ),
         InfeasibleReason::Singular { upper, at_fraction } => format!(
-            "infeasible: the flatness maps are singular at T = {} s, t/T = {:.6}: the hoist acceleration reaches g (ÿ2 − g → 0, payload in free fall)",
+            "infeasible: the flatness maps are singular at T = {} s, t/T = {}: the hoist acceleration reaches g (ÿ2 − g → 0, payload in free fall)",
             format_value(*upper),
-            at_fraction
+            format_rounded(*at_fraction, 6)
         ),
         InfeasibleReason::NoFeasibleProgram { upper } => format!(
-            "infeasible: the optimal planner's linear program has no solution for any T up to search.upper = {} s (usage of the polynomial plan at upper: {})",
+            "infeasible: the optimal planner's linear program has no solution for any T up to search.upper = {} s (the polynomial plan at T = search.upper peaks at {} of the {} limit)",
             format_value(*upper),
-            usage.summary()
+            format_usage(usage.get(active)),
+            active.name()
         ),
     }
 }

@@ -16,7 +16,7 @@
 //! touch or overlap are merged. Each step happens in the gap between two boxes.
 
 use crate::basis::Smoothstep;
-use crate::error::Violation;
+use crate::error::{format_value, Violation};
 use crate::jet::Jet;
 use crate::scenario::Scenario;
 
@@ -125,14 +125,14 @@ pub fn validate_obstacles(s: &Scenario, v: &mut Vec<Violation>) {
             v.push(Violation::number(
                 f("left"),
                 o.left,
-                format!("must be <= obstacles.{i}.right = {}", o.right),
+                format!("must be <= obstacles.{i}.right = {}", format_value(o.right)),
             ));
         }
         if !(o.left > lo && o.right < hi) {
             v.push(Violation::number(
                 f("left"),
                 o.left,
-                format!("obstacle [{}, {}] must lie strictly between task.start = {} and task.target = {}", o.left, o.right, t.start, t.target),
+                format!("obstacle [{}, {}] must lie strictly between task.start = {} and task.target = {}", format_value(o.left), format_value(o.right), format_value(t.start), format_value(t.target)),
             ));
         }
         let level = o.top - margin;
@@ -141,7 +141,7 @@ pub fn validate_obstacles(s: &Scenario, v: &mut Vec<Violation>) {
                 f("top"),
                 o.top,
                 format!(
-                    "obstacle too tall for the rope: the payload centre would have to rise to top − payload_half_height − clearance = {level}, but the rope length (that minus crane.sling_length = {l2}) must stay > 0"
+                    "obstacle too tall for the rope: the payload centre would have to rise to top − payload_half_height − clearance = {}, but the rope length (that minus crane.sling_length = {}) must stay > 0", format_value(level), format_value(l2)
                 ),
             ));
         } else if let Some(minr) = s.limits.min_rope_length {
@@ -149,7 +149,7 @@ pub fn validate_obstacles(s: &Scenario, v: &mut Vec<Violation>) {
                 v.push(Violation::number(
                     f("top"),
                     o.top,
-                    format!("obstacle too tall for the rope: rope length over it {} would be below limits.min_rope_length = {minr}", level - l2),
+                    format!("obstacle too tall for the rope: rope length over it {} would be below limits.min_rope_length = {}", format_value(level - l2), format_value(minr)),
                 ));
             }
         }

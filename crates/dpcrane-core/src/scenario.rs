@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result, Violation};
+use crate::error::{format_value, Error, Result, Violation};
 
 /// Physical parameters of the double-pendulum crane.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -312,7 +312,7 @@ impl OptimalOptions {
             v.push(Violation::number(
                 f("tau_min"),
                 a,
-                format!("must be < planner.optimal.tau_max = {b}"),
+                format!("must be < planner.optimal.tau_max = {}", format_value(b)),
             ));
         }
         let tol = self.tau_tolerance;
@@ -326,7 +326,10 @@ impl OptimalOptions {
             v.push(Violation::number(
                 f("tau_tolerance"),
                 tol,
-                format!("must be <= planner.optimal.tau_max − tau_min = {}", b - a),
+                format!(
+                    "must be <= planner.optimal.tau_max − tau_min = {}",
+                    format_value(b - a)
+                ),
             ));
         }
         if !(2..=1000).contains(&self.certification_factor) {
@@ -698,10 +701,7 @@ impl Scenario {
         if !v.is_finite() {
             return Err(Error::Override {
                 path: path.to_string(),
-                message: format!(
-                    "value `{}` must be a finite number",
-                    crate::error::format_value(v)
-                ),
+                message: format!("value `{}` must be a finite number", format_value(v)),
             });
         }
         let text = if v.fract() == 0.0 && v.abs() < 1e15 {
@@ -808,7 +808,7 @@ impl Scenario {
                 t.target,
                 format!(
                     "target − start overflows double precision (task.start = {})",
-                    t.start
+                    format_value(t.start)
                 ),
             ));
         }
@@ -818,7 +818,7 @@ impl Scenario {
             v.push(Violation::number(
                 "task.depth",
                 t.depth,
-                format!("must be > crane.sling_length = {l2} (rope length depth − sling_length must stay > 0)"),
+                format!("must be > crane.sling_length = {} (rope length depth − sling_length must stay > 0)", format_value(l2)),
             ));
         }
         if let (Some(minr), true, true) = (l.min_rope_length, ok_depth, l2_ok) {
@@ -826,7 +826,7 @@ impl Scenario {
                 v.push(Violation::number(
                     "task.depth",
                     t.depth,
-                    format!("rope length at rest depth − sling_length = {} is below limits.min_rope_length = {minr}", t.depth - l2),
+                    format!("rope length at rest depth − sling_length = {} is below limits.min_rope_length = {}", format_value(t.depth - l2), format_value(minr)),
                 ));
             }
         }
@@ -864,7 +864,8 @@ impl Scenario {
                         xb,
                         format!(
                             "must lie strictly between task.start = {} and task.target = {}",
-                            t.start, t.target
+                            format_value(t.start),
+                            format_value(t.target)
                         ),
                     ));
                 }
@@ -875,14 +876,17 @@ impl Scenario {
                         v.push(Violation::number(
                             "task.obstacle_top",
                             lb,
-                            format!("must be above (less deep than) task.depth = {}", t.depth),
+                            format!(
+                                "must be above (less deep than) task.depth = {}",
+                                format_value(t.depth)
+                            ),
                         ));
                     }
                     if l2_ok && lb <= l2 {
                         v.push(Violation::number(
                             "task.obstacle_top",
                             lb,
-                            format!("must be > crane.sling_length = {l2}: the rope length obstacle_top − sling_length would vanish"),
+                            format!("must be > crane.sling_length = {}: the rope length obstacle_top − sling_length would vanish", format_value(l2)),
                         ));
                     }
                     if let Some(minr) = l.min_rope_length {
@@ -890,7 +894,7 @@ impl Scenario {
                             v.push(Violation::number(
                                 "task.obstacle_top",
                                 lb,
-                                format!("rope length over the obstacle obstacle_top − sling_length = {} is below limits.min_rope_length = {minr}", lb - l2),
+                                format!("rope length over the obstacle obstacle_top − sling_length = {} is below limits.min_rope_length = {}", format_value(lb - l2), format_value(minr)),
                             ));
                         }
                     }
@@ -924,7 +928,7 @@ impl Scenario {
             v.push(Violation::number(
                 "search.lower",
                 s.lower,
-                format!("must be < search.upper = {}", s.upper),
+                format!("must be < search.upper = {}", format_value(s.upper)),
             ));
         }
         if !(s.tolerance.is_finite() && s.tolerance > 0.0) {
@@ -939,7 +943,7 @@ impl Scenario {
                 s.tolerance,
                 format!(
                     "must be >= 1e-14 × search.upper = {} (below double precision)",
-                    s.upper * 1e-14
+                    format_value(s.upper * 1e-14)
                 ),
             ));
         }

@@ -19,15 +19,16 @@ pub fn serialize_to_py<'py, T: Serialize + ?Sized>(
     PyModule::import(py, "json")?.call_method1("loads", (text,))
 }
 
-/// A usage as `{constraint: peak / limit}` for every set limit, in reporting order
-/// (NaN kept as NaN, unlike JSON).
+/// A usage as `{constraint: peak / limit}` for every set limit, in reporting order.
+/// A peak that is not finite (unbounded: the flatness maps are singular) is `None`, as
+/// the CLI's JSON has it (`null`), never `inf` or NaN.
 pub fn usage_to_py<'py>(
     py: Python<'py>,
     usage: &dpcrane_core::Usage,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for (k, v) in usage.iter() {
-        d.set_item(k.name(), v)?;
+        d.set_item(k.name(), v.is_finite().then_some(v))?;
     }
     Ok(d)
 }
@@ -51,9 +52,20 @@ fn join(path: &str, key: &str) -> String {
     }
 }
 
+/// How deeply lists and dicts may nest in a value converted to JSON. A scenario nests
+/// three levels (`planner.optimal.degree`, `obstacles.0.left`); the bound keeps a list
+/// that contains itself, or one nested 20,000 deep, from overflowing the stack (it is
+/// also below serde_json's own recursion limit of 128, so what passes here parses).
+pub const MAX_DEPTH: usize = 32;
+
 /// A Python object (dict, list, tuple, str, int, float, bool, None, NumPy scalars and
-/// arrays) as a JSON value. `path` names the position for error messages.
+/// arrays) as a JSON value. `path` names the position for error messages. Lists and
+/// dicts nested deeper than [`MAX_DEPTH`] raise `ValueError`.
 pub fn py_to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
+    to_json(obj, path, 0)
+}
+
+fn to_json(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Value> {
     if obj.is_none() {
         return Ok(Value::Null);
     }
@@ -69,6 +81,18 @@ pub fn py_to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
     if let Ok(s) = obj.cast::<PyString>() {
         return Ok(Value::String(s.to_str()?.to_string()));
     }
+    let container = obj.is_instance_of::<PyDict>()
+        || obj.is_instance_of::<PyList>()
+        || obj.is_instance_of::<PyTuple>();
+    if container && depth >= MAX_DEPTH {
+        return Err(not_json(
+            obj.py(),
+            path,
+            format!(
+                "lists and dicts nest deeper than {MAX_DEPTH} levels (a list or dict that contains itself?)"
+            ),
+        ));
+    }
     if let Ok(d) = obj.cast::<PyDict>() {
         let mut m = serde_json::Map::new();
         for (k, v) in d.iter() {
@@ -80,13 +104,13 @@ pub fn py_to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
                 )
             })?;
             let p = join(path, &key);
-            let v = py_to_json(&v, &p)?;
+            let v = to_json(&v, &p, depth + 1)?;
             m.insert(key, v);
         }
         return Ok(Value::Object(m));
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
-        return seq_to_json(obj, path);
+        return seq_to_json(obj, path, depth);
     }
     // NumPy scalars and other number-likes: integers first (`__index__`), then floats.
     if obj.hasattr("__index__")? {
@@ -97,7 +121,14 @@ pub fn py_to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
         return float_to_json(obj.py(), f, path);
     }
     if obj.hasattr("__len__")? && obj.hasattr("__iter__")? {
-        return seq_to_json(obj, path);
+        if depth >= MAX_DEPTH {
+            return Err(not_json(
+                obj.py(),
+                path,
+                format!("sequences nest deeper than {MAX_DEPTH} levels"),
+            ));
+        }
+        return seq_to_json(obj, path, depth);
     }
     Err(PyTypeError::new_err(format!(
         "cannot convert {} at `{}` to a scenario value (expected dict, list, str, number, bool or None)",
@@ -135,10 +166,10 @@ fn float_to_json(py: Python<'_>, f: f64, path: &str) -> PyResult<Value> {
         })
 }
 
-fn seq_to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
+fn seq_to_json(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Value> {
     let mut out = Vec::new();
     for (i, item) in obj.try_iter()?.enumerate() {
-        out.push(py_to_json(&item?, &join(path, &i.to_string()))?);
+        out.push(to_json(&item?, &join(path, &i.to_string()), depth + 1)?);
     }
     Ok(Value::Array(out))
 }
@@ -156,4 +187,58 @@ pub fn invalid(field: &str, value: String, rule: &str) -> Error {
         value,
         rule: rule.to_string(),
     }])
+}
+
+/// An integer argument as given (any size; `__index__` objects such as NumPy integers
+/// too), range-checked by the function that names it: PyO3's own `usize` extraction
+/// raises `OverflowError` for a negative or huge value, this gives the `ValueError` that
+/// names the argument and its rule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IntArg {
+    /// A value within ±2¹²⁷.
+    Value(i128),
+    /// Beyond ±2¹²⁷, with its sign.
+    Huge {
+        /// True below −2¹²⁷.
+        negative: bool,
+    },
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for IntArg {
+    type Error = PyErr;
+
+    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        match obj.extract::<i128>() {
+            Ok(v) => Ok(IntArg::Value(v)),
+            Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) => {
+                Ok(IntArg::Huge {
+                    negative: obj.lt(0)?,
+                })
+            }
+            Err(e) => Err(e),
+        }
+    }
+}
+
+impl IntArg {
+    /// The value if it is in `0..=max`, else [`Error::Invalid`] naming `name`, the value
+    /// and the rule (`must be >= 0`, or `must be <= max` followed by `why`).
+    pub fn in_range(self, name: &str, max: u64, why: &str) -> Result<u64, Error> {
+        let text = match self {
+            IntArg::Value(v) => match u64::try_from(v) {
+                Ok(u) if u <= max => return Ok(u),
+                _ => v.to_string(),
+            },
+            IntArg::Huge { negative: true } => "-(beyond 2^127)".into(),
+            IntArg::Huge { negative: false } => "(beyond 2^127)".into(),
+        };
+        let negative = matches!(self, IntArg::Value(v) if v < 0)
+            || matches!(self, IntArg::Huge { negative: true });
+        let rule = if negative {
+            "must be >= 0".to_string()
+        } else {
+            format!("must be <= {max}{why}")
+        };
+        Err(invalid(name, text, &rule))
+    }
 }

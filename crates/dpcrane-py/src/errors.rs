@@ -21,7 +21,8 @@ create_exception!(
     InfeasibleError,
     PyValueError,
     "No transport time in the search interval keeps every limit.\n\n\
-     Attributes: ``usage`` (dict: constraint name -> peak/limit at ``search.upper``), \
+     Attributes: ``usage`` (dict: constraint name -> peak/limit at ``search.upper``; \
+     ``None`` where the peak is unbounded, e.g. all of them when ``reason`` is ``singular``), \
      ``reason`` (``upper_bound_infeasible``, ``singular`` or ``no_feasible_program``), \
      ``upper`` (``search.upper``, s) and ``at_fraction`` (t/T of the singularity, or None)."
 );

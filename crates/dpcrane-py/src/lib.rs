@@ -1,8 +1,9 @@
 //! Python bindings of dpcrane (module `dpcrane._dpcrane`).
 //!
 //! Thin over `dpcrane-core`: arguments become owned Rust values, the heavy calls (plan,
-//! simulate, sweep, sampling) run with the GIL released, and every core error goes
-//! through [`errors::to_py_err`]. The Python package `dpcrane` re-exports this module and
+//! simulate, sweep, sampling) run with the GIL released (plan, simulate and sampling
+//! react to Ctrl-C: [`interrupt`]), and every core error goes through
+//! [`errors::to_py_err`]. The Python package `dpcrane` re-exports this module and
 //! adds `dpcrane.sweep(..., as_frame=True)` and `dpcrane.plot`.
 
 use pyo3::prelude::*;
@@ -10,6 +11,7 @@ use pyo3::types::PyTuple;
 
 pub mod convert;
 pub mod errors;
+pub mod interrupt;
 pub mod plan;
 pub mod scenario;
 pub mod simulate;
@@ -19,6 +21,9 @@ pub mod sweep;
 #[pymodule]
 fn _dpcrane(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // Load NumPy's C API now, while importing: loading it later, on the first array a call
+    // returns, runs Python code that a pending Ctrl-C would break (a panic in rust-numpy).
+    numpy::PyArray1::<f64>::zeros(py, 0, false);
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<scenario::PyScenario>()?;
     m.add_class::<scenario::Section>()?;

@@ -1,5 +1,6 @@
 //! `dpcrane.plan` and `dpcrane.Plan`.
 
+use dpcrane_core::error::{format_value, MAX_SAMPLES};
 use dpcrane_core::plan::SAMPLE_COLUMNS;
 use dpcrane_core::{Method, Plan, Scenario};
 use numpy::ndarray::IxDyn;
@@ -7,7 +8,7 @@ use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat};
 
-use crate::convert::{invalid, serialize_to_py, usage_to_py};
+use crate::convert::{invalid, serialize_to_py, usage_to_py, IntArg};
 use crate::errors::OrRaise;
 use crate::scenario::PyScenario;
 
@@ -36,13 +37,14 @@ pub fn with_method(py: Python<'_>, s: &mut Scenario, method: Option<&str>) -> Py
 
 /// Plans a scenario (``None``: the paper's) with the paper's Algorithm 1.
 ///
-/// ``method`` (``"polynomial"`` or ``"optimal"``) overrides ``planner.method``; pass
-/// ``None`` to keep the scenario's own. Raises ``ValueError`` for an invalid scenario
-/// (the message lists every broken rule by field path) and
-/// :class:`dpcrane.InfeasibleError` when no transport time up to ``search.upper`` keeps
-/// the limits. The GIL is released while planning.
+/// ``method`` (``"polynomial"`` or ``"optimal"``) overrides ``planner.method``; the
+/// default ``None`` keeps the scenario's own (as :func:`simulate` and :func:`sweep` do).
+/// Raises ``ValueError`` for an invalid scenario (the message lists every broken rule by
+/// field path) and :class:`dpcrane.InfeasibleError` when no transport time up to
+/// ``search.upper`` keeps the limits. The GIL is released while planning; Ctrl-C raises
+/// ``KeyboardInterrupt``.
 #[pyfunction]
-#[pyo3(signature = (scenario=None, method=Some("polynomial")), text_signature = "(scenario=None, method='polynomial')")]
+#[pyo3(signature = (scenario=None, method=None))]
 pub fn plan(
     py: Python<'_>,
     scenario: Option<&Bound<'_, PyScenario>>,
@@ -53,10 +55,31 @@ pub fn plan(
         None => Scenario::paper(),
     };
     with_method(py, &mut s, method)?;
-    let (inner, s) = py
-        .detach(move || dpcrane_core::plan(&s).map(|p| (p, s)))
-        .or_raise(py)?;
+    let (inner, s) =
+        crate::interrupt::run(py, move || dpcrane_core::plan(&s).map(|p| (p, s)))?.or_raise(py)?;
     Ok(PyPlan { inner, scenario: s })
+}
+
+/// Sample times per chunk of :meth:`Plan.sample`: between chunks the GIL is taken back
+/// to check for Ctrl-C (a chunk takes a few milliseconds).
+const SAMPLE_CHUNK: usize = 1 << 14;
+
+/// Empty columns with room for `len` values each, or
+/// `MemoryError` when they cannot be had (instead of an abort on a failed allocation).
+fn sample_columns(len: usize) -> PyResult<Vec<Vec<f64>>> {
+    let mut cols = Vec::with_capacity(SAMPLE_COLUMNS.len());
+    for _ in 0..SAMPLE_COLUMNS.len() {
+        let mut c = Vec::new();
+        c.try_reserve_exact(len).map_err(|_| {
+            pyo3::exceptions::PyMemoryError::new_err(format!(
+                "cannot allocate {} columns of {len} samples ({} bytes)",
+                SAMPLE_COLUMNS.len(),
+                (SAMPLE_COLUMNS.len() as u128) * (len as u128) * 8
+            ))
+        })?;
+        cols.push(c);
+    }
+    Ok(cols)
 }
 
 #[pymethods]
@@ -128,55 +151,69 @@ impl PyPlan {
     ///
     /// ``t=None`` samples ``n`` points ``numpy.linspace(0, T*, n)``; a scalar or an
     /// array-like ``t`` samples those times (any finite t; the reference is held before
-    /// 0 and after T*) and every column has the shape of ``numpy.asarray(t)``.
-    #[pyo3(signature = (t=None, n=2001))]
+    /// 0 and after T*) and every column has the shape of ``numpy.asarray(t)``. At most
+    /// 100,000,000 samples (the CLI's ``--sample-dt`` cap): a larger ``n`` or ``t`` raises
+    /// ``ValueError``, as does a negative ``n``. Ctrl-C raises ``KeyboardInterrupt``.
+    #[pyo3(signature = (t=None, n=IntArg::Value(2001)))]
     fn sample<'py>(
         &self,
         py: Python<'py>,
         t: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
-        n: usize,
+        n: IntArg,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let (times, shape): (Vec<f64>, Vec<usize>) = match &t {
+        let cap = MAX_SAMPLES as u64;
+        let why =
+            " (the sample cap dpcrane_core::error::MAX_SAMPLES, as for the CLI's --sample-dt)";
+        let tt = self.inner.transport_time;
+        // Times as given (any shape) or n points numpy.linspace(0, T*, n).
+        let (given, shape): (Option<Vec<f64>>, Vec<usize>) = match &t {
             Some(a) => {
                 let view = a.as_array();
-                (view.iter().copied().collect(), view.shape().to_vec())
+                if view.len() > MAX_SAMPLES {
+                    let rule = format!("must hold at most {MAX_SAMPLES} times{why}");
+                    let e = invalid("t", format!("an array of {} times", view.len()), &rule);
+                    return Err(crate::errors::to_py_err(py, e));
+                }
+                (Some(view.iter().copied().collect()), view.shape().to_vec())
             }
             None => {
-                let tt = self.inner.transport_time;
-                let mut v: Vec<f64> = if n > 1 {
-                    let step = tt / (n - 1) as f64;
-                    (0..n).map(|i| i as f64 * step).collect()
-                } else {
-                    vec![0.0; n]
-                };
-                if n > 1 {
-                    v[n - 1] = tt;
-                }
-                (v, vec![n])
+                let n = n.in_range("n", cap, why).or_raise(py)? as usize;
+                (None, vec![n])
             }
         };
         drop(t);
-        if let Some(bad) = times.iter().find(|x| !x.is_finite()) {
+        let len: usize = shape.iter().product();
+        let time = |i: usize| -> f64 {
+            match &given {
+                Some(v) => v[i],
+                // The last point is T* exactly, as numpy.linspace has it.
+                None if i + 1 == len && len > 1 => tt,
+                None if len > 1 => i as f64 * (tt / (len - 1) as f64),
+                None => 0.0,
+            }
+        };
+        if let Some(bad) = given.iter().flatten().find(|x| !x.is_finite()) {
             return Err(crate::errors::to_py_err(
                 py,
-                invalid(
-                    "t",
-                    dpcrane_core::error::format_value(*bad),
-                    "sample times must be finite",
-                ),
+                invalid("t", format_value(*bad), "sample times must be finite"),
             ));
         }
         let plan = &self.inner;
-        let columns: Vec<Vec<f64>> = py.detach(|| {
-            let mut cols = vec![Vec::with_capacity(times.len()); SAMPLE_COLUMNS.len()];
-            for &ti in &times {
-                let row = plan.sample_row(ti);
-                for (c, v) in cols.iter_mut().zip(row) {
-                    c.push(v);
+        let mut columns = sample_columns(len)?;
+        let mut done = 0;
+        while done < len {
+            let end = (done + SAMPLE_CHUNK).min(len);
+            py.detach(|| {
+                for i in done..end {
+                    let row = plan.sample_row(time(i));
+                    for (c, v) in columns.iter_mut().zip(row) {
+                        c.push(v);
+                    }
                 }
-            }
-            cols
-        });
+            });
+            py.check_signals()?;
+            done = end;
+        }
         let out = PyDict::new(py);
         for (name, col) in SAMPLE_COLUMNS.iter().zip(columns) {
             let arr = PyArray1::from_vec(py, col);

@@ -252,10 +252,12 @@ impl PyScenario {
         self.inner.to_toml_string()
     }
 
+    /// Pickles as TOML text: unlike the dict form (JSON), TOML holds NaN and ±inf, which
+    /// a scenario may carry until it is validated.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let cls = py.get_type::<PyScenario>();
-        let ctor = cls.getattr("from_dict")?;
-        let args = PyTuple::new(py, [self.to_dict(py)?])?;
+        let ctor = cls.getattr("from_toml")?;
+        let args = PyTuple::new(py, [self.to_toml()])?;
         PyTuple::new(py, [ctor, args.into_any()])
     }
 }

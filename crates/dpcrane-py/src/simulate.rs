@@ -6,7 +6,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::serialize_to_py;
+use crate::convert::{serialize_to_py, IntArg};
 use crate::errors::OrRaise;
 use crate::plan::PyPlan;
 use crate::scenario::PyScenario;
@@ -35,9 +35,9 @@ pub struct PySimulation {
 /// T* + settle), ``record_every`` records every n-th step into ``series`` (0: metrics
 /// only). Raises ``ValueError`` for invalid input, :class:`dpcrane.InfeasibleError` if
 /// planning fails, :class:`dpcrane.DivergedError` if the simulation diverges. The GIL is
-/// released while planning and integrating.
+/// released while planning and integrating; Ctrl-C raises ``KeyboardInterrupt``.
 #[pyfunction]
-#[pyo3(signature = (scenario=None, plan=None, controller="pd", dt=1e-3, settle=5.0, duration=None, record_every=1))]
+#[pyo3(signature = (scenario=None, plan=None, controller="pd", dt=1e-3, settle=5.0, duration=None, record_every=IntArg::Value(1)))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
     py: Python<'_>,
@@ -47,9 +47,12 @@ pub fn simulate(
     dt: f64,
     settle: f64,
     duration: Option<f64>,
-    record_every: usize,
+    record_every: IntArg,
 ) -> PyResult<PySimulation> {
     let controller = Controller::parse(controller).or_raise(py)?;
+    let record_every = record_every
+        .in_range("record_every", usize::MAX as u64, "")
+        .or_raise(py)? as usize;
     let s = match (scenario, plan) {
         (Some(s), _) => s.get().inner.clone(),
         (None, Some(p)) => p.get().scenario.clone(),
@@ -63,27 +66,26 @@ pub fn simulate(
         record_every,
     };
     let given = plan.map(|p| p.get().inner.clone());
-    let (sim, new_plan, s) = py
-        .detach(move || -> dpcrane_core::Result<_> {
-            let planned_here = given.is_none();
-            let p = match given {
-                Some(p) => p,
-                None => dpcrane_core::plan(&s)?,
-            };
-            let sim = dpcrane_core::simulate(&s, &p, &opts)?;
-            let mut cols = vec![Vec::with_capacity(sim.rows.len()); SERIES_COLUMNS.len()];
-            for row in &sim.rows {
-                for (c, v) in cols.iter_mut().zip(row) {
-                    c.push(*v);
-                }
+    let (sim, new_plan, s) = crate::interrupt::run(py, move || -> dpcrane_core::Result<_> {
+        let planned_here = given.is_none();
+        let p = match given {
+            Some(p) => p,
+            None => dpcrane_core::plan(&s)?,
+        };
+        let sim = dpcrane_core::simulate(&s, &p, &opts)?;
+        let mut cols = vec![Vec::with_capacity(sim.rows.len()); SERIES_COLUMNS.len()];
+        for row in &sim.rows {
+            for (c, v) in cols.iter_mut().zip(row) {
+                c.push(*v);
             }
-            Ok((
-                (sim.metrics, cols, sim.controller, sim.dt),
-                planned_here.then_some(p),
-                s,
-            ))
-        })
-        .or_raise(py)?;
+        }
+        Ok((
+            (sim.metrics, cols, sim.controller, sim.dt),
+            planned_here.then_some(p),
+            s,
+        ))
+    })?
+    .or_raise(py)?;
     let (metrics, cols, controller, dt) = sim;
     let series = PyDict::new(py);
     for (name, col) in SERIES_COLUMNS.iter().zip(cols) {

@@ -1,0 +1,118 @@
+//! Long core calls that Ctrl-C can interrupt.
+//!
+//! Python runs signal handlers only on its main thread and only while it holds the GIL,
+//! so a core call made inside `py.detach` would hold off a `KeyboardInterrupt` until it
+//! returns (minutes for a fine simulation or a large optimal plan). [`run`] hands the call
+//! to a worker thread instead and waits for it with the GIL released, taking the GIL back
+//! every [`POLL`] to let Python run its handlers (`py.check_signals()`); the first handler
+//! that raises ends the wait with its exception.
+//!
+//! The core has no cancellation hook, so an interrupted call keeps its worker busy until
+//! the core call ends; its result is then dropped. Nothing a worker holds is shared with
+//! Python (calls own clones of their scenario and plan).
+//!
+//! Workers are kept for reuse (at most [`MAX_IDLE`] idle ones): a fresh thread per call
+//! would cost its start-up and lose the core's per-thread buffers (the grid of the last
+//! plan) on every call.
+
+use std::sync::mpsc;
+use std::sync::Mutex;
+use std::time::Duration;
+
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+
+/// How often a waiting call checks for signals: well below the 0.5 s a user notices,
+/// and one GIL round trip per poll costs nothing measurable.
+pub const POLL: Duration = Duration::from_millis(20);
+
+/// Idle workers kept for reuse; a worker that finds this many idle ones ends.
+pub const MAX_IDLE: usize = 64;
+
+/// Work for a worker: computes, and returns what delivers the result to the caller (run
+/// after the worker is back in the idle list, so that the caller's next call finds it).
+type Job = Box<dyn FnOnce() -> Box<dyn FnOnce() + Send> + Send>;
+
+/// The idle workers of the process whose id is the first field. A child made by
+/// `fork` (multiprocessing) inherits the list but not the threads: it starts afresh.
+static IDLE: Mutex<(u32, Vec<mpsc::Sender<Job>>)> = Mutex::new((0, Vec::new()));
+
+fn idle() -> std::sync::MutexGuard<'static, (u32, Vec<mpsc::Sender<Job>>)> {
+    // The list stays consistent whatever panicked while it was held (push/pop only).
+    let mut list = IDLE.lock().unwrap_or_else(|e| e.into_inner());
+    let pid = std::process::id();
+    if list.0 != pid {
+        *list = (pid, Vec::new());
+    }
+    list
+}
+
+fn spawn_worker() -> std::io::Result<mpsc::Sender<Job>> {
+    let (tx, rx) = mpsc::channel::<Job>();
+    let me = tx.clone();
+    std::thread::Builder::new()
+        .name("dpcrane-call".into())
+        .spawn(move || {
+            for job in rx.iter() {
+                let deliver = job();
+                {
+                    let mut list = idle();
+                    if list.1.len() >= MAX_IDLE {
+                        deliver();
+                        return;
+                    }
+                    list.1.push(me.clone());
+                }
+                deliver();
+            }
+        })?;
+    Ok(tx)
+}
+
+/// Runs `f` on a worker thread with the GIL released and returns its value; raises the
+/// exception of a signal handler (`KeyboardInterrupt` for Ctrl-C) as soon as one runs.
+/// A panic of `f` resumes on the calling thread (PyO3 turns it into `PanicException`).
+pub fn run<T, F>(py: Python<'_>, f: F) -> PyResult<T>
+where
+    T: Send + 'static,
+    F: FnOnce() -> T + Send + 'static,
+{
+    // Capacity 1: the worker never blocks on send, even after the caller has gone.
+    let (tx, rx) = mpsc::sync_channel(1);
+    let mut job: Job = Box::new(move || {
+        let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+        Box::new(move || {
+            let _ = tx.send(out);
+        })
+    });
+    loop {
+        let worker = idle().1.pop();
+        let worker = match worker {
+            Some(w) => w,
+            None => spawn_worker().map_err(|e| {
+                PyRuntimeError::new_err(format!("cannot start a worker thread: {e}"))
+            })?,
+        };
+        // A worker that has ended returns the job: try the next one.
+        match worker.send(job) {
+            Ok(()) => break,
+            Err(mpsc::SendError(back)) => job = back,
+        }
+    }
+    let mut rx = rx;
+    loop {
+        // The receiver is not `Sync`: it moves into the GIL-free closure and back.
+        let (got, back) = py.detach(move || (rx.recv_timeout(POLL), rx));
+        rx = back;
+        match got {
+            Ok(Ok(v)) => return Ok(v),
+            Ok(Err(panic)) => std::panic::resume_unwind(panic),
+            Err(mpsc::RecvTimeoutError::Timeout) => py.check_signals()?,
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(PyRuntimeError::new_err(
+                    "internal error: the worker thread ended without a result",
+                ))
+            }
+        }
+    }
+}
