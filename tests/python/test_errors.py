@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import math
+import re
 import subprocess
 
+import numpy as np
 import pytest
 
 import dpcrane
@@ -48,7 +50,8 @@ def test_infeasible_error_carries_usage(paper):
     err = e.value
     assert isinstance(err.usage, dict)
     assert set(err.usage) == set(dpcrane.plan(paper).usage)
-    assert all(v > 1.0 for v in err.usage.values())  # inf: singular at T = 1 s
+    # Singular at T = 1 s: every peak is unbounded, given as None (never inf).
+    assert all(v is None for v in err.usage.values())
     assert err.reason == "singular" and err.upper == 1.0 and 0.0 < err.at_fraction < 1.0
     assert str(err).startswith("infeasible: ")
 
@@ -60,7 +63,7 @@ def test_infeasible_upper_bound_usage(paper):
     assert err.reason == "upper_bound_infeasible" and err.at_fraction is None
     worst = max(err.usage, key=err.usage.get)
     assert math.isfinite(err.usage[worst]) and err.usage[worst] > 1.0
-    assert f"of the {worst} limit" in str(err)
+    assert f"largest usage is {worst} = " in str(err)
 
 
 @pytest.mark.parametrize(
@@ -120,3 +123,122 @@ def test_never_panics(paper, value):
                 dpcrane.simulate(s, p, dt=1e-2, settle=1.0, record_every=0)
             except (ValueError, dpcrane.DivergedError):
                 pass
+
+
+# --- issue 16: crashes, argument ranges, pickling, messages ---------------------------
+
+
+def test_self_referencing_list_raises_value_error():
+    x: list = []
+    x.append(x)
+    with pytest.raises(ValueError, match="nest deeper than 32 levels"):
+        dpcrane.Scenario.from_dict({"crane": x})
+    d: dict = {}
+    d["d"] = d
+    with pytest.raises(ValueError, match="nest deeper than 32 levels"):
+        dpcrane.Scenario.from_dict({"crane": d})
+
+
+@pytest.mark.parametrize("kind", ["list", "dict", "tuple"])
+def test_deeply_nested_input_raises_value_error(paper, kind):
+    deep: object = 1.0
+    for _ in range(20_000):
+        deep = {"a": deep} if kind == "dict" else [deep] if kind == "list" else (deep,)
+    d = paper.to_dict()
+    d["crane"]["payload_mass"] = deep
+    with pytest.raises(ValueError) as e:
+        dpcrane.Scenario.from_dict(d)
+    assert "crane.payload_mass" in str(e.value) and len(str(e.value)) < 300
+    # Nesting up to the limit is converted (and then refused by the scenario's types).
+    shallow: object = 1.0
+    for _ in range(30):
+        shallow = [shallow]
+    d["crane"]["payload_mass"] = shallow
+    with pytest.raises(ValueError, match="invalid type"):
+        dpcrane.Scenario.from_dict(d)
+
+
+def test_deeply_nested_toml_raises_value_error():
+    text = "[crane]\npayload_mass = " + "[" * 20_000 + "]" * 20_000 + "\n"
+    with pytest.raises(ValueError):
+        dpcrane.Scenario.from_toml(text)
+
+
+@pytest.mark.parametrize("n", [10**12, 2**63, 2**64, 10**40, 100_000_001])
+def test_sample_count_above_the_cap_is_a_value_error(paper_plan, n):
+    with pytest.raises(ValueError, match=r"^invalid options: n = (\d+|\(beyond 2\^127\)): must be <= 100000000 \(dpcrane's sample cap"):
+        paper_plan.sample(n=n)
+
+
+def test_sample_array_above_the_cap_is_a_value_error(paper_plan):
+    huge = np.lib.stride_tricks.as_strided(np.zeros(1), shape=(10**10,), strides=(0,))
+    with pytest.raises(ValueError, match="t = an array of 10000000000 times: must hold at most"):
+        paper_plan.sample(huge)
+    wide = np.lib.stride_tricks.as_strided(np.zeros(1), shape=(10**5, 10**4), strides=(0, 0))
+    with pytest.raises(ValueError, match="t = an array of 1000000000 times"):
+        paper_plan.sample(wide)
+
+
+@pytest.mark.parametrize("n", [-1, -(2**63), -(10**40)])
+def test_negative_n_is_a_value_error_naming_n(paper_plan, n):
+    with pytest.raises(ValueError, match=r"^invalid options: n = .*: must be >= 0$") as e:
+        paper_plan.sample(n=n)
+    assert type(e.value) is ValueError
+
+
+def test_sample_counts_at_the_edges(paper_plan):
+    assert paper_plan.sample(n=0)["t"].shape == (0,)
+    assert list(paper_plan.sample(n=1)["t"]) == [0.0]
+    t = paper_plan.sample(n=np.int64(3))["t"]
+    assert list(t) == list(np.linspace(0.0, paper_plan.transport_time, 3))
+    with pytest.raises(TypeError):
+        paper_plan.sample(n=2.5)
+
+
+@pytest.mark.parametrize("r", [-1, -(10**30)])
+def test_negative_record_every_is_a_value_error(paper, paper_plan, r):
+    with pytest.raises(ValueError, match=r"^invalid options: record_every = .*: must be >= 0$"):
+        dpcrane.simulate(paper, paper_plan, record_every=r)
+
+
+def test_scenario_with_nan_and_inf_round_trips_through_pickle(paper):
+    import pickle
+
+    s = paper.replace(**{"crane.payload_mass": float("nan"), "search.upper": float("inf"),
+                         "task.start": -float("inf")})
+    back = pickle.loads(pickle.dumps(s))
+    assert back.to_toml() == s.to_toml()
+    with pytest.raises(ValueError) as e:
+        back.validate()
+    msg = str(e.value)
+    assert "crane.payload_mass = NaN" in msg and "search.upper = inf" in msg
+    assert "task.start = -inf" in msg
+    # A valid scenario still round-trips to an equal one.
+    assert pickle.loads(pickle.dumps(paper)) == paper
+
+
+def test_plan_uses_the_scenarios_own_method(paper):
+    opt = paper.replace(**{"planner.method": "optimal"})
+    assert dpcrane.plan(opt).method == "optimal"
+    assert dpcrane.plan(opt, method=None).method == "optimal"
+    assert dpcrane.plan(opt, method="polynomial").method == "polynomial"
+    assert dpcrane.plan(paper).method == "polynomial"
+    # simulate plans with the same method when it plans itself.
+    assert dpcrane.simulate(opt, record_every=0).plan.method == "optimal"
+
+
+@pytest.mark.parametrize("value", NASTY + [5e-324, 1.7976931348623157e308, -1e300], ids=repr)
+def test_messages_for_extreme_values_are_short(paper, value):
+    """Every error message for every numeric field at an extreme value: under 300
+    characters, no 40-digit decimals, `unbounded` rather than `inf` for a usage."""
+    for path in numeric_paths(paper):
+        try:
+            s = paper.replace(**{path: value})
+            dpcrane.plan(s)
+        except ValueError as e:
+            msg = str(e)
+            assert len(msg) < 300, (path, msg)
+            assert "usage is inf" not in msg and "=inf" not in msg, (path, msg)
+            assert max(len(w) for w in re.split(r"[^0-9.]", msg)) <= 20, (path, msg)
+            if isinstance(e, dpcrane.InfeasibleError):
+                assert all(v is None or math.isfinite(v) for v in e.usage.values()), path

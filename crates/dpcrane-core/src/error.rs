@@ -204,10 +204,10 @@ fn infeasible_message(reason: &InfeasibleReason, usage: &Usage) -> String {
     let active: ConstraintKind = usage.active();
     match reason {
         InfeasibleReason::UpperBoundInfeasible { upper } => format!(
-            "infeasible: no transport time up to search.upper = {} s keeps every limit; at T = search.upper the peak usage is {} of the {} limit{}",
+            "infeasible: no transport time up to search.upper = {} s keeps every limit; at T = search.upper the largest usage is {} = {}{}",
             format_value(*upper),
-            format_usage(usage.get(active)),
             active.name(),
+            format_usage(usage.get(active)),
             broken_limits(usage)
         ),
         InfeasibleReason::Singular { upper, at_fraction } => format!(
@@ -216,10 +216,10 @@ fn infeasible_message(reason: &InfeasibleReason, usage: &Usage) -> String {
             format_rounded(*at_fraction, 6)
         ),
         InfeasibleReason::NoFeasibleProgram { upper } => format!(
-            "infeasible: the optimal planner's linear program has no solution for any T up to search.upper = {} s (the polynomial plan at T = search.upper peaks at {} of the {} limit)",
+            "infeasible: the optimal planner's linear program has no solution for any T up to search.upper = {} s (the polynomial plan's largest usage at T = search.upper is {} = {})",
             format_value(*upper),
-            format_usage(usage.get(active)),
-            active.name()
+            active.name(),
+            format_usage(usage.get(active))
         ),
     }
 }

@@ -704,10 +704,12 @@ impl Scenario {
                 message: format!("value `{}` must be a finite number", format_value(v)),
             });
         }
+        // The message format (exponents for extremes) parses back to the same value, and
+        // an error that echoes it stays short.
         let text = if v.fract() == 0.0 && v.abs() < 1e15 {
             format!("{}", v as i64)
         } else {
-            format!("{v}")
+            format_value(v)
         };
         self.set(path, &text)
     }

@@ -162,8 +162,7 @@ impl PyPlan {
         n: IntArg,
     ) -> PyResult<Bound<'py, PyDict>> {
         let cap = MAX_SAMPLES as u64;
-        let why =
-            " (the sample cap dpcrane_core::error::MAX_SAMPLES, as for the CLI's --sample-dt)";
+        let why = " (dpcrane's sample cap, also that of the CLI's --sample-dt)";
         let tt = self.inner.transport_time;
         // Times as given (any shape) or n points numpy.linspace(0, T*, n).
         let (given, shape): (Option<Vec<f64>>, Vec<usize>) = match &t {
