@@ -154,7 +154,7 @@ impl PyPlan {
     /// 0 and after T*) and every column has the shape of ``numpy.asarray(t)``. At most
     /// 100,000,000 samples (the CLI's ``--sample-dt`` cap): a larger ``n`` or ``t`` raises
     /// ``ValueError``, as does a negative ``n``. Ctrl-C raises ``KeyboardInterrupt``.
-    #[pyo3(signature = (t=None, n=IntArg::Value(2001)))]
+    #[pyo3(signature = (t=None, n=IntArg::Value(2001)), text_signature = "($self, t=None, n=2001)")]
     fn sample<'py>(
         &self,
         py: Python<'py>,

@@ -37,7 +37,10 @@ pub struct PySimulation {
 /// planning fails, :class:`dpcrane.DivergedError` if the simulation diverges. The GIL is
 /// released while planning and integrating; Ctrl-C raises ``KeyboardInterrupt``.
 #[pyfunction]
-#[pyo3(signature = (scenario=None, plan=None, controller="pd", dt=1e-3, settle=5.0, duration=None, record_every=IntArg::Value(1)))]
+#[pyo3(
+    signature = (scenario=None, plan=None, controller="pd", dt=1e-3, settle=5.0, duration=None, record_every=IntArg::Value(1)),
+    text_signature = "(scenario=None, plan=None, controller='pd', dt=0.001, settle=5.0, duration=None, record_every=1)"
+)]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
     py: Python<'_>,

@@ -48,8 +48,9 @@ _ArrayLike: TypeAlias = Union[float, Sequence[float], npt.NDArray[np.floating[An
 class InfeasibleError(ValueError):
     """No transport time in the search interval keeps every limit."""
 
-    #: Constraint name -> peak / limit at ``search.upper`` (inf when singular).
-    usage: Dict[str, float]
+    #: Constraint name -> peak / limit at ``search.upper``; None where the peak is
+    #: unbounded (every limit when ``reason`` is ``singular``).
+    usage: Dict[str, Optional[float]]
     #: ``upper_bound_infeasible``, ``singular`` or ``no_feasible_program``.
     reason: str
     #: ``search.upper``, s.
@@ -161,7 +162,7 @@ class Plan:
     def sample(
         self, t: Optional[_ArrayLike] = None, n: int = 2001
     ) -> Dict[str, npt.NDArray[np.float64]]:
-        """The reference as ``{SAMPLE_COLUMNS[i]: float64 array}``."""
+        """The reference as ``{SAMPLE_COLUMNS[i]: float64 array}``; at most 100,000,000 samples."""
 
 @final
 class Simulation:
@@ -186,8 +187,8 @@ class Simulation:
     def dt(self) -> float:
         """The RK4 step, s."""
 
-def plan(scenario: Optional[Scenario] = None, method: Optional[_MethodName] = "polynomial") -> Plan:
-    """Plans a scenario (None: the paper's)."""
+def plan(scenario: Optional[Scenario] = None, method: Optional[_MethodName] = None) -> Plan:
+    """Plans a scenario (None: the paper's) with ``method`` (None: its ``planner.method``)."""
 
 def simulate(
     scenario: Optional[Scenario] = None,
