@@ -14,6 +14,11 @@
 //! Workers are kept for reuse (at most [`MAX_IDLE`] idle ones): a fresh thread per call
 //! would cost its start-up and lose the core's per-thread buffers (the grid of the last
 //! plan) on every call.
+//!
+//! Handing a call to a worker costs two thread wake-ups (tens of µs on a loaded machine,
+//! a fifth of a 73 µs plan). Calls whose cost has a small bound ([`plan_is_quick`],
+//! [`simulation_is_quick`]: at most a few milliseconds) therefore run on the calling
+//! thread ([`run_if`]); a Ctrl-C during one is raised when it returns.
 
 use std::sync::mpsc;
 use std::sync::Mutex;
@@ -25,6 +30,45 @@ use pyo3::prelude::*;
 /// How often a waiting call checks for signals: well below the 0.5 s a user notices,
 /// and one GIL round trip per poll costs nothing measurable.
 pub const POLL: Duration = Duration::from_millis(20);
+
+/// Grid points up to which a polynomial plan is quick: its cost is about one dense check
+/// (11 µs at 4001 points) per bisection step, at most ~50 steps, plus the grid.
+pub const QUICK_GRID_POINTS: usize = 20_001;
+
+/// Obstacle boxes up to which a plan counts as quick (each adds its crossing work).
+pub const QUICK_OBSTACLES: usize = 16;
+
+/// RK4 steps up to which a simulation is quick (~70 ns a step: 7 ms).
+pub const QUICK_STEPS: f64 = 1e5;
+
+/// Whether planning `s` has a bound of a few milliseconds: the polynomial planner on a
+/// grid of at most [`QUICK_GRID_POINTS`] with at most [`QUICK_OBSTACLES`] boxes (the
+/// optimal planner solves linear programs and always runs on a worker).
+pub fn plan_is_quick(s: &dpcrane_core::Scenario) -> bool {
+    s.planner.method == dpcrane_core::Method::Polynomial
+        && s.search.grid_points <= QUICK_GRID_POINTS
+        && s.obstacles.len() <= QUICK_OBSTACLES
+}
+
+/// Whether a simulation of at most `duration` seconds in steps of `dt` is quick (at most
+/// [`QUICK_STEPS`] steps; invalid values count as quick: they are refused at once).
+pub fn simulation_is_quick(duration: f64, dt: f64) -> bool {
+    !(duration / dt > QUICK_STEPS)
+}
+
+/// [`run`] when `quick` is false; with `quick`, `f` runs on the calling thread with the
+/// GIL released (no hand-off).
+pub fn run_if<T, F>(py: Python<'_>, quick: bool, f: F) -> PyResult<T>
+where
+    T: Send + 'static,
+    F: FnOnce() -> T + Send + 'static,
+{
+    if quick {
+        Ok(py.detach(f))
+    } else {
+        run(py, f)
+    }
+}
 
 /// Idle workers kept for reuse; a worker that finds this many idle ones ends.
 pub const MAX_IDLE: usize = 64;

@@ -55,8 +55,10 @@ pub fn plan(
         None => Scenario::paper(),
     };
     with_method(py, &mut s, method)?;
+    let quick = crate::interrupt::plan_is_quick(&s);
     let (inner, s) =
-        crate::interrupt::run(py, move || dpcrane_core::plan(&s).map(|p| (p, s)))?.or_raise(py)?;
+        crate::interrupt::run_if(py, quick, move || dpcrane_core::plan(&s).map(|p| (p, s)))?
+            .or_raise(py)?;
     Ok(PyPlan { inner, scenario: s })
 }
 

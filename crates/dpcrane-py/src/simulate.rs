@@ -69,26 +69,34 @@ pub fn simulate(
         record_every,
     };
     let given = plan.map(|p| p.get().inner.clone());
-    let (sim, new_plan, s) = crate::interrupt::run(py, move || -> dpcrane_core::Result<_> {
-        let planned_here = given.is_none();
-        let p = match given {
-            Some(p) => p,
-            None => dpcrane_core::plan(&s)?,
-        };
-        let sim = dpcrane_core::simulate(&s, &p, &opts)?;
-        let mut cols = vec![Vec::with_capacity(sim.rows.len()); SERIES_COLUMNS.len()];
-        for row in &sim.rows {
-            for (c, v) in cols.iter_mut().zip(row) {
-                c.push(*v);
+    // The simulated time: at most search.upper + settle when the plan is made here.
+    let span = duration.unwrap_or(match &given {
+        Some(p) => p.transport_time + settle,
+        None => s.search.upper + settle,
+    });
+    let quick = crate::interrupt::simulation_is_quick(span, dt)
+        && (given.is_some() || crate::interrupt::plan_is_quick(&s));
+    let (sim, new_plan, s) =
+        crate::interrupt::run_if(py, quick, move || -> dpcrane_core::Result<_> {
+            let planned_here = given.is_none();
+            let p = match given {
+                Some(p) => p,
+                None => dpcrane_core::plan(&s)?,
+            };
+            let sim = dpcrane_core::simulate(&s, &p, &opts)?;
+            let mut cols = vec![Vec::with_capacity(sim.rows.len()); SERIES_COLUMNS.len()];
+            for row in &sim.rows {
+                for (c, v) in cols.iter_mut().zip(row) {
+                    c.push(*v);
+                }
             }
-        }
-        Ok((
-            (sim.metrics, cols, sim.controller, sim.dt),
-            planned_here.then_some(p),
-            s,
-        ))
-    })?
-    .or_raise(py)?;
+            Ok((
+                (sim.metrics, cols, sim.controller, sim.dt),
+                planned_here.then_some(p),
+                s,
+            ))
+        })?
+        .or_raise(py)?;
     let (metrics, cols, controller, dt) = sim;
     let series = PyDict::new(py);
     for (name, col) in SERIES_COLUMNS.iter().zip(cols) {
