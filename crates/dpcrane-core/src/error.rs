@@ -175,8 +175,10 @@ const BROKEN_LISTED: usize = 3;
 /// `, 3 limits broken: a=…, b=…, +1 more` for the limits whose usage is above 1 (empty
 /// when at most one is: the message names that one already).
 fn broken_limits(usage: &Usage) -> String {
-    let mut broken: Vec<(ConstraintKind, f64)> =
-        usage.iter().filter(|(_, u)| !(*u <= 1.0)).collect();
+    let mut broken: Vec<(ConstraintKind, f64)> = usage
+        .iter()
+        .filter(|(_, u)| *u > 1.0 || u.is_nan())
+        .collect();
     if broken.len() < 2 {
         return String::new();
     }

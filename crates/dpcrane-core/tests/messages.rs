@@ -111,7 +111,7 @@ fn infeasible_messages_say_unbounded_and_stay_short() {
     ] {
         let e = Error::Infeasible {
             reason,
-            usage: Box::new(usage.clone()),
+            usage: Box::new(usage),
         };
         let m = e.to_string();
         assert!(!m.contains("inf "), "{m}");

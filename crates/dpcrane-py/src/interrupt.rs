@@ -53,7 +53,8 @@ pub fn plan_is_quick(s: &dpcrane_core::Scenario) -> bool {
 /// Whether a simulation of at most `duration` seconds in steps of `dt` is quick (at most
 /// [`QUICK_STEPS`] steps; invalid values count as quick: they are refused at once).
 pub fn simulation_is_quick(duration: f64, dt: f64) -> bool {
-    !(duration / dt > QUICK_STEPS)
+    let steps = duration / dt;
+    steps <= QUICK_STEPS || steps.is_nan()
 }
 
 /// [`run`] when `quick` is false; with `quick`, `f` runs on the calling thread with the
