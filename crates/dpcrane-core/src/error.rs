@@ -172,8 +172,8 @@ pub enum Error {
 /// the full usage is in the error's `usage` field.
 const BROKEN_LISTED: usize = 3;
 
-/// `, 3 limits broken: a=…, b=…, +1 more` for the limits whose usage is above 1 (empty
-/// when at most one is: the message names that one already).
+/// ` (4 limits broken: a=…, b=…, c=…, +1 more)` for the limits whose usage is above 1
+/// (empty when at most one is: the message names that one already).
 fn broken_limits(usage: &Usage) -> String {
     let mut broken: Vec<(ConstraintKind, f64)> = usage
         .iter()
