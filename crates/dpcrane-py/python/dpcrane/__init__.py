@@ -15,8 +15,9 @@ A thin Python layer over the Rust core ``dpcrane-core``::
 
 Errors: invalid input raises ``ValueError`` with the core's message (the text the CLI
 prints, naming every broken field); no feasible transport time raises
-:class:`InfeasibleError` (a ``ValueError``) with ``.usage``; a diverging simulation
-raises :class:`DivergedError` (a ``RuntimeError``).
+:class:`InfeasibleError` (a ``ValueError``) with ``.usage`` (``None`` for an unbounded
+peak); a diverging simulation raises :class:`DivergedError` (a ``RuntimeError``). Ctrl-C
+during ``plan``, ``simulate`` or ``Plan.sample`` raises ``KeyboardInterrupt``.
 
 Plots of the paper's Figures 2-5: :mod:`dpcrane.plot` (needs matplotlib, extra ``[plot]``).
 """
