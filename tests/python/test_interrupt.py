@@ -88,6 +88,7 @@ SAMPLES = 20_000_000
 SAMPLE_BYTES = len(dpcrane.SAMPLE_COLUMNS) * SAMPLES * 8
 
 
+@pytest.mark.skipif(sys.platform != "linux", reason="reads thread states from /proc")
 @pytest.mark.parametrize("name", sorted(CALLS))
 def test_sigint_raises_keyboard_interrupt_from_the_call(name):
     setup, call = CALLS[name]
