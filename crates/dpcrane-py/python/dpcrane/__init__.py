@@ -18,8 +18,9 @@ A thin Python layer over the Rust core ``dpcrane-core``::
 
 Errors: invalid input raises ``ValueError`` with the core's message (the text the CLI
 prints, naming every broken field); no feasible transport time raises
-:class:`InfeasibleError` (a ``ValueError``) with ``.usage``; a diverging simulation
-raises :class:`DivergedError` (a ``RuntimeError``).
+:class:`InfeasibleError` (a ``ValueError``) with ``.usage`` (``None`` for an unbounded
+peak); a diverging simulation raises :class:`DivergedError` (a ``RuntimeError``). Ctrl-C
+during ``plan``, ``simulate`` or ``Plan.sample`` raises ``KeyboardInterrupt``.
 
 Tables as pandas DataFrames (pandas optional): ``p.to_pandas()``, ``sim.to_pandas()``
 (indexed by ``t``, the CLI's CSV column names), ``sweep(..., as_frame=True)``.
