@@ -68,7 +68,7 @@ fn finite_times(py: Python<'_>, times: &[f64], rule: &str) -> PyResult<()> {
     match times.iter().find(|x| !x.is_finite()) {
         Some(bad) => Err(crate::errors::to_py_err(
             py,
-            invalid("t", dpcrane_core::error::format_value(*bad), rule),
+            invalid("t", format_value(*bad), rule),
         )),
         None => Ok(()),
     }
