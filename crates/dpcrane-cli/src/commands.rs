@@ -231,15 +231,32 @@ pub fn simulate(cmd: &SimulateCmd) -> CliResult<()> {
         )?;
     }
     // The output is opened before the simulation so that an unwritable path fails first.
-    let mut out = cmd.output.as_deref().map(OutputFile::create).transpose()?;
-    let sim = dpcrane_core::simulate(&s, &p, &o)?;
-    if let Some(mut f) = out.take() {
-        f.write_str(&csv_line(SERIES_COLUMNS))?;
-        for row in &sim.rows {
-            f.write_str(&csv_numbers(row))?;
+    let out = cmd.output.as_deref().map(OutputFile::create).transpose()?;
+    let sim = match out {
+        None => dpcrane_core::simulate(&s, &p, &o)?,
+        Some(mut f) => {
+            // The rows stream to the file as the run records them; the first write error
+            // is kept (the rest of the rows are dropped) and reported after the run.
+            f.write_str(&csv_line(SERIES_COLUMNS))?;
+            let mut failed: Option<CliError> = None;
+            let mut sink = |rows: &[[f64; 24]]| {
+                for row in rows {
+                    if failed.is_some() {
+                        return;
+                    }
+                    if let Err(e) = f.write_str(&csv_numbers(row)) {
+                        failed = Some(e);
+                    }
+                }
+            };
+            let sim = dpcrane_core::simulate_streaming(&s, &p, &o, &mut sink)?;
+            if let Some(e) = failed {
+                return Err(e);
+            }
+            f.commit()?;
+            sim
         }
-        f.commit()?;
-    }
+    };
     match cmd.format {
         Format::Json => {
             let j = serde_json::to_string_pretty(&sim.metrics)

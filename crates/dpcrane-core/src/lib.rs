@@ -45,7 +45,7 @@ pub use constraints::{ConstraintKind, Usage};
 pub use error::{Error, InfeasibleReason, Result, Violation};
 pub use plan::{Plan, PlanReport, Reference};
 pub use scenario::{Method, Scenario};
-pub use simulate::{simulate, Controller, SimOptions, Simulation, Tracker};
+pub use simulate::{simulate, simulate_streaming, Controller, SimOptions, Simulation, Tracker};
 
 /// Plans a scenario with the method it names (`planner.method`). Validates first.
 pub fn plan(scenario: &Scenario) -> Result<Plan> {

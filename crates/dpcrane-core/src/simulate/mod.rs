@@ -573,8 +573,15 @@ fn check_step<D: Drive, const N: usize>(
     Ok(())
 }
 
+/// Rows a streaming run ([`simulate_streaming`]) keeps before it hands them to its sink.
+pub const STREAM_ROWS: usize = 4096;
+
+/// Where a streaming run's recorded rows go, [`STREAM_ROWS`] at a time, in order.
+pub type RowSink<'s> = &'s mut dyn FnMut(&[[f64; 24]]);
+
 /// The state of a run between steps.
-struct Run {
+struct Run<'s> {
+    sink: Option<RowSink<'s>>,
     env: Env,
     p: Params,
     dt: f64,
@@ -586,7 +593,7 @@ struct Run {
     next_record: usize,
 }
 
-impl Run {
+impl Run<'_> {
     /// Step n from t = n·dt with the references at t, t + dt/2, t + dt (entries i, i + 1,
     /// i + 2 of `blk`): observes the state at t and (unless n is the last step) advances z.
     ///
@@ -644,6 +651,12 @@ impl Run {
                 r0.force[0],
                 r0.force[1],
             ]);
+            if self.rows.len() == STREAM_ROWS {
+                if let Some(sink) = self.sink.as_mut() {
+                    sink(&self.rows);
+                    self.rows.clear();
+                }
+            }
         }
         // Finite accelerations of every stage are implied by a finite new state.
         let first_ok = s1.ok & (q[1] > 0.0) & all_finite(&[s1.fx, s1.fl]);
@@ -668,12 +681,37 @@ impl Run {
 /// reason when a state turns non-finite, the rope length reaches 0 or the mass matrix is
 /// singular. A returned simulation never contains NaN.
 pub fn simulate(scenario: &Scenario, plan: &Plan, opts: &SimOptions) -> Result<Simulation> {
+    simulate_into(scenario, plan, opts, None)
+}
+
+/// [`simulate`] that hands the recorded rows to `sink` as it goes ([`STREAM_ROWS`] at a
+/// time, in order, the last ones when the run ends) instead of keeping them: the returned
+/// simulation has no rows, and memory stays at one batch whatever the run's length. The
+/// rows and metrics are those of [`simulate`], bit for bit. On an error the sink has
+/// received the rows up to the last full batch before it.
+pub fn simulate_streaming(
+    scenario: &Scenario,
+    plan: &Plan,
+    opts: &SimOptions,
+    sink: RowSink<'_>,
+) -> Result<Simulation> {
+    simulate_into(scenario, plan, opts, Some(sink))
+}
+
+fn simulate_into(
+    scenario: &Scenario,
+    plan: &Plan,
+    opts: &SimOptions,
+    sink: Option<RowSink<'_>>,
+) -> Result<Simulation> {
     scenario.validate()?;
     opts.validate(plan)?;
     match opts.controller {
-        Controller::Pd => simulate_with::<Forced<PdLaw>>(scenario, plan, opts),
-        Controller::FlatnessPd => simulate_with::<Forced<FlatnessPdLaw>>(scenario, plan, opts),
-        Controller::Prescribed => simulate_with::<Prescribed>(scenario, plan, opts),
+        Controller::Pd => simulate_with::<Forced<PdLaw>>(scenario, plan, opts, sink),
+        Controller::FlatnessPd => {
+            simulate_with::<Forced<FlatnessPdLaw>>(scenario, plan, opts, sink)
+        }
+        Controller::Prescribed => simulate_with::<Prescribed>(scenario, plan, opts, sink),
     }
 }
 
@@ -681,6 +719,7 @@ fn simulate_with<D: Drive>(
     scenario: &Scenario,
     plan: &Plan,
     opts: &SimOptions,
+    sink: Option<RowSink<'_>>,
 ) -> Result<Simulation> {
     let p = Params::from(&scenario.crane);
     let dt = opts.dt;
@@ -693,14 +732,20 @@ fn simulate_with<D: Drive>(
     let forces = D::FEEDFORWARD || record > 0;
     let mut refs = RefStream::new(plan, half, 2 * steps + 1, forces);
     let r0 = refs.buf.get(0);
+    let streaming = sink.is_some();
     let mut run = Run {
+        sink,
         env: Env::new(&p, &scenario.control),
         p,
         dt,
         steps,
         z: initial_state(&r0),
         acc: metrics::Accumulator::new(scenario, tt),
-        rows: Vec::with_capacity(steps.checked_div(record).map_or(0, |n| n + 2)),
+        rows: Vec::with_capacity(match steps.checked_div(record) {
+            Some(n) if streaming => (n + 2).min(STREAM_ROWS),
+            Some(n) => n + 2,
+            None => 0,
+        }),
         record,
         next_record: if record > 0 { 0 } else { usize::MAX },
     };
@@ -717,6 +762,12 @@ fn simulate_with<D: Drive>(
     }
     for n in planned..=steps {
         run.step::<D, 3>(n, &hold, 0)?;
+    }
+    if let Some(sink) = run.sink.as_mut() {
+        if !run.rows.is_empty() {
+            sink(&run.rows);
+            run.rows.clear();
+        }
     }
     Ok(Simulation {
         rows: run.rows,
@@ -771,6 +822,42 @@ pub fn integrate_free(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn streamed_rows_are_the_kept_rows_bit_for_bit() {
+        let s = Scenario::paper();
+        let plan = crate::plan(&s).unwrap();
+        for (controller, record_every) in [
+            (Controller::Pd, 1),
+            (Controller::FlatnessPd, 2),
+            (Controller::Prescribed, 3),
+        ] {
+            let opts = SimOptions {
+                controller,
+                record_every,
+                ..SimOptions::default()
+            };
+            let kept = simulate(&s, &plan, &opts).unwrap();
+            let mut got: Vec<[f64; 24]> = Vec::new();
+            let mut batches = Vec::new();
+            let mut sink = |rows: &[[f64; 24]]| {
+                batches.push(rows.len());
+                got.extend_from_slice(rows);
+            };
+            let streamed = simulate_streaming(&s, &plan, &opts, &mut sink).unwrap();
+            assert!(streamed.rows.is_empty());
+            assert!(kept.rows.len() > STREAM_ROWS, "the run must span batches");
+            assert!(batches.iter().all(|&n| n > 0 && n <= STREAM_ROWS));
+            let bits = |rows: &[[f64; 24]]| -> Vec<u64> {
+                rows.iter().flatten().map(|v| v.to_bits()).collect()
+            };
+            assert_eq!(bits(&got), bits(&kept.rows), "{controller:?}");
+            assert_eq!(
+                serde_json::to_string(&streamed.metrics).unwrap(),
+                serde_json::to_string(&kept.metrics).unwrap()
+            );
+        }
+    }
 
     #[test]
     fn streamed_references_are_the_reference_table() {
