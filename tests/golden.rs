@@ -14,11 +14,20 @@
 //! when a change is meant to change results (a new model term, a different grid, a fixed
 //! bug), never to make a refactoring or an optimization pass: those must leave the file
 //! as it is.
+//!
+//! Every SIMD path the CPU has (`DPCRANE_SIMD=generic|avx2|avx512`, see
+//! `dpcrane_core::simd`) must give these bits: [`every_simd_path_gives_the_golden_bits`]
+//! runs the comparison again in a child process per path.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use std::process::Command;
 
+use dpcrane_core::simd::{self, SimdPath};
 use dpcrane_core::{simulate, Controller, Scenario, SimOptions};
+
+/// Set in a child run of the comparison to the path it must run in.
+const CHILD_PATH: &str = "DPCRANE_GOLDEN_CHILD_PATH";
 
 /// Where the golden results live.
 fn golden_path() -> PathBuf {
@@ -373,11 +382,70 @@ fn results_match_the_golden_file() {
             ));
         }
     }
+    let path = simd::active();
     assert!(
         diffs.is_empty(),
-        "{} of {} golden lines differ (first 20):\n{}",
+        "{} of {} golden lines differ on the {path} SIMD path (first 20):\n{}",
         diffs.len(),
         want.len(),
         diffs[..diffs.len().min(20)].join("\n")
     );
+    if let Ok(asked) = std::env::var(CHILD_PATH) {
+        assert_eq!(
+            path.name(),
+            asked,
+            "the child runs in the path it was given"
+        );
+    }
+    eprintln!("golden: {} lines match on the {path} path", want.len());
+}
+
+/// The comparison again under every SIMD path this CPU has, each forced with
+/// `DPCRANE_SIMD` in a child run of this test binary (the path is chosen once per
+/// process); `generic` is always among them, so the portable build plans and simulates.
+#[test]
+fn every_simd_path_gives_the_golden_bits() {
+    if std::env::var_os(CHILD_PATH).is_some() {
+        return;
+    }
+    let exe = std::env::current_exe().expect("the test binary's path");
+    let paths = SimdPath::available();
+    assert!(paths.contains(&SimdPath::Generic));
+    for path in paths {
+        let out = Command::new(&exe)
+            .args([
+                "--exact",
+                "results_match_the_golden_file",
+                "--nocapture",
+                "--test-threads=1",
+            ])
+            .env("DPCRANE_SIMD", path.name())
+            .env(CHILD_PATH, path.name())
+            .env_remove("DPCRANE_GOLDEN_WRITE")
+            .output()
+            .expect("run the test binary");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "the {path} path differs from the golden file:\n{stdout}\n{stderr}"
+        );
+        assert!(
+            stderr.contains(&format!("match on the {path} path")),
+            "the child did not run the comparison on {path}:\n{stdout}\n{stderr}"
+        );
+    }
+}
+
+/// The repository builds for the target's baseline: no global `target-cpu` (or
+/// `target-feature`) lets the compiler assume AVX2 outside the dispatched kernels.
+#[test]
+fn the_build_does_not_assume_avx2() {
+    if cfg!(target_arch = "x86_64") {
+        assert!(
+            !simd::BASELINE_HAS_AVX2,
+            "the core was built with AVX2 as baseline (a global target-cpu in .cargo/config.toml \
+             or RUSTFLAGS?): its generic path would fault on pre-AVX2 CPUs"
+        );
+    }
 }

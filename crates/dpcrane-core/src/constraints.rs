@@ -28,6 +28,7 @@ use crate::basis::Smoothstep;
 use crate::hoist::HoistProfile;
 use crate::jet::Jet;
 use crate::scenario::Scenario;
+use crate::simd::multiversion;
 
 /// The constrained quantities, in reporting order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -219,6 +220,22 @@ impl X2Profile {
         }
     }
 
+    /// [`X2Profile::jet`] inlined into the caller's SIMD path.
+    #[inline(always)]
+    pub(crate) fn jet_inline<const N: usize>(&self, tau: f64) -> Jet<N> {
+        match self {
+            X2Profile::Polynomial {
+                start,
+                distance,
+                basis,
+            } => basis
+                .jet_inline::<N>(tau)
+                .scale(*distance)
+                .add_constant(*start),
+            X2Profile::Spline(curve) => curve.jet::<N>(tau),
+        }
+    }
+
     /// τ at which X(τ) = x (first crossing).
     pub fn crossing(&self, x: f64) -> f64 {
         match self {
@@ -246,6 +263,15 @@ impl FlatProfile {
     #[inline]
     pub fn jets<const N: usize>(&self, tau: f64, right: bool) -> (Jet<N>, Jet<N>) {
         (self.x2.jet::<N>(tau), self.y2.jet_side::<N>(tau, right))
+    }
+
+    /// [`FlatProfile::jets`] inlined into the caller's SIMD path.
+    #[inline(always)]
+    pub(crate) fn jets_inline<const N: usize>(&self, tau: f64, right: bool) -> (Jet<N>, Jet<N>) {
+        (
+            self.x2.jet_inline::<N>(tau),
+            self.y2.jet_side_inline::<N>(tau, right),
+        )
     }
 }
 
@@ -384,7 +410,7 @@ impl Columns {
             lane(&self.l1[1], base),
             lane(&self.l1[2], base),
         );
-        let m = lane_maps(
+        let m = lane_maps_inline(
             [x0, x1, x2, x3, x4],
             [y0, y1, y2, y3, y4],
             [xa, xb],
@@ -466,10 +492,39 @@ impl PointInputs {
 /// coefficients of X″ (`x`, orders 0…4), Y″ (`y`, 0…4), X′, X″/2 (`x12`) and
 /// l1 = Y − l2 (`l1`, 0…2), with gravity `g` (G = gT² in normalized time):
 /// returns the Taylor coefficients [θ2₀, θ2₁, θ2₂, θ1₀, θ1₁, θ1₂, x₁, x₂].
-/// The recurrences are those of [`point_quantities`] (compared in the tests).
-#[inline(always)]
+/// The recurrences are those of [`point_quantities`] (compared in the tests). Runs in the
+/// process's SIMD path ([`crate::simd`]); the check's own pass inlines
+/// [`lane_maps_inline`].
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn lane_maps<const L: usize>(
+    x: [&[f64; L]; 5],
+    y: [&[f64; L]; 5],
+    x12: [&[f64; L]; 2],
+    l1: [&[f64; L]; 3],
+    g: f64,
+    c: f64,
+    l2: f64,
+) -> [[f64; L]; 8] {
+    lane_maps_mv(x, y, x12, l1, [g, c, l2])
+}
+
+multiversion! {
+    fn lane_maps_mv<const L: usize>(
+        x: [&[f64; L]; 5],
+        y: [&[f64; L]; 5],
+        x12: [&[f64; L]; 2],
+        l1: [&[f64; L]; 3],
+        gcl: [f64; 3],
+    ) -> [[f64; L]; 8] {
+        let [g, c, l2] = gcl;
+        lane_maps_inline(x, y, x12, l1, g, c, l2)
+    }
+}
+
+/// [`lane_maps`], inlined into the caller's SIMD path.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn lane_maps_inline<const L: usize>(
     x: [&[f64; L]; 5],
     y: [&[f64; L]; 5],
     x12: [&[f64; L]; 2],
@@ -712,18 +767,20 @@ impl Drop for Grid {
     }
 }
 
-/// Taylor coefficients 0…6 of the smoothstep of order 2k+1 on the uniform grid of n
-/// points, column-major (`[k][i]`).
-fn uniform_table(n: usize, k: usize) -> [Vec<f64>; 7] {
-    let s = Smoothstep::new(k);
-    let mut cols: [Vec<f64>; 7] = Default::default();
-    for i in 0..n {
-        let j = s.jet::<7>(i as f64 / (n - 1) as f64);
-        for (c, v) in cols.iter_mut().zip(j.0) {
-            c.push(v);
+multiversion! {
+    /// Taylor coefficients 0…6 of the smoothstep of order 2k+1 on the uniform grid of n
+    /// points, column-major (`[k][i]`).
+    fn uniform_table(n: usize, k: usize) -> [Vec<f64>; 7] {
+        let s = Smoothstep::new(k);
+        let mut cols: [Vec<f64>; 7] = Default::default();
+        for i in 0..n {
+            let j = s.jet_inline::<7>(i as f64 / (n - 1) as f64);
+            for (c, v) in cols.iter_mut().zip(j.0) {
+                c.push(v);
+            }
         }
+        cols
     }
-    cols
 }
 
 /// [`uniform_table`], cached: it is scenario-independent, so computed once per (n, k)
@@ -760,44 +817,10 @@ fn hook_ratio(scenario: &Scenario) -> f64 {
 
 /// Pass 1 of [`Grid::check`]: the six quantities at every grid point into
 /// `scratch.values`, and the maximum of each block of BLOCK_CHUNKS·LANES points into
-/// `scratch.chunk_max`. Runs the AVX-512 build of the same code where the CPU has it
-/// (elementwise IEEE operations and maxima: bit-identical results, twice the lanes per
-/// instruction), the x86-64-v3 (AVX2 + FMA) build otherwise.
-fn sampled_pass(cols: &Columns, big_g: f64, c: f64, l2: f64, padded: usize, scratch: &mut Scratch) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F (checked on the line above), the only
-            // requirement of a `target_feature` function beyond those of a safe one.
-            unsafe { sampled_pass_avx512(cols, big_g, c, l2, padded, scratch) };
-            return;
-        }
-    }
-    sampled_pass_generic(cols, big_g, c, l2, padded, scratch);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn sampled_pass_avx512(
-    cols: &Columns,
-    big_g: f64,
-    c: f64,
-    l2: f64,
-    padded: usize,
-    scratch: &mut Scratch,
-) {
-    sampled_pass_generic(cols, big_g, c, l2, padded, scratch);
-}
-
+/// `scratch.chunk_max`. Inlined into the check's SIMD copies ([`crate::simd`]):
+/// elementwise IEEE operations and maxima, so every path gives the same bits.
 #[inline(always)]
-fn sampled_pass_generic(
-    cols: &Columns,
-    big_g: f64,
-    c: f64,
-    l2: f64,
-    padded: usize,
-    scratch: &mut Scratch,
-) {
+fn sampled_pass(cols: &Columns, big_g: f64, c: f64, l2: f64, padded: usize, scratch: &mut Scratch) {
     let nchunks = padded / LANES;
     let nblocks = nchunks.div_ceil(BLOCK_CHUNKS);
     for b in 0..nblocks {
@@ -829,6 +852,12 @@ impl Grid {
     /// Precomputes the grid of `grid_points` uniform points in τ ∈ [0, 1] plus both sides
     /// of every hoist breakpoint.
     pub fn new(profile: FlatProfile, scenario: &Scenario) -> Self {
+        grid_new(profile, scenario)
+    }
+
+    /// The body of [`Grid::new`], inlined into its SIMD copies.
+    #[inline(always)]
+    fn new_inline(profile: FlatProfile, scenario: &Scenario) -> Self {
         let npts = scenario.search.grid_points.max(3);
         let c = &scenario.crane;
         let l2 = c.sling_length;
@@ -937,7 +966,7 @@ impl Grid {
         for base in (0..padded).step_by(LANES) {
             let t: &[f64; LANES] = taus[base..base + LANES].try_into().expect("padded");
             let side: &[bool; LANES] = right_side[base..base + LANES].try_into().expect("padded");
-            let y = profile.y2.jets_lanes::<LANES>(t, side);
+            let y = profile.y2.jets_lanes_inline::<LANES>(t, side);
             cols.push_y_lanes(&y, l2);
         }
         // x2, in grid order: the uniform runs from the cached uniform table when x2 is the
@@ -953,14 +982,14 @@ impl Grid {
         if let Some((cache, distance)) = &cached {
             for &(i0, j0, len) in &runs {
                 for &tau in &taus[i..i0] {
-                    cols.push_x_point(&profile.x2.jet::<7>(tau));
+                    cols.push_x_point(&profile.x2.jet_inline::<7>(tau));
                 }
                 cols.push_x_scaled(cache, j0..j0 + len, *distance);
                 i = i0 + len;
             }
         }
         for &tau in &taus[i..] {
-            cols.push_x_point(&profile.x2.jet::<7>(tau));
+            cols.push_x_point(&profile.x2.jet_inline::<7>(tau));
         }
         let mut grid = Self {
             profile,
@@ -1014,17 +1043,21 @@ impl Grid {
 
     /// T-independent hoist extrema with refinement: max Y″ (singularity), max |Y′|,
     /// max |Y″|, min (Y − l2).
+    #[inline(always)]
     fn hoist_extrema(&mut self) {
         let n = self.n;
-        let y_at = |tau: f64, right: bool| -> Jet<3> { self.profile.y2.jet_side::<3>(tau, right) };
-        let quantity = |j: &Jet<3>, q: usize| -> f64 {
+        // Quantity q at τ from a fresh jet (a function, not a closure: closures are not
+        // inlined into the SIMD copies reliably, see `crate::simd`).
+        #[inline(always)]
+        fn quantity(y2: &HoistProfile, l2: f64, tau: f64, right: bool, q: usize) -> f64 {
+            let j = y2.jet_side_inline::<3>(tau, right);
             match q {
                 0 => 2.0 * j.0[2],
                 1 => j.0[1].abs(),
                 2 => 2.0 * j.0[2].abs(),
-                _ => -(j.0[0] - self.l2),
+                _ => -(j.0[0] - l2),
             }
-        };
+        }
         // Sampled peaks: the maximum of each quantity (a branch-free max reduction), then
         // its first grid index.
         let ydd0 = &self.cols.ydd[0][..n];
@@ -1074,11 +1107,14 @@ impl Grid {
             // (one new evaluation per step).
             let i = best_i[q];
             let right = self.right_side[i];
-            let f = |tau: f64| quantity(&y_at(tau, right), q);
+            let (y2, l2) = (&self.profile.y2, self.l2);
             let (mut a, mut b) = ((self.taus[i] - h).max(0.0), (self.taus[i] + h).min(1.0));
             let gr = 0.618_033_988_749_894_9;
             let (mut m1, mut m2) = (b - gr * (b - a), a + gr * (b - a));
-            let (mut f1, mut f2) = (f(m1), f(m2));
+            let (mut f1, mut f2) = (
+                quantity(y2, l2, m1, right, q),
+                quantity(y2, l2, m2, right, q),
+            );
             for _ in 0..60 {
                 for (fv, m) in [(f1, m1), (f2, m2)] {
                     if fv > best[q].0 {
@@ -1089,12 +1125,12 @@ impl Grid {
                     b = m2;
                     (m2, f2) = (m1, f1);
                     m1 = b - gr * (b - a);
-                    f1 = f(m1);
+                    f1 = quantity(y2, l2, m1, right, q);
                 } else {
                     a = m1;
                     (m1, f1) = (m2, f2);
                     m2 = a + gr * (b - a);
-                    f2 = f(m2);
+                    f2 = quantity(y2, l2, m2, right, q);
                 }
             }
         }
@@ -1112,8 +1148,9 @@ impl Grid {
     }
 
     /// The exact six τ-quantities at an arbitrary τ (fresh basis jets).
+    #[inline(always)]
     fn exact_quantities(&self, tau: f64, right: bool, big_g: f64) -> [f64; NQ] {
-        let (x, y) = self.profile.jets::<7>(tau, right);
+        let (x, y) = self.profile.jets_inline::<7>(tau, right);
         PointInputs::new(&x, &y, self.l2).quantities(big_g, self.c, self.l2)
     }
 
@@ -1158,6 +1195,14 @@ impl Grid {
 
     /// One dense feasibility check at transport time `t` (> 0).
     pub fn check(&self, t: f64) -> Check {
+        // The thread's scratch is borrowed here, outside the SIMD copies: the closure of
+        // `LocalKey::with` would not be inlined into them.
+        SCRATCH.with(|cell| grid_check(self, t, &mut cell.borrow_mut()))
+    }
+
+    /// The body of [`Grid::check`], inlined into its SIMD copies.
+    #[inline(always)]
+    fn check_inline(&self, t: f64, scratch: &mut Scratch) -> Check {
         let big_g = self.g * t * t;
         let mut peak_fraction = [0.0; 9];
         for (k, slot) in [(6, 0), (7, 1), (8, 2)] {
@@ -1175,9 +1220,7 @@ impl Grid {
         let padded = self.taus.len();
         let n = self.n;
         let cols = &self.cols;
-        SCRATCH.with(|cell| {
-            let mut guard = cell.borrow_mut();
-            let scratch = &mut *guard;
+        {
             // Blocks of BLOCK_CHUNKS·LANES points share one maximum per quantity.
             let nchunks = padded / LANES;
             let nblocks = nchunks.div_ceil(BLOCK_CHUNKS);
@@ -1236,7 +1279,7 @@ impl Grid {
                 }
             }
             self.finish_check(t, peaks, peak_tau, peak_fraction, refinements)
-        })
+        }
     }
 
     fn finish_check(
@@ -1285,13 +1328,19 @@ impl Grid {
     /// computed once here and every later [`Grid::probe_set`] costs a few dozen flops per
     /// point.
     pub fn add_probe(&self, probes: &mut ProbeSet, tau: f64) {
+        grid_add_probe(self, probes, tau);
+    }
+
+    /// The body of [`Grid::add_probe`], inlined into its SIMD copies.
+    #[inline(always)]
+    fn add_probe_inline(&self, probes: &mut ProbeSet, tau: f64) {
         if !tau.is_finite() || probes.taus.contains(&tau) {
             return;
         }
         let at_break = self.profile.y2.breakpoints().contains(&tau);
         for right in [true, false] {
             if right || at_break {
-                let (x, y) = self.profile.jets::<7>(tau, right);
+                let (x, y) = self.profile.jets_inline::<7>(tau, right);
                 probes.taus.push(tau);
                 probes.inputs.push(PointInputs::new(&x, &y, self.l2));
             }
@@ -1301,6 +1350,12 @@ impl Grid {
     /// The exact quantities at the points of a [`ProbeSet`] (see [`Grid::probe`]), without
     /// recomputing the basis jets.
     pub fn probe_set(&self, t: f64, probes: &ProbeSet) -> Check {
+        grid_probe_set(self, t, probes)
+    }
+
+    /// The body of [`Grid::probe_set`], inlined into its SIMD copies.
+    #[inline(always)]
+    fn probe_set_inline(&self, t: f64, probes: &ProbeSet) -> Check {
         let big_g = self.g * t * t;
         let mut peak_fraction = [0.0; 9];
         if self.max_ydd.0 >= big_g * (1.0 - 1e-9) {
@@ -1333,14 +1388,29 @@ impl Grid {
     /// ([`crate::flatness::crane_state`]) and golden-section refinement of every local
     /// maximum. For tests and certification, not for the search.
     pub fn check_reference(&self, t: f64, params: &crate::dynamics::Params) -> Usage {
+        grid_check_reference(self, t, params)
+    }
+
+    /// The body of [`Grid::check_reference`], inlined into its SIMD copies.
+    #[inline(always)]
+    fn check_reference_inline(&self, t: f64, params: &crate::dynamics::Params) -> Usage {
         let n = self.n;
         if t <= self.singular_time() * (1.0 + 1e-9) {
             // ÿ2 reaches g somewhere: the maps are singular, nothing is feasible.
             return self.usage_from(&[f64::INFINITY; NQ], t);
         }
-        let eval = |tau: f64, right: bool| -> [f64; NQ] {
-            let (x, y) = self.profile.jets::<8>(tau, right);
-            let s = crate::flatness::crane_state(params, &x.rescale_time(t), &y.rescale_time(t));
+        // A function, not a closure, so that it is inlined into the SIMD copies.
+        #[inline(always)]
+        fn eval(
+            profile: &FlatProfile,
+            params: &crate::dynamics::Params,
+            t: f64,
+            tau: f64,
+            right: bool,
+        ) -> [f64; NQ] {
+            let (x, y) = profile.jets_inline::<8>(tau, right);
+            let s =
+                crate::flatness::crane_state_inline(params, &x.rescale_time(t), &y.rescale_time(t));
             [
                 s.theta2[0].abs(),
                 s.theta2[1].abs(),
@@ -1349,10 +1419,17 @@ impl Grid {
                 s.x[1].abs(),
                 s.x[2].abs(),
             ]
-        };
-        let vals: Vec<[f64; NQ]> = (0..n)
-            .map(|i| eval(self.taus[i], self.right_side[i]))
-            .collect();
+        }
+        let mut vals: Vec<[f64; NQ]> = Vec::with_capacity(n);
+        for i in 0..n {
+            vals.push(eval(
+                &self.profile,
+                params,
+                t,
+                self.taus[i],
+                self.right_side[i],
+            ));
+        }
         let mut peaks = [0.0f64; NQ];
         for k in 0..NQ {
             for i in 0..n {
@@ -1374,8 +1451,8 @@ impl Grid {
                     for _ in 0..40 {
                         let m1 = b - gr * (b - a);
                         let m2 = a + gr * (b - a);
-                        let f1 = eval(m1, right)[k];
-                        let f2 = eval(m2, right)[k];
+                        let f1 = eval(&self.profile, params, t, m1, right)[k];
+                        let f2 = eval(&self.profile, params, t, m2, right)[k];
                         peaks[k] = peaks[k].max(f1).max(f2);
                         if f1 > f2 {
                             b = m2;
@@ -1396,6 +1473,36 @@ impl Grid {
             peaks[5] * t * t,
         ];
         self.usage_from(&tau_peaks, t)
+    }
+}
+
+multiversion! {
+    fn grid_new(profile: FlatProfile, scenario: &Scenario) -> Grid {
+        Grid::new_inline(profile, scenario)
+    }
+}
+
+multiversion! {
+    fn grid_check(grid: &Grid, t: f64, scratch: &mut Scratch) -> Check {
+        grid.check_inline(t, scratch)
+    }
+}
+
+multiversion! {
+    fn grid_add_probe(grid: &Grid, probes: &mut ProbeSet, tau: f64) {
+        grid.add_probe_inline(probes, tau)
+    }
+}
+
+multiversion! {
+    fn grid_probe_set(grid: &Grid, t: f64, probes: &ProbeSet) -> Check {
+        grid.probe_set_inline(t, probes)
+    }
+}
+
+multiversion! {
+    fn grid_check_reference(grid: &Grid, t: f64, params: &crate::dynamics::Params) -> Usage {
+        grid.check_reference_inline(t, params)
     }
 }
 
@@ -1436,44 +1543,6 @@ mod tests {
                     q[k],
                     expect[k]
                 );
-            }
-        }
-    }
-
-    /// The AVX-512 build of the sampled pass gives the generic build's values bit for
-    /// bit (skipped, with a note, on CPUs without AVX-512).
-    #[test]
-    fn avx512_pass_equals_generic_pass() {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if !std::arch::is_x86_feature_detected!("avx512f") {
-                eprintln!("no AVX-512 on this CPU: only the generic pass runs");
-                return;
-            }
-            let mut s = Scenario::paper();
-            s.obstacles = vec![crate::scenario::Obstacle {
-                left: 0.8,
-                right: 1.1,
-                top: 1.2,
-            }];
-            for scenario in [Scenario::paper(), s] {
-                let g = Grid::new(crate::plan::flat_profile_polynomial(&scenario), &scenario);
-                let padded = g.taus.len();
-                let nblocks = (padded / LANES).div_ceil(BLOCK_CHUNKS);
-                let fresh = || Scratch {
-                    values: vec![0.0; NQ * padded],
-                    chunk_max: vec![0.0; NQ * nblocks],
-                };
-                for t in [3.0, 8.888931274414063, 9.4, 20.0] {
-                    let big_g = g.g * t * t;
-                    let (mut a, mut b) = (fresh(), fresh());
-                    sampled_pass_generic(&g.cols, big_g, g.c, g.l2, padded, &mut a);
-                    // SAFETY: AVX-512F is available (checked above).
-                    unsafe { sampled_pass_avx512(&g.cols, big_g, g.c, g.l2, padded, &mut b) };
-                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                    assert_eq!(bits(&a.values), bits(&b.values), "T = {t}");
-                    assert_eq!(bits(&a.chunk_max), bits(&b.chunk_max), "T = {t}");
-                }
             }
         }
     }

@@ -40,6 +40,7 @@
 use nalgebra::{Matrix4, Vector4};
 
 use crate::scenario::Crane;
+use crate::simd::multiversion;
 
 /// Physical parameters (m, m1, m2, l2, g).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -361,9 +362,20 @@ impl Solver {
 
 impl Solver {
     /// [`Solver::actuator_forces`] at `L` states at once (lane by lane the same values),
-    /// coordinates, velocities and accelerations given lane-major (`q[i][l]`).
-    #[inline(never)]
+    /// coordinates, velocities and accelerations given lane-major (`q[i][l]`). Runs in the
+    /// process's SIMD path ([`crate::simd`]).
+    #[inline]
     pub(crate) fn actuator_forces_lanes<const L: usize>(
+        &self,
+        q: &[[f64; L]; 4],
+        qd: &[[f64; L]; 4],
+        qdd: &[[f64; L]; 4],
+    ) -> [[f64; L]; 2] {
+        actuator_forces_lanes_mv::<L>(self, q, qd, qdd)
+    }
+
+    #[inline(always)]
+    fn actuator_forces_lanes_inline<const L: usize>(
         &self,
         q: &[[f64; L]; 4],
         qd: &[[f64; L]; 4],
@@ -377,6 +389,17 @@ impl Solver {
             (f[0][l], f[1][l]) = self.actuator_forces(&tr[l], q[1][l], &v, &a);
         }
         f
+    }
+}
+
+multiversion! {
+    fn actuator_forces_lanes_mv<const L: usize>(
+        solver: &Solver,
+        q: &[[f64; L]; 4],
+        qd: &[[f64; L]; 4],
+        qdd: &[[f64; L]; 4],
+    ) -> [[f64; L]; 2] {
+        solver.actuator_forces_lanes_inline::<L>(q, qd, qdd)
     }
 }
 

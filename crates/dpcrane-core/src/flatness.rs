@@ -16,6 +16,7 @@
 
 use crate::dynamics::{self, Params};
 use crate::jet::Jet;
+use crate::simd::multiversion;
 
 /// Jet length used for time-domain maps: derivatives 0…7 of the flat outputs.
 pub const ORDER: usize = 8;
@@ -64,8 +65,21 @@ pub fn angle_and_trolley_jets<const N: usize>(
     (theta2, theta1, x)
 }
 
-/// The full crane state from time-domain jets of x2 and y2 (derivatives 0…7).
+/// The full crane state from time-domain jets of x2 and y2 (derivatives 0…7). Runs in the
+/// process's SIMD path ([`crate::simd`]).
 pub fn crane_state(p: &Params, x2: &Jet<ORDER>, y2: &Jet<ORDER>) -> CraneState {
+    crane_state_mv(p, x2, y2)
+}
+
+multiversion! {
+    fn crane_state_mv(p: &Params, x2: &Jet<ORDER>, y2: &Jet<ORDER>) -> CraneState {
+        crane_state_inline(p, x2, y2)
+    }
+}
+
+/// [`crane_state`] inlined into the caller's SIMD path.
+#[inline(always)]
+pub(crate) fn crane_state_inline(p: &Params, x2: &Jet<ORDER>, y2: &Jet<ORDER>) -> CraneState {
     let hook_ratio = p.m1 * p.l2 / (p.m1 + p.m2);
     let (th2, th1, x) = angle_and_trolley_jets(x2, y2, p.l2, hook_ratio, p.g);
     let xd = x.derivatives();

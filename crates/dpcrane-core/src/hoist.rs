@@ -19,6 +19,7 @@ use crate::basis::Smoothstep;
 use crate::error::Violation;
 use crate::jet::Jet;
 use crate::scenario::Scenario;
+use crate::simd::multiversion;
 
 /// One obstacle as the planner sees it, in the direction of travel.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -262,6 +263,12 @@ impl HoistProfile {
     /// derivatives).
     #[inline]
     pub fn jet_side<const N: usize>(&self, tau: f64, right: bool) -> Jet<N> {
+        jet_side_mv::<N>(self, tau, right)
+    }
+
+    /// [`HoistProfile::jet_side`] inlined into the caller's SIMD path.
+    #[inline(always)]
+    pub(crate) fn jet_side_inline<const N: usize>(&self, tau: f64, right: bool) -> Jet<N> {
         for m in &self.moves {
             let inside = if right {
                 tau >= m.tau_a && tau < m.tau_b
@@ -271,7 +278,7 @@ impl HoistProfile {
             if inside {
                 let w = m.tau_b - m.tau_a;
                 let u = (tau - m.tau_a) / w;
-                let s: Jet<N> = self.basis.jet_unclamped(u);
+                let s: Jet<N> = self.basis.jet_unclamped_inline(u);
                 return s.rescale_time(w).scale(m.y_b - m.y_a).add_constant(m.y_a);
             }
         }
@@ -287,9 +294,20 @@ impl HoistProfile {
 
     /// Jets at `L` sorted points at once, lane-major (`out[k][l]` = Taylor coefficient k
     /// at `taus[l]`): vectorized when the points share one move, otherwise point by point;
-    /// the same values as [`HoistProfile::jet_side`].
+    /// the same values as [`HoistProfile::jet_side`]. Runs in the process's SIMD path
+    /// ([`crate::simd`]).
     #[inline]
     pub fn jets_lanes<const L: usize>(&self, taus: &[f64; L], right: &[bool; L]) -> [[f64; L]; 7] {
+        jets_lanes_mv::<L>(self, taus, right)
+    }
+
+    /// [`HoistProfile::jets_lanes`] inlined into the caller's SIMD path.
+    #[inline(always)]
+    pub(crate) fn jets_lanes_inline<const L: usize>(
+        &self,
+        taus: &[f64; L],
+        right: &[bool; L],
+    ) -> [[f64; L]; 7] {
         let mv = self
             .moves
             .iter()
@@ -301,7 +319,7 @@ impl HoistProfile {
                 u[l] = (taus[l] - m.tau_a) / w;
             }
             // The operations of `jet_side`: rescale_time(w), then scale(y_b − y_a).
-            let mut c = self.basis.jet_lanes::<7, L>(&u);
+            let mut c = self.basis.jet_lanes_inline::<7, L>(&u);
             let dy = m.y_b - m.y_a;
             for (ck, p) in c.iter_mut().zip(m.inv_w_powers) {
                 for v in ck.iter_mut() {
@@ -315,7 +333,7 @@ impl HoistProfile {
         }
         let mut out = [[0.0; L]; 7];
         for l in 0..L {
-            let j: Jet<7> = self.jet_side(taus[l], right[l]);
+            let j: Jet<7> = self.jet_side_inline(taus[l], right[l]);
             for k in 0..7 {
                 out[k][l] = j.0[k];
             }
@@ -337,6 +355,22 @@ impl HoistProfile {
     /// The highest (smallest-depth) level the profile reaches.
     pub fn top_level(&self) -> f64 {
         self.moves.iter().fold(self.depth, |a, m| a.min(m.y_b))
+    }
+}
+
+multiversion! {
+    fn jet_side_mv<const N: usize>(h: &HoistProfile, tau: f64, right: bool) -> Jet<N> {
+        h.jet_side_inline::<N>(tau, right)
+    }
+}
+
+multiversion! {
+    fn jets_lanes_mv<const L: usize>(
+        h: &HoistProfile,
+        taus: &[f64; L],
+        right: &[bool; L],
+    ) -> [[f64; L]; 7] {
+        h.jets_lanes_inline::<L>(taus, right)
     }
 }
 

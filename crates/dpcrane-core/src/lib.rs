@@ -38,6 +38,7 @@ pub mod optimal;
 pub mod plan;
 pub mod scenario;
 pub mod search;
+pub mod simd;
 pub mod simulate;
 pub mod sweep;
 

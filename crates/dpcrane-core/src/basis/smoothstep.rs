@@ -12,6 +12,7 @@
 use std::sync::{Arc, OnceLock};
 
 use crate::jet::Jet;
+use crate::simd::multiversion;
 
 /// Largest supported k (order 2k+1 = 31): keeps every coefficient exact in i128 and f64.
 pub const MAX_K: usize = 15;
@@ -149,8 +150,18 @@ impl Smoothstep {
     /// coefficient j at `tau[l]`, by Horner on the Taylor-coefficient polynomials, lane-wise.
     /// For degrees up to 15 the chains have compile-time lengths (unrolled, interleaved);
     /// they perform the same operations as the loop below, so they give the same values.
-    #[inline(always)]
+    /// Runs in the process's SIMD path ([`crate::simd`]).
+    #[inline]
     pub fn jet_lanes<const N: usize, const L: usize>(&self, tau: &[f64; L]) -> [[f64; L]; N] {
+        jet_lanes_mv::<N, L>(self, tau)
+    }
+
+    /// [`Smoothstep::jet_lanes`] inlined into the caller's SIMD path.
+    #[inline(always)]
+    pub(crate) fn jet_lanes_inline<const N: usize, const L: usize>(
+        &self,
+        tau: &[f64; L],
+    ) -> [[f64; L]; N] {
         if let Some(t) = &self.tables.taylor16 {
             match self.tables.coeffs.len() - 1 {
                 3 => return horner_lanes::<3, N, L>(t, tau),
@@ -218,10 +229,29 @@ impl Smoothstep {
         self.jet_unclamped(tau)
     }
 
+    /// [`Smoothstep::jet`] inlined into the caller's SIMD path.
+    #[inline(always)]
+    pub(crate) fn jet_inline<const N: usize>(&self, tau: f64) -> Jet<N> {
+        if tau <= 0.0 {
+            return Jet::constant(0.0);
+        }
+        if tau >= 1.0 {
+            return Jet::constant(1.0);
+        }
+        self.jet_unclamped_inline(tau)
+    }
+
     /// Jet at τ without the clamping to [0, 1], by Horner on the Taylor-coefficient
-    /// polynomials (the N chains are independent, so they overlap in the pipeline).
+    /// polynomials (the N chains are independent, so they overlap in the pipeline). Runs
+    /// in the process's SIMD path ([`crate::simd`]).
     #[inline]
     pub fn jet_unclamped<const N: usize>(&self, tau: f64) -> Jet<N> {
+        jet_unclamped_mv::<N>(self, tau)
+    }
+
+    /// [`Smoothstep::jet_unclamped`] inlined into the caller's SIMD path.
+    #[inline(always)]
+    pub(crate) fn jet_unclamped_inline<const N: usize>(&self, tau: f64) -> Jet<N> {
         let mut out = [0.0; N];
         if let Some(t) = &self.tables.taylor16 {
             for (j, o) in out.iter_mut().enumerate().take(16) {
@@ -283,6 +313,21 @@ impl Smoothstep {
             }
         }
         t
+    }
+}
+
+multiversion! {
+    fn jet_lanes_mv<const N: usize, const L: usize>(
+        s: &Smoothstep,
+        tau: &[f64; L],
+    ) -> [[f64; L]; N] {
+        s.jet_lanes_inline::<N, L>(tau)
+    }
+}
+
+multiversion! {
+    fn jet_unclamped_mv<const N: usize>(s: &Smoothstep, tau: f64) -> Jet<N> {
+        s.jet_unclamped_inline::<N>(tau)
     }
 }
 

@@ -30,6 +30,7 @@ use crate::dynamics::{self, Params};
 use crate::error::{Error, Result, Violation};
 use crate::plan::{Plan, Reference, ReferenceBlock, ReferenceLanes};
 use crate::scenario::{Control, Scenario};
+use crate::simd::multiversion;
 
 /// Tracking controller of a simulation run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -662,7 +663,20 @@ pub fn simulate(scenario: &Scenario, plan: &Plan, opts: &SimOptions) -> Result<S
     }
 }
 
-fn simulate_with<const C: u8>(
+multiversion! {
+    /// The run of one controller, in the process's SIMD path ([`crate::simd`]): the step
+    /// loop and everything it inlines.
+    fn simulate_with<const C: u8>(
+        scenario: &Scenario,
+        plan: &Plan,
+        opts: &SimOptions,
+    ) -> Result<Simulation> {
+        simulate_with_inline::<C>(scenario, plan, opts)
+    }
+}
+
+#[inline(always)]
+fn simulate_with_inline<const C: u8>(
     scenario: &Scenario,
     plan: &Plan,
     opts: &SimOptions,
