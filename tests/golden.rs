@@ -443,7 +443,7 @@ fn every_simd_path_gives_the_golden_bits() {
 fn the_build_does_not_assume_avx2() {
     if cfg!(target_arch = "x86_64") {
         assert!(
-            !simd::BASELINE_HAS_AVX2,
+            !simd::baseline_has_avx2(),
             "the core was built with AVX2 as baseline (a global target-cpu in .cargo/config.toml \
              or RUSTFLAGS?): its generic path would fault on pre-AVX2 CPUs"
         );

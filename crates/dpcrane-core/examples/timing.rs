@@ -7,6 +7,9 @@
 //! the best and the median per call over batches (check, grid, plan: 300 batches of 20
 //! calls; simulation: 200 single runs).
 //!
+//! The first line names the SIMD path the kernels run (`DPCRANE_SIMD=generic|avx2|avx512`
+//! forces one).
+//!
 //! `... --example timing -- <check|grid|plan|sim> N` runs N calls of one piece and prints
 //! nothing: for `valgrind --tool=callgrind` instruction counts (subtract N = 1 from N = 101
 //! and divide by 100).
@@ -86,6 +89,12 @@ fn main() {
             f();
         }
         return;
+    }
+    // The kernels' SIMD path (`DPCRANE_SIMD` forces one; see `dpcrane_core::simd`).
+    let choice = dpcrane_core::simd::choice();
+    println!("simd path: {}", choice.path);
+    if let Some(note) = choice.note() {
+        println!("({note})");
     }
     for (name, f) in pieces.iter_mut() {
         let (batches, per_batch) = if *name == "sim" { (200, 1) } else { (300, 20) };

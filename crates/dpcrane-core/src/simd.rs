@@ -155,7 +155,9 @@ pub fn active() -> SimdPath {
 /// Whether the crate's baseline build already assumes AVX2 (a global `target-cpu` or
 /// `target-feature` flag): then the `generic` path is not portable. The repository's
 /// build does not (tested).
-pub const BASELINE_HAS_AVX2: bool = cfg!(target_feature = "avx2");
+pub fn baseline_has_avx2() -> bool {
+    cfg!(target_feature = "avx2")
+}
 
 /// Defines a function whose body is compiled once per [`SimdPath`] and runs in the
 /// process's path ([`active`]): a thin dispatching entry point over `#[target_feature]`
