@@ -524,7 +524,7 @@ multiversion! {
 /// [`lane_maps`], inlined into the caller's SIMD path.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn lane_maps_inline<const L: usize>(
+pub(crate) fn lane_maps_inline<const L: usize>(
     x: [&[f64; L]; 5],
     y: [&[f64; L]; 5],
     x12: [&[f64; L]; 2],
@@ -1094,12 +1094,27 @@ impl Grid {
             2 => ydd0[i].abs(),
             _ => -depth[i],
         };
+        // The first index where f(v[i]) equals the peak (0 if none): a plain loop per
+        // quantity, which compiles into the SIMD copies (a `position` closure did not).
+        #[inline(always)]
+        fn first_index(v: &[f64], f: impl Fn(f64) -> f64, target: f64) -> usize {
+            for (i, &x) in v.iter().enumerate() {
+                if f(x) == target {
+                    return i;
+                }
+            }
+            0
+        }
+        let best_i = [
+            first_index(ydd0, |v| v, peak[0]),
+            first_index(yd, f64::abs, peak[1]),
+            first_index(ydd0, f64::abs, peak[2]),
+            first_index(depth, |v| -v, peak[3]),
+        ];
         let mut best = [(f64::NEG_INFINITY, 0.0); 4];
-        let mut best_i = [0usize; 4];
         for q in 0..4 {
-            let i = (0..n).position(|i| value(q, i) == peak[q]).unwrap_or(0);
+            let i = best_i[q];
             best[q] = (value(q, i), self.taus[i]);
-            best_i[q] = i;
         }
         let h = 1.0 / (n.max(2) - 1) as f64;
         for q in 0..4 {

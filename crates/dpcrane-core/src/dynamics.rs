@@ -374,8 +374,9 @@ impl Solver {
         actuator_forces_lanes_mv::<L>(self, q, qd, qdd)
     }
 
+    /// [`Solver::actuator_forces_lanes`] inlined into the caller's SIMD path.
     #[inline(always)]
-    fn actuator_forces_lanes_inline<const L: usize>(
+    pub(crate) fn actuator_forces_lanes_inline<const L: usize>(
         &self,
         q: &[[f64; L]; 4],
         qd: &[[f64; L]; 4],

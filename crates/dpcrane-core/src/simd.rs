@@ -161,7 +161,9 @@ pub fn baseline_has_avx2() -> bool {
 
 /// Defines a function whose body is compiled once per [`SimdPath`] and runs in the
 /// process's path ([`active`]): a thin dispatching entry point over `#[target_feature]`
-/// copies of one `#[inline(always)]` body. Everything the body inlines is compiled for
+/// copies of one `#[inline(always)]` body. The copies are never inlined into their
+/// callers, so a kernel stays a function of its own in every path, as it is in the
+/// generic one. Everything the body inlines is compiled for
 /// the copy's instructions; what it calls without inlining runs in the baseline copy
 /// (itself a dispatching entry point where it is hot).
 ///
@@ -187,11 +189,13 @@ macro_rules! multiversion {
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx2,fma")]
+                #[inline(never)]
                 unsafe fn avx2 $(<$(const $g: $gt),*>)? ($($arg: $ty),*) $(-> $ret)? {
                     body $(::<$($g),*>)? ($($arg),*)
                 }
 
                 #[target_feature(enable = "avx2,fma,avx512f")]
+                #[inline(never)]
                 unsafe fn avx512 $(<$(const $g: $gt),*>)? ($($arg: $ty),*) $(-> $ret)? {
                     body $(::<$($g),*>)? ($($arg),*)
                 }
