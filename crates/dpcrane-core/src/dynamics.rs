@@ -15,7 +15,7 @@
 //! −m1 g y1 − m2 g y2, which [`energy`] evaluates (conserved when fx = fl = 0).
 //!
 //! **Solving for q̈ in closed form.** Order the unknowns as (ẍ, θ̈2 | l̈1, θ̈1). Because
-//! M[1][2] = 0, the (l1, θ1) block D = diag(m12, m12 l1²) is diagonal, and its Schur
+//! M\[1\]\[2\] = 0, the (l1, θ1) block D = diag(m12, m12 l1²) is diagonal, and its Schur
 //! complement S = A − B D⁻¹ Bᵀ on the (x, θ2) block is, with s1² + c1² = 1,
 //! sδ² + cδ² = 1 and s1 sδ + c1 cδ = c2,
 //!
@@ -33,7 +33,7 @@
 //! ```
 //!
 //! (back substitution through the diagonal D). This is the exact inverse of M(q) applied
-//! to f; [`Solver`] evaluates it with one division (by l1, off the critical path) and
+//! to f; `Solver` evaluates it with one division (by l1, off the critical path) and
 //! short chains from the forces to q̈; the unit tests check it against nalgebra's LU
 //! solve and the Euler–Lagrange equations.
 

@@ -4,7 +4,7 @@
 //! on every CPU of the target. The kernels that carry the time — the dense constraint check
 //! and its probes, the grid precompute, the basis and hoist lane jets, the flatness lane
 //! maps and the reference forces, the simulator's step loop — are compiled three times on
-//! x86-64 with [`multiversion!`]: for the baseline (`generic`), for AVX2 + FMA (`avx2`) and
+//! x86-64 with the `multiversion!` macro: for the baseline (`generic`), for AVX2 + FMA (`avx2`) and
 //! for AVX-512F (`avx512`). The path is chosen once per process, the first time a kernel
 //! runs:
 //!
@@ -18,8 +18,8 @@
 //!
 //! **Why every path gives the same bits.** The kernels spell out every fused
 //! multiply-add with [`f64::mul_add`], which is correctly rounded on every path (an FMA
-//! instruction on `avx2`/`avx512`, the C library's `fma` on `generic`), and they never
-//! reassociate: Rust does not contract `a * b + c` into an FMA, and vectorizing an
+//! instruction on `avx2`/`avx512`, a call of compiler-builtins' `fma` on `generic`), and
+//! they never reassociate: Rust does not contract `a * b + c` into an FMA, and vectorizing an
 //! elementwise loop keeps each lane's operations. So each path computes the same IEEE
 //! operations in the same order; `tests/golden.rs` runs the golden file under every path
 //! the CPU has.
@@ -29,7 +29,7 @@ use std::sync::OnceLock;
 /// A compiled copy of the hot kernels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum SimdPath {
-    /// The target's baseline instructions (x86-64: SSE2; FMA through the C library).
+    /// The target's baseline instructions (x86-64: SSE2; `mul_add` by a call of `fma`).
     Generic,
     /// x86-64 with AVX2 and FMA (Haswell and later): 4-wide f64 vectors.
     Avx2,
