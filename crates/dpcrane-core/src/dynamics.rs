@@ -15,7 +15,7 @@
 //! −m1 g y1 − m2 g y2, which [`energy`] evaluates (conserved when fx = fl = 0).
 //!
 //! **Solving for q̈ in closed form.** Order the unknowns as (ẍ, θ̈2 | l̈1, θ̈1). Because
-//! M[1][2] = 0, the (l1, θ1) block D = diag(m12, m12 l1²) is diagonal, and its Schur
+//! M\[1\]\[2\] = 0, the (l1, θ1) block D = diag(m12, m12 l1²) is diagonal, and its Schur
 //! complement S = A − B D⁻¹ Bᵀ on the (x, θ2) block is, with s1² + c1² = 1,
 //! sδ² + cδ² = 1 and s1 sδ + c1 cδ = c2,
 //!
@@ -33,13 +33,14 @@
 //! ```
 //!
 //! (back substitution through the diagonal D). This is the exact inverse of M(q) applied
-//! to f; [`Solver`] evaluates it with one division (by l1, off the critical path) and
+//! to f; `Solver` evaluates it with one division (by l1, off the critical path) and
 //! short chains from the forces to q̈; the unit tests check it against nalgebra's LU
 //! solve and the Euler–Lagrange equations.
 
 use nalgebra::{Matrix4, Vector4};
 
 use crate::scenario::Crane;
+use crate::simd::multiversion;
 
 /// Physical parameters (m, m1, m2, l2, g).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -361,9 +362,21 @@ impl Solver {
 
 impl Solver {
     /// [`Solver::actuator_forces`] at `L` states at once (lane by lane the same values),
-    /// coordinates, velocities and accelerations given lane-major (`q[i][l]`).
-    #[inline(never)]
+    /// coordinates, velocities and accelerations given lane-major (`q[i][l]`). Runs in the
+    /// process's SIMD path ([`crate::simd`]).
+    #[inline]
     pub(crate) fn actuator_forces_lanes<const L: usize>(
+        &self,
+        q: &[[f64; L]; 4],
+        qd: &[[f64; L]; 4],
+        qdd: &[[f64; L]; 4],
+    ) -> [[f64; L]; 2] {
+        actuator_forces_lanes_mv::<L>(self, q, qd, qdd)
+    }
+
+    /// [`Solver::actuator_forces_lanes`] inlined into the caller's SIMD path.
+    #[inline(always)]
+    pub(crate) fn actuator_forces_lanes_inline<const L: usize>(
         &self,
         q: &[[f64; L]; 4],
         qd: &[[f64; L]; 4],
@@ -377,6 +390,17 @@ impl Solver {
             (f[0][l], f[1][l]) = self.actuator_forces(&tr[l], q[1][l], &v, &a);
         }
         f
+    }
+}
+
+multiversion! {
+    fn actuator_forces_lanes_mv<const L: usize>(
+        solver: &Solver,
+        q: &[[f64; L]; 4],
+        qd: &[[f64; L]; 4],
+        qdd: &[[f64; L]; 4],
+    ) -> [[f64; L]; 2] {
+        solver.actuator_forces_lanes_inline::<L>(q, qd, qdd)
     }
 }
 

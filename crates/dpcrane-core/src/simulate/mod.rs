@@ -35,6 +35,7 @@ use crate::dynamics::{self, Params};
 use crate::error::{Error, Result, Violation};
 use crate::plan::{Plan, Reference, ReferenceBlock, ReferenceLanes};
 use crate::scenario::{Control, Scenario};
+use crate::simd::multiversion;
 use tracker::{FlatnessPdLaw, ForceLaw, PdLaw};
 
 /// Tracking controller of a simulation run.
@@ -715,7 +716,21 @@ fn simulate_into(
     }
 }
 
-fn simulate_with<D: Drive>(
+multiversion! {
+    /// The run of one controller, in the process's SIMD path ([`crate::simd`]): the step
+    /// loop and everything it inlines.
+    fn simulate_with<D: Drive>(
+        scenario: &Scenario,
+        plan: &Plan,
+        opts: &SimOptions,
+        sink: Option<RowSink<'_>>,
+    ) -> Result<Simulation> {
+        simulate_with_inline::<D>(scenario, plan, opts, sink)
+    }
+}
+
+#[inline(always)]
+fn simulate_with_inline<D: Drive>(
     scenario: &Scenario,
     plan: &Plan,
     opts: &SimOptions,
