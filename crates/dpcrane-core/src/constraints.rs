@@ -492,36 +492,7 @@ impl PointInputs {
 /// coefficients of X″ (`x`, orders 0…4), Y″ (`y`, 0…4), X′, X″/2 (`x12`) and
 /// l1 = Y − l2 (`l1`, 0…2), with gravity `g` (G = gT² in normalized time):
 /// returns the Taylor coefficients [θ2₀, θ2₁, θ2₂, θ1₀, θ1₁, θ1₂, x₁, x₂].
-/// The recurrences are those of [`point_quantities`] (compared in the tests). Runs in the
-/// process's SIMD path ([`crate::simd`]); the check's own pass inlines
-/// [`lane_maps_inline`].
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn lane_maps<const L: usize>(
-    x: [&[f64; L]; 5],
-    y: [&[f64; L]; 5],
-    x12: [&[f64; L]; 2],
-    l1: [&[f64; L]; 3],
-    g: f64,
-    c: f64,
-    l2: f64,
-) -> [[f64; L]; 8] {
-    lane_maps_mv(x, y, x12, l1, [g, c, l2])
-}
-
-multiversion! {
-    fn lane_maps_mv<const L: usize>(
-        x: [&[f64; L]; 5],
-        y: [&[f64; L]; 5],
-        x12: [&[f64; L]; 2],
-        l1: [&[f64; L]; 3],
-        gcl: [f64; 3],
-    ) -> [[f64; L]; 8] {
-        let [g, c, l2] = gcl;
-        lane_maps_inline(x, y, x12, l1, g, c, l2)
-    }
-}
-
-/// [`lane_maps`], inlined into the caller's SIMD path.
+/// The recurrences are those of [`point_quantities`] (compared in the tests). Always inlined: it runs in its caller's SIMD path ([`crate::simd`]).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn lane_maps_inline<const L: usize>(

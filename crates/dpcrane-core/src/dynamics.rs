@@ -40,7 +40,6 @@
 use nalgebra::{Matrix4, Vector4};
 
 use crate::scenario::Crane;
-use crate::simd::multiversion;
 
 /// Physical parameters (m, m1, m2, l2, g).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -362,19 +361,8 @@ impl Solver {
 
 impl Solver {
     /// [`Solver::actuator_forces`] at `L` states at once (lane by lane the same values),
-    /// coordinates, velocities and accelerations given lane-major (`q[i][l]`). Runs in the
-    /// process's SIMD path ([`crate::simd`]).
-    #[inline]
-    pub(crate) fn actuator_forces_lanes<const L: usize>(
-        &self,
-        q: &[[f64; L]; 4],
-        qd: &[[f64; L]; 4],
-        qdd: &[[f64; L]; 4],
-    ) -> [[f64; L]; 2] {
-        actuator_forces_lanes_mv::<L>(self, q, qd, qdd)
-    }
-
-    /// [`Solver::actuator_forces_lanes`] inlined into the caller's SIMD path.
+    /// coordinates, velocities and accelerations given lane-major (`q[i][l]`). Always
+    /// inlined: it runs in its caller's SIMD path ([`crate::simd`]).
     #[inline(always)]
     pub(crate) fn actuator_forces_lanes_inline<const L: usize>(
         &self,
@@ -390,17 +378,6 @@ impl Solver {
             (f[0][l], f[1][l]) = self.actuator_forces(&tr[l], q[1][l], &v, &a);
         }
         f
-    }
-}
-
-multiversion! {
-    fn actuator_forces_lanes_mv<const L: usize>(
-        solver: &Solver,
-        q: &[[f64; L]; 4],
-        qd: &[[f64; L]; 4],
-        qdd: &[[f64; L]; 4],
-    ) -> [[f64; L]; 2] {
-        solver.actuator_forces_lanes_inline::<L>(q, qd, qdd)
     }
 }
 
@@ -685,7 +662,7 @@ mod tests {
                 std::array::from_fn(|_| std::array::from_fn(|_| rng.next(-1.0, 1.0)));
             let qdd: [[f64; 8]; 4] =
                 std::array::from_fn(|_| std::array::from_fn(|_| rng.next(-1.0, 1.0)));
-            let f = solver.actuator_forces_lanes(&q, &qd, &qdd);
+            let f = solver.actuator_forces_lanes_inline(&q, &qd, &qdd);
             for l in 0..8 {
                 let col = |a: &[[f64; 8]; 4]| [a[0][l], a[1][l], a[2][l], a[3][l]];
                 let (fx, fl) = actuator_forces(&p, &col(&q), &col(&qd), &col(&qdd));

@@ -267,9 +267,13 @@ struct X2Lanes<'a> {
 impl X2Lanes<'_> {
     /// Taylor coefficients 0…6 of x2 in τ at eight points in [0, 1] (the basis's
     /// fixed-degree lane chains: the values of its scalar jets, bit for bit).
-    #[inline(never)]
     fn jets(&self, tau: &[f64; LANES]) -> [[f64; LANES]; 7] {
-        let mut out = self.basis.jet_lanes::<7, LANES>(tau);
+        x2_jets_mv(self, tau)
+    }
+
+    #[inline(always)]
+    fn jets_inline(&self, tau: &[f64; LANES]) -> [[f64; LANES]; 7] {
+        let mut out = self.basis.jet_lanes_inline::<7, LANES>(tau);
         for o in out.iter_mut() {
             for v in o.iter_mut() {
                 *v *= self.distance;
@@ -416,8 +420,19 @@ impl ReferenceLanes<'_> {
 
     /// Eight planned references at t = (k + l)·`step`, l = 0…7 (all before T*), into
     /// entries `i..i + 8` of `out`.
-    #[inline(never)]
     fn batch<const N: usize>(
+        &self,
+        step: f64,
+        k: usize,
+        out: &mut ReferenceBlock<N>,
+        i: usize,
+        forces: bool,
+    ) {
+        batch_mv::<N>(self, step, k, out, i, forces)
+    }
+
+    #[inline(always)]
+    fn batch_inline<const N: usize>(
         &self,
         step: f64,
         k: usize,
@@ -473,8 +488,11 @@ impl ReferenceLanes<'_> {
         lanes(&mut out.payload[0], &x[0]);
         lanes(&mut out.payload[1], &y[0]);
         let f = if forces {
-            self.solver
-                .actuator_forces_lanes(&[xr, l1[0], t10, t20], &[v1, l1[1], t11, t21], &qdd)
+            self.solver.actuator_forces_lanes_inline(
+                &[xr, l1[0], t10, t20],
+                &[v1, l1[1], t11, t21],
+                &qdd,
+            )
         } else {
             [[0.0; L]; 2]
         };
@@ -483,10 +501,41 @@ impl ReferenceLanes<'_> {
     }
 }
 
-/// Jets of y2 at eight points (its own small function, so that it vectorizes).
-#[inline(never)]
-fn hoist_jets(y2: &HoistProfile, tau: &[f64; LANES]) -> [[f64; LANES]; 7] {
-    y2.jets_lanes::<LANES>(tau, &[true; LANES])
+crate::simd::multiversion! {
+    /// Jets of y2 at eight points (its own small function, so that it vectorizes).
+    fn hoist_jets(y2: &HoistProfile, tau: &[f64; LANES]) -> [[f64; LANES]; 7] {
+        y2.jets_lanes_inline::<LANES>(tau, &[true; LANES])
+    }
+}
+
+crate::simd::multiversion! {
+    fn x2_jets_mv(x2: &X2Lanes<'_>, tau: &[f64; LANES]) -> [[f64; LANES]; 7] {
+        x2.jets_inline(tau)
+    }
+}
+
+crate::simd::multiversion! {
+    fn batch_mv<const N: usize>(
+        lanes: &ReferenceLanes<'_>,
+        step: f64,
+        k: usize,
+        out: &mut ReferenceBlock<N>,
+        i: usize,
+        forces: bool,
+    ) {
+        lanes.batch_inline::<N>(step, k, out, i, forces)
+    }
+}
+
+crate::simd::multiversion! {
+    fn flat_maps(
+        x: &mut [[f64; LANES]; 7],
+        y: &mut [[f64; LANES]; 7],
+        p: &Params,
+        tt: f64,
+    ) -> BatchMaps {
+        flat_maps_inline(x, y, p, tt)
+    }
 }
 
 /// The flatness maps of a batch: swing angles and trolley Taylor coefficients
@@ -497,8 +546,8 @@ struct BatchMaps {
 }
 
 /// Rescales the jets from τ to time (coefficient n divided by Tⁿ) and applies the maps.
-#[inline(never)]
-fn flat_maps(
+#[inline(always)]
+fn flat_maps_inline(
     x: &mut [[f64; LANES]; 7],
     y: &mut [[f64; LANES]; 7],
     p: &Params,
@@ -529,7 +578,7 @@ fn flat_maps(
         l1[1][l] = y[1][l];
         l1[2][l] = y[2][l];
     }
-    let angles = crate::constraints::lane_maps(
+    let angles = crate::constraints::lane_maps_inline(
         [&xdd[0], &xdd[1], &xdd[2], &xdd[3], &xdd[4]],
         [&ydd[0], &ydd[1], &ydd[2], &ydd[3], &ydd[4]],
         [&x[1], &x[2]],
