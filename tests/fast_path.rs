@@ -45,8 +45,6 @@
 //! takes ~5 s instead of ~30 ms), so there the tests are `#[ignore]`d with that reason;
 //! `cargo test --test fast_path -- --ignored` still runs them.
 
-use std::time::Instant;
-
 use dpcrane_core::constraints::Grid;
 use dpcrane_core::dynamics::Params;
 use dpcrane_core::plan::flat_profile_polynomial;
@@ -433,7 +431,6 @@ fn summarize(name: &str, outcomes: &[Outcome]) {
     ignore = "slow unoptimized (~150x); run with --release, or pass --ignored"
 )]
 fn paper_scenario_fast_t_star_matches_dense_reference() {
-    let start = Instant::now();
     let s = Scenario::paper();
     let reference = DenseReference::new(&s, PAPER_REFERENCE_POINTS);
     let t_ref = reference
@@ -450,11 +447,7 @@ fn paper_scenario_fast_t_star_matches_dense_reference() {
         outcomes.push(o);
     }
     summarize("paper", &outcomes);
-    println!(
-        "paper: {} reference checks, {:.2} s",
-        reference.checks.get(),
-        start.elapsed().as_secs_f64()
-    );
+    println!("paper: {} reference checks", reference.checks.get());
 }
 
 #[test]
@@ -463,7 +456,6 @@ fn paper_scenario_fast_t_star_matches_dense_reference() {
     ignore = "slow unoptimized (~150x); run with --release, or pass --ignored"
 )]
 fn random_scenarios_fast_t_star_matches_dense_reference() {
-    let start = Instant::now();
     let wanted = RANDOM_SCENARIOS;
     let mut rng = SplitMix64(SEED);
     let (mut invalid, mut infeasible, mut drawn) = (0usize, 0usize, 0usize);
@@ -510,34 +502,32 @@ fn random_scenarios_fast_t_star_matches_dense_reference() {
     );
     summarize("random bisection", &per_algorithm[0]);
     summarize("random itp", &per_algorithm[1]);
-    println!("random: {:.2} s", start.elapsed().as_secs_f64());
 }
 
-/// The ε_grid measurement itself is exercised: a deliberately coarse fast grid (21
-/// points: the refined peak usage is 2.6e-5 low, another constraint's 4.7e-3) calls T
-/// feasible below the reference threshold. The bound |T*_fast − T*_ref| ≤ δ + ε_grid
-/// must still hold with the measured ε_grid (≈ 2.3e-4 s here, so above δ: the bound is
-/// needed and nearly tight, |diff| ≈ 3.1e-4 s), and the threshold shift implied by the
-/// usage gap must agree with the measured one within a factor 2.
+/// The coarsest grid accepted (`search::MIN_GRID_POINTS`, 101 points) shows no grid
+/// shift: the check polishes every peak it finds to the true local peak, so T* is the
+/// reference's within δ and the usage at T* is the reference's to rounding. (Before the
+/// polish, a 21-point grid shifted the threshold by ≈ 2.3e-4 s, and 101 points returned a
+/// T* at which the 4001-point check was infeasible: issue 16, item 10.)
 #[test]
 #[cfg_attr(
     debug_assertions,
     ignore = "slow unoptimized (~150x); run with --release, or pass --ignored"
 )]
-fn coarse_fast_grid_shows_a_measured_grid_shift() {
+fn coarsest_grid_shows_no_grid_shift() {
     let mut s = Scenario::paper();
     let reference = DenseReference::new(&s, RANDOM_REFERENCE_POINTS);
     let t_ref = reference.bisection(&s.search).expect("feasible at upper");
-    s.search.grid_points = 21;
+    s.search.grid_points = dpcrane_core::search::MIN_GRID_POINTS;
     for algorithm in [SearchAlgorithm::Bisection, SearchAlgorithm::Itp] {
-        let o = compare("coarse paper", &s, algorithm, &reference, t_ref);
+        let o = compare("coarsest paper", &s, algorithm, &reference, t_ref);
         println!(
-            "coarse paper {algorithm:?}: T*_fast = {:.9} s, T*_ref = {:.9} s, ε_grid = {:.3e} s (implied {:.3e} s), usage gap {:.3e}",
+            "coarsest paper {algorithm:?}: T*_fast = {:.9} s, T*_ref = {:.9} s, ε_grid = {:.3e} s (implied {:.3e} s), usage gap {:.3e}",
             o.fast, o.reference, o.eps_grid, o.eps_implied, o.usage_gap
         );
-        assert!(o.eps_grid > s.search.tolerance, "{o:?}");
+        assert!(o.eps_grid <= s.search.tolerance, "{o:?}");
         assert!(
-            o.eps_implied > 0.5 * o.eps_grid && o.eps_implied < 2.0 * o.eps_grid,
+            o.usage_gap.abs() <= 1e-9 && o.worst_kind_gap.abs() <= 1e-9,
             "{o:?}"
         );
     }
@@ -573,7 +563,8 @@ fn verified_bisection_equals_dense_bisection() {
     for (i, s) in scenarios.iter().enumerate() {
         let grid = Grid::new(flat_profile_polynomial(s), s);
         let fast = search::bisection_verified(&grid, &s.search);
-        let plain = search::minimal_time_with(|t| grid.check(t), &s.search);
+        let plain =
+            search::minimal_time_with(|t| search::dense_check(&grid, t, &s.search), &s.search);
         match (fast, plain) {
             (Ok(f), Ok(p)) if f.transport_time != p.transport_time => {
                 // Allowed only where the probes saw more than the dense grid: an exact

@@ -79,8 +79,105 @@ fn paper_plan_is_optimal_within_the_tolerance() {
     let below = grid.check(p.transport_time * (1.0 - 1e-3));
     assert!(!below.feasible(), "T*(1 - 1e-3) must be infeasible");
     assert!(p.transport_time - p.infeasible_below <= s.search.tolerance);
-    // The plan reports its own dense check.
-    assert_eq!(p.usage, at.usage);
+    assert!(p.bracket_contains_optimum);
+    // The plan reports its own dense check with polished peaks, which are never below
+    // the check's.
+    let polished = dpcrane_core::search::dense_check(&grid, p.transport_time, &s.search);
+    assert_eq!(p.usage, polished.usage);
+    for (k, u) in at.usage.iter() {
+        assert!(
+            p.usage.get(k) >= u,
+            "{}: {} < {u}",
+            k.name(),
+            p.usage.get(k)
+        );
+    }
+}
+
+/// Issue 16, item 10: a coarse grid returned a T* at which the default 4001-point check
+/// is infeasible (101 points: T* = 8.888626 s, trolley velocity 0.500011 m/s) and called
+/// its usage 1.0000. Now every peak the check finds is polished to the true local peak,
+/// and grids below `MIN_GRID_POINTS` are refused naming the field, its value and the rule.
+#[test]
+fn coarse_grids_give_a_true_usage_or_are_refused() {
+    use dpcrane_core::search::MIN_GRID_POINTS;
+    let mut fine = Scenario::paper();
+    fine.search.grid_points = 4001;
+    let default = plan(&fine).unwrap();
+    for points in [MIN_GRID_POINTS, 201, 1001] {
+        let mut s = Scenario::paper();
+        s.search.grid_points = points;
+        let p = plan(&s).unwrap();
+        // The reported usage is the true peak: an independent reference check (full
+        // time-domain maps on 64001 points, golden-section refinement of every local
+        // maximum) agrees to rounding, and it is feasible.
+        let reference = p.certify(&s, 64001);
+        for (k, u) in reference.iter() {
+            let reported = p.usage.get(k);
+            assert!(
+                (reported - u).abs() <= 1e-9 * u.max(1e-3),
+                "{points} points, {}: reported {reported}, reference {u}",
+                k.name()
+            );
+        }
+        assert!(reference.max() <= 1.0, "{points}: {}", reference.summary());
+        // And the default grid agrees that T* is feasible and within δ of its own.
+        let check = Grid::new(p.profile.clone(), &fine)
+            .check_reference(p.transport_time, &Params::from(&fine.crane));
+        assert!(check.max() <= 1.0, "{points}: {}", check.summary());
+        assert!(
+            (p.transport_time - default.transport_time).abs() <= s.search.tolerance,
+            "{points}: {} vs {}",
+            p.transport_time,
+            default.transport_time
+        );
+    }
+    for points in [3, 5, 11, MIN_GRID_POINTS - 1] {
+        let mut s = Scenario::paper();
+        s.search.grid_points = points;
+        let e = plan(&s).unwrap_err().to_string();
+        assert!(
+            e.contains(&format!("search.grid_points = {points}"))
+                && e.contains(&format!("must be in {MIN_GRID_POINTS}..=")),
+            "{e}"
+        );
+    }
+}
+
+/// Issue 16, item 11: `search.lower = 10` returned T* = 10.00008 s with
+/// `infeasible_below: 10.0` although 9 s is feasible. A positive lower end the search
+/// ends next to is checked; if it is feasible it is the plan, and the report says the
+/// bracket did not contain T* (and claims nothing below it).
+#[test]
+fn a_feasible_lower_end_is_reported_not_claimed_infeasible() {
+    let base = plan(&Scenario::paper()).unwrap();
+    for algorithm in [
+        dpcrane_core::scenario::SearchAlgorithm::Bisection,
+        dpcrane_core::scenario::SearchAlgorithm::Itp,
+    ] {
+        let mut s = Scenario::paper();
+        s.search.algorithm = algorithm;
+        s.search.lower = 10.0;
+        let p = plan(&s).unwrap();
+        assert_eq!(p.transport_time, 10.0, "{algorithm:?}");
+        assert!(!p.bracket_contains_optimum, "{algorithm:?}");
+        assert_eq!(p.infeasible_below, 0.0, "{algorithm:?}");
+        // Its usage is the check at 10 s: feasible, and 9 s is feasible too.
+        let grid = Grid::new(p.profile.clone(), &s);
+        assert!(grid.check(10.0).feasible() && grid.check(9.0).feasible());
+        assert!(p.usage.max() <= 1.0 && p.usage.max() < base.usage.max());
+        let json = serde_json::to_value(p.report()).unwrap();
+        assert_eq!(json["bracket_contains_optimum"], false, "{json}");
+        // A lower end below T* is found infeasible and is a true bracket end.
+        s.search.lower = 5.0;
+        let q = plan(&s).unwrap();
+        assert!(q.bracket_contains_optimum, "{algorithm:?}");
+        assert!(q.infeasible_below >= 5.0 && q.transport_time - q.infeasible_below <= 1e-4);
+        assert!(!grid.check(q.infeasible_below).feasible());
+        assert!((q.transport_time - base.transport_time).abs() <= 1e-4);
+        let json = serde_json::to_value(q.report()).unwrap();
+        assert!(json.get("bracket_contains_optimum").is_none(), "{json}");
+    }
 }
 
 #[test]

@@ -201,8 +201,14 @@ pub enum X2Profile {
         /// The smoothstep (order 15 for the paper).
         basis: Smoothstep,
     },
-    /// x2 = a clamped B-spline in τ (the optimal planner's free-form profile).
-    Spline(crate::basis::bspline::BSplineCurve),
+    /// x2 = start + a clamped B-spline in τ (the optimal planner's free-form profile).
+    /// The curve is x2 − xi, so that a short travel far from the origin keeps its digits.
+    Spline {
+        /// xi, m.
+        start: f64,
+        /// x2 − xi.
+        curve: crate::basis::bspline::BSplineCurve,
+    },
 }
 
 impl X2Profile {
@@ -215,7 +221,7 @@ impl X2Profile {
                 distance,
                 basis,
             } => basis.jet::<N>(tau).scale(*distance).add_constant(*start),
-            X2Profile::Spline(curve) => curve.jet::<N>(tau),
+            X2Profile::Spline { start, curve } => curve.jet::<N>(tau).add_constant(*start),
         }
     }
 
@@ -227,7 +233,7 @@ impl X2Profile {
                 distance,
                 basis,
             } => basis.inverse((x - start) / distance),
-            X2Profile::Spline(curve) => curve.crossing(x),
+            X2Profile::Spline { start, curve } => curve.crossing(x - start),
         }
     }
 }

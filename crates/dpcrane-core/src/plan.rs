@@ -73,8 +73,11 @@ pub struct Plan {
     /// Feasibility decisions made by the search: dense checks and peak probes for the
     /// polynomial method, LP solves for the optimal method.
     pub feasibility_checks: usize,
-    /// The infeasible end of the final bracket, s.
+    /// The infeasible end of the final bracket, s (0 when `search.lower` is feasible).
     pub infeasible_below: f64,
+    /// False when `search.lower` > 0 turned out feasible: then T* is `search.lower`,
+    /// the optimum may be shorter, and nothing below `search.lower` was checked.
+    pub bracket_contains_optimum: bool,
     /// Flat outputs in normalized time.
     pub profile: FlatProfile,
     /// Crane parameters of the maps.
@@ -248,6 +251,7 @@ impl Plan {
             method: self.method.name(),
             crossings: self.crossings.clone(),
             infeasible_below: self.infeasible_below,
+            bracket_contains_optimum: self.bracket_contains_optimum,
         }
     }
 }
@@ -559,8 +563,18 @@ pub struct PlanReport {
     pub method: &'static str,
     /// Entry and exit time of every obstacle span.
     pub crossings: Vec<Crossing>,
-    /// Infeasible end of the final bracket, s.
+    /// Infeasible end of the final bracket, s (0 when `search.lower` is feasible).
     pub infeasible_below: f64,
+    /// False when `search.lower` > 0 is feasible (T* = `search.lower`; the optimum may be
+    /// shorter, nothing below it was checked). Serialized only when false, so the report
+    /// of a search whose bracket contained T* has the same keys as always.
+    #[serde(skip_serializing_if = "is_true")]
+    pub bracket_contains_optimum: bool,
+}
+
+/// For `skip_serializing_if`: the usual value of a flag.
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 /// Crossing times of a profile's obstacle spans at transport time T.
@@ -608,6 +622,7 @@ pub fn plan_polynomial_reusing(s: &Scenario, grid: &mut Option<Grid>) -> Result<
         active_constraint: out.at_optimum.usage.active(),
         feasibility_checks: out.checks,
         infeasible_below: out.infeasible_below,
+        bracket_contains_optimum: out.bracket_contains_optimum,
         profile,
         params: Params::from(&s.crane),
     })

@@ -120,7 +120,8 @@ pub struct Search {
     /// δ: width of the final bracket, s. Paper: 1e-4.
     pub tolerance: f64,
     /// Number of uniformly spaced points in t/T ∈ [0, 1] at which the constraints are
-    /// checked (plus piece boundaries, plus a refinement around each sampled peak).
+    /// checked (plus piece boundaries, plus a refinement around each sampled peak); at
+    /// least 101 ([`crate::search::MIN_GRID_POINTS`]).
     pub grid_points: usize,
     /// Bracketing algorithm.
     pub algorithm: SearchAlgorithm,
@@ -203,7 +204,7 @@ pub struct OptimalOptions {
     /// at about the same solve time; higher degrees gain a little more and cost more.
     pub degree: usize,
     /// Number n of B-spline coefficients. Default 40. The rest conditions (33) fix the
-    /// first 8 and the last 8, so n − 16 are free; n must be in 20..=400 and ≥ degree + 1.
+    /// first 8 and the last 8, so n − 16 are free; n must be in 20..=200 and ≥ degree + 1.
     pub coefficients: usize,
     /// Uniformly spaced points in t/T ∈ [0, 1] at which the LP imposes the limits (plus
     /// the obstacle crossing times, and points added by certification). Default 121
@@ -259,11 +260,14 @@ impl OptimalOptions {
                 "must be in 9..=15 (the trolley acceleration needs a continuous x2⁽⁶⁾)",
             ));
         }
-        if !(20..=400).contains(&self.coefficients) {
+        if !(20..=crate::optimal::MAX_COEFFICIENTS).contains(&self.coefficients) {
             v.push(Violation::number(
                 f("coefficients"),
                 self.coefficients as f64,
-                "must be in 20..=400 (16 are fixed by the rest conditions)",
+                format!(
+                    "must be in 20..={} (16 are fixed by the rest conditions; with more, clarabel cannot solve the LP reliably)",
+                    crate::optimal::MAX_COEFFICIENTS
+                ),
             ));
         } else if self.coefficients < self.degree + 1 {
             v.push(Violation::number(
@@ -943,11 +947,14 @@ impl Scenario {
                 ),
             ));
         }
-        if !(3..=10_000_000).contains(&s.grid_points) {
+        if !(crate::search::MIN_GRID_POINTS..=10_000_000).contains(&s.grid_points) {
             v.push(Violation::number(
                 "search.grid_points",
                 s.grid_points as f64,
-                "must be in 3..=10000000",
+                format!(
+                    "must be in {}..=10000000 (a coarser grid does not resolve the peaks of the flat outputs)",
+                    crate::search::MIN_GRID_POINTS
+                ),
             ));
         }
         let ho = self.planner.hoist_order;

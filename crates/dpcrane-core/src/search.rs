@@ -18,13 +18,26 @@ use crate::constraints::{Check, Grid, ProbeSet};
 use crate::error::{Error, InfeasibleReason, Result};
 use crate::scenario::{Search, SearchAlgorithm};
 
+/// Fewest `search.grid_points` accepted. Coarser grids hardly sample the x2 polynomial's
+/// peaks (a grid of 3 points sees the trolley acceleration only at 0, ½ and 1, where it
+/// vanishes), so the peaks a check refines need not be the highest. With the polish of
+/// [`dense_check`], 150 random scenarios planned on 11, 21, 51 and 101 points gave the
+/// T* of 4001 points, each within 1e-9 of usage 1 on a 32001-point reference check; 101
+/// leaves a margin of 10 over the coarsest of those.
+pub const MIN_GRID_POINTS: usize = 101;
+
 /// What the time search found.
 #[derive(Debug, Clone)]
 pub struct SearchOutcome {
     /// T*: the feasible end of the final bracket, s.
     pub transport_time: f64,
-    /// The infeasible end of the final bracket (or `search.lower`), s.
+    /// The infeasible end of the final bracket, s: a T the search found infeasible, or
+    /// `search.lower` when that was found infeasible (or is 0: no motion takes no time).
+    /// 0 when `search.lower` itself is feasible (see `bracket_contains_optimum`).
     pub infeasible_below: f64,
+    /// False when `search.lower` > 0 is itself feasible: then `transport_time` is
+    /// `search.lower`, T* may be shorter, and nothing below `search.lower` was checked.
+    pub bracket_contains_optimum: bool,
     /// Number of transport times decided: the check at `upper` plus one per step of the
     /// search (the count of Algorithm 1).
     pub checks: usize,
@@ -39,13 +52,19 @@ pub struct SearchOutcome {
 /// Both algorithms first evaluate the quantities at the peak locations of earlier dense
 /// checks ([`Grid::probe_set`]): those are exact values of the constrained quantities, so
 /// a probe above a limit proves T infeasible without a dense check. A T is only ever
-/// declared feasible by a dense check, so T* and its reported usage always come from the
-/// full grid.
+/// declared feasible by a dense check with polished peaks ([`dense_check`]), so T* and
+/// its reported usage always come from the full grid and the exact peaks.
 ///
 /// Bisection runs Algorithm 1's midpoint sequence with the probe as its oracle and then
 /// verifies the final `hi` with one dense check ([`bisection_verified`]): the result is
 /// the same T* as Algorithm 1 with a dense check at every midpoint, with a handful of
 /// dense checks instead of one per feasible midpoint.
+///
+/// Algorithm 1 takes the lower end as infeasible. That holds for `search.lower = 0` (no
+/// motion takes no time); a positive `search.lower` is checked when the search ends next
+/// to it, and if it is feasible the result is `search.lower` itself with
+/// `bracket_contains_optimum = false` and `infeasible_below = 0` (nothing below it was
+/// checked).
 pub fn minimal_time(grid: &Grid, search: &Search) -> Result<SearchOutcome> {
     match search.algorithm {
         SearchAlgorithm::Bisection => bisection_verified(grid, search),
@@ -60,7 +79,7 @@ pub fn minimal_time(grid: &Grid, search: &Search) -> Result<SearchOutcome> {
                             return p;
                         }
                     }
-                    let c = grid.check(t);
+                    let c = dense_check(grid, t, search);
                     dense += 1;
                     if c.singular_at.is_none() {
                         probes = ProbeSet::new();
@@ -75,6 +94,168 @@ pub fn minimal_time(grid: &Grid, search: &Search) -> Result<SearchOutcome> {
             out.dense_checks = dense;
             Ok(out)
         }
+    }
+}
+
+// The x2-dependent constraints: their peaks lie between grid points (the hoist limits'
+// extrema are located exactly when the grid is built).
+use crate::optimal::lp::QUANTITIES as X2_KINDS;
+
+/// Width in τ below which a polished peak's location is not narrowed further: the peak
+/// value is then exact to about ½ |q″| (1e-10)² (rounding, for any sensible profile).
+const POLISH_TOLERANCE: f64 = 1e-10;
+
+/// Most exact evaluations of one peak's polish (Brent's method needs 6–12).
+const POLISH_EVALUATIONS: usize = 40;
+
+/// [`Grid::check`] with the peak of each x2-dependent constraint polished: the check
+/// evaluates every sampled local maximum near the top exactly once, at the vertex of
+/// the parabola through three samples, which on a coarse grid is below the true peak
+/// (on 101 points the trolley velocity peak of the paper's plan by 2e-5). Each of the six
+/// peaks is therefore located to [`POLISH_TOLERANCE`] by Brent's method (parabolic steps
+/// with golden-section safeguard) on exact evaluations ([`Grid::probe`]) within one grid
+/// interval either side of the check's peak location. Every value is an exact value of
+/// the quantity, so the polished usage is never above the true peak, and is the true
+/// peak of that local maximum. Singular checks are returned as they are.
+pub fn dense_check(grid: &Grid, t: f64, search: &Search) -> Check {
+    let mut c = grid.check(t);
+    if c.singular_at.is_some() {
+        return c;
+    }
+    let h = 1.0 / (search.grid_points.max(3) - 1) as f64;
+    for k in X2_KINDS {
+        let at = c.peak_fraction[k.index()];
+        let f = |tau: f64| grid.probe(t, &[tau]).usage.get(k);
+        let (a, b) = ((at - h).max(0.0), (at + h).min(1.0));
+        let (tau, value) = brent_max(f, a, b, at, POLISH_TOLERANCE, POLISH_EVALUATIONS);
+        if value > c.usage.get(k) {
+            c.usage.set(k, Some(value));
+            c.peak_fraction[k.index()] = tau;
+        }
+    }
+    c
+}
+
+/// A local maximum of `f` on [a, b] from `x0` ∈ [a, b] by Brent's method (successive
+/// parabolic interpolation with golden-section steps as the safeguard; Brent 1973,
+/// ch. 5), to a bracket of about 2·`tol`, with at most `max_eval` evaluations besides
+/// f(x0). Returns the best point evaluated and its value.
+fn brent_max(
+    f: impl Fn(f64) -> f64,
+    mut a: f64,
+    mut b: f64,
+    x0: f64,
+    tol: f64,
+    max_eval: usize,
+) -> (f64, f64) {
+    const GOLDEN: f64 = 0.381_966_011_250_105_1; // (3 − √5)/2
+                                                 // Minimizes g = −f.
+    let g = |x: f64| {
+        let v = -f(x);
+        // NaN is never a better point.
+        if v.is_nan() {
+            f64::INFINITY
+        } else {
+            v
+        }
+    };
+    let (mut x, mut w, mut v) = (x0, x0, x0);
+    let gx = g(x0);
+    let (mut fx, mut fw, mut fv) = (gx, gx, gx);
+    let (mut d, mut e) = (0.0f64, 0.0f64);
+    for _ in 0..max_eval {
+        let m = 0.5 * (a + b);
+        let tol1 = tol + 1e-15 * x.abs();
+        let tol2 = 2.0 * tol1;
+        if (x - m).abs() <= tol2 - 0.5 * (b - a) {
+            break;
+        }
+        let mut golden = true;
+        if e.abs() > tol1 {
+            let r = (x - w) * (fx - fv);
+            let mut q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            }
+            q = q.abs();
+            let e_prev = e;
+            e = d;
+            if p.abs() < (0.5 * q * e_prev).abs() && p > q * (a - x) && p < q * (b - x) {
+                d = p / q;
+                let u = x + d;
+                if u - a < tol2 || b - u < tol2 {
+                    d = if x < m { tol1 } else { -tol1 };
+                }
+                golden = false;
+            }
+        }
+        if golden {
+            e = if x < m { b - x } else { a - x };
+            d = GOLDEN * e;
+        }
+        let u = if d.abs() >= tol1 {
+            x + d
+        } else {
+            x + tol1.copysign(d)
+        };
+        let fu = g(u);
+        if fu <= fx {
+            if u < x {
+                b = x;
+            } else {
+                a = x;
+            }
+            (v, fv) = (w, fw);
+            (w, fw) = (x, fx);
+            (x, fx) = (u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv) = (w, fw);
+                (w, fw) = (u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
+        }
+    }
+    (x, -fx)
+}
+
+/// A positive `search.lower` that the search ended next to (`lo` still at it) is not
+/// known to be infeasible: decide it with `check` (which returns the check and how many
+/// dense checks it took). If it is feasible, it is the result, with
+/// `bracket_contains_optimum = false` and `infeasible_below = 0`.
+fn settle_lower_end(
+    out: SearchOutcome,
+    search: &Search,
+    check: impl FnOnce(f64) -> (Check, usize),
+) -> SearchOutcome {
+    let lower = search.lower;
+    if !(lower > 0.0 && out.infeasible_below == lower) {
+        return out;
+    }
+    let (c, dense) = check(lower);
+    let dense_checks = out.dense_checks + dense;
+    if !c.feasible() {
+        return SearchOutcome {
+            checks: out.checks + 1,
+            dense_checks,
+            ..out
+        };
+    }
+    SearchOutcome {
+        transport_time: lower,
+        infeasible_below: 0.0,
+        bracket_contains_optimum: false,
+        checks: out.checks + 1,
+        dense_checks,
+        at_optimum: c,
     }
 }
 
@@ -96,7 +277,7 @@ pub fn bisection_verified(grid: &Grid, search: &Search) -> Result<SearchOutcome>
     /// cost more dense checks than the plain search.
     const MAX_CORRECTIONS: usize = 3;
     let upper = search.upper;
-    let top = grid.check(upper);
+    let top = dense_check(grid, upper, search);
     let mut dense = 1;
     if !top.feasible() {
         return Err(upper_infeasible(upper, top));
@@ -125,7 +306,7 @@ pub fn bisection_verified(grid: &Grid, search: &Search) -> Result<SearchOutcome>
             if !grid.probe_set(t, &probes).feasible() {
                 lo = t;
             } else if corrections >= MAX_CORRECTIONS {
-                let c = grid.check(t);
+                let c = dense_check(grid, t, search);
                 dense += 1;
                 if c.feasible() {
                     replaced.push((hi, hi_check.replace(c), steps));
@@ -143,7 +324,7 @@ pub fn bisection_verified(grid: &Grid, search: &Search) -> Result<SearchOutcome>
         if let Some(c) = hi_check {
             break c;
         }
-        let c = grid.check(hi);
+        let c = dense_check(grid, hi, search);
         dense += 1;
         if c.feasible() {
             break c;
@@ -170,13 +351,22 @@ pub fn bisection_verified(grid: &Grid, search: &Search) -> Result<SearchOutcome>
             }
         }
     };
-    Ok(SearchOutcome {
+    let out = SearchOutcome {
         transport_time: hi,
         infeasible_below: lo,
+        bracket_contains_optimum: true,
         checks: steps + 1,
         dense_checks: dense,
         at_optimum: best,
-    })
+    };
+    Ok(settle_lower_end(out, search, |t| {
+        let p = grid.probe_set(t, &probes);
+        if p.feasible() {
+            (dense_check(grid, t, search), 1)
+        } else {
+            (p, 0)
+        }
+    }))
 }
 
 fn upper_infeasible(upper: f64, top: Check) -> Error {
@@ -266,11 +456,13 @@ pub fn minimal_time_with(
             }
         }
     }
-    Ok(SearchOutcome {
+    let out = SearchOutcome {
         transport_time: hi,
         infeasible_below: lo,
+        bracket_contains_optimum: true,
         checks,
         dense_checks: checks,
         at_optimum: best,
-    })
+    };
+    Ok(settle_lower_end(out, search, |t| (check(t), 1)))
 }

@@ -356,3 +356,99 @@ fn the_plan_does_not_depend_on_the_position_of_the_travel() {
         );
     }
 }
+
+/// Issue 16, item 9: T* got longer with more coefficients (40 → 5.54 s, 80 → 5.79,
+/// 200 → 11.21, 400 → infeasible): the LP's rows were divided by their largest
+/// coefficient (growing like n⁶), which shrank u's coefficient alike and let clarabel
+/// violate them. Uniform knot vectors of 11 + 9·2ᵏ coefficients are nested (every knot
+/// interval is halved), and so are the LP grids of 120·2ᵏ intervals, so each spline space
+/// contains the previous one: T* must not grow beyond the search tolerance. 200 (the most
+/// accepted, not nested with 155) must not be longer than 155 either; 201 is refused.
+/// Takes about 30 s in release on a loaded 2-core machine (the 155 and 200 plans).
+#[test]
+fn more_coefficients_never_lengthen_the_plan() {
+    let mut previous = f64::INFINITY;
+    let mut measured = Vec::new();
+    for (n, lp) in [
+        (20, 121),
+        (29, 121),
+        (47, 241),
+        (83, 481),
+        (155, 961),
+        (200, 601),
+    ] {
+        let mut s = optimal(Scenario::paper());
+        s.planner.optimal.coefficients = n;
+        s.planner.optimal.lp_grid_points = lp;
+        let p = plan(&s).unwrap_or_else(|e| panic!("{n} coefficients: {e}"));
+        assert_certified(&s, &p);
+        let t = p.transport_time;
+        measured.push((n, t));
+        assert!(
+            t <= previous + s.search.tolerance,
+            "{n} coefficients: T* = {t} s, fewer gave {previous} s ({measured:?})"
+        );
+        previous = previous.min(t);
+    }
+    println!("T* by coefficients: {measured:?}");
+    // The gain is real, not within the tolerance: measured 6.5353 s at 20, 5.3897 s at 200.
+    assert!(measured[5].1 < 0.85 * measured[0].1, "{measured:?}");
+    let mut s = optimal(Scenario::paper());
+    s.planner.optimal.coefficients = dpcrane_core::optimal::MAX_COEFFICIENTS + 1;
+    s.planner.optimal.lp_grid_points = 3 * s.planner.optimal.coefficients;
+    let e = plan(&s).unwrap_err().to_string();
+    assert!(
+        e.contains("planner.optimal.coefficients = 201") && e.contains("must be in 20..=200"),
+        "{e}"
+    );
+}
+
+/// Issue 16, item 13: a 1e-9 m move at x = 1e6 failed with `Error::Solver` (the
+/// B-spline's coefficients in absolute metres differed only in their last bits, so its
+/// derivatives were rounding noise). The curve is kept relative to the start: the move
+/// plans and certifies, with the T* of the same travel at the origin.
+#[test]
+fn a_tiny_move_far_from_the_origin_is_planned() {
+    let mut far = optimal(Scenario::paper());
+    (far.task.obstacle_position, far.task.obstacle_top) = (None, None);
+    far.task.start = 1e6;
+    far.task.target = 1e6 + 1e-9;
+    let p = plan(&far).unwrap_or_else(|e| panic!("{e}"));
+    assert_certified(&far, &p);
+    // The travel as the crane sees it (1e6 + 1e-9 rounds to 1e6 + 9 ulp).
+    let mut near = far.clone();
+    near.task.start = 0.0;
+    near.task.target = far.task.target - far.task.start;
+    let q = plan(&near).unwrap();
+    println!(
+        "1e-9 m at 1e6: T* = {} s; the same travel at 0: {} s",
+        p.transport_time, q.transport_time
+    );
+    assert!(
+        (p.transport_time - q.transport_time).abs() <= 1e-3 * q.transport_time,
+        "{} vs {}",
+        p.transport_time,
+        q.transport_time
+    );
+    // The polynomial planner plans it too.
+    far.planner.method = Method::Polynomial;
+    assert!(plan(&far).is_ok());
+}
+
+/// Issue 16, item 11 for the optimal planner: a feasible `search.lower` is the plan,
+/// reported as such (not claimed infeasible).
+#[test]
+fn a_feasible_lower_end_is_the_optimal_plan_and_said_so() {
+    let mut s = optimal(Scenario::paper());
+    s.search.lower = 8.8;
+    let p = plan(&s).unwrap();
+    assert_eq!(p.transport_time, 8.8);
+    assert!(!p.bracket_contains_optimum);
+    assert_eq!(p.infeasible_below, 0.0);
+    assert!(p.usage.max() <= 1.0);
+    assert!(p.certify(&s, 20001).max() <= 1.0 + 1e-9);
+    s.search.lower = 5.0;
+    let q = plan(&s).unwrap();
+    assert!(q.bracket_contains_optimum);
+    assert!(q.infeasible_below >= 5.0 && q.infeasible_below < q.transport_time);
+}

@@ -175,9 +175,8 @@ pub struct Crossing {
 #[derive(Debug, Clone)]
 pub struct LpSetup {
     basis: BSplineBasis,
-    /// Fixed value of each coefficient, or `None` when free.
-    fixed: Vec<Option<f64>>,
-    /// The same in the normalized coordinate ξ (0 at the start, 1 at the target).
+    /// Fixed value of each coefficient in the normalized coordinate ξ (0 at the start, 1
+    /// at the target), or `None` when free.
     fixed_xi: Vec<Option<f64>>,
     /// Column of each free coefficient.
     column: Vec<Option<usize>>,
@@ -225,7 +224,9 @@ pub struct LpSolution {
     pub transport_time: f64,
     /// Peak usage on the LP grid: max_i,q |q(τ_i)| / L_q (recomputed from the coefficients).
     pub usage: f64,
-    /// All n coefficients (fixed ones included).
+    /// All n coefficients (fixed ones included) relative to the start: c_j − xi, m. Kept
+    /// relative so that a short travel far from the origin (1e-9 m at x = 1e6) keeps its
+    /// digits: in absolute metres the coefficients would differ only in their last bits.
     pub coefficients: Vec<f64>,
     /// Interior-point iterations of the last clarabel solve.
     pub iterations: u32,
@@ -239,7 +240,7 @@ pub struct LpSolution {
 }
 
 impl LpSolution {
-    /// The x2 profile of this solution.
+    /// x2 − xi of this solution (the curve of [`LpSolution::coefficients`]).
     pub fn curve(&self, basis: &BSplineBasis) -> Result<BSplineCurve> {
         BSplineCurve::new(basis.clone(), self.coefficients.clone())
     }
@@ -304,16 +305,15 @@ impl LpSetup {
         limits: LimitSet,
     ) -> Self {
         let n = basis.len();
-        let mut fixed = vec![None; n];
         let mut fixed_xi = vec![None; n];
         for j in 0..FIXED_PER_END.min(n) {
-            (fixed[j], fixed_xi[j]) = (Some(start), Some(0.0));
-            (fixed[n - 1 - j], fixed_xi[n - 1 - j]) = (Some(target), Some(1.0));
+            fixed_xi[j] = Some(0.0);
+            fixed_xi[n - 1 - j] = Some(1.0);
         }
         let mut column = vec![None; n];
         let mut nfree = 0;
         for j in 0..n {
-            if fixed[j].is_none() {
+            if fixed_xi[j].is_none() {
                 column[j] = Some(nfree);
                 nfree += 1;
             }
@@ -352,7 +352,6 @@ impl LpSetup {
             .collect();
         Self {
             basis,
-            fixed,
             fixed_xi,
             column,
             nfree,
@@ -460,12 +459,12 @@ impl LpSetup {
             .collect()
     }
 
-    /// Normalized coefficients ξ_j = (c_j − xi)/(xd − xi) of coefficients in metres
-    /// (the fixed ones exactly 0 and 1).
+    /// Normalized coefficients ξ_j = (c_j − xi)/(xd − xi) of coefficients relative to the
+    /// start, c_j − xi in metres (the fixed ones exactly 0 and 1).
     fn normalized(&self, c: &[f64]) -> Vec<f64> {
         c.iter()
             .enumerate()
-            .map(|(j, &cj)| self.fixed_xi[j].unwrap_or((cj - self.start) / self.span))
+            .map(|(j, &cj)| self.fixed_xi[j].unwrap_or(cj / self.span))
             .collect()
     }
 
@@ -713,24 +712,26 @@ impl LpSetup {
                 }
                 // s = 0:  a·z + off ≤ u  →  a·z − u + slack = −off
                 // s = 1: −a·z − off ≤ u  → −a·z − u + slack = off
-                // Rows with large coefficients (near the singularity ÿ2 → g) are divided
-                // by their largest one: the same constraint, better conditioned.
-                let big = (0..pr.len)
-                    .filter(|&r| self.column[pr.first + r].is_some())
-                    .fold(0.0f64, |m, r| m.max(pr.a[q][r].abs()));
-                let scale = 1.0 / big.max(1.0);
+                // The rows are left in usage units, u with coefficient 1: clarabel's
+                // residual tolerance (1e-8) then bounds the violation of q/L ≤ u itself.
+                // Dividing a row by its largest coefficient (which grows like n⁶ with the
+                // number n of coefficients, through X⁽⁶⁾ in the trolley acceleration)
+                // shrinks u's coefficient alike and lets clarabel violate q/L ≤ u by
+                // 1e-8 × that coefficient: the recomputed u* then lies far above the LP's
+                // u, and T* got longer with more coefficients (issue 16, item 9).
+                // Clarabel's own equilibration balances the rows.
                 for (s, sign) in [(0usize, 1.0), (1, -1.0)] {
                     if !mask[12 * i + 2 * q + s] {
                         continue;
                     }
                     for r in 0..pr.len {
                         if let Some(col) = self.column[pr.first + r] {
-                            cols[col].push((row, scale * sign * pr.a[q][r]));
+                            cols[col].push((row, sign * pr.a[q][r]));
                         }
                     }
-                    cols[ucol].push((row, -scale));
-                    b.push(-scale * sign * offset);
-                    row_scale.push(scale);
+                    cols[ucol].push((row, -1.0));
+                    b.push(-sign * offset);
+                    row_scale.push(1.0);
                     refs.push(Some(DualRow::Quantity {
                         tau: self.points[i].tau,
                         code: (2 * q + s) as u8,
@@ -861,9 +862,9 @@ impl LpSetup {
             .collect();
         let z = &solver.solution.x;
         let coefficients: Vec<f64> = (0..self.basis.len())
-            .map(|j| match (self.fixed[j], self.column[j]) {
-                (Some(c), _) => c,
-                (None, Some(col)) => self.start + self.span * z[col],
+            .map(|j| match (self.fixed_xi[j], self.column[j]) {
+                (Some(c), _) => self.span * c,
+                (None, Some(col)) => self.span * z[col],
                 _ => 0.0,
             })
             .collect();
@@ -877,8 +878,9 @@ impl LpSetup {
         }))
     }
 
-    /// Peak usage max_{i,q} |q(τ_i)| / L_q(T) of given coefficients on the LP grid
-    /// (relative to the limits scaled by the targets).
+    /// Peak usage max_{i,q} |q(τ_i)| / L_q(T) of given coefficients (relative to the
+    /// start, as [`LpSolution::coefficients`]) on the LP grid (relative to the limits
+    /// scaled by the targets).
     pub fn grid_usage(&self, coefficients: &[f64], t: f64) -> f64 {
         let rows = self.point_rows(t);
         Self::values(&rows, &self.normalized(coefficients))
@@ -913,7 +915,7 @@ pub const PRESEED_BAND: f64 = 0.05;
 pub struct Hint {
     /// Rows near-binding at the previous optimum.
     pub rows: Vec<RowKey>,
-    /// The previous optimal coefficients (empty: unknown).
+    /// The previous optimal coefficients, relative to the start (empty: unknown).
     pub coefficients: Vec<f64>,
 }
 

@@ -110,6 +110,14 @@ use crate::scenario::{Method, OptimalOptions, Scenario};
 
 use lp::{Crossing, LpOutcome, LpSetup, LpSolution, MapConstants};
 
+/// Most B-spline coefficients (`planner.optimal.coefficients`) accepted. On the paper's
+/// scenario T* falls with the coefficients up to 250 (5.5405 s at 40, 5.3897 s at 200,
+/// 5.3821 s at 250); at 300 and 400 clarabel stops with `InsufficientProgress` on the LPs
+/// near T*, also with iterative refinement, and the plan fails with [`Error::Solver`]:
+/// the rows grow like n⁶ (X⁽⁶⁾ of the trolley acceleration) and the interior-point
+/// method no longer converges. 200 keeps a margin.
+pub const MAX_COEFFICIENTS: usize = 200;
+
 /// Usage above 1 that certification tolerates: none. (It was 1e-6, the order of the LP's
 /// feasibility tolerance; a certified plan now reports every usage ≤ 1, like the
 /// polynomial planner's: excesses of that size are removed by lowering the LP's target
@@ -182,6 +190,9 @@ struct TimeOutcome {
     lo: f64,
     /// LP optimum at `hi`.
     solution: LpSolution,
+    /// `search.lower` (> 0) was the lower end, unproven, and the LP found it feasible:
+    /// then `hi` = `lo` = `search.lower`.
+    lower_feasible: bool,
 }
 
 impl<'a> Problem<'a> {
@@ -594,6 +605,7 @@ impl<'a> Problem<'a> {
                         hi: t,
                         lo,
                         solution: sol.clone(),
+                        lower_feasible: false,
                     });
                 }
             }
@@ -709,10 +721,27 @@ impl<'a> Problem<'a> {
             t = next;
         }
         let (h, solution) = hi.expect("the loop exits with a feasible end");
+        // A positive search.lower that is still the lower end was never evaluated (the
+        // bounds did not rule it out, and no LP below T* was infeasible): Algorithm 1
+        // would claim it infeasible. Decide it; if it is feasible, it is the result.
+        let lower = self.s.search.lower;
+        if lower > 0.0 && lo == lower && h > lower && !infeasible.contains(&lower) {
+            if let LpOutcome::Solved(sol) = self.evaluate(setup, sigma, lower)? {
+                if sol.usage <= 1.0 {
+                    return Ok(TimeOutcome {
+                        hi: lower,
+                        lo: lower,
+                        solution: sol,
+                        lower_feasible: true,
+                    });
+                }
+            }
+        }
         Ok(TimeOutcome {
             hi: h,
             lo,
             solution,
+            lower_feasible: false,
         })
     }
 
@@ -932,7 +961,9 @@ impl<'a> Problem<'a> {
             let mut acc = 0.0;
             for &(row, z) in &sol.duals {
                 let g = match row {
-                    lp::DualRow::Crossing(k) => curve.value(cr[k].tau) - cr[k].x,
+                    lp::DualRow::Crossing(k) => {
+                        curve.value(cr[k].tau) - (cr[k].x - self.s.task.start)
+                    }
                     lp::DualRow::Quantity {
                         tau,
                         code,
@@ -1447,12 +1478,17 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     let mut lowered = [false; 6];
     let mut prev_dense = [0.0f64; 6];
     let mut lo_cur = lo0;
+    // The last bracketed T* is search.lower itself, found feasible (see `min_time`).
+    let mut lower_feasible = false;
     let mut fine = false;
     let mut round = 0;
     loop {
         let curve = sol_cur.curve(&p.basis)?;
         let profile = FlatProfile {
-            x2: X2Profile::Spline(curve),
+            x2: X2Profile::Spline {
+                start: s.task.start,
+                curve,
+            },
             y2: p.hoist(sigma),
         };
         let (peaks, mut dense, passed) =
@@ -1488,7 +1524,8 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
                 usage,
                 active_constraint: usage.active(),
                 feasibility_checks: p.solves,
-                infeasible_below: lo_cur,
+                infeasible_below: if lower_feasible { 0.0 } else { lo_cur },
+                bracket_contains_optimum: !lower_feasible,
                 profile,
                 params: Params::from(&s.crane),
             });
@@ -1587,6 +1624,7 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
             let out = p.time_at(sigma, &extras, targets, t_cur, lo_cur, tol)?;
             t_cur = out.hi;
             lo_cur = out.lo;
+            lower_feasible = out.lower_feasible;
             sol_cur = out.solution;
             fine = true;
         }
