@@ -1,8 +1,12 @@
 //! Time search, Algorithm 1 of the paper, and a faster bracketing variant.
 //!
-//! Both keep the invariant of Algorithm 1: `lo` infeasible (or the search's lower end),
-//! `hi` feasible, and stop when `hi − lo ≤ δ`, returning `hi`. `upper` is checked first;
-//! when it is infeasible the search fails with a typed error instead of returning it.
+//! Both keep the invariant of Algorithm 1: `lo` infeasible, `hi` feasible, and stop when
+//! `hi − lo ≤ δ`, returning `hi`. `upper` is checked first; when it is infeasible the
+//! search fails with a typed error instead of returning it. The lower end is only assumed
+//! infeasible when it is 0; a positive `search.lower` the search ends next to is checked,
+//! and when it is feasible it is the result, flagged `bracket_contains_optimum = false`.
+//! Every T declared feasible passed a dense check whose peaks are polished to the true
+//! local peaks ([`dense_check`]).
 //!
 //! * [`SearchAlgorithm::Bisection`]: T = (T1 + T2)/2 each step (the paper's), run as
 //!   [`bisection_verified`]: the midpoints are decided by exact probes at known peak
@@ -21,9 +25,10 @@ use crate::scenario::{Search, SearchAlgorithm};
 /// Fewest `search.grid_points` accepted. Coarser grids hardly sample the x2 polynomial's
 /// peaks (a grid of 3 points sees the trolley acceleration only at 0, ½ and 1, where it
 /// vanishes), so the peaks a check refines need not be the highest. With the polish of
-/// [`dense_check`], 150 random scenarios planned on 11, 21, 51 and 101 points gave the
-/// T* of 4001 points, each within 1e-9 of usage 1 on a 32001-point reference check; 101
-/// leaves a margin of 10 over the coarsest of those.
+/// [`dense_check`], 149 random plans (paper-like cranes, tasks and limits) on 11, 51
+/// and 101 points each had the T* of 4001 points to a relative 1e-4, and none exceeded
+/// usage 1 + 1e-9 on a 32001-point reference check; 101 leaves a factor 10 over the
+/// coarsest of those.
 pub const MIN_GRID_POINTS: usize = 101;
 
 /// What the time search found.

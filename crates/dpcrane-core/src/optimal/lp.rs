@@ -40,8 +40,11 @@
 //! (the box is ξ_j ∈ [−10, 11]), the quantity rows are multiplied by xd − xi (q is linear
 //! in X′…X⁽⁶⁾, so this is exact), and the equality and corridor rows are in units of the
 //! travel. Coefficients, hints and dual values are converted back at the interface, so
-//! callers see metres. Without this a travel far from the origin (xi = 1e15) or of
-//! extreme length loses the motion to rounding in the fixed coefficients.
+//! callers see metres; the coefficients are relative to the start (c_j − xi), so that
+//! the curve keeps the digits of a short travel far from the origin (1e-9 m at 1e6).
+//! Without this a travel far from the origin (xi = 1e15) or of extreme length loses the
+//! motion to rounding in the fixed coefficients. The quantity rows stay in usage units
+//! (u with coefficient 1), so clarabel's tolerance bounds the violation of each limit.
 //!
 //! **Solving.** With 121 grid points the program has ~1450 rows but only ~25 columns, and
 //! at the optimum a few hundred rows matter. [`LpSetup::solve`] therefore solves subsets

@@ -34,7 +34,9 @@
 //! 3. finds T with u*(T, τs*) within 0.1 % of 1, repeating 2–3 in a narrow bracket when
 //!    T moved by more than 2 %;
 //! 4. certifies (below), and brackets T* to δ = `search.tolerance` with the invariant of
-//!    Algorithm 1: the returned T* is feasible and T* − δ is not (on the final LP).
+//!    Algorithm 1: the returned T* is feasible and T* − δ is not (on the final LP). A
+//!    positive `search.lower` that the bracket ends at is solved too; if it is feasible
+//!    it is the plan, with `bracket_contains_optimum = false` and `infeasible_below = 0`.
 //!
 //! For several obstacle spans the edge crossing times come from one parameter σ, the τ of
 //! the first edge: τ(x) = σ r(x)/r(e₁) before the first edge and
