@@ -106,9 +106,10 @@ pub fn minimal_time(grid: &Grid, search: &Search) -> Result<SearchOutcome> {
 // extrema are located exactly when the grid is built).
 use crate::optimal::lp::QUANTITIES as X2_KINDS;
 
-/// Width in τ below which a polished peak's location is not narrowed further: the peak
-/// value is then exact to about ½ |q″| (1e-10)² (rounding, for any sensible profile).
-const POLISH_TOLERANCE: f64 = 1e-10;
+/// Width in τ below which a polished peak's location is not narrowed further. The value
+/// is then exact to about ½ |q″| (1e-8)², relative 2e-13 for |q″|/q up to 4e3 (peaks
+/// ten times narrower than the order-15 polynomial's).
+const POLISH_TOLERANCE: f64 = 1e-8;
 
 /// Most exact evaluations of one peak's polish (Brent's method needs 6–12).
 const POLISH_EVALUATIONS: usize = 40;
@@ -117,16 +118,25 @@ const POLISH_EVALUATIONS: usize = 40;
 /// evaluates every sampled local maximum near the top exactly once, at the vertex of
 /// the parabola through three samples, which on a coarse grid is below the true peak
 /// (on 101 points the trolley velocity peak of the paper's plan by 2e-5). Each of the six
-/// peaks is therefore located to [`POLISH_TOLERANCE`] by Brent's method (parabolic steps
-/// with golden-section safeguard) on exact evaluations ([`Grid::probe`]) within one grid
+/// peaks is located to [`POLISH_TOLERANCE`] by Brent's method (parabolic steps with
+/// golden-section safeguard) on exact evaluations ([`Grid::probe`]) within one grid
 /// interval either side of the check's peak location. Every value is an exact value of
-/// the quantity, so the polished usage is never above the true peak, and is the true
-/// peak of that local maximum. Singular checks are returned as they are.
+/// the quantity, so a polished usage is never above the true peak, and is the true peak
+/// of that local maximum. All six are polished, also those well below their limit: the
+/// polish can find a neighbouring local maximum above the limit (seen in fuzzed
+/// scenarios), and the usage at T* is reported. Singular checks are returned as they are.
 pub fn dense_check(grid: &Grid, t: f64, search: &Search) -> Check {
     let mut c = grid.check(t);
+    polish(grid, &mut c, search);
+    c
+}
+
+/// Polishes the peaks of the six x2-dependent constraints of a dense check.
+fn polish(grid: &Grid, c: &mut Check, search: &Search) {
     if c.singular_at.is_some() {
-        return c;
+        return;
     }
+    let t = c.transport_time;
     let h = 1.0 / (search.grid_points.max(3) - 1) as f64;
     for k in X2_KINDS {
         let at = c.peak_fraction[k.index()];
@@ -138,7 +148,6 @@ pub fn dense_check(grid: &Grid, t: f64, search: &Search) -> Check {
             c.peak_fraction[k.index()] = tau;
         }
     }
-    c
 }
 
 /// A local maximum of `f` on [a, b] from `x0` ∈ [a, b] by Brent's method (successive
