@@ -589,7 +589,14 @@ impl LpSetup {
         }
         let mut solves = 0;
         loop {
-            let out = self.solve_subset(t, &rows, &mask)?;
+            // Rows in usage units first; only if clarabel cannot finish those (rows of
+            // 1e13 near the singularity ÿ2 → g) again with each row divided by its
+            // largest coefficient, which clarabel solves but only loosely (see
+            // `solve_subset`); the usage is recomputed from the coefficients either way.
+            let out = match self.solve_subset(t, &rows, &mask, false)? {
+                LpOutcome::Failed(_) => self.solve_subset(t, &rows, &mask, true)?,
+                out => out,
+            };
             solves += 1;
             let LpOutcome::Solved(mut sol) = out else {
                 return Ok((out, solves));
@@ -671,7 +678,13 @@ impl LpSetup {
     }
 
     /// One clarabel solve of the rows selected by `mask`.
-    fn solve_subset(&self, t: f64, rows: &[PointRows], mask: &[bool]) -> Result<LpOutcome> {
+    fn solve_subset(
+        &self,
+        t: f64,
+        rows: &[PointRows],
+        mask: &[bool],
+        scaled: bool,
+    ) -> Result<LpOutcome> {
         let nf = self.nfree;
         let ucol = nf;
         let np = self.points.len();
@@ -721,20 +734,29 @@ impl LpSetup {
                 // number n of coefficients, through X⁽⁶⁾ in the trolley acceleration)
                 // shrinks u's coefficient alike and lets clarabel violate q/L ≤ u by
                 // 1e-8 × that coefficient: the recomputed u* then lies far above the LP's
-                // u, and T* got longer with more coefficients (issue 16, item 9).
-                // Clarabel's own equilibration balances the rows.
+                // u, and T* got longer with more coefficients (issue 16, item 9). Only
+                // when clarabel cannot finish the rows as they are (`scaled`) are they
+                // divided, as the fallback for rows near the singularity.
+                let scale = if scaled {
+                    let big = (0..pr.len)
+                        .filter(|&r| self.column[pr.first + r].is_some())
+                        .fold(0.0f64, |m, r| m.max(pr.a[q][r].abs()));
+                    1.0 / big.max(1.0)
+                } else {
+                    1.0
+                };
                 for (s, sign) in [(0usize, 1.0), (1, -1.0)] {
                     if !mask[12 * i + 2 * q + s] {
                         continue;
                     }
                     for r in 0..pr.len {
                         if let Some(col) = self.column[pr.first + r] {
-                            cols[col].push((row, sign * pr.a[q][r]));
+                            cols[col].push((row, scale * sign * pr.a[q][r]));
                         }
                     }
-                    cols[ucol].push((row, -1.0));
-                    b.push(-sign * offset);
-                    row_scale.push(1.0);
+                    cols[ucol].push((row, -scale));
+                    b.push(-scale * sign * offset);
+                    row_scale.push(scale);
                     refs.push(Some(DualRow::Quantity {
                         tau: self.points[i].tau,
                         code: (2 * q + s) as u8,
