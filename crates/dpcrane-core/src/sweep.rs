@@ -29,6 +29,11 @@ pub const MAX_CHUNK: usize = 1 << 20;
 /// Most worker threads of a sweep (and never more than the sweep has points).
 pub const MAX_JOBS: usize = 1024;
 
+/// Most values one listed axis ([`Values::List`]) may hold: 800 MB as `f64`. A longer
+/// list is a mistake (a zero-stride view or `range(10**13)` in Python) that would exhaust
+/// memory before any point runs; a range axis ([`Values::Range`]) holds no values.
+pub const MAX_LIST_VALUES: usize = 100_000_000;
+
 /// The values of an axis: a list, or an evenly spaced range generated on demand (a range
 /// of 10¹² values takes no memory).
 #[derive(Debug, Clone, PartialEq)]
@@ -359,6 +364,25 @@ pub fn validate_axes(base: &Scenario, axes: &[Axis]) -> Result<()> {
                 rule: "an axis needs at least one value".into(),
             }]));
         }
+        if let Values::List(v) = &axis.values {
+            if v.len() > MAX_LIST_VALUES {
+                return Err(Error::Invalid(vec![Violation {
+                    field: echo(&axis.path),
+                    value: format!("{} listed values", v.len()),
+                    rule: format!(
+                        "an axis may list at most {MAX_LIST_VALUES} values (use a range axis)"
+                    ),
+                }]));
+            }
+            // As `Axis::parse` refuses them: a NaN or infinite value makes only invalid rows.
+            if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
+                return Err(Error::Invalid(vec![Violation::number(
+                    echo(&axis.path),
+                    *bad,
+                    "axis values must be finite",
+                )]));
+            }
+        }
         let mut s = base.clone();
         s.set_number(&axis.path, axis.values.get(0))?;
     }
@@ -615,6 +639,21 @@ pub fn fingerprint_difference(found: &str, want: &str) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn listed_axis_values_must_be_finite() {
+        let base = Scenario::paper();
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let axes = [Axis::list("crane.payload_mass", vec![1.0, bad])];
+            let e = validate_axes(&base, &axes).unwrap_err().to_string();
+            assert!(
+                e.contains("crane.payload_mass = ") && e.contains("axis values must be finite"),
+                "{e}"
+            );
+        }
+        let ok = [Axis::list("crane.payload_mass", vec![1.0, 2.0])];
+        assert!(validate_axes(&base, &ok).is_ok());
+    }
 
     #[test]
     fn axes_parse_ranges_and_lists() {

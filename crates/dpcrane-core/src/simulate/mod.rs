@@ -32,7 +32,7 @@ use std::marker::PhantomData;
 use serde::{Deserialize, Serialize};
 
 use crate::dynamics::{self, Params};
-use crate::error::{Error, Result, Violation};
+use crate::error::{format_rounded, format_value, Error, Result, Violation};
 use crate::plan::{Plan, Reference, ReferenceBlock, ReferenceLanes};
 use crate::scenario::{Control, Scenario};
 use crate::simd::multiversion;
@@ -67,7 +67,7 @@ impl Controller {
             "prescribed" => Ok(Controller::Prescribed),
             other => Err(Error::Invalid(vec![Violation {
                 field: "controller".into(),
-                value: other.into(),
+                value: crate::scenario::echo(other),
                 rule: "must be one of pd, flatness_pd, prescribed".into(),
             }])),
         }
@@ -149,7 +149,10 @@ impl SimOptions {
             v.push(Violation::number(
                 "dt",
                 self.dt,
-                format!("must not exceed the plan's transport time {t} s"),
+                format!(
+                    "must not exceed the plan's transport time {} s",
+                    format_value(t)
+                ),
             ));
         }
         if !(self.settle.is_finite() && self.settle >= 0.0) {
@@ -164,7 +167,10 @@ impl SimOptions {
                 v.push(Violation::number(
                     "duration",
                     d,
-                    format!("must be finite and >= the plan's transport time {t} s"),
+                    format!(
+                        "must be finite and >= the plan's transport time {} s",
+                        format_value(t)
+                    ),
                 ));
             } else if d > 1e5 {
                 v.push(Violation::number("duration", d, "must be <= 1e5 s"));
@@ -176,7 +182,7 @@ impl SimOptions {
                 v.push(Violation::number(
                     "dt",
                     self.dt,
-                    format!("gives {steps} steps; at most 5e7 are allowed"),
+                    format!("gives {} steps; at most 5e7 are allowed", step_count(steps)),
                 ));
             }
         }
@@ -185,6 +191,16 @@ impl SimOptions {
         } else {
             Err(Error::Invalid(v))
         }
+    }
+}
+
+/// A step count for a message: 3 significant digits (`about 1.39e301`), or
+/// `more than 1e308` when it overflows (`dt = 5e-324`), never a 300-digit decimal.
+fn step_count(steps: f64) -> String {
+    if steps.is_finite() {
+        format!("about {}", format_rounded(steps, 3))
+    } else {
+        "more than 1e308".into()
     }
 }
 
@@ -837,6 +853,56 @@ pub fn integrate_free(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn option_messages_are_short_for_extreme_numbers() {
+        let plan = crate::plan(&Scenario::paper()).unwrap();
+        let msg = |o: SimOptions| o.validate(&plan).unwrap_err().to_string();
+        for (o, want) in [
+            (
+                SimOptions {
+                    dt: 1e-300,
+                    ..Default::default()
+                },
+                "gives about 1.39e301 steps",
+            ),
+            (
+                SimOptions {
+                    dt: 5e-324,
+                    ..Default::default()
+                },
+                "gives more than 1e308 steps",
+            ),
+            (
+                SimOptions {
+                    settle: 1e300,
+                    ..Default::default()
+                },
+                "gives about 1e303 steps",
+            ),
+            (
+                SimOptions {
+                    duration: Some(1e300),
+                    ..Default::default()
+                },
+                "duration = 1e300: must be <= 1e5 s",
+            ),
+        ] {
+            let e = msg(o);
+            assert!(e.contains(want), "{e}");
+            assert!(e.len() < 200, "{} chars: {e}", e.len());
+        }
+    }
+
+    #[test]
+    fn a_controller_name_is_echoed_escaped_and_cut() {
+        let name = "\x1b[2J".repeat(1000);
+        let e = Controller::parse(&name).unwrap_err().to_string();
+        assert!(!e.contains('\x1b'), "{e}");
+        // The one echo of user text, which bounds the length.
+        assert!(e.contains(&crate::scenario::echo(&name)), "{e}");
+        assert!(e.contains("must be one of pd"), "{e}");
+    }
 
     #[test]
     fn streamed_rows_are_the_kept_rows_bit_for_bit() {

@@ -12,7 +12,7 @@
 //! [`Tracker`], which evaluates the reference at any time and hands the forces to
 //! someone else's integrator.
 
-use crate::error::{Error, Result, Violation};
+use crate::error::{format_value, Error, Result, Violation};
 use crate::plan::{Plan, Reference};
 use crate::scenario::{Control, Scenario};
 
@@ -262,10 +262,22 @@ impl Tracker {
             &r,
         );
         if !(fx.is_finite() && fl.is_finite()) {
+            // A force past the f64 range is "unbounded" (the state is too large for the
+            // gains), NaN "undefined" (inf - inf); finite ones as every number is shown.
+            let force = |f: f64| match f {
+                f if f.is_nan() => "undefined".to_string(),
+                f if f.is_infinite() => "unbounded".to_string(),
+                f => format_value(f),
+            };
+            let shown: Vec<String> = state.iter().map(|&v| format_value(v)).collect();
             return Err(Error::Invalid(vec![Violation {
                 field: "state".into(),
-                value: format!("{state:?}"),
-                rule: format!("gives non-finite forces (fx = {fx}, fl = {fl})"),
+                value: format!("[{}]", shown.join(", ")),
+                rule: format!(
+                    "gives forces past the f64 range (fx {}, fl {})",
+                    force(fx),
+                    force(fl)
+                ),
             }]));
         }
         Ok((fx, fl))
@@ -453,6 +465,12 @@ mod tests {
         bad[5] = 1e308;
         bad[1] = -1e308;
         let e = msg(tr.control(1.0, &bad).unwrap_err());
-        assert!(e.contains("non-finite forces"), "{e}");
+        assert!(e.contains("forces past the f64 range"), "{e}");
+        // Every component 1e308: both forces overflow; the line names them unbounded
+        // and stays short (no `inf` arithmetic, no long decimals).
+        let e = msg(tr.control(1.0, &[1e308; 8]).unwrap_err());
+        assert!(e.contains("fx unbounded, fl unbounded"), "{e}");
+        assert!(e.contains("[1e308, 1e308,"), "{e}");
+        assert!(e.len() < 200, "{} chars: {e}", e.len());
     }
 }
