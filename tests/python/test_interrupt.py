@@ -82,17 +82,28 @@ CALLS = {
     "simulate": ("p = dpcrane.plan(s)", "dpcrane.simulate(s, p, dt=3e-7, record_every=0)"),
     "plan": ("", 'dpcrane.plan(s.replace(**{"search.grid_points": 10_000_000}))'),
     "sample": ("p = dpcrane.plan(s)", "p.sample(n=SAMPLES)"),
+    # Given times: the times are read chunk by chunk too (no whole copy first).
+    "sample_t": ("import numpy; p = dpcrane.plan(s); t = numpy.linspace(0, 9, SAMPLES)",
+                 "p.sample(t=t)"),
+    "reference": ("import numpy; p = dpcrane.plan(s); t = numpy.linspace(0, 9, SAMPLES)",
+                  "p.reference(t)"),
 }
 SAMPLES = 20_000_000
 #: Bytes of the finished columns of ``sample(n=SAMPLES)``.
 SAMPLE_BYTES = len(dpcrane.SAMPLE_COLUMNS) * SAMPLES * 8
+#: Bytes of the finished columns of the chunked calls (``sample``, ``reference``).
+COLUMN_BYTES = {
+    "sample": SAMPLE_BYTES,
+    "sample_t": SAMPLE_BYTES,
+    "reference": len(dpcrane.REFERENCE_COLUMNS) * SAMPLES * 8,
+}
 
 
 @pytest.mark.skipif(sys.platform != "linux", reason="reads thread states from /proc")
 @pytest.mark.parametrize("name", sorted(CALLS))
 def test_sigint_raises_keyboard_interrupt_from_the_call(name):
     setup, call = CALLS[name]
-    code = (SCRIPT.replace("SETUP\n", setup + "\n")
+    code = (SCRIPT.replace("SETUP\n", setup.replace("SAMPLES", str(SAMPLES)) + "\n")
             .replace("CALL\n", call.replace("SAMPLES", str(SAMPLES)) + "\n"))
     p = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=600
@@ -104,7 +115,7 @@ def test_sigint_raises_keyboard_interrupt_from_the_call(name):
     # Raised inside the call, which therefore did not return.
     assert out["line"] == out["call_line"], out
     assert out["result_is_unset"], out
-    if name == "sample":
-        assert out["max_rss_bytes"] < SAMPLE_BYTES / 2, out
+    if name in COLUMN_BYTES:
+        assert out["max_rss_bytes"] < COLUMN_BYTES[name] / 2, out
     else:
         assert out["busy_workers"] == 1, out

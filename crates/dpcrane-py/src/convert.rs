@@ -1,6 +1,8 @@
 //! Conversions between the core's serde forms (JSON) and Python objects.
 
+use dpcrane_core::scenario::echo;
 use dpcrane_core::{Error, Violation};
+use numpy::{AllowTypeChange, PyArrayLikeDyn};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -208,6 +210,10 @@ impl<'a, 'py> FromPyObject<'a, 'py> for IntArg {
     type Error = PyErr;
 
     fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        // `True` is an int to Python, but as a count it is a mistake.
+        if obj.is_instance_of::<PyBool>() {
+            return Err(PyTypeError::new_err("expected an int, not bool"));
+        }
         match obj.extract::<i128>() {
             Ok(v) => Ok(IntArg::Value(v)),
             Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) => {
@@ -241,4 +247,51 @@ impl IntArg {
         };
         Err(invalid(name, text, &rule))
     }
+}
+
+/// `obj` (a number or an array-like of real numbers) as a float64 array for the argument
+/// `field`, refusing before any copy what cannot be one: more than `max` elements
+/// (`ValueError` naming `field`, the count and `max` with `why`; checked on `len()` first,
+/// so a zero-stride view of 10**10 elements or `range(10**13)` is refused without
+/// allocating), and str, bytes, complex, bool or object values (`TypeError`: NumPy would
+/// parse `'1'` and drop an imaginary part silently). `noun` names the elements (`times`).
+pub fn float_array<'py>(
+    obj: &Bound<'py, PyAny>,
+    field: &str,
+    noun: &str,
+    max: usize,
+    why: &str,
+) -> PyResult<PyArrayLikeDyn<'py, f64, AllowTypeChange>> {
+    let py = obj.py();
+    let too_many = |count: String| {
+        crate::errors::to_py_err(
+            py,
+            invalid(
+                field,
+                format!("an array of {count} {noun}"),
+                &format!("must hold at most {max} {noun}{why}"),
+            ),
+        )
+    };
+    match obj.len() {
+        Ok(n) if n > max => return Err(too_many(n.to_string())),
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(py) => {
+            return Err(too_many(format!("more than {}", isize::MAX)))
+        }
+        _ => {}
+    }
+    let array = PyModule::import(py, "numpy")?.call_method1("asarray", (obj,))?;
+    let kind: String = array.getattr("dtype")?.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "i" | "u" | "f") {
+        return Err(PyTypeError::new_err(format!(
+            "{field} must be real numbers, not {} (dtype {})",
+            echo(&obj.get_type().name()?.to_string()),
+            echo(&array.getattr("dtype")?.str()?.to_string())
+        )));
+    }
+    let size: usize = array.getattr("size")?.extract()?;
+    if size > max {
+        return Err(too_many(size.to_string()));
+    }
+    array.extract()
 }

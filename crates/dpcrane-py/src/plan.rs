@@ -5,11 +5,11 @@ use dpcrane_core::plan::SAMPLE_COLUMNS;
 use dpcrane_core::simulate::tracker::{reference_row, REFERENCE_COLUMNS};
 use dpcrane_core::{Method, Plan, Scenario};
 use numpy::ndarray::IxDyn;
-use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods};
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat};
 
-use crate::convert::{invalid, serialize_to_py, usage_to_py, IntArg};
+use crate::convert::{float_array, invalid, serialize_to_py, usage_to_py, IntArg};
 use crate::errors::OrRaise;
 use crate::scenario::PyScenario;
 
@@ -63,37 +63,64 @@ pub fn plan(
     Ok(PyPlan { inner, scenario: s })
 }
 
-/// `ValueError` naming `t` and its first non-finite value, if any (`rule` says why).
-fn finite_times(py: Python<'_>, times: &[f64], rule: &str) -> PyResult<()> {
-    match times.iter().find(|x| !x.is_finite()) {
-        Some(bad) => Err(crate::errors::to_py_err(
-            py,
-            invalid("t", format_value(*bad), rule),
-        )),
-        None => Ok(()),
-    }
-}
-
-/// Sample times per chunk of :meth:`Plan.sample`: between chunks the GIL is taken back
-/// to check for Ctrl-C (a chunk takes a few milliseconds).
+/// Times per chunk of :meth:`Plan.sample` and :meth:`Plan.reference`: between chunks
+/// the GIL is taken back to check for Ctrl-C (a chunk takes a few milliseconds).
 const SAMPLE_CHUNK: usize = 1 << 14;
 
-/// Empty columns with room for `len` values each, or
-/// `MemoryError` when they cannot be had (instead of an abort on a failed allocation).
-fn sample_columns(len: usize) -> PyResult<Vec<Vec<f64>>> {
-    let mut cols = Vec::with_capacity(SAMPLE_COLUMNS.len());
-    for _ in 0..SAMPLE_COLUMNS.len() {
+/// Empty columns (`count` of them) with room for `len` values each, or `MemoryError`
+/// when they cannot be had (instead of an abort on a failed allocation).
+fn empty_columns(count: usize, len: usize) -> PyResult<Vec<Vec<f64>>> {
+    let mut cols = Vec::with_capacity(count);
+    for _ in 0..count {
         let mut c = Vec::new();
         c.try_reserve_exact(len).map_err(|_| {
             pyo3::exceptions::PyMemoryError::new_err(format!(
-                "cannot allocate {} columns of {len} samples ({} bytes)",
-                SAMPLE_COLUMNS.len(),
-                (SAMPLE_COLUMNS.len() as u128) * (len as u128) * 8
+                "cannot allocate {count} columns of {len} samples ({} bytes)",
+                (count as u128) * (len as u128) * 8
             ))
         })?;
         cols.push(c);
     }
     Ok(cols)
+}
+
+/// The rows `row(t)` of the `len` times `times` as columns, [`SAMPLE_CHUNK`] times at a
+/// time with the GIL released, checking for Ctrl-C between chunks (`KeyboardInterrupt`
+/// within a chunk's few milliseconds, however many times). The first non-finite time
+/// raises `ValueError` naming it (`rule` says why).
+fn rows_in_chunks<R: IntoIterator<Item = f64>>(
+    py: Python<'_>,
+    mut times: impl Iterator<Item = f64> + Send,
+    len: usize,
+    count: usize,
+    rule: &str,
+    row: impl Fn(f64) -> R + Sync,
+) -> PyResult<Vec<Vec<f64>>> {
+    let mut columns = empty_columns(count, len)?;
+    let mut done = 0;
+    while done < len {
+        let end = (done + SAMPLE_CHUNK).min(len);
+        let bad = py.detach(|| {
+            for t in times.by_ref().take(end - done) {
+                if !t.is_finite() {
+                    return Some(t);
+                }
+                for (c, v) in columns.iter_mut().zip(row(t)) {
+                    c.push(v);
+                }
+            }
+            None
+        });
+        if let Some(bad) = bad {
+            return Err(crate::errors::to_py_err(
+                py,
+                invalid("t", format_value(bad), rule),
+            ));
+        }
+        py.check_signals()?;
+        done = end;
+    }
+    Ok(columns)
 }
 
 #[pymethods]
@@ -172,58 +199,34 @@ impl PyPlan {
     fn sample<'py>(
         &self,
         py: Python<'py>,
-        t: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
+        t: Option<&Bound<'py, PyAny>>,
         n: IntArg,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let cap = MAX_SAMPLES as u64;
         let why = " (dpcrane's sample cap, also that of the CLI's --sample-dt)";
-        let tt = self.inner.transport_time;
-        // Times as given (any shape) or n points numpy.linspace(0, T*, n).
-        let (given, shape): (Option<Vec<f64>>, Vec<usize>) = match &t {
-            Some(a) => {
+        let plan = &self.inner;
+        let tt = plan.transport_time;
+        let rule = "sample times must be finite";
+        let row = |ti: f64| plan.sample_row(ti);
+        let count = SAMPLE_COLUMNS.len();
+        let (columns, shape) = match t.filter(|t| !t.is_none()) {
+            Some(t) => {
+                let a = float_array(t, "t", "times", MAX_SAMPLES, why)?;
                 let view = a.as_array();
-                if view.len() > MAX_SAMPLES {
-                    let rule = format!("must hold at most {MAX_SAMPLES} times{why}");
-                    let e = invalid("t", format!("an array of {} times", view.len()), &rule);
-                    return Err(crate::errors::to_py_err(py, e));
-                }
-                (Some(view.iter().copied().collect()), view.shape().to_vec())
+                let cols = rows_in_chunks(py, view.iter().copied(), view.len(), count, rule, row)?;
+                (cols, view.shape().to_vec())
             }
             None => {
-                let n = n.in_range("n", cap, why).or_raise(py)? as usize;
-                (None, vec![n])
+                let n = n.in_range("n", MAX_SAMPLES as u64, why).or_raise(py)? as usize;
+                // numpy.linspace(0, T*, n): the last point is T* exactly.
+                let time = move |i: usize| match i {
+                    _ if n == 1 => 0.0,
+                    i if i + 1 == n => tt,
+                    i => i as f64 * (tt / (n - 1) as f64),
+                };
+                let cols = rows_in_chunks(py, (0..n).map(time), n, count, rule, row)?;
+                (cols, vec![n])
             }
         };
-        drop(t);
-        let len: usize = shape.iter().product();
-        let time = |i: usize| -> f64 {
-            match &given {
-                Some(v) => v[i],
-                // The last point is T* exactly, as numpy.linspace has it.
-                None if i + 1 == len && len > 1 => tt,
-                None if len > 1 => i as f64 * (tt / (len - 1) as f64),
-                None => 0.0,
-            }
-        };
-        if let Some(v) = &given {
-            finite_times(py, v, "sample times must be finite")?;
-        }
-        let plan = &self.inner;
-        let mut columns = sample_columns(len)?;
-        let mut done = 0;
-        while done < len {
-            let end = (done + SAMPLE_CHUNK).min(len);
-            py.detach(|| {
-                for i in done..end {
-                    let row = plan.sample_row(time(i));
-                    for (c, v) in columns.iter_mut().zip(row) {
-                        c.push(v);
-                    }
-                }
-            });
-            py.check_signals()?;
-            done = end;
-        }
         let out = PyDict::new(py);
         for (name, col) in SAMPLE_COLUMNS.iter().zip(columns) {
             let arr = PyArray1::from_vec(py, col);
@@ -249,38 +252,27 @@ impl PyPlan {
     fn reference<'py>(
         &self,
         py: Python<'py>,
-        t: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        t: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let view = t.as_array();
-        if view.len() > MAX_SAMPLES {
-            let rule = format!("must hold at most {MAX_SAMPLES} times (dpcrane's sample cap)");
-            let e = invalid("t", format!("an array of {} times", view.len()), &rule);
-            return Err(crate::errors::to_py_err(py, e));
-        }
+        let a = float_array(t, "t", "times", MAX_SAMPLES, " (dpcrane's sample cap)")?;
+        let view = a.as_array();
         let shape = view.shape().to_vec();
-        let times: Vec<f64> = view.iter().copied().collect();
-        drop(t);
-        finite_times(py, &times, "reference times must be finite")?;
-        let out = PyDict::new(py);
         let plan = &self.inner;
-        if shape.is_empty() {
-            let row = reference_row(&plan.reference(times[0]), times[0]);
-            for (name, v) in REFERENCE_COLUMNS.iter().zip(row) {
-                out.set_item(name, v)?;
-            }
-            return Ok(out);
-        }
-        let columns: Vec<Vec<f64>> = py.detach(|| {
-            let mut cols = vec![Vec::with_capacity(times.len()); REFERENCE_COLUMNS.len()];
-            for &ti in &times {
-                for (c, v) in cols.iter_mut().zip(reference_row(&plan.reference(ti), ti)) {
-                    c.push(v);
-                }
-            }
-            cols
-        });
+        let columns = rows_in_chunks(
+            py,
+            view.iter().copied(),
+            view.len(),
+            REFERENCE_COLUMNS.len(),
+            "reference times must be finite",
+            |ti| reference_row(&plan.reference(ti), ti),
+        )?;
+        let out = PyDict::new(py);
         for (name, col) in REFERENCE_COLUMNS.iter().zip(columns) {
-            out.set_item(name, PyArray1::from_vec(py, col).reshape(IxDyn(&shape))?)?;
+            if shape.is_empty() {
+                out.set_item(name, col[0])?;
+            } else {
+                out.set_item(name, PyArray1::from_vec(py, col).reshape(IxDyn(&shape))?)?;
+            }
         }
         Ok(out)
     }

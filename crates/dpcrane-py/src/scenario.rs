@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use dpcrane_core::scenario::echo;
 use dpcrane_core::Scenario;
 use pyo3::exceptions::{PyAttributeError, PyKeyError, PyTypeError};
 use pyo3::prelude::*;
@@ -56,6 +57,23 @@ pub(crate) fn apply(
         || (!value.is_instance_of::<PyFloat>() && value.hasattr("__index__")?)
     {
         let text = value.call_method0("__index__")?.str()?.to_string();
+        // Past 30 digits no field takes the exact integer: set it as the f64 it rounds
+        // to (so messages print `1e100`, not the digits), or refuse one past the f64
+        // range by its number of digits.
+        if text.len() > 30 {
+            let digits = text.trim_start_matches('-').len();
+            return match value.extract::<f64>() {
+                Ok(v) if v.is_finite() => s.set_number(path, v).or_raise(py),
+                _ => Err(crate::errors::to_py_err(
+                    py,
+                    crate::convert::invalid(
+                        &echo(path),
+                        format!("an integer of {digits} digits"),
+                        "must be within the f64 range (magnitude below 1.8e308)",
+                    ),
+                )),
+            };
+        }
         return s.set(path, &text).or_raise(py);
     }
     if let Ok(text) = value.cast::<PyString>() {
@@ -64,9 +82,12 @@ pub(crate) fn apply(
     if let Ok(v) = value.extract::<f64>() {
         return s.set_number(path, v).or_raise(py);
     }
+    // The type, not the repr: a list nested 100,000 deep has no repr (RecursionError),
+    // and a long one would flood the message.
     Err(PyTypeError::new_err(format!(
-        "cannot set `{path}` to {}: expected a number, str, bool or None",
-        value.repr()?
+        "cannot set `{}` to a {}: expected a number, str, bool or None",
+        echo(path),
+        echo(&value.get_type().name()?.to_string())
     )))
 }
 

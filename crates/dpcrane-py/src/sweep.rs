@@ -11,12 +11,12 @@ use std::time::Duration;
 use dpcrane_core::scenario::echo;
 use dpcrane_core::sweep::{self as core_sweep, Axis, Row, SweepOptions, MAX_JOBS};
 use dpcrane_core::{Controller, Scenario, SimOptions};
-use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyInt, PyList};
 
-use crate::convert::invalid;
+use crate::convert::{float_array, invalid};
 use crate::errors::{to_py_err, OrRaise};
 use crate::scenario::PyScenario;
 
@@ -233,7 +233,9 @@ fn stream_to_csv(
     file.write_all(core_sweep::csv_line(header).as_bytes())
         .map_err(io_err)?;
     if std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
-        let mut side = path.as_os_str().to_owned();
+        // Beside the file a link names, as the CLI writes it (it follows the links).
+        let target = std::fs::canonicalize(path).map_err(io_err)?;
+        let mut side = target.into_os_string();
         side.push(".sweep.json");
         std::fs::write(PathBuf::from(side), fingerprint).map_err(io_err)?;
     }
@@ -315,13 +317,13 @@ fn to_axes(py: Python<'_>, axes: &Bound<'_, PyAny>) -> PyResult<Vec<Axis>> {
                 ),
             ));
         }
-        let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = v.extract().map_err(|e: PyErr| {
-            PyTypeError::new_err(format!(
-                "axis `{}`: values must be numbers or an array of numbers ({})",
-                echo(&path),
-                echo(&e.to_string())
-            ))
-        })?;
+        let arr = float_array(
+            &v,
+            &echo(&path),
+            "values",
+            core_sweep::MAX_LIST_VALUES,
+            " (use a range axis, or out=PATH for many points)",
+        )?;
         let ndim = arr.ndim();
         if ndim > 1 {
             return Err(to_py_err(
