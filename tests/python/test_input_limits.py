@@ -161,3 +161,20 @@ def test_sweep_sidecar_is_written_beside_a_links_target(tmp_path):
     assert n == 1
     assert (tmp_path / "data" / "real.csv.sweep.json").is_file()
     assert not (tmp_path / "link.csv.sweep.json").exists()
+
+
+def test_python_layer_messages_escape_user_text():
+    bad = f"{ESC}[2J" * 300
+    cases = [
+        (ValueError, lambda: dpcrane.Scenario.from_dict({"crane": {bad: float("nan")}})),
+        (ValueError, lambda: dpcrane.Scenario.from_dict({"crane": {bad: {1: 2}}})),
+        (ValueError, lambda: dpcrane.Tracker(dpcrane.plan())(0.0, [bad] * 8)),
+        (ValueError, lambda: dpcrane.Tracker(dpcrane.plan())(0.0, bad)),
+        (TypeError, lambda: dpcrane.sweep(None, [(bad, 1.0, 2.0)])),
+        (TypeError, lambda: dpcrane.sweep(None, {1: [1.0]} | {bad: [1.0]})),
+        (FileNotFoundError, lambda: dpcrane.Scenario.from_toml("no-such" + ESC * 300)),
+    ]
+    for exc, call in cases:
+        with pytest.raises(exc) as e:
+            call()
+        short_line(e.value, limit=2500)

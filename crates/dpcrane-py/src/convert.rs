@@ -41,7 +41,7 @@ fn not_json(py: Python<'_>, path: &str, what: String) -> PyErr {
         py,
         Error::Parse {
             format: "json",
-            message: format!("{field}: {what}"),
+            message: format!("{}: {what}", echo(field)),
         },
     )
 }
@@ -135,7 +135,7 @@ fn to_json(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Value> 
     Err(PyTypeError::new_err(format!(
         "cannot convert {} at `{}` to a scenario value (expected dict, list, str, number, bool or None)",
         repr(obj),
-        if path.is_empty() { "<root>" } else { path }
+        echo(if path.is_empty() { "<root>" } else { path })
     )))
 }
 
@@ -176,9 +176,11 @@ fn seq_to_json(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Val
     Ok(Value::Array(out))
 }
 
-fn repr(obj: &Bound<'_, PyAny>) -> String {
+/// `repr(obj)` as messages show it: escaped and cut ([`echo`]); `<object>` when it has
+/// none (a list nested 100,000 deep raises RecursionError).
+pub fn repr(obj: &Bound<'_, PyAny>) -> String {
     obj.repr()
-        .map(|r| r.to_string())
+        .map(|r| echo(&r.to_string()))
         .unwrap_or_else(|_| "<object>".into())
 }
 

@@ -127,7 +127,8 @@ impl PyScenario {
             } else if one_line && !s.trim().is_empty() && !s.contains('=') && !s.contains('[') {
                 // No TOML syntax at all: a path that does not exist.
                 return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
-                    "no such scenario file: {s}"
+                    "no such scenario file: {}",
+                    echo(s)
                 )));
             } else {
                 s.to_string()

@@ -292,7 +292,7 @@ fn to_axes(py: Python<'_>, axes: &Bound<'_, PyAny>) -> PyResult<Vec<Axis>> {
             let pair: (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract().map_err(|_| {
                 PyTypeError::new_err(format!(
                     "axes pairs must be (path, values), not {}",
-                    echo(&item.repr().map(|r| r.to_string()).unwrap_or_default())
+                    crate::convert::repr(&item)
                 ))
             })?;
             v.push(pair);
@@ -304,7 +304,7 @@ fn to_axes(py: Python<'_>, axes: &Bound<'_, PyAny>) -> PyResult<Vec<Axis>> {
         let path: String = k.extract().map_err(|_| {
             PyTypeError::new_err(format!(
                 "axis names must be str, not {}",
-                echo(&k.repr().map(|r| r.to_string()).unwrap_or_default())
+                crate::convert::repr(&k)
             ))
         })?;
         if out.iter().any(|a| a.path == path) {

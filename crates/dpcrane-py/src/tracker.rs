@@ -49,7 +49,7 @@ fn with_gains(
                     .map_err(|_| {
                         PyValueError::new_err(format!(
                             "gains = {}: must be None or a mapping of control fields (kp1, kd1, kp2, kd2, max_trolley_force, max_hoist_force)",
-                            g.repr().map(|r| r.to_string()).unwrap_or_default()
+                            crate::convert::repr(g)
                         ))
                     })?;
                 made.cast_into::<PyDict>()?
@@ -59,7 +59,7 @@ fn with_gains(
             let key: String = k.extract().map_err(|_| {
                 PyValueError::new_err(format!(
                     "gains: key {} is not a string",
-                    k.repr().map(|r| r.to_string()).unwrap_or_default()
+                    crate::convert::repr(&k)
                 ))
             })?;
             crate::scenario::apply(py, &mut s, &format!("control.{key}"), &v)?;
@@ -97,7 +97,7 @@ fn extract_state(obj: &Bound<'_, PyAny>) -> PyResult<[f64; 8]> {
                 PyValueError::new_err(format!(
                     "state[{i}] ({}) = {}: must be a number",
                     STATE_NAMES[i],
-                    v.repr().map(|r| r.to_string()).unwrap_or_default()
+                    crate::convert::repr(&v)
                 ))
             })?;
         }
@@ -116,7 +116,7 @@ fn extract_state(obj: &Bound<'_, PyAny>) -> PyResult<[f64; 8]> {
         .map_err(|_| {
             PyValueError::new_err(format!(
                 "state = {}: must be a sequence of 8 numbers",
-                obj.repr().map(|r| r.to_string()).unwrap_or_default()
+                crate::convert::repr(obj)
             ))
         })?;
     let a = arr.cast::<PyArray1<f64>>().map_err(|_| {
