@@ -194,7 +194,9 @@ impl PyPlan {
     /// array-like ``t`` samples those times (any finite t; the reference is held before
     /// 0 and after T*) and every column has the shape of ``numpy.asarray(t)``. At most
     /// 100,000,000 samples (the CLI's ``--sample-dt`` cap): a larger ``n`` or ``t`` raises
-    /// ``ValueError``, as does a negative ``n``. Ctrl-C raises ``KeyboardInterrupt``.
+    /// ``ValueError``, as does a negative ``n``; times that are not real numbers (str,
+    /// complex, bool) and a bool ``n`` raise ``TypeError``. Ctrl-C raises
+    /// ``KeyboardInterrupt``.
     #[pyo3(signature = (t=None, n=IntArg::Value(2001)), text_signature = "($self, t=None, n=2001)")]
     fn sample<'py>(
         &self,
@@ -248,7 +250,9 @@ impl PyPlan {
     ///
     /// A scalar ``t`` gives floats, an array-like ``t`` float64 arrays of its shape. Any
     /// finite t: the start state before 0, the rest state from T* on (as
-    /// :func:`simulate` holds it). A non-finite t raises ``ValueError``.
+    /// :func:`simulate` holds it). A non-finite t, or more than 100,000,000 times, raises
+    /// ``ValueError``; times that are not real numbers (str, complex, bool) ``TypeError``.
+    /// Ctrl-C raises ``KeyboardInterrupt``.
     fn reference<'py>(
         &self,
         py: Python<'py>,

@@ -49,8 +49,10 @@ enum Column {
 ///
 /// ``jobs`` threads (1 to 1024, default one per core, never more than the points) run
 /// the points; the GIL is released for the whole sweep, and Ctrl-C stops it with
-/// KeyboardInterrupt within a point's time. Unknown axis paths raise ``ValueError``
-/// before any point runs.
+/// KeyboardInterrupt within a point's time. Unknown axis paths, non-finite values and an
+/// axis of more than 100,000,000 values raise ``ValueError`` before any point runs;
+/// values that are not real numbers (str, complex, bool) ``TypeError``. With ``out``
+/// naming a symbolic link, the fingerprint file goes beside the file the link names.
 #[pyfunction]
 #[pyo3(signature = (scenario, axes, simulate=false, controller="pd", dt=1e-3, settle=5.0, jobs=None, out=None))]
 #[allow(clippy::too_many_arguments)]
