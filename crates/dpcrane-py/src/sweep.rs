@@ -11,12 +11,12 @@ use std::time::Duration;
 use dpcrane_core::scenario::echo;
 use dpcrane_core::sweep::{self as core_sweep, Axis, Row, SweepOptions, MAX_JOBS};
 use dpcrane_core::{Controller, Scenario, SimOptions};
-use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyInt, PyList};
 
-use crate::convert::invalid;
+use crate::convert::{float_array, invalid};
 use crate::errors::{to_py_err, OrRaise};
 use crate::scenario::PyScenario;
 
@@ -49,8 +49,10 @@ enum Column {
 ///
 /// ``jobs`` threads (1 to 1024, default one per core, never more than the points) run
 /// the points; the GIL is released for the whole sweep, and Ctrl-C stops it with
-/// KeyboardInterrupt within a point's time. Unknown axis paths raise ``ValueError``
-/// before any point runs.
+/// KeyboardInterrupt within a point's time. Unknown axis paths, non-finite values and an
+/// axis of more than 100,000,000 values raise ``ValueError`` before any point runs;
+/// values that are not real numbers (str, complex, bool) ``TypeError``. With ``out``
+/// naming a symbolic link, the fingerprint file goes beside the file the link names.
 #[pyfunction]
 #[pyo3(signature = (scenario, axes, simulate=false, controller="pd", dt=1e-3, settle=5.0, jobs=None, out=None))]
 #[allow(clippy::too_many_arguments)]
@@ -233,7 +235,9 @@ fn stream_to_csv(
     file.write_all(core_sweep::csv_line(header).as_bytes())
         .map_err(io_err)?;
     if std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
-        let mut side = path.as_os_str().to_owned();
+        // Beside the file a link names, as the CLI writes it (it follows the links).
+        let target = std::fs::canonicalize(path).map_err(io_err)?;
+        let mut side = target.into_os_string();
         side.push(".sweep.json");
         std::fs::write(PathBuf::from(side), fingerprint).map_err(io_err)?;
     }
@@ -290,7 +294,7 @@ fn to_axes(py: Python<'_>, axes: &Bound<'_, PyAny>) -> PyResult<Vec<Axis>> {
             let pair: (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract().map_err(|_| {
                 PyTypeError::new_err(format!(
                     "axes pairs must be (path, values), not {}",
-                    echo(&item.repr().map(|r| r.to_string()).unwrap_or_default())
+                    crate::convert::repr(&item)
                 ))
             })?;
             v.push(pair);
@@ -302,7 +306,7 @@ fn to_axes(py: Python<'_>, axes: &Bound<'_, PyAny>) -> PyResult<Vec<Axis>> {
         let path: String = k.extract().map_err(|_| {
             PyTypeError::new_err(format!(
                 "axis names must be str, not {}",
-                echo(&k.repr().map(|r| r.to_string()).unwrap_or_default())
+                crate::convert::repr(&k)
             ))
         })?;
         if out.iter().any(|a| a.path == path) {
@@ -315,13 +319,13 @@ fn to_axes(py: Python<'_>, axes: &Bound<'_, PyAny>) -> PyResult<Vec<Axis>> {
                 ),
             ));
         }
-        let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = v.extract().map_err(|e: PyErr| {
-            PyTypeError::new_err(format!(
-                "axis `{}`: values must be numbers or an array of numbers ({})",
-                echo(&path),
-                echo(&e.to_string())
-            ))
-        })?;
+        let arr = float_array(
+            &v,
+            &echo(&path),
+            "values",
+            core_sweep::MAX_LIST_VALUES,
+            " (use a range axis, or out=PATH for many points)",
+        )?;
         let ndim = arr.ndim();
         if ndim > 1 {
             return Err(to_py_err(
