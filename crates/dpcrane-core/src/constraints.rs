@@ -238,7 +238,7 @@ impl X2Profile {
                 .jet_inline::<N>(tau)
                 .scale(*distance)
                 .add_constant(*start),
-            X2Profile::Spline(curve) => curve.jet::<N>(tau),
+            X2Profile::Spline { start, curve } => curve.jet::<N>(tau).add_constant(*start),
         }
     }
 
