@@ -16,31 +16,51 @@ use crate::error::{format_value, Error, Result, Violation};
 /// larger input is a mistake (`--scenario /dev/zero`) and is refused before parsing.
 pub const MAX_SCENARIO_BYTES: usize = 1 << 20;
 
-/// Most characters of one piece of user text echoed in a message ([`echo`]).
-pub const MAX_ECHO_CHARS: usize = 200;
+/// Most points of `search.grid_points`: a plan holds about [`GRID_POINT_BYTES`] bytes a
+/// grid point (10^6 points: about 180 MB; a sweep holds one plan per job).
+pub const MAX_GRID_POINTS: usize = 1_000_000;
+
+/// Memory of a plan per point of `search.grid_points`, bytes (measured: 10^7 points took
+/// about 1.8 GB for one plan).
+pub const GRID_POINT_BYTES: usize = 180;
+
+/// Most characters of one piece of user text echoed in a message ([`echo`]), counted
+/// after escaping, so that a message holding one or two echoes stays one short line.
+pub const MAX_ECHO_CHARS: usize = 80;
+
+/// Most characters of a whole message that is itself built from user text (a parser's
+/// message, which quotes the input), counted after escaping.
+pub const MAX_MESSAGE_CHARS: usize = 200;
 
 /// User text as every message echoes it (field paths, values, file names, axis specs):
 /// control characters (ESC, newlines, ...) and invisible direction overrides escaped as
 /// `\u{1b}`, `\n`, ..., so that a message is one line and cannot drive the terminal,
-/// and cut after [`MAX_ECHO_CHARS`] characters with the size of the rest.
+/// then cut after [`MAX_ECHO_CHARS`] characters of the escaped text with the size of the
+/// rest.
 pub fn echo(text: &str) -> String {
     echo_within(text, MAX_ECHO_CHARS)
 }
 
-/// [`echo`] with another length limit (for a whole message that holds user text).
+/// [`echo`] with another length limit (for a whole message that holds user text): the
+/// escaped text is at most `max_chars` characters, then `… (N more bytes)` (N counts the
+/// bytes of `text` not shown).
 pub fn echo_within(text: &str, max_chars: usize) -> String {
     let mut out = String::new();
-    for (n, (i, c)) in text.char_indices().enumerate() {
-        if n == max_chars {
+    let mut shown = 0usize;
+    for (i, c) in text.char_indices() {
+        let invisible = matches!(c, '\u{200b}'..='\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}' | '\u{feff}');
+        let piece: String = if c.is_control() || invisible {
+            c.escape_default().collect()
+        } else {
+            c.into()
+        };
+        let n = piece.chars().count();
+        if shown + n > max_chars {
             out.push_str(&format!("… ({} more bytes)", text.len() - i));
             break;
         }
-        let invisible = matches!(c, '\u{200b}'..='\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}' | '\u{feff}');
-        if c.is_control() || invisible {
-            out.extend(c.escape_default());
-        } else {
-            out.push(c);
-        }
+        shown += n;
+        out.push_str(&piece);
     }
     out
 }
@@ -49,7 +69,7 @@ pub fn echo_within(text: &str, max_chars: usize) -> String {
 fn parse_error(format: &'static str, message: String) -> Error {
     Error::Parse {
         format,
-        message: echo_within(&message, 4 * MAX_ECHO_CHARS),
+        message: echo_within(&message, MAX_MESSAGE_CHARS),
     }
 }
 
@@ -218,7 +238,8 @@ pub struct Search {
     pub tolerance: f64,
     /// Number of uniformly spaced points in t/T ∈ [0, 1] at which the constraints are
     /// checked (plus piece boundaries, plus a refinement around each sampled peak); at
-    /// least 101 ([`crate::search::MIN_GRID_POINTS`]).
+    /// least 101 ([`crate::search::MIN_GRID_POINTS`]), at most [`MAX_GRID_POINTS`]
+    /// (a plan holds about [`GRID_POINT_BYTES`] bytes a point).
     pub grid_points: usize,
     /// Bracketing algorithm.
     pub algorithm: SearchAlgorithm,
@@ -376,8 +397,20 @@ impl OptimalOptions {
                 ),
             ));
         }
-        let min_grid = 3 * self.coefficients;
-        if !(min_grid..=20_000).contains(&self.lp_grid_points) {
+        // The lower end follows coefficients only while that is in its own range (an
+        // out-of-range coefficients is reported above and would give an empty range).
+        let min_grid = if self.coefficients <= crate::optimal::MAX_COEFFICIENTS {
+            3 * self.coefficients
+        } else {
+            0
+        };
+        if min_grid == 0 && self.lp_grid_points > 20_000 {
+            v.push(Violation::number(
+                f("lp_grid_points"),
+                self.lp_grid_points as f64,
+                "must be at most 20000",
+            ));
+        } else if min_grid > 0 && !(min_grid..=20_000).contains(&self.lp_grid_points) {
             v.push(Violation::number(
                 f("lp_grid_points"),
                 self.lp_grid_points as f64,
@@ -692,6 +725,9 @@ impl Scenario {
                 serde_json::Value::String(text.to_string())
             } else if let Ok(i) = text.parse::<i64>() {
                 serde_json::Value::from(i)
+            } else if let Ok(u) = text.parse::<u64>() {
+                // Above i64::MAX: still an integer (a usize field reports its own range).
+                serde_json::Value::from(u)
             } else if let Ok(x) = text.parse::<f64>() {
                 match serde_json::Number::from_f64(x) {
                     Some(n) => serde_json::Value::Number(n),
@@ -1100,13 +1136,14 @@ impl Scenario {
                 ),
             ));
         }
-        if !(crate::search::MIN_GRID_POINTS..=10_000_000).contains(&s.grid_points) {
+        if !(crate::search::MIN_GRID_POINTS..=MAX_GRID_POINTS).contains(&s.grid_points) {
             v.push(Violation::number(
                 "search.grid_points",
                 s.grid_points as f64,
                 format!(
-                    "must be in {}..=10000000 (a coarser grid does not resolve the peaks of the flat outputs)",
-                    crate::search::MIN_GRID_POINTS
+                    "must be in {}..={MAX_GRID_POINTS} (a coarser grid does not resolve the peaks of the flat outputs; a plan holds about {GRID_POINT_BYTES} bytes a point, {} MB at the most, and every sweep job its own)",
+                    crate::search::MIN_GRID_POINTS,
+                    MAX_GRID_POINTS * GRID_POINT_BYTES / 1_000_000
                 ),
             ));
         }
@@ -1181,6 +1218,25 @@ mod tests {
         assert!(e.contains("search.grid_points"), "{e}");
         let e = s.set("crane.payload_mass", "nan").unwrap_err().to_string();
         assert!(e.contains("finite"), "{e}");
+        // Issue 16 item 10: an integer above i64::MAX stays an integer, so the field's
+        // range rule answers, not a float-vs-usize type error.
+        let mut big = Scenario::paper();
+        big.set("search.grid_points", &u64::MAX.to_string()).unwrap();
+        assert_eq!(big.search.grid_points as u64, u64::MAX);
+        let e = messages(&big);
+        assert!(
+            e.contains(&format!("must be in 101..={MAX_GRID_POINTS}")) && e.contains("MB"),
+            "{e}"
+        );
+        // An out-of-range coefficients count is reported once, and lp_grid_points does
+        // not get an empty range built from it.
+        let mut c = Scenario::paper();
+        c.set("planner.optimal.coefficients", "100000000").unwrap();
+        let e = messages(&c);
+        assert!(e.contains("coefficients = 100000000"), "{e}");
+        assert!(!e.contains("lp_grid_points"), "{e}");
+        c.planner.optimal.lp_grid_points = 30_000;
+        assert!(messages(&c).contains("lp_grid_points = 30000: must be at most 20000"));
     }
 
     fn messages(s: &Scenario) -> String {
@@ -1315,7 +1371,25 @@ mod tests {
         let long = "é".repeat(1000);
         let e = echo(&long);
         assert!(e.starts_with(&"é".repeat(MAX_ECHO_CHARS)));
-        assert!(e.ends_with("… (1600 more bytes)"), "{e}");
+        assert!(e.ends_with("… (1840 more bytes)"), "{e}");
+        // Escaped first, then cut: 1000 ESC sequences give at most MAX_ECHO_CHARS
+        // characters of escapes (never a cut inside one), not six times as many.
+        let esc = "\u{1b}[2J".repeat(1000);
+        let e = echo(&esc);
+        let (head, tail) = e.split_once('…').unwrap();
+        assert!(head.chars().count() <= MAX_ECHO_CHARS, "{e}");
+        assert_eq!(
+            head.matches('\\').count(),
+            head.matches("\\u{1b}").count(),
+            "{e}"
+        );
+        assert!(!e.contains('\u{1b}') && e.len() < MAX_ECHO_CHARS + 30, "{e}");
+        assert!(tail.ends_with("more bytes)"), "{e}");
+        let key = "x\u{1b}[31m".repeat(1000);
+        let err = Scenario::from_toml_str(&format!("[crane]\n\"{key}\" = 1\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.len() < 300 && !err.contains('\u{1b}'), "{} {err}", err.len());
         let err = Scenario::paper()
             .set("x\u{1b}\ny", "1")
             .unwrap_err()
