@@ -139,7 +139,7 @@ struct PlanCmd {
     #[arg(long, value_name = "FILE.csv")]
     trajectory: Option<PathBuf>,
     /// Sample step of --trajectory, s.
-    #[arg(long, value_name = "S", default_value_t = 0.01, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", default_value_t = 0.01, value_parser = positive, allow_hyphen_values = true)]
     sample_dt: f64,
 }
 
@@ -150,10 +150,10 @@ struct SimArgs {
     #[arg(long, value_enum, default_value_t)]
     controller: ControllerArg,
     /// RK4 step, s.
-    #[arg(long, value_name = "S", default_value_t = dpcrane_core::SimOptions::default().dt, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", default_value_t = dpcrane_core::SimOptions::default().dt, value_parser = positive, allow_hyphen_values = true)]
     dt: f64,
     /// Window after T* over which residual swing is measured, s.
-    #[arg(long, value_name = "S", default_value_t = dpcrane_core::SimOptions::default().settle, value_parser = non_negative, allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", default_value_t = dpcrane_core::SimOptions::default().settle, value_parser = non_negative, allow_hyphen_values = true)]
     settle: f64,
 }
 
@@ -170,7 +170,7 @@ struct SimulateCmd {
     #[arg(long, value_name = "FILE.csv")]
     output: Option<PathBuf>,
     /// With --output, keep every N-th step of the series.
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = record_every, allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = record_every, allow_hyphen_values = true)]
     record_every: u64,
 }
 
@@ -195,14 +195,14 @@ struct SweepCmd {
     #[arg(long, value_enum, requires = "simulate")]
     controller: Option<ControllerArg>,
     /// RK4 step, s (with --simulate; default 0.001).
-    #[arg(long, value_name = "S", value_parser = positive, requires = "simulate", allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", value_parser = positive, requires = "simulate", allow_hyphen_values = true)]
     dt: Option<f64>,
     /// Residual-swing window after T*, s (with --simulate; default 5).
-    #[arg(long, value_name = "S", value_parser = non_negative, requires = "simulate", allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", value_parser = non_negative, requires = "simulate", allow_hyphen_values = true)]
     settle: Option<f64>,
     /// Worker threads, 1 to 1024 (default: all cores; never more than the sweep has
     /// points).
-    #[arg(long, value_name = "N", value_parser = jobs, allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", value_parser = jobs, allow_hyphen_values = true)]
     jobs: Option<usize>,
     /// Continue an interrupted sweep in FILE: keep its complete rows, drop a trailing
     /// partial line, and compute only the remaining points. Refused when FILE comes from
@@ -211,7 +211,7 @@ struct SweepCmd {
     resume: bool,
     /// Points computed in parallel before their rows are written, 1 to 1048576
     /// (default 256 × jobs).
-    #[arg(long, value_name = "N", value_parser = chunk, allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", value_parser = chunk, allow_hyphen_values = true)]
     chunk: Option<usize>,
 }
 
@@ -336,6 +336,14 @@ fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => return clap_exit(e),
     };
+    // The Rust runtime puts /dev/null on a closed stdout, so writes would vanish; a closed stdout
+    // is refused here so that no command reports output it never wrote. A reader that
+    // closes a pipe (EPIPE) is still a quiet exit 0.
+    let to_stdout = !matches!(&cli.command, Command::Sweep(c) if c.out.as_os_str() != "-");
+    if to_stdout && output::stdout_closed() {
+        output::note("dpcrane: cannot write to stdout: it is closed (bad file descriptor)");
+        return ExitCode::from(1);
+    }
     let result = match cli.command {
         Command::Scenario(c) => commands::scenario(&c),
         Command::Plan(c) => commands::plan(&c),

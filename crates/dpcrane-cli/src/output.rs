@@ -265,6 +265,28 @@ impl Drop for OutputFile {
     }
 }
 
+/// Whether stdout was closed when the process started (`dpcrane plan >&-`). The Rust
+/// runtime opens `/dev/null` read-write on a closed standard descriptor before `main`,
+/// so a closed stdout shows as `/dev/null` open for reading and writing; a shell's
+/// `>/dev/null` opens it write-only.
+pub fn stdout_closed() -> bool {
+    use std::os::unix::fs::MetadataExt;
+    // SAFETY: F_GETFL and fstat only read the descriptor's flags and status.
+    let flags = unsafe { libc::fcntl(libc::STDOUT_FILENO, libc::F_GETFL) };
+    if flags == -1 {
+        return true;
+    }
+    if flags & libc::O_ACCMODE != libc::O_RDWR {
+        return false;
+    }
+    let mut st: libc::stat = unsafe { std::mem::zeroed() };
+    if unsafe { libc::fstat(libc::STDOUT_FILENO, &mut st) } != 0 {
+        return true;
+    }
+    let is_char = st.st_mode & libc::S_IFMT == libc::S_IFCHR;
+    is_char && fs::metadata("/dev/null").is_ok_and(|m| m.rdev() == st.st_rdev)
+}
+
 /// Writes a whole text to stdout; a closed pipe becomes [`CliError::BrokenPipe`].
 pub fn print(text: &str) -> CliResult<()> {
     let mut out = io::stdout().lock();

@@ -1320,3 +1320,49 @@ fn scenario_file_type_errors_name_the_field_path() {
         "{e}"
     );
 }
+
+/// Issue 16 item 7: negative numbers without a leading digit (`-.5`, `-inf`) reach the
+/// value parser and get its rule, not clap's "unexpected argument".
+#[test]
+fn negative_option_values_get_the_rule() {
+    for (args, rule) in [
+        (vec!["simulate", "--dt", "-.5"], "must be > 0"),
+        (vec!["simulate", "--dt", "-1e-300"], "must be > 0"),
+        (vec!["simulate", "--settle", "-inf"], "is not finite"),
+        (vec!["plan", "--sample-dt", "-inf"], "is not finite"),
+        (vec!["plan", "--sample-dt", "-.5"], "must be > 0"),
+    ] {
+        let e = fails(&args, 2);
+        assert!(e.contains(rule) && !e.contains("unexpected argument"), "{args:?}: {e}");
+    }
+}
+
+/// Issue 16 item 8: a closed stdout (EBADF) is an error, exit 1; sweep to a file does
+/// not need stdout.
+#[test]
+fn closed_stdout_descriptor_is_an_error() {
+    let bin = assert_cmd::cargo::cargo_bin("dpcrane");
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("s.csv");
+    let sh = |cmd: &str| {
+        std::process::Command::new("sh")
+            .arg("-c")
+            .arg(format!("exec \"$0\" {cmd} >&-"))
+            .arg(&bin)
+            .output()
+            .unwrap()
+    };
+    for cmd in [
+        "plan --trajectory -",
+        "plan",
+        "sweep --vary crane.payload_mass=1:2:3 --out -",
+    ] {
+        let o = sh(cmd);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{cmd}: {err}");
+        assert!(err.contains("stdout") && !err.contains("rows in"), "{cmd}: {err}");
+    }
+    let o = sh(&format!("sweep --vary crane.payload_mass=1:2:3 --out {}", p(&csv)));
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(csv_rows(&csv).1.len(), 3);
+}
