@@ -173,7 +173,14 @@ impl OutputFile {
                 Sink::Direct(BufWriter::with_capacity(1 << 16, Box::new(f)))
             }
             Destination::Regular(dest) => {
+                let mode = check_replaceable(path, &dest)?;
                 let (tmp, out) = create_temporary(path, &dest)?;
+                if let Some(mode) = mode {
+                    use std::os::unix::fs::PermissionsExt;
+                    out.get_ref()
+                        .set_permissions(fs::Permissions::from_mode(mode))
+                        .map_err(|e| CliError::write(path, e))?;
+                }
                 Sink::Replace { dest, tmp, out }
             }
         };
@@ -221,6 +228,33 @@ impl OutputFile {
             None => Ok(()),
         }
     }
+}
+
+/// Checks that an existing regular file `dest` may be replaced and returns its
+/// permission bits (which the replacement keeps); `None` when it does not exist. A file
+/// this process cannot open for writing is refused (renaming onto it would replace a
+/// read-only file), and so is a file with several hard links (a rename would give only
+/// this name the new content: the other links would keep the old one).
+pub fn check_replaceable(name: &Path, dest: &Path) -> CliResult<Option<u32>> {
+    use std::os::unix::fs::{MetadataExt, OpenOptionsExt};
+    let f = match OpenOptions::new()
+        .write(true)
+        .custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK)
+        .open(dest)
+    {
+        Ok(f) => f,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(CliError::write(name, e)),
+    };
+    let meta = f.metadata().map_err(|e| CliError::write(name, e))?;
+    if meta.nlink() > 1 {
+        return Err(CliError::Usage(format!(
+            "{} has {} hard links: it is not replaced, since the other links would keep the old content (write to another name or remove the links)",
+            shown(name),
+            meta.nlink()
+        )));
+    }
+    Ok(Some(meta.mode() & 0o7777))
 }
 
 /// Creates a new temporary file beside `dest` (registered for [`cleanup`] before it

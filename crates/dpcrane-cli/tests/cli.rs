@@ -1366,3 +1366,40 @@ fn closed_stdout_descriptor_is_an_error() {
     assert_eq!(o.status.code(), Some(0));
     assert_eq!(csv_rows(&csv).1.len(), 3);
 }
+
+/// Issue 16 item 3: a replaced output keeps its permission bits; a file with several
+/// hard links is refused (exit 2) and left as it was; a file this user cannot open for
+/// writing is refused (exit 1) and left as it was (checked when not running as root,
+/// which may write any file).
+#[test]
+fn replaced_outputs_keep_their_mode_and_hard_links_are_refused() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    for mode in [0o600, 0o755] {
+        let f = dir.path().join(format!("m{mode:o}.csv"));
+        fs::write(&f, "old\n").unwrap();
+        fs::set_permissions(&f, fs::Permissions::from_mode(mode)).unwrap();
+        ok(&["plan", "--trajectory", p(&f)]);
+        assert_eq!(fs::metadata(&f).unwrap().permissions().mode() & 0o7777, mode);
+        assert!(fs::read_to_string(&f).unwrap().starts_with("t,"));
+    }
+    let a = dir.path().join("a.csv");
+    let b = dir.path().join("b.csv");
+    fs::write(&a, "old\n").unwrap();
+    fs::hard_link(&a, &b).unwrap();
+    let e = fails(&["plan", "--trajectory", p(&a)], 2);
+    assert!(e.contains("2 hard links"), "{e}");
+    let e = fails(&["simulate", "--output", p(&b)], 2);
+    assert!(e.contains("hard links"), "{e}");
+    assert_eq!(fs::read_to_string(&a).unwrap(), "old\n");
+    let ro = dir.path().join("ro.csv");
+    fs::write(&ro, "old\n").unwrap();
+    fs::set_permissions(&ro, fs::Permissions::from_mode(0o444)).unwrap();
+    if fs::OpenOptions::new().write(true).open(&ro).is_err() {
+        let e = fails(&["plan", "--trajectory", p(&ro)], 1);
+        assert!(e.contains("ro.csv"), "{e}");
+        assert_eq!(fs::read_to_string(&ro).unwrap(), "old\n");
+        assert_eq!(fs::metadata(&ro).unwrap().permissions().mode() & 0o777, 0o444);
+    }
+    no_temp_files(dir.path());
+}
