@@ -10,13 +10,15 @@ use std::io::{self, BufRead, BufReader, IsTerminal, Read, Seek, SeekFrom, Write}
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use dpcrane_core::scenario::echo;
+use dpcrane_core::scenario::{echo, echo_within, MAX_MESSAGE_CHARS};
 use dpcrane_core::sweep::{self, Axis, Status, SweepOptions, MAX_CHUNK, MAX_JOBS};
 use dpcrane_core::{Controller, SimOptions};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::error::{CliError, CliResult};
-use crate::output::{csv_line, destination, fmt_f64, note, shown, Destination, OutputFile};
+use crate::output::{
+    check_replaceable, csv_line, destination, fmt_f64, note, shown, Destination, OutputFile,
+};
 use crate::SweepCmd;
 
 /// Points per parallel chunk and worker thread when `--chunk` is not given.
@@ -214,6 +216,33 @@ fn fingerprint_path(csv: &Path) -> PathBuf {
 /// listed on a command line a few MiB at most).
 const MAX_FINGERPRINT_BYTES: u64 = 16 << 20;
 
+/// The fingerprint file is the sweep's own only while it is a regular file (or absent):
+/// a symbolic link, FIFO, directory or device there is refused before the CSV is
+/// written, and never followed or opened; so is a regular one this sweep could not
+/// replace ([`check_replaceable`]).
+fn check_sidecar(path: &Path) -> CliResult<()> {
+    let meta = match std::fs::symlink_metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(CliError::write(path, e)),
+    };
+    let kind = meta.file_type();
+    if !kind.is_file() {
+        let what = if kind.is_symlink() {
+            "a symbolic link"
+        } else if kind.is_dir() {
+            "a directory"
+        } else {
+            "a device, FIFO or socket"
+        };
+        return Err(CliError::Usage(format!(
+            "the fingerprint file {} is {what}, not a regular file: it is not the sweep's to write (remove it)",
+            shown(path)
+        )));
+    }
+    check_replaceable(path, path).map(|_| ())
+}
+
 /// Refuses to resume `csv` unless its fingerprint file describes this sweep.
 fn check_fingerprint(csv: &Path, want: &str) -> CliResult<()> {
     let path = fingerprint_path(csv);
@@ -224,7 +253,16 @@ fn check_fingerprint(csv: &Path, want: &str) -> CliResult<()> {
         ))
     };
     let mut text = String::new();
-    match File::open(&path) {
+    // Checked by check_sidecar to be a regular file; O_NOFOLLOW and O_NONBLOCK keep a
+    // link or FIFO swapped in meanwhile from being followed or hanging the read.
+    let opened = {
+        use std::os::unix::fs::OpenOptionsExt;
+        OpenOptions::new()
+            .read(true)
+            .custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK)
+            .open(&path)
+    };
+    match opened {
         Ok(f) => {
             f.take(MAX_FINGERPRINT_BYTES)
                 .read_to_string(&mut text)
@@ -240,7 +278,12 @@ fn check_fingerprint(csv: &Path, want: &str) -> CliResult<()> {
     }
     match sweep::fingerprint_difference(&text, want) {
         None => Ok(()),
-        Some(d) => Err(usage(format!("the file comes from another sweep: {d}"))),
+        // The difference quotes the file's keys and values, which may be tampered with:
+        // escaped and cut as a whole so that the line stays short and inert.
+        Some(d) => Err(usage(format!(
+            "the file comes from another sweep: {}",
+            echo_within(&d, MAX_MESSAGE_CHARS)
+        ))),
     }
 }
 
@@ -307,6 +350,7 @@ fn open_output(
             return Ok((Sink::Other(w), 0));
         }
     };
+    check_sidecar(&fingerprint_path(&path))?;
     if resume && path.exists() {
         if let Some(ex) = inspect(&path, header, axes, total)? {
             check_fingerprint(&path, fingerprint)?;

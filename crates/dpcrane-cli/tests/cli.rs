@@ -1403,3 +1403,56 @@ fn replaced_outputs_keep_their_mode_and_hard_links_are_refused() {
     }
     no_temp_files(dir.path());
 }
+
+/// Issue 16 item 4: a fingerprint file that is not a regular file (symlink, FIFO,
+/// directory) is refused before the CSV is written and never followed or opened.
+/// Item 5: a tampered fingerprint's mismatch message is escaped and short.
+#[test]
+fn sweep_sidecar_must_be_a_regular_file_and_mismatches_are_escaped() {
+    let dir = tempfile::tempdir().unwrap();
+    let precious = dir.path().join("precious.txt");
+    fs::write(&precious, "precious\n").unwrap();
+    let a = dir.path().join("a.csv");
+    std::os::unix::fs::symlink(&precious, fingerprint_of(&a)).unwrap();
+    let b = dir.path().join("b.csv");
+    let fifo = fingerprint_of(&b);
+    assert!(std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let c = dir.path().join("c.csv");
+    fs::create_dir(fingerprint_of(&c)).unwrap();
+    for (csv, what) in [
+        (&a, "symbolic link"),
+        (&b, "FIFO"),
+        (&c, "directory"),
+    ] {
+        for resume in [false, true] {
+            let mut args = vec!["sweep", "--vary", "crane.payload_mass=1,2", "--out", p(csv)];
+            if resume {
+                args.push("--resume");
+            }
+            // run_bounded: a FIFO that were opened would hang the run.
+            let o = run_bounded(&args);
+            assert_eq!(o.code, 2, "{args:?}: {}", o.stderr);
+            assert!(o.stderr.contains(what), "{}", o.stderr);
+            assert!(!csv.exists(), "{args:?} wrote the CSV");
+        }
+    }
+    assert_eq!(fs::read_to_string(&precious).unwrap(), "precious\n");
+
+    // A tampered fingerprint: an ESC in a key, a huge value.
+    let d = dir.path().join("d.csv");
+    let args = ["sweep", "--vary", "crane.payload_mass=1,2", "--out", p(&d)];
+    ok(&args);
+    let fp = fingerprint_of(&d);
+    let mut v: Value = serde_json::from_str(&fs::read_to_string(&fp).unwrap()).unwrap();
+    v["scenario"]["crane"]["g\u{1b}[31m".repeat(100)] = Value::from("x".repeat(10_000));
+    fs::write(&fp, v.to_string()).unwrap();
+    let mut resume = args.to_vec();
+    resume.push("--resume");
+    let e = fails(&resume, 2);
+    assert!(!e.contains('\u{1b}') && e.len() < 400, "{} {e}", e.len());
+    assert!(e.contains("another sweep"), "{e}");
+}
