@@ -6,18 +6,11 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use crate::error::{CliError, CliResult};
+use dpcrane_core::error::format_rounded;
 
-/// A number as text that parses back to the same f64: the shortest round-trip digits,
-/// in plain notation for ordinary magnitudes and in exponent notation for very small or
-/// very large ones (so a 1e-300 does not print 300 zeros).
-pub fn fmt_f64(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
+/// A number as text that parses back to the same f64 (the one number format of
+/// messages and files: plain for ordinary magnitudes, exponents for extremes).
+pub use dpcrane_core::error::format_value as fmt_f64;
 
 pub use dpcrane_core::sweep::csv_line;
 
@@ -40,11 +33,19 @@ pub fn check_output_rows(option: &str, value: f64, rows: f64, columns: usize) ->
     }
     // About 18 characters a number in these files.
     let gib = rows * columns as f64 * 18.0 / (1u64 << 30) as f64;
+    let size = if gib.is_finite() {
+        format!(
+            "about {} rows (about {} GiB)",
+            format_rounded(rows.ceil(), 3),
+            format_rounded(gib, 3)
+        )
+    } else {
+        // A step so small that the count overflows (5e-324): no number to show.
+        "an unbounded number of rows".to_string()
+    };
     Err(CliError::Usage(format!(
-        "{option} = {}: the output would have about {} rows (about {} GiB), more than the {MAX_OUTPUT_ROWS} rows an output may have",
+        "{option} = {}: the output would have {size}, more than the {MAX_OUTPUT_ROWS} rows an output may have",
         fmt_f64(value),
-        fmt_f64(rows.ceil()),
-        fmt_f64((gib * 100.0).round() / 100.0)
     )))
 }
 

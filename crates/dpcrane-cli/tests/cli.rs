@@ -1456,3 +1456,16 @@ fn sweep_sidecar_must_be_a_regular_file_and_mismatches_are_escaped() {
     assert!(!e.contains('\u{1b}') && e.len() < 400, "{} {e}", e.len());
     assert!(e.contains("another sweep"), "{e}");
 }
+
+/// Issue 16 item 6: an output-size refusal shows short numbers, never `inf rows`.
+#[test]
+fn output_size_refusals_show_short_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("t.csv");
+    for (dt, size) in [("5e-324", "unbounded number of rows"), ("1e-300", "e300 rows")] {
+        let e = fails(&["plan", "--trajectory", p(&f), "--sample-dt", dt], 2);
+        assert!(e.contains(size) && !e.contains("inf") && e.len() < 200, "{e}");
+        assert!(e.contains("more than the 2000000 rows"), "{e}");
+    }
+    assert!(!f.exists());
+}
