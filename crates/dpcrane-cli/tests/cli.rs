@@ -1333,7 +1333,10 @@ fn negative_option_values_get_the_rule() {
         (vec!["plan", "--sample-dt", "-.5"], "must be > 0"),
     ] {
         let e = fails(&args, 2);
-        assert!(e.contains(rule) && !e.contains("unexpected argument"), "{args:?}: {e}");
+        assert!(
+            e.contains(rule) && !e.contains("unexpected argument"),
+            "{args:?}: {e}"
+        );
     }
 }
 
@@ -1360,9 +1363,15 @@ fn closed_stdout_descriptor_is_an_error() {
         let o = sh(cmd);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(1), "{cmd}: {err}");
-        assert!(err.contains("stdout") && !err.contains("rows in"), "{cmd}: {err}");
+        assert!(
+            err.contains("stdout") && !err.contains("rows in"),
+            "{cmd}: {err}"
+        );
     }
-    let o = sh(&format!("sweep --vary crane.payload_mass=1:2:3 --out {}", p(&csv)));
+    let o = sh(&format!(
+        "sweep --vary crane.payload_mass=1:2:3 --out {}",
+        p(&csv)
+    ));
     assert_eq!(o.status.code(), Some(0));
     assert_eq!(csv_rows(&csv).1.len(), 3);
 }
@@ -1380,7 +1389,10 @@ fn replaced_outputs_keep_their_mode_and_hard_links_are_refused() {
         fs::write(&f, "old\n").unwrap();
         fs::set_permissions(&f, fs::Permissions::from_mode(mode)).unwrap();
         ok(&["plan", "--trajectory", p(&f)]);
-        assert_eq!(fs::metadata(&f).unwrap().permissions().mode() & 0o7777, mode);
+        assert_eq!(
+            fs::metadata(&f).unwrap().permissions().mode() & 0o7777,
+            mode
+        );
         assert!(fs::read_to_string(&f).unwrap().starts_with("t,"));
     }
     let a = dir.path().join("a.csv");
@@ -1399,7 +1411,10 @@ fn replaced_outputs_keep_their_mode_and_hard_links_are_refused() {
         let e = fails(&["plan", "--trajectory", p(&ro)], 1);
         assert!(e.contains("ro.csv"), "{e}");
         assert_eq!(fs::read_to_string(&ro).unwrap(), "old\n");
-        assert_eq!(fs::metadata(&ro).unwrap().permissions().mode() & 0o777, 0o444);
+        assert_eq!(
+            fs::metadata(&ro).unwrap().permissions().mode() & 0o777,
+            0o444
+        );
     }
     no_temp_files(dir.path());
 }
@@ -1423,11 +1438,7 @@ fn sweep_sidecar_must_be_a_regular_file_and_mismatches_are_escaped() {
         .success());
     let c = dir.path().join("c.csv");
     fs::create_dir(fingerprint_of(&c)).unwrap();
-    for (csv, what) in [
-        (&a, "symbolic link"),
-        (&b, "FIFO"),
-        (&c, "directory"),
-    ] {
+    for (csv, what) in [(&a, "symbolic link"), (&b, "FIFO"), (&c, "directory")] {
         for resume in [false, true] {
             let mut args = vec!["sweep", "--vary", "crane.payload_mass=1,2", "--out", p(csv)];
             if resume {
@@ -1462,9 +1473,15 @@ fn sweep_sidecar_must_be_a_regular_file_and_mismatches_are_escaped() {
 fn output_size_refusals_show_short_numbers() {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("t.csv");
-    for (dt, size) in [("5e-324", "unbounded number of rows"), ("1e-300", "e300 rows")] {
+    for (dt, size) in [
+        ("5e-324", "unbounded number of rows"),
+        ("1e-300", "e300 rows"),
+    ] {
         let e = fails(&["plan", "--trajectory", p(&f), "--sample-dt", dt], 2);
-        assert!(e.contains(size) && !e.contains("inf") && e.len() < 200, "{e}");
+        assert!(
+            e.contains(size) && !e.contains("inf") && e.len() < 200,
+            "{e}"
+        );
         assert!(e.contains("more than the 2000000 rows"), "{e}");
     }
     assert!(!f.exists());

@@ -1221,7 +1221,8 @@ mod tests {
         // Issue 16 item 10: an integer above i64::MAX stays an integer, so the field's
         // range rule answers, not a float-vs-usize type error.
         let mut big = Scenario::paper();
-        big.set("search.grid_points", &u64::MAX.to_string()).unwrap();
+        big.set("search.grid_points", &u64::MAX.to_string())
+            .unwrap();
         assert_eq!(big.search.grid_points as u64, u64::MAX);
         let e = messages(&big);
         assert!(
@@ -1383,13 +1384,20 @@ mod tests {
             head.matches("\\u{1b}").count(),
             "{e}"
         );
-        assert!(!e.contains('\u{1b}') && e.len() < MAX_ECHO_CHARS + 30, "{e}");
+        assert!(
+            !e.contains('\u{1b}') && e.len() < MAX_ECHO_CHARS + 30,
+            "{e}"
+        );
         assert!(tail.ends_with("more bytes)"), "{e}");
         let key = "x\u{1b}[31m".repeat(1000);
         let err = Scenario::from_toml_str(&format!("[crane]\n\"{key}\" = 1\n"))
             .unwrap_err()
             .to_string();
-        assert!(err.len() < 300 && !err.contains('\u{1b}'), "{} {err}", err.len());
+        assert!(
+            err.len() < 300 && !err.contains('\u{1b}'),
+            "{} {err}",
+            err.len()
+        );
         let err = Scenario::paper()
             .set("x\u{1b}\ny", "1")
             .unwrap_err()
