@@ -267,6 +267,9 @@ fn record_every(s: &str) -> Result<u64, String> {
     integer_in(s, 1, u64::MAX)
 }
 
+/// Most characters of a clap error line (after escaping).
+const MAX_CLAP_LINE_CHARS: usize = 300;
+
 /// A clap error in the CLI's format: one `dpcrane: ` line (clap's message, then its tips
 /// and usage in parentheses), exit 2. Help and version go to stdout, exit 0 — or 1 when
 /// stdout cannot take them (`--help > /dev/full`).
@@ -326,7 +329,12 @@ fn clap_exit(e: clap::Error) -> ExitCode {
     } else {
         format!("{first} ({})", rest.join("; "))
     };
-    output::note(&format!("dpcrane: {}", echo_within(&line, 1000)));
+    // clap quotes the raw value (`invalid value '<100 KB>'`): the whole line is escaped
+    // and cut so that it stays one short line.
+    output::note(&format!(
+        "dpcrane: {}",
+        echo_within(&line, MAX_CLAP_LINE_CHARS)
+    ));
     ExitCode::from(2)
 }
 

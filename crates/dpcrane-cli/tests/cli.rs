@@ -1486,3 +1486,23 @@ fn output_size_refusals_show_short_numbers() {
     }
     assert!(!f.exists());
 }
+
+/// Issue 16 item 5: a huge or escape-laden option value gives one short, inert line.
+#[test]
+fn huge_option_values_give_short_escaped_lines() {
+    let long = "x".repeat(3000);
+    let esc = "\u{1b}[2J".repeat(300);
+    let vary = format!("crane.payload_mass=1,{}", "y".repeat(100_000));
+    for args in [
+        vec!["simulate", "--dt", long.as_str()],
+        vec!["simulate", "--dt", esc.as_str()],
+        vec!["sweep", "--vary", vary.as_str(), "--out", "-"],
+    ] {
+        let e = fails(&args, 2);
+        assert!(
+            e.chars().count() < 340 && !e.contains('\u{1b}') && e.lines().count() == 1,
+            "{} {e}",
+            e.len()
+        );
+    }
+}
