@@ -6,18 +6,11 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use crate::error::{CliError, CliResult};
+use dpcrane_core::error::format_rounded;
 
-/// A number as text that parses back to the same f64: the shortest round-trip digits,
-/// in plain notation for ordinary magnitudes and in exponent notation for very small or
-/// very large ones (so a 1e-300 does not print 300 zeros).
-pub fn fmt_f64(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
+/// A number as text that parses back to the same f64 (the one number format of
+/// messages and files: plain for ordinary magnitudes, exponents for extremes).
+pub use dpcrane_core::error::format_value as fmt_f64;
 
 pub use dpcrane_core::sweep::csv_line;
 
@@ -40,11 +33,19 @@ pub fn check_output_rows(option: &str, value: f64, rows: f64, columns: usize) ->
     }
     // About 18 characters a number in these files.
     let gib = rows * columns as f64 * 18.0 / (1u64 << 30) as f64;
+    let size = if gib.is_finite() {
+        format!(
+            "about {} rows (about {} GiB)",
+            format_rounded(rows.ceil(), 3),
+            format_rounded(gib, 3)
+        )
+    } else {
+        // A step so small that the count overflows (5e-324): no number to show.
+        "an unbounded number of rows".to_string()
+    };
     Err(CliError::Usage(format!(
-        "{option} = {}: the output would have about {} rows (about {} GiB), more than the {MAX_OUTPUT_ROWS} rows an output may have",
+        "{option} = {}: the output would have {size}, more than the {MAX_OUTPUT_ROWS} rows an output may have",
         fmt_f64(value),
-        fmt_f64(rows.ceil()),
-        fmt_f64((gib * 100.0).round() / 100.0)
     )))
 }
 
@@ -173,7 +174,14 @@ impl OutputFile {
                 Sink::Direct(BufWriter::with_capacity(1 << 16, Box::new(f)))
             }
             Destination::Regular(dest) => {
+                let mode = check_replaceable(path, &dest)?;
                 let (tmp, out) = create_temporary(path, &dest)?;
+                if let Some(mode) = mode {
+                    use std::os::unix::fs::PermissionsExt;
+                    out.get_ref()
+                        .set_permissions(fs::Permissions::from_mode(mode))
+                        .map_err(|e| CliError::write(path, e))?;
+                }
                 Sink::Replace { dest, tmp, out }
             }
         };
@@ -223,6 +231,33 @@ impl OutputFile {
     }
 }
 
+/// Checks that an existing regular file `dest` may be replaced and returns its
+/// permission bits (which the replacement keeps); `None` when it does not exist. A file
+/// this process cannot open for writing is refused (renaming onto it would replace a
+/// read-only file), and so is a file with several hard links (a rename would give only
+/// this name the new content: the other links would keep the old one).
+pub fn check_replaceable(name: &Path, dest: &Path) -> CliResult<Option<u32>> {
+    use std::os::unix::fs::{MetadataExt, OpenOptionsExt};
+    let f = match OpenOptions::new()
+        .write(true)
+        .custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK)
+        .open(dest)
+    {
+        Ok(f) => f,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(CliError::write(name, e)),
+    };
+    let meta = f.metadata().map_err(|e| CliError::write(name, e))?;
+    if meta.nlink() > 1 {
+        return Err(CliError::Usage(format!(
+            "{} has {} hard links: it is not replaced, since the other links would keep the old content (write to another name or remove the links)",
+            shown(name),
+            meta.nlink()
+        )));
+    }
+    Ok(Some(meta.mode() & 0o7777))
+}
+
 /// Creates a new temporary file beside `dest` (registered for [`cleanup`] before it
 /// exists, so that a signal never leaves it behind).
 fn create_temporary(name: &Path, dest: &Path) -> CliResult<(PathBuf, BufWriter<File>)> {
@@ -263,6 +298,28 @@ impl Drop for OutputFile {
             forget(&tmp);
         }
     }
+}
+
+/// Whether stdout was closed when the process started (`dpcrane plan >&-`). The Rust
+/// runtime opens `/dev/null` read-write on a closed standard descriptor before `main`,
+/// so a closed stdout shows as `/dev/null` open for reading and writing; a shell's
+/// `>/dev/null` opens it write-only.
+pub fn stdout_closed() -> bool {
+    use std::os::unix::fs::MetadataExt;
+    // SAFETY: F_GETFL and fstat only read the descriptor's flags and status.
+    let flags = unsafe { libc::fcntl(libc::STDOUT_FILENO, libc::F_GETFL) };
+    if flags == -1 {
+        return true;
+    }
+    if flags & libc::O_ACCMODE != libc::O_RDWR {
+        return false;
+    }
+    let mut st: libc::stat = unsafe { std::mem::zeroed() };
+    if unsafe { libc::fstat(libc::STDOUT_FILENO, &mut st) } != 0 {
+        return true;
+    }
+    let is_char = st.st_mode & libc::S_IFMT == libc::S_IFCHR;
+    is_char && fs::metadata("/dev/null").is_ok_and(|m| m.rdev() == st.st_rdev)
 }
 
 /// Writes a whole text to stdout; a closed pipe becomes [`CliError::BrokenPipe`].

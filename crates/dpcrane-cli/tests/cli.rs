@@ -1320,3 +1320,189 @@ fn scenario_file_type_errors_name_the_field_path() {
         "{e}"
     );
 }
+
+/// Issue 16 item 7: negative numbers without a leading digit (`-.5`, `-inf`) reach the
+/// value parser and get its rule, not clap's "unexpected argument".
+#[test]
+fn negative_option_values_get_the_rule() {
+    for (args, rule) in [
+        (vec!["simulate", "--dt", "-.5"], "must be > 0"),
+        (vec!["simulate", "--dt", "-1e-300"], "must be > 0"),
+        (vec!["simulate", "--settle", "-inf"], "is not finite"),
+        (vec!["plan", "--sample-dt", "-inf"], "is not finite"),
+        (vec!["plan", "--sample-dt", "-.5"], "must be > 0"),
+    ] {
+        let e = fails(&args, 2);
+        assert!(
+            e.contains(rule) && !e.contains("unexpected argument"),
+            "{args:?}: {e}"
+        );
+    }
+}
+
+/// Issue 16 item 8: a closed stdout (EBADF) is an error, exit 1; sweep to a file does
+/// not need stdout.
+#[test]
+fn closed_stdout_descriptor_is_an_error() {
+    let bin = assert_cmd::cargo::cargo_bin("dpcrane");
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("s.csv");
+    let sh = |cmd: &str| {
+        std::process::Command::new("sh")
+            .arg("-c")
+            .arg(format!("exec \"$0\" {cmd} >&-"))
+            .arg(&bin)
+            .output()
+            .unwrap()
+    };
+    for cmd in [
+        "plan --trajectory -",
+        "plan",
+        "sweep --vary crane.payload_mass=1:2:3 --out -",
+    ] {
+        let o = sh(cmd);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{cmd}: {err}");
+        assert!(
+            err.contains("stdout") && !err.contains("rows in"),
+            "{cmd}: {err}"
+        );
+    }
+    let o = sh(&format!(
+        "sweep --vary crane.payload_mass=1:2:3 --out {}",
+        p(&csv)
+    ));
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(csv_rows(&csv).1.len(), 3);
+}
+
+/// Issue 16 item 3: a replaced output keeps its permission bits; a file with several
+/// hard links is refused (exit 2) and left as it was; a file this user cannot open for
+/// writing is refused (exit 1) and left as it was (checked when not running as root,
+/// which may write any file).
+#[test]
+fn replaced_outputs_keep_their_mode_and_hard_links_are_refused() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    for mode in [0o600, 0o755] {
+        let f = dir.path().join(format!("m{mode:o}.csv"));
+        fs::write(&f, "old\n").unwrap();
+        fs::set_permissions(&f, fs::Permissions::from_mode(mode)).unwrap();
+        ok(&["plan", "--trajectory", p(&f)]);
+        assert_eq!(
+            fs::metadata(&f).unwrap().permissions().mode() & 0o7777,
+            mode
+        );
+        assert!(fs::read_to_string(&f).unwrap().starts_with("t,"));
+    }
+    let a = dir.path().join("a.csv");
+    let b = dir.path().join("b.csv");
+    fs::write(&a, "old\n").unwrap();
+    fs::hard_link(&a, &b).unwrap();
+    let e = fails(&["plan", "--trajectory", p(&a)], 2);
+    assert!(e.contains("2 hard links"), "{e}");
+    let e = fails(&["simulate", "--output", p(&b)], 2);
+    assert!(e.contains("hard links"), "{e}");
+    assert_eq!(fs::read_to_string(&a).unwrap(), "old\n");
+    let ro = dir.path().join("ro.csv");
+    fs::write(&ro, "old\n").unwrap();
+    fs::set_permissions(&ro, fs::Permissions::from_mode(0o444)).unwrap();
+    if fs::OpenOptions::new().write(true).open(&ro).is_err() {
+        let e = fails(&["plan", "--trajectory", p(&ro)], 1);
+        assert!(e.contains("ro.csv"), "{e}");
+        assert_eq!(fs::read_to_string(&ro).unwrap(), "old\n");
+        assert_eq!(
+            fs::metadata(&ro).unwrap().permissions().mode() & 0o777,
+            0o444
+        );
+    }
+    no_temp_files(dir.path());
+}
+
+/// Issue 16 item 4: a fingerprint file that is not a regular file (symlink, FIFO,
+/// directory) is refused before the CSV is written and never followed or opened.
+/// Item 5: a tampered fingerprint's mismatch message is escaped and short.
+#[test]
+fn sweep_sidecar_must_be_a_regular_file_and_mismatches_are_escaped() {
+    let dir = tempfile::tempdir().unwrap();
+    let precious = dir.path().join("precious.txt");
+    fs::write(&precious, "precious\n").unwrap();
+    let a = dir.path().join("a.csv");
+    std::os::unix::fs::symlink(&precious, fingerprint_of(&a)).unwrap();
+    let b = dir.path().join("b.csv");
+    let fifo = fingerprint_of(&b);
+    assert!(std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let c = dir.path().join("c.csv");
+    fs::create_dir(fingerprint_of(&c)).unwrap();
+    for (csv, what) in [(&a, "symbolic link"), (&b, "FIFO"), (&c, "directory")] {
+        for resume in [false, true] {
+            let mut args = vec!["sweep", "--vary", "crane.payload_mass=1,2", "--out", p(csv)];
+            if resume {
+                args.push("--resume");
+            }
+            // run_bounded: a FIFO that were opened would hang the run.
+            let o = run_bounded(&args);
+            assert_eq!(o.code, 2, "{args:?}: {}", o.stderr);
+            assert!(o.stderr.contains(what), "{}", o.stderr);
+            assert!(!csv.exists(), "{args:?} wrote the CSV");
+        }
+    }
+    assert_eq!(fs::read_to_string(&precious).unwrap(), "precious\n");
+
+    // A tampered fingerprint: an ESC in a key, a huge value.
+    let d = dir.path().join("d.csv");
+    let args = ["sweep", "--vary", "crane.payload_mass=1,2", "--out", p(&d)];
+    ok(&args);
+    let fp = fingerprint_of(&d);
+    let mut v: Value = serde_json::from_str(&fs::read_to_string(&fp).unwrap()).unwrap();
+    v["scenario"]["crane"]["g\u{1b}[31m".repeat(100)] = Value::from("x".repeat(10_000));
+    fs::write(&fp, v.to_string()).unwrap();
+    let mut resume = args.to_vec();
+    resume.push("--resume");
+    let e = fails(&resume, 2);
+    assert!(!e.contains('\u{1b}') && e.len() < 400, "{} {e}", e.len());
+    assert!(e.contains("another sweep"), "{e}");
+}
+
+/// Issue 16 item 6: an output-size refusal shows short numbers, never `inf rows`.
+#[test]
+fn output_size_refusals_show_short_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("t.csv");
+    for (dt, size) in [
+        ("5e-324", "unbounded number of rows"),
+        ("1e-300", "e300 rows"),
+    ] {
+        let e = fails(&["plan", "--trajectory", p(&f), "--sample-dt", dt], 2);
+        assert!(
+            e.contains(size) && !e.contains("inf") && e.len() < 200,
+            "{e}"
+        );
+        assert!(e.contains("more than the 2000000 rows"), "{e}");
+    }
+    assert!(!f.exists());
+}
+
+/// Issue 16 item 5: a huge or escape-laden option value gives one short, inert line.
+#[test]
+fn huge_option_values_give_short_escaped_lines() {
+    let long = "x".repeat(3000);
+    let esc = "\u{1b}[2J".repeat(300);
+    let vary = format!("crane.payload_mass=1,{}", "y".repeat(100_000));
+    for args in [
+        vec!["simulate", "--dt", long.as_str()],
+        vec!["simulate", "--dt", esc.as_str()],
+        vec!["sweep", "--vary", vary.as_str(), "--out", "-"],
+    ] {
+        let e = fails(&args, 2);
+        assert!(
+            e.chars().count() < 340 && !e.contains('\u{1b}') && e.lines().count() == 1,
+            "{} {e}",
+            e.len()
+        );
+    }
+}
