@@ -158,6 +158,9 @@ struct SimArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(
+    after_help = "Animations (GIF or MP4) are drawn from Python: python -c \"import dpcrane, dpcrane.plot; dpcrane.plot.animate(dpcrane.simulate(), 'crane.gif')\" (needs the [plot] extra; see examples/animations.py)."
+)]
 struct SimulateCmd {
     #[command(flatten)]
     scenario: ScenarioArgs,
