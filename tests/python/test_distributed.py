@@ -27,11 +27,12 @@ import dpcrane  # noqa: E402
 import dpcrane.distributed as dd  # noqa: E402
 from conftest import CLI  # noqa: E402
 
-# Invalid (mass -1, grid_points 100.5 and NaN: not accepted by the integer field),
+# Invalid (mass -1, grid_points 100.5: not accepted by the integer field, and 50: below the
+# minimum grid),
 # infeasible (search.upper 5) and ok points; grid_points first so that chunks along it
 # start at values that the Rust sweep's up-front check would refuse.
 AXES = {
-    "search.grid_points": [4001.0, 100.5, 1201.0, float("nan")],
+    "search.grid_points": [4001.0, 100.5, 1201.0, 50.0],
     "crane.payload_mass": [-1.0, 1.0, 2.5],
     "search.upper": [5.0, 20.0],
 }
@@ -207,7 +208,7 @@ def test_stream_csv_equals_memory_and_cli(client, paper, tmp_path):
             else:
                 assert float(field).hex() == float(w).hex(), (name, i)
 
-    # Byte for byte the CLI's sweep CSV (the CLI refuses NaN axis values: drop it there).
+    # Byte for byte the CLI's sweep CSV, on the first three grid values.
     if not CLI.is_file():
         pytest.skip(f"CLI binary {CLI} not built")
     axes = dict(AXES, **{"search.grid_points": [4001.0, 100.5, 1201.0]})

@@ -80,7 +80,8 @@ SCRIPT = textwrap.dedent(
 # (setup, call)
 CALLS = {
     "simulate": ("p = dpcrane.plan(s)", "dpcrane.simulate(s, p, dt=3e-7, record_every=0)"),
-    "plan": ("", 'dpcrane.plan(s.replace(**{"search.grid_points": 10_000_000}))'),
+    "plan": ("", 'dpcrane.plan(s.replace(**{"planner.method": "optimal", '
+                 '"planner.optimal.coefficients": 200, "planner.optimal.lp_grid_points": 601}))'),
     "sample": ("p = dpcrane.plan(s)", "p.sample(n=SAMPLES)"),
     # Given times: the times are read chunk by chunk too (no whole copy first).
     "sample_t": ("import numpy; p = dpcrane.plan(s); t = numpy.linspace(0, 9, SAMPLES)",

@@ -151,4 +151,5 @@ def sweep(
     )
     if out is not None or not as_frame:
         return cols
+    assert not isinstance(cols, int)  # a row count only with out=
     return _frames.frame(cols, "dpcrane.sweep(..., as_frame=True)")

@@ -223,7 +223,7 @@ def _compute_chunk(
     kw: Dict[str, Any] = dict(simulate=simulate, controller=controller, dt=dt,
                               settle=settle, jobs=jobs)
     try:
-        return _dpcrane.sweep(base, dict(axes), **kw)
+        return _columns(_dpcrane.sweep(base, dict(axes), **kw))
     except ValueError:
         if not anchors:
             raise
@@ -241,10 +241,16 @@ def _compute_chunk(
         path: (np.concatenate(([fix[j]], values)) if j in fix else values)
         for j, (path, values) in enumerate(axes)
     }
-    cols = _dpcrane.sweep(base, padded, **kw)
+    cols = _columns(_dpcrane.sweep(base, padded, **kw))
     shape = tuple(len(v) for v in padded.values())
     keep = tuple(slice(1, None) if j in fix else slice(None) for j in range(len(shape)))
     return {k: np.ascontiguousarray(v.reshape(shape)[keep]).ravel() for k, v in cols.items()}
+
+
+def _columns(result: Union[Dict[str, np.ndarray], int]) -> Dict[str, np.ndarray]:
+    """The columns of a sweep run without ``out=`` (which alone returns a row count)."""
+    assert not isinstance(result, int)
+    return result
 
 
 # --------------------------------------------------------------------------- output
