@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import math
+import os
 import subprocess
 import sys
 
@@ -269,3 +270,23 @@ def test_ctrl_c_stops_a_sweep_with_keyboard_interrupt(tmp_path):
     assert word == "KeyboardInterrupt" and int(n) >= 3
     # Only complete rows were written.
     assert out.read_bytes().endswith(b"\n")
+
+
+@pytest.mark.parametrize("kind", ["symlink", "fifo", "directory"])
+def test_out_refuses_a_fingerprint_file_that_is_not_regular(tmp_path, kind):
+    # The fingerprint file is ours only when it is a regular file or absent: a link would be
+    # followed onto a file the user never named, a FIFO would block the sweep.
+    out = tmp_path / "s.csv"
+    side = tmp_path / "s.csv.sweep.json"
+    precious = tmp_path / "precious.txt"
+    precious.write_text("keep")
+    if kind == "symlink":
+        side.symlink_to(precious)
+    elif kind == "fifo":
+        os.mkfifo(side)
+    else:
+        side.mkdir()
+    with pytest.raises(ValueError, match="fingerprint file .* must be a regular file or absent"):
+        dpcrane.sweep(dpcrane.Scenario.paper(), {"crane.payload_mass": [1.0, 2.0]}, out=out)
+    assert not out.exists()
+    assert precious.read_text() == "keep"

@@ -606,7 +606,12 @@ pub fn fingerprint_difference(found: &str, want: &str) -> Option<String> {
             }
             _ if a == b => {}
             _ => out.push(format!(
-                "{path} is {} in the file but {} here",
+                "{} is {} in the file but {} here",
+                if path.is_empty() {
+                    "the fingerprint".to_string()
+                } else {
+                    echo(path)
+                },
                 echo(&a.to_string()),
                 echo(&b.to_string())
             )),
@@ -639,6 +644,19 @@ pub fn fingerprint_difference(found: &str, want: &str) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_fingerprint_of_another_shape_is_named_and_escaped() {
+        let want = r#"{"dpcrane_sweep":1,"scenario":{"crane":{"g":1}}}"#;
+        let d = fingerprint_difference("[]", want).unwrap();
+        assert!(d.starts_with("the fingerprint is [] in the file"), "{d}");
+        let d = fingerprint_difference(
+            r#"{"dpcrane_sweep":1,"scenario":{"crane":{"g\u001b[31m":1}}}"#,
+            want,
+        )
+        .unwrap();
+        assert!(!d.contains('\u{1b}') && d.contains("g\\u{1b}[31m"), "{d}");
+    }
 
     #[test]
     fn listed_axis_values_must_be_finite() {

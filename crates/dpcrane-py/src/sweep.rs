@@ -12,7 +12,7 @@ use dpcrane_core::scenario::echo;
 use dpcrane_core::sweep::{self as core_sweep, Axis, Row, SweepOptions, MAX_JOBS};
 use dpcrane_core::{Controller, Scenario, SimOptions};
 use numpy::{PyArray1, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError};
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyInt, PyList};
 
@@ -231,15 +231,36 @@ fn stream_to_csv(
             echo(&path.to_string_lossy())
         ))
     };
+    // The fingerprint file goes beside a regular file (beside the file a link names, as
+    // the CLI writes it); it is ours only if it is a regular file or absent, which is
+    // checked before the CSV is touched (a FIFO would block, a link would be followed).
+    let regular = match std::fs::metadata(path) {
+        Ok(m) => m.is_file(),
+        Err(_) => true, // created below as a regular file
+    };
+    let side = if regular {
+        let target = std::fs::canonicalize(path).unwrap_or_else(|_| path.clone());
+        let mut side = target.into_os_string();
+        side.push(".sweep.json");
+        let side = PathBuf::from(side);
+        if let Ok(m) = std::fs::symlink_metadata(&side) {
+            if !m.file_type().is_file() {
+                return Err(PyValueError::new_err(format!(
+                    "out = {}: its fingerprint file {} must be a regular file or absent",
+                    echo(&path.to_string_lossy()),
+                    echo(&side.to_string_lossy())
+                )));
+            }
+        }
+        Some(side)
+    } else {
+        None
+    };
     let mut file = File::create(path).map_err(io_err)?;
     file.write_all(core_sweep::csv_line(header).as_bytes())
         .map_err(io_err)?;
-    if std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
-        // Beside the file a link names, as the CLI writes it (it follows the links).
-        let target = std::fs::canonicalize(path).map_err(io_err)?;
-        let mut side = target.into_os_string();
-        side.push(".sweep.json");
-        std::fs::write(PathBuf::from(side), fingerprint).map_err(io_err)?;
+    if let Some(side) = side {
+        std::fs::write(side, fingerprint).map_err(io_err)?;
     }
     let result = run_interruptible(py, |stop| {
         pool.install(|| {
