@@ -20,6 +20,8 @@
 //! with `planner.method = "optimal"` are validated but not planned (the optimal planner
 //! is covered, and its known panics pinned, in tests/reliability.rs).
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::Mutex;
@@ -33,20 +35,10 @@ use serde_json::Value;
 // Configuration and tallies
 // ---------------------------------------------------------------------------------------
 
-fn cases(default: u32) -> u32 {
-    std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
+use common::cases;
 
 fn config(default: u32) -> Config {
-    Config {
-        cases: cases(default),
-        failure_persistence: None,
-        max_shrink_iters: 4096,
-        ..Config::default()
-    }
+    common::config(default, 4096)
 }
 
 /// Outcome counters per property, printed after the last case.

@@ -7,6 +7,8 @@ use dpcrane_core::flatness::{crane_state, CraneState, ORDER};
 use dpcrane_core::{plan, Scenario};
 use proptest::prelude::*;
 
+mod common;
+
 fn state_of(p: &Params, cx: &[f64], cy: &[f64], t: f64) -> CraneState {
     crane_state(
         p,
@@ -16,7 +18,7 @@ fn state_of(p: &Params, cx: &[f64], cy: &[f64], t: f64) -> CraneState {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(200))]
+    #![proptest_config(common::config(200, 1024))]
 
     /// Every derivative the flatness maps return equals the central finite difference of
     /// the map's own lower-order output (random degree-9 flat outputs, ÿ2 well below g).
@@ -33,25 +35,33 @@ proptest! {
         cy[0] += depth + l2;
         let s = state_of(&p, &cx, &cy, t);
         prop_assume!(s.denominator < -1.0);
-        let h = 1e-4;
-        let a = state_of(&p, &cx, &cy, t - h);
-        let b = state_of(&p, &cx, &cy, t + h);
-        let fd = |fa: f64, fb: f64| (fb - fa) / (2.0 * h);
+        // Central differences extrapolated once (Richardson): the truncation error is
+        // O(h⁴·f⁽⁵⁾) instead of O(h²·f⁽³⁾). The maps' third derivatives involve the
+        // ninth derivative of the flat output, which reaches ~10⁵ on these polynomials,
+        // so a plain central difference is only good to ~10⁻⁵ and the comparison would
+        // depend on the case drawn.
+        let h = 1e-3;
+        let at = |dt: f64| state_of(&p, &cx, &cy, t + dt);
+        let (a, b, a2, b2) = (at(-h), at(h), at(-h / 2.0), at(h / 2.0));
+        let fd = |g: &dyn Fn(&CraneState) -> f64| {
+            let wide = (g(&b) - g(&a)) / (2.0 * h);
+            let narrow = (g(&b2) - g(&a2)) / h;
+            (4.0 * narrow - wide) / 3.0
+        };
         let pairs = [
-            ("x'", fd(a.x[0], b.x[0]), s.x[1]),
-            ("x''", fd(a.x[1], b.x[1]), s.x[2]),
-            ("x'''", fd(a.x[2], b.x[2]), s.x[3]),
-            ("l1'", fd(a.l1[0], b.l1[0]), s.l1[1]),
-            ("l1''", fd(a.l1[1], b.l1[1]), s.l1[2]),
-            ("th1'", fd(a.theta1[0], b.theta1[0]), s.theta1[1]),
-            ("th1''", fd(a.theta1[1], b.theta1[1]), s.theta1[2]),
-            ("th2'", fd(a.theta2[0], b.theta2[0]), s.theta2[1]),
-            ("th2''", fd(a.theta2[1], b.theta2[1]), s.theta2[2]),
+            ("x'", fd(&|s| s.x[0]), s.x[1]),
+            ("x''", fd(&|s| s.x[1]), s.x[2]),
+            ("x'''", fd(&|s| s.x[2]), s.x[3]),
+            ("l1'", fd(&|s| s.l1[0]), s.l1[1]),
+            ("l1''", fd(&|s| s.l1[1]), s.l1[2]),
+            ("th1'", fd(&|s| s.theta1[0]), s.theta1[1]),
+            ("th1''", fd(&|s| s.theta1[1]), s.theta1[2]),
+            ("th2'", fd(&|s| s.theta2[0]), s.theta2[1]),
+            ("th2''", fd(&|s| s.theta2[1]), s.theta2[2]),
         ];
         for (name, f, exact) in pairs {
-            // central differences: error ~ h² f'''/6; scale by the magnitudes involved.
             let scale = 1.0 + exact.abs() + f.abs();
-            prop_assert!((f - exact).abs() <= 1e-5 * scale, "{name}: fd {f} vs exact {exact}");
+            prop_assert!((f - exact).abs() <= 1e-7 * scale, "{name}: fd {f} vs exact {exact}");
         }
         // The identities (11) and (12) hold exactly.
         prop_assert!((s.x[0] + s.l1[0] * s.theta1[0] + l2 * s.theta2[0] - s.x2[0]).abs() < 1e-12 * (1.0 + s.x2[0].abs()));

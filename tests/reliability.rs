@@ -19,6 +19,8 @@
 //! Run: `cargo test --release --test reliability -- --nocapture` (the tallies printed at
 //! the end of each property are the numbers of docs/reliability.md).
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::Mutex;
@@ -75,20 +77,10 @@ fn intervals_per_shortest_piece(p: &Plan, grid_points: usize) -> f64 {
 }
 
 /// Cases of a property: `PROPTEST_CASES` if set, else `default`.
-fn cases(default: u32) -> u32 {
-    std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
+use common::cases;
 
 fn config(default: u32) -> Config {
-    Config {
-        cases: cases(default),
-        failure_persistence: None,
-        max_shrink_iters: 2048,
-        ..Config::default()
-    }
+    common::config(default, 2048)
 }
 
 /// Outcome counters per property, printed once a property has run all its cases.

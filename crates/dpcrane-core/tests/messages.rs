@@ -54,6 +54,15 @@ fn format_value_is_plain_in_the_middle_and_exponential_at_the_extremes() {
 }
 
 proptest! {
+    // A fixed seed: the same cases on every run (PROPTEST_RNG_SEED overrides it).
+    #![proptest_config(ProptestConfig {
+        rng_seed: match ProptestConfig::default().rng_seed {
+            proptest::test_runner::RngSeed::Random => proptest::test_runner::RngSeed::Fixed(0x0D0C_2A4E),
+            fixed => fixed,
+        },
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
     /// Every finite f64 prints in at most 24 characters and parses back to the same bits.
     #[test]
     fn format_value_round_trips(bits in any::<u64>()) {
