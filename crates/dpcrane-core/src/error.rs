@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use crate::constraints::{ConstraintKind, Usage};
+use crate::quantity::{ConstraintKind, Usage};
 
 /// The most samples one call produces: `Plan::sample_times` (the CLI's `--sample-dt`)
 /// and `Plan.sample` in Python refuse more. At 16 columns of `f64` that is 12.8 GB.

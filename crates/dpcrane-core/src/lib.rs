@@ -36,15 +36,16 @@ pub mod hoist;
 pub mod jet;
 pub mod optimal;
 pub mod plan;
+pub mod quantity;
 pub mod scenario;
 pub mod search;
 pub mod simd;
 pub mod simulate;
 pub mod sweep;
 
-pub use constraints::{ConstraintKind, Usage};
 pub use error::{Error, InfeasibleReason, Result, Violation};
 pub use plan::{Plan, PlanReport, Reference};
+pub use quantity::{ConstraintKind, PerQuantity, Quantity, Usage};
 pub use scenario::{Method, Scenario};
 pub use simulate::{simulate, simulate_streaming, Controller, SimOptions, Simulation, Tracker};
 
