@@ -24,34 +24,35 @@ use crate::basis::Smoothstep;
 use crate::hoist::HoistProfile;
 use crate::jet::Jet;
 pub use crate::quantity::{ConstraintKind, Usage};
+use crate::quantity::{PerQuantity, Quantity};
 use crate::scenario::Scenario;
 use crate::simd::multiversion;
 
-/// Limits in the units the kernel compares with (radians).
+/// Limits in the units the kernel compares with (radians for angles), one per
+/// [`Quantity`]; `None` where the scenario sets no limit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LimitSet {
-    /// [vmax, amax, θ1max, ω1max, θ2max, ω2max] in SI units and radians.
-    pub main: [f64; 6],
-    /// Optional hoist limits [l̇1max, l̈1max, l1min].
-    pub hoist: [Option<f64>; 3],
+    /// The limit of each quantity in kernel units.
+    pub values: PerQuantity<Option<f64>>,
 }
 
 impl LimitSet {
-    /// From a scenario's `limits` section.
+    /// From a scenario's `limits` section, through the constraint table's unit rule.
     pub fn from_scenario(s: &Scenario) -> Self {
-        let l = &s.limits;
-        let r = std::f64::consts::PI / 180.0;
         Self {
-            main: [
-                l.trolley_velocity,
-                l.trolley_acceleration,
-                l.hook_swing_deg * r,
-                l.hook_swing_rate_deg * r,
-                l.payload_swing_deg * r,
-                l.payload_swing_rate_deg * r,
-            ],
-            hoist: [l.hoist_velocity, l.hoist_acceleration, l.min_rope_length],
+            values: PerQuantity::from_fn(|q| s.limits.get(q).map(|v| q.spec().to_kernel_units(v))),
         }
+    }
+
+    /// The limit of `q` in kernel units, `None` when it is not set.
+    pub fn get(&self, q: Quantity) -> Option<f64> {
+        self.values[q]
+    }
+
+    /// The limit of a quantity every scenario limits ([`Quantity::PAPER`]); validation
+    /// guarantees it is set.
+    pub fn required(&self, q: Quantity) -> f64 {
+        self.values[q].expect("the paper's six limits are required fields")
     }
 }
 
@@ -1013,22 +1014,39 @@ impl Grid {
 
     /// Converts τ-unit peaks into usage at T.
     fn usage_from(&self, peaks: &[f64; NQ], t: f64) -> Usage {
-        let lim = &self.limits.main;
+        let lim = |q| self.limits.required(q);
         let mut u = Usage::default();
         // τ-order of `peaks`: θ2, θ2′, θ1, θ1′, x′, x″.
-        u.set(ConstraintKind::PayloadSwing, Some(peaks[0] / lim[4]));
+        u.set(
+            ConstraintKind::PayloadSwing,
+            Some(peaks[0] / lim(Quantity::PayloadSwing)),
+        );
         u.set(
             ConstraintKind::PayloadSwingRate,
-            Some(peaks[1] / t / lim[5]),
+            Some(peaks[1] / t / lim(Quantity::PayloadSwingRate)),
         );
-        u.set(ConstraintKind::HookSwing, Some(peaks[2] / lim[2]));
-        u.set(ConstraintKind::HookSwingRate, Some(peaks[3] / t / lim[3]));
-        u.set(ConstraintKind::TrolleyVelocity, Some(peaks[4] / t / lim[0]));
+        u.set(
+            ConstraintKind::HookSwing,
+            Some(peaks[2] / lim(Quantity::HookSwing)),
+        );
+        u.set(
+            ConstraintKind::HookSwingRate,
+            Some(peaks[3] / t / lim(Quantity::HookSwingRate)),
+        );
+        u.set(
+            ConstraintKind::TrolleyVelocity,
+            Some(peaks[4] / t / lim(Quantity::TrolleyVelocity)),
+        );
         u.set(
             ConstraintKind::TrolleyAcceleration,
-            Some(peaks[5] / (t * t) / lim[1]),
+            Some(peaks[5] / (t * t) / lim(Quantity::TrolleyAcceleration)),
         );
-        let [hv, ha, lmin] = self.limits.hoist;
+        let [hv, ha, lmin] = [
+            Quantity::HoistVelocity,
+            Quantity::HoistAcceleration,
+            Quantity::MinRopeLength,
+        ]
+        .map(|q| self.limits.get(q));
         u.set(
             ConstraintKind::HoistVelocity,
             hv.map(|v| self.hoist_peaks[0].0 / t / v),

@@ -11,6 +11,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{format_value, Error, Result, Violation};
+use crate::quantity::Quantity;
 
 /// Largest scenario text (TOML or JSON) accepted, bytes: a scenario is a few KiB, so a
 /// larger input is a mistake (`--scenario /dev/zero`) and is refused before parsing.
@@ -211,6 +212,25 @@ pub struct Limits {
     /// Optional lower bound on the rope length l1, m. Default: none.
     #[serde(default)]
     pub min_rope_length: Option<f64>,
+}
+
+impl Limits {
+    /// The limit of `q` as the scenario gives it (degrees for angles; see
+    /// [`QuantitySpec::unit`](crate::quantity::QuantitySpec::unit)), `None` when it is
+    /// not set.
+    pub fn get(&self, q: Quantity) -> Option<f64> {
+        match q {
+            Quantity::TrolleyVelocity => Some(self.trolley_velocity),
+            Quantity::TrolleyAcceleration => Some(self.trolley_acceleration),
+            Quantity::HookSwing => Some(self.hook_swing_deg),
+            Quantity::HookSwingRate => Some(self.hook_swing_rate_deg),
+            Quantity::PayloadSwing => Some(self.payload_swing_deg),
+            Quantity::PayloadSwingRate => Some(self.payload_swing_rate_deg),
+            Quantity::HoistVelocity => self.hoist_velocity,
+            Quantity::HoistAcceleration => self.hoist_acceleration,
+            Quantity::MinRopeLength => self.min_rope_length,
+        }
+    }
 }
 
 /// How the transport time is searched (Algorithm 1).

@@ -65,6 +65,7 @@ use crate::constraints::{ConstraintKind, LimitSet};
 use crate::error::{Error, Result};
 use crate::hoist::HoistProfile;
 use crate::jet::Jet;
+use crate::quantity::Quantity;
 
 /// Number of X coefficients fixed at each end by the rest conditions (value and
 /// derivatives 1…7 at τ = 0 and at τ = 1).
@@ -133,7 +134,7 @@ pub fn quantity_map(y: &Jet<7>, big_g: f64, c: f64, l2: f64) -> [[f64; 6]; 6] {
 
 /// Limits L_q(T) in τ units, in [`QUANTITIES`] order.
 pub fn tau_limits(limits: &LimitSet, t: f64) -> [f64; 6] {
-    let l = &limits.main;
+    let l = Quantity::PAPER.map(|q| limits.required(q));
     [l[0] * t, l[1] * t * t, l[2], l[3] * t, l[4], l[5] * t]
 }
 
@@ -1041,7 +1042,7 @@ mod tests {
                 let y: Jet<8> = y2.jet(tau);
                 let st =
                     crate::flatness::crane_state(&params, &x.rescale_time(t), &y.rescale_time(t));
-                let m = &limits.main;
+                let m = Quantity::PAPER.map(|q| limits.required(q));
                 for v in [
                     st.x[1].abs() / m[0],
                     st.x[2].abs() / m[1],

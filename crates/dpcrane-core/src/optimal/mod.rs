@@ -108,6 +108,7 @@ use crate::dynamics::Params;
 use crate::error::{Error, InfeasibleReason, Result};
 use crate::hoist::{obstacle_spans, HoistProfile, ObstacleSpan};
 use crate::plan::{crossings_of, Plan, X2_ORDER};
+use crate::quantity::Quantity;
 use crate::scenario::{Method, OptimalOptions, Scenario};
 
 use lp::{Crossing, LpOutcome, LpSetup, LpSolution, MapConstants};
@@ -461,7 +462,7 @@ impl<'a> Problem<'a> {
     /// [`tau_min`]: crate::scenario::OptimalOptions::tau_min
     /// [`tau_max`]: crate::scenario::OptimalOptions::tau_max
     fn usage_floor(&self, t: f64) -> [f64; 6] {
-        let [v, a, th1, w1, th2, w2] = self.limits.main.map(f64::ln);
+        let [v, a, th1, w1, th2, w2] = Quantity::PAPER.map(|q| self.limits.required(q).ln());
         let (ld, lt) = (self.distance.ln(), t.ln());
         let lg = self.consts.gravity.ln();
         let lc = self.consts.hook_ratio.ln();
@@ -1728,7 +1729,7 @@ mod tests {
         (s.task.obstacle_position, s.task.obstacle_top) = (None, None);
         let p = Problem::new(&s).unwrap();
         let (d, g) = (1.5, s.crane.gravity);
-        let l = LimitSet::from_scenario(&s).main;
+        let l = Quantity::PAPER.map(|q| LimitSet::from_scenario(&s).required(q));
         for t in [0.5, 2.0, 5.0, 40.0] {
             let f = p.usage_floor(t);
             let want = [
