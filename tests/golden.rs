@@ -15,12 +15,20 @@
 //! bug), never to make a refactoring or an optimization pass: those must leave the file
 //! as it is.
 //!
+//! `tests/golden/series.txt` adds, for every simulated case, a digest of the recorded
+//! series of each of the three controllers (every step at dt = 4 ms, and for the paper
+//! scenario also at the default dt = 1 ms). Its lines were first written from commit
+//! 607c308 (main before the issue-15 restructuring), with the same mechanism and the same
+//! `DPCRANE_GOLDEN_WRITE=1` switch. The README's 10,000-point sweep CSV and the sweep CSVs
+//! with `--simulate` are pinned by their SHA-256 in `tests/golden/sweeps.txt`, checked
+//! through the built CLI by `tests/python/test_examples.py`.
+//!
 //! Every SIMD path the CPU has (`DPCRANE_SIMD=generic|avx2|avx512`, see
 //! `dpcrane_core::simd`) must give these bits: [`every_simd_path_gives_the_golden_bits`]
-//! runs the comparison again in a child process per path.
+//! runs both comparisons again in a child process per path.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use dpcrane_core::simd::{self, SimdPath};
@@ -31,7 +39,14 @@ const CHILD_PATH: &str = "DPCRANE_GOLDEN_CHILD_PATH";
 
 /// Where the golden results live.
 fn golden_path() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden/results.txt")
+    golden_file("results.txt")
+}
+
+/// A file of `tests/golden/`.
+fn golden_file(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/golden")
+        .join(name)
 }
 
 /// `hex shortest-decimal` of an f64 (the hex bits decide; the decimal is for people).
@@ -343,27 +358,65 @@ fn golden_lines() -> Vec<String> {
     out
 }
 
-/// The golden lines of the code under test against the committed file (or, with
-/// `DPCRANE_GOLDEN_WRITE=1`, written to it).
-#[test]
-fn results_match_the_golden_file() {
-    let lines = golden_lines();
-    let path = golden_path();
-    if std::env::var("DPCRANE_GOLDEN_WRITE").is_ok_and(|v| v == "1") {
-        std::fs::create_dir_all(path.parent().expect("has a parent")).expect("mkdir");
-        let mut text = String::from(
-            "# Golden results (tests/golden.rs): case key hex-bits shortest-decimal.\n\
-             # Regenerate: DPCRANE_GOLDEN_WRITE=1 cargo test --release --test golden\n",
-        );
-        for l in &lines {
-            text.push_str(l);
-            text.push('\n');
+/// The recorded series of every controller on every simulated case, one digest each.
+fn series_lines() -> Vec<String> {
+    let mut out = Vec::new();
+    for c in cases().into_iter().filter(|c| c.simulate) {
+        let name = c.name;
+        let plan = dpcrane_core::plan(&c.scenario)
+            .unwrap_or_else(|e| panic!("case {name} does not plan: {e}"));
+        // The paper case also at the default step, where the reference is sampled 4x as
+        // often; the others at 4 ms to keep the test short.
+        let steps: &[f64] = if name == "paper" {
+            &[4e-3, 1e-3]
+        } else {
+            &[4e-3]
+        };
+        for &dt in steps {
+            for controller in Controller::ALL {
+                let opts = SimOptions {
+                    controller,
+                    dt,
+                    record_every: 1,
+                    ..SimOptions::default()
+                };
+                let sim = simulate(&c.scenario, &plan, &opts)
+                    .unwrap_or_else(|e| panic!("case {name} {controller:?} diverges: {e}"));
+                out.push(format!(
+                    "{name} sim.{}.dt={dt:?}.recorded_series {}",
+                    controller.name(),
+                    series_digest(&sim.rows)
+                ));
+            }
         }
-        std::fs::write(&path, text).expect("write the golden file");
-        eprintln!("wrote {} lines to {}", lines.len(), path.display());
-        return;
     }
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+    out
+}
+
+/// Whether this run writes the golden files instead of comparing with them.
+fn writing() -> bool {
+    std::env::var("DPCRANE_GOLDEN_WRITE").is_ok_and(|v| v == "1")
+}
+
+/// Writes `lines` to the golden file `path` under a two-line header naming `what`.
+fn write_golden(path: &Path, what: &str, lines: &[String]) {
+    std::fs::create_dir_all(path.parent().expect("has a parent")).expect("mkdir");
+    let mut text = format!(
+        "# {what}\n\
+         # Regenerate: DPCRANE_GOLDEN_WRITE=1 cargo test --release --test golden\n"
+    );
+    for l in lines {
+        text.push_str(l);
+        text.push('\n');
+    }
+    std::fs::write(path, text).expect("write the golden file");
+    eprintln!("wrote {} lines to {}", lines.len(), path.display());
+}
+
+/// The lines of the golden file `path` (comments dropped) that differ from `lines`, as
+/// readable diffs, and the file's line count.
+fn golden_diffs(path: &Path, lines: &[String]) -> (Vec<String>, usize) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| {
         panic!(
             "{}: {e} (generate it with DPCRANE_GOLDEN_WRITE=1)",
             path.display()
@@ -382,12 +435,30 @@ fn results_match_the_golden_file() {
             ));
         }
     }
+    (diffs, want.len())
+}
+
+/// The golden lines of the code under test against the committed file (or, with
+/// `DPCRANE_GOLDEN_WRITE=1`, written to it).
+#[test]
+fn results_match_the_golden_file() {
+    let lines = golden_lines();
+    let path = golden_path();
+    if writing() {
+        write_golden(
+            &path,
+            "Golden results (tests/golden.rs): case key hex-bits shortest-decimal.",
+            &lines,
+        );
+        return;
+    }
+    let (diffs, count) = golden_diffs(&path, &lines);
     let path = simd::active();
     assert!(
         diffs.is_empty(),
         "{} of {} golden lines differ on the {path} SIMD path (first 20):\n{}",
         diffs.len(),
-        want.len(),
+        count,
         diffs[..diffs.len().min(20)].join("\n")
     );
     if let Ok(asked) = std::env::var(CHILD_PATH) {
@@ -397,10 +468,34 @@ fn results_match_the_golden_file() {
             "the child runs in the path it was given"
         );
     }
-    eprintln!("golden: {} lines match on the {path} path", want.len());
+    eprintln!("golden: {count} lines match on the {path} path");
 }
 
-/// The comparison again under every SIMD path this CPU has, each forced with
+/// The recorded series of all three controllers against `tests/golden/series.txt` (or,
+/// with `DPCRANE_GOLDEN_WRITE=1`, written to it).
+#[test]
+fn simulated_series_match_the_golden_file() {
+    let lines = series_lines();
+    let path = golden_file("series.txt");
+    if writing() {
+        write_golden(
+            &path,
+            "Golden recorded series (tests/golden.rs): case key FNV-1a-digest rows.",
+            &lines,
+        );
+        return;
+    }
+    let (diffs, count) = golden_diffs(&path, &lines);
+    assert!(
+        diffs.is_empty(),
+        "{} of {count} series digests differ on the {} SIMD path:\n{}",
+        diffs.len(),
+        simd::active(),
+        diffs.join("\n")
+    );
+}
+
+/// Both comparisons again under every SIMD path this CPU has, each forced with
 /// `DPCRANE_SIMD` in a child run of this test binary (the path is chosen once per
 /// process); `generic` is always among them, so the portable build plans and simulates.
 #[test]
@@ -416,6 +511,7 @@ fn every_simd_path_gives_the_golden_bits() {
             .args([
                 "--exact",
                 "results_match_the_golden_file",
+                "simulated_series_match_the_golden_file",
                 "--nocapture",
                 "--test-threads=1",
             ])

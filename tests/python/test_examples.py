@@ -15,17 +15,24 @@ README blocks (see :func:`readme_blocks`):
   run to run, are compared as ``<s>, <n> points/s``).
 * A block opts out with the comment ``<!-- no-test -->`` on the line just before its
   opening fence (for text that is meant to be read, not run).
+
+Golden sweeps (:func:`test_golden_sweep`): the README's 10,000-point sweep and small
+sweeps with ``--simulate`` (all three controllers) and ``--method optimal`` write CSV files
+whose SHA-256 is in ``tests/golden/sweeps.txt`` (first written from commit 607c308);
+``DPCRANE_GOLDEN_WRITE=1`` rewrites the digests, which is only for changes meant to alter
+results.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 import re
 import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import List
+from typing import Dict, List, Tuple
 
 import pytest
 
@@ -255,3 +262,41 @@ def test_docs_gifs_are_small_animations():
         assert g.stat().st_size < 2_000_000, g.name
         with pil.open(g) as im:
             assert im.format == "GIF" and im.n_frames > 50, g.name
+
+
+GOLDEN_SWEEPS = REPO / "tests" / "golden" / "sweeps.txt"
+
+
+def golden_sweeps() -> Dict[str, Tuple[str, List[str]]]:
+    """``{name: (sha256, dpcrane arguments)}`` of ``tests/golden/sweeps.txt``."""
+    out = {}
+    for line in GOLDEN_SWEEPS.read_text(encoding="utf-8").splitlines():
+        if line and not line.startswith("#"):
+            name, digest, *args = line.split()
+            out[name] = (digest, args)
+    return out
+
+
+def test_golden_sweeps_include_the_readme_sweep():
+    # The pinned 10k sweep is the one the README shows (its summary line is compared by
+    # test_readme_console_block).
+    _, args = golden_sweeps()["readme_10k"]
+    readme = READMES[0].read_text(encoding="utf-8")
+    assert f"$ time dpcrane {' '.join(args)} --out " in readme
+
+
+@pytest.mark.parametrize("name", sorted(golden_sweeps()))
+def test_golden_sweep(name, tmp_path):
+    _need(CLI)
+    digest, args = golden_sweeps()[name]
+    out = tmp_path / f"{name}.csv"
+    p = subprocess.run([str(CLI), *args, "--out", str(out)], cwd=tmp_path, env=_env(),
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stdout + p.stderr
+    got = hashlib.sha256(out.read_bytes()).hexdigest()
+    if os.environ.get("DPCRANE_GOLDEN_WRITE") == "1":
+        text = GOLDEN_SWEEPS.read_text(encoding="utf-8")
+        GOLDEN_SWEEPS.write_text(text.replace(f"{name} {digest} ", f"{name} {got} "),
+                                 encoding="utf-8")
+        return
+    assert got == digest, f"{name}: the CSV of dpcrane {' '.join(args)} has SHA-256 {got}, golden {digest}"
