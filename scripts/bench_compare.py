@@ -8,7 +8,9 @@ with `git archive` into DIR/<commit>/src (DIR: `--dir`, default target/bench-com
 its benches are built there with `cargo bench --no-run` into their own target directory
 DIR/<commit>/target, with the profile the commit's Cargo.toml sets (bench inherits
 release; environment overrides such as CARGO_PROFILE_RELEASE_LTO pass through, so leave
-them unset for a real comparison). A second run reuses both trees and target directories.
+them unset for a real comparison). A new target directory starts as a copy of one that
+DIR already has (the dependencies are not compiled again; cargo rebuilds the rest). A
+second run reuses both trees and target directories.
 
 Then, for each of `--rounds` rounds and each bench target, the OLD binary runs and right
 after it the NEW one (A B A B ...), so that both see the same machine load. Every run has
@@ -59,8 +61,27 @@ def export(commit: str, base: Path) -> Path:
         run(["tar", "-x", "-C", str(src)], stdin=archive.stdout)
         if archive.wait() != 0:
             sys.exit(f"bench_compare: git archive {commit} failed")
+        # git archive stamps every file with the commit's time. Cargo decides freshness by
+        # modification times and hashes workspace crates by their relative path, so in a
+        # target directory seeded from another commit an older stamp would pass the other
+        # commit's build of the same crate as fresh. Stamped now, they are newer than any
+        # artifact there and are compiled.
+        for f in src.rglob("*"):
+            os.utime(f, follow_symlinks=False)
         done.write_text(commit + "\n")
     return src
+
+
+def seed_target(root: Path, target: Path) -> None:
+    """Starts a new target directory as a copy of another commit's under `root`, so that
+    the registry dependencies (same sources, same profile) are not compiled again; cargo
+    rebuilds whatever differs, the workspace's own crates at least."""
+    if target.exists():
+        return
+    others = sorted(p for p in root.glob("*/target") if p.is_dir())
+    if others:
+        print(f"== seeding {target} from {others[0]}", file=sys.stderr, flush=True)
+        run(["cp", "-a", "--reflink=auto", str(others[0]), str(target)])
 
 
 def build(src: Path, target: Path, benches: List[str]) -> Dict[str, Path]:
@@ -118,7 +139,9 @@ def main() -> None:
         base = args.dir / commit
         print(f"== building {side} {commit[:12]} in {base}", file=sys.stderr, flush=True)
         src = export(commit, base)
-        exes[side] = (src, build(src, base / "target", benches))
+        target = base / "target"
+        seed_target(args.dir, target)
+        exes[side] = (src, build(src, target, benches))
 
     results = args.dir / "results" / f"{sides['old'][:12]}-{sides['new'][:12]}"
     if results.exists():
