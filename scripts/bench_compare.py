@@ -36,6 +36,12 @@ REPO = Path(__file__).resolve().parents[1]
 DEFAULT_BENCHES = ["plan", "kernels", "simulate", "sweep"]
 
 
+def fail(message: str) -> None:
+    """One line on stderr and exit 2 (bad arguments or a repository that lacks a bench)."""
+    print(f"bench_compare: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
 def run(cmd: List[str], **kw) -> subprocess.CompletedProcess:
     return subprocess.run(cmd, check=True, **kw)
 
@@ -44,7 +50,7 @@ def resolve(rev: str) -> str:
     p = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--verify", f"{rev}^{{commit}}"],
                        capture_output=True, text=True)
     if p.returncode != 0:
-        sys.exit(f"bench_compare: {rev!r} is not a commit of {REPO}")
+        fail(f"{rev!r} is not a commit of {REPO}")
     return p.stdout.strip()
 
 
@@ -60,7 +66,7 @@ def export(commit: str, base: Path) -> Path:
                                    stdout=subprocess.PIPE)
         run(["tar", "-x", "-C", str(src)], stdin=archive.stdout)
         if archive.wait() != 0:
-            sys.exit(f"bench_compare: git archive {commit} failed")
+            fail(f"git archive {commit} failed")
         # git archive stamps every file with the commit's time. Cargo decides freshness by
         # modification times and hashes workspace crates by their relative path, so in a
         # target directory seeded from another commit an older stamp would pass the other
@@ -99,7 +105,7 @@ def build(src: Path, target: Path, benches: List[str]) -> Dict[str, Path]:
             exes[msg["target"]["name"]] = Path(msg["executable"])
     missing = [b for b in benches if b not in exes]
     if missing:
-        sys.exit(f"bench_compare: {src} has no bench target {missing}")
+        fail(f"{src} has no bench target {missing}")
     return exes
 
 
@@ -131,7 +137,7 @@ def main() -> None:
                     help="where the trees, target directories and results go")
     args = ap.parse_args()
     if args.rounds < 1:
-        sys.exit(f"bench_compare: --rounds = {args.rounds}: must be at least 1")
+        fail(f"--rounds = {args.rounds}: must be at least 1")
     benches = [b for b in args.benches.split(",") if b]
     sides = {"old": resolve(args.old), "new": resolve(args.new)}
     exes = {}
