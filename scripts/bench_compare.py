@@ -30,13 +30,13 @@ import statistics
 import subprocess
 import sys
 from pathlib import Path
-from typing import Dict, List
+from typing import Dict, List, NoReturn
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_BENCHES = ["plan", "kernels", "simulate", "sweep"]
 
 
-def fail(message: str) -> None:
+def fail(message: str) -> NoReturn:
     """One line on stderr and exit 2 (bad arguments or a repository that lacks a bench)."""
     print(f"bench_compare: {message}", file=sys.stderr)
     sys.exit(2)
