@@ -1,0 +1,562 @@
+//! Certification: a candidate plan checked on a grid denser than the LP's, with every
+//! local peak located exactly, and the corrections of the LP that its findings call for.
+
+use crate::constraints::{Check, ConstraintKind, FlatProfile, Grid, X2Profile};
+use crate::dynamics::Params;
+use crate::error::Result;
+use crate::hoist::HoistProfile;
+use crate::plan::{crossings_of, Plan};
+use crate::scenario::{Method, Scenario};
+
+use super::lp::{self, LpSolution};
+use super::problem::Problem;
+
+/// Usage above 1 that certification tolerates: none. A certified plan reports every usage
+/// ≤ 1, like the polynomial planner's; excesses of the order of the LP's feasibility
+/// tolerance are removed by lowering the LP's target usage by [`TARGET_MARGIN`].
+pub const CERT_TOLERANCE: f64 = 0.0;
+
+/// Certification rounds after which the uniform LP grid is doubled when no plan is
+/// certified yet ([`Certification::step`]).
+pub const DENSIFY_EVERY: usize = 6;
+
+/// A quantity's limit factor is set to (1 − TARGET_MARGIN)/excess when certification
+/// finds it exceeded by less than [`REFINE_THRESHOLD`]: 1e-5, so one correction suffices.
+pub const TARGET_MARGIN: f64 = 1e-5;
+
+/// Certification peaks above 1 + this are added to the LP grid (0.5 %); smaller ones are
+/// removed by lowering the LP's target usage.
+pub const REFINE_THRESHOLD: f64 = 5e-3;
+
+impl Problem<'_> {
+    /// Peak |q|/L_q (unscaled limits) of each quantity over the LP grid of σ (uniform
+    /// points, crossings and `extras`) for a profile at T.
+    pub(super) fn lp_grid_peaks(
+        &self,
+        profile: &FlatProfile,
+        t: f64,
+        sigma: f64,
+        extras: &[f64],
+    ) -> [f64; 6] {
+        let big_g = self.consts.gravity * t * t;
+        let lim = lp::tau_limits(&self.limits, t);
+        let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
+        let mut peak = [0.0f64; 6];
+        let crossings = self.crossings(sigma);
+        for tau in self
+            .lp_taus
+            .iter()
+            .copied()
+            .chain(extras.iter().copied())
+            .chain(crossings.iter().map(|c| c.tau))
+        {
+            let (x, y) = profile.jets::<7>(tau, true);
+            let q = lp::signed_quantities(&x.0, &y, big_g, c, l2);
+            for k in 0..6 {
+                peak[k] = peak[k].max(q[k].abs() / lim[k]);
+            }
+        }
+        peak
+    }
+}
+
+/// A quantity whose LP grid peak is at least this fraction of its target times the LP
+/// optimum is active on the grid (its limit factor then acts on the LP optimum); the
+/// 0.1 % below covers the LP's tolerance.
+pub const ACTIVE_FRACTION: f64 = 0.999;
+
+/// A scaled limit that did not bring the excess below this fraction of the last round's
+/// has stalled: the LP grid misses the peak (scaling removes the excess in one round when
+/// it works), so the peak is refined instead.
+pub const STALL_FRACTION: f64 = 0.5;
+
+/// Two τ within this are the same LP point (the grid's τ are sums of a few doubles in
+/// [0, 1], equal to well within 1e-14 when they are meant to be equal).
+pub const SAME_TAU: f64 = 1e-14;
+
+/// A peak within this of an extra LP point is not added again (peaks located by
+/// parabolic interpolation agree to about 1e-13 between rounds).
+pub const SAME_EXTRA_TAU: f64 = 1e-12;
+
+/// Fewest sample intervals certification puts into each hoist move
+/// (`certification_taus`).
+pub const MOVE_POINTS: usize = 256;
+
+/// Most sample intervals certification puts into one hoist move.
+pub const MAX_MOVE_POINTS: usize = 16384;
+
+/// The certification samples: `points` uniform points, plus a uniform sub-grid in each
+/// hoist move (sorted). Inside a move the denominator Y″ − G of the maps varies, and
+/// where max Y″ of the move comes close to G the quantities have a narrow spike there:
+/// near the peak of s″ at s₀, G − Y″ ≈ G(1 − ρ) + ½ Δy |s⁗(s₀)| (s − s₀)²/w² with
+/// ρ = max Y″/G, so its width in the move's own coordinate s shrinks like √(1 − ρ). A
+/// move gets 128/√(1 − ρ) intervals, at least [`MOVE_POINTS`] and at most
+/// [`MAX_MOVE_POINTS`], so a short move between two boxes or a move close to the
+/// singularity is resolved like the rest of the profile.
+fn certification_taus(p: &Problem<'_>, y2: &HoistProfile, big_g: f64, points: usize) -> Vec<f64> {
+    let mut taus: Vec<f64> = (0..points)
+        .map(|i| i as f64 / (points - 1) as f64)
+        .collect();
+    let s2 = p.hoist_shape.1;
+    for (a, b) in y2.move_spans() {
+        let w = b - a;
+        if w.is_nan() || w <= 0.0 {
+            continue;
+        }
+        let ya: crate::jet::Jet<1> = y2.jet_side(a, true);
+        let yb: crate::jet::Jet<1> = y2.jet_side(b, false);
+        let rho = (yb.0[0] - ya.0[0]).abs() * s2 / (w * w * big_g);
+        let k = if rho.is_finite() {
+            (128.0 / (1.0 - rho).max(1e-8).sqrt()).ceil()
+        } else {
+            f64::INFINITY
+        };
+        let k = if k.is_finite() {
+            (k as usize).clamp(MOVE_POINTS, MAX_MOVE_POINTS)
+        } else {
+            MAX_MOVE_POINTS
+        };
+        taus.extend((0..=k).map(|i| a + w * i as f64 / k as f64));
+    }
+    taus.sort_by(f64::total_cmp);
+    taus.dedup();
+    taus
+}
+
+/// A certification finding.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Peak {
+    /// Where.
+    tau: f64,
+    /// Index into [`lp::QUANTITIES`]; `None` for a corridor (obstacle) violation.
+    quantity: Option<usize>,
+    /// Usage at the peak (+∞ for a corridor violation).
+    usage: f64,
+    /// For a corridor finding: how far x2 is past the bound, m (≤ 0 for the samples of a
+    /// waiting stretch that are not past it).
+    excess: f64,
+}
+
+/// Local peaks of the six usages on the certification grid, located exactly (successive
+/// parabolic interpolation between the neighbouring samples), that exceed
+/// 1 + [`CERT_TOLERANCE`], plus the corridor (obstacle) violations; the dense peak
+/// usage of each quantity; and whether x2 passed behind the start / beyond the target.
+pub(super) fn certification_peaks(
+    p: &Problem<'_>,
+    profile: &FlatProfile,
+    sigma: f64,
+    t: f64,
+    points: usize,
+) -> (Vec<Peak>, [f64; 6], [bool; 2]) {
+    let big_g = p.consts.gravity * t * t;
+    let lim = lp::tau_limits(&p.limits, t);
+    let (c, l2) = (p.consts.hook_ratio, p.consts.sling_length);
+    let usage = |tau: f64| -> [f64; 6] {
+        let (x, y) = profile.jets::<7>(tau, true);
+        let q = lp::signed_quantities(&x.0, &y, big_g, c, l2);
+        let mut u = [0.0; 6];
+        for k in 0..6 {
+            u[k] = q[k].abs() / lim[k];
+        }
+        u
+    };
+    let taus = certification_taus(p, &profile.y2, big_g, points);
+    let n = taus.len();
+    let tau_i = |i: usize| taus[i];
+    let vals: Vec<[f64; 6]> = (0..n).map(|i| usage(tau_i(i))).collect();
+    let mut out = Vec::new();
+    let mut dense = [0.0f64; 6];
+    for i in 0..n {
+        for k in 0..6 {
+            let v = vals[i][k];
+            let left = if i > 0 {
+                vals[i - 1][k]
+            } else {
+                f64::NEG_INFINITY
+            };
+            let right = if i + 1 < n {
+                vals[i + 1][k]
+            } else {
+                f64::NEG_INFINITY
+            };
+            // A peak between samples exceeds its best sample by O(h²); 1 % covers it.
+            if !(v >= left && v >= right && v > 0.99) {
+                continue;
+            }
+            // Successive parabolic interpolation through the best three points (the
+            // peak is smooth: a few steps reach it to rounding).
+            let (mut best_tau, mut best) = (tau_i(i), v);
+            if i > 0 && i + 1 < n {
+                let mut pts = [(tau_i(i - 1), left), (tau_i(i), v), (tau_i(i + 1), right)];
+                for _ in 0..4 {
+                    let [(x0, f0), (x1, f1), (x2, f2)] = pts;
+                    let num = (x1 - x0).powi(2) * (f1 - f2) - (x1 - x2).powi(2) * (f1 - f0);
+                    let den = (x1 - x0) * (f1 - f2) - (x1 - x2) * (f1 - f0);
+                    if den.abs() <= f64::MIN_POSITIVE {
+                        break;
+                    }
+                    let x = x1 - 0.5 * num / den;
+                    if !(x > x0 && x < x2) || (x - x1).abs() <= 1e-13 {
+                        break;
+                    }
+                    let fx = usage(x)[k];
+                    if fx > best {
+                        best = fx;
+                        best_tau = x;
+                    }
+                    pts = match (x < x1, fx > f1) {
+                        (true, true) => [(x0, f0), (x, fx), (x1, f1)],
+                        (true, false) => [(x, fx), (x1, f1), (x2, f2)],
+                        (false, true) => [(x1, f1), (x, fx), (x2, f2)],
+                        (false, false) => [(x0, f0), (x1, f1), (x, fx)],
+                    };
+                }
+            }
+            dense[k] = dense[k].max(best);
+            if best > 1.0 + CERT_TOLERANCE {
+                out.push(Peak {
+                    tau: best_tau,
+                    quantity: Some(k),
+                    usage: best,
+                    excess: 0.0,
+                });
+            }
+        }
+    }
+    // Corridor: the payload stays within [start, target] and is not over an obstacle
+    // before/after its crossing.
+    let (start, target) = (p.dir * p.s.task.start, p.dir * p.s.task.target);
+    let mut passed = [false; 2];
+    for i in 0..n {
+        let tau = tau_i(i);
+        let v = p.dir * profile.x2.jet::<1>(tau).0[0];
+        let tol = 1e-9 * (1.0 + start.abs().max(target.abs()));
+        passed[0] |= v < start - tol;
+        passed[1] |= v > target + tol;
+        if v > target + tol || v < start - tol {
+            out.push(Peak {
+                tau,
+                quantity: None,
+                usage: f64::INFINITY,
+                excess: (v - target).max(start - v),
+            });
+        }
+    }
+    for (ta, ea, tb, eb) in p.edges(sigma) {
+        let tol = 1e-9 * (1.0 + ea.abs().max(eb.abs()));
+        // How far x2 is past the obstacle's edge before its entry / after its exit.
+        let excess: Vec<f64> = (0..n)
+            .map(|i| {
+                let tau = tau_i(i);
+                let v = p.dir * profile.x2.jet::<1>(tau).0[0];
+                if tau < ta {
+                    v - ea
+                } else if tau > tb {
+                    eb - v
+                } else {
+                    f64::NEG_INFINITY
+                }
+            })
+            .collect();
+        let worst = excess.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if worst > tol {
+            // x2 waits at the edge: between LP points it dips past it. Every sample of
+            // that stretch (within 4 × the worst excess of the edge) becomes an LP point,
+            // so the dip cannot just move along the stretch to the next LP interval.
+            let band = 4.0 * worst;
+            for (i, &e) in excess.iter().enumerate() {
+                if e > -band {
+                    out.push(Peak {
+                        tau: tau_i(i),
+                        quantity: None,
+                        usage: f64::INFINITY,
+                        excess: e,
+                    });
+                }
+            }
+        }
+    }
+    for vi in &vals {
+        for k in 0..6 {
+            dense[k] = dense[k].max(vi[k]);
+        }
+    }
+    (out, dense, passed)
+}
+
+/// The state of the certification loop (step 4 of the module docs of [`super`]) between
+/// two rounds, advanced by [`Certification::step`] in the manner of argmin's solvers:
+/// state in, next state or termination out.
+///
+/// Each round checks the current LP optimum densely. Large excesses (above
+/// [`REFINE_THRESHOLD`]) and corridor violations become LP points; a quantity with a
+/// smaller excess gets its limit scaled by its overshoot ratio ρ_q = dense peak / LP grid
+/// peak (so that the LP optimum at usage ≤ 1 is ≤ 1 densely). Once no large excess is
+/// left, T* is bracketed to `search.tolerance` and the crate's dense checker runs too; the
+/// plan is the first bracketed T* that certifies.
+pub(super) struct Certification {
+    /// The crossing parameter σ of the candidate (fixed during certification).
+    sigma: f64,
+    /// The candidate transport time, s.
+    t: f64,
+    /// The LP optimum at `t`.
+    solution: LpSolution,
+    /// The infeasible (or lower-bound) end of the time bracket, s.
+    lo: f64,
+    /// The last bracketed T* is `search.lower` itself, found feasible (see
+    /// `Problem::min_time`).
+    lower_feasible: bool,
+    /// T is bracketed to `search.tolerance` (no large excess was left): the crate's dense
+    /// checker runs too.
+    fine: bool,
+    /// Rounds done without a certificate.
+    round: usize,
+    /// The scenario with the certification grid as its check grid: `certification_factor`
+    /// times denser than the LP's, and never coarser than `search.grid_points`.
+    grid_scenario: Scenario,
+    /// LP points added to the uniform LP grid.
+    extras: Vec<f64>,
+    /// Factor on each quantity's limit in the LP.
+    targets: [f64; 6],
+    /// The quantities whose limit was scaled in the last round.
+    lowered: [bool; 6],
+    /// The dense peaks of the last round.
+    prev_dense: [f64; 6],
+}
+
+/// What one [`Certification::step`] leads to.
+pub(super) enum Step {
+    /// Not certified yet: the state of the next round.
+    Next(Box<Certification>),
+    /// The loop has ended.
+    Done(Termination),
+}
+
+/// How the certification loop ends (an LP or curve error ends it through `Err`).
+pub(super) enum Termination {
+    /// The bracketed T* passes the exact peaks, the corridor and the dense checker: the
+    /// plan.
+    Certified(Box<Plan>),
+    /// `planner.optimal.max_refinements` rounds did not certify a plan.
+    Exhausted {
+        /// Rounds done.
+        rounds: usize,
+        /// The last candidate T, s.
+        transport_time: f64,
+        /// Its largest usage found.
+        worst: f64,
+        /// Its dense peaks, in [`lp::QUANTITIES`] order.
+        dense: [f64; 6],
+    },
+}
+
+impl Certification {
+    /// The state before the first round: candidate T `t` with its LP optimum `solution`
+    /// at crossing parameter `sigma`, time bracket from `lo`.
+    pub(super) fn new(p: &Problem<'_>, sigma: f64, t: f64, solution: LpSolution, lo: f64) -> Self {
+        let s = p.s;
+        let opts = p.opts;
+        let mut grid_scenario = s.clone();
+        grid_scenario.search.grid_points =
+            ((opts.lp_grid_points - 1) * opts.certification_factor + 1).max(s.search.grid_points);
+        Self {
+            sigma,
+            t,
+            solution,
+            lo,
+            lower_feasible: false,
+            fine: false,
+            round: 0,
+            grid_scenario,
+            extras: Vec::new(),
+            targets: [1.0; 6],
+            lowered: [false; 6],
+            prev_dense: [0.0; 6],
+        }
+    }
+
+    /// One round: checks the candidate; returns the plan if it certifies, stops after
+    /// `max_refinements` rounds, and otherwise corrects the LP (points, limit factors,
+    /// hull bounds, corridor margins, a denser grid) and solves for the next candidate.
+    pub(super) fn step(mut self, p: &mut Problem<'_>) -> Result<Step> {
+        let s = p.s;
+        let opts = p.opts;
+        let sigma = self.sigma;
+        let curve = self.solution.curve(&p.basis)?;
+        let profile = FlatProfile {
+            x2: X2Profile::Spline {
+                start: s.task.start,
+                curve,
+            },
+            y2: p.hoist(sigma),
+        };
+        let (peaks, mut dense, passed) = certification_peaks(
+            p,
+            &profile,
+            sigma,
+            self.t,
+            self.grid_scenario.search.grid_points,
+        );
+        // The crate's dense checker certifies the bracketed T* (and covers the hoist
+        // limits); before that, the exact peaks are enough to steer.
+        let check: Option<Check> = self
+            .fine
+            .then(|| Grid::new(profile.clone(), &self.grid_scenario).check(self.t));
+        if let Some(check) = &check {
+            for (q, k) in lp::QUANTITIES.iter().enumerate() {
+                dense[q] = dense[q].max(check.usage.get(*k));
+            }
+        }
+        let worst = peaks
+            .iter()
+            .map(|pk| pk.usage)
+            .chain(dense.iter().copied())
+            .fold(check.as_ref().map_or(0.0, |c| c.usage.max()), f64::max);
+        if let Some(check) =
+            check.filter(|c| c.singular_at.is_none() && worst <= 1.0 + CERT_TOLERANCE)
+        {
+            let crossings = crossings_of(s, &profile.x2, self.t);
+            // The six x2-dependent usages from the exact peaks (they include the dense
+            // checker's), the hoist limits from the dense checker.
+            let mut usage = check.usage;
+            for (q, k) in lp::QUANTITIES.iter().enumerate() {
+                usage.set(*k, Some(dense[q]));
+            }
+            return Ok(Step::Done(Termination::Certified(Box::new(Plan {
+                method: Method::Optimal,
+                transport_time: self.t,
+                obstacle_time: crossings.first().map(|c| c.entry_time),
+                crossings,
+                usage,
+                active_constraint: usage.active(),
+                feasibility_checks: p.solves,
+                infeasible_below: if self.lower_feasible { 0.0 } else { self.lo },
+                bracket_contains_optimum: !self.lower_feasible,
+                profile,
+                params: Params::from(&s.crane),
+            }))));
+        }
+        if self.round >= opts.max_refinements {
+            return Ok(Step::Done(Termination::Exhausted {
+                rounds: self.round,
+                transport_time: self.t,
+                worst,
+                dense,
+            }));
+        }
+        self.round += 1;
+        // Every DENSIFY_EVERY rounds without a certificate: the excesses keep moving to
+        // other LP intervals (x2 waits at a bound, or a limit is active along a stretch),
+        // so the LP grid is too coarse for this profile. Double it (at most twice).
+        if self.round.is_multiple_of(DENSIFY_EVERY) && p.lp_taus.len() < 4 * opts.lp_grid_points {
+            p.densify();
+        }
+        // Hoist limits do not depend on x2: raise the lower end of the time search.
+        if let Some(check) = &check {
+            let hv = check.usage.get(ConstraintKind::HoistVelocity);
+            let ha = check.usage.get(ConstraintKind::HoistAcceleration);
+            if hv > 1.0 + CERT_TOLERANCE || ha > 1.0 + CERT_TOLERANCE {
+                self.lo = self.lo.max(self.t * hv).max(self.t * ha.sqrt());
+            }
+        }
+        // Where the LP grid does not see a quantity's dense peak — it is not active on the
+        // grid, or scaling its limit last round did not lower the peak — scaling cannot
+        // help: its peaks are refined like large ones.
+        let lp_peak = p.lp_grid_peaks(&profile, self.t, sigma, &self.extras);
+        let mut refine_q = [false; 6];
+        for q in 0..6 {
+            if dense[q] > 1.0 + CERT_TOLERANCE {
+                let active =
+                    lp_peak[q] >= ACTIVE_FRACTION * self.targets[q] * self.solution.usage.min(1.0);
+                // Scaling removes the excess in one round when it works; if it did not
+                // even halve it, the grid is missing the peak.
+                let stalled =
+                    self.lowered[q] && dense[q] - 1.0 > STALL_FRACTION * (self.prev_dense[q] - 1.0);
+                refine_q[q] = !active || stalled;
+            }
+        }
+        // x2 behind the start or beyond the target between LP points (it waits there
+        // while the hoist moves): bound the coefficients by the convex hull from then on.
+        for k in 0..2 {
+            p.hull[k] |= passed[k];
+        }
+        // Large excesses (and corridor violations): new LP points there.
+        let mut refined = [false; 6];
+        let mut any_big = false;
+        for pk in &peaks {
+            let forced = pk.quantity.is_some_and(|q| refine_q[q]);
+            if pk.usage > 1.0 + REFINE_THRESHOLD || forced {
+                any_big |= pk.usage > 1.0 + REFINE_THRESHOLD;
+                if let Some(q) = pk.quantity {
+                    refined[q] = true;
+                }
+                let in_lp = self
+                    .extras
+                    .iter()
+                    .chain(&p.lp_taus)
+                    .any(|&e| (e - pk.tau).abs() <= SAME_TAU);
+                if pk.quantity.is_none() && pk.excess > 0.0 && in_lp {
+                    // Past the corridor at an LP point: the LP met the row only to its
+                    // tolerance. Tighten that row by twice the excess (and twice again if
+                    // that was not enough).
+                    match p
+                        .corridor_margins
+                        .iter_mut()
+                        .find(|(t, _)| (*t - pk.tau).abs() <= SAME_TAU)
+                    {
+                        Some(entry) => entry.1 = (2.0 * entry.1).max(2.0 * pk.excess),
+                        None => p.corridor_margins.push((pk.tau, 2.0 * pk.excess)),
+                    }
+                }
+                if !self
+                    .extras
+                    .iter()
+                    .any(|&e| (e - pk.tau).abs() <= SAME_EXTRA_TAU)
+                {
+                    self.extras.push(pk.tau);
+                }
+            }
+        }
+        // Other quantities: limit factor from the overshoot ratio, if that binds.
+        let lp_peak = p.lp_grid_peaks(&profile, self.t, sigma, &self.extras);
+        self.lowered = [false; 6];
+        for q in 0..6 {
+            if refined[q] || lp_peak[q] <= 0.0 {
+                continue;
+            }
+            let rho = dense[q] / lp_peak[q];
+            if rho * self.targets[q] > 1.0 + CERT_TOLERANCE {
+                self.targets[q] = self.targets[q].min((1.0 - TARGET_MARGIN) / rho);
+                self.lowered[q] = true;
+            }
+        }
+        self.prev_dense = dense;
+        if any_big && !self.fine {
+            let (t, sol) = p.approximate_time(
+                sigma,
+                &self.extras,
+                self.targets,
+                self.t,
+                self.lo,
+                super::crossing_search::USAGE_TOLERANCE,
+            )?;
+            self.t = t;
+            self.solution = sol;
+        } else {
+            let out = p.time_at(
+                sigma,
+                &self.extras,
+                self.targets,
+                self.t,
+                self.lo,
+                s.search.tolerance,
+            )?;
+            self.t = out.hi;
+            self.lo = out.lo;
+            self.lower_feasible = out.lower_feasible;
+            self.solution = out.solution;
+            self.fine = true;
+        }
+        Ok(Step::Next(Box::new(self)))
+    }
+}

@@ -1,0 +1,307 @@
+//! The search on the crossing parameter σ at a fixed T: u*(T, σ) and its slope from
+//! the LP's dual values, minimized by tangent intersection with bisection as safeguard.
+
+use crate::error::Result;
+
+use super::lp::{self, LpOutcome, LpSolution};
+use super::problem::Problem;
+
+/// |u* − 1| to which T0 ≈ T*(σ0) is found before the σ search: that search only needs T
+/// near T*, since argmin_σ u*(T, σ) barely moves with T.
+pub const COARSE_USAGE_TOLERANCE: f64 = 0.01;
+
+/// |u* − 1| to which T*(σ) is found before certification (which brackets T* to
+/// `search.tolerance` itself).
+pub const USAGE_TOLERANCE: f64 = 1e-3;
+
+/// Largest first step of the σ search's bracketing (it doubles from there), as a
+/// fraction of [`tau_min`, `tau_max`] at most a quarter of it.
+///
+/// [`tau_min`]: crate::scenario::OptimalOptions::tau_min
+/// [`tau_max`]: crate::scenario::OptimalOptions::tau_max
+pub const SIGMA_STEP: f64 = 0.02;
+
+/// Passes of σ search and time search at most: the second and third run in a narrow
+/// bracket around σ* and are needed only when T moved by more than [`T_MOVED`]; on the
+/// scenarios tried T settles in two.
+pub const MAX_PASSES: usize = 3;
+
+/// Relative change of T between passes below which σ* is kept (σ* barely moves with T).
+pub const T_MOVED: f64 = 0.02;
+
+/// Half-width of the narrow σ bracket of later passes, in units of its step
+/// max(10 `tau_tolerance`, [`NARROW_STEP`]).
+const NARROW_HALF_WIDTH: f64 = 2.0;
+
+/// Smallest step of a narrow σ bracket.
+pub const NARROW_STEP: f64 = 0.005;
+
+impl Problem<'_> {
+    /// Steps (1)–(3) of the module docs: the crossing parameter σ* and a T with
+    /// |u*(T, σ*) − 1| ≤ [`USAGE_TOLERANCE`], with the LP optimum there; from the first
+    /// guess `guess` and the lower end `lo` of the time search. Without obstacles σ does
+    /// not enter and only T is searched.
+    pub(super) fn crossing_and_time(
+        &mut self,
+        guess: f64,
+        lo: f64,
+    ) -> Result<(f64, f64, LpSolution)> {
+        let ones = [1.0; 6];
+        let sigma0 = self.sigma0();
+        if self.spans.is_empty() {
+            let (t, sol) = self.approximate_time(sigma0, &[], ones, guess, lo, USAGE_TOLERANCE)?;
+            return Ok((sigma0, t, sol));
+        }
+        let mut sigma = sigma0;
+        // (1) T0 ≈ T*(σ0).
+        let (mut t_sigma, first) =
+            self.approximate_time(sigma0, &[], ones, guess, lo, COARSE_USAGE_TOLERANCE)?;
+        let mut start = Some(first);
+        let (a, b) = (self.opts.tau_min, self.opts.tau_max);
+        let step = SIGMA_STEP.min(0.25 * (b - a));
+        // (2) σ* = argmin u*(T0, σ); (3) T*(σ*); again in a narrow bracket if T moved.
+        let mut bracket = (a, b, step);
+        let mut pass = 0;
+        loop {
+            let (best, u_best) = self.sigma_search(
+                t_sigma,
+                bracket.0,
+                bracket.1,
+                sigma,
+                start.take().as_ref(),
+                bracket.2,
+            )?;
+            sigma = best;
+            // u* ∝ T^−k with k ≈ 2 near the optimum.
+            let guess = t_sigma * u_best.max(0.5).sqrt();
+            let (t, sol) = self.approximate_time(sigma, &[], ones, guess, lo, USAGE_TOLERANCE)?;
+            pass += 1;
+            if pass == MAX_PASSES || (t - t_sigma).abs() <= T_MOVED * t_sigma {
+                return Ok((sigma, t, sol));
+            }
+            t_sigma = t;
+            start = Some(sol);
+            let narrow = (10.0 * self.opts.tau_tolerance).max(NARROW_STEP);
+            bracket = (
+                (sigma - NARROW_HALF_WIDTH * narrow).max(a),
+                (sigma + NARROW_HALF_WIDTH * narrow).min(b),
+                narrow,
+            );
+        }
+    }
+
+    /// u*(T, σ) and du*/dσ (+∞, 0 where singular or infeasible), for the τs search; where
+    /// the optional hoist limits bind harder than the LP's limits, their usage and slope
+    /// instead ([`Problem::with_hoist`]).
+    ///
+    /// The slope is the envelope-theorem sensitivity of the LP optimum: with the dual
+    /// values z_r of the final subset program, du*/dσ = Σ_r z_r ∂g_r/∂σ, where g_r is row
+    /// r (quantity q(τ_r)/L_q ∓ u, or X(τ_k) − x_k for a crossing) evaluated at the optimal
+    /// coefficients; ∂g_r/∂σ comes from central differences (±1e-6) of the hoist profile
+    /// and of the crossing times.
+    pub(super) fn usage_and_slope(&mut self, sigma: f64, t: f64) -> Result<(f64, f64)> {
+        let setup = self.setup(sigma, &[]);
+        if t <= setup.singular_time() * (1.0 + 1e-9) {
+            return Ok((f64::INFINITY, 0.0));
+        }
+        let sol = match self.evaluate(&setup, sigma, t)? {
+            LpOutcome::Solved(s) => s,
+            _ => return Ok((f64::INFINITY, 0.0)),
+        };
+        self.with_hoist(&sol, sigma, t)
+    }
+
+    /// (u, du/dσ) of an LP optimum combined with the hoist usage: the larger of the two
+    /// with its slope (the hoist limits do not depend on x2, only on σ and T).
+    pub(super) fn with_hoist(&self, sol: &LpSolution, sigma: f64, t: f64) -> Result<(f64, f64)> {
+        let uh = self.hoist_usage(sigma, t);
+        if uh > sol.usage {
+            let eps = 1e-6;
+            let slope =
+                (self.hoist_usage(sigma + eps, t) - self.hoist_usage(sigma - eps, t)) / (2.0 * eps);
+            Ok((uh, slope))
+        } else {
+            Ok((sol.usage, self.slope(sol, sigma, t)?))
+        }
+    }
+
+    /// Usage of the optional hoist limits at T for σ: max |Y′|/(T l̇1max) and
+    /// max |Y″|/(T² l̈1max) from the exact extrema; 0 when neither limit is set.
+    pub(super) fn hoist_usage(&self, sigma: f64, t: f64) -> f64 {
+        let (_, yd, ydd) = self.hoist_extrema(sigma);
+        let mut u: f64 = 0.0;
+        if let Some(v) = self.s.limits.hoist_velocity {
+            u = u.max(yd / (t * v));
+        }
+        if let Some(a) = self.s.limits.hoist_acceleration {
+            u = u.max(ydd / (t * t * a));
+        }
+        u
+    }
+
+    /// du*/dσ at the LP optimum `sol` (see [`Problem::usage_and_slope`]).
+    pub(super) fn slope(&self, sol: &LpSolution, sigma: f64, t: f64) -> Result<f64> {
+        let curve = sol.curve(&self.basis)?;
+        let big_g = self.consts.gravity * t * t;
+        let lim = lp::tau_limits(&self.limits, t);
+        let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
+        let eps = 1e-6;
+        let g_sum = |sg: f64| -> f64 {
+            let sp = sigma + sg * eps;
+            let y2 = self.hoist(sp);
+            let cr = self.crossings(sp);
+            let mut acc = 0.0;
+            for &(row, z) in &sol.duals {
+                let g = match row {
+                    lp::DualRow::Crossing(k) => {
+                        curve.value(cr[k].tau) - (cr[k].x - self.s.task.start)
+                    }
+                    lp::DualRow::Quantity {
+                        tau,
+                        code,
+                        crossing,
+                    } => {
+                        let tau = crossing.map_or(tau, |k| cr[k].tau);
+                        let (q, s) = (code as usize / 2, code as usize % 2);
+                        let x: crate::jet::Jet<7> = curve.jet(tau);
+                        let y: crate::jet::Jet<7> = y2.jet_side(tau, true);
+                        let v = lp::signed_quantities(&x.0, &y, big_g, c, l2)[q] / lim[q];
+                        if s == 0 {
+                            v
+                        } else {
+                            -v
+                        }
+                    }
+                };
+                acc += z * g;
+            }
+            acc
+        };
+        Ok((g_sum(1.0) - g_sum(-1.0)) / (2.0 * eps))
+    }
+
+    /// argmin_σ u*(T, σ) on [a, b] and the minimum, starting from x0 (with its LP optimum
+    /// at T when known), using the values
+    /// and slopes of [`Problem::usage_and_slope`]: bracket the sign change of the slope
+    /// (steps of `step`, doubling, or secant steps on the slope), then shrink the bracket
+    /// by intersecting the tangents at its ends (exact for a V-shaped minimum), with
+    /// bisection as the safeguard, to `tau_tolerance`.
+    pub(super) fn sigma_search(
+        &mut self,
+        t: f64,
+        a: f64,
+        b: f64,
+        x0: f64,
+        start: Option<&LpSolution>,
+        step: f64,
+    ) -> Result<(f64, f64)> {
+        let tol = self.opts.tau_tolerance;
+        let (f0, s0) = match start {
+            Some(sol) => self.with_hoist(sol, x0, t)?,
+            None => self.usage_and_slope(x0, t)?,
+        };
+        let mut best = (x0, f0);
+        // lo: slope < 0 (the minimum is to its right); hi: slope > 0.
+        let mut lo: Option<(f64, f64, f64)> = None;
+        let mut hi: Option<(f64, f64, f64)> = None;
+        let place = |p: (f64, f64, f64),
+                     lo: &mut Option<(f64, f64, f64)>,
+                     hi: &mut Option<(f64, f64, f64)>| {
+            if p.2 < 0.0 {
+                *lo = Some(p);
+            } else {
+                *hi = Some(p);
+            }
+        };
+        if !f0.is_finite() {
+            return Ok(best);
+        }
+        place((x0, f0, s0), &mut lo, &mut hi);
+        if s0 == 0.0 {
+            return Ok(best);
+        }
+        // Bracket.
+        let mut h = step;
+        let mut prev: Option<(f64, f64)> = None; // (x, slope) of the previous same-side point
+        let mut cur = (x0, f0, s0);
+        while lo.is_none() || hi.is_none() {
+            let dir = if cur.2 > 0.0 { -1.0 } else { 1.0 };
+            let mut next = cur.0 + dir * h;
+            if let Some((xp, sp)) = prev {
+                // Secant on the slope toward its zero, if it points the right way.
+                if (cur.2 - sp).abs() > 1e-300 {
+                    let xs = cur.0 - cur.2 * (cur.0 - xp) / (cur.2 - sp);
+                    if (xs - cur.0) * dir > 0.0 && (xs - cur.0).abs() <= 4.0 * h {
+                        next = xs + dir * 0.5 * tol;
+                    }
+                }
+            }
+            let next = next.clamp(a, b);
+            if (next - cur.0).abs() < 0.5 * tol {
+                // At the end of the interval with the slope still pointing out.
+                return Ok(best);
+            }
+            let (f, sl) = self.usage_and_slope(next, t)?;
+            if f < best.1 {
+                best = (next, f);
+            }
+            if !f.is_finite() {
+                // Singular/infeasible there: treat it as the far side of the minimum
+                // (a slope pointing back toward `cur`).
+                place((next, f, dir), &mut lo, &mut hi);
+                break;
+            }
+            prev = Some((cur.0, cur.2));
+            cur = (next, f, sl);
+            place(cur, &mut lo, &mut hi);
+            h *= 2.0;
+        }
+        // Shrink.
+        let (Some(mut l), Some(mut r)) = (lo, hi) else {
+            return Ok(best);
+        };
+        if l.0 > r.0 {
+            // The slopes disagree with the order (non-convex noise): plain bracket.
+            std::mem::swap(&mut l, &mut r);
+        }
+        let mut last_side = 0i32;
+        let mut same = 0;
+        for _ in 0..60 {
+            let w = r.0 - l.0;
+            if w <= tol {
+                break;
+            }
+            let mut x = 0.5 * (l.0 + r.0);
+            if l.1.is_finite() && r.1.is_finite() && l.2 < 0.0 && r.2 > 0.0 && same < 2 {
+                let xi = (r.1 - l.1 + l.2 * l.0 - r.2 * r.0) / (l.2 - r.2);
+                if xi.is_finite() {
+                    x = xi.clamp(l.0 + 0.01 * w, r.0 - 0.01 * w);
+                }
+            }
+            let (f, sl) = self.usage_and_slope(x, t)?;
+            if f < best.1 {
+                best = (x, f);
+            }
+            let side = if !f.is_finite() {
+                // Unknown side: keep the better half.
+                if l.1 <= r.1 {
+                    1
+                } else {
+                    -1
+                }
+            } else if sl < 0.0 {
+                -1
+            } else {
+                1
+            };
+            if side < 0 {
+                l = (x, f, sl.min(-1e-300));
+            } else {
+                r = (x, f, sl.max(1e-300));
+            }
+            same = if side == last_side { same + 1 } else { 0 };
+            last_side = side;
+        }
+        Ok(best)
+    }
+}

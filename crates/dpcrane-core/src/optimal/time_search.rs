@@ -1,0 +1,364 @@
+//! The search on T at a fixed crossing parameter σ: safeguarded secant steps on
+//! log u* against log T, bracketing T* with the invariant of Algorithm 1, and the errors
+//! of a search that finds no feasible T.
+
+use crate::constraints::Grid;
+use crate::error::{Error, InfeasibleReason, Result};
+
+use super::lp::{self, LpOutcome, LpSetup, LpSolution};
+use super::problem::Problem;
+
+/// LP failures one time search tolerates inside its bracket before it gives up with
+/// [`Error::Solver`] (each failed T is probed around, never taken as infeasible).
+pub const MAX_LP_FAILURES: usize = 8;
+
+/// Result of the time search at one τs.
+#[derive(Debug, Clone)]
+pub(super) struct TimeOutcome {
+    /// Feasible end, s.
+    pub(super) hi: f64,
+    /// Infeasible end, s.
+    pub(super) lo: f64,
+    /// LP optimum at `hi`.
+    pub(super) solution: LpSolution,
+    /// `search.lower` (> 0) was the lower end, unproven, and the LP found it feasible:
+    /// then `hi` = `lo` = `search.lower`.
+    pub(super) lower_feasible: bool,
+}
+
+impl Problem<'_> {
+    /// One LP evaluation at T for crossing parameter σ (row generation seeded by the
+    /// optimum at the nearest σ evaluated so far).
+    pub(super) fn evaluate(&mut self, setup: &LpSetup, sigma: f64, t: f64) -> Result<LpOutcome> {
+        // The rows of the nearest σ, moved with the crossing: τ ↦ τ σ/σ' before it and
+        // σ + (τ − σ')(1 − σ)/(1 − σ') after it (features sit relative to the hoist).
+        let hint: Option<lp::Hint> = self
+            .hints
+            .iter()
+            .min_by(|a, b| (a.0 - sigma).abs().total_cmp(&(b.0 - sigma).abs()))
+            .map(|(from, h)| {
+                let from = *from;
+                if self.spans.is_empty() || from == sigma {
+                    return h.clone();
+                }
+                let rows = h
+                    .rows
+                    .iter()
+                    .map(|&(tau, code)| {
+                        let moved = if tau <= from {
+                            tau * sigma / from
+                        } else {
+                            sigma + (tau - from) * (1.0 - sigma) / (1.0 - from)
+                        };
+                        (moved, code)
+                    })
+                    .collect();
+                lp::Hint {
+                    rows,
+                    coefficients: h.coefficients.clone(),
+                }
+            });
+        let (out, n) = setup.solve(t, hint.as_ref())?;
+        self.solves += n;
+        if let LpOutcome::Failed(msg) = &out {
+            self.failure.get_or_insert_with(|| (t, msg.clone()));
+        }
+        if let LpOutcome::Solved(sol) = &out {
+            let h = lp::Hint {
+                rows: sol.binding.clone(),
+                coefficients: sol.coefficients.clone(),
+            };
+            match self.hints.iter_mut().find(|(x, _)| *x == sigma) {
+                Some(entry) => entry.1 = h,
+                None => self.hints.push((sigma, h)),
+            }
+        }
+        Ok(out)
+    }
+
+    /// Smallest T with u*(T) ≤ 1 for one setup, to bracket width `tol`: safeguarded
+    /// secant on log u* vs log T. `lo` is known infeasible (or a lower bound), `guess` a
+    /// starting point. With `early = Some(rel)` the search stops at the first T with
+    /// |u* − 1| ≤ rel and returns it (then `hi` may be slightly infeasible).
+    pub(super) fn min_time(
+        &mut self,
+        setup: &LpSetup,
+        sigma: f64,
+        lo: f64,
+        guess: f64,
+        tol: f64,
+        early: Option<f64>,
+    ) -> Result<TimeOutcome> {
+        let upper = self.s.search.upper;
+        let lo0 = lo.max(self.s.search.lower);
+        let mut lo = lo0;
+        if lo >= upper {
+            return Err(self.infeasible());
+        }
+        let mut hi: Option<(f64, LpSolution)> = None;
+        let mut infeasible: Vec<f64> = Vec::new();
+        let mut t = guess.max(lo + 0.5 * tol).min(upper);
+        // Evaluated (T, u*) with finite u*, for the secant.
+        let mut pts: Vec<(f64, f64)> = Vec::new();
+        let mut widths: Vec<f64> = Vec::new();
+        // LPs clarabel could not finish in this search (their T is neither end).
+        let mut failures = 0usize;
+        loop {
+            let out = self.evaluate(setup, sigma, t)?;
+            if let (Some(rel), LpOutcome::Solved(sol)) = (early, &out) {
+                if (sol.usage - 1.0).abs() <= rel {
+                    return Ok(TimeOutcome {
+                        hi: t,
+                        lo,
+                        solution: sol.clone(),
+                        lower_feasible: false,
+                    });
+                }
+            }
+            let mut feasible = false;
+            let failed = matches!(out, LpOutcome::Failed(_));
+            match out {
+                LpOutcome::Solved(sol) => {
+                    let ratio = sol.usage;
+                    pts.push((t, ratio));
+                    if ratio <= 1.0 {
+                        feasible = true;
+                        if hi.as_ref().is_none_or(|(h, _)| t < *h) {
+                            hi = Some((t, sol));
+                        }
+                    } else {
+                        infeasible.push(t);
+                    }
+                }
+                // Unknown, not infeasible: such a T never becomes the infeasible end.
+                LpOutcome::Failed(_) => failures += 1,
+                LpOutcome::Singular | LpOutcome::Infeasible => infeasible.push(t),
+            }
+            // The bracket: the smallest feasible T, and the largest infeasible T below it
+            // (u* need not be monotone in T, so an infeasible T above a feasible one is
+            // possible and ignored).
+            let h_now = hi.as_ref().map_or(f64::INFINITY, |(h, _)| *h);
+            lo = infeasible
+                .iter()
+                .copied()
+                .filter(|&x| x < h_now)
+                .fold(lo0, f64::max);
+            let Some(h) = hi.as_ref().map(|(h, _)| *h) else {
+                if t >= upper {
+                    return Err(self.infeasible());
+                }
+                // Extrapolate upward: u ∝ T^−2 with one point, the log–log secant with two
+                // (at least doubling the step when that fails to reach feasibility).
+                let n = pts.len();
+                t = match (n, pts.last()) {
+                    (_, Some(&(pt, _))) if pt != t => t * 1.5,
+                    (0, _) => t * 1.5,
+                    (1, Some(&(pt, pu))) => pt * pu.sqrt() + tol,
+                    (_, Some(&(t2, u2))) => {
+                        let (t1, u1) = pts[n - 2];
+                        let slope = (u2.ln() - u1.ln()) / (t2.ln() - t1.ln());
+                        let est = if slope < -1e-3 {
+                            (t2.ln() - u2.ln() / slope).exp()
+                        } else {
+                            f64::INFINITY
+                        };
+                        est.min(t2 + 2.0 * (t2 - t1).abs()).max(t2 * (1.0 + 1e-3)) + tol
+                    }
+                    _ => t * 1.5,
+                }
+                .min(upper);
+                continue;
+            };
+            if h - lo <= tol {
+                break;
+            }
+            if failed {
+                // Probe elsewhere in the bracket: halfway to the feasible end, or to the
+                // infeasible end when the failed T is next to the feasible one.
+                if failures > MAX_LP_FAILURES {
+                    return Err(self.solver_error(format!(
+                        "the LP failed {failures} times while bracketing T* in [{lo} s, {h} s] (to search.tolerance = {} s)",
+                        self.s.search.tolerance
+                    )));
+                }
+                t = if h - t > 0.1 * tol {
+                    0.5 * (t + h)
+                } else {
+                    0.5 * (lo + t)
+                };
+                continue;
+            }
+            widths.push(h - lo);
+            // Secant through the last two finite points in log–log, else u ∝ T^−2.
+            let est = match pts.len() {
+                0 => 0.5 * (lo + h),
+                1 => pts[0].0 * pts[0].1.sqrt(),
+                n => {
+                    let (t1, u1) = pts[n - 2];
+                    let (t2, u2) = pts[n - 1];
+                    let (x1, y1, x2, y2) = (t1.ln(), u1.ln(), t2.ln(), u2.ln());
+                    let slope = if (x2 - x1).abs() > 1e-15 {
+                        (y2 - y1) / (x2 - x1)
+                    } else {
+                        0.0
+                    };
+                    if slope < -1e-3 {
+                        (x2 - y2 / slope).exp()
+                    } else {
+                        t2 * u2.sqrt()
+                    }
+                }
+            };
+            // Aim a little past the estimate, toward the end not yet closed.
+            let mut next = if feasible {
+                est - 0.45 * tol
+            } else {
+                est + 0.45 * tol
+            };
+            let stalled =
+                widths.len() >= 3 && widths[widths.len() - 1] > 0.5 * widths[widths.len() - 3];
+            let margin = 0.05 * (h - lo).min(tol);
+            if stalled || !next.is_finite() {
+                next = 0.5 * (lo + h);
+                widths.clear();
+            } else {
+                next = next.clamp(lo + margin, h - margin);
+            }
+            t = next;
+        }
+        let (h, solution) = hi.expect("the loop exits with a feasible end");
+        // A positive search.lower that is still the lower end was never evaluated (the
+        // bounds did not rule it out, and no LP below T* was infeasible): Algorithm 1
+        // would claim it infeasible. Decide it; if it is feasible, it is the result.
+        let lower = self.s.search.lower;
+        if lower > 0.0 && lo == lower && h > lower && !infeasible.contains(&lower) {
+            if let LpOutcome::Solved(sol) = self.evaluate(setup, sigma, lower)? {
+                if sol.usage <= 1.0 {
+                    return Ok(TimeOutcome {
+                        hi: lower,
+                        lo: lower,
+                        solution: sol,
+                        lower_feasible: true,
+                    });
+                }
+            }
+        }
+        Ok(TimeOutcome {
+            hi: h,
+            lo,
+            solution,
+            lower_feasible: false,
+        })
+    }
+
+    /// [`Error::Solver`] for LPs clarabel could not finish: `what` happened, the first
+    /// failure (status, T, and the size of each quantity's rows), and the scenario
+    /// quantities that set the scales: the travel, the six limits by field, and the
+    /// necessary lower bounds of `Problem::usage_floor` at the T of the failure.
+    pub(super) fn solver_error(&self, what: String) -> Error {
+        let (at, msg) = match &self.failure {
+            Some((t, m)) => (Some(*t), m.as_str()),
+            None => (None, "none recorded"),
+        };
+        let t = &self.s.task;
+        let l = &self.s.limits;
+        let limits = [
+            ("limits.trolley_velocity", l.trolley_velocity),
+            ("limits.trolley_acceleration", l.trolley_acceleration),
+            ("limits.hook_swing_deg", l.hook_swing_deg),
+            ("limits.hook_swing_rate_deg", l.hook_swing_rate_deg),
+            ("limits.payload_swing_deg", l.payload_swing_deg),
+            ("limits.payload_swing_rate_deg", l.payload_swing_rate_deg),
+        ]
+        .iter()
+        .map(|(f, v)| format!("{f} = {v}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+        let floor = at.map_or(String::new(), |tf| {
+            let f = self.usage_floor(tf);
+            format!(
+                "; necessary lower bounds on the usage at that T: {}",
+                lp::QUANTITIES
+                    .iter()
+                    .zip(f)
+                    .map(|(k, v)| format!("{}={v:.3e}", k.name()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        });
+        Error::Solver(format!(
+            "{what}; first failure: {msg}; scenario: task.start = {}, task.target = {} (travel {} m), crane.gravity = {}, {limits}{floor}",
+            t.start, t.target, self.distance, self.s.crane.gravity
+        ))
+    }
+
+    pub(super) fn infeasible(&self) -> Error {
+        // An LP that failed numerically may have hidden a feasible T: say so.
+        if self.failure.is_some() {
+            return self.solver_error(format!(
+                "no feasible T found up to search.upper = {} s, and an LP failed on the way (its T is unknown, not infeasible)",
+                self.s.search.upper
+            ));
+        }
+        // Report the usage of the paper's polynomial plan at the upper end, which names
+        // the limit in the way.
+        let profile = crate::plan::flat_profile_polynomial(self.s);
+        let check = Grid::new(profile, self.s).check(self.s.search.upper);
+        Error::Infeasible {
+            reason: InfeasibleReason::NoFeasibleProgram {
+                upper: self.s.search.upper,
+            },
+            usage: Box::new(check.usage),
+        }
+    }
+
+    /// T*(σ) with its LP optimum (limits scaled by `targets`, LP grid plus `extras`),
+    /// to bracket width `tol`.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn time_at(
+        &mut self,
+        sigma: f64,
+        extras: &[f64],
+        targets: [f64; 6],
+        guess: f64,
+        lo: f64,
+        tol: f64,
+    ) -> Result<TimeOutcome> {
+        let setup = self.setup(sigma, extras).with_targets(targets);
+        let bound = self.hoist_bound(sigma);
+        self.min_time(
+            &setup,
+            sigma,
+            lo.max(bound),
+            guess.max(bound * 1.01),
+            tol,
+            None,
+        )
+    }
+
+    /// A T with |u*(T, σ) − 1| ≤ `rel` (the bracketing search of [`Problem::min_time`],
+    /// stopped early), with the LP optimum there; or the bracketed T* if that comes first.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn approximate_time(
+        &mut self,
+        sigma: f64,
+        extras: &[f64],
+        targets: [f64; 6],
+        guess: f64,
+        lo: f64,
+        rel: f64,
+    ) -> Result<(f64, LpSolution)> {
+        let setup = self.setup(sigma, extras).with_targets(targets);
+        let bound = self.hoist_bound(sigma).max(lo);
+        let tol = self.s.search.tolerance.max(1e-4 * guess);
+        let out = self.min_time(
+            &setup,
+            sigma,
+            bound,
+            guess.max(bound * 1.01),
+            tol,
+            Some(rel),
+        )?;
+        Ok((out.hi, out.solution))
+    }
+}
