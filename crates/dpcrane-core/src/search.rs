@@ -104,7 +104,7 @@ pub fn minimal_time(grid: &Grid, search: &Search) -> Result<SearchOutcome> {
 
 // The x2-dependent constraints: their peaks lie between grid points (the hoist limits'
 // extrema are located exactly when the grid is built).
-use crate::optimal::lp::QUANTITIES as X2_KINDS;
+use crate::optimal::lp::LP_QUANTITIES as X2_KINDS;
 
 /// Width in τ below which a polished peak's location is not narrowed further. The value
 /// is then exact to about ½ |q″| (1e-8)², relative 2e-13 for |q″|/q up to 4e3 (peaks

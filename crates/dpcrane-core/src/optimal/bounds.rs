@@ -2,14 +2,24 @@
 //! the planner can produce, the largest T they rule out, and the infeasibility they prove.
 
 use crate::error::{Error, InfeasibleReason};
-use crate::quantity::Quantity;
+use crate::quantity::{PerQuantity, Quantity};
 
 use super::lp;
 use super::problem::Problem;
 
+/// The bounds are lowered by this relative amount (subtracted from their logarithm)
+/// against the rounding of their closed forms, so that a bound is never above the usage
+/// it bounds by rounding alone.
+pub const FLOOR_MARGIN: f64 = 1e-9;
+
+/// Bisection steps on ln T in [`Problem::time_floor`]: ln T spans at most
+/// ln(f64::MAX / f64::MIN_POSITIVE) ≈ 1417, and 200 halvings take that below the spacing
+/// of doubles (the loop stops there).
+pub const FLOOR_BISECTIONS: usize = 200;
+
 impl Problem<'_> {
     /// Necessary lower bounds on the peak usage, at transport time T, of the six
-    /// x2-dependent quantities (in [`lp::QUANTITIES`] order) for *every* rest-to-rest
+    /// x2-dependent quantities ([`lp::LP_QUANTITIES`]; 0 for the others) for *every* rest-to-rest
     /// motion this planner can produce: any x2, any hoist profile of the family (any σ
     /// in [`tau_min`, `tau_max`]). They follow from the maps of the LP alone (θ2 = ẍ2/(ÿ2 − g),
     /// θ1 = θ2 + c θ̈2/(g − ÿ2), x(0) = x2(0) = xi, x(T) = x2(T) = xd, everything at rest at
@@ -48,8 +58,12 @@ impl Problem<'_> {
     ///
     /// [`tau_min`]: crate::scenario::OptimalOptions::tau_min
     /// [`tau_max`]: crate::scenario::OptimalOptions::tau_max
-    pub(super) fn usage_floor(&self, t: f64) -> [f64; 6] {
-        let [v, a, th1, w1, th2, w2] = Quantity::PAPER.map(|q| self.limits.required(q).ln());
+    pub(super) fn usage_floor(&self, t: f64) -> PerQuantity<f64> {
+        use Quantity::*;
+        let ln_limit = |q| self.limits.required(q).ln();
+        let (v, a) = (ln_limit(TrolleyVelocity), ln_limit(TrolleyAcceleration));
+        let (th1, w1) = (ln_limit(HookSwing), ln_limit(HookSwingRate));
+        let (th2, w2) = (ln_limit(PayloadSwing), ln_limit(PayloadSwingRate));
         let (ld, lt) = (self.distance.ln(), t.ln());
         let lg = self.consts.gravity.ln();
         let lc = self.consts.hook_ratio.ln();
@@ -63,32 +77,38 @@ impl Problem<'_> {
         let lx = 0.5 * (lht2 - lc) - std::f64::consts::LN_2;
         let lsw = lht2 - lc - 2.0 * lt; // ln W
         let (l4, l24) = (4f64.ln(), 24f64.ln());
-        let mut lu = [
-            ld - v - lt,
-            l4 + ld - a - 2.0 * lt,
-            l4 + ld - th1 - lht2 - ln_expm1(lx),
-            l4 + ld - w1 - lht2 - (ln_expm1_minus_x(lx) - 0.5 * lsw),
-            l4 + ld - th2 - lht2,
-            l24 + ld - w2 - lht2 - lt,
-        ];
+        // ln of each bound; −∞ (a bound of 0) for the quantities without one.
+        let mut lu = PerQuantity([f64::NEG_INFINITY; Quantity::COUNT]);
+        lu[TrolleyVelocity] = ld - v - lt;
+        lu[TrolleyAcceleration] = l4 + ld - a - 2.0 * lt;
+        lu[HookSwing] = l4 + ld - th1 - lht2 - ln_expm1(lx);
+        lu[HookSwingRate] = l4 + ld - w1 - lht2 - (ln_expm1_minus_x(lx) - 0.5 * lsw);
+        lu[PayloadSwing] = l4 + ld - th2 - lht2;
+        lu[PayloadSwingRate] = l24 + ld - w2 - lht2 - lt;
         if self.spans.is_empty() {
             let lk = 0.5 * (lg - lc) + lg;
-            lu[2] = lu[2].max(l24 + ld - lk - th1 - 3.0 * lt);
-            lu[3] = lu[3].max(192f64.ln() + ld - lk - w1 - 4.0 * lt);
+            lu[HookSwing] = lu[HookSwing].max(l24 + ld - lk - th1 - 3.0 * lt);
+            lu[HookSwingRate] = lu[HookSwingRate].max(192f64.ln() + ld - lk - w1 - 4.0 * lt);
             // Long rope: 12 A D/T³ − 33 D/T with A = depth/g.
             let t1 = 12f64.ln() + self.s.task.depth.ln() - lg + ld - 3.0 * lt - v;
             let t2 = 33f64.ln() + ld - lt - v;
             if t1 > t2 {
-                lu[0] = lu[0].max(t1 + (-(t2 - t1).exp_m1()).ln());
+                lu[TrolleyVelocity] = lu[TrolleyVelocity].max(t1 + (-(t2 - t1).exp_m1()).ln());
             }
         }
-        lu.map(|l| if l.is_nan() { 0.0 } else { (l - 1e-9).exp() })
+        lu.map(|_, &l| {
+            if l.is_nan() {
+                0.0
+            } else {
+                (l - FLOOR_MARGIN).exp()
+            }
+        })
     }
 
     /// The largest T (found by bisection on ln T) that `Problem::usage_floor` proves
     /// infeasible, or 0.
     pub(super) fn time_floor(&self) -> f64 {
-        let over = |t: f64| self.usage_floor(t).iter().any(|&u| u > 1.0);
+        let over = |t: f64| self.usage_floor(t).iter().any(|(_, &u)| u > 1.0);
         let upper = self.s.search.upper;
         if over(upper) {
             return upper;
@@ -97,7 +117,7 @@ impl Problem<'_> {
         if !over(a.exp()) {
             return 0.0;
         }
-        for _ in 0..200 {
+        for _ in 0..FLOOR_BISECTIONS {
             let m = 0.5 * (a + b);
             if !(m > a && m < b) {
                 break;
@@ -116,10 +136,10 @@ impl Problem<'_> {
     /// planner's `UpperBoundInfeasible`, and `usage` holds the six lower bounds at upper
     /// (the least peak usage any motion of that duration can have; 0 where no bound
     /// applies), not the usage of a particular plan. The hoist limits are not reported.
-    pub(super) fn floor_infeasible(&self, floor: [f64; 6]) -> Error {
+    pub(super) fn floor_infeasible(&self, floor: PerQuantity<f64>) -> Error {
         let mut usage = crate::constraints::Usage::default();
-        for (k, u) in lp::QUANTITIES.iter().zip(floor) {
-            usage.set(*k, Some(u));
+        for q in lp::LP_QUANTITIES {
+            usage.set(q, Some(floor[q]));
         }
         Error::Infeasible {
             reason: InfeasibleReason::UpperBoundInfeasible {
@@ -187,17 +207,17 @@ mod tests {
 
     /// `Problem::usage_floor` at T is below the usage `usage` of a motion of duration T
     /// (with 0.1 % for the sampled peaks of the check); returns floor/usage per quantity.
-    fn floor_ratios(s: &Scenario, t: f64, usage: &crate::constraints::Usage) -> [f64; 6] {
+    fn floor_ratios(s: &Scenario, t: f64, usage: &crate::constraints::Usage) -> PerQuantity<f64> {
         let p = Problem::new(s).unwrap();
         let f = p.usage_floor(t);
-        let mut r = [0.0; 6];
-        for (q, k) in lp::QUANTITIES.iter().enumerate() {
-            let u = usage.get(*k);
+        let mut r = PerQuantity::default();
+        for q in lp::LP_QUANTITIES {
+            let u = usage.get(q);
             assert!(
                 f[q] <= u * (1.0 + 1e-3),
                 "T = {t}: the bound {} on {} is above the usage {u} of a motion",
                 f[q],
-                k.name()
+                q.name()
             );
             r[q] = f[q] / u;
         }
@@ -221,25 +241,22 @@ mod tests {
         low_g.crane.gravity = 0.1;
         let mut hook = base.clone();
         hook.crane.hook_mass = 50.0;
-        let mut best = [0.0f64; 6];
+        let mut best = PerQuantity::<f64>::default();
         for s in [base, long, low_g, hook] {
             let grid = Grid::new(flat_profile_polynomial(&s), &s);
             for i in 0..=50 {
                 let t = 0.2 * 1.148_153_6f64.powi(i);
                 let r = floor_ratios(&s, t, &grid.check(t).usage);
-                for q in 0..6 {
+                for q in lp::LP_QUANTITIES {
                     best[q] = best[q].max(r[q]);
                 }
             }
         }
         // Measured: 0.66, 0.55, 0.22, 0.22, 0.26, 0.14.
+        let v = best[Quantity::TrolleyVelocity];
+        assert!(v > 0.5, "trolley velocity bound / usage at most {v}");
         assert!(
-            best[0] > 0.5,
-            "trolley velocity bound / usage at most {}",
-            best[0]
-        );
-        assert!(
-            best.iter().all(|&r| r > 0.1),
+            lp::LP_QUANTITIES.iter().all(|&q| best[q] > 0.1),
             "bound / usage at most {best:?}"
         );
         let mut two = Scenario::paper();
@@ -275,23 +292,26 @@ mod tests {
         (s.task.obstacle_position, s.task.obstacle_top) = (None, None);
         let p = Problem::new(&s).unwrap();
         let (d, g) = (1.5, s.crane.gravity);
-        let l = Quantity::PAPER.map(|q| LimitSet::from_scenario(&s).required(q));
+        let l = |q| LimitSet::from_scenario(&s).required(q);
+        use Quantity::*;
         for t in [0.5, 2.0, 5.0, 40.0] {
             let f = p.usage_floor(t);
-            let want = [
-                d / (l[0] * t),
-                4.0 * d / (l[1] * t * t),
-                f[2],
-                f[3],
-                4.0 * d / (l[4] * g * t * t),
-                24.0 * d / (l[5] * g * t * t * t),
-            ];
-            for q in [0, 1, 4, 5] {
+            for (q, want) in [
+                (TrolleyVelocity, d / (l(TrolleyVelocity) * t)),
+                (
+                    TrolleyAcceleration,
+                    4.0 * d / (l(TrolleyAcceleration) * t * t),
+                ),
+                (PayloadSwing, 4.0 * d / (l(PayloadSwing) * g * t * t)),
+                (
+                    PayloadSwingRate,
+                    24.0 * d / (l(PayloadSwingRate) * g * t * t * t),
+                ),
+            ] {
                 assert!(
-                    (f[q] - want[q]).abs() <= 1e-8 * want[q],
-                    "{q}: {} vs {}",
-                    f[q],
-                    want[q]
+                    (f[q] - want).abs() <= 1e-8 * want,
+                    "{q}: {} vs {want}",
+                    f[q]
                 );
             }
         }
@@ -305,7 +325,7 @@ mod tests {
             (e.task.start, e.task.target, e.task.depth) = (start, 0.2, depth);
             let p = Problem::new(&e).unwrap();
             let f = p.usage_floor(t);
-            assert!(f.iter().all(|u| !u.is_nan() && *u >= 0.0), "{f:?}");
+            assert!(f.iter().all(|(_, u)| !u.is_nan() && *u >= 0.0), "{f:?}");
             let tf = p.time_floor();
             assert!(!tf.is_nan() && tf >= 0.0, "{tf}");
         }

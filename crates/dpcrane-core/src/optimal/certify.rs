@@ -6,9 +6,10 @@ use crate::dynamics::Params;
 use crate::error::Result;
 use crate::hoist::HoistProfile;
 use crate::plan::{crossings_of, Plan};
+use crate::quantity::{PerQuantity, Quantity};
 use crate::scenario::{Method, Scenario};
 
-use super::lp::{self, LpSolution};
+use super::lp::{self, LpSolution, SAME_TAU};
 use super::problem::Problem;
 
 /// Usage above 1 that certification tolerates: none. A certified plan reports every usage
@@ -37,11 +38,11 @@ impl Problem<'_> {
         t: f64,
         sigma: f64,
         extras: &[f64],
-    ) -> [f64; 6] {
+    ) -> PerQuantity<f64> {
         let big_g = self.consts.gravity * t * t;
         let lim = lp::tau_limits(&self.limits, t);
         let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
-        let mut peak = [0.0f64; 6];
+        let mut peak = PerQuantity::<f64>::default();
         let crossings = self.crossings(sigma);
         for tau in self
             .lp_taus
@@ -52,8 +53,8 @@ impl Problem<'_> {
         {
             let (x, y) = profile.jets::<7>(tau, true);
             let q = lp::signed_quantities(&x.0, &y, big_g, c, l2);
-            for k in 0..6 {
-                peak[k] = peak[k].max(q[k].abs() / lim[k]);
+            for k in lp::LP_QUANTITIES {
+                peak[k] = peak[k].max(lp::signed(&q, k).abs() / lim[k]);
             }
         }
         peak
@@ -70,10 +71,6 @@ pub const ACTIVE_FRACTION: f64 = 0.999;
 /// it works), so the peak is refined instead.
 pub const STALL_FRACTION: f64 = 0.5;
 
-/// Two τ within this are the same LP point (the grid's τ are sums of a few doubles in
-/// [0, 1], equal to well within 1e-14 when they are meant to be equal).
-pub const SAME_TAU: f64 = 1e-14;
-
 /// A peak within this of an extra LP point is not added again (peaks located by
 /// parabolic interpolation agree to about 1e-13 between rounds).
 pub const SAME_EXTRA_TAU: f64 = 1e-12;
@@ -85,12 +82,43 @@ pub const MOVE_POINTS: usize = 256;
 /// Most sample intervals certification puts into one hoist move.
 pub const MAX_MOVE_POINTS: usize = 16384;
 
+/// A hoist move gets this/√(1 − ρ) intervals (before the clamp to [`MOVE_POINTS`],
+/// [`MAX_MOVE_POINTS`]): its spike of width ∝ √(1 − ρ) is then resolved by the same
+/// number of intervals whatever ρ; below ρ = 0.75 the floor [`MOVE_POINTS`] is larger.
+pub const MOVE_POINTS_SCALE: f64 = 128.0;
+
+/// 1 − ρ is taken as at least this in the count of a move's intervals, so that a move at
+/// the singularity (ρ → 1) gets [`MAX_MOVE_POINTS`] rather than infinitely many.
+pub const MIN_SINGULAR_GAP: f64 = 1e-8;
+
+/// Sampled local maxima above this usage are located exactly: a peak between samples
+/// exceeds its best sample by O(h²), well within the 1 % below 1.
+pub const PEAK_CANDIDATE: f64 = 0.99;
+
+/// Successive parabolic interpolation steps per peak: the peak is smooth, and a few
+/// steps reach it to rounding.
+pub const PARABOLIC_STEPS: usize = 4;
+
+/// A parabolic step that moves the peak's τ by less than this ends the interpolation (τ
+/// is then known to a few hundred ulps of 1).
+pub const PARABOLIC_TAU_TOLERANCE: f64 = 1e-13;
+
+/// Positions past the corridor by more than this × (1 + |bound|) metres are
+/// violations: clarabel meets a row to ~1e-8 of the travel, and the LP's corridor
+/// margins remove what remains above this.
+pub const CORRIDOR_TOLERANCE: f64 = 1e-9;
+
+/// Where x2 waits at an obstacle's edge, every certification sample whose excess is
+/// within this × the worst excess of the edge becomes an LP point, so the dip cannot just
+/// move along the waiting stretch to the next LP interval.
+pub const WAIT_BAND: f64 = 4.0;
+
 /// The certification samples: `points` uniform points, plus a uniform sub-grid in each
 /// hoist move (sorted). Inside a move the denominator Y″ − G of the maps varies, and
 /// where max Y″ of the move comes close to G the quantities have a narrow spike there:
 /// near the peak of s″ at s₀, G − Y″ ≈ G(1 − ρ) + ½ Δy |s⁗(s₀)| (s − s₀)²/w² with
 /// ρ = max Y″/G, so its width in the move's own coordinate s shrinks like √(1 − ρ). A
-/// move gets 128/√(1 − ρ) intervals, at least [`MOVE_POINTS`] and at most
+/// move gets [`MOVE_POINTS_SCALE`]/√(1 − ρ) intervals, at least [`MOVE_POINTS`] and at most
 /// [`MAX_MOVE_POINTS`], so a short move between two boxes or a move close to the
 /// singularity is resolved like the rest of the profile.
 fn certification_taus(p: &Problem<'_>, y2: &HoistProfile, big_g: f64, points: usize) -> Vec<f64> {
@@ -107,7 +135,7 @@ fn certification_taus(p: &Problem<'_>, y2: &HoistProfile, big_g: f64, points: us
         let yb: crate::jet::Jet<1> = y2.jet_side(b, false);
         let rho = (yb.0[0] - ya.0[0]).abs() * s2 / (w * w * big_g);
         let k = if rho.is_finite() {
-            (128.0 / (1.0 - rho).max(1e-8).sqrt()).ceil()
+            (MOVE_POINTS_SCALE / (1.0 - rho).max(MIN_SINGULAR_GAP).sqrt()).ceil()
         } else {
             f64::INFINITY
         };
@@ -128,8 +156,9 @@ fn certification_taus(p: &Problem<'_>, y2: &HoistProfile, big_g: f64, points: us
 pub(super) struct Peak {
     /// Where.
     tau: f64,
-    /// Index into [`lp::QUANTITIES`]; `None` for a corridor (obstacle) violation.
-    quantity: Option<usize>,
+    /// The quantity (one of [`lp::LP_QUANTITIES`]); `None` for a corridor (obstacle)
+    /// violation.
+    quantity: Option<Quantity>,
     /// Usage at the peak (+∞ for a corridor violation).
     usage: f64,
     /// For a corridor finding: how far x2 is past the bound, m (≤ 0 for the samples of a
@@ -147,27 +176,27 @@ pub(super) fn certification_peaks(
     sigma: f64,
     t: f64,
     points: usize,
-) -> (Vec<Peak>, [f64; 6], [bool; 2]) {
+) -> (Vec<Peak>, PerQuantity<f64>, [bool; 2]) {
     let big_g = p.consts.gravity * t * t;
     let lim = lp::tau_limits(&p.limits, t);
     let (c, l2) = (p.consts.hook_ratio, p.consts.sling_length);
-    let usage = |tau: f64| -> [f64; 6] {
+    let usage = |tau: f64| -> PerQuantity<f64> {
         let (x, y) = profile.jets::<7>(tau, true);
         let q = lp::signed_quantities(&x.0, &y, big_g, c, l2);
-        let mut u = [0.0; 6];
-        for k in 0..6 {
-            u[k] = q[k].abs() / lim[k];
+        let mut u = PerQuantity::<f64>::default();
+        for k in lp::LP_QUANTITIES {
+            u[k] = lp::signed(&q, k).abs() / lim[k];
         }
         u
     };
     let taus = certification_taus(p, &profile.y2, big_g, points);
     let n = taus.len();
     let tau_i = |i: usize| taus[i];
-    let vals: Vec<[f64; 6]> = (0..n).map(|i| usage(tau_i(i))).collect();
+    let vals: Vec<PerQuantity<f64>> = (0..n).map(|i| usage(tau_i(i))).collect();
     let mut out = Vec::new();
-    let mut dense = [0.0f64; 6];
+    let mut dense = PerQuantity::<f64>::default();
     for i in 0..n {
-        for k in 0..6 {
+        for k in lp::LP_QUANTITIES {
             let v = vals[i][k];
             let left = if i > 0 {
                 vals[i - 1][k]
@@ -179,16 +208,14 @@ pub(super) fn certification_peaks(
             } else {
                 f64::NEG_INFINITY
             };
-            // A peak between samples exceeds its best sample by O(h²); 1 % covers it.
-            if !(v >= left && v >= right && v > 0.99) {
+            if !(v >= left && v >= right && v > PEAK_CANDIDATE) {
                 continue;
             }
-            // Successive parabolic interpolation through the best three points (the
-            // peak is smooth: a few steps reach it to rounding).
+            // Successive parabolic interpolation through the best three points.
             let (mut best_tau, mut best) = (tau_i(i), v);
             if i > 0 && i + 1 < n {
                 let mut pts = [(tau_i(i - 1), left), (tau_i(i), v), (tau_i(i + 1), right)];
-                for _ in 0..4 {
+                for _ in 0..PARABOLIC_STEPS {
                     let [(x0, f0), (x1, f1), (x2, f2)] = pts;
                     let num = (x1 - x0).powi(2) * (f1 - f2) - (x1 - x2).powi(2) * (f1 - f0);
                     let den = (x1 - x0) * (f1 - f2) - (x1 - x2) * (f1 - f0);
@@ -196,7 +223,7 @@ pub(super) fn certification_peaks(
                         break;
                     }
                     let x = x1 - 0.5 * num / den;
-                    if !(x > x0 && x < x2) || (x - x1).abs() <= 1e-13 {
+                    if !(x > x0 && x < x2) || (x - x1).abs() <= PARABOLIC_TAU_TOLERANCE {
                         break;
                     }
                     let fx = usage(x)[k];
@@ -230,7 +257,7 @@ pub(super) fn certification_peaks(
     for i in 0..n {
         let tau = tau_i(i);
         let v = p.dir * profile.x2.jet::<1>(tau).0[0];
-        let tol = 1e-9 * (1.0 + start.abs().max(target.abs()));
+        let tol = CORRIDOR_TOLERANCE * (1.0 + start.abs().max(target.abs()));
         passed[0] |= v < start - tol;
         passed[1] |= v > target + tol;
         if v > target + tol || v < start - tol {
@@ -243,7 +270,7 @@ pub(super) fn certification_peaks(
         }
     }
     for (ta, ea, tb, eb) in p.edges(sigma) {
-        let tol = 1e-9 * (1.0 + ea.abs().max(eb.abs()));
+        let tol = CORRIDOR_TOLERANCE * (1.0 + ea.abs().max(eb.abs()));
         // How far x2 is past the obstacle's edge before its entry / after its exit.
         let excess: Vec<f64> = (0..n)
             .map(|i| {
@@ -260,10 +287,8 @@ pub(super) fn certification_peaks(
             .collect();
         let worst = excess.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         if worst > tol {
-            // x2 waits at the edge: between LP points it dips past it. Every sample of
-            // that stretch (within 4 × the worst excess of the edge) becomes an LP point,
-            // so the dip cannot just move along the stretch to the next LP interval.
-            let band = 4.0 * worst;
+            // x2 waits at the edge: between LP points it dips past it (see `WAIT_BAND`).
+            let band = WAIT_BAND * worst;
             for (i, &e) in excess.iter().enumerate() {
                 if e > -band {
                     out.push(Peak {
@@ -277,7 +302,7 @@ pub(super) fn certification_peaks(
         }
     }
     for vi in &vals {
-        for k in 0..6 {
+        for k in lp::LP_QUANTITIES {
             dense[k] = dense[k].max(vi[k]);
         }
     }
@@ -317,11 +342,11 @@ pub(super) struct Certification {
     /// LP points added to the uniform LP grid.
     extras: Vec<f64>,
     /// Factor on each quantity's limit in the LP.
-    targets: [f64; 6],
+    targets: PerQuantity<f64>,
     /// The quantities whose limit was scaled in the last round.
-    lowered: [bool; 6],
+    lowered: PerQuantity<bool>,
     /// The dense peaks of the last round.
-    prev_dense: [f64; 6],
+    prev_dense: PerQuantity<f64>,
 }
 
 /// What one [`Certification::step`] leads to.
@@ -345,8 +370,8 @@ pub(super) enum Termination {
         transport_time: f64,
         /// Its largest usage found.
         worst: f64,
-        /// Its dense peaks, in [`lp::QUANTITIES`] order.
-        dense: [f64; 6],
+        /// Its dense peaks.
+        dense: PerQuantity<f64>,
     },
 }
 
@@ -369,9 +394,9 @@ impl Certification {
             round: 0,
             grid_scenario,
             extras: Vec::new(),
-            targets: [1.0; 6],
-            lowered: [false; 6],
-            prev_dense: [0.0; 6],
+            targets: PerQuantity([1.0; Quantity::COUNT]),
+            lowered: PerQuantity::<bool>::default(),
+            prev_dense: PerQuantity::<f64>::default(),
         }
     }
 
@@ -403,14 +428,14 @@ impl Certification {
             .fine
             .then(|| Grid::new(profile.clone(), &self.grid_scenario).check(self.t));
         if let Some(check) = &check {
-            for (q, k) in lp::QUANTITIES.iter().enumerate() {
-                dense[q] = dense[q].max(check.usage.get(*k));
+            for q in lp::LP_QUANTITIES {
+                dense[q] = dense[q].max(check.usage.get(q));
             }
         }
         let worst = peaks
             .iter()
             .map(|pk| pk.usage)
-            .chain(dense.iter().copied())
+            .chain(lp::LP_QUANTITIES.iter().map(|&q| dense[q]))
             .fold(check.as_ref().map_or(0.0, |c| c.usage.max()), f64::max);
         if let Some(check) =
             check.filter(|c| c.singular_at.is_none() && worst <= 1.0 + CERT_TOLERANCE)
@@ -419,8 +444,8 @@ impl Certification {
             // The six x2-dependent usages from the exact peaks (they include the dense
             // checker's), the hoist limits from the dense checker.
             let mut usage = check.usage;
-            for (q, k) in lp::QUANTITIES.iter().enumerate() {
-                usage.set(*k, Some(dense[q]));
+            for q in lp::LP_QUANTITIES {
+                usage.set(q, Some(dense[q]));
             }
             return Ok(Step::Done(Termination::Certified(Box::new(Plan {
                 method: Method::Optimal,
@@ -463,8 +488,8 @@ impl Certification {
         // grid, or scaling its limit last round did not lower the peak — scaling cannot
         // help: its peaks are refined like large ones.
         let lp_peak = p.lp_grid_peaks(&profile, self.t, sigma, &self.extras);
-        let mut refine_q = [false; 6];
-        for q in 0..6 {
+        let mut refine_q = PerQuantity::<bool>::default();
+        for q in lp::LP_QUANTITIES {
             if dense[q] > 1.0 + CERT_TOLERANCE {
                 let active =
                     lp_peak[q] >= ACTIVE_FRACTION * self.targets[q] * self.solution.usage.min(1.0);
@@ -481,7 +506,7 @@ impl Certification {
             p.hull[k] |= passed[k];
         }
         // Large excesses (and corridor violations): new LP points there.
-        let mut refined = [false; 6];
+        let mut refined = PerQuantity::<bool>::default();
         let mut any_big = false;
         for pk in &peaks {
             let forced = pk.quantity.is_some_and(|q| refine_q[q]);
@@ -519,8 +544,8 @@ impl Certification {
         }
         // Other quantities: limit factor from the overshoot ratio, if that binds.
         let lp_peak = p.lp_grid_peaks(&profile, self.t, sigma, &self.extras);
-        self.lowered = [false; 6];
-        for q in 0..6 {
+        self.lowered = PerQuantity::<bool>::default();
+        for q in lp::LP_QUANTITIES {
             if refined[q] || lp_peak[q] <= 0.0 {
                 continue;
             }

@@ -2,9 +2,28 @@
 //! the LP's dual values, minimized by tangent intersection with bisection as safeguard.
 
 use crate::error::Result;
+use crate::quantity::{PerQuantity, Quantity};
 
 use super::lp::{self, LpOutcome, LpSolution};
 use super::problem::Problem;
+
+/// Step of the central differences in σ of the rows and the hoist usage (du*/dσ): σ is
+/// of order 0.5, so ±1e-6 balances the rounding of the rows (~1e-16/1e-6) against the
+/// curvature error (~1e-12).
+pub const SIGMA_DIFFERENCE_STEP: f64 = 1e-6;
+
+/// Most steps that shrink the σ bracket: each takes at least 1 % off its width (the clamp
+/// of the tangent intersection), and after two steps on the same side one bisects it, so
+/// 60 steps halve a bracket in [0, 1] at least 20 times (to below 1e-6).
+pub const MAX_SHRINK_STEPS: usize = 60;
+
+/// The tangent intersection is kept this fraction of the bracket inside its ends, so that
+/// every shrinking step removes at least that much.
+pub const TANGENT_CLAMP: f64 = 0.01;
+
+/// After this many shrinking steps on the same side of the bracket the next one bisects
+/// (the tangents of a curved minimum converge from one side only).
+pub const MAX_SAME_SIDE: usize = 2;
 
 /// |u* − 1| to which T0 ≈ T*(σ0) is found before the σ search: that search only needs T
 /// near T*, since argmin_σ u*(T, σ) barely moves with T.
@@ -46,7 +65,7 @@ impl Problem<'_> {
         guess: f64,
         lo: f64,
     ) -> Result<(f64, f64, LpSolution)> {
-        let ones = [1.0; 6];
+        let ones = PerQuantity([1.0; Quantity::COUNT]);
         let sigma0 = self.sigma0();
         if self.spans.is_empty() {
             let (t, sol) = self.approximate_time(sigma0, &[], ones, guess, lo, USAGE_TOLERANCE)?;
@@ -101,7 +120,7 @@ impl Problem<'_> {
     /// and of the crossing times.
     pub(super) fn usage_and_slope(&mut self, sigma: f64, t: f64) -> Result<(f64, f64)> {
         let setup = self.setup(sigma, &[]);
-        if t <= setup.singular_time() * (1.0 + 1e-9) {
+        if t <= setup.singular_time() * (1.0 + lp::SINGULAR_MARGIN) {
             return Ok((f64::INFINITY, 0.0));
         }
         let sol = match self.evaluate(&setup, sigma, t)? {
@@ -116,7 +135,7 @@ impl Problem<'_> {
     pub(super) fn with_hoist(&self, sol: &LpSolution, sigma: f64, t: f64) -> Result<(f64, f64)> {
         let uh = self.hoist_usage(sigma, t);
         if uh > sol.usage {
-            let eps = 1e-6;
+            let eps = SIGMA_DIFFERENCE_STEP;
             let slope =
                 (self.hoist_usage(sigma + eps, t) - self.hoist_usage(sigma - eps, t)) / (2.0 * eps);
             Ok((uh, slope))
@@ -145,7 +164,7 @@ impl Problem<'_> {
         let big_g = self.consts.gravity * t * t;
         let lim = lp::tau_limits(&self.limits, t);
         let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
-        let eps = 1e-6;
+        let eps = SIGMA_DIFFERENCE_STEP;
         let g_sum = |sg: f64| -> f64 {
             let sp = sigma + sg * eps;
             let y2 = self.hoist(sp);
@@ -156,20 +175,16 @@ impl Problem<'_> {
                     lp::DualRow::Crossing(k) => {
                         curve.value(cr[k].tau) - (cr[k].x - self.s.task.start)
                     }
-                    lp::DualRow::Quantity {
-                        tau,
-                        code,
-                        crossing,
-                    } => {
+                    lp::DualRow::Quantity { tau, row, crossing } => {
                         let tau = crossing.map_or(tau, |k| cr[k].tau);
-                        let (q, s) = (code as usize / 2, code as usize % 2);
+                        let q = row.quantity;
                         let x: crate::jet::Jet<7> = curve.jet(tau);
                         let y: crate::jet::Jet<7> = y2.jet_side(tau, true);
-                        let v = lp::signed_quantities(&x.0, &y, big_g, c, l2)[q] / lim[q];
-                        if s == 0 {
-                            v
-                        } else {
-                            -v
+                        let signed = lp::signed_quantities(&x.0, &y, big_g, c, l2);
+                        let v = lp::signed(&signed, q) / lim[q];
+                        match row.side {
+                            lp::Side::Upper => v,
+                            lp::Side::Lower => -v,
                         }
                     }
                 };
@@ -266,16 +281,17 @@ impl Problem<'_> {
         }
         let mut last_side = 0i32;
         let mut same = 0;
-        for _ in 0..60 {
+        for _ in 0..MAX_SHRINK_STEPS {
             let w = r.0 - l.0;
             if w <= tol {
                 break;
             }
             let mut x = 0.5 * (l.0 + r.0);
-            if l.1.is_finite() && r.1.is_finite() && l.2 < 0.0 && r.2 > 0.0 && same < 2 {
+            if l.1.is_finite() && r.1.is_finite() && l.2 < 0.0 && r.2 > 0.0 && same < MAX_SAME_SIDE
+            {
                 let xi = (r.1 - l.1 + l.2 * l.0 - r.2 * r.0) / (l.2 - r.2);
                 if xi.is_finite() {
-                    x = xi.clamp(l.0 + 0.01 * w, r.0 - 0.01 * w);
+                    x = xi.clamp(l.0 + TANGENT_CLAMP * w, r.0 - TANGENT_CLAMP * w);
                 }
             }
             let (f, sl) = self.usage_and_slope(x, t)?;

@@ -61,27 +61,39 @@ use clarabel::solver::{
 };
 
 use crate::basis::bspline::{BSplineBasis, BSplineCurve, BasisJets, MAX_DEGREE};
-use crate::constraints::{ConstraintKind, LimitSet};
+use crate::constraints::LimitSet;
 use crate::error::{Error, Result};
 use crate::hoist::HoistProfile;
 use crate::jet::Jet;
-use crate::quantity::Quantity;
+use crate::quantity::{PerQuantity, Quantity};
 
 /// Number of X coefficients fixed at each end by the rest conditions (value and
 /// derivatives 1…7 at τ = 0 and at τ = 1).
 pub const FIXED_PER_END: usize = 8;
 
-/// The six x2-dependent quantities in the order of their [`ConstraintKind`] index.
-pub const QUANTITIES: [ConstraintKind; 6] = [
-    ConstraintKind::TrolleyVelocity,
-    ConstraintKind::TrolleyAcceleration,
-    ConstraintKind::HookSwing,
-    ConstraintKind::HookSwingRate,
-    ConstraintKind::PayloadSwing,
-    ConstraintKind::PayloadSwingRate,
-];
+/// The quantities the LP limits: the x2-dependent ones, the paper's (30)–(32). The hoist
+/// limits depend on σ and T only and are not rows of the LP.
+pub const LP_QUANTITIES: [Quantity; 6] = Quantity::PAPER;
 
-/// The six quantities at one point, signed, in τ units, in [`QUANTITIES`] order:
+// `signed_quantities` and `quantity_map` list the LP's quantities in `LP_QUANTITIES`
+// order, which is the start of `Quantity::ALL`: the position of `q` in their output is
+// `q.index()` (see `signed`).
+const _: () = {
+    let mut i = 0;
+    while i < LP_QUANTITIES.len() {
+        assert!(LP_QUANTITIES[i] as usize == i);
+        i += 1;
+    }
+};
+
+/// Quantity `q` (one of [`LP_QUANTITIES`]) of an output of [`signed_quantities`] or a row
+/// of [`quantity_map`]: the one place where their positions are read.
+#[inline(always)]
+pub fn signed<T: Copy>(values: &[T; 6], q: Quantity) -> T {
+    values[q.index()]
+}
+
+/// The six quantities at one point, signed, in τ units, in [`LP_QUANTITIES`] order:
 /// [x′, x″, θ1, θ1′, θ2, θ2′], from the Taylor coefficients of X (1…6) and Y (0…6).
 ///
 /// The same recurrences as the dense checker of [`crate::constraints`]: θ2 = X″/den with
@@ -132,10 +144,25 @@ pub fn quantity_map(y: &Jet<7>, big_g: f64, c: f64, l2: f64) -> [[f64; 6]; 6] {
     m
 }
 
-/// Limits L_q(T) in τ units, in [`QUANTITIES`] order.
-pub fn tau_limits(limits: &LimitSet, t: f64) -> [f64; 6] {
-    let l = Quantity::PAPER.map(|q| limits.required(q));
-    [l[0] * t, l[1] * t * t, l[2], l[3] * t, l[4], l[5] * t]
+/// The limit L_q(T) of one of [`LP_QUANTITIES`] in τ units: limit · Tᵏ with
+/// k = [`crate::quantity::QuantitySpec::time_power`], multiplied by T k times in turn
+/// (so T² is applied as (limit · T) · T).
+pub fn tau_limit(limits: &LimitSet, q: Quantity, t: f64) -> f64 {
+    let mut l = limits.required(q);
+    for _ in 0..q.spec().time_power {
+        l *= t;
+    }
+    l
+}
+
+/// [`tau_limit`] of every one of [`LP_QUANTITIES`]; +∞ for the quantities the LP does
+/// not limit (their usage in τ units is then 0).
+pub fn tau_limits(limits: &LimitSet, t: f64) -> PerQuantity<f64> {
+    let mut lim = PerQuantity([f64::INFINITY; Quantity::COUNT]);
+    for q in LP_QUANTITIES {
+        lim[q] = tau_limit(limits, q, t);
+    }
+    lim
 }
 
 /// Physical constants the maps need.
@@ -164,6 +191,16 @@ pub struct LpPoint {
     pub lower: Option<f64>,
     /// Index of the crossing this point sits on (it moves with the crossing time).
     pub crossing: Option<usize>,
+}
+
+impl LpPoint {
+    /// The corridor bound of one side, if any.
+    pub fn bound(&self, side: Side) -> Option<f64> {
+        match side {
+            Side::Upper => self.upper,
+            Side::Lower => self.lower,
+        }
+    }
 }
 
 /// An obstacle-edge crossing: X(τ) = x.
@@ -198,7 +235,7 @@ pub struct LpSetup {
     /// max over the grid of Y″ (the maps are singular for G ≤ this).
     max_ydd: f64,
     /// Per-quantity factors on the limits (1 = the scenario's limits).
-    targets: [f64; 6],
+    targets: PerQuantity<f64>,
     /// Bound every free ξ_j from below by 0 / from above by 1 instead of the box
     /// ([`LpSetup::with_hull`]).
     hull: [bool; 2],
@@ -209,13 +246,13 @@ pub struct LpSetup {
 pub enum DualRow {
     /// The equality X(τ_k) = x_k of crossing k.
     Crossing(usize),
-    /// A quantity row at τ (code 2q + s as in [`RowKey`]); `crossing` when the point
-    /// sits on a crossing and so moves with it.
+    /// A quantity row at τ; `crossing` when the point sits on a crossing and so moves
+    /// with it.
     Quantity {
         /// τ of the grid point.
         tau: f64,
-        /// 2q + s.
-        code: u8,
+        /// The quantity and the side it bounds.
+        row: QuantityRow,
         /// The crossing the point sits on, if any.
         crossing: Option<usize>,
     },
@@ -327,14 +364,16 @@ impl LpSetup {
         all.extend(crossings.iter().map(|c| c.tau));
         all.retain(|t| (0.0..=1.0).contains(t));
         all.sort_by(f64::total_cmp);
-        all.dedup_by(|a, b| (*a - *b).abs() <= 1e-14);
+        all.dedup_by(|a, b| (*a - *b).abs() <= SAME_TAU);
         let mut max_ydd = f64::NEG_INFINITY;
         let points = all
             .iter()
             .map(|&tau| {
                 let y: Jet<7> = y2.jet_side(tau, true);
                 max_ydd = max_ydd.max(2.0 * y.0[2]);
-                let crossing = crossings.iter().position(|c| (c.tau - tau).abs() <= 1e-14);
+                let crossing = crossings
+                    .iter()
+                    .position(|c| (c.tau - tau).abs() <= SAME_TAU);
                 let (upper, lower) = if crossing.is_some() {
                     (None, None)
                 } else {
@@ -367,7 +406,7 @@ impl LpSetup {
             consts,
             limits,
             max_ydd,
-            targets: [1.0; 6],
+            targets: PerQuantity([1.0; Quantity::COUNT]),
             hull: [false; 2],
         }
     }
@@ -383,9 +422,9 @@ impl LpSetup {
         self
     }
 
-    /// The same program with every limit L_q multiplied by `targets[q]` (in
-    /// [`QUANTITIES`] order): the LP's usage is then relative to the tightened limits.
-    pub fn with_targets(mut self, targets: [f64; 6]) -> Self {
+    /// The same program with every limit L_q multiplied by `targets[q]`: the LP's usage is
+    /// then relative to the tightened limits.
+    pub fn with_targets(mut self, targets: PerQuantity<f64>) -> Self {
         self.targets = targets;
         self
     }
@@ -414,6 +453,11 @@ impl LpSetup {
         }
     }
 
+    /// Whether grid point `i` has a corridor bound on `side`.
+    fn has_bound(&self, i: usize, side: Side) -> bool {
+        self.points[i].bound(side).is_some()
+    }
+
     /// Index of the grid point nearest to τ.
     fn nearest_point(&self, tau: f64) -> usize {
         let i = self.points.partition_point(|p| p.tau < tau);
@@ -432,24 +476,25 @@ impl LpSetup {
     fn point_rows(&self, t: f64) -> Vec<PointRows> {
         let big_g = self.consts.gravity * t * t;
         let mut lim = tau_limits(&self.limits, t);
-        for (l, f) in lim.iter_mut().zip(self.targets) {
-            *l *= f;
+        for q in LP_QUANTITIES {
+            lim[q] *= self.targets[q];
         }
         let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
         // Rows act on ξ: X = xi + (xd − xi) ξ, and q is linear in X′…X⁽⁶⁾, so the row of
         // ξ_j is (xd − xi) times that of c_j.
-        let unit: [f64; 6] = std::array::from_fn(|q| self.span / lim[q]);
+        let unit = lim.map(|_, l| self.span / l);
         self.points
             .iter()
             .map(|p| {
                 let m = quantity_map(&p.y, big_g, c, l2);
-                let mut a = [[0.0f64; MAX_DEGREE + 1]; 6];
+                let mut a = PerQuantity([[0.0f64; MAX_DEGREE + 1]; Quantity::COUNT]);
                 for r in 0..p.basis.len {
                     let bj = &p.basis.jets[r].0;
-                    for q in 0..6 {
+                    for q in LP_QUANTITIES {
+                        let mq = signed(&m, q);
                         let mut s = 0.0;
                         for k in 1..=6 {
-                            s += m[q][k - 1] * bj[k];
+                            s += mq[k - 1] * bj[k];
                         }
                         a[q][r] = s * unit[q];
                     }
@@ -479,13 +524,13 @@ impl LpSetup {
 
     /// Signed scaled values q/L of the six quantities at every point for normalized
     /// coefficients `c` (ξ).
-    fn values(rows: &[PointRows], c: &[f64]) -> Vec<[f64; 6]> {
+    fn values(rows: &[PointRows], c: &[f64]) -> Vec<PerQuantity<f64>> {
         rows.iter()
             .map(|pr| {
-                let mut v = [0.0; 6];
+                let mut v = PerQuantity::<f64>::default();
                 for r in 0..pr.len {
                     let cj = c[pr.first + r];
-                    for q in 0..6 {
+                    for q in LP_QUANTITIES {
                         v[q] += pr.a[q][r] * cj;
                     }
                 }
@@ -523,25 +568,24 @@ impl LpSetup {
     /// number of clarabel solves.
     pub fn solve(&self, t: f64, hint: Option<&Hint>) -> Result<(LpOutcome, usize)> {
         let big_g = self.consts.gravity * t * t;
-        if t.is_nan() || t <= 0.0 || big_g <= self.max_ydd * (1.0 + 1e-9) {
+        if t.is_nan() || t <= 0.0 || big_g <= self.max_ydd * (1.0 + SINGULAR_MARGIN) {
             return Ok((LpOutcome::Singular, 0));
         }
         let rows = self.point_rows(t);
         let np = self.points.len();
-        // Mask over the inequality rows: point i, quantity q, sign s → 12 i + 2 q + s;
-        // corridor rows: 12 np + 2 i + (0 upper, 1 lower).
-        let mut mask = vec![false; 14 * np];
+        let mut mask = RowMask::new(np);
         let seeds = if hint.is_some_and(|h| !h.rows.is_empty()) {
             0
         } else {
             SEED_POINTS
         };
         for i in (0..seeds).map(|k| k * (np - 1) / (seeds - 1)) {
-            for k in 0..12 {
-                mask[12 * i + k] = true;
+            for row in QuantityRow::ALL {
+                mask.set(i, Row::Quantity(row), true);
             }
-            mask[12 * np + 2 * i] = self.points[i].upper.is_some();
-            mask[12 * np + 2 * i + 1] = self.points[i].lower.is_some();
+            for side in Side::BOTH {
+                mask.set(i, Row::Corridor(side), self.has_bound(i, side));
+            }
         }
         if let Some(c) = hint
             .map(|h| h.coefficients.as_slice())
@@ -549,12 +593,10 @@ impl LpSetup {
         {
             // The hint's coefficients at this T: rows at their local peaks near the top.
             let v = Self::values(&rows, &self.normalized(c));
-            let top = v
-                .iter()
-                .flat_map(|x| x.iter())
-                .fold(0.0f64, |m, x| m.max(x.abs()));
-            for q in 0..6 {
-                for (s, sign) in [(0usize, 1.0), (1, -1.0)] {
+            let top = peak_value(&v);
+            for row in QuantityRow::ALL {
+                let (q, sign) = (row.quantity, row.side.sign());
+                {
                     let w = |i: usize| sign * v[i][q];
                     for i in 0..np {
                         let wi = w(i);
@@ -565,27 +607,21 @@ impl LpSetup {
                             f64::NEG_INFINITY
                         };
                         if wi >= (1.0 - PRESEED_BAND) * top && wi >= left && wi >= right {
-                            mask[12 * i + 2 * q + s] = true;
+                            mask.set(i, Row::Quantity(row), true);
                         }
                     }
                 }
             }
         }
-        for &(tau, code) in hint.map_or(&[][..], |h| h.rows.as_slice()) {
-            let i = self.nearest_point(tau);
-            let code = code as usize;
-            if code < 12 {
-                for j in i.saturating_sub(1)..=(i + 1).min(np - 1) {
-                    mask[12 * j + code] = true;
+        for key in hint.map_or(&[][..], |h| h.rows.as_slice()) {
+            let i = self.nearest_point(key.tau);
+            match key.row {
+                Row::Quantity(_) => {
+                    for j in i.saturating_sub(1)..=(i + 1).min(np - 1) {
+                        mask.set(j, key.row, true);
+                    }
                 }
-            } else {
-                let s = code - 12;
-                let present = if s == 0 {
-                    self.points[i].upper.is_some()
-                } else {
-                    self.points[i].lower.is_some()
-                };
-                mask[12 * np + 2 * i + s] = present;
+                Row::Corridor(side) => mask.set(i, key.row, self.has_bound(i, side)),
             }
         }
         let mut solves = 0;
@@ -605,16 +641,14 @@ impl LpSetup {
             let xi = self.normalized(&sol.coefficients);
             let v = Self::values(&rows, &xi);
             let u_lp = sol.usage;
-            let tol = 1e-9 + 1e-8 * u_lp;
+            let tol = VIOLATION_ABSOLUTE + VIOLATION_RELATIVE * u_lp;
             let mut added = 0;
-            let peak = v
-                .iter()
-                .flat_map(|x| x.iter())
-                .fold(0.0f64, |m, x| m.max(x.abs()));
+            let peak = peak_value(&v);
             // Exchange step: add the row at every local maximum (along τ) of each
             // violated quantity and sign.
-            for q in 0..6 {
-                for (s, sign) in [(0usize, 1.0), (1, -1.0)] {
+            for row in QuantityRow::ALL {
+                let (q, sign) = (row.quantity, row.side.sign());
+                {
                     let w = |i: usize| sign * v[i][q] - u_lp;
                     for i in 0..np {
                         let wi = w(i);
@@ -627,9 +661,9 @@ impl LpSetup {
                         } else {
                             f64::NEG_INFINITY
                         };
-                        let k = 12 * i + 2 * q + s;
-                        if wi >= left && wi >= right && !mask[k] {
-                            mask[k] = true;
+                        let key = Row::Quantity(row);
+                        if wi >= left && wi >= right && !mask.get(i, key) {
+                            mask.set(i, key, true);
                             added += 1;
                         }
                     }
@@ -637,10 +671,10 @@ impl LpSetup {
             }
             for i in 0..np {
                 let ce = self.corridor_excess(i, &xi);
-                for s in 0..2 {
-                    let k = 12 * np + 2 * i + s;
-                    if ce[s] > 1e-12 && !mask[k] {
-                        mask[k] = true;
+                for side in Side::BOTH {
+                    let key = Row::Corridor(side);
+                    if ce[side.index()] > CORRIDOR_VIOLATION && !mask.get(i, key) {
+                        mask.set(i, key, true);
                         added += 1;
                     }
                 }
@@ -648,26 +682,37 @@ impl LpSetup {
             if added == 0 || solves >= MAX_GENERATION_ROUNDS {
                 if added > 0 {
                     // Give the full program one last solve.
-                    mask.iter_mut().enumerate().for_each(|(k, m)| {
-                        *m = k < 12 * np
-                            || self.points[(k - 12 * np) / 2].upper.is_some()
-                            || self.points[(k - 12 * np) / 2].lower.is_some()
-                    });
+                    for i in 0..np {
+                        let corridor =
+                            self.points[i].upper.is_some() || self.points[i].lower.is_some();
+                        for row in QuantityRow::ALL {
+                            mask.set(i, Row::Quantity(row), true);
+                        }
+                        for side in Side::BOTH {
+                            mask.set(i, Row::Corridor(side), corridor);
+                        }
+                    }
                     continue;
                 }
                 let mut binding = Vec::new();
                 for (i, vi) in v.iter().enumerate() {
                     let tau = self.points[i].tau;
-                    for q in 0..6 {
-                        let k = 2 * q + usize::from(vi[q] < 0.0);
-                        if mask[12 * i + k] && vi[q].abs() >= (1.0 - HINT_BAND) * u_lp {
-                            binding.push((tau, k as u8));
+                    for q in LP_QUANTITIES {
+                        let side = if vi[q] < 0.0 {
+                            Side::Lower
+                        } else {
+                            Side::Upper
+                        };
+                        let row = Row::Quantity(QuantityRow { quantity: q, side });
+                        if mask.get(i, row) && vi[q].abs() >= (1.0 - HINT_BAND) * u_lp {
+                            binding.push(RowKey { tau, row });
                         }
                     }
                     let ce = self.corridor_excess(i, &xi);
-                    for s in 0..2 {
-                        if mask[12 * np + 2 * i + s] && ce[s] > -1e-9 {
-                            binding.push((tau, (12 + s) as u8));
+                    for side in Side::BOTH {
+                        let row = Row::Corridor(side);
+                        if mask.get(i, row) && ce[side.index()] > -CORRIDOR_BINDING {
+                            binding.push(RowKey { tau, row });
                         }
                     }
                 }
@@ -683,12 +728,11 @@ impl LpSetup {
         &self,
         t: f64,
         rows: &[PointRows],
-        mask: &[bool],
+        mask: &RowMask,
         scaled: bool,
     ) -> Result<LpOutcome> {
         let nf = self.nfree;
         let ucol = nf;
-        let np = self.points.len();
         // Columns as (row, value) lists; rows appended in increasing order.
         let mut cols: Vec<Vec<(usize, f64)>> = vec![Vec::new(); nf + 1];
         let mut b: Vec<f64> = Vec::new();
@@ -720,7 +764,7 @@ impl LpSetup {
         }
         let n_eq = row;
         for (i, pr) in rows.iter().enumerate() {
-            for q in 0..6 {
+            for q in LP_QUANTITIES {
                 let mut offset = 0.0;
                 for r in 0..pr.len {
                     if let Some(cv) = self.fixed_xi[pr.first + r] {
@@ -746,10 +790,12 @@ impl LpSetup {
                 } else {
                     1.0
                 };
-                for (s, sign) in [(0usize, 1.0), (1, -1.0)] {
-                    if !mask[12 * i + 2 * q + s] {
+                for side in Side::BOTH {
+                    let row_key = QuantityRow { quantity: q, side };
+                    if !mask.get(i, Row::Quantity(row_key)) {
                         continue;
                     }
+                    let sign = side.sign();
                     for r in 0..pr.len {
                         if let Some(col) = self.column[pr.first + r] {
                             cols[col].push((row, scale * sign * pr.a[q][r]));
@@ -760,18 +806,19 @@ impl LpSetup {
                     row_scale.push(scale);
                     refs.push(Some(DualRow::Quantity {
                         tau: self.points[i].tau,
-                        code: (2 * q + s) as u8,
+                        row: row_key,
                         crossing: self.points[i].crossing,
                     }));
                     row += 1;
                 }
             }
             let p = &self.points[i];
-            for (s, bound, sign) in [(0usize, p.upper, 1.0), (1, p.lower, -1.0)] {
-                let Some(bound) = bound else { continue };
-                if !mask[12 * np + 2 * i + s] {
+            for side in Side::BOTH {
+                let Some(bound) = p.bound(side) else { continue };
+                if !mask.get(i, Row::Corridor(side)) {
                     continue;
                 }
+                let sign = side.sign();
                 // sign·ξ ≤ sign·ξ(bound) (ξ grows in the direction of travel; only where a
                 // free coefficient acts: near the ends X is fixed and at its bound, and a
                 // zero row with a rounding-level negative right-hand side would make the
@@ -797,8 +844,8 @@ impl LpSetup {
         }
         // Box rows on the free coefficients (see `solve`): ξ ∈ [−10, 11], or the convex
         // hull bounds 0 / 1 ([`LpSetup::with_hull`]).
-        let box_lo = if self.hull[0] { 0.0 } else { -10.0 };
-        let box_hi = if self.hull[1] { 1.0 } else { 11.0 };
+        let box_lo = if self.hull[0] { 0.0 } else { BOX_LOWER };
+        let box_hi = if self.hull[1] { 1.0 } else { BOX_UPPER };
         for col in cols.iter_mut().take(nf) {
             col.push((row, 1.0));
             b.push(box_hi);
@@ -856,20 +903,22 @@ impl LpSetup {
             other => {
                 // Name the quantities whose rows are extreme: the largest |coefficient| of
                 // each quantity's rows (q/L_q per unit of ξ, before the row scaling).
-                let mut scale = [0.0f64; 6];
+                let mut scale = PerQuantity::<f64>::default();
                 for (i, pr) in rows.iter().enumerate() {
-                    for (q, sc) in scale.iter_mut().enumerate() {
-                        if mask[12 * i + 2 * q] || mask[12 * i + 2 * q + 1] {
+                    for q in LP_QUANTITIES {
+                        let present = Side::BOTH.into_iter().any(|side| {
+                            mask.get(i, Row::Quantity(QuantityRow { quantity: q, side }))
+                        });
+                        if present {
                             for r in 0..pr.len {
-                                *sc = sc.max(pr.a[q][r].abs());
+                                scale[q] = scale[q].max(pr.a[q][r].abs());
                             }
                         }
                     }
                 }
-                let scales = QUANTITIES
+                let scales = LP_QUANTITIES
                     .iter()
-                    .zip(scale)
-                    .map(|(k, v)| format!("{}={v:.3e}", k.name()))
+                    .map(|&q| format!("{}={:.3e}", q.name(), scale[q]))
                     .collect::<Vec<_>>()
                     .join(", ");
                 return Ok(LpOutcome::Failed(format!(
@@ -884,7 +933,7 @@ impl LpSetup {
             .zip(&solver.solution.z)
             .zip(&row_scale)
             .filter_map(|((r, &zv), &sc)| r.map(|r| (r, zv * sc)))
-            .filter(|&(_, zv)| zv.abs() > 1e-14)
+            .filter(|&(_, zv)| zv.abs() > DUAL_CUTOFF)
             .collect();
         let z = &solver.solution.x;
         let coefficients: Vec<f64> = (0..self.basis.len())
@@ -909,10 +958,7 @@ impl LpSetup {
     /// scaled by the targets).
     pub fn grid_usage(&self, coefficients: &[f64], t: f64) -> f64 {
         let rows = self.point_rows(t);
-        Self::values(&rows, &self.normalized(coefficients))
-            .iter()
-            .flat_map(|x| x.iter())
-            .fold(0.0f64, |m, x| m.max(x.abs()))
+        peak_value(&Self::values(&rows, &self.normalized(coefficients)))
     }
 }
 
@@ -921,7 +967,14 @@ impl LpSetup {
 struct PointRows {
     first: usize,
     len: usize,
-    a: [[f64; MAX_DEGREE + 1]; 6],
+    a: PerQuantity<[f64; MAX_DEGREE + 1]>,
+}
+
+/// max |q/L| over the points and [`LP_QUANTITIES`] of signed scaled values.
+fn peak_value(v: &[PerQuantity<f64>]) -> f64 {
+    v.iter()
+        .flat_map(|x| LP_QUANTITIES.map(|q| x[q]))
+        .fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
 /// Without a hint, the rows of this many evenly spaced grid points enter the first
@@ -945,10 +998,153 @@ pub struct Hint {
     pub coefficients: Vec<f64>,
 }
 
-/// Identifies an LP row independently of the grid: (τ, code) with code 2q + s for
-/// quantity q of [`QUANTITIES`] and sign s (0: q ≤ u L, 1: −q ≤ u L), 12 for the upper
-/// and 13 for the lower corridor row.
-pub type RowKey = (f64, u8);
+/// The side a row bounds: a quantity row q ≤ u L (`Upper`) or −q ≤ u L (`Lower`); a
+/// corridor row dir·X ≤ its upper bound (`Upper`) or ≥ its lower bound (`Lower`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Side {
+    /// The row bounds from above; sign +1.
+    Upper,
+    /// The row bounds from below; sign −1.
+    Lower,
+}
+
+impl Side {
+    /// Both sides, upper first (the order in which the rows of a point are emitted).
+    pub const BOTH: [Side; 2] = [Side::Upper, Side::Lower];
+
+    /// +1 for `Upper`, −1 for `Lower`: the factor of the row's quantity or position.
+    pub fn sign(self) -> f64 {
+        match self {
+            Side::Upper => 1.0,
+            Side::Lower => -1.0,
+        }
+    }
+
+    /// 0 for `Upper`, 1 for `Lower` (the position in [`Side::BOTH`]).
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// A quantity row of one point: ±q(τ)/L_q ≤ u.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct QuantityRow {
+    /// One of [`LP_QUANTITIES`].
+    pub quantity: Quantity,
+    /// Which of ±q the row bounds.
+    pub side: Side,
+}
+
+impl QuantityRow {
+    /// Every quantity row of a point, in the order they are emitted: by quantity in
+    /// [`LP_QUANTITIES`] order, upper side first.
+    pub const ALL: [QuantityRow; 2 * LP_QUANTITIES.len()] = {
+        let mut out = [QuantityRow {
+            quantity: Quantity::TrolleyVelocity,
+            side: Side::Upper,
+        }; 2 * LP_QUANTITIES.len()];
+        let mut i = 0;
+        while i < out.len() {
+            out[i] = QuantityRow {
+                quantity: LP_QUANTITIES[i / 2],
+                side: Side::BOTH[i % 2],
+            };
+            i += 1;
+        }
+        out
+    };
+}
+
+/// An inequality row of one LP point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Row {
+    /// A quantity row.
+    Quantity(QuantityRow),
+    /// A corridor row on dir·X(τ).
+    Corridor(Side),
+}
+
+impl Row {
+    /// Inequality rows per point: two per quantity, two corridor rows.
+    pub const PER_POINT: usize = 2 * LP_QUANTITIES.len() + 2;
+
+    /// The position of this row among its point's rows, in `0..PER_POINT`: 2 q + s for
+    /// quantity q (`q.index()`, its position in [`LP_QUANTITIES`]) and side s
+    /// ([`Side::index`]), then the upper and the lower corridor row.
+    pub fn slot(self) -> usize {
+        match self {
+            Row::Quantity(r) => 2 * r.quantity.index() + r.side.index(),
+            Row::Corridor(side) => 2 * LP_QUANTITIES.len() + side.index(),
+        }
+    }
+}
+
+/// Identifies an LP row independently of the grid: the τ of its point and the row there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RowKey {
+    /// τ of the point.
+    pub tau: f64,
+    /// The row at that point.
+    pub row: Row,
+}
+
+/// The subset of the inequality rows that enters a subset program: one flag per
+/// (point, [`Row`]), at `Row::PER_POINT · point + row.slot()`.
+#[derive(Debug, Clone)]
+struct RowMask(Vec<bool>);
+
+impl RowMask {
+    /// No row of `points` points.
+    fn new(points: usize) -> Self {
+        RowMask(vec![false; Row::PER_POINT * points])
+    }
+
+    fn get(&self, point: usize, row: Row) -> bool {
+        self.0[Row::PER_POINT * point + row.slot()]
+    }
+
+    fn set(&mut self, point: usize, row: Row, on: bool) {
+        self.0[Row::PER_POINT * point + row.slot()] = on;
+    }
+}
+
+/// The coefficient box ξ_j ≥ BOX_LOWER (in units of the travel from the start): ten
+/// travels behind the start. It only binds far from feasibility and keeps every subset
+/// program bounded; the necessary bound on the trolley velocity for a long rope relies on
+/// |x2 − xi| ≤ 11 D (`Problem::usage_floor`).
+pub const BOX_LOWER: f64 = -10.0;
+
+/// The coefficient box ξ_j ≤ BOX_UPPER: ten travels beyond the target (see
+/// [`BOX_LOWER`]).
+pub const BOX_UPPER: f64 = 11.0;
+
+/// Two τ within this are the same LP point: grid τ are sums and quotients of a few
+/// doubles in [0, 1], equal to well within 1e-14 when they are meant to be equal.
+pub const SAME_TAU: f64 = 1e-14;
+
+/// T with G = gT² ≤ max Y″ · (1 + this) counts as singular: the relative 1e-9 keeps the
+/// rows of 1/(Y″ − G) away from the pole, where they overflow clarabel's scaling.
+pub const SINGULAR_MARGIN: f64 = 1e-9;
+
+/// A row with q/L − u above VIOLATION_ABSOLUTE + VIOLATION_RELATIVE · u is violated by
+/// the subset optimum (and enters the next subset): clarabel meets rows to ~1e-8
+/// relative, so smaller excesses are its tolerance, not a missing row.
+pub const VIOLATION_ABSOLUTE: f64 = 1e-9;
+
+/// See [`VIOLATION_ABSOLUTE`].
+pub const VIOLATION_RELATIVE: f64 = 1e-8;
+
+/// Dual values of at most this size are dropped from [`LpSolution::duals`]: a row of
+/// clarabel's inactive set has a dual of its tolerance squared or less.
+pub const DUAL_CUTOFF: f64 = 1e-14;
+
+/// A corridor excess (units of the travel) above this adds the corridor row in the row
+/// generation: the rounding of ξ(τ) is ~1e-16, and clarabel meets a row to ~1e-8.
+pub const CORRIDOR_VIOLATION: f64 = 1e-12;
+
+/// A corridor row within this of its bound (units of the travel) is near-binding and
+/// goes into the hint: a tenth of clarabel's feasibility tolerance (1e-8).
+pub const CORRIDOR_BINDING: f64 = 1e-9;
 
 /// Row-generation rounds before the full program is solved.
 pub const MAX_GENERATION_ROUNDS: usize = 12;

@@ -138,7 +138,7 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     // search.upper, no T up to it is feasible (and no LP is solved); otherwise the search
     // starts above the largest T they rule out.
     let floor = p.usage_floor(s.search.upper);
-    if floor.iter().any(|&u| u > 1.0) {
+    if floor.iter().any(|(_, &u)| u > 1.0) {
         return Err(p.floor_infeasible(floor));
     }
     let lo = s.search.lower.max(p.time_floor());
@@ -158,8 +158,9 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
                 dense,
             }) => {
                 return Err(Error::Solver(format!(
-                    "optimal plan not certified after {rounds} refinement rounds: at T = {transport_time} s the dense check finds a peak usage of {worst} (dense peaks {dense:?} in {:?} order)",
-                    lp::QUANTITIES.map(|k| k.name())
+                    "optimal plan not certified after {rounds} refinement rounds: at T = {transport_time} s the dense check finds a peak usage of {worst} (dense peaks {:?} in {:?} order)",
+                    lp::LP_QUANTITIES.map(|q| dense[q]),
+                    lp::LP_QUANTITIES.map(|q| q.name())
                 )))
             }
         };

@@ -211,7 +211,7 @@ impl<'a> Problem<'a> {
             if let Some(&(_, m)) = self
                 .corridor_margins
                 .iter()
-                .find(|(t, _)| (t - tau).abs() <= 1e-14)
+                .find(|(t, _)| (t - tau).abs() <= lp::SAME_TAU)
             {
                 (upper, lower) = (upper - m, lower + m);
             }
@@ -277,13 +277,27 @@ impl<'a> Problem<'a> {
     }
 }
 
+/// Uniform samples of [0, 1] in which [`smoothstep_extrema`] first looks for the largest
+/// |s′| and |s″|: for every smoothstep order the planner accepts they are polynomials with
+/// fewer than 30 local extrema on [0, 1], so 4000 samples put the global one in the
+/// bracket of its best sample.
+pub const EXTREMA_SAMPLES: usize = 4000;
+
+/// 1/φ = (√5 − 1)/2, the fraction of the bracket a golden-section step keeps (each step
+/// reuses one of the two interior points' positions of the last).
+pub const GOLDEN_SECTION: f64 = 0.618_033_988_749_894_9;
+
+/// Golden-section steps of [`smoothstep_extrema`]: 0.618⁸⁰ ≈ 2e-17, so 80 take the
+/// bracket of two sample intervals (5e-4) below the spacing of doubles near 1.
+pub const GOLDEN_STEPS: usize = 80;
+
 /// max |s′| and max |s″| of a smoothstep on [0, 1]: dense samples, then golden section
 /// around the best sample (to rounding).
 pub(super) fn smoothstep_extrema(s: &Smoothstep) -> (f64, f64) {
     let mut out = [0.0f64; 2];
     for (k, o) in out.iter_mut().enumerate() {
         let f = |t: f64| s.derivative(k + 1, t).abs();
-        let n = 4000;
+        let n = EXTREMA_SAMPLES;
         let (mut bi, mut bv) = (0, 0.0);
         for i in 0..=n {
             let v = f(i as f64 / n as f64);
@@ -296,8 +310,8 @@ pub(super) fn smoothstep_extrema(s: &Smoothstep) -> (f64, f64) {
             (bi as f64 - 1.0).max(0.0) / n as f64,
             (bi as f64 + 1.0).min(n as f64) / n as f64,
         );
-        let gr = 0.618_033_988_749_894_9;
-        for _ in 0..80 {
+        let gr = GOLDEN_SECTION;
+        for _ in 0..GOLDEN_STEPS {
             let m1 = b - gr * (b - a);
             let m2 = a + gr * (b - a);
             let (f1, f2) = (f(m1), f(m2));

@@ -4,9 +4,31 @@
 
 use crate::constraints::Grid;
 use crate::error::{Error, InfeasibleReason, Result};
+use crate::quantity::PerQuantity;
 
 use super::lp::{self, LpOutcome, LpSetup, LpSolution};
 use super::problem::Problem;
+
+/// Factor by which the time search raises T while no feasible T is known and no secant
+/// estimate is available.
+pub const GROWTH: f64 = 1.5;
+
+/// log u* against log T must fall at least this steeply for a secant estimate to be
+/// used (u* falls like T⁻¹ to T⁻⁴; a flatter secant is noise or a kink).
+pub const MIN_SECANT_SLOPE: f64 = 1e-3;
+
+/// The next T is aimed this fraction of the tolerance past the secant estimate, toward
+/// the end of the bracket not yet closed, so that one step can close it.
+pub const AIM_PAST: f64 = 0.45;
+
+/// The first guess is at least this factor times the hoist's lower bound on T (at the
+/// bound itself the maps are singular).
+pub const ABOVE_BOUND: f64 = 1.01;
+
+/// Smallest bracket width, relative to the guess, of a search that stops early at
+/// |u* − 1| ≤ rel (`Problem::approximate_time`): its T only needs to be near T*, and
+/// 1e-4 is well below the ~rel/2 in T that the usage test allows (u* ∝ T⁻², rel ≥ 1e-3).
+pub const APPROXIMATE_BRACKET: f64 = 1e-4;
 
 /// LP failures one time search tolerates inside its bracket before it gives up with
 /// [`Error::Solver`] (each failed T is probed around, never taken as infeasible).
@@ -44,13 +66,13 @@ impl Problem<'_> {
                 let rows = h
                     .rows
                     .iter()
-                    .map(|&(tau, code)| {
+                    .map(|&lp::RowKey { tau, row }| {
                         let moved = if tau <= from {
                             tau * sigma / from
                         } else {
                             sigma + (tau - from) * (1.0 - sigma) / (1.0 - from)
                         };
-                        (moved, code)
+                        lp::RowKey { tau: moved, row }
                     })
                     .collect();
                 lp::Hint {
@@ -151,20 +173,20 @@ impl Problem<'_> {
                 // (at least doubling the step when that fails to reach feasibility).
                 let n = pts.len();
                 t = match (n, pts.last()) {
-                    (_, Some(&(pt, _))) if pt != t => t * 1.5,
-                    (0, _) => t * 1.5,
+                    (_, Some(&(pt, _))) if pt != t => t * GROWTH,
+                    (0, _) => t * GROWTH,
                     (1, Some(&(pt, pu))) => pt * pu.sqrt() + tol,
                     (_, Some(&(t2, u2))) => {
                         let (t1, u1) = pts[n - 2];
                         let slope = (u2.ln() - u1.ln()) / (t2.ln() - t1.ln());
-                        let est = if slope < -1e-3 {
+                        let est = if slope < -MIN_SECANT_SLOPE {
                             (t2.ln() - u2.ln() / slope).exp()
                         } else {
                             f64::INFINITY
                         };
                         est.min(t2 + 2.0 * (t2 - t1).abs()).max(t2 * (1.0 + 1e-3)) + tol
                     }
-                    _ => t * 1.5,
+                    _ => t * GROWTH,
                 }
                 .min(upper);
                 continue;
@@ -202,7 +224,7 @@ impl Problem<'_> {
                     } else {
                         0.0
                     };
-                    if slope < -1e-3 {
+                    if slope < -MIN_SECANT_SLOPE {
                         (x2 - y2 / slope).exp()
                     } else {
                         t2 * u2.sqrt()
@@ -211,9 +233,9 @@ impl Problem<'_> {
             };
             // Aim a little past the estimate, toward the end not yet closed.
             let mut next = if feasible {
-                est - 0.45 * tol
+                est - AIM_PAST * tol
             } else {
-                est + 0.45 * tol
+                est + AIM_PAST * tol
             };
             let stalled =
                 widths.len() >= 3 && widths[widths.len() - 1] > 0.5 * widths[widths.len() - 3];
@@ -261,27 +283,21 @@ impl Problem<'_> {
             None => (None, "none recorded"),
         };
         let t = &self.s.task;
-        let l = &self.s.limits;
-        let limits = [
-            ("limits.trolley_velocity", l.trolley_velocity),
-            ("limits.trolley_acceleration", l.trolley_acceleration),
-            ("limits.hook_swing_deg", l.hook_swing_deg),
-            ("limits.hook_swing_rate_deg", l.hook_swing_rate_deg),
-            ("limits.payload_swing_deg", l.payload_swing_deg),
-            ("limits.payload_swing_rate_deg", l.payload_swing_rate_deg),
-        ]
-        .iter()
-        .map(|(f, v)| format!("{f} = {v}"))
-        .collect::<Vec<_>>()
-        .join(", ");
+        let limits = lp::LP_QUANTITIES
+            .iter()
+            .filter_map(|&q| {
+                let v = self.s.limits.get(q)?;
+                Some(format!("{} = {v}", q.spec().limit_field))
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
         let floor = at.map_or(String::new(), |tf| {
             let f = self.usage_floor(tf);
             format!(
                 "; necessary lower bounds on the usage at that T: {}",
-                lp::QUANTITIES
+                lp::LP_QUANTITIES
                     .iter()
-                    .zip(f)
-                    .map(|(k, v)| format!("{}={v:.3e}", k.name()))
+                    .map(|&q| format!("{}={:.3e}", q.name(), f[q]))
                     .collect::<Vec<_>>()
                     .join(", ")
             )
@@ -319,7 +335,7 @@ impl Problem<'_> {
         &mut self,
         sigma: f64,
         extras: &[f64],
-        targets: [f64; 6],
+        targets: PerQuantity<f64>,
         guess: f64,
         lo: f64,
         tol: f64,
@@ -330,7 +346,7 @@ impl Problem<'_> {
             &setup,
             sigma,
             lo.max(bound),
-            guess.max(bound * 1.01),
+            guess.max(bound * ABOVE_BOUND),
             tol,
             None,
         )
@@ -343,19 +359,19 @@ impl Problem<'_> {
         &mut self,
         sigma: f64,
         extras: &[f64],
-        targets: [f64; 6],
+        targets: PerQuantity<f64>,
         guess: f64,
         lo: f64,
         rel: f64,
     ) -> Result<(f64, LpSolution)> {
         let setup = self.setup(sigma, extras).with_targets(targets);
         let bound = self.hoist_bound(sigma).max(lo);
-        let tol = self.s.search.tolerance.max(1e-4 * guess);
+        let tol = self.s.search.tolerance.max(APPROXIMATE_BRACKET * guess);
         let out = self.min_time(
             &setup,
             sigma,
             bound,
-            guess.max(bound * 1.01),
+            guess.max(bound * ABOVE_BOUND),
             tol,
             Some(rel),
         )?;
