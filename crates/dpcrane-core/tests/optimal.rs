@@ -457,3 +457,40 @@ fn a_feasible_lower_end_is_the_optimal_plan_and_said_so() {
     assert!(q.bracket_contains_optimum);
     assert!(q.infeasible_below >= 5.0 && q.infeasible_below < q.transport_time);
 }
+
+/// The certification loop ends in one of two ways: a certified plan, or after
+/// `planner.optimal.max_refinements` rounds without one a solver error naming the rounds,
+/// the last T and its dense peaks by quantity. With n rounds allowed for n = 0, 1, … the
+/// plan fails until enough rounds are allowed (no round is enough: the first candidate is
+/// never bracketed yet), and the first n that certifies gives the default plan bit for bit.
+#[test]
+fn certification_ends_with_a_plan_or_a_solver_error_naming_the_rounds() {
+    let default = plan(&optimal(Scenario::paper())).unwrap();
+    let mut certified = None;
+    for n in 0..=10 {
+        let mut s = optimal(Scenario::paper());
+        s.planner.optimal.max_refinements = n;
+        match plan(&s) {
+            Ok(p) => {
+                certified = Some((n, p));
+                break;
+            }
+            Err(dpcrane_core::Error::Solver(msg)) => {
+                assert!(
+                    msg.contains(&format!("not certified after {n} refinement rounds")),
+                    "{msg}"
+                );
+                assert!(
+                    msg.contains("trolley_velocity") && msg.contains("payload_swing_rate"),
+                    "{msg}"
+                );
+            }
+            Err(e) => panic!("max_refinements = {n}: {e}"),
+        }
+    }
+    let (n, p) = certified.expect("the paper scenario certifies within the default rounds");
+    assert!(n >= 1, "a plan before any round");
+    assert_eq!(p.transport_time.to_bits(), default.transport_time.to_bits());
+    assert_eq!(p.feasibility_checks, default.feasibility_checks);
+    assert_certified(&optimal(Scenario::paper()), &p);
+}

@@ -18,7 +18,7 @@ use super::problem::Problem;
 pub const CERT_TOLERANCE: f64 = 0.0;
 
 /// Certification rounds after which the uniform LP grid is doubled when no plan is
-/// certified yet ([`Certification::step`]).
+/// certified yet (`Certification::step`).
 pub const DENSIFY_EVERY: usize = 6;
 
 /// A quantity's limit factor is set to (1 − TARGET_MARGIN)/excess when certification

@@ -771,15 +771,15 @@ impl LpSetup {
                         offset += pr.a[q][r] * cv;
                     }
                 }
-                // s = 0:  a·z + off ≤ u  →  a·z − u + slack = −off
-                // s = 1: −a·z − off ≤ u  → −a·z − u + slack = off
+                // Upper:  a·z + off ≤ u  →  a·z − u + slack = −off
+                // Lower: −a·z − off ≤ u  → −a·z − u + slack = off
                 // The rows are left in usage units, u with coefficient 1: clarabel's
                 // residual tolerance (1e-8) then bounds the violation of q/L ≤ u itself.
                 // Dividing a row by its largest coefficient (which grows like n⁶ with the
                 // number n of coefficients, through X⁽⁶⁾ in the trolley acceleration)
                 // shrinks u's coefficient alike and lets clarabel violate q/L ≤ u by
-                // 1e-8 × that coefficient: the recomputed u* then lies far above the LP's
-                // u, and T* got longer with more coefficients (issue 16, item 9). Only
+                // 1e-8 × that coefficient: the recomputed u* would lie far above the LP's
+                // u, and T* would grow with the number of coefficients. Only
                 // when clarabel cannot finish the rows as they are (`scaled`) are they
                 // divided, as the fallback for rows near the singularity.
                 let scale = if scaled {
@@ -1181,6 +1181,47 @@ mod tests {
         }
     }
 
+    /// Every row of a point has its own slot in `0..Row::PER_POINT`; the quantity rows
+    /// come in `QuantityRow::ALL` order (quantity by quantity, upper side first).
+    #[test]
+    fn row_slots_are_distinct_and_in_emission_order() {
+        let mut rows: Vec<Row> = QuantityRow::ALL.into_iter().map(Row::Quantity).collect();
+        rows.extend(Side::BOTH.map(Row::Corridor));
+        assert_eq!(rows.len(), Row::PER_POINT);
+        for (i, r) in rows.iter().enumerate() {
+            assert_eq!(r.slot(), i, "{r:?}");
+        }
+        for q in LP_QUANTITIES {
+            assert!(QuantityRow::ALL
+                .iter()
+                .any(|r| r.quantity == q && r.side == Side::Lower));
+        }
+    }
+
+    /// L_q(T) is the limit times T to the table's power, applied as repeated products:
+    /// the acceleration limit is (a · T) · T, the swing limits do not scale.
+    #[test]
+    fn tau_limits_follow_the_time_power_of_the_table() {
+        let limits = LimitSet::from_scenario(&Scenario::paper());
+        let t = 5.3f64;
+        let lim = tau_limits(&limits, t);
+        let a = limits.required(Quantity::TrolleyAcceleration);
+        assert_eq!(
+            lim[Quantity::TrolleyAcceleration].to_bits(),
+            (a * t * t).to_bits()
+        );
+        for q in LP_QUANTITIES {
+            let k = q.spec().time_power;
+            let want = limits.required(q) * t.powi(k);
+            assert!((lim[q] - want).abs() <= 4.0 * f64::EPSILON * want, "{q}");
+        }
+        assert_eq!(
+            lim[Quantity::HookSwing],
+            limits.required(Quantity::HookSwing)
+        );
+        assert_eq!(lim[Quantity::HoistVelocity], f64::INFINITY);
+    }
+
     /// No obstacle, constant hoist, every limit loose except the trolley velocity.
     /// Every rest-to-rest motion has mean trolley speed d/T, so u*(T) ≥ d/(vmax T)
     /// (u*(3 s) > 1 for d = 1.5 m, vmax = 0.5 m/s); a flat-top velocity profile with
@@ -1238,14 +1279,15 @@ mod tests {
                 let y: Jet<8> = y2.jet(tau);
                 let st =
                     crate::flatness::crane_state(&params, &x.rescale_time(t), &y.rescale_time(t));
-                let m = Quantity::PAPER.map(|q| limits.required(q));
+                use Quantity::*;
+                let m = |q| limits.required(q);
                 for v in [
-                    st.x[1].abs() / m[0],
-                    st.x[2].abs() / m[1],
-                    st.theta1[0].abs() / m[2],
-                    st.theta1[1].abs() / m[3],
-                    st.theta2[0].abs() / m[4],
-                    st.theta2[1].abs() / m[5],
+                    st.x[1].abs() / m(TrolleyVelocity),
+                    st.x[2].abs() / m(TrolleyAcceleration),
+                    st.theta1[0].abs() / m(HookSwing),
+                    st.theta1[1].abs() / m(HookSwingRate),
+                    st.theta2[0].abs() / m(PayloadSwing),
+                    st.theta2[1].abs() / m(PayloadSwingRate),
                 ] {
                     peak = peak.max(v);
                 }

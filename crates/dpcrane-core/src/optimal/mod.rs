@@ -85,6 +85,13 @@
 //! the necessary bounds at that T) — never with [`Error::Infeasible`], which would claim
 //! more than is known.
 //!
+//! **Layout.** The submodules follow these steps: `problem` (the set-up, the σ
+//! parametrization, the hoist profile and the LP of a σ), `bounds` (the necessary
+//! conditions), `time_search` (the secant search on T), `crossing_search` (the σ search
+//! and steps 1–3), `certify` (step 4: the loop's state is one `Certification`, advanced
+//! by `Certification::step` to the next state or to a termination — a certified plan,
+//! or `max_refinements` rounds without one) and [`lp`] (the linear program).
+//!
 //! ```
 //! use dpcrane_core::{optimal::CERT_TOLERANCE, plan, scenario::Method, Scenario};
 //!
