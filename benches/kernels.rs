@@ -9,11 +9,11 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use dpcrane_core::basis::Smoothstep;
-use dpcrane_core::constraints::{Grid, ProbeSet};
+use dpcrane_core::constraints::{Grid, GridSpec, ProbeSet};
 use dpcrane_core::dynamics::Params;
 use dpcrane_core::flatness::{crane_state, ORDER};
 use dpcrane_core::plan::flat_profile_polynomial;
-use dpcrane_core::Scenario;
+use dpcrane_core::{Quantity, Scenario};
 
 /// `DPCRANE_BENCH_QUICK=1`: the short CI profile.
 fn quick() -> bool {
@@ -74,8 +74,9 @@ fn check(c: &mut Criterion) {
     let s = Scenario::paper();
     let t = paper_optimum();
     let params = Params::from(&s.crane);
-    let grid = Grid::new(flat_profile_polynomial(&s), &s);
-    let peaks = grid.check(t).peak_fraction;
+    let grid = Grid::new(flat_profile_polynomial(&s), &GridSpec::from_scenario(&s));
+    let fractions = grid.check(t).peak_fraction;
+    let peaks = Quantity::PAPER.map(|q| fractions[q]);
     let mut g = c.benchmark_group("check");
     // One dense feasibility check on the default 4001-point grid at T ≈ T*.
     g.bench_function("dense_4001_at_tstar", |b| {
@@ -84,10 +85,10 @@ fn check(c: &mut Criterion) {
     // The cheap infeasibility probe at the six previous peak locations: `probe` builds
     // the probe set (basis jets) each call, `probe_set` reuses it (what the search does).
     g.bench_function("probe_6_at_tstar", |b| {
-        b.iter(|| grid.probe(black_box(t), &peaks[..6]))
+        b.iter(|| grid.probe(black_box(t), &peaks))
     });
     let mut probes = ProbeSet::new();
-    for &tau in &peaks[..6] {
+    for &tau in &peaks {
         grid.add_probe(&mut probes, tau);
     }
     g.bench_function("probe_set_6_at_tstar", |b| {
@@ -107,7 +108,12 @@ fn grid(c: &mut Criterion) {
     // smoothstep columns on the uniform grid are cached per (points, order) inside the
     // core, so this measures what every sweep point after the first pays.
     g.bench_function("new_4001", |b| {
-        b.iter(|| Grid::new(flat_profile_polynomial(black_box(&s)), &s))
+        b.iter(|| {
+            Grid::new(
+                flat_profile_polynomial(black_box(&s)),
+                &GridSpec::from_scenario(&s),
+            )
+        })
     });
     g.finish();
 }

@@ -45,7 +45,7 @@
 //! takes ~5 s instead of ~30 ms), so there the tests are `#[ignore]`d with that reason;
 //! `cargo test --test fast_path -- --ignored` still runs them.
 
-use dpcrane_core::constraints::Grid;
+use dpcrane_core::constraints::{Grid, GridSpec};
 use dpcrane_core::dynamics::Params;
 use dpcrane_core::plan::flat_profile_polynomial;
 use dpcrane_core::scenario::{Obstacle, Search, SearchAlgorithm};
@@ -179,7 +179,10 @@ impl DenseReference {
         let mut dense = s.clone();
         dense.search.grid_points = points;
         Self {
-            grid: Grid::new(flat_profile_polynomial(&dense), &dense),
+            grid: Grid::new(
+                flat_profile_polynomial(&dense),
+                &GridSpec::from_scenario(&dense),
+            ),
             params: Params::from(&s.crane),
             checks: std::cell::Cell::new(0),
         }
@@ -391,8 +394,8 @@ fn assert_grid_accuracy(o: &Outcome) {
 
 /// τ of the fast check's peak of `kind` at T (for messages).
 fn fast_peak_fraction(s: &Scenario, t: f64, kind: dpcrane_core::ConstraintKind) -> f64 {
-    let grid = Grid::new(flat_profile_polynomial(s), s);
-    grid.check(t).peak_fraction[kind.index()]
+    let grid = Grid::new(flat_profile_polynomial(s), &GridSpec::from_scenario(s));
+    grid.check(t).peak_fraction[kind]
 }
 
 /// Prints max |T*_fast − T*_ref|, identical results, max ε_grid (measured and implied),
@@ -561,7 +564,7 @@ fn verified_bisection_equals_dense_bisection() {
     let (mut compared, mut infeasible, mut worst, mut stricter) = (0usize, 0, 0, 0);
     let (mut dense_verified, mut dense_plain, mut corrections) = (0usize, 0usize, 0usize);
     for (i, s) in scenarios.iter().enumerate() {
-        let grid = Grid::new(flat_profile_polynomial(s), s);
+        let grid = Grid::new(flat_profile_polynomial(s), &GridSpec::from_scenario(s));
         let fast = search::bisection_verified(&grid, &s.search);
         let plain =
             search::minimal_time_with(|t| search::dense_check(&grid, t, &s.search), &s.search);
@@ -573,8 +576,11 @@ fn verified_bisection_equals_dense_bisection() {
                 assert!(f.transport_time > p.transport_time, "scenario {i}");
                 let mut fine = s.clone();
                 fine.search.grid_points = RANDOM_REFERENCE_POINTS;
-                let reference = Grid::new(flat_profile_polynomial(&fine), &fine)
-                    .check_reference(p.transport_time, &Params::from(&s.crane));
+                let reference = Grid::new(
+                    flat_profile_polynomial(&fine),
+                    &GridSpec::from_scenario(&fine),
+                )
+                .check_reference(p.transport_time, &Params::from(&s.crane));
                 assert!(
                     reference.max() > 1.0,
                     "scenario {i}: plain T* {} verified {}: reference usage {}",

@@ -1,7 +1,7 @@
 //! The planner's derived quantities against independent routes.
 
 use dpcrane_core::basis::smoothstep::taylor_shift;
-use dpcrane_core::constraints::Grid;
+use dpcrane_core::constraints::{Grid, GridSpec};
 use dpcrane_core::dynamics::Params;
 use dpcrane_core::flatness::{crane_state, CraneState, ORDER};
 use dpcrane_core::{plan, Scenario};
@@ -79,7 +79,7 @@ proptest! {
 fn paper_plan_is_optimal_within_the_tolerance() {
     let s = Scenario::paper();
     let p = plan(&s).unwrap();
-    let grid = Grid::new(p.profile.clone(), &s);
+    let grid = Grid::new(p.profile.clone(), &GridSpec::from_scenario(&s));
     let at = grid.check(p.transport_time);
     assert!(
         at.feasible(),
@@ -132,7 +132,7 @@ fn coarse_grids_give_a_true_usage_or_are_refused() {
         }
         assert!(reference.max() <= 1.0, "{points}: {}", reference.summary());
         // And the default grid agrees that T* is feasible and within δ of its own.
-        let check = Grid::new(p.profile.clone(), &fine)
+        let check = Grid::new(p.profile.clone(), &GridSpec::from_scenario(&fine))
             .check_reference(p.transport_time, &Params::from(&fine.crane));
         assert!(check.max() <= 1.0, "{points}: {}", check.summary());
         assert!(
@@ -173,7 +173,7 @@ fn a_feasible_lower_end_is_reported_not_claimed_infeasible() {
         assert!(!p.bracket_contains_optimum, "{algorithm:?}");
         assert_eq!(p.infeasible_below, 0.0, "{algorithm:?}");
         // Its usage is the check at 10 s: feasible, and 9 s is feasible too.
-        let grid = Grid::new(p.profile.clone(), &s);
+        let grid = Grid::new(p.profile.clone(), &GridSpec::from_scenario(&s));
         assert!(grid.check(10.0).feasible() && grid.check(9.0).feasible());
         assert!(p.usage.max() <= 1.0 && p.usage.max() < base.usage.max());
         let json = serde_json::to_value(p.report()).unwrap();

@@ -25,7 +25,7 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::Mutex;
 
-use dpcrane_core::constraints::{ConstraintKind, Grid};
+use dpcrane_core::constraints::{ConstraintKind, Grid, GridSpec};
 use dpcrane_core::plan::flat_profile_polynomial;
 use dpcrane_core::scenario::{Obstacle, SearchAlgorithm};
 use dpcrane_core::sweep::{self, Axis, Status, SweepOptions};
@@ -1274,7 +1274,7 @@ fn hoist_acceleration_reaching_g_is_singular_not_nan() {
         other => panic!("expected Singular, got {other:?}"),
     }
     // Around the singular time T_s = sqrt(max Y'' / g).
-    let grid = Grid::new(flat_profile_polynomial(&s), &s);
+    let grid = Grid::new(flat_profile_polynomial(&s), &GridSpec::from_scenario(&s));
     let ts = grid.singular_time();
     assert!(ts.is_finite() && ts > 0.0);
     let mut seen = BTreeMap::new();

@@ -14,7 +14,7 @@
 //! nothing: for `valgrind --tool=callgrind` instruction counts (subtract N = 1 from N = 101
 //! and divide by 100).
 
-use dpcrane_core::constraints::Grid;
+use dpcrane_core::constraints::{Grid, GridSpec};
 use dpcrane_core::plan::flat_profile_polynomial;
 use dpcrane_core::{Controller, Scenario, SimOptions};
 use std::hint::black_box;
@@ -43,7 +43,7 @@ fn main() {
     let t_star = dpcrane_core::plan(&s)
         .expect("the paper scenario is feasible")
         .transport_time;
-    let grid = Grid::new(flat_profile_polynomial(&s), &s);
+    let grid = Grid::new(flat_profile_polynomial(&s), &GridSpec::from_scenario(&s));
     let plan = dpcrane_core::plan(&s).expect("the paper scenario is feasible");
     let sim = SimOptions {
         controller: Controller::Pd,
@@ -62,7 +62,10 @@ fn main() {
         (
             "grid",
             Box::new(|| {
-                black_box(Grid::new(flat_profile_polynomial(black_box(&s)), &s));
+                black_box(Grid::new(
+                    flat_profile_polynomial(black_box(&s)),
+                    &GridSpec::from_scenario(&s),
+                ));
             }),
         ),
         (

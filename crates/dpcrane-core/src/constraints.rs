@@ -23,8 +23,11 @@ use std::sync::{Arc, Mutex, OnceLock};
 use crate::basis::Smoothstep;
 use crate::hoist::HoistProfile;
 use crate::jet::Jet;
+pub use crate::kernel::MapConstants;
+use crate::kernel::{self, InputLanes, Inputs, DD_FACTORS, KERNEL_QUANTITIES, NQ};
+use crate::numeric::{golden_section_max, Interior};
+use crate::quantity::{Bound, PerQuantity, Quantity};
 pub use crate::quantity::{ConstraintKind, Usage};
-use crate::quantity::{PerQuantity, Quantity};
 use crate::scenario::Scenario;
 use crate::simd::multiversion;
 
@@ -53,6 +56,35 @@ impl LimitSet {
     /// guarantees it is set.
     pub fn required(&self, q: Quantity) -> f64 {
         self.values[q].expect("the paper's six limits are required fields")
+    }
+}
+
+/// What a [`Grid`] needs besides the flat profile: the grid size, the constants of the
+/// maps and the limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridSpec {
+    /// Uniform points in τ ∈ [0, 1] (`search.grid_points`; fewer than 3 count as 3).
+    pub grid_points: usize,
+    /// c, l2, g of the maps (21), (22), (11).
+    pub consts: MapConstants,
+    /// The limits in kernel units.
+    pub limits: LimitSet,
+}
+
+impl GridSpec {
+    /// The grid size, crane constants and limits of a scenario.
+    pub fn from_scenario(s: &Scenario) -> Self {
+        let c = &s.crane;
+        Self {
+            grid_points: s.search.grid_points,
+            consts: MapConstants::new(c.hook_mass, c.payload_mass, c.sling_length, c.gravity),
+            limits: LimitSet::from_scenario(s),
+        }
+    }
+
+    /// The grid size used: at least 3 points.
+    fn points(&self) -> usize {
+        self.grid_points.max(3)
     }
 }
 
@@ -150,9 +182,23 @@ impl FlatProfile {
 const LANES: usize = 8;
 /// Chunks of LANES points per block maximum.
 const BLOCK_CHUNKS: usize = 64 / LANES;
-const NQ: usize = 6;
 /// Blocks whose sampled maximum is within this fraction of the global one are refined.
 const REFINE_BAND: f64 = 1e-3;
+/// The hoist quantities, which depend on y2 alone: their extrema are located once per
+/// grid ([`Grid::new`]), in this order after max Y″ (the singularity).
+const HOIST_QUANTITIES: [Quantity; 3] = [
+    Quantity::HoistVelocity,
+    Quantity::HoistAcceleration,
+    Quantity::MinRopeLength,
+];
+/// Golden-section steps refining each hoist extremum over the two grid intervals around
+/// its sampled location: the bracket shrinks by 0.618⁶⁰ ≈ 3e-13, to about one ulp of τ
+/// on the default 4001-point grid, so the extremum's location is as exact as τ can be.
+const HOIST_REFINE_STEPS: usize = 60;
+/// Golden-section steps of the reference check around each sampled local maximum: the
+/// bracket shrinks by 0.618⁴⁰ ≈ 4e-9, so the value found is below the peak by about
+/// ½|q″|·(4e-9·2h)², far below rounding for every grid of at least 101 points.
+const REFERENCE_REFINE_STEPS: usize = 40;
 /// Hoist moves shorter than this many uniform grid intervals get this many points of their own.
 const MIN_MOVE_POINTS: usize = 64;
 
@@ -198,8 +244,7 @@ impl Columns {
     #[inline(always)]
     fn push_y_lanes(&mut self, y: &[[f64; LANES]; 7], l2: f64) {
         for k in 0..5 {
-            // Taylor coefficient k of f″ is (k+1)(k+2) f_{k+2}.
-            let f = ((k + 1) * (k + 2)) as f64;
+            let f = DD_FACTORS[k];
             self.ydd[k].extend(y[k + 2].iter().map(|v| f * v));
         }
         self.l1[0].extend(y[0].iter().map(|v| v - l2));
@@ -218,7 +263,7 @@ impl Columns {
         distance: f64,
     ) {
         for k in 0..5 {
-            let f = ((k + 1) * (k + 2)) as f64;
+            let f = DD_FACTORS[k];
             self.xdd[k].extend(
                 table[k + 2][rows.clone()]
                     .iter()
@@ -234,7 +279,7 @@ impl Columns {
     #[inline(always)]
     fn push_x_point(&mut self, x: &Jet<7>) {
         for k in 0..5 {
-            let f = ((k + 1) * (k + 2)) as f64;
+            let f = DD_FACTORS[k];
             self.xdd[k].push(f * x.0[k + 2]);
         }
         self.x12[0].push(x.0[1]);
@@ -242,8 +287,8 @@ impl Columns {
     }
 
     /// The six quantities at the [`LANES`] points from `base` (a multiple of LANES within
-    /// the padded length): one bounds check per column, then the recurrences of
-    /// [`point_quantities`] lane-wise on fixed-size arrays (they compile to vector FMAs).
+    /// the padded length), in the kernel's order ([`KERNEL_QUANTITIES`]): one bounds check
+    /// per column, then the map kernel lane-wise (vector FMAs).
     #[inline(always)]
     fn lane_quantities(&self, base: usize, big_g: f64, c: f64, l2: f64) -> [[f64; LANES]; NQ] {
         #[inline(always)]
@@ -251,236 +296,62 @@ impl Columns {
             <&[f64; LANES]>::try_from(&v[base..base + LANES])
                 .expect("columns are padded to whole lanes")
         }
-        // Lane-wise map: a plain indexed loop over a fixed-size array (vectorizes;
-        // `std::array::from_fn` did not).
-        macro_rules! vmap {
-            (|$l:ident| $e:expr) => {{
-                let mut o = [0.0f64; LANES];
-                for $l in 0..LANES {
-                    o[$l] = $e;
-                }
-                o
-            }};
-        }
-        let [x0, x1, x2, x3, x4] = [
-            lane(&self.xdd[0], base),
-            lane(&self.xdd[1], base),
-            lane(&self.xdd[2], base),
-            lane(&self.xdd[3], base),
-            lane(&self.xdd[4], base),
-        ];
-        let [y0, y1, y2, y3, y4] = [
-            lane(&self.ydd[0], base),
-            lane(&self.ydd[1], base),
-            lane(&self.ydd[2], base),
-            lane(&self.ydd[3], base),
-            lane(&self.ydd[4], base),
-        ];
-        let (xa, xb) = (lane(&self.x12[0], base), lane(&self.x12[1], base));
-        let (la, lb, lc) = (
-            lane(&self.l1[0], base),
-            lane(&self.l1[1], base),
-            lane(&self.l1[2], base),
-        );
-        let m = lane_maps_inline(
-            [x0, x1, x2, x3, x4],
-            [y0, y1, y2, y3, y4],
-            [xa, xb],
-            [la, lb, lc],
-            big_g,
-            c,
-            l2,
-        );
-        let [t20, t21, _, t10, t11, _, v1, v2] = m;
-        [
-            vmap!(|l| t20[l].abs()),
-            vmap!(|l| t21[l].abs()),
-            vmap!(|l| t10[l].abs()),
-            vmap!(|l| t11[l].abs()),
-            vmap!(|l| v1[l].abs()),
-            vmap!(|l| (2.0 * v2[l]).abs()),
-        ]
-    }
-
-    #[inline(always)]
-    #[allow(dead_code)]
-    fn get(&self, i: usize) -> PointInputs {
-        PointInputs {
+        // Spelled out, not `array::map` with a closure: closures are not inlined into the
+        // SIMD copies reliably (see `crate::simd`).
+        let (x, y) = (&self.xdd, &self.ydd);
+        let inputs = InputLanes {
             xdd: [
-                self.xdd[0][i],
-                self.xdd[1][i],
-                self.xdd[2][i],
-                self.xdd[3][i],
-                self.xdd[4][i],
+                lane(&x[0], base),
+                lane(&x[1], base),
+                lane(&x[2], base),
+                lane(&x[3], base),
+                lane(&x[4], base),
             ],
             ydd: [
-                self.ydd[0][i],
-                self.ydd[1][i],
-                self.ydd[2][i],
-                self.ydd[3][i],
-                self.ydd[4][i],
+                lane(&y[0], base),
+                lane(&y[1], base),
+                lane(&y[2], base),
+                lane(&y[3], base),
+                lane(&y[4], base),
             ],
-            x12: [self.x12[0][i], self.x12[1][i]],
-            l1: [self.l1[0][i], self.l1[1][i], self.l1[2][i]],
-        }
+            x12: [lane(&self.x12[0], base), lane(&self.x12[1], base)],
+            l1: [
+                lane(&self.l1[0], base),
+                lane(&self.l1[1], base),
+                lane(&self.l1[2], base),
+            ],
+        };
+        kernel::magnitudes(&kernel::maps(inputs, big_g, c, l2))
     }
 }
 
 /// The kernel's inputs at one point, from the τ-jets of X and Y.
-#[derive(Debug, Clone, Copy)]
-struct PointInputs {
-    xdd: [f64; 5],
-    ydd: [f64; 5],
-    x12: [f64; 2],
-    l1: [f64; 3],
-}
+type PointInputs = Inputs<1>;
 
-impl PointInputs {
-    #[inline(always)]
-    fn new(x: &Jet<7>, y: &Jet<7>, l2: f64) -> Self {
-        let mut xdd = [0.0; 5];
-        let mut ydd = [0.0; 5];
-        for k in 0..5 {
-            // Taylor coefficient k of f″ is (k+1)(k+2) f_{k+2}.
-            let f = ((k + 1) * (k + 2)) as f64;
-            xdd[k] = f * x.0[k + 2];
-            ydd[k] = f * y.0[k + 2];
-        }
-        Self {
-            xdd,
-            ydd,
-            x12: [x.0[1], x.0[2]],
-            l1: [y.0[0] - l2, y.0[1], y.0[2]],
-        }
-    }
-
-    #[inline(always)]
-    fn quantities(&self, big_g: f64, c: f64, l2: f64) -> [f64; NQ] {
-        point_quantities(self.xdd, self.ydd, self.x12, self.l1, big_g, c, l2)
-    }
-}
-
-/// The flatness maps at `L` points at once, lane-wise (vector FMAs), from the Taylor
-/// coefficients of X″ (`x`, orders 0…4), Y″ (`y`, 0…4), X′, X″/2 (`x12`) and
-/// l1 = Y − l2 (`l1`, 0…2), with gravity `g` (G = gT² in normalized time):
-/// returns the Taylor coefficients [θ2₀, θ2₁, θ2₂, θ1₀, θ1₁, θ1₂, x₁, x₂].
-/// The recurrences are those of [`point_quantities`] (compared in the tests). Always inlined: it runs in its caller's SIMD path ([`crate::simd`]).
+/// The six quantities at one point in the kernel's order, from its inputs.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn lane_maps_inline<const L: usize>(
-    x: [&[f64; L]; 5],
-    y: [&[f64; L]; 5],
-    x12: [&[f64; L]; 2],
-    l1: [&[f64; L]; 3],
-    g: f64,
-    c: f64,
-    l2: f64,
-) -> [[f64; L]; 8] {
-    macro_rules! vmap {
-        (|$l:ident| $e:expr) => {{
-            let mut o = [0.0f64; L];
-            for $l in 0..L {
-                o[$l] = $e;
-            }
-            o
-        }};
-    }
-    let [x0, x1, x2, x3, x4] = x;
-    let [y0, y1, y2, y3, y4] = y;
-    let [xa, xb] = x12;
-    let [la, lb, lc] = l1;
-    let big_g = g;
-    // Same recurrences as `point_quantities` (which the tests compare against).
-    let r = vmap!(|l| 1.0 / (y0[l] - big_g));
-    let p1 = vmap!(|l| -r[l] * (y1[l] * r[l]));
-    let p2 = vmap!(|l| -r[l] * y1[l].mul_add(p1[l], y2[l] * r[l]));
-    let p3 = vmap!(|l| -r[l] * y1[l].mul_add(p2[l], y2[l].mul_add(p1[l], y3[l] * r[l])));
-    let p4 = vmap!(|l| -r[l]
-        * y1[l].mul_add(
-            p3[l],
-            y2[l].mul_add(p2[l], y3[l].mul_add(p1[l], y4[l] * r[l]))
-        ));
-    let t20 = vmap!(|l| x0[l] * r[l]);
-    let t21 = vmap!(|l| x0[l].mul_add(p1[l], x1[l] * r[l]));
-    let t22 = vmap!(|l| x0[l].mul_add(p2[l], x1[l].mul_add(p1[l], x2[l] * r[l])));
-    let t23 = vmap!(|l| x0[l].mul_add(
-        p3[l],
-        x1[l].mul_add(p2[l], x2[l].mul_add(p1[l], x3[l] * r[l]))
-    ));
-    let t24 = vmap!(|l| x0[l].mul_add(
-        p4[l],
-        x1[l].mul_add(
-            p3[l],
-            x2[l].mul_add(p2[l], x3[l].mul_add(p1[l], x4[l] * r[l]))
-        )
-    ));
-    let u0 = vmap!(|l| 2.0 * t22[l] * r[l]);
-    let u1 = vmap!(|l| (2.0 * t22[l]).mul_add(p1[l], 6.0 * t23[l] * r[l]));
-    let u2 = vmap!(
-        |l| (2.0 * t22[l]).mul_add(p2[l], (6.0 * t23[l]).mul_add(p1[l], 12.0 * t24[l] * r[l]))
-    );
-    let t10 = vmap!(|l| (-c).mul_add(u0[l], t20[l]));
-    let t11 = vmap!(|l| (-c).mul_add(u1[l], t21[l]));
-    let t12 = vmap!(|l| (-c).mul_add(u2[l], t22[l]));
-    let v1 = vmap!(|l| (-l2).mul_add(t21[l], xa[l] - la[l].mul_add(t11[l], lb[l] * t10[l])));
-    let v2 = vmap!(|l| (-l2).mul_add(
-        t22[l],
-        xb[l] - la[l].mul_add(t12[l], lb[l].mul_add(t11[l], lc[l] * t10[l]))
-    ));
-    [t20, t21, t22, t10, t11, t12, v1, v2]
+fn point_quantities(p: &PointInputs, big_g: f64, c: f64, l2: f64) -> [f64; NQ] {
+    kernel::magnitudes(&kernel::maps(p.lanes(), big_g, c, l2)).map(|[v]| v)
 }
 
-/// The six T-dependent quantities at one point, in τ units:
-/// [|θ2|, |θ2′|, |θ1|, |θ1′|, |x′|, |x″|] with x″ = 2·(Taylor coefficient 2), plus Y″ − G.
+/// The kernel's six quantities, in its order ([`KERNEL_QUANTITIES`]), read from a crane
+/// state of the jet oracle ([`crate::flatness::crane_state`]), in SI units.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn point_quantities(
-    xdd: [f64; 5],
-    ydd: [f64; 5],
-    x12: [f64; 2],
-    l1: [f64; 3],
-    big_g: f64,
-    c: f64,
-    l2: f64,
-) -> [f64; NQ] {
-    // ρ = 1/(Y″ − G) as a jet (orders 0…4): ρ_k = −ρ₀ Σ_{i=1}^{k} d_i ρ_{k−i}, d = Y″ − G.
-    // Then θ2 = X″·ρ (22) and θ2″/(Y″ − G) = θ2″·ρ (21) are plain Cauchy products, whose
-    // terms are independent (short dependency chains, fused multiply-adds).
-    let r = 1.0 / (ydd[0] - big_g);
-    let nr = -r;
-    let p1 = nr * (ydd[1] * r);
-    let p2 = nr * ydd[1].mul_add(p1, ydd[2] * r);
-    let p3 = nr * ydd[1].mul_add(p2, ydd[2].mul_add(p1, ydd[3] * r));
-    let p4 = nr * ydd[1].mul_add(p3, ydd[2].mul_add(p2, ydd[3].mul_add(p1, ydd[4] * r)));
-    let t20 = xdd[0] * r;
-    let t21 = xdd[0].mul_add(p1, xdd[1] * r);
-    let t22 = xdd[0].mul_add(p2, xdd[1].mul_add(p1, xdd[2] * r));
-    let t23 = xdd[0].mul_add(p3, xdd[1].mul_add(p2, xdd[2].mul_add(p1, xdd[3] * r)));
-    let t24 = xdd[0].mul_add(
-        p4,
-        xdd[1].mul_add(p3, xdd[2].mul_add(p2, xdd[3].mul_add(p1, xdd[4] * r))),
-    );
-    // θ2″ Taylor coefficients 0…2 are 2 t22, 6 t23, 12 t24; u = θ2″ ρ.
-    let (a0, a1, a2) = (2.0 * t22, 6.0 * t23, 12.0 * t24);
-    let u0 = a0 * r;
-    let u1 = a0.mul_add(p1, a1 * r);
-    let u2 = a0.mul_add(p2, a1.mul_add(p1, a2 * r));
-    let t10 = (-c).mul_add(u0, t20);
-    let t11 = (-c).mul_add(u1, t21);
-    let t12 = (-c).mul_add(u2, t22);
-    // x = X − l1 θ1 − l2 θ2 — eq (11); only orders 1, 2 are constrained.
-    let q1 = l1[0].mul_add(t11, l1[1] * t10);
-    let q2 = l1[0].mul_add(t12, l1[1].mul_add(t11, l1[2] * t10));
-    let x1 = (-l2).mul_add(t21, x12[0] - q1);
-    let x2 = (-l2).mul_add(t22, x12[1] - q2);
+fn state_magnitudes(s: &crate::flatness::CraneState) -> [f64; NQ] {
     [
-        t20.abs(),
-        t21.abs(),
-        t10.abs(),
-        t11.abs(),
-        x1.abs(),
-        (2.0 * x2).abs(),
+        s.theta2[0].abs(),
+        s.theta2[1].abs(),
+        s.theta1[0].abs(),
+        s.theta1[1].abs(),
+        s.x[1].abs(),
+        s.x[2].abs(),
     ]
+}
+
+/// The kernel's inputs at τ from the τ-jets of X and Y.
+#[inline(always)]
+fn point_inputs(x: &Jet<7>, y: &Jet<7>, l2: f64) -> PointInputs {
+    Inputs::from_coefficients(&x.0, &y.0, l2)
 }
 
 /// Points at which [`Grid::probe_set`] evaluates the constraint quantities exactly, with
@@ -520,8 +391,8 @@ pub struct Check {
     pub transport_time: f64,
     /// Peak usage of each limit.
     pub usage: Usage,
-    /// τ of each peak (index as [`ConstraintKind::ALL`]).
-    pub peak_fraction: [f64; 9],
+    /// τ of each peak.
+    pub peak_fraction: PerQuantity<f64>,
     /// `Some(τ)` where ÿ2 ≥ g (the maps are singular there): then `usage` is meaningless.
     pub singular_at: Option<f64>,
     /// Number of exact refinement evaluations done.
@@ -563,8 +434,9 @@ pub struct Grid {
     limits: LimitSet,
     /// max over τ of Y″ (for the singularity T² ≤ max Y″ / g) and where.
     max_ydd: (f64, f64),
-    /// Hoist maxima over τ: max |Y′|, max |Y″|, min (Y − l2), with their τ.
-    hoist_peaks: [(f64, f64); 3],
+    /// The hoist quantities' τ-peaks ([`HOIST_QUANTITIES`]: max |Y′|, max |Y″|,
+    /// min (Y − l2)) with their τ; (0, 0) for the kernel's quantities.
+    hoist_peaks: PerQuantity<(f64, f64)>,
 }
 
 /// The allocations of a dropped [`Grid`], kept (one set per thread) for the next
@@ -652,12 +524,6 @@ fn uniform_cache(n: usize, k: usize) -> Arc<[Vec<f64>; 7]> {
     v
 }
 
-/// c = m1 l2 / (m1 + m2), the hook's share in θ1 = θ2 − c θ2″/(ÿ2 − g).
-fn hook_ratio(scenario: &Scenario) -> f64 {
-    let c = &scenario.crane;
-    c.hook_mass * c.sling_length / (c.hook_mass + c.payload_mass)
-}
-
 /// Pass 1 of [`Grid::check`]: the six quantities at every grid point into
 /// `scratch.values`, and the maximum of each block of BLOCK_CHUNKS·LANES points into
 /// `scratch.chunk_max`. Inlined into the check's SIMD copies ([`crate::simd`]):
@@ -692,18 +558,17 @@ fn sampled_pass(cols: &Columns, big_g: f64, c: f64, l2: f64, padded: usize, scra
 }
 
 impl Grid {
-    /// Precomputes the grid of `grid_points` uniform points in τ ∈ [0, 1] plus both sides
-    /// of every hoist breakpoint.
-    pub fn new(profile: FlatProfile, scenario: &Scenario) -> Self {
-        grid_new(profile, scenario)
+    /// Precomputes the grid of `spec.grid_points` uniform points in τ ∈ [0, 1] plus both
+    /// sides of every hoist breakpoint.
+    pub fn new(profile: FlatProfile, spec: &GridSpec) -> Self {
+        grid_new(profile, spec)
     }
 
     /// The body of [`Grid::new`], inlined into its SIMD copies.
     #[inline(always)]
-    fn new_inline(profile: FlatProfile, scenario: &Scenario) -> Self {
-        let npts = scenario.search.grid_points.max(3);
-        let c = &scenario.crane;
-        let l2 = c.sling_length;
+    fn new_inline(profile: FlatProfile, spec: &GridSpec) -> Self {
+        let npts = spec.points();
+        let l2 = spec.consts.sling_length;
         let breaks = profile.y2.breakpoints();
         // A hoist move spanning few uniform intervals (a short move on a coarse grid)
         // gets MIN_MOVE_POINTS interior points of its own, so its peaks are sampled.
@@ -841,32 +706,32 @@ impl Grid {
             n: total,
             npts,
             cols,
-            c: hook_ratio(scenario),
+            c: spec.consts.hook_ratio,
             l2,
-            g: c.gravity,
-            limits: LimitSet::from_scenario(scenario),
+            g: spec.consts.gravity,
+            limits: spec.limits,
             max_ydd: (f64::NEG_INFINITY, 0.0),
-            hoist_peaks: [(0.0, 0.0); 3],
+            hoist_peaks: PerQuantity::default(),
         };
         grid.hoist_extrema();
         grid
     }
 
     /// Whether this grid's columns are the ones [`Grid::new`] would build for `profile`
-    /// and `scenario`: they depend only on the flat profile, `search.grid_points` and
-    /// `crane.sling_length` (masses, gravity and limits enter as scalars at check time).
-    pub fn columns_match(&self, profile: &FlatProfile, scenario: &Scenario) -> bool {
-        self.npts == scenario.search.grid_points.max(3)
-            && self.l2.to_bits() == scenario.crane.sling_length.to_bits()
+    /// and `spec`: they depend only on the flat profile, the grid size and the sling
+    /// length (the hook ratio, gravity and limits enter as scalars at check time).
+    pub fn columns_match(&self, profile: &FlatProfile, spec: &GridSpec) -> bool {
+        self.npts == spec.points()
+            && self.l2.to_bits() == spec.consts.sling_length.to_bits()
             && self.profile == *profile
     }
 
-    /// Takes the scalars of `scenario` (masses, gravity, limits), keeping the columns:
+    /// Takes the scalars of `spec` (hook ratio, gravity, limits), keeping the columns:
     /// the grid [`Grid::new`] would build, when [`Grid::columns_match`] holds.
-    pub fn retarget(&mut self, scenario: &Scenario) {
-        self.c = hook_ratio(scenario);
-        self.g = scenario.crane.gravity;
-        self.limits = LimitSet::from_scenario(scenario);
+    pub fn retarget(&mut self, spec: &GridSpec) {
+        self.c = spec.consts.hook_ratio;
+        self.g = spec.consts.gravity;
+        self.limits = spec.limits;
     }
 
     /// The flat profile the grid was built from.
@@ -961,39 +826,34 @@ impl Grid {
         }
         let h = 1.0 / (n.max(2) - 1) as f64;
         for q in 0..4 {
-            // Golden-section refinement on the neighbouring interval of the sampled peak
-            // (one new evaluation per step).
+            // Golden-section refinement on the neighbouring interval of the sampled peak.
             let i = best_i[q];
             let right = self.right_side[i];
             let (y2, l2) = (&self.profile.y2, self.l2);
-            let (mut a, mut b) = ((self.taus[i] - h).max(0.0), (self.taus[i] + h).min(1.0));
-            let gr = 0.618_033_988_749_894_9;
-            let (mut m1, mut m2) = (b - gr * (b - a), a + gr * (b - a));
-            let (mut f1, mut f2) = (
-                quantity(y2, l2, m1, right, q),
-                quantity(y2, l2, m2, right, q),
-            );
-            for _ in 0..60 {
-                for (fv, m) in [(f1, m1), (f2, m2)] {
-                    if fv > best[q].0 {
-                        best[q] = (fv, m);
+            let (a, b) = ((self.taus[i] - h).max(0.0), (self.taus[i] + h).min(1.0));
+            let best_q = &mut best[q];
+            golden_section_max(
+                a,
+                b,
+                HOIST_REFINE_STEPS,
+                Interior::Carried,
+                |tau| quantity(y2, l2, tau, right, q),
+                |m, fv| {
+                    if fv > best_q.0 {
+                        *best_q = (fv, m);
                     }
-                }
-                if f1 > f2 {
-                    b = m2;
-                    (m2, f2) = (m1, f1);
-                    m1 = b - gr * (b - a);
-                    f1 = quantity(y2, l2, m1, right, q);
-                } else {
-                    a = m1;
-                    (m1, f1) = (m2, f2);
-                    m2 = a + gr * (b - a);
-                    f2 = quantity(y2, l2, m2, right, q);
-                }
-            }
+                },
+            );
         }
         self.max_ydd = best[0];
-        self.hoist_peaks = [best[1], best[2], (-best[3].0, best[3].1)];
+        for (q, (v, tau)) in HOIST_QUANTITIES.into_iter().zip(&best[1..]) {
+            // A minimum was searched for as the maximum of its negative.
+            let v = match q.spec().bound {
+                Bound::Magnitude => *v,
+                Bound::Minimum => -*v,
+            };
+            self.hoist_peaks[q] = (v, *tau);
+        }
     }
 
     /// T below which ÿ2 reaches g somewhere (the maps are singular): sqrt(max Y″ / g).
@@ -1009,63 +869,37 @@ impl Grid {
     #[inline(always)]
     fn exact_quantities(&self, tau: f64, right: bool, big_g: f64) -> [f64; NQ] {
         let (x, y) = self.profile.jets_inline::<7>(tau, right);
-        PointInputs::new(&x, &y, self.l2).quantities(big_g, self.c, self.l2)
+        point_quantities(&point_inputs(&x, &y, self.l2), big_g, self.c, self.l2)
     }
 
-    /// Converts τ-unit peaks into usage at T.
-    fn usage_from(&self, peaks: &[f64; NQ], t: f64) -> Usage {
-        let lim = |q| self.limits.required(q);
+    /// Converts τ-unit peaks of the kernel's quantities (in the kernel's order) and the
+    /// grid's hoist peaks into usage at T: a τ-peak divided by Tᵏ
+    /// ([`QuantitySpec::time_scale`](crate::quantity::QuantitySpec::time_scale)) is the
+    /// peak at T.
+    fn usage_from(&self, kernel_peaks: &[f64; NQ], t: f64) -> Usage {
+        let mut peaks = self.hoist_peaks.map(|_, p| p.0);
+        for (q, v) in KERNEL_QUANTITIES.into_iter().zip(kernel_peaks) {
+            peaks[q] = *v;
+        }
         let mut u = Usage::default();
-        // τ-order of `peaks`: θ2, θ2′, θ1, θ1′, x′, x″.
-        u.set(
-            ConstraintKind::PayloadSwing,
-            Some(peaks[0] / lim(Quantity::PayloadSwing)),
-        );
-        u.set(
-            ConstraintKind::PayloadSwingRate,
-            Some(peaks[1] / t / lim(Quantity::PayloadSwingRate)),
-        );
-        u.set(
-            ConstraintKind::HookSwing,
-            Some(peaks[2] / lim(Quantity::HookSwing)),
-        );
-        u.set(
-            ConstraintKind::HookSwingRate,
-            Some(peaks[3] / t / lim(Quantity::HookSwingRate)),
-        );
-        u.set(
-            ConstraintKind::TrolleyVelocity,
-            Some(peaks[4] / t / lim(Quantity::TrolleyVelocity)),
-        );
-        u.set(
-            ConstraintKind::TrolleyAcceleration,
-            Some(peaks[5] / (t * t) / lim(Quantity::TrolleyAcceleration)),
-        );
-        let [hv, ha, lmin] = [
-            Quantity::HoistVelocity,
-            Quantity::HoistAcceleration,
-            Quantity::MinRopeLength,
-        ]
-        .map(|q| self.limits.get(q));
-        u.set(
-            ConstraintKind::HoistVelocity,
-            hv.map(|v| self.hoist_peaks[0].0 / t / v),
-        );
-        u.set(
-            ConstraintKind::HoistAcceleration,
-            ha.map(|a| self.hoist_peaks[1].0 / (t * t) / a),
-        );
-        u.set(
-            ConstraintKind::MinRopeLength,
-            lmin.map(|m| {
-                if self.hoist_peaks[2].0 > 0.0 {
-                    m / self.hoist_peaks[2].0
-                } else {
-                    f64::INFINITY
+        for q in Quantity::ALL {
+            let spec = q.spec();
+            let usage = self.limits.get(q).map(|lim| {
+                let peak = peaks[q] / spec.time_scale(t);
+                match spec.bound {
+                    Bound::Magnitude => peak / lim,
+                    Bound::Minimum if peak > 0.0 => lim / peak,
+                    Bound::Minimum => f64::INFINITY,
                 }
-            }),
-        );
+            });
+            u.set(q, usage);
+        }
         u
+    }
+
+    /// The τ of each hoist quantity's peak (0 for the kernel's quantities).
+    fn hoist_peak_taus(&self) -> PerQuantity<f64> {
+        self.hoist_peaks.map(|_, p| p.1)
     }
 
     /// One dense feasibility check at transport time `t` (> 0).
@@ -1079,10 +913,7 @@ impl Grid {
     #[inline(always)]
     fn check_inline(&self, t: f64, scratch: &mut Scratch) -> Check {
         let big_g = self.g * t * t;
-        let mut peak_fraction = [0.0; 9];
-        for (k, slot) in [(6, 0), (7, 1), (8, 2)] {
-            peak_fraction[k] = self.hoist_peaks[slot].1;
-        }
+        let peak_fraction = self.hoist_peak_taus();
         if self.max_ydd.0 >= big_g * (1.0 - 1e-9) {
             return Check {
                 transport_time: t,
@@ -1162,19 +993,12 @@ impl Grid {
         t: f64,
         peaks: [f64; NQ],
         peak_tau: [f64; NQ],
-        mut peak_fraction: [f64; 9],
+        mut peak_fraction: PerQuantity<f64>,
         refinements: usize,
     ) -> Check {
         let usage = self.usage_from(&peaks, t);
-        for (k, tau) in [
-            (ConstraintKind::PayloadSwing, peak_tau[0]),
-            (ConstraintKind::PayloadSwingRate, peak_tau[1]),
-            (ConstraintKind::HookSwing, peak_tau[2]),
-            (ConstraintKind::HookSwingRate, peak_tau[3]),
-            (ConstraintKind::TrolleyVelocity, peak_tau[4]),
-            (ConstraintKind::TrolleyAcceleration, peak_tau[5]),
-        ] {
-            peak_fraction[k.index()] = tau;
+        for (q, tau) in KERNEL_QUANTITIES.into_iter().zip(peak_tau) {
+            peak_fraction[q] = tau;
         }
         Check {
             transport_time: t,
@@ -1217,7 +1041,7 @@ impl Grid {
             if right || at_break {
                 let (x, y) = self.profile.jets_inline::<7>(tau, right);
                 probes.taus.push(tau);
-                probes.inputs.push(PointInputs::new(&x, &y, self.l2));
+                probes.inputs.push(point_inputs(&x, &y, self.l2));
             }
         }
     }
@@ -1232,12 +1056,11 @@ impl Grid {
     #[inline(always)]
     fn probe_set_inline(&self, t: f64, probes: &ProbeSet) -> Check {
         let big_g = self.g * t * t;
-        let mut peak_fraction = [0.0; 9];
         if self.max_ydd.0 >= big_g * (1.0 - 1e-9) {
             return Check {
                 transport_time: t,
                 usage: self.usage_from(&[f64::INFINITY; NQ], t),
-                peak_fraction,
+                peak_fraction: PerQuantity::default(),
                 singular_at: Some(self.max_ydd.1),
                 refinements: 0,
             };
@@ -1245,7 +1068,7 @@ impl Grid {
         let mut peaks = [0.0f64; NQ];
         let mut peak_tau = [0.0f64; NQ];
         for (p, &tau) in probes.inputs.iter().zip(&probes.taus) {
-            let q = p.quantities(big_g, self.c, self.l2);
+            let q = point_quantities(p, big_g, self.c, self.l2);
             for k in 0..NQ {
                 if q[k] > peaks[k] {
                     peaks[k] = q[k];
@@ -1253,10 +1076,13 @@ impl Grid {
                 }
             }
         }
-        for (k, slot) in [(6, 0), (7, 1), (8, 2)] {
-            peak_fraction[k] = self.hoist_peaks[slot].1;
-        }
-        self.finish_check(t, peaks, peak_tau, peak_fraction, probes.taus.len())
+        self.finish_check(
+            t,
+            peaks,
+            peak_tau,
+            self.hoist_peak_taus(),
+            probes.taus.len(),
+        )
     }
 
     /// A slow reference check: every grid point through the full time-domain flatness map
@@ -1286,14 +1112,7 @@ impl Grid {
             let (x, y) = profile.jets_inline::<8>(tau, right);
             let s =
                 crate::flatness::crane_state_inline(params, &x.rescale_time(t), &y.rescale_time(t));
-            [
-                s.theta2[0].abs(),
-                s.theta2[1].abs(),
-                s.theta1[0].abs(),
-                s.theta1[1].abs(),
-                s.x[1].abs(),
-                s.x[2].abs(),
-            ]
+            state_magnitudes(&s)
         }
         let mut vals: Vec<[f64; NQ]> = Vec::with_capacity(n);
         for i in 0..n {
@@ -1320,40 +1139,34 @@ impl Grid {
                     && vals[i][k] >= vals[i - 1][k]
                     && vals[i][k] >= vals[i + 1][k];
                 if local {
-                    let (mut a, mut b) = (self.taus[i - 1], self.taus[i + 1]);
                     let right = self.right_side[i];
-                    let gr = 0.618_033_988_749_894_9;
-                    for _ in 0..40 {
-                        let m1 = b - gr * (b - a);
-                        let m2 = a + gr * (b - a);
-                        let f1 = eval(&self.profile, params, t, m1, right)[k];
-                        let f2 = eval(&self.profile, params, t, m2, right)[k];
-                        peaks[k] = peaks[k].max(f1).max(f2);
-                        if f1 > f2 {
-                            b = m2;
-                        } else {
-                            a = m1;
-                        }
-                    }
+                    let peak = &mut peaks[k];
+                    golden_section_max(
+                        self.taus[i - 1],
+                        self.taus[i + 1],
+                        REFERENCE_REFINE_STEPS,
+                        Interior::Recomputed,
+                        |tau| eval(&self.profile, params, t, tau, right)[k],
+                        |_, v| *peak = peak.max(v),
+                    );
                 }
             }
         }
-        // Convert time-domain peaks (already in SI) to usage: undo the τ scaling of usage_from.
-        let tau_peaks = [
-            peaks[0],
-            peaks[1] * t,
-            peaks[2],
-            peaks[3] * t,
-            peaks[4] * t,
-            peaks[5] * t * t,
-        ];
+        // Time-domain peaks (SI) to τ units, the inverse of usage_from's scaling: one
+        // multiplication by T per power (p·T·T, as usage_from divides by T·T).
+        let mut tau_peaks = peaks;
+        for (v, q) in tau_peaks.iter_mut().zip(KERNEL_QUANTITIES) {
+            for _ in 0..q.spec().time_power {
+                *v *= t;
+            }
+        }
         self.usage_from(&tau_peaks, t)
     }
 }
 
 multiversion! {
-    fn grid_new(profile: FlatProfile, scenario: &Scenario) -> Grid {
-        Grid::new_inline(profile, scenario)
+    fn grid_new(profile: FlatProfile, spec: &GridSpec) -> Grid {
+        Grid::new_inline(profile, spec)
     }
 }
 
@@ -1390,7 +1203,10 @@ mod tests {
         let mut s = Scenario::paper();
         s.search.grid_points = points;
         let p = crate::plan::flat_profile_polynomial(&s);
-        (Grid::new(p, &s), Params::from(&s.crane))
+        (
+            Grid::new(p, &GridSpec::from_scenario(&s)),
+            Params::from(&s.crane),
+        )
     }
 
     #[test]
@@ -1470,7 +1286,7 @@ mod tests {
                 }
             }
             want.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-            let fresh = Grid::new(profile.clone(), s);
+            let fresh = Grid::new(profile.clone(), &GridSpec::from_scenario(s));
             let got: Vec<(u64, bool)> = fresh.taus[..fresh.n]
                 .iter()
                 .zip(&fresh.right_side)
@@ -1482,9 +1298,9 @@ mod tests {
             for other in &scenarios {
                 drop(Grid::new(
                     crate::plan::flat_profile_polynomial(other),
-                    other,
+                    &GridSpec::from_scenario(other),
                 ));
-                let again = Grid::new(profile.clone(), s);
+                let again = Grid::new(profile.clone(), &GridSpec::from_scenario(s));
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(&again.taus), bits(&fresh.taus));
                 assert_eq!(again.right_side, fresh.right_side);

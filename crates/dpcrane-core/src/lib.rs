@@ -34,6 +34,8 @@ pub mod error;
 pub mod flatness;
 pub mod hoist;
 pub mod jet;
+pub mod kernel;
+pub mod numeric;
 pub mod optimal;
 pub mod plan;
 pub mod quantity;

@@ -8,11 +8,12 @@
 use serde::Serialize;
 
 use crate::basis::Smoothstep;
-use crate::constraints::{ConstraintKind, FlatProfile, Grid, Usage, X2Profile};
+use crate::constraints::{ConstraintKind, FlatProfile, Grid, GridSpec, Usage, X2Profile};
 use crate::dynamics::Params;
 use crate::error::Result;
 use crate::flatness::{crane_state, CraneState};
 use crate::hoist::{obstacle_spans, HoistProfile};
+use crate::kernel::{hook_ratio, Inputs, Maps};
 use crate::scenario::{Method, Scenario};
 use crate::search::minimal_time;
 
@@ -237,7 +238,8 @@ impl Plan {
     pub fn certify(&self, scenario: &Scenario, grid_points: usize) -> Usage {
         let mut s = scenario.clone();
         s.search.grid_points = grid_points;
-        Grid::new(self.profile.clone(), &s).check_reference(self.transport_time, &self.params)
+        Grid::new(self.profile.clone(), &GridSpec::from_scenario(&s))
+            .check_reference(self.transport_time, &self.params)
     }
 
     /// The summary that the CLI prints as JSON and Python exposes as attributes.
@@ -467,7 +469,11 @@ impl ReferenceLanes<'_> {
         };
         let mut y = hoist_jets(&plan.profile.y2, &tau);
         let maps = flat_maps(&mut x, &mut y, p, tt);
-        let [t20, t21, t22, t10, t11, t12, v1, v2] = maps.angles;
+        let Maps {
+            theta2: [t20, t21, t22],
+            theta1: [t10, t11, t12],
+            x: [v1, v2],
+        } = maps.maps;
         let l1 = maps.l1;
         let mut xr = [0.0; L];
         let mut qdd = [[0.0; L]; 4];
@@ -542,10 +548,10 @@ crate::simd::multiversion! {
     }
 }
 
-/// The flatness maps of a batch: swing angles and trolley Taylor coefficients
-/// ([`crate::constraints::lane_maps`]) and l1 = y2 − l2, from the jets in τ.
+/// The flatness maps of a batch ([`crate::kernel::maps`]) and l1 = y2 − l2, from the
+/// jets in τ.
 struct BatchMaps {
-    angles: [[f64; LANES]; 8],
+    maps: Maps<LANES>,
     l1: [[f64; LANES]; 3],
 }
 
@@ -558,7 +564,7 @@ fn flat_maps_inline(
     tt: f64,
 ) -> BatchMaps {
     const L: usize = LANES;
-    let c = p.m1 * p.l2 / (p.m1 + p.m2);
+    let c = hook_ratio(p.m1, p.m2, p.l2);
     let mut scale = 1.0;
     for n in 0..7 {
         for l in 0..L {
@@ -567,31 +573,12 @@ fn flat_maps_inline(
         }
         scale /= tt;
     }
-    let mut xdd = [[0.0; L]; 5];
-    let mut ydd = [[0.0; L]; 5];
-    for n in 0..5 {
-        let f = ((n + 1) * (n + 2)) as f64;
-        for l in 0..L {
-            xdd[n][l] = f * x[n + 2][l];
-            ydd[n][l] = f * y[n + 2][l];
-        }
+    let inputs = Inputs::from_lanes(x, y, p.l2);
+    let maps = crate::kernel::maps(inputs.lanes(), p.g, c, p.l2);
+    BatchMaps {
+        maps,
+        l1: inputs.l1,
     }
-    let mut l1 = [[0.0; L]; 3];
-    for l in 0..L {
-        l1[0][l] = y[0][l] - p.l2;
-        l1[1][l] = y[1][l];
-        l1[2][l] = y[2][l];
-    }
-    let angles = crate::constraints::lane_maps_inline(
-        [&xdd[0], &xdd[1], &xdd[2], &xdd[3], &xdd[4]],
-        [&ydd[0], &ydd[1], &ydd[2], &ydd[3], &ydd[4]],
-        [&x[1], &x[2]],
-        [&l1[0], &l1[1], &l1[2]],
-        p.g,
-        c,
-        p.l2,
-    );
-    BatchMaps { angles, l1 }
 }
 
 /// Serializable plan summary (JSON keys are part of the public contract).
@@ -650,12 +637,13 @@ pub fn plan_polynomial(s: &Scenario) -> Result<Plan> {
 pub fn plan_polynomial_reusing(s: &Scenario, grid: &mut Option<Grid>) -> Result<Plan> {
     s.validate()?;
     let profile = flat_profile_polynomial(s);
+    let spec = GridSpec::from_scenario(s);
     let reused = match grid.take() {
-        Some(mut g) if g.columns_match(&profile, s) => {
-            g.retarget(s);
+        Some(mut g) if g.columns_match(&profile, &spec) => {
+            g.retarget(&spec);
             g
         }
-        _ => Grid::new(profile, s),
+        _ => Grid::new(profile, &spec),
     };
     let grid = &*grid.insert(reused);
     let out = minimal_time(grid, &s.search)?;

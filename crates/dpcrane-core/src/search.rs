@@ -20,6 +20,7 @@
 
 use crate::constraints::{Check, Grid, ProbeSet};
 use crate::error::{Error, InfeasibleReason, Result};
+use crate::quantity::Quantity;
 use crate::scenario::{Search, SearchAlgorithm};
 
 /// Fewest `search.grid_points` accepted. Coarser grids hardly sample the x2 polynomial's
@@ -88,8 +89,8 @@ pub fn minimal_time(grid: &Grid, search: &Search) -> Result<SearchOutcome> {
                     dense += 1;
                     if c.singular_at.is_none() {
                         probes = ProbeSet::new();
-                        for &tau in &c.peak_fraction[..6] {
-                            grid.add_probe(&mut probes, tau);
+                        for q in X2_KINDS {
+                            grid.add_probe(&mut probes, c.peak_fraction[q]);
                         }
                     }
                     c
@@ -102,9 +103,9 @@ pub fn minimal_time(grid: &Grid, search: &Search) -> Result<SearchOutcome> {
     }
 }
 
-// The x2-dependent constraints: their peaks lie between grid points (the hoist limits'
-// extrema are located exactly when the grid is built).
-use crate::optimal::lp::QUANTITIES as X2_KINDS;
+/// The x2-dependent constraints, the paper's limits (30)–(32): their peaks lie between
+/// grid points (the hoist limits' extrema are located exactly when the grid is built).
+const X2_KINDS: [Quantity; 6] = Quantity::PAPER;
 
 /// Width in τ below which a polished peak's location is not narrowed further. The value
 /// is then exact to about ½ |q″| (1e-8)², relative 2e-13 for |q″|/q up to 4e3 (peaks
@@ -139,13 +140,13 @@ fn polish(grid: &Grid, c: &mut Check, search: &Search) {
     let t = c.transport_time;
     let h = 1.0 / (search.grid_points.max(3) - 1) as f64;
     for k in X2_KINDS {
-        let at = c.peak_fraction[k.index()];
+        let at = c.peak_fraction[k];
         let f = |tau: f64| grid.probe(t, &[tau]).usage.get(k);
         let (a, b) = ((at - h).max(0.0), (at + h).min(1.0));
         let (tau, value) = brent_max(f, a, b, at, POLISH_TOLERANCE, POLISH_EVALUATIONS);
         if value > c.usage.get(k) {
             c.usage.set(k, Some(value));
-            c.peak_fraction[k.index()] = tau;
+            c.peak_fraction[k] = tau;
         }
     }
 }
@@ -299,8 +300,8 @@ pub fn bisection_verified(grid: &Grid, search: &Search) -> Result<SearchOutcome>
     let mut probes = ProbeSet::new();
     let learn = |probes: &mut ProbeSet, c: &Check| {
         if c.singular_at.is_none() {
-            for &tau in &c.peak_fraction[..6] {
-                grid.add_probe(probes, tau);
+            for q in X2_KINDS {
+                grid.add_probe(probes, c.peak_fraction[q]);
             }
         }
     };

@@ -138,16 +138,7 @@ pub fn tau_limits(limits: &LimitSet, t: f64) -> [f64; 6] {
     [l[0] * t, l[1] * t * t, l[2], l[3] * t, l[4], l[5] * t]
 }
 
-/// Physical constants the maps need.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MapConstants {
-    /// c = m1 l2 / (m1 + m2), m.
-    pub hook_ratio: f64,
-    /// l2, m.
-    pub sling_length: f64,
-    /// g, m/s².
-    pub gravity: f64,
-}
+pub use crate::kernel::MapConstants;
 
 /// One point of the LP grid: τ, the hoist jet there and the nonzero basis jets.
 #[derive(Debug, Clone, Copy)]

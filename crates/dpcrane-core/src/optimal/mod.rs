@@ -103,7 +103,7 @@ pub mod lp;
 
 use crate::basis::bspline::BSplineBasis;
 use crate::basis::Smoothstep;
-use crate::constraints::{Check, ConstraintKind, FlatProfile, Grid, LimitSet, X2Profile};
+use crate::constraints::{Check, ConstraintKind, FlatProfile, Grid, GridSpec, LimitSet, X2Profile};
 use crate::dynamics::Params;
 use crate::error::{Error, InfeasibleReason, Result};
 use crate::hoist::{obstacle_spans, HoistProfile, ObstacleSpan};
@@ -818,7 +818,7 @@ impl<'a> Problem<'a> {
         // Report the usage of the paper's polynomial plan at the upper end, which names
         // the limit in the way.
         let profile = crate::plan::flat_profile_polynomial(self.s);
-        let check = Grid::new(profile, self.s).check(self.s.search.upper);
+        let check = Grid::new(profile, &GridSpec::from_scenario(self.s)).check(self.s.search.upper);
         Error::Infeasible {
             reason: InfeasibleReason::NoFeasibleProgram {
                 upper: self.s.search.upper,
@@ -1498,7 +1498,8 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
             certification_peaks(&p, &profile, sigma, t_cur, cert.search.grid_points);
         // The crate's dense checker certifies the bracketed T* (and covers the hoist
         // limits); before that, the exact peaks are enough to steer.
-        let check: Option<Check> = fine.then(|| Grid::new(profile.clone(), &cert).check(t_cur));
+        let check: Option<Check> =
+            fine.then(|| Grid::new(profile.clone(), &GridSpec::from_scenario(&cert)).check(t_cur));
         if let Some(check) = &check {
             for (q, k) in lp::QUANTITIES.iter().enumerate() {
                 dense[q] = dense[q].max(check.usage.get(*k));
@@ -1677,7 +1678,7 @@ mod tests {
         hook.crane.hook_mass = 50.0;
         let mut best = [0.0f64; 6];
         for s in [base, long, low_g, hook] {
-            let grid = Grid::new(flat_profile_polynomial(&s), &s);
+            let grid = Grid::new(flat_profile_polynomial(&s), &GridSpec::from_scenario(&s));
             for i in 0..=50 {
                 let t = 0.2 * 1.148_153_6f64.powi(i);
                 let r = floor_ratios(&s, t, &grid.check(t).usage);
