@@ -191,6 +191,12 @@ const HOIST_QUANTITIES: [Quantity; 3] = [
     Quantity::HoistAcceleration,
     Quantity::MinRopeLength,
 ];
+/// Relative margin by which a T counts as singular before the maps' denominator
+/// Y″ − gT² reaches 0 (G = gT² within this fraction of max Y″; T within it of
+/// [`Grid::singular_time`] for the reference check). Closer to the singularity the
+/// denominator keeps fewer than 7 of its 16 digits, and the swing |θ2| = |X″|/|Y″ − G| is
+/// above 1e9 |X″|/G there, beyond any swing limit, so no feasible T is lost.
+const SINGULAR_MARGIN: f64 = 1e-9;
 /// Golden-section steps refining each hoist extremum over the two grid intervals around
 /// its sampled location: the bracket shrinks by 0.618⁶⁰ ≈ 3e-13, to about one ulp of τ
 /// on the default 4001-point grid, so the extremum's location is as exact as τ can be.
@@ -440,9 +446,9 @@ pub struct Grid {
 }
 
 /// The allocations of a dropped [`Grid`], kept (one set per thread) for the next
-/// [`Grid::new`]. A grid holds about half a megabyte; freeing it let the allocator hand
-/// the pages back to the OS (glibc trims the top of the heap), so every new grid took
-/// page faults on first touch: a third of a `plan`'s time in a loop of plans.
+/// [`Grid::new`]. A grid holds about half a megabyte; freeing it lets the allocator hand
+/// the pages back to the OS (glibc trims the top of the heap), and a new grid in fresh
+/// pages takes page faults on first touch: a third of a `plan`'s time in a loop of plans.
 #[derive(Default)]
 struct GridBuffers {
     taus: Vec<f64>,
@@ -503,6 +509,10 @@ multiversion! {
 fn uniform_cache(n: usize, k: usize) -> Arc<[Vec<f64>; 7]> {
     /// Grids above this size are computed, not cached (a 1e7-point table is 560 MB).
     const MAX_CACHED_POINTS: usize = 200_001;
+    /// Tables kept (the oldest is dropped first): a sweep uses one (grid size, order)
+    /// pair, a study of grid sizes a handful; 17 tables of the largest cached size are
+    /// 190 MB.
+    const MAX_CACHED_TABLES: usize = 17;
     if n > MAX_CACHED_POINTS {
         return Arc::new(uniform_table(n, k));
     }
@@ -516,7 +526,7 @@ fn uniform_cache(n: usize, k: usize) -> Arc<[Vec<f64>; 7]> {
     }
     let v = Arc::new(uniform_table(n, k));
     if let Ok(mut c) = cache.lock() {
-        if c.len() > 16 {
+        if c.len() >= MAX_CACHED_TABLES {
             c.remove(0);
         }
         c.push(((n, k), v.clone()));
@@ -683,7 +693,6 @@ impl Grid {
             X2Profile::Polynomial {
                 basis, distance, ..
             } => Some((uniform_cache(npts, basis.k()), *distance)),
-            #[allow(unreachable_patterns)]
             _ => None,
         };
         let mut i = 0;
@@ -803,7 +812,7 @@ impl Grid {
             _ => -depth[i],
         };
         // The first index where f(v[i]) equals the peak (0 if none): a plain loop per
-        // quantity, which compiles into the SIMD copies (a `position` closure did not).
+        // quantity, which compiles into the SIMD copies (a `position` closure does not).
         #[inline(always)]
         fn first_index(v: &[f64], f: impl Fn(f64) -> f64, target: f64) -> usize {
             for (i, &x) in v.iter().enumerate() {
@@ -837,7 +846,9 @@ impl Grid {
                 b,
                 HOIST_REFINE_STEPS,
                 Interior::Carried,
+                #[inline(always)]
                 |tau| quantity(y2, l2, tau, right, q),
+                #[inline(always)]
                 |m, fv| {
                     if fv > best_q.0 {
                         *best_q = (fv, m);
@@ -914,7 +925,7 @@ impl Grid {
     fn check_inline(&self, t: f64, scratch: &mut Scratch) -> Check {
         let big_g = self.g * t * t;
         let peak_fraction = self.hoist_peak_taus();
-        if self.max_ydd.0 >= big_g * (1.0 - 1e-9) {
+        if self.max_ydd.0 >= big_g * (1.0 - SINGULAR_MARGIN) {
             return Check {
                 transport_time: t,
                 usage: self.usage_from(&[f64::INFINITY; NQ], t),
@@ -1056,7 +1067,7 @@ impl Grid {
     #[inline(always)]
     fn probe_set_inline(&self, t: f64, probes: &ProbeSet) -> Check {
         let big_g = self.g * t * t;
-        if self.max_ydd.0 >= big_g * (1.0 - 1e-9) {
+        if self.max_ydd.0 >= big_g * (1.0 - SINGULAR_MARGIN) {
             return Check {
                 transport_time: t,
                 usage: self.usage_from(&[f64::INFINITY; NQ], t),
@@ -1096,7 +1107,7 @@ impl Grid {
     #[inline(always)]
     fn check_reference_inline(&self, t: f64, params: &crate::dynamics::Params) -> Usage {
         let n = self.n;
-        if t <= self.singular_time() * (1.0 + 1e-9) {
+        if t <= self.singular_time() * (1.0 + SINGULAR_MARGIN) {
             // ÿ2 reaches g somewhere: the maps are singular, nothing is feasible.
             return self.usage_from(&[f64::INFINITY; NQ], t);
         }
@@ -1146,7 +1157,9 @@ impl Grid {
                         self.taus[i + 1],
                         REFERENCE_REFINE_STEPS,
                         Interior::Recomputed,
+                        #[inline(always)]
                         |tau| eval(&self.profile, params, t, tau, right)[k],
+                        #[inline(always)]
                         |_, v| *peak = peak.max(v),
                     );
                 }

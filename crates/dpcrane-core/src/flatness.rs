@@ -80,7 +80,7 @@ multiversion! {
 /// [`crane_state`] inlined into the caller's SIMD path.
 #[inline(always)]
 pub(crate) fn crane_state_inline(p: &Params, x2: &Jet<ORDER>, y2: &Jet<ORDER>) -> CraneState {
-    let hook_ratio = p.m1 * p.l2 / (p.m1 + p.m2);
+    let hook_ratio = crate::kernel::hook_ratio(p.m1, p.m2, p.l2);
     let (th2, th1, x) = angle_and_trolley_jets(x2, y2, p.l2, hook_ratio, p.g);
     let xd = x.derivatives();
     let t1 = th1.derivatives();

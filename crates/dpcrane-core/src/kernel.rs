@@ -159,7 +159,7 @@ pub(crate) fn maps<const L: usize>(
     l2: f64,
 ) -> Maps<L> {
     // Lane-wise map: a plain indexed loop over a fixed-size array (vectorizes;
-    // `std::array::from_fn` did not).
+    // `std::array::from_fn` does not).
     macro_rules! vmap {
         (|$l:ident| $e:expr) => {{
             let mut o = [0.0f64; L];

@@ -26,6 +26,10 @@ pub enum Interior {
 /// keeps whatever it tracks (the maximum, its location). Returns nothing itself, so that
 /// callers that only need the largest value seen and callers that need its location use
 /// one loop.
+///
+/// Always inlined, into its caller's SIMD path ([`crate::simd`]); callers in a SIMD copy
+/// mark their closures `#[inline(always)]`, since a closure left out of line is compiled
+/// for the baseline (and `mul_add` becomes a call of `fma`).
 #[inline(always)]
 pub fn golden_section_max(
     mut a: f64,

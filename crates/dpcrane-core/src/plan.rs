@@ -10,7 +10,7 @@ use serde::Serialize;
 use crate::basis::Smoothstep;
 use crate::constraints::{ConstraintKind, FlatProfile, Grid, GridSpec, Usage, X2Profile};
 use crate::dynamics::Params;
-use crate::error::Result;
+use crate::error::{Result, MAX_SAMPLES};
 use crate::flatness::{crane_state, CraneState};
 use crate::hoist::{obstacle_spans, HoistProfile};
 use crate::kernel::{hook_ratio, Inputs, Maps};
@@ -19,6 +19,12 @@ use crate::search::minimal_time;
 
 /// The order of the x2 polynomial (eq 41): 16 boundary conditions (33).
 pub const X2_ORDER: usize = 15;
+
+/// [`Plan::sample_times`]: a last sample n·dt within this fraction of dt of T* is T*
+/// itself. The rounding of n·dt is at most n ulps of dt, below 1.2e-8·dt for the largest
+/// n allowed ([`MAX_SAMPLES`]), so a last sample this close is T* up to rounding, and a
+/// genuine remainder shorter than a millionth of dt is not worth a sample of its own.
+const LAST_SAMPLE_SNAP: f64 = 1e-6;
 
 /// The paper's flat profile of a scenario: x2 the order-15 smoothstep, y2 the hoist
 /// profile through the obstacles with crossing times from x2.
@@ -213,7 +219,7 @@ impl Plan {
     /// give at most 1e8 samples.
     pub fn sample_times(&self, dt: f64) -> Result<Vec<f64>> {
         let count = self.transport_time / dt;
-        if !(dt.is_finite() && dt > 0.0 && count <= 1e8) {
+        if !(dt.is_finite() && dt > 0.0 && count <= MAX_SAMPLES as f64) {
             return Err(crate::Error::Invalid(vec![crate::Violation::number(
                 "sample_dt",
                 dt,
@@ -227,7 +233,9 @@ impl Plan {
         let mut v: Vec<f64> = (0..=n).map(|i| i as f64 * dt).collect();
         // n·dt may round to just below or above T*: the last sample is T* exactly.
         match v.last_mut() {
-            Some(l) if (self.transport_time - *l).abs() <= 1e-6 * dt => *l = self.transport_time,
+            Some(l) if (self.transport_time - *l).abs() <= LAST_SAMPLE_SNAP * dt => {
+                *l = self.transport_time
+            }
             _ => v.push(self.transport_time),
         }
         Ok(v)

@@ -20,6 +20,7 @@
 
 use crate::constraints::{Check, Grid, ProbeSet};
 use crate::error::{Error, InfeasibleReason, Result};
+use crate::numeric::INV_GOLDEN_RATIO;
 use crate::quantity::Quantity;
 use crate::scenario::{Search, SearchAlgorithm};
 
@@ -112,6 +113,11 @@ const X2_KINDS: [Quantity; 6] = Quantity::PAPER;
 /// ten times narrower than the order-15 polynomial's).
 const POLISH_TOLERANCE: f64 = 1e-8;
 
+/// Brent's relative term ε|x| of the stopping tolerance ([`brent_max`]): a few ulps
+/// (4.5 `f64::EPSILON`), so that for τ ∈ [0, 1] the absolute [`POLISH_TOLERANCE`]
+/// governs and the relative term only keeps the bracket above rounding.
+const BRENT_RELATIVE_TOLERANCE: f64 = 1e-15;
+
 /// Most exact evaluations of one peak's polish (Brent's method needs 6–12).
 const POLISH_EVALUATIONS: usize = 40;
 
@@ -163,8 +169,9 @@ fn brent_max(
     tol: f64,
     max_eval: usize,
 ) -> (f64, f64) {
-    const GOLDEN: f64 = 0.381_966_011_250_105_1; // (3 − √5)/2
-                                                 // Minimizes g = −f.
+    // (3 − √5)/2 = 1 − 1/φ (the subtraction is exact).
+    const GOLDEN: f64 = 1.0 - INV_GOLDEN_RATIO;
+    // Minimizes g = −f.
     let g = |x: f64| {
         let v = -f(x);
         // NaN is never a better point.
@@ -180,7 +187,7 @@ fn brent_max(
     let (mut d, mut e) = (0.0f64, 0.0f64);
     for _ in 0..max_eval {
         let m = 0.5 * (a + b);
-        let tol1 = tol + 1e-15 * x.abs();
+        let tol1 = tol + BRENT_RELATIVE_TOLERANCE * x.abs();
         let tol2 = 2.0 * tol1;
         if (x - m).abs() <= tol2 - 0.5 * (b - a) {
             break;
@@ -398,6 +405,16 @@ fn upper_infeasible(upper: f64, top: Check) -> Error {
     }
 }
 
+/// ITP's κ1 times the initial bracket width (Oliveira & Takahashi 2020 suggest
+/// κ1 = 0.2/(b − a), with κ2 = 2, the power of the bracket width in the truncation
+/// δ = κ1 (b − a)^κ2): the truncation starts at a fifth of the bracket and shrinks with
+/// its square, so regula-falsi steps are trusted more as the bracket closes.
+const ITP_KAPPA1: f64 = 0.2;
+
+/// ITP's n0, the steps the method may spend beyond bisection's ⌈log2((b − a)/2ε)⌉ (the
+/// authors' choice 1: at most one check more than bisection).
+const ITP_SLACK_STEPS: f64 = 1.0;
+
 /// The same search over any feasibility oracle (`check(T)` returns a [`Check`]).
 pub fn minimal_time_with(
     mut check: impl FnMut(f64) -> Check,
@@ -431,8 +448,8 @@ pub fn minimal_time_with(
             let mut f_lo = f64::INFINITY; // the lower end is treated as infeasible
             let mut f_hi = best.excess();
             let n_half = ((hi - lo) / (2.0 * eps)).log2().ceil().max(0.0);
-            let n_max = n_half + 1.0;
-            let k1 = 0.2 / (hi - lo);
+            let n_max = n_half + ITP_SLACK_STEPS;
+            let k1 = ITP_KAPPA1 / (hi - lo);
             let mut j = 0.0;
             while hi - lo > tol {
                 let mid = 0.5 * (lo + hi);
