@@ -340,18 +340,34 @@ fn point_quantities(p: &PointInputs, big_g: f64, c: f64, l2: f64) -> [f64; NQ] {
     kernel::magnitudes(&kernel::maps(p.lanes(), big_g, c, l2)).map(|[v]| v)
 }
 
-/// The kernel's six quantities, in its order ([`KERNEL_QUANTITIES`]), read from a crane
-/// state of the jet oracle ([`crate::flatness::crane_state`]), in SI units.
+/// The magnitude of one of the kernel's quantities in a crane state of the jet oracle
+/// ([`crate::flatness::crane_state`]), in SI units, read by name (so that the reference
+/// check does not depend on [`KERNEL_QUANTITIES`]'s order, and the tests comparing it
+/// with the kernel check that order).
+#[inline(always)]
+fn state_magnitude(q: Quantity, s: &crate::flatness::CraneState) -> f64 {
+    match q {
+        Quantity::TrolleyVelocity => s.x[1].abs(),
+        Quantity::TrolleyAcceleration => s.x[2].abs(),
+        Quantity::HookSwing => s.theta1[0].abs(),
+        Quantity::HookSwingRate => s.theta1[1].abs(),
+        Quantity::PayloadSwing => s.theta2[0].abs(),
+        Quantity::PayloadSwingRate => s.theta2[1].abs(),
+        // The hoist quantities are not the kernel's (they depend on y2 alone).
+        Quantity::HoistVelocity => s.l1[1].abs(),
+        Quantity::HoistAcceleration => s.l1[2].abs(),
+        Quantity::MinRopeLength => s.l1[0],
+    }
+}
+
+/// [`state_magnitude`] of the kernel's quantities, in the kernel's order.
 #[inline(always)]
 fn state_magnitudes(s: &crate::flatness::CraneState) -> [f64; NQ] {
-    [
-        s.theta2[0].abs(),
-        s.theta2[1].abs(),
-        s.theta1[0].abs(),
-        s.theta1[1].abs(),
-        s.x[1].abs(),
-        s.x[2].abs(),
-    ]
+    let mut v = [0.0; NQ];
+    for (v, q) in v.iter_mut().zip(KERNEL_QUANTITIES) {
+        *v = state_magnitude(q, s);
+    }
+    v
 }
 
 /// The kernel's inputs at τ from the τ-jets of X and Y.
@@ -1232,14 +1248,11 @@ mod tests {
             let (x, y) = g.profile.jets::<8>(tau, g.right_side[i]);
             let s = crate::flatness::crane_state(&params, &x.rescale_time(t), &y.rescale_time(t));
             let q = g.exact_quantities(tau, g.right_side[i], big_g);
-            let expect = [
-                s.theta2[0].abs(),
-                s.theta2[1].abs() * t,
-                s.theta1[0].abs(),
-                s.theta1[1].abs() * t,
-                s.x[1].abs() * t,
-                s.x[2].abs() * t * t,
-            ];
+            // SI values times Tᵏ are the τ-unit values.
+            let mut expect = state_magnitudes(&s);
+            for (v, quantity) in expect.iter_mut().zip(KERNEL_QUANTITIES) {
+                *v *= t.powi(quantity.spec().time_power);
+            }
             for k in 0..NQ {
                 assert!(
                     (q[k] - expect[k]).abs() <= 1e-12 * (1.0 + expect[k]),

@@ -25,7 +25,7 @@ use crate::quantity::Quantity;
 /// The number of x2-dependent constrained quantities the kernel evaluates.
 pub const NQ: usize = 6;
 
-/// The [`Quantity`] of each of the kernel's constrained outputs ([`magnitudes`]), in
+/// The [`Quantity`] of each of the kernel's constrained outputs (`magnitudes`), in
 /// the kernel's order.
 pub const KERNEL_QUANTITIES: [Quantity; NQ] = [
     Quantity::PayloadSwing,

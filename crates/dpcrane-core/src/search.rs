@@ -111,7 +111,7 @@ const X2_KINDS: [Quantity; 6] = Quantity::PAPER;
 /// Width in τ below which a polished peak's location is not narrowed further. The value
 /// is then exact to about ½ |q″| (1e-8)², relative 2e-13 for |q″|/q up to 4e3 (peaks
 /// ten times narrower than the order-15 polynomial's).
-const POLISH_TOLERANCE: f64 = 1e-8;
+pub const POLISH_TOLERANCE: f64 = 1e-8;
 
 /// Brent's relative term ε|x| of the stopping tolerance ([`brent_max`]): a few ulps
 /// (4.5 `f64::EPSILON`), so that for τ ∈ [0, 1] the absolute [`POLISH_TOLERANCE`]
