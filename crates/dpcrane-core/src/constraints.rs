@@ -1348,6 +1348,78 @@ mod tests {
         }
     }
 
+    /// The hoist quantities' usage (y2 alone, located once per grid and scaled by the
+    /// table's power of T) against a plain dense sampling of the hoist jets.
+    #[test]
+    fn hoist_usage_matches_dense_sampling_of_the_hoist_profile() {
+        let mut s = Scenario::paper();
+        s.limits.hoist_velocity = Some(0.5);
+        s.limits.hoist_acceleration = Some(0.8);
+        s.limits.min_rope_length = Some(0.3);
+        let grid = Grid::new(
+            crate::plan::flat_profile_polynomial(&s),
+            &GridSpec::from_scenario(&s),
+        );
+        let t = 9.5;
+        let usage = grid.check(t).usage;
+        let y2 = &grid.profile().y2;
+        let (mut vmax, mut amax, mut lmin) = (0.0f64, 0.0f64, f64::INFINITY);
+        let n = 200_000;
+        for i in 0..=n {
+            let tau = i as f64 / n as f64;
+            for right in [false, true] {
+                let j = y2.jet_side::<3>(tau, right);
+                vmax = vmax.max(j.0[1].abs() / t);
+                amax = amax.max(2.0 * j.0[2].abs() / (t * t));
+                lmin = lmin.min(j.0[0] - s.crane.sling_length);
+            }
+        }
+        assert!(vmax > 0.0 && amax > 0.0, "the paper's plan hoists");
+        for (q, sampled) in [
+            (Quantity::HoistVelocity, vmax / 0.5),
+            (Quantity::HoistAcceleration, amax / 0.8),
+            (Quantity::MinRopeLength, 0.3 / lmin),
+        ] {
+            let u = usage.get(q);
+            // The grid's refined extremum is at least the sampled one, and the sampling
+            // on 2e5 points misses the true extremum by far less than 1e-6.
+            assert!(
+                u >= sampled * (1.0 - 1e-12),
+                "{q}: {u} vs sampled {sampled}"
+            );
+            assert!(u <= sampled * (1.0 + 1e-6), "{q}: {u} vs sampled {sampled}");
+        }
+    }
+
+    /// A grid built for one scenario and retargeted to another's constants and limits
+    /// (same profile, grid size and sling length) checks bit for bit like a fresh one.
+    #[test]
+    fn retargeted_grid_checks_like_a_fresh_one() {
+        let a = Scenario::paper();
+        let mut b = Scenario::paper();
+        b.crane.hook_mass = 7.0;
+        b.crane.gravity = 9.81;
+        b.limits.trolley_velocity = 0.4;
+        let profile = crate::plan::flat_profile_polynomial(&a);
+        assert_eq!(profile, crate::plan::flat_profile_polynomial(&b));
+        let spec_b = GridSpec::from_scenario(&b);
+        let mut grid = Grid::new(profile.clone(), &GridSpec::from_scenario(&a));
+        assert!(grid.columns_match(&profile, &spec_b));
+        grid.retarget(&spec_b);
+        let fresh = Grid::new(profile, &spec_b);
+        for t in [8.0, 9.4, 12.0] {
+            let (x, y) = (grid.check(t), fresh.check(t));
+            assert_eq!(format!("{:?}", x.usage), format!("{:?}", y.usage));
+            assert_eq!(x.peak_fraction, y.peak_fraction);
+        }
+        let mut c = b.clone();
+        c.search.grid_points = 2001;
+        assert!(!grid.columns_match(
+            &crate::plan::flat_profile_polynomial(&c),
+            &GridSpec::from_scenario(&c)
+        ));
+    }
+
     #[test]
     fn fast_check_matches_reference_check() {
         let (g, params) = paper_grid(4001);
