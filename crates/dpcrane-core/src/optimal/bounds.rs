@@ -200,7 +200,7 @@ fn ln_expm1_minus_x(lx: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::constraints::{Grid, LimitSet};
+    use crate::constraints::{Grid, GridSpec, LimitSet};
     use crate::optimal::plan_optimal;
     use crate::plan::flat_profile_polynomial;
     use crate::scenario::{Method, Scenario};
@@ -243,7 +243,7 @@ mod tests {
         hook.crane.hook_mass = 50.0;
         let mut best = PerQuantity::<f64>::default();
         for s in [base, long, low_g, hook] {
-            let grid = Grid::new(flat_profile_polynomial(&s), &s);
+            let grid = Grid::new(flat_profile_polynomial(&s), &GridSpec::from_scenario(&s));
             for i in 0..=50 {
                 let t = 0.2 * 1.148_153_6f64.powi(i);
                 let r = floor_ratios(&s, t, &grid.check(t).usage);

@@ -1,7 +1,7 @@
 //! Certification: a candidate plan checked on a grid denser than the LP's, with every
 //! local peak located exactly, and the corrections of the LP that its findings call for.
 
-use crate::constraints::{Check, ConstraintKind, FlatProfile, Grid, X2Profile};
+use crate::constraints::{Check, ConstraintKind, FlatProfile, Grid, GridSpec, X2Profile};
 use crate::dynamics::Params;
 use crate::error::Result;
 use crate::hoist::HoistProfile;
@@ -424,9 +424,13 @@ impl Certification {
         );
         // The crate's dense checker certifies the bracketed T* (and covers the hoist
         // limits); before that, the exact peaks are enough to steer.
-        let check: Option<Check> = self
-            .fine
-            .then(|| Grid::new(profile.clone(), &self.grid_scenario).check(self.t));
+        let check: Option<Check> = self.fine.then(|| {
+            Grid::new(
+                profile.clone(),
+                &GridSpec::from_scenario(&self.grid_scenario),
+            )
+            .check(self.t)
+        });
         if let Some(check) = &check {
             for q in lp::LP_QUANTITIES {
                 dense[q] = dense[q].max(check.usage.get(q));

@@ -2,7 +2,7 @@
 //! log u* against log T, bracketing T* with the invariant of Algorithm 1, and the errors
 //! of a search that finds no feasible T.
 
-use crate::constraints::Grid;
+use crate::constraints::{Grid, GridSpec};
 use crate::error::{Error, InfeasibleReason, Result};
 use crate::quantity::PerQuantity;
 
@@ -319,7 +319,7 @@ impl Problem<'_> {
         // Report the usage of the paper's polynomial plan at the upper end, which names
         // the limit in the way.
         let profile = crate::plan::flat_profile_polynomial(self.s);
-        let check = Grid::new(profile, self.s).check(self.s.search.upper);
+        let check = Grid::new(profile, &GridSpec::from_scenario(self.s)).check(self.s.search.upper);
         Error::Infeasible {
             reason: InfeasibleReason::NoFeasibleProgram {
                 upper: self.s.search.upper,
