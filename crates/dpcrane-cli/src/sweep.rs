@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use dpcrane_core::scenario::{echo, echo_within, MAX_MESSAGE_CHARS};
-use dpcrane_core::sweep::{self, Axis, Status, SweepOptions, MAX_CHUNK, MAX_JOBS};
+use dpcrane_core::sweep::{self, Axis, Status, SweepOptions, CHUNK_PER_JOB, MAX_CHUNK, MAX_JOBS};
 use dpcrane_core::{Controller, SimOptions};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -20,9 +20,6 @@ use crate::output::{
     check_replaceable, csv_line, destination, fmt_f64, note, shown, Destination, OutputFile,
 };
 use crate::SweepCmd;
-
-/// Points per parallel chunk and worker thread when `--chunk` is not given.
-const CHUNK_PER_JOB: usize = 256;
 
 #[derive(Debug, Default)]
 struct Counts {
@@ -457,7 +454,7 @@ pub fn run(cmd: &SweepCmd) -> CliResult<()> {
     let t0 = Instant::now();
     let result = pool.install(|| {
         sweep::sweep(&base, &axes, &opts, start, |row| {
-            let line = csv_line(row.fields(cmd.simulate));
+            let line = row.csv(cmd.simulate);
             file.write_all(line.as_bytes())?;
             counts.add(row.status);
             bar.inc(1);

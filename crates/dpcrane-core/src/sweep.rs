@@ -26,6 +26,12 @@ pub const MAX_POINTS: usize = 1_000_000_000_000;
 /// about 1 KiB per point, so this is about 1 GiB at most).
 pub const MAX_CHUNK: usize = 1 << 20;
 
+/// Points per parallel chunk and worker thread when no chunk size is given (the CLI's
+/// `--chunk` is this times the threads; a `dpcrane.distributed` task is this many
+/// points): large enough that handing a chunk on costs little beside planning it, small
+/// enough that a killed sweep loses little and a progress bar moves.
+pub const CHUNK_PER_JOB: usize = 256;
+
 /// Most worker threads of a sweep (and never more than the sweep has points).
 pub const MAX_JOBS: usize = 1024;
 
@@ -237,72 +243,133 @@ impl Default for SweepOptions {
     }
 }
 
-/// The plan columns of a row, after the axis values, `status` and `error`.
-pub fn plan_columns() -> Vec<String> {
-    let mut c: Vec<String> = [
-        "transport_time",
-        "obstacle_time",
-        "active_constraint",
-        "feasibility_checks",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
+/// What a sweep column holds: the one column schema of the CLI's CSV, the Python
+/// binding's arrays and `dpcrane.distributed`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// A real number ([`Cell::Number`] or [`Cell::Empty`]).
+    Number,
+    /// A count ([`Cell::Integer`] or [`Cell::Empty`]).
+    Integer,
+    /// Text ([`Cell::Text`] or [`Cell::Empty`]).
+    Text,
+}
+
+impl Kind {
+    /// `number`, `integer` or `text`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Number => "number",
+            Kind::Integer => "integer",
+            Kind::Text => "text",
+        }
+    }
+}
+
+/// One column of a sweep: its header name and what its cells hold.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Column {
+    /// Header name (an axis path, `status`, `transport_time`, ...).
+    pub name: String,
+    /// What its cells hold.
+    pub kind: Kind,
+}
+
+impl Column {
+    fn new(name: impl Into<String>, kind: Kind) -> Self {
+        Self {
+            name: name.into(),
+            kind,
+        }
+    }
+}
+
+/// One field of a sweep row, typed (text borrowed from the row).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cell<'a> {
+    /// A real number (written as [`crate::error::format_value`] writes it, which parses
+    /// back to the same f64).
+    Number(f64),
+    /// A count.
+    Integer(u64),
+    /// Text.
+    Text(&'a str),
+    /// No value (a point not planned or not simulated, an unset limit, no obstacle): an
+    /// empty CSV field, NaN or an empty str in Python.
+    Empty,
+}
+
+impl Cell<'_> {
+    fn number(v: Option<f64>) -> Self {
+        v.map_or(Cell::Empty, Cell::Number)
+    }
+}
+
+/// The columns of a sweep: the axis paths (numbers), `status` and `error` (text), the
+/// plan columns (`transport_time`, `obstacle_time`, `active_constraint`,
+/// `feasibility_checks`, `usage_<constraint>`) and, with simulation, the metric columns.
+/// [`Row::cells`] gives a row's cells in this order.
+pub fn columns(axes: &[Axis], simulate: bool) -> Vec<Column> {
+    let mut c: Vec<Column> = axes
+        .iter()
+        .map(|a| Column::new(a.path.clone(), Kind::Number))
+        .collect();
+    c.push(Column::new("status", Kind::Text));
+    c.push(Column::new("error", Kind::Text));
+    c.push(Column::new("transport_time", Kind::Number));
+    c.push(Column::new("obstacle_time", Kind::Number));
+    c.push(Column::new("active_constraint", Kind::Text));
+    c.push(Column::new("feasibility_checks", Kind::Integer));
     for k in ConstraintKind::ALL {
-        c.push(format!("usage_{}", k.name()));
+        c.push(Column::new(format!("usage_{}", k.name()), Kind::Number));
+    }
+    if simulate {
+        c.extend(METRIC_COLUMNS.iter().map(|m| Column::new(*m, Kind::Number)));
     }
     c
 }
 
-/// Full header of a sweep: axis paths, `status`, `error`, plan columns and (with
-/// simulation) the metric columns.
+/// Header of a sweep: the names of its [`columns`].
 pub fn header(axes: &[Axis], simulate: bool) -> Vec<String> {
-    let mut h: Vec<String> = axes.iter().map(|a| a.path.clone()).collect();
-    h.push("status".into());
-    h.push("error".into());
-    h.extend(plan_columns());
-    if simulate {
-        h.extend(METRIC_COLUMNS.iter().map(|s| s.to_string()));
-    }
-    h
+    columns(axes, simulate)
+        .into_iter()
+        .map(|c| c.name)
+        .collect()
 }
 
-fn fmt_opt(v: Option<f64>) -> String {
-    v.map(crate::error::format_value).unwrap_or_default()
-}
+/// Number of plan columns (those [`Row::cells`] leaves empty for a point not planned).
+const PLAN_COLUMNS: usize = 4 + ConstraintKind::ALL.len();
 
 impl Row {
-    /// The row as text fields matching [`header`] (empty fields for missing values).
-    pub fn fields(&self, simulate: bool) -> Vec<String> {
-        let mut f: Vec<String> = self
-            .values
-            .iter()
-            .map(|&v| crate::error::format_value(v))
-            .collect();
-        f.push(self.status.name().into());
-        f.push(self.error.clone());
+    /// The row's cells, in the order of [`columns`] (with `simulate` as given there).
+    pub fn cells(&self, simulate: bool) -> Vec<Cell<'_>> {
+        let mut c: Vec<Cell<'_>> = self.values.iter().map(|&v| Cell::Number(v)).collect();
+        c.push(Cell::Text(self.status.name()));
+        c.push(Cell::Text(&self.error));
         match &self.plan {
             Some(p) => {
-                f.push(crate::error::format_value(p.transport_time));
-                f.push(fmt_opt(p.obstacle_time));
-                f.push(p.active_constraint.into());
-                f.push(format!("{}", p.feasibility_checks));
+                c.push(Cell::Number(p.transport_time));
+                c.push(Cell::number(p.obstacle_time));
+                c.push(Cell::Text(p.active_constraint));
+                c.push(Cell::Integer(p.feasibility_checks as u64));
                 for k in ConstraintKind::ALL {
-                    f.push(fmt_opt(p.usage.try_get(k)));
+                    c.push(Cell::number(p.usage.try_get(k)));
                 }
             }
-            None => f.extend(std::iter::repeat_n(
-                String::new(),
-                4 + ConstraintKind::ALL.len(),
-            )),
+            None => c.extend(std::iter::repeat_n(Cell::Empty, PLAN_COLUMNS)),
         }
         if simulate {
             match &self.metrics {
-                Some(m) => f.extend(m.values().iter().map(|v| fmt_opt(*v))),
-                None => f.extend(std::iter::repeat_n(String::new(), METRIC_COLUMNS.len())),
+                Some(m) => c.extend(m.values().iter().map(|v| Cell::number(*v))),
+                None => c.extend(std::iter::repeat_n(Cell::Empty, METRIC_COLUMNS.len())),
             }
         }
-        f
+        c
+    }
+
+    /// The row as one CSV line of [`csv_cells`].
+    pub fn csv(&self, simulate: bool) -> String {
+        csv_cells(&self.cells(simulate))
     }
 }
 
@@ -353,8 +420,9 @@ pub fn point_values(axes: &[Axis], index: usize) -> Vec<f64> {
     out
 }
 
-/// Checks that every axis has values, names a numeric scenario field and that the product
-/// has at most [`MAX_POINTS`] points (before any point runs).
+/// Checks that every axis has values, names a numeric scenario field that accepts every
+/// one of its values, and that the product has at most [`MAX_POINTS`] points (before any
+/// point runs): a sweep that passes has no point whose values cannot be set.
 pub fn validate_axes(base: &Scenario, axes: &[Axis]) -> Result<()> {
     for axis in axes {
         if axis.values.is_empty() {
@@ -383,10 +451,37 @@ pub fn validate_axes(base: &Scenario, axes: &[Axis]) -> Result<()> {
                 )]));
             }
         }
-        let mut s = base.clone();
-        s.set_number(&axis.path, axis.values.get(0))?;
+        check_values(base, axis)?;
     }
     checked_point_count(axes)?;
+    Ok(())
+}
+
+/// Checks that the axis' field accepts every value of the axis
+/// ([`Scenario::set_number`]; the first value it refuses is the error).
+///
+/// The real-valued fields accept every finite number, and only the count and choice
+/// fields refuse some (a fraction, a negative count); those are the fields that refuse
+/// 0.5. A range on a field that takes 0.5 and both of the range's ends therefore has
+/// every value accepted (its values are finite, checked when it was made) and is not
+/// walked: a range of 10¹² values is checked at once. Every other axis is checked value
+/// by value (a list holds at most [`MAX_LIST_VALUES`]; a range over a count field stops
+/// at its first fraction, and one of integers is walked at well under the time its
+/// points take to plan).
+fn check_values(base: &Scenario, axis: &Axis) -> Result<()> {
+    let mut s = base.clone();
+    let n = axis.values.len();
+    if let Values::Range { .. } = axis.values {
+        let real = [0.5, axis.values.get(0), axis.values.get(n - 1)]
+            .iter()
+            .all(|&v| s.set_number(&axis.path, v).is_ok());
+        if real {
+            return Ok(());
+        }
+    }
+    for i in 0..n {
+        s.set_number(&axis.path, axis.values.get(i))?;
+    }
     Ok(())
 }
 
@@ -532,7 +627,7 @@ fn push_field(line: &mut String, field: &str) {
 }
 
 /// One complete CSV line (terminated by `\n`) of text fields: the one CSV writer of the
-/// CLI's files and of `dpcrane.sweep(out=...)`.
+/// CLI's files and of `dpcrane.sweep(out=...)` ([`csv_cells`] for typed cells).
 pub fn csv_line<S: AsRef<str>>(fields: impl IntoIterator<Item = S>) -> String {
     let mut line = String::new();
     for (i, f) in fields.into_iter().enumerate() {
@@ -540,6 +635,30 @@ pub fn csv_line<S: AsRef<str>>(fields: impl IntoIterator<Item = S>) -> String {
             line.push(',');
         }
         push_field(&mut line, f.as_ref());
+    }
+    line.push('\n');
+    line
+}
+
+/// One complete CSV line of typed cells: numbers as [`crate::error::format_value`]
+/// writes them (they parse back to the same f64), counts in decimal, text quoted when it
+/// must be, [`Cell::Empty`] as an empty field.
+pub fn csv_cells(cells: &[Cell<'_>]) -> String {
+    use std::fmt::Write as _;
+    let mut line = String::new();
+    for (i, c) in cells.iter().enumerate() {
+        if i > 0 {
+            line.push(',');
+        }
+        match c {
+            Cell::Number(v) => line.push_str(&crate::error::format_value(*v)),
+            // Writing to a String cannot fail.
+            Cell::Integer(n) => {
+                let _ = write!(line, "{n}");
+            }
+            Cell::Text(t) => push_field(&mut line, t),
+            Cell::Empty => {}
+        }
     }
     line.push('\n');
     line
@@ -673,6 +792,107 @@ mod tests {
         assert!(validate_axes(&base, &ok).is_ok());
     }
 
+    /// Every value of every axis is checked, not only the first: a fraction anywhere in a
+    /// list or a range over a count field is refused, naming it; a range of integers over
+    /// a count field passes.
+    #[test]
+    fn every_axis_value_is_checked() {
+        let base = Scenario::paper();
+        for (spec, bad) in [
+            ("search.grid_points=401,4001,100.5", "100.5"),
+            ("search.grid_points=401:402:3", "401.5"),
+            (
+                "crane.payload_mass=1,2;search.grid_points=401,100.5",
+                "100.5",
+            ),
+        ] {
+            let axes: Vec<Axis> = spec.split(';').map(|a| Axis::parse(a).unwrap()).collect();
+            let e = validate_axes(&base, &axes).unwrap_err().to_string();
+            assert!(
+                e.contains("search.grid_points") && e.contains(bad),
+                "{spec}: {e}"
+            );
+        }
+        for ok in [
+            "search.grid_points=401:403:3",
+            "search.grid_points=401,4001",
+        ] {
+            assert!(
+                validate_axes(&base, &[Axis::parse(ok).unwrap()]).is_ok(),
+                "{ok}"
+            );
+        }
+    }
+
+    /// Splits one CSV line as RFC 4180 reads it (quotes doubled inside quoted fields).
+    fn split_csv(line: &str) -> Vec<String> {
+        let line = line.strip_suffix('\n').unwrap();
+        let (mut out, mut cur, mut quoted) = (Vec::new(), String::new(), false);
+        let mut chars = line.chars().peekable();
+        while let Some(c) = chars.next() {
+            match c {
+                '"' if quoted && chars.peek() == Some(&'"') => {
+                    cur.push('"');
+                    chars.next();
+                }
+                '"' => quoted = !quoted,
+                ',' if !quoted => out.push(std::mem::take(&mut cur)),
+                _ => cur.push(c),
+            }
+        }
+        out.push(cur);
+        out
+    }
+
+    /// A row's cells have the kinds of the schema's columns, one per column, and its CSV
+    /// line reads back to them: numbers to the same bits, counts and text as written,
+    /// empty cells as empty fields (rows ok, invalid, infeasible and diverged; errors
+    /// with commas and quotes).
+    #[test]
+    fn cells_follow_the_schema_and_read_back_from_csv() {
+        let base = Scenario::paper();
+        let axes = vec![
+            Axis::parse("crane.payload_mass=-1,1").unwrap(),
+            Axis::parse("search.upper=1,20").unwrap(),
+        ];
+        let schema = columns(&axes, true);
+        assert_eq!(
+            schema.iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
+            header(&axes, true)
+        );
+        let mut statuses = std::collections::BTreeSet::new();
+        // A step of 0.5 s makes the simulation diverge.
+        for dt in [SimOptions::default().dt, 0.5] {
+            let opts = SweepOptions {
+                simulate: Some(SimOptions {
+                    dt,
+                    ..Default::default()
+                }),
+                ..Default::default()
+            };
+            for i in 0..point_count(&axes) {
+                let row = run_point(&base, &axes, i, &opts);
+                statuses.insert(row.status.name());
+                let cells = row.cells(true);
+                assert_eq!(cells.len(), schema.len());
+                let fields = split_csv(&row.csv(true));
+                assert_eq!(fields.len(), schema.len(), "{fields:?}");
+                for ((col, cell), field) in schema.iter().zip(&cells).zip(&fields) {
+                    match (col.kind, cell) {
+                        (Kind::Number, Cell::Number(v)) => {
+                            assert_eq!(field.parse::<f64>().unwrap().to_bits(), v.to_bits())
+                        }
+                        (Kind::Integer, Cell::Integer(n)) => assert_eq!(field, &n.to_string()),
+                        (Kind::Text, Cell::Text(t)) => assert_eq!(field, t),
+                        (_, Cell::Empty) => assert_eq!(field, ""),
+                        (k, c) => panic!("column {} ({}) holds {c:?}", col.name, k.name()),
+                    }
+                }
+            }
+        }
+        assert_eq!(statuses.len(), 4, "{statuses:?}");
+    }
+
     #[test]
     fn axes_parse_ranges_and_lists() {
         let a = Axis::parse("crane.payload_mass=1:5:5").unwrap();
@@ -734,7 +954,7 @@ mod tests {
         let mut statuses = std::collections::BTreeSet::new();
         for r in &rows {
             let fresh = run_point(&base, &axes, r.index, &opts);
-            assert_eq!(r.fields(false), fresh.fields(false), "point {}", r.index);
+            assert_eq!(r.csv(false), fresh.csv(false), "point {}", r.index);
             statuses.insert(r.status.name());
         }
         assert_eq!(statuses.len(), 3, "{statuses:?}");
@@ -771,7 +991,7 @@ mod tests {
         assert!(rows.iter().enumerate().all(|(i, r)| r.index == i));
         assert!(rows[0].error.contains("crane.payload_mass = -1"));
         let h = header(&axes, false);
-        assert!(rows.iter().all(|r| r.fields(false).len() == h.len()));
+        assert!(rows.iter().all(|r| r.cells(false).len() == h.len()));
     }
 
     /// Ranges are generated on demand (a 10¹²-point axis takes no memory and gives the

@@ -33,7 +33,7 @@ fn _dpcrane(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<tracker::PyTracker>()?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    sweep::register(m)?;
     m.add("InfeasibleError", py.get_type::<errors::InfeasibleError>())?;
     m.add("DivergedError", py.get_type::<errors::DivergedError>())?;
     m.add(

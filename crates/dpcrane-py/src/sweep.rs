@@ -3,32 +3,127 @@
 
 use std::fs::File;
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
 use dpcrane_core::scenario::echo;
-use dpcrane_core::sweep::{self as core_sweep, Axis, Row, SweepOptions, MAX_JOBS};
+use dpcrane_core::sweep::{self as core_sweep, Axis, Cell, Kind, Row, SweepOptions, MAX_JOBS};
 use dpcrane_core::{Controller, Scenario, SimOptions};
 use numpy::{PyArray1, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyInt, PyList};
+use pyo3::types::{PyDict, PyInt, PyList, PyTuple};
 
 use crate::convert::{float_array, invalid};
 use crate::errors::{to_py_err, OrRaise};
 use crate::scenario::PyScenario;
 
-/// Columns of the CLI's sweep CSV that hold text; every other column is numeric.
-pub const TEXT_COLUMNS: [&str; 3] = ["status", "error", "active_constraint"];
-
 /// How often the waiting caller checks for Ctrl-C (with the GIL taken back briefly).
 const SIGNAL_POLL: Duration = Duration::from_millis(20);
+
+/// Adds the sweep functions and constants to the native module: `sweep`,
+/// `validate_axes`, the helpers of `dpcrane.distributed` (`_sweep_csv_rows`,
+/// `_sweep_csv_start`), `TEXT_COLUMNS` (the text columns of the core's schema),
+/// `CHUNK_PER_JOB`, and the simulation defaults `DEFAULT_DT`, `DEFAULT_SETTLE`.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(validate_axes, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_csv_rows, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_csv_start, m)?)?;
+    let text = core_sweep::columns(&[], true)
+        .into_iter()
+        .filter(|c| c.kind == Kind::Text)
+        .map(|c| c.name)
+        .collect::<Vec<_>>();
+    m.add("TEXT_COLUMNS", PyTuple::new(py, text)?)?;
+    m.add("CHUNK_PER_JOB", core_sweep::CHUNK_PER_JOB)?;
+    let d = SimOptions::default();
+    m.add("DEFAULT_DT", d.dt)?;
+    m.add("DEFAULT_SETTLE", d.settle)?;
+    Ok(())
+}
 
 enum Column {
     Number(Vec<f64>),
     Text(Vec<String>),
+}
+
+/// What a sweep call was given, checked: the base scenario, the axes (every value
+/// accepted by its field) and the simulation options.
+struct Request {
+    base: Scenario,
+    axes: Vec<Axis>,
+    total: usize,
+    opts: SweepOptions,
+}
+
+impl Request {
+    fn new(
+        py: Python<'_>,
+        scenario: Option<&Bound<'_, PyScenario>>,
+        axes: &Bound<'_, PyAny>,
+        simulate: Option<(&str, f64, f64)>,
+    ) -> PyResult<Self> {
+        let base = match scenario {
+            Some(s) => s.get().inner.clone(),
+            None => Scenario::paper(),
+        };
+        let axes = to_axes(py, axes)?;
+        core_sweep::validate_axes(&base, &axes).or_raise(py)?;
+        let total = core_sweep::checked_point_count(&axes).or_raise(py)?;
+        let simulate = match simulate {
+            Some((controller, dt, settle)) => Some(SimOptions {
+                controller: Controller::parse(controller).or_raise(py)?,
+                dt,
+                settle,
+                duration: None,
+                record_every: 0,
+            }),
+            None => None,
+        };
+        let opts = SweepOptions {
+            simulate,
+            ..Default::default()
+        };
+        Ok(Self {
+            base,
+            axes,
+            total,
+            opts,
+        })
+    }
+
+    fn simulate(&self) -> bool {
+        self.opts.simulate.is_some()
+    }
+
+    fn header(&self) -> Vec<String> {
+        core_sweep::header(&self.axes, self.simulate())
+    }
+
+    fn fingerprint(&self) -> String {
+        core_sweep::fingerprint(&self.base, &self.axes, self.opts.simulate.as_ref())
+    }
+
+    /// A pool of `jobs` threads (None: one per core), never more than the points.
+    fn pool(&self, py: Python<'_>, jobs: Option<&Bound<'_, PyAny>>) -> PyResult<rayon::ThreadPool> {
+        let jobs = to_jobs(py, jobs)?;
+        let threads = jobs
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+            .min(self.total.max(1));
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot start {threads} threads: {e}")))
+    }
+}
+
+/// The simulation options of a call, when it simulates.
+fn sim_args(simulate: bool, controller: &str, dt: f64, settle: f64) -> Option<(&str, f64, f64)> {
+    simulate.then_some((controller, dt, settle))
 }
 
 /// Runs a sweep over the cartesian product of ``axes`` (``{path: values}`` or a sequence
@@ -49,12 +144,13 @@ enum Column {
 ///
 /// ``jobs`` threads (1 to 1024, default one per core, never more than the points) run
 /// the points; the GIL is released for the whole sweep, and Ctrl-C stops it with
-/// KeyboardInterrupt within a point's time. Unknown axis paths, non-finite values and an
-/// axis of more than 100,000,000 values raise ``ValueError`` before any point runs;
+/// KeyboardInterrupt within a point's time. Unknown axis paths, values a field does not
+/// accept (a fraction for a count), non-finite values and an axis of more than
+/// 100,000,000 values raise ``ValueError`` before any point runs (:func:`validate_axes`);
 /// values that are not real numbers (str, complex, bool) ``TypeError``. With ``out``
 /// naming a symbolic link, the fingerprint file goes beside the file the link names.
 #[pyfunction]
-#[pyo3(signature = (scenario, axes, simulate=false, controller="pd", dt=1e-3, settle=5.0, jobs=None, out=None))]
+#[pyo3(signature = (scenario, axes, simulate=false, controller="pd", dt=SimOptions::default().dt, settle=SimOptions::default().settle, jobs=None, out=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep<'py>(
     py: Python<'py>,
@@ -67,45 +163,110 @@ pub fn sweep<'py>(
     jobs: Option<&Bound<'py, PyAny>>,
     out: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let base = match scenario {
-        Some(s) => s.get().inner.clone(),
-        None => Scenario::paper(),
-    };
-    let axes = to_axes(py, axes)?;
-    core_sweep::validate_axes(&base, &axes).or_raise(py)?;
-    let total = core_sweep::checked_point_count(&axes).or_raise(py)?;
-    let sim = if simulate {
-        Some(SimOptions {
-            controller: Controller::parse(controller).or_raise(py)?,
-            dt,
-            settle,
-            duration: None,
-            record_every: 0,
-        })
-    } else {
-        None
-    };
-    let jobs = to_jobs(py, jobs)?;
-    let threads = jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .min(total.max(1));
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| PyRuntimeError::new_err(format!("cannot start {threads} threads: {e}")))?;
-    let header = core_sweep::header(&axes, simulate);
-    let opts = SweepOptions {
-        simulate: sim,
-        ..Default::default()
-    };
+    let req = Request::new(
+        py,
+        scenario,
+        axes,
+        sim_args(simulate, controller, dt, settle),
+    )?;
+    let pool = req.pool(py, jobs)?;
     match out {
         Some(path) => {
-            let fingerprint = core_sweep::fingerprint(&base, &axes, opts.simulate.as_ref());
-            let n = stream_to_csv(py, &pool, &base, &axes, &opts, &header, &path, &fingerprint)?;
+            let mut file = start_csv(&req, &path)?;
+            let n = run_interruptible(py, |stop| {
+                pool.install(|| {
+                    core_sweep::sweep_until(&req.base, &req.axes, &req.opts, 0, stop, |row: Row| {
+                        file.write_all(row.csv(req.simulate()).as_bytes())
+                    })
+                })
+            })?
+            .map_err(|e| io_error(&path, e))?;
             Ok(n.into_pyobject(py)?.into_any())
         }
-        None => Ok(collect_columns(py, &pool, &base, &axes, &opts, &header)?.into_any()),
+        None => Ok(collect_columns(py, &pool, &req)?.into_any()),
     }
+}
+
+/// Checks a sweep's axes as :func:`sweep` does before any point runs (each path a
+/// numeric scenario field given once, every value finite and accepted by its field, at
+/// most 10¹² points) and raises its ``ValueError`` or ``TypeError``; returns None.
+#[pyfunction]
+pub fn validate_axes(
+    py: Python<'_>,
+    scenario: Option<&Bound<'_, PyScenario>>,
+    axes: &Bound<'_, PyAny>,
+) -> PyResult<()> {
+    Request::new(py, scenario, axes, None).map(|_| ())
+}
+
+/// The rows of :func:`sweep` as the lines of its CSV file (no header), written by the
+/// core's CSV writer: what ``dpcrane.distributed`` appends for one chunk.
+#[pyfunction]
+#[pyo3(name = "_sweep_csv_rows", signature = (scenario, axes, simulate, controller, dt, settle, jobs=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_csv_rows(
+    py: Python<'_>,
+    scenario: Option<&Bound<'_, PyScenario>>,
+    axes: &Bound<'_, PyAny>,
+    simulate: bool,
+    controller: &str,
+    dt: f64,
+    settle: f64,
+    jobs: Option<&Bound<'_, PyAny>>,
+) -> PyResult<String> {
+    let req = Request::new(
+        py,
+        scenario,
+        axes,
+        sim_args(simulate, controller, dt, settle),
+    )?;
+    let pool = req.pool(py, jobs)?;
+    let text = run_interruptible(py, |stop| {
+        let mut text = String::new();
+        let run = pool.install(|| {
+            core_sweep::sweep_until(&req.base, &req.axes, &req.opts, 0, stop, |row: Row| {
+                text.push_str(&row.csv(req.simulate()));
+                Ok::<(), std::convert::Infallible>(())
+            })
+        });
+        match run {
+            Ok(_) => text,
+            Err(never) => match never {},
+        }
+    })?;
+    Ok(text)
+}
+
+/// Starts the CSV file of :func:`sweep` with ``out=path`` without running a point: the
+/// header, then the fingerprint file beside it (as ``dpcrane sweep`` writes them), for
+/// ``dpcrane.distributed`` to append the rows to.
+#[pyfunction]
+#[pyo3(name = "_sweep_csv_start", signature = (scenario, axes, out, simulate, controller, dt, settle))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_csv_start(
+    py: Python<'_>,
+    scenario: Option<&Bound<'_, PyScenario>>,
+    axes: &Bound<'_, PyAny>,
+    out: PathBuf,
+    simulate: bool,
+    controller: &str,
+    dt: f64,
+    settle: f64,
+) -> PyResult<()> {
+    let req = Request::new(
+        py,
+        scenario,
+        axes,
+        sim_args(simulate, controller, dt, settle),
+    )?;
+    start_csv(&req, &out).map(|_| ())
+}
+
+fn io_error(path: &Path, e: std::io::Error) -> PyErr {
+    PyOSError::new_err(format!(
+        "cannot write {}: {e}",
+        echo(&path.to_string_lossy())
+    ))
 }
 
 /// Runs `work` (the sweep, handed the stop flag) on a scoped thread while this thread
@@ -155,35 +316,29 @@ fn run_interruptible<T: Send>(
 fn collect_columns<'py>(
     py: Python<'py>,
     pool: &rayon::ThreadPool,
-    base: &Scenario,
-    axes: &[Axis],
-    opts: &SweepOptions,
-    header: &[String],
+    req: &Request,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let simulate = opts.simulate.is_some();
+    let simulate = req.simulate();
+    let schema = core_sweep::columns(&req.axes, simulate);
     let columns: Vec<Column> = run_interruptible(py, |stop| {
-        let mut cols: Vec<Column> = header
+        let mut cols: Vec<Column> = schema
             .iter()
-            .map(|h| {
-                if TEXT_COLUMNS.contains(&h.as_str()) {
-                    Column::Text(Vec::new())
-                } else {
-                    Column::Number(Vec::new())
-                }
+            .map(|c| match c.kind {
+                Kind::Text => Column::Text(Vec::new()),
+                Kind::Number | Kind::Integer => Column::Number(Vec::new()),
             })
             .collect();
         let run = pool.install(|| {
-            core_sweep::sweep_until(base, axes, opts, 0, stop, |row| {
-                // The CLI's fields, so that columns and values match its CSV exactly
-                // (`{}` of an f64 round-trips).
-                for (c, f) in cols.iter_mut().zip(row.fields(simulate)) {
-                    match c {
-                        Column::Text(v) => v.push(f),
-                        Column::Number(v) => v.push(if f.is_empty() {
-                            f64::NAN
-                        } else {
-                            f.parse().unwrap_or(f64::NAN)
-                        }),
+            core_sweep::sweep_until(&req.base, &req.axes, &req.opts, 0, stop, |row| {
+                // The typed cells of the CLI's CSV fields: NaN or "" where its field is
+                // empty, counts as float64 (exact below 2^53).
+                for (c, cell) in cols.iter_mut().zip(row.cells(simulate)) {
+                    match (c, cell) {
+                        (Column::Text(v), Cell::Text(t)) => v.push(t.to_string()),
+                        (Column::Text(v), _) => v.push(String::new()),
+                        (Column::Number(v), Cell::Number(x)) => v.push(x),
+                        (Column::Number(v), Cell::Integer(n)) => v.push(n as f64),
+                        (Column::Number(v), _) => v.push(f64::NAN),
                     }
                 }
                 Ok::<(), std::convert::Infallible>(())
@@ -197,40 +352,27 @@ fn collect_columns<'py>(
     let numpy = PyModule::import(py, "numpy")?;
     let object = numpy.getattr("object_")?;
     let out = PyDict::new(py);
-    for (name, col) in header.iter().zip(columns) {
-        match col {
-            Column::Number(v) => out.set_item(name, PyArray1::from_vec(py, v))?,
+    for (col, data) in schema.iter().zip(columns) {
+        match data {
+            Column::Number(v) => out.set_item(&col.name, PyArray1::from_vec(py, v))?,
             Column::Text(v) => {
                 let list = PyList::new(py, v)?;
                 let kwargs = PyDict::new(py);
                 kwargs.set_item("dtype", &object)?;
-                out.set_item(name, numpy.call_method("array", (list,), Some(&kwargs))?)?
+                out.set_item(
+                    &col.name,
+                    numpy.call_method("array", (list,), Some(&kwargs))?,
+                )?
             }
         }
     }
     Ok(out)
 }
 
-/// Streams the rows to `path` (header first, then one `write_all` per row, as the CLI)
-/// and writes the fingerprint file beside a regular file. Returns the number of rows.
-#[allow(clippy::too_many_arguments)]
-fn stream_to_csv(
-    py: Python<'_>,
-    pool: &rayon::ThreadPool,
-    base: &Scenario,
-    axes: &[Axis],
-    opts: &SweepOptions,
-    header: &[String],
-    path: &PathBuf,
-    fingerprint: &str,
-) -> PyResult<usize> {
-    let simulate = opts.simulate.is_some();
-    let io_err = |e: std::io::Error| {
-        PyOSError::new_err(format!(
-            "cannot write {}: {e}",
-            echo(&path.to_string_lossy())
-        ))
-    };
+/// Creates the CSV file of a sweep at `path` with its header and writes the fingerprint
+/// file beside a regular file; returns the CSV file, for the rows to be appended.
+fn start_csv(req: &Request, path: &Path) -> PyResult<File> {
+    let io_err = |e: std::io::Error| io_error(path, e);
     // The fingerprint file goes beside a regular file (beside the file a link names, as
     // the CLI writes it); it is ours only if it is a regular file or absent, which is
     // checked before the CSV is touched (a FIFO would block, a link would be followed).
@@ -239,7 +381,7 @@ fn stream_to_csv(
         Err(_) => true, // created below as a regular file
     };
     let side = if regular {
-        let target = std::fs::canonicalize(path).unwrap_or_else(|_| path.clone());
+        let target = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
         let mut side = target.into_os_string();
         side.push(".sweep.json");
         let side = PathBuf::from(side);
@@ -256,20 +398,15 @@ fn stream_to_csv(
     } else {
         None
     };
+    // The CSV first (a kill before the fingerprint is written leaves a file that
+    // --resume refuses, never rows that it would take for another sweep's).
     let mut file = File::create(path).map_err(io_err)?;
-    file.write_all(core_sweep::csv_line(header).as_bytes())
+    file.write_all(core_sweep::csv_line(req.header()).as_bytes())
         .map_err(io_err)?;
     if let Some(side) = side {
-        std::fs::write(side, fingerprint).map_err(io_err)?;
+        std::fs::write(side, req.fingerprint()).map_err(io_err)?;
     }
-    let result = run_interruptible(py, |stop| {
-        pool.install(|| {
-            core_sweep::sweep_until(base, axes, opts, 0, stop, |row: Row| {
-                file.write_all(core_sweep::csv_line(row.fields(simulate)).as_bytes())
-            })
-        })
-    })?;
-    result.map_err(io_err)
+    Ok(file)
 }
 
 /// `jobs`: None, or an int from 1 to [`MAX_JOBS`] (ValueError naming it otherwise,
