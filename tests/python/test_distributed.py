@@ -27,15 +27,14 @@ import dpcrane  # noqa: E402
 import dpcrane.distributed as dd  # noqa: E402
 from conftest import CLI  # noqa: E402
 
-# Invalid (mass -1, grid_points 100.5: not accepted by the integer field, and 50: below the
-# minimum grid),
-# infeasible (search.upper 5) and ok points; grid_points first so that chunks along it
-# start at values that the Rust sweep's up-front check would refuse.
+# Invalid (mass -1, grid_points 50: below the minimum grid), infeasible (search.upper 5)
+# and ok points.
 AXES = {
-    "search.grid_points": [4001.0, 100.5, 1201.0, 50.0],
+    "search.grid_points": [4001.0, 1201.0, 50.0],
     "crane.payload_mass": [-1.0, 1.0, 2.5],
     "search.upper": [5.0, 20.0],
 }
+SIZES = [len(v) for v in AXES.values()]
 
 
 def cluster_kwargs(n_workers=2):
@@ -80,17 +79,6 @@ def test_chunks_are_contiguous_products(sizes, chunk):
                      ].ravel().tolist() == list(range(start, stop))
         next_start = stop
     assert next_start == total
-
-
-def test_rust_number_format():
-    cases = {1.0: "1", 0.5: "0.5", -0.0: "-0", 1e-5: "0.00001", 2.5e-7: "0.00000025",
-             1e16: "10000000000000000", 123456.789: "123456.789", math.inf: "inf",
-             -math.inf: "-inf", 0.1 + 0.2: "0.30000000000000004"}
-    for v, s in cases.items():
-        assert dd._rust_number(v) == s, v
-    rng = np.random.default_rng(0)
-    for v in rng.standard_normal(200) * 10.0 ** rng.integers(-20, 20, 200):
-        assert float(dd._rust_number(float(v))) == v
 
 
 def test_import_error_names_the_extra():
@@ -171,8 +159,13 @@ def test_errors_raise_before_any_task(client, paper, monkeypatch):
     assert a == b and "crane.payload_mas" in b
     a, b = both(ValueError, {"crane.payload_mass": []})
     assert a == b
-    a, b = both(ValueError, {"search.grid_points": [100.5, 101]})
-    assert a == b and "100.5" in b
+    # Every value is checked up front, not only the first.
+    for values in ([100.5, 101], [101, 4001, 100.5]):
+        a, b = both(ValueError, {"crane.payload_mass": [1.0, 2.0], "search.grid_points": values})
+        assert a == b and "100.5" in b
+        with pytest.raises(ValueError) as v:
+            dpcrane.validate_axes(paper, {"search.grid_points": values})
+        assert str(v.value) == a
     a, b = both(ValueError, {"crane.payload_mass": [1.0]}, simulate=True, controller="x")
     assert a == b
     both(TypeError, {"crane.payload_mass": ["heavy"]})
@@ -192,42 +185,53 @@ def test_stream_csv_equals_memory_and_cli(client, paper, tmp_path):
     n = dd.sweep(paper, AXES, client=client, chunk=3, out=out, window=2,
                  progress=lambda done, total: rows_seen.append(
                      sum(1 for _ in open(out, newline="")) - 1))
-    assert n == len(want["status"]) == 24
+    assert n == len(want["status"]) == math.prod(SIZES)
     # Streamed: after each chunk the file holds the rows delivered so far.
-    assert rows_seen == [stop for _, stop, _ in dd._chunk_selections([4, 3, 2], 3)]
+    assert rows_seen == [stop for _, stop, _ in dd._chunk_selections(SIZES, 3)]
     with open(out, newline="") as f:
         rows = list(csv.reader(f))
-    assert rows[0] == list(want) and len(rows) == 25
+    assert rows[0] == list(want) and len(rows) == n + 1
     for i, row in enumerate(rows[1:]):
         for name, field in zip(rows[0], row):
             w = want[name][i]
             if name in dpcrane.TEXT_COLUMNS:
                 assert field == w, (name, i)
-            elif field in ("", "NaN"):
-                assert math.isnan(w) and (field == "NaN") == (name in AXES), (name, i)
+            elif field == "":
+                assert math.isnan(w) and name not in AXES, (name, i)
             else:
                 assert float(field).hex() == float(w).hex(), (name, i)
+    # The fingerprint file of dpcrane.sweep(out=) for the same sweep.
+    local = tmp_path / "local.csv"
+    dpcrane.sweep(paper, AXES, out=local)
+    assert out.read_bytes() == local.read_bytes()
+    side = tmp_path / "sweep.csv.sweep.json"
+    assert side.read_bytes() == (tmp_path / "local.csv.sweep.json").read_bytes()
 
-    # Byte for byte the CLI's sweep CSV, on the first three grid values.
+    # Byte for byte the CLI's sweep CSV, and the CLI resumes the file.
     if not CLI.is_file():
         pytest.skip(f"CLI binary {CLI} not built")
-    axes = dict(AXES, **{"search.grid_points": [4001.0, 100.5, 1201.0]})
-    dd.sweep(paper, axes, client=client, chunk=4, out=out)
+    dd.sweep(paper, AXES, client=client, chunk=4, out=out)
     ref = tmp_path / "cli.csv"
-    args = [str(CLI), "sweep", "--out", str(ref)]
-    for k, v in axes.items():
+    args = [str(CLI), "sweep"]
+    for k, v in AXES.items():
         args += ["--vary", f"{k}={','.join(repr(x) for x in v)}"]
-    p = subprocess.run(args, capture_output=True, text=True, timeout=300)
-    if p.returncode != 0:
-        pytest.skip(f"dpcrane sweep failed: {p.stderr.strip()[:200]}")
-    assert out.read_bytes() == ref.read_bytes()
+    p = subprocess.run(args + ["--out", str(ref)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    whole = out.read_bytes()
+    assert whole == ref.read_bytes()
+    out.write_bytes(whole[: whole.index(b"\n", whole.index(b"\n") + 1) + 1])  # header + 1 row
+    p = subprocess.run(args + ["--out", str(out), "--resume"], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert "(1 kept from the existing file)" in p.stderr, p.stderr
+    assert out.read_bytes() == whole
 
 
 def test_stream_parquet(client, paper, tmp_path):
     pq = pytest.importorskip("pyarrow.parquet")
     out = tmp_path / "sweep.parquet"
     want = dpcrane.sweep(paper, AXES)
-    assert dd.sweep(paper, AXES, client=client, chunk=5, out=out) == 24
+    assert dd.sweep(paper, AXES, client=client, chunk=5, out=out) == math.prod(SIZES)
     table = pq.read_table(out)
     assert table.column_names == list(want)
     got = {k: (np.array(table[k].to_pylist(), dtype=object) if k in dpcrane.TEXT_COLUMNS

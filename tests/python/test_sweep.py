@@ -134,6 +134,44 @@ def test_bad_axes(paper):
     assert list(pairs)[:2] == ["crane.payload_mass", "search.upper"]
 
 
+def test_every_axis_value_is_checked_up_front(paper, tmp_path):
+    """validate_axes (and sweep, before any point) refuses a value its field does not
+    accept wherever it stands in the axis, naming it; good axes return None."""
+    assert dpcrane.validate_axes(paper, AXES) is None
+    assert dpcrane.validate_axes(None, {"search.grid_points": [401, 4001]}) is None
+    for values in ([100.5, 401], [401, 4001, 100.5]):
+        axes = {"crane.payload_mass": [1.0, 2.0], "search.grid_points": values}
+        with pytest.raises(ValueError, match="search.grid_points") as v:
+            dpcrane.validate_axes(paper, axes)
+        assert "100.5" in str(v.value)
+        with pytest.raises(ValueError) as s:
+            dpcrane.sweep(paper, axes, out=tmp_path / "x.csv")
+        assert str(s.value) == str(v.value)
+        assert not (tmp_path / "x.csv").exists()  # refused before the file is touched
+    with pytest.raises(ValueError, match="crane.payload_mas"):
+        dpcrane.validate_axes(paper, {"crane.payload_mas": [1.0]})
+    with pytest.raises(ValueError, match="finite"):
+        dpcrane.validate_axes(paper, {"crane.payload_mass": [1.0, math.nan]})
+    with pytest.raises(TypeError):
+        dpcrane.validate_axes(paper, {"crane.payload_mass": ["heavy"]})
+
+
+def test_schema_and_defaults_come_from_the_core():
+    """The text columns are the core schema's; dt and settle default to the core's
+    simulation defaults (the CLI's), as dpcrane.simulate does."""
+    import inspect
+
+    assert dpcrane.TEXT_COLUMNS == ("status", "error", "active_constraint")
+    assert dpcrane.TEXT_COLUMNS is dpcrane._dpcrane.TEXT_COLUMNS
+    core = dpcrane._dpcrane
+    assert (core.DEFAULT_DT, core.DEFAULT_SETTLE) == (1e-3, 5.0)
+    params = inspect.signature(dpcrane.sweep).parameters
+    assert params["dt"].default == core.DEFAULT_DT
+    assert params["settle"].default == core.DEFAULT_SETTLE
+    sim = inspect.signature(dpcrane.simulate).parameters
+    assert (sim["dt"].default, sim["settle"].default) == (core.DEFAULT_DT, core.DEFAULT_SETTLE)
+
+
 def test_as_frame(paper, table):
     pd = pytest.importorskip("pandas")
     df = dpcrane.sweep(paper, AXES, as_frame=True)

@@ -24,8 +24,8 @@ use crate::scenario::PyScenario;
 const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
 /// Adds the sweep functions and constants to the native module: `sweep`,
-/// `validate_axes`, the helpers of `dpcrane.distributed` (`_sweep_csv_rows`,
-/// `_sweep_csv_start`), `TEXT_COLUMNS` (the text columns of the core's schema),
+/// `validate_axes`, the helpers of `dpcrane.distributed` (`_sweep_check`,
+/// `_sweep_csv_rows`, `_sweep_csv_start`), `TEXT_COLUMNS` (the text columns of the core's schema),
 /// `CHUNK_PER_JOB`, and the simulation defaults `DEFAULT_DT`, `DEFAULT_SETTLE`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -33,6 +33,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(validate_axes, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_csv_rows, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_csv_start, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_check, m)?)?;
     let text = core_sweep::columns(&[], true)
         .into_iter()
         .filter(|c| c.kind == Kind::Text)
@@ -197,6 +198,26 @@ pub fn validate_axes(
     axes: &Bound<'_, PyAny>,
 ) -> PyResult<()> {
     Request::new(py, scenario, axes, None).map(|_| ())
+}
+
+/// Checks every argument of :func:`sweep` as it does before any point runs (the axes as
+/// :func:`validate_axes`, the controller when simulating, ``jobs``) and raises its
+/// exception; returns None. What ``dpcrane.distributed`` checks on the client.
+#[pyfunction]
+#[pyo3(name = "_sweep_check", signature = (scenario, axes, simulate, controller, dt, settle, jobs=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_check(
+    py: Python<'_>,
+    scenario: Option<&Bound<'_, PyScenario>>,
+    axes: &Bound<'_, PyAny>,
+    simulate: bool,
+    controller: &str,
+    dt: f64,
+    settle: f64,
+    jobs: Option<&Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    Request::new(py, scenario, axes, sim_args(simulate, controller, dt, settle))?;
+    to_jobs(py, jobs).map(|_| ())
 }
 
 /// The rows of :func:`sweep` as the lines of its CSV file (no header), written by the

@@ -44,6 +44,7 @@ from ._dpcrane import (
     REFERENCE_COLUMNS,
     SAMPLE_COLUMNS,
     SERIES_COLUMNS,
+    TEXT_COLUMNS,
     DivergedError,
     InfeasibleError,
     Plan,
@@ -53,6 +54,7 @@ from ._dpcrane import (
     Tracker,
     plan,
     simulate,
+    validate_axes,
 )
 
 __version__: str = _dpcrane.__version__
@@ -80,11 +82,9 @@ __all__ = [
     "plan",
     "simulate",
     "sweep",
+    "validate_axes",
     "__version__",
 ]
-
-#: Sweep columns that hold text (object arrays of str); all other columns are float64.
-TEXT_COLUMNS = ("status", "error", "active_constraint")
 
 ArrayLike = Union[float, Sequence[float], "np.ndarray"]
 
@@ -97,8 +97,8 @@ def sweep(
     jobs: Optional[int] = None,
     as_frame: bool = False,
     *,
-    dt: float = 1e-3,
-    settle: float = 5.0,
+    dt: float = _dpcrane.DEFAULT_DT,
+    settle: float = _dpcrane.DEFAULT_SETTLE,
     out: Union[str, "os.PathLike[str]", None] = None,
 ) -> Union[Dict[str, np.ndarray], int, Any]:
     """Plan (and optionally simulate) every point of a parameter grid, in parallel.
@@ -134,8 +134,12 @@ def sweep(
     ``out=PATH`` streams the rows to that CSV file instead of returning them (the CLI's
     ``dpcrane sweep --out`` file: same header, rows and number format, and its fingerprint
     file ``PATH.sweep.json``, so ``dpcrane sweep --resume`` can continue it) and returns
-    the number of rows; memory stays at one chunk of rows whatever the sweep size. An unknown axis path raises ``ValueError`` before any point runs;
-    invalid or infeasible points do not raise, they are rows with that status.
+    the number of rows; memory stays at one chunk of rows whatever the sweep size.
+
+    An unknown axis path or a value its field does not accept (a fraction for a count,
+    anywhere in the axis) raises ``ValueError`` before any point runs
+    (:func:`validate_axes` makes the same checks alone); invalid or infeasible points do
+    not raise, they are rows with that status.
     """
     if out is not None and as_frame:
         raise ValueError("sweep: out= streams the rows to a file; as_frame=True cannot be used with it")

@@ -264,3 +264,43 @@ def sweep(
 ) -> Union[Dict[str, npt.NDArray[Any]], int]:
     """Runs a sweep; returns the CLI's sweep columns as arrays, or with ``out`` streams
     them to that CSV file and returns the number of rows."""
+
+# The sweep's schema, defaults and checks (from the core).
+TEXT_COLUMNS: Tuple[str, ...]
+CHUNK_PER_JOB: int
+DEFAULT_DT: float
+DEFAULT_SETTLE: float
+
+def validate_axes(
+    scenario: Optional[Scenario],
+    axes: Union[Mapping[str, _ArrayLike], Sequence[Tuple[str, _ArrayLike]]],
+) -> None:
+    """Checks a sweep's axes as ``sweep`` does before any point runs."""
+
+def _sweep_check(
+    scenario: Optional[Scenario],
+    axes: Mapping[str, _ArrayLike],
+    simulate: bool,
+    controller: str,
+    dt: float,
+    settle: float,
+    jobs: Optional[int] = None,
+) -> None: ...
+def _sweep_csv_rows(
+    scenario: Optional[Scenario],
+    axes: Mapping[str, _ArrayLike],
+    simulate: bool,
+    controller: str,
+    dt: float,
+    settle: float,
+    jobs: Optional[int] = None,
+) -> str: ...
+def _sweep_csv_start(
+    scenario: Optional[Scenario],
+    axes: Mapping[str, _ArrayLike],
+    out: str,
+    simulate: bool,
+    controller: str,
+    dt: float,
+    settle: float,
+) -> None: ...

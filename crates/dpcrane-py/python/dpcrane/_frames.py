@@ -18,7 +18,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from ._dpcrane import Plan, Simulation
 
 
-def _pandas(what: str) -> Any:
+def pandas(what: str) -> Any:
+    """The pandas module, or ``ImportError`` naming ``what`` needs it."""
     try:
         import pandas as pd  # type: ignore[import-untyped,unused-ignore]
     except ImportError as e:
@@ -29,7 +30,7 @@ def _pandas(what: str) -> Any:
 def frame(columns: Mapping[str, Any], what: str, index: Optional[str] = None) -> Any:
     """A ``pandas.DataFrame`` of ``{column: array}`` in the mapping's order; with ``index``
     that column becomes the (named) index."""
-    pd = _pandas(what)
+    pd = pandas(what)
     df = pd.DataFrame(dict(columns))
     if index is not None:
         df = df.set_index(index)
@@ -50,7 +51,7 @@ def plan_to_pandas(self: "Plan", t: Any = None, n: int = 2001) -> Any:
         if t.ndim > 1:
             raise ValueError(f"{what}: t has shape {t.shape}: must be a scalar or 1-D")
         t = np.atleast_1d(t)
-    _pandas(what)  # before sampling: a missing pandas is reported first
+    pandas(what)  # before sampling: a missing pandas is reported first
     return frame(self.sample(t, n=n), what, index="t")
 
 

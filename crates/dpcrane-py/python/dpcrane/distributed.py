@@ -33,7 +33,6 @@ import math
 import os
 import uuid
 from dataclasses import dataclass
-from decimal import Decimal
 from typing import (
     IO,
     Any,
@@ -58,31 +57,18 @@ except ImportError as _e:  # pragma: no cover - depends on the environment
         'pip install "dpcrane[distributed]"  (or: pip install "dask[distributed]")'
     ) from _e
 
-from . import _dpcrane
-from ._dpcrane import Scenario
+from . import _dpcrane, _frames
+from ._dpcrane import TEXT_COLUMNS, Scenario
 
 __all__ = ["DEFAULT_CHUNK", "sweep"]
 
-#: Points per chunk (one Dask task) when ``chunk`` is not given; the CLI's chunk per thread.
-DEFAULT_CHUNK = 256
-
-#: Sweep columns that hold text (as :data:`dpcrane.TEXT_COLUMNS`).
-_TEXT_COLUMNS = ("status", "error", "active_constraint")
+#: Points per chunk (one Dask task) when ``chunk`` is not given: the core's points per
+#: worker thread (the CLI's chunk per thread).
+DEFAULT_CHUNK: int = _dpcrane.CHUNK_PER_JOB
 
 ArrayLike = Union[float, Sequence[float], "np.ndarray"]
 Columns = Dict[str, np.ndarray]
 _Axes = Tuple[Tuple[str, np.ndarray], ...]
-
-# Fields set to an invalid number to make a probe point fail validation at once (the
-# first one that is not a sweep axis is used).
-_PROBE_FIELDS = (
-    "crane.gravity",
-    "crane.trolley_mass",
-    "crane.hook_mass",
-    "crane.sling_length",
-    "limits.trolley_velocity",
-    "limits.trolley_acceleration",
-)
 
 
 # --------------------------------------------------------------------------- chunks
@@ -96,9 +82,6 @@ class _Chunk:
     start: int
     stop: int
     axes: _Axes
-    #: ``(axis position, value)``: leading axes whose values here do not begin with the
-    #: axis' first value (see :func:`_compute_chunk`).
-    anchors: Tuple[Tuple[int, float], ...]
 
 
 def _chunk_selections(
@@ -133,48 +116,23 @@ def _chunks(axes: _Axes, chunk: int) -> Iterator[_Chunk]:
     sizes = [len(v) for _, v in axes]
     for index, (start, stop, sel) in enumerate(_chunk_selections(sizes, chunk)):
         sub: List[Tuple[str, np.ndarray]] = []
-        anchors: List[Tuple[int, float]] = []
         for j, (path, values) in enumerate(axes):
             if j < len(sel):
                 s = sel[j]
                 part = values[s : s + 1] if isinstance(s, int) else values[s]
-                if float(part[0]).hex() != float(values[0]).hex():
-                    anchors.append((j, float(values[0])))
             else:
                 part = values
             sub.append((path, part))
-        yield _Chunk(index, start, stop, tuple(sub), tuple(anchors))
+        yield _Chunk(index, start, stop, tuple(sub))
 
 
 # --------------------------------------------------------------------------- workers
 
 
-def _probe(
-    base: Scenario,
-    axes: Mapping[str, np.ndarray],
-    simulate: bool,
-    controller: str,
-    dt: float,
-    settle: float,
-    jobs: Optional[int],
-) -> None:
-    """Runs the Rust sweep's argument checks for ``axes`` (the same exceptions as
-    :func:`dpcrane.sweep`: unknown path, value not accepted by a field, bad controller or
-    jobs) without planning: the one point run has an invalid scenario, so it stops at
-    validation."""
-    firsts = {p: v[:1] for p, v in axes.items()}
-    field = next((f for f in _PROBE_FIELDS if f not in firsts), None)
-    if field is not None:
-        base = base.replace(**{field: -1.0})
-    _dpcrane.sweep(base, firsts, simulate=simulate, controller=controller, dt=dt,
-                   settle=settle, jobs=jobs)
-
-
 @dataclass(frozen=True)
 class _CsvText:
-    """A chunk as CSV text (formatted on the worker): the header line and the rows."""
+    """A chunk's rows as CSV text (written on the worker by the core's CSV writer)."""
 
-    header: str
     rows: str
     n: int
 
@@ -182,7 +140,6 @@ class _CsvText:
 def _run_chunk(
     toml: str,
     axes: _Axes,
-    anchors: Tuple[Tuple[int, float], ...],
     simulate: bool,
     controller: str,
     dt: float,
@@ -190,136 +147,37 @@ def _run_chunk(
     jobs: Optional[int],
     csv: bool,
 ) -> Union[Columns, _CsvText]:
-    """One chunk on a worker (the Dask task): its columns, or with ``csv`` its CSV text
-    (so that the formatting too is spread over the workers)."""
-    cols = _compute_chunk(toml, axes, anchors, simulate, controller, dt, settle, jobs)
-    if not csv:
-        return cols
-    names = list(cols)
-    return _CsvText(_csv_line(names), _csv_rows(cols, [p for p, _ in axes]),
-                    len(cols[names[0]]))
-
-
-def _compute_chunk(
-    toml: str,
-    axes: _Axes,
-    anchors: Tuple[Tuple[int, float], ...],
-    simulate: bool,
-    controller: str,
-    dt: float,
-    settle: float,
-    jobs: Optional[int],
-) -> Columns:
-    """The Rust sweep over a chunk's sub-axes (GIL released).
-
-    The Rust sweep checks the first value of every axis before it runs (a value that a
-    field does not accept, e.g. ``search.grid_points = 100.5``, raises there but is an
-    ``invalid`` row elsewhere in a sweep). The whole sweep passed that check on the
-    client; a chunk whose leading axes start at another value may not. Then each such
-    axis whose first value fails the check gets the axis' first value (which passed)
-    prepended, and the extra rows are dropped: the rows are exactly the local sweep's.
-    """
+    """One chunk on a worker (the Dask task): the Rust sweep over the chunk's sub-axes
+    (GIL released), as columns or, with ``csv``, as the rows of the CLI's sweep CSV (so
+    that the formatting too is spread over the workers). Every value of the sub-axes is
+    one of the whole sweep's, which passed :func:`dpcrane.validate_axes` on the client."""
     base = Scenario.from_toml(toml)
-    kw: Dict[str, Any] = dict(simulate=simulate, controller=controller, dt=dt,
-                              settle=settle, jobs=jobs)
-    try:
-        return _columns(_dpcrane.sweep(base, dict(axes), **kw))
-    except ValueError:
-        if not anchors:
-            raise
-    fix: Dict[int, float] = {}
-    for j, value in anchors:
-        path, values = axes[j]
-        try:
-            _probe(base, {path: values}, **kw)
-        except ValueError:
-            fix[j] = value
-    if not fix:
-        raise RuntimeError("dpcrane.distributed: a chunk failed the Rust sweep's checks "
-                           "although the whole sweep passed them")  # pragma: no cover
-    padded = {
-        path: (np.concatenate(([fix[j]], values)) if j in fix else values)
-        for j, (path, values) in enumerate(axes)
-    }
-    cols = _columns(_dpcrane.sweep(base, padded, **kw))
-    shape = tuple(len(v) for v in padded.values())
-    keep = tuple(slice(1, None) if j in fix else slice(None) for j in range(len(shape)))
-    return {k: np.ascontiguousarray(v.reshape(shape)[keep]).ravel() for k, v in cols.items()}
-
-
-def _columns(result: Union[Dict[str, np.ndarray], int]) -> Dict[str, np.ndarray]:
-    """The columns of a sweep run without ``out=`` (which alone returns a row count)."""
-    assert not isinstance(result, int)
-    return result
+    sub = dict(axes)
+    if csv:
+        text = _dpcrane._sweep_csv_rows(base, sub, simulate, controller, dt, settle, jobs)
+        return _CsvText(text, math.prod(len(v) for v in sub.values()))
+    cols = _dpcrane.sweep(base, sub, simulate=simulate, controller=controller, dt=dt,
+                          settle=settle, jobs=jobs)
+    assert not isinstance(cols, int)  # a row count only with out=
+    return cols
 
 
 # --------------------------------------------------------------------------- output
 
 
-def _rust_number(v: float) -> str:
-    """``v`` as Rust's ``{}`` prints an f64 (the CLI's CSV): the shortest digits that
-    round-trip, in plain notation, without ``.0`` (``1``, ``0.5``, ``-0``, ``0.00001``,
-    ``inf``). Python's ``repr`` has the same digits except in a tie (two shortest
-    candidates equally near ``v``, common for bisection results such as
-    ``8.8889312744140625``): Python takes the even one, Rust the one farther from zero."""
-    r = repr(float(v))
-    if "n" in r:  # inf, -inf (NaN is never printed through here)
-        return r
-    if "e" not in r and len(r) < 17:  # plain, under 16 digits: no tie possible
-        return r[:-2] if r.endswith(".0") else r
-    d = Decimal(r)
-    digits = d.as_tuple().digits
-    e_digits = Decimal(v).as_tuple().digits  # the exact value
-    if (len(digits) >= 16 and len(e_digits) == len(digits) + 1 and e_digits[-1] == 5
-            and e_digits[:-1] == digits):
-        # A tie that Python broke toward zero: step the last digit away from zero.
-        ulp = Decimal(1).scaleb(int(d.as_tuple().exponent))
-        d = (d.copy_abs() + ulp).copy_sign(d)
-    text = format(d, "f")
-    if "." in text:
-        text = text.rstrip("0").rstrip(".")
-    return text
-
-
-def _csv_field(s: str) -> str:
-    if any(c in s for c in ',"\n\r'):
-        return '"' + s.replace('"', '""') + '"'
-    return s
-
-
-def _csv_line(fields: Sequence[str]) -> str:
-    return ",".join(_csv_field(f) for f in fields) + "\n"
-
-
-def _csv_rows(cols: Columns, axis_names: Sequence[str]) -> str:
-    """The rows of the CLI's sweep CSV (same number format and quoting; NaN in an axis
-    column as ``NaN``, a missing value as an empty field)."""
-    axes = set(axis_names)
-    fields: List[List[str]] = []
-    for name, col in cols.items():
-        if name in _TEXT_COLUMNS:
-            fields.append([_csv_field(str(s)) for s in col.tolist()])
-        else:
-            nan = "NaN" if name in axes else ""
-            fields.append([nan if x != x else _rust_number(x) for x in col.tolist()])
-    return "".join(",".join(r) + "\n" for r in zip(*fields))
-
-
 class _CsvSink:
-    """Writes chunks (as CSV text) to the CLI's sweep CSV: the header before the first,
-    then one ``write`` per chunk and a flush, so the file holds complete rows in order."""
+    """Writes chunks (as CSV text) to the CLI's sweep CSV: the header and the fingerprint
+    file ``PATH.sweep.json`` first (as ``dpcrane sweep`` and :func:`dpcrane.sweep` write
+    them, so ``dpcrane sweep --resume`` continues the file), then one ``write`` per chunk
+    and a flush, so the file holds complete rows in order."""
 
-    def __init__(self, path: "os.PathLike[str] | str") -> None:
-        self._f: Optional[IO[str]] = open(path, "w", encoding="utf-8", newline="")
-        self._header = False
+    def __init__(self, path: "os.PathLike[str] | str", start: Callable[[str], None]) -> None:
+        start(os.fspath(path))
+        self._f: Optional[IO[str]] = open(path, "a", encoding="utf-8", newline="")
 
     def write(self, part: _CsvText) -> None:
         assert self._f is not None
-        text = part.rows
-        if not self._header:
-            text = part.header + text
-            self._header = True
-        self._f.write(text)
+        self._f.write(part.rows)
         self._f.flush()
 
     def close(self) -> None:
@@ -349,7 +207,7 @@ class _ParquetSink:
     def write(self, cols: Columns) -> None:
         pa = self._pa
         arrays = [
-            pa.array(v.tolist(), type=pa.string()) if k in _TEXT_COLUMNS
+            pa.array(v.tolist(), type=pa.string()) if k in TEXT_COLUMNS
             else pa.array(v, type=pa.float64())
             for k, v in cols.items()
         ]
@@ -417,8 +275,8 @@ def sweep(
     out: "Optional[Union[str, os.PathLike[str]]]" = None,
     as_frame: bool = False,
     *,
-    dt: float = 1e-3,
-    settle: float = 5.0,
+    dt: float = _dpcrane.DEFAULT_DT,
+    settle: float = _dpcrane.DEFAULT_SETTLE,
     jobs: Optional[int] = 1,
     window: Optional[int] = None,
     progress: Optional[Callable[[int, int], None]] = None,
@@ -465,15 +323,12 @@ def sweep(
     if method is not None:
         base = base.replace(**{"planner.method": method})
     sub_axes = _as_axes(axes)
-    # The Rust sweep's own checks of the whole sweep, here, before any task.
-    _probe(base, dict(sub_axes), simulate, controller, dt, settle, jobs)
+    # The Rust sweep's own checks of the whole sweep (every axis value, the controller,
+    # jobs), here, before any task.
+    _dpcrane._sweep_check(base, dict(sub_axes), simulate, controller, dt, settle, jobs)
+    what = "dpcrane.distributed.sweep(..., as_frame=True)"
     if as_frame:
-        try:
-            import pandas as pd  # type: ignore[import-untyped,unused-ignore]
-        except ImportError as e:  # pragma: no cover - depends on the environment
-            raise ImportError(
-                "dpcrane.distributed.sweep(..., as_frame=True) needs pandas: pip install pandas"
-            ) from e
+        _frames.pandas(what)  # a missing pandas is reported before any task
     if client is None:
         try:
             client = get_client()
@@ -494,7 +349,8 @@ def sweep(
     elif os.fspath(out).lower().endswith((".parquet", ".pq")):
         sink = _ParquetSink(out)
     else:
-        sink = _CsvSink(out)
+        sink = _CsvSink(out, lambda path: _dpcrane._sweep_csv_start(
+            base, dict(sub_axes), path, simulate, controller, dt, settle))
     csv = isinstance(sink, _CsvSink)
 
     tag = f"dpcrane-sweep-{uuid.uuid4().hex}"
@@ -512,8 +368,8 @@ def sweep(
             if c is None:
                 return
             key = f"{tag}-{c.index}"
-            f = client.submit(_run_chunk, toml, c.axes, c.anchors, simulate, controller,
-                              dt, settle, jobs, csv, key=key, pure=False)
+            f = client.submit(_run_chunk, toml, c.axes, simulate, controller, dt, settle,
+                              jobs, csv, key=key, pure=False)
             index_of[key] = c.index
             live[c.index] = f
             ac.add(f)
@@ -549,6 +405,6 @@ def sweep(
     if isinstance(sink, _MemorySink):
         cols = sink.columns()
         if as_frame:
-            return pd.DataFrame(cols)
+            return _frames.frame(cols, what)
         return cols
     return rows
