@@ -168,6 +168,8 @@ def test_schema_and_defaults_come_from_the_core():
     params = inspect.signature(dpcrane.sweep).parameters
     assert params["dt"].default == core.DEFAULT_DT
     assert params["settle"].default == core.DEFAULT_SETTLE
+    native = inspect.signature(core.sweep).parameters
+    assert (native["dt"].default, native["settle"].default) == (core.DEFAULT_DT, core.DEFAULT_SETTLE)
     sim = inspect.signature(dpcrane.simulate).parameters
     assert (sim["dt"].default, sim["settle"].default) == (core.DEFAULT_DT, core.DEFAULT_SETTLE)
 

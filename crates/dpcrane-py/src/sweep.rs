@@ -151,7 +151,12 @@ fn sim_args(simulate: bool, controller: &str, dt: f64, settle: f64) -> Option<(&
 /// values that are not real numbers (str, complex, bool) ``TypeError``. With ``out``
 /// naming a symbolic link, the fingerprint file goes beside the file the link names.
 #[pyfunction]
-#[pyo3(signature = (scenario, axes, simulate=false, controller="pd", dt=SimOptions::default().dt, settle=SimOptions::default().settle, jobs=None, out=None))]
+// The defaults are the core's (`DEFAULT_DT`, `DEFAULT_SETTLE`); the text signature shows
+// their values, which tests/python/test_sweep.py checks against them.
+#[pyo3(
+    signature = (scenario, axes, simulate=false, controller="pd", dt=SimOptions::default().dt, settle=SimOptions::default().settle, jobs=None, out=None),
+    text_signature = "(scenario, axes, simulate=False, controller='pd', dt=0.001, settle=5.0, jobs=None, out=None)"
+)]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep<'py>(
     py: Python<'py>,

@@ -304,3 +304,14 @@ def _sweep_csv_start(
     dt: float,
     settle: float,
 ) -> None: ...
+
+__all__ += [
+    "TEXT_COLUMNS",
+    "CHUNK_PER_JOB",
+    "DEFAULT_DT",
+    "DEFAULT_SETTLE",
+    "validate_axes",
+    "_sweep_check",
+    "_sweep_csv_rows",
+    "_sweep_csv_start",
+]
