@@ -1130,13 +1130,29 @@ proptest! {
         .unwrap();
         prop_assert_eq!(n, total.saturating_sub(start));
         prop_assert_eq!(rows.len(), n);
-        let header = sweep::header(&axes, simulate_rows);
+        let schema = sweep::columns(&axes, simulate_rows);
         for (k, r) in rows.iter().enumerate() {
             let i = start + k;
             prop_assert_eq!(r.index, i);
             let expect_values = sweep::point_values(&axes, i);
             prop_assert_eq!(format!("{:?}", r.values), format!("{expect_values:?}"));
-            prop_assert_eq!(r.fields(simulate_rows).len(), header.len());
+            // One cell per column of the schema, each of its column's kind (or empty).
+            let cells = r.cells(simulate_rows);
+            prop_assert_eq!(cells.len(), schema.len());
+            for (c, cell) in schema.iter().zip(&cells) {
+                prop_assert!(
+                    matches!(
+                        (c.kind, cell),
+                        (sweep::Kind::Number, sweep::Cell::Number(_))
+                            | (sweep::Kind::Integer, sweep::Cell::Integer(_))
+                            | (sweep::Kind::Text, sweep::Cell::Text(_))
+                            | (_, sweep::Cell::Empty)
+                    ),
+                    "column {} holds {:?}",
+                    c.name,
+                    cell
+                );
+            }
             SWEEPS.add(format!("row_{}", r.status.name()));
             match r.status {
                 Status::Ok => {

@@ -664,6 +664,30 @@ fn sweep_usage_errors() {
         2,
     );
     assert!(e.contains("more than once"), "{e}");
+    // Every value of every axis is checked before the file is written, not only the
+    // first: a fraction for a count field, in a list or inside a range.
+    for vary in [
+        "search.grid_points=401,4001,100.5",
+        "search.grid_points=401:402:3",
+    ] {
+        let e = fails(
+            &[
+                "sweep",
+                "--vary",
+                "crane.payload_mass=1,2",
+                "--vary",
+                vary,
+                "--out",
+                out,
+            ],
+            2,
+        );
+        assert!(
+            e.contains("search.grid_points") && (e.contains("100.5") || e.contains("401.5")),
+            "{vary}: {e}"
+        );
+        assert!(!f.exists(), "{vary}: the file was written");
+    }
     // clap: --vary and --out are required, --controller needs --simulate.
     clap_error(&["sweep", "--out", out]);
     clap_error(&["sweep", "--vary", "crane.payload_mass=1,2"]);

@@ -221,7 +221,12 @@ pub fn sweep_check(
     settle: f64,
     jobs: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<()> {
-    Request::new(py, scenario, axes, sim_args(simulate, controller, dt, settle))?;
+    Request::new(
+        py,
+        scenario,
+        axes,
+        sim_args(simulate, controller, dt, settle),
+    )?;
     to_jobs(py, jobs).map(|_| ())
 }
 
