@@ -7,6 +7,7 @@ use crate::basis::Smoothstep;
 use crate::constraints::LimitSet;
 use crate::error::Result;
 use crate::hoist::{obstacle_spans, HoistProfile, ObstacleSpan};
+use crate::numeric::{golden_section_max, Interior};
 use crate::plan::X2_ORDER;
 use crate::scenario::{OptimalOptions, Scenario};
 
@@ -283,10 +284,6 @@ impl<'a> Problem<'a> {
 /// bracket of its best sample.
 pub const EXTREMA_SAMPLES: usize = 4000;
 
-/// 1/φ = (√5 − 1)/2, the fraction of the bracket a golden-section step keeps (each step
-/// reuses one of the two interior points' positions of the last).
-pub const GOLDEN_SECTION: f64 = 0.618_033_988_749_894_9;
-
 /// Golden-section steps of [`smoothstep_extrema`]: 0.618⁸⁰ ≈ 2e-17, so 80 take the
 /// bracket of two sample intervals (5e-4) below the spacing of doubles near 1.
 pub const GOLDEN_STEPS: usize = 80;
@@ -306,22 +303,13 @@ pub(super) fn smoothstep_extrema(s: &Smoothstep) -> (f64, f64) {
                 bv = v;
             }
         }
-        let (mut a, mut b) = (
+        let (a, b) = (
             (bi as f64 - 1.0).max(0.0) / n as f64,
             (bi as f64 + 1.0).min(n as f64) / n as f64,
         );
-        let gr = GOLDEN_SECTION;
-        for _ in 0..GOLDEN_STEPS {
-            let m1 = b - gr * (b - a);
-            let m2 = a + gr * (b - a);
-            let (f1, f2) = (f(m1), f(m2));
-            bv = bv.max(f1).max(f2);
-            if f1 > f2 {
-                b = m2;
-            } else {
-                a = m1;
-            }
-        }
+        golden_section_max(a, b, GOLDEN_STEPS, Interior::Recomputed, f, |_, v| {
+            bv = bv.max(v)
+        });
         *o = bv;
     }
     (out[0], out[1])
