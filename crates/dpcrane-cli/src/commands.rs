@@ -8,7 +8,7 @@ use std::path::Path;
 use dpcrane_core::plan::SAMPLE_COLUMNS;
 use dpcrane_core::scenario::{echo, MAX_SCENARIO_BYTES};
 use dpcrane_core::simulate::{Metrics, METRIC_COLUMNS, SERIES_COLUMNS};
-use dpcrane_core::{Controller, Plan, Scenario, SimOptions};
+use dpcrane_core::{Plan, Scenario, SimOptions};
 
 use crate::error::{CliError, CliResult};
 use crate::output::{check_output_rows, csv_line, csv_numbers, print, shown, OutputFile};
@@ -64,7 +64,7 @@ impl ScenarioArgs {
             s.set(key.trim(), value)?;
         }
         if let Some(m) = self.method {
-            s.set("planner.method", m.name())?;
+            s.planner.method = m;
         }
         Ok(s)
     }
@@ -81,7 +81,7 @@ impl SimArgs {
     /// The core's simulation options.
     pub fn options(&self, record_every: usize) -> CliResult<SimOptions> {
         Ok(SimOptions {
-            controller: Controller::parse(self.controller.name())?,
+            controller: self.controller,
             dt: self.dt,
             settle: self.settle,
             duration: None,

@@ -14,10 +14,13 @@ mod sweep;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::error::ErrorKind;
 use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
+use dpcrane_core::names::Named;
 use dpcrane_core::scenario::{echo, echo_within};
 use dpcrane_core::sweep::{MAX_CHUNK, MAX_JOBS};
+use dpcrane_core::{Controller, Method};
 
 use crate::error::CliError;
 
@@ -57,23 +60,22 @@ struct ScenarioArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
     /// Planner; shorthand for `--set planner.method=...` (applied after --set).
-    #[arg(long, value_enum)]
-    method: Option<MethodArg>,
+    #[arg(long, value_parser = named::<Method>())]
+    method: Option<Method>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum MethodArg {
-    Polynomial,
-    Optimal,
-}
-
-impl MethodArg {
-    fn name(self) -> &'static str {
-        match self {
-            MethodArg::Polynomial => "polynomial",
-            MethodArg::Optimal => "optimal",
+/// A clap parser for a core enum chosen by name: the core's names (with their help
+/// texts) are clap's possible values, and the core's `FromStr` reads the one given.
+fn named<T: Named + Send + Sync>() -> impl TypedValueParser<Value = T> {
+    let values = T::ALL.iter().map(|v| {
+        let p = PossibleValue::new(v.name());
+        match v.help() {
+            Some(h) => p.help(h),
+            None => p,
         }
-    }
+    });
+    PossibleValuesParser::new(values)
+        .map(|name| T::from_name(&name).expect("clap admits only the core's names"))
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
@@ -90,30 +92,6 @@ enum ScenarioFormat {
     #[default]
     Toml,
     Json,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
-enum ControllerArg {
-    /// The paper's PD laws with static gravity compensation.
-    #[default]
-    #[value(name = "pd")]
-    Pd,
-    /// PD plus the flatness feedforward forces.
-    #[value(name = "flatness_pd")]
-    FlatnessPd,
-    /// Kinematic trolley and hoist; only the swing is integrated.
-    #[value(name = "prescribed")]
-    Prescribed,
-}
-
-impl ControllerArg {
-    fn name(self) -> &'static str {
-        match self {
-            ControllerArg::Pd => "pd",
-            ControllerArg::FlatnessPd => "flatness_pd",
-            ControllerArg::Prescribed => "prescribed",
-        }
-    }
 }
 
 #[derive(Debug, Args)]
@@ -147,8 +125,8 @@ struct PlanCmd {
 #[derive(Debug, Clone, Args)]
 struct SimArgs {
     /// Tracking controller.
-    #[arg(long, value_enum, default_value_t)]
-    controller: ControllerArg,
+    #[arg(long, value_parser = named::<Controller>(), default_value_t)]
+    controller: Controller,
     /// RK4 step, s.
     #[arg(long, value_name = "S", default_value_t = dpcrane_core::SimOptions::default().dt, value_parser = positive, allow_hyphen_values = true)]
     dt: f64,
@@ -195,8 +173,8 @@ struct SweepCmd {
     #[arg(long)]
     simulate: bool,
     /// Tracking controller (with --simulate).
-    #[arg(long, value_enum, requires = "simulate")]
-    controller: Option<ControllerArg>,
+    #[arg(long, value_parser = named::<Controller>(), requires = "simulate")]
+    controller: Option<Controller>,
     /// RK4 step, s (with --simulate; default 0.001).
     #[arg(long, value_name = "S", value_parser = positive, requires = "simulate", allow_hyphen_values = true)]
     dt: Option<f64>,

@@ -34,6 +34,8 @@ pub mod error;
 pub mod flatness;
 pub mod hoist;
 pub mod jet;
+pub mod names;
+pub mod obstacle;
 pub mod optimal;
 pub mod plan;
 pub mod quantity;
@@ -42,6 +44,7 @@ pub mod search;
 pub mod simd;
 pub mod simulate;
 pub mod sweep;
+pub mod text;
 
 pub use error::{Error, InfeasibleReason, Result, Violation};
 pub use plan::{Plan, PlanReport, Reference};

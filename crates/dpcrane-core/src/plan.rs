@@ -12,7 +12,7 @@ use crate::constraints::{ConstraintKind, FlatProfile, Grid, Usage, X2Profile};
 use crate::dynamics::Params;
 use crate::error::Result;
 use crate::flatness::{crane_state, CraneState};
-use crate::hoist::{obstacle_spans, HoistProfile};
+use crate::hoist::HoistProfile;
 use crate::scenario::{Method, Scenario};
 use crate::search::minimal_time;
 
@@ -33,7 +33,7 @@ pub fn flat_profile_polynomial(s: &Scenario) -> FlatProfile {
 
 /// The hoist profile of a scenario for a given x2 profile.
 pub fn hoist_for(s: &Scenario, x2: &X2Profile) -> HoistProfile {
-    let spans = obstacle_spans(s);
+    let spans = s.obstacle_spans();
     if spans.is_empty() {
         HoistProfile::constant(s.task.depth)
     } else {
@@ -628,7 +628,7 @@ fn is_true(b: &bool) -> bool {
 
 /// Crossing times of a profile's obstacle spans at transport time T.
 pub fn crossings_of(s: &Scenario, x2: &X2Profile, transport_time: f64) -> Vec<Crossing> {
-    obstacle_spans(s)
+    s.obstacle_spans()
         .iter()
         .map(|sp| Crossing {
             entry_time: x2.crossing(sp.entry) * transport_time,

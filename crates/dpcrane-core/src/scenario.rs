@@ -11,7 +11,13 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{format_value, Error, Result, Violation};
-use crate::quantity::Quantity;
+pub use crate::obstacle::Obstacle;
+use crate::obstacle::ObstacleField;
+use crate::obstacle::{
+    obstacle_spans, obstacle_violations, Corridor, ObstacleSpan, OBSTACLE_FIELDS,
+};
+use crate::quantity::{Quantity, SPECS};
+pub use crate::text::{echo, echo_within, MAX_ECHO_CHARS, MAX_MESSAGE_CHARS};
 
 /// Largest scenario text (TOML or JSON) accepted, bytes: a scenario is a few KiB, so a
 /// larger input is a mistake (`--scenario /dev/zero`) and is refused before parsing.
@@ -24,47 +30,6 @@ pub const MAX_GRID_POINTS: usize = 1_000_000;
 /// Memory of a plan per point of `search.grid_points`, bytes (measured: 10^7 points took
 /// about 1.8 GB for one plan).
 pub const GRID_POINT_BYTES: usize = 180;
-
-/// Most characters of one piece of user text echoed in a message ([`echo`]), counted
-/// after escaping, so that a message holding one or two echoes stays one short line.
-pub const MAX_ECHO_CHARS: usize = 80;
-
-/// Most characters of a whole message that is itself built from user text (a parser's
-/// message, which quotes the input), counted after escaping.
-pub const MAX_MESSAGE_CHARS: usize = 200;
-
-/// User text as every message echoes it (field paths, values, file names, axis specs):
-/// control characters (ESC, newlines, ...) and invisible direction overrides escaped as
-/// `\u{1b}`, `\n`, ..., so that a message is one line and cannot drive the terminal,
-/// then cut after [`MAX_ECHO_CHARS`] characters of the escaped text with the size of the
-/// rest.
-pub fn echo(text: &str) -> String {
-    echo_within(text, MAX_ECHO_CHARS)
-}
-
-/// [`echo`] with another length limit (for a whole message that holds user text): the
-/// escaped text is at most `max_chars` characters, then `… (N more bytes)` (N counts the
-/// bytes of `text` not shown).
-pub fn echo_within(text: &str, max_chars: usize) -> String {
-    let mut out = String::new();
-    let mut shown = 0usize;
-    for (i, c) in text.char_indices() {
-        let invisible = matches!(c, '\u{200b}'..='\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}' | '\u{feff}');
-        let piece: String = if c.is_control() || invisible {
-            c.escape_default().collect()
-        } else {
-            c.into()
-        };
-        let n = piece.chars().count();
-        if shown + n > max_chars {
-            out.push_str(&format!("… ({} more bytes)", text.len() - i));
-            break;
-        }
-        shown += n;
-        out.push_str(&piece);
-    }
-    out
-}
 
 /// A message of a scenario text that cannot be used, as [`Error::Parse`].
 fn parse_error(format: &'static str, message: String) -> Error {
@@ -175,18 +140,6 @@ pub struct Task {
     pub clearance: f64,
 }
 
-/// A box-shaped obstacle on the floor (general form, `[[obstacles]]`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Obstacle {
-    /// Left edge of the obstacle, m.
-    pub left: f64,
-    /// Right edge of the obstacle, m (≥ left).
-    pub right: f64,
-    /// Depth of the obstacle top below the rail, m.
-    pub top: f64,
-}
-
 /// Limits of the motion, eqs (30)–(32), plus optional hoist limits.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -245,6 +198,11 @@ pub enum SearchAlgorithm {
     Itp,
 }
 
+crate::names::named_enum!(SearchAlgorithm {
+    Bisection => "bisection",
+    Itp => "itp",
+});
+
 /// Time-search settings. Defaults (the paper's): `lower = 0`, `upper = 20`,
 /// `tolerance = 1e-4`, `grid_points = 4001`, `algorithm = "bisection"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -288,18 +246,10 @@ pub enum Method {
     Optimal,
 }
 
-impl Method {
-    /// Every planner method.
-    pub const ALL: [Method; 2] = [Method::Polynomial, Method::Optimal];
-
-    /// The name used in files, JSON and the CLI.
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Polynomial => "polynomial",
-            Method::Optimal => "optimal",
-        }
-    }
-}
+crate::names::named_enum!(Method {
+    Polynomial => "polynomial",
+    Optimal => "optimal",
+});
 
 /// Planner settings. Defaults: `method = "polynomial"`, `hoist_order = 7` (the paper's),
 /// `optimal` = [`OptimalOptions::default`].
@@ -388,16 +338,10 @@ impl Default for OptimalOptions {
 }
 
 impl OptimalOptions {
-    /// Appends the violations of these options (field paths under `planner.optimal`).
-    pub fn violations(&self, v: &mut Vec<Violation>) {
+    /// Appends the violations of the rules that relate these options (field paths under
+    /// `planner.optimal`; each option's own rule is in [`FIELDS`]).
+    fn related_violations(&self, v: &mut Vec<Violation>) {
         let f = |name: &str| format!("planner.optimal.{name}");
-        if !(9..=15).contains(&self.degree) {
-            v.push(Violation::number(
-                f("degree"),
-                self.degree as f64,
-                "must be in 9..=15 (the trolley acceleration needs a continuous x2⁽⁶⁾)",
-            ));
-        }
         if !(20..=crate::optimal::MAX_COEFFICIENTS).contains(&self.coefficients) {
             v.push(Violation::number(
                 f("coefficients"),
@@ -435,14 +379,6 @@ impl OptimalOptions {
                 f("lp_grid_points"),
                 self.lp_grid_points as f64,
                 format!("must be in 3 × planner.optimal.coefficients = {min_grid}..=20000"),
-            ));
-        }
-        let ho = self.hoist_order;
-        if ho.is_multiple_of(2) || !(15..=31).contains(&ho) {
-            v.push(Violation::number(
-                f("hoist_order"),
-                ho as f64,
-                "must be odd and in 15..=31 (y2 must be C7 for the optimal planner)",
             ));
         }
         let (a, b) = (self.tau_min, self.tau_max);
@@ -484,20 +420,6 @@ impl OptimalOptions {
                     "must be <= planner.optimal.tau_max − tau_min = {}",
                     format_value(b - a)
                 ),
-            ));
-        }
-        if !(2..=1000).contains(&self.certification_factor) {
-            v.push(Violation::number(
-                f("certification_factor"),
-                self.certification_factor as f64,
-                "must be in 2..=1000",
-            ));
-        }
-        if self.max_refinements > 100 {
-            v.push(Violation::number(
-                f("max_refinements"),
-                self.max_refinements as f64,
-                "must be <= 100",
             ));
         }
     }
@@ -559,6 +481,316 @@ pub struct Scenario {
     pub obstacles: Vec<Obstacle>,
 }
 
+/// What kind of value a scenario field holds (and how [`Scenario::set`] reads its text).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FieldKind {
+    /// A number (`f64`).
+    Number,
+    /// An optional number: `none` unsets it.
+    OptionalNumber,
+    /// A non-negative integer.
+    Integer,
+    /// One of these names.
+    Choice(&'static [&'static str]),
+}
+
+/// The rule a field's value keeps by itself (the rules that relate fields are in
+/// [`Scenario::violations`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rule {
+    /// No rule of its own.
+    Free,
+    /// Finite and > 0 (an unset optional field is not checked).
+    Positive,
+    /// Finite and >= 0.
+    NonNegative,
+    /// Finite.
+    Finite,
+    /// An integer in `lo..=hi`, odd when `odd`; `why` follows the rule in the message.
+    Integer {
+        /// Smallest value.
+        lo: usize,
+        /// Largest value.
+        hi: usize,
+        /// Whether the value must be odd.
+        odd: bool,
+        /// The reason, appended to the rule (empty or ` (…)`).
+        why: &'static str,
+    },
+}
+
+/// How a field is read (and a number written without text) by its place in the scenario.
+#[derive(Clone, Copy)]
+enum Access {
+    Number(fn(&Scenario) -> f64, fn(&mut Scenario) -> &mut f64),
+    OptionalNumber(
+        fn(&Scenario) -> Option<f64>,
+        fn(&mut Scenario) -> &mut Option<f64>,
+    ),
+    Integer(fn(&Scenario) -> usize),
+    Choice(&'static [&'static str]),
+}
+
+/// One scenario field: its dotted path, its rule and its place. [`FIELDS`] lists them.
+#[derive(Clone, Copy)]
+pub struct Field {
+    /// The dotted path, e.g. `crane.payload_mass` (the serde names of the sections and
+    /// the field).
+    pub path: &'static str,
+    /// The rule its value keeps by itself.
+    pub rule: Rule,
+    access: Access,
+    /// Writes a value read by the field's own serde type.
+    set: fn(&mut Scenario, serde_json::Value) -> serde_json::Result<()>,
+}
+
+impl std::fmt::Debug for Field {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Field")
+            .field("path", &self.path)
+            .field("kind", &self.kind())
+            .field("rule", &self.rule)
+            .finish()
+    }
+}
+
+impl Field {
+    /// The kind of value the field holds.
+    pub fn kind(&self) -> FieldKind {
+        match self.access {
+            Access::Number(..) => FieldKind::Number,
+            Access::OptionalNumber(..) => FieldKind::OptionalNumber,
+            Access::Integer(_) => FieldKind::Integer,
+            Access::Choice(names) => FieldKind::Choice(names),
+        }
+    }
+
+    /// The field's value in `s` as a number (`None` for a choice or an unset optional
+    /// number; integers as `f64`).
+    pub fn number(&self, s: &Scenario) -> Option<f64> {
+        match self.access {
+            Access::Number(get, _) => Some(get(s)),
+            Access::OptionalNumber(get, _) => get(s),
+            Access::Integer(get) => Some(get(s) as f64),
+            Access::Choice(_) => None,
+        }
+    }
+
+    /// Appends the violation of the field's own rule in `s`, if it breaks it.
+    fn check(&self, s: &Scenario, v: &mut Vec<Violation>) {
+        let rule: String = match (self.rule, self.access) {
+            (Rule::Free, _) | (_, Access::Choice(_)) => return,
+            (Rule::Integer { lo, hi, odd, why }, Access::Integer(get)) => {
+                let n = get(s);
+                if (odd && n.is_multiple_of(2)) || !(lo..=hi).contains(&n) {
+                    let rule = match (lo, odd) {
+                        (0, false) => format!("must be <= {hi}{why}"),
+                        (_, false) => format!("must be in {lo}..={hi}{why}"),
+                        (_, true) => format!("must be odd and in {lo}..={hi}{why}"),
+                    };
+                    v.push(Violation::number(self.path, n as f64, rule));
+                }
+                return;
+            }
+            (Rule::Integer { .. }, _) | (_, Access::Integer(_)) => {
+                unreachable!("FIELDS pairs integer rules with integer fields")
+            }
+            (rule, _) => {
+                let Some(x) = self.number(s) else { return };
+                let (ok, text) = match rule {
+                    Rule::Positive => (x > 0.0, "must be finite and > 0"),
+                    Rule::NonNegative => (x >= 0.0, "must be finite and >= 0"),
+                    _ => (true, "must be finite"),
+                };
+                if x.is_finite() && ok {
+                    return;
+                }
+                text.into()
+            }
+        };
+        let x = self.number(s).unwrap_or(f64::NAN);
+        v.push(Violation::number(self.path, x, rule));
+    }
+}
+
+/// A field of [`FIELDS`]: `field!(Kind, rule, section.name)`; the path is the
+/// place's own dotted name.
+macro_rules! field {
+    (@path $first:ident $(. $rest:ident)*) => {
+        concat!(stringify!($first) $(, ".", stringify!($rest))*)
+    };
+    (@set $($f:ident).+) => {
+        |s: &mut Scenario, v: serde_json::Value| {
+            s.$($f).+ = serde_json::from_value(v)?;
+            Ok(())
+        }
+    };
+    (Number, $rule:expr, $($f:ident).+) => {
+        Field {
+            path: field!(@path $($f).+),
+            rule: $rule,
+            access: Access::Number(|s| s.$($f).+, |s| &mut s.$($f).+),
+            set: field!(@set $($f).+),
+        }
+    };
+    (OptionalNumber, $rule:expr, $($f:ident).+) => {
+        Field {
+            path: field!(@path $($f).+),
+            rule: $rule,
+            access: Access::OptionalNumber(|s| s.$($f).+, |s| &mut s.$($f).+),
+            set: field!(@set $($f).+),
+        }
+    };
+    (Integer, $rule:expr, $($f:ident).+) => {
+        Field {
+            path: field!(@path $($f).+),
+            rule: $rule,
+            access: Access::Integer(|s| s.$($f).+),
+            set: field!(@set $($f).+),
+        }
+    };
+    (Choice($ty:ty), $($f:ident).+) => {
+        Field {
+            path: field!(@path $($f).+),
+            rule: Rule::Free,
+            access: Access::Choice(<$ty as crate::names::Named>::NAMES),
+            set: field!(@set $($f).+),
+        }
+    };
+}
+
+/// An odd integer rule.
+const fn odd_in(lo: usize, hi: usize, why: &'static str) -> Rule {
+    Rule::Integer {
+        lo,
+        hi,
+        odd: true,
+        why,
+    }
+}
+
+/// An integer range rule.
+const fn int_in(lo: usize, hi: usize, why: &'static str) -> Rule {
+    Rule::Integer {
+        lo,
+        hi,
+        odd: false,
+        why,
+    }
+}
+
+/// Every field of a scenario but the `[[obstacles]]` list
+/// ([`crate::obstacle::OBSTACLE_FIELDS`]): the one list from which [`Scenario::set`],
+/// [`Scenario::set_number`], [`Scenario::field_paths`] (the CLI's `--fields`) and the
+/// per-field rules of [`Scenario::violations`] come. The rules are checked in this
+/// order, before the rules that relate fields.
+pub static FIELDS: &[Field] = {
+    use Rule::{Finite, Free, NonNegative, Positive};
+    &[
+        field!(Number, Positive, crane.trolley_mass),
+        field!(Number, Positive, crane.hook_mass),
+        field!(Number, Positive, crane.payload_mass),
+        field!(Number, Positive, crane.sling_length),
+        field!(Number, Positive, crane.gravity),
+        field!(Number, Positive, limits.trolley_velocity),
+        field!(Number, Positive, limits.trolley_acceleration),
+        field!(Number, Positive, limits.hook_swing_deg),
+        field!(Number, Positive, limits.payload_swing_deg),
+        field!(Number, Positive, limits.hook_swing_rate_deg),
+        field!(Number, Positive, limits.payload_swing_rate_deg),
+        field!(OptionalNumber, Positive, limits.hoist_velocity),
+        field!(OptionalNumber, Positive, limits.hoist_acceleration),
+        field!(OptionalNumber, Positive, limits.min_rope_length),
+        field!(OptionalNumber, Positive, control.max_trolley_force),
+        field!(OptionalNumber, Positive, control.max_hoist_force),
+        field!(Number, NonNegative, control.kp1),
+        field!(Number, NonNegative, control.kd1),
+        field!(Number, NonNegative, control.kp2),
+        field!(Number, NonNegative, control.kd2),
+        field!(Number, Finite, task.start),
+        field!(Number, Finite, task.target),
+        field!(Number, Finite, task.depth),
+        field!(Number, NonNegative, task.payload_half_height),
+        field!(Number, NonNegative, task.clearance),
+        // The paper-form obstacle, the search interval, the grid and the B-spline sizes
+        // have rules that relate fields (in `Scenario::violations`).
+        field!(OptionalNumber, Free, task.obstacle_position),
+        field!(OptionalNumber, Free, task.obstacle_top),
+        field!(Number, Free, search.lower),
+        field!(Number, Free, search.upper),
+        field!(Number, Free, search.tolerance),
+        field!(Integer, Free, search.grid_points),
+        field!(Choice(SearchAlgorithm), search.algorithm),
+        field!(Choice(Method), planner.method),
+        field!(Integer, odd_in(3, 31, ""), planner.hoist_order),
+        field!(
+            Integer,
+            int_in(
+                9,
+                15,
+                " (the trolley acceleration needs a continuous x2⁽⁶⁾)"
+            ),
+            planner.optimal.degree
+        ),
+        field!(Integer, Free, planner.optimal.coefficients),
+        field!(Integer, Free, planner.optimal.lp_grid_points),
+        field!(
+            Integer,
+            odd_in(15, 31, " (y2 must be C7 for the optimal planner)"),
+            planner.optimal.hoist_order
+        ),
+        field!(Number, Free, planner.optimal.tau_min),
+        field!(Number, Free, planner.optimal.tau_max),
+        field!(Number, Free, planner.optimal.tau_tolerance),
+        field!(
+            Integer,
+            int_in(2, 1000, ""),
+            planner.optimal.certification_factor
+        ),
+        field!(Integer, int_in(0, 100, ""), planner.optimal.max_refinements),
+    ]
+};
+
+/// What a dotted path names.
+#[derive(Clone, Copy)]
+enum Slot {
+    Field(&'static Field),
+    Obstacle(usize, ObstacleField),
+}
+
+/// True for a non-empty run of ASCII digits.
+fn digits(s: &str) -> bool {
+    !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit())
+}
+
+/// The JSON value of an override's text, as a file would hold it: `none`/`null` for an
+/// unset optional field, a string for a name (`choice`), else an integer, a finite
+/// number or a boolean, in that order.
+fn leaf_value(text: &str, choice: bool) -> std::result::Result<serde_json::Value, String> {
+    use serde_json::Value;
+    Ok(
+        if text.eq_ignore_ascii_case("none") || text.eq_ignore_ascii_case("null") {
+            Value::Null
+        } else if choice {
+            Value::String(text.to_string())
+        } else if let Ok(i) = text.parse::<i64>() {
+            Value::from(i)
+        } else if let Ok(u) = text.parse::<u64>() {
+            // Above i64::MAX: still an integer (a usize field reports its own range).
+            Value::from(u)
+        } else if let Ok(x) = text.parse::<f64>() {
+            match serde_json::Number::from_f64(x) {
+                Some(n) => Value::Number(n),
+                None => return Err(format!("value `{}` must be a finite number", echo(text))),
+            }
+        } else if let Ok(b) = text.parse::<bool>() {
+            Value::Bool(b)
+        } else {
+            return Err(format!("value `{}` is not a number", echo(text)));
+        },
+    )
+}
+
 impl Default for Scenario {
     fn default() -> Self {
         Self::paper()
@@ -601,6 +833,26 @@ impl Scenario {
             control: Control::default(),
             obstacles: Vec::new(),
         }
+    }
+
+    /// What the obstacle spans and rules read of the task.
+    pub fn corridor(&self) -> Corridor {
+        let t = &self.task;
+        Corridor {
+            start: t.start,
+            target: t.target,
+            depth: t.depth,
+            margin: t.payload_half_height + t.clearance,
+        }
+    }
+
+    /// The obstacles in the direction of travel, with required levels, merged where they
+    /// touch ([`crate::obstacle::obstacle_spans`]); the paper form gives one zero-width
+    /// span at `task.obstacle_position` with level `task.obstacle_top`.
+    pub fn obstacle_spans(&self) -> Vec<ObstacleSpan> {
+        let t = &self.task;
+        let paper = t.obstacle_position.zip(t.obstacle_top);
+        obstacle_spans(&self.corridor(), paper, &self.obstacles)
     }
 
     /// Parses a TOML scenario (unknown keys are errors). Does not validate. Errors name
@@ -669,241 +921,113 @@ impl Scenario {
         serde_json::to_string_pretty(self).expect("a scenario always serializes to JSON")
     }
 
-    /// All dotted field paths that [`Scenario::set`] accepts (for help texts).
+    /// All dotted field paths that [`Scenario::set`] accepts (for help texts): the
+    /// [`FIELDS`] and `obstacles.<i>.<name>` for every obstacle, in sorted order (each
+    /// level by name, obstacles by index).
     pub fn field_paths(&self) -> Vec<String> {
-        fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<String>) {
-            match v {
-                serde_json::Value::Object(m) => {
-                    for (k, x) in m {
-                        let p = if prefix.is_empty() {
-                            k.clone()
-                        } else {
-                            format!("{prefix}.{k}")
-                        };
-                        walk(&p, x, out);
-                    }
-                }
-                serde_json::Value::Array(a) => {
-                    for (i, x) in a.iter().enumerate() {
-                        walk(&format!("{prefix}.{i}"), x, out);
-                    }
-                }
-                _ => out.push(prefix.to_string()),
-            }
-        }
-        let mut out = Vec::new();
-        walk(
-            "",
-            &serde_json::to_value(self).expect("serializable"),
-            &mut out,
-        );
+        let mut out: Vec<String> = FIELDS.iter().map(|f| f.path.to_string()).collect();
+        out.sort();
+        let mut names: Vec<&str> = OBSTACLE_FIELDS.iter().map(|f| f.name).collect();
+        names.sort();
+        let boxes = (0..self.obstacles.len())
+            .flat_map(|i| names.iter().map(move |n| format!("obstacles.{i}.{n}")));
+        let at = out.partition_point(|p| p.as_str() < "obstacles");
+        out.splice(at..at, boxes);
         out
+    }
+
+    /// The field `path` names, or why it names none.
+    fn locate(&self, path: &str) -> std::result::Result<Slot, &'static str> {
+        if let Some(f) = FIELDS.iter().find(|f| f.path == path) {
+            return Ok(Slot::Field(f));
+        }
+        const UNKNOWN: &str = "unknown scenario field (see `dpcrane scenario` for the fields)";
+        const SECTION: &str = "names a section, not a field";
+        // An index as a list index reads it (`+0` and `00` are 0).
+        let index = |i: &str| {
+            i.parse::<usize>()
+                .ok()
+                .filter(|&i| i < self.obstacles.len())
+        };
+        if let Some(rest) = path.strip_prefix("obstacles.") {
+            let mut parts = rest.split('.');
+            let (i, name, extra) = (parts.next(), parts.next(), parts.next());
+            return match (i.and_then(index), name, extra) {
+                (Some(_), None, _) => Err(SECTION),
+                (Some(i), Some(name), None) => OBSTACLE_FIELDS
+                    .iter()
+                    .find(|f| f.name == name)
+                    .map(|&f| Slot::Obstacle(i, f))
+                    .ok_or(UNKNOWN),
+                _ => Err(UNKNOWN),
+            };
+        }
+        let section = if path == "obstacles" {
+            !self.obstacles.is_empty()
+        } else {
+            FIELDS.iter().any(|f| {
+                f.path
+                    .strip_prefix(path)
+                    .is_some_and(|r| r.starts_with('.'))
+            })
+        };
+        Err(if section { SECTION } else { UNKNOWN })
     }
 
     /// Overrides one field by its dotted path, e.g. `crane.payload_mass` = `"5"`, or
     /// `obstacles.0.top`. Numbers, `none` (unsets an optional field) and enum names are
     /// accepted. An unknown path or an unparsable value is an [`Error::Override`].
-    /// Does not validate the result.
+    /// Does not validate the result; no other field changes.
     pub fn set(&mut self, path: &str, value: &str) -> Result<()> {
         let err = |message: String| Error::Override {
             path: echo(path),
             message,
         };
-        // JSON has no NaN/inf (they become null): stand non-finite values in by 0 for the
-        // round trip and restore them after, so that setting one field neither fails on nor
-        // silently drops (an optional limit := None) a non-finite value elsewhere.
-        let mut clean = self.clone();
-        let mut held = Vec::new();
-        for (p, x) in clean.f64_slots() {
-            if !x.is_finite() && p != path {
-                held.push((p, *x));
-                *x = 0.0;
+        let slot = self.locate(path).map_err(|m| err(m.into()))?;
+        let choice = matches!(slot, Slot::Field(f) if matches!(f.access, Access::Choice(_)));
+        let leaf = leaf_value(value.trim(), choice).map_err(err)?;
+        // The field's own serde type reads the value (so `2.5` for an integer and an
+        // unknown enum name are refused in serde's words, as in a file).
+        let set = match slot {
+            Slot::Field(f) => (f.set)(self, leaf),
+            Slot::Obstacle(i, f) => {
+                serde_json::from_value(leaf).map(|x| *(f.place)(&mut self.obstacles[i]) = x)
             }
-        }
-        let mut root = serde_json::to_value(&clean).expect("serializable");
-        {
-            let mut node = &mut root;
-            for part in path.split('.') {
-                node = match node {
-                    serde_json::Value::Object(m) => m.get_mut(part),
-                    serde_json::Value::Array(a) => {
-                        part.parse::<usize>().ok().and_then(|i| a.get_mut(i))
-                    }
-                    _ => None,
-                }
-                .ok_or_else(|| {
-                    err("unknown scenario field (see `dpcrane scenario` for the fields)".into())
-                })?;
-            }
-            if node.is_object() || node.is_array() {
-                return Err(err("names a section, not a field".into()));
-            }
-            let text = value.trim();
-            let new = if text.eq_ignore_ascii_case("none") || text.eq_ignore_ascii_case("null") {
-                serde_json::Value::Null
-            } else if node.is_string() {
-                serde_json::Value::String(text.to_string())
-            } else if let Ok(i) = text.parse::<i64>() {
-                serde_json::Value::from(i)
-            } else if let Ok(u) = text.parse::<u64>() {
-                // Above i64::MAX: still an integer (a usize field reports its own range).
-                serde_json::Value::from(u)
-            } else if let Ok(x) = text.parse::<f64>() {
-                match serde_json::Number::from_f64(x) {
-                    Some(n) => serde_json::Value::Number(n),
-                    None => {
-                        return Err(err(format!(
-                            "value `{}` must be a finite number",
-                            echo(text)
-                        )))
-                    }
-                }
-            } else if let Ok(b) = text.parse::<bool>() {
-                serde_json::Value::Bool(b)
-            } else {
-                return Err(err(format!("value `{}` is not a number", echo(text))));
-            };
-            *node = new;
-        }
-        let mut parsed: Scenario = serde_json::from_value(root).map_err(|e| {
+        };
+        set.map_err(|e| {
             err(format!(
                 "value `{}` is not accepted: {}",
                 echo(value.trim()),
                 echo(&e.to_string())
             ))
-        })?;
-        for (p, x) in parsed.f64_slots() {
-            if let Some(&(_, v)) = held.iter().find(|(q, _)| *q == p) {
-                *x = v;
-            }
-        }
-        *self = parsed;
-        Ok(())
-    }
-
-    /// Every f64 field (and every set optional f64 field) with its dotted path.
-    fn f64_slots(&mut self) -> Vec<(String, &mut f64)> {
-        let (c, t, l) = (&mut self.crane, &mut self.task, &mut self.limits);
-        let (k, o) = (&mut self.control, &mut self.planner.optimal);
-        let mut out: Vec<(&str, &mut f64)> = vec![
-            ("crane.trolley_mass", &mut c.trolley_mass),
-            ("crane.hook_mass", &mut c.hook_mass),
-            ("crane.payload_mass", &mut c.payload_mass),
-            ("crane.sling_length", &mut c.sling_length),
-            ("crane.gravity", &mut c.gravity),
-            ("task.start", &mut t.start),
-            ("task.target", &mut t.target),
-            ("task.depth", &mut t.depth),
-            ("task.payload_half_height", &mut t.payload_half_height),
-            ("task.clearance", &mut t.clearance),
-            ("limits.trolley_velocity", &mut l.trolley_velocity),
-            ("limits.trolley_acceleration", &mut l.trolley_acceleration),
-            ("limits.hook_swing_deg", &mut l.hook_swing_deg),
-            ("limits.payload_swing_deg", &mut l.payload_swing_deg),
-            ("limits.hook_swing_rate_deg", &mut l.hook_swing_rate_deg),
-            (
-                "limits.payload_swing_rate_deg",
-                &mut l.payload_swing_rate_deg,
-            ),
-            ("search.lower", &mut self.search.lower),
-            ("search.upper", &mut self.search.upper),
-            ("search.tolerance", &mut self.search.tolerance),
-            ("control.kp1", &mut k.kp1),
-            ("control.kd1", &mut k.kd1),
-            ("control.kp2", &mut k.kp2),
-            ("control.kd2", &mut k.kd2),
-            ("planner.optimal.tau_min", &mut o.tau_min),
-            ("planner.optimal.tau_max", &mut o.tau_max),
-            ("planner.optimal.tau_tolerance", &mut o.tau_tolerance),
-        ];
-        for (p, x) in [
-            ("task.obstacle_position", &mut t.obstacle_position),
-            ("task.obstacle_top", &mut t.obstacle_top),
-            ("limits.hoist_velocity", &mut l.hoist_velocity),
-            ("limits.hoist_acceleration", &mut l.hoist_acceleration),
-            ("limits.min_rope_length", &mut l.min_rope_length),
-            ("control.max_trolley_force", &mut k.max_trolley_force),
-            ("control.max_hoist_force", &mut k.max_hoist_force),
-        ] {
-            if let Some(x) = x.as_mut() {
-                out.push((p, x));
-            }
-        }
-        let mut out: Vec<(String, &mut f64)> =
-            out.into_iter().map(|(p, x)| (p.to_string(), x)).collect();
-        for (i, b) in self.obstacles.iter_mut().enumerate() {
-            out.push((format!("obstacles.{i}.left"), &mut b.left));
-            out.push((format!("obstacles.{i}.right"), &mut b.right));
-            out.push((format!("obstacles.{i}.top"), &mut b.top));
-        }
-        out
+        })
     }
 
     /// Sets a numeric field by its dotted path without a text round trip (the fast path
     /// of sweeps); any other path falls back to [`Scenario::set`]. Non-finite values are
     /// stored as given so that validation reports them by name.
     pub fn set_number(&mut self, path: &str, v: f64) -> Result<()> {
-        let slot: Option<&mut f64> = match path {
-            "crane.trolley_mass" => Some(&mut self.crane.trolley_mass),
-            "crane.hook_mass" => Some(&mut self.crane.hook_mass),
-            "crane.payload_mass" => Some(&mut self.crane.payload_mass),
-            "crane.sling_length" => Some(&mut self.crane.sling_length),
-            "crane.gravity" => Some(&mut self.crane.gravity),
-            "task.start" => Some(&mut self.task.start),
-            "task.target" => Some(&mut self.task.target),
-            "task.depth" => Some(&mut self.task.depth),
-            "task.payload_half_height" => Some(&mut self.task.payload_half_height),
-            "task.clearance" => Some(&mut self.task.clearance),
-            "limits.trolley_velocity" => Some(&mut self.limits.trolley_velocity),
-            "limits.trolley_acceleration" => Some(&mut self.limits.trolley_acceleration),
-            "limits.hook_swing_deg" => Some(&mut self.limits.hook_swing_deg),
-            "limits.payload_swing_deg" => Some(&mut self.limits.payload_swing_deg),
-            "limits.hook_swing_rate_deg" => Some(&mut self.limits.hook_swing_rate_deg),
-            "limits.payload_swing_rate_deg" => Some(&mut self.limits.payload_swing_rate_deg),
-            "search.lower" => Some(&mut self.search.lower),
-            "search.upper" => Some(&mut self.search.upper),
-            "search.tolerance" => Some(&mut self.search.tolerance),
-            "control.kp1" => Some(&mut self.control.kp1),
-            "control.kd1" => Some(&mut self.control.kd1),
-            "control.kp2" => Some(&mut self.control.kp2),
-            "control.kd2" => Some(&mut self.control.kd2),
-            _ => None,
-        };
-        if let Some(slot) = slot {
-            *slot = v;
-            return Ok(());
-        }
-        let opt: Option<&mut Option<f64>> = match path {
-            "task.obstacle_position" => Some(&mut self.task.obstacle_position),
-            "task.obstacle_top" => Some(&mut self.task.obstacle_top),
-            "limits.hoist_velocity" => Some(&mut self.limits.hoist_velocity),
-            "limits.hoist_acceleration" => Some(&mut self.limits.hoist_acceleration),
-            "limits.min_rope_length" => Some(&mut self.limits.min_rope_length),
-            "control.max_trolley_force" => Some(&mut self.control.max_trolley_force),
-            "control.max_hoist_force" => Some(&mut self.control.max_hoist_force),
-            _ => None,
-        };
-        if let Some(slot) = opt {
-            *slot = Some(v);
-            return Ok(());
-        }
-        if let Some(rest) = path.strip_prefix("obstacles.") {
-            if let Some((i, field)) = rest.split_once('.') {
-                if let (Ok(i), true) = (i.parse::<usize>(), i.chars().all(|c| c.is_ascii_digit())) {
-                    if let Some(o) = self.obstacles.get_mut(i) {
-                        let slot = match field {
-                            "left" => Some(&mut o.left),
-                            "right" => Some(&mut o.right),
-                            "top" => Some(&mut o.top),
-                            _ => None,
-                        };
-                        if let Some(slot) = slot {
-                            *slot = v;
-                            return Ok(());
-                        }
-                    }
+        let fast = match self.locate(path) {
+            Ok(Slot::Field(f)) => match f.access {
+                Access::Number(_, place) => {
+                    *place(self) = v;
+                    true
                 }
+                Access::OptionalNumber(_, place) => {
+                    *place(self) = Some(v);
+                    true
+                }
+                Access::Integer(_) | Access::Choice(_) => false,
+            },
+            // Only a plain index (digits) takes the fast path.
+            Ok(Slot::Obstacle(i, f)) if path.split('.').nth(1).is_some_and(digits) => {
+                *(f.place)(&mut self.obstacles[i]) = v;
+                true
             }
+            _ => false,
+        };
+        if fast {
+            return Ok(());
         }
         if !v.is_finite() {
             return Err(Error::Override {
@@ -921,52 +1045,23 @@ impl Scenario {
         self.set(path, &text)
     }
 
-    /// Runs every validation rule and returns all violations (empty when valid).
+    /// Runs every validation rule and returns all violations (empty when valid): the
+    /// rule of each field of [`FIELDS`], then the rules that relate fields.
     pub fn violations(&self) -> Vec<Violation> {
         let mut v = Vec::new();
-        let mut positive = |field: &str, x: f64| {
-            if !(x.is_finite() && x > 0.0) {
-                v.push(Violation::number(field, x, "must be finite and > 0"));
-            }
-        };
-        let c = &self.crane;
-        positive("crane.trolley_mass", c.trolley_mass);
-        positive("crane.hook_mass", c.hook_mass);
-        positive("crane.payload_mass", c.payload_mass);
-        positive("crane.sling_length", c.sling_length);
-        positive("crane.gravity", c.gravity);
-        let l = &self.limits;
-        positive("limits.trolley_velocity", l.trolley_velocity);
-        positive("limits.trolley_acceleration", l.trolley_acceleration);
-        positive("limits.hook_swing_deg", l.hook_swing_deg);
-        positive("limits.payload_swing_deg", l.payload_swing_deg);
-        positive("limits.hook_swing_rate_deg", l.hook_swing_rate_deg);
-        positive("limits.payload_swing_rate_deg", l.payload_swing_rate_deg);
-        if let Some(x) = l.hoist_velocity {
-            positive("limits.hoist_velocity", x);
+        for f in FIELDS {
+            f.check(self, &mut v);
         }
-        if let Some(x) = l.hoist_acceleration {
-            positive("limits.hoist_acceleration", x);
-        }
-        if let Some(x) = l.min_rope_length {
-            positive("limits.min_rope_length", x);
-        }
-        let ctl = &self.control;
-        if let Some(x) = ctl.max_trolley_force {
-            positive("control.max_trolley_force", x);
-        }
-        if let Some(x) = ctl.max_hoist_force {
-            positive("control.max_hoist_force", x);
-        }
+        let (c, l) = (&self.crane, &self.limits);
         // Angle limits so small that they underflow to 0 rad would divide 0 by 0.
-        for (field, x) in [
-            ("limits.hook_swing_deg", l.hook_swing_deg),
-            ("limits.payload_swing_deg", l.payload_swing_deg),
-            ("limits.hook_swing_rate_deg", l.hook_swing_rate_deg),
-            ("limits.payload_swing_rate_deg", l.payload_swing_rate_deg),
-        ] {
+        for spec in SPECS.iter().filter(|s| s.degrees) {
+            let x = l.get(spec.quantity).unwrap_or(f64::NAN);
             if x.is_finite() && x > 0.0 && x * (std::f64::consts::PI / 180.0) == 0.0 {
-                v.push(Violation::number(field, x, "underflows to 0 in radians"));
+                v.push(Violation::number(
+                    spec.limit_field,
+                    x,
+                    "underflows to 0 in radians",
+                ));
             }
         }
         // Finite inputs whose products overflow would give ±inf / NaN forces in the plan.
@@ -981,29 +1076,12 @@ impl Scenario {
                 "(trolley_mass + hook_mass + payload_mass) × gravity overflows double precision",
             ));
         }
-        for (name, g) in [
-            ("control.kp1", ctl.kp1),
-            ("control.kd1", ctl.kd1),
-            ("control.kp2", ctl.kp2),
-            ("control.kd2", ctl.kd2),
-        ] {
-            if !(g.is_finite() && g >= 0.0) {
-                v.push(Violation::number(name, g, "must be finite and >= 0"));
-            }
-        }
-
         let t = &self.task;
-        let mut finite = |field: &str, x: f64| {
-            if !x.is_finite() {
-                v.push(Violation::number(field, x, "must be finite"));
-                false
-            } else {
-                true
-            }
-        };
-        let ok_start = finite("task.start", t.start);
-        let ok_target = finite("task.target", t.target);
-        let ok_depth = finite("task.depth", t.depth);
+        let (ok_start, ok_target, ok_depth) = (
+            t.start.is_finite(),
+            t.target.is_finite(),
+            t.depth.is_finite(),
+        );
         if ok_start && ok_target && t.start == t.target {
             v.push(Violation::number(
                 "task.target",
@@ -1037,14 +1115,6 @@ impl Scenario {
                     t.depth,
                     format!("rope length at rest depth − sling_length = {} is below limits.min_rope_length = {}", format_value(t.depth - l2), format_value(minr)),
                 ));
-            }
-        }
-        for (field, x) in [
-            ("task.payload_half_height", t.payload_half_height),
-            ("task.clearance", t.clearance),
-        ] {
-            if !(x.is_finite() && x >= 0.0) {
-                v.push(Violation::number(field, x, "must be finite and >= 0"));
             }
         }
         match (t.obstacle_position, t.obstacle_top) {
@@ -1111,7 +1181,13 @@ impl Scenario {
             }
             (None, None) => {}
         }
-        crate::hoist::validate_obstacles(self, &mut v);
+        obstacle_violations(
+            &self.corridor(),
+            c.sling_length,
+            l.min_rope_length,
+            &self.obstacles,
+            &mut v,
+        );
 
         let s = &self.search;
         if !(s.lower.is_finite() && s.lower >= 0.0) {
@@ -1167,15 +1243,7 @@ impl Scenario {
                 ),
             ));
         }
-        let ho = self.planner.hoist_order;
-        if ho.is_multiple_of(2) || !(3..=31).contains(&ho) {
-            v.push(Violation::number(
-                "planner.hoist_order",
-                ho as f64,
-                "must be odd and in 3..=31",
-            ));
-        }
-        self.planner.optimal.violations(&mut v);
+        self.planner.optimal.related_violations(&mut v);
         v
     }
 
@@ -1258,6 +1326,220 @@ mod tests {
         assert!(!e.contains("lp_grid_points"), "{e}");
         c.planner.optimal.lp_grid_points = 30_000;
         assert!(messages(&c).contains("lp_grid_points = 30000: must be at most 20000"));
+    }
+
+    /// The leaves of the scenario's JSON tree (unset optional fields are `null` leaves):
+    /// an independent route to the field paths.
+    fn json_leaves(s: &Scenario) -> Vec<String> {
+        fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<String>) {
+            let join = |k: &str| {
+                if prefix.is_empty() {
+                    k.to_string()
+                } else {
+                    format!("{prefix}.{k}")
+                }
+            };
+            match v {
+                serde_json::Value::Object(m) => m.iter().for_each(|(k, x)| walk(&join(k), x, out)),
+                serde_json::Value::Array(a) => a
+                    .iter()
+                    .enumerate()
+                    .for_each(|(i, x)| walk(&join(&i.to_string()), x, out)),
+                _ => out.push(prefix.to_string()),
+            }
+        }
+        let mut out = Vec::new();
+        walk("", &serde_json::to_value(s).unwrap(), &mut out);
+        out
+    }
+
+    /// `set` through the whole scenario's JSON tree, re-parsed (valid for scenarios whose
+    /// numbers are all finite): the independent route `set` is checked against.
+    fn set_by_reparse(s: &Scenario, path: &str, value: &str) -> Result<Scenario> {
+        let err = |message: String| Error::Override {
+            path: echo(path),
+            message,
+        };
+        let mut root = serde_json::to_value(s).unwrap();
+        let mut node = &mut root;
+        for part in path.split('.') {
+            node = match node {
+                serde_json::Value::Object(m) => m.get_mut(part),
+                serde_json::Value::Array(a) => {
+                    part.parse::<usize>().ok().and_then(|i| a.get_mut(i))
+                }
+                _ => None,
+            }
+            .ok_or_else(|| {
+                err("unknown scenario field (see `dpcrane scenario` for the fields)".into())
+            })?;
+        }
+        if node.is_object() || node.is_array() {
+            return Err(err("names a section, not a field".into()));
+        }
+        *node = leaf_value(value.trim(), node.is_string()).map_err(err)?;
+        serde_json::from_value(root).map_err(|e| {
+            err(format!(
+                "value `{}` is not accepted: {}",
+                echo(value.trim()),
+                echo(&e.to_string())
+            ))
+        })
+    }
+
+    /// Scenarios with every optional field unset and set, and with 0, 1 and 12 obstacles.
+    fn shapes() -> Vec<Scenario> {
+        let mut full = Scenario::paper();
+        full.limits.hoist_velocity = Some(1.0);
+        full.limits.hoist_acceleration = Some(2.0);
+        full.limits.min_rope_length = Some(0.3);
+        full.control.max_trolley_force = Some(100.0);
+        full.control.max_hoist_force = Some(200.0);
+        let mut boxes = Scenario::paper();
+        boxes.task.obstacle_position = None;
+        boxes.task.obstacle_top = None;
+        boxes.obstacles = (0..12)
+            .map(|i| Obstacle {
+                left: 0.1 * i as f64,
+                right: 0.1 * i as f64 + 0.05,
+                top: 1.0 + 0.01 * i as f64,
+            })
+            .collect();
+        let mut one = boxes.clone();
+        one.obstacles.truncate(1);
+        vec![Scenario::paper(), full, boxes, one]
+    }
+
+    #[test]
+    fn field_paths_are_the_serialized_leaves() {
+        for s in shapes() {
+            assert_eq!(s.field_paths(), json_leaves(&s));
+        }
+        // Every field of the table is a distinct leaf, and its kind is its JSON form.
+        let s = &shapes()[1];
+        let tree = serde_json::to_value(s).unwrap();
+        for f in FIELDS {
+            assert_eq!(FIELDS.iter().filter(|g| g.path == f.path).count(), 1);
+            let leaf = f.path.split('.').fold(&tree, |n, k| &n[k]);
+            let ok = match f.kind() {
+                FieldKind::Number | FieldKind::OptionalNumber => {
+                    leaf.as_f64() == f.number(s) && !leaf.is_u64()
+                }
+                FieldKind::Integer => leaf.is_u64() && leaf.as_f64() == f.number(s),
+                FieldKind::Choice(names) => names.contains(&leaf.as_str().unwrap()),
+            };
+            assert!(ok, "{}: {leaf}", f.path);
+        }
+    }
+
+    /// `set` gives what the whole-tree route gives (same scenario or same message), for
+    /// every path (and paths that name none) and values of every kind.
+    #[test]
+    fn set_agrees_with_setting_the_json_tree() {
+        let values = [
+            "5",
+            " 2.5 ",
+            "-1",
+            "-0",
+            "0",
+            "1e400",
+            "1e-400",
+            "nan",
+            "-inf",
+            "none",
+            "NULL",
+            "true",
+            "heavy",
+            "itp",
+            "optimal",
+            "bisection",
+            "18446744073709551616",
+            "9223372036854775808",
+            "1e7",
+            "0x10",
+            "",
+            "4001",
+            "15",
+            "1_000",
+        ];
+        let mut checked = 0;
+        for base in shapes() {
+            let mut paths = json_leaves(&base);
+            paths.extend(
+                [
+                    "",
+                    ".",
+                    "crane",
+                    "crane.",
+                    "planner",
+                    "planner.optimal",
+                    "planner.optimal.",
+                    "obstacles",
+                    "obstacles.0",
+                    "obstacles.+0.left",
+                    "obstacles.00.top",
+                    "obstacles.12.left",
+                    "obstacles.0.left.x",
+                    "obstacles.0.width",
+                    "crane.payload_mass.x",
+                    "crane..payload_mass",
+                    "nope",
+                    "search.algorithm.x",
+                ]
+                .map(String::from),
+            );
+            for path in &paths {
+                for value in values {
+                    let mut s = base.clone();
+                    let got = s.set(path, value).map(|()| s);
+                    assert_eq!(got, set_by_reparse(&base, path, value), "{path} = {value}");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 4000, "{checked}");
+    }
+
+    /// Each field's own rule gives the message the validation gave field by field.
+    #[test]
+    fn integer_rules_state_their_range() {
+        let cases = [
+            ("planner.hoist_order", "33", "planner.hoist_order = 33: must be odd and in 3..=31"),
+            ("planner.optimal.degree", "8", "planner.optimal.degree = 8: must be in 9..=15 (the trolley acceleration needs a continuous x2⁽⁶⁾)"),
+            ("planner.optimal.hoist_order", "16", "planner.optimal.hoist_order = 16: must be odd and in 15..=31 (y2 must be C7 for the optimal planner)"),
+            ("planner.optimal.certification_factor", "1", "planner.optimal.certification_factor = 1: must be in 2..=1000"),
+            ("planner.optimal.max_refinements", "101", "planner.optimal.max_refinements = 101: must be <= 100"),
+            ("control.kd2", "-1", "control.kd2 = -1: must be finite and >= 0"),
+            ("task.clearance", "-0.5", "task.clearance = -0.5: must be finite and >= 0"),
+            ("task.start", "1e400", ""),
+            ("limits.min_rope_length", "0", "limits.min_rope_length = 0: must be finite and > 0"),
+        ];
+        for (path, value, want) in cases {
+            let mut s = Scenario::paper();
+            match s.set(path, value) {
+                Ok(()) => assert_eq!(messages(&s), want, "{path}"),
+                Err(e) => assert!(e.to_string().contains("finite number"), "{e}"),
+            }
+        }
+        let mut s = Scenario::paper();
+        s.task.start = f64::NAN;
+        assert!(messages(&s).starts_with("task.start = NaN: must be finite\n"));
+        for value in ["31", "3", "9", "15"] {
+            let mut s = Scenario::paper();
+            s.set("planner.hoist_order", value).unwrap();
+            assert_eq!(messages(&s), "", "{value}");
+        }
+    }
+
+    /// `Limits::get` (a match) reads the field each quantity's table row names.
+    #[test]
+    fn limits_get_reads_the_named_field() {
+        for s in shapes() {
+            for spec in SPECS.iter() {
+                let f = FIELDS.iter().find(|f| f.path == spec.limit_field).unwrap();
+                assert_eq!(s.limits.get(spec.quantity), f.number(&s), "{}", f.path);
+            }
+        }
     }
 
     fn messages(s: &Scenario) -> String {

@@ -21,20 +21,6 @@ pub fn serialize_to_py<'py, T: Serialize + ?Sized>(
     PyModule::import(py, "json")?.call_method1("loads", (text,))
 }
 
-/// A usage as `{constraint: peak / limit}` for every set limit, in reporting order.
-/// A peak that is not finite (unbounded: the flatness maps are singular) is `None`, as
-/// the CLI's JSON has it (`null`), never `inf` or NaN.
-pub fn usage_to_py<'py>(
-    py: Python<'py>,
-    usage: &dpcrane_core::Usage,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for (k, v) in usage.iter() {
-        d.set_item(k.name(), v.is_finite().then_some(v))?;
-    }
-    Ok(d)
-}
-
 fn not_json(py: Python<'_>, path: &str, what: String) -> PyErr {
     let field = if path.is_empty() { "<root>" } else { path };
     crate::errors::to_py_err(

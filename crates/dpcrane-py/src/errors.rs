@@ -14,7 +14,7 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
-use crate::convert::usage_to_py;
+use crate::usage::usage_to_py;
 
 create_exception!(
     dpcrane,

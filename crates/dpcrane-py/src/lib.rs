@@ -17,6 +17,7 @@ pub mod scenario;
 pub mod simulate;
 pub mod sweep;
 pub mod tracker;
+pub mod usage;
 
 /// The native module.
 #[pymodule]
@@ -63,13 +64,7 @@ fn _dpcrane(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "CONTROLLERS",
         PyTuple::new(
             py,
-            [
-                dpcrane_core::Controller::Pd,
-                dpcrane_core::Controller::FlatnessPd,
-                dpcrane_core::Controller::Prescribed,
-            ]
-            .iter()
-            .map(|c| c.name()),
+            <dpcrane_core::Controller as dpcrane_core::names::Named>::NAMES,
         )?,
     )?;
     Ok(())

@@ -9,9 +9,10 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat};
 
-use crate::convert::{float_array, invalid, serialize_to_py, usage_to_py, IntArg};
+use crate::convert::{float_array, invalid, serialize_to_py, IntArg};
 use crate::errors::OrRaise;
 use crate::scenario::PyScenario;
+use crate::usage::usage_to_py;
 
 /// A planned motion: the transport time T*, the obstacle crossing, the usage of every
 /// limit, and the reference trajectory at any time (:meth:`sample`).
@@ -26,14 +27,14 @@ pub struct PyPlan {
 /// Applies the `method` argument of `plan` (None keeps `planner.method`).
 pub fn with_method(py: Python<'_>, s: &mut Scenario, method: Option<&str>) -> PyResult<()> {
     let Some(name) = method else { return Ok(()) };
-    for m in [Method::Polynomial, Method::Optimal] {
-        if m.name() == name {
+    match name.parse::<Method>() {
+        Ok(m) => {
             s.planner.method = m;
-            return Ok(());
+            Ok(())
         }
+        // Unknown name: the core's text setter reports it as for `replace`.
+        Err(_) => s.set("planner.method", name).or_raise(py),
     }
-    // Unknown name: the core's text setter reports it.
-    s.set("planner.method", name).or_raise(py)
 }
 
 /// Plans a scenario (``None``: the paper's) with the paper's Algorithm 1.

@@ -106,7 +106,8 @@ use crate::basis::Smoothstep;
 use crate::constraints::{Check, ConstraintKind, FlatProfile, Grid, LimitSet, X2Profile};
 use crate::dynamics::Params;
 use crate::error::{Error, InfeasibleReason, Result};
-use crate::hoist::{obstacle_spans, HoistProfile, ObstacleSpan};
+use crate::hoist::HoistProfile;
+use crate::obstacle::ObstacleSpan;
 use crate::plan::{crossings_of, Plan, X2_ORDER};
 use crate::quantity::Quantity;
 use crate::scenario::{Method, OptimalOptions, Scenario};
@@ -214,7 +215,7 @@ impl<'a> Problem<'a> {
             s,
             opts,
             basis,
-            spans: obstacle_spans(s),
+            spans: s.obstacle_spans(),
             reference: Smoothstep::with_order(X2_ORDER),
             hoist_shape: smoothstep_extrema(&Smoothstep::with_order(opts.hoist_order)),
             dir: if s.task.target >= s.task.start {

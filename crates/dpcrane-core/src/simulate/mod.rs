@@ -51,35 +51,23 @@ pub enum Controller {
     Prescribed,
 }
 
+crate::names::named_enum!(Controller {
+    Pd => "pd": "The paper's PD laws with static gravity compensation",
+    FlatnessPd => "flatness_pd": "PD plus the flatness feedforward forces",
+    Prescribed => "prescribed": "Kinematic trolley and hoist; only the swing is integrated",
+});
+
 impl Controller {
-    /// Every controller, in documentation order.
-    pub const ALL: [Controller; 3] = [
-        Controller::Pd,
-        Controller::FlatnessPd,
-        Controller::Prescribed,
-    ];
-
-    /// Parses `pd`, `flatness_pd` or `prescribed`.
+    /// Parses a controller name (`pd`, `flatness_pd` or `prescribed`); an unknown one is
+    /// an [`Error::Invalid`] of the option `controller`.
     pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "pd" => Ok(Controller::Pd),
-            "flatness_pd" => Ok(Controller::FlatnessPd),
-            "prescribed" => Ok(Controller::Prescribed),
-            other => Err(Error::Invalid(vec![Violation {
+        name.parse().map_err(|e: crate::names::UnknownName| {
+            Error::Invalid(vec![Violation {
                 field: "controller".into(),
-                value: crate::scenario::echo(other),
-                rule: "must be one of pd, flatness_pd, prescribed".into(),
-            }])),
-        }
-    }
-
-    /// The name used in the CLI, JSON and Python.
-    pub fn name(self) -> &'static str {
-        match self {
-            Controller::Pd => "pd",
-            Controller::FlatnessPd => "flatness_pd",
-            Controller::Prescribed => "prescribed",
-        }
+                value: e.given,
+                rule: format!("must be one of {}", crate::names::joined::<Controller>()),
+            }])
+        })
     }
 }
 

@@ -32,7 +32,7 @@ matplotlib, extra ``[plot]``).
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
+from typing import TYPE_CHECKING, Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -54,6 +54,9 @@ from ._dpcrane import (
     plan,
     simulate,
 )
+
+if TYPE_CHECKING:
+    from ._dpcrane import _ControllerName
 
 __version__: str = _dpcrane.__version__
 
@@ -93,7 +96,7 @@ def sweep(
     scenario: Optional[Scenario],
     axes: Union[Mapping[str, ArrayLike], Sequence[Tuple[str, ArrayLike]]],
     simulate: bool = False,
-    controller: str = "pd",
+    controller: _ControllerName = "pd",
     jobs: Optional[int] = None,
     as_frame: bool = False,
     *,

@@ -1,7 +1,7 @@
 """Type stubs of the native module ``dpcrane._dpcrane`` (PyO3 bindings of dpcrane-core)."""
 
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union, overload
+from typing import Any, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -41,13 +41,13 @@ REFERENCE_COLUMNS: Tuple[str, ...]
 METRIC_COLUMNS: Tuple[str, ...]
 #: Constraint names, in reporting order (keys of ``usage``).
 CONSTRAINTS: Tuple[str, ...]
-#: Controller names accepted by :func:`simulate` and :func:`sweep`.
-CONTROLLERS: Tuple[str, ...]
+#: The planner methods (the core's names).
+_MethodName: TypeAlias = Literal["polynomial", "optimal"]
+#: The controllers (the core's names, in the order of :data:`CONTROLLERS`).
+_ControllerName: TypeAlias = Literal["pd", "flatness_pd", "prescribed"]
 
-#: ``"polynomial"`` or ``"optimal"`` (checked at run time).
-_MethodName: TypeAlias = str
-#: ``"pd"``, ``"flatness_pd"`` or ``"prescribed"`` (checked at run time).
-_ControllerName: TypeAlias = str
+#: Controller names accepted by :func:`simulate` and :func:`sweep`.
+CONTROLLERS: Tuple[_ControllerName, ...]
 _Value: TypeAlias = Union[float, int, str, bool, None]
 _ArrayLike: TypeAlias = Union[float, Sequence[float], npt.NDArray[np.floating[Any]]]
 
@@ -152,7 +152,7 @@ class Plan:
     def feasibility_checks(self) -> int:
         """Dense feasibility checks made by the search."""
     @property
-    def method(self) -> str:
+    def method(self) -> _MethodName:
         """``polynomial`` or ``optimal``."""
     @property
     def crossings(self) -> List[Dict[str, float]]:
@@ -197,7 +197,7 @@ class Simulation:
     def scenario(self) -> Scenario:
         """The scenario simulated."""
     @property
-    def controller(self) -> str:
+    def controller(self) -> _ControllerName:
         """The controller name."""
     @property
     def dt(self) -> float:
@@ -205,8 +205,8 @@ class Simulation:
     def to_pandas(self) -> Any:
         """The series as a ``pandas.DataFrame`` indexed by ``t`` (set by ``dpcrane``)."""
 
-#: ``"pd"`` or ``"flatness_pd"`` (checked at run time).
-_TrackerLaw: TypeAlias = str
+#: The controllers a :class:`Tracker` runs (``prescribed`` has no force law).
+_TrackerLaw: TypeAlias = Literal["pd", "flatness_pd"]
 _State: TypeAlias = Union[Sequence[float], npt.NDArray[np.floating[Any]]]
 
 @final
@@ -232,7 +232,7 @@ class Tracker:
     def plan(self) -> Plan:
         """The plan tracked."""
     @property
-    def controller(self) -> str:
+    def controller(self) -> _TrackerLaw:
         """``pd`` or ``flatness_pd``."""
     @property
     def gains(self) -> Dict[str, Optional[float]]:
