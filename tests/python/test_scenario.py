@@ -168,3 +168,48 @@ def test_field_paths(paper):
         for part in rest:
             node, value = getattr(node, part), value[part]
         assert node == value, path
+
+
+def _stub_literals() -> dict:
+    """The ``Literal[...]`` aliases of the native module's stubs, by name."""
+    import ast
+    from pathlib import Path
+
+    stub = Path(dpcrane.__file__).with_name("_dpcrane.pyi")
+    out = {}
+    for node in ast.parse(stub.read_text()).body:
+        if isinstance(node, ast.AnnAssign) and isinstance(node.value, ast.Subscript):
+            if getattr(node.value.value, "id", None) == "Literal":
+                elts = node.value.slice.elts if isinstance(node.value.slice, ast.Tuple) else [node.value.slice]
+                out[node.target.id] = tuple(e.value for e in elts)
+    return out
+
+
+def test_stub_literals_are_the_core_names(paper):
+    """The stubs' name types are the names the core accepts: every controller of
+    CONTROLLERS (from the core) and every method; other names are refused."""
+    lits = _stub_literals()
+    assert lits["_ControllerName"] == dpcrane.CONTROLLERS == ("pd", "flatness_pd", "prescribed")
+    assert set(lits["_TrackerLaw"]) < set(dpcrane.CONTROLLERS)
+    for m in lits["_MethodName"]:
+        assert paper.replace(**{"planner.method": m}).planner.method == m
+    with pytest.raises(ValueError, match="cannot set `planner.method`: value `spline` is not accepted"):
+        dpcrane.plan(paper, method="spline")
+    p = dpcrane.plan(paper)
+    assert p.method in lits["_MethodName"]
+    for c in lits["_TrackerLaw"]:
+        assert dpcrane.Tracker(p, c).controller == c
+    with pytest.raises(ValueError, match="controller = lqr: must be one of pd, flatness_pd, prescribed"):
+        dpcrane.simulate(paper, p, controller="lqr")
+
+
+def test_replace_sets_one_field_and_keeps_non_finite_ones(paper):
+    """A non-finite value set earlier survives setting another field (no stand-ins)."""
+    s = paper.replace(**{"limits.hoist_velocity": float("inf"), "crane.payload_mass": float("nan")})
+    t = s.replace(**{"search.grid_points": 301, "search.algorithm": "itp", "limits.hoist_acceleration": None})
+    assert t.search.grid_points == 301 and t.search.algorithm == "itp"
+    # (Sections read through JSON, where non-finite numbers are None: validation names them.)
+    with pytest.raises(ValueError) as e:
+        t.validate()
+    assert "crane.payload_mass = NaN: must be finite and > 0" in str(e.value)
+    assert "limits.hoist_velocity = inf: must be finite and > 0" in str(e.value)

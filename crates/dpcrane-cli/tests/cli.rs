@@ -1506,3 +1506,47 @@ fn huge_option_values_give_short_escaped_lines() {
         );
     }
 }
+
+/// `--fields` is the core's field table (with the obstacles of a file), and the
+/// `--method`/`--controller` choices are the core's names, parsed by the core.
+#[test]
+fn fields_and_choices_come_from_the_core() {
+    use dpcrane_core::{Controller, Method};
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = Scenario::paper();
+    s.task.obstacle_position = None;
+    s.task.obstacle_top = None;
+    s.set("planner.method", "optimal").unwrap();
+    s.obstacles = (0..11)
+        .map(|i| dpcrane_core::scenario::Obstacle {
+            left: 0.1 + 0.1 * i as f64,
+            right: 0.15 + 0.1 * i as f64,
+            top: 1.5,
+        })
+        .collect();
+    let path = dir.path().join("boxes.toml");
+    fs::write(&path, s.to_toml_string()).unwrap();
+    let fields = ok(&["scenario", "--scenario", path.to_str().unwrap(), "--fields"]);
+    let want: Vec<String> = s.field_paths();
+    assert_eq!(fields.lines().collect::<Vec<_>>(), want);
+    // Sorted by name at each level, obstacles by index (10 after 9).
+    let nine = want.iter().position(|p| p == "obstacles.9.top").unwrap();
+    assert_eq!(want[nine + 1], "obstacles.10.left");
+    assert!(want.iter().all(|p| !p.is_empty()) && want.len() == 43 + 33);
+
+    for m in Method::ALL {
+        let text = ok(&["scenario", "--method", m.name(), "--format", "json"]);
+        let back = Scenario::from_json_str(&text).unwrap();
+        assert_eq!(back.planner.method, m);
+    }
+    let e = fails(&["plan", "--method", "spline"], 2);
+    assert!(
+        e.contains("'spline'") && e.contains("polynomial") && e.contains("optimal"),
+        "{e}"
+    );
+    let help = ok(&["simulate", "--help"]);
+    for c in Controller::ALL {
+        assert!(help.contains(&format!("- {}:", c.name())), "{help}");
+    }
+    assert!(help.contains("[default: pd]"), "{help}");
+}

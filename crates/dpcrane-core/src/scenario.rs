@@ -27,6 +27,23 @@ pub const MAX_SCENARIO_BYTES: usize = 1 << 20;
 /// grid point (10^6 points: about 180 MB; a sweep holds one plan per job).
 pub const MAX_GRID_POINTS: usize = 1_000_000;
 
+/// Fewest `search.grid_points` accepted. Coarser grids hardly sample the x2 polynomial's
+/// peaks (a grid of 3 points sees the trolley acceleration only at 0, ½ and 1, where it
+/// vanishes), so the peaks a check refines need not be the highest. With the polish of
+/// [`crate::search::dense_check`], 149 random plans (paper-like cranes, tasks and
+/// limits) on 11, 51 and 101 points each had the T* of 4001 points to a relative 1e-4,
+/// and none exceeded usage 1 + 1e-9 on a 32001-point reference check; 101 leaves a
+/// factor 10 over the coarsest of those.
+pub const MIN_GRID_POINTS: usize = 101;
+
+/// Most B-spline coefficients (`planner.optimal.coefficients`) accepted. On the paper's
+/// scenario T* falls with the coefficients up to 250 (5.5405 s at 40, 5.3897 s at 200,
+/// 5.3821 s at 250); at 300 and 400 clarabel stops with `InsufficientProgress` on the LPs
+/// near T*, also with iterative refinement, and the plan fails with [`Error::Solver`]:
+/// the rows grow like n⁶ (X⁽⁶⁾ of the trolley acceleration) and the interior-point
+/// method no longer converges. 200 keeps a margin.
+pub const MAX_COEFFICIENTS: usize = 200;
+
 /// Memory of a plan per point of `search.grid_points`, bytes (measured: 10^7 points took
 /// about 1.8 GB for one plan).
 pub const GRID_POINT_BYTES: usize = 180;
@@ -216,7 +233,7 @@ pub struct Search {
     pub tolerance: f64,
     /// Number of uniformly spaced points in t/T ∈ [0, 1] at which the constraints are
     /// checked (plus piece boundaries, plus a refinement around each sampled peak); at
-    /// least 101 ([`crate::search::MIN_GRID_POINTS`]), at most [`MAX_GRID_POINTS`]
+    /// least 101 ([`MIN_GRID_POINTS`]), at most [`MAX_GRID_POINTS`]
     /// (a plan holds about [`GRID_POINT_BYTES`] bytes a point).
     pub grid_points: usize,
     /// Bracketing algorithm.
@@ -342,13 +359,13 @@ impl OptimalOptions {
     /// `planner.optimal`; each option's own rule is in [`FIELDS`]).
     fn related_violations(&self, v: &mut Vec<Violation>) {
         let f = |name: &str| format!("planner.optimal.{name}");
-        if !(20..=crate::optimal::MAX_COEFFICIENTS).contains(&self.coefficients) {
+        if !(20..=MAX_COEFFICIENTS).contains(&self.coefficients) {
             v.push(Violation::number(
                 f("coefficients"),
                 self.coefficients as f64,
                 format!(
                     "must be in 20..={} (16 are fixed by the rest conditions; with more, clarabel cannot solve the LP reliably)",
-                    crate::optimal::MAX_COEFFICIENTS
+                    MAX_COEFFICIENTS
                 ),
             ));
         } else if self.coefficients < self.degree + 1 {
@@ -363,7 +380,7 @@ impl OptimalOptions {
         }
         // The lower end follows coefficients only while that is in its own range (an
         // out-of-range coefficients is reported above and would give an empty range).
-        let min_grid = if self.coefficients <= crate::optimal::MAX_COEFFICIENTS {
+        let min_grid = if self.coefficients <= MAX_COEFFICIENTS {
             3 * self.coefficients
         } else {
             0
@@ -1232,13 +1249,13 @@ impl Scenario {
                 ),
             ));
         }
-        if !(crate::search::MIN_GRID_POINTS..=MAX_GRID_POINTS).contains(&s.grid_points) {
+        if !(MIN_GRID_POINTS..=MAX_GRID_POINTS).contains(&s.grid_points) {
             v.push(Violation::number(
                 "search.grid_points",
                 s.grid_points as f64,
                 format!(
                     "must be in {}..={MAX_GRID_POINTS} (a coarser grid does not resolve the peaks of the flat outputs; a plan holds about {GRID_POINT_BYTES} bytes a point, {} MB at the most, and every sweep job its own)",
-                    crate::search::MIN_GRID_POINTS,
+                    MIN_GRID_POINTS,
                     MAX_GRID_POINTS * GRID_POINT_BYTES / 1_000_000
                 ),
             ));

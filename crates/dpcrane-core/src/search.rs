@@ -22,14 +22,7 @@ use crate::constraints::{Check, Grid, ProbeSet};
 use crate::error::{Error, InfeasibleReason, Result};
 use crate::scenario::{Search, SearchAlgorithm};
 
-/// Fewest `search.grid_points` accepted. Coarser grids hardly sample the x2 polynomial's
-/// peaks (a grid of 3 points sees the trolley acceleration only at 0, ½ and 1, where it
-/// vanishes), so the peaks a check refines need not be the highest. With the polish of
-/// [`dense_check`], 149 random plans (paper-like cranes, tasks and limits) on 11, 51
-/// and 101 points each had the T* of 4001 points to a relative 1e-4, and none exceeded
-/// usage 1 + 1e-9 on a 32001-point reference check; 101 leaves a factor 10 over the
-/// coarsest of those.
-pub const MIN_GRID_POINTS: usize = 101;
+pub use crate::scenario::MIN_GRID_POINTS;
 
 /// What the time search found.
 #[derive(Debug, Clone)]

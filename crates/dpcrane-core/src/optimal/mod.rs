@@ -114,13 +114,7 @@ use crate::scenario::{Method, OptimalOptions, Scenario};
 
 use lp::{Crossing, LpOutcome, LpSetup, LpSolution, MapConstants};
 
-/// Most B-spline coefficients (`planner.optimal.coefficients`) accepted. On the paper's
-/// scenario T* falls with the coefficients up to 250 (5.5405 s at 40, 5.3897 s at 200,
-/// 5.3821 s at 250); at 300 and 400 clarabel stops with `InsufficientProgress` on the LPs
-/// near T*, also with iterative refinement, and the plan fails with [`Error::Solver`]:
-/// the rows grow like n⁶ (X⁽⁶⁾ of the trolley acceleration) and the interior-point
-/// method no longer converges. 200 keeps a margin.
-pub const MAX_COEFFICIENTS: usize = 200;
+pub use crate::scenario::MAX_COEFFICIENTS;
 
 /// Usage above 1 that certification tolerates: none. (It was 1e-6, the order of the LP's
 /// feasibility tolerance; a certified plan now reports every usage ≤ 1, like the

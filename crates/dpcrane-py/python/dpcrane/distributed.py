@@ -36,6 +36,7 @@ from dataclasses import dataclass
 from decimal import Decimal
 from typing import (
     IO,
+    TYPE_CHECKING,
     Any,
     Callable,
     Dict,
@@ -49,6 +50,9 @@ from typing import (
 )
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ._dpcrane import _ControllerName
 
 try:
     from distributed import Client, Future, as_completed, get_client
@@ -153,7 +157,7 @@ def _probe(
     base: Scenario,
     axes: Mapping[str, np.ndarray],
     simulate: bool,
-    controller: str,
+    controller: _ControllerName,
     dt: float,
     settle: float,
     jobs: Optional[int],
@@ -184,7 +188,7 @@ def _run_chunk(
     axes: _Axes,
     anchors: Tuple[Tuple[int, float], ...],
     simulate: bool,
-    controller: str,
+    controller: _ControllerName,
     dt: float,
     settle: float,
     jobs: Optional[int],
@@ -205,7 +209,7 @@ def _compute_chunk(
     axes: _Axes,
     anchors: Tuple[Tuple[int, float], ...],
     simulate: bool,
-    controller: str,
+    controller: _ControllerName,
     dt: float,
     settle: float,
     jobs: Optional[int],
@@ -412,7 +416,7 @@ def sweep(
     client: Optional[Client] = None,
     chunk: int = DEFAULT_CHUNK,
     simulate: bool = False,
-    controller: str = "pd",
+    controller: _ControllerName = "pd",
     method: Optional[str] = None,
     out: "Optional[Union[str, os.PathLike[str]]]" = None,
     as_frame: bool = False,
