@@ -355,9 +355,9 @@ impl Default for OptimalOptions {
 }
 
 impl OptimalOptions {
-    /// Appends the violations of the rules that relate these options (field paths under
-    /// `planner.optimal`; each option's own rule is in [`FIELDS`]).
-    fn related_violations(&self, v: &mut Vec<Violation>) {
+    /// Appends the violations of the rules that relate the B-spline sizes (field paths
+    /// under `planner.optimal`; each option's own rule is in [`FIELDS`]).
+    fn size_violations(&self, v: &mut Vec<Violation>) {
         let f = |name: &str| format!("planner.optimal.{name}");
         if !(20..=MAX_COEFFICIENTS).contains(&self.coefficients) {
             v.push(Violation::number(
@@ -398,6 +398,11 @@ impl OptimalOptions {
                 format!("must be in 3 × planner.optimal.coefficients = {min_grid}..=20000"),
             ));
         }
+    }
+
+    /// Appends the violations of the rules of the τs search interval.
+    fn tau_violations(&self, v: &mut Vec<Violation>) {
+        let f = |name: &str| format!("planner.optimal.{name}");
         let (a, b) = (self.tau_min, self.tau_max);
         let a_ok = a.is_finite() && a > 0.0 && a < 1.0;
         let b_ok = b.is_finite() && b > 0.0 && b < 1.0;
@@ -1063,22 +1068,32 @@ impl Scenario {
     }
 
     /// Runs every validation rule and returns all violations (empty when valid): the
-    /// rule of each field of [`FIELDS`], then the rules that relate fields.
+    /// rule of each field of [`FIELDS`], in table order, with the rules that relate
+    /// fields after the last field they read.
     pub fn violations(&self) -> Vec<Violation> {
         let mut v = Vec::new();
-        for f in FIELDS {
-            f.check(self, &mut v);
-        }
+        let mut rows = FIELDS.iter();
+        // The per-field rules of the rows up to and including `last`.
+        let mut rules_through = |last: &str, v: &mut Vec<Violation>| {
+            for f in rows.by_ref() {
+                f.check(self, v);
+                if f.path == last {
+                    return;
+                }
+            }
+            unreachable!("`{last}` is a row of FIELDS");
+        };
+        rules_through("control.max_hoist_force", &mut v);
         let (c, l) = (&self.crane, &self.limits);
-        // Angle limits so small that they underflow to 0 rad would divide 0 by 0.
-        for spec in SPECS.iter().filter(|s| s.degrees) {
-            let x = l.get(spec.quantity).unwrap_or(f64::NAN);
+        // Angle limits so small that they underflow to 0 rad would divide 0 by 0 (the
+        // limits given in degrees, in field order).
+        for f in FIELDS {
+            if !SPECS.iter().any(|q| q.degrees && q.limit_field == f.path) {
+                continue;
+            }
+            let x = f.number(self).unwrap_or(f64::NAN);
             if x.is_finite() && x > 0.0 && x * (std::f64::consts::PI / 180.0) == 0.0 {
-                v.push(Violation::number(
-                    spec.limit_field,
-                    x,
-                    "underflows to 0 in radians",
-                ));
+                v.push(Violation::number(f.path, x, "underflows to 0 in radians"));
             }
         }
         // Finite inputs whose products overflow would give ±inf / NaN forces in the plan.
@@ -1093,6 +1108,7 @@ impl Scenario {
                 "(trolley_mass + hook_mass + payload_mass) × gravity overflows double precision",
             ));
         }
+        rules_through("task.depth", &mut v);
         let t = &self.task;
         let (ok_start, ok_target, ok_depth) = (
             t.start.is_finite(),
@@ -1134,6 +1150,7 @@ impl Scenario {
                 ));
             }
         }
+        rules_through("task.clearance", &mut v);
         match (t.obstacle_position, t.obstacle_top) {
             (Some(_), None) => v.push(Violation {
                 field: "task.obstacle_top".into(),
@@ -1260,7 +1277,13 @@ impl Scenario {
                 ),
             ));
         }
-        self.planner.optimal.related_violations(&mut v);
+        rules_through("planner.optimal.degree", &mut v);
+        let o = &self.planner.optimal;
+        o.size_violations(&mut v);
+        rules_through("planner.optimal.hoist_order", &mut v);
+        o.tau_violations(&mut v);
+        rules_through("planner.optimal.max_refinements", &mut v);
+        debug_assert!(rows.next().is_none(), "every row is checked");
         v
     }
 
