@@ -35,7 +35,9 @@ pub mod flatness;
 pub mod hoist;
 pub mod jet;
 pub mod kernel;
+pub mod names;
 pub mod numeric;
+pub mod obstacle;
 pub mod optimal;
 pub mod plan;
 pub mod quantity;
@@ -44,6 +46,7 @@ pub mod search;
 pub mod simd;
 pub mod simulate;
 pub mod sweep;
+pub mod text;
 
 pub use error::{Error, InfeasibleReason, Result, Violation};
 pub use plan::{Plan, PlanReport, Reference};

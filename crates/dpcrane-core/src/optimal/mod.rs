@@ -124,13 +124,7 @@ pub use certify::{
 use problem::Problem;
 pub use time_search::MAX_LP_FAILURES;
 
-/// Most B-spline coefficients (`planner.optimal.coefficients`) accepted. On the paper's
-/// scenario T* falls with the coefficients up to 250 (5.5405 s at 40, 5.3897 s at 200,
-/// 5.3821 s at 250); at 300 and 400 clarabel stops with `InsufficientProgress` on the LPs
-/// near T*, also with iterative refinement, and the plan fails with [`Error::Solver`]:
-/// the rows grow like n⁶ (X⁽⁶⁾ of the trolley acceleration) and the interior-point
-/// method no longer converges. 200 keeps a margin.
-pub const MAX_COEFFICIENTS: usize = 200;
+pub use crate::scenario::MAX_COEFFICIENTS;
 
 /// The first T the time search tries is this × D/vmax (D the travel): the rest-to-rest
 /// time at the velocity limit with smooth ramps is about that long; the secant corrects

@@ -6,7 +6,8 @@ use crate::basis::bspline::{BSplineBasis, BasisJets};
 use crate::basis::Smoothstep;
 use crate::constraints::LimitSet;
 use crate::error::Result;
-use crate::hoist::{obstacle_spans, HoistProfile, ObstacleSpan};
+use crate::hoist::HoistProfile;
+use crate::obstacle::ObstacleSpan;
 use crate::numeric::{golden_section_max, Interior};
 use crate::plan::X2_ORDER;
 use crate::scenario::{OptimalOptions, Scenario};
@@ -70,7 +71,7 @@ impl<'a> Problem<'a> {
             s,
             opts,
             basis,
-            spans: obstacle_spans(s),
+            spans: s.obstacle_spans(),
             reference: Smoothstep::with_order(X2_ORDER),
             hoist_shape: smoothstep_extrema(&Smoothstep::with_order(opts.hoist_order)),
             dir: if s.task.target >= s.task.start {

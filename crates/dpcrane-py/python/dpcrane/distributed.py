@@ -35,6 +35,7 @@ import uuid
 from dataclasses import dataclass
 from typing import (
     IO,
+    TYPE_CHECKING,
     Any,
     Callable,
     Dict,
@@ -48,6 +49,9 @@ from typing import (
 )
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ._dpcrane import _ControllerName
 
 try:
     from distributed import Client, Future, as_completed, get_client
@@ -141,7 +145,7 @@ def _run_chunk(
     toml: str,
     axes: _Axes,
     simulate: bool,
-    controller: str,
+    controller: _ControllerName,
     dt: float,
     settle: float,
     jobs: Optional[int],
@@ -270,7 +274,7 @@ def sweep(
     client: Optional[Client] = None,
     chunk: int = DEFAULT_CHUNK,
     simulate: bool = False,
-    controller: str = "pd",
+    controller: _ControllerName = "pd",
     method: Optional[str] = None,
     out: "Optional[Union[str, os.PathLike[str]]]" = None,
     as_frame: bool = False,
