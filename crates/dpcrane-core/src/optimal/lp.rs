@@ -1172,6 +1172,46 @@ mod tests {
         }
     }
 
+    /// The LP's linearization and the map kernel of the dense check are two evaluations
+    /// of the same maps (deconvolution vs fused Cauchy products): they agree to rounding
+    /// at every quantity, with the signs the LP needs.
+    #[test]
+    fn signed_quantities_equal_the_map_kernel() {
+        use crate::kernel::{maps, Inputs, KERNEL_QUANTITIES};
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for _ in 0..500 {
+            let x: [f64; 7] = std::array::from_fn(|_| next());
+            let mut y: [f64; 7] = std::array::from_fn(|_| 0.3 * next());
+            y[0] += 2.5;
+            let (c, l2, g) = (
+                0.2 + 0.3 * next().abs(),
+                0.5,
+                9.81 * (1.0 + 30.0 * next().abs()),
+            );
+            let lp = signed_quantities(&x, &Jet(y), g, c, l2);
+            let k = maps(Inputs::from_coefficients(&x, &y, l2).lanes(), g, c, l2);
+            let kernel = [
+                k.theta2[0][0],
+                k.theta2[1][0],
+                k.theta1[0][0],
+                k.theta1[1][0],
+                k.x[0][0],
+                2.0 * k.x[1][0],
+            ];
+            for (q, v) in KERNEL_QUANTITIES.into_iter().zip(kernel) {
+                let w = signed(&lp, q);
+                assert!(
+                    (w - v).abs() <= 1e-12 * (1.0 + v.abs()),
+                    "{q}: LP {w} vs kernel {v}"
+                );
+            }
+        }
+    }
+
     /// Every row of a point has its own slot in `0..Row::PER_POINT`; the quantity rows
     /// come in `QuantityRow::ALL` order (quantity by quantity, upper side first).
     #[test]

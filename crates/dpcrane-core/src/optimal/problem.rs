@@ -7,8 +7,8 @@ use crate::basis::Smoothstep;
 use crate::constraints::LimitSet;
 use crate::error::Result;
 use crate::hoist::HoistProfile;
-use crate::obstacle::ObstacleSpan;
 use crate::numeric::{golden_section_max, Interior};
+use crate::obstacle::ObstacleSpan;
 use crate::plan::X2_ORDER;
 use crate::scenario::{OptimalOptions, Scenario};
 
