@@ -107,7 +107,7 @@ fn core_and_bindings_have_no_import_cycles() {
 fn leaf_modules_import_nothing_from_the_crate() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let g = graph(&root.join("crates/dpcrane-core/src"));
-    for leaf in ["quantity", "numeric", "jet", "text"] {
+    for leaf in ["quantity", "numeric", "jet", "text", "random"] {
         assert_eq!(g[leaf], BTreeSet::new(), "{leaf} must stay a leaf");
     }
 }

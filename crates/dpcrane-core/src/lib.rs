@@ -41,6 +41,7 @@ pub mod obstacle;
 pub mod optimal;
 pub mod plan;
 pub mod quantity;
+pub mod random;
 pub mod scenario;
 pub mod search;
 pub mod simd;
