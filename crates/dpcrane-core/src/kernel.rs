@@ -221,19 +221,31 @@ pub(crate) fn maps<const L: usize>(
     }
 }
 
-/// The six constrained quantities of [`maps`] as magnitudes, in the kernel's order
-/// ([`KERNEL_QUANTITIES`]): |θ2|, |θ2′|, |θ1|, |θ1′|, |x′|, |x″| with x″ = 2·(Taylor
-/// coefficient 2), in the units of the maps' time variable.
+/// The six constrained quantities of [`maps`], signed, in the kernel's order
+/// ([`KERNEL_QUANTITIES`]): θ2, θ2′, θ1, θ1′, x′, x″ with x″ = 2·(Taylor coefficient 2),
+/// in the units of the maps' time variable.
 #[inline(always)]
-pub(crate) fn magnitudes<const L: usize>(m: &Maps<L>) -> [[f64; L]; NQ] {
+pub(crate) fn signed<const L: usize>(m: &Maps<L>) -> [[f64; L]; NQ] {
     let mut o = [[0.0f64; L]; NQ];
     for l in 0..L {
-        o[0][l] = m.theta2[0][l].abs();
-        o[1][l] = m.theta2[1][l].abs();
-        o[2][l] = m.theta1[0][l].abs();
-        o[3][l] = m.theta1[1][l].abs();
-        o[4][l] = m.x[0][l].abs();
-        o[5][l] = (2.0 * m.x[1][l]).abs();
+        o[0][l] = m.theta2[0][l];
+        o[1][l] = m.theta2[1][l];
+        o[2][l] = m.theta1[0][l];
+        o[3][l] = m.theta1[1][l];
+        o[4][l] = m.x[0][l];
+        o[5][l] = 2.0 * m.x[1][l];
+    }
+    o
+}
+
+/// The magnitudes of [`signed`]: what the limits bound.
+#[inline(always)]
+pub(crate) fn magnitudes<const L: usize>(m: &Maps<L>) -> [[f64; L]; NQ] {
+    let mut o = signed(m);
+    for row in o.iter_mut() {
+        for v in row.iter_mut() {
+            *v = v.abs();
+        }
     }
     o
 }

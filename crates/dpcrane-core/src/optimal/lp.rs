@@ -65,6 +65,7 @@ use crate::constraints::LimitSet;
 use crate::error::{Error, Result};
 use crate::hoist::HoistProfile;
 use crate::jet::Jet;
+use crate::kernel;
 use crate::quantity::{PerQuantity, Quantity};
 
 /// Number of X coefficients fixed at each end by the rest conditions (value and
@@ -96,37 +97,25 @@ pub fn signed<T: Copy>(values: &[T; 6], q: Quantity) -> T {
 /// The six quantities at one point, signed, in τ units, in [`LP_QUANTITIES`] order:
 /// [x′, x″, θ1, θ1′, θ2, θ2′], from the Taylor coefficients of X (1…6) and Y (0…6).
 ///
-/// The same recurrences as the dense checker of [`crate::constraints`]: θ2 = X″/den with
-/// den = Y″ − G (jet quotient, orders 0…4), θ1 = θ2 − c θ2″/den (orders 0…2), x from (11).
+/// The map kernel ([`crate::kernel::maps`], the dense check's) at one lane: θ2 = X″/den
+/// with den = Y″ − G (22), θ1 = θ2 − c θ2″/den (21), x from (11); only the order of the
+/// outputs differs.
 #[inline(always)]
 pub fn signed_quantities(x: &[f64; 7], y: &Jet<7>, big_g: f64, c: f64, l2: f64) -> [f64; 6] {
-    let mut xdd = [0.0; 5];
-    let mut ydd = [0.0; 5];
-    for k in 0..5 {
-        let f = ((k + 1) * (k + 2)) as f64;
-        xdd[k] = f * x[k + 2];
-        ydd[k] = f * y.0[k + 2];
+    let m = kernel::maps(
+        kernel::Inputs::from_coefficients(x, &y.0, l2).lanes(),
+        big_g,
+        c,
+        l2,
+    );
+    let mut out = [0.0; 6];
+    for (q, v) in kernel::KERNEL_QUANTITIES
+        .into_iter()
+        .zip(kernel::signed(&m))
+    {
+        out[q.index()] = v[0];
     }
-    let l1 = [y.0[0] - l2, y.0[1], y.0[2]];
-    let r = 1.0 / (ydd[0] - big_g);
-    let mut t2 = [0.0; 5];
-    t2[0] = xdd[0] * r;
-    t2[1] = (xdd[1] - ydd[1] * t2[0]) * r;
-    t2[2] = (xdd[2] - ydd[1] * t2[1] - ydd[2] * t2[0]) * r;
-    t2[3] = (xdd[3] - ydd[1] * t2[2] - ydd[2] * t2[1] - ydd[3] * t2[0]) * r;
-    t2[4] = (xdd[4] - ydd[1] * t2[3] - ydd[2] * t2[2] - ydd[3] * t2[1] - ydd[4] * t2[0]) * r;
-    let a0 = 2.0 * t2[2];
-    let a1 = 6.0 * t2[3];
-    let a2 = 12.0 * t2[4];
-    let u0 = a0 * r;
-    let u1 = (a1 - ydd[1] * u0) * r;
-    let u2 = (a2 - ydd[1] * u1 - ydd[2] * u0) * r;
-    let t1 = [t2[0] - c * u0, t2[1] - c * u1, t2[2] - c * u2];
-    let p1 = l1[0] * t1[1] + l1[1] * t1[0];
-    let p2 = l1[0] * t1[2] + l1[1] * t1[1] + l1[2] * t1[0];
-    let x1 = x[1] - p1 - l2 * t2[1];
-    let x2 = x[2] - p2 - l2 * t2[2];
-    [x1, 2.0 * x2, t1[0], t1[1], t2[0], t2[1]]
+    out
 }
 
 /// The 6 × 6 linear map of [`signed_quantities`] at one point: `m[q][k − 1]` is the
@@ -1172,12 +1161,11 @@ mod tests {
         }
     }
 
-    /// The LP's linearization and the map kernel of the dense check are two evaluations
-    /// of the same maps (deconvolution vs fused Cauchy products): they agree to rounding
-    /// at every quantity, with the signs the LP needs.
+    /// The LP and the dense check see the same numbers: the magnitudes of the LP's
+    /// signed quantities are the dense check's kernel magnitudes, bit for bit.
     #[test]
     fn signed_quantities_equal_the_map_kernel() {
-        use crate::kernel::{maps, Inputs, KERNEL_QUANTITIES};
+        use crate::kernel::{magnitudes, maps, Inputs, KERNEL_QUANTITIES};
         let mut seed = 0x2545_f491_4f6c_dd1du64;
         let mut next = || {
             seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
@@ -1193,20 +1181,19 @@ mod tests {
                 9.81 * (1.0 + 30.0 * next().abs()),
             );
             let lp = signed_quantities(&x, &Jet(y), g, c, l2);
-            let k = maps(Inputs::from_coefficients(&x, &y, l2).lanes(), g, c, l2);
-            let kernel = [
-                k.theta2[0][0],
-                k.theta2[1][0],
-                k.theta1[0][0],
-                k.theta1[1][0],
-                k.x[0][0],
-                2.0 * k.x[1][0],
-            ];
-            for (q, v) in KERNEL_QUANTITIES.into_iter().zip(kernel) {
+            let k = magnitudes(&maps(
+                Inputs::from_coefficients(&x, &y, l2).lanes(),
+                g,
+                c,
+                l2,
+            ));
+            for (q, v) in KERNEL_QUANTITIES.into_iter().zip(k) {
                 let w = signed(&lp, q);
-                assert!(
-                    (w - v).abs() <= 1e-12 * (1.0 + v.abs()),
-                    "{q}: LP {w} vs kernel {v}"
+                assert_eq!(
+                    w.abs().to_bits(),
+                    v[0].to_bits(),
+                    "{q}: LP {w} vs kernel {}",
+                    v[0]
                 );
             }
         }
