@@ -181,12 +181,11 @@ def main(argv=None):
     except ImportError:
         sys.exit("ipopt_anchor.py needs CasADi (a benchmark dependency): pip install casadi")
 
-    import tomllib
     import dpcrane
 
     min_rope = 0.2 if vh is None else None
     s = scenario(vh, min_rope, args.jerk)
-    scn = tomllib.loads(s.to_toml())
+    scn = s.to_dict()
     t_anchor, dt_anchor = solve_anchor(scn, vh, args.jerk, args.intervals, args.substeps)
     label = f"vh = {args.vh}" + (f", jerk {args.jerk:g} m/s³" if args.jerk else "")
     print(f"scenario: paper, {label}")
