@@ -97,7 +97,7 @@ pub fn signed<T: Copy>(values: &[T; 6], q: Quantity) -> T {
 /// The six quantities at one point, signed, in τ units, in [`LP_QUANTITIES`] order:
 /// [x′, x″, θ1, θ1′, θ2, θ2′], from the Taylor coefficients of X (1…6) and Y (0…6).
 ///
-/// The map kernel ([`crate::kernel::maps`], the dense check's) at one lane: θ2 = X″/den
+/// The map kernel (`kernel::maps`, the dense check's; [`crate::kernel`]) at one lane: θ2 = X″/den
 /// with den = Y″ − G (22), θ1 = θ2 − c θ2″/den (21), x from (11); only the order of the
 /// outputs differs.
 #[inline(always)]
