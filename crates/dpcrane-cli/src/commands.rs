@@ -12,7 +12,9 @@ use dpcrane_core::{Plan, Scenario, SimOptions};
 
 use crate::error::{CliError, CliResult};
 use crate::output::{check_output_rows, csv_line, csv_numbers, print, shown, OutputFile};
-use crate::{Format, PlanCmd, ScenarioArgs, ScenarioCmd, ScenarioFormat, SimArgs, SimulateCmd};
+use crate::{
+    DurationArg, Format, PlanCmd, ScenarioArgs, ScenarioCmd, ScenarioFormat, SimArgs, SimulateCmd,
+};
 
 /// The header of `dpcrane scenario` (TOML comments, so the output parses back).
 const TOML_HEADER: &str = "\
@@ -74,6 +76,23 @@ impl ScenarioArgs {
         let s = self.load()?;
         s.validate()?;
         Ok(s)
+    }
+
+    /// [`ScenarioArgs::load`] with `--duration` applied, then the core's validation.
+    pub fn load_valid_with(&self, duration: &DurationArg) -> CliResult<Scenario> {
+        let mut s = self.load()?;
+        duration.apply(&mut s);
+        s.validate()?;
+        Ok(s)
+    }
+}
+
+impl DurationArg {
+    /// `--duration` applied to a loaded scenario (`planner.duration`).
+    pub fn apply(&self, s: &mut Scenario) {
+        if let Some(t) = self.duration {
+            s.planner.duration = Some(t);
+        }
     }
 }
 
@@ -156,7 +175,7 @@ fn plan_table(p: &Plan) -> String {
 
 /// `dpcrane plan`.
 pub fn plan(cmd: &PlanCmd) -> CliResult<()> {
-    let s = cmd.scenario.load_valid()?;
+    let s = cmd.scenario.load_valid_with(&cmd.duration)?;
     let p = dpcrane_core::plan(&s)?;
     if let Some(path) = &cmd.trajectory {
         check_output_rows(
@@ -212,7 +231,7 @@ fn metrics_table(p: &Plan, o: &SimOptions, m: &Metrics) -> String {
 
 /// `dpcrane simulate`.
 pub fn simulate(cmd: &SimulateCmd) -> CliResult<()> {
-    let s = cmd.scenario.load_valid()?;
+    let s = cmd.scenario.load_valid_with(&cmd.duration)?;
     let p = dpcrane_core::plan(&s)?;
     let record = if cmd.output.is_some() {
         usize::try_from(cmd.record_every).unwrap_or(usize::MAX)

@@ -64,6 +64,17 @@ struct ScenarioArgs {
     method: Option<Method>,
 }
 
+/// The fixed transport time of `plan`, `simulate` and `sweep`.
+#[derive(Debug, Clone, Args)]
+struct DurationArg {
+    /// Plan exactly this transport time T, s (sets `planner.duration`, after --set): the
+    /// optimal method minimizes the peak usage at T, the polynomial method scales its
+    /// plan to T; a T that breaks a limit is refused with its usage. It is T, not the
+    /// simulated time (that is T + --settle).
+    #[arg(long, value_name = "S", value_parser = positive, allow_hyphen_values = true)]
+    duration: Option<f64>,
+}
+
 /// A clap parser for a core enum chosen by name: the core's names (with their help
 /// texts) are clap's possible values, and the core's `FromStr` reads the one given.
 fn named<T: Named + Send + Sync>() -> impl TypedValueParser<Value = T> {
@@ -110,6 +121,8 @@ struct ScenarioCmd {
 struct PlanCmd {
     #[command(flatten)]
     scenario: ScenarioArgs,
+    #[command(flatten)]
+    duration: DurationArg,
     /// Output format.
     #[arg(long, value_enum, default_value_t)]
     format: Format,
@@ -143,6 +156,8 @@ struct SimulateCmd {
     #[command(flatten)]
     scenario: ScenarioArgs,
     #[command(flatten)]
+    duration: DurationArg,
+    #[command(flatten)]
     sim: SimArgs,
     /// Output format of the metrics.
     #[arg(long, value_enum, default_value_t)]
@@ -159,6 +174,8 @@ struct SimulateCmd {
 struct SweepCmd {
     #[command(flatten)]
     scenario: ScenarioArgs,
+    #[command(flatten)]
+    duration: DurationArg,
     /// A varied field: `KEY=START:STOP:COUNT` (COUNT evenly spaced values, both ends
     /// included) or `KEY=V1,V2,...`. Repeatable; the cartesian product is swept, the
     /// last axis varying fastest.

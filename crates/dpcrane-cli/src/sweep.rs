@@ -398,7 +398,8 @@ fn progress(total: usize, start: usize) -> ProgressBar {
 
 /// `dpcrane sweep`.
 pub fn run(cmd: &SweepCmd) -> CliResult<()> {
-    let base = cmd.scenario.load()?;
+    let mut base = cmd.scenario.load()?;
+    cmd.duration.apply(&mut base);
     let axes = cmd
         .vary
         .iter()

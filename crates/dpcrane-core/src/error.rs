@@ -116,6 +116,15 @@ pub enum InfeasibleReason {
         /// `search.upper`, s.
         upper: f64,
     },
+    /// The fixed transport time `planner.duration` breaks a limit: the usage is that of
+    /// the plan at that T (the optimal method's smallest peak usage found there).
+    Duration {
+        /// `planner.duration`, s.
+        duration: f64,
+        /// t/T at which the flatness maps are singular (ÿ2 reaches g) at that T, if
+        /// they are; the usage is then unbounded.
+        at_fraction: Option<f64>,
+    },
 }
 
 /// Errors of dpcrane.
@@ -222,6 +231,24 @@ fn infeasible_message(reason: &InfeasibleReason, usage: &Usage) -> String {
             format_value(*upper),
             active.name(),
             format_usage(usage.get(active))
+        ),
+        InfeasibleReason::Duration {
+            duration,
+            at_fraction: Some(at),
+        } => format!(
+            "infeasible: planner.duration = {} s is too short: the flatness maps are singular at t/T = {} (the hoist acceleration reaches g)",
+            format_value(*duration),
+            format_rounded(*at, 6)
+        ),
+        InfeasibleReason::Duration {
+            duration,
+            at_fraction: None,
+        } => format!(
+            "infeasible: planner.duration = {} s breaks a limit: the largest usage is {} = {}{}",
+            format_value(*duration),
+            active.name(),
+            format_usage(usage.get(active)),
+            broken_limits(usage)
         ),
     }
 }

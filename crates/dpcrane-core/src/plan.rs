@@ -15,7 +15,7 @@ use crate::flatness::{crane_state, CraneState};
 use crate::hoist::HoistProfile;
 use crate::kernel::{hook_ratio, Inputs, Maps};
 use crate::scenario::{Method, Scenario};
-use crate::search::minimal_time;
+use crate::search::{fixed_time, minimal_time};
 
 /// The order of the x2 polynomial (eq 41): 16 boundary conditions (33).
 pub const X2_ORDER: usize = 15;
@@ -80,10 +80,12 @@ pub struct Plan {
     /// Feasibility decisions made by the search: dense checks and peak probes for the
     /// polynomial method, LP solves for the optimal method.
     pub feasibility_checks: usize,
-    /// The infeasible end of the final bracket, s (0 when `search.lower` is feasible).
+    /// The infeasible end of the final bracket, s (0 when `search.lower` is feasible, and
+    /// for a plan at `planner.duration`).
     pub infeasible_below: f64,
-    /// False when `search.lower` > 0 turned out feasible: then T* is `search.lower`,
-    /// the optimum may be shorter, and nothing below `search.lower` was checked.
+    /// False when T is not a searched optimum: `search.lower` > 0 turned out feasible
+    /// (then T* is `search.lower`, the optimum may be shorter, and nothing below
+    /// `search.lower` was checked), or T is `planner.duration`.
     pub bracket_contains_optimum: bool,
     /// Flat outputs in normalized time.
     pub profile: FlatProfile,
@@ -607,10 +609,12 @@ pub struct PlanReport {
     pub method: &'static str,
     /// Entry and exit time of every obstacle span.
     pub crossings: Vec<Crossing>,
-    /// Infeasible end of the final bracket, s (0 when `search.lower` is feasible).
+    /// Infeasible end of the final bracket, s (0 when `search.lower` is feasible, and at
+    /// `planner.duration`).
     pub infeasible_below: f64,
     /// False when `search.lower` > 0 is feasible (T* = `search.lower`; the optimum may be
-    /// shorter, nothing below it was checked). Serialized only when false, so the report
+    /// shorter, nothing below it was checked), and for a plan at `planner.duration` (T is
+    /// given, not searched). Serialized only when false, so the report
     /// of a search whose bracket contained T* has the same keys as always.
     #[serde(skip_serializing_if = "is_true")]
     pub bracket_contains_optimum: bool,
@@ -632,7 +636,9 @@ pub fn crossings_of(s: &Scenario, x2: &X2Profile, transport_time: f64) -> Vec<Cr
         .collect()
 }
 
-/// The paper's method: order-15 x2, piecewise y2, Algorithm 1 over T. Validates first.
+/// The paper's method: order-15 x2, piecewise y2, Algorithm 1 over T (or T =
+/// `planner.duration` when it is set: the same profile scaled to it, refused with its
+/// usage when a limit is broken there). Validates first.
 pub fn plan_polynomial(s: &Scenario) -> Result<Plan> {
     plan_polynomial_reusing(s, &mut None)
 }
@@ -654,7 +660,11 @@ pub fn plan_polynomial_reusing(s: &Scenario, grid: &mut Option<Grid>) -> Result<
         _ => Grid::new(profile, &spec),
     };
     let grid = &*grid.insert(reused);
-    let out = minimal_time(grid, &s.search)?;
+    // A given duration: the same profile scaled to it (one dense check), else the search.
+    let out = match s.planner.duration {
+        Some(t) => fixed_time(grid, t, &s.search)?,
+        None => minimal_time(grid, &s.search)?,
+    };
     let profile = grid.profile().clone();
     let t = out.transport_time;
     let crossings = crossings_of(s, &profile.x2, t);

@@ -269,7 +269,7 @@ crate::names::named_enum!(Method {
 });
 
 /// Planner settings. Defaults: `method = "polynomial"`, `hoist_order = 7` (the paper's),
-/// `optimal` = [`OptimalOptions::default`].
+/// `optimal` = [`OptimalOptions::default`], no `duration` (T is searched).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Planner {
@@ -282,6 +282,13 @@ pub struct Planner {
     /// Settings of the optimal (B-spline + LP) planner, used when `method = "optimal"`.
     #[serde(default)]
     pub optimal: OptimalOptions,
+    /// A fixed transport time T, s (finite and > 0). Unset (the default): T is searched
+    /// (the time-optimal plan). Set: the plan has exactly this T; the optimal method
+    /// minimizes the peak usage at it, the polynomial method scales its plan to it, and a
+    /// T at which a limit is broken is refused with the usage
+    /// ([`crate::InfeasibleReason::Duration`]).
+    #[serde(default)]
+    pub duration: Option<f64>,
 }
 
 impl Default for Planner {
@@ -290,16 +297,36 @@ impl Default for Planner {
             method: Method::Polynomial,
             hoist_order: 7,
             optimal: OptimalOptions::default(),
+            duration: None,
         }
     }
 }
+
+/// How the optimal planner treats the hoist profile y2 (`planner.optimal.hoist`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum HoistMode {
+    /// y2 co-optimized with x2. Reserved: the co-optimizing planner is not built yet, so
+    /// validation refuses it.
+    Optimized,
+    /// y2 is the fixed hoist profile of eq (44) (pieces of `planner.optimal.hoist_order`
+    /// through the obstacle spans, timed by the crossing parameter); only x2 is
+    /// optimized. The default.
+    #[default]
+    Fixed,
+}
+
+crate::names::named_enum!(HoistMode {
+    Optimized => "optimized" : "co-optimize y2 with x2 (not built yet; refused)",
+    Fixed => "fixed" : "the fixed hoist profile of eq (44); only x2 is optimized",
+});
 
 /// Settings of the optimal planner ([`crate::optimal`]): x2 is a clamped B-spline whose
 /// coefficients a linear program chooses for each transport time T.
 ///
 /// Defaults: `degree = 11`, `coefficients = 40`, `lp_grid_points = 121`, `hoist_order = 15`,
 /// `tau_min = 0.2`, `tau_max = 0.8`, `tau_tolerance = 1e-3`, `certification_factor = 10`,
-/// `max_refinements = 10`.
+/// `max_refinements = 10`, `hoist = "fixed"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OptimalOptions {
@@ -336,6 +363,10 @@ pub struct OptimalOptions {
     /// or scales a limit by its measured overshoot, and solves again) before the planner
     /// gives up with a solver error. Default 10; must be ≤ 100.
     pub max_refinements: usize,
+    /// The hoist profile: `fixed` (the default, eq 44's profile; only x2 is optimized) or
+    /// `optimized` (reserved for the co-optimizing planner, refused until it is built).
+    #[serde(default)]
+    pub hoist: HoistMode,
 }
 
 impl Default for OptimalOptions {
@@ -350,6 +381,7 @@ impl Default for OptimalOptions {
             tau_tolerance: 1e-3,
             certification_factor: 10,
             max_refinements: 10,
+            hoist: HoistMode::Fixed,
         }
     }
 }
@@ -770,6 +802,8 @@ pub static FIELDS: &[Field] = {
             planner.optimal.certification_factor
         ),
         field!(Integer, int_in(0, 100, ""), planner.optimal.max_refinements),
+        field!(OptionalNumber, Positive, planner.duration),
+        field!(Choice(HoistMode), planner.optimal.hoist),
     ]
 };
 
@@ -1283,6 +1317,14 @@ impl Scenario {
         rules_through("planner.optimal.hoist_order", &mut v);
         o.tau_violations(&mut v);
         rules_through("planner.optimal.max_refinements", &mut v);
+        rules_through("planner.optimal.hoist", &mut v);
+        if o.hoist == HoistMode::Optimized {
+            v.push(Violation {
+                field: "planner.optimal.hoist".into(),
+                value: HoistMode::Optimized.name().into(),
+                rule: "the co-optimizing planner is not built yet".into(),
+            });
+        }
         debug_assert!(rows.next().is_none(), "every row is checked");
         v
     }

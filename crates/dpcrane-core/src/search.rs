@@ -384,6 +384,37 @@ pub fn bisection_verified(grid: &Grid, search: &Search) -> Result<SearchOutcome>
     }))
 }
 
+/// The plan at a given transport time (`planner.duration`) instead of a search: one dense
+/// check with polished peaks ([`dense_check`]) at `duration`. Feasible: the outcome, with
+/// `checks = dense_checks = 1`, `infeasible_below = 0` and `bracket_contains_optimum =
+/// false` (nothing else was checked). Otherwise [`Error::Infeasible`] with
+/// [`InfeasibleReason::Duration`] and the check's usage.
+pub fn fixed_time(grid: &Grid, duration: f64, search: &Search) -> Result<SearchOutcome> {
+    let c = dense_check(grid, duration, search);
+    if !c.feasible() {
+        return Err(duration_infeasible(duration, c));
+    }
+    Ok(SearchOutcome {
+        transport_time: duration,
+        infeasible_below: 0.0,
+        bracket_contains_optimum: false,
+        checks: 1,
+        dense_checks: 1,
+        at_optimum: c,
+    })
+}
+
+/// [`Error::Infeasible`] of a check at `planner.duration` that breaks a limit.
+pub fn duration_infeasible(duration: f64, c: Check) -> Error {
+    Error::Infeasible {
+        reason: InfeasibleReason::Duration {
+            duration,
+            at_fraction: c.singular_at,
+        },
+        usage: Box::new(c.usage),
+    }
+}
+
 fn upper_infeasible(upper: f64, top: Check) -> Error {
     let reason = match top.singular_at {
         Some(at) => InfeasibleReason::Singular {

@@ -132,19 +132,27 @@ impl Problem<'_> {
     }
 
     /// [`Error::Infeasible`] proved by `Problem::usage_floor` at `search.upper` (some
-    /// bound above 1, so every T ≤ upper is infeasible): the reason is the polynomial
-    /// planner's `UpperBoundInfeasible`, and `usage` holds the six lower bounds at upper
-    /// (the least peak usage any motion of that duration can have; 0 where no bound
-    /// applies), not the usage of a particular plan. The hoist limits are not reported.
+    /// bound above 1, so every T ≤ upper is infeasible), or at `planner.duration` when
+    /// that is set: the reason is the polynomial planner's `UpperBoundInfeasible` (or
+    /// `Duration`), and `usage` holds the six lower bounds at that T (the least peak
+    /// usage any motion of that duration can have; 0 where no bound applies), not the
+    /// usage of a particular plan. The hoist limits are not reported.
     pub(super) fn floor_infeasible(&self, floor: PerQuantity<f64>) -> Error {
         let mut usage = crate::constraints::Usage::default();
         for q in lp::LP_QUANTITIES {
             usage.set(q, Some(floor[q]));
         }
-        Error::Infeasible {
-            reason: InfeasibleReason::UpperBoundInfeasible {
+        let reason = match self.s.planner.duration {
+            Some(duration) => InfeasibleReason::Duration {
+                duration,
+                at_fraction: None,
+            },
+            None => InfeasibleReason::UpperBoundInfeasible {
                 upper: self.s.search.upper,
             },
+        };
+        Error::Infeasible {
+            reason,
             usage: Box::new(usage),
         }
     }

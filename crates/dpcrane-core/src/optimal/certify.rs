@@ -1,7 +1,7 @@
 //! Certification: a candidate plan checked on a grid denser than the LP's, with every
 //! local peak located exactly, and the corrections of the LP that its findings call for.
 
-use crate::constraints::{Check, ConstraintKind, FlatProfile, Grid, GridSpec, X2Profile};
+use crate::constraints::{Check, ConstraintKind, FlatProfile, Grid, GridSpec, Usage, X2Profile};
 use crate::dynamics::Params;
 use crate::error::Result;
 use crate::hoist::HoistProfile;
@@ -347,6 +347,32 @@ pub(super) struct Certification {
     lowered: PerQuantity<bool>,
     /// The dense peaks of the last round.
     prev_dense: PerQuantity<f64>,
+    /// T is fixed (`planner.duration`): every round re-solves the LP at `t` instead of
+    /// searching T, and a candidate that cannot be brought within the limits ends the
+    /// loop with [`Termination::Exceeded`].
+    fixed: bool,
+    /// At a fixed T: the best candidate so far (see [`Termination::Exceeded`]).
+    best: Option<Exceeded>,
+}
+
+/// The best candidate at a fixed T that breaks a limit or the corridor.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Exceeded {
+    /// The fixed transport time, s.
+    pub(super) duration: f64,
+    /// Its usage: the certification peaks for the six x2-dependent quantities, the
+    /// dense checker's for the hoist limits (as a certified plan reports them).
+    pub(super) usage: Usage,
+    /// Where x2 is farthest past the corridor (an obstacle edge, the start or the
+    /// target), if it is: (τ, metres past).
+    pub(super) corridor: Option<(f64, f64)>,
+}
+
+impl Exceeded {
+    /// Order of preference: within the corridor first, then the smaller largest usage.
+    fn better_than(&self, other: &Exceeded) -> bool {
+        (self.corridor.is_some(), self.usage.max()) < (other.corridor.is_some(), other.usage.max())
+    }
 }
 
 /// What one [`Certification::step`] leads to.
@@ -362,6 +388,11 @@ pub(super) enum Termination {
     /// The bracketed T* passes the exact peaks, the corridor and the dense checker: the
     /// plan.
     Certified(Box<Plan>),
+    /// At a fixed T (`planner.duration`): no candidate kept every limit and the corridor
+    /// (the LP's own optimum is above 1 and the dense peaks agree with it to
+    /// [`REFINE_THRESHOLD`], a hoist limit is broken, or the rounds ran out); the best
+    /// candidate.
+    Exceeded(Exceeded),
     /// `planner.optimal.max_refinements` rounds did not certify a plan.
     Exhausted {
         /// Rounds done.
@@ -397,6 +428,19 @@ impl Certification {
             targets: PerQuantity([1.0; Quantity::COUNT]),
             lowered: PerQuantity::<bool>::default(),
             prev_dense: PerQuantity::<f64>::default(),
+            fixed: false,
+            best: None,
+        }
+    }
+
+    /// The state before the first round at the fixed transport time `t`
+    /// (`planner.duration`), with the LP optimum `solution` there at crossing parameter
+    /// `sigma`: the crate's dense checker runs from the first round on.
+    pub(super) fn at_duration(p: &Problem<'_>, sigma: f64, t: f64, solution: LpSolution) -> Self {
+        Self {
+            fixed: true,
+            fine: true,
+            ..Self::new(p, sigma, t, solution, 0.0)
         }
     }
 
@@ -459,11 +503,22 @@ impl Certification {
                 usage,
                 active_constraint: usage.active(),
                 feasibility_checks: p.solves,
-                infeasible_below: if self.lower_feasible { 0.0 } else { self.lo },
-                bracket_contains_optimum: !self.lower_feasible,
+                infeasible_below: if self.lower_feasible || self.fixed {
+                    0.0
+                } else {
+                    self.lo
+                },
+                bracket_contains_optimum: !(self.lower_feasible || self.fixed),
                 profile,
                 params: Params::from(&s.crane),
             }))));
+        }
+        if self.fixed {
+            if let Some(end) =
+                self.fixed_round(&peaks, &dense, check.as_ref(), worst, opts.max_refinements)
+            {
+                return Ok(Step::Done(Termination::Exceeded(end)));
+            }
         }
         if self.round >= opts.max_refinements {
             return Ok(Step::Done(Termination::Exhausted {
@@ -560,7 +615,19 @@ impl Certification {
             }
         }
         self.prev_dense = dense;
-        if any_big && !self.fine {
+        if self.fixed {
+            // The same T with the corrected LP; a program that cannot be solved any more
+            // (the tightened corridor rows) leaves the best candidate.
+            let setup = p.setup(sigma, &self.extras).with_targets(self.targets);
+            match p.evaluate(&setup, sigma, self.t)? {
+                lp::LpOutcome::Solved(sol) => self.solution = sol,
+                _ => {
+                    if let Some(best) = self.best {
+                        return Ok(Step::Done(Termination::Exceeded(best)));
+                    }
+                }
+            }
+        } else if any_big && !self.fine {
             let (t, sol) = p.approximate_time(
                 sigma,
                 &self.extras,
@@ -587,5 +654,52 @@ impl Certification {
             self.fine = true;
         }
         Ok(Step::Next(Box::new(self)))
+    }
+}
+
+impl Certification {
+    /// At a fixed T, after a round that did not certify: records the candidate (usage as
+    /// a certified plan reports it, and its worst corridor excess) and says whether the
+    /// loop ends with the best candidate: a hoist limit is broken (x2 cannot change it,
+    /// and σ was chosen at this T), the LP's own optimum is above 1 with the dense peaks
+    /// within [`REFINE_THRESHOLD`] of it (the LP has seen the peaks and no x2 of its
+    /// grid keeps the limits), or `max_refinements` rounds are done.
+    fn fixed_round(
+        &mut self,
+        peaks: &[Peak],
+        dense: &PerQuantity<f64>,
+        check: Option<&Check>,
+        worst: f64,
+        max_rounds: usize,
+    ) -> Option<Exceeded> {
+        let mut usage = check.map_or_else(Usage::default, |c| c.usage);
+        for q in lp::LP_QUANTITIES {
+            usage.set(q, Some(dense[q]));
+        }
+        let corridor = peaks
+            .iter()
+            .filter(|pk| pk.quantity.is_none() && pk.excess > 0.0)
+            .max_by(|a, b| a.excess.total_cmp(&b.excess))
+            .map(|pk| (pk.tau, pk.excess));
+        let candidate = Exceeded {
+            duration: self.t,
+            usage,
+            corridor,
+        };
+        let best = match self.best {
+            Some(b) if !candidate.better_than(&b) => b,
+            _ => candidate,
+        };
+        self.best = Some(best);
+        let hoist = [
+            ConstraintKind::HoistVelocity,
+            ConstraintKind::HoistAcceleration,
+        ]
+        .iter()
+        .any(|&q| usage.get(q) > 1.0 + CERT_TOLERANCE);
+        let u = self.solution.usage;
+        let settled = corridor.is_none() && u > 1.0 && worst <= u * (1.0 + REFINE_THRESHOLD);
+        let singular = check.is_some_and(|c| c.singular_at.is_some());
+        (hoist || settled || singular || self.round >= max_rounds).then_some(best)
     }
 }

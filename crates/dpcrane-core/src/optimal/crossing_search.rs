@@ -1,7 +1,8 @@
 //! The search on the crossing parameter σ at a fixed T: u*(T, σ) and its slope from
 //! the LP's dual values, minimized by tangent intersection with bisection as safeguard.
 
-use crate::error::Result;
+use crate::constraints::{FlatProfile, Grid, GridSpec};
+use crate::error::{format_value, Error, Result};
 use crate::quantity::{PerQuantity, Quantity};
 
 use super::lp::{self, LpOutcome, LpSolution};
@@ -107,6 +108,44 @@ impl Problem<'_> {
                 narrow,
             );
         }
+    }
+
+    /// At the fixed transport time `t` (`planner.duration`): σ* = argmin_σ u*(t, σ) (step
+    /// (2) of the module docs at t itself; without obstacles σ does not enter) and the LP
+    /// optimum there. A t at which the hoist profile of σ* is singular is refused with
+    /// [`crate::InfeasibleReason::Duration`].
+    pub(super) fn crossing_at(&mut self, t: f64) -> Result<(f64, LpSolution)> {
+        let mut sigma = self.sigma0();
+        if !self.spans.is_empty() {
+            let (a, b) = (self.opts.tau_min, self.opts.tau_max);
+            let step = SIGMA_STEP.min(0.25 * (b - a));
+            sigma = self.sigma_search(t, a, b, sigma, None, step)?.0;
+        }
+        let setup = self.setup(sigma, &[]);
+        match self.evaluate(&setup, sigma, t)? {
+            LpOutcome::Solved(sol) => Ok((sigma, sol)),
+            LpOutcome::Singular => Err(self.singular_at_duration(sigma, t)),
+            LpOutcome::Infeasible => Err(Error::Solver(format!(
+                "at planner.duration = {} s no x2 meets the rest conditions, the obstacle crossings and the corridor",
+                format_value(t)
+            ))),
+            LpOutcome::Failed(msg) => Err(self.solver_error(format!(
+                "the LP at planner.duration = {} s failed ({msg})",
+                format_value(t)
+            ))),
+        }
+    }
+
+    /// The refusal of a T at which the hoist profile of σ is singular: the crate's dense
+    /// check of that hoist profile (with the paper's x2; the singularity ÿ2 ≥ g is one of
+    /// y2 alone) at T, as [`crate::search::duration_infeasible`] reports it.
+    fn singular_at_duration(&self, sigma: f64, t: f64) -> Error {
+        let profile = FlatProfile {
+            x2: crate::plan::flat_profile_polynomial(self.s).x2,
+            y2: self.hoist(sigma),
+        };
+        let check = Grid::new(profile, &GridSpec::from_scenario(self.s)).check(t);
+        crate::search::duration_infeasible(t, check)
     }
 
     /// u*(T, σ) and du*/dσ (+∞, 0 where singular or infeasible), for the τs search; where

@@ -113,7 +113,7 @@ pub mod lp;
 mod problem;
 mod time_search;
 
-use crate::error::{Error, Result};
+use crate::error::{format_rounded, format_value, Error, InfeasibleReason, Result};
 use crate::plan::Plan;
 use crate::scenario::Scenario;
 
@@ -131,10 +131,14 @@ pub use crate::scenario::MAX_COEFFICIENTS;
 /// it in a few LP solves.
 pub const GUESS_FACTOR: f64 = 1.6;
 
-/// Plans a scenario with the optimal planner (validates first). See the module docs.
+/// Plans a scenario with the optimal planner (validates first). See the module docs; with
+/// `planner.duration` set, T is that duration ([`plan_at`]).
 pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     s.validate()?;
     let mut p = Problem::new(s)?;
+    if let Some(t) = s.planner.duration {
+        return plan_at(&mut p, t);
+    }
     // Necessary conditions first: if a lower bound on some usage exceeds 1 at
     // search.upper, no T up to it is feasible (and no LP is solved); otherwise the search
     // starts above the largest T they rule out.
@@ -147,11 +151,56 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     // (1)–(3): σ* and an approximate T*(σ*) with its LP optimum.
     let (sigma, t, solution) = p.crossing_and_time(guess, lo)?;
     // (4): certification, one round per step.
-    let mut state = Certification::new(&p, sigma, t, solution, lo);
+    let state = Certification::new(&p, sigma, t, solution, lo);
+    certify(&mut p, state)
+}
+
+/// The plan at the fixed transport time `t` (`planner.duration`): the necessary bounds
+/// at t first (one above 1 refuses t with those bounds as the usage), then σ* =
+/// argmin_σ u*(t, σ) (values and dual slopes as in the τs search) and the
+/// certification rounds of step (4) at t itself: the LP minimizes the peak usage at t,
+/// each round checks its optimum densely (exact peaks, corridor, the crate's dense
+/// checker) and corrects the LP (points, limit factors, hull bounds, corridor margins)
+/// as the time search's rounds do. The first candidate with every usage ≤ 1 within the
+/// corridor is the plan, `bracket_contains_optimum = false`, `infeasible_below = 0`.
+/// Otherwise t is refused with the usage of the best candidate
+/// ([`InfeasibleReason::Duration`]), or, when the only fault left is the corridor, with
+/// an [`Error::Solver`] naming the obstacle clearance.
+fn plan_at(p: &mut Problem<'_>, t: f64) -> Result<Plan> {
+    let floor = p.usage_floor(t);
+    if floor.iter().any(|(_, &u)| u > 1.0) {
+        return Err(p.floor_infeasible(floor));
+    }
+    let (sigma, solution) = p.crossing_at(t)?;
+    let state = Certification::at_duration(p, sigma, t, solution);
+    certify(p, state)
+}
+
+/// Runs the certification rounds from `state` to their end: the plan, or the error of
+/// how they ended.
+fn certify(p: &mut Problem<'_>, mut state: Certification) -> Result<Plan> {
     loop {
-        state = match state.step(&mut p)? {
+        state = match state.step(p)? {
             Step::Next(next) => *next,
             Step::Done(Termination::Certified(plan)) => return Ok(*plan),
+            Step::Done(Termination::Exceeded(best)) => {
+                let duration = best.duration;
+                return Err(match best.corridor {
+                    Some((tau, excess)) if best.usage.max() <= 1.0 => Error::Solver(format!(
+                        "planner.duration = {} s: no plan found that keeps the obstacle clearance (x2 is {} m past an obstacle edge or the start/target at t/T = {}; the usage is within the limits)",
+                        format_value(duration),
+                        format_rounded(excess, 3),
+                        format_rounded(tau, 6)
+                    )),
+                    _ => Error::Infeasible {
+                        reason: InfeasibleReason::Duration {
+                            duration,
+                            at_fraction: None,
+                        },
+                        usage: Box::new(best.usage),
+                    },
+                });
+            }
             Step::Done(Termination::Exhausted {
                 rounds,
                 transport_time,
