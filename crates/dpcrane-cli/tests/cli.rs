@@ -1574,3 +1574,178 @@ fn fields_and_choices_come_from_the_core() {
     }
     assert!(help.contains("[default: pd]"), "{help}");
 }
+
+// ---------------------------------------------------------------- --duration
+
+/// `--duration S` plans exactly that T on `plan`, `simulate` and `sweep`, as
+/// `--set planner.duration=S` does (the flag wins over --set); the sweep's
+/// `transport_time` column is the duration, and a duration that breaks a limit gives
+/// the `infeasible` status with its usage in the message.
+#[test]
+fn duration_flag_plans_that_transport_time_on_plan_simulate_and_sweep() {
+    let flag = ok(&["plan", "--duration", "10", "--format", "json"]);
+    assert_eq!(
+        flag,
+        ok(&["plan", "--set", "planner.duration=10", "--format", "json"])
+    );
+    assert_eq!(
+        flag,
+        ok(&[
+            "plan",
+            "--set",
+            "planner.duration=12",
+            "--duration",
+            "10",
+            "--format",
+            "json"
+        ])
+    );
+    let r = json(&flag);
+    assert_eq!(r["transport_time"], 10.0);
+    assert_eq!(r["bracket_contains_optimum"], false);
+    let usage = r["usage"].as_object().unwrap();
+    assert!(
+        usage.values().all(|u| u.as_f64().unwrap() <= 1.0),
+        "{usage:?}"
+    );
+    let searched = json(&ok(&["plan", "--format", "json"]));
+    assert_ne!(searched["transport_time"], 10.0);
+    assert!(keys(&searched).is_subset(&keys(&r)));
+
+    let opt = json(&ok(&[
+        "plan",
+        "--method",
+        "optimal",
+        "--duration",
+        "7.5",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(opt["transport_time"], 7.5);
+    assert_eq!(opt["method"], "optimal");
+
+    // simulate: T is the duration; the simulated time is T + settle.
+    let m = json(&ok(&[
+        "simulate",
+        "--duration",
+        "10",
+        "--settle",
+        "2",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(m["duration"], 12.0);
+    let table = ok(&["simulate", "--duration", "10"]);
+    assert!(table.contains("T* = 10.000000 s"), "{table}");
+
+    // sweep: every ok row has T = the duration; too short a duration is infeasible.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("d.csv");
+    ok(&[
+        "sweep",
+        "--duration",
+        "9.5",
+        "--vary",
+        "crane.payload_mass=0.5,1,2",
+        "--out",
+        p(&out),
+    ]);
+    let (header, rows) = csv_rows(&out);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    assert_eq!(rows.len(), 3);
+    for r in &rows {
+        assert_eq!(r[col("status")], "ok", "{r:?}");
+        assert_eq!(r[col("transport_time")].parse::<f64>().unwrap(), 9.5);
+    }
+    let out = dir.path().join("short.csv");
+    ok(&[
+        "sweep",
+        "--duration",
+        "5",
+        "--vary",
+        "crane.payload_mass=1",
+        "--out",
+        p(&out),
+    ]);
+    let (_, rows) = csv_rows(&out);
+    assert_eq!(rows[0][col("status")], "infeasible");
+    assert!(
+        rows[0][col("error")].contains("planner.duration = 5 s breaks a limit"),
+        "{:?}",
+        rows[0]
+    );
+    // The duration itself can be swept.
+    let out = dir.path().join("vary.csv");
+    ok(&["sweep", "--vary", "planner.duration=8,10", "--out", p(&out)]);
+    let (_, rows) = csv_rows(&out);
+    let st: Vec<&str> = rows.iter().map(|r| r[col("status")].as_str()).collect();
+    assert_eq!(st, ["infeasible", "ok"]);
+    assert_eq!(rows[1][col("transport_time")], rows[1][0]);
+}
+
+#[test]
+fn bad_or_infeasible_durations_are_refused_in_one_line() {
+    for cmd in ["plan", "simulate"] {
+        for v in ["0", "-1", "nan", "inf", "ten"] {
+            let e = clap_error(&[cmd, "--duration", v]);
+            assert!(e.contains("--duration"), "{e}");
+        }
+        let e = fails(&[cmd, "--set", "planner.duration=-2"], 2);
+        assert!(
+            e.contains("planner.duration = -2: must be finite and > 0"),
+            "{e}"
+        );
+        for method in ["polynomial", "optimal"] {
+            let e = fails(&[cmd, "--method", method, "--duration", "5"], 1);
+            assert!(
+                e.starts_with("dpcrane: infeasible: planner.duration = 5 s breaks a limit: the largest usage is "),
+                "{e}"
+            );
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.csv");
+    let e = clap_error(&[
+        "sweep",
+        "--duration",
+        "0",
+        "--vary",
+        "crane.payload_mass=1",
+        "--out",
+        p(&out),
+    ]);
+    assert!(e.contains("--duration"), "{e}");
+    // `scenario` has no --duration (it is a planning option).
+    clap_error(&["scenario", "--duration", "5"]);
+}
+
+#[test]
+fn optimal_hoist_optimized_is_refused_until_the_co_optimizer_exists() {
+    let e = fails(
+        &[
+            "plan",
+            "--method",
+            "optimal",
+            "--set",
+            "planner.optimal.hoist=optimized",
+        ],
+        2,
+    );
+    assert_eq!(
+        e.trim_end(),
+        "dpcrane: invalid scenario: planner.optimal.hoist = optimized: the co-optimizing planner is not built yet"
+    );
+    let fixed = ok(&[
+        "plan",
+        "--method",
+        "optimal",
+        "--set",
+        "planner.optimal.hoist=fixed",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(
+        fixed,
+        ok(&["plan", "--method", "optimal", "--format", "json"])
+    );
+}

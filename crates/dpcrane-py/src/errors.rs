@@ -3,7 +3,7 @@
 //! | core [`Error`]                        | Python exception                          |
 //! |---------------------------------------|-------------------------------------------|
 //! | `Invalid`, `Parse`, `Override`        | `ValueError`                              |
-//! | `Infeasible`                          | `dpcrane.InfeasibleError` (a `ValueError`) with `.usage`, `.reason`, `.upper` |
+//! | `Infeasible`                          | `dpcrane.InfeasibleError` (a `ValueError`) with `.usage`, `.reason`, `.upper` (`planner.duration` for reason `duration`) |
 //! | `Diverged`                            | `dpcrane.DivergedError` (a `RuntimeError`) with `.time`, `.reason` |
 //! | `Solver`                              | `RuntimeError`                            |
 //!
@@ -20,11 +20,14 @@ create_exception!(
     dpcrane,
     InfeasibleError,
     PyValueError,
-    "No transport time in the search interval keeps every limit.\n\n\
-     Attributes: ``usage`` (dict: constraint name -> peak/limit at ``search.upper``; \
-     ``None`` where the peak is unbounded, e.g. all of them when ``reason`` is ``singular``), \
-     ``reason`` (``upper_bound_infeasible``, ``singular`` or ``no_feasible_program``), \
-     ``upper`` (``search.upper``, s) and ``at_fraction`` (t/T of the singularity, or None)."
+    "No transport time in the search interval keeps every limit (or the given \
+     ``planner.duration`` breaks one).\n\n\
+     Attributes: ``usage`` (dict: constraint name -> peak/limit at ``search.upper``, or at \
+     ``planner.duration``; ``None`` where the peak is unbounded, e.g. all of them when \
+     ``reason`` is ``singular``), ``reason`` (``upper_bound_infeasible``, ``singular``, \
+     ``no_feasible_program`` or ``duration``), ``upper`` (``search.upper``, s; \
+     ``planner.duration`` for reason ``duration``) and ``at_fraction`` (t/T of the \
+     singularity, or None)."
 );
 
 create_exception!(
@@ -54,6 +57,10 @@ pub fn to_py_err(py: Python<'_>, e: Error) -> PyErr {
                 InfeasibleReason::NoFeasibleProgram { upper } => {
                     ("no_feasible_program", upper, None)
                 }
+                InfeasibleReason::Duration {
+                    duration,
+                    at_fraction,
+                } => ("duration", duration, at_fraction),
             };
             let attach = || -> PyResult<()> {
                 let v = err.value(py);

@@ -41,22 +41,30 @@ pub fn with_method(py: Python<'_>, s: &mut Scenario, method: Option<&str>) -> Py
 ///
 /// ``method`` (``"polynomial"`` or ``"optimal"``) overrides ``planner.method``; the
 /// default ``None`` keeps the scenario's own (as :func:`simulate` and :func:`sweep` do).
+/// ``duration`` (s) sets ``planner.duration``: the plan has exactly that transport time
+/// (the optimal method minimizes the peak usage at it, the polynomial method scales its
+/// plan to it); ``None`` keeps the scenario's own (unset: T is searched).
 /// Raises ``ValueError`` for an invalid scenario (the message lists every broken rule by
-/// field path) and :class:`dpcrane.InfeasibleError` when no transport time up to
-/// ``search.upper`` keeps the limits. The GIL is released while planning; Ctrl-C raises
-/// ``KeyboardInterrupt``.
+/// field path, e.g. ``planner.duration``) and :class:`dpcrane.InfeasibleError` when no
+/// transport time up to ``search.upper`` keeps the limits, or the given ``duration``
+/// breaks one (reason ``duration``, with its usage). The GIL is released while planning;
+/// Ctrl-C raises ``KeyboardInterrupt``.
 #[pyfunction]
-#[pyo3(signature = (scenario=None, method=None))]
+#[pyo3(signature = (scenario=None, method=None, duration=None))]
 pub fn plan(
     py: Python<'_>,
     scenario: Option<&Bound<'_, PyScenario>>,
     method: Option<&str>,
+    duration: Option<f64>,
 ) -> PyResult<PyPlan> {
     let mut s = match scenario {
         Some(b) => b.get().inner.clone(),
         None => Scenario::paper(),
     };
     with_method(py, &mut s, method)?;
+    if duration.is_some() {
+        s.planner.duration = duration;
+    }
     let quick = crate::interrupt::plan_is_quick(&s);
     let (inner, s) =
         crate::interrupt::run_if(py, quick, move || dpcrane_core::plan(&s).map(|p| (p, s)))?

@@ -52,14 +52,16 @@ _Value: TypeAlias = Union[float, int, str, bool, None]
 _ArrayLike: TypeAlias = Union[float, Sequence[float], npt.NDArray[np.floating[Any]]]
 
 class InfeasibleError(ValueError):
-    """No transport time in the search interval keeps every limit."""
+    """No transport time in the search interval keeps every limit (or the given
+    ``planner.duration`` breaks one)."""
 
-    #: Constraint name -> peak / limit at ``search.upper``; None where the peak is
-    #: unbounded (every limit when ``reason`` is ``singular``).
+    #: Constraint name -> peak / limit at ``search.upper`` (at ``planner.duration`` for
+    #: reason ``duration``); None where the peak is unbounded (every limit when
+    #: ``reason`` is ``singular``).
     usage: Dict[str, Optional[float]]
-    #: ``upper_bound_infeasible``, ``singular`` or ``no_feasible_program``.
+    #: ``upper_bound_infeasible``, ``singular``, ``no_feasible_program`` or ``duration``.
     reason: str
-    #: ``search.upper``, s.
+    #: ``search.upper``, s (``planner.duration`` for reason ``duration``).
     upper: float
     #: t/T at which the flatness maps are singular (reason ``singular``), else None.
     at_fraction: Optional[float]
@@ -238,8 +240,13 @@ class Tracker:
     def gains(self) -> Dict[str, Optional[float]]:
         """The gains and saturations used (the keys of ``scenario.control``)."""
 
-def plan(scenario: Optional[Scenario] = None, method: Optional[_MethodName] = None) -> Plan:
-    """Plans a scenario (None: the paper's) with ``method`` (None: its ``planner.method``)."""
+def plan(
+    scenario: Optional[Scenario] = None,
+    method: Optional[_MethodName] = None,
+    duration: Optional[float] = None,
+) -> Plan:
+    """Plans a scenario (None: the paper's) with ``method`` (None: its ``planner.method``);
+    ``duration`` (s) sets ``planner.duration``, the fixed transport time."""
 
 def simulate(
     scenario: Optional[Scenario] = None,

@@ -1,0 +1,260 @@
+//! Fixed-duration planning (`planner.duration`, issue 20 item 4) and the reserved
+//! `planner.optimal.hoist` choice (item 5).
+
+use dpcrane_core::scenario::{HoistMode, Method, Obstacle};
+use dpcrane_core::{plan, Error, InfeasibleReason, Plan, Scenario, Usage};
+
+/// A box with width between start and target, a payload box and a safety margin.
+fn one_box() -> Scenario {
+    let mut s = Scenario::paper();
+    (s.task.obstacle_position, s.task.obstacle_top) = (None, None);
+    s.task.payload_half_height = 0.1;
+    s.task.clearance = 0.05;
+    s.planner.hoist_order = 15;
+    s.obstacles = vec![Obstacle {
+        left: 0.5,
+        right: 0.8,
+        top: 1.2,
+    }];
+    s
+}
+
+fn paper(method: Method) -> Scenario {
+    let mut s = Scenario::paper();
+    s.planner.method = method;
+    s
+}
+
+fn at(base: &Scenario, duration: f64) -> Result<Plan, Error> {
+    let mut s = base.clone();
+    s.planner.duration = Some(duration);
+    plan(&s)
+}
+
+/// The usage a fixed-duration result reports: the plan's, or the refusal's. Anything
+/// else (another error, another reason) fails the test.
+fn usage_of(r: &Result<Plan, Error>, duration: f64) -> (bool, Usage) {
+    match r {
+        Ok(p) => {
+            assert_eq!(p.transport_time, duration, "T is the duration given");
+            assert!(!p.bracket_contains_optimum && p.infeasible_below == 0.0);
+            (true, p.usage)
+        }
+        Err(Error::Infeasible {
+            reason:
+                InfeasibleReason::Duration {
+                    duration: d,
+                    at_fraction: None,
+                },
+            usage,
+        }) => {
+            assert_eq!(*d, duration);
+            (false, **usage)
+        }
+        Err(e) => panic!("T = {duration}: unexpected error {e}"),
+    }
+}
+
+/// Durations 5, 5.5, …, 12 s on the paper scenario: the largest usage falls strictly
+/// with T; the plans at T ≥ T* (the searched optimum) keep every limit, and those below
+/// are refused with a usage above 1 that still falls.
+fn usage_falls_with_duration(method: Method) {
+    let base = paper(method);
+    let searched = plan(&base).unwrap().transport_time;
+    let mut last = f64::INFINITY;
+    for k in 0..=14 {
+        let t = 5.0 + 0.5 * k as f64;
+        let (ok, usage) = usage_of(&at(&base, t), t);
+        let u = usage.max();
+        println!("{} T = {t}: usage {u} ({})", method.name(), usage.active());
+        assert!(u.is_finite() && u < last, "T = {t}: usage {u} after {last}");
+        assert_eq!(ok, t >= searched, "T = {t}, searched T* = {searched}");
+        assert_eq!(ok, u <= 1.0, "T = {t}: usage {u}");
+        last = u;
+    }
+}
+
+#[test]
+fn polynomial_usage_falls_monotonically_with_the_duration() {
+    usage_falls_with_duration(Method::Polynomial);
+}
+
+#[test]
+fn optimal_usage_falls_monotonically_with_the_duration() {
+    usage_falls_with_duration(Method::Optimal);
+}
+
+/// The polynomial plan at its searched T* is the searched plan: the same dense check at
+/// the same T, bit for bit.
+#[test]
+fn polynomial_duration_at_the_searched_optimum_is_the_searched_plan() {
+    let base = paper(Method::Polynomial);
+    let searched = plan(&base).unwrap();
+    let fixed = at(&base, searched.transport_time).unwrap();
+    assert_eq!(fixed.usage, searched.usage);
+    assert_eq!(fixed.active_constraint, searched.active_constraint);
+    assert_eq!(fixed.crossings, searched.crossings);
+    assert_eq!(fixed.feasibility_checks, 1);
+    // The polynomial scales one shape: at 2T* the payload is where it was at T* at half
+    // the time fraction's time, with half the speed.
+    let double = at(&base, 2.0 * searched.transport_time).unwrap();
+    for k in 1..10 {
+        let t = 0.1 * k as f64 * searched.transport_time;
+        let (a, b) = (searched.state(t), double.state(2.0 * t));
+        assert!((a.x2[0] - b.x2[0]).abs() < 1e-12 && (a.y2[0] - b.y2[0]).abs() < 1e-12);
+        assert!(
+            (a.x2[1] - 2.0 * b.x2[1]).abs() < 1e-12,
+            "{} vs {}",
+            a.x2[1],
+            b.x2[1]
+        );
+    }
+}
+
+/// The optimal plan at its searched T* keeps every limit and has about the searched
+/// plan's usage: ≈ 1 on the active constraint (the LP minimizes the peak usage at T,
+/// with σ chosen at T itself, so it may be a little lower).
+#[test]
+fn optimal_duration_at_the_searched_optimum_reproduces_its_usage() {
+    let base = paper(Method::Optimal);
+    let searched = plan(&base).unwrap();
+    let fixed = at(&base, searched.transport_time).unwrap();
+    let (us, uf) = (searched.usage.max(), fixed.usage.max());
+    println!(
+        "searched T* = {} s: usage {us} ({}); fixed: {uf} ({})",
+        searched.transport_time, searched.active_constraint, fixed.active_constraint
+    );
+    assert!(uf <= 1.0 && us <= 1.0);
+    assert!(uf > 0.99 && (uf - us).abs() < 0.01, "{uf} vs {us}");
+    // The plan's usage is what a dense check of it finds (certified, not the LP's).
+    let dense = fixed.certify(&base, 40_001);
+    for (k, u) in dense.iter() {
+        assert!(u <= fixed.usage.get(k) + 1e-6, "{}: {u}", k.name());
+    }
+}
+
+/// A duration below the optimum is refused with its usage (above 1, on the limit named
+/// in the message), by both methods.
+#[test]
+fn a_duration_below_the_optimum_is_refused_with_the_usage() {
+    for method in [Method::Polynomial, Method::Optimal] {
+        let base = paper(method);
+        let t = 0.97 * plan(&base).unwrap().transport_time;
+        let e = at(&base, t).unwrap_err();
+        let (_, usage) = usage_of(&Err(e.clone()), t);
+        assert!(usage.max() > 1.0, "{}: {}", method.name(), usage.max());
+        let msg = e.to_string();
+        assert!(
+            msg.starts_with(&format!(
+                "infeasible: planner.duration = {t} s breaks a limit"
+            )) && msg.contains(usage.active().name())
+                && !msg.contains('\n'),
+            "{msg}"
+        );
+    }
+}
+
+/// So short a duration that the hoist move reaches g is refused as singular.
+#[test]
+fn a_duration_at_which_the_hoist_is_singular_is_refused_as_such() {
+    let base = paper(Method::Polynomial);
+    let e = at(&base, 0.5).unwrap_err();
+    match &e {
+        Error::Infeasible {
+            reason:
+                InfeasibleReason::Duration {
+                    duration,
+                    at_fraction: Some(f),
+                },
+            ..
+        } => assert!(*duration == 0.5 && *f > 0.0 && *f < 1.0, "{e}"),
+        _ => panic!("{e}"),
+    }
+    assert!(e.to_string().contains("singular"), "{e}");
+    // The optimal method's necessary bounds refuse it before any LP, with those bounds.
+    let e = at(&paper(Method::Optimal), 0.5).unwrap_err();
+    let (_, usage) = usage_of(&Err(e), 0.5);
+    assert!(usage.max() > 1.0);
+}
+
+#[test]
+fn bad_durations_are_refused_naming_the_field() {
+    for v in [0.0, -1.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let mut s = Scenario::paper();
+        s.planner.duration = Some(v);
+        let e = plan(&s).unwrap_err();
+        assert!(matches!(e, Error::Invalid(_)), "{e}");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("planner.duration = ") && msg.contains("must be finite and > 0"),
+            "{msg}"
+        );
+    }
+    // The dotted-path setter reads and unsets it.
+    let mut s = Scenario::paper();
+    s.set("planner.duration", "9.5").unwrap();
+    assert_eq!(s.planner.duration, Some(9.5));
+    s.set("planner.duration", "none").unwrap();
+    assert_eq!(s.planner.duration, None);
+}
+
+/// With obstacles the fixed-T optimal plan keeps the clearance over every box, as the
+/// searched plan does (sampled densely), and so does the polynomial one.
+#[test]
+fn fixed_duration_plans_keep_the_obstacle_clearance() {
+    for method in [Method::Polynomial, Method::Optimal] {
+        let mut base = one_box();
+        base.planner.method = method;
+        let searched = plan(&base).unwrap().transport_time;
+        for factor in [1.0, 1.1, 1.5] {
+            let t = searched * factor;
+            let p = at(&base, t).unwrap();
+            assert_eq!(p.transport_time, t);
+            assert!(p.usage.max() <= 1.0);
+            let mut over = 0;
+            for time in p.sample_times(0.002).unwrap() {
+                let st = p.state(time);
+                for o in &base.obstacles {
+                    if st.x2[0] >= o.left && st.x2[0] <= o.right {
+                        over += 1;
+                        let clearance = o.top - (st.y2[0] + base.task.payload_half_height);
+                        assert!(
+                            clearance >= base.task.clearance - 1e-9,
+                            "{} T = {t}, t = {time}: planned clearance {clearance}",
+                            method.name()
+                        );
+                    }
+                }
+            }
+            assert!(over > 0, "the payload passes over the boxes");
+        }
+    }
+}
+
+/// `fixed` is the default and today's planner; `optimized` is reserved and refused with
+/// one line until the co-optimizing planner exists.
+#[test]
+fn optimal_hoist_fixed_is_the_default_and_optimized_is_refused() {
+    let s = Scenario::paper();
+    assert_eq!(s.planner.optimal.hoist, HoistMode::Fixed);
+    let mut fixed = paper(Method::Optimal);
+    fixed.set("planner.optimal.hoist", "fixed").unwrap();
+    assert_eq!(
+        plan(&fixed).unwrap().transport_time,
+        plan(&paper(Method::Optimal)).unwrap().transport_time
+    );
+    for method in [Method::Polynomial, Method::Optimal] {
+        let mut s = paper(method);
+        s.set("planner.optimal.hoist", "optimized").unwrap();
+        let e = plan(&s).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "invalid scenario: planner.optimal.hoist = optimized: the co-optimizing planner is not built yet"
+        );
+    }
+    let e = Scenario::paper()
+        .set("planner.optimal.hoist", "free")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`optimized` or `fixed`"), "{e}");
+}
