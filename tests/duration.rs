@@ -190,6 +190,21 @@ fn bad_durations_are_refused_naming_the_field() {
             "{msg}"
         );
     }
+    // As for search.upper, T² of shorter times underflows in the limit checks.
+    let mut s = Scenario::paper();
+    s.planner.duration = Some(1e-10);
+    let msg = plan(&s).unwrap_err().to_string();
+    assert!(
+        msg.contains("planner.duration = 1e-10: must be >= 1e-9 s"),
+        "{msg}"
+    );
+    // A long duration is planned (every usage tiny), and so is the largest double.
+    for t in [1e6, f64::MAX] {
+        s.planner.duration = Some(t);
+        let p = plan(&s).unwrap();
+        assert_eq!(p.transport_time, t);
+        assert!(p.usage.max() < 1e-5, "{}", p.usage.max());
+    }
     // The dotted-path setter reads and unsets it.
     let mut s = Scenario::paper();
     s.set("planner.duration", "9.5").unwrap();

@@ -200,7 +200,9 @@ fn check_parsed(mut s: Scenario, tally: &Tally) -> Result<(), TestCaseError> {
             match plan(&s) {
                 Ok(p) => {
                     let t = p.transport_time;
-                    prop_assert!(t.is_finite() && t > 0.0 && t <= s.search.upper, "T* = {t}");
+                    // T* is in the search interval, or is the fixed `planner.duration`.
+                    let in_range = t <= s.search.upper || s.planner.duration == Some(t);
+                    prop_assert!(t.is_finite() && t > 0.0 && in_range, "T* = {t}");
                     prop_assert!(p.usage.iter().all(|(_, u)| u.is_finite() && u <= 1.0));
                     for i in 0..=64 {
                         let ti = t * (-0.1 + 1.2 * i as f64 / 64.0);

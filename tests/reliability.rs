@@ -191,6 +191,7 @@ const FIELDS: &[(&str, Rule)] = &[
     ("control.kd2", Rule::NonNegative),
     ("control.max_trolley_force", Rule::Positive),
     ("control.max_hoist_force", Rule::Positive),
+    ("planner.duration", Rule::Positive),
 ];
 
 /// The value of a catalog field (`None` for an unset optional field).
@@ -227,6 +228,7 @@ fn get(s: &Scenario, path: &str) -> Option<f64> {
         "control.kd2" => Some(k.kd2),
         "control.max_trolley_force" => k.max_trolley_force,
         "control.max_hoist_force" => k.max_hoist_force,
+        "planner.duration" => s.planner.duration,
         _ => panic!("not a catalog field: {path}"),
     }
 }
@@ -633,8 +635,9 @@ const OPTION_FIELDS: [&str; 3] = ["dt", "settle", "duration"];
 fn check_ok_plan(s: &Scenario, p: &Plan, tally: &Tally) -> Result<(), TestCaseError> {
     let t = p.transport_time;
     prop_assert!(t.is_finite() && t > 0.0, "T* = {t}");
+    // In the search bracket, or the fixed `planner.duration` (which need not be).
     prop_assert!(
-        t > s.search.lower && t <= s.search.upper,
+        (t > s.search.lower && t <= s.search.upper) || s.planner.duration == Some(t),
         "T* = {t} outside ({}, {}]",
         s.search.lower,
         s.search.upper
@@ -666,7 +669,8 @@ fn check_ok_plan(s: &Scenario, p: &Plan, tally: &Tally) -> Result<(), TestCaseEr
         );
         times.extend([c.entry_time, c.exit_time]);
     }
-    for &ti in &times {
+    // (t·1e6 overflows for a `planner.duration` near f64::MAX: only finite times.)
+    for &ti in times.iter().filter(|ti| ti.is_finite()) {
         let row = p.sample_row(ti);
         prop_assert!(
             row.iter().all(|v| v.is_finite()),
@@ -743,6 +747,15 @@ fn check_infeasible(s: &Scenario, e: &Error, tally: &Tally) -> Result<(), TestCa
             prop_assert_eq!(*upper, s.search.upper);
             prop_assert_eq!(s.planner.method, Method::Optimal);
             tally.add("infeasible_no_program");
+        }
+        InfeasibleReason::Duration {
+            duration,
+            at_fraction,
+        } => {
+            prop_assert_eq!(Some(*duration), s.planner.duration);
+            prop_assert!(at_fraction.is_none_or(|f| (0.0..=1.0).contains(&f)));
+            prop_assert!(msg.contains("planner.duration"), "{msg}");
+            tally.add("infeasible_duration");
         }
     }
     Ok(())

@@ -733,6 +733,14 @@ const fn int_in(lo: usize, hi: usize, why: &'static str) -> Rule {
     }
 }
 
+/// The shortest transport time a scenario may give (`search.upper`,
+/// `planner.duration`), s.
+pub const MIN_TRANSPORT_TIME: f64 = 1e-9;
+
+/// The rule of [`MIN_TRANSPORT_TIME`].
+const MIN_TRANSPORT_TIME_RULE: &str =
+    "must be >= 1e-9 s (T² of shorter times underflows in the limit checks)";
+
 /// Every field of a scenario but the `[[obstacles]]` list
 /// ([`crate::obstacle::OBSTACLE_FIELDS`]): the one list from which [`Scenario::set`],
 /// [`Scenario::set_number`], [`Scenario::field_paths`] (the CLI's `--fields`) and the
@@ -1271,11 +1279,11 @@ impl Scenario {
                 s.upper,
                 "must be finite and > 0",
             ));
-        } else if s.upper < 1e-9 {
+        } else if s.upper < MIN_TRANSPORT_TIME {
             v.push(Violation::number(
                 "search.upper",
                 s.upper,
-                "must be >= 1e-9 s (T² of shorter times underflows in the limit checks)",
+                MIN_TRANSPORT_TIME_RULE,
             ));
         } else if s.lower.is_finite() && s.lower >= s.upper {
             v.push(Violation::number(
@@ -1317,6 +1325,16 @@ impl Scenario {
         rules_through("planner.optimal.hoist_order", &mut v);
         o.tau_violations(&mut v);
         rules_through("planner.optimal.max_refinements", &mut v);
+        rules_through("planner.duration", &mut v);
+        if let Some(d) = self.planner.duration.filter(|d| d.is_finite() && *d > 0.0) {
+            if d < MIN_TRANSPORT_TIME {
+                v.push(Violation::number(
+                    "planner.duration",
+                    d,
+                    MIN_TRANSPORT_TIME_RULE,
+                ));
+            }
+        }
         rules_through("planner.optimal.hoist", &mut v);
         if o.hoist == HoistMode::Optimized {
             v.push(Violation {
