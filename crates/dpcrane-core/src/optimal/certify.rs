@@ -662,8 +662,9 @@ impl Certification {
     /// a certified plan reports it, and its worst corridor excess) and says whether the
     /// loop ends with the best candidate: a hoist limit is broken (x2 cannot change it,
     /// and σ was chosen at this T), the LP's own optimum is above 1 with the dense peaks
-    /// within [`REFINE_THRESHOLD`] of it (the LP has seen the peaks and no x2 of its
-    /// grid keeps the limits), or `max_refinements` rounds are done.
+    /// within [`REFINE_THRESHOLD`] of it (the LP has seen the peaks, and its optimum,
+    /// which further rows and smaller limit factors only raise, is above 1), or
+    /// `max_refinements` rounds are done.
     fn fixed_round(
         &mut self,
         peaks: &[Peak],
