@@ -132,7 +132,9 @@ pub use crate::scenario::MAX_COEFFICIENTS;
 pub const GUESS_FACTOR: f64 = 1.6;
 
 /// Plans a scenario with the optimal planner (validates first). See the module docs; with
-/// `planner.duration` set, T is that duration ([`plan_at`]).
+/// `planner.duration` set, T is that duration: the LP minimizes the peak usage there
+/// (σ chosen at that T, certified as in step 4), and a T at which no candidate keeps
+/// the limits is refused with [`crate::InfeasibleReason::Duration`] and its usage.
 pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     s.validate()?;
     let mut p = Problem::new(s)?;
