@@ -34,6 +34,15 @@ use std::process::Command;
 use dpcrane_core::simd::{self, SimdPath};
 use dpcrane_core::{simulate, Controller, Scenario, SimOptions};
 
+/// The controllers the golden files record, in their order. `lqr` is covered by its own
+/// tests (crates/dpcrane-core/src/simulate/lqr.rs, tests/lqr.rs); adding it here means
+/// regenerating the files.
+const GOLDEN_CONTROLLERS: [Controller; 3] = [
+    Controller::Pd,
+    Controller::FlatnessPd,
+    Controller::Prescribed,
+];
+
 /// Set in a child run of the comparison to the path it must run in.
 const CHILD_PATH: &str = "DPCRANE_GOLDEN_CHILD_PATH";
 
@@ -323,7 +332,7 @@ fn golden_lines() -> Vec<String> {
         if !c.simulate {
             continue;
         }
-        for controller in Controller::ALL {
+        for controller in GOLDEN_CONTROLLERS {
             let opts = SimOptions {
                 controller,
                 record_every: 0,
@@ -373,7 +382,7 @@ fn series_lines() -> Vec<String> {
             &[4e-3]
         };
         for &dt in steps {
-            for controller in Controller::ALL {
+            for controller in GOLDEN_CONTROLLERS {
                 let opts = SimOptions {
                     controller,
                     dt,

@@ -448,7 +448,8 @@ impl OptimalOptions {
 }
 
 /// Tracking-controller gains and actuator limits. Defaults: the paper's gains
-/// `kp1 = 200`, `kd1 = 100`, `kp2 = 1000`, `kd2 = 100`, no saturation.
+/// `kp1 = 200`, `kd1 = 100`, `kp2 = 1000`, `kd2 = 100`, no saturation, and the `lqr`
+/// weights of docs/lqr.md.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Control {
@@ -464,6 +465,26 @@ pub struct Control {
     pub max_trolley_force: Option<f64>,
     /// Optional actuator saturation |fl| ≤ max_hoist_force, N. Default: none.
     pub max_hoist_force: Option<f64>,
+    /// `lqr` state weight on (x − x_r)², 1/m² (the cost is ∫ eᵀQe + uᵀRu with u in N).
+    pub lqr_q_trolley: f64,
+    /// `lqr` state weight on (ẋ − ẋ_r)², s²/m².
+    pub lqr_q_trolley_rate: f64,
+    /// `lqr` state weight on (l1 − l1_r)², 1/m².
+    pub lqr_q_rope: f64,
+    /// `lqr` state weight on (l̇1 − l̇1_r)², s²/m².
+    pub lqr_q_rope_rate: f64,
+    /// `lqr` state weight on (θ1 − θ1_r)², 1/rad².
+    pub lqr_q_hook_swing: f64,
+    /// `lqr` state weight on (θ̇1 − θ̇1_r)², s²/rad².
+    pub lqr_q_hook_swing_rate: f64,
+    /// `lqr` state weight on (θ2 − θ2_r)², 1/rad².
+    pub lqr_q_payload_swing: f64,
+    /// `lqr` state weight on (θ̇2 − θ̇2_r)², s²/rad².
+    pub lqr_q_payload_swing_rate: f64,
+    /// `lqr` input weight on (fx − fx_ff)², 1/N².
+    pub lqr_r_trolley: f64,
+    /// `lqr` input weight on (fl − fl_ff)², 1/N².
+    pub lqr_r_hoist: f64,
 }
 
 impl Default for Control {
@@ -475,6 +496,16 @@ impl Default for Control {
             kd2: 100.0,
             max_trolley_force: None,
             max_hoist_force: None,
+            lqr_q_trolley: 1e4,
+            lqr_q_trolley_rate: 1e3,
+            lqr_q_rope: 1e5,
+            lqr_q_rope_rate: 1e3,
+            lqr_q_hook_swing: 1e4,
+            lqr_q_hook_swing_rate: 1e2,
+            lqr_q_payload_swing: 1e4,
+            lqr_q_payload_swing_rate: 1e2,
+            lqr_r_trolley: 0.1,
+            lqr_r_hoist: 1e-3,
         }
     }
 }
@@ -729,6 +760,16 @@ pub static FIELDS: &[Field] = {
         field!(Number, NonNegative, control.kd1),
         field!(Number, NonNegative, control.kp2),
         field!(Number, NonNegative, control.kd2),
+        field!(Number, Positive, control.lqr_q_trolley),
+        field!(Number, Positive, control.lqr_q_trolley_rate),
+        field!(Number, Positive, control.lqr_q_rope),
+        field!(Number, Positive, control.lqr_q_rope_rate),
+        field!(Number, Positive, control.lqr_q_hook_swing),
+        field!(Number, Positive, control.lqr_q_hook_swing_rate),
+        field!(Number, Positive, control.lqr_q_payload_swing),
+        field!(Number, Positive, control.lqr_q_payload_swing_rate),
+        field!(Number, Positive, control.lqr_r_trolley),
+        field!(Number, Positive, control.lqr_r_hoist),
         field!(Number, Finite, task.start),
         field!(Number, Finite, task.target),
         field!(Number, Finite, task.depth),

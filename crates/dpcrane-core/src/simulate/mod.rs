@@ -21,6 +21,7 @@
 //! controller has its own specialized loop: the loop is generic over a `Drive` (one impl
 //! per controller), the force laws are [`tracker::ForceLaw`]s, shared with [`Tracker`].
 
+pub mod lqr;
 mod metrics;
 pub mod tracker;
 
@@ -49,16 +50,19 @@ pub enum Controller {
     FlatnessPd,
     /// Kinematic trolley and hoist; only the swing is integrated.
     Prescribed,
+    /// The flatness feedforward plus LQR state feedback on all eight states.
+    Lqr,
 }
 
 crate::names::named_enum!(Controller {
     Pd => "pd": "The paper's PD laws with static gravity compensation",
     FlatnessPd => "flatness_pd": "PD plus the flatness feedforward forces",
     Prescribed => "prescribed": "Kinematic trolley and hoist; only the swing is integrated",
+    Lqr => "lqr": "The flatness feedforward plus LQR feedback on all states, angles measured",
 });
 
 impl Controller {
-    /// Parses a controller name (`pd`, `flatness_pd` or `prescribed`); an unknown one is
+    /// Parses a controller name (`pd`, `flatness_pd`, `prescribed` or `lqr`); an unknown one is
     /// an [`Error::Invalid`] of the option `controller`.
     pub fn parse(name: &str) -> Result<Self> {
         name.parse().map_err(|e: crate::names::UnknownName| {
@@ -316,6 +320,8 @@ struct Env {
     gains: Control,
     /// (m1 + m2) g, the static hoist compensation of `pd`.
     m12g: f64,
+    /// The gain schedule of `lqr` (empty for the other controllers).
+    lqr: lqr::Schedule,
 }
 
 impl Env {
@@ -324,6 +330,7 @@ impl Env {
             solver: dynamics::Solver::new(p),
             gains: control.clone(),
             m12g: (p.m1 + p.m2) * p.g,
+            lqr: lqr::Schedule::default(),
         }
     }
 }
@@ -359,6 +366,11 @@ trait Drive {
     /// Whether the stages read the references' feedforward forces.
     const FEEDFORWARD: bool;
 
+    /// Completes the run's constants for this controller, once before the first step.
+    fn prepare(_e: &mut Env, _plan: &Plan, _control: &Control) -> Result<()> {
+        Ok(())
+    }
+
     /// ż at one stage, unchecked (see [`Stage::ok`] and [`Drive::admissible`]).
     fn stage(e: &Env, z: &[f64; 8], r: &Reference) -> Stage;
 
@@ -386,24 +398,36 @@ impl<L: ForceLaw> Drive for Forced<L> {
 
     #[inline(always)]
     fn stage(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
-        let trig = dynamics::trig(z[2], z[3]);
-        let (fx, fl) = tracker::forces::<L>(&e.gains, e.m12g, [z[0], z[1]], [z[4], z[5]], r);
-        let a = e
-            .solver
-            .accelerations(&trig, z[1], z[5], z[6], z[7], fx, fl);
-        Stage {
-            k: [z[4], z[5], z[6], z[7], a[0], a[1], a[2], a[3]],
-            fx,
-            fl,
-            trig,
-            ok: z[1] > 0.0,
-        }
+        let f = tracker::forces::<L>(&e.gains, e.m12g, [z[0], z[1]], [z[4], z[5]], r);
+        force_stage(e, z, f)
     }
 
     #[inline(always)]
     fn admissible(s: &Stage) -> bool {
-        s.ok && s.k[4..].iter().all(|v| v.is_finite())
+        forced_admissible(s)
     }
+}
+
+/// The stage of a force-driven controller applying `(fx, fl)` at state z.
+#[inline(always)]
+fn force_stage(e: &Env, z: &[f64; 8], (fx, fl): (f64, f64)) -> Stage {
+    let trig = dynamics::trig(z[2], z[3]);
+    let a = e
+        .solver
+        .accelerations(&trig, z[1], z[5], z[6], z[7], fx, fl);
+    Stage {
+        k: [z[4], z[5], z[6], z[7], a[0], a[1], a[2], a[3]],
+        fx,
+        fl,
+        trig,
+        ok: z[1] > 0.0,
+    }
+}
+
+/// A force-driven stage is admissible with l1 > 0 and finite accelerations.
+#[inline(always)]
+fn forced_admissible(s: &Stage) -> bool {
+    s.ok && s.k[4..].iter().all(|v| v.is_finite())
 }
 
 /// `prescribed`: x(t), l1(t) follow the reference exactly and only the swing is
@@ -717,6 +741,7 @@ fn simulate_into(
             simulate_with::<Forced<FlatnessPdLaw>>(scenario, plan, opts, sink)
         }
         Controller::Prescribed => simulate_with::<Prescribed>(scenario, plan, opts, sink),
+        Controller::Lqr => simulate_with::<lqr::Lqr>(scenario, plan, opts, sink),
     }
 }
 
@@ -752,9 +777,11 @@ fn simulate_with_inline<D: Drive>(
     let mut refs = RefStream::new(plan, half, 2 * steps + 1, forces);
     let r0 = refs.buf.get(0);
     let streaming = sink.is_some();
+    let mut env = Env::new(&p, &scenario.control);
+    D::prepare(&mut env, plan, &scenario.control)?;
     let mut run = Run {
         sink,
-        env: Env::new(&p, &scenario.control),
+        env,
         p,
         dt,
         steps,
@@ -971,7 +998,8 @@ mod tests {
         let steps = (opts.duration.unwrap_or(tt + opts.settle) / dt).ceil() as usize;
         let refs = plan.reference_table(0.5 * dt, 2 * steps + 1);
         let mut z = initial_state(&refs[0]);
-        let env = Env::new(&p, &s.control);
+        let mut env = Env::new(&p, &s.control);
+        D::prepare(&mut env, plan, &s.control)?;
         let mut acc = metrics::Accumulator::new(s, tt);
         for n in 0..=steps {
             let t = n as f64 * dt;
@@ -1059,6 +1087,7 @@ mod tests {
                             simulate_checked::<Forced<FlatnessPdLaw>>(&s, &plan, &opts)
                         }
                         Controller::Prescribed => simulate_checked::<Prescribed>(&s, &plan, &opts),
+                        Controller::Lqr => simulate_checked::<lqr::Lqr>(&s, &plan, &opts),
                     };
                     diverged_runs += usize::from(checked.is_err());
                     assert_eq!(fast, checked, "{name}, {ctl:?}, dt {dt}");

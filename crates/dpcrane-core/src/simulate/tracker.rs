@@ -10,13 +10,14 @@
 //! feedforward forces of eqs (1)–(2) along the plan. [`forces`] is the one implementation
 //! of that law: the simulator's RK4 stages call it (monomorphized per law) and so does
 //! [`Tracker`], which evaluates the reference at any time and hands the forces to
-//! someone else's integrator.
+//! someone else's integrator. The `lqr` law ([`super::lqr`]) feeds back every state,
+//! the angles included, and the tracker calls its [`super::lqr::forces`] the same way.
 
 use crate::error::{format_value, Error, Result, Violation};
 use crate::plan::{Plan, Reference};
 use crate::scenario::{Control, Scenario};
 
-use super::Controller;
+use super::{lqr, Controller};
 
 /// A force-driven tracking law: what it adds to the shared PD terms (see the module docs).
 /// One impl per force-driven [`Controller`]; the simulator's step loop is generic over it.
@@ -142,6 +143,13 @@ pub const STATE_NAMES: [&str; 8] = [
 
 type LawFn = fn(&Control, f64, [f64; 2], [f64; 2], &Reference) -> (f64, f64);
 
+/// The law of a tracker: a PD-form [`ForceLaw`], or `lqr` with its gain schedule.
+#[derive(Debug, Clone)]
+enum Law {
+    Force(LawFn),
+    Lqr(lqr::Schedule),
+}
+
 /// A plan as a controller: the reference at any time (the rest state from T* on, as the
 /// simulator holds it) and the forces of a tracking law at any (t, state), for use in
 /// another simulator. The law is the simulator's ([`forces`]).
@@ -165,31 +173,22 @@ type LawFn = fn(&Control, f64, [f64; 2], [f64; 2], &Reference) -> (f64, f64);
 pub struct Tracker {
     plan: Plan,
     controller: Controller,
-    law: LawFn,
+    law: Law,
     gains: Control,
     m12g: f64,
     hold: Reference,
 }
 
 impl Tracker {
-    /// A tracker of `plan` with `controller` (`pd` or `flatness_pd`) and the gains and
-    /// saturations `gains` (the simulator's are the scenario's `control` section). The
-    /// static compensation of `pd` uses the plan's crane.
+    /// A tracker of `plan` with `controller` (`pd`, `flatness_pd` or `lqr`) and the gains
+    /// and saturations `gains` (the simulator's are the scenario's `control` section).
+    /// The static compensation of `pd` and the gain schedule of `lqr` use the plan's
+    /// crane; the schedule is the simulator's ([`lqr::Schedule::for_plan`]).
     ///
     /// Errors ([`Error::Invalid`]): `prescribed` (not a force law), or gains that break
-    /// the scenario's rules for `control.*`.
+    /// the scenario's rules for `control.*` (or, for `lqr`, weights without an accurate
+    /// Riccati solution).
     pub fn new(plan: &Plan, controller: Controller, gains: &Control) -> Result<Self> {
-        let law: LawFn = match controller {
-            Controller::Pd => forces::<PdLaw>,
-            Controller::FlatnessPd => forces::<FlatnessPdLaw>,
-            Controller::Prescribed => {
-                return Err(Error::Invalid(vec![Violation {
-                    field: "controller".into(),
-                    value: controller.name().into(),
-                    rule: "a tracker needs a force law: pd or flatness_pd".into(),
-                }]))
-            }
-        };
         // The rules for the gains are the scenario's (one place): the paper's scenario is
         // valid, so every violation of this one is in `control`.
         let check = Scenario {
@@ -197,6 +196,18 @@ impl Tracker {
             ..Scenario::paper()
         };
         check.validate()?;
+        let law = match controller {
+            Controller::Pd => Law::Force(forces::<PdLaw>),
+            Controller::FlatnessPd => Law::Force(forces::<FlatnessPdLaw>),
+            Controller::Lqr => Law::Lqr(lqr::Schedule::for_plan(plan, gains)?),
+            Controller::Prescribed => {
+                return Err(Error::Invalid(vec![Violation {
+                    field: "controller".into(),
+                    value: controller.name().into(),
+                    rule: "a tracker needs a force law: pd, flatness_pd or lqr".into(),
+                }]))
+            }
+        };
         let p = &plan.params;
         Ok(Self {
             plan: plan.clone(),
@@ -254,13 +265,22 @@ impl Tracker {
             )]));
         }
         let r = self.reference(t);
-        let (fx, fl) = (self.law)(
-            &self.gains,
-            self.m12g,
-            [state[0], state[2]],
-            [state[1], state[3]],
-            &r,
-        );
+        let (fx, fl) = match &self.law {
+            Law::Force(law) => law(
+                &self.gains,
+                self.m12g,
+                [state[0], state[2]],
+                [state[1], state[3]],
+                &r,
+            ),
+            Law::Lqr(schedule) => lqr::forces(
+                schedule,
+                &self.gains,
+                [state[0], state[2], state[4], state[6]],
+                [state[1], state[3], state[5], state[7]],
+                &r,
+            ),
+        };
         if !(fx.is_finite() && fl.is_finite()) {
             // A force past the f64 range is "unbounded" (the state is too large for the
             // gains), NaN "undefined" (inf - inf); finite ones as every number is shown.

@@ -1,0 +1,721 @@
+//! The `lqr` tracking controller: the flatness feedforward plus state feedback with gains
+//! from the crane linearized about the hanging equilibrium, scheduled on the rope length.
+//!
+//! With the LQR state e = z − z_r in the order (x, ẋ, l1, l̇1, θ1, θ̇1, θ2, θ̇2) (every
+//! component measured, the angles included) and the plan's feedforward (fx_ff, fl_ff) of
+//! eqs (1)–(2),
+//!
+//! ```text
+//! (fx, fl) = (fx_ff, fl_ff) − K(l1) e,      K(l1) = R⁻¹ Bᵀ(l1) P(l1),
+//! Aᵀ P + P A − P B R⁻¹ Bᵀ P + Q = 0         (the continuous algebraic Riccati equation)
+//! ```
+//!
+//! clamped to the optional actuator limits as the other laws are.
+//!
+//! **Linearization** ([`linearize`]). About θ1 = θ2 = 0, q̇ = 0 at rope length l1, with
+//! the hoist carrying the static load fl = −(m1 + m2) g (so q̈ = 0 there), eqs (1)–(4)
+//! read M0 δq̈ + Kg δq = E δu with M0 = M(0, l1, 0, 0) the mass matrix of
+//! [`crate::dynamics`], the gravity stiffness Kg = diag(0, 0, (m1 + m2) g l1, m2 l2 g)
+//! (the θ-derivatives of the potential terms of rows 3–4) and E = [e1 e2] (fx enters row 1,
+//! fl row 2). So A = [[0, I], [−M0⁻¹ Kg, 0]], B = [[0], [M0⁻¹ E]], interleaved into the
+//! state order above. The velocity terms are quadratic and drop out.
+//!
+//! **Riccati solve** ([`care`]). The matrix sign function of the Hamiltonian
+//! H = [[A, −G], [−Q, −Aᵀ]], G = B R⁻¹ Bᵀ, by Newton's iteration with determinant scaling
+//! (Z ← (cZ + (cZ)⁻¹)/2, c = |det Z|^(−1/2n)); with W = sign(H), P solves the
+//! overdetermined [W12; W22 + I] P = −[W11 + I; W21] (least squares). Kleinman–Newton
+//! steps (one Lyapunov solve each) polish P when its relative residual exceeds 1e-11. P is
+//! accepted only if it is symmetric positive definite (Cholesky) with a relative residual
+//! ≤ 1e-9: then Q > 0 makes A − BK stable (P is a Lyapunov function).
+//!
+//! **Gain schedule** ([`Schedule`]). K on [`SCHEDULE_POINTS`] rope lengths evenly spaced
+//! over the plan's rope range [min l1_r, max l1_r] (one point for a constant rope),
+//! interpolated linearly in the measured l1 and held at the end values outside; computed
+//! once per simulation or [`super::Tracker`], from the plan's crane (the model the
+//! planner used, as the feedforward does).
+
+use nalgebra::{DMatrix, SMatrix};
+
+use super::{force_stage, forced_admissible, Drive, Env, Stage};
+use crate::dynamics::{self, Params};
+use crate::error::{format_rounded, Error, Result, Violation};
+use crate::plan::{Plan, Reference};
+use crate::scenario::Control;
+
+/// Rope lengths of the gain schedule across the plan's rope range.
+pub const SCHEDULE_POINTS: usize = 17;
+
+/// Reference samples over [0, T*] from which the rope range is taken (with both ends).
+const RANGE_SAMPLES: usize = 256;
+
+/// A (8×8) and B (8×2) of the crane linearized about the hanging equilibrium at rope
+/// length `l1`, in the state order (x, ẋ, l1, l̇1, θ1, θ̇1, θ2, θ̇2) (module docs).
+pub fn linearize(p: &Params, l1: f64) -> (SMatrix<f64, 8, 8>, SMatrix<f64, 8, 2>) {
+    let (m0, _) = dynamics::mass_matrix_and_bias(p, &[0.0, l1, 0.0, 0.0], &[0.0; 4]);
+    let m12 = p.m1 + p.m2;
+    // The gravity stiffness: −∂f/∂q of rows 3–4 (−m12 g l1 sθ1, −m2 l2 g sθ2) at θ = 0.
+    let kg = nalgebra::Matrix4::from_diagonal(&nalgebra::Vector4::new(
+        0.0,
+        0.0,
+        m12 * p.g * l1,
+        p.m2 * p.l2 * p.g,
+    ));
+    // M0 is symmetric positive definite for positive masses, lengths.
+    let inv = m0
+        .cholesky()
+        .map(|c| c.inverse())
+        .unwrap_or_else(|| m0.try_inverse().unwrap_or_else(nalgebra::Matrix4::zeros));
+    let stiff = -(inv * kg);
+    let mut a = SMatrix::<f64, 8, 8>::zeros();
+    let mut b = SMatrix::<f64, 8, 2>::zeros();
+    for i in 0..4 {
+        a[(2 * i, 2 * i + 1)] = 1.0;
+        for j in 0..4 {
+            a[(2 * i + 1, 2 * j)] = stiff[(i, j)];
+        }
+        // E = [e1 e2]: the columns of M0⁻¹ for fx and fl.
+        b[(2 * i + 1, 0)] = inv[(i, 0)];
+        b[(2 * i + 1, 1)] = inv[(i, 1)];
+    }
+    (a, b)
+}
+
+/// Why [`care`] found no accurate stabilizing solution.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CareFailure {
+    /// The sign iteration met a singular matrix (an eigenvalue of H on the imaginary axis).
+    Singular,
+    /// The solution is not symmetric positive definite or its residual stays large.
+    Inaccurate {
+        /// ‖AᵀP + PA − PGP + Q‖_F over the sum of the four terms' norms.
+        residual: f64,
+    },
+}
+
+/// The relative residual of the CARE for P: ‖AᵀP + PA − PGP + Q‖_F over the sum of the
+/// terms' Frobenius norms.
+pub fn care_residual(a: &DMatrix<f64>, g: &DMatrix<f64>, q: &DMatrix<f64>, p: &DMatrix<f64>) -> f64 {
+    let atp = a.transpose() * p;
+    let pa = p * a;
+    let pgp = p * g * p;
+    let res = &atp + &pa - &pgp + q;
+    let scale = atp.norm() + pa.norm() + pgp.norm() + q.norm();
+    if scale > 0.0 {
+        res.norm() / scale
+    } else {
+        res.norm()
+    }
+}
+
+/// The stabilizing solution P of Aᵀ P + P A − P B R⁻¹ Bᵀ P + Q = 0 (module docs), for
+/// Q symmetric positive semidefinite and R symmetric positive definite.
+pub fn care(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> std::result::Result<DMatrix<f64>, CareFailure> {
+    let n = a.nrows();
+    let rinv = r.clone().try_inverse().ok_or(CareFailure::Singular)?;
+    let g = b * &rinv * b.transpose();
+    let mut z = DMatrix::zeros(2 * n, 2 * n);
+    z.view_mut((0, 0), (n, n)).copy_from(a);
+    z.view_mut((0, n), (n, n)).copy_from(&(-&g));
+    z.view_mut((n, 0), (n, n)).copy_from(&(-q));
+    z.view_mut((n, n), (n, n)).copy_from(&(-a.transpose()));
+    for _ in 0..100 {
+        let lu = z.clone().lu();
+        let u = lu.u();
+        let log_det: f64 = (0..2 * n).map(|i| u[(i, i)].abs().ln()).sum();
+        if !log_det.is_finite() {
+            return Err(CareFailure::Singular);
+        }
+        let inv = lu.try_inverse().ok_or(CareFailure::Singular)?;
+        let c = (-log_det / (2 * n) as f64).exp();
+        let next = (&z * c + inv / c) * 0.5;
+        let change = (&next - &z).norm();
+        z = next;
+        if change <= 1e-13 * z.norm() {
+            break;
+        }
+    }
+    // [W12; W22 + I] P = −[W11 + I; W21].
+    let mut lhs = DMatrix::zeros(2 * n, n);
+    lhs.view_mut((0, 0), (n, n))
+        .copy_from(&z.view((0, n), (n, n)));
+    lhs.view_mut((n, 0), (n, n))
+        .copy_from(&(z.view((n, n), (n, n)) + DMatrix::identity(n, n)));
+    let mut rhs = DMatrix::zeros(2 * n, n);
+    rhs.view_mut((0, 0), (n, n))
+        .copy_from(&(-(z.view((0, 0), (n, n)) + DMatrix::identity(n, n))));
+    rhs.view_mut((n, 0), (n, n))
+        .copy_from(&(-z.view((n, 0), (n, n))));
+    let p = lhs
+        .svd(true, true)
+        .solve(&rhs, 1e-14)
+        .map_err(|_| CareFailure::Singular)?;
+    let mut p = (&p + p.transpose()) * 0.5;
+    let mut residual = care_residual(a, &g, q, &p);
+    // Kleinman–Newton polish: K = R⁻¹BᵀP, then (A − BK)ᵀ X + X (A − BK) + Q + KᵀRK = 0.
+    for _ in 0..3 {
+        if residual <= 1e-11 || !residual.is_finite() {
+            break;
+        }
+        let k = &rinv * b.transpose() * &p;
+        let ac = a - b * &k;
+        let c = q + k.transpose() * r * &k;
+        let Some(x) = lyapunov(&ac, &c) else { break };
+        let x = (&x + x.transpose()) * 0.5;
+        let rx = care_residual(a, &g, q, &x);
+        if !(rx < residual) {
+            break;
+        }
+        (p, residual) = (x, rx);
+    }
+    if !(residual <= 1e-9) || p.clone().cholesky().is_none() {
+        return Err(CareFailure::Inaccurate { residual });
+    }
+    Ok(p)
+}
+
+/// X with Acᵀ X + X Ac + C = 0, by the Kronecker form (I ⊗ Acᵀ + Acᵀ ⊗ I) vec X = −vec C.
+fn lyapunov(ac: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = ac.nrows();
+    let act = ac.transpose();
+    let mut big = DMatrix::zeros(n * n, n * n);
+    // Column-major vec: vec(Acᵀ X) = (I ⊗ Acᵀ) vec X, vec(X Ac) = (Acᵀ ⊗ I) vec X.
+    for j in 0..n {
+        for i in 0..n {
+            let row = j * n + i;
+            for k in 0..n {
+                big[(row, j * n + k)] += act[(i, k)];
+                big[(row, k * n + i)] += ac[(k, j)];
+            }
+        }
+    }
+    let rhs = DMatrix::from_column_slice(n * n, 1, (-c).as_slice());
+    let x = big.lu().solve(&rhs)?;
+    Some(DMatrix::from_column_slice(n, n, x.as_slice()))
+}
+
+/// The LQR weights of `k`: Q (8×8) and R (2×2), diagonal, in the state order.
+pub fn weights(k: &Control) -> (DMatrix<f64>, DMatrix<f64>) {
+    let q = [
+        k.lqr_q_trolley,
+        k.lqr_q_trolley_rate,
+        k.lqr_q_rope,
+        k.lqr_q_rope_rate,
+        k.lqr_q_hook_swing,
+        k.lqr_q_hook_swing_rate,
+        k.lqr_q_payload_swing,
+        k.lqr_q_payload_swing_rate,
+    ];
+    let r = [k.lqr_r_trolley, k.lqr_r_hoist];
+    (
+        DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&q)),
+        DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&r)),
+    )
+}
+
+/// The LQR gain K (2×8, rows fx and fl, the state order) at rope length `l1`.
+///
+/// Errors ([`Error::Invalid`] of `control`): weights for which no accurate stabilizing
+/// Riccati solution exists in f64 (ratios of the weights far beyond 1e12).
+pub fn gain(p: &Params, l1: f64, k: &Control) -> Result<[[f64; 8]; 2]> {
+    let (a, b) = linearize(p, l1);
+    let (q, r) = weights(k);
+    let ad = DMatrix::from_column_slice(8, 8, a.as_slice());
+    let bd = DMatrix::from_column_slice(8, 2, b.as_slice());
+    let pm = care(&ad, &bd, &q, &r).map_err(|f| {
+        let why = match f {
+            CareFailure::Singular => "a singular Hamiltonian".to_string(),
+            CareFailure::Inaccurate { residual } => {
+                format!("a relative residual {}", format_rounded(residual, 3))
+            }
+        };
+        Error::Invalid(vec![Violation {
+            field: "control.lqr_*".into(),
+            value: format!(
+                "Q = diag({}), R = diag({}, {})",
+                [
+                    k.lqr_q_trolley,
+                    k.lqr_q_trolley_rate,
+                    k.lqr_q_rope,
+                    k.lqr_q_rope_rate,
+                    k.lqr_q_hook_swing,
+                    k.lqr_q_hook_swing_rate,
+                    k.lqr_q_payload_swing,
+                    k.lqr_q_payload_swing_rate
+                ]
+                .map(|v| format_rounded(v, 3))
+                .join(", "),
+                format_rounded(k.lqr_r_trolley, 3),
+                format_rounded(k.lqr_r_hoist, 3)
+            ),
+            rule: format!(
+                "the LQR Riccati equation at rope length {} m has no accurate solution ({why}): keep the weights' ratios within about 1e12",
+                format_rounded(l1, 4)
+            ),
+        }])
+    })?;
+    let kk = r.try_inverse().unwrap_or_else(|| DMatrix::zeros(2, 2)) * bd.transpose() * pm;
+    Ok(std::array::from_fn(|row| {
+        std::array::from_fn(|col| kk[(row, col)])
+    }))
+}
+
+/// The gain schedule of one plan: K at [`SCHEDULE_POINTS`] rope lengths (module docs).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Schedule {
+    /// The shortest rope length of the grid, m.
+    lo: f64,
+    /// 1 / grid spacing, 1/m (0 for a one-point grid).
+    inv_step: f64,
+    /// K at lo + i / inv_step.
+    gains: Vec<[[f64; 8]; 2]>,
+}
+
+impl Schedule {
+    /// The schedule of `plan` (its crane and rope range) with the weights of `k`.
+    pub fn for_plan(plan: &Plan, k: &Control) -> Result<Self> {
+        let tt = plan.transport_time;
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..=RANGE_SAMPLES {
+            let l = plan.reference(tt * i as f64 / RANGE_SAMPLES as f64).l1[0];
+            lo = lo.min(l);
+            hi = hi.max(l);
+        }
+        Self::over(&plan.params, lo, hi, k)
+    }
+
+    /// The schedule over rope lengths [lo, hi] for crane `p`.
+    pub fn over(p: &Params, lo: f64, hi: f64, k: &Control) -> Result<Self> {
+        let points = if hi - lo > 1e-9 * hi.abs() {
+            SCHEDULE_POINTS
+        } else {
+            1
+        };
+        let step = if points > 1 {
+            (hi - lo) / (points - 1) as f64
+        } else {
+            0.0
+        };
+        let gains = (0..points)
+            .map(|i| gain(p, lo + i as f64 * step, k))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self {
+            lo,
+            inv_step: if points > 1 { 1.0 / step } else { 0.0 },
+            gains,
+        })
+    }
+
+    /// The rope lengths of the grid, m.
+    pub fn lengths(&self) -> Vec<f64> {
+        let n = self.gains.len();
+        (0..n)
+            .map(|i| {
+                if n > 1 {
+                    self.lo + i as f64 / self.inv_step
+                } else {
+                    self.lo
+                }
+            })
+            .collect()
+    }
+
+    /// K at rope length `l1`: linear in l1 between grid points, the end values outside.
+    #[inline(always)]
+    pub fn at(&self, l1: f64) -> [[f64; 8]; 2] {
+        let n = self.gains.len();
+        if n < 2 {
+            return self.gains.first().copied().unwrap_or([[0.0; 8]; 2]);
+        }
+        let u = ((l1 - self.lo) * self.inv_step).clamp(0.0, (n - 1) as f64);
+        // NaN l1 clamps to NaN; `as usize` makes it 0 and the forces come out NaN.
+        let i = (u as usize).min(n - 2);
+        let w = u - i as f64;
+        let (g0, g1) = (&self.gains[i], &self.gains[i + 1]);
+        std::array::from_fn(|r| std::array::from_fn(|c| w.mul_add(g1[r][c] - g0[r][c], g0[r][c])))
+    }
+}
+
+/// The forces (fx, fl) of the `lqr` law at q = (x, l1, θ1, θ2), q̇ tracking `r` with the
+/// schedule `s` and saturations of `k`.
+#[inline(always)]
+pub fn forces(s: &Schedule, k: &Control, q: [f64; 4], qd: [f64; 4], r: &Reference) -> (f64, f64) {
+    let e = [
+        q[0] - r.x[0],
+        qd[0] - r.x[1],
+        q[1] - r.l1[0],
+        qd[1] - r.l1[1],
+        q[2] - r.theta1[0],
+        qd[2] - r.theta1[1],
+        q[3] - r.theta2[0],
+        qd[3] - r.theta2[1],
+    ];
+    let g = s.at(q[1]);
+    let (mut fx, mut fl) = (r.force[0], r.force[1]);
+    for i in 0..8 {
+        fx = (-g[0][i]).mul_add(e[i], fx);
+        fl = (-g[1][i]).mul_add(e[i], fl);
+    }
+    if let Some(m) = k.max_trolley_force {
+        fx = fx.clamp(-m, m);
+    }
+    if let Some(m) = k.max_hoist_force {
+        fl = fl.clamp(-m, m);
+    }
+    (fx, fl)
+}
+
+/// The `lqr` controller in the simulator's step loop: the forces of [`forces`] drive
+/// eqs (1)–(4), admissible as every force law's (l1 > 0, finite accelerations).
+pub(super) struct Lqr;
+
+impl Drive for Lqr {
+    const FEEDFORWARD: bool = true;
+
+    fn prepare(e: &mut Env, plan: &Plan, control: &Control) -> Result<()> {
+        e.lqr = Schedule::for_plan(plan, control)?;
+        Ok(())
+    }
+
+    #[inline(always)]
+    fn stage(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
+        let q = [z[0], z[1], z[2], z[3]];
+        let qd = [z[4], z[5], z[6], z[7]];
+        force_stage(e, z, forces(&e.lqr, &e.gains, q, qd, r))
+    }
+
+    #[inline(always)]
+    fn admissible(s: &Stage) -> bool {
+        forced_admissible(s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+    use crate::simulate::{simulate, Controller, SimOptions, Tracker};
+
+    fn paper_params() -> Params {
+        Params::from(&Scenario::paper().crane)
+    }
+
+    /// The LQR state (x, ẋ, l1, l̇1, θ1, θ̇1, θ2, θ̇2) from q, q̇ and back.
+    fn to_q(e: &[f64; 8]) -> ([f64; 4], [f64; 4]) {
+        ([e[0], e[2], e[4], e[6]], [e[1], e[3], e[5], e[7]])
+    }
+
+    /// ż of the nonlinear model in the LQR state order.
+    fn zdot(p: &Params, z: &[f64; 8], fx: f64, fl: f64) -> [f64; 8] {
+        let (q, qd) = to_q(z);
+        let a = dynamics::accelerations(p, &q, &qd, fx, fl).unwrap();
+        [z[1], a[0], z[3], a[1], z[5], a[2], z[7], a[3]]
+    }
+
+    #[test]
+    fn linearization_matches_finite_differences_of_the_dynamics() {
+        for (p, l1) in [
+            (paper_params(), 2.2),
+            (paper_params(), 0.7),
+            (
+                Params {
+                    m: 3.0,
+                    m1: 0.4,
+                    m2: 7.0,
+                    l2: 1.3,
+                    g: 9.81,
+                },
+                4.0,
+            ),
+        ] {
+            let (a, b) = linearize(&p, l1);
+            let fl0 = -(p.m1 + p.m2) * p.g;
+            let z0 = [0.3, 0.0, l1, 0.0, 0.0, 0.0, 0.0, 0.0];
+            let f0 = zdot(&p, &z0, 0.0, fl0);
+            assert!(f0.iter().all(|v| v.abs() < 1e-12), "equilibrium: {f0:?}");
+            let h = 1e-6;
+            let mut worst = 0.0f64;
+            for j in 0..10 {
+                let fd = |s: f64| {
+                    let mut z = z0;
+                    let (mut fx, mut fl) = (0.0, fl0);
+                    match j {
+                        0..=7 => z[j] += s,
+                        8 => fx += s,
+                        _ => fl += s,
+                    }
+                    zdot(&p, &z, fx, fl)
+                };
+                let (up, dn) = (fd(h), fd(-h));
+                for i in 0..8 {
+                    let num = (up[i] - dn[i]) / (2.0 * h);
+                    let lin = if j < 8 { a[(i, j)] } else { b[(i, j - 8)] };
+                    worst = worst.max((num - lin).abs() / (1.0 + lin.abs()));
+                }
+            }
+            assert!(worst < 1e-7, "l1 {l1}: {worst}");
+        }
+    }
+
+    fn dm(rows: usize, cols: usize, v: &[f64]) -> DMatrix<f64> {
+        DMatrix::from_row_slice(rows, cols, v)
+    }
+
+    #[test]
+    fn care_of_a_scalar_and_a_double_integrator_is_the_closed_form() {
+        // ẋ = a x + b u: P = (a r + √(a² r² + b² q r)) / b², unstable a included.
+        for (a, b, q, r) in [(2.0, 0.5, 3.0, 0.1), (-1.0, 4.0, 1e-3, 7.0), (0.0, 1.0, 1.0, 1.0)] {
+            let p = care(&dm(1, 1, &[a]), &dm(1, 1, &[b]), &dm(1, 1, &[q]), &dm(1, 1, &[r]))
+                .unwrap();
+            let want = (a * r + (a * a * r * r + b * b * q * r).sqrt()) / (b * b);
+            assert!((p[(0, 0)] - want).abs() <= 1e-12 * want, "{} vs {want}", p[(0, 0)]);
+        }
+        // ẍ = b u with Q = diag(q1, q2): K = [√(q1/r), √((q2 + 2√(q1 r)/b)/r)].
+        for (b, q1, q2, r) in [(1.0, 1.0, 1.0, 1.0), (1.0 / 6.0, 1e5, 1e3, 1e-3), (3.0, 0.2, 0.0, 50.0)] {
+            let (a, bm) = (dm(2, 2, &[0.0, 1.0, 0.0, 0.0]), dm(2, 1, &[0.0, b]));
+            let p = care(&a, &bm, &dm(2, 2, &[q1, 0.0, 0.0, q2]), &dm(1, 1, &[r])).unwrap();
+            let k = bm.transpose() * &p / r;
+            let want = [(q1 / r).sqrt(), ((q2 + 2.0 * (q1 * r).sqrt() / b) / r).sqrt()];
+            for i in 0..2 {
+                assert!((k[(0, i)] - want[i]).abs() <= 1e-10 * want[i], "{k} vs {want:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn crane_riccati_solutions_are_accurate_stabilizing_and_decoupled() {
+        let other = Params {
+            m: 3.0,
+            m1: 0.4,
+            m2: 7.0,
+            l2: 1.3,
+            g: 9.81,
+        };
+        let mut heavy = Control::default();
+        heavy.lqr_q_payload_swing = 1e7;
+        heavy.lqr_r_hoist = 10.0;
+        for (p, k) in [
+            (paper_params(), Control::default()),
+            (other, Control::default()),
+            (paper_params(), heavy),
+        ] {
+            for l1 in [0.2, 0.4, 1.0, 2.2, 6.0] {
+                let (a, b) = linearize(&p, l1);
+                let (q, r) = weights(&k);
+                let ad = DMatrix::from_column_slice(8, 8, a.as_slice());
+                let bd = DMatrix::from_column_slice(8, 2, b.as_slice());
+                let pm = care(&ad, &bd, &q, &r).unwrap();
+                let g = &bd * r.clone().try_inverse().unwrap() * bd.transpose();
+                let res = care_residual(&ad, &g, &q, &pm);
+                assert!(res < 1e-12, "l1 {l1}: residual {res:e}");
+                let asym = (&pm - pm.transpose()).norm() / pm.norm();
+                assert!(asym < 1e-15, "{asym:e}");
+                let eig = pm.clone().symmetric_eigenvalues();
+                assert!(eig.min() > 0.0, "P eigenvalues {eig}");
+                let kk = r.clone().try_inverse().unwrap() * bd.transpose() * &pm;
+                let closed = &ad - &bd * &kk;
+                let worst = closed
+                    .complex_eigenvalues()
+                    .iter()
+                    .map(|z| z.re)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                assert!(worst < 0.0, "l1 {l1}: closed-loop max Re λ = {worst}");
+                // The hoist channel is a double integrator l̈1 = fl / (m1 + m2) at the
+                // equilibrium, decoupled from the trolley and swing: its gains are the
+                // closed form, and the cross gains vanish.
+                let gk = gain(&p, l1, &k).unwrap();
+                let m12 = p.m1 + p.m2;
+                let (q1, q2, rh) = (k.lqr_q_rope, k.lqr_q_rope_rate, k.lqr_r_hoist);
+                let want = [(q1 / rh).sqrt(), ((q2 + 2.0 * m12 * (q1 * rh).sqrt()) / rh).sqrt()];
+                for (i, w) in [(2, want[0]), (3, want[1])] {
+                    assert!((gk[1][i] - w).abs() <= 1e-9 * w, "{} vs {w}", gk[1][i]);
+                }
+                let scale = gk[0].iter().chain(&gk[1]).map(|v| v.abs()).fold(0.0, f64::max);
+                for i in [0, 1, 4, 5, 6, 7] {
+                    assert!(gk[1][i].abs() < 1e-12 * scale, "fl gain {i}: {}", gk[1][i]);
+                }
+                for i in [2, 3] {
+                    assert!(gk[0][i].abs() < 1e-12 * scale, "fx gain {i}: {}", gk[0][i]);
+                }
+                // x does not enter the dynamics (A's x column is zero), so the (x, x)
+                // entry of the CARE reads q_x = r_x K_xx² + r_l K_lx², and K_lx = 0.
+                let kx = (k.lqr_q_trolley / k.lqr_r_trolley).sqrt();
+                assert!((gk[0][0] - kx).abs() <= 1e-9 * kx, "{} vs {kx}", gk[0][0]);
+            }
+        }
+    }
+
+    #[test]
+    fn the_schedule_interpolates_linearly_and_holds_its_ends() {
+        let p = paper_params();
+        let k = Control::default();
+        let s = Schedule::over(&p, 0.4, 2.2, &k).unwrap();
+        let l = s.lengths();
+        assert_eq!(l.len(), SCHEDULE_POINTS);
+        assert!((l[0] - 0.4).abs() < 1e-15 && (l[SCHEDULE_POINTS - 1] - 2.2).abs() < 1e-12);
+        for (i, &li) in l.iter().enumerate() {
+            let want = gain(&p, li, &k).unwrap();
+            let got = s.at(li);
+            for r in 0..2 {
+                for c in 0..8 {
+                    assert!((got[r][c] - want[r][c]).abs() <= 1e-9 * (1.0 + want[r][c].abs()), "{i}");
+                }
+            }
+        }
+        // Midway between two points: the mean; outside: the end gains.
+        let mid = s.at(0.5 * (l[3] + l[4]));
+        let (a, b) = (s.at(l[3]), s.at(l[4]));
+        for c in 0..8 {
+            assert!((mid[0][c] - 0.5 * (a[0][c] + b[0][c])).abs() <= 1e-9 * (1.0 + a[0][c].abs()));
+        }
+        assert_eq!(s.at(0.1), s.at(0.4));
+        assert_eq!(s.at(9.0), s.at(2.2));
+        // Midway, the interpolated gain is within 0.5 % of the exact one (the row's
+        // largest gain as scale): 17 points resolve the schedule.
+        let mut worst = 0.0f64;
+        for j in 0..100 {
+            let li = 0.4 + 1.8 * (j as f64 + 0.5) / 100.0;
+            let (got, want) = (s.at(li), gain(&p, li, &k).unwrap());
+            for r in 0..2 {
+                let scale = want[r].iter().map(|v| v.abs()).fold(0.0, f64::max);
+                for c in 0..8 {
+                    worst = worst.max((got[r][c] - want[r][c]).abs() / scale);
+                }
+            }
+        }
+        assert!(worst < 5e-3, "{worst:e}");
+        // A constant rope: one point.
+        let one = Schedule::over(&p, 1.3, 1.3, &k).unwrap();
+        assert_eq!(one.lengths(), vec![1.3]);
+        assert_eq!(one.at(0.2), gain(&p, 1.3, &k).unwrap());
+    }
+
+    #[test]
+    fn weights_without_an_accurate_solution_are_named() {
+        let plan = crate::plan(&Scenario::paper()).unwrap();
+        let mut k = Control::default();
+        k.lqr_q_trolley = 1e300;
+        k.lqr_r_hoist = 1e-300;
+        let e = Schedule::for_plan(&plan, &k).unwrap_err().to_string();
+        assert!(e.contains("control.lqr_* = Q = diag(1e300,"), "{e}");
+        assert!(e.contains("Riccati"), "{e}");
+        assert!(e.len() < 400, "{} chars: {e}", e.len());
+    }
+    /// A plain RK4 run of the nonlinear model driven by `tr` from the plan's start state
+    /// plus `kick` (LQR state order) for T* + `after` s at dt = 1 ms: max |θ2| (deg) over
+    /// [T* + after − 5, T* + after], and the peak |θ2| over the whole run.
+    fn kicked_run(tr: &Tracker, kick: [f64; 8], after: f64) -> (f64, f64) {
+        let p = tr.plan().params;
+        let tt = tr.plan().transport_time;
+        let r = tr.reference(0.0);
+        let mut y = [
+            r.x[0], r.x[1], r.l1[0], r.l1[1], r.theta1[0], r.theta1[1], r.theta2[0], r.theta2[1],
+        ];
+        for i in 0..8 {
+            y[i] += kick[i];
+        }
+        let dt = 1e-3;
+        let f = |t: f64, y: &[f64; 8]| {
+            let (fx, fl) = tr.control(t, y).unwrap();
+            zdot(&p, y, fx, fl)
+        };
+        let steps = ((tt + after) / dt).ceil() as usize;
+        let (mut late, mut peak) = (0.0f64, 0.0f64);
+        for n in 0..steps {
+            let t = n as f64 * dt;
+            let th2 = y[6].abs().to_degrees();
+            peak = peak.max(th2);
+            if t >= tt + after - 5.0 {
+                late = late.max(th2);
+            }
+            let k1 = f(t, &y);
+            let k2 = f(t + 0.5 * dt, &std::array::from_fn(|i| y[i] + 0.5 * dt * k1[i]));
+            let k3 = f(t + 0.5 * dt, &std::array::from_fn(|i| y[i] + 0.5 * dt * k2[i]));
+            let k4 = f(t + dt, &std::array::from_fn(|i| y[i] + dt * k3[i]));
+            y = std::array::from_fn(|i| y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        }
+        (late, peak)
+    }
+
+    #[test]
+    fn tuning_sweep() {
+        let base = Scenario::paper();
+        let plan = crate::plan(&base).unwrap();
+        let pp = plan.params;
+        let k = &base.control;
+        let (a, b) = linearize(&pp, 1.0);
+        let (q, r) = weights(k);
+        let ad = DMatrix::from_column_slice(8, 8, a.as_slice());
+        let bd = DMatrix::from_column_slice(8, 2, b.as_slice());
+        let g = &bd * r.clone().try_inverse().unwrap() * bd.transpose();
+        let t0 = std::time::Instant::now();
+        for _ in 0..100 {
+            let _ = care(&ad, &bd, &q, &r).unwrap();
+        }
+        let pm = care(&ad, &bd, &q, &r).unwrap();
+        eprintln!("care x100 {:?}; residual {:e}", t0.elapsed(), care_residual(&ad, &g, &q, &pm));
+        let mut k2 = k.clone();
+        k2.lqr_r_trolley = 0.1;
+        for pts in [5usize, 9, 17, 33] {
+            let step = 1.8 / (pts - 1) as f64;
+            let mut gains = Vec::new();
+            for i in 0..pts { gains.push(gain(&pp, 0.4 + i as f64 * step, &k2).unwrap()); }
+            let sch = Schedule { lo: 0.4, inv_step: 1.0 / step, gains };
+            let mut worst = 0.0f64;
+            for j in 0..200 {
+                let l = 0.4 + 1.8 * (j as f64 + 0.5) / 200.0;
+                let exact = gain(&pp, l, &k2).unwrap();
+                let got = sch.at(l);
+                for r in 0..2 { for c in 0..8 {
+                    let scale = exact[r].iter().map(|v| v.abs()).fold(0.0, f64::max);
+                    worst = worst.max((got[r][c] - exact[r][c]).abs() / scale);
+                }}
+            }
+            eprintln!("points {pts}: worst interpolation error {worst:e} of the row's largest gain");
+        }
+        let spec: Vec<(f64, f64, f64, f64)> = std::env::var("LQR_SPEC").unwrap_or_default().split(';').filter(|x| !x.is_empty()).map(|x| {
+            let v: Vec<f64> = x.split(',').map(|y| y.parse().unwrap()).collect();
+            (v[0], v[1], v[2], v[3])
+        }).collect();
+        for (qx, qs, qsr, rx) in spec {
+            let mut s = base.clone();
+            s.control.lqr_q_trolley = qx;
+            s.control.lqr_q_hook_swing = qs;
+            s.control.lqr_q_payload_swing = qs;
+            s.control.lqr_q_hook_swing_rate = qsr;
+            s.control.lqr_q_payload_swing_rate = qsr;
+            s.control.lqr_r_trolley = rx;
+            let o = SimOptions { controller: Controller::Lqr, record_every: 0, ..SimOptions::default() };
+            let m = simulate(&s, &plan, &o).unwrap().metrics;
+            let tr = Tracker::new(&plan, Controller::Lqr, &s.control).unwrap();
+            let d = 1f64.to_radians();
+            let kk = kicked_run(&tr, [0.0, 0.0, 0.0, 0.0, 0.5 * d, 0.0, d, 0.0], 10.0);
+            eprintln!("{qx} {qs} {qsr} {rx}: v {:.6} a {:.4} th1 {:.4} th2 {:.4} w1 {:.4} w2 {:.4} res2 {:.2e} res1 {:.2e} fx {:.2} | kicked late {:.2e} peak {:.3}",
+              m.max_trolley_velocity, m.max_trolley_acceleration, m.max_hook_swing_deg, m.max_payload_swing_deg, m.max_hook_swing_rate_deg, m.max_payload_swing_rate_deg, m.residual_payload_swing_deg, m.residual_hook_swing_deg, m.max_trolley_force, kk.0, kk.1);
+        }
+    }
+
+    #[test]
+    fn tuning_printout() {
+        let s = Scenario::paper();
+        let plan = crate::plan(&s).unwrap();
+        let t0 = std::time::Instant::now();
+        let sch = Schedule::for_plan(&plan, &s.control).unwrap();
+        eprintln!("schedule {:?} in {:?}", sch.lengths(), t0.elapsed());
+        eprintln!("K(lo) = {:?}", sch.at(0.0));
+        for c in [Controller::FlatnessPd, Controller::Lqr] {
+            let o = SimOptions { controller: c, record_every: 0, ..SimOptions::default() };
+            let t0 = std::time::Instant::now();
+            let m = simulate(&s, &plan, &o).unwrap().metrics;
+            eprintln!("{c:?} {:?}: {}", t0.elapsed(), serde_json::to_string(&m).unwrap());
+            let tr = Tracker::new(&plan, c, &s.control).unwrap();
+            let d = 1f64.to_radians();
+            eprintln!("  kicked {:?}", kicked_run(&tr, [0.0, 0.0, 0.0, 0.0, 0.5 * d, 0.0, d, 0.0], 10.0));
+        }
+        eprintln!("limits {:?}", s.limits);
+    }
+}
