@@ -144,7 +144,7 @@ mod tests {
         agrees::<Method>();
         agrees::<SearchAlgorithm>();
         agrees::<Controller>();
-        assert_eq!(joined::<Controller>(), "pd, flatness_pd, prescribed");
+        assert_eq!(joined::<Controller>(), "pd, flatness_pd, prescribed, lqr");
         assert_eq!(format!("{:>8}|", Method::Optimal), " optimal|");
     }
 }

@@ -398,7 +398,6 @@ impl Drive for Lqr {
 mod tests {
     use super::*;
     use crate::scenario::Scenario;
-    use crate::simulate::{simulate, Controller, SimOptions, Tracker};
 
     fn paper_params() -> Params {
         Params::from(&Scenario::paper().crane)
@@ -604,118 +603,5 @@ mod tests {
         assert!(e.contains("control.lqr_* = Q = diag(1e300,"), "{e}");
         assert!(e.contains("Riccati"), "{e}");
         assert!(e.len() < 400, "{} chars: {e}", e.len());
-    }
-    /// A plain RK4 run of the nonlinear model driven by `tr` from the plan's start state
-    /// plus `kick` (LQR state order) for T* + `after` s at dt = 1 ms: max |θ2| (deg) over
-    /// [T* + after − 5, T* + after], and the peak |θ2| over the whole run.
-    fn kicked_run(tr: &Tracker, kick: [f64; 8], after: f64) -> (f64, f64) {
-        let p = tr.plan().params;
-        let tt = tr.plan().transport_time;
-        let r = tr.reference(0.0);
-        let mut y = [
-            r.x[0], r.x[1], r.l1[0], r.l1[1], r.theta1[0], r.theta1[1], r.theta2[0], r.theta2[1],
-        ];
-        for i in 0..8 {
-            y[i] += kick[i];
-        }
-        let dt = 1e-3;
-        let f = |t: f64, y: &[f64; 8]| {
-            let (fx, fl) = tr.control(t, y).unwrap();
-            zdot(&p, y, fx, fl)
-        };
-        let steps = ((tt + after) / dt).ceil() as usize;
-        let (mut late, mut peak) = (0.0f64, 0.0f64);
-        for n in 0..steps {
-            let t = n as f64 * dt;
-            let th2 = y[6].abs().to_degrees();
-            peak = peak.max(th2);
-            if t >= tt + after - 5.0 {
-                late = late.max(th2);
-            }
-            let k1 = f(t, &y);
-            let k2 = f(t + 0.5 * dt, &std::array::from_fn(|i| y[i] + 0.5 * dt * k1[i]));
-            let k3 = f(t + 0.5 * dt, &std::array::from_fn(|i| y[i] + 0.5 * dt * k2[i]));
-            let k4 = f(t + dt, &std::array::from_fn(|i| y[i] + dt * k3[i]));
-            y = std::array::from_fn(|i| y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
-        }
-        (late, peak)
-    }
-
-    #[test]
-    fn tuning_sweep() {
-        let base = Scenario::paper();
-        let plan = crate::plan(&base).unwrap();
-        let pp = plan.params;
-        let k = &base.control;
-        let (a, b) = linearize(&pp, 1.0);
-        let (q, r) = weights(k);
-        let ad = DMatrix::from_column_slice(8, 8, a.as_slice());
-        let bd = DMatrix::from_column_slice(8, 2, b.as_slice());
-        let g = &bd * r.clone().try_inverse().unwrap() * bd.transpose();
-        let t0 = std::time::Instant::now();
-        for _ in 0..100 {
-            let _ = care(&ad, &bd, &q, &r).unwrap();
-        }
-        let pm = care(&ad, &bd, &q, &r).unwrap();
-        eprintln!("care x100 {:?}; residual {:e}", t0.elapsed(), care_residual(&ad, &g, &q, &pm));
-        let mut k2 = k.clone();
-        k2.lqr_r_trolley = 0.1;
-        for pts in [5usize, 9, 17, 33] {
-            let step = 1.8 / (pts - 1) as f64;
-            let mut gains = Vec::new();
-            for i in 0..pts { gains.push(gain(&pp, 0.4 + i as f64 * step, &k2).unwrap()); }
-            let sch = Schedule { lo: 0.4, inv_step: 1.0 / step, gains };
-            let mut worst = 0.0f64;
-            for j in 0..200 {
-                let l = 0.4 + 1.8 * (j as f64 + 0.5) / 200.0;
-                let exact = gain(&pp, l, &k2).unwrap();
-                let got = sch.at(l);
-                for r in 0..2 { for c in 0..8 {
-                    let scale = exact[r].iter().map(|v| v.abs()).fold(0.0, f64::max);
-                    worst = worst.max((got[r][c] - exact[r][c]).abs() / scale);
-                }}
-            }
-            eprintln!("points {pts}: worst interpolation error {worst:e} of the row's largest gain");
-        }
-        let spec: Vec<(f64, f64, f64, f64)> = std::env::var("LQR_SPEC").unwrap_or_default().split(';').filter(|x| !x.is_empty()).map(|x| {
-            let v: Vec<f64> = x.split(',').map(|y| y.parse().unwrap()).collect();
-            (v[0], v[1], v[2], v[3])
-        }).collect();
-        for (qx, qs, qsr, rx) in spec {
-            let mut s = base.clone();
-            s.control.lqr_q_trolley = qx;
-            s.control.lqr_q_hook_swing = qs;
-            s.control.lqr_q_payload_swing = qs;
-            s.control.lqr_q_hook_swing_rate = qsr;
-            s.control.lqr_q_payload_swing_rate = qsr;
-            s.control.lqr_r_trolley = rx;
-            let o = SimOptions { controller: Controller::Lqr, record_every: 0, ..SimOptions::default() };
-            let m = simulate(&s, &plan, &o).unwrap().metrics;
-            let tr = Tracker::new(&plan, Controller::Lqr, &s.control).unwrap();
-            let d = 1f64.to_radians();
-            let kk = kicked_run(&tr, [0.0, 0.0, 0.0, 0.0, 0.5 * d, 0.0, d, 0.0], 10.0);
-            eprintln!("{qx} {qs} {qsr} {rx}: v {:.6} a {:.4} th1 {:.4} th2 {:.4} w1 {:.4} w2 {:.4} res2 {:.2e} res1 {:.2e} fx {:.2} | kicked late {:.2e} peak {:.3}",
-              m.max_trolley_velocity, m.max_trolley_acceleration, m.max_hook_swing_deg, m.max_payload_swing_deg, m.max_hook_swing_rate_deg, m.max_payload_swing_rate_deg, m.residual_payload_swing_deg, m.residual_hook_swing_deg, m.max_trolley_force, kk.0, kk.1);
-        }
-    }
-
-    #[test]
-    fn tuning_printout() {
-        let s = Scenario::paper();
-        let plan = crate::plan(&s).unwrap();
-        let t0 = std::time::Instant::now();
-        let sch = Schedule::for_plan(&plan, &s.control).unwrap();
-        eprintln!("schedule {:?} in {:?}", sch.lengths(), t0.elapsed());
-        eprintln!("K(lo) = {:?}", sch.at(0.0));
-        for c in [Controller::FlatnessPd, Controller::Lqr] {
-            let o = SimOptions { controller: c, record_every: 0, ..SimOptions::default() };
-            let t0 = std::time::Instant::now();
-            let m = simulate(&s, &plan, &o).unwrap().metrics;
-            eprintln!("{c:?} {:?}: {}", t0.elapsed(), serde_json::to_string(&m).unwrap());
-            let tr = Tracker::new(&plan, c, &s.control).unwrap();
-            let d = 1f64.to_radians();
-            eprintln!("  kicked {:?}", kicked_run(&tr, [0.0, 0.0, 0.0, 0.0, 0.5 * d, 0.0, d, 0.0], 10.0));
-        }
-        eprintln!("limits {:?}", s.limits);
     }
 }

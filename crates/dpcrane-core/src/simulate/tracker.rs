@@ -365,7 +365,7 @@ mod tests {
                 s.control.max_trolley_force = Some(4.0);
                 s.control.max_hoist_force = Some(60.0);
             }
-            for c in [Controller::Pd, Controller::FlatnessPd] {
+            for c in [Controller::Pd, Controller::FlatnessPd, Controller::Lqr] {
                 let o = SimOptions {
                     controller: c,
                     ..SimOptions::default()
@@ -391,7 +391,7 @@ mod tests {
         // on the public dynamics: the simulator's scheme, so equal to rounding.
         let (s, p) = paper();
         let dt = 1e-3;
-        for c in [Controller::Pd, Controller::FlatnessPd] {
+        for c in [Controller::Pd, Controller::FlatnessPd, Controller::Lqr] {
             let o = SimOptions {
                 controller: c,
                 dt,
