@@ -1,7 +1,7 @@
 //! A 15 s closed-loop RK4 simulation of the paper plan at dt = 1 ms (15,000 steps of four
 //! stages; the references at every half step come from the flatness maps while the plan
 //! runs, 8.9 s, and are the rest state after it), metrics only and with every step
-//! recorded.
+//! recorded; and the `lqr` controller's run and gain schedule.
 //!
 //! `cargo bench --bench simulate`; `DPCRANE_BENCH_QUICK=1` selects the short CI profile.
 
@@ -38,6 +38,7 @@ fn sim(c: &mut Criterion) {
         ("pd_15s_metrics_only", Controller::Pd, 0),
         ("pd_15s_recorded", Controller::Pd, 1),
         ("flatness_pd_15s_metrics_only", Controller::FlatnessPd, 0),
+        ("lqr_15s_metrics_only", Controller::Lqr, 0),
     ] {
         let o = SimOptions {
             controller,
@@ -50,6 +51,14 @@ fn sim(c: &mut Criterion) {
             b.iter(|| simulate(black_box(&s), &p, &o).expect("does not diverge"))
         });
     }
+    // The part of an `lqr` run that the others do not have: its gain schedule (17
+    // Riccati solves, docs/lqr.md).
+    g.bench_function("lqr_gain_schedule", |b| {
+        b.iter(|| {
+            dpcrane_core::simulate::lqr::Schedule::for_plan(black_box(&p), &s.control)
+                .expect("the default weights solve")
+        })
+    });
     g.finish();
 }
 

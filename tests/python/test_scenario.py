@@ -189,7 +189,7 @@ def test_stub_literals_are_the_core_names(paper):
     """The stubs' name types are the names the core accepts: every controller of
     CONTROLLERS (from the core) and every method; other names are refused."""
     lits = _stub_literals()
-    assert lits["_ControllerName"] == dpcrane.CONTROLLERS == ("pd", "flatness_pd", "prescribed")
+    assert lits["_ControllerName"] == dpcrane.CONTROLLERS == ("pd", "flatness_pd", "prescribed", "lqr")
     assert set(lits["_TrackerLaw"]) < set(dpcrane.CONTROLLERS)
     for m in lits["_MethodName"]:
         assert paper.replace(**{"planner.method": m}).planner.method == m
@@ -199,8 +199,8 @@ def test_stub_literals_are_the_core_names(paper):
     assert p.method in lits["_MethodName"]
     for c in lits["_TrackerLaw"]:
         assert dpcrane.Tracker(p, c).controller == c
-    with pytest.raises(ValueError, match="controller = lqr: must be one of pd, flatness_pd, prescribed"):
-        dpcrane.simulate(paper, p, controller="lqr")
+    with pytest.raises(ValueError, match="controller = mpc: must be one of pd, flatness_pd, prescribed, lqr"):
+        dpcrane.simulate(paper, p, controller="mpc")
 
 
 def test_replace_sets_one_field_and_keeps_non_finite_ones(paper):

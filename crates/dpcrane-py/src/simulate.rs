@@ -30,8 +30,8 @@ pub struct PySimulation {
 /// paper's); ``plan`` the motion to track (default: ``plan(scenario)`` with the
 /// scenario's own ``planner.method``). Passing both simulates a plan on a crane it was
 /// not made for (e.g. a heavier payload). ``controller`` is ``"pd"`` (the paper's),
-/// ``"flatness_pd"`` or ``"prescribed"``; ``dt`` the RK4 step, ``settle`` the time after T*
-/// over which residual swing is measured, ``duration`` the total time (default
+/// ``"flatness_pd"``, ``"prescribed"`` or ``"lqr"``; ``dt`` the RK4 step, ``settle`` the
+/// time after T* over which residual swing is measured, ``duration`` the total time (default
 /// T* + settle), ``record_every`` records every n-th step into ``series`` (0: metrics
 /// only). Raises ``ValueError`` for invalid input, :class:`dpcrane.InfeasibleError` if
 /// planning fails, :class:`dpcrane.DivergedError` if the simulation diverges. The GIL is
@@ -158,7 +158,7 @@ impl PySimulation {
         }
     }
 
-    /// The controller: ``"pd"``, ``"flatness_pd"`` or ``"prescribed"``.
+    /// The controller: ``"pd"``, ``"flatness_pd"``, ``"prescribed"`` or ``"lqr"``.
     #[getter]
     fn controller(&self) -> &'static str {
         self.controller.name()

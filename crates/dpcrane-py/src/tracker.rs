@@ -14,12 +14,15 @@ use crate::plan::PyPlan;
 /// A plan as a controller: ``tracker(t, state) -> (fx, fl)`` for any simulator.
 ///
 /// ``controller`` is ``"flatness_pd"`` (PD plus the feedforward forces of eqs 1–2 along
-/// the plan) or ``"pd"`` (the paper's PD with static gravity compensation, using the
-/// plan's crane) — the laws of :func:`dpcrane.simulate`, from the same Rust code.
+/// the plan), ``"pd"`` (the paper's PD with static gravity compensation, using the
+/// plan's crane) or ``"lqr"`` (the feedforward plus LQR feedback on all eight states,
+/// the angles included; docs/lqr.md) — the laws of :func:`dpcrane.simulate`, from the
+/// same Rust code.
 /// ``gains`` overrides fields of the plan's ``scenario.control`` (what
 /// :func:`dpcrane.simulate` uses by default): a mapping with any of ``kp1``, ``kd1``,
-/// ``kp2``, ``kd2``, ``max_trolley_force``, ``max_hoist_force`` (``None`` unsets a
-/// saturation); a :class:`Section` such as ``scenario.control`` works too.
+/// ``kp2``, ``kd2``, ``max_trolley_force``, ``max_hoist_force``, the ``lqr_*`` weights
+/// (``None`` unsets a saturation); a :class:`Section` such as ``scenario.control`` works
+/// too.
 ///
 /// ``state = (x, ẋ, l1, l̇1, θ1, θ̇1, θ2, θ̇2)`` in m, m/s, rad, rad/s (a sequence or a
 /// 1-D float64 array of 8); the reference used at t is :meth:`Plan.reference` (the rest
@@ -48,7 +51,7 @@ fn with_gains(
                     .call1((g,))
                     .map_err(|_| {
                         PyValueError::new_err(format!(
-                            "gains = {}: must be None or a mapping of control fields (kp1, kd1, kp2, kd2, max_trolley_force, max_hoist_force)",
+                            "gains = {}: must be None or a mapping of control fields (kp1, kd1, kp2, kd2, max_trolley_force, max_hoist_force, lqr_*)",
                             crate::convert::repr(g)
                         ))
                     })?;
@@ -169,7 +172,7 @@ impl PyTracker {
         self.plan.clone_ref(py)
     }
 
-    /// The controller: ``"pd"`` or ``"flatness_pd"``.
+    /// The controller: ``"pd"``, ``"flatness_pd"`` or ``"lqr"``.
     #[getter]
     fn controller(&self) -> &'static str {
         self.inner.controller().name()

@@ -12,7 +12,10 @@
 //! * `flatness_pd` — the same PD terms plus the feedforward fx, fl that eqs (1)–(2) give
 //!   along the plan (the flatness maps), instead of the static −(m1 + m2) g;
 //! * `prescribed` — x(t), l1(t) follow the reference exactly (kinematic inputs) and only
-//!   θ1, θ2 are integrated from eqs (3)–(4): the check of the plan itself.
+//!   θ1, θ2 are integrated from eqs (3)–(4): the check of the plan itself;
+//! * `lqr` — the feedforward of `flatness_pd` minus K(l1)(z − z_r), LQR state feedback on
+//!   all eight states, the swing angles and rates included (they are measured states of
+//!   this controller only), with gains scheduled on the rope length ([`lqr`]).
 //!
 //! The references at every half step are streamed through a small buffer (64 at a time, on
 //! vector lanes) while the plan runs and are the constant rest state after T*; only what

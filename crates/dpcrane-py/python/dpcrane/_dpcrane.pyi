@@ -44,7 +44,7 @@ CONSTRAINTS: Tuple[str, ...]
 #: The planner methods (the core's names).
 _MethodName: TypeAlias = Literal["polynomial", "optimal"]
 #: The controllers (the core's names, in the order of :data:`CONTROLLERS`).
-_ControllerName: TypeAlias = Literal["pd", "flatness_pd", "prescribed"]
+_ControllerName: TypeAlias = Literal["pd", "flatness_pd", "prescribed", "lqr"]
 
 #: Controller names accepted by :func:`simulate` and :func:`sweep`.
 CONTROLLERS: Tuple[_ControllerName, ...]
@@ -206,7 +206,7 @@ class Simulation:
         """The series as a ``pandas.DataFrame`` indexed by ``t`` (set by ``dpcrane``)."""
 
 #: The controllers a :class:`Tracker` runs (``prescribed`` has no force law).
-_TrackerLaw: TypeAlias = Literal["pd", "flatness_pd"]
+_TrackerLaw: TypeAlias = Literal["pd", "flatness_pd", "lqr"]
 _State: TypeAlias = Union[Sequence[float], npt.NDArray[np.floating[Any]]]
 
 @final
@@ -215,7 +215,7 @@ class Tracker:
 
     ``state = (x, xdot, l1, l1dot, theta1, theta1dot, theta2, theta2dot)`` (m, m/s, rad,
     rad/s); ``gains`` overrides fields of ``plan.scenario.control`` (``kp1``, ``kd1``,
-    ``kp2``, ``kd2``, ``max_trolley_force``, ``max_hoist_force``).
+    ``kp2``, ``kd2``, ``max_trolley_force``, ``max_hoist_force``, the ``lqr_*`` weights).
     """
 
     def __new__(
