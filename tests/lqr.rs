@@ -1,6 +1,7 @@
 //! The `lqr` tracking controller on the paper scenario: nominal tracking keeps the limits,
 //! a perturbed swing is damped, the saturations hold (docs/lqr.md).
 
+use dpcrane_core::simulate::tracker::reference_state;
 use dpcrane_core::simulate::Tracker;
 use dpcrane_core::{dynamics, plan, simulate, Controller, Plan, Scenario, SimOptions};
 
@@ -21,14 +22,22 @@ fn nominal_lqr_tracking_keeps_every_limit_and_leaves_no_more_swing_than_flatness
     let ff = metrics(&s, &p, Controller::FlatnessPd);
     let l = &s.limits;
     for (name, got, limit) in [
-        ("trolley velocity", lqr.max_trolley_velocity, l.trolley_velocity),
+        (
+            "trolley velocity",
+            lqr.max_trolley_velocity,
+            l.trolley_velocity,
+        ),
         (
             "trolley acceleration",
             lqr.max_trolley_acceleration,
             l.trolley_acceleration,
         ),
         ("hook swing", lqr.max_hook_swing_deg, l.hook_swing_deg),
-        ("payload swing", lqr.max_payload_swing_deg, l.payload_swing_deg),
+        (
+            "payload swing",
+            lqr.max_payload_swing_deg,
+            l.payload_swing_deg,
+        ),
         (
             "hook swing rate",
             lqr.max_hook_swing_rate_deg,
@@ -50,7 +59,11 @@ fn nominal_lqr_tracking_keeps_every_limit_and_leaves_no_more_swing_than_flatness
         ff.residual_payload_swing_deg
     );
     assert!(lqr.residual_hook_swing_deg <= ff.residual_hook_swing_deg);
-    assert!(lqr.final_trolley_error < 1e-5, "{}", lqr.final_trolley_error);
+    assert!(
+        lqr.final_trolley_error < 1e-5,
+        "{}",
+        lqr.final_trolley_error
+    );
     assert!(lqr.max_trolley_tracking_error < 1e-4);
     assert!(lqr.max_rope_tracking_error < 1e-6);
 }
@@ -61,17 +74,7 @@ fn nominal_lqr_tracking_keeps_every_limit_and_leaves_no_more_swing_than_flatness
 fn kicked_run(tr: &Tracker, kick: [f64; 8]) -> (f64, f64) {
     let p = tr.plan().params;
     let tt = tr.plan().transport_time;
-    let r = tr.reference(0.0);
-    let start = [
-        r.x[0],
-        r.x[1],
-        r.l1[0],
-        r.l1[1],
-        r.theta1[0],
-        r.theta1[1],
-        r.theta2[0],
-        r.theta2[1],
-    ];
+    let start = reference_state(&tr.reference(0.0));
     let mut y: [f64; 8] = std::array::from_fn(|i| start[i] + kick[i]);
     let f = |t: f64, y: &[f64; 8]| -> [f64; 8] {
         let (fx, fl) = tr.control(t, y).unwrap();
@@ -96,9 +99,7 @@ fn kicked_run(tr: &Tracker, kick: [f64; 8]) -> (f64, f64) {
         let k2 = f(t + 0.5 * dt, &at(&k1, 0.5 * dt));
         let k3 = f(t + 0.5 * dt, &at(&k2, 0.5 * dt));
         let k4 = f(t + dt, &at(&k3, dt));
-        y = std::array::from_fn(|i| {
-            y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        });
+        y = std::array::from_fn(|i| y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
     }
     (late, peak)
 }
@@ -114,8 +115,14 @@ fn lqr_damps_a_perturbed_swing_that_flatness_pd_leaves() {
         [0.0, 0.0, 0.0, 0.0, 0.5 * d, 0.0, d, 0.0],
         [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.0 * d],
     ] {
-        let ff = kicked_run(&Tracker::new(&p, Controller::FlatnessPd, &s.control).unwrap(), kick);
-        let lqr = kicked_run(&Tracker::new(&p, Controller::Lqr, &s.control).unwrap(), kick);
+        let ff = kicked_run(
+            &Tracker::new(&p, Controller::FlatnessPd, &s.control).unwrap(),
+            kick,
+        );
+        let lqr = kicked_run(
+            &Tracker::new(&p, Controller::Lqr, &s.control).unwrap(),
+            kick,
+        );
         eprintln!("[lqr] kick {kick:?}: late |θ2| flatness_pd {:.3e}°, lqr {:.3e}°; peak {:.3}° vs {:.3}°", ff.0, lqr.0, ff.1, lqr.1);
         // flatness_pd does not feed the angles back: the swing stays (no damping in the
         // model); lqr damps it to a small fraction.
@@ -151,16 +158,7 @@ fn on_the_reference_lqr_applies_the_feedforward_and_bad_weights_are_named() {
     let tr = Tracker::new(&p, Controller::Lqr, &s.control).unwrap();
     for t in [0.0, 1.3, 4.4, 20.0] {
         let r = tr.reference(t);
-        let on = [
-            r.x[0],
-            r.x[1],
-            r.l1[0],
-            r.l1[1],
-            r.theta1[0],
-            r.theta1[1],
-            r.theta2[0],
-            r.theta2[1],
-        ];
+        let on = reference_state(&r);
         assert_eq!(tr.control(t, &on).unwrap(), (r.force[0], r.force[1]));
         // A payload angle off the reference moves the trolley (the angles are fed back).
         let mut off = on;
@@ -169,8 +167,13 @@ fn on_the_reference_lqr_applies_the_feedforward_and_bad_weights_are_named() {
     }
     let mut g = s.control.clone();
     g.lqr_q_payload_swing = -1.0;
-    let e = Tracker::new(&p, Controller::Lqr, &g).unwrap_err().to_string();
-    assert!(e.contains("control.lqr_q_payload_swing = -1: must be finite and > 0"), "{e}");
+    let e = Tracker::new(&p, Controller::Lqr, &g)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("control.lqr_q_payload_swing = -1: must be finite and > 0"),
+        "{e}"
+    );
     let mut bad = s.clone();
     bad.control.lqr_r_hoist = f64::NAN;
     let o = SimOptions {

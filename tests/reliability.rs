@@ -191,6 +191,16 @@ const FIELDS: &[(&str, Rule)] = &[
     ("control.kd2", Rule::NonNegative),
     ("control.max_trolley_force", Rule::Positive),
     ("control.max_hoist_force", Rule::Positive),
+    ("control.lqr_q_trolley", Rule::Positive),
+    ("control.lqr_q_trolley_rate", Rule::Positive),
+    ("control.lqr_q_rope", Rule::Positive),
+    ("control.lqr_q_rope_rate", Rule::Positive),
+    ("control.lqr_q_hook_swing", Rule::Positive),
+    ("control.lqr_q_hook_swing_rate", Rule::Positive),
+    ("control.lqr_q_payload_swing", Rule::Positive),
+    ("control.lqr_q_payload_swing_rate", Rule::Positive),
+    ("control.lqr_r_trolley", Rule::Positive),
+    ("control.lqr_r_hoist", Rule::Positive),
 ];
 
 /// The value of a catalog field (`None` for an unset optional field).
@@ -227,6 +237,16 @@ fn get(s: &Scenario, path: &str) -> Option<f64> {
         "control.kd2" => Some(k.kd2),
         "control.max_trolley_force" => k.max_trolley_force,
         "control.max_hoist_force" => k.max_hoist_force,
+        "control.lqr_q_trolley" => Some(k.lqr_q_trolley),
+        "control.lqr_q_trolley_rate" => Some(k.lqr_q_trolley_rate),
+        "control.lqr_q_rope" => Some(k.lqr_q_rope),
+        "control.lqr_q_rope_rate" => Some(k.lqr_q_rope_rate),
+        "control.lqr_q_hook_swing" => Some(k.lqr_q_hook_swing),
+        "control.lqr_q_hook_swing_rate" => Some(k.lqr_q_hook_swing_rate),
+        "control.lqr_q_payload_swing" => Some(k.lqr_q_payload_swing),
+        "control.lqr_q_payload_swing_rate" => Some(k.lqr_q_payload_swing_rate),
+        "control.lqr_r_trolley" => Some(k.lqr_r_trolley),
+        "control.lqr_r_hoist" => Some(k.lqr_r_hoist),
         _ => panic!("not a catalog field: {path}"),
     }
 }

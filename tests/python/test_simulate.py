@@ -110,7 +110,7 @@ def test_options(paper_plan):
 @pytest.mark.parametrize(
     "kwargs, field",
     [
-        ({"controller": "lqr"}, "controller"),
+        ({"controller": "mpc"}, "controller"),
         ({"dt": 0.0}, "dt"),
         ({"dt": float("nan")}, "dt"),
         ({"dt": 100.0}, "dt"),

@@ -79,7 +79,7 @@ def test_reference_matches_the_simulators_recorded_reference(paper_sim, paper_pl
                                    err_msg=ref_key)
 
 
-@pytest.mark.parametrize("controller", ["pd", "flatness_pd"])
+@pytest.mark.parametrize("controller", ["pd", "flatness_pd", "lqr"])
 def test_tracker_gives_the_simulators_forces(paper, paper_plan, controller):
     sim = dpcrane.simulate(paper, paper_plan, controller=controller)
     s = sim.series
@@ -117,6 +117,25 @@ def test_tracker_laws_on_and_off_the_reference(paper, paper_plan):
         assert fl == pytest.approx(-m12g - ctl.kd2 * 0.02, abs=1e-9)
 
 
+def test_lqr_tracker_feeds_back_the_angles(paper, paper_plan):
+    """lqr applies the feedforward on the reference and moves the trolley for a payload
+    angle error, which flatness_pd ignores; its weights are control fields."""
+    lqr = dpcrane.Tracker(paper_plan, "lqr")
+    ff = dpcrane.Tracker(paper_plan, "flatness_pd")
+    r = paper_plan.reference(3.0)
+    z = on_reference(r)
+    assert lqr(3.0, z) == pytest.approx((r["fx_ff"], r["fl_ff"]), abs=1e-12)
+    off = list(z)
+    off[6] += 0.01  # theta2
+    assert ff(3.0, off) == ff(3.0, z)
+    assert abs(lqr(3.0, off)[0] - r["fx_ff"]) > 0.1
+    g = dpcrane.Tracker(paper_plan, "lqr", gains={"lqr_r_trolley": 10.0})
+    assert g.gains["lqr_r_trolley"] == 10.0
+    assert abs(g(3.0, off)[0] - r["fx_ff"]) < abs(lqr(3.0, off)[0] - r["fx_ff"])
+    sim = dpcrane.simulate(paper, paper_plan, controller="lqr", record_every=0)
+    assert sim.metrics["residual_payload_swing_deg"] < 1e-3
+
+
 def test_tracker_gains(paper, paper_plan):
     assert dpcrane.Tracker(paper_plan).gains == paper.control.to_dict()
     assert dpcrane.Tracker(paper_plan, gains=paper.control).gains == paper.control.to_dict()
@@ -140,7 +159,9 @@ def test_tracker_gains(paper, paper_plan):
     (lambda p, t: t(math.inf, [0.0, 0, 2.2, 0, 0, 0, 0, 0]), "t = inf: must be finite"),
     (lambda p, t: t(1.0, [0.0, 0, 2.2, 0, 0, math.nan, 0, 0]),
      r"state\[5\] \(theta1dot\) = NaN: must be finite"),
-    (lambda p, t: dpcrane.Tracker(p, "lqr"), "controller = lqr"),
+    (lambda p, t: dpcrane.Tracker(p, "mpc"), "controller = mpc"),
+    (lambda p, t: dpcrane.Tracker(p, "lqr", gains={"lqr_q_trolley": -1.0}),
+     "control.lqr_q_trolley = -1: must be finite and > 0"),
     (lambda p, t: dpcrane.Tracker(p, "prescribed"), "controller = prescribed: a tracker needs"),
     (lambda p, t: dpcrane.Tracker(p, gains={"kp1": -1.0}), "control.kp1 = -1"),
     (lambda p, t: dpcrane.Tracker(p, gains={"kd2": math.inf}), "control.kd2 = inf"),

@@ -1253,7 +1253,7 @@ fn argument_errors_are_one_line_and_help_checks_its_write() {
             "-0.5 must be > 0",
         ),
         (
-            vec!["simulate".into(), "--controller".into(), "lqr".into()],
+            vec!["simulate".into(), "--controller".into(), "mpc".into()],
             "possible values",
         ),
         (
@@ -1556,7 +1556,7 @@ fn fields_and_choices_come_from_the_core() {
     // Sorted by name at each level, obstacles by index (10 after 9).
     let nine = want.iter().position(|p| p == "obstacles.9.top").unwrap();
     assert_eq!(want[nine + 1], "obstacles.10.left");
-    assert!(want.iter().all(|p| !p.is_empty()) && want.len() == 43 + 33);
+    assert!(want.iter().all(|p| !p.is_empty()) && want.len() == 53 + 33);
 
     for m in Method::ALL {
         let text = ok(&["scenario", "--method", m.name(), "--format", "json"]);

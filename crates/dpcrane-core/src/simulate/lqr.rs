@@ -94,7 +94,12 @@ pub enum CareFailure {
 
 /// The relative residual of the CARE for P: ‖AᵀP + PA − PGP + Q‖_F over the sum of the
 /// terms' Frobenius norms.
-pub fn care_residual(a: &DMatrix<f64>, g: &DMatrix<f64>, q: &DMatrix<f64>, p: &DMatrix<f64>) -> f64 {
+pub fn care_residual(
+    a: &DMatrix<f64>,
+    g: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    p: &DMatrix<f64>,
+) -> f64 {
     let atp = a.transpose() * p;
     let pa = p * a;
     let pgp = p * g * p;
@@ -198,19 +203,26 @@ fn lyapunov(ac: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     Some(DMatrix::from_column_slice(n, n, x.as_slice()))
 }
 
+/// The diagonals of Q (the state order) and R (fx, fl) of `k`.
+fn weight_diagonals(k: &Control) -> ([f64; 8], [f64; 2]) {
+    (
+        [
+            k.lqr_q_trolley,
+            k.lqr_q_trolley_rate,
+            k.lqr_q_rope,
+            k.lqr_q_rope_rate,
+            k.lqr_q_hook_swing,
+            k.lqr_q_hook_swing_rate,
+            k.lqr_q_payload_swing,
+            k.lqr_q_payload_swing_rate,
+        ],
+        [k.lqr_r_trolley, k.lqr_r_hoist],
+    )
+}
+
 /// The LQR weights of `k`: Q (8×8) and R (2×2), diagonal, in the state order.
 pub fn weights(k: &Control) -> (DMatrix<f64>, DMatrix<f64>) {
-    let q = [
-        k.lqr_q_trolley,
-        k.lqr_q_trolley_rate,
-        k.lqr_q_rope,
-        k.lqr_q_rope_rate,
-        k.lqr_q_hook_swing,
-        k.lqr_q_hook_swing_rate,
-        k.lqr_q_payload_swing,
-        k.lqr_q_payload_swing_rate,
-    ];
-    let r = [k.lqr_r_trolley, k.lqr_r_hoist];
+    let (q, r) = weight_diagonals(k);
     (
         DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&q)),
         DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&r)),
@@ -233,25 +245,16 @@ pub fn gain(p: &Params, l1: f64, k: &Control) -> Result<[[f64; 8]; 2]> {
                 format!("a relative residual {}", format_rounded(residual, 3))
             }
         };
+        let (qd, rd) = weight_diagonals(k);
+        let shown = |v: &[f64]| {
+            v.iter()
+                .map(|&x| format_rounded(x, 3))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
         Error::Invalid(vec![Violation {
             field: "control.lqr_*".into(),
-            value: format!(
-                "Q = diag({}), R = diag({}, {})",
-                [
-                    k.lqr_q_trolley,
-                    k.lqr_q_trolley_rate,
-                    k.lqr_q_rope,
-                    k.lqr_q_rope_rate,
-                    k.lqr_q_hook_swing,
-                    k.lqr_q_hook_swing_rate,
-                    k.lqr_q_payload_swing,
-                    k.lqr_q_payload_swing_rate
-                ]
-                .map(|v| format_rounded(v, 3))
-                .join(", "),
-                format_rounded(k.lqr_r_trolley, 3),
-                format_rounded(k.lqr_r_hoist, 3)
-            ),
+            value: format!("Q = diag({}), R = diag({})", shown(&qd), shown(&rd)),
             rule: format!(
                 "the LQR Riccati equation at rope length {} m has no accurate solution ({why}): keep the weights' ratios within about 1e12",
                 format_rounded(l1, 4)
@@ -278,12 +281,11 @@ pub struct Schedule {
 impl Schedule {
     /// The schedule of `plan` (its crane and rope range) with the weights of `k`.
     pub fn for_plan(plan: &Plan, k: &Control) -> Result<Self> {
-        let tt = plan.transport_time;
+        let step = plan.transport_time / RANGE_SAMPLES as f64;
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for i in 0..=RANGE_SAMPLES {
-            let l = plan.reference(tt * i as f64 / RANGE_SAMPLES as f64).l1[0];
-            lo = lo.min(l);
-            hi = hi.max(l);
+        for r in plan.reference_table(step, RANGE_SAMPLES + 1) {
+            lo = lo.min(r.l1[0]);
+            hi = hi.max(r.l1[0]);
         }
         Self::over(&plan.params, lo, hi, k)
     }
@@ -467,20 +469,43 @@ mod tests {
     #[test]
     fn care_of_a_scalar_and_a_double_integrator_is_the_closed_form() {
         // ẋ = a x + b u: P = (a r + √(a² r² + b² q r)) / b², unstable a included.
-        for (a, b, q, r) in [(2.0, 0.5, 3.0, 0.1), (-1.0, 4.0, 1e-3, 7.0), (0.0, 1.0, 1.0, 1.0)] {
-            let p = care(&dm(1, 1, &[a]), &dm(1, 1, &[b]), &dm(1, 1, &[q]), &dm(1, 1, &[r]))
-                .unwrap();
+        for (a, b, q, r) in [
+            (2.0, 0.5, 3.0, 0.1),
+            (-1.0, 4.0, 1e-3, 7.0),
+            (0.0, 1.0, 1.0, 1.0),
+        ] {
+            let p = care(
+                &dm(1, 1, &[a]),
+                &dm(1, 1, &[b]),
+                &dm(1, 1, &[q]),
+                &dm(1, 1, &[r]),
+            )
+            .unwrap();
             let want = (a * r + (a * a * r * r + b * b * q * r).sqrt()) / (b * b);
-            assert!((p[(0, 0)] - want).abs() <= 1e-12 * want, "{} vs {want}", p[(0, 0)]);
+            assert!(
+                (p[(0, 0)] - want).abs() <= 1e-12 * want,
+                "{} vs {want}",
+                p[(0, 0)]
+            );
         }
         // ẍ = b u with Q = diag(q1, q2): K = [√(q1/r), √((q2 + 2√(q1 r)/b)/r)].
-        for (b, q1, q2, r) in [(1.0, 1.0, 1.0, 1.0), (1.0 / 6.0, 1e5, 1e3, 1e-3), (3.0, 0.2, 0.0, 50.0)] {
+        for (b, q1, q2, r) in [
+            (1.0, 1.0, 1.0, 1.0),
+            (1.0 / 6.0, 1e5, 1e3, 1e-3),
+            (3.0, 0.2, 0.0, 50.0),
+        ] {
             let (a, bm) = (dm(2, 2, &[0.0, 1.0, 0.0, 0.0]), dm(2, 1, &[0.0, b]));
             let p = care(&a, &bm, &dm(2, 2, &[q1, 0.0, 0.0, q2]), &dm(1, 1, &[r])).unwrap();
             let k = bm.transpose() * &p / r;
-            let want = [(q1 / r).sqrt(), ((q2 + 2.0 * (q1 * r).sqrt() / b) / r).sqrt()];
+            let want = [
+                (q1 / r).sqrt(),
+                ((q2 + 2.0 * (q1 * r).sqrt() / b) / r).sqrt(),
+            ];
             for i in 0..2 {
-                assert!((k[(0, i)] - want[i]).abs() <= 1e-10 * want[i], "{k} vs {want:?}");
+                assert!(
+                    (k[(0, i)] - want[i]).abs() <= 1e-10 * want[i],
+                    "{k} vs {want:?}"
+                );
             }
         }
     }
@@ -529,11 +554,18 @@ mod tests {
                 let gk = gain(&p, l1, &k).unwrap();
                 let m12 = p.m1 + p.m2;
                 let (q1, q2, rh) = (k.lqr_q_rope, k.lqr_q_rope_rate, k.lqr_r_hoist);
-                let want = [(q1 / rh).sqrt(), ((q2 + 2.0 * m12 * (q1 * rh).sqrt()) / rh).sqrt()];
+                let want = [
+                    (q1 / rh).sqrt(),
+                    ((q2 + 2.0 * m12 * (q1 * rh).sqrt()) / rh).sqrt(),
+                ];
                 for (i, w) in [(2, want[0]), (3, want[1])] {
                     assert!((gk[1][i] - w).abs() <= 1e-9 * w, "{} vs {w}", gk[1][i]);
                 }
-                let scale = gk[0].iter().chain(&gk[1]).map(|v| v.abs()).fold(0.0, f64::max);
+                let scale = gk[0]
+                    .iter()
+                    .chain(&gk[1])
+                    .map(|v| v.abs())
+                    .fold(0.0, f64::max);
                 for i in [0, 1, 4, 5, 6, 7] {
                     assert!(gk[1][i].abs() < 1e-12 * scale, "fl gain {i}: {}", gk[1][i]);
                 }
@@ -561,7 +593,10 @@ mod tests {
             let got = s.at(li);
             for r in 0..2 {
                 for c in 0..8 {
-                    assert!((got[r][c] - want[r][c]).abs() <= 1e-9 * (1.0 + want[r][c].abs()), "{i}");
+                    assert!(
+                        (got[r][c] - want[r][c]).abs() <= 1e-9 * (1.0 + want[r][c].abs()),
+                        "{i}"
+                    );
                 }
             }
         }

@@ -129,6 +129,20 @@ pub fn reference_row(r: &Reference, t: f64) -> [f64; 15] {
     ]
 }
 
+/// The tracker's state (x, ẋ, l1, l̇1, θ1, θ̇1, θ2, θ̇2) on reference `r`.
+pub fn reference_state(r: &Reference) -> [f64; 8] {
+    [
+        r.x[0],
+        r.x[1],
+        r.l1[0],
+        r.l1[1],
+        r.theta1[0],
+        r.theta1[1],
+        r.theta2[0],
+        r.theta2[1],
+    ]
+}
+
 /// The names of the tracker's state components, in order (for error messages).
 pub const STATE_NAMES: [&str; 8] = [
     "x",
@@ -165,7 +179,7 @@ enum Law {
 /// let tracker = Tracker::new(&p, Controller::FlatnessPd, &s.control).unwrap();
 /// let r = tracker.reference(1.0);
 /// // On the reference, flatness_pd applies the feedforward forces (to rounding).
-/// let on = [r.x[0], r.x[1], r.l1[0], r.l1[1], r.theta1[0], r.theta1[1], r.theta2[0], r.theta2[1]];
+/// let on = dpcrane_core::simulate::tracker::reference_state(&r);
 /// let (fx, fl) = tracker.control(1.0, &on).unwrap();
 /// assert!((fx - r.force[0]).abs() < 1e-12 && (fl - r.force[1]).abs() < 1e-12);
 /// ```
@@ -435,16 +449,7 @@ mod tests {
         let m12g = (p.params.m1 + p.params.m2) * p.params.g;
         for t in [0.0f64, 1.3, 4.4, 8.0, 20.0] {
             let r = p.reference(t.min(p.transport_time));
-            let on = [
-                r.x[0],
-                r.x[1],
-                r.l1[0],
-                r.l1[1],
-                r.theta1[0],
-                r.theta1[1],
-                r.theta2[0],
-                r.theta2[1],
-            ];
+            let on = reference_state(&r);
             let ff = Tracker::new(&p, Controller::FlatnessPd, &s.control).unwrap();
             let (fx, fl) = ff.control(t, &on).unwrap();
             assert!((fx - r.force[0]).abs() < 1e-12 && (fl - r.force[1]).abs() < 1e-12);
