@@ -590,7 +590,8 @@ fn sim_case() -> impl Strategy<Value = SimCase> {
         prop_oneof![
             Just(Controller::Pd),
             Just(Controller::FlatnessPd),
-            Just(Controller::Prescribed)
+            Just(Controller::Prescribed),
+            Just(Controller::Lqr)
         ],
         prop_oneof![
             6 => (200.0..1500.0f64).prop_map(DtChoice::Steps),
@@ -803,8 +804,11 @@ fn check_simulation(
             };
             let msg = e.to_string();
             for x in v {
+                // `lqr` refuses a crane or weights whose Riccati equation has no
+                // accurate solution in f64, naming its weights.
+                let lqr_weights = o.controller == Controller::Lqr && x.field == "control.lqr_*";
                 prop_assert!(
-                    OPTION_FIELDS.contains(&x.field.as_str()),
+                    OPTION_FIELDS.contains(&x.field.as_str()) || lqr_weights,
                     "unexpected violation {x} in {msg}"
                 );
                 prop_assert!(msg.contains(&x.field), "{msg}");

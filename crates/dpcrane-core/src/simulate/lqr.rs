@@ -144,6 +144,10 @@ pub fn care(
             break;
         }
     }
+    // Only a finite W goes to the SVD (whose iteration count is unbounded).
+    if !z.iter().all(|v| v.is_finite()) {
+        return Err(CareFailure::Singular);
+    }
     // [W12; W22 + I] P = −[W11 + I; W21].
     let mut lhs = DMatrix::zeros(2 * n, n);
     lhs.view_mut((0, 0), (n, n))
@@ -172,12 +176,13 @@ pub fn care(
         let Some(x) = lyapunov(&ac, &c) else { break };
         let x = (&x + x.transpose()) * 0.5;
         let rx = care_residual(a, &g, q, &x);
-        if !(rx < residual) {
+        if rx.partial_cmp(&residual) != Some(std::cmp::Ordering::Less) {
             break;
         }
         (p, residual) = (x, rx);
     }
-    if !(residual <= 1e-9) || p.clone().cholesky().is_none() {
+    let accurate = residual <= 1e-9;
+    if !accurate || p.clone().cholesky().is_none() {
         return Err(CareFailure::Inaccurate { residual });
     }
     Ok(p)
@@ -256,7 +261,7 @@ pub fn gain(p: &Params, l1: f64, k: &Control) -> Result<[[f64; 8]; 2]> {
             field: "control.lqr_*".into(),
             value: format!("Q = diag({}), R = diag({})", shown(&qd), shown(&rd)),
             rule: format!(
-                "the LQR Riccati equation at rope length {} m has no accurate solution ({why}): keep the weights' ratios within about 1e12",
+                "the LQR Riccati equation of the plan's crane at rope length {} m has no accurate solution in f64 ({why}): keep the weights' ratios within about 1e12",
                 format_rounded(l1, 4)
             ),
         }])
@@ -488,6 +493,12 @@ mod tests {
                 p[(0, 0)]
             );
         }
+        // Non-finite data: a refusal, not a hang or a NaN gain.
+        for bad in [f64::NAN, f64::INFINITY] {
+            let one = dm(1, 1, &[1.0]);
+            assert!(care(&dm(1, 1, &[bad]), &one, &one, &one).is_err());
+            assert!(care(&one, &one, &dm(1, 1, &[bad]), &one).is_err());
+        }
         // ẍ = b u with Q = diag(q1, q2): K = [√(q1/r), √((q2 + 2√(q1 r)/b)/r)].
         for (b, q1, q2, r) in [
             (1.0, 1.0, 1.0, 1.0),
@@ -519,9 +530,11 @@ mod tests {
             l2: 1.3,
             g: 9.81,
         };
-        let mut heavy = Control::default();
-        heavy.lqr_q_payload_swing = 1e7;
-        heavy.lqr_r_hoist = 10.0;
+        let heavy = Control {
+            lqr_q_payload_swing: 1e7,
+            lqr_r_hoist: 10.0,
+            ..Control::default()
+        };
         for (p, k) in [
             (paper_params(), Control::default()),
             (other, Control::default()),
@@ -631,9 +644,11 @@ mod tests {
     #[test]
     fn weights_without_an_accurate_solution_are_named() {
         let plan = crate::plan(&Scenario::paper()).unwrap();
-        let mut k = Control::default();
-        k.lqr_q_trolley = 1e300;
-        k.lqr_r_hoist = 1e-300;
+        let k = Control {
+            lqr_q_trolley: 1e300,
+            lqr_r_hoist: 1e-300,
+            ..Control::default()
+        };
         let e = Schedule::for_plan(&plan, &k).unwrap_err().to_string();
         assert!(e.contains("control.lqr_* = Q = diag(1e300,"), "{e}");
         assert!(e.contains("Riccati"), "{e}");
