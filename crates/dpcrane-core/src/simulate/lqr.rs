@@ -81,11 +81,14 @@ pub fn linearize(p: &Params, l1: f64) -> (SMatrix<f64, 8, 8>, SMatrix<f64, 8, 2>
 }
 
 /// Why [`care`] found no accurate stabilizing solution.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum CareFailure {
-    /// The sign iteration met a singular matrix (an eigenvalue of H on the imaginary axis).
+    /// The sign iteration met a singular or non-finite matrix (an eigenvalue of H on the
+    /// imaginary axis, or data beyond f64).
+    #[error("a singular or non-finite Hamiltonian")]
     Singular,
     /// The solution is not symmetric positive definite or its residual stays large.
+    #[error("a relative residual {}", format_rounded(*residual, 3))]
     Inaccurate {
         /// ‖AᵀP + PA − PGP + Q‖_F over the sum of the four terms' norms.
         residual: f64,
@@ -243,13 +246,7 @@ pub fn gain(p: &Params, l1: f64, k: &Control) -> Result<[[f64; 8]; 2]> {
     let (q, r) = weights(k);
     let ad = DMatrix::from_column_slice(8, 8, a.as_slice());
     let bd = DMatrix::from_column_slice(8, 2, b.as_slice());
-    let pm = care(&ad, &bd, &q, &r).map_err(|f| {
-        let why = match f {
-            CareFailure::Singular => "a singular Hamiltonian".to_string(),
-            CareFailure::Inaccurate { residual } => {
-                format!("a relative residual {}", format_rounded(residual, 3))
-            }
-        };
+    let pm = care(&ad, &bd, &q, &r).map_err(|why| {
         let (qd, rd) = weight_diagonals(k);
         let shown = |v: &[f64]| {
             v.iter()
