@@ -192,6 +192,16 @@ const FIELDS: &[(&str, Rule)] = &[
     ("control.max_trolley_force", Rule::Positive),
     ("control.max_hoist_force", Rule::Positive),
     ("planner.duration", Rule::Positive),
+    ("control.lqr_q_trolley", Rule::Positive),
+    ("control.lqr_q_trolley_rate", Rule::Positive),
+    ("control.lqr_q_rope", Rule::Positive),
+    ("control.lqr_q_rope_rate", Rule::Positive),
+    ("control.lqr_q_hook_swing", Rule::Positive),
+    ("control.lqr_q_hook_swing_rate", Rule::Positive),
+    ("control.lqr_q_payload_swing", Rule::Positive),
+    ("control.lqr_q_payload_swing_rate", Rule::Positive),
+    ("control.lqr_r_trolley", Rule::Positive),
+    ("control.lqr_r_hoist", Rule::Positive),
 ];
 
 /// The value of a catalog field (`None` for an unset optional field).
@@ -229,6 +239,16 @@ fn get(s: &Scenario, path: &str) -> Option<f64> {
         "control.max_trolley_force" => k.max_trolley_force,
         "control.max_hoist_force" => k.max_hoist_force,
         "planner.duration" => s.planner.duration,
+        "control.lqr_q_trolley" => Some(k.lqr_q_trolley),
+        "control.lqr_q_trolley_rate" => Some(k.lqr_q_trolley_rate),
+        "control.lqr_q_rope" => Some(k.lqr_q_rope),
+        "control.lqr_q_rope_rate" => Some(k.lqr_q_rope_rate),
+        "control.lqr_q_hook_swing" => Some(k.lqr_q_hook_swing),
+        "control.lqr_q_hook_swing_rate" => Some(k.lqr_q_hook_swing_rate),
+        "control.lqr_q_payload_swing" => Some(k.lqr_q_payload_swing),
+        "control.lqr_q_payload_swing_rate" => Some(k.lqr_q_payload_swing_rate),
+        "control.lqr_r_trolley" => Some(k.lqr_r_trolley),
+        "control.lqr_r_hoist" => Some(k.lqr_r_hoist),
         _ => panic!("not a catalog field: {path}"),
     }
 }
@@ -572,7 +592,8 @@ fn sim_case() -> impl Strategy<Value = SimCase> {
         prop_oneof![
             Just(Controller::Pd),
             Just(Controller::FlatnessPd),
-            Just(Controller::Prescribed)
+            Just(Controller::Prescribed),
+            Just(Controller::Lqr)
         ],
         prop_oneof![
             6 => (200.0..1500.0f64).prop_map(DtChoice::Steps),
@@ -796,8 +817,11 @@ fn check_simulation(
             };
             let msg = e.to_string();
             for x in v {
+                // `lqr` refuses a crane or weights whose Riccati equation has no
+                // accurate solution in f64, naming its weights.
+                let lqr_weights = o.controller == Controller::Lqr && x.field == "control.lqr_*";
                 prop_assert!(
-                    OPTION_FIELDS.contains(&x.field.as_str()),
+                    OPTION_FIELDS.contains(&x.field.as_str()) || lqr_weights,
                     "unexpected violation {x} in {msg}"
                 );
                 prop_assert!(msg.contains(&x.field), "{msg}");
