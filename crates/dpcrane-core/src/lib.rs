@@ -42,6 +42,7 @@ pub mod optimal;
 pub mod plan;
 pub mod quantity;
 pub mod random;
+pub mod sample;
 pub mod scenario;
 pub mod search;
 pub mod simd;

@@ -13,7 +13,8 @@ use rayon::prelude::*;
 
 use crate::constraints::{ConstraintKind, Grid};
 use crate::error::{Error, Result, Violation};
-use crate::plan::PlanReport;
+use crate::plan::{Plan, PlanReport};
+use crate::sample::{within_limits, MonteCarlo};
 use crate::scenario::{echo, Method, Scenario};
 use crate::simulate::{simulate, Metrics, SimOptions, METRIC_COLUMNS};
 
@@ -211,10 +212,18 @@ impl Status {
 /// One row of a sweep.
 #[derive(Debug, Clone)]
 pub struct Row {
-    /// Index of the point in the cartesian product.
+    /// Index of the point: in the cartesian product, or with a Monte Carlo, grid point
+    /// `index / N` and sample `index % N` ([`point_of`]).
     pub index: usize,
     /// The axis values of the point.
     pub values: Vec<f64>,
+    /// The sample index (with a Monte Carlo).
+    pub sample: Option<usize>,
+    /// The sampled values, in key order (empty without a Monte Carlo).
+    pub sampled: Vec<f64>,
+    /// Whether the simulated run kept every limit ([`within_limits`]; `None` when not
+    /// simulated).
+    pub within_limits: Option<bool>,
     /// Outcome.
     pub status: Status,
     /// Error message (empty when ok).
@@ -225,13 +234,15 @@ pub struct Row {
     pub metrics: Option<Metrics>,
 }
 
-/// Sweep options. Defaults: no simulation, chunks of 4096 points.
+/// Sweep options. Defaults: no simulation, chunks of 4096 points, no Monte Carlo.
 #[derive(Debug, Clone)]
 pub struct SweepOptions {
     /// Simulate each planned point with these options (metrics only).
     pub simulate: Option<SimOptions>,
     /// Points per parallel chunk (bounds memory).
     pub chunk: usize,
+    /// N random samples at every grid point (samples varying fastest).
+    pub monte_carlo: Option<MonteCarlo>,
 }
 
 impl Default for SweepOptions {
@@ -239,6 +250,7 @@ impl Default for SweepOptions {
         Self {
             simulate: None,
             chunk: 4096,
+            monte_carlo: None,
         }
     }
 }
@@ -305,15 +317,30 @@ impl Cell<'_> {
     }
 }
 
-/// The columns of a sweep: the axis paths (numbers), `status` and `error` (text), the
-/// plan columns (`transport_time`, `obstacle_time`, `active_constraint`,
-/// `feasibility_checks`, `usage_<constraint>`) and, with simulation, the metric columns.
-/// [`Row::cells`] gives a row's cells in this order.
+/// The columns of a sweep without a Monte Carlo ([`columns_of`]).
 pub fn columns(axes: &[Axis], simulate: bool) -> Vec<Column> {
+    columns_of(axes, None, simulate)
+}
+
+/// The columns of a sweep: the axis paths (numbers); with a Monte Carlo, `sample` (a
+/// count) and the sampled paths (numbers); `status` and `error` (text), the plan columns
+/// (`transport_time`, `obstacle_time`, `active_constraint`, `feasibility_checks`,
+/// `usage_<constraint>`); with simulation, the metric columns, and with both,
+/// `within_limits` (1 when the point kept every limit, [`within_limits`], else 0).
+/// [`Row::cells`] gives a row's cells in this order.
+pub fn columns_of(axes: &[Axis], mc: Option<&MonteCarlo>, simulate: bool) -> Vec<Column> {
     let mut c: Vec<Column> = axes
         .iter()
         .map(|a| Column::new(a.path.clone(), Kind::Number))
         .collect();
+    if let Some(mc) = mc {
+        c.push(Column::new("sample", Kind::Integer));
+        c.extend(
+            mc.keys
+                .iter()
+                .map(|k| Column::new(k.path.clone(), Kind::Number)),
+        );
+    }
     c.push(Column::new("status", Kind::Text));
     c.push(Column::new("error", Kind::Text));
     c.push(Column::new("transport_time", Kind::Number));
@@ -325,13 +352,25 @@ pub fn columns(axes: &[Axis], simulate: bool) -> Vec<Column> {
     }
     if simulate {
         c.extend(METRIC_COLUMNS.iter().map(|m| Column::new(*m, Kind::Number)));
+        if mc.is_some() {
+            c.push(Column::new(WITHIN_LIMITS, Kind::Integer));
+        }
     }
     c
 }
 
-/// Header of a sweep: the names of its [`columns`].
+/// The name of the column that says whether a simulated Monte Carlo point kept every
+/// limit.
+pub const WITHIN_LIMITS: &str = "within_limits";
+
+/// Header of a sweep without a Monte Carlo: the names of its [`columns`].
 pub fn header(axes: &[Axis], simulate: bool) -> Vec<String> {
-    columns(axes, simulate)
+    header_of(axes, None, simulate)
+}
+
+/// Header of a sweep: the names of its [`columns_of`].
+pub fn header_of(axes: &[Axis], mc: Option<&MonteCarlo>, simulate: bool) -> Vec<String> {
+    columns_of(axes, mc, simulate)
         .into_iter()
         .map(|c| c.name)
         .collect()
@@ -341,9 +380,14 @@ pub fn header(axes: &[Axis], simulate: bool) -> Vec<String> {
 const PLAN_COLUMNS: usize = 4 + ConstraintKind::ALL.len();
 
 impl Row {
-    /// The row's cells, in the order of [`columns`] (with `simulate` as given there).
+    /// The row's cells, in the order of [`columns_of`] (with `simulate` as given there,
+    /// and the Monte Carlo columns when the row has a sample).
     pub fn cells(&self, simulate: bool) -> Vec<Cell<'_>> {
         let mut c: Vec<Cell<'_>> = self.values.iter().map(|&v| Cell::Number(v)).collect();
+        if let Some(i) = self.sample {
+            c.push(Cell::Integer(i as u64));
+            c.extend(self.sampled.iter().map(|&v| Cell::Number(v)));
+        }
         c.push(Cell::Text(self.status.name()));
         c.push(Cell::Text(&self.error));
         match &self.plan {
@@ -362,6 +406,9 @@ impl Row {
             match &self.metrics {
                 Some(m) => c.extend(m.values().iter().map(|v| Cell::number(*v))),
                 None => c.extend(std::iter::repeat_n(Cell::Empty, METRIC_COLUMNS.len())),
+            }
+            if self.sample.is_some() {
+                c.push(Cell::Integer(u64::from(self.within_limits == Some(true))));
             }
         }
         c
@@ -485,6 +532,176 @@ fn check_values(base: &Scenario, axis: &Axis) -> Result<()> {
     Ok(())
 }
 
+/// Number of points of a sweep: the grid's times N with a Monte Carlo (saturating).
+pub fn total_points(axes: &[Axis], mc: Option<&MonteCarlo>) -> usize {
+    point_count(axes).saturating_mul(mc.map_or(1, |m| m.samples))
+}
+
+/// The grid point and sample of point `index`: the samples vary fastest, so point
+/// `index` is sample `index % N` of grid point `index / N` (without a Monte Carlo, the
+/// grid point `index` and no sample).
+pub fn point_of(mc: Option<&MonteCarlo>, index: usize) -> (usize, Option<usize>) {
+    match mc {
+        Some(m) => (index / m.samples, Some(index % m.samples)),
+        None => (index, None),
+    }
+}
+
+/// Checks the axes ([`validate_axes`]), the Monte Carlo ([`MonteCarlo::validate`]: no
+/// key both sampled and varied) and that the sweep has at most [`MAX_POINTS`] points;
+/// returns that number.
+pub fn validate_sweep(base: &Scenario, axes: &[Axis], mc: Option<&MonteCarlo>) -> Result<usize> {
+    validate_axes(base, axes)?;
+    let grid = checked_point_count(axes)?;
+    let Some(mc) = mc else {
+        return Ok(grid);
+    };
+    let varied: Vec<&str> = axes.iter().map(|a| a.path.as_str()).collect();
+    mc.validate(base, &varied)?;
+    grid.checked_mul(mc.samples)
+        .filter(|&n| n <= MAX_POINTS)
+        .ok_or_else(|| {
+            Error::Invalid(vec![Violation {
+                field: "samples".into(),
+                value: mc.samples.to_string(),
+                rule: format!(
+                    "{grid} grid points × {} samples is more than the {MAX_POINTS} points a sweep may have",
+                    mc.samples
+                ),
+            }])
+        })
+}
+
+/// The path prefix of the fields that describe the true crane of the simulation only
+/// (the `[plant]` section): the planner never reads them.
+pub const PLANT_PREFIX: &str = "plant.";
+
+/// Whether a field can change the plan: every field but those under [`PLANT_PREFIX`].
+pub fn changes_plan(path: &str) -> bool {
+    !path.starts_with(PLANT_PREFIX)
+}
+
+/// Splits consecutive points (each the values of `paths`, in order) into runs that share
+/// one plan: a point joins the run of the point before it when every path that
+/// [`changes_plan`] has the same value (bit for bit) in both.
+pub fn plan_runs(paths: &[&str], points: &[Vec<f64>]) -> Vec<std::ops::Range<usize>> {
+    let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+    for (i, p) in points.iter().enumerate() {
+        let same = i > 0
+            && paths
+                .iter()
+                .zip(p.iter().zip(&points[i - 1]))
+                .all(|(path, (a, b))| !changes_plan(path) || a.to_bits() == b.to_bits());
+        match runs.last_mut() {
+            Some(r) if same => r.end = i + 1,
+            _ => runs.push(i..i + 1),
+        }
+    }
+    runs
+}
+
+/// The paths of a sweep's points in value order: the axes, then the sampled keys.
+fn point_paths<'a>(axes: &'a [Axis], mc: Option<&'a MonteCarlo>) -> Vec<&'a str> {
+    axes.iter()
+        .map(|a| a.path.as_str())
+        .chain(
+            mc.into_iter()
+                .flat_map(|m| m.keys.iter().map(|k| k.path.as_str())),
+        )
+        .collect()
+}
+
+/// The row of point `index` before planning and its scenario (`None` when a value
+/// cannot be set: the row is then `invalid` and complete).
+fn point_scenario(
+    base: &Scenario,
+    axes: &[Axis],
+    mc: Option<&MonteCarlo>,
+    index: usize,
+) -> (Row, Option<Scenario>) {
+    let (grid_index, sample) = point_of(mc, index);
+    let mut row = Row {
+        index,
+        values: point_values(axes, grid_index),
+        sample,
+        sampled: match (mc, sample) {
+            (Some(m), Some(i)) => m.values(i),
+            _ => Vec::new(),
+        },
+        within_limits: None,
+        status: Status::Ok,
+        error: String::new(),
+        plan: None,
+        metrics: None,
+    };
+    let mut s = base.clone();
+    let keys = mc.map_or(&[][..], |m| &m.keys[..]);
+    let paths = axes
+        .iter()
+        .map(|a| &a.path)
+        .chain(keys.iter().map(|k| &k.path));
+    for (path, v) in paths.zip(row.values.iter().chain(&row.sampled)) {
+        if let Err(e) = s.set_number(path, *v) {
+            row.status = Status::Invalid;
+            row.error = e.to_string();
+            return (row, None);
+        }
+    }
+    (row, Some(s))
+}
+
+/// A plan, or the status and message of the row when planning failed.
+type Planned = std::result::Result<Plan, (Status, String)>;
+
+fn plan_point(s: &Scenario, grid: &mut Option<Grid>) -> Planned {
+    let planned = match s.planner.method {
+        Method::Polynomial => crate::plan::plan_polynomial_reusing(s, grid),
+        Method::Optimal => crate::plan(s),
+    };
+    planned.map_err(|e| {
+        let status = if e.is_infeasible() {
+            Status::Infeasible
+        } else {
+            Status::Invalid
+        };
+        (status, e.to_string())
+    })
+}
+
+/// Completes a row from its plan: the plan columns and, if asked, the simulation on the
+/// row's own scenario `s`.
+fn finish(row: &mut Row, s: &Scenario, planned: &Planned, opts: &SweepOptions) {
+    let p = match planned {
+        Err((status, error)) => {
+            row.status = *status;
+            row.error.clone_from(error);
+            return;
+        }
+        Ok(p) => p,
+    };
+    row.plan = Some(p.report());
+    if let Some(sim) = &opts.simulate {
+        let o = SimOptions {
+            record_every: 0,
+            ..sim.clone()
+        };
+        match simulate(s, p, &o) {
+            Ok(r) => {
+                row.within_limits = Some(within_limits(s, &r.metrics));
+                row.metrics = Some(r.metrics);
+            }
+            Err(e) => {
+                row.status = if matches!(e, Error::Diverged { .. }) {
+                    Status::Diverged
+                } else {
+                    Status::Invalid
+                };
+                row.error = e.to_string();
+            }
+        }
+    }
+}
+
 /// Plans (and simulates) one point.
 pub fn run_point(base: &Scenario, axes: &[Axis], index: usize, opts: &SweepOptions) -> Row {
     run_point_reusing(base, axes, index, opts, &mut None)
@@ -500,56 +717,10 @@ pub fn run_point_reusing(
     opts: &SweepOptions,
     grid: &mut Option<Grid>,
 ) -> Row {
-    let values = point_values(axes, index);
-    let mut s = base.clone();
-    let mut row = Row {
-        index,
-        values,
-        status: Status::Ok,
-        error: String::new(),
-        plan: None,
-        metrics: None,
-    };
-    for (axis, v) in axes.iter().zip(row.values.iter()) {
-        if let Err(e) = s.set_number(&axis.path, *v) {
-            row.status = Status::Invalid;
-            row.error = e.to_string();
-            return row;
-        }
-    }
-    let planned = match s.planner.method {
-        Method::Polynomial => crate::plan::plan_polynomial_reusing(&s, grid),
-        Method::Optimal => crate::plan(&s),
-    };
-    match planned {
-        Err(e) => {
-            row.status = if e.is_infeasible() {
-                Status::Infeasible
-            } else {
-                Status::Invalid
-            };
-            row.error = e.to_string();
-        }
-        Ok(p) => {
-            row.plan = Some(p.report());
-            if let Some(sim) = &opts.simulate {
-                let o = SimOptions {
-                    record_every: 0,
-                    ..sim.clone()
-                };
-                match simulate(&s, &p, &o) {
-                    Ok(r) => row.metrics = Some(r.metrics),
-                    Err(e) => {
-                        row.status = if matches!(e, Error::Diverged { .. }) {
-                            Status::Diverged
-                        } else {
-                            Status::Invalid
-                        };
-                        row.error = e.to_string();
-                    }
-                }
-            }
-        }
+    let (mut row, s) = point_scenario(base, axes, opts.monte_carlo.as_ref(), index);
+    if let Some(s) = s {
+        let planned = plan_point(&s, grid);
+        finish(&mut row, &s, &planned, opts);
     }
     row
 }
@@ -557,6 +728,62 @@ pub fn run_point_reusing(
 thread_local! {
     /// The last grid of this worker thread (see [`run_point_reusing`]).
     static WORKER_GRID: std::cell::RefCell<Option<Grid>> = const { std::cell::RefCell::new(None) };
+}
+
+/// [`run_point_reusing`] with this worker thread's grid.
+fn run_point_on_worker(base: &Scenario, axes: &[Axis], index: usize, opts: &SweepOptions) -> Row {
+    WORKER_GRID.with(|g| match g.try_borrow_mut() {
+        Ok(mut grid) => run_point_reusing(base, axes, index, opts, &mut grid),
+        // Not reached (no re-entry), but never panic on it: plan afresh.
+        Err(_) => run_point(base, axes, index, opts),
+    })
+}
+
+/// The rows of a run of points that share one plan ([`plan_runs`]): each point's
+/// scenario is validated on its own (a point whose own values break a rule is
+/// `invalid`, as planning it would make it), the first valid one is planned, and every
+/// valid point is finished (simulated) with that plan, in parallel. The rows are those
+/// of [`run_point`], bit for bit, because the plan reads no field that differs in the run.
+fn run_shared(
+    base: &Scenario,
+    axes: &[Axis],
+    opts: &SweepOptions,
+    run: std::ops::Range<usize>,
+    stop: &AtomicBool,
+) -> Vec<Option<Row>> {
+    let mc = opts.monte_carlo.as_ref();
+    let items: Vec<(Row, Option<Scenario>)> = run
+        .map(|i| {
+            let (mut row, s) = point_scenario(base, axes, mc, i);
+            let s = s.and_then(|s| match s.validate() {
+                Ok(()) => Some(s),
+                Err(e) => {
+                    row.status = Status::Invalid;
+                    row.error = e.to_string();
+                    None
+                }
+            });
+            (row, s)
+        })
+        .collect();
+    let planned = items.iter().find_map(|(_, s)| s.as_ref()).map(|s| {
+        WORKER_GRID.with(|g| match g.try_borrow_mut() {
+            Ok(mut grid) => plan_point(s, &mut grid),
+            Err(_) => plan_point(s, &mut None),
+        })
+    });
+    items
+        .into_par_iter()
+        .map(|(mut row, s)| {
+            if stop.load(Ordering::Relaxed) {
+                return None;
+            }
+            if let (Some(s), Some(p)) = (s, &planned) {
+                finish(&mut row, &s, p, opts);
+            }
+            Some(row)
+        })
+        .collect()
 }
 
 /// Runs points `start..` of the sweep in parallel chunks on the current rayon pool and
@@ -575,6 +802,10 @@ pub fn sweep<E>(
 /// [`sweep`] that stops early once `stop` is set (by another thread, e.g. on Ctrl-C): no
 /// point starts after that, and the rows of the chunk under way are not delivered.
 /// Returns the number of rows delivered (fewer than the sweep's when stopped).
+///
+/// Consecutive points of a chunk whose values differ only in fields that do not change
+/// the plan ([`changes_plan`]) are planned once and each simulated with that plan
+/// ([`plan_runs`]).
 pub fn sweep_until<E>(
     base: &Scenario,
     axes: &[Axis],
@@ -583,30 +814,50 @@ pub fn sweep_until<E>(
     stop: &AtomicBool,
     mut sink: impl FnMut(Row) -> std::result::Result<(), E>,
 ) -> std::result::Result<usize, E> {
-    let total = point_count(axes);
+    let mc = opts.monte_carlo.as_ref();
+    let total = total_points(axes, mc);
     let chunk = opts.chunk.clamp(1, MAX_CHUNK);
+    let paths = point_paths(axes, mc);
+    let shares_plans = paths.iter().any(|p| !changes_plan(p));
     let mut next = start.min(total);
     let mut delivered = 0usize;
     while next < total {
         // Checked: `next + chunk` cannot pass `total`, whatever `chunk` and `start` are.
         let end = next.saturating_add(chunk).min(total);
-        let rows: Vec<Option<Row>> = (next..end)
+        let runs: Vec<std::ops::Range<usize>> = if shares_plans {
+            let points: Vec<Vec<f64>> = (next..end)
+                .map(|i| {
+                    let (g, sample) = point_of(mc, i);
+                    let mut v = point_values(axes, g);
+                    if let (Some(m), Some(k)) = (mc, sample) {
+                        v.extend(m.values(k));
+                    }
+                    v
+                })
+                .collect();
+            plan_runs(&paths, &points)
+                .into_iter()
+                .map(|r| next + r.start..next + r.end)
+                .collect()
+        } else {
+            (next..end).map(|i| i..i + 1).collect()
+        };
+        let rows: Vec<Vec<Option<Row>>> = runs
             .into_par_iter()
-            .map(|i| {
-                if stop.load(Ordering::Relaxed) {
-                    return None;
+            .map(|run| {
+                if run.len() > 1 {
+                    return run_shared(base, axes, opts, run, stop);
                 }
-                Some(WORKER_GRID.with(|g| match g.try_borrow_mut() {
-                    Ok(mut grid) => run_point_reusing(base, axes, i, opts, &mut grid),
-                    // Not reached (no re-entry), but never panic on it: plan afresh.
-                    Err(_) => run_point(base, axes, i, opts),
-                }))
+                if stop.load(Ordering::Relaxed) {
+                    return vec![None];
+                }
+                vec![Some(run_point_on_worker(base, axes, run.start, opts))]
             })
             .collect();
         if stop.load(Ordering::Relaxed) {
             break;
         }
-        for r in rows.into_iter().flatten() {
+        for r in rows.into_iter().flatten().flatten() {
             sink(r)?;
             delivered += 1;
         }
@@ -669,6 +920,18 @@ pub fn csv_cells(cells: &[Cell<'_>]) -> String {
 /// method), the simulation options and the axes. A sweep file carries it so that
 /// resuming refuses the rows of another sweep ([`fingerprint_difference`]).
 pub fn fingerprint(base: &Scenario, axes: &[Axis], simulate: Option<&SimOptions>) -> String {
+    fingerprint_of(base, axes, None, simulate)
+}
+
+/// [`fingerprint`] of a sweep that may have a Monte Carlo: its samples, seed and
+/// distributions are the object's `monte_carlo` (absent without one, so that the
+/// fingerprint of a grid sweep is the same as without this field).
+pub fn fingerprint_of(
+    base: &Scenario,
+    axes: &[Axis],
+    mc: Option<&MonteCarlo>,
+    simulate: Option<&SimOptions>,
+) -> String {
     use serde_json::{json, Value};
     let axes: Vec<Value> = axes
         .iter()
@@ -684,13 +947,20 @@ pub fn fingerprint(base: &Scenario, axes: &[Axis], simulate: Option<&SimOptions>
         |o| json!({ "controller": o.controller.name(), "dt": o.dt, "settle": o.settle }),
     );
     let scenario: Value = serde_json::from_str(&base.to_json_string()).unwrap_or(Value::Null);
-    let v = json!({
+    let mut v = json!({
         "dpcrane_sweep": 1,
         "version": env!("CARGO_PKG_VERSION"),
         "scenario": scenario,
         "simulate": simulate,
         "axes": axes,
     });
+    if let (Some(mc), Value::Object(o)) = (mc, &mut v) {
+        let keys: Vec<String> = mc.keys.iter().map(|k| k.text()).collect();
+        o.insert(
+            "monte_carlo".into(),
+            json!({ "samples": mc.samples, "seed": mc.seed, "keys": keys }),
+        );
+    }
     format!("{v}\n")
 }
 
@@ -1080,6 +1350,206 @@ mod tests {
         })
         .unwrap();
         assert_eq!((n, seen), (30, 30));
+    }
+
+    fn monte_carlo(samples: usize, seed: u64, keys: &[&str]) -> MonteCarlo {
+        MonteCarlo {
+            samples,
+            seed,
+            keys: keys
+                .iter()
+                .map(|k| crate::sample::Sampled::parse(k).unwrap())
+                .collect(),
+        }
+    }
+
+    fn collect(base: &Scenario, axes: &[Axis], opts: &SweepOptions, start: usize) -> Vec<Row> {
+        let mut rows = Vec::new();
+        sweep(base, axes, opts, start, |r| {
+            rows.push(r);
+            Ok::<(), ()>(())
+        })
+        .unwrap();
+        rows
+    }
+
+    /// A Monte Carlo mixed with a grid axis: grid point `i / N`, sample `i % N`; each
+    /// row equals the point planned afresh, and the rows are the same for every chunk
+    /// size, thread count and start (the values depend on seed, index and distributions
+    /// only); the columns follow the schema.
+    #[test]
+    fn monte_carlo_rows_are_reproducible_and_ordered() {
+        let base = Scenario::paper();
+        let axes = vec![Axis::parse("limits.payload_swing_deg=1.5,2").unwrap()];
+        let mc = monte_carlo(
+            3,
+            11,
+            &[
+                "crane.sling_length=uniform(0.3,0.5)",
+                "crane.payload_mass=choice(0.5,1,5)",
+            ],
+        );
+        assert_eq!(validate_sweep(&base, &axes, Some(&mc)).unwrap(), 6);
+        let opts = SweepOptions {
+            simulate: Some(SimOptions::default()),
+            chunk: 4,
+            monte_carlo: Some(mc.clone()),
+        };
+        let rows = collect(&base, &axes, &opts, 0);
+        assert_eq!(rows.len(), 6);
+        let h = header_of(&axes, Some(&mc), true);
+        assert_eq!(
+            &h[..4],
+            [
+                "limits.payload_swing_deg",
+                "sample",
+                "crane.sling_length",
+                "crane.payload_mass"
+            ]
+        );
+        assert_eq!(h.last().map(String::as_str), Some(WITHIN_LIMITS));
+        for (i, r) in rows.iter().enumerate() {
+            assert_eq!((r.index, r.sample), (i, Some(i % 3)));
+            assert_eq!(r.values, vec![[1.5, 2.0][i / 3]]);
+            assert_eq!(r.sampled, mc.values(i % 3));
+            assert_eq!(r.status, Status::Ok, "{}", r.error);
+            assert_eq!(r.cells(true).len(), h.len());
+            let fresh = run_point(&base, &axes, i, &opts);
+            assert_eq!(r.csv(true), fresh.csv(true));
+        }
+        // Common random numbers: both grid points see the same samples.
+        assert_eq!(rows[0].sampled, rows[3].sampled);
+        assert_ne!(rows[0].sampled, rows[1].sampled);
+        for (threads, chunk, start) in [(1, 1, 0), (3, 5, 2), (2, 1 << 20, 5)] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let o = SweepOptions {
+                chunk,
+                ..opts.clone()
+            };
+            let again = pool.install(|| collect(&base, &axes, &o, start));
+            let want: Vec<String> = rows[start..].iter().map(|r| r.csv(true)).collect();
+            let got: Vec<String> = again.iter().map(|r| r.csv(true)).collect();
+            assert_eq!(got, want, "{threads} threads, chunk {chunk}, start {start}");
+        }
+        let other = SweepOptions {
+            monte_carlo: Some(MonteCarlo {
+                seed: 12,
+                ..mc.clone()
+            }),
+            ..opts.clone()
+        };
+        assert_ne!(collect(&base, &axes, &other, 0)[0].sampled, rows[0].sampled);
+    }
+
+    /// The reuse rule on its own: consecutive points share a plan exactly when they
+    /// differ only under `plant.`; a `crane.` or `limits.` change starts a new run.
+    #[test]
+    fn plan_runs_join_points_that_differ_only_in_the_plant() {
+        assert!(changes_plan("crane.sling_length") && changes_plan("limits.plant"));
+        assert!(!changes_plan("plant.sling_length"));
+        let paths = [
+            "crane.payload_mass",
+            "plant.sling_length",
+            "plant.wind_force",
+        ];
+        let points = vec![
+            vec![1.0, 0.3, 0.0],
+            vec![1.0, 0.4, 0.5],
+            vec![1.0, 0.5, 1.0],
+            vec![2.0, 0.5, 1.0],
+            vec![2.0, 0.3, 1.0],
+            vec![1.0, 0.3, 1.0],
+            vec![-0.0, 0.3, 1.0],
+            vec![0.0, 0.3, 1.0],
+        ];
+        assert_eq!(
+            plan_runs(&paths, &points),
+            vec![0..3, 3..5, 5..6, 6..7, 7..8]
+        );
+        assert_eq!(plan_runs(&paths, &[]), Vec::<std::ops::Range<usize>>::new());
+        let crane_only = ["crane.payload_mass", "crane.sling_length"];
+        let pts = vec![vec![1.0, 0.3], vec![1.0, 0.4], vec![1.0, 0.4]];
+        assert_eq!(plan_runs(&crane_only, &pts), vec![0..1, 1..3]);
+    }
+
+    /// Points that share a plan (here: equal values, a one-value choice) are planned once
+    /// and simulated each, and give the rows of fresh plans, invalid points included.
+    #[test]
+    fn a_shared_plan_gives_the_rows_of_fresh_plans() {
+        let base = Scenario::paper();
+        let axes = vec![Axis::parse("crane.payload_mass=-1,1").unwrap()];
+        let mc = monte_carlo(4, 3, &["crane.sling_length=choice(0.4)"]);
+        let paths = point_paths(&axes, Some(&mc));
+        let points: Vec<Vec<f64>> = (0..8)
+            .map(|i| {
+                let mut v = point_values(&axes, i / 4);
+                v.extend(mc.values(i % 4));
+                v
+            })
+            .collect();
+        assert_eq!(plan_runs(&paths, &points), vec![0..4, 4..8]);
+        let opts = SweepOptions {
+            simulate: Some(SimOptions::default()),
+            chunk: 8,
+            monte_carlo: Some(mc),
+        };
+        let rows = collect(&base, &axes, &opts, 0);
+        let st: Vec<&str> = rows.iter().map(|r| r.status.name()).collect();
+        assert_eq!(
+            st,
+            ["invalid", "invalid", "invalid", "invalid", "ok", "ok", "ok", "ok"]
+        );
+        for r in &rows {
+            assert_eq!(
+                r.csv(true),
+                run_point(&base, &axes, r.index, &opts).csv(true)
+            );
+        }
+        assert!(rows[4].within_limits.is_some());
+    }
+
+    /// The Monte Carlo is part of the fingerprint (samples, seed, distributions); a grid
+    /// sweep's fingerprint has no `monte_carlo` key.
+    #[test]
+    fn fingerprints_cover_the_monte_carlo() {
+        let base = Scenario::paper();
+        let axes = vec![];
+        let mc = monte_carlo(10, 1, &["crane.sling_length=uniform(0.3,0.5)"]);
+        let a = fingerprint_of(&base, &axes, Some(&mc), None);
+        assert_eq!(
+            fingerprint_of(&base, &axes, None, None),
+            fingerprint(&base, &axes, None)
+        );
+        assert!(!fingerprint(&base, &axes, None).contains("monte_carlo"));
+        for (other, want) in [
+            (
+                MonteCarlo {
+                    samples: 11,
+                    ..mc.clone()
+                },
+                "monte_carlo.samples is 10 in the file but 11",
+            ),
+            (
+                MonteCarlo {
+                    seed: 2,
+                    ..mc.clone()
+                },
+                "monte_carlo.seed is 1 in the file but 2",
+            ),
+            (
+                monte_carlo(10, 1, &["crane.sling_length=uniform(0.3,0.6)"]),
+                "monte_carlo.keys.0 is \"crane.sling_length=uniform(0.3,0.5)\" in the file",
+            ),
+        ] {
+            let d = fingerprint_difference(&a, &fingerprint_of(&base, &axes, Some(&other), None))
+                .unwrap();
+            assert!(d.contains(want), "{d}");
+        }
+        let d = fingerprint_difference(&fingerprint(&base, &axes, None), &a).unwrap();
+        assert!(d.contains("monte_carlo is null in the file"), "{d}");
     }
 
     /// The fingerprint names what differs: base field, simulation option, axis.

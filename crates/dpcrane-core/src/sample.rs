@@ -1,0 +1,600 @@
+//! Monte Carlo sampling of scenario fields and the statistics of a sweep's metric columns.
+//!
+//! A sampled field is `KEY=uniform(A,B)`, `KEY=normal(MU,SIGMA)` or `KEY=choice(V1,V2,…)`
+//! ([`Sampled::parse`], the one parser of the CLI's `--sample` and Python's
+//! `distributions`). Sample `s` of a [`MonteCarlo`] draws its values from
+//! [`Stream::new`]`(seed, s)`, one key after the other in the order given: a sample's
+//! values depend on nothing but the seed, its index and the distributions, so they are
+//! the same for every thread count, chunk size and resumed run, and every grid point of a
+//! sweep sees the same N samples (common random numbers: two grid points are compared on
+//! the same draws).
+
+use crate::error::{format_value, Error, Result, Violation};
+use crate::random::Stream;
+use crate::scenario::{echo, FieldKind, Scenario, FIELDS};
+use crate::simulate::{Metrics, METRIC_COLUMNS};
+use crate::Quantity;
+
+/// Most samples a Monte Carlo may have (a sweep's point cap, [`crate::sweep::MAX_POINTS`]).
+pub const MAX_SAMPLES: usize = crate::sweep::MAX_POINTS;
+
+/// Most values a `choice(…)` may list.
+pub const MAX_CHOICES: usize = 1_000_000;
+
+/// A distribution of one sampled field.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Distribution {
+    /// Uniform on [lo, hi) (`lo` when they are equal): `lo + (hi − lo)·u`.
+    Uniform {
+        /// A.
+        lo: f64,
+        /// B (≥ A).
+        hi: f64,
+    },
+    /// Normal: `mu + sigma·z` with z standard normal (Box–Muller, [`Stream::normal`]).
+    Normal {
+        /// MU.
+        mu: f64,
+        /// SIGMA (≥ 0).
+        sigma: f64,
+    },
+    /// One of these values, each equally likely ([`Stream::index`]).
+    Choice(Vec<f64>),
+}
+
+impl Distribution {
+    /// Draws one value from `stream`.
+    pub fn draw(&self, stream: &mut Stream) -> f64 {
+        match self {
+            Distribution::Uniform { lo, hi } => stream.uniform_in(*lo, *hi),
+            Distribution::Normal { mu, sigma } => mu + sigma * stream.normal(),
+            Distribution::Choice(v) => v[stream.index(v.len())],
+        }
+    }
+
+    /// The distribution as `uniform(A,B)`, `normal(MU,SIGMA)` or `choice(V1,…)`, numbers
+    /// as [`format_value`] writes them (they parse back to the same values).
+    pub fn text(&self) -> String {
+        let list = |v: &[f64]| v.iter().map(|x| format_value(*x)).collect::<Vec<_>>();
+        match self {
+            Distribution::Uniform { lo, hi } => format!("uniform({})", list(&[*lo, *hi]).join(",")),
+            Distribution::Normal { mu, sigma } => {
+                format!("normal({})", list(&[*mu, *sigma]).join(","))
+            }
+            Distribution::Choice(v) => format!("choice({})", list(v).join(",")),
+        }
+    }
+
+    /// Parses `uniform(A,B)`, `normal(MU,SIGMA)` or `choice(V1,V2,…)` (spaces allowed);
+    /// `field` and `spec` name it in the error: numbers must be finite, B ≥ A, SIGMA ≥ 0,
+    /// a choice lists 1 to [`MAX_CHOICES`] values.
+    pub fn parse(field: &str, text: &str) -> Result<Self> {
+        let bad = |rule: String| invalid(field, text, rule);
+        let t = text.trim();
+        let (name, args) = t
+            .strip_suffix(')')
+            .and_then(|t| t.split_once('('))
+            .ok_or_else(|| {
+                bad("must be uniform(A,B), normal(MU,SIGMA) or choice(V1,V2,...)".into())
+            })?;
+        let mut args: Vec<&str> = args.split(',').map(str::trim).collect();
+        if args == [""] {
+            args.clear();
+        }
+        let mut nums = Vec::with_capacity(args.len().min(MAX_CHOICES));
+        for a in &args {
+            let v: f64 = a
+                .parse()
+                .map_err(|_| bad(format!("`{}` is not a number", echo(a))))?;
+            if !v.is_finite() {
+                return Err(bad(format!("`{}` is not finite", echo(a))));
+            }
+            nums.push(v);
+        }
+        let two = |what: &str| {
+            if nums.len() == 2 {
+                Ok((nums[0], nums[1]))
+            } else {
+                Err(bad(format!("{what} takes two numbers")))
+            }
+        };
+        match name.trim() {
+            "uniform" => {
+                let (lo, hi) = two("uniform(A,B)")?;
+                if hi < lo {
+                    return Err(bad(format!(
+                        "B = {} must be >= A = {}",
+                        format_value(hi),
+                        format_value(lo)
+                    )));
+                }
+                if !(hi - lo).is_finite() {
+                    return Err(bad("B − A overflows".into()));
+                }
+                Ok(Distribution::Uniform { lo, hi })
+            }
+            "normal" => {
+                let (mu, sigma) = two("normal(MU,SIGMA)")?;
+                if sigma < 0.0 {
+                    return Err(bad(format!("SIGMA = {} must be >= 0", format_value(sigma))));
+                }
+                Ok(Distribution::Normal { mu, sigma })
+            }
+            "choice" => {
+                if nums.is_empty() {
+                    return Err(bad("choice() lists no value".into()));
+                }
+                if nums.len() > MAX_CHOICES {
+                    return Err(bad(format!("choice lists more than {MAX_CHOICES} values")));
+                }
+                Ok(Distribution::Choice(nums))
+            }
+            other => Err(bad(format!(
+                "`{}` is not a distribution (uniform, normal or choice)",
+                echo(other)
+            ))),
+        }
+    }
+}
+
+fn invalid(field: &str, value: &str, rule: String) -> Error {
+    Error::Invalid(vec![Violation {
+        field: echo(field),
+        value: echo(value.trim()),
+        rule,
+    }])
+}
+
+/// One sampled scenario field: its dotted path and distribution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sampled {
+    /// Dotted scenario path (a [`FIELDS`] row), e.g. `crane.sling_length`.
+    pub path: String,
+    /// Its distribution.
+    pub distribution: Distribution,
+}
+
+impl Sampled {
+    /// Parses `KEY=uniform(A,B)`, `KEY=normal(MU,SIGMA)` or `KEY=choice(V1,…)`.
+    pub fn parse(spec: &str) -> Result<Self> {
+        let (path, rest) = spec.split_once('=').ok_or_else(|| {
+            invalid(
+                "sample",
+                spec,
+                "must be KEY=uniform(A,B), KEY=normal(MU,SIGMA) or KEY=choice(V1,V2,...)".into(),
+            )
+        })?;
+        let path = path.trim();
+        if path.is_empty() {
+            return Err(invalid("sample", spec, "names no field".into()));
+        }
+        Ok(Self {
+            path: path.to_string(),
+            distribution: Distribution::parse(path, rest)?,
+        })
+    }
+
+    /// `KEY=DISTRIBUTION` as [`Distribution::text`] writes it.
+    pub fn text(&self) -> String {
+        format!("{}={}", self.path, self.distribution.text())
+    }
+}
+
+/// N random points: `samples` draws of the `keys`' distributions from generator `seed`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MonteCarlo {
+    /// N, 1..=[`MAX_SAMPLES`].
+    pub samples: usize,
+    /// The generator's seed.
+    pub seed: u64,
+    /// The sampled fields, drawn in this order.
+    pub keys: Vec<Sampled>,
+}
+
+impl MonteCarlo {
+    /// The values of sample `sample`, in key order (module docs).
+    pub fn values(&self, sample: usize) -> Vec<f64> {
+        let mut stream = Stream::new(self.seed, sample as u64);
+        self.keys
+            .iter()
+            .map(|k| k.distribution.draw(&mut stream))
+            .collect()
+    }
+
+    /// Checks N (1..=[`MAX_SAMPLES`]), that every key is a numeric [`FIELDS`] path given
+    /// once and not also a grid axis (`varied`), that a uniform or normal key is a
+    /// real-valued field and that the field accepts every value of a choice.
+    pub fn validate(&self, base: &Scenario, varied: &[&str]) -> Result<()> {
+        if self.samples == 0 || self.samples > MAX_SAMPLES {
+            return Err(Error::Invalid(vec![Violation::number(
+                "samples",
+                self.samples as f64,
+                format!("must be in 1..={MAX_SAMPLES}"),
+            )]));
+        }
+        for (i, k) in self.keys.iter().enumerate() {
+            let spec = k.text();
+            let field = FIELDS.iter().find(|f| f.path == k.path).ok_or_else(|| {
+                invalid(
+                    "sample",
+                    &spec,
+                    format!(
+                        "`{}` is not a scenario field (see `dpcrane scenario` for the fields)",
+                        echo(&k.path)
+                    ),
+                )
+            })?;
+            if self.keys[..i].iter().any(|o| o.path == k.path) {
+                return Err(invalid(
+                    "sample",
+                    &spec,
+                    format!("`{}` is sampled more than once", echo(&k.path)),
+                ));
+            }
+            if varied.contains(&k.path.as_str()) {
+                return Err(invalid(
+                    "sample",
+                    &spec,
+                    format!("`{}` is both sampled and varied", echo(&k.path)),
+                ));
+            }
+            let real = matches!(field.kind(), FieldKind::Number | FieldKind::OptionalNumber);
+            match &k.distribution {
+                Distribution::Choice(values) => {
+                    let mut s = base.clone();
+                    for v in values {
+                        s.set_number(&k.path, *v)?;
+                    }
+                }
+                _ if !real => {
+                    return Err(invalid(
+                        "sample",
+                        &spec,
+                        format!(
+                            "`{}` is not a real-valued field: sample it with choice(...)",
+                            echo(&k.path)
+                        ),
+                    ))
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The name of the metric column that holds the simulated peak of `q`: `max_<name>`
+/// (`max_<name>_deg` for an angle) or, for a minimum, `<name>`; `None` when no metric
+/// column measures it.
+fn metric_of(q: Quantity) -> Option<usize> {
+    let spec = q.spec();
+    let name = match spec.bound {
+        crate::quantity::Bound::Minimum => spec.name.to_string(),
+        crate::quantity::Bound::Magnitude => {
+            format!(
+                "max_{}{}",
+                spec.name,
+                if spec.degrees { "_deg" } else { "" }
+            )
+        }
+    };
+    METRIC_COLUMNS.iter().position(|c| *c == name)
+}
+
+/// Whether a simulated run kept every limit of its scenario: for every quantity of the
+/// constraint table whose limit `s` sets and whose peak a metric column measures, the
+/// simulated peak is within the limit (≤ for a magnitude, ≥ for a minimum, no tolerance),
+/// and the smallest obstacle clearance (when there is one) is ≥ 0. A NaN fails.
+pub fn within_limits(s: &Scenario, m: &Metrics) -> bool {
+    let values = m.values();
+    let limits_kept = Quantity::ALL.iter().all(|&q| {
+        let (Some(limit), Some(col)) = (s.limits.get(q), metric_of(q)) else {
+            return true;
+        };
+        match values[col] {
+            Some(v) => match q.spec().bound {
+                crate::quantity::Bound::Magnitude => v <= limit,
+                crate::quantity::Bound::Minimum => v >= limit,
+            },
+            None => true,
+        }
+    });
+    limits_kept && m.min_obstacle_clearance.is_none_or(|c| c >= 0.0)
+}
+
+/// Statistics of one metric column over the points that have a value there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColumnStats {
+    /// The column's name.
+    pub name: String,
+    /// Points with a (non-NaN) value.
+    pub count: usize,
+    /// Arithmetic mean (NaN when `count` is 0, as are the others).
+    pub mean: f64,
+    /// Nearest-rank percentiles: the p-th is the ⌈p·n/100⌉-th smallest value.
+    pub p50: f64,
+    /// 95th percentile.
+    pub p95: f64,
+    /// 99th percentile.
+    pub p99: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
+/// Statistics of a sweep: per metric column and the share of points within limits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Points summarized.
+    pub points: usize,
+    /// Points that kept every limit ([`within_limits`]; a point not planned or not
+    /// simulated did not).
+    pub within_limits: usize,
+    /// One entry per metric column, in column order.
+    pub columns: Vec<ColumnStats>,
+}
+
+impl Summary {
+    /// `within_limits / points` (NaN for no points).
+    pub fn within_share(&self) -> f64 {
+        self.within_limits as f64 / self.points as f64
+    }
+}
+
+/// The statistics of `columns` (name, one value per point, NaN where a point has none)
+/// and `within` (one flag per point). NaNs are left out of a column's statistics.
+pub fn summarize(columns: &[(&str, &[f64])], within: &[bool]) -> Summary {
+    let stats = columns
+        .iter()
+        .map(|(name, values)| {
+            let mut v: Vec<f64> = values.iter().copied().filter(|x| !x.is_nan()).collect();
+            v.sort_by(f64::total_cmp);
+            let n = v.len();
+            let rank = |p: f64| {
+                if n == 0 {
+                    f64::NAN
+                } else {
+                    // ⌈p·n/100⌉ in integers (p is 50, 95 or 99): exact for every n.
+                    let k = (p as usize * n).div_ceil(100).max(1);
+                    v[k - 1]
+                }
+            };
+            let mean = if n == 0 {
+                f64::NAN
+            } else {
+                v.iter().sum::<f64>() / n as f64
+            };
+            ColumnStats {
+                name: name.to_string(),
+                count: n,
+                mean,
+                p50: rank(50.0),
+                p95: rank(95.0),
+                p99: rank(99.0),
+                max: v.last().copied().unwrap_or(f64::NAN),
+            }
+        })
+        .collect();
+    Summary {
+        points: within.len(),
+        within_limits: within.iter().filter(|w| **w).count(),
+        columns: stats,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distributions_parse_and_print_back() {
+        for (text, want) in [
+            (
+                " uniform( 0.3 , 0.5 )",
+                Distribution::Uniform { lo: 0.3, hi: 0.5 },
+            ),
+            ("uniform(1,1)", Distribution::Uniform { lo: 1.0, hi: 1.0 }),
+            (
+                "normal(2,0.1)",
+                Distribution::Normal {
+                    mu: 2.0,
+                    sigma: 0.1,
+                },
+            ),
+            (
+                "normal(2,0)",
+                Distribution::Normal {
+                    mu: 2.0,
+                    sigma: 0.0,
+                },
+            ),
+            (
+                "choice(401,4001)",
+                Distribution::Choice(vec![401.0, 4001.0]),
+            ),
+        ] {
+            let d = Distribution::parse("k", text).unwrap();
+            assert_eq!(d, want, "{text}");
+            assert_eq!(Distribution::parse("k", &d.text()).unwrap(), d);
+        }
+    }
+
+    /// Each bad value is refused in one line naming the field, its value and the rule.
+    #[test]
+    fn bad_distributions_name_the_field() {
+        for (spec, rule) in [
+            (
+                "crane.sling_length=uniform(0.5,0.3)",
+                "B = 0.3 must be >= A = 0.5",
+            ),
+            (
+                "crane.sling_length=normal(0.4,-0.1)",
+                "SIGMA = -0.1 must be >= 0",
+            ),
+            ("crane.sling_length=uniform(0.3,inf)", "`inf` is not finite"),
+            ("crane.sling_length=normal(nan,1)", "`nan` is not finite"),
+            ("crane.sling_length=choice()", "choice() lists no value"),
+            ("crane.sling_length=choice(1,x)", "`x` is not a number"),
+            (
+                "crane.sling_length=beta(1,2)",
+                "`beta` is not a distribution",
+            ),
+            (
+                "crane.sling_length=uniform(1)",
+                "uniform(A,B) takes two numbers",
+            ),
+            ("crane.sling_length=0.4", "must be uniform(A,B)"),
+            (
+                "crane.sling_length=uniform(-1e308,1e308)",
+                "B − A overflows",
+            ),
+        ] {
+            let e = Sampled::parse(spec).unwrap_err().to_string();
+            let value = spec.split_once('=').unwrap().1;
+            assert!(
+                e.contains(&format!("crane.sling_length = {value}: ")) && e.contains(rule),
+                "{spec}: {e}"
+            );
+            assert!(!e.contains('\n'));
+        }
+        let base = Scenario::paper();
+        let mc = |keys: &[&str], n: usize| MonteCarlo {
+            samples: n,
+            seed: 1,
+            keys: keys.iter().map(|k| Sampled::parse(k).unwrap()).collect(),
+        };
+        for (m, varied, want) in [
+            (
+                mc(&["crane.sling_length=uniform(0.3,0.5)"], 0),
+                vec![],
+                "samples = 0: must be in 1..=",
+            ),
+            (
+                mc(&["crane.sling_lenght=uniform(0.3,0.5)"], 5),
+                vec![],
+                "`crane.sling_lenght` is not a scenario field",
+            ),
+            (
+                mc(&["crane.sling_length=uniform(0.3,0.5)"], 5),
+                vec!["crane.sling_length"],
+                "`crane.sling_length` is both sampled and varied",
+            ),
+            (
+                mc(
+                    &[
+                        "crane.sling_length=uniform(0.3,0.5)",
+                        "crane.sling_length=normal(0.4,0.1)",
+                    ],
+                    5,
+                ),
+                vec![],
+                "sampled more than once",
+            ),
+            (
+                mc(&["search.grid_points=uniform(401,4001)"], 5),
+                vec![],
+                "not a real-valued field",
+            ),
+            (
+                mc(&["search.grid_points=choice(401,400.5)"], 5),
+                vec![],
+                "400.5",
+            ),
+        ] {
+            let e = m.validate(&base, &varied).unwrap_err().to_string();
+            assert!(e.contains(want), "{e}");
+        }
+        mc(
+            &[
+                "search.grid_points=choice(401,4001)",
+                "crane.payload_mass=normal(2,1)",
+            ],
+            5,
+        )
+        .validate(&base, &["crane.sling_length"])
+        .unwrap();
+    }
+
+    /// A sample's values depend on the seed, its index and the distributions only; the
+    /// uniform stays in [A, B), a choice takes its listed values, and the first key's
+    /// value is the stream's first draw.
+    #[test]
+    fn samples_are_drawn_from_their_own_stream() {
+        let mc = MonteCarlo {
+            samples: 1000,
+            seed: 9,
+            keys: vec![
+                Sampled::parse("crane.sling_length=uniform(0.3,0.5)").unwrap(),
+                Sampled::parse("crane.payload_mass=normal(2,0.5)").unwrap(),
+                Sampled::parse("search.grid_points=choice(401,4001)").unwrap(),
+            ],
+        };
+        let mut s = Stream::new(9, 7);
+        let u = s.uniform_in(0.3, 0.5);
+        let z = 2.0 + 0.5 * s.normal();
+        let c = [401.0, 4001.0][s.index(2)];
+        assert_eq!(mc.values(7), vec![u, z, c]);
+        let all: Vec<Vec<f64>> = (0..1000).map(|i| mc.values(i)).collect();
+        assert!(all.iter().all(|v| (0.3..0.5).contains(&v[0])));
+        assert!(all.iter().all(|v| v[2] == 401.0 || v[2] == 4001.0));
+        // Mean of the uniform within 5 standard errors (0.2/√12/√1000 ≈ 0.0018).
+        let mean = all.iter().map(|v| v[0]).sum::<f64>() / 1000.0;
+        assert!((mean - 0.4).abs() < 0.01, "{mean}");
+        let other = MonteCarlo {
+            seed: 10,
+            ..mc.clone()
+        };
+        assert_ne!(other.values(7), mc.values(7));
+    }
+
+    #[test]
+    fn nearest_rank_statistics() {
+        let v: Vec<f64> = (1..=200).map(f64::from).collect();
+        let mut with_nan = v.clone();
+        with_nan.push(f64::NAN);
+        let s = summarize(
+            &[("a", &with_nan), ("e", &[f64::NAN])],
+            &[true, false, true, true],
+        );
+        let a = &s.columns[0];
+        assert_eq!(
+            (a.count, a.mean, a.p50, a.p95, a.p99, a.max),
+            (200, 100.5, 100.0, 190.0, 198.0, 200.0)
+        );
+        assert_eq!(s.columns[1].count, 0);
+        assert!(s.columns[1].p95.is_nan() && s.columns[1].max.is_nan());
+        assert_eq!((s.points, s.within_limits), (4, 3));
+        assert_eq!(s.within_share(), 0.75);
+        // One value: every percentile is it.
+        let one = summarize(&[("b", &[3.0])], &[true]);
+        assert_eq!((one.columns[0].p50, one.columns[0].p99), (3.0, 3.0));
+    }
+
+    /// Every angle, velocity and acceleration limit of the paper maps to its metric, and a
+    /// peak above a limit (or a negative clearance) fails the point.
+    #[test]
+    fn within_limits_compares_each_limited_peak() {
+        for q in Quantity::PAPER {
+            assert!(metric_of(q).is_some(), "{q:?}");
+        }
+        let s = Scenario::paper();
+        let p = crate::plan(&s).unwrap();
+        let opts = crate::SimOptions {
+            controller: crate::Controller::Prescribed,
+            ..Default::default()
+        };
+        let m = crate::simulate(&s, &p, &opts).unwrap().metrics;
+        assert!(within_limits(&s, &m), "{m:?}");
+        let mut t = s.clone();
+        t.limits.payload_swing_deg = m.max_payload_swing_deg * 0.999;
+        assert!(!within_limits(&t, &m));
+        let mut t = s.clone();
+        t.limits.min_rope_length = Some(m.min_rope_length * 1.001);
+        assert!(!within_limits(&t, &m));
+        let mut n = m.clone();
+        n.min_obstacle_clearance = Some(-1e-9);
+        assert!(!within_limits(&s, &n));
+        n.min_obstacle_clearance = None;
+        n.max_trolley_velocity = f64::NAN;
+        assert!(!within_limits(&s, &n));
+    }
+}
