@@ -162,8 +162,26 @@ struct SweepCmd {
     /// A varied field: `KEY=START:STOP:COUNT` (COUNT evenly spaced values, both ends
     /// included) or `KEY=V1,V2,...`. Repeatable; the cartesian product is swept, the
     /// last axis varying fastest.
-    #[arg(long, value_name = "SPEC", required = true)]
+    #[arg(long, value_name = "SPEC", required_unless_present = "sample")]
     vary: Vec<String>,
+    /// A sampled field: `KEY=uniform(A,B)`, `KEY=normal(MU,SIGMA)` or
+    /// `KEY=choice(V1,V2,...)`. Repeatable; every grid point of the --vary axes runs
+    /// --samples random points (the samples varying fastest), each with a `sample`
+    /// column and one column per sampled KEY.
+    #[arg(long, value_name = "SPEC", requires = "samples")]
+    sample: Vec<String>,
+    /// Number of Monte Carlo samples per grid point (with --sample).
+    #[arg(long, value_name = "N", value_parser = samples, requires = "sample", allow_hyphen_values = true)]
+    samples: Option<usize>,
+    /// Seed of the Monte Carlo samples (with --sample; default 0). Sample i draws from
+    /// stream i of this seed, whatever --jobs and --chunk are.
+    #[arg(long, value_name = "S", value_parser = seed, requires = "sample", allow_hyphen_values = true)]
+    seed: Option<u64>,
+    /// After the sweep, print per metric column the mean, p50, p95, p99 and max, and the
+    /// share of points within every limit (with --simulate and --sample; on stderr when
+    /// the rows go to stdout).
+    #[arg(long, requires_all = ["simulate", "sample"])]
+    summary: bool,
     /// The CSV file the rows are streamed to (`-`: stdout). Beside a regular file,
     /// FILE.csv.sweep.json holds the fingerprint of the sweep (base scenario, simulation
     /// options, axes) that --resume checks.
@@ -242,6 +260,14 @@ fn jobs(s: &str) -> Result<usize, String> {
 
 fn chunk(s: &str) -> Result<usize, String> {
     integer_in(s, 1, MAX_CHUNK as u64).map(|v| v as usize)
+}
+
+fn samples(s: &str) -> Result<usize, String> {
+    integer_in(s, 1, dpcrane_core::sample::MAX_SAMPLES as u64).map(|v| v as usize)
+}
+
+fn seed(s: &str) -> Result<u64, String> {
+    integer_in(s, 0, u64::MAX)
 }
 
 fn record_every(s: &str) -> Result<u64, String> {

@@ -10,8 +10,12 @@ use std::io::{self, BufRead, BufReader, IsTerminal, Read, Seek, SeekFrom, Write}
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use dpcrane_core::sample::{self, MonteCarlo, Sampled};
 use dpcrane_core::scenario::{echo, echo_within, MAX_MESSAGE_CHARS};
-use dpcrane_core::sweep::{self, Axis, Status, SweepOptions, CHUNK_PER_JOB, MAX_CHUNK, MAX_JOBS};
+use dpcrane_core::simulate::METRIC_COLUMNS;
+use dpcrane_core::sweep::{
+    self, Axis, Row, Status, SweepOptions, CHUNK_PER_JOB, MAX_CHUNK, MAX_JOBS, WITHIN_LIMITS,
+};
 use dpcrane_core::{Controller, SimOptions};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -133,7 +137,9 @@ fn inspect(
     path: &Path,
     header: &[String],
     axes: &[Axis],
+    mc: Option<&MonteCarlo>,
     total: usize,
+    mut summary: Option<&mut SummaryRows>,
 ) -> CliResult<Option<Existing>> {
     let (first, keep, head) = record_ends(path)?;
     let usage = |m: String| {
@@ -184,18 +190,27 @@ fn inspect(
                 "has more rows than the {total} points of this sweep"
             )));
         }
-        let want = sweep::point_values(axes, rows);
-        for ((axis, w), got) in axes.iter().zip(&want).zip(rec.iter()) {
+        // The point's own columns (axes, sample, sampled keys) come first, in this order.
+        let (grid, sample) = sweep::point_of(mc, rows);
+        let mut want = sweep::point_values(axes, grid);
+        if let (Some(m), Some(i)) = (mc, sample) {
+            want.push(i as f64);
+            want.extend(m.values(i));
+        }
+        for ((name, w), got) in header.iter().zip(&want).zip(rec.iter()) {
             if got.parse::<f64>().ok() != Some(*w) {
                 return Err(usage(format!(
                     "row {} has {} = {}, but point {} of this sweep has {}: the file comes from another sweep",
                     rows + 1,
-                    echo(&axis.path),
+                    echo(name),
                     echo(got),
                     rows,
                     fmt_f64(*w)
                 )));
             }
+        }
+        if let Some(acc) = summary.as_deref_mut() {
+            acc.add_record(header, &rec);
         }
         rows += 1;
     }
@@ -319,9 +334,11 @@ fn open_output(
     out: &Path,
     header: &[String],
     axes: &[Axis],
+    mc: Option<&MonteCarlo>,
     total: usize,
     resume: bool,
     fingerprint: &str,
+    summary: Option<&mut SummaryRows>,
 ) -> CliResult<(Sink, usize)> {
     let head = csv_line(header);
     let path = match destination(out)? {
@@ -349,7 +366,7 @@ fn open_output(
     };
     check_sidecar(&fingerprint_path(&path))?;
     if resume && path.exists() {
-        if let Some(ex) = inspect(&path, header, axes, total)? {
+        if let Some(ex) = inspect(&path, header, axes, mc, total, summary)? {
             check_fingerprint(&path, fingerprint)?;
             let mut f = OpenOptions::new()
                 .write(true)
@@ -370,6 +387,92 @@ fn open_output(
     fp.write_str(fingerprint)?;
     fp.commit()?;
     Ok((Sink::File(f), 0))
+}
+
+/// The metric columns and within-limits flags of every row, for `--summary` (one f64
+/// per metric and point: 150 bytes a point).
+#[derive(Default)]
+struct SummaryRows {
+    columns: Vec<Vec<f64>>,
+    within: Vec<bool>,
+}
+
+impl SummaryRows {
+    fn new() -> Self {
+        Self {
+            columns: vec![Vec::new(); METRIC_COLUMNS.len()],
+            within: Vec::new(),
+        }
+    }
+
+    fn add(&mut self, row: &Row) {
+        let values = row.metrics.as_ref().map(|m| m.values());
+        for (i, col) in self.columns.iter_mut().enumerate() {
+            col.push(values.and_then(|v| v[i]).unwrap_or(f64::NAN));
+        }
+        self.within.push(row.within_limits == Some(true));
+    }
+
+    /// A row of an existing file (`--resume`): its metric cells by header name (an empty
+    /// cell is NaN) and its `within_limits` cell.
+    fn add_record(&mut self, header: &[String], rec: &csv::StringRecord) {
+        let cell = |name: &str| {
+            header
+                .iter()
+                .position(|h| h == name)
+                .and_then(|i| rec.get(i))
+        };
+        for (name, col) in METRIC_COLUMNS.iter().zip(self.columns.iter_mut()) {
+            col.push(cell(name).and_then(|c| c.parse().ok()).unwrap_or(f64::NAN));
+        }
+        self.within.push(cell(WITHIN_LIMITS) == Some("1"));
+    }
+
+    /// The summary as a text table: one line per metric column.
+    fn table(&self) -> String {
+        let cols: Vec<(&str, &[f64])> = METRIC_COLUMNS
+            .iter()
+            .zip(&self.columns)
+            .map(|(n, c)| (*n, c.as_slice()))
+            .collect();
+        let s = sample::summarize(&cols, &self.within);
+        // Six significant digits: the spread of a sample says more than the last bits.
+        let num = |v: f64| {
+            if v.is_nan() {
+                "-".to_string()
+            } else {
+                dpcrane_core::error::format_rounded(v, 6)
+            }
+        };
+        let mut out = format!(
+            "summary of {} points: {} within every limit ({})\n",
+            s.points,
+            s.within_limits,
+            if s.points == 0 {
+                "-".to_string()
+            } else {
+                format!("{:.1} %", 100.0 * s.within_share())
+            }
+        );
+        let width = METRIC_COLUMNS.iter().map(|c| c.len()).max().unwrap_or(0);
+        out.push_str(&format!(
+            "{:<width$}  {:>8}  {:>12}  {:>12}  {:>12}  {:>12}  {:>12}\n",
+            "metric", "points", "mean", "p50", "p95", "p99", "max"
+        ));
+        for c in &s.columns {
+            out.push_str(&format!(
+                "{:<width$}  {:>8}  {:>12}  {:>12}  {:>12}  {:>12}  {:>12}\n",
+                c.name,
+                c.count,
+                num(c.mean),
+                num(c.p50),
+                num(c.p95),
+                num(c.p99),
+                num(c.max)
+            ));
+        }
+        out
+    }
 }
 
 /// Test hook: with `DPCRANE_TEST_KILL_AFTER_ROWS=N` the process kills itself with SIGKILL
@@ -412,8 +515,19 @@ pub fn run(cmd: &SweepCmd) -> CliResult<()> {
             )));
         }
     }
-    sweep::validate_axes(&base, &axes)?;
-    let total = sweep::checked_point_count(&axes)?;
+    let mc = match cmd.samples {
+        Some(samples) => Some(MonteCarlo {
+            samples,
+            seed: cmd.seed.unwrap_or(0),
+            keys: cmd
+                .sample
+                .iter()
+                .map(|s| Sampled::parse(s))
+                .collect::<dpcrane_core::Result<Vec<Sampled>>>()?,
+        }),
+        None => None,
+    };
+    let total = sweep::validate_sweep(&base, &axes, mc.as_ref())?;
     let simulate = if cmd.simulate {
         let d = SimOptions::default();
         Some(SimOptions {
@@ -429,8 +543,8 @@ pub fn run(cmd: &SweepCmd) -> CliResult<()> {
     } else {
         None
     };
-    let header = sweep::header(&axes, cmd.simulate);
-    let fingerprint = sweep::fingerprint(&base, &axes, simulate.as_ref());
+    let header = sweep::header_of(&axes, mc.as_ref(), cmd.simulate);
+    let fingerprint = sweep::fingerprint_of(&base, &axes, mc.as_ref(), simulate.as_ref());
     // Bounded by clap (1..=MAX_JOBS); no more threads than points.
     let jobs = cmd
         .jobs
@@ -445,9 +559,23 @@ pub fn run(cmd: &SweepCmd) -> CliResult<()> {
         .chunk
         .unwrap_or(CHUNK_PER_JOB.saturating_mul(jobs))
         .clamp(1, MAX_CHUNK);
-    let opts = SweepOptions { simulate, chunk };
+    let mut summary = cmd.summary.then(SummaryRows::new);
+    let opts = SweepOptions {
+        simulate,
+        chunk,
+        monte_carlo: mc,
+    };
 
-    let (mut file, start) = open_output(&cmd.out, &header, &axes, total, cmd.resume, &fingerprint)?;
+    let (mut file, start) = open_output(
+        &cmd.out,
+        &header,
+        &axes,
+        opts.monte_carlo.as_ref(),
+        total,
+        cmd.resume,
+        &fingerprint,
+        summary.as_mut(),
+    )?;
     let bar = progress(total, start);
     let mut counts = Counts::default();
     let kill_after = kill_after_rows();
@@ -457,6 +585,9 @@ pub fn run(cmd: &SweepCmd) -> CliResult<()> {
             let line = row.csv(cmd.simulate);
             file.write_all(line.as_bytes())?;
             counts.add(row.status);
+            if let Some(acc) = summary.as_mut() {
+                acc.add(&row);
+            }
             bar.inc(1);
             if kill_after == Some(counts.total()) {
                 let _ = signal_hook::low_level::raise(signal_hook::consts::SIGKILL);
@@ -497,5 +628,14 @@ pub fn run(cmd: &SweepCmd) -> CliResult<()> {
         start + n,
         shown(&cmd.out)
     ));
+    if let Some(acc) = &summary {
+        // The rows may be on stdout: the summary then goes to stderr.
+        let table = acc.table();
+        if cmd.out.as_os_str() == "-" {
+            note(table.trim_end());
+        } else {
+            crate::output::print(&table)?;
+        }
+    }
     Ok(())
 }
