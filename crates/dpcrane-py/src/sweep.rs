@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
+use dpcrane_core::sample::{self, Distribution, MonteCarlo, Sampled};
 use dpcrane_core::scenario::echo;
 use dpcrane_core::sweep::{self as core_sweep, Axis, Cell, Kind, Row, SweepOptions, MAX_JOBS};
 use dpcrane_core::{Controller, Scenario, SimOptions};
@@ -16,7 +17,7 @@ use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyInt, PyList, PyTuple};
 
-use crate::convert::{float_array, invalid};
+use crate::convert::{float_array, invalid, IntArg};
 use crate::errors::{to_py_err, OrRaise};
 use crate::scenario::PyScenario;
 
@@ -34,6 +35,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_csv_rows, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_csv_start, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_check, m)?)?;
+    m.add_function(wrap_pyfunction!(summary, m)?)?;
     let text = core_sweep::columns(&[], true)
         .into_iter()
         .filter(|c| c.kind == Kind::Text)
@@ -67,14 +69,14 @@ impl Request {
         scenario: Option<&Bound<'_, PyScenario>>,
         axes: &Bound<'_, PyAny>,
         simulate: Option<(&str, f64, f64)>,
+        mc: Option<MonteCarlo>,
     ) -> PyResult<Self> {
         let base = match scenario {
             Some(s) => s.get().inner.clone(),
             None => Scenario::paper(),
         };
         let axes = to_axes(py, axes)?;
-        core_sweep::validate_axes(&base, &axes).or_raise(py)?;
-        let total = core_sweep::checked_point_count(&axes).or_raise(py)?;
+        let total = core_sweep::validate_sweep(&base, &axes, mc.as_ref()).or_raise(py)?;
         let simulate = match simulate {
             Some((controller, dt, settle)) => Some(SimOptions {
                 controller: Controller::parse(controller).or_raise(py)?,
@@ -87,6 +89,7 @@ impl Request {
         };
         let opts = SweepOptions {
             simulate,
+            monte_carlo: mc,
             ..Default::default()
         };
         Ok(Self {
@@ -102,11 +105,16 @@ impl Request {
     }
 
     fn header(&self) -> Vec<String> {
-        core_sweep::header(&self.axes, self.simulate())
+        core_sweep::header_of(&self.axes, self.opts.monte_carlo.as_ref(), self.simulate())
     }
 
     fn fingerprint(&self) -> String {
-        core_sweep::fingerprint(&self.base, &self.axes, self.opts.simulate.as_ref())
+        core_sweep::fingerprint_of(
+            &self.base,
+            &self.axes,
+            self.opts.monte_carlo.as_ref(),
+            self.opts.simulate.as_ref(),
+        )
     }
 
     /// A pool of `jobs` threads (None: one per core), never more than the points.
@@ -154,8 +162,8 @@ fn sim_args(simulate: bool, controller: &str, dt: f64, settle: f64) -> Option<(&
 // The defaults are the core's (`DEFAULT_DT`, `DEFAULT_SETTLE`); the text signature shows
 // their values, which tests/python/test_sweep.py checks against them.
 #[pyo3(
-    signature = (scenario, axes, simulate=false, controller="pd", dt=SimOptions::default().dt, settle=SimOptions::default().settle, jobs=None, out=None),
-    text_signature = "(scenario, axes, simulate=False, controller='pd', dt=0.001, settle=5.0, jobs=None, out=None)"
+    signature = (scenario, axes, simulate=false, controller="pd", dt=SimOptions::default().dt, settle=SimOptions::default().settle, jobs=None, out=None, samples=None, seed=None, distributions=None),
+    text_signature = "(scenario, axes, simulate=False, controller='pd', dt=0.001, settle=5.0, jobs=None, out=None, samples=None, seed=None, distributions=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep<'py>(
@@ -168,12 +176,17 @@ pub fn sweep<'py>(
     settle: f64,
     jobs: Option<&Bound<'py, PyAny>>,
     out: Option<PathBuf>,
+    samples: Option<IntArg>,
+    seed: Option<IntArg>,
+    distributions: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let mc = to_monte_carlo(py, samples, seed, distributions)?;
     let req = Request::new(
         py,
         scenario,
         axes,
         sim_args(simulate, controller, dt, settle),
+        mc,
     )?;
     let pool = req.pool(py, jobs)?;
     match out {
@@ -202,7 +215,7 @@ pub fn validate_axes(
     scenario: Option<&Bound<'_, PyScenario>>,
     axes: &Bound<'_, PyAny>,
 ) -> PyResult<()> {
-    Request::new(py, scenario, axes, None).map(|_| ())
+    Request::new(py, scenario, axes, None, None).map(|_| ())
 }
 
 /// Checks every argument of :func:`sweep` as it does before any point runs (the axes as
@@ -226,6 +239,7 @@ pub fn sweep_check(
         scenario,
         axes,
         sim_args(simulate, controller, dt, settle),
+        None,
     )?;
     to_jobs(py, jobs).map(|_| ())
 }
@@ -250,6 +264,7 @@ pub fn sweep_csv_rows(
         scenario,
         axes,
         sim_args(simulate, controller, dt, settle),
+        None,
     )?;
     let pool = req.pool(py, jobs)?;
     let text = run_interruptible(py, |stop| {
@@ -289,6 +304,7 @@ pub fn sweep_csv_start(
         scenario,
         axes,
         sim_args(simulate, controller, dt, settle),
+        None,
     )?;
     start_csv(&req, &out).map(|_| ())
 }
@@ -350,7 +366,7 @@ fn collect_columns<'py>(
     req: &Request,
 ) -> PyResult<Bound<'py, PyDict>> {
     let simulate = req.simulate();
-    let schema = core_sweep::columns(&req.axes, simulate);
+    let schema = core_sweep::columns_of(&req.axes, req.opts.monte_carlo.as_ref(), simulate);
     let columns: Vec<Column> = run_interruptible(py, |stop| {
         let mut cols: Vec<Column> = schema
             .iter()
@@ -438,6 +454,148 @@ fn start_csv(req: &Request, path: &Path) -> PyResult<File> {
         std::fs::write(side, req.fingerprint()).map_err(io_err)?;
     }
     Ok(file)
+}
+
+/// The Monte Carlo of a call: `samples` (N), `seed` (default 0) and `distributions`
+/// (`{path: "uniform(A,B)" | "normal(MU,SIGMA)" | "choice(V1,...)"}`, parsed by the
+/// core's one parser), all absent or `samples` and `distributions` both given.
+fn to_monte_carlo(
+    py: Python<'_>,
+    samples: Option<IntArg>,
+    seed: Option<IntArg>,
+    distributions: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Option<MonteCarlo>> {
+    let distributions = distributions.filter(|d| !d.is_none());
+    let bad = |field: &str, value: String, rule: &str| to_py_err(py, invalid(field, value, rule));
+    let (samples, distributions) = match (samples, distributions) {
+        (None, None) => {
+            return match seed {
+                None => Ok(None),
+                Some(_) => Err(bad(
+                    "seed",
+                    "given".into(),
+                    "needs samples= and distributions=",
+                )),
+            }
+        }
+        (Some(n), Some(d)) => (n, d),
+        (Some(_), None) => {
+            return Err(bad(
+                "samples",
+                "given".into(),
+                "needs distributions= ({path: distribution})",
+            ))
+        }
+        (None, Some(_)) => return Err(bad("distributions", "given".into(), "needs samples=N")),
+    };
+    let samples = match samples {
+        IntArg::Value(v) if (1..=sample::MAX_SAMPLES as i128).contains(&v) => v as usize,
+        IntArg::Value(v) => {
+            return Err(bad(
+                "samples",
+                v.to_string(),
+                &format!("must be in 1..={}", sample::MAX_SAMPLES),
+            ))
+        }
+        IntArg::Huge { .. } => {
+            return Err(bad(
+                "samples",
+                "beyond 2^127".into(),
+                &format!("must be in 1..={}", sample::MAX_SAMPLES),
+            ))
+        }
+    };
+    let seed = match seed {
+        None => 0,
+        Some(IntArg::Value(v)) if (0..=u64::MAX as i128).contains(&v) => v as u64,
+        Some(IntArg::Value(v)) => {
+            return Err(bad(
+                "seed",
+                v.to_string(),
+                "must be an integer from 0 to 2^64 - 1",
+            ))
+        }
+        Some(IntArg::Huge { .. }) => {
+            return Err(bad(
+                "seed",
+                "beyond 2^127".into(),
+                "must be an integer from 0 to 2^64 - 1",
+            ))
+        }
+    };
+    let d = distributions
+        .cast::<PyDict>()
+        .map_err(|_| PyTypeError::new_err("distributions must be a dict {path: distribution}"))?;
+    let mut keys = Vec::with_capacity(d.len());
+    for (k, v) in d.iter() {
+        let path: String = k.extract().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "distribution names must be str, not {}",
+                crate::convert::repr(&k)
+            ))
+        })?;
+        let text: String = v.extract().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "distributions[{}] must be a str such as 'uniform(A,B)', not {}",
+                echo(&path),
+                crate::convert::repr(&v)
+            ))
+        })?;
+        let distribution = Distribution::parse(&path, &text).or_raise(py)?;
+        keys.push(Sampled { path, distribution });
+    }
+    Ok(Some(MonteCarlo {
+        samples,
+        seed,
+        keys,
+    }))
+}
+
+/// The statistics of a sweep table's metric columns (`columns`: name → float64 values,
+/// NaN where a point has none) and the share of its points within every limit
+/// (`within`: one bool per point), by the core: ``{"points", "within_limits",
+/// "within_share", "columns": {name: {"count", "mean", "p50", "p95", "p99", "max"}}}``.
+#[pyfunction]
+#[pyo3(name = "_summary")]
+pub fn summary<'py>(
+    py: Python<'py>,
+    columns: Vec<(String, Vec<f64>)>,
+    within: Vec<bool>,
+) -> PyResult<Bound<'py, PyDict>> {
+    for (name, v) in &columns {
+        if v.len() != within.len() {
+            return Err(to_py_err(
+                py,
+                invalid(
+                    &echo(name),
+                    format!("{} values", v.len()),
+                    &format!("every column needs one value per point ({})", within.len()),
+                ),
+            ));
+        }
+    }
+    let cols: Vec<(&str, &[f64])> = columns
+        .iter()
+        .map(|(n, v)| (n.as_str(), v.as_slice()))
+        .collect();
+    let s = sample::summarize(&cols, &within);
+    let out = PyDict::new(py);
+    out.set_item("points", s.points)?;
+    out.set_item("within_limits", s.within_limits)?;
+    out.set_item("within_share", s.within_share())?;
+    let per = PyDict::new(py);
+    for c in &s.columns {
+        let d = PyDict::new(py);
+        d.set_item("count", c.count)?;
+        d.set_item("mean", c.mean)?;
+        d.set_item("p50", c.p50)?;
+        d.set_item("p95", c.p95)?;
+        d.set_item("p99", c.p99)?;
+        d.set_item("max", c.max)?;
+        per.set_item(&c.name, d)?;
+    }
+    out.set_item("columns", per)?;
+    Ok(out)
 }
 
 /// `jobs`: None, or an int from 1 to [`MAX_JOBS`] (ValueError naming it otherwise,

@@ -84,6 +84,7 @@ __all__ = [
     "Tracker",
     "plan",
     "simulate",
+    "summary",
     "sweep",
     "validate_axes",
     "__version__",
@@ -103,6 +104,9 @@ def sweep(
     dt: float = _dpcrane.DEFAULT_DT,
     settle: float = _dpcrane.DEFAULT_SETTLE,
     out: Union[str, "os.PathLike[str]", None] = None,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    distributions: Optional[Mapping[str, Union[str, Tuple[Any, ...]]]] = None,
 ) -> Union[Dict[str, np.ndarray], int, Any]:
     """Plan (and optionally simulate) every point of a parameter grid, in parallel.
 
@@ -143,6 +147,17 @@ def sweep(
     anywhere in the axis) raises ``ValueError`` before any point runs
     (:func:`validate_axes` makes the same checks alone); invalid or infeasible points do
     not raise, they are rows with that status.
+
+    Monte Carlo (the CLI's ``--sample``, ``--samples``, ``--seed``): ``samples=N`` and
+    ``distributions={path: "uniform(A,B)" | "normal(MU,SIGMA)" | "choice(V1,V2,...)"}``
+    (or tuples ``("uniform", A, B)``, ``("normal", MU, SIGMA)``, ``("choice", V1, ...)``)
+    run N random points at every grid point of ``axes`` (``axes={}`` for none), the
+    samples varying fastest; sample i draws its values from stream i of ``seed`` (default
+    0), whatever ``jobs`` is. The table gains ``sample`` and one column per sampled path
+    after the axis columns and, with ``simulate=True``, ``within_limits`` (1 when the
+    point kept every limit); :func:`summary` gives its statistics. A bad distribution
+    (B < A, SIGMA < 0, a non-finite number, an empty choice), ``samples`` < 1, an
+    unknown path or a path both sampled and varied raise ``ValueError``.
     """
     if out is not None and as_frame:
         raise ValueError("sweep: out= streams the rows to a file; as_frame=True cannot be used with it")
@@ -155,8 +170,48 @@ def sweep(
         settle=settle,
         jobs=jobs,
         out=None if out is None else os.fspath(out),
+        samples=samples,
+        seed=seed,
+        distributions=None if distributions is None else _distribution_texts(distributions),
     )
     if out is not None or not as_frame:
         return cols
     assert not isinstance(cols, int)  # a row count only with out=
     return _frames.frame(cols, "dpcrane.sweep(..., as_frame=True)")
+
+
+def _distribution_texts(distributions: Mapping[str, Any]) -> Dict[str, Any]:
+    """The distributions as the core's text (``("uniform", 0.3, 0.5)`` is
+    ``"uniform(0.3,0.5)"``; ``repr`` of a float parses back to the same float); text and
+    anything else are passed on for the core to check."""
+    if not isinstance(distributions, Mapping):
+        raise TypeError(f"distributions must be a dict {{path: distribution}}, not {type(distributions).__name__}")
+    out: Dict[str, Any] = {}
+    for path, d in distributions.items():
+        if isinstance(d, tuple) and d and isinstance(d[0], str):
+            try:
+                args = ",".join(repr(float(x)) for x in d[1:])
+            except (TypeError, ValueError):
+                raise TypeError(f"distributions[{path!r}]: the values of {d!r} must be numbers") from None
+            out[path] = f"{d[0]}({args})"
+        else:
+            out[path] = d
+    return out
+
+
+def summary(table: Any) -> Dict[str, Any]:
+    """Statistics of a simulated Monte Carlo sweep's table (from :func:`sweep`, a dict of
+    arrays or a DataFrame): per metric column (:data:`METRIC_COLUMNS`) ``count`` (points
+    with a value), ``mean``, nearest-rank ``p50``, ``p95``, ``p99`` and ``max``, and the
+    points that kept every limit (the ``within_limits`` column): ``{"points",
+    "within_limits", "within_share", "columns": {name: {...}}}`` -- the numbers that
+    ``dpcrane sweep --summary`` prints. A table without a ``within_limits`` column (not a
+    simulated Monte Carlo) raises ``ValueError``."""
+    if "within_limits" not in table:
+        raise ValueError(
+            "summary: the table has no within_limits column: it needs a Monte Carlo sweep "
+            "(samples=, distributions=) with simulate=True"
+        )
+    cols = [(c, np.asarray(table[c], dtype=np.float64).tolist()) for c in METRIC_COLUMNS if c in table]
+    within = (np.asarray(table["within_limits"], dtype=np.float64) == 1.0).tolist()
+    return _dpcrane._summary(cols, within)

@@ -261,9 +261,18 @@ def sweep(
     settle: float = 5.0,
     jobs: Optional[int] = None,
     out: Optional[str] = None,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    distributions: Optional[Mapping[str, str]] = None,
 ) -> Union[Dict[str, npt.NDArray[Any]], int]:
     """Runs a sweep; returns the CLI's sweep columns as arrays, or with ``out`` streams
     them to that CSV file and returns the number of rows."""
+
+def _summary(
+    columns: Sequence[Tuple[str, Sequence[float]]],
+    within: Sequence[bool],
+) -> Dict[str, Any]:
+    """Statistics of metric columns and the share of points within limits (the core's)."""
 
 # The sweep's schema, defaults and checks (from the core).
 TEXT_COLUMNS: Tuple[str, ...]
@@ -314,4 +323,5 @@ __all__ += [
     "_sweep_check",
     "_sweep_csv_rows",
     "_sweep_csv_start",
+    "_summary",
 ]
