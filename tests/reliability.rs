@@ -1120,6 +1120,7 @@ proptest! {
         let opts = SweepOptions {
             simulate: simulate_rows.then(|| SimOptions { dt: 0.01, settle: 0.5, ..Default::default() }),
             chunk,
+            ..Default::default()
         };
         let total = sweep::point_count(&axes);
         let mut rows = Vec::new();

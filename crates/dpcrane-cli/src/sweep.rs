@@ -330,6 +330,7 @@ impl Write for Sink {
 /// cut back to its complete rows after its fingerprint matched. A regular file (symlinks
 /// resolved) gets its fingerprint file; a device, FIFO or `-` is written directly and
 /// cannot be resumed. Returns the sink and the index of the first point to run.
+#[allow(clippy::too_many_arguments)]
 fn open_output(
     out: &Path,
     header: &[String],

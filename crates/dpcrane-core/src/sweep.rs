@@ -2,7 +2,9 @@
 //! parallel, delivered as rows in a deterministic order.
 //!
 //! Point `i` of axes with lengths n₀…n_{k−1} takes value index (i / Π_{j>a} n_j) mod n_a on
-//! axis a (the last axis varies fastest). Points are processed in chunks: each chunk is
+//! axis a (the last axis varies fastest). With a Monte Carlo ([`MonteCarlo`], N samples),
+//! point `i` is sample `i mod N` of grid point `⌊i / N⌋` ([`point_of`]), its sampled values
+//! drawn by [`MonteCarlo::values`]. Points are processed in chunks: each chunk is
 //! computed in parallel (rayon) and handed to the sink in order, so memory stays bounded
 //! by one chunk whatever the sweep size, and a sink that writes rows as they come keeps
 //! every finished row if the process dies.
