@@ -263,7 +263,7 @@ fn chunk(s: &str) -> Result<usize, String> {
 }
 
 fn samples(s: &str) -> Result<usize, String> {
-    integer_in(s, 1, dpcrane_core::sample::MAX_SAMPLES as u64).map(|v| v as usize)
+    integer_in(s, 1, dpcrane_core::sweep::MAX_POINTS as u64).map(|v| v as usize)
 }
 
 fn seed(s: &str) -> Result<u64, String> {

@@ -15,9 +15,6 @@ use crate::scenario::{echo, FieldKind, Scenario, FIELDS};
 use crate::simulate::{Metrics, METRIC_COLUMNS};
 use crate::Quantity;
 
-/// Most samples a Monte Carlo may have (a sweep's point cap, [`crate::sweep::MAX_POINTS`]).
-pub const MAX_SAMPLES: usize = crate::sweep::MAX_POINTS;
-
 /// Most values a `choice(…)` may list.
 pub const MAX_CHOICES: usize = 1_000_000;
 
@@ -183,7 +180,7 @@ impl Sampled {
 /// N random points: `samples` draws of the `keys`' distributions from generator `seed`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MonteCarlo {
-    /// N, 1..=[`MAX_SAMPLES`].
+    /// N ≥ 1.
     pub samples: usize,
     /// The generator's seed.
     pub seed: u64,
@@ -201,15 +198,15 @@ impl MonteCarlo {
             .collect()
     }
 
-    /// Checks N (1..=[`MAX_SAMPLES`]), that every key is a numeric [`FIELDS`] path given
+    /// Checks N ≥ 1 (the sweep bounds grid points × N by its point cap), that every key is a numeric [`FIELDS`] path given
     /// once and not also a grid axis (`varied`), that a uniform or normal key is a
     /// real-valued field and that the field accepts every value of a choice.
     pub fn validate(&self, base: &Scenario, varied: &[&str]) -> Result<()> {
-        if self.samples == 0 || self.samples > MAX_SAMPLES {
+        if self.samples == 0 {
             return Err(Error::Invalid(vec![Violation::number(
                 "samples",
-                self.samples as f64,
-                format!("must be in 1..={MAX_SAMPLES}"),
+                0.0,
+                "must be >= 1",
             )]));
         }
         for (i, k) in self.keys.iter().enumerate() {
@@ -466,7 +463,7 @@ mod tests {
             (
                 mc(&["crane.sling_length=uniform(0.3,0.5)"], 0),
                 vec![],
-                "samples = 0: must be in 1..=",
+                "samples = 0: must be >= 1",
             ),
             (
                 mc(&["crane.sling_lenght=uniform(0.3,0.5)"], 5),

@@ -489,19 +489,19 @@ fn to_monte_carlo(
         (None, Some(_)) => return Err(bad("distributions", "given".into(), "needs samples=N")),
     };
     let samples = match samples {
-        IntArg::Value(v) if (1..=sample::MAX_SAMPLES as i128).contains(&v) => v as usize,
+        IntArg::Value(v) if (1..=core_sweep::MAX_POINTS as i128).contains(&v) => v as usize,
         IntArg::Value(v) => {
             return Err(bad(
                 "samples",
                 v.to_string(),
-                &format!("must be in 1..={}", sample::MAX_SAMPLES),
+                &format!("must be in 1..={}", core_sweep::MAX_POINTS),
             ))
         }
         IntArg::Huge { .. } => {
             return Err(bad(
                 "samples",
                 "beyond 2^127".into(),
-                &format!("must be in 1..={}", sample::MAX_SAMPLES),
+                &format!("must be in 1..={}", core_sweep::MAX_POINTS),
             ))
         }
     };
