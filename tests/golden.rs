@@ -37,6 +37,13 @@ use dpcrane_core::{simulate, Controller, Scenario, SimOptions};
 /// Set in a child run of the comparison to the path it must run in.
 const CHILD_PATH: &str = "DPCRANE_GOLDEN_CHILD_PATH";
 
+/// Metric columns added after the golden file was written: not in it until it is next
+/// regenerated for a change of results (their own tests pin them meanwhile).
+const UNPINNED_METRICS: [&str; 2] = [
+    "residual_hook_swing_amplitude_deg",
+    "residual_payload_swing_amplitude_deg",
+];
+
 /// Where the golden results live.
 fn golden_path() -> PathBuf {
     golden_file("results.txt")
@@ -337,6 +344,9 @@ fn golden_lines() -> Vec<String> {
                 .iter()
                 .zip(m.values())
             {
+                if UNPINNED_METRICS.contains(col) {
+                    continue;
+                }
                 line(&format!("sim.{ctl}.{col}"), opt_bits(v));
             }
             for (i, v) in m.obstacle_clearance.iter().enumerate() {

@@ -36,6 +36,31 @@
 //! to f; `Solver` evaluates it with one division (by l1, off the critical path) and
 //! short chains from the forces to q̈; the unit tests check it against nalgebra's LU
 //! solve and the Euler–Lagrange equations.
+//!
+//! **Damping and disturbance ([`Loads`], the `[plant]` section).** They enter as a
+//! generalized force Q(q, q̇) added to f: M(q) q̈ = f(q, q̇, fx, fl) + Q with
+//!
+//! ```text
+//! Q = −diag(cx, cl, 0, 0) q̇ − cs (θ̇1 − (θ̇2 − θ̇1), θ̇2 − θ̇1) on the (θ1, θ2) rows + F Jᵀ
+//! J = ∂x2/∂q = (1, sθ1, l1 cθ1, l2 cθ2)
+//! ```
+//!
+//! cx, cl: viscous friction of trolley and hoist (N·s/m); cs: viscous damping of each
+//! joint (N·m·s/rad: torque −cs θ̇1 at the trolley joint, −cs (θ̇2 − θ̇1) at the hook
+//! joint, so that the dissipated power is cs (θ̇1² + (θ̇2 − θ̇1)²)); F: the horizontal
+//! force on the payload (wind and gusts), through the Jacobian of the payload position
+//! x2 = x + l1 sθ1 + l2 sθ2 (virtual work F δx2). Q0 and Q1 add to fx and fl; Q2 and Q3
+//! pass through the same inverse (with r = Q2 / l1):
+//!
+//! ```text
+//! Δẍ = −cθ1 r / m      Δθ̈2 = (Q3 − ρ cδ r) (m1 + m2) / (m1 m2 l2²)
+//! Δl̈1 = −sθ1 Δẍ − ρ sδ Δθ̈2      Δθ̈1 = (r / (m1 + m2) − cθ1 Δẍ − ρ cδ Δθ̈2) / l1
+//! ```
+//!
+//! (for F alone the sums collapse to ẍ unchanged and θ̈2 += F cθ2 / (m2 l2)). With
+//! kinematic trolley and hoist only Q2 and Q3 act on the motion (rows 3–4). The power of
+//! Q is Q · q̇ = −cx ẋ² − cl l̇1² − cs (θ̇1² + (θ̇2 − θ̇1)²) + F ẋ2, so
+//! dE/dt = fx ẋ + fl l̇1 + Q · q̇ for [`energy`].
 
 use nalgebra::{Matrix4, Vector4};
 
@@ -214,6 +239,42 @@ pub fn mass_matrix_and_bias(
     (mm, b)
 }
 
+/// Generalized forces beyond the actuators (module docs): viscous damping of trolley,
+/// hoist and joints, and a horizontal force on the payload. All zero: the ideal crane.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Loads {
+    /// cx: trolley friction, N·s/m.
+    pub trolley_damping: f64,
+    /// cl: hoist friction, N·s/m.
+    pub hoist_damping: f64,
+    /// cs: damping of each joint, N·m·s/rad.
+    pub swing_damping: f64,
+    /// F: horizontal force on the payload, N.
+    pub payload_force: f64,
+}
+
+impl Loads {
+    /// The generalized force Q = (Qx, Ql, Qθ1, Qθ2) at rope length l1 and velocities q̇,
+    /// with the angles' trigonometry `t` and sling length `l2` (module docs).
+    #[inline(always)]
+    pub(crate) fn generalized(&self, t: &Trig, l1: f64, l2: f64, qd: &[f64; 4]) -> [f64; 4] {
+        let [xd, l1d, w1, w2] = *qd;
+        let f = self.payload_force;
+        let rel = w2 - w1;
+        [
+            (-self.trolley_damping).mul_add(xd, f),
+            (-self.hoist_damping).mul_add(l1d, f * t.s1),
+            self.swing_damping.mul_add(rel - w1, f * (l1 * t.c1)),
+            (-self.swing_damping).mul_add(rel, f * (l2 * t.c2)),
+        ]
+    }
+
+    /// [`Loads::generalized`] at configuration q (any sign of the angles).
+    pub fn generalized_force(&self, p: &Params, q: &[f64; 4], qd: &[f64; 4]) -> [f64; 4] {
+        self.generalized(&trig(q[2], q[3]), q[1], p.l2, qd)
+    }
+}
+
 /// Constants of the closed-form solve of M(q) q̈ = f (module docs), computed once per
 /// parameter set so that a stage of the integrator only multiplies and adds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -233,6 +294,10 @@ pub(crate) struct Solver {
     rho: f64,
     /// −1 / (m1 l2): θ̈2 = −fl sδ / (m1 l2).
     k2: f64,
+    /// (m1 + m2) / (m1 m2 l2²): θ̈2 per unit of the reduced θ2 row (the loads' path).
+    k3: f64,
+    /// 1 / (m2 l2).
+    inv_ml: f64,
 }
 
 impl Solver {
@@ -250,7 +315,70 @@ impl Solver {
             inv_m12: 1.0 / m12,
             rho: ml / m12,
             k2: -1.0 / (p.m1 * p.l2),
+            k3: m12 / (p.m1 * ml * p.l2),
+            inv_ml: 1.0 / ml,
         }
+    }
+
+    /// [`Solver::accelerations`] with the generalized forces of `loads` (module docs),
+    /// velocities q̇ = `qd`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(crate) fn accelerations_loaded(
+        &self,
+        t: &Trig,
+        l1: f64,
+        qd: &[f64; 4],
+        fx: f64,
+        fl: f64,
+        loads: &Loads,
+    ) -> [f64; 4] {
+        let q = loads.generalized(t, l1, self.l2, qd);
+        let [xdd, l1dd, th1dd, th2dd] =
+            self.accelerations(t, l1, qd[1], qd[2], qd[3], fx + q[0], fl + q[1]);
+        let Trig { s1, c1, sd, cd, .. } = *t;
+        let r = q[2] / l1;
+        let dx = -c1 * r * self.inv_m;
+        let d2 = (-self.rho * cd).mul_add(r, q[3]) * self.k3;
+        let dl = (-s1).mul_add(dx, -self.rho * sd * d2);
+        let d1 = (-self.rho * cd).mul_add(d2, (-c1).mul_add(dx, r * self.inv_m12)) / l1;
+        [xdd + dx, l1dd + dl, th1dd + d1, th2dd + d2]
+    }
+
+    /// [`Solver::swing_accelerations`] with the generalized forces of `loads` on the
+    /// swing rows (3–4; the kinematic trolley and hoist take the rest), velocities
+    /// q̇ = `qd`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(crate) fn swing_accelerations_loaded(
+        &self,
+        t: &Trig,
+        l1: f64,
+        qd: &[f64; 4],
+        xdd: f64,
+        l1dd: f64,
+        loads: &Loads,
+    ) -> ([f64; 2], bool) {
+        let q = loads.generalized(t, l1, self.l2, qd);
+        let (w1, w2) = (qd[2], qd[3]);
+        let Trig { s1, c1, sd, cd, .. } = *t;
+        let rw2 = self.rho * (w2 * w2);
+        // Rows 3 / (m12 l1) and 4 / (m2 l2) as in `swing_accelerations`, each with its
+        // share of Q.
+        let u2 = q[2] * self.inv_m12 / l1;
+        let a = (-c1).mul_add(
+            xdd,
+            (-2.0 * qd[1]).mul_add(w1, (-rw2).mul_add(sd, -self.g * s1)),
+        ) + u2;
+        let e = l1.mul_add(
+            w1 * w1,
+            rw2.mul_add(cd, self.g.mul_add(c1, (-s1).mul_add(xdd, -l1dd))),
+        );
+        let den = (-self.rho * cd).mul_add(cd, self.l2);
+        let ok = self.m12 * l1 * l1 > 0.0 && den > 0.0;
+        let th2dd = (-cd).mul_add(u2, sd.mul_add(e, q[3] * self.inv_ml)) / den;
+        let th1dd = (-self.rho * cd).mul_add(th2dd, a) / l1;
+        ([th1dd, th2dd], ok)
     }
 
     /// q̈ of the free crane under (fx, fl) at rope length l1 and velocities (l̇1, θ̇1, θ̇2)
@@ -360,6 +488,22 @@ impl Solver {
 }
 
 impl Solver {
+    /// [`Solver::actuator_forces`] less the loads' Q0, Q1: the actuator forces that give
+    /// q̈ at (q, q̇) against damping and the force on the payload.
+    #[inline(always)]
+    pub(crate) fn actuator_forces_loaded(
+        &self,
+        t: &Trig,
+        l1: f64,
+        qd: &[f64; 4],
+        qdd: &[f64; 4],
+        loads: &Loads,
+    ) -> (f64, f64) {
+        let (fx, fl) = self.actuator_forces(t, l1, qd, qdd);
+        let q = loads.generalized(t, l1, self.l2, qd);
+        (fx - q[0], fl - q[1])
+    }
+
     /// [`Solver::actuator_forces`] at `L` states at once (lane by lane the same values),
     /// coordinates, velocities and accelerations given lane-major (`q[i][l]`). Always
     /// inlined: it runs in its caller's SIMD path ([`crate::simd`]).
@@ -398,6 +542,40 @@ pub fn accelerations(
     let t = trig(q[2], q[3]);
     let a = Solver::new(p).accelerations(&t, q[1], qd[1], qd[2], qd[3], fx, fl);
     a.iter().all(|v| v.is_finite()).then_some(a)
+}
+
+/// [`accelerations`] with the generalized forces of `loads` (damping and a force on the
+/// payload, module docs): q̈ from M(q) q̈ = f(q, q̇, fx, fl) + Q(q, q̇).
+#[inline(always)]
+pub fn accelerations_loaded(
+    p: &Params,
+    q: &[f64; 4],
+    qd: &[f64; 4],
+    fx: f64,
+    fl: f64,
+    loads: &Loads,
+) -> Option<[f64; 4]> {
+    if q[1].is_nan() || q[1] <= 0.0 {
+        return None;
+    }
+    let t = trig(q[2], q[3]);
+    let a = Solver::new(p).accelerations_loaded(&t, q[1], qd, fx, fl, loads);
+    a.iter().all(|v| v.is_finite()).then_some(a)
+}
+
+/// [`swing_accelerations`] with the generalized forces of `loads` on the swing rows.
+#[inline(always)]
+pub fn swing_accelerations_loaded(
+    p: &Params,
+    q: &[f64; 4],
+    qd: &[f64; 4],
+    xdd: f64,
+    l1dd: f64,
+    loads: &Loads,
+) -> Option<[f64; 2]> {
+    let t = trig(q[2], q[3]);
+    let (a, ok) = Solver::new(p).swing_accelerations_loaded(&t, q[1], qd, xdd, l1dd, loads);
+    ok.then_some(a)
 }
 
 /// θ̈1, θ̈2 from eqs (3)–(4) when ẍ and l̈1 are prescribed (kinematic trolley and hoist);

@@ -479,6 +479,97 @@ impl Default for Control {
     }
 }
 
+/// The true crane that `simulate` and `sweep --simulate` integrate (the `[plant]`
+/// section, optional): the planner and the controllers' models never see it. Each mass,
+/// the sling length and gravity default to the planning [`Crane`]'s value
+/// ([`Plant::crane`] resolves them, the one place); damping, the initial swing, the wind
+/// and the gusts default to 0, `gust_time_constant` to 1 s and `seed` to 0. Damping and
+/// the disturbance are generalized forces of eqs (1)–(4) ([`crate::dynamics`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Plant {
+    /// Trolley mass m of the plant, kg. Default: `crane.trolley_mass`.
+    pub trolley_mass: Option<f64>,
+    /// Hook mass m1 of the plant, kg. Default: `crane.hook_mass`.
+    pub hook_mass: Option<f64>,
+    /// Payload mass m2 of the plant, kg. Default: `crane.payload_mass`.
+    pub payload_mass: Option<f64>,
+    /// Sling length l2 of the plant, m. Default: `crane.sling_length`.
+    pub sling_length: Option<f64>,
+    /// Gravity g of the plant, m/s². Default: `crane.gravity`.
+    pub gravity: Option<f64>,
+    /// Viscous friction of the trolley drive, force −c ẋ, N·s/m. Default 0.
+    pub trolley_damping: f64,
+    /// Viscous friction of the hoist, force −c l̇1 on the rope, N·s/m. Default 0.
+    pub hoist_damping: f64,
+    /// Viscous damping of each joint, N·m·s/rad: torque −c θ̇1 at the trolley joint and
+    /// −c (θ̇2 − θ̇1) at the hook joint. Default 0.
+    pub swing_damping: f64,
+    /// Hook swing θ1 at t = 0, degrees (the plan starts at rest). Default 0.
+    pub initial_hook_swing_deg: f64,
+    /// Payload swing θ2 at t = 0, degrees. Default 0.
+    pub initial_payload_swing_deg: f64,
+    /// Constant horizontal force on the payload (wind), N, positive along +x. Default 0.
+    pub wind_force: f64,
+    /// Standard deviation of the gusts added to `wind_force`, N: a stationary
+    /// first-order filtered white noise (Ornstein–Uhlenbeck). Default 0 (no gusts).
+    pub gust_intensity: f64,
+    /// Correlation time of the gusts, s. Default 1.
+    pub gust_time_constant: f64,
+    /// Seed of the gust record ([`crate::random::Stream`]): the same seed gives the same
+    /// gusts on every platform. Default 0.
+    pub seed: u64,
+}
+
+impl Default for Plant {
+    fn default() -> Self {
+        Self {
+            trolley_mass: None,
+            hook_mass: None,
+            payload_mass: None,
+            sling_length: None,
+            gravity: None,
+            trolley_damping: 0.0,
+            hoist_damping: 0.0,
+            swing_damping: 0.0,
+            initial_hook_swing_deg: 0.0,
+            initial_payload_swing_deg: 0.0,
+            wind_force: 0.0,
+            gust_intensity: 0.0,
+            gust_time_constant: 1.0,
+            seed: 0,
+        }
+    }
+}
+
+impl Plant {
+    /// The plant's masses, sling length and gravity: each given value, else the planning
+    /// crane's.
+    pub fn crane(&self, planning: &Crane) -> Crane {
+        Crane {
+            trolley_mass: self.trolley_mass.unwrap_or(planning.trolley_mass),
+            hook_mass: self.hook_mass.unwrap_or(planning.hook_mass),
+            payload_mass: self.payload_mass.unwrap_or(planning.payload_mass),
+            sling_length: self.sling_length.unwrap_or(planning.sling_length),
+            gravity: self.gravity.unwrap_or(planning.gravity),
+        }
+    }
+
+    /// Whether any generalized force beyond the actuators acts (damping, wind, gusts):
+    /// without, the simulator runs the ideal model's step loop.
+    pub fn loaded(&self) -> bool {
+        [
+            self.trolley_damping,
+            self.hoist_damping,
+            self.swing_damping,
+            self.wind_force,
+            self.gust_intensity,
+        ]
+        .iter()
+        .any(|&c| c != 0.0)
+    }
+}
+
 /// A complete planning (and simulation) scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -498,6 +589,10 @@ pub struct Scenario {
     /// Controller gains for simulation.
     #[serde(default)]
     pub control: Control,
+    /// The true crane of simulations (defaults: the planning crane, no damping, no
+    /// disturbance).
+    #[serde(default)]
+    pub plant: Plant,
     /// General obstacles (boxes); empty for the paper form.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub obstacles: Vec<Obstacle>,
@@ -671,6 +766,14 @@ macro_rules! field {
             set: field!(@set $($f).+),
         }
     };
+    (Integer64, $rule:expr, $($f:ident).+) => {
+        Field {
+            path: field!(@path $($f).+),
+            rule: $rule,
+            access: Access::Integer(|s| usize::try_from(s.$($f).+).unwrap_or(usize::MAX)),
+            set: field!(@set $($f).+),
+        }
+    };
     (Choice($ty:ty), $($f:ident).+) => {
         Field {
             path: field!(@path $($f).+),
@@ -770,6 +873,29 @@ pub static FIELDS: &[Field] = {
             planner.optimal.certification_factor
         ),
         field!(Integer, int_in(0, 100, ""), planner.optimal.max_refinements),
+        field!(OptionalNumber, Positive, plant.trolley_mass),
+        field!(OptionalNumber, Positive, plant.hook_mass),
+        field!(OptionalNumber, Positive, plant.payload_mass),
+        field!(OptionalNumber, Positive, plant.sling_length),
+        field!(OptionalNumber, Positive, plant.gravity),
+        field!(Number, NonNegative, plant.trolley_damping),
+        field!(Number, NonNegative, plant.hoist_damping),
+        field!(Number, NonNegative, plant.swing_damping),
+        // The initial swing angles also stay below 90° (in `Scenario::violations`).
+        field!(Number, Finite, plant.initial_hook_swing_deg),
+        field!(Number, Finite, plant.initial_payload_swing_deg),
+        field!(Number, Finite, plant.wind_force),
+        field!(Number, NonNegative, plant.gust_intensity),
+        field!(Number, Positive, plant.gust_time_constant),
+        field!(
+            Integer64,
+            int_in(
+                0,
+                1 << 53,
+                " (so that JSON, Python floats and sweep axes hold it exactly)"
+            ),
+            plant.seed
+        ),
     ]
 };
 
@@ -853,6 +979,7 @@ impl Scenario {
             search: Search::default(),
             planner: Planner::default(),
             control: Control::default(),
+            plant: Plant::default(),
             obstacles: Vec::new(),
         }
     }
@@ -1283,6 +1410,17 @@ impl Scenario {
         rules_through("planner.optimal.hoist_order", &mut v);
         o.tau_violations(&mut v);
         rules_through("planner.optimal.max_refinements", &mut v);
+        rules_through("plant.initial_payload_swing_deg", &mut v);
+        let p = &self.plant;
+        for (path, a) in [
+            ("plant.initial_hook_swing_deg", p.initial_hook_swing_deg),
+            ("plant.initial_payload_swing_deg", p.initial_payload_swing_deg),
+        ] {
+            if a.is_finite() && a.abs() >= 90.0 {
+                v.push(Violation::number(path, a, "must be in (-90, 90)"));
+            }
+        }
+        rules_through("plant.seed", &mut v);
         debug_assert!(rows.next().is_none(), "every row is checked");
         v
     }

@@ -27,6 +27,12 @@ pub struct Metrics {
     pub residual_hook_swing_deg: f64,
     /// max |θ2| over [T*, T* + settle], deg.
     pub residual_payload_swing_deg: f64,
+    /// The hook's oscillation left over [T*, T* + settle]: max |θ1 − mean θ1| over that
+    /// window, deg (a steady tilt under constant wind does not count).
+    pub residual_hook_swing_amplitude_deg: f64,
+    /// The payload's oscillation left over [T*, T* + settle]: max |θ2 − mean θ2| over
+    /// that window, deg.
+    pub residual_payload_swing_amplitude_deg: f64,
     /// max |ẋ|, m/s.
     pub max_trolley_velocity: f64,
     /// max |ẍ|, m/s².
@@ -52,7 +58,7 @@ pub struct Metrics {
 }
 
 /// Names of the scalar metrics in CSV order.
-pub const METRIC_COLUMNS: [&str; 18] = [
+pub const METRIC_COLUMNS: [&str; 20] = [
     "final_trolley_error",
     "max_trolley_tracking_error",
     "max_rope_tracking_error",
@@ -62,6 +68,8 @@ pub const METRIC_COLUMNS: [&str; 18] = [
     "max_payload_swing_rate_deg",
     "residual_hook_swing_deg",
     "residual_payload_swing_deg",
+    "residual_hook_swing_amplitude_deg",
+    "residual_payload_swing_amplitude_deg",
     "max_trolley_velocity",
     "max_trolley_acceleration",
     "max_trolley_force",
@@ -75,7 +83,7 @@ pub const METRIC_COLUMNS: [&str; 18] = [
 
 impl Metrics {
     /// Scalar metrics in [`METRIC_COLUMNS`] order (`None` for an absent clearance).
-    pub fn values(&self) -> [Option<f64>; 18] {
+    pub fn values(&self) -> [Option<f64>; 20] {
         [
             Some(self.final_trolley_error),
             Some(self.max_trolley_tracking_error),
@@ -86,6 +94,8 @@ impl Metrics {
             Some(self.max_payload_swing_rate_deg),
             Some(self.residual_hook_swing_deg),
             Some(self.residual_payload_swing_deg),
+            Some(self.residual_hook_swing_amplitude_deg),
+            Some(self.residual_payload_swing_amplitude_deg),
             Some(self.max_trolley_velocity),
             Some(self.max_trolley_acceleration),
             Some(self.max_trolley_force),
@@ -136,8 +146,11 @@ pub(crate) struct Accumulator {
     m_qd: [f64; 4],
     /// max |ẍ|, |l̈1|, |fx|, |fl|.
     m_f: [f64; 4],
-    /// max |θ1|, |θ2| from T* on.
-    m_res: [f64; 2],
+    /// max θ1, θ2, −θ1, −θ2 from T* on (−inf before the first sample).
+    m_res: [f64; 4],
+    /// Σ θ1, Σ θ2 from T* on, and the number of samples.
+    sum_res: [f64; 2],
+    n_res: usize,
     min_l1: f64,
     last_x: f64,
     last_t: f64,
@@ -180,7 +193,9 @@ impl Accumulator {
             m_q: [0.0; 4],
             m_qd: [0.0; 4],
             m_f: [0.0; 4],
-            m_res: [0.0; 2],
+            m_res: [f64::NEG_INFINITY; 4],
+            sum_res: [0.0; 2],
+            n_res: 0,
             min_l1: f64::INFINITY,
             last_x: 0.0,
             last_t: 0.0,
@@ -218,7 +233,10 @@ impl Accumulator {
         update_max(&mut self.m_qd, qd.map(f64::abs));
         update_max(&mut self.m_f, [xdd.abs(), l1dd.abs(), fx.abs(), fl.abs()]);
         if t >= self.residual_from {
-            update_max(&mut self.m_res, [q[2].abs(), q[3].abs()]);
+            update_max(&mut self.m_res, [q[2], q[3], -q[2], -q[3]]);
+            self.sum_res[0] += q[2];
+            self.sum_res[1] += q[3];
+            self.n_res += 1;
         }
         if q[1] < self.min_l1 {
             self.min_l1 = q[1];
@@ -257,6 +275,17 @@ impl Accumulator {
         let [dx, dl, th1, th2] = self.m_q;
         let [xd, l1d, w1, w2] = self.m_qd;
         let [xdd, l1dd, fx, fl] = self.m_f;
+        // max |θ| = max(max θ, max −θ) (0 without a sample, as the maxima start there);
+        // max |θ − mean| = max(max θ − mean, mean − min θ).
+        let [hi1, hi2, lo1, lo2] = self.m_res;
+        let peak = |a: f64, b: f64| [a, b].iter().fold(0.0, |m, &v| if v > m { v } else { m });
+        let amplitude = |hi: f64, lo: f64, sum: f64| {
+            if self.n_res == 0 {
+                return 0.0;
+            }
+            let mean = sum / self.n_res as f64;
+            peak(hi - mean, lo + mean)
+        };
         Metrics {
             final_trolley_error: (self.last_x - target).abs(),
             max_trolley_tracking_error: dx,
@@ -265,8 +294,10 @@ impl Accumulator {
             max_payload_swing_deg: th2 * deg,
             max_hook_swing_rate_deg: w1 * deg,
             max_payload_swing_rate_deg: w2 * deg,
-            residual_hook_swing_deg: self.m_res[0] * deg,
-            residual_payload_swing_deg: self.m_res[1] * deg,
+            residual_hook_swing_deg: peak(hi1, lo1) * deg,
+            residual_payload_swing_deg: peak(hi2, lo2) * deg,
+            residual_hook_swing_amplitude_deg: amplitude(hi1, lo1, self.sum_res[0]) * deg,
+            residual_payload_swing_amplitude_deg: amplitude(hi2, lo2, self.sum_res[1]) * deg,
             max_trolley_velocity: xd,
             max_trolley_acceleration: xdd,
             max_trolley_force: fx,

@@ -20,10 +20,22 @@
 //! step loop allocates nothing (the recorded series are reserved up front), and each
 //! controller has its own specialized loop: the loop is generic over a `Drive` (one impl
 //! per controller), the force laws are [`tracker::ForceLaw`]s, shared with [`Tracker`].
+//!
+//! **The plant.** The crane integrated is the scenario's `[plant]`
+//! ([`crate::scenario::Plant::crane`]: the planning crane where a value is not given);
+//! the plan and the controllers' models (the feedforward of `flatness_pd`, the static
+//! compensation of `pd`) are the planning crane's. Damping, wind and gusts are the
+//! generalized forces of [`dynamics::Loads`]; with none of them the step loop is the
+//! ideal model's (the loaded one is a separate monomorphization, [`Loaded`]). The
+//! payload force of step n is `wind_force` plus the gust g_n of [`Gusts`], held over
+//! the step's four stages. The initial swing angles of the plant are added to the
+//! plan's start state.
 
+mod gust;
 mod metrics;
 pub mod tracker;
 
+pub use gust::{Gusts, GUST_STREAM};
 pub use metrics::{Metrics, METRIC_COLUMNS};
 pub use tracker::{Tracker, REFERENCE_COLUMNS};
 
@@ -31,7 +43,7 @@ use std::marker::PhantomData;
 
 use serde::{Deserialize, Serialize};
 
-use crate::dynamics::{self, Params};
+use crate::dynamics::{self, Loads, Params};
 use crate::error::{format_rounded, format_value, Error, Result, Violation};
 use crate::plan::{Plan, Reference, ReferenceBlock, ReferenceLanes};
 use crate::scenario::{Control, Scenario};
@@ -311,35 +323,61 @@ impl<'a> RefStream<'a> {
 
 /// What one stage needs besides the state and the reference: constants of the run.
 struct Env {
+    /// The plant's dynamics.
     solver: dynamics::Solver,
     /// The controller's gains and saturations (a copy: no pointer to chase per stage).
     gains: Control,
-    /// (m1 + m2) g, the static hoist compensation of `pd`.
+    /// (m1 + m2) g of the planning crane, the static hoist compensation of `pd`.
     m12g: f64,
+    /// The plant's damping and the payload force of the current step (read by the
+    /// [`Loaded`] drives only).
+    loads: Loads,
 }
 
 impl Env {
-    fn new(p: &Params, control: &Control) -> Self {
+    /// The run of the plant `p` under the controller of the planning crane `model`.
+    fn new(p: &Params, model: &Params, control: &Control, loads: Loads) -> Self {
         Self {
             solver: dynamics::Solver::new(p),
             gains: control.clone(),
-            m12g: (p.m1 + p.m2) * p.g,
+            m12g: (model.m1 + model.m2) * model.g,
+            loads,
         }
     }
 }
 
-/// The state z = (q, q̇) on the reference `r` (the plan's start).
-fn initial_state(r: &Reference) -> [f64; 8] {
+/// The state z = (q, q̇) on the reference `r` (the plan's start), with the plant's
+/// initial swing angles `swing` (rad) added where they are not 0.
+fn initial_state(r: &Reference, swing: [f64; 2]) -> [f64; 8] {
+    let tilt = |a: f64, b: f64| if b == 0.0 { a } else { a + b };
     [
         r.x[0],
         r.l1[0],
-        r.theta1[0],
-        r.theta2[0],
+        tilt(r.theta1[0], swing[0]),
+        tilt(r.theta2[0], swing[1]),
         r.x[1],
         r.l1[1],
         r.theta1[1],
         r.theta2[1],
     ]
+}
+
+/// The plant of a scenario: its parameters, loads (payload force: `wind_force`) and
+/// initial swing angles in rad.
+fn plant_of(s: &Scenario) -> (Params, Loads, [f64; 2]) {
+    let pl = &s.plant;
+    let loads = Loads {
+        trolley_damping: pl.trolley_damping,
+        hoist_damping: pl.hoist_damping,
+        swing_damping: pl.swing_damping,
+        payload_force: pl.wind_force,
+    };
+    let rad = std::f64::consts::PI / 180.0;
+    let swing = [
+        pl.initial_hook_swing_deg * rad,
+        pl.initial_payload_swing_deg * rad,
+    ];
+    (Params::from(&pl.crane(&s.crane)), loads, swing)
 }
 
 /// One stage of RK4: ż, the forces applied, the trigonometry of the stage's angles and
@@ -358,9 +396,15 @@ struct Stage {
 trait Drive {
     /// Whether the stages read the references' feedforward forces.
     const FEEDFORWARD: bool;
+    /// Whether the stages apply the plant's loads ([`Env::loads`]), so that the step
+    /// loop sets the payload force of each step.
+    const LOADED: bool = false;
 
     /// ż at one stage, unchecked (see [`Stage::ok`] and [`Drive::admissible`]).
     fn stage(e: &Env, z: &[f64; 8], r: &Reference) -> Stage;
+
+    /// [`Drive::stage`] with the generalized forces of [`Env::loads`].
+    fn stage_loaded(e: &Env, z: &[f64; 8], r: &Reference) -> Stage;
 
     /// Whether a stage has a derivative (the conditions under which the dynamics' solves
     /// return `Some`).
@@ -401,8 +445,58 @@ impl<L: ForceLaw> Drive for Forced<L> {
     }
 
     #[inline(always)]
+    fn stage_loaded(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
+        let trig = dynamics::trig(z[2], z[3]);
+        let (fx, fl) = tracker::forces::<L>(&e.gains, e.m12g, [z[0], z[1]], [z[4], z[5]], r);
+        let qd = [z[4], z[5], z[6], z[7]];
+        let a = e
+            .solver
+            .accelerations_loaded(&trig, z[1], &qd, fx, fl, &e.loads);
+        Stage {
+            k: [z[4], z[5], z[6], z[7], a[0], a[1], a[2], a[3]],
+            fx,
+            fl,
+            trig,
+            ok: z[1] > 0.0,
+        }
+    }
+
+    #[inline(always)]
     fn admissible(s: &Stage) -> bool {
         s.ok && s.k[4..].iter().all(|v| v.is_finite())
+    }
+}
+
+/// The drive `D` on the loaded plant: every stage is [`Drive::stage_loaded`].
+struct Loaded<D>(PhantomData<D>);
+
+impl<D: Drive> Drive for Loaded<D> {
+    const FEEDFORWARD: bool = D::FEEDFORWARD;
+    const LOADED: bool = true;
+
+    #[inline(always)]
+    fn stage(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
+        D::stage_loaded(e, z, r)
+    }
+
+    #[inline(always)]
+    fn stage_loaded(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
+        D::stage_loaded(e, z, r)
+    }
+
+    #[inline(always)]
+    fn admissible(s: &Stage) -> bool {
+        D::admissible(s)
+    }
+
+    #[inline(always)]
+    fn observed(z: &[f64; 8], r: &Reference) -> ([f64; 4], [f64; 4]) {
+        D::observed(z, r)
+    }
+
+    #[inline(always)]
+    fn pin(zn: &mut [f64; 8], re: &Reference) {
+        D::pin(zn, re)
     }
 }
 
@@ -425,6 +519,32 @@ impl Drive for Prescribed {
             l1,
             &[r.x[1], l1d, z[6], z[7]],
             &[r.x[2], r.l1[2], a[0], a[1]],
+        );
+        Stage {
+            k: [r.x[1], l1d, z[6], z[7], r.x[2], r.l1[2], a[0], a[1]],
+            fx,
+            fl,
+            trig,
+            ok,
+        }
+    }
+
+    /// Damping and the payload force act on the swing rows only (trolley and hoist are
+    /// kinematic); the forces reported are the actuators' against them.
+    #[inline(always)]
+    fn stage_loaded(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
+        let trig = dynamics::trig(z[2], z[3]);
+        let (l1, l1d) = (r.l1[0], r.l1[1]);
+        let qd = [r.x[1], l1d, z[6], z[7]];
+        let (a, ok) =
+            e.solver
+                .swing_accelerations_loaded(&trig, l1, &qd, r.x[2], r.l1[2], &e.loads);
+        let (fx, fl) = e.solver.actuator_forces_loaded(
+            &trig,
+            l1,
+            &qd,
+            &[r.x[2], r.l1[2], a[0], a[1]],
+            &e.loads,
         );
         Stage {
             k: [r.x[1], l1d, z[6], z[7], r.x[2], r.l1[2], a[0], a[1]],
@@ -588,6 +708,10 @@ pub type RowSink<'s> = &'s mut dyn FnMut(&[[f64; 24]]);
 struct Run<'s> {
     sink: Option<RowSink<'s>>,
     env: Env,
+    /// The plant's constant payload force (`wind_force`), N.
+    wind: f64,
+    /// The gust record, when `gust_intensity` > 0.
+    gusts: Option<Gusts>,
     p: Params,
     dt: f64,
     steps: usize,
@@ -621,6 +745,17 @@ impl Run<'_> {
         let t = n as f64 * dt;
         let last = n == self.steps;
         let z = self.z;
+        if D::LOADED {
+            // The payload force held over this step: the wind plus the gust g_n.
+            self.env.loads.payload_force = match self.gusts.as_mut() {
+                Some(g) => {
+                    let f = self.wind + g.value();
+                    g.advance();
+                    f
+                }
+                None => self.wind,
+            };
+        }
         let s1 = D::stage(&self.env, &z, r0);
         let (q, qd) = D::observed(&z, r0);
         let pos = dynamics::positions_trig(&self.p, &q, &s1.trig);
@@ -711,12 +846,28 @@ fn simulate_into(
 ) -> Result<Simulation> {
     scenario.validate()?;
     opts.validate(plan)?;
+    let loaded = scenario.plant.loaded();
     match opts.controller {
-        Controller::Pd => simulate_with::<Forced<PdLaw>>(scenario, plan, opts, sink),
+        Controller::Pd => on_plant::<Forced<PdLaw>>(loaded, scenario, plan, opts, sink),
         Controller::FlatnessPd => {
-            simulate_with::<Forced<FlatnessPdLaw>>(scenario, plan, opts, sink)
+            on_plant::<Forced<FlatnessPdLaw>>(loaded, scenario, plan, opts, sink)
         }
-        Controller::Prescribed => simulate_with::<Prescribed>(scenario, plan, opts, sink),
+        Controller::Prescribed => on_plant::<Prescribed>(loaded, scenario, plan, opts, sink),
+    }
+}
+
+/// The run of drive `D` on the ideal plant, or on the loaded one ([`Loaded`]).
+fn on_plant<D: Drive>(
+    loaded: bool,
+    scenario: &Scenario,
+    plan: &Plan,
+    opts: &SimOptions,
+    sink: Option<RowSink<'_>>,
+) -> Result<Simulation> {
+    if loaded {
+        simulate_with::<Loaded<D>>(scenario, plan, opts, sink)
+    } else {
+        simulate_with::<D>(scenario, plan, opts, sink)
     }
 }
 
@@ -740,7 +891,8 @@ fn simulate_with_inline<D: Drive>(
     opts: &SimOptions,
     sink: Option<RowSink<'_>>,
 ) -> Result<Simulation> {
-    let p = Params::from(&scenario.crane);
+    let (p, loads, swing) = plant_of(scenario);
+    let pl = &scenario.plant;
     let dt = opts.dt;
     let half = 0.5 * dt;
     let tt = plan.transport_time;
@@ -754,11 +906,14 @@ fn simulate_with_inline<D: Drive>(
     let streaming = sink.is_some();
     let mut run = Run {
         sink,
-        env: Env::new(&p, &scenario.control),
+        env: Env::new(&p, &plan.params, &scenario.control, loads),
+        wind: pl.wind_force,
+        gusts: (pl.gust_intensity > 0.0)
+            .then(|| Gusts::new(pl.gust_intensity, pl.gust_time_constant, dt, pl.seed)),
         p,
         dt,
         steps,
-        z: initial_state(&r0),
+        z: initial_state(&r0, swing),
         acc: metrics::Accumulator::new(scenario, tt),
         rows: Vec::with_capacity(match steps.checked_div(record) {
             Some(n) if streaming => (n + 2).min(STREAM_ROWS),
@@ -965,17 +1120,27 @@ mod tests {
     /// The step loop read plainly: the whole reference table up front, every stage
     /// checked as soon as it is made, in order (the simulator before the fast path).
     fn simulate_checked<D: Drive>(s: &Scenario, plan: &Plan, opts: &SimOptions) -> Result<Metrics> {
-        let p = Params::from(&s.crane);
+        let (p, loads, swing) = plant_of(s);
         let dt = opts.dt;
         let tt = plan.transport_time;
         let steps = (opts.duration.unwrap_or(tt + opts.settle) / dt).ceil() as usize;
         let refs = plan.reference_table(0.5 * dt, 2 * steps + 1);
-        let mut z = initial_state(&refs[0]);
-        let env = Env::new(&p, &s.control);
+        let mut z = initial_state(&refs[0], swing);
+        let mut env = Env::new(&p, &plan.params, &s.control, loads);
+        let mut gusts = Gusts::new(
+            s.plant.gust_intensity,
+            s.plant.gust_time_constant,
+            dt,
+            s.plant.seed,
+        );
         let mut acc = metrics::Accumulator::new(s, tt);
         for n in 0..=steps {
             let t = n as f64 * dt;
             let r = &refs[2 * n];
+            if D::LOADED {
+                env.loads.payload_force = s.plant.wind_force + gusts.value();
+                gusts.advance();
+            }
             let s1 = D::stage(&env, &z, r);
             if !D::admissible(&s1) {
                 return Err(diverged(t, divergence_reason(&z)));
