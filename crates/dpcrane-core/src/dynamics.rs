@@ -806,6 +806,108 @@ mod tests {
     }
 
     #[test]
+    fn loaded_solves_match_nalgebra_with_the_generalized_force() {
+        // M q̈ = f + Q assembled and solved by LU (all four rows) and by Cholesky on the
+        // swing block (kinematic ẍ, l̈1), against the closed forms with loads.
+        let mut rng = Rng(0x51f1_5eed_0bad_cafe);
+        let mut worst = (0.0f64, 0.0f64, 0.0f64);
+        for _ in 0..20_000 {
+            let p = Params {
+                m: rng.next(1.0, 50.0),
+                m1: rng.next(0.5, 20.0),
+                m2: rng.next(0.1, 20.0),
+                l2: rng.next(0.1, 1.0),
+                g: rng.next(9.7, 9.9),
+            };
+            let q = [
+                rng.next(-1.0, 3.0),
+                rng.next(0.2, 5.0),
+                rng.next(-0.6, 0.6),
+                rng.next(-0.6, 0.6),
+            ];
+            let qd = [
+                rng.next(-1.0, 1.0),
+                rng.next(-1.0, 1.0),
+                rng.next(-0.5, 0.5),
+                rng.next(-0.5, 0.5),
+            ];
+            let loads = Loads {
+                trolley_damping: rng.next(0.0, 20.0),
+                hoist_damping: rng.next(0.0, 20.0),
+                swing_damping: rng.next(0.0, 5.0),
+                payload_force: rng.next(-10.0, 10.0),
+            };
+            let (fx, fl) = (rng.next(-20.0, 20.0), rng.next(-400.0, 0.0));
+            let gq = loads.generalized_force(&p, &q, &qd);
+            let (mm, mut b) = mass_matrix_and_bias(&p, &q, &qd);
+            for i in 0..4 {
+                b[i] += gq[i];
+            }
+            b[0] += fx;
+            b[1] += fl;
+            let lu = mm.lu().solve(&b).unwrap();
+            let a = accelerations_loaded(&p, &q, &qd, fx, fl, &loads).unwrap();
+            worst.0 = worst.0.max(rel_err(&a, lu.as_slice()));
+            let (xdd, l1dd) = (rng.next(-1.0, 1.0), rng.next(-1.0, 1.0));
+            let blk = nalgebra::Matrix2::new(mm[(2, 2)], mm[(2, 3)], mm[(3, 2)], mm[(3, 3)]);
+            let r = nalgebra::Vector2::new(
+                b[2] - mm[(2, 0)] * xdd - mm[(2, 1)] * l1dd,
+                b[3] - mm[(3, 0)] * xdd - mm[(3, 1)] * l1dd,
+            );
+            let chol = blk.cholesky().unwrap().solve(&r);
+            let sw = swing_accelerations_loaded(&p, &q, &qd, xdd, l1dd, &loads).unwrap();
+            worst.1 = worst.1.max(rel_err(&sw, chol.as_slice()));
+            // The actuator forces against the loads invert the loaded solve.
+            let s = Solver::new(&p);
+            let (gx, gl) = s.actuator_forces_loaded(&trig(q[2], q[3]), q[1], &qd, &a, &loads);
+            worst.2 = worst.2.max(rel_err(&[gx, gl], &[fx, fl]));
+        }
+        assert!(worst.0 < 1e-12, "LU {}", worst.0);
+        assert!(worst.1 < 1e-12, "swing {}", worst.1);
+        assert!(worst.2 < 1e-11, "forces {}", worst.2);
+    }
+
+    #[test]
+    fn wind_is_virtual_work_and_loads_have_the_stated_power() {
+        // Q of a payload force F is F ∂x2/∂q (central differences of the payload
+        // position), and Q · q̇ = −cx ẋ² − cl l̇1² − cs (θ̇1² + (θ̇2 − θ̇1)²) + F ẋ2.
+        let p = Params {
+            m: 20.0,
+            m1: 5.0,
+            m2: 1.0,
+            l2: 0.4,
+            g: 9.8,
+        };
+        let q = [0.3, 2.1, 0.07, -0.12];
+        let qd = [0.2, -0.3, 0.1, 0.4];
+        let wind = Loads {
+            payload_force: 1.7,
+            ..Loads::default()
+        };
+        let gq = wind.generalized_force(&p, &q, &qd);
+        let h = 1e-6;
+        for i in 0..4 {
+            let (mut a, mut b) = (q, q);
+            a[i] += h;
+            b[i] -= h;
+            let dx2 = (positions(&p, &a)[2] - positions(&p, &b)[2]) / (2.0 * h);
+            assert!((gq[i] - 1.7 * dx2).abs() < 1e-8, "row {i}: {} vs {}", gq[i], 1.7 * dx2);
+        }
+        let loads = Loads {
+            trolley_damping: 3.0,
+            hoist_damping: 5.0,
+            swing_damping: 0.7,
+            payload_force: -1.1,
+        };
+        let gq = loads.generalized_force(&p, &q, &qd);
+        let power: f64 = gq.iter().zip(&qd).map(|(a, b)| a * b).sum();
+        let [xd, l1d, w1, w2] = qd;
+        let want = -3.0 * xd * xd - 5.0 * l1d * l1d - 0.7 * (w1 * w1 + (w2 - w1) * (w2 - w1))
+            - 1.1 * payload_velocity(&p, &q, &qd)[0];
+        assert!((power - want).abs() < 1e-14, "{power} vs {want}");
+    }
+
+    #[test]
     fn lane_trigonometry_and_forces_are_the_scalar_ones_bit_for_bit() {
         let p = Params {
             m: 20.0,

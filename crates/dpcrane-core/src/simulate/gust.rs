@@ -90,6 +90,7 @@ mod tests {
             let mut g = Gusts::new(sigma, tau, dt, 7);
             let (sd, rho) = moments(&mut g, 2_000_000);
             let tau_hat = -dt / rho.ln();
+            println!("σ {sigma}, τ {tau}, h {dt}: measured σ {sd:.5}, τ {tau_hat:.5}");
             assert!((sd / sigma - 1.0).abs() < 0.05, "σ {sd} vs {sigma}");
             assert!((tau_hat / tau - 1.0).abs() < 0.05, "τ {tau_hat} vs {tau}");
             // Tighter than the contract, to catch a biased formula: within 1 %.
@@ -132,5 +133,5 @@ mod tests {
         }];
         assert_eq!(first.map(f64::to_bits), GOLDEN);
     }
-    const GOLDEN: [u64; 2] = [0, 0];
+    const GOLDEN: [u64; 2] = [13810379916297541690, 13803089849467362908];
 }
