@@ -284,6 +284,8 @@ fn simulate_json_keys_are_the_metric_names_and_output_is_the_series() {
             "max_payload_swing_rate_deg",
             "residual_hook_swing_deg",
             "residual_payload_swing_deg",
+            "residual_hook_swing_amplitude_deg",
+            "residual_payload_swing_amplitude_deg",
             "max_trolley_velocity",
             "max_trolley_acceleration",
             "max_trolley_force",
@@ -748,6 +750,50 @@ fn invalid_input_exits_2_naming_the_field() {
     // clap's own usage errors are 2 as well.
     clap_error(&["plan", "--format", "yaml"]);
     clap_error(&["nonsense"]);
+}
+
+#[test]
+fn the_plant_is_set_varied_and_refused_by_its_field_paths() {
+    let e = fails(&["simulate", "--set", "plant.swing_damping=-0.1"], 2);
+    assert!(
+        e.contains("plant.swing_damping = -0.1: must be finite and >= 0"),
+        "{e}"
+    );
+    let e = fails(&["simulate", "--set", "plant.wind_force=inf"], 2);
+    assert!(e.contains("plant.wind_force") && e.contains("finite"), "{e}");
+    let e = fails(&["simulate", "--set", "plant.gust_time_constant=0"], 2);
+    assert!(e.contains("plant.gust_time_constant = 0"), "{e}");
+    // A plant value changes the simulation, not the plan.
+    let residual = |args: &[&str]| {
+        let mut a = vec!["simulate", "--controller", "prescribed", "--format", "json"];
+        a.extend_from_slice(args);
+        json(&ok(&a))["residual_payload_swing_deg"].as_f64().unwrap()
+    };
+    let nominal = residual(&[]);
+    let long = residual(&["--set", "plant.sling_length=0.5"]);
+    assert!(long > nominal, "{long} vs {nominal}");
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("wind.csv");
+    ok(&[
+        "sweep",
+        "--vary",
+        "plant.wind_force=0,1",
+        "--simulate",
+        "--controller",
+        "pd",
+        "--out",
+        p(&f),
+    ]);
+    let (header, rows) = csv_rows(&f);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (t, amp) = (
+        col("transport_time"),
+        col("residual_payload_swing_amplitude_deg"),
+    );
+    assert_eq!(col("residual_payload_swing_deg") + 2, amp);
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0][t], rows[1][t]);
+    assert_ne!(rows[0][amp], rows[1][amp]);
 }
 
 #[test]
@@ -1553,10 +1599,10 @@ fn fields_and_choices_come_from_the_core() {
     let fields = ok(&["scenario", "--scenario", path.to_str().unwrap(), "--fields"]);
     let want: Vec<String> = s.field_paths();
     assert_eq!(fields.lines().collect::<Vec<_>>(), want);
-    // Sorted by name at each level, obstacles by index (10 after 9).
+    // Sorted by name at each level, obstacles by index (10 after 9); 14 plant fields.
     let nine = want.iter().position(|p| p == "obstacles.9.top").unwrap();
     assert_eq!(want[nine + 1], "obstacles.10.left");
-    assert!(want.iter().all(|p| !p.is_empty()) && want.len() == 43 + 33);
+    assert!(want.iter().all(|p| !p.is_empty()) && want.len() == 43 + 14 + 33);
 
     for m in Method::ALL {
         let text = ok(&["scenario", "--method", m.name(), "--format", "json"]);

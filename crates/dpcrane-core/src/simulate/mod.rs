@@ -1232,4 +1232,60 @@ mod tests {
         }
         assert!(diverged_runs >= 8, "only {diverged_runs} runs diverged");
     }
+
+    #[test]
+    fn loaded_fast_path_gives_the_checked_loops_metrics_and_errors() {
+        type Tweak = fn(&mut Scenario);
+        let tweaks: [(&str, Tweak); 4] = [
+            ("wind and gusts", |s| {
+                s.plant.wind_force = 1.5;
+                s.plant.gust_intensity = 0.5;
+                s.plant.gust_time_constant = 0.7;
+                s.plant.seed = 11;
+            }),
+            ("damping", |s| {
+                s.plant.trolley_damping = 10.0;
+                s.plant.hoist_damping = 30.0;
+                s.plant.swing_damping = 0.2;
+            }),
+            ("other crane, tilted start", |s| {
+                s.plant.sling_length = Some(0.55);
+                s.plant.payload_mass = Some(3.0);
+                s.plant.initial_payload_swing_deg = 2.0;
+                s.plant.wind_force = -0.3;
+            }),
+            ("diverging", |s| {
+                s.plant.wind_force = 1.0;
+                s.control.kp1 = 1e9;
+            }),
+        ];
+        let base = Scenario::paper();
+        let plan = crate::plan(&base).unwrap();
+        let mut diverged_runs = 0;
+        for (name, tweak) in tweaks {
+            let mut s = base.clone();
+            tweak(&mut s);
+            assert!(s.plant.loaded());
+            for ctl in Controller::ALL {
+                let opts = SimOptions {
+                    controller: ctl,
+                    record_every: 0,
+                    ..SimOptions::default()
+                };
+                let fast = simulate(&s, &plan, &opts).map(|sim| sim.metrics);
+                let checked = match ctl {
+                    Controller::Pd => simulate_checked::<Loaded<Forced<PdLaw>>>(&s, &plan, &opts),
+                    Controller::FlatnessPd => {
+                        simulate_checked::<Loaded<Forced<FlatnessPdLaw>>>(&s, &plan, &opts)
+                    }
+                    Controller::Prescribed => {
+                        simulate_checked::<Loaded<Prescribed>>(&s, &plan, &opts)
+                    }
+                };
+                diverged_runs += usize::from(checked.is_err());
+                assert_eq!(fast, checked, "{name}, {ctl:?}");
+            }
+        }
+        assert!(diverged_runs >= 2, "only {diverged_runs} runs diverged");
+    }
 }
