@@ -28,6 +28,9 @@ def test_paper_values(paper):
     assert paper.planner.method == "polynomial"
     assert paper.planner.optimal.degree == 11
     assert paper.control.kp2 == 1000.0
+    assert paper.plant.sling_length is None and paper.plant.wind_force == 0.0
+    assert paper.plant.gust_time_constant == 1.0
+    assert paper.plant.seed == 0 and isinstance(paper.plant.seed, int)
     assert paper.obstacles == []
     paper.validate()
 
@@ -52,7 +55,7 @@ def test_sections_read_only_and_named(paper):
 
 def test_dict_round_trip(paper):
     d = paper.to_dict()
-    assert list(d) == ["crane", "task", "limits", "search", "planner", "control"]
+    assert list(d) == ["crane", "task", "limits", "search", "planner", "control", "plant"]
     assert Scenario.from_dict(d) == paper
     d["crane"]["payload_mass"] = 3.5
     s = Scenario.from_dict(d)
@@ -62,7 +65,7 @@ def test_dict_round_trip(paper):
 def test_from_dict_defaults_and_numpy_values(paper):
     np = pytest.importorskip("numpy")
     d = paper.to_dict()
-    for k in ("search", "planner", "control"):
+    for k in ("search", "planner", "control", "plant"):
         del d[k]
     d["crane"]["payload_mass"] = np.float64(1.0)
     d["crane"]["hook_mass"] = np.int64(5)
@@ -213,3 +216,20 @@ def test_replace_sets_one_field_and_keeps_non_finite_ones(paper):
         t.validate()
     assert "crane.payload_mass = NaN: must be finite and > 0" in str(e.value)
     assert "limits.hoist_velocity = inf: must be finite and > 0" in str(e.value)
+
+
+def test_plant_section_defaults_replace_and_errors(paper):
+    p = paper.plant
+    assert p.name == "plant" and len(p) == 14
+    s = paper.replace({"plant.sling_length": 0.5, "plant.wind_force": 1.0, "plant.seed": 7})
+    assert s.plant.sling_length == 0.5 and s.plant.wind_force == 1.0 and s.plant.seed == 7
+    assert s.crane.sling_length == 0.4
+    plan = dpcrane.plan(paper)
+    calm = dpcrane.simulate(paper, plan, controller="prescribed").metrics
+    windy = dpcrane.simulate(s, plan, controller="prescribed").metrics
+    assert windy["residual_payload_swing_deg"] > calm["residual_payload_swing_deg"]
+    assert "residual_payload_swing_amplitude_deg" in windy
+    with pytest.raises(ValueError, match=r"plant\.swing_damping = -1: must be finite and >= 0"):
+        paper.replace({"plant.swing_damping": -1.0}).validate()
+    with pytest.raises(ValueError, match=r"plant\.gust_time_constant = 0"):
+        dpcrane.simulate(paper.replace({"plant.gust_time_constant": 0.0}), plan)

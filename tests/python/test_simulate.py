@@ -19,6 +19,8 @@ METRIC_KEYS = [
     "max_payload_swing_rate_deg",
     "residual_hook_swing_deg",
     "residual_payload_swing_deg",
+    "residual_hook_swing_amplitude_deg",
+    "residual_payload_swing_amplitude_deg",
     "max_trolley_velocity",
     "max_trolley_acceleration",
     "max_trolley_force",

@@ -11,8 +11,8 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
 use crate::convert::py_to_json;
 use crate::errors::OrRaise;
 
-/// A planning and simulation scenario (crane, task, limits, search, planner, control and
-/// optional ``[[obstacles]]``), in SI units with angles in degrees.
+/// A planning and simulation scenario (crane, task, limits, search, planner, control,
+/// plant and optional ``[[obstacles]]``), in SI units with angles in degrees.
 ///
 /// Immutable: :meth:`replace` returns a changed copy. ``Scenario()`` equals
 /// :meth:`Scenario.paper`. Sections read as attributes, e.g. ``s.crane.payload_mass``,
@@ -243,6 +243,16 @@ impl PyScenario {
     #[getter]
     fn control(&self, py: Python<'_>) -> PyResult<Section> {
         self.section(py, "control")
+    }
+
+    /// The true crane of simulations (``[plant]``): ``trolley_mass``, ``hook_mass``,
+    /// ``payload_mass``, ``sling_length``, ``gravity`` (``None``: the planning crane's),
+    /// ``trolley_damping``, ``hoist_damping``, ``swing_damping``,
+    /// ``initial_hook_swing_deg``, ``initial_payload_swing_deg``, ``wind_force``,
+    /// ``gust_intensity``, ``gust_time_constant``, ``seed``.
+    #[getter]
+    fn plant(&self, py: Python<'_>) -> PyResult<Section> {
+        self.section(py, "plant")
     }
 
     /// The ``[[obstacles]]`` boxes (``left``, ``right``, ``top``), empty for the paper form.
