@@ -146,11 +146,13 @@ pub(crate) struct Accumulator {
     m_qd: [f64; 4],
     /// max |ẍ|, |l̈1|, |fx|, |fl|.
     m_f: [f64; 4],
-    /// max θ1, θ2, −θ1, −θ2 from T* on (−inf before the first sample).
-    m_res: [f64; 4],
-    /// Σ θ1, Σ θ2 from T* on, and the number of samples.
-    sum_res: [f64; 2],
-    n_res: usize,
+    /// max θ1, θ2 from T* on (−inf before the first sample).
+    m_hi: [f64; 2],
+    /// max −θ1, −θ2 from T* on (−inf before the first sample).
+    m_lo: [f64; 2],
+    /// Σ θ1, Σ θ2 from T* on, the number of samples (exact in f64 below 2⁵³) and 0: one
+    /// vector addition a step.
+    sum_res: [f64; 4],
     min_l1: f64,
     last_x: f64,
     last_t: f64,
@@ -193,9 +195,9 @@ impl Accumulator {
             m_q: [0.0; 4],
             m_qd: [0.0; 4],
             m_f: [0.0; 4],
-            m_res: [f64::NEG_INFINITY; 4],
-            sum_res: [0.0; 2],
-            n_res: 0,
+            m_hi: [f64::NEG_INFINITY; 2],
+            m_lo: [f64::NEG_INFINITY; 2],
+            sum_res: [0.0; 4],
             min_l1: f64::INFINITY,
             last_x: 0.0,
             last_t: 0.0,
@@ -233,10 +235,12 @@ impl Accumulator {
         update_max(&mut self.m_qd, qd.map(f64::abs));
         update_max(&mut self.m_f, [xdd.abs(), l1dd.abs(), fx.abs(), fl.abs()]);
         if t >= self.residual_from {
-            update_max(&mut self.m_res, [q[2], q[3], -q[2], -q[3]]);
-            self.sum_res[0] += q[2];
-            self.sum_res[1] += q[3];
-            self.n_res += 1;
+            update_max(&mut self.m_hi, [q[2], q[3]]);
+            update_max(&mut self.m_lo, [-q[2], -q[3]]);
+            let add = [q[2], q[3], 1.0, 0.0];
+            for i in 0..4 {
+                self.sum_res[i] += add[i];
+            }
         }
         if q[1] < self.min_l1 {
             self.min_l1 = q[1];
@@ -277,13 +281,14 @@ impl Accumulator {
         let [xdd, l1dd, fx, fl] = self.m_f;
         // max |θ| = max(max θ, max −θ) (0 without a sample, as the maxima start there);
         // max |θ − mean| = max(max θ − mean, mean − min θ).
-        let [hi1, hi2, lo1, lo2] = self.m_res;
+        let ([hi1, hi2], [lo1, lo2]) = (self.m_hi, self.m_lo);
         let peak = |a: f64, b: f64| [a, b].iter().fold(0.0, |m, &v| if v > m { v } else { m });
+        let count = self.sum_res[2];
         let amplitude = |hi: f64, lo: f64, sum: f64| {
-            if self.n_res == 0 {
+            if count == 0.0 {
                 return 0.0;
             }
-            let mean = sum / self.n_res as f64;
+            let mean = sum / count;
             peak(hi - mean, lo + mean)
         };
         Metrics {
