@@ -79,13 +79,14 @@ impl Tally {
 // The pipeline and its checks
 // ---------------------------------------------------------------------------------------
 
-const SECTIONS: [&str; 7] = [
+const SECTIONS: [&str; 8] = [
     "crane.",
     "task.",
     "limits.",
     "search.",
     "planner.",
     "control.",
+    "plant.",
     "obstacles.",
 ];
 

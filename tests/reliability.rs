@@ -191,6 +191,19 @@ const FIELDS: &[(&str, Rule)] = &[
     ("control.kd2", Rule::NonNegative),
     ("control.max_trolley_force", Rule::Positive),
     ("control.max_hoist_force", Rule::Positive),
+    ("plant.trolley_mass", Rule::Positive),
+    ("plant.hook_mass", Rule::Positive),
+    ("plant.payload_mass", Rule::Positive),
+    ("plant.sling_length", Rule::Positive),
+    ("plant.gravity", Rule::Positive),
+    ("plant.trolley_damping", Rule::NonNegative),
+    ("plant.hoist_damping", Rule::NonNegative),
+    ("plant.swing_damping", Rule::NonNegative),
+    ("plant.initial_hook_swing_deg", Rule::Finite),
+    ("plant.initial_payload_swing_deg", Rule::Finite),
+    ("plant.wind_force", Rule::Finite),
+    ("plant.gust_intensity", Rule::NonNegative),
+    ("plant.gust_time_constant", Rule::Positive),
 ];
 
 /// The value of a catalog field (`None` for an unset optional field).
@@ -227,6 +240,19 @@ fn get(s: &Scenario, path: &str) -> Option<f64> {
         "control.kd2" => Some(k.kd2),
         "control.max_trolley_force" => k.max_trolley_force,
         "control.max_hoist_force" => k.max_hoist_force,
+        "plant.trolley_mass" => s.plant.trolley_mass,
+        "plant.hook_mass" => s.plant.hook_mass,
+        "plant.payload_mass" => s.plant.payload_mass,
+        "plant.sling_length" => s.plant.sling_length,
+        "plant.gravity" => s.plant.gravity,
+        "plant.trolley_damping" => Some(s.plant.trolley_damping),
+        "plant.hoist_damping" => Some(s.plant.hoist_damping),
+        "plant.swing_damping" => Some(s.plant.swing_damping),
+        "plant.initial_hook_swing_deg" => Some(s.plant.initial_hook_swing_deg),
+        "plant.initial_payload_swing_deg" => Some(s.plant.initial_payload_swing_deg),
+        "plant.wind_force" => Some(s.plant.wind_force),
+        "plant.gust_intensity" => Some(s.plant.gust_intensity),
+        "plant.gust_time_constant" => Some(s.plant.gust_time_constant),
         _ => panic!("not a catalog field: {path}"),
     }
 }
@@ -275,13 +301,14 @@ fn must_name(s: &Scenario) -> Vec<String> {
     out
 }
 
-const SECTIONS: [&str; 7] = [
+const SECTIONS: [&str; 8] = [
     "crane.",
     "task.",
     "limits.",
     "search.",
     "planner.",
     "control.",
+    "plant.",
     "obstacles.",
 ];
 

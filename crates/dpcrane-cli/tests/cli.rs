@@ -760,14 +760,19 @@ fn the_plant_is_set_varied_and_refused_by_its_field_paths() {
         "{e}"
     );
     let e = fails(&["simulate", "--set", "plant.wind_force=inf"], 2);
-    assert!(e.contains("plant.wind_force") && e.contains("finite"), "{e}");
+    assert!(
+        e.contains("plant.wind_force") && e.contains("finite"),
+        "{e}"
+    );
     let e = fails(&["simulate", "--set", "plant.gust_time_constant=0"], 2);
     assert!(e.contains("plant.gust_time_constant = 0"), "{e}");
     // A plant value changes the simulation, not the plan.
     let residual = |args: &[&str]| {
         let mut a = vec!["simulate", "--controller", "prescribed", "--format", "json"];
         a.extend_from_slice(args);
-        json(&ok(&a))["residual_payload_swing_deg"].as_f64().unwrap()
+        json(&ok(&a))["residual_payload_swing_deg"]
+            .as_f64()
+            .unwrap()
     };
     let nominal = residual(&[]);
     let long = residual(&["--set", "plant.sling_length=0.5"]);

@@ -891,7 +891,12 @@ mod tests {
             a[i] += h;
             b[i] -= h;
             let dx2 = (positions(&p, &a)[2] - positions(&p, &b)[2]) / (2.0 * h);
-            assert!((gq[i] - 1.7 * dx2).abs() < 1e-8, "row {i}: {} vs {}", gq[i], 1.7 * dx2);
+            assert!(
+                (gq[i] - 1.7 * dx2).abs() < 1e-8,
+                "row {i}: {} vs {}",
+                gq[i],
+                1.7 * dx2
+            );
         }
         let loads = Loads {
             trolley_damping: 3.0,
@@ -902,7 +907,9 @@ mod tests {
         let gq = loads.generalized_force(&p, &q, &qd);
         let power: f64 = gq.iter().zip(&qd).map(|(a, b)| a * b).sum();
         let [xd, l1d, w1, w2] = qd;
-        let want = -3.0 * xd * xd - 5.0 * l1d * l1d - 0.7 * (w1 * w1 + (w2 - w1) * (w2 - w1))
+        let want = -3.0 * xd * xd
+            - 5.0 * l1d * l1d
+            - 0.7 * (w1 * w1 + (w2 - w1) * (w2 - w1))
             - 1.1 * payload_velocity(&p, &q, &qd)[0];
         assert!((power - want).abs() < 1e-14, "{power} vs {want}");
     }

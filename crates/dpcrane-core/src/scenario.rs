@@ -1414,7 +1414,10 @@ impl Scenario {
         let p = &self.plant;
         for (path, a) in [
             ("plant.initial_hook_swing_deg", p.initial_hook_swing_deg),
-            ("plant.initial_payload_swing_deg", p.initial_payload_swing_deg),
+            (
+                "plant.initial_payload_swing_deg",
+                p.initial_payload_swing_deg,
+            ),
         ] {
             if a.is_finite() && a.abs() >= 90.0 {
                 v.push(Violation::number(path, a, "must be in (-90, 90)"));

@@ -129,7 +129,9 @@ fn a_longer_sling_changes_the_residual_swing_by_the_independently_computed_amoun
     let plant = Params::from(&long.plant.crane(&long.crane));
     let check = residual_by_lu(&p, &plant, 5.0);
     let check0 = residual_by_lu(&p, &p.params, 5.0);
-    println!("residual θ2: nominal {r0:.9e}° (LU {check0:.9e}°), sling 0.5 m {r:.9e}° (LU {check:.9e}°)");
+    println!(
+        "residual θ2: nominal {r0:.9e}° (LU {check0:.9e}°), sling 0.5 m {r:.9e}° (LU {check:.9e}°)"
+    );
     assert!(r > 10.0 * r0, "{r} vs nominal {r0}");
     assert!((r - check).abs() < 1e-6 * check, "{r} vs {check}");
     assert!((r0 - check0).abs() < 1e-6 * check0, "{r0} vs {check0}");
@@ -194,7 +196,11 @@ fn swing_damping_decays_the_free_swing_energy_at_the_linear_rate() {
         worst = worst.max((rn - rl).abs());
         last = rn;
     }
-    let slow = a.complex_eigenvalues().iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
+    let slow = a
+        .complex_eigenvalues()
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max);
     println!("energy ratio after {settle} s: {last:.4}; worst |nonlinear − linear| {worst:.2e}; slowest Re λ {slow:.3e} 1/s");
     assert!(last < 0.8, "the damping must remove energy: {last}");
     assert!(worst < 1e-5, "{worst}");
@@ -227,17 +233,34 @@ fn a_constant_wind_tilts_the_payload_without_reading_as_residual_swing() {
         .filter(|r| r[0] >= p.transport_time - 1e-12)
         .collect();
     for (col, metric, max) in [
-        (6, m.residual_hook_swing_amplitude_deg, m.residual_hook_swing_deg),
-        (8, m.residual_payload_swing_amplitude_deg, m.residual_payload_swing_deg),
+        (
+            6,
+            m.residual_hook_swing_amplitude_deg,
+            m.residual_hook_swing_deg,
+        ),
+        (
+            8,
+            m.residual_payload_swing_amplitude_deg,
+            m.residual_payload_swing_deg,
+        ),
     ] {
         let mean = window.iter().map(|r| r[col]).sum::<f64>() / window.len() as f64;
-        let amp = window.iter().map(|r| (r[col] - mean).abs()).fold(0.0, f64::max);
+        let amp = window
+            .iter()
+            .map(|r| (r[col] - mean).abs())
+            .fold(0.0, f64::max);
         let peak = window.iter().map(|r| r[col].abs()).fold(0.0, f64::max);
         assert!((metric - amp).abs() < 1e-9, "{metric} vs {amp}");
         assert_eq!(max, peak);
         let tilt = if col == 6 { th1 } else { th2 };
-        assert!((mean - tilt).abs() < 0.02 * tilt, "mean {mean} vs tilt {tilt}");
-        println!("θ{}: tilt {tilt:.4}°, window mean {mean:.4}°, max {max:.4}°, amplitude {metric:.4}°", col / 2 - 2);
+        assert!(
+            (mean - tilt).abs() < 0.02 * tilt,
+            "mean {mean} vs tilt {tilt}"
+        );
+        println!(
+            "θ{}: tilt {tilt:.4}°, window mean {mean:.4}°, max {max:.4}°, amplitude {metric:.4}°",
+            col / 2 - 2
+        );
     }
     assert!(m.residual_payload_swing_deg > 0.95 * th2);
     assert!(m.residual_payload_swing_amplitude_deg < 0.1 * th2);
@@ -269,7 +292,10 @@ fn gusts_are_reproducible_by_seed_and_change_the_motion() {
     let calm = |seed: &str| with(&[("plant.seed", seed)]);
     let a = bits(&run(&calm("1"), &p, Controller::Pd, 5.0, 3));
     assert_eq!(a, bits(&run(&calm("2"), &p, Controller::Pd, 5.0, 3)));
-    assert_eq!(a, bits(&run(&Scenario::paper(), &p, Controller::Pd, 5.0, 3)));
+    assert_eq!(
+        a,
+        bits(&run(&Scenario::paper(), &p, Controller::Pd, 5.0, 3))
+    );
 }
 
 #[test]
@@ -278,10 +304,7 @@ fn drive_friction_and_wind_are_felt_by_the_force_driven_plant() {
     // where the position gain balances it, x − xd = F / kp1, and a damped trolley drive
     // needs more force to follow the plan.
     let p = plan(&Scenario::paper()).unwrap();
-    let wind = with(&[
-        ("plant.wind_force", "2"),
-        ("plant.swing_damping", "0.5"),
-    ]);
+    let wind = with(&[("plant.wind_force", "2"), ("plant.swing_damping", "0.5")]);
     let opts = SimOptions {
         controller: Controller::Pd,
         settle: 120.0,
@@ -311,18 +334,58 @@ fn drive_friction_and_wind_are_felt_by_the_force_driven_plant() {
 #[test]
 fn bad_plant_values_are_refused_with_the_field_named() {
     let cases = [
-        ("plant.trolley_damping", "-1", "plant.trolley_damping = -1: must be finite and >= 0"),
-        ("plant.hoist_damping", "-0.5", "plant.hoist_damping = -0.5: must be finite and >= 0"),
+        (
+            "plant.trolley_damping",
+            "-1",
+            "plant.trolley_damping = -1: must be finite and >= 0",
+        ),
+        (
+            "plant.hoist_damping",
+            "-0.5",
+            "plant.hoist_damping = -0.5: must be finite and >= 0",
+        ),
         ("plant.swing_damping", "inf", ""),
         ("plant.wind_force", "nan", ""),
-        ("plant.gust_intensity", "-1", "plant.gust_intensity = -1: must be finite and >= 0"),
-        ("plant.gust_time_constant", "0", "plant.gust_time_constant = 0: must be finite and > 0"),
-        ("plant.sling_length", "0", "plant.sling_length = 0: must be finite and > 0"),
-        ("plant.payload_mass", "-2", "plant.payload_mass = -2: must be finite and > 0"),
-        ("plant.gravity", "0", "plant.gravity = 0: must be finite and > 0"),
-        ("plant.initial_payload_swing_deg", "90", "plant.initial_payload_swing_deg = 90: must be in (-90, 90)"),
-        ("plant.initial_hook_swing_deg", "-120", "plant.initial_hook_swing_deg = -120: must be in (-90, 90)"),
-        ("plant.seed", "1152921504606846976", "must be <= 9007199254740992"),
+        (
+            "plant.gust_intensity",
+            "-1",
+            "plant.gust_intensity = -1: must be finite and >= 0",
+        ),
+        (
+            "plant.gust_time_constant",
+            "0",
+            "plant.gust_time_constant = 0: must be finite and > 0",
+        ),
+        (
+            "plant.sling_length",
+            "0",
+            "plant.sling_length = 0: must be finite and > 0",
+        ),
+        (
+            "plant.payload_mass",
+            "-2",
+            "plant.payload_mass = -2: must be finite and > 0",
+        ),
+        (
+            "plant.gravity",
+            "0",
+            "plant.gravity = 0: must be finite and > 0",
+        ),
+        (
+            "plant.initial_payload_swing_deg",
+            "90",
+            "plant.initial_payload_swing_deg = 90: must be in (-90, 90)",
+        ),
+        (
+            "plant.initial_hook_swing_deg",
+            "-120",
+            "plant.initial_hook_swing_deg = -120: must be in (-90, 90)",
+        ),
+        (
+            "plant.seed",
+            "1152921504606846976",
+            "must be <= 9007199254740992",
+        ),
     ];
     let p = plan(&Scenario::paper()).unwrap();
     for (path, value, want) in cases {
@@ -331,7 +394,10 @@ fn bad_plant_values_are_refused_with_the_field_named() {
             // Non-finite text is refused by the setter, naming the path.
             Err(e) => {
                 let e = e.to_string();
-                assert!(want.is_empty() && e.contains(path) && e.contains("finite"), "{e}");
+                assert!(
+                    want.is_empty() && e.contains(path) && e.contains("finite"),
+                    "{e}"
+                );
                 // The same value stored directly is refused by validation.
                 let mut s = Scenario::paper();
                 s.set_number(path, value.parse().unwrap()).unwrap();

@@ -335,7 +335,8 @@ struct Env {
 }
 
 impl Env {
-    /// The run of the plant `p` under the controller of the planning crane `model`.
+    /// The run of the plant `p` under the controller whose model is the planning crane
+    /// `model` (the scenario's `crane`).
     fn new(p: &Params, model: &Params, control: &Control, loads: Loads) -> Self {
         Self {
             solver: dynamics::Solver::new(p),
@@ -536,9 +537,9 @@ impl Drive for Prescribed {
         let trig = dynamics::trig(z[2], z[3]);
         let (l1, l1d) = (r.l1[0], r.l1[1]);
         let qd = [r.x[1], l1d, z[6], z[7]];
-        let (a, ok) =
-            e.solver
-                .swing_accelerations_loaded(&trig, l1, &qd, r.x[2], r.l1[2], &e.loads);
+        let (a, ok) = e
+            .solver
+            .swing_accelerations_loaded(&trig, l1, &qd, r.x[2], r.l1[2], &e.loads);
         let (fx, fl) = e.solver.actuator_forces_loaded(
             &trig,
             l1,
@@ -906,7 +907,7 @@ fn simulate_with_inline<D: Drive>(
     let streaming = sink.is_some();
     let mut run = Run {
         sink,
-        env: Env::new(&p, &plan.params, &scenario.control, loads),
+        env: Env::new(&p, &Params::from(&scenario.crane), &scenario.control, loads),
         wind: pl.wind_force,
         gusts: (pl.gust_intensity > 0.0)
             .then(|| Gusts::new(pl.gust_intensity, pl.gust_time_constant, dt, pl.seed)),
@@ -1126,7 +1127,7 @@ mod tests {
         let steps = (opts.duration.unwrap_or(tt + opts.settle) / dt).ceil() as usize;
         let refs = plan.reference_table(0.5 * dt, 2 * steps + 1);
         let mut z = initial_state(&refs[0], swing);
-        let mut env = Env::new(&p, &plan.params, &s.control, loads);
+        let mut env = Env::new(&p, &Params::from(&s.crane), &s.control, loads);
         let mut gusts = Gusts::new(
             s.plant.gust_intensity,
             s.plant.gust_time_constant,
