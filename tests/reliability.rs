@@ -202,6 +202,19 @@ const FIELDS: &[(&str, Rule)] = &[
     ("control.lqr_q_payload_swing_rate", Rule::Positive),
     ("control.lqr_r_trolley", Rule::Positive),
     ("control.lqr_r_hoist", Rule::Positive),
+    ("plant.trolley_mass", Rule::Positive),
+    ("plant.hook_mass", Rule::Positive),
+    ("plant.payload_mass", Rule::Positive),
+    ("plant.sling_length", Rule::Positive),
+    ("plant.gravity", Rule::Positive),
+    ("plant.trolley_damping", Rule::NonNegative),
+    ("plant.hoist_damping", Rule::NonNegative),
+    ("plant.swing_damping", Rule::NonNegative),
+    ("plant.initial_hook_swing_deg", Rule::Finite),
+    ("plant.initial_payload_swing_deg", Rule::Finite),
+    ("plant.wind_force", Rule::Finite),
+    ("plant.gust_intensity", Rule::NonNegative),
+    ("plant.gust_time_constant", Rule::Positive),
 ];
 
 /// The value of a catalog field (`None` for an unset optional field).
@@ -249,6 +262,19 @@ fn get(s: &Scenario, path: &str) -> Option<f64> {
         "control.lqr_q_payload_swing_rate" => Some(k.lqr_q_payload_swing_rate),
         "control.lqr_r_trolley" => Some(k.lqr_r_trolley),
         "control.lqr_r_hoist" => Some(k.lqr_r_hoist),
+        "plant.trolley_mass" => s.plant.trolley_mass,
+        "plant.hook_mass" => s.plant.hook_mass,
+        "plant.payload_mass" => s.plant.payload_mass,
+        "plant.sling_length" => s.plant.sling_length,
+        "plant.gravity" => s.plant.gravity,
+        "plant.trolley_damping" => Some(s.plant.trolley_damping),
+        "plant.hoist_damping" => Some(s.plant.hoist_damping),
+        "plant.swing_damping" => Some(s.plant.swing_damping),
+        "plant.initial_hook_swing_deg" => Some(s.plant.initial_hook_swing_deg),
+        "plant.initial_payload_swing_deg" => Some(s.plant.initial_payload_swing_deg),
+        "plant.wind_force" => Some(s.plant.wind_force),
+        "plant.gust_intensity" => Some(s.plant.gust_intensity),
+        "plant.gust_time_constant" => Some(s.plant.gust_time_constant),
         _ => panic!("not a catalog field: {path}"),
     }
 }
@@ -297,13 +323,14 @@ fn must_name(s: &Scenario) -> Vec<String> {
     out
 }
 
-const SECTIONS: [&str; 7] = [
+const SECTIONS: [&str; 8] = [
     "crane.",
     "task.",
     "limits.",
     "search.",
     "planner.",
     "control.",
+    "plant.",
     "obstacles.",
 ];
 

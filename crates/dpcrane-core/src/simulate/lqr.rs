@@ -36,7 +36,7 @@
 
 use nalgebra::{DMatrix, SMatrix};
 
-use super::{force_stage, forced_admissible, Drive, Env, Stage};
+use super::{force_stage, force_stage_loaded, forced_admissible, Drive, Env, Stage};
 use crate::dynamics::{self, Params};
 use crate::error::{format_rounded, Error, Result, Violation};
 use crate::plan::{Plan, Reference};
@@ -390,6 +390,13 @@ impl Drive for Lqr {
         let q = [z[0], z[1], z[2], z[3]];
         let qd = [z[4], z[5], z[6], z[7]];
         force_stage(e, z, forces(&e.lqr, &e.gains, q, qd, r))
+    }
+
+    #[inline(always)]
+    fn stage_loaded(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
+        let q = [z[0], z[1], z[2], z[3]];
+        let qd = [z[4], z[5], z[6], z[7]];
+        force_stage_loaded(e, z, forces(&e.lqr, &e.gains, q, qd, r))
     }
 
     #[inline(always)]
