@@ -24,7 +24,9 @@ use crate::basis::Smoothstep;
 use crate::hoist::HoistProfile;
 use crate::jet::Jet;
 pub use crate::kernel::MapConstants;
-use crate::kernel::{self, InputLanes, Inputs, DD_FACTORS, KERNEL_QUANTITIES, NQ};
+use crate::kernel::{
+    self, InputLanes, Inputs, JerkLanes, DD_FACTORS, KERNEL_QUANTITIES, NQ, NQ_BASE,
+};
 use crate::numeric::{golden_section_max, Interior};
 use crate::quantity::{Bound, PerQuantity, Quantity};
 pub use crate::quantity::{ConstraintKind, Usage};
@@ -56,6 +58,13 @@ impl LimitSet {
     /// guarantees it is set.
     pub fn required(&self, q: Quantity) -> f64 {
         self.values[q].expect("the paper's six limits are required fields")
+    }
+
+    /// Whether the trolley jerk is limited: then the kernel runs one Taylor order more
+    /// (the grid keeps the columns of that order, the check evaluates [`NQ`] quantities
+    /// instead of [`NQ_BASE`]).
+    pub fn limits_jerk(&self) -> bool {
+        self.values[Quantity::TrolleyJerk].is_some()
     }
 }
 
@@ -186,10 +195,11 @@ const BLOCK_CHUNKS: usize = 64 / LANES;
 const REFINE_BAND: f64 = 1e-3;
 /// The hoist quantities, which depend on y2 alone: their extrema are located once per
 /// grid ([`Grid::new`]), in this order after max Y″ (the singularity).
-const HOIST_QUANTITIES: [Quantity; 3] = [
+const HOIST_QUANTITIES: [Quantity; 4] = [
     Quantity::HoistVelocity,
     Quantity::HoistAcceleration,
     Quantity::MinRopeLength,
+    Quantity::HoistJerk,
 ];
 /// Relative margin by which a T counts as singular before the maps' denominator
 /// Y″ − gT² reaches 0 (G = gT² within this fraction of max Y″; T within it of
@@ -232,13 +242,22 @@ struct Columns {
     x12: [Vec<f64>; 2],
     /// l1 Taylor coefficients 0…2 (Y − l2, Y′, Y″/2).
     l1: [Vec<f64>; 3],
+    /// The trolley jerk's inputs ([`JerkLanes`]): X″ and Y″ coefficient 5, X and l1
+    /// coefficient 3; empty when the grid has no jerk limit.
+    jerk: [Vec<f64>; 4],
 }
 
 impl Columns {
     /// Empty columns with room for `n` points, in `self`'s allocations.
     fn cleared(mut self, n: usize) -> Self {
-        let Self { xdd, ydd, x12, l1 } = &mut self;
-        for v in xdd.iter_mut().chain(ydd).chain(x12).chain(l1) {
+        let Self {
+            xdd,
+            ydd,
+            x12,
+            l1,
+            jerk,
+        } = &mut self;
+        for v in xdd.iter_mut().chain(ydd).chain(x12).chain(l1).chain(jerk) {
             v.clear();
             v.reserve(n);
         }
@@ -281,6 +300,17 @@ impl Columns {
         }
     }
 
+    /// Appends the jerk columns of one point from the τ-jets of X and Y (coefficients
+    /// 0…7).
+    #[inline(always)]
+    fn push_jerk_point(&mut self, x: &Jet<8>, y: &Jet<8>) {
+        let f = DD_FACTORS[5];
+        self.jerk[0].push(f * x.0[7]);
+        self.jerk[1].push(f * y.0[7]);
+        self.jerk[2].push(x.0[3]);
+        self.jerk[3].push(y.0[3]);
+    }
+
     /// Appends the X columns of one point from the τ-jet of X.
     #[inline(always)]
     fn push_x_point(&mut self, x: &Jet<7>) {
@@ -292,11 +322,18 @@ impl Columns {
         self.x12[1].push(x.0[2]);
     }
 
-    /// The six quantities at the [`LANES`] points from `base` (a multiple of LANES within
-    /// the padded length), in the kernel's order ([`KERNEL_QUANTITIES`]): one bounds check
-    /// per column, then the map kernel lane-wise (vector FMAs).
+    /// The first `NK` quantities at the [`LANES`] points from `base` (a multiple of LANES
+    /// within the padded length), in the kernel's order ([`KERNEL_QUANTITIES`]): one
+    /// bounds check per column, then the map kernel lane-wise (vector FMAs). `NK` =
+    /// [`NQ`] needs the jerk columns.
     #[inline(always)]
-    fn lane_quantities(&self, base: usize, big_g: f64, c: f64, l2: f64) -> [[f64; LANES]; NQ] {
+    fn lane_quantities<const NK: usize>(
+        &self,
+        base: usize,
+        big_g: f64,
+        c: f64,
+        l2: f64,
+    ) -> [[f64; LANES]; NK] {
         #[inline(always)]
         fn lane(v: &[f64], base: usize) -> &[f64; LANES] {
             <&[f64; LANES]>::try_from(&v[base..base + LANES])
@@ -326,18 +363,29 @@ impl Columns {
                 lane(&self.l1[1], base),
                 lane(&self.l1[2], base),
             ],
+            jerk: if NK > NQ_BASE {
+                Some(JerkLanes {
+                    xdd5: lane(&self.jerk[0], base),
+                    ydd5: lane(&self.jerk[1], base),
+                    x3: lane(&self.jerk[2], base),
+                    l13: lane(&self.jerk[3], base),
+                })
+            } else {
+                None
+            },
         };
-        kernel::magnitudes(&kernel::maps(inputs, big_g, c, l2))
+        kernel::magnitudes::<LANES, NK>(&kernel::maps(inputs, big_g, c, l2))
     }
 }
 
 /// The kernel's inputs at one point, from the τ-jets of X and Y.
 type PointInputs = Inputs<1>;
 
-/// The six quantities at one point in the kernel's order, from its inputs.
+/// The kernel's quantities at one point in the kernel's order, from its inputs (the jerk
+/// 0 when the inputs have none).
 #[inline(always)]
 fn point_quantities(p: &PointInputs, big_g: f64, c: f64, l2: f64) -> [f64; NQ] {
-    kernel::magnitudes(&kernel::maps(p.lanes(), big_g, c, l2)).map(|[v]| v)
+    kernel::magnitudes::<1, NQ>(&kernel::maps(p.lanes(), big_g, c, l2)).map(|[v]| v)
 }
 
 /// The magnitude of one of the kernel's quantities in a crane state of the jet oracle
@@ -357,6 +405,8 @@ fn state_magnitude(q: Quantity, s: &crate::flatness::CraneState) -> f64 {
         Quantity::HoistVelocity => s.l1[1].abs(),
         Quantity::HoistAcceleration => s.l1[2].abs(),
         Quantity::MinRopeLength => s.l1[0],
+        Quantity::TrolleyJerk => s.x[3].abs(),
+        Quantity::HoistJerk => s.l1[3].abs(),
     }
 }
 
@@ -374,6 +424,25 @@ fn state_magnitudes(s: &crate::flatness::CraneState) -> [f64; NQ] {
 #[inline(always)]
 fn point_inputs(x: &Jet<7>, y: &Jet<7>, l2: f64) -> PointInputs {
     Inputs::from_coefficients(&x.0, &y.0, l2)
+}
+
+/// The kernel's inputs at τ on `profile`'s piece `right`, with the jerk inputs when
+/// `jerk` (X and Y to Taylor order 7).
+#[inline(always)]
+fn profile_inputs(
+    profile: &FlatProfile,
+    tau: f64,
+    right: bool,
+    l2: f64,
+    jerk: bool,
+) -> PointInputs {
+    if jerk {
+        let (x, y) = profile.jets_inline::<8>(tau, right);
+        Inputs::from_coefficients_with_jerk(&x.0, &y.0, l2)
+    } else {
+        let (x, y) = profile.jets_inline::<7>(tau, right);
+        point_inputs(&x, &y, l2)
+    }
 }
 
 /// Points at which [`Grid::probe_set`] evaluates the constraint quantities exactly, with
@@ -457,8 +526,10 @@ pub struct Grid {
     /// max over τ of Y″ (for the singularity T² ≤ max Y″ / g) and where.
     max_ydd: (f64, f64),
     /// The hoist quantities' τ-peaks ([`HOIST_QUANTITIES`]: max |Y′|, max |Y″|,
-    /// min (Y − l2)) with their τ; (0, 0) for the kernel's quantities.
+    /// min (Y − l2), max |Y‴|) with their τ; (0, 0) for the kernel's quantities.
     hoist_peaks: PerQuantity<(f64, f64)>,
+    /// Whether the columns hold the jerk's inputs (built for a trolley jerk limit).
+    jerk: bool,
 }
 
 /// The allocations of a dropped [`Grid`], kept (one set per thread) for the next
@@ -550,20 +621,27 @@ fn uniform_cache(n: usize, k: usize) -> Arc<[Vec<f64>; 7]> {
     v
 }
 
-/// Pass 1 of [`Grid::check`]: the six quantities at every grid point into
+/// Pass 1 of [`Grid::check`]: the first `NK` kernel quantities at every grid point into
 /// `scratch.values`, and the maximum of each block of BLOCK_CHUNKS·LANES points into
 /// `scratch.chunk_max`. Inlined into the check's SIMD copies ([`crate::simd`]):
 /// elementwise IEEE operations and maxima, so every path gives the same bits.
 #[inline(always)]
-fn sampled_pass(cols: &Columns, big_g: f64, c: f64, l2: f64, padded: usize, scratch: &mut Scratch) {
+fn sampled_pass<const NK: usize>(
+    cols: &Columns,
+    big_g: f64,
+    c: f64,
+    l2: f64,
+    padded: usize,
+    scratch: &mut Scratch,
+) {
     let nchunks = padded / LANES;
     let nblocks = nchunks.div_ceil(BLOCK_CHUNKS);
     for b in 0..nblocks {
-        let mut acc = [[0.0f64; LANES]; NQ];
+        let mut acc = [[0.0f64; LANES]; NK];
         for ch in b * BLOCK_CHUNKS..((b + 1) * BLOCK_CHUNKS).min(nchunks) {
             let base = ch * LANES;
-            let q = cols.lane_quantities(base, big_g, c, l2);
-            for k in 0..NQ {
+            let q = cols.lane_quantities::<NK>(base, big_g, c, l2);
+            for k in 0..NK {
                 scratch.values[k * padded + base..k * padded + base + LANES].copy_from_slice(&q[k]);
                 for l in 0..LANES {
                     acc[k][l] = if q[k][l] > acc[k][l] {
@@ -574,7 +652,7 @@ fn sampled_pass(cols: &Columns, big_g: f64, c: f64, l2: f64, padded: usize, scra
                 }
             }
         }
-        for k in 0..NQ {
+        for k in 0..NK {
             scratch.chunk_max[k * nblocks + b] =
                 acc[k]
                     .iter()
@@ -724,6 +802,14 @@ impl Grid {
         for &tau in &taus[i..] {
             cols.push_x_point(&profile.x2.jet_inline::<7>(tau));
         }
+        // The trolley jerk's columns (one Taylor order more), only for a jerk limit.
+        let jerk = spec.limits.limits_jerk();
+        if jerk {
+            for (&tau, &right) in taus.iter().zip(&right_side) {
+                let (x, y) = profile.jets_inline::<8>(tau, right);
+                cols.push_jerk_point(&x, &y);
+            }
+        }
         let mut grid = Self {
             profile,
             taus,
@@ -737,17 +823,20 @@ impl Grid {
             limits: spec.limits,
             max_ydd: (f64::NEG_INFINITY, 0.0),
             hoist_peaks: PerQuantity::default(),
+            jerk,
         };
         grid.hoist_extrema();
         grid
     }
 
     /// Whether this grid's columns are the ones [`Grid::new`] would build for `profile`
-    /// and `spec`: they depend only on the flat profile, the grid size and the sling
-    /// length (the hook ratio, gravity and limits enter as scalars at check time).
+    /// and `spec`: they depend only on the flat profile, the grid size, the sling
+    /// length (the hook ratio, gravity and limits enter as scalars at check time) and
+    /// whether the trolley jerk is limited (its columns).
     pub fn columns_match(&self, profile: &FlatProfile, spec: &GridSpec) -> bool {
         self.npts == spec.points()
             && self.l2.to_bits() == spec.consts.sling_length.to_bits()
+            && self.jerk == spec.limits.limits_jerk()
             && self.profile == *profile
     }
 
@@ -764,6 +853,11 @@ impl Grid {
         &self.profile
     }
 
+    /// The limits the grid checks, in kernel units.
+    pub fn limits(&self) -> &LimitSet {
+        &self.limits
+    }
+
     /// Number of grid points (uniform points plus breakpoint sides).
     pub fn len(&self) -> usize {
         self.n
@@ -775,7 +869,7 @@ impl Grid {
     }
 
     /// T-independent hoist extrema with refinement: max Y″ (singularity), max |Y′|,
-    /// max |Y″|, min (Y − l2).
+    /// max |Y″|, min (Y − l2), max |Y‴|.
     #[inline(always)]
     fn hoist_extrema(&mut self) {
         let n = self.n;
@@ -783,6 +877,11 @@ impl Grid {
         // inlined into the SIMD copies reliably, see `crate::simd`).
         #[inline(always)]
         fn quantity(y2: &HoistProfile, l2: f64, tau: f64, right: bool, q: usize) -> f64 {
+            if q == 4 {
+                // Y‴ = 6 Y₃ (the column Y″₁ = DD_FACTORS[1]·Y₃).
+                let j = y2.jet_side_inline::<4>(tau, right);
+                return (DD_FACTORS[1] * j.0[3]).abs();
+            }
             let j = y2.jet_side_inline::<3>(tau, right);
             match q {
                 0 => 2.0 * j.0[2],
@@ -794,6 +893,7 @@ impl Grid {
         // Sampled peaks: the maximum of each quantity (a branch-free max reduction), then
         // its first grid index.
         let ydd0 = &self.cols.ydd[0][..n];
+        let yddd = &self.cols.ydd[1][..n];
         let yd = &self.cols.l1[1][..n];
         let depth = &self.cols.l1[0][..n];
         // Eight independent running maxima, then across them: a single running maximum is
@@ -820,12 +920,14 @@ impl Grid {
             fmax(yd, f64::abs),
             fmax(ydd0, f64::abs),
             fmax(depth, |v| -v),
+            fmax(yddd, f64::abs),
         ];
         let value = |q: usize, i: usize| match q {
             0 => ydd0[i],
             1 => yd[i].abs(),
             2 => ydd0[i].abs(),
-            _ => -depth[i],
+            3 => -depth[i],
+            _ => yddd[i].abs(),
         };
         // The first index where f(v[i]) equals the peak (0 if none): a plain loop per
         // quantity, which compiles into the SIMD copies (a `position` closure does not).
@@ -843,14 +945,15 @@ impl Grid {
             first_index(yd, f64::abs, peak[1]),
             first_index(ydd0, f64::abs, peak[2]),
             first_index(depth, |v| -v, peak[3]),
+            first_index(yddd, f64::abs, peak[4]),
         ];
-        let mut best = [(f64::NEG_INFINITY, 0.0); 4];
-        for q in 0..4 {
+        let mut best = [(f64::NEG_INFINITY, 0.0); 5];
+        for q in 0..5 {
             let i = best_i[q];
             best[q] = (value(q, i), self.taus[i]);
         }
         let h = 1.0 / (n.max(2) - 1) as f64;
-        for q in 0..4 {
+        for q in 0..5 {
             // Golden-section refinement on the neighbouring interval of the sampled peak.
             let i = best_i[q];
             let right = self.right_side[i];
@@ -892,11 +995,12 @@ impl Grid {
         }
     }
 
-    /// The exact six τ-quantities at an arbitrary τ (fresh basis jets).
+    /// The exact kernel τ-quantities at an arbitrary τ (fresh basis jets; the jerk when
+    /// `NK` = [`NQ`], else 0).
     #[inline(always)]
-    fn exact_quantities(&self, tau: f64, right: bool, big_g: f64) -> [f64; NQ] {
-        let (x, y) = self.profile.jets_inline::<7>(tau, right);
-        point_quantities(&point_inputs(&x, &y, self.l2), big_g, self.c, self.l2)
+    fn exact_quantities<const NK: usize>(&self, tau: f64, right: bool, big_g: f64) -> [f64; NQ] {
+        let p = profile_inputs(&self.profile, tau, right, self.l2, NK > NQ_BASE);
+        point_quantities(&p, big_g, self.c, self.l2)
     }
 
     /// Converts τ-unit peaks of the kernel's quantities (in the kernel's order) and the
@@ -929,16 +1033,30 @@ impl Grid {
         self.hoist_peaks.map(|_, p| p.1)
     }
 
+    /// Whether checks evaluate the trolley jerk: its limit is set (and the columns,
+    /// built for it, hold its inputs).
+    fn checks_jerk(&self) -> bool {
+        self.jerk && self.limits.limits_jerk()
+    }
+
     /// One dense feasibility check at transport time `t` (> 0).
     pub fn check(&self, t: f64) -> Check {
         // The thread's scratch is borrowed here, outside the SIMD copies: the closure of
-        // `LocalKey::with` would not be inlined into them.
-        SCRATCH.with(|cell| grid_check(self, t, &mut cell.borrow_mut()))
+        // `LocalKey::with` would not be inlined into them. Without a jerk limit the check
+        // is compiled for the first NQ_BASE quantities only.
+        SCRATCH.with(|cell| {
+            if self.checks_jerk() {
+                grid_check::<NQ>(self, t, &mut cell.borrow_mut())
+            } else {
+                grid_check::<NQ_BASE>(self, t, &mut cell.borrow_mut())
+            }
+        })
     }
 
-    /// The body of [`Grid::check`], inlined into its SIMD copies.
+    /// The body of [`Grid::check`] for the first `NK` kernel quantities, inlined into its
+    /// SIMD copies.
     #[inline(always)]
-    fn check_inline(&self, t: f64, scratch: &mut Scratch) -> Check {
+    fn check_inline<const NK: usize>(&self, t: f64, scratch: &mut Scratch) -> Check {
         let big_g = self.g * t * t;
         let peak_fraction = self.hoist_peak_taus();
         if self.max_ydd.0 >= big_g * (1.0 - SINGULAR_MARGIN) {
@@ -957,15 +1075,15 @@ impl Grid {
             // Blocks of BLOCK_CHUNKS·LANES points share one maximum per quantity.
             let nchunks = padded / LANES;
             let nblocks = nchunks.div_ceil(BLOCK_CHUNKS);
-            scratch.values.resize(NQ * padded, 0.0);
-            scratch.chunk_max.resize(NQ * nblocks, 0.0);
+            scratch.values.resize(NK * padded, 0.0);
+            scratch.chunk_max.resize(NK * nblocks, 0.0);
             // Pass 1: every quantity at every grid point (vectorized over lanes), and the
             // maximum of each block (vertical lane maxima, one horizontal reduction).
-            sampled_pass(cols, big_g, self.c, self.l2, padded, scratch);
+            sampled_pass::<NK>(cols, big_g, self.c, self.l2, padded, scratch);
             // Pass 2: sampled maxima (padding repeats the last point, so it changes nothing).
             let mut peaks = [0.0f64; NQ];
             let mut peak_tau = [0.0f64; NQ];
-            for k in 0..NQ {
+            for k in 0..NK {
                 peaks[k] = scratch.chunk_max[k * nblocks..(k + 1) * nblocks]
                     .iter()
                     .fold(0.0f64, |a, &x| if x > a { x } else { a });
@@ -974,7 +1092,7 @@ impl Grid {
             // the vertex of the parabola through it and its neighbours.
             let mut refinements = 0;
             let sampled = peaks;
-            for k in 0..NQ {
+            for k in 0..NK {
                 let v = &scratch.values[k * padded..k * padded + n];
                 let thr = sampled[k] * (1.0 - REFINE_BAND);
                 for b in 0..nblocks {
@@ -1002,7 +1120,7 @@ impl Grid {
                         } else {
                             self.taus[j] + off * (self.taus[j + 1] - self.taus[j])
                         };
-                        let val = self.exact_quantities(tau, self.right_side[j], big_g)[k];
+                        let val = self.exact_quantities::<NK>(tau, self.right_side[j], big_g)[k];
                         refinements += 1;
                         if val > peaks[k] {
                             peaks[k] = val;
@@ -1064,11 +1182,13 @@ impl Grid {
             return;
         }
         let at_break = self.profile.y2.breakpoints().contains(&tau);
+        let jerk = self.checks_jerk();
         for right in [true, false] {
             if right || at_break {
-                let (x, y) = self.profile.jets_inline::<7>(tau, right);
                 probes.taus.push(tau);
-                probes.inputs.push(point_inputs(&x, &y, self.l2));
+                probes
+                    .inputs
+                    .push(profile_inputs(&self.profile, tau, right, self.l2, jerk));
             }
         }
     }
@@ -1200,8 +1320,8 @@ multiversion! {
 }
 
 multiversion! {
-    fn grid_check(grid: &Grid, t: f64, scratch: &mut Scratch) -> Check {
-        grid.check_inline(t, scratch)
+    fn grid_check<const NK: usize>(grid: &Grid, t: f64, scratch: &mut Scratch) -> Check {
+        grid.check_inline::<NK>(t, scratch)
     }
 }
 
@@ -1238,30 +1358,142 @@ mod tests {
         )
     }
 
+    /// The paper scenario with both jerk limits (|x⁽³⁾| ≤ 5, |l1⁽³⁾| ≤ 5 m/s³) and hoist
+    /// limits 1 m/s, 1 m/s².
+    fn jerk_scenario(points: usize) -> Scenario {
+        let mut s = Scenario::paper();
+        s.search.grid_points = points;
+        s.limits.trolley_jerk = Some(5.0);
+        s.limits.hoist_jerk = Some(5.0);
+        s.limits.hoist_velocity = Some(1.0);
+        s.limits.hoist_acceleration = Some(1.0);
+        s
+    }
+
+    /// The kernel's quantities (with and without the jerk's order) against the jet
+    /// oracle [`crate::flatness::crane_state`] at every grid point.
     #[test]
     fn kernel_equals_time_domain_flatness_map() {
-        let (g, params) = paper_grid(101);
-        let t = 9.3;
-        let big_g = params.g * t * t;
-        for i in 0..g.len() {
-            let tau = g.taus[i];
-            let (x, y) = g.profile.jets::<8>(tau, g.right_side[i]);
-            let s = crate::flatness::crane_state(&params, &x.rescale_time(t), &y.rescale_time(t));
-            let q = g.exact_quantities(tau, g.right_side[i], big_g);
-            // SI values times Tᵏ are the τ-unit values.
-            let mut expect = state_magnitudes(&s);
-            for (v, quantity) in expect.iter_mut().zip(KERNEL_QUANTITIES) {
-                *v *= t.powi(quantity.spec().time_power);
+        for s in [Scenario::paper(), jerk_scenario(101)] {
+            let mut s = s;
+            s.search.grid_points = 101;
+            let g = Grid::new(
+                crate::plan::flat_profile_polynomial(&s),
+                &GridSpec::from_scenario(&s),
+            );
+            let params = Params::from(&s.crane);
+            let jerk = s.limits.trolley_jerk.is_some();
+            assert_eq!(g.checks_jerk(), jerk);
+            let t = 9.3;
+            let big_g = params.g * t * t;
+            let mut jerk_peak = 0.0f64;
+            for i in 0..g.len() {
+                let tau = g.taus[i];
+                let (x, y) = g.profile.jets::<8>(tau, g.right_side[i]);
+                let st =
+                    crate::flatness::crane_state(&params, &x.rescale_time(t), &y.rescale_time(t));
+                let q = if jerk {
+                    g.exact_quantities::<NQ>(tau, g.right_side[i], big_g)
+                } else {
+                    g.exact_quantities::<NQ_BASE>(tau, g.right_side[i], big_g)
+                };
+                // SI values times Tᵏ are the τ-unit values.
+                let mut expect = state_magnitudes(&st);
+                for (v, quantity) in expect.iter_mut().zip(KERNEL_QUANTITIES) {
+                    *v *= t.powi(quantity.spec().time_power);
+                }
+                let nk = if jerk { NQ } else { NQ_BASE };
+                for k in 0..nk {
+                    assert!(
+                        (q[k] - expect[k]).abs() <= 1e-12 * (1.0 + expect[k]),
+                        "jerk={jerk} i={i} k={k}: {} vs {}",
+                        q[k],
+                        expect[k]
+                    );
+                }
+                if !jerk {
+                    assert_eq!(q[NQ_BASE], 0.0, "no jerk without its inputs");
+                }
+                jerk_peak = jerk_peak.max(q[NQ_BASE]);
             }
-            for k in 0..NQ {
+            assert_eq!(jerk_peak > 0.0, jerk);
+        }
+    }
+
+    /// With jerk limits the dense check (both jerks) agrees with the reference check
+    /// through the jet oracle, and the unlimited quantities agree with the check without
+    /// jerk limits bit for bit.
+    #[test]
+    fn jerk_check_matches_reference_check() {
+        let s = jerk_scenario(4001);
+        let params = Params::from(&s.crane);
+        let g = Grid::new(
+            crate::plan::flat_profile_polynomial(&s),
+            &GridSpec::from_scenario(&s),
+        );
+        let (plain, _) = paper_grid(4001);
+        for &t in &[8.0, 9.4, 12.0] {
+            let fast = g.check(t);
+            let slow = g.check_reference(t, &params);
+            for q in [Quantity::TrolleyJerk, Quantity::HoistJerk] {
+                let v = slow.get(q);
+                assert!(v > 0.0);
                 assert!(
-                    (q[k] - expect[k]).abs() <= 1e-12 * (1.0 + expect[k]),
-                    "i={i} k={k}: {} vs {}",
-                    q[k],
-                    expect[k]
+                    (fast.usage.get(q) - v).abs() <= 1e-9 * v,
+                    "T={t} {q}: {} vs {v}",
+                    fast.usage.get(q)
                 );
             }
+            let p = plain.check(t);
+            for q in Quantity::PAPER {
+                assert_eq!(p.usage.get(q).to_bits(), fast.usage.get(q).to_bits(), "{q}");
+            }
         }
+        // A grid built without the jerk's columns does not match a jerk-limited spec.
+        assert!(!plain.columns_match(plain.profile(), &GridSpec::from_scenario(&s)));
+    }
+
+    /// Hoist jerk from the grid (located once, scaled by T³) against a plain dense
+    /// sampling of Y‴, and the trolley jerk against central differences of the
+    /// trolley acceleration (Richardson-extrapolated) at the grid's jerk peak.
+    #[test]
+    fn jerks_match_finite_differences() {
+        let s = jerk_scenario(4001);
+        let params = Params::from(&s.crane);
+        let g = Grid::new(
+            crate::plan::flat_profile_polynomial(&s),
+            &GridSpec::from_scenario(&s),
+        );
+        let t = 9.0;
+        let c = g.check(t);
+        let y2 = &g.profile().y2;
+        let n = 200_000;
+        let mut jmax = 0.0f64;
+        for i in 0..=n {
+            let tau = i as f64 / n as f64;
+            for right in [false, true] {
+                let j = y2.jet_side::<4>(tau, right);
+                jmax = jmax.max(6.0 * j.0[3].abs() / (t * t * t));
+            }
+        }
+        let u = c.usage.get(Quantity::HoistJerk);
+        assert!(jmax > 0.0);
+        assert!(u >= jmax / 5.0 * (1.0 - 1e-12) && u <= jmax / 5.0 * (1.0 + 1e-6));
+        // ẍ(t) from the oracle; x⁽³⁾ by Richardson on central differences.
+        let acc = |time: f64| {
+            let (x, y) = g.profile.jets::<8>(time / t, true);
+            crate::flatness::crane_state(&params, &x.rescale_time(t), &y.rescale_time(t)).x[2]
+        };
+        let at = c.peak_fraction[Quantity::TrolleyJerk] * t;
+        let d = |h: f64| (acc(at + h) - acc(at - h)) / (2.0 * h);
+        let h = 1e-3;
+        let richardson = (4.0 * d(h / 2.0) - d(h)) / 3.0;
+        let usage = c.usage.get(Quantity::TrolleyJerk);
+        assert!(
+            (richardson.abs() / 5.0 - usage).abs() <= 1e-6 * usage,
+            "{} vs {usage}",
+            richardson.abs() / 5.0
+        );
     }
 
     /// The grid's points against their definition, sorted plainly: every uniform point,

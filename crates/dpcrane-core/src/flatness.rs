@@ -26,8 +26,8 @@ pub const ORDER: usize = 8;
 pub struct CraneState {
     /// Trolley x, ẋ, ẍ, x⁽³⁾.
     pub x: [f64; 4],
-    /// Rope length l1, l̇1, l̈1.
-    pub l1: [f64; 3],
+    /// Rope length l1, l̇1, l̈1, l1⁽³⁾.
+    pub l1: [f64; 4],
     /// Hook swing θ1, θ̇1, θ̈1.
     pub theta1: [f64; 3],
     /// Payload swing θ2, θ̇2, θ̈2.
@@ -87,7 +87,7 @@ pub(crate) fn crane_state_inline(p: &Params, x2: &Jet<ORDER>, y2: &Jet<ORDER>) -
     let t2 = th2.derivatives();
     let yd = y2.derivatives();
     let x2d = x2.derivatives();
-    let l1 = [yd[0] - p.l2, yd[1], yd[2]];
+    let l1 = [yd[0] - p.l2, yd[1], yd[2], yd[3]];
     let q = [xd[0], l1[0], t1[0], t2[0]];
     let qd = [xd[1], l1[1], t1[1], t2[1]];
     let qdd = [xd[2], l1[2], t1[2], t2[2]];

@@ -142,7 +142,7 @@ impl Plan {
         let s = self.state(t);
         Reference {
             x: [s.x[0], s.x[1], s.x[2]],
-            l1: s.l1,
+            l1: [s.l1[0], s.l1[1], s.l1[2]],
             theta1: [s.theta1[0], s.theta1[1]],
             theta2: [s.theta2[0], s.theta2[1]],
             force: [s.fx, s.fl],
@@ -481,6 +481,7 @@ impl ReferenceLanes<'_> {
             theta2: [t20, t21, t22],
             theta1: [t10, t11, t12],
             x: [v1, v2],
+            ..
         } = maps.maps;
         let l1 = maps.l1;
         let mut xr = [0.0; L];

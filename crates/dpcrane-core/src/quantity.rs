@@ -2,7 +2,8 @@
 //! table.
 //!
 //! |ẋ| ≤ vmax, |ẍ| ≤ amax (30);  |θ1| ≤ θ1max, |θ̇1| ≤ ω1max (31);  |θ2| ≤ θ2max, |θ̇2| ≤ ω2max (32);
-//! optional hoist limits |l̇1| ≤ l̇1max, |l̈1| ≤ l̈1max, l1 ≥ l1min.
+//! optional hoist limits |l̇1| ≤ l̇1max, |l̈1| ≤ l̈1max, l1 ≥ l1min; optional jerk limits
+//! |x⁽³⁾| ≤ jx,max, |l1⁽³⁾| ≤ jl,max.
 //!
 //! In normalized time τ = t/T a quantity that is the k-th time derivative of a
 //! T-independent τ-shape scales as T⁻ᵏ: its peak at T is (τ-peak)/Tᵏ, with k =
@@ -39,6 +40,10 @@ pub enum Quantity {
     HoistAcceleration,
     /// l1 ≥ `limits.min_rope_length` (optional; usage = limit / min l1).
     MinRopeLength,
+    /// |x⁽³⁾| ≤ `limits.trolley_jerk` (optional; x from (11)).
+    TrolleyJerk,
+    /// |l1⁽³⁾| ≤ `limits.hoist_jerk` (optional).
+    HoistJerk,
 }
 
 /// The constrained quantities under the name the reports use.
@@ -69,7 +74,7 @@ pub struct QuantitySpec {
     /// `true` when the limit may be absent (then the quantity is not checked).
     pub optional: bool,
     /// The power k of T by which the T-independent τ-peak is divided: 0 for angles and
-    /// lengths, 1 for velocities and rates, 2 for accelerations.
+    /// lengths, 1 for velocities and rates, 2 for accelerations, 3 for jerks.
     pub time_power: i32,
     /// How the limit bounds the quantity.
     pub bound: Bound,
@@ -206,12 +211,34 @@ pub const SPECS: [QuantitySpec; Quantity::COUNT] = {
             bound: Minimum,
             equation: "",
         },
+        QuantitySpec {
+            quantity: TrolleyJerk,
+            name: "trolley_jerk",
+            limit_field: "limits.trolley_jerk",
+            unit: "m/s³",
+            degrees: false,
+            optional: true,
+            time_power: 3,
+            bound: Magnitude,
+            equation: "(11)",
+        },
+        QuantitySpec {
+            quantity: HoistJerk,
+            name: "hoist_jerk",
+            limit_field: "limits.hoist_jerk",
+            unit: "m/s³",
+            degrees: false,
+            optional: true,
+            time_power: 3,
+            bound: Magnitude,
+            equation: "",
+        },
     ]
 };
 
 impl Quantity {
     /// The number of quantities.
-    pub const COUNT: usize = 9;
+    pub const COUNT: usize = 11;
 
     /// All quantities in reporting order.
     pub const ALL: [Quantity; Quantity::COUNT] = [
@@ -224,6 +251,8 @@ impl Quantity {
         Quantity::HoistVelocity,
         Quantity::HoistAcceleration,
         Quantity::MinRopeLength,
+        Quantity::TrolleyJerk,
+        Quantity::HoistJerk,
     ];
 
     /// The quantities of the paper's limits (30)–(32), which every scenario sets.

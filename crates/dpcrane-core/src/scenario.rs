@@ -182,6 +182,12 @@ pub struct Limits {
     /// Optional lower bound on the rope length l1, m. Default: none.
     #[serde(default)]
     pub min_rope_length: Option<f64>,
+    /// Optional bound on the trolley jerk |x⁽³⁾|, m/s³. Default: none.
+    #[serde(default)]
+    pub trolley_jerk: Option<f64>,
+    /// Optional bound on the rope jerk |l1⁽³⁾|, m/s³. Default: none.
+    #[serde(default)]
+    pub hoist_jerk: Option<f64>,
 }
 
 impl Limits {
@@ -199,6 +205,8 @@ impl Limits {
             Quantity::HoistVelocity => self.hoist_velocity,
             Quantity::HoistAcceleration => self.hoist_acceleration,
             Quantity::MinRopeLength => self.min_rope_length,
+            Quantity::TrolleyJerk => self.trolley_jerk,
+            Quantity::HoistJerk => self.hoist_jerk,
         }
     }
 }
@@ -723,6 +731,8 @@ pub static FIELDS: &[Field] = {
         field!(OptionalNumber, Positive, limits.hoist_velocity),
         field!(OptionalNumber, Positive, limits.hoist_acceleration),
         field!(OptionalNumber, Positive, limits.min_rope_length),
+        field!(OptionalNumber, Positive, limits.trolley_jerk),
+        field!(OptionalNumber, Positive, limits.hoist_jerk),
         field!(OptionalNumber, Positive, control.max_trolley_force),
         field!(OptionalNumber, Positive, control.max_hoist_force),
         field!(Number, NonNegative, control.kp1),
@@ -849,6 +859,8 @@ impl Scenario {
                 hoist_velocity: None,
                 hoist_acceleration: None,
                 min_rope_length: None,
+                trolley_jerk: None,
+                hoist_jerk: None,
             },
             search: Search::default(),
             planner: Planner::default(),

@@ -20,6 +20,7 @@
 
 use crate::constraints::{Check, Grid, ProbeSet};
 use crate::error::{Error, InfeasibleReason, Result};
+use crate::kernel::KERNEL_QUANTITIES;
 use crate::numeric::INV_GOLDEN_RATIO;
 use crate::quantity::Quantity;
 use crate::scenario::{Search, SearchAlgorithm};
@@ -83,7 +84,7 @@ pub fn minimal_time(grid: &Grid, search: &Search) -> Result<SearchOutcome> {
                     dense += 1;
                     if c.singular_at.is_none() {
                         probes = ProbeSet::new();
-                        for q in X2_KINDS {
+                        for q in x2_kinds(grid) {
                             grid.add_probe(&mut probes, c.peak_fraction[q]);
                         }
                     }
@@ -97,9 +98,15 @@ pub fn minimal_time(grid: &Grid, search: &Search) -> Result<SearchOutcome> {
     }
 }
 
-/// The x2-dependent constraints, the paper's limits (30)–(32): their peaks lie between
-/// grid points (the hoist limits' extrema are located exactly when the grid is built).
-const X2_KINDS: [Quantity; 6] = Quantity::PAPER;
+/// The x2-dependent constraints whose limit is set — the map kernel's quantities: the
+/// paper's limits (30)–(32) and the trolley jerk: their peaks lie between grid points
+/// (the hoist limits' extrema are located exactly when the grid is built). In reporting
+/// order.
+fn x2_kinds(grid: &Grid) -> impl Iterator<Item = Quantity> + '_ {
+    Quantity::ALL
+        .into_iter()
+        .filter(|&q| KERNEL_QUANTITIES.contains(&q) && grid.limits().get(q).is_some())
+}
 
 /// Width in τ below which a polished peak's location is not narrowed further. The value
 /// is then exact to about ½ |q″| (1e-8)², relative 2e-13 for |q″|/q up to 4e3 (peaks
@@ -117,12 +124,12 @@ const POLISH_EVALUATIONS: usize = 40;
 /// [`Grid::check`] with the peak of each x2-dependent constraint polished: the check
 /// evaluates every sampled local maximum near the top exactly once, at the vertex of
 /// the parabola through three samples, which on a coarse grid is below the true peak
-/// (on 101 points the trolley velocity peak of the paper's plan by 2e-5). Each of the six
+/// (on 101 points the trolley velocity peak of the paper's plan by 2e-5). Each of the x2-dependent
 /// peaks is located to [`POLISH_TOLERANCE`] by Brent's method (parabolic steps with
 /// golden-section safeguard) on exact evaluations ([`Grid::probe`]) within one grid
 /// interval either side of the check's peak location. Every value is an exact value of
 /// the quantity, so a polished usage is never above the true peak, and is the true peak
-/// of that local maximum. All six are polished, also those well below their limit: the
+/// of that local maximum. All are polished, also those well below their limit: the
 /// polish can find a neighbouring local maximum above the limit (seen in fuzzed
 /// scenarios), and the usage at T* is reported. Singular checks are returned as they are.
 pub fn dense_check(grid: &Grid, t: f64, search: &Search) -> Check {
@@ -131,14 +138,14 @@ pub fn dense_check(grid: &Grid, t: f64, search: &Search) -> Check {
     c
 }
 
-/// Polishes the peaks of the six x2-dependent constraints of a dense check.
+/// Polishes the peaks of the x2-dependent constraints of a dense check.
 fn polish(grid: &Grid, c: &mut Check, search: &Search) {
     if c.singular_at.is_some() {
         return;
     }
     let t = c.transport_time;
     let h = 1.0 / (search.grid_points.max(3) - 1) as f64;
-    for k in X2_KINDS {
+    for k in x2_kinds(grid) {
         let at = c.peak_fraction[k];
         let f = |tau: f64| grid.probe(t, &[tau]).usage.get(k);
         let (a, b) = ((at - h).max(0.0), (at + h).min(1.0));
@@ -300,7 +307,7 @@ pub fn bisection_verified(grid: &Grid, search: &Search) -> Result<SearchOutcome>
     let mut probes = ProbeSet::new();
     let learn = |probes: &mut ProbeSet, c: &Check| {
         if c.singular_at.is_none() {
-            for q in X2_KINDS {
+            for q in x2_kinds(grid) {
                 grid.add_probe(probes, c.peak_fraction[q]);
             }
         }

@@ -480,12 +480,18 @@ impl Certification {
         if self.round.is_multiple_of(DENSIFY_EVERY) && p.lp_taus.len() < 4 * opts.lp_grid_points {
             p.densify();
         }
-        // Hoist limits do not depend on x2: raise the lower end of the time search.
+        // Hoist limits do not depend on x2: raise the lower end of the time search (a
+        // usage u of time power k at T is 1 at T·u^(1/k)).
         if let Some(check) = &check {
             let hv = check.usage.get(ConstraintKind::HoistVelocity);
             let ha = check.usage.get(ConstraintKind::HoistAcceleration);
-            if hv > 1.0 + CERT_TOLERANCE || ha > 1.0 + CERT_TOLERANCE {
-                self.lo = self.lo.max(self.t * hv).max(self.t * ha.sqrt());
+            let hj = check.usage.get(ConstraintKind::HoistJerk);
+            if hv > 1.0 + CERT_TOLERANCE || ha > 1.0 + CERT_TOLERANCE || hj > 1.0 + CERT_TOLERANCE {
+                self.lo = self
+                    .lo
+                    .max(self.t * hv)
+                    .max(self.t * ha.sqrt())
+                    .max(self.t * hj.cbrt());
             }
         }
         // Where the LP grid does not see a quantity's dense peak — it is not active on the

@@ -111,7 +111,7 @@ pub fn signed_quantities(x: &[f64; 7], y: &Jet<7>, big_g: f64, c: f64, l2: f64) 
     let mut out = [0.0; 6];
     for (q, v) in kernel::KERNEL_QUANTITIES
         .into_iter()
-        .zip(kernel::signed(&m))
+        .zip(kernel::signed::<1, { kernel::NQ_BASE }>(&m))
     {
         out[q.index()] = v[0];
     }
@@ -1181,7 +1181,7 @@ mod tests {
                 9.81 * (1.0 + 30.0 * next().abs()),
             );
             let lp = signed_quantities(&x, &Jet(y), g, c, l2);
-            let k = magnitudes(&maps(
+            let k = magnitudes::<1, { crate::kernel::NQ_BASE }>(&maps(
                 Inputs::from_coefficients(&x, &y, l2).lanes(),
                 g,
                 c,

@@ -22,8 +22,9 @@ pub(super) struct Problem<'a> {
     pub(super) spans: Vec<ObstacleSpan>,
     /// The order-15 smoothstep, whose inverse is the reference crossing map r.
     pub(super) reference: Smoothstep,
-    /// max |s′| and max |s″| of the hoist pieces' smoothstep.
-    pub(super) hoist_shape: (f64, f64),
+    /// max |s′|, max |s″| and (with a hoist jerk limit, else 0) max |s‴| of the hoist
+    /// pieces' smoothstep.
+    pub(super) hoist_shape: (f64, f64, f64),
     pub(super) dir: f64,
     pub(super) consts: MapConstants,
     pub(super) limits: LimitSet,
@@ -73,7 +74,10 @@ impl<'a> Problem<'a> {
             basis,
             spans: s.obstacle_spans(),
             reference: Smoothstep::with_order(X2_ORDER),
-            hoist_shape: smoothstep_extrema(&Smoothstep::with_order(opts.hoist_order)),
+            hoist_shape: smoothstep_extrema(
+                &Smoothstep::with_order(opts.hoist_order),
+                s.limits.hoist_jerk.is_some(),
+            ),
             dir: if s.task.target >= s.task.start {
                 1.0
             } else {
@@ -237,20 +241,21 @@ impl<'a> Problem<'a> {
         .with_hull(self.hull[0], self.hull[1])
     }
 
-    /// Exact extrema of the hoist profile of σ in τ: (max Y″, max |Y′|, max |Y″|). Each
-    /// move between breakpoints a < b is y_a + Δy s((τ − a)/w) with w = b − a, so its
-    /// extrema are |Δy| s′max/w and |Δy| s″max/w² (s″ is antisymmetric about ½, so the
-    /// largest positive Y″ is |Δy| s″max/w² too).
-    pub(super) fn hoist_extrema(&self, sigma: f64) -> (f64, f64, f64) {
+    /// Exact extrema of the hoist profile of σ in τ: (max Y″, max |Y′|, max |Y″|,
+    /// max |Y‴|). Each move between breakpoints a < b is y_a + Δy s((τ − a)/w) with
+    /// w = b − a, so its extrema are |Δy| s′max/w, |Δy| s″max/w² (s″ is antisymmetric
+    /// about ½, so the largest positive Y″ is |Δy| s″max/w² too) and |Δy| s‴max/w³ (0
+    /// without a hoist jerk limit, see [`Problem::hoist_shape`]).
+    pub(super) fn hoist_extrema(&self, sigma: f64) -> (f64, f64, f64, f64) {
         if self.spans.is_empty() {
-            return (0.0, 0.0, 0.0);
+            return (0.0, 0.0, 0.0, 0.0);
         }
         let y2 = self.hoist(sigma);
         let mut knots = vec![0.0];
         knots.extend(y2.breakpoints());
         knots.push(1.0);
-        let (s1, s2) = self.hoist_shape;
-        let (mut yd, mut ydd) = (0.0f64, 0.0f64);
+        let (s1, s2, s3) = self.hoist_shape;
+        let (mut yd, mut ydd, mut yddd) = (0.0f64, 0.0f64, 0.0f64);
         for w in knots.windows(2) {
             let (a, b) = (w[0], w[1]);
             let ya: crate::jet::Jet<1> = y2.jet_side(a, true);
@@ -259,21 +264,25 @@ impl<'a> Problem<'a> {
             if dy > 0.0 && b > a {
                 yd = yd.max(dy * s1 / (b - a));
                 ydd = ydd.max(dy * s2 / ((b - a) * (b - a)));
+                yddd = yddd.max(dy * s3 / ((b - a) * (b - a) * (b - a)));
             }
         }
-        (ydd, yd, ydd)
+        (ydd, yd, ydd, yddd)
     }
 
     /// Lower bound on T from the hoist alone: the singularity (ÿ2 < g) and the optional
-    /// hoist speed/acceleration limits, which do not depend on x2.
+    /// hoist speed/acceleration/jerk limits, which do not depend on x2.
     pub(super) fn hoist_bound(&self, sigma: f64) -> f64 {
-        let (max_ydd, max_yd, max_abs_ydd) = self.hoist_extrema(sigma);
+        let (max_ydd, max_yd, max_abs_ydd, max_yddd) = self.hoist_extrema(sigma);
         let mut lo = (max_ydd / self.consts.gravity).sqrt();
         if let Some(v) = self.s.limits.hoist_velocity {
             lo = lo.max(max_yd / v);
         }
         if let Some(a) = self.s.limits.hoist_acceleration {
             lo = lo.max((max_abs_ydd / a).sqrt());
+        }
+        if let Some(j) = self.s.limits.hoist_jerk {
+            lo = lo.max((max_yddd / j).cbrt());
         }
         lo
     }
@@ -289,11 +298,12 @@ pub const EXTREMA_SAMPLES: usize = 4000;
 /// bracket of two sample intervals (5e-4) below the spacing of doubles near 1.
 pub const GOLDEN_STEPS: usize = 80;
 
-/// max |s′| and max |s″| of a smoothstep on [0, 1]: dense samples, then golden section
-/// around the best sample (to rounding).
-pub(super) fn smoothstep_extrema(s: &Smoothstep) -> (f64, f64) {
-    let mut out = [0.0f64; 2];
-    for (k, o) in out.iter_mut().enumerate() {
+/// max |s′|, max |s″| and (when `jerk`, else 0) max |s‴| of a smoothstep on [0, 1]:
+/// dense samples, then golden section around the best sample (to rounding).
+pub(super) fn smoothstep_extrema(s: &Smoothstep, jerk: bool) -> (f64, f64, f64) {
+    let mut out = [0.0f64; 3];
+    let orders = if jerk { 3 } else { 2 };
+    for (k, o) in out.iter_mut().enumerate().take(orders) {
         let f = |t: f64| s.derivative(k + 1, t).abs();
         let n = EXTREMA_SAMPLES;
         let (mut bi, mut bv) = (0, 0.0);
@@ -313,5 +323,5 @@ pub(super) fn smoothstep_extrema(s: &Smoothstep) -> (f64, f64) {
         });
         *o = bv;
     }
-    (out[0], out[1])
+    (out[0], out[1], out[2])
 }

@@ -49,10 +49,19 @@ pub struct Metrics {
     pub obstacle_clearance: Vec<Option<f64>>,
     /// Simulated duration, s.
     pub duration: f64,
+    /// max |ẍ(tₙ) − ẍ(tₙ₋₁)| / (tₙ − tₙ₋₁) over consecutive steps, m/s³: the trolley
+    /// jerk as the finite difference of the trolley acceleration the run applies (for
+    /// `prescribed` the reference's, for the force-driven controllers the integrated
+    /// model's, both at the start of each step). Each difference is the mean of x⁽³⁾
+    /// over the step, so for `prescribed` it is at most the reference's peak jerk and
+    /// within dt·max|x⁽⁴⁾|/2 of it.
+    pub max_trolley_jerk: f64,
+    /// The same for the rope acceleration l̈1, m/s³.
+    pub max_hoist_jerk: f64,
 }
 
 /// Names of the scalar metrics in CSV order.
-pub const METRIC_COLUMNS: [&str; 18] = [
+pub const METRIC_COLUMNS: [&str; 20] = [
     "final_trolley_error",
     "max_trolley_tracking_error",
     "max_rope_tracking_error",
@@ -71,11 +80,13 @@ pub const METRIC_COLUMNS: [&str; 18] = [
     "min_rope_length",
     "min_obstacle_clearance",
     "duration",
+    "max_trolley_jerk",
+    "max_hoist_jerk",
 ];
 
 impl Metrics {
     /// Scalar metrics in [`METRIC_COLUMNS`] order (`None` for an absent clearance).
-    pub fn values(&self) -> [Option<f64>; 18] {
+    pub fn values(&self) -> [Option<f64>; 20] {
         [
             Some(self.final_trolley_error),
             Some(self.max_trolley_tracking_error),
@@ -95,6 +106,8 @@ impl Metrics {
             Some(self.min_rope_length),
             self.min_obstacle_clearance,
             Some(self.duration),
+            Some(self.max_trolley_jerk),
+            Some(self.max_hoist_jerk),
         ]
     }
 }
@@ -141,6 +154,10 @@ pub(crate) struct Accumulator {
     min_l1: f64,
     last_x: f64,
     last_t: f64,
+    /// ẍ, l̈1 of the previous sample (NaN before the first: no difference).
+    prev_dd: [f64; 2],
+    /// max |Δẍ/Δt|, |Δl̈1/Δt|.
+    m_jerk: [f64; 2],
 }
 
 impl Accumulator {
@@ -184,6 +201,8 @@ impl Accumulator {
             min_l1: f64::INFINITY,
             last_x: 0.0,
             last_t: 0.0,
+            prev_dd: [f64::NAN; 2],
+            m_jerk: [0.0; 2],
         }
     }
 
@@ -223,6 +242,17 @@ impl Accumulator {
         if q[1] < self.min_l1 {
             self.min_l1 = q[1];
         }
+        // Jerks as differences over the step (NaN on the first sample, which a maximum
+        // ignores).
+        let dt = t - self.last_t;
+        update_max(
+            &mut self.m_jerk,
+            [
+                ((xdd - self.prev_dd[0]) / dt).abs(),
+                ((l1dd - self.prev_dd[1]) / dt).abs(),
+            ],
+        );
+        self.prev_dd = [xdd, l1dd];
         self.last_x = q[0];
         self.last_t = t;
         // Collision check: samples over each box, plus interpolated edge crossings.
@@ -277,6 +307,8 @@ impl Accumulator {
             min_obstacle_clearance: min_c,
             obstacle_clearance: self.clearance,
             duration: self.last_t,
+            max_trolley_jerk: self.m_jerk[0],
+            max_hoist_jerk: self.m_jerk[1],
         }
     }
 }
