@@ -29,6 +29,8 @@ METRIC_KEYS = [
     "min_obstacle_clearance",
     "obstacle_clearance",
     "duration",
+    "max_trolley_jerk",
+    "max_hoist_jerk",
 ]
 
 

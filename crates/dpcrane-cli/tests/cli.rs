@@ -294,6 +294,8 @@ fn simulate_json_keys_are_the_metric_names_and_output_is_the_series() {
             "min_obstacle_clearance",
             "obstacle_clearance",
             "duration",
+            "max_trolley_jerk",
+            "max_hoist_jerk",
         ])
     );
     let s = Scenario::paper();

@@ -276,6 +276,10 @@ crate::names::named_enum!(Method {
     Optimal => "optimal",
 });
 
+/// The lowest `planner.hoist_order` with which the polynomial planner takes a trolley
+/// jerk limit: the hoist must be C7 for x⁽³⁾ to be continuous.
+pub const MIN_JERK_HOIST_ORDER: usize = 15;
+
 /// Planner settings. Defaults: `method = "polynomial"`, `hoist_order = 7` (the paper's),
 /// `optimal` = [`OptimalOptions::default`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -1287,6 +1291,18 @@ impl Scenario {
                     MIN_GRID_POINTS,
                     MAX_GRID_POINTS * GRID_POINT_BYTES / 1_000_000
                 ),
+            ));
+        }
+        // x⁽³⁾ involves y2⁽⁷⁾ ((11) through θ1″, (21)): a hoist of order below 15 is not
+        // C7 at its breakpoints, where ẍ then jumps (an unbounded trolley jerk).
+        if self.limits.trolley_jerk.is_some()
+            && self.planner.method == Method::Polynomial
+            && self.planner.hoist_order < MIN_JERK_HOIST_ORDER
+        {
+            v.push(Violation::number(
+                "planner.hoist_order",
+                self.planner.hoist_order as f64,
+                format!("must be at least {MIN_JERK_HOIST_ORDER} with limits.trolley_jerk (x⁽³⁾ involves y2⁽⁷⁾, continuous only for a hoist of order 15 or more)"),
             ));
         }
         rules_through("planner.optimal.degree", &mut v);

@@ -3,7 +3,7 @@
 
 use crate::constraints::{Check, ConstraintKind, FlatProfile, Grid, GridSpec, X2Profile};
 use crate::dynamics::Params;
-use crate::error::Result;
+use crate::error::{Error, InfeasibleReason, Result};
 use crate::hoist::HoistProfile;
 use crate::plan::{crossings_of, Plan};
 use crate::quantity::{PerQuantity, Quantity};
@@ -594,4 +594,85 @@ impl Certification {
         }
         Ok(Step::Next(Box::new(self)))
     }
+}
+
+/// Keeps a trolley jerk limit, which is not a row of the LP (its order is not in the LP's
+/// point jets): `plan` is certified for `s` without that limit; its profile is kept and
+/// T raised, by bisection to `search.tolerance` between T (infeasible for the jerk) and
+/// the first feasible T of the steps T·u^(1/3) (the jerk's usage u falls as T⁻³; the other
+/// usages of a fixed τ-shape fall with T too), until the dense check
+/// ([`crate::search::dense_check`], every row of the table) passes. The result's
+/// infeasible end is that of the fixed profile, so `bracket_contains_optimum` is
+/// `false`: a profile planned with the jerk in the LP could be faster.
+pub(super) fn slow_to_jerk_limit(s: &Scenario, plan: Plan) -> Result<Plan> {
+    let grid = Grid::new(plan.profile.clone(), &GridSpec::from_scenario(s));
+    let check = |t: f64| crate::search::dense_check(&grid, t, &s.search);
+    let mut checks = 1;
+    let first = check(plan.transport_time);
+    let (mut lo, mut hi, mut at_hi) = if first.feasible() {
+        (plan.infeasible_below, plan.transport_time, first)
+    } else {
+        let mut lo = plan.transport_time;
+        let mut c = first;
+        loop {
+            // At least 1e-6 of T per step, so that a usage a hair above 1 ends.
+            let step = c
+                .usage
+                .get(Quantity::TrolleyJerk)
+                .max(1.0)
+                .cbrt()
+                .max(1.0 + 1e-6);
+            let t = (c.transport_time * step).min(s.search.upper);
+            let next = check(t);
+            checks += 1;
+            if next.feasible() {
+                break (lo, t, next);
+            }
+            if t >= s.search.upper {
+                return Err(Error::Infeasible {
+                    reason: InfeasibleReason::UpperBoundInfeasible {
+                        upper: s.search.upper,
+                    },
+                    usage: Box::new(next.usage),
+                });
+            }
+            lo = t;
+            c = next;
+        }
+    };
+    let raised = hi > plan.transport_time;
+    if raised {
+        while hi - lo > s.search.tolerance {
+            let mid = 0.5 * (lo + hi);
+            let c = check(mid);
+            checks += 1;
+            if c.feasible() {
+                (hi, at_hi) = (mid, c);
+            } else {
+                lo = mid;
+            }
+        }
+    }
+    let crossings = crossings_of(s, &plan.profile.x2, hi);
+    // The certified usages stay where T did not move (they are the certification's exact
+    // peaks); the jerk's comes from the dense check.
+    let mut usage = at_hi.usage;
+    if !raised {
+        usage = plan.usage;
+        usage.set(
+            Quantity::TrolleyJerk,
+            at_hi.usage.try_get(Quantity::TrolleyJerk),
+        );
+    }
+    Ok(Plan {
+        transport_time: hi,
+        obstacle_time: crossings.first().map(|c| c.entry_time),
+        crossings,
+        usage,
+        active_constraint: usage.active(),
+        feasibility_checks: plan.feasibility_checks + checks,
+        infeasible_below: lo,
+        bracket_contains_optimum: plan.bracket_contains_optimum && !raised,
+        ..plan
+    })
 }

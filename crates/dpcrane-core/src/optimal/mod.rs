@@ -134,6 +134,13 @@ pub const GUESS_FACTOR: f64 = 1.6;
 /// Plans a scenario with the optimal planner (validates first). See the module docs.
 pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     s.validate()?;
+    // The trolley jerk is not a row of the LP: plan without it, then slow the certified
+    // profile down to it.
+    if s.limits.trolley_jerk.is_some() {
+        let mut without = s.clone();
+        without.limits.trolley_jerk = None;
+        return certify::slow_to_jerk_limit(s, plan_optimal(&without)?);
+    }
     let mut p = Problem::new(s)?;
     // Necessary conditions first: if a lower bound on some usage exceeds 1 at
     // search.upper, no T up to it is feasible (and no LP is solved); otherwise the search
