@@ -176,15 +176,12 @@ impl<const L: usize> Inputs<L> {
         let [y0, y1, y2, y3, y4] = &self.ydd;
         let [xa, xb] = &self.x12;
         let [la, lb, lc] = &self.l1;
-        let jerk = match &self.jerk {
-            Some(j) => Some(JerkLanes {
-                xdd5: &j.xdd5,
-                ydd5: &j.ydd5,
-                x3: &j.x3,
-                l13: &j.l13,
-            }),
-            None => None,
-        };
+        let jerk = self.jerk.as_ref().map(|j| JerkLanes {
+            xdd5: &j.xdd5,
+            ydd5: &j.ydd5,
+            x3: &j.x3,
+            l13: &j.l13,
+        });
         InputLanes {
             xdd: [x0, x1, x2, x3, x4],
             ydd: [y0, y1, y2, y3, y4],
