@@ -34,24 +34,8 @@ use std::process::Command;
 use dpcrane_core::simd::{self, SimdPath};
 use dpcrane_core::{simulate, Controller, Scenario, SimOptions};
 
-/// The controllers the golden files record, in their order. `lqr` is covered by its own
-/// tests (crates/dpcrane-core/src/simulate/lqr.rs, tests/lqr.rs); adding it here means
-/// regenerating the files.
-const GOLDEN_CONTROLLERS: [Controller; 3] = [
-    Controller::Pd,
-    Controller::FlatnessPd,
-    Controller::Prescribed,
-];
-
 /// Set in a child run of the comparison to the path it must run in.
 const CHILD_PATH: &str = "DPCRANE_GOLDEN_CHILD_PATH";
-
-/// Metric columns added after the golden file was written: not in it until it is next
-/// regenerated for a change of results (their own tests pin them meanwhile).
-const UNPINNED_METRICS: [&str; 2] = [
-    "residual_hook_swing_amplitude_deg",
-    "residual_payload_swing_amplitude_deg",
-];
 
 /// Where the golden results live.
 fn golden_path() -> PathBuf {
@@ -339,7 +323,7 @@ fn golden_lines() -> Vec<String> {
         if !c.simulate {
             continue;
         }
-        for controller in GOLDEN_CONTROLLERS {
+        for controller in Controller::ALL {
             let opts = SimOptions {
                 controller,
                 record_every: 0,
@@ -353,9 +337,6 @@ fn golden_lines() -> Vec<String> {
                 .iter()
                 .zip(m.values())
             {
-                if UNPINNED_METRICS.contains(col) {
-                    continue;
-                }
                 line(&format!("sim.{ctl}.{col}"), opt_bits(v));
             }
             for (i, v) in m.obstacle_clearance.iter().enumerate() {
@@ -392,7 +373,7 @@ fn series_lines() -> Vec<String> {
             &[4e-3]
         };
         for &dt in steps {
-            for controller in GOLDEN_CONTROLLERS {
+            for controller in Controller::ALL {
                 let opts = SimOptions {
                     controller,
                     dt,

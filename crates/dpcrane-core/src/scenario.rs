@@ -182,6 +182,12 @@ pub struct Limits {
     /// Optional lower bound on the rope length l1, m. Default: none.
     #[serde(default)]
     pub min_rope_length: Option<f64>,
+    /// Optional bound on the trolley jerk |x⁽³⁾|, m/s³. Default: none.
+    #[serde(default)]
+    pub trolley_jerk: Option<f64>,
+    /// Optional bound on the rope jerk |l1⁽³⁾|, m/s³. Default: none.
+    #[serde(default)]
+    pub hoist_jerk: Option<f64>,
 }
 
 impl Limits {
@@ -199,6 +205,8 @@ impl Limits {
             Quantity::HoistVelocity => self.hoist_velocity,
             Quantity::HoistAcceleration => self.hoist_acceleration,
             Quantity::MinRopeLength => self.min_rope_length,
+            Quantity::TrolleyJerk => self.trolley_jerk,
+            Quantity::HoistJerk => self.hoist_jerk,
         }
     }
 }
@@ -267,6 +275,10 @@ crate::names::named_enum!(Method {
     Polynomial => "polynomial",
     Optimal => "optimal",
 });
+
+/// The lowest `planner.hoist_order` with which the polynomial planner takes a trolley
+/// jerk limit: the hoist must be C7 for x⁽³⁾ to be continuous.
+pub const MIN_JERK_HOIST_ORDER: usize = 15;
 
 /// Planner settings. Defaults: `method = "polynomial"`, `hoist_order = 7` (the paper's),
 /// `optimal` = [`OptimalOptions::default`], no `duration` (T is searched).
@@ -897,6 +909,8 @@ pub static FIELDS: &[Field] = {
         field!(OptionalNumber, Positive, limits.hoist_velocity),
         field!(OptionalNumber, Positive, limits.hoist_acceleration),
         field!(OptionalNumber, Positive, limits.min_rope_length),
+        field!(OptionalNumber, Positive, limits.trolley_jerk),
+        field!(OptionalNumber, Positive, limits.hoist_jerk),
         field!(OptionalNumber, Positive, control.max_trolley_force),
         field!(OptionalNumber, Positive, control.max_hoist_force),
         field!(Number, NonNegative, control.kp1),
@@ -1058,6 +1072,8 @@ impl Scenario {
                 hoist_velocity: None,
                 hoist_acceleration: None,
                 min_rope_length: None,
+                trolley_jerk: None,
+                hoist_jerk: None,
             },
             search: Search::default(),
             planner: Planner::default(),
@@ -1485,6 +1501,18 @@ impl Scenario {
                     MIN_GRID_POINTS,
                     MAX_GRID_POINTS * GRID_POINT_BYTES / 1_000_000
                 ),
+            ));
+        }
+        // x⁽³⁾ involves y2⁽⁷⁾ ((11) through θ1″, (21)): a hoist of order below 15 is not
+        // C7 at its breakpoints, where ẍ then jumps (an unbounded trolley jerk).
+        if self.limits.trolley_jerk.is_some()
+            && self.planner.method == Method::Polynomial
+            && self.planner.hoist_order < MIN_JERK_HOIST_ORDER
+        {
+            v.push(Violation::number(
+                "planner.hoist_order",
+                self.planner.hoist_order as f64,
+                format!("must be at least {MIN_JERK_HOIST_ORDER} with limits.trolley_jerk (x⁽³⁾ involves y2⁽⁷⁾, continuous only for a hoist of order 15 or more)"),
             ));
         }
         rules_through("planner.optimal.degree", &mut v);

@@ -137,6 +137,13 @@ pub const GUESS_FACTOR: f64 = 1.6;
 /// the limits is refused with [`crate::InfeasibleReason::Duration`] and its usage.
 pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     s.validate()?;
+    // The trolley jerk is not a row of the LP: plan without it, then slow the certified
+    // profile down to it.
+    if s.limits.trolley_jerk.is_some() {
+        let mut without = s.clone();
+        without.limits.trolley_jerk = None;
+        return certify::slow_to_jerk_limit(s, plan_optimal(&without)?);
+    }
     let mut p = Problem::new(s)?;
     if let Some(t) = s.planner.duration {
         return plan_at(&mut p, t);
