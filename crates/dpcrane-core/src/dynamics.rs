@@ -269,7 +269,7 @@ impl Loads {
         ]
     }
 
-    /// [`Loads::generalized`] at configuration q (any sign of the angles).
+    /// `Loads::generalized` at configuration q (any sign of the angles).
     pub fn generalized_force(&self, p: &Params, q: &[f64; 4], qd: &[f64; 4]) -> [f64; 4] {
         self.generalized(&trig(q[2], q[3]), q[1], p.l2, qd)
     }

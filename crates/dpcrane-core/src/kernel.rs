@@ -6,7 +6,7 @@
 //! l2 θ2 (11), l1 = Y − l2 (12), are evaluated as truncated Taylor series: ρ = 1/d as a
 //! series (orders 0…4), ρ_k = −ρ₀ Σ_{i=1}^{k} d_i ρ_{k−i}; then θ2 = X″·ρ and θ2″·ρ are
 //! plain Cauchy products, whose terms are independent (short dependency chains, fused
-//! multiply-adds). With the jerk inputs ([`JerkLanes`]: X″ and Y″ to order 5, X and l1
+//! multiply-adds). With the jerk inputs (`JerkLanes`: X″ and Y″ to order 5, X and l1
 //! coefficient 3) the series run one order further (ρ to 5, θ2 to 5, θ1 to 3) and give x's
 //! coefficient 3, the trolley jerk x⁽³⁾ = 6 x₃; without them that order is not formed. [`crate::flatness::crane_state`] forms the same maps by jet arithmetic
 //! and is the oracle the tests compare this kernel with.
@@ -22,7 +22,7 @@
 //! [θ2, θ̇2, θ1, θ̇1, ẋ, ẍ, x⁽³⁾]; [`KERNEL_QUANTITIES`] maps that order to [`Quantity`], and
 //! nothing outside this module and the dense check's lane buffers uses it. The first
 //! [`NQ_BASE`] need X and Y to Taylor order 6; the last ([`NQ`] in all) order 7. Callers
-//! choose how many they take (`NK` of [`signed`], [`magnitudes`]) as a const parameter,
+//! choose how many they take (`NK` of `signed`, `magnitudes`) as a const parameter,
 //! so a check without a jerk limit compiles without the jerk's order.
 
 use crate::quantity::Quantity;

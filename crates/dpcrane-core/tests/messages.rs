@@ -136,7 +136,8 @@ fn infeasible_messages_say_unbounded_and_stay_short() {
         m.contains("largest usage is trolley_velocity = unbounded"),
         "{m}"
     );
-    assert!(m.contains("9 limits broken"), "{m}");
+    let broken = format!("{} limits broken", dpcrane_core::ConstraintKind::ALL.len());
+    assert!(m.contains(&broken), "{m}");
     let m = Error::Diverged {
         time: 1e-300,
         reason: "x".into(),

@@ -16,8 +16,8 @@
 //! the hoist carrying the static load fl = −(m1 + m2) g (so q̈ = 0 there), eqs (1)–(4)
 //! read M0 δq̈ + Kg δq = E δu with M0 = M(0, l1, 0, 0) the mass matrix of
 //! [`crate::dynamics`], the gravity stiffness Kg = diag(0, 0, (m1 + m2) g l1, m2 l2 g)
-//! (the θ-derivatives of the potential terms of rows 3–4) and E = [e1 e2] (fx enters row 1,
-//! fl row 2). So A = [[0, I], [−M0⁻¹ Kg, 0]], B = [[0], [M0⁻¹ E]], interleaved into the
+//! (the θ-derivatives of the potential terms of rows 3–4) and E = (e1 e2) (fx enters row 1,
+//! fl row 2). So A = ((0, I), (−M0⁻¹ Kg, 0)), B = (0; M0⁻¹ E) in blocks, interleaved into the
 //! state order above. The velocity terms are quadratic and drop out.
 //!
 //! **Riccati solve** ([`care`]). The matrix sign function of the Hamiltonian

@@ -29,7 +29,7 @@
 //! the plan and the controllers' models (the feedforward of `flatness_pd`, the static
 //! compensation of `pd`) are the planning crane's. Damping, wind and gusts are the
 //! generalized forces of [`dynamics::Loads`]; with none of them the step loop is the
-//! ideal model's (the loaded one is a separate monomorphization, [`Loaded`]). The
+//! ideal model's (the loaded one is a separate monomorphization, `Loaded`). The
 //! payload force of step n is `wind_force` plus the gust g_n of [`Gusts`], held over
 //! the step's four stages. The initial swing angles of the plant are added to the
 //! plan's start state.
