@@ -273,3 +273,29 @@ fn optimal_hoist_fixed_is_the_default_and_optimized_is_refused() {
         .to_string();
     assert!(e.contains("`optimized` or `fixed`"), "{e}");
 }
+
+/// Every duration at or above the searched T* gives a plan within the limits, also where
+/// the LP at a fixed T does not see a limit (the trolley jerk) or chooses σ against the
+/// x2 quantities only (a hoist limit binding at T*): the searched profile stretched to the
+/// duration keeps them.
+#[test]
+fn every_duration_at_or_above_the_searched_optimum_is_planned() {
+    let mut jerk = paper(Method::Optimal);
+    jerk.limits.trolley_jerk = Some(1.0);
+    let mut hoist = paper(Method::Optimal);
+    hoist.limits.hoist_velocity = Some(1.0);
+    let mut both = paper(Method::Optimal);
+    both.planner.hoist_order = 15;
+    both.limits.trolley_jerk = Some(1.0);
+    both.limits.hoist_jerk = Some(2.0);
+    for (name, s) in [("jerk", jerk), ("hoist", hoist), ("both", both)] {
+        let searched = plan(&s).unwrap();
+        let t = searched.transport_time;
+        for d in [t, t * 1.0001, t * 1.1, t * 1.4] {
+            let (ok, usage) = usage_of(&at(&s, d), d);
+            assert!(ok, "{name}: T* = {t}, duration {d} refused: {usage:?}");
+            let worst = usage.iter().map(|(_, u)| u).fold(0.0f64, f64::max);
+            assert!(worst <= 1.0 + 1e-9, "{name}: duration {d}: usage {worst}");
+        }
+    }
+}

@@ -13,6 +13,10 @@
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+/// A bound on |z| of [`Stream::normal`]: u₁ ≥ 2⁻⁵³, so |z| ≤ √(−2 ln 2⁻⁵³) = √(106 ln 2)
+/// ≈ 8.5717.
+pub const NORMAL_BOUND: f64 = 8.5718;
+
 /// One reproducible stream of random numbers (see the module docs).
 #[derive(Debug, Clone)]
 pub struct Stream(ChaCha8Rng);
@@ -92,6 +96,14 @@ mod tests {
         4598320954113394175,
         4613937818241073152,
     ];
+
+    #[test]
+    fn normal_draws_are_within_the_bound() {
+        let smallest = 1.0 / (1u64 << 53) as f64;
+        assert!(libm::sqrt(-2.0 * libm::log(smallest)) <= NORMAL_BOUND);
+        let mut s = Stream::new(3, 9);
+        assert!((0..100_000).all(|_| s.normal().abs() <= NORMAL_BOUND));
+    }
 
     #[test]
     fn moments_of_uniform_and_normal() {

@@ -115,6 +115,10 @@ impl Distribution {
                 if sigma < 0.0 {
                     return Err(bad(format!("SIGMA = {} must be >= 0", format_value(sigma))));
                 }
+                // Every draw is within NORMAL_BOUND·SIGMA of MU: it must be a number.
+                if !(mu.abs() + crate::random::NORMAL_BOUND * sigma).is_finite() {
+                    return Err(bad("|MU| + 8.6·SIGMA overflows".into()));
+                }
                 Ok(Distribution::Normal { mu, sigma })
             }
             "choice" => {
@@ -443,6 +447,10 @@ mod tests {
             (
                 "crane.sling_length=uniform(-1e308,1e308)",
                 "B − A overflows",
+            ),
+            (
+                "crane.sling_length=normal(0,1e308)",
+                "|MU| + 8.6·SIGMA overflows",
             ),
         ] {
             let e = Sampled::parse(spec).unwrap_err().to_string();

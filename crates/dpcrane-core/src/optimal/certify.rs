@@ -802,3 +802,28 @@ pub(super) fn slow_to_jerk_limit(s: &Scenario, plan: Plan) -> Result<Plan> {
         ..plan
     })
 }
+
+/// `plan`'s profile (x2 and y2 as functions of τ = t/T) stretched to the transport time
+/// `t`, if the dense check ([`crate::search::dense_check`], every row of the table)
+/// passes there; `None` if it does not. The payload's path is the same curve, so its
+/// clearance over the obstacles is unchanged. The result is a fixed-duration plan
+/// (`bracket_contains_optimum = false`, `infeasible_below = 0`).
+pub(super) fn stretched(s: &Scenario, plan: &Plan, t: f64) -> Option<Plan> {
+    let grid = Grid::new(plan.profile.clone(), &GridSpec::from_scenario(s));
+    let check = crate::search::dense_check(&grid, t, &s.search);
+    if !check.feasible() {
+        return None;
+    }
+    let crossings = crossings_of(s, &plan.profile.x2, t);
+    Some(Plan {
+        transport_time: t,
+        obstacle_time: crossings.first().map(|c| c.entry_time),
+        crossings,
+        usage: check.usage,
+        active_constraint: check.usage.active(),
+        feasibility_checks: plan.feasibility_checks + 1,
+        infeasible_below: 0.0,
+        bracket_contains_optimum: false,
+        ..plan.clone()
+    })
+}

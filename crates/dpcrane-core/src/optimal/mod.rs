@@ -137,12 +137,44 @@ pub const GUESS_FACTOR: f64 = 1.6;
 /// the limits is refused with [`crate::InfeasibleReason::Duration`] and its usage.
 pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     s.validate()?;
+    let Some(duration) = s.planner.duration else {
+        return plan_searched_or_fixed(s);
+    };
+    match plan_searched_or_fixed(s) {
+        // A duration at or above the searched T* keeps the limits with the searched
+        // plan's profile stretched to it; the LP at the fixed T does not always find
+        // such a plan: it does not see the trolley jerk, and its σ is chosen at that T
+        // against the x2 quantities while the hoist limits depend on σ too.
+        Err(
+            e @ Error::Infeasible {
+                reason:
+                    InfeasibleReason::Duration {
+                        at_fraction: None, ..
+                    },
+                ..
+            },
+        ) => {
+            let mut free = s.clone();
+            free.planner.duration = None;
+            match plan_searched_or_fixed(&free) {
+                Ok(searched) if searched.transport_time <= duration => {
+                    certify::stretched(s, &searched, duration).ok_or(e)
+                }
+                _ => Err(e),
+            }
+        }
+        other => other,
+    }
+}
+
+/// [`plan_optimal`] without the fallback of a fixed duration to the searched plan.
+fn plan_searched_or_fixed(s: &Scenario) -> Result<Plan> {
     // The trolley jerk is not a row of the LP: plan without it, then slow the certified
     // profile down to it.
     if s.limits.trolley_jerk.is_some() {
         let mut without = s.clone();
         without.limits.trolley_jerk = None;
-        return certify::slow_to_jerk_limit(s, plan_optimal(&without)?);
+        return certify::slow_to_jerk_limit(s, plan_searched_or_fixed(&without)?);
     }
     let mut p = Problem::new(s)?;
     if let Some(t) = s.planner.duration {
