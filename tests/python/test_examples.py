@@ -28,6 +28,7 @@ from __future__ import annotations
 import hashlib
 import os
 import re
+import shlex
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -194,7 +195,7 @@ def sh_commands(block: Block) -> List[List[str]]:
             continue
         m = re.match(r"^dpcrane(\s.*)?$", line)
         if m:
-            out.append([str(CLI), *(m.group(1) or "").split()])
+            out.append([str(CLI), *shlex.split(m.group(1) or "")])
     return out
 
 
