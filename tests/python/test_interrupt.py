@@ -26,6 +26,9 @@ SCRIPT = textwrap.dedent(
     """
     import json, os, resource, signal, sys, threading, traceback
     import dpcrane
+    # A child of a shell that ignores SIGINT (a background job) inherits SIG_IGN, and
+    # Python then installs no KeyboardInterrupt handler: install it.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
     s = dpcrane.Scenario()
     SETUP

@@ -274,6 +274,10 @@ import os, signal, sys, threading, time
 import numpy as np
 import dpcrane
 
+# A child of a shell that ignores SIGINT (a background job) inherits SIG_IGN, and Python
+# then installs no KeyboardInterrupt handler: install it.
+signal.signal(signal.SIGINT, signal.default_int_handler)
+
 out = sys.argv[1]
 
 def rows():
