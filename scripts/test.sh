@@ -9,6 +9,14 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 
+# Every build of this script (tests, the quick benches, the test wheel) uses the release
+# profile without link-time optimization and with 16 codegen units: the same IEEE
+# operations (Rust neither contracts nor reassociates floating point; the fused
+# multiply-adds are explicit), so the same bits, at a fraction of the link time of the
+# ~20 test binaries. Cargo.toml's release profile (thin LTO, one codegen unit) is the one
+# for shipped binaries, wheels and benchmark numbers.
+export CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16
+
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
 
