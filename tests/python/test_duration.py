@@ -61,6 +61,13 @@ def test_bad_durations_raise_value_error_naming_the_field(paper, value):
     assert not isinstance(e.value, dpcrane.InfeasibleError)
 
 
+@pytest.mark.parametrize("value", [True, "fast", [5.0]])
+def test_durations_that_are_not_numbers_raise_value_error_naming_the_field(paper, value):
+    with pytest.raises((ValueError, TypeError), match=r"planner\.duration") as e:
+        dpcrane.plan(paper, duration=value)
+    assert not isinstance(e.value, dpcrane.InfeasibleError)
+
+
 def test_optimal_hoist_optimized_is_refused(paper):
     with pytest.raises(ValueError, match="planner.optimal.hoist = optimized: the co-optimizing "
                                          "planner is not built yet"):

@@ -55,15 +55,18 @@ pub fn plan(
     py: Python<'_>,
     scenario: Option<&Bound<'_, PyScenario>>,
     method: Option<&str>,
-    duration: Option<f64>,
+    duration: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyPlan> {
     let mut s = match scenario {
         Some(b) => b.get().inner.clone(),
         None => Scenario::paper(),
     };
     with_method(py, &mut s, method)?;
-    if duration.is_some() {
-        s.planner.duration = duration;
+    // The value goes through the scenario's own setter: `True`, a string that is not a
+    // number, NaN and the rest are refused as `replace({"planner.duration": v})` refuses
+    // them, naming the field.
+    if let Some(v) = duration.filter(|v| !v.is_none()) {
+        crate::scenario::apply(py, &mut s, "planner.duration", v)?;
     }
     let quick = crate::interrupt::plan_is_quick(&s);
     let (inner, s) =
