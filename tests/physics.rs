@@ -5,6 +5,7 @@ use dpcrane_core::simulate::integrate_free;
 
 fn params() -> Params {
     Params {
+        model: dpcrane_core::scenario::CraneModel::Double,
         m: 20.0,
         m1: 5.0,
         m2: 1.0,

@@ -30,7 +30,7 @@ proptest! {
         depth in 1.0f64..3.0,
         m in 1.0f64..50.0, m1 in 0.5f64..20.0, m2 in 0.1f64..20.0, l2 in 0.1f64..1.0,
     ) {
-        let p = Params { m, m1, m2, l2, g: 9.81 };
+        let p = Params::double(m, m1, m2, l2, 9.81);
         let mut cy = cy;
         cy[0] += depth + l2;
         let s = state_of(&p, &cx, &cy, t);

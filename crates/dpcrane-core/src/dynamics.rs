@@ -64,11 +64,13 @@
 
 use nalgebra::{Matrix4, Vector4};
 
-use crate::scenario::Crane;
+use crate::scenario::{Crane, CraneModel};
 
-/// Physical parameters (m, m1, m2, l2, g).
+/// Physical parameters (m, m1, m2, l2, g) and the pendulum model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
+    /// Double (eqs 1–4) or single pendulum ([`crate::single`]; then m1 = l2 = 0).
+    pub model: CraneModel,
     /// Trolley mass m, kg.
     pub m: f64,
     /// Hook mass m1, kg.
@@ -81,14 +83,45 @@ pub struct Params {
     pub g: f64,
 }
 
+impl Params {
+    /// The double pendulum's parameters m, m1, m2, l2, g.
+    pub fn double(m: f64, m1: f64, m2: f64, l2: f64, g: f64) -> Self {
+        Self {
+            model: CraneModel::Double,
+            m,
+            m1,
+            m2,
+            l2,
+            g,
+        }
+    }
+
+    /// A single pendulum's parameters: trolley mass m, payload mass m2, gravity g (no
+    /// hook: m1 = l2 = 0, so the payload positions and the energy of this module are the
+    /// single pendulum's).
+    pub fn single(m: f64, m2: f64, g: f64) -> Self {
+        Self {
+            model: CraneModel::Single,
+            m,
+            m1: 0.0,
+            m2,
+            l2: 0.0,
+            g,
+        }
+    }
+}
+
 impl From<&Crane> for Params {
     fn from(c: &Crane) -> Self {
-        Self {
-            m: c.trolley_mass,
-            m1: c.hook_mass,
-            m2: c.payload_mass,
-            l2: c.sling_length,
-            g: c.gravity,
+        match c.model {
+            CraneModel::Double => Self::double(
+                c.trolley_mass,
+                c.hook_mass,
+                c.payload_mass,
+                c.sling_length,
+                c.gravity,
+            ),
+            CraneModel::Single => Self::single(c.trolley_mass, c.payload_mass, c.gravity),
         }
     }
 }
@@ -749,6 +782,7 @@ mod tests {
             (0.0f64, 0.0f64, 0.0f64, 0.0f64);
         for _ in 0..20_000 {
             let p = Params {
+                model: crate::scenario::CraneModel::Double,
                 m: rng.next(1.0, 50.0),
                 m1: rng.next(0.5, 20.0),
                 m2: rng.next(0.1, 20.0),
@@ -813,6 +847,7 @@ mod tests {
         let mut worst = (0.0f64, 0.0f64, 0.0f64);
         for _ in 0..20_000 {
             let p = Params {
+                model: crate::scenario::CraneModel::Double,
                 m: rng.next(1.0, 50.0),
                 m1: rng.next(0.5, 20.0),
                 m2: rng.next(0.1, 20.0),
@@ -872,6 +907,7 @@ mod tests {
         // Q of a payload force F is F ∂x2/∂q (central differences of the payload
         // position), and Q · q̇ = −cx ẋ² − cl l̇1² − cs (θ̇1² + (θ̇2 − θ̇1)²) + F ẋ2.
         let p = Params {
+            model: crate::scenario::CraneModel::Double,
             m: 20.0,
             m1: 5.0,
             m2: 1.0,
@@ -917,6 +953,7 @@ mod tests {
     #[test]
     fn lane_trigonometry_and_forces_are_the_scalar_ones_bit_for_bit() {
         let p = Params {
+            model: crate::scenario::CraneModel::Double,
             m: 20.0,
             m1: 5.0,
             m2: 1.0,
@@ -964,6 +1001,7 @@ mod tests {
     #[test]
     fn singular_or_non_finite_configurations_give_none() {
         let p = Params {
+            model: crate::scenario::CraneModel::Double,
             m: 20.0,
             m1: 5.0,
             m2: 1.0,
@@ -983,6 +1021,7 @@ mod tests {
     #[test]
     fn forces_invert_accelerations() {
         let p = Params {
+            model: crate::scenario::CraneModel::Double,
             m: 20.0,
             m1: 5.0,
             m2: 1.0,
@@ -1005,6 +1044,7 @@ mod tests {
         // d/dt ∂L/∂q̇ − ∂L/∂q = Q with L = T − V, checked by central differences of the
         // Lagrangian along a smooth test motion.
         let p = Params {
+            model: crate::scenario::CraneModel::Double,
             m: 20.0,
             m1: 5.0,
             m2: 1.0,

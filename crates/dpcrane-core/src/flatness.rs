@@ -111,6 +111,7 @@ mod tests {
 
     fn params() -> Params {
         Params {
+            model: crate::scenario::CraneModel::Double,
             m: 20.0,
             m1: 5.0,
             m2: 1.0,

@@ -112,10 +112,49 @@ fn check_size(format: &'static str, len: usize) -> Result<()> {
     Ok(())
 }
 
-/// Physical parameters of the double-pendulum crane.
+/// Which pendulum hangs from the trolley.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum CraneModel {
+    /// Hoist rope, hook, sling and payload: the paper's double pendulum.
+    #[default]
+    Double,
+    /// The payload hangs on the hoist rope directly ([`crate::single`]): `hook_mass` and
+    /// `sling_length` are unused.
+    Single,
+}
+
+crate::names::named_enum!(CraneModel {
+    Double => "double": "Hook and payload: the paper's double pendulum",
+    Single => "single": "The payload on the hoist rope directly; hook_mass and sling_length unused",
+});
+
+impl CraneModel {
+    /// Whether this is the default (`double`): then the field is left out of a written
+    /// scenario, which keeps the text of every scenario without it.
+    pub fn is_double(&self) -> bool {
+        *self == CraneModel::Double
+    }
+}
+
+/// The scenario fields a single-pendulum crane does not use: they keep their values
+/// and are not validated.
+pub const SINGLE_UNUSED_FIELDS: [&str; 4] = [
+    "crane.hook_mass",
+    "crane.sling_length",
+    "plant.hook_mass",
+    "plant.sling_length",
+];
+
+/// Physical parameters of the crane (a double pendulum unless `model = "single"`).
+/// A file must give every field, except `model` (default `double`) and, for a single
+/// pendulum, `hook_mass` and `sling_length` (then the paper's 5 kg and 0.4 m, unused).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "CraneFields")]
 pub struct Crane {
+    /// `double` (default) or `single` (no hook: `hook_mass` and `sling_length` unused).
+    #[serde(default, skip_serializing_if = "CraneModel::is_double")]
+    pub model: CraneModel,
     /// Trolley mass m, kg. Paper: 20.
     pub trolley_mass: f64,
     /// Hook mass m1, kg. Paper: 5.
@@ -126,6 +165,41 @@ pub struct Crane {
     pub sling_length: f64,
     /// Gravitational acceleration g, m/s². Paper: 9.8.
     pub gravity: f64,
+}
+
+/// [`Crane`] as a file gives it: `hook_mass` and `sling_length` may be missing for a
+/// single pendulum only.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CraneFields {
+    #[serde(default)]
+    model: CraneModel,
+    trolley_mass: f64,
+    hook_mass: Option<f64>,
+    payload_mass: f64,
+    sling_length: Option<f64>,
+    gravity: f64,
+}
+
+impl TryFrom<CraneFields> for Crane {
+    type Error = String;
+
+    fn try_from(c: CraneFields) -> std::result::Result<Self, String> {
+        let paper = Scenario::paper().crane;
+        let unused = |v: Option<f64>, default: f64, name: &str| match (v, c.model) {
+            (Some(v), _) => Ok(v),
+            (None, CraneModel::Single) => Ok(default),
+            (None, CraneModel::Double) => Err(format!("missing field `{name}`")),
+        };
+        Ok(Crane {
+            model: c.model,
+            trolley_mass: c.trolley_mass,
+            hook_mass: unused(c.hook_mass, paper.hook_mass, "hook_mass")?,
+            payload_mass: c.payload_mass,
+            sling_length: unused(c.sling_length, paper.sling_length, "sling_length")?,
+            gravity: c.gravity,
+        })
+    }
 }
 
 /// The transport task. Depths are measured downward from the trolley rail.
@@ -622,6 +696,7 @@ impl Plant {
     /// crane's.
     pub fn crane(&self, planning: &Crane) -> Crane {
         Crane {
+            model: planning.model,
             trolley_mass: self.trolley_mass.unwrap_or(planning.trolley_mass),
             hook_mass: self.hook_mass.unwrap_or(planning.hook_mass),
             payload_mass: self.payload_mass.unwrap_or(planning.payload_mass),
@@ -900,6 +975,7 @@ pub static FIELDS: &[Field] = {
         field!(Number, Positive, crane.payload_mass),
         field!(Number, Positive, crane.sling_length),
         field!(Number, Positive, crane.gravity),
+        field!(Choice(CraneModel), crane.model),
         field!(Number, Positive, limits.trolley_velocity),
         field!(Number, Positive, limits.trolley_acceleration),
         field!(Number, Positive, limits.hook_swing_deg),
@@ -1047,6 +1123,7 @@ impl Scenario {
     pub fn paper() -> Self {
         Self {
             crane: Crane {
+                model: CraneModel::Double,
                 trolley_mass: 20.0,
                 hook_mass: 5.0,
                 payload_mass: 1.0,
@@ -1299,10 +1376,14 @@ impl Scenario {
     pub fn violations(&self) -> Vec<Violation> {
         let mut v = Vec::new();
         let mut rows = FIELDS.iter();
+        // A single pendulum has no hook: its hook and sling fields are not validated.
+        let single = self.crane.model == CraneModel::Single;
         // The per-field rules of the rows up to and including `last`.
         let mut rules_through = |last: &str, v: &mut Vec<Violation>| {
             for f in rows.by_ref() {
-                f.check(self, v);
+                if !(single && SINGLE_UNUSED_FIELDS.contains(&f.path)) {
+                    f.check(self, v);
+                }
                 if f.path == last {
                     return;
                 }
@@ -1323,10 +1404,14 @@ impl Scenario {
             }
         }
         // Finite inputs whose products overflow would give ±inf / NaN forces in the plan.
-        let crane_ok = [c.trolley_mass, c.hook_mass, c.payload_mass, c.gravity]
+        let hook_mass = if single { 0.0 } else { c.hook_mass };
+        let crane_ok = [c.trolley_mass, c.payload_mass, c.gravity]
             .iter()
-            .all(|x| x.is_finite() && *x > 0.0);
-        let weight = (c.trolley_mass + c.hook_mass + c.payload_mass) * c.gravity;
+            .all(|x| x.is_finite() && *x > 0.0)
+            && hook_mass.is_finite()
+            && hook_mass >= 0.0
+            && (single || hook_mass > 0.0);
+        let weight = (c.trolley_mass + hook_mass + c.payload_mass) * c.gravity;
         if crane_ok && !weight.is_finite() {
             v.push(Violation::number(
                 "crane.gravity",
@@ -1358,13 +1443,18 @@ impl Scenario {
                 ),
             ));
         }
-        let l2 = c.sling_length;
-        let l2_ok = l2.is_finite() && l2 > 0.0;
+        // The rope length is the depth less the sling (double), the depth itself (single).
+        let l2 = if single { 0.0 } else { c.sling_length };
+        let l2_ok = single || (l2.is_finite() && l2 > 0.0);
         if ok_depth && l2_ok && t.depth <= l2 {
             v.push(Violation::number(
                 "task.depth",
                 t.depth,
-                format!("must be > crane.sling_length = {} (rope length depth − sling_length must stay > 0)", format_value(l2)),
+                if single {
+                    "must be > 0 (the rope length of a single-pendulum crane is the payload depth)".into()
+                } else {
+                    format!("must be > crane.sling_length = {} (rope length depth − sling_length must stay > 0)", format_value(l2))
+                },
             ));
         }
         if let (Some(minr), true, true) = (l.min_rope_length, ok_depth, l2_ok) {
@@ -1425,7 +1515,11 @@ impl Scenario {
                         v.push(Violation::number(
                             "task.obstacle_top",
                             lb,
-                            format!("must be > crane.sling_length = {}: the rope length obstacle_top − sling_length would vanish", format_value(l2)),
+                            if single {
+                                "must be > 0: the rope length over the obstacle would vanish".into()
+                            } else {
+                                format!("must be > crane.sling_length = {}: the rope length obstacle_top − sling_length would vanish", format_value(l2))
+                            },
                         ));
                     }
                     if let Some(minr) = l.min_rope_length {
@@ -1443,7 +1537,7 @@ impl Scenario {
         }
         obstacle_violations(
             &self.corridor(),
-            c.sling_length,
+            l2,
             l.min_rope_length,
             &self.obstacles,
             &mut v,
@@ -1514,6 +1608,13 @@ impl Scenario {
                 self.planner.hoist_order as f64,
                 format!("must be at least {MIN_JERK_HOIST_ORDER} with limits.trolley_jerk (x⁽³⁾ involves y2⁽⁷⁾, continuous only for a hoist of order 15 or more)"),
             ));
+        }
+        if single && self.planner.method == Method::Optimal {
+            v.push(Violation {
+                field: "planner.method".into(),
+                value: Method::Optimal.name().into(),
+                rule: "must be polynomial with crane.model = single (the optimal planner models the double pendulum only)".into(),
+            });
         }
         rules_through("planner.optimal.degree", &mut v);
         let o = &self.planner.optimal;

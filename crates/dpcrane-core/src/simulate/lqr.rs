@@ -433,6 +433,7 @@ mod tests {
             (paper_params(), 0.7),
             (
                 Params {
+                    model: crate::scenario::CraneModel::Double,
                     m: 3.0,
                     m1: 0.4,
                     m2: 7.0,
@@ -528,6 +529,7 @@ mod tests {
     #[test]
     fn crane_riccati_solutions_are_accurate_stabilizing_and_decoupled() {
         let other = Params {
+            model: crate::scenario::CraneModel::Double,
             m: 3.0,
             m1: 0.4,
             m2: 7.0,
