@@ -60,6 +60,27 @@ impl LimitSet {
         self.values[q].expect("the paper's six limits are required fields")
     }
 
+    /// The usage at transport time `t` of τ-unit peaks (maxima; the minimum of a
+    /// [`Bound::Minimum`] quantity): a τ-peak divided by Tᵏ
+    /// ([`QuantitySpec::time_scale`](crate::quantity::QuantitySpec::time_scale)) is the
+    /// peak at T; `None` where no limit is set.
+    pub fn usage(&self, peaks: &PerQuantity<f64>, t: f64) -> Usage {
+        let mut u = Usage::default();
+        for q in Quantity::ALL {
+            let spec = q.spec();
+            let usage = self.get(q).map(|lim| {
+                let peak = peaks[q] / spec.time_scale(t);
+                match spec.bound {
+                    Bound::Magnitude => peak / lim,
+                    Bound::Minimum if peak > 0.0 => lim / peak,
+                    Bound::Minimum => f64::INFINITY,
+                }
+            });
+            u.set(q, usage);
+        }
+        u
+    }
+
     /// Whether the trolley jerk is limited: then the kernel runs one Taylor order more
     /// (the grid keeps the columns of that order, the check evaluates [`NQ`] quantities
     /// instead of [`NQ_BASE`]).
@@ -206,7 +227,7 @@ const HOIST_QUANTITIES: [Quantity; 4] = [
 /// [`Grid::singular_time`] for the reference check). Closer to the singularity the
 /// denominator keeps fewer than 7 of its 16 digits, and the swing |θ2| = |X″|/|Y″ − G| is
 /// above 1e9 |X″|/G there, beyond any swing limit, so no feasible T is lost.
-const SINGULAR_MARGIN: f64 = 1e-9;
+pub(crate) const SINGULAR_MARGIN: f64 = 1e-9;
 /// Golden-section steps refining each hoist extremum over the two grid intervals around
 /// its sampled location: the bracket shrinks by 0.618⁶⁰ ≈ 3e-13, to about one ulp of τ
 /// on the default 4001-point grid, so the extremum's location is as exact as τ can be.
@@ -1012,20 +1033,7 @@ impl Grid {
         for (q, v) in KERNEL_QUANTITIES.into_iter().zip(kernel_peaks) {
             peaks[q] = *v;
         }
-        let mut u = Usage::default();
-        for q in Quantity::ALL {
-            let spec = q.spec();
-            let usage = self.limits.get(q).map(|lim| {
-                let peak = peaks[q] / spec.time_scale(t);
-                match spec.bound {
-                    Bound::Magnitude => peak / lim,
-                    Bound::Minimum if peak > 0.0 => lim / peak,
-                    Bound::Minimum => f64::INFINITY,
-                }
-            });
-            u.set(q, usage);
-        }
-        u
+        self.limits.usage(&peaks, t)
     }
 
     /// The τ of each hoist quantity's peak (0 for the kernel's quantities).

@@ -122,6 +122,40 @@ impl<const N: usize> Jet<N> {
     }
 }
 
+impl<const N: usize> Jet<N> {
+    /// The jet of √f (f₀ > 0): s₀ = √f₀, s_k = (f_k − Σ_{i=1}^{k−1} s_i s_{k−i}) / (2 s₀),
+    /// from s² = f.
+    #[inline(always)]
+    pub fn sqrt(&self) -> Self {
+        let mut s = [0.0; N];
+        s[0] = self.0[0].sqrt();
+        let inv = 0.5 / s[0];
+        for k in 1..N {
+            let mut r = self.0[k];
+            for i in 1..k {
+                r -= s[i] * s[k - i];
+            }
+            s[k] = r * inv;
+        }
+        Jet(s)
+    }
+
+    /// The jet of atan f: (atan f)′ = f′/(1 + f²), integrated term by term from
+    /// atan f₀. The top coefficient of f′ is unknown ([`Jet::derivative`]), but the
+    /// integral's coefficient k only takes the quotient's coefficient k − 1 ≤ N − 2, so
+    /// every coefficient of the result is exact.
+    #[inline(always)]
+    pub fn atan(&self) -> Self {
+        let q = self.derivative() / (*self * *self + 1.0);
+        let mut a = [0.0; N];
+        a[0] = self.0[0].atan();
+        for k in 1..N {
+            a[k] = q.0[k - 1] / k as f64;
+        }
+        Jet(a)
+    }
+}
+
 impl<const N: usize> Add for Jet<N> {
     type Output = Self;
     #[inline(always)]
@@ -273,6 +307,48 @@ mod tests {
         assert_eq!(d.0[5], 0.0);
         let back = Jet::<6>::from_derivatives(f.derivatives());
         assert_eq!(back, f);
+    }
+
+    /// √f and atan f of a polynomial f against the closed forms' values and against
+    /// central differences of the plain f64 functions (derivatives 1…3).
+    #[test]
+    fn sqrt_and_atan_match_f64_and_finite_differences() {
+        let c = [1.3, -0.7, 0.4, 0.9, -0.2];
+        let f = |t: f64| c.iter().rev().fold(0.0, |a, &ci| a * t + ci);
+        for &t in &[0.1, 0.45, 0.8] {
+            let j = poly_jet(&c, t);
+            for (jet, g) in [
+                (j.sqrt(), (|v: f64| v.sqrt()) as fn(f64) -> f64),
+                (j.atan(), |v: f64| v.atan()),
+            ] {
+                let h = |t: f64| g(f(t));
+                assert!((jet.value() - h(t)).abs() <= 1e-15, "value at {t}");
+                let d = jet.derivatives();
+                let e = 1e-3;
+                // Central differences, once Richardson-extrapolated (error O(e⁴)).
+                let d1 = |e: f64| (h(t + e) - h(t - e)) / (2.0 * e);
+                let d2 = |e: f64| (h(t + e) - 2.0 * h(t) + h(t - e)) / (e * e);
+                let d3 = |e: f64| {
+                    (h(t + 2.0 * e) - 2.0 * h(t + e) + 2.0 * h(t - e) - h(t - 2.0 * e))
+                        / (2.0 * e * e * e)
+                };
+                let rich = |d: &dyn Fn(f64) -> f64| (4.0 * d(e / 2.0) - d(e)) / 3.0;
+                assert!((d[1] - rich(&d1)).abs() <= 1e-9, "1st at {t}");
+                assert!((d[2] - rich(&d2)).abs() <= 1e-6, "2nd at {t}");
+                assert!((d[3] - rich(&d3)).abs() <= 1e-4, "3rd at {t}");
+            }
+        }
+        // Identities: √f·√f = f and tan(atan f) via atan's derivative 1/(1 + f²).
+        let j = poly_jet(&c, 0.3);
+        let sq = j.sqrt() * j.sqrt();
+        for k in 0..6 {
+            assert!((sq.0[k] - j.0[k]).abs() <= 1e-14 * (1.0 + j.0[k].abs()), "k={k}");
+        }
+        let back = j.atan().derivative() * (j * j + 1.0);
+        let jd = j.derivative();
+        for k in 0..5 {
+            assert!((back.0[k] - jd.0[k]).abs() <= 1e-13, "k={k}");
+        }
     }
 
     #[test]

@@ -47,6 +47,7 @@ pub mod scenario;
 pub mod search;
 pub mod simd;
 pub mod simulate;
+pub mod single;
 pub mod sweep;
 pub mod text;
 

@@ -14,7 +14,7 @@ use crate::error::{Result, MAX_SAMPLES};
 use crate::flatness::{crane_state, CraneState};
 use crate::hoist::HoistProfile;
 use crate::kernel::{hook_ratio, Inputs, Maps};
-use crate::scenario::{Method, Scenario};
+use crate::scenario::{CraneModel, Method, Scenario};
 use crate::search::{fixed_time, minimal_time};
 
 /// The order of the x2 polynomial (eq 41): 16 boundary conditions (33).
@@ -136,7 +136,11 @@ impl Plan {
         let tt = self.transport_time;
         let tau = t / tt;
         let (x, y) = self.profile.jets::<{ crate::flatness::ORDER }>(tau, true);
-        crane_state(&self.params, &x.rescale_time(tt), &y.rescale_time(tt))
+        let (x, y) = (x.rescale_time(tt), y.rescale_time(tt));
+        match self.params.model {
+            CraneModel::Double => crane_state(&self.params, &x, &y),
+            CraneModel::Single => crate::single::crane_state(&self.params, &x, &y),
+        }
     }
 
     /// The reference at time t.
@@ -190,6 +194,7 @@ impl Plan {
             x2,
             solver: crate::dynamics::Solver::new(&self.params),
             hold: self.reference(self.transport_time * 2.0),
+            single: self.params.model == CraneModel::Single,
         }
     }
 
@@ -248,8 +253,18 @@ impl Plan {
     pub fn certify(&self, scenario: &Scenario, grid_points: usize) -> Usage {
         let mut s = scenario.clone();
         s.search.grid_points = grid_points;
-        Grid::new(self.profile.clone(), &GridSpec::from_scenario(&s))
-            .check_reference(self.transport_time, &self.params)
+        let spec = GridSpec::from_scenario(&s);
+        match self.params.model {
+            CraneModel::Double => Grid::new(self.profile.clone(), &spec)
+                .check_reference(self.transport_time, &self.params),
+            // The single pendulum's check is its reference: the exact maps at every
+            // point, peaks refined by golden section.
+            CraneModel::Single => {
+                crate::single::SingleGrid::new(self.profile.clone(), &spec)
+                    .check(self.transport_time)
+                    .usage
+            }
+        }
     }
 
     /// The summary that the CLI prints as JSON and Python exposes as attributes.
@@ -310,6 +325,8 @@ pub(crate) struct ReferenceLanes<'a> {
     solver: crate::dynamics::Solver,
     /// The rest state after T*.
     hold: Reference,
+    /// Whether the plan is a single pendulum's (its references are not the lanes').
+    single: bool,
 }
 
 /// References at consecutive times as lanes (structure of arrays): `x[j][i]` is x_r's
@@ -424,7 +441,9 @@ impl ReferenceLanes<'_> {
                 }
                 return;
             }
-            if k + LANES > end || (k + LANES - 1) as f64 * step >= tt {
+            // The lane kernels are the double pendulum's maps: a single pendulum's
+            // references are evaluated pointwise.
+            if k + LANES > end || (k + LANES - 1) as f64 * step >= tt || self.single {
                 out.set(at(k), &self.plan.reference(t0));
                 k += 1;
                 continue;
@@ -650,6 +669,9 @@ pub fn plan_polynomial(s: &Scenario) -> Result<Plan> {
 /// the next call. The result is the same plan, bit for bit (the columns are the same
 /// numbers; only the T-independent precompute is skipped).
 pub fn plan_polynomial_reusing(s: &Scenario, grid: &mut Option<Grid>) -> Result<Plan> {
+    if s.crane.model == CraneModel::Single {
+        return crate::single::plan_polynomial(s);
+    }
     s.validate()?;
     let profile = flat_profile_polynomial(s);
     let spec = GridSpec::from_scenario(s);

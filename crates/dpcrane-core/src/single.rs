@@ -1,0 +1,487 @@
+//! Single-pendulum cranes (`crane.model = "single"`): the payload, a point mass m2, hangs
+//! on the hoist rope directly. Exact flatness maps, the dense check over the planner's
+//! τ-grid, the plan, and the nonlinear dynamics of the simulator.
+//!
+//! **Geometry.** y is measured downward; trolley x, rope length l, swing θ:
+//! x2 = x + l sin θ, y2 = l cos θ.
+//!
+//! **Exact flatness maps.** The rope is massless and the payload a point, so the rope
+//! force is along the rope: m2 (ẍ2, ÿ2 − g) is parallel to (sin θ, cos θ) with the rope
+//! pulling upward. Hence (no linearization; the sign convention of the paper's eq 22)
+//!
+//! ```text
+//! tan θ = ẍ2 / (ÿ2 − g),   x = x2 − y2 tan θ,   l = y2 √(1 + tan²θ) = y2 / cos θ
+//! ```
+//!
+//! Unlike the double pendulum's l1 = y2 − l2 (12), l depends on x2 too. Every derivative
+//! is formed by jet arithmetic ([`crate::jet`]: `atan`, `sqrt`). In normalized time τ =
+//! t/T the same maps hold with g → gT² ([`crate::constraints`]), and a k-th time
+//! derivative is the τ-derivative over Tᵏ.
+//!
+//! **Dynamics.** q = (x, l, θ), kinetic energy ½ m ẋ² + ½ m2 |ṗ2|², potential
+//! −m2 g l cos θ; fx acts on x, fl on l along increasing l (as in eqs 1–2: fl = −m2 g at
+//! rest). The Euler–Lagrange equations
+//!
+//! ```text
+//! (m + m2) ẍ + m2 (l̈ sθ + 2 l̇ θ̇ cθ + l θ̈ cθ − l θ̇² sθ) = fx + Qx
+//! m2 (l̈ + ẍ sθ − l θ̇²) − m2 g cθ                    = fl + Ql
+//! m2 (l² θ̈ + 2 l l̇ θ̇ + l ẍ cθ) + m2 g l sθ          = Qθ
+//! ```
+//!
+//! solve in closed form (the Schur complement on x is m, as for the double pendulum):
+//!
+//! ```text
+//! ẍ = (fx + Qx − (fl + Ql) sθ − cθ Qθ / l) / m
+//! l̈ = (fl + Ql) / m2 + l θ̇² + g cθ − sθ ẍ
+//! θ̈ = (Qθ / (m2 l) − 2 l̇ θ̇ − g sθ − cθ ẍ) / l
+//! ```
+//!
+//! The loads of [`Loads`] enter as for the double pendulum: Q = (−cx ẋ + F, −cl l̇ + F sθ,
+//! −cs θ̇ + F l cθ), with F the horizontal force on the payload through the Jacobian
+//! ∂x2/∂q = (1, sθ, l cθ) and cs the damping of the one joint. With fx = fl = 0 and no
+//! loads, the energy ½ m ẋ² + ½ m2 |ṗ2|² − m2 g l cθ is conserved.
+//!
+//! **Reporting.** A single pendulum fills the double pendulum's [`CraneState`] with
+//! θ1 = θ2 = θ and l1 = l, so references, series, metrics and trackers work unchanged
+//! (the hook columns repeat the payload's). Its limited quantities are θ, θ̇ (as
+//! `payload_swing`, `payload_swing_rate`), the trolley's ẋ, ẍ, x⁽³⁾ and the hoist's l̇,
+//! l̈, l⁽³⁾, l; the hook quantities do not exist (their usage is unset, like an unset
+//! limit's).
+
+use crate::constraints::{Check, FlatProfile, GridSpec, LimitSet, SINGULAR_MARGIN};
+use crate::dynamics::{Loads, Params, Trig};
+use crate::error::Result;
+use crate::flatness::{CraneState, ORDER};
+use crate::jet::Jet;
+use crate::numeric::{golden_section_max, Interior};
+use crate::plan::{crossings_of, flat_profile_polynomial, Plan};
+use crate::quantity::{Bound, PerQuantity, Quantity, Usage};
+use crate::scenario::{Method, Scenario};
+use crate::search::{duration_infeasible, minimal_time_with, SearchOutcome};
+
+/// Jets of θ, x and l from jets of x2 and y2 (the exact maps of the module docs) with
+/// gravity `g` (gT² in normalized time). With x2, y2 exact to order N − 1, the results
+/// are exact to order N − 3.
+#[inline]
+pub fn maps<const N: usize>(x2: &Jet<N>, y2: &Jet<N>, g: f64) -> (Jet<N>, Jet<N>, Jet<N>) {
+    let den = y2.derivative().derivative() - g;
+    let tan = x2.derivative().derivative() / den;
+    let theta = tan.atan();
+    let x = *x2 - *y2 * tan;
+    let l = *y2 * (tan * tan + 1.0).sqrt();
+    (theta, x, l)
+}
+
+/// The crane state of a single pendulum from time-domain jets of x2 and y2 (derivatives
+/// 0…7): θ1 = θ2 = θ, l1 = l, and the forces fx, fl of the dynamics (module docs)
+/// along the motion.
+pub fn crane_state(p: &Params, x2: &Jet<ORDER>, y2: &Jet<ORDER>) -> CraneState {
+    let (th, x, l) = maps(x2, y2, p.g);
+    let t = th.derivatives();
+    let xd = x.derivatives();
+    let ld = l.derivatives();
+    let yd = y2.derivatives();
+    let x2d = x2.derivatives();
+    let (fx, fl) = Solver::new(p).actuator_forces(
+        &crate::dynamics::trig(t[0], t[0]),
+        ld[0],
+        &[xd[1], ld[1], t[1]],
+        &[xd[2], ld[2], t[2]],
+        &Loads::default(),
+    );
+    let theta = [t[0], t[1], t[2]];
+    CraneState {
+        x: [xd[0], xd[1], xd[2], xd[3]],
+        l1: [ld[0], ld[1], ld[2], ld[3]],
+        theta1: theta,
+        theta2: theta,
+        x2: [x2d[0], x2d[1]],
+        y2: [yd[0], yd[1]],
+        fx,
+        fl,
+        denominator: yd[2] - p.g,
+    }
+}
+
+/// The single pendulum's equations of motion (module docs), with the constants of one
+/// parameter set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Solver {
+    m: f64,
+    m2: f64,
+    g: f64,
+    inv_m: f64,
+    inv_m2: f64,
+}
+
+impl Solver {
+    /// The constants of `p` (m, m2, g; m1 and l2 are not used).
+    pub fn new(p: &Params) -> Self {
+        Self {
+            m: p.m,
+            m2: p.m2,
+            g: p.g,
+            inv_m: 1.0 / p.m,
+            inv_m2: 1.0 / p.m2,
+        }
+    }
+
+    /// Q = (Qx, Ql, Qθ) of the loads at rope length l and velocities (ẋ, l̇, θ̇).
+    #[inline(always)]
+    pub(crate) fn generalized(t: &Trig, l: f64, qd: &[f64; 3], loads: &Loads) -> [f64; 3] {
+        let f = loads.payload_force;
+        [
+            (-loads.trolley_damping).mul_add(qd[0], f),
+            (-loads.hoist_damping).mul_add(qd[1], f * t.s1),
+            (-loads.swing_damping).mul_add(qd[2], f * (l * t.c1)),
+        ]
+    }
+
+    /// (ẍ, l̈, θ̈) under (fx, fl) and the loads, at rope length l, velocities
+    /// qd = (ẋ, l̇, θ̇) and the trigonometry `t` of θ (its s1, c1).
+    #[inline(always)]
+    pub(crate) fn accelerations(
+        &self,
+        t: &Trig,
+        l: f64,
+        qd: &[f64; 3],
+        fx: f64,
+        fl: f64,
+        loads: &Loads,
+    ) -> [f64; 3] {
+        let q = Self::generalized(t, l, qd, loads);
+        let (s, c) = (t.s1, t.c1);
+        let (fx, fl) = (fx + q[0], fl + q[1]);
+        let inv_l = 1.0 / l;
+        let xdd = ((-fl).mul_add(s, fx) - c * q[2] * inv_l) * self.inv_m;
+        let w = qd[2];
+        let ldd = (-s).mul_add(xdd, fl.mul_add(self.inv_m2, l.mul_add(w * w, self.g * c)));
+        let thdd = self.swing_acceleration(t, l, qd, xdd, q[2]);
+        [xdd, ldd, thdd]
+    }
+
+    /// θ̈ from the θ equation with ẍ given (kinematic trolley) and the load Qθ = `q_theta`.
+    #[inline(always)]
+    pub(crate) fn swing_acceleration(
+        &self,
+        t: &Trig,
+        l: f64,
+        qd: &[f64; 3],
+        xdd: f64,
+        q_theta: f64,
+    ) -> f64 {
+        let (s, c) = (t.s1, t.c1);
+        let r = q_theta * self.inv_m2 / l;
+        ((-2.0 * qd[1]).mul_add(qd[2], (-self.g).mul_add(s, (-c).mul_add(xdd, r)))) / l
+    }
+
+    /// (fx, fl) that give the accelerations qdd = (ẍ, l̈, θ̈) at (l, θ) with velocities
+    /// qd against the loads: the inverse dynamics of the actuated rows.
+    #[inline(always)]
+    pub(crate) fn actuator_forces(
+        &self,
+        t: &Trig,
+        l: f64,
+        qd: &[f64; 3],
+        qdd: &[f64; 3],
+        loads: &Loads,
+    ) -> (f64, f64) {
+        let q = Self::generalized(t, l, qd, loads);
+        let (s, c) = (t.s1, t.c1);
+        let [_, ld, w] = *qd;
+        let [xdd, ldd, thdd] = *qdd;
+        let m2 = self.m2;
+        let fx = (self.m + m2) * xdd
+            + m2 * (ldd * s + 2.0 * ld * w * c + l * thdd * c - l * w * w * s)
+            - q[0];
+        let fl = m2 * (ldd + xdd * s - l * w * w) - m2 * self.g * c - q[1];
+        (fx, fl)
+    }
+}
+
+/// (ẍ, l̈, θ̈) of the single pendulum at q = (x, l, θ), q̇ under (fx, fl) and the loads;
+/// `None` if l ≤ 0 (or NaN) or the result is not finite.
+pub fn accelerations(
+    p: &Params,
+    q: &[f64; 3],
+    qd: &[f64; 3],
+    fx: f64,
+    fl: f64,
+    loads: &Loads,
+) -> Option<[f64; 3]> {
+    if q[1].is_nan() || q[1] <= 0.0 {
+        return None;
+    }
+    let t = crate::dynamics::trig(q[2], q[2]);
+    let a = Solver::new(p).accelerations(&t, q[1], qd, fx, fl, loads);
+    a.iter().all(|v| v.is_finite()).then_some(a)
+}
+
+/// (fx, fl) of the single pendulum that give q̈ at (q, q̇) against the loads.
+pub fn actuator_forces(
+    p: &Params,
+    q: &[f64; 3],
+    qd: &[f64; 3],
+    qdd: &[f64; 3],
+    loads: &Loads,
+) -> (f64, f64) {
+    let t = crate::dynamics::trig(q[2], q[2]);
+    Solver::new(p).actuator_forces(&t, q[1], qd, qdd, loads)
+}
+
+/// Total energy ½ m ẋ² + ½ m2 |ṗ2|² − m2 g l cos θ of the single pendulum.
+pub fn energy(p: &Params, q: &[f64; 3], qd: &[f64; 3]) -> f64 {
+    let [_, l, th] = *q;
+    let [xd, ld, w] = *qd;
+    let (s, c) = th.sin_cos();
+    let v = [xd + ld * s + l * c * w, ld * c - l * s * w];
+    0.5 * p.m * xd * xd + 0.5 * p.m2 * (v[0] * v[0] + v[1] * v[1]) - p.m2 * p.g * l * c
+}
+
+/// The quantities the single pendulum limits, in the order of [`tau_values`].
+const QUANTITIES: [Quantity; 9] = [
+    Quantity::PayloadSwing,
+    Quantity::PayloadSwingRate,
+    Quantity::TrolleyVelocity,
+    Quantity::TrolleyAcceleration,
+    Quantity::TrolleyJerk,
+    Quantity::HoistVelocity,
+    Quantity::HoistAcceleration,
+    Quantity::HoistJerk,
+    Quantity::MinRopeLength,
+];
+
+/// The quantities a single pendulum does not have (no hook): their usage is unset.
+pub const ABSENT: [Quantity; 2] = [Quantity::HookSwing, Quantity::HookSwingRate];
+
+/// Taylor length of the check's τ-jets: x⁽³⁾ and l⁽³⁾ need x2, y2 to order 5.
+const N: usize = 6;
+
+/// Golden-section steps around each sampled local maximum near the peak (the bracket of
+/// two grid intervals shrinks by 0.618⁴⁰ ≈ 4e-9, as in the double pendulum's reference
+/// check).
+const REFINE_STEPS: usize = 40;
+
+/// Sampled local maxima within this fraction of the sampled peak are refined.
+const REFINE_BAND: f64 = 1e-3;
+
+/// The maximized values of [`QUANTITIES`] in τ units at one point: magnitudes, and −l
+/// for the minimum rope length (a minimum is the maximum of its negative).
+#[inline]
+fn tau_values(x: &Jet<N>, y: &Jet<N>, big_g: f64) -> [f64; 9] {
+    let (th, xx, l) = maps(x, y, big_g);
+    [
+        th.0[0].abs(),
+        th.0[1].abs(),
+        xx.0[1].abs(),
+        (2.0 * xx.0[2]).abs(),
+        (6.0 * xx.0[3]).abs(),
+        l.0[1].abs(),
+        (2.0 * l.0[2]).abs(),
+        (6.0 * l.0[3]).abs(),
+        -l.0[0],
+    ]
+}
+
+/// The dense check of a single pendulum over one flat profile: the τ-jets of x2 and y2
+/// at the uniform points of `search.grid_points` plus both sides of every hoist
+/// breakpoint, computed once; each [`SingleGrid::check`] runs the exact maps at one T.
+#[derive(Debug, Clone)]
+pub struct SingleGrid {
+    profile: FlatProfile,
+    taus: Vec<f64>,
+    right_side: Vec<bool>,
+    jets: Vec<(Jet<N>, Jet<N>)>,
+    g: f64,
+    limits: LimitSet,
+    /// max Y″ over τ and where (the maps are singular for gT² ≤ max Y″).
+    max_ydd: (f64, f64),
+}
+
+impl SingleGrid {
+    /// The grid of `spec.grid_points` (at least 3) uniform points and the hoist
+    /// breakpoints of `profile`.
+    pub fn new(profile: FlatProfile, spec: &GridSpec) -> Self {
+        let n = spec.grid_points.max(3);
+        let mut pts: Vec<(f64, bool)> = (0..n)
+            .map(|i| (i as f64 / (n - 1) as f64, true))
+            .collect();
+        for b in profile.y2.breakpoints() {
+            pts.push((b, false));
+            pts.push((b, true));
+        }
+        // Left side before right side at equal τ; a uniform point equal to a breakpoint
+        // is its right side twice (harmless).
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let (taus, right_side): (Vec<f64>, Vec<bool>) = pts.into_iter().unzip();
+        let jets: Vec<_> = taus
+            .iter()
+            .zip(&right_side)
+            .map(|(&t, &r)| profile.jets::<N>(t, r))
+            .collect();
+        let mut max_ydd = (f64::NEG_INFINITY, 0.0);
+        let mut at = 0;
+        for (i, (_, y)) in jets.iter().enumerate() {
+            if 2.0 * y.0[2] > max_ydd.0 {
+                max_ydd = (2.0 * y.0[2], taus[i]);
+                at = i;
+            }
+        }
+        let (a, b) = (taus[at.saturating_sub(1)], taus[(at + 1).min(taus.len() - 1)]);
+        let side = right_side[at];
+        golden_section_max(
+            a,
+            b,
+            REFINE_STEPS,
+            Interior::Carried,
+            |t| 2.0 * profile.y2.jet_side::<3>(t, side).0[2],
+            |t, v| {
+                if v > max_ydd.0 {
+                    max_ydd = (v, t);
+                }
+            },
+        );
+        Self {
+            profile,
+            taus,
+            right_side,
+            jets,
+            g: spec.consts.gravity,
+            limits: spec.limits,
+            max_ydd,
+        }
+    }
+
+    /// The flat profile.
+    pub fn profile(&self) -> &FlatProfile {
+        &self.profile
+    }
+
+    /// The dense check at transport time `t`: every limited quantity at every point, each
+    /// sampled local maximum within 0.1 % of the sampled peak refined by golden section
+    /// on exact evaluations over its two neighbouring intervals.
+    pub fn check(&self, t: f64) -> Check {
+        let big_g = self.g * t * t;
+        let mut peak_fraction = PerQuantity::<f64>::default();
+        if self.max_ydd.0 >= big_g * (1.0 - SINGULAR_MARGIN) {
+            let peaks = PerQuantity::from_fn(|q| match q.spec().bound {
+                Bound::Magnitude => f64::INFINITY,
+                Bound::Minimum => 0.0,
+            });
+            return Check {
+                transport_time: t,
+                usage: self.usage(&peaks, t),
+                peak_fraction,
+                singular_at: Some(self.max_ydd.1),
+                refinements: 0,
+            };
+        }
+        let active: Vec<usize> = (0..QUANTITIES.len())
+            .filter(|&k| self.limits.get(QUANTITIES[k]).is_some())
+            .collect();
+        let vals: Vec<[f64; 9]> = self
+            .jets
+            .iter()
+            .map(|(x, y)| tau_values(x, y, big_g))
+            .collect();
+        let n = vals.len();
+        let mut peaks = PerQuantity::<f64>::default();
+        let mut refinements = 0;
+        for &k in &active {
+            let q = QUANTITIES[k];
+            let (mut best, mut best_tau) = (f64::NEG_INFINITY, 0.0);
+            for i in 0..n {
+                if vals[i][k] > best {
+                    (best, best_tau) = (vals[i][k], self.taus[i]);
+                }
+            }
+            let band = best - REFINE_BAND * best.abs();
+            for i in 1..n.saturating_sub(1) {
+                let v = vals[i][k];
+                if v < band || v < vals[i - 1][k] || v < vals[i + 1][k] {
+                    continue;
+                }
+                let side = self.right_side[i];
+                golden_section_max(
+                    self.taus[i - 1],
+                    self.taus[i + 1],
+                    REFINE_STEPS,
+                    Interior::Carried,
+                    |tau| {
+                        refinements += 1;
+                        let (x, y) = self.profile.jets::<N>(tau, side);
+                        tau_values(&x, &y, big_g)[k]
+                    },
+                    |tau, v| {
+                        if v > best {
+                            (best, best_tau) = (v, tau);
+                        }
+                    },
+                );
+            }
+            peaks[q] = match q.spec().bound {
+                Bound::Magnitude => best,
+                Bound::Minimum => -best,
+            };
+            peak_fraction[q] = best_tau;
+        }
+        Check {
+            transport_time: t,
+            usage: self.usage(&peaks, t),
+            peak_fraction,
+            singular_at: None,
+            refinements,
+        }
+    }
+
+    /// The usage of τ-peaks at T, with the hook quantities unset ([`ABSENT`]).
+    fn usage(&self, peaks: &PerQuantity<f64>, t: f64) -> Usage {
+        let mut u = self.limits.usage(peaks, t);
+        for q in ABSENT {
+            u.set(q, None);
+        }
+        u
+    }
+}
+
+/// The polynomial plan of a single-pendulum scenario: the x2 smoothstep and y2 hoist
+/// profile of the double pendulum's planner ([`flat_profile_polynomial`]: y2 is the
+/// payload depth), checked by [`SingleGrid`], T found by the time search
+/// ([`minimal_time_with`]) or fixed by `planner.duration`. Validates first.
+pub fn plan_polynomial(s: &Scenario) -> Result<Plan> {
+    s.validate()?;
+    let grid = SingleGrid::new(flat_profile_polynomial(s), &GridSpec::from_scenario(s));
+    let out = match s.planner.duration {
+        Some(t) => {
+            let c = grid.check(t);
+            if !c.feasible() {
+                return Err(duration_infeasible(t, c));
+            }
+            SearchOutcome {
+                transport_time: t,
+                infeasible_below: 0.0,
+                bracket_contains_optimum: false,
+                checks: 1,
+                dense_checks: 1,
+                at_optimum: c,
+            }
+        }
+        None => minimal_time_with(|t| grid.check(t), &s.search)?,
+    };
+    let t = out.transport_time;
+    let profile = grid.profile;
+    let crossings = crossings_of(s, &profile.x2, t);
+    Ok(Plan {
+        method: Method::Polynomial,
+        transport_time: t,
+        obstacle_time: crossings.first().map(|c| c.entry_time),
+        crossings,
+        usage: out.at_optimum.usage,
+        active_constraint: out.at_optimum.usage.active(),
+        feasibility_checks: out.checks,
+        infeasible_below: out.infeasible_below,
+        bracket_contains_optimum: out.bracket_contains_optimum,
+        profile,
+        params: Params::from(&s.crane),
+    })
+}
