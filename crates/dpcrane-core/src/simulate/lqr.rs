@@ -42,6 +42,16 @@ use crate::error::{format_rounded, Error, Result, Violation};
 use crate::plan::{Plan, Reference};
 use crate::scenario::Control;
 
+/// The refusal of `lqr` for a single-pendulum crane (the gains are the double
+/// pendulum's).
+pub(crate) fn single_refused() -> Error {
+    Error::Invalid(vec![Violation {
+        field: "controller".into(),
+        value: "lqr".into(),
+        rule: "is not available with crane.model = single (its gains are the double pendulum's); use pd, flatness_pd or prescribed".into(),
+    }])
+}
+
 /// Rope lengths of the gain schedule across the plan's rope range.
 pub const SCHEDULE_POINTS: usize = 17;
 
@@ -283,6 +293,9 @@ pub struct Schedule {
 impl Schedule {
     /// The schedule of `plan` (its crane and rope range) with the weights of `k`.
     pub fn for_plan(plan: &Plan, k: &Control) -> Result<Self> {
+        if plan.params.model == crate::scenario::CraneModel::Single {
+            return Err(single_refused());
+        }
         let step = plan.transport_time / RANGE_SAMPLES as f64;
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for r in plan.reference_table(step, RANGE_SAMPLES + 1) {

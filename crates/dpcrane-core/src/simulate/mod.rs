@@ -37,6 +37,7 @@
 mod gust;
 pub mod lqr;
 mod metrics;
+mod single;
 pub mod tracker;
 
 pub use gust::{Gusts, GUST_STREAM};
@@ -50,7 +51,7 @@ use serde::{Deserialize, Serialize};
 use crate::dynamics::{self, Loads, Params};
 use crate::error::{format_rounded, format_value, Error, Result, Violation};
 use crate::plan::{Plan, Reference, ReferenceBlock, ReferenceLanes};
-use crate::scenario::{Control, Scenario};
+use crate::scenario::{Control, CraneModel, Scenario};
 use crate::simd::multiversion;
 use tracker::{FlatnessPdLaw, ForceLaw, PdLaw};
 
@@ -341,6 +342,9 @@ struct Env {
     /// The plant's damping and the payload force of the current step (read by the
     /// [`Loaded`] drives only).
     loads: Loads,
+    /// The plant's dynamics as a single pendulum (read by the single-pendulum drives
+    /// only, [`single`]).
+    single: crate::single::Solver,
 }
 
 impl Env {
@@ -353,6 +357,7 @@ impl Env {
             m12g: (model.m1 + model.m2) * model.g,
             lqr: lqr::Schedule::default(),
             loads,
+            single: crate::single::Solver::new(p),
         }
     }
 }
@@ -377,6 +382,11 @@ fn initial_state(r: &Reference, swing: [f64; 2]) -> [f64; 8] {
 /// initial swing angles in rad.
 fn plant_of(s: &Scenario) -> (Params, Loads, [f64; 2]) {
     let pl = &s.plant;
+    // A single pendulum has one swing angle, θ1 = θ2 = θ: the payload's.
+    let hook_swing = match s.crane.model {
+        CraneModel::Double => pl.initial_hook_swing_deg,
+        CraneModel::Single => pl.initial_payload_swing_deg,
+    };
     let loads = Loads {
         trolley_damping: pl.trolley_damping,
         hoist_damping: pl.hoist_damping,
@@ -385,7 +395,7 @@ fn plant_of(s: &Scenario) -> (Params, Loads, [f64; 2]) {
     };
     let rad = std::f64::consts::PI / 180.0;
     let swing = [
-        pl.initial_hook_swing_deg * rad,
+        hook_swing * rad,
         pl.initial_payload_swing_deg * rad,
     ];
     (Params::from(&pl.crane(&s.crane)), loads, swing)
@@ -885,6 +895,9 @@ fn simulate_into(
     scenario.validate()?;
     opts.validate(plan)?;
     let loaded = scenario.plant.loaded();
+    if scenario.crane.model == CraneModel::Single {
+        return single::simulate(loaded, scenario, plan, opts, sink);
+    }
     match opts.controller {
         Controller::Pd => on_plant::<Forced<PdLaw>>(loaded, scenario, plan, opts, sink),
         Controller::FlatnessPd => {

@@ -1,0 +1,150 @@
+//! The single-pendulum drives of the step loop ([`crate::single`]): the 8-state layout
+//! of the double pendulum with θ1 ≡ θ2 ≡ θ (both slots carry the same value and
+//! derivative, so they stay equal bit for bit), so that the observation, the metrics and
+//! the series are those of the double pendulum's loop.
+
+use std::marker::PhantomData;
+
+use super::tracker::{self, FlatnessPdLaw, ForceLaw, PdLaw};
+use super::{
+    forced_admissible, simulate_with, Controller, Drive, Env, Loaded, Prescribed, RowSink,
+    SimOptions, Simulation, Stage,
+};
+use crate::dynamics::{self, Loads};
+use crate::error::Result;
+use crate::plan::{Plan, Reference};
+use crate::scenario::Scenario;
+
+/// The single-pendulum run of the controller of `opts`: `pd`, `flatness_pd` (the
+/// feedforward of the single maps, [`crate::single::crane_state`]) or `prescribed`;
+/// `lqr` is refused.
+pub(super) fn simulate(
+    loaded: bool,
+    scenario: &Scenario,
+    plan: &Plan,
+    opts: &SimOptions,
+    sink: Option<RowSink<'_>>,
+) -> Result<Simulation> {
+    fn on<D: Drive>(
+        loaded: bool,
+        s: &Scenario,
+        p: &Plan,
+        o: &SimOptions,
+        k: Option<RowSink<'_>>,
+    ) -> Result<Simulation> {
+        if loaded {
+            simulate_with::<Loaded<D>>(s, p, o, k)
+        } else {
+            simulate_with::<D>(s, p, o, k)
+        }
+    }
+    match opts.controller {
+        Controller::Pd => on::<SingleForced<PdLaw>>(loaded, scenario, plan, opts, sink),
+        Controller::FlatnessPd => {
+            on::<SingleForced<FlatnessPdLaw>>(loaded, scenario, plan, opts, sink)
+        }
+        Controller::Prescribed => on::<SinglePrescribed>(loaded, scenario, plan, opts, sink),
+        Controller::Lqr => Err(super::lqr::single_refused()),
+    }
+}
+
+/// The derivative of the 8-state z from the single pendulum's (ẋ, l̇, θ̇) and
+/// accelerations (ẍ, l̈, θ̈).
+#[inline(always)]
+fn derivative(v: [f64; 3], a: [f64; 3]) -> [f64; 8] {
+    [v[0], v[1], v[2], v[2], a[0], a[1], a[2], a[2]]
+}
+
+/// The force-driven stage of the single pendulum under (fx, fl) and `loads`.
+#[inline(always)]
+fn force_stage(e: &Env, z: &[f64; 8], (fx, fl): (f64, f64), loads: &Loads) -> Stage {
+    let trig = dynamics::trig(z[2], z[2]);
+    let v = [z[4], z[5], z[6]];
+    let a = e.single.accelerations(&trig, z[1], &v, fx, fl, loads);
+    Stage {
+        k: derivative(v, a),
+        fx,
+        fl,
+        trig,
+        ok: z[1] > 0.0,
+    }
+}
+
+/// The forces of the law `L` drive the single pendulum.
+pub(super) struct SingleForced<L>(PhantomData<L>);
+
+impl<L: ForceLaw> Drive for SingleForced<L> {
+    const FEEDFORWARD: bool = L::FEEDFORWARD;
+
+    #[inline(always)]
+    fn stage(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
+        let f = tracker::forces::<L>(&e.gains, e.m12g, [z[0], z[1]], [z[4], z[5]], r);
+        force_stage(e, z, f, &Loads::default())
+    }
+
+    #[inline(always)]
+    fn stage_loaded(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
+        let f = tracker::forces::<L>(&e.gains, e.m12g, [z[0], z[1]], [z[4], z[5]], r);
+        force_stage(e, z, f, &e.loads)
+    }
+
+    #[inline(always)]
+    fn admissible(s: &Stage) -> bool {
+        forced_admissible(s)
+    }
+}
+
+/// `prescribed` on the single pendulum: x(t), l(t) follow the reference exactly and only
+/// θ is integrated; the forces reported are the actuators' on that motion.
+pub(super) struct SinglePrescribed;
+
+impl SinglePrescribed {
+    #[inline(always)]
+    fn stage_with(e: &Env, z: &[f64; 8], r: &Reference, loads: &Loads) -> Stage {
+        let trig = dynamics::trig(z[2], z[2]);
+        let (l, ld) = (r.l1[0], r.l1[1]);
+        let v = [r.x[1], ld, z[6]];
+        let q = crate::single::Solver::generalized(&trig, l, &v, loads);
+        let thdd = e.single.swing_acceleration(&trig, l, &v, r.x[2], q[2]);
+        let a = [r.x[2], r.l1[2], thdd];
+        let (fx, fl) = e.single.actuator_forces(&trig, l, &v, &a, loads);
+        Stage {
+            k: derivative(v, a),
+            fx,
+            fl,
+            trig,
+            ok: l > 0.0,
+        }
+    }
+}
+
+impl Drive for SinglePrescribed {
+    const FEEDFORWARD: bool = false;
+
+    #[inline(always)]
+    fn stage(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
+        Self::stage_with(e, z, r, &Loads::default())
+    }
+
+    /// Damping and the payload force act on the swing (trolley and hoist are kinematic);
+    /// the forces reported are the actuators' against them.
+    #[inline(always)]
+    fn stage_loaded(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
+        Self::stage_with(e, z, r, &e.loads)
+    }
+
+    #[inline(always)]
+    fn admissible(s: &Stage) -> bool {
+        s.ok && s.k[6].is_finite()
+    }
+
+    #[inline(always)]
+    fn observed(z: &[f64; 8], r: &Reference) -> ([f64; 4], [f64; 4]) {
+        <Prescribed as Drive>::observed(z, r)
+    }
+
+    #[inline(always)]
+    fn pin(zn: &mut [f64; 8], re: &Reference) {
+        <Prescribed as Drive>::pin(zn, re)
+    }
+}
