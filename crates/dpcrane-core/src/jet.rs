@@ -342,7 +342,10 @@ mod tests {
         let j = poly_jet(&c, 0.3);
         let sq = j.sqrt() * j.sqrt();
         for k in 0..6 {
-            assert!((sq.0[k] - j.0[k]).abs() <= 1e-14 * (1.0 + j.0[k].abs()), "k={k}");
+            assert!(
+                (sq.0[k] - j.0[k]).abs() <= 1e-14 * (1.0 + j.0[k].abs()),
+                "k={k}"
+            );
         }
         let back = j.atan().derivative() * (j * j + 1.0);
         let jd = j.derivative();

@@ -303,9 +303,7 @@ impl SingleGrid {
     /// breakpoints of `profile`.
     pub fn new(profile: FlatProfile, spec: &GridSpec) -> Self {
         let n = spec.grid_points.max(3);
-        let mut pts: Vec<(f64, bool)> = (0..n)
-            .map(|i| (i as f64 / (n - 1) as f64, true))
-            .collect();
+        let mut pts: Vec<(f64, bool)> = (0..n).map(|i| (i as f64 / (n - 1) as f64, true)).collect();
         for b in profile.y2.breakpoints() {
             pts.push((b, false));
             pts.push((b, true));
@@ -327,7 +325,10 @@ impl SingleGrid {
                 at = i;
             }
         }
-        let (a, b) = (taus[at.saturating_sub(1)], taus[(at + 1).min(taus.len() - 1)]);
+        let (a, b) = (
+            taus[at.saturating_sub(1)],
+            taus[(at + 1).min(taus.len() - 1)],
+        );
         let side = right_side[at];
         golden_section_max(
             a,

@@ -1,7 +1,11 @@
-//! Single-pendulum cranes (`crane.model = "single"`): maps, plan, simulation.
+//! Single-pendulum cranes (`crane.model = "single"`): the exact maps against finite
+//! differences and the geometry, the simulator's energy, the plan on its nonlinear model,
+//! the double pendulum's limit of a vanishing hook, and the rules.
 
+use dpcrane_core::dynamics::{Loads, Params};
 use dpcrane_core::scenario::CraneModel;
-use dpcrane_core::{plan, Scenario};
+use dpcrane_core::simulate::{simulate, Controller, SimOptions};
+use dpcrane_core::{plan, single, Error, Quantity, Scenario};
 
 fn single() -> Scenario {
     let mut s = Scenario::paper();
@@ -9,10 +13,407 @@ fn single() -> Scenario {
     s
 }
 
+/// The plan's states (jets of the exact maps) against central differences of the state
+/// values along the plan, against the geometry x2 = x + l sin θ, y2 = l cos θ, and
+/// against the θ equation of the Lagrange dynamics, l θ̈ + 2 l̇ θ̇ + ẍ cos θ + g sin θ = 0
+/// (an independent route: the maps come from the rope force along the rope).
 #[test]
-fn scratch() {
-    let p = plan(&single()).unwrap();
-    println!("single T* = {} usage {}", p.transport_time, p.usage.summary());
-    let d = plan(&Scenario::paper()).unwrap();
-    println!("double T* = {} usage {}", d.transport_time, d.usage.summary());
+fn maps_match_finite_differences_geometry_and_dynamics() {
+    // A faster, harsher move than the paper's (larger swing, so tan θ ≠ θ matters).
+    let mut s = single();
+    s.planner.duration = Some(6.0);
+    s.limits.trolley_velocity = 1.0;
+    s.limits.trolley_acceleration = 2.0;
+    s.limits.payload_swing_deg = 10.0;
+    s.limits.payload_swing_rate_deg = 30.0;
+    s.planner.hoist_order = 15;
+    let p = plan(&s).unwrap();
+    let tt = p.transport_time;
+    let g = s.crane.gravity;
+    let mut worst_theta = 0.0f64;
+    let mut worst = [0.0f64; 7];
+    for i in 1..60 {
+        let t = tt * i as f64 / 60.0;
+        let st = p.state(t);
+        // Geometry of the payload.
+        let (sn, cs) = st.theta2[0].sin_cos();
+        assert!(
+            (st.x[0] + st.l1[0] * sn - st.x2[0]).abs() < 1e-12,
+            "x2 at {t}"
+        );
+        assert!((st.l1[0] * cs - st.y2[0]).abs() < 1e-12, "y2 at {t}");
+        assert_eq!(st.theta1, st.theta2);
+        // The θ equation of motion.
+        let res = st.l1[0] * st.theta2[2] + 2.0 * st.l1[1] * st.theta2[1] + st.x[2] * cs + g * sn;
+        assert!(res.abs() < 1e-11, "θ equation residual {res:e} at {t}");
+        worst_theta = worst_theta.max(st.theta2[0].abs());
+        // Derivatives: central differences at h = 1 ms with one Richardson step. On this
+        // fast move the O(h⁴) remainder is up to ~3e-8 for the first derivatives and
+        // ~1e-7 for the second (measured); the tolerances are 3–10 times that.
+        let h = 1e-3;
+        let d = |f: &dyn Fn(f64) -> f64| {
+            let c = |h: f64| (f(t + h) - f(t - h)) / (2.0 * h);
+            (4.0 * c(h / 2.0) - c(h)) / 3.0
+        };
+        let pairs: [(f64, f64, f64, &str); 7] = [
+            (st.theta2[1], d(&|t| p.state(t).theta2[0]), 1e-7, "θ̇"),
+            (st.theta2[2], d(&|t| p.state(t).theta2[1]), 1e-7, "θ̈"),
+            (st.x[1], d(&|t| p.state(t).x[0]), 1e-7, "ẋ"),
+            (st.x[2], d(&|t| p.state(t).x[1]), 3e-7, "ẍ"),
+            (st.x[3], d(&|t| p.state(t).x[2]), 1e-5, "x⁽³⁾"),
+            (st.l1[1], d(&|t| p.state(t).l1[0]), 1e-7, "l̇"),
+            (st.l1[2], d(&|t| p.state(t).l1[1]), 1e-6, "l̈"),
+        ];
+        for (k, (jet, fd, tol, name)) in pairs.into_iter().enumerate() {
+            worst[k] = worst[k].max((jet - fd).abs() / tol);
+            assert!((jet - fd).abs() <= tol, "{name} at t={t}: {jet} vs {fd}");
+        }
+        let l3 = d(&|t| p.state(t).l1[2]);
+        assert!((st.l1[3] - l3).abs() <= 1e-5, "l⁽³⁾ at {t}");
+        // The forces are the inverse dynamics: the simulator's accelerations under them
+        // are the plan's.
+        let q = [st.x[0], st.l1[0], st.theta2[0]];
+        let qd = [st.x[1], st.l1[1], st.theta2[1]];
+        let params = Params::from(&s.crane);
+        let a = single::accelerations(&params, &q, &qd, st.fx, st.fl, &Loads::default()).unwrap();
+        for (a, want) in a.iter().zip([st.x[2], st.l1[2], st.theta2[2]]) {
+            assert!((a - want).abs() < 1e-11, "{a} vs {want}");
+        }
+    }
+    println!("worst error / tolerance: {worst:.3?}");
+    assert!(worst_theta.to_degrees() > 4.0, "the test move swings");
+    // The exact rope length exceeds the depth where the payload swings.
+    let st = p.state(0.3 * tt);
+    assert!(st.l1[0] > st.y2[0]);
+}
+
+/// The check's usage (normalized time, g → gT²) against a plain dense sampling of the
+/// plan's time-domain states.
+#[test]
+fn check_matches_dense_sampling_of_the_states() {
+    let mut s = single();
+    s.limits.hoist_velocity = Some(0.5);
+    s.limits.hoist_acceleration = Some(0.5);
+    s.limits.min_rope_length = Some(0.5);
+    let p = plan(&s).unwrap();
+    let tt = p.transport_time;
+    let mut peak = [0.0f64; 6];
+    let mut lmin = f64::INFINITY;
+    let n = 100_000;
+    for i in 0..=n {
+        let st = p.state(tt * i as f64 / n as f64);
+        for (k, v) in [
+            st.x[1],
+            st.x[2],
+            st.theta2[0],
+            st.theta2[1],
+            st.l1[1],
+            st.l1[2],
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            peak[k] = peak[k].max(v.abs());
+        }
+        lmin = lmin.min(st.l1[0]);
+    }
+    let rad = std::f64::consts::PI / 180.0;
+    let l = &s.limits;
+    for (q, sampled) in [
+        (Quantity::TrolleyVelocity, peak[0] / l.trolley_velocity),
+        (
+            Quantity::TrolleyAcceleration,
+            peak[1] / l.trolley_acceleration,
+        ),
+        (
+            Quantity::PayloadSwing,
+            peak[2] / (l.payload_swing_deg * rad),
+        ),
+        (
+            Quantity::PayloadSwingRate,
+            peak[3] / (l.payload_swing_rate_deg * rad),
+        ),
+        (Quantity::HoistVelocity, peak[4] / 0.5),
+        (Quantity::HoistAcceleration, peak[5] / 0.5),
+        (Quantity::MinRopeLength, 0.5 / lmin),
+    ] {
+        let u = p.usage.get(q);
+        assert!(u >= sampled * (1.0 - 1e-12), "{q}: {u} vs {sampled}");
+        assert!(u <= sampled * (1.0 + 1e-6), "{q}: {u} vs {sampled}");
+    }
+    // No hook: its quantities are unset.
+    assert_eq!(p.usage.try_get(Quantity::HookSwing), None);
+    assert_eq!(p.usage.try_get(Quantity::HookSwingRate), None);
+    assert!(p.usage.max() <= 1.0);
+}
+
+/// The energy of a single-pendulum simulation with the trolley free (fx = 0) and a
+/// constant rope tension (fl = −m2 g): `pd` with zero gains. Then E − fl·l is conserved
+/// (the work of the constant fl is fl Δl), and so is the horizontal momentum.
+#[test]
+fn simulator_conserves_energy() {
+    let mut s = single();
+    for k in ["kp1", "kd1", "kp2", "kd2"] {
+        s.set(&format!("control.{k}"), "0").unwrap();
+    }
+    s.plant.initial_payload_swing_deg = 10.0;
+    let p = plan(&s).unwrap();
+    let opts = SimOptions {
+        controller: Controller::Pd,
+        dt: 1e-3,
+        settle: 10.0,
+        ..Default::default()
+    };
+    let sim = simulate(&s, &p, &opts).unwrap();
+    let params = Params::from(&s.crane);
+    let col = |n: &str| sim.column(n).unwrap();
+    let (x, xd, l, ld, th, w) = (
+        col("x"),
+        col("xdot"),
+        col("l1"),
+        col("l1dot"),
+        col("theta2_deg"),
+        col("theta2dot_deg"),
+    );
+    let fl = col("fl");
+    let m2g = s.crane.payload_mass * s.crane.gravity;
+    assert!(fl.iter().all(|f| *f == -m2g));
+    let e = |i: usize| {
+        let q = [x[i], l[i], th[i].to_radians()];
+        let qd = [xd[i], ld[i], w[i].to_radians()];
+        single::energy(&params, &q, &qd) + m2g * l[i]
+    };
+    let e0 = e(0);
+    let drift = (0..x.len()).map(|i| (e(i) - e0).abs()).fold(0.0, f64::max);
+    // The swing energy scale: m2 g l (1 − cos 10°) ≈ 0.39 J.
+    let scale = m2g * l[0] * (1.0 - 10f64.to_radians().cos());
+    println!(
+        "energy drift over {} s: {drift:.3e} J ({:.3e} of the swing energy)",
+        sim.metrics.duration,
+        drift / scale
+    );
+    assert!(drift < 1e-9 * scale.max(1.0), "drift {drift:e}");
+    // The swing is there and the rope length moves (the pendulum is not degenerate).
+    assert!(th.iter().any(|v| *v < -9.0));
+    assert!(l.iter().any(|v| (v - l[0]).abs() > 1e-3));
+    let momentum = |i: usize| {
+        let (sn, cs) = th[i].to_radians().sin_cos();
+        let x2d = xd[i] + ld[i] * sn + l[i] * cs * w[i].to_radians();
+        s.crane.trolley_mass * xd[i] + s.crane.payload_mass * x2d
+    };
+    let p0 = momentum(0);
+    for i in 0..x.len() {
+        assert!((momentum(i) - p0).abs() < 1e-10, "momentum at row {i}");
+    }
+}
+
+/// The paper's task on a single pendulum, prescribed to its nonlinear model: the limits
+/// hold (usage ≤ 1 + 2 %) and the residual swing is below 0.02°.
+#[test]
+fn paper_task_prescribed_keeps_the_limits_and_leaves_no_swing() {
+    let s = single();
+    let p = plan(&s).unwrap();
+    let sim = simulate(
+        &s,
+        &p,
+        &SimOptions {
+            controller: Controller::Prescribed,
+            dt: 1e-3,
+            settle: 10.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let m = &sim.metrics;
+    let l = &s.limits;
+    println!(
+        "single T* = {:.4} s; prescribed: max swing {:.4}°, rate {:.4}°/s, residual {:.2e}°",
+        p.transport_time,
+        m.max_payload_swing_deg,
+        m.max_payload_swing_rate_deg,
+        m.residual_payload_swing_deg
+    );
+    assert!(m.max_payload_swing_deg <= 1.02 * l.payload_swing_deg);
+    assert!(m.max_payload_swing_rate_deg <= 1.02 * l.payload_swing_rate_deg);
+    assert!(m.max_trolley_velocity <= 1.02 * l.trolley_velocity);
+    assert!(m.max_trolley_acceleration <= 1.02 * l.trolley_acceleration);
+    assert!(m.residual_payload_swing_deg < 0.02);
+    // θ1 ≡ θ2: the hook columns repeat the payload's.
+    assert_eq!(m.max_hook_swing_deg, m.max_payload_swing_deg);
+    // The plan's own peak swing is what the simulation shows (the maps are exact).
+    let planned = p.usage.get(Quantity::PayloadSwing) * l.payload_swing_deg;
+    assert!(
+        (m.max_payload_swing_deg - planned).abs() < 1e-3,
+        "{} vs {planned}",
+        m.max_payload_swing_deg
+    );
+}
+
+/// `pd` and `flatness_pd` track the single-pendulum plan; the feedforward (the single
+/// maps' forces) leaves far less swing than the static compensation.
+#[test]
+fn force_controllers_track_the_plan() {
+    let s = single();
+    let p = plan(&s).unwrap();
+    let run = |c| {
+        simulate(
+            &s,
+            &p,
+            &SimOptions {
+                controller: c,
+                record_every: 0,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+        .metrics
+    };
+    let (pd, ff) = (run(Controller::Pd), run(Controller::FlatnessPd));
+    println!(
+        "residual swing: pd {:.4}°, flatness_pd {:.4}°",
+        pd.residual_payload_swing_deg, ff.residual_payload_swing_deg
+    );
+    assert!(ff.final_trolley_error.abs() < 1e-3);
+    assert!(ff.residual_payload_swing_deg < 0.05);
+    assert!(ff.residual_payload_swing_deg < pd.residual_payload_swing_deg);
+    // With wind the loaded plant runs and the payload leans downwind.
+    let mut w = s.clone();
+    w.plant.wind_force = 1.0;
+    let sim = simulate(
+        &w,
+        &p,
+        &SimOptions {
+            controller: Controller::FlatnessPd,
+            settle: 40.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    // The swing about the static lean tan θ = F/(m2 g): its mean over the settle window.
+    let (t, th) = (sim.column("t").unwrap(), sim.column("theta2_deg").unwrap());
+    let after: Vec<f64> = t
+        .iter()
+        .zip(&th)
+        .filter(|(t, _)| **t >= p.transport_time)
+        .map(|(_, v)| *v)
+        .collect();
+    let mean = after.iter().sum::<f64>() / after.len() as f64;
+    let lean = (1.0f64 / (s.crane.payload_mass * s.crane.gravity))
+        .atan()
+        .to_degrees();
+    println!("wind 1 N: mean swing after T* {mean:.4}°, static lean {lean:.4}°");
+    assert!((mean - lean).abs() < 0.05 * lean, "{mean} vs {lean}");
+}
+
+/// The double pendulum with a vanishing hook (m1 → 0) and sling (l2 → 0) approaches the
+/// single pendulum's T* (its active limit, the trolley velocity, depends on x = x2 −
+/// l1 θ1 − l2 θ2 → x2 − y2 tan θ's linearization, which the exact map shares to first
+/// order in the hook).
+#[test]
+fn double_pendulum_with_vanishing_hook_approaches_the_single_t_star() {
+    let mut base = Scenario::paper();
+    base.search.tolerance = 1e-9;
+    let mut s = base.clone();
+    s.crane.model = CraneModel::Single;
+    let t_single = plan(&s).unwrap().transport_time;
+    let mut diffs = Vec::new();
+    for eps in [1e-1, 1e-2, 1e-3, 1e-4] {
+        let mut d = base.clone();
+        d.crane.hook_mass = eps;
+        d.crane.sling_length = eps;
+        let t = plan(&d).unwrap().transport_time;
+        diffs.push((t - t_single).abs());
+    }
+    println!("single T* = {t_single:.9} s; |T*_double − T*_single| = {diffs:?}");
+    for w in diffs.windows(2) {
+        assert!(w[1] < 0.3 * w[0] || w[1] < 1e-8, "{diffs:?}");
+    }
+    assert!(*diffs.last().unwrap() < 1e-4 * t_single);
+}
+
+/// The rules: an unknown model is named, a single pendulum's hook and sling are neither
+/// required nor validated, `optimal` and `lqr` are refused naming the fields.
+#[test]
+fn bad_values_are_refused_with_the_field_named() {
+    let mut s = Scenario::paper();
+    let e = s.set("crane.model", "triple").unwrap_err().to_string();
+    assert!(e.contains("crane.model") && e.contains("single"), "{e}");
+    s.set("crane.model", "single").unwrap();
+    assert_eq!(s.crane.model, CraneModel::Single);
+    // Unused fields are not validated.
+    s.crane.hook_mass = -1.0;
+    s.crane.sling_length = f64::NAN;
+    s.plant.sling_length = Some(-2.0);
+    assert!(s.validate().is_ok(), "{:?}", s.validate());
+    let p = plan(&s).unwrap();
+    assert_eq!(p.transport_time, plan(&single()).unwrap().transport_time);
+    // The same values on a double pendulum are refused.
+    let mut d = s.clone();
+    d.crane.model = CraneModel::Double;
+    let e = d.validate().unwrap_err().to_string();
+    assert!(
+        e.contains("crane.hook_mass") && e.contains("crane.sling_length"),
+        "{e}"
+    );
+    // A file may leave out the hook and sling of a single pendulum only.
+    let toml = Scenario::paper()
+        .to_toml_string()
+        .replace("hook_mass = 5.0\n", "")
+        .replace("sling_length = 0.4\n", "");
+    let err = Scenario::from_toml_str(&toml).unwrap_err().to_string();
+    assert!(err.contains("hook_mass"), "{err}");
+    let one = Scenario::from_toml_str(&toml.replace("[crane]\n", "[crane]\nmodel = \"single\"\n"))
+        .unwrap();
+    assert_eq!(one.crane.model, CraneModel::Single);
+    assert_eq!(one.crane.hook_mass, 5.0);
+    // The written scenario names the model only when it is not the default.
+    assert!(!Scenario::paper().to_toml_string().contains("model"));
+    assert!(one.to_toml_string().contains("model = \"single\""));
+    assert_eq!(Scenario::from_toml_str(&one.to_toml_string()).unwrap(), one);
+    // The optimal planner is refused in one line naming both fields.
+    let mut o = single();
+    o.set("planner.method", "optimal").unwrap();
+    let e = plan(&o).unwrap_err().to_string();
+    assert!(
+        e.contains("planner.method") && e.contains("crane.model"),
+        "{e}"
+    );
+    // LQR is refused naming the controller and the model.
+    let s = single();
+    let p = plan(&s).unwrap();
+    let e = simulate(
+        &s,
+        &p,
+        &SimOptions {
+            controller: Controller::Lqr,
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
+    assert!(matches!(e, Error::Invalid(_)));
+    let e = e.to_string();
+    assert!(e.contains("controller") && e.contains("crane.model"), "{e}");
+    // A depth at or above the rail is refused (the rope length is the depth).
+    let mut z = single();
+    z.task.depth = 0.0;
+    z.task.obstacle_position = None;
+    z.task.obstacle_top = None;
+    let e = z.validate().unwrap_err().to_string();
+    assert!(e.contains("task.depth"), "{e}");
+}
+
+/// A fixed duration: the profile scaled to it, refused with its usage when too short.
+#[test]
+fn fixed_duration_follows_the_polynomial_semantics() {
+    let mut s = single();
+    s.planner.duration = Some(12.0);
+    let p = plan(&s).unwrap();
+    assert_eq!(p.transport_time, 12.0);
+    assert!(!p.bracket_contains_optimum);
+    assert!(p.usage.max() < 1.0);
+    s.planner.duration = Some(5.0);
+    match plan(&s) {
+        Err(Error::Infeasible { usage, .. }) => assert!(usage.max() > 1.0),
+        other => panic!("{other:?}"),
+    }
 }

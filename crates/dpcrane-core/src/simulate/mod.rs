@@ -394,10 +394,7 @@ fn plant_of(s: &Scenario) -> (Params, Loads, [f64; 2]) {
         payload_force: pl.wind_force,
     };
     let rad = std::f64::consts::PI / 180.0;
-    let swing = [
-        hook_swing * rad,
-        pl.initial_payload_swing_deg * rad,
-    ];
+    let swing = [hook_swing * rad, pl.initial_payload_swing_deg * rad];
     (Params::from(&pl.crane(&s.crane)), loads, swing)
 }
 
