@@ -29,13 +29,7 @@ fn single() -> Scenario {
 
 #[test]
 fn plan_and_simulate_a_single_pendulum() {
-    let (code, out, err) = run(&[
-        "plan",
-        "--set",
-        "crane.model=single",
-        "--format",
-        "json",
-    ]);
+    let (code, out, err) = run(&["plan", "--set", "crane.model=single", "--format", "json"]);
     assert_eq!(code, 0, "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
     let core = dpcrane_core::plan(&single()).unwrap();
@@ -82,24 +76,8 @@ fn refusals_are_one_line_naming_the_fields() {
             vec!["crane.model"],
         ),
         (
-            vec![
-                "plan",
-                "--set",
-                "crane.model=single",
-                "--method",
-                "optimal",
-            ],
+            vec!["plan", "--set", "crane.model=single", "--method", "optimal"],
             vec!["planner.method", "crane.model"],
-        ),
-        (
-            vec![
-                "simulate",
-                "--set",
-                "crane.model=single",
-                "--controller",
-                "lqr",
-            ],
-            vec!["controller", "crane.model"],
         ),
     ] {
         let (code, out, err) = run(&args);

@@ -305,6 +305,66 @@ fn force_controllers_track_the_plan() {
     assert!((mean - lean).abs() < 0.05 * lean, "{mean} vs {lean}");
 }
 
+/// `lqr` on the single pendulum: its gains (the single pendulum linearized about
+/// hanging, θ1 columns 0) stabilize the linearization, the controller tracks the plan,
+/// and under wind and gusts it cuts the residual swing amplitude against `flatness_pd`.
+#[test]
+fn lqr_gains_stabilize_and_damp_the_wind_swing() {
+    use dpcrane_core::simulate::lqr::{gain, linearize_single};
+    let s = single();
+    let params = Params::from(&s.crane);
+    for l in [0.8, 1.7, 2.6] {
+        let k = gain(&params, l, &s.control).unwrap();
+        assert_eq!([k[0][4], k[0][5], k[1][4], k[1][5]], [0.0; 4]);
+        let (a, b) = linearize_single(&params, l);
+        let cols = [0, 1, 2, 3, 6, 7];
+        let mut closed = a;
+        for i in 0..6 {
+            for j in 0..6 {
+                closed[(i, j)] -= b[(i, 0)] * k[0][cols[j]] + b[(i, 1)] * k[1][cols[j]];
+            }
+        }
+        let eig = closed.complex_eigenvalues();
+        assert!(eig.iter().all(|e| e.re < 0.0), "l = {l}: {eig:?}");
+        // The open loop is the pendulum: ±i √(g/l · (m + m2)/m).
+        let open = a.complex_eigenvalues();
+        let w = (s.crane.gravity / l * (s.crane.trolley_mass + s.crane.payload_mass)
+            / s.crane.trolley_mass)
+            .sqrt();
+        assert!(
+            open.iter().any(|e| (e.im.abs() - w).abs() < 1e-9 * w),
+            "{open:?}"
+        );
+    }
+    let p = plan(&s).unwrap();
+    let mut w = s.clone();
+    w.plant.wind_force = 1.0;
+    w.plant.gust_intensity = 0.5;
+    w.plant.seed = 3;
+    let run = |c| {
+        simulate(
+            &w,
+            &p,
+            &SimOptions {
+                controller: c,
+                record_every: 0,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+        .metrics
+    };
+    let (ff, lqr) = (run(Controller::FlatnessPd), run(Controller::Lqr));
+    println!(
+        "wind 1 N + gusts 0.5 N: residual amplitude flatness_pd {:.4}°, lqr {:.4}°",
+        ff.residual_payload_swing_amplitude_deg, lqr.residual_payload_swing_amplitude_deg
+    );
+    assert!(
+        lqr.residual_payload_swing_amplitude_deg < ff.residual_payload_swing_amplitude_deg / 3.0
+    );
+    assert!(lqr.final_trolley_error.abs() < 0.05);
+}
+
 /// The double pendulum with a vanishing hook (m1 → 0) and sling (l2 → 0) approaches the
 /// single pendulum's T* (its active limit, the trolley velocity, depends on x = x2 −
 /// l1 θ1 − l2 θ2 → x2 − y2 tan θ's linearization, which the exact map shares to first
@@ -332,7 +392,7 @@ fn double_pendulum_with_vanishing_hook_approaches_the_single_t_star() {
 }
 
 /// The rules: an unknown model is named, a single pendulum's hook and sling are neither
-/// required nor validated, `optimal` and `lqr` are refused naming the fields.
+/// required nor validated, `optimal` is refused naming both fields.
 #[test]
 fn bad_values_are_refused_with_the_field_named() {
     let mut s = Scenario::paper();
@@ -378,21 +438,6 @@ fn bad_values_are_refused_with_the_field_named() {
         e.contains("planner.method") && e.contains("crane.model"),
         "{e}"
     );
-    // LQR is refused naming the controller and the model.
-    let s = single();
-    let p = plan(&s).unwrap();
-    let e = simulate(
-        &s,
-        &p,
-        &SimOptions {
-            controller: Controller::Lqr,
-            ..Default::default()
-        },
-    )
-    .unwrap_err();
-    assert!(matches!(e, Error::Invalid(_)));
-    let e = e.to_string();
-    assert!(e.contains("controller") && e.contains("crane.model"), "{e}");
     // A depth at or above the rail is refused (the rope length is the depth).
     let mut z = single();
     z.task.depth = 0.0;

@@ -20,6 +20,11 @@
 //! fl row 2). So A = ((0, I), (−M0⁻¹ Kg, 0)), B = (0; M0⁻¹ E) in blocks, interleaved into the
 //! state order above. The velocity terms are quadratic and drop out.
 //!
+//! A single pendulum ([`crate::single`]) is linearized the same way in its own
+//! coordinates (x, ẋ, l, l̇, θ, θ̇) ([`linearize_single`]), weighted by the trolley, rope
+//! and payload-swing weights; its gain fills the 8-state order with zero θ1 columns
+//! (θ1 ≡ θ2 in the simulator's layout).
+//!
 //! **Riccati solve** ([`care`]). The matrix sign function of the Hamiltonian
 //! H = [[A, −G], [−Q, −Aᵀ]], G = B R⁻¹ Bᵀ, by Newton's iteration with determinant scaling
 //! (Z ← (cZ + (cZ)⁻¹)/2, c = |det Z|^(−1/2n)); with W = sign(H), P solves the
@@ -40,17 +45,7 @@ use super::{force_stage, force_stage_loaded, forced_admissible, Drive, Env, Stag
 use crate::dynamics::{self, Params};
 use crate::error::{format_rounded, Error, Result, Violation};
 use crate::plan::{Plan, Reference};
-use crate::scenario::Control;
-
-/// The refusal of `lqr` for a single-pendulum crane (the gains are the double
-/// pendulum's).
-pub(crate) fn single_refused() -> Error {
-    Error::Invalid(vec![Violation {
-        field: "controller".into(),
-        value: "lqr".into(),
-        rule: "is not available with crane.model = single (its gains are the double pendulum's); use pd, flatness_pd or prescribed".into(),
-    }])
-}
+use crate::scenario::{Control, CraneModel};
 
 /// Rope lengths of the gain schedule across the plan's rope range.
 pub const SCHEDULE_POINTS: usize = 17;
@@ -89,6 +84,42 @@ pub fn linearize(p: &Params, l1: f64) -> (SMatrix<f64, 8, 8>, SMatrix<f64, 8, 2>
     }
     (a, b)
 }
+
+/// A (6×6) and B (6×2) of the single pendulum ([`crate::single`]) linearized about
+/// hanging at rope length `l`, in the state order (x, ẋ, l, l̇, θ, θ̇): M0 δq̈ + Kg δq =
+/// E δu with M0 = ((m + m2, 0, m2 l), (0, m2, 0), (m2 l, 0, m2 l²)), Kg = diag(0, 0,
+/// m2 g l) and fx, fl entering rows 1, 2 (the hoist carries the static −m2 g).
+pub fn linearize_single(p: &Params, l: f64) -> (SMatrix<f64, 6, 6>, SMatrix<f64, 6, 2>) {
+    let ml = p.m2 * l;
+    #[rustfmt::skip]
+    let m0 = nalgebra::Matrix3::new(
+        p.m + p.m2, 0.0,  ml,
+        0.0,        p.m2, 0.0,
+        ml,         0.0,  ml * l,
+    );
+    let kg = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(0.0, 0.0, ml * p.g));
+    let inv = m0
+        .cholesky()
+        .map(|c| c.inverse())
+        .unwrap_or_else(|| m0.try_inverse().unwrap_or_else(nalgebra::Matrix3::zeros));
+    let stiff = -(inv * kg);
+    let mut a = SMatrix::<f64, 6, 6>::zeros();
+    let mut b = SMatrix::<f64, 6, 2>::zeros();
+    for i in 0..3 {
+        a[(2 * i, 2 * i + 1)] = 1.0;
+        for j in 0..3 {
+            a[(2 * i + 1, 2 * j)] = stiff[(i, j)];
+        }
+        b[(2 * i + 1, 0)] = inv[(i, 0)];
+        b[(2 * i + 1, 1)] = inv[(i, 1)];
+    }
+    (a, b)
+}
+
+/// The columns of the 8-state order (x, ẋ, l1, l̇1, θ1, θ̇1, θ2, θ̇2) that a single
+/// pendulum's six states (x, ẋ, l, l̇, θ, θ̇) take: θ is the payload's swing (θ1 ≡ θ2 in
+/// the simulator's layout, so the θ1 columns of its gain are 0).
+const SINGLE_COLUMNS: [usize; 6] = [0, 1, 2, 3, 6, 7];
 
 /// Why [`care`] found no accurate stabilizing solution.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -252,10 +283,30 @@ pub fn weights(k: &Control) -> (DMatrix<f64>, DMatrix<f64>) {
 /// Errors ([`Error::Invalid`] of `control`): weights for which no accurate stabilizing
 /// Riccati solution exists in f64 (ratios of the weights far beyond 1e12).
 pub fn gain(p: &Params, l1: f64, k: &Control) -> Result<[[f64; 8]; 2]> {
-    let (a, b) = linearize(p, l1);
-    let (q, r) = weights(k);
-    let ad = DMatrix::from_column_slice(8, 8, a.as_slice());
-    let bd = DMatrix::from_column_slice(8, 2, b.as_slice());
+    let (mut q, r) = weights(k);
+    let (ad, bd, columns) = match p.model {
+        CraneModel::Double => {
+            let (a, b) = linearize(p, l1);
+            (
+                DMatrix::from_column_slice(8, 8, a.as_slice()),
+                DMatrix::from_column_slice(8, 2, b.as_slice()),
+                std::array::from_fn::<usize, 8, _>(|i| i).to_vec(),
+            )
+        }
+        // The single pendulum's six states, weighted as the double pendulum's trolley,
+        // rope and payload swing (no hook).
+        CraneModel::Single => {
+            let (a, b) = linearize_single(p, l1);
+            q = q
+                .select_rows(&SINGLE_COLUMNS)
+                .select_columns(&SINGLE_COLUMNS);
+            (
+                DMatrix::from_column_slice(6, 6, a.as_slice()),
+                DMatrix::from_column_slice(6, 2, b.as_slice()),
+                SINGLE_COLUMNS.to_vec(),
+            )
+        }
+    };
     let pm = care(&ad, &bd, &q, &r).map_err(|why| {
         let (qd, rd) = weight_diagonals(k);
         let shown = |v: &[f64]| {
@@ -274,9 +325,13 @@ pub fn gain(p: &Params, l1: f64, k: &Control) -> Result<[[f64; 8]; 2]> {
         }])
     })?;
     let kk = r.try_inverse().unwrap_or_else(|| DMatrix::zeros(2, 2)) * bd.transpose() * pm;
-    Ok(std::array::from_fn(|row| {
-        std::array::from_fn(|col| kk[(row, col)])
-    }))
+    let mut out = [[0.0; 8]; 2];
+    for (row, o) in out.iter_mut().enumerate() {
+        for (j, &col) in columns.iter().enumerate() {
+            o[col] = kk[(row, j)];
+        }
+    }
+    Ok(out)
 }
 
 /// The gain schedule of one plan: K at [`SCHEDULE_POINTS`] rope lengths (module docs).
@@ -293,9 +348,6 @@ pub struct Schedule {
 impl Schedule {
     /// The schedule of `plan` (its crane and rope range) with the weights of `k`.
     pub fn for_plan(plan: &Plan, k: &Control) -> Result<Self> {
-        if plan.params.model == crate::scenario::CraneModel::Single {
-            return Err(single_refused());
-        }
         let step = plan.transport_time / RANGE_SAMPLES as f64;
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for r in plan.reference_table(step, RANGE_SAMPLES + 1) {

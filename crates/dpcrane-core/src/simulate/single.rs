@@ -16,8 +16,8 @@ use crate::plan::{Plan, Reference};
 use crate::scenario::Scenario;
 
 /// The single-pendulum run of the controller of `opts`: `pd`, `flatness_pd` (the
-/// feedforward of the single maps, [`crate::single::crane_state`]) or `prescribed`;
-/// `lqr` is refused.
+/// feedforward of the single maps, [`crate::single::crane_state`]), `prescribed` or
+/// `lqr` (gains of the single pendulum linearized about hanging, [`super::lqr`]).
 pub(super) fn simulate(
     loaded: bool,
     scenario: &Scenario,
@@ -44,7 +44,7 @@ pub(super) fn simulate(
             on::<SingleForced<FlatnessPdLaw>>(loaded, scenario, plan, opts, sink)
         }
         Controller::Prescribed => on::<SinglePrescribed>(loaded, scenario, plan, opts, sink),
-        Controller::Lqr => Err(super::lqr::single_refused()),
+        Controller::Lqr => on::<SingleLqr>(loaded, scenario, plan, opts, sink),
     }
 }
 
@@ -92,6 +92,41 @@ impl<L: ForceLaw> Drive for SingleForced<L> {
     fn admissible(s: &Stage) -> bool {
         forced_admissible(s)
     }
+}
+
+/// `lqr` on the single pendulum: the feedforward of the single maps minus K(l) e with
+/// the single pendulum's gains ([`super::lqr::gain`]; the θ1 columns are 0).
+pub(super) struct SingleLqr;
+
+impl Drive for SingleLqr {
+    const FEEDFORWARD: bool = true;
+
+    fn prepare(e: &mut Env, plan: &Plan, control: &crate::scenario::Control) -> Result<()> {
+        <super::lqr::Lqr as Drive>::prepare(e, plan, control)
+    }
+
+    #[inline(always)]
+    fn stage(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
+        force_stage(e, z, lqr_forces(e, z, r), &Loads::default())
+    }
+
+    #[inline(always)]
+    fn stage_loaded(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
+        force_stage(e, z, lqr_forces(e, z, r), &e.loads)
+    }
+
+    #[inline(always)]
+    fn admissible(s: &Stage) -> bool {
+        forced_admissible(s)
+    }
+}
+
+/// The forces of the `lqr` law at state z on reference r.
+#[inline(always)]
+fn lqr_forces(e: &Env, z: &[f64; 8], r: &Reference) -> (f64, f64) {
+    let q = [z[0], z[1], z[2], z[3]];
+    let qd = [z[4], z[5], z[6], z[7]];
+    super::lqr::forces(&e.lqr, &e.gains, q, qd, r)
 }
 
 /// `prescribed` on the single pendulum: x(t), l(t) follow the reference exactly and only
