@@ -38,8 +38,10 @@ def test_paper_values(paper):
 def test_sections_read_only_and_named(paper):
     c = paper.crane
     assert c.name == "crane" and paper.planner.optimal.name == "planner.optimal"
-    assert c["payload_mass"] == 1.0 and "payload_mass" in c and len(c) == 5
-    assert c.keys() == ["trolley_mass", "hook_mass", "payload_mass", "sling_length", "gravity"]
+    assert c["payload_mass"] == 1.0 and "payload_mass" in c and len(c) == 6
+    assert c.keys() == [
+        "model", "trolley_mass", "hook_mass", "payload_mass", "sling_length", "gravity"
+    ]
     assert c == c.to_dict() == paper.to_dict()["crane"]
     with pytest.raises(AttributeError, match="replace"):
         c.payload_mass = 2.0

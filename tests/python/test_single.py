@@ -15,11 +15,11 @@ def single():
 
 def test_model_field_round_trip(single, paper):
     assert single.crane.model == "single"
-    assert "model" not in paper.crane  # the default is not written out
+    assert paper.crane.model == "double"
     assert single != paper
     assert Scenario.from_dict(single.to_dict()) == single
     assert Scenario.from_toml(single.to_toml()) == single
-    assert 'model = "single"' in single.to_toml()
+    assert 'model = "single"' in single.to_toml() and 'model = "double"' in paper.to_toml()
     assert single.replace(**{"crane.model": "double"}) == paper
     assert "crane.model" in paper.field_paths()
     # The hook and sling of a single pendulum are neither required nor validated.

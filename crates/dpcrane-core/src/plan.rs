@@ -15,7 +15,7 @@ use crate::flatness::{crane_state, CraneState};
 use crate::hoist::HoistProfile;
 use crate::kernel::{hook_ratio, Inputs, Maps};
 use crate::scenario::{CraneModel, Method, Scenario};
-use crate::search::{fixed_time, minimal_time};
+use crate::search::{fixed_time, minimal_time, SearchOutcome};
 
 /// The order of the x2 polynomial (eq 41): 16 boundary conditions (33).
 pub const X2_ORDER: usize = 15;
@@ -688,10 +688,15 @@ pub fn plan_polynomial_reusing(s: &Scenario, grid: &mut Option<Grid>) -> Result<
         Some(t) => fixed_time(grid, t, &s.search)?,
         None => minimal_time(grid, &s.search)?,
     };
-    let profile = grid.profile().clone();
+    Ok(polynomial_plan(s, &out, grid.profile().clone()))
+}
+
+/// The polynomial plan of scenario `s` with flat profile `profile` from the time search's
+/// outcome `out`.
+pub(crate) fn polynomial_plan(s: &Scenario, out: &SearchOutcome, profile: FlatProfile) -> Plan {
     let t = out.transport_time;
     let crossings = crossings_of(s, &profile.x2, t);
-    Ok(Plan {
+    Plan {
         method: Method::Polynomial,
         transport_time: t,
         obstacle_time: crossings.first().map(|c| c.entry_time),
@@ -703,5 +708,5 @@ pub fn plan_polynomial_reusing(s: &Scenario, grid: &mut Option<Grid>) -> Result<
         bracket_contains_optimum: out.bracket_contains_optimum,
         profile,
         params: Params::from(&s.crane),
-    })
+    }
 }

@@ -129,14 +129,6 @@ crate::names::named_enum!(CraneModel {
     Single => "single": "The payload on the hoist rope directly; hook_mass and sling_length unused",
 });
 
-impl CraneModel {
-    /// Whether this is the default (`double`): then the field is left out of a written
-    /// scenario, which keeps the text of every scenario without it.
-    pub fn is_double(&self) -> bool {
-        *self == CraneModel::Double
-    }
-}
-
 /// The scenario fields a single-pendulum crane does not use: they keep their values
 /// and are not validated.
 pub const SINGLE_UNUSED_FIELDS: [&str; 4] = [
@@ -153,7 +145,6 @@ pub const SINGLE_UNUSED_FIELDS: [&str; 4] = [
 #[serde(try_from = "CraneFields")]
 pub struct Crane {
     /// `double` (default) or `single` (no hook: `hook_mass` and `sling_length` unused).
-    #[serde(default, skip_serializing_if = "CraneModel::is_double")]
     pub model: CraneModel,
     /// Trolley mass m, kg. Paper: 20.
     pub trolley_mass: f64,

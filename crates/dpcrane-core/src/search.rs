@@ -397,7 +397,12 @@ pub fn bisection_verified(grid: &Grid, search: &Search) -> Result<SearchOutcome>
 /// false` (nothing else was checked). Otherwise [`Error::Infeasible`] with
 /// [`InfeasibleReason::Duration`] and the check's usage.
 pub fn fixed_time(grid: &Grid, duration: f64, search: &Search) -> Result<SearchOutcome> {
-    let c = dense_check(grid, duration, search);
+    fixed_time_with(|t| dense_check(grid, t, search), duration)
+}
+
+/// [`fixed_time`] over any feasibility oracle (`check(T)` returns a [`Check`]).
+pub fn fixed_time_with(check: impl FnOnce(f64) -> Check, duration: f64) -> Result<SearchOutcome> {
+    let c = check(duration);
     if !c.feasible() {
         return Err(duration_infeasible(duration, c));
     }

@@ -54,10 +54,10 @@ use crate::error::Result;
 use crate::flatness::{CraneState, ORDER};
 use crate::jet::Jet;
 use crate::numeric::{golden_section_max, Interior};
-use crate::plan::{crossings_of, flat_profile_polynomial, Plan};
+use crate::plan::{flat_profile_polynomial, polynomial_plan, Plan};
 use crate::quantity::{Bound, PerQuantity, Quantity, Usage};
-use crate::scenario::{Method, Scenario};
-use crate::search::{duration_infeasible, minimal_time_with, SearchOutcome};
+use crate::scenario::Scenario;
+use crate::search::{fixed_time_with, minimal_time_with};
 
 /// Jets of θ, x and l from jets of x2 and y2 (the exact maps of the module docs) with
 /// gravity `g` (gT² in normalized time). With x2, y2 exact to order N − 1, the results
@@ -448,41 +448,14 @@ impl SingleGrid {
 /// The polynomial plan of a single-pendulum scenario: the x2 smoothstep and y2 hoist
 /// profile of the double pendulum's planner ([`flat_profile_polynomial`]: y2 is the
 /// payload depth), checked by [`SingleGrid`], T found by the time search
-/// ([`minimal_time_with`]) or fixed by `planner.duration`. Validates first.
+/// ([`minimal_time_with`]) or fixed by `planner.duration` ([`fixed_time_with`]).
+/// Validates first.
 pub fn plan_polynomial(s: &Scenario) -> Result<Plan> {
     s.validate()?;
     let grid = SingleGrid::new(flat_profile_polynomial(s), &GridSpec::from_scenario(s));
     let out = match s.planner.duration {
-        Some(t) => {
-            let c = grid.check(t);
-            if !c.feasible() {
-                return Err(duration_infeasible(t, c));
-            }
-            SearchOutcome {
-                transport_time: t,
-                infeasible_below: 0.0,
-                bracket_contains_optimum: false,
-                checks: 1,
-                dense_checks: 1,
-                at_optimum: c,
-            }
-        }
+        Some(t) => fixed_time_with(|t| grid.check(t), t)?,
         None => minimal_time_with(|t| grid.check(t), &s.search)?,
     };
-    let t = out.transport_time;
-    let profile = grid.profile;
-    let crossings = crossings_of(s, &profile.x2, t);
-    Ok(Plan {
-        method: Method::Polynomial,
-        transport_time: t,
-        obstacle_time: crossings.first().map(|c| c.entry_time),
-        crossings,
-        usage: out.at_optimum.usage,
-        active_constraint: out.at_optimum.usage.active(),
-        feasibility_checks: out.checks,
-        infeasible_below: out.infeasible_below,
-        bracket_contains_optimum: out.bracket_contains_optimum,
-        profile,
-        params: Params::from(&s.crane),
-    })
+    Ok(polynomial_plan(s, &out, grid.profile))
 }

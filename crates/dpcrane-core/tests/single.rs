@@ -426,8 +426,8 @@ fn bad_values_are_refused_with_the_field_named() {
         .unwrap();
     assert_eq!(one.crane.model, CraneModel::Single);
     assert_eq!(one.crane.hook_mass, 5.0);
-    // The written scenario names the model only when it is not the default.
-    assert!(!Scenario::paper().to_toml_string().contains("model"));
+    // The written scenario names the model.
+    assert!(Scenario::paper().to_toml_string().contains("model = \"double\""));
     assert!(one.to_toml_string().contains("model = \"single\""));
     assert_eq!(Scenario::from_toml_str(&one.to_toml_string()).unwrap(), one);
     // The optimal planner is refused in one line naming both fields.

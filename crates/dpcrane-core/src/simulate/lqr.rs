@@ -73,16 +73,32 @@ pub fn linearize(p: &Params, l1: f64) -> (SMatrix<f64, 8, 8>, SMatrix<f64, 8, 2>
     let stiff = -(inv * kg);
     let mut a = SMatrix::<f64, 8, 8>::zeros();
     let mut b = SMatrix::<f64, 8, 2>::zeros();
-    for i in 0..4 {
-        a[(2 * i, 2 * i + 1)] = 1.0;
-        for j in 0..4 {
-            a[(2 * i + 1, 2 * j)] = stiff[(i, j)];
-        }
-        // E = [e1 e2]: the columns of M0⁻¹ for fx and fl.
-        b[(2 * i + 1, 0)] = inv[(i, 0)];
-        b[(2 * i + 1, 1)] = inv[(i, 1)];
-    }
+    first_order(4, |i, j| inv[(i, j)], |i, j| stiff[(i, j)], &mut a, &mut b);
     (a, b)
+}
+
+/// Fills A and B of the first-order form of M0 δq̈ + Kg δq = E δu with `n` coordinates,
+/// in the interleaved state order (q1, q̇1, q2, q̇2, …), from `inv` = M0⁻¹ and `stiff` =
+/// −M0⁻¹ Kg; E = [e1 e2] (fx enters row 1, fl row 2), so B holds M0⁻¹'s first two
+/// columns.
+fn first_order<A, B>(
+    n: usize,
+    inv: impl Fn(usize, usize) -> f64,
+    stiff: impl Fn(usize, usize) -> f64,
+    a: &mut A,
+    b: &mut B,
+) where
+    A: std::ops::IndexMut<(usize, usize), Output = f64>,
+    B: std::ops::IndexMut<(usize, usize), Output = f64>,
+{
+    for i in 0..n {
+        a[(2 * i, 2 * i + 1)] = 1.0;
+        for j in 0..n {
+            a[(2 * i + 1, 2 * j)] = stiff(i, j);
+        }
+        b[(2 * i + 1, 0)] = inv(i, 0);
+        b[(2 * i + 1, 1)] = inv(i, 1);
+    }
 }
 
 /// A (6×6) and B (6×2) of the single pendulum ([`crate::single`]) linearized about
@@ -105,14 +121,7 @@ pub fn linearize_single(p: &Params, l: f64) -> (SMatrix<f64, 6, 6>, SMatrix<f64,
     let stiff = -(inv * kg);
     let mut a = SMatrix::<f64, 6, 6>::zeros();
     let mut b = SMatrix::<f64, 6, 2>::zeros();
-    for i in 0..3 {
-        a[(2 * i, 2 * i + 1)] = 1.0;
-        for j in 0..3 {
-            a[(2 * i + 1, 2 * j)] = stiff[(i, j)];
-        }
-        b[(2 * i + 1, 0)] = inv[(i, 0)];
-        b[(2 * i + 1, 1)] = inv[(i, 1)];
-    }
+    first_order(3, |i, j| inv[(i, j)], |i, j| stiff[(i, j)], &mut a, &mut b);
     (a, b)
 }
 

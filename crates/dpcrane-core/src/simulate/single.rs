@@ -7,8 +7,8 @@ use std::marker::PhantomData;
 
 use super::tracker::{self, FlatnessPdLaw, ForceLaw, PdLaw};
 use super::{
-    forced_admissible, simulate_with, Controller, Drive, Env, Loaded, Prescribed, RowSink,
-    SimOptions, Simulation, Stage,
+    forced_admissible, Controller, Drive, Env, Prescribed, RowSink, SimOptions, Simulation,
+    Stage,
 };
 use crate::dynamics::{self, Loads};
 use crate::error::Result;
@@ -25,19 +25,7 @@ pub(super) fn simulate(
     opts: &SimOptions,
     sink: Option<RowSink<'_>>,
 ) -> Result<Simulation> {
-    fn on<D: Drive>(
-        loaded: bool,
-        s: &Scenario,
-        p: &Plan,
-        o: &SimOptions,
-        k: Option<RowSink<'_>>,
-    ) -> Result<Simulation> {
-        if loaded {
-            simulate_with::<Loaded<D>>(s, p, o, k)
-        } else {
-            simulate_with::<D>(s, p, o, k)
-        }
-    }
+    use super::on_plant as on;
     match opts.controller {
         Controller::Pd => on::<SingleForced<PdLaw>>(loaded, scenario, plan, opts, sink),
         Controller::FlatnessPd => {
