@@ -15,7 +15,8 @@ use crate::flatness::{crane_state, CraneState};
 use crate::hoist::HoistProfile;
 use crate::kernel::{hook_ratio, Inputs, Maps};
 use crate::scenario::{CraneModel, Method, Scenario};
-use crate::search::{fixed_time, minimal_time, SearchOutcome};
+use crate::search::{fixed_time, fixed_time_with, minimal_time, minimal_time_with, SearchOutcome};
+use crate::single::SingleGrid;
 
 /// The order of the x2 polynomial (eq 41): 16 boundary conditions (33).
 pub const X2_ORDER: usize = 15;
@@ -260,7 +261,7 @@ impl Plan {
             // The single pendulum's check is its reference: the exact maps at every
             // point, peaks refined by golden section.
             CraneModel::Single => {
-                crate::single::SingleGrid::new(self.profile.clone(), &spec)
+                SingleGrid::new(self.profile.clone(), &spec)
                     .check(self.transport_time)
                     .usage
             }
@@ -670,7 +671,7 @@ pub fn plan_polynomial(s: &Scenario) -> Result<Plan> {
 /// numbers; only the T-independent precompute is skipped).
 pub fn plan_polynomial_reusing(s: &Scenario, grid: &mut Option<Grid>) -> Result<Plan> {
     if s.crane.model == CraneModel::Single {
-        return crate::single::plan_polynomial(s);
+        return plan_single(s);
     }
     s.validate()?;
     let profile = flat_profile_polynomial(s);
@@ -691,9 +692,24 @@ pub fn plan_polynomial_reusing(s: &Scenario, grid: &mut Option<Grid>) -> Result<
     Ok(polynomial_plan(s, &out, grid.profile().clone()))
 }
 
+/// The polynomial plan of a single-pendulum scenario ([`crate::single`]): the flat
+/// profile of the double pendulum's planner ([`flat_profile_polynomial`]: y2 is the
+/// payload depth), checked by [`SingleGrid`], T found by the time search
+/// ([`minimal_time_with`]) or fixed by `planner.duration` ([`fixed_time_with`]).
+/// Validates first.
+pub fn plan_single(s: &Scenario) -> Result<Plan> {
+    s.validate()?;
+    let grid = SingleGrid::new(flat_profile_polynomial(s), &GridSpec::from_scenario(s));
+    let out = match s.planner.duration {
+        Some(t) => fixed_time_with(|t| grid.check(t), t)?,
+        None => minimal_time_with(|t| grid.check(t), &s.search)?,
+    };
+    Ok(polynomial_plan(s, &out, grid.profile().clone()))
+}
+
 /// The polynomial plan of scenario `s` with flat profile `profile` from the time search's
 /// outcome `out`.
-pub(crate) fn polynomial_plan(s: &Scenario, out: &SearchOutcome, profile: FlatProfile) -> Plan {
+fn polynomial_plan(s: &Scenario, out: &SearchOutcome, profile: FlatProfile) -> Plan {
     let t = out.transport_time;
     let crossings = crossings_of(s, &profile.x2, t);
     Plan {

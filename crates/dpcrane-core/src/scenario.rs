@@ -166,10 +166,20 @@ struct CraneFields {
     #[serde(default)]
     model: CraneModel,
     trolley_mass: f64,
+    #[serde(default, deserialize_with = "present_f64")]
     hook_mass: Option<f64>,
     payload_mass: f64,
+    #[serde(default, deserialize_with = "present_f64")]
     sling_length: Option<f64>,
     gravity: f64,
+}
+
+/// A field that may be missing but, when given, is a number (`null` is refused as for any
+/// number field): `None` only when absent.
+fn present_f64<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<f64>, D::Error> {
+    f64::deserialize(d).map(Some)
 }
 
 impl TryFrom<CraneFields> for Crane {
@@ -344,6 +354,10 @@ crate::names::named_enum!(Method {
 /// The lowest `planner.hoist_order` with which the polynomial planner takes a trolley
 /// jerk limit: the hoist must be C7 for x⁽³⁾ to be continuous.
 pub const MIN_JERK_HOIST_ORDER: usize = 15;
+
+/// The lowest `planner.hoist_order` with which a single pendulum's polynomial plan takes
+/// a hoist jerk limit: l⁽³⁾ of the exact rope length needs a C5 hoist.
+pub const MIN_SINGLE_HOIST_JERK_ORDER: usize = 11;
 
 /// Planner settings. Defaults: `method = "polynomial"`, `hoist_order = 7` (the paper's),
 /// `optimal` = [`OptimalOptions::default`], no `duration` (T is searched).
@@ -1606,6 +1620,19 @@ impl Scenario {
                 value: Method::Optimal.name().into(),
                 rule: "must be polynomial with crane.model = single (the optimal planner models the double pendulum only)".into(),
             });
+        }
+        // A single pendulum's l⁽³⁾ = (y2 / cos θ)⁽³⁾ involves tan θ‴, hence y2⁽⁵⁾: a hoist
+        // of order below 11 is not C5 at its breakpoints, where l̈ then jumps.
+        if single
+            && self.limits.hoist_jerk.is_some()
+            && self.planner.method == Method::Polynomial
+            && self.planner.hoist_order < MIN_SINGLE_HOIST_JERK_ORDER
+        {
+            v.push(Violation::number(
+                "planner.hoist_order",
+                self.planner.hoist_order as f64,
+                format!("must be at least {MIN_SINGLE_HOIST_JERK_ORDER} with limits.hoist_jerk and crane.model = single (l⁽³⁾ involves y2⁽⁵⁾, continuous only for a hoist of order 11 or more)"),
+            ));
         }
         rules_through("planner.optimal.degree", &mut v);
         let o = &self.planner.optimal;

@@ -1,6 +1,7 @@
 //! Single-pendulum cranes (`crane.model = "single"`): the payload, a point mass m2, hangs
 //! on the hoist rope directly. Exact flatness maps, the dense check over the planner's
-//! τ-grid, the plan, and the nonlinear dynamics of the simulator.
+//! τ-grid (the plan is [`crate::plan::plan_single`]), and the nonlinear dynamics of the
+//! simulator.
 //!
 //! **Geometry.** y is measured downward; trolley x, rope length l, swing θ:
 //! x2 = x + l sin θ, y2 = l cos θ.
@@ -50,14 +51,10 @@
 
 use crate::constraints::{Check, FlatProfile, GridSpec, LimitSet, SINGULAR_MARGIN};
 use crate::dynamics::{Loads, Params, Trig};
-use crate::error::Result;
 use crate::flatness::{CraneState, ORDER};
 use crate::jet::Jet;
 use crate::numeric::{golden_section_max, Interior};
-use crate::plan::{flat_profile_polynomial, polynomial_plan, Plan};
 use crate::quantity::{Bound, PerQuantity, Quantity, Usage};
-use crate::scenario::Scenario;
-use crate::search::{fixed_time_with, minimal_time_with};
 
 /// Jets of θ, x and l from jets of x2 and y2 (the exact maps of the module docs) with
 /// gravity `g` (gT² in normalized time). With x2, y2 exact to order N − 1, the results
@@ -443,19 +440,4 @@ impl SingleGrid {
         }
         u
     }
-}
-
-/// The polynomial plan of a single-pendulum scenario: the x2 smoothstep and y2 hoist
-/// profile of the double pendulum's planner ([`flat_profile_polynomial`]: y2 is the
-/// payload depth), checked by [`SingleGrid`], T found by the time search
-/// ([`minimal_time_with`]) or fixed by `planner.duration` ([`fixed_time_with`]).
-/// Validates first.
-pub fn plan_polynomial(s: &Scenario) -> Result<Plan> {
-    s.validate()?;
-    let grid = SingleGrid::new(flat_profile_polynomial(s), &GridSpec::from_scenario(s));
-    let out = match s.planner.duration {
-        Some(t) => fixed_time_with(|t| grid.check(t), t)?,
-        None => minimal_time_with(|t| grid.check(t), &s.search)?,
-    };
-    Ok(polynomial_plan(s, &out, grid.profile))
 }

@@ -427,7 +427,9 @@ fn bad_values_are_refused_with_the_field_named() {
     assert_eq!(one.crane.model, CraneModel::Single);
     assert_eq!(one.crane.hook_mass, 5.0);
     // The written scenario names the model.
-    assert!(Scenario::paper().to_toml_string().contains("model = \"double\""));
+    assert!(Scenario::paper()
+        .to_toml_string()
+        .contains("model = \"double\""));
     assert!(one.to_toml_string().contains("model = \"single\""));
     assert_eq!(Scenario::from_toml_str(&one.to_toml_string()).unwrap(), one);
     // The optimal planner is refused in one line naming both fields.
@@ -438,6 +440,17 @@ fn bad_values_are_refused_with_the_field_named() {
         e.contains("planner.method") && e.contains("crane.model"),
         "{e}"
     );
+    // A hoist jerk limit needs a C5 hoist (l⁽³⁾ involves y2⁽⁵⁾); order 11 plans.
+    let mut j = single();
+    j.limits.hoist_jerk = Some(5.0);
+    let e = j.validate().unwrap_err().to_string();
+    assert!(
+        e.contains("planner.hoist_order") && e.contains("crane.model"),
+        "{e}"
+    );
+    j.planner.hoist_order = 11;
+    let p = plan(&j).unwrap();
+    assert!(p.usage.get(Quantity::HoistJerk) > 0.0);
     // A depth at or above the rail is refused (the rope length is the depth).
     let mut z = single();
     z.task.depth = 0.0;

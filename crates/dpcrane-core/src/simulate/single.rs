@@ -7,8 +7,7 @@ use std::marker::PhantomData;
 
 use super::tracker::{self, FlatnessPdLaw, ForceLaw, PdLaw};
 use super::{
-    forced_admissible, Controller, Drive, Env, Prescribed, RowSink, SimOptions, Simulation,
-    Stage,
+    forced_admissible, Controller, Drive, Env, Prescribed, RowSink, SimOptions, Simulation, Stage,
 };
 use crate::dynamics::{self, Loads};
 use crate::error::Result;
