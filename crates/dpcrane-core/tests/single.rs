@@ -422,8 +422,10 @@ fn bad_values_are_refused_with_the_field_named() {
         .replace("sling_length = 0.4\n", "");
     let err = Scenario::from_toml_str(&toml).unwrap_err().to_string();
     assert!(err.contains("hook_mass"), "{err}");
-    let one = Scenario::from_toml_str(&toml.replace("[crane]\n", "[crane]\nmodel = \"single\"\n"))
-        .unwrap();
+    let no_model = toml.replace("model = \"double\"\n", "");
+    assert!(Scenario::from_toml_str(&no_model).is_err());
+    let one =
+        Scenario::from_toml_str(&toml.replace("model = \"double\"", "model = \"single\"")).unwrap();
     assert_eq!(one.crane.model, CraneModel::Single);
     assert_eq!(one.crane.hook_mass, 5.0);
     // The written scenario names the model.
