@@ -13,6 +13,21 @@ fn single() -> Scenario {
     s
 }
 
+/// The metrics of `plan` simulated on `s` under controller `c` (default options, no
+/// series).
+fn metrics(
+    s: &Scenario,
+    plan: &dpcrane_core::Plan,
+    c: Controller,
+) -> dpcrane_core::simulate::Metrics {
+    let opts = SimOptions {
+        controller: c,
+        record_every: 0,
+        ..Default::default()
+    };
+    simulate(s, plan, &opts).unwrap().metrics
+}
+
 /// The plan's states (jets of the exact maps) against central differences of the state
 /// values along the plan, against the geometry x2 = x + l sin θ, y2 = l cos θ, and
 /// against the θ equation of the Lagrange dynamics, l θ̈ + 2 l̇ θ̇ + ẍ cos θ + g sin θ = 0
@@ -255,20 +270,10 @@ fn paper_task_prescribed_keeps_the_limits_and_leaves_no_swing() {
 fn force_controllers_track_the_plan() {
     let s = single();
     let p = plan(&s).unwrap();
-    let run = |c| {
-        simulate(
-            &s,
-            &p,
-            &SimOptions {
-                controller: c,
-                record_every: 0,
-                ..Default::default()
-            },
-        )
-        .unwrap()
-        .metrics
-    };
-    let (pd, ff) = (run(Controller::Pd), run(Controller::FlatnessPd));
+    let (pd, ff) = (
+        metrics(&s, &p, Controller::Pd),
+        metrics(&s, &p, Controller::FlatnessPd),
+    );
     println!(
         "residual swing: pd {:.4}°, flatness_pd {:.4}°",
         pd.residual_payload_swing_deg, ff.residual_payload_swing_deg
@@ -341,20 +346,10 @@ fn lqr_gains_stabilize_and_damp_the_wind_swing() {
     w.plant.wind_force = 1.0;
     w.plant.gust_intensity = 0.5;
     w.plant.seed = 3;
-    let run = |c| {
-        simulate(
-            &w,
-            &p,
-            &SimOptions {
-                controller: c,
-                record_every: 0,
-                ..Default::default()
-            },
-        )
-        .unwrap()
-        .metrics
-    };
-    let (ff, lqr) = (run(Controller::FlatnessPd), run(Controller::Lqr));
+    let (ff, lqr) = (
+        metrics(&w, &p, Controller::FlatnessPd),
+        metrics(&w, &p, Controller::Lqr),
+    );
     println!(
         "wind 1 N + gusts 0.5 N: residual amplitude flatness_pd {:.4}°, lqr {:.4}°",
         ff.residual_payload_swing_amplitude_deg, lqr.residual_payload_swing_amplitude_deg

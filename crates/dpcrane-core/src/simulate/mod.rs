@@ -893,7 +893,17 @@ fn simulate_into(
     opts.validate(plan)?;
     let loaded = scenario.plant.loaded();
     if scenario.crane.model == CraneModel::Single {
-        return single::simulate(loaded, scenario, plan, opts, sink);
+        use single::{SingleForced, SingleLqr, SinglePrescribed};
+        return match opts.controller {
+            Controller::Pd => on_plant::<SingleForced<PdLaw>>(loaded, scenario, plan, opts, sink),
+            Controller::FlatnessPd => {
+                on_plant::<SingleForced<FlatnessPdLaw>>(loaded, scenario, plan, opts, sink)
+            }
+            Controller::Prescribed => {
+                on_plant::<SinglePrescribed>(loaded, scenario, plan, opts, sink)
+            }
+            Controller::Lqr => on_plant::<SingleLqr>(loaded, scenario, plan, opts, sink),
+        };
     }
     match opts.controller {
         Controller::Pd => on_plant::<Forced<PdLaw>>(loaded, scenario, plan, opts, sink),

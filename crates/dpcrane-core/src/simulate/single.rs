@@ -1,39 +1,18 @@
 //! The single-pendulum drives of the step loop ([`crate::single`]): the 8-state layout
 //! of the double pendulum with θ1 ≡ θ2 ≡ θ (both slots carry the same value and
 //! derivative, so they stay equal bit for bit), so that the observation, the metrics and
-//! the series are those of the double pendulum's loop.
+//! the series are those of the double pendulum's loop. One drive per controller: `pd`,
+//! `flatness_pd` (the feedforward of the single maps, [`crate::single::crane_state`]),
+//! `prescribed`, `lqr` (gains of the single pendulum linearized about hanging,
+//! [`super::lqr`]); [`super::simulate`] dispatches to them.
 
 use std::marker::PhantomData;
 
-use super::tracker::{self, FlatnessPdLaw, ForceLaw, PdLaw};
-use super::{
-    forced_admissible, Controller, Drive, Env, Prescribed, RowSink, SimOptions, Simulation, Stage,
-};
+use super::tracker::{self, ForceLaw};
+use super::{forced_admissible, Drive, Env, Prescribed, Stage};
 use crate::dynamics::{self, Loads};
 use crate::error::Result;
 use crate::plan::{Plan, Reference};
-use crate::scenario::Scenario;
-
-/// The single-pendulum run of the controller of `opts`: `pd`, `flatness_pd` (the
-/// feedforward of the single maps, [`crate::single::crane_state`]), `prescribed` or
-/// `lqr` (gains of the single pendulum linearized about hanging, [`super::lqr`]).
-pub(super) fn simulate(
-    loaded: bool,
-    scenario: &Scenario,
-    plan: &Plan,
-    opts: &SimOptions,
-    sink: Option<RowSink<'_>>,
-) -> Result<Simulation> {
-    use super::on_plant as on;
-    match opts.controller {
-        Controller::Pd => on::<SingleForced<PdLaw>>(loaded, scenario, plan, opts, sink),
-        Controller::FlatnessPd => {
-            on::<SingleForced<FlatnessPdLaw>>(loaded, scenario, plan, opts, sink)
-        }
-        Controller::Prescribed => on::<SinglePrescribed>(loaded, scenario, plan, opts, sink),
-        Controller::Lqr => on::<SingleLqr>(loaded, scenario, plan, opts, sink),
-    }
-}
 
 /// The derivative of the 8-state z from the single pendulum's (ẋ, l̇, θ̇) and
 /// accelerations (ẍ, l̈, θ̈).
