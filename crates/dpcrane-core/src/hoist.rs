@@ -14,7 +14,13 @@
 //! made unimodal — rise in steps up to the tallest requirement, then lower in steps — so
 //! the payload is never lowered between two obstacles only to be raised again; boxes that
 //! touch or overlap are merged. Each step happens in the gap between two boxes.
+//!
+//! The co-optimizing planner ([`crate::optimal`], `planner.optimal.hoist = "optimized"`)
+//! gives y2 a second representation: a free-form clamped B-spline y2(τ) of degree ≥ 9
+//! ([`HoistProfile::spline`]). It is C8, so every Taylor order the maps and the jerk use
+//! is continuous: it has no breakpoints, and its one move spans [0, 1].
 
+use crate::basis::bspline::BSplineCurve;
 use crate::basis::Smoothstep;
 use crate::jet::Jet;
 use crate::obstacle::ObstacleSpan;
@@ -51,13 +57,25 @@ impl Move {
     }
 }
 
-/// The piecewise hoist profile y2(τ), τ = t/T.
+/// The hoist profile y2(τ), τ = t/T: piecewise (holds and smoothstep moves) or a spline.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HoistProfile {
     depth: f64,
-    moves: Vec<Move>,
-    basis: Smoothstep,
+    shape: Shape,
 }
+
+/// The two representations of y2.
+#[derive(Debug, Clone, PartialEq)]
+enum Shape {
+    /// Holds joined by smoothstep moves (eq 44 generalized).
+    Piecewise { moves: Vec<Move>, basis: Smoothstep },
+    /// A clamped B-spline in τ (absolute depth, m), degree ≥ 9.
+    Spline(BSplineCurve),
+}
+
+/// The lowest degree of a spline y2: C8, so that Y's Taylor orders 0…7 (the jerk's) are
+/// continuous and a spline profile has no breakpoints.
+pub const MIN_SPLINE_DEGREE: usize = 9;
 
 impl HoistProfile {
     /// Builds the profile through `spans`, given the crossing map `tau_of(x)` (the τ at
@@ -84,8 +102,10 @@ impl HoistProfile {
         }
         Self {
             depth,
-            moves,
-            basis: Smoothstep::with_order(order),
+            shape: Shape::Piecewise {
+                moves,
+                basis: Smoothstep::with_order(order),
+            },
         }
     }
 
@@ -93,20 +113,49 @@ impl HoistProfile {
     pub fn constant(depth: f64) -> Self {
         Self {
             depth,
-            moves: Vec::new(),
-            basis: Smoothstep::new(3),
+            shape: Shape::Piecewise {
+                moves: Vec::new(),
+                basis: Smoothstep::new(3),
+            },
         }
     }
 
-    /// The τ intervals of the moves (where y2 changes), in order.
-    pub fn move_spans(&self) -> Vec<(f64, f64)> {
-        self.moves.iter().map(|m| (m.tau_a, m.tau_b)).collect()
+    /// A free-form profile: the clamped B-spline `curve` (absolute depth y2, m) of degree
+    /// at least [`MIN_SPLINE_DEGREE`]; `depth` is the resting depth li (the curve's end
+    /// values). `None` for a lower degree.
+    pub fn spline(depth: f64, curve: BSplineCurve) -> Option<Self> {
+        (curve.degree() >= MIN_SPLINE_DEGREE).then_some(Self {
+            depth,
+            shape: Shape::Spline(curve),
+        })
     }
 
-    /// Piece boundaries in τ (where higher derivatives may jump), excluding 0 and 1.
+    /// The spline of a free-form profile ([`HoistProfile::spline`]), `None` for a
+    /// piecewise one.
+    pub fn as_spline(&self) -> Option<&BSplineCurve> {
+        match &self.shape {
+            Shape::Spline(c) => Some(c),
+            Shape::Piecewise { .. } => None,
+        }
+    }
+
+    /// The τ intervals of the moves (where y2 changes), in order; a spline's one move is
+    /// [0, 1].
+    pub fn move_spans(&self) -> Vec<(f64, f64)> {
+        match &self.shape {
+            Shape::Piecewise { moves, .. } => moves.iter().map(|m| (m.tau_a, m.tau_b)).collect(),
+            Shape::Spline(_) => vec![(0.0, 1.0)],
+        }
+    }
+
+    /// Piece boundaries in τ (where higher derivatives may jump), excluding 0 and 1; none
+    /// for a spline (C8, see [`MIN_SPLINE_DEGREE`]).
     pub fn breakpoints(&self) -> Vec<f64> {
-        let mut b: Vec<f64> = self
-            .moves
+        let moves = match &self.shape {
+            Shape::Piecewise { moves, .. } => moves,
+            Shape::Spline(_) => return Vec::new(),
+        };
+        let mut b: Vec<f64> = moves
             .iter()
             .flat_map(|m| [m.tau_a, m.tau_b])
             .filter(|&t| t > 0.0 && t < 1.0)
@@ -116,9 +165,12 @@ impl HoistProfile {
         b
     }
 
-    /// Order of each move.
+    /// Order of each move (the degree of a spline).
     pub fn order(&self) -> usize {
-        self.basis.order()
+        match &self.shape {
+            Shape::Piecewise { basis, .. } => basis.order(),
+            Shape::Spline(c) => c.degree(),
+        }
     }
 
     /// Jet of y2 in τ at τ. At a breakpoint, `right = true` takes the piece that starts
@@ -132,7 +184,12 @@ impl HoistProfile {
     /// [`HoistProfile::jet_side`] inlined into the caller's SIMD path.
     #[inline(always)]
     pub(crate) fn jet_side_inline<const N: usize>(&self, tau: f64, right: bool) -> Jet<N> {
-        for m in &self.moves {
+        let (moves, basis) = match &self.shape {
+            Shape::Piecewise { moves, basis } => (moves, basis),
+            // C8: both sides agree in every order used.
+            Shape::Spline(c) => return c.jet::<N>(tau),
+        };
+        for m in moves {
             let inside = if right {
                 tau >= m.tau_a && tau < m.tau_b
             } else {
@@ -141,13 +198,13 @@ impl HoistProfile {
             if inside {
                 let w = m.tau_b - m.tau_a;
                 let u = (tau - m.tau_a) / w;
-                let s: Jet<N> = self.basis.jet_unclamped_inline(u);
+                let s: Jet<N> = basis.jet_unclamped_inline(u);
                 return s.rescale_time(w).scale(m.y_b - m.y_a).add_constant(m.y_a);
             }
         }
         // In a hold: the level is that of the last move ended before tau (or depth).
         let mut level = self.depth;
-        for m in &self.moves {
+        for m in moves {
             if m.tau_b <= tau {
                 level = m.y_b;
             }
@@ -171,8 +228,20 @@ impl HoistProfile {
         taus: &[f64; L],
         right: &[bool; L],
     ) -> [[f64; L]; 7] {
-        let mv = self
-            .moves
+        let (moves, basis) = match &self.shape {
+            Shape::Piecewise { moves, basis } => (moves, basis),
+            Shape::Spline(c) => {
+                let mut out = [[0.0; L]; 7];
+                for l in 0..L {
+                    let j: Jet<7> = c.jet(taus[l]);
+                    for k in 0..7 {
+                        out[k][l] = j.0[k];
+                    }
+                }
+                return out;
+            }
+        };
+        let mv = moves
             .iter()
             .find(|m| taus[0] > m.tau_a && taus[0] < m.tau_b);
         if let Some(m) = mv.filter(|m| taus[L - 1] > m.tau_a && taus[L - 1] < m.tau_b) {
@@ -182,7 +251,7 @@ impl HoistProfile {
                 u[l] = (taus[l] - m.tau_a) / w;
             }
             // The operations of `jet_side`: rescale_time(w), then scale(y_b − y_a).
-            let mut c = self.basis.jet_lanes_inline::<7, L>(&u);
+            let mut c = basis.jet_lanes_inline::<7, L>(&u);
             let dy = m.y_b - m.y_a;
             for (ck, p) in c.iter_mut().zip(m.inv_w_powers) {
                 for v in ck.iter_mut() {
@@ -215,9 +284,32 @@ impl HoistProfile {
         self.depth
     }
 
-    /// The highest (smallest-depth) level the profile reaches.
+    /// The highest (smallest-depth) level the profile reaches (of a spline: the smallest
+    /// of its values at 1001 uniform points and its local minima there, located by
+    /// golden-section search).
     pub fn top_level(&self) -> f64 {
-        self.moves.iter().fold(self.depth, |a, m| a.min(m.y_b))
+        match &self.shape {
+            Shape::Piecewise { moves, .. } => moves.iter().fold(self.depth, |a, m| a.min(m.y_b)),
+            Shape::Spline(c) => {
+                const N: usize = 1000;
+                let v: Vec<f64> = (0..=N).map(|i| c.value(i as f64 / N as f64)).collect();
+                let mut best = v.iter().copied().fold(self.depth, f64::min);
+                for i in 1..N {
+                    if v[i] <= v[i - 1] && v[i] <= v[i + 1] {
+                        let (a, b) = ((i - 1) as f64 / N as f64, (i + 1) as f64 / N as f64);
+                        crate::numeric::golden_section_max(
+                            a,
+                            b,
+                            60,
+                            crate::numeric::Interior::Carried,
+                            |t| -c.value(t),
+                            |_, v| best = best.min(-v),
+                        );
+                    }
+                }
+                best
+            }
+        }
     }
 }
 
@@ -287,6 +379,75 @@ mod tests {
                         taus[l]
                     );
                 }
+            }
+        }
+    }
+
+    /// A spline y2 (degree 9, raised from 2.6 m to about 1 m and back) with the paper's
+    /// polynomial x2: the dense check agrees with the jet-oracle reference check on every
+    /// quantity, the hoist ones (found numerically from the spline) and the jerks
+    /// included; the spline has no breakpoints and one move over [0, 1].
+    #[test]
+    fn dense_check_of_a_spline_hoist_matches_the_reference_check() {
+        use crate::basis::bspline::BSplineBasis;
+        use crate::constraints::{FlatProfile, Grid, GridSpec};
+        let mut s = crate::Scenario::paper();
+        s.limits.hoist_velocity = Some(1.0);
+        s.limits.hoist_acceleration = Some(1.0);
+        s.limits.hoist_jerk = Some(5.0);
+        s.limits.trolley_jerk = Some(5.0);
+        s.search.grid_points = 4001;
+        let n = 30;
+        let basis = BSplineBasis::uniform(9, n).unwrap();
+        // Rest at 2.6 m (8 fixed coefficients at each end), an asymmetric bump between.
+        let coeffs: Vec<f64> = (0..n)
+            .map(|j| {
+                if !(8..n - 8).contains(&j) {
+                    2.6
+                } else {
+                    let u = (j - 7) as f64 / (n - 15) as f64;
+                    2.6 - 1.6 * (std::f64::consts::PI * u).sin().powi(2) * (1.0 + 0.3 * u)
+                }
+            })
+            .collect();
+        let curve = BSplineCurve::new(basis.clone(), coeffs).unwrap();
+        assert!(HoistProfile::spline(2.6, curve.clone()).is_some());
+        let low = BSplineCurve::new(BSplineBasis::uniform(7, n).unwrap(), vec![2.6; n]).unwrap();
+        assert!(
+            HoistProfile::spline(2.6, low).is_none(),
+            "degree 7 is refused"
+        );
+        let y2 = HoistProfile::spline(2.6, curve.clone()).unwrap();
+        assert!(y2.breakpoints().is_empty());
+        assert_eq!(y2.move_spans(), vec![(0.0, 1.0)]);
+        assert!(
+            (y2.top_level()
+                - (0..=100_000)
+                    .map(|i| curve.value(i as f64 * 1e-5))
+                    .fold(9.0, f64::min))
+            .abs()
+                < 1e-9
+        );
+        // Lane jets are the scalar jets.
+        let taus: [f64; 8] = std::array::from_fn(|l| 0.1 + 0.1 * l as f64);
+        let lanes = y2.jets_lanes::<8>(&taus, &[true; 8]);
+        for l in 0..8 {
+            let j: Jet<7> = y2.jet(taus[l]);
+            for k in 0..7 {
+                assert_eq!(lanes[k][l].to_bits(), j.0[k].to_bits());
+            }
+        }
+        let x2 = crate::plan::flat_profile_polynomial(&s).x2;
+        let grid = Grid::new(FlatProfile { x2, y2 }, &GridSpec::from_scenario(&s));
+        let params = crate::dynamics::Params::from(&s.crane);
+        for t in [6.0, 9.0, 12.0] {
+            let fast = grid.check(t);
+            assert!(fast.singular_at.is_none());
+            let slow = grid.check_reference(t, &params);
+            for (q, v) in slow.iter() {
+                assert!(v > 0.0, "{q} at T={t}");
+                let f = fast.usage.get(q);
+                assert!((f - v).abs() <= 1e-9 * v, "T={t} {q}: {f} vs {v}");
             }
         }
     }
