@@ -318,8 +318,8 @@ impl Default for Planner {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum HoistMode {
-    /// y2 co-optimized with x2. Reserved: the co-optimizing planner is not built yet, so
-    /// validation refuses it.
+    /// y2 co-optimized with x2: both flat outputs are B-splines chosen by sequential
+    /// linear programming ([`crate::optimal`]).
     Optimized,
     /// y2 is the fixed hoist profile of eq (44) (pieces of `planner.optimal.hoist_order`
     /// through the obstacle spans, timed by the crossing parameter); only x2 is
@@ -329,7 +329,7 @@ pub enum HoistMode {
 }
 
 crate::names::named_enum!(HoistMode {
-    Optimized => "optimized" : "co-optimize y2 with x2 (not built yet; refused)",
+    Optimized => "optimized" : "co-optimize y2 with x2 (both flat outputs B-splines, sequential linear programming)",
     Fixed => "fixed" : "the fixed hoist profile of eq (44); only x2 is optimized",
 });
 
@@ -338,7 +338,8 @@ crate::names::named_enum!(HoistMode {
 ///
 /// Defaults: `degree = 11`, `coefficients = 40`, `lp_grid_points = 121`, `hoist_order = 15`,
 /// `tau_min = 0.2`, `tau_max = 0.8`, `tau_tolerance = 1e-3`, `certification_factor = 10`,
-/// `max_refinements = 10`, `hoist = "fixed"`.
+/// `max_refinements = 10`, `hoist = "fixed"`, `hoist_degree = 9`, `hoist_coefficients = 40`,
+/// `hoist_grid_points = 401`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OptimalOptions {
@@ -376,9 +377,21 @@ pub struct OptimalOptions {
     /// gives up with a solver error. Default 10; must be ≤ 100.
     pub max_refinements: usize,
     /// The hoist profile: `fixed` (the default, eq 44's profile; only x2 is optimized) or
-    /// `optimized` (reserved for the co-optimizing planner, refused until it is built).
+    /// `optimized` (y2 a B-spline co-optimized with x2, [`crate::optimal`]; with
+    /// `planner.duration` set, the fixed profile is planned).
     #[serde(default)]
     pub hoist: HoistMode,
+    /// Degree of the B-spline y2 of the co-optimizer (`hoist = "optimized"`). Default 9
+    /// (y2 is then C8: every Taylor order the maps and the jerks use is continuous);
+    /// must be in 9..=15.
+    pub hoist_degree: usize,
+    /// Number of B-spline coefficients of the co-optimizer's y2. Default 40; the rest
+    /// conditions fix the first 8 and the last 8; must be in 20..=100.
+    pub hoist_coefficients: usize,
+    /// Uniform points in t/T ∈ [0, 1] at which the co-optimizer's LPs impose the limits.
+    /// Default 401; must be in 101..=4001. Its plans are certified on a grid
+    /// `certification_factor` times denser.
+    pub hoist_grid_points: usize,
 }
 
 impl Default for OptimalOptions {
@@ -394,6 +407,9 @@ impl Default for OptimalOptions {
             certification_factor: 10,
             max_refinements: 10,
             hoist: HoistMode::Fixed,
+            hoist_degree: 9,
+            hoist_coefficients: 40,
+            hoist_grid_points: 401,
         }
     }
 }
@@ -970,6 +986,21 @@ pub static FIELDS: &[Field] = {
         field!(Integer, int_in(0, 100, ""), planner.optimal.max_refinements),
         field!(OptionalNumber, Positive, planner.duration),
         field!(Choice(HoistMode), planner.optimal.hoist),
+        field!(
+            Integer,
+            int_in(9, 15, " (y2 must be C8)"),
+            planner.optimal.hoist_degree
+        ),
+        field!(
+            Integer,
+            int_in(20, 100, ""),
+            planner.optimal.hoist_coefficients
+        ),
+        field!(
+            Integer,
+            int_in(101, 4001, ""),
+            planner.optimal.hoist_grid_points
+        ),
         field!(OptionalNumber, Positive, plant.trolley_mass),
         field!(OptionalNumber, Positive, plant.hook_mass),
         field!(OptionalNumber, Positive, plant.payload_mass),
@@ -1532,13 +1563,6 @@ impl Scenario {
             }
         }
         rules_through("planner.optimal.hoist", &mut v);
-        if o.hoist == HoistMode::Optimized {
-            v.push(Violation {
-                field: "planner.optimal.hoist".into(),
-                value: HoistMode::Optimized.name().into(),
-                rule: "the co-optimizing planner is not built yet".into(),
-            });
-        }
         rules_through("plant.initial_payload_swing_deg", &mut v);
         let p = &self.plant;
         for (path, a) in [

@@ -297,7 +297,7 @@ impl LpOutcome {
 /// result on well-conditioned programs; every solution is re-checked row by row anyway);
 /// a solve that stops without a solution is repeated with refinement on
 /// (`robust = true`) and more iterations.
-fn settings(robust: bool) -> DefaultSettings<f64> {
+pub(super) fn settings(robust: bool) -> DefaultSettings<f64> {
     DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(if robust { 300 } else { 100 })

@@ -108,14 +108,17 @@
 
 mod bounds;
 mod certify;
+mod coopt;
 mod crossing_search;
 pub mod lp;
 mod problem;
+pub mod sensitivity;
+mod slp;
 mod time_search;
 
 use crate::error::{format_rounded, format_value, Error, InfeasibleReason, Result};
 use crate::plan::Plan;
-use crate::scenario::Scenario;
+use crate::scenario::{HoistMode, Scenario};
 
 use certify::{Certification, Step, Termination};
 pub use certify::{
@@ -175,6 +178,9 @@ fn plan_searched_or_fixed(s: &Scenario) -> Result<Plan> {
         let mut without = s.clone();
         without.limits.trolley_jerk = None;
         return certify::slow_to_jerk_limit(s, plan_searched_or_fixed(&without)?);
+    }
+    if s.planner.optimal.hoist == HoistMode::Optimized && s.planner.duration.is_none() {
+        return coopt::plan(s);
     }
     let mut p = Problem::new(s)?;
     if let Some(t) = s.planner.duration {

@@ -1,0 +1,764 @@
+//! The co-optimizing planner (`planner.optimal.hoist = "optimized"`): both flat outputs
+//! free, x2 and y2 clamped B-splines chosen by sequential linear programming.
+//!
+//! In normalized time τ = t/T, X = xi + D ξ(τ) (D = xd − xi) and Y = y2(Tτ) are clamped
+//! B-splines (ξ with `planner.optimal.degree`/`coefficients`, y2 with
+//! `planner.optimal.hoist_degree`/`hoist_coefficients`); the rest conditions (33) fix the
+//! first and last [`FIXED_PER_END`] coefficients of each (ξ = 0 / 1, y2 = li), so the
+//! first seven derivatives of both vanish at both ends. At a fixed T the planner solves
+//!
+//! minimize u  s.t.  |q(τ_i)| ≤ u L_q(T)       the six maps (21), (22), (11) and the
+//!                                             hoist limits |Y′|, |Y″|, |Y‴| ≤ u L(T),
+//!                   ξ′(τ_i) ≥ 0               (the payload crosses each edge once),
+//!                   l2 + l_min ≤ Y(τ_i) ≤ li  (rope range),
+//!                   Y″(τ_i) ≤ G/2             (taut rope, G = gT²),
+//!                   Y(τ_e) ≤ level_k          at every crossing ξ(τ_e) = edge of span k
+//!                                             and at every τ_i between its edges,
+//!
+//! on `hoist_grid_points` uniform τ_i. The maps are linear in ξ given Y
+//! ([`super::lp::quantity_map`]) and rational in Y; each iterate linearizes them with
+//! the exact Y-derivatives of [`super::sensitivity`]. The crossing times are unknowns:
+//! with ξ(τ_e) = e, a step moves τ_e by δτ_e = −δξ(τ_e)/ξ′(τ_e) (implicit function
+//! theorem), so the clearance row is Y(τ_e) + δY(τ_e) + Y′(τ_e) δτ_e ≤ level − band,
+//! linear in the step; τ_e is solved exactly again at each iterate. The step LP
+//! ([`super::slp`]) minimizes u + μ s within a trust region scaled per group
+//! (|δξ_j| ≤ Δx, |δb_j| ≤ Δy) with the hard rows elastic through one slack s; a step is
+//! accepted by the merit test on m = (peak usage) + μ (largest hard-row violation),
+//! evaluated exactly on the grid: ratio of actual to predicted decrease ≥ 0.1 (the
+//! radius doubles above 0.75 and halves below 0.25; a rejected step shrinks it by 0.3).
+//!
+//! **T.** u*(T) falls roughly like a power of T; T is found by secant steps on log u*
+//! against log T, each T's SLP warm-started from the previous T's iterate. The start is
+//! the best certified plan of the fixed-hoist optimal planner and the polynomial planner
+//! (its x2 and y2 fitted by least squares on the splines, or taken as they are when the
+//! basis matches).
+//!
+//! **Certification.** Every iterate that ends an SLP is certified as a shape in τ: the
+//! exact clearance (each crossing solved exactly, Y there ≤ level, and Y ≤ level over a
+//! box span's interior on a dense grid with every local maximum refined), ξ monotone on the
+//! dense grid, and the smallest T at which the crate's dense check
+//! ([`crate::constraints::Grid::check`], every limit of the table, exact peaks) on a grid
+//! `certification_factor` times denser than the LP's passes (bisection on T). The plan
+//! is the shortest certified T among these and the start plans: never longer than the
+//! fixed-hoist optimal or the polynomial plan.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::basis::bspline::{BSplineBasis, BSplineCurve, BasisJets};
+use crate::constraints::{FlatProfile, Grid, GridSpec, LimitSet, X2Profile};
+use crate::dynamics::Params;
+use crate::error::Result;
+use crate::hoist::HoistProfile;
+use crate::jet::Jet;
+use crate::numeric::{golden_section_max, Interior};
+use crate::obstacle::ObstacleSpan;
+use crate::plan::{crossings_of, Plan};
+use crate::quantity::Quantity;
+use crate::scenario::{HoistMode, Method, Scenario};
+
+use super::lp::{quantity_map, signed_quantities, tau_limits, MapConstants, LP_QUANTITIES};
+use super::sensitivity::y_derivatives;
+use super::slp::{self, LinRow, Program};
+
+/// Coefficients fixed at each end of both splines by the rest conditions (33).
+pub const FIXED_PER_END: usize = super::lp::FIXED_PER_END;
+
+/// Coefficients of y2 fixed at each end: y2 = li and y2′ = 0 at rest (l1 at rest), and
+/// with a hoist jerk limit also y2″ = 0 (the hoist acceleration then starts from 0, so the
+/// jerk is bounded). The maps need no more: x2's rest conditions (33) make θ1, θ2 and
+/// the trolley's motion vanish near both ends whatever y2 does.
+fn hoist_fixed_per_end(limits: &LimitSet) -> usize {
+    if limits.get(Quantity::HoistJerk).is_some() {
+        3
+    } else {
+        2
+    }
+}
+
+/// Penalty μ of the merit function and the step LP, per unit of hard-row violation
+/// (metres of y2, travels of ξ): far above the sensitivity of u* to any of the rows, so
+/// that the penalty is exact (a violation never pays).
+pub const PENALTY: f64 = 100.0;
+
+/// The clearance rows aim this far (m) below each level: the optimal hoist peaks at the
+/// crossing, and the linearized crossing overshoots by the square of the step.
+pub const CLEARANCE_BAND: f64 = 1e-6;
+
+/// SLP iterations (LP solves) at one T at most.
+pub const MAX_SLP_STEPS: usize = 40;
+
+/// T values (secant steps) at most.
+pub const MAX_T_STEPS: usize = 8;
+
+/// Initial trust-region radii: Δx (travels) and Δy (m).
+pub const INITIAL_RADIUS: [f64; 2] = [0.02, 0.02];
+
+/// The SLP at one T stops when the predicted decrease of the merit is below this
+/// (relative).
+pub const STEP_TOLERANCE: f64 = 1e-6;
+
+/// Everything of the problem that does not depend on T or the iterate.
+struct Setup<'a> {
+    s: &'a Scenario,
+    xb: BSplineBasis,
+    yb: BSplineBasis,
+    taus: Vec<f64>,
+    xjets: Vec<BasisJets<7>>,
+    yjets: Vec<BasisJets<7>>,
+    start: f64,
+    span: f64,
+    depth: f64,
+    consts: MapConstants,
+    limits: LimitSet,
+    spans: Vec<ObstacleSpan>,
+    /// Smallest Y: l2 + `limits.min_rope_length` (0 when unset).
+    y_min: f64,
+    /// Free columns: x coefficients FIXED_PER_END..nx−FIXED_PER_END, then y ones
+    /// (yfix..ny−yfix).
+    nxf: usize,
+    yfix: usize,
+    nyf: usize,
+    /// LP solves so far.
+    solves: usize,
+}
+
+/// One iterate: every coefficient of ξ (travel units) and of y2 (m).
+#[derive(Debug, Clone, PartialEq)]
+struct Shape {
+    xi: Vec<f64>,
+    y: Vec<f64>,
+}
+
+/// Exact evaluation of a shape at T on the LP grid.
+struct Eval {
+    usage: f64,
+    violation: f64,
+}
+
+impl Eval {
+    fn merit(&self) -> f64 {
+        self.usage + PENALTY * self.violation
+    }
+}
+
+impl<'a> Setup<'a> {
+    fn new(s: &'a Scenario) -> Result<Self> {
+        let o = &s.planner.optimal;
+        let xb = BSplineBasis::uniform(o.degree, o.coefficients)?;
+        let yb = BSplineBasis::uniform(o.hoist_degree, o.hoist_coefficients)?;
+        let m = o.hoist_grid_points;
+        let taus: Vec<f64> = (0..m).map(|i| i as f64 / (m - 1) as f64).collect();
+        let c = &s.crane;
+        let limits = LimitSet::from_scenario(s);
+        let yfix = hoist_fixed_per_end(&limits);
+        Ok(Self {
+            s,
+            xjets: taus.iter().map(|&t| xb.jets::<7>(t)).collect(),
+            yjets: taus.iter().map(|&t| yb.jets::<7>(t)).collect(),
+            nxf: xb.len() - 2 * FIXED_PER_END,
+            nyf: yb.len() - 2 * yfix,
+            yfix,
+            xb,
+            yb,
+            taus,
+            start: s.task.start,
+            span: s.task.target - s.task.start,
+            depth: s.task.depth,
+            consts: MapConstants::new(c.hook_mass, c.payload_mass, c.sling_length, c.gravity),
+            y_min: c.sling_length + limits.get(Quantity::MinRopeLength).unwrap_or(0.0),
+            limits,
+            spans: s.obstacle_spans(),
+            solves: 0,
+        })
+    }
+
+    fn xcurve(&self, sh: &Shape) -> BSplineCurve {
+        BSplineCurve::new(self.xb.clone(), sh.xi.clone()).expect("coefficient count")
+    }
+
+    fn ycurve(&self, sh: &Shape) -> BSplineCurve {
+        BSplineCurve::new(self.yb.clone(), sh.y.clone()).expect("coefficient count")
+    }
+
+    /// The flat profile of a shape.
+    fn profile(&self, sh: &Shape) -> FlatProfile {
+        let x = BSplineCurve::new(
+            self.xb.clone(),
+            sh.xi.iter().map(|v| v * self.span).collect(),
+        )
+        .expect("coefficient count");
+        FlatProfile {
+            x2: X2Profile::Spline {
+                start: self.start,
+                curve: x,
+            },
+            y2: HoistProfile::spline(self.depth, self.ycurve(sh)).expect("degree ≥ 9 (FIELDS)"),
+        }
+    }
+
+    /// Taylor coefficients 0…6 of a curve at grid point i from the basis jets.
+    fn taylor(jets: &BasisJets<7>, coeffs: &[f64]) -> [f64; 7] {
+        let mut out = [0.0; 7];
+        for r in 0..jets.len {
+            let c = coeffs[jets.first + r];
+            for (o, v) in out.iter_mut().zip(jets.jets[r].0) {
+                *o += c * v;
+            }
+        }
+        out
+    }
+
+    /// The hoist limits in τ units at T: (Taylor order k, factor k!, limit · Tᵏ).
+    fn hoist_rows(&self, t: f64) -> Vec<(usize, f64, f64)> {
+        [
+            (Quantity::HoistVelocity, 1usize, 1.0),
+            (Quantity::HoistAcceleration, 2, 2.0),
+            (Quantity::HoistJerk, 3, 6.0),
+        ]
+        .into_iter()
+        .filter_map(|(q, k, f)| {
+            self.limits
+                .get(q)
+                .map(|l| (k, f, l * t.powi(q.spec().time_power)))
+        })
+        .collect()
+    }
+
+    /// (τ, span index) of every edge crossing of ξ (entry and exit), solved exactly.
+    fn crossings(&self, x: &BSplineCurve) -> Vec<(f64, f64, f64)> {
+        // (τ_entry, τ_exit, level)
+        self.spans
+            .iter()
+            .map(|sp| {
+                let e = x.crossing((sp.entry - self.start) / self.span);
+                let q = x.crossing((sp.exit - self.start) / self.span);
+                (e, q, sp.level)
+            })
+            .collect()
+    }
+
+    /// Peak usage and largest hard-row violation of a shape at T on the LP grid (exact).
+    fn eval(&self, sh: &Shape, t: f64) -> Eval {
+        let big_g = self.consts.gravity * t * t;
+        let lim = tau_limits(&self.limits, t);
+        let hoist = self.hoist_rows(t);
+        let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
+        let mut usage = 0.0f64;
+        let mut viol = 0.0f64;
+        for i in 0..self.taus.len() {
+            let xt = Self::taylor(&self.xjets[i], &sh.xi);
+            let yt = Self::taylor(&self.yjets[i], &sh.y);
+            let x: [f64; 7] = std::array::from_fn(|k| xt[k] * self.span);
+            let q = signed_quantities(&x, &Jet(yt), big_g, c, l2);
+            for (v, qq) in q.iter().zip(LP_QUANTITIES) {
+                usage = usage.max(v.abs() / lim[qq]);
+            }
+            for &(k, f, l) in &hoist {
+                usage = usage.max((f * yt[k]).abs() / l);
+            }
+            viol = viol
+                .max(-xt[1])
+                .max(self.y_min - yt[0])
+                .max(yt[0] - self.depth)
+                .max((2.0 * yt[2] - 0.5 * big_g) / big_g);
+        }
+        let xc = self.xcurve(sh);
+        let yc = self.ycurve(sh);
+        for (te, tx, level) in self.crossings(&xc) {
+            let target = level - CLEARANCE_BAND;
+            viol = viol.max(yc.value(te) - target).max(yc.value(tx) - target);
+            for &tau in self.taus.iter().filter(|&&tau| tau > te && tau < tx) {
+                viol = viol.max(yc.value(tau) - target);
+            }
+        }
+        if !usage.is_finite() {
+            usage = f64::INFINITY;
+        }
+        Eval {
+            usage,
+            violation: viol.max(0.0),
+        }
+    }
+
+    /// Gradient entries of a curve's Taylor coefficient k at grid point i over the free
+    /// columns starting at `offset`, times `scale`.
+    fn grad_entries(
+        jets: &BasisJets<7>,
+        (n, fixed): (usize, usize),
+        offset: usize,
+        k: usize,
+        scale: f64,
+        out: &mut Vec<(usize, f64)>,
+    ) {
+        for r in 0..jets.len {
+            let j = jets.first + r;
+            if j >= fixed && j < n - fixed {
+                let v = jets.jets[r].0[k] * scale;
+                if v != 0.0 {
+                    out.push((offset + j - fixed, v));
+                }
+            }
+        }
+    }
+
+    /// Accumulates `w · (basis row of Taylor order k)` of grid point i into a dense
+    /// gradient of the free columns.
+    fn add_dense(
+        dense: &mut [f64],
+        jets: &BasisJets<7>,
+        (n, fixed): (usize, usize),
+        offset: usize,
+        coef: &[f64],
+    ) {
+        for r in 0..jets.len {
+            let j = jets.first + r;
+            if j >= fixed && j < n - fixed {
+                let b = &jets.jets[r].0;
+                let v: f64 = (0..7).map(|k| coef[k] * b[k]).sum();
+                dense[offset + j - fixed] += v;
+            }
+        }
+    }
+
+    /// The program linearized at a shape and T.
+    fn linearize(&self, sh: &Shape, t: f64) -> Program {
+        let big_g = self.consts.gravity * t * t;
+        let lim = tau_limits(&self.limits, t);
+        let hoist = self.hoist_rows(t);
+        let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
+        let (nx, ny) = ((self.xb.len(), FIXED_PER_END), (self.yb.len(), self.yfix));
+        let yoff = self.nxf;
+        let ncols = self.nxf + self.nyf;
+        let mut prog = Program::default();
+        let mut dense = vec![0.0; ncols];
+        for i in 0..self.taus.len() {
+            let (xj, yj) = (&self.xjets[i], &self.yjets[i]);
+            let xt = Self::taylor(xj, &sh.xi);
+            let yt = Self::taylor(yj, &sh.y);
+            let x: [f64; 7] = std::array::from_fn(|k| xt[k] * self.span);
+            let y = Jet(yt);
+            let q = signed_quantities(&x, &y, big_g, c, l2);
+            let m = quantity_map(&y, big_g, c, l2);
+            let dy = y_derivatives(&x, &y, big_g, c, l2);
+            for (qi, qq) in LP_QUANTITIES.into_iter().enumerate() {
+                let l = lim[qq];
+                dense.iter_mut().for_each(|v| *v = 0.0);
+                // ∂q/∂ξ-Taylor k = D · M[q][k − 1] (k = 1…6), over the basis.
+                let mut cx = [0.0; 7];
+                for k in 1..7 {
+                    cx[k] = self.span * m[qi][k - 1] / l;
+                }
+                Self::add_dense(&mut dense, xj, nx, 0, &cx);
+                let cy: [f64; 7] = std::array::from_fn(|k| dy[qi][k] / l);
+                Self::add_dense(&mut dense, yj, ny, yoff, &cy);
+                prog.usage.push(LinRow {
+                    value: q[qi] / l,
+                    grad: dense
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, v)| **v != 0.0)
+                        .map(|(j, v)| (j, *v))
+                        .collect(),
+                });
+            }
+            for &(k, f, l) in &hoist {
+                let mut g = Vec::new();
+                Self::grad_entries(yj, ny, yoff, k, f / l, &mut g);
+                prog.usage.push(LinRow {
+                    value: f * yt[k] / l,
+                    grad: g,
+                });
+            }
+            // Hard rows: −ξ′ ≤ 0, y_min − Y ≤ 0, Y − li ≤ 0, (2Y₂ − G/2)/G ≤ 0.
+            let mut g = Vec::new();
+            Self::grad_entries(xj, nx, 0, 1, -1.0, &mut g);
+            prog.hard.push(LinRow {
+                value: -xt[1],
+                grad: g,
+            });
+            let mut g = Vec::new();
+            Self::grad_entries(yj, ny, yoff, 0, -1.0, &mut g);
+            prog.hard.push(LinRow {
+                value: self.y_min - yt[0],
+                grad: g,
+            });
+            let mut g = Vec::new();
+            Self::grad_entries(yj, ny, yoff, 0, 1.0, &mut g);
+            prog.hard.push(LinRow {
+                value: yt[0] - self.depth,
+                grad: g,
+            });
+            let mut g = Vec::new();
+            Self::grad_entries(yj, ny, yoff, 2, 2.0 / big_g, &mut g);
+            prog.hard.push(LinRow {
+                value: (2.0 * yt[2] - 0.5 * big_g) / big_g,
+                grad: g,
+            });
+        }
+        // Clearance rows: at each crossing (moving with the step, implicit function
+        // theorem) and at the grid points between a span's edges.
+        let xc = self.xcurve(sh);
+        let yc = self.ycurve(sh);
+        for (te, tx, level) in self.crossings(&xc) {
+            let target = level - CLEARANCE_BAND;
+            for tau in [te, tx] {
+                let (xjt, yjt) = (self.xb.jets::<7>(tau), self.yb.jets::<7>(tau));
+                let xt = Self::taylor(&xjt, &sh.xi);
+                let yt = Self::taylor(&yjt, &sh.y);
+                let mut g = Vec::new();
+                Self::grad_entries(&yjt, ny, yoff, 0, 1.0, &mut g);
+                // δτ = −δξ(τ)/ξ′(τ); Y changes by Y′ δτ. Where ξ waits (ξ′ ≈ 0) the
+                // crossing is not a function of the step: the grid rows hold Y there.
+                if xt[1] > 1e-6 {
+                    Self::grad_entries(&xjt, nx, 0, 0, -yt[1] / xt[1], &mut g);
+                }
+                prog.hard.push(LinRow {
+                    value: yt[0] - target,
+                    grad: g,
+                });
+            }
+            for (i, &tau) in self.taus.iter().enumerate() {
+                if tau > te && tau < tx {
+                    let mut g = Vec::new();
+                    Self::grad_entries(&self.yjets[i], ny, yoff, 0, 1.0, &mut g);
+                    prog.hard.push(LinRow {
+                        value: yc.value(tau) - target,
+                        grad: g,
+                    });
+                }
+            }
+        }
+        prog
+    }
+
+    /// The shape moved by a step of the free columns.
+    fn moved(&self, sh: &Shape, step: &[f64]) -> Shape {
+        let mut out = sh.clone();
+        for (j, d) in step[..self.nxf].iter().enumerate() {
+            out.xi[FIXED_PER_END + j] += d;
+        }
+        for (j, d) in step[self.nxf..].iter().enumerate() {
+            out.y[self.yfix + j] += d;
+        }
+        out
+    }
+
+    /// Second-order correction of a trial shape: the linearized crossing overshoots by
+    /// about ½ Y″ δτ² (Y peaks at the crossing), so where Y at an exactly solved
+    /// crossing is above its target, the free y2 coefficients there are lowered by the
+    /// smallest (least-squares) change that puts it on the target. Y is linear in them
+    /// and the crossing does not depend on them, so one pass is exact for a wall.
+    fn restored(&self, mut sh: Shape) -> Shape {
+        let xc = self.xcurve(&sh);
+        let ny = self.yb.len();
+        for (te, tx, level) in self.crossings(&xc) {
+            let target = level - CLEARANCE_BAND;
+            for tau in [te, tx] {
+                let jets = self.yb.jets::<1>(tau);
+                let v = Self::taylor_any(&jets, &sh.y) - target;
+                if v <= 0.0 {
+                    continue;
+                }
+                let free = |r: usize| {
+                    let j = jets.first + r;
+                    j >= self.yfix && j < ny - self.yfix
+                };
+                let norm: f64 = (0..jets.len)
+                    .filter(|&r| free(r))
+                    .map(|r| jets.jets[r].0[0].powi(2))
+                    .sum();
+                if norm <= 0.0 {
+                    continue;
+                }
+                for r in (0..jets.len).filter(|&r| free(r)) {
+                    sh.y[jets.first + r] -= v * jets.jets[r].0[0] / norm;
+                }
+            }
+        }
+        sh
+    }
+
+    /// The value of a curve from its basis jets of one order.
+    fn taylor_any(jets: &BasisJets<1>, coeffs: &[f64]) -> f64 {
+        (0..jets.len)
+            .map(|r| coeffs[jets.first + r] * jets.jets[r].0[0])
+            .sum()
+    }
+
+    /// The SLP at T from `sh`: the final iterate and its evaluation. `radius` is carried
+    /// between calls (the warm start of the trust region).
+    fn slp(&mut self, mut sh: Shape, t: f64, radius: &mut [f64; 2]) -> (Shape, Eval) {
+        let mut cur = self.eval(&sh, t);
+        for _ in 0..MAX_SLP_STEPS {
+            let prog = self.linearize(&sh, t);
+            let rad: Vec<f64> = (0..self.nxf + self.nyf)
+                .map(|j| if j < self.nxf { radius[0] } else { radius[1] })
+                .collect();
+            self.solves += 1;
+            let Some(sol) = slp::solve(&prog, &rad, PENALTY) else {
+                radius.iter_mut().for_each(|r| *r *= 0.3);
+                continue;
+            };
+            let m0 = cur.merit();
+            let predicted = m0 - (sol.usage + PENALTY * sol.slack);
+            if predicted <= STEP_TOLERANCE * m0 {
+                break;
+            }
+            let trial = self.restored(self.moved(&sh, &sol.step));
+            let ev = self.eval(&trial, t);
+            let ratio = (m0 - ev.merit()) / predicted;
+            if std::env::var_os("DPCRANE_COOPT_DEBUG2").is_some() {
+                eprintln!("  m0={m0:.6} pred={predicted:.3e} ratio={ratio:.3} u_lp={:.6} s={:.2e} u={:.6} v={:.2e} r={:.2e}", sol.usage, sol.slack, ev.usage, ev.violation, radius[0]);
+            }
+            if ratio >= 0.1 {
+                sh = trial;
+                cur = ev;
+                let at_edge = sol.step.iter().zip(&rad).any(|(d, r)| d.abs() >= 0.99 * r);
+                if ratio > 0.5 && at_edge {
+                    radius.iter_mut().for_each(|r| *r = (*r * 2.0).min(1.0));
+                } else if ratio < 0.25 {
+                    radius.iter_mut().for_each(|r| *r *= 0.5);
+                }
+            } else {
+                radius.iter_mut().for_each(|r| *r *= 0.3);
+            }
+            if radius[0] < 1e-9 && radius[1] < 1e-9 {
+                break;
+            }
+        }
+        (sh, cur)
+    }
+
+    /// The shape's clearance and monotonicity hold exactly (T-independent): each
+    /// crossing solved exactly with Y there ≤ level, Y ≤ level over each span's interior
+    /// (dense grid, local maxima refined), ξ nondecreasing on the dense grid.
+    fn shape_certified(&self, sh: &Shape, dense: usize) -> bool {
+        let xc = self.xcurve(sh);
+        let yc = self.ycurve(sh);
+        let mut prev = f64::NEG_INFINITY;
+        for i in 0..dense {
+            let v = xc.value(i as f64 / (dense - 1) as f64);
+            if v < prev - 1e-12 {
+                return false;
+            }
+            prev = prev.max(v);
+        }
+        for (te, tx, level) in self.crossings(&xc) {
+            let mut worst = yc.value(te).max(yc.value(tx));
+            if tx > te {
+                let n = ((tx - te) * dense as f64).ceil() as usize + 2;
+                let h = (tx - te) / n as f64;
+                for i in 0..=n {
+                    let tau = te + h * i as f64;
+                    worst = worst.max(yc.value(tau));
+                    golden_section_max(
+                        (tau - h).max(te),
+                        (tau + h).min(tx),
+                        40,
+                        Interior::Carried,
+                        |u| yc.value(u),
+                        |_, v| worst = worst.max(v),
+                    );
+                }
+            }
+            if worst > level {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// The smallest T (to `tol` relative) at which the shape passes the dense check, from
+    /// a guess; `None` if the shape itself is not certified or no T up to `upper` passes.
+    fn certified_time(&self, sh: &Shape, guess: f64, upper: f64) -> Option<(f64, Grid)> {
+        let o = &self.s.planner.optimal;
+        let dense = (o.hoist_grid_points - 1) * o.certification_factor + 1;
+        if !self.shape_certified(sh, dense) {
+            return None;
+        }
+        let mut spec = GridSpec::from_scenario(self.s);
+        spec.grid_points = dense.max(self.s.search.grid_points);
+        let grid = Grid::new(self.profile(sh), &spec);
+        let ok = |t: f64| grid.check(t).feasible();
+        let (mut lo, mut hi) = (guess, guess);
+        if ok(guess) {
+            while lo > 1e-3 {
+                lo *= 0.98;
+                if !ok(lo) {
+                    break;
+                }
+                hi = lo;
+            }
+        } else {
+            loop {
+                hi *= 1.02;
+                if hi > upper {
+                    return None;
+                }
+                if ok(hi) {
+                    break;
+                }
+                lo = hi;
+            }
+        }
+        while hi - lo > 1e-7 * hi {
+            let mid = 0.5 * (lo + hi);
+            if ok(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Some((hi, grid))
+    }
+
+    /// A least-squares fit of the splines to a plan's flat outputs, ends fixed.
+    fn fit(&self, p: &Plan) -> Shape {
+        let xi = match &p.profile.x2 {
+            X2Profile::Spline { curve, .. } if curve.basis() == &self.xb => {
+                curve.coefficients().iter().map(|c| c / self.span).collect()
+            }
+            x2 => fit_curve(&self.xb, FIXED_PER_END, 0.0, 1.0, |tau| {
+                (x2.jet::<1>(tau).0[0] - self.start) / self.span
+            }),
+        };
+        let y = fit_curve(&self.yb, self.yfix, self.depth, self.depth, |tau| {
+            p.profile.y2.jet::<1>(tau).0[0]
+        });
+        Shape { xi, y }
+    }
+
+    /// The plan of a certified shape at T.
+    fn plan(&self, sh: &Shape, t: f64, grid: &Grid, checks: usize) -> Plan {
+        let check = grid.check(t);
+        let profile = self.profile(sh);
+        let crossings = crossings_of(self.s, &profile.x2, t);
+        Plan {
+            method: Method::Optimal,
+            transport_time: t,
+            obstacle_time: crossings.first().map(|c| c.entry_time),
+            crossings,
+            usage: check.usage,
+            active_constraint: check.usage.active(),
+            feasibility_checks: checks,
+            infeasible_below: 0.0,
+            bracket_contains_optimum: false,
+            profile,
+            params: Params::from(&self.s.crane),
+        }
+    }
+}
+
+/// Least-squares fit of f on `basis` at 40 points per coefficient, the first and last
+/// `fixed` coefficients fixed at `a` and `b`.
+fn fit_curve(
+    basis: &BSplineBasis,
+    fixed: usize,
+    a: f64,
+    b: f64,
+    f: impl Fn(f64) -> f64,
+) -> Vec<f64> {
+    let n = basis.len();
+    let nf = n - 2 * fixed;
+    let m = 40 * n;
+    let mut am = DMatrix::<f64>::zeros(m, nf);
+    let mut rhs = DVector::<f64>::zeros(m);
+    for i in 0..m {
+        let tau = i as f64 / (m - 1) as f64;
+        let jets = basis.jets::<1>(tau);
+        let mut r = f(tau);
+        for k in 0..jets.len {
+            let j = jets.first + k;
+            let v = jets.jets[k].0[0];
+            if j < fixed {
+                r -= a * v;
+            } else if j >= n - fixed {
+                r -= b * v;
+            } else {
+                am[(i, j - fixed)] = v;
+            }
+        }
+        rhs[i] = r;
+    }
+    let sol = am
+        .svd(true, true)
+        .solve(&rhs, 1e-12)
+        .unwrap_or_else(|_| DVector::zeros(nf));
+    let mut out = vec![a; n];
+    for j in 0..nf {
+        out[fixed + j] = sol[j];
+    }
+    for v in out.iter_mut().skip(n - fixed) {
+        *v = b;
+    }
+    out
+}
+
+/// Plans `s` (validated, no trolley jerk limit, no duration) with both flat outputs
+/// optimized; see the module docs.
+pub(super) fn plan(s: &Scenario) -> Result<Plan> {
+    let mut fixed_s = s.clone();
+    fixed_s.planner.optimal.hoist = HoistMode::Fixed;
+    let fixed = super::plan_searched_or_fixed(&fixed_s);
+    let poly = crate::plan::plan_polynomial(&{
+        let mut p = s.clone();
+        p.planner.method = Method::Polynomial;
+        p
+    });
+    let mut starts: Vec<&Plan> = [fixed.as_ref().ok(), poly.as_ref().ok()]
+        .into_iter()
+        .flatten()
+        .collect();
+    starts.sort_by(|a, b| a.transport_time.total_cmp(&b.transport_time));
+    let Some(&first) = starts.first() else {
+        return fixed;
+    };
+    let mut best: Plan = first.clone();
+    let mut setup = Setup::new(s)?;
+    let upper = s.search.upper;
+    let mut sh = setup.fit(first);
+    let mut t = first.transport_time;
+    let mut radius = INITIAL_RADIUS;
+    // Secant on log u against log T: (log T, log u) of the last T.
+    let mut last: Option<(f64, f64)> = None;
+    let mut slope = -2.0f64;
+    for _ in 0..MAX_T_STEPS {
+        let (next, ev) = setup.slp(sh.clone(), t, &mut radius);
+        sh = next;
+        if std::env::var_os("DPCRANE_COOPT_DEBUG").is_some() {
+            eprintln!(
+                "T={t:.5} u={:.6} viol={:.3e} solves={} radius={radius:?} cert={:?}",
+                ev.usage,
+                ev.violation,
+                setup.solves,
+                setup.certified_time(&sh, t, upper).map(|c| c.0)
+            );
+        }
+        if ev.violation <= 0.0 || ev.usage.is_finite() {
+            if let Some((tc, grid)) = setup.certified_time(&sh, t, upper) {
+                if tc < best.transport_time {
+                    best = setup.plan(&sh, tc, &grid, setup.solves);
+                }
+            }
+        }
+        if !ev.usage.is_finite() || ev.usage <= 0.0 {
+            break;
+        }
+        let (lt, lu) = (t.ln(), ev.usage.ln());
+        if let Some((pt, pu)) = last {
+            if (lt - pt).abs() > 1e-9 {
+                slope = ((lu - pu) / (lt - pt)).clamp(-6.0, -0.5);
+            }
+        }
+        last = Some((lt, lu));
+        let t_next = (lt - lu / slope).exp();
+        if (t_next - t).abs() <= 1e-4 * t {
+            break;
+        }
+        t = t_next;
+    }
+    if best.profile.y2.as_spline().is_some() {
+        best.feasibility_checks += fixed.as_ref().map_or(0, |p| p.feasibility_checks);
+    }
+    Ok(best)
+}

@@ -1,0 +1,107 @@
+//! Exact derivatives of the six LP quantities with respect to the Taylor coefficients of
+//! Y, for the co-optimizer's linearization ([`super::coopt`]).
+//!
+//! At a fixed Y the quantities are linear in X ([`super::lp::quantity_map`]); in Y they
+//! are rational, through ρ = 1/(Y″ − G) and l1 = Y − l2. The derivative with respect to
+//! the Taylor coefficient d_k of Y at τ is the tangent of the jet maps of
+//! [`crate::flatness::angle_and_trolley_jets`] in the direction e_k (the series with 1 at
+//! order k), formed by jet arithmetic (series products, so it is exact to rounding):
+//!
+//! δden = (e_k)″,  δθ2 = −θ2 δden / den                                   (22)
+//! δθ1 = δθ2 − c (δθ2″ − (θ2″/den) δden) / den                          (21)
+//! δx = −(e_k θ1 + l1 δθ1) − l2 δθ2                                      (11)
+//!
+//! with den = Y″ − G; the quantities are then read off as in
+//! [`super::lp::signed_quantities`] (x′, x″ = 2·x₂, θ1, θ1′, θ2, θ2′).
+
+use crate::flatness::angle_and_trolley_jets;
+use crate::jet::Jet;
+
+/// The six quantities (in [`super::lp::LP_QUANTITIES`] order) of the jets x (X's Taylor
+/// coefficients) and θ1, θ2.
+#[inline]
+fn read(x: &Jet<7>, theta1: &Jet<7>, theta2: &Jet<7>) -> [f64; 6] {
+    [
+        x.0[1],
+        2.0 * x.0[2],
+        theta1.0[0],
+        theta1.0[1],
+        theta2.0[0],
+        theta2.0[1],
+    ]
+}
+
+/// `d[q][k]` = ∂q/∂Y_k: the derivative of quantity q (in [`super::lp::LP_QUANTITIES`]
+/// order, τ units) with respect to the Taylor coefficient k (0…6) of Y at one point, for
+/// the Taylor coefficients `x` of X and `y` of Y there, G = gT², hook ratio `c`, sling
+/// length `l2`.
+pub fn y_derivatives(x: &[f64; 7], y: &Jet<7>, big_g: f64, c: f64, l2: f64) -> [[f64; 7]; 6] {
+    let xj = Jet(*x);
+    let (theta2, theta1, _) = angle_and_trolley_jets(&xj, y, l2, c, big_g);
+    let den = y.derivative().derivative() - big_g;
+    let theta2dd = theta2.derivative().derivative();
+    let l1 = *y - l2;
+    let mut out = [[0.0; 7]; 6];
+    for k in 0..7 {
+        let mut e = [0.0; 7];
+        e[k] = 1.0;
+        let e = Jet(e);
+        let dden = e.derivative().derivative();
+        let dtheta2 = -(theta2 * dden / den);
+        let dtheta2dd = dtheta2.derivative().derivative();
+        let dtheta1 = dtheta2 - ((dtheta2dd - theta2dd / den * dden) / den).scale(c);
+        let dx = -(e * theta1 + l1 * dtheta1) - dtheta2.scale(l2);
+        for (row, v) in out.iter_mut().zip(read(&dx, &dtheta1, &dtheta2)) {
+            row[k] = v;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optimal::lp::signed_quantities;
+
+    /// Against central differences of the map kernel (`signed_quantities`, the LP's and
+    /// the dense check's numbers), Richardson-extrapolated, at irregular points.
+    #[test]
+    fn y_derivatives_match_central_differences_of_the_kernel() {
+        let mut stream = crate::random::Stream::new(20, 0);
+        let mut draw = || stream.uniform();
+        for _ in 0..200 {
+            let mut x = [0.0; 7];
+            for v in x.iter_mut().skip(1) {
+                *v = 2.0 * draw() - 1.0;
+            }
+            let mut y = [0.0; 7];
+            for v in y.iter_mut() {
+                *v = 0.6 * draw() - 0.3;
+            }
+            y[0] += 2.0;
+            let (c, l2, g) = (0.1 + 0.3 * draw(), 0.4, 9.81 * (4.0 + 40.0 * draw()));
+            let d = y_derivatives(&x, &Jet(y), g, c, l2);
+            for k in 0..7 {
+                let f = |h: f64| {
+                    let mut yy = y;
+                    yy[k] += h;
+                    signed_quantities(&x, &Jet(yy), g, c, l2)
+                };
+                let cd = |h: f64| {
+                    let (a, b) = (f(h), f(-h));
+                    std::array::from_fn::<f64, 6, _>(|q| (a[q] - b[q]) / (2.0 * h))
+                };
+                let (d1, d2) = (cd(1e-3), cd(5e-4));
+                for q in 0..6 {
+                    let fd = (4.0 * d2[q] - d1[q]) / 3.0;
+                    let scale = 1.0 + d[q][k].abs();
+                    assert!(
+                        (fd - d[q][k]).abs() <= 1e-7 * scale,
+                        "q={q} k={k}: exact {} vs fd {fd}",
+                        d[q][k]
+                    );
+                }
+            }
+        }
+    }
+}
