@@ -10,7 +10,9 @@
 //! minimize u  s.t.  |q(τ_i)| ≤ u L_q(T)       the six maps (21), (22), (11) and the
 //!                                             hoist limits |Y′|, |Y″|, |Y‴| ≤ u L(T),
 //!                   ξ′(τ_i) ≥ 0               (the payload crosses each edge once),
-//!                   l2 + l_min ≤ Y(τ_i) ≤ li  (rope range),
+//!                   0 ≤ ξ_j ≤ 1               (x2 between start and target: convex hull),
+//!                   l2 + l_min ≤ Y(τ_i)       (rope range, with a margin),
+//!                   b_j ≤ li                  (y2 ≤ li: convex hull of its coefficients),
 //!                   Y″(τ_i) ≤ G/2             (taut rope, G = gT²),
 //!                   Y(τ_e) ≤ level_k          at every crossing ξ(τ_e) = edge of span k
 //!                                             and at every τ_i between its edges,
@@ -53,7 +55,7 @@ use crate::jet::Jet;
 use crate::numeric::{golden_section_max, Interior};
 use crate::obstacle::ObstacleSpan;
 use crate::plan::{crossings_of, Plan};
-use crate::quantity::Quantity;
+use crate::quantity::{Bound, Quantity};
 use crate::scenario::{HoistMode, Method, Scenario};
 
 use super::lp::{quantity_map, signed_quantities, tau_limits, MapConstants, LP_QUANTITIES};
@@ -84,11 +86,30 @@ pub const PENALTY: f64 = 100.0;
 /// crossing, and the linearized crossing overshoots by the square of the step.
 pub const CLEARANCE_BAND: f64 = 1e-6;
 
-/// SLP iterations (LP solves) at one T at most.
-pub const MAX_SLP_STEPS: usize = 40;
+/// SLP iterations (LP solves) per round of LP points at most.
+pub const MAX_SLP_STEPS: usize = 100;
 
-/// T values (secant steps) at most.
-pub const MAX_T_STEPS: usize = 8;
+/// Newton steps of a time rescale ([`Setup::rescaled`]) at most.
+pub const RESCALE_STEPS: usize = 12;
+
+/// A hard-row violation up to this (m, travels) is the LP's feasibility tolerance
+/// (clarabel meets rows to ~1e-8): such a shape is time-rescaled. Certification checks
+/// the clearance and the corridor exactly.
+pub const VIOLATION_TOLERANCE: f64 = 1e-7;
+
+/// The LP keeps the rope this much (m) longer than `limits.min_rope_length`: Y dips
+/// between LP points by up to h²/8 · max Y″ (h the LP spacing), and a minimum does not
+/// scale with T, so the certification's time rescale cannot absorb it.
+pub const ROPE_MARGIN: f64 = 1e-4;
+
+/// LP solves of one plan at most (over all rounds).
+pub const MAX_SOLVES: usize = 600;
+
+/// Rounds of adding the dense check's peaks to the LP grid at most.
+pub const MAX_POINT_REFINEMENTS: usize = 12;
+
+/// A dense peak more than this fraction above the LP grid's usage joins the LP grid.
+pub const REFINE_BAND: f64 = 1e-3;
 
 /// Initial trust-region radii: Δx (travels) and Δy (m).
 pub const INITIAL_RADIUS: [f64; 2] = [0.02, 0.02];
@@ -111,7 +132,7 @@ struct Setup<'a> {
     consts: MapConstants,
     limits: LimitSet,
     spans: Vec<ObstacleSpan>,
-    /// Smallest Y: l2 + `limits.min_rope_length` (0 when unset).
+    /// Smallest Y: l2 + `limits.min_rope_length` (0 when unset) + [`ROPE_MARGIN`].
     y_min: f64,
     /// Free columns: x coefficients FIXED_PER_END..nx−FIXED_PER_END, then y ones
     /// (yfix..ny−yfix).
@@ -120,6 +141,8 @@ struct Setup<'a> {
     nyf: usize,
     /// LP solves so far.
     solves: usize,
+    /// The rows near-binding at the last LP (the next one starts from them).
+    hint: Vec<slp::RowRef>,
 }
 
 /// One iterate: every coefficient of ξ (travel units) and of y2 (m).
@@ -165,10 +188,13 @@ impl<'a> Setup<'a> {
             span: s.task.target - s.task.start,
             depth: s.task.depth,
             consts: MapConstants::new(c.hook_mass, c.payload_mass, c.sling_length, c.gravity),
-            y_min: c.sling_length + limits.get(Quantity::MinRopeLength).unwrap_or(0.0),
+            y_min: c.sling_length
+                + limits.get(Quantity::MinRopeLength).unwrap_or(0.0)
+                + ROPE_MARGIN,
             limits,
             spans: s.obstacle_spans(),
             solves: 0,
+            hint: Vec::new(),
         })
     }
 
@@ -256,11 +282,14 @@ impl<'a> Setup<'a> {
             for &(k, f, l) in &hoist {
                 usage = usage.max((f * yt[k]).abs() / l);
             }
-            viol = viol
-                .max(-xt[1])
-                .max(self.y_min - yt[0])
-                .max(yt[0] - self.depth)
-                .max((2.0 * yt[2] - 0.5 * big_g) / big_g);
+            usage = usage.max(4.0 * yt[2] / big_g);
+            viol = viol.max(-xt[1]).max(self.y_min - yt[0]);
+        }
+        for v in &sh.y {
+            viol = viol.max(v - self.depth);
+        }
+        for v in &sh.xi {
+            viol = viol.max(v - 1.0).max(-v);
         }
         let xc = self.xcurve(sh);
         let yc = self.ycurve(sh);
@@ -352,6 +381,8 @@ impl<'a> Setup<'a> {
                 let cy: [f64; 7] = std::array::from_fn(|k| dy[qi][k] / l);
                 Self::add_dense(&mut dense, yj, ny, yoff, &cy);
                 prog.usage.push(LinRow {
+                    one_sided: false,
+                    group: qi,
                     value: q[qi] / l,
                     grad: dense
                         .iter()
@@ -361,10 +392,12 @@ impl<'a> Setup<'a> {
                         .collect(),
                 });
             }
-            for &(k, f, l) in &hoist {
+            for (h, &(k, f, l)) in hoist.iter().enumerate() {
                 let mut g = Vec::new();
                 Self::grad_entries(yj, ny, yoff, k, f / l, &mut g);
                 prog.usage.push(LinRow {
+                    one_sided: false,
+                    group: LP_QUANTITIES.len() + h,
                     value: f * yt[k] / l,
                     grad: g,
                 });
@@ -373,27 +406,51 @@ impl<'a> Setup<'a> {
             let mut g = Vec::new();
             Self::grad_entries(xj, nx, 0, 1, -1.0, &mut g);
             prog.hard.push(LinRow {
+                one_sided: false,
+                group: 0,
                 value: -xt[1],
                 grad: g,
             });
             let mut g = Vec::new();
             Self::grad_entries(yj, ny, yoff, 0, -1.0, &mut g);
             prog.hard.push(LinRow {
+                one_sided: false,
+                group: 1,
                 value: self.y_min - yt[0],
                 grad: g,
             });
+            // Taut rope: Y″ ≤ G/2 as the one-sided usage Y″/(G/2) ≤ u, so that the time
+            // rescale and the LP treat it as the limit it is (it scales as T⁻²).
             let mut g = Vec::new();
-            Self::grad_entries(yj, ny, yoff, 0, 1.0, &mut g);
-            prog.hard.push(LinRow {
-                value: yt[0] - self.depth,
+            Self::grad_entries(yj, ny, yoff, 2, 4.0 / big_g, &mut g);
+            prog.usage.push(LinRow {
+                one_sided: true,
+                group: LP_QUANTITIES.len() + 3,
+                value: 4.0 * yt[2] / big_g,
                 grad: g,
             });
-            let mut g = Vec::new();
-            Self::grad_entries(yj, ny, yoff, 2, 2.0 / big_g, &mut g);
+        }
+        // Convex-hull rows: y2_j ≤ li and 0 ≤ ξ_j ≤ 1 for every free coefficient keep
+        // y2 ≤ li and x2 between start and target at every τ (a B-spline lies in the
+        // convex hull of its coefficients), not only at the LP points.
+        for j in 0..self.nyf {
             prog.hard.push(LinRow {
-                value: (2.0 * yt[2] - 0.5 * big_g) / big_g,
-                grad: g,
+                one_sided: false,
+                group: 2,
+                value: sh.y[self.yfix + j] - self.depth,
+                grad: vec![(yoff + j, 1.0)],
             });
+        }
+        for j in 0..self.nxf {
+            let v = sh.xi[FIXED_PER_END + j];
+            for (value, a) in [(v - 1.0, 1.0), (-v, -1.0)] {
+                prog.hard.push(LinRow {
+                    one_sided: false,
+                    group: 5,
+                    value,
+                    grad: vec![(j, a)],
+                });
+            }
         }
         // Clearance rows: at each crossing (moving with the step, implicit function
         // theorem) and at the grid points between a span's edges.
@@ -413,6 +470,8 @@ impl<'a> Setup<'a> {
                     Self::grad_entries(&xjt, nx, 0, 0, -yt[1] / xt[1], &mut g);
                 }
                 prog.hard.push(LinRow {
+                    one_sided: false,
+                    group: 4 + prog.hard.len(),
                     value: yt[0] - target,
                     grad: g,
                 });
@@ -422,6 +481,8 @@ impl<'a> Setup<'a> {
                     let mut g = Vec::new();
                     Self::grad_entries(&self.yjets[i], ny, yoff, 0, 1.0, &mut g);
                     prog.hard.push(LinRow {
+                        one_sided: false,
+                        group: 4,
                         value: yc.value(tau) - target,
                         grad: g,
                     });
@@ -485,17 +546,99 @@ impl<'a> Setup<'a> {
             .sum()
     }
 
-    /// The SLP at T from `sh`: the final iterate and its evaluation. `radius` is carried
-    /// between calls (the warm start of the trust region).
-    fn slp(&mut self, mut sh: Shape, t: f64, radius: &mut [f64; 2]) -> (Shape, Eval) {
+    /// The shortest T from `t` at which a shape's LP-grid usage is 1 (Newton steps on
+    /// log u against log T, the slope by a forward difference; the taut-rope row is one of
+    /// the usages). The shape in τ is kept: a time rescale.
+    fn rescaled(&self, sh: &Shape, t: f64) -> f64 {
+        // log u, +∞ where the maps are singular (u grows without bound as T falls to
+        // the singular T, and a shape is not time-scalable below it).
+        let f = |t: f64| {
+            let u = self.eval(sh, t).usage;
+            if u.is_finite() && u > 0.0 {
+                u.ln()
+            } else {
+                f64::INFINITY
+            }
+        };
+        // Bracket [lo, hi] with f(lo) > 0 ≥ f(hi), stepping by T·u^(1/2) (u ∝ T⁻²).
+        let f0 = f(t);
+        let (mut lo, mut hi, mut flo, mut fhi) = (t, t, f0, f0);
+        let mut found = false;
+        for _ in 0..RESCALE_STEPS {
+            if fhi <= 0.0 {
+                let next = lo * (0.5 * flo.min(0.0)).exp().min(0.99);
+                let fnext = f(next);
+                if fnext > 0.0 {
+                    (lo, flo) = (next, fnext);
+                    found = true;
+                    break;
+                }
+                (lo, flo, hi, fhi) = (next, fnext, next, fnext);
+            } else {
+                let step = if flo.is_finite() {
+                    (0.5 * flo).exp()
+                } else {
+                    1.1
+                };
+                let next = hi * step.clamp(1.01, 1.5);
+                let fnext = f(next);
+                if fnext <= 0.0 {
+                    (hi, fhi) = (next, fnext);
+                    found = true;
+                    break;
+                }
+                (lo, flo, hi, fhi) = (next, fnext, next, fnext);
+            }
+        }
+        if !found {
+            return t;
+        }
+        // Regula falsi (Illinois) in log T, bisection where f is infinite.
+        let (mut a, mut b) = (lo.ln(), hi.ln());
+        let (mut fa, mut fb) = (flo, fhi);
+        for _ in 0..4 * RESCALE_STEPS {
+            if b - a <= 1e-12 || fb.abs() <= 1e-12 {
+                break;
+            }
+            let m = if fa.is_finite() {
+                (b - fb * (b - a) / (fb - fa)).clamp(a + 0.01 * (b - a), b - 0.01 * (b - a))
+            } else {
+                0.5 * (a + b)
+            };
+            let fm = f(m.exp());
+            if fm > 0.0 {
+                (a, fa) = (m, fm);
+                fb *= 0.5;
+            } else {
+                (b, fb) = (m, fm);
+                fa *= 0.5;
+            }
+        }
+        b.exp()
+    }
+
+    /// Sequential linear programming from (`sh`, `t`): each accepted step (merit test at
+    /// the iterate's T) is followed by the time rescale of [`Setup::rescaled`], so the
+    /// iterate's usage stays 1 and T falls with every step that lowers the peak usage;
+    /// a shape that breaks a hard row is not rescaled until the row holds. Ends when the
+    /// LP predicts less than [`STEP_TOLERANCE`] of decrease. `radius` is carried between
+    /// calls.
+    fn optimize(&mut self, mut sh: Shape, mut t: f64, radius: &mut [f64; 2]) -> (Shape, f64) {
         let mut cur = self.eval(&sh, t);
+        if cur.violation <= VIOLATION_TOLERANCE {
+            t = self.rescaled(&sh, t);
+            cur = self.eval(&sh, t);
+        }
         for _ in 0..MAX_SLP_STEPS {
+            if self.solves >= MAX_SOLVES {
+                break;
+            }
             let prog = self.linearize(&sh, t);
             let rad: Vec<f64> = (0..self.nxf + self.nyf)
                 .map(|j| if j < self.nxf { radius[0] } else { radius[1] })
                 .collect();
             self.solves += 1;
-            let Some(sol) = slp::solve(&prog, &rad, PENALTY) else {
+            let Some(sol) = slp::solve(&prog, &rad, PENALTY, &mut self.hint) else {
                 radius.iter_mut().for_each(|r| *r *= 0.3);
                 continue;
             };
@@ -507,17 +650,19 @@ impl<'a> Setup<'a> {
             let trial = self.restored(self.moved(&sh, &sol.step));
             let ev = self.eval(&trial, t);
             let ratio = (m0 - ev.merit()) / predicted;
-            if std::env::var_os("DPCRANE_COOPT_DEBUG2").is_some() {
-                eprintln!("  m0={m0:.6} pred={predicted:.3e} ratio={ratio:.3} u_lp={:.6} s={:.2e} u={:.6} v={:.2e} r={:.2e}", sol.usage, sol.slack, ev.usage, ev.violation, radius[0]);
-            }
             if ratio >= 0.1 {
                 sh = trial;
-                cur = ev;
                 let at_edge = sol.step.iter().zip(&rad).any(|(d, r)| d.abs() >= 0.99 * r);
                 if ratio > 0.5 && at_edge {
                     radius.iter_mut().for_each(|r| *r = (*r * 2.0).min(1.0));
                 } else if ratio < 0.25 {
                     radius.iter_mut().for_each(|r| *r *= 0.5);
+                }
+                if ev.violation <= VIOLATION_TOLERANCE {
+                    t = self.rescaled(&sh, t);
+                    cur = self.eval(&sh, t);
+                } else {
+                    cur = ev;
                 }
             } else {
                 radius.iter_mut().for_each(|r| *r *= 0.3);
@@ -526,22 +671,62 @@ impl<'a> Setup<'a> {
                 break;
             }
         }
-        (sh, cur)
+        (sh, t)
     }
 
-    /// The shape's clearance and monotonicity hold exactly (T-independent): each
-    /// crossing solved exactly with Y there ≤ level, Y ≤ level over each span's interior
-    /// (dense grid, local maxima refined), ξ nondecreasing on the dense grid.
+    /// τ of the dense grid's points where y2 is below li or x2 past start or target (and
+    /// their neighbours): rows the LP grid misses between its points.
+    fn corridor_peaks(&self, sh: &Shape) -> Vec<f64> {
+        let (xc, yc) = (self.xcurve(sh), self.ycurve(sh));
+        let n = self.dense_points();
+        let tol = 1e-9 / self.span.abs();
+        let excess = |tau: f64| {
+            let v = xc.value(tau);
+            (yc.value(tau) - self.depth)
+                .max(-tol - v)
+                .max(v - 1.0 - tol)
+        };
+        let e: Vec<f64> = (0..n).map(|i| excess(i as f64 / (n - 1) as f64)).collect();
+        // Every dense point of an excursion and one on each side: a bump between LP
+        // points moves when one point is added, not when the LP sees all of it.
+        (1..n - 1)
+            .filter(|&i| e[i - 1] > 0.0 || e[i] > 0.0 || e[i + 1] > 0.0)
+            .map(|i| i as f64 / (n - 1) as f64)
+            .collect()
+    }
+
+    /// The shape's clearance and corridor hold exactly (T-independent): each crossing
+    /// solved exactly with Y there ≤ level, Y ≤ level over each span's interior (dense
+    /// grid, local maxima refined), and on the dense grid x2 between start and target,
+    /// short of each edge before its crossing and past it after, y2 ≤ li.
     fn shape_certified(&self, sh: &Shape, dense: usize) -> bool {
         let xc = self.xcurve(sh);
         let yc = self.ycurve(sh);
-        let mut prev = f64::NEG_INFINITY;
+        // The payload stays between start and target (the corridor's 1e-9 m), each edge
+        // is crossed once (before its crossing x2 is short of the edge, after it past),
+        // and the rope is no longer than at rest (y2 ≤ li).
+        let tol = 1e-9 / self.span.abs();
+        let edges: Vec<(f64, f64, f64, f64)> = self
+            .spans
+            .iter()
+            .zip(self.crossings(&xc))
+            .map(|(sp, (te, tx, _))| {
+                let e = (sp.entry - self.start) / self.span;
+                let x = (sp.exit - self.start) / self.span;
+                (te, e, tx, x)
+            })
+            .collect();
         for i in 0..dense {
-            let v = xc.value(i as f64 / (dense - 1) as f64);
-            if v < prev - 1e-12 {
+            let tau = i as f64 / (dense - 1) as f64;
+            let v = xc.value(tau);
+            if !(-tol..=1.0 + tol).contains(&v) || yc.value(tau) > self.depth + 1e-9 {
                 return false;
             }
-            prev = prev.max(v);
+            for &(te, e, tx, x) in &edges {
+                if (tau < te && v > e) || (tau > tx && v < x) {
+                    return false;
+                }
+            }
         }
         for (te, tx, level) in self.crossings(&xc) {
             let mut worst = yc.value(te).max(yc.value(tx));
@@ -568,17 +753,45 @@ impl<'a> Setup<'a> {
         true
     }
 
+    /// Adds LP points at `taus` (those not already on the grid); whether any was added.
+    fn add_points(&mut self, taus: &[f64]) -> bool {
+        let mut added = false;
+        for &tau in taus {
+            if !(0.0..=1.0).contains(&tau) {
+                continue;
+            }
+            let at = self.taus.partition_point(|&t| t < tau);
+            if self.taus.get(at) == Some(&tau) {
+                continue;
+            }
+            self.taus.insert(at, tau);
+            self.xjets.insert(at, self.xb.jets::<7>(tau));
+            self.yjets.insert(at, self.yb.jets::<7>(tau));
+            added = true;
+        }
+        added
+    }
+
+    /// The dense check's grid of a shape: `certification_factor` times the LP grid's
+    /// uniform points (never fewer than `search.grid_points`).
+    fn dense_grid(&self, sh: &Shape) -> Grid {
+        let mut spec = GridSpec::from_scenario(self.s);
+        spec.grid_points = self.dense_points().max(self.s.search.grid_points);
+        Grid::new(self.profile(sh), &spec)
+    }
+
+    fn dense_points(&self) -> usize {
+        let o = &self.s.planner.optimal;
+        (o.hoist_grid_points - 1) * o.certification_factor + 1
+    }
+
     /// The smallest T (to `tol` relative) at which the shape passes the dense check, from
     /// a guess; `None` if the shape itself is not certified or no T up to `upper` passes.
     fn certified_time(&self, sh: &Shape, guess: f64, upper: f64) -> Option<(f64, Grid)> {
-        let o = &self.s.planner.optimal;
-        let dense = (o.hoist_grid_points - 1) * o.certification_factor + 1;
-        if !self.shape_certified(sh, dense) {
+        if !self.shape_certified(sh, self.dense_points()) {
             return None;
         }
-        let mut spec = GridSpec::from_scenario(self.s);
-        spec.grid_points = dense.max(self.s.search.grid_points);
-        let grid = Grid::new(self.profile(sh), &spec);
+        let grid = self.dense_grid(sh);
         let ok = |t: f64| grid.check(t).feasible();
         let (mut lo, mut hi) = (guess, guess);
         if ok(guess) {
@@ -694,8 +907,10 @@ fn fit_curve(
     out
 }
 
-/// Plans `s` (validated, no trolley jerk limit, no duration) with both flat outputs
-/// optimized; see the module docs.
+/// Plans `s` (validated, no duration) with both flat outputs optimized; see the module
+/// docs. The result is the shortest certified plan of the co-optimizer and its starts
+/// (the fixed-hoist optimal and the polynomial plan); only when neither start plans, the
+/// fixed-hoist planner's error.
 pub(super) fn plan(s: &Scenario) -> Result<Plan> {
     let mut fixed_s = s.clone();
     fixed_s.planner.optimal.hoist = HoistMode::Fixed;
@@ -719,43 +934,36 @@ pub(super) fn plan(s: &Scenario) -> Result<Plan> {
     let mut sh = setup.fit(first);
     let mut t = first.transport_time;
     let mut radius = INITIAL_RADIUS;
-    // Secant on log u against log T: (log T, log u) of the last T.
-    let mut last: Option<(f64, f64)> = None;
-    let mut slope = -2.0f64;
-    for _ in 0..MAX_T_STEPS {
-        let (next, ev) = setup.slp(sh.clone(), t, &mut radius);
-        sh = next;
-        if std::env::var_os("DPCRANE_COOPT_DEBUG").is_some() {
-            eprintln!(
-                "T={t:.5} u={:.6} viol={:.3e} solves={} radius={radius:?} cert={:?}",
-                ev.usage,
-                ev.violation,
-                setup.solves,
-                setup.certified_time(&sh, t, upper).map(|c| c.0)
-            );
-        }
-        if ev.violation <= 0.0 || ev.usage.is_finite() {
-            if let Some((tc, grid)) = setup.certified_time(&sh, t, upper) {
-                if tc < best.transport_time {
-                    best = setup.plan(&sh, tc, &grid, setup.solves);
-                }
+    for round in 0..=MAX_POINT_REFINEMENTS {
+        let (next, tn) = setup.optimize(sh, t, &mut radius);
+        (sh, t) = (next, tn);
+        // Every round's iterate is certified; the shortest certified T is kept.
+        if let Some((tc, grid)) = setup.certified_time(&sh, t, upper) {
+            if tc < best.transport_time {
+                best = setup.plan(&sh, tc, &grid, setup.solves);
             }
         }
-        if !ev.usage.is_finite() || ev.usage <= 0.0 {
+        // Peaks between the LP points: the dense check's peak of every quantity more than
+        // REFINE_BAND above 1 joins the LP grid, and the SLP goes on; smaller excesses
+        // are left to the certification's time rescale.
+        if round == MAX_POINT_REFINEMENTS {
             break;
         }
-        let (lt, lu) = (t.ln(), ev.usage.ln());
-        if let Some((pt, pu)) = last {
-            if (lt - pt).abs() > 1e-9 {
-                slope = ((lu - pu) / (lt - pt)).clamp(-6.0, -0.5);
-            }
-        }
-        last = Some((lt, lu));
-        let t_next = (lt - lu / slope).exp();
-        if (t_next - t).abs() <= 1e-4 * t {
+        let check = setup.dense_grid(&sh).check(t);
+        let mut peaks: Vec<f64> = check
+            .usage
+            .iter()
+            .filter(|&(q, u)| {
+                // A minimum (the rope length) does not scale with T: any excess needs its
+                // row.
+                u > 1.0 + REFINE_BAND || (q.spec().bound == Bound::Minimum && u > 1.0)
+            })
+            .map(|(q, _)| check.peak_fraction[q])
+            .collect();
+        peaks.extend(setup.corridor_peaks(&sh));
+        if check.singular_at.is_some() || !setup.add_points(&peaks) {
             break;
         }
-        t = t_next;
     }
     if best.profile.y2.as_spline().is_some() {
         best.feasibility_checks += fixed.as_ref().map_or(0, |p| p.feasibility_checks);

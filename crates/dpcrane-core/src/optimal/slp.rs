@@ -13,6 +13,12 @@
 //! (σ r₀ − Σ|a_j|Δ_j), and a row whose largest value within the trust region,
 //! σ r₀ + Σ|a_j|Δ_j, is below ℓ cannot bind; likewise a hard row with g₀ + Σ|a_j|Δ_j < 0
 //! cannot. Such rows are left out: the program solved is the same.
+//!
+//! **Row exchange.** Of the rows left, the first subset program takes those at the local
+//! maxima (and their neighbours) of each group's values along τ: the rows of one
+//! quantity or one hard-row kind, in grid order. After each solve every other row is
+//! evaluated at the step; the violated ones join, until none is (the optimum of the
+//! subset program is then that of the whole program).
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT};
@@ -27,6 +33,11 @@ pub(super) struct LinRow {
     pub value: f64,
     /// Gradient entries over the step columns.
     pub grad: Vec<(usize, f64)>,
+    /// The row's group (a quantity, or a kind of hard row): rows of one group are pushed
+    /// in τ order, so neighbours in a group are neighbours in τ.
+    pub group: usize,
+    /// A usage row that bounds r ≤ u only (not −r ≤ u).
+    pub one_sided: bool,
 }
 
 impl LinRow {
@@ -53,45 +64,214 @@ pub(super) struct StepSolution {
     pub slack: f64,
 }
 
+/// A row violated by more than this (usage units, or hard-row units) at a subset
+/// optimum joins the next subset program.
+pub const EXCHANGE_TOLERANCE: f64 = 1e-9;
+
+/// Rounds of row exchange at most; the last round's subset is solved with every row that
+/// passed the screening.
+pub const MAX_EXCHANGE_ROUNDS: usize = 20;
+
+/// Rows within this of binding at a solve's optimum (usage or hard-row units) seed the
+/// next solve.
+pub const HINT_BAND: f64 = 1e-3;
+
+/// The first subset program takes the usage rows at local peaks within this fraction of
+/// the largest usage.
+pub const INITIAL_BAND: f64 = 0.9;
+
+/// One inequality of the step LP: a usage row with its sign, or a hard row.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum RowRef {
+    Usage(usize, f64),
+    Hard(usize),
+}
+
+/// The rows at the local maxima of `value` within each group (rows of a group in push
+/// order), with their neighbours.
+fn local_peaks(rows: &[(RowRef, usize, f64)]) -> Vec<bool> {
+    let mut by_group: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+    for (i, r) in rows.iter().enumerate() {
+        by_group.entry(r.1).or_default().push(i);
+    }
+    let mut take = vec![false; rows.len()];
+    for idx in by_group.values() {
+        let v = |k: usize| rows[idx[k]].2;
+        for k in 0..idx.len() {
+            let left = k == 0 || v(k) >= v(k - 1);
+            let right = k + 1 == idx.len() || v(k) >= v(k + 1);
+            if left && right {
+                for kk in k.saturating_sub(1)..(k + 2).min(idx.len()) {
+                    take[idx[kk]] = true;
+                }
+            }
+        }
+    }
+    take
+}
+
 /// Solves the program for the trust-region radius of each step column (`radius`) with
 /// penalty `mu` on the slack. `None` when clarabel stops without a solution.
-pub(super) fn solve(prog: &Program, radius: &[f64], mu: f64) -> Option<StepSolution> {
-    let n = radius.len();
-    let (ucol, scol) = (n, n + 1);
+///
+/// `hint` holds the rows near-binding at the previous solve (they join the first subset)
+/// and receives this solve's: those within [`HINT_BAND`] of binding.
+pub(super) fn solve(
+    prog: &Program,
+    radius: &[f64],
+    mu: f64,
+    hint: &mut Vec<RowRef>,
+) -> Option<StepSolution> {
     // Screening (module docs).
     let floor = prog
         .usage
         .iter()
-        .map(|r| r.value.abs() - r.reach(radius))
+        .map(|r| {
+            let v = if r.one_sided { r.value } else { r.value.abs() };
+            v - r.reach(radius)
+        })
         .fold(0.0f64, f64::max);
+    // (row, group, value: the signed usage or the hard-row value)
+    let mut rows: Vec<(RowRef, usize, f64)> = Vec::new();
+    for (i, r) in prog.usage.iter().enumerate() {
+        let reach = r.reach(radius);
+        for sign in [1.0, -1.0] {
+            if sign < 0.0 && r.one_sided {
+                continue;
+            }
+            if sign * r.value + reach >= floor {
+                rows.push((
+                    RowRef::Usage(i, sign),
+                    2 * r.group + (sign < 0.0) as usize,
+                    sign * r.value,
+                ));
+            }
+        }
+    }
+    let offset = 1 + 2 * prog.usage.iter().map(|r| r.group).max().unwrap_or(0);
+    for (i, r) in prog.hard.iter().enumerate() {
+        if r.value + r.reach(radius) >= 0.0 {
+            rows.push((RowRef::Hard(i), offset + r.group, r.value));
+        }
+    }
+    // The first subset: local peaks near the top (usage rows within 10 % of the largest
+    // usage, hard rows within 1e-3 of their bound or violated).
+    let top = rows
+        .iter()
+        .filter(|r| matches!(r.0, RowRef::Usage(..)))
+        .map(|r| r.2)
+        .fold(0.0f64, f64::max);
+    let mut active: Vec<bool> = local_peaks(&rows)
+        .into_iter()
+        .zip(&rows)
+        .map(|(p, r)| {
+            p && match r.0 {
+                RowRef::Usage(..) => r.2 >= INITIAL_BAND * top,
+                RowRef::Hard(_) => r.2 >= -1e-3,
+            }
+        })
+        .collect();
+    for (r, a) in rows.iter().zip(active.iter_mut()) {
+        if hint.contains(&r.0) {
+            *a = true;
+        }
+    }
+    for round in 0..MAX_EXCHANGE_ROUNDS {
+        if round + 1 == MAX_EXCHANGE_ROUNDS {
+            active.iter_mut().for_each(|a| *a = true);
+        }
+        let subset: Vec<RowRef> = rows
+            .iter()
+            .zip(&active)
+            .filter(|(_, &a)| a)
+            .map(|(r, _)| r.0)
+            .collect();
+        let sol = solve_subset(prog, &subset, radius, mu)?;
+        // Excess of every row at the subset optimum; the inactive rows at the local
+        // maxima of their group's excess join.
+        let excess: Vec<(RowRef, usize, f64)> = rows
+            .iter()
+            .map(|r| {
+                let e = match r.0 {
+                    RowRef::Usage(i, sign) => {
+                        let row = &prog.usage[i];
+                        sign * (row.value + dot(row, &sol.step)) - sol.usage
+                    }
+                    RowRef::Hard(i) => {
+                        let row = &prog.hard[i];
+                        row.value + dot(row, &sol.step) - sol.slack
+                    }
+                };
+                (r.0, r.1, e)
+            })
+            .collect();
+        let peaks = local_peaks(&excess);
+        let mut added = false;
+        for ((e, p), a) in excess.iter().zip(&peaks).zip(active.iter_mut()) {
+            if !*a && *p && e.2 > EXCHANGE_TOLERANCE {
+                *a = true;
+                added = true;
+            }
+        }
+        if !added
+            && excess
+                .iter()
+                .zip(&active)
+                .any(|(e, a)| !a && e.2 > EXCHANGE_TOLERANCE)
+        {
+            // A violated row off the peaks (its neighbours hold the peak): add them all.
+            for (e, a) in excess.iter().zip(active.iter_mut()) {
+                if e.2 > EXCHANGE_TOLERANCE {
+                    *a = true;
+                    added = true;
+                }
+            }
+        }
+        if !added {
+            hint.clear();
+            hint.extend(excess.iter().filter(|e| e.2 >= -HINT_BAND).map(|e| e.0));
+            return Some(sol);
+        }
+    }
+    None
+}
+
+fn dot(row: &LinRow, step: &[f64]) -> f64 {
+    row.grad.iter().map(|&(j, a)| a * step[j]).sum()
+}
+
+/// The step LP over the rows `subset` (module docs).
+fn solve_subset(
+    prog: &Program,
+    subset: &[RowRef],
+    radius: &[f64],
+    mu: f64,
+) -> Option<StepSolution> {
+    let n = radius.len();
+    let (ucol, scol) = (n, n + 1);
     let mut cols: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n + 2];
     let mut b: Vec<f64> = Vec::new();
     let mut row = 0usize;
-    for r in &prog.usage {
-        let reach = r.reach(radius);
-        for sign in [1.0, -1.0] {
-            if sign * r.value + reach < floor {
-                continue;
+    for r in subset {
+        match *r {
+            RowRef::Usage(i, sign) => {
+                // σ a·δ − u ≤ −σ r₀.
+                let lr = &prog.usage[i];
+                for &(j, a) in &lr.grad {
+                    cols[j].push((row, sign * a));
+                }
+                cols[ucol].push((row, -1.0));
+                b.push(-sign * lr.value);
             }
-            // σ a·δ − u ≤ −σ r₀.
-            for &(j, a) in &r.grad {
-                cols[j].push((row, sign * a));
+            RowRef::Hard(i) => {
+                // a·δ − s ≤ −g₀.
+                let lr = &prog.hard[i];
+                for &(j, a) in &lr.grad {
+                    cols[j].push((row, a));
+                }
+                cols[scol].push((row, -1.0));
+                b.push(-lr.value);
             }
-            cols[ucol].push((row, -1.0));
-            b.push(-sign * r.value);
-            row += 1;
         }
-    }
-    for r in &prog.hard {
-        if r.value + r.reach(radius) < 0.0 {
-            continue;
-        }
-        // a·δ − s ≤ −g₀.
-        for &(j, a) in &r.grad {
-            cols[j].push((row, a));
-        }
-        cols[scol].push((row, -1.0));
-        b.push(-r.value);
         row += 1;
     }
     // Trust region, u ≥ 0, s ≥ 0.
@@ -144,42 +324,47 @@ pub(super) fn solve(prog: &Program, radius: &[f64], mu: f64) -> Option<StepSolut
 mod tests {
     use super::*;
 
-    /// min max(|1 + δ|, |0.5 − 2δ|) over |δ| ≤ 1 is at 1 + δ = 0.5 − 2δ... with the
-    /// signs: |1 + δ| = |0.5 − 2δ| at δ = −1/6 (both 5/6); a hard row δ ≥ −0.1 (as
-    /// −0.1 − δ ≤ 0) moves it to δ = −0.1 (u = 0.9) when μ is large, and is given up
-    /// for a small μ.
+    /// min max(|1 + δ|, |0.5 − 2δ|) over |δ| ≤ 1 is at δ = −1/6 (both 5/6); a hard
+    /// row δ ≥ −0.1 (as −0.1 − δ ≤ 0) moves it to δ = −0.1 (u = 0.9) when μ is large,
+    /// and is given up for a small μ; a trust region of 0.05 stops the step there.
     #[test]
     fn minimax_step_with_an_elastic_row() {
         let usage = vec![
             LinRow {
                 value: 1.0,
                 grad: vec![(0, 1.0)],
+                group: 0,
+                one_sided: false,
             },
             LinRow {
                 value: 0.5,
                 grad: vec![(0, -2.0)],
+                group: 1,
+                one_sided: false,
             },
         ];
         let free = Program {
             usage: usage.clone(),
             hard: Vec::new(),
         };
-        let s = solve(&free, &[1.0], 10.0).unwrap();
+        let s = solve(&free, &[1.0], 10.0, &mut Vec::new()).unwrap();
         assert!((s.step[0] + 1.0 / 6.0).abs() < 1e-6 && (s.usage - 5.0 / 6.0).abs() < 1e-6);
         let hard = Program {
             usage,
             hard: vec![LinRow {
                 value: -0.1,
                 grad: vec![(0, -1.0)],
+                group: 0,
+                one_sided: false,
             }],
         };
-        let s = solve(&hard, &[1.0], 10.0).unwrap();
+        let s = solve(&hard, &[1.0], 10.0, &mut Vec::new()).unwrap();
         assert!((s.step[0] + 0.1).abs() < 1e-6 && (s.usage - 0.9).abs() < 1e-6);
         assert!(s.slack < 1e-7);
-        let s = solve(&hard, &[1.0], 0.1).unwrap();
+        let s = solve(&hard, &[1.0], 0.1, &mut Vec::new()).unwrap();
         assert!((s.step[0] + 1.0 / 6.0).abs() < 1e-6, "{s:?}");
         // A trust region of 0.05 stops the step there.
-        let s = solve(&hard, &[0.05], 10.0).unwrap();
+        let s = solve(&hard, &[0.05], 10.0, &mut Vec::new()).unwrap();
         assert!((s.step[0] + 0.05).abs() < 1e-6 && (s.usage - 0.95).abs() < 1e-6);
     }
 }
