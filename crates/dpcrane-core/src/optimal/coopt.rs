@@ -11,7 +11,9 @@
 //!                                             hoist limits |Y′|, |Y″|, |Y‴| ≤ u L(T),
 //!                   ξ′(τ_i) ≥ 0               (the payload crosses each edge once),
 //!                   0 ≤ ξ_j ≤ 1               (x2 between start and target: convex hull),
-//!                   l2 + l_min ≤ Y(τ_i)       (rope range, with a margin),
+//!                   l2 + l_min ≤ Y(τ_i)       (rope range, with a margin; without
+//!                                             `limits.min_rope_length`, 1 cm above the
+//!                                             highest obstacle level bounds Y instead),
 //!                   b_j ≤ li                  (y2 ≤ li: convex hull of its coefficients),
 //!                   Y″(τ_i) ≤ G/2             (taut rope, G = gT²),
 //!                   Y(τ_e) ≤ level_k          at every crossing ξ(τ_e) = edge of span k
@@ -102,6 +104,11 @@ pub const VIOLATION_TOLERANCE: f64 = 1e-7;
 /// scale with T, so the certification's time rescale cannot absorb it.
 pub const ROPE_MARGIN: f64 = 1e-4;
 
+/// Without `limits.min_rope_length`, how far (m) above the highest obstacle level the
+/// payload may be raised (room for the clearance rows' band and the crossing's
+/// linearization).
+pub const HEADROOM: f64 = 0.01;
+
 /// LP solves of one plan at most (over all rounds).
 pub const MAX_SOLVES: usize = 600;
 
@@ -132,7 +139,8 @@ struct Setup<'a> {
     consts: MapConstants,
     limits: LimitSet,
     spans: Vec<ObstacleSpan>,
-    /// Smallest Y: l2 + `limits.min_rope_length` (0 when unset) + [`ROPE_MARGIN`].
+    /// Smallest Y: l2 + `limits.min_rope_length` + [`ROPE_MARGIN`]; without that limit
+    /// [`HEADROOM`] above the highest obstacle level.
     y_min: f64,
     /// Free columns: x coefficients FIXED_PER_END..nx−FIXED_PER_END, then y ones
     /// (yfix..ny−yfix).
@@ -188,9 +196,21 @@ impl<'a> Setup<'a> {
             span: s.task.target - s.task.start,
             depth: s.task.depth,
             consts: MapConstants::new(c.hook_mass, c.payload_mass, c.sling_length, c.gravity),
-            y_min: c.sling_length
-                + limits.get(Quantity::MinRopeLength).unwrap_or(0.0)
-                + ROPE_MARGIN,
+            y_min: match limits.get(Quantity::MinRopeLength) {
+                Some(l) => c.sling_length + l + ROPE_MARGIN,
+                // Without a rope limit the payload is raised no higher than HEADROOM above
+                // what the obstacles require (the highest level of the spans): a rope
+                // shortened towards 0 swings faster than the linearized maps describe
+                // (with vh = 2 the LP would take l1 to 0.1 mm and the prescribed
+                // simulation's hook swing rate to 115°/s).
+                None => {
+                    s.obstacle_spans()
+                        .iter()
+                        .map(|sp| sp.level)
+                        .fold(s.task.depth, f64::min)
+                        - HEADROOM
+                }
+            },
             limits,
             spans: s.obstacle_spans(),
             solves: 0,

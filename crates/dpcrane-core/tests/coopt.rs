@@ -1,0 +1,273 @@
+//! The co-optimizing planner (`planner.optimal.hoist = "optimized"`, issue 20 items 1–2):
+//! every plan keeps every limit on a dense reference check and in the prescribed
+//! nonlinear simulation, and is never longer than the fixed-hoist optimal plan or the
+//! polynomial plan.
+
+use dpcrane_core::constraints::{Grid, GridSpec};
+use dpcrane_core::dynamics::Params;
+use dpcrane_core::random::Stream;
+use dpcrane_core::scenario::{HoistMode, Method, Obstacle};
+use dpcrane_core::{plan, simulate, Controller, Plan, Scenario, SimOptions};
+
+/// The paper scenario planned by the optimal method with hoist mode `mode`.
+fn optimal(mut s: Scenario, mode: HoistMode) -> Scenario {
+    s.planner.method = Method::Optimal;
+    s.planner.optimal.hoist = mode;
+    s
+}
+
+/// The issue's hoist cases: `Some(vh)` sets the hoist velocity and acceleration limits to
+/// vh; `None` leaves the hoist free with `limits.min_rope_length = 0.2`; `jerk` adds
+/// |x⁽³⁾|, |l1⁽³⁾| ≤ 5 m/s³.
+fn hoist_case(vh: Option<f64>, jerk: bool) -> Scenario {
+    let mut s = Scenario::paper();
+    match vh {
+        Some(v) => {
+            s.limits.hoist_velocity = Some(v);
+            s.limits.hoist_acceleration = Some(v);
+        }
+        None => s.limits.min_rope_length = Some(0.2),
+    }
+    if jerk {
+        s.limits.trolley_jerk = Some(5.0);
+        s.limits.hoist_jerk = Some(5.0);
+        // The polynomial planner needs a C7 hoist for a trolley jerk limit.
+        s.planner.hoist_order = 15;
+    }
+    s
+}
+
+/// Every usage of the plan ≤ 1, also on a reference check (20,001 points through the
+/// jet oracle, every local peak refined) of the plan's profile at its T.
+fn assert_within_limits_densely(s: &Scenario, p: &Plan) {
+    for (k, u) in p.usage.iter() {
+        assert!(u <= 1.0, "{k}: {u}");
+    }
+    let mut dense = s.clone();
+    dense.search.grid_points = 20_001;
+    let grid = Grid::new(p.profile.clone(), &GridSpec::from_scenario(&dense));
+    let reference = grid.check_reference(p.transport_time, &Params::from(&s.crane));
+    for (k, u) in reference.iter() {
+        assert!(u <= 1.0 + 1e-6, "{k}: dense reference usage {u}");
+    }
+}
+
+/// The prescribed nonlinear simulation keeps every limit to 2 % and leaves a residual
+/// swing below 0.02°.
+fn assert_within_limits_simulated(s: &Scenario, p: &Plan) {
+    let sim = simulate(
+        s,
+        p,
+        &SimOptions {
+            controller: Controller::Prescribed,
+            record_every: 0,
+            ..SimOptions::default()
+        },
+    )
+    .expect("the prescribed simulation runs");
+    let m = &sim.metrics;
+    let l = &s.limits;
+    for (name, value, limit) in [
+        (
+            "max_trolley_velocity",
+            m.max_trolley_velocity,
+            Some(l.trolley_velocity),
+        ),
+        (
+            "max_trolley_acceleration",
+            m.max_trolley_acceleration,
+            Some(l.trolley_acceleration),
+        ),
+        (
+            "max_hook_swing_deg",
+            m.max_hook_swing_deg,
+            Some(l.hook_swing_deg),
+        ),
+        (
+            "max_payload_swing_deg",
+            m.max_payload_swing_deg,
+            Some(l.payload_swing_deg),
+        ),
+        (
+            "max_hook_swing_rate_deg",
+            m.max_hook_swing_rate_deg,
+            Some(l.hook_swing_rate_deg),
+        ),
+        (
+            "max_payload_swing_rate_deg",
+            m.max_payload_swing_rate_deg,
+            Some(l.payload_swing_rate_deg),
+        ),
+        ("max_hoist_velocity", m.max_hoist_velocity, l.hoist_velocity),
+        (
+            "max_hoist_acceleration",
+            m.max_hoist_acceleration,
+            l.hoist_acceleration,
+        ),
+        ("max_trolley_jerk", m.max_trolley_jerk, l.trolley_jerk),
+        ("max_hoist_jerk", m.max_hoist_jerk, l.hoist_jerk),
+    ] {
+        if let Some(limit) = limit {
+            assert!(value <= limit * 1.02, "{name}: {value} vs limit {limit}");
+        }
+    }
+    if let Some(lmin) = l.min_rope_length {
+        assert!(
+            m.min_rope_length >= lmin * 0.98,
+            "min rope {}",
+            m.min_rope_length
+        );
+    }
+    for r in [m.residual_hook_swing_deg, m.residual_payload_swing_deg] {
+        assert!(r.abs() < 0.02, "residual swing {r}°");
+    }
+}
+
+/// The issue's six hoist cases and the jerk case: the co-optimized plan keeps every limit
+/// (dense reference check, prescribed simulation), its y2 is the free-form spline, and
+/// its T is no longer than the fixed-hoist optimal plan's and the polynomial plan's.
+#[test]
+fn hoist_cases_keep_every_limit_and_are_never_longer_than_the_other_planners() {
+    let cases: [(Option<f64>, bool); 7] = [
+        (Some(0.5), false),
+        (Some(0.75), false),
+        (Some(1.0), false),
+        (Some(1.5), false),
+        (Some(2.0), false),
+        (None, false),
+        (Some(1.0), true),
+    ];
+    for (vh, jerk) in cases {
+        let base = hoist_case(vh, jerk);
+        let p = plan(&optimal(base.clone(), HoistMode::Optimized))
+            .unwrap_or_else(|e| panic!("vh={vh:?} jerk={jerk}: {e}"));
+        let poly = plan(&base).expect("the polynomial planner plans every case");
+        assert!(
+            p.transport_time <= poly.transport_time,
+            "vh={vh:?}: {} > polynomial {}",
+            p.transport_time,
+            poly.transport_time
+        );
+        if let Ok(fixed) = plan(&optimal(base.clone(), HoistMode::Fixed)) {
+            assert!(
+                p.transport_time <= fixed.transport_time,
+                "vh={vh:?}: {} > fixed hoist {}",
+                p.transport_time,
+                fixed.transport_time
+            );
+        }
+        let s = optimal(base, HoistMode::Optimized);
+        assert_within_limits_densely(&s, &p);
+        assert_within_limits_simulated(&s, &p);
+        eprintln!(
+            "vh={vh:?} jerk={jerk}: T = {:.4} s ({}), LPs {}, spline y2 {}",
+            p.transport_time,
+            p.active_constraint,
+            p.feasibility_checks,
+            p.profile.y2.as_spline().is_some()
+        );
+    }
+}
+
+/// Where the hoist limits bind the fixed hoist, the co-optimizer is much shorter: with
+/// vh = 1 the fixed-hoist plan takes 11.3138 s and the polynomial 8.8889 s; a hoist
+/// that moves 1.8 m up and back at ≤ 1 m/s, ≤ 1 m/s² needs 5.6 s whatever the trolley
+/// does, so no plan is shorter than that.
+#[test]
+fn the_hoist_limited_paper_case_is_within_two_percent_of_its_hoist_bound() {
+    let s = optimal(hoist_case(Some(1.0), false), HoistMode::Optimized);
+    let p = plan(&s).unwrap();
+    assert!(p.profile.y2.as_spline().is_some());
+    assert!(p.transport_time >= 5.6, "{}", p.transport_time);
+    assert!(p.transport_time <= 5.6 * 1.02, "{}", p.transport_time);
+}
+
+/// Seeded random valid scenarios with hoist limits: the co-optimized T is never longer
+/// than the polynomial planner's, and its plan keeps every limit.
+#[test]
+fn random_hoist_limited_scenarios_are_never_longer_than_the_polynomial_plan() {
+    let mut rng = Stream::new(2020, 0);
+    let mut planned = 0;
+    for _ in 0..4 {
+        let mut s = Scenario::paper();
+        s.task.target = rng.uniform_in(1.0, 2.5);
+        s.task.obstacle_position = Some(rng.uniform_in(0.3, 0.7) * s.task.target);
+        s.task.obstacle_top = Some(rng.uniform_in(0.8, 1.6));
+        s.limits.hoist_velocity = Some(rng.uniform_in(0.5, 2.0));
+        s.limits.hoist_acceleration = Some(rng.uniform_in(0.5, 2.0));
+        s.limits.trolley_velocity = rng.uniform_in(0.4, 0.8);
+        s.limits.trolley_acceleration = rng.uniform_in(0.3, 0.8);
+        s.validate().expect("the drawn scenario is valid");
+        let Ok(poly) = plan(&s) else {
+            continue;
+        };
+        let o = optimal(s, HoistMode::Optimized);
+        let p = plan(&o).unwrap();
+        assert!(
+            p.transport_time <= poly.transport_time,
+            "{} > {}",
+            p.transport_time,
+            poly.transport_time
+        );
+        for (k, u) in p.usage.iter() {
+            assert!(u <= 1.0, "{k}: {u}");
+        }
+        planned += 1;
+    }
+    assert!(planned >= 3, "only {planned} random scenarios planned");
+}
+
+/// The README's two boxes with hoist limits 1 m/s, 1 m/s² and `task.clearance = 0.05`:
+/// T no longer than the fixed-hoist optimal and the polynomial plan, and the payload
+/// passes over both boxes with positive clearance under `flatness_pd`.
+#[test]
+fn two_boxes_with_hoist_limits_clear_both_boxes() {
+    let mut s = Scenario::paper();
+    s.task.target = 2.0;
+    s.task.obstacle_position = None;
+    s.task.obstacle_top = None;
+    s.task.payload_half_height = 0.1;
+    s.task.clearance = 0.05;
+    s.planner.hoist_order = 15;
+    s.limits.hoist_velocity = Some(1.0);
+    s.limits.hoist_acceleration = Some(1.0);
+    s.obstacles = vec![
+        Obstacle {
+            left: 0.4,
+            right: 0.6,
+            top: 1.5,
+        },
+        Obstacle {
+            left: 1.3,
+            right: 1.6,
+            top: 1.3,
+        },
+    ];
+    let poly = plan(&s).unwrap();
+    let fixed = plan(&optimal(s.clone(), HoistMode::Fixed)).unwrap();
+    let o = optimal(s, HoistMode::Optimized);
+    let p = plan(&o).unwrap();
+    eprintln!(
+        "two boxes: optimized {:.4} s, fixed {:.4} s, polynomial {:.4} s",
+        p.transport_time, fixed.transport_time, poly.transport_time
+    );
+    assert!(p.transport_time <= fixed.transport_time);
+    assert!(p.transport_time <= poly.transport_time);
+    assert_within_limits_densely(&o, &p);
+    let sim = simulate(
+        &o,
+        &p,
+        &SimOptions {
+            controller: Controller::FlatnessPd,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let clear = &sim.metrics.obstacle_clearance;
+    assert_eq!(clear.len(), 2);
+    for c in clear {
+        let c = c.expect("the payload passes over every obstacle");
+        assert!(c > 0.0, "simulated clearance {c}");
+        eprintln!("  simulated clearance {c:.4} m");
+    }
+}
