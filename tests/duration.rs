@@ -246,27 +246,28 @@ fn fixed_duration_plans_keep_the_obstacle_clearance() {
     }
 }
 
-/// `fixed` is the default and today's planner; `optimized` is reserved and refused with
-/// one line until the co-optimizing planner exists.
+/// `fixed` is the default; `optimized` (the co-optimizer) plans the optimal method no
+/// longer than `fixed`, and the polynomial method ignores it.
 #[test]
-fn optimal_hoist_fixed_is_the_default_and_optimized_is_refused() {
+fn optimal_hoist_fixed_is_the_default_and_optimized_is_no_longer() {
     let s = Scenario::paper();
     assert_eq!(s.planner.optimal.hoist, HoistMode::Fixed);
     let mut fixed = paper(Method::Optimal);
     fixed.set("planner.optimal.hoist", "fixed").unwrap();
+    let t_fixed = plan(&fixed).unwrap().transport_time;
     assert_eq!(
-        plan(&fixed).unwrap().transport_time,
+        t_fixed,
         plan(&paper(Method::Optimal)).unwrap().transport_time
     );
-    for method in [Method::Polynomial, Method::Optimal] {
-        let mut s = paper(method);
-        s.set("planner.optimal.hoist", "optimized").unwrap();
-        let e = plan(&s).unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "invalid scenario: planner.optimal.hoist = optimized: the co-optimizing planner is not built yet"
-        );
-    }
+    let mut optimized = paper(Method::Optimal);
+    optimized.set("planner.optimal.hoist", "optimized").unwrap();
+    assert!(plan(&optimized).unwrap().transport_time <= t_fixed);
+    let mut poly = paper(Method::Polynomial);
+    poly.set("planner.optimal.hoist", "optimized").unwrap();
+    assert_eq!(
+        plan(&poly).unwrap().transport_time,
+        plan(&paper(Method::Polynomial)).unwrap().transport_time
+    );
     let e = Scenario::paper()
         .set("planner.optimal.hoist", "free")
         .unwrap_err()

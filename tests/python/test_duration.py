@@ -61,8 +61,10 @@ def test_bad_durations_raise_value_error_naming_the_field(paper, value):
     assert not isinstance(e.value, dpcrane.InfeasibleError)
 
 
-def test_optimal_hoist_optimized_is_refused(paper):
-    with pytest.raises(ValueError, match="planner.optimal.hoist = optimized: the co-optimizing "
-                                         "planner is not built yet"):
-        dpcrane.plan(paper.replace(**{"planner.optimal.hoist": "optimized"}), method="optimal")
+def test_optimal_hoist_optimized_is_no_longer_than_fixed(paper):
+    limited = paper.replace(**{"limits.hoist_velocity": 1.0, "limits.hoist_acceleration": 1.0})
+    optimized = dpcrane.plan(limited.replace(**{"planner.optimal.hoist": "optimized"}),
+                             method="optimal")
+    fixed = dpcrane.plan(limited, method="optimal")
+    assert optimized.transport_time < fixed.transport_time
     assert paper.planner.optimal.hoist == "fixed"

@@ -1773,21 +1773,26 @@ fn bad_or_infeasible_durations_are_refused_in_one_line() {
 }
 
 #[test]
-fn optimal_hoist_optimized_is_refused_until_the_co_optimizer_exists() {
-    let e = fails(
-        &[
+fn optimal_hoist_optimized_plans_no_longer_than_fixed() {
+    let t = |mode: &str| -> f64 {
+        let out = ok(&[
             "plan",
             "--method",
             "optimal",
             "--set",
-            "planner.optimal.hoist=optimized",
-        ],
-        2,
-    );
-    assert_eq!(
-        e.trim_end(),
-        "dpcrane: invalid scenario: planner.optimal.hoist = optimized: the co-optimizing planner is not built yet"
-    );
+            &format!("planner.optimal.hoist={mode}"),
+            "--set",
+            "limits.hoist_velocity=1",
+            "--set",
+            "limits.hoist_acceleration=1",
+            "--format",
+            "json",
+        ]);
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        v["transport_time"].as_f64().unwrap()
+    };
+    let (optimized, fixed) = (t("optimized"), t("fixed"));
+    assert!(optimized < fixed, "optimized {optimized} vs fixed {fixed}");
     let fixed = ok(&[
         "plan",
         "--method",
