@@ -61,7 +61,7 @@ use crate::quantity::{Bound, Quantity};
 use crate::scenario::{HoistMode, Method, Scenario};
 
 use super::lp::{quantity_map, signed_quantities, tau_limits, MapConstants, LP_QUANTITIES};
-use super::sensitivity::y_derivatives;
+use super::sensitivity::{jerk_derivatives, y_derivatives};
 use super::slp::{self, LinRow, Program};
 
 /// Coefficients fixed at each end of both splines by the rest conditions (33).
@@ -131,8 +131,8 @@ struct Setup<'a> {
     xb: BSplineBasis,
     yb: BSplineBasis,
     taus: Vec<f64>,
-    xjets: Vec<BasisJets<7>>,
-    yjets: Vec<BasisJets<7>>,
+    xjets: Vec<BasisJets<8>>,
+    yjets: Vec<BasisJets<8>>,
     start: f64,
     span: f64,
     depth: f64,
@@ -184,8 +184,8 @@ impl<'a> Setup<'a> {
         let yfix = hoist_fixed_per_end(&limits);
         Ok(Self {
             s,
-            xjets: taus.iter().map(|&t| xb.jets::<7>(t)).collect(),
-            yjets: taus.iter().map(|&t| yb.jets::<7>(t)).collect(),
+            xjets: taus.iter().map(|&t| xb.jets::<8>(t)).collect(),
+            yjets: taus.iter().map(|&t| yb.jets::<8>(t)).collect(),
             nxf: xb.len() - 2 * FIXED_PER_END,
             nyf: yb.len() - 2 * yfix,
             yfix,
@@ -243,8 +243,8 @@ impl<'a> Setup<'a> {
     }
 
     /// Taylor coefficients 0…6 of a curve at grid point i from the basis jets.
-    fn taylor(jets: &BasisJets<7>, coeffs: &[f64]) -> [f64; 7] {
-        let mut out = [0.0; 7];
+    fn taylor(jets: &BasisJets<8>, coeffs: &[f64]) -> [f64; 8] {
+        let mut out = [0.0; 8];
         for r in 0..jets.len {
             let c = coeffs[jets.first + r];
             for (o, v) in out.iter_mut().zip(jets.jets[r].0) {
@@ -270,6 +270,12 @@ impl<'a> Setup<'a> {
         .collect()
     }
 
+    /// The trolley jerk limit in τ units at T (limit · T³), if set.
+    fn jerk_limit(&self, t: f64) -> Option<f64> {
+        let q = Quantity::TrolleyJerk;
+        self.limits.get(q).map(|l| l * t.powi(q.spec().time_power))
+    }
+
     /// (τ, span index) of every edge crossing of ξ (entry and exit), solved exactly.
     fn crossings(&self, x: &BSplineCurve) -> Vec<(f64, f64, f64)> {
         // (τ_entry, τ_exit, level)
@@ -288,16 +294,22 @@ impl<'a> Setup<'a> {
         let big_g = self.consts.gravity * t * t;
         let lim = tau_limits(&self.limits, t);
         let hoist = self.hoist_rows(t);
+        let jerk = self.jerk_limit(t);
         let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
         let mut usage = 0.0f64;
         let mut viol = 0.0f64;
         for i in 0..self.taus.len() {
             let xt = Self::taylor(&self.xjets[i], &sh.xi);
             let yt = Self::taylor(&self.yjets[i], &sh.y);
-            let x: [f64; 7] = std::array::from_fn(|k| xt[k] * self.span);
-            let q = signed_quantities(&x, &Jet(yt), big_g, c, l2);
+            let x: [f64; 8] = std::array::from_fn(|k| xt[k] * self.span);
+            let (x7, y7) = (first7(&x), Jet(first7(&yt)));
+            let q = signed_quantities(&x7, &y7, big_g, c, l2);
             for (v, qq) in q.iter().zip(LP_QUANTITIES) {
                 usage = usage.max(v.abs() / lim[qq]);
+            }
+            if let Some(l) = jerk {
+                let (v, _, _) = jerk_derivatives(&x, &Jet(yt), big_g, c, l2);
+                usage = usage.max(v.abs() / l);
             }
             for &(k, f, l) in &hoist {
                 usage = usage.max((f * yt[k]).abs() / l);
@@ -332,7 +344,7 @@ impl<'a> Setup<'a> {
     /// Gradient entries of a curve's Taylor coefficient k at grid point i over the free
     /// columns starting at `offset`, times `scale`.
     fn grad_entries(
-        jets: &BasisJets<7>,
+        jets: &BasisJets<8>,
         (n, fixed): (usize, usize),
         offset: usize,
         k: usize,
@@ -354,7 +366,7 @@ impl<'a> Setup<'a> {
     /// gradient of the free columns.
     fn add_dense(
         dense: &mut [f64],
-        jets: &BasisJets<7>,
+        jets: &BasisJets<8>,
         (n, fixed): (usize, usize),
         offset: usize,
         coef: &[f64],
@@ -363,7 +375,7 @@ impl<'a> Setup<'a> {
             let j = jets.first + r;
             if j >= fixed && j < n - fixed {
                 let b = &jets.jets[r].0;
-                let v: f64 = (0..7).map(|k| coef[k] * b[k]).sum();
+                let v: f64 = (0..8).map(|k| coef[k] * b[k]).sum();
                 dense[offset + j - fixed] += v;
             }
         }
@@ -374,6 +386,7 @@ impl<'a> Setup<'a> {
         let big_g = self.consts.gravity * t * t;
         let lim = tau_limits(&self.limits, t);
         let hoist = self.hoist_rows(t);
+        let jerk = self.jerk_limit(t);
         let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
         let (nx, ny) = ((self.xb.len(), FIXED_PER_END), (self.yb.len(), self.yfix));
         let yoff = self.nxf;
@@ -384,21 +397,37 @@ impl<'a> Setup<'a> {
             let (xj, yj) = (&self.xjets[i], &self.yjets[i]);
             let xt = Self::taylor(xj, &sh.xi);
             let yt = Self::taylor(yj, &sh.y);
-            let x: [f64; 7] = std::array::from_fn(|k| xt[k] * self.span);
-            let y = Jet(yt);
+            let x8: [f64; 8] = std::array::from_fn(|k| xt[k] * self.span);
+            let x = first7(&x8);
+            let y = Jet(first7(&yt));
             let q = signed_quantities(&x, &y, big_g, c, l2);
             let m = quantity_map(&y, big_g, c, l2);
             let dy = y_derivatives(&x, &y, big_g, c, l2);
+            if let Some(l) = jerk {
+                // The trolley jerk x‴ (11) one Taylor order higher.
+                let (v, djx, djy) = jerk_derivatives(&x8, &Jet(yt), big_g, c, l2);
+                dense.iter_mut().for_each(|v| *v = 0.0);
+                let cx: [f64; 8] = std::array::from_fn(|k| self.span * djx[k] / l);
+                Self::add_dense(&mut dense, xj, nx, 0, &cx);
+                let cy: [f64; 8] = std::array::from_fn(|k| djy[k] / l);
+                Self::add_dense(&mut dense, yj, ny, yoff, &cy);
+                prog.usage.push(LinRow {
+                    one_sided: false,
+                    group: LP_QUANTITIES.len() + 4,
+                    value: v / l,
+                    grad: nonzero(&dense),
+                });
+            }
             for (qi, qq) in LP_QUANTITIES.into_iter().enumerate() {
                 let l = lim[qq];
                 dense.iter_mut().for_each(|v| *v = 0.0);
                 // ∂q/∂ξ-Taylor k = D · M[q][k − 1] (k = 1…6), over the basis.
-                let mut cx = [0.0; 7];
+                let mut cx = [0.0; 8];
                 for k in 1..7 {
                     cx[k] = self.span * m[qi][k - 1] / l;
                 }
                 Self::add_dense(&mut dense, xj, nx, 0, &cx);
-                let cy: [f64; 7] = std::array::from_fn(|k| dy[qi][k] / l);
+                let cy: [f64; 8] = std::array::from_fn(|k| if k < 7 { dy[qi][k] / l } else { 0.0 });
                 Self::add_dense(&mut dense, yj, ny, yoff, &cy);
                 prog.usage.push(LinRow {
                     one_sided: false,
@@ -479,7 +508,7 @@ impl<'a> Setup<'a> {
         for (te, tx, level) in self.crossings(&xc) {
             let target = level - CLEARANCE_BAND;
             for tau in [te, tx] {
-                let (xjt, yjt) = (self.xb.jets::<7>(tau), self.yb.jets::<7>(tau));
+                let (xjt, yjt) = (self.xb.jets::<8>(tau), self.yb.jets::<8>(tau));
                 let xt = Self::taylor(&xjt, &sh.xi);
                 let yt = Self::taylor(&yjt, &sh.y);
                 let mut g = Vec::new();
@@ -785,8 +814,8 @@ impl<'a> Setup<'a> {
                 continue;
             }
             self.taus.insert(at, tau);
-            self.xjets.insert(at, self.xb.jets::<7>(tau));
-            self.yjets.insert(at, self.yb.jets::<7>(tau));
+            self.xjets.insert(at, self.xb.jets::<8>(tau));
+            self.yjets.insert(at, self.yb.jets::<8>(tau));
             added = true;
         }
         added
@@ -880,6 +909,21 @@ impl<'a> Setup<'a> {
             params: Params::from(&self.s.crane),
         }
     }
+}
+
+/// Taylor coefficients 0…6 of 0…7.
+fn first7(v: &[f64; 8]) -> [f64; 7] {
+    std::array::from_fn(|k| v[k])
+}
+
+/// The nonzero entries of a dense gradient.
+fn nonzero(dense: &[f64]) -> Vec<(usize, f64)> {
+    dense
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| **v != 0.0)
+        .map(|(j, v)| (j, *v))
+        .collect()
 }
 
 /// Least-squares fit of f on `basis` at 40 points per coefficient, the first and last

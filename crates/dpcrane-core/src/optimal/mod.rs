@@ -172,15 +172,15 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
 
 /// [`plan_optimal`] without the fallback of a fixed duration to the searched plan.
 fn plan_searched_or_fixed(s: &Scenario) -> Result<Plan> {
+    if s.planner.optimal.hoist == HoistMode::Optimized && s.planner.duration.is_none() {
+        return coopt::plan(s);
+    }
     // The trolley jerk is not a row of the LP: plan without it, then slow the certified
     // profile down to it.
     if s.limits.trolley_jerk.is_some() {
         let mut without = s.clone();
         without.limits.trolley_jerk = None;
         return certify::slow_to_jerk_limit(s, plan_searched_or_fixed(&without)?);
-    }
-    if s.planner.optimal.hoist == HoistMode::Optimized && s.planner.duration.is_none() {
-        return coopt::plan(s);
     }
     let mut p = Problem::new(s)?;
     if let Some(t) = s.planner.duration {

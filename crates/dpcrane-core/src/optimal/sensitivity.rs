@@ -58,10 +58,106 @@ pub fn y_derivatives(x: &[f64; 7], y: &Jet<7>, big_g: f64, c: f64, l2: f64) -> [
     out
 }
 
+/// The trolley jerk in τ units, x‴ = 6·x₃ of (11), and its derivatives with respect to
+/// the Taylor coefficients 0…7 of X and of Y at one point (Taylor coefficients 0…7 of
+/// both given): x is linear in X given Y, so ∂x‴/∂X_k is x‴ of the unit series e_k; the
+/// Y-derivatives are the tangents of [`y_derivatives`] one order higher.
+pub fn jerk_derivatives(
+    x: &[f64; 8],
+    y: &Jet<8>,
+    big_g: f64,
+    c: f64,
+    l2: f64,
+) -> (f64, [f64; 8], [f64; 8]) {
+    let jerk = |xs: &Jet<8>| 6.0 * angle_and_trolley_jets(xs, y, l2, c, big_g).2 .0[3];
+    let xj = Jet(*x);
+    let value = jerk(&xj);
+    let mut dx = [0.0; 8];
+    // x is linear in X, but the constant l2 θ-terms vanish with X: x‴(e_k) is the
+    // coefficient of X_k (X_0 drops out of every derivative of order ≥ 1).
+    for (k, d) in dx.iter_mut().enumerate().skip(1) {
+        let mut e = [0.0; 8];
+        e[k] = 1.0;
+        *d = jerk(&Jet(e));
+    }
+    let (theta2, theta1, _) = angle_and_trolley_jets(&xj, y, l2, c, big_g);
+    let den = y.derivative().derivative() - big_g;
+    let theta2dd = theta2.derivative().derivative();
+    let l1 = *y - l2;
+    let mut dy = [0.0; 8];
+    for (k, d) in dy.iter_mut().enumerate() {
+        let mut e = [0.0; 8];
+        e[k] = 1.0;
+        let e = Jet(e);
+        let dden = e.derivative().derivative();
+        let dtheta2 = -(theta2 * dden / den);
+        let dtheta2dd = dtheta2.derivative().derivative();
+        let dtheta1 = dtheta2 - ((dtheta2dd - theta2dd / den * dden) / den).scale(c);
+        let dxj = -(e * theta1 + l1 * dtheta1) - dtheta2.scale(l2);
+        *d = 6.0 * dxj.0[3];
+    }
+    (value, dx, dy)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::optimal::lp::signed_quantities;
+
+    /// The jerk against the map kernel's (value) and central differences of it.
+    #[test]
+    fn jerk_derivatives_match_the_kernel_and_central_differences() {
+        use crate::kernel::{maps, signed, Inputs, NQ};
+        let kernel_jerk = |x: &[f64; 8], y: &[f64; 8], g: f64, c: f64, l2: f64| {
+            let m = maps(
+                Inputs::from_coefficients_with_jerk(x, y, l2).lanes(),
+                g,
+                c,
+                l2,
+            );
+            signed::<1, NQ>(&m)[NQ - 1][0]
+        };
+        let mut stream = crate::random::Stream::new(21, 0);
+        let mut draw = || stream.uniform();
+        for _ in 0..200 {
+            let mut x = [0.0; 8];
+            for v in x.iter_mut().skip(1) {
+                *v = 2.0 * draw() - 1.0;
+            }
+            let mut y = [0.0; 8];
+            for v in y.iter_mut() {
+                *v = 0.6 * draw() - 0.3;
+            }
+            y[0] += 2.0;
+            let (c, l2, g) = (0.1 + 0.3 * draw(), 0.4, 9.81 * (4.0 + 40.0 * draw()));
+            let (v, dx, dy) = jerk_derivatives(&x, &Jet(y), g, c, l2);
+            let k = kernel_jerk(&x, &y, g, c, l2);
+            assert!(
+                (v - k).abs() <= 1e-12 * (1.0 + k.abs()),
+                "{v} vs kernel {k}"
+            );
+            for (which, d) in [(0, dx), (1, dy)] {
+                for i in 0..8 {
+                    let f = |h: f64| {
+                        let (mut xx, mut yy) = (x, y);
+                        if which == 0 {
+                            xx[i] += h;
+                        } else {
+                            yy[i] += h;
+                        }
+                        kernel_jerk(&xx, &yy, g, c, l2)
+                    };
+                    let cd = |h: f64| (f(h) - f(-h)) / (2.0 * h);
+                    let fd = (4.0 * cd(5e-4) - cd(1e-3)) / 3.0;
+                    assert!(
+                        (fd - d[i]).abs() <= 1e-7 * (1.0 + d[i].abs()),
+                        "{which} {i}: {} vs {fd}",
+                        d[i]
+                    );
+                }
+            }
+        }
+    }
 
     /// Against central differences of the map kernel (`signed_quantities`, the LP's and
     /// the dense check's numbers), Richardson-extrapolated, at irregular points.
