@@ -4,18 +4,20 @@
 //! In normalized time τ = t/T, X = xi + D ξ(τ) (D = xd − xi) and Y = y2(Tτ) are clamped
 //! B-splines (ξ with `planner.optimal.degree`/`coefficients`, y2 with
 //! `planner.optimal.hoist_degree`/`hoist_coefficients`); the rest conditions (33) fix the
-//! first and last [`FIXED_PER_END`] coefficients of each (ξ = 0 / 1, y2 = li), so the
-//! first seven derivatives of both vanish at both ends. At a fixed T the planner solves
+//! first and last [`FIXED_PER_END`] coefficients of ξ (0 / 1: derivatives 1…7 vanish at
+//! both ends) and [`HOIST_FIXED_PER_END`] of y2 (li: y2′ = y2″ = 0 at rest). At a fixed T
+//! the planner solves
 //!
 //! minimize u  s.t.  |q(τ_i)| ≤ u L_q(T)       the six maps (21), (22), (11) and the
 //!                                             hoist limits |Y′|, |Y″|, |Y‴| ≤ u L(T),
+//!                                             the trolley jerk (when limited) and the
+//!                                             taut rope Y″ ≤ u G/2 (one-sided),
 //!                   ξ′(τ_i) ≥ 0               (the payload crosses each edge once),
 //!                   0 ≤ ξ_j ≤ 1               (x2 between start and target: convex hull),
 //!                   l2 + l_min ≤ Y(τ_i)       (rope range, with a margin; without
 //!                                             `limits.min_rope_length`, 1 cm above the
 //!                                             highest obstacle level bounds Y instead),
 //!                   b_j ≤ li                  (y2 ≤ li: convex hull of its coefficients),
-//!                   Y″(τ_i) ≤ G/2             (taut rope, G = gT²),
 //!                   Y(τ_e) ≤ level_k          at every crossing ξ(τ_e) = edge of span k
 //!                                             and at every τ_i between its edges,
 //!
@@ -31,20 +33,26 @@
 //! evaluated exactly on the grid: ratio of actual to predicted decrease ≥ 0.1 (the
 //! radius doubles above 0.75 and halves below 0.25; a rejected step shrinks it by 0.3).
 //!
-//! **T.** u*(T) falls roughly like a power of T; T is found by secant steps on log u*
-//! against log T, each T's SLP warm-started from the previous T's iterate. The start is
-//! the best certified plan of the fixed-hoist optimal planner and the polynomial planner
-//! (its x2 and y2 fitted by least squares on the splines, or taken as they are when the
-//! basis matches).
+//! **T.** After every accepted step the shape (fixed in τ) is time-rescaled to the T at
+//! which its peak usage on the LP grid is 1: a bracket by steps T·u^(1/2), then regula
+//! falsi on log u against log T ([`Setup::rescaled`]); T is +∞-safe where the maps are
+//! singular. So u stays 1 and every step that lowers the peak usage at the iterate's T
+//! shortens T; the SLP ends when the LP predicts less than [`STEP_TOLERANCE`] of decrease.
+//! The start is the shorter certified plan of the fixed-hoist optimal planner and the
+//! polynomial planner (x2 taken as it is when its basis matches, else both fitted by
+//! least squares on the splines).
 //!
-//! **Certification.** Every iterate that ends an SLP is certified as a shape in τ: the
-//! exact clearance (each crossing solved exactly, Y there ≤ level, and Y ≤ level over a
-//! box span's interior on a dense grid with every local maximum refined), ξ monotone on the
-//! dense grid, and the smallest T at which the crate's dense check
-//! ([`crate::constraints::Grid::check`], every limit of the table, exact peaks) on a grid
-//! `certification_factor` times denser than the LP's passes (bisection on T). The plan
-//! is the shortest certified T among these and the start plans: never longer than the
-//! fixed-hoist optimal or the polynomial plan.
+//! **Certification.** The iterate that ends each SLP is certified as a shape in τ: the
+//! exact clearance (each crossing solved exactly, Y there ≤ level, Y ≤ level over a box
+//! span's interior on a dense grid with every local maximum refined), on the dense grid
+//! x2 within start and target and short of/past each edge before/after its crossing,
+//! y2 ≤ li, and the smallest T (bisection to 1e-7) at which the crate's dense check
+//! ([`crate::constraints::Grid::check`], every limit of the table, exact peaks) passes
+//! on a grid `certification_factor` times denser than the LP's. Dense peaks more than
+//! [`REFINE_BAND`] above 1 (any excess of the rope minimum) join the LP grid and the SLP
+//! goes on, at most [`MAX_POINT_REFINEMENTS`] rounds. The plan is the shortest certified
+//! T among these and the start plans: never longer than the fixed-hoist optimal or the
+//! polynomial plan.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -67,17 +75,14 @@ use super::slp::{self, LinRow, Program};
 /// Coefficients fixed at each end of both splines by the rest conditions (33).
 pub const FIXED_PER_END: usize = super::lp::FIXED_PER_END;
 
-/// Coefficients of y2 fixed at each end: y2 = li and y2′ = 0 at rest (l1 at rest), and
-/// with a hoist jerk limit also y2″ = 0 (the hoist acceleration then starts from 0, so the
-/// jerk is bounded). The maps need no more: x2's rest conditions (33) make θ1, θ2 and
-/// the trolley's motion vanish near both ends whatever y2 does.
-fn hoist_fixed_per_end(limits: &LimitSet) -> usize {
-    if limits.get(Quantity::HoistJerk).is_some() {
-        3
-    } else {
-        2
-    }
-}
+/// Coefficients of y2 fixed at each end: y2 = li, y2′ = 0 and y2″ = 0 at rest, so the
+/// rope is at rest and the hoist acceleration starts from and returns to 0 (continuous,
+/// its jerk bounded). The maps need no more: x2's rest conditions (33) make θ1, θ2 and
+/// the trolley's motion vanish near both ends whatever y2 does. (With y2″ free at the
+/// ends the hoist-limited cases plan up to 0.9 % shorter, but the unlimited case's
+/// trolley acceleration then peaks between LP points near the ends without time-scaling:
+/// 5.5405 s instead of 5.3811 s.)
+pub const HOIST_FIXED_PER_END: usize = 3;
 
 /// Penalty μ of the merit function and the step LP, per unit of hard-row violation
 /// (metres of y2, travels of ξ): far above the sensitivity of u* to any of the rows, so
@@ -87,6 +92,11 @@ pub const PENALTY: f64 = 100.0;
 /// The clearance rows aim this far (m) below each level: the optimal hoist peaks at the
 /// crossing, and the linearized crossing overshoots by the square of the step.
 pub const CLEARANCE_BAND: f64 = 1e-6;
+
+/// Over a box's interior the LP points keep y2 this much (m) below the level: y2 bulges
+/// between LP points by up to h²/8 · |Y″| (10 µm on the README's two boxes), and the
+/// clearance does not scale with T.
+pub const INTERIOR_MARGIN: f64 = 1e-4;
 
 /// SLP iterations (LP solves) per round of LP points at most.
 pub const MAX_SLP_STEPS: usize = 100;
@@ -181,7 +191,7 @@ impl<'a> Setup<'a> {
         let taus: Vec<f64> = (0..m).map(|i| i as f64 / (m - 1) as f64).collect();
         let c = &s.crane;
         let limits = LimitSet::from_scenario(s);
-        let yfix = hoist_fixed_per_end(&limits);
+        let yfix = HOIST_FIXED_PER_END;
         Ok(Self {
             s,
             xjets: taus.iter().map(|&t| xb.jets::<8>(t)).collect(),
@@ -329,7 +339,7 @@ impl<'a> Setup<'a> {
             let target = level - CLEARANCE_BAND;
             viol = viol.max(yc.value(te) - target).max(yc.value(tx) - target);
             for &tau in self.taus.iter().filter(|&&tau| tau > te && tau < tx) {
-                viol = viol.max(yc.value(tau) - target);
+                viol = viol.max(yc.value(tau) - (level - INTERIOR_MARGIN));
             }
         }
         if !usage.is_finite() {
@@ -532,7 +542,7 @@ impl<'a> Setup<'a> {
                     prog.hard.push(LinRow {
                         one_sided: false,
                         group: 4,
-                        value: yc.value(tau) - target,
+                        value: yc.value(tau) - (level - INTERIOR_MARGIN),
                         grad: g,
                     });
                 }
