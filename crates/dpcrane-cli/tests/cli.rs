@@ -1609,7 +1609,7 @@ fn fields_and_choices_come_from_the_core() {
     // Sorted by name at each level, obstacles by index (10 after 9); 14 plant fields.
     let nine = want.iter().position(|p| p == "obstacles.9.top").unwrap();
     assert_eq!(want[nine + 1], "obstacles.10.left");
-    assert!(want.iter().all(|p| !p.is_empty()) && want.len() == 57 + 14 + 33);
+    assert!(want.iter().all(|p| !p.is_empty()) && want.len() == 60 + 14 + 33);
 
     for m in Method::ALL {
         let text = ok(&["scenario", "--method", m.name(), "--format", "json"]);
