@@ -207,6 +207,10 @@ fn check_parsed(mut s: Scenario, tally: &Tally) -> Result<(), TestCaseError> {
                     prop_assert!(p.usage.iter().all(|(_, u)| u.is_finite() && u <= 1.0));
                     for i in 0..=64 {
                         let ti = t * (-0.1 + 1.2 * i as f64 / 64.0);
+                        if !ti.is_finite() {
+                            // 1.1 T overflows for a `planner.duration` near f64::MAX.
+                            continue;
+                        }
                         let row = p.sample_row(ti);
                         prop_assert!(row.iter().all(|v| v.is_finite()), "t = {ti}: {row:?}");
                     }
