@@ -108,14 +108,17 @@
 
 mod bounds;
 mod certify;
+mod coopt;
 mod crossing_search;
 pub mod lp;
 mod problem;
+pub mod sensitivity;
+mod slp;
 mod time_search;
 
 use crate::error::{format_rounded, format_value, Error, InfeasibleReason, Result};
 use crate::plan::Plan;
-use crate::scenario::Scenario;
+use crate::scenario::{HoistMode, Scenario};
 
 use certify::{Certification, Step, Termination};
 pub use certify::{
@@ -169,6 +172,9 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
 
 /// [`plan_optimal`] without the fallback of a fixed duration to the searched plan.
 fn plan_searched_or_fixed(s: &Scenario) -> Result<Plan> {
+    if s.planner.optimal.hoist == HoistMode::Optimized && s.planner.duration.is_none() {
+        return coopt::plan(s);
+    }
     // The trolley jerk is not a row of the LP: plan without it, then slow the certified
     // profile down to it.
     if s.limits.trolley_jerk.is_some() {

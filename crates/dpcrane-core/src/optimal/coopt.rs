@@ -1,0 +1,1046 @@
+//! The co-optimizing planner (`planner.optimal.hoist = "optimized"`): both flat outputs
+//! free, x2 and y2 clamped B-splines chosen by sequential linear programming.
+//!
+//! In normalized time τ = t/T, X = xi + D ξ(τ) (D = xd − xi) and Y = y2(Tτ) are clamped
+//! B-splines (ξ with `planner.optimal.degree`/`coefficients`, y2 with
+//! `planner.optimal.hoist_degree`/`hoist_coefficients`); the rest conditions (33) fix the
+//! first and last [`FIXED_PER_END`] coefficients of ξ (0 / 1: derivatives 1…7 vanish at
+//! both ends) and [`HOIST_FIXED_PER_END`] of y2 (li: y2′ = y2″ = 0 at rest). At a fixed T
+//! the planner solves
+//!
+//! minimize u  s.t.  |q(τ_i)| ≤ u L_q(T)       the six maps (21), (22), (11) and the
+//!                                             hoist limits |Y′|, |Y″|, |Y‴| ≤ u L(T),
+//!                                             the trolley jerk (when limited) and the
+//!                                             taut rope Y″ ≤ u G/2 (one-sided),
+//!                   ξ′(τ_i) ≥ 0               (the payload crosses each edge once),
+//!                   0 ≤ ξ_j ≤ 1               (x2 between start and target: convex hull),
+//!                   l2 + l_min ≤ Y(τ_i)       (rope range, with a margin; without
+//!                                             `limits.min_rope_length`, 1 cm above the
+//!                                             highest obstacle level bounds Y instead),
+//!                   b_j ≤ li                  (y2 ≤ li: convex hull of its coefficients),
+//!                   Y(τ_e) ≤ level_k          at every crossing ξ(τ_e) = edge of span k
+//!                                             and at every τ_i between its edges,
+//!
+//! on `hoist_grid_points` uniform τ_i. The maps are linear in ξ given Y
+//! ([`super::lp::quantity_map`]) and rational in Y; each iterate linearizes them with
+//! the exact Y-derivatives of [`super::sensitivity`]. The crossing times are unknowns:
+//! with ξ(τ_e) = e, a step moves τ_e by δτ_e = −δξ(τ_e)/ξ′(τ_e) (implicit function
+//! theorem), so the clearance row is Y(τ_e) + δY(τ_e) + Y′(τ_e) δτ_e ≤ level − band,
+//! linear in the step; τ_e is solved exactly again at each iterate. The step LP
+//! ([`super::slp`]) minimizes u + μ s within a trust region scaled per group
+//! (|δξ_j| ≤ Δx, |δb_j| ≤ Δy) with the hard rows elastic through one slack s; a step is
+//! accepted by the merit test on m = (peak usage) + μ (largest hard-row violation),
+//! evaluated exactly on the grid: ratio of actual to predicted decrease ≥ 0.1 (the
+//! radius doubles above 0.75 and halves below 0.25; a rejected step shrinks it by 0.3).
+//!
+//! **T.** After every accepted step the shape (fixed in τ) is time-rescaled to the T at
+//! which its peak usage on the LP grid is 1: a bracket by steps T·u^(1/2), then regula
+//! falsi on log u against log T ([`Setup::rescaled`]); T is +∞-safe where the maps are
+//! singular. So u stays 1 and every step that lowers the peak usage at the iterate's T
+//! shortens T; the SLP ends when the LP predicts less than [`STEP_TOLERANCE`] of decrease.
+//! The start is the shorter certified plan of the fixed-hoist optimal planner and the
+//! polynomial planner (x2 taken as it is when its basis matches, else both fitted by
+//! least squares on the splines).
+//!
+//! **Certification.** The iterate that ends each SLP is certified as a shape in τ: the
+//! exact clearance (each crossing solved exactly, Y there ≤ level, Y ≤ level over a box
+//! span's interior on a dense grid with every local maximum refined), on the dense grid
+//! x2 within start and target and short of/past each edge before/after its crossing,
+//! y2 ≤ li, and the smallest T (bisection to 1e-7) at which the crate's dense check
+//! ([`crate::constraints::Grid::check`], every limit of the table, exact peaks) passes
+//! on a grid `certification_factor` times denser than the LP's. Dense peaks more than
+//! [`REFINE_BAND`] above 1 (any excess of the rope minimum) join the LP grid and the SLP
+//! goes on, at most [`MAX_POINT_REFINEMENTS`] rounds. The plan is the shortest certified
+//! T among these and the start plans: never longer than the fixed-hoist optimal or the
+//! polynomial plan.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::basis::bspline::{BSplineBasis, BSplineCurve, BasisJets};
+use crate::constraints::{FlatProfile, Grid, GridSpec, LimitSet, X2Profile};
+use crate::dynamics::Params;
+use crate::error::Result;
+use crate::hoist::HoistProfile;
+use crate::jet::Jet;
+use crate::numeric::{golden_section_max, Interior};
+use crate::obstacle::ObstacleSpan;
+use crate::plan::{crossings_of, Plan};
+use crate::quantity::{Bound, Quantity};
+use crate::scenario::{HoistMode, Method, Scenario};
+
+use super::lp::{quantity_map, signed_quantities, tau_limits, MapConstants, LP_QUANTITIES};
+use super::sensitivity::{jerk_derivatives, y_derivatives};
+use super::slp::{self, LinRow, Program};
+
+/// Coefficients fixed at each end of both splines by the rest conditions (33).
+pub const FIXED_PER_END: usize = super::lp::FIXED_PER_END;
+
+/// Coefficients of y2 fixed at each end: y2 = li, y2′ = 0 and y2″ = 0 at rest, so the
+/// rope is at rest and the hoist acceleration starts from and returns to 0 (continuous,
+/// its jerk bounded). The maps need no more: x2's rest conditions (33) make θ1, θ2 and
+/// the trolley's motion vanish near both ends whatever y2 does. (With y2″ free at the
+/// ends the hoist-limited cases plan up to 0.9 % shorter, but the unlimited case's
+/// trolley acceleration then peaks between LP points near the ends without time-scaling:
+/// 5.5405 s instead of 5.3811 s.)
+pub const HOIST_FIXED_PER_END: usize = 3;
+
+/// Penalty μ of the merit function and the step LP, per unit of hard-row violation
+/// (metres of y2, travels of ξ): far above the sensitivity of u* to any of the rows, so
+/// that the penalty is exact (a violation never pays).
+pub const PENALTY: f64 = 100.0;
+
+/// The clearance rows aim this far (m) below each level: the optimal hoist peaks at the
+/// crossing, and the linearized crossing overshoots by the square of the step.
+pub const CLEARANCE_BAND: f64 = 1e-6;
+
+/// Over a box's interior the LP points keep y2 this much (m) below the level: y2 bulges
+/// between LP points by up to h²/8 · |Y″| (10 µm on the README's two boxes), and the
+/// clearance does not scale with T.
+pub const INTERIOR_MARGIN: f64 = 1e-4;
+
+/// SLP iterations (LP solves) per round of LP points at most.
+pub const MAX_SLP_STEPS: usize = 100;
+
+/// Newton steps of a time rescale ([`Setup::rescaled`]) at most.
+pub const RESCALE_STEPS: usize = 12;
+
+/// A hard-row violation up to this (m, travels) is the LP's feasibility tolerance
+/// (clarabel meets rows to ~1e-8): such a shape is time-rescaled. Certification checks
+/// the clearance and the corridor exactly.
+pub const VIOLATION_TOLERANCE: f64 = 1e-7;
+
+/// The LP keeps the rope this much (m) longer than `limits.min_rope_length`: Y dips
+/// between LP points by up to h²/8 · max Y″ (h the LP spacing), and a minimum does not
+/// scale with T, so the certification's time rescale cannot absorb it.
+pub const ROPE_MARGIN: f64 = 1e-4;
+
+/// Without `limits.min_rope_length`, how far (m) above the highest obstacle level the
+/// payload may be raised (room for the clearance rows' band and the crossing's
+/// linearization).
+pub const HEADROOM: f64 = 0.01;
+
+/// LP solves of one plan at most (over all rounds).
+pub const MAX_SOLVES: usize = 600;
+
+/// Rounds of adding the dense check's peaks to the LP grid at most.
+pub const MAX_POINT_REFINEMENTS: usize = 12;
+
+/// A dense peak more than this fraction above the LP grid's usage joins the LP grid.
+pub const REFINE_BAND: f64 = 1e-3;
+
+/// Initial trust-region radii: Δx (travels) and Δy (m).
+pub const INITIAL_RADIUS: [f64; 2] = [0.02, 0.02];
+
+/// The SLP at one T stops when the predicted decrease of the merit is below this
+/// (relative).
+pub const STEP_TOLERANCE: f64 = 1e-6;
+
+/// Everything of the problem that does not depend on T or the iterate.
+struct Setup<'a> {
+    s: &'a Scenario,
+    xb: BSplineBasis,
+    yb: BSplineBasis,
+    taus: Vec<f64>,
+    xjets: Vec<BasisJets<8>>,
+    yjets: Vec<BasisJets<8>>,
+    start: f64,
+    span: f64,
+    depth: f64,
+    consts: MapConstants,
+    limits: LimitSet,
+    spans: Vec<ObstacleSpan>,
+    /// Smallest Y: l2 + `limits.min_rope_length` + [`ROPE_MARGIN`]; without that limit
+    /// [`HEADROOM`] above the highest obstacle level.
+    y_min: f64,
+    /// Free columns: x coefficients FIXED_PER_END..nx−FIXED_PER_END, then y ones
+    /// (yfix..ny−yfix).
+    nxf: usize,
+    yfix: usize,
+    nyf: usize,
+    /// LP solves so far.
+    solves: usize,
+    /// The rows near-binding at the last LP (the next one starts from them).
+    hint: Vec<slp::RowRef>,
+}
+
+/// One iterate: every coefficient of ξ (travel units) and of y2 (m).
+#[derive(Debug, Clone, PartialEq)]
+struct Shape {
+    xi: Vec<f64>,
+    y: Vec<f64>,
+}
+
+/// Exact evaluation of a shape at T on the LP grid.
+struct Eval {
+    usage: f64,
+    violation: f64,
+}
+
+impl Eval {
+    fn merit(&self) -> f64 {
+        self.usage + PENALTY * self.violation
+    }
+}
+
+impl<'a> Setup<'a> {
+    fn new(s: &'a Scenario) -> Result<Self> {
+        let o = &s.planner.optimal;
+        let xb = BSplineBasis::uniform(o.degree, o.coefficients)?;
+        let yb = BSplineBasis::uniform(o.hoist_degree, o.hoist_coefficients)?;
+        let m = o.hoist_grid_points;
+        let taus: Vec<f64> = (0..m).map(|i| i as f64 / (m - 1) as f64).collect();
+        let c = &s.crane;
+        let limits = LimitSet::from_scenario(s);
+        let yfix = HOIST_FIXED_PER_END;
+        Ok(Self {
+            s,
+            xjets: taus.iter().map(|&t| xb.jets::<8>(t)).collect(),
+            yjets: taus.iter().map(|&t| yb.jets::<8>(t)).collect(),
+            nxf: xb.len() - 2 * FIXED_PER_END,
+            nyf: yb.len() - 2 * yfix,
+            yfix,
+            xb,
+            yb,
+            taus,
+            start: s.task.start,
+            span: s.task.target - s.task.start,
+            depth: s.task.depth,
+            consts: MapConstants::new(c.hook_mass, c.payload_mass, c.sling_length, c.gravity),
+            y_min: match limits.get(Quantity::MinRopeLength) {
+                Some(l) => c.sling_length + l + ROPE_MARGIN,
+                // Without a rope limit the payload is raised no higher than HEADROOM above
+                // what the obstacles require (the highest level of the spans): a rope
+                // shortened towards 0 swings faster than the linearized maps describe
+                // (with vh = 2 the LP would take l1 to 0.1 mm and the prescribed
+                // simulation's hook swing rate to 115°/s).
+                None => {
+                    s.obstacle_spans()
+                        .iter()
+                        .map(|sp| sp.level)
+                        .fold(s.task.depth, f64::min)
+                        - HEADROOM
+                }
+            },
+            limits,
+            spans: s.obstacle_spans(),
+            solves: 0,
+            hint: Vec::new(),
+        })
+    }
+
+    fn xcurve(&self, sh: &Shape) -> BSplineCurve {
+        BSplineCurve::new(self.xb.clone(), sh.xi.clone()).expect("coefficient count")
+    }
+
+    fn ycurve(&self, sh: &Shape) -> BSplineCurve {
+        BSplineCurve::new(self.yb.clone(), sh.y.clone()).expect("coefficient count")
+    }
+
+    /// The flat profile of a shape.
+    fn profile(&self, sh: &Shape) -> FlatProfile {
+        let x = BSplineCurve::new(
+            self.xb.clone(),
+            sh.xi.iter().map(|v| v * self.span).collect(),
+        )
+        .expect("coefficient count");
+        FlatProfile {
+            x2: X2Profile::Spline {
+                start: self.start,
+                curve: x,
+            },
+            y2: HoistProfile::spline(self.depth, self.ycurve(sh)).expect("degree ≥ 9 (FIELDS)"),
+        }
+    }
+
+    /// Taylor coefficients 0…6 of a curve at grid point i from the basis jets.
+    fn taylor(jets: &BasisJets<8>, coeffs: &[f64]) -> [f64; 8] {
+        let mut out = [0.0; 8];
+        for r in 0..jets.len {
+            let c = coeffs[jets.first + r];
+            for (o, v) in out.iter_mut().zip(jets.jets[r].0) {
+                *o += c * v;
+            }
+        }
+        out
+    }
+
+    /// The hoist limits in τ units at T: (Taylor order k, factor k!, limit · Tᵏ).
+    fn hoist_rows(&self, t: f64) -> Vec<(usize, f64, f64)> {
+        [
+            (Quantity::HoistVelocity, 1usize, 1.0),
+            (Quantity::HoistAcceleration, 2, 2.0),
+            (Quantity::HoistJerk, 3, 6.0),
+        ]
+        .into_iter()
+        .filter_map(|(q, k, f)| {
+            self.limits
+                .get(q)
+                .map(|l| (k, f, l * t.powi(q.spec().time_power)))
+        })
+        .collect()
+    }
+
+    /// The trolley jerk limit in τ units at T (limit · T³), if set.
+    fn jerk_limit(&self, t: f64) -> Option<f64> {
+        let q = Quantity::TrolleyJerk;
+        self.limits.get(q).map(|l| l * t.powi(q.spec().time_power))
+    }
+
+    /// (τ, span index) of every edge crossing of ξ (entry and exit), solved exactly.
+    fn crossings(&self, x: &BSplineCurve) -> Vec<(f64, f64, f64)> {
+        // (τ_entry, τ_exit, level)
+        self.spans
+            .iter()
+            .map(|sp| {
+                let e = x.crossing((sp.entry - self.start) / self.span);
+                let q = x.crossing((sp.exit - self.start) / self.span);
+                (e, q, sp.level)
+            })
+            .collect()
+    }
+
+    /// Peak usage and largest hard-row violation of a shape at T on the LP grid (exact).
+    fn eval(&self, sh: &Shape, t: f64) -> Eval {
+        let big_g = self.consts.gravity * t * t;
+        let lim = tau_limits(&self.limits, t);
+        let hoist = self.hoist_rows(t);
+        let jerk = self.jerk_limit(t);
+        let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
+        let mut usage = 0.0f64;
+        let mut viol = 0.0f64;
+        for i in 0..self.taus.len() {
+            let xt = Self::taylor(&self.xjets[i], &sh.xi);
+            let yt = Self::taylor(&self.yjets[i], &sh.y);
+            let x: [f64; 8] = std::array::from_fn(|k| xt[k] * self.span);
+            let (x7, y7) = (first7(&x), Jet(first7(&yt)));
+            let q = signed_quantities(&x7, &y7, big_g, c, l2);
+            for (v, qq) in q.iter().zip(LP_QUANTITIES) {
+                usage = usage.max(v.abs() / lim[qq]);
+            }
+            if let Some(l) = jerk {
+                let (v, _, _) = jerk_derivatives(&x, &Jet(yt), big_g, c, l2);
+                usage = usage.max(v.abs() / l);
+            }
+            for &(k, f, l) in &hoist {
+                usage = usage.max((f * yt[k]).abs() / l);
+            }
+            usage = usage.max(4.0 * yt[2] / big_g);
+            viol = viol.max(-xt[1]).max(self.y_min - yt[0]);
+        }
+        for v in &sh.y {
+            viol = viol.max(v - self.depth);
+        }
+        for v in &sh.xi {
+            viol = viol.max(v - 1.0).max(-v);
+        }
+        let xc = self.xcurve(sh);
+        let yc = self.ycurve(sh);
+        for (te, tx, level) in self.crossings(&xc) {
+            let target = level - CLEARANCE_BAND;
+            viol = viol.max(yc.value(te) - target).max(yc.value(tx) - target);
+            for &tau in self.taus.iter().filter(|&&tau| tau > te && tau < tx) {
+                viol = viol.max(yc.value(tau) - (level - INTERIOR_MARGIN));
+            }
+        }
+        if !usage.is_finite() {
+            usage = f64::INFINITY;
+        }
+        Eval {
+            usage,
+            violation: viol.max(0.0),
+        }
+    }
+
+    /// Gradient entries of a curve's Taylor coefficient k at grid point i over the free
+    /// columns starting at `offset`, times `scale`.
+    fn grad_entries(
+        jets: &BasisJets<8>,
+        (n, fixed): (usize, usize),
+        offset: usize,
+        k: usize,
+        scale: f64,
+        out: &mut Vec<(usize, f64)>,
+    ) {
+        for r in 0..jets.len {
+            let j = jets.first + r;
+            if j >= fixed && j < n - fixed {
+                let v = jets.jets[r].0[k] * scale;
+                if v != 0.0 {
+                    out.push((offset + j - fixed, v));
+                }
+            }
+        }
+    }
+
+    /// Accumulates `w · (basis row of Taylor order k)` of grid point i into a dense
+    /// gradient of the free columns.
+    fn add_dense(
+        dense: &mut [f64],
+        jets: &BasisJets<8>,
+        (n, fixed): (usize, usize),
+        offset: usize,
+        coef: &[f64],
+    ) {
+        for r in 0..jets.len {
+            let j = jets.first + r;
+            if j >= fixed && j < n - fixed {
+                let b = &jets.jets[r].0;
+                let v: f64 = (0..8).map(|k| coef[k] * b[k]).sum();
+                dense[offset + j - fixed] += v;
+            }
+        }
+    }
+
+    /// The program linearized at a shape and T.
+    fn linearize(&self, sh: &Shape, t: f64) -> Program {
+        let big_g = self.consts.gravity * t * t;
+        let lim = tau_limits(&self.limits, t);
+        let hoist = self.hoist_rows(t);
+        let jerk = self.jerk_limit(t);
+        let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
+        let (nx, ny) = ((self.xb.len(), FIXED_PER_END), (self.yb.len(), self.yfix));
+        let yoff = self.nxf;
+        let ncols = self.nxf + self.nyf;
+        let mut prog = Program::default();
+        let mut dense = vec![0.0; ncols];
+        for i in 0..self.taus.len() {
+            let (xj, yj) = (&self.xjets[i], &self.yjets[i]);
+            let xt = Self::taylor(xj, &sh.xi);
+            let yt = Self::taylor(yj, &sh.y);
+            let x8: [f64; 8] = std::array::from_fn(|k| xt[k] * self.span);
+            let x = first7(&x8);
+            let y = Jet(first7(&yt));
+            let q = signed_quantities(&x, &y, big_g, c, l2);
+            let m = quantity_map(&y, big_g, c, l2);
+            let dy = y_derivatives(&x, &y, big_g, c, l2);
+            if let Some(l) = jerk {
+                // The trolley jerk x‴ (11) one Taylor order higher.
+                let (v, djx, djy) = jerk_derivatives(&x8, &Jet(yt), big_g, c, l2);
+                dense.iter_mut().for_each(|v| *v = 0.0);
+                let cx: [f64; 8] = std::array::from_fn(|k| self.span * djx[k] / l);
+                Self::add_dense(&mut dense, xj, nx, 0, &cx);
+                let cy: [f64; 8] = std::array::from_fn(|k| djy[k] / l);
+                Self::add_dense(&mut dense, yj, ny, yoff, &cy);
+                prog.usage.push(LinRow {
+                    one_sided: false,
+                    group: LP_QUANTITIES.len() + 4,
+                    value: v / l,
+                    grad: nonzero(&dense),
+                });
+            }
+            for (qi, qq) in LP_QUANTITIES.into_iter().enumerate() {
+                let l = lim[qq];
+                dense.iter_mut().for_each(|v| *v = 0.0);
+                // ∂q/∂ξ-Taylor k = D · M[q][k − 1] (k = 1…6), over the basis.
+                let mut cx = [0.0; 8];
+                for k in 1..7 {
+                    cx[k] = self.span * m[qi][k - 1] / l;
+                }
+                Self::add_dense(&mut dense, xj, nx, 0, &cx);
+                let cy: [f64; 8] = std::array::from_fn(|k| if k < 7 { dy[qi][k] / l } else { 0.0 });
+                Self::add_dense(&mut dense, yj, ny, yoff, &cy);
+                prog.usage.push(LinRow {
+                    one_sided: false,
+                    group: qi,
+                    value: q[qi] / l,
+                    grad: dense
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, v)| **v != 0.0)
+                        .map(|(j, v)| (j, *v))
+                        .collect(),
+                });
+            }
+            for (h, &(k, f, l)) in hoist.iter().enumerate() {
+                let mut g = Vec::new();
+                Self::grad_entries(yj, ny, yoff, k, f / l, &mut g);
+                prog.usage.push(LinRow {
+                    one_sided: false,
+                    group: LP_QUANTITIES.len() + h,
+                    value: f * yt[k] / l,
+                    grad: g,
+                });
+            }
+            // Hard rows: −ξ′ ≤ 0, y_min − Y ≤ 0, Y − li ≤ 0, (2Y₂ − G/2)/G ≤ 0.
+            let mut g = Vec::new();
+            Self::grad_entries(xj, nx, 0, 1, -1.0, &mut g);
+            prog.hard.push(LinRow {
+                one_sided: false,
+                group: 0,
+                value: -xt[1],
+                grad: g,
+            });
+            let mut g = Vec::new();
+            Self::grad_entries(yj, ny, yoff, 0, -1.0, &mut g);
+            prog.hard.push(LinRow {
+                one_sided: false,
+                group: 1,
+                value: self.y_min - yt[0],
+                grad: g,
+            });
+            // Taut rope: Y″ ≤ G/2 as the one-sided usage Y″/(G/2) ≤ u, so that the time
+            // rescale and the LP treat it as the limit it is (it scales as T⁻²).
+            let mut g = Vec::new();
+            Self::grad_entries(yj, ny, yoff, 2, 4.0 / big_g, &mut g);
+            prog.usage.push(LinRow {
+                one_sided: true,
+                group: LP_QUANTITIES.len() + 3,
+                value: 4.0 * yt[2] / big_g,
+                grad: g,
+            });
+        }
+        // Convex-hull rows: y2_j ≤ li and 0 ≤ ξ_j ≤ 1 for every free coefficient keep
+        // y2 ≤ li and x2 between start and target at every τ (a B-spline lies in the
+        // convex hull of its coefficients), not only at the LP points.
+        for j in 0..self.nyf {
+            prog.hard.push(LinRow {
+                one_sided: false,
+                group: 2,
+                value: sh.y[self.yfix + j] - self.depth,
+                grad: vec![(yoff + j, 1.0)],
+            });
+        }
+        for j in 0..self.nxf {
+            let v = sh.xi[FIXED_PER_END + j];
+            for (value, a) in [(v - 1.0, 1.0), (-v, -1.0)] {
+                prog.hard.push(LinRow {
+                    one_sided: false,
+                    group: 5,
+                    value,
+                    grad: vec![(j, a)],
+                });
+            }
+        }
+        // Clearance rows: at each crossing (moving with the step, implicit function
+        // theorem) and at the grid points between a span's edges.
+        let xc = self.xcurve(sh);
+        let yc = self.ycurve(sh);
+        for (te, tx, level) in self.crossings(&xc) {
+            let target = level - CLEARANCE_BAND;
+            for tau in [te, tx] {
+                let (xjt, yjt) = (self.xb.jets::<8>(tau), self.yb.jets::<8>(tau));
+                let xt = Self::taylor(&xjt, &sh.xi);
+                let yt = Self::taylor(&yjt, &sh.y);
+                let mut g = Vec::new();
+                Self::grad_entries(&yjt, ny, yoff, 0, 1.0, &mut g);
+                // δτ = −δξ(τ)/ξ′(τ); Y changes by Y′ δτ. Where ξ waits (ξ′ ≈ 0) the
+                // crossing is not a function of the step: the grid rows hold Y there.
+                if xt[1] > 1e-6 {
+                    Self::grad_entries(&xjt, nx, 0, 0, -yt[1] / xt[1], &mut g);
+                }
+                prog.hard.push(LinRow {
+                    one_sided: false,
+                    group: 4 + prog.hard.len(),
+                    value: yt[0] - target,
+                    grad: g,
+                });
+            }
+            for (i, &tau) in self.taus.iter().enumerate() {
+                if tau > te && tau < tx {
+                    let mut g = Vec::new();
+                    Self::grad_entries(&self.yjets[i], ny, yoff, 0, 1.0, &mut g);
+                    prog.hard.push(LinRow {
+                        one_sided: false,
+                        group: 4,
+                        value: yc.value(tau) - (level - INTERIOR_MARGIN),
+                        grad: g,
+                    });
+                }
+            }
+        }
+        prog
+    }
+
+    /// The shape moved by a step of the free columns.
+    fn moved(&self, sh: &Shape, step: &[f64]) -> Shape {
+        let mut out = sh.clone();
+        for (j, d) in step[..self.nxf].iter().enumerate() {
+            out.xi[FIXED_PER_END + j] += d;
+        }
+        for (j, d) in step[self.nxf..].iter().enumerate() {
+            out.y[self.yfix + j] += d;
+        }
+        out
+    }
+
+    /// Second-order correction of a trial shape: the linearized crossing overshoots by
+    /// about ½ Y″ δτ² (Y peaks at the crossing), so where Y at an exactly solved
+    /// crossing is above its target, the free y2 coefficients there are lowered by the
+    /// smallest (least-squares) change that puts it on the target. Y is linear in them
+    /// and the crossing does not depend on them, so one pass is exact for a wall.
+    fn restored(&self, mut sh: Shape) -> Shape {
+        let xc = self.xcurve(&sh);
+        let ny = self.yb.len();
+        for (te, tx, level) in self.crossings(&xc) {
+            let target = level - CLEARANCE_BAND;
+            for tau in [te, tx] {
+                let jets = self.yb.jets::<1>(tau);
+                let v = Self::taylor_any(&jets, &sh.y) - target;
+                if v <= 0.0 {
+                    continue;
+                }
+                let free = |r: usize| {
+                    let j = jets.first + r;
+                    j >= self.yfix && j < ny - self.yfix
+                };
+                let norm: f64 = (0..jets.len)
+                    .filter(|&r| free(r))
+                    .map(|r| jets.jets[r].0[0].powi(2))
+                    .sum();
+                if norm <= 0.0 {
+                    continue;
+                }
+                for r in (0..jets.len).filter(|&r| free(r)) {
+                    sh.y[jets.first + r] -= v * jets.jets[r].0[0] / norm;
+                }
+            }
+        }
+        sh
+    }
+
+    /// The value of a curve from its basis jets of one order.
+    fn taylor_any(jets: &BasisJets<1>, coeffs: &[f64]) -> f64 {
+        (0..jets.len)
+            .map(|r| coeffs[jets.first + r] * jets.jets[r].0[0])
+            .sum()
+    }
+
+    /// The shortest T from `t` at which a shape's LP-grid usage is 1 (Newton steps on
+    /// log u against log T, the slope by a forward difference; the taut-rope row is one of
+    /// the usages). The shape in τ is kept: a time rescale.
+    fn rescaled(&self, sh: &Shape, t: f64) -> f64 {
+        // log u, +∞ where the maps are singular (u grows without bound as T falls to
+        // the singular T, and a shape is not time-scalable below it).
+        let f = |t: f64| {
+            let u = self.eval(sh, t).usage;
+            if u.is_finite() && u > 0.0 {
+                u.ln()
+            } else {
+                f64::INFINITY
+            }
+        };
+        // Bracket [lo, hi] with f(lo) > 0 ≥ f(hi), stepping by T·u^(1/2) (u ∝ T⁻²).
+        let f0 = f(t);
+        let (mut lo, mut hi, mut flo, mut fhi) = (t, t, f0, f0);
+        let mut found = false;
+        for _ in 0..RESCALE_STEPS {
+            if fhi <= 0.0 {
+                let next = lo * (0.5 * flo.min(0.0)).exp().min(0.99);
+                let fnext = f(next);
+                if fnext > 0.0 {
+                    (lo, flo) = (next, fnext);
+                    found = true;
+                    break;
+                }
+                (lo, flo, hi, fhi) = (next, fnext, next, fnext);
+            } else {
+                let step = if flo.is_finite() {
+                    (0.5 * flo).exp()
+                } else {
+                    1.1
+                };
+                let next = hi * step.clamp(1.01, 1.5);
+                let fnext = f(next);
+                if fnext <= 0.0 {
+                    (hi, fhi) = (next, fnext);
+                    found = true;
+                    break;
+                }
+                (lo, flo, hi, fhi) = (next, fnext, next, fnext);
+            }
+        }
+        if !found {
+            return t;
+        }
+        // Regula falsi (Illinois) in log T, bisection where f is infinite.
+        let (mut a, mut b) = (lo.ln(), hi.ln());
+        let (mut fa, mut fb) = (flo, fhi);
+        for _ in 0..4 * RESCALE_STEPS {
+            if b - a <= 1e-12 || fb.abs() <= 1e-12 {
+                break;
+            }
+            let m = if fa.is_finite() {
+                (b - fb * (b - a) / (fb - fa)).clamp(a + 0.01 * (b - a), b - 0.01 * (b - a))
+            } else {
+                0.5 * (a + b)
+            };
+            let fm = f(m.exp());
+            if fm > 0.0 {
+                (a, fa) = (m, fm);
+                fb *= 0.5;
+            } else {
+                (b, fb) = (m, fm);
+                fa *= 0.5;
+            }
+        }
+        b.exp()
+    }
+
+    /// Sequential linear programming from (`sh`, `t`): each accepted step (merit test at
+    /// the iterate's T) is followed by the time rescale of [`Setup::rescaled`], so the
+    /// iterate's usage stays 1 and T falls with every step that lowers the peak usage;
+    /// a shape that breaks a hard row is not rescaled until the row holds. Ends when the
+    /// LP predicts less than [`STEP_TOLERANCE`] of decrease. `radius` is carried between
+    /// calls.
+    fn optimize(&mut self, mut sh: Shape, mut t: f64, radius: &mut [f64; 2]) -> (Shape, f64) {
+        let mut cur = self.eval(&sh, t);
+        if cur.violation <= VIOLATION_TOLERANCE {
+            t = self.rescaled(&sh, t);
+            cur = self.eval(&sh, t);
+        }
+        for _ in 0..MAX_SLP_STEPS {
+            if self.solves >= MAX_SOLVES {
+                break;
+            }
+            let prog = self.linearize(&sh, t);
+            let rad: Vec<f64> = (0..self.nxf + self.nyf)
+                .map(|j| if j < self.nxf { radius[0] } else { radius[1] })
+                .collect();
+            self.solves += 1;
+            let Some(sol) = slp::solve(&prog, &rad, PENALTY, &mut self.hint) else {
+                radius.iter_mut().for_each(|r| *r *= 0.3);
+                continue;
+            };
+            let m0 = cur.merit();
+            let predicted = m0 - (sol.usage + PENALTY * sol.slack);
+            if predicted <= STEP_TOLERANCE * m0 {
+                break;
+            }
+            let trial = self.restored(self.moved(&sh, &sol.step));
+            let ev = self.eval(&trial, t);
+            let ratio = (m0 - ev.merit()) / predicted;
+            if ratio >= 0.1 {
+                sh = trial;
+                let at_edge = sol.step.iter().zip(&rad).any(|(d, r)| d.abs() >= 0.99 * r);
+                if ratio > 0.5 && at_edge {
+                    radius.iter_mut().for_each(|r| *r = (*r * 2.0).min(1.0));
+                } else if ratio < 0.25 {
+                    radius.iter_mut().for_each(|r| *r *= 0.5);
+                }
+                if ev.violation <= VIOLATION_TOLERANCE {
+                    t = self.rescaled(&sh, t);
+                    cur = self.eval(&sh, t);
+                } else {
+                    cur = ev;
+                }
+            } else {
+                radius.iter_mut().for_each(|r| *r *= 0.3);
+            }
+            if radius[0] < 1e-9 && radius[1] < 1e-9 {
+                break;
+            }
+        }
+        (sh, t)
+    }
+
+    /// τ of the dense grid's points where y2 is below li or x2 past start or target (and
+    /// their neighbours): rows the LP grid misses between its points.
+    fn corridor_peaks(&self, sh: &Shape) -> Vec<f64> {
+        let (xc, yc) = (self.xcurve(sh), self.ycurve(sh));
+        let n = self.dense_points();
+        let tol = 1e-9 / self.span.abs();
+        let excess = |tau: f64| {
+            let v = xc.value(tau);
+            (yc.value(tau) - self.depth)
+                .max(-tol - v)
+                .max(v - 1.0 - tol)
+        };
+        let e: Vec<f64> = (0..n).map(|i| excess(i as f64 / (n - 1) as f64)).collect();
+        // Every dense point of an excursion and one on each side: a bump between LP
+        // points moves when one point is added, not when the LP sees all of it.
+        (1..n - 1)
+            .filter(|&i| e[i - 1] > 0.0 || e[i] > 0.0 || e[i + 1] > 0.0)
+            .map(|i| i as f64 / (n - 1) as f64)
+            .collect()
+    }
+
+    /// The shape's clearance and corridor hold exactly (T-independent): each crossing
+    /// solved exactly with Y there ≤ level, Y ≤ level over each span's interior (dense
+    /// grid, local maxima refined), and on the dense grid x2 between start and target,
+    /// short of each edge before its crossing and past it after, y2 ≤ li.
+    fn shape_certified(&self, sh: &Shape, dense: usize) -> bool {
+        let xc = self.xcurve(sh);
+        let yc = self.ycurve(sh);
+        // The payload stays between start and target (the corridor's 1e-9 m), each edge
+        // is crossed once (before its crossing x2 is short of the edge, after it past),
+        // and the rope is no longer than at rest (y2 ≤ li).
+        let tol = 1e-9 / self.span.abs();
+        let edges: Vec<(f64, f64, f64, f64)> = self
+            .spans
+            .iter()
+            .zip(self.crossings(&xc))
+            .map(|(sp, (te, tx, _))| {
+                let e = (sp.entry - self.start) / self.span;
+                let x = (sp.exit - self.start) / self.span;
+                (te, e, tx, x)
+            })
+            .collect();
+        for i in 0..dense {
+            let tau = i as f64 / (dense - 1) as f64;
+            let v = xc.value(tau);
+            if !(-tol..=1.0 + tol).contains(&v) || yc.value(tau) > self.depth + 1e-9 {
+                return false;
+            }
+            for &(te, e, tx, x) in &edges {
+                if (tau < te && v > e) || (tau > tx && v < x) {
+                    return false;
+                }
+            }
+        }
+        for (te, tx, level) in self.crossings(&xc) {
+            let mut worst = yc.value(te).max(yc.value(tx));
+            if tx > te {
+                let n = ((tx - te) * dense as f64).ceil() as usize + 2;
+                let h = (tx - te) / n as f64;
+                for i in 0..=n {
+                    let tau = te + h * i as f64;
+                    worst = worst.max(yc.value(tau));
+                    golden_section_max(
+                        (tau - h).max(te),
+                        (tau + h).min(tx),
+                        40,
+                        Interior::Carried,
+                        |u| yc.value(u),
+                        |_, v| worst = worst.max(v),
+                    );
+                }
+            }
+            if worst > level {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Adds LP points at `taus` (those not already on the grid); whether any was added.
+    fn add_points(&mut self, taus: &[f64]) -> bool {
+        let mut added = false;
+        for &tau in taus {
+            if !(0.0..=1.0).contains(&tau) {
+                continue;
+            }
+            let at = self.taus.partition_point(|&t| t < tau);
+            if self.taus.get(at) == Some(&tau) {
+                continue;
+            }
+            self.taus.insert(at, tau);
+            self.xjets.insert(at, self.xb.jets::<8>(tau));
+            self.yjets.insert(at, self.yb.jets::<8>(tau));
+            added = true;
+        }
+        added
+    }
+
+    /// The dense check's grid of a shape: `certification_factor` times the LP grid's
+    /// uniform points (never fewer than `search.grid_points`).
+    fn dense_grid(&self, sh: &Shape) -> Grid {
+        let mut spec = GridSpec::from_scenario(self.s);
+        spec.grid_points = self.dense_points().max(self.s.search.grid_points);
+        Grid::new(self.profile(sh), &spec)
+    }
+
+    fn dense_points(&self) -> usize {
+        let o = &self.s.planner.optimal;
+        (o.hoist_grid_points - 1) * o.certification_factor + 1
+    }
+
+    /// The smallest T (to `tol` relative) at which the shape passes the dense check, from
+    /// a guess; `None` if the shape itself is not certified or no T up to `upper` passes.
+    fn certified_time(&self, sh: &Shape, guess: f64, upper: f64) -> Option<(f64, Grid)> {
+        if !self.shape_certified(sh, self.dense_points()) {
+            return None;
+        }
+        let grid = self.dense_grid(sh);
+        let ok = |t: f64| grid.check(t).feasible();
+        let (mut lo, mut hi) = (guess, guess);
+        if ok(guess) {
+            while lo > 1e-3 {
+                lo *= 0.98;
+                if !ok(lo) {
+                    break;
+                }
+                hi = lo;
+            }
+        } else {
+            loop {
+                hi *= 1.02;
+                if hi > upper {
+                    return None;
+                }
+                if ok(hi) {
+                    break;
+                }
+                lo = hi;
+            }
+        }
+        while hi - lo > 1e-7 * hi {
+            let mid = 0.5 * (lo + hi);
+            if ok(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Some((hi, grid))
+    }
+
+    /// A least-squares fit of the splines to a plan's flat outputs, ends fixed.
+    fn fit(&self, p: &Plan) -> Shape {
+        let xi = match &p.profile.x2 {
+            X2Profile::Spline { curve, .. } if curve.basis() == &self.xb => {
+                curve.coefficients().iter().map(|c| c / self.span).collect()
+            }
+            x2 => fit_curve(&self.xb, FIXED_PER_END, 0.0, 1.0, |tau| {
+                (x2.jet::<1>(tau).0[0] - self.start) / self.span
+            }),
+        };
+        let y = fit_curve(&self.yb, self.yfix, self.depth, self.depth, |tau| {
+            p.profile.y2.jet::<1>(tau).0[0]
+        });
+        Shape { xi, y }
+    }
+
+    /// The plan of a certified shape at T.
+    fn plan(&self, sh: &Shape, t: f64, grid: &Grid, checks: usize) -> Plan {
+        let check = grid.check(t);
+        let profile = self.profile(sh);
+        let crossings = crossings_of(self.s, &profile.x2, t);
+        Plan {
+            method: Method::Optimal,
+            transport_time: t,
+            obstacle_time: crossings.first().map(|c| c.entry_time),
+            crossings,
+            usage: check.usage,
+            active_constraint: check.usage.active(),
+            feasibility_checks: checks,
+            infeasible_below: 0.0,
+            bracket_contains_optimum: false,
+            profile,
+            params: Params::from(&self.s.crane),
+        }
+    }
+}
+
+/// Taylor coefficients 0…6 of 0…7.
+fn first7(v: &[f64; 8]) -> [f64; 7] {
+    std::array::from_fn(|k| v[k])
+}
+
+/// The nonzero entries of a dense gradient.
+fn nonzero(dense: &[f64]) -> Vec<(usize, f64)> {
+    dense
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| **v != 0.0)
+        .map(|(j, v)| (j, *v))
+        .collect()
+}
+
+/// Least-squares fit of f on `basis` at 40 points per coefficient, the first and last
+/// `fixed` coefficients fixed at `a` and `b`.
+fn fit_curve(
+    basis: &BSplineBasis,
+    fixed: usize,
+    a: f64,
+    b: f64,
+    f: impl Fn(f64) -> f64,
+) -> Vec<f64> {
+    let n = basis.len();
+    let nf = n - 2 * fixed;
+    let m = 40 * n;
+    let mut am = DMatrix::<f64>::zeros(m, nf);
+    let mut rhs = DVector::<f64>::zeros(m);
+    for i in 0..m {
+        let tau = i as f64 / (m - 1) as f64;
+        let jets = basis.jets::<1>(tau);
+        let mut r = f(tau);
+        for k in 0..jets.len {
+            let j = jets.first + k;
+            let v = jets.jets[k].0[0];
+            if j < fixed {
+                r -= a * v;
+            } else if j >= n - fixed {
+                r -= b * v;
+            } else {
+                am[(i, j - fixed)] = v;
+            }
+        }
+        rhs[i] = r;
+    }
+    let sol = am
+        .svd(true, true)
+        .solve(&rhs, 1e-12)
+        .unwrap_or_else(|_| DVector::zeros(nf));
+    let mut out = vec![a; n];
+    for j in 0..nf {
+        out[fixed + j] = sol[j];
+    }
+    for v in out.iter_mut().skip(n - fixed) {
+        *v = b;
+    }
+    out
+}
+
+/// Plans `s` (validated, no duration) with both flat outputs optimized; see the module
+/// docs. The result is the shortest certified plan of the co-optimizer and its starts
+/// (the fixed-hoist optimal and the polynomial plan); only when neither start plans, the
+/// fixed-hoist planner's error.
+pub(super) fn plan(s: &Scenario) -> Result<Plan> {
+    let mut fixed_s = s.clone();
+    fixed_s.planner.optimal.hoist = HoistMode::Fixed;
+    let fixed = super::plan_searched_or_fixed(&fixed_s);
+    let poly = crate::plan::plan_polynomial(&{
+        let mut p = s.clone();
+        p.planner.method = Method::Polynomial;
+        p
+    });
+    let mut starts: Vec<&Plan> = [fixed.as_ref().ok(), poly.as_ref().ok()]
+        .into_iter()
+        .flatten()
+        .collect();
+    starts.sort_by(|a, b| a.transport_time.total_cmp(&b.transport_time));
+    let Some(&first) = starts.first() else {
+        return fixed;
+    };
+    let mut best: Plan = first.clone();
+    let mut setup = Setup::new(s)?;
+    let upper = s.search.upper;
+    let mut sh = setup.fit(first);
+    let mut t = first.transport_time;
+    let mut radius = INITIAL_RADIUS;
+    for round in 0..=MAX_POINT_REFINEMENTS {
+        let (next, tn) = setup.optimize(sh, t, &mut radius);
+        (sh, t) = (next, tn);
+        // Every round's iterate is certified; the shortest certified T is kept.
+        if let Some((tc, grid)) = setup.certified_time(&sh, t, upper) {
+            if tc < best.transport_time {
+                best = setup.plan(&sh, tc, &grid, setup.solves);
+            }
+        }
+        // Peaks between the LP points: the dense check's peak of every quantity more than
+        // REFINE_BAND above 1 joins the LP grid, and the SLP goes on; smaller excesses
+        // are left to the certification's time rescale.
+        if round == MAX_POINT_REFINEMENTS {
+            break;
+        }
+        let check = setup.dense_grid(&sh).check(t);
+        let mut peaks: Vec<f64> = check
+            .usage
+            .iter()
+            .filter(|&(q, u)| {
+                // A minimum (the rope length) does not scale with T: any excess needs its
+                // row.
+                u > 1.0 + REFINE_BAND || (q.spec().bound == Bound::Minimum && u > 1.0)
+            })
+            .map(|(q, _)| check.peak_fraction[q])
+            .collect();
+        peaks.extend(setup.corridor_peaks(&sh));
+        if check.singular_at.is_some() || !setup.add_points(&peaks) {
+            break;
+        }
+    }
+    if best.profile.y2.as_spline().is_some() {
+        best.feasibility_checks += fixed.as_ref().map_or(0, |p| p.feasibility_checks);
+    }
+    Ok(best)
+}
