@@ -359,6 +359,12 @@ pub const MIN_JERK_HOIST_ORDER: usize = 15;
 /// a hoist jerk limit: l⁽³⁾ of the exact rope length needs a C5 hoist.
 pub const MIN_SINGLE_HOIST_JERK_ORDER: usize = 11;
 
+/// The lowest `planner.hoist_order` of a single pendulum's polynomial plan: θ̇, ẋ and l̇
+/// of the exact maps involve y2‴ (through tan θ′), so the hoist must be C3, else they
+/// jump at its breakpoints (an unbounded trolley and hoist acceleration and swing
+/// acceleration that the two-sided dense check cannot see).
+pub const MIN_SINGLE_HOIST_ORDER: usize = 7;
+
 /// Planner settings. Defaults: `method = "polynomial"`, `hoist_order = 7` (the paper's),
 /// `optimal` = [`OptimalOptions::default`], no `duration` (T is searched).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -1620,6 +1626,18 @@ impl Scenario {
                 value: Method::Optimal.name().into(),
                 rule: "must be polynomial with crane.model = single (the optimal planner models the double pendulum only)".into(),
             });
+        }
+        // A single pendulum's θ̇, ẋ and l̇ involve tan θ′, hence y2‴: a hoist of order
+        // below 7 is not C3 at its breakpoints, where they then jump.
+        if single
+            && self.planner.method == Method::Polynomial
+            && self.planner.hoist_order < MIN_SINGLE_HOIST_ORDER
+        {
+            v.push(Violation::number(
+                "planner.hoist_order",
+                self.planner.hoist_order as f64,
+                format!("must be at least {MIN_SINGLE_HOIST_ORDER} with crane.model = single (the swing rate and the trolley and hoist velocities involve y2‴, continuous only for a hoist of order 7 or more)"),
+            ));
         }
         // A single pendulum's l⁽³⁾ = (y2 / cos θ)⁽³⁾ involves tan θ‴, hence y2⁽⁵⁾: a hoist
         // of order below 11 is not C5 at its breakpoints, where l̈ then jumps.

@@ -472,3 +472,60 @@ fn fixed_duration_follows_the_polynomial_semantics() {
         other => panic!("{other:?}"),
     }
 }
+
+/// The largest jump across the hoist breakpoints of θ, θ̇, ẋ and l̇ (time domain, at T)
+/// of the single-pendulum maps on the polynomial flat profile of `s`.
+fn breakpoint_jumps(s: &Scenario, t: f64) -> [f64; 4] {
+    let profile = dpcrane_core::plan::flat_profile_polynomial(s);
+    let big_g = s.crane.gravity * t * t;
+    let mut worst = [0.0f64; 4];
+    let breaks = profile.y2.breakpoints();
+    assert!(!breaks.is_empty());
+    for b in breaks {
+        let side = |right| {
+            let (x2, y2) = profile.jets::<6>(b, right);
+            let (th, x, l) = single::maps(&x2, &y2, big_g);
+            [th.0[0], th.0[1] / t, x.0[1] / t, l.0[1] / t]
+        };
+        let (a, c) = (side(false), side(true));
+        for k in 0..4 {
+            worst[k] = worst[k].max((a[k] - c[k]).abs());
+        }
+    }
+    worst
+}
+
+/// ẋ, θ̇ and l̇ of a single pendulum involve y2‴ (through tan θ′ = (ẍ2 / (ÿ2 − g))′): a
+/// hoist below order 7 is not C3 at its breakpoints, where the swing rate and the trolley
+/// and hoist velocities then jump (an unbounded acceleration that no two-sided sample
+/// sees), so it is refused; from order 7 they are continuous to rounding.
+#[test]
+fn hoist_below_order_seven_is_refused_for_a_single_pendulum() {
+    let t = 9.0;
+    let mut s = single();
+    for order in [3, 5] {
+        s.planner.hoist_order = order;
+        let j = breakpoint_jumps(&s, t);
+        eprintln!(
+            "hoist order {order} at T = {t} s: jumps θ {:.2e} rad, θ̇ {:.2e} rad/s, ẋ {:.2e} m/s, l̇ {:.2e} m/s",
+            j[0], j[1], j[2], j[3]
+        );
+        // The jumps are real: θ jumps at order 3, θ̇ and ẋ at 3 and 5.
+        assert!(j[1] > 1e-6 && j[2] > 1e-6, "order {order}: {j:?}");
+        let e = s.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("planner.hoist_order") && e.contains("crane.model"),
+            "{e}"
+        );
+        // The double pendulum keeps its (paper's) rules.
+        let mut d = s.clone();
+        d.crane.model = CraneModel::Double;
+        assert!(d.validate().is_ok(), "{:?}", d.validate());
+    }
+    for order in [7, 9, 15] {
+        s.planner.hoist_order = order;
+        let j = breakpoint_jumps(&s, t);
+        assert!(j.iter().all(|v| *v < 1e-12), "order {order}: {j:?}");
+        assert!(plan(&s).is_ok());
+    }
+}
