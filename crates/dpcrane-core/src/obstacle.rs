@@ -159,7 +159,8 @@ pub fn obstacle_spans(
 }
 
 /// Appends the violations of the `[[obstacles]]` list (field paths `obstacles.<i>.…`),
-/// given the crane's `sling_length` and the optional `limits.min_rope_length`.
+/// given the crane's `sling_length` (0 for a single pendulum, whose rope length is the
+/// depth) and the optional `limits.min_rope_length`.
 pub fn obstacle_violations(
     c: &Corridor,
     sling_length: f64,
@@ -202,9 +203,16 @@ pub fn obstacle_violations(
             v.push(Violation::number(
                 f("top"),
                 o.top,
-                format!(
-                    "obstacle too tall for the rope: the payload centre would have to rise to top − payload_half_height − clearance = {}, but the rope length (that minus crane.sling_length = {}) must stay > 0", format_value(level), format_value(l2)
-                ),
+                // A sling length of 0 is a single pendulum's (a double pendulum's is > 0).
+                if l2 == 0.0 {
+                    format!(
+                        "obstacle too tall for the rope: the payload centre would have to rise to top − payload_half_height − clearance = {}, but the rope length (that depth) must stay > 0", format_value(level)
+                    )
+                } else {
+                    format!(
+                        "obstacle too tall for the rope: the payload centre would have to rise to top − payload_half_height − clearance = {}, but the rope length (that minus crane.sling_length = {}) must stay > 0", format_value(level), format_value(l2)
+                    )
+                },
             ));
         } else if let Some(minr) = min_rope_length {
             if l2.is_finite() && minr.is_finite() && level.min(c.depth) - l2 < minr {

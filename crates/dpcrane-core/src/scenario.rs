@@ -1473,7 +1473,16 @@ impl Scenario {
                 v.push(Violation::number(
                     "task.depth",
                     t.depth,
-                    format!("rope length at rest depth − sling_length = {} is below limits.min_rope_length = {}", format_value(t.depth - l2), format_value(minr)),
+                    format!(
+                        "rope length at rest {} = {} is below limits.min_rope_length = {}",
+                        if single {
+                            "depth"
+                        } else {
+                            "depth − sling_length"
+                        },
+                        format_value(t.depth - l2),
+                        format_value(minr)
+                    ),
                 ));
             }
         }
@@ -1538,7 +1547,7 @@ impl Scenario {
                             v.push(Violation::number(
                                 "task.obstacle_top",
                                 lb,
-                                format!("rope length over the obstacle obstacle_top − sling_length = {} is below limits.min_rope_length = {}", format_value(lb - l2), format_value(minr)),
+                                format!("rope length over the obstacle {} = {} is below limits.min_rope_length = {}", if single { "obstacle_top" } else { "obstacle_top − sling_length" }, format_value(lb - l2), format_value(minr)),
                             ));
                         }
                     }

@@ -529,3 +529,36 @@ fn hoist_below_order_seven_is_refused_for_a_single_pendulum() {
         assert!(plan(&s).is_ok());
     }
 }
+
+/// The rope rules of a single pendulum speak of its rope (the depth), not of the unused
+/// sling: the message names the field, its value and the rope length that breaks the rule.
+#[test]
+fn rope_length_rules_of_a_single_pendulum_do_not_name_the_sling() {
+    let mut s = single();
+    s.limits.min_rope_length = Some(2.7);
+    let e = s.validate().unwrap_err().to_string();
+    assert!(
+        e.contains("task.depth = 2.6: rope length at rest depth = 2.6 is below limits.min_rope_length = 2.7")
+            && e.contains("task.obstacle_top = 0.8: rope length over the obstacle obstacle_top = 0.8")
+            && !e.contains("sling"),
+        "{e}"
+    );
+    let mut b = single();
+    b.task.obstacle_position = None;
+    b.task.obstacle_top = None;
+    b.task.clearance = 0.1;
+    b.obstacles = vec![dpcrane_core::obstacle::Obstacle {
+        left: 0.4,
+        right: 0.6,
+        top: 0.05,
+    }];
+    let e = b.validate().unwrap_err().to_string();
+    assert!(
+        e.contains("obstacles.0.top = 0.05") && e.contains("= -0.05") && !e.contains("sling"),
+        "{e}"
+    );
+    // The double pendulum's messages keep naming its sling.
+    b.crane.model = CraneModel::Double;
+    let e = b.validate().unwrap_err().to_string();
+    assert!(e.contains("crane.sling_length = 0.4"), "{e}");
+}
