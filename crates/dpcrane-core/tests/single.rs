@@ -562,3 +562,70 @@ fn rope_length_rules_of_a_single_pendulum_do_not_name_the_sling() {
     let e = b.validate().unwrap_err().to_string();
     assert!(e.contains("crane.sling_length = 0.4"), "{e}");
 }
+
+/// The simulator refuses a step at which RK4 is unstable on the closed loop: the rope of a
+/// single pendulum carries the payload only, so the paper's kd2 = 100 N·s/m on 30 g (a
+/// pole near −kd2 / m2) or `lqr`'s hoist gain on 300 g blow up at dt = 1 ms. The bound
+/// it quotes is RK4's real-axis limit |λ dt| = 2.7853 on the analytic hoist pole
+/// (m2 s² + kd2 s + kp2 = 0), a run below it stays finite, and a payload that was
+/// simulated before is still simulated.
+#[test]
+fn unstable_rk4_steps_are_refused_naming_dt() {
+    let bound_of = |e: &str| -> f64 {
+        let rest = e
+            .split("must be below ")
+            .nth(1)
+            .unwrap_or_else(|| panic!("{e}"));
+        rest.split(' ').next().unwrap().parse().unwrap()
+    };
+    let run = |s: &Scenario, c: Controller, dt: f64| {
+        let p = plan(s).unwrap();
+        let opts = SimOptions {
+            controller: c,
+            dt,
+            record_every: 0,
+            ..Default::default()
+        };
+        simulate(s, &p, &opts)
+    };
+    let mut s = single();
+    s.crane.payload_mass = 0.03;
+    let e = run(&s, Controller::Pd, 1e-3).unwrap_err().to_string();
+    assert!(
+        e.starts_with("invalid options: dt = 0.001: must be below"),
+        "{e}"
+    );
+    let (m2, kp, kd) = (0.03, s.control.kp2, s.control.kd2);
+    let fast = (kd + (kd * kd - 4.0 * m2 * kp).sqrt()) / (2.0 * m2);
+    let analytic = 2.785_293_563 / fast;
+    let quoted = bound_of(&e);
+    assert!(
+        (quoted / analytic - 1.0).abs() < 2e-3,
+        "{quoted} vs {analytic}"
+    );
+    let m = run(&s, Controller::Pd, 0.95 * quoted).unwrap().metrics;
+    assert!(m.max_payload_swing_deg.is_finite() && m.max_payload_swing_deg < 2.5);
+    // lqr on 300 g, on the planning crane and as plant mismatch.
+    let mut l = single();
+    l.crane.payload_mass = 0.3;
+    let e = run(&l, Controller::Lqr, 1e-3).unwrap_err().to_string();
+    assert!(e.contains("dt = 0.001") && e.contains("lqr"), "{e}");
+    let m = run(&l, Controller::Lqr, 0.95 * bound_of(&e))
+        .unwrap()
+        .metrics;
+    assert!(m.residual_payload_swing_deg < 1e-3, "{m:?}");
+    let mut mis = single();
+    mis.plant.payload_mass = Some(0.2);
+    let e = run(&mis, Controller::Lqr, 1e-3).unwrap_err().to_string();
+    assert!(e.contains("plant mass 0.2 kg"), "{e}");
+    // No refusal where the run was stable, nor for the double pendulum or `prescribed`.
+    let mut ok = single();
+    ok.crane.payload_mass = 0.04;
+    assert!(run(&ok, Controller::Pd, 1e-3).is_ok());
+    ok.crane.payload_mass = 0.4;
+    assert!(run(&ok, Controller::Lqr, 1e-3).is_ok());
+    assert!(run(&s, Controller::Prescribed, 1e-3).is_ok());
+    let mut d = Scenario::paper();
+    d.crane.payload_mass = 0.03;
+    assert!(run(&d, Controller::Pd, 1e-3).is_ok());
+}

@@ -343,6 +343,18 @@ pub fn gain(p: &Params, l1: f64, k: &Control) -> Result<[[f64; 8]; 2]> {
     Ok(out)
 }
 
+/// The shortest and longest rope length of `plan` over [0, T*] (from [`RANGE_SAMPLES`]
+/// reference samples with both ends): the range of the gain schedule.
+pub fn rope_range(plan: &Plan) -> (f64, f64) {
+    let step = plan.transport_time / RANGE_SAMPLES as f64;
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for r in plan.reference_table(step, RANGE_SAMPLES + 1) {
+        lo = lo.min(r.l1[0]);
+        hi = hi.max(r.l1[0]);
+    }
+    (lo, hi)
+}
+
 /// The gain schedule of one plan: K at [`SCHEDULE_POINTS`] rope lengths (module docs).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Schedule {
@@ -357,12 +369,7 @@ pub struct Schedule {
 impl Schedule {
     /// The schedule of `plan` (its crane and rope range) with the weights of `k`.
     pub fn for_plan(plan: &Plan, k: &Control) -> Result<Self> {
-        let step = plan.transport_time / RANGE_SAMPLES as f64;
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for r in plan.reference_table(step, RANGE_SAMPLES + 1) {
-            lo = lo.min(r.l1[0]);
-            hi = hi.max(r.l1[0]);
-        }
+        let (lo, hi) = rope_range(plan);
         Self::over(&plan.params, lo, hi, k)
     }
 

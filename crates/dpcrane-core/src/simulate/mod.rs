@@ -894,6 +894,7 @@ fn simulate_into(
     let loaded = scenario.plant.loaded();
     if scenario.crane.model == CraneModel::Single {
         use single::{SingleForced, SingleLqr, SinglePrescribed};
+        single::check_step(scenario, plan, opts)?;
         return match opts.controller {
             Controller::Pd => on_plant::<SingleForced<PdLaw>>(loaded, scenario, plan, opts, sink),
             Controller::FlatnessPd => {
