@@ -629,3 +629,29 @@ fn unstable_rk4_steps_are_refused_naming_dt() {
     d.crane.payload_mass = 0.03;
     assert!(run(&d, Controller::Pd, 1e-3).is_ok());
 }
+
+/// A run that grows without bound is diverged, not a result: the single pendulum's
+/// equations stay finite far beyond any physical motion, so an unstable loop the step
+/// check cannot judge (a force saturation makes it nonlinear) used to end "ok" with a
+/// trolley error of 4e199 m. The same gains on a trolley of 0.04 kg are stable and run.
+#[test]
+fn an_unbounded_run_is_diverged() {
+    let mut s = single();
+    s.crane.trolley_mass = 0.035;
+    // A saturation far above any force of the run: the loop is linear, but not judged.
+    s.control.max_trolley_force = Some(1e300);
+    let p = plan(&s).unwrap();
+    let opts = SimOptions {
+        controller: Controller::Pd,
+        record_every: 0,
+        ..Default::default()
+    };
+    match simulate(&s, &p, &opts) {
+        // Within the first second (a stage beyond the bound ends the run).
+        Err(Error::Diverged { time, .. }) => assert!(time < 1.0, "{time}"),
+        other => panic!("{:?}", other.map(|sim| sim.metrics)),
+    }
+    s.crane.trolley_mass = 0.04;
+    let m = simulate(&s, &plan(&s).unwrap(), &opts).unwrap().metrics;
+    assert!(m.final_trolley_error < 1e-3, "{m:?}");
+}

@@ -34,8 +34,18 @@ fn force_stage(e: &Env, z: &[f64; 8], (fx, fl): (f64, f64), loads: &Loads) -> St
         fx,
         fl,
         trig,
-        ok: z[1] > 0.0,
+        ok: z[1] > 0.0 && bounded(z),
     }
+}
+
+/// Whether the angles and rates of z are within 1e12 (rad, m/s, rad/s). The single
+/// pendulum's accelerations are polynomial in the state with no division that could
+/// overflow, so an unstable run stays finite far beyond any physical motion (a trolley
+/// error of 4e199 m was reported as a result); beyond this bound it has diverged.
+/// Positions are not bounded: the task may lie far from the origin.
+#[inline(always)]
+fn bounded(z: &[f64; 8]) -> bool {
+    z[2..].iter().all(|v| v.abs() <= 1e12)
 }
 
 /// The forces of the law `L` drive the single pendulum.
@@ -116,7 +126,7 @@ impl SinglePrescribed {
             fx,
             fl,
             trig,
-            ok: l > 0.0,
+            ok: l > 0.0 && bounded(z),
         }
     }
 }
