@@ -343,7 +343,7 @@ pub fn gain(p: &Params, l1: f64, k: &Control) -> Result<[[f64; 8]; 2]> {
     Ok(out)
 }
 
-/// The shortest and longest rope length of `plan` over [0, T*] (from [`RANGE_SAMPLES`]
+/// The shortest and longest rope length of `plan` over [0, T*] (from `RANGE_SAMPLES`
 /// reference samples with both ends): the range of the gain schedule.
 pub fn rope_range(plan: &Plan) -> (f64, f64) {
     let step = plan.transport_time / RANGE_SAMPLES as f64;
