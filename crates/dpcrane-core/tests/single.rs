@@ -472,3 +472,186 @@ fn fixed_duration_follows_the_polynomial_semantics() {
         other => panic!("{other:?}"),
     }
 }
+
+/// The largest jump across the hoist breakpoints of θ, θ̇, ẋ and l̇ (time domain, at T)
+/// of the single-pendulum maps on the polynomial flat profile of `s`.
+fn breakpoint_jumps(s: &Scenario, t: f64) -> [f64; 4] {
+    let profile = dpcrane_core::plan::flat_profile_polynomial(s);
+    let big_g = s.crane.gravity * t * t;
+    let mut worst = [0.0f64; 4];
+    let breaks = profile.y2.breakpoints();
+    assert!(!breaks.is_empty());
+    for b in breaks {
+        let side = |right| {
+            let (x2, y2) = profile.jets::<6>(b, right);
+            let (th, x, l) = single::maps(&x2, &y2, big_g);
+            [th.0[0], th.0[1] / t, x.0[1] / t, l.0[1] / t]
+        };
+        let (a, c) = (side(false), side(true));
+        for k in 0..4 {
+            worst[k] = worst[k].max((a[k] - c[k]).abs());
+        }
+    }
+    worst
+}
+
+/// ẋ, θ̇ and l̇ of a single pendulum involve y2‴ (through tan θ′ = (ẍ2 / (ÿ2 − g))′): a
+/// hoist below order 7 is not C3 at its breakpoints, where the swing rate and the trolley
+/// and hoist velocities then jump (an unbounded acceleration that no two-sided sample
+/// sees), so it is refused; from order 7 they are continuous to rounding.
+#[test]
+fn hoist_below_order_seven_is_refused_for_a_single_pendulum() {
+    let t = 9.0;
+    let mut s = single();
+    for order in [3, 5] {
+        s.planner.hoist_order = order;
+        let j = breakpoint_jumps(&s, t);
+        eprintln!(
+            "hoist order {order} at T = {t} s: jumps θ {:.2e} rad, θ̇ {:.2e} rad/s, ẋ {:.2e} m/s, l̇ {:.2e} m/s",
+            j[0], j[1], j[2], j[3]
+        );
+        // The jumps are real: θ jumps at order 3, θ̇ and ẋ at 3 and 5.
+        assert!(j[1] > 1e-6 && j[2] > 1e-6, "order {order}: {j:?}");
+        let e = s.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("planner.hoist_order") && e.contains("crane.model"),
+            "{e}"
+        );
+        // The double pendulum keeps its (paper's) rules.
+        let mut d = s.clone();
+        d.crane.model = CraneModel::Double;
+        assert!(d.validate().is_ok(), "{:?}", d.validate());
+    }
+    for order in [7, 9, 15] {
+        s.planner.hoist_order = order;
+        let j = breakpoint_jumps(&s, t);
+        assert!(j.iter().all(|v| *v < 1e-12), "order {order}: {j:?}");
+        assert!(plan(&s).is_ok());
+    }
+}
+
+/// The rope rules of a single pendulum speak of its rope (the depth), not of the unused
+/// sling: the message names the field, its value and the rope length that breaks the rule.
+#[test]
+fn rope_length_rules_of_a_single_pendulum_do_not_name_the_sling() {
+    let mut s = single();
+    s.limits.min_rope_length = Some(2.7);
+    let e = s.validate().unwrap_err().to_string();
+    assert!(
+        e.contains("task.depth = 2.6: rope length at rest depth = 2.6 is below limits.min_rope_length = 2.7")
+            && e.contains("task.obstacle_top = 0.8: rope length over the obstacle obstacle_top = 0.8")
+            && !e.contains("sling"),
+        "{e}"
+    );
+    let mut b = single();
+    b.task.obstacle_position = None;
+    b.task.obstacle_top = None;
+    b.task.clearance = 0.1;
+    b.obstacles = vec![dpcrane_core::obstacle::Obstacle {
+        left: 0.4,
+        right: 0.6,
+        top: 0.05,
+    }];
+    let e = b.validate().unwrap_err().to_string();
+    assert!(
+        e.contains("obstacles.0.top = 0.05") && e.contains("= -0.05") && !e.contains("sling"),
+        "{e}"
+    );
+    // The double pendulum's messages keep naming its sling.
+    b.crane.model = CraneModel::Double;
+    let e = b.validate().unwrap_err().to_string();
+    assert!(e.contains("crane.sling_length = 0.4"), "{e}");
+}
+
+/// The simulator refuses a step at which RK4 is unstable on the closed loop: the rope of a
+/// single pendulum carries the payload only, so the paper's kd2 = 100 N·s/m on 30 g (a
+/// pole near −kd2 / m2) or `lqr`'s hoist gain on 300 g blow up at dt = 1 ms. The bound
+/// it quotes is RK4's real-axis limit |λ dt| = 2.7853 on the analytic hoist pole
+/// (m2 s² + kd2 s + kp2 = 0), a run below it stays finite, and a payload that was
+/// simulated before is still simulated.
+#[test]
+fn unstable_rk4_steps_are_refused_naming_dt() {
+    let bound_of = |e: &str| -> f64 {
+        let rest = e
+            .split("must be below ")
+            .nth(1)
+            .unwrap_or_else(|| panic!("{e}"));
+        rest.split(' ').next().unwrap().parse().unwrap()
+    };
+    let run = |s: &Scenario, c: Controller, dt: f64| {
+        let p = plan(s).unwrap();
+        let opts = SimOptions {
+            controller: c,
+            dt,
+            record_every: 0,
+            ..Default::default()
+        };
+        simulate(s, &p, &opts)
+    };
+    let mut s = single();
+    s.crane.payload_mass = 0.03;
+    let e = run(&s, Controller::Pd, 1e-3).unwrap_err().to_string();
+    assert!(
+        e.starts_with("invalid options: dt = 0.001: must be below"),
+        "{e}"
+    );
+    let (m2, kp, kd) = (0.03, s.control.kp2, s.control.kd2);
+    let fast = (kd + (kd * kd - 4.0 * m2 * kp).sqrt()) / (2.0 * m2);
+    let analytic = 2.785_293_563 / fast;
+    let quoted = bound_of(&e);
+    assert!(
+        (quoted / analytic - 1.0).abs() < 2e-3,
+        "{quoted} vs {analytic}"
+    );
+    let m = run(&s, Controller::Pd, 0.95 * quoted).unwrap().metrics;
+    assert!(m.max_payload_swing_deg.is_finite() && m.max_payload_swing_deg < 2.5);
+    // lqr on 300 g, on the planning crane and as plant mismatch.
+    let mut l = single();
+    l.crane.payload_mass = 0.3;
+    let e = run(&l, Controller::Lqr, 1e-3).unwrap_err().to_string();
+    assert!(e.contains("dt = 0.001") && e.contains("lqr"), "{e}");
+    let m = run(&l, Controller::Lqr, 0.95 * bound_of(&e))
+        .unwrap()
+        .metrics;
+    assert!(m.residual_payload_swing_deg < 1e-3, "{m:?}");
+    let mut mis = single();
+    mis.plant.payload_mass = Some(0.2);
+    let e = run(&mis, Controller::Lqr, 1e-3).unwrap_err().to_string();
+    assert!(e.contains("plant mass 0.2 kg"), "{e}");
+    // No refusal where the run was stable, nor for the double pendulum or `prescribed`.
+    let mut ok = single();
+    ok.crane.payload_mass = 0.04;
+    assert!(run(&ok, Controller::Pd, 1e-3).is_ok());
+    ok.crane.payload_mass = 0.4;
+    assert!(run(&ok, Controller::Lqr, 1e-3).is_ok());
+    assert!(run(&s, Controller::Prescribed, 1e-3).is_ok());
+    let mut d = Scenario::paper();
+    d.crane.payload_mass = 0.03;
+    assert!(run(&d, Controller::Pd, 1e-3).is_ok());
+}
+
+/// A run that grows without bound is diverged, not a result: the single pendulum's
+/// equations stay finite far beyond any physical motion, so an unstable loop the step
+/// check cannot judge (a force saturation makes it nonlinear) used to end "ok" with a
+/// trolley error of 4e199 m. The same gains on a trolley of 0.04 kg are stable and run.
+#[test]
+fn an_unbounded_run_is_diverged() {
+    let mut s = single();
+    s.crane.trolley_mass = 0.035;
+    // A saturation far above any force of the run: the loop is linear, but not judged.
+    s.control.max_trolley_force = Some(1e300);
+    let p = plan(&s).unwrap();
+    let opts = SimOptions {
+        controller: Controller::Pd,
+        record_every: 0,
+        ..Default::default()
+    };
+    match simulate(&s, &p, &opts) {
+        // Within the first second (a stage beyond the bound ends the run).
+        Err(Error::Diverged { time, .. }) => assert!(time < 1.0, "{time}"),
+        other => panic!("{:?}", other.map(|sim| sim.metrics)),
+    }
+    s.crane.trolley_mass = 0.04;
+    let m = simulate(&s, &plan(&s).unwrap(), &opts).unwrap().metrics;
+    assert!(m.final_trolley_error < 1e-3, "{m:?}");
+}
