@@ -1,5 +1,5 @@
 //! Exact derivatives of the six LP quantities with respect to the Taylor coefficients of
-//! Y, for the co-optimizer's linearization ([`super::coopt`]).
+//! Y, for the co-optimizer's linearization (`optimal::coopt`).
 //!
 //! At a fixed Y the quantities are linear in X ([`super::lp::quantity_map`]); in Y they
 //! are rational, through ρ = 1/(Y″ − G) and l1 = Y − l2. The derivative with respect to
