@@ -24,9 +24,10 @@ Run from the repository root (CasADi is a benchmark dependency, not a runtime on
     python benches/python/ipopt_anchor.py --vh none       # no hoist limit (rope ≥ 0.2 m)
     python benches/python/ipopt_anchor.py --vh 1 --jerk 5
 
-It prints the anchor's T and solve time, then dpcrane's polynomial and optimal plans of
-the same scenario (T and median solve time); the ratio of dpcrane optimal to the anchor is
-the figure the README's planner table quotes.
+It prints the anchor's T and solve time, then dpcrane's polynomial plan and its optimal
+plans with the fixed and the co-optimized hoist (``planner.optimal.hoist``) of the same
+scenario (T and median solve time); the ratios to the anchor are the figures the README's
+planner table quotes.
 """
 
 from __future__ import annotations
@@ -193,14 +194,21 @@ def main(argv=None):
           f"in {dt_anchor:.1f} s")
     if args.no_dpcrane:
         return
-    for method in ("polynomial", "optimal"):
+    runs = (("polynomial", None, 21), ("optimal", "fixed", 5), ("optimal", "optimized", 3))
+    for method, hoist, repeats in runs:
+        sc = s if hoist is None else s.replace({"planner.optimal.hoist": hoist})
+        label = method if hoist is None else f"{method} ({hoist} hoist)"
         times = []
-        for _ in range(5 if method == "optimal" else 21):
-            t0 = time.perf_counter()
-            p = dpcrane.plan(s, method=method)
-            times.append(time.perf_counter() - t0)
+        try:
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                p = dpcrane.plan(sc, method=method)
+                times.append(time.perf_counter() - t0)
+        except dpcrane.InfeasibleError as e:
+            print(f"dpcrane {label:<26}: no plan ({e})")
+            continue
         med = statistics.median(times)
-        print(f"dpcrane {method:<10}: T = {p.transport_time:.4f} s in {med * 1e3:.2f} ms "
+        print(f"dpcrane {label:<26}: T = {p.transport_time:.4f} s in {med * 1e3:.2f} ms "
               f"(median of {len(times)}; T / anchor = {p.transport_time / t_anchor:.4f})")
 
 
