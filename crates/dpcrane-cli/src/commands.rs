@@ -159,7 +159,16 @@ fn plan_table(p: &Plan) -> String {
             sig(c.exit_time)
         );
     }
-    let _ = writeln!(t, "  infeasible below     {} s", sig(r.infeasible_below));
+    if r.bracket_contains_optimum {
+        let _ = writeln!(t, "  infeasible below     {} s", sig(r.infeasible_below));
+    } else {
+        // A feasible `search.lower`, or the co-optimizer (a local method): no shorter T
+        // was proven infeasible, so there is no bound to print.
+        let _ = writeln!(
+            t,
+            "  infeasible below     - (no shorter T was proven infeasible)"
+        );
+    }
     let _ = writeln!(t, "  feasibility checks   {}", r.feasibility_checks);
     let _ = writeln!(t, "  usage (peak / limit):");
     for (k, u) in r.usage.iter() {

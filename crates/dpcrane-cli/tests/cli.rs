@@ -1808,3 +1808,19 @@ fn optimal_hoist_optimized_plans_no_longer_than_fixed() {
         ok(&["plan", "--method", "optimal", "--format", "json"])
     );
 }
+
+#[test]
+fn the_plan_table_prints_an_infeasible_bound_only_when_one_was_proven() {
+    let searched = ok(&["plan"]);
+    assert!(
+        searched.contains("infeasible below     8.888"),
+        "{searched}"
+    );
+    // A feasible search.lower is the plan, and nothing below it was checked.
+    let lower = ok(&["plan", "--set", "search.lower=9"]);
+    assert!(lower.contains("transport time T*    9.000000 s"), "{lower}");
+    assert!(
+        lower.contains("infeasible below     - (no shorter T was proven infeasible)"),
+        "{lower}"
+    );
+}
