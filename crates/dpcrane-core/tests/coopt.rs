@@ -123,6 +123,18 @@ fn assert_within_limits_simulated(s: &Scenario, p: &Plan) {
     }
 }
 
+/// The simulated clearance over each obstacle of the plan tracked by `flatness_pd`.
+fn flatness_pd_clearances(s: &Scenario, p: &Plan) -> Vec<Option<f64>> {
+    let options = SimOptions {
+        controller: Controller::FlatnessPd,
+        ..Default::default()
+    };
+    simulate(s, p, &options)
+        .expect("the flatness_pd simulation runs")
+        .metrics
+        .obstacle_clearance
+}
+
 /// The six hoist cases and the jerk case: the co-optimized plan keeps every limit
 /// (dense reference check, prescribed simulation), its y2 is the free-form spline, its T
 /// is no longer than the fixed-hoist optimal plan's and the polynomial plan's, and
@@ -259,20 +271,46 @@ fn two_boxes_with_hoist_limits_clear_both_boxes() {
     assert!(p.transport_time <= fixed.transport_time);
     assert!(p.transport_time <= poly.transport_time);
     assert_within_limits_densely(&o, &p);
-    let sim = simulate(
-        &o,
-        &p,
-        &SimOptions {
-            controller: Controller::FlatnessPd,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    let clear = &sim.metrics.obstacle_clearance;
+    let clear = &flatness_pd_clearances(&o, &p);
     assert_eq!(clear.len(), 2);
     for c in clear {
         let c = c.expect("the payload passes over every obstacle");
         assert!(c > 0.0, "simulated clearance {c}");
         eprintln!("  simulated clearance {c:.4} m");
     }
+}
+
+/// A hoist limit so tight that neither start plans (fixed-hoist optimal and polynomial
+/// both break vh = 0.3 m/s, 0.3 m/s² at every T up to search.upper = 20 s): the
+/// co-optimizer starts from the polynomial shape at search.upper and still plans. No plan
+/// can be shorter than 14 s (the payload rises 1.8 m to the wall top and comes back, each
+/// way at least d/vh + vh/ah = 7 s). With vh = 0.2 that bound is 20 s = search.upper, and
+/// the planner refuses.
+#[test]
+fn a_hoist_limit_that_breaks_both_starts_is_still_planned() {
+    let s = hoist_case(Some(0.3), false);
+    assert!(matches!(
+        plan(&s),
+        Err(dpcrane_core::Error::Infeasible { .. })
+    ));
+    assert!(matches!(
+        plan(&optimal(s.clone(), HoistMode::Fixed)),
+        Err(dpcrane_core::Error::Infeasible { .. })
+    ));
+    let o = optimal(s, HoistMode::Optimized);
+    let p = plan(&o).expect("the co-optimizer plans vh = 0.3");
+    eprintln!("vh = 0.3: optimized {:.4} s", p.transport_time);
+    assert!(p.profile.y2.as_spline().is_some());
+    assert!(p.transport_time >= 14.0 && p.transport_time <= o.search.upper);
+    assert_within_limits_densely(&o, &p);
+    assert_within_limits_simulated(&o, &p);
+    for c in &flatness_pd_clearances(&o, &p) {
+        let c = c.expect("the payload passes over the wall");
+        assert!(c >= -1e-3, "simulated clearance {c}");
+    }
+    let tighter = optimal(hoist_case(Some(0.2), false), HoistMode::Optimized);
+    assert!(matches!(
+        plan(&tighter),
+        Err(dpcrane_core::Error::Infeasible { .. })
+    ));
 }

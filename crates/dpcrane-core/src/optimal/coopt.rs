@@ -40,7 +40,8 @@
 //! shortens T; the SLP ends when the LP predicts less than [`STEP_TOLERANCE`] of decrease.
 //! The start is the shorter certified plan of the fixed-hoist optimal planner and the
 //! polynomial planner (x2 taken as it is when its basis matches, else both fitted by
-//! least squares on the splines).
+//! least squares on the splines). When neither plans (a hoist limit that both break at
+//! every T up to `search.upper`), the start is the polynomial shape at `search.upper`.
 //!
 //! **Certification.** The iterate that ends each SLP is certified as a shape in τ: the
 //! exact clearance (each crossing solved exactly, Y there ≤ level, Y ≤ level over a box
@@ -59,7 +60,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::basis::bspline::{BSplineBasis, BSplineCurve, BasisJets};
 use crate::constraints::{FlatProfile, Grid, GridSpec, LimitSet, X2Profile};
 use crate::dynamics::Params;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::hoist::HoistProfile;
 use crate::jet::Jet;
 use crate::numeric::{golden_section_max, Interior};
@@ -884,9 +885,9 @@ impl<'a> Setup<'a> {
         Some((hi, grid))
     }
 
-    /// A least-squares fit of the splines to a plan's flat outputs, ends fixed.
-    fn fit(&self, p: &Plan) -> Shape {
-        let xi = match &p.profile.x2 {
+    /// A least-squares fit of the splines to a profile's flat outputs, ends fixed.
+    fn fit(&self, p: &FlatProfile) -> Shape {
+        let xi = match &p.x2 {
             X2Profile::Spline { curve, .. } if curve.basis() == &self.xb => {
                 curve.coefficients().iter().map(|c| c / self.span).collect()
             }
@@ -895,7 +896,7 @@ impl<'a> Setup<'a> {
             }),
         };
         let y = fit_curve(&self.yb, self.yfix, self.depth, self.depth, |tau| {
-            p.profile.y2.jet::<1>(tau).0[0]
+            p.y2.jet::<1>(tau).0[0]
         });
         Shape { xi, y }
     }
@@ -999,22 +1000,36 @@ pub(super) fn plan(s: &Scenario) -> Result<Plan> {
         .flatten()
         .collect();
     starts.sort_by(|a, b| a.transport_time.total_cmp(&b.transport_time));
-    let Some(&first) = starts.first() else {
+    // Only an infeasible end (not an invalid scenario or a solver failure) is worth a
+    // start from the polynomial shape.
+    if starts.is_empty() && !matches!(fixed, Err(Error::Infeasible { .. })) {
         return fixed;
-    };
-    let mut best: Plan = first.clone();
+    }
     let mut setup = Setup::new(s)?;
     let upper = s.search.upper;
-    let mut sh = setup.fit(first);
-    let mut t = first.transport_time;
+    // Without a start plan (a tight hoist limit breaks both at every T up to
+    // search.upper) the SLP starts from the polynomial shape at search.upper: the merit
+    // test lowers its peak usage, and only a certified T ≤ search.upper makes a plan.
+    let (mut best, mut sh, mut t) = match starts.first() {
+        Some(&first) => (
+            Some(first.clone()),
+            setup.fit(&first.profile),
+            first.transport_time,
+        ),
+        None => (
+            None,
+            setup.fit(&crate::plan::flat_profile_polynomial(s)),
+            upper,
+        ),
+    };
     let mut radius = INITIAL_RADIUS;
     for round in 0..=MAX_POINT_REFINEMENTS {
         let (next, tn) = setup.optimize(sh, t, &mut radius);
         (sh, t) = (next, tn);
         // Every round's iterate is certified; the shortest certified T is kept.
         if let Some((tc, grid)) = setup.certified_time(&sh, t, upper) {
-            if tc < best.transport_time {
-                best = setup.plan(&sh, tc, &grid, setup.solves);
+            if best.as_ref().is_none_or(|b| tc < b.transport_time) {
+                best = Some(setup.plan(&sh, tc, &grid, setup.solves));
             }
         }
         // Peaks between the LP points: the dense check's peak of every quantity more than
@@ -1039,6 +1054,10 @@ pub(super) fn plan(s: &Scenario) -> Result<Plan> {
             break;
         }
     }
+    // Neither a start nor the SLP planned: the fixed-hoist planner's error.
+    let Some(mut best) = best else {
+        return fixed;
+    };
     if best.profile.y2.as_spline().is_some() {
         best.feasibility_checks += fixed.as_ref().map_or(0, |p| p.feasibility_checks);
     }
