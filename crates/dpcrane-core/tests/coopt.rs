@@ -314,3 +314,32 @@ fn a_hoist_limit_that_breaks_both_starts_is_still_planned() {
         Err(dpcrane_core::Error::Infeasible { .. })
     ));
 }
+
+/// `planner.duration` with the optimized hoist: the peak usage falls as the duration
+/// grows (a longer T can always take the shorter T's plan stretched, whose usage is
+/// lower), every plan keeps every limit on the dense reference check, and at 12 s it is
+/// no higher than the fixed hoist's at that T.
+#[test]
+fn optimized_hoist_at_a_duration_has_a_usage_that_falls_with_the_duration() {
+    let s = optimal(hoist_case(Some(1.0), false), HoistMode::Optimized);
+    let mut last = f64::INFINITY;
+    for d in [6.0, 9.0, 12.0] {
+        let mut at = s.clone();
+        at.planner.duration = Some(d);
+        let p = plan(&at).unwrap();
+        assert_eq!(p.transport_time, d);
+        let u = p.usage.max();
+        eprintln!("duration {d} s: peak usage {u:.4} ({})", p.usage.active());
+        assert!(
+            u < last,
+            "usage {u} at {d} s, {last} at the shorter duration"
+        );
+        assert_within_limits_densely(&at, &p);
+        last = u;
+        if d == 12.0 {
+            let mut fixed = optimal(hoist_case(Some(1.0), false), HoistMode::Fixed);
+            fixed.planner.duration = Some(d);
+            assert!(u <= plan(&fixed).unwrap().usage.max());
+        }
+    }
+}

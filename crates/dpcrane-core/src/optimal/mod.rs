@@ -143,11 +143,24 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     let Some(duration) = s.planner.duration else {
         return plan_searched_or_fixed(s);
     };
+    // A duration at or above the searched T* keeps the limits with the searched plan's
+    // profile stretched to it; the LP at the fixed T does not always find such a plan: it
+    // does not see the trolley jerk, and its σ is chosen at that T against the x2
+    // quantities while the hoist limits depend on σ too. The co-optimizer plans no fixed
+    // duration itself (the LP at T plans the fixed hoist), so there the stretched
+    // co-optimized plan is taken whenever its peak usage is lower: otherwise the usage
+    // would rise with the duration (vh = 1: 0.63 at 10 s, 0.94 at 12 s).
+    let stretched = || {
+        let mut free = s.clone();
+        free.planner.duration = None;
+        match plan_searched_or_fixed(&free) {
+            Ok(searched) if searched.transport_time <= duration => {
+                certify::stretched(s, &searched, duration)
+            }
+            _ => None,
+        }
+    };
     match plan_searched_or_fixed(s) {
-        // A duration at or above the searched T* keeps the limits with the searched
-        // plan's profile stretched to it; the LP at the fixed T does not always find
-        // such a plan: it does not see the trolley jerk, and its σ is chosen at that T
-        // against the x2 quantities while the hoist limits depend on σ too.
         Err(
             e @ Error::Infeasible {
                 reason:
@@ -156,16 +169,11 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
                     },
                 ..
             },
-        ) => {
-            let mut free = s.clone();
-            free.planner.duration = None;
-            match plan_searched_or_fixed(&free) {
-                Ok(searched) if searched.transport_time <= duration => {
-                    certify::stretched(s, &searched, duration).ok_or(e)
-                }
-                _ => Err(e),
-            }
-        }
+        ) => stretched().ok_or(e),
+        Ok(p) if s.planner.optimal.hoist == HoistMode::Optimized => Ok(match stretched() {
+            Some(q) if q.usage.max() < p.usage.max() => q,
+            _ => p,
+        }),
         other => other,
     }
 }
