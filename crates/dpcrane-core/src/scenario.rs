@@ -463,7 +463,8 @@ pub struct OptimalOptions {
     pub max_refinements: usize,
     /// The hoist profile: `fixed` (the default, eq 44's profile; only x2 is optimized) or
     /// `optimized` (y2 a B-spline co-optimized with x2, [`crate::optimal`]; with
-    /// `planner.duration` set, the fixed profile is planned).
+    /// `planner.duration` set, the fixed profile planned at it and the co-optimized plan
+    /// stretched to it are compared, and the lower peak usage is returned).
     #[serde(default)]
     pub hoist: HoistMode,
     /// Degree of the B-spline y2 of the co-optimizer (`hoist = "optimized"`). Default 9
