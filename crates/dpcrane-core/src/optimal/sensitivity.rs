@@ -104,6 +104,27 @@ mod tests {
     use super::*;
     use crate::optimal::lp::signed_quantities;
 
+    /// An irregular test point: X coefficients 1… in [−1, 1) (X₀ = 0), Y coefficients in
+    /// [−0.3, 0.3) about a 2 m depth, c, l2 and a scaled gravity G; the draws in the order
+    /// x, y, c, G.
+    #[allow(clippy::type_complexity)]
+    fn random_point<const N: usize>(
+        stream: &mut crate::random::Stream,
+    ) -> ([f64; N], [f64; N], f64, f64, f64) {
+        let mut x = [0.0; N];
+        for v in x.iter_mut().skip(1) {
+            *v = 2.0 * stream.uniform() - 1.0;
+        }
+        let mut y = [0.0; N];
+        for v in y.iter_mut() {
+            *v = 0.6 * stream.uniform() - 0.3;
+        }
+        y[0] += 2.0;
+        let c = 0.1 + 0.3 * stream.uniform();
+        let g = 9.81 * (4.0 + 40.0 * stream.uniform());
+        (x, y, c, 0.4, g)
+    }
+
     /// The jerk against the map kernel's (value) and central differences of it.
     #[test]
     fn jerk_derivatives_match_the_kernel_and_central_differences() {
@@ -118,18 +139,8 @@ mod tests {
             signed::<1, NQ>(&m)[NQ - 1][0]
         };
         let mut stream = crate::random::Stream::new(21, 0);
-        let mut draw = || stream.uniform();
         for _ in 0..200 {
-            let mut x = [0.0; 8];
-            for v in x.iter_mut().skip(1) {
-                *v = 2.0 * draw() - 1.0;
-            }
-            let mut y = [0.0; 8];
-            for v in y.iter_mut() {
-                *v = 0.6 * draw() - 0.3;
-            }
-            y[0] += 2.0;
-            let (c, l2, g) = (0.1 + 0.3 * draw(), 0.4, 9.81 * (4.0 + 40.0 * draw()));
+            let (x, y, c, l2, g) = random_point::<8>(&mut stream);
             let (v, dx, dy) = jerk_derivatives(&x, &Jet(y), g, c, l2);
             let k = kernel_jerk(&x, &y, g, c, l2);
             assert!(
@@ -164,18 +175,8 @@ mod tests {
     #[test]
     fn y_derivatives_match_central_differences_of_the_kernel() {
         let mut stream = crate::random::Stream::new(20, 0);
-        let mut draw = || stream.uniform();
         for _ in 0..200 {
-            let mut x = [0.0; 7];
-            for v in x.iter_mut().skip(1) {
-                *v = 2.0 * draw() - 1.0;
-            }
-            let mut y = [0.0; 7];
-            for v in y.iter_mut() {
-                *v = 0.6 * draw() - 0.3;
-            }
-            y[0] += 2.0;
-            let (c, l2, g) = (0.1 + 0.3 * draw(), 0.4, 9.81 * (4.0 + 40.0 * draw()));
+            let (x, y, c, l2, g) = random_point::<7>(&mut stream);
             let d = y_derivatives(&x, &Jet(y), g, c, l2);
             for k in 0..7 {
                 let f = |h: f64| {
