@@ -33,11 +33,23 @@
 //! evaluated exactly on the grid: ratio of actual to predicted decrease ≥ 0.1 (the
 //! radius doubles above 0.75 and halves below 0.25; a rejected step shrinks it by 0.3).
 //!
-//! **T.** After every accepted step the shape (fixed in τ) is time-rescaled to the T at
-//! which its peak usage on the LP grid is 1: a bracket by steps T·u^(1/2), then regula
-//! falsi on log u against log T ([`Setup::rescaled`]); T is +∞-safe where the maps are
-//! singular. So u stays 1 and every step that lowers the peak usage at the iterate's T
-//! shortens T; the SLP ends when the LP predicts less than [`STEP_TOLERANCE`] of decrease.
+//! **T.** The SLP takes two kinds of step ([`Setup::optimize`]). A *usage step* at the
+//! iterate's T is the program above (minimize u); an accepted shape is then time-rescaled
+//! (fixed in τ) to the T at which its peak usage on the LP grid is 1 (bracket by steps
+//! T·u^(1/2), then regula falsi on ln u against ln T; singular T count as +∞,
+//! [`Setup::rescaled`]), so every step that lowers the peak usage shortens T. Alone,
+//! these converge linearly: the rescale moves T by the slope of the shape's worst row,
+//! not by that of the optimal usage u*(T). Near convergence (a usage step that predicts
+//! less than [`TAIL`] of decrease) *time steps* take over: ln T is one more LP column,
+//! every usage row gets its exact derivative in ln T at fixed τ (d/d ln T = 2G ∂/∂G −
+//! k, with ∂/∂G from [`super::sensitivity::g_derivatives`] and k the limit's power of
+//! T), and the LP minimizes the step of ln T with the linearized usage ≤ 1. A trial is
+//! time-rescaled from the predicted T and judged by the merit ln T + μ (largest
+//! violation). u(T) of a shape need not be monotone (a rescale can jump to a far root),
+//! so a rejected time step hands over to usage steps, and after [`MAX_TIME_REJECTIONS`]
+//! of them an SLP takes usage steps only. The SLP ends when a usage step predicts less
+//! than [`STEP_TOLERANCE`] of decrease.
+//!
 //! The start is the shorter certified plan of the fixed-hoist optimal planner and the
 //! polynomial planner (x2 taken as it is when its basis matches, else both fitted by
 //! least squares on the splines). When neither plans (a hoist limit that both break at
@@ -70,8 +82,8 @@ use crate::quantity::{Bound, Quantity};
 use crate::scenario::{HoistMode, Method, Scenario};
 
 use super::lp::{quantity_map, signed_quantities, tau_limits, MapConstants, LP_QUANTITIES};
-use super::sensitivity::{jerk_derivatives, y_derivatives};
-use super::slp::{self, LinRow, Program};
+use super::sensitivity::{g_derivatives, jerk_derivatives, y_derivatives};
+use super::slp::{self, LinRow, Objective, Program};
 
 /// Coefficients fixed at each end of both splines by the rest conditions (33).
 pub const FIXED_PER_END: usize = super::lp::FIXED_PER_END;
@@ -129,8 +141,37 @@ pub const MAX_POINT_REFINEMENTS: usize = 12;
 /// A dense peak more than this fraction above the LP grid's usage joins the LP grid.
 pub const REFINE_BAND: f64 = 1e-3;
 
-/// Initial trust-region radii: Δx (travels) and Δy (m).
-pub const INITIAL_RADIUS: [f64; 2] = [0.02, 0.02];
+/// The trust regions of the two kinds of SLP step ([`Setup::optimize`]).
+#[derive(Debug, Clone, Copy)]
+struct Radii {
+    /// Time steps: Δx (travels), Δy (m), Δ ln T.
+    time: [f64; 3],
+    /// Usage steps: Δx, Δy.
+    usage: [f64; 2],
+    /// Near convergence: time steps are tried first.
+    tail: bool,
+    /// A time step's rescale jumped to a far root: no more time steps in this plan.
+    no_time: bool,
+}
+
+/// A time step whose trial rescales to a T more than this (in ln T) from the predicted
+/// one ends the time steps of the plan (u(T) is not monotone there, [`Setup::optimize`]).
+pub const FAR_ROOT: f64 = 0.05;
+
+/// A usage step that predicts less than this relative decrease of the merit marks the
+/// SLP's tail, where time steps take over.
+pub const TAIL: f64 = 1e-3;
+
+/// Rejected time steps of one SLP at most; then usage steps only.
+pub const MAX_TIME_REJECTIONS: usize = 3;
+
+/// Initial trust-region radii.
+const INITIAL_RADIUS: Radii = Radii {
+    time: [0.02, 0.02, 0.05],
+    usage: [0.02, 0.02],
+    tail: false,
+    no_time: false,
+};
 
 /// The SLP at one T stops when the predicted decrease of the merit is below this
 /// (relative).
@@ -160,8 +201,10 @@ struct Setup<'a> {
     nyf: usize,
     /// LP solves so far.
     solves: usize,
-    /// The rows near-binding at the last LP (the next one starts from them).
+    /// The rows near-binding at the last usage-step LP (the next one starts from them).
     hint: Vec<slp::RowRef>,
+    /// The same for the time steps.
+    time_hint: Vec<slp::RowRef>,
 }
 
 /// One iterate: every coefficient of ξ (travel units) and of y2 (m).
@@ -226,6 +269,7 @@ impl<'a> Setup<'a> {
             spans: s.obstacle_spans(),
             solves: 0,
             hint: Vec::new(),
+            time_hint: Vec::new(),
         })
     }
 
@@ -300,32 +344,52 @@ impl<'a> Setup<'a> {
             .collect()
     }
 
-    /// Peak usage and largest hard-row violation of a shape at T on the LP grid (exact).
-    fn eval(&self, sh: &Shape, t: f64) -> Eval {
+    /// Taylor coefficients 0…7 of ξ and Y at every LP point: all that the usage of a
+    /// shape at any T needs.
+    fn taylors(&self, sh: &Shape) -> Vec<([f64; 8], [f64; 8])> {
+        self.xjets
+            .iter()
+            .zip(&self.yjets)
+            .map(|(xj, yj)| (Self::taylor(xj, &sh.xi), Self::taylor(yj, &sh.y)))
+            .collect()
+    }
+
+    /// Peak usage at T on the LP grid (exact) of a shape given by its [`Setup::taylors`];
+    /// +∞ where the maps are singular.
+    fn usage_at(&self, tay: &[([f64; 8], [f64; 8])], t: f64) -> f64 {
         let big_g = self.consts.gravity * t * t;
         let lim = tau_limits(&self.limits, t);
         let hoist = self.hoist_rows(t);
         let jerk = self.jerk_limit(t);
         let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
         let mut usage = 0.0f64;
-        let mut viol = 0.0f64;
-        for i in 0..self.taus.len() {
-            let xt = Self::taylor(&self.xjets[i], &sh.xi);
-            let yt = Self::taylor(&self.yjets[i], &sh.y);
+        for (xt, yt) in tay {
             let x: [f64; 8] = std::array::from_fn(|k| xt[k] * self.span);
-            let (x7, y7) = (first7(&x), Jet(first7(&yt)));
+            let (x7, y7) = (first7(&x), Jet(first7(yt)));
             let q = signed_quantities(&x7, &y7, big_g, c, l2);
             for (v, qq) in q.iter().zip(LP_QUANTITIES) {
                 usage = usage.max(v.abs() / lim[qq]);
             }
             if let Some(l) = jerk {
-                let (v, _, _) = jerk_derivatives(&x, &Jet(yt), big_g, c, l2);
+                let (v, _, _, _) = jerk_derivatives(&x, &Jet(*yt), big_g, c, l2);
                 usage = usage.max(v.abs() / l);
             }
             for &(k, f, l) in &hoist {
                 usage = usage.max((f * yt[k]).abs() / l);
             }
             usage = usage.max(4.0 * yt[2] / big_g);
+        }
+        if usage.is_finite() {
+            usage
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Largest hard-row violation of a shape on the LP grid (exact; T-independent).
+    fn violation(&self, sh: &Shape, tay: &[([f64; 8], [f64; 8])]) -> f64 {
+        let mut viol = 0.0f64;
+        for (xt, yt) in tay {
             viol = viol.max(-xt[1]).max(self.y_min - yt[0]);
         }
         for v in &sh.y {
@@ -343,12 +407,15 @@ impl<'a> Setup<'a> {
                 viol = viol.max(yc.value(tau) - (level - INTERIOR_MARGIN));
             }
         }
-        if !usage.is_finite() {
-            usage = f64::INFINITY;
-        }
+        viol.max(0.0)
+    }
+
+    /// Peak usage and largest hard-row violation of a shape at T on the LP grid (exact).
+    fn eval(&self, sh: &Shape, t: f64) -> Eval {
+        let tay = self.taylors(sh);
         Eval {
-            usage,
-            violation: viol.max(0.0),
+            usage: self.usage_at(&tay, t),
+            violation: self.violation(sh, &tay),
         }
     }
 
@@ -392,8 +459,9 @@ impl<'a> Setup<'a> {
         }
     }
 
-    /// The program linearized at a shape and T.
-    fn linearize(&self, sh: &Shape, t: f64) -> Program {
+    /// The program linearized at a shape and T; with `time_column`, the usage rows carry
+    /// their derivative in ln T in the column after the shape's.
+    fn linearize(&self, sh: &Shape, t: f64, time_column: bool) -> Program {
         let big_g = self.consts.gravity * t * t;
         let lim = tau_limits(&self.limits, t);
         let hoist = self.hoist_rows(t);
@@ -414,19 +482,29 @@ impl<'a> Setup<'a> {
             let q = signed_quantities(&x, &y, big_g, c, l2);
             let m = quantity_map(&y, big_g, c, l2);
             let dy = y_derivatives(&x, &y, big_g, c, l2);
+            let dg = if time_column {
+                g_derivatives(&x, &y, big_g, c, l2)
+            } else {
+                [0.0; 6]
+            };
             if let Some(l) = jerk {
                 // The trolley jerk x‴ (11) one Taylor order higher.
-                let (v, djx, djy) = jerk_derivatives(&x8, &Jet(yt), big_g, c, l2);
+                let (v, djx, djy, djg) = jerk_derivatives(&x8, &Jet(yt), big_g, c, l2);
                 dense.iter_mut().for_each(|v| *v = 0.0);
                 let cx: [f64; 8] = std::array::from_fn(|k| self.span * djx[k] / l);
                 Self::add_dense(&mut dense, xj, nx, 0, &cx);
                 let cy: [f64; 8] = std::array::from_fn(|k| djy[k] / l);
                 Self::add_dense(&mut dense, yj, ny, yoff, &cy);
+                let mut grad = nonzero(&dense);
+                // d/d ln T at fixed τ: 2G ∂/∂G, and the limit's T³.
+                if time_column {
+                    grad.push((ncols, (2.0 * big_g * djg - 3.0 * v) / l));
+                }
                 prog.usage.push(LinRow {
                     one_sided: false,
                     group: LP_QUANTITIES.len() + 4,
                     value: v / l,
-                    grad: nonzero(&dense),
+                    grad,
                 });
             }
             for (qi, qq) in LP_QUANTITIES.into_iter().enumerate() {
@@ -440,21 +518,26 @@ impl<'a> Setup<'a> {
                 Self::add_dense(&mut dense, xj, nx, 0, &cx);
                 let cy: [f64; 8] = std::array::from_fn(|k| if k < 7 { dy[qi][k] / l } else { 0.0 });
                 Self::add_dense(&mut dense, yj, ny, yoff, &cy);
+                let mut grad = nonzero(&dense);
+                // d/d ln T at fixed τ: 2G ∂q/∂G, and the limit's T^k.
+                let k = qq.spec().time_power as f64;
+                if time_column {
+                    grad.push((ncols, (2.0 * big_g * dg[qi] - k * q[qi]) / l));
+                }
                 prog.usage.push(LinRow {
                     one_sided: false,
                     group: qi,
                     value: q[qi] / l,
-                    grad: dense
-                        .iter()
-                        .enumerate()
-                        .filter(|(_, v)| **v != 0.0)
-                        .map(|(j, v)| (j, *v))
-                        .collect(),
+                    grad,
                 });
             }
             for (h, &(k, f, l)) in hoist.iter().enumerate() {
                 let mut g = Vec::new();
                 Self::grad_entries(yj, ny, yoff, k, f / l, &mut g);
+                // The limit's Tᵏ.
+                if time_column {
+                    g.push((ncols, -(k as f64) * f * yt[k] / l));
+                }
                 prog.usage.push(LinRow {
                     one_sided: false,
                     group: LP_QUANTITIES.len() + h,
@@ -483,6 +566,9 @@ impl<'a> Setup<'a> {
             // rescale and the LP treat it as the limit it is (it scales as T⁻²).
             let mut g = Vec::new();
             Self::grad_entries(yj, ny, yoff, 2, 4.0 / big_g, &mut g);
+            if time_column {
+                g.push((ncols, -8.0 * yt[2] / big_g));
+            }
             prog.usage.push(LinRow {
                 one_sided: true,
                 group: LP_QUANTITIES.len() + 3,
@@ -558,7 +644,7 @@ impl<'a> Setup<'a> {
         for (j, d) in step[..self.nxf].iter().enumerate() {
             out.xi[FIXED_PER_END + j] += d;
         }
-        for (j, d) in step[self.nxf..].iter().enumerate() {
+        for (j, d) in step[self.nxf..self.nxf + self.nyf].iter().enumerate() {
             out.y[self.yfix + j] += d;
         }
         out
@@ -612,8 +698,9 @@ impl<'a> Setup<'a> {
     fn rescaled(&self, sh: &Shape, t: f64) -> f64 {
         // log u, +∞ where the maps are singular (u grows without bound as T falls to
         // the singular T, and a shape is not time-scalable below it).
+        let tay = self.taylors(sh);
         let f = |t: f64| {
-            let u = self.eval(sh, t).usage;
+            let u = self.usage_at(&tay, t);
             if u.is_finite() && u > 0.0 {
                 u.ln()
             } else {
@@ -677,57 +764,134 @@ impl<'a> Setup<'a> {
         b.exp()
     }
 
-    /// Sequential linear programming from (`sh`, `t`): each accepted step (merit test at
-    /// the iterate's T) is followed by the time rescale of [`Setup::rescaled`], so the
-    /// iterate's usage stays 1 and T falls with every step that lowers the peak usage;
-    /// a shape that breaks a hard row is not rescaled until the row holds. Ends when the
-    /// LP predicts less than [`STEP_TOLERANCE`] of decrease. `radius` is carried between
-    /// calls.
-    fn optimize(&mut self, mut sh: Shape, mut t: f64, radius: &mut [f64; 2]) -> (Shape, f64) {
+    /// Sequential linear programming from (`sh`, `t`) for the shortest T, with two kinds of
+    /// step (module docs):
+    ///
+    /// - a **time step** ([`Objective::Column`]): the LP minimizes the step of ln T (its
+    ///   column holds every usage row's derivative in ln T at fixed τ) with the
+    ///   linearized usage ≤ 1; the trial shape is time-rescaled exactly from the predicted
+    ///   T ([`Setup::rescaled`]) and judged by m = ln T + μ (largest hard-row violation);
+    /// - a **usage step** ([`Objective::Usage`]) at the iterate's T: the LP minimizes the
+    ///   peak usage, judged by m = u + μ (largest violation) at that T, and an accepted
+    ///   shape is then time-rescaled.
+    ///
+    /// Time steps converge fast where T and the shape trade smoothly; where u(T) is not
+    /// monotone the exact rescale of a trial can jump to a far root, and a rejected time
+    /// step hands over to usage steps until one is accepted. Ends when a usage step
+    /// predicts less than [`STEP_TOLERANCE`] of relative decrease. `radius` holds the
+    /// trust regions (Δx, Δy, Δ ln T) of the time steps and (Δx, Δy) of the usage steps,
+    /// carried between calls.
+    fn optimize(&mut self, mut sh: Shape, t: f64, radius: &mut Radii) -> (Shape, f64) {
+        let mut t = t;
         let mut cur = self.eval(&sh, t);
         if cur.violation <= VIOLATION_TOLERANCE {
             t = self.rescaled(&sh, t);
             cur = self.eval(&sh, t);
         }
+        // The time steps' merit (a rescale that found no root leaves u ≠ 1: its excess
+        // counts like a violation).
+        let time_merit =
+            |ev: &Eval, t: f64| t.ln() + PENALTY * (ev.violation + ev.usage.ln().max(0.0));
+        let lam = self.nxf + self.nyf;
+        let mut time_step = radius.tail;
+        let mut rejected = 0usize;
         for _ in 0..MAX_SLP_STEPS {
             if self.solves >= MAX_SOLVES {
                 break;
             }
-            let prog = self.linearize(&sh, t);
-            let rad: Vec<f64> = (0..self.nxf + self.nyf)
-                .map(|j| if j < self.nxf { radius[0] } else { radius[1] })
+            let prog = self.linearize(&sh, t, time_step);
+            let r = if time_step {
+                radius.time
+            } else {
+                [radius.usage[0], radius.usage[1], 0.0]
+            };
+            let rad: Vec<f64> = (0..lam + time_step as usize)
+                .map(|j| {
+                    if j < self.nxf {
+                        r[0]
+                    } else if j < lam {
+                        r[1]
+                    } else {
+                        r[2]
+                    }
+                })
                 .collect();
             self.solves += 1;
-            let Some(sol) = slp::solve(&prog, &rad, PENALTY, &mut self.hint) else {
-                radius.iter_mut().for_each(|r| *r *= 0.3);
+            let objective = if time_step {
+                Objective::Column(lam)
+            } else {
+                Objective::Usage
+            };
+            // Each kind of step seeds its LP from the rows near-binding at its last one.
+            let hint = if time_step {
+                &mut self.time_hint
+            } else {
+                &mut self.hint
+            };
+            let Some(sol) = slp::solve(&prog, &rad, PENALTY, hint, objective) else {
+                if time_step {
+                    radius.time.iter_mut().for_each(|r| *r *= 0.3);
+                    time_step = false;
+                } else {
+                    radius.usage.iter_mut().for_each(|r| *r *= 0.3);
+                }
                 continue;
             };
-            let m0 = cur.merit();
-            let predicted = m0 - (sol.usage + PENALTY * sol.slack);
-            if predicted <= STEP_TOLERANCE * m0 {
-                break;
-            }
-            let trial = self.restored(self.moved(&sh, &sol.step));
-            let ev = self.eval(&trial, t);
-            let ratio = (m0 - ev.merit()) / predicted;
-            if ratio >= 0.1 {
-                sh = trial;
-                let at_edge = sol.step.iter().zip(&rad).any(|(d, r)| d.abs() >= 0.99 * r);
-                if ratio > 0.5 && at_edge {
-                    radius.iter_mut().for_each(|r| *r = (*r * 2.0).min(1.0));
-                } else if ratio < 0.25 {
-                    radius.iter_mut().for_each(|r| *r *= 0.5);
+            let at_edge = sol.step.iter().zip(&rad).any(|(d, r)| d.abs() >= 0.99 * r);
+            if time_step {
+                let m0 = time_merit(&cur, t);
+                let predicted = m0 - (t.ln() + sol.step[lam] + PENALTY * sol.slack);
+                if predicted <= STEP_TOLERANCE {
+                    time_step = false;
+                    continue;
                 }
-                if ev.violation <= VIOLATION_TOLERANCE {
-                    t = self.rescaled(&sh, t);
-                    cur = self.eval(&sh, t);
+                let trial = self.restored(self.moved(&sh, &sol.step));
+                let tt = self.rescaled(&trial, t * sol.step[lam].exp());
+                let ev = self.eval(&trial, tt);
+                let ratio = (m0 - time_merit(&ev, tt)) / predicted;
+                if (tt / t).ln() - sol.step[lam] > FAR_ROOT {
+                    // u(T) of the trial is not monotone near T: the rescale's root is
+                    // not the LP's; time steps are left for good.
+                    radius.no_time = true;
+                }
+                if ratio >= 0.1 {
+                    (sh, t, cur) = (trial, tt, ev);
+                    accepted(&mut radius.time, ratio, at_edge);
                 } else {
-                    cur = ev;
+                    radius.time.iter_mut().for_each(|r| *r *= 0.3);
+                    time_step = false;
+                    rejected += 1;
+                    if rejected >= MAX_TIME_REJECTIONS || radius.no_time {
+                        radius.tail = false;
+                    }
                 }
             } else {
-                radius.iter_mut().for_each(|r| *r *= 0.3);
+                let m0 = cur.merit();
+                let predicted = m0 - (sol.usage + PENALTY * sol.slack);
+                if predicted <= STEP_TOLERANCE * m0 {
+                    break;
+                }
+                if predicted <= TAIL * m0 && rejected < MAX_TIME_REJECTIONS && !radius.no_time {
+                    radius.tail = true;
+                }
+                let trial = self.restored(self.moved(&sh, &sol.step));
+                let ev = self.eval(&trial, t);
+                let ratio = (m0 - ev.merit()) / predicted;
+                if ratio >= 0.1 {
+                    sh = trial;
+                    accepted(&mut radius.usage, ratio, at_edge);
+                    if ev.violation <= VIOLATION_TOLERANCE {
+                        t = self.rescaled(&sh, t);
+                        cur = self.eval(&sh, t);
+                    } else {
+                        cur = ev;
+                    }
+                    time_step = radius.tail;
+                } else {
+                    radius.usage.iter_mut().for_each(|r| *r *= 0.3);
+                }
             }
-            if radius[0] < 1e-9 && radius[1] < 1e-9 {
+            if radius.time.iter().chain(&radius.usage).all(|&r| r < 1e-9) {
                 break;
             }
         }
@@ -919,6 +1083,16 @@ impl<'a> Setup<'a> {
             profile,
             params: Params::from(&self.s.crane),
         }
+    }
+}
+
+/// The trust region after an accepted step with this ratio of actual to predicted
+/// decrease: doubled (at most 1) above 0.5 when the step reached it, halved below 0.25.
+fn accepted(radius: &mut [f64], ratio: f64, at_edge: bool) {
+    if ratio > 0.5 && at_edge {
+        radius.iter_mut().for_each(|r| *r = (*r * 2.0).min(1.0));
+    } else if ratio < 0.25 {
+        radius.iter_mut().for_each(|r| *r *= 0.5);
     }
 }
 

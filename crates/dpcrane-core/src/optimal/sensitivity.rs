@@ -12,7 +12,10 @@
 //! δx = −(e_k θ1 + l1 δθ1) − l2 δθ2                                      (11)
 //!
 //! with den = Y″ − G; the quantities are then read off as in
-//! [`super::lp::signed_quantities`] (x′, x″ = 2·x₂, θ1, θ1′, θ2, θ2′).
+//! [`super::lp::signed_quantities`] (x′, x″ = 2·x₂, θ1, θ1′, θ2, θ2′). The derivative
+//! with respect to G = gT² is the same tangent with δden = −1 and no e_k term in δx
+//! (Y does not move): the time rescale's and the LP's log T column
+//! (d/d ln T = 2G ∂/∂G at fixed τ-quantities, [`g_derivatives`]).
 
 use crate::flatness::angle_and_trolley_jets;
 use crate::jet::Jet;
@@ -31,26 +34,60 @@ fn read(x: &Jet<7>, theta1: &Jet<7>, theta2: &Jet<7>) -> [f64; 6] {
     ]
 }
 
+/// The jets of the maps at one point that every tangent needs: θ2, θ1, den = Y″ − G,
+/// θ2″ and l1 = Y − l2.
+struct Base<const N: usize> {
+    theta2: Jet<N>,
+    theta1: Jet<N>,
+    den: Jet<N>,
+    theta2dd: Jet<N>,
+    l1: Jet<N>,
+}
+
+impl<const N: usize> Base<N> {
+    fn new(x: &Jet<N>, y: &Jet<N>, big_g: f64, c: f64, l2: f64) -> Self {
+        let (theta2, theta1, _) = angle_and_trolley_jets(x, y, l2, c, big_g);
+        Self {
+            theta2,
+            theta1,
+            den: y.derivative().derivative() - big_g,
+            theta2dd: theta2.derivative().derivative(),
+            l1: *y - l2,
+        }
+    }
+
+    /// The tangent (δx, δθ1, δθ2) of the maps for a change δY of Y (`dy`, `None`: Y
+    /// fixed) that changes den by `dden` (module docs).
+    fn tangent(&self, dy: Option<&Jet<N>>, dden: &Jet<N>, c: f64, l2: f64) -> [Jet<N>; 3] {
+        let dtheta2 = -(self.theta2 * *dden / self.den);
+        let dtheta2dd = dtheta2.derivative().derivative();
+        let dtheta1 =
+            dtheta2 - ((dtheta2dd - self.theta2dd / self.den * *dden) / self.den).scale(c);
+        let mut dx = -(self.l1 * dtheta1) - dtheta2.scale(l2);
+        if let Some(e) = dy {
+            dx = dx - *e * self.theta1;
+        }
+        [dx, dtheta1, dtheta2]
+    }
+}
+
+/// The unit series e_k.
+fn unit<const N: usize>(k: usize) -> Jet<N> {
+    let mut e = [0.0; N];
+    e[k] = 1.0;
+    Jet(e)
+}
+
 /// `d[q][k]` = ∂q/∂Y_k: the derivative of quantity q (in [`super::lp::LP_QUANTITIES`]
 /// order, τ units) with respect to the Taylor coefficient k (0…6) of Y at one point, for
 /// the Taylor coefficients `x` of X and `y` of Y there, G = gT², hook ratio `c`, sling
 /// length `l2`.
 pub fn y_derivatives(x: &[f64; 7], y: &Jet<7>, big_g: f64, c: f64, l2: f64) -> [[f64; 7]; 6] {
-    let xj = Jet(*x);
-    let (theta2, theta1, _) = angle_and_trolley_jets(&xj, y, l2, c, big_g);
-    let den = y.derivative().derivative() - big_g;
-    let theta2dd = theta2.derivative().derivative();
-    let l1 = *y - l2;
+    let base = Base::new(&Jet(*x), y, big_g, c, l2);
     let mut out = [[0.0; 7]; 6];
     for k in 0..7 {
-        let mut e = [0.0; 7];
-        e[k] = 1.0;
-        let e = Jet(e);
-        let dden = e.derivative().derivative();
-        let dtheta2 = -(theta2 * dden / den);
-        let dtheta2dd = dtheta2.derivative().derivative();
-        let dtheta1 = dtheta2 - ((dtheta2dd - theta2dd / den * dden) / den).scale(c);
-        let dx = -(e * theta1 + l1 * dtheta1) - dtheta2.scale(l2);
+        let e = unit::<7>(k);
+        let [dx, dtheta1, dtheta2] = base.tangent(Some(&e), &e.derivative().derivative(), c, l2);
         for (row, v) in out.iter_mut().zip(read(&dx, &dtheta1, &dtheta2)) {
             row[k] = v;
         }
@@ -58,17 +95,26 @@ pub fn y_derivatives(x: &[f64; 7], y: &Jet<7>, big_g: f64, c: f64, l2: f64) -> [
     out
 }
 
+/// ∂q/∂G of the six quantities (in [`super::lp::LP_QUANTITIES`] order, τ units) at one
+/// point, X and Y fixed (arguments as in [`y_derivatives`]).
+pub fn g_derivatives(x: &[f64; 7], y: &Jet<7>, big_g: f64, c: f64, l2: f64) -> [f64; 6] {
+    let base = Base::new(&Jet(*x), y, big_g, c, l2);
+    let [dx, dtheta1, dtheta2] = base.tangent(None, &Jet::constant(-1.0), c, l2);
+    read(&dx, &dtheta1, &dtheta2)
+}
+
 /// The trolley jerk in τ units, x‴ = 6·x₃ of (11), and its derivatives with respect to
 /// the Taylor coefficients 0…7 of X and of Y at one point (Taylor coefficients 0…7 of
-/// both given): x is linear in X given Y, so ∂x‴/∂X_k is x‴ of the unit series e_k; the
-/// Y-derivatives are the tangents of [`y_derivatives`] one order higher.
+/// both given), and with respect to G: x is linear in X given Y, so ∂x‴/∂X_k is x‴ of the
+/// unit series e_k; the Y- and G-derivatives are the tangents of [`y_derivatives`] and
+/// [`g_derivatives`] one order higher.
 pub fn jerk_derivatives(
     x: &[f64; 8],
     y: &Jet<8>,
     big_g: f64,
     c: f64,
     l2: f64,
-) -> (f64, [f64; 8], [f64; 8]) {
+) -> (f64, [f64; 8], [f64; 8], f64) {
     let jerk = |xs: &Jet<8>| 6.0 * angle_and_trolley_jets(xs, y, l2, c, big_g).2 .0[3];
     let xj = Jet(*x);
     let value = jerk(&xj);
@@ -76,27 +122,16 @@ pub fn jerk_derivatives(
     // x is linear in X, but the constant l2 θ-terms vanish with X: x‴(e_k) is the
     // coefficient of X_k (X_0 drops out of every derivative of order ≥ 1).
     for (k, d) in dx.iter_mut().enumerate().skip(1) {
-        let mut e = [0.0; 8];
-        e[k] = 1.0;
-        *d = jerk(&Jet(e));
+        *d = jerk(&unit(k));
     }
-    let (theta2, theta1, _) = angle_and_trolley_jets(&xj, y, l2, c, big_g);
-    let den = y.derivative().derivative() - big_g;
-    let theta2dd = theta2.derivative().derivative();
-    let l1 = *y - l2;
+    let base = Base::new(&xj, y, big_g, c, l2);
     let mut dy = [0.0; 8];
     for (k, d) in dy.iter_mut().enumerate() {
-        let mut e = [0.0; 8];
-        e[k] = 1.0;
-        let e = Jet(e);
-        let dden = e.derivative().derivative();
-        let dtheta2 = -(theta2 * dden / den);
-        let dtheta2dd = dtheta2.derivative().derivative();
-        let dtheta1 = dtheta2 - ((dtheta2dd - theta2dd / den * dden) / den).scale(c);
-        let dxj = -(e * theta1 + l1 * dtheta1) - dtheta2.scale(l2);
-        *d = 6.0 * dxj.0[3];
+        let e = unit::<8>(k);
+        *d = 6.0 * base.tangent(Some(&e), &e.derivative().derivative(), c, l2)[0].0[3];
     }
-    (value, dx, dy)
+    let dg = 6.0 * base.tangent(None, &Jet::constant(-1.0), c, l2)[0].0[3];
+    (value, dx, dy, dg)
 }
 
 #[cfg(test)]
@@ -141,7 +176,7 @@ mod tests {
         let mut stream = crate::random::Stream::new(21, 0);
         for _ in 0..200 {
             let (x, y, c, l2, g) = random_point::<8>(&mut stream);
-            let (v, dx, dy) = jerk_derivatives(&x, &Jet(y), g, c, l2);
+            let (v, dx, dy, dg) = jerk_derivatives(&x, &Jet(y), g, c, l2);
             let k = kernel_jerk(&x, &y, g, c, l2);
             assert!(
                 (v - k).abs() <= 1e-12 * (1.0 + k.abs()),
@@ -166,6 +201,38 @@ mod tests {
                         d[i]
                     );
                 }
+            }
+            let f = |h: f64| kernel_jerk(&x, &y, g + h, c, l2);
+            let cd = |h: f64| (f(h) - f(-h)) / (2.0 * h);
+            let fd = (4.0 * cd(5e-4 * g) - cd(1e-3 * g)) / 3.0;
+            assert!(
+                (fd - dg).abs() <= 1e-7 * dg.abs() + 1e-13,
+                "G: {dg} vs {fd}"
+            );
+        }
+    }
+
+    /// ∂q/∂G against central differences of the map kernel in G (Richardson), at
+    /// irregular points.
+    #[test]
+    fn g_derivatives_match_central_differences_of_the_kernel() {
+        let mut stream = crate::random::Stream::new(22, 0);
+        for _ in 0..200 {
+            let (x, y, c, l2, g) = random_point::<7>(&mut stream);
+            let d = g_derivatives(&x, &Jet(y), g, c, l2);
+            let f = |h: f64| signed_quantities(&x, &Jet(y), g + h, c, l2);
+            let cd = |h: f64| {
+                let (a, b) = (f(h), f(-h));
+                std::array::from_fn::<f64, 6, _>(|q| (a[q] - b[q]) / (2.0 * h))
+            };
+            let (d1, d2) = (cd(1e-3 * g), cd(5e-4 * g));
+            for q in 0..6 {
+                let fd = (4.0 * d2[q] - d1[q]) / 3.0;
+                assert!(
+                    (fd - d[q]).abs() <= 1e-7 * d[q].abs() + 1e-13,
+                    "q={q}: exact {} vs fd {fd}",
+                    d[q]
+                );
             }
         }
     }

@@ -9,6 +9,10 @@
 //!                                g₀ + a·δ ≤ s              (hard rows)
 //!                                |δξ_j| ≤ Δx, |δb_j| ≤ Δy  (trust region)
 //!
+//! ([`Objective::Usage`]), or, with one step column δ_t the step of ln T
+//! ([`Objective::Column`]), minimize δ_t + μ s subject to the same rows and u ≤ 1: the
+//! shortest T whose linearized usage stays within the limits.
+//!
 //! **Screening.** Every feasible (δ, u) has u ≥ ℓ = max over the usage rows of
 //! (σ r₀ − Σ|a_j|Δ_j), and a row whose largest value within the trust region,
 //! σ r₀ + Σ|a_j|Δ_j, is below ℓ cannot bind; likewise a hard row with g₀ + Σ|a_j|Δ_j < 0
@@ -80,6 +84,15 @@ pub const HINT_BAND: f64 = 1e-3;
 /// the largest usage.
 pub const INITIAL_BAND: f64 = 0.9;
 
+/// What the step LP minimizes (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Objective {
+    /// The peak usage u (+ μ s).
+    Usage,
+    /// The step of this column (+ μ s), with u ≤ 1.
+    Column(usize),
+}
+
 /// One inequality of the step LP: a usage row with its sign, or a hard row.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) enum RowRef {
@@ -111,7 +124,8 @@ fn local_peaks(rows: &[(RowRef, usize, f64)]) -> Vec<bool> {
 }
 
 /// Solves the program for the trust-region radius of each step column (`radius`) with
-/// penalty `mu` on the slack. `None` when clarabel stops without a solution.
+/// penalty `mu` on the slack and the objective `objective`. `None` when clarabel stops
+/// without a solution.
 ///
 /// `hint` holds the rows near-binding at the previous solve (they join the first subset)
 /// and receives this solve's: those within [`HINT_BAND`] of binding.
@@ -120,6 +134,7 @@ pub(super) fn solve(
     radius: &[f64],
     mu: f64,
     hint: &mut Vec<RowRef>,
+    objective: Objective,
 ) -> Option<StepSolution> {
     // Screening (module docs).
     let floor = prog
@@ -185,7 +200,7 @@ pub(super) fn solve(
             .filter(|(_, &a)| a)
             .map(|(r, _)| r.0)
             .collect();
-        let sol = solve_subset(prog, &subset, radius, mu)?;
+        let sol = solve_subset(prog, &subset, radius, mu, objective)?;
         // Excess of every row at the subset optimum; the inactive rows at the local
         // maxima of their group's excess join.
         let excess: Vec<(RowRef, usize, f64)> = rows
@@ -245,6 +260,7 @@ fn solve_subset(
     subset: &[RowRef],
     radius: &[f64],
     mu: f64,
+    objective: Objective,
 ) -> Option<StepSolution> {
     let n = radius.len();
     let (ucol, scol) = (n, n + 1);
@@ -285,6 +301,12 @@ fn solve_subset(
     cols[scol].push((row + 1, -1.0));
     b.extend([0.0, 0.0]);
     row += 2;
+    if let Objective::Column(_) = objective {
+        // u ≤ 1.
+        cols[ucol].push((row, 1.0));
+        b.push(1.0);
+        row += 1;
+    }
     let mut colptr = Vec::with_capacity(n + 3);
     let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
     colptr.push(0);
@@ -299,7 +321,10 @@ fn solve_subset(
     let a = CscMatrix::new(row, n + 2, colptr, rowval, nzval);
     let p = CscMatrix::<f64>::zeros((n + 2, n + 2));
     let mut c = vec![0.0; n + 2];
-    c[ucol] = 1.0;
+    match objective {
+        Objective::Usage => c[ucol] = 1.0,
+        Objective::Column(j) => c[j] = 1.0,
+    }
     c[scol] = mu;
     let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(row)];
     for robust in [false, true] {
@@ -347,7 +372,7 @@ mod tests {
             usage: usage.clone(),
             hard: Vec::new(),
         };
-        let s = solve(&free, &[1.0], 10.0, &mut Vec::new()).unwrap();
+        let s = solve(&free, &[1.0], 10.0, &mut Vec::new(), Objective::Usage).unwrap();
         assert!((s.step[0] + 1.0 / 6.0).abs() < 1e-6 && (s.usage - 5.0 / 6.0).abs() < 1e-6);
         let hard = Program {
             usage,
@@ -358,13 +383,57 @@ mod tests {
                 one_sided: false,
             }],
         };
-        let s = solve(&hard, &[1.0], 10.0, &mut Vec::new()).unwrap();
+        let s = solve(&hard, &[1.0], 10.0, &mut Vec::new(), Objective::Usage).unwrap();
         assert!((s.step[0] + 0.1).abs() < 1e-6 && (s.usage - 0.9).abs() < 1e-6);
         assert!(s.slack < 1e-7);
-        let s = solve(&hard, &[1.0], 0.1, &mut Vec::new()).unwrap();
+        let s = solve(&hard, &[1.0], 0.1, &mut Vec::new(), Objective::Usage).unwrap();
         assert!((s.step[0] + 1.0 / 6.0).abs() < 1e-6, "{s:?}");
         // A trust region of 0.05 stops the step there.
-        let s = solve(&hard, &[0.05], 10.0, &mut Vec::new()).unwrap();
+        let s = solve(&hard, &[0.05], 10.0, &mut Vec::new(), Objective::Usage).unwrap();
         assert!((s.step[0] + 0.05).abs() < 1e-6 && (s.usage - 0.95).abs() < 1e-6);
+    }
+
+    /// The time objective: min δ_t s.t. |1 + δ_x − 2δ_t| ≤ 1 and |0.8 − δ_x − δ_t| ≤ 1
+    /// (columns δ_x, δ_t) gives δ_x ≤ 2δ_t and δ_x ≥ −0.2 − δ_t, so δ_t = −1/15 with
+    /// δ_x = −2/15; a radius of 0.05 on δ_t stops it there.
+    #[test]
+    fn the_time_objective_takes_the_shortest_step_the_rows_allow() {
+        let prog = Program {
+            usage: vec![
+                LinRow {
+                    value: 1.0,
+                    grad: vec![(0, 1.0), (1, -2.0)],
+                    group: 0,
+                    one_sided: false,
+                },
+                LinRow {
+                    value: 0.8,
+                    grad: vec![(0, -1.0), (1, -1.0)],
+                    group: 1,
+                    one_sided: false,
+                },
+            ],
+            hard: Vec::new(),
+        };
+        let s = solve(
+            &prog,
+            &[1.0, 1.0],
+            10.0,
+            &mut Vec::new(),
+            Objective::Column(1),
+        )
+        .unwrap();
+        assert!((s.step[1] + 1.0 / 15.0).abs() < 1e-6, "{s:?}");
+        assert!((s.step[0] + 2.0 / 15.0).abs() < 1e-6, "{s:?}");
+        assert!(s.usage <= 1.0 + 1e-7);
+        let s = solve(
+            &prog,
+            &[1.0, 0.05],
+            10.0,
+            &mut Vec::new(),
+            Objective::Column(1),
+        )
+        .unwrap();
+        assert!((s.step[1] + 0.05).abs() < 1e-6, "{s:?}");
     }
 }
