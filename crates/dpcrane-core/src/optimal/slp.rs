@@ -21,7 +21,9 @@
 //! subset program is then that of the whole program).
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT};
+use clarabel::solver::{
+    DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT,
+};
 
 use super::lp::settings;
 
@@ -73,8 +75,10 @@ pub const EXCHANGE_TOLERANCE: f64 = 1e-9;
 pub const MAX_EXCHANGE_ROUNDS: usize = 20;
 
 /// Rows within this of binding at a solve's optimum (usage or hard-row units) seed the
-/// next solve.
-pub const HINT_BAND: f64 = 1e-3;
+/// next solve. The rows that bind at the next step's optimum are mostly those that bound
+/// this one; a wider band seeds rows that rarely bind and enlarge every KKT system, and
+/// a row the seed misses joins by row exchange.
+pub const HINT_BAND: f64 = 1e-4;
 
 /// The first subset program takes the usage rows at local peaks within this fraction of
 /// the largest usage.
@@ -239,12 +243,25 @@ fn dot(row: &LinRow, step: &[f64]) -> f64 {
     row.grad.iter().map(|&(j, a)| a * step[j]).sum()
 }
 
-/// The step LP over the rows `subset` (module docs).
+/// The step LP over the rows `subset` (module docs): [`settings`] first, then its robust
+/// form when that stops without a solution.
 fn solve_subset(
     prog: &Program,
     subset: &[RowRef],
     radius: &[f64],
     mu: f64,
+) -> Option<StepSolution> {
+    solve_subset_with(prog, subset, radius, mu, [settings(false), settings(true)])
+}
+
+/// The step LP over the rows `subset`, tried with each of `attempts` in turn until one
+/// solves it.
+fn solve_subset_with(
+    prog: &Program,
+    subset: &[RowRef],
+    radius: &[f64],
+    mu: f64,
+    attempts: impl IntoIterator<Item = DefaultSettings<f64>>,
 ) -> Option<StepSolution> {
     let n = radius.len();
     let (ucol, scol) = (n, n + 1);
@@ -302,8 +319,8 @@ fn solve_subset(
     c[ucol] = 1.0;
     c[scol] = mu;
     let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(row)];
-    for robust in [false, true] {
-        let mut solver = DefaultSolver::new(&p, &c, &a, &b, &cones, settings(robust)).ok()?;
+    for s in attempts {
+        let mut solver = DefaultSolver::new(&p, &c, &a, &b, &cones, s).ok()?;
         solver.solve();
         if matches!(
             solver.solution.status,
@@ -323,6 +340,141 @@ fn solve_subset(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::random::Stream;
+    use clarabel::solver::DefaultSettingsBuilder;
+
+    /// A random step program shaped like the co-optimizer's: two blocks of 29 step
+    /// columns (x2, y2 coefficients), rows on a τ grid whose gradients have local support
+    /// (12 x2 and 10 y2 columns, as B-splines of degree 11 and 9), values smooth in τ
+    /// with peaks near the top, usage groups two-sided and one-sided, hard rows near 0.
+    fn random_program(seed: u64) -> (Program, Vec<f64>) {
+        const BLOCK: usize = 29;
+        const POINTS: usize = 120;
+        let mut rng = Stream::new(seed, 0);
+        let mut usage = Vec::new();
+        let mut hard = Vec::new();
+        for group in 0..6 {
+            let (freq, phase) = (rng.uniform_in(1.0, 4.0), rng.uniform_in(0.0, 6.3));
+            let (amp, level) = (rng.uniform_in(0.2, 0.5), rng.uniform_in(0.3, 0.6));
+            // Gradient profiles, smooth in τ: a_j(τ) = c_j · (1 + 0.5 sin(...)).
+            let cx: Vec<f64> = (0..12).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+            let cy: Vec<f64> = (0..10).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+            for k in 0..POINTS {
+                let tau = k as f64 / (POINTS - 1) as f64;
+                let wave = (freq * std::f64::consts::PI * tau + phase).sin();
+                let x0 = ((tau * (BLOCK - 12) as f64) as usize).min(BLOCK - 12);
+                let y0 = ((tau * (BLOCK - 10) as f64) as usize).min(BLOCK - 10);
+                let bend = 1.0 + 0.5 * (7.0 * tau + group as f64).sin();
+                let grad: Vec<(usize, f64)> = cx
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| (x0 + i, c * bend))
+                    .chain(
+                        cy.iter()
+                            .enumerate()
+                            .map(|(i, c)| (BLOCK + y0 + i, c * bend)),
+                    )
+                    .collect();
+                if group < 4 {
+                    usage.push(LinRow {
+                        value: level + amp * wave,
+                        grad,
+                        group,
+                        one_sided: group == 3,
+                    });
+                } else {
+                    hard.push(LinRow {
+                        value: 0.02 * wave - 0.015,
+                        grad,
+                        group: group - 4,
+                        one_sided: false,
+                    });
+                }
+            }
+        }
+        let radius = (0..2 * BLOCK)
+            .map(|j| rng.uniform_in(0.01, 0.05) * if j < BLOCK { 1.0 } else { 2.0 })
+            .collect();
+        (Program { usage, hard }, radius)
+    }
+
+    /// Every row of the program (no screening, no row exchange).
+    fn every_row(prog: &Program) -> Vec<RowRef> {
+        let mut rows = Vec::new();
+        for (i, r) in prog.usage.iter().enumerate() {
+            rows.push(RowRef::Usage(i, 1.0));
+            if !r.one_sided {
+                rows.push(RowRef::Usage(i, -1.0));
+            }
+        }
+        rows.extend((0..prog.hard.len()).map(RowRef::Hard));
+        rows
+    }
+
+    /// The step LP as solved in the SLP (screening, row exchange,
+    /// seeded by the previous solve's rows) reaches the optimum of clarabel at 1e-11
+    /// tolerances over every row, to 1e-7 in the objective u + μ s, and its step meets
+    /// every row and the trust region.
+    #[test]
+    fn step_solve_matches_a_tight_solve_over_every_row() {
+        let tight = || {
+            DefaultSettingsBuilder::default()
+                .verbose(false)
+                .max_iter(200)
+                .tol_gap_abs(1e-11)
+                .tol_gap_rel(1e-11)
+                .tol_feas(1e-11)
+                .build()
+                .unwrap()
+        };
+        let mu = 100.0;
+        for seed in 0..4 {
+            let (prog, radius) = random_program(seed);
+            let mut hint = Vec::new();
+            // Two solves, the second seeded by the first's rows and on a perturbed
+            // program (the next SLP iterate), as in the co-optimizer.
+            for round in 0..2 {
+                let mut prog = prog.clone();
+                if round == 1 {
+                    for r in prog.usage.iter_mut().chain(prog.hard.iter_mut()) {
+                        r.value += 0.003 * (r.value * 37.0).sin();
+                    }
+                }
+                let sol = solve(&prog, &radius, mu, &mut hint).expect("solved");
+                let reference = solve_subset_with(&prog, &every_row(&prog), &radius, mu, [tight()])
+                    .expect("reference solved");
+                let (obj, ref_obj) = (
+                    sol.usage + mu * sol.slack,
+                    reference.usage + mu * reference.slack,
+                );
+                assert!(
+                    (obj - ref_obj).abs() <= 1e-7,
+                    "seed {seed} round {round}: {obj} vs {ref_obj}"
+                );
+                for (j, (&d, &r)) in sol.step.iter().zip(&radius).enumerate() {
+                    assert!(d.abs() <= r * (1.0 + 1e-7), "column {j}: {d} beyond {r}");
+                }
+                for row in every_row(&prog) {
+                    let excess = match row {
+                        RowRef::Usage(i, sign) => {
+                            let r = &prog.usage[i];
+                            sign * (r.value + dot(r, &sol.step)) - sol.usage
+                        }
+                        RowRef::Hard(i) => {
+                            let r = &prog.hard[i];
+                            r.value + dot(r, &sol.step) - sol.slack
+                        }
+                    };
+                    assert!(
+                        excess <= 1e-7,
+                        "seed {seed} round {round}: {row:?} by {excess}"
+                    );
+                }
+                // The programs bind: the peak usage is cut and more than one row binds.
+                assert!(hint.len() > 1, "seed {seed}: {} rows bind", hint.len());
+            }
+        }
+    }
 
     /// min max(|1 + δ|, |0.5 − 2δ|) over |δ| ≤ 1 is at δ = −1/6 (both 5/6); a hard
     /// row δ ≥ −0.1 (as −0.1 − δ ≤ 0) moves it to δ = −0.1 (u = 0.9) when μ is large,
