@@ -315,31 +315,70 @@ fn a_hoist_limit_that_breaks_both_starts_is_still_planned() {
     ));
 }
 
-/// `planner.duration` with the optimized hoist: the peak usage falls as the duration
-/// grows (a longer T can always take the shorter T's plan stretched, whose usage is
-/// lower), every plan keeps every limit on the dense reference check, and at 12 s it is
-/// no higher than the fixed hoist's at that T.
+/// `planner.duration` with the optimized hoist (vh = 1): the SLP at the fixed T plans
+/// exactly T with a peak usage no higher than either candidate it starts from (the fixed
+/// hoist planned at T, and the co-optimized plan of the shortest T* stretched to T, its
+/// usage computed here independently by the dense check), falling monotonically with the
+/// duration; every plan keeps every limit on the dense reference check. A duration below
+/// T* is refused with a usage above 1. One fixed-T plan, prescribed to the nonlinear
+/// model, keeps the limits scaled by its usage to 2 %.
 #[test]
-fn optimized_hoist_at_a_duration_has_a_usage_that_falls_with_the_duration() {
+fn optimized_hoist_at_a_duration_minimizes_the_usage_at_that_duration() {
     let s = optimal(hoist_case(Some(1.0), false), HoistMode::Optimized);
+    let shortest = plan(&s).unwrap();
     let mut last = f64::INFINITY;
-    for d in [6.0, 9.0, 12.0] {
+    for d in [6.0, 7.0, 8.0, 10.0, 12.0] {
         let mut at = s.clone();
         at.planner.duration = Some(d);
         let p = plan(&at).unwrap();
         assert_eq!(p.transport_time, d);
         let u = p.usage.max();
-        eprintln!("duration {d} s: peak usage {u:.4} ({})", p.usage.active());
+        let mut fixed = optimal(hoist_case(Some(1.0), false), HoistMode::Fixed);
+        fixed.planner.duration = Some(d);
+        let fixed_u = plan(&fixed).map_or(f64::INFINITY, |f| f.usage.max());
+        let stretched_u = Grid::new(shortest.profile.clone(), &GridSpec::from_scenario(&s))
+            .check(d)
+            .usage
+            .max();
+        eprintln!(
+            "duration {d} s: peak usage {u:.4} ({}); candidates: fixed hoist {fixed_u:.4}, stretched T* = {:.4} s {stretched_u:.4}; LPs {}",
+            p.usage.active(),
+            shortest.transport_time,
+            p.feasibility_checks
+        );
+        assert!(u <= fixed_u && u <= stretched_u, "{u} at {d} s");
         assert!(
             u < last,
             "usage {u} at {d} s, {last} at the shorter duration"
         );
         assert_within_limits_densely(&at, &p);
-        last = u;
-        if d == 12.0 {
-            let mut fixed = optimal(hoist_case(Some(1.0), false), HoistMode::Fixed);
-            fixed.planner.duration = Some(d);
-            assert!(u <= plan(&fixed).unwrap().usage.max());
+        if d == 7.0 {
+            // The limits scaled by the usage: the plan at d is within u × every limit.
+            let mut scaled = at.clone();
+            let l = &mut scaled.limits;
+            l.trolley_velocity *= u;
+            l.trolley_acceleration *= u;
+            l.hook_swing_deg *= u;
+            l.payload_swing_deg *= u;
+            l.hook_swing_rate_deg *= u;
+            l.payload_swing_rate_deg *= u;
+            l.hoist_velocity = l.hoist_velocity.map(|v| v * u);
+            l.hoist_acceleration = l.hoist_acceleration.map(|v| v * u);
+            assert_within_limits_simulated(&scaled, &p);
         }
+        last = u;
+    }
+    let mut short = s.clone();
+    short.planner.duration = Some(0.95 * shortest.transport_time);
+    match plan(&short) {
+        Err(dpcrane_core::Error::Infeasible { usage, .. }) => {
+            eprintln!(
+                "duration {:.4} s: refused with usage {:.4}",
+                0.95 * shortest.transport_time,
+                usage.max()
+            );
+            assert!(usage.max() > 1.0, "{}", usage.max())
+        }
+        other => panic!("{other:?}"),
     }
 }

@@ -60,13 +60,13 @@ use nalgebra::{DMatrix, DVector};
 use crate::basis::bspline::{BSplineBasis, BSplineCurve, BasisJets};
 use crate::constraints::{FlatProfile, Grid, GridSpec, LimitSet, X2Profile};
 use crate::dynamics::Params;
-use crate::error::{Error, Result};
+use crate::error::{Error, InfeasibleReason, Result};
 use crate::hoist::HoistProfile;
 use crate::jet::Jet;
 use crate::numeric::{golden_section_max, Interior};
 use crate::obstacle::ObstacleSpan;
 use crate::plan::{crossings_of, Plan};
-use crate::quantity::{Bound, Quantity};
+use crate::quantity::{Bound, Quantity, Usage};
 use crate::scenario::{HoistMode, Method, Scenario};
 
 use super::lp::{quantity_map, signed_quantities, tau_limits, MapConstants, LP_QUANTITIES};
@@ -135,6 +135,15 @@ pub const INITIAL_RADIUS: [f64; 2] = [0.02, 0.02];
 /// The SLP at one T stops when the predicted decrease of the merit is below this
 /// (relative).
 pub const STEP_TOLERANCE: f64 = 1e-6;
+
+/// What the SLP of [`Setup::optimize`] does with T.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum TimeMode {
+    /// Time-rescale after every accepted step: T falls to the shape's shortest.
+    Shortest,
+    /// T is given (`planner.duration`): the steps lower the peak usage at it.
+    Fixed,
+}
 
 /// Everything of the problem that does not depend on T or the iterate.
 struct Setup<'a> {
@@ -677,15 +686,24 @@ impl<'a> Setup<'a> {
         b.exp()
     }
 
-    /// Sequential linear programming from (`sh`, `t`): each accepted step (merit test at
-    /// the iterate's T) is followed by the time rescale of [`Setup::rescaled`], so the
-    /// iterate's usage stays 1 and T falls with every step that lowers the peak usage;
-    /// a shape that breaks a hard row is not rescaled until the row holds. Ends when the
+    /// Sequential linear programming from (`sh`, `t`). With [`TimeMode::Shortest`] each
+    /// accepted step (merit test at the iterate's T) is followed by the time rescale of
+    /// [`Setup::rescaled`], so the iterate's usage stays 1 and T falls with every step
+    /// that lowers the peak usage; a shape that breaks a hard row is not rescaled until
+    /// the row holds. With [`TimeMode::Fixed`] T stays `t` and the steps lower the peak
+    /// usage there (the LP minimizes u + μ s at the iterate's T either way). Ends when the
     /// LP predicts less than [`STEP_TOLERANCE`] of decrease. `radius` is carried between
     /// calls.
-    fn optimize(&mut self, mut sh: Shape, mut t: f64, radius: &mut [f64; 2]) -> (Shape, f64) {
+    fn optimize(
+        &mut self,
+        mut sh: Shape,
+        mut t: f64,
+        radius: &mut [f64; 2],
+        mode: TimeMode,
+    ) -> (Shape, f64) {
+        let rescale = mode == TimeMode::Shortest;
         let mut cur = self.eval(&sh, t);
-        if cur.violation <= VIOLATION_TOLERANCE {
+        if rescale && cur.violation <= VIOLATION_TOLERANCE {
             t = self.rescaled(&sh, t);
             cur = self.eval(&sh, t);
         }
@@ -718,7 +736,7 @@ impl<'a> Setup<'a> {
                 } else if ratio < 0.25 {
                     radius.iter_mut().for_each(|r| *r *= 0.5);
                 }
-                if ev.violation <= VIOLATION_TOLERANCE {
+                if rescale && ev.violation <= VIOLATION_TOLERANCE {
                     t = self.rescaled(&sh, t);
                     cur = self.eval(&sh, t);
                 } else {
@@ -830,6 +848,27 @@ impl<'a> Setup<'a> {
             added = true;
         }
         added
+    }
+
+    /// One refinement of the LP grid at a shape and T: the dense check's peak of every
+    /// quantity more than [`REFINE_BAND`] above `level` (the LP grid's usage: 1 after a
+    /// time rescale) joins the LP grid, and so do the corridor's excursions; smaller
+    /// excesses are left to the certification. Whether points were added (none when the
+    /// maps are singular at T).
+    fn refine(&mut self, sh: &Shape, t: f64, level: f64) -> bool {
+        let check = self.dense_grid(sh).check(t);
+        let mut peaks: Vec<f64> = check
+            .usage
+            .iter()
+            .filter(|&(q, u)| {
+                // A minimum (the rope length) does not scale with T: any excess needs its
+                // row.
+                u > level * (1.0 + REFINE_BAND) || (q.spec().bound == Bound::Minimum && u > 1.0)
+            })
+            .map(|(q, _)| check.peak_fraction[q])
+            .collect();
+        peaks.extend(self.corridor_peaks(sh));
+        check.singular_at.is_none() && self.add_points(&peaks)
     }
 
     /// The dense check's grid of a shape: `certification_factor` times the LP grid's
@@ -1024,7 +1063,7 @@ pub(super) fn plan(s: &Scenario) -> Result<Plan> {
     };
     let mut radius = INITIAL_RADIUS;
     for round in 0..=MAX_POINT_REFINEMENTS {
-        let (next, tn) = setup.optimize(sh, t, &mut radius);
+        let (next, tn) = setup.optimize(sh, t, &mut radius, TimeMode::Shortest);
         (sh, t) = (next, tn);
         // Every round's iterate is certified; the shortest certified T is kept.
         if let Some((tc, grid)) = setup.certified_time(&sh, t, upper) {
@@ -1038,19 +1077,7 @@ pub(super) fn plan(s: &Scenario) -> Result<Plan> {
         if round == MAX_POINT_REFINEMENTS {
             break;
         }
-        let check = setup.dense_grid(&sh).check(t);
-        let mut peaks: Vec<f64> = check
-            .usage
-            .iter()
-            .filter(|&(q, u)| {
-                // A minimum (the rope length) does not scale with T: any excess needs its
-                // row.
-                u > 1.0 + REFINE_BAND || (q.spec().bound == Bound::Minimum && u > 1.0)
-            })
-            .map(|(q, _)| check.peak_fraction[q])
-            .collect();
-        peaks.extend(setup.corridor_peaks(&sh));
-        if check.singular_at.is_some() || !setup.add_points(&peaks) {
+        if !setup.refine(&sh, t, 1.0) {
             break;
         }
     }
@@ -1062,4 +1089,83 @@ pub(super) fn plan(s: &Scenario) -> Result<Plan> {
         best.feasibility_checks += fixed.as_ref().map_or(0, |p| p.feasibility_checks);
     }
     Ok(best)
+}
+
+/// Plans `s` (validated) at the fixed transport time `t` (`planner.duration`) with both
+/// flat outputs optimized: the SLP of [`Setup::optimize`] in [`TimeMode::Fixed`] lowers
+/// the peak usage at `t`, with the refinement rounds of [`plan`]. It starts from the
+/// lower-usage of the certified plans at `t` it is given (`fixed`: the fixed hoist
+/// planned at `t`; `stretched`: the co-optimized plan of the shortest T stretched to
+/// `t`), so the result is never worse than either; when neither exists (and `fixed` is
+/// [`Error::Infeasible`]), from the polynomial shape at `t`. Each round's shape is
+/// certified at `t` ([`Setup::shape_certified`], then [`Grid::check`] on the dense
+/// grid, whose usage is the plan's); the plan is the lowest-usage certified candidate.
+/// If its peak usage exceeds 1, `t` is refused with [`InfeasibleReason::Duration`] and
+/// the lowest usage found (that of `fixed`'s error when it is lower); with no certified
+/// candidate at all, `fixed`'s error.
+pub(super) fn plan_at(
+    s: &Scenario,
+    t: f64,
+    fixed: Result<Plan>,
+    stretched: Option<Plan>,
+) -> Result<Plan> {
+    let mut starts: Vec<Plan> = fixed.iter().cloned().chain(stretched).collect();
+    starts.sort_by(|a, b| a.usage.max().total_cmp(&b.usage.max()));
+    // Only an infeasible T (not an invalid scenario or a solver failure) is worth a start
+    // from the polynomial shape.
+    if starts.is_empty() && !matches!(fixed, Err(Error::Infeasible { .. })) {
+        return fixed;
+    }
+    let mut setup = Setup::new(s)?;
+    let (mut best, mut sh) = match starts.first() {
+        Some(first) => (Some(first.clone()), setup.fit(&first.profile)),
+        None => (None, setup.fit(&crate::plan::flat_profile_polynomial(s))),
+    };
+    let mut radius = INITIAL_RADIUS;
+    for round in 0..=MAX_POINT_REFINEMENTS {
+        (sh, _) = setup.optimize(sh, t, &mut radius, TimeMode::Fixed);
+        if setup.shape_certified(&sh, setup.dense_points()) {
+            let grid = setup.dense_grid(&sh);
+            let check = grid.check(t);
+            if check.singular_at.is_none()
+                && best
+                    .as_ref()
+                    .is_none_or(|b| check.usage.max() < b.usage.max())
+            {
+                best = Some(setup.plan(&sh, t, &grid, setup.solves));
+            }
+        }
+        if round == MAX_POINT_REFINEMENTS {
+            break;
+        }
+        let level = setup.eval(&sh, t).usage;
+        if !setup.refine(&sh, t, level) {
+            break;
+        }
+    }
+    let refused = |usage: Box<Usage>| Error::Infeasible {
+        reason: InfeasibleReason::Duration {
+            duration: t,
+            at_fraction: None,
+        },
+        usage,
+    };
+    match (best, fixed) {
+        (Some(mut p), fixed) if p.usage.max() <= 1.0 => {
+            if p.profile.y2.as_spline().is_some() {
+                p.feasibility_checks += fixed.as_ref().map_or(0, |f| f.feasibility_checks);
+            }
+            Ok(p)
+        }
+        // Over the limits: the lowest usage found at t, the fixed hoist's included.
+        (
+            Some(p),
+            Err(Error::Infeasible {
+                reason: reason @ InfeasibleReason::Duration { .. },
+                usage,
+            }),
+        ) if usage.max() < p.usage.max() => Err(Error::Infeasible { reason, usage }),
+        (Some(p), _) => Err(refused(Box::new(p.usage))),
+        (None, fixed) => fixed,
+    }
 }

@@ -146,10 +146,9 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     // A duration at or above the searched T* keeps the limits with the searched plan's
     // profile stretched to it; the LP at the fixed T does not always find such a plan: it
     // does not see the trolley jerk, and its σ is chosen at that T against the x2
-    // quantities while the hoist limits depend on σ too. The co-optimizer plans no fixed
-    // duration itself (the LP at T plans the fixed hoist), so there the stretched
-    // co-optimized plan is taken whenever its peak usage is lower: otherwise the usage
-    // would rise with the duration (vh = 1: 0.63 at 10 s, 0.94 at 12 s).
+    // quantities while the hoist limits depend on σ too. The co-optimizer's SLP at the
+    // duration starts from the lower-usage of the fixed hoist planned at it and the
+    // stretched co-optimized plan.
     let stretched = || {
         let mut free = s.clone();
         free.planner.duration = None;
@@ -160,6 +159,9 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
             _ => None,
         }
     };
+    if s.planner.optimal.hoist == HoistMode::Optimized {
+        return coopt::plan_at(s, duration, plan_searched_or_fixed(s), stretched());
+    }
     match plan_searched_or_fixed(s) {
         Err(
             e @ Error::Infeasible {
@@ -170,10 +172,6 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
                 ..
             },
         ) => stretched().ok_or(e),
-        Ok(p) if s.planner.optimal.hoist == HoistMode::Optimized => Ok(match stretched() {
-            Some(q) if q.usage.max() < p.usage.max() => q,
-            _ => p,
-        }),
         other => other,
     }
 }
