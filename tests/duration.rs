@@ -1,5 +1,9 @@
-//! Fixed-duration planning (`planner.duration`, issue 20 item 4) and the reserved
-//! `planner.optimal.hoist` choice (item 5).
+//! Fixed-duration planning (`planner.duration`, issue 20 item 4) and the
+//! `planner.optimal.hoist` choice (item 5). The optimal method's cases here test the
+//! fixed-hoist planner's fixed-T LP (σ chosen at T, its certification rounds, its
+//! necessary bounds, the stretched searched plan), so they pin `hoist = "fixed"`; the
+//! default co-optimizer at a duration is tested in `crates/dpcrane-core/tests/coopt.rs`
+//! (`optimized_hoist_at_a_duration_minimizes_the_usage_at_that_duration`).
 
 use dpcrane_core::scenario::{HoistMode, Method, Obstacle};
 use dpcrane_core::{plan, Error, InfeasibleReason, Plan, Scenario, Usage};
@@ -19,9 +23,11 @@ fn one_box() -> Scenario {
     s
 }
 
+/// The paper scenario planned by `method`; the optimal one with the fixed hoist.
 fn paper(method: Method) -> Scenario {
     let mut s = Scenario::paper();
     s.planner.method = method;
+    s.planner.optimal.hoist = HoistMode::Fixed;
     s
 }
 
@@ -220,6 +226,7 @@ fn fixed_duration_plans_keep_the_obstacle_clearance() {
     for method in [Method::Polynomial, Method::Optimal] {
         let mut base = one_box();
         base.planner.method = method;
+        base.planner.optimal.hoist = HoistMode::Fixed;
         let searched = plan(&base).unwrap().transport_time;
         for factor in [1.0, 1.1, 1.5] {
             let t = searched * factor;
@@ -246,22 +253,26 @@ fn fixed_duration_plans_keep_the_obstacle_clearance() {
     }
 }
 
-/// `fixed` is the default; `optimized` (the co-optimizer) plans the optimal method no
-/// longer than `fixed`, and the polynomial method ignores it.
+/// `optimized` is the default; it (the co-optimizer) plans the optimal method no longer
+/// than `fixed`, and the polynomial method ignores it.
 #[test]
-fn optimal_hoist_fixed_is_the_default_and_optimized_is_no_longer() {
+fn optimal_hoist_optimized_is_the_default_and_no_longer_than_fixed() {
     let s = Scenario::paper();
-    assert_eq!(s.planner.optimal.hoist, HoistMode::Fixed);
-    let mut fixed = paper(Method::Optimal);
+    assert_eq!(s.planner.optimal.hoist, HoistMode::Optimized);
+    let mut fixed = Scenario::paper();
+    fixed.planner.method = Method::Optimal;
     fixed.set("planner.optimal.hoist", "fixed").unwrap();
     let t_fixed = plan(&fixed).unwrap().transport_time;
-    assert_eq!(
-        t_fixed,
-        plan(&paper(Method::Optimal)).unwrap().transport_time
-    );
-    let mut optimized = paper(Method::Optimal);
+    let mut default = Scenario::paper();
+    default.planner.method = Method::Optimal;
+    let t_default = plan(&default).unwrap().transport_time;
+    let mut optimized = default.clone();
     optimized.set("planner.optimal.hoist", "optimized").unwrap();
-    assert!(plan(&optimized).unwrap().transport_time <= t_fixed);
+    assert_eq!(
+        plan(&optimized).unwrap().transport_time.to_bits(),
+        t_default.to_bits()
+    );
+    assert!(t_default <= t_fixed, "{t_default} > fixed {t_fixed}");
     let mut poly = paper(Method::Polynomial);
     poly.set("planner.optimal.hoist", "optimized").unwrap();
     assert_eq!(

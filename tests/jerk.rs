@@ -4,7 +4,7 @@
 
 use dpcrane_core::constraints::{Grid, GridSpec};
 use dpcrane_core::dynamics::Params;
-use dpcrane_core::scenario::Method;
+use dpcrane_core::scenario::{HoistMode, Method};
 use dpcrane_core::{plan, simulate, ConstraintKind, Controller, Plan, Scenario, SimOptions};
 
 /// The jerk case: the paper scenario with |x⁽³⁾| ≤ 5, |l1⁽³⁾| ≤ 5 m/s³ and
@@ -13,6 +13,9 @@ use dpcrane_core::{plan, simulate, ConstraintKind, Controller, Plan, Scenario, S
 fn jerk_case(method: Method) -> Scenario {
     let mut s = Scenario::paper();
     s.planner.method = method;
+    // The fixed-hoist planner's jerk handling (the co-optimizer's jerk case, the same
+    // scenario, is checked alike in crates/dpcrane-core/tests/coopt.rs).
+    s.planner.optimal.hoist = HoistMode::Fixed;
     s.planner.hoist_order = 15;
     s.limits.trolley_jerk = Some(5.0);
     s.limits.hoist_jerk = Some(5.0);
@@ -159,8 +162,8 @@ fn binding_jerk_limits_are_active_and_tight_for_the_polynomial_planner() {
     }
 }
 
-/// The optimal planner keeps binding jerk limits: the hoist jerk as a floor on T of the
-/// fixed hoist profile, the trolley jerk by the dense check.
+/// The fixed-hoist optimal planner keeps binding jerk limits: the hoist jerk as a floor on
+/// T of the fixed hoist profile, the trolley jerk by the dense check.
 #[test]
 fn binding_jerk_limits_hold_for_the_optimal_planner() {
     for (k, limit) in [
@@ -169,6 +172,7 @@ fn binding_jerk_limits_hold_for_the_optimal_planner() {
     ] {
         let mut s = Scenario::paper();
         s.planner.method = Method::Optimal;
+        s.planner.optimal.hoist = HoistMode::Fixed;
         match k {
             ConstraintKind::TrolleyJerk => s.limits.trolley_jerk = Some(limit),
             _ => s.limits.hoist_jerk = Some(limit),

@@ -27,7 +27,7 @@ use std::sync::Mutex;
 
 use dpcrane_core::constraints::{ConstraintKind, Grid, GridSpec};
 use dpcrane_core::plan::flat_profile_polynomial;
-use dpcrane_core::scenario::{Obstacle, SearchAlgorithm};
+use dpcrane_core::scenario::{HoistMode, Obstacle, SearchAlgorithm};
 use dpcrane_core::sweep::{self, Axis, Status, SweepOptions};
 use dpcrane_core::{
     plan, simulate, Controller, Error, InfeasibleReason, Method, Plan, Scenario, SimOptions,
@@ -1006,6 +1006,9 @@ proptest! {
     ) {
         let mut s = base;
         s.planner.method = Method::Optimal;
+        // The fixed-hoist LP planner (tens of ms a plan; the co-optimizer, which starts
+        // from it, takes seconds: its random scenarios are in crates/dpcrane-core/tests/coopt.rs).
+        s.planner.optimal.hoist = HoistMode::Fixed;
         for c in &changes {
             apply(&mut s, c);
         }
@@ -1592,6 +1595,7 @@ fn optimal_planner_survey() {
     for _ in 0..300 {
         let mut s = strat.new_tree(&mut runner).unwrap().current();
         s.planner.method = Method::Optimal;
+        s.planner.optimal.hoist = HoistMode::Fixed;
         let r = std::panic::catch_unwind(|| plan(&s).map(|p| p.transport_time));
         let key = match &r {
             Ok(Ok(_)) => "ok".to_string(),
@@ -1787,7 +1791,10 @@ fn sample_times_end_exactly_at_transport_time() {
 /// planner's LP stopped with clarabel's `NumericalError`, an error naming no field and no
 /// reason. Fixed in optimal/: before any LP it checks necessary lower bounds on the usage
 /// (here the mean trolley speed |xd − xi|/T = 3.6e307 m/s at T = search.upper against
-/// 0.1 m/s), and reports `UpperBoundInfeasible` with those bounds as usage.
+/// 0.1 m/s), and reports `UpperBoundInfeasible` with those bounds as usage. With the
+/// default optimized hoist the co-optimizer then started from the polynomial shape, whose
+/// fit overflows to NaN coefficients here, and panicked; a shape that is not finite is
+/// no iterate now, and the fixed-hoist planner's error is returned.
 #[test]
 fn optimal_planner_solver_error_repro() {
     let mut s = Scenario::paper();

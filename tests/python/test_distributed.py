@@ -121,7 +121,9 @@ def test_simulated_optimal_and_diverged(client, paper):
                    simulate=True, dt=0.5)
     assert_same(got, want)
 
+    # Any optimal plans serve (the method's plumbing): the fixed hoist's take milliseconds.
     axes = {"crane.payload_mass": [1.0, 2.0]}
+    paper = paper.replace(**{"planner.optimal.hoist": "fixed"})
     want = dpcrane.sweep(paper.replace(**{"planner.method": "optimal"}), axes)
     got = dd.sweep(paper, axes, client=client, chunk=1, method="optimal")
     assert_same(got, want)

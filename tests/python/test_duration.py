@@ -9,8 +9,16 @@ import pytest
 import dpcrane
 
 
+def _planned_by(paper, method):
+    """The paper scenario for ``method``; the optimal one with the fixed hoist (these test
+    the duration's plumbing; the default co-optimizer at a duration is tested in the
+    core, crates/dpcrane-core/tests/coopt.rs)."""
+    return paper.replace(**{"planner.optimal.hoist": "fixed"}) if method == "optimal" else paper
+
+
 @pytest.mark.parametrize("method", ["polynomial", "optimal"])
 def test_plan_with_a_duration_has_that_transport_time(paper, method):
+    paper = _planned_by(paper, method)
     p = dpcrane.plan(paper, method=method, duration=10.0)
     assert p.transport_time == 10.0 and p.method == method
     assert max(p.usage.values()) <= 1.0
@@ -42,6 +50,7 @@ def test_usage_falls_with_the_duration(paper):
 
 @pytest.mark.parametrize("method", ["polynomial", "optimal"])
 def test_a_duration_below_the_optimum_raises_infeasible_with_the_usage(paper, method):
+    paper = _planned_by(paper, method)
     t_star = dpcrane.plan(paper, method=method).transport_time
     t = round(0.95 * t_star, 3)
     with pytest.raises(dpcrane.InfeasibleError) as e:
@@ -68,10 +77,10 @@ def test_durations_that_are_not_numbers_raise_value_error_naming_the_field(paper
     assert not isinstance(e.value, dpcrane.InfeasibleError)
 
 
-def test_optimal_hoist_optimized_is_no_longer_than_fixed(paper):
+def test_optimal_hoist_optimized_is_the_default_and_shorter_than_fixed(paper):
+    assert paper.planner.optimal.hoist == "optimized"
     limited = paper.replace(**{"limits.hoist_velocity": 1.0, "limits.hoist_acceleration": 1.0})
-    optimized = dpcrane.plan(limited.replace(**{"planner.optimal.hoist": "optimized"}),
-                             method="optimal")
-    fixed = dpcrane.plan(limited, method="optimal")
+    optimized = dpcrane.plan(limited, method="optimal")
+    fixed = dpcrane.plan(limited.replace(**{"planner.optimal.hoist": "fixed"}),
+                         method="optimal")
     assert optimized.transport_time < fixed.transport_time
-    assert paper.planner.optimal.hoist == "fixed"

@@ -218,7 +218,8 @@ def test_scenario_with_nan_and_inf_round_trips_through_pickle(paper):
 
 
 def test_plan_uses_the_scenarios_own_method(paper):
-    opt = paper.replace(**{"planner.method": "optimal"})
+    # Any optimal plan serves: the fixed hoist's is planned in milliseconds.
+    opt = paper.replace(**{"planner.method": "optimal", "planner.optimal.hoist": "fixed"})
     assert dpcrane.plan(opt).method == "optimal"
     assert dpcrane.plan(opt, method=None).method == "optimal"
     assert dpcrane.plan(opt, method="polynomial").method == "polynomial"

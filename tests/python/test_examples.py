@@ -65,6 +65,9 @@ EXAMPLE_OUTPUTS = {
 #: Rust examples of dpcrane-core that are cheap enough to run in the suite (the timing
 #: examples are benchmarks and only built, by clippy --all-targets and cargo test).
 RUST_RUN = ["paper_plan", "paper_sim", "optimal_plan"]
+#: Arguments of the Rust examples run (optimal_plan times 21 plans by default; one
+#: co-optimized plan shows that it runs).
+RUST_ARGS = {"optimal_plan": ["1"]}
 
 
 def _env() -> dict:
@@ -110,7 +113,8 @@ def test_example_runs(name, tmp_path):
 def test_rust_example_runs(name):
     binary = RUST_EXAMPLES / name
     _need(binary)
-    p = subprocess.run([str(binary)], capture_output=True, text=True, timeout=300)
+    p = subprocess.run([str(binary), *RUST_ARGS.get(name, [])], capture_output=True, text=True,
+                       timeout=300)
     assert p.returncode == 0, p.stderr
     assert p.stdout.strip(), f"{name} printed nothing"
 

@@ -84,6 +84,7 @@ SCRIPT = textwrap.dedent(
 CALLS = {
     "simulate": ("p = dpcrane.plan(s)", "dpcrane.simulate(s, p, dt=3e-7, record_every=0)"),
     "plan": ("", 'dpcrane.plan(s.replace(**{"planner.method": "optimal", '
+                 '"planner.optimal.hoist": "fixed", '
                  '"planner.optimal.coefficients": 200, "planner.optimal.lp_grid_points": 601}))'),
     "sample": ("p = dpcrane.plan(s)", "p.sample(n=SAMPLES)"),
     # Given times: the times are read chunk by chunk too (no whole copy first).

@@ -142,7 +142,10 @@ def test_other_scenarios_equal_cli(paper, cli, tmp_path, changes):
 
 
 def test_optimal_method_equals_cli(paper, cli):
-    """method="optimal" selects the core's LP planner (when this build has it)."""
+    """method="optimal" selects the core's LP planner (when this build has it). The
+    plumbing is tested with the fixed hoist, which plans in milliseconds (the default
+    co-optimizer takes seconds; it is tested in the core)."""
+    paper = paper.replace(**{"planner.optimal.hoist": "fixed"})
     try:
         p = dpcrane.plan(paper, method="optimal")
     except ValueError as e:
@@ -150,7 +153,8 @@ def test_optimal_method_equals_cli(paper, cli):
     assert p.method == "optimal" and p.scenario.planner.method == "optimal"
     assert dpcrane.plan(paper.replace(**{"planner.method": "optimal"}), method=None).to_dict() \
         == p.to_dict()
-    rep = find_dict(cli("plan", "--method", "optimal", "--format", "json"), "transport_time")
+    rep = find_dict(cli("plan", "--method", "optimal", "--set", "planner.optimal.hoist=fixed",
+                        "--format", "json"), "transport_time")
     mine = p.to_dict()
     for key in REPORT_KEYS & set(rep):
         assert rep[key] == mine[key], key

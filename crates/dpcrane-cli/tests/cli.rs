@@ -1666,10 +1666,14 @@ fn duration_flag_plans_that_transport_time_on_plan_simulate_and_sweep() {
     assert_ne!(searched["transport_time"], 10.0);
     assert!(keys(&searched).is_subset(&keys(&r)));
 
+    // The flag's plumbing: the fixed hoist plans in milliseconds (the co-optimizer at a
+    // duration is tested in the core, crates/dpcrane-core/tests/coopt.rs).
     let opt = json(&ok(&[
         "plan",
         "--method",
         "optimal",
+        "--set",
+        "planner.optimal.hoist=fixed",
         "--duration",
         "7.5",
         "--format",
@@ -1749,8 +1753,21 @@ fn bad_or_infeasible_durations_are_refused_in_one_line() {
             e.contains("planner.duration = -2: must be finite and > 0"),
             "{e}"
         );
+        // The one-line refusal (the optimal method with the fixed hoist: the
+        // co-optimizer's refusal of a short duration is tested in the core).
         for method in ["polynomial", "optimal"] {
-            let e = fails(&[cmd, "--method", method, "--duration", "5"], 1);
+            let e = fails(
+                &[
+                    cmd,
+                    "--method",
+                    method,
+                    "--set",
+                    "planner.optimal.hoist=fixed",
+                    "--duration",
+                    "5",
+                ],
+                1,
+            );
             assert!(
                 e.starts_with("dpcrane: infeasible: planner.duration = 5 s breaks a limit: the largest usage is "),
                 "{e}"
@@ -1773,40 +1790,36 @@ fn bad_or_infeasible_durations_are_refused_in_one_line() {
     clap_error(&["scenario", "--duration", "5"]);
 }
 
+/// `optimized` is the default hoist mode (the default's JSON is the explicit mode's), and
+/// with hoist limits 1 m/s, 1 m/s² it plans shorter than `fixed`.
 #[test]
-fn optimal_hoist_optimized_plans_no_longer_than_fixed() {
-    let t = |mode: &str| -> f64 {
-        let out = ok(&[
+fn optimal_hoist_optimized_is_the_default_and_plans_shorter_than_fixed() {
+    let out = |mode: Option<&str>| -> String {
+        let set = mode.map(|m| format!("planner.optimal.hoist={m}"));
+        let mut args = vec![
             "plan",
             "--method",
             "optimal",
-            "--set",
-            &format!("planner.optimal.hoist={mode}"),
             "--set",
             "limits.hoist_velocity=1",
             "--set",
             "limits.hoist_acceleration=1",
             "--format",
             "json",
-        ]);
-        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        ];
+        if let Some(set) = &set {
+            args.extend(["--set", set.as_str()]);
+        }
+        ok(&args)
+    };
+    let t = |json: &str| -> f64 {
+        let v: serde_json::Value = serde_json::from_str(json).unwrap();
         v["transport_time"].as_f64().unwrap()
     };
-    let (optimized, fixed) = (t("optimized"), t("fixed"));
+    let optimized = out(Some("optimized"));
+    assert_eq!(optimized, out(None));
+    let (optimized, fixed) = (t(&optimized), t(&out(Some("fixed"))));
     assert!(optimized < fixed, "optimized {optimized} vs fixed {fixed}");
-    let fixed = ok(&[
-        "plan",
-        "--method",
-        "optimal",
-        "--set",
-        "planner.optimal.hoist=fixed",
-        "--format",
-        "json",
-    ]);
-    assert_eq!(
-        fixed,
-        ok(&["plan", "--method", "optimal", "--format", "json"])
-    );
 }
 
 #[test]

@@ -404,12 +404,12 @@ impl Default for Planner {
 #[serde(rename_all = "snake_case")]
 pub enum HoistMode {
     /// y2 co-optimized with x2: both flat outputs are B-splines chosen by sequential
-    /// linear programming ([`crate::optimal`]).
+    /// linear programming ([`crate::optimal`]). The default.
+    #[default]
     Optimized,
     /// y2 is the fixed hoist profile of eq (44) (pieces of `planner.optimal.hoist_order`
     /// through the obstacle spans, timed by the crossing parameter); only x2 is
-    /// optimized. The default.
-    #[default]
+    /// optimized.
     Fixed,
 }
 
@@ -423,7 +423,7 @@ crate::names::named_enum!(HoistMode {
 ///
 /// Defaults: `degree = 11`, `coefficients = 40`, `lp_grid_points = 121`, `hoist_order = 15`,
 /// `tau_min = 0.2`, `tau_max = 0.8`, `tau_tolerance = 1e-3`, `certification_factor = 10`,
-/// `max_refinements = 10`, `hoist = "fixed"`, `hoist_degree = 9`, `hoist_coefficients = 40`,
+/// `max_refinements = 10`, `hoist = "optimized"`, `hoist_degree = 9`, `hoist_coefficients = 40`,
 /// `hoist_grid_points = 401`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -461,10 +461,10 @@ pub struct OptimalOptions {
     /// or scales a limit by its measured overshoot, and solves again) before the planner
     /// gives up with a solver error. Default 10; must be ≤ 100.
     pub max_refinements: usize,
-    /// The hoist profile: `fixed` (the default, eq 44's profile; only x2 is optimized) or
-    /// `optimized` (y2 a B-spline co-optimized with x2, [`crate::optimal`]; with
-    /// `planner.duration` set, the fixed profile planned at it and the co-optimized plan
-    /// stretched to it are compared, and the lower peak usage is returned).
+    /// The hoist profile: `optimized` (the default: y2 a B-spline co-optimized with x2,
+    /// [`crate::optimal`]; with `planner.duration` set, the peak usage at that duration
+    /// is minimized over both flat outputs) or `fixed` (eq 44's profile; only x2 is
+    /// optimized).
     #[serde(default)]
     pub hoist: HoistMode,
     /// Degree of the B-spline y2 of the co-optimizer (`hoist = "optimized"`). Default 9
@@ -472,7 +472,7 @@ pub struct OptimalOptions {
     /// must be in 9..=15.
     pub hoist_degree: usize,
     /// Number of B-spline coefficients of the co-optimizer's y2. Default 40; the rest
-    /// conditions fix the first 8 and the last 8; must be in 20..=100.
+    /// conditions fix the first 3 and the last 3; must be in 20..=100.
     pub hoist_coefficients: usize,
     /// Uniform points in t/T ∈ [0, 1] at which the co-optimizer's LPs impose the limits.
     /// Default 401; must be in 101..=4001. Its plans are certified on a grid
@@ -492,7 +492,7 @@ impl Default for OptimalOptions {
             tau_tolerance: 1e-3,
             certification_factor: 10,
             max_refinements: 10,
-            hoist: HoistMode::Fixed,
+            hoist: HoistMode::Optimized,
             hoist_degree: 9,
             hoist_coefficients: 40,
             hoist_grid_points: 401,

@@ -320,7 +320,7 @@ fn a_hoist_limit_that_breaks_both_starts_is_still_planned() {
 /// hoist planned at T, and the co-optimized plan of the shortest T* stretched to T, its
 /// usage computed here independently by the dense check), falling monotonically with the
 /// duration; every plan keeps every limit on the dense reference check. A duration below
-/// T* is refused with a usage above 1. One fixed-T plan, prescribed to the nonlinear
+/// T* (5 s) is refused with a usage above 1. One fixed-T plan, prescribed to the nonlinear
 /// model, keeps the limits scaled by its usage to 2 %.
 #[test]
 fn optimized_hoist_at_a_duration_minimizes_the_usage_at_that_duration() {
@@ -368,15 +368,17 @@ fn optimized_hoist_at_a_duration_minimizes_the_usage_at_that_duration() {
         }
         last = u;
     }
+    // 5 s, below T*: refused with the usage (above 1, and above the 6 s plan's).
+    assert!(5.0 < shortest.transport_time);
     let mut short = s.clone();
-    short.planner.duration = Some(0.95 * shortest.transport_time);
+    short.planner.duration = Some(5.0);
     match plan(&short) {
-        Err(dpcrane_core::Error::Infeasible { usage, .. }) => {
-            eprintln!(
-                "duration {:.4} s: refused with usage {:.4}",
-                0.95 * shortest.transport_time,
-                usage.max()
-            );
+        Err(dpcrane_core::Error::Infeasible {
+            reason: dpcrane_core::InfeasibleReason::Duration { duration, .. },
+            usage,
+        }) => {
+            eprintln!("duration 5 s: refused with usage {:.4}", usage.max());
+            assert_eq!(duration, 5.0);
             assert!(usage.max() > 1.0, "{}", usage.max())
         }
         other => panic!("{other:?}"),

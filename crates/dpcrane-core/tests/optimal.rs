@@ -1,14 +1,63 @@
-//! The optimal planner (free-form B-spline x2 chosen by linear programming): the paper's
+//! The optimal planner with the fixed hoist (`planner.optimal.hoist = "fixed"`: free-form
+//! B-spline x2 chosen by linear programming, y2 the profile of eq (44)): the paper's
 //! scenario, its mirror image, general obstacles, the nonlinear model, and the options'
-//! validation.
+//! validation. These are the fixed-hoist planner's own properties (the bracket invariant
+//! T* − infeasible_below ≤ δ, the C7 hoist at ts, the LP's certification rounds), so the
+//! scenarios pin that mode; the default (`optimized`) has its invariant tested in
+//! `the_default_optimized_hoist_is_certified_and_no_longer_than_the_others` and in
+//! `coopt.rs`.
 
+use dpcrane_core::constraints::{Grid, GridSpec};
+use dpcrane_core::dynamics::Params;
 use dpcrane_core::optimal::CERT_TOLERANCE;
-use dpcrane_core::scenario::{Method, Obstacle};
+use dpcrane_core::scenario::{HoistMode, Method, Obstacle};
 use dpcrane_core::{plan, simulate, Controller, Plan, Scenario, SimOptions};
 
+/// The optimal method with the fixed hoist profile.
 fn optimal(mut s: Scenario) -> Scenario {
     s.planner.method = Method::Optimal;
+    s.planner.optimal.hoist = HoistMode::Fixed;
     s
+}
+
+/// The default hoist mode is `optimized`, and the invariant it has (it is local and
+/// proves no infeasible end): the plan is certified (every usage ≤ 1, and ≤ 1 + 1e-6 on a
+/// 20,001-point reference check through the jet oracle at its T), it claims no bracket
+/// (`bracket_contains_optimum = false`, `infeasible_below = 0`), and its T is no longer
+/// than the fixed-hoist plan's and the polynomial plan's. On the paper scenario and
+/// without the obstacle.
+#[test]
+fn the_default_optimized_hoist_is_certified_and_no_longer_than_the_others() {
+    assert_eq!(
+        Scenario::paper().planner.optimal.hoist,
+        HoistMode::Optimized
+    );
+    let mut free = Scenario::paper();
+    (free.task.obstacle_position, free.task.obstacle_top) = (None, None);
+    for (name, base) in [("paper", Scenario::paper()), ("no obstacle", free)] {
+        let mut s = base.clone();
+        s.planner.method = Method::Optimal;
+        let p = plan(&s).unwrap();
+        let fixed = plan(&optimal(base.clone())).unwrap();
+        let poly = plan(&base).unwrap();
+        println!(
+            "{name}: optimized T = {:.5} s, fixed hoist {:.5} s, polynomial {:.5} s",
+            p.transport_time, fixed.transport_time, poly.transport_time
+        );
+        assert!(p.usage.max() <= 1.0, "{name}: {}", p.usage.summary());
+        let mut dense = s.clone();
+        dense.search.grid_points = 20_001;
+        let grid = Grid::new(p.profile.clone(), &GridSpec::from_scenario(&dense));
+        let reference = grid.check_reference(p.transport_time, &Params::from(&s.crane));
+        assert!(
+            reference.max() <= 1.0 + 1e-6,
+            "{name}: reference check {}",
+            reference.summary()
+        );
+        assert!(!p.bracket_contains_optimum && p.infeasible_below == 0.0);
+        assert!(p.transport_time <= fixed.transport_time, "{name}");
+        assert!(p.transport_time <= poly.transport_time, "{name}");
+    }
 }
 
 /// Every limit kept on the planner's certification grid and on an independent

@@ -54,6 +54,9 @@ fn a_plant_equal_to_the_crane_reproduces_the_metrics_bit_for_bit() {
     for method in ["polynomial", "optimal"] {
         let mut b = base.clone();
         b.set("planner.method", method).unwrap();
+        // Any optimal plan serves (the test is about the plant): the fixed hoist's is
+        // planned in milliseconds.
+        b.set("planner.optimal.hoist", "fixed").unwrap();
         let mut s = same.clone();
         s.set("planner.method", method).unwrap();
         let p = plan(&b).unwrap();

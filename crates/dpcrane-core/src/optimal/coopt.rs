@@ -180,6 +180,14 @@ struct Shape {
     y: Vec<f64>,
 }
 
+impl Shape {
+    /// Every coefficient finite: a fit or step of a scenario at the edge of f64 (a travel
+    /// of 1e308 m) can overflow, and such a shape is no iterate.
+    fn is_finite(&self) -> bool {
+        self.xi.iter().chain(&self.y).all(|v| v.is_finite())
+    }
+}
+
 /// Exact evaluation of a shape at T on the LP grid.
 struct Eval {
     usage: f64,
@@ -726,6 +734,10 @@ impl<'a> Setup<'a> {
                 break;
             }
             let trial = self.restored(self.moved(&sh, &sol.step));
+            if !trial.is_finite() {
+                radius.iter_mut().for_each(|r| *r *= 0.3);
+                continue;
+            }
             let ev = self.eval(&trial, t);
             let ratio = (m0 - ev.merit()) / predicted;
             if ratio >= 0.1 {
@@ -1061,6 +1073,10 @@ pub(super) fn plan(s: &Scenario) -> Result<Plan> {
             upper,
         ),
     };
+    if !sh.is_finite() {
+        // Only a start plan (or, without one, the fixed-hoist planner's error).
+        return best.map_or(fixed, Ok);
+    }
     let mut radius = INITIAL_RADIUS;
     for round in 0..=MAX_POINT_REFINEMENTS {
         let (next, tn) = setup.optimize(sh, t, &mut radius, TimeMode::Shortest);
@@ -1121,6 +1137,10 @@ pub(super) fn plan_at(
         Some(first) => (Some(first.clone()), setup.fit(&first.profile)),
         None => (None, setup.fit(&crate::plan::flat_profile_polynomial(s))),
     };
+    if !sh.is_finite() {
+        // Only a start plan (or, without one, the fixed-hoist planner's error).
+        return best.map_or(fixed, Ok);
+    }
     let mut radius = INITIAL_RADIUS;
     for round in 0..=MAX_POINT_REFINEMENTS {
         (sh, _) = setup.optimize(sh, t, &mut radius, TimeMode::Fixed);

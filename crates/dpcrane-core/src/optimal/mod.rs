@@ -1,5 +1,10 @@
 //! The optimal planner: free-form x2 (a clamped B-spline) chosen by linear programming.
 //!
+//! This describes `planner.optimal.hoist = "fixed"`. The default, `"optimized"`,
+//! co-optimizes y2 with x2 by sequential linear programming (`coopt.rs`, docs/coopt.md),
+//! started from this planner's plan; with `planner.duration` it minimizes the peak usage
+//! at that duration (`coopt::plan_at`).
+//!
 //! For a fixed T, crossing fraction τs = ts/T and hoist profile y2, every constrained
 //! quantity is linear in the B-spline coefficients c of x2 (see [`lp`]), so
 //!
@@ -136,8 +141,9 @@ pub const GUESS_FACTOR: f64 = 1.6;
 
 /// Plans a scenario with the optimal planner (validates first). See the module docs; with
 /// `planner.duration` set, T is that duration: the LP minimizes the peak usage there
-/// (σ chosen at that T, certified as in step 4), and a T at which no candidate keeps
-/// the limits is refused with [`crate::InfeasibleReason::Duration`] and its usage.
+/// (fixed hoist: σ chosen at that T, certified as in step 4; optimized hoist: the SLP at
+/// T of `coopt::plan_at`), and a T at which no candidate keeps the limits is refused with
+/// [`crate::InfeasibleReason::Duration`] and its usage.
 pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     s.validate()?;
     let Some(duration) = s.planner.duration else {
