@@ -116,6 +116,9 @@ fn case(name: &'static str, scenario: Scenario, simulate: bool) -> Case {
 
 fn cases() -> Vec<Case> {
     let optimal = ("planner.method", "optimal");
+    // The fixed-hoist planner, pinned in the cases that test it (the default co-optimizer
+    // costs seconds a plan, and every case runs once per SIMD path).
+    let fixed = ("planner.optimal.hoist", "fixed");
     let two_box = |extra: &[(&str, &str)]| {
         let mut o: Vec<(&str, &str)> = TWO_BOX_TASK.to_vec();
         o.extend_from_slice(extra);
@@ -254,6 +257,7 @@ fn cases() -> Vec<Case> {
             "optimal_no_obstacle",
             paper_with(&[
                 optimal,
+                fixed,
                 ("task.obstacle_position", "none"),
                 ("task.obstacle_top", "none"),
             ]),
@@ -263,6 +267,7 @@ fn cases() -> Vec<Case> {
             "optimal_heavy_long_sling",
             paper_with(&[
                 optimal,
+                fixed,
                 ("crane.payload_mass", "3"),
                 ("crane.sling_length", "0.6"),
             ]),
@@ -273,6 +278,7 @@ fn cases() -> Vec<Case> {
             "optimal_hoist_limits",
             paper_with(&[
                 optimal,
+                fixed,
                 ("limits.hoist_velocity", "1.0"),
                 ("limits.hoist_acceleration", "0.9"),
             ]),
