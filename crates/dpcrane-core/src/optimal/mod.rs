@@ -1,5 +1,10 @@
 //! The optimal planner: free-form x2 (a clamped B-spline) chosen by linear programming.
 //!
+//! This describes `planner.optimal.hoist = "fixed"`. The default, `"optimized"`,
+//! co-optimizes y2 with x2 by sequential linear programming (`coopt.rs`, docs/coopt.md),
+//! started from this planner's plan; with `planner.duration` it minimizes the peak usage
+//! at that duration (`coopt::plan_at`).
+//!
 //! For a fixed T, crossing fraction τs = ts/T and hoist profile y2, every constrained
 //! quantity is linear in the B-spline coefficients c of x2 (see [`lp`]), so
 //!
@@ -136,8 +141,9 @@ pub const GUESS_FACTOR: f64 = 1.6;
 
 /// Plans a scenario with the optimal planner (validates first). See the module docs; with
 /// `planner.duration` set, T is that duration: the LP minimizes the peak usage there
-/// (σ chosen at that T, certified as in step 4), and a T at which no candidate keeps
-/// the limits is refused with [`crate::InfeasibleReason::Duration`] and its usage.
+/// (fixed hoist: σ chosen at that T, certified as in step 4; optimized hoist: the SLP at
+/// T of `coopt::plan_at`), and a T at which no candidate keeps the limits is refused with
+/// [`crate::InfeasibleReason::Duration`] and its usage.
 pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     s.validate()?;
     let Some(duration) = s.planner.duration else {
@@ -146,10 +152,9 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     // A duration at or above the searched T* keeps the limits with the searched plan's
     // profile stretched to it; the LP at the fixed T does not always find such a plan: it
     // does not see the trolley jerk, and its σ is chosen at that T against the x2
-    // quantities while the hoist limits depend on σ too. The co-optimizer plans no fixed
-    // duration itself (the LP at T plans the fixed hoist), so there the stretched
-    // co-optimized plan is taken whenever its peak usage is lower: otherwise the usage
-    // would rise with the duration (vh = 1: 0.63 at 10 s, 0.94 at 12 s).
+    // quantities while the hoist limits depend on σ too. The co-optimizer's SLP at the
+    // duration starts from the lower-usage of the fixed hoist planned at it and the
+    // stretched co-optimized plan.
     let stretched = || {
         let mut free = s.clone();
         free.planner.duration = None;
@@ -160,6 +165,9 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
             _ => None,
         }
     };
+    if s.planner.optimal.hoist == HoistMode::Optimized {
+        return coopt::plan_at(s, duration, plan_searched_or_fixed(s), stretched());
+    }
     match plan_searched_or_fixed(s) {
         Err(
             e @ Error::Infeasible {
@@ -170,10 +178,6 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
                 ..
             },
         ) => stretched().ok_or(e),
-        Ok(p) if s.planner.optimal.hoist == HoistMode::Optimized => Ok(match stretched() {
-            Some(q) if q.usage.max() < p.usage.max() => q,
-            _ => p,
-        }),
         other => other,
     }
 }
