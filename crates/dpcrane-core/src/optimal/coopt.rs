@@ -47,8 +47,15 @@
 //! time-rescaled from the predicted T and judged by the merit ln T + μ (largest
 //! violation). u(T) of a shape need not be monotone (a rescale can jump to a far root),
 //! so a rejected time step hands over to usage steps, and after [`MAX_TIME_REJECTIONS`]
-//! of them an SLP takes usage steps only. The SLP ends when a usage step predicts less
-//! than [`STEP_TOLERANCE`] of decrease.
+//! of them an SLP takes usage steps only; a trial rescaled more than [`FAR_ROOT`] from
+//! its predicted T ends the time steps of the plan. The SLP ends when a usage step
+//! predicts less than [`STEP_TOLERANCE`] of decrease.
+//!
+//! Time steps are taken only when one of [`HOIST_LIMITS`] is set. The SLP's path is
+//! sensitive to the last bits of the LP answers (the local optimum it ends in changes),
+//! and on the table of docs/coopt.md time steps never lengthen a hoist-limited plan and
+//! save up to half of the LPs, while without a hoist limit they end in worse optima
+//! (the paper scenario: 5.5358 s against 5.4698 s with usage steps only).
 //!
 //! The start is the shorter certified plan of the fixed-hoist optimal planner and the
 //! polynomial planner (x2 taken as it is when its basis matches, else both fitted by
@@ -153,6 +160,14 @@ struct Radii {
     /// A time step's rescale jumped to a far root: no more time steps in this plan.
     no_time: bool,
 }
+
+/// The hoist limits: with one of them set the SLP takes time steps near convergence
+/// (module docs, "T").
+pub const HOIST_LIMITS: [Quantity; 3] = [
+    Quantity::HoistVelocity,
+    Quantity::HoistAcceleration,
+    Quantity::HoistJerk,
+];
 
 /// A time step whose trial rescales to a T more than this (in ln T) from the predicted
 /// one ends the time steps of the plan (u(T) is not monotone there, [`Setup::optimize`]).
@@ -1261,6 +1276,10 @@ pub(super) fn plan(s: &Scenario) -> Result<Plan> {
         return best.map_or(fixed, Ok);
     }
     let mut radius = INITIAL_RADIUS;
+    // Time steps only with a hoist limit (module docs, "T").
+    radius.no_time = !HOIST_LIMITS
+        .into_iter()
+        .any(|q| setup.limits.get(q).is_some());
     for round in 0..=MAX_POINT_REFINEMENTS {
         let (next, tn) = setup.optimize(sh, t, &mut radius, TimeMode::Shortest);
         (sh, t) = (next, tn);

@@ -63,10 +63,10 @@ impl<const N: usize> Base<N> {
         let dtheta2dd = dtheta2.derivative().derivative();
         let dtheta1 =
             dtheta2 - ((dtheta2dd - self.theta2dd / self.den * *dden) / self.den).scale(c);
-        let mut dx = -(self.l1 * dtheta1) - dtheta2.scale(l2);
-        if let Some(e) = dy {
-            dx = dx - *e * self.theta1;
-        }
+        let dx = match dy {
+            Some(e) => -(*e * self.theta1 + self.l1 * dtheta1) - dtheta2.scale(l2),
+            None => -(self.l1 * dtheta1) - dtheta2.scale(l2),
+        };
         [dx, dtheta1, dtheta2]
     }
 }
