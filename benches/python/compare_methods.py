@@ -1,4 +1,6 @@
-"""Polynomial vs optimal planner on several scenarios: T*, active constraint, solve time.
+"""Polynomial vs the fixed-hoist optimal planner (`planner.optimal.hoist = "fixed"`) on
+several scenarios: T*, active constraint, solve time. (The default optimized hoist takes
+seconds per plan: `cargo run --release -p dpcrane-core --example optimal_plan 3`.)
 
 Run from the repository root: python benches/python/compare_methods.py
 """
@@ -22,9 +24,10 @@ cases = [
     ("paper, hoist ≤ 1 m/s, 1 m/s²", paper(**{"limits.hoist_velocity": 1.0, "limits.hoist_acceleration": 1.0})),
     ("two boxes with clearance", two_boxes()),
 ]
-print("| scenario | polynomial T* (active) | optimal T* (active) | polynomial solve | optimal solve |")
+print('| scenario | polynomial T* (active) | optimal, `hoist = "fixed"`, T* (active) | polynomial solve | fixed-hoist optimal solve |')
 print("|---|---|---|---|---|")
 for name, s in cases:
+    s = s.replace(**{"planner.optimal.hoist": "fixed"})
     row = [name]
     times = []
     for m in ["polynomial", "optimal"]:
