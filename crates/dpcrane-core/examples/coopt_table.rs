@@ -10,15 +10,8 @@ use std::time::Instant;
 use dpcrane_core::scenario::{HoistMode, Method};
 use dpcrane_core::{plan, Scenario};
 
-/// CPU time of the calling thread, s (user + system, 10 ms resolution), if available.
-fn thread_cpu_time() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
-    let rest = &stat[stat.rfind(')')? + 2..];
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let utime: f64 = f.get(11)?.parse().ok()?;
-    let stime: f64 = f.get(12)?.parse().ok()?;
-    Some((utime + stime) / 100.0)
-}
+mod common;
+use common::thread_cpu_time;
 
 fn main() {
     // (label, hoist velocity = acceleration limit, jerk limits, IPOPT anchor T)

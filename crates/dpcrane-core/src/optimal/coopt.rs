@@ -726,13 +726,24 @@ impl<'a> Setup<'a> {
 
     /// The shortest T from `t` at which a shape's LP-grid usage is 1 (Newton steps on
     /// log u against log T, the slope by a forward difference; the taut-rope row is one of
-    /// the usages). The shape in τ is kept: a time rescale.
-    fn rescaled(&self, sh: &Shape, t: f64) -> f64 {
+    /// the usages). The shape in τ is kept: a time rescale. Returns that T and the
+    /// shape's [`Setup::eval`] there (its Taylor coefficients formed once).
+    fn rescaled(&self, sh: &Shape, t: f64) -> (f64, Eval) {
+        let tay = self.taylors(sh);
+        let t = self.rescaled_time(&tay, t);
+        let ev = Eval {
+            usage: self.usage_at(&tay, t),
+            violation: self.violation(sh, &tay),
+        };
+        (t, ev)
+    }
+
+    /// The T of [`Setup::rescaled`] for a shape given by its [`Setup::taylors`].
+    fn rescaled_time(&self, tay: &[([f64; 8], [f64; 8])], t: f64) -> f64 {
         // log u, +∞ where the maps are singular (u grows without bound as T falls to
         // the singular T, and a shape is not time-scalable below it).
-        let tay = self.taylors(sh);
         let f = |t: f64| {
-            let u = self.usage_at(&tay, t);
+            let u = self.usage_at(tay, t);
             if u.is_finite() && u > 0.0 {
                 u.ln()
             } else {
@@ -826,8 +837,7 @@ impl<'a> Setup<'a> {
         let rescale = mode == TimeMode::Shortest;
         let mut cur = self.eval(&sh, t);
         if rescale && cur.violation <= VIOLATION_TOLERANCE {
-            t = self.rescaled(&sh, t);
-            cur = self.eval(&sh, t);
+            (t, cur) = self.rescaled(&sh, t);
         }
         // The time steps' merit (a rescale that found no root leaves u ≠ 1: its excess
         // counts like a violation).
@@ -892,8 +902,7 @@ impl<'a> Setup<'a> {
                     time_step = false;
                     continue;
                 }
-                let tt = self.rescaled(&trial, t * sol.step[lam].exp());
-                let ev = self.eval(&trial, tt);
+                let (tt, ev) = self.rescaled(&trial, t * sol.step[lam].exp());
                 let ratio = (m0 - time_merit(&ev, tt)) / predicted;
                 if (tt / t).ln() - sol.step[lam] > FAR_ROOT {
                     // u(T) of the trial is not monotone near T: the rescale's root is
@@ -935,8 +944,7 @@ impl<'a> Setup<'a> {
                     sh = trial;
                     accepted(&mut radius.usage, ratio, at_edge);
                     if rescale && ev.violation <= VIOLATION_TOLERANCE {
-                        t = self.rescaled(&sh, t);
-                        cur = self.eval(&sh, t);
+                        (t, cur) = self.rescaled(&sh, t);
                     } else {
                         cur = ev;
                     }
