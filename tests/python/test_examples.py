@@ -1,5 +1,6 @@
 """Examples as tests: every script in examples/, the cheap Rust examples, and the code
-blocks of README.md and crates/dpcrane-py/README.md run here, with their output in a
+blocks of README.md, crates/dpcrane-py/README.md, docs/paper.md, docs/guide.md and
+docs/cli.md (``READMES``) run here, with their output in a
 temporary directory, so that none of them can rot unnoticed.
 
 README blocks (see :func:`readme_blocks`):
@@ -16,7 +17,7 @@ README blocks (see :func:`readme_blocks`):
 * A block opts out with the comment ``<!-- no-test -->`` on the line just before its
   opening fence (for text that is meant to be read, not run).
 
-Golden sweeps (:func:`test_golden_sweep`): the README's 10,000-point sweep and small
+Golden sweeps (:func:`test_golden_sweep`): docs/cli.md's 10,000-point sweep and small
 sweeps with ``--simulate`` (all three controllers) and ``--method optimal`` write CSV files
 whose SHA-256 is in ``tests/golden/sweeps.txt`` (first written from commit 607c308);
 ``DPCRANE_GOLDEN_WRITE=1`` rewrites the digests, which is only for changes meant to alter
@@ -43,7 +44,8 @@ CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 EXAMPLES = REPO / "examples"
 RUST_EXAMPLES = CLI.parent / "examples"
 OPT_OUT = "<!-- no-test -->"
-READMES = [REPO / "README.md", REPO / "crates" / "dpcrane-py" / "README.md"]
+READMES = [REPO / "README.md", REPO / "crates" / "dpcrane-py" / "README.md",
+           REPO / "docs" / "paper.md", REPO / "docs" / "guide.md", REPO / "docs" / "cli.md"]
 
 #: Arguments of each example script, with ``{out}`` for the test's temporary directory.
 #: Every script in examples/ must be listed (test_every_example_is_listed), so that a new
@@ -283,11 +285,11 @@ def golden_sweeps() -> Dict[str, Tuple[str, List[str]]]:
 
 
 def test_golden_sweeps_include_the_readme_sweep():
-    # The pinned 10k sweep is the one the README shows (its summary line is compared by
+    # The pinned 10k sweep is the one docs/cli.md shows (its summary line is compared by
     # test_readme_console_block).
     _, args = golden_sweeps()["readme_10k"]
-    readme = READMES[0].read_text(encoding="utf-8")
-    assert f"$ time dpcrane {' '.join(args)} --out " in readme
+    cli_doc = (REPO / "docs" / "cli.md").read_text(encoding="utf-8")
+    assert f"$ time dpcrane {' '.join(args)} --out " in cli_doc
 
 
 @pytest.mark.parametrize("name", sorted(golden_sweeps()))
