@@ -229,6 +229,45 @@ def test_stream_csv_equals_memory_and_cli(client, paper, tmp_path):
     assert out.read_bytes() == whole
 
 
+MC = dict(samples=200, seed=7, distributions={
+    "plant.sling_length": "uniform(0.3,0.5)",
+    "plant.payload_mass": ("uniform", 0.5, 5.0),
+    "plant.gust_intensity": "choice(0,0.5)",
+})
+
+
+@pytest.mark.parametrize("chunk", [1000, 37])
+def test_monte_carlo_equals_local(client, paper, tmp_path, chunk):
+    """A 200-sample Monte Carlo with simulation on the 2-worker cluster: the table, its
+    summary and the streamed CSV (with its fingerprint file) are dpcrane.sweep's byte for
+    byte, for one chunk and for chunks that cut the samples anywhere."""
+    axes = {"limits.payload_swing_deg": [2.0, 3.0]}
+    want = dpcrane.sweep(paper, axes, simulate=True, **MC)
+    got = dd.sweep(paper, axes, client=client, chunk=chunk, simulate=True, **MC)
+    assert len(want["sample"]) == 400
+    assert_same(got, want)
+    assert dpcrane.summary(got) == dpcrane.summary(want)
+    seen = []
+    out, local = tmp_path / "mc.csv", tmp_path / "local.csv"
+    n = dd.sweep(paper, axes, client=client, chunk=chunk, simulate=True, out=out,
+                 progress=lambda done, total: seen.append((done, total)), **MC)
+    assert n == 400 and seen[-1] == (400, 400)
+    assert [d for d, _ in seen] == sorted({min(400, k) for k in range(chunk, 400 + chunk, chunk)})
+    dpcrane.sweep(paper, axes, simulate=True, out=local, **MC)
+    assert out.read_bytes() == local.read_bytes()
+    assert (tmp_path / "mc.csv.sweep.json").read_bytes() == \
+        (tmp_path / "local.csv.sweep.json").read_bytes()
+
+
+def test_monte_carlo_errors_raise_before_any_task(client, paper):
+    with pytest.raises(ValueError, match="samples"):
+        dd.sweep(paper, {}, client=client, samples=0, distributions={"plant.sling_length": "uniform(0.3,0.5)"})
+    with pytest.raises(ValueError, match="needs samples"):
+        dd.sweep(paper, {}, client=client, distributions={"plant.sling_length": "uniform(0.3,0.5)"})
+    with pytest.raises(ValueError, match="uniform"):
+        dd.sweep(paper, {}, client=client, samples=3, distributions={"plant.sling_length": "uniform(0.5,0.3)"})
+
+
 def test_stream_parquet(client, paper, tmp_path):
     pq = pytest.importorskip("pyarrow.parquet")
     out = tmp_path / "sweep.parquet"

@@ -26,13 +26,14 @@ const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
 /// Adds the sweep functions and constants to the native module: `sweep`,
 /// `validate_axes`, the helpers of `dpcrane.distributed` (`_sweep_check`,
-/// `_sweep_csv_rows`, `_sweep_csv_start`), `TEXT_COLUMNS` (the text columns of the core's schema),
+/// `_sweep_csv_rows`, `_sweep_columns`, `_sweep_csv_start`), `TEXT_COLUMNS` (the text columns of the core's schema),
 /// `CHUNK_PER_JOB`, and the simulation defaults `DEFAULT_DT`, `DEFAULT_SETTLE`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(validate_axes, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_csv_rows, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_columns, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_csv_start, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_check, m)?)?;
     m.add_function(wrap_pyfunction!(summary, m)?)?;
@@ -115,6 +116,48 @@ impl Request {
             self.opts.monte_carlo.as_ref(),
             self.opts.simulate.as_ref(),
         )
+    }
+
+    /// The rows `start..stop` of the sweep (all of them for `None`), checked; the core's
+    /// chunk becomes the range's length, so that exactly those rows are run.
+    fn restrict(&mut self, rows: Option<(usize, usize)>) -> PyResult<std::ops::Range<usize>> {
+        let (start, stop) = rows.unwrap_or((0, self.total));
+        if start > stop || stop > self.total {
+            return Err(PyValueError::new_err(format!(
+                "rows = ({start}, {stop}): must satisfy start <= stop <= {} (the rows of the sweep)",
+                self.total
+            )));
+        }
+        if rows.is_some() {
+            self.opts.chunk = (stop - start).max(1);
+        }
+        Ok(start..stop)
+    }
+
+    /// Runs rows `range` of the sweep on the current rayon pool, handing each to `sink`
+    /// in order (fewer when `stop` is set).
+    fn rows(&self, range: std::ops::Range<usize>, stop: &AtomicBool, mut sink: impl FnMut(Row)) {
+        if range.is_empty() {
+            return;
+        }
+        let mut left = range.len();
+        // The sink's "error" ends the sweep after the range's last row.
+        let _ = core_sweep::sweep_until(
+            &self.base,
+            &self.axes,
+            &self.opts,
+            range.start,
+            stop,
+            |row| {
+                sink(row);
+                left -= 1;
+                if left == 0 {
+                    Err(())
+                } else {
+                    Ok(())
+                }
+            },
+        );
     }
 
     /// A pool of `jobs` threads (None: one per core), never more than the points.
@@ -202,7 +245,7 @@ pub fn sweep<'py>(
             .map_err(|e| io_error(&path, e))?;
             Ok(n.into_pyobject(py)?.into_any())
         }
-        None => Ok(collect_columns(py, &pool, &req)?.into_any()),
+        None => Ok(collect_columns(py, &pool, &req, 0..req.total)?.into_any()),
     }
 }
 
@@ -219,10 +262,11 @@ pub fn validate_axes(
 }
 
 /// Checks every argument of :func:`sweep` as it does before any point runs (the axes as
-/// :func:`validate_axes`, the controller when simulating, ``jobs``) and raises its
-/// exception; returns None. What ``dpcrane.distributed`` checks on the client.
+/// :func:`validate_axes`, the controller when simulating, ``jobs``, the Monte Carlo) and
+/// raises its exception; returns the number of rows. What ``dpcrane.distributed`` checks
+/// on the client.
 #[pyfunction]
-#[pyo3(name = "_sweep_check", signature = (scenario, axes, simulate, controller, dt, settle, jobs=None))]
+#[pyo3(name = "_sweep_check", signature = (scenario, axes, simulate, controller, dt, settle, jobs=None, samples=None, seed=None, distributions=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_check(
     py: Python<'_>,
@@ -233,21 +277,28 @@ pub fn sweep_check(
     dt: f64,
     settle: f64,
     jobs: Option<&Bound<'_, PyAny>>,
-) -> PyResult<()> {
-    Request::new(
+    samples: Option<IntArg>,
+    seed: Option<IntArg>,
+    distributions: Option<&Bound<'_, PyAny>>,
+) -> PyResult<usize> {
+    let mc = to_monte_carlo(py, samples, seed, distributions)?;
+    let req = Request::new(
         py,
         scenario,
         axes,
         sim_args(simulate, controller, dt, settle),
-        None,
+        mc,
     )?;
-    to_jobs(py, jobs).map(|_| ())
+    to_jobs(py, jobs)?;
+    Ok(req.total)
 }
 
 /// The rows of :func:`sweep` as the lines of its CSV file (no header), written by the
-/// core's CSV writer: what ``dpcrane.distributed`` appends for one chunk.
+/// core's CSV writer: what ``dpcrane.distributed`` appends for one chunk. ``rows =
+/// (start, stop)`` runs only rows ``start..stop`` of the sweep (a Monte Carlo chunk: the
+/// rows, and the sample streams they draw from, are those of the whole sweep).
 #[pyfunction]
-#[pyo3(name = "_sweep_csv_rows", signature = (scenario, axes, simulate, controller, dt, settle, jobs=None))]
+#[pyo3(name = "_sweep_csv_rows", signature = (scenario, axes, simulate, controller, dt, settle, jobs=None, samples=None, seed=None, distributions=None, rows=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_csv_rows(
     py: Python<'_>,
@@ -258,36 +309,71 @@ pub fn sweep_csv_rows(
     dt: f64,
     settle: f64,
     jobs: Option<&Bound<'_, PyAny>>,
+    samples: Option<IntArg>,
+    seed: Option<IntArg>,
+    distributions: Option<&Bound<'_, PyAny>>,
+    rows: Option<(usize, usize)>,
 ) -> PyResult<String> {
-    let req = Request::new(
+    let mc = to_monte_carlo(py, samples, seed, distributions)?;
+    let mut req = Request::new(
         py,
         scenario,
         axes,
         sim_args(simulate, controller, dt, settle),
-        None,
+        mc,
     )?;
+    let range = req.restrict(rows)?;
     let pool = req.pool(py, jobs)?;
     let text = run_interruptible(py, |stop| {
         let mut text = String::new();
-        let run = pool.install(|| {
-            core_sweep::sweep_until(&req.base, &req.axes, &req.opts, 0, stop, |row: Row| {
-                text.push_str(&row.csv(req.simulate()));
-                Ok::<(), std::convert::Infallible>(())
+        pool.install(|| {
+            req.rows(range.clone(), stop, |row: Row| {
+                text.push_str(&row.csv(req.simulate()))
             })
         });
-        match run {
-            Ok(_) => text,
-            Err(never) => match never {},
-        }
+        text
     })?;
     Ok(text)
+}
+
+/// Rows ``rows = (start, stop)`` of :func:`sweep` (all rows for ``None``) as its
+/// ``{column: numpy.ndarray}``: what ``dpcrane.distributed`` runs for one Monte Carlo
+/// chunk (the rows, and the sample streams they draw from, are the whole sweep's).
+#[pyfunction]
+#[pyo3(name = "_sweep_columns", signature = (scenario, axes, simulate, controller, dt, settle, jobs=None, samples=None, seed=None, distributions=None, rows=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_columns<'py>(
+    py: Python<'py>,
+    scenario: Option<&Bound<'py, PyScenario>>,
+    axes: &Bound<'py, PyAny>,
+    simulate: bool,
+    controller: &str,
+    dt: f64,
+    settle: f64,
+    jobs: Option<&Bound<'py, PyAny>>,
+    samples: Option<IntArg>,
+    seed: Option<IntArg>,
+    distributions: Option<&Bound<'py, PyAny>>,
+    rows: Option<(usize, usize)>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mc = to_monte_carlo(py, samples, seed, distributions)?;
+    let mut req = Request::new(
+        py,
+        scenario,
+        axes,
+        sim_args(simulate, controller, dt, settle),
+        mc,
+    )?;
+    let range = req.restrict(rows)?;
+    let pool = req.pool(py, jobs)?;
+    collect_columns(py, &pool, &req, range)
 }
 
 /// Starts the CSV file of :func:`sweep` with ``out=path`` without running a point: the
 /// header, then the fingerprint file beside it (as ``dpcrane sweep`` writes them), for
 /// ``dpcrane.distributed`` to append the rows to.
 #[pyfunction]
-#[pyo3(name = "_sweep_csv_start", signature = (scenario, axes, out, simulate, controller, dt, settle))]
+#[pyo3(name = "_sweep_csv_start", signature = (scenario, axes, out, simulate, controller, dt, settle, samples=None, seed=None, distributions=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_csv_start(
     py: Python<'_>,
@@ -298,13 +384,17 @@ pub fn sweep_csv_start(
     controller: &str,
     dt: f64,
     settle: f64,
+    samples: Option<IntArg>,
+    seed: Option<IntArg>,
+    distributions: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<()> {
+    let mc = to_monte_carlo(py, samples, seed, distributions)?;
     let req = Request::new(
         py,
         scenario,
         axes,
         sim_args(simulate, controller, dt, settle),
-        None,
+        mc,
     )?;
     start_csv(&req, &out).map(|_| ())
 }
@@ -364,6 +454,7 @@ fn collect_columns<'py>(
     py: Python<'py>,
     pool: &rayon::ThreadPool,
     req: &Request,
+    range: std::ops::Range<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let simulate = req.simulate();
     let schema = core_sweep::columns_of(&req.axes, req.opts.monte_carlo.as_ref(), simulate);
@@ -375,8 +466,8 @@ fn collect_columns<'py>(
                 Kind::Number | Kind::Integer => Column::Number(Vec::new()),
             })
             .collect();
-        let run = pool.install(|| {
-            core_sweep::sweep_until(&req.base, &req.axes, &req.opts, 0, stop, |row| {
+        pool.install(|| {
+            req.rows(range, stop, |row| {
                 // The typed cells of the CLI's CSV fields: NaN or "" where its field is
                 // empty, counts as float64 (exact below 2^53).
                 for (c, cell) in cols.iter_mut().zip(row.cells(simulate)) {
@@ -388,13 +479,9 @@ fn collect_columns<'py>(
                         (Column::Number(v), _) => v.push(f64::NAN),
                     }
                 }
-                Ok::<(), std::convert::Infallible>(())
             })
         });
-        match run {
-            Ok(_) => cols,
-            Err(never) => match never {},
-        }
+        cols
     })?;
     let numpy = PyModule::import(py, "numpy")?;
     let object = numpy.getattr("object_")?;

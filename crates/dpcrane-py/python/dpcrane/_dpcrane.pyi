@@ -303,7 +303,10 @@ def _sweep_check(
     dt: float,
     settle: float,
     jobs: Optional[int] = None,
-) -> None: ...
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    distributions: Optional[Mapping[str, str]] = None,
+) -> int: ...
 def _sweep_csv_rows(
     scenario: Optional[Scenario],
     axes: Mapping[str, _ArrayLike],
@@ -312,7 +315,24 @@ def _sweep_csv_rows(
     dt: float,
     settle: float,
     jobs: Optional[int] = None,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    distributions: Optional[Mapping[str, str]] = None,
+    rows: Optional[Tuple[int, int]] = None,
 ) -> str: ...
+def _sweep_columns(
+    scenario: Optional[Scenario],
+    axes: Mapping[str, _ArrayLike],
+    simulate: bool,
+    controller: str,
+    dt: float,
+    settle: float,
+    jobs: Optional[int] = None,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    distributions: Optional[Mapping[str, str]] = None,
+    rows: Optional[Tuple[int, int]] = None,
+) -> Dict[str, npt.NDArray[Any]]: ...
 def _sweep_csv_start(
     scenario: Optional[Scenario],
     axes: Mapping[str, _ArrayLike],
@@ -321,6 +341,9 @@ def _sweep_csv_start(
     controller: str,
     dt: float,
     settle: float,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    distributions: Optional[Mapping[str, str]] = None,
 ) -> None: ...
 
 __all__ += [
@@ -331,6 +354,7 @@ __all__ += [
     "validate_axes",
     "_sweep_check",
     "_sweep_csv_rows",
+    "_sweep_columns",
     "_sweep_csv_start",
     "_summary",
 ]

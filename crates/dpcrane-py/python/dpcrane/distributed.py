@@ -141,6 +141,16 @@ class _CsvText:
     n: int
 
 
+@dataclass(frozen=True)
+class _MonteCarlo:
+    """A Monte Carlo's arguments as :func:`dpcrane.sweep` takes them (distributions as
+    the core's text)."""
+
+    samples: int
+    seed: Optional[int]
+    distributions: Tuple[Tuple[str, str], ...]
+
+
 def _run_chunk(
     toml: str,
     axes: _Axes,
@@ -150,16 +160,31 @@ def _run_chunk(
     settle: float,
     jobs: Optional[int],
     csv: bool,
+    mc: Optional[_MonteCarlo] = None,
+    rows: Optional[Tuple[int, int]] = None,
 ) -> Union[Columns, _CsvText]:
     """One chunk on a worker (the Dask task): the Rust sweep over the chunk's sub-axes
     (GIL released), as columns or, with ``csv``, as the rows of the CLI's sweep CSV (so
     that the formatting too is spread over the workers). Every value of the sub-axes is
-    one of the whole sweep's, which passed :func:`dpcrane.validate_axes` on the client."""
+    one of the whole sweep's, which passed :func:`dpcrane.validate_axes` on the client.
+
+    A Monte Carlo chunk (``mc``) gets the whole sweep's axes and its rows ``rows =
+    (start, stop)``: each sample draws from the stream of its index in the whole sweep,
+    so the rows are the local sweep's whatever the chunking."""
     base = Scenario.from_toml(toml)
     sub = dict(axes)
+    extra: Dict[str, Any] = {}
+    if mc is not None:
+        extra = dict(samples=mc.samples, seed=mc.seed,
+                     distributions=dict(mc.distributions), rows=rows)
     if csv:
-        text = _dpcrane._sweep_csv_rows(base, sub, simulate, controller, dt, settle, jobs)
-        return _CsvText(text, math.prod(len(v) for v in sub.values()))
+        text = _dpcrane._sweep_csv_rows(base, sub, simulate, controller, dt, settle, jobs,
+                                        **extra)
+        n = (rows[1] - rows[0]) if rows is not None else math.prod(len(v) for v in sub.values())
+        return _CsvText(text, n)
+    if mc is not None:
+        return _dpcrane._sweep_columns(base, sub, simulate, controller, dt, settle, jobs,
+                                       **extra)
     cols = _dpcrane.sweep(base, sub, simulate=simulate, controller=controller, dt=dt,
                           settle=settle, jobs=jobs)
     assert not isinstance(cols, int)  # a row count only with out=
@@ -284,6 +309,9 @@ def sweep(
     jobs: Optional[int] = 1,
     window: Optional[int] = None,
     progress: Optional[Callable[[int, int], None]] = None,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    distributions: Optional[Mapping[str, Any]] = None,
 ) -> Union[Columns, Any, int]:
     """:func:`dpcrane.sweep` on a Dask cluster: the same rows, in the same order.
 
@@ -311,6 +339,12 @@ def sweep(
 
     ``progress(rows_done, rows_total)`` is called after each chunk is delivered.
 
+    Monte Carlo: ``samples``, ``seed`` and ``distributions`` are those of
+    :func:`dpcrane.sweep` (N samples at every grid point, samples fastest). The rows are
+    cut into chunks of ``chunk`` contiguous rows; sample i draws from stream i of the
+    seed whichever worker runs it, so the table and the CSV are the local Monte Carlo's
+    byte for byte, and :func:`dpcrane.summary` applies to the table.
+
     Axis and argument errors raise before any task is submitted, as in
     :func:`dpcrane.sweep`; an exception in a task is re-raised here (the remaining tasks
     are cancelled). A worker that dies mid-chunk is handled by Dask (the chunk is run
@@ -327,9 +361,21 @@ def sweep(
     if method is not None:
         base = base.replace(**{"planner.method": method})
     sub_axes = _as_axes(axes)
+    mc: Optional[_MonteCarlo] = None
+    mc_args: Dict[str, Any] = {}
+    if samples is not None or seed is not None or distributions is not None:
+        from . import _distribution_texts  # the package's one conversion
+
+        texts = None if distributions is None else _distribution_texts(distributions)
+        mc_args = dict(samples=samples, seed=seed, distributions=texts)
     # The Rust sweep's own checks of the whole sweep (every axis value, the controller,
-    # jobs), here, before any task.
-    _dpcrane._sweep_check(base, dict(sub_axes), simulate, controller, dt, settle, jobs)
+    # jobs, the Monte Carlo), here, before any task.
+    total = _dpcrane._sweep_check(base, dict(sub_axes), simulate, controller, dt, settle,
+                                  jobs, **mc_args)
+    if mc_args:
+        assert samples is not None and texts is not None  # checked by _sweep_check
+        mc = _MonteCarlo(int(samples), None if seed is None else int(seed),
+                         tuple(texts.items()))
     what = "dpcrane.distributed.sweep(..., as_frame=True)"
     if as_frame:
         _frames.pandas(what)  # a missing pandas is reported before any task
@@ -345,7 +391,6 @@ def sweep(
         threads = sum(client.nthreads().values())
         window = max(4, 2 * threads)
 
-    total = math.prod(len(v) for _, v in sub_axes)
     toml = base.to_toml()
     sink: Union[_CsvSink, _ParquetSink, _MemorySink]
     if out is None:
@@ -354,11 +399,16 @@ def sweep(
         sink = _ParquetSink(out)
     else:
         sink = _CsvSink(out, lambda path: _dpcrane._sweep_csv_start(
-            base, dict(sub_axes), path, simulate, controller, dt, settle))
+            base, dict(sub_axes), path, simulate, controller, dt, settle, **mc_args))
     csv = isinstance(sink, _CsvSink)
 
     tag = f"dpcrane-sweep-{uuid.uuid4().hex}"
-    todo = _chunks(sub_axes, chunk)
+    todo: Iterator[Tuple[int, _Axes, Optional[Tuple[int, int]]]]
+    if mc is None:
+        todo = ((c.index, c.axes, None) for c in _chunks(sub_axes, chunk))
+    else:
+        todo = ((i, sub_axes, (start, min(start + chunk, total)))
+                for i, start in enumerate(range(0, total, chunk)))
     index_of: Dict[str, int] = {}
     live: Dict[int, "Future[Any]"] = {}
     ready: Dict[int, Any] = {}
@@ -371,11 +421,12 @@ def sweep(
             c = next(todo, None)
             if c is None:
                 return
-            key = f"{tag}-{c.index}"
-            f = client.submit(_run_chunk, toml, c.axes, simulate, controller, dt, settle,
-                              jobs, csv, key=key, pure=False)
-            index_of[key] = c.index
-            live[c.index] = f
+            index, chunk_axes, rows_of = c
+            key = f"{tag}-{index}"
+            f = client.submit(_run_chunk, toml, chunk_axes, simulate, controller, dt,
+                              settle, jobs, csv, mc, rows_of, key=key, pure=False)
+            index_of[key] = index
+            live[index] = f
             ac.add(f)
 
     try:
