@@ -91,3 +91,41 @@ def test_stubtest(tmp_path):
         capture_output=True, text=True, timeout=600, cwd=tmp_path,
     )
     assert p.returncode == 0, p.stdout + p.stderr
+
+
+USER_SCRIPT = '''
+import numpy as np
+import dpcrane
+
+s = dpcrane.Scenario.paper()
+tab = dpcrane.sweep(s, {"crane.payload_mass": [0.5, 1.0]})
+t: np.ndarray = tab["transport_time"]
+n: int = dpcrane.sweep(s, {"crane.payload_mass": [0.5, 1.0]}, out="sweep.csv")
+frame = dpcrane.sweep(s, {}, as_frame=True)
+mc = dpcrane.sweep(s, {}, simulate=True, samples=10, seed=1,
+                   distributions={"plant.sling_length": "uniform(0.3,0.5)"})
+stats = dpcrane.summary(mc)
+print(t.mean(), n, frame, stats["within_share"], mc["within_limits"].sum())
+'''
+
+BAD_SCRIPT = '''
+import dpcrane
+
+n = dpcrane.sweep(None, {}, out="sweep.csv")
+n["transport_time"]
+'''
+
+
+def test_user_script_indexes_a_sweep_table(tmp_path):
+    """mypy types ``dpcrane.sweep``'s result from its arguments: a user script that
+    indexes the table type-checks, and indexing the row count of ``out=`` does not."""
+    _need_mypy()
+    for name, text, ok in (("user.py", USER_SCRIPT, True), ("bad.py", BAD_SCRIPT, False)):
+        (tmp_path / name).write_text(text)
+        p = subprocess.run(
+            [sys.executable, "-m", "mypy", "--strict", "--ignore-missing-imports", name],
+            capture_output=True, text=True, timeout=600, cwd=tmp_path,
+        )
+        assert (p.returncode == 0) == ok, (name, p.stdout + p.stderr)
+        if not ok:
+            assert '"int" is not indexable' in p.stdout, p.stdout

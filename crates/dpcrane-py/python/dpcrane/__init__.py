@@ -32,7 +32,18 @@ matplotlib, extra ``[plot]``).
 from __future__ import annotations
 
 import os
-from typing import TYPE_CHECKING, Any, Dict, Mapping, Optional, Sequence, Tuple, Union
+from typing import (
+    TYPE_CHECKING,
+    Any,
+    Dict,
+    Literal,
+    Mapping,
+    Optional,
+    Sequence,
+    Tuple,
+    Union,
+    overload,
+)
 
 import numpy as np
 
@@ -91,11 +102,65 @@ __all__ = [
 ]
 
 ArrayLike = Union[float, Sequence[float], "np.ndarray"]
+_Axes = Union[Mapping[str, ArrayLike], Sequence[Tuple[str, ArrayLike]]]
+_Distributions = Optional[Mapping[str, Union[str, Tuple[Any, ...]]]]
+
+
+# The table's type follows from the arguments: columns (the default), a row count with
+# out=, a pandas.DataFrame with as_frame=True (Any: pandas is optional).
+@overload
+def sweep(
+    scenario: Optional[Scenario],
+    axes: _Axes,
+    simulate: bool = ...,
+    controller: _ControllerName = ...,
+    jobs: Optional[int] = ...,
+    as_frame: Literal[False] = ...,
+    *,
+    dt: float = ...,
+    settle: float = ...,
+    out: None = ...,
+    samples: Optional[int] = ...,
+    seed: Optional[int] = ...,
+    distributions: _Distributions = ...,
+) -> Dict[str, np.ndarray]: ...
+@overload
+def sweep(
+    scenario: Optional[Scenario],
+    axes: _Axes,
+    simulate: bool = ...,
+    controller: _ControllerName = ...,
+    jobs: Optional[int] = ...,
+    as_frame: Literal[False] = ...,
+    *,
+    dt: float = ...,
+    settle: float = ...,
+    out: Union[str, "os.PathLike[str]"],
+    samples: Optional[int] = ...,
+    seed: Optional[int] = ...,
+    distributions: _Distributions = ...,
+) -> int: ...
+@overload
+def sweep(
+    scenario: Optional[Scenario],
+    axes: _Axes,
+    simulate: bool = ...,
+    controller: _ControllerName = ...,
+    jobs: Optional[int] = ...,
+    as_frame: bool = ...,
+    *,
+    dt: float = ...,
+    settle: float = ...,
+    out: None = ...,
+    samples: Optional[int] = ...,
+    seed: Optional[int] = ...,
+    distributions: _Distributions = ...,
+) -> Any: ...
 
 
 def sweep(
     scenario: Optional[Scenario],
-    axes: Union[Mapping[str, ArrayLike], Sequence[Tuple[str, ArrayLike]]],
+    axes: _Axes,
     simulate: bool = False,
     controller: _ControllerName = "pd",
     jobs: Optional[int] = None,
@@ -106,7 +171,7 @@ def sweep(
     out: Union[str, "os.PathLike[str]", None] = None,
     samples: Optional[int] = None,
     seed: Optional[int] = None,
-    distributions: Optional[Mapping[str, Union[str, Tuple[Any, ...]]]] = None,
+    distributions: _Distributions = None,
 ) -> Union[Dict[str, np.ndarray], int, Any]:
     """Plan (and optionally simulate) every point of a parameter grid, in parallel.
 
