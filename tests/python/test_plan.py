@@ -158,3 +158,42 @@ def test_optimal_method_equals_cli(paper, cli):
     mine = p.to_dict()
     for key in REPORT_KEYS & set(rep):
         assert rep[key] == mine[key], key
+
+
+# ----------------------------------------------------------------- plans that travel
+
+
+@pytest.mark.parametrize("method", ["polynomial", "optimal"])
+def test_plan_save_load_and_pickle_are_bit_for_bit(tmp_path, method):
+    import pickle
+
+    s = dpcrane.Scenario.paper()
+    p = dpcrane.plan(s, method=method)
+    path = tmp_path / "plan.json"
+    p.save(path)
+    q = dpcrane.load_plan(path)
+    r = pickle.loads(pickle.dumps(p))
+    for other in (q, r):
+        assert other == p and other.to_json() == p.to_json()
+        assert other.transport_time == p.transport_time
+        assert other.scenario == p.scenario
+        t = np.linspace(0.0, p.transport_time, 101)
+        a, b = p.reference(t), other.reference(t)
+        assert all(np.array_equal(a[k], b[k]) for k in a)
+        m1 = dpcrane.simulate(s, p, controller="flatness_pd").metrics
+        m2 = dpcrane.simulate(other.scenario, other, controller="flatness_pd").metrics
+        assert m1 == m2
+    assert p != dpcrane.plan(s.replace(**{"task.target": 1.4}), method="polynomial")
+
+
+def test_load_plan_refuses_foreign_files(tmp_path):
+    p = dpcrane.plan(dpcrane.Scenario.paper())
+    text = p.to_json()
+    bad = tmp_path / "bad.json"
+    bad.write_text(text.replace('"version": 1', '"version": 9'))
+    with pytest.raises(ValueError, match=r"invalid plan file: version = 9: must be 1"):
+        dpcrane.load_plan(bad)
+    with pytest.raises(ValueError, match="invalid plan file: not JSON"):
+        dpcrane.Plan.from_json("[")
+    with pytest.raises(OSError, match="cannot read"):
+        dpcrane.load_plan(tmp_path / "missing.json")

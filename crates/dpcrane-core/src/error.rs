@@ -175,6 +175,11 @@ pub enum Error {
     /// A numerical solver (the LP of the optimal planner) failed.
     #[error("solver failure: {0}")]
     Solver(String),
+
+    /// A plan file ([`crate::plan_file`]) is not one this version reads, or its plan does
+    /// not fit its scenario; the message names the key and the rule.
+    #[error("invalid plan file: {0}")]
+    PlanFile(String),
 }
 
 /// How many broken limits an infeasibility message names (the largest usages first);

@@ -130,6 +130,36 @@ impl HoistProfile {
         })
     }
 
+    /// The parts of a piecewise profile: each move's (τa, τb, ya, yb) and the smoothstep's
+    /// k; `None` for a spline. [`HoistProfile::from_piecewise_parts`] rebuilds it exactly.
+    pub fn piecewise_parts(&self) -> Option<(Vec<[f64; 4]>, usize)> {
+        match &self.shape {
+            Shape::Piecewise { moves, basis } => Some((
+                moves
+                    .iter()
+                    .map(|m| [m.tau_a, m.tau_b, m.y_a, m.y_b])
+                    .collect(),
+                basis.k(),
+            )),
+            Shape::Spline(_) => None,
+        }
+    }
+
+    /// The piecewise profile of [`HoistProfile::piecewise_parts`] (resting depth `depth`,
+    /// moves `(τa, τb, ya, yb)`, smoothstep k, 1 ≤ k ≤ 15); the caller checks the values.
+    pub fn from_piecewise_parts(depth: f64, moves: &[[f64; 4]], k: usize) -> Self {
+        Self {
+            depth,
+            shape: Shape::Piecewise {
+                moves: moves
+                    .iter()
+                    .map(|m| Move::new(m[0], m[1], m[2], m[3]))
+                    .collect(),
+                basis: Smoothstep::new(k),
+            },
+        }
+    }
+
     /// The spline of a free-form profile ([`HoistProfile::spline`]), `None` for a
     /// piecewise one.
     pub fn as_spline(&self) -> Option<&BSplineCurve> {

@@ -40,6 +40,7 @@ pub mod numeric;
 pub mod obstacle;
 pub mod optimal;
 pub mod plan;
+pub mod plan_file;
 pub mod quantity;
 pub mod random;
 pub mod sample;

@@ -42,7 +42,7 @@ create_exception!(
 pub fn to_py_err(py: Python<'_>, e: Error) -> PyErr {
     let message = e.to_string();
     match e {
-        Error::Invalid(_) | Error::Parse { .. } | Error::Override { .. } => {
+        Error::Invalid(_) | Error::Parse { .. } | Error::Override { .. } | Error::PlanFile(_) => {
             PyValueError::new_err(message)
         }
         Error::Infeasible { reason, usage } => {

@@ -33,6 +33,7 @@ fn _dpcrane(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulate::PySimulation>()?;
     m.add_class::<tracker::PyTracker>()?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::load_plan, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     sweep::register(m)?;
     m.add("InfeasibleError", py.get_type::<errors::InfeasibleError>())?;

@@ -2,12 +2,15 @@
 
 use dpcrane_core::error::{format_value, MAX_SAMPLES};
 use dpcrane_core::plan::SAMPLE_COLUMNS;
+use dpcrane_core::scenario::echo;
 use dpcrane_core::simulate::tracker::{reference_row, REFERENCE_COLUMNS};
-use dpcrane_core::{Method, Plan, Scenario};
+use dpcrane_core::{plan_file, Method, Plan, Scenario};
 use numpy::ndarray::IxDyn;
 use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyFloat};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyTuple};
+use std::path::PathBuf;
 
 use crate::convert::{float_array, invalid, serialize_to_py, IntArg};
 use crate::errors::OrRaise;
@@ -293,6 +296,50 @@ impl PyPlan {
         Ok(out)
     }
 
+    /// The plan and its scenario as a plan file's JSON text (versioned; the flat outputs'
+    /// defining numbers, so that :meth:`from_json` gives the same plan bit for bit).
+    fn to_json(&self) -> String {
+        plan_file::to_json(&self.inner, &self.scenario)
+    }
+
+    /// The plan of a plan file's JSON text (:meth:`to_json`); ``ValueError`` naming the
+    /// key when the version is not this dpcrane's, a key is unknown, or the plan does not
+    /// fit its scenario.
+    #[staticmethod]
+    fn from_json(py: Python<'_>, text: &str) -> PyResult<Self> {
+        let (inner, scenario) = plan_file::from_json(text).or_raise(py)?;
+        Ok(Self { inner, scenario })
+    }
+
+    /// Writes the plan file (:meth:`to_json`) to ``path`` (``dpcrane.load_plan`` and
+    /// ``dpcrane simulate --plan`` read it); ``OSError`` when it cannot be written.
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        std::fs::write(&path, self.to_json()).map_err(|e| {
+            PyOSError::new_err(format!(
+                "cannot write {}: {e}",
+                echo(&path.to_string_lossy())
+            ))
+        })
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let py = other.py();
+        match other.cast::<PyPlan>() {
+            Ok(o) => Ok(PyBool::new(py, self.to_json() == o.get().to_json())
+                .to_owned()
+                .into_any()
+                .unbind()),
+            Err(_) => Ok(py.NotImplemented()),
+        }
+    }
+
+    /// Pickles as the plan file's text.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let ctor = py.get_type::<PyPlan>().getattr("from_json")?;
+        let args = PyTuple::new(py, [self.to_json()])?;
+        PyTuple::new(py, [ctor, args.into_any()])
+    }
+
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         let f = |v: f64| -> PyResult<String> { Ok(PyFloat::new(py, v).repr()?.to_string()) };
         let ts = match self.inner.obstacle_time {
@@ -308,4 +355,19 @@ impl PyPlan {
             self.inner.feasibility_checks
         ))
     }
+}
+
+/// Reads a plan file (:meth:`Plan.save`, ``dpcrane plan --save``): the same plan, bit for
+/// bit, with the scenario it was planned for. ``ValueError`` naming the key when the file
+/// is not a plan file of this version or its plan does not fit its scenario; ``OSError``
+/// when it cannot be read.
+#[pyfunction]
+pub fn load_plan(py: Python<'_>, path: PathBuf) -> PyResult<PyPlan> {
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        PyOSError::new_err(format!(
+            "cannot read {}: {e}",
+            echo(&path.to_string_lossy())
+        ))
+    })?;
+    PyPlan::from_json(py, &text)
 }

@@ -15,6 +15,7 @@ __all__ = [
     "Simulation",
     "Tracker",
     "plan",
+    "load_plan",
     "simulate",
     "sweep",
     "InfeasibleError",
@@ -169,6 +170,15 @@ class Plan:
         """The scenario planned."""
     def to_dict(self) -> Dict[str, Any]:
         """The summary with the CLI's JSON keys."""
+    def to_json(self) -> str:
+        """The plan and its scenario as a plan file's JSON text (versioned, exact)."""
+    @staticmethod
+    def from_json(text: str) -> "Plan":
+        """The plan of a plan file's JSON text, bit for bit."""
+    def save(self, path: Union[str, "os.PathLike[str]"]) -> None:
+        """Writes the plan file to ``path`` (read by :func:`load_plan`)."""
+    def __eq__(self, value: object, /) -> bool: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[str]]: ...
     def sample(
         self, t: Optional[_ArrayLike] = None, n: int = 2001
     ) -> Dict[str, npt.NDArray[np.float64]]:
@@ -241,6 +251,9 @@ class Tracker:
     @property
     def gains(self) -> Dict[str, Optional[float]]:
         """The gains and saturations used (the keys of ``scenario.control``)."""
+
+def load_plan(path: Union[str, "os.PathLike[str]"]) -> Plan:
+    """Reads a plan file (:meth:`Plan.save`): the same plan, bit for bit."""
 
 def plan(
     scenario: Optional[Scenario] = None,

@@ -1,0 +1,167 @@
+//! Plan files (issue 30 item 6): a plan written and read back is the same plan bit for
+//! bit — the same profiles, the same file when written again, the same simulation — for
+//! every kind of profile (polynomial X with a piecewise hoist, spline X with a piecewise
+//! hoist, spline X with a spline hoist, the single pendulum); files of another version,
+//! unknown keys and plans that do not fit their scenario are refused naming the key.
+
+use dpcrane_core::plan_file::{from_json, to_json, FORMAT, VERSION};
+use dpcrane_core::scenario::{CraneModel, HoistMode, Method, Obstacle};
+use dpcrane_core::{plan, simulate, Controller, Error, Plan, Scenario, SimOptions};
+
+fn two_boxes() -> Scenario {
+    let mut s = Scenario::paper();
+    s.task.target = 2.0;
+    s.task.obstacle_position = None;
+    s.task.obstacle_top = None;
+    s.task.payload_half_height = 0.1;
+    s.task.clearance = 0.05;
+    s.obstacles = vec![
+        Obstacle {
+            left: 0.4,
+            right: 0.6,
+            top: 1.5,
+        },
+        Obstacle {
+            left: 1.3,
+            right: 1.6,
+            top: 1.3,
+        },
+    ];
+    s
+}
+
+fn optimal(mut s: Scenario, hoist: HoistMode) -> Scenario {
+    s.planner.method = Method::Optimal;
+    s.planner.optimal.hoist = hoist;
+    s
+}
+
+/// The metrics of `plan` prescribed and under flatness_pd, as bits.
+fn metric_bits(s: &Scenario, p: &Plan) -> Vec<u64> {
+    let mut out = Vec::new();
+    for controller in [Controller::Prescribed, Controller::FlatnessPd] {
+        let opts = SimOptions {
+            controller,
+            ..Default::default()
+        };
+        let sim = simulate(s, p, &opts).unwrap();
+        let json = serde_json::to_value(&sim.metrics).unwrap();
+        for (_, v) in json.as_object().unwrap() {
+            out.push(v.as_f64().map_or(u64::MAX, f64::to_bits));
+        }
+    }
+    out
+}
+
+fn round_trip(name: &str, s: Scenario) {
+    let p = plan(&s).unwrap();
+    let text = to_json(&p, &s);
+    let (q, s2) = from_json(&text).unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert_eq!(s2, s, "{name}: scenario");
+    assert_eq!(q.profile, p.profile, "{name}: profiles");
+    assert_eq!(
+        q.transport_time.to_bits(),
+        p.transport_time.to_bits(),
+        "{name}"
+    );
+    assert_eq!(q.usage, p.usage, "{name}: usage");
+    assert_eq!(to_json(&q, &s2), text, "{name}: the file written again");
+    for t in [0.0, 0.37, 0.5 * p.transport_time, p.transport_time] {
+        assert_eq!(q.reference(t), p.reference(t), "{name}: reference at {t}");
+    }
+    assert_eq!(
+        metric_bits(&s2, &q),
+        metric_bits(&s, &p),
+        "{name}: simulation"
+    );
+}
+
+#[test]
+fn paper_polynomial_round_trips_bit_for_bit() {
+    round_trip("paper polynomial", Scenario::paper());
+}
+
+#[test]
+fn optimal_plans_round_trip_bit_for_bit() {
+    // Spline X, spline hoist (the default co-optimizer) and spline X, piecewise hoist.
+    round_trip(
+        "paper optimal",
+        optimal(Scenario::paper(), HoistMode::Optimized),
+    );
+    round_trip(
+        "paper fixed hoist",
+        optimal(Scenario::paper(), HoistMode::Fixed),
+    );
+}
+
+#[test]
+fn two_boxes_and_single_pendulum_round_trip() {
+    round_trip("two boxes", two_boxes());
+    let mut single = Scenario::paper();
+    single.crane.model = CraneModel::Single;
+    round_trip("single", single);
+}
+
+fn message(text: &str) -> String {
+    match from_json(text) {
+        Err(e @ Error::PlanFile(_)) => e.to_string(),
+        Err(e) => panic!("expected a plan-file error, got {e}"),
+        Ok(_) => panic!("accepted"),
+    }
+}
+
+#[test]
+fn foreign_files_are_refused_naming_the_key() {
+    let s = Scenario::paper();
+    let text = to_json(&plan(&s).unwrap(), &s);
+    assert!(text.contains(&format!("\"format\": \"{FORMAT}\"")));
+    let m = message(&text.replace("\"version\": 1", "\"version\": 2"));
+    assert!(m.contains("version = 2: must be 1"), "{m}");
+    assert_eq!(VERSION, 1);
+    let m = message(&text.replace(FORMAT, "something-else"));
+    assert!(m.contains("format = something-else"), "{m}");
+    let m = message("{}");
+    assert!(m.contains("format: missing"), "{m}");
+    let m = message("not json");
+    assert!(m.contains("not JSON"), "{m}");
+    let m = message(&text.replace("\"transport_time\"", "\"transport_tim\""));
+    assert!(m.contains("transport_tim"), "{m}");
+    assert!(
+        text.contains("\"k\": 7"),
+        "the paper's order-15 smoothstep has k = 7"
+    );
+    let m = message(&text.replacen("\"k\": 7", "\"k\": 0", 1));
+    assert!(m.contains("plan.x2.k = 0: must be in 1..=15"), "{m}");
+    let plan_part = text.find("\"plan\": {").unwrap();
+    let (head, tail) = text.split_at(plan_part);
+    let m = message(&format!(
+        "{head}{}",
+        tail.replacen("\"polynomial\"", "\"fast\"", 1)
+    ));
+    assert!(m.contains("plan.method"), "{m}");
+}
+
+#[test]
+fn a_plan_for_another_task_is_refused() {
+    let s = Scenario::paper();
+    let p = plan(&s).unwrap();
+    let mut other = s.clone();
+    other.task.target = 1.6;
+    let m = message(&to_json(&p, &other));
+    assert!(
+        m.contains("x2 at τ = 1 is 1.5, but the scenario's task needs 1.6"),
+        "{m}"
+    );
+    let mut deeper = s.clone();
+    deeper.task.depth = 2.7;
+    deeper.task.obstacle_top = Some(1.0);
+    let m = message(&to_json(&p, &deeper));
+    assert!(m.contains("y2 at τ = 0"), "{m}");
+    // An invalid scenario is refused as any scenario is.
+    let mut bad = s.clone();
+    bad.crane.payload_mass = -1.0;
+    match from_json(&to_json(&p, &bad)) {
+        Err(Error::Invalid(v)) => assert!(v.iter().any(|x| x.field == "crane.payload_mass")),
+        other => panic!("{other:?}"),
+    }
+}
