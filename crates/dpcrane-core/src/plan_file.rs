@@ -352,7 +352,7 @@ fn build(d: PlanData, s: &Scenario) -> Result<Plan> {
         ("y2 at τ = 1", y1.value(), task.depth),
     ];
     for (what, got, want) in ends {
-        if !((got - want).abs() <= tol) {
+        if (got - want).abs() > tol {
             return Err(bad(format!(
                 "plan: {what} is {got}, but the scenario's task needs {want}: the plan is not for this scenario"
             )));
