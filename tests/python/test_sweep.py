@@ -334,3 +334,22 @@ def test_out_refuses_a_fingerprint_file_that_is_not_regular(tmp_path, kind):
         dpcrane.sweep(dpcrane.Scenario.paper(), {"crane.payload_mass": [1.0, 2.0]}, out=out)
     assert not out.exists()
     assert precious.read_text() == "keep"
+
+
+def test_cli_ranges_are_numpy_linspace(tmp_path):
+    """``--vary KEY=A:B:N`` is ``numpy.linspace(A, B, N)`` bit for bit, so the CLI's sweep
+    CSV and ``dpcrane.sweep`` over ``np.linspace`` are the same file."""
+    if not CLI.is_file():
+        pytest.skip(f"CLI binary {CLI} not built")
+    cli_csv, py_csv = tmp_path / "cli.csv", tmp_path / "py.csv"
+    p = subprocess.run([str(CLI), "sweep", "--vary", "crane.payload_mass=0.5:5:20",
+                        "--vary", "crane.hook_mass=1:2:7", "--out", str(cli_csv)],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    dpcrane.sweep(None, {"crane.payload_mass": np.linspace(0.5, 5, 20),
+                         "crane.hook_mass": np.linspace(1, 2, 7)}, out=py_csv)
+    assert cli_csv.read_bytes() == py_csv.read_bytes()
+    with open(cli_csv, newline="") as f:
+        rows = list(csv.DictReader(f))
+    got = sorted({float(r["crane.payload_mass"]) for r in rows})
+    assert [x.hex() for x in got] == [float(x).hex() for x in np.linspace(0.5, 5, 20)]

@@ -80,15 +80,27 @@ impl Values {
         self.len() == 0
     }
 
-    /// Value `i` (`i < len()`).
+    /// Value `i` (`i < len()`). A range's values are `numpy.linspace(start, stop, count)`
+    /// bit for bit (numpy's operations in numpy's order: `i * step + start` with `step =
+    /// (stop − start) / (count − 1)`, `(i / (count − 1)) * (stop − start) + start` when
+    /// that step is 0, and `stop` itself last), so that a CLI sweep and a Python sweep
+    /// over `np.linspace` have the same rows.
     pub fn get(&self, i: usize) -> f64 {
         match self {
             Values::List(v) => v[i],
             Values::Range {
                 start, count: 1, ..
             } => *start,
+            Values::Range { stop, count, .. } if i + 1 == *count => *stop,
             Values::Range { start, stop, count } => {
-                start + (stop - start) * i as f64 / (count - 1) as f64
+                let div = (count - 1) as f64;
+                let delta = stop - start;
+                let step = delta / div;
+                if step == 0.0 {
+                    (i as f64 / div) * delta + start
+                } else {
+                    i as f64 * step + start
+                }
             }
         }
     }
@@ -165,8 +177,8 @@ impl Axis {
                     ))
                 })?;
             let values = Values::Range { start, stop, count };
-            // The points are monotone in i, so the ends bound them all; the step overflows
-            // for ends of opposite sign near ±f64::MAX.
+            // The points are monotone in i, so the ends bound them all; STOP − START
+            // overflows for ends of opposite sign near ±f64::MAX.
             if !(stop - start).is_finite() || !values.get(count - 1).is_finite() {
                 return Err(bad(
                     "the range's points are not all finite (STOP − START overflows)",
@@ -1269,6 +1281,77 @@ mod tests {
     /// Ranges are generated on demand (a 10¹²-point axis takes no memory and gives the
     /// values of the formula), counts past [`MAX_POINTS`] and products past it are
     /// refused, and so are ranges whose points overflow (issue 16.3, 16.12).
+    /// Ranges are `numpy.linspace` bit for bit (issue 30 item 8): the bits below are
+    /// numpy 2's `np.linspace(START, STOP, COUNT)[i]` (each case has values that the
+    /// formula `start + (stop − start) · i / (count − 1)` rounds differently).
+    #[test]
+    fn ranges_are_numpy_linspace_bit_for_bit() {
+        let cases: [(&str, &[(usize, u64)]); 4] = [
+            (
+                "0.5:5.0:20",
+                &[
+                    (0, 0x3fe0000000000000),
+                    (1, 0x3fe79435e50d7943),
+                    (2, 0x3fef286bca1af286),
+                    (3, 0x3ff35e50d79435e5),
+                    (4, 0x3ff7286bca1af286),
+                    (5, 0x3ffaf286bca1af28),
+                    (6, 0x3ffebca1af286bca),
+                    (7, 0x4001435e50d79436),
+                    (8, 0x4003286bca1af286),
+                    (9, 0x40050d79435e50d7),
+                    (10, 0x4006f286bca1af28),
+                    (11, 0x4008d79435e50d79),
+                    (12, 0x400abca1af286bca),
+                    (13, 0x400ca1af286bca1b),
+                    (14, 0x400e86bca1af286b),
+                    (15, 0x401035e50d79435e),
+                    (16, 0x4011286bca1af286),
+                    (17, 0x40121af286bca1af),
+                    (18, 0x40130d79435e50d7),
+                    (19, 0x4014000000000000),
+                ],
+            ),
+            (
+                "1.0:2.0:100",
+                &[
+                    (19, 0x3ff31219dbcc4868),
+                    (33, 0x3ff5555555555556),
+                    (46, 0x3ff76f31219dbcc5),
+                    (98, 0x3fffd6a052bf5a82),
+                    (99, 0x4000000000000000),
+                ],
+            ),
+            (
+                "0.001:1.0:1000",
+                &[
+                    (9, 0x3f847ae147ae147c),
+                    (13, 0x3f8cac083126e97a),
+                    (18, 0x3f9374bc6a7ef9dc),
+                    (500, 0x3fe0083126e978d5),
+                    (998, 0x3feff7ced916872b),
+                    (999, 0x3ff0000000000000),
+                ],
+            ),
+            (
+                "0.3:0.3:4",
+                &[(1, 0x3fd3333333333333), (3, 0x3fd3333333333333)],
+            ),
+        ];
+        for (range, want) in cases {
+            let a = Axis::parse(&format!("crane.payload_mass={range}")).unwrap();
+            for &(i, bits) in want {
+                let got = a.values.get(i);
+                assert_eq!(
+                    got.to_bits(),
+                    bits,
+                    "{range}[{i}] = {got:e}, numpy {:e}",
+                    f64::from_bits(bits)
+                );
+            }
+        }
+    }
+
     #[test]
     fn huge_and_non_finite_ranges() {
         let a = Axis::parse("crane.payload_mass=1:2:1000000000000").unwrap();
@@ -1283,11 +1366,18 @@ mod tests {
             "crane.payload_mass=1:2:99999999999999999999999999",
             "crane.payload_mass=1e308:-1e308:3",
             "crane.payload_mass=-1.7e308:1.7e308:2",
-            "crane.payload_mass=1e300:-1e300:1000000000000",
         ] {
             let e = Axis::parse(bad).unwrap_err().to_string();
             assert!(e.contains("vary") && e.contains(bad), "{bad}: {e}");
         }
+        // Wide ends of opposite sign are fine while STOP − START is finite: numpy's
+        // i · step + start never forms (STOP − START) · i.
+        let wide = Axis::parse("crane.payload_mass=1e300:-1e300:1000000000000").unwrap();
+        assert_eq!(
+            wide.values.get(999_999_999_998),
+            1e300 - 999_999_999_998.0 * (2e300 / 999_999_999_999.0)
+        );
+        assert!(wide.values.get(999_999_999_998).is_finite());
         // Two axes of 2^32 points: the product passes the cap.
         let two = vec![
             Axis::parse("crane.payload_mass=1:2:4294967296").unwrap(),
