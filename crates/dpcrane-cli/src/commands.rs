@@ -11,7 +11,9 @@ use dpcrane_core::simulate::{Metrics, METRIC_COLUMNS, SERIES_COLUMNS};
 use dpcrane_core::{Plan, Scenario, SimOptions};
 
 use crate::error::{CliError, CliResult};
-use crate::output::{check_output_rows, csv_line, csv_numbers, print, shown, OutputFile};
+use crate::output::{
+    check_output_rows, csv_line, csv_numbers, print, refuse_outputs_over_inputs, shown, OutputFile,
+};
 use crate::{
     DurationArg, Format, PlanCmd, ScenarioArgs, ScenarioCmd, ScenarioFormat, SimArgs, SimulateCmd,
 };
@@ -41,9 +43,42 @@ fn read_scenario_file(path: &Path) -> CliResult<String> {
 }
 
 impl ScenarioArgs {
-    /// The paper's scenario or the file's, with `--set` and `--method` applied. Not
+    /// The input files (for [`refuse_outputs_over_inputs`]).
+    pub fn inputs(&self) -> Vec<(&'static str, &Path)> {
+        self.scenario
+            .iter()
+            .map(|p| ("--scenario", p.as_path()))
+            .collect()
+    }
+
+    /// The flags given that set a scenario field, with the field: `--method`, and
+    /// `--duration` when the command has it. Each field is set by one source only: a
+    /// `--set`, `--vary` or `--sample` of the same field is refused ([`refuse_twice_set`]).
+    pub fn field_flags(&self, duration: Option<&DurationArg>) -> Vec<(&'static str, &'static str)> {
+        let mut v = Vec::new();
+        if self.method.is_some() {
+            v.push(("--method", "planner.method"));
+        }
+        if duration.is_some_and(|d| d.duration.is_some()) {
+            v.push(("--duration", "planner.duration"));
+        }
+        v
+    }
+
+    /// The fields `--set` names, as (`--set KEY`, KEY) pairs for [`refuse_twice_set`].
+    pub fn sets(&self) -> Vec<(String, &str)> {
+        self.set
+            .iter()
+            .filter_map(|kv| kv.split_once('='))
+            .map(|(k, _)| (format!("--set {}", k.trim()), k.trim()))
+            .collect()
+    }
+
+    /// The paper's scenario or the file's, with `--set`, `--method` and `--duration`
+    /// (when given) applied; a flag and a `--set` of the same field are refused. Not
     /// validated (the core validates when it plans; sweeps validate per point).
-    pub fn load(&self) -> CliResult<Scenario> {
+    pub fn load(&self, duration: Option<&DurationArg>) -> CliResult<Scenario> {
+        refuse_twice_set(&self.field_flags(duration), &self.sets())?;
         let mut s = match &self.scenario {
             None => Scenario::paper(),
             Some(path) => {
@@ -68,32 +103,56 @@ impl ScenarioArgs {
         if let Some(m) = self.method {
             s.planner.method = m;
         }
+        if let Some(t) = duration.and_then(|d| d.duration) {
+            s.planner.duration = Some(t);
+        }
         Ok(s)
     }
 
     /// [`ScenarioArgs::load`], then the core's validation.
     pub fn load_valid(&self) -> CliResult<Scenario> {
-        let s = self.load()?;
+        let s = self.load(None)?;
         s.validate()?;
         Ok(s)
     }
 
-    /// [`ScenarioArgs::load`] with `--duration` applied, then the core's validation.
+    /// [`ScenarioArgs::load`] with `--duration`, then the core's validation.
     pub fn load_valid_with(&self, duration: &DurationArg) -> CliResult<Scenario> {
-        let mut s = self.load()?;
-        duration.apply(&mut s);
+        let s = self.load(Some(duration))?;
         s.validate()?;
         Ok(s)
     }
 }
 
-impl DurationArg {
-    /// `--duration` applied to a loaded scenario (`planner.duration`).
-    pub fn apply(&self, s: &mut Scenario) {
-        if let Some(t) = self.duration {
-            s.planner.duration = Some(t);
+/// Refuses a field set by two sources: a flag of `flags` ((flag, field) pairs) and an
+/// entry of `others` ((how it is given, field) pairs: `--set K`, `--vary K`, `--sample
+/// K`), or two entries of `others` of different options (a repeated `--set` keeps its
+/// last value; repeated axes and samples, and an axis that is sampled too, have the
+/// core's rules); the message names both.
+pub fn refuse_twice_set(flags: &[(&str, &str)], others: &[(String, &str)]) -> CliResult<()> {
+    let option = |given: &str| given.split(' ').next().unwrap_or("").to_string();
+    let all: Vec<(String, &str)> = flags
+        .iter()
+        .map(|&(f, p)| (f.to_string(), p))
+        .chain(others.iter().map(|(g, p)| (g.clone(), *p)))
+        .collect();
+    for (i, (given, path)) in all.iter().enumerate() {
+        // An axis and a sample of one field: the core's own rule ("both sampled and
+        // varied") reports them.
+        let axis = |g: &str| matches!(option(g).as_str(), "--vary" | "--sample");
+        let clash = |(g, p): &&(String, &str)| {
+            p == path && option(g) != option(given) && !(axis(g) && axis(given))
+        };
+        if let Some((first, _)) = all[..i].iter().find(clash) {
+            return Err(CliError::Usage(format!(
+                "{} and {} both set {}: give it once",
+                echo(first),
+                echo(given),
+                echo(path)
+            )));
         }
     }
+    Ok(())
 }
 
 impl SimArgs {
@@ -184,6 +243,12 @@ fn plan_table(p: &Plan) -> String {
 
 /// `dpcrane plan`.
 pub fn plan(cmd: &PlanCmd) -> CliResult<()> {
+    let outputs: Vec<(&str, &Path)> = cmd
+        .trajectory
+        .iter()
+        .map(|p| ("--trajectory", p.as_path()))
+        .collect();
+    refuse_outputs_over_inputs(&outputs, &cmd.scenario.inputs())?;
     let s = cmd.scenario.load_valid_with(&cmd.duration)?;
     let p = dpcrane_core::plan(&s)?;
     if let Some(path) = &cmd.trajectory {
@@ -240,6 +305,12 @@ fn metrics_table(p: &Plan, o: &SimOptions, m: &Metrics) -> String {
 
 /// `dpcrane simulate`.
 pub fn simulate(cmd: &SimulateCmd) -> CliResult<()> {
+    let outputs: Vec<(&str, &Path)> = cmd
+        .output
+        .iter()
+        .map(|p| ("--output", p.as_path()))
+        .collect();
+    refuse_outputs_over_inputs(&outputs, &cmd.scenario.inputs())?;
     let s = cmd.scenario.load_valid_with(&cmd.duration)?;
     let p = dpcrane_core::plan(&s)?;
     let record = if cmd.output.is_some() {

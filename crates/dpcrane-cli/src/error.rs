@@ -24,7 +24,9 @@ impl CliError {
     pub fn exit_code(&self) -> u8 {
         use dpcrane_core::Error as E;
         match self {
-            CliError::Core(E::Invalid(_) | E::Parse { .. } | E::Override { .. }) => 2,
+            CliError::Core(
+                E::Invalid(_) | E::Distribution(_) | E::Parse { .. } | E::Override { .. },
+            ) => 2,
             CliError::Core(_) => 1,
             CliError::Usage(_) => 2,
             CliError::Io(_) => 1,

@@ -368,6 +368,11 @@ fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => return clap_exit(e),
     };
+    // A DPCRANE_SIMD the process does not honour (unknown name, or a path the CPU lacks):
+    // one line on stderr (the core prints nothing), and the run goes on on the path named.
+    if let Some(n) = dpcrane_core::simd::choice().note() {
+        output::note(&format!("dpcrane: warning: {n}"));
+    }
     // The Rust runtime puts /dev/null on a closed stdout, so writes would vanish; a closed stdout
     // is refused here so that no command reports output it never wrote. A reader that
     // closes a pipe (EPIPE) is still a quiet exit 0.

@@ -109,6 +109,50 @@ pub fn destination(path: &Path) -> CliResult<Destination> {
     )))
 }
 
+/// The identity of an existing file: its canonical path (symlinks resolved) and its
+/// device and inode (which also match through a hard link). `None` when it does not
+/// exist (or cannot be examined): a file that is not there is no input.
+fn identity(path: &Path) -> Option<(Option<PathBuf>, Option<(u64, u64)>)> {
+    use std::os::unix::fs::MetadataExt;
+    let canonical = fs::canonicalize(path).ok();
+    let inode = fs::metadata(path).ok().map(|m| (m.dev(), m.ino()));
+    (canonical.is_some() || inode.is_some()).then_some((canonical, inode))
+}
+
+/// Refuses (exit 2, before anything is written) an output that is one of the inputs:
+/// the same path, or the same file through a symbolic or hard link (equal canonical
+/// paths, or equal device and inode). `outputs` and `inputs` are (option, path) pairs;
+/// `-` (stdout) is no file. The one check of every command's outputs against its inputs.
+pub fn refuse_outputs_over_inputs(
+    outputs: &[(&str, &Path)],
+    inputs: &[(&str, &Path)],
+) -> CliResult<()> {
+    let inputs: Vec<(&str, &Path, _)> = inputs
+        .iter()
+        .filter_map(|&(flag, p)| identity(p).map(|id| (flag, p, id)))
+        .collect();
+    for &(out_flag, out) in outputs {
+        if out.as_os_str() == "-" {
+            continue;
+        }
+        let Some((canonical, inode)) = identity(out) else {
+            continue;
+        };
+        for (in_flag, input, (in_canonical, in_inode)) in &inputs {
+            let same_path = canonical.is_some() && canonical == *in_canonical;
+            let same_file = inode.is_some() && inode == *in_inode;
+            if same_path || same_file {
+                return Err(CliError::Usage(format!(
+                    "{out_flag} {} is the {in_flag} file {}: writing it would replace the input (choose another output path)",
+                    shown(out),
+                    shown(input)
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// A path as messages show it (escaped and cut, see [`dpcrane_core::scenario::echo`]).
 pub fn shown(path: &Path) -> String {
     dpcrane_core::scenario::echo(&path.to_string_lossy())

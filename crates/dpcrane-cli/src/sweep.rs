@@ -19,9 +19,11 @@ use dpcrane_core::sweep::{
 use dpcrane_core::{Controller, SimOptions};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use crate::commands::refuse_twice_set;
 use crate::error::{CliError, CliResult};
 use crate::output::{
-    check_replaceable, csv_line, destination, fmt_f64, note, shown, Destination, OutputFile,
+    check_replaceable, csv_line, destination, fmt_f64, note, refuse_outputs_over_inputs, shown,
+    Destination, OutputFile,
 };
 use crate::SweepCmd;
 
@@ -502,8 +504,17 @@ fn progress(total: usize, start: usize) -> ProgressBar {
 
 /// `dpcrane sweep`.
 pub fn run(cmd: &SweepCmd) -> CliResult<()> {
-    let mut base = cmd.scenario.load()?;
-    cmd.duration.apply(&mut base);
+    // The rows and, beside a regular file, its fingerprint file are outputs.
+    let sidecar = match destination(&cmd.out)? {
+        Destination::Regular(p) => Some(fingerprint_path(&p)),
+        _ => None,
+    };
+    let mut outputs: Vec<(&str, &Path)> = vec![("--out", cmd.out.as_path())];
+    if let Some(p) = &sidecar {
+        outputs.push(("the fingerprint file of --out", p.as_path()));
+    }
+    refuse_outputs_over_inputs(&outputs, &cmd.scenario.inputs())?;
+    let base = cmd.scenario.load(Some(&cmd.duration))?;
     let axes = cmd
         .vary
         .iter()
@@ -529,6 +540,17 @@ pub fn run(cmd: &SweepCmd) -> CliResult<()> {
         }),
         None => None,
     };
+    // A field is set by one source: not by a flag (or `--set`) and an axis or sample too.
+    let mut given = cmd.scenario.sets();
+    given.extend(axes.iter().map(|a| (format!("--vary {}", a.path), a.path.as_str())));
+    if let Some(m) = &mc {
+        given.extend(
+            m.keys
+                .iter()
+                .map(|k| (format!("--sample {}", k.path), k.path.as_str())),
+        );
+    }
+    refuse_twice_set(&cmd.scenario.field_flags(Some(&cmd.duration)), &given)?;
     let total = sweep::validate_sweep(&base, &axes, mc.as_ref())?;
     let simulate = if cmd.simulate {
         let d = SimOptions::default();

@@ -1837,3 +1837,231 @@ fn the_plan_table_prints_an_infeasible_bound_only_when_one_was_proven() {
         "{lower}"
     );
 }
+
+// ---------------------------------------------------------------- issue 26
+
+/// Item 9: an output that is one of the inputs (the same path, a symbolic link to it, a
+/// hard link to it) is refused with exit 2 before anything is written; the input keeps
+/// its bytes.
+#[test]
+fn an_output_over_an_input_is_refused_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = dir.path().join("s.toml");
+    let text = ok(&["scenario"]);
+    fs::write(&s, &text).unwrap();
+    let sym = dir.path().join("sym.toml");
+    std::os::unix::fs::symlink(&s, &sym).unwrap();
+    let hard = dir.path().join("hard.toml");
+    fs::hard_link(&s, &hard).unwrap();
+    let dotted = dir.path().join(".").join("s.toml");
+    for out in [&s, &sym, &hard, &dotted] {
+        for (cmd, flag) in [
+            ("simulate", "--output"),
+            ("plan", "--trajectory"),
+            ("sweep", "--out"),
+        ] {
+            let mut args = vec![cmd, "--scenario", p(&s), flag, p(out)];
+            if cmd == "sweep" {
+                args.extend(["--vary", "crane.payload_mass=1,2"]);
+            }
+            let e = fails(&args, 2);
+            assert!(
+                e.contains(flag) && e.contains("--scenario") && e.contains("replace the input"),
+                "{args:?}: {e}"
+            );
+            assert_eq!(fs::read_to_string(&s).unwrap(), text, "{args:?}");
+        }
+    }
+    // The input given through the link, the output the file itself.
+    let e = fails(&["plan", "--scenario", p(&sym), "--trajectory", p(&s)], 2);
+    assert!(e.contains("replace the input"), "{e}");
+    // The fingerprint file beside a sweep's rows is an output too.
+    let rows = dir.path().join("rows.csv");
+    let side = dir.path().join("rows.csv.sweep.json");
+    fs::copy(&s, &side).unwrap();
+    let side_text = fs::read_to_string(&side).unwrap();
+    let e = fails(
+        &[
+            "sweep",
+            "--scenario",
+            p(&side),
+            "--vary",
+            "crane.payload_mass=1,2",
+            "--out",
+            p(&rows),
+        ],
+        2,
+    );
+    assert!(e.contains("fingerprint"), "{e}");
+    assert!(!rows.exists());
+    assert_eq!(fs::read_to_string(&side).unwrap(), side_text);
+    // Another output path still works.
+    let other = dir.path().join("series.csv");
+    ok(&["simulate", "--scenario", p(&s), "--output", p(&other)]);
+    assert!(other.exists());
+    assert_eq!(fs::read_to_string(&s).unwrap(), text);
+}
+
+/// Item 10: a field set by a flag and by an axis, a sample or a `--set` is refused,
+/// naming both.
+#[test]
+fn a_field_set_twice_is_refused_naming_both() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rows.csv");
+    for (args, a, b) in [
+        (
+            vec!["--duration", "10", "--vary", "planner.duration=9,11"],
+            "--duration",
+            "--vary planner.duration",
+        ),
+        (
+            vec![
+                "--duration",
+                "10",
+                "--set",
+                "planner.duration=9",
+                "--vary",
+                "crane.payload_mass=1",
+            ],
+            "--duration",
+            "--set planner.duration",
+        ),
+        (
+            vec!["--set", "crane.payload_mass=2", "--vary", "crane.payload_mass=1,3"],
+            "--set crane.payload_mass",
+            "--vary crane.payload_mass",
+        ),
+        (
+            vec![
+                "--duration",
+                "10",
+                "--sample",
+                "planner.duration=uniform(9,11)",
+                "--samples",
+                "2",
+            ],
+            "--duration",
+            "--sample planner.duration",
+        ),
+        (
+            vec!["--method", "optimal", "--set", "planner.method=polynomial", "--vary", "crane.payload_mass=1"],
+            "--method",
+            "--set planner.method",
+        ),
+    ] {
+        let mut all = vec!["sweep", "--out", p(&out)];
+        all.extend(args.iter().copied());
+        let e = fails(&all, 2);
+        assert!(e.contains(a) && e.contains(b) && e.contains("both set"), "{all:?}: {e}");
+        assert!(!out.exists());
+    }
+    for cmd in ["plan", "simulate"] {
+        let e = fails(&[cmd, "--duration", "10", "--set", "planner.duration=9"], 2);
+        assert!(e.contains("--duration") && e.contains("--set planner.duration"), "{e}");
+    }
+    // A repeated `--set` still keeps its last value; distinct fields are fine.
+    let t = ok(&[
+        "scenario",
+        "--set",
+        "crane.payload_mass=2",
+        "--set",
+        "crane.payload_mass=3",
+    ]);
+    assert_eq!(Scenario::from_toml_str(&t).unwrap().crane.payload_mass, 3.0);
+}
+
+/// Item 12: integer fields are read as integers (TOML, `--set`, `--vary`), and the
+/// message shows the value written.
+#[test]
+fn integer_fields_are_read_exactly_and_shown_as_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = fails(&["plan", "--set", "plant.seed=9007199254740993"], 2);
+    assert!(
+        e.contains("plant.seed = 9007199254740993: must be <= 9007199254740992"),
+        "{e}"
+    );
+    let s = dir.path().join("s.toml");
+    let text = ok(&["scenario"]);
+    assert!(text.contains("seed = 0"), "{text}");
+    for (written, shown) in [
+        ("9007199254740993", "9007199254740993"),
+        ("1e16", "10000000000000000"),
+    ] {
+        fs::write(&s, text.replace("seed = 0", &format!("seed = {written}"))).unwrap();
+        let e = fails(&["plan", "--scenario", p(&s)], 2);
+        assert!(
+            e.contains(&format!("plant.seed = {shown}: must be <= 9007199254740992")),
+            "{written}: {e}"
+        );
+    }
+    // An integral float is an integer; a fraction is refused naming it.
+    fs::write(&s, text.replace("seed = 0", "seed = 7.0")).unwrap();
+    let t = ok(&["scenario", "--scenario", p(&s)]);
+    assert_eq!(Scenario::from_toml_str(&t).unwrap().plant.seed, 7);
+    let e = fails(&["plan", "--set", "plant.seed=2.5"], 2);
+    assert!(e.contains("plant.seed") && e.contains("2.5"), "{e}");
+    let e = fails(&["plan", "--set", "plant.seed=1e16"], 2);
+    assert!(e.contains("plant.seed = 10000000000000000: must be <="), "{e}");
+    // A sweep value past 2^53 is refused as written, not rounded to a valid neighbour.
+    let out = dir.path().join("rows.csv");
+    let e = fails(
+        &["sweep", "--vary", "plant.seed=9007199254740993", "--out", p(&out)],
+        2,
+    );
+    assert!(e.contains("9007199254740993"), "{e}");
+    assert!(!out.exists());
+}
+
+/// Item 14: the messages a new user meets.
+#[test]
+fn messages_name_the_distribution_the_field_list_and_the_nearest_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rows.csv");
+    let e = fails(
+        &[
+            "sweep",
+            "--sample",
+            "crane.payload_mass=uniform(1;2)",
+            "--samples",
+            "2",
+            "--out",
+            p(&out),
+        ],
+        2,
+    );
+    assert!(e.contains("invalid distribution"), "{e}");
+    assert!(!e.contains("invalid scenario"), "{e}");
+    let e = fails(&["plan", "--set", "crane.payload_mas=2"], 2);
+    assert!(
+        e.contains("`dpcrane scenario --fields`") && e.contains("did you mean `crane.payload_mass`?"),
+        "{e}"
+    );
+    let e = fails(&["plan", "--set", "zzzz=2"], 2);
+    assert!(e.contains("`dpcrane scenario --fields`") && !e.contains("did you mean"), "{e}");
+    let e = fails(
+        &["sweep", "--vary", "limits.payload_swing_dg=1,2", "--out", p(&out)],
+        2,
+    );
+    assert!(e.contains("did you mean `limits.payload_swing_deg`?"), "{e}");
+    // DPCRANE_SIMD: an unknown name is one warning line on stderr naming the accepted
+    // values; the command still runs.
+    let o = dpcrane()
+        .env("DPCRANE_SIMD", "bogus")
+        .args(["scenario", "--fields"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let err = String::from_utf8(o.stderr).unwrap();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("dpcrane: warning: DPCRANE_SIMD=bogus")
+            && err.contains("generic, avx2, avx512"),
+        "{err}"
+    );
+    let o = dpcrane()
+        .env("DPCRANE_SIMD", "generic")
+        .args(["scenario", "--fields"])
+        .output()
+        .unwrap();
+    assert!(o.stderr.is_empty());
+}

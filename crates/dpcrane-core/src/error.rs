@@ -136,6 +136,11 @@ pub enum Error {
     #[error("{}: {}", invalid_prefix(.0), join(.0))]
     Invalid(Vec<Violation>),
 
+    /// A Monte Carlo sample (`KEY=uniform(A,B)`, …) does not parse or breaks a rule of
+    /// its distribution: the key, the spec and the rule.
+    #[error("invalid distribution: {0}")]
+    Distribution(Violation),
+
     /// A scenario text could not be parsed.
     #[error("cannot parse scenario ({format}): {message}")]
     Parse {
@@ -164,7 +169,7 @@ pub enum Error {
     },
 
     /// The simulation left the physical domain or produced a non-finite state.
-    #[error("simulation diverged at t = {} s: {reason}", format_value(*.time))]
+    #[error("simulation diverged at t = {} s: {reason}", format_rounded(*.time, TIME_DIGITS))]
     Diverged {
         /// Simulated time of the failure, s.
         time: f64,
@@ -175,7 +180,17 @@ pub enum Error {
     /// A numerical solver (the LP of the optimal planner) failed.
     #[error("solver failure: {0}")]
     Solver(String),
+
+    /// The call was cancelled by its caller (Ctrl-C, a stopped sweep) through the stop
+    /// flag of [`crate::cancel`]; no result is returned.
+    #[error("cancelled")]
+    Cancelled,
 }
+
+/// Significant digits of a simulated time in messages: a time is a step count times the
+/// step, whose last bits are rounding noise (`0.009000000000000001`); 12 digits keep every
+/// step of a run apart (10^6 s at a 1 µs step).
+const TIME_DIGITS: usize = 12;
 
 /// How many broken limits an infeasibility message names (the largest usages first);
 /// the full usage is in the error's `usage` field.

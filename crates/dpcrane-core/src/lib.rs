@@ -28,6 +28,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod basis;
+pub mod cancel;
 pub mod constraints;
 pub mod dynamics;
 pub mod error;
@@ -58,9 +59,10 @@ pub use scenario::{Method, Scenario};
 pub use simulate::{simulate, simulate_streaming, Controller, SimOptions, Simulation, Tracker};
 
 /// Plans a scenario with the method it names (`planner.method`). Validates first.
+/// Returns [`Error::Cancelled`] when the caller's stop flag ([`cancel::scoped`]) is set.
 pub fn plan(scenario: &Scenario) -> Result<Plan> {
-    match scenario.planner.method {
+    cancel::guarded(|| match scenario.planner.method {
         Method::Polynomial => plan::plan_polynomial(scenario),
         Method::Optimal => optimal::plan_optimal(scenario),
-    }
+    })
 }

@@ -139,11 +139,11 @@ impl Distribution {
 }
 
 fn invalid(field: &str, value: &str, rule: String) -> Error {
-    Error::Invalid(vec![Violation {
+    Error::Distribution(Violation {
         field: echo(field),
         value: echo(value.trim()),
         rule,
-    }])
+    })
 }
 
 /// One sampled scenario field: its dotted path and distribution.
@@ -220,8 +220,9 @@ impl MonteCarlo {
                     "sample",
                     &spec,
                     format!(
-                        "`{}` is not a scenario field (see `dpcrane scenario` for the fields)",
-                        echo(&k.path)
+                        "`{}` is not a scenario field (`dpcrane scenario --fields` lists them){}",
+                        echo(&k.path),
+                        base.did_you_mean(&k.path)
                     ),
                 )
             })?;

@@ -318,6 +318,7 @@ pub struct Search {
     /// checked (plus piece boundaries, plus a refinement around each sampled peak); at
     /// least 101 ([`MIN_GRID_POINTS`]), at most [`MAX_GRID_POINTS`]
     /// (a plan holds about [`GRID_POINT_BYTES`] bytes a point).
+    #[serde(deserialize_with = "integer")]
     pub grid_points: usize,
     /// Bracketing algorithm.
     pub algorithm: SearchAlgorithm,
@@ -375,6 +376,7 @@ pub struct Planner {
     /// Odd polynomial order 2k+1 of each hoist piece of y2 (eq 44) for the polynomial
     /// method. The paper's 7 is only C3 at the obstacle crossing; 15 makes y2 C7, so
     /// every map is continuous. The optimal method uses `optimal.hoist_order` instead.
+    #[serde(deserialize_with = "integer")]
     pub hoist_order: usize,
     /// Settings of the optimal (B-spline + LP) planner, used when `method = "optimal"`.
     #[serde(default)]
@@ -432,16 +434,20 @@ pub struct OptimalOptions {
     /// trolley jerk of the reference x2⁽⁷⁾, both continuous for p ≥ 9 (simple knots give
     /// C^{p−1}). Default 11: on the paper's scenario it gives a 1.5 % shorter T* than 9
     /// at about the same solve time; higher degrees gain a little more and cost more.
+    #[serde(deserialize_with = "integer")]
     pub degree: usize,
     /// Number n of B-spline coefficients. Default 40. The rest conditions (33) fix the
     /// first 8 and the last 8, so n − 16 are free; n must be in 20..=200 and ≥ degree + 1.
+    #[serde(deserialize_with = "integer")]
     pub coefficients: usize,
     /// Uniformly spaced points in t/T ∈ [0, 1] at which the LP imposes the limits (plus
     /// the obstacle crossing times, and points added by certification). Default 121
     /// (certification refines where needed); must be in 3·coefficients..=20000.
+    #[serde(deserialize_with = "integer")]
     pub lp_grid_points: usize,
     /// Odd order 2k+1 of each hoist piece of y2 for this planner. Default 15 (y2 is C7,
     /// so the maps do not jump at the crossing); must be odd and in 15..=31.
+    #[serde(deserialize_with = "integer")]
     pub hoist_order: usize,
     /// Lower end of the search for τs = ts/T, the fraction of T at which the payload
     /// reaches the (first) obstacle edge. Default 0.2; 0 < tau_min < tau_max < 1.
@@ -456,10 +462,12 @@ pub struct OptimalOptions {
     /// denser than the LP's ((lp_grid_points − 1)·factor + 1 points, so it contains the
     /// uniform LP grid), with exact location of every peak; the final plan keeps every
     /// limit there to within 1e-6. Default 10; must be in 2..=1000.
+    #[serde(deserialize_with = "integer")]
     pub certification_factor: usize,
     /// Certification rounds (each adds the τ of every excess above 0.5 % to the LP grid,
     /// or scales a limit by its measured overshoot, and solves again) before the planner
     /// gives up with a solver error. Default 10; must be ≤ 100.
+    #[serde(deserialize_with = "integer")]
     pub max_refinements: usize,
     /// The hoist profile: `optimized` (the default: y2 a B-spline co-optimized with x2,
     /// [`crate::optimal`]; with `planner.duration` set, the peak usage at that duration
@@ -470,13 +478,16 @@ pub struct OptimalOptions {
     /// Degree of the B-spline y2 of the co-optimizer (`hoist = "optimized"`). Default 9
     /// (y2 is then C8: every Taylor order the maps and the jerks use is continuous);
     /// must be in 9..=15.
+    #[serde(deserialize_with = "integer")]
     pub hoist_degree: usize,
     /// Number of B-spline coefficients of the co-optimizer's y2. Default 40; the rest
     /// conditions fix the first 3 and the last 3; must be in 20..=100.
+    #[serde(deserialize_with = "integer")]
     pub hoist_coefficients: usize,
     /// Uniform points in t/T ∈ [0, 1] at which the co-optimizer's LPs impose the limits.
     /// Default 401; must be in 101..=4001. Its plans are certified on a grid
     /// `certification_factor` times denser.
+    #[serde(deserialize_with = "integer")]
     pub hoist_grid_points: usize,
 }
 
@@ -695,6 +706,7 @@ pub struct Plant {
     pub gust_time_constant: f64,
     /// Seed of the gust record ([`crate::random::Stream`]): the same seed gives the same
     /// gusts on every platform. Default 0.
+    #[serde(deserialize_with = "integer")]
     pub seed: u64,
 }
 
@@ -883,7 +895,13 @@ impl Field {
                         (_, false) => format!("must be in {lo}..={hi}{why}"),
                         (_, true) => format!("must be odd and in {lo}..={hi}{why}"),
                     };
-                    v.push(Violation::number(self.path, n as f64, rule));
+                    // The integer itself (as f64 it would round past 2^53 and the
+                    // message could show a value that keeps the rule).
+                    v.push(Violation {
+                        field: self.path.to_string(),
+                        value: n.to_string(),
+                        rule,
+                    });
                 }
                 return;
             }
@@ -936,12 +954,18 @@ macro_rules! field {
             set: field!(@set $($f).+),
         }
     };
+    (@set_integer $($f:ident).+) => {
+        |s: &mut Scenario, v: serde_json::Value| {
+            s.$($f).+ = integer(v)?;
+            Ok(())
+        }
+    };
     (Integer, $rule:expr, $($f:ident).+) => {
         Field {
             path: field!(@path $($f).+),
             rule: $rule,
             access: Access::Integer(|s| s.$($f).+),
-            set: field!(@set $($f).+),
+            set: field!(@set_integer $($f).+),
         }
     };
     (Integer64, $rule:expr, $($f:ident).+) => {
@@ -949,7 +973,7 @@ macro_rules! field {
             path: field!(@path $($f).+),
             rule: $rule,
             access: Access::Integer(|s| usize::try_from(s.$($f).+).unwrap_or(usize::MAX)),
-            set: field!(@set $($f).+),
+            set: field!(@set_integer $($f).+),
         }
     };
     (Choice($ty:ty), $($f:ident).+) => {
@@ -961,6 +985,49 @@ macro_rules! field {
         }
     };
 }
+
+/// Reads an integer field from a file, a dict or an override: an integer, or a number
+/// with an integral value (`1e3`, `2.0`, as JSON writers and Python floats give them),
+/// read exactly; a fraction, a negative number or one past the field's type is refused
+/// naming the value. The field's range is its rule ([`FIELDS`]), checked by validation.
+fn integer<'de, D, T>(d: D) -> std::result::Result<T, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: TryFrom<u64>,
+{
+    use serde::de::{Unexpected, Visitor};
+    struct Integer<T>(std::marker::PhantomData<T>);
+    impl<T: TryFrom<u64>> Visitor<'_> for Integer<T> {
+        type Value = T;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("a non-negative integer")
+        }
+        fn visit_u64<E: serde::de::Error>(self, v: u64) -> std::result::Result<T, E> {
+            T::try_from(v).map_err(|_| E::invalid_value(Unexpected::Unsigned(v), &self))
+        }
+        fn visit_i64<E: serde::de::Error>(self, v: i64) -> std::result::Result<T, E> {
+            match u64::try_from(v) {
+                Ok(u) => self.visit_u64(u),
+                Err(_) => Err(E::invalid_value(Unexpected::Signed(v), &self)),
+            }
+        }
+        fn visit_f64<E: serde::de::Error>(self, v: f64) -> std::result::Result<T, E> {
+            // 2^64 is the first value past u64 (and exact as f64).
+            if v.fract() == 0.0 && (0.0..18_446_744_073_709_551_616.0).contains(&v) {
+                self.visit_u64(v as u64)
+            } else {
+                Err(E::invalid_value(
+                    Unexpected::Other(&format!("number {}", format_value(v))),
+                    &self,
+                ))
+            }
+        }
+    }
+    d.deserialize_any(Integer(std::marker::PhantomData))
+}
+
+/// Why a dotted path names no field ([`Scenario::unknown_field`] adds the nearest one).
+const UNKNOWN_FIELD: &str = "unknown scenario field (`dpcrane scenario --fields` lists them)";
 
 /// An odd integer rule.
 const fn odd_in(lo: usize, hi: usize, why: &'static str) -> Rule {
@@ -1304,12 +1371,35 @@ impl Scenario {
         out
     }
 
+    /// The message of a path that names no field: where the list is, and the nearest
+    /// field path when one is close ([`Scenario::did_you_mean`]).
+    pub fn unknown_field(&self, path: &str) -> String {
+        format!("{UNKNOWN_FIELD}{}", self.did_you_mean(path))
+    }
+
+    /// `; did you mean `P`?` for the field path P nearest to `path`, empty when none is
+    /// close (clap's rule for its "similar" tip: Jaro similarity above 0.7; the first of
+    /// equally near paths in sorted order).
+    pub fn did_you_mean(&self, path: &str) -> String {
+        let mut near: Option<(f64, String)> = None;
+        for p in self.field_paths() {
+            let c = strsim::jaro(path, &p);
+            if c > 0.7 && near.as_ref().is_none_or(|(b, _)| c > *b) {
+                near = Some((c, p));
+            }
+        }
+        match near {
+            Some((_, p)) => format!("; did you mean `{}`?", echo(&p)),
+            None => String::new(),
+        }
+    }
+
     /// The field `path` names, or why it names none.
     fn locate(&self, path: &str) -> std::result::Result<Slot, &'static str> {
         if let Some(f) = FIELDS.iter().find(|f| f.path == path) {
             return Ok(Slot::Field(f));
         }
-        const UNKNOWN: &str = "unknown scenario field (see `dpcrane scenario` for the fields)";
+        const UNKNOWN: &str = UNKNOWN_FIELD;
         const SECTION: &str = "names a section, not a field";
         // An index as a list index reads it (`+0` and `00` are 0).
         let index = |i: &str| {
@@ -1351,7 +1441,13 @@ impl Scenario {
             path: echo(path),
             message,
         };
-        let slot = self.locate(path).map_err(|m| err(m.into()))?;
+        let slot = self.locate(path).map_err(|m| {
+            err(if m == UNKNOWN_FIELD {
+                self.unknown_field(path)
+            } else {
+                m.into()
+            })
+        })?;
         let choice = matches!(slot, Slot::Field(f) if matches!(f.access, Access::Choice(_)));
         let leaf = leaf_value(value.trim(), choice).map_err(err)?;
         // The field's own serde type reads the value (so `2.5` for an integer and an
@@ -1852,7 +1948,7 @@ mod tests {
                 _ => None,
             }
             .ok_or_else(|| {
-                err("unknown scenario field (see `dpcrane scenario` for the fields)".into())
+                err(s.unknown_field(path))
             })?;
         }
         if node.is_object() || node.is_array() {

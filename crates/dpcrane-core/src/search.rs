@@ -324,6 +324,7 @@ pub fn bisection_verified(grid: &Grid, search: &Search) -> Result<SearchOutcome>
     let mut corrections = 0usize;
     let best = loop {
         while hi - lo > tol {
+            crate::cancel::check(crate::cancel::Loop::Bisection)?;
             let t = 0.5 * (lo + hi);
             if !grid.probe_set(t, &probes).feasible() {
                 lo = t;
@@ -468,6 +469,7 @@ pub fn minimal_time_with(
     match search.algorithm {
         SearchAlgorithm::Bisection => {
             while hi - lo > tol {
+                crate::cancel::check(crate::cancel::Loop::Bisection)?;
                 let t = 0.5 * (lo + hi);
                 let c = check(t);
                 checks += 1;
@@ -488,6 +490,7 @@ pub fn minimal_time_with(
             let k1 = ITP_KAPPA1 / (hi - lo);
             let mut j = 0.0;
             while hi - lo > tol {
+                crate::cancel::check(crate::cancel::Loop::Bisection)?;
                 let mid = 0.5 * (lo + hi);
                 let r = (eps * 2f64.powf(n_max - j) - 0.5 * (hi - lo)).max(0.0);
                 let delta = k1 * (hi - lo) * (hi - lo);

@@ -134,7 +134,15 @@ impl Axis {
                 .trim()
                 .parse()
                 .map_err(|_| bad(&format!("`{}` is not a number", echo(t.trim()))))?;
-            if v.is_finite() {
+            // An integer the f64 of a sweep value would round (past 2^53): refused as
+            // written, so that an integer field never runs a neighbour of what was asked.
+            let exact = t.trim().parse::<i128>().map_or(true, |i| v as i128 == i);
+            if !exact {
+                Err(bad(&format!(
+                    "`{}` is an integer past 2^53 = 9007199254740992 that a sweep value (f64) cannot hold exactly",
+                    echo(t.trim())
+                )))
+            } else if v.is_finite() {
                 Ok(v)
             } else {
                 Err(bad(&format!("`{}` is not finite", echo(t.trim()))))
@@ -656,10 +664,10 @@ fn point_scenario(
 type Planned = std::result::Result<Plan, (Status, String)>;
 
 fn plan_point(s: &Scenario, grid: &mut Option<Grid>) -> Planned {
-    let planned = match s.planner.method {
+    let planned = crate::cancel::guarded(|| match s.planner.method {
         Method::Polynomial => crate::plan::plan_polynomial_reusing(s, grid),
         Method::Optimal => crate::plan(s),
-    };
+    });
     planned.map_err(|e| {
         let status = if e.is_infeasible() {
             Status::Infeasible
@@ -769,9 +777,11 @@ fn run_shared(
         })
         .collect();
     let planned = items.iter().find_map(|(_, s)| s.as_ref()).map(|s| {
-        WORKER_GRID.with(|g| match g.try_borrow_mut() {
-            Ok(mut grid) => plan_point(s, &mut grid),
-            Err(_) => plan_point(s, &mut None),
+        crate::cancel::scoped(stop, || {
+            WORKER_GRID.with(|g| match g.try_borrow_mut() {
+                Ok(mut grid) => plan_point(s, &mut grid),
+                Err(_) => plan_point(s, &mut None),
+            })
         })
     });
     items
@@ -781,7 +791,7 @@ fn run_shared(
                 return None;
             }
             if let (Some(s), Some(p)) = (s, &planned) {
-                finish(&mut row, &s, p, opts);
+                crate::cancel::scoped(stop, || finish(&mut row, &s, p, opts));
             }
             Some(row)
         })
@@ -853,7 +863,12 @@ pub fn sweep_until<E>(
                 if stop.load(Ordering::Relaxed) {
                     return vec![None];
                 }
-                vec![Some(run_point_on_worker(base, axes, run.start, opts))]
+                // The stop flag also cuts the point's own planning and simulation short
+                // (crate::cancel); its row is then dropped with the chunk's.
+                let row = crate::cancel::scoped(stop, || {
+                    run_point_on_worker(base, axes, run.start, opts)
+                });
+                vec![Some(row)]
             })
             .collect();
         if stop.load(Ordering::Relaxed) {

@@ -2,16 +2,17 @@
 //!
 //! | core [`Error`]                        | Python exception                          |
 //! |---------------------------------------|-------------------------------------------|
-//! | `Invalid`, `Parse`, `Override`        | `ValueError`                              |
+//! | `Invalid`, `Distribution`, `Parse`, `Override` | `ValueError`                     |
 //! | `Infeasible`                          | `dpcrane.InfeasibleError` (a `ValueError`) with `.usage`, `.reason`, `.upper` (`planner.duration` for reason `duration`) |
 //! | `Diverged`                            | `dpcrane.DivergedError` (a `RuntimeError`) with `.time`, `.reason` |
 //! | `Solver`                              | `RuntimeError`                            |
+//! | `Cancelled`                           | `KeyboardInterrupt` (the stop flag of an interrupted call; its result is dropped before one is seen) |
 //!
 //! The message is always the core's `Display` text, i.e. what the CLI prints.
 
 use dpcrane_core::{Error, InfeasibleReason};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
 use crate::usage::usage_to_py;
@@ -42,7 +43,10 @@ create_exception!(
 pub fn to_py_err(py: Python<'_>, e: Error) -> PyErr {
     let message = e.to_string();
     match e {
-        Error::Invalid(_) | Error::Parse { .. } | Error::Override { .. } => {
+        Error::Invalid(_)
+        | Error::Distribution(_)
+        | Error::Parse { .. }
+        | Error::Override { .. } => {
             PyValueError::new_err(message)
         }
         Error::Infeasible { reason, usage } => {
@@ -89,6 +93,7 @@ pub fn to_py_err(py: Python<'_>, e: Error) -> PyErr {
             }
         }
         Error::Solver(_) => PyRuntimeError::new_err(message),
+        Error::Cancelled => PyKeyboardInterrupt::new_err(message),
     }
 }
 

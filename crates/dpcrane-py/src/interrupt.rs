@@ -7,9 +7,12 @@
 //! every [`POLL`] to let Python run its handlers (`py.check_signals()`); the first handler
 //! that raises ends the wait with its exception.
 //!
-//! The core has no cancellation hook, so an interrupted call keeps its worker busy until
-//! the core call ends; its result is then dropped. Nothing a worker holds is shared with
-//! Python (calls own clones of their scenario and plan).
+//! The call runs under a stop flag of the core ([`dpcrane_core::cancel::scoped`]) that an
+//! interrupted wait sets: the core's long loops (SLP steps, certification rounds, the
+//! time and crossing searches, every 1024 simulation steps) see it and the call ends
+//! with `Error::Cancelled` within one iteration, freeing its worker; the result is
+//! dropped. Nothing a worker holds is shared with Python (calls own clones of their
+//! scenario and plan).
 //!
 //! Workers are kept for reuse (at most [`MAX_IDLE`] idle ones): a fresh thread per call
 //! would cost its start-up and lose the core's per-thread buffers (the grid of the last
@@ -20,8 +23,9 @@
 //! [`simulation_is_quick`]: at most a few milliseconds) therefore run on the calling
 //! thread ([`run_if`]); a Ctrl-C during one is raised when it returns.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use pyo3::exceptions::PyRuntimeError;
@@ -124,8 +128,12 @@ where
 {
     // Capacity 1: the worker never blocks on send, even after the caller has gone.
     let (tx, rx) = mpsc::sync_channel(1);
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
     let mut job: Job = Box::new(move || {
-        let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+        let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            dpcrane_core::cancel::scoped(&flag, f)
+        }));
         Box::new(move || {
             let _ = tx.send(out);
         })
@@ -152,7 +160,13 @@ where
         match got {
             Ok(Ok(v)) => return Ok(v),
             Ok(Err(panic)) => std::panic::resume_unwind(panic),
-            Err(mpsc::RecvTimeoutError::Timeout) => py.check_signals()?,
+            Err(mpsc::RecvTimeoutError::Timeout) => {
+                if let Err(e) = py.check_signals() {
+                    // The core call ends within one loop iteration; its result is dropped.
+                    stop.store(true, Ordering::Relaxed);
+                    return Err(e);
+                }
+            }
             Err(mpsc::RecvTimeoutError::Disconnected) => {
                 return Err(PyRuntimeError::new_err(
                     "internal error: the worker thread ended without a result",

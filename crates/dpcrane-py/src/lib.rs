@@ -27,6 +27,13 @@ fn _dpcrane(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // returns, runs Python code that a pending Ctrl-C would break (a panic in rust-numpy).
     numpy::PyArray1::<f64>::zeros(py, 0, false);
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // A DPCRANE_SIMD the process does not honour (unknown name, or a path the CPU lacks):
+    // one warning at import (the core prints nothing; the choice is made once).
+    if let Some(note) = dpcrane_core::simd::choice().note() {
+        let category = py.get_type::<pyo3::exceptions::PyRuntimeWarning>();
+        py.import("warnings")?
+            .call_method1("warn", (note, category))?;
+    }
     m.add_class::<scenario::PyScenario>()?;
     m.add_class::<scenario::Section>()?;
     m.add_class::<plan::PyPlan>()?;

@@ -153,7 +153,8 @@ fn sim_args(simulate: bool, controller: &str, dt: f64, settle: f64) -> Option<(&
 ///
 /// ``jobs`` threads (1 to 1024, default one per core, never more than the points) run
 /// the points; the GIL is released for the whole sweep, and Ctrl-C stops it with
-/// KeyboardInterrupt within a point's time. Unknown axis paths, values a field does not
+/// KeyboardInterrupt: the points in flight stop at their next planner or simulation
+/// iteration (the core's stop flag), their rows dropped. Unknown axis paths, values a field does not
 /// accept (a fraction for a count), non-finite values and an axis of more than
 /// 100,000,000 values raise ``ValueError`` before any point runs (:func:`validate_axes`);
 /// values that are not real numbers (str, complex, bool) ``TypeError``. With ``out``
@@ -666,6 +667,16 @@ fn to_axes(py: Python<'_>, axes: &Bound<'_, PyAny>) -> PyResult<Vec<Axis>> {
                 ),
             ));
         }
+        if let Some(text) = inexact_integer(&v) {
+            return Err(to_py_err(
+                py,
+                invalid(
+                    &echo(&path),
+                    text,
+                    "is an integer past 2^53 = 9007199254740992 that a sweep value (f64) cannot hold exactly",
+                ),
+            ));
+        }
         let arr = float_array(
             &v,
             &echo(&path),
@@ -698,4 +709,26 @@ fn to_axes(py: Python<'_>, axes: &Bound<'_, PyAny>) -> PyResult<Vec<Axis>> {
         out.push(Axis::list(path, values));
     }
     Ok(out)
+}
+
+/// The first Python `int` of an axis (the value, or an element of its list or tuple) that
+/// its f64 would round, as written: the CLI's `--vary` refuses the same integers, so an
+/// integer field never runs a neighbour of the value asked for.
+fn inexact_integer(v: &Bound<'_, PyAny>) -> Option<String> {
+    let check = |x: &Bound<'_, PyAny>| -> Option<String> {
+        if !x.is_instance_of::<PyInt>() || x.is_instance_of::<pyo3::types::PyBool>() {
+            return None;
+        }
+        let exact = x
+            .extract::<i128>()
+            .is_ok_and(|i| (i as f64) as i128 == i);
+        (!exact).then(|| x.str().map(|t| t.to_string()).unwrap_or_default())
+    };
+    if let Ok(l) = v.cast::<PyList>() {
+        return l.iter().find_map(|x| check(&x));
+    }
+    if let Ok(t) = v.cast::<PyTuple>() {
+        return t.iter().find_map(|x| check(&x));
+    }
+    check(v)
 }

@@ -448,6 +448,7 @@ impl Certification {
     /// `max_refinements` rounds, and otherwise corrects the LP (points, limit factors,
     /// hull bounds, corridor margins, a denser grid) and solves for the next candidate.
     pub(super) fn step(mut self, p: &mut Problem<'_>) -> Result<Step> {
+        crate::cancel::check(crate::cancel::Loop::Certification)?;
         let s = p.s;
         let opts = p.opts;
         let sigma = self.sigma;
@@ -741,6 +742,7 @@ pub(super) fn slow_to_jerk_limit(s: &Scenario, plan: Plan) -> Result<Plan> {
         let mut lo = plan.transport_time;
         let mut c = first;
         loop {
+            crate::cancel::check(crate::cancel::Loop::Certification)?;
             // At least 1e-6 of T per step, so that a usage a hair above 1 ends.
             let step = c
                 .usage
@@ -769,6 +771,7 @@ pub(super) fn slow_to_jerk_limit(s: &Scenario, plan: Plan) -> Result<Plan> {
     let raised = hi > plan.transport_time;
     if raised {
         while hi - lo > s.search.tolerance {
+            crate::cancel::check(crate::cancel::Loop::Certification)?;
             let mid = 0.5 * (lo + hi);
             let c = check(mid);
             checks += 1;

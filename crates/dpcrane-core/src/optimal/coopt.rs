@@ -847,7 +847,7 @@ impl<'a> Setup<'a> {
         let mut time_step = rescale && radius.tail;
         let mut rejected = 0usize;
         for _ in 0..MAX_SLP_STEPS {
-            if self.solves >= MAX_SOLVES {
+            if self.solves >= MAX_SOLVES || crate::cancel::requested(crate::cancel::Loop::Slp) {
                 break;
             }
             let prog = self.linearize(&sh, t, time_step);
@@ -1122,6 +1122,9 @@ impl<'a> Setup<'a> {
             }
         }
         while hi - lo > 1e-7 * hi {
+            if crate::cancel::requested(crate::cancel::Loop::Certification) {
+                return None;
+            }
             let mid = 0.5 * (lo + hi);
             if ok(mid) {
                 hi = mid;
@@ -1289,6 +1292,7 @@ pub(super) fn plan(s: &Scenario) -> Result<Plan> {
         .into_iter()
         .any(|q| setup.limits.get(q).is_some());
     for round in 0..=MAX_POINT_REFINEMENTS {
+        crate::cancel::check(crate::cancel::Loop::Slp)?;
         let (next, tn) = setup.optimize(sh, t, &mut radius, TimeMode::Shortest);
         (sh, t) = (next, tn);
         // Every round's iterate is certified; the shortest certified T is kept.
@@ -1353,6 +1357,7 @@ pub(super) fn plan_at(
     }
     let mut radius = INITIAL_RADIUS;
     for round in 0..=MAX_POINT_REFINEMENTS {
+        crate::cancel::check(crate::cancel::Loop::Slp)?;
         (sh, _) = setup.optimize(sh, t, &mut radius, TimeMode::Fixed);
         if setup.shape_certified(&sh, setup.dense_points()) {
             let grid = setup.dense_grid(&sh);

@@ -83,6 +83,7 @@ impl Problem<'_> {
         let mut bracket = (a, b, step);
         let mut pass = 0;
         loop {
+            crate::cancel::check(crate::cancel::Loop::CrossingSearch)?;
             let (best, u_best) = self.sigma_search(
                 t_sigma,
                 bracket.0,
@@ -283,6 +284,7 @@ impl Problem<'_> {
         let mut prev: Option<(f64, f64)> = None; // (x, slope) of the previous same-side point
         let mut cur = (x0, f0, s0);
         while lo.is_none() || hi.is_none() {
+            crate::cancel::check(crate::cancel::Loop::CrossingSearch)?;
             let dir = if cur.2 > 0.0 { -1.0 } else { 1.0 };
             let mut next = cur.0 + dir * h;
             if let Some((xp, sp)) = prev {
@@ -325,6 +327,7 @@ impl Problem<'_> {
         let mut last_side = 0i32;
         let mut same = 0;
         for _ in 0..MAX_SHRINK_STEPS {
+            crate::cancel::check(crate::cancel::Loop::CrossingSearch)?;
             let w = r.0 - l.0;
             if w <= tol {
                 break;

@@ -126,6 +126,7 @@ impl Problem<'_> {
         // LPs clarabel could not finish in this search (their T is neither end).
         let mut failures = 0usize;
         loop {
+            crate::cancel::check(crate::cancel::Loop::TimeSearch)?;
             let out = self.evaluate(setup, sigma, t)?;
             if let (Some(rel), LpOutcome::Solved(sol)) = (early, &out) {
                 if (sol.usage - 1.0).abs() <= rel {

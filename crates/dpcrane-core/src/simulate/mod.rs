@@ -784,6 +784,9 @@ impl Run<'_> {
         blk: &ReferenceBlock<N>,
         i: usize,
     ) -> Result<()> {
+        if n % crate::cancel::SIMULATION_POLL_STEPS == 0 {
+            crate::cancel::check(crate::cancel::Loop::Simulation)?;
+        }
         assert!(i + 2 < N);
         let (r0, rm, re) = (&blk.get(i), &blk.get(i + 1), &blk.get(i + 2));
         let dt = self.dt;
@@ -884,6 +887,15 @@ pub fn simulate_streaming(
 }
 
 fn simulate_into(
+    scenario: &Scenario,
+    plan: &Plan,
+    opts: &SimOptions,
+    sink: Option<RowSink<'_>>,
+) -> Result<Simulation> {
+    crate::cancel::guarded(|| simulate_guarded(scenario, plan, opts, sink))
+}
+
+fn simulate_guarded(
     scenario: &Scenario,
     plan: &Plan,
     opts: &SimOptions,
