@@ -109,10 +109,13 @@ pub fn destination(path: &Path) -> CliResult<Destination> {
     )))
 }
 
+/// A file's canonical path and (device, inode), each when it could be read.
+type Identity = (Option<PathBuf>, Option<(u64, u64)>);
+
 /// The identity of an existing file: its canonical path (symlinks resolved) and its
 /// device and inode (which also match through a hard link). `None` when it does not
 /// exist (or cannot be examined): a file that is not there is no input.
-fn identity(path: &Path) -> Option<(Option<PathBuf>, Option<(u64, u64)>)> {
+fn identity(path: &Path) -> Option<Identity> {
     use std::os::unix::fs::MetadataExt;
     let canonical = fs::canonicalize(path).ok();
     let inode = fs::metadata(path).ok().map(|m| (m.dev(), m.ino()));

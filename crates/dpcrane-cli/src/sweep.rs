@@ -542,7 +542,10 @@ pub fn run(cmd: &SweepCmd) -> CliResult<()> {
     };
     // A field is set by one source: not by a flag (or `--set`) and an axis or sample too.
     let mut given = cmd.scenario.sets();
-    given.extend(axes.iter().map(|a| (format!("--vary {}", a.path), a.path.as_str())));
+    given.extend(
+        axes.iter()
+            .map(|a| (format!("--vary {}", a.path), a.path.as_str())),
+    );
     if let Some(m) = &mc {
         given.extend(
             m.keys

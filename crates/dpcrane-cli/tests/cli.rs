@@ -1927,7 +1927,12 @@ fn a_field_set_twice_is_refused_naming_both() {
             "--set planner.duration",
         ),
         (
-            vec!["--set", "crane.payload_mass=2", "--vary", "crane.payload_mass=1,3"],
+            vec![
+                "--set",
+                "crane.payload_mass=2",
+                "--vary",
+                "crane.payload_mass=1,3",
+            ],
             "--set crane.payload_mass",
             "--vary crane.payload_mass",
         ),
@@ -1944,7 +1949,14 @@ fn a_field_set_twice_is_refused_naming_both() {
             "--sample planner.duration",
         ),
         (
-            vec!["--method", "optimal", "--set", "planner.method=polynomial", "--vary", "crane.payload_mass=1"],
+            vec![
+                "--method",
+                "optimal",
+                "--set",
+                "planner.method=polynomial",
+                "--vary",
+                "crane.payload_mass=1",
+            ],
             "--method",
             "--set planner.method",
         ),
@@ -1952,12 +1964,18 @@ fn a_field_set_twice_is_refused_naming_both() {
         let mut all = vec!["sweep", "--out", p(&out)];
         all.extend(args.iter().copied());
         let e = fails(&all, 2);
-        assert!(e.contains(a) && e.contains(b) && e.contains("both set"), "{all:?}: {e}");
+        assert!(
+            e.contains(a) && e.contains(b) && e.contains("both set"),
+            "{all:?}: {e}"
+        );
         assert!(!out.exists());
     }
     for cmd in ["plan", "simulate"] {
         let e = fails(&[cmd, "--duration", "10", "--set", "planner.duration=9"], 2);
-        assert!(e.contains("--duration") && e.contains("--set planner.duration"), "{e}");
+        assert!(
+            e.contains("--duration") && e.contains("--set planner.duration"),
+            "{e}"
+        );
     }
     // A repeated `--set` still keeps its last value; distinct fields are fine.
     let t = ok(&[
@@ -1990,7 +2008,9 @@ fn integer_fields_are_read_exactly_and_shown_as_written() {
         fs::write(&s, text.replace("seed = 0", &format!("seed = {written}"))).unwrap();
         let e = fails(&["plan", "--scenario", p(&s)], 2);
         assert!(
-            e.contains(&format!("plant.seed = {shown}: must be <= 9007199254740992")),
+            e.contains(&format!(
+                "plant.seed = {shown}: must be <= 9007199254740992"
+            )),
             "{written}: {e}"
         );
     }
@@ -2001,11 +2021,20 @@ fn integer_fields_are_read_exactly_and_shown_as_written() {
     let e = fails(&["plan", "--set", "plant.seed=2.5"], 2);
     assert!(e.contains("plant.seed") && e.contains("2.5"), "{e}");
     let e = fails(&["plan", "--set", "plant.seed=1e16"], 2);
-    assert!(e.contains("plant.seed = 10000000000000000: must be <="), "{e}");
+    assert!(
+        e.contains("plant.seed = 10000000000000000: must be <="),
+        "{e}"
+    );
     // A sweep value past 2^53 is refused as written, not rounded to a valid neighbour.
     let out = dir.path().join("rows.csv");
     let e = fails(
-        &["sweep", "--vary", "plant.seed=9007199254740993", "--out", p(&out)],
+        &[
+            "sweep",
+            "--vary",
+            "plant.seed=9007199254740993",
+            "--out",
+            p(&out),
+        ],
         2,
     );
     assert!(e.contains("9007199254740993"), "{e}");
@@ -2033,16 +2062,29 @@ fn messages_name_the_distribution_the_field_list_and_the_nearest_field() {
     assert!(!e.contains("invalid scenario"), "{e}");
     let e = fails(&["plan", "--set", "crane.payload_mas=2"], 2);
     assert!(
-        e.contains("`dpcrane scenario --fields`") && e.contains("did you mean `crane.payload_mass`?"),
+        e.contains("`dpcrane scenario --fields`")
+            && e.contains("did you mean `crane.payload_mass`?"),
         "{e}"
     );
     let e = fails(&["plan", "--set", "zzzz=2"], 2);
-    assert!(e.contains("`dpcrane scenario --fields`") && !e.contains("did you mean"), "{e}");
+    assert!(
+        e.contains("`dpcrane scenario --fields`") && !e.contains("did you mean"),
+        "{e}"
+    );
     let e = fails(
-        &["sweep", "--vary", "limits.payload_swing_dg=1,2", "--out", p(&out)],
+        &[
+            "sweep",
+            "--vary",
+            "limits.payload_swing_dg=1,2",
+            "--out",
+            p(&out),
+        ],
         2,
     );
-    assert!(e.contains("did you mean `limits.payload_swing_deg`?"), "{e}");
+    assert!(
+        e.contains("did you mean `limits.payload_swing_deg`?"),
+        "{e}"
+    );
     // DPCRANE_SIMD: an unknown name is one warning line on stderr naming the accepted
     // values; the command still runs.
     let o = dpcrane()

@@ -1947,9 +1947,7 @@ mod tests {
                 }
                 _ => None,
             }
-            .ok_or_else(|| {
-                err(s.unknown_field(path))
-            })?;
+            .ok_or_else(|| err(s.unknown_field(path)))?;
         }
         if node.is_object() || node.is_array() {
             return Err(err("names a section, not a field".into()));

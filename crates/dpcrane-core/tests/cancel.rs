@@ -85,7 +85,11 @@ fn a_flag_set_inside_any_loop_ends_the_call_within_a_few_polls() {
             for n in trips {
                 let before = all_polls();
                 let r = scoped_trip(at, n, || plan(&s));
-                assert_eq!(r.err(), Some(Error::Cancelled), "{name}: {at:?} poll {n} of {c}");
+                assert_eq!(
+                    r.err(),
+                    Some(Error::Cancelled),
+                    "{name}: {at:?} poll {n} of {c}"
+                );
                 let d = delta(before);
                 // The tripped loop stops at its n-th poll (an outer loop may poll once
                 // more on its way out); the whole call polls at most a few times more.
@@ -97,7 +101,10 @@ fn a_flag_set_inside_any_loop_ends_the_call_within_a_few_polls() {
                 // After the flag is set, the call polls at most twice more on its way
                 // out (each loop leaves at its next poll; no new iteration starts).
                 let since = dpcrane_core::cancel::polls_since_trip().expect("the trip fired");
-                assert!(since <= 3, "{name}: {at:?} tripped at {n}: {since} polls after, {d:?}");
+                assert!(
+                    since <= 3,
+                    "{name}: {at:?} tripped at {n}: {since} polls after, {d:?}"
+                );
             }
         }
     }

@@ -31,7 +31,10 @@ fn integer_fields_are_read_exactly_from_toml_json_and_set() {
     let s = Scenario::from_toml_str(&paper_toml_with("seed = 1e16")).unwrap();
     assert_eq!(s.plant.seed, 10_000_000_000_000_000);
     let e = s.validate().unwrap_err().to_string();
-    assert!(e.contains("plant.seed = 10000000000000000: must be <="), "{e}");
+    assert!(
+        e.contains("plant.seed = 10000000000000000: must be <="),
+        "{e}"
+    );
     let json = Scenario::paper()
         .to_json_string()
         .replace("\"seed\": 0", "\"seed\": 7.0");
@@ -44,11 +47,17 @@ fn integer_fields_are_read_exactly_from_toml_json_and_set() {
     assert_eq!(s.planner.optimal.coefficients, 60);
     // A fraction, a negative number and one past the type are refused naming the value.
     for (v, shown) in [("2.5", "2.5"), ("-1", "-1"), ("1e30", "1e30")] {
-        let e = Scenario::paper().set("plant.seed", v).unwrap_err().to_string();
+        let e = Scenario::paper()
+            .set("plant.seed", v)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("plant.seed") && e.contains(shown), "{v}: {e}");
         let t = paper_toml_with(&format!("seed = {v}"));
         let e = Scenario::from_toml_str(&t).unwrap_err().to_string();
-        assert!(e.contains("seed") && !e.contains("floating point"), "{v}: {e}");
+        assert!(
+            e.contains("seed") && !e.contains("floating point"),
+            "{v}: {e}"
+        );
     }
     let e = Scenario::paper()
         .set("search.grid_points", "400.5")
@@ -91,7 +100,10 @@ fn a_misspelled_field_names_the_list_and_the_nearest_field() {
     assert!(e.contains("did you mean `limits.hoist_velocity`?"), "{e}");
     let e = s.set("qqqq", "2").unwrap_err().to_string();
     assert!(e.contains("--fields") && !e.contains("did you mean"), "{e}");
-    assert_eq!(s.did_you_mean("crane.payload_mass"), "; did you mean `crane.payload_mass`?");
+    assert_eq!(
+        s.did_you_mean("crane.payload_mass"),
+        "; did you mean `crane.payload_mass`?"
+    );
 }
 
 #[test]

@@ -46,9 +46,7 @@ pub fn to_py_err(py: Python<'_>, e: Error) -> PyErr {
         Error::Invalid(_)
         | Error::Distribution(_)
         | Error::Parse { .. }
-        | Error::Override { .. } => {
-            PyValueError::new_err(message)
-        }
+        | Error::Override { .. } => PyValueError::new_err(message),
         Error::Infeasible { reason, usage } => {
             let err = InfeasibleError::new_err(message);
             let (name, upper, at_fraction) = match reason {

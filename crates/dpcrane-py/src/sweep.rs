@@ -719,9 +719,7 @@ fn inexact_integer(v: &Bound<'_, PyAny>) -> Option<String> {
         if !x.is_instance_of::<PyInt>() || x.is_instance_of::<pyo3::types::PyBool>() {
             return None;
         }
-        let exact = x
-            .extract::<i128>()
-            .is_ok_and(|i| (i as f64) as i128 == i);
+        let exact = x.extract::<i128>().is_ok_and(|i| (i as f64) as i128 == i);
         (!exact).then(|| x.str().map(|t| t.to_string()).unwrap_or_default())
     };
     if let Ok(l) = v.cast::<PyList>() {

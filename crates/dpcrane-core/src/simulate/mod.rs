@@ -784,7 +784,7 @@ impl Run<'_> {
         blk: &ReferenceBlock<N>,
         i: usize,
     ) -> Result<()> {
-        if n % crate::cancel::SIMULATION_POLL_STEPS == 0 {
+        if n.is_multiple_of(crate::cancel::SIMULATION_POLL_STEPS) {
             crate::cancel::check(crate::cancel::Loop::Simulation)?;
         }
         assert!(i + 2 < N);
