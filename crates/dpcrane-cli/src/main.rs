@@ -59,7 +59,7 @@ struct ScenarioArgs {
     /// `--set crane.payload_mass=5` (repeatable; `dpcrane scenario --fields` lists them).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// Planner; shorthand for `--set planner.method=...` (applied after --set).
+    /// Planner; shorthand for `--set planner.method=...` (giving both is refused).
     #[arg(long, value_parser = named::<Method>())]
     method: Option<Method>,
 }
@@ -67,10 +67,10 @@ struct ScenarioArgs {
 /// The fixed transport time of `plan`, `simulate` and `sweep`.
 #[derive(Debug, Clone, Args)]
 struct DurationArg {
-    /// Plan exactly this transport time T, s (sets `planner.duration`, after --set): the
-    /// optimal method minimizes the peak usage at T, the polynomial method scales its
-    /// plan to T; a T that breaks a limit is refused with its usage. It is T, not the
-    /// simulated time (that is T + --settle).
+    /// Plan exactly this transport time T, s (sets `planner.duration`; a --set, --vary or
+    /// --sample of it too is refused): the optimal method minimizes the peak usage at T,
+    /// the polynomial method scales its plan to T; a T that breaks a limit is refused
+    /// with its usage. It is T, not the simulated time (that is T + --settle).
     #[arg(long, value_name = "S", value_parser = positive, allow_hyphen_values = true)]
     duration: Option<f64>,
 }

@@ -1642,18 +1642,21 @@ fn duration_flag_plans_that_transport_time_on_plan_simulate_and_sweep() {
         flag,
         ok(&["plan", "--set", "planner.duration=10", "--format", "json"])
     );
-    assert_eq!(
-        flag,
-        ok(&[
+    // The flag and a `--set` of the same field: refused naming both (issue 26 item 10;
+    // the flag used to win).
+    let e = fails(
+        &[
             "plan",
             "--set",
             "planner.duration=12",
             "--duration",
             "10",
             "--format",
-            "json"
-        ])
+            "json",
+        ],
+        2,
     );
+    assert!(e.contains("--duration and --set planner.duration"), "{e}");
     let r = json(&flag);
     assert_eq!(r["transport_time"], 10.0);
     assert_eq!(r["bracket_contains_optimum"], false);
