@@ -25,7 +25,11 @@ impl CliError {
         use dpcrane_core::Error as E;
         match self {
             CliError::Core(
-                E::Invalid(_) | E::Parse { .. } | E::Override { .. } | E::PlanFile(_),
+                E::Invalid(_)
+                | E::Distribution(_)
+                | E::Parse { .. }
+                | E::Override { .. }
+                | E::PlanFile(_),
             ) => 2,
             CliError::Core(_) => 1,
             CliError::Usage(_) => 2,
