@@ -111,7 +111,8 @@ pub enum InfeasibleReason {
         /// Normalized time t/T at which ÿ2 reaches g.
         at_fraction: f64,
     },
-    /// The optimal (LP) planner found no feasible coefficients up to `search.upper`.
+    /// The optimal (LP) planner found no feasible coefficients at the transport times and
+    /// crossing parameters it tried up to `search.upper` (a search result, not a proof).
     NoFeasibleProgram {
         /// `search.upper`, s.
         upper: f64,
@@ -227,7 +228,7 @@ fn infeasible_message(reason: &InfeasibleReason, usage: &Usage) -> String {
             format_rounded(*at_fraction, 6)
         ),
         InfeasibleReason::NoFeasibleProgram { upper } => format!(
-            "infeasible: the optimal planner's linear program has no solution for any T up to search.upper = {} s (the polynomial plan's largest usage at T = search.upper is {} = {})",
+            "infeasible: the optimal planner found no feasible plan at the durations it tried up to search.upper = {} s (no proof that none exists; raise search.upper); the polynomial plan's largest usage at T = search.upper is {} = {}",
             format_value(*upper),
             active.name(),
             format_usage(usage.get(active))

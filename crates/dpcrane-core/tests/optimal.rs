@@ -1,8 +1,8 @@
 //! The optimal planner with the fixed hoist (`planner.optimal.hoist = "fixed"`: free-form
 //! B-spline x2 chosen by linear programming, y2 the profile of eq (44)): the paper's
 //! scenario, its mirror image, general obstacles, the nonlinear model, and the options'
-//! validation. These are the fixed-hoist planner's own properties (the bracket invariant
-//! T* − infeasible_below ≤ δ, the C7 hoist at ts, the LP's certification rounds), so the
+//! validation. These are the fixed-hoist planner's own properties (certified plans that
+//! claim no infeasible end, the C7 hoist at ts, the LP's certification rounds), so the
 //! scenarios pin that mode; the default (`optimized`) has its invariant tested in
 //! `the_default_optimized_hoist_is_certified_and_no_longer_than_the_others` and in
 //! `coopt.rs`.
@@ -75,9 +75,9 @@ fn assert_certified(s: &Scenario, p: &Plan) {
     }
     // Optimal means some limit is active.
     assert!(reference.max() > 0.999, "{}", reference.summary());
-    // The bracket of the time search.
-    assert!(p.infeasible_below < p.transport_time);
-    assert!(p.transport_time - p.infeasible_below <= s.search.tolerance * (1.0 + 1e-9));
+    // The fixed hoist proves no infeasible end (issue 26 item 1): its bracket is one of
+    // the LP at one σ with tightened limits, not of the plans at shorter T.
+    assert!(!p.bracket_contains_optimum && p.infeasible_below == 0.0);
     assert!(p.feasibility_checks > 0);
 }
 
@@ -503,8 +503,10 @@ fn a_feasible_lower_end_is_the_optimal_plan_and_said_so() {
     assert!(p.certify(&s, 20001).max() <= 1.0 + 1e-9);
     s.search.lower = 5.0;
     let q = plan(&s).unwrap();
-    assert!(q.bracket_contains_optimum);
-    assert!(q.infeasible_below >= 5.0 && q.infeasible_below < q.transport_time);
+    assert!(q.transport_time > 5.0 && q.transport_time < 8.8);
+    // Nothing below the fixed hoist's T* is proven infeasible (issue 26 item 1).
+    assert!(!q.bracket_contains_optimum);
+    assert_eq!(q.infeasible_below, 0.0);
 }
 
 /// The certification loop ends in one of two ways: a certified plan, or after
@@ -542,4 +544,115 @@ fn certification_ends_with_a_plan_or_a_solver_error_naming_the_rounds() {
     assert_eq!(p.transport_time.to_bits(), default.transport_time.to_bits());
     assert_eq!(p.feasibility_checks, default.feasibility_checks);
     assert_certified(&optimal(Scenario::paper()), &p);
+}
+
+/// Issue 26 item 1: the fixed hoist's time bracket is one of the LP at one crossing
+/// parameter with tightened limit factors, so it proves nothing about the limits: the
+/// paper scenario claimed `infeasible_below` = 5.540393 s while a duration of 5.53 s plans
+/// within every limit. The plan claims no infeasible end, also with another
+/// `search.upper` (which moves T*). And on the README's two boxes, `search.upper = 11`
+/// said "no solution for any T up to 11 s" (σ0 has none there) while other σ have: the
+/// planner now finds one.
+#[test]
+fn the_fixed_hoist_claims_no_infeasible_end_it_has_not_proven() {
+    let s = optimal(Scenario::paper());
+    let p = plan(&s).unwrap();
+    assert!(!p.bracket_contains_optimum && p.infeasible_below == 0.0);
+    let mut short = s.clone();
+    short.planner.duration = Some(5.53);
+    let q = plan(&short).expect("5.53 s plans with the fixed hoist");
+    assert!(q.usage.max() <= 1.0, "{}", q.usage.summary());
+    assert!(q.transport_time < p.transport_time);
+    let mut upper = s.clone();
+    upper.search.upper = 5.6;
+    let r = plan(&upper).unwrap();
+    assert!(!r.bracket_contains_optimum && r.infeasible_below == 0.0);
+    assert!(r.transport_time <= 5.6 && r.usage.max() <= 1.0);
+
+    let mut boxes = two_boxes();
+    boxes.search.upper = 11.0;
+    let b = plan(&boxes).expect("a plan up to 11 s");
+    println!("two boxes, search.upper = 11: T* = {} s", b.transport_time);
+    assert!(b.transport_time <= 11.0);
+    assert_certified(&boxes, &b);
+}
+
+/// The README's two boxes with the fixed hoist.
+fn two_boxes() -> Scenario {
+    let mut s = optimal(Scenario::paper());
+    s.task.target = 2.0;
+    (s.task.obstacle_position, s.task.obstacle_top) = (None, None);
+    s.task.payload_half_height = 0.1;
+    s.task.clearance = 0.05;
+    s.obstacles = vec![
+        Obstacle {
+            left: 0.4,
+            right: 0.6,
+            top: 1.5,
+        },
+        Obstacle {
+            left: 1.3,
+            right: 1.6,
+            top: 1.3,
+        },
+    ];
+    s
+}
+
+/// The peak usage of the fixed-duration plan at `d`, or of its refusal.
+fn usage_at(s: &Scenario, d: f64) -> (bool, f64) {
+    let mut at = s.clone();
+    at.planner.duration = Some(d);
+    match plan(&at) {
+        Ok(p) => {
+            assert_eq!(p.transport_time, d);
+            (true, p.usage.max())
+        }
+        Err(dpcrane_core::Error::Infeasible { usage, .. }) => (false, usage.max()),
+        Err(e) => panic!("duration {d}: {e}"),
+    }
+}
+
+/// Issue 26 item 2, fixed hoist: a duration at or above the searched T* plans, and the
+/// usage does not rise with the duration. Two boxes: T* = 9.9258 s, and 10 s was refused
+/// with usage 1.135 (σ chosen at 10 s from σ0 alone; the T* plan stretched to 10 s has
+/// trolley acceleration usage 1.035, the swing terms of the trolley do not scale with
+/// (T*/T)²). A 12 m move over a box with hoist limits: the crossing search at 53.33 s
+/// ended at usage 1.406 while σ near 0.26 gives 1.002, and 53.34 s planned at 0.9999; at
+/// 40 s it gave 1.766 where 1.325 is found.
+#[test]
+fn fixed_hoist_durations_above_the_optimum_plan_and_usage_falls() {
+    let s = two_boxes();
+    let t = plan(&s).unwrap().transport_time;
+    let mut last = f64::INFINITY;
+    for d in [t, 10.0, 10.1, 10.5, 12.0] {
+        let (ok, u) = usage_at(&s, d);
+        println!("two boxes, T* = {t} s: duration {d} s: usage {u}");
+        assert!(ok && u <= 1.0, "duration {d}: usage {u}");
+        assert!(u <= last, "duration {d}: usage {u} after {last}");
+        last = u;
+    }
+
+    let mut long = optimal(Scenario::paper());
+    long.task.target = 12.0;
+    long.task.depth = 1.9;
+    (long.task.obstacle_position, long.task.obstacle_top) = (None, None);
+    long.obstacles = vec![Obstacle {
+        left: 5.0,
+        right: 6.0,
+        top: 0.7,
+    }];
+    long.limits.hoist_velocity = Some(0.8);
+    long.limits.hoist_acceleration = Some(0.8);
+    long.search.upper = 80.0;
+    let t = plan(&long).unwrap().transport_time;
+    let (_, u40) = usage_at(&long, 40.0);
+    let (_, u5333) = usage_at(&long, 53.33);
+    let (ok5334, u5334) = usage_at(&long, 53.34);
+    let (ok60, u60) = usage_at(&long, 60.0);
+    println!("12 m box, T* = {t} s: usage 40 s {u40}, 53.33 s {u5333}, 53.34 s {u5334}, 60 s {u60}");
+    assert!(u40 < 1.35, "40 s: {u40}");
+    assert!(u5333 < 1.01, "53.33 s: {u5333}");
+    assert!(ok5334 && ok60 && u5334 <= 1.0 && u60 <= u5334);
+    assert!(u40 >= u5333 && u5333 >= u5334);
 }

@@ -328,9 +328,6 @@ pub(super) struct Certification {
     solution: LpSolution,
     /// The infeasible (or lower-bound) end of the time bracket, s.
     lo: f64,
-    /// The last bracketed T* is `search.lower` itself, found feasible (see
-    /// `Problem::min_time`).
-    lower_feasible: bool,
     /// T is bracketed to `search.tolerance` (no large excess was left): the crate's dense
     /// checker runs too.
     fine: bool,
@@ -420,7 +417,6 @@ impl Certification {
             t,
             solution,
             lo,
-            lower_feasible: false,
             fine: false,
             round: 0,
             grid_scenario,
@@ -503,12 +499,13 @@ impl Certification {
                 usage,
                 active_constraint: usage.active(),
                 feasibility_checks: p.solves,
-                infeasible_below: if self.lower_feasible || self.fixed {
-                    0.0
-                } else {
-                    self.lo
-                },
-                bracket_contains_optimum: !(self.lower_feasible || self.fixed),
+                // The infeasible end of the bracket is one of the LP at this σ with the
+                // limit factors of these rounds (factors < 1 make it stricter than the
+                // limits), and T*(σ) is not monotone in σ's local search: it proves
+                // nothing about other σ or about a plan at that T (a duration just
+                // below T* can plan). So no infeasible end is claimed.
+                infeasible_below: 0.0,
+                bracket_contains_optimum: false,
                 profile,
                 params: Params::from(&s.crane),
             }))));
@@ -655,7 +652,6 @@ impl Certification {
             )?;
             self.t = out.hi;
             self.lo = out.lo;
-            self.lower_feasible = out.lower_feasible;
             self.solution = out.solution;
             self.fine = true;
         }
@@ -717,9 +713,10 @@ impl Certification {
 /// T raised, by bisection to `search.tolerance` between T (infeasible for the jerk) and
 /// the first feasible T of the steps T·u^(1/3) (the jerk's usage u falls as T⁻³; the other
 /// usages of a fixed τ-shape fall with T too), until the dense check
-/// ([`crate::search::dense_check`], every row of the table) passes. The result's
-/// infeasible end is that of the fixed profile, so `bracket_contains_optimum` is
-/// `false`: a profile planned with the jerk in the LP could be faster.
+/// ([`crate::search::dense_check`], every row of the table) passes. The bisection's
+/// infeasible end is that of the fixed profile only, so the result claims none
+/// (`infeasible_below = 0`, `bracket_contains_optimum = false`): a profile planned with
+/// the jerk in the LP could be faster.
 pub(super) fn slow_to_jerk_limit(s: &Scenario, plan: Plan) -> Result<Plan> {
     let grid = Grid::new(plan.profile.clone(), &GridSpec::from_scenario(s));
     let check = |t: f64| crate::search::dense_check(&grid, t, &s.search);
@@ -797,8 +794,10 @@ pub(super) fn slow_to_jerk_limit(s: &Scenario, plan: Plan) -> Result<Plan> {
         usage,
         active_constraint: usage.active(),
         feasibility_checks: plan.feasibility_checks + checks,
-        infeasible_below: lo,
-        bracket_contains_optimum: plan.bracket_contains_optimum && !raised,
+        // `lo` is infeasible for this profile only; a profile planned at that T could
+        // keep the jerk (see above): no infeasible end is claimed.
+        infeasible_below: 0.0,
+        bracket_contains_optimum: false,
         ..plan
     })
 }

@@ -56,6 +56,20 @@ const NARROW_HALF_WIDTH: f64 = 2.0;
 /// Smallest step of a narrow σ bracket.
 pub const NARROW_STEP: f64 = 0.005;
 
+/// Points of the uniform scan of u*(T, σ) over [`tau_min`, `tau_max`] (ends included) of
+/// [`Problem::sigma_multistart`]: u*(T, ·) has several local minima on some scenarios
+/// (a 12 m move over a box: the search from σ0 alone ended at usage 1.406 where σ near
+/// 0.26 gives 1.002), and 13 points put one within 0.05 of every minimum of the default
+/// range.
+///
+/// [`tau_min`]: crate::scenario::OptimalOptions::tau_min
+/// [`tau_max`]: crate::scenario::OptimalOptions::tau_max
+pub const SIGMA_SCAN_POINTS: usize = 13;
+
+/// Local searches [`Problem::sigma_multistart`] starts from the best local minima of its
+/// scan (each within one scan step either side).
+pub const SIGMA_SCAN_STARTS: usize = 2;
+
 impl Problem<'_> {
     /// Steps (1)–(3) of the module docs: the crossing parameter σ* and a T with
     /// |u*(T, σ*) − 1| ≤ [`USAGE_TOLERANCE`], with the LP optimum there; from the first
@@ -73,12 +87,26 @@ impl Problem<'_> {
             return Ok((sigma0, t, sol));
         }
         let mut sigma = sigma0;
-        // (1) T0 ≈ T*(σ0).
-        let (mut t_sigma, first) =
-            self.approximate_time(sigma0, &[], ones, guess, lo, COARSE_USAGE_TOLERANCE)?;
-        let mut start = Some(first);
         let (a, b) = (self.opts.tau_min, self.opts.tau_max);
         let step = SIGMA_STEP.min(0.25 * (b - a));
+        // (1) T0 ≈ T*(σ0). When no T up to search.upper is feasible at σ0, another σ may
+        // have one: σ is chosen at search.upper ([`Problem::sigma_multistart`]), and T0
+        // is searched there (the error stands if no σ is feasible at search.upper).
+        let (mut t_sigma, first) =
+            match self.approximate_time(sigma0, &[], ones, guess, lo, COARSE_USAGE_TOLERANCE) {
+                Err(e @ Error::Infeasible { .. }) => {
+                    let upper = self.s.search.upper;
+                    let (s1, u1) = self.sigma_multistart(upper, a, b, &[sigma0], step)?;
+                    if !(u1 <= 1.0) {
+                        return Err(e);
+                    }
+                    sigma = s1;
+                    let guess = guess.min(upper * u1.max(0.25).sqrt());
+                    self.approximate_time(s1, &[], ones, guess, lo, COARSE_USAGE_TOLERANCE)?
+                }
+                other => other?,
+            };
+        let mut start = Some(first);
         // (2) σ* = argmin u*(T0, σ); (3) T*(σ*); again in a narrow bracket if T moved.
         let mut bracket = (a, b, step);
         let mut pass = 0;
@@ -111,15 +139,23 @@ impl Problem<'_> {
     }
 
     /// At the fixed transport time `t` (`planner.duration`): σ* = argmin_σ u*(t, σ) (step
-    /// (2) of the module docs at t itself; without obstacles σ does not enter) and the LP
-    /// optimum there. A t at which the hoist profile of σ* is singular is refused with
+    /// (2) of the module docs at t itself, from σ0, from `hint` (the σ of the searched
+    /// plan, if known) and from a scan of the range: [`Problem::sigma_multistart`];
+    /// without obstacles σ does not enter) and the LP optimum there. A t at which the
+    /// hoist profile of σ* is singular is refused with
     /// [`crate::InfeasibleReason::Duration`].
-    pub(super) fn crossing_at(&mut self, t: f64) -> Result<(f64, LpSolution)> {
+    pub(super) fn crossing_at(
+        &mut self,
+        t: f64,
+        hint: Option<f64>,
+    ) -> Result<(f64, LpSolution)> {
         let mut sigma = self.sigma0();
         if !self.spans.is_empty() {
             let (a, b) = (self.opts.tau_min, self.opts.tau_max);
             let step = SIGMA_STEP.min(0.25 * (b - a));
-            sigma = self.sigma_search(t, a, b, sigma, None, step)?.0;
+            let mut starts = vec![sigma];
+            starts.extend(hint.filter(|h| h.is_finite()).map(|h| h.clamp(a, b)));
+            sigma = self.sigma_multistart(t, a, b, &starts, step)?.0;
         }
         let setup = self.setup(sigma, &[]);
         match self.evaluate(&setup, sigma, t)? {
@@ -236,6 +272,57 @@ impl Problem<'_> {
             acc
         };
         Ok((g_sum(1.0) - g_sum(-1.0)) / (2.0 * eps))
+    }
+
+    /// argmin_σ u*(T, σ) on [a, b] and the minimum, from several starts: the local search
+    /// [`Problem::sigma_search`] from each of `starts` (step `step`), then a uniform scan
+    /// of [`SIGMA_SCAN_POINTS`] points on [a, b], and the local search again from its
+    /// best [`SIGMA_SCAN_STARTS`] local minima, each within one scan step either side.
+    /// The best value of all wins (the first in that order on a tie).
+    pub(super) fn sigma_multistart(
+        &mut self,
+        t: f64,
+        a: f64,
+        b: f64,
+        starts: &[f64],
+        step: f64,
+    ) -> Result<(f64, f64)> {
+        let mut best = (starts.first().copied().unwrap_or(a), f64::INFINITY);
+        for &x0 in starts {
+            let r = self.sigma_search(t, a, b, x0, None, step)?;
+            if r.1 < best.1 {
+                best = r;
+            }
+        }
+        let n = SIGMA_SCAN_POINTS;
+        let h = (b - a) / (n - 1) as f64;
+        let mut scan = Vec::with_capacity(n);
+        for i in 0..n {
+            let x = if i + 1 == n { b } else { a + h * i as f64 };
+            let f = self.usage_and_slope(x, t)?.0;
+            if f < best.1 {
+                best = (x, f);
+            }
+            scan.push((x, f));
+        }
+        let mut minima: Vec<(f64, f64)> = (0..n)
+            .filter(|&i| {
+                let f = scan[i].1;
+                f.is_finite()
+                    && (i == 0 || f <= scan[i - 1].1)
+                    && (i + 1 == n || f <= scan[i + 1].1)
+            })
+            .map(|i| scan[i])
+            .collect();
+        minima.sort_by(|p, q| p.1.total_cmp(&q.1));
+        for &(x, _) in minima.iter().take(SIGMA_SCAN_STARTS) {
+            let (lo, hi) = ((x - h).max(a), (x + h).min(b));
+            let r = self.sigma_search(t, lo, hi, x, None, 0.25 * h)?;
+            if r.1 < best.1 {
+                best = r;
+            }
+        }
+        Ok(best)
     }
 
     /// argmin_σ u*(T, σ) on [a, b] and the minimum, starting from x0 (with its LP optimum

@@ -38,10 +38,18 @@
 //!    where the optional hoist limits bind harder, their usage is minimized instead;
 //! 3. finds T with u*(T, τs*) within 0.1 % of 1, repeating 2–3 in a narrow bracket when
 //!    T moved by more than 2 %;
-//! 4. certifies (below), and brackets T* to δ = `search.tolerance` with the invariant of
-//!    Algorithm 1: the returned T* is feasible and T* − δ is not (on the final LP). A
-//!    positive `search.lower` that the bracket ends at is solved too; if it is feasible
-//!    it is the plan, with `bracket_contains_optimum = false` and `infeasible_below = 0`.
+//! 4. certifies (below), and brackets T*(σ*) to δ = `search.tolerance` on the final LP:
+//!    the returned T* is feasible and T* − δ is not, for that LP (its σ, its rows, its
+//!    limit factors ≤ 1). That proves nothing about other σ or the limits themselves (a
+//!    fixed duration just below T* can plan), so the plan claims no infeasible end:
+//!    `infeasible_below = 0`, `bracket_contains_optimum = false`. A positive
+//!    `search.lower` that the bracket ends at is solved too; if it is feasible it is
+//!    the plan.
+//!
+//! If no T up to `search.upper` is feasible at σ0, σ is chosen at `search.upper` by
+//! `Problem::sigma_multistart` (local searches and a uniform scan of σ) and step 1 runs
+//! there; the planner reports [`crate::InfeasibleReason::NoFeasibleProgram`] (a search
+//! result, not a proof) only when that finds no feasible σ either.
 //!
 //! For several obstacle spans the edge crossing times come from one parameter σ, the τ of
 //! the first edge: τ(x) = σ r(x)/r(e₁) before the first edge and
@@ -73,7 +81,8 @@
 //! [`crate::constraints::Grid::check`] (which covers the hoist limits); the plan is the
 //! first bracketed T* with every usage ≤ 1 (+ [`CERT_TOLERANCE`], which is 0) on the
 //! certification grid. More rows, smaller limit factors and hull bounds only raise u*, so
-//! an infeasible end stays infeasible across rounds. If `max_refinements` rounds do not
+//! an infeasible end of the LP stays infeasible across rounds (of the LP, not of the
+//! limits: the factors make it stricter than they are). If `max_refinements` rounds do not
 //! certify a plan, the planner fails with [`Error::Solver`]. `usage` of the plan is the
 //! exact certification peaks (which include the dense checker's) for the six x2-dependent
 //! quantities and the dense checker's for the hoist limits.
@@ -141,7 +150,8 @@ pub const GUESS_FACTOR: f64 = 1.6;
 
 /// Plans a scenario with the optimal planner (validates first). See the module docs; with
 /// `planner.duration` set, T is that duration: the LP minimizes the peak usage there
-/// (fixed hoist: σ chosen at that T, certified as in step 4; optimized hoist: the SLP at
+/// (fixed hoist: σ chosen at that T, certified as in step 4, and compared with the
+/// searched plan stretched to T, see `plan_fixed_duration`; optimized hoist: the SLP at
 /// T of `coopt::plan_at`), and a T at which no candidate keeps the limits is refused with
 /// [`crate::InfeasibleReason::Duration`] and its usage.
 pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
@@ -168,18 +178,47 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     if s.planner.optimal.hoist == HoistMode::Optimized {
         return coopt::plan_at(s, duration, plan_searched_or_fixed(s), stretched());
     }
-    match plan_searched_or_fixed(s) {
-        Err(
-            e @ Error::Infeasible {
-                reason:
-                    InfeasibleReason::Duration {
-                        at_fraction: None, ..
-                    },
-                ..
-            },
-        ) => stretched().ok_or(e),
-        other => other,
+    plan_fixed_duration(s, duration)
+}
+
+/// The fixed hoist at `planner.duration` = `duration`: the searched plan first (with
+/// `search.upper` raised to the duration: any T* up to it serves), whose σ is one start
+/// of the σ search at the duration ([`Problem::crossing_at`]); then the plan at the
+/// duration, compared with the searched plan stretched to it (when T* ≤ duration and the
+/// dense check passes there): the lower peak usage wins, the planned one on a tie. The
+/// stretched profile is no plan the LP at the duration is bound to find (σ is chosen at
+/// that T, and the LP does not see the trolley jerk), and it is not always within the
+/// limits either: the trolley and the hook are at x2 minus swing terms of order T⁻², so
+/// their accelerations are not those of x2 scaled by (T*/T)² (two boxes: T* = 9.9258 s
+/// stretched to 10 s has trolley acceleration usage 1.035).
+fn plan_fixed_duration(s: &Scenario, duration: f64) -> Result<Plan> {
+    let mut free = s.clone();
+    free.planner.duration = None;
+    free.search.upper = free.search.upper.max(duration);
+    let searched = plan_searched_or_fixed(&free).ok();
+    let hint = searched
+        .as_ref()
+        .and_then(|p| p.obstacle_time.map(|ts| ts / p.transport_time));
+    let stretched = searched
+        .filter(|p| p.transport_time <= duration)
+        .and_then(|p| certify::stretched(s, &p, duration));
+    match (plan_fixed_at(s, duration, hint), stretched) {
+        (Ok(own), Some(st)) if st.usage.max() < own.usage.max() => Ok(st),
+        (Err(Error::Infeasible { .. } | Error::Solver(_)), Some(st)) => Ok(st),
+        (own, _) => own,
     }
+}
+
+/// The fixed hoist planned at `duration` (see [`plan_at`]), σ searched also from `hint`;
+/// a trolley jerk limit is kept as in [`plan_searched_or_fixed`].
+fn plan_fixed_at(s: &Scenario, duration: f64, hint: Option<f64>) -> Result<Plan> {
+    if s.limits.trolley_jerk.is_some() {
+        let mut without = s.clone();
+        without.limits.trolley_jerk = None;
+        return certify::slow_to_jerk_limit(s, plan_fixed_at(&without, duration, hint)?);
+    }
+    let mut p = Problem::new(s)?;
+    plan_at(&mut p, duration, hint)
 }
 
 /// [`plan_optimal`] without the fallback of a fixed duration to the searched plan.
@@ -196,7 +235,7 @@ fn plan_searched_or_fixed(s: &Scenario) -> Result<Plan> {
     }
     let mut p = Problem::new(s)?;
     if let Some(t) = s.planner.duration {
-        return plan_at(&mut p, t);
+        return plan_at(&mut p, t, None);
     }
     // Necessary conditions first: if a lower bound on some usage exceeds 1 at
     // search.upper, no T up to it is feasible (and no LP is solved); otherwise the search
@@ -225,12 +264,12 @@ fn plan_searched_or_fixed(s: &Scenario) -> Result<Plan> {
 /// Otherwise t is refused with the usage of the best candidate
 /// ([`InfeasibleReason::Duration`]), or, when the only fault left is the corridor, with
 /// an [`Error::Solver`] naming the obstacle clearance.
-fn plan_at(p: &mut Problem<'_>, t: f64) -> Result<Plan> {
+fn plan_at(p: &mut Problem<'_>, t: f64, hint: Option<f64>) -> Result<Plan> {
     let floor = p.usage_floor(t);
     if floor.iter().any(|(_, &u)| u > 1.0) {
         return Err(p.floor_infeasible(floor));
     }
-    let (sigma, solution) = p.crossing_at(t)?;
+    let (sigma, solution) = p.crossing_at(t, hint)?;
     let state = Certification::at_duration(p, sigma, t, solution);
     certify(p, state)
 }

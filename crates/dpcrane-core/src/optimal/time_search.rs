@@ -41,11 +41,9 @@ pub(super) struct TimeOutcome {
     pub(super) hi: f64,
     /// Infeasible end, s.
     pub(super) lo: f64,
-    /// LP optimum at `hi`.
+    /// LP optimum at `hi`. When `search.lower` (> 0) was the lower end, unproven, and
+    /// the LP found it feasible, `hi` = `lo` = `search.lower`.
     pub(super) solution: LpSolution,
-    /// `search.lower` (> 0) was the lower end, unproven, and the LP found it feasible:
-    /// then `hi` = `lo` = `search.lower`.
-    pub(super) lower_feasible: bool,
 }
 
 impl Problem<'_> {
@@ -133,7 +131,6 @@ impl Problem<'_> {
                         hi: t,
                         lo,
                         solution: sol.clone(),
-                        lower_feasible: false,
                     });
                 }
             }
@@ -260,7 +257,6 @@ impl Problem<'_> {
                         hi: lower,
                         lo: lower,
                         solution: sol,
-                        lower_feasible: true,
                     });
                 }
             }
@@ -269,7 +265,6 @@ impl Problem<'_> {
             hi: h,
             lo,
             solution,
-            lower_feasible: false,
         })
     }
 
