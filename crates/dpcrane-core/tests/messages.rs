@@ -203,3 +203,23 @@ fn every_message_for_an_extreme_input_stays_short() {
     }
     assert!(planned > 20, "only {planned} extreme scenarios were valid");
 }
+
+/// Issue 26 item 1: the optimal planner's "no feasible program" is a search result (the
+/// durations and crossing parameters it tried), and the message says so instead of
+/// claiming "no solution for any T up to search.upper".
+#[test]
+fn no_feasible_program_says_what_was_tried_not_a_proof() {
+    let mut usage = Usage::default();
+    usage.set(dpcrane_core::ConstraintKind::TrolleyVelocity, Some(1.089));
+    let m = Error::Infeasible {
+        reason: InfeasibleReason::NoFeasibleProgram { upper: 11.0 },
+        usage: Box::new(usage),
+    }
+    .to_string();
+    assert!(
+        m.contains("no feasible plan at the durations it tried up to search.upper = 11 s"),
+        "{m}"
+    );
+    assert!(m.contains("raise search.upper"), "{m}");
+    assert!(!m.contains("for any T"), "{m}");
+}
