@@ -215,11 +215,21 @@ pub fn obstacle_violations(
                 },
             ));
         } else if let Some(minr) = min_rope_length {
-            if l2.is_finite() && minr.is_finite() && level.min(c.depth) - l2 < minr {
+            // Over a box the payload centre is at most at `level`, so l1 ≥ level − l2,
+            // equal only without any swing: at equality the limit could only be met
+            // exactly, which no planner can certify (issue 26 item 5). A box below the
+            // depth needs no rise (the rope at rest is checked on task.depth).
+            let over = level.min(c.depth) - l2;
+            let short = if level < c.depth {
+                over <= minr
+            } else {
+                over < minr
+            };
+            if l2.is_finite() && minr.is_finite() && short {
                 v.push(Violation::number(
                     f("top"),
                     o.top,
-                    format!("obstacle too tall for the rope: rope length over it {} would be below limits.min_rope_length = {}", format_value(level - l2), format_value(minr)),
+                    format!("obstacle too tall for the rope: rope length over it {} must be > limits.min_rope_length = {} (the rope is at least that short where the payload passes the top, equal only with no swing at all)", format_value(level - l2), format_value(minr)),
                 ));
             }
         }

@@ -1574,12 +1574,15 @@ impl Scenario {
                             },
                         ));
                     }
+                    // Over the top l1 ≥ y2 − l2·cos θ2 ≥ lb − l2, with equality only
+                    // without any swing: at lb − l2 = min_rope_length the limit could only
+                    // be met exactly, which no planner can certify (issue 26 item 5).
                     if let Some(minr) = l.min_rope_length {
-                        if minr.is_finite() && l2_ok && lb - l2 < minr {
+                        if minr.is_finite() && l2_ok && lb - l2 <= minr {
                             v.push(Violation::number(
                                 "task.obstacle_top",
                                 lb,
-                                format!("rope length over the obstacle {} = {} is below limits.min_rope_length = {}", if single { "obstacle_top" } else { "obstacle_top − sling_length" }, format_value(lb - l2), format_value(minr)),
+                                format!("rope length over the obstacle {} = {} must be > limits.min_rope_length = {} (the rope is at least that short where the payload passes the top, equal only with no swing at all)", if single { "obstacle_top" } else { "obstacle_top − sling_length" }, format_value(lb - l2), format_value(minr)),
                             ));
                         }
                     }

@@ -656,3 +656,37 @@ fn fixed_hoist_durations_above_the_optimum_plan_and_usage_falls() {
     assert!(ok5334 && ok60 && u5334 <= 1.0 && u60 <= u5334);
     assert!(u40 >= u5333 && u5333 >= u5334);
 }
+
+/// Issue 26 item 5: `limits.min_rope_length` = obstacle top − sling length (0.4 on the
+/// paper scenario) was accepted, and `--method optimal` failed with a solver error after
+/// 10 rounds at peak usage 1 + 7e-11, never naming the field. Over the top the rope is
+/// l1 ≥ y2 − l2·cos θ2 ≥ top − l2, equal only without any swing, so the limit can only
+/// be met exactly: validation refuses it naming both fields; a little less plans. The
+/// same for a box of `[[obstacles]]` (top − payload_half_height − clearance − l2).
+#[test]
+fn a_minimum_rope_length_reached_over_the_obstacle_top_is_refused_up_front() {
+    let mut s = Scenario::paper();
+    s.planner.method = Method::Optimal;
+    s.limits.min_rope_length = Some(0.4);
+    let e = plan(&s).unwrap_err();
+    assert!(matches!(e, dpcrane_core::Error::Invalid(_)), "{e}");
+    let m = e.to_string();
+    assert!(
+        m.contains("task.obstacle_top = 0.8")
+            && m.contains("must be > limits.min_rope_length = 0.4"),
+        "{m}"
+    );
+    s.limits.min_rope_length = Some(0.35);
+    let p = plan(&s).unwrap();
+    assert!(p.usage.max() <= 1.0, "{}", p.usage.summary());
+
+    let mut boxes = two_boxes();
+    // The higher box: 1.3 − 0.1 − 0.05 − 0.4 = 0.75.
+    boxes.limits.min_rope_length = Some(0.75);
+    let m = plan(&boxes).unwrap_err().to_string();
+    assert!(
+        m.contains("obstacles.1.top = 1.3")
+            && m.contains("must be > limits.min_rope_length = 0.75"),
+        "{m}"
+    );
+}
