@@ -650,7 +650,9 @@ fn fixed_hoist_durations_above_the_optimum_plan_and_usage_falls() {
     let (_, u5333) = usage_at(&long, 53.33);
     let (ok5334, u5334) = usage_at(&long, 53.34);
     let (ok60, u60) = usage_at(&long, 60.0);
-    println!("12 m box, T* = {t} s: usage 40 s {u40}, 53.33 s {u5333}, 53.34 s {u5334}, 60 s {u60}");
+    println!(
+        "12 m box, T* = {t} s: usage 40 s {u40}, 53.33 s {u5333}, 53.34 s {u5334}, 60 s {u60}"
+    );
     assert!(u40 < 1.35, "40 s: {u40}");
     assert!(u5333 < 1.01, "53.33 s: {u5333}");
     assert!(ok5334 && ok60 && u5334 <= 1.0 && u60 <= u5334);

@@ -70,6 +70,9 @@ pub const SIGMA_SCAN_POINTS: usize = 13;
 /// scan (each within one scan step either side).
 pub const SIGMA_SCAN_STARTS: usize = 2;
 
+/// A crossing parameter σ and u*(T, σ) there.
+type SigmaValue = (f64, f64);
+
 impl Problem<'_> {
     /// Steps (1)–(3) of the module docs: the crossing parameter σ* and a T with
     /// |u*(T, σ*) − 1| ≤ [`USAGE_TOLERANCE`], with the LP optimum there; from the first
@@ -96,8 +99,8 @@ impl Problem<'_> {
             match self.approximate_time(sigma0, &[], ones, guess, lo, COARSE_USAGE_TOLERANCE) {
                 Err(e @ Error::Infeasible { .. }) => {
                     let upper = self.s.search.upper;
-                    let (s1, u1) = self.sigma_multistart(upper, a, b, &[sigma0], step)?;
-                    if !(u1 <= 1.0) {
+                    let ((s1, u1), _) = self.sigma_multistart(upper, a, b, &[sigma0], step)?;
+                    if u1.is_nan() || u1 > 1.0 {
                         return Err(e);
                     }
                     sigma = s1;
@@ -138,28 +141,36 @@ impl Problem<'_> {
         }
     }
 
-    /// At the fixed transport time `t` (`planner.duration`): σ* = argmin_σ u*(t, σ) (step
-    /// (2) of the module docs at t itself, from σ0, from `hint` (the σ of the searched
-    /// plan, if known) and from a scan of the range: [`Problem::sigma_multistart`];
-    /// without obstacles σ does not enter) and the LP optimum there. A t at which the
-    /// hoist profile of σ* is singular is refused with
-    /// [`crate::InfeasibleReason::Duration`].
-    pub(super) fn crossing_at(
-        &mut self,
-        t: f64,
-        hint: Option<f64>,
-    ) -> Result<(f64, LpSolution)> {
-        let mut sigma = self.sigma0();
-        if !self.spans.is_empty() {
-            let (a, b) = (self.opts.tau_min, self.opts.tau_max);
-            let step = SIGMA_STEP.min(0.25 * (b - a));
-            let mut starts = vec![sigma];
-            starts.extend(hint.filter(|h| h.is_finite()).map(|h| h.clamp(a, b)));
-            sigma = self.sigma_multistart(t, a, b, &starts, step)?.0;
+    /// At the fixed transport time `t` (`planner.duration`): the crossing parameters to
+    /// certify at t, best LP value first. σ* = argmin_σ u*(t, σ) (step (2) of the module
+    /// docs at t itself, from σ0, from `hint` (the σ of the searched plan, if known) and
+    /// from a scan of the range: [`Problem::sigma_multistart`]), then the local optimum
+    /// from σ0 alone if it is another σ: the LP's value on its grid is not the certified
+    /// usage, which can favour it (paper scenario at 10 s: 0.416 against 0.420). Without
+    /// obstacles σ does not enter: σ0 only.
+    pub(super) fn crossings_at(&mut self, t: f64, hint: Option<f64>) -> Result<Vec<f64>> {
+        let sigma0 = self.sigma0();
+        if self.spans.is_empty() {
+            return Ok(vec![sigma0]);
         }
+        let (a, b) = (self.opts.tau_min, self.opts.tau_max);
+        let step = SIGMA_STEP.min(0.25 * (b - a));
+        let mut starts = vec![sigma0];
+        starts.extend(hint.filter(|h| h.is_finite()).map(|h| h.clamp(a, b)));
+        let (best, locals) = self.sigma_multistart(t, a, b, &starts, step)?;
+        let mut out = vec![best.0];
+        if (locals[0].0 - best.0).abs() > self.opts.tau_tolerance {
+            out.push(locals[0].0);
+        }
+        Ok(out)
+    }
+
+    /// The LP optimum at the fixed transport time `t` for σ. A t at which the hoist
+    /// profile of σ is singular is refused with [`crate::InfeasibleReason::Duration`].
+    pub(super) fn lp_at(&mut self, sigma: f64, t: f64) -> Result<LpSolution> {
         let setup = self.setup(sigma, &[]);
         match self.evaluate(&setup, sigma, t)? {
-            LpOutcome::Solved(sol) => Ok((sigma, sol)),
+            LpOutcome::Solved(sol) => Ok(sol),
             LpOutcome::Singular => Err(self.singular_at_duration(sigma, t)),
             LpOutcome::Infeasible => Err(Error::Solver(format!(
                 "at planner.duration = {} s no x2 meets the rest conditions, the obstacle crossings and the corridor",
@@ -278,7 +289,8 @@ impl Problem<'_> {
     /// [`Problem::sigma_search`] from each of `starts` (step `step`), then a uniform scan
     /// of [`SIGMA_SCAN_POINTS`] points on [a, b], and the local search again from its
     /// best [`SIGMA_SCAN_STARTS`] local minima, each within one scan step either side.
-    /// The best value of all wins (the first in that order on a tie).
+    /// The best value of all wins (the first in that order on a tie); returned with the
+    /// results of the local searches from `starts`, in their order.
     pub(super) fn sigma_multistart(
         &mut self,
         t: f64,
@@ -286,10 +298,12 @@ impl Problem<'_> {
         b: f64,
         starts: &[f64],
         step: f64,
-    ) -> Result<(f64, f64)> {
+    ) -> Result<(SigmaValue, Vec<SigmaValue>)> {
         let mut best = (starts.first().copied().unwrap_or(a), f64::INFINITY);
+        let mut locals = Vec::with_capacity(starts.len());
         for &x0 in starts {
             let r = self.sigma_search(t, a, b, x0, None, step)?;
+            locals.push(r);
             if r.1 < best.1 {
                 best = r;
             }
@@ -322,7 +336,7 @@ impl Problem<'_> {
                 best = r;
             }
         }
-        Ok(best)
+        Ok((best, locals))
     }
 
     /// argmin_σ u*(T, σ) on [a, b] and the minimum, starting from x0 (with its LP optimum

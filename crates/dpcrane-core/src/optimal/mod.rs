@@ -254,8 +254,9 @@ fn plan_searched_or_fixed(s: &Scenario) -> Result<Plan> {
 }
 
 /// The plan at the fixed transport time `t` (`planner.duration`): the necessary bounds
-/// at t first (one above 1 refuses t with those bounds as the usage), then σ* =
-/// argmin_σ u*(t, σ) (values and dual slopes as in the τs search) and the
+/// at t first (one above 1 refuses t with those bounds as the usage), then for each
+/// candidate σ of `Problem::crossings_at` (σ* = argmin_σ u*(t, σ) from several starts,
+/// values and dual slopes as in the τs search; the lower certified usage wins) the
 /// certification rounds of step (4) at t itself: the LP minimizes the peak usage at t,
 /// each round checks its optimum densely (exact peaks, corridor, the crate's dense
 /// checker) and corrects the LP (points, limit factors, hull bounds, corridor margins)
@@ -269,9 +270,41 @@ fn plan_at(p: &mut Problem<'_>, t: f64, hint: Option<f64>) -> Result<Plan> {
     if floor.iter().any(|(_, &u)| u > 1.0) {
         return Err(p.floor_infeasible(floor));
     }
-    let (sigma, solution) = p.crossing_at(t, hint)?;
-    let state = Certification::at_duration(p, sigma, t, solution);
-    certify(p, state)
+    let sigmas = p.crossings_at(t, hint)?;
+    let mut best = p.lp_at(sigmas[0], t).and_then(|solution| {
+        let state = Certification::at_duration(p, sigmas[0], t, solution);
+        certify(p, state)
+    });
+    // Another candidate σ is certified on a fresh problem (the rounds' corrections are
+    // those of their σ); the lower certified usage wins, the first on a tie.
+    for &sigma in &sigmas[1..] {
+        let mut q = Problem::new(p.s)?;
+        let other = q.lp_at(sigma, t).and_then(|sol| {
+            let state = Certification::at_duration(&q, sigma, t, sol);
+            certify(&mut q, state)
+        });
+        best = lower_usage(best, other)?;
+    }
+    best
+}
+
+/// The better of two results at one duration: a plan before a refusal, of two plans or
+/// two `Infeasible` refusals the lower peak usage (`a` on a tie), otherwise `a`. An
+/// error of `b` other than `Infeasible` or `Solver` is returned as the error.
+fn lower_usage(a: Result<Plan>, b: Result<Plan>) -> Result<Result<Plan>> {
+    let usage = |r: &Result<Plan>| match r {
+        Err(Error::Infeasible { usage, .. }) => Some(usage.max()),
+        _ => None,
+    };
+    Ok(match (a, b) {
+        (Ok(x), Ok(y)) => Ok(if y.usage.max() < x.usage.max() { y } else { x }),
+        (Err(_), Ok(y)) => Ok(y),
+        (a, b @ Err(Error::Infeasible { .. })) if matches!((usage(&a), usage(&b)), (Some(ua), Some(ub)) if ub < ua) => {
+            b
+        }
+        (a, Err(Error::Infeasible { .. } | Error::Solver(_))) => a,
+        (_, Err(e)) => return Err(e),
+    })
 }
 
 /// Runs the certification rounds from `state` to their end: the plan, or the error of
