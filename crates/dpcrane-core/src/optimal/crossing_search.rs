@@ -56,6 +56,23 @@ const NARROW_HALF_WIDTH: f64 = 2.0;
 /// Smallest step of a narrow σ bracket.
 pub const NARROW_STEP: f64 = 0.005;
 
+/// Points of the uniform scan of u*(T, σ) over [`tau_min`, `tau_max`] (ends included) of
+/// [`Problem::sigma_multistart`]: u*(T, ·) has several local minima on some scenarios
+/// (a 12 m move over a box: the search from σ0 alone ended at usage 1.406 where σ near
+/// 0.26 gives 1.002), and 13 points put one within 0.05 of every minimum of the default
+/// range.
+///
+/// [`tau_min`]: crate::scenario::OptimalOptions::tau_min
+/// [`tau_max`]: crate::scenario::OptimalOptions::tau_max
+pub const SIGMA_SCAN_POINTS: usize = 13;
+
+/// Local searches [`Problem::sigma_multistart`] starts from the best local minima of its
+/// scan (each within one scan step either side).
+pub const SIGMA_SCAN_STARTS: usize = 2;
+
+/// A crossing parameter σ and u*(T, σ) there.
+type SigmaValue = (f64, f64);
+
 impl Problem<'_> {
     /// Steps (1)–(3) of the module docs: the crossing parameter σ* and a T with
     /// |u*(T, σ*) − 1| ≤ [`USAGE_TOLERANCE`], with the LP optimum there; from the first
@@ -73,12 +90,26 @@ impl Problem<'_> {
             return Ok((sigma0, t, sol));
         }
         let mut sigma = sigma0;
-        // (1) T0 ≈ T*(σ0).
-        let (mut t_sigma, first) =
-            self.approximate_time(sigma0, &[], ones, guess, lo, COARSE_USAGE_TOLERANCE)?;
-        let mut start = Some(first);
         let (a, b) = (self.opts.tau_min, self.opts.tau_max);
         let step = SIGMA_STEP.min(0.25 * (b - a));
+        // (1) T0 ≈ T*(σ0). When no T up to search.upper is feasible at σ0, another σ may
+        // have one: σ is chosen at search.upper ([`Problem::sigma_multistart`]), and T0
+        // is searched there (the error stands if no σ is feasible at search.upper).
+        let (mut t_sigma, first) =
+            match self.approximate_time(sigma0, &[], ones, guess, lo, COARSE_USAGE_TOLERANCE) {
+                Err(e @ Error::Infeasible { .. }) => {
+                    let upper = self.s.search.upper;
+                    let ((s1, u1), _) = self.sigma_multistart(upper, a, b, &[sigma0], step)?;
+                    if u1.is_nan() || u1 > 1.0 {
+                        return Err(e);
+                    }
+                    sigma = s1;
+                    let guess = guess.min(upper * u1.max(0.25).sqrt());
+                    self.approximate_time(s1, &[], ones, guess, lo, COARSE_USAGE_TOLERANCE)?
+                }
+                other => other?,
+            };
+        let mut start = Some(first);
         // (2) σ* = argmin u*(T0, σ); (3) T*(σ*); again in a narrow bracket if T moved.
         let mut bracket = (a, b, step);
         let mut pass = 0;
@@ -111,20 +142,36 @@ impl Problem<'_> {
         }
     }
 
-    /// At the fixed transport time `t` (`planner.duration`): σ* = argmin_σ u*(t, σ) (step
-    /// (2) of the module docs at t itself; without obstacles σ does not enter) and the LP
-    /// optimum there. A t at which the hoist profile of σ* is singular is refused with
-    /// [`crate::InfeasibleReason::Duration`].
-    pub(super) fn crossing_at(&mut self, t: f64) -> Result<(f64, LpSolution)> {
-        let mut sigma = self.sigma0();
-        if !self.spans.is_empty() {
-            let (a, b) = (self.opts.tau_min, self.opts.tau_max);
-            let step = SIGMA_STEP.min(0.25 * (b - a));
-            sigma = self.sigma_search(t, a, b, sigma, None, step)?.0;
+    /// At the fixed transport time `t` (`planner.duration`): the crossing parameters to
+    /// certify at t, best LP value first. σ* = argmin_σ u*(t, σ) (step (2) of the module
+    /// docs at t itself, from σ0, from `hint` (the σ of the searched plan, if known) and
+    /// from a scan of the range: [`Problem::sigma_multistart`]), then the local optimum
+    /// from σ0 alone if it is another σ: the LP's value on its grid is not the certified
+    /// usage, which can favour it (paper scenario at 10 s: 0.416 against 0.420). Without
+    /// obstacles σ does not enter: σ0 only.
+    pub(super) fn crossings_at(&mut self, t: f64, hint: Option<f64>) -> Result<Vec<f64>> {
+        let sigma0 = self.sigma0();
+        if self.spans.is_empty() {
+            return Ok(vec![sigma0]);
         }
+        let (a, b) = (self.opts.tau_min, self.opts.tau_max);
+        let step = SIGMA_STEP.min(0.25 * (b - a));
+        let mut starts = vec![sigma0];
+        starts.extend(hint.filter(|h| h.is_finite()).map(|h| h.clamp(a, b)));
+        let (best, locals) = self.sigma_multistart(t, a, b, &starts, step)?;
+        let mut out = vec![best.0];
+        if (locals[0].0 - best.0).abs() > self.opts.tau_tolerance {
+            out.push(locals[0].0);
+        }
+        Ok(out)
+    }
+
+    /// The LP optimum at the fixed transport time `t` for σ. A t at which the hoist
+    /// profile of σ is singular is refused with [`crate::InfeasibleReason::Duration`].
+    pub(super) fn lp_at(&mut self, sigma: f64, t: f64) -> Result<LpSolution> {
         let setup = self.setup(sigma, &[]);
         match self.evaluate(&setup, sigma, t)? {
-            LpOutcome::Solved(sol) => Ok((sigma, sol)),
+            LpOutcome::Solved(sol) => Ok(sol),
             LpOutcome::Singular => Err(self.singular_at_duration(sigma, t)),
             LpOutcome::Infeasible => Err(Error::Solver(format!(
                 "at planner.duration = {} s no x2 meets the rest conditions, the obstacle crossings and the corridor",
@@ -237,6 +284,60 @@ impl Problem<'_> {
             acc
         };
         Ok((g_sum(1.0) - g_sum(-1.0)) / (2.0 * eps))
+    }
+
+    /// argmin_σ u*(T, σ) on [a, b] and the minimum, from several starts: the local search
+    /// [`Problem::sigma_search`] from each of `starts` (step `step`), then a uniform scan
+    /// of [`SIGMA_SCAN_POINTS`] points on [a, b], and the local search again from its
+    /// best [`SIGMA_SCAN_STARTS`] local minima, each within one scan step either side.
+    /// The best value of all wins (the first in that order on a tie); returned with the
+    /// results of the local searches from `starts`, in their order.
+    pub(super) fn sigma_multistart(
+        &mut self,
+        t: f64,
+        a: f64,
+        b: f64,
+        starts: &[f64],
+        step: f64,
+    ) -> Result<(SigmaValue, Vec<SigmaValue>)> {
+        let mut best = (starts.first().copied().unwrap_or(a), f64::INFINITY);
+        let mut locals = Vec::with_capacity(starts.len());
+        for &x0 in starts {
+            let r = self.sigma_search(t, a, b, x0, None, step)?;
+            locals.push(r);
+            if r.1 < best.1 {
+                best = r;
+            }
+        }
+        let n = SIGMA_SCAN_POINTS;
+        let h = (b - a) / (n - 1) as f64;
+        let mut scan = Vec::with_capacity(n);
+        for i in 0..n {
+            let x = if i + 1 == n { b } else { a + h * i as f64 };
+            let f = self.usage_and_slope(x, t)?.0;
+            if f < best.1 {
+                best = (x, f);
+            }
+            scan.push((x, f));
+        }
+        let mut minima: Vec<(f64, f64)> = (0..n)
+            .filter(|&i| {
+                let f = scan[i].1;
+                f.is_finite()
+                    && (i == 0 || f <= scan[i - 1].1)
+                    && (i + 1 == n || f <= scan[i + 1].1)
+            })
+            .map(|i| scan[i])
+            .collect();
+        minima.sort_by(|p, q| p.1.total_cmp(&q.1));
+        for &(x, _) in minima.iter().take(SIGMA_SCAN_STARTS) {
+            let (lo, hi) = ((x - h).max(a), (x + h).min(b));
+            let r = self.sigma_search(t, lo, hi, x, None, 0.25 * h)?;
+            if r.1 < best.1 {
+                best = r;
+            }
+        }
+        Ok((best, locals))
     }
 
     /// argmin_σ u*(T, σ) on [a, b] and the minimum, starting from x0 (with its LP optimum
