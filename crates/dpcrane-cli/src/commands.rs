@@ -6,6 +6,7 @@ use std::io::Read;
 use std::path::Path;
 
 use dpcrane_core::plan::SAMPLE_COLUMNS;
+use dpcrane_core::plan_file::MAX_PLAN_FILE_BYTES;
 use dpcrane_core::scenario::{echo, MAX_SCENARIO_BYTES};
 use dpcrane_core::simulate::{Metrics, METRIC_COLUMNS, SERIES_COLUMNS};
 use dpcrane_core::{Plan, Scenario, SimOptions};
@@ -15,7 +16,8 @@ use crate::output::{
     check_output_rows, csv_line, csv_numbers, print, refuse_outputs_over_inputs, shown, OutputFile,
 };
 use crate::{
-    DurationArg, Format, PlanCmd, ScenarioArgs, ScenarioCmd, ScenarioFormat, SimArgs, SimulateCmd,
+    DurationArg, ExportCmd, ExportFormat, Format, PlanCmd, PlanFileArg, ScenarioArgs, ScenarioCmd,
+    ScenarioFormat, SimArgs, SimulateCmd,
 };
 
 /// The header of `dpcrane scenario` (TOML comments, so the output parses back).
@@ -24,22 +26,33 @@ const TOML_HEADER: &str = "\
 # y points down: task.depth, task.obstacle_top and obstacles.*.top are depths below the rail.
 ";
 
-/// Reads a scenario file of at most [`MAX_SCENARIO_BYTES`] (never more is read, so
-/// `/dev/zero` is refused at once).
-fn read_scenario_file(path: &Path) -> CliResult<String> {
+/// The size limits of input files: (bytes, the limit as users read it).
+type Limit = (usize, &'static str);
+const SCENARIO_FILE_LIMIT: Limit = (MAX_SCENARIO_BYTES, "1 MiB");
+const PLAN_FILE_LIMIT: Limit = (MAX_PLAN_FILE_BYTES, "64 MiB");
+
+/// Reads a text file of at most `limit` bytes (never more is read, so `/dev/zero` is
+/// refused at once); `what` names it in the message.
+fn read_text_file(path: &Path, limit: Limit, what: &str) -> CliResult<String> {
+    let (max, shown_max) = limit;
     let f = File::open(path).map_err(|e| CliError::read(path, e))?;
     let mut bytes = Vec::new();
-    f.take(MAX_SCENARIO_BYTES as u64 + 1)
+    f.take(max as u64 + 1)
         .read_to_end(&mut bytes)
         .map_err(|e| CliError::read(path, e))?;
-    if bytes.len() > MAX_SCENARIO_BYTES {
+    if bytes.len() > max {
         return Err(CliError::Usage(format!(
-            "{}: a scenario file may have at most {MAX_SCENARIO_BYTES} bytes (1 MiB); this one has more",
+            "{}: {what} may have at most {max} bytes ({shown_max}); this one has more",
             shown(path)
         )));
     }
     String::from_utf8(bytes)
         .map_err(|e| CliError::Usage(format!("{}: not UTF-8 text ({e})", shown(path))))
+}
+
+/// Reads a scenario file of at most [`MAX_SCENARIO_BYTES`].
+fn read_scenario_file(path: &Path) -> CliResult<String> {
+    read_text_file(path, SCENARIO_FILE_LIMIT, "a scenario file")
 }
 
 impl ScenarioArgs {
@@ -155,6 +168,58 @@ pub fn refuse_twice_set(flags: &[(&str, &str)], others: &[(String, &str)]) -> Cl
     Ok(())
 }
 
+impl PlanFileArg {
+    /// The input files: the scenario file and the plan file.
+    pub fn inputs<'a>(&'a self, args: &'a ScenarioArgs) -> Vec<(&'static str, &'a Path)> {
+        let mut v = args.inputs();
+        v.extend(self.plan.iter().map(|p| ("--plan", p.as_path())));
+        v
+    }
+
+    /// The plan to use: the plan file's (with `--set` of `plant.*` / `control.*` fields
+    /// applied to its scenario) or a fresh plan of the scenario arguments.
+    pub fn plan_and_scenario(
+        &self,
+        args: &ScenarioArgs,
+        duration: &DurationArg,
+    ) -> CliResult<(Plan, Scenario)> {
+        let Some(path) = &self.plan else {
+            let s = args.load_valid_with(duration)?;
+            let p = dpcrane_core::plan(&s)?;
+            return Ok((p, s));
+        };
+        let given = [
+            ("--scenario", args.scenario.is_some()),
+            ("--method", args.method.is_some()),
+            ("--duration", duration.duration.is_some()),
+        ];
+        if let Some((flag, _)) = given.iter().find(|(_, g)| *g) {
+            return Err(CliError::Usage(format!(
+                "--plan {} and {flag}: the plan file holds its scenario and plan; give one of them",
+                shown(path)
+            )));
+        }
+        let text = read_text_file(path, PLAN_FILE_LIMIT, "a plan file")?;
+        let (plan, mut s) = dpcrane_core::plan_file::from_json(&text)
+            .map_err(|e| CliError::Usage(format!("{}: {e}", shown(path))))?;
+        for kv in &args.set {
+            let (key, value) = kv.split_once('=').ok_or_else(|| {
+                CliError::Usage(format!("--set `{}`: expected KEY=VALUE", echo(kv)))
+            })?;
+            let key = key.trim();
+            if !(key.starts_with("plant.") || key.starts_with("control.")) {
+                return Err(CliError::Usage(format!(
+                    "--set {} with --plan: the plan is fixed; only plant.* and control.* fields (the crane it runs on) may change",
+                    echo(key)
+                )));
+            }
+            s.set(key, value)?;
+        }
+        s.validate()?;
+        Ok((plan, s))
+    }
+}
+
 impl SimArgs {
     /// The core's simulation options.
     pub fn options(&self, record_every: usize) -> CliResult<SimOptions> {
@@ -243,14 +308,18 @@ fn plan_table(p: &Plan) -> String {
 
 /// `dpcrane plan`.
 pub fn plan(cmd: &PlanCmd) -> CliResult<()> {
-    let outputs: Vec<(&str, &Path)> = cmd
-        .trajectory
-        .iter()
-        .map(|p| ("--trajectory", p.as_path()))
+    let outputs: Vec<(&str, &Path)> = [("--trajectory", &cmd.trajectory), ("--save", &cmd.save)]
+        .into_iter()
+        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
         .collect();
     refuse_outputs_over_inputs(&outputs, &cmd.scenario.inputs())?;
     let s = cmd.scenario.load_valid_with(&cmd.duration)?;
     let p = dpcrane_core::plan(&s)?;
+    if let Some(path) = &cmd.save {
+        let mut f = OutputFile::create(path)?;
+        f.write_str(&dpcrane_core::plan_file::to_json(&p, &s))?;
+        f.commit()?;
+    }
     if let Some(path) = &cmd.trajectory {
         check_output_rows(
             "--sample-dt",
@@ -310,9 +379,8 @@ pub fn simulate(cmd: &SimulateCmd) -> CliResult<()> {
         .iter()
         .map(|p| ("--output", p.as_path()))
         .collect();
-    refuse_outputs_over_inputs(&outputs, &cmd.scenario.inputs())?;
-    let s = cmd.scenario.load_valid_with(&cmd.duration)?;
-    let p = dpcrane_core::plan(&s)?;
+    refuse_outputs_over_inputs(&outputs, &cmd.plan.inputs(&cmd.scenario))?;
+    let (p, s) = cmd.plan.plan_and_scenario(&cmd.scenario, &cmd.duration)?;
     let record = if cmd.output.is_some() {
         usize::try_from(cmd.record_every).unwrap_or(usize::MAX)
     } else {
@@ -364,4 +432,21 @@ pub fn simulate(cmd: &SimulateCmd) -> CliResult<()> {
         }
         Format::Table => print(&metrics_table(&p, &o, &sim.metrics)),
     }
+}
+
+/// `dpcrane export`.
+pub fn export(cmd: &ExportCmd) -> CliResult<()> {
+    refuse_outputs_over_inputs(
+        &[("--out", cmd.out.as_path())],
+        &cmd.plan.inputs(&cmd.scenario),
+    )?;
+    let (p, _) = cmd.plan.plan_and_scenario(&cmd.scenario, &cmd.duration)?;
+    let table = dpcrane_core::export::at_rate(&p, cmd.rate)?;
+    let mut f = OutputFile::create(&cmd.out)?;
+    match cmd.format {
+        ExportFormat::Csv => f.write_str(&table.to_csv())?,
+        ExportFormat::Json => f.write_str(&table.to_json())?,
+        ExportFormat::Mat => f.write_bytes(&table.to_mat())?,
+    }
+    f.commit()
 }

@@ -47,6 +47,9 @@ enum Command {
     /// Plan (and optionally simulate) every point of a cartesian parameter grid in
     /// parallel; one CSV row per point.
     Sweep(SweepCmd),
+    /// Write a plan on a fixed time grid (a PLC table, a trajectory message): trolley and
+    /// hoist position, velocity, acceleration and the feedforward forces at t = k / rate.
+    Export(ExportCmd),
 }
 
 /// Where the scenario comes from: the paper's, or a file, then overrides.
@@ -132,6 +135,50 @@ struct PlanCmd {
     /// Sample step of --trajectory, s.
     #[arg(long, value_name = "S", default_value_t = 0.01, value_parser = positive, allow_hyphen_values = true)]
     sample_dt: f64,
+    /// Write the plan file (JSON: the scenario and the plan, exact) to this file, for
+    /// `simulate --plan` and `export --plan` (and Python's `dpcrane.load_plan`).
+    #[arg(long, value_name = "FILE.json")]
+    save: Option<PathBuf>,
+}
+
+/// A saved plan instead of planning (`plan --save`): its scenario comes with it.
+#[derive(Debug, Clone, Args)]
+struct PlanFileArg {
+    /// Use the plan in this plan file (`dpcrane plan --save`) instead of planning; the
+    /// scenario is the file's. Refused with --scenario, --method or --duration; --set
+    /// may change `plant.*` and `control.*` fields only (the crane the plan runs on).
+    #[arg(long, value_name = "FILE.json")]
+    plan: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+enum ExportFormat {
+    /// CSV: a header of the column names, one row per time.
+    #[default]
+    Csv,
+    /// JSON shaped like a ROS JointTrajectory (joints trolley, hoist).
+    Json,
+    /// A MATLAB level-5 MAT-file, one column vector per quantity.
+    Mat,
+}
+
+#[derive(Debug, Args)]
+struct ExportCmd {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    #[command(flatten)]
+    duration: DurationArg,
+    #[command(flatten)]
+    plan: PlanFileArg,
+    /// Samples per second, Hz: rows at t = k / rate, k = 0 … ceil(T* · rate).
+    #[arg(long, value_name = "HZ", value_parser = positive, allow_hyphen_values = true)]
+    rate: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    format: ExportFormat,
+    /// The file written (`-`: stdout).
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
 }
 
 /// Simulation options shared by `simulate` and `sweep --simulate`.
@@ -159,6 +206,8 @@ struct SimulateCmd {
     duration: DurationArg,
     #[command(flatten)]
     sim: SimArgs,
+    #[command(flatten)]
+    plan: PlanFileArg,
     /// Output format of the metrics.
     #[arg(long, value_enum, default_value_t)]
     format: Format,
@@ -376,7 +425,11 @@ fn main() -> ExitCode {
     // The Rust runtime puts /dev/null on a closed stdout, so writes would vanish; a closed stdout
     // is refused here so that no command reports output it never wrote. A reader that
     // closes a pipe (EPIPE) is still a quiet exit 0.
-    let to_stdout = !matches!(&cli.command, Command::Sweep(c) if c.out.as_os_str() != "-");
+    let to_stdout = match &cli.command {
+        Command::Sweep(c) => c.out.as_os_str() == "-",
+        Command::Export(c) => c.out.as_os_str() == "-",
+        _ => true,
+    };
     if to_stdout && output::stdout_closed() {
         output::note("dpcrane: cannot write to stdout: it is closed (bad file descriptor)");
         return ExitCode::from(1);
@@ -386,6 +439,7 @@ fn main() -> ExitCode {
         Command::Plan(c) => commands::plan(&c),
         Command::Simulate(c) => commands::simulate(&c),
         Command::Sweep(c) => sweep::run(&c),
+        Command::Export(c) => commands::export(&c),
     };
     match result {
         Ok(()) | Err(CliError::BrokenPipe) => ExitCode::SUCCESS,

@@ -248,9 +248,14 @@ impl OutputFile {
 
     /// Writes text.
     pub fn write_str(&mut self, s: &str) -> CliResult<()> {
+        self.write_bytes(s.as_bytes())
+    }
+
+    /// Writes bytes (a binary format such as a MAT-file).
+    pub fn write_bytes(&mut self, b: &[u8]) -> CliResult<()> {
         let r = match self.sink.as_mut() {
-            Some(Sink::Replace { out, .. }) => out.write_all(s.as_bytes()),
-            Some(Sink::Direct(out)) => out.write_all(s.as_bytes()),
+            Some(Sink::Replace { out, .. }) => out.write_all(b),
+            Some(Sink::Direct(out)) => out.write_all(b),
             None => Ok(()),
         };
         r.map_err(|e| self.err(e))

@@ -32,6 +32,7 @@ pub mod cancel;
 pub mod constraints;
 pub mod dynamics;
 pub mod error;
+pub mod export;
 pub mod flatness;
 pub mod hoist;
 pub mod jet;
