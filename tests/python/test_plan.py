@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+import subprocess
+
 import numpy as np
 import pytest
 
@@ -197,3 +200,47 @@ def test_load_plan_refuses_foreign_files(tmp_path):
         dpcrane.Plan.from_json("[")
     with pytest.raises(OSError, match="cannot read"):
         dpcrane.load_plan(tmp_path / "missing.json")
+
+
+def test_sample_at_rate_is_the_reference_and_integrates_to_it():
+    """Rows at t = k / rate exactly, equal to Plan.reference; the exported velocities
+    integrate (Simpson, 1 kHz) to the exported positions within 1e-9 m; dpcrane export
+    --format mat writes the same columns (scipy reads it)."""
+    p = dpcrane.plan(dpcrane.Scenario.paper(), method="optimal")
+    tab = p.sample_at_rate(1000.0)
+    assert list(tab) == list(dpcrane.EXPORT_COLUMNS)
+    n = len(tab["t"])
+    assert n == math.ceil(p.transport_time * 1000) + 1
+    assert np.array_equal(tab["t"], np.arange(n) / 1000.0)
+    r = p.reference(tab["t"])
+    assert np.array_equal(tab["trolley_position"], r["x_r"])
+    assert np.array_equal(tab["hoist_velocity"], r["l1dot_r"])
+    assert np.array_equal(tab["trolley_force"], r["fx_ff"])
+    for pos, vel in (("trolley_position", "trolley_velocity"), ("hoist_position", "hoist_velocity")):
+        m = (n - 1) // 2 * 2  # an even number of intervals
+        v, h = tab[vel][: m + 1], 1e-3
+        simpson = h / 3 * (v[0:-1:2] + 4 * v[1::2] + v[2::2])
+        integrated = tab[pos][0] + np.cumsum(simpson)
+        assert np.max(np.abs(integrated - tab[pos][2 : m + 1 : 2])) < 1e-9, pos
+    with pytest.raises(ValueError, match="rate"):
+        p.sample_at_rate(0.0)
+
+
+def test_export_mat_reads_back_with_scipy(tmp_path):
+    scipy_io = pytest.importorskip("scipy.io")
+    from conftest import CLI
+
+    if not CLI.is_file():
+        pytest.skip(f"CLI binary {CLI} not built")
+    plan = tmp_path / "plan.json"
+    p = dpcrane.plan(dpcrane.Scenario.paper())
+    p.save(plan)
+    out = tmp_path / "plan.mat"
+    r = subprocess.run([str(CLI), "export", "--plan", str(plan), "--rate", "100",
+                        "--format", "mat", "--out", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    m = scipy_io.loadmat(out)
+    tab = p.sample_at_rate(100.0)
+    for k in dpcrane.EXPORT_COLUMNS:
+        assert np.array_equal(m[k].ravel(), tab[k]), k
+    assert m["rate"].item() == 100.0

@@ -50,6 +50,10 @@ fn _dpcrane(m: &Bound<'_, PyModule>) -> PyResult<()> {
         PyTuple::new(py, dpcrane_core::plan::SAMPLE_COLUMNS)?,
     )?;
     m.add(
+        "EXPORT_COLUMNS",
+        PyTuple::new(py, dpcrane_core::export::EXPORT_COLUMNS)?,
+    )?;
+    m.add(
         "SERIES_COLUMNS",
         PyTuple::new(py, dpcrane_core::simulate::SERIES_COLUMNS)?,
     )?;

@@ -311,6 +311,21 @@ impl PyPlan {
         Ok(Self { inner, scenario })
     }
 
+    /// The plan at ``rate`` Hz, as a PLC table or a trajectory message takes it:
+    /// ``{EXPORT_COLUMNS[i]: float64 array}`` with rows at t = k / rate exactly, k = 0 …
+    /// ceil(T* · rate) (the trolley and hoist position, velocity and acceleration and the
+    /// feedforward forces; the CLI's ``dpcrane export``). ``ValueError`` for a rate that
+    /// is not finite and > 0 or gives more than 10⁸ rows.
+    fn sample_at_rate<'py>(&self, py: Python<'py>, rate: f64) -> PyResult<Bound<'py, PyDict>> {
+        let table = dpcrane_core::export::at_rate(&self.inner, rate).or_raise(py)?;
+        let out = PyDict::new(py);
+        for (j, name) in dpcrane_core::export::EXPORT_COLUMNS.iter().enumerate() {
+            let col: Vec<f64> = table.rows.iter().map(|r| r[j]).collect();
+            out.set_item(name, PyArray1::from_vec(py, col))?;
+        }
+        Ok(out)
+    }
+
     /// Writes the plan file (:meth:`to_json`) to ``path`` (``dpcrane.load_plan`` and
     /// ``dpcrane simulate --plan`` read it); ``OSError`` when it cannot be written.
     fn save(&self, path: PathBuf) -> PyResult<()> {

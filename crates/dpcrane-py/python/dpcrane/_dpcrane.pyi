@@ -22,6 +22,7 @@ __all__ = [
     "DivergedError",
     "SAMPLE_COLUMNS",
     "SERIES_COLUMNS",
+    "EXPORT_COLUMNS",
     "REFERENCE_COLUMNS",
     "METRIC_COLUMNS",
     "CONSTRAINTS",
@@ -34,6 +35,7 @@ __version__: str
 SAMPLE_COLUMNS: Tuple[str, ...]
 #: Columns of :attr:`Simulation.series` (the CLI's simulation CSV).
 SERIES_COLUMNS: Tuple[str, ...]
+EXPORT_COLUMNS: Tuple[str, ...]
 #: Keys of :meth:`Plan.reference`: ``t``, the reference states in :class:`Tracker` state
 #: order (SI units, angles in rad) with ``xddot_r``, ``l1ddot_r``, the payload ``x2_r``,
 #: ``y2_r`` and the feedforward forces ``fx_ff``, ``fl_ff`` (N).
@@ -175,6 +177,8 @@ class Plan:
     @staticmethod
     def from_json(text: str) -> "Plan":
         """The plan of a plan file's JSON text, bit for bit."""
+    def sample_at_rate(self, rate: float) -> Dict[str, npt.NDArray[np.float64]]:
+        """The plan at ``rate`` Hz: ``{EXPORT_COLUMNS[i]: float64 array}``, t = k / rate."""
     def save(self, path: Union[str, "os.PathLike[str]"]) -> None:
         """Writes the plan file to ``path`` (read by :func:`load_plan`)."""
     def __eq__(self, value: object, /) -> bool: ...
