@@ -916,7 +916,7 @@ fn sweep_absurd_counts_and_non_finite_ranges_are_refused() {
         ),
         ("crane.payload_mass=1e308:-1e308:3", "not all finite"),
         (
-            "crane.payload_mass=1e300:-1e300:1000000000000",
+            "crane.payload_mass=-1.7e308:1.7e308:1000000000000",
             "not all finite",
         ),
     ] {
