@@ -282,13 +282,34 @@ fn metric_of(q: Quantity) -> Option<usize> {
     METRIC_COLUMNS.iter().position(|c| *c == name)
 }
 
-/// Whether a simulated run kept every limit of its scenario: for every quantity of the
-/// constraint table whose limit `s` sets and whose peak a metric column measures, the
-/// simulated peak is within the limit (≤ for a magnitude, ≥ for a minimum, no tolerance),
-/// and the smallest obstacle clearance (when there is one) is ≥ 0. A NaN fails.
+/// The largest final trolley error of a run that arrived, as a fraction of the travel
+/// |task.target − task.start| ([`within_limits`]): 1 % (15 mm on the paper's 1.5 m move).
+/// A tracking controller under a steady payload force settles off the target by
+/// F / kp1 (1 cm for 2 N on the paper's gains), which arrives; a run that stops short of
+/// the target does not.
+pub const ARRIVAL_TOLERANCE: f64 = 0.01;
+
+/// Whether a simulated run kept every limit of its scenario and completed its move:
+///
+/// - for every quantity of the constraint table that the crane has, whose limit `s` sets
+///   and whose peak a metric column measures, the simulated peak is within the limit (≤
+///   for a magnitude, ≥ for a minimum, no tolerance). A single pendulum has no hook
+///   ([`crate::single::ABSENT`]): its planner does not apply the hook limits and its
+///   `*_hook_*` metric columns only repeat the payload's, so they are not checked;
+/// - the run arrived: `final_trolley_error` ≤ [`ARRIVAL_TOLERANCE`] · |target − start|;
+/// - the payload passed over every obstacle (all lie strictly between start and target,
+///   so a run that arrives passes each) with a clearance ≥ 0: an obstacle the payload
+///   never reached (`obstacle_clearance` entry `None`) fails.
+///
+/// The residual swing is not checked: the swing limits hold over the settle window too.
+/// A NaN fails.
 pub fn within_limits(s: &Scenario, m: &Metrics) -> bool {
     let values = m.values();
+    let single = s.crane.model == crate::scenario::CraneModel::Single;
     let limits_kept = Quantity::ALL.iter().all(|&q| {
+        if single && crate::single::ABSENT.contains(&q) {
+            return true;
+        }
         let (Some(limit), Some(col)) = (s.limits.get(q), metric_of(q)) else {
             return true;
         };
@@ -300,7 +321,13 @@ pub fn within_limits(s: &Scenario, m: &Metrics) -> bool {
             None => true,
         }
     });
-    limits_kept && m.min_obstacle_clearance.is_none_or(|c| c >= 0.0)
+    let travel = (s.task.target - s.task.start).abs();
+    let arrived = m.final_trolley_error <= ARRIVAL_TOLERANCE * travel;
+    let passed = m
+        .obstacle_clearance
+        .iter()
+        .all(|c| c.is_some_and(|c| c >= 0.0));
+    limits_kept && arrived && passed
 }
 
 /// Statistics of one metric column over the points that have a value there.
@@ -596,10 +623,79 @@ mod tests {
         t.limits.min_rope_length = Some(m.min_rope_length * 1.001);
         assert!(!within_limits(&t, &m));
         let mut n = m.clone();
-        n.min_obstacle_clearance = Some(-1e-9);
+        (n.min_obstacle_clearance, n.obstacle_clearance) = (Some(-1e-9), vec![Some(-1e-9)]);
         assert!(!within_limits(&s, &n));
-        n.min_obstacle_clearance = None;
+        let mut n = m.clone();
         n.max_trolley_velocity = f64::NAN;
         assert!(!within_limits(&s, &n));
+    }
+
+    /// A run is within limits only if it arrived (final trolley error within 1 % of the
+    /// travel) and its payload reached every obstacle.
+    #[test]
+    fn within_limits_needs_arrival_and_every_obstacle_passed() {
+        let s = Scenario::paper();
+        let p = crate::plan(&s).unwrap();
+        let opts = crate::SimOptions {
+            controller: crate::Controller::Prescribed,
+            ..Default::default()
+        };
+        let m = crate::simulate(&s, &p, &opts).unwrap().metrics;
+        assert!(within_limits(&s, &m), "{m:?}");
+        let travel = (s.task.target - s.task.start).abs();
+        let mut n = m.clone();
+        n.final_trolley_error = ARRIVAL_TOLERANCE * travel;
+        assert!(within_limits(&s, &n));
+        n.final_trolley_error = 1.001 * ARRIVAL_TOLERANCE * travel;
+        assert!(!within_limits(&s, &n));
+        n.final_trolley_error = f64::NAN;
+        assert!(!within_limits(&s, &n));
+        let mut n = m.clone();
+        (n.min_obstacle_clearance, n.obstacle_clearance) = (None, vec![None]);
+        assert!(!within_limits(&s, &n));
+    }
+    /// A single pendulum has no hook: its hook limits are not checked, however tight
+    /// (its `*_hook_*` metrics repeat the payload's swing, 2° on the paper's task).
+    #[test]
+    fn within_limits_of_a_single_pendulum_ignores_the_hook_limits() {
+        let mut s = Scenario::paper();
+        s.crane.model = crate::scenario::CraneModel::Single;
+        s.limits.hook_swing_deg = 1.0;
+        s.limits.hook_swing_rate_deg = 1.0;
+        let p = crate::plan(&s).unwrap();
+        let opts = crate::SimOptions {
+            controller: crate::Controller::Prescribed,
+            ..Default::default()
+        };
+        let m = crate::simulate(&s, &p, &opts).unwrap().metrics;
+        assert!(m.max_hook_swing_deg > 1.0, "{m:?}");
+        assert!(within_limits(&s, &m), "{m:?}");
+        // The payload's limit still binds.
+        let mut t = s.clone();
+        t.limits.payload_swing_deg = m.max_payload_swing_deg * 0.999;
+        assert!(!within_limits(&t, &m));
+        // The double pendulum's hook limit does.
+        let mut d = s.clone();
+        d.crane.model = crate::scenario::CraneModel::Double;
+        assert!(!within_limits(&d, &m));
+    }
+
+    /// A run that stops short (a trolley damping of 1e4 N·s/m against `flatness_pd` on
+    /// the paper's 1.5 m move: the trolley ends more than 1 m short, before the
+    /// obstacle) is not within limits, although no peak exceeds a limit.
+    #[test]
+    fn a_run_that_never_arrived_is_not_within_limits() {
+        let mut s = Scenario::paper();
+        s.plant.trolley_damping = 1e4;
+        let p = crate::plan(&s).unwrap();
+        let opts = crate::SimOptions {
+            controller: crate::Controller::FlatnessPd,
+            record_every: 0,
+            ..Default::default()
+        };
+        let m = crate::simulate(&s, &p, &opts).unwrap().metrics;
+        assert!(m.final_trolley_error > 1.0, "{m:?}");
+        assert_eq!(m.obstacle_clearance, vec![None]);
+        assert!(!within_limits(&s, &m), "{m:?}");
     }
 }
