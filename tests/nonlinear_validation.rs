@@ -184,11 +184,20 @@ fn bad_simulation_options_are_rejected_with_the_option_named() {
 #[test]
 fn a_diverging_run_stops_with_when_and_why() {
     // A hoist gain far beyond what RK4 at dt = 1 ms can integrate: the rope loop is
-    // numerically unstable and blows up; the simulator must stop with a reason, not NaN.
+    // numerically unstable. The step check refuses it up front, naming dt; with a force
+    // saturation (a nonlinear loop, not checked) it runs and blows up, and the simulator
+    // must stop with a reason, not NaN.
     let mut s = Scenario::paper();
     s.control.kp2 = 1e9;
     s.control.kd2 = 0.0;
     let p = plan(&s).unwrap();
+    let e = simulate(&s, &p, &SimOptions::default()).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("invalid options: dt = 0.001: must be below"),
+        "{e}"
+    );
+    s.control.max_hoist_force = Some(1e12);
     let e = simulate(&s, &p, &SimOptions::default()).unwrap_err();
     match &e {
         dpcrane_core::Error::Diverged { time, reason } => {

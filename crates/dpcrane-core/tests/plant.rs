@@ -416,3 +416,55 @@ fn bad_plant_values_are_refused_with_the_field_named() {
         }
     }
 }
+
+/// A viscous damping that puts a closed-loop pole beyond RK4's reach at the step (the
+/// trolley's −cx / (m + m1 + m2) = −5000 1/s at 1e5 N·s/m on the paper's crane) is
+/// refused before the run, naming dt and the damping field, for every force-driven
+/// controller of the double pendulum, as for the single pendulum; the quoted step runs
+/// finite, and the paper's plant is not refused. (The run used to diverge at 0.016 s
+/// with "gains too large for dt?".)
+#[test]
+fn a_step_unstable_through_the_damping_is_refused_naming_the_field() {
+    let p = plan(&Scenario::paper()).unwrap();
+    let bound_of = |e: &str| -> f64 {
+        let rest = e
+            .split("must be below ")
+            .nth(1)
+            .unwrap_or_else(|| panic!("{e}"));
+        rest.split(' ').next().unwrap().parse().unwrap()
+    };
+    let opts = |controller, dt| SimOptions {
+        controller,
+        dt,
+        record_every: 0,
+        ..SimOptions::default()
+    };
+    for (field, value) in [
+        ("plant.trolley_damping", "1e5"),
+        ("plant.hoist_damping", "1e5"),
+    ] {
+        let s = with(&[(field, value)]);
+        for c in [Controller::Pd, Controller::FlatnessPd, Controller::Lqr] {
+            let e = simulate(&s, &p, &opts(c, 1e-3)).unwrap_err();
+            assert!(matches!(e, Error::Invalid(_)), "{e}");
+            let e = e.to_string();
+            assert!(
+                e.starts_with("invalid options: dt = 0.001: must be below")
+                    && e.contains(&format!("set by {field} = 100000")),
+                "{e}"
+            );
+            if field == "plant.trolley_damping" && c != Controller::Lqr {
+                assert!(e.contains("pole -5000 1/s"), "{e}");
+            }
+            let ok = bound_of(&e);
+            assert!(ok < 1e-3 && ok > 1e-5, "{e}");
+            let m = simulate(&s, &p, &opts(c, 0.95 * ok)).unwrap().metrics;
+            assert!(m.max_payload_swing_deg.is_finite(), "{m:?}");
+        }
+        // `prescribed` has no force loop.
+        assert!(simulate(&s, &p, &opts(Controller::Prescribed, 1e-3)).is_ok());
+    }
+    for c in [Controller::Pd, Controller::FlatnessPd, Controller::Lqr] {
+        assert!(simulate(&Scenario::paper(), &p, &opts(c, 1e-3)).is_ok());
+    }
+}

@@ -42,7 +42,7 @@
 use nalgebra::{DMatrix, SMatrix};
 
 use super::{force_stage, force_stage_loaded, forced_admissible, Drive, Env, Stage};
-use crate::dynamics::{self, Params};
+use crate::dynamics::{self, Loads, Params};
 use crate::error::{format_rounded, Error, Result, Violation};
 use crate::plan::{Plan, Reference};
 use crate::scenario::{Control, CraneModel};
@@ -56,6 +56,38 @@ const RANGE_SAMPLES: usize = 256;
 /// A (8×8) and B (8×2) of the crane linearized about the hanging equilibrium at rope
 /// length `l1`, in the state order (x, ẋ, l1, l̇1, θ1, θ̇1, θ2, θ̇2) (module docs).
 pub fn linearize(p: &Params, l1: f64) -> (SMatrix<f64, 8, 8>, SMatrix<f64, 8, 2>) {
+    let (inv, stiff) = hanging(p, l1);
+    let mut a = SMatrix::<f64, 8, 8>::zeros();
+    let mut b = SMatrix::<f64, 8, 2>::zeros();
+    first_order(4, |i, j| inv[(i, j)], |i, j| stiff[(i, j)], &mut a, &mut b);
+    (a, b)
+}
+
+/// [`linearize`] with the viscous damping of `loads`: M0 δq̈ + C δq̇ + Kg δq = E δu with
+/// C = −∂Q/∂q̇ of `Loads::generalized` (dynamics.rs): cx on x, cl on l1, and cs on the
+/// joints, Qθ1 = cs (θ̇2 − 2 θ̇1), Qθ2 = −cs (θ̇2 − θ̇1). The payload force is constant
+/// and drops out. Used by the step check ([`super::stability`]), not by the gains.
+pub fn linearize_damped(
+    p: &Params,
+    l1: f64,
+    loads: &Loads,
+) -> (SMatrix<f64, 8, 8>, SMatrix<f64, 8, 2>) {
+    let (inv, _) = hanging(p, l1);
+    let (mut a, b) = linearize(p, l1);
+    let (cx, cl, cs) = (loads.trolley_damping, loads.hoist_damping, loads.swing_damping);
+    #[rustfmt::skip]
+    let c = nalgebra::Matrix4::new(
+        cx,  0.0, 0.0,        0.0,
+        0.0, cl,  0.0,        0.0,
+        0.0, 0.0, 2.0 * cs,   -cs,
+        0.0, 0.0, -cs,        cs,
+    );
+    damp(4, inv * c, &mut a);
+    (a, b)
+}
+
+/// M0⁻¹ and −M0⁻¹ Kg of the double pendulum hanging at rope length `l1` (module docs).
+fn hanging(p: &Params, l1: f64) -> (nalgebra::Matrix4<f64>, nalgebra::Matrix4<f64>) {
     let (m0, _) = dynamics::mass_matrix_and_bias(p, &[0.0, l1, 0.0, 0.0], &[0.0; 4]);
     let m12 = p.m1 + p.m2;
     // The gravity stiffness: −∂f/∂q of rows 3–4 (−m12 g l1 sθ1, −m2 l2 g sθ2) at θ = 0.
@@ -71,10 +103,21 @@ pub fn linearize(p: &Params, l1: f64) -> (SMatrix<f64, 8, 8>, SMatrix<f64, 8, 2>
         .map(|c| c.inverse())
         .unwrap_or_else(|| m0.try_inverse().unwrap_or_else(nalgebra::Matrix4::zeros));
     let stiff = -(inv * kg);
-    let mut a = SMatrix::<f64, 8, 8>::zeros();
-    let mut b = SMatrix::<f64, 8, 2>::zeros();
-    first_order(4, |i, j| inv[(i, j)], |i, j| stiff[(i, j)], &mut a, &mut b);
-    (a, b)
+    (inv, stiff)
+}
+
+/// Subtracts `inv_c` = M0⁻¹ C from the velocity columns of the acceleration rows of A
+/// (the first-order form of [`first_order`] with `n` coordinates).
+fn damp<const N: usize, const S: usize>(
+    n: usize,
+    inv_c: SMatrix<f64, N, N>,
+    a: &mut SMatrix<f64, S, S>,
+) {
+    for i in 0..n {
+        for j in 0..n {
+            a[(2 * i + 1, 2 * j + 1)] -= inv_c[(i, j)];
+        }
+    }
 }
 
 /// Fills A and B of the first-order form of M0 δq̈ + Kg δq = E δu with `n` coordinates,
@@ -106,6 +149,35 @@ fn first_order<A, B>(
 /// E δu with M0 = ((m + m2, 0, m2 l), (0, m2, 0), (m2 l, 0, m2 l²)), Kg = diag(0, 0,
 /// m2 g l) and fx, fl entering rows 1, 2 (the hoist carries the static −m2 g).
 pub fn linearize_single(p: &Params, l: f64) -> (SMatrix<f64, 6, 6>, SMatrix<f64, 6, 2>) {
+    let (inv, stiff) = hanging_single(p, l);
+    let mut a = SMatrix::<f64, 6, 6>::zeros();
+    let mut b = SMatrix::<f64, 6, 2>::zeros();
+    first_order(3, |i, j| inv[(i, j)], |i, j| stiff[(i, j)], &mut a, &mut b);
+    (a, b)
+}
+
+/// [`linearize_single`] with the viscous damping of `loads`: C = diag(cx, cl, cs), the
+/// −∂Q/∂q̇ of the single pendulum's loads (docs/single.md). Used by the step check
+/// ([`super::stability`]).
+pub fn linearize_single_damped(
+    p: &Params,
+    l: f64,
+    loads: &Loads,
+) -> (SMatrix<f64, 6, 6>, SMatrix<f64, 6, 2>) {
+    let (inv, _) = hanging_single(p, l);
+    let (mut a, b) = linearize_single(p, l);
+    let c = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(
+        loads.trolley_damping,
+        loads.hoist_damping,
+        loads.swing_damping,
+    ));
+    damp(3, inv * c, &mut a);
+    (a, b)
+}
+
+/// M0⁻¹ and −M0⁻¹ Kg of the single pendulum hanging at rope length `l`
+/// ([`linearize_single`]).
+fn hanging_single(p: &Params, l: f64) -> (nalgebra::Matrix3<f64>, nalgebra::Matrix3<f64>) {
     let ml = p.m2 * l;
     #[rustfmt::skip]
     let m0 = nalgebra::Matrix3::new(
@@ -119,10 +191,7 @@ pub fn linearize_single(p: &Params, l: f64) -> (SMatrix<f64, 6, 6>, SMatrix<f64,
         .map(|c| c.inverse())
         .unwrap_or_else(|| m0.try_inverse().unwrap_or_else(nalgebra::Matrix3::zeros));
     let stiff = -(inv * kg);
-    let mut a = SMatrix::<f64, 6, 6>::zeros();
-    let mut b = SMatrix::<f64, 6, 2>::zeros();
-    first_order(3, |i, j| inv[(i, j)], |i, j| stiff[(i, j)], &mut a, &mut b);
-    (a, b)
+    (inv, stiff)
 }
 
 /// The columns of the 8-state order (x, ẋ, l1, l̇1, θ1, θ̇1, θ2, θ̇2) that a single

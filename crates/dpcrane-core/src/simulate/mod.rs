@@ -38,6 +38,7 @@ mod gust;
 pub mod lqr;
 mod metrics;
 mod single;
+mod stability;
 pub mod tracker;
 
 pub use gust::{Gusts, GUST_STREAM};
@@ -894,7 +895,6 @@ fn simulate_into(
     let loaded = scenario.plant.loaded();
     if scenario.crane.model == CraneModel::Single {
         use single::{SingleForced, SingleLqr, SinglePrescribed};
-        single::check_step(scenario, plan, opts)?;
         return match opts.controller {
             Controller::Pd => on_plant::<SingleForced<PdLaw>>(loaded, scenario, plan, opts, sink),
             Controller::FlatnessPd => {
@@ -966,6 +966,7 @@ fn simulate_with_inline<D: Drive>(
     let streaming = sink.is_some();
     let mut env = Env::new(&p, &Params::from(&scenario.crane), &scenario.control, loads);
     D::prepare(&mut env, plan, &scenario.control)?;
+    stability::check_step(scenario, plan, opts, &env.lqr)?;
     let mut run = Run {
         sink,
         env,

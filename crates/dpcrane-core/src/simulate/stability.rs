@@ -1,0 +1,211 @@
+//! The step check of the force-driven controllers: before `pd`, `flatness_pd` or `lqr`
+//! runs, the simulator refuses a step `dt` at which RK4 is unstable on the closed loop,
+//! for either crane model, naming the field that puts a pole out of RK4's reach.
+
+use nalgebra::{Complex, DMatrix};
+
+use super::lqr::Schedule;
+use super::{Controller, SimOptions};
+use crate::dynamics::{Loads, Params};
+use crate::error::{format_rounded, format_value, Error, Result, Violation};
+use crate::plan::Plan;
+use crate::scenario::{CraneModel, Scenario};
+
+/// RK4's amplification factor R(z) = 1 + z + z²/2 + z³/6 + z⁴/24 of one step on the
+/// linear mode ż = λ z, z = λ dt: the step is stable on that mode iff |R| ≤ 1.
+fn rk4_amplification(z: Complex<f64>) -> f64 {
+    let one = Complex::new(1.0, 0.0);
+    (one + z * (one + z * (one / 2.0 + z * (one / 6.0 + z / 24.0)))).norm()
+}
+
+/// Whether the pole `lam` is stable or marginal (its real part ≤ 1e-9 of its size: an
+/// undamped oscillation, such as a stiff gain without damping, which RK4 blows up too).
+fn stable(lam: &Complex<f64>) -> bool {
+    lam.re <= 1e-9 * lam.norm()
+}
+
+/// A pole for messages, 3 significant digits: `re` for a real pole, `re ± im·i` else.
+fn format_pole(lam: Complex<f64>) -> String {
+    if lam.im.abs() <= 1e-9 * lam.norm() {
+        format_rounded(lam.re, 3)
+    } else {
+        format!(
+            "{} ± {}i",
+            format_rounded(lam.re, 3),
+            format_rounded(lam.im.abs(), 3)
+        )
+    }
+}
+
+/// The damping fields of `[plant]`, in the order of [`damping`].
+const DAMPING_FIELDS: [&str; 3] = [
+    "plant.trolley_damping",
+    "plant.hoist_damping",
+    "plant.swing_damping",
+];
+
+/// cx, cl, cs of `loads`.
+fn damping(loads: &Loads) -> [f64; 3] {
+    [
+        loads.trolley_damping,
+        loads.hoist_damping,
+        loads.swing_damping,
+    ]
+}
+
+/// A − B K of the plant `p` (model `model`) linearized about hanging at rope length `l`
+/// with the damping of `loads`, under gains `g` in the 8-state order (x, ẋ, l1, l̇1, θ1,
+/// θ̇1, θ2, θ̇2).
+fn closed_loop(
+    model: CraneModel,
+    p: &Params,
+    l: f64,
+    loads: &Loads,
+    g: &[[f64; 8]; 2],
+) -> DMatrix<f64> {
+    match model {
+        CraneModel::Double => {
+            let (a, b) = super::lqr::linearize_damped(p, l, loads);
+            let k = nalgebra::SMatrix::<f64, 2, 8>::from_fn(|r, c| g[r][c]);
+            let closed = a - b * k;
+            DMatrix::from_column_slice(8, 8, closed.as_slice())
+        }
+        CraneModel::Single => {
+            let (a, b) = super::lqr::linearize_single_damped(p, l, loads);
+            // θ1 ≡ θ2 = θ in the simulator: θ's gain is the sum of both angles' columns.
+            let k = nalgebra::SMatrix::<f64, 2, 6>::from_fn(|r, c| match c {
+                4 => g[r][4] + g[r][6],
+                5 => g[r][5] + g[r][7],
+                _ => g[r][c],
+            });
+            let closed = a - b * k;
+            DMatrix::from_column_slice(6, 6, closed.as_slice())
+        }
+    }
+}
+
+/// Refuses a step `dt` at which RK4 is unstable on the closed loop of a force-driven
+/// controller, linearized about hanging (A − B K of [`super::lqr::linearize_damped`] or
+/// [`super::lqr::linearize_single_damped`], with the plant's damping) at the plan's
+/// shortest and longest rope, and at every rope length of the `lqr` schedule. The
+/// message names `dt`, the largest stable step and what makes the step unstable: a
+/// damping field of `[plant]` when the step is stable without it, else the gains on the
+/// plant's masses. `schedule` is the run's `lqr` gain schedule (prepared by its drive;
+/// unused for the other controllers).
+///
+/// Why: a pole beyond RK4's stability bound (|λ dt| ≈ 2.79 on the real axis) blows the
+/// run up within a few steps as "non-finite accelerations" or "gains too large for dt?".
+/// Such poles come from a hoist gain made for a heavier payload on a single pendulum's
+/// rope (the paper's kd2 = 100 N·s/m, or `lqr`'s, on a few hundred grams: a pole near
+/// −kd2 / m2), from a stiff gain without damping (`control.kp2 = 1e9`, `kd2 = 0`: an
+/// undamped pole pair near ±i·(kp2 / (m1 + m2))^½), or from a large viscous damping
+/// (`plant.trolley_damping = 1e5` on the paper's crane: a pole near −cx / (m + m1 + m2)
+/// = −5000 1/s). Only stable or marginal poles are judged: an unstable loop is not RK4's
+/// doing. With a force saturation (`control.max_trolley_force`,
+/// `max_hoist_force`) the loop is not linear and nothing is refused; `prescribed` has no
+/// force loop.
+pub(super) fn check_step(
+    scenario: &Scenario,
+    plan: &Plan,
+    opts: &SimOptions,
+    schedule: &Schedule,
+) -> Result<()> {
+    let k = &scenario.control;
+    if opts.controller == Controller::Prescribed
+        || k.max_trolley_force.is_some()
+        || k.max_hoist_force.is_some()
+    {
+        return Ok(());
+    }
+    let model = scenario.crane.model;
+    let (p, loads, _) = super::plant_of(scenario);
+    let (lo, hi) = super::lqr::rope_range(plan);
+    // Gains in the 8-state order at each rope length.
+    let gains: Vec<(f64, [[f64; 8]; 2])> = if opts.controller == Controller::Lqr {
+        let s = schedule;
+        s.lengths().into_iter().map(|l| (l, s.at(l))).collect()
+    } else {
+        let mut pd = [[0.0; 8]; 2];
+        (pd[0][0], pd[0][1], pd[1][2], pd[1][3]) = (k.kp1, k.kd1, k.kp2, k.kd2);
+        vec![(lo, pd), (hi, pd)]
+    };
+    // The stable pole with the largest amplification above 1, if any.
+    let worst = |loads: &Loads| {
+        let mut worst: Option<(f64, Complex<f64>)> = None;
+        for (l, g) in &gains {
+            let closed = closed_loop(model, &p, *l, loads, g);
+            if !closed.iter().all(|v| v.is_finite()) {
+                continue;
+            }
+            let Some(schur) = nalgebra::Schur::try_new(closed, f64::EPSILON, 10_000) else {
+                continue;
+            };
+            for lam in schur.complex_eigenvalues().iter() {
+                let r = rk4_amplification(lam * opts.dt);
+                if stable(lam) && r > 1.0 && worst.is_none_or(|(w, _)| r > w) {
+                    worst = Some((r, *lam));
+                }
+            }
+        }
+        worst.map(|(_, lam)| lam)
+    };
+    let Some(lam) = worst(&loads) else {
+        return Ok(());
+    };
+    // The longest stable step on that pole (|R| grows monotonically past the bound).
+    let (mut ok, mut bad) = (0.0, opts.dt);
+    for _ in 0..60 {
+        let mid = 0.5 * (ok + bad);
+        if rk4_amplification(lam * mid) <= 1.0 {
+            ok = mid;
+        } else {
+            bad = mid;
+        }
+    }
+    // The damping field without which the step is stable, if one is.
+    let values = damping(&loads);
+    let culprit = (0..3).find(|&i| {
+        let mut without = loads;
+        match i {
+            0 => without.trolley_damping = 0.0,
+            1 => without.hoist_damping = 0.0,
+            _ => without.swing_damping = 0.0,
+        }
+        values[i] != 0.0 && worst(&without).is_none()
+    });
+    let (crane, masses) = match model {
+        CraneModel::Double => (
+            "crane",
+            format!(
+                "plant masses trolley {} kg, hook {} kg, payload {} kg",
+                format_value(p.m),
+                format_value(p.m1),
+                format_value(p.m2)
+            ),
+        ),
+        CraneModel::Single => (
+            "single-pendulum crane",
+            format!("a payload of plant mass {} kg", format_value(p.m2)),
+        ),
+    };
+    let cause = match culprit {
+        Some(i) => format!(
+            "set by {} = {}; lower dt, or the damping",
+            DAMPING_FIELDS[i],
+            format_value(values[i])
+        ),
+        None => format!(
+            "the gains and the plant's damping on {masses}; lower dt, or soften the gains or the damping"
+        ),
+    };
+    Err(Error::Invalid(vec![Violation::number(
+        "dt",
+        opts.dt,
+        format!(
+            "must be below {} s for controller {} on this {crane}: RK4 is unstable on its closed-loop pole {} 1/s ({cause})",
+            format_rounded(ok, 3),
+            opts.controller.name(),
+            format_pole(lam),
+        ),
+    )]))
+}
