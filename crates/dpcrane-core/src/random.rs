@@ -29,10 +29,15 @@ impl Stream {
         Self(rng)
     }
 
-    /// A uniform number on [0, 1) with 53 random bits.
+    /// 53 random bits: the top bits of the next 64-bit word, an integer below 2⁵³.
+    pub fn word53(&mut self) -> u64 {
+        self.0.next_u64() >> 11
+    }
+
+    /// A uniform number on [0, 1) with 53 random bits ([`Stream::word53`] · 2⁻⁵³).
     pub fn uniform(&mut self) -> f64 {
         const SCALE: f64 = 1.0 / (1u64 << 53) as f64;
-        (self.0.next_u64() >> 11) as f64 * SCALE
+        self.word53() as f64 * SCALE
     }
 
     /// A uniform number on [lo, hi) (`lo` itself when `lo == hi`).

@@ -181,6 +181,10 @@ impl Sampled {
     }
 }
 
+/// The high bit of the stream of a sample's gust seed ([`MonteCarlo::plant_seed`]); sample
+/// indices stay far below it.
+const SEED_STREAM: u64 = 1 << 63;
+
 /// N random points: `samples` draws of the `keys`' distributions from generator `seed`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MonteCarlo {
@@ -200,6 +204,15 @@ impl MonteCarlo {
             .iter()
             .map(|k| k.distribution.draw(&mut stream))
             .collect()
+    }
+
+    /// The gust seed (`plant.seed`) of sample `sample`: the first 53-bit word of
+    /// [`Stream::new`]`(seed, 2⁶³ + sample)`, a stream apart from the samples' key draws
+    /// (streams 0..N), so a sample's gust record depends on nothing but the seed and its
+    /// index, whatever the keys, and every grid point sees the same N records. The word
+    /// is below 2⁵³, within the field's range.
+    pub fn plant_seed(&self, sample: usize) -> u64 {
+        Stream::new(self.seed, SEED_STREAM | sample as u64).word53()
     }
 
     /// Checks N ≥ 1 (the sweep bounds grid points × N by its point cap), that every key is a numeric [`FIELDS`] path given

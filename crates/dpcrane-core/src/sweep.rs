@@ -642,15 +642,25 @@ fn point_scenario(
         .iter()
         .map(|a| &a.path)
         .chain(keys.iter().map(|k| &k.path));
+    let mut seeded = false;
     for (path, v) in paths.zip(row.values.iter().chain(&row.sampled)) {
+        seeded |= path == PLANT_SEED;
         if let Err(e) = s.set_number(path, *v) {
             row.status = Status::Invalid;
             row.error = e.to_string();
             return (row, None);
         }
     }
+    // Each sample its own gust record, unless the seed is an axis or sampled itself.
+    if let (Some(m), Some(i), false) = (mc, sample, seeded) {
+        s.plant.seed = m.plant_seed(i);
+    }
     (row, Some(s))
 }
+
+/// The path of the gust record's seed, which a Monte Carlo sets per sample
+/// ([`MonteCarlo::plant_seed`]) unless it is an axis or a sampled key.
+const PLANT_SEED: &str = "plant.seed";
 
 /// A plan, or the status and message of the row when planning failed.
 type Planned = std::result::Result<Plan, (Status, String)>;
@@ -960,7 +970,9 @@ pub fn fingerprint_of(
         let keys: Vec<String> = mc.keys.iter().map(|k| k.text()).collect();
         o.insert(
             "monte_carlo".into(),
-            json!({ "samples": mc.samples, "seed": mc.seed, "keys": keys }),
+            // "plant_seed": each sample's gust seed is derived ([`MonteCarlo::plant_seed`]),
+            // so a file written before that rule is not resumed with it.
+            json!({ "samples": mc.samples, "seed": mc.seed, "keys": keys, "plant_seed": "per_sample" }),
         );
     }
     format!("{v}\n")
@@ -1574,5 +1586,65 @@ mod tests {
         let other = vec![Axis::parse("crane.payload_mass=1:2:4").unwrap()];
         let d = fingerprint_difference(&a, &fingerprint(&base, &other, None)).unwrap();
         assert!(d.contains("axes.0.count is 3 in the file but 4"), "{d}");
+    }
+    /// Each Monte Carlo sample runs in its own gust record, `plant.seed` =
+    /// [`MonteCarlo::plant_seed`]: the samples of a gusty sweep differ although no key
+    /// moves the plant, a sample equals the plain run at its derived seed bit for bit, the
+    /// rows are the same for any chunk size, and a `plant.seed` axis is used as given.
+    #[test]
+    fn monte_carlo_samples_get_their_own_gust_records() {
+        let mut base = Scenario::paper();
+        base.plant.gust_intensity = 1.0;
+        let mc = MonteCarlo {
+            samples: 3,
+            seed: 11,
+            keys: vec![crate::sample::Sampled::parse("plant.wind_force=uniform(0,0)").unwrap()],
+        };
+        let sim = SimOptions {
+            record_every: 0,
+            ..SimOptions::default()
+        };
+        let opts = |chunk| SweepOptions {
+            simulate: Some(sim.clone()),
+            chunk,
+            monte_carlo: Some(mc.clone()),
+        };
+        let rows = |axes: &[Axis], chunk| {
+            let mut rows = Vec::new();
+            sweep::<()>(&base, axes, &opts(chunk), 0, |r| {
+                rows.push(r);
+                Ok(())
+            })
+            .unwrap();
+            rows
+        };
+        let swing = |r: &Row| r.metrics.as_ref().unwrap().max_payload_swing_deg;
+        let a = rows(&[], 4096);
+        assert_eq!(a.len(), 3);
+        assert!(swing(&a[0]) != swing(&a[1]) && swing(&a[1]) != swing(&a[2]));
+        let seeds: Vec<u64> = (0..3).map(|i| mc.plant_seed(i)).collect();
+        assert!(seeds[0] != seeds[1] && seeds.iter().all(|s| *s < 1 << 53));
+        let p = crate::plan(&base).unwrap();
+        for (i, r) in a.iter().enumerate() {
+            let mut s = base.clone();
+            s.plant.seed = seeds[i];
+            let m = simulate(&s, &p, &sim).unwrap().metrics;
+            assert_eq!(r.metrics.as_ref(), Some(&m), "sample {i}");
+        }
+        let b = rows(&[], 1);
+        assert_eq!(
+            a.iter().map(|r| r.csv(true)).collect::<Vec<_>>(),
+            b.iter().map(|r| r.csv(true)).collect::<Vec<_>>()
+        );
+        // A `plant.seed` axis is used as given: the samples of one seed share its record.
+        let axes = [Axis::list("plant.seed", vec![5.0, 6.0])];
+        let c = rows(&axes, 4096);
+        assert_eq!(c.len(), 6);
+        assert!(swing(&c[0]) == swing(&c[1]) && swing(&c[1]) == swing(&c[2]));
+        assert!(swing(&c[0]) != swing(&c[3]));
+        let mut s = base.clone();
+        s.plant.seed = 5;
+        let m = simulate(&s, &p, &sim).unwrap().metrics;
+        assert_eq!(c[0].metrics.as_ref(), Some(&m));
     }
 }

@@ -74,7 +74,11 @@ pub fn linearize_damped(
 ) -> (SMatrix<f64, 8, 8>, SMatrix<f64, 8, 2>) {
     let (inv, _) = hanging(p, l1);
     let (mut a, b) = linearize(p, l1);
-    let (cx, cl, cs) = (loads.trolley_damping, loads.hoist_damping, loads.swing_damping);
+    let (cx, cl, cs) = (
+        loads.trolley_damping,
+        loads.hoist_damping,
+        loads.swing_damping,
+    );
     #[rustfmt::skip]
     let c = nalgebra::Matrix4::new(
         cx,  0.0, 0.0,        0.0,
