@@ -1429,9 +1429,11 @@ fn hoist_acceleration_reaching_g_is_singular_not_nan() {
     eprintln!("[tally] singular guard: T_s = {ts:.6} s, outcomes around it: {seen:?}");
 }
 
-/// Absurd gains with saturation off: RK4 is unstable and the state blows up. The
-/// simulator must stop with `Error::Diverged` saying when (a step time) and why — never
-/// return a series with NaN.
+/// Absurd gains: RK4 is unstable on the closed loop. With saturation off the step check
+/// refuses the step up front naming `dt` (an overflowing linearization, kp2 = 1e300, is
+/// not judged and diverges); with a saturation that never binds (1e300 N, a nonlinear
+/// loop the check does not judge) the state blows up. The simulator must stop with
+/// `Error::Diverged` saying when (a step time) and why — never return a series with NaN.
 #[test]
 fn absurd_gains_diverge_with_time_and_reason() {
     let mut s = Scenario::paper();
@@ -1457,6 +1459,23 @@ fn absurd_gains_diverge_with_time_and_reason() {
                 controller,
                 ..opts.clone()
             };
+            match simulate(&s2, &p, &o) {
+                Err(e @ Error::Invalid(_)) => {
+                    let msg = e.to_string();
+                    assert!(
+                        msg.starts_with("invalid options: dt = 0.001: must be below"),
+                        "{msg}"
+                    );
+                    outcomes.push(format!("{path}={gain:e}/{}: {msg}", controller.name()));
+                }
+                Err(Error::Diverged { .. }) => {}
+                other => panic!(
+                    "{path} = {gain}: expected a refused dt, got {:?}",
+                    other.map(|r| r.metrics)
+                ),
+            }
+            s2.control.max_trolley_force = Some(1e300);
+            s2.control.max_hoist_force = Some(1e300);
             match simulate(&s2, &p, &o) {
                 Err(e @ Error::Diverged { .. }) => {
                     let msg = e.to_string();
@@ -1492,6 +1511,9 @@ fn absurd_gains_diverge_with_time_and_reason() {
                 stable += 1;
             }
             Err(Error::Diverged { time, .. }) => assert!(time.is_finite()),
+            Err(e @ Error::Invalid(_)) => {
+                assert!(e.to_string().starts_with("invalid options: dt = "), "{e}")
+            }
             Err(e) => panic!("{e}"),
         }
     }
@@ -1499,9 +1521,13 @@ fn absurd_gains_diverge_with_time_and_reason() {
     for o in &outcomes {
         eprintln!("[diverged] {o}");
     }
+    let refused = outcomes
+        .iter()
+        .filter(|o| o.contains("invalid options"))
+        .count();
     eprintln!(
-        "[tally] divergence guard: {} diverging runs; kp2 sweep: {stable} of 10 gains stable",
-        outcomes.len()
+        "[tally] divergence guard: {refused} refused by the step check, {} diverging runs; kp2 sweep: {stable} of 10 gains stable",
+        outcomes.len() - refused
     );
 }
 

@@ -152,16 +152,20 @@ pub(super) fn check_step(
     let Some(lam) = worst(&loads) else {
         return Ok(());
     };
-    // The longest stable step on that pole (|R| grows monotonically past the bound).
-    let (mut ok, mut bad) = (0.0, opts.dt);
+    // The longest stable step on that pole: the radius ρ of RK4's stability boundary in
+    // the pole's direction (below 3 in the left half plane; |R| grows monotonically past
+    // it), over |λ|, so that any pole size gives a step with three digits.
+    let (size, dir) = (lam.norm(), lam / lam.norm());
+    let (mut inside, mut outside) = (0.0, (size * opts.dt).min(3.0));
     for _ in 0..60 {
-        let mid = 0.5 * (ok + bad);
-        if rk4_amplification(lam * mid) <= 1.0 {
-            ok = mid;
+        let mid = 0.5 * (inside + outside);
+        if rk4_amplification(dir * mid) <= 1.0 {
+            inside = mid;
         } else {
-            bad = mid;
+            outside = mid;
         }
     }
+    let ok = inside / size;
     // The damping field without which the step is stable, if one is.
     let values = damping(&loads);
     let culprit = (0..3).find(|&i| {
@@ -177,10 +181,10 @@ pub(super) fn check_step(
         CraneModel::Double => (
             "crane",
             format!(
-                "plant masses trolley {} kg, hook {} kg, payload {} kg",
-                format_value(p.m),
-                format_value(p.m1),
-                format_value(p.m2)
+                "plant masses {} kg (trolley), {} kg (hook), {} kg (payload)",
+                format_rounded(p.m, 3),
+                format_rounded(p.m1, 3),
+                format_rounded(p.m2, 3)
             ),
         ),
         CraneModel::Single => (
