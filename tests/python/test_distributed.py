@@ -115,9 +115,13 @@ def test_simulated_optimal_and_diverged(client, paper):
                    controller="flatness_pd", settle=1.0)
     assert_same(got, want)
 
-    want = dpcrane.sweep(paper, {"crane.payload_mass": [1.0, 2.0]}, simulate=True, dt=0.5)
+    # Force saturations that never bind: the step check does not judge the loop, and
+    # RK4 at dt = 0.5 diverges.
+    saturated = paper.replace(
+        **{"control.max_trolley_force": 1e300, "control.max_hoist_force": 1e300})
+    want = dpcrane.sweep(saturated, {"crane.payload_mass": [1.0, 2.0]}, simulate=True, dt=0.5)
     assert want["status"].tolist() == ["diverged", "diverged"]
-    got = dd.sweep(paper, {"crane.payload_mass": [1.0, 2.0]}, client=client, chunk=1,
+    got = dd.sweep(saturated, {"crane.payload_mass": [1.0, 2.0]}, client=client, chunk=1,
                    simulate=True, dt=0.5)
     assert_same(got, want)
 

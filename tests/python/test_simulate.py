@@ -135,8 +135,14 @@ def test_invalid_scenario(paper):
 def test_diverged_error(paper_plan):
     assert issubclass(dpcrane.DivergedError, RuntimeError)
     assert not issubclass(dpcrane.DivergedError, ValueError)
-    # RK4 with a 0.5 s step is unstable for the paper's hoist gains.
-    with pytest.raises(dpcrane.DivergedError, match="^simulation diverged at t = ") as e:
+    # RK4 with a 0.5 s step is unstable for the paper's hoist gains: the step check
+    # refuses it up front, naming dt; with force saturations that never bind (a
+    # nonlinear loop, which the check does not judge) the run diverges.
+    with pytest.raises(ValueError, match=r"^invalid options: dt = 0\.5: must be below "):
         dpcrane.simulate(plan=paper_plan, dt=0.5)
+    saturated = dpcrane.Scenario.paper().replace(
+        **{"control.max_trolley_force": 1e300, "control.max_hoist_force": 1e300})
+    with pytest.raises(dpcrane.DivergedError, match="^simulation diverged at t = ") as e:
+        dpcrane.simulate(saturated, paper_plan, dt=0.5)
     assert 0.0 < e.value.time <= paper_plan.transport_time + 5.0
     assert isinstance(e.value.reason, str) and e.value.reason in str(e.value)

@@ -101,7 +101,14 @@ def test_simulated_sweep_equals_simulate(paper):
 
 
 def test_diverged_rows(paper):
+    # dt = 0.5 is refused by the step check (an invalid row naming dt); with saturations
+    # that never bind the check does not judge the loop and the run diverges.
     t = dpcrane.sweep(paper, {"crane.payload_mass": [1.0]}, simulate=True, dt=0.5)
+    assert t["status"].tolist() == ["invalid"]
+    assert t["error"][0].startswith("invalid options: dt = 0.5: must be below ")
+    saturated = paper.replace(
+        **{"control.max_trolley_force": 1e300, "control.max_hoist_force": 1e300})
+    t = dpcrane.sweep(saturated, {"crane.payload_mass": [1.0]}, simulate=True, dt=0.5)
     assert t["status"].tolist() == ["diverged"]
     assert t["error"][0].startswith("simulation diverged")
     assert np.isfinite(t["transport_time"][0]) and np.isnan(t["duration"][0])
