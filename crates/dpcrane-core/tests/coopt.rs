@@ -384,3 +384,34 @@ fn optimized_hoist_at_a_duration_minimizes_the_usage_at_that_duration() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Issue 26 item 2 (co-optimizer): on the paper scenario every duration at or above the
+/// searched T* (5.4698 s) plans, with a peak usage no higher than the T* plan's (held at
+/// rest to the duration, `coopt::held`), falling with the duration over the issue's
+/// durations. Before, 5.475 s was refused (trolley acceleration 1.00044: the T* plan
+/// stretched in time breaks it, 1.0198) and 5.47 / 5.48 / 5.5 s planned at 0.9765 /
+/// 0.9945 / 0.987.
+#[test]
+fn a_duration_at_or_above_t_star_plans_and_its_usage_does_not_rise() {
+    let mut s = Scenario::paper();
+    s.planner.method = Method::Optimal;
+    let shortest = plan(&s).unwrap();
+    let bound = shortest.usage.max();
+    assert!(bound <= 1.0);
+    let mut last = bound;
+    for d in [5.47, 5.475, 5.48, 5.5] {
+        assert!(d >= shortest.transport_time);
+        let mut at = s.clone();
+        at.planner.duration = Some(d);
+        let p = plan(&at).unwrap_or_else(|e| panic!("duration {d} s: {e}"));
+        let u = p.usage.max();
+        eprintln!("duration {d} s: usage {u:.6} ({})", p.usage.active());
+        assert_eq!(p.transport_time, d);
+        assert!(
+            u <= last,
+            "usage {u} at {d} s above {last} (T* plan {bound})"
+        );
+        assert_within_limits_densely(&at, &p);
+        last = u;
+    }
+}

@@ -346,6 +346,15 @@ impl BSplineCurve {
             if basis.knots[i + 1] <= t {
                 continue;
             }
+            // A span whose p + 1 coefficients are equal is that constant (partition of
+            // unity): exactly, also on a narrow span, where the basis derivatives
+            // ~ (p/width)^k would leave rounding noise in the Taylor coefficients (a plan
+            // held at rest, `optimal::coopt::held`).
+            let c0 = coeffs[i - p];
+            if coeffs[i - p..=i].iter().all(|&c| c == c0) {
+                pieces[i - p][0] = c0;
+                continue;
+            }
             basis.ders(i, t, p, &mut d);
             let mut fact = 1.0;
             for k in 0..=p {

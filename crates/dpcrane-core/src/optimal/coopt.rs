@@ -1317,6 +1317,75 @@ pub(super) fn plan(s: &Scenario) -> Result<Plan> {
     Ok(best)
 }
 
+/// Most dense-grid points of a held plan's check ([`held`]).
+pub const MAX_HELD_POINTS: usize = 200_001;
+
+/// The plan `p` (of T* ≤ `t`) held at rest from T* to `t`: the same motion in physical
+/// time, then the crane at rest at the target, so it keeps every limit `p` keeps (its
+/// usage is `p`'s, checked again on a grid as dense over the motion as the
+/// co-optimizer's certification grid). Stretching a plan in time does not: with gravity
+/// the swing and the trolley's motion do not scale with T (the paper's co-optimized
+/// plan of 5.4698 s stretched to 5.475 s has a trolley acceleration usage of 1.0198, at
+/// 6 s of 5.8). The knots of both splines are compressed by r = T*/t onto [0, r] and a
+/// rest piece on [r, 1] (a knot of multiplicity p + 1 at r, its coefficients the end
+/// value) follows: x2′…x2⁽⁷⁾ vanish at the end of `p` (33), so every map (21), (22),
+/// (11) is continuous there; y2‴ may jump to 0, which no limit's peak sees. `None` unless
+/// both flat outputs are splines (a co-optimized plan) and the held profile's check
+/// passes.
+fn held(s: &Scenario, p: &Plan, t: f64) -> Option<Plan> {
+    let r = p.transport_time / t;
+    if !(r > 0.0 && r <= 1.0) {
+        return None;
+    }
+    let X2Profile::Spline { start, curve } = &p.profile.x2 else {
+        return None;
+    };
+    let y2 = p.profile.y2.as_spline()?;
+    let profile = if r == 1.0 {
+        p.profile.clone()
+    } else {
+        let hold = |c: &BSplineCurve| -> Option<BSplineCurve> {
+            let b = c.basis();
+            let deg = b.degree();
+            let mut knots: Vec<f64> = b.knots().iter().map(|k| k * r).collect();
+            knots.extend(std::iter::repeat_n(1.0, deg + 1));
+            let last = *c.coefficients().last()?;
+            let mut coeffs = c.coefficients().to_vec();
+            coeffs.extend(std::iter::repeat_n(last, deg + 1));
+            BSplineCurve::new(BSplineBasis::with_knots(deg, knots).ok()?, coeffs).ok()
+        };
+        FlatProfile {
+            x2: X2Profile::Spline {
+                start: *start,
+                curve: hold(curve)?,
+            },
+            y2: HoistProfile::spline(p.profile.y2.depth(), hold(y2)?)?,
+        }
+    };
+    let o = &s.planner.optimal;
+    let dense = (o.hoist_grid_points - 1) * o.certification_factor + 1;
+    let mut spec = GridSpec::from_scenario(s);
+    spec.grid_points = (((dense - 1) as f64 / r).ceil() as usize + 1)
+        .max(s.search.grid_points)
+        .min(MAX_HELD_POINTS);
+    let check = Grid::new(profile.clone(), &spec).check(t);
+    if check.singular_at.is_some() || !check.feasible() {
+        return None;
+    }
+    let crossings = crossings_of(s, &profile.x2, t);
+    Some(Plan {
+        transport_time: t,
+        obstacle_time: crossings.first().map(|c| c.entry_time),
+        crossings,
+        usage: check.usage,
+        active_constraint: check.usage.active(),
+        infeasible_below: 0.0,
+        bracket_contains_optimum: false,
+        profile,
+        ..p.clone()
+    })
+}
+
 /// Plans `s` (validated) at the fixed transport time `t` (`planner.duration`) with both
 /// flat outputs optimized: the SLP of [`Setup::optimize`] in [`TimeMode::Fixed`] lowers
 /// the peak usage at `t`, with the refinement rounds of [`plan`]. It starts from the
@@ -1334,8 +1403,10 @@ pub(super) fn plan_at(
     t: f64,
     fixed: Result<Plan>,
     stretched: Option<Plan>,
+    searched: Option<&Plan>,
 ) -> Result<Plan> {
-    let mut starts: Vec<Plan> = fixed.iter().cloned().chain(stretched).collect();
+    let held = searched.and_then(|p| held(s, p, t));
+    let mut starts: Vec<Plan> = fixed.iter().cloned().chain(stretched).chain(held).collect();
     starts.sort_by(|a, b| a.usage.max().total_cmp(&b.usage.max()));
     // Only an infeasible T (not an invalid scenario or a solver failure) is worth a start
     // from the polynomial shape.

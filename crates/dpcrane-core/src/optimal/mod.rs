@@ -166,7 +166,23 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
         }
     };
     if s.planner.optimal.hoist == HoistMode::Optimized {
-        return coopt::plan_at(s, duration, plan_searched_or_fixed(s), stretched());
+        // The searched plan held at rest to the duration is one more start
+        // (`coopt::held`): a duration at or above T* always plans.
+        let mut free = s.clone();
+        free.planner.duration = None;
+        let searched = plan_searched_or_fixed(&free)
+            .ok()
+            .filter(|p| p.transport_time <= duration);
+        let stretched = searched
+            .as_ref()
+            .and_then(|p| certify::stretched(s, p, duration));
+        return coopt::plan_at(
+            s,
+            duration,
+            plan_searched_or_fixed(s),
+            stretched,
+            searched.as_ref(),
+        );
     }
     match plan_searched_or_fixed(s) {
         Err(
