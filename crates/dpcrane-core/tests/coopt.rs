@@ -415,3 +415,29 @@ fn a_duration_at_or_above_t_star_plans_and_its_usage_does_not_rise() {
         last = u;
     }
 }
+
+/// Issue 26 item 4: more coefficients never lengthen the co-optimized plan. Hoist limits
+/// 1 m/s, 1 m/s²: the defaults (40 + 40 coefficients) plan 5.7170 s; 100 + 100 planned
+/// 8.5946 s before (the SLP from the fixed-hoist start); now the default-size plan is a
+/// start and a candidate.
+#[test]
+fn more_coefficients_never_lengthen_the_plan() {
+    let s = optimal(hoist_case(Some(1.0), false), HoistMode::Optimized);
+    let default = plan(&s).unwrap();
+    let mut fine = s.clone();
+    fine.planner.optimal.coefficients = 100;
+    fine.planner.optimal.hoist_coefficients = 100;
+    fine.planner.optimal.lp_grid_points = 300;
+    let p = plan(&fine).unwrap();
+    eprintln!(
+        "defaults {:.4} s, 100 + 100 coefficients {:.4} s",
+        default.transport_time, p.transport_time
+    );
+    assert!(
+        p.transport_time <= default.transport_time,
+        "{} > {}",
+        p.transport_time,
+        default.transport_time
+    );
+    assert_within_limits_densely(&fine, &p);
+}

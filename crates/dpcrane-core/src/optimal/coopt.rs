@@ -1239,6 +1239,29 @@ fn fit_curve(
     out
 }
 
+/// With more coefficients than the defaults (`planner.optimal.coefficients`,
+/// `hoist_coefficients`, each at least its default and one above it), the co-optimized
+/// plan of the default sizes (same degrees): a start of [`plan`] (fitted onto the finer
+/// splines by least squares) and a candidate, so more freedom never lengthens the plan.
+/// The SLP is local and its end depends on where it starts: from the fixed-hoist start,
+/// 100 + 100 coefficients ended at 8.5946 s where 40 + 40 plan 5.7170 s (hoist limits
+/// 1 m/s, 1 m/s²).
+fn coarse_plan(s: &Scenario) -> Option<Plan> {
+    let o = &s.planner.optimal;
+    let d = crate::scenario::OptimalOptions::default();
+    let finer = o.coefficients >= d.coefficients
+        && o.hoist_coefficients >= d.hoist_coefficients
+        && (o.coefficients, o.hoist_coefficients) != (d.coefficients, d.hoist_coefficients);
+    if !finer {
+        return None;
+    }
+    let mut c = s.clone();
+    c.planner.optimal.coefficients = d.coefficients;
+    c.planner.optimal.hoist_coefficients = d.hoist_coefficients;
+    c.validate().ok()?;
+    plan(&c).ok()
+}
+
 /// Plans `s` (validated, no duration) with both flat outputs optimized; see the module
 /// docs. The result is the shortest certified plan of the co-optimizer and its starts
 /// (the fixed-hoist optimal and the polynomial plan); only when neither start plans, the
@@ -1252,7 +1275,8 @@ pub(super) fn plan(s: &Scenario) -> Result<Plan> {
         p.planner.method = Method::Polynomial;
         p
     });
-    let mut starts: Vec<&Plan> = [fixed.as_ref().ok(), poly.as_ref().ok()]
+    let coarse = coarse_plan(s);
+    let mut starts: Vec<&Plan> = [fixed.as_ref().ok(), poly.as_ref().ok(), coarse.as_ref()]
         .into_iter()
         .flatten()
         .collect();
