@@ -441,3 +441,71 @@ fn more_coefficients_never_lengthen_the_plan() {
     );
     assert_within_limits_densely(&fine, &p);
 }
+
+/// Issue 26 item 3: a 12 m move over three boxes with 5° swing and 10°/s swing-rate
+/// limits, hoist ≤ 0.5 m/s, trolley ≤ 2 m/s, 2 m/s²: the co-optimized plan prescribed to
+/// the nonlinear model keeps every swing limit to `NONLINEAR_TOLERANCE` (1 %). Before,
+/// the payload swing rate reached 1.0122 × its limit (the plan certified on the
+/// linearized maps only).
+#[test]
+fn three_boxes_keep_the_swing_limits_on_the_nonlinear_model() {
+    let mut s = Scenario::paper();
+    s.task.target = 12.0;
+    s.task.obstacle_position = None;
+    s.task.obstacle_top = None;
+    s.limits.trolley_velocity = 2.0;
+    s.limits.trolley_acceleration = 2.0;
+    s.limits.hook_swing_deg = 5.0;
+    s.limits.payload_swing_deg = 5.0;
+    s.limits.hook_swing_rate_deg = 10.0;
+    s.limits.payload_swing_rate_deg = 10.0;
+    s.limits.hoist_velocity = Some(0.5);
+    s.planner.hoist_order = 15;
+    s.search.upper = 80.0;
+    s.obstacles = vec![
+        Obstacle {
+            left: 2.0,
+            right: 3.0,
+            top: 1.5,
+        },
+        Obstacle {
+            left: 5.5,
+            right: 6.5,
+            top: 1.2,
+        },
+        Obstacle {
+            left: 9.0,
+            right: 10.0,
+            top: 1.6,
+        },
+    ];
+    let o = optimal(s, HoistMode::Optimized);
+    let p = plan(&o).unwrap();
+    let sim = simulate(
+        &o,
+        &p,
+        &SimOptions {
+            controller: Controller::Prescribed,
+            record_every: 0,
+            ..SimOptions::default()
+        },
+    )
+    .unwrap();
+    let m = &sim.metrics;
+    let l = &o.limits;
+    let usage = [
+        m.max_hook_swing_deg / l.hook_swing_deg,
+        m.max_payload_swing_deg / l.payload_swing_deg,
+        m.max_hook_swing_rate_deg / l.hook_swing_rate_deg,
+        m.max_payload_swing_rate_deg / l.payload_swing_rate_deg,
+    ];
+    eprintln!(
+        "three boxes: T = {:.4} s ({}), prescribed swing usage {usage:?}",
+        p.transport_time,
+        p.usage.active()
+    );
+    for u in usage {
+        assert!(u <= 1.01, "prescribed swing usage {u}");
+    }
+    assert_within_limits_densely(&o, &p);
+}

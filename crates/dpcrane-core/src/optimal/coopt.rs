@@ -1262,11 +1262,96 @@ fn coarse_plan(s: &Scenario) -> Option<Plan> {
     plan(&c).ok()
 }
 
-/// Plans `s` (validated, no duration) with both flat outputs optimized; see the module
-/// docs. The result is the shortest certified plan of the co-optimizer and its starts
-/// (the fixed-hoist optimal and the polynomial plan); only when neither start plans, the
-/// fixed-hoist planner's error.
+/// A co-optimized plan prescribed to the nonlinear model (the `prescribed` simulation on
+/// the ideal plant, eqs (3)–(4)) keeps every swing limit to this fraction of it.
+pub const NONLINEAR_TOLERANCE: f64 = 0.01;
+
+/// Rounds of tightening the swing limits against the nonlinear model at most.
+pub const MAX_NONLINEAR_ROUNDS: usize = 4;
+
+/// The swing limits of a scenario, for the nonlinear verification of [`plan`].
+fn swing_limits(l: &mut crate::scenario::Limits) -> [&mut f64; 4] {
+    [
+        &mut l.hook_swing_deg,
+        &mut l.payload_swing_deg,
+        &mut l.hook_swing_rate_deg,
+        &mut l.payload_swing_rate_deg,
+    ]
+}
+
+/// The peak swing angles and rates of `p` prescribed to the nonlinear model (ideal plant),
+/// each over its limit in `s`, in the order of [`swing_limits`]; `None` for the single
+/// pendulum or when the simulation does not run.
+fn nonlinear_swing_usage(s: &Scenario, p: &Plan) -> Option<[f64; 4]> {
+    if s.crane.model == crate::scenario::CraneModel::Single {
+        return None;
+    }
+    let mut ideal = s.clone();
+    ideal.plant = Default::default();
+    let options = crate::simulate::SimOptions {
+        controller: crate::simulate::Controller::Prescribed,
+        record_every: 0,
+        ..Default::default()
+    };
+    let m = crate::simulate::simulate(&ideal, p, &options).ok()?.metrics;
+    let l = &s.limits;
+    Some([
+        m.max_hook_swing_deg / l.hook_swing_deg,
+        m.max_payload_swing_deg / l.payload_swing_deg,
+        m.max_hook_swing_rate_deg / l.hook_swing_rate_deg,
+        m.max_payload_swing_rate_deg / l.payload_swing_rate_deg,
+    ])
+}
+
+/// Plans `s` (validated, no duration) with both flat outputs optimized, certified on the
+/// linearized maps (21), (22), (11) ([`plan_linear`]) and verified on the nonlinear model:
+/// prescribed to it (trolley and rope as planned, the swing integrated), a swing angle or
+/// rate more than [`NONLINEAR_TOLERANCE`] above its limit tightens that limit by the
+/// ratio (aiming a quarter of the tolerance below it) and `s` is planned again, at most
+/// [`MAX_NONLINEAR_ROUNDS`] times; a plan still outside the tolerance is an
+/// [`Error::Solver`]. The linearization's error grows with the swing and the hoist's
+/// speed (a 12 m move over three boxes with 5° and 10°/s limits, hoist ≤ 0.5 m/s: the
+/// payload swing rate reached 10.161°/s). A tightened plan's usage is against the limits
+/// of `s`.
 pub(super) fn plan(s: &Scenario) -> Result<Plan> {
+    let mut p = plan_linear(s)?;
+    let mut tightened = s.clone();
+    for round in 0..=MAX_NONLINEAR_ROUNDS {
+        let Some(usage) = nonlinear_swing_usage(s, &p) else {
+            break;
+        };
+        if usage.iter().all(|&u| u <= 1.0 + NONLINEAR_TOLERANCE) {
+            break;
+        }
+        if round == MAX_NONLINEAR_ROUNDS {
+            let worst = usage.iter().copied().fold(0.0, f64::max);
+            return Err(Error::Solver(format!(
+                "co-optimized plan not within {} % of the swing limits on the nonlinear model after {MAX_NONLINEAR_ROUNDS} rounds of tightening them: prescribed, its peak swing usage is {worst}",
+                NONLINEAR_TOLERANCE * 100.0
+            )));
+        }
+        for (limit, u) in swing_limits(&mut tightened.limits).into_iter().zip(usage) {
+            if u > 1.0 + NONLINEAR_TOLERANCE {
+                *limit *= (1.0 - 0.25 * NONLINEAR_TOLERANCE) / u;
+            }
+        }
+        p = plan_linear(&tightened)?;
+        // The usage against the limits of s, on the certification's dense grid.
+        let o = &s.planner.optimal;
+        let mut spec = GridSpec::from_scenario(s);
+        spec.grid_points =
+            ((o.hoist_grid_points - 1) * o.certification_factor + 1).max(s.search.grid_points);
+        let check = Grid::new(p.profile.clone(), &spec).check(p.transport_time);
+        p.usage = check.usage;
+        p.active_constraint = check.usage.active();
+    }
+    Ok(p)
+}
+
+/// [`plan`] on the linearized maps only: the shortest certified plan of the co-optimizer
+/// and its starts (the fixed-hoist optimal and the polynomial plan); only when neither
+/// start plans, the fixed-hoist planner's error.
+fn plan_linear(s: &Scenario) -> Result<Plan> {
     let mut fixed_s = s.clone();
     fixed_s.planner.optimal.hoist = HoistMode::Fixed;
     let fixed = super::plan_searched_or_fixed(&fixed_s);
