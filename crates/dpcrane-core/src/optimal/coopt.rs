@@ -1498,10 +1498,11 @@ fn held(s: &Scenario, p: &Plan, t: f64) -> Option<Plan> {
 /// Plans `s` (validated) at the fixed transport time `t` (`planner.duration`) with both
 /// flat outputs optimized: the SLP of [`Setup::optimize`] in [`TimeMode::Fixed`] lowers
 /// the peak usage at `t`, with the refinement rounds of [`plan`]. It starts from the
-/// lower-usage of the certified plans at `t` it is given (`fixed`: the fixed hoist
-/// planned at `t`; `stretched`: the co-optimized plan of the shortest T stretched to
-/// `t`), so the result is never worse than either; when neither exists (and `fixed` is
-/// [`Error::Infeasible`]), from the polynomial shape at `t`. Each round's shape is
+/// lowest-usage of the certified plans at `t` it is given or makes (`fixed`: the fixed
+/// hoist planned at `t`; `stretched`: the co-optimized plan of the shortest T stretched to
+/// `t`; `searched`, that plan of T ≤ `t`, held at rest to `t` by [`held`], which keeps its
+/// usage, so every `t` ≥ T* plans), so the result is never worse than any of them; when
+/// none exists (and `fixed` is [`Error::Infeasible`]), from the polynomial shape at `t`. Each round's shape is
 /// certified at `t` ([`Setup::shape_certified`], then [`Grid::check`] on the dense
 /// grid, whose usage is the plan's); the plan is the lowest-usage certified candidate.
 /// If its peak usage exceeds 1, `t` is refused with [`InfeasibleReason::Duration`] and
@@ -1515,7 +1516,12 @@ pub(super) fn plan_at(
     searched: Option<&Plan>,
 ) -> Result<Plan> {
     let held = searched.and_then(|p| held(s, p, t));
-    let mut starts: Vec<Plan> = fixed.iter().cloned().chain(stretched).chain(held).collect();
+    let mut starts: Vec<Plan> = fixed
+        .iter()
+        .cloned()
+        .chain(stretched)
+        .chain(held.clone())
+        .collect();
     starts.sort_by(|a, b| a.usage.max().total_cmp(&b.usage.max()));
     // Only an infeasible T (not an invalid scenario or a solver failure) is worth a start
     // from the polynomial shape.
@@ -1565,7 +1571,17 @@ pub(super) fn plan_at(
             if p.profile.y2.as_spline().is_some() {
                 p.feasibility_checks += fixed.as_ref().map_or(0, |f| f.feasibility_checks);
             }
-            Ok(p)
+            // Prescribed to the nonlinear model, a plan more than NONLINEAR_TOLERANCE
+            // over a swing limit gives way to the held T* plan (verified by `plan`: the
+            // same motion).
+            let within = |p: &Plan| {
+                nonlinear_swing_usage(s, p)
+                    .is_none_or(|u| u.iter().all(|&u| u <= 1.0 + NONLINEAR_TOLERANCE))
+            };
+            match held {
+                Some(h) if !within(&p) => Ok(h),
+                _ => Ok(p),
+            }
         }
         // Over the limits: the lowest usage found at t, the fixed hoist's included.
         (
