@@ -1241,8 +1241,9 @@ fn fit_curve(
 
 /// With more coefficients than the defaults (`planner.optimal.coefficients`,
 /// `hoist_coefficients`, each at least its default and one above it), the co-optimized
-/// plan of the default sizes (same degrees): a start of [`plan`] (fitted onto the finer
-/// splines by least squares) and a candidate, so more freedom never lengthens the plan.
+/// plan of the default sizes (same degrees): a candidate of [`plan_linear`], and, when it
+/// is shorter than the SLP's plan from the usual start, a second start (fitted onto the
+/// finer splines by least squares), so more freedom never lengthens the plan.
 /// The SLP is local and its end depends on where it starts: from the fixed-hoist start,
 /// 100 + 100 coefficients ended at 8.5946 s where 40 + 40 plan 5.7170 s (hoist limits
 /// 1 m/s, 1 m/s²).
@@ -1360,8 +1361,7 @@ fn plan_linear(s: &Scenario) -> Result<Plan> {
         p.planner.method = Method::Polynomial;
         p
     });
-    let coarse = coarse_plan(s);
-    let mut starts: Vec<&Plan> = [fixed.as_ref().ok(), poly.as_ref().ok(), coarse.as_ref()]
+    let mut starts: Vec<&Plan> = [fixed.as_ref().ok(), poly.as_ref().ok()]
         .into_iter()
         .flatten()
         .collect();
@@ -1376,7 +1376,7 @@ fn plan_linear(s: &Scenario) -> Result<Plan> {
     // Without a start plan (a tight hoist limit breaks both at every T up to
     // search.upper) the SLP starts from the polynomial shape at search.upper: the merit
     // test lowers its peak usage, and only a certified T ≤ search.upper makes a plan.
-    let (mut best, mut sh, mut t) = match starts.first() {
+    let (mut best, sh, t) = match starts.first() {
         Some(&first) => (
             Some(first.clone()),
             setup.fit(&first.profile),
@@ -1388,10 +1388,39 @@ fn plan_linear(s: &Scenario) -> Result<Plan> {
             upper,
         ),
     };
-    if !sh.is_finite() {
-        // Only a start plan (or, without one, the fixed-hoist planner's error).
-        return best.map_or(fixed, Ok);
+    if sh.is_finite() {
+        slp_rounds(&mut setup, sh, t, &mut best);
     }
+    // More coefficients than the defaults: the default-size plan is a candidate, and
+    // when it is shorter than the SLP's plan, the SLP runs again from it.
+    if let Some(coarse) = coarse_plan(s) {
+        if best
+            .as_ref()
+            .is_none_or(|b| coarse.transport_time < b.transport_time)
+        {
+            let mut again = Setup::new(s)?;
+            let sh = again.fit(&coarse.profile);
+            let t = coarse.transport_time;
+            best = Some(coarse);
+            if sh.is_finite() {
+                slp_rounds(&mut again, sh, t, &mut best);
+            }
+        }
+    }
+    // Neither a start nor the SLP planned: the fixed-hoist planner's error.
+    let Some(mut best) = best else {
+        return fixed;
+    };
+    if best.profile.y2.as_spline().is_some() {
+        best.feasibility_checks += fixed.as_ref().map_or(0, |p| p.feasibility_checks);
+    }
+    Ok(best)
+}
+
+/// The SLP of [`plan_linear`] from (`sh`, `t`) with its refinement rounds; every round's
+/// certified plan shorter than `best` replaces it.
+fn slp_rounds(setup: &mut Setup<'_>, mut sh: Shape, mut t: f64, best: &mut Option<Plan>) {
+    let upper = setup.s.search.upper;
     let mut radius = INITIAL_RADIUS;
     // Time steps only with a hoist limit (module docs, "T").
     radius.no_time = !HOIST_LIMITS
@@ -1403,7 +1432,7 @@ fn plan_linear(s: &Scenario) -> Result<Plan> {
         // Every round's iterate is certified; the shortest certified T is kept.
         if let Some((tc, grid)) = setup.certified_time(&sh, t, upper) {
             if best.as_ref().is_none_or(|b| tc < b.transport_time) {
-                best = Some(setup.plan(&sh, tc, &grid, setup.solves));
+                *best = Some(setup.plan(&sh, tc, &grid, setup.solves));
             }
         }
         // Peaks between the LP points: the dense check's peak of every quantity more than
@@ -1416,14 +1445,6 @@ fn plan_linear(s: &Scenario) -> Result<Plan> {
             break;
         }
     }
-    // Neither a start nor the SLP planned: the fixed-hoist planner's error.
-    let Some(mut best) = best else {
-        return fixed;
-    };
-    if best.profile.y2.as_spline().is_some() {
-        best.feasibility_checks += fixed.as_ref().map_or(0, |p| p.feasibility_checks);
-    }
-    Ok(best)
 }
 
 /// Most dense-grid points of a held plan's check ([`held`]).
