@@ -384,3 +384,128 @@ fn optimized_hoist_at_a_duration_minimizes_the_usage_at_that_duration() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Issue 26 item 2 (co-optimizer): on the paper scenario every duration at or above the
+/// searched T* (5.4698 s) plans, with a peak usage no higher than the T* plan's (held at
+/// rest to the duration, `coopt::held`), falling with the duration over the issue's
+/// durations. Before, 5.475 s was refused (trolley acceleration 1.00044: the T* plan
+/// stretched in time breaks it, 1.0198) and 5.47 / 5.48 / 5.5 s planned at 0.9765 /
+/// 0.9945 / 0.987.
+#[test]
+fn a_duration_at_or_above_t_star_plans_and_its_usage_does_not_rise() {
+    let mut s = Scenario::paper();
+    s.planner.method = Method::Optimal;
+    let shortest = plan(&s).unwrap();
+    let bound = shortest.usage.max();
+    assert!(bound <= 1.0);
+    let mut last = bound;
+    for d in [5.47, 5.475, 5.48, 5.5] {
+        assert!(d >= shortest.transport_time);
+        let mut at = s.clone();
+        at.planner.duration = Some(d);
+        let p = plan(&at).unwrap_or_else(|e| panic!("duration {d} s: {e}"));
+        let u = p.usage.max();
+        eprintln!("duration {d} s: usage {u:.6} ({})", p.usage.active());
+        assert_eq!(p.transport_time, d);
+        assert!(
+            u <= last,
+            "usage {u} at {d} s above {last} (T* plan {bound})"
+        );
+        assert_within_limits_densely(&at, &p);
+        last = u;
+    }
+}
+
+/// Issue 26 item 4: more coefficients never lengthen the co-optimized plan. Hoist limits
+/// 1 m/s, 1 m/s²: the defaults (40 + 40 coefficients) plan 5.7170 s; 100 + 100 planned
+/// 8.5946 s before (the SLP from the fixed-hoist start); now the default-size plan is a
+/// start and a candidate.
+#[test]
+fn more_coefficients_never_lengthen_the_plan() {
+    let s = optimal(hoist_case(Some(1.0), false), HoistMode::Optimized);
+    let default = plan(&s).unwrap();
+    let mut fine = s.clone();
+    fine.planner.optimal.coefficients = 100;
+    fine.planner.optimal.hoist_coefficients = 100;
+    fine.planner.optimal.lp_grid_points = 300;
+    let p = plan(&fine).unwrap();
+    eprintln!(
+        "defaults {:.4} s, 100 + 100 coefficients {:.4} s",
+        default.transport_time, p.transport_time
+    );
+    assert!(
+        p.transport_time <= default.transport_time,
+        "{} > {}",
+        p.transport_time,
+        default.transport_time
+    );
+    assert_within_limits_densely(&fine, &p);
+}
+
+/// Issue 26 item 3: a 12 m move over three boxes with 5° swing and 10°/s swing-rate
+/// limits, hoist ≤ 0.5 m/s, trolley ≤ 2 m/s, 2 m/s²: the co-optimized plan prescribed to
+/// the nonlinear model keeps every swing limit to `NONLINEAR_TOLERANCE` (1 %). Before,
+/// the payload swing rate reached 1.0122 × its limit (the plan certified on the
+/// linearized maps only).
+#[test]
+fn three_boxes_keep_the_swing_limits_on_the_nonlinear_model() {
+    let mut s = Scenario::paper();
+    s.task.target = 12.0;
+    s.task.obstacle_position = None;
+    s.task.obstacle_top = None;
+    s.limits.trolley_velocity = 2.0;
+    s.limits.trolley_acceleration = 2.0;
+    s.limits.hook_swing_deg = 5.0;
+    s.limits.payload_swing_deg = 5.0;
+    s.limits.hook_swing_rate_deg = 10.0;
+    s.limits.payload_swing_rate_deg = 10.0;
+    s.limits.hoist_velocity = Some(0.5);
+    s.planner.hoist_order = 15;
+    s.search.upper = 80.0;
+    s.obstacles = vec![
+        Obstacle {
+            left: 2.0,
+            right: 3.0,
+            top: 1.5,
+        },
+        Obstacle {
+            left: 5.5,
+            right: 6.5,
+            top: 1.2,
+        },
+        Obstacle {
+            left: 9.0,
+            right: 10.0,
+            top: 1.6,
+        },
+    ];
+    let o = optimal(s, HoistMode::Optimized);
+    let p = plan(&o).unwrap();
+    let sim = simulate(
+        &o,
+        &p,
+        &SimOptions {
+            controller: Controller::Prescribed,
+            record_every: 0,
+            ..SimOptions::default()
+        },
+    )
+    .unwrap();
+    let m = &sim.metrics;
+    let l = &o.limits;
+    let usage = [
+        m.max_hook_swing_deg / l.hook_swing_deg,
+        m.max_payload_swing_deg / l.payload_swing_deg,
+        m.max_hook_swing_rate_deg / l.hook_swing_rate_deg,
+        m.max_payload_swing_rate_deg / l.payload_swing_rate_deg,
+    ];
+    eprintln!(
+        "three boxes: T = {:.4} s ({}), prescribed swing usage {usage:?}",
+        p.transport_time,
+        p.usage.active()
+    );
+    for u in usage {
+        assert!(u <= 1.01, "prescribed swing usage {u}");
+    }
+    assert_within_limits_densely(&o, &p);
+}

@@ -1242,11 +1242,120 @@ fn fit_curve(
     out
 }
 
-/// Plans `s` (validated, no duration) with both flat outputs optimized; see the module
-/// docs. The result is the shortest certified plan of the co-optimizer and its starts
-/// (the fixed-hoist optimal and the polynomial plan); only when neither start plans, the
-/// fixed-hoist planner's error.
+/// With more coefficients than the defaults (`planner.optimal.coefficients`,
+/// `hoist_coefficients`, each at least its default and one above it), the co-optimized
+/// plan of the default sizes (same degrees): a candidate of [`plan_linear`], and, when it
+/// is shorter than the SLP's plan from the usual start, a second start (fitted onto the
+/// finer splines by least squares), so more freedom never lengthens the plan.
+/// The SLP is local and its end depends on where it starts: from the fixed-hoist start,
+/// 100 + 100 coefficients ended at 8.5946 s where 40 + 40 plan 5.7170 s (hoist limits
+/// 1 m/s, 1 m/s²).
+fn coarse_plan(s: &Scenario) -> Option<Plan> {
+    let o = &s.planner.optimal;
+    let d = crate::scenario::OptimalOptions::default();
+    let finer = o.coefficients >= d.coefficients
+        && o.hoist_coefficients >= d.hoist_coefficients
+        && (o.coefficients, o.hoist_coefficients) != (d.coefficients, d.hoist_coefficients);
+    if !finer {
+        return None;
+    }
+    let mut c = s.clone();
+    c.planner.optimal.coefficients = d.coefficients;
+    c.planner.optimal.hoist_coefficients = d.hoist_coefficients;
+    c.validate().ok()?;
+    plan(&c).ok()
+}
+
+/// A co-optimized plan prescribed to the nonlinear model (the `prescribed` simulation on
+/// the ideal plant, eqs (3)–(4)) keeps every swing limit to this fraction of it.
+pub const NONLINEAR_TOLERANCE: f64 = 0.01;
+
+/// Rounds of tightening the swing limits against the nonlinear model at most.
+pub const MAX_NONLINEAR_ROUNDS: usize = 4;
+
+/// The swing limits of a scenario, for the nonlinear verification of [`plan`].
+fn swing_limits(l: &mut crate::scenario::Limits) -> [&mut f64; 4] {
+    [
+        &mut l.hook_swing_deg,
+        &mut l.payload_swing_deg,
+        &mut l.hook_swing_rate_deg,
+        &mut l.payload_swing_rate_deg,
+    ]
+}
+
+/// The peak swing angles and rates of `p` prescribed to the nonlinear model (ideal plant),
+/// each over its limit in `s`, in the order of [`swing_limits`]; `None` for the single
+/// pendulum or when the simulation does not run.
+fn nonlinear_swing_usage(s: &Scenario, p: &Plan) -> Option<[f64; 4]> {
+    if s.crane.model == crate::scenario::CraneModel::Single {
+        return None;
+    }
+    let mut ideal = s.clone();
+    ideal.plant = Default::default();
+    let options = crate::simulate::SimOptions {
+        controller: crate::simulate::Controller::Prescribed,
+        record_every: 0,
+        ..Default::default()
+    };
+    let m = crate::simulate::simulate(&ideal, p, &options).ok()?.metrics;
+    let l = &s.limits;
+    Some([
+        m.max_hook_swing_deg / l.hook_swing_deg,
+        m.max_payload_swing_deg / l.payload_swing_deg,
+        m.max_hook_swing_rate_deg / l.hook_swing_rate_deg,
+        m.max_payload_swing_rate_deg / l.payload_swing_rate_deg,
+    ])
+}
+
+/// Plans `s` (validated, no duration) with both flat outputs optimized, certified on the
+/// linearized maps (21), (22), (11) ([`plan_linear`]) and verified on the nonlinear model:
+/// prescribed to it (trolley and rope as planned, the swing integrated), a swing angle or
+/// rate more than [`NONLINEAR_TOLERANCE`] above its limit tightens that limit by the
+/// ratio (aiming a quarter of the tolerance below it) and `s` is planned again, at most
+/// [`MAX_NONLINEAR_ROUNDS`] times; a plan still outside the tolerance is an
+/// [`Error::Solver`]. The linearization's error grows with the swing and the hoist's
+/// speed (a 12 m move over three boxes with 5° and 10°/s limits, hoist ≤ 0.5 m/s: the
+/// payload swing rate reached 10.161°/s). A tightened plan's usage is against the limits
+/// of `s`.
 pub(super) fn plan(s: &Scenario) -> Result<Plan> {
+    let mut p = plan_linear(s)?;
+    let mut tightened = s.clone();
+    for round in 0..=MAX_NONLINEAR_ROUNDS {
+        let Some(usage) = nonlinear_swing_usage(s, &p) else {
+            break;
+        };
+        if usage.iter().all(|&u| u <= 1.0 + NONLINEAR_TOLERANCE) {
+            break;
+        }
+        if round == MAX_NONLINEAR_ROUNDS {
+            let worst = usage.iter().copied().fold(0.0, f64::max);
+            return Err(Error::Solver(format!(
+                "co-optimized plan not within {} % of the swing limits on the nonlinear model after {MAX_NONLINEAR_ROUNDS} rounds of tightening them: prescribed, its peak swing usage is {worst}",
+                NONLINEAR_TOLERANCE * 100.0
+            )));
+        }
+        for (limit, u) in swing_limits(&mut tightened.limits).into_iter().zip(usage) {
+            if u > 1.0 + NONLINEAR_TOLERANCE {
+                *limit *= (1.0 - 0.25 * NONLINEAR_TOLERANCE) / u;
+            }
+        }
+        p = plan_linear(&tightened)?;
+        // The usage against the limits of s, on the certification's dense grid.
+        let o = &s.planner.optimal;
+        let mut spec = GridSpec::from_scenario(s);
+        spec.grid_points =
+            ((o.hoist_grid_points - 1) * o.certification_factor + 1).max(s.search.grid_points);
+        let check = Grid::new(p.profile.clone(), &spec).check(p.transport_time);
+        p.usage = check.usage;
+        p.active_constraint = check.usage.active();
+    }
+    Ok(p)
+}
+
+/// [`plan`] on the linearized maps only: the shortest certified plan of the co-optimizer
+/// and its starts (the fixed-hoist optimal and the polynomial plan); only when neither
+/// start plans, the fixed-hoist planner's error.
+fn plan_linear(s: &Scenario) -> Result<Plan> {
     let mut fixed_s = s.clone();
     fixed_s.planner.optimal.hoist = HoistMode::Fixed;
     let fixed = super::plan_searched_or_fixed(&fixed_s);
@@ -1270,7 +1379,7 @@ pub(super) fn plan(s: &Scenario) -> Result<Plan> {
     // Without a start plan (a tight hoist limit breaks both at every T up to
     // search.upper) the SLP starts from the polynomial shape at search.upper: the merit
     // test lowers its peak usage, and only a certified T ≤ search.upper makes a plan.
-    let (mut best, mut sh, mut t) = match starts.first() {
+    let (mut best, sh, t) = match starts.first() {
         Some(&first) => (
             Some(first.clone()),
             setup.fit(&first.profile),
@@ -1282,33 +1391,23 @@ pub(super) fn plan(s: &Scenario) -> Result<Plan> {
             upper,
         ),
     };
-    if !sh.is_finite() {
-        // Only a start plan (or, without one, the fixed-hoist planner's error).
-        return best.map_or(fixed, Ok);
+    if sh.is_finite() {
+        slp_rounds(&mut setup, sh, t, &mut best)?;
     }
-    let mut radius = INITIAL_RADIUS;
-    // Time steps only with a hoist limit (module docs, "T").
-    radius.no_time = !HOIST_LIMITS
-        .into_iter()
-        .any(|q| setup.limits.get(q).is_some());
-    for round in 0..=MAX_POINT_REFINEMENTS {
-        crate::cancel::check(crate::cancel::Loop::Slp)?;
-        let (next, tn) = setup.optimize(sh, t, &mut radius, TimeMode::Shortest);
-        (sh, t) = (next, tn);
-        // Every round's iterate is certified; the shortest certified T is kept.
-        if let Some((tc, grid)) = setup.certified_time(&sh, t, upper) {
-            if best.as_ref().is_none_or(|b| tc < b.transport_time) {
-                best = Some(setup.plan(&sh, tc, &grid, setup.solves));
+    // More coefficients than the defaults: the default-size plan is a candidate, and
+    // when it is shorter than the SLP's plan, the SLP runs again from it.
+    if let Some(coarse) = coarse_plan(s) {
+        if best
+            .as_ref()
+            .is_none_or(|b| coarse.transport_time < b.transport_time)
+        {
+            let mut again = Setup::new(s)?;
+            let sh = again.fit(&coarse.profile);
+            let t = coarse.transport_time;
+            best = Some(coarse);
+            if sh.is_finite() {
+                slp_rounds(&mut again, sh, t, &mut best)?;
             }
-        }
-        // Peaks between the LP points: the dense check's peak of every quantity more than
-        // REFINE_BAND above 1 joins the LP grid, and the SLP goes on; smaller excesses
-        // are left to the certification's time rescale.
-        if round == MAX_POINT_REFINEMENTS {
-            break;
-        }
-        if !setup.refine(&sh, t, 1.0) {
-            break;
         }
     }
     // Neither a start nor the SLP planned: the fixed-hoist planner's error.
@@ -1321,13 +1420,120 @@ pub(super) fn plan(s: &Scenario) -> Result<Plan> {
     Ok(best)
 }
 
+/// The SLP of [`plan_linear`] from (`sh`, `t`) with its refinement rounds; every round's
+/// certified plan shorter than `best` replaces it.
+fn slp_rounds(
+    setup: &mut Setup<'_>,
+    mut sh: Shape,
+    mut t: f64,
+    best: &mut Option<Plan>,
+) -> Result<()> {
+    let upper = setup.s.search.upper;
+    let mut radius = INITIAL_RADIUS;
+    // Time steps only with a hoist limit (module docs, "T").
+    radius.no_time = !HOIST_LIMITS
+        .into_iter()
+        .any(|q| setup.limits.get(q).is_some());
+    for round in 0..=MAX_POINT_REFINEMENTS {
+        crate::cancel::check(crate::cancel::Loop::Slp)?;
+        let (next, tn) = setup.optimize(sh, t, &mut radius, TimeMode::Shortest);
+        (sh, t) = (next, tn);
+        // Every round's iterate is certified; the shortest certified T is kept.
+        if let Some((tc, grid)) = setup.certified_time(&sh, t, upper) {
+            if best.as_ref().is_none_or(|b| tc < b.transport_time) {
+                *best = Some(setup.plan(&sh, tc, &grid, setup.solves));
+            }
+        }
+        // Peaks between the LP points: the dense check's peak of every quantity more than
+        // REFINE_BAND above 1 joins the LP grid, and the SLP goes on; smaller excesses
+        // are left to the certification's time rescale.
+        if round == MAX_POINT_REFINEMENTS {
+            break;
+        }
+        if !setup.refine(&sh, t, 1.0) {
+            break;
+        }
+    }
+    Ok(())
+}
+
+/// Most dense-grid points of a held plan's check ([`held`]).
+pub const MAX_HELD_POINTS: usize = 200_001;
+
+/// The plan `p` (of T* ≤ `t`) held at rest from T* to `t`: the same motion in physical
+/// time, then the crane at rest at the target, so it keeps every limit `p` keeps (its
+/// usage is `p`'s, checked again on a grid as dense over the motion as the
+/// co-optimizer's certification grid). Stretching a plan in time does not: with gravity
+/// the swing and the trolley's motion do not scale with T (the paper's co-optimized
+/// plan of 5.4698 s stretched to 5.475 s has a trolley acceleration usage of 1.0198, at
+/// 6 s of 5.8). The knots of both splines are compressed by r = T*/t onto [0, r] and a
+/// rest piece on [r, 1] (a knot of multiplicity p + 1 at r, its coefficients the end
+/// value) follows: x2′…x2⁽⁷⁾ vanish at the end of `p` (33), so every map (21), (22),
+/// (11) is continuous there; y2‴ may jump to 0, which no limit's peak sees. `None` unless
+/// both flat outputs are splines (a co-optimized plan) and the held profile's check
+/// passes.
+fn held(s: &Scenario, p: &Plan, t: f64) -> Option<Plan> {
+    let r = p.transport_time / t;
+    if !(r > 0.0 && r <= 1.0) {
+        return None;
+    }
+    let X2Profile::Spline { start, curve } = &p.profile.x2 else {
+        return None;
+    };
+    let y2 = p.profile.y2.as_spline()?;
+    let profile = if r == 1.0 {
+        p.profile.clone()
+    } else {
+        let hold = |c: &BSplineCurve| -> Option<BSplineCurve> {
+            let b = c.basis();
+            let deg = b.degree();
+            let mut knots: Vec<f64> = b.knots().iter().map(|k| k * r).collect();
+            knots.extend(std::iter::repeat_n(1.0, deg + 1));
+            let last = *c.coefficients().last()?;
+            let mut coeffs = c.coefficients().to_vec();
+            coeffs.extend(std::iter::repeat_n(last, deg + 1));
+            BSplineCurve::new(BSplineBasis::with_knots(deg, knots).ok()?, coeffs).ok()
+        };
+        FlatProfile {
+            x2: X2Profile::Spline {
+                start: *start,
+                curve: hold(curve)?,
+            },
+            y2: HoistProfile::spline(p.profile.y2.depth(), hold(y2)?)?,
+        }
+    };
+    let o = &s.planner.optimal;
+    let dense = (o.hoist_grid_points - 1) * o.certification_factor + 1;
+    let mut spec = GridSpec::from_scenario(s);
+    spec.grid_points = (((dense - 1) as f64 / r).ceil() as usize + 1)
+        .max(s.search.grid_points)
+        .min(MAX_HELD_POINTS);
+    let check = Grid::new(profile.clone(), &spec).check(t);
+    if check.singular_at.is_some() || !check.feasible() {
+        return None;
+    }
+    let crossings = crossings_of(s, &profile.x2, t);
+    Some(Plan {
+        transport_time: t,
+        obstacle_time: crossings.first().map(|c| c.entry_time),
+        crossings,
+        usage: check.usage,
+        active_constraint: check.usage.active(),
+        infeasible_below: 0.0,
+        bracket_contains_optimum: false,
+        profile,
+        ..p.clone()
+    })
+}
+
 /// Plans `s` (validated) at the fixed transport time `t` (`planner.duration`) with both
 /// flat outputs optimized: the SLP of [`Setup::optimize`] in [`TimeMode::Fixed`] lowers
 /// the peak usage at `t`, with the refinement rounds of [`plan`]. It starts from the
-/// lower-usage of the certified plans at `t` it is given (`fixed`: the fixed hoist
-/// planned at `t`; `stretched`: the co-optimized plan of the shortest T stretched to
-/// `t`), so the result is never worse than either; when neither exists (and `fixed` is
-/// [`Error::Infeasible`]), from the polynomial shape at `t`. Each round's shape is
+/// lowest-usage of the certified plans at `t` it is given or makes (`fixed`: the fixed
+/// hoist planned at `t`; `stretched`: the co-optimized plan of the shortest T stretched to
+/// `t`; `searched`, that plan of T ≤ `t`, held at rest to `t` by [`held`], which keeps its
+/// usage, so every `t` ≥ T* plans), so the result is never worse than any of them; when
+/// none exists (and `fixed` is [`Error::Infeasible`]), from the polynomial shape at `t`. Each round's shape is
 /// certified at `t` ([`Setup::shape_certified`], then [`Grid::check`] on the dense
 /// grid, whose usage is the plan's); the plan is the lowest-usage certified candidate.
 /// If its peak usage exceeds 1, `t` is refused with [`InfeasibleReason::Duration`] and
@@ -1338,8 +1544,15 @@ pub(super) fn plan_at(
     t: f64,
     fixed: Result<Plan>,
     stretched: Option<Plan>,
+    searched: Option<&Plan>,
 ) -> Result<Plan> {
-    let mut starts: Vec<Plan> = fixed.iter().cloned().chain(stretched).collect();
+    let held = searched.and_then(|p| held(s, p, t));
+    let mut starts: Vec<Plan> = fixed
+        .iter()
+        .cloned()
+        .chain(stretched)
+        .chain(held.clone())
+        .collect();
     starts.sort_by(|a, b| a.usage.max().total_cmp(&b.usage.max()));
     // Only an infeasible T (not an invalid scenario or a solver failure) is worth a start
     // from the polynomial shape.
@@ -1390,7 +1603,17 @@ pub(super) fn plan_at(
             if p.profile.y2.as_spline().is_some() {
                 p.feasibility_checks += fixed.as_ref().map_or(0, |f| f.feasibility_checks);
             }
-            Ok(p)
+            // Prescribed to the nonlinear model, a plan more than NONLINEAR_TOLERANCE
+            // over a swing limit gives way to the held T* plan (verified by `plan`: the
+            // same motion).
+            let within = |p: &Plan| {
+                nonlinear_swing_usage(s, p)
+                    .is_none_or(|u| u.iter().all(|&u| u <= 1.0 + NONLINEAR_TOLERANCE))
+            };
+            match held {
+                Some(h) if !within(&p) => Ok(h),
+                _ => Ok(p),
+            }
         }
         // Over the limits: the lowest usage found at t, the fixed hoist's included.
         (

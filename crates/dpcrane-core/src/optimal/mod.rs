@@ -159,24 +159,24 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     let Some(duration) = s.planner.duration else {
         return plan_searched_or_fixed(s);
     };
-    // A duration at or above the searched T* keeps the limits with the searched plan's
-    // profile stretched to it; the LP at the fixed T does not always find such a plan: it
-    // does not see the trolley jerk, and its σ is chosen at that T against the x2
-    // quantities while the hoist limits depend on σ too. The co-optimizer's SLP at the
-    // duration starts from the lower-usage of the fixed hoist planned at it and the
-    // stretched co-optimized plan.
-    let stretched = || {
+    if s.planner.optimal.hoist == HoistMode::Optimized {
+        // The searched plan held at rest to the duration is one more start
+        // (`coopt::held`): a duration at or above T* always plans.
         let mut free = s.clone();
         free.planner.duration = None;
-        match plan_searched_or_fixed(&free) {
-            Ok(searched) if searched.transport_time <= duration => {
-                certify::stretched(s, &searched, duration)
-            }
-            _ => None,
-        }
-    };
-    if s.planner.optimal.hoist == HoistMode::Optimized {
-        return coopt::plan_at(s, duration, plan_searched_or_fixed(s), stretched());
+        let searched = plan_searched_or_fixed(&free)
+            .ok()
+            .filter(|p| p.transport_time <= duration);
+        let stretched = searched
+            .as_ref()
+            .and_then(|p| certify::stretched(s, p, duration));
+        return coopt::plan_at(
+            s,
+            duration,
+            plan_searched_or_fixed(s),
+            stretched,
+            searched.as_ref(),
+        );
     }
     plan_fixed_duration(s, duration)
 }
