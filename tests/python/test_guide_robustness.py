@@ -102,7 +102,7 @@ def test_robustness_table(which: int):
         if got != cells:
             wrong.append(f"{plan}/{controller}: guide {cells}, computed {got}")
     if os.environ.get("DPCRANE_GUIDE_PRINT"):
-        print("\n".join(printed))
+        print("\n" + "\n".join(printed))
     assert not wrong, "\n".join(wrong)
 
 
@@ -112,7 +112,8 @@ def test_quoted_lqr_cuts():
     m = re.search(r"Under a steady wind `lqr` cuts the p95 residual swing amplitude "
                   r"([\d.]+)× \(polynomial plan\)\s+and ([\d.]+)× \(optimal plan\)", section)
     assert m, "the steady-wind sentence of docs/guide.md Robustness changed; update this test"
-    m2 = re.search(r"With gusts the cut is ([\d.]+)×", section)
+    m2 = re.search(r"With gusts the cut is ([\d.]+)× \(polynomial\s+plan\) and ([\d.]+)× "
+                   r"\(optimal plan\)", section)
     assert m2, "the gust sentence of docs/guide.md Robustness changed; update this test"
 
     def cut(plan: str, gusts: bool) -> float:
@@ -122,5 +123,42 @@ def test_quoted_lqr_cuts():
 
     assert f"{cut('polynomial', False):.1f}" == m.group(1)
     assert f"{cut('optimal', False):.1f}" == m.group(2)
-    # "the cut is N×" with gusts holds for both plans to the printed digit.
-    assert {f"{cut('polynomial', True):.1f}", f"{cut('optimal', True):.1f}"} == {m2.group(1)}
+    assert f"{cut('polynomial', True):.1f}" == m2.group(1)
+    assert f"{cut('optimal', True):.1f}" == m2.group(2)
+
+
+#: The swing-favouring LQR weights of the guide's last paragraph.
+TUNED = {
+    "control.lqr_q_trolley": 1.0,
+    "control.lqr_q_trolley_rate": 10.0,
+    "control.lqr_q_payload_swing": 1e6,
+    "control.lqr_q_payload_swing_rate": 1e4,
+    "control.lqr_r_trolley": 1e-3,
+}
+
+
+def test_quoted_lqr_weights_trade_off():
+    """The 200-sample paragraph: default lqr against flatness_pd, and the tuned weights."""
+    section = GUIDE.read_text().split("### Robustness", 1)[1]
+    text = " ".join(section.split())
+    m = re.search(
+        r"the default `lqr` weights give a p95 residual amplitude of ([\d.]+)° against "
+        r"([\d.]+)° for `flatness_pd`, with a mean final trolley error of ([\d.]+) cm\. "
+        r".* reach ([\d.]+)° \(a ([\d.]+)× cut\), but the trolley then ends ([\d.]+) m "
+        r"\(p95\) from its target and pushes up to ([\d.e+]+) N", text)
+    assert m, "the LQR-weights paragraph of docs/guide.md changed; update this test"
+    s = dpcrane.Scenario.paper().replace(**{"plant.gust_intensity": GUSTS})
+
+    def stats(scenario, controller):
+        table = dpcrane.sweep(scenario, {}, simulate=True, controller=controller,
+                              samples=200, seed=SEED, distributions=DISTRIBUTIONS)
+        return dpcrane.summary(table)["columns"]
+
+    fpd, lqr, tuned = stats(s, "flatness_pd"), stats(s, "lqr"), stats(s.replace(**TUNED), "lqr")
+    assert f"{lqr[RESIDUAL]['p95']:.1f}" == m.group(1)
+    assert f"{fpd[RESIDUAL]['p95']:.1f}" == m.group(2)
+    assert f"{100 * lqr['final_trolley_error']['mean']:.1f}" == m.group(3)
+    assert f"{tuned[RESIDUAL]['p95']:.2f}" == m.group(4)
+    assert f"{fpd[RESIDUAL]['p95'] / tuned[RESIDUAL]['p95']:.1f}" == m.group(5)
+    assert f"{tuned['final_trolley_error']['p95']:.0f}" == m.group(6)
+    assert f"{tuned['max_trolley_force']['max']:.1e}".replace("e+0", "e") == m.group(7)

@@ -1172,8 +1172,12 @@ mod tests {
             header(&axes, true)
         );
         let mut statuses = std::collections::BTreeSet::new();
-        // A step of 0.5 s makes the simulation diverge.
-        for dt in [SimOptions::default().dt, 0.5] {
+        // A step of 0.5 s makes the simulation diverge (behind force caps that never bind,
+        // which switch off the step check that refuses it up front).
+        let mut capped = base.clone();
+        capped.control.max_trolley_force = Some(1e300);
+        capped.control.max_hoist_force = Some(1e300);
+        for (base, dt) in [(&base, SimOptions::default().dt), (&capped, 0.5)] {
             let opts = SweepOptions {
                 simulate: Some(SimOptions {
                     dt,
@@ -1182,7 +1186,7 @@ mod tests {
                 ..Default::default()
             };
             for i in 0..point_count(&axes) {
-                let row = run_point(&base, &axes, i, &opts);
+                let row = run_point(base, &axes, i, &opts);
                 statuses.insert(row.status.name());
                 let cells = row.cells(true);
                 assert_eq!(cells.len(), schema.len());

@@ -1293,14 +1293,17 @@ mod tests {
                         record_every: 0,
                         ..SimOptions::default()
                     };
-                    let fast = simulate(&s, &plan, &opts).map(|sim| sim.metrics);
+                    // A step the stability check refuses: the same run behind force caps
+                    // that never bind (they switch the check off), to compare divergence.
+                    let s = &unchecked_if_refused(&s, &plan, &opts);
+                    let fast = simulate(s, &plan, &opts).map(|sim| sim.metrics);
                     let checked = match ctl {
-                        Controller::Pd => simulate_checked::<Forced<PdLaw>>(&s, &plan, &opts),
+                        Controller::Pd => simulate_checked::<Forced<PdLaw>>(s, &plan, &opts),
                         Controller::FlatnessPd => {
-                            simulate_checked::<Forced<FlatnessPdLaw>>(&s, &plan, &opts)
+                            simulate_checked::<Forced<FlatnessPdLaw>>(s, &plan, &opts)
                         }
-                        Controller::Prescribed => simulate_checked::<Prescribed>(&s, &plan, &opts),
-                        Controller::Lqr => simulate_checked::<lqr::Lqr>(&s, &plan, &opts),
+                        Controller::Prescribed => simulate_checked::<Prescribed>(s, &plan, &opts),
+                        Controller::Lqr => simulate_checked::<lqr::Lqr>(s, &plan, &opts),
                     };
                     diverged_runs += usize::from(checked.is_err());
                     assert_eq!(fast, checked, "{name}, {ctl:?}, dt {dt}");
@@ -1308,6 +1311,20 @@ mod tests {
             }
         }
         assert!(diverged_runs >= 8, "only {diverged_runs} runs diverged");
+    }
+
+    /// `s`, or, when its step is refused by the stability check (`dt` named), `s` with
+    /// force caps of 1e300 N that never bind and switch the check off: the run the
+    /// checked loop (which has no pre-check) makes.
+    fn unchecked_if_refused(s: &Scenario, plan: &Plan, opts: &SimOptions) -> Scenario {
+        let mut s = s.clone();
+        if let Err(Error::Invalid(v)) = simulate(&s, plan, opts) {
+            if v.iter().any(|x| x.field == "dt") {
+                s.control.max_trolley_force.get_or_insert(1e300);
+                s.control.max_hoist_force.get_or_insert(1e300);
+            }
+        }
+        s
     }
 
     #[test]
@@ -1349,16 +1366,17 @@ mod tests {
                     record_every: 0,
                     ..SimOptions::default()
                 };
-                let fast = simulate(&s, &plan, &opts).map(|sim| sim.metrics);
+                let s = &unchecked_if_refused(&s, &plan, &opts);
+                let fast = simulate(s, &plan, &opts).map(|sim| sim.metrics);
                 let checked = match ctl {
-                    Controller::Pd => simulate_checked::<Loaded<Forced<PdLaw>>>(&s, &plan, &opts),
+                    Controller::Pd => simulate_checked::<Loaded<Forced<PdLaw>>>(s, &plan, &opts),
                     Controller::FlatnessPd => {
-                        simulate_checked::<Loaded<Forced<FlatnessPdLaw>>>(&s, &plan, &opts)
+                        simulate_checked::<Loaded<Forced<FlatnessPdLaw>>>(s, &plan, &opts)
                     }
                     Controller::Prescribed => {
-                        simulate_checked::<Loaded<Prescribed>>(&s, &plan, &opts)
+                        simulate_checked::<Loaded<Prescribed>>(s, &plan, &opts)
                     }
-                    Controller::Lqr => simulate_checked::<Loaded<lqr::Lqr>>(&s, &plan, &opts),
+                    Controller::Lqr => simulate_checked::<Loaded<lqr::Lqr>>(s, &plan, &opts),
                 };
                 diverged_runs += usize::from(checked.is_err());
                 assert_eq!(fast, checked, "{name}, {ctl:?}");
