@@ -13,7 +13,8 @@ use dpcrane_core::{Plan, Scenario, SimOptions};
 
 use crate::error::{CliError, CliResult};
 use crate::output::{
-    check_output_rows, csv_line, csv_numbers, print, refuse_outputs_over_inputs, shown, OutputFile,
+    check_output_rows, csv_line, csv_numbers, print, refuse_outputs_over_inputs,
+    refuse_shared_outputs, shown, OutputFile,
 };
 use crate::{
     DurationArg, ExportCmd, ExportFormat, Format, PlanCmd, PlanFileArg, ScenarioArgs, ScenarioCmd,
@@ -313,6 +314,10 @@ pub fn plan(cmd: &PlanCmd) -> CliResult<()> {
         .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
         .collect();
     refuse_outputs_over_inputs(&outputs, &cmd.scenario.inputs())?;
+    // The summary goes to stdout: a plan file there would be mixed with it.
+    let mut shared = outputs.clone();
+    shared.push(("stdout (the plan summary) and", Path::new("-")));
+    refuse_shared_outputs(&shared)?;
     let s = cmd.scenario.load_valid_with(&cmd.duration)?;
     let p = dpcrane_core::plan(&s)?;
     if let Some(path) = &cmd.save {
@@ -440,6 +445,12 @@ pub fn export(cmd: &ExportCmd) -> CliResult<()> {
         &[("--out", cmd.out.as_path())],
         &cmd.plan.inputs(&cmd.scenario),
     )?;
+    if cmd.plan.plan.is_some() && !cmd.scenario.set.is_empty() {
+        return Err(CliError::Usage(
+            "--set with export --plan: the export is the plan itself, which no field changes"
+                .into(),
+        ));
+    }
     let (p, _) = cmd.plan.plan_and_scenario(&cmd.scenario, &cmd.duration)?;
     let table = dpcrane_core::export::at_rate(&p, cmd.rate)?;
     let mut f = OutputFile::create(&cmd.out)?;

@@ -156,6 +156,54 @@ pub fn refuse_outputs_over_inputs(
     Ok(())
 }
 
+/// Where an output goes, to compare two outputs: the canonical path of an existing file,
+/// or of its directory joined with its name for a file still to be made; `-` is stdout.
+fn output_key(path: &Path) -> PathBuf {
+    if path.as_os_str() == "-" {
+        return PathBuf::from("-");
+    }
+    if let Ok(c) = fs::canonicalize(path) {
+        return c;
+    }
+    // A link to a file still to be made: the output is the link's target.
+    let mut resolved = path.to_path_buf();
+    for _ in 0..MAX_LINKS {
+        match fs::read_link(&resolved) {
+            Ok(target) => {
+                let dir = resolved.parent().map(Path::to_path_buf).unwrap_or_default();
+                resolved = dir.join(target);
+            }
+            Err(_) => break,
+        }
+    }
+    let path = resolved.as_path();
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    match (fs::canonicalize(parent), path.file_name()) {
+        (Ok(dir), Some(name)) => dir.join(name),
+        _ => path.to_path_buf(),
+    }
+}
+
+/// Refuses (exit 2, before anything is written) two outputs of one command that are the
+/// same file (also through a link) or both stdout: the second would replace the first.
+pub fn refuse_shared_outputs(outputs: &[(&str, &Path)]) -> CliResult<()> {
+    let keys: Vec<PathBuf> = outputs.iter().map(|(_, p)| output_key(p)).collect();
+    for (i, (flag, path)) in outputs.iter().enumerate() {
+        if let Some(j) = (0..i).find(|&j| keys[j] == keys[i]) {
+            let (first, first_path) = outputs[j];
+            return Err(CliError::Usage(format!(
+                "{first} {} and {flag} {} are the same output: one would replace the other (give each its own path)",
+                shown(first_path),
+                shown(path)
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// A path as messages show it (escaped and cut, see [`dpcrane_core::scenario::echo`]).
 pub fn shown(path: &Path) -> String {
     dpcrane_core::scenario::echo(&path.to_string_lossy())

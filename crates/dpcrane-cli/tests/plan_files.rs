@@ -245,3 +245,40 @@ fn export_rows_are_the_plan_at_exact_steps() {
     let m = usage(&["export", "--rate", "0", "--out", "-"]);
     assert!(m.contains("--rate"), "{m}");
 }
+
+/// Two outputs of one command to the same file (also through a link), or a plan file to
+/// stdout beside the summary, are refused before anything is written (hostile pass 4,
+/// D1); `export --plan` with a `--set` that it would ignore is refused (M2).
+#[test]
+fn outputs_that_would_replace_each_other_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("p.json");
+    let m = usage(&["plan", "--save", p(&a), "--trajectory", p(&a)]);
+    assert!(m.contains("same output"), "{m}");
+    assert!(!a.exists());
+    std::os::unix::fs::symlink(dir.path().join("target.json"), dir.path().join("link.json"))
+        .unwrap();
+    let m = usage(&[
+        "plan",
+        "--save",
+        p(&dir.path().join("target.json")),
+        "--trajectory",
+        p(&dir.path().join("link.json")),
+    ]);
+    assert!(m.contains("same output"), "{m}");
+    let m = usage(&["plan", "--save", "-"]);
+    assert!(m.contains("stdout"), "{m}");
+    ok(&["plan", "--save", p(&a)]);
+    let m = usage(&[
+        "export",
+        "--plan",
+        p(&a),
+        "--rate",
+        "10",
+        "--set",
+        "plant.payload_mass=9",
+        "--out",
+        "-",
+    ]);
+    assert!(m.contains("--set with export --plan"), "{m}");
+}

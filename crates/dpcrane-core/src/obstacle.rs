@@ -229,7 +229,7 @@ pub fn obstacle_violations(
                 v.push(Violation::number(
                     f("top"),
                     o.top,
-                    format!("obstacle too tall for the rope: rope length over it {} must be > limits.min_rope_length = {} (the rope is at least that short where the payload passes the top, equal only with no swing at all)", format_value(level - l2), format_value(minr)),
+                    format!("obstacle too tall for the rope: rope length over it {} must be > limits.min_rope_length = {} (equal only without swing)", format_value(level - l2), format_value(minr)),
                 ));
             }
         }

@@ -294,6 +294,28 @@ fn build(d: PlanData, s: &Scenario) -> Result<Plan> {
         times.extend([c.entry_time, c.exit_time]);
     }
     finite("crossings/infeasible_below", &times)?;
+    for (i, c) in d.crossings.iter().enumerate() {
+        if !(0.0 <= c.entry_time && c.entry_time <= c.exit_time && c.exit_time <= t) {
+            return Err(bad(format!(
+                "plan.crossings[{i}]: entry {} s and exit {} s must satisfy 0 <= entry <= exit <= transport_time",
+                c.entry_time, c.exit_time
+            )));
+        }
+    }
+    if method != s.planner.method {
+        return Err(bad(format!(
+            "plan.method = {}: the scenario's planner.method is {}",
+            method.name(),
+            s.planner.method.name()
+        )));
+    }
+    if let Some(duration) = s.planner.duration {
+        if duration != t {
+            return Err(bad(format!(
+                "plan.transport_time = {t}: the scenario's planner.duration is {duration}"
+            )));
+        }
+    }
 
     let x2 = match d.x2 {
         X2Data::Polynomial { start, distance, k } => {

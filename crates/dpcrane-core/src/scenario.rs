@@ -1678,7 +1678,7 @@ impl Scenario {
                             v.push(Violation::number(
                                 "task.obstacle_top",
                                 lb,
-                                format!("rope length over the obstacle {} = {} must be > limits.min_rope_length = {} (the rope is at least that short where the payload passes the top, equal only with no swing at all)", if single { "obstacle_top" } else { "obstacle_top − sling_length" }, format_value(lb - l2), format_value(minr)),
+                                format!("{} = {} must be > limits.min_rope_length = {} (the rope over the top)", if single { "obstacle_top" } else { "obstacle_top − sling_length" }, format_value(lb - l2), format_value(minr)),
                             ));
                         }
                     }

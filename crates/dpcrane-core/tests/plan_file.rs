@@ -165,3 +165,23 @@ fn a_plan_for_another_task_is_refused() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Claims of a plan file that contradict its scenario or each other are refused (hostile
+/// pass 4, W5, in part: the method, the duration, the crossing order).
+#[test]
+fn contradicting_claims_are_refused() {
+    let s = Scenario::paper();
+    let p = plan(&s).unwrap();
+    let mut other = s.clone();
+    other.planner.method = Method::Optimal;
+    let m = message(&to_json(&p, &other));
+    assert!(m.contains("plan.method = polynomial"), "{m}");
+    let mut fixed = s.clone();
+    fixed.planner.duration = Some(5.0);
+    let m = message(&to_json(&p, &fixed));
+    assert!(m.contains("planner.duration is 5"), "{m}");
+    let mut q = p.clone();
+    q.crossings[0].entry_time = q.crossings[0].exit_time + 1.0;
+    let m = message(&to_json(&q, &s));
+    assert!(m.contains("plan.crossings[0]"), "{m}");
+}

@@ -539,7 +539,7 @@ fn rope_length_rules_of_a_single_pendulum_do_not_name_the_sling() {
     let e = s.validate().unwrap_err().to_string();
     assert!(
         e.contains("task.depth = 2.6: rope length at rest depth = 2.6 is below limits.min_rope_length = 2.7")
-            && e.contains("task.obstacle_top = 0.8: rope length over the obstacle obstacle_top = 0.8")
+            && e.contains("task.obstacle_top = 0.8: obstacle_top = 0.8 must be > limits.min_rope_length")
             && !e.contains("sling"),
         "{e}"
     );

@@ -7,7 +7,7 @@ use dpcrane_core::simulate::tracker::{reference_row, REFERENCE_COLUMNS};
 use dpcrane_core::{plan_file, Method, Plan, Scenario};
 use numpy::ndarray::IxDyn;
 use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::PyOSError;
+use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyTuple};
 use std::path::PathBuf;
@@ -378,9 +378,23 @@ impl PyPlan {
 /// when it cannot be read.
 #[pyfunction]
 pub fn load_plan(py: Python<'_>, path: PathBuf) -> PyResult<PyPlan> {
-    let text = std::fs::read_to_string(&path).map_err(|e| {
+    use std::io::Read;
+    let cannot = |e: std::io::Error| {
         PyOSError::new_err(format!(
             "cannot read {}: {e}",
+            echo(&path.to_string_lossy())
+        ))
+    };
+    // At most one byte past the cap is read (`/dev/zero` is refused at once).
+    let mut bytes = Vec::new();
+    std::fs::File::open(&path)
+        .map_err(cannot)?
+        .take(plan_file::MAX_PLAN_FILE_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(cannot)?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        PyValueError::new_err(format!(
+            "invalid plan file: {} is not UTF-8 text ({e})",
             echo(&path.to_string_lossy())
         ))
     })?;
