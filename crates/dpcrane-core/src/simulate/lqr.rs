@@ -66,7 +66,7 @@ pub fn linearize(p: &Params, l1: f64) -> (SMatrix<f64, 8, 8>, SMatrix<f64, 8, 2>
 /// [`linearize`] with the viscous damping of `loads`: M0 δq̈ + C δq̇ + Kg δq = E δu with
 /// C = −∂Q/∂q̇ of `Loads::generalized` (dynamics.rs): cx on x, cl on l1, and cs on the
 /// joints, Qθ1 = cs (θ̇2 − 2 θ̇1), Qθ2 = −cs (θ̇2 − θ̇1). The payload force is constant
-/// and drops out. Used by the step check ([`super::stability`]), not by the gains.
+/// and drops out. Used by the step check (`simulate/stability.rs`), not by the gains.
 pub fn linearize_damped(
     p: &Params,
     l1: f64,
@@ -162,7 +162,7 @@ pub fn linearize_single(p: &Params, l: f64) -> (SMatrix<f64, 6, 6>, SMatrix<f64,
 
 /// [`linearize_single`] with the viscous damping of `loads`: C = diag(cx, cl, cs), the
 /// −∂Q/∂q̇ of the single pendulum's loads (docs/single.md). Used by the step check
-/// ([`super::stability`]).
+/// (`simulate/stability.rs`).
 pub fn linearize_single_damped(
     p: &Params,
     l: f64,
