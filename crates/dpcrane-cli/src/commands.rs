@@ -316,7 +316,9 @@ pub fn plan(cmd: &PlanCmd) -> CliResult<()> {
     refuse_outputs_over_inputs(&outputs, &cmd.scenario.inputs())?;
     // The summary goes to stdout: a plan file there would be mixed with it.
     let mut shared = outputs.clone();
-    shared.push(("stdout (the plan summary) and", Path::new("-")));
+    if cmd.save.as_deref() == Some(Path::new("-")) {
+        shared.push(("stdout (the plan summary) and", Path::new("-")));
+    }
     refuse_shared_outputs(&shared)?;
     let s = cmd.scenario.load_valid_with(&cmd.duration)?;
     let p = dpcrane_core::plan(&s)?;
