@@ -123,4 +123,6 @@ def test_sigint_raises_keyboard_interrupt_from_the_call(name):
     if name in COLUMN_BYTES:
         assert out["max_rss_bytes"] < COLUMN_BYTES[name] / 2, out
     else:
-        assert out["busy_workers"] == 1, out
+        # The worker's stop flag (dpcrane_core::cancel) ends it too: at most the one
+        # worker, still finishing or already gone, whichever the scheduler made it.
+        assert out["busy_workers"] <= 1, out
