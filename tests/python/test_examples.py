@@ -185,6 +185,17 @@ def test_readme_python_block(block, tmp_path):
     assert p.returncode == 0, f"{block.id}\n{block.text}\n{p.stdout}{p.stderr}"
 
 
+@pytest.mark.parametrize("block", _by_lang("toml"), ids=lambda b: b.id)
+def test_readme_toml_block_plans_on_its_own(block):
+    # A scenario block is a whole scenario file: the rest is the paper's, field by field.
+    import dpcrane
+
+    s = dpcrane.Scenario.from_toml(block.text)
+    s.validate()
+    p = dpcrane.plan(s)
+    assert 0 < p.transport_time < s.search.upper, block.id
+
+
 def sh_commands(block: Block) -> List[List[str]]:
     """The lines of a ```sh block that run dpcrane, as argument lists of built binaries;
     other lines (installs, venvs, the test script) are set-up and not run."""

@@ -87,10 +87,6 @@ def test_from_dict_errors(paper):
     d["crane"]["payload_mass"] = float("nan")
     with pytest.raises(ValueError, match="crane.payload_mass"):
         Scenario.from_dict(d)
-    d = paper.to_dict()
-    del d["crane"]
-    with pytest.raises(ValueError, match="crane"):
-        Scenario.from_dict(d)
     with pytest.raises(TypeError):
         Scenario.from_dict([1, 2])
 
@@ -108,6 +104,42 @@ def test_toml_text_path_and_str_path(paper, tmp_path):
     with pytest.raises(FileNotFoundError):
         Scenario.from_toml(str(tmp_path / "missing.toml"))
     assert str(paper) == text
+
+
+def test_partial_dicts_and_texts_give_only_what_differs(paper):
+    d = paper.to_dict()
+    del d["crane"]
+    assert Scenario.from_dict(d) == paper
+    assert Scenario.from_dict({}) == paper
+    s = Scenario.from_dict({"crane": {"payload_mass": 2.0}})
+    assert s == paper.replace(**{"crane.payload_mass": 2.0})
+    # A task of its own has no paper wall unless it writes it; it plans.
+    t = Scenario.from_toml("[task]\ntarget = 3.0\n")
+    assert t.task.target == 3.0 and t.task.obstacle_position is None
+    assert t.crane == paper.crane and t.limits == paper.limits
+    assert dpcrane.plan(t).transport_time > 0
+
+
+def test_base_files_are_resolved_relative_to_the_file(paper, tmp_path):
+    (tmp_path / "lab").mkdir()
+    (tmp_path / "lab" / "crane.toml").write_text("[crane]\ntrolley_mass = 30.0\n")
+    sub = tmp_path / "lab" / "moves"
+    sub.mkdir()
+    (sub / "heavy.toml").write_text('base = "../crane.toml"\n[crane]\npayload_mass = 4.0\n')
+    want = paper.replace(**{"crane.trolley_mass": 30.0, "crane.payload_mass": 4.0})
+    assert Scenario.from_toml(sub / "heavy.toml") == want
+    assert Scenario.from_toml(str(sub / "heavy.toml")) == want
+    # A text (no file) resolves its base against the working directory.
+    text = f'base = "{(tmp_path / "lab" / "crane.toml").as_posix()}"\n'
+    assert Scenario.from_toml(text).crane.trolley_mass == 30.0
+    d = {"base": str(sub / "heavy.toml"), "task": {"target": 2.0}}
+    assert Scenario.from_dict(d).crane.payload_mass == 4.0
+    (sub / "loop.toml").write_text('base = "loop.toml"\n')
+    with pytest.raises(ValueError, match="cycle"):
+        Scenario.from_toml(sub / "loop.toml")
+    (sub / "lost.toml").write_text('base = "nowhere.toml"\n')
+    with pytest.raises(ValueError, match='base = "nowhere.toml"'):
+        Scenario.from_toml(sub / "lost.toml")
 
 
 def test_from_toml_unknown_key_is_named(paper):

@@ -3,11 +3,11 @@
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::Read;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use dpcrane_core::plan::SAMPLE_COLUMNS;
 use dpcrane_core::plan_file::MAX_PLAN_FILE_BYTES;
-use dpcrane_core::scenario::{echo, MAX_SCENARIO_BYTES};
+use dpcrane_core::scenario::{echo, TextFormat, MAX_SCENARIO_BYTES};
 use dpcrane_core::simulate::{Metrics, METRIC_COLUMNS, SERIES_COLUMNS};
 use dpcrane_core::{Plan, Scenario, SimOptions};
 
@@ -16,6 +16,7 @@ use crate::output::{
     check_output_rows, csv_line, csv_numbers, print, refuse_outputs_over_inputs,
     refuse_shared_outputs, shown, OutputFile,
 };
+use crate::progress::{planning, with_spinner};
 use crate::{
     DurationArg, ExportCmd, ExportFormat, Format, PlanCmd, PlanFileArg, ScenarioArgs, ScenarioCmd,
     ScenarioFormat, SimArgs, SimulateCmd,
@@ -25,6 +26,12 @@ use crate::{
 const TOML_HEADER: &str = "\
 # dpcrane scenario. SI units (m, kg, s, N); angles and swing rates in degrees.
 # y points down: task.depth, task.obstacle_top and obstacles.*.top are depths below the rail.
+";
+
+/// The template's note on partial files and commented fields.
+const TEMPLATE_HEADER: &str = "\
+# A scenario file gives only what differs from the paper's (this text) or from the file
+# its `base = \"FILE\"` names. Unset optional fields are commented: `# name = typical`.
 ";
 
 /// The size limits of input files: (bytes, the limit as users read it).
@@ -54,6 +61,23 @@ fn read_text_file(path: &Path, limit: Limit, what: &str) -> CliResult<String> {
 /// Reads a scenario file of at most [`MAX_SCENARIO_BYTES`].
 fn read_scenario_file(path: &Path) -> CliResult<String> {
     read_text_file(path, SCENARIO_FILE_LIMIT, "a scenario file")
+}
+
+/// A scenario file over the paper's scenario or over the `base` files it names (each
+/// resolved against the directory of the file that names it).
+fn load_scenario_file(path: &Path) -> CliResult<Scenario> {
+    let text = read_scenario_file(path)?;
+    let mut reader = |p: &Path| -> Result<(PathBuf, String), String> {
+        let text = read_scenario_file(p).map_err(|e| e.to_string())?;
+        Ok((
+            std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf()),
+            text,
+        ))
+    };
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let origin = std::fs::canonicalize(path).ok();
+    Scenario::from_text_over_files(&text, TextFormat::of_path(path), dir, origin, &mut reader)
+        .map_err(|e| CliError::Usage(format!("{}: {e}", shown(path))))
 }
 
 impl ScenarioArgs {
@@ -95,18 +119,7 @@ impl ScenarioArgs {
         refuse_twice_set(&self.field_flags(duration), &self.sets())?;
         let mut s = match &self.scenario {
             None => Scenario::paper(),
-            Some(path) => {
-                let text = read_scenario_file(path)?;
-                let json = path
-                    .extension()
-                    .is_some_and(|e| e.eq_ignore_ascii_case("json"));
-                let parsed = if json {
-                    Scenario::from_json_str(&text)
-                } else {
-                    Scenario::from_toml_str(&text)
-                };
-                parsed.map_err(|e| CliError::Usage(format!("{}: {e}", shown(path))))?
-            }
+            Some(path) => load_scenario_file(path)?,
         };
         for kv in &self.set {
             let (key, value) = kv.split_once('=').ok_or_else(|| {
@@ -186,7 +199,7 @@ impl PlanFileArg {
     ) -> CliResult<(Plan, Scenario)> {
         let Some(path) = &self.plan else {
             let s = args.load_valid_with(duration)?;
-            let p = dpcrane_core::plan(&s)?;
+            let p = with_spinner(planning(&s), || dpcrane_core::plan(&s))?;
             return Ok((p, s));
         };
         let given = [
@@ -256,7 +269,13 @@ pub fn scenario(cmd: &ScenarioCmd) -> CliResult<()> {
         return print(&text);
     }
     match cmd.format {
-        ScenarioFormat::Toml => print(&format!("{TOML_HEADER}{}", s.to_toml_string())),
+        ScenarioFormat::Toml if cmd.resolved => {
+            print(&format!("{TOML_HEADER}{}", s.to_toml_string()))
+        }
+        ScenarioFormat::Toml => print(&format!(
+            "{TOML_HEADER}{TEMPLATE_HEADER}{}",
+            s.to_toml_template()
+        )),
         ScenarioFormat::Json => print(&format!("{}\n", s.to_json_string())),
     }
 }
@@ -304,7 +323,48 @@ fn plan_table(p: &Plan) -> String {
         };
         let _ = writeln!(t, "    {:<22} {:.6}{mark}", k.name(), u);
     }
+    let h = p.hoist_physics();
+    let _ = writeln!(t, "  hoist (limited or not):");
+    let _ = writeln!(
+        t,
+        "    peak rope speed        {} m/s",
+        sig(h.peak_hoist_velocity)
+    );
+    let _ = writeln!(
+        t,
+        "    peak rope acceleration {} m/s^2",
+        sig(h.peak_hoist_acceleration)
+    );
+    let _ = writeln!(
+        t,
+        "    least rope tension     {} N",
+        sig(h.min_rope_tension)
+    );
     t
+}
+
+/// A note (stderr) when an optimal plan moved the rope without a hoist limit: the
+/// co-optimized hoist then moves as fast as the trolley limits allow.
+fn note_unlimited_hoist(s: &Scenario, p: &Plan) {
+    let optimized = s.planner.method == dpcrane_core::Method::Optimal
+        && s.planner.optimal.hoist == dpcrane_core::scenario::HoistMode::Optimized;
+    let unset: Vec<&str> = [
+        ("limits.hoist_velocity", s.limits.hoist_velocity),
+        ("limits.hoist_acceleration", s.limits.hoist_acceleration),
+    ]
+    .into_iter()
+    .filter(|(_, v)| v.is_none())
+    .map(|(k, _)| k)
+    .collect();
+    if optimized && !unset.is_empty() {
+        let h = p.hoist_physics();
+        eprintln!(
+            "dpcrane: note: planned without {} (unset): the rope moves at up to {} m/s and {} m/s^2; set your hoist's ratings",
+            unset.join(" and "),
+            sig(h.peak_hoist_velocity),
+            sig(h.peak_hoist_acceleration)
+        );
+    }
 }
 
 /// `dpcrane plan`.
@@ -321,7 +381,7 @@ pub fn plan(cmd: &PlanCmd) -> CliResult<()> {
     }
     refuse_shared_outputs(&shared)?;
     let s = cmd.scenario.load_valid_with(&cmd.duration)?;
-    let p = dpcrane_core::plan(&s)?;
+    let p = with_spinner(planning(&s), || dpcrane_core::plan(&s))?;
     if let Some(path) = &cmd.save {
         let mut f = OutputFile::create(path)?;
         f.write_str(&dpcrane_core::plan_file::to_json(&p, &s))?;
@@ -342,9 +402,10 @@ pub fn plan(cmd: &PlanCmd) -> CliResult<()> {
         }
         f.commit()?;
     }
+    note_unlimited_hoist(&s, &p);
     match cmd.format {
         Format::Json => {
-            let j = serde_json::to_string_pretty(&p.report())
+            let j = serde_json::to_string_pretty(&p.summary())
                 .map_err(|e| CliError::Io(format!("cannot serialize the plan: {e}")))?;
             print(&format!("{j}\n"))
         }

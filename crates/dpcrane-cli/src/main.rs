@@ -8,6 +8,7 @@
 mod commands;
 mod error;
 mod output;
+mod progress;
 mod signals;
 mod sweep;
 
@@ -118,6 +119,10 @@ struct ScenarioCmd {
     /// List the dotted field paths that --set and --vary accept instead.
     #[arg(long)]
     fields: bool,
+    /// Print the resolved scenario only (every field, after the file's base and --set),
+    /// without the template's comments on unset optional fields.
+    #[arg(long)]
+    resolved: bool,
 }
 
 #[derive(Debug, Args)]

@@ -41,6 +41,7 @@ pub mod names;
 pub mod numeric;
 pub mod obstacle;
 pub mod optimal;
+pub mod physics;
 pub mod plan;
 pub mod plan_file;
 pub mod quantity;

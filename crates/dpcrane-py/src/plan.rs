@@ -196,9 +196,11 @@ impl PyPlan {
         }
     }
 
-    /// The plan summary as a dict, with the keys of the CLI's ``plan --format json``.
+    /// The plan summary as a dict, with the keys of the CLI's ``plan --format json``
+    /// (``hoist``: the peak rope speed and acceleration and the least rope tension,
+    /// limited or not).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        serialize_to_py(py, &self.inner.report())
+        serialize_to_py(py, &self.inner.summary())
     }
 
     /// The reference trajectory as ``{column: numpy.ndarray}`` (float64), with the

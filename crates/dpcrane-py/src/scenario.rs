@@ -1,8 +1,8 @@
 //! `dpcrane.Scenario` and its read-only section views.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use dpcrane_core::scenario::echo;
+use dpcrane_core::scenario::{echo, TextFormat, MAX_SCENARIO_BYTES};
 use dpcrane_core::Scenario;
 use pyo3::exceptions::{PyAttributeError, PyKeyError, PyTypeError};
 use pyo3::prelude::*;
@@ -24,6 +24,35 @@ use crate::errors::OrRaise;
 #[derive(Clone)]
 pub struct PyScenario {
     pub inner: Scenario,
+}
+
+/// A scenario text over the paper's or over its `base` files, which are read here (at
+/// most [`MAX_SCENARIO_BYTES`] each) relative to `file`'s directory, or to the working
+/// directory for a text without a file.
+fn over_files(
+    text: &str,
+    format: TextFormat,
+    file: Option<&Path>,
+) -> dpcrane_core::Result<Scenario> {
+    use std::io::Read;
+    let mut reader = |p: &Path| -> Result<(PathBuf, String), String> {
+        let cannot = |e: std::io::Error| format!("cannot read {}: {e}", echo(&p.to_string_lossy()));
+        let mut bytes = Vec::new();
+        std::fs::File::open(p)
+            .map_err(cannot)?
+            .take(MAX_SCENARIO_BYTES as u64 + 1)
+            .read_to_end(&mut bytes)
+            .map_err(cannot)?;
+        let text = String::from_utf8(bytes)
+            .map_err(|e| format!("{} is not UTF-8 text ({e})", echo(&p.to_string_lossy())))?;
+        Ok((
+            std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf()),
+            text,
+        ))
+    };
+    let dir = file.and_then(Path::parent).unwrap_or(Path::new(""));
+    let origin = file.and_then(|f| std::fs::canonicalize(f).ok());
+    Scenario::from_text_over_files(text, format, dir, origin, &mut reader)
 }
 
 impl PyScenario {
@@ -111,11 +140,15 @@ impl PyScenario {
     }
 
     /// A scenario from TOML: ``source`` is TOML text, a path (``pathlib.Path`` or any
-    /// ``os.PathLike``), or a ``str`` naming an existing file. Unknown keys raise
-    /// ``ValueError`` naming the key; unreadable files raise ``OSError``.
-    /// The scenario is not validated here.
+    /// ``os.PathLike``), or a ``str`` naming an existing file. The text gives only what
+    /// differs from the paper's scenario, or from the file its top-level
+    /// ``base = "FILE"`` names (relative to the file's directory; to the working
+    /// directory for a text). Unknown keys raise ``ValueError`` naming the key;
+    /// unreadable files raise ``OSError``. The scenario is not validated here.
     #[staticmethod]
     fn from_toml(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Self> {
+        // The file a path names (its directory resolves a relative `base`).
+        let mut file: Option<PathBuf> = None;
         let text = if let Ok(s) = source.cast::<PyString>() {
             // `to_cow`: `to_str` is not in the stable ABI before Python 3.10 (abi3-py39).
             let s = s.to_cow()?;
@@ -123,6 +156,7 @@ impl PyScenario {
             let p = std::path::Path::new(s);
             let one_line = !s.contains('\n');
             if one_line && p.is_file() {
+                file = Some(p.to_path_buf());
                 std::fs::read_to_string(p)?
             } else if one_line && !s.trim().is_empty() && !s.contains('=') && !s.contains('[') {
                 // No TOML syntax at all: a path that does not exist.
@@ -134,21 +168,26 @@ impl PyScenario {
                 s.to_string()
             }
         } else if let Ok(p) = source.extract::<PathBuf>() {
-            std::fs::read_to_string(&p)?
+            let text = std::fs::read_to_string(&p)?;
+            file = Some(p);
+            text
         } else {
             return Err(PyTypeError::new_err(format!(
                 "from_toml expects TOML text, a path or a path-like object, not {}",
                 source.get_type().name()?
             )));
         };
-        let inner = py.detach(|| Scenario::from_toml_str(&text)).or_raise(py)?;
+        let inner = py
+            .detach(|| over_files(&text, TextFormat::Toml, file.as_deref()))
+            .or_raise(py)?;
         Ok(Self { inner })
     }
 
     /// A scenario from a dict of sections (the form :meth:`to_dict` returns; converted
-    /// through JSON). Sections ``crane``, ``task`` and ``limits`` are required, the others
-    /// default to the paper's values field by field. Unknown keys raise ``ValueError``
-    /// naming the key. The scenario is not validated here.
+    /// through JSON). It gives only what differs from the paper's scenario, or from the
+    /// file its ``"base"`` key names (relative to the working directory), as
+    /// :meth:`from_toml`. Unknown keys raise ``ValueError`` naming the key. The scenario
+    /// is not validated here.
     #[staticmethod]
     fn from_dict(py: Python<'_>, d: &Bound<'_, PyAny>) -> PyResult<Self> {
         if !d.is_instance_of::<PyDict>() {
@@ -158,7 +197,7 @@ impl PyScenario {
             )));
         }
         let text = py_to_json(d, "")?.to_string();
-        let inner = Scenario::from_json_str(&text).or_raise(py)?;
+        let inner = over_files(&text, TextFormat::Json, None).or_raise(py)?;
         Ok(Self { inner })
     }
 

@@ -16,7 +16,8 @@ use crate::plan::PyPlan;
 /// ``controller`` is ``"flatness_pd"`` (PD plus the feedforward forces of eqs 1–2 along
 /// the plan), ``"pd"`` (the paper's PD with static gravity compensation, using the
 /// plan's crane) or ``"lqr"`` (the feedforward plus LQR feedback on all eight states,
-/// the angles included; docs/lqr.md) — the laws of :func:`dpcrane.simulate`, from the
+/// the angles included, with gains K(l1) from the Riccati equation of the crane
+/// linearized at the reference's rope length) — the laws of :func:`dpcrane.simulate`, from the
 /// same Rust code.
 /// ``gains`` overrides fields of the plan's ``scenario.control`` (what
 /// :func:`dpcrane.simulate` uses by default): a mapping with any of ``kp1``, ``kd1``,

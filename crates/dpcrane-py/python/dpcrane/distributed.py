@@ -23,7 +23,7 @@ once, in order.
 
 Needs Dask's distributed scheduler: ``pip install "dpcrane[distributed]"``. Scheduler and
 workers are Dask's own (``dask scheduler``, ``dask worker tcp://host:8786``); the workers
-need this same ``dpcrane`` installed. See ``docs/distributed.md``.
+need this same ``dpcrane`` installed.
 """
 
 from __future__ import annotations
@@ -385,7 +385,7 @@ def sweep(
         except ValueError as e:
             raise ValueError(
                 "dpcrane.distributed.sweep needs a Dask client: pass client=Client("
-                '"tcp://host:8786") or create one first (see docs/distributed.md)'
+                '"tcp://host:8786") or create one first (dask.distributed.Client())'
             ) from e
     if window is None:
         threads = sum(client.nthreads().values())

@@ -5,8 +5,8 @@
 //! every entry point runs and that lists every broken rule, not only the first.
 //!
 //! [`Scenario::paper`] holds the numbers of the paper's Section IV and is the default
-//! everywhere. Sections `crane`, `task` and `limits` are required in files; `search`,
-//! `planner` and `control` default to the paper's values field by field.
+//! everywhere: a file gives only what differs from it, or from the file its `base` names
+//! ([`io`] holds the merge rules).
 
 use serde::{Deserialize, Serialize};
 
@@ -18,6 +18,11 @@ use crate::obstacle::{
 };
 use crate::quantity::{Quantity, SPECS};
 pub use crate::text::{echo, echo_within, MAX_ECHO_CHARS, MAX_MESSAGE_CHARS};
+
+pub mod io;
+pub use io::{BaseReader, TextFormat, BASE_KEY, MAX_BASE_DEPTH};
+pub mod template;
+pub use template::{OptionalField, OPTIONAL_FIELDS};
 
 /// Largest scenario text (TOML or JSON) accepted, bytes: a scenario is a few KiB, so a
 /// larger input is a mistake (`--scenario /dev/zero`) and is refused before parsing.
@@ -48,70 +53,6 @@ pub const MAX_COEFFICIENTS: usize = 200;
 /// about 1.8 GB for one plan).
 pub const GRID_POINT_BYTES: usize = 180;
 
-/// A message of a scenario text that cannot be used, as [`Error::Parse`].
-fn parse_error(format: &'static str, message: String) -> Error {
-    Error::Parse {
-        format,
-        message: echo_within(&message, MAX_MESSAGE_CHARS),
-    }
-}
-
-/// The dotted path (`obstacles.0.top`) of a `serde_path_to_error` path; empty at the root.
-fn dotted(path: &serde_path_to_error::Path) -> String {
-    use serde_path_to_error::Segment;
-    let parts: Vec<String> = path
-        .iter()
-        .filter_map(|s| match s {
-            Segment::Seq { index } => Some(index.to_string()),
-            Segment::Map { key } | Segment::Enum { variant: key } => Some(echo(key)),
-            Segment::Unknown => None,
-        })
-        .collect();
-    parts.join(".")
-}
-
-/// Line and column (1-based) of byte `offset` of `text`.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let head = &text.as_bytes()[..offset.min(text.len())];
-    let line = head.iter().filter(|&&b| b == b'\n').count() + 1;
-    let start = head.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-    let column = String::from_utf8_lossy(&head[start..]).chars().count() + 1;
-    (line, column)
-}
-
-/// The first TOML datetime in `v` (no scenario field holds one), with its dotted path.
-fn find_datetime(prefix: &str, v: &toml::Value) -> Option<(String, String)> {
-    let join = |k: &str| {
-        if prefix.is_empty() {
-            k.to_string()
-        } else {
-            format!("{prefix}.{k}")
-        }
-    };
-    match v {
-        toml::Value::Datetime(d) => Some((prefix.to_string(), d.to_string())),
-        toml::Value::Table(t) => t.iter().find_map(|(k, x)| find_datetime(&join(k), x)),
-        toml::Value::Array(a) => a
-            .iter()
-            .enumerate()
-            .find_map(|(i, x)| find_datetime(&join(&i.to_string()), x)),
-        _ => None,
-    }
-}
-
-/// Refuses a scenario text over [`MAX_SCENARIO_BYTES`].
-fn check_size(format: &'static str, len: usize) -> Result<()> {
-    if len > MAX_SCENARIO_BYTES {
-        return Err(parse_error(
-            format,
-            format!(
-                "the text has {len} bytes, more than the {MAX_SCENARIO_BYTES} a scenario may have"
-            ),
-        ));
-    }
-    Ok(())
-}
-
 /// Which pendulum hangs from the trolley.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -139,10 +80,10 @@ pub const SINGLE_UNUSED_FIELDS: [&str; 4] = [
 ];
 
 /// Physical parameters of the crane (a double pendulum unless `model = "single"`).
-/// A file must give every field, except `model` (default `double`) and, for a single
-/// pendulum, `hook_mass` and `sling_length` (then the paper's 5 kg and 0.4 m, unused).
+/// A file gives only the fields that differ from the paper's crane (20 kg trolley, 5 kg
+/// hook, 1 kg payload, 0.4 m sling, g = 9.8 m/s², a double pendulum).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "CraneFields")]
+#[serde(from = "CraneFields")]
 pub struct Crane {
     /// `double` (default) or `single` (no hook: `hook_mass` and `sling_length` unused).
     pub model: CraneModel,
@@ -158,20 +99,22 @@ pub struct Crane {
     pub gravity: f64,
 }
 
-/// [`Crane`] as a file gives it: `hook_mass` and `sling_length` may be missing for a
-/// single pendulum only.
+/// [`Crane`] as a file gives it: a missing field is the paper's.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CraneFields {
     #[serde(default)]
     model: CraneModel,
-    trolley_mass: f64,
+    #[serde(default, deserialize_with = "present_f64")]
+    trolley_mass: Option<f64>,
     #[serde(default, deserialize_with = "present_f64")]
     hook_mass: Option<f64>,
-    payload_mass: f64,
+    #[serde(default, deserialize_with = "present_f64")]
+    payload_mass: Option<f64>,
     #[serde(default, deserialize_with = "present_f64")]
     sling_length: Option<f64>,
-    gravity: f64,
+    #[serde(default, deserialize_with = "present_f64")]
+    gravity: Option<f64>,
 }
 
 /// A field that may be missing but, when given, is a number (`null` is refused as for any
@@ -182,30 +125,26 @@ fn present_f64<'de, D: serde::Deserializer<'de>>(
     f64::deserialize(d).map(Some)
 }
 
-impl TryFrom<CraneFields> for Crane {
-    type Error = String;
-
-    fn try_from(c: CraneFields) -> std::result::Result<Self, String> {
-        let paper = Scenario::paper().crane;
-        let unused = |v: Option<f64>, default: f64, name: &str| match (v, c.model) {
-            (Some(v), _) => Ok(v),
-            (None, CraneModel::Single) => Ok(default),
-            (None, CraneModel::Double) => Err(format!("missing field `{name}`")),
-        };
-        Ok(Crane {
+impl From<CraneFields> for Crane {
+    fn from(c: CraneFields) -> Self {
+        let paper = paper_crane();
+        Crane {
             model: c.model,
-            trolley_mass: c.trolley_mass,
-            hook_mass: unused(c.hook_mass, paper.hook_mass, "hook_mass")?,
-            payload_mass: c.payload_mass,
-            sling_length: unused(c.sling_length, paper.sling_length, "sling_length")?,
-            gravity: c.gravity,
-        })
+            trolley_mass: c.trolley_mass.unwrap_or(paper.trolley_mass),
+            hook_mass: c.hook_mass.unwrap_or(paper.hook_mass),
+            payload_mass: c.payload_mass.unwrap_or(paper.payload_mass),
+            sling_length: c.sling_length.unwrap_or(paper.sling_length),
+            gravity: c.gravity.unwrap_or(paper.gravity),
+        }
     }
 }
 
-/// The transport task. Depths are measured downward from the trolley rail.
+/// The transport task. Depths are measured downward from the trolley rail. A file gives
+/// only the fields that differ from the paper's task, except the paper-form wall: a file
+/// that writes a `[task]` (or `[[obstacles]]`) has the wall only if it writes
+/// `obstacle_position` and `obstacle_top` itself ([`crate::partial`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default = "paper_task")]
 pub struct Task {
     /// Start position xi of trolley and payload, m. Paper: 0.
     pub start: f64,
@@ -232,9 +171,10 @@ pub struct Task {
     pub clearance: f64,
 }
 
-/// Limits of the motion, eqs (30)–(32), plus optional hoist limits.
+/// Limits of the motion, eqs (30)–(32), plus optional hoist limits. A file gives only
+/// the limits that differ from the paper's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default = "paper_limits")]
 pub struct Limits {
     /// vmax: bound on |ẋ|, m/s. Paper: 0.5.
     pub trolley_velocity: f64,
@@ -765,10 +705,13 @@ impl Plant {
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     /// Crane parameters.
+    #[serde(default = "paper_crane")]
     pub crane: Crane,
     /// Transport task (start, target, depth, paper-form obstacle).
+    #[serde(default = "paper_task")]
     pub task: Task,
     /// Motion limits.
+    #[serde(default = "paper_limits")]
     pub limits: Limits,
     /// Time search.
     #[serde(default)]
@@ -849,6 +792,9 @@ pub struct Field {
     access: Access,
     /// Writes a value read by the field's own serde type.
     set: fn(&mut Scenario, serde_json::Value) -> serde_json::Result<()>,
+    /// Copies the field's value from the first scenario to the second (a partial file
+    /// over a base, [`io`]).
+    copy: fn(&Scenario, &mut Scenario),
 }
 
 impl std::fmt::Debug for Field {
@@ -944,6 +890,7 @@ macro_rules! field {
             rule: $rule,
             access: Access::Number(|s| s.$($f).+, |s| &mut s.$($f).+),
             set: field!(@set $($f).+),
+            copy: |from, to| to.$($f).+ = from.$($f).+,
         }
     };
     (OptionalNumber, $rule:expr, $($f:ident).+) => {
@@ -952,6 +899,7 @@ macro_rules! field {
             rule: $rule,
             access: Access::OptionalNumber(|s| s.$($f).+, |s| &mut s.$($f).+),
             set: field!(@set $($f).+),
+            copy: |from, to| to.$($f).+ = from.$($f).+,
         }
     };
     (@set_integer $($f:ident).+) => {
@@ -966,6 +914,7 @@ macro_rules! field {
             rule: $rule,
             access: Access::Integer(|s| s.$($f).+),
             set: field!(@set_integer $($f).+),
+            copy: |from, to| to.$($f).+ = from.$($f).+,
         }
     };
     (Integer64, $rule:expr, $($f:ident).+) => {
@@ -974,6 +923,7 @@ macro_rules! field {
             rule: $rule,
             access: Access::Integer(|s| usize::try_from(s.$($f).+).unwrap_or(usize::MAX)),
             set: field!(@set_integer $($f).+),
+            copy: |from, to| to.$($f).+ = from.$($f).+,
         }
     };
     (Choice($ty:ty), $($f:ident).+) => {
@@ -982,6 +932,7 @@ macro_rules! field {
             rule: Rule::Free,
             access: Access::Choice(<$ty as crate::names::Named>::NAMES),
             set: field!(@set $($f).+),
+            copy: |from, to| to.$($f).+ = from.$($f).+,
         }
     };
 }
@@ -1222,6 +1173,48 @@ fn leaf_value(text: &str, choice: bool) -> std::result::Result<serde_json::Value
     )
 }
 
+/// The paper's crane (Section IV): what a scenario file leaves out of `[crane]`.
+fn paper_crane() -> Crane {
+    Crane {
+        model: CraneModel::Double,
+        trolley_mass: 20.0,
+        hook_mass: 5.0,
+        payload_mass: 1.0,
+        sling_length: 0.4,
+        gravity: 9.8,
+    }
+}
+
+/// The paper's task with its wall: what a scenario file without `[task]` has.
+fn paper_task() -> Task {
+    Task {
+        start: 0.0,
+        target: 1.5,
+        depth: 2.6,
+        obstacle_position: Some(0.6),
+        obstacle_top: Some(0.8),
+        payload_half_height: 0.0,
+        clearance: 0.0,
+    }
+}
+
+/// The paper's limits (30)–(32), no hoist limit: what a scenario file leaves out.
+fn paper_limits() -> Limits {
+    Limits {
+        trolley_velocity: 0.5,
+        trolley_acceleration: 0.5,
+        hook_swing_deg: 2.0,
+        payload_swing_deg: 2.0,
+        hook_swing_rate_deg: 5.0,
+        payload_swing_rate_deg: 5.0,
+        hoist_velocity: None,
+        hoist_acceleration: None,
+        min_rope_length: None,
+        trolley_jerk: None,
+        hoist_jerk: None,
+    }
+}
+
 impl Default for Scenario {
     fn default() -> Self {
         Self::paper()
@@ -1232,36 +1225,9 @@ impl Scenario {
     /// The paper's Section IV scenario (Zhang et al. 2021).
     pub fn paper() -> Self {
         Self {
-            crane: Crane {
-                model: CraneModel::Double,
-                trolley_mass: 20.0,
-                hook_mass: 5.0,
-                payload_mass: 1.0,
-                sling_length: 0.4,
-                gravity: 9.8,
-            },
-            task: Task {
-                start: 0.0,
-                target: 1.5,
-                depth: 2.6,
-                obstacle_position: Some(0.6),
-                obstacle_top: Some(0.8),
-                payload_half_height: 0.0,
-                clearance: 0.0,
-            },
-            limits: Limits {
-                trolley_velocity: 0.5,
-                trolley_acceleration: 0.5,
-                hook_swing_deg: 2.0,
-                payload_swing_deg: 2.0,
-                hook_swing_rate_deg: 5.0,
-                payload_swing_rate_deg: 5.0,
-                hoist_velocity: None,
-                hoist_acceleration: None,
-                min_rope_length: None,
-                trolley_jerk: None,
-                hoist_jerk: None,
-            },
+            crane: paper_crane(),
+            task: paper_task(),
+            limits: paper_limits(),
             search: Search::default(),
             planner: Planner::default(),
             control: Control::default(),
@@ -1288,62 +1254,6 @@ impl Scenario {
         let t = &self.task;
         let paper = t.obstacle_position.zip(t.obstacle_top);
         obstacle_spans(&self.corridor(), paper, &self.obstacles)
-    }
-
-    /// Parses a TOML scenario (unknown keys are errors). Does not validate. Errors name
-    /// the dotted field path and the line and column; texts over [`MAX_SCENARIO_BYTES`]
-    /// are refused.
-    pub fn from_toml_str(text: &str) -> Result<Self> {
-        check_size("toml", text.len())?;
-        let at = |e: &toml::de::Error| match e.span() {
-            Some(span) => {
-                let (l, c) = line_column(text, span.start);
-                format!(" (line {l}, column {c})")
-            }
-            None => String::new(),
-        };
-        let de = toml::Deserializer::parse(text)
-            .map_err(|e| parse_error("toml", format!("{}{}", e.message().trim(), at(&e))))?;
-        // A datetime deserializes as a private map; name it for what it is.
-        if let Ok(v) = toml::from_str::<toml::Value>(text) {
-            if let Some((path, d)) = find_datetime("", &v) {
-                return Err(parse_error(
-                    "toml",
-                    format!("`{path}`: a TOML datetime ({d}) is not a value of any scenario field"),
-                ));
-            }
-        }
-        serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = dotted(e.path());
-            let inner = e.inner();
-            let field = if path.is_empty() {
-                String::new()
-            } else {
-                format!("`{path}`: ")
-            };
-            parse_error(
-                "toml",
-                format!("{field}{}{}", inner.message().trim(), at(inner)),
-            )
-        })
-    }
-
-    /// Parses a JSON scenario (unknown keys are errors). Does not validate. Errors name
-    /// the dotted field path; texts over [`MAX_SCENARIO_BYTES`] are refused.
-    pub fn from_json_str(text: &str) -> Result<Self> {
-        check_size("json", text.len())?;
-        let mut de = serde_json::Deserializer::from_str(text);
-        let parsed: Self = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-            let path = dotted(e.path());
-            let field = if path.is_empty() {
-                String::new()
-            } else {
-                format!("`{path}`: ")
-            };
-            parse_error("json", format!("{field}{}", e.inner()))
-        })?;
-        de.end().map_err(|e| parse_error("json", e.to_string()))?;
-        Ok(parsed)
     }
 
     /// The scenario as TOML text (optional fields that are unset are left out).
