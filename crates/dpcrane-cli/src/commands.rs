@@ -8,7 +8,7 @@ use std::path::Path;
 use dpcrane_core::plan::SAMPLE_COLUMNS;
 use dpcrane_core::plan_file::MAX_PLAN_FILE_BYTES;
 use dpcrane_core::scenario::{echo, MAX_SCENARIO_BYTES};
-use dpcrane_core::simulate::{Metrics, METRIC_COLUMNS, SERIES_COLUMNS};
+use dpcrane_core::simulate::{MetricKind, Metrics, METRICS, SERIES_COLUMNS};
 use dpcrane_core::{Plan, Scenario, SimOptions};
 
 use crate::error::{CliError, CliResult};
@@ -352,8 +352,9 @@ pub fn plan(cmd: &PlanCmd) -> CliResult<()> {
     }
 }
 
-/// The `simulate --format table` summary.
-fn metrics_table(p: &Plan, o: &SimOptions, m: &Metrics) -> String {
+/// The `simulate --format table` summary: one line per metric of
+/// [`METRICS`] with its unit, and the limit of `s` it breaks, if any.
+fn metrics_table(s: &Scenario, p: &Plan, o: &SimOptions, m: &Metrics) -> String {
     let mut t = String::new();
     let _ = writeln!(
         t,
@@ -363,17 +364,36 @@ fn metrics_table(p: &Plan, o: &SimOptions, m: &Metrics) -> String {
         sig(p.transport_time),
         sig(m.duration)
     );
-    for (name, v) in METRIC_COLUMNS.iter().zip(m.values()) {
-        if *name == "duration" {
+    let broken = m.broken_limits(s);
+    let width = METRICS.iter().map(|r| r.name.len()).max().unwrap_or(0) + 3;
+    // A value with its unit, or why there is none.
+    let mut line =
+        |name: &str, value: Option<f64>, absent: &str, unit: &str, mark: Option<String>| {
+            let cell = value.map_or_else(|| absent.to_string(), |v| format!("{} {unit}", sig(v)));
+            let _ = match mark {
+                Some(mark) => writeln!(t, "  {name:<width$} {cell:<18} {mark}"),
+                None => writeln!(t, "  {name:<width$} {cell}"),
+            };
+        };
+    for row in &METRICS {
+        if row.name == "duration" {
             continue;
         }
-        let v = v.map_or_else(|| "- (no obstacle)".to_string(), sig);
-        let _ = writeln!(t, "  {name:<28} {v}");
-    }
-    if m.obstacle_clearance.len() > 1 {
-        for (i, c) in m.obstacle_clearance.iter().enumerate() {
-            let v = c.map_or_else(|| "- (not reached)".to_string(), sig);
-            let _ = writeln!(t, "  {:<28} {v}", format!("obstacle_clearance[{i}]"));
+        let mark = broken
+            .iter()
+            .find(|b| b.metric.name == row.name)
+            .map(ToString::to_string);
+        match row.kind {
+            MetricKind::Scalar => {
+                line(row.name, (row.get)(m), "- (no obstacle)", row.unit, mark);
+            }
+            MetricKind::PerObstacle if m.obstacle_clearance.len() > 1 => {
+                for (i, c) in m.obstacle_clearance.iter().enumerate() {
+                    let name = format!("{}[{i}]", row.name);
+                    line(&name, *c, "- (not reached)", row.unit, None);
+                }
+            }
+            MetricKind::PerObstacle => {}
         }
     }
     t
@@ -437,7 +457,7 @@ pub fn simulate(cmd: &SimulateCmd) -> CliResult<()> {
                 .map_err(|e| CliError::Io(format!("cannot serialize the metrics: {e}")))?;
             print(&format!("{j}\n"))
         }
-        Format::Table => print(&metrics_table(&p, &o, &sim.metrics)),
+        Format::Table => print(&metrics_table(&s, &p, &o, &sim.metrics)),
     }
 }
 

@@ -12,8 +12,7 @@
 use crate::error::{format_value, Error, Result, Violation};
 use crate::random::Stream;
 use crate::scenario::{echo, FieldKind, Scenario, FIELDS};
-use crate::simulate::{Metrics, METRIC_COLUMNS};
-use crate::Quantity;
+use crate::simulate::Metrics;
 
 /// Most values a `choice(…)` may list.
 pub const MAX_CHOICES: usize = 1_000_000;
@@ -278,24 +277,6 @@ impl MonteCarlo {
     }
 }
 
-/// The name of the metric column that holds the simulated peak of `q`: `max_<name>`
-/// (`max_<name>_deg` for an angle) or, for a minimum, `<name>`; `None` when no metric
-/// column measures it.
-fn metric_of(q: Quantity) -> Option<usize> {
-    let spec = q.spec();
-    let name = match spec.bound {
-        crate::quantity::Bound::Minimum => spec.name.to_string(),
-        crate::quantity::Bound::Magnitude => {
-            format!(
-                "max_{}{}",
-                spec.name,
-                if spec.degrees { "_deg" } else { "" }
-            )
-        }
-    };
-    METRIC_COLUMNS.iter().position(|c| *c == name)
-}
-
 /// The largest final trolley error of a run that arrived, as a fraction of the travel
 /// |task.target − task.start| ([`within_limits`]): 1 % (15 mm on the paper's 1.5 m move).
 /// A tracking controller under a steady payload force settles off the target by
@@ -305,11 +286,12 @@ pub const ARRIVAL_TOLERANCE: f64 = 0.01;
 
 /// Whether a simulated run kept every limit of its scenario and completed its move:
 ///
-/// - for every quantity of the constraint table that the crane has, whose limit `s` sets
-///   and whose peak a metric column measures, the simulated peak is within the limit (≤
-///   for a magnitude, ≥ for a minimum, no tolerance). A single pendulum has no hook
-///   ([`crate::single::ABSENT`]): its planner does not apply the hook limits and its
-///   `*_hook_*` metric columns only repeat the payload's, so they are not checked;
+/// - no metric breaks its limit ([`Metrics::broken_limits`]: every metric of the table
+///   [`crate::simulate::METRICS`] checked against a limited quantity whose limit `s`
+///   sets is within it, ≤ for a magnitude, ≥ for a minimum, no tolerance). A single
+///   pendulum has no hook ([`crate::single::ABSENT`]): its planner does not apply the
+///   hook limits and its `*_hook_*` metric columns only repeat the payload's, so they
+///   are not checked;
 /// - the run arrived: `final_trolley_error` ≤ [`ARRIVAL_TOLERANCE`] · |target − start|;
 /// - the payload passed over every obstacle (all lie strictly between start and target,
 ///   so a run that arrives passes each) with a clearance ≥ 0: an obstacle the payload
@@ -318,23 +300,8 @@ pub const ARRIVAL_TOLERANCE: f64 = 0.01;
 /// The residual swing is not checked: the swing limits hold over the settle window too.
 /// A NaN fails.
 pub fn within_limits(s: &Scenario, m: &Metrics) -> bool {
-    let values = m.values();
-    let single = s.crane.model == crate::scenario::CraneModel::Single;
-    let limits_kept = Quantity::ALL.iter().all(|&q| {
-        if single && crate::single::ABSENT.contains(&q) {
-            return true;
-        }
-        let (Some(limit), Some(col)) = (s.limits.get(q), metric_of(q)) else {
-            return true;
-        };
-        match values[col] {
-            Some(v) => match q.spec().bound {
-                crate::quantity::Bound::Magnitude => v <= limit,
-                crate::quantity::Bound::Minimum => v >= limit,
-            },
-            None => true,
-        }
-    });
+    // The limited peaks of the metric table (its clearance row is implied by `passed`).
+    let limits_kept = m.broken_limits(s).is_empty();
     let travel = (s.task.target - s.task.start).abs();
     let arrived = m.final_trolley_error <= ARRIVAL_TOLERANCE * travel;
     let passed = m
@@ -426,6 +393,15 @@ pub fn summarize(columns: &[(&str, &[f64])], within: &[bool]) -> Summary {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Quantity;
+
+    /// The metric ([`crate::simulate::METRICS`] row) checked against the limit of `q`, if
+    /// any.
+    fn metric_of(q: Quantity) -> Option<&'static crate::simulate::MetricSpec> {
+        crate::simulate::METRICS
+            .iter()
+            .find(|m| m.limit == Some(crate::simulate::MetricLimit::Quantity(q)))
+    }
 
     #[test]
     fn distributions_parse_and_print_back() {
@@ -619,7 +595,7 @@ mod tests {
     /// peak above a limit (or a negative clearance) fails the point.
     #[test]
     fn within_limits_compares_each_limited_peak() {
-        for q in Quantity::PAPER {
+        for q in Quantity::ALL {
             assert!(metric_of(q).is_some(), "{q:?}");
         }
         let s = Scenario::paper();

@@ -1,124 +1,324 @@
 //! Summary metrics of a simulation run, accumulated step by step (no stored series needed).
+//!
+//! Every metric is one row of the `metric_table!` invocation below: its name (the field
+//! of [`Metrics`], the JSON key and, for a scalar, the CSV column), its unit, its
+//! description and the limit it is checked against. The struct, [`METRICS`],
+//! [`METRIC_COLUMNS`], [`Metrics::values`] and [`Metrics::broken_limits`] are generated
+//! from, or loop over, that one list; the value itself comes from `Accumulator`.
 
-use serde::Serialize;
+use std::fmt;
 
+use serde::{Deserialize, Serialize};
+
+use crate::error::format_value;
 use crate::plan::{Plan, Reference};
-use crate::scenario::Scenario;
+use crate::quantity::{Bound, Quantity};
+use crate::scenario::{CraneModel, Scenario};
 
-/// Metrics of one simulation run (JSON keys and CSV columns are part of the contract).
-/// Angles in degrees, lengths in m, forces in N.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Metrics {
-    /// |x(end) − xd|, m.
-    pub final_trolley_error: f64,
-    /// max |x − x_r| over the run, m.
-    pub max_trolley_tracking_error: f64,
-    /// max |l1 − l1_r| over the run, m.
-    pub max_rope_tracking_error: f64,
-    /// max |θ1|, deg.
-    pub max_hook_swing_deg: f64,
-    /// max |θ2|, deg.
-    pub max_payload_swing_deg: f64,
-    /// max |θ̇1|, deg/s.
-    pub max_hook_swing_rate_deg: f64,
-    /// max |θ̇2|, deg/s.
-    pub max_payload_swing_rate_deg: f64,
-    /// max |θ1| over [T*, T* + settle], deg.
-    pub residual_hook_swing_deg: f64,
-    /// max |θ2| over [T*, T* + settle], deg.
-    pub residual_payload_swing_deg: f64,
+/// What a metric is compared with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MetricLimit {
+    /// The scenario's limit on a limited quantity ([`Quantity::spec`]: its field and its
+    /// bound — the metric ≤ the limit for a magnitude, ≥ for a minimum). Unset when the
+    /// scenario sets no such limit, or the crane has no such quantity
+    /// ([`crate::single::ABSENT`]: a single pendulum's hook columns repeat the payload's).
+    Quantity(Quantity),
+    /// No collision: the clearance ≥ 0 m (set when the metric is, i.e. over an obstacle).
+    NoCollision,
+}
+
+impl MetricLimit {
+    /// The scenario field that holds the limit (`None` for [`MetricLimit::NoCollision`]).
+    pub fn field(self) -> Option<&'static str> {
+        match self {
+            MetricLimit::Quantity(q) => Some(q.spec().limit_field),
+            MetricLimit::NoCollision => None,
+        }
+    }
+
+    /// `true` when the limit is a lower bound (the metric must be ≥ it).
+    pub fn is_minimum(self) -> bool {
+        match self {
+            MetricLimit::Quantity(q) => q.spec().bound == Bound::Minimum,
+            MetricLimit::NoCollision => true,
+        }
+    }
+
+    /// The limit in `s` (in the metric's unit), `None` when it is not set.
+    pub fn value(self, s: &Scenario) -> Option<f64> {
+        match self {
+            MetricLimit::Quantity(q) => {
+                if s.crane.model == CraneModel::Single && crate::single::ABSENT.contains(&q) {
+                    return None;
+                }
+                s.limits.get(q)
+            }
+            MetricLimit::NoCollision => Some(0.0),
+        }
+    }
+
+    /// Whether `value` breaks `limit` (no tolerance; a NaN breaks every limit).
+    pub fn breaks(self, value: f64, limit: f64) -> bool {
+        let within = if self.is_minimum() {
+            value >= limit
+        } else {
+            value <= limit
+        };
+        !within
+    }
+}
+
+/// Whether a metric is one number (a CSV column) or one number per obstacle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MetricKind {
+    /// One value (`None` only for an absent clearance): a [`METRIC_COLUMNS`] column.
+    Scalar,
+    /// One value per obstacle, in scenario order (JSON and Python only).
+    PerObstacle,
+}
+
+/// One row of the metric table.
+#[derive(Debug, Clone, Copy)]
+pub struct MetricSpec {
+    /// The name: field of [`Metrics`], JSON key, CSV column (scalars).
+    pub name: &'static str,
+    /// The unit of the value (`deg` for angles).
+    pub unit: &'static str,
+    /// The field's documentation, its lines joined (starting with a space; see
+    /// [`MetricSpec::description`]).
+    pub doc: &'static str,
+    /// One number or one per obstacle.
+    pub kind: MetricKind,
+    /// The limit the metric is checked against, if any.
+    pub limit: Option<MetricLimit>,
+    /// The scalar value of the metric in `m` (`None` for an absent clearance and for a
+    /// per-obstacle metric).
+    pub get: fn(&Metrics) -> Option<f64>,
+}
+
+impl MetricSpec {
+    /// What the metric measures (the field's documentation, on one line).
+    pub fn description(&self) -> &'static str {
+        self.doc.trim()
+    }
+}
+
+/// A field type of [`Metrics`]: its [`MetricKind`] and scalar value.
+trait MetricValue {
+    const KIND: MetricKind;
+    fn scalar(&self) -> Option<f64>;
+}
+
+impl MetricValue for f64 {
+    const KIND: MetricKind = MetricKind::Scalar;
+    fn scalar(&self) -> Option<f64> {
+        Some(*self)
+    }
+}
+
+impl MetricValue for Option<f64> {
+    const KIND: MetricKind = MetricKind::Scalar;
+    fn scalar(&self) -> Option<f64> {
+        *self
+    }
+}
+
+impl MetricValue for Vec<Option<f64>> {
+    const KIND: MetricKind = MetricKind::PerObstacle;
+    fn scalar(&self) -> Option<f64> {
+        None
+    }
+}
+
+/// Generates [`Metrics`] (one field per row, in row order: the JSON key order) and
+/// [`METRICS`] (one [`MetricSpec`] per row) from the rows
+/// `/// doc` `name: type, "unit", limit;`.
+macro_rules! metric_table {
+    ($( $(#[doc = $doc:literal])+ $name:ident: $ty:ty, $unit:literal, $limit:expr; )+) => {
+        /// Metrics of one simulation run (JSON keys and CSV columns are part of the
+        /// contract), one field per row of [`METRICS`]. Angles in degrees, lengths in m,
+        /// forces in N.
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        pub struct Metrics {
+            $(
+                $(#[doc = $doc])+
+                #[doc = ""]
+                #[doc = concat!("Unit: ", $unit, ".")]
+                pub $name: $ty,
+            )+
+        }
+
+        /// The metric table: every field of [`Metrics`] in JSON order, with its unit and
+        /// limit.
+        pub const METRICS: [MetricSpec; [$(stringify!($name)),+].len()] = [
+            $(
+                MetricSpec {
+                    name: stringify!($name),
+                    unit: $unit,
+                    doc: concat!($($doc),+),
+                    kind: <$ty as MetricValue>::KIND,
+                    limit: $limit,
+                    get: |m: &Metrics| MetricValue::scalar(&m.$name),
+                },
+            )+
+        ];
+    };
+}
+
+use MetricLimit::{NoCollision, Quantity as Limit};
+
+metric_table! {
+    /// |x(end) − xd|.
+    final_trolley_error: f64, "m", None;
+    /// max |x − x_r| over the run.
+    max_trolley_tracking_error: f64, "m", None;
+    /// max |l1 − l1_r| over the run.
+    max_rope_tracking_error: f64, "m", None;
+    /// max |θ1|.
+    max_hook_swing_deg: f64, "deg", Some(Limit(Quantity::HookSwing));
+    /// max |θ2|.
+    max_payload_swing_deg: f64, "deg", Some(Limit(Quantity::PayloadSwing));
+    /// max |θ̇1|.
+    max_hook_swing_rate_deg: f64, "deg/s", Some(Limit(Quantity::HookSwingRate));
+    /// max |θ̇2|.
+    max_payload_swing_rate_deg: f64, "deg/s", Some(Limit(Quantity::PayloadSwingRate));
+    /// max |θ1| over [T*, T* + settle].
+    residual_hook_swing_deg: f64, "deg", None;
+    /// max |θ2| over [T*, T* + settle].
+    residual_payload_swing_deg: f64, "deg", None;
     /// The hook's oscillation left over [T*, T* + settle]: max |θ1 − mean θ1| over that
-    /// window, deg (a steady tilt under constant wind does not count).
-    pub residual_hook_swing_amplitude_deg: f64,
+    /// window (a steady tilt under constant wind does not count).
+    residual_hook_swing_amplitude_deg: f64, "deg", None;
     /// The payload's oscillation left over [T*, T* + settle]: max |θ2 − mean θ2| over
-    /// that window, deg.
-    pub residual_payload_swing_amplitude_deg: f64,
-    /// max |ẋ|, m/s.
-    pub max_trolley_velocity: f64,
-    /// max |ẍ|, m/s².
-    pub max_trolley_acceleration: f64,
-    /// max |fx|, N.
-    pub max_trolley_force: f64,
-    /// max |fl|, N.
-    pub max_hoist_force: f64,
-    /// max |l̇1|, m/s.
-    pub max_hoist_velocity: f64,
-    /// max |l̈1|, m/s².
-    pub max_hoist_acceleration: f64,
-    /// min l1, m.
-    pub min_rope_length: f64,
+    /// that window.
+    residual_payload_swing_amplitude_deg: f64, "deg", None;
+    /// max |ẋ|.
+    max_trolley_velocity: f64, "m/s", Some(Limit(Quantity::TrolleyVelocity));
+    /// max |ẍ|.
+    max_trolley_acceleration: f64, "m/s²", Some(Limit(Quantity::TrolleyAcceleration));
+    /// max |fx|.
+    max_trolley_force: f64, "N", None;
+    /// max |fl|.
+    max_hoist_force: f64, "N", None;
+    /// max |l̇1|.
+    max_hoist_velocity: f64, "m/s", Some(Limit(Quantity::HoistVelocity));
+    /// max |l̈1|.
+    max_hoist_acceleration: f64, "m/s²", Some(Limit(Quantity::HoistAcceleration));
+    /// min l1.
+    min_rope_length: f64, "m", Some(Limit(Quantity::MinRopeLength));
     /// Smallest signed vertical clearance of the payload (bottom) over any obstacle top
-    /// while the payload is over the obstacle, m; negative means a collision; `null`
+    /// while the payload is over the obstacle; negative means a collision; `null`
     /// without obstacle (or if the payload never reached one).
-    pub min_obstacle_clearance: Option<f64>,
+    min_obstacle_clearance: Option<f64>, "m", Some(NoCollision);
     /// The same per obstacle, in scenario order (one entry for the paper form).
-    pub obstacle_clearance: Vec<Option<f64>>,
-    /// Simulated duration, s.
-    pub duration: f64,
-    /// max |ẍ(tₙ) − ẍ(tₙ₋₁)| / (tₙ − tₙ₋₁) over consecutive steps, m/s³: the trolley
-    /// jerk as the finite difference of the trolley acceleration the run applies (for
+    obstacle_clearance: Vec<Option<f64>>, "m", None;
+    /// Simulated duration.
+    duration: f64, "s", None;
+    /// max |ẍ(tₙ) − ẍ(tₙ₋₁)| / (tₙ − tₙ₋₁) over consecutive steps: the trolley jerk as
+    /// the finite difference of the trolley acceleration the run applies (for
     /// `prescribed` the reference's, for the force-driven controllers the integrated
     /// model's, both at the start of each step). Each difference is the mean of x⁽³⁾
     /// over the step, so for `prescribed` it is at most the reference's peak jerk and
     /// within dt·max|x⁽⁴⁾|/2 of it.
-    pub max_trolley_jerk: f64,
-    /// The same for the rope acceleration l̈1, m/s³.
-    pub max_hoist_jerk: f64,
+    max_trolley_jerk: f64, "m/s³", Some(Limit(Quantity::TrolleyJerk));
+    /// The same for the rope acceleration l̈1.
+    max_hoist_jerk: f64, "m/s³", Some(Limit(Quantity::HoistJerk));
 }
 
-/// Names of the scalar metrics in CSV order.
-pub const METRIC_COLUMNS: [&str; 22] = [
-    "final_trolley_error",
-    "max_trolley_tracking_error",
-    "max_rope_tracking_error",
-    "max_hook_swing_deg",
-    "max_payload_swing_deg",
-    "max_hook_swing_rate_deg",
-    "max_payload_swing_rate_deg",
-    "residual_hook_swing_deg",
-    "residual_payload_swing_deg",
-    "residual_hook_swing_amplitude_deg",
-    "residual_payload_swing_amplitude_deg",
-    "max_trolley_velocity",
-    "max_trolley_acceleration",
-    "max_trolley_force",
-    "max_hoist_force",
-    "max_hoist_velocity",
-    "max_hoist_acceleration",
-    "min_rope_length",
-    "min_obstacle_clearance",
-    "duration",
-    "max_trolley_jerk",
-    "max_hoist_jerk",
-];
+/// The number of scalar metrics ([`MetricKind::Scalar`] rows of [`METRICS`]).
+pub const METRIC_COLUMN_COUNT: usize = {
+    let mut n = 0;
+    let mut i = 0;
+    while i < METRICS.len() {
+        if matches!(METRICS[i].kind, MetricKind::Scalar) {
+            n += 1;
+        }
+        i += 1;
+    }
+    n
+};
+
+/// The positions in [`METRICS`] of the scalar metrics, in CSV order.
+const SCALAR_ROWS: [usize; METRIC_COLUMN_COUNT] = {
+    let mut out = [0; METRIC_COLUMN_COUNT];
+    let (mut i, mut j) = (0, 0);
+    while i < METRICS.len() {
+        if matches!(METRICS[i].kind, MetricKind::Scalar) {
+            out[j] = i;
+            j += 1;
+        }
+        i += 1;
+    }
+    out
+};
+
+/// Names of the scalar metrics in CSV order (the [`MetricKind::Scalar`] rows of
+/// [`METRICS`]).
+pub const METRIC_COLUMNS: [&str; METRIC_COLUMN_COUNT] = {
+    let mut out = [""; METRIC_COLUMN_COUNT];
+    let mut j = 0;
+    while j < METRIC_COLUMN_COUNT {
+        out[j] = METRICS[SCALAR_ROWS[j]].name;
+        j += 1;
+    }
+    out
+};
+
+/// A metric of a run beyond its limit ([`Metrics::broken_limits`]).
+#[derive(Debug, Clone, Copy)]
+pub struct BrokenLimit {
+    /// The metric's row of [`METRICS`].
+    pub metric: &'static MetricSpec,
+    /// The metric's value.
+    pub value: f64,
+    /// The limit it breaks (in the metric's unit).
+    pub limit: f64,
+}
+
+impl BrokenLimit {
+    /// The limit's row ([`MetricSpec::limit`] of a broken metric is always set).
+    fn kind(&self) -> MetricLimit {
+        self.metric.limit.unwrap_or(MetricLimit::NoCollision)
+    }
+}
+
+/// `> limit 2 deg (limits.payload_swing_deg)`; `< limit 0 m (collision)` for a clearance.
+impl fmt::Display for BrokenLimit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let kind = self.kind();
+        let op = if kind.is_minimum() { '<' } else { '>' };
+        let why = kind.field().unwrap_or("collision");
+        write!(
+            f,
+            "{op} limit {} {} ({why})",
+            format_value(self.limit),
+            self.metric.unit
+        )
+    }
+}
 
 impl Metrics {
     /// Scalar metrics in [`METRIC_COLUMNS`] order (`None` for an absent clearance).
-    pub fn values(&self) -> [Option<f64>; 22] {
-        [
-            Some(self.final_trolley_error),
-            Some(self.max_trolley_tracking_error),
-            Some(self.max_rope_tracking_error),
-            Some(self.max_hook_swing_deg),
-            Some(self.max_payload_swing_deg),
-            Some(self.max_hook_swing_rate_deg),
-            Some(self.max_payload_swing_rate_deg),
-            Some(self.residual_hook_swing_deg),
-            Some(self.residual_payload_swing_deg),
-            Some(self.residual_hook_swing_amplitude_deg),
-            Some(self.residual_payload_swing_amplitude_deg),
-            Some(self.max_trolley_velocity),
-            Some(self.max_trolley_acceleration),
-            Some(self.max_trolley_force),
-            Some(self.max_hoist_force),
-            Some(self.max_hoist_velocity),
-            Some(self.max_hoist_acceleration),
-            Some(self.min_rope_length),
-            self.min_obstacle_clearance,
-            Some(self.duration),
-            Some(self.max_trolley_jerk),
-            Some(self.max_hoist_jerk),
-        ]
+    pub fn values(&self) -> [Option<f64>; METRIC_COLUMN_COUNT] {
+        SCALAR_ROWS.map(|i| (METRICS[i].get)(self))
+    }
+
+    /// Every metric that breaks the limit [`METRICS`] gives it in `s`, in table order: a
+    /// metric whose limit is set and whose value is present and beyond it (no
+    /// tolerance; a NaN breaks).
+    pub fn broken_limits(&self, s: &Scenario) -> Vec<BrokenLimit> {
+        METRICS
+            .iter()
+            .filter_map(|spec| {
+                let kind = spec.limit?;
+                let (value, limit) = ((spec.get)(self)?, kind.value(s)?);
+                kind.breaks(value, limit).then_some(BrokenLimit {
+                    metric: spec,
+                    value,
+                    limit,
+                })
+            })
+            .collect()
     }
 }
 
@@ -346,5 +546,102 @@ impl Accumulator {
             max_trolley_jerk: self.m_jerk[0],
             max_hoist_jerk: self.m_jerk[1],
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Metrics with every scalar `v` (and one obstacle at clearance `v`).
+    fn all(v: f64) -> Metrics {
+        let obj: serde_json::Map<String, serde_json::Value> = METRICS
+            .iter()
+            .map(|r| {
+                let x = match r.kind {
+                    MetricKind::Scalar => serde_json::json!(v),
+                    MetricKind::PerObstacle => serde_json::json!([v]),
+                };
+                (r.name.to_string(), x)
+            })
+            .collect();
+        serde_json::from_value(serde_json::Value::Object(obj)).unwrap()
+    }
+
+    #[test]
+    fn the_table_is_the_struct_its_json_keys_and_the_columns() {
+        let m = all(1.5);
+        let text = serde_json::to_string(&m).unwrap();
+        let keys: Vec<String> = METRICS.iter().map(|r| format!("\"{}\":", r.name)).collect();
+        let at: Vec<usize> = keys
+            .iter()
+            .map(|k| text.find(k.as_str()).unwrap())
+            .collect();
+        assert!(at.windows(2).all(|w| w[0] < w[1]), "{text}");
+        assert_eq!(text.matches("\":").count(), METRICS.len());
+        let scalars: Vec<&str> = METRICS
+            .iter()
+            .filter(|r| r.kind == MetricKind::Scalar)
+            .map(|r| r.name)
+            .collect();
+        assert_eq!(METRIC_COLUMNS.to_vec(), scalars);
+        assert_eq!(METRIC_COLUMNS.len(), 22);
+        assert_eq!(m.values(), [Some(1.5); 22]);
+        assert_eq!((METRICS[3].get)(&m), Some(m.max_hook_swing_deg));
+        assert_eq!(
+            METRICS[0].description(),
+            "|x(end) − xd|.",
+            "the doc comment, trimmed"
+        );
+    }
+
+    #[test]
+    fn each_limited_quantity_is_checked_by_one_metric_in_its_unit() {
+        for q in Quantity::ALL {
+            let rows: Vec<&MetricSpec> = METRICS
+                .iter()
+                .filter(|r| r.limit == Some(MetricLimit::Quantity(q)))
+                .collect();
+            assert_eq!(rows.len(), 1, "{q:?}");
+            assert_eq!(rows[0].unit, q.spec().unit, "{q:?}");
+            assert_eq!(rows[0].limit.unwrap().field(), Some(q.spec().limit_field));
+        }
+    }
+
+    #[test]
+    fn broken_limits_compare_each_bound_without_tolerance() {
+        let mut s = Scenario::paper();
+        let mut m = all(0.0);
+        m.min_rope_length = 1.0;
+        assert!(m.broken_limits(&s).is_empty());
+        // At the limit is within it; above a magnitude limit or below a minimum breaks.
+        m.max_payload_swing_deg = 2.0;
+        assert!(m.broken_limits(&s).is_empty());
+        m.max_payload_swing_deg = 2.0779;
+        s.limits.min_rope_length = Some(1.25);
+        m.min_obstacle_clearance = Some(-0.01);
+        m.max_hoist_jerk = f64::NAN;
+        let b = m.broken_limits(&s);
+        let text: Vec<String> = b.iter().map(|b| format!("{} {b}", b.metric.name)).collect();
+        assert_eq!(
+            text,
+            [
+                "max_payload_swing_deg > limit 2 deg (limits.payload_swing_deg)",
+                "min_rope_length < limit 1.25 m (limits.min_rope_length)",
+                "min_obstacle_clearance < limit 0 m (collision)",
+            ]
+        );
+        assert_eq!((b[0].value, b[0].limit), (2.0779, 2.0));
+        // A NaN breaks a limit that is set; an unset one is not checked.
+        s.limits.hoist_jerk = Some(1.0);
+        assert_eq!(m.broken_limits(&s).len(), 4);
+        // No clearance (no obstacle reached): nothing to compare.
+        m.min_obstacle_clearance = None;
+        assert_eq!(m.broken_limits(&s).len(), 3);
+        // A single pendulum has no hook limits.
+        m.max_hook_swing_deg = 9.0;
+        assert_eq!(m.broken_limits(&s).len(), 4);
+        s.crane.model = CraneModel::Single;
+        assert_eq!(m.broken_limits(&s).len(), 3);
     }
 }

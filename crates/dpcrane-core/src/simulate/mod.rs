@@ -42,7 +42,10 @@ mod stability;
 pub mod tracker;
 
 pub use gust::{Gusts, GUST_STREAM};
-pub use metrics::{Metrics, METRIC_COLUMNS};
+pub use metrics::{
+    BrokenLimit, MetricKind, MetricLimit, MetricSpec, Metrics, METRICS, METRIC_COLUMNS,
+    METRIC_COLUMN_COUNT,
+};
 pub use tracker::{Tracker, REFERENCE_COLUMNS};
 
 use std::marker::PhantomData;
