@@ -2,44 +2,22 @@
 
 from __future__ import annotations
 
+import pickle
+import subprocess
+
 import numpy as np
 import pytest
 
 import dpcrane
-from conftest import find_dict
-
-#: The serde keys of dpcrane_core::simulate::Metrics (the CLI's `simulate --format json`).
-METRIC_KEYS = [
-    "final_trolley_error",
-    "max_trolley_tracking_error",
-    "max_rope_tracking_error",
-    "max_hook_swing_deg",
-    "max_payload_swing_deg",
-    "max_hook_swing_rate_deg",
-    "max_payload_swing_rate_deg",
-    "residual_hook_swing_deg",
-    "residual_payload_swing_deg",
-    "residual_hook_swing_amplitude_deg",
-    "residual_payload_swing_amplitude_deg",
-    "max_trolley_velocity",
-    "max_trolley_acceleration",
-    "max_trolley_force",
-    "max_hoist_force",
-    "max_hoist_velocity",
-    "max_hoist_acceleration",
-    "min_rope_length",
-    "min_obstacle_clearance",
-    "obstacle_clearance",
-    "duration",
-    "max_trolley_jerk",
-    "max_hoist_jerk",
-]
-
+from conftest import CLI, find_dict
 
 def test_metrics_keys_and_values(paper_sim, paper_plan):
     m = paper_sim.metrics
-    assert list(m) == METRIC_KEYS
-    assert set(dpcrane.METRIC_COLUMNS) == set(METRIC_KEYS) - {"obstacle_clearance"}
+    # The keys are the core's metric table (dpcrane_core::simulate::METRICS), in order:
+    # every scalar a METRIC_COLUMNS column, in CSV order.
+    assert list(m) == list(paper_sim.units)
+    assert list(dpcrane.METRIC_COLUMNS) == [k for k in m if k != "obstacle_clearance"]
+    assert len(m) == 23
     assert m["duration"] == pytest.approx(paper_plan.transport_time + 5.0, abs=2e-3)
     assert m["final_trolley_error"] < 1e-2
     assert m["residual_payload_swing_deg"] < m["max_payload_swing_deg"]
@@ -78,7 +56,7 @@ def test_metrics_equal_cli(paper_sim, cli):
     out = find_dict(cli("simulate", "--format", "json"), "final_trolley_error")
     assert out is not None
     mine = paper_sim.metrics
-    for k in METRIC_KEYS:
+    for k in paper_sim.units:
         if k in out:
             assert out[k] == mine[k], k
 
@@ -89,7 +67,7 @@ def test_controllers_equal_cli(paper, cli, controller):
                     "final_trolley_error")
     sim = dpcrane.simulate(paper, controller=controller)
     assert sim.controller == controller
-    for k in METRIC_KEYS:
+    for k in sim.units:
         if k in out:
             assert out[k] == sim.metrics[k], k
 
@@ -146,3 +124,77 @@ def test_diverged_error(paper_plan):
         dpcrane.simulate(saturated, paper_plan, dt=0.5)
     assert 0.0 < e.value.time <= paper_plan.transport_time + 5.0
     assert isinstance(e.value.reason, str) and e.value.reason in str(e.value)
+
+
+def test_units_and_broken_limits(paper_sim):
+    units = paper_sim.units
+    assert units["max_payload_swing_deg"] == "deg"
+    assert units["max_hook_swing_rate_deg"] == "deg/s"
+    assert units["max_trolley_acceleration"] == "m/s²"
+    assert units["max_hoist_jerk"] == "m/s³"
+    assert units["max_trolley_force"] == "N" and units["duration"] == "s"
+    # The paper's pd run: 2.078° payload swing against the 2° limit (and 0.535 m/s
+    # trolley speed against 0.5): exactly the metrics the CLI's table marks.
+    broken = paper_sim.broken_limits
+    assert broken["max_payload_swing_deg"] == 2.0
+    assert paper_sim.metrics["max_payload_swing_deg"] > 2.0
+    if CLI.is_file():
+        table = subprocess.run([str(CLI), "simulate"], capture_output=True, text=True,
+                               check=True, timeout=300).stdout
+        marked = [line.split()[0] for line in table.splitlines() if " limit " in line]
+        assert list(broken) == marked
+    for k, limit in broken.items():
+        assert paper_sim.metrics[k] > limit
+    within = dpcrane.simulate(plan=paper_sim.plan, controller="prescribed", record_every=0)
+    assert within.broken_limits == {}
+    # An optional limit set below the run's peak breaks; a minimum breaks from below.
+    hv = dpcrane.simulate(
+        paper_sim.scenario.replace(**{"limits.hoist_velocity": 0.5}), paper_sim.plan,
+        record_every=0,
+    )
+    assert hv.broken_limits["max_hoist_velocity"] == 0.5
+    rope = dpcrane.simulate(
+        paper_sim.scenario.replace(**{"limits.min_rope_length": 0.3995}), paper_sim.plan,
+        record_every=0,
+    )
+    assert rope.metrics["min_rope_length"] < 0.3995
+    assert rope.broken_limits["min_rope_length"] == 0.3995
+
+
+def test_repr_html_marks_broken_limits(paper_sim):
+    html = paper_sim._repr_html_()
+    assert html.startswith("<table>") and html.endswith("</table>")
+    assert html.count("<tr>") == 1 + 22  # header + the metrics (one obstacle: no rows per obstacle)
+    row = next(r for r in html.split("<tr>") if r.startswith("<td>max_payload_swing_deg<"))
+    assert "<td>deg</td>" in row
+    assert "&gt; limit 2 deg (limits.payload_swing_deg)" in row
+    assert html.count("&gt; limit") == len(paper_sim.broken_limits)
+    within = dpcrane.simulate(plan=paper_sim.plan, controller="prescribed", record_every=0)
+    assert "limit " not in within._repr_html_().replace("<th>limit</th>", "")
+
+
+def _bits(a):
+    return np.asarray(a, dtype=np.float64).view(np.uint64)
+
+
+def test_pickle_round_trip_bit_for_bit(paper_sim):
+    again = pickle.loads(pickle.dumps(paper_sim))
+    assert again == paper_sim and again is not paper_sim
+    assert again.metrics == paper_sim.metrics
+    assert again.controller == paper_sim.controller and again.dt == paper_sim.dt
+    assert again.scenario == paper_sim.scenario and again.plan == paper_sim.plan
+    assert list(again.series) == list(paper_sim.series)
+    for k, v in paper_sim.series.items():
+        assert np.array_equal(_bits(again.series[k]), _bits(v)), k
+    for k, v in paper_sim.metrics.items():
+        w = again.metrics[k]
+        if isinstance(v, float):
+            assert _bits(w) == _bits(v), k
+        else:
+            assert w == v, k
+    assert again.broken_limits == paper_sim.broken_limits
+    assert again._repr_html_() == paper_sim._repr_html_()
+    # A different run is not equal; neither is another type.
+    other = dpcrane.simulate(plan=paper_sim.plan, record_every=0)
+    assert other != paper_sim and pickle.loads(pickle.dumps(other)) == other
+    assert paper_sim != "Simulation"

@@ -1,10 +1,12 @@
 //! `dpcrane.simulate` and `dpcrane.Simulation`.
 
-use dpcrane_core::simulate::{Metrics, SERIES_COLUMNS};
+use dpcrane_core::error::format_rounded;
+use dpcrane_core::simulate::{MetricKind, Metrics, METRICS, SERIES_COLUMNS};
 use dpcrane_core::{Controller, Scenario, SimOptions};
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBool, PyDict, PyTuple};
 
 use crate::convert::{serialize_to_py, IntArg};
 use crate::errors::OrRaise;
@@ -170,6 +172,122 @@ impl PySimulation {
         self.dt
     }
 
+    /// The unit of each metric, ``{name: unit}`` with the keys of :attr:`metrics` in
+    /// their order (``deg``, ``deg/s``, ``m``, ``m/s``, ``m/s²``, ``m/s³``, ``N``, ``s``).
+    #[getter]
+    fn units<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for row in &METRICS {
+            d.set_item(row.name, row.unit)?;
+        }
+        Ok(d)
+    }
+
+    /// The metrics that break a limit of :attr:`scenario`, ``{name: limit}`` (the limit in
+    /// the metric's unit), in the order of :attr:`metrics`: a peak above its
+    /// ``limits.*`` field (``min_rope_length`` below it), or a negative
+    /// ``min_obstacle_clearance`` (limit 0, a collision). No tolerance; limits the
+    /// scenario does not set, and a single pendulum's hook limits, are not checked.
+    /// Empty when the run kept every limit.
+    #[getter]
+    fn broken_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for b in self.metrics.broken_limits(&self.scenario) {
+            d.set_item(b.metric.name, b.limit)?;
+        }
+        Ok(d)
+    }
+
+    /// The metrics as an HTML table (Jupyter): value, unit and the limit each one breaks.
+    fn _repr_html_(&self) -> String {
+        metrics_html(&self.scenario, self.controller, self.dt, &self.metrics)
+    }
+
+    /// Equal when the controller, step, metrics, scenario, plan and series are equal, bit
+    /// for bit (a pickled and unpickled run equals the original).
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let py = other.py();
+        let Ok(o) = other.cast::<PySimulation>() else {
+            return Ok(py.NotImplemented());
+        };
+        let o = o.get();
+        let same = self.controller == o.controller
+            && self.dt.to_bits() == o.dt.to_bits()
+            && self.metrics == o.metrics
+            && self.scenario == o.scenario
+            && plan_json(self.plan.get()) == plan_json(o.plan.get())
+            && same_series(self.series.bind(py), o.series.bind(py))?;
+        Ok(PyBool::new(py, same).to_owned().into_any().unbind())
+    }
+
+    /// Pickles as the plan, the scenario, the controller, the step, the metrics (their
+    /// JSON text, exact) and the series arrays.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let ctor = py.get_type::<PySimulation>().getattr("_from_state")?;
+        let metrics = serde_json::to_string(&self.metrics)
+            .map_err(|e| PyValueError::new_err(format!("cannot pickle the metrics: {e}")))?;
+        let args = PyTuple::new(
+            py,
+            [
+                self.plan.clone_ref(py).into_any().into_bound(py),
+                Bound::new(
+                    py,
+                    PyScenario {
+                        inner: self.scenario.clone(),
+                    },
+                )?
+                .into_any(),
+                self.controller.name().into_pyobject(py)?.into_any(),
+                self.dt.into_pyobject(py)?.into_any(),
+                metrics.into_pyobject(py)?.into_any(),
+                self.series.bind(py).clone().into_any(),
+            ],
+        )?;
+        PyTuple::new(py, [ctor, args.into_any()])
+    }
+
+    /// The run of a pickled state (:meth:`__reduce__`'s arguments).
+    #[staticmethod]
+    fn _from_state(
+        py: Python<'_>,
+        plan: &Bound<'_, PyPlan>,
+        scenario: &Bound<'_, PyScenario>,
+        controller: &str,
+        dt: f64,
+        metrics: &str,
+        series: &Bound<'_, PyDict>,
+    ) -> PyResult<PySimulation> {
+        let controller = Controller::parse(controller).or_raise(py)?;
+        let metrics: Metrics = serde_json::from_str(metrics)
+            .map_err(|e| PyValueError::new_err(format!("metrics: not a pickled run's: {e}")))?;
+        let d = PyDict::new(py);
+        let mut len = None;
+        for name in SERIES_COLUMNS {
+            let col = series
+                .get_item(name)?
+                .ok_or_else(|| PyValueError::new_err(format!("series: no column {name}")))?;
+            let col = col.cast_into::<PyArray1<f64>>().map_err(|_| {
+                PyValueError::new_err(format!("series.{name}: not a float64 array"))
+            })?;
+            if *len.get_or_insert(col.len()) != col.len() {
+                return Err(PyValueError::new_err(format!(
+                    "series.{name}: {} values, not {} as the other columns",
+                    col.len(),
+                    len.unwrap_or(0)
+                )));
+            }
+            d.set_item(name, col)?;
+        }
+        Ok(PySimulation {
+            metrics,
+            series: d.unbind(),
+            plan: plan.clone().unbind(),
+            scenario: scenario.get().inner.clone(),
+            controller,
+            dt,
+        })
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Simulation(controller='{}', dt={}, duration={}, max_payload_swing_deg={}, residual_payload_swing_deg={})",
@@ -180,4 +298,91 @@ impl PySimulation {
             self.metrics.residual_payload_swing_deg
         )
     }
+}
+
+/// Whether two series dicts hold the same columns with the same bits.
+fn same_series(a: &Bound<'_, PyDict>, b: &Bound<'_, PyDict>) -> PyResult<bool> {
+    if a.len() != b.len() {
+        return Ok(false);
+    }
+    for (k, va) in a.iter() {
+        let Some(vb) = b.get_item(&k)? else {
+            return Ok(false);
+        };
+        let (Ok(va), Ok(vb)) = (
+            va.cast_into::<PyArray1<f64>>(),
+            vb.cast_into::<PyArray1<f64>>(),
+        ) else {
+            return Ok(false);
+        };
+        let (ra, rb) = (va.readonly(), vb.readonly());
+        let (ra, rb) = (ra.as_array(), rb.as_array());
+        if ra.len() != rb.len()
+            || ra
+                .iter()
+                .zip(rb.iter())
+                .any(|(x, y)| x.to_bits() != y.to_bits())
+        {
+            return Ok(false);
+        }
+    }
+    Ok(true)
+}
+
+/// `text` with `&`, `<`, `>` escaped for HTML.
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// The metrics as an HTML table: one row per metric of the core's table (per obstacle
+/// when there are several), its value (6 significant digits), unit and broken limit.
+fn metrics_html(s: &Scenario, controller: Controller, dt: f64, m: &Metrics) -> String {
+    let broken = m.broken_limits(s);
+    let mut rows = String::new();
+    let mut row = |name: &str, v: Option<f64>, absent: &str, unit: &str, mark: Option<String>| {
+        let (v, unit) = match v {
+            Some(v) => (format_rounded(v, 6), unit),
+            None => (absent.to_string(), ""),
+        };
+        let mark = match mark {
+            Some(mark) => format!("<td style=\"color:#c00\">{}</td>", escape(&mark)),
+            None => "<td></td>".to_string(),
+        };
+        rows.push_str(&format!(
+            "<tr><td>{}</td><td style=\"text-align:right\">{}</td><td>{}</td>{mark}</tr>",
+            escape(name),
+            escape(&v),
+            escape(unit)
+        ));
+    };
+    for spec in &METRICS {
+        let mark = broken
+            .iter()
+            .find(|b| b.metric.name == spec.name)
+            .map(ToString::to_string);
+        match spec.kind {
+            MetricKind::Scalar => row(spec.name, (spec.get)(m), "- (no obstacle)", spec.unit, mark),
+            MetricKind::PerObstacle if m.obstacle_clearance.len() > 1 => {
+                for (i, c) in m.obstacle_clearance.iter().enumerate() {
+                    let name = format!("{}[{i}]", spec.name);
+                    row(&name, *c, "- (not reached)", spec.unit, None);
+                }
+            }
+            MetricKind::PerObstacle => {}
+        }
+    }
+    format!(
+        "<table><caption>dpcrane.Simulation (controller {}, dt {} s)</caption>\
+         <thead><tr><th>metric</th><th>value</th><th>unit</th><th>limit</th></tr></thead>\
+         <tbody>{rows}</tbody></table>",
+        controller.name(),
+        dt
+    )
+}
+
+/// A plan's plan-file text (its bits and its scenario's).
+fn plan_json(p: &PyPlan) -> String {
+    dpcrane_core::plan_file::to_json(&p.inner, &p.scenario)
 }

@@ -220,6 +220,24 @@ class Simulation:
     @property
     def dt(self) -> float:
         """The RK4 step, s."""
+    @property
+    def units(self) -> Dict[str, str]:
+        """The unit of each metric, with the keys of :attr:`metrics` in their order."""
+    @property
+    def broken_limits(self) -> Dict[str, float]:
+        """Metric name -> the limit of :attr:`scenario` it breaks (empty within limits)."""
+    def _repr_html_(self) -> str: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]: ...
+    @staticmethod
+    def _from_state(
+        plan: Plan,
+        scenario: Scenario,
+        controller: str,
+        dt: float,
+        metrics: str,
+        series: Dict[str, npt.NDArray[np.float64]],
+    ) -> "Simulation": ...
     def to_pandas(self) -> Any:
         """The series as a ``pandas.DataFrame`` indexed by ``t`` (set by ``dpcrane``)."""
 
