@@ -15,7 +15,9 @@ use crate::scenario::PyScenario;
 
 /// A closed-loop simulation of the nonlinear crane (eqs 1–4, RK4) tracking a plan.
 ///
-/// Made by :func:`dpcrane.simulate`.
+/// Made by :func:`dpcrane.simulate`. Pickles (and compares with ``==``) bit for bit; in
+/// a notebook it shows its metrics as a table with units, marking each metric that
+/// breaks a limit (:attr:`broken_limits`).
 #[pyclass(frozen, module = "dpcrane", name = "Simulation")]
 pub struct PySimulation {
     metrics: Metrics,
