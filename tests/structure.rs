@@ -1,53 +1,271 @@
-//! The module graph of `dpcrane-core` and of the Python bindings has no cycles (issue 15,
-//! item 3): shared vocabulary sits below the modules that use it.
+//! The module graphs of the three crates (`dpcrane-core`, the Python bindings and the
+//! CLI) have no cycles: shared vocabulary sits below the modules that use it.
 //!
-//! A module's dependencies are the `crate::NAME` paths in its non-test code (comments
-//! and the `#[cfg(test)]` part of each file are skipped); a submodule counts as its
-//! top-level module.
+//! A module's dependencies are the top-level modules its non-test code names through
+//! `crate::` (also inside grouped imports, `use crate::{a, b::{c, d}}`, over several
+//! lines) or through `super::` paths that climb to the crate root. Comments, string and
+//! character literals and every `#[cfg(test)]` item are skipped; a submodule counts as
+//! its top-level module, and the crate root (`lib.rs`, `main.rs`) is not a module that
+//! others import (it declares them all).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-fn top_module(src: &Path, file: &Path) -> String {
+/// The three crates' source directories, from the workspace root.
+const CRATES: [&str; 3] = [
+    "crates/dpcrane-core/src",
+    "crates/dpcrane-py/src",
+    "crates/dpcrane-cli/src",
+];
+
+/// The module path of a source file: `lib.rs`/`main.rs` → [], `a.rs` and `a/mod.rs` →
+/// [a], `a/b.rs` → [a, b].
+fn module_path(src: &Path, file: &Path) -> Vec<String> {
     let rel = file.strip_prefix(src).unwrap();
-    let first = rel
+    let mut parts: Vec<String> = rel
         .components()
-        .next()
-        .unwrap()
-        .as_os_str()
-        .to_string_lossy();
-    first.trim_end_matches(".rs").to_string()
+        .map(|c| {
+            c.as_os_str()
+                .to_string_lossy()
+                .trim_end_matches(".rs")
+                .to_string()
+        })
+        .collect();
+    if parts.last().is_some_and(|l| l == "mod") {
+        parts.pop();
+    }
+    if parts.len() == 1 && (parts[0] == "lib" || parts[0] == "main") {
+        parts.clear();
+    }
+    parts
 }
 
+fn is_ident(c: char) -> bool {
+    c.is_alphanumeric() || c == '_'
+}
+
+/// At `c[i]`, the start of a raw string literal (`r"`, `r#"`, `br##"`, …): the length of
+/// its prefix (`r` or `br`) and its number of `#`.
+fn raw_string_at(c: &[char], i: usize) -> Option<(usize, usize)> {
+    let prefix = match (c.get(i), c.get(i + 1)) {
+        (Some('r'), _) => 1,
+        (Some('b'), Some('r')) => 2,
+        _ => return None,
+    };
+    let hashes = c[i + prefix..].iter().take_while(|&&h| h == '#').count();
+    (c.get(i + prefix + hashes) == Some(&'"')).then_some((prefix, hashes))
+}
+
+/// The code of a file without comments and with every string and character literal
+/// emptied (`""`, `' '`), so that neither a `crate::` in text nor a brace in a literal
+/// is read as code. Lifetimes stay (`'a` is not a literal).
+fn strip_comments_and_literals(text: &str) -> String {
+    let c: Vec<char> = text.chars().collect();
+    let mut out = String::with_capacity(text.len());
+    let mut i = 0;
+    while i < c.len() {
+        let prev_ident = i > 0 && is_ident(c[i - 1]);
+        if c[i] == '/' && c.get(i + 1) == Some(&'/') {
+            while i < c.len() && c[i] != '\n' {
+                i += 1;
+            }
+        } else if c[i] == '/' && c.get(i + 1) == Some(&'*') {
+            // Block comments nest.
+            let mut depth = 0;
+            loop {
+                if i >= c.len() {
+                    break;
+                }
+                if c[i] == '/' && c.get(i + 1) == Some(&'*') {
+                    depth += 1;
+                    i += 2;
+                } else if c[i] == '*' && c.get(i + 1) == Some(&'/') {
+                    depth -= 1;
+                    i += 2;
+                    if depth == 0 {
+                        break;
+                    }
+                } else {
+                    i += 1;
+                }
+            }
+            out.push(' ');
+        } else if let Some((prefix, hashes)) = raw_string_at(&c, i).filter(|_| !prev_ident) {
+            // A raw string: r"…", r#"…"#, br#"…"#.
+            i += prefix + hashes + 1;
+            while i < c.len() {
+                if c[i] == '"' && (0..hashes).all(|h| c.get(i + 1 + h) == Some(&'#')) {
+                    i += 1 + hashes;
+                    break;
+                }
+                i += 1;
+            }
+            out.push_str("\"\"");
+        } else if c[i] == '"' {
+            i += 1;
+            while i < c.len() && c[i] != '"' {
+                i += if c[i] == '\\' { 2 } else { 1 };
+            }
+            i += 1;
+            out.push_str("\"\"");
+        } else if c[i] == '\'' {
+            if c.get(i + 1) == Some(&'\\') {
+                // An escaped character literal: '\n', '\'', '\u{1b}'.
+                i += 2;
+                while i < c.len() && c[i] != '\'' {
+                    i += 1;
+                }
+                i += 1;
+                out.push_str("' '");
+            } else if c.get(i + 2) == Some(&'\'') {
+                i += 3;
+                out.push_str("' '");
+            } else {
+                // A lifetime or a label.
+                out.push('\'');
+                i += 1;
+            }
+        } else {
+            out.push(c[i]);
+            i += 1;
+        }
+    }
+    out
+}
+
+/// The code without its `#[cfg(test)]` items (a test module, a test-only function or
+/// import): each is cut from the attribute to the end of its item — the `;` or the
+/// closing `}` at its own nesting level. Expects code without comments and literals.
+fn strip_test_items(code: &str) -> String {
+    const ATTR: &str = "#[cfg(test)]";
+    let mut out = String::with_capacity(code.len());
+    let mut rest = code;
+    while let Some(at) = rest.find(ATTR) {
+        out.push_str(&rest[..at]);
+        let item = &rest[at + ATTR.len()..];
+        let mut depth = 0i32;
+        let mut end = item.len();
+        for (k, ch) in item.char_indices() {
+            match ch {
+                '(' | '[' | '{' => depth += 1,
+                ')' | ']' => depth -= 1,
+                '}' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        end = k + 1;
+                        break;
+                    }
+                }
+                ';' if depth == 0 => {
+                    end = k + 1;
+                    break;
+                }
+                _ => {}
+            }
+        }
+        rest = &item[end..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// The first path segment of each tree of a use-tree starting at `s`: `a::b` → [a],
+/// `{a, b::{c, d}, e}` → [a, b, e], `*` and `self` → nothing.
+fn heads(s: &str) -> Vec<String> {
+    let s = s.trim_start();
+    if let Some(group) = s.strip_prefix('{') {
+        let mut found = Vec::new();
+        let mut depth = 0;
+        let mut start = 0;
+        for (k, ch) in group.char_indices() {
+            match ch {
+                '{' => depth += 1,
+                '}' if depth == 0 => {
+                    found.extend(heads(&group[start..k]));
+                    break;
+                }
+                '}' => depth -= 1,
+                ',' if depth == 0 => {
+                    found.extend(heads(&group[start..k]));
+                    start = k + 1;
+                }
+                _ => {}
+            }
+        }
+        return found;
+    }
+    let name: String = s.chars().take_while(|c| is_ident(*c)).collect();
+    if name.is_empty() || name == "self" {
+        Vec::new()
+    } else {
+        vec![name]
+    }
+}
+
+/// The top-level modules named by `code` (comments, literals and test items already
+/// removed) of the module at `path`: `crate::NAME`, `crate::{…}` and `super::` chains
+/// that reach the crate root.
+fn dependencies(code: &str, path: &[String]) -> BTreeSet<String> {
+    let mut deps = BTreeSet::new();
+    let starts_path = |i: usize| i == 0 || !is_ident(code[..i].chars().next_back().unwrap());
+    for (i, _) in code.match_indices("crate::") {
+        if starts_path(i) {
+            deps.extend(heads(&code[i + "crate::".len()..]));
+        }
+    }
+    for (i, _) in code.match_indices("super::") {
+        if !starts_path(i) || code[..i].ends_with("super::") {
+            continue;
+        }
+        let mut rest = &code[i..];
+        let mut up = 0;
+        while let Some(r) = rest.strip_prefix("super::") {
+            up += 1;
+            rest = r.trim_start();
+        }
+        if up >= path.len() {
+            // At the crate root: the next segments are top-level modules.
+            deps.extend(heads(rest));
+        }
+    }
+    deps
+}
+
+/// The dependencies of one source file's text (see the module documentation).
+fn file_dependencies(text: &str, path: &[String]) -> BTreeSet<String> {
+    dependencies(&strip_test_items(&strip_comments_and_literals(text)), path)
+}
+
+/// Top-level module → the other top-level modules it imports, for the crate at `src`.
+/// The crate root is not a node.
 fn graph(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
     let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     let mut stack = vec![src.to_path_buf()];
     while let Some(dir) = stack.pop() {
         for entry in std::fs::read_dir(&dir).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
+            let file = entry.unwrap().path();
+            if file.is_dir() {
+                stack.push(file);
                 continue;
             }
-            if path.extension().is_none_or(|e| e != "rs") {
+            if file.extension().is_none_or(|e| e != "rs") {
                 continue;
             }
-            let module = top_module(src, &path);
-            let text = std::fs::read_to_string(&path).unwrap();
-            let code = text.split("#[cfg(test)]").next().unwrap();
-            let deps = g.entry(module.clone()).or_default();
-            for line in code.lines().filter(|l| !l.trim_start().starts_with("//")) {
-                for (i, _) in line.match_indices("crate::") {
-                    let name: String = line[i + 7..]
-                        .chars()
-                        .take_while(|c| c.is_ascii_lowercase() || *c == '_' || c.is_ascii_digit())
-                        .collect();
-                    if !name.is_empty() && name != module {
-                        deps.insert(name);
-                    }
-                }
-            }
+            let path = module_path(src, &file);
+            let Some(top) = path.first().cloned() else {
+                continue;
+            };
+            let text = std::fs::read_to_string(&file).unwrap();
+            let deps = file_dependencies(&text, &path);
+            g.entry(top.clone())
+                .or_default()
+                .extend(deps.into_iter().filter(|d| *d != top));
         }
+    }
+    // Only names that are modules of this crate (not the root's own items).
+    let modules: BTreeSet<String> = g.keys().cloned().collect();
+    for deps in g.values_mut() {
+        deps.retain(|d| modules.contains(d));
     }
     g
 }
@@ -88,19 +306,27 @@ fn cycle(g: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
         .find_map(|m| visit(g, m, &mut Vec::new(), &mut done))
 }
 
+fn names(list: &[&str]) -> BTreeSet<String> {
+    list.iter().map(|s| s.to_string()).collect()
+}
+
 #[test]
-fn core_and_bindings_have_no_import_cycles() {
+fn no_crate_has_import_cycles() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for crate_src in ["crates/dpcrane-core/src", "crates/dpcrane-py/src"] {
+    for crate_src in CRATES {
         let g = graph(&root.join(crate_src));
         assert!(g.len() > 3, "{crate_src}: modules not found");
         assert_eq!(cycle(&g), None, "{crate_src}: import cycle");
     }
     // The check finds a cycle when there is one.
     let mut g = BTreeMap::new();
-    g.insert("a".to_string(), BTreeSet::from(["b".to_string()]));
-    g.insert("b".to_string(), BTreeSet::from(["a".to_string()]));
-    assert!(cycle(&g).is_some());
+    g.insert("a".to_string(), names(&["b"]));
+    g.insert("b".to_string(), names(&["c"]));
+    g.insert("c".to_string(), names(&["a"]));
+    assert_eq!(
+        cycle(&g),
+        Some(vec!["a".into(), "b".into(), "c".into(), "a".into()])
+    );
 }
 
 #[test]
@@ -110,4 +336,54 @@ fn leaf_modules_import_nothing_from_the_crate() {
     for leaf in ["quantity", "numeric", "jet", "text", "random"] {
         assert_eq!(g[leaf], BTreeSet::new(), "{leaf} must stay a leaf");
     }
+    // The CLI's error type is the vocabulary of every other CLI module.
+    let g = graph(&root.join("crates/dpcrane-cli/src"));
+    assert_eq!(g["error"], BTreeSet::new(), "error must stay a leaf");
+}
+
+/// The graph sees every form of import: plain paths, grouped and nested imports over
+/// several lines, `super::` to the crate root; and skips comments, literals and test
+/// items.
+#[test]
+fn every_import_form_is_read() {
+    let top = ["m".to_string()];
+    let nested = ["m".to_string(), "n".to_string()];
+    let deps = |text: &str, path: &[String]| file_dependencies(text, path);
+    assert_eq!(deps("use crate::a::B;", &top), names(&["a"]));
+    assert_eq!(
+        deps("use crate::{a, b::c, d::{e, f::{g, h}}, self, *};", &top),
+        names(&["a", "b", "d"])
+    );
+    assert_eq!(
+        deps(
+            "pub(crate) use crate::{\n    a::{self, B},\n    c::D,\n};\nfn f() { crate::e::g(); }",
+            &top
+        ),
+        names(&["a", "c", "e"])
+    );
+    // `super::` from a top-level module is the crate root; from a submodule it is the
+    // module itself unless it climbs far enough.
+    assert_eq!(deps("use super::{a, b::C};", &top), names(&["a", "b"]));
+    assert_eq!(deps("use super::{a, b::C};", &nested), BTreeSet::new());
+    assert_eq!(deps("use super::super::a::B;", &nested), names(&["a"]));
+    // Not code: comments, doc comments, strings, raw strings, characters, identifiers
+    // that end in `crate`, and what only the tests use.
+    let skipped = r####"
+        // crate::a
+        /// [`crate::b`]
+        /* crate::c /* nested */ crate::d */
+        const S: &str = "crate::e \" crate::f";
+        const R: &str = r#"crate::g "quoted" "#;
+        const C: char = '"';
+        fn f<'a>(x: &'a str) -> &'a str { my_crate::h(x) }
+        #[cfg(test)]
+        use crate::i;
+        #[cfg(test)]
+        mod tests {
+            use crate::j;
+            fn k() { let _ = [crate::l::M; 2]; }
+        }
+        use crate::kept;
+    "####;
+    assert_eq!(deps(skipped, &top), names(&["kept"]));
 }

@@ -11,10 +11,10 @@ use dpcrane_core::scenario::{echo, MAX_SCENARIO_BYTES};
 use dpcrane_core::simulate::{Metrics, METRIC_COLUMNS, SERIES_COLUMNS};
 use dpcrane_core::{Plan, Scenario, SimOptions};
 
-use crate::error::{CliError, CliResult};
+use crate::error::{shown, CliError, CliResult};
 use crate::output::{
     check_output_rows, csv_line, csv_numbers, print, refuse_outputs_over_inputs,
-    refuse_shared_outputs, shown, OutputFile,
+    refuse_shared_outputs, OutputFile,
 };
 use crate::{
     DurationArg, ExportCmd, ExportFormat, Format, PlanCmd, PlanFileArg, ScenarioArgs, ScenarioCmd,

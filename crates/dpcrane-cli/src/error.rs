@@ -40,16 +40,12 @@ impl CliError {
 
     /// An error reading an input file (exit 2), naming the path.
     pub fn read(path: &Path, e: io::Error) -> Self {
-        CliError::Usage(format!("cannot read {}: {}", crate::output::shown(path), e))
+        CliError::Usage(format!("cannot read {}: {}", shown(path), e))
     }
 
     /// An error writing an output file (exit 1), naming the path.
     pub fn write(path: &Path, e: io::Error) -> Self {
-        CliError::Io(format!(
-            "cannot write {}: {}",
-            crate::output::shown(path),
-            e
-        ))
+        CliError::Io(format!("cannot write {}: {}", shown(path), e))
     }
 
     /// An error writing to stdout: a closed pipe is a quiet exit.
@@ -76,6 +72,11 @@ impl From<dpcrane_core::Error> for CliError {
     fn from(e: dpcrane_core::Error) -> Self {
         CliError::Core(e)
     }
+}
+
+/// A path as messages show it (escaped and cut, see [`dpcrane_core::scenario::echo`]).
+pub fn shown(path: &Path) -> String {
+    dpcrane_core::scenario::echo(&path.to_string_lossy())
 }
 
 /// Result alias of the CLI.

@@ -5,7 +5,7 @@ use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use crate::error::{CliError, CliResult};
+use crate::error::{shown, CliError, CliResult};
 use dpcrane_core::error::format_rounded;
 
 /// A number as text that parses back to the same f64 (the one number format of
@@ -202,11 +202,6 @@ pub fn refuse_shared_outputs(outputs: &[(&str, &Path)]) -> CliResult<()> {
         }
     }
     Ok(())
-}
-
-/// A path as messages show it (escaped and cut, see [`dpcrane_core::scenario::echo`]).
-pub fn shown(path: &Path) -> String {
-    dpcrane_core::scenario::echo(&path.to_string_lossy())
 }
 
 /// The temporary files that exist now: removed by the signal handler ([`cleanup`]).

@@ -20,9 +20,9 @@ use dpcrane_core::{Controller, SimOptions};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::commands::refuse_twice_set;
-use crate::error::{CliError, CliResult};
+use crate::error::{shown, CliError, CliResult};
 use crate::output::{
-    check_replaceable, csv_line, destination, fmt_f64, note, refuse_outputs_over_inputs, shown,
+    check_replaceable, csv_line, destination, fmt_f64, note, refuse_outputs_over_inputs,
     Destination, OutputFile,
 };
 use crate::SweepCmd;
