@@ -1,5 +1,5 @@
-//! Fixed-duration planning (`planner.duration`, issue 20 item 4) and the
-//! `planner.optimal.hoist` choice (item 5). The optimal method's cases here test the
+//! Fixed-duration planning (`planner.duration`) and the
+//! `planner.optimal.hoist` choice. The optimal method's cases here test the
 //! fixed-hoist planner's fixed-T LP (σ chosen at T, its certification rounds, its
 //! necessary bounds, the stretched searched plan), so they pin `hoist = "fixed"`; the
 //! default co-optimizer at a duration is tested in `crates/dpcrane-core/tests/coopt.rs`

@@ -511,7 +511,7 @@ fn random_scenarios_fast_t_star_matches_dense_reference() {
 /// shift: the check polishes every peak it finds to the true local peak, so T* is the
 /// reference's within δ and the usage at T* is the reference's to rounding. (Before the
 /// polish, a 21-point grid shifted the threshold by ≈ 2.3e-4 s, and 101 points returned a
-/// T* at which the 4001-point check was infeasible: issue 16, item 10.)
+/// T* at which the 4001-point check was infeasible.)
 #[test]
 #[cfg_attr(
     debug_assertions,

@@ -1,4 +1,4 @@
-//! Fuzzing of scenario parsing and planning (issue #7): parse → validate → plan must never
+//! Fuzzing of scenario parsing and planning: parse → validate → plan must never
 //! panic, whatever the text.
 //!
 //! Inputs: random bytes and TOML-ish strings; random edits of the paper's TOML and JSON

@@ -18,7 +18,7 @@
 //! `tests/golden/series.txt` adds, for every simulated case, a digest of the recorded
 //! series of each of the three controllers (every step at dt = 4 ms, and for the paper
 //! scenario also at the default dt = 1 ms). Its lines were first written from commit
-//! 607c308 (main before the issue-15 restructuring), with the same mechanism and the same
+//! 607c308 (main before a restructuring), with the same mechanism and the same
 //! `DPCRANE_GOLDEN_WRITE=1` switch. The README's 10,000-point sweep CSV and the sweep CSVs
 //! with `--simulate` are pinned by their SHA-256 in `tests/golden/sweeps.txt`, checked
 //! through the built CLI by `tests/python/test_examples.py`.

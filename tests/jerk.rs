@@ -1,4 +1,4 @@
-//! Jerk limits (`limits.trolley_jerk`, `limits.hoist_jerk`, issue 20 item 3): both
+//! Jerk limits (`limits.trolley_jerk`, `limits.hoist_jerk`): both
 //! planners keep them, on a dense check and in the prescribed nonlinear simulation, and
 //! report them in `usage`; the polynomial planner's T is the shortest for them.
 
@@ -7,7 +7,7 @@ use dpcrane_core::dynamics::Params;
 use dpcrane_core::scenario::{HoistMode, Method};
 use dpcrane_core::{plan, simulate, ConstraintKind, Controller, Plan, Scenario, SimOptions};
 
-/// The issue's jerk case: the paper scenario with |x⁽³⁾| ≤ 5, |l1⁽³⁾| ≤ 5 m/s³ and
+/// The reference jerk case: the paper scenario with |x⁽³⁾| ≤ 5, |l1⁽³⁾| ≤ 5 m/s³ and
 /// hoist velocity and acceleration limits 1 m/s, 1 m/s² (the polynomial planner's hoist
 /// of order 15, which a trolley jerk limit needs).
 fn jerk_case(method: Method) -> Scenario {

@@ -104,7 +104,7 @@ fn paper_plan_is_optimal_within_the_tolerance() {
     }
 }
 
-/// Issue 16, item 10: a coarse grid returned a T* at which the default 4001-point check
+/// A coarse grid returned a T* at which the default 4001-point check
 /// is infeasible (101 points: T* = 8.888626 s, trolley velocity 0.500011 m/s) and called
 /// its usage 1.0000. Now every peak the check finds is polished to the true local peak,
 /// and grids below `MIN_GRID_POINTS` are refused naming the field, its value and the rule.
@@ -154,7 +154,7 @@ fn coarse_grids_give_a_true_usage_or_are_refused() {
     }
 }
 
-/// Issue 16, item 11: `search.lower = 10` returned T* = 10.00008 s with
+/// `search.lower = 10` returned T* = 10.00008 s with
 /// `infeasible_below: 10.0` although 9 s is feasible. A positive lower end the search
 /// ends next to is checked; if it is feasible it is the plan, and the report says the
 /// bracket did not contain T* (and claims nothing below it).

@@ -1,5 +1,5 @@
 //! Reliability: validation everywhere, no panics, no NaN — property tests over random
-//! scenarios drawn from wide ranges (issue #7).
+//! scenarios drawn from wide ranges.
 //!
 //! Every numeric scenario field is drawn from a mix of sensible values, zero, negative,
 //! huge (±1e300, ±f64::MAX), tiny (±1e-300, subnormal), NaN and ±inf. For every scenario:
@@ -57,7 +57,7 @@ const CERTIFY_TOLERANCE: f64 = 1e-3;
 /// Grid intervals the shortest piece of the hoist profile (a move or a hold between
 /// breakpoints) must span for [`CERTIFY_TOLERANCE`] to be asserted.
 ///
-/// Known issue (constraints.rs, reported): the grid is uniform in τ, so a hoist move
+/// Known limitation (constraints.rs, reported): the grid is uniform in τ, so a hoist move
 /// shorter than a few grid intervals is hardly sampled: its peaks of θ̇1, ẍ, … — and
 /// even ÿ2 reaching g (the singularity) — can fall between samples. Measured over 3000
 /// random plans: with < 2 intervals per piece the 4 × re-check found usages up to 1e62
@@ -1551,8 +1551,8 @@ fn overflowing_distance_is_rejected_not_nan() {
     }
 }
 
-/// The constraint grid must resolve short hoist moves (known issue in constraints.rs,
-/// found by `near_valid_scenarios`): two boxes a few cm apart with different tops make a
+/// The constraint grid must resolve short hoist moves (a known limitation of
+/// constraints.rs, found by `near_valid_scenarios`): two boxes a few cm apart with different tops make a
 /// hoist move much shorter than the spacing of a 101-point grid. The search then misses
 /// the move's peaks and returns a T* that the 4 × denser reference check rejects — by 8 ×
 /// the trolley acceleration limit at gap 0.04 m, and by ~1e52 at gap 0.01 m, where ÿ2

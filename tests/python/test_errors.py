@@ -125,7 +125,7 @@ def test_never_panics(paper, value):
                 pass
 
 
-# --- issue 16: crashes, argument ranges, pickling, messages ---------------------------
+# --- crashes, argument ranges, pickling, messages ------------------------------------
 
 
 def test_self_referencing_list_raises_value_error():

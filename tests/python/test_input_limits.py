@@ -1,5 +1,4 @@
-"""Input the Python layer refuses with one short line (hostile pass 2, issue 16 items
-1, 5, 6 and 9): oversized axes, non-finite axis values, loose types, terminal control
+"""Input the Python layer refuses with one short line: oversized axes, non-finite axis values, loose types, terminal control
 characters and extreme numbers in messages, and the sweep sidecar beside a link's target.
 """
 

@@ -1,4 +1,4 @@
-"""How the Python front end reads integers and reports its environment (issue 26 items 12, 14)."""
+"""How the Python front end reads integers and reports its environment."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Ctrl-C (SIGINT) during a long call raises KeyboardInterrupt from that call (issue 16.14).
+"""Ctrl-C (SIGINT) during a long call raises KeyboardInterrupt from that call.
 
 Each case runs in a fresh interpreter (so that the interrupted call is the first one that
 makes NumPy arrays there, where the NumPy API capsule used to be loaded) and signals

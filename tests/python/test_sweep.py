@@ -214,7 +214,7 @@ def test_equals_cli_csv(paper, table, tmp_path):
                 assert float(field) == mine, (name, i)
 
 
-# ------------------------------------------------------------------ issue 16 (16.14, 16.16)
+# ------------------------------------------------------------------ bad axes and jobs, --out, Ctrl-C
 
 
 def test_repeated_axes_and_2d_values_are_refused(paper):

@@ -1,60 +1,12 @@
-//! End-to-end tests of `dpcrane sweep --sample` (Monte Carlo, issue 17 item 2).
+//! `dpcrane sweep --sample` (Monte Carlo): rows, resume, `--summary` and bad values.
 
 use std::fs;
 use std::path::Path;
 
-use assert_cmd::Command;
 use dpcrane_core::random::Stream;
 
-struct Out {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn run(args: &[&str]) -> Out {
-    let o = Command::cargo_bin("dpcrane")
-        .expect("the dpcrane binary is built")
-        .args(args)
-        .output()
-        .expect("dpcrane runs");
-    let out = Out {
-        code: o.status.code().expect("exited normally"),
-        stdout: String::from_utf8(o.stdout).expect("utf-8 stdout"),
-        stderr: String::from_utf8(o.stderr).expect("utf-8 stderr"),
-    };
-    assert!(!out.stderr.contains("panicked"), "{args:?}: {}", out.stderr);
-    out
-}
-
-fn ok(args: &[&str]) -> Out {
-    let o = run(args);
-    assert_eq!(o.code, 0, "{args:?} failed: {}", o.stderr);
-    o
-}
-
-/// Exit 2 with one `dpcrane: ` line; returns it.
-fn usage(args: &[&str]) -> String {
-    let o = run(args);
-    assert_eq!(o.code, 2, "{args:?}: {}", o.stderr);
-    assert!(o.stderr.starts_with("dpcrane: "), "{}", o.stderr);
-    assert_eq!(o.stderr.trim_end().lines().count(), 1, "{}", o.stderr);
-    o.stderr
-}
-
-fn p(path: &Path) -> &str {
-    path.to_str().expect("utf-8 path")
-}
-
-fn csv_rows(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut r = csv::Reader::from_path(path).expect("csv file");
-    let header = r.headers().unwrap().iter().map(String::from).collect();
-    let rows = r
-        .records()
-        .map(|x| x.unwrap().iter().map(String::from).collect())
-        .collect();
-    (header, rows)
-}
+mod common;
+use common::*;
 
 const SAMPLES: [&str; 4] = [
     "--sample",
@@ -177,7 +129,7 @@ fn rank(values: &mut [f64], p: usize) -> f64 {
 fn summary_matches_the_rows_of_the_file() {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("s.csv");
-    let out = ok(&mc_args(&f, &["--summary"])).stdout;
+    let out = ok(&mc_args(&f, &["--summary"]));
     let (header, rows) = csv_rows(&f);
     let within = rows.iter().filter(|r| r.last().unwrap() == "1").count();
     let first = out.lines().next().unwrap();
@@ -225,10 +177,10 @@ fn summary_matches_the_rows_of_the_file() {
         format!("{}.sweep.json", p(&part)),
     )
     .unwrap();
-    let again = ok(&mc_args(&part, &["--summary", "--resume"])).stdout;
+    let again = ok(&mc_args(&part, &["--summary", "--resume"]));
     assert_eq!(again, out);
     // With the rows on stdout, the summary goes to stderr.
-    let o = ok(&mc_args(Path::new("-"), &["--summary"]));
+    let o = succeeds(&mc_args(Path::new("-"), &["--summary"]));
     assert!(o.stderr.contains(first), "{}", o.stderr);
     assert!(!o.stdout.contains("summary of"));
 }

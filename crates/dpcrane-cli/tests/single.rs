@@ -1,25 +1,11 @@
 //! `crane.model = single` through the `dpcrane` binary: plan, simulate and the refusals.
 
-use assert_cmd::Command;
 use dpcrane_core::scenario::CraneModel;
 use dpcrane_core::{Controller, Scenario, SimOptions};
 use serde_json::Value;
 
-/// Runs `dpcrane` with `args`: (exit code, stdout, stderr).
-fn run(args: &[&str]) -> (i32, String, String) {
-    let o = Command::cargo_bin("dpcrane")
-        .expect("the dpcrane binary is built")
-        .args(args)
-        .output()
-        .expect("dpcrane runs");
-    let out = (
-        o.status.code().expect("exited normally"),
-        String::from_utf8(o.stdout).unwrap(),
-        String::from_utf8(o.stderr).unwrap(),
-    );
-    assert!(!out.2.contains("panicked"), "{args:?}: {}", out.2);
-    out
-}
+mod common;
+use common::run;
 
 fn single() -> Scenario {
     let mut s = Scenario::paper();
@@ -29,7 +15,8 @@ fn single() -> Scenario {
 
 #[test]
 fn plan_and_simulate_a_single_pendulum() {
-    let (code, out, err) = run(&["plan", "--set", "crane.model=single", "--format", "json"]);
+    let (code, out, err) =
+        run(&["plan", "--set", "crane.model=single", "--format", "json"]).parts();
     assert_eq!(code, 0, "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
     let core = dpcrane_core::plan(&single()).unwrap();
@@ -46,7 +33,8 @@ fn plan_and_simulate_a_single_pendulum() {
         "prescribed",
         "--format",
         "json",
-    ]);
+    ])
+    .parts();
     assert_eq!(code, 0, "{err}");
     let m: Value = serde_json::from_str(&out).unwrap();
     let sim = dpcrane_core::simulate(
@@ -63,7 +51,7 @@ fn plan_and_simulate_a_single_pendulum() {
     assert_eq!(r, sim.metrics.residual_payload_swing_deg);
     assert!(r < 0.02, "{r}");
     // The model is one of the fields the binary lists.
-    let (code, out, err) = run(&["scenario", "--fields"]);
+    let (code, out, err) = run(&["scenario", "--fields"]).parts();
     assert_eq!(code, 0, "{err}");
     assert!(out.lines().any(|l| l.trim() == "crane.model"), "{out}");
 }
@@ -80,7 +68,7 @@ fn refusals_are_one_line_naming_the_fields() {
             vec!["planner.method", "crane.model"],
         ),
     ] {
-        let (code, out, err) = run(&args);
+        let (code, out, err) = run(&args).parts();
         assert_eq!(code, 2, "{args:?}: {err}");
         assert!(out.is_empty());
         assert!(err.starts_with("dpcrane: "), "{err}");

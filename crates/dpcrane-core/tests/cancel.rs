@@ -1,4 +1,4 @@
-//! Cancellation of long core calls (issue 26 item 11), without a clock: a stop flag set
+//! Cancellation of long core calls, without a clock: a stop flag set
 //! before a call ends it before anything is solved, and a flag set at the n-th poll of a
 //! loop (as if Ctrl-C came during that iteration) ends the call with `Error::Cancelled`
 //! after at most a few more polls, for every method and every loop it runs.

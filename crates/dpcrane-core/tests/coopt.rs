@@ -1,4 +1,4 @@
-//! The co-optimizing planner (`planner.optimal.hoist = "optimized"`, issue 20 items 1–2):
+//! The co-optimizing planner (`planner.optimal.hoist = "optimized"`):
 //! every plan keeps every limit on a dense reference check and in the prescribed
 //! nonlinear simulation, and is never longer than the fixed-hoist optimal plan or the
 //! polynomial plan.
@@ -16,7 +16,7 @@ fn optimal(mut s: Scenario, mode: HoistMode) -> Scenario {
     s
 }
 
-/// The issue's hoist cases: `Some(vh)` sets the hoist velocity and acceleration limits to
+/// The reference hoist cases: `Some(vh)` sets the hoist velocity and acceleration limits to
 /// vh; `None` leaves the hoist free with `limits.min_rope_length = 0.2`; `jerk` adds
 /// |x⁽³⁾|, |l1⁽³⁾| ≤ 5 m/s³.
 fn hoist_case(vh: Option<f64>, jerk: bool) -> Scenario {
@@ -135,10 +135,10 @@ fn flatness_pd_clearances(s: &Scenario, p: &Plan) -> Vec<Option<f64>> {
         .obstacle_clearance
 }
 
-/// The issue's six hoist cases and the jerk case: the co-optimized plan keeps every limit
+/// The six reference hoist cases and the jerk case: the co-optimized plan keeps every limit
 /// (dense reference check, prescribed simulation), its y2 is the free-form spline, its T
 /// is no longer than the fixed-hoist optimal plan's and the polynomial plan's, and
-/// within the issue's bar of the direct-multiple-shooting optimum (IPOPT, 300
+/// within the stated bar of the direct-multiple-shooting optimum (IPOPT, 300
 /// intervals, measured on this machine; the README's table): 1.03× for the hoist- and
 /// jerk-limited cases, ≤ 5.40 s for the unlimited one. With vh = 1 no plan can be
 /// shorter than 5.6 s: the hoist alone needs 2.8 s to rise 1.8 m at ≤ 1 m/s, ≤ 1 m/s²
@@ -385,10 +385,10 @@ fn optimized_hoist_at_a_duration_minimizes_the_usage_at_that_duration() {
     }
 }
 
-/// Issue 26 item 2 (co-optimizer): on the paper scenario every duration at or above the
+/// Co-optimizer: on the paper scenario every duration at or above the
 /// searched T* (5.4698 s) plans, with a peak usage no higher than the T* plan's (held at
-/// rest to the duration, `coopt::held`), falling with the duration over the issue's
-/// durations. Before, 5.475 s was refused (trolley acceleration 1.00044: the T* plan
+/// rest to the duration, `coopt::held`), falling with the duration over the
+/// durations tried. Before, 5.475 s was refused (trolley acceleration 1.00044: the T* plan
 /// stretched in time breaks it, 1.0198) and 5.47 / 5.48 / 5.5 s planned at 0.9765 /
 /// 0.9945 / 0.987.
 #[test]
@@ -416,7 +416,7 @@ fn a_duration_at_or_above_t_star_plans_and_its_usage_does_not_rise() {
     }
 }
 
-/// Issue 26 item 4: more coefficients never lengthen the co-optimized plan. Hoist limits
+/// More coefficients never lengthen the co-optimized plan. Hoist limits
 /// 1 m/s, 1 m/s²: the defaults (40 + 40 coefficients) plan 5.7170 s; 100 + 100 planned
 /// 8.5946 s before (the SLP from the fixed-hoist start); now the default-size plan is a
 /// start and a candidate.
@@ -442,7 +442,7 @@ fn more_coefficients_never_lengthen_the_plan() {
     assert_within_limits_densely(&fine, &p);
 }
 
-/// Issue 26 item 3: a 12 m move over three boxes with 5° swing and 10°/s swing-rate
+/// A 12 m move over three boxes with 5° swing and 10°/s swing-rate
 /// limits, hoist ≤ 0.5 m/s, trolley ≤ 2 m/s, 2 m/s²: the co-optimized plan prescribed to
 /// the nonlinear model keeps every swing limit to `NONLINEAR_TOLERANCE` (1 %). Before,
 /// the payload swing rate reached 1.0122 × its limit (the plan certified on the

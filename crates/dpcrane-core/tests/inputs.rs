@@ -1,4 +1,4 @@
-//! How the core reads what a user writes (issue 26 items 12 and 14): integer fields as
+//! How the core reads what a user writes: integer fields as
 //! integers from every front end, messages that show the value written, the kind of
 //! error a bad distribution is, the nearest field path of a misspelled one, and times
 //! in messages without rounding noise.

@@ -1,4 +1,4 @@
-//! Numbers in messages (issue 16.17): one format, shortest round trip, exponents for
+//! Numbers in messages: one format, shortest round trip, exponents for
 //! extremes, `unbounded` for an infinite usage, and short messages for extreme inputs.
 
 use dpcrane_core::error::{format_rounded, format_usage, format_value};
@@ -25,7 +25,7 @@ const EXTREMES: [f64; 16] = [
     0.1 + 0.2,
 ];
 
-/// Longest message an extreme input may produce (issue 16.17 found 931 characters).
+/// Longest message an extreme input may produce (931 characters were found before).
 const SHORT: usize = 300;
 
 #[test]
@@ -204,7 +204,7 @@ fn every_message_for_an_extreme_input_stays_short() {
     assert!(planned > 20, "only {planned} extreme scenarios were valid");
 }
 
-/// Issue 26 item 1: the optimal planner's "no feasible program" is a search result (the
+/// The optimal planner's "no feasible program" is a search result (the
 /// durations and crossing parameters it tried), and the message says so instead of
 /// claiming "no solution for any T up to search.upper".
 #[test]

@@ -75,7 +75,7 @@ fn assert_certified(s: &Scenario, p: &Plan) {
     }
     // Optimal means some limit is active.
     assert!(reference.max() > 0.999, "{}", reference.summary());
-    // The fixed hoist proves no infeasible end (issue 26 item 1): its bracket is one of
+    // The fixed hoist proves no infeasible end: its bracket is one of
     // the LP at one σ with tightened limits, not of the plans at shorter T.
     assert!(!p.bracket_contains_optimum && p.infeasible_below == 0.0);
     assert!(p.feasibility_checks > 0);
@@ -406,7 +406,7 @@ fn the_plan_does_not_depend_on_the_position_of_the_travel() {
     }
 }
 
-/// Issue 16, item 9: T* got longer with more coefficients (40 → 5.54 s, 80 → 5.79,
+/// T* got longer with more coefficients (40 → 5.54 s, 80 → 5.79,
 /// 200 → 11.21, 400 → infeasible): the LP's rows were divided by their largest
 /// coefficient (growing like n⁶), which shrank u's coefficient alike and let clarabel
 /// violate them. Uniform knot vectors of 11 + 9·2ᵏ coefficients are nested (every knot
@@ -452,7 +452,7 @@ fn more_coefficients_never_lengthen_the_plan() {
     );
 }
 
-/// Issue 16, item 13: a 1e-9 m move at x = 1e6 failed with `Error::Solver` (the
+/// A 1e-9 m move at x = 1e6 failed with `Error::Solver` (the
 /// B-spline's coefficients in absolute metres differed only in their last bits, so its
 /// derivatives were rounding noise). The curve is kept relative to the start: the move
 /// plans and certifies, with the T* of the same travel at the origin.
@@ -489,7 +489,7 @@ fn a_tiny_move_far_from_the_origin_is_planned() {
     assert!(plan(&far).is_ok());
 }
 
-/// Issue 16, item 11 for the optimal planner: a feasible `search.lower` is the plan,
+/// For the optimal planner, a feasible `search.lower` is the plan,
 /// reported as such (not claimed infeasible).
 #[test]
 fn a_feasible_lower_end_is_the_optimal_plan_and_said_so() {
@@ -504,7 +504,7 @@ fn a_feasible_lower_end_is_the_optimal_plan_and_said_so() {
     s.search.lower = 5.0;
     let q = plan(&s).unwrap();
     assert!(q.transport_time > 5.0 && q.transport_time < 8.8);
-    // Nothing below the fixed hoist's T* is proven infeasible (issue 26 item 1).
+    // Nothing below the fixed hoist's T* is proven infeasible.
     assert!(!q.bracket_contains_optimum);
     assert_eq!(q.infeasible_below, 0.0);
 }
@@ -546,7 +546,7 @@ fn certification_ends_with_a_plan_or_a_solver_error_naming_the_rounds() {
     assert_certified(&optimal(Scenario::paper()), &p);
 }
 
-/// Issue 26 item 1: the fixed hoist's time bracket is one of the LP at one crossing
+/// The fixed hoist's time bracket is one of the LP at one crossing
 /// parameter with tightened limit factors, so it proves nothing about the limits: the
 /// paper scenario claimed `infeasible_below` = 5.540393 s while a duration of 5.53 s plans
 /// within every limit. The plan claims no infeasible end, also with another
@@ -613,7 +613,7 @@ fn usage_at(s: &Scenario, d: f64) -> (bool, f64) {
     }
 }
 
-/// Issue 26 item 2, fixed hoist: a duration at or above the searched T* plans, and the
+/// Fixed hoist: a duration at or above the searched T* plans, and the
 /// usage does not rise with the duration. Two boxes: T* = 9.9258 s, and 10 s was refused
 /// with usage 1.135 (σ chosen at 10 s from σ0 alone; the T* plan stretched to 10 s has
 /// trolley acceleration usage 1.035, the swing terms of the trolley do not scale with
@@ -659,7 +659,7 @@ fn fixed_hoist_durations_above_the_optimum_plan_and_usage_falls() {
     assert!(u40 >= u5333 && u5333 >= u5334);
 }
 
-/// Issue 26 item 5: `limits.min_rope_length` = obstacle top − sling length (0.4 on the
+/// `limits.min_rope_length` = obstacle top − sling length (0.4 on the
 /// paper scenario) was accepted, and `--method optimal` failed with a solver error after
 /// 10 rounds at peak usage 1 + 7e-11, never naming the field. Over the top the rope is
 /// l1 ≥ y2 − l2·cos θ2 ≥ top − l2, equal only without any swing, so the limit can only

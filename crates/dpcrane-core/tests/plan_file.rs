@@ -1,4 +1,4 @@
-//! Plan files (issue 30 item 6): a plan written and read back is the same plan bit for
+//! Plan files: a plan written and read back is the same plan bit for
 //! bit — the same profiles, the same file when written again, the same simulation — for
 //! every kind of profile (polynomial X with a piecewise hoist, spline X with a piecewise
 //! hoist, spline X with a spline hoist, the single pendulum); files of another version,
@@ -166,8 +166,8 @@ fn a_plan_for_another_task_is_refused() {
     }
 }
 
-/// Claims of a plan file that contradict its scenario or each other are refused (hostile
-/// pass 4, W5, in part: the method, the duration, the crossing order).
+/// Claims of a plan file that contradict its scenario or each other are refused (the
+/// method, the duration, the crossing order).
 #[test]
 fn contradicting_claims_are_refused() {
     let s = Scenario::paper();

@@ -1,4 +1,4 @@
-//! The `[plant]` section (issue 17 items 1 and 3): the true crane of `simulate`, checked
+//! The `[plant]` section: the true crane of `simulate`, checked
 //! against independent routes: a plant equal to the crane gives the same bits, a sling
 //! mismatch gives the residual swing that a separate integration of eqs (3)–(4) gives,
 //! joint damping decays the free swing as the damped linear model's matrix exponential

@@ -1,59 +1,21 @@
-//! Plans that travel (issue 30 item 6): `plan --save` → `simulate --plan` gives the
-//! metrics of planning afresh bit for bit; `export --rate` writes rows at exactly
+//! `dpcrane export` and the plan files it reads: `plan --save` → `simulate --plan` gives
+//! the metrics of planning afresh bit for bit; `export --rate` writes rows at exactly
 //! k / rate s that are the plan's reference; a plan file with a scenario flag, or with a
 //! `--set` of a field that changes the plan, is refused.
 
 use std::fs;
-use std::path::Path;
 
-use assert_cmd::Command;
 use dpcrane_core::plan_file;
 
-struct Out {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn run(args: &[&str]) -> Out {
-    let o = Command::cargo_bin("dpcrane")
-        .expect("the dpcrane binary is built")
-        .args(args)
-        .output()
-        .expect("dpcrane runs");
-    let out = Out {
-        code: o.status.code().expect("exited normally"),
-        stdout: String::from_utf8(o.stdout).expect("utf-8 stdout"),
-        stderr: String::from_utf8(o.stderr).expect("utf-8 stderr"),
-    };
-    assert!(!out.stderr.contains("panicked"), "{args:?}: {}", out.stderr);
-    out
-}
-
-fn ok(args: &[&str]) -> Out {
-    let o = run(args);
-    assert_eq!(o.code, 0, "{args:?} failed: {}", o.stderr);
-    o
-}
-
-fn usage(args: &[&str]) -> String {
-    let o = run(args);
-    assert_eq!(o.code, 2, "{args:?}: {}", o.stderr);
-    assert!(o.stderr.starts_with("dpcrane: "), "{}", o.stderr);
-    assert_eq!(o.stderr.lines().count(), 1, "{}", o.stderr);
-    o.stderr
-}
-
-fn p(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
+mod common;
+use common::*;
 
 #[test]
 fn a_saved_plan_simulates_as_planning_afresh() {
     let dir = tempfile::tempdir().unwrap();
     let plan = dir.path().join("plan.json");
     for method in ["polynomial", "optimal"] {
-        let o = ok(&[
+        let o = succeeds(&[
             "plan",
             "--method",
             method,
@@ -70,7 +32,7 @@ fn a_saved_plan_simulates_as_planning_afresh() {
             "{method}"
         );
         for controller in ["pd", "flatness_pd", "prescribed"] {
-            let fresh = ok(&[
+            let fresh = succeeds(&[
                 "simulate",
                 "--method",
                 method,
@@ -79,7 +41,7 @@ fn a_saved_plan_simulates_as_planning_afresh() {
                 "--format",
                 "json",
             ]);
-            let again = ok(&[
+            let again = succeeds(&[
                 "simulate",
                 "--plan",
                 p(&plan),
@@ -91,7 +53,7 @@ fn a_saved_plan_simulates_as_planning_afresh() {
             assert_eq!(fresh.stdout, again.stdout, "{method} {controller}");
         }
         // The same plan on another plant: --set of plant.* and control.* applies.
-        let fresh = ok(&[
+        let fresh = succeeds(&[
             "simulate",
             "--method",
             method,
@@ -102,7 +64,7 @@ fn a_saved_plan_simulates_as_planning_afresh() {
             "--format",
             "json",
         ]);
-        let again = ok(&[
+        let again = succeeds(&[
             "simulate",
             "--plan",
             p(&plan),
@@ -213,9 +175,9 @@ fn export_rows_are_the_plan_at_exact_steps() {
         );
     }
     // Planning afresh exports the same file; JSON and MAT are written too.
-    let fresh = ok(&["export", "--rate", "100", "--out", "-"]);
+    let fresh = succeeds(&["export", "--rate", "100", "--out", "-"]);
     assert_eq!(fresh.stdout, text);
-    let json = ok(&[
+    let json = succeeds(&[
         "export",
         "--plan",
         p(&plan),
@@ -244,41 +206,4 @@ fn export_rows_are_the_plan_at_exact_steps() {
     assert_eq!(&fs::read(&mat).unwrap()[126..128], b"IM");
     let m = usage(&["export", "--rate", "0", "--out", "-"]);
     assert!(m.contains("--rate"), "{m}");
-}
-
-/// Two outputs of one command to the same file (also through a link), or a plan file to
-/// stdout beside the summary, are refused before anything is written (hostile pass 4,
-/// D1); `export --plan` with a `--set` that it would ignore is refused (M2).
-#[test]
-fn outputs_that_would_replace_each_other_are_refused() {
-    let dir = tempfile::tempdir().unwrap();
-    let a = dir.path().join("p.json");
-    let m = usage(&["plan", "--save", p(&a), "--trajectory", p(&a)]);
-    assert!(m.contains("same output"), "{m}");
-    assert!(!a.exists());
-    std::os::unix::fs::symlink(dir.path().join("target.json"), dir.path().join("link.json"))
-        .unwrap();
-    let m = usage(&[
-        "plan",
-        "--save",
-        p(&dir.path().join("target.json")),
-        "--trajectory",
-        p(&dir.path().join("link.json")),
-    ]);
-    assert!(m.contains("same output"), "{m}");
-    let m = usage(&["plan", "--save", "-"]);
-    assert!(m.contains("stdout"), "{m}");
-    ok(&["plan", "--save", p(&a)]);
-    let m = usage(&[
-        "export",
-        "--plan",
-        p(&a),
-        "--rate",
-        "10",
-        "--set",
-        "plant.payload_mass=9",
-        "--out",
-        "-",
-    ]);
-    assert!(m.contains("--set with export --plan"), "{m}");
 }

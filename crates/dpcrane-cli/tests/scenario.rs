@@ -1,0 +1,199 @@
+//! `dpcrane scenario` and the scenarios every command reads: the printed template, edited
+//! TOML and JSON files, `--set`, `--fields`, and the messages of a bad file.
+
+use std::fs;
+
+use dpcrane_core::Scenario;
+
+mod common;
+use common::*;
+
+#[test]
+fn scenario_prints_the_paper_scenario_as_toml_that_parses_back() {
+    let text = ok(&["scenario"]);
+    assert!(text.starts_with('#'), "comment header: {text}");
+    assert_eq!(Scenario::from_toml_str(&text).unwrap(), Scenario::paper());
+
+    let text = ok(&["scenario", "--format", "json"]);
+    assert_eq!(Scenario::from_json_str(&text).unwrap(), Scenario::paper());
+
+    let text = ok(&["scenario", "--set", "crane.payload_mass=5"]);
+    assert_eq!(
+        Scenario::from_toml_str(&text).unwrap().crane.payload_mass,
+        5.0
+    );
+
+    let fields = ok(&["scenario", "--fields"]);
+    assert!(
+        fields.lines().any(|l| l == "crane.payload_mass"),
+        "{fields}"
+    );
+    assert!(fields.lines().any(|l| l == "limits.payload_swing_deg"));
+}
+
+#[test]
+fn edited_scenario_files_are_read_in_toml_and_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let toml = dir.path().join("s.toml");
+    fs::write(
+        &toml,
+        ok(&["scenario"]).replace("payload_mass = 1.0", "payload_mass = 5.0"),
+    )
+    .unwrap();
+    let a = json(&ok(&["plan", "--scenario", p(&toml), "--format", "json"]));
+    let b = json(&ok(&[
+        "plan",
+        "--set",
+        "crane.payload_mass=5",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(a["transport_time"], b["transport_time"]);
+
+    let js = dir.path().join("s.json");
+    fs::write(&js, ok(&["scenario", "--format", "json"])).unwrap();
+    let c = json(&ok(&["plan", "--scenario", p(&js), "--format", "json"]));
+    let d = json(&ok(&["plan", "--format", "json"]));
+    assert_eq!(c["transport_time"], d["transport_time"]);
+}
+
+/// `--fields` is the core's field table (with the obstacles of a file), and the
+/// `--method`/`--controller` choices are the core's names, parsed by the core.
+#[test]
+fn fields_and_choices_come_from_the_core() {
+    use dpcrane_core::{Controller, Method};
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = Scenario::paper();
+    s.task.obstacle_position = None;
+    s.task.obstacle_top = None;
+    s.set("planner.method", "optimal").unwrap();
+    s.obstacles = (0..11)
+        .map(|i| dpcrane_core::scenario::Obstacle {
+            left: 0.1 + 0.1 * i as f64,
+            right: 0.15 + 0.1 * i as f64,
+            top: 1.5,
+        })
+        .collect();
+    let path = dir.path().join("boxes.toml");
+    fs::write(&path, s.to_toml_string()).unwrap();
+    let fields = ok(&["scenario", "--scenario", path.to_str().unwrap(), "--fields"]);
+    let want: Vec<String> = s.field_paths();
+    assert_eq!(fields.lines().collect::<Vec<_>>(), want);
+    // Sorted by name at each level, obstacles by index (10 after 9); 14 plant fields and
+    // crane.model.
+    let nine = want.iter().position(|p| p == "obstacles.9.top").unwrap();
+    assert_eq!(want[nine + 1], "obstacles.10.left");
+    assert!(want.iter().all(|p| !p.is_empty()) && want.len() == 60 + 14 + 1 + 33);
+
+    for m in Method::ALL {
+        let text = ok(&["scenario", "--method", m.name(), "--format", "json"]);
+        let back = Scenario::from_json_str(&text).unwrap();
+        assert_eq!(back.planner.method, m);
+    }
+    let e = fails(&["plan", "--method", "spline"], 2);
+    assert!(
+        e.contains("'spline'") && e.contains("polynomial") && e.contains("optimal"),
+        "{e}"
+    );
+    let help = ok(&["simulate", "--help"]);
+    for c in Controller::ALL {
+        assert!(help.contains(&format!("- {}:", c.name())), "{help}");
+    }
+    assert!(help.contains("[default: pd]"), "{help}");
+}
+
+/// TOML and JSON type errors name the dotted field path (and the line); a TOML
+/// datetime is reported as a datetime.
+#[test]
+fn scenario_file_type_errors_name_the_field_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let toml = ok(&["scenario"]);
+    let cases = [
+        (
+            "a.toml",
+            toml.replace("payload_mass = 1.0", "payload_mass = \"heavy\""),
+            "`crane.payload_mass`: invalid type: string \"heavy\", expected f64 (line",
+        ),
+        (
+            "b.toml",
+            toml.replace("payload_mass = 1.0", "payload_mass = 1979-05-27T07:32:00Z"),
+            "`crane.payload_mass`: a TOML datetime (1979-05-27T07:32:00Z)",
+        ),
+        (
+            "c.toml",
+            format!("{toml}\n[[obstacles]]\nleft = 1\nright = 2\ntop = \"x\"\n"),
+            "`obstacles.0.top`: invalid type: string",
+        ),
+    ];
+    for (name, text, word) in cases {
+        let f = dir.path().join(name);
+        fs::write(&f, text).unwrap();
+        let e = fails(&["plan", "--scenario", p(&f)], 2);
+        assert!(e.contains(word), "{name}: {e}");
+    }
+    let json = ok(&["scenario", "--format", "json"]);
+    let f = dir.path().join("a.json");
+    fs::write(
+        &f,
+        json.replacen("\"payload_mass\": 1.0", "\"payload_mass\": [1]", 1),
+    )
+    .unwrap();
+    let e = fails(&["plan", "--scenario", p(&f)], 2);
+    assert!(
+        e.contains("`crane.payload_mass`: invalid type: sequence"),
+        "{e}"
+    );
+}
+
+/// Integer fields are read as integers (TOML, `--set`, `--vary`), and the
+/// message shows the value written.
+#[test]
+fn integer_fields_are_read_exactly_and_shown_as_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = fails(&["plan", "--set", "plant.seed=9007199254740993"], 2);
+    assert!(
+        e.contains("plant.seed = 9007199254740993: must be <= 9007199254740992"),
+        "{e}"
+    );
+    let s = dir.path().join("s.toml");
+    let text = ok(&["scenario"]);
+    assert!(text.contains("seed = 0"), "{text}");
+    for (written, shown) in [
+        ("9007199254740993", "9007199254740993"),
+        ("1e16", "10000000000000000"),
+    ] {
+        fs::write(&s, text.replace("seed = 0", &format!("seed = {written}"))).unwrap();
+        let e = fails(&["plan", "--scenario", p(&s)], 2);
+        assert!(
+            e.contains(&format!(
+                "plant.seed = {shown}: must be <= 9007199254740992"
+            )),
+            "{written}: {e}"
+        );
+    }
+    // An integral float is an integer; a fraction is refused naming it.
+    fs::write(&s, text.replace("seed = 0", "seed = 7.0")).unwrap();
+    let t = ok(&["scenario", "--scenario", p(&s)]);
+    assert_eq!(Scenario::from_toml_str(&t).unwrap().plant.seed, 7);
+    let e = fails(&["plan", "--set", "plant.seed=2.5"], 2);
+    assert!(e.contains("plant.seed") && e.contains("2.5"), "{e}");
+    let e = fails(&["plan", "--set", "plant.seed=1e16"], 2);
+    assert!(
+        e.contains("plant.seed = 10000000000000000: must be <="),
+        "{e}"
+    );
+    // A sweep value past 2^53 is refused as written, not rounded to a valid neighbour.
+    let out = dir.path().join("rows.csv");
+    let e = fails(
+        &[
+            "sweep",
+            "--vary",
+            "plant.seed=9007199254740993",
+            "--out",
+            p(&out),
+        ],
+        2,
+    );
+    assert!(e.contains("9007199254740993"), "{e}");
+    assert!(!out.exists());
+}
