@@ -11,10 +11,10 @@ use dpcrane_core::scenario::{echo, TextFormat, MAX_SCENARIO_BYTES};
 use dpcrane_core::simulate::{MetricKind, Metrics, METRICS, SERIES_COLUMNS};
 use dpcrane_core::{Plan, Scenario, SimOptions};
 
-use crate::error::{CliError, CliResult};
+use crate::error::{shown, CliError, CliResult};
 use crate::output::{
     check_output_rows, csv_line, csv_numbers, print, refuse_outputs_over_inputs,
-    refuse_shared_outputs, shown, OutputFile,
+    refuse_shared_outputs, OutputFile,
 };
 use crate::progress::{planning, with_spinner};
 use crate::{
