@@ -10,7 +10,7 @@ mod common;
 use common::*;
 
 #[test]
-fn plan_json_is_the_plan_report() {
+fn plan_json_is_the_plan_report_and_the_hoist_physics() {
     let v = json(&ok(&["plan", "--format", "json"]));
     assert_eq!(
         keys(&v),
@@ -23,9 +23,15 @@ fn plan_json_is_the_plan_report() {
             "method",
             "crossings",
             "infeasible_below",
+            "hoist",
         ])
     );
     let core = dpcrane_core::plan(&Scenario::paper()).unwrap();
+    assert_eq!(
+        v["hoist"],
+        serde_json::to_value(core.hoist_physics()).unwrap(),
+        "the hoist physics of the core's plan"
+    );
     let t = v["transport_time"].as_f64().unwrap();
     assert!((t - core.transport_time).abs() <= 1e-12 * t, "{t}");
     assert!(t > 8.0 && t < 11.0, "{t}");
