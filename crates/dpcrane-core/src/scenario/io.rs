@@ -114,40 +114,101 @@ fn check_size(format: &'static str, len: usize) -> Result<()> {
     Ok(())
 }
 
-/// The written tree of a text (TOML or JSON value), for the paths it writes.
-enum Tree {
-    Toml(toml::Value),
-    Json(serde_json::Value),
+/// What a text writes: its tables and keys (values ignored, but a string kept for
+/// `base`). Read with `deserialize_any`, so every value a typed field accepts (a TOML
+/// integer past i64, which `toml::Value` refuses) is accepted here too.
+enum Shape {
+    Table(std::collections::BTreeMap<String, Shape>),
+    Text(String),
+    Other,
 }
 
-impl Tree {
-    /// The dotted paths of every leaf the text writes, and of every table/array on the way
-    /// (`task`, `obstacles`, `crane.trolley_mass`).
+impl<'de> serde::Deserialize<'de> for Shape {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        use serde::de::{IgnoredAny, MapAccess, SeqAccess, Visitor};
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Shape;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a scenario value")
+            }
+            fn visit_bool<E>(self, _: bool) -> std::result::Result<Shape, E> {
+                Ok(Shape::Other)
+            }
+            fn visit_i64<E>(self, _: i64) -> std::result::Result<Shape, E> {
+                Ok(Shape::Other)
+            }
+            fn visit_u64<E>(self, _: u64) -> std::result::Result<Shape, E> {
+                Ok(Shape::Other)
+            }
+            fn visit_i128<E>(self, _: i128) -> std::result::Result<Shape, E> {
+                Ok(Shape::Other)
+            }
+            fn visit_u128<E>(self, _: u128) -> std::result::Result<Shape, E> {
+                Ok(Shape::Other)
+            }
+            fn visit_f64<E>(self, _: f64) -> std::result::Result<Shape, E> {
+                Ok(Shape::Other)
+            }
+            fn visit_str<E>(self, s: &str) -> std::result::Result<Shape, E> {
+                Ok(Shape::Text(s.to_string()))
+            }
+            fn visit_unit<E>(self) -> std::result::Result<Shape, E> {
+                Ok(Shape::Other)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(
+                self,
+                mut a: A,
+            ) -> std::result::Result<Shape, A::Error> {
+                while a.next_element::<IgnoredAny>()?.is_some() {}
+                Ok(Shape::Other)
+            }
+            fn visit_map<A: MapAccess<'de>>(
+                self,
+                mut a: A,
+            ) -> std::result::Result<Shape, A::Error> {
+                let mut out = std::collections::BTreeMap::new();
+                while let Some(k) = a.next_key::<String>()? {
+                    let v = a.next_value::<Shape>()?;
+                    out.insert(k, v);
+                }
+                Ok(Shape::Table(out))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl Shape {
+    /// The dotted paths of every key the text writes, tables included (`task`,
+    /// `obstacles`, `crane.trolley_mass`).
     fn written(&self) -> BTreeSet<String> {
-        fn toml_walk(prefix: &str, v: &toml::Value, out: &mut BTreeSet<String>) {
-            if let toml::Value::Table(t) = v {
+        fn walk(prefix: &str, s: &Shape, out: &mut BTreeSet<String>) {
+            if let Shape::Table(t) = s {
                 for (k, x) in t {
                     let p = join(prefix, k);
                     out.insert(p.clone());
-                    toml_walk(&p, x, out);
-                }
-            }
-        }
-        fn json_walk(prefix: &str, v: &serde_json::Value, out: &mut BTreeSet<String>) {
-            if let serde_json::Value::Object(m) = v {
-                for (k, x) in m {
-                    let p = join(prefix, k);
-                    out.insert(p.clone());
-                    json_walk(&p, x, out);
+                    walk(&p, x, out);
                 }
             }
         }
         let mut out = BTreeSet::new();
-        match self {
-            Tree::Toml(v) => toml_walk("", v, &mut out),
-            Tree::Json(v) => json_walk("", v, &mut out),
-        }
+        walk("", self, &mut out);
+        out.remove(BASE_KEY);
         out
+    }
+
+    /// The file the top-level `base` names, if any.
+    fn base(&self, format: &'static str) -> Result<Option<String>> {
+        let Shape::Table(t) = self else {
+            return Ok(None);
+        };
+        match t.get(BASE_KEY) {
+            None => Ok(None),
+            Some(Shape::Text(b)) => Ok(Some(b.clone())),
+            Some(Shape::Table(_)) => Err(base_not_text(format, "a table")),
+            Some(Shape::Other) => Err(base_not_text(format, "a value that is not a string")),
+        }
     }
 }
 
@@ -172,7 +233,12 @@ struct Parsed {
 fn parse(text: &str, format: TextFormat) -> Result<Parsed> {
     let f = format.name();
     check_size(f, text.len())?;
-    let (tree, base) = match format {
+    let typed = |e: serde_path_to_error::Error<String>| {
+        let (m, path) = (e.inner().clone(), dotted(e.path()));
+        let msg = format!("{m}{}", nearest(&path, &m));
+        field_error(f, &path, msg)
+    };
+    match format {
         TextFormat::Toml => {
             let at = |e: &toml::de::Error| match e.span() {
                 Some(span) => {
@@ -181,59 +247,65 @@ fn parse(text: &str, format: TextFormat) -> Result<Parsed> {
                 }
                 None => String::new(),
             };
-            let mut v: toml::Value = toml::from_str(text)
+            let de = toml::Deserializer::parse(text)
                 .map_err(|e| parse_error(f, format!("{}{}", e.message().trim(), at(&e))))?;
             // A datetime deserializes as a private map; name it for what it is.
-            if let Some((path, d)) = find_datetime("", &v) {
-                return Err(parse_error(
-                    f,
-                    format!("`{path}`: a TOML datetime ({d}) is not a value of any scenario field"),
-                ));
+            if let Ok(v) = toml::from_str::<toml::Value>(text) {
+                if let Some((path, d)) = find_datetime("", &v) {
+                    return Err(parse_error(
+                        f,
+                        format!(
+                            "`{path}`: a TOML datetime ({d}) is not a value of any scenario field"
+                        ),
+                    ));
+                }
             }
-            let base = match v.as_table_mut().and_then(|t| t.remove(BASE_KEY)) {
-                None => None,
-                Some(toml::Value::String(b)) => Some(b),
-                Some(other) => return Err(base_not_text(f, other.type_str())),
-            };
-            if base.is_none() {
-                // Deserialize the text itself, so that errors carry line and column.
-                let de =
-                    toml::Deserializer::parse(text).map_err(|e| parse_error(f, e.to_string()))?;
-                let own = serde_path_to_error::deserialize(de).map_err(|e| {
+            let shape: Shape = toml::from_str(text)
+                .map_err(|e| parse_error(f, format!("{}{}", e.message().trim(), at(&e))))?;
+            let base = shape.base(f)?;
+            let own = if base.is_none() {
+                // The text itself, so that errors carry line and column.
+                serde_path_to_error::deserialize(de).map_err(|e| {
                     let (inner, path) = (e.inner(), dotted(e.path()));
                     let m = inner.message().trim();
                     let msg = format!("{m}{}{}", nearest(&path, m), at(inner));
                     field_error(f, &path, msg)
-                })?;
-                let tree = Tree::Toml(v);
-                return Ok(finish(&tree, own, None));
-            }
-            (Tree::Toml(v), base)
+                })?
+            } else {
+                let mut v: toml::Value = toml::from_str(text)
+                    .map_err(|e| parse_error(f, format!("{}{}", e.message().trim(), at(&e))))?;
+                if let Some(t) = v.as_table_mut() {
+                    t.remove(BASE_KEY);
+                }
+                serde_path_to_error::deserialize(v).map_err(|e| {
+                    let path = e.path().clone();
+                    typed(serde_path_to_error::Error::new(
+                        path,
+                        e.into_inner().message().trim().to_string(),
+                    ))
+                })?
+            };
+            Ok(finish(&shape, own, base))
         }
         TextFormat::Json => {
             let Strict(mut v) =
                 serde_json::from_str(text).map_err(|e| parse_error(f, e.to_string()))?;
-            let base = match v.as_object_mut().and_then(|m| m.remove(BASE_KEY)) {
-                None => None,
-                Some(serde_json::Value::String(b)) => Some(b),
-                Some(other) => return Err(base_not_text(f, json_type(&other))),
-            };
-            (Tree::Json(v), base)
+            let shape: Shape =
+                serde_json::from_str(text).map_err(|e| parse_error(f, e.to_string()))?;
+            let base = shape.base(f)?;
+            if let Some(m) = v.as_object_mut() {
+                m.remove(BASE_KEY);
+            }
+            let own = serde_path_to_error::deserialize(v).map_err(|e| {
+                let path = e.path().clone();
+                typed(serde_path_to_error::Error::new(
+                    path,
+                    e.into_inner().to_string(),
+                ))
+            })?;
+            Ok(finish(&shape, own, base))
         }
-    };
-    let own: Scenario = match &tree {
-        Tree::Toml(v) => serde_path_to_error::deserialize(v.clone()).map_err(|e| {
-            let (m, path) = (e.inner().message().trim().to_string(), dotted(e.path()));
-            let msg = format!("{m}{}", nearest(&path, &m));
-            field_error(f, &path, msg)
-        })?,
-        Tree::Json(v) => serde_path_to_error::deserialize(v).map_err(|e| {
-            let (m, path) = (e.inner().to_string(), dotted(e.path()));
-            let msg = format!("{m}{}", nearest(&path, &m));
-            field_error(f, &path, msg)
-        })?,
-    };
-    Ok(finish(&tree, own, base))
+    }
 }
 
 /// A JSON value whose objects repeat no key (`serde_json::Value` keeps the last one
@@ -323,20 +395,9 @@ fn base_not_text(format: &'static str, found: &str) -> Error {
     )
 }
 
-fn json_type(v: &serde_json::Value) -> &'static str {
-    match v {
-        serde_json::Value::Null => "null",
-        serde_json::Value::Bool(_) => "a boolean",
-        serde_json::Value::Number(_) => "a number",
-        serde_json::Value::String(_) => "a string",
-        serde_json::Value::Array(_) => "an array",
-        serde_json::Value::Object(_) => "an object",
-    }
-}
-
 /// The wall rule ([merge rules](crate::scenario::io)) on the text's own scenario.
-fn finish(tree: &Tree, mut own: Scenario, base: Option<String>) -> Parsed {
-    let written = tree.written();
+fn finish(shape: &Shape, mut own: Scenario, base: Option<String>) -> Parsed {
+    let written = shape.written();
     if !written.contains("task") && written.contains("obstacles") {
         own.task.obstacle_position = None;
         own.task.obstacle_top = None;
