@@ -20,6 +20,7 @@ REPORT_KEYS = {
     "method",
     "crossings",
     "infeasible_below",
+    "hoist",
 }
 
 
@@ -39,6 +40,13 @@ def test_paper_plan_summary(paper_plan):
     d = p.to_dict()
     assert set(d) == REPORT_KEYS
     assert d["transport_time"] == p.transport_time and d["usage"] == p.usage
+    # What the plan asks of the hoist, against the reference sampled densely.
+    h = d["hoist"]
+    assert set(h) == {"peak_hoist_velocity", "peak_hoist_acceleration", "min_rope_tension"}
+    r = p.sample(n=20001)
+    assert h["peak_hoist_velocity"] >= abs(r["l1dot_r"]).max()
+    assert h["peak_hoist_velocity"] <= abs(r["l1dot_r"]).max() * (1 + 1e-6)
+    assert h["min_rope_tension"] <= (-r["fl_ff"]).min()
     assert "transport_time=" in repr(p)
 
 
