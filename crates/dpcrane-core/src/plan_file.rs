@@ -249,7 +249,180 @@ pub fn from_json(text: &str) -> Result<(Plan, Scenario)> {
     let scenario = Scenario::from_json_str(&scenario_text)?;
     scenario.validate()?;
     let plan = build(file.plan, &scenario)?;
+    verify(&plan, &scenario)?;
     Ok((plan, scenario))
+}
+
+/// Relative difference between a file's usage and the dense check's beyond which the
+/// file does not describe its plan.
+pub const USAGE_TOLERANCE: f64 = 1e-9;
+
+/// The dense checks of `plan` on `s` that the planners certify with: the single
+/// pendulum's check, or the polished dense check ([`crate::search::dense_check`]) on the
+/// scenario's grid and, for the optimal planner, also on its certification grids (the
+/// file's usage must be that of one of them), polished and as sampled.
+fn dense_checks(plan: &Plan, s: &Scenario) -> Vec<crate::constraints::Check> {
+    use crate::constraints::{Grid, GridSpec};
+    let t = plan.transport_time;
+    let spec = GridSpec::from_scenario(s);
+    if s.crane.model == crate::scenario::CraneModel::Single {
+        return vec![crate::single::SingleGrid::new(plan.profile.clone(), &spec).check(t)];
+    }
+    let grid = Grid::new(plan.profile.clone(), &spec);
+    let mut checks = vec![crate::search::dense_check(&grid, t, &s.search)];
+    if plan.method == Method::Optimal {
+        let o = &s.planner.optimal;
+        let mut sizes = vec![
+            s.search.grid_points,
+            (o.lp_grid_points - 1) * o.certification_factor + 1,
+            (o.hoist_grid_points - 1) * o.certification_factor + 1,
+        ];
+        sizes.retain(|&n| n >= s.search.grid_points);
+        sizes.sort_unstable();
+        sizes.dedup();
+        for n in sizes {
+            if n == s.search.grid_points {
+                checks.push(grid.check(t));
+                continue;
+            }
+            let mut fine = s.clone();
+            fine.search.grid_points = n;
+            let grid = Grid::new(plan.profile.clone(), &GridSpec::from_scenario(&fine));
+            checks.push(grid.check(t));
+            checks.push(crate::search::dense_check(&grid, t, &fine.search));
+        }
+    }
+    checks
+}
+
+/// Re-checks a read plan against its scenario as the planner certified it: its usage is
+/// the dense check's (to [`USAGE_TOLERANCE`] relative) and within every limit, and the
+/// payload keeps the obstacle clearance and never hangs below the task's depth.
+fn verify(plan: &Plan, s: &Scenario) -> Result<()> {
+    use crate::error::format_value as v;
+    let checks = dense_checks(plan, s);
+    let first = &checks[0];
+    if let Some(tau) = first.singular_at {
+        return Err(bad(format!(
+            "plan: the dense check finds the maps singular at t/T = {} (ÿ2 ≥ g): the plan is not one of this scenario",
+            v(tau)
+        )));
+    }
+    let close = |a: f64, b: f64| a == b || (a - b).abs() <= USAGE_TOLERANCE * a.abs().max(b.abs());
+    for q in ConstraintKind::ALL {
+        let stated = plan.usage.try_get(q);
+        let found: Vec<Option<f64>> = checks.iter().map(|c| c.usage.try_get(q)).collect();
+        let name = q.name();
+        match (stated, found[0]) {
+            (None, None) => continue,
+            (Some(u), None) => {
+                return Err(bad(format!(
+                    "plan.usage.{name} = {}: the scenario sets no limit {name} (usage null)",
+                    v(u)
+                )))
+            }
+            (None, Some(r)) => {
+                return Err(bad(format!(
+                    "plan.usage.{name} = null: the scenario limits {name}, and the dense check finds usage {}",
+                    v(r)
+                )))
+            }
+            (Some(u), Some(r)) => {
+                let worst = found.iter().flatten().fold(r, |a, &b| a.max(b));
+                if !(worst <= 1.0 + USAGE_TOLERANCE) {
+                    return Err(bad(format!(
+                        "plan.usage.{name} = {}: the dense check finds usage {} on this scenario, above the limit (1): the plan breaks limits.{name}",
+                        v(u),
+                        v(worst)
+                    )));
+                }
+                if !found.iter().flatten().any(|&r| close(u, r)) {
+                    return Err(bad(format!(
+                        "plan.usage.{name} = {}: the dense check finds {} (more than {} relative apart): the file's usage is not its plan's",
+                        v(u),
+                        v(r),
+                        v(USAGE_TOLERANCE)
+                    )));
+                }
+            }
+        }
+    }
+    clearance(plan, s)
+}
+
+/// The payload over each obstacle span at or above its level (`task.payload_half_height
+/// + task.clearance` above the top), and nowhere below the task's depth (the rope never
+/// longer than at rest), sampled on the check's grid with each edge crossing located.
+fn clearance(plan: &Plan, s: &Scenario) -> Result<()> {
+    let p = &plan.profile;
+    let n = s.search.grid_points.max(3);
+    let at = |tau: f64| {
+        let (x, y) = p.jets::<1>(tau, true);
+        (x.value(), y.value())
+    };
+    let depth = s.task.depth;
+    let tol = |level: f64| 1e-9 * (1.0 + level.abs());
+    let samples: Vec<(f64, f64, f64)> = (0..n)
+        .map(|i| {
+            let tau = i as f64 / (n - 1) as f64;
+            let (x, y) = at(tau);
+            (tau, x, y)
+        })
+        .collect();
+    for &(tau, _, y) in &samples {
+        if y > depth + tol(depth) {
+            return Err(bad(format!(
+                "plan: the payload is at depth {} m at t/T = {}, below the task's depth {} m (a rope longer than at rest)",
+                y,
+                crate::error::format_rounded(tau, 6),
+                depth
+            )));
+        }
+    }
+    for (k, sp) in s.obstacle_spans().iter().enumerate() {
+        let (lo, hi) = (sp.entry.min(sp.exit), sp.entry.max(sp.exit));
+        let mut over: Vec<f64> = samples
+            .iter()
+            .filter(|&&(_, x, _)| (lo..=hi).contains(&x))
+            .map(|&(tau, _, _)| tau)
+            .collect();
+        // Where x2 crosses an edge between two samples: the crossing, by bisection.
+        for w in samples.windows(2) {
+            let ((ta, xa, _), (tb, xb, _)) = (w[0], w[1]);
+            for edge in [lo, hi] {
+                if (xa - edge) * (xb - edge) < 0.0 || xb == edge {
+                    let (mut a, mut b) = (ta, tb);
+                    for _ in 0..100 {
+                        let m = 0.5 * (a + b);
+                        if m <= a || m >= b {
+                            break;
+                        }
+                        if (at(m).0 - edge) * (xa - edge) > 0.0 {
+                            a = m;
+                        } else {
+                            b = m;
+                        }
+                    }
+                    over.extend([a, b]);
+                }
+            }
+        }
+        for tau in over {
+            let (x, y) = at(tau);
+            if (lo - tol(lo)..=hi + tol(hi)).contains(&x) && y > sp.level + tol(sp.level) {
+                return Err(bad(format!(
+                    "plan: over obstacle {} (x2 = {} m at t/T = {}) the payload is at depth {} m, below the {} m it must keep (obstacle top {} m): the plan breaks the obstacle clearance",
+                    k + 1,
+                    crate::error::format_rounded(x, 6),
+                    crate::error::format_rounded(tau, 6),
+                    crate::error::format_rounded(y, 9),
+                    crate::error::format_rounded(sp.level, 9),
+                    sp.top
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn build(d: PlanData, s: &Scenario) -> Result<Plan> {

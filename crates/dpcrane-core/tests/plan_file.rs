@@ -6,7 +6,7 @@
 
 use dpcrane_core::plan_file::{from_json, to_json, FORMAT, VERSION};
 use dpcrane_core::scenario::{CraneModel, HoistMode, Method, Obstacle};
-use dpcrane_core::{plan, simulate, Controller, Error, Plan, Scenario, SimOptions};
+use dpcrane_core::{plan, simulate, Controller, Error, Plan, Quantity, Scenario, SimOptions};
 
 fn two_boxes() -> Scenario {
     let mut s = Scenario::paper();
@@ -184,4 +184,52 @@ fn contradicting_claims_are_refused() {
     q.crossings[0].entry_time = q.crossings[0].exit_time + 1.0;
     let m = message(&to_json(&q, &s));
     assert!(m.contains("plan.crossings[0]"), "{m}");
+}
+
+/// Hostile pass 4, W5: the file's usage, limits, obstacle clearance and rope length are
+/// checked again on load by the dense check the planner certifies with; an edited usage
+/// (beyond 1e-9 relative), a plan that breaks a limit or passes through an obstacle of
+/// its scenario, or a usage of a limit the scenario sets differently is refused, naming it.
+#[test]
+fn usage_limits_clearance_and_rope_length_are_checked_again_on_load() {
+    let s = Scenario::paper();
+    let p = plan(&s).unwrap();
+    let u = p.usage.get(Quantity::TrolleyVelocity);
+    // A usage edited by 1e-8 relative is refused; by 1e-10, within the tolerance, read.
+    let mut q = p.clone();
+    q.usage.set(Quantity::TrolleyVelocity, Some(u * (1.0 - 1e-8)));
+    let m = message(&to_json(&q, &s));
+    assert!(
+        m.contains("plan.usage.trolley_velocity = ") && m.contains("the dense check finds"),
+        "{m}"
+    );
+    q.usage.set(Quantity::TrolleyVelocity, Some(u * (1.0 - 1e-10)));
+    assert!(from_json(&to_json(&q, &s)).is_ok());
+    // The same profile run faster than T*: the usage is wrong and a limit is broken.
+    let mut fast = p.clone();
+    fast.transport_time *= 0.9;
+    let m = message(&to_json(&fast, &s));
+    assert!(m.contains("above the limit") && m.contains("plan breaks limits."), "{m}");
+    // A taller obstacle than the plan was made for: the payload passes through it.
+    let mut taller = s.clone();
+    taller.task.obstacle_top = Some(0.6);
+    let m = message(&to_json(&p, &taller));
+    assert!(m.contains("breaks the obstacle clearance"), "{m}");
+    let mut boxes = two_boxes();
+    let b = plan(&boxes).unwrap();
+    boxes.obstacles[1].top = 1.1;
+    let m = message(&to_json(&b, &boxes));
+    assert!(m.contains("over obstacle 2") && m.contains("obstacle clearance"), "{m}");
+    // A rope-length limit the plan was not checked for.
+    let mut rope = s.clone();
+    rope.limits.min_rope_length = Some(0.3);
+    let m = message(&to_json(&p, &rope));
+    assert!(m.contains("plan.usage.min_rope_length = null"), "{m}");
+    // A co-optimized plan's edited usage is refused as well.
+    let so = optimal(Scenario::paper(), HoistMode::Optimized);
+    let mut o = plan(&so).unwrap();
+    let ua = o.usage.get(Quantity::TrolleyAcceleration);
+    o.usage.set(Quantity::TrolleyAcceleration, Some(ua * 0.99));
+    let m = message(&to_json(&o, &so));
+    assert!(m.contains("plan.usage.trolley_acceleration"), "{m}");
 }
