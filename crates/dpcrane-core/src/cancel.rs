@@ -64,6 +64,30 @@ thread_local! {
     static TRIP: Cell<Option<(Loop, u64)>> = const { Cell::new(None) };
     /// The polls of every loop on this thread when the last trip set its flag.
     static TRIPPED_AT: Cell<Option<u64>> = const { Cell::new(None) };
+    /// Dense grid checks on this thread ([`count_check`]).
+    static CHECKS: Cell<u64> = const { Cell::new(0) };
+    /// The dense checks on this thread when the last trip set its flag.
+    static CHECKS_AT_TRIP: Cell<Option<u64>> = const { Cell::new(None) };
+}
+
+/// Counts one dense grid check on this thread (the expensive unit of work the loops'
+/// polls stand between).
+#[inline]
+pub(crate) fn count_check() {
+    CHECKS.with(|c| c.set(c.get() + 1));
+}
+
+/// This thread's dense grid checks so far.
+#[doc(hidden)]
+pub fn checks() -> u64 {
+    CHECKS.with(Cell::get)
+}
+
+/// The dense grid checks on this thread since the last [`scoped_trip`] set its flag: the
+/// work a call did after its cancellation. `None` when no trip has fired on this thread.
+#[doc(hidden)]
+pub fn checks_since_trip() -> Option<u64> {
+    CHECKS_AT_TRIP.with(Cell::get).map(|at| checks() - at)
 }
 
 /// Restores the previous flag when a scope ends (also when it unwinds).
@@ -105,6 +129,7 @@ pub fn requested(at: Loop) -> bool {
             let p = FLAG.with(Cell::get);
             if !p.is_null() && !is_set() {
                 TRIPPED_AT.with(|t| t.set(Some(polls_total())));
+                CHECKS_AT_TRIP.with(|t| t.set(Some(checks())));
                 // SAFETY: as in `is_set`.
                 unsafe { &*p }.store(true, Ordering::Relaxed);
             }
@@ -167,6 +192,7 @@ pub fn scoped_trip<R>(at: Loop, after: u64, f: impl FnOnce() -> R) -> R {
     let target = polls(at) + after.max(1);
     let _untrip = Untrip(TRIP.with(|t| t.replace(Some((at, target)))));
     TRIPPED_AT.with(|t| t.set(None));
+    CHECKS_AT_TRIP.with(|t| t.set(None));
     scoped(&flag, f)
 }
 

@@ -1049,6 +1049,7 @@ impl Grid {
 
     /// One dense feasibility check at transport time `t` (> 0).
     pub fn check(&self, t: f64) -> Check {
+        crate::cancel::count_check();
         // The thread's scratch is borrowed here, outside the SIMD copies: the closure of
         // `LocalKey::with` would not be inlined into them. Without a jerk limit the check
         // is compiled for the first NQ_BASE quantities only.

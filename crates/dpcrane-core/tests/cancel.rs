@@ -126,3 +126,35 @@ fn the_simulation_polls_every_1024_steps_and_stops_at_a_trip() {
     assert!(matches!(r, Err(Error::Cancelled)), "{:?}", r.err());
     assert_eq!(polls(Loop::Simulation) - before, 2);
 }
+
+/// The co-optimizer's certified-time bracket (`coopt::certified_time`) polls the flag
+/// before its first check and at every bracketing step: a cancellation from any poll of
+/// the SLP or the certification runs at most one more dense check (the refinement check
+/// of the round it lands in), where the bracket used to run its steps to the end first.
+#[test]
+fn a_cancelled_co_optimization_runs_at_most_one_more_dense_check() {
+    let mut s = Scenario::paper();
+    s.planner.method = Method::Optimal;
+    s.planner.optimal.hoist = HoistMode::Optimized;
+    for at in [Loop::Slp, Loop::Certification] {
+        let before = polls(at);
+        plan(&s).unwrap();
+        let c = polls(at) - before;
+        assert!(c > 0, "{at:?} never polled");
+        // Five polls spread over the call (each trip replans up to its poll); before
+        // the bracket polled, a trip in an SLP step ran 3 to 24 more dense checks.
+        let mut worst = (0, 0);
+        for n in (1..=c).step_by((c as usize / 4).max(1)) {
+            let r = scoped_trip(at, n, || plan(&s));
+            assert_eq!(r.err(), Some(Error::Cancelled), "{at:?} poll {n} of {c}");
+            let after = dpcrane_core::cancel::checks_since_trip().expect("the trip fired");
+            worst = worst.max((after, n));
+        }
+        assert!(
+            worst.0 <= 1,
+            "{at:?}: {} dense checks after the trip at poll {} of {c}",
+            worst.0,
+            worst.1
+        );
+    }
+}

@@ -1095,6 +1095,9 @@ impl<'a> Setup<'a> {
     /// The smallest T (to `tol` relative) at which the shape passes the dense check, from
     /// a guess; `None` if the shape itself is not certified or no T up to `upper` passes.
     fn certified_time(&self, sh: &Shape, guess: f64, upper: f64) -> Option<(f64, Grid)> {
+        if crate::cancel::requested(crate::cancel::Loop::Certification) {
+            return None;
+        }
         if !self.shape_certified(sh, self.dense_points()) {
             return None;
         }
@@ -1103,6 +1106,9 @@ impl<'a> Setup<'a> {
         let (mut lo, mut hi) = (guess, guess);
         if ok(guess) {
             while lo > 1e-3 {
+                if crate::cancel::requested(crate::cancel::Loop::Certification) {
+                    return None;
+                }
                 lo *= 0.98;
                 if !ok(lo) {
                     break;
@@ -1111,6 +1117,9 @@ impl<'a> Setup<'a> {
             }
         } else {
             loop {
+                if crate::cancel::requested(crate::cancel::Loop::Certification) {
+                    return None;
+                }
                 hi *= 1.02;
                 if hi > upper {
                     return None;
