@@ -83,6 +83,14 @@ impl Distribution {
             let v: f64 = a
                 .parse()
                 .map_err(|_| bad(format!("`{}` is not a number", echo(a))))?;
+            // An integer the f64 would round (past 2^53): refused as written, as `--vary`
+            // does, so that an integer field never draws a neighbour of what was asked.
+            if a.parse::<i128>().is_ok_and(|i| v as i128 != i) {
+                return Err(bad(format!(
+                    "`{}` is an integer past 2^53 = 9007199254740992 that a sampled value (f64) cannot hold exactly",
+                    echo(a)
+                )));
+            }
             if !v.is_finite() {
                 return Err(bad(format!("`{}` is not finite", echo(a))));
             }

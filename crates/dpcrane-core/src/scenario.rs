@@ -1012,8 +1012,16 @@ where
             }
         }
         fn visit_f64<E: serde::de::Error>(self, v: f64) -> std::result::Result<T, E> {
-            // 2^64 is the first value past u64 (and exact as f64).
-            if v.fract() == 0.0 && (0.0..18_446_744_073_709_551_616.0).contains(&v) {
+            // Past 2^53 a float is not every integer (9007199254740993.0 reads as
+            // 9007199254740992): refused in the float's own shortest form (`1e16` as
+            // written, not the integer it rounds to), to be written as an integer.
+            if v.fract() == 0.0 && v > 9_007_199_254_740_992.0 {
+                return Err(E::invalid_value(
+                    Unexpected::Other(&format!("number {v:e}")),
+                    &"digits, not a float past 2^53",
+                ));
+            }
+            if v.fract() == 0.0 && v >= 0.0 {
                 self.visit_u64(v as u64)
             } else {
                 Err(E::invalid_value(

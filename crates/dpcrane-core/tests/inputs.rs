@@ -27,12 +27,24 @@ fn integer_fields_are_read_exactly_from_toml_json_and_set() {
     let mut s = Scenario::paper();
     s.set("plant.seed", "9007199254740993").unwrap();
     assert_eq!(s.plant.seed, big);
-    // An integral float is the integer it is (1e16 from TOML, 7.0 from JSON).
-    let s = Scenario::from_toml_str(&paper_toml_with("seed = 1e16")).unwrap();
-    assert_eq!(s.plant.seed, 10_000_000_000_000_000);
-    let e = s.validate().unwrap_err().to_string();
+    // An integral float is the integer it is (7.0 from JSON, 2^53 from TOML); past 2^53
+    // a float is no exact integer and is refused as written (`1e16`, from TOML and
+    // `--set`), not as the integer it rounds to (hostile pass 4, L1).
+    let s = Scenario::from_toml_str(&paper_toml_with("seed = 9007199254740992.0")).unwrap();
+    assert_eq!(s.plant.seed, 9_007_199_254_740_992);
+    let e = Scenario::from_toml_str(&paper_toml_with("seed = 1e16"))
+        .unwrap_err()
+        .to_string();
     assert!(
-        e.contains("plant.seed = 10000000000000000: must be <="),
+        e.contains("number 1e16") && e.contains("2^53") && !e.contains("10000000000000000"),
+        "{e}"
+    );
+    let e = Scenario::paper()
+        .set("plant.seed", "1e16")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`1e16`") && !e.contains("10000000000000000"),
         "{e}"
     );
     let json = Scenario::paper()
@@ -118,4 +130,19 @@ fn a_divergence_time_is_printed_without_rounding_noise() {
         reason: "x".into(),
     };
     assert_eq!(e.to_string(), "simulation diverged at t = 1234.567 s: x");
+}
+
+/// Hostile pass 4, W6: a choice() value past 2^53 is refused as written, as `--vary`
+/// refuses it, instead of being drawn as 2^53.
+#[test]
+fn a_sampled_integer_an_f64_cannot_hold_is_refused_as_written() {
+    let e = Sampled::parse("plant.seed=choice(0, 9007199254740993)")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`9007199254740993` is an integer past 2^53"),
+        "{e}"
+    );
+    let s = Sampled::parse("plant.seed=choice(9007199254740992, 3)").unwrap();
+    assert_eq!(s.text(), "plant.seed=choice(9007199254740992,3)");
 }
