@@ -51,9 +51,21 @@ fn read_text_file(path: &Path, limit: Limit, what: &str) -> CliResult<String> {
         .map_err(|e| CliError::Usage(format!("{}: not UTF-8 text ({e})", shown(path))))
 }
 
-/// Reads a scenario file of at most [`MAX_SCENARIO_BYTES`].
+/// Reads a scenario file of at most [`MAX_SCENARIO_BYTES`]; an empty one (`/dev/null`)
+/// is refused saying so, and naming what it is when it is no regular file.
 fn read_scenario_file(path: &Path) -> CliResult<String> {
-    read_text_file(path, SCENARIO_FILE_LIMIT, "a scenario file")
+    let text = read_text_file(path, SCENARIO_FILE_LIMIT, "a scenario file")?;
+    if text.trim().is_empty() {
+        let what = match std::fs::metadata(path) {
+            Ok(m) if !m.is_file() => "empty (a device, FIFO or socket, not a regular file)",
+            _ => "an empty file",
+        };
+        return Err(CliError::Usage(format!(
+            "{}: {what}: a scenario file needs at least [crane], [task] and [limits]",
+            shown(path)
+        )));
+    }
+    Ok(text)
 }
 
 impl ScenarioArgs {
@@ -108,10 +120,22 @@ impl ScenarioArgs {
                 parsed.map_err(|e| CliError::Usage(format!("{}: {e}", shown(path))))?
             }
         };
+        let mut given: Vec<(String, &str)> = Vec::new();
         for kv in &self.set {
             let (key, value) = kv.split_once('=').ok_or_else(|| {
                 CliError::Usage(format!("--set `{}`: expected KEY=VALUE", echo(kv)))
             })?;
+            // A field set twice would keep its last value silently.
+            let field = field_key(key);
+            if let Some((_, first)) = given.iter().find(|(f, _)| *f == field) {
+                return Err(CliError::Usage(format!(
+                    "--set {} and --set {} both set {}: give it once",
+                    echo(first.trim()),
+                    echo(kv.trim()),
+                    echo(&field)
+                )));
+            }
+            given.push((field, kv));
             s.set(key.trim(), value)?;
         }
         if let Some(m) = self.method {
@@ -138,11 +162,25 @@ impl ScenarioArgs {
     }
 }
 
+/// The field a `--set` key names, as the core locates it: trimmed, and an obstacle's
+/// index as the number it reads as (`obstacles.00.top` is `obstacles.0.top`).
+fn field_key(key: &str) -> String {
+    let key = key.trim();
+    if let Some(rest) = key.strip_prefix("obstacles.") {
+        if let Some((i, name)) = rest.split_once('.') {
+            if let Ok(i) = i.parse::<usize>() {
+                return format!("obstacles.{i}.{name}");
+            }
+        }
+    }
+    key.to_string()
+}
+
 /// Refuses a field set by two sources: a flag of `flags` ((flag, field) pairs) and an
 /// entry of `others` ((how it is given, field) pairs: `--set K`, `--vary K`, `--sample
-/// K`), or two entries of `others` of different options (a repeated `--set` keeps its
-/// last value; repeated axes and samples, and an axis that is sampled too, have the
-/// core's rules); the message names both.
+/// K`), or two entries of `others` of different options (a repeated `--set` is refused
+/// by [`ScenarioArgs::load`] with both values; repeated axes and samples, and an axis
+/// that is sampled too, have the core's rules); the message names both.
 pub fn refuse_twice_set(flags: &[(&str, &str)], others: &[(String, &str)]) -> CliResult<()> {
     let option = |given: &str| given.split(' ').next().unwrap_or("").to_string();
     let all: Vec<(String, &str)> = flags
@@ -261,12 +299,21 @@ pub fn scenario(cmd: &ScenarioCmd) -> CliResult<()> {
     }
 }
 
-/// The `plan --format table` summary.
-fn plan_table(p: &Plan) -> String {
+/// The `plan --format table` summary; `prescribed`: the transport time is the scenario's
+/// `planner.duration` (`--duration`), not a searched T*.
+fn plan_table(p: &Plan, prescribed: bool) -> String {
     let r = p.report();
     let mut t = String::new();
     let _ = writeln!(t, "dpcrane plan ({} planner)", r.method);
-    let _ = writeln!(t, "  transport time T*    {} s", sig(r.transport_time));
+    if prescribed {
+        let _ = writeln!(
+            t,
+            "  transport time T     {} s (the prescribed duration)",
+            sig(r.transport_time)
+        );
+    } else {
+        let _ = writeln!(t, "  transport time T*    {} s", sig(r.transport_time));
+    }
     match r.obstacle_time {
         Some(ts) => {
             let _ = writeln!(t, "  obstacle time ts     {} s", sig(ts));
@@ -348,7 +395,7 @@ pub fn plan(cmd: &PlanCmd) -> CliResult<()> {
                 .map_err(|e| CliError::Io(format!("cannot serialize the plan: {e}")))?;
             print(&format!("{j}\n"))
         }
-        Format::Table => print(&plan_table(&p)),
+        Format::Table => print(&plan_table(&p, s.planner.duration.is_some())),
     }
 }
 

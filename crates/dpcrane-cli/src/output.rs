@@ -125,7 +125,9 @@ fn identity(path: &Path) -> Option<Identity> {
 /// Refuses (exit 2, before anything is written) an output that is one of the inputs:
 /// the same path, or the same file through a symbolic or hard link (equal canonical
 /// paths, or equal device and inode). `outputs` and `inputs` are (option, path) pairs;
-/// `-` (stdout) is no file. The one check of every command's outputs against its inputs.
+/// an output's "option" that is no flag (does not start with `-`) is its whole name,
+/// path included (the sweep's fingerprint file). `-` (stdout) is no file. The one check
+/// of every command's outputs against its inputs.
 pub fn refuse_outputs_over_inputs(
     outputs: &[(&str, &Path)],
     inputs: &[(&str, &Path)],
@@ -145,9 +147,13 @@ pub fn refuse_outputs_over_inputs(
             let same_path = canonical.is_some() && canonical == *in_canonical;
             let same_file = inode.is_some() && inode == *in_inode;
             if same_path || same_file {
+                let named = if out_flag.starts_with('-') {
+                    format!("{out_flag} {}", shown(out))
+                } else {
+                    out_flag.to_string()
+                };
                 return Err(CliError::Usage(format!(
-                    "{out_flag} {} is the {in_flag} file {}: writing it would replace the input (choose another output path)",
-                    shown(out),
+                    "{named} is the {in_flag} file {}: writing it would replace the input (choose another output path)",
                     shown(input)
                 )));
             }

@@ -509,9 +509,17 @@ pub fn run(cmd: &SweepCmd) -> CliResult<()> {
         Destination::Regular(p) => Some(fingerprint_path(&p)),
         _ => None,
     };
+    // The fingerprint file is no flag's: it is named as what it is, beside which --out.
+    let sidecar_label = sidecar.as_ref().map(|p| {
+        format!(
+            "the fingerprint file {} (written beside --out {})",
+            shown(p),
+            shown(&cmd.out)
+        )
+    });
     let mut outputs: Vec<(&str, &Path)> = vec![("--out", cmd.out.as_path())];
-    if let Some(p) = &sidecar {
-        outputs.push(("the fingerprint file of --out", p.as_path()));
+    if let (Some(p), Some(label)) = (&sidecar, &sidecar_label) {
+        outputs.push((label.as_str(), p.as_path()));
     }
     refuse_outputs_over_inputs(&outputs, &cmd.scenario.inputs())?;
     let base = cmd.scenario.load(Some(&cmd.duration))?;

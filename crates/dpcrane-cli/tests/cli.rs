@@ -1980,15 +1980,7 @@ fn a_field_set_twice_is_refused_naming_both() {
             "{e}"
         );
     }
-    // A repeated `--set` still keeps its last value; distinct fields are fine.
-    let t = ok(&[
-        "scenario",
-        "--set",
-        "crane.payload_mass=2",
-        "--set",
-        "crane.payload_mass=3",
-    ]);
-    assert_eq!(Scenario::from_toml_str(&t).unwrap().crane.payload_mass, 3.0);
+    // A repeated `--set` of one field is refused too (tests/input_edges.rs).
 }
 
 /// Item 12: integer fields are read as integers (TOML, `--set`, `--vary`), and the
@@ -2004,10 +1996,8 @@ fn integer_fields_are_read_exactly_and_shown_as_written() {
     let s = dir.path().join("s.toml");
     let text = ok(&["scenario"]);
     assert!(text.contains("seed = 0"), "{text}");
-    for (written, shown) in [
-        ("9007199254740993", "9007199254740993"),
-        ("1e16", "10000000000000000"),
-    ] {
+    // (A float past 2^53, `1e16`, is refused as written: tests/input_edges.rs.)
+    for (written, shown) in [("9007199254740993", "9007199254740993")] {
         fs::write(&s, text.replace("seed = 0", &format!("seed = {written}"))).unwrap();
         let e = fails(&["plan", "--scenario", p(&s)], 2);
         assert!(
@@ -2023,7 +2013,7 @@ fn integer_fields_are_read_exactly_and_shown_as_written() {
     assert_eq!(Scenario::from_toml_str(&t).unwrap().plant.seed, 7);
     let e = fails(&["plan", "--set", "plant.seed=2.5"], 2);
     assert!(e.contains("plant.seed") && e.contains("2.5"), "{e}");
-    let e = fails(&["plan", "--set", "plant.seed=1e16"], 2);
+    let e = fails(&["plan", "--set", "plant.seed=10000000000000000"], 2);
     assert!(
         e.contains("plant.seed = 10000000000000000: must be <="),
         "{e}"

@@ -1,0 +1,228 @@
+//! Input edges of the CLI (hostile pass 4: W5, W6, M1, M3, M4, L1, L3): edited plan
+//! files, integers past 2^53 in samples, empty and special scenario files, the sweep's
+//! fingerprint file named as itself, a field set twice, values shown as written, and the
+//! prescribed duration labelled as such.
+
+use std::fs;
+use std::path::Path;
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn dpcrane() -> Command {
+    Command::cargo_bin("dpcrane").expect("the dpcrane binary is built")
+}
+
+struct Out {
+    code: i32,
+    stdout: String,
+    stderr: String,
+}
+
+fn run(args: &[&str]) -> Out {
+    let o = dpcrane().args(args).output().expect("dpcrane runs");
+    let out = Out {
+        code: o.status.code().expect("exited normally"),
+        stdout: String::from_utf8(o.stdout).expect("utf-8 stdout"),
+        stderr: String::from_utf8(o.stderr).expect("utf-8 stderr"),
+    };
+    assert!(
+        !out.stderr.contains("panicked"),
+        "panic in {args:?}: {}",
+        out.stderr
+    );
+    out
+}
+
+fn ok(args: &[&str]) -> String {
+    let o = run(args);
+    assert_eq!(o.code, 0, "{args:?} failed: {}", o.stderr);
+    o.stdout
+}
+
+/// Runs and expects exit 2 with one `dpcrane: ` line on stderr and nothing on stdout.
+fn refused(args: &[&str]) -> String {
+    let o = run(args);
+    assert_eq!(o.code, 2, "{args:?}: stdout {} stderr {}", o.stdout, o.stderr);
+    assert!(o.stderr.starts_with("dpcrane: "), "{}", o.stderr);
+    assert_eq!(o.stderr.trim_end().lines().count(), 1, "{}", o.stderr);
+    assert!(o.stdout.is_empty(), "{}", o.stdout);
+    o.stderr
+}
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+/// W5: a plan file whose usage or obstacle was edited is refused by every reader
+/// (exit 2, naming what differs); the untouched file is read.
+#[test]
+fn an_edited_plan_file_is_refused_by_simulate_and_export() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("p.json");
+    ok(&["plan", "--save", p(&file)]);
+    let out = dir.path().join("e.csv");
+    ok(&["simulate", "--plan", p(&file)]);
+    ok(&["export", "--plan", p(&file), "--rate", "10", "--out", p(&out)]);
+    let mut v: Value = serde_json::from_str(&fs::read_to_string(&file).unwrap()).unwrap();
+    let u = v["plan"]["usage"]["payload_swing"].as_f64().unwrap();
+    v["plan"]["usage"]["payload_swing"] = Value::from(u * 0.5);
+    let edited = dir.path().join("edited.json");
+    fs::write(&edited, serde_json::to_string(&v).unwrap()).unwrap();
+    for args in [
+        vec!["simulate", "--plan", p(&edited)],
+        vec!["export", "--plan", p(&edited), "--rate", "10", "--out", p(&out)],
+    ] {
+        let e = refused(&args);
+        assert!(
+            e.contains("plan.usage.payload_swing = ") && e.contains("the dense check finds"),
+            "{e}"
+        );
+    }
+    // The obstacle made taller than the plan was made for: the payload passes through.
+    let mut v: Value = serde_json::from_str(&fs::read_to_string(&file).unwrap()).unwrap();
+    v["scenario"]["task"]["obstacle_top"] = Value::from(0.6);
+    fs::write(&edited, serde_json::to_string(&v).unwrap()).unwrap();
+    let e = refused(&["simulate", "--plan", p(&edited)]);
+    assert!(e.contains("breaks the obstacle clearance"), "{e}");
+}
+
+/// W6: a choice() value past 2^53 is refused as written, as --vary refuses it, instead of
+/// being rounded to 2^53.
+#[test]
+fn a_sampled_integer_past_2_pow_53_is_refused_as_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rows.csv");
+    let e = refused(&[
+        "sweep",
+        "--samples",
+        "2",
+        "--sample",
+        "plant.seed=choice(9007199254740993)",
+        "--out",
+        p(&out),
+    ]);
+    assert!(e.contains("`9007199254740993` is an integer past 2^53"), "{e}");
+    assert!(!out.exists());
+    // 2^53 itself is exact, and is sampled.
+    ok(&[
+        "sweep",
+        "--samples",
+        "1",
+        "--sample",
+        "plant.seed=choice(9007199254740992)",
+        "--out",
+        p(&out),
+    ]);
+    let rows = fs::read_to_string(&out).unwrap();
+    assert!(rows.contains("9007199254740992"), "{rows}");
+}
+
+/// M1: an empty scenario file, and /dev/null, are named as what they are.
+#[test]
+fn an_empty_or_special_scenario_file_is_named() {
+    let e = refused(&["plan", "--scenario", "/dev/null"]);
+    assert!(
+        e.contains("/dev/null: empty (a device, FIFO or socket, not a regular file)"),
+        "{e}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().join("s.toml");
+    fs::write(&empty, "  \n").unwrap();
+    let e = refused(&["plan", "--scenario", p(&empty)]);
+    assert!(e.contains("s.toml: an empty file"), "{e}");
+}
+
+/// M3: a fingerprint file that is an input is named as the fingerprint file beside
+/// --out, not as an --out the user never wrote.
+#[test]
+fn a_fingerprint_file_clash_names_the_fingerprint_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("q.csv");
+    let sidecar = dir.path().join("q.csv.sweep.json");
+    fs::write(&sidecar, ok(&["scenario", "--format", "json"])).unwrap();
+    let e = refused(&[
+        "sweep",
+        "--vary",
+        "crane.payload_mass=1,2",
+        "--scenario",
+        p(&sidecar),
+        "--out",
+        p(&csv),
+    ]);
+    assert!(
+        e.contains(&format!(
+            "the fingerprint file {} (written beside --out {}) is the --scenario file",
+            p(&sidecar),
+            p(&csv)
+        )),
+        "{e}"
+    );
+    assert!(!e.contains("--out q.csv.sweep.json"), "{e}");
+    assert!(!csv.exists());
+}
+
+/// M4: a field set twice by --set is refused naming the field and both values (also
+/// through another spelling of the same path).
+#[test]
+fn a_field_set_twice_is_refused_naming_both_values() {
+    let e = refused(&[
+        "scenario",
+        "--set",
+        "crane.payload_mass=2",
+        "--set",
+        "crane.payload_mass=3",
+    ]);
+    assert!(
+        e.contains("--set crane.payload_mass=2 and --set crane.payload_mass=3 both set crane.payload_mass"),
+        "{e}"
+    );
+    let e = refused(&[
+        "plan",
+        "--set",
+        "crane.payload_mass=2",
+        "--set",
+        " crane.payload_mass =2",
+    ]);
+    assert!(e.contains("both set crane.payload_mass"), "{e}");
+    // Distinct fields are fine.
+    ok(&[
+        "scenario",
+        "--set",
+        "crane.payload_mass=2",
+        "--set",
+        "crane.hook_mass=3",
+    ]);
+}
+
+/// L1: a float past 2^53 for an integer field is shown as written (`1e16`), not as the
+/// integer it rounds to, from --set and from a scenario file.
+#[test]
+fn an_integer_written_as_a_large_float_is_shown_as_written() {
+    let e = refused(&["plan", "--set", "plant.seed=1e16"]);
+    assert!(e.contains("`1e16`") && e.contains("2^53"), "{e}");
+    assert!(!e.contains("10000000000000000"), "{e}");
+    let dir = tempfile::tempdir().unwrap();
+    let s = dir.path().join("s.toml");
+    let text = ok(&["scenario"]);
+    fs::write(&s, text.replace("seed = 0", "seed = 1e16")).unwrap();
+    let e = refused(&["plan", "--scenario", p(&s)]);
+    assert!(e.contains("1e16") && !e.contains("10000000000000000"), "{e}");
+}
+
+/// L3: a prescribed duration is labelled as such in the plan table, not as a searched T*;
+/// the JSON keys stay.
+#[test]
+fn the_plan_table_labels_a_prescribed_duration() {
+    let table = ok(&["plan", "--duration", "10"]);
+    assert!(
+        table.contains("transport time T     10.000000 s (the prescribed duration)"),
+        "{table}"
+    );
+    assert!(!table.contains("T*"), "{table}");
+    let searched = ok(&["plan"]);
+    assert!(searched.contains("transport time T*    "), "{searched}");
+    let j: Value =
+        serde_json::from_str(&ok(&["plan", "--duration", "10", "--format", "json"])).unwrap();
+    assert_eq!(j["transport_time"], 10.0);
+}
