@@ -43,7 +43,11 @@ fn ok(args: &[&str]) -> String {
 /// Runs and expects exit 2 with one `dpcrane: ` line on stderr and nothing on stdout.
 fn refused(args: &[&str]) -> String {
     let o = run(args);
-    assert_eq!(o.code, 2, "{args:?}: stdout {} stderr {}", o.stdout, o.stderr);
+    assert_eq!(
+        o.code, 2,
+        "{args:?}: stdout {} stderr {}",
+        o.stdout, o.stderr
+    );
     assert!(o.stderr.starts_with("dpcrane: "), "{}", o.stderr);
     assert_eq!(o.stderr.trim_end().lines().count(), 1, "{}", o.stderr);
     assert!(o.stdout.is_empty(), "{}", o.stdout);
@@ -63,7 +67,15 @@ fn an_edited_plan_file_is_refused_by_simulate_and_export() {
     ok(&["plan", "--save", p(&file)]);
     let out = dir.path().join("e.csv");
     ok(&["simulate", "--plan", p(&file)]);
-    ok(&["export", "--plan", p(&file), "--rate", "10", "--out", p(&out)]);
+    ok(&[
+        "export",
+        "--plan",
+        p(&file),
+        "--rate",
+        "10",
+        "--out",
+        p(&out),
+    ]);
     let mut v: Value = serde_json::from_str(&fs::read_to_string(&file).unwrap()).unwrap();
     let u = v["plan"]["usage"]["payload_swing"].as_f64().unwrap();
     v["plan"]["usage"]["payload_swing"] = Value::from(u * 0.5);
@@ -71,7 +83,15 @@ fn an_edited_plan_file_is_refused_by_simulate_and_export() {
     fs::write(&edited, serde_json::to_string(&v).unwrap()).unwrap();
     for args in [
         vec!["simulate", "--plan", p(&edited)],
-        vec!["export", "--plan", p(&edited), "--rate", "10", "--out", p(&out)],
+        vec![
+            "export",
+            "--plan",
+            p(&edited),
+            "--rate",
+            "10",
+            "--out",
+            p(&out),
+        ],
     ] {
         let e = refused(&args);
         assert!(
@@ -102,7 +122,10 @@ fn a_sampled_integer_past_2_pow_53_is_refused_as_written() {
         "--out",
         p(&out),
     ]);
-    assert!(e.contains("`9007199254740993` is an integer past 2^53"), "{e}");
+    assert!(
+        e.contains("`9007199254740993` is an integer past 2^53"),
+        "{e}"
+    );
     assert!(!out.exists());
     // 2^53 itself is exact, and is sampled.
     ok(&[
@@ -174,7 +197,9 @@ fn a_field_set_twice_is_refused_naming_both_values() {
         "crane.payload_mass=3",
     ]);
     assert!(
-        e.contains("--set crane.payload_mass=2 and --set crane.payload_mass=3 both set crane.payload_mass"),
+        e.contains(
+            "--set crane.payload_mass=2 and --set crane.payload_mass=3 both set crane.payload_mass"
+        ),
         "{e}"
     );
     let e = refused(&[
@@ -207,7 +232,10 @@ fn an_integer_written_as_a_large_float_is_shown_as_written() {
     let text = ok(&["scenario"]);
     fs::write(&s, text.replace("seed = 0", "seed = 1e16")).unwrap();
     let e = refused(&["plan", "--scenario", p(&s)]);
-    assert!(e.contains("1e16") && !e.contains("10000000000000000"), "{e}");
+    assert!(
+        e.contains("1e16") && !e.contains("10000000000000000"),
+        "{e}"
+    );
 }
 
 /// L3: a prescribed duration is labelled as such in the plan table, not as a searched T*;

@@ -197,19 +197,24 @@ fn usage_limits_clearance_and_rope_length_are_checked_again_on_load() {
     let u = p.usage.get(Quantity::TrolleyVelocity);
     // A usage edited by 1e-8 relative is refused; by 1e-10, within the tolerance, read.
     let mut q = p.clone();
-    q.usage.set(Quantity::TrolleyVelocity, Some(u * (1.0 - 1e-8)));
+    q.usage
+        .set(Quantity::TrolleyVelocity, Some(u * (1.0 - 1e-8)));
     let m = message(&to_json(&q, &s));
     assert!(
         m.contains("plan.usage.trolley_velocity = ") && m.contains("the dense check finds"),
         "{m}"
     );
-    q.usage.set(Quantity::TrolleyVelocity, Some(u * (1.0 - 1e-10)));
+    q.usage
+        .set(Quantity::TrolleyVelocity, Some(u * (1.0 - 1e-10)));
     assert!(from_json(&to_json(&q, &s)).is_ok());
     // The same profile run faster than T*: the usage is wrong and a limit is broken.
     let mut fast = p.clone();
     fast.transport_time *= 0.9;
     let m = message(&to_json(&fast, &s));
-    assert!(m.contains("above the limit") && m.contains("plan breaks limits."), "{m}");
+    assert!(
+        m.contains("above the limit") && m.contains("plan breaks limits."),
+        "{m}"
+    );
     // A taller obstacle than the plan was made for: the payload passes through it.
     let mut taller = s.clone();
     taller.task.obstacle_top = Some(0.6);
@@ -219,7 +224,10 @@ fn usage_limits_clearance_and_rope_length_are_checked_again_on_load() {
     let b = plan(&boxes).unwrap();
     boxes.obstacles[1].top = 1.1;
     let m = message(&to_json(&b, &boxes));
-    assert!(m.contains("over obstacle 2") && m.contains("obstacle clearance"), "{m}");
+    assert!(
+        m.contains("over obstacle 2") && m.contains("obstacle clearance"),
+        "{m}"
+    );
     // A rope-length limit the plan was not checked for.
     let mut rope = s.clone();
     rope.limits.min_rope_length = Some(0.3);
