@@ -179,6 +179,41 @@ pub fn invalid(field: &str, value: String, rule: &str) -> Error {
     }])
 }
 
+/// A real-number argument (rate, step, time): any Python number, but not a bool — `True`
+/// is an int to Python, but as a number of seconds or hertz it is a mistake. [`Real::get`]
+/// gives the value, or the `ValueError` naming the argument.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Real {
+    /// A number.
+    Value(f64),
+    /// A bool given where a number belongs.
+    Bool(bool),
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Real {
+    type Error = PyErr;
+
+    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        if obj.is_instance_of::<PyBool>() {
+            return Ok(Real::Bool(obj.extract::<bool>()?));
+        }
+        Ok(Real::Value(obj.extract::<f64>()?))
+    }
+}
+
+impl Real {
+    /// The number, or `ValueError`: `name = True: must be a number, not a bool`.
+    pub fn get(self, name: &str) -> PyResult<f64> {
+        match self {
+            Real::Value(v) => Ok(v),
+            Real::Bool(b) => Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "{name} = {}: must be a number, not a bool",
+                if b { "True" } else { "False" }
+            ))),
+        }
+    }
+}
+
 /// An integer argument as given (any size; `__index__` objects such as NumPy integers
 /// too), range-checked by the function that names it: PyO3's own `usize` extraction
 /// raises `OverflowError` for a negative or huge value, this gives the `ValueError` that

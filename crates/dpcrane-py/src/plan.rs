@@ -315,9 +315,13 @@ impl PyPlan {
     /// ``{EXPORT_COLUMNS[i]: float64 array}`` with rows at t = k / rate exactly, k = 0 …
     /// ceil(T* · rate) (the trolley and hoist position, velocity and acceleration and the
     /// feedforward forces; the CLI's ``dpcrane export``). ``ValueError`` for a rate that
-    /// is not finite and > 0 or gives more than 10⁸ rows.
-    fn sample_at_rate<'py>(&self, py: Python<'py>, rate: f64) -> PyResult<Bound<'py, PyDict>> {
-        let table = dpcrane_core::export::at_rate(&self.inner, rate).or_raise(py)?;
+    /// is not finite and > 0, is a bool or gives more than 10⁸ rows.
+    fn sample_at_rate<'py>(
+        &self,
+        py: Python<'py>,
+        rate: crate::convert::Real,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let table = dpcrane_core::export::at_rate(&self.inner, rate.get("rate")?).or_raise(py)?;
         let out = PyDict::new(py);
         for (j, name) in dpcrane_core::export::EXPORT_COLUMNS.iter().enumerate() {
             let col: Vec<f64> = table.rows.iter().map(|r| r[j]).collect();

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use dpcrane_core::scenario::echo;
 use dpcrane_core::Scenario;
-use pyo3::exceptions::{PyAttributeError, PyKeyError, PyTypeError};
+use pyo3::exceptions::{PyAttributeError, PyKeyError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
 
@@ -91,6 +91,46 @@ pub(crate) fn apply(
     )))
 }
 
+/// The field a dotted path names, as the core locates it: an obstacle's index as the
+/// number it reads as (`obstacles.00.top` is `obstacles.0.top`).
+fn field_key(path: &str) -> String {
+    if let Some((i, name)) = path
+        .strip_prefix("obstacles.")
+        .and_then(|r| r.split_once('.'))
+    {
+        if let Ok(i) = i.parse::<usize>() {
+            return format!("obstacles.{i}.{name}");
+        }
+    }
+    path.to_string()
+}
+
+/// A scenario file's text: a regular file with something in it (a device, FIFO or
+/// directory, or an empty file, is refused saying so, as ValueError).
+fn read_scenario_file(p: &std::path::Path) -> PyResult<String> {
+    let shown = || echo(&p.to_string_lossy());
+    let meta = std::fs::metadata(p)?;
+    if !meta.is_file() {
+        let what = if meta.is_dir() {
+            "a directory"
+        } else {
+            "a device, FIFO or socket"
+        };
+        return Err(PyValueError::new_err(format!(
+            "{}: {what}, not a regular file: from_toml reads a scenario file or TOML text",
+            shown()
+        )));
+    }
+    let text = std::fs::read_to_string(p)?;
+    if text.trim().is_empty() {
+        return Err(PyValueError::new_err(format!(
+            "{}: an empty file: a scenario file needs at least [crane], [task] and [limits]",
+            shown()
+        )));
+    }
+    Ok(text)
+}
+
 #[pymethods]
 impl PyScenario {
     /// The paper's Section IV scenario (same as :meth:`Scenario.paper`).
@@ -112,7 +152,9 @@ impl PyScenario {
 
     /// A scenario from TOML: ``source`` is TOML text, a path (``pathlib.Path`` or any
     /// ``os.PathLike``), or a ``str`` naming an existing file. Unknown keys raise
-    /// ``ValueError`` naming the key; unreadable files raise ``OSError``.
+    /// ``ValueError`` naming the key; so do a path that is no regular file (a device such
+    /// as ``/dev/null``, a FIFO, a directory) and an empty file, saying which; unreadable
+    /// files raise ``OSError``.
     /// The scenario is not validated here.
     #[staticmethod]
     fn from_toml(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Self> {
@@ -122,8 +164,8 @@ impl PyScenario {
             let s: &str = &s;
             let p = std::path::Path::new(s);
             let one_line = !s.contains('\n');
-            if one_line && p.is_file() {
-                std::fs::read_to_string(p)?
+            if one_line && (p.is_file() || (!s.contains('=') && p.exists())) {
+                read_scenario_file(p)?
             } else if one_line && !s.trim().is_empty() && !s.contains('=') && !s.contains('[') {
                 // No TOML syntax at all: a path that does not exist.
                 return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
@@ -134,7 +176,7 @@ impl PyScenario {
                 s.to_string()
             }
         } else if let Ok(p) = source.extract::<PathBuf>() {
-            std::fs::read_to_string(&p)?
+            read_scenario_file(&p)?
         } else {
             return Err(PyTypeError::new_err(format!(
                 "from_toml expects TOML text, a path or a path-like object, not {}",
@@ -187,9 +229,23 @@ impl PyScenario {
         kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let mut s = self.inner.clone();
+        // A field given twice (in `changes` and as a keyword, or as two spellings of one
+        // obstacle index) would keep one value silently.
+        let mut given: Vec<(String, String)> = Vec::new();
         for d in [changes, kwargs].into_iter().flatten() {
             for (k, v) in d.iter() {
                 let path: String = k.extract()?;
+                let field = field_key(&path);
+                let shown = v.repr().map_or_else(|_| "?".into(), |r| r.to_string());
+                if let Some((first, before)) = given.iter().find(|(f, _)| *f == field) {
+                    return Err(PyValueError::new_err(format!(
+                        "{} is given twice ({} and {}): give it once",
+                        echo(first),
+                        echo(before),
+                        echo(&shown)
+                    )));
+                }
+                given.push((field, shown));
                 apply(py, &mut s, &path, &v)?;
             }
         }

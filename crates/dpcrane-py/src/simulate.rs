@@ -6,7 +6,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{serialize_to_py, IntArg};
+use crate::convert::{serialize_to_py, IntArg, Real};
 use crate::errors::OrRaise;
 use crate::plan::PyPlan;
 use crate::scenario::PyScenario;
@@ -38,7 +38,7 @@ pub struct PySimulation {
 /// released while planning and integrating; Ctrl-C raises ``KeyboardInterrupt``.
 #[pyfunction]
 #[pyo3(
-    signature = (scenario=None, plan=None, controller="pd", dt=1e-3, settle=5.0, duration=None, record_every=IntArg::Value(1)),
+    signature = (scenario=None, plan=None, controller="pd", dt=Real::Value(1e-3), settle=Real::Value(5.0), duration=None, record_every=IntArg::Value(1)),
     text_signature = "(scenario=None, plan=None, controller='pd', dt=0.001, settle=5.0, duration=None, record_every=1)"
 )]
 #[allow(clippy::too_many_arguments)]
@@ -47,12 +47,14 @@ pub fn simulate(
     scenario: Option<&Bound<'_, PyScenario>>,
     plan: Option<&Bound<'_, PyPlan>>,
     controller: &str,
-    dt: f64,
-    settle: f64,
-    duration: Option<f64>,
+    dt: Real,
+    settle: Real,
+    duration: Option<Real>,
     record_every: IntArg,
 ) -> PyResult<PySimulation> {
     let controller = Controller::parse(controller).or_raise(py)?;
+    let (dt, settle) = (dt.get("dt")?, settle.get("settle")?);
+    let duration = duration.map(|d| d.get("duration")).transpose()?;
     let record_every = record_every
         .in_range("record_every", usize::MAX as u64, "")
         .or_raise(py)? as usize;

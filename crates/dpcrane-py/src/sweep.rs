@@ -17,7 +17,7 @@ use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyInt, PyList, PyTuple};
 
-use crate::convert::{float_array, invalid, IntArg};
+use crate::convert::{float_array, invalid, IntArg, Real};
 use crate::errors::{to_py_err, OrRaise};
 use crate::scenario::PyScenario;
 
@@ -174,8 +174,15 @@ impl Request {
 }
 
 /// The simulation options of a call, when it simulates.
-fn sim_args(simulate: bool, controller: &str, dt: f64, settle: f64) -> Option<(&str, f64, f64)> {
-    simulate.then_some((controller, dt, settle))
+/// `dt` and `settle` are read (a bool refused, naming it) whether or not it simulates.
+fn sim_args(
+    simulate: bool,
+    controller: &str,
+    dt: Real,
+    settle: Real,
+) -> PyResult<Option<(&str, f64, f64)>> {
+    let (dt, settle) = (dt.get("dt")?, settle.get("settle")?);
+    Ok(simulate.then_some((controller, dt, settle)))
 }
 
 /// Runs a sweep over the cartesian product of ``axes`` (``{path: values}`` or a sequence
@@ -206,7 +213,7 @@ fn sim_args(simulate: bool, controller: &str, dt: f64, settle: f64) -> Option<(&
 // The defaults are the core's (`DEFAULT_DT`, `DEFAULT_SETTLE`); the text signature shows
 // their values, which tests/python/test_sweep.py checks against them.
 #[pyo3(
-    signature = (scenario, axes, simulate=false, controller="pd", dt=SimOptions::default().dt, settle=SimOptions::default().settle, jobs=None, out=None, samples=None, seed=None, distributions=None),
+    signature = (scenario, axes, simulate=false, controller="pd", dt=Real::Value(SimOptions::default().dt), settle=Real::Value(SimOptions::default().settle), jobs=None, out=None, samples=None, seed=None, distributions=None),
     text_signature = "(scenario, axes, simulate=False, controller='pd', dt=0.001, settle=5.0, jobs=None, out=None, samples=None, seed=None, distributions=None)"
 )]
 #[allow(clippy::too_many_arguments)]
@@ -216,8 +223,8 @@ pub fn sweep<'py>(
     axes: &Bound<'py, PyAny>,
     simulate: bool,
     controller: &str,
-    dt: f64,
-    settle: f64,
+    dt: Real,
+    settle: Real,
     jobs: Option<&Bound<'py, PyAny>>,
     out: Option<PathBuf>,
     samples: Option<IntArg>,
@@ -229,7 +236,7 @@ pub fn sweep<'py>(
         py,
         scenario,
         axes,
-        sim_args(simulate, controller, dt, settle),
+        sim_args(simulate, controller, dt, settle)?,
         mc,
     )?;
     let pool = req.pool(py, jobs)?;
@@ -275,8 +282,8 @@ pub fn sweep_check(
     axes: &Bound<'_, PyAny>,
     simulate: bool,
     controller: &str,
-    dt: f64,
-    settle: f64,
+    dt: Real,
+    settle: Real,
     jobs: Option<&Bound<'_, PyAny>>,
     samples: Option<IntArg>,
     seed: Option<IntArg>,
@@ -287,7 +294,7 @@ pub fn sweep_check(
         py,
         scenario,
         axes,
-        sim_args(simulate, controller, dt, settle),
+        sim_args(simulate, controller, dt, settle)?,
         mc,
     )?;
     to_jobs(py, jobs)?;
@@ -307,8 +314,8 @@ pub fn sweep_csv_rows(
     axes: &Bound<'_, PyAny>,
     simulate: bool,
     controller: &str,
-    dt: f64,
-    settle: f64,
+    dt: Real,
+    settle: Real,
     jobs: Option<&Bound<'_, PyAny>>,
     samples: Option<IntArg>,
     seed: Option<IntArg>,
@@ -320,7 +327,7 @@ pub fn sweep_csv_rows(
         py,
         scenario,
         axes,
-        sim_args(simulate, controller, dt, settle),
+        sim_args(simulate, controller, dt, settle)?,
         mc,
     )?;
     let range = req.restrict(rows)?;
@@ -349,8 +356,8 @@ pub fn sweep_columns<'py>(
     axes: &Bound<'py, PyAny>,
     simulate: bool,
     controller: &str,
-    dt: f64,
-    settle: f64,
+    dt: Real,
+    settle: Real,
     jobs: Option<&Bound<'py, PyAny>>,
     samples: Option<IntArg>,
     seed: Option<IntArg>,
@@ -362,7 +369,7 @@ pub fn sweep_columns<'py>(
         py,
         scenario,
         axes,
-        sim_args(simulate, controller, dt, settle),
+        sim_args(simulate, controller, dt, settle)?,
         mc,
     )?;
     let range = req.restrict(rows)?;
@@ -383,8 +390,8 @@ pub fn sweep_csv_start(
     out: PathBuf,
     simulate: bool,
     controller: &str,
-    dt: f64,
-    settle: f64,
+    dt: Real,
+    settle: Real,
     samples: Option<IntArg>,
     seed: Option<IntArg>,
     distributions: Option<&Bound<'_, PyAny>>,
@@ -394,7 +401,7 @@ pub fn sweep_csv_start(
         py,
         scenario,
         axes,
-        sim_args(simulate, controller, dt, settle),
+        sim_args(simulate, controller, dt, settle)?,
         mc,
     )?;
     start_csv(&req, &out).map(|_| ())

@@ -154,7 +154,13 @@ impl PyTracker {
     }
 
     /// The forces ``(fx, fl)`` in N at time ``t`` (s) and ``state`` (see the class).
-    fn __call__(&self, py: Python<'_>, t: f64, state: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+    fn __call__(
+        &self,
+        py: Python<'_>,
+        t: crate::convert::Real,
+        state: &Bound<'_, PyAny>,
+    ) -> PyResult<(f64, f64)> {
+        let t = t.get("t")?;
         let z = extract_state(state)?;
         self.inner.control(t, &z).or_raise(py)
     }
