@@ -1997,16 +1997,12 @@ fn integer_fields_are_read_exactly_and_shown_as_written() {
     let text = ok(&["scenario"]);
     assert!(text.contains("seed = 0"), "{text}");
     // (A float past 2^53, `1e16`, is refused as written: tests/input_edges.rs.)
-    for (written, shown) in [("9007199254740993", "9007199254740993")] {
-        fs::write(&s, text.replace("seed = 0", &format!("seed = {written}"))).unwrap();
-        let e = fails(&["plan", "--scenario", p(&s)], 2);
-        assert!(
-            e.contains(&format!(
-                "plant.seed = {shown}: must be <= 9007199254740992"
-            )),
-            "{written}: {e}"
-        );
-    }
+    fs::write(&s, text.replace("seed = 0", "seed = 9007199254740993")).unwrap();
+    let e = fails(&["plan", "--scenario", p(&s)], 2);
+    assert!(
+        e.contains("plant.seed = 9007199254740993: must be <= 9007199254740992"),
+        "{e}"
+    );
     // An integral float is an integer; a fraction is refused naming it.
     fs::write(&s, text.replace("seed = 0", "seed = 7.0")).unwrap();
     let t = ok(&["scenario", "--scenario", p(&s)]);

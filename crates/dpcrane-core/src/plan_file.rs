@@ -329,7 +329,8 @@ fn verify(plan: &Plan, s: &Scenario) -> Result<()> {
             }
             (Some(u), Some(r)) => {
                 let worst = found.iter().flatten().fold(r, |a, &b| a.max(b));
-                if !(worst <= 1.0 + USAGE_TOLERANCE) {
+                // NaN (never within a limit) is refused too.
+                if worst.is_nan() || worst > 1.0 + USAGE_TOLERANCE {
                     return Err(bad(format!(
                         "plan.usage.{name} = {}: the dense check finds usage {} on this scenario, above the limit (1): the plan breaks limits.{name}",
                         v(u),
@@ -350,9 +351,10 @@ fn verify(plan: &Plan, s: &Scenario) -> Result<()> {
     clearance(plan, s)
 }
 
-/// The payload over each obstacle span at or above its level (`task.payload_half_height
-/// + task.clearance` above the top), and nowhere below the task's depth (the rope never
-/// longer than at rest), sampled on the check's grid with each edge crossing located.
+/// The payload over each obstacle span at or above its level (`task.payload_half_height`
+/// plus `task.clearance` above the top), and nowhere below the task's depth (the rope
+/// never longer than at rest), sampled on the check's grid with each edge crossing
+/// located.
 fn clearance(plan: &Plan, s: &Scenario) -> Result<()> {
     let p = &plan.profile;
     let n = s.search.grid_points.max(3);
