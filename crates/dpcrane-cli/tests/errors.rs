@@ -288,15 +288,7 @@ fn a_field_set_twice_is_refused_naming_both() {
             "{e}"
         );
     }
-    // A repeated `--set` still keeps its last value; distinct fields are fine.
-    let t = ok(&[
-        "scenario",
-        "--set",
-        "crane.payload_mass=2",
-        "--set",
-        "crane.payload_mass=3",
-    ]);
-    assert_eq!(Scenario::from_toml_str(&t).unwrap().crane.payload_mass, 3.0);
+    // A repeated `--set` of one field is refused too (tests/input_edges.rs).
 }
 
 /// The messages a new user meets.

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use dpcrane_core::scenario::{echo, TextFormat, MAX_SCENARIO_BYTES};
 use dpcrane_core::Scenario;
-use pyo3::exceptions::{PyAttributeError, PyKeyError, PyTypeError};
+use pyo3::exceptions::{PyAttributeError, PyKeyError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
 
@@ -120,6 +120,39 @@ pub(crate) fn apply(
     )))
 }
 
+/// The field a dotted path names, as the core locates it: an obstacle's index as the
+/// number it reads as (`obstacles.00.top` is `obstacles.0.top`).
+fn field_key(path: &str) -> String {
+    if let Some((i, name)) = path
+        .strip_prefix("obstacles.")
+        .and_then(|r| r.split_once('.'))
+    {
+        if let Ok(i) = i.parse::<usize>() {
+            return format!("obstacles.{i}.{name}");
+        }
+    }
+    path.to_string()
+}
+
+/// A scenario file's text: a regular file (a device, FIFO or directory is refused saying
+/// so, as ValueError).
+fn read_scenario_file(p: &std::path::Path) -> PyResult<String> {
+    let shown = || echo(&p.to_string_lossy());
+    let meta = std::fs::metadata(p)?;
+    if !meta.is_file() {
+        let what = if meta.is_dir() {
+            "a directory"
+        } else {
+            "a device, FIFO or socket"
+        };
+        return Err(PyValueError::new_err(format!(
+            "{}: {what}, not a regular file: from_toml reads a scenario file or TOML text",
+            shown()
+        )));
+    }
+    Ok(std::fs::read_to_string(p)?)
+}
+
 #[pymethods]
 impl PyScenario {
     /// The paper's Section IV scenario (same as :meth:`Scenario.paper`).
@@ -143,8 +176,10 @@ impl PyScenario {
     /// ``os.PathLike``), or a ``str`` naming an existing file. The text gives only what
     /// differs from the paper's scenario, or from the file its top-level
     /// ``base = "FILE"`` names (relative to the file's directory; to the working
-    /// directory for a text). Unknown keys raise ``ValueError`` naming the key;
-    /// unreadable files raise ``OSError``. The scenario is not validated here.
+    /// directory for a text); an empty file is the paper's scenario. Unknown keys raise
+    /// ``ValueError`` naming the key; so does a path that is no regular file (a device
+    /// such as ``/dev/null``, a FIFO, a directory), saying which; unreadable files raise
+    /// ``OSError``. The scenario is not validated here.
     #[staticmethod]
     fn from_toml(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Self> {
         // The file a path names (its directory resolves a relative `base`).
@@ -155,9 +190,9 @@ impl PyScenario {
             let s: &str = &s;
             let p = std::path::Path::new(s);
             let one_line = !s.contains('\n');
-            if one_line && p.is_file() {
+            if one_line && (p.is_file() || (!s.contains('=') && p.exists())) {
                 file = Some(p.to_path_buf());
-                std::fs::read_to_string(p)?
+                read_scenario_file(p)?
             } else if one_line && !s.trim().is_empty() && !s.contains('=') && !s.contains('[') {
                 // No TOML syntax at all: a path that does not exist.
                 return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
@@ -168,7 +203,7 @@ impl PyScenario {
                 s.to_string()
             }
         } else if let Ok(p) = source.extract::<PathBuf>() {
-            let text = std::fs::read_to_string(&p)?;
+            let text = read_scenario_file(&p)?;
             file = Some(p);
             text
         } else {
@@ -226,9 +261,23 @@ impl PyScenario {
         kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let mut s = self.inner.clone();
+        // A field given twice (in `changes` and as a keyword, or as two spellings of one
+        // obstacle index) would keep one value silently.
+        let mut given: Vec<(String, String)> = Vec::new();
         for d in [changes, kwargs].into_iter().flatten() {
             for (k, v) in d.iter() {
                 let path: String = k.extract()?;
+                let field = field_key(&path);
+                let shown = v.repr().map_or_else(|_| "?".into(), |r| r.to_string());
+                if let Some((first, before)) = given.iter().find(|(f, _)| *f == field) {
+                    return Err(PyValueError::new_err(format!(
+                        "{} is given twice ({} and {}): give it once",
+                        echo(first),
+                        echo(before),
+                        echo(&shown)
+                    )));
+                }
+                given.push((field, shown));
                 apply(py, &mut s, &path, &v)?;
             }
         }
