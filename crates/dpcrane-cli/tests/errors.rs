@@ -5,8 +5,6 @@
 use std::fs;
 use std::process::Stdio;
 
-use dpcrane_core::Scenario;
-
 mod common;
 use common::*;
 
