@@ -11,6 +11,7 @@ use pyo3::types::PyTuple;
 
 pub mod convert;
 pub mod errors;
+pub mod html;
 pub mod interrupt;
 pub mod plan;
 pub mod scenario;

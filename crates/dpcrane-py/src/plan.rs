@@ -196,6 +196,53 @@ impl PyPlan {
         }
     }
 
+    /// The plan as an HTML table (notebooks): transport time, obstacle time, the usage
+    /// of every limit (the active one marked) and what the plan asks of the hoist.
+    fn _repr_html_(&self) -> String {
+        use crate::html::escape;
+        use dpcrane_core::error::format_rounded;
+        let p = &self.inner;
+        let h = p.hoist_physics();
+        let mut rows = String::new();
+        let mut row = |name: &str, value: String, unit: &str, note: &str| {
+            rows.push_str(&format!(
+                "<tr><td>{}</td><td style=\"text-align:right\">{}</td><td>{}</td><td>{}</td></tr>",
+                escape(name),
+                escape(&value),
+                escape(unit),
+                escape(note)
+            ));
+        };
+        let what = if p.bracket_contains_optimum {
+            "transport time T*"
+        } else {
+            "transport time T"
+        };
+        row(what, format_rounded(p.transport_time, 7), "s", "");
+        match p.obstacle_time {
+            Some(ts) => row("obstacle time ts", format_rounded(ts, 7), "s", ""),
+            None => row("obstacle time ts", "-".into(), "", "no obstacle"),
+        }
+        for (k, u) in p.usage.iter() {
+            let note = if k == p.active_constraint { "active" } else { "" };
+            row(&format!("usage {}", k.name()), format!("{u:.6}"), "", note);
+        }
+        row("peak rope speed", format_rounded(h.peak_hoist_velocity, 6), "m/s", "");
+        row(
+            "peak rope acceleration",
+            format_rounded(h.peak_hoist_acceleration, 6),
+            "m/s^2",
+            "",
+        );
+        row("least rope tension", format_rounded(h.min_rope_tension, 6), "N", "");
+        format!(
+            "<table><caption>dpcrane.Plan ({} method)</caption>\
+             <thead><tr><th></th><th>value</th><th>unit</th><th></th></tr></thead>\
+             <tbody>{rows}</tbody></table>",
+            escape(p.method.name())
+        )
+    }
+
     /// The plan summary as a dict, with the keys of the CLI's ``plan --format json``
     /// (``hoist``: the peak rope speed and acceleration and the least rope tension,
     /// limited or not).

@@ -10,6 +10,7 @@ use pyo3::types::{PyBool, PyDict, PyTuple};
 
 use crate::convert::{serialize_to_py, IntArg, Real};
 use crate::errors::OrRaise;
+use crate::html::escape;
 use crate::plan::PyPlan;
 use crate::scenario::PyScenario;
 
@@ -331,13 +332,6 @@ fn same_series(a: &Bound<'_, PyDict>, b: &Bound<'_, PyDict>) -> PyResult<bool> {
         }
     }
     Ok(true)
-}
-
-/// `text` with `&`, `<`, `>` escaped for HTML.
-fn escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
 }
 
 /// The metrics as an HTML table: one row per metric of the core's table (per obstacle

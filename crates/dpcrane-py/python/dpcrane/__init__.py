@@ -101,9 +101,38 @@ __all__ = [
     "simulate",
     "summary",
     "sweep",
+    "SweepTable",
     "validate_axes",
     "__version__",
 ]
+
+class SweepTable(Dict[str, np.ndarray]):
+    """The columns of a sweep, ``{column: numpy.ndarray}`` (a ``dict``), shown in
+    notebooks as an HTML table of its first rows."""
+
+    #: Rows :meth:`_repr_html_` shows.
+    HTML_ROWS = 20
+
+    def _repr_html_(self) -> str:
+        import html
+
+        rows = len(next(iter(self.values()))) if self else 0
+        shown = min(rows, self.HTML_ROWS)
+
+        def cell(v: Any) -> str:
+            if isinstance(v, (float, np.floating)):
+                return "" if np.isnan(v) else f"{float(v):.7g}"
+            return html.escape(str(v))
+
+        head = "".join(f"<th>{html.escape(c)}</th>" for c in self)
+        body = "".join(
+            "<tr>" + "".join(f"<td>{cell(col[i])}</td>" for col in self.values()) + "</tr>"
+            for i in range(shown)
+        )
+        more = f", the first {shown}" if shown < rows else ""
+        return (f"<table><caption>dpcrane sweep: {rows} rows{more}</caption>"
+                f"<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
+
 
 ArrayLike = Union[float, Sequence[float], "np.ndarray"]
 _Axes = Union[Mapping[str, ArrayLike], Sequence[Tuple[str, ArrayLike]]]
@@ -127,7 +156,7 @@ def sweep(
     samples: Optional[int] = ...,
     seed: Optional[int] = ...,
     distributions: _Distributions = ...,
-) -> Dict[str, np.ndarray]: ...
+) -> SweepTable: ...
 @overload
 def sweep(
     scenario: Optional[Scenario],
@@ -176,7 +205,7 @@ def sweep(
     samples: Optional[int] = None,
     seed: Optional[int] = None,
     distributions: _Distributions = None,
-) -> Union[Dict[str, np.ndarray], int, Any]:
+) -> Union[SweepTable, int, Any]:
     """Plan (and optionally simulate) every point of a parameter grid, in parallel.
 
     ``axes`` maps dotted scenario paths to values (a number or a 1-D array-like), e.g.
@@ -187,7 +216,8 @@ def sweep(
     fastest), as in the CLI's ``dpcrane sweep``. ``scenario=None`` sweeps around the
     paper's scenario.
 
-    Returns ``{column: numpy.ndarray}`` with the columns of the CLI's sweep CSV: the axis
+    Returns a :class:`SweepTable` ``{column: numpy.ndarray}`` (a ``dict``) with the
+    columns of the CLI's sweep CSV: the axis
     paths, ``status`` (``ok`` / ``infeasible`` / ``invalid`` / ``diverged``), ``error``
     (the core's message, empty when ok), ``transport_time``, ``obstacle_time``,
     ``active_constraint``, ``feasibility_checks``, ``usage_<constraint>`` for every name
@@ -243,9 +273,11 @@ def sweep(
         seed=seed,
         distributions=None if distributions is None else _distribution_texts(distributions),
     )
-    if out is not None or not as_frame:
+    if out is not None:
         return cols
     assert not isinstance(cols, int)  # a row count only with out=
+    if not as_frame:
+        return SweepTable(cols)
     return _frames.frame(cols, "dpcrane.sweep(..., as_frame=True)")
 
 

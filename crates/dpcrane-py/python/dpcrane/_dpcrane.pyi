@@ -171,7 +171,9 @@ class Plan:
     def scenario(self) -> Scenario:
         """The scenario planned."""
     def to_dict(self) -> Dict[str, Any]:
-        """The summary with the CLI's JSON keys."""
+        """The summary with the CLI's JSON keys (``hoist``: peak rope speed and
+        acceleration, least rope tension)."""
+    def _repr_html_(self) -> str: ...
     def to_json(self) -> str:
         """The plan and its scenario as a plan file's JSON text (versioned, exact)."""
     @staticmethod

@@ -62,6 +62,7 @@ except ImportError as _e:  # pragma: no cover - depends on the environment
     ) from _e
 
 from . import _dpcrane, _frames
+from . import SweepTable
 from ._dpcrane import TEXT_COLUMNS, Scenario
 
 __all__ = ["DEFAULT_CHUNK", "sweep"]
@@ -461,5 +462,5 @@ def sweep(
         cols = sink.columns()
         if as_frame:
             return _frames.frame(cols, what)
-        return cols
+        return SweepTable(cols)
     return rows
