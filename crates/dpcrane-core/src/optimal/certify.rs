@@ -350,6 +350,9 @@ pub(super) struct Certification {
     fixed: bool,
     /// At a fixed T: the best candidate so far (see [`Termination::Exceeded`]).
     best: Option<Exceeded>,
+    /// At a fixed T: the lowest-usage certified plan so far (the rounds go on while its
+    /// dense usage is more than [`REFINE_THRESHOLD`] above the LP's optimum).
+    certified: Option<Box<Plan>>,
 }
 
 /// The best candidate at a fixed T that breaks a limit or the corridor.
@@ -426,6 +429,7 @@ impl Certification {
             prev_dense: PerQuantity::<f64>::default(),
             fixed: false,
             best: None,
+            certified: None,
         }
     }
 
@@ -492,7 +496,7 @@ impl Certification {
             for q in lp::LP_QUANTITIES {
                 usage.set(q, Some(dense[q]));
             }
-            return Ok(Step::Done(Termination::Certified(Box::new(Plan {
+            let plan = Box::new(Plan {
                 method: Method::Optimal,
                 transport_time: self.t,
                 obstacle_time: crossings.first().map(|c| c.entry_time),
@@ -507,18 +511,45 @@ impl Certification {
                 // below T* can plan). So no infeasible end is claimed.
                 infeasible_below: 0.0,
                 bracket_contains_optimum: false,
-                profile,
+                profile: profile.clone(),
                 params: Params::from(&s.crane),
-            }))));
-        }
-        if self.fixed {
+            });
+            if !self.fixed {
+                return Ok(Step::Done(Termination::Certified(plan)));
+            }
+            // At a fixed T the first certified candidate need not be the LP's best: its
+            // dense peaks can be well above the LP grid's (the paper scenario, fixed
+            // hoist, 5.62 s: 0.99964 against the LP's 0.973, and 5.61 s planned 0.97860).
+            // The rounds go on with the limit factors of those peaks while the dense usage
+            // is more than REFINE_THRESHOLD above the LP optimum; the lowest certified
+            // usage is the plan.
+            let u = plan.usage.max();
+            let lower = self.certified.as_ref().is_none_or(|b| u < b.usage.max());
+            if lower {
+                self.certified = Some(plan);
+            }
+            if !lower
+                || u <= self.solution.usage * (1.0 + REFINE_THRESHOLD)
+                || self.round >= opts.max_refinements
+            {
+                return Ok(Step::Done(Termination::Certified(
+                    self.certified.take().expect("a certified plan"),
+                )));
+            }
+        } else if self.fixed {
             if let Some(end) =
                 self.fixed_round(&peaks, &dense, check.as_ref(), worst, opts.max_refinements)
             {
-                return Ok(Step::Done(Termination::Exceeded(end)));
+                return Ok(Step::Done(match self.certified.take() {
+                    Some(plan) => Termination::Certified(plan),
+                    None => Termination::Exceeded(end),
+                }));
             }
         }
         if self.round >= opts.max_refinements {
+            if let Some(plan) = self.certified.take() {
+                return Ok(Step::Done(Termination::Certified(plan)));
+            }
             return Ok(Step::Done(Termination::Exhausted {
                 rounds: self.round,
                 transport_time: self.t,
@@ -626,6 +657,9 @@ impl Certification {
             match p.evaluate(&setup, sigma, self.t)? {
                 lp::LpOutcome::Solved(sol) => self.solution = sol,
                 _ => {
+                    if let Some(plan) = self.certified.take() {
+                        return Ok(Step::Done(Termination::Certified(plan)));
+                    }
                     if let Some(best) = self.best {
                         return Ok(Step::Done(Termination::Exceeded(best)));
                     }

@@ -1469,10 +1469,10 @@ pub const MAX_HELD_POINTS: usize = 200_001;
 /// 6 s of 5.8). The knots of both splines are compressed by r = T*/t onto [0, r] and a
 /// rest piece on [r, 1] (a knot of multiplicity p + 1 at r, its coefficients the end
 /// value) follows: x2′…x2⁽⁷⁾ vanish at the end of `p` (33), so every map (21), (22),
-/// (11) is continuous there; y2‴ may jump to 0, which no limit's peak sees. `None` unless
-/// both flat outputs are splines (a co-optimized plan) and the held profile's check
-/// passes.
-fn held(s: &Scenario, p: &Plan, t: f64) -> Option<Plan> {
+/// (11) is continuous there; y2‴ may jump to 0, which no limit's peak sees. A piecewise
+/// y2 (the fixed hoist) keeps its moves, their τ compressed by r. `None` unless x2 is a
+/// spline (an optimal plan) and the held profile's check passes.
+pub(super) fn held(s: &Scenario, p: &Plan, t: f64) -> Option<Plan> {
     let r = p.transport_time / t;
     if !(r > 0.0 && r <= 1.0) {
         return None;
@@ -1480,7 +1480,6 @@ fn held(s: &Scenario, p: &Plan, t: f64) -> Option<Plan> {
     let X2Profile::Spline { start, curve } = &p.profile.x2 else {
         return None;
     };
-    let y2 = p.profile.y2.as_spline()?;
     let profile = if r == 1.0 {
         p.profile.clone()
     } else {
@@ -1494,16 +1493,28 @@ fn held(s: &Scenario, p: &Plan, t: f64) -> Option<Plan> {
             coeffs.extend(std::iter::repeat_n(last, deg + 1));
             BSplineCurve::new(BSplineBasis::with_knots(deg, knots).ok()?, coeffs).ok()
         };
+        let depth = p.profile.y2.depth();
+        let y2 = match (p.profile.y2.as_spline(), p.profile.y2.piecewise_parts()) {
+            (Some(y2), _) => HoistProfile::spline(depth, hold(y2)?)?,
+            (None, Some((moves, k))) => {
+                let moves: Vec<[f64; 4]> = moves
+                    .iter()
+                    .map(|m| [m[0] * r, m[1] * r, m[2], m[3]])
+                    .collect();
+                HoistProfile::from_piecewise_parts(depth, &moves, k)
+            }
+            (None, None) => return None,
+        };
         FlatProfile {
             x2: X2Profile::Spline {
                 start: *start,
                 curve: hold(curve)?,
             },
-            y2: HoistProfile::spline(p.profile.y2.depth(), hold(y2)?)?,
+            y2,
         }
     };
     let o = &s.planner.optimal;
-    let dense = (o.hoist_grid_points - 1) * o.certification_factor + 1;
+    let dense = (o.hoist_grid_points.max(o.lp_grid_points) - 1) * o.certification_factor + 1;
     let mut spec = GridSpec::from_scenario(s);
     spec.grid_points = (((dense - 1) as f64 / r).ceil() as usize + 1)
         .max(s.search.grid_points)
@@ -1545,8 +1556,9 @@ pub(super) fn plan_at(
     fixed: Result<Plan>,
     stretched: Option<Plan>,
     searched: Option<&Plan>,
+    prev: Option<&Plan>,
 ) -> Result<Plan> {
-    let held = searched.and_then(|p| held(s, p, t));
+    let held = prev.or(searched).and_then(|p| held(s, p, t));
     let mut starts: Vec<Plan> = fixed
         .iter()
         .cloned()
@@ -1560,10 +1572,31 @@ pub(super) fn plan_at(
         return fixed;
     }
     let mut setup = Setup::new(s)?;
-    let (mut best, mut sh) = match starts.first() {
-        Some(first) => (Some(first.clone()), setup.fit(&first.profile)),
-        None => (None, setup.fit(&crate::plan::flat_profile_polynomial(s))),
-    };
+    let best = starts.first().cloned();
+    // The SLP starts from the shape of least merit at t among the start plans' and the
+    // searched and previous plans' own shapes (time-scaled to t, certified or not): a
+    // held plan's rest piece is not in the uniform basis, and its fit can be far off (two
+    // boxes at 7.5 s: usage 13.8 and a clearance violation of 0.12 m on the LP grid).
+    let mut shapes: Vec<Shape> = starts
+        .iter()
+        .chain(searched)
+        .chain(prev)
+        .map(|p| setup.fit(&p.profile))
+        .filter(Shape::is_finite)
+        .collect();
+    if starts.is_empty() {
+        shapes.push(setup.fit(&crate::plan::flat_profile_polynomial(s)));
+    }
+    let mut sh = shapes
+        .iter()
+        .map(|sh| (setup.eval(sh, t).merit(), sh))
+        .filter(|(m, _)| !m.is_nan())
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map_or_else(
+            || setup.fit(&crate::plan::flat_profile_polynomial(s)),
+            |(_, sh)| sh.clone(),
+        );
+    let mut best = best;
     if !sh.is_finite() {
         // Only a start plan (or, without one, the fixed-hoist planner's error).
         return best.map_or(fixed, Ok);

@@ -164,21 +164,66 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
         // (`coopt::held`): a duration at or above T* always plans.
         let mut free = s.clone();
         free.planner.duration = None;
-        let searched = plan_searched_or_fixed(&free)
-            .ok()
-            .filter(|p| p.transport_time <= duration);
-        let stretched = searched
-            .as_ref()
-            .and_then(|p| certify::stretched(s, p, duration));
-        return coopt::plan_at(
-            s,
-            duration,
-            plan_searched_or_fixed(s),
-            stretched,
-            searched.as_ref(),
-        );
+        let searched = plan_searched_or_fixed(&free).ok();
+        // The plans of the ladder below the duration, each held at rest to the next
+        // (`ladder`): usage(duration) ≤ usage(g) for every ladder point g < duration.
+        let mut prev: Option<Plan> = None;
+        for g in ladder(searched.as_ref(), duration) {
+            let sg = at_duration(s, g);
+            let held_from = searched.as_ref().filter(|p| p.transport_time <= g);
+            let stretched = held_from.and_then(|p| certify::stretched(&sg, p, g));
+            let plan = coopt::plan_at(
+                &sg,
+                g,
+                plan_searched_or_fixed(&sg),
+                stretched,
+                held_from,
+                prev.as_ref(),
+            );
+            if g == duration {
+                return plan;
+            }
+            prev = plan.ok().or(prev);
+        }
+        unreachable!("the ladder ends at the duration");
     }
     plan_fixed_duration(s, duration)
+}
+
+/// Ratio of the ladder of durations (see [`ladder`]).
+pub const LADDER_RATIO: f64 = std::f64::consts::SQRT_2;
+
+/// Ladder points at most (so up to T* · √2⁶ = 8 T*).
+pub const LADDER_POINTS: usize = 6;
+
+/// The durations planned for `planner.duration` = `duration`, in order: the ladder
+/// points g_k = T* · [`LADDER_RATIO`]^k, k = 1 … [`LADDER_POINTS`], below `duration`
+/// (T* of `searched`, the plan without a duration), then `duration` itself. Each is
+/// planned with the plan of the point before it held at rest (`coopt::held`) as one
+/// candidate, so the usage of a ladder point's plan is at most that of the one before,
+/// and the plan at `duration` has at most the usage of each ladder point's plan below it
+/// (the ladder is one fixed set per scenario: the plan at a ladder point g is the plan
+/// a call with `duration` = g returns). Without a searched plan, `duration` alone.
+fn ladder(searched: Option<&Plan>, duration: f64) -> Vec<f64> {
+    let mut out: Vec<f64> = searched
+        .map(|p| p.transport_time)
+        .filter(|t| t.is_finite() && *t > 0.0)
+        .map(|t| {
+            (1..=LADDER_POINTS as i32)
+                .map(|k| t * LADDER_RATIO.powi(k))
+                .take_while(|&g| g < duration)
+                .collect()
+        })
+        .unwrap_or_default();
+    out.push(duration);
+    out
+}
+
+/// `s` with `planner.duration` = `t`.
+fn at_duration(s: &Scenario, t: f64) -> Scenario {
+    let mut out = s.clone();
+    out.planner.duration = Some(t);
+    out
 }
 
 /// The fixed hoist at `planner.duration` = `duration`: the searched plan first (with
@@ -194,19 +239,45 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
 fn plan_fixed_duration(s: &Scenario, duration: f64) -> Result<Plan> {
     let mut free = s.clone();
     free.planner.duration = None;
-    free.search.upper = free.search.upper.max(duration);
-    let searched = plan_searched_or_fixed(&free).ok();
+    // The scenario's own search.upper first (the same T* for every duration, so that
+    // the ladder is one fixed set); raised to the duration only when it finds no plan.
+    let searched = plan_searched_or_fixed(&free).ok().or_else(|| {
+        free.search.upper = free.search.upper.max(duration);
+        plan_searched_or_fixed(&free).ok()
+    });
     let hint = searched
         .as_ref()
         .and_then(|p| p.obstacle_time.map(|ts| ts / p.transport_time));
-    let stretched = searched
-        .filter(|p| p.transport_time <= duration)
-        .and_then(|p| certify::stretched(s, &p, duration));
-    match (plan_fixed_at(s, duration, hint), stretched) {
-        (Ok(own), Some(st)) if st.usage.max() < own.usage.max() => Ok(st),
-        (Err(Error::Infeasible { .. } | Error::Solver(_)), Some(st)) => Ok(st),
-        (own, _) => own,
+    // The ladder of `ladder`: the plan of each point held at rest to the next is one
+    // more candidate, so usage(duration) ≤ usage(g) for every ladder point g below it.
+    let mut prev: Option<Plan> = None;
+    for g in ladder(searched.as_ref(), duration) {
+        let sg = at_duration(s, g);
+        let stretched = searched
+            .as_ref()
+            .filter(|p| p.transport_time <= g)
+            .and_then(|p| certify::stretched(&sg, p, g));
+        let held = prev
+            .as_ref()
+            .or(searched.as_ref().filter(|p| p.transport_time <= g))
+            .and_then(|p| coopt::held(&sg, p, g));
+        let mut plan = match (plan_fixed_at(&sg, g, hint), stretched) {
+            (Ok(own), Some(st)) if st.usage.max() < own.usage.max() => Ok(st),
+            (Err(Error::Infeasible { .. } | Error::Solver(_)), Some(st)) => Ok(st),
+            (own, _) => own,
+        };
+        if let Some(h) = held {
+            plan = match plan {
+                Ok(own) if own.usage.max() <= h.usage.max() => Ok(own),
+                _ => Ok(h),
+            };
+        }
+        if g == duration {
+            return plan;
+        }
+        prev = plan.ok().or(prev);
     }
+    unreachable!("the ladder ends at the duration");
 }
 
 /// The fixed hoist planned at `duration` (see [`plan_at`]), σ searched also from `hint`;
