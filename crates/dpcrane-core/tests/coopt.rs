@@ -442,6 +442,31 @@ fn more_coefficients_never_lengthen_the_plan() {
     assert_within_limits_densely(&fine, &p);
 }
 
+/// The fourth hostile pass's W4: with both sizes above the defaults, the plans of one
+/// size at its default are candidates (nested): T(c, h) ≤ T(c, 40) and ≤ T(40, h), each
+/// ≤ T(40, 40). Hoist limits 1 m/s, 1 m/s²: 100 + 100 coefficients planned 5.7170 s (the
+/// default-size plan) while 100 + 40 planned 5.6993 s. Checked at 44 + 44 (the same
+/// code path, a fraction of the time).
+#[test]
+fn both_sizes_above_the_defaults_are_no_longer_than_either_alone() {
+    let s = optimal(hoist_case(Some(1.0), false), HoistMode::Optimized);
+    let sized = |nx: usize, ny: usize| {
+        let mut c = s.clone();
+        c.planner.optimal.coefficients = nx;
+        c.planner.optimal.hoist_coefficients = ny;
+        c.planner.optimal.lp_grid_points = c.planner.optimal.lp_grid_points.max(3 * nx);
+        let p = plan(&c).unwrap();
+        assert_within_limits_densely(&c, &p);
+        p.transport_time
+    };
+    let (both, x, y, default) = (sized(44, 44), sized(44, 40), sized(40, 44), sized(40, 40));
+    eprintln!(
+        "44 + 44: {both:.4} s, 44 + 40: {x:.4} s, 40 + 44: {y:.4} s, 40 + 40: {default:.4} s"
+    );
+    assert!(both <= x && both <= y, "{both} > {x} or {y}");
+    assert!(x <= default && y <= default, "{x} or {y} > {default}");
+}
+
 /// Issue 26 item 3: a 12 m move over three boxes with 5° swing and 10°/s swing-rate
 /// limits, hoist ≤ 0.5 m/s, trolley ≤ 2 m/s, 2 m/s²: the co-optimized plan prescribed to
 /// the nonlinear model keeps every swing limit to `NONLINEAR_TOLERANCE` (1 %). Before,

@@ -1250,6 +1250,13 @@ fn fit_curve(
 /// The SLP is local and its end depends on where it starts: from the fixed-hoist start,
 /// 100 + 100 coefficients ended at 8.5946 s where 40 + 40 plan 5.7170 s (hoist limits
 /// 1 m/s, 1 m/s²).
+///
+/// With both sizes above the defaults, the coarser plans are those of one size at its
+/// default and the other as given (each of which has the default-size plan as its own
+/// candidate), the shorter wins: so T(c, h) ≤ T(c, default) and ≤ T(default, h), each
+/// ≤ T(default, default) (hoist limits 1/1: 100 + 100 coefficients planned 5.7170 s, the
+/// default-size plan, while 100 + 40 planned 5.6993 s). Each coarser plan is planned
+/// anew: with both sizes above the defaults, the default-size plan is planned twice.
 fn coarse_plan(s: &Scenario) -> Option<Plan> {
     let o = &s.planner.optimal;
     let d = crate::scenario::OptimalOptions::default();
@@ -1259,11 +1266,24 @@ fn coarse_plan(s: &Scenario) -> Option<Plan> {
     if !finer {
         return None;
     }
-    let mut c = s.clone();
-    c.planner.optimal.coefficients = d.coefficients;
-    c.planner.optimal.hoist_coefficients = d.hoist_coefficients;
-    c.validate().ok()?;
-    plan(&c).ok()
+    let sizes = if o.coefficients > d.coefficients && o.hoist_coefficients > d.hoist_coefficients {
+        vec![
+            (o.coefficients, d.hoist_coefficients),
+            (d.coefficients, o.hoist_coefficients),
+        ]
+    } else {
+        vec![(d.coefficients, d.hoist_coefficients)]
+    };
+    sizes
+        .into_iter()
+        .filter_map(|(nx, ny)| {
+            let mut c = s.clone();
+            c.planner.optimal.coefficients = nx;
+            c.planner.optimal.hoist_coefficients = ny;
+            c.validate().ok()?;
+            plan(&c).ok()
+        })
+        .min_by(|a, b| a.transport_time.total_cmp(&b.transport_time))
 }
 
 /// A co-optimized plan prescribed to the nonlinear model (the `prescribed` simulation on
