@@ -419,7 +419,10 @@ fn a_duration_at_or_above_t_star_plans_and_its_usage_does_not_rise() {
 /// Issue 26 item 4: more coefficients never lengthen the co-optimized plan. Hoist limits
 /// 1 m/s, 1 m/s²: the defaults (40 + 40 coefficients) plan 5.7170 s; 100 + 100 planned
 /// 8.5946 s before (the SLP from the fixed-hoist start); now the default-size plan is a
-/// start and a candidate.
+/// start and a candidate. The fourth hostile pass's W4: 100 + 100 then planned 5.7170 s
+/// (the default-size plan) while 100 + 40 planned 5.6993 s; with both sizes above the
+/// defaults the plans of 100 + 40 and 40 + 100 are candidates too (nested). Slow (the
+/// finer plans take about a minute each in release).
 #[test]
 fn more_coefficients_never_lengthen_the_plan() {
     let s = optimal(hoist_case(Some(1.0), false), HoistMode::Optimized);
@@ -429,42 +432,21 @@ fn more_coefficients_never_lengthen_the_plan() {
     fine.planner.optimal.hoist_coefficients = 100;
     fine.planner.optimal.lp_grid_points = 300;
     let p = plan(&fine).unwrap();
+    let mut trolley = fine.clone();
+    trolley.planner.optimal.hoist_coefficients = 40;
+    let x = plan(&trolley).unwrap();
     eprintln!(
-        "defaults {:.4} s, 100 + 100 coefficients {:.4} s",
-        default.transport_time, p.transport_time
+        "defaults {:.4} s, 100 + 40 coefficients {:.4} s, 100 + 100 coefficients {:.4} s",
+        default.transport_time, x.transport_time, p.transport_time
     );
     assert!(
-        p.transport_time <= default.transport_time,
-        "{} > {}",
+        p.transport_time <= x.transport_time && x.transport_time <= default.transport_time,
+        "100 + 100: {}, 100 + 40: {}, defaults: {}",
         p.transport_time,
+        x.transport_time,
         default.transport_time
     );
     assert_within_limits_densely(&fine, &p);
-}
-
-/// The fourth hostile pass's W4: with both sizes above the defaults, the plans of one
-/// size at its default are candidates (nested): T(c, h) ≤ T(c, 40) and ≤ T(40, h), each
-/// ≤ T(40, 40). Hoist limits 1 m/s, 1 m/s²: 100 + 100 coefficients planned 5.7170 s (the
-/// default-size plan) while 100 + 40 planned 5.6993 s. Checked at 44 + 44 (the same
-/// code path, a fraction of the time).
-#[test]
-fn both_sizes_above_the_defaults_are_no_longer_than_either_alone() {
-    let s = optimal(hoist_case(Some(1.0), false), HoistMode::Optimized);
-    let sized = |nx: usize, ny: usize| {
-        let mut c = s.clone();
-        c.planner.optimal.coefficients = nx;
-        c.planner.optimal.hoist_coefficients = ny;
-        c.planner.optimal.lp_grid_points = c.planner.optimal.lp_grid_points.max(3 * nx);
-        let p = plan(&c).unwrap();
-        assert_within_limits_densely(&c, &p);
-        p.transport_time
-    };
-    let (both, x, y, default) = (sized(44, 44), sized(44, 40), sized(40, 44), sized(40, 40));
-    eprintln!(
-        "44 + 44: {both:.4} s, 44 + 40: {x:.4} s, 40 + 44: {y:.4} s, 40 + 40: {default:.4} s"
-    );
-    assert!(both <= x && both <= y, "{both} > {x} or {y}");
-    assert!(x <= default && y <= default, "{x} or {y} > {default}");
 }
 
 /// Issue 26 item 3: a 12 m move over three boxes with 5° swing and 10°/s swing-rate

@@ -180,7 +180,7 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
                 held_from,
                 prev.as_ref(),
             );
-            if g == duration {
+            if g == duration || matches!(plan, Err(Error::Cancelled)) {
                 return plan;
             }
             prev = plan.ok().or(prev);
@@ -269,10 +269,11 @@ fn plan_fixed_duration(s: &Scenario, duration: f64) -> Result<Plan> {
         if let Some(h) = held {
             plan = match plan {
                 Ok(own) if own.usage.max() <= h.usage.max() => Ok(own),
-                _ => Ok(h),
+                Ok(_) | Err(Error::Infeasible { .. } | Error::Solver(_)) => Ok(h),
+                Err(e) => Err(e),
             };
         }
-        if g == duration {
+        if g == duration || matches!(plan, Err(Error::Cancelled)) {
             return plan;
         }
         prev = plan.ok().or(prev);
