@@ -419,7 +419,10 @@ fn a_duration_at_or_above_t_star_plans_and_its_usage_does_not_rise() {
 /// More coefficients never lengthen the co-optimized plan. Hoist limits
 /// 1 m/s, 1 m/s²: the defaults (40 + 40 coefficients) plan 5.7170 s; 100 + 100 planned
 /// 8.5946 s before (the SLP from the fixed-hoist start); now the default-size plan is a
-/// start and a candidate.
+/// start and a candidate. The fourth hostile pass's W4: 100 + 100 then planned 5.7170 s
+/// (the default-size plan) while 100 + 40 planned 5.6993 s; with both sizes above the
+/// defaults the plans of 100 + 40 and 40 + 100 are candidates too (nested). Slow (the
+/// finer plans take about a minute each in release).
 #[test]
 fn more_coefficients_never_lengthen_the_plan() {
     let s = optimal(hoist_case(Some(1.0), false), HoistMode::Optimized);
@@ -429,14 +432,18 @@ fn more_coefficients_never_lengthen_the_plan() {
     fine.planner.optimal.hoist_coefficients = 100;
     fine.planner.optimal.lp_grid_points = 300;
     let p = plan(&fine).unwrap();
+    let mut trolley = fine.clone();
+    trolley.planner.optimal.hoist_coefficients = 40;
+    let x = plan(&trolley).unwrap();
     eprintln!(
-        "defaults {:.4} s, 100 + 100 coefficients {:.4} s",
-        default.transport_time, p.transport_time
+        "defaults {:.4} s, 100 + 40 coefficients {:.4} s, 100 + 100 coefficients {:.4} s",
+        default.transport_time, x.transport_time, p.transport_time
     );
     assert!(
-        p.transport_time <= default.transport_time,
-        "{} > {}",
+        p.transport_time <= x.transport_time && x.transport_time <= default.transport_time,
+        "100 + 100: {}, 100 + 40: {}, defaults: {}",
         p.transport_time,
+        x.transport_time,
         default.transport_time
     );
     assert_within_limits_densely(&fine, &p);
