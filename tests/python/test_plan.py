@@ -252,3 +252,14 @@ def test_export_mat_reads_back_with_scipy(tmp_path):
     for k in dpcrane.EXPORT_COLUMNS:
         assert np.array_equal(m[k].ravel(), tab[k]), k
     assert m["rate"].item() == 100.0
+
+
+def test_plan_html_lists_the_usage_the_active_limit_and_the_hoist():
+    p = dpcrane.plan(dpcrane.Scenario.paper())
+    h = p._repr_html_()
+    assert h.startswith("<table>") and h.endswith("</table>")
+    assert "dpcrane.Plan (polynomial method)" in h
+    for k in p.usage:
+        assert f"usage {k}" in h
+    assert h.count(">active<") == 1 and "least rope tension" in h
+    assert "8.888931" in h

@@ -360,3 +360,16 @@ def test_cli_ranges_are_numpy_linspace(tmp_path):
         rows = list(csv.DictReader(f))
     got = sorted({float(r["crane.payload_mass"]) for r in rows})
     assert [x.hex() for x in got] == [float(x).hex() for x in np.linspace(0.5, 5, 20)]
+
+
+def test_a_sweep_table_is_a_dict_of_columns_with_an_html_view():
+    t = dpcrane.sweep(None, {"crane.payload_mass": [1.0, 2.0, 3.0]}, jobs=1)
+    assert isinstance(t, dpcrane.SweepTable) and isinstance(t, dict)
+    assert list(t) == list(dict(t))
+    h = t._repr_html_()
+    assert "<th>crane.payload_mass</th>" in h and "3 rows" in h
+    assert h.count("<tr>") == 1 + 3
+    # More rows than shown: the caption says so.
+    big = dpcrane.SweepTable({"a": np.arange(50.0)})
+    assert f"the first {dpcrane.SweepTable.HTML_ROWS}" in big._repr_html_()
+    assert big._repr_html_().count("<tr>") == 1 + dpcrane.SweepTable.HTML_ROWS

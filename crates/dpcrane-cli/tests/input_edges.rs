@@ -1,64 +1,15 @@
-//! Input edges of the CLI (hostile pass 4: W5, W6, M1, M3, M4, L1, L3): edited plan
-//! files, integers past 2^53 in samples, empty and special scenario files, the sweep's
-//! fingerprint file named as itself, a field set twice, values shown as written, and the
-//! prescribed duration labelled as such.
+//! Input edges of the CLI: edited plan files, integers past 2^53 in samples, empty and
+//! special scenario files, the sweep's fingerprint file named as itself, a field set
+//! twice, values shown as written, and the prescribed duration labelled as such.
 
 use std::fs;
-use std::path::Path;
 
-use assert_cmd::Command;
 use serde_json::Value;
 
-fn dpcrane() -> Command {
-    Command::cargo_bin("dpcrane").expect("the dpcrane binary is built")
-}
+mod common;
+use common::*;
 
-struct Out {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn run(args: &[&str]) -> Out {
-    let o = dpcrane().args(args).output().expect("dpcrane runs");
-    let out = Out {
-        code: o.status.code().expect("exited normally"),
-        stdout: String::from_utf8(o.stdout).expect("utf-8 stdout"),
-        stderr: String::from_utf8(o.stderr).expect("utf-8 stderr"),
-    };
-    assert!(
-        !out.stderr.contains("panicked"),
-        "panic in {args:?}: {}",
-        out.stderr
-    );
-    out
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = run(args);
-    assert_eq!(o.code, 0, "{args:?} failed: {}", o.stderr);
-    o.stdout
-}
-
-/// Runs and expects exit 2 with one `dpcrane: ` line on stderr and nothing on stdout.
-fn refused(args: &[&str]) -> String {
-    let o = run(args);
-    assert_eq!(
-        o.code, 2,
-        "{args:?}: stdout {} stderr {}",
-        o.stdout, o.stderr
-    );
-    assert!(o.stderr.starts_with("dpcrane: "), "{}", o.stderr);
-    assert_eq!(o.stderr.trim_end().lines().count(), 1, "{}", o.stderr);
-    assert!(o.stdout.is_empty(), "{}", o.stdout);
-    o.stderr
-}
-
-fn p(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
-
-/// W5: a plan file whose usage or obstacle was edited is refused by every reader
+/// A plan file whose usage or obstacle was edited is refused by every reader
 /// (exit 2, naming what differs); the untouched file is read.
 #[test]
 fn an_edited_plan_file_is_refused_by_simulate_and_export() {
@@ -93,7 +44,7 @@ fn an_edited_plan_file_is_refused_by_simulate_and_export() {
             p(&out),
         ],
     ] {
-        let e = refused(&args);
+        let e = usage(&args);
         assert!(
             e.contains("plan.usage.payload_swing = ") && e.contains("the dense check finds"),
             "{e}"
@@ -103,17 +54,17 @@ fn an_edited_plan_file_is_refused_by_simulate_and_export() {
     let mut v: Value = serde_json::from_str(&fs::read_to_string(&file).unwrap()).unwrap();
     v["scenario"]["task"]["obstacle_top"] = Value::from(0.6);
     fs::write(&edited, serde_json::to_string(&v).unwrap()).unwrap();
-    let e = refused(&["simulate", "--plan", p(&edited)]);
+    let e = usage(&["simulate", "--plan", p(&edited)]);
     assert!(e.contains("breaks the obstacle clearance"), "{e}");
 }
 
-/// W6: a choice() value past 2^53 is refused as written, as --vary refuses it, instead of
+/// A choice() value past 2^53 is refused as written, as --vary refuses it, instead of
 /// being rounded to 2^53.
 #[test]
 fn a_sampled_integer_past_2_pow_53_is_refused_as_written() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("rows.csv");
-    let e = refused(&[
+    let e = usage(&[
         "sweep",
         "--samples",
         "2",
@@ -141,10 +92,10 @@ fn a_sampled_integer_past_2_pow_53_is_refused_as_written() {
     assert!(rows.contains("9007199254740992"), "{rows}");
 }
 
-/// M1: /dev/null is named as what it is; an empty regular file is the paper's scenario.
+/// /dev/null is named as what it is; an empty regular file is the paper's scenario.
 #[test]
 fn an_empty_or_special_scenario_file_is_named() {
-    let e = refused(&["plan", "--scenario", "/dev/null"]);
+    let e = usage(&["plan", "--scenario", "/dev/null"]);
     assert!(
         e.contains("/dev/null: empty, and a device, FIFO or socket, not a regular file"),
         "{e}"
@@ -159,7 +110,7 @@ fn an_empty_or_special_scenario_file_is_named() {
     );
 }
 
-/// M3: a fingerprint file that is an input is named as the fingerprint file beside
+/// A fingerprint file that is an input is named as the fingerprint file beside
 /// --out, not as an --out the user never wrote.
 #[test]
 fn a_fingerprint_file_clash_names_the_fingerprint_file() {
@@ -167,7 +118,7 @@ fn a_fingerprint_file_clash_names_the_fingerprint_file() {
     let csv = dir.path().join("q.csv");
     let sidecar = dir.path().join("q.csv.sweep.json");
     fs::write(&sidecar, ok(&["scenario", "--format", "json"])).unwrap();
-    let e = refused(&[
+    let e = usage(&[
         "sweep",
         "--vary",
         "crane.payload_mass=1,2",
@@ -188,11 +139,11 @@ fn a_fingerprint_file_clash_names_the_fingerprint_file() {
     assert!(!csv.exists());
 }
 
-/// M4: a field set twice by --set is refused naming the field and both values (also
+/// A field set twice by --set is refused naming the field and both values (also
 /// through another spelling of the same path).
 #[test]
 fn a_field_set_twice_is_refused_naming_both_values() {
-    let e = refused(&[
+    let e = usage(&[
         "scenario",
         "--set",
         "crane.payload_mass=2",
@@ -205,7 +156,7 @@ fn a_field_set_twice_is_refused_naming_both_values() {
         ),
         "{e}"
     );
-    let e = refused(&[
+    let e = usage(&[
         "plan",
         "--set",
         "crane.payload_mass=2",
@@ -223,25 +174,25 @@ fn a_field_set_twice_is_refused_naming_both_values() {
     ]);
 }
 
-/// L1: a float past 2^53 for an integer field is shown as written (`1e16`), not as the
+/// A float past 2^53 for an integer field is shown as written (`1e16`), not as the
 /// integer it rounds to, from --set and from a scenario file.
 #[test]
 fn an_integer_written_as_a_large_float_is_shown_as_written() {
-    let e = refused(&["plan", "--set", "plant.seed=1e16"]);
+    let e = usage(&["plan", "--set", "plant.seed=1e16"]);
     assert!(e.contains("`1e16`") && e.contains("2^53"), "{e}");
     assert!(!e.contains("10000000000000000"), "{e}");
     let dir = tempfile::tempdir().unwrap();
     let s = dir.path().join("s.toml");
     let text = ok(&["scenario"]);
     fs::write(&s, text.replace("seed = 0", "seed = 1e16")).unwrap();
-    let e = refused(&["plan", "--scenario", p(&s)]);
+    let e = usage(&["plan", "--scenario", p(&s)]);
     assert!(
         e.contains("1e16") && !e.contains("10000000000000000"),
         "{e}"
     );
 }
 
-/// L3: a prescribed duration is labelled as such in the plan table, not as a searched T*;
+/// A prescribed duration is labelled as such in the plan table, not as a searched T*;
 /// the JSON keys stay.
 #[test]
 fn the_plan_table_labels_a_prescribed_duration() {

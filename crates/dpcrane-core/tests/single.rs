@@ -410,15 +410,18 @@ fn bad_values_are_refused_with_the_field_named() {
         e.contains("crane.hook_mass") && e.contains("crane.sling_length"),
         "{e}"
     );
-    // A file may leave out the hook and sling of a single pendulum only.
+    // A file may leave out any field: the paper's values (hook and sling too, used by a
+    // double pendulum, unused by a single one).
     let toml = Scenario::paper()
         .to_toml_string()
         .replace("hook_mass = 5.0\n", "")
         .replace("sling_length = 0.4\n", "");
-    let err = Scenario::from_toml_str(&toml).unwrap_err().to_string();
-    assert!(err.contains("hook_mass"), "{err}");
+    assert_eq!(Scenario::from_toml_str(&toml).unwrap(), Scenario::paper());
     let no_model = toml.replace("model = \"double\"\n", "");
-    assert!(Scenario::from_toml_str(&no_model).is_err());
+    assert_eq!(
+        Scenario::from_toml_str(&no_model).unwrap(),
+        Scenario::paper()
+    );
     let one =
         Scenario::from_toml_str(&toml.replace("model = \"double\"", "model = \"single\"")).unwrap();
     assert_eq!(one.crane.model, CraneModel::Single);

@@ -224,17 +224,31 @@ impl PyPlan {
             None => row("obstacle time ts", "-".into(), "", "no obstacle"),
         }
         for (k, u) in p.usage.iter() {
-            let note = if k == p.active_constraint { "active" } else { "" };
+            let note = if k == p.active_constraint {
+                "active"
+            } else {
+                ""
+            };
             row(&format!("usage {}", k.name()), format!("{u:.6}"), "", note);
         }
-        row("peak rope speed", format_rounded(h.peak_hoist_velocity, 6), "m/s", "");
+        row(
+            "peak rope speed",
+            format_rounded(h.peak_hoist_velocity, 6),
+            "m/s",
+            "",
+        );
         row(
             "peak rope acceleration",
             format_rounded(h.peak_hoist_acceleration, 6),
             "m/s^2",
             "",
         );
-        row("least rope tension", format_rounded(h.min_rope_tension, 6), "N", "");
+        row(
+            "least rope tension",
+            format_rounded(h.min_rope_tension, 6),
+            "N",
+            "",
+        );
         format!(
             "<table><caption>dpcrane.Plan ({} method)</caption>\
              <thead><tr><th></th><th>value</th><th>unit</th><th></th></tr></thead>\
