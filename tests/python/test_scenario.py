@@ -137,6 +137,8 @@ def test_base_files_are_resolved_relative_to_the_file(paper, tmp_path):
     (sub / "loop.toml").write_text('base = "loop.toml"\n')
     with pytest.raises(ValueError, match="cycle"):
         Scenario.from_toml(sub / "loop.toml")
+    with pytest.raises(ValueError, match="not a regular file"):
+        Scenario.from_dict({"base": "/dev/null"})
     (sub / "lost.toml").write_text('base = "nowhere.toml"\n')
     with pytest.raises(ValueError, match='base = "nowhere.toml"'):
         Scenario.from_toml(sub / "lost.toml")

@@ -78,6 +78,13 @@ fn read_scenario_file(path: &Path) -> CliResult<String> {
 fn load_scenario_file(path: &Path) -> CliResult<Scenario> {
     let text = read_scenario_file(path)?;
     let mut reader = |p: &Path| -> Result<(PathBuf, String), String> {
+        // A base is a file: a FIFO would block, a device is a mistaken path.
+        if std::fs::metadata(p).is_ok_and(|m| !m.is_file()) {
+            return Err(format!(
+                "{}: not a regular file (a device, FIFO, socket or directory)",
+                shown(p)
+            ));
+        }
         let text = read_scenario_file(p).map_err(|e| e.to_string())?;
         Ok((
             std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf()),
@@ -389,10 +396,9 @@ fn plan_table(p: &Plan, prescribed: bool) -> String {
 }
 
 /// A note (stderr) when an optimal plan moved the rope without a hoist limit: the
-/// co-optimized hoist then moves as fast as the trolley limits allow.
+/// optimal planner then moves it as fast as the trolley limits allow (both hoist modes).
 fn note_unlimited_hoist(s: &Scenario, p: &Plan) {
-    let optimized = s.planner.method == dpcrane_core::Method::Optimal
-        && s.planner.optimal.hoist == dpcrane_core::scenario::HoistMode::Optimized;
+    let optimized = s.planner.method == dpcrane_core::Method::Optimal;
     let unset: Vec<&str> = [
         ("limits.hoist_velocity", s.limits.hoist_velocity),
         ("limits.hoist_acceleration", s.limits.hoist_acceleration),

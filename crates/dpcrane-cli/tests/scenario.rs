@@ -217,6 +217,19 @@ fn a_three_line_file_plans_and_resolves_to_the_full_scenario() {
 }
 
 #[test]
+fn a_base_that_is_no_regular_file_is_refused_and_an_empty_json_file_is_the_paper() {
+    let dir = tempfile::tempdir().unwrap();
+    let dev = dir.path().join("dev.toml");
+    fs::write(&dev, "base = \"/dev/null\"\n").unwrap();
+    let e = usage(&["plan", "--scenario", p(&dev)]);
+    assert!(e.contains("/dev/null: not a regular file"), "{e}");
+    let empty = dir.path().join("empty.json");
+    fs::write(&empty, "").unwrap();
+    let t = ok(&["scenario", "--resolved", "--scenario", p(&empty)]);
+    assert_eq!(Scenario::from_toml_str(&t).unwrap(), Scenario::paper());
+}
+
+#[test]
 fn a_base_file_resolves_relative_to_the_file_and_bad_bases_exit_2() {
     let dir = tempfile::tempdir().unwrap();
     fs::create_dir(dir.path().join("moves")).unwrap();
@@ -286,7 +299,7 @@ fn plan_reports_the_hoist_and_notes_an_unlimited_optimal_hoist() {
         t.contains("peak rope speed") && t.contains("least rope tension"),
         "{t}"
     );
-    // The fixed hoist is the polynomial's hoist profile: no note either.
+    // The optimal method's fixed hoist moves the rope unlimited too (2.29 m/s): a note.
     let fixed = succeeds(&[
         "plan",
         "--method",
@@ -294,7 +307,11 @@ fn plan_reports_the_hoist_and_notes_an_unlimited_optimal_hoist() {
         "--set",
         "planner.optimal.hoist=fixed",
     ]);
-    assert!(!fixed.stderr.contains("note"), "{}", fixed.stderr);
+    assert!(
+        fixed.stderr.contains("dpcrane: note: planned without"),
+        "{}",
+        fixed.stderr
+    );
     let limited = succeeds(&[
         "plan",
         "--method",

@@ -348,7 +348,66 @@ fn verify(plan: &Plan, s: &Scenario) -> Result<()> {
             }
         }
     }
+    summary(plan, s)?;
     clearance(plan, s)
+}
+
+/// The file's summary fields agree with its plan: the active constraint is the largest
+/// usage, the crossings (and `obstacle_time`, the first entry) are the profile's, and
+/// `infeasible_below` lies in [0, T].
+fn summary(plan: &Plan, s: &Scenario) -> Result<()> {
+    use crate::error::format_value as v;
+    let active = plan.usage.active();
+    if plan.active_constraint != active {
+        return Err(bad(format!(
+            "plan.active_constraint = {}: the largest usage is {}'s",
+            plan.active_constraint.name(),
+            active.name()
+        )));
+    }
+    let t = plan.transport_time;
+    if !(0.0..=t).contains(&plan.infeasible_below) {
+        return Err(bad(format!(
+            "plan.infeasible_below = {}: must be in [0, transport_time = {}]",
+            v(plan.infeasible_below),
+            v(t)
+        )));
+    }
+    let want = crate::plan::crossings_of(s, &plan.profile.x2, t);
+    let close = |a: f64, b: f64| (a - b).abs() <= USAGE_TOLERANCE * t;
+    if want.len() != plan.crossings.len() {
+        return Err(bad(format!(
+            "plan.crossings: {} crossings, but the scenario's obstacles give {}",
+            plan.crossings.len(),
+            want.len()
+        )));
+    }
+    for (i, (c, w)) in plan.crossings.iter().zip(&want).enumerate() {
+        if !close(c.entry_time, w.entry_time) || !close(c.exit_time, w.exit_time) {
+            return Err(bad(format!(
+                "plan.crossings[{i}] = ({}, {}) s: the plan crosses at ({}, {}) s",
+                v(c.entry_time),
+                v(c.exit_time),
+                v(w.entry_time),
+                v(w.exit_time)
+            )));
+        }
+    }
+    let first = want.first().map(|c| c.entry_time);
+    let same = match (plan.obstacle_time, first) {
+        (None, None) => true,
+        (Some(a), Some(b)) => close(a, b),
+        _ => false,
+    };
+    if !same {
+        let shown = |x: Option<f64>| x.map_or("null".to_string(), |x| format!("{} s", v(x)));
+        return Err(bad(format!(
+            "plan.obstacle_time = {}: the plan first reaches an obstacle at {}",
+            shown(plan.obstacle_time),
+            shown(first)
+        )));
+    }
+    Ok(())
 }
 
 /// The payload over each obstacle span at or above its level (`task.payload_half_height`

@@ -27,11 +27,11 @@ fn integer_fields_are_read_exactly_from_toml_json_and_set() {
     let mut s = Scenario::paper();
     s.set("plant.seed", "9007199254740993").unwrap();
     assert_eq!(s.plant.seed, big);
-    // An integral float is the integer it is (7.0 from JSON, 2^53 from TOML); past 2^53
-    // a float is no exact integer and is refused as written (`1e16`, from TOML and
-    // `--set`), not as the integer it rounds to (hostile pass 4, L1).
-    let s = Scenario::from_toml_str(&paper_toml_with("seed = 9007199254740992.0")).unwrap();
-    assert_eq!(s.plant.seed, 9_007_199_254_740_992);
+    // An integral float is the integer it is (7.0 from JSON, 2^53 − 2 from TOML); from
+    // 2^53 on a float is no exact integer and is refused as written (`1e16`, from TOML
+    // and `--set`), not as the integer it rounds to (hostile pass 4, L1).
+    let s = Scenario::from_toml_str(&paper_toml_with("seed = 9007199254740990.0")).unwrap();
+    assert_eq!(s.plant.seed, 9_007_199_254_740_990);
     let e = Scenario::from_toml_str(&paper_toml_with("seed = 1e16"))
         .unwrap_err()
         .to_string();
@@ -145,4 +145,25 @@ fn a_sampled_integer_an_f64_cannot_hold_is_refused_as_written() {
     );
     let s = Sampled::parse("plant.seed=choice(9007199254740992, 3)").unwrap();
     assert_eq!(s.text(), "plant.seed=choice(9007199254740992,3)");
+}
+
+/// From 2^53 on a float is no exact integer: 9007199254740993.0 and 9007199254740991.5
+/// both read as 2^53, so an integer field refuses a float there instead of rounding.
+#[test]
+fn an_integer_field_refuses_a_float_from_2_pow_53_on() {
+    for written in [
+        "9007199254740992.0",
+        "9007199254740993.0",
+        "9007199254740991.5",
+    ] {
+        let e = Scenario::from_toml_str(&format!("[plant]\nseed = {written}\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a float past 2^53"), "{written}: {e}");
+        let mut s = Scenario::paper();
+        assert!(s.set("plant.seed", written).is_err(), "{written}");
+    }
+    // Below 2^53 an integral float is the integer it is.
+    let s = Scenario::from_toml_str("[plant]\nseed = 9007199254740990.0\n").unwrap();
+    assert_eq!(s.plant.seed, 9_007_199_254_740_990);
 }

@@ -73,6 +73,17 @@ fn unknown_keys_and_repeated_keys_are_still_refused() {
             && e.contains("(line 2, column 1)"),
         "{e}"
     );
+    // The hint comes before the list of valid keys, so the message cap keeps it.
+    for (text, near) in [
+        ("[limits]\nhoist_velocty = 1.0\n", "limits.hoist_velocity"),
+        (
+            "[planner.optimal]\nhoist_degre = 9\n",
+            "planner.optimal.hoist_degree",
+        ),
+    ] {
+        let e = Scenario::from_toml_str(text).unwrap_err().to_string();
+        assert!(e.contains(&format!("did you mean `{near}`?")), "{e}");
+    }
     let e = Scenario::from_json_str(r#"{"crane": {"payload_mass": 1, "payload_mass": 2}}"#)
         .unwrap_err()
         .to_string();
@@ -146,11 +157,9 @@ fn a_base_file_is_merged_field_by_field_relative_to_the_file_that_names_it() {
     );
     let far = files.load("lab/moves/far.json").unwrap();
     want.task.target = 3.0;
-    want.task.obstacle_position = None;
-    want.task.obstacle_top = None;
     assert_eq!(
         far, want,
-        "a [task] of its own has the wall only if it writes it"
+        "a base file's wall is the user's: a [task] over it keeps it"
     );
     // Without a reader the core refuses a base, naming it.
     let e = Scenario::from_toml_str("base = \"x.toml\"\n")

@@ -241,3 +241,28 @@ fn usage_limits_clearance_and_rope_length_are_checked_again_on_load() {
     let m = message(&to_json(&o, &so));
     assert!(m.contains("plan.usage.trolley_acceleration"), "{m}");
 }
+
+/// The summary fields of a plan file are its plan's: an edited active constraint,
+/// obstacle time, crossing list or infeasible end is refused naming it.
+#[test]
+fn edited_summary_fields_are_refused() {
+    let s = Scenario::paper();
+    let p = plan(&s).unwrap();
+    let mut q = p.clone();
+    q.active_constraint = Quantity::HookSwing;
+    assert!(message(&to_json(&q, &s)).contains("plan.active_constraint = hook_swing"));
+    let mut q = p.clone();
+    q.obstacle_time = Some(1.0);
+    assert!(message(&to_json(&q, &s)).contains("plan.obstacle_time = 1 s"));
+    let mut q = p.clone();
+    q.crossings.clear();
+    assert!(message(&to_json(&q, &s)).contains("plan.crossings: 0 crossings"));
+    let mut q = p.clone();
+    q.infeasible_below = q.transport_time + 1.0;
+    assert!(message(&to_json(&q, &s)).contains("plan.infeasible_below = "));
+    let mut q = p.clone();
+    q.crossings[0].entry_time *= 0.5;
+    assert!(message(&to_json(&q, &s)).contains("plan.crossings[0]"));
+    // Untouched, it is read.
+    assert!(from_json(&to_json(&p, &s)).is_ok());
+}

@@ -37,6 +37,13 @@ fn over_files(
     use std::io::Read;
     let mut reader = |p: &Path| -> Result<(PathBuf, String), String> {
         let cannot = |e: std::io::Error| format!("cannot read {}: {e}", echo(&p.to_string_lossy()));
+        // A base is a file: a FIFO would block, a device is a mistaken path.
+        if std::fs::metadata(p).is_ok_and(|m| !m.is_file()) {
+            return Err(format!(
+                "{}: not a regular file (a device, FIFO, socket or directory)",
+                echo(&p.to_string_lossy())
+            ));
+        }
         let mut bytes = Vec::new();
         std::fs::File::open(p)
             .map_err(cannot)?

@@ -4,11 +4,13 @@
 //! that the text's top-level `base = "FILE"` names (read by the CLI or Python through
 //! [`Scenario::from_text_over_files`]; the core reads no files). A text is merged over
 //! its base field by field: every field it writes replaces the base's, `[[obstacles]]`
-//! replaces the base's list as a whole. One exception keeps a complete file complete: a
-//! text that writes `[task]` or `[[obstacles]]` has the paper-form wall
-//! (`task.obstacle_position`, `task.obstacle_top`) only if it writes those fields itself
-//! — `dpcrane scenario` leaves an unset field out, so a scenario without the wall, written
-//! and read back, must not gain the base's.
+//! replaces the base's list as a whole (JSON `null` unsets an optional field). One
+//! exception keeps a complete file complete: over the paper's scenario, a text that
+//! writes `[task]` or `[[obstacles]]` has the paper's wall (`task.obstacle_position`,
+//! `task.obstacle_top`) only if it writes those fields itself — `dpcrane scenario` leaves
+//! an unset field out, so a scenario without the wall, written and read back, must not
+//! gain the paper's. Over a base file there is no exception: the base's wall is the
+//! user's own and stays unless the text writes the fields.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -233,9 +235,17 @@ struct Parsed {
 fn parse(text: &str, format: TextFormat) -> Result<Parsed> {
     let f = format.name();
     check_size(f, text.len())?;
+    if text.trim().is_empty() {
+        // An empty file (TOML or JSON): nothing differs from the paper's scenario.
+        return Ok(Parsed {
+            written: BTreeSet::new(),
+            own: Scenario::paper(),
+            base: None,
+        });
+    }
     let typed = |e: serde_path_to_error::Error<String>| {
         let (m, path) = (e.inner().clone(), dotted(e.path()));
-        let msg = format!("{m}{}", nearest(&path, &m));
+        let msg = hinted(&path, &m);
         field_error(f, &path, msg)
     };
     match format {
@@ -268,7 +278,7 @@ fn parse(text: &str, format: TextFormat) -> Result<Parsed> {
                 serde_path_to_error::deserialize(de).map_err(|e| {
                     let (inner, path) = (e.inner(), dotted(e.path()));
                     let m = inner.message().trim();
-                    let msg = format!("{m}{}{}", nearest(&path, m), at(inner));
+                    let msg = format!("{}{}", hinted(&path, m), at(inner));
                     field_error(f, &path, msg)
                 })?
             } else {
@@ -370,12 +380,17 @@ impl<'de> serde::Deserialize<'de> for Strict {
     }
 }
 
-/// For an unknown key, `; did you mean …?` with the nearest field path (else empty).
-fn nearest(path: &str, message: &str) -> String {
-    if message.starts_with("unknown field") && !path.is_empty() {
-        Scenario::paper().did_you_mean(path)
-    } else {
-        String::new()
+/// `message`, and for an unknown key the nearest field path right after the key
+/// ("unknown field `x`; did you mean `crane.y`?, expected one of …"), so that the cap on
+/// a message's length cuts the list, not the hint.
+fn hinted(path: &str, message: &str) -> String {
+    if !message.starts_with("unknown field") || path.is_empty() {
+        return message.to_string();
+    }
+    let hint = Scenario::paper().did_you_mean(path);
+    match message.split_once(", expected") {
+        Some((head, rest)) => format!("{head}{hint}, expected{rest}"),
+        None => format!("{message}{hint}"),
     }
 }
 
@@ -406,8 +421,8 @@ fn finish(shape: &Shape, mut own: Scenario, base: Option<String>) -> Parsed {
 }
 
 impl Parsed {
-    /// The text over `base`: the fields it writes from its own scenario, the rest from
-    /// `base`.
+    /// The text over a base file's scenario: the fields it writes from its own scenario,
+    /// the rest (the wall too) from `base`.
     fn over(&self, base: &Scenario) -> Scenario {
         let mut s = base.clone();
         for f in FIELDS.iter().filter(|f| self.written.contains(f.path)) {
@@ -415,24 +430,6 @@ impl Parsed {
         }
         if self.written.contains("obstacles") {
             s.obstacles = self.own.obstacles.clone();
-        }
-        if self.written.contains("task") || self.written.contains("obstacles") {
-            for (path, own, place) in [
-                (
-                    "task.obstacle_position",
-                    self.own.task.obstacle_position,
-                    &mut s.task.obstacle_position,
-                ),
-                (
-                    "task.obstacle_top",
-                    self.own.task.obstacle_top,
-                    &mut s.task.obstacle_top,
-                ),
-            ] {
-                if !self.written.contains(path) {
-                    *place = own;
-                }
-            }
         }
         s
     }

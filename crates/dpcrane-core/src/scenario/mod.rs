@@ -963,10 +963,11 @@ where
             }
         }
         fn visit_f64<E: serde::de::Error>(self, v: f64) -> std::result::Result<T, E> {
-            // Past 2^53 a float is not every integer (9007199254740993.0 reads as
-            // 9007199254740992): refused in the float's own shortest form (`1e16` as
-            // written, not the integer it rounds to), to be written as an integer.
-            if v.fract() == 0.0 && v > 9_007_199_254_740_992.0 {
+            // From 2^53 on a float is not every integer (9007199254740993.0 and
+            // 9007199254740991.5 both read as 9007199254740992): refused in the float's
+            // own shortest form (`1e16` as written, not the integer it rounds to), to be
+            // written as an integer.
+            if v.fract() == 0.0 && v >= 9_007_199_254_740_992.0 {
                 return Err(E::invalid_value(
                     Unexpected::Other(&format!("number {v:e}")),
                     &"digits, not a float past 2^53",

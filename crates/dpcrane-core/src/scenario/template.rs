@@ -42,7 +42,7 @@ pub const OPTIONAL_FIELDS: &[OptionalField] = &[
         path: "limits.trolley_jerk",
         unit: "m/s^3",
         typical: 5.0,
-        what: "bound on the trolley jerk |d3x/dt3|",
+        what: "bound on the trolley jerk |d3x/dt3| (the polynomial method needs planner.hoist_order >= 15 with it)",
     },
     OptionalField {
         path: "limits.hoist_jerk",
