@@ -27,8 +27,8 @@ def test_model_field_round_trip(single, paper):
     del d["crane"]["hook_mass"], d["crane"]["sling_length"]
     assert Scenario.from_dict(d) == single
     single.replace(**{"crane.hook_mass": -1.0}).validate()
-    with pytest.raises(ValueError, match="hook_mass"):
-        Scenario.from_dict({**d, "crane": {**d["crane"], "model": "double"}})
+    # A double pendulum without them has the paper's hook and sling, like any field left out.
+    assert Scenario.from_dict({**d, "crane": {**d["crane"], "model": "double"}}) == paper
 
 
 def test_plan_and_simulate(single, paper):
