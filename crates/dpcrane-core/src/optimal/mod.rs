@@ -190,7 +190,8 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     plan_fixed_duration(s, duration)
 }
 
-/// Ratio of the ladder of durations (see [`ladder`]).
+/// Ratio of the ladder of durations T*·√2^k that a plan at a fixed duration also
+/// plans below it (docs/duration.md, "The ladder").
 pub const LADDER_RATIO: f64 = std::f64::consts::SQRT_2;
 
 /// Ladder points at most (so up to T* · √2⁶ = 8 T*).

@@ -140,9 +140,9 @@ impl From<CraneFields> for Crane {
 }
 
 /// The transport task. Depths are measured downward from the trolley rail. A file gives
-/// only the fields that differ from the paper's task, except the paper-form wall: a file
-/// that writes a `[task]` (or `[[obstacles]]`) has the wall only if it writes
-/// `obstacle_position` and `obstacle_top` itself ([`crate::partial`]).
+/// only the fields that differ from its base's task, except the paper's wall: over the
+/// paper's scenario a file that writes a `[task]` (or `[[obstacles]]`) has the wall only
+/// if it writes `obstacle_position` and `obstacle_top` itself ([`crate::scenario::io`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default = "paper_task")]
 pub struct Task {
