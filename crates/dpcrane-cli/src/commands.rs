@@ -5,6 +5,7 @@ use std::fs::File;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
+use dpcrane_core::physics::{HoistPhysics, PlanSummary};
 use dpcrane_core::plan::SAMPLE_COLUMNS;
 use dpcrane_core::plan_file::MAX_PLAN_FILE_BYTES;
 use dpcrane_core::scenario::{echo, TextFormat, MAX_SCENARIO_BYTES};
@@ -325,7 +326,7 @@ pub fn scenario(cmd: &ScenarioCmd) -> CliResult<()> {
 
 /// The `plan --format table` summary; `prescribed`: the transport time is the scenario's
 /// `planner.duration` (`--duration`), not a searched T*.
-fn plan_table(p: &Plan, prescribed: bool) -> String {
+fn plan_table(p: &Plan, h: &HoistPhysics, prescribed: bool) -> String {
     let r = p.report();
     let mut t = String::new();
     let _ = writeln!(t, "dpcrane plan ({} planner)", r.method);
@@ -375,7 +376,6 @@ fn plan_table(p: &Plan, prescribed: bool) -> String {
         };
         let _ = writeln!(t, "    {:<22} {:.6}{mark}", k.name(), u);
     }
-    let h = p.hoist_physics();
     let _ = writeln!(t, "  hoist (limited or not):");
     let _ = writeln!(
         t,
@@ -397,7 +397,7 @@ fn plan_table(p: &Plan, prescribed: bool) -> String {
 
 /// A note (stderr) when an optimal plan moved the rope without a hoist limit: the
 /// optimal planner then moves it as fast as the trolley limits allow (both hoist modes).
-fn note_unlimited_hoist(s: &Scenario, p: &Plan) {
+fn note_unlimited_hoist(s: &Scenario, h: &HoistPhysics) {
     let optimized = s.planner.method == dpcrane_core::Method::Optimal;
     let unset: Vec<&str> = [
         ("limits.hoist_velocity", s.limits.hoist_velocity),
@@ -408,7 +408,6 @@ fn note_unlimited_hoist(s: &Scenario, p: &Plan) {
     .map(|(k, _)| k)
     .collect();
     if optimized && !unset.is_empty() {
-        let h = p.hoist_physics();
         eprintln!(
             "dpcrane: note: planned without {} (unset): the rope moves at up to {} m/s and {} m/s^2; set your hoist's ratings",
             unset.join(" and "),
@@ -453,14 +452,20 @@ pub fn plan(cmd: &PlanCmd) -> CliResult<()> {
         }
         f.commit()?;
     }
-    note_unlimited_hoist(&s, &p);
+    // Computed once for the note, the table and the JSON.
+    let hoist = p.hoist_physics();
+    note_unlimited_hoist(&s, &hoist);
     match cmd.format {
         Format::Json => {
-            let j = serde_json::to_string_pretty(&p.summary())
+            let summary = PlanSummary {
+                report: p.report(),
+                hoist,
+            };
+            let j = serde_json::to_string_pretty(&summary)
                 .map_err(|e| CliError::Io(format!("cannot serialize the plan: {e}")))?;
             print(&format!("{j}\n"))
         }
-        Format::Table => print(&plan_table(&p, s.planner.duration.is_some())),
+        Format::Table => print(&plan_table(&p, &hoist, s.planner.duration.is_some())),
     }
 }
 

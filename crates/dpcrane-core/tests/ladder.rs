@@ -6,8 +6,10 @@
 
 use dpcrane_core::optimal::LADDER_RATIO;
 use dpcrane_core::random::Stream;
-use dpcrane_core::scenario::{HoistMode, Method, Obstacle};
+use dpcrane_core::scenario::{HoistMode, Method};
 use dpcrane_core::{plan, Scenario};
+
+mod common;
 
 /// Held plans are checked again at their duration: the peaks agree to rounding.
 const HELD_TOLERANCE: f64 = 1e-9;
@@ -20,24 +22,7 @@ fn optimal(mut s: Scenario, mode: HoistMode) -> Scenario {
 
 /// The README's two boxes.
 fn two_boxes(mode: HoistMode) -> Scenario {
-    let mut s = optimal(Scenario::paper(), mode);
-    s.task.target = 2.0;
-    (s.task.obstacle_position, s.task.obstacle_top) = (None, None);
-    s.task.payload_half_height = 0.1;
-    s.task.clearance = 0.05;
-    s.obstacles = vec![
-        Obstacle {
-            left: 0.4,
-            right: 0.6,
-            top: 1.5,
-        },
-        Obstacle {
-            left: 1.3,
-            right: 1.6,
-            top: 1.3,
-        },
-    ];
-    s
+    optimal(common::two_boxes(), mode)
 }
 
 /// The peak usage of the plan at duration `d` (it must plan).

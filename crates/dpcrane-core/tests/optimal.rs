@@ -13,6 +13,8 @@ use dpcrane_core::optimal::CERT_TOLERANCE;
 use dpcrane_core::scenario::{HoistMode, Method, Obstacle};
 use dpcrane_core::{plan, simulate, Controller, Plan, Scenario, SimOptions};
 
+mod common;
+
 /// The optimal method with the fixed hoist profile.
 fn optimal(mut s: Scenario) -> Scenario {
     s.planner.method = Method::Optimal;
@@ -579,24 +581,7 @@ fn the_fixed_hoist_claims_no_infeasible_end_it_has_not_proven() {
 
 /// The README's two boxes with the fixed hoist.
 fn two_boxes() -> Scenario {
-    let mut s = optimal(Scenario::paper());
-    s.task.target = 2.0;
-    (s.task.obstacle_position, s.task.obstacle_top) = (None, None);
-    s.task.payload_half_height = 0.1;
-    s.task.clearance = 0.05;
-    s.obstacles = vec![
-        Obstacle {
-            left: 0.4,
-            right: 0.6,
-            top: 1.5,
-        },
-        Obstacle {
-            left: 1.3,
-            right: 1.6,
-            top: 1.3,
-        },
-    ];
-    s
+    optimal(common::two_boxes())
 }
 
 /// The peak usage of the fixed-duration plan at `d`, or of its refusal.

@@ -5,30 +5,12 @@
 //! unknown keys and plans that do not fit their scenario are refused naming the key.
 
 use dpcrane_core::plan_file::{from_json, to_json, FORMAT, VERSION};
-use dpcrane_core::scenario::{CraneModel, HoistMode, Method, Obstacle};
+use dpcrane_core::scenario::{CraneModel, HoistMode, Method};
 use dpcrane_core::{plan, simulate, Controller, Error, Plan, Quantity, Scenario, SimOptions};
 
-fn two_boxes() -> Scenario {
-    let mut s = Scenario::paper();
-    s.task.target = 2.0;
-    s.task.obstacle_position = None;
-    s.task.obstacle_top = None;
-    s.task.payload_half_height = 0.1;
-    s.task.clearance = 0.05;
-    s.obstacles = vec![
-        Obstacle {
-            left: 0.4,
-            right: 0.6,
-            top: 1.5,
-        },
-        Obstacle {
-            left: 1.3,
-            right: 1.6,
-            top: 1.3,
-        },
-    ];
-    s
-}
+use common::two_boxes;
+
+mod common;
 
 fn optimal(mut s: Scenario, hoist: HoistMode) -> Scenario {
     s.planner.method = Method::Optimal;

@@ -1,0 +1,28 @@
+//! What several core test files share: the README's two-box scenario.
+#![allow(dead_code)]
+
+use dpcrane_core::scenario::Obstacle;
+use dpcrane_core::Scenario;
+
+/// The README's two boxes (payload half height 0.1 m, clearance 0.05 m), no paper wall,
+/// the paper's crane, limits and method.
+pub fn two_boxes() -> Scenario {
+    let mut s = Scenario::paper();
+    s.task.target = 2.0;
+    (s.task.obstacle_position, s.task.obstacle_top) = (None, None);
+    s.task.payload_half_height = 0.1;
+    s.task.clearance = 0.05;
+    s.obstacles = vec![
+        Obstacle {
+            left: 0.4,
+            right: 0.6,
+            top: 1.5,
+        },
+        Obstacle {
+            left: 1.3,
+            right: 1.6,
+            top: 1.3,
+        },
+    ];
+    s
+}
