@@ -10,12 +10,16 @@
 //! The first line names the SIMD path the kernels run (`DPCRANE_SIMD=generic|avx2|avx512`
 //! forces one).
 //!
-//! `... --example timing -- <check|grid|plan|sim> N` runs N calls of one piece and prints
+//! One optimal plan with the hoist fixed (`fixed`) is timed as well: it is the optimal
+//! planner's start plan and the piece whose instruction count restructures must keep.
+//!
+//! `... --example timing -- <check|grid|plan|sim|fixed> N` runs N calls of one piece and prints
 //! nothing: for `valgrind --tool=callgrind` instruction counts (subtract N = 1 from N = 101
 //! and divide by 100).
 
 use dpcrane_core::constraints::{Grid, GridSpec};
 use dpcrane_core::plan::flat_profile_polynomial;
+use dpcrane_core::scenario::{HoistMode, Method};
 use dpcrane_core::{Controller, Scenario, SimOptions};
 use std::hint::black_box;
 use std::time::Instant;
@@ -52,6 +56,9 @@ fn main() {
         record_every: 0,
         ..SimOptions::default()
     };
+    let mut fixed = Scenario::paper();
+    fixed.planner.method = Method::Optimal;
+    fixed.planner.optimal.hoist = HoistMode::Fixed;
     let mut pieces: Vec<Piece> = vec![
         (
             "check",
@@ -80,6 +87,12 @@ fn main() {
                 black_box(dpcrane_core::simulate(black_box(&s), &plan, &sim).expect("stable"));
             }),
         ),
+        (
+            "fixed",
+            Box::new(|| {
+                black_box(dpcrane_core::plan(black_box(&fixed)).expect("feasible"));
+            }),
+        ),
     ];
     let args: Vec<String> = std::env::args().skip(1).collect();
     if let [name, n] = args.as_slice() {
@@ -87,7 +100,7 @@ fn main() {
         let (_, f) = pieces
             .iter_mut()
             .find(|(p, _)| p == name)
-            .expect("piece is one of check, grid, plan, sim");
+            .expect("piece is one of check, grid, plan, sim, fixed");
         for _ in 0..n {
             f();
         }
@@ -100,7 +113,11 @@ fn main() {
         println!("({note})");
     }
     for (name, f) in pieces.iter_mut() {
-        let (batches, per_batch) = if *name == "sim" { (200, 1) } else { (300, 20) };
+        let (batches, per_batch) = match *name {
+            "sim" => (200, 1),
+            "fixed" => (20, 1),
+            _ => (300, 20),
+        };
         let (best, median) = best_and_median(batches, per_batch, f);
         println!(
             "{name:>5}: best {:9.2} us   median {:9.2} us",
