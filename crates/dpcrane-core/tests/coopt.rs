@@ -9,6 +9,9 @@ use dpcrane_core::random::Stream;
 use dpcrane_core::scenario::{HoistMode, Method, Obstacle};
 use dpcrane_core::{plan, simulate, Controller, Plan, Scenario, SimOptions};
 
+mod common;
+use common::assert_doc_says;
+
 /// The paper scenario planned by the optimal method with hoist mode `mode`.
 fn optimal(mut s: Scenario, mode: HoistMode) -> Scenario {
     s.planner.method = Method::Optimal;
@@ -347,6 +350,19 @@ fn optimized_hoist_at_a_duration_minimizes_the_usage_at_that_duration() {
             p.feasibility_checks
         );
         assert!(u <= fixed_u && u <= stretched_u, "{u} at {d} s");
+        // The row of docs/coopt.md's table at this duration.
+        let fixed_cell = if fixed_u.is_finite() {
+            format!("{fixed_u:.4}")
+        } else {
+            "no plan".to_string()
+        };
+        assert_doc_says(
+            "coopt.md",
+            &format!(
+                "| {d} s | {fixed_cell} | {stretched_u:.4} | {u:.4} | {} |",
+                p.usage.active()
+            ),
+        );
         assert!(
             u < last,
             "usage {u} at {d} s, {last} at the shorter duration"
@@ -368,8 +384,23 @@ fn optimized_hoist_at_a_duration_minimizes_the_usage_at_that_duration() {
         }
         last = u;
     }
-    // 5 s, below T*: refused with the usage (above 1, and above the 6 s plan's).
+    // 5 s, below T*: refused with the usage (above 1, and above the 6 s plan's); the
+    // fixed hoist has no plan either.
     assert!(5.0 < shortest.transport_time);
+    let mut fixed = optimal(hoist_case(Some(1.0), false), HoistMode::Fixed);
+    fixed.planner.duration = Some(5.0);
+    assert!(plan(&fixed).is_err());
+    assert_doc_says(
+        "coopt.md",
+        &format!(
+            "(`optimized_hoist_at_a_duration_minimizes_the_usage_at_that_duration`; T* = {:.4} s)",
+            shortest.transport_time
+        ),
+    );
+    assert_doc_says(
+        "coopt.md",
+        "| 5 s | no plan | no plan (5 s < T*) | refused, usage > 1 | |",
+    );
     let mut short = s.clone();
     short.planner.duration = Some(5.0);
     match plan(&short) {

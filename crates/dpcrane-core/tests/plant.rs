@@ -10,6 +10,9 @@ use dpcrane_core::simulate::Simulation;
 use dpcrane_core::{plan, simulate, Controller, Error, Plan, Scenario, SimOptions};
 use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
 
+mod common;
+use common::assert_doc_says;
+
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
 fn with(overrides: &[(&str, &str)]) -> Scenario {
@@ -138,6 +141,10 @@ fn a_longer_sling_changes_the_residual_swing_by_the_independently_computed_amoun
     assert!(r > 10.0 * r0, "{r} vs nominal {r0}");
     assert!((r - check).abs() < 1e-6 * check, "{r} vs {check}");
     assert!((r0 - check0).abs() < 1e-6 * check0, "{r0} vs {check0}");
+    assert_doc_says(
+        "plant.md",
+        &format!("payload swing from {r0:.2e}° to {r:.6e}°"),
+    );
 }
 
 /// The state (θ1, θ2, θ̇1, θ̇2) in rad of a recorded row.
@@ -207,6 +214,10 @@ fn swing_damping_decays_the_free_swing_energy_at_the_linear_rate() {
     println!("energy ratio after {settle} s: {last:.4}; worst |nonlinear − linear| {worst:.2e}; slowest Re λ {slow:.3e} 1/s");
     assert!(last < 0.8, "the damping must remove energy: {last}");
     assert!(worst < 1e-5, "{worst}");
+    assert_doc_says(
+        "plant.md",
+        &format!("exp(A t) z0 to {worst:.0e} of the initial energy. With cs = {cs} the energy falls to {last:.2} of"),
+    );
     // Without damping the same free swing keeps its energy (the test sees the damping).
     let s0 = with(&[("plant.initial_payload_swing_deg", "1")]);
     let sim0 = run(&s0, &p, Controller::Prescribed, settle, 1);
@@ -266,6 +277,13 @@ fn a_constant_wind_tilts_the_payload_without_reading_as_residual_swing() {
         );
     }
     assert!(m.residual_payload_swing_deg > 0.95 * th2);
+    assert_doc_says(
+        "plant.md",
+        &format!(
+            "A constant wind of {f} N, starting from the static tilt: the window's mean θ2 is the tilt atan(F / (m2 g)) = {th2:.3}° to within 2 %. The residual max |θ2| is {:.3}°, while the amplitude is {:.3}°.",
+            m.residual_payload_swing_deg, m.residual_payload_swing_amplitude_deg
+        ),
+    );
     assert!(m.residual_payload_swing_amplitude_deg < 0.1 * th2);
     // Without wind the two metrics agree closely (the mean is near 0).
     let calm = run(&Scenario::paper(), &p, Controller::Prescribed, 5.0, 0).metrics;

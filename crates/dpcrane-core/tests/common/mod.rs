@@ -26,3 +26,14 @@ pub fn two_boxes() -> Scenario {
     ];
     s
 }
+
+/// Asserts that `docs/<page>` states `text` (whitespace runs compared as one space, so
+/// the page may wrap it): a number the docs quote from a test fails that test when a
+/// change moves it, instead of leaving the page wrong.
+pub fn assert_doc_says(page: &str, text: &str) {
+    let path = format!("{}/../../docs/{page}", env!("CARGO_MANIFEST_DIR"));
+    let doc = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let squash = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+    let (doc, text) = (squash(&doc), squash(text));
+    assert!(doc.contains(&text), "docs/{page} does not say: {text}");
+}
