@@ -77,3 +77,91 @@ def test_coopt_md_numbers_table():
         assert ratio == f"{p.transport_time / float(anchor.split()[0]):.4f}", (label, ratio)
         assert active == p.active_constraint, (label, active)
         assert lps == str(p.feasibility_checks), (label, lps, p.feasibility_checks)
+
+
+def _guide_cases():
+    """The scenarios of docs/guide.md's planner tables, by the names its rows use."""
+    paper = dpcrane.Scenario.paper()
+    d = paper.to_dict()
+    d["task"].pop("obstacle_position")
+    d["task"].pop("obstacle_top")
+    free = dpcrane.Scenario.from_dict(d)
+    boxes = paper.to_dict()
+    boxes["task"].update(target=2.0, payload_half_height=0.1, clearance=0.05)
+    boxes["task"].pop("obstacle_position")
+    boxes["task"].pop("obstacle_top")
+    boxes["obstacles"] = [{"left": 0.4, "right": 0.6, "top": 1.5},
+                          {"left": 1.3, "right": 1.6, "top": 1.3}]
+    boxes = dpcrane.Scenario.from_dict(boxes)
+    hoist = {"limits.hoist_velocity": 1.0, "limits.hoist_acceleration": 1.0}
+    return {
+        "paper": paper,
+        "no obstacle": free,
+        "payload 5 kg": paper.replace(**{"crane.payload_mass": 5.0}),
+        "hoist ≤ 1 m/s and ≤ 1 m/s²": paper.replace(**hoist),
+        "two boxes": boxes,
+    }
+
+
+def test_guide_md_fixed_hoist_table_and_the_optimized_sentence():
+    # The first table of docs/guide.md (benches/python/compare_methods.py prints it): T* and
+    # the active limit of both planners, and the fixed-hoist LP count of the paper row
+    # (solve times are measurements and are not checked). Then the sentence that gives the
+    # default (co-optimized) T of the same scenarios and the paper plan's LP count.
+    cases = _guide_cases()
+    rows = _rows("guide.md", "| scenario | polynomial T* (active) |")
+    assert len(rows) == 5
+    for cells, name in zip(rows, cases):
+        s = cases[name]
+        if name == "two boxes":
+            assert "`planner.hoist_order = 15`" in cells[0], cells[0]
+            s = s.replace(**{"planner.hoist_order": 15})
+        else:
+            assert cells[0] == ("paper (Section IV)" if name == "paper" else f"paper, {name}"), cells[0]
+        poly = dpcrane.plan(s, method="polynomial")
+        fixed = dpcrane.plan(s.replace(**{"planner.optimal.hoist": "fixed"}), method="optimal")
+        assert cells[1] == f"{poly.transport_time:.4f} s ({poly.active_constraint})", (name, cells[1])
+        want = f"{fixed.transport_time:.4f} s ({fixed.active_constraint}"
+        assert cells[2].replace("**", "").startswith(want), (name, cells[2], want)
+        if name == "paper":
+            assert f"{fixed.feasibility_checks} LP solves" in cells[4], cells[4]
+            lo = min(fixed.usage[k] for k in fixed.usage if fixed.usage[k] is not None)
+            assert f"all six limits at {100 * lo:.0f}–100 %" in cells[2], (cells[2], fixed.usage)
+    text = " ".join((DOCS / "guide.md").read_text(encoding="utf-8").split())
+    t = {name: dpcrane.plan(s, method="optimal") for name, s in cases.items()}
+    sentence = (
+        f"paper {t['paper'].transport_time:.4f} s, no obstacle {t['no obstacle'].transport_time:.4f} s, "
+        f"payload 5 kg {t['payload 5 kg'].transport_time:.4f} s, hoist ≤ 1 m/s and ≤ 1 m/s² "
+        f"{t['hoist ≤ 1 m/s and ≤ 1 m/s²'].transport_time:.4f} s, two boxes "
+        f"{t['two boxes'].transport_time:.4f} s"
+    )
+    assert sentence in text, sentence
+    assert f"{t['paper'].feasibility_checks} LP solves" in text, t["paper"].feasibility_checks
+
+
+def test_guide_md_anchor_table_is_coopt_md_numbers_table():
+    # docs/guide.md's IPOPT-anchor table repeats docs/coopt.md's numbers table (recomputed by
+    # test_coopt_md_numbers_table): the same anchor, optimized T, solve time, active limit,
+    # ratio and fixed-hoist T per row; its polynomial column is recomputed here.
+    guide = _rows("guide.md", "| vh (m/s, m/s²) | IPOPT anchor T (solve) |")
+    coopt = _rows("coopt.md", "| vh | optimized T | anchor | ratio |")
+    assert len(guide) == len(coopt) == 7
+    for g, c in zip(guide, coopt):
+        label, anchor, poly, fixed, optimized, ratio = g
+        c_label, c_t, c_anchor, c_ratio, c_active, _lps, c_wall, _cpu, c_fixed = c
+        assert label.split(",")[0] == c_label.split(",")[0].split()[0] or (
+            label.startswith("none") and c_label.startswith("none")), (label, c_label)
+        assert anchor.startswith(c_anchor + " ("), (label, anchor, c_anchor)
+        assert optimized == f"{c_t} ({c_wall}, {c_active})", (label, optimized)
+        assert ratio == c_ratio, (label, ratio, c_ratio)
+        assert fixed == c_fixed or (fixed.startswith("no plan") and c_fixed == "no plan"), (label, fixed)
+        s = dpcrane.Scenario.paper()
+        vh = label.split(",")[0]
+        if vh.startswith("none"):
+            s = s.replace(**{"limits.min_rope_length": 0.2})
+        else:
+            s = s.replace(**{"limits.hoist_velocity": float(vh), "limits.hoist_acceleration": float(vh)})
+        if "jerk" in label:
+            s = s.replace(**{"limits.trolley_jerk": 5.0, "limits.hoist_jerk": 5.0, "planner.hoist_order": 15})
+        p = dpcrane.plan(s, method="polynomial")
+        assert poly.split(" (")[0] == f"{p.transport_time:.4f} s", (label, poly, p.transport_time)

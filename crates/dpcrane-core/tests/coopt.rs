@@ -276,11 +276,20 @@ fn two_boxes_with_hoist_limits_clear_both_boxes() {
     assert_within_limits_densely(&o, &p);
     let clear = &flatness_pd_clearances(&o, &p);
     assert_eq!(clear.len(), 2);
+    let mut least = f64::INFINITY;
     for c in clear {
         let c = c.expect("the payload passes over every obstacle");
         assert!(c > 0.0, "simulated clearance {c}");
         eprintln!("  simulated clearance {c:.4} m");
+        least = least.min(c);
     }
+    assert_doc_says(
+        "guide.md",
+        &format!(
+            "it plans {:.4} s (fixed hoist {:.4} s, polynomial {:.4} s), simulated clearance ≥ {least:.3} m over both boxes",
+            p.transport_time, fixed.transport_time, poly.transport_time
+        ),
+    );
 }
 
 /// A hoist limit so tight that neither start plans (fixed-hoist optimal and polynomial
@@ -409,6 +418,10 @@ fn optimized_hoist_at_a_duration_minimizes_the_usage_at_that_duration() {
             usage,
         }) => {
             eprintln!("duration 5 s: refused with usage {:.4}", usage.max());
+            assert_doc_says(
+                "guide.md",
+                &format!("and 5 s is refused with usage {:.4}.", usage.max()),
+            );
             assert_eq!(duration, 5.0);
             assert!(usage.max() > 1.0, "{}", usage.max())
         }

@@ -119,6 +119,13 @@ fn paper_scenario_is_far_shorter_and_keeps_every_limit() {
     assert!(t <= 5.8, "T* = {t}");
     assert!(t < 0.7 * polynomial.transport_time);
     assert_certified(&s, &p);
+    common::assert_doc_says(
+        "guide.md",
+        &format!(
+            "certified on 20,001 points (max usage {:.6})",
+            p.certify(&s, 20001).max()
+        ),
+    );
     assert_rest_to_rest(&s, &p);
     // The obstacle: at ts the payload is over the wall at the wall's top, before ts on
     // the near side and after ts on the far side.
@@ -184,6 +191,13 @@ fn optimal_plan_holds_on_the_nonlinear_model() {
     assert!(m.residual_hook_swing_deg < 0.02 && m.residual_payload_swing_deg < 0.02);
     assert!(m.max_payload_swing_deg <= 2.0 * 1.02 && m.max_hook_swing_deg <= 2.0 * 1.02);
     assert!(m.min_obstacle_clearance.unwrap() > -1e-3);
+    let residual = m.residual_hook_swing_deg.max(m.residual_payload_swing_deg);
+    common::assert_doc_says(
+        "guide.md",
+        &format!(
+            "it follows the planned angles within {worst:.3}° with {residual:.3}° residual swing"
+        ),
+    );
 }
 
 #[test]
@@ -419,22 +433,25 @@ fn the_plan_does_not_depend_on_the_position_of_the_travel() {
 #[test]
 fn more_coefficients_never_lengthen_the_plan() {
     let mut previous = f64::INFINITY;
-    let mut measured = Vec::new();
-    for (n, lp) in [
+    let mut measured = [(0, 0.0); 6];
+    for (k, (n, lp)) in [
         (20, 121),
         (29, 121),
         (47, 241),
         (83, 481),
         (155, 961),
         (200, 601),
-    ] {
+    ]
+    .into_iter()
+    .enumerate()
+    {
         let mut s = optimal(Scenario::paper());
         s.planner.optimal.coefficients = n;
         s.planner.optimal.lp_grid_points = lp;
         let p = plan(&s).unwrap_or_else(|e| panic!("{n} coefficients: {e}"));
         assert_certified(&s, &p);
         let t = p.transport_time;
-        measured.push((n, t));
+        measured[k] = (n, t);
         assert!(
             t <= previous + s.search.tolerance,
             "{n} coefficients: T* = {t} s, fewer gave {previous} s ({measured:?})"
@@ -442,6 +459,15 @@ fn more_coefficients_never_lengthen_the_plan() {
         previous = previous.min(t);
     }
     println!("T* by coefficients: {measured:?}");
+    let default = plan(&optimal(Scenario::paper())).unwrap().transport_time;
+    let [t20, t29, t47, t83, t155, t200] = measured.map(|(_, t)| t);
+    common::assert_doc_says(
+        "guide.md",
+        &format!(
+            "the fixed-hoist T* is {t20:.3} s at 20 coefficients, {t29:.3} s at 29, \
+             {default:.3} s at 40 (the default), {t47:.3} s at 47, {t83:.3} s at 83, {t155:.3} s at 155 and {t200:.3} s at 200"
+        ),
+    );
     // The gain is real, not within the tolerance: measured 6.5353 s at 20, 5.3897 s at 200.
     assert!(measured[5].1 < 0.85 * measured[0].1, "{measured:?}");
     let mut s = optimal(Scenario::paper());
