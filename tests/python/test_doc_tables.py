@@ -165,3 +165,73 @@ def test_guide_md_anchor_table_is_coopt_md_numbers_table():
             s = s.replace(**{"limits.trolley_jerk": 5.0, "limits.hoist_jerk": 5.0, "planner.hoist_order": 15})
         p = dpcrane.plan(s, method="polynomial")
         assert poly.split(" (")[0] == f"{p.transport_time:.4f} s", (label, poly, p.transport_time)
+
+
+def _e(x: float) -> str:
+    """``x`` as Rust's ``{:.1e}`` prints it (``1.2e-4``; Python writes ``1.2e-04``)."""
+    mantissa, exponent = f"{x:.1e}".split("e")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def _text(page: str) -> str:
+    """A page of the docs (or ``README.md``) with every whitespace run as one space."""
+    path = DOCS.parent / page if page == "README.md" else DOCS / page
+    return " ".join(path.read_text(encoding="utf-8").split())
+
+
+def test_readme_planner_figures():
+    # The opening sentence, the planners table and the note on the unlimited hoist.
+    paper = dpcrane.Scenario.paper()
+    poly = dpcrane.plan(paper)
+    optimal = dpcrane.plan(paper, method="optimal")
+    fixed = dpcrane.plan(paper.replace(**{"planner.optimal.hoist": "fixed"}), method="optimal")
+    text = _text("README.md")
+    assert (f"takes {optimal.transport_time:.2f} s instead of {poly.transport_time:.2f} s."
+            in text)
+    rows = _rows("../README.md", "| method | what it does | paper scenario T* |")
+    assert [r[2] for r in rows] == [f"{p.transport_time:.4f} s" for p in (poly, optimal, fixed)], rows
+    peak = optimal.to_dict()["hoist"]["peak_hoist_velocity"]
+    assert f"optimal plan reaches {peak:.1f} m/s" in text, peak
+
+
+def test_guide_md_derived_figures():
+    text = _text("guide.md")
+    paper = dpcrane.Scenario.paper()
+    # C7 (order-15) against order-7 hoist pieces: the peak slope of the smoothstep of degree
+    # 2n + 1 is (2n + 1)! / (n!² 4ⁿ) (at τ = 1/2).
+    import math
+    slope = lambda n: math.factorial(2 * n + 1) / (math.factorial(n) ** 2 * 4 ** n)
+    assert f"peak speed is {slope(7) / slope(3):.2f}× that of the paper's order-7 pieces" in text
+    # LQR against flatness_pd on the paper plan.
+    p = dpcrane.plan(paper)
+    r = {c: dpcrane.simulate(paper, p, controller=c).metrics["residual_payload_swing_deg"]
+         for c in ("lqr", "flatness_pd")}
+    assert (f"leaves {_e(r['lqr'])}° of residual payload swing (`flatness_pd` "
+            f"{_e(r['flatness_pd'])}°)") in text, r
+    # The single pendulum and the double pendulum's limit m1 = l2 = ε → 0.
+    single_s = paper.replace(**{"crane.model": "single"})
+    single = dpcrane.plan(single_s)
+    m = dpcrane.simulate(single_s, single, controller="prescribed").metrics
+    assert (f"On the paper task T* = {single.transport_time:.4f} s (double pendulum "
+            f"{p.transport_time:.4f} s); prescribed to the nonlinear single pendulum the plan "
+            f"peaks at {m['max_payload_swing_deg']:.3f}° (limit 2°) and leaves "
+            f"{_e(m['residual_payload_swing_deg'])}° of residual swing.") in text, m
+    tight = {"search.tolerance": 1e-9}
+    t_single = dpcrane.plan(single_s.replace(**tight)).transport_time
+    gaps = [abs(dpcrane.plan(paper.replace(**tight, **{"crane.hook_mass": e, "crane.sling_length": e}))
+                .transport_time - t_single) for e in (1e-1, 1e-2, 1e-3, 1e-4)]
+    assert ("|ΔT*| = " + ", ".join(_e(g) for g in gaps) + " s for ε = 1e-1 … 1e-4.") in text, gaps
+    # The fixed-duration sentence: the ends of docs/duration.md's paper table (recomputed
+    # at the guide's two decimals) and docs/coopt.md's fixed-duration table (recomputed by
+    # its own test).
+    fixed_s = paper.replace(**{"planner.method": "optimal", "planner.optimal.hoist": "fixed"})
+    u = {(s_name, t): _usage(s, t)[0] for s_name, s in (("poly", paper), ("fixed", fixed_s))
+         for t in (5.0, 12.0)}
+    assert (f"falls from {u['poly', 5.0]:.2f} at 5 s to {u['poly', 12.0]:.2f} at 12 s (polynomial) "
+            f"and from {u['fixed', 5.0]:.2f} to {u['fixed', 12.0]:.2f}") in text, u
+    fixed_t = _rows("coopt.md", "| duration | fixed hoist at T | T* plan stretched | fixed-T SLP | active |")
+    slp = {r[0]: r[3] for r in fixed_t}
+    stretched = [r[2] for r in fixed_t if r[2][0].isdigit()]
+    assert (f"the usage is {slp['6 s']} at 6 s, {slp['7 s']} at 7 s, {slp['8 s']} at 8 s, "
+            f"{slp['10 s']} at 10 s and {slp['12 s']} at 12 s (the stretched plan: "
+            f"{stretched[0]} … {stretched[-1]})") in text, fixed_t
