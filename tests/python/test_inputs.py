@@ -95,6 +95,22 @@ def test_a_bool_is_no_number_for_rates_steps_and_times(paper):
         dpcrane.Tracker(plan)(True, [0.0] * 8)
 
 
+def test_a_numpy_bool_is_a_bool_not_a_number(paper):
+    # numpy.bool_ is no Python bool and no int, but has __float__: it passed as 0 or 1.
+    np = pytest.importorskip("numpy")
+    plan = dpcrane.plan(paper)
+    with pytest.raises(ValueError, match=r"crane\.payload_mass.*true.*boolean"):
+        paper.replace(**{"crane.payload_mass": np.True_})
+    with pytest.raises(ValueError, match=r"crane\.payload_mass.*boolean .false."):
+        dpcrane.Scenario.from_dict({"crane": {"payload_mass": np.False_}})
+    with pytest.raises(ValueError, match=r"rate = True: must be a number, not a bool"):
+        plan.sample_at_rate(np.True_)
+    with pytest.raises(ValueError, match=r"dt = False: must be a number, not a bool"):
+        dpcrane.simulate(paper, plan, dt=np.False_)
+    with pytest.raises(TypeError, match="not bool"):
+        dpcrane.sweep(paper, {}, samples=np.True_)
+
+
 def test_an_edited_plan_file_is_refused_naming_what_differs(paper, tmp_path):
     import json
 

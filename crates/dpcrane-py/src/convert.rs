@@ -57,8 +57,8 @@ fn to_json(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Value> 
     if obj.is_none() {
         return Ok(Value::Null);
     }
-    if let Ok(b) = obj.cast::<PyBool>() {
-        return Ok(Value::Bool(b.is_true()));
+    if let Some(b) = as_bool(obj)? {
+        return Ok(Value::Bool(b));
     }
     if obj.is_instance_of::<PyInt>() {
         return int_to_json(obj, path);
@@ -179,6 +179,24 @@ pub fn invalid(field: &str, value: String, rule: &str) -> Error {
     }])
 }
 
+/// `Some(b)` for a Python bool and for NumPy's bool scalar (`numpy.bool_`, which is
+/// neither a Python bool nor an int but has `__float__`, so it would otherwise pass as the
+/// number 0 or 1); `None` for anything else.
+pub fn as_bool(obj: &Bound<'_, PyAny>) -> PyResult<Option<bool>> {
+    if let Ok(b) = obj.cast::<PyBool>() {
+        return Ok(Some(b.is_true()));
+    }
+    let ty = obj.get_type();
+    let numpy = ty
+        .module()
+        .is_ok_and(|m| m.to_cow().is_ok_and(|m| m == "numpy"));
+    let name = ty.name()?;
+    if numpy && matches!(name.to_cow()?.as_ref(), "bool" | "bool_") {
+        return Ok(Some(obj.is_truthy()?));
+    }
+    Ok(None)
+}
+
 /// A real-number argument (rate, step, time): any Python number, but not a bool — `True`
 /// is an int to Python, but as a number of seconds or hertz it is a mistake. [`Real::get`]
 /// gives the value, or the `ValueError` naming the argument.
@@ -194,8 +212,8 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Real {
     type Error = PyErr;
 
     fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
-        if obj.is_instance_of::<PyBool>() {
-            return Ok(Real::Bool(obj.extract::<bool>()?));
+        if let Some(b) = as_bool(&obj)? {
+            return Ok(Real::Bool(b));
         }
         Ok(Real::Value(obj.extract::<f64>()?))
     }
@@ -234,7 +252,7 @@ impl<'a, 'py> FromPyObject<'a, 'py> for IntArg {
 
     fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
         // `True` is an int to Python, but as a count it is a mistake.
-        if obj.is_instance_of::<PyBool>() {
+        if as_bool(&obj)?.is_some() {
             return Err(PyTypeError::new_err("expected an int, not bool"));
         }
         match obj.extract::<i128>() {

@@ -84,10 +84,8 @@ pub(crate) fn apply(
     if value.is_none() {
         return s.set(path, "none").or_raise(py);
     }
-    if let Ok(b) = value.cast::<PyBool>() {
-        return s
-            .set(path, if b.is_true() { "true" } else { "false" })
-            .or_raise(py);
+    if let Some(b) = crate::convert::as_bool(value)? {
+        return s.set(path, if b { "true" } else { "false" }).or_raise(py);
     }
     if value.is_instance_of::<PyInt>()
         || (!value.is_instance_of::<PyFloat>() && value.hasattr("__index__")?)
