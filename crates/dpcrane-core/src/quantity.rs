@@ -78,6 +78,10 @@ pub struct QuantitySpec {
     pub time_power: i32,
     /// How the limit bounds the quantity.
     pub bound: Bound,
+    /// `true` for a hoist quantity: l1 = y2 − l2 or its `time_power`-th derivative, a
+    /// function of the hoist profile alone (no trolley profile changes it, so a check
+    /// locates its extrema once per hoist profile).
+    pub hoist: bool,
     /// The paper equation the limit comes from (`""` for the hoist limits, which are not
     /// in the paper).
     pub equation: &'static str,
@@ -102,8 +106,30 @@ impl QuantitySpec {
             0 => 1.0,
             1 => t,
             2 => t * t,
+            3 => t * t * t,
             k => t.powi(k),
         }
+    }
+
+    /// The k-th root of `ratio`, k = [`QuantitySpec::time_power`]: the inverse of
+    /// [`QuantitySpec::time_scale`]. A quantity of τ-peak p keeps a limit L for
+    /// T ≥ `time_root(p / L)`, and a usage u at T is 1 at T · `time_root(u)` (`sqrt`,
+    /// `cbrt` for k = 2, 3). 0 for k = 0: T does not scale the quantity, so it bounds no T.
+    pub fn time_root(&self, ratio: f64) -> f64 {
+        match self.time_power {
+            0 => 0.0,
+            1 => ratio,
+            2 => ratio.sqrt(),
+            3 => ratio.cbrt(),
+            k => ratio.powf(1.0 / f64::from(k)),
+        }
+    }
+
+    /// Whether the limit alone bounds the transport time from below, whatever the
+    /// trolley does: a [`hoist`](QuantitySpec::hoist) quantity that T scales (time power
+    /// above 0; see [`QuantitySpec::time_root`]).
+    pub fn bounds_time(&self) -> bool {
+        self.hoist && self.time_power > 0
     }
 }
 
@@ -121,6 +147,7 @@ pub const SPECS: [QuantitySpec; Quantity::COUNT] = {
             optional: false,
             time_power: 1,
             bound: Magnitude,
+            hoist: false,
             equation: "(30)",
         },
         QuantitySpec {
@@ -132,6 +159,7 @@ pub const SPECS: [QuantitySpec; Quantity::COUNT] = {
             optional: false,
             time_power: 2,
             bound: Magnitude,
+            hoist: false,
             equation: "(30)",
         },
         QuantitySpec {
@@ -143,6 +171,7 @@ pub const SPECS: [QuantitySpec; Quantity::COUNT] = {
             optional: false,
             time_power: 0,
             bound: Magnitude,
+            hoist: false,
             equation: "(31)",
         },
         QuantitySpec {
@@ -154,6 +183,7 @@ pub const SPECS: [QuantitySpec; Quantity::COUNT] = {
             optional: false,
             time_power: 1,
             bound: Magnitude,
+            hoist: false,
             equation: "(31)",
         },
         QuantitySpec {
@@ -165,6 +195,7 @@ pub const SPECS: [QuantitySpec; Quantity::COUNT] = {
             optional: false,
             time_power: 0,
             bound: Magnitude,
+            hoist: false,
             equation: "(32)",
         },
         QuantitySpec {
@@ -176,6 +207,7 @@ pub const SPECS: [QuantitySpec; Quantity::COUNT] = {
             optional: false,
             time_power: 1,
             bound: Magnitude,
+            hoist: false,
             equation: "(32)",
         },
         QuantitySpec {
@@ -187,6 +219,7 @@ pub const SPECS: [QuantitySpec; Quantity::COUNT] = {
             optional: true,
             time_power: 1,
             bound: Magnitude,
+            hoist: true,
             equation: "",
         },
         QuantitySpec {
@@ -198,6 +231,7 @@ pub const SPECS: [QuantitySpec; Quantity::COUNT] = {
             optional: true,
             time_power: 2,
             bound: Magnitude,
+            hoist: true,
             equation: "",
         },
         QuantitySpec {
@@ -209,6 +243,7 @@ pub const SPECS: [QuantitySpec; Quantity::COUNT] = {
             optional: true,
             time_power: 0,
             bound: Minimum,
+            hoist: true,
             equation: "",
         },
         QuantitySpec {
@@ -220,6 +255,7 @@ pub const SPECS: [QuantitySpec; Quantity::COUNT] = {
             optional: true,
             time_power: 3,
             bound: Magnitude,
+            hoist: false,
             equation: "(11)",
         },
         QuantitySpec {
@@ -231,6 +267,7 @@ pub const SPECS: [QuantitySpec; Quantity::COUNT] = {
             optional: true,
             time_power: 3,
             bound: Magnitude,
+            hoist: true,
             equation: "",
         },
     ]
@@ -264,6 +301,12 @@ impl Quantity {
         Quantity::PayloadSwing,
         Quantity::PayloadSwingRate,
     ];
+
+    /// The hoist quantities whose limit bounds T from below alone
+    /// ([`QuantitySpec::bounds_time`]), in reporting order.
+    pub fn time_bounding_hoist() -> impl Iterator<Item = Quantity> {
+        Quantity::ALL.into_iter().filter(|q| q.spec().bounds_time())
+    }
 
     /// This quantity's row of the constraint table.
     pub fn spec(self) -> &'static QuantitySpec {
@@ -430,6 +473,45 @@ mod tests {
             let t = 1.7f64;
             assert_eq!(s.time_scale(t), t.powi(s.time_power));
         }
+    }
+
+    /// `time_root` inverts `time_scale` (to rounding; bit for bit for k = 1 and the
+    /// products the planners wrote by hand), and the hoist rows that bound T are the
+    /// hoist speed, acceleration and jerk.
+    #[test]
+    fn time_root_inverts_time_scale_and_hoist_rows_bound_time() {
+        let t = 1.7f64;
+        for q in Quantity::ALL {
+            let s = q.spec();
+            if s.time_power > 0 {
+                let back = s.time_root(s.time_scale(t));
+                assert!((back - t).abs() <= 4.0 * f64::EPSILON * t, "{q}: {back}");
+            } else {
+                assert_eq!(s.time_root(2.0), 0.0, "{q}");
+            }
+        }
+        let s3 = Quantity::HoistJerk.spec();
+        assert_eq!(s3.time_scale(t).to_bits(), (t * t * t).to_bits());
+        assert_eq!(s3.time_root(8.0), 8.0f64.cbrt());
+        assert_eq!(Quantity::HoistAcceleration.spec().time_root(9.0), 3.0);
+        let bounding: Vec<_> = Quantity::time_bounding_hoist().collect();
+        assert_eq!(
+            bounding,
+            [
+                Quantity::HoistVelocity,
+                Quantity::HoistAcceleration,
+                Quantity::HoistJerk
+            ]
+        );
+        let hoist: Vec<_> = Quantity::ALL
+            .into_iter()
+            .filter(|q| q.spec().hoist)
+            .collect();
+        assert_eq!(hoist.len(), 4);
+        assert!(hoist.contains(&Quantity::MinRopeLength));
+        assert!(hoist.iter().all(
+            |q| q.spec().limit_field.contains("hoist") || q.spec().limit_field.contains("rope")
+        ));
     }
 
     #[test]

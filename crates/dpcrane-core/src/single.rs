@@ -235,19 +235,6 @@ pub fn energy(p: &Params, q: &[f64; 3], qd: &[f64; 3]) -> f64 {
     0.5 * p.m * xd * xd + 0.5 * p.m2 * (v[0] * v[0] + v[1] * v[1]) - p.m2 * p.g * l * c
 }
 
-/// The quantities the single pendulum limits, in the order of [`tau_values`].
-const QUANTITIES: [Quantity; 9] = [
-    Quantity::PayloadSwing,
-    Quantity::PayloadSwingRate,
-    Quantity::TrolleyVelocity,
-    Quantity::TrolleyAcceleration,
-    Quantity::TrolleyJerk,
-    Quantity::HoistVelocity,
-    Quantity::HoistAcceleration,
-    Quantity::HoistJerk,
-    Quantity::MinRopeLength,
-];
-
 /// The quantities a single pendulum does not have (no hook): their usage is unset.
 pub const ABSENT: [Quantity; 2] = [Quantity::HookSwing, Quantity::HookSwingRate];
 
@@ -262,22 +249,31 @@ const REFINE_STEPS: usize = 40;
 /// Sampled local maxima within this fraction of the sampled peak are refined.
 const REFINE_BAND: f64 = 1e-3;
 
-/// The maximized values of [`QUANTITIES`] in τ units at one point: magnitudes, and −l
-/// for the minimum rope length (a minimum is the maximum of its negative).
+/// The maximized value of `q` in τ units from the τ-jets of the maps (θ, x, l) at one
+/// point: a magnitude, or −l for the minimum rope length (a minimum is the maximum of
+/// its negative); 0 for the quantities a single pendulum does not have ([`ABSENT`]).
+/// Read by name, so a new quantity needs its arm here.
 #[inline]
-fn tau_values(x: &Jet<N>, y: &Jet<N>, big_g: f64) -> [f64; 9] {
+fn tau_value(q: Quantity, th: &Jet<N>, x: &Jet<N>, l: &Jet<N>) -> f64 {
+    match q {
+        Quantity::PayloadSwing => th.0[0].abs(),
+        Quantity::PayloadSwingRate => th.0[1].abs(),
+        Quantity::TrolleyVelocity => x.0[1].abs(),
+        Quantity::TrolleyAcceleration => (2.0 * x.0[2]).abs(),
+        Quantity::TrolleyJerk => (6.0 * x.0[3]).abs(),
+        Quantity::HoistVelocity => l.0[1].abs(),
+        Quantity::HoistAcceleration => (2.0 * l.0[2]).abs(),
+        Quantity::HoistJerk => (6.0 * l.0[3]).abs(),
+        Quantity::MinRopeLength => -l.0[0],
+        Quantity::HookSwing | Quantity::HookSwingRate => 0.0,
+    }
+}
+
+/// [`tau_value`] of every quantity at one point, from the τ-jets of x2 and y2.
+#[inline]
+fn tau_values(x: &Jet<N>, y: &Jet<N>, big_g: f64) -> PerQuantity<f64> {
     let (th, xx, l) = maps(x, y, big_g);
-    [
-        th.0[0].abs(),
-        th.0[1].abs(),
-        xx.0[1].abs(),
-        (2.0 * xx.0[2]).abs(),
-        (6.0 * xx.0[3]).abs(),
-        l.0[1].abs(),
-        (2.0 * l.0[2]).abs(),
-        (6.0 * l.0[3]).abs(),
-        -l.0[0],
-    ]
+    PerQuantity::from_fn(|q| tau_value(q, &th, &xx, &l))
 }
 
 /// The dense check of a single pendulum over one flat profile: the τ-jets of x2 and y2
@@ -374,10 +370,11 @@ impl SingleGrid {
                 refinements: 0,
             };
         }
-        let active: Vec<usize> = (0..QUANTITIES.len())
-            .filter(|&k| self.limits.get(QUANTITIES[k]).is_some())
+        let active: Vec<Quantity> = Quantity::ALL
+            .into_iter()
+            .filter(|&q| !ABSENT.contains(&q) && self.limits.get(q).is_some())
             .collect();
-        let vals: Vec<[f64; 9]> = self
+        let vals: Vec<PerQuantity<f64>> = self
             .jets
             .iter()
             .map(|(x, y)| tau_values(x, y, big_g))
@@ -385,18 +382,17 @@ impl SingleGrid {
         let n = vals.len();
         let mut peaks = PerQuantity::<f64>::default();
         let mut refinements = 0;
-        for &k in &active {
-            let q = QUANTITIES[k];
+        for &q in &active {
             let (mut best, mut best_tau) = (f64::NEG_INFINITY, 0.0);
             for i in 0..n {
-                if vals[i][k] > best {
-                    (best, best_tau) = (vals[i][k], self.taus[i]);
+                if vals[i][q] > best {
+                    (best, best_tau) = (vals[i][q], self.taus[i]);
                 }
             }
             let band = best - REFINE_BAND * best.abs();
             for i in 1..n.saturating_sub(1) {
-                let v = vals[i][k];
-                if v < band || v < vals[i - 1][k] || v < vals[i + 1][k] {
+                let v = vals[i][q];
+                if v < band || v < vals[i - 1][q] || v < vals[i + 1][q] {
                     continue;
                 }
                 let side = self.right_side[i];
@@ -408,7 +404,7 @@ impl SingleGrid {
                     |tau| {
                         refinements += 1;
                         let (x, y) = self.profile.jets::<N>(tau, side);
-                        tau_values(&x, &y, big_g)[k]
+                        tau_values(&x, &y, big_g)[q]
                     },
                     |tau, v| {
                         if v > best {

@@ -162,6 +162,35 @@ fn check_matches_dense_sampling_of_the_states() {
     assert!(p.usage.max() <= 1.0);
 }
 
+/// With every optional limit set, the single crane's check reports every quantity of the
+/// table except the hook's ([`single::ABSENT`]), each with a positive peak inside the
+/// motion: its values are read by quantity, so no limit is left unchecked.
+#[test]
+fn every_limit_but_the_hooks_is_checked() {
+    let mut s = single();
+    s.planner.hoist_order = 15;
+    s.limits.hoist_velocity = Some(0.5);
+    s.limits.hoist_acceleration = Some(0.5);
+    s.limits.min_rope_length = Some(0.5);
+    s.limits.trolley_jerk = Some(50.0);
+    s.limits.hoist_jerk = Some(50.0);
+    let spec = dpcrane_core::constraints::GridSpec::from_scenario(&s);
+    let grid = single::SingleGrid::new(dpcrane_core::plan::flat_profile_polynomial(&s), &spec);
+    let c = grid.check(10.0);
+    assert_eq!(c.singular_at, None);
+    for q in Quantity::ALL {
+        let u = c.usage.try_get(q);
+        if single::ABSENT.contains(&q) {
+            assert_eq!(u, None, "{q}");
+        } else {
+            let u = u.unwrap_or_else(|| panic!("{q} is limited but not checked"));
+            assert!(u.is_finite() && u > 0.0, "{q}: {u}");
+            let tau = c.peak_fraction[q];
+            assert!((0.0..=1.0).contains(&tau), "{q}: τ = {tau}");
+        }
+    }
+}
+
 /// The energy of a single-pendulum simulation with the trolley free (fx = 0) and a
 /// constant rope tension (fl = −m2 g): `pd` with zero gains. Then E − fl·l is conserved
 /// (the work of the constant fl is fl Δl), and so is the horizontal momentum.

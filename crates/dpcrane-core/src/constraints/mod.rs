@@ -189,7 +189,7 @@ pub struct Grid {
     limits: LimitSet,
     /// max over τ of Y″ (for the singularity T² ≤ max Y″ / g) and where.
     max_ydd: (f64, f64),
-    /// The hoist quantities' τ-peaks (`peaks::HOIST_QUANTITIES`: max |Y′|, max |Y″|,
+    /// The τ-peaks of the hoist quantities (the table's `hoist` rows: max |Y′|, max |Y″|,
     /// min (Y − l2), max |Y‴|) with their τ; (0, 0) for the kernel's quantities.
     hoist_peaks: PerQuantity<(f64, f64)>,
     /// Whether the columns hold the jerk's inputs (built for a trolley jerk limit).

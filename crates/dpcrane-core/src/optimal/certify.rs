@@ -1,7 +1,7 @@
 //! Certification: a candidate plan checked on a grid denser than the LP's, with every
 //! local peak located exactly, and the corrections of the LP that its findings call for.
 
-use crate::constraints::{Check, ConstraintKind, FlatProfile, Grid, GridSpec, Usage, X2Profile};
+use crate::constraints::{Check, FlatProfile, Grid, GridSpec, Usage, X2Profile};
 use crate::dynamics::Params;
 use crate::error::{Error, InfeasibleReason, Result};
 use crate::hoist::HoistProfile;
@@ -125,7 +125,7 @@ fn certification_taus(p: &Problem<'_>, y2: &HoistProfile, big_g: f64, points: us
     let mut taus: Vec<f64> = (0..points)
         .map(|i| i as f64 / (points - 1) as f64)
         .collect();
-    let s2 = p.hoist_shape.1;
+    let s2 = p.hoist_ydd_shape;
     for (a, b) in y2.move_spans() {
         let w = b - a;
         if w.is_nan() || w <= 0.0 {
@@ -565,17 +565,12 @@ impl Certification {
             p.densify();
         }
         // Hoist limits do not depend on x2: raise the lower end of the time search (a
-        // usage u of time power k at T is 1 at T·u^(1/k)).
+        // usage u of time power k at T is 1 at T·u^(1/k), `QuantitySpec::time_root`).
         if let Some(check) = &check {
-            let hv = check.usage.get(ConstraintKind::HoistVelocity);
-            let ha = check.usage.get(ConstraintKind::HoistAcceleration);
-            let hj = check.usage.get(ConstraintKind::HoistJerk);
-            if hv > 1.0 + CERT_TOLERANCE || ha > 1.0 + CERT_TOLERANCE || hj > 1.0 + CERT_TOLERANCE {
-                self.lo = self
-                    .lo
-                    .max(self.t * hv)
-                    .max(self.t * ha.sqrt())
-                    .max(self.t * hj.cbrt());
+            if Quantity::time_bounding_hoist().any(|q| check.usage.get(q) > 1.0 + CERT_TOLERANCE) {
+                for q in Quantity::time_bounding_hoist() {
+                    self.lo = self.lo.max(self.t * q.spec().time_root(check.usage.get(q)));
+                }
             }
         }
         // Where the LP grid does not see a quantity's dense peak — it is not active on the
@@ -729,13 +724,7 @@ impl Certification {
             _ => candidate,
         };
         self.best = Some(best);
-        let hoist = [
-            ConstraintKind::HoistVelocity,
-            ConstraintKind::HoistAcceleration,
-            ConstraintKind::HoistJerk,
-        ]
-        .iter()
-        .any(|&q| usage.get(q) > 1.0 + CERT_TOLERANCE);
+        let hoist = Quantity::time_bounding_hoist().any(|q| usage.get(q) > 1.0 + CERT_TOLERANCE);
         let u = self.solution.usage;
         let settled = corridor.is_none() && u > 1.0 && worst <= u * (1.0 + REFINE_THRESHOLD);
         let singular = check.is_some_and(|c| c.singular_at.is_some());

@@ -231,20 +231,16 @@ impl Problem<'_> {
         }
     }
 
-    /// Usage of the optional hoist limits at T for σ: max |Y′|/(T l̇1max),
-    /// max |Y″|/(T² l̈1max) and max |Y‴|/(T³ l1⁽³⁾max) from the exact extrema; 0 when none
-    /// is set.
+    /// Usage of the optional hoist limits that bound T ([`Quantity::time_bounding_hoist`])
+    /// at T for σ: each exact τ-peak over Tᵏ times its limit (max |Y′|/(T l̇1max),
+    /// max |Y″|/(T² l̈1max), max |Y‴|/(T³ l1⁽³⁾max)); 0 when none is set.
     pub(super) fn hoist_usage(&self, sigma: f64, t: f64) -> f64 {
-        let (_, yd, ydd, yddd) = self.hoist_extrema(sigma);
+        let e = self.hoist_extrema(sigma);
         let mut u: f64 = 0.0;
-        if let Some(v) = self.s.limits.hoist_velocity {
-            u = u.max(yd / (t * v));
-        }
-        if let Some(a) = self.s.limits.hoist_acceleration {
-            u = u.max(ydd / (t * t * a));
-        }
-        if let Some(j) = self.s.limits.hoist_jerk {
-            u = u.max(yddd / (t * t * t * j));
+        for q in Quantity::time_bounding_hoist() {
+            if let Some(limit) = self.limits.get(q) {
+                u = u.max(e.peaks[q] / (q.spec().time_scale(t) * limit));
+            }
         }
         u
     }

@@ -10,6 +10,7 @@ use crate::hoist::HoistProfile;
 use crate::numeric::{golden_section_max, Interior};
 use crate::obstacle::ObstacleSpan;
 use crate::plan::X2_ORDER;
+use crate::quantity::{PerQuantity, Quantity};
 use crate::scenario::{OptimalOptions, Scenario};
 
 use super::lp::{self, Crossing, LpSetup, MapConstants};
@@ -22,9 +23,13 @@ pub(super) struct Problem<'a> {
     pub(super) spans: Vec<ObstacleSpan>,
     /// The order-15 smoothstep, whose inverse is the reference crossing map r.
     pub(super) reference: Smoothstep,
-    /// max |s′|, max |s″| and (with a hoist jerk limit, else 0) max |s‴| of the hoist
-    /// pieces' smoothstep.
-    pub(super) hoist_shape: (f64, f64, f64),
+    /// max |s″| of the hoist pieces' smoothstep s: a move's max Y″ (the singularity) is
+    /// |Δy| s″max/w².
+    pub(super) hoist_ydd_shape: f64,
+    /// max |s⁽ᵏ⁾| of the hoist pieces' smoothstep for every hoist quantity whose limit
+    /// bounds T ([`Quantity::time_bounding_hoist`]) and is set, k its time power; 0 for
+    /// every other quantity.
+    pub(super) hoist_shape: PerQuantity<f64>,
     pub(super) dir: f64,
     pub(super) consts: MapConstants,
     pub(super) limits: LimitSet,
@@ -62,6 +67,8 @@ impl<'a> Problem<'a> {
         let basis = BSplineBasis::uniform(opts.degree, opts.coefficients)?;
         let c = &s.crane;
         let m = opts.lp_grid_points;
+        let limits = LimitSet::from_scenario(s);
+        let hoist_smoothstep = Smoothstep::with_order(opts.hoist_order);
         let lp_basis = (0..m)
             .map(|i| {
                 let tau = i as f64 / (m - 1) as f64;
@@ -74,10 +81,13 @@ impl<'a> Problem<'a> {
             basis,
             spans: s.obstacle_spans(),
             reference: Smoothstep::with_order(X2_ORDER),
-            hoist_shape: smoothstep_extrema(
-                &Smoothstep::with_order(opts.hoist_order),
-                s.limits.hoist_jerk.is_some(),
-            ),
+            hoist_ydd_shape: smoothstep_extremum(&hoist_smoothstep, 2),
+            hoist_shape: PerQuantity::from_fn(|q| match limits.get(q) {
+                Some(_) if q.spec().bounds_time() => {
+                    smoothstep_extremum(&hoist_smoothstep, q.spec().time_power as usize)
+                }
+                _ => 0.0,
+            }),
             dir: if s.task.target >= s.task.start {
                 1.0
             } else {
@@ -88,7 +98,7 @@ impl<'a> Problem<'a> {
                 sling_length: c.sling_length,
                 gravity: c.gravity,
             },
-            limits: LimitSet::from_scenario(s),
+            limits,
             lp_taus: (0..m).map(|i| i as f64 / (m - 1) as f64).collect(),
             lp_basis,
             solves: 0,
@@ -105,8 +115,8 @@ impl<'a> Problem<'a> {
         if !p.spans.is_empty() {
             p.ydd_bound = p
                 .hoist_extrema(opts.tau_min)
-                .2
-                .max(p.hoist_extrema(opts.tau_max).2);
+                .max_ydd
+                .max(p.hoist_extrema(opts.tau_max).max_ydd);
         }
         Ok(p)
     }
@@ -241,87 +251,100 @@ impl<'a> Problem<'a> {
         .with_hull(self.hull[0], self.hull[1])
     }
 
-    /// Exact extrema of the hoist profile of σ in τ: (max Y″, max |Y′|, max |Y″|,
-    /// max |Y‴|). Each move between breakpoints a < b is y_a + Δy s((τ − a)/w) with
-    /// w = b − a, so its extrema are |Δy| s′max/w, |Δy| s″max/w² (s″ is antisymmetric
-    /// about ½, so the largest positive Y″ is |Δy| s″max/w² too) and |Δy| s‴max/w³ (0
-    /// without a hoist jerk limit, see [`Problem::hoist_shape`]).
-    pub(super) fn hoist_extrema(&self, sigma: f64) -> (f64, f64, f64, f64) {
+    /// Exact extrema of the hoist profile of σ in τ. Each move between breakpoints a < b
+    /// is y_a + Δy s((τ − a)/w) with w = b − a, so its k-th derivative peaks at
+    /// |Δy| s⁽ᵏ⁾max/wᵏ (s″ is antisymmetric about ½, so the largest positive Y″ is
+    /// |Δy| s″max/w² too); wᵏ is [`QuantitySpec::time_scale`] of w, the products T's
+    /// power is.
+    ///
+    /// [`QuantitySpec::time_scale`]: crate::quantity::QuantitySpec::time_scale
+    pub(super) fn hoist_extrema(&self, sigma: f64) -> HoistExtrema {
+        let mut e = HoistExtrema {
+            max_ydd: 0.0,
+            peaks: PerQuantity::default(),
+        };
         if self.spans.is_empty() {
-            return (0.0, 0.0, 0.0, 0.0);
+            return e;
         }
         let y2 = self.hoist(sigma);
         let mut knots = vec![0.0];
         knots.extend(y2.breakpoints());
         knots.push(1.0);
-        let (s1, s2, s3) = self.hoist_shape;
-        let (mut yd, mut ydd, mut yddd) = (0.0f64, 0.0f64, 0.0f64);
         for w in knots.windows(2) {
             let (a, b) = (w[0], w[1]);
             let ya: crate::jet::Jet<1> = y2.jet_side(a, true);
             let yb: crate::jet::Jet<1> = y2.jet_side(b, false);
             let dy = (yb.0[0] - ya.0[0]).abs();
             if dy > 0.0 && b > a {
-                yd = yd.max(dy * s1 / (b - a));
-                ydd = ydd.max(dy * s2 / ((b - a) * (b - a)));
-                yddd = yddd.max(dy * s3 / ((b - a) * (b - a) * (b - a)));
+                for q in Quantity::time_bounding_hoist() {
+                    let width = q.spec().time_scale(b - a);
+                    e.peaks[q] = e.peaks[q].max(dy * self.hoist_shape[q] / width);
+                }
+                e.max_ydd = e
+                    .max_ydd
+                    .max(dy * self.hoist_ydd_shape / ((b - a) * (b - a)));
             }
         }
-        (ydd, yd, ydd, yddd)
+        e
     }
 
     /// Lower bound on T from the hoist alone: the singularity (ÿ2 < g) and the optional
-    /// hoist speed/acceleration/jerk limits, which do not depend on x2.
+    /// hoist limits that bound T ([`Quantity::time_bounding_hoist`]), which do not depend
+    /// on x2: a τ-peak p keeps the limit L for T ≥ the k-th root of p/L
+    /// ([`QuantitySpec::time_root`]).
+    ///
+    /// [`QuantitySpec::time_root`]: crate::quantity::QuantitySpec::time_root
     pub(super) fn hoist_bound(&self, sigma: f64) -> f64 {
-        let (max_ydd, max_yd, max_abs_ydd, max_yddd) = self.hoist_extrema(sigma);
-        let mut lo = (max_ydd / self.consts.gravity).sqrt();
-        if let Some(v) = self.s.limits.hoist_velocity {
-            lo = lo.max(max_yd / v);
-        }
-        if let Some(a) = self.s.limits.hoist_acceleration {
-            lo = lo.max((max_abs_ydd / a).sqrt());
-        }
-        if let Some(j) = self.s.limits.hoist_jerk {
-            lo = lo.max((max_yddd / j).cbrt());
+        let e = self.hoist_extrema(sigma);
+        let mut lo = (e.max_ydd / self.consts.gravity).sqrt();
+        for q in Quantity::time_bounding_hoist() {
+            if let Some(limit) = self.limits.get(q) {
+                lo = lo.max(q.spec().time_root(e.peaks[q] / limit));
+            }
         }
         lo
     }
 }
 
-/// Uniform samples of [0, 1] in which [`smoothstep_extrema`] first looks for the largest
-/// |s′| and |s″|: for every smoothstep order the planner accepts they are polynomials with
-/// fewer than 30 local extrema on [0, 1], so 4000 samples put the global one in the
+/// Exact extrema of one σ's hoist profile in τ units ([`Problem::hoist_extrema`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct HoistExtrema {
+    /// max Y″ (the singularity: the maps need gT² > max Y″), also max |Y″|.
+    pub(super) max_ydd: f64,
+    /// The τ-peak of every hoist quantity whose limit bounds T and is set (max |Y′|,
+    /// max |Y″|, max |Y‴|; see [`Problem::hoist_shape`]), 0 elsewhere.
+    pub(super) peaks: PerQuantity<f64>,
+}
+
+/// Uniform samples of [0, 1] in which [`smoothstep_extremum`] first looks for the largest
+/// |s⁽ᵏ⁾|: for every smoothstep order the planner accepts and k ≤ 3 they are polynomials
+/// with fewer than 30 local extrema on [0, 1], so 4000 samples put the global one in the
 /// bracket of its best sample.
 pub const EXTREMA_SAMPLES: usize = 4000;
 
-/// Golden-section steps of [`smoothstep_extrema`]: 0.618⁸⁰ ≈ 2e-17, so 80 take the
+/// Golden-section steps of [`smoothstep_extremum`]: 0.618⁸⁰ ≈ 2e-17, so 80 take the
 /// bracket of two sample intervals (5e-4) below the spacing of doubles near 1.
 pub const GOLDEN_STEPS: usize = 80;
 
-/// max |s′|, max |s″| and (when `jerk`, else 0) max |s‴| of a smoothstep on [0, 1]:
-/// dense samples, then golden section around the best sample (to rounding).
-pub(super) fn smoothstep_extrema(s: &Smoothstep, jerk: bool) -> (f64, f64, f64) {
-    let mut out = [0.0f64; 3];
-    let orders = if jerk { 3 } else { 2 };
-    for (k, o) in out.iter_mut().enumerate().take(orders) {
-        let f = |t: f64| s.derivative(k + 1, t).abs();
-        let n = EXTREMA_SAMPLES;
-        let (mut bi, mut bv) = (0, 0.0);
-        for i in 0..=n {
-            let v = f(i as f64 / n as f64);
-            if v > bv {
-                bi = i;
-                bv = v;
-            }
+/// max |s⁽ᵏ⁾| of a smoothstep on [0, 1] (k ≥ 1): dense samples, then golden section
+/// around the best sample (to rounding).
+pub(super) fn smoothstep_extremum(s: &Smoothstep, k: usize) -> f64 {
+    let f = |t: f64| s.derivative(k, t).abs();
+    let n = EXTREMA_SAMPLES;
+    let (mut bi, mut bv) = (0, 0.0);
+    for i in 0..=n {
+        let v = f(i as f64 / n as f64);
+        if v > bv {
+            bi = i;
+            bv = v;
         }
-        let (a, b) = (
-            (bi as f64 - 1.0).max(0.0) / n as f64,
-            (bi as f64 + 1.0).min(n as f64) / n as f64,
-        );
-        golden_section_max(a, b, GOLDEN_STEPS, Interior::Recomputed, f, |_, v| {
-            bv = bv.max(v)
-        });
-        *o = bv;
     }
-    (out[0], out[1], out[2])
+    let (a, b) = (
+        (bi as f64 - 1.0).max(0.0) / n as f64,
+        (bi as f64 + 1.0).min(n as f64) / n as f64,
+    );
+    golden_section_max(a, b, GOLDEN_STEPS, Interior::Recomputed, f, |_, v| {
+        bv = bv.max(v)
+    });
+    bv
 }
