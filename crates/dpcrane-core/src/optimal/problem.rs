@@ -348,3 +348,46 @@ pub(super) fn smoothstep_extremum(s: &Smoothstep, k: usize) -> f64 {
     });
     bv
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The floor on T from the hoist limits (each τ-peak's k-th root over its limit) is
+    /// where their usage (τ-peak over Tᵏ times the limit) reaches 1, for each limit that
+    /// bounds T alone and for all of them together: both read the power of T from the
+    /// table.
+    #[test]
+    fn hoist_bound_is_where_hoist_usage_reaches_one() {
+        let mut s = Scenario::paper();
+        s.planner.hoist_order = 15;
+        let limits = [
+            (Quantity::HoistVelocity, 0.3),
+            (Quantity::HoistAcceleration, 0.1),
+            (Quantity::HoistJerk, 0.05),
+        ];
+        for set in [vec![0], vec![1], vec![2], vec![0, 1, 2]] {
+            let mut s = s.clone();
+            for &i in &set {
+                let (q, v) = limits[i];
+                match q {
+                    Quantity::HoistVelocity => s.limits.hoist_velocity = Some(v),
+                    Quantity::HoistAcceleration => s.limits.hoist_acceleration = Some(v),
+                    _ => s.limits.hoist_jerk = Some(v),
+                }
+            }
+            let p = Problem::new(&s).unwrap();
+            for sigma in [0.3, p.sigma0(), 0.6] {
+                let t = p.hoist_bound(sigma);
+                let singular = (p.hoist_extrema(sigma).max_ydd / p.consts.gravity).sqrt();
+                assert!(t > 1.01 * singular, "{set:?}: a hoist limit binds");
+                let u = p.hoist_usage(sigma, t);
+                assert!(
+                    (u - 1.0).abs() <= 1e-12,
+                    "{set:?} σ = {sigma}: usage {u} at the floor"
+                );
+                assert!(p.hoist_usage(sigma, 1.01 * t) < 1.0);
+            }
+        }
+    }
+}
