@@ -37,6 +37,7 @@ pub mod flatness;
 pub mod hoist;
 pub mod jet;
 pub mod kernel;
+pub mod model;
 pub mod names;
 pub mod numeric;
 pub mod obstacle;

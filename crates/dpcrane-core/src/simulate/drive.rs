@@ -8,15 +8,17 @@ use std::marker::PhantomData;
 
 use super::lqr;
 use super::tracker::{self, ForceLaw};
-use crate::dynamics::{self, Loads, Params};
 use crate::error::Result;
+use crate::model::double::Solver;
+use crate::model::trig::Trig;
+use crate::model::{Loads, Model, Params};
 use crate::plan::{Plan, Reference};
 use crate::scenario::Control;
 
 /// What one stage needs besides the state and the reference: constants of the run.
 pub(super) struct Env {
     /// The plant's dynamics.
-    pub(super) solver: dynamics::Solver,
+    pub(super) solver: Solver,
     /// The controller's gains and saturations (a copy: no pointer to chase per stage).
     pub(super) gains: Control,
     /// (m1 + m2) g of the planning crane, the static hoist compensation of `pd`.
@@ -36,12 +38,12 @@ impl Env {
     /// `model` (the scenario's `crane`).
     pub(super) fn new(p: &Params, model: &Params, control: &Control, loads: Loads) -> Self {
         Self {
-            solver: dynamics::Solver::new(p),
+            solver: <Solver as Model>::new(p),
             gains: control.clone(),
             m12g: (model.m1 + model.m2) * model.g,
             lqr: lqr::Schedule::default(),
             loads,
-            single: crate::single::Solver::new(p),
+            single: <crate::single::Solver as Model>::new(p),
         }
     }
 }
@@ -53,7 +55,7 @@ pub(super) struct Stage {
     pub(super) k: [f64; 8],
     pub(super) fx: f64,
     pub(super) fl: f64,
-    pub(super) trig: dynamics::Trig,
+    pub(super) trig: Trig,
     pub(super) ok: bool,
 }
 
@@ -120,10 +122,9 @@ impl<L: ForceLaw> Drive for Forced<L> {
 /// The stage of a force-driven controller applying `(fx, fl)` at state z.
 #[inline(always)]
 pub(super) fn force_stage(e: &Env, z: &[f64; 8], (fx, fl): (f64, f64)) -> Stage {
-    let trig = dynamics::trig(z[2], z[3]);
-    let a = e
-        .solver
-        .accelerations(&trig, z[1], z[5], z[6], z[7], fx, fl);
+    let (q, qd) = coords(z);
+    let trig = Solver::trig(&q);
+    let a = e.solver.accel(&trig, &q, &qd, fx, fl);
     Stage {
         k: [z[4], z[5], z[6], z[7], a[0], a[1], a[2], a[3]],
         fx,
@@ -136,11 +137,9 @@ pub(super) fn force_stage(e: &Env, z: &[f64; 8], (fx, fl): (f64, f64)) -> Stage 
 /// [`force_stage`] with the generalized forces of [`Env::loads`].
 #[inline(always)]
 pub(super) fn force_stage_loaded(e: &Env, z: &[f64; 8], (fx, fl): (f64, f64)) -> Stage {
-    let trig = dynamics::trig(z[2], z[3]);
-    let qd = [z[4], z[5], z[6], z[7]];
-    let a = e
-        .solver
-        .accelerations_loaded(&trig, z[1], &qd, fx, fl, &e.loads);
+    let (q, qd) = coords(z);
+    let trig = Solver::trig(&q);
+    let a = e.solver.accel_loaded(&trig, &q, &qd, fx, fl, &e.loads);
     Stage {
         k: [z[4], z[5], z[6], z[7], a[0], a[1], a[2], a[3]],
         fx,
@@ -148,6 +147,15 @@ pub(super) fn force_stage_loaded(e: &Env, z: &[f64; 8], (fx, fl): (f64, f64)) ->
         trig,
         ok: z[1] > 0.0,
     }
+}
+
+// The state z = (q, q̇) of the step loop is the double pendulum's.
+const _: () = assert!(2 * <Solver as Model>::DOF == 8);
+
+/// The double pendulum's (q, q̇) of the state z.
+#[inline(always)]
+pub(super) fn coords(z: &[f64; 8]) -> ([f64; 4], [f64; 4]) {
+    ([z[0], z[1], z[2], z[3]], [z[4], z[5], z[6], z[7]])
 }
 
 /// A force-driven stage is admissible with l1 > 0 and finite accelerations.
@@ -202,14 +210,14 @@ impl Drive for Prescribed {
 
     #[inline(always)]
     fn stage(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
-        let trig = dynamics::trig(z[2], z[3]);
+        let trig = Solver::trig(&[r.x[0], r.l1[0], z[2], z[3]]);
         let (l1, l1d) = (r.l1[0], r.l1[1]);
         let (a, ok) = e
             .solver
             .swing_accelerations(&trig, l1, l1d, z[6], z[7], r.x[2], r.l1[2]);
-        let (fx, fl) = e.solver.actuator_forces(
+        let (fx, fl) = e.solver.inverse_dynamics(
             &trig,
-            l1,
+            &[r.x[0], l1, z[2], z[3]],
             &[r.x[1], l1d, z[6], z[7]],
             &[r.x[2], r.l1[2], a[0], a[1]],
         );
@@ -226,15 +234,15 @@ impl Drive for Prescribed {
     /// kinematic); the forces reported are the actuators' against them.
     #[inline(always)]
     fn stage_loaded(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
-        let trig = dynamics::trig(z[2], z[3]);
+        let trig = Solver::trig(&[r.x[0], r.l1[0], z[2], z[3]]);
         let (l1, l1d) = (r.l1[0], r.l1[1]);
         let qd = [r.x[1], l1d, z[6], z[7]];
         let (a, ok) = e
             .solver
             .swing_accelerations_loaded(&trig, l1, &qd, r.x[2], r.l1[2], &e.loads);
-        let (fx, fl) = e.solver.actuator_forces_loaded(
+        let (fx, fl) = e.solver.inverse_dynamics_loaded(
             &trig,
-            l1,
+            &[r.x[0], l1, z[2], z[3]],
             &qd,
             &[r.x[2], r.l1[2], a[0], a[1]],
             &e.loads,

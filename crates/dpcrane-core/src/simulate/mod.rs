@@ -235,7 +235,6 @@ fn simulate_with_inline<D: Drive>(
         wind: pl.wind_force,
         gusts: (pl.gust_intensity > 0.0)
             .then(|| Gusts::new(pl.gust_intensity, pl.gust_time_constant, dt, pl.seed)),
-        p,
         dt,
         steps,
         z: initial_state(&r0, swing),

@@ -2,12 +2,13 @@
 //! divergence checks ([`Run::step`], the fast path, and `check_step`, the replay that
 //! names the failure), and [`integrate_free`], RK4 on the unforced crane for physics tests.
 
-use super::drive::{Drive, Env, Stage};
+use super::drive::{coords, Drive, Env, Stage};
 use super::gust::Gusts;
 use super::metrics;
 use super::series::{RowSink, STREAM_ROWS};
-use crate::dynamics::{self, Params};
 use crate::error::{Error, Result};
+use crate::model::double::Solver;
+use crate::model::{Model, Params};
 use crate::plan::{Reference, ReferenceBlock};
 
 #[inline(always)]
@@ -139,7 +140,6 @@ pub(super) struct Run<'s> {
     pub(super) wind: f64,
     /// The gust record, when `gust_intensity` > 0.
     pub(super) gusts: Option<Gusts>,
-    pub(super) p: Params,
     pub(super) dt: f64,
     pub(super) steps: usize,
     pub(super) z: [f64; 8],
@@ -188,7 +188,7 @@ impl Run<'_> {
         }
         let s1 = D::stage(&self.env, &z, r0);
         let (q, qd) = D::observed(&z, r0);
-        let pos = dynamics::positions_trig(&self.p, &q, &s1.trig);
+        let pos = self.env.solver.positions(&s1.trig, &q);
         self.acc.observe(
             t, &q, &qd, s1.k[4], s1.k[5], s1.fx, s1.fl, pos[2], pos[3], r0,
         );
@@ -254,14 +254,15 @@ pub fn integrate_free(
     steps: usize,
     mut each: impl FnMut(&[f64; 8]),
 ) -> Option<[f64; 8]> {
-    let solver = dynamics::Solver::new(p);
+    let solver = Solver::new(p);
     // The conditions of `dynamics::accelerations`: l1 > 0 and finite accelerations.
     let f = |z: &[f64; 8]| -> Option<[f64; 8]> {
         if z[1].is_nan() || z[1] <= 0.0 {
             return None;
         }
-        let t = dynamics::trig(z[2], z[3]);
-        let a = solver.accelerations(&t, z[1], z[5], z[6], z[7], 0.0, 0.0);
+        let (q, qd) = coords(z);
+        let t = Solver::trig(&q);
+        let a = solver.accel(&t, &q, &qd, 0.0, 0.0);
         a.iter()
             .all(|v| v.is_finite())
             .then_some([z[4], z[5], z[6], z[7], a[0], a[1], a[2], a[3]])

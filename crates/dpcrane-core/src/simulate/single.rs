@@ -10,8 +10,9 @@ use std::marker::PhantomData;
 
 use super::tracker::{self, ForceLaw};
 use super::{forced_admissible, Drive, Env, Prescribed, Stage};
-use crate::dynamics::{self, Loads};
 use crate::error::Result;
+use crate::model::single::Solver;
+use crate::model::{Loads, Model};
 use crate::plan::{Plan, Reference};
 
 /// The derivative of the 8-state z from the single pendulum's (ẋ, l̇, θ̇) and
@@ -24,9 +25,10 @@ fn derivative(v: [f64; 3], a: [f64; 3]) -> [f64; 8] {
 /// The force-driven stage of the single pendulum under (fx, fl) and `loads`.
 #[inline(always)]
 fn force_stage(e: &Env, z: &[f64; 8], (fx, fl): (f64, f64), loads: &Loads) -> Stage {
-    let trig = dynamics::trig(z[2], z[2]);
+    let q = [z[0], z[1], z[2]];
+    let trig = Solver::trig(&q);
     let v = [z[4], z[5], z[6]];
-    let a = e.single.accelerations(&trig, z[1], &v, fx, fl, loads);
+    let a = e.single.accel_loaded(&trig, &q, &v, fx, fl, loads);
     Stage {
         k: derivative(v, a),
         fx,
@@ -112,13 +114,14 @@ pub(super) struct SinglePrescribed;
 impl SinglePrescribed {
     #[inline(always)]
     fn stage_with(e: &Env, z: &[f64; 8], r: &Reference, loads: &Loads) -> Stage {
-        let trig = dynamics::trig(z[2], z[2]);
+        let q = [r.x[0], r.l1[0], z[2]];
+        let trig = Solver::trig(&q);
         let (l, ld) = (r.l1[0], r.l1[1]);
         let v = [r.x[1], ld, z[6]];
-        let q = crate::single::Solver::generalized(&trig, l, &v, loads);
-        let thdd = e.single.swing_acceleration(&trig, l, &v, r.x[2], q[2]);
+        let gq = Solver::generalized(&trig, l, &v, loads);
+        let thdd = e.single.swing_acceleration(&trig, l, &v, r.x[2], gq[2]);
         let a = [r.x[2], r.l1[2], thdd];
-        let (fx, fl) = e.single.actuator_forces(&trig, l, &v, &a, loads);
+        let (fx, fl) = e.single.inverse_dynamics_loaded(&trig, &q, &v, &a, loads);
         Stage {
             k: derivative(v, a),
             fx,
