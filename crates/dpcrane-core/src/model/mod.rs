@@ -1,5 +1,5 @@
 //! The crane models: their parameters ([`Params`]), the loads beyond the actuators
-//! ([`Loads`]), and the seam the integrator and the drives call ([`Model`]): a model's
+//! ([`Loads`]), and the seam the integrator and the drives call (`Model`): a model's
 //! generalized coordinates, its equations of motion (q̈ under the actuator forces, with
 //! and without loads), its inverse dynamics and its hook and payload positions.
 //!
@@ -163,18 +163,6 @@ pub(crate) trait Model: Copy {
 mod tests {
     use super::*;
 
-    /// Deterministic xorshift64* uniform numbers in [lo, hi).
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self, lo: f64, hi: f64) -> f64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            let u = (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
-            lo + (hi - lo) * u
-        }
-    }
-
     fn bits<const N: usize>(v: [f64; N]) -> [u64; N] {
         v.map(f64::to_bits)
     }
@@ -191,24 +179,24 @@ mod tests {
             ),
             (4, 3)
         );
-        let mut rng = Rng(0x0dd_ba11_cafe_f00d);
+        let mut rng = crate::random::Stream::new(0x0dd_ba11_cafe_f00d, 0);
         for i in 0..2000 {
             let r = [0.05, 0.2, 1.0][i % 3];
             let loads = Loads {
-                trolley_damping: rng.next(0.0, 20.0),
-                hoist_damping: rng.next(0.0, 20.0),
-                swing_damping: rng.next(0.0, 5.0),
-                payload_force: rng.next(-10.0, 10.0),
+                trolley_damping: rng.uniform_in(0.0, 20.0),
+                hoist_damping: rng.uniform_in(0.0, 20.0),
+                swing_damping: rng.uniform_in(0.0, 5.0),
+                payload_force: rng.uniform_in(-10.0, 10.0),
             };
-            let (fx, fl) = (rng.next(-20.0, 20.0), rng.next(-400.0, 0.0));
+            let (fx, fl) = (rng.uniform_in(-20.0, 20.0), rng.uniform_in(-400.0, 0.0));
             // The double pendulum against its public free functions.
             let q = [
-                rng.next(-1.0, 3.0),
-                rng.next(0.2, 5.0),
-                rng.next(-r, r),
-                rng.next(-r, r),
+                rng.uniform_in(-1.0, 3.0),
+                rng.uniform_in(0.2, 5.0),
+                rng.uniform_in(-r, r),
+                rng.uniform_in(-r, r),
             ];
-            let qd: [f64; 4] = std::array::from_fn(|_| rng.next(-1.0, 1.0));
+            let qd: [f64; 4] = std::array::from_fn(|_| rng.uniform_in(-1.0, 1.0));
             let t = <double::Solver as Model>::trig(&q);
             assert_eq!(t, trig::trig(q[2], q[3]));
             let a = d.accel(&t, &q, &qd, fx, fl);

@@ -28,7 +28,7 @@
 //! ([`crate::scenario::Plant::crane`]: the planning crane where a value is not given);
 //! the plan and the controllers' models (the feedforward of `flatness_pd`, the static
 //! compensation of `pd`) are the planning crane's. Damping, wind and gusts are the
-//! generalized forces of [`dynamics::Loads`]; with none of them the step loop is the
+//! generalized forces of [`crate::dynamics::Loads`]; with none of them the step loop is the
 //! ideal model's (the loaded one is a separate monomorphization, `Loaded`). The
 //! payload force of step n is `wind_force` plus the gust g_n of [`Gusts`], held over
 //! the step's four stages. The initial swing angles of the plant are added to the
@@ -37,7 +37,7 @@
 //!
 //! **Files.** `options` (the controller and the options), `series` (what a run returns),
 //! `stream` (the references at half steps), `drive` (a controller's stage: the
-//! [`Drive`] trait and the double pendulum's drives), `rk4` (the step and its checks),
+//! `Drive` trait and the double pendulum's drives), `rk4` (the step and its checks),
 //! `lqr`, `tracker`, `single` (the single pendulum's drives), `metrics`, `gust`,
 //! `stability`; this file holds the plant of a scenario and the entry points, with the
 //! step loop of one controller in the process's SIMD path.
@@ -116,9 +116,10 @@ fn plant_of(s: &Scenario) -> (Params, Loads, [f64; 2]) {
 
 /// Simulates `plan` on the nonlinear model of `scenario` with `opts`.
 ///
-/// Errors: invalid options ([`Error::Invalid`]), or [`Error::Diverged`] with the time and
-/// reason when a state turns non-finite, the rope length reaches 0 or the mass matrix is
-/// singular. A returned simulation never contains NaN.
+/// Errors: invalid options ([`Error::Invalid`](crate::Error::Invalid)), or
+/// [`Error::Diverged`](crate::Error::Diverged) with the time and reason when a state turns
+/// non-finite, the rope length reaches 0 or the mass matrix is singular. A returned
+/// simulation never contains NaN.
 pub fn simulate(scenario: &Scenario, plan: &Plan, opts: &SimOptions) -> Result<Simulation> {
     simulate_into(scenario, plan, opts, None)
 }

@@ -53,7 +53,7 @@ impl Simulation {
     }
 }
 
-/// Rows a streaming run ([`simulate_streaming`]) keeps before it hands them to its sink.
+/// Rows a streaming run ([`super::simulate_streaming`]) keeps before it hands them to its sink.
 pub const STREAM_ROWS: usize = 4096;
 
 /// Where a streaming run's recorded rows go, [`STREAM_ROWS`] at a time, in order.
