@@ -37,6 +37,20 @@ def _says(page: str, *texts: str) -> None:
         assert _squash(text) in _page(page), f"{page} does not say: {text}"
 
 
+def _rows_of(page: str, header: str):
+    """The body rows of the Markdown table whose header line (stripped) starts with
+    ``header``, as lists of stripped cells (tables in lists are indented)."""
+    lines = (DOCS / page).read_text(encoding="utf-8").splitlines()
+    i = next(k for k, l in enumerate(lines) if l.strip().startswith(header))
+    out = []
+    for line in lines[i + 2:]:
+        line = line.strip()
+        if not line.startswith("|"):
+            break
+        out.append([c.strip() for c in line.strip("|").split("|")])
+    return out
+
+
 @functools.lru_cache(maxsize=None)
 def _paper_plan():
     return dpcrane.plan(dpcrane.Scenario.paper())
@@ -96,6 +110,12 @@ def _floor(v: float, digits: int) -> str:
     """``v`` cut (not rounded) to ``digits`` decimals: a page that says 0.49999 for a peak
     just under 0.5 does not call it 0.50000."""
     return f"{math.floor(v * 10**digits) / 10**digits:.{digits}f}"
+
+
+def _e(v: float, digits: int = 1) -> str:
+    """``v`` in the pages' short exponent form: 7.1e-4, 1.2e-5."""
+    mantissa, exp = f"{v:.{digits}e}".split("e")
+    return f"{mantissa}e{int(exp)}"
 
 
 def _mm(v: float, digits: int) -> str:
@@ -161,3 +181,176 @@ def test_paper_md_prescribed_run():
         f"{m['residual_payload_swing_deg']:.3f}° residual swing",
         f"the trolley velocity it needs peaks at {_floor(m['max_trolley_velocity'], 5)} m/s",
     )
+
+
+# --- docs/lqr.md ------------------------------------------------------------------------
+
+
+def test_lqr_md_measured_table():
+    paper = dpcrane.Scenario.paper()
+    fixed = paper.replace(**{"planner.method": "optimal", "planner.optimal.hoist": "fixed"})
+    for label, s in (("polynomial", paper), ("optimal, fixed hoist", fixed)):
+        p = _paper_plan() if s is paper else dpcrane.plan(s)
+        for c in ("flatness_pd", "lqr"):
+            m = (_paper_sim(c) if s is paper else dpcrane.simulate(s, p, controller=c)).metrics
+            _says(
+                "lqr.md",
+                f"| {label} | {c} | {m['max_trolley_velocity']:.6f} | "
+                f"{m['max_payload_swing_deg']:.4f} | {m['max_payload_swing_rate_deg']:.3f} | "
+                f"{_e(m['residual_hook_swing_deg'])} | {_e(m['residual_payload_swing_deg'])} | "
+                f"{_e(m['max_trolley_tracking_error'])} |",
+            )
+
+
+def test_lqr_md_weights():
+    s = dpcrane.Scenario.paper()
+    k = s.to_dict()["control"]
+    # Bryson: 1 cm of trolley error costs q_x (0.01 m)^2, like r_x F^2 of force; a swing
+    # angle costs the same as 1 cm when q_theta theta^2 = q_x (0.01 m)^2.
+    force = math.sqrt(k["lqr_q_trolley"] * 0.01**2 / k["lqr_r_trolley"])
+    angle = math.degrees(math.sqrt(k["lqr_q_trolley"] / k["lqr_q_payload_swing"]) * 0.01)
+    assert k["lqr_q_hook_swing"] == k["lqr_q_payload_swing"]
+    _says(
+        "lqr.md",
+        f"penalize 1 cm of trolley error like {force:.1f} N of trolley force and "
+        f"{angle:.2f}° of swing like the same force",
+    )
+    # A 10x smaller trolley force weight overshoots the trolley velocity limit.
+    loose = s.replace(**{"control.lqr_r_trolley": k["lqr_r_trolley"] / 10})
+    m = dpcrane.simulate(loose, _paper_plan(), controller="lqr").metrics
+    over = m["max_trolley_velocity"] - s.to_dict()["limits"]["trolley_velocity"]
+    _says("lqr.md", f"overshoots the 0.5 m/s trolley limit by {_e(over, 0)} m/s")
+
+
+# --- docs/single.md ---------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=None)
+def _single():
+    s = dpcrane.Scenario.paper().replace(**{"crane.model": "single"})
+    return s, dpcrane.plan(s)
+
+
+def test_single_md_measured_table_and_runs():
+    s, p = _single()
+    d = _paper_plan()
+    u, ud = p.usage, d.usage
+    _says(
+        "single.md",
+        f"| T* (s) | {p.transport_time:.6f} | {d.transport_time:.6f} |",
+        f"| active constraint | {p.active_constraint} ({u[p.active_constraint]:.6f}) | "
+        f"{d.active_constraint} |",
+        f"| usage payload_swing / payload_swing_rate | {u['payload_swing']:.4f} / "
+        f"{u['payload_swing_rate']:.4f} | {ud['payload_swing']:.4f} / {ud['payload_swing_rate']:.4f} |",
+    )
+    m = dpcrane.simulate(s, p, controller="prescribed", settle=10.0).metrics
+    lim = s.to_dict()["limits"]
+    assert m["max_trolley_velocity"] <= lim["trolley_velocity"]
+    assert m["max_trolley_acceleration"] <= lim["trolley_acceleration"]
+    _says(
+        "single.md",
+        f"max |θ| = {m['max_payload_swing_deg']:.4f}° (limit 2°), max |θ̇| = "
+        f"{m['max_payload_swing_rate_deg']:.4f}°/s (limit 5°/s)",
+        f"The residual swing is {_e(m['residual_payload_swing_deg'])}°, against the required < 0.02°",
+    )
+    pd, ff = (dpcrane.simulate(s, p, controller=c).metrics for c in ("pd", "flatness_pd"))
+    _says(
+        "single.md",
+        f"residual swing is {pd['residual_payload_swing_deg']:.4f}° with `pd` and "
+        f"{_e(ff['residual_payload_swing_deg'])}° with `flatness_pd`",
+    )
+    # 1 N of wind: the mean swing after T* over a 40 s settle, and the static lean.
+    wind = s.replace(**{"plant.wind_force": 1.0})
+    sim = dpcrane.simulate(wind, p, controller="flatness_pd", settle=40.0)
+    th = sim.series["theta2_deg"][sim.series["t"] >= p.transport_time]
+    crane = s.to_dict()["crane"]
+    lean = math.degrees(math.atan(1.0 / (crane["payload_mass"] * crane["gravity"])))
+    _says(
+        "single.md",
+        f"the mean swing after T* is {np.mean(th):.3f}° against the static lean "
+        f"atan(F/(m2 g)) = {lean:.3f}°",
+    )
+    gusts = wind.replace(**{"plant.gust_intensity": 0.5, "plant.seed": 3})
+    ff, lqr = (
+        dpcrane.simulate(gusts, p, controller=c).metrics["residual_payload_swing_amplitude_deg"]
+        for c in ("flatness_pd", "lqr")
+    )
+    _says(
+        "single.md",
+        f"the residual swing amplitude is {ff:.2f}° with `flatness_pd` and {lqr:.2f}° with `lqr`",
+    )
+
+
+def test_single_md_double_pendulum_converges_to_the_single():
+    base = dpcrane.Scenario.paper().replace(**{"search.tolerance": 1e-9})
+    t_single = dpcrane.plan(base.replace(**{"crane.model": "single"})).transport_time
+    rows = _rows_of("single.md", "| ε | difference (s) |")
+    assert [r[0] for r in rows] == ["1e-1", "1e-2", "1e-3", "1e-4"]
+    for eps, diff in rows:
+        e = float(eps)
+        t = dpcrane.plan(base.replace(**{"crane.hook_mass": e, "crane.sling_length": e})).transport_time
+        assert diff == _e(abs(t - t_single)), (eps, diff, t - t_single)
+
+
+def test_single_md_step_refusals_are_the_diverging_runs():
+    # "On 72 runs (payload 0.02-0.5 kg as crane or plant mass, pd, flatness_pd, lqr) and on
+    # large trolley, hoist and swing damping, the refusals are exactly the runs that
+    # diverged": force caps of 1e300 N skip the step check on the same, still linear, loop.
+    s, p = _single()
+    caps = {"control.max_trolley_force": 1e300, "control.max_hoist_force": 1e300}
+
+    def outcome(sc, plan, c):
+        try:
+            dpcrane.simulate(sc, plan, controller=c)
+            return "ok"
+        except dpcrane.DivergedError:
+            return "diverged"
+        except ValueError as e:
+            assert "dt = 0.001: must be below" in str(e), e
+            return "refused"
+
+    cases = []
+    for m in np.linspace(0.02, 0.5, 12):
+        for where in ("crane", "plant"):
+            sc = s.replace(**{f"{where}.payload_mass": float(m)})
+            cases.append((sc, dpcrane.plan(sc) if where == "crane" else p))
+    n = 0
+    for sc, plan in cases:
+        for c in ("pd", "flatness_pd", "lqr"):
+            a, b = outcome(sc, plan, c), outcome(sc.replace(**caps), plan, c)
+            assert (a == "refused") == (b == "diverged"), (sc.to_dict()["crane"], c, a, b)
+            n += 1
+    assert n == 72
+    _says("single.md", f"On {n} runs (payload 0.02–0.5 kg as crane or plant mass")
+    refused = 0
+    for field in ("trolley_damping", "hoist_damping", "swing_damping"):
+        for v in (1e4, 1e5):
+            sc = s.replace(**{f"plant.{field}": v})
+            for c in ("pd", "flatness_pd", "lqr"):
+                a, b = outcome(sc, p, c), outcome(sc.replace(**caps), p, c)
+                assert (a == "refused") == (b == "diverged"), (field, v, c, a, b)
+                refused += a == "refused"
+    assert refused > 0
+
+
+# --- docs/montecarlo.md -----------------------------------------------------------------
+
+
+def test_montecarlo_md_summary_block():
+    # The page's `--summary` block: 1000 samples, seed 1, flatness_pd (the numbers are for
+    # those samples, so all 1000 run).
+    table = dpcrane.sweep(
+        dpcrane.Scenario.paper(), {}, simulate=True, controller="flatness_pd", samples=1000,
+        seed=1, distributions={"crane.sling_length": "uniform(0.3,0.5)",
+                               "crane.payload_mass": "uniform(0.5,5)"},
+    )
+    st = dpcrane.summary(table)
+    _says(
+        "montecarlo.md",
+        f"summary of {st['points']} points: {st['within_limits']} within every limit "
+        f"({100 * st['within_share']:.1f} %)",
+    )
+    for name in ("max_payload_swing_deg", "residual_payload_swing_deg", "max_trolley_velocity"):
+        c = st["columns"][name]
+        cells = [str(c["count"])] + [f"{c[k]:.6g}" for k in ("mean", "p50", "p95", "p99", "max")]
+        _says("montecarlo.md", f"{name} " + " ".join(cells))
