@@ -354,3 +354,52 @@ def test_montecarlo_md_summary_block():
         c = st["columns"][name]
         cells = [str(c["count"])] + [f"{c[k]:.6g}" for k in ("mean", "p50", "p95", "p99", "max")]
         _says("montecarlo.md", f"{name} " + " ".join(cells))
+
+
+# --- docs/duration.md (its paper table is tests/python/test_doc_tables.py) ---------------
+
+
+def test_duration_md_fixed_hoist_figures():
+    paper = dpcrane.Scenario.paper()
+    fixed = paper.replace(**{"planner.method": "optimal", "planner.optimal.hoist": "fixed"})
+    star = dpcrane.plan(fixed)
+    t = star.transport_time
+
+    def usage(d):
+        return max(dpcrane.plan(fixed, duration=d).usage.values())
+
+    _says(
+        "duration.md",
+        f"the polynomial searched T* is {_paper_plan().transport_time:.4f} s, the optimal one "
+        f"with `planner.optimal.hoist = \"fixed\"` {t:.4f} s.",
+        f"(paper scenario, fixed hoist: 5.62 s planned 0.99964 at its first candidate, now "
+        f"{usage(5.62):.5f}, and 5.61 s {usage(5.61):.5f})",
+        f"At the searched optimal T* = {t:.4f} s the fixed-duration plan has a largest usage of "
+        f"{usage(t):.5f} (σ chosen at T* itself; the searched plan's is "
+        f"{max(star.usage.values()):.6f}), and 5.53 s plans too ({usage(5.53):.5f})",
+    )
+    with pytest.raises(dpcrane.InfeasibleError) as e:
+        dpcrane.plan(fixed, duration=5.0)
+    assert e.value.reason == "duration" and e.value.upper == 5.0
+    _says(
+        "duration.md",
+        "$ dpcrane plan --method optimal --set planner.optimal.hoist=fixed --duration 5\n"
+        f"dpcrane: {e.value}",
+    )
+
+
+# --- docs/plant.md (its test figures are asserted by crates/dpcrane-core/tests/plant.rs) --
+
+
+def test_plant_md_damping_pole():
+    s = dpcrane.Scenario.paper().replace(**{"plant.trolley_damping": 1e5})
+    with pytest.raises(ValueError) as e:
+        dpcrane.simulate(s, _paper_plan(), controller="pd")
+    pole = float(str(e.value).split("closed-loop pole ")[1].split(" ")[0])
+    # The fast trolley pole: the damping over the trolley mass (the Schur complement on x).
+    assert pole == -1e5 / s.to_dict()["crane"]["trolley_mass"], e.value
+    _says(
+        "plant.md",
+        f"(the trolley's −cx / m, −{-pole:g} 1/s at `trolley_damping = 1e5` on the paper's "
+        "crane, against the real-axis bound |λ dt| = 2.785)",
+    )

@@ -436,7 +436,7 @@ fn bad_plant_values_are_refused_with_the_field_named() {
 }
 
 /// A viscous damping that puts a closed-loop pole beyond RK4's reach at the step (the
-/// trolley's −cx / (m + m1 + m2) = −5000 1/s at 1e5 N·s/m on the paper's crane) is
+/// trolley's −cx / m = −5000 1/s at 1e5 N·s/m on the paper's crane) is
 /// refused before the run, naming dt and the damping field, for every force-driven
 /// controller of the double pendulum, as for the single pendulum; the quoted step runs
 /// finite, and the paper's plant is not refused. (The run used to diverge at 0.016 s
