@@ -199,6 +199,8 @@ def test_external_simulator_matches_simulate(controller):
     d = ex.compare(controller, dt=1e-3)
     assert d["max_state_diff"] < 1e-6, d
     assert d["rhs_calls"] > 1000
+    if controller == "flatness_pd":
+        _readme_says(f"({_short_e(d['max_state_diff'])} for `flatness_pd` at dt = 1 ms;")
 
 
 def test_external_simulator_converges_on_a_smooth_reference():
@@ -206,4 +208,18 @@ def test_external_simulator_converges_on_a_smooth_reference():
     ex = load_example()
     s = dpcrane.Scenario.paper().replace({"planner.hoist_order": 15})
     assert ex.compare("flatness_pd", dt=2e-3, scenario=s)["max_state_diff"] < 1e-7
+    # The crate README's bound up to 4 ms: RK4's error grows with dt, so 4 ms is the worst.
+    worst = ex.compare("flatness_pd", dt=4e-3, scenario=s)["max_state_diff"]
+    _readme_says(f"it is RK4's O(dt⁴) error, ≤ {_short_e(worst)} up to dt = 4 ms")
+
+
+def _short_e(v: float) -> str:
+    """1.1e-8, as crates/dpcrane-py/README.md prints it."""
+    mantissa, exp = f"{v:.1e}".split("e")
+    return f"{mantissa}e{int(exp)}"
+
+
+def _readme_says(text: str) -> None:
+    readme = " ".join((REPO / "crates" / "dpcrane-py" / "README.md").read_text(encoding="utf-8").split())
+    assert " ".join(text.split()) in readme, f"crates/dpcrane-py/README.md does not say: {text}"
 
