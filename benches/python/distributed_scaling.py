@@ -3,6 +3,7 @@ the single-machine ``dpcrane.sweep`` with 1 and 2 threads.
 
 Usage:  python benches/python/distributed_scaling.py [--workers 1,2] [--rounds R]
             [--workload plan,simulate] [--chunk N] [--json]
+        python benches/python/distributed_scaling.py --overhead [--rounds R]
 
 Clusters: ``LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
 host="127.0.0.1", dashboard_address=None)`` (worker processes on this machine, loopback
@@ -20,6 +21,11 @@ the table reports the best round and the median (points/s), the speed-up over th
 1-worker cluster, and the 1-minute load average before and after the run
 (``os.getloadavg``), with the core count. Results of every run are checked equal to the
 local sweep.
+
+``--overhead`` measures instead, on a 1-worker cluster, Dask's own cost per task (300
+one-point tasks against the same 300 points swept locally, per point) and the CPU and
+wall time of one ``dpcrane.sweep`` of 200 simulated points (PD, 5 s settle, jobs=1) in
+the client process and inside the worker, each best of R rounds.
 """
 
 from __future__ import annotations
@@ -63,6 +69,47 @@ def same(a: Dict[str, np.ndarray], b: Dict[str, np.ndarray]) -> bool:
         np.array_equal(a[k], b[k], equal_nan=k not in dpcrane.TEXT_COLUMNS) for k in a)
 
 
+def _timed_sweep(axes: Dict[str, Any]) -> List[float]:
+    """(process CPU s, wall s) of one simulated local sweep of ``axes``: run in the client
+    and, submitted as a task, in a worker."""
+    c0, w0 = time.process_time(), time.perf_counter()
+    dpcrane.sweep(dpcrane.Scenario.paper(), axes, simulate=True, jobs=1)
+    return [time.process_time() - c0, time.perf_counter() - w0]
+
+
+def overhead(rounds: int) -> None:
+    """Dask's cost per task and a sweep's CPU/wall time in the client and in a worker."""
+    scenario = dpcrane.Scenario.paper()
+    points = {"crane.payload_mass": np.linspace(0.5, 5.0, 300)}
+    simulated = {"crane.payload_mass": np.linspace(0.5, 5.0, 20),
+                 "limits.payload_swing_deg": np.linspace(1.0, 3.0, 10)}
+    load_before = os.getloadavg()
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster, \
+            Client(cluster, set_as_default=False) as client:
+        client.wait_for_workers(1, timeout=120)
+        dd.sweep(scenario, {"crane.payload_mass": [1.0, 2.0]}, client=client, chunk=1)
+        per_task, here, there = [], [], []
+        for _ in range(rounds):
+            t0 = time.perf_counter()
+            dd.sweep(scenario, points, client=client, chunk=1)
+            tasks = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            dpcrane.sweep(scenario, points, jobs=1)
+            local = time.perf_counter() - t0
+            per_task.append((tasks - local) / 300)
+            here.append(_timed_sweep(simulated))
+            there.append(client.submit(_timed_sweep, simulated, pure=False).result())
+    load_after = os.getloadavg()
+    print(f"cores: {os.cpu_count()}; rounds: {rounds}; 1-minute load average "
+          f"{load_before[0]:.2f} before, {load_after[0]:.2f} after")
+    print(f"Dask's cost per task (300 one-point tasks, 1 worker): best "
+          f"{min(per_task) * 1e3:.1f} ms, median {statistics.median(per_task) * 1e3:.1f} ms")
+    for where, runs in (("client", here), ("worker", there)):
+        cpu, wall = min(r[0] for r in runs), min(r[1] for r in runs)
+        print(f"200 simulated points in the {where}: CPU {cpu:.2f} s, wall {wall:.2f} s (best)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--workers", default="1,2", help="worker counts (default 1,2)")
@@ -70,7 +117,12 @@ def main() -> None:
     ap.add_argument("--workload", default="plan,simulate")
     ap.add_argument("--chunk", type=int, default=None, help="points per task")
     ap.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    ap.add_argument("--overhead", action="store_true",
+                    help="measure Dask's cost per task and a sweep's time in a worker")
     args = ap.parse_args()
+    if args.overhead:
+        overhead(args.rounds)
+        return
     counts = [int(x) for x in args.workers.split(",")]
     workloads = args.workload.split(",")
 
