@@ -7,6 +7,9 @@ use dpcrane_core::scenario::CraneModel;
 use dpcrane_core::simulate::{simulate, Controller, SimOptions};
 use dpcrane_core::{plan, single, Error, Quantity, Scenario};
 
+mod common;
+use common::assert_doc_says;
+
 fn single() -> Scenario {
     let mut s = Scenario::paper();
     s.crane.model = CraneModel::Single;
@@ -208,6 +211,14 @@ fn simulator_conserves_energy() {
         drift / scale
     );
     assert!(drift < 1e-9 * scale.max(1.0), "drift {drift:e}");
+    assert_doc_says(
+        "single.md",
+        &format!(
+            "initial swing 10°, {:.1} s): drift {drift:.1e} J, which is {:.1e} of the swing energy",
+            sim.metrics.duration,
+            drift / scale
+        ),
+    );
     // The swing is there and the rope length moves (the pendulum is not degenerate).
     assert!(th.iter().any(|v| *v < -9.0));
     assert!(l.iter().any(|v| (v - l[0]).abs() > 1e-3));
@@ -515,6 +526,15 @@ fn hoist_below_order_seven_is_refused_for_a_single_pendulum() {
         );
         // The jumps are real: θ jumps at order 3, θ̇ and ẋ at 3 and 5.
         assert!(j[1] > 1e-6 && j[2] > 1e-6, "order {order}: {j:?}");
+        if order == 5 {
+            assert_doc_says(
+                "single.md",
+                &format!(
+                    "at T = {t} s, order 5: ẋ by {:.1e} m/s and θ̇ by {:.1e} rad/s",
+                    j[2], j[1]
+                ),
+            );
+        }
         let e = s.validate().unwrap_err().to_string();
         assert!(
             e.contains("planner.hoist_order") && e.contains("crane.model"),
@@ -613,6 +633,16 @@ fn unstable_rk4_steps_are_refused_naming_dt() {
     l.crane.payload_mass = 0.3;
     let e = run(&l, Controller::Lqr, 1e-3).unwrap_err().to_string();
     assert!(e.contains("dt = 0.001") && e.contains("lqr"), "{e}");
+    // The poles of docs/single.md: the pd hoist pole, and the lqr pole that the quoted
+    // bound stands for (RK4's real-axis limit over the largest stable step).
+    assert_doc_says(
+        "single.md",
+        &format!(
+            "kd2 = 100 N·s/m on 30 g is a pole at −{fast:.1e} 1/s; the default `lqr` weights \
+             on 300 g one at −{:.1e} 1/s, against RK4's real-axis bound |λ dt| = 2.785",
+            2.785_293_563 / bound_of(&e)
+        ),
+    );
     let m = run(&l, Controller::Lqr, 0.95 * bound_of(&e))
         .unwrap()
         .metrics;

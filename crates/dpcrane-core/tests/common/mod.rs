@@ -29,10 +29,17 @@ pub fn two_boxes() -> Scenario {
 
 /// Asserts that `docs/<page>` states `text` (whitespace runs compared as one space, so
 /// the page may wrap it): a number the docs quote from a test fails that test when a
-/// change moves it, instead of leaving the page wrong.
+/// change moves it, instead of leaving the page wrong. The page is found in the first
+/// ancestor of the test's package that has `docs/<page>`, so the workspace-root tests can
+/// include this file too (`#[path]`).
 pub fn assert_doc_says(page: &str, text: &str) {
-    let path = format!("{}/../../docs/{page}", env!("CARGO_MANIFEST_DIR"));
-    let doc = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .map(|dir| dir.join("docs").join(page))
+        .find(|path| path.is_file())
+        .unwrap_or_else(|| panic!("no docs/{page} above {}", env!("CARGO_MANIFEST_DIR")));
+    let doc = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let squash = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
     let (doc, text) = (squash(&doc), squash(text));
     assert!(doc.contains(&text), "docs/{page} does not say: {text}");
