@@ -403,3 +403,29 @@ def test_plant_md_damping_pole():
         f"(the trolley's −cx / m, −{-pole:g} 1/s at `trolley_damping = 1e5` on the paper's "
         "crane, against the real-axis bound |λ dt| = 2.785)",
     )
+
+
+# --- docs/cli.md (its console blocks run in tests/python/test_examples.py) ---------------
+
+
+def _run_cli(*args: str, cwd=None) -> str:
+    from conftest import CLI
+
+    if not CLI.is_file():
+        pytest.skip(f"CLI binary {CLI} not built")
+    import subprocess
+
+    p = subprocess.run([str(CLI), *args], capture_output=True, text=True, timeout=300, cwd=cwd)
+    assert p.returncode == 0, p.stderr
+    return p.stdout
+
+
+def test_cli_md_trajectory_rows_and_the_marked_limit(tmp_path):
+    _run_cli("plan", "--trajectory", "traj.csv", cwd=tmp_path)
+    rows = (tmp_path / "traj.csv").read_text().splitlines()[1:]
+    _says("cli.md", f"one row per sample time from 0 to T*; {len(rows)} rows for the paper's scenario")
+    table = _run_cli("simulate")
+    m = _paper_sim("pd").metrics["max_payload_swing_deg"]
+    mark = f"{m:.6f} deg  > limit 2 deg (limits.payload_swing_deg)"
+    assert _squash(f"max_payload_swing_deg {mark}") in _squash(table), table
+    _says("cli.md", f"e.g. `{mark}`")
