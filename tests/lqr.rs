@@ -1,6 +1,12 @@
 //! The `lqr` tracking controller on the paper scenario: nominal tracking keeps the limits,
 //! a perturbed swing is damped, the saturations hold (docs/lqr.md).
 
+#[path = "../crates/dpcrane-core/tests/common/mod.rs"]
+mod common;
+
+use common::assert_doc_says;
+use dpcrane_core::dynamics::Params;
+use dpcrane_core::simulate::lqr::{self, gain, Schedule};
 use dpcrane_core::simulate::tracker::reference_state;
 use dpcrane_core::simulate::Tracker;
 use dpcrane_core::{dynamics, plan, simulate, Controller, Plan, Scenario, SimOptions};
@@ -111,9 +117,12 @@ fn lqr_damps_a_perturbed_swing_that_flatness_pd_leaves() {
     let d = 1f64.to_radians();
     // The crane starts with the hook 0.5° and the payload 1° out, both at rest, and
     // with the payload swinging at 2°/s.
-    for kick in [
-        [0.0, 0.0, 0.0, 0.0, 0.5 * d, 0.0, d, 0.0],
-        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.0 * d],
+    for (label, kick) in [
+        (
+            "θ1 = 0.5°, θ2 = 1°",
+            [0.0, 0.0, 0.0, 0.0, 0.5 * d, 0.0, d, 0.0],
+        ),
+        ("θ̇2 = 2°/s", [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.0 * d]),
     ] {
         let ff = kicked_run(
             &Tracker::new(&p, Controller::FlatnessPd, &s.control).unwrap(),
@@ -130,6 +139,14 @@ fn lqr_damps_a_perturbed_swing_that_flatness_pd_leaves() {
         assert!(lqr.0 < 1e-2 * ff.0, "lqr {} vs flatness_pd {}", lqr.0, ff.0);
         assert!(lqr.0 < 1e-3, "{}", lqr.0);
         assert!(lqr.1 <= ff.1, "peak: lqr {} vs flatness_pd {}", lqr.1, ff.1);
+        assert_doc_says(
+            "lqr.md",
+            &format!(
+                "| {label} | {:.3}° | {:.1e}° | {:.2}° / {:.2}° |",
+                ff.0, lqr.0, ff.1, lqr.1
+            ),
+        );
+        assert_eq!((ff.0 / lqr.0).log10().floor(), 4.0, "{label}");
     }
 }
 
@@ -182,4 +199,86 @@ fn on_the_reference_lqr_applies_the_feedforward_and_bad_weights_are_named() {
     };
     let e = simulate(&bad, &p, &o).unwrap_err().to_string();
     assert!(e.contains("control.lqr_r_hoist = NaN"), "{e}");
+}
+
+/// docs/lqr.md's gains: the fx row at three rope lengths, the trolley position gain, the
+/// hoist gains, and how closely the 17-point schedule (and 9 or 33 points) interpolates
+/// the exact gain midway between its points.
+#[test]
+fn the_paper_cranes_gains_and_their_schedule_are_the_docs() {
+    let s = Scenario::paper();
+    let p = Params::from(&s.crane);
+    let k = &s.control;
+    let (lo, hi) = lqr::rope_range(&plan(&s).unwrap());
+    assert_eq!(format!("{lo:.1} – {hi:.1}"), "0.4 – 2.2");
+    for l1 in [0.4, 1.3, 2.2] {
+        let g = gain(&p, l1, k).unwrap()[0];
+        let row: Vec<String> = [0, 1, 4, 5, 6, 7]
+            .iter()
+            .map(|&c| format!("{:.1}", g[c]))
+            .collect();
+        // The hoist channel is decoupled: its entries of the fx row vanish to rounding.
+        assert!(g[2].abs().max(g[3].abs()) < 1e-9 * g[0], "{g:?}");
+        let row = row.join(" | ").replace('-', "−");
+        assert_doc_says("lqr.md", &format!("| {l1:.1} m | {row} |"));
+    }
+    let g = gain(&p, 1.3, k).unwrap();
+    assert_doc_says(
+        "lqr.md",
+        &format!(
+            "trolley position gain √(q_x/r_x) = {:.0} N/m (the paper's PD has 200) and a hoist \
+             gain of {:.0e} N/m with {:.0} N·s/m",
+            g[0][0], g[1][2], g[1][3]
+        ),
+    );
+    // Midway between schedule points, the largest error of the interpolated gain relative
+    // to the largest gain of its row.
+    let midway_error = |at: &dyn Fn(f64) -> [[f64; 8]; 2], points: usize| -> f64 {
+        let step = (2.2 - 0.4) / (points - 1) as f64;
+        let mut worst = 0.0f64;
+        for i in 0..points - 1 {
+            let l1 = 0.4 + (i as f64 + 0.5) * step;
+            let (got, want) = (at(l1), gain(&p, l1, k).unwrap());
+            for r in 0..2 {
+                let scale = want[r].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for c in 0..8 {
+                    worst = worst.max((got[r][c] - want[r][c]).abs() / scale);
+                }
+            }
+        }
+        100.0 * worst
+    };
+    let schedule = Schedule::over(&p, 0.4, 2.2, k).unwrap();
+    assert_eq!(schedule.lengths().len(), lqr::SCHEDULE_POINTS);
+    let of_17 = midway_error(&|l1| schedule.at(l1), lqr::SCHEDULE_POINTS);
+    // The same linear interpolation between `points` exact gains.
+    let linear = |points: usize| {
+        let step = (2.2 - 0.4) / (points - 1) as f64;
+        let grid: Vec<_> = (0..points)
+            .map(|i| gain(&p, 0.4 + i as f64 * step, k).unwrap())
+            .collect();
+        midway_error(
+            &|l1| {
+                let i = (((l1 - 0.4) / step) as usize).min(points - 2);
+                let w = (l1 - 0.4) / step - i as f64;
+                std::array::from_fn(|r| {
+                    std::array::from_fn(|c| grid[i][r][c] + w * (grid[i + 1][r][c] - grid[i][r][c]))
+                })
+            },
+            points,
+        )
+    };
+    let (of_9, of_33) = (linear(9), linear(33));
+    eprintln!("[lqr] midway interpolation error: 9 points {of_9:.3} %, 17 points {of_17:.3} %, 33 points {of_33:.4} %");
+    assert_doc_says(
+        "lqr.md",
+        &format!(
+            "within {of_17:.2} % of the exact gain at that length (paper crane, range \
+             0.4–2.2 m; 9 points would give {of_9:.2} %, 33 points {of_33:.3} %)"
+        ),
+    );
+    assert_doc_says(
+        "lqr.md",
+        &format!("at {of_9:.2} % instead of {of_17:.2} % interpolation error"),
+    );
 }
