@@ -5,9 +5,10 @@
 
 use dpcrane_core::constraints::{Grid, GridSpec};
 use dpcrane_core::dynamics::Params;
+use dpcrane_core::optimal::LADDER_RATIO;
 use dpcrane_core::random::Stream;
 use dpcrane_core::scenario::{HoistMode, Method, Obstacle};
-use dpcrane_core::{plan, simulate, Controller, Plan, Scenario, SimOptions};
+use dpcrane_core::{plan, simulate, Controller, Plan, Quantity, Scenario, SimOptions};
 
 mod common;
 use common::assert_doc_says;
@@ -290,6 +291,18 @@ fn two_boxes_with_hoist_limits_clear_both_boxes() {
             p.transport_time, fixed.transport_time, poly.transport_time
         ),
     );
+    assert_doc_says(
+        "coopt.md",
+        &format!(
+            "hoist limits 1 m/s, 1 m/s²: {:.4} s against {:.4} s fixed-hoist and {:.4} s \
+             polynomial, simulated clearance (flatness_pd) ≥ {:.4} m over both boxes",
+            p.transport_time,
+            fixed.transport_time,
+            poly.transport_time,
+            // A lower bound: the least clearance cut (not rounded) to 0.1 mm.
+            (least * 1e4).floor() / 1e4
+        ),
+    );
 }
 
 /// A hoist limit so tight that neither start plans (fixed-hoist optimal and polynomial
@@ -339,12 +352,14 @@ fn optimized_hoist_at_a_duration_minimizes_the_usage_at_that_duration() {
     let s = optimal(hoist_case(Some(1.0), false), HoistMode::Optimized);
     let shortest = plan(&s).unwrap();
     let mut last = f64::INFINITY;
+    let mut usages = Vec::new();
     for d in [6.0, 7.0, 8.0, 10.0, 12.0] {
         let mut at = s.clone();
         at.planner.duration = Some(d);
         let p = plan(&at).unwrap();
         assert_eq!(p.transport_time, d);
         let u = p.usage.max();
+        usages.push(u);
         let mut fixed = optimal(hoist_case(Some(1.0), false), HoistMode::Fixed);
         fixed.planner.duration = Some(d);
         let fixed_u = plan(&fixed).map_or(f64::INFINITY, |f| f.usage.max());
@@ -393,6 +408,13 @@ fn optimized_hoist_at_a_duration_minimizes_the_usage_at_that_duration() {
         }
         last = u;
     }
+    assert_doc_says(
+        "duration.md",
+        &format!(
+            "limits 1 m/s, 1 m/s² the usage is {:.4} at 6 s, {:.4} at 8 s and {:.4} at 12 s",
+            usages[0], usages[2], usages[4]
+        ),
+    );
     // 5 s, below T*: refused with the usage (above 1, and above the 6 s plan's); the
     // fixed hoist has no plan either.
     assert!(5.0 < shortest.transport_time);
@@ -442,6 +464,28 @@ fn a_duration_at_or_above_t_star_plans_and_its_usage_does_not_rise() {
     let shortest = plan(&s).unwrap();
     let bound = shortest.usage.max();
     assert!(bound <= 1.0);
+    // The T* plan stretched in time breaks the trolley acceleration (docs/coopt.md), and
+    // the ladder below 8 and 12 s has one and two points (docs/duration.md).
+    let t = shortest.transport_time;
+    let grid = Grid::new(shortest.profile.clone(), &GridSpec::from_scenario(&s));
+    let stretched = |d: f64| grid.check(d).usage.get(Quantity::TrolleyAcceleration);
+    assert_doc_says(
+        "coopt.md",
+        &format!(
+            "the paper's {t:.4} s plan stretched to 5.475 s has a trolley acceleration usage \
+             of {:.4}, at 6 s of {:.1}",
+            stretched(5.475),
+            stretched(6.0)
+        ),
+    );
+    let below = |d: f64| (1..=6).filter(|&k| t * LADDER_RATIO.powi(k) < d).count();
+    assert_eq!((below(8.0), below(12.0)), (1, 2));
+    assert_doc_says(
+        "duration.md",
+        &format!(
+            "(paper scenario, co-optimized, T* = {t:.4} s: one extra plan at 8 s, two at 12 s)"
+        ),
+    );
     let mut last = bound;
     for d in [5.47, 5.475, 5.48, 5.5] {
         assert!(d >= shortest.transport_time);
@@ -489,6 +533,13 @@ fn more_coefficients_never_lengthen_the_plan() {
         p.transport_time,
         x.transport_time,
         default.transport_time
+    );
+    assert_doc_says(
+        "coopt.md",
+        &format!(
+            "(hoist limits 1/1, 100 + 100 coefficients: 8.5946 s before, now {:.4} s)",
+            p.transport_time
+        ),
     );
     assert_within_limits_densely(&fine, &p);
 }
@@ -558,5 +609,12 @@ fn three_boxes_keep_the_swing_limits_on_the_nonlinear_model() {
     for u in usage {
         assert!(u <= 1.01, "prescribed swing usage {u}");
     }
+    assert_doc_says(
+        "coopt.md",
+        &format!(
+            "the payload swing rate was 1.0122 × its limit at 9.4675 s, and is {:.4} × at {:.4} s.",
+            usage[3], p.transport_time
+        ),
+    );
     assert_within_limits_densely(&o, &p);
 }

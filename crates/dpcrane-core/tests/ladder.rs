@@ -115,4 +115,8 @@ fn co_optimized_usage_on_the_two_boxes_falls_from_7_to_7_5_s() {
         star.transport_time
     );
     assert!(a < star.usage.max() && b <= a, "7.0 s: {a}, 7.5 s: {b}");
+    common::assert_doc_says(
+        "duration.md",
+        &format!("the searched and previous plans' own shapes: {a:.4} / {b:.4}"),
+    );
 }

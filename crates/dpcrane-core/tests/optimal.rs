@@ -634,12 +634,27 @@ fn usage_at(s: &Scenario, d: f64) -> (bool, f64) {
 #[test]
 fn fixed_hoist_durations_above_the_optimum_plan_and_usage_falls() {
     let s = two_boxes();
-    let t = plan(&s).unwrap().transport_time;
+    let star = plan(&s).unwrap();
+    let t = star.transport_time;
+    // The T* plan stretched to 10 s breaks the trolley acceleration; the plan at 10 s
+    // does not (docs/duration.md).
+    let stretched = Grid::new(star.profile.clone(), &GridSpec::from_scenario(&s))
+        .check(10.0)
+        .usage
+        .max();
     let mut last = f64::INFINITY;
     for d in [t, 10.0, 10.1, 10.5, 12.0] {
         let (ok, u) = usage_at(&s, d);
         println!("two boxes, T* = {t} s: duration {d} s: usage {u}");
         assert!(ok && u <= 1.0, "duration {d}: usage {u}");
+        if d == 10.0 {
+            common::assert_doc_says(
+                "duration.md",
+                &format!(
+                    "(two boxes, T* = {t:.4} s stretched to 10 s: usage {stretched:.3}; the plan at 10 s has {u:.3})"
+                ),
+            );
+        }
         assert!(u <= last, "duration {d}: usage {u} after {last}");
         last = u;
     }
