@@ -541,6 +541,10 @@ fn more_coefficients_never_lengthen_the_plan() {
             p.transport_time
         ),
     );
+    assert_doc_says(
+        "coopt.md",
+        &format!("while 100 + 40 plans {:.4} s)", x.transport_time),
+    );
     assert_within_limits_densely(&fine, &p);
 }
 

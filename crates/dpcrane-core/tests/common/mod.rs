@@ -38,8 +38,7 @@ pub fn assert_doc_says(page: &str, text: &str) {
         .map(|dir| dir.join("docs").join(page))
         .find(|path| path.is_file())
         .unwrap_or_else(|| panic!("no docs/{page} above {}", env!("CARGO_MANIFEST_DIR")));
-    let doc = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let doc = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let squash = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
     let (doc, text) = (squash(&doc), squash(text));
     assert!(doc.contains(&text), "docs/{page} does not say: {text}");
