@@ -9,6 +9,22 @@ use serde_json::Value;
 mod common;
 use common::*;
 
+/// A plan file that gives a key twice is refused with one line naming the key (exit 2),
+/// not read with the last value.
+#[test]
+fn a_plan_file_with_a_repeated_key_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("p.json");
+    ok(&["plan", "--save", p(&file)]);
+    let text = fs::read_to_string(&file).unwrap();
+    let twice = text.replacen("\"version\": 1,", "\"version\": 1, \"version\": 1,", 1);
+    assert_ne!(twice, text);
+    let edited = dir.path().join("twice.json");
+    fs::write(&edited, twice).unwrap();
+    let e = usage(&["simulate", "--plan", p(&edited)]);
+    assert!(e.contains("duplicate field `version`"), "{e}");
+}
+
 /// A plan file whose usage or obstacle was edited is refused by every reader
 /// (exit 2, naming what differs); the untouched file is read.
 #[test]

@@ -15,7 +15,7 @@
 //! {"format": "dpcrane-plan", "version": 1, "scenario": {…}, "plan": {…}}
 //! ```
 //!
-//! A file of another format or version, unknown keys, or a plan that does not fit its
+//! A file of another format or version, unknown or repeated keys, or a plan that does not fit its
 //! scenario (X not from the task's start to its target, the hoist not at the task's
 //! depth, a usage of an unknown limit, a non-finite number) is refused with
 //! [`Error::PlanFile`] naming the key and the rule.
@@ -31,6 +31,7 @@ use crate::dynamics::Params;
 use crate::hoist::HoistProfile;
 use crate::plan::{Crossing, Plan};
 use crate::quantity::{ConstraintKind, Usage};
+use crate::scenario::io::{strict_json, StrictJsonError};
 use crate::scenario::{Method, Scenario};
 use crate::{Error, Result};
 
@@ -213,8 +214,11 @@ pub fn from_json(text: &str) -> Result<(Plan, Scenario)> {
             text.len()
         )));
     }
-    let value: serde_json::Value =
-        serde_json::from_str(text).map_err(|e| bad(format!("not JSON: {e}")))?;
+    // A key given twice is refused (as in a scenario's JSON), not read as its last value.
+    let value = strict_json(text).map_err(|e| match e {
+        StrictJsonError::Syntax(m) => bad(format!("not JSON: {m}")),
+        StrictJsonError::Repeated(m) => bad(m),
+    })?;
     // Format and version first: a newer file gets that message, not a field's.
     match value.get("format").and_then(|f| f.as_str()) {
         Some(FORMAT) => {}

@@ -123,6 +123,37 @@ fn foreign_files_are_refused_naming_the_key() {
     assert!(m.contains("plan.method"), "{m}");
 }
 
+/// A key given twice is refused naming the key and where it is (serde_json's `Value`
+/// would keep the last one silently), also when both give the same value.
+#[test]
+fn repeated_keys_are_refused_naming_the_key() {
+    let s = Scenario::paper();
+    let text = to_json(&plan(&s).unwrap(), &s);
+    from_json(&text).unwrap();
+    let root = text.replacen(
+        &format!("\"format\": \"{FORMAT}\","),
+        &format!("\"format\": \"{FORMAT}\", \"format\": \"{FORMAT}\","),
+        1,
+    );
+    let m = message(&root);
+    assert!(
+        m.contains("duplicate field `format`") && !m.contains("not JSON"),
+        "{m}"
+    );
+    assert_eq!(m.lines().count(), 1, "{m}");
+    let at = text
+        .find("\"hook_mass\": 5.0")
+        .expect("the scenario's hook mass");
+    let nested = format!("{}\"hook_mass\": 5.0, {}", &text[..at], &text[at..]);
+    let m = message(&nested);
+    assert!(
+        m.contains("`scenario.crane`: duplicate field `hook_mass`"),
+        "{m}"
+    );
+    let m = message(&format!("{text} {{}}"));
+    assert!(m.contains("not JSON"), "{m}");
+}
+
 #[test]
 fn a_plan_for_another_task_is_refused() {
     let s = Scenario::paper();

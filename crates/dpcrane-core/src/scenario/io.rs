@@ -322,6 +322,40 @@ fn parse(text: &str, format: TextFormat) -> Result<Parsed> {
 /// silently; a scenario's fields are refused when given twice).
 struct Strict(serde_json::Value);
 
+/// Why [`strict_json`] refused a text.
+pub(crate) enum StrictJsonError {
+    /// The text is not JSON (the parser's message).
+    Syntax(String),
+    /// An object repeats a key: the object's dotted path (none at the root), the key,
+    /// line and column.
+    Repeated(String),
+}
+
+/// Reads a JSON text whose objects repeat no key (plan files; a scenario's own JSON is
+/// read by [`Strict`] in [`parse`]).
+pub(crate) fn strict_json(text: &str) -> std::result::Result<serde_json::Value, StrictJsonError> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let value = serde_path_to_error::deserialize(&mut de)
+        .map(|Strict(v)| v)
+        .map_err(|e| {
+            let path = dotted(e.path());
+            let inner = e.into_inner();
+            if inner.is_data() {
+                let at = if path.is_empty() {
+                    String::new()
+                } else {
+                    format!("`{path}`: ")
+                };
+                StrictJsonError::Repeated(format!("{at}{inner}"))
+            } else {
+                StrictJsonError::Syntax(inner.to_string())
+            }
+        })?;
+    de.end()
+        .map_err(|e| StrictJsonError::Syntax(e.to_string()))?;
+    Ok(value)
+}
+
 impl<'de> serde::Deserialize<'de> for Strict {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
         use serde::de::{Error as _, MapAccess, SeqAccess, Visitor};
