@@ -268,6 +268,40 @@ fn a_base_file_resolves_relative_to_the_file_and_bad_bases_exit_2() {
     );
 }
 
+/// A key given twice in a TOML file is refused with one line naming the file, the key
+/// and the rule (exit 2), also when it is in a base file; a misspelled table gets the
+/// nearest table's name.
+#[test]
+fn a_repeated_key_names_the_file_and_the_key_and_a_misspelled_table_the_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let twice = dir.path().join("twice.toml");
+    fs::write(&twice, "[crane]\npayload_mass = 1\npayload_mass = 2\n").unwrap();
+    let over = dir.path().join("over.toml");
+    fs::write(&over, "base = \"twice.toml\"\n[task]\ntarget = 2\n").unwrap();
+    let e = usage(&["plan", "--scenario", twice.to_str().unwrap()]);
+    assert!(
+        e.contains("twice.toml: ")
+            && e.contains(
+                "duplicate key `payload_mass`: a key may be given once (line 3, column 1)"
+            ),
+        "{e}"
+    );
+    let e = usage(&["plan", "--scenario", over.to_str().unwrap()]);
+    assert!(
+        e.contains("over.toml: ")
+            && e.contains("in base file ")
+            && e.contains("twice.toml: duplicate key `payload_mass`"),
+        "{e}"
+    );
+    let typo = dir.path().join("typo.toml");
+    fs::write(&typo, "[limts]\ntrolley_velocity = 1\n").unwrap();
+    let e = usage(&["plan", "--scenario", typo.to_str().unwrap()]);
+    assert!(
+        e.contains("unknown field `limts`; did you mean `limits`?"),
+        "{e}"
+    );
+}
+
 #[test]
 fn the_template_comments_each_unset_optional_field_and_reads_back() {
     let t = succeeds(&["scenario"]).stdout;

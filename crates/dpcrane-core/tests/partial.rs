@@ -88,8 +88,27 @@ fn unknown_keys_and_repeated_keys_are_still_refused() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("duplicate field `payload_mass`"), "{e}");
-    let e = Scenario::from_toml_str("[crane]\npayload_mass = 1\npayload_mass = 2\n");
-    assert!(e.is_err());
+    // A repeated TOML key is named (the parser's own message says only "duplicate key").
+    let e = Scenario::from_toml_str("[crane]\npayload_mass = 1\npayload_mass = 2\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("duplicate key `payload_mass`: a key may be given once (line 3, column 1)"),
+        "{e}"
+    );
+    let e = Scenario::from_toml_str("[crane]\n[task]\n[crane]\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("duplicate key `crane`"), "{e}");
+    // A misspelled table is named as the table, not as one of its fields.
+    for (text, near) in [
+        ("[limts]\ntrolley_velocity = 1\n", "limits"),
+        ("[planner.optimle]\ndegree = 9\n", "planner.optimal"),
+        ("plnt = 3\n", "plant"),
+    ] {
+        let e = Scenario::from_toml_str(text).unwrap_err().to_string();
+        assert!(e.contains(&format!("did you mean `{near}`?")), "{e}");
+    }
 }
 
 /// Files in memory for `from_text_over_files`: (identity, text) by path.

@@ -103,6 +103,23 @@ fn find_datetime(prefix: &str, v: &toml::Value) -> Option<(String, String)> {
     }
 }
 
+/// The message of a TOML syntax error; a repeated key is named as written (the parser
+/// says only "duplicate key" and points at it).
+fn toml_message(text: &str, e: &toml::de::Error) -> String {
+    let m = e.message().trim();
+    let key = e
+        .span()
+        .and_then(|span| text.get(span))
+        .map(str::trim)
+        .filter(|k| !k.is_empty() && !k.contains('\n'));
+    match key {
+        Some(k) if m == "duplicate key" => {
+            format!("duplicate key `{}`: a key may be given once", echo(k))
+        }
+        _ => m.to_string(),
+    }
+}
+
 /// Refuses a scenario text over [`MAX_SCENARIO_BYTES`].
 fn check_size(format: &'static str, len: usize) -> Result<()> {
     if len > MAX_SCENARIO_BYTES {
@@ -258,7 +275,7 @@ fn parse(text: &str, format: TextFormat) -> Result<Parsed> {
                 None => String::new(),
             };
             let de = toml::Deserializer::parse(text)
-                .map_err(|e| parse_error(f, format!("{}{}", e.message().trim(), at(&e))))?;
+                .map_err(|e| parse_error(f, format!("{}{}", toml_message(text, &e), at(&e))))?;
             // A datetime deserializes as a private map; name it for what it is.
             if let Ok(v) = toml::from_str::<toml::Value>(text) {
                 if let Some((path, d)) = find_datetime("", &v) {
@@ -271,7 +288,7 @@ fn parse(text: &str, format: TextFormat) -> Result<Parsed> {
                 }
             }
             let shape: Shape = toml::from_str(text)
-                .map_err(|e| parse_error(f, format!("{}{}", e.message().trim(), at(&e))))?;
+                .map_err(|e| parse_error(f, format!("{}{}", toml_message(text, &e), at(&e))))?;
             let base = shape.base(f)?;
             let own = if base.is_none() {
                 // The text itself, so that errors carry line and column.
@@ -283,7 +300,7 @@ fn parse(text: &str, format: TextFormat) -> Result<Parsed> {
                 })?
             } else {
                 let mut v: toml::Value = toml::from_str(text)
-                    .map_err(|e| parse_error(f, format!("{}{}", e.message().trim(), at(&e))))?;
+                    .map_err(|e| parse_error(f, format!("{}{}", toml_message(text, &e), at(&e))))?;
                 if let Some(t) = v.as_table_mut() {
                     t.remove(BASE_KEY);
                 }

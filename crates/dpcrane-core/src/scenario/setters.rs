@@ -74,10 +74,22 @@ impl Scenario {
 
     /// `; did you mean `P`?` for the field path P nearest to `path`, empty when none is
     /// close (clap's rule for its "similar" tip: Jaro similarity above 0.7; the first of
-    /// equally near paths in sorted order).
+    /// equally near paths in sorted order, fields before sections). The sections as deep
+    /// as `path` are candidates too, so that a misspelled table (`[limts]`,
+    /// `[planner.optimle]`) is named as a table.
     pub fn did_you_mean(&self, path: &str) -> String {
+        let depth = path.matches('.').count();
+        let sections = FIELDS
+            .iter()
+            .flat_map(|f| f.path.match_indices('.').map(|(i, _)| &f.path[..i]))
+            .chain(["obstacles"])
+            .filter(|p| p.matches('.').count() == depth)
+            .map(str::to_string);
+        let mut sections: Vec<String> = sections.collect();
+        sections.sort();
+        sections.dedup();
         let mut near: Option<(f64, String)> = None;
-        for p in self.field_paths() {
+        for p in self.field_paths().into_iter().chain(sections) {
             let c = strsim::jaro(path, &p);
             if c > 0.7 && near.as_ref().is_none_or(|(b, _)| c > *b) {
                 near = Some((c, p));
