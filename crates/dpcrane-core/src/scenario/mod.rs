@@ -56,9 +56,9 @@ pub const MIN_GRID_POINTS: usize = 101;
 /// Most B-spline coefficients (`planner.optimal.coefficients`) accepted. On the paper's
 /// scenario T* falls with the coefficients up to 250 (5.5405 s at 40, 5.3897 s at 200,
 /// 5.3821 s at 250); at 300 and 400 clarabel stops with `InsufficientProgress` on the LPs
-/// near T*, also with iterative refinement, and the plan fails with [`Error::Solver`]:
-/// the rows grow like n⁶ (X⁽⁶⁾ of the trolley acceleration) and the interior-point
-/// method no longer converges. 200 keeps a margin.
+/// near T*, also with iterative refinement, and the plan fails with
+/// [`Error::Solver`](crate::Error::Solver): the rows grow like n⁶ (X⁽⁶⁾ of the trolley
+/// acceleration) and the interior-point method no longer converges. 200 keeps a margin.
 pub const MAX_COEFFICIENTS: usize = 200;
 
 /// Memory of a plan per point of `search.grid_points`, bytes (measured: 10^7 points took

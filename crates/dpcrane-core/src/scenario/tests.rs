@@ -403,6 +403,43 @@ fn all_violations_are_collected() {
     assert_eq!(s.violations().len(), 3);
 }
 
+/// One broken rule in every section: the violations come in the order the rules run
+/// (each field's own rule in table order, a section's rules that relate fields after the
+/// last row they read), the same for every entry point.
+#[test]
+fn violations_come_section_by_section_in_rule_order() {
+    let mut s = Scenario::paper();
+    s.crane.payload_mass = -1.0;
+    s.limits.hook_swing_deg = 5e-324;
+    s.limits.trolley_jerk = Some(1.0);
+    s.task.target = s.task.start;
+    s.task.clearance = -1.0;
+    s.search.tolerance = 0.0;
+    s.planner.optimal.coefficients = 10;
+    s.planner.optimal.tau_min = 0.9;
+    s.planner.duration = Some(1e-12);
+    s.plant.initial_hook_swing_deg = 95.0;
+    s.plant.seed = 1 << 54;
+    let fields: Vec<String> = s.violations().into_iter().map(|v| v.field).collect();
+    assert_eq!(
+        fields,
+        [
+            "crane.payload_mass",
+            "limits.hook_swing_deg",
+            "task.target",
+            "task.clearance",
+            "task.obstacle_position",
+            "search.tolerance",
+            "planner.hoist_order",
+            "planner.optimal.coefficients",
+            "planner.optimal.tau_min",
+            "planner.duration",
+            "plant.initial_hook_swing_deg",
+            "plant.seed",
+        ]
+    );
+}
+
 /// Issue 16.18: user text is escaped and cut in one place.
 #[test]
 fn echo_escapes_control_characters_and_cuts() {
