@@ -476,11 +476,13 @@ fn clearance(plan: &Plan, s: &Scenario) -> Result<()> {
             let (x, y) = at(tau);
             if (lo - tol(lo)..=hi + tol(hi)).contains(&x) && y > sp.level + tol(sp.level) {
                 return Err(bad(format!(
-                    "plan: over obstacle {} (x2 = {} m at t/T = {}) the payload is at depth {} m, below the {} m it must keep (obstacle top {} m): the plan breaks the obstacle clearance",
+                    "plan: over obstacle {} (x2 = {} m at t/T = {}) the payload is at depth {} m, {} m below the {} m it must keep (obstacle top {} m): the plan breaks the obstacle clearance",
                     k + 1,
                     crate::error::format_rounded(x, 6),
                     crate::error::format_rounded(tau, 6),
                     crate::error::format_rounded(y, 9),
+                    // The excess itself: the two depths may agree in every digit shown.
+                    crate::error::format_rounded(y - sp.level, 3),
                     crate::error::format_rounded(sp.level, 9),
                     sp.top
                 )));

@@ -233,6 +233,18 @@ fn usage_limits_clearance_and_rope_length_are_checked_again_on_load() {
     taller.task.obstacle_top = Some(0.6);
     let m = message(&to_json(&p, &taller));
     assert!(m.contains("breaks the obstacle clearance"), "{m}");
+    // A wall 2e-7 m taller: the payload is below the level it must keep by about that,
+    // which the depths (9 digits) do not show; the message names the excess.
+    let mut barely = s.clone();
+    barely.task.obstacle_top = Some(s.task.obstacle_top.unwrap() - 2e-7);
+    let m = message(&to_json(&p, &barely));
+    let excess: f64 = m
+        .split(" m below the ")
+        .next()
+        .and_then(|head| head.rsplit(", ").next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no excess in: {m}"));
+    assert!(excess > 1e-7 && excess < 3e-7, "{excess}: {m}");
     let mut boxes = two_boxes();
     let b = plan(&boxes).unwrap();
     boxes.obstacles[1].top = 1.1;
