@@ -328,3 +328,56 @@ fn bad_or_infeasible_durations_are_refused_in_one_line() {
     // `scenario` has no --duration (it is a planning option).
     clap_error(&["scenario", "--duration", "5"]);
 }
+
+/// An optimal plan without hoist limits gets one stderr note naming the unset limits and
+/// the rope's peak speed and acceleration (its `hoist` JSON figures), in both hoist modes
+/// (the fixed hoist reaches 2.29 m/s on the paper scenario); the polynomial plan and an
+/// optimal plan with both limits get none.
+#[test]
+fn an_optimal_plan_without_hoist_limits_notes_what_the_rope_does() {
+    let fixed = [
+        "--method",
+        "optimal",
+        "--set",
+        "planner.optimal.hoist=fixed",
+    ];
+    let o = succeeds(&[&["plan", "--format", "json"], &fixed[..]].concat());
+    let h = &json(&o.stdout)["hoist"];
+    let (v, a) = (
+        h["peak_hoist_velocity"].as_f64().unwrap(),
+        h["peak_hoist_acceleration"].as_f64().unwrap(),
+    );
+    assert!(v > 2.0, "{v}");
+    let note: Vec<&str> = o.stderr.lines().filter(|l| l.contains("note:")).collect();
+    assert_eq!(note.len(), 1, "{}", o.stderr);
+    assert!(
+        note[0].contains(
+            "planned without limits.hoist_velocity and limits.hoist_acceleration (unset)"
+        ) && note[0].contains(&format!("up to {:.6} m/s", v))
+            && note[0].contains(&format!("and {:.6} m/s^2", a)),
+        "{}",
+        note[0]
+    );
+    let one = succeeds(&[&["plan", "--set", "limits.hoist_velocity=1"], &fixed[..]].concat());
+    assert!(
+        one.stderr
+            .contains("planned without limits.hoist_acceleration (unset)"),
+        "{}",
+        one.stderr
+    );
+    let both = succeeds(
+        &[
+            &[
+                "plan",
+                "--set",
+                "limits.hoist_velocity=1",
+                "--set",
+                "limits.hoist_acceleration=1",
+            ],
+            &fixed[..],
+        ]
+        .concat(),
+    );
+    assert!(!both.stderr.contains("note:"), "{}", both.stderr);
+    assert!(!succeeds(&["plan"]).stderr.contains("note:"));
+}
