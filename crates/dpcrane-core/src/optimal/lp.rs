@@ -54,19 +54,15 @@
 //! clarabel's interior-point solver. Its dual values give the sensitivity of u* to
 //! parameters of the rows (used for the τs search).
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT,
-    SolverStatus, SupportedConeT, ZeroConeT,
-};
-
 use crate::basis::bspline::{BSplineBasis, BSplineCurve, BasisJets, MAX_DEGREE};
 use crate::constraints::LimitSet;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::hoist::HoistProfile;
 use crate::jet::Jet;
 use crate::kernel;
 use crate::quantity::{PerQuantity, Quantity};
+
+use super::backend::{Accept, DefaultBackend, LinearProgram, LpBackend, LpStatus, RowKind};
 
 /// Number of X coefficients fixed at each end by the rest conditions (value and
 /// derivatives 1…7 at τ = 0 and at τ = 1).
@@ -290,20 +286,6 @@ impl LpOutcome {
             _ => f64::INFINITY,
         }
     }
-}
-
-/// Clarabel settings: default tolerances (1e-8), quiet. The first attempt skips the
-/// iterative refinement of the KKT solves (it doubles the solve time and changes no
-/// result on well-conditioned programs; every solution is re-checked row by row anyway);
-/// a solve that stops without a solution is repeated with refinement on
-/// (`robust = true`) and more iterations.
-pub(super) fn settings(robust: bool) -> DefaultSettings<f64> {
-    DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(if robust { 300 } else { 100 })
-        .iterative_refinement_enable(robust)
-        .build()
-        .expect("static clarabel settings are valid")
 }
 
 impl LpSetup {
@@ -547,6 +529,17 @@ impl LpSetup {
     /// hide large alternating coefficients behind a small x2). Returns the outcome and the
     /// number of clarabel solves.
     pub fn solve(&self, t: f64, hint: Option<&Hint>) -> Result<(LpOutcome, usize)> {
+        self.solve_with(&mut DefaultBackend::default(), t, hint)
+    }
+
+    /// [`LpSetup::solve`] with the subset programs solved by `backend`.
+    pub fn solve_with<B: LpBackend>(
+        &self,
+        backend: &mut B,
+        t: f64,
+        hint: Option<&Hint>,
+    ) -> Result<(LpOutcome, usize)> {
+        let mut warm = B::Warm::default();
         let big_g = self.consts.gravity * t * t;
         if t.is_nan() || t <= 0.0 || big_g <= self.max_ydd * (1.0 + SINGULAR_MARGIN) {
             return Ok((LpOutcome::Singular, 0));
@@ -610,8 +603,10 @@ impl LpSetup {
             // 1e13 near the singularity ÿ2 → g) again with each row divided by its
             // largest coefficient, which clarabel solves but only loosely (see
             // `solve_subset`); the usage is recomputed from the coefficients either way.
-            let out = match self.solve_subset(t, &rows, &mask, false)? {
-                LpOutcome::Failed(_) => self.solve_subset(t, &rows, &mask, true)?,
+            let out = match self.solve_subset(backend, &mut warm, t, &rows, &mask, false)? {
+                LpOutcome::Failed(_) => {
+                    self.solve_subset(backend, &mut warm, t, &rows, &mask, true)?
+                }
                 out => out,
             };
             solves += 1;
@@ -703,9 +698,12 @@ impl LpSetup {
         }
     }
 
-    /// One clarabel solve of the rows selected by `mask`.
-    fn solve_subset(
+    /// One solve of the rows selected by `mask` (through the solver seam,
+    /// [`super::backend`]).
+    fn solve_subset<B: LpBackend>(
         &self,
+        backend: &mut B,
+        warm: &mut B::Warm,
         t: f64,
         rows: &[PointRows],
         mask: &RowMask,
@@ -713,13 +711,10 @@ impl LpSetup {
     ) -> Result<LpOutcome> {
         let nf = self.nfree;
         let ucol = nf;
-        // Columns as (row, value) lists; rows appended in increasing order.
-        let mut cols: Vec<Vec<(usize, f64)>> = vec![Vec::new(); nf + 1];
-        let mut b: Vec<f64> = Vec::new();
+        let mut lp = LinearProgram::new(nf + 1);
         let mut refs: Vec<Option<DualRow>> = Vec::new();
         // Factor each row was multiplied by (duals of the original rows are z / factor).
         let mut row_scale: Vec<f64> = Vec::new();
-        let mut row = 0usize;
         // The unknowns are the normalized coefficients ξ_j = (c_j − xi)/(xd − xi) (ξ = 0 at
         // the start, 1 at the target), so that every row is of order one whatever the
         // position and length of the travel. Equalities first (zero cone):
@@ -735,14 +730,12 @@ impl LpSetup {
                 let v = bj.jets[r].0[0];
                 match (self.fixed_xi[j], self.column[j]) {
                     (Some(c), _) => rhs -= v * c,
-                    (None, Some(col)) => cols[col].push((row, v)),
+                    (None, Some(col)) => lp.push_entry(col, v),
                     _ => {}
                 }
             }
-            b.push(rhs);
-            row += 1;
+            lp.end_row(RowKind::Equality, rhs);
         }
-        let n_eq = row;
         for (i, pr) in rows.iter().enumerate() {
             for q in LP_QUANTITIES {
                 let mut offset = 0.0;
@@ -778,18 +771,17 @@ impl LpSetup {
                     let sign = side.sign();
                     for r in 0..pr.len {
                         if let Some(col) = self.column[pr.first + r] {
-                            cols[col].push((row, scale * sign * pr.a[q][r]));
+                            lp.push_entry(col, scale * sign * pr.a[q][r]);
                         }
                     }
-                    cols[ucol].push((row, -scale));
-                    b.push(-scale * sign * offset);
+                    lp.push_entry(ucol, -scale);
+                    lp.end_row(RowKind::Inequality, -scale * sign * offset);
                     row_scale.push(scale);
                     refs.push(Some(DualRow::Quantity {
                         tau: self.points[i].tau,
                         row: row_key,
                         crossing: self.points[i].crossing,
                     }));
-                    row += 1;
                 }
             }
             let p = &self.points[i];
@@ -812,75 +804,32 @@ impl LpSetup {
                     let v = p.basis.jets[r].0[0];
                     match (self.fixed_xi[j], self.column[j]) {
                         (Some(cv), _) => fixed_part += v * cv,
-                        (None, Some(col)) => cols[col].push((row, sign * v)),
+                        (None, Some(col)) => lp.push_entry(col, sign * v),
                         _ => {}
                     }
                 }
-                b.push(sign * (self.xi_bound(bound) - fixed_part));
+                lp.end_row(RowKind::Inequality, sign * (self.xi_bound(bound) - fixed_part));
                 refs.push(None);
                 row_scale.push(1.0);
-                row += 1;
             }
         }
         // Box rows on the free coefficients (see `solve`): ξ ∈ [−10, 11], or the convex
         // hull bounds 0 / 1 ([`LpSetup::with_hull`]).
         let box_lo = if self.hull[0] { 0.0 } else { BOX_LOWER };
         let box_hi = if self.hull[1] { 1.0 } else { BOX_UPPER };
-        for col in cols.iter_mut().take(nf) {
-            col.push((row, 1.0));
-            b.push(box_hi);
-            col.push((row + 1, -1.0));
-            b.push(-box_lo);
+        for col in 0..nf {
+            lp.push_bound(col, true, box_hi);
+            lp.push_bound(col, false, -box_lo);
             refs.push(None);
             refs.push(None);
             row_scale.extend([1.0, 1.0]);
-            row += 2;
         }
-        let m_rows = row;
-        let mut colptr = Vec::with_capacity(nf + 2);
-        let mut rowval = Vec::new();
-        let mut nzval = Vec::new();
-        colptr.push(0);
-        for col in &cols {
-            for &(r, v) in col {
-                rowval.push(r);
-                nzval.push(v);
-            }
-            colptr.push(rowval.len());
-        }
-        let a_mat = CscMatrix::new(m_rows, nf + 1, colptr, rowval, nzval);
-        let p_mat = CscMatrix::<f64>::zeros((nf + 1, nf + 1));
-        let mut obj = vec![0.0; nf + 1];
-        obj[ucol] = 1.0;
-        let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
-        if n_eq > 0 {
-            cones.push(ZeroConeT(n_eq));
-        }
-        cones.push(NonnegativeConeT(m_rows - n_eq));
-        let mut solver = DefaultSolver::new(&p_mat, &obj, &a_mat, &b, &cones, settings(false))
-            .map_err(|e| Error::Solver(format!("clarabel setup: {e}")))?;
-        solver.solve();
-        let done = |st: SolverStatus| {
-            matches!(
-                st,
-                SolverStatus::Solved
-                    | SolverStatus::AlmostSolved
-                    | SolverStatus::PrimalInfeasible
-                    | SolverStatus::AlmostPrimalInfeasible
-            )
-        };
-        if !done(solver.solution.status) {
-            solver = DefaultSolver::new(&p_mat, &obj, &a_mat, &b, &cones, settings(true))
-                .map_err(|e| Error::Solver(format!("clarabel setup: {e}")))?;
-            solver.solve();
-        }
-        let status = solver.solution.status;
-        match status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                return Ok(LpOutcome::Infeasible)
-            }
-            other => {
+        lp.set_objective(ucol, 1.0);
+        let answer = backend.solve(&lp, Accept::SolutionOrInfeasibility, warm)?;
+        match answer.status {
+            LpStatus::Solved => {}
+            LpStatus::Infeasible => return Ok(LpOutcome::Infeasible),
+            LpStatus::Failed(how) => {
                 // Name the quantities whose rows are extreme: the largest |coefficient| of
                 // each quantity's rows (q/L_q per unit of ξ, before the row scaling).
                 let mut scale = PerQuantity::<f64>::default();
@@ -902,20 +851,20 @@ impl LpSetup {
                     .collect::<Vec<_>>()
                     .join(", ");
                 return Ok(LpOutcome::Failed(format!(
-                    "clarabel stopped with status {other:?} at T = {t} s ({} rows, {} columns; largest row coefficient of each quantity, usage per unit of the travel: {scales})",
-                    m_rows,
+                    "{how} at T = {t} s ({} rows, {} columns; largest row coefficient of each quantity, usage per unit of the travel: {scales})",
+                    lp.rows(),
                     nf + 1
                 )));
             }
         }
         let duals: Vec<(DualRow, f64)> = refs
             .iter()
-            .zip(&solver.solution.z)
+            .zip(&answer.duals)
             .zip(&row_scale)
             .filter_map(|((r, &zv), &sc)| r.map(|r| (r, zv * sc)))
             .filter(|&(_, zv)| zv.abs() > DUAL_CUTOFF)
             .collect();
-        let z = &solver.solution.x;
+        let z = &answer.x;
         let coefficients: Vec<f64> = (0..self.basis.len())
             .map(|j| match (self.fixed_xi[j], self.column[j]) {
                 (Some(c), _) => self.span * c,
@@ -927,7 +876,7 @@ impl LpSetup {
             transport_time: t,
             usage: z[ucol],
             coefficients,
-            iterations: solver.solution.iterations,
+            iterations: answer.iterations,
             binding: Vec::new(),
             duals,
         }))

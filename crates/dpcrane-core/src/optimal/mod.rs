@@ -120,6 +120,7 @@
 //! [`tau_max`]: crate::scenario::OptimalOptions::tau_max
 //! [`tau_tolerance`]: crate::scenario::OptimalOptions::tau_tolerance
 
+pub mod backend;
 mod bounds;
 mod certify;
 mod coopt;

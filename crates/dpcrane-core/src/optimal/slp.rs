@@ -24,12 +24,7 @@
 //! evaluated at the step; the violated ones join, until none is (the optimum of the
 //! subset program is then that of the whole program).
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT,
-};
-
-use super::lp::settings;
+use super::backend::{Accept, DefaultBackend, LinearProgram, LpBackend, LpStatus, RowKind};
 
 /// One linearized row: value at the iterate, gradient (column, coefficient) over the
 /// step columns.
@@ -258,8 +253,9 @@ fn dot(row: &LinRow, step: &[f64]) -> f64 {
     row.grad.iter().map(|&(j, a)| a * step[j]).sum()
 }
 
-/// The step LP over the rows `subset` (module docs): [`settings`] first, then its robust
-/// form when that stops without a solution.
+/// The step LP over the rows `subset` (module docs), solved by the default backend
+/// (clarabel's quick settings first, then its robust ones when those stop without a
+/// solution).
 fn solve_subset(
     prog: &Program,
     subset: &[RowRef],
@@ -268,111 +264,82 @@ fn solve_subset(
     objective: Objective,
 ) -> Option<StepSolution> {
     solve_subset_with(
+        &mut DefaultBackend::default(),
         prog,
         subset,
         radius,
         mu,
         objective,
-        [settings(false), settings(true)],
     )
 }
 
-/// The step LP over the rows `subset`, tried with each of `attempts` in turn until one
-/// solves it.
-fn solve_subset_with(
+/// The step LP over the rows `subset`, solved by `backend`.
+fn solve_subset_with<B: LpBackend>(
+    backend: &mut B,
     prog: &Program,
     subset: &[RowRef],
     radius: &[f64],
     mu: f64,
     objective: Objective,
-    attempts: impl IntoIterator<Item = DefaultSettings<f64>>,
 ) -> Option<StepSolution> {
     let n = radius.len();
     let (ucol, scol) = (n, n + 1);
-    let mut cols: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n + 2];
-    let mut b: Vec<f64> = Vec::new();
-    let mut row = 0usize;
+    let mut lp = LinearProgram::new(n + 2);
     for r in subset {
         match *r {
             RowRef::Usage(i, sign) => {
                 // σ a·δ − u ≤ −σ r₀.
                 let lr = &prog.usage[i];
                 for &(j, a) in &lr.grad {
-                    cols[j].push((row, sign * a));
+                    lp.push_entry(j, sign * a);
                 }
-                cols[ucol].push((row, -1.0));
-                b.push(-sign * lr.value);
+                lp.push_entry(ucol, -1.0);
+                lp.end_row(RowKind::Inequality, -sign * lr.value);
             }
             RowRef::Hard(i) => {
                 // a·δ − s ≤ −g₀.
                 let lr = &prog.hard[i];
                 for &(j, a) in &lr.grad {
-                    cols[j].push((row, a));
+                    lp.push_entry(j, a);
                 }
-                cols[scol].push((row, -1.0));
-                b.push(-lr.value);
+                lp.push_entry(scol, -1.0);
+                lp.end_row(RowKind::Inequality, -lr.value);
             }
         }
-        row += 1;
     }
     // Trust region, u ≥ 0, s ≥ 0.
     for (j, &rad) in radius.iter().enumerate() {
-        cols[j].push((row, 1.0));
-        cols[j].push((row + 1, -1.0));
-        b.extend([rad, rad]);
-        row += 2;
+        lp.push_bound(j, true, rad);
+        lp.push_bound(j, false, rad);
     }
-    cols[ucol].push((row, -1.0));
-    cols[scol].push((row + 1, -1.0));
-    b.extend([0.0, 0.0]);
-    row += 2;
+    lp.push_bound(ucol, false, 0.0);
+    lp.push_bound(scol, false, 0.0);
     if let Objective::Column(_) = objective {
         // u ≤ 1.
-        cols[ucol].push((row, 1.0));
-        b.push(1.0);
-        row += 1;
+        lp.push_bound(ucol, true, 1.0);
     }
-    let mut colptr = Vec::with_capacity(n + 3);
-    let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
-    colptr.push(0);
-    for col in &mut cols {
-        col.sort_by_key(|e| e.0);
-        for &(r, v) in col.iter() {
-            rowval.push(r);
-            nzval.push(v);
-        }
-        colptr.push(rowval.len());
-    }
-    let a = CscMatrix::new(row, n + 2, colptr, rowval, nzval);
-    let p = CscMatrix::<f64>::zeros((n + 2, n + 2));
-    let mut c = vec![0.0; n + 2];
     match objective {
-        Objective::Usage => c[ucol] = 1.0,
-        Objective::Column(j) => c[j] = 1.0,
+        Objective::Usage => lp.set_objective(ucol, 1.0),
+        Objective::Column(j) => lp.set_objective(j, 1.0),
     }
-    c[scol] = mu;
-    let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(row)];
-    for s in attempts {
-        let mut solver = DefaultSolver::new(&p, &c, &a, &b, &cones, s).ok()?;
-        solver.solve();
-        if matches!(
-            solver.solution.status,
-            SolverStatus::Solved | SolverStatus::AlmostSolved
-        ) {
-            let x = &solver.solution.x;
-            return Some(StepSolution {
-                step: x[..n].to_vec(),
-                usage: x[ucol],
-                slack: x[scol].max(0.0),
-            });
-        }
+    lp.set_objective(scol, mu);
+    let mut warm = B::Warm::default();
+    let answer = backend.solve(&lp, Accept::Solution, &mut warm).ok()?;
+    if answer.status != LpStatus::Solved {
+        return None;
     }
-    None
+    let x = &answer.x;
+    Some(StepSolution {
+        step: x[..n].to_vec(),
+        usage: x[ucol],
+        slack: x[scol].max(0.0),
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::optimal::backend::ClarabelBackend;
     use crate::random::Stream;
     use clarabel::solver::DefaultSettingsBuilder;
 
@@ -475,12 +442,12 @@ mod tests {
                 }
                 let sol = solve(&prog, &radius, mu, &mut hint, Objective::Usage).expect("solved");
                 let reference = solve_subset_with(
+                    &mut ClarabelBackend::with_attempts(vec![tight()]),
                     &prog,
                     &every_row(&prog),
                     &radius,
                     mu,
                     Objective::Usage,
-                    [tight()],
                 )
                 .expect("reference solved");
                 let (obj, ref_obj) = (

@@ -1,0 +1,180 @@
+//! The solver seam: the linear program the optimal planners solve, as a value
+//! ([`LinearProgram`]), and the one trait a solver implements to solve it
+//! ([`LpBackend`]).
+//!
+//! Both planners write their programs here — the fixed-hoist LP of one transport time
+//! ([`super::lp::LpSetup::solve`]) and the co-optimizer's step LP (`slp.rs`) — and read
+//! the answer ([`LpAnswer`]) back: status, primal solution, one dual value per row (the
+//! active set is the rows of nonzero dual). Nothing else of a solver reaches them.
+//!
+//! **The program.** Minimize c·x over `columns` unknowns subject to rows a·x = b or
+//! a·x ≤ b, kept in the order they are pushed (the order is part of the program: an
+//! interior-point solver's answer depends on it in its last bits). Column bounds are rows
+//! too, pushed where the planner wants them and marked ([`RowKind::Bound`]), so a
+//! solver with native bounds can take them as such and one without (clarabel) solves
+//! the rows as they are.
+//!
+//! **Adding a solver.** One file in this folder implementing [`LpBackend`] for a
+//! new type (see [`ClarabelBackend`]): map [`LinearProgram`] to the solver's input, its
+//! status to [`LpStatus`], its duals to the sign convention of [`LpAnswer::duals`];
+//! [`LpBackend::Warm`] is what it carries from one solve to the next of a row-exchange
+//! loop (a basis, an active set; `()` for a solver that starts cold). The planners use
+//! [`DefaultBackend`].
+
+mod clarabel;
+
+pub use clarabel::ClarabelBackend;
+
+use crate::error::Result;
+
+/// The backend the planners use.
+pub type DefaultBackend = ClarabelBackend;
+
+/// What a row of a [`LinearProgram`] says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RowKind {
+    /// a·x = b.
+    Equality,
+    /// a·x ≤ b.
+    Inequality,
+    /// A bound of one column written as a row: x ≤ b (`upper`) or −x ≤ b, i.e.
+    /// x ≥ −b (its one coefficient is +1 or −1).
+    Bound {
+        /// The bounded column.
+        column: usize,
+        /// An upper bound (+x ≤ b) or a lower one (−x ≤ b).
+        upper: bool,
+    },
+}
+
+/// A linear program: minimize c·x subject to its rows, in push order (module docs).
+/// Rows are stored by row (compressed sparse rows, entries in push order).
+#[derive(Debug, Clone, Default)]
+pub struct LinearProgram {
+    columns: usize,
+    objective: Vec<f64>,
+    /// Start of each row's entries in `entries`, and one past the last.
+    row_start: Vec<usize>,
+    /// (column, coefficient) of every row, row after row.
+    entries: Vec<(usize, f64)>,
+    rhs: Vec<f64>,
+    kinds: Vec<RowKind>,
+}
+
+impl LinearProgram {
+    /// A program of `columns` unknowns with objective 0 and no rows.
+    pub fn new(columns: usize) -> Self {
+        LinearProgram {
+            columns,
+            objective: vec![0.0; columns],
+            row_start: vec![0],
+            ..Default::default()
+        }
+    }
+
+    /// Sets the objective coefficient of `column`.
+    pub fn set_objective(&mut self, column: usize, c: f64) {
+        self.objective[column] = c;
+    }
+
+    /// Appends the entry (`column`, `value`) to the row being written (the one the next
+    /// [`LinearProgram::end_row`] closes). Entries of a row may come in any column order;
+    /// an explicit zero is kept.
+    pub fn push_entry(&mut self, column: usize, value: f64) {
+        self.entries.push((column, value));
+    }
+
+    /// Closes the row being written: its entries are those pushed since the last row,
+    /// its right-hand side `rhs`.
+    pub fn end_row(&mut self, kind: RowKind, rhs: f64) {
+        self.rhs.push(rhs);
+        self.kinds.push(kind);
+        self.row_start.push(self.entries.len());
+    }
+
+    /// Appends the bound row ±x_column ≤ `rhs` (+ for `upper`; [`RowKind::Bound`]).
+    pub fn push_bound(&mut self, column: usize, upper: bool, rhs: f64) {
+        self.push_entry(column, if upper { 1.0 } else { -1.0 });
+        self.end_row(RowKind::Bound { column, upper }, rhs);
+    }
+
+    /// Number of columns.
+    pub fn columns(&self) -> usize {
+        self.columns
+    }
+
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        self.rhs.len()
+    }
+
+    /// The objective c.
+    pub fn objective(&self) -> &[f64] {
+        &self.objective
+    }
+
+    /// The (column, coefficient) entries of row `r`, in push order.
+    pub fn row(&self, r: usize) -> &[(usize, f64)] {
+        &self.entries[self.row_start[r]..self.row_start[r + 1]]
+    }
+
+    /// The right-hand sides b.
+    pub fn rhs(&self) -> &[f64] {
+        &self.rhs
+    }
+
+    /// The kind of every row.
+    pub fn kinds(&self) -> &[RowKind] {
+        &self.kinds
+    }
+}
+
+/// Which outcomes of a solve the caller takes as its answer; on any other a backend may
+/// try again with more robust (slower) settings before it reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Accept {
+    /// Only a solution.
+    Solution,
+    /// A solution or a certificate of primal infeasibility.
+    SolutionOrInfeasibility,
+}
+
+/// How a solve ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LpStatus {
+    /// Solved (to the solver's tolerances, or nearly).
+    Solved,
+    /// The rows cannot be met (a certificate, or nearly).
+    Infeasible,
+    /// Neither: the solver stopped without an answer; the text says how ("clarabel
+    /// stopped with status MaxIterations").
+    Failed(String),
+}
+
+/// A backend's answer.
+#[derive(Debug, Clone)]
+pub struct LpAnswer {
+    /// How the solve ended; `x` and `duals` mean something only when `Solved`.
+    pub status: LpStatus,
+    /// The primal solution, one value per column.
+    pub x: Vec<f64>,
+    /// One dual value per row in clarabel's convention (Ax + s = b, s in the cone, z in
+    /// its dual: z ≥ 0 on a ≤ row, free on an equality): the active set is the rows of
+    /// nonzero dual.
+    pub duals: Vec<f64>,
+    /// Iterations of the solve that answered.
+    pub iterations: u32,
+}
+
+/// A solver of [`LinearProgram`]s (module docs).
+pub trait LpBackend {
+    /// What one solve hands to the next solve of the same row-exchange loop (a basis, an
+    /// active set); `()` for a solver that starts cold.
+    type Warm: Default;
+
+    /// Solves `lp`. An outcome outside `accept` may be retried with more robust
+    /// settings; the answer is the last attempt's. `Err` only when the solver refuses
+    /// the program itself (its setup fails).
+    fn solve(&mut self, lp: &LinearProgram, accept: Accept, warm: &mut Self::Warm)
+        -> Result<LpAnswer>;
+}
