@@ -54,6 +54,8 @@
 //! clarabel's interior-point solver. Its dual values give the sensitivity of u* to
 //! parameters of the rows (used for the τs search).
 
+use std::ops::ControlFlow;
+
 use crate::basis::bspline::{BSplineBasis, BSplineCurve, BasisJets, MAX_DEGREE};
 use crate::constraints::LimitSet;
 use crate::error::Result;
@@ -63,6 +65,7 @@ use crate::kernel;
 use crate::quantity::{PerQuantity, Quantity};
 
 use super::backend::{Accept, DefaultBackend, LinearProgram, LpBackend, LpStatus, RowKind};
+use super::row_exchange::{exchange, End, Groups, Rules};
 
 /// Number of X coefficients fixed at each end by the rest conditions (value and
 /// derivatives 1…7 at τ = 0 and at τ = 1).
@@ -597,105 +600,100 @@ impl LpSetup {
                 Row::Corridor(side) => mask.set(i, key.row, self.has_bound(i, side)),
             }
         }
-        let mut solves = 0;
-        loop {
-            // Rows in usage units first; only if clarabel cannot finish those (rows of
-            // 1e13 near the singularity ÿ2 → g) again with each row divided by its
-            // largest coefficient, which clarabel solves but only loosely (see
-            // `solve_subset`); the usage is recomputed from the coefficients either way.
-            let out = match self.solve_subset(backend, &mut warm, t, &rows, &mask, false)? {
-                LpOutcome::Failed(_) => {
-                    self.solve_subset(backend, &mut warm, t, &rows, &mask, true)?
+        // Rows in usage units first; only if clarabel cannot finish those (rows of 1e13
+        // near the singularity ÿ2 → g) again with each row divided by its largest
+        // coefficient, which clarabel solves but only loosely (see `solve_subset`); the
+        // usage is recomputed from the coefficients either way.
+        let solve = |mask: &[bool]| {
+            let out = match self.solve_subset(backend, &mut warm, t, &rows, mask, false) {
+                Ok(LpOutcome::Failed(_)) => {
+                    self.solve_subset(backend, &mut warm, t, &rows, mask, true)
                 }
                 out => out,
             };
-            solves += 1;
-            let LpOutcome::Solved(mut sol) = out else {
-                return Ok((out, solves));
-            };
+            match out {
+                Ok(LpOutcome::Solved(sol)) => ControlFlow::Continue(sol),
+                out => ControlFlow::Break(out),
+            }
+        };
+        // Every row's excess at a subset optimum: q/L − u of the quantity rows (violated
+        // above VIOLATION_ABSOLUTE + VIOLATION_RELATIVE · u), the corridor excess (above
+        // CORRIDOR_VIOLATION). The values and ξ of the last one give the binding rows.
+        let mut last: (Vec<PerQuantity<f64>>, Vec<f64>) = (Vec::new(), Vec::new());
+        let evaluate = |sol: &LpSolution, excess: &mut [f64], tol: &mut [f64]| {
             let xi = self.normalized(&sol.coefficients);
             let v = Self::values(&rows, &xi);
             let u_lp = sol.usage;
-            let tol = VIOLATION_ABSOLUTE + VIOLATION_RELATIVE * u_lp;
-            let mut added = 0;
-            let peak = peak_value(&v);
-            // Exchange step: add the row at every local maximum (along τ) of each
-            // violated quantity and sign.
-            for row in QuantityRow::ALL {
-                let (q, sign) = (row.quantity, row.side.sign());
-                {
-                    let w = |i: usize| sign * v[i][q] - u_lp;
-                    for i in 0..np {
-                        let wi = w(i);
-                        if wi <= tol {
-                            continue;
-                        }
-                        let left = if i > 0 { w(i - 1) } else { f64::NEG_INFINITY };
-                        let right = if i + 1 < np {
-                            w(i + 1)
-                        } else {
-                            f64::NEG_INFINITY
-                        };
-                        let key = Row::Quantity(row);
-                        if wi >= left && wi >= right && !mask.get(i, key) {
-                            mask.set(i, key, true);
-                            added += 1;
-                        }
-                    }
-                }
-            }
+            let tq = VIOLATION_ABSOLUTE + VIOLATION_RELATIVE * u_lp;
             for i in 0..np {
+                for row in QuantityRow::ALL {
+                    let k = RowMask::index(i, Row::Quantity(row));
+                    excess[k] = row.side.sign() * v[i][row.quantity] - u_lp;
+                    tol[k] = tq;
+                }
                 let ce = self.corridor_excess(i, &xi);
                 for side in Side::BOTH {
-                    let key = Row::Corridor(side);
-                    if ce[side.index()] > CORRIDOR_VIOLATION && !mask.get(i, key) {
-                        mask.set(i, key, true);
-                        added += 1;
-                    }
+                    let k = RowMask::index(i, Row::Corridor(side));
+                    excess[k] = ce[side.index()];
+                    tol[k] = CORRIDOR_VIOLATION;
                 }
             }
-            if added == 0 || solves >= MAX_GENERATION_ROUNDS {
-                if added > 0 {
-                    // Give the full program one last solve.
-                    for i in 0..np {
-                        let corridor =
-                            self.points[i].upper.is_some() || self.points[i].lower.is_some();
-                        for row in QuantityRow::ALL {
-                            mask.set(i, Row::Quantity(row), true);
-                        }
-                        for side in Side::BOTH {
-                            mask.set(i, Row::Corridor(side), corridor);
-                        }
-                    }
-                    continue;
+            last = (v, xi);
+        };
+        let (end, solves) = exchange(
+            &Self::groups(np),
+            &mut mask.0,
+            EXCHANGE_RULES,
+            solve,
+            evaluate,
+        );
+        let mut sol = match end {
+            End::Solved { solution, .. } => solution,
+            End::Stopped(out) => return Ok((out?, solves)),
+        };
+        let (v, xi) = last;
+        let u_lp = sol.usage;
+        let mut binding = Vec::new();
+        for (i, vi) in v.iter().enumerate() {
+            let tau = self.points[i].tau;
+            for q in LP_QUANTITIES {
+                let side = if vi[q] < 0.0 {
+                    Side::Lower
+                } else {
+                    Side::Upper
+                };
+                let row = Row::Quantity(QuantityRow { quantity: q, side });
+                if mask.get(i, row) && vi[q].abs() >= (1.0 - HINT_BAND) * u_lp {
+                    binding.push(RowKey { tau, row });
                 }
-                let mut binding = Vec::new();
-                for (i, vi) in v.iter().enumerate() {
-                    let tau = self.points[i].tau;
-                    for q in LP_QUANTITIES {
-                        let side = if vi[q] < 0.0 {
-                            Side::Lower
-                        } else {
-                            Side::Upper
-                        };
-                        let row = Row::Quantity(QuantityRow { quantity: q, side });
-                        if mask.get(i, row) && vi[q].abs() >= (1.0 - HINT_BAND) * u_lp {
-                            binding.push(RowKey { tau, row });
-                        }
-                    }
-                    let ce = self.corridor_excess(i, &xi);
-                    for side in Side::BOTH {
-                        let row = Row::Corridor(side);
-                        if mask.get(i, row) && ce[side.index()] > -CORRIDOR_BINDING {
-                            binding.push(RowKey { tau, row });
-                        }
-                    }
+            }
+            let ce = self.corridor_excess(i, &xi);
+            for side in Side::BOTH {
+                let row = Row::Corridor(side);
+                if mask.get(i, row) && ce[side.index()] > -CORRIDOR_BINDING {
+                    binding.push(RowKey { tau, row });
                 }
-                sol.binding = binding;
-                sol.usage = peak;
-                return Ok((LpOutcome::Solved(sol), solves));
             }
         }
+        sol.binding = binding;
+        sol.usage = peak_value(&v);
+        Ok((LpOutcome::Solved(sol), solves))
+    }
+
+    /// The exchange groups of `np` points (see [`super::row_exchange`]): each quantity row
+    /// along the grid, and each corridor row alone (every violated corridor row joins,
+    /// not only the peaks).
+    fn groups(np: usize) -> Groups {
+        let mut g = Groups::new();
+        for row in QuantityRow::ALL {
+            g.push((0..np).map(|i| RowMask::index(i, Row::Quantity(row))));
+        }
+        for i in 0..np {
+            for side in Side::BOTH {
+                g.push([RowMask::index(i, Row::Corridor(side))]);
+            }
+        }
+        g
     }
 
     /// One solve of the rows selected by `mask` (through the solver seam,
@@ -706,7 +704,7 @@ impl LpSetup {
         warm: &mut B::Warm,
         t: f64,
         rows: &[PointRows],
-        mask: &RowMask,
+        mask: &[bool],
         scaled: bool,
     ) -> Result<LpOutcome> {
         let nf = self.nfree;
@@ -765,7 +763,7 @@ impl LpSetup {
                 };
                 for side in Side::BOTH {
                     let row_key = QuantityRow { quantity: q, side };
-                    if !mask.get(i, Row::Quantity(row_key)) {
+                    if !RowMask::on(mask, i, Row::Quantity(row_key)) {
                         continue;
                     }
                     let sign = side.sign();
@@ -787,7 +785,7 @@ impl LpSetup {
             let p = &self.points[i];
             for side in Side::BOTH {
                 let Some(bound) = p.bound(side) else { continue };
-                if !mask.get(i, Row::Corridor(side)) {
+                if !RowMask::on(mask, i, Row::Corridor(side)) {
                     continue;
                 }
                 let sign = side.sign();
@@ -836,7 +834,7 @@ impl LpSetup {
                 for (i, pr) in rows.iter().enumerate() {
                     for q in LP_QUANTITIES {
                         let present = Side::BOTH.into_iter().any(|side| {
-                            mask.get(i, Row::Quantity(QuantityRow { quantity: q, side }))
+                            RowMask::on(mask, i, Row::Quantity(QuantityRow { quantity: q, side }))
                         });
                         if present {
                             for r in 0..pr.len {
@@ -1028,12 +1026,22 @@ impl RowMask {
         RowMask(vec![false; Row::PER_POINT * points])
     }
 
+    /// The flag of (`point`, `row`) in the mask's flags.
+    fn index(point: usize, row: Row) -> usize {
+        Row::PER_POINT * point + row.slot()
+    }
+
+    /// Whether (`point`, `row`) is on in `flags` (a mask's flags, [`RowMask::index`]).
+    fn on(flags: &[bool], point: usize, row: Row) -> bool {
+        flags[Self::index(point, row)]
+    }
+
     fn get(&self, point: usize, row: Row) -> bool {
-        self.0[Row::PER_POINT * point + row.slot()]
+        Self::on(&self.0, point, row)
     }
 
     fn set(&mut self, point: usize, row: Row, on: bool) {
-        self.0[Row::PER_POINT * point + row.slot()] = on;
+        self.0[Self::index(point, row)] = on;
     }
 }
 
@@ -1077,6 +1085,15 @@ pub const CORRIDOR_BINDING: f64 = 1e-9;
 
 /// Row-generation rounds before the full program is solved.
 pub const MAX_GENERATION_ROUNDS: usize = 12;
+
+/// The exchange rules of the LP ([`super::row_exchange`]): only the peaks of each quantity
+/// row join, no sweep of the rows off the peaks, the full program after
+/// [`MAX_GENERATION_ROUNDS`] solves that added rows.
+const EXCHANGE_RULES: Rules = Rules {
+    neighbours: false,
+    sweep: false,
+    full_after: MAX_GENERATION_ROUNDS,
+};
 
 #[cfg(test)]
 mod tests {

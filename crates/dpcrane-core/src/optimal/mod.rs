@@ -127,6 +127,7 @@ mod coopt;
 mod crossing_search;
 pub mod lp;
 mod problem;
+mod row_exchange;
 pub mod sensitivity;
 mod slp;
 mod time_search;

@@ -24,7 +24,10 @@
 //! evaluated at the step; the violated ones join, until none is (the optimum of the
 //! subset program is then that of the whole program).
 
+use std::ops::ControlFlow;
+
 use super::backend::{Accept, DefaultBackend, LinearProgram, LpBackend, LpStatus, RowKind};
+use super::row_exchange::{exchange, End, Groups, Rules};
 
 /// One linearized row: value at the iterate, gradient (column, coefficient) over the
 /// step columns.
@@ -99,28 +102,28 @@ pub(super) enum RowRef {
     Hard(usize),
 }
 
-/// The rows at the local maxima of `value` within each group (rows of a group in push
-/// order), with their neighbours.
-fn local_peaks(rows: &[(RowRef, usize, f64)]) -> Vec<bool> {
+/// The exchange groups of the screened rows ([`super::row_exchange`]): the rows of one group
+/// id in push order.
+fn groups(rows: &[(RowRef, usize, f64)]) -> Groups {
     let mut by_group: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
     for (i, r) in rows.iter().enumerate() {
         by_group.entry(r.1).or_default().push(i);
     }
-    let mut take = vec![false; rows.len()];
-    for idx in by_group.values() {
-        let v = |k: usize| rows[idx[k]].2;
-        for k in 0..idx.len() {
-            let left = k == 0 || v(k) >= v(k - 1);
-            let right = k + 1 == idx.len() || v(k) >= v(k + 1);
-            if left && right {
-                for kk in k.saturating_sub(1)..(k + 2).min(idx.len()) {
-                    take[idx[kk]] = true;
-                }
-            }
-        }
+    let mut g = Groups::new();
+    for idx in by_group.into_values() {
+        g.push(idx);
     }
-    take
+    g
 }
+
+/// The exchange rules of the step LP ([`super::row_exchange`]): the peaks join with their
+/// neighbours, a violated row off the peaks sweeps every violated row in, and the last of
+/// [`MAX_EXCHANGE_ROUNDS`] solves takes every row that passed the screening.
+const EXCHANGE_RULES: Rules = Rules {
+    neighbours: true,
+    sweep: true,
+    full_after: MAX_EXCHANGE_ROUNDS - 1,
+};
 
 /// Solves the program for the trust-region radius of each step column (`radius`) with
 /// penalty `mu` on the slack and the objective `objective`. `None` when clarabel stops
@@ -167,6 +170,7 @@ pub(super) fn solve(
             rows.push((RowRef::Hard(i), offset + r.group, r.value));
         }
     }
+    let groups = groups(&rows);
     // The first subset: local peaks near the top (usage rows within 10 % of the largest
     // usage, hard rows within 1e-3 of their bound or violated).
     let top = rows
@@ -174,79 +178,60 @@ pub(super) fn solve(
         .filter(|r| matches!(r.0, RowRef::Usage(..)))
         .map(|r| r.2)
         .fold(0.0f64, f64::max);
-    let mut active: Vec<bool> = local_peaks(&rows)
-        .into_iter()
-        .zip(&rows)
-        .map(|(p, r)| {
-            p && match r.0 {
+    let values: Vec<f64> = rows.iter().map(|r| r.2).collect();
+    let mut active = vec![false; rows.len()];
+    groups.peaks(&values, true, &mut active);
+    for (r, a) in rows.iter().zip(active.iter_mut()) {
+        *a = *a
+            && match r.0 {
                 RowRef::Usage(..) => r.2 >= INITIAL_BAND * top,
                 RowRef::Hard(_) => r.2 >= -1e-3,
-            }
-        })
-        .collect();
-    for (r, a) in rows.iter().zip(active.iter_mut()) {
+            };
         if hint.contains(&r.0) {
             *a = true;
         }
     }
-    for round in 0..MAX_EXCHANGE_ROUNDS {
-        if round + 1 == MAX_EXCHANGE_ROUNDS {
-            active.iter_mut().for_each(|a| *a = true);
-        }
+    let solve = |active: &[bool]| {
         let subset: Vec<RowRef> = rows
             .iter()
-            .zip(&active)
+            .zip(active)
             .filter(|(_, &a)| a)
             .map(|(r, _)| r.0)
             .collect();
-        let sol = solve_subset(prog, &subset, radius, mu, objective)?;
-        // Excess of every row at the subset optimum; the inactive rows at the local
-        // maxima of their group's excess join.
-        let excess: Vec<(RowRef, usize, f64)> = rows
-            .iter()
-            .map(|r| {
-                let e = match r.0 {
-                    RowRef::Usage(i, sign) => {
-                        let row = &prog.usage[i];
-                        sign * (row.value + dot(row, &sol.step)) - sol.usage
-                    }
-                    RowRef::Hard(i) => {
-                        let row = &prog.hard[i];
-                        row.value + dot(row, &sol.step) - sol.slack
-                    }
-                };
-                (r.0, r.1, e)
-            })
-            .collect();
-        let peaks = local_peaks(&excess);
-        let mut added = false;
-        for ((e, p), a) in excess.iter().zip(&peaks).zip(active.iter_mut()) {
-            if !*a && *p && e.2 > EXCHANGE_TOLERANCE {
-                *a = true;
-                added = true;
-            }
+        match solve_subset(prog, &subset, radius, mu, objective) {
+            Some(sol) => ControlFlow::Continue(sol),
+            None => ControlFlow::Break(()),
         }
-        if !added
-            && excess
-                .iter()
-                .zip(&active)
-                .any(|(e, a)| !a && e.2 > EXCHANGE_TOLERANCE)
-        {
-            // A violated row off the peaks (its neighbours hold the peak): add them all.
-            for (e, a) in excess.iter().zip(active.iter_mut()) {
-                if e.2 > EXCHANGE_TOLERANCE {
-                    *a = true;
-                    added = true;
+    };
+    // Excess of every row at the subset optimum (violated above EXCHANGE_TOLERANCE).
+    let evaluate = |sol: &StepSolution, excess: &mut [f64], tol: &mut [f64]| {
+        for ((r, e), t) in rows.iter().zip(excess.iter_mut()).zip(tol.iter_mut()) {
+            *e = match r.0 {
+                RowRef::Usage(i, sign) => {
+                    let row = &prog.usage[i];
+                    sign * (row.value + dot(row, &sol.step)) - sol.usage
                 }
-            }
+                RowRef::Hard(i) => {
+                    let row = &prog.hard[i];
+                    row.value + dot(row, &sol.step) - sol.slack
+                }
+            };
+            *t = EXCHANGE_TOLERANCE;
         }
-        if !added {
+    };
+    match exchange(&groups, &mut active, EXCHANGE_RULES, solve, evaluate).0 {
+        End::Solved { solution, excess } => {
             hint.clear();
-            hint.extend(excess.iter().filter(|e| e.2 >= -HINT_BAND).map(|e| e.0));
-            return Some(sol);
+            hint.extend(
+                rows.iter()
+                    .zip(&excess)
+                    .filter(|(_, &e)| e >= -HINT_BAND)
+                    .map(|(r, _)| r.0),
+            );
+            Some(solution)
         }
+        End::Stopped(()) => None,
     }
-    None
 }
 
 fn dot(row: &LinRow, step: &[f64]) -> f64 {

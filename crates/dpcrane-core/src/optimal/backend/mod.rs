@@ -178,3 +178,105 @@ pub trait LpBackend {
     fn solve(&mut self, lp: &LinearProgram, accept: Accept, warm: &mut Self::Warm)
         -> Result<LpAnswer>;
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// min −x − y s.t. x + y = 1 (equality), x ≤ 0.7, y ≤ 0.6 and x, y ≥ 0 as bound
+    /// rows: any point of the segment is optimal at −1; with x ≤ 0.2, y ≤ 0.3 the
+    /// equality cannot hold (infeasible, accepted as an answer).
+    fn program(ux: f64, uy: f64) -> LinearProgram {
+        let mut lp = LinearProgram::new(2);
+        lp.set_objective(0, -1.0);
+        lp.set_objective(1, -1.0);
+        lp.push_entry(0, 1.0);
+        lp.push_entry(1, 1.0);
+        lp.end_row(RowKind::Equality, 1.0);
+        lp.push_bound(0, true, ux);
+        lp.push_bound(1, true, uy);
+        lp.push_bound(0, false, 0.0);
+        lp.push_bound(1, false, 0.0);
+        lp
+    }
+
+    #[test]
+    fn a_program_reads_back_as_written() {
+        let lp = program(0.7, 0.6);
+        assert_eq!((lp.columns(), lp.rows()), (2, 5));
+        assert_eq!(lp.row(0), &[(0, 1.0), (1, 1.0)]);
+        assert_eq!(lp.row(3), &[(0, -1.0)]);
+        assert_eq!(lp.rhs(), &[1.0, 0.7, 0.6, 0.0, 0.0]);
+        assert_eq!(
+            lp.kinds()[2],
+            RowKind::Bound {
+                column: 1,
+                upper: true
+            }
+        );
+    }
+
+    #[test]
+    fn clarabel_solves_and_certifies_through_the_seam() {
+        let mut b = DefaultBackend::default();
+        let a = b
+            .solve(&program(0.7, 0.6), Accept::SolutionOrInfeasibility, &mut ())
+            .unwrap();
+        assert_eq!(a.status, LpStatus::Solved);
+        assert!((a.x[0] + a.x[1] - 1.0).abs() < 1e-7, "{:?}", a.x);
+        assert!(a.x[0] <= 0.7 + 1e-7 && a.x[1] <= 0.6 + 1e-7);
+        assert_eq!(a.duals.len(), 5);
+        // The equality row holds the objective down: its dual is nonzero.
+        assert!(a.duals[0].abs() > 1e-3, "{:?}", a.duals);
+        let a = b
+            .solve(&program(0.2, 0.3), Accept::SolutionOrInfeasibility, &mut ())
+            .unwrap();
+        assert_eq!(a.status, LpStatus::Infeasible);
+        // Not accepted: tried again with the robust settings, still infeasible.
+        let a = b.solve(&program(0.2, 0.3), Accept::Solution, &mut ()).unwrap();
+        assert_eq!(a.status, LpStatus::Infeasible);
+    }
+
+    /// A second backend plugs into the planners' LP with no other change: one that
+    /// counts the solves and hands them to clarabel gives the LP's answer bit for bit.
+    #[test]
+    fn a_backend_is_one_impl() {
+        struct Counting(ClarabelBackend, usize);
+        impl LpBackend for Counting {
+            type Warm = ();
+            fn solve(&mut self, lp: &LinearProgram, accept: Accept, w: &mut ()) -> Result<LpAnswer> {
+                self.1 += 1;
+                self.0.solve(lp, accept, w)
+            }
+        }
+        use crate::basis::bspline::BSplineBasis;
+        use crate::constraints::LimitSet;
+        use crate::hoist::HoistProfile;
+        use crate::optimal::lp::{LpOutcome, LpSetup, MapConstants};
+        let s = crate::scenario::Scenario::paper();
+        let c = &s.crane;
+        let taus: Vec<f64> = (0..=60).map(|i| i as f64 / 60.0).collect();
+        let setup = LpSetup::new(
+            BSplineBasis::uniform(9, 30).unwrap(),
+            &taus,
+            &[],
+            &HoistProfile::constant(2.6),
+            0.0,
+            2.0,
+            Vec::new(),
+            |_| (None, None),
+            MapConstants::new(c.hook_mass, c.payload_mass, c.sling_length, c.gravity),
+            LimitSet::from_scenario(&s),
+        );
+        let mut counting = Counting(ClarabelBackend::default(), 0);
+        let (a, na) = setup.solve_with(&mut counting, 6.0, None).unwrap();
+        let (b, nb) = setup.solve(6.0, None).unwrap();
+        assert_eq!(na, nb);
+        assert!(counting.1 >= na && na >= 1, "{} calls, {na} solves", counting.1);
+        let (LpOutcome::Solved(a), LpOutcome::Solved(b)) = (a, b) else {
+            panic!("not solved");
+        };
+        assert_eq!(a.usage.to_bits(), b.usage.to_bits());
+        assert_eq!(a.coefficients, b.coefficients);
+    }
+}
