@@ -22,7 +22,9 @@
 //! maxima (and their neighbours) of each group's values along τ: the rows of one
 //! quantity or one hard-row kind, in grid order. After each solve every other row is
 //! evaluated at the step; the violated ones join, until none is (the optimum of the
-//! subset program is then that of the whole program).
+//! subset program is then that of the whole program). The loop is the planners' one
+//! (`row_exchange.rs`) under this program's rules; the program goes to the solver through
+//! the seam of `backend/`.
 
 use std::ops::ControlFlow;
 
@@ -206,16 +208,7 @@ pub(super) fn solve(
     // Excess of every row at the subset optimum (violated above EXCHANGE_TOLERANCE).
     let evaluate = |sol: &StepSolution, excess: &mut [f64], tol: &mut [f64]| {
         for ((r, e), t) in rows.iter().zip(excess.iter_mut()).zip(tol.iter_mut()) {
-            *e = match r.0 {
-                RowRef::Usage(i, sign) => {
-                    let row = &prog.usage[i];
-                    sign * (row.value + dot(row, &sol.step)) - sol.usage
-                }
-                RowRef::Hard(i) => {
-                    let row = &prog.hard[i];
-                    row.value + dot(row, &sol.step) - sol.slack
-                }
-            };
+            *e = excess_at(prog, r.0, sol);
             *t = EXCHANGE_TOLERANCE;
         }
     };
@@ -231,6 +224,21 @@ pub(super) fn solve(
             Some(solution)
         }
         End::Stopped(()) => None,
+    }
+}
+
+/// The excess of one row at a step solution: σ (r₀ + a·δ) − u of a usage row,
+/// g₀ + a·δ − s of a hard row (> 0: violated).
+fn excess_at(prog: &Program, row: RowRef, sol: &StepSolution) -> f64 {
+    match row {
+        RowRef::Usage(i, sign) => {
+            let row = &prog.usage[i];
+            sign * (row.value + dot(row, &sol.step)) - sol.usage
+        }
+        RowRef::Hard(i) => {
+            let row = &prog.hard[i];
+            row.value + dot(row, &sol.step) - sol.slack
+        }
     }
 }
 
@@ -447,16 +455,7 @@ mod tests {
                     assert!(d.abs() <= r * (1.0 + 1e-7), "column {j}: {d} beyond {r}");
                 }
                 for row in every_row(&prog) {
-                    let excess = match row {
-                        RowRef::Usage(i, sign) => {
-                            let r = &prog.usage[i];
-                            sign * (r.value + dot(r, &sol.step)) - sol.usage
-                        }
-                        RowRef::Hard(i) => {
-                            let r = &prog.hard[i];
-                            r.value + dot(r, &sol.step) - sol.slack
-                        }
-                    };
+                    let excess = excess_at(&prog, row, &sol);
                     assert!(
                         excess <= 1e-7,
                         "seed {seed} round {round}: {row:?} by {excess}"

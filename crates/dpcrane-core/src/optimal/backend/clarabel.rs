@@ -61,7 +61,11 @@ fn cones(kinds: &[RowKind]) -> Vec<SupportedConeT<f64>> {
             .iter()
             .take_while(|&&r| (r == RowKind::Equality) == eq)
             .count();
-        out.push(if eq { ZeroConeT(run) } else { NonnegativeConeT(run) });
+        out.push(if eq {
+            ZeroConeT(run)
+        } else {
+            NonnegativeConeT(run)
+        });
         k += run;
     }
     if out.is_empty() {
@@ -114,8 +118,9 @@ impl LpBackend for ClarabelBackend {
         };
         let mut last = None;
         for s in &self.attempts {
-            let mut solver = DefaultSolver::new(&p, lp.objective(), &a, lp.rhs(), &cones, s.clone())
-                .map_err(|e| Error::Solver(format!("clarabel setup: {e}")))?;
+            let mut solver =
+                DefaultSolver::new(&p, lp.objective(), &a, lp.rhs(), &cones, s.clone())
+                    .map_err(|e| Error::Solver(format!("clarabel setup: {e}")))?;
             solver.solve();
             let done = accepted(solver.solution.status);
             last = Some(solver);

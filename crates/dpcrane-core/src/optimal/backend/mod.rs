@@ -175,8 +175,12 @@ pub trait LpBackend {
     /// Solves `lp`. An outcome outside `accept` may be retried with more robust
     /// settings; the answer is the last attempt's. `Err` only when the solver refuses
     /// the program itself (its setup fails).
-    fn solve(&mut self, lp: &LinearProgram, accept: Accept, warm: &mut Self::Warm)
-        -> Result<LpAnswer>;
+    fn solve(
+        &mut self,
+        lp: &LinearProgram,
+        accept: Accept,
+        warm: &mut Self::Warm,
+    ) -> Result<LpAnswer>;
 }
 
 #[cfg(test)]
@@ -233,7 +237,9 @@ mod tests {
             .unwrap();
         assert_eq!(a.status, LpStatus::Infeasible);
         // Not accepted: tried again with the robust settings, still infeasible.
-        let a = b.solve(&program(0.2, 0.3), Accept::Solution, &mut ()).unwrap();
+        let a = b
+            .solve(&program(0.2, 0.3), Accept::Solution, &mut ())
+            .unwrap();
         assert_eq!(a.status, LpStatus::Infeasible);
     }
 
@@ -244,7 +250,12 @@ mod tests {
         struct Counting(ClarabelBackend, usize);
         impl LpBackend for Counting {
             type Warm = ();
-            fn solve(&mut self, lp: &LinearProgram, accept: Accept, w: &mut ()) -> Result<LpAnswer> {
+            fn solve(
+                &mut self,
+                lp: &LinearProgram,
+                accept: Accept,
+                w: &mut (),
+            ) -> Result<LpAnswer> {
                 self.1 += 1;
                 self.0.solve(lp, accept, w)
             }
@@ -272,7 +283,11 @@ mod tests {
         let (a, na) = setup.solve_with(&mut counting, 6.0, None).unwrap();
         let (b, nb) = setup.solve(6.0, None).unwrap();
         assert_eq!(na, nb);
-        assert!(counting.1 >= na && na >= 1, "{} calls, {na} solves", counting.1);
+        assert!(
+            counting.1 >= na && na >= 1,
+            "{} calls, {na} solves",
+            counting.1
+        );
         let (LpOutcome::Solved(a), LpOutcome::Solved(b)) = (a, b) else {
             panic!("not solved");
         };
