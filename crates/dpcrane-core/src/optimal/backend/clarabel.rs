@@ -28,7 +28,7 @@ pub fn settings(robust: bool) -> DefaultSettings<f64> {
 }
 
 /// Clarabel behind [`LpBackend`]: each solve tries its settings in turn until the outcome
-/// is accepted ([`settings`]`(false)`, then `settings(true)` by default).
+/// is accepted (`settings(false)`, then `settings(true)` by default).
 #[derive(Debug, Clone)]
 pub struct ClarabelBackend {
     attempts: Vec<DefaultSettings<f64>>,

@@ -226,7 +226,7 @@ impl LpSetup {
     }
 
     /// Peak usage max_{i,q} |q(τ_i)| / L_q(T) of given coefficients (relative to the
-    /// start, as [`LpSolution::coefficients`]) on the LP grid (relative to the limits
+    /// start, as [`LpSolution::coefficients`](super::LpSolution::coefficients)) on the LP grid (relative to the limits
     /// scaled by the targets).
     pub fn grid_usage(&self, coefficients: &[f64], t: f64) -> f64 {
         let rows = self.point_rows(t);
