@@ -120,12 +120,14 @@
 //! [`tau_max`]: crate::scenario::OptimalOptions::tau_max
 //! [`tau_tolerance`]: crate::scenario::OptimalOptions::tau_tolerance
 
+pub mod backend;
 mod bounds;
 mod certify;
 mod coopt;
 mod crossing_search;
 pub mod lp;
 mod problem;
+mod row_exchange;
 pub mod sensitivity;
 mod slp;
 mod time_search;

@@ -22,14 +22,14 @@
 //! maxima (and their neighbours) of each group's values along τ: the rows of one
 //! quantity or one hard-row kind, in grid order. After each solve every other row is
 //! evaluated at the step; the violated ones join, until none is (the optimum of the
-//! subset program is then that of the whole program).
+//! subset program is then that of the whole program). The loop is the planners' one
+//! (`row_exchange.rs`) under this program's rules; the program goes to the solver through
+//! the seam of `backend/`.
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT,
-};
+use std::ops::ControlFlow;
 
-use super::lp::settings;
+use super::backend::{Accept, DefaultBackend, LinearProgram, LpBackend, LpStatus, RowKind};
+use super::row_exchange::{exchange, End, Groups, Rules};
 
 /// One linearized row: value at the iterate, gradient (column, coefficient) over the
 /// step columns.
@@ -104,28 +104,28 @@ pub(super) enum RowRef {
     Hard(usize),
 }
 
-/// The rows at the local maxima of `value` within each group (rows of a group in push
-/// order), with their neighbours.
-fn local_peaks(rows: &[(RowRef, usize, f64)]) -> Vec<bool> {
+/// The exchange groups of the screened rows ([`super::row_exchange`]): the rows of one group
+/// id in push order.
+fn groups(rows: &[(RowRef, usize, f64)]) -> Groups {
     let mut by_group: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
     for (i, r) in rows.iter().enumerate() {
         by_group.entry(r.1).or_default().push(i);
     }
-    let mut take = vec![false; rows.len()];
-    for idx in by_group.values() {
-        let v = |k: usize| rows[idx[k]].2;
-        for k in 0..idx.len() {
-            let left = k == 0 || v(k) >= v(k - 1);
-            let right = k + 1 == idx.len() || v(k) >= v(k + 1);
-            if left && right {
-                for kk in k.saturating_sub(1)..(k + 2).min(idx.len()) {
-                    take[idx[kk]] = true;
-                }
-            }
-        }
+    let mut g = Groups::new();
+    for idx in by_group.into_values() {
+        g.push(idx);
     }
-    take
+    g
 }
+
+/// The exchange rules of the step LP ([`super::row_exchange`]): the peaks join with their
+/// neighbours, a violated row off the peaks sweeps every violated row in, and the last of
+/// [`MAX_EXCHANGE_ROUNDS`] solves takes every row that passed the screening.
+const EXCHANGE_RULES: Rules = Rules {
+    neighbours: true,
+    sweep: true,
+    full_after: MAX_EXCHANGE_ROUNDS - 1,
+};
 
 /// Solves the program for the trust-region radius of each step column (`radius`) with
 /// penalty `mu` on the slack and the objective `objective`. `None` when clarabel stops
@@ -172,6 +172,7 @@ pub(super) fn solve(
             rows.push((RowRef::Hard(i), offset + r.group, r.value));
         }
     }
+    let groups = groups(&rows);
     // The first subset: local peaks near the top (usage rows within 10 % of the largest
     // usage, hard rows within 1e-3 of their bound or violated).
     let top = rows
@@ -179,87 +180,75 @@ pub(super) fn solve(
         .filter(|r| matches!(r.0, RowRef::Usage(..)))
         .map(|r| r.2)
         .fold(0.0f64, f64::max);
-    let mut active: Vec<bool> = local_peaks(&rows)
-        .into_iter()
-        .zip(&rows)
-        .map(|(p, r)| {
-            p && match r.0 {
+    let values: Vec<f64> = rows.iter().map(|r| r.2).collect();
+    let mut active = vec![false; rows.len()];
+    groups.peaks(&values, true, &mut active);
+    for (r, a) in rows.iter().zip(active.iter_mut()) {
+        *a = *a
+            && match r.0 {
                 RowRef::Usage(..) => r.2 >= INITIAL_BAND * top,
                 RowRef::Hard(_) => r.2 >= -1e-3,
-            }
-        })
-        .collect();
-    for (r, a) in rows.iter().zip(active.iter_mut()) {
+            };
         if hint.contains(&r.0) {
             *a = true;
         }
     }
-    for round in 0..MAX_EXCHANGE_ROUNDS {
-        if round + 1 == MAX_EXCHANGE_ROUNDS {
-            active.iter_mut().for_each(|a| *a = true);
-        }
+    let solve = |active: &[bool]| {
         let subset: Vec<RowRef> = rows
             .iter()
-            .zip(&active)
+            .zip(active)
             .filter(|(_, &a)| a)
             .map(|(r, _)| r.0)
             .collect();
-        let sol = solve_subset(prog, &subset, radius, mu, objective)?;
-        // Excess of every row at the subset optimum; the inactive rows at the local
-        // maxima of their group's excess join.
-        let excess: Vec<(RowRef, usize, f64)> = rows
-            .iter()
-            .map(|r| {
-                let e = match r.0 {
-                    RowRef::Usage(i, sign) => {
-                        let row = &prog.usage[i];
-                        sign * (row.value + dot(row, &sol.step)) - sol.usage
-                    }
-                    RowRef::Hard(i) => {
-                        let row = &prog.hard[i];
-                        row.value + dot(row, &sol.step) - sol.slack
-                    }
-                };
-                (r.0, r.1, e)
-            })
-            .collect();
-        let peaks = local_peaks(&excess);
-        let mut added = false;
-        for ((e, p), a) in excess.iter().zip(&peaks).zip(active.iter_mut()) {
-            if !*a && *p && e.2 > EXCHANGE_TOLERANCE {
-                *a = true;
-                added = true;
-            }
+        match solve_subset(prog, &subset, radius, mu, objective) {
+            Some(sol) => ControlFlow::Continue(sol),
+            None => ControlFlow::Break(()),
         }
-        if !added
-            && excess
-                .iter()
-                .zip(&active)
-                .any(|(e, a)| !a && e.2 > EXCHANGE_TOLERANCE)
-        {
-            // A violated row off the peaks (its neighbours hold the peak): add them all.
-            for (e, a) in excess.iter().zip(active.iter_mut()) {
-                if e.2 > EXCHANGE_TOLERANCE {
-                    *a = true;
-                    added = true;
-                }
-            }
+    };
+    // Excess of every row at the subset optimum (violated above EXCHANGE_TOLERANCE).
+    let evaluate = |sol: &StepSolution, excess: &mut [f64], tol: &mut [f64]| {
+        for ((r, e), t) in rows.iter().zip(excess.iter_mut()).zip(tol.iter_mut()) {
+            *e = excess_at(prog, r.0, sol);
+            *t = EXCHANGE_TOLERANCE;
         }
-        if !added {
+    };
+    match exchange(&groups, &mut active, EXCHANGE_RULES, solve, evaluate).0 {
+        End::Solved { solution, excess } => {
             hint.clear();
-            hint.extend(excess.iter().filter(|e| e.2 >= -HINT_BAND).map(|e| e.0));
-            return Some(sol);
+            hint.extend(
+                rows.iter()
+                    .zip(&excess)
+                    .filter(|(_, &e)| e >= -HINT_BAND)
+                    .map(|(r, _)| r.0),
+            );
+            Some(solution)
+        }
+        End::Stopped(()) => None,
+    }
+}
+
+/// The excess of one row at a step solution: σ (r₀ + a·δ) − u of a usage row,
+/// g₀ + a·δ − s of a hard row (> 0: violated).
+fn excess_at(prog: &Program, row: RowRef, sol: &StepSolution) -> f64 {
+    match row {
+        RowRef::Usage(i, sign) => {
+            let row = &prog.usage[i];
+            sign * (row.value + dot(row, &sol.step)) - sol.usage
+        }
+        RowRef::Hard(i) => {
+            let row = &prog.hard[i];
+            row.value + dot(row, &sol.step) - sol.slack
         }
     }
-    None
 }
 
 fn dot(row: &LinRow, step: &[f64]) -> f64 {
     row.grad.iter().map(|&(j, a)| a * step[j]).sum()
 }
 
-/// The step LP over the rows `subset` (module docs): [`settings`] first, then its robust
-/// form when that stops without a solution.
+/// The step LP over the rows `subset` (module docs), solved by the default backend
+/// (clarabel's quick settings first, then its robust ones when those stop without a
+/// solution).
 fn solve_subset(
     prog: &Program,
     subset: &[RowRef],
@@ -268,111 +257,82 @@ fn solve_subset(
     objective: Objective,
 ) -> Option<StepSolution> {
     solve_subset_with(
+        &mut DefaultBackend::default(),
         prog,
         subset,
         radius,
         mu,
         objective,
-        [settings(false), settings(true)],
     )
 }
 
-/// The step LP over the rows `subset`, tried with each of `attempts` in turn until one
-/// solves it.
-fn solve_subset_with(
+/// The step LP over the rows `subset`, solved by `backend`.
+fn solve_subset_with<B: LpBackend>(
+    backend: &mut B,
     prog: &Program,
     subset: &[RowRef],
     radius: &[f64],
     mu: f64,
     objective: Objective,
-    attempts: impl IntoIterator<Item = DefaultSettings<f64>>,
 ) -> Option<StepSolution> {
     let n = radius.len();
     let (ucol, scol) = (n, n + 1);
-    let mut cols: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n + 2];
-    let mut b: Vec<f64> = Vec::new();
-    let mut row = 0usize;
+    let mut lp = LinearProgram::new(n + 2);
     for r in subset {
         match *r {
             RowRef::Usage(i, sign) => {
                 // σ a·δ − u ≤ −σ r₀.
                 let lr = &prog.usage[i];
                 for &(j, a) in &lr.grad {
-                    cols[j].push((row, sign * a));
+                    lp.push_entry(j, sign * a);
                 }
-                cols[ucol].push((row, -1.0));
-                b.push(-sign * lr.value);
+                lp.push_entry(ucol, -1.0);
+                lp.end_row(RowKind::Inequality, -sign * lr.value);
             }
             RowRef::Hard(i) => {
                 // a·δ − s ≤ −g₀.
                 let lr = &prog.hard[i];
                 for &(j, a) in &lr.grad {
-                    cols[j].push((row, a));
+                    lp.push_entry(j, a);
                 }
-                cols[scol].push((row, -1.0));
-                b.push(-lr.value);
+                lp.push_entry(scol, -1.0);
+                lp.end_row(RowKind::Inequality, -lr.value);
             }
         }
-        row += 1;
     }
     // Trust region, u ≥ 0, s ≥ 0.
     for (j, &rad) in radius.iter().enumerate() {
-        cols[j].push((row, 1.0));
-        cols[j].push((row + 1, -1.0));
-        b.extend([rad, rad]);
-        row += 2;
+        lp.push_bound(j, true, rad);
+        lp.push_bound(j, false, rad);
     }
-    cols[ucol].push((row, -1.0));
-    cols[scol].push((row + 1, -1.0));
-    b.extend([0.0, 0.0]);
-    row += 2;
+    lp.push_bound(ucol, false, 0.0);
+    lp.push_bound(scol, false, 0.0);
     if let Objective::Column(_) = objective {
         // u ≤ 1.
-        cols[ucol].push((row, 1.0));
-        b.push(1.0);
-        row += 1;
+        lp.push_bound(ucol, true, 1.0);
     }
-    let mut colptr = Vec::with_capacity(n + 3);
-    let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
-    colptr.push(0);
-    for col in &mut cols {
-        col.sort_by_key(|e| e.0);
-        for &(r, v) in col.iter() {
-            rowval.push(r);
-            nzval.push(v);
-        }
-        colptr.push(rowval.len());
-    }
-    let a = CscMatrix::new(row, n + 2, colptr, rowval, nzval);
-    let p = CscMatrix::<f64>::zeros((n + 2, n + 2));
-    let mut c = vec![0.0; n + 2];
     match objective {
-        Objective::Usage => c[ucol] = 1.0,
-        Objective::Column(j) => c[j] = 1.0,
+        Objective::Usage => lp.set_objective(ucol, 1.0),
+        Objective::Column(j) => lp.set_objective(j, 1.0),
     }
-    c[scol] = mu;
-    let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(row)];
-    for s in attempts {
-        let mut solver = DefaultSolver::new(&p, &c, &a, &b, &cones, s).ok()?;
-        solver.solve();
-        if matches!(
-            solver.solution.status,
-            SolverStatus::Solved | SolverStatus::AlmostSolved
-        ) {
-            let x = &solver.solution.x;
-            return Some(StepSolution {
-                step: x[..n].to_vec(),
-                usage: x[ucol],
-                slack: x[scol].max(0.0),
-            });
-        }
+    lp.set_objective(scol, mu);
+    let mut warm = B::Warm::default();
+    let answer = backend.solve(&lp, Accept::Solution, &mut warm).ok()?;
+    if answer.status != LpStatus::Solved {
+        return None;
     }
-    None
+    let x = &answer.x;
+    Some(StepSolution {
+        step: x[..n].to_vec(),
+        usage: x[ucol],
+        slack: x[scol].max(0.0),
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::optimal::backend::ClarabelBackend;
     use crate::random::Stream;
     use clarabel::solver::DefaultSettingsBuilder;
 
@@ -475,12 +435,12 @@ mod tests {
                 }
                 let sol = solve(&prog, &radius, mu, &mut hint, Objective::Usage).expect("solved");
                 let reference = solve_subset_with(
+                    &mut ClarabelBackend::with_attempts(vec![tight()]),
                     &prog,
                     &every_row(&prog),
                     &radius,
                     mu,
                     Objective::Usage,
-                    [tight()],
                 )
                 .expect("reference solved");
                 let (obj, ref_obj) = (
@@ -495,16 +455,7 @@ mod tests {
                     assert!(d.abs() <= r * (1.0 + 1e-7), "column {j}: {d} beyond {r}");
                 }
                 for row in every_row(&prog) {
-                    let excess = match row {
-                        RowRef::Usage(i, sign) => {
-                            let r = &prog.usage[i];
-                            sign * (r.value + dot(r, &sol.step)) - sol.usage
-                        }
-                        RowRef::Hard(i) => {
-                            let r = &prog.hard[i];
-                            r.value + dot(r, &sol.step) - sol.slack
-                        }
-                    };
+                    let excess = excess_at(&prog, row, &sol);
                     assert!(
                         excess <= 1e-7,
                         "seed {seed} round {round}: {row:?} by {excess}"
