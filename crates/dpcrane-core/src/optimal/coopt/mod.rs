@@ -51,7 +51,8 @@
 //! its predicted T ends the time steps of the plan. The SLP ends when a usage step
 //! predicts less than [`STEP_TOLERANCE`] of decrease.
 //!
-//! Time steps are taken only when one of [`HOIST_LIMITS`] is set. The SLP's path is
+//! Time steps are taken only when a hoist limit that bounds T is set
+//! ([`Quantity::time_bounding_hoist`]). The SLP's path is
 //! sensitive to the last bits of the LP answers (the local optimum it ends in changes),
 //! and on the table of docs/coopt.md time steps never lengthen a hoist-limited plan and
 //! save up to half of the LPs, while without a hoist limit they end in worse optima
@@ -177,14 +178,6 @@ struct Radii {
     /// A time step's rescale jumped to a far root: no more time steps in this plan.
     no_time: bool,
 }
-
-/// The hoist limits: with one of them set the SLP takes time steps near convergence
-/// (module docs, "T").
-pub const HOIST_LIMITS: [Quantity; 3] = [
-    Quantity::HoistVelocity,
-    Quantity::HoistAcceleration,
-    Quantity::HoistJerk,
-];
 
 /// A time step whose trial rescales to a T more than this (in ln T) from the predicted
 /// one ends the time steps of the plan (u(T) is not monotone there, [`Setup::optimize`]).

@@ -128,9 +128,7 @@ pub(super) fn slp_rounds(
     let upper = setup.s.search.upper;
     let mut radius = INITIAL_RADIUS;
     // Time steps only with a hoist limit (module docs, "T").
-    radius.no_time = !HOIST_LIMITS
-        .into_iter()
-        .any(|q| setup.limits.get(q).is_some());
+    radius.no_time = !Quantity::time_bounding_hoist().any(|q| setup.limits.get(q).is_some());
     for round in 0..=MAX_POINT_REFINEMENTS {
         crate::cancel::check(crate::cancel::Loop::Slp)?;
         let (next, tn) = setup.optimize(sh, t, &mut radius, TimeMode::Shortest);

@@ -91,18 +91,16 @@ impl<'a> Setup<'a> {
 
     /// The hoist limits in τ units at T: (Taylor order k, factor k!, limit · Tᵏ).
     pub(super) fn hoist_rows(&self, t: f64) -> Vec<(usize, f64, f64)> {
-        [
-            (Quantity::HoistVelocity, 1usize, 1.0),
-            (Quantity::HoistAcceleration, 2, 2.0),
-            (Quantity::HoistJerk, 3, 6.0),
-        ]
-        .into_iter()
-        .filter_map(|(q, k, f)| {
-            self.limits
-                .get(q)
-                .map(|l| (k, f, l * t.powi(q.spec().time_power)))
-        })
-        .collect()
+        Quantity::time_bounding_hoist()
+            .filter_map(|q| {
+                let k = q.spec().time_power;
+                // k! of the τ-derivative row of y2 (exact for k ≤ 3).
+                let factorial = (1..=k).product::<i32>() as f64;
+                self.limits
+                    .get(q)
+                    .map(|l| (k as usize, factorial, l * t.powi(k)))
+            })
+            .collect()
     }
 
     /// The trolley jerk limit in τ units at T (limit · T³), if set.
