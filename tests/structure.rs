@@ -236,31 +236,71 @@ fn file_dependencies(text: &str, path: &[String]) -> BTreeSet<String> {
     dependencies(&strip_test_items(&strip_comments_and_literals(text)), path)
 }
 
-/// Top-level module → the other top-level modules it imports, for the crate at `src`.
-/// The crate root is not a node.
-fn graph(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
-    let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+/// The child modules a file declares under `#[cfg(test)]` in files of their own
+/// (`#[cfg(test)] mod tests;`): test code, skipped like a test item written inline.
+fn test_module_files(text: &str) -> Vec<String> {
+    const ATTR: &str = "#[cfg(test)]";
+    let code = strip_comments_and_literals(text);
+    let mut out = Vec::new();
+    let mut rest = code.as_str();
+    while let Some(at) = rest.find(ATTR) {
+        rest = &rest[at + ATTR.len()..];
+        let mut words = rest.split_whitespace();
+        let mut w = words.next();
+        if w.is_some_and(|w| w == "pub" || w.starts_with("pub(")) {
+            w = words.next();
+        }
+        if w == Some("mod") {
+            if let Some(name) = words.next().and_then(|n| n.strip_suffix(';')) {
+                out.push(name.to_string());
+            }
+        }
+    }
+    out
+}
+
+/// Every `.rs` file under `src` with its module path.
+fn source_files(src: &Path) -> Vec<(std::path::PathBuf, Vec<String>)> {
+    let mut files = Vec::new();
     let mut stack = vec![src.to_path_buf()];
     while let Some(dir) = stack.pop() {
         for entry in std::fs::read_dir(&dir).unwrap() {
             let file = entry.unwrap().path();
             if file.is_dir() {
                 stack.push(file);
-                continue;
+            } else if file.extension().is_some_and(|e| e == "rs") {
+                let path = module_path(src, &file);
+                files.push((file, path));
             }
-            if file.extension().is_none_or(|e| e != "rs") {
-                continue;
-            }
-            let path = module_path(src, &file);
-            let Some(top) = path.first().cloned() else {
-                continue;
-            };
-            let text = std::fs::read_to_string(&file).unwrap();
-            let deps = file_dependencies(&text, &path);
-            g.entry(top.clone())
-                .or_default()
-                .extend(deps.into_iter().filter(|d| *d != top));
         }
+    }
+    files
+}
+
+/// Top-level module → the other top-level modules it imports, for the crate at `src`.
+/// The crate root is not a node; test modules in files of their own are skipped.
+fn graph(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
+    let files = source_files(src);
+    let mut test_modules: Vec<Vec<String>> = Vec::new();
+    for (file, path) in &files {
+        let text = std::fs::read_to_string(file).unwrap();
+        for name in test_module_files(&text) {
+            test_modules.push([path.clone(), vec![name]].concat());
+        }
+    }
+    let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (file, path) in &files {
+        if test_modules.iter().any(|t| path.starts_with(t)) {
+            continue;
+        }
+        let Some(top) = path.first().cloned() else {
+            continue;
+        };
+        let text = std::fs::read_to_string(file).unwrap();
+        let deps = file_dependencies(&text, path);
+        g.entry(top.clone())
+            .or_default()
+            .extend(deps.into_iter().filter(|d| *d != top));
     }
     // Only names that are modules of this crate (not the root's own items).
     let modules: BTreeSet<String> = g.keys().cloned().collect();
@@ -386,4 +426,13 @@ fn every_import_form_is_read() {
         use crate::kept;
     "####;
     assert_eq!(deps(skipped, &top), names(&["kept"]));
+}
+
+/// A test module in a file of its own (`#[cfg(test)] mod tests;`) is test code: found
+/// through its declaration, whatever the attribute's spacing or the module's visibility;
+/// a module declared without the attribute is not.
+#[test]
+fn test_modules_in_their_own_files_are_found() {
+    let text = "mod a;\n#[cfg(test)]\nmod tests;\n#[cfg(test)] pub(crate) mod more;\n// #[cfg(test)] mod c;\n#[cfg(test)]\nmod inline {}\n";
+    assert_eq!(test_module_files(text), ["tests", "more"]);
 }

@@ -257,6 +257,9 @@ impl Grid {
     /// grid's hoist peaks into usage at T: a τ-peak divided by Tᵏ
     /// ([`QuantitySpec::time_scale`](crate::quantity::QuantitySpec::time_scale)) is the
     /// peak at T.
+    // Inlined into the multiversioned check and probe kernels, as when they shared a file
+    // (outlined, the polynomial plan ran 3.7 % more instructions, callgrind).
+    #[inline(always)]
     fn usage_from(&self, kernel_peaks: &[f64; NQ], t: f64) -> Usage {
         let mut peaks = self.hoist_peaks.map(|_, p| p.0);
         for (q, v) in KERNEL_QUANTITIES.into_iter().zip(kernel_peaks) {
@@ -278,6 +281,9 @@ impl Grid {
 
     /// A check's result from the τ-peaks of the kernel's quantities (in the kernel's
     /// order) and their τ, and the hoist peaks' τ.
+    // Inlined into the multiversioned check and probe kernels, as when they shared a file
+    // (outlined, the polynomial plan ran 3.7 % more instructions, callgrind).
+    #[inline(always)]
     fn finish_check(
         &self,
         t: f64,
