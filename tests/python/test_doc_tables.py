@@ -235,3 +235,15 @@ def test_guide_md_derived_figures():
     assert (f"the usage is {slp['6 s']} at 6 s, {slp['7 s']} at 7 s, {slp['8 s']} at 8 s, "
             f"{slp['10 s']} at 10 s and {slp['12 s']} at 12 s (the stretched plan: "
             f"{stretched[0]} … {stretched[-1]})") in text, fixed_t
+
+
+def test_performance_md_lp_counts():
+    # The LP counts of the optimal plans in docs/performance.md's table (the times beside
+    # them are measurements).
+    rows = {r[0]: r[1] for r in _rows("performance.md", "| figure | measured | command |")}
+    paper = dpcrane.Scenario.paper()
+    fixed = dpcrane.plan(paper.replace(**{"planner.optimal.hoist": "fixed"}), method="optimal")
+    optimized = dpcrane.plan(paper, method="optimal")
+    for key, p in (('optimal plan, paper scenario, fixed hoist (`planner.optimal.hoist = "fixed"`)', fixed),
+                   ("optimal plan, paper scenario, co-optimized hoist (the default)", optimized)):
+        assert rows[key].startswith(f"{p.feasibility_checks} LP solves;"), (key, rows[key])
