@@ -436,3 +436,158 @@ fn test_modules_in_their_own_files_are_found() {
     let text = "mod a;\n#[cfg(test)]\nmod tests;\n#[cfg(test)] pub(crate) mod more;\n// #[cfg(test)] mod c;\n#[cfg(test)]\nmod inline {}\n";
     assert_eq!(test_module_files(text), ["tests", "more"]);
 }
+
+/// The fields of a `Scenario`: its sections.
+const SCENARIO_SECTIONS: [&str; 8] = [
+    "crane",
+    "task",
+    "limits",
+    "search",
+    "planner",
+    "control",
+    "plant",
+    "obstacles",
+];
+
+/// The source the planners compose in: they take a `Problem` and `PlanOptions` and call
+/// each other with edited options, never with an edited scenario.
+const PLANNER_SOURCES: [&str; 2] = [
+    "crates/dpcrane-core/src/optimal",
+    "crates/dpcrane-core/src/plan.rs",
+];
+
+/// Where code (without comments, literals and test items) edits a scenario, as snippets:
+/// an assignment (`=`, `+=`, …) to a path through one of [`SCENARIO_SECTIONS`]
+/// (`x.planner.duration = None`, `x.limits.trolley_jerk = None`), a `&mut` borrow of such
+/// a path (`&mut x.limits`), a `Scenario { … }` literal (the struct update of a clone)
+/// or a `&mut Scenario`. A textual rule: it reads field names, not types, so the
+/// planners' own structs edit their fields named like a section (`PlanOptions::search`)
+/// through methods (`PlanOptions::with_upper`).
+fn scenario_edits(code: &str) -> Vec<String> {
+    let c: Vec<char> = code.chars().collect();
+    let text = |a: usize, b: usize| c[a..b.min(c.len())].iter().collect::<String>();
+    let mut out = Vec::new();
+    for i in (1..c.len()).filter(|&i| c[i] == '.') {
+        let word: String = c[i + 1..].iter().take_while(|&&ch| is_ident(ch)).collect();
+        if !SCENARIO_SECTIONS.contains(&word.as_str()) {
+            continue;
+        }
+        // The receiver: an identifier, a call or an index right before the dot.
+        if !(is_ident(c[i - 1]) || c[i - 1] == ')' || c[i - 1] == ']') {
+            continue;
+        }
+        // The rest of the path: `.field`s and `[index]`es.
+        let mut j = i + 1 + word.chars().count();
+        loop {
+            if c.get(j) == Some(&'.') && c.get(j + 1).is_some_and(|&ch| is_ident(ch)) {
+                j += 1;
+                while c.get(j).is_some_and(|&ch| is_ident(ch)) {
+                    j += 1;
+                }
+            } else if c.get(j) == Some(&'[') {
+                let mut depth = 0;
+                while let Some(&ch) = c.get(j) {
+                    j += 1;
+                    depth += match ch {
+                        '[' => 1,
+                        ']' => -1,
+                        _ => 0,
+                    };
+                    if depth == 0 {
+                        break;
+                    }
+                }
+            } else {
+                break;
+            }
+        }
+        // A method call is not a field path (`x.limits.get(q)`).
+        if c.get(j) == Some(&'(') {
+            continue;
+        }
+        let mut k = j;
+        while c.get(k).is_some_and(|ch| ch.is_whitespace()) {
+            k += 1;
+        }
+        let op: String = text(k, k + 2);
+        let assigned = (op.starts_with('=') && !op.starts_with("=="))
+            || ["+=", "-=", "*=", "/="].contains(&op.as_str());
+        // `&mut` before the receiver (an identifier path `a.b`).
+        let mut r = i;
+        while r > 0 && (is_ident(c[r - 1]) || c[r - 1] == '.') {
+            r -= 1;
+        }
+        let before = text(r.saturating_sub(6), r);
+        let borrowed = before.trim_end().ends_with("&mut");
+        if assigned || borrowed {
+            out.push(text(r, j).trim().to_string());
+        }
+    }
+    for pat in ["Scenario {", "Scenario{", "&mut Scenario"] {
+        if code.contains(pat) {
+            out.push(pat.to_string());
+        }
+    }
+    out
+}
+
+/// Every `.rs` file at or under `path`.
+fn rust_files(path: &Path) -> Vec<std::path::PathBuf> {
+    if path.is_file() {
+        return vec![path.to_path_buf()];
+    }
+    source_files(path).into_iter().map(|(f, _)| f).collect()
+}
+
+/// No planner composes by cloning and editing a `Scenario` (issue 27): the planners in
+/// `optimal/` (its certification included) and `plan.rs` take a problem and explicit
+/// options. The rule finds the edits it names and only those.
+#[test]
+fn planners_do_not_edit_a_scenario() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut found = Vec::new();
+    let mut files = 0;
+    for src in PLANNER_SOURCES {
+        for file in rust_files(&root.join(src)) {
+            let text = std::fs::read_to_string(&file).unwrap();
+            // Test modules in files of their own build their scenarios as they like.
+            let name = file.file_stem().unwrap().to_string_lossy().to_string();
+            let parent = file.parent().unwrap();
+            let test_file = std::fs::read_dir(parent).unwrap().any(|e| {
+                let p = e.unwrap().path();
+                p.extension().is_some_and(|x| x == "rs")
+                    && test_module_files(&std::fs::read_to_string(&p).unwrap()).contains(&name)
+            });
+            if test_file {
+                continue;
+            }
+            files += 1;
+            let code = strip_test_items(&strip_comments_and_literals(&text));
+            for e in scenario_edits(&code) {
+                found.push(format!("{}: {e}", file.display()));
+            }
+        }
+    }
+    assert!(files > 20, "planner sources not found ({files} files)");
+    assert!(found.is_empty(), "scenario edits in planners: {found:#?}");
+    // The rule sees each form of edit, and not reads, comparisons or method calls.
+    let edits = scenario_edits(
+        "let mut f = s.clone();\nf.planner.duration = None;\nf.search.upper *= 2.0;\n\
+         g(&mut f.limits);\nlet t = Scenario { plant: P, ..s.clone() };\n\
+         fn h(s: &mut Scenario) {}\nx.limits.values[q] = None;\n",
+    );
+    assert_eq!(
+        edits,
+        [
+            "f.planner.duration",
+            "f.search.upper",
+            "f.limits",
+            "x.limits.values[q]",
+            "Scenario {",
+            "&mut Scenario"
+        ]
+    );
+    let reads = "let d = s.planner.duration;\nif s.limits.trolley_jerk == None {}\n\
+                 let l = p.limits.get(q);\nlet u = o.search.upper.max(d);\nlet v = &s.limits;\n";
+    assert_eq!(scenario_edits(reads), Vec::<String>::new());
+}

@@ -45,6 +45,7 @@ pub mod optimal;
 pub mod physics;
 pub mod plan;
 pub mod plan_file;
+pub(crate) mod problem;
 pub mod quantity;
 pub mod random;
 pub mod sample;

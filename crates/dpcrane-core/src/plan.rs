@@ -14,6 +14,8 @@ use crate::error::{Result, MAX_SAMPLES};
 use crate::flatness::{crane_state, CraneState};
 use crate::hoist::HoistProfile;
 use crate::kernel::{hook_ratio, Inputs, Maps};
+use crate::obstacle::ObstacleSpan;
+use crate::problem::{PlanOptions, Problem};
 use crate::scenario::{CraneModel, Method, Scenario};
 use crate::search::{fixed_time, fixed_time_with, minimal_time, minimal_time_with, SearchOutcome};
 use crate::single::SingleGrid;
@@ -30,27 +32,43 @@ const LAST_SAMPLE_SNAP: f64 = 1e-6;
 /// The paper's flat profile of a scenario: x2 the order-15 smoothstep, y2 the hoist
 /// profile through the obstacles with crossing times from x2.
 pub fn flat_profile_polynomial(s: &Scenario) -> FlatProfile {
-    let x2 = X2Profile::Polynomial {
-        start: s.task.start,
-        distance: s.task.target - s.task.start,
-        basis: Smoothstep::with_order(X2_ORDER),
-    };
-    let y2 = hoist_for(s, &x2);
-    FlatProfile { x2, y2 }
+    Problem::new(s).polynomial_profile()
 }
 
 /// The hoist profile of a scenario for a given x2 profile.
 pub fn hoist_for(s: &Scenario, x2: &X2Profile) -> HoistProfile {
-    let spans = s.obstacle_spans();
-    if spans.is_empty() {
-        HoistProfile::constant(s.task.depth)
-    } else {
-        HoistProfile::through(
-            s.task.depth,
-            &spans,
-            |x| x2.crossing(x),
-            s.planner.hoist_order,
-        )
+    Problem::new(s).hoist_for(x2)
+}
+
+impl Problem<'_> {
+    /// [`flat_profile_polynomial`] of the problem's scenario.
+    pub(crate) fn polynomial_profile(&self) -> FlatProfile {
+        let x2 = X2Profile::Polynomial {
+            start: self.start,
+            distance: self.target - self.start,
+            basis: Smoothstep::with_order(X2_ORDER),
+        };
+        let y2 = self.hoist_for(&x2);
+        FlatProfile { x2, y2 }
+    }
+
+    /// [`hoist_for`] of the problem's scenario.
+    pub(crate) fn hoist_for(&self, x2: &X2Profile) -> HoistProfile {
+        if self.spans.is_empty() {
+            HoistProfile::constant(self.depth)
+        } else {
+            HoistProfile::through(
+                self.depth,
+                &self.spans,
+                |x| x2.crossing(x),
+                self.hoist_order,
+            )
+        }
+    }
+
+    /// [`crossings_of`] of the problem's spans.
+    pub(crate) fn crossings_of(&self, x2: &X2Profile, transport_time: f64) -> Vec<Crossing> {
+        crossings_through(&self.spans, x2, transport_time)
     }
 }
 
@@ -252,9 +270,7 @@ impl Plan {
     /// A dense reference check of the plan (the full time-domain maps at every grid point,
     /// golden-section refinement of every local maximum) on `grid_points` points.
     pub fn certify(&self, scenario: &Scenario, grid_points: usize) -> Usage {
-        let mut s = scenario.clone();
-        s.search.grid_points = grid_points;
-        let spec = GridSpec::from_scenario(&s);
+        let spec = GridSpec::from_scenario(scenario).with_points(grid_points);
         match self.params.model {
             CraneModel::Double => Grid::new(self.profile.clone(), &spec)
                 .check_reference(self.transport_time, &self.params),
@@ -648,7 +664,12 @@ fn is_true(b: &bool) -> bool {
 
 /// Crossing times of a profile's obstacle spans at transport time T.
 pub fn crossings_of(s: &Scenario, x2: &X2Profile, transport_time: f64) -> Vec<Crossing> {
-    s.obstacle_spans()
+    crossings_through(&s.obstacle_spans(), x2, transport_time)
+}
+
+/// Crossing times of a profile through `spans` at transport time T.
+fn crossings_through(spans: &[ObstacleSpan], x2: &X2Profile, transport_time: f64) -> Vec<Crossing> {
+    spans
         .iter()
         .map(|sp| Crossing {
             entry_time: x2.crossing(sp.entry) * transport_time,
@@ -674,8 +695,23 @@ pub fn plan_polynomial_reusing(s: &Scenario, grid: &mut Option<Grid>) -> Result<
         return plan_single(s);
     }
     s.validate()?;
-    let profile = flat_profile_polynomial(s);
-    let spec = GridSpec::from_scenario(s);
+    let p = Problem::new(s);
+    plan_polynomial_on(&p, &p.options, grid)
+}
+
+/// The polynomial planner on a problem (validated for it) with options `o`: the
+/// double pendulum's search of [`plan_polynomial_reusing`], or the single pendulum's of
+/// [`plan_single`].
+pub(crate) fn plan_polynomial_on(
+    p: &Problem<'_>,
+    o: &PlanOptions,
+    grid: &mut Option<Grid>,
+) -> Result<Plan> {
+    if p.params.model == CraneModel::Single {
+        return plan_single_on(p, o);
+    }
+    let profile = p.polynomial_profile();
+    let spec = p.grid;
     let reused = match grid.take() {
         Some(mut g) if g.columns_match(&profile, &spec) => {
             g.retarget(&spec);
@@ -685,11 +721,11 @@ pub fn plan_polynomial_reusing(s: &Scenario, grid: &mut Option<Grid>) -> Result<
     };
     let grid = &*grid.insert(reused);
     // A given duration: the same profile scaled to it (one dense check), else the search.
-    let out = match s.planner.duration {
-        Some(t) => fixed_time(grid, t, &s.search)?,
-        None => minimal_time(grid, &s.search)?,
+    let out = match o.duration {
+        Some(t) => fixed_time(grid, t, &o.search)?,
+        None => minimal_time(grid, &o.search)?,
     };
-    Ok(polynomial_plan(s, &out, grid.profile().clone()))
+    Ok(polynomial_plan(p, &out, grid.profile().clone()))
 }
 
 /// The polynomial plan of a single-pendulum scenario ([`crate::single`]): the flat
@@ -699,19 +735,25 @@ pub fn plan_polynomial_reusing(s: &Scenario, grid: &mut Option<Grid>) -> Result<
 /// Validates first.
 pub fn plan_single(s: &Scenario) -> Result<Plan> {
     s.validate()?;
-    let grid = SingleGrid::new(flat_profile_polynomial(s), &GridSpec::from_scenario(s));
-    let out = match s.planner.duration {
-        Some(t) => fixed_time_with(|t| grid.check(t), t)?,
-        None => minimal_time_with(|t| grid.check(t), &s.search)?,
-    };
-    Ok(polynomial_plan(s, &out, grid.profile().clone()))
+    let p = Problem::new(s);
+    plan_single_on(&p, &p.options)
 }
 
-/// The polynomial plan of scenario `s` with flat profile `profile` from the time search's
+/// [`plan_single`] on a problem (validated) with options `o`.
+fn plan_single_on(p: &Problem<'_>, o: &PlanOptions) -> Result<Plan> {
+    let grid = SingleGrid::new(p.polynomial_profile(), &p.grid);
+    let out = match o.duration {
+        Some(t) => fixed_time_with(|t| grid.check(t), t)?,
+        None => minimal_time_with(|t| grid.check(t), &o.search)?,
+    };
+    Ok(polynomial_plan(p, &out, grid.profile().clone()))
+}
+
+/// The polynomial plan of problem `p` with flat profile `profile` from the time search's
 /// outcome `out`.
-fn polynomial_plan(s: &Scenario, out: &SearchOutcome, profile: FlatProfile) -> Plan {
+fn polynomial_plan(p: &Problem<'_>, out: &SearchOutcome, profile: FlatProfile) -> Plan {
     let t = out.transport_time;
-    let crossings = crossings_of(s, &profile.x2, t);
+    let crossings = p.crossings_of(&profile.x2, t);
     Plan {
         method: Method::Polynomial,
         transport_time: t,
@@ -723,6 +765,6 @@ fn polynomial_plan(s: &Scenario, out: &SearchOutcome, profile: FlatProfile) -> P
         infeasible_below: out.infeasible_below,
         bracket_contains_optimum: out.bracket_contains_optimum,
         profile,
-        params: Params::from(&s.crane),
+        params: p.params,
     }
 }

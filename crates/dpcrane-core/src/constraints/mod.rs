@@ -41,7 +41,7 @@ pub use crate::kernel::MapConstants;
 use crate::kernel::{KERNEL_QUANTITIES, NQ, NQ_BASE};
 use crate::quantity::{Bound, PerQuantity, Quantity};
 pub use crate::quantity::{ConstraintKind, Usage};
-use crate::scenario::Scenario;
+use crate::scenario::{Limits, Scenario};
 
 use columns::{point_quantities, profile_inputs, Columns};
 pub use probe::ProbeSet;
@@ -65,8 +65,13 @@ pub struct LimitSet {
 impl LimitSet {
     /// From a scenario's `limits` section, through the constraint table's unit rule.
     pub fn from_scenario(s: &Scenario) -> Self {
+        Self::from_limits(&s.limits)
+    }
+
+    /// From a `limits` section, through the constraint table's unit rule.
+    pub fn from_limits(l: &Limits) -> Self {
         Self {
-            values: PerQuantity::from_fn(|q| s.limits.get(q).map(|v| q.spec().to_kernel_units(v))),
+            values: PerQuantity::from_fn(|q| l.get(q).map(|v| q.spec().to_kernel_units(v))),
         }
     }
 
@@ -130,6 +135,14 @@ impl GridSpec {
             grid_points: s.search.grid_points,
             consts: MapConstants::new(c.hook_mass, c.payload_mass, c.sling_length, c.gravity),
             limits: LimitSet::from_scenario(s),
+        }
+    }
+
+    /// The same spec with `grid_points` uniform points (a certification's denser grid).
+    pub fn with_points(self, grid_points: usize) -> Self {
+        Self {
+            grid_points,
+            ..self
         }
     }
 

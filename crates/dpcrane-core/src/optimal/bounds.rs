@@ -4,20 +4,20 @@
 use crate::error::{Error, InfeasibleReason};
 use crate::quantity::{PerQuantity, Quantity};
 
+use super::fixed::FixedHoist;
 use super::lp;
-use super::problem::Problem;
 
 /// The bounds are lowered by this relative amount (subtracted from their logarithm)
 /// against the rounding of their closed forms, so that a bound is never above the usage
 /// it bounds by rounding alone.
 pub const FLOOR_MARGIN: f64 = 1e-9;
 
-/// Bisection steps on ln T in [`Problem::time_floor`]: ln T spans at most
+/// Bisection steps on ln T in [`FixedHoist::time_floor`]: ln T spans at most
 /// ln(f64::MAX / f64::MIN_POSITIVE) ≈ 1417, and 200 halvings take that below the spacing
 /// of doubles (the loop stops there).
 pub const FLOOR_BISECTIONS: usize = 200;
 
-impl Problem<'_> {
+impl FixedHoist<'_> {
     /// Necessary lower bounds on the peak usage, at transport time T, of the six
     /// x2-dependent quantities ([`lp::LP_QUANTITIES`]; 0 for the others) for *every* rest-to-rest
     /// motion this planner can produce: any x2, any hoist profile of the family (any σ
@@ -60,16 +60,16 @@ impl Problem<'_> {
     /// [`tau_max`]: crate::scenario::OptimalOptions::tau_max
     pub(super) fn usage_floor(&self, t: f64) -> PerQuantity<f64> {
         use Quantity::*;
-        let ln_limit = |q| self.limits.required(q).ln();
+        let ln_limit = |q| self.problem.limits.required(q).ln();
         let (v, a) = (ln_limit(TrolleyVelocity), ln_limit(TrolleyAcceleration));
         let (th1, w1) = (ln_limit(HookSwing), ln_limit(HookSwingRate));
         let (th2, w2) = (ln_limit(PayloadSwing), ln_limit(PayloadSwingRate));
-        let (ld, lt) = (self.distance.ln(), t.ln());
-        let lg = self.consts.gravity.ln();
-        let lc = self.consts.hook_ratio.ln();
+        let (ld, lt) = (self.problem.distance().ln(), t.ln());
+        let lg = self.problem.consts().gravity.ln();
+        let lc = self.problem.consts().hook_ratio.ln();
         // ln(H T²) = ln(g T² + min(Ȳ″, l̈1max T²)).
         let mut la = self.ydd_bound.ln();
-        if let Some(ah) = self.s.limits.hoist_acceleration {
+        if let Some(ah) = self.problem.limits_section.hoist_acceleration {
             la = la.min(ah.ln() + 2.0 * lt);
         }
         let lht2 = log_add_exp(lg + 2.0 * lt, la);
@@ -85,12 +85,12 @@ impl Problem<'_> {
         lu[HookSwingRate] = l4 + ld - w1 - lht2 - (ln_expm1_minus_x(lx) - 0.5 * lsw);
         lu[PayloadSwing] = l4 + ld - th2 - lht2;
         lu[PayloadSwingRate] = l24 + ld - w2 - lht2 - lt;
-        if self.spans.is_empty() {
+        if self.problem.spans.is_empty() {
             let lk = 0.5 * (lg - lc) + lg;
             lu[HookSwing] = lu[HookSwing].max(l24 + ld - lk - th1 - 3.0 * lt);
             lu[HookSwingRate] = lu[HookSwingRate].max(192f64.ln() + ld - lk - w1 - 4.0 * lt);
             // Long rope: 12 A D/T³ − 33 D/T with A = depth/g.
-            let t1 = 12f64.ln() + self.s.task.depth.ln() - lg + ld - 3.0 * lt - v;
+            let t1 = 12f64.ln() + self.problem.depth.ln() - lg + ld - 3.0 * lt - v;
             let t2 = 33f64.ln() + ld - lt - v;
             if t1 > t2 {
                 lu[TrolleyVelocity] = lu[TrolleyVelocity].max(t1 + (-(t2 - t1).exp_m1()).ln());
@@ -105,11 +105,11 @@ impl Problem<'_> {
         })
     }
 
-    /// The largest T (found by bisection on ln T) that `Problem::usage_floor` proves
+    /// The largest T (found by bisection on ln T) that `FixedHoist::usage_floor` proves
     /// infeasible, or 0.
     pub(super) fn time_floor(&self) -> f64 {
         let over = |t: f64| self.usage_floor(t).iter().any(|(_, &u)| u > 1.0);
-        let upper = self.s.search.upper;
+        let upper = self.o.search.upper;
         if over(upper) {
             return upper;
         }
@@ -131,7 +131,7 @@ impl Problem<'_> {
         a.exp()
     }
 
-    /// [`Error::Infeasible`] proved by `Problem::usage_floor` at `search.upper` (some
+    /// [`Error::Infeasible`] proved by `FixedHoist::usage_floor` at `search.upper` (some
     /// bound above 1, so every T ≤ upper is infeasible), or at `planner.duration` when
     /// that is set: the reason is the polynomial planner's `UpperBoundInfeasible` (or
     /// `Duration`), and `usage` holds the six lower bounds at that T (the least peak
@@ -142,13 +142,13 @@ impl Problem<'_> {
         for q in lp::LP_QUANTITIES {
             usage.set(q, Some(floor[q]));
         }
-        let reason = match self.s.planner.duration {
+        let reason = match self.o.duration {
             Some(duration) => InfeasibleReason::Duration {
                 duration,
                 at_fraction: None,
             },
             None => InfeasibleReason::UpperBoundInfeasible {
-                upper: self.s.search.upper,
+                upper: self.o.search.upper,
             },
         };
         Error::Infeasible {
@@ -211,12 +211,14 @@ mod tests {
     use crate::constraints::{Grid, GridSpec, LimitSet};
     use crate::optimal::plan_optimal;
     use crate::plan::flat_profile_polynomial;
+    use crate::problem::Problem;
     use crate::scenario::{Method, Scenario};
 
-    /// `Problem::usage_floor` at T is below the usage `usage` of a motion of duration T
+    /// `FixedHoist::usage_floor` at T is below the usage `usage` of a motion of duration T
     /// (with 0.1 % for the sampled peaks of the check); returns floor/usage per quantity.
     fn floor_ratios(s: &Scenario, t: f64, usage: &crate::constraints::Usage) -> PerQuantity<f64> {
-        let p = Problem::new(s).unwrap();
+        let pb = Problem::new(s);
+        let p = FixedHoist::new(&pb, &pb.options).unwrap();
         let f = p.usage_floor(t);
         let mut r = PerQuantity::default();
         for q in lp::LP_QUANTITIES {
@@ -298,7 +300,8 @@ mod tests {
     fn usage_floor_in_closed_form_and_without_nan() {
         let mut s = Scenario::paper();
         (s.task.obstacle_position, s.task.obstacle_top) = (None, None);
-        let p = Problem::new(&s).unwrap();
+        let pb = Problem::new(&s);
+        let p = FixedHoist::new(&pb, &pb.options).unwrap();
         let (d, g) = (1.5, s.crane.gravity);
         let l = |q| LimitSet::from_scenario(&s).required(q);
         use Quantity::*;
@@ -331,7 +334,8 @@ mod tests {
         ] {
             let mut e = s.clone();
             (e.task.start, e.task.target, e.task.depth) = (start, 0.2, depth);
-            let p = Problem::new(&e).unwrap();
+            let pb = Problem::new(&e);
+            let p = FixedHoist::new(&pb, &pb.options).unwrap();
             let f = p.usage_floor(t);
             assert!(f.iter().all(|(_, u)| !u.is_nan() && *u >= 0.0), "{f:?}");
             let tf = p.time_floor();

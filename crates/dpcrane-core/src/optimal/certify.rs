@@ -2,15 +2,15 @@
 //! local peak located exactly, and the corrections of the LP that its findings call for.
 
 use crate::constraints::{Check, FlatProfile, Grid, GridSpec, Usage, X2Profile};
-use crate::dynamics::Params;
 use crate::error::{Error, InfeasibleReason, Result};
 use crate::hoist::HoistProfile;
-use crate::plan::{crossings_of, Plan};
+use crate::plan::Plan;
+use crate::problem::{PlanOptions, Problem};
 use crate::quantity::{PerQuantity, Quantity};
-use crate::scenario::{Method, Scenario};
+use crate::scenario::Method;
 
+use super::fixed::FixedHoist;
 use super::lp::{self, LpSolution, SAME_TAU};
-use super::problem::Problem;
 
 /// Usage above 1 that certification tolerates: none. A certified plan reports every usage
 /// ≤ 1, like the polynomial planner's; excesses of the order of the LP's feasibility
@@ -29,7 +29,7 @@ pub const TARGET_MARGIN: f64 = 1e-5;
 /// removed by lowering the LP's target usage.
 pub const REFINE_THRESHOLD: f64 = 5e-3;
 
-impl Problem<'_> {
+impl FixedHoist<'_> {
     /// Peak |q|/L_q (unscaled limits) of each quantity over the LP grid of σ (uniform
     /// points, crossings and `extras`) for a profile at T.
     pub(super) fn lp_grid_peaks(
@@ -39,9 +39,12 @@ impl Problem<'_> {
         sigma: f64,
         extras: &[f64],
     ) -> PerQuantity<f64> {
-        let big_g = self.consts.gravity * t * t;
-        let lim = lp::tau_limits(&self.limits, t);
-        let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
+        let big_g = self.problem.consts().gravity * t * t;
+        let lim = lp::tau_limits(&self.problem.limits, t);
+        let (c, l2) = (
+            self.problem.consts().hook_ratio,
+            self.problem.consts().sling_length,
+        );
         let mut peak = PerQuantity::<f64>::default();
         let crossings = self.crossings(sigma);
         for tau in self
@@ -121,7 +124,12 @@ pub const WAIT_BAND: f64 = 4.0;
 /// move gets [`MOVE_POINTS_SCALE`]/√(1 − ρ) intervals, at least [`MOVE_POINTS`] and at most
 /// [`MAX_MOVE_POINTS`], so a short move between two boxes or a move close to the
 /// singularity is resolved like the rest of the profile.
-fn certification_taus(p: &Problem<'_>, y2: &HoistProfile, big_g: f64, points: usize) -> Vec<f64> {
+fn certification_taus(
+    p: &FixedHoist<'_>,
+    y2: &HoistProfile,
+    big_g: f64,
+    points: usize,
+) -> Vec<f64> {
     let mut taus: Vec<f64> = (0..points)
         .map(|i| i as f64 / (points - 1) as f64)
         .collect();
@@ -171,15 +179,18 @@ pub(super) struct Peak {
 /// 1 + [`CERT_TOLERANCE`], plus the corridor (obstacle) violations; the dense peak
 /// usage of each quantity; and whether x2 passed behind the start / beyond the target.
 pub(super) fn certification_peaks(
-    p: &Problem<'_>,
+    p: &FixedHoist<'_>,
     profile: &FlatProfile,
     sigma: f64,
     t: f64,
     points: usize,
 ) -> (Vec<Peak>, PerQuantity<f64>, [bool; 2]) {
-    let big_g = p.consts.gravity * t * t;
-    let lim = lp::tau_limits(&p.limits, t);
-    let (c, l2) = (p.consts.hook_ratio, p.consts.sling_length);
+    let big_g = p.problem.consts().gravity * t * t;
+    let lim = lp::tau_limits(&p.problem.limits, t);
+    let (c, l2) = (
+        p.problem.consts().hook_ratio,
+        p.problem.consts().sling_length,
+    );
     let usage = |tau: f64| -> PerQuantity<f64> {
         let (x, y) = profile.jets::<7>(tau, true);
         let q = lp::signed_quantities(&x.0, &y, big_g, c, l2);
@@ -252,7 +263,7 @@ pub(super) fn certification_peaks(
     }
     // Corridor: the payload stays within [start, target] and is not over an obstacle
     // before/after its crossing.
-    let (start, target) = (p.dir * p.s.task.start, p.dir * p.s.task.target);
+    let (start, target) = (p.dir * p.problem.start, p.dir * p.problem.target);
     let mut passed = [false; 2];
     for i in 0..n {
         let tau = tau_i(i);
@@ -333,9 +344,9 @@ pub(super) struct Certification {
     fine: bool,
     /// Rounds done without a certificate.
     round: usize,
-    /// The scenario with the certification grid as its check grid: `certification_factor`
-    /// times denser than the LP's, and never coarser than `search.grid_points`.
-    grid_scenario: Scenario,
+    /// The certification grid: `certification_factor` times denser than the LP's, and
+    /// never coarser than `search.grid_points`.
+    grid: GridSpec,
     /// LP points added to the uniform LP grid.
     extras: Vec<f64>,
     /// Factor on each quantity's limit in the LP.
@@ -409,12 +420,18 @@ pub(super) enum Termination {
 impl Certification {
     /// The state before the first round: candidate T `t` with its LP optimum `solution`
     /// at crossing parameter `sigma`, time bracket from `lo`.
-    pub(super) fn new(p: &Problem<'_>, sigma: f64, t: f64, solution: LpSolution, lo: f64) -> Self {
-        let s = p.s;
+    pub(super) fn new(
+        p: &FixedHoist<'_>,
+        sigma: f64,
+        t: f64,
+        solution: LpSolution,
+        lo: f64,
+    ) -> Self {
         let opts = p.opts;
-        let mut grid_scenario = s.clone();
-        grid_scenario.search.grid_points =
-            ((opts.lp_grid_points - 1) * opts.certification_factor + 1).max(s.search.grid_points);
+        let spec = p.problem.grid;
+        let grid = spec.with_points(
+            ((opts.lp_grid_points - 1) * opts.certification_factor + 1).max(spec.grid_points),
+        );
         Self {
             sigma,
             t,
@@ -422,7 +439,7 @@ impl Certification {
             lo,
             fine: false,
             round: 0,
-            grid_scenario,
+            grid,
             extras: Vec::new(),
             targets: PerQuantity([1.0; Quantity::COUNT]),
             lowered: PerQuantity::<bool>::default(),
@@ -436,7 +453,12 @@ impl Certification {
     /// The state before the first round at the fixed transport time `t`
     /// (`planner.duration`), with the LP optimum `solution` there at crossing parameter
     /// `sigma`: the crate's dense checker runs from the first round on.
-    pub(super) fn at_duration(p: &Problem<'_>, sigma: f64, t: f64, solution: LpSolution) -> Self {
+    pub(super) fn at_duration(
+        p: &FixedHoist<'_>,
+        sigma: f64,
+        t: f64,
+        solution: LpSolution,
+    ) -> Self {
         Self {
             fixed: true,
             fine: true,
@@ -447,35 +469,25 @@ impl Certification {
     /// One round: checks the candidate; returns the plan if it certifies, stops after
     /// `max_refinements` rounds, and otherwise corrects the LP (points, limit factors,
     /// hull bounds, corridor margins, a denser grid) and solves for the next candidate.
-    pub(super) fn step(mut self, p: &mut Problem<'_>) -> Result<Step> {
+    pub(super) fn step(mut self, p: &mut FixedHoist<'_>) -> Result<Step> {
         crate::cancel::check(crate::cancel::Loop::Certification)?;
-        let s = p.s;
         let opts = p.opts;
         let sigma = self.sigma;
         let curve = self.solution.curve(&p.basis)?;
         let profile = FlatProfile {
             x2: X2Profile::Spline {
-                start: s.task.start,
+                start: p.problem.start,
                 curve,
             },
             y2: p.hoist(sigma),
         };
-        let (peaks, mut dense, passed) = certification_peaks(
-            p,
-            &profile,
-            sigma,
-            self.t,
-            self.grid_scenario.search.grid_points,
-        );
+        let (peaks, mut dense, passed) =
+            certification_peaks(p, &profile, sigma, self.t, self.grid.grid_points);
         // The crate's dense checker certifies the bracketed T* (and covers the hoist
         // limits); before that, the exact peaks are enough to steer.
-        let check: Option<Check> = self.fine.then(|| {
-            Grid::new(
-                profile.clone(),
-                &GridSpec::from_scenario(&self.grid_scenario),
-            )
-            .check(self.t)
-        });
+        let check: Option<Check> = self
+            .fine
+            .then(|| Grid::new(profile.clone(), &self.grid).check(self.t));
         if let Some(check) = &check {
             for q in lp::LP_QUANTITIES {
                 dense[q] = dense[q].max(check.usage.get(q));
@@ -489,7 +501,7 @@ impl Certification {
         if let Some(check) =
             check.filter(|c| c.singular_at.is_none() && worst <= 1.0 + CERT_TOLERANCE)
         {
-            let crossings = crossings_of(s, &profile.x2, self.t);
+            let crossings = p.problem.crossings_of(&profile.x2, self.t);
             // The six x2-dependent usages from the exact peaks (they include the dense
             // checker's), the hoist limits from the dense checker.
             let mut usage = check.usage;
@@ -512,7 +524,7 @@ impl Certification {
                 infeasible_below: 0.0,
                 bracket_contains_optimum: false,
                 profile: profile.clone(),
-                params: Params::from(&s.crane),
+                params: p.problem.params,
             });
             if !self.fixed {
                 return Ok(Step::Done(Termination::Certified(plan)));
@@ -678,7 +690,7 @@ impl Certification {
                 self.targets,
                 self.t,
                 self.lo,
-                s.search.tolerance,
+                p.o.search.tolerance,
             )?;
             self.t = out.hi;
             self.lo = out.lo;
@@ -741,13 +753,13 @@ impl Certification {
 /// infeasible end is that of the fixed profile only, so the result claims none
 /// (`infeasible_below = 0`, `bracket_contains_optimum = false`): a profile planned with
 /// the jerk in the LP could be faster.
-pub(super) fn slow_to_jerk_limit(s: &Scenario, plan: Plan) -> Result<Plan> {
-    let grid = Grid::new(plan.profile.clone(), &GridSpec::from_scenario(s));
-    let check = |t: f64| crate::search::dense_check(&grid, t, &s.search);
+pub(super) fn slow_to_jerk_limit(p: &Problem<'_>, o: &PlanOptions, plan: Plan) -> Result<Plan> {
+    let grid = Grid::new(plan.profile.clone(), &p.grid);
+    let check = |t: f64| crate::search::dense_check(&grid, t, &o.search);
     let mut checks = 1;
     let first = check(plan.transport_time);
     // A fixed duration is not raised: the plan at that T keeps the jerk or is refused.
-    if let (Some(duration), false) = (s.planner.duration, first.feasible()) {
+    if let (Some(duration), false) = (o.duration, first.feasible()) {
         return Err(Error::Infeasible {
             reason: InfeasibleReason::Duration {
                 duration,
@@ -770,16 +782,16 @@ pub(super) fn slow_to_jerk_limit(s: &Scenario, plan: Plan) -> Result<Plan> {
                 .max(1.0)
                 .cbrt()
                 .max(1.0 + 1e-6);
-            let t = (c.transport_time * step).min(s.search.upper);
+            let t = (c.transport_time * step).min(o.search.upper);
             let next = check(t);
             checks += 1;
             if next.feasible() {
                 break (lo, t, next);
             }
-            if t >= s.search.upper {
+            if t >= o.search.upper {
                 return Err(Error::Infeasible {
                     reason: InfeasibleReason::UpperBoundInfeasible {
-                        upper: s.search.upper,
+                        upper: o.search.upper,
                     },
                     usage: Box::new(next.usage),
                 });
@@ -790,7 +802,7 @@ pub(super) fn slow_to_jerk_limit(s: &Scenario, plan: Plan) -> Result<Plan> {
     };
     let raised = hi > plan.transport_time;
     if raised {
-        while hi - lo > s.search.tolerance {
+        while hi - lo > o.search.tolerance {
             crate::cancel::check(crate::cancel::Loop::Certification)?;
             let mid = 0.5 * (lo + hi);
             let c = check(mid);
@@ -802,7 +814,7 @@ pub(super) fn slow_to_jerk_limit(s: &Scenario, plan: Plan) -> Result<Plan> {
             }
         }
     }
-    let crossings = crossings_of(s, &plan.profile.x2, hi);
+    let crossings = p.crossings_of(&plan.profile.x2, hi);
     // The certified usages stay where T did not move (they are the certification's exact
     // peaks); the jerk's comes from the dense check.
     let mut usage = at_hi.usage;
@@ -833,13 +845,13 @@ pub(super) fn slow_to_jerk_limit(s: &Scenario, plan: Plan) -> Result<Plan> {
 /// passes there; `None` if it does not. The payload's path is the same curve, so its
 /// clearance over the obstacles is unchanged. The result is a fixed-duration plan
 /// (`bracket_contains_optimum = false`, `infeasible_below = 0`).
-pub(super) fn stretched(s: &Scenario, plan: &Plan, t: f64) -> Option<Plan> {
-    let grid = Grid::new(plan.profile.clone(), &GridSpec::from_scenario(s));
-    let check = crate::search::dense_check(&grid, t, &s.search);
+pub(super) fn stretched(p: &Problem<'_>, o: &PlanOptions, plan: &Plan, t: f64) -> Option<Plan> {
+    let grid = Grid::new(plan.profile.clone(), &p.grid);
+    let check = crate::search::dense_check(&grid, t, &o.search);
     if !check.feasible() {
         return None;
     }
-    let crossings = crossings_of(s, &plan.profile.x2, t);
+    let crossings = p.crossings_of(&plan.profile.x2, t);
     Some(Plan {
         transport_time: t,
         obstacle_time: crossings.first().map(|c| c.entry_time),

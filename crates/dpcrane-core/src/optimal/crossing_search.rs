@@ -1,12 +1,12 @@
 //! The search on the crossing parameter σ at a fixed T: u*(T, σ) and its slope from
 //! the LP's dual values, minimized by tangent intersection with bisection as safeguard.
 
-use crate::constraints::{FlatProfile, Grid, GridSpec};
+use crate::constraints::{FlatProfile, Grid};
 use crate::error::{format_value, Error, Result};
 use crate::quantity::{PerQuantity, Quantity};
 
+use super::fixed::FixedHoist;
 use super::lp::{self, LpOutcome, LpSolution};
-use super::problem::Problem;
 
 /// Step of the central differences in σ of the rows and the hoist usage (du*/dσ): σ is
 /// of order 0.5, so ±1e-6 balances the rounding of the rows (~1e-16/1e-6) against the
@@ -57,7 +57,7 @@ const NARROW_HALF_WIDTH: f64 = 2.0;
 pub const NARROW_STEP: f64 = 0.005;
 
 /// Points of the uniform scan of u*(T, σ) over [`tau_min`, `tau_max`] (ends included) of
-/// [`Problem::sigma_multistart`]: u*(T, ·) has several local minima on some scenarios
+/// [`FixedHoist::sigma_multistart`]: u*(T, ·) has several local minima on some scenarios
 /// (a 12 m move over a box: the search from σ0 alone ended at usage 1.406 where σ near
 /// 0.26 gives 1.002), and 13 points put one within 0.05 of every minimum of the default
 /// range.
@@ -66,14 +66,14 @@ pub const NARROW_STEP: f64 = 0.005;
 /// [`tau_max`]: crate::scenario::OptimalOptions::tau_max
 pub const SIGMA_SCAN_POINTS: usize = 13;
 
-/// Local searches [`Problem::sigma_multistart`] starts from the best local minima of its
+/// Local searches [`FixedHoist::sigma_multistart`] starts from the best local minima of its
 /// scan (each within one scan step either side).
 pub const SIGMA_SCAN_STARTS: usize = 2;
 
 /// A crossing parameter σ and u*(T, σ) there.
 type SigmaValue = (f64, f64);
 
-impl Problem<'_> {
+impl FixedHoist<'_> {
     /// Steps (1)–(3) of the module docs: the crossing parameter σ* and a T with
     /// |u*(T, σ*) − 1| ≤ [`USAGE_TOLERANCE`], with the LP optimum there; from the first
     /// guess `guess` and the lower end `lo` of the time search. Without obstacles σ does
@@ -85,7 +85,7 @@ impl Problem<'_> {
     ) -> Result<(f64, f64, LpSolution)> {
         let ones = PerQuantity([1.0; Quantity::COUNT]);
         let sigma0 = self.sigma0();
-        if self.spans.is_empty() {
+        if self.problem.spans.is_empty() {
             let (t, sol) = self.approximate_time(sigma0, &[], ones, guess, lo, USAGE_TOLERANCE)?;
             return Ok((sigma0, t, sol));
         }
@@ -93,12 +93,12 @@ impl Problem<'_> {
         let (a, b) = (self.opts.tau_min, self.opts.tau_max);
         let step = SIGMA_STEP.min(0.25 * (b - a));
         // (1) T0 ≈ T*(σ0). When no T up to search.upper is feasible at σ0, another σ may
-        // have one: σ is chosen at search.upper ([`Problem::sigma_multistart`]), and T0
+        // have one: σ is chosen at search.upper ([`FixedHoist::sigma_multistart`]), and T0
         // is searched there (the error stands if no σ is feasible at search.upper).
         let (mut t_sigma, first) =
             match self.approximate_time(sigma0, &[], ones, guess, lo, COARSE_USAGE_TOLERANCE) {
                 Err(e @ Error::Infeasible { .. }) => {
-                    let upper = self.s.search.upper;
+                    let upper = self.o.search.upper;
                     let ((s1, u1), _) = self.sigma_multistart(upper, a, b, &[sigma0], step)?;
                     if u1.is_nan() || u1 > 1.0 {
                         return Err(e);
@@ -145,13 +145,13 @@ impl Problem<'_> {
     /// At the fixed transport time `t` (`planner.duration`): the crossing parameters to
     /// certify at t, best LP value first. σ* = argmin_σ u*(t, σ) (step (2) of the module
     /// docs at t itself, from σ0, from `hint` (the σ of the searched plan, if known) and
-    /// from a scan of the range: [`Problem::sigma_multistart`]), then the local optimum
+    /// from a scan of the range: [`FixedHoist::sigma_multistart`]), then the local optimum
     /// from σ0 alone if it is another σ: the LP's value on its grid is not the certified
     /// usage, which can favour it (paper scenario at 10 s: 0.416 against 0.420). Without
     /// obstacles σ does not enter: σ0 only.
     pub(super) fn crossings_at(&mut self, t: f64, hint: Option<f64>) -> Result<Vec<f64>> {
         let sigma0 = self.sigma0();
-        if self.spans.is_empty() {
+        if self.problem.spans.is_empty() {
             return Ok(vec![sigma0]);
         }
         let (a, b) = (self.opts.tau_min, self.opts.tau_max);
@@ -189,16 +189,16 @@ impl Problem<'_> {
     /// y2 alone) at T, as [`crate::search::duration_infeasible`] reports it.
     fn singular_at_duration(&self, sigma: f64, t: f64) -> Error {
         let profile = FlatProfile {
-            x2: crate::plan::flat_profile_polynomial(self.s).x2,
+            x2: self.problem.polynomial_profile().x2,
             y2: self.hoist(sigma),
         };
-        let check = Grid::new(profile, &GridSpec::from_scenario(self.s)).check(t);
+        let check = Grid::new(profile, &self.problem.grid).check(t);
         crate::search::duration_infeasible(t, check)
     }
 
     /// u*(T, σ) and du*/dσ (+∞, 0 where singular or infeasible), for the τs search; where
     /// the optional hoist limits bind harder than the LP's limits, their usage and slope
-    /// instead ([`Problem::with_hoist`]).
+    /// instead ([`FixedHoist::with_hoist`]).
     ///
     /// The slope is the envelope-theorem sensitivity of the LP optimum: with the dual
     /// values z_r of the final subset program, du*/dσ = Σ_r z_r ∂g_r/∂σ, where g_r is row
@@ -238,19 +238,22 @@ impl Problem<'_> {
         let e = self.hoist_extrema(sigma);
         let mut u: f64 = 0.0;
         for q in Quantity::time_bounding_hoist() {
-            if let Some(limit) = self.limits.get(q) {
+            if let Some(limit) = self.problem.limits.get(q) {
                 u = u.max(e.peaks[q] / (q.spec().time_scale(t) * limit));
             }
         }
         u
     }
 
-    /// du*/dσ at the LP optimum `sol` (see [`Problem::usage_and_slope`]).
+    /// du*/dσ at the LP optimum `sol` (see [`FixedHoist::usage_and_slope`]).
     pub(super) fn slope(&self, sol: &LpSolution, sigma: f64, t: f64) -> Result<f64> {
         let curve = sol.curve(&self.basis)?;
-        let big_g = self.consts.gravity * t * t;
-        let lim = lp::tau_limits(&self.limits, t);
-        let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
+        let big_g = self.problem.consts().gravity * t * t;
+        let lim = lp::tau_limits(&self.problem.limits, t);
+        let (c, l2) = (
+            self.problem.consts().hook_ratio,
+            self.problem.consts().sling_length,
+        );
         let eps = SIGMA_DIFFERENCE_STEP;
         let g_sum = |sg: f64| -> f64 {
             let sp = sigma + sg * eps;
@@ -260,7 +263,7 @@ impl Problem<'_> {
             for &(row, z) in &sol.duals {
                 let g = match row {
                     lp::DualRow::Crossing(k) => {
-                        curve.value(cr[k].tau) - (cr[k].x - self.s.task.start)
+                        curve.value(cr[k].tau) - (cr[k].x - self.problem.start)
                     }
                     lp::DualRow::Quantity { tau, row, crossing } => {
                         let tau = crossing.map_or(tau, |k| cr[k].tau);
@@ -283,7 +286,7 @@ impl Problem<'_> {
     }
 
     /// argmin_σ u*(T, σ) on [a, b] and the minimum, from several starts: the local search
-    /// [`Problem::sigma_search`] from each of `starts` (step `step`), then a uniform scan
+    /// [`FixedHoist::sigma_search`] from each of `starts` (step `step`), then a uniform scan
     /// of [`SIGMA_SCAN_POINTS`] points on [a, b], and the local search again from its
     /// best [`SIGMA_SCAN_STARTS`] local minima, each within one scan step either side.
     /// The best value of all wins (the first in that order on a tie); returned with the
@@ -338,7 +341,7 @@ impl Problem<'_> {
 
     /// argmin_σ u*(T, σ) on [a, b] and the minimum, starting from x0 (with its LP optimum
     /// at T when known), using the values
-    /// and slopes of [`Problem::usage_and_slope`]: bracket the sign change of the slope
+    /// and slopes of [`FixedHoist::usage_and_slope`]: bracket the sign change of the slope
     /// (steps of `step`, doubling, or secant steps on the slope), then shrink the bracket
     /// by intersecting the tangents at its ends (exact for a V-shaped minimum), with
     /// bisection as the safeguard, to `tau_tolerance`.

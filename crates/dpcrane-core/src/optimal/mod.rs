@@ -14,7 +14,7 @@
 //! T* = min_τs T*(τs). y2 is the hoist profile of eq (44) with pieces of order
 //! `planner.optimal.hoist_order` (15 by default: y2 is C7, so the maps are continuous at ts).
 //!
-//! **Necessary conditions first.** Before any LP, `Problem::usage_floor` gives lower
+//! **Necessary conditions first.** Before any LP, `FixedHoist::usage_floor` gives lower
 //! bounds on the peak usage of every motion of duration T the planner can produce (mean
 //! trolley speed D/T, the bang–bang acceleration 4D/T², and the swing limits through the
 //! maps; D = |xd − xi|). If one exceeds 1 at `search.upper`, the planner returns
@@ -47,7 +47,7 @@
 //!    the plan.
 //!
 //! If no T up to `search.upper` is feasible at σ0, σ is chosen at `search.upper` by
-//! `Problem::sigma_multistart` (local searches and a uniform scan of σ) and step 1 runs
+//! `FixedHoist::sigma_multistart` (local searches and a uniform scan of σ) and step 1 runs
 //! there; the planner reports [`crate::InfeasibleReason::NoFeasibleProgram`] (a search
 //! result, not a proof) only when that finds no feasible σ either.
 //!
@@ -125,8 +125,8 @@ mod bounds;
 mod certify;
 mod coopt;
 mod crossing_search;
+mod fixed;
 pub mod lp;
-mod problem;
 mod row_exchange;
 pub mod sensitivity;
 mod slp;
@@ -134,13 +134,15 @@ mod time_search;
 
 use crate::error::{format_rounded, format_value, Error, InfeasibleReason, Result};
 use crate::plan::Plan;
+use crate::problem::{PlanOptions, Problem};
+use crate::quantity::Quantity;
 use crate::scenario::{HoistMode, Scenario};
 
 use certify::{Certification, Step, Termination};
 pub use certify::{
     CERT_TOLERANCE, DENSIFY_EVERY, MAX_MOVE_POINTS, MOVE_POINTS, REFINE_THRESHOLD, TARGET_MARGIN,
 };
-use problem::Problem;
+use fixed::FixedHoist;
 pub use time_search::MAX_LP_FAILURES;
 
 pub use crate::scenario::MAX_COEFFICIENTS;
@@ -158,26 +160,31 @@ pub const GUESS_FACTOR: f64 = 1.6;
 /// [`crate::InfeasibleReason::Duration`] and its usage.
 pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
     s.validate()?;
-    let Some(duration) = s.planner.duration else {
-        return plan_searched_or_fixed(s);
+    let p = Problem::new(s);
+    plan_optimal_on(&p, &p.options)
+}
+
+/// [`plan_optimal`] of a problem (validated) with options `o`.
+fn plan_optimal_on(p: &Problem<'_>, o: &PlanOptions) -> Result<Plan> {
+    let Some(duration) = o.duration else {
+        return plan_searched_or_fixed(p, o);
     };
-    if s.planner.optimal.hoist == HoistMode::Optimized {
+    if o.optimal.hoist == HoistMode::Optimized {
         // The searched plan held at rest to the duration is one more start
         // (`coopt::held`): a duration at or above T* always plans.
-        let mut free = s.clone();
-        free.planner.duration = None;
-        let searched = plan_searched_or_fixed(&free).ok();
+        let searched = plan_searched_or_fixed(p, &o.with_duration(None)).ok();
         // The plans of the ladder below the duration, each held at rest to the next
         // (`ladder`): usage(duration) ≤ usage(g) for every ladder point g < duration.
         let mut prev: Option<Plan> = None;
         for g in ladder(searched.as_ref(), duration) {
-            let sg = at_duration(s, g);
-            let held_from = searched.as_ref().filter(|p| p.transport_time <= g);
-            let stretched = held_from.and_then(|p| certify::stretched(&sg, p, g));
+            let og = o.with_duration(Some(g));
+            let held_from = searched.as_ref().filter(|pl| pl.transport_time <= g);
+            let stretched = held_from.and_then(|pl| certify::stretched(p, &og, pl, g));
             let plan = coopt::plan_at(
-                &sg,
+                p,
+                &og,
                 g,
-                plan_searched_or_fixed(&sg),
+                plan_searched_or_fixed(p, &og),
                 stretched,
                 held_from,
                 prev.as_ref(),
@@ -189,7 +196,7 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
         }
         unreachable!("the ladder ends at the duration");
     }
-    plan_fixed_duration(s, duration)
+    plan_fixed_duration(p, o, duration)
 }
 
 /// Ratio of the ladder of durations T*·√2^k that a plan at a fixed duration also
@@ -222,16 +229,9 @@ fn ladder(searched: Option<&Plan>, duration: f64) -> Vec<f64> {
     out
 }
 
-/// `s` with `planner.duration` = `t`.
-fn at_duration(s: &Scenario, t: f64) -> Scenario {
-    let mut out = s.clone();
-    out.planner.duration = Some(t);
-    out
-}
-
 /// The fixed hoist at `planner.duration` = `duration`: the searched plan first (with
 /// `search.upper` raised to the duration: any T* up to it serves), whose σ is one start
-/// of the σ search at the duration ([`Problem::crossing_at`]); then the plan at the
+/// of the σ search at the duration ([`FixedHoist::crossing_at`]); then the plan at the
 /// duration, compared with the searched plan stretched to it (when T* ≤ duration and the
 /// dense check passes there): the lower peak usage wins, the planned one on a tie. The
 /// stretched profile is no plan the LP at the duration is bound to find (σ is chosen at
@@ -239,14 +239,13 @@ fn at_duration(s: &Scenario, t: f64) -> Scenario {
 /// limits either: the trolley and the hook are at x2 minus swing terms of order T⁻², so
 /// their accelerations are not those of x2 scaled by (T*/T)² (two boxes: T* = 9.9258 s
 /// stretched to 10 s has trolley acceleration usage 1.035).
-fn plan_fixed_duration(s: &Scenario, duration: f64) -> Result<Plan> {
-    let mut free = s.clone();
-    free.planner.duration = None;
+fn plan_fixed_duration(p: &Problem<'_>, o: &PlanOptions, duration: f64) -> Result<Plan> {
+    let free = o.with_duration(None);
     // The scenario's own search.upper first (the same T* for every duration, so that
     // the ladder is one fixed set); raised to the duration only when it finds no plan.
-    let searched = plan_searched_or_fixed(&free).ok().or_else(|| {
-        free.search.upper = free.search.upper.max(duration);
-        plan_searched_or_fixed(&free).ok()
+    let searched = plan_searched_or_fixed(p, &free).ok().or_else(|| {
+        let raised = free.with_upper(free.search.upper.max(duration));
+        plan_searched_or_fixed(p, &raised).ok()
     });
     let hint = searched
         .as_ref()
@@ -255,16 +254,16 @@ fn plan_fixed_duration(s: &Scenario, duration: f64) -> Result<Plan> {
     // more candidate, so usage(duration) ≤ usage(g) for every ladder point g below it.
     let mut prev: Option<Plan> = None;
     for g in ladder(searched.as_ref(), duration) {
-        let sg = at_duration(s, g);
+        let og = o.with_duration(Some(g));
         let stretched = searched
             .as_ref()
-            .filter(|p| p.transport_time <= g)
-            .and_then(|p| certify::stretched(&sg, p, g));
+            .filter(|pl| pl.transport_time <= g)
+            .and_then(|pl| certify::stretched(p, &og, pl, g));
         let held = prev
             .as_ref()
-            .or(searched.as_ref().filter(|p| p.transport_time <= g))
-            .and_then(|p| coopt::held(&sg, p, g));
-        let mut plan = match (plan_fixed_at(&sg, g, hint), stretched) {
+            .or(searched.as_ref().filter(|pl| pl.transport_time <= g))
+            .and_then(|pl| coopt::held(p, &og, pl, g));
+        let mut plan = match (plan_fixed_at(p, &og, g, hint), stretched) {
             (Ok(own), Some(st)) if st.usage.max() < own.usage.max() => Ok(st),
             (Err(Error::Infeasible { .. } | Error::Solver(_)), Some(st)) => Ok(st),
             (own, _) => own,
@@ -286,41 +285,44 @@ fn plan_fixed_duration(s: &Scenario, duration: f64) -> Result<Plan> {
 
 /// The fixed hoist planned at `duration` (see [`plan_at`]), σ searched also from `hint`;
 /// a trolley jerk limit is kept as in [`plan_searched_or_fixed`].
-fn plan_fixed_at(s: &Scenario, duration: f64, hint: Option<f64>) -> Result<Plan> {
-    if s.limits.trolley_jerk.is_some() {
-        let mut without = s.clone();
-        without.limits.trolley_jerk = None;
-        return certify::slow_to_jerk_limit(s, plan_fixed_at(&without, duration, hint)?);
+fn plan_fixed_at(
+    p: &Problem<'_>,
+    o: &PlanOptions,
+    duration: f64,
+    hint: Option<f64>,
+) -> Result<Plan> {
+    if p.limits_quantity(Quantity::TrolleyJerk) {
+        let without = p.without_limit(Quantity::TrolleyJerk);
+        return certify::slow_to_jerk_limit(p, o, plan_fixed_at(&without, o, duration, hint)?);
     }
-    let mut p = Problem::new(s)?;
-    plan_at(&mut p, duration, hint)
+    let mut f = FixedHoist::new(p, o)?;
+    plan_at(&mut f, duration, hint)
 }
 
 /// [`plan_optimal`] without the fallback of a fixed duration to the searched plan.
-fn plan_searched_or_fixed(s: &Scenario) -> Result<Plan> {
-    if s.planner.optimal.hoist == HoistMode::Optimized && s.planner.duration.is_none() {
-        return coopt::plan(s);
+fn plan_searched_or_fixed(pb: &Problem<'_>, o: &PlanOptions) -> Result<Plan> {
+    if o.optimal.hoist == HoistMode::Optimized && o.duration.is_none() {
+        return coopt::plan(pb, o);
     }
     // The trolley jerk is not a row of the LP: plan without it, then slow the certified
     // profile down to it.
-    if s.limits.trolley_jerk.is_some() {
-        let mut without = s.clone();
-        without.limits.trolley_jerk = None;
-        return certify::slow_to_jerk_limit(s, plan_searched_or_fixed(&without)?);
+    if pb.limits_quantity(Quantity::TrolleyJerk) {
+        let without = pb.without_limit(Quantity::TrolleyJerk);
+        return certify::slow_to_jerk_limit(pb, o, plan_searched_or_fixed(&without, o)?);
     }
-    let mut p = Problem::new(s)?;
-    if let Some(t) = s.planner.duration {
+    let mut p = FixedHoist::new(pb, o)?;
+    if let Some(t) = o.duration {
         return plan_at(&mut p, t, None);
     }
     // Necessary conditions first: if a lower bound on some usage exceeds 1 at
     // search.upper, no T up to it is feasible (and no LP is solved); otherwise the search
     // starts above the largest T they rule out.
-    let floor = p.usage_floor(s.search.upper);
+    let floor = p.usage_floor(o.search.upper);
     if floor.iter().any(|(_, &u)| u > 1.0) {
         return Err(p.floor_infeasible(floor));
     }
-    let lo = s.search.lower.max(p.time_floor());
-    let guess = GUESS_FACTOR * p.distance / s.limits.trolley_velocity;
+    let lo = o.search.lower.max(p.time_floor());
+    let guess = GUESS_FACTOR * pb.distance() / pb.limits_section.trolley_velocity;
     // (1)–(3): σ* and an approximate T*(σ*) with its LP optimum.
     let (sigma, t, solution) = p.crossing_and_time(guess, lo)?;
     // (4): certification, one round per step.
@@ -330,7 +332,7 @@ fn plan_searched_or_fixed(s: &Scenario) -> Result<Plan> {
 
 /// The plan at the fixed transport time `t` (`planner.duration`): the necessary bounds
 /// at t first (one above 1 refuses t with those bounds as the usage), then for each
-/// candidate σ of `Problem::crossings_at` (σ* = argmin_σ u*(t, σ) from several starts,
+/// candidate σ of `FixedHoist::crossings_at` (σ* = argmin_σ u*(t, σ) from several starts,
 /// values and dual slopes as in the τs search; the lower certified usage wins) the
 /// certification rounds of step (4) at t itself: the LP minimizes the peak usage at t,
 /// each round checks its optimum densely (exact peaks, corridor, the crate's dense
@@ -340,7 +342,7 @@ fn plan_searched_or_fixed(s: &Scenario) -> Result<Plan> {
 /// Otherwise t is refused with the usage of the best candidate
 /// ([`InfeasibleReason::Duration`]), or, when the only fault left is the corridor, with
 /// an [`Error::Solver`] naming the obstacle clearance.
-fn plan_at(p: &mut Problem<'_>, t: f64, hint: Option<f64>) -> Result<Plan> {
+fn plan_at(p: &mut FixedHoist<'_>, t: f64, hint: Option<f64>) -> Result<Plan> {
     let floor = p.usage_floor(t);
     if floor.iter().any(|(_, &u)| u > 1.0) {
         return Err(p.floor_infeasible(floor));
@@ -353,7 +355,7 @@ fn plan_at(p: &mut Problem<'_>, t: f64, hint: Option<f64>) -> Result<Plan> {
     // Another candidate σ is certified on a fresh problem (the rounds' corrections are
     // those of their σ); the lower certified usage wins, the first on a tie.
     for &sigma in &sigmas[1..] {
-        let mut q = Problem::new(p.s)?;
+        let mut q = FixedHoist::new(p.problem, p.o)?;
         let other = q.lp_at(sigma, t).and_then(|sol| {
             let state = Certification::at_duration(&q, sigma, t, sol);
             certify(&mut q, state)
@@ -384,7 +386,7 @@ fn lower_usage(a: Result<Plan>, b: Result<Plan>) -> Result<Result<Plan>> {
 
 /// Runs the certification rounds from `state` to their end: the plan, or the error of
 /// how they ended.
-fn certify(p: &mut Problem<'_>, mut state: Certification) -> Result<Plan> {
+fn certify(p: &mut FixedHoist<'_>, mut state: Certification) -> Result<Plan> {
     loop {
         state = match state.step(p)? {
             Step::Next(next) => *next,

@@ -2,12 +2,12 @@
 //! log u* against log T, bracketing T* with the invariant of Algorithm 1, and the errors
 //! of a search that finds no feasible T.
 
-use crate::constraints::{Grid, GridSpec};
+use crate::constraints::Grid;
 use crate::error::{Error, InfeasibleReason, Result};
 use crate::quantity::PerQuantity;
 
+use super::fixed::FixedHoist;
 use super::lp::{self, LpOutcome, LpSetup, LpSolution};
-use super::problem::Problem;
 
 /// Factor by which the time search raises T while no feasible T is known and no secant
 /// estimate is available.
@@ -26,7 +26,7 @@ pub const AIM_PAST: f64 = 0.45;
 pub const ABOVE_BOUND: f64 = 1.01;
 
 /// Smallest bracket width, relative to the guess, of a search that stops early at
-/// |u* − 1| ≤ rel (`Problem::approximate_time`): its T only needs to be near T*, and
+/// |u* − 1| ≤ rel (`FixedHoist::approximate_time`): its T only needs to be near T*, and
 /// 1e-4 is well below the ~rel/2 in T that the usage test allows (u* ∝ T⁻², rel ≥ 1e-3).
 pub const APPROXIMATE_BRACKET: f64 = 1e-4;
 
@@ -46,7 +46,7 @@ pub(super) struct TimeOutcome {
     pub(super) solution: LpSolution,
 }
 
-impl Problem<'_> {
+impl FixedHoist<'_> {
     /// One LP evaluation at T for crossing parameter σ (row generation seeded by the
     /// optimum at the nearest σ evaluated so far).
     pub(super) fn evaluate(&mut self, setup: &LpSetup, sigma: f64, t: f64) -> Result<LpOutcome> {
@@ -58,7 +58,7 @@ impl Problem<'_> {
             .min_by(|a, b| (a.0 - sigma).abs().total_cmp(&(b.0 - sigma).abs()))
             .map(|(from, h)| {
                 let from = *from;
-                if self.spans.is_empty() || from == sigma {
+                if self.problem.spans.is_empty() || from == sigma {
                     return h.clone();
                 }
                 let rows = h
@@ -109,8 +109,8 @@ impl Problem<'_> {
         tol: f64,
         early: Option<f64>,
     ) -> Result<TimeOutcome> {
-        let upper = self.s.search.upper;
-        let lo0 = lo.max(self.s.search.lower);
+        let upper = self.o.search.upper;
+        let lo0 = lo.max(self.o.search.lower);
         let mut lo = lo0;
         if lo >= upper {
             return Err(self.infeasible());
@@ -198,7 +198,7 @@ impl Problem<'_> {
                 if failures > MAX_LP_FAILURES {
                     return Err(self.solver_error(format!(
                         "the LP failed {failures} times while bracketing T* in [{lo} s, {h} s] (to search.tolerance = {} s)",
-                        self.s.search.tolerance
+                        self.o.search.tolerance
                     )));
                 }
                 t = if h - t > 0.1 * tol {
@@ -250,7 +250,7 @@ impl Problem<'_> {
         // A positive search.lower that is still the lower end was never evaluated (the
         // bounds did not rule it out, and no LP below T* was infeasible): Algorithm 1
         // would claim it infeasible. Decide it; if it is feasible, it is the result.
-        let lower = self.s.search.lower;
+        let lower = self.o.search.lower;
         if lower > 0.0 && lo == lower && h > lower && !infeasible.contains(&lower) {
             if let LpOutcome::Solved(sol) = self.evaluate(setup, sigma, lower)? {
                 if sol.usage <= 1.0 {
@@ -272,17 +272,17 @@ impl Problem<'_> {
     /// [`Error::Solver`] for LPs clarabel could not finish: `what` happened, the first
     /// failure (status, T, and the size of each quantity's rows), and the scenario
     /// quantities that set the scales: the travel, the six limits by field, and the
-    /// necessary lower bounds of `Problem::usage_floor` at the T of the failure.
+    /// necessary lower bounds of `FixedHoist::usage_floor` at the T of the failure.
     pub(super) fn solver_error(&self, what: String) -> Error {
         let (at, msg) = match &self.failure {
             Some((t, m)) => (Some(*t), m.as_str()),
             None => (None, "none recorded"),
         };
-        let t = &self.s.task;
+        let t = self.problem;
         let limits = lp::LP_QUANTITIES
             .iter()
             .filter_map(|&q| {
-                let v = self.s.limits.get(q)?;
+                let v = self.problem.limits_section.get(q)?;
                 Some(format!("{} = {v}", q.spec().limit_field))
             })
             .collect::<Vec<_>>()
@@ -300,7 +300,7 @@ impl Problem<'_> {
         });
         Error::Solver(format!(
             "{what}; first failure: {msg}; scenario: task.start = {}, task.target = {} (travel {} m), crane.gravity = {}, {limits}{floor}",
-            t.start, t.target, self.distance, self.s.crane.gravity
+            t.start, t.target, self.problem.distance(), self.problem.consts().gravity
         ))
     }
 
@@ -309,16 +309,16 @@ impl Problem<'_> {
         if self.failure.is_some() {
             return self.solver_error(format!(
                 "no feasible T found up to search.upper = {} s, and an LP failed on the way (its T is unknown, not infeasible)",
-                self.s.search.upper
+                self.o.search.upper
             ));
         }
         // Report the usage of the paper's polynomial plan at the upper end, which names
         // the limit in the way.
-        let profile = crate::plan::flat_profile_polynomial(self.s);
-        let check = Grid::new(profile, &GridSpec::from_scenario(self.s)).check(self.s.search.upper);
+        let profile = self.problem.polynomial_profile();
+        let check = Grid::new(profile, &self.problem.grid).check(self.o.search.upper);
         Error::Infeasible {
             reason: InfeasibleReason::NoFeasibleProgram {
-                upper: self.s.search.upper,
+                upper: self.o.search.upper,
             },
             usage: Box::new(check.usage),
         }
@@ -348,7 +348,7 @@ impl Problem<'_> {
         )
     }
 
-    /// A T with |u*(T, σ) − 1| ≤ `rel` (the bracketing search of [`Problem::min_time`],
+    /// A T with |u*(T, σ) − 1| ≤ `rel` (the bracketing search of [`FixedHoist::min_time`],
     /// stopped early), with the LP optimum there; or the bracketed T* if that comes first.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn approximate_time(
@@ -362,7 +362,7 @@ impl Problem<'_> {
     ) -> Result<(f64, LpSolution)> {
         let setup = self.setup(sigma, extras).with_targets(targets);
         let bound = self.hoist_bound(sigma).max(lo);
-        let tol = self.s.search.tolerance.max(APPROXIMATE_BRACKET * guess);
+        let tol = self.o.search.tolerance.max(APPROXIMATE_BRACKET * guess);
         let out = self.min_time(
             &setup,
             sigma,

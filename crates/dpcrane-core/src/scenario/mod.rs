@@ -128,6 +128,15 @@ impl Scenario {
         }
     }
 
+    /// The same scenario on the ideal plant (`[plant]` at its defaults: the planner's
+    /// model without damping, loads, initial swing or parameter errors).
+    pub(crate) fn with_ideal_plant(&self) -> Self {
+        Self {
+            plant: Plant::default(),
+            ..self.clone()
+        }
+    }
+
     /// The obstacles in the direction of travel, with required levels, merged where they
     /// touch ([`crate::obstacle::obstacle_spans`]); the paper form gives one zero-width
     /// span at `task.obstacle_position` with level `task.obstacle_top`.

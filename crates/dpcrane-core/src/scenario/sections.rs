@@ -181,6 +181,19 @@ impl Limits {
             Quantity::HoistJerk => self.hoist_jerk,
         }
     }
+
+    /// The field of an optional limit (`None` for the paper's six, which every scenario
+    /// sets).
+    pub fn optional_mut(&mut self, q: Quantity) -> Option<&mut Option<f64>> {
+        match q {
+            Quantity::HoistVelocity => Some(&mut self.hoist_velocity),
+            Quantity::HoistAcceleration => Some(&mut self.hoist_acceleration),
+            Quantity::MinRopeLength => Some(&mut self.min_rope_length),
+            Quantity::TrolleyJerk => Some(&mut self.trolley_jerk),
+            Quantity::HoistJerk => Some(&mut self.hoist_jerk),
+            _ => None,
+        }
+    }
 }
 
 /// How the transport time is searched (Algorithm 1).

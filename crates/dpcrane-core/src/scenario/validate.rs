@@ -14,6 +14,14 @@ use crate::obstacle::obstacle_violations;
 use crate::quantity::SPECS;
 
 impl OptimalOptions {
+    /// Whether the rules that relate the B-spline sizes hold (a planner that plans
+    /// with other sizes than the scenario's checks them).
+    pub(crate) fn sizes_valid(&self) -> bool {
+        let mut v = Vec::new();
+        self.size_violations(&mut v);
+        v.is_empty()
+    }
+
     /// Appends the violations of the rules that relate the B-spline sizes (field paths
     /// under `planner.optimal`; each option's own rule is in [`FIELDS`]).
     fn size_violations(&self, v: &mut Vec<Violation>) {
@@ -111,6 +119,11 @@ impl Scenario {
     /// rule of each field of [`FIELDS`], in table order, with the rules that relate
     /// fields after the last field they read.
     pub fn violations(&self) -> Vec<Violation> {
+        self.violations_as(self.planner.method)
+    }
+
+    /// [`Scenario::violations`] as if `planner.method` were `method`.
+    fn violations_as(&self, method: Method) -> Vec<Violation> {
         let mut rows = Rows::new(self);
         // Each section's rules follow the per-field rules of the last row they read.
         rows.through("control.max_hoist_force");
@@ -121,7 +134,7 @@ impl Scenario {
         rows.through("task.clearance");
         self.wall_and_box_violations(&mut rows.v);
         self.search_violations(&mut rows.v);
-        self.planner_violations(&mut rows.v);
+        self.planner_violations(method, &mut rows.v);
         rows.through("planner.optimal.degree");
         self.planner.optimal.size_violations(&mut rows.v);
         rows.through("planner.optimal.hoist_order");
@@ -373,12 +386,12 @@ impl Scenario {
     }
 
     /// `[planner]`: the hoist order and method each crane model and limit needs.
-    fn planner_violations(&self, v: &mut Vec<Violation>) {
+    fn planner_violations(&self, method: Method, v: &mut Vec<Violation>) {
         let single = self.single();
         // x⁽³⁾ involves y2⁽⁷⁾ ((11) through θ1″, (21)): a hoist of order below 15 is not
         // C7 at its breakpoints, where ẍ then jumps (an unbounded trolley jerk).
         if self.limits.trolley_jerk.is_some()
-            && self.planner.method == Method::Polynomial
+            && method == Method::Polynomial
             && self.planner.hoist_order < MIN_JERK_HOIST_ORDER
         {
             v.push(Violation::number(
@@ -387,7 +400,7 @@ impl Scenario {
                 format!("must be at least {MIN_JERK_HOIST_ORDER} with limits.trolley_jerk (x⁽³⁾ involves y2⁽⁷⁾, continuous only for a hoist of order 15 or more)"),
             ));
         }
-        if single && self.planner.method == Method::Optimal {
+        if single && method == Method::Optimal {
             v.push(Violation {
                 field: "planner.method".into(),
                 value: Method::Optimal.name().into(),
@@ -397,7 +410,7 @@ impl Scenario {
         // A single pendulum's θ̇, ẋ and l̇ involve tan θ′, hence y2‴: a hoist of order
         // below 7 is not C3 at its breakpoints, where they then jump.
         if single
-            && self.planner.method == Method::Polynomial
+            && method == Method::Polynomial
             && self.planner.hoist_order < MIN_SINGLE_HOIST_ORDER
         {
             v.push(Violation::number(
@@ -410,7 +423,7 @@ impl Scenario {
         // of order below 11 is not C5 at its breakpoints, where l̈ then jumps.
         if single
             && self.limits.hoist_jerk.is_some()
-            && self.planner.method == Method::Polynomial
+            && method == Method::Polynomial
             && self.planner.hoist_order < MIN_SINGLE_HOIST_JERK_ORDER
         {
             v.push(Violation::number(
@@ -467,7 +480,13 @@ impl Scenario {
 
     /// Validates the scenario: `Ok(())` or [`Error::Invalid`] listing every violation.
     pub fn validate(&self) -> Result<()> {
-        let v = self.violations();
+        self.validate_as(self.planner.method)
+    }
+
+    /// [`Scenario::validate`] as if `planner.method` were `method` (a planner that calls
+    /// another one checks the scenario for it).
+    pub(crate) fn validate_as(&self, method: Method) -> Result<()> {
+        let v = self.violations_as(method);
         if v.is_empty() {
             Ok(())
         } else {

@@ -13,7 +13,7 @@ impl Setup<'_> {
         let tol = 1e-9 / self.span.abs();
         let excess = |tau: f64| {
             let v = xc.value(tau);
-            (yc.value(tau) - self.depth)
+            (yc.value(tau) - self.problem.depth)
                 .max(-tol - v)
                 .max(v - 1.0 - tol)
         };
@@ -38,19 +38,20 @@ impl Setup<'_> {
         // and the rope is no longer than at rest (y2 ≤ li).
         let tol = 1e-9 / self.span.abs();
         let edges: Vec<(f64, f64, f64, f64)> = self
+            .problem
             .spans
             .iter()
             .zip(self.crossings(&xc))
             .map(|(sp, (te, tx, _))| {
-                let e = (sp.entry - self.start) / self.span;
-                let x = (sp.exit - self.start) / self.span;
+                let e = (sp.entry - self.problem.start) / self.span;
+                let x = (sp.exit - self.problem.start) / self.span;
                 (te, e, tx, x)
             })
             .collect();
         for i in 0..dense {
             let tau = i as f64 / (dense - 1) as f64;
             let v = xc.value(tau);
-            if !(-tol..=1.0 + tol).contains(&v) || yc.value(tau) > self.depth + 1e-9 {
+            if !(-tol..=1.0 + tol).contains(&v) || yc.value(tau) > self.problem.depth + 1e-9 {
                 return false;
             }
             for &(te, e, tx, x) in &edges {
@@ -127,13 +128,15 @@ impl Setup<'_> {
     /// The dense check's grid of a shape: `certification_factor` times the LP grid's
     /// uniform points (never fewer than `search.grid_points`).
     pub(super) fn dense_grid(&self, sh: &Shape) -> Grid {
-        let mut spec = GridSpec::from_scenario(self.s);
-        spec.grid_points = self.dense_points().max(self.s.search.grid_points);
-        Grid::new(self.profile(sh), &spec)
+        let spec = self.problem.grid;
+        Grid::new(
+            self.profile(sh),
+            &spec.with_points(self.dense_points().max(spec.grid_points)),
+        )
     }
 
     pub(super) fn dense_points(&self) -> usize {
-        let o = &self.s.planner.optimal;
+        let o = &self.o.optimal;
         (o.hoist_grid_points - 1) * o.certification_factor + 1
     }
 

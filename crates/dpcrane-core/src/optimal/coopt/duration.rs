@@ -19,7 +19,12 @@ pub const MAX_HELD_POINTS: usize = 200_001;
 /// (11) is continuous there; y2‴ may jump to 0, which no limit's peak sees. A piecewise
 /// y2 (the fixed hoist) keeps its moves, their τ compressed by r. `None` unless x2 is a
 /// spline (an optimal plan) and the held profile's check passes.
-pub(in crate::optimal) fn held(s: &Scenario, p: &Plan, t: f64) -> Option<Plan> {
+pub(in crate::optimal) fn held(
+    pb: &Problem<'_>,
+    opts: &PlanOptions,
+    p: &Plan,
+    t: f64,
+) -> Option<Plan> {
     let r = p.transport_time / t;
     if !(r > 0.0 && r <= 1.0) {
         return None;
@@ -60,17 +65,18 @@ pub(in crate::optimal) fn held(s: &Scenario, p: &Plan, t: f64) -> Option<Plan> {
             y2,
         }
     };
-    let o = &s.planner.optimal;
+    let o = &opts.optimal;
     let dense = (o.hoist_grid_points.max(o.lp_grid_points) - 1) * o.certification_factor + 1;
-    let mut spec = GridSpec::from_scenario(s);
-    spec.grid_points = (((dense - 1) as f64 / r).ceil() as usize + 1)
-        .max(s.search.grid_points)
-        .min(MAX_HELD_POINTS);
+    let spec = pb.grid.with_points(
+        (((dense - 1) as f64 / r).ceil() as usize + 1)
+            .max(pb.grid.grid_points)
+            .min(MAX_HELD_POINTS),
+    );
     let check = Grid::new(profile.clone(), &spec).check(t);
     if check.singular_at.is_some() || !check.feasible() {
         return None;
     }
-    let crossings = crossings_of(s, &profile.x2, t);
+    let crossings = pb.crossings_of(&profile.x2, t);
     Some(Plan {
         transport_time: t,
         obstacle_time: crossings.first().map(|c| c.entry_time),
@@ -98,14 +104,15 @@ pub(in crate::optimal) fn held(s: &Scenario, p: &Plan, t: f64) -> Option<Plan> {
 /// the lowest usage found (that of `fixed`'s error when it is lower); with no certified
 /// candidate at all, `fixed`'s error.
 pub(in crate::optimal) fn plan_at(
-    s: &Scenario,
+    pb: &Problem<'_>,
+    o: &PlanOptions,
     t: f64,
     fixed: Result<Plan>,
     stretched: Option<Plan>,
     searched: Option<&Plan>,
     prev: Option<&Plan>,
 ) -> Result<Plan> {
-    let held = prev.or(searched).and_then(|p| held(s, p, t));
+    let held = prev.or(searched).and_then(|p| held(pb, o, p, t));
     let mut starts: Vec<Plan> = fixed
         .iter()
         .cloned()
@@ -118,7 +125,7 @@ pub(in crate::optimal) fn plan_at(
     if starts.is_empty() && !matches!(fixed, Err(Error::Infeasible { .. })) {
         return fixed;
     }
-    let mut setup = Setup::new(s)?;
+    let mut setup = Setup::new(pb, o)?;
     let best = starts.first().cloned();
     // The SLP starts from the shape of least merit at t among the start plans' and the
     // searched and previous plans' own shapes (time-scaled to t, certified or not): a
@@ -132,17 +139,14 @@ pub(in crate::optimal) fn plan_at(
         .filter(Shape::is_finite)
         .collect();
     if starts.is_empty() {
-        shapes.push(setup.fit(&crate::plan::flat_profile_polynomial(s)));
+        shapes.push(setup.fit(&pb.polynomial_profile()));
     }
     let mut sh = shapes
         .iter()
         .map(|sh| (setup.eval(sh, t).merit(), sh))
         .filter(|(m, _)| !m.is_nan())
         .min_by(|a, b| a.0.total_cmp(&b.0))
-        .map_or_else(
-            || setup.fit(&crate::plan::flat_profile_polynomial(s)),
-            |(_, sh)| sh.clone(),
-        );
+        .map_or_else(|| setup.fit(&pb.polynomial_profile()), |(_, sh)| sh.clone());
     let mut best = best;
     if !sh.is_finite() {
         // Only a start plan (or, without one, the fixed-hoist planner's error).
@@ -187,7 +191,7 @@ pub(in crate::optimal) fn plan_at(
             // over a swing limit gives way to the held T* plan (verified by `plan`: the
             // same motion).
             let within = |p: &Plan| {
-                nonlinear_swing_usage(s, p)
+                nonlinear_swing_usage(pb, p)
                     .is_none_or(|u| u.iter().all(|&u| u <= 1.0 + NONLINEAR_TOLERANCE))
             };
             match held {

@@ -95,18 +95,17 @@ pub(super) use plan::plan;
 use nalgebra::{DMatrix, DVector};
 
 use crate::basis::bspline::{BSplineBasis, BSplineCurve, BasisJets};
-use crate::constraints::{FlatProfile, Grid, GridSpec, LimitSet, X2Profile};
-use crate::dynamics::Params;
+use crate::constraints::{FlatProfile, Grid, X2Profile};
 use crate::error::{Error, InfeasibleReason, Result};
 use crate::hoist::HoistProfile;
 use crate::jet::Jet;
 use crate::numeric::{golden_section_max, Interior};
-use crate::obstacle::ObstacleSpan;
-use crate::plan::{crossings_of, Plan};
+use crate::plan::Plan;
+use crate::problem::{PlanOptions, Problem};
 use crate::quantity::{Bound, Quantity, Usage};
-use crate::scenario::{HoistMode, Method, Scenario};
+use crate::scenario::{HoistMode, Method};
 
-use super::lp::{quantity_map, signed_quantities, tau_limits, MapConstants, LP_QUANTITIES};
+use super::lp::{quantity_map, signed_quantities, tau_limits, LP_QUANTITIES};
 use super::sensitivity::{g_derivatives, jerk_derivatives, y_derivatives};
 use super::slp::{self, LinRow, Objective, Program};
 
@@ -211,20 +210,20 @@ enum TimeMode {
     Fixed,
 }
 
-/// Everything of the problem that does not depend on T or the iterate.
+/// The co-optimizer's view of a [`Problem`]: the splines, the LP grid and its jets,
+/// what does not depend on T or the iterate, and the hints its LPs learn.
 struct Setup<'a> {
-    s: &'a Scenario,
+    /// The problem (limits, constants, spans, travel).
+    problem: &'a Problem<'a>,
+    /// The options planned with.
+    o: &'a PlanOptions,
     xb: BSplineBasis,
     yb: BSplineBasis,
     taus: Vec<f64>,
     xjets: Vec<BasisJets<8>>,
     yjets: Vec<BasisJets<8>>,
-    start: f64,
+    /// xd − xi, m (signed): the unit of ξ.
     span: f64,
-    depth: f64,
-    consts: MapConstants,
-    limits: LimitSet,
-    spans: Vec<ObstacleSpan>,
     /// Smallest Y: l2 + `limits.min_rope_length` + [`ROPE_MARGIN`]; without that limit
     /// [`HEADROOM`] above the highest obstacle level.
     y_min: f64,

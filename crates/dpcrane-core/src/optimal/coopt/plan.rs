@@ -14,11 +14,11 @@ use super::*;
 /// speed (a 12 m move over three boxes with 5° and 10°/s limits, hoist ≤ 0.5 m/s: the
 /// payload swing rate reached 10.161°/s). A tightened plan's usage is against the limits
 /// of `s`.
-pub(in crate::optimal) fn plan(s: &Scenario) -> Result<Plan> {
-    let mut p = plan_linear(s)?;
-    let mut tightened = s.clone();
+pub(in crate::optimal) fn plan(pb: &Problem<'_>, o: &PlanOptions) -> Result<Plan> {
+    let mut p = plan_linear(pb, o)?;
+    let mut limits = pb.limits_section.clone();
     for round in 0..=MAX_NONLINEAR_ROUNDS {
-        let Some(usage) = nonlinear_swing_usage(s, &p) else {
+        let Some(usage) = nonlinear_swing_usage(pb, &p) else {
             break;
         };
         if usage.iter().all(|&u| u <= 1.0 + NONLINEAR_TOLERANCE) {
@@ -31,17 +31,17 @@ pub(in crate::optimal) fn plan(s: &Scenario) -> Result<Plan> {
                 NONLINEAR_TOLERANCE * 100.0
             )));
         }
-        for (limit, u) in swing_limits(&mut tightened.limits).into_iter().zip(usage) {
+        for (limit, u) in swing_limits(&mut limits).into_iter().zip(usage) {
             if u > 1.0 + NONLINEAR_TOLERANCE {
                 *limit *= (1.0 - 0.25 * NONLINEAR_TOLERANCE) / u;
             }
         }
-        p = plan_linear(&tightened)?;
-        // The usage against the limits of s, on the certification's dense grid.
-        let o = &s.planner.optimal;
-        let mut spec = GridSpec::from_scenario(s);
-        spec.grid_points =
-            ((o.hoist_grid_points - 1) * o.certification_factor + 1).max(s.search.grid_points);
+        p = plan_linear(&pb.with_limits(limits.clone()), o)?;
+        // The usage against the limits of the problem, on the certification's dense grid.
+        let oo = &o.optimal;
+        let spec = pb.grid.with_points(
+            ((oo.hoist_grid_points - 1) * oo.certification_factor + 1).max(pb.grid.grid_points),
+        );
         let check = Grid::new(p.profile.clone(), &spec).check(p.transport_time);
         p.usage = check.usage;
         p.active_constraint = check.usage.active();
@@ -52,14 +52,10 @@ pub(in crate::optimal) fn plan(s: &Scenario) -> Result<Plan> {
 /// [`plan`] on the linearized maps only: the shortest certified plan of the co-optimizer
 /// and its starts (the fixed-hoist optimal and the polynomial plan); only when neither
 /// start plans, the fixed-hoist planner's error.
-pub(super) fn plan_linear(s: &Scenario) -> Result<Plan> {
-    let mut fixed_s = s.clone();
-    fixed_s.planner.optimal.hoist = HoistMode::Fixed;
-    let fixed = super::super::plan_searched_or_fixed(&fixed_s);
-    let poly = crate::plan::plan_polynomial(&{
-        let mut p = s.clone();
-        p.planner.method = Method::Polynomial;
-        p
+pub(super) fn plan_linear(pb: &Problem<'_>, o: &PlanOptions) -> Result<Plan> {
+    let fixed = super::super::plan_searched_or_fixed(pb, &o.with_hoist(HoistMode::Fixed));
+    let poly = pb.validate_as(Method::Polynomial).and_then(|()| {
+        crate::plan::plan_polynomial_on(pb, &o.with_method(Method::Polynomial), &mut None)
     });
     let mut starts: Vec<&Plan> = [fixed.as_ref().ok(), poly.as_ref().ok()]
         .into_iter()
@@ -71,8 +67,8 @@ pub(super) fn plan_linear(s: &Scenario) -> Result<Plan> {
     if starts.is_empty() && !matches!(fixed, Err(Error::Infeasible { .. })) {
         return fixed;
     }
-    let mut setup = Setup::new(s)?;
-    let upper = s.search.upper;
+    let mut setup = Setup::new(pb, o)?;
+    let upper = o.search.upper;
     // Without a start plan (a tight hoist limit breaks both at every T up to
     // search.upper) the SLP starts from the polynomial shape at search.upper: the merit
     // test lowers its peak usage, and only a certified T ≤ search.upper makes a plan.
@@ -82,23 +78,19 @@ pub(super) fn plan_linear(s: &Scenario) -> Result<Plan> {
             setup.fit(&first.profile),
             first.transport_time,
         ),
-        None => (
-            None,
-            setup.fit(&crate::plan::flat_profile_polynomial(s)),
-            upper,
-        ),
+        None => (None, setup.fit(&pb.polynomial_profile()), upper),
     };
     if sh.is_finite() {
         slp_rounds(&mut setup, sh, t, &mut best)?;
     }
     // More coefficients than the defaults: the default-size plan is a candidate, and
     // when it is shorter than the SLP's plan, the SLP runs again from it.
-    if let Some(coarse) = coarse_plan(s) {
+    if let Some(coarse) = coarse_plan(pb, o) {
         if best
             .as_ref()
             .is_none_or(|b| coarse.transport_time < b.transport_time)
         {
-            let mut again = Setup::new(s)?;
+            let mut again = Setup::new(pb, o)?;
             let sh = again.fit(&coarse.profile);
             let t = coarse.transport_time;
             best = Some(coarse);
@@ -125,10 +117,11 @@ pub(super) fn slp_rounds(
     mut t: f64,
     best: &mut Option<Plan>,
 ) -> Result<()> {
-    let upper = setup.s.search.upper;
+    let upper = setup.o.search.upper;
     let mut radius = INITIAL_RADIUS;
     // Time steps only with a hoist limit (module docs, "T").
-    radius.no_time = !Quantity::time_bounding_hoist().any(|q| setup.limits.get(q).is_some());
+    radius.no_time =
+        !Quantity::time_bounding_hoist().any(|q| setup.problem.limits.get(q).is_some());
     for round in 0..=MAX_POINT_REFINEMENTS {
         crate::cancel::check(crate::cancel::Loop::Slp)?;
         let (next, tn) = setup.optimize(sh, t, &mut radius, TimeMode::Shortest);
@@ -167,8 +160,8 @@ pub(super) fn slp_rounds(
 /// ≤ T(default, default) (hoist limits 1/1: 100 + 100 coefficients planned 5.7170 s, the
 /// default-size plan, while 100 + 40 planned 5.6993 s). Each coarser plan is planned
 /// anew: with both sizes above the defaults, the default-size plan is planned twice.
-pub(super) fn coarse_plan(s: &Scenario) -> Option<Plan> {
-    let o = &s.planner.optimal;
+pub(super) fn coarse_plan(pb: &Problem<'_>, opts: &PlanOptions) -> Option<Plan> {
+    let o = &opts.optimal;
     let d = crate::scenario::OptimalOptions::default();
     let finer = o.coefficients >= d.coefficients
         && o.hoist_coefficients >= d.hoist_coefficients
@@ -187,11 +180,11 @@ pub(super) fn coarse_plan(s: &Scenario) -> Option<Plan> {
     sizes
         .into_iter()
         .filter_map(|(nx, ny)| {
-            let mut c = s.clone();
-            c.planner.optimal.coefficients = nx;
-            c.planner.optimal.hoist_coefficients = ny;
-            c.validate().ok()?;
-            plan(&c).ok()
+            let mut c = opts.clone();
+            c.optimal.coefficients = nx;
+            c.optimal.hoist_coefficients = ny;
+            c.optimal.sizes_valid().then_some(())?;
+            plan(pb, &c).ok()
         })
         .min_by(|a, b| a.transport_time.total_cmp(&b.transport_time))
 }
@@ -214,21 +207,20 @@ pub(super) fn swing_limits(l: &mut crate::scenario::Limits) -> [&mut f64; 4] {
 }
 
 /// The peak swing angles and rates of `p` prescribed to the nonlinear model (ideal plant),
-/// each over its limit in `s`, in the order of [`swing_limits`]; `None` for the single
+/// each over its limit in `pb`, in the order of [`swing_limits`]; `None` for the single
 /// pendulum or when the simulation does not run.
-pub(super) fn nonlinear_swing_usage(s: &Scenario, p: &Plan) -> Option<[f64; 4]> {
-    if s.crane.model == crate::scenario::CraneModel::Single {
+pub(super) fn nonlinear_swing_usage(pb: &Problem<'_>, p: &Plan) -> Option<[f64; 4]> {
+    if pb.params.model == crate::scenario::CraneModel::Single {
         return None;
     }
-    let mut ideal = s.clone();
-    ideal.plant = Default::default();
+    let ideal = pb.ideal_plant();
     let options = crate::simulate::SimOptions {
         controller: crate::simulate::Controller::Prescribed,
         record_every: 0,
         ..Default::default()
     };
     let m = crate::simulate::simulate(&ideal, p, &options).ok()?.metrics;
-    let l = &s.limits;
+    let l = &pb.limits_section;
     Some([
         m.max_hook_swing_deg / l.hook_swing_deg,
         m.max_payload_swing_deg / l.payload_swing_deg,

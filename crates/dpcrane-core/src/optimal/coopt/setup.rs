@@ -7,17 +7,17 @@ use super::linearize::first7;
 use super::*;
 
 impl<'a> Setup<'a> {
-    pub(super) fn new(s: &'a Scenario) -> Result<Self> {
-        let o = &s.planner.optimal;
+    pub(super) fn new(problem: &'a Problem<'a>, opts: &'a PlanOptions) -> Result<Self> {
+        let o = &opts.optimal;
         let xb = BSplineBasis::uniform(o.degree, o.coefficients)?;
         let yb = BSplineBasis::uniform(o.hoist_degree, o.hoist_coefficients)?;
         let m = o.hoist_grid_points;
         let taus: Vec<f64> = (0..m).map(|i| i as f64 / (m - 1) as f64).collect();
-        let c = &s.crane;
-        let limits = LimitSet::from_scenario(s);
+        let limits = problem.limits;
         let yfix = HOIST_FIXED_PER_END;
         Ok(Self {
-            s,
+            problem,
+            o: opts,
             xjets: taus.iter().map(|&t| xb.jets::<8>(t)).collect(),
             yjets: taus.iter().map(|&t| yb.jets::<8>(t)).collect(),
             nxf: xb.len() - 2 * FIXED_PER_END,
@@ -26,27 +26,23 @@ impl<'a> Setup<'a> {
             xb,
             yb,
             taus,
-            start: s.task.start,
-            span: s.task.target - s.task.start,
-            depth: s.task.depth,
-            consts: MapConstants::new(c.hook_mass, c.payload_mass, c.sling_length, c.gravity),
+            span: problem.target - problem.start,
             y_min: match limits.get(Quantity::MinRopeLength) {
-                Some(l) => c.sling_length + l + ROPE_MARGIN,
+                Some(l) => problem.consts().sling_length + l + ROPE_MARGIN,
                 // Without a rope limit the payload is raised no higher than HEADROOM above
                 // what the obstacles require (the highest level of the spans): a rope
                 // shortened towards 0 swings faster than the linearized maps describe
                 // (with vh = 2 the LP would take l1 to 0.1 mm and the prescribed
                 // simulation's hook swing rate to 115°/s).
                 None => {
-                    s.obstacle_spans()
+                    problem
+                        .spans
                         .iter()
                         .map(|sp| sp.level)
-                        .fold(s.task.depth, f64::min)
+                        .fold(problem.depth, f64::min)
                         - HEADROOM
                 }
             },
-            limits,
-            spans: s.obstacle_spans(),
             solves: 0,
             hint: Vec::new(),
             time_hint: Vec::new(),
@@ -70,10 +66,11 @@ impl<'a> Setup<'a> {
         .expect("coefficient count");
         FlatProfile {
             x2: X2Profile::Spline {
-                start: self.start,
+                start: self.problem.start,
                 curve: x,
             },
-            y2: HoistProfile::spline(self.depth, self.ycurve(sh)).expect("degree ≥ 9 (FIELDS)"),
+            y2: HoistProfile::spline(self.problem.depth, self.ycurve(sh))
+                .expect("degree ≥ 9 (FIELDS)"),
         }
     }
 
@@ -96,7 +93,8 @@ impl<'a> Setup<'a> {
                 let k = q.spec().time_power;
                 // k! of the τ-derivative row of y2 (exact for k ≤ 3).
                 let factorial = (1..=k).product::<i32>() as f64;
-                self.limits
+                self.problem
+                    .limits
                     .get(q)
                     .map(|l| (k as usize, factorial, l * t.powi(k)))
             })
@@ -106,17 +104,21 @@ impl<'a> Setup<'a> {
     /// The trolley jerk limit in τ units at T (limit · T³), if set.
     pub(super) fn jerk_limit(&self, t: f64) -> Option<f64> {
         let q = Quantity::TrolleyJerk;
-        self.limits.get(q).map(|l| l * t.powi(q.spec().time_power))
+        self.problem
+            .limits
+            .get(q)
+            .map(|l| l * t.powi(q.spec().time_power))
     }
 
     /// (τ, span index) of every edge crossing of ξ (entry and exit), solved exactly.
     pub(super) fn crossings(&self, x: &BSplineCurve) -> Vec<(f64, f64, f64)> {
         // (τ_entry, τ_exit, level)
-        self.spans
+        self.problem
+            .spans
             .iter()
             .map(|sp| {
-                let e = x.crossing((sp.entry - self.start) / self.span);
-                let q = x.crossing((sp.exit - self.start) / self.span);
+                let e = x.crossing((sp.entry - self.problem.start) / self.span);
+                let q = x.crossing((sp.exit - self.problem.start) / self.span);
                 (e, q, sp.level)
             })
             .collect()
@@ -135,11 +137,14 @@ impl<'a> Setup<'a> {
     /// Peak usage at T on the LP grid (exact) of a shape given by its [`Setup::taylors`];
     /// +∞ where the maps are singular.
     pub(super) fn usage_at(&self, tay: &[([f64; 8], [f64; 8])], t: f64) -> f64 {
-        let big_g = self.consts.gravity * t * t;
-        let lim = tau_limits(&self.limits, t);
+        let big_g = self.problem.consts().gravity * t * t;
+        let lim = tau_limits(&self.problem.limits, t);
         let hoist = self.hoist_rows(t);
         let jerk = self.jerk_limit(t);
-        let (c, l2) = (self.consts.hook_ratio, self.consts.sling_length);
+        let (c, l2) = (
+            self.problem.consts().hook_ratio,
+            self.problem.consts().sling_length,
+        );
         let mut usage = 0.0f64;
         for (xt, yt) in tay {
             let x: [f64; 8] = std::array::from_fn(|k| xt[k] * self.span);
@@ -171,7 +176,7 @@ impl<'a> Setup<'a> {
             viol = viol.max(-xt[1]).max(self.y_min - yt[0]);
         }
         for v in &sh.y {
-            viol = viol.max(v - self.depth);
+            viol = viol.max(v - self.problem.depth);
         }
         for v in &sh.xi {
             viol = viol.max(v - 1.0).max(-v);
@@ -204,12 +209,16 @@ impl<'a> Setup<'a> {
                 curve.coefficients().iter().map(|c| c / self.span).collect()
             }
             x2 => fit_curve(&self.xb, FIXED_PER_END, 0.0, 1.0, |tau| {
-                (x2.jet::<1>(tau).0[0] - self.start) / self.span
+                (x2.jet::<1>(tau).0[0] - self.problem.start) / self.span
             }),
         };
-        let y = fit_curve(&self.yb, self.yfix, self.depth, self.depth, |tau| {
-            p.y2.jet::<1>(tau).0[0]
-        });
+        let y = fit_curve(
+            &self.yb,
+            self.yfix,
+            self.problem.depth,
+            self.problem.depth,
+            |tau| p.y2.jet::<1>(tau).0[0],
+        );
         Shape { xi, y }
     }
 
@@ -217,7 +226,7 @@ impl<'a> Setup<'a> {
     pub(super) fn plan(&self, sh: &Shape, t: f64, grid: &Grid, checks: usize) -> Plan {
         let check = grid.check(t);
         let profile = self.profile(sh);
-        let crossings = crossings_of(self.s, &profile.x2, t);
+        let crossings = self.problem.crossings_of(&profile.x2, t);
         Plan {
             method: Method::Optimal,
             transport_time: t,
@@ -229,7 +238,7 @@ impl<'a> Setup<'a> {
             infeasible_below: 0.0,
             bracket_contains_optimum: false,
             profile,
-            params: Params::from(&self.s.crane),
+            params: self.problem.params,
         }
     }
 }

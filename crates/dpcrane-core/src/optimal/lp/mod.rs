@@ -297,7 +297,7 @@ pub struct Hint {
 /// The coefficient box ξ_j ≥ BOX_LOWER (in units of the travel from the start): ten
 /// travels behind the start. It only binds far from feasibility and keeps every subset
 /// program bounded; the necessary bound on the trolley velocity for a long rope relies on
-/// |x2 − xi| ≤ 11 D (`Problem::usage_floor`).
+/// |x2 − xi| ≤ 11 D (`FixedHoist::usage_floor`).
 pub const BOX_LOWER: f64 = -10.0;
 
 /// The coefficient box ξ_j ≤ BOX_UPPER: ten travels beyond the target (see

@@ -1,26 +1,31 @@
-//! The planning problem: everything that does not depend on T or the crossing
-//! parameter σ, the σ parametrization of the obstacle-edge crossing times, the hoist
-//! profile of a σ and the linear program of a (σ, LP grid).
+//! The fixed-hoist planner's state on a [`Problem`]: what does not depend on T or the
+//! crossing parameter σ (the basis, the LP grid, the hoist shape constants), what the
+//! rounds learn (hints, hull bounds, corridor margins), the σ parametrization of the
+//! obstacle-edge crossing times, the hoist profile of a σ and the linear program of a
+//! (σ, LP grid).
 
 use crate::basis::bspline::{BSplineBasis, BasisJets};
 use crate::basis::Smoothstep;
-use crate::constraints::LimitSet;
 use crate::error::Result;
 use crate::hoist::HoistProfile;
 use crate::numeric::{golden_section_max, Interior};
-use crate::obstacle::ObstacleSpan;
 use crate::plan::X2_ORDER;
+use crate::problem::{PlanOptions, Problem};
 use crate::quantity::{PerQuantity, Quantity};
-use crate::scenario::{OptimalOptions, Scenario};
+use crate::scenario::OptimalOptions;
 
-use super::lp::{self, Crossing, LpSetup, MapConstants};
+use super::lp::{self, Crossing, LpSetup};
 
-/// Everything of one planning problem that does not depend on τs or T.
-pub(super) struct Problem<'a> {
-    pub(super) s: &'a Scenario,
+/// The fixed-hoist planner on one problem and options: everything that does not depend
+/// on τs or T, and what its rounds have learnt.
+pub(super) struct FixedHoist<'a> {
+    /// The problem (limits, constants, spans, travel).
+    pub(super) problem: &'a Problem<'a>,
+    /// The options planned with.
+    pub(super) o: &'a PlanOptions,
+    /// `o.optimal`.
     pub(super) opts: &'a OptimalOptions,
     pub(super) basis: BSplineBasis,
-    pub(super) spans: Vec<ObstacleSpan>,
     /// The order-15 smoothstep, whose inverse is the reference crossing map r.
     pub(super) reference: Smoothstep,
     /// max |s″| of the hoist pieces' smoothstep s: a move's max Y″ (the singularity) is
@@ -31,8 +36,6 @@ pub(super) struct Problem<'a> {
     /// every other quantity.
     pub(super) hoist_shape: PerQuantity<f64>,
     pub(super) dir: f64,
-    pub(super) consts: MapConstants,
-    pub(super) limits: LimitSet,
     pub(super) lp_taus: Vec<f64>,
     /// Basis jets at the uniform LP grid points (the same for every setup).
     pub(super) lp_basis: Vec<(f64, BasisJets<7>)>,
@@ -51,23 +54,20 @@ pub(super) struct Problem<'a> {
     /// its rows to its feasibility tolerance, ~1e-8 of the travel, and certification
     /// allows 1e-9 m).
     pub(super) corridor_margins: Vec<(f64, f64)>,
-    /// |xd − xi|, m.
-    pub(super) distance: f64,
     /// max |Y″| (τ units) over the hoist profiles of every σ in [`tau_min`, `tau_max`]
-    /// (0 without obstacles): see `Problem::usage_floor`.
+    /// (0 without obstacles): see `FixedHoist::usage_floor`.
     ///
     /// [`tau_min`]: crate::scenario::OptimalOptions::tau_min
     /// [`tau_max`]: crate::scenario::OptimalOptions::tau_max
     pub(super) ydd_bound: f64,
 }
 
-impl<'a> Problem<'a> {
-    pub(super) fn new(s: &'a Scenario) -> Result<Self> {
-        let opts = &s.planner.optimal;
+impl<'a> FixedHoist<'a> {
+    pub(super) fn new(problem: &'a Problem<'a>, o: &'a PlanOptions) -> Result<Self> {
+        let opts = &o.optimal;
         let basis = BSplineBasis::uniform(opts.degree, opts.coefficients)?;
-        let c = &s.crane;
         let m = opts.lp_grid_points;
-        let limits = LimitSet::from_scenario(s);
+        let limits = problem.limits;
         let hoist_smoothstep = Smoothstep::with_order(opts.hoist_order);
         let lp_basis = (0..m)
             .map(|i| {
@@ -76,10 +76,10 @@ impl<'a> Problem<'a> {
             })
             .collect();
         let mut p = Self {
-            s,
+            problem,
+            o,
             opts,
             basis,
-            spans: s.obstacle_spans(),
             reference: Smoothstep::with_order(X2_ORDER),
             hoist_ydd_shape: smoothstep_extremum(&hoist_smoothstep, 2),
             hoist_shape: PerQuantity::from_fn(|q| match limits.get(q) {
@@ -88,17 +88,11 @@ impl<'a> Problem<'a> {
                 }
                 _ => 0.0,
             }),
-            dir: if s.task.target >= s.task.start {
+            dir: if problem.target >= problem.start {
                 1.0
             } else {
                 -1.0
             },
-            consts: MapConstants {
-                hook_ratio: c.hook_mass * c.sling_length / (c.hook_mass + c.payload_mass),
-                sling_length: c.sling_length,
-                gravity: c.gravity,
-            },
-            limits,
             lp_taus: (0..m).map(|i| i as f64 / (m - 1) as f64).collect(),
             lp_basis,
             solves: 0,
@@ -106,13 +100,12 @@ impl<'a> Problem<'a> {
             failure: None,
             hull: [false; 2],
             corridor_margins: Vec::new(),
-            distance: (s.task.target - s.task.start).abs(),
             ydd_bound: 0.0,
         };
         // Every breakpoint of the hoist profile is τ(σ, x) for a fixed x, linear in σ (see
         // `tau_of`), so every move's width is linear in σ and its |Y″| ∝ 1/width² is convex
         // in σ: the largest over [tau_min, tau_max] is at an end.
-        if !p.spans.is_empty() {
+        if !p.problem.spans.is_empty() {
             p.ydd_bound = p
                 .hoist_extrema(opts.tau_min)
                 .max_ydd
@@ -134,19 +127,23 @@ impl<'a> Problem<'a> {
 
     /// Reference crossing fraction r(x) of the paper's polynomial.
     pub(super) fn r(&self, x: f64) -> f64 {
-        let t = &self.s.task;
-        self.reference.inverse((x - t.start) / (t.target - t.start))
+        let p = self.problem;
+        self.reference.inverse((x - p.start) / (p.target - p.start))
     }
 
     /// The crossing parameter of the paper's polynomial: σ0 = r(first entry).
     pub(super) fn sigma0(&self) -> f64 {
-        let s0 = self.spans.first().map_or(0.5, |sp| self.r(sp.entry));
+        let s0 = self
+            .problem
+            .spans
+            .first()
+            .map_or(0.5, |sp| self.r(sp.entry));
         s0.clamp(self.opts.tau_min, self.opts.tau_max)
     }
 
     /// τ at which x2 is planned to pass x, for the crossing parameter σ.
     pub(super) fn tau_of(&self, sigma: f64, x: f64) -> f64 {
-        let Some(first) = self.spans.first() else {
+        let Some(first) = self.problem.spans.first() else {
             return self.r(x);
         };
         let r1 = self.r(first.entry);
@@ -159,12 +156,12 @@ impl<'a> Problem<'a> {
     }
 
     pub(super) fn hoist(&self, sigma: f64) -> HoistProfile {
-        if self.spans.is_empty() {
-            HoistProfile::constant(self.s.task.depth)
+        if self.problem.spans.is_empty() {
+            HoistProfile::constant(self.problem.depth)
         } else {
             HoistProfile::through(
-                self.s.task.depth,
-                &self.spans,
+                self.problem.depth,
+                &self.problem.spans,
                 |x| self.tau_of(sigma, x),
                 self.opts.hoist_order,
             )
@@ -173,7 +170,8 @@ impl<'a> Problem<'a> {
 
     /// (τ_entry, dir·entry, τ_exit, dir·exit) of every span.
     pub(super) fn edges(&self, sigma: f64) -> Vec<(f64, f64, f64, f64)> {
-        self.spans
+        self.problem
+            .spans
             .iter()
             .map(|sp| {
                 (
@@ -189,7 +187,7 @@ impl<'a> Problem<'a> {
     /// The obstacle-edge equalities for σ, in the order the LP numbers them.
     pub(super) fn crossings(&self, sigma: f64) -> Vec<Crossing> {
         let mut crossings = Vec::new();
-        for sp in &self.spans {
+        for sp in &self.problem.spans {
             let ta = self.tau_of(sigma, sp.entry);
             let tb = self.tau_of(sigma, sp.exit);
             crossings.push(Crossing {
@@ -212,7 +210,10 @@ impl<'a> Problem<'a> {
         let crossings = self.crossings(sigma);
         // The payload stays between start and target (no overshoot), and off every
         // obstacle's x-range while the hoist is not at that obstacle's level.
-        let (start, target) = (self.dir * self.s.task.start, self.dir * self.s.task.target);
+        let (start, target) = (
+            self.dir * self.problem.start,
+            self.dir * self.problem.target,
+        );
         let corridor = |tau: f64| {
             let mut upper = target;
             let mut lower = start;
@@ -235,18 +236,18 @@ impl<'a> Problem<'a> {
         };
         let mut taus = self.lp_taus.clone();
         taus.extend_from_slice(extras);
-        let t = &self.s.task;
+        let p = self.problem;
         LpSetup::new(
             self.basis.clone(),
             &taus,
             &self.lp_basis,
             &y2,
-            t.start,
-            t.target,
+            p.start,
+            p.target,
             crossings,
             corridor,
-            self.consts,
-            self.limits,
+            self.problem.consts(),
+            self.problem.limits,
         )
         .with_hull(self.hull[0], self.hull[1])
     }
@@ -263,7 +264,7 @@ impl<'a> Problem<'a> {
             max_ydd: 0.0,
             peaks: PerQuantity::default(),
         };
-        if self.spans.is_empty() {
+        if self.problem.spans.is_empty() {
             return e;
         }
         let y2 = self.hoist(sigma);
@@ -296,9 +297,9 @@ impl<'a> Problem<'a> {
     /// [`QuantitySpec::time_root`]: crate::quantity::QuantitySpec::time_root
     pub(super) fn hoist_bound(&self, sigma: f64) -> f64 {
         let e = self.hoist_extrema(sigma);
-        let mut lo = (e.max_ydd / self.consts.gravity).sqrt();
+        let mut lo = (e.max_ydd / self.problem.consts().gravity).sqrt();
         for q in Quantity::time_bounding_hoist() {
-            if let Some(limit) = self.limits.get(q) {
+            if let Some(limit) = self.problem.limits.get(q) {
                 lo = lo.max(q.spec().time_root(e.peaks[q] / limit));
             }
         }
@@ -306,13 +307,13 @@ impl<'a> Problem<'a> {
     }
 }
 
-/// Exact extrema of one σ's hoist profile in τ units ([`Problem::hoist_extrema`]).
+/// Exact extrema of one σ's hoist profile in τ units ([`FixedHoist::hoist_extrema`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct HoistExtrema {
     /// max Y″ (the singularity: the maps need gT² > max Y″), also max |Y″|.
     pub(super) max_ydd: f64,
     /// The τ-peak of every hoist quantity whose limit bounds T and is set (max |Y′|,
-    /// max |Y″|, max |Y‴|; see [`Problem::hoist_shape`]), 0 elsewhere.
+    /// max |Y″|, max |Y‴|; see [`FixedHoist::hoist_shape`]), 0 elsewhere.
     pub(super) peaks: PerQuantity<f64>,
 }
 
@@ -352,6 +353,7 @@ pub(super) fn smoothstep_extremum(s: &Smoothstep, k: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenario::Scenario;
 
     /// The floor on T from the hoist limits (each τ-peak's k-th root over its limit) is
     /// where their usage (τ-peak over Tᵏ times the limit) reaches 1, for each limit that
@@ -376,10 +378,11 @@ mod tests {
                     _ => s.limits.hoist_jerk = Some(v),
                 }
             }
-            let p = Problem::new(&s).unwrap();
+            let pb = Problem::new(&s);
+            let p = FixedHoist::new(&pb, &pb.options).unwrap();
             for sigma in [0.3, p.sigma0(), 0.6] {
                 let t = p.hoist_bound(sigma);
-                let singular = (p.hoist_extrema(sigma).max_ydd / p.consts.gravity).sqrt();
+                let singular = (p.hoist_extrema(sigma).max_ydd / p.problem.consts().gravity).sqrt();
                 assert!(t > 1.01 * singular, "{set:?}: a hoist limit binds");
                 let u = p.hoist_usage(sigma, t);
                 assert!(
