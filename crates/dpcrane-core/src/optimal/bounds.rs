@@ -69,7 +69,7 @@ impl FixedHoist<'_> {
         let lc = self.problem.consts().hook_ratio.ln();
         // ln(H T²) = ln(g T² + min(Ȳ″, l̈1max T²)).
         let mut la = self.ydd_bound.ln();
-        if let Some(ah) = self.problem.limits_section.hoist_acceleration {
+        if let Some(ah) = self.problem.limits.get(Quantity::HoistAcceleration) {
             la = la.min(ah.ln() + 2.0 * lt);
         }
         let lht2 = log_add_exp(lg + 2.0 * lt, la);

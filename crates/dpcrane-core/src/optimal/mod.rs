@@ -99,7 +99,8 @@
 //! the necessary bounds at that T) — never with [`Error::Infeasible`], which would claim
 //! more than is known.
 //!
-//! **Layout.** The submodules follow these steps: `problem` (the set-up, the σ
+//! **Layout.** The planners take a `Problem` (`problem.rs`) and `PlanOptions`. The
+//! submodules follow these steps: `fixed` (the fixed-hoist planner on a problem, the σ
 //! parametrization, the hoist profile and the LP of a σ), `bounds` (the necessary
 //! conditions), `time_search` (the secant search on T), `crossing_search` (the σ search
 //! and steps 1–3), `certify` (step 4: the loop's state is one `Certification`, advanced
@@ -322,7 +323,7 @@ fn plan_searched_or_fixed(pb: &Problem<'_>, o: &PlanOptions) -> Result<Plan> {
         return Err(p.floor_infeasible(floor));
     }
     let lo = o.search.lower.max(p.time_floor());
-    let guess = GUESS_FACTOR * pb.distance() / pb.limits_section.trolley_velocity;
+    let guess = GUESS_FACTOR * pb.distance() / pb.limits.required(Quantity::TrolleyVelocity);
     // (1)–(3): σ* and an approximate T*(σ*) with its LP optimum.
     let (sigma, t, solution) = p.crossing_and_time(guess, lo)?;
     // (4): certification, one round per step.

@@ -12,6 +12,11 @@ use crate::quantity::{PerQuantity, Quantity};
 use super::{Crossing, LpPoint, MapConstants, Side, FIXED_PER_END, SAME_TAU};
 
 /// Everything of the LP that does not depend on T (basis, grid, hoist, crossings).
+///
+/// The planner builds one per crossing parameter σ from its problem (the fixed-hoist
+/// planner's `setup`): a view of that problem at σ, which copies the problem's map
+/// constants and limits (two small `Copy` values) so that the LP can also be built and
+/// solved on its own through [`LpSetup::new`].
 #[derive(Debug, Clone)]
 pub struct LpSetup {
     pub(super) basis: BSplineBasis,
