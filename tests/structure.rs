@@ -523,10 +523,21 @@ fn scenario_edits(code: &str) -> Vec<String> {
             out.push(text(r, j).trim().to_string());
         }
     }
-    for pat in ["Scenario {", "Scenario{", "&mut Scenario"] {
-        if code.contains(pat) {
-            out.push(pat.to_string());
+    // A literal, not a return type (`-> Scenario {`) or an `impl Scenario {`.
+    for (at, _) in code.match_indices("Scenario") {
+        let after = code[at + "Scenario".len()..].trim_start();
+        let before = code[..at].trim_end();
+        let word_start = !code[..at].ends_with(is_ident);
+        if word_start
+            && after.starts_with('{')
+            && !before.ends_with("->")
+            && !before.ends_with("impl")
+        {
+            out.push("Scenario {".to_string());
         }
+    }
+    if code.contains("&mut Scenario") {
+        out.push("&mut Scenario".to_string());
     }
     out
 }
@@ -574,7 +585,8 @@ fn planners_do_not_edit_a_scenario() {
     let edits = scenario_edits(
         "let mut f = s.clone();\nf.planner.duration = None;\nf.search.upper *= 2.0;\n\
          g(&mut f.limits);\nlet t = Scenario { plant: P, ..s.clone() };\n\
-         fn h(s: &mut Scenario) {}\nx.limits.values[q] = None;\n",
+         fn h(s: &mut Scenario) {}\nx.limits.values[q] = None;\n\
+         fn k(s: &Scenario) -> Scenario { s.with_ideal_plant() }\nimpl Scenario {}\n",
     );
     assert_eq!(
         edits,
