@@ -182,3 +182,72 @@ impl<'a> Problem<'a> {
         self.scenario.with_ideal_plant()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A derived problem changes its limits everywhere they are held (the `LimitSet`,
+    /// the dense grid's spec, the section) and nothing else; the options of a scenario are
+    /// its own, and their `with_*` edit one field.
+    #[test]
+    fn derived_problems_and_options_change_what_they_name() {
+        let mut s = Scenario::paper();
+        s.limits.trolley_jerk = Some(30.0);
+        let p = Problem::new(&s);
+        assert_eq!(p.limits, LimitSet::from_scenario(&s));
+        assert_eq!(p.grid, GridSpec::from_scenario(&s));
+        assert_eq!(p.models, [p.grid.consts]);
+        let q = Quantity::TrolleyJerk;
+        let w = p.without_limit(q);
+        assert!(p.limits_quantity(q) && !w.limits_quantity(q));
+        assert_eq!(w.grid.limits, w.limits);
+        assert_eq!(w.limits_section.trolley_jerk, None);
+        for other in Quantity::ALL.into_iter().filter(|&o| o != q) {
+            assert_eq!(w.limits.get(other), p.limits.get(other), "{other}");
+        }
+        // A required limit has no `None`: it stays.
+        let v = p.without_limit(Quantity::TrolleyVelocity);
+        assert_eq!(v.limits, p.limits);
+        let mut tight = s.limits.clone();
+        tight.payload_swing_deg *= 0.5;
+        let t = p.with_limits(tight);
+        let rad = Quantity::PayloadSwing
+            .spec()
+            .to_kernel_units(s.limits.payload_swing_deg * 0.5);
+        assert_eq!(t.limits.get(Quantity::PayloadSwing), Some(rad));
+        assert_eq!(t.grid.limits, t.limits);
+        assert_eq!(
+            (t.grid.grid_points, t.grid.consts),
+            (p.grid.grid_points, p.grid.consts)
+        );
+        assert_eq!(p.grid.with_points(7).grid_points, 7);
+
+        let o = PlanOptions::from_scenario(&s);
+        assert_eq!(o, p.options);
+        assert_eq!(o.with_duration(Some(9.0)).duration, Some(9.0));
+        assert_eq!(
+            o.with_hoist(HoistMode::Fixed).optimal.hoist,
+            HoistMode::Fixed
+        );
+        assert_eq!(o.with_method(Method::Optimal).method, Method::Optimal);
+        assert_eq!(o.with_upper(77.0).search.upper, 77.0);
+        assert_eq!(o.with_upper(77.0).search.lower, o.search.lower);
+    }
+
+    /// The co-optimizer's polynomial start is validated as the polynomial planner would
+    /// validate the scenario: a trolley jerk limit needs a hoist of order 15 there, which
+    /// the optimal planner does not (its hoist order is its own).
+    #[test]
+    fn validate_as_checks_the_rules_of_the_planner_named() {
+        let mut s = Scenario::paper();
+        s.planner.method = Method::Optimal;
+        s.limits.trolley_jerk = Some(30.0);
+        s.planner.hoist_order = 7;
+        s.validate().unwrap();
+        let p = Problem::new(&s);
+        p.validate_as(Method::Optimal).unwrap();
+        let e = p.validate_as(Method::Polynomial).unwrap_err().to_string();
+        assert!(e.contains("planner.hoist_order"), "{e}");
+    }
+}
