@@ -246,4 +246,8 @@ def test_performance_md_lp_counts():
     optimized = dpcrane.plan(paper, method="optimal")
     for key, p in (('optimal plan, paper scenario, fixed hoist (`planner.optimal.hoist = "fixed"`)', fixed),
                    ("optimal plan, paper scenario, co-optimized hoist (the default)", optimized)):
-        assert rows[key].startswith(f"{p.feasibility_checks} LP solves;"), (key, rows[key])
+        # The solver count is the plan's `solves`, which the optimal planners also report
+        # as their feasibility decisions.
+        assert p.solves == p.feasibility_checks, (key, p.solves, p.feasibility_checks)
+        kind = "LP" if p is fixed else "LP and QP"
+        assert rows[key].startswith(f"{p.solves} {kind} solves;"), (key, rows[key])

@@ -17,6 +17,8 @@ REPORT_KEYS = {
     "active_constraint",
     "usage",
     "feasibility_checks",
+    "solves",
+    "start_method",
     "method",
     "crossings",
     "infeasible_below",
@@ -34,6 +36,8 @@ def test_paper_plan_summary(paper_plan):
     assert max(p.usage.values()) <= 1.0
     assert p.usage[p.active_constraint] == max(p.usage.values())
     assert isinstance(p.feasibility_checks, int) and p.feasibility_checks > 0
+    # No solver and no start plan: the polynomial planner searches by dense checks.
+    assert p.solves == 0 and p.start_method is None
     assert p.crossings == [{"entry_time": p.obstacle_time, "exit_time": p.obstacle_time}]
     assert p.transport_time - p.infeasible_below <= p.scenario.search.tolerance
     assert p.scenario == dpcrane.Scenario.paper()

@@ -367,6 +367,15 @@ fn plan_table(p: &Plan, h: &HoistPhysics, prescribed: bool) -> String {
         );
     }
     let _ = writeln!(t, "  feasibility checks   {}", r.feasibility_checks);
+    if let Some(start) = r.start_method {
+        let _ = writeln!(
+            t,
+            "  solves               {} (from the {start} start)",
+            r.solves
+        );
+    } else if r.solves > 0 {
+        let _ = writeln!(t, "  solves               {}", r.solves);
+    }
     let _ = writeln!(t, "  usage (peak / limit):");
     for (k, u) in r.usage.iter() {
         let mark = if k == p.active_constraint {

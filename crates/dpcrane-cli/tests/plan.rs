@@ -20,6 +20,8 @@ fn plan_json_is_the_plan_report_and_the_hoist_physics() {
             "active_constraint",
             "usage",
             "feasibility_checks",
+            "solves",
+            "start_method",
             "method",
             "crossings",
             "infeasible_below",
@@ -36,6 +38,8 @@ fn plan_json_is_the_plan_report_and_the_hoist_physics() {
     assert!((t - core.transport_time).abs() <= 1e-12 * t, "{t}");
     assert!(t > 8.0 && t < 11.0, "{t}");
     assert_eq!(v["method"], "polynomial");
+    assert_eq!(v["solves"], 0);
+    assert!(v["start_method"].is_null());
     assert_eq!(v["active_constraint"], core.active_constraint.name());
     let usage = v["usage"].as_object().unwrap();
     assert!(usage.contains_key("payload_swing") && usage.contains_key("trolley_velocity"));

@@ -58,7 +58,7 @@ pub mod sweep;
 pub mod text;
 
 pub use error::{Error, InfeasibleReason, Result, Violation};
-pub use plan::{Plan, PlanReport, Reference};
+pub use plan::{Plan, PlanReport, Reference, StartMethod};
 pub use quantity::{ConstraintKind, PerQuantity, Quantity, Usage};
 pub use scenario::{Method, Scenario};
 pub use simulate::{simulate, simulate_streaming, Controller, SimOptions, Simulation, Tracker};

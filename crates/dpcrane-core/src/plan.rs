@@ -81,6 +81,45 @@ pub struct Crossing {
     pub exit_time: f64,
 }
 
+/// The start plan of the co-optimizer's SLP (`start_method` in the plan's report).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StartMethod {
+    /// The fixed-hoist optimal plan (`planner.optimal.hoist = "fixed"`).
+    FixedHoist,
+    /// The polynomial plan.
+    Polynomial,
+    /// The polynomial shape at `search.upper`: neither start plan exists.
+    PolynomialShape,
+    /// The co-optimized plan of the default spline sizes (finer splines than the defaults).
+    DefaultSizes,
+}
+
+impl StartMethod {
+    /// Every start, in the order of the enum.
+    pub const ALL: [StartMethod; 4] = [
+        StartMethod::FixedHoist,
+        StartMethod::Polynomial,
+        StartMethod::PolynomialShape,
+        StartMethod::DefaultSizes,
+    ];
+
+    /// The start of a name of [`StartMethod::name`].
+    pub fn from_name(name: &str) -> Option<StartMethod> {
+        StartMethod::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// The name in the plan's report: `fixed_hoist`, `polynomial`, `polynomial_shape` or
+    /// `default_sizes`.
+    pub fn name(self) -> &'static str {
+        match self {
+            StartMethod::FixedHoist => "fixed_hoist",
+            StartMethod::Polynomial => "polynomial",
+            StartMethod::PolynomialShape => "polynomial_shape",
+            StartMethod::DefaultSizes => "default_sizes",
+        }
+    }
+}
+
 /// A planned motion.
 #[derive(Debug, Clone)]
 pub struct Plan {
@@ -99,6 +138,13 @@ pub struct Plan {
     /// Feasibility decisions made by the search: dense checks and peak probes for the
     /// polynomial method, LP solves for the optimal method.
     pub feasibility_checks: usize,
+    /// LP/QP solves of the optimal planners: the fixed hoist's LPs; the co-optimizer's
+    /// step programs plus its fixed-hoist start's LPs. 0 for the polynomial method.
+    pub solves: usize,
+    /// The plan the co-optimizer's SLP started from (when the SLP found nothing shorter,
+    /// the plan is that start itself); `None` for the other planners and at a fixed
+    /// duration.
+    pub start_method: Option<StartMethod>,
     /// The infeasible end of the final bracket, s (0 when `search.lower` is feasible, and
     /// for a plan at `planner.duration`).
     pub infeasible_below: f64,
@@ -292,6 +338,8 @@ impl Plan {
             active_constraint: self.active_constraint.name(),
             usage: self.usage,
             feasibility_checks: self.feasibility_checks,
+            solves: self.solves,
+            start_method: self.start_method.map(StartMethod::name),
             method: self.method.name(),
             crossings: self.crossings.clone(),
             infeasible_below: self.infeasible_below,
@@ -642,6 +690,11 @@ pub struct PlanReport {
     /// Number of feasibility decisions (polynomial: dense checks and probes; optimal: LP
     /// solves).
     pub feasibility_checks: usize,
+    /// LP/QP solves of the optimal planners (0 for the polynomial method).
+    pub solves: usize,
+    /// The co-optimizer's start plan: `fixed_hoist`, `polynomial`, `polynomial_shape` or
+    /// `default_sizes`; null for the other planners.
+    pub start_method: Option<&'static str>,
     /// `polynomial` or `optimal`.
     pub method: &'static str,
     /// Entry and exit time of every obstacle span.
@@ -762,6 +815,8 @@ fn polynomial_plan(p: &Problem<'_>, out: &SearchOutcome, profile: FlatProfile) -
         usage: out.at_optimum.usage,
         active_constraint: out.at_optimum.usage.active(),
         feasibility_checks: out.checks,
+        solves: 0,
+        start_method: None,
         infeasible_below: out.infeasible_below,
         bracket_contains_optimum: out.bracket_contains_optimum,
         profile,

@@ -29,7 +29,7 @@ use crate::basis::smoothstep::{Smoothstep, MAX_K};
 use crate::constraints::{FlatProfile, X2Profile};
 use crate::dynamics::Params;
 use crate::hoist::HoistProfile;
-use crate::plan::{Crossing, Plan};
+use crate::plan::{Crossing, Plan, StartMethod};
 use crate::quantity::{ConstraintKind, Usage};
 use crate::scenario::io::{strict_json, StrictJsonError};
 use crate::scenario::{Method, Scenario};
@@ -61,6 +61,12 @@ struct PlanData {
     usage: BTreeMap<String, Option<f64>>,
     active_constraint: String,
     feasibility_checks: usize,
+    /// Absent in files written before the field existed: 0.
+    #[serde(default)]
+    solves: usize,
+    /// Absent in files written before the field existed, and null: none.
+    #[serde(default)]
+    start_method: Option<String>,
     infeasible_below: f64,
     bracket_contains_optimum: bool,
     x2: X2Data,
@@ -194,6 +200,8 @@ pub fn to_json(plan: &Plan, scenario: &Scenario) -> String {
                 .collect(),
             active_constraint: plan.active_constraint.name().into(),
             feasibility_checks: plan.feasibility_checks,
+            solves: plan.solves,
+            start_method: plan.start_method.map(|m| m.name().to_string()),
             infeasible_below: plan.infeasible_below,
             bracket_contains_optimum: plan.bracket_contains_optimum,
             x2,
@@ -501,6 +509,15 @@ fn build(d: PlanData, s: &Scenario) -> Result<Plan> {
         .active_constraint
         .parse()
         .map_err(|e| bad(format!("plan.active_constraint: {e}")))?;
+    let start_method = match &d.start_method {
+        None => None,
+        Some(name) => Some(StartMethod::from_name(name).ok_or_else(|| {
+            bad(format!(
+                "plan.start_method: {name:?} is not one of {}",
+                StartMethod::ALL.map(StartMethod::name).join(", ")
+            ))
+        })?),
+    };
     let t = d.transport_time;
     if !(t.is_finite() && t > 0.0) {
         return Err(bad(format!(
@@ -635,6 +652,8 @@ fn build(d: PlanData, s: &Scenario) -> Result<Plan> {
         usage,
         active_constraint,
         feasibility_checks: d.feasibility_checks,
+        solves: d.solves,
+        start_method,
         infeasible_below: d.infeasible_below,
         bracket_contains_optimum: d.bracket_contains_optimum,
         profile,

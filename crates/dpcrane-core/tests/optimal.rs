@@ -11,7 +11,7 @@ use dpcrane_core::constraints::{Grid, GridSpec};
 use dpcrane_core::dynamics::Params;
 use dpcrane_core::optimal::CERT_TOLERANCE;
 use dpcrane_core::scenario::{HoistMode, Method, Obstacle};
-use dpcrane_core::{plan, simulate, Controller, Plan, Scenario, SimOptions};
+use dpcrane_core::{plan, simulate, Controller, Plan, Scenario, SimOptions, StartMethod};
 
 mod common;
 
@@ -59,6 +59,21 @@ fn the_default_optimized_hoist_is_certified_and_no_longer_than_the_others() {
         assert!(!p.bracket_contains_optimum && p.infeasible_below == 0.0);
         assert!(p.transport_time <= fixed.transport_time, "{name}");
         assert!(p.transport_time <= poly.transport_time, "{name}");
+        // The solver counts and the start: the co-optimizer starts from the shorter of
+        // the fixed-hoist and polynomial plans and counts its own and that start's solves.
+        assert_eq!(p.start_method, Some(StartMethod::FixedHoist), "{name}");
+        assert!(
+            p.solves > fixed.solves && p.solves == p.feasibility_checks,
+            "{name}"
+        );
+        assert_eq!(
+            (fixed.start_method, fixed.solves),
+            (None, fixed.feasibility_checks)
+        );
+        assert_eq!((poly.start_method, poly.solves), (None, 0));
+        let report = serde_json::to_value(p.report()).unwrap();
+        assert_eq!(report["start_method"], "fixed_hoist");
+        assert_eq!(report["solves"], p.solves);
     }
 }
 

@@ -170,6 +170,20 @@ impl PyPlan {
         self.inner.feasibility_checks
     }
 
+    /// LP/QP solves of the optimal planners (0 for the polynomial method).
+    #[getter]
+    fn solves(&self) -> usize {
+        self.inner.solves
+    }
+
+    /// The co-optimizer's start plan: ``"fixed_hoist"``, ``"polynomial"``,
+    /// ``"polynomial_shape"`` or ``"default_sizes"``; ``None`` for the other planners and
+    /// at a fixed duration.
+    #[getter]
+    fn start_method(&self) -> Option<&'static str> {
+        self.inner.start_method.map(|m| m.name())
+    }
+
     /// The planner that made the plan: ``"polynomial"`` or ``"optimal"``.
     #[getter]
     fn method(&self) -> &'static str {

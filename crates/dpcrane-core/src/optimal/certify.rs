@@ -516,6 +516,8 @@ impl Certification {
                 usage,
                 active_constraint: usage.active(),
                 feasibility_checks: p.solves,
+                solves: p.solves,
+                start_method: None,
                 // The infeasible end of the bracket is one of the LP at this σ with the
                 // limit factors of these rounds (factors < 1 make it stricter than the
                 // limits), and T*(σ) is not monotone in σ's local search: it proves

@@ -13,6 +13,9 @@
 //! ([`Objective::Column`]), minimize δ_t + μ s subject to the same rows and u ≤ 1: the
 //! shortest T whose linearized usage stays within the limits.
 //!
+//! Both objectives take the caller's diagonal proximal term ½ Σ q_j δ_j² (`proximal`;
+//! empty: none), which makes the optimum unique ([`super::coopt`], "Unique steps").
+//!
 //! **Screening.** Every feasible (δ, u) has u ≥ ℓ = max over the usage rows of
 //! (σ r₀ − Σ|a_j|Δ_j), and a row whose largest value within the trust region,
 //! σ r₀ + Σ|a_j|Δ_j, is below ℓ cannot bind; likewise a hard row with g₀ + Σ|a_j|Δ_j < 0
@@ -128,14 +131,17 @@ const EXCHANGE_RULES: Rules = Rules {
 };
 
 /// Solves the program for the trust-region radius of each step column (`radius`) with
-/// penalty `mu` on the slack and the objective `objective`. `None` when clarabel stops
-/// without a solution.
+/// penalty `mu` on the slack, the objective `objective` and the proximal term
+/// ½ Σ `proximal`_j δ_j² (empty: none). `None` when clarabel stops without a solution.
+/// The screening and the row exchange hold for the proximal program as for the LP: the
+/// feasible set is the same, and a subset optimum that meets every row is the optimum.
 ///
 /// `hint` holds the rows near-binding at the previous solve (they join the first subset)
 /// and receives this solve's: those within [`HINT_BAND`] of binding.
 pub(super) fn solve(
     prog: &Program,
     radius: &[f64],
+    proximal: &[f64],
     mu: f64,
     hint: &mut Vec<RowRef>,
     objective: Objective,
@@ -200,7 +206,7 @@ pub(super) fn solve(
             .filter(|(_, &a)| a)
             .map(|(r, _)| r.0)
             .collect();
-        match solve_subset(prog, &subset, radius, mu, objective) {
+        match solve_subset(prog, &subset, radius, proximal, mu, objective) {
             Some(sol) => ControlFlow::Continue(sol),
             None => ControlFlow::Break(()),
         }
@@ -253,6 +259,7 @@ fn solve_subset(
     prog: &Program,
     subset: &[RowRef],
     radius: &[f64],
+    proximal: &[f64],
     mu: f64,
     objective: Objective,
 ) -> Option<StepSolution> {
@@ -261,6 +268,7 @@ fn solve_subset(
         prog,
         subset,
         radius,
+        proximal,
         mu,
         objective,
     )
@@ -272,6 +280,7 @@ fn solve_subset_with<B: LpBackend>(
     prog: &Program,
     subset: &[RowRef],
     radius: &[f64],
+    proximal: &[f64],
     mu: f64,
     objective: Objective,
 ) -> Option<StepSolution> {
@@ -316,6 +325,9 @@ fn solve_subset_with<B: LpBackend>(
         Objective::Column(j) => lp.set_objective(j, 1.0),
     }
     lp.set_objective(scol, mu);
+    for (j, &q) in proximal.iter().enumerate() {
+        lp.set_quadratic(j, q);
+    }
     let mut warm = B::Warm::default();
     let answer = backend.solve(&lp, Accept::Solution, &mut warm).ok()?;
     if answer.status != LpStatus::Solved {
@@ -433,12 +445,14 @@ mod tests {
                         r.value += 0.003 * (r.value * 37.0).sin();
                     }
                 }
-                let sol = solve(&prog, &radius, mu, &mut hint, Objective::Usage).expect("solved");
+                let sol =
+                    solve(&prog, &radius, &[], mu, &mut hint, Objective::Usage).expect("solved");
                 let reference = solve_subset_with(
                     &mut ClarabelBackend::with_attempts(vec![tight()]),
                     &prog,
                     &every_row(&prog),
                     &radius,
+                    &[],
                     mu,
                     Objective::Usage,
                 )
@@ -490,7 +504,7 @@ mod tests {
             usage: usage.clone(),
             hard: Vec::new(),
         };
-        let s = solve(&free, &[1.0], 10.0, &mut Vec::new(), Objective::Usage).unwrap();
+        let s = solve(&free, &[1.0], &[], 10.0, &mut Vec::new(), Objective::Usage).unwrap();
         assert!((s.step[0] + 1.0 / 6.0).abs() < 1e-6 && (s.usage - 5.0 / 6.0).abs() < 1e-6);
         let hard = Program {
             usage,
@@ -501,13 +515,13 @@ mod tests {
                 one_sided: false,
             }],
         };
-        let s = solve(&hard, &[1.0], 10.0, &mut Vec::new(), Objective::Usage).unwrap();
+        let s = solve(&hard, &[1.0], &[], 10.0, &mut Vec::new(), Objective::Usage).unwrap();
         assert!((s.step[0] + 0.1).abs() < 1e-6 && (s.usage - 0.9).abs() < 1e-6);
         assert!(s.slack < 1e-7);
-        let s = solve(&hard, &[1.0], 0.1, &mut Vec::new(), Objective::Usage).unwrap();
+        let s = solve(&hard, &[1.0], &[], 0.1, &mut Vec::new(), Objective::Usage).unwrap();
         assert!((s.step[0] + 1.0 / 6.0).abs() < 1e-6, "{s:?}");
         // A trust region of 0.05 stops the step there.
-        let s = solve(&hard, &[0.05], 10.0, &mut Vec::new(), Objective::Usage).unwrap();
+        let s = solve(&hard, &[0.05], &[], 10.0, &mut Vec::new(), Objective::Usage).unwrap();
         assert!((s.step[0] + 0.05).abs() < 1e-6 && (s.usage - 0.95).abs() < 1e-6);
     }
 
@@ -536,6 +550,7 @@ mod tests {
         let s = solve(
             &prog,
             &[1.0, 1.0],
+            &[],
             10.0,
             &mut Vec::new(),
             Objective::Column(1),
@@ -547,6 +562,7 @@ mod tests {
         let s = solve(
             &prog,
             &[1.0, 0.05],
+            &[],
             10.0,
             &mut Vec::new(),
             Objective::Column(1),

@@ -159,6 +159,14 @@ class Plan:
     def feasibility_checks(self) -> int:
         """Dense feasibility checks made by the search."""
     @property
+    def solves(self) -> int:
+        """LP/QP solves of the optimal planners (0 for the polynomial method)."""
+    @property
+    def start_method(self) -> Optional[str]:
+        """The co-optimizer's start plan: ``fixed_hoist``, ``polynomial``,
+        ``polynomial_shape`` or ``default_sizes``; None for the other planners and at a
+        fixed duration."""
+    @property
     def method(self) -> _MethodName:
         """``polynomial`` or ``optimal``."""
     @property

@@ -1,5 +1,5 @@
 //! The clarabel adapter of the solver seam ([`super::LpBackend`]): a [`LinearProgram`]
-//! as clarabel's conic form (A in compressed sparse columns, P = 0, a zero cone for each
+//! as clarabel's conic form (A in compressed sparse columns, P the diagonal quadratic term, a zero cone for each
 //! run of equality rows and a nonnegative cone for each run of the others, in row order),
 //! solved by its interior-point method, first with quick settings and, when the outcome
 //! is not one the caller accepts, again with robust ones.
@@ -101,13 +101,29 @@ fn csc(lp: &LinearProgram) -> CscMatrix<f64> {
     CscMatrix::new(m, n, colptr, rowval, nzval)
 }
 
+/// The diagonal matrix P of the quadratic term, its zero entries left out (P = 0 for a
+/// linear program, the same matrix clarabel was given before the term existed).
+fn diagonal(q: &[f64]) -> CscMatrix<f64> {
+    let n = q.len();
+    let mut colptr = Vec::with_capacity(n + 1);
+    let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
+    colptr.push(0);
+    for (j, &v) in q.iter().enumerate() {
+        if v != 0.0 {
+            rowval.push(j);
+            nzval.push(v);
+        }
+        colptr.push(rowval.len());
+    }
+    CscMatrix::new(n, n, colptr, rowval, nzval)
+}
+
 impl LpBackend for ClarabelBackend {
     type Warm = ();
 
     fn solve(&mut self, lp: &LinearProgram, accept: Accept, _warm: &mut ()) -> Result<LpAnswer> {
-        let n = lp.columns();
         let a = csc(lp);
-        let p = CscMatrix::<f64>::zeros((n, n));
+        let p = diagonal(lp.quadratic());
         let cones = cones(lp.kinds());
         let accepted = |st: SolverStatus| match st {
             SolverStatus::Solved | SolverStatus::AlmostSolved => true,

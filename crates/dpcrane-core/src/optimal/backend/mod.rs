@@ -7,8 +7,9 @@
 //! the answer ([`LpAnswer`]) back: status, primal solution, one dual value per row (the
 //! active set is the rows of nonzero dual). Nothing else of a solver reaches them.
 //!
-//! **The program.** Minimize c·x over `columns` unknowns subject to rows a·x = b or
-//! a·x ≤ b, kept in the order they are pushed (the order is part of the program: an
+//! **The program.** Minimize c·x + ½ Σ q_j x_j² over `columns` unknowns (q ≥ 0 diagonal,
+//! zero unless set: a linear program, or a proximal one whose optimum is unique) subject to
+//! rows a·x = b or a·x ≤ b, kept in the order they are pushed (the order is part of the program: an
 //! interior-point solver's answer depends on it in its last bits). Column bounds are rows
 //! too, pushed where the planner wants them and marked ([`RowKind::Bound`]), so a
 //! solver with native bounds can take them as such and one without (clarabel) solves
@@ -53,6 +54,8 @@ pub enum RowKind {
 pub struct LinearProgram {
     columns: usize,
     objective: Vec<f64>,
+    /// The diagonal q of the quadratic term ½ Σ q_j x_j² (all 0: a linear program).
+    quadratic: Vec<f64>,
     /// Start of each row's entries in `entries`, and one past the last.
     row_start: Vec<usize>,
     /// (column, coefficient) of every row, row after row.
@@ -67,6 +70,7 @@ impl LinearProgram {
         LinearProgram {
             columns,
             objective: vec![0.0; columns],
+            quadratic: vec![0.0; columns],
             row_start: vec![0],
             ..Default::default()
         }
@@ -75,6 +79,11 @@ impl LinearProgram {
     /// Sets the objective coefficient of `column`.
     pub fn set_objective(&mut self, column: usize, c: f64) {
         self.objective[column] = c;
+    }
+
+    /// Sets the quadratic coefficient q ≥ 0 of `column` (the term ½ q x²).
+    pub fn set_quadratic(&mut self, column: usize, q: f64) {
+        self.quadratic[column] = q;
     }
 
     /// Appends the entry (`column`, `value`) to the row being written (the one the next
@@ -111,6 +120,11 @@ impl LinearProgram {
     /// The objective c.
     pub fn objective(&self) -> &[f64] {
         &self.objective
+    }
+
+    /// The diagonal of the quadratic term (module docs).
+    pub fn quadratic(&self) -> &[f64] {
+        &self.quadratic
     }
 
     /// The (column, coefficient) entries of row `r`, in push order.
@@ -241,6 +255,36 @@ mod tests {
             .solve(&program(0.2, 0.3), Accept::Solution, &mut ())
             .unwrap();
         assert_eq!(a.status, LpStatus::Infeasible);
+    }
+
+    /// The proximal term picks one point of a degenerate face: on the segment
+    /// x + y = 1 (every point optimal for the linear objective) ½ q (x² + y²) is least at
+    /// x = y = ½, whatever the weight; and each perturbation of the data moves the
+    /// answer continuously (a tilt of the objective by ε moves it by ε/(2q)). The answer
+    /// along the face is as precise as the solver's tolerance (~1e-8) over q (with
+    /// q = 0.001 it is 1.2e-5 off).
+    #[test]
+    fn a_proximal_term_makes_a_degenerate_optimum_unique() {
+        let mut b = DefaultBackend::default();
+        for q in [0.1, 1.0] {
+            let mut lp = program(0.7, 0.6);
+            lp.set_quadratic(0, q);
+            lp.set_quadratic(1, q);
+            assert_eq!(lp.quadratic(), &[q, q]);
+            let a = b.solve(&lp, Accept::Solution, &mut ()).unwrap();
+            assert_eq!(a.status, LpStatus::Solved);
+            assert!((a.x[0] - 0.5).abs() < 1e-6, "q {q}: {:?}", a.x);
+            assert!((a.x[1] - 0.5).abs() < 1e-6, "q {q}: {:?}", a.x);
+            // min −(1 + ε) x − y + ½ q (x² + y²) on the segment: x = ½ + ε/(2q).
+            let eps = 1e-5 * q;
+            lp.set_objective(0, -1.0 - eps);
+            let a = b.solve(&lp, Accept::Solution, &mut ()).unwrap();
+            let want = 0.5 + eps / (2.0 * q);
+            assert!((a.x[0] - want).abs() < 1e-6, "q {q}: {:?} vs {want}", a.x);
+        }
+        // Without the term the same program leaves the choice to the solver: only the
+        // segment is certain (the test above), and no quadratic entry is passed.
+        assert!(program(0.7, 0.6).quadratic().iter().all(|&v| v == 0.0));
     }
 
     /// A second backend plugs into the planners' LP with no other change: one that

@@ -186,6 +186,7 @@ pub(in crate::optimal) fn plan_at(
         (Some(mut p), fixed) if p.usage.max() <= 1.0 => {
             if p.profile.y2.as_spline().is_some() {
                 p.feasibility_checks += fixed.as_ref().map_or(0, |f| f.feasibility_checks);
+                p.solves += fixed.as_ref().map_or(0, |f| f.solves);
             }
             // Prescribed to the nonlinear model, a plan more than NONLINEAR_TOLERANCE
             // over a swing limit gives way to the held T* plan (verified by `plan`: the

@@ -33,6 +33,20 @@
 //! evaluated exactly on the grid: ratio of actual to predicted decrease ≥ 0.1 (the
 //! radius doubles above 0.75 and halves below 0.25; a rejected step shrinks it by 0.3).
 //!
+//! **Unique steps.** The optimum of a step LP is often a face, not a point (in 57 of 355
+//! LPs of the vh = 1 plan an interior-point and a simplex solver returned steps up to
+//! twice the radius apart at the same objective), and which point of it the solver
+//! returned decided the SLP's path: an input changed in its 12th digit moved the paper
+//! scenario's plan by 1.3 %. So the step program minimizes u + μ s + ½ ρ Σ (δ_j/Δ_j)²: a
+//! strictly convex QP, whose one optimum is continuous in the data. With time steps ρ is
+//! [`PROXIMAL_FRACTION`] of the last predicted decrease of the same kind of step, per
+//! column: at the trust region's corner the term costs a tenth of that decrease, and the
+//! step's length stays the trust region's. In an SLP of usage steps only (no hoist limit
+//! bounds T) ρ = [`PROXIMAL_WEIGHT`]: the stronger term keeps the shape from exploiting
+//! the gaps between LP points, which the dense check then refuses (with ρ = 1e-4, or the
+//! adaptive ρ, the paper scenario's SLP certifies nothing shorter than the fixed hoist's
+//! 5.5405 s). The merit test compares the actual decrease with the linear model's.
+//!
 //! **T.** The SLP takes two kinds of step ([`Setup::optimize`]). A *usage step* at the
 //! iterate's T is the program above (minimize u); an accepted shape is then time-rescaled
 //! (fixed in τ) to the T at which its peak usage on the LP grid is 1 (bracket by steps
@@ -52,11 +66,9 @@
 //! predicts less than [`STEP_TOLERANCE`] of decrease.
 //!
 //! Time steps are taken only when a hoist limit that bounds T is set
-//! ([`Quantity::time_bounding_hoist`]). The SLP's path is
-//! sensitive to the last bits of the LP answers (the local optimum it ends in changes),
-//! and on the table of docs/coopt.md time steps never lengthen a hoist-limited plan and
-//! save up to half of the LPs, while without a hoist limit they end in worse optima
-//! (the paper scenario: 5.5358 s against 5.4698 s with usage steps only).
+//! ([`Quantity::time_bounding_hoist`]): on the table of docs/coopt.md they save LPs on
+//! every hoist-limited case, while without a hoist limit they ended the paper scenario's
+//! SLP in a worse optimum (measured without the proximal term below).
 //!
 //! The start is the shorter certified plan of the fixed-hoist optimal planner and the
 //! polynomial planner (x2 taken as it is when its basis matches, else both fitted by
@@ -100,7 +112,7 @@ use crate::error::{Error, InfeasibleReason, Result};
 use crate::hoist::HoistProfile;
 use crate::jet::Jet;
 use crate::numeric::{golden_section_max, Interior};
-use crate::plan::Plan;
+use crate::plan::{Plan, StartMethod};
 use crate::problem::{PlanOptions, Problem};
 use crate::quantity::{Bound, Quantity, Usage};
 use crate::scenario::{HoistMode, Method};
@@ -176,6 +188,12 @@ struct Radii {
     tail: bool,
     /// A time step's rescale jumped to a far root: no more time steps in this plan.
     no_time: bool,
+    /// No hoist limit bounds T: usage steps only, from the start (the proximal weight,
+    /// [`PROXIMAL_WEIGHT`]).
+    usage_only: bool,
+    /// The last predicted decrease of a usage step and of a time step (the proximal
+    /// weight, [`PROXIMAL_FRACTION`]).
+    predicted: [f64; 2],
 }
 
 /// A time step whose trial rescales to a T more than this (in ln T) from the predicted
@@ -189,12 +207,26 @@ pub const TAIL: f64 = 1e-3;
 /// Rejected time steps of one SLP at most; then usage steps only.
 pub const MAX_TIME_REJECTIONS: usize = 3;
 
+/// In an SLP with time steps, the step program's proximal term costs at most this fraction
+/// of the previous step's predicted decrease (module docs, "Unique steps").
+pub const PROXIMAL_FRACTION: f64 = 0.1;
+
+/// In an SLP of usage steps only (no hoist limit bounds T), the proximal weight ρ (module
+/// docs, "Unique steps").
+pub const PROXIMAL_WEIGHT: f64 = 1e-3;
+
+/// A predicted decrease is taken as at least this in the proximal weight (the term stays
+/// positive, the step unique).
+pub const MIN_PREDICTED: f64 = 1e-9;
+
 /// Initial trust-region radii.
 const INITIAL_RADIUS: Radii = Radii {
     time: [0.02, 0.02, 0.05],
     usage: [0.02, 0.02],
     tail: false,
     no_time: false,
+    usage_only: false,
+    predicted: [1e-2, 1e-2],
 };
 
 /// The SLP at one T stops when the predicted decrease of the merit is below this

@@ -72,6 +72,11 @@ pub(super) fn plan_linear(pb: &Problem<'_>, o: &PlanOptions) -> Result<Plan> {
     // Without a start plan (a tight hoist limit breaks both at every T up to
     // search.upper) the SLP starts from the polynomial shape at search.upper: the merit
     // test lowers its peak usage, and only a certified T ≤ search.upper makes a plan.
+    let mut start = match starts.first() {
+        Some(first) if first.method == Method::Polynomial => StartMethod::Polynomial,
+        Some(_) => StartMethod::FixedHoist,
+        None => StartMethod::PolynomialShape,
+    };
     let (mut best, sh, t) = match starts.first() {
         Some(&first) => (
             Some(first.clone()),
@@ -94,6 +99,7 @@ pub(super) fn plan_linear(pb: &Problem<'_>, o: &PlanOptions) -> Result<Plan> {
             let sh = again.fit(&coarse.profile);
             let t = coarse.transport_time;
             best = Some(coarse);
+            start = StartMethod::DefaultSizes;
             if sh.is_finite() {
                 slp_rounds(&mut again, sh, t, &mut best)?;
             }
@@ -105,7 +111,9 @@ pub(super) fn plan_linear(pb: &Problem<'_>, o: &PlanOptions) -> Result<Plan> {
     };
     if best.profile.y2.as_spline().is_some() {
         best.feasibility_checks += fixed.as_ref().map_or(0, |p| p.feasibility_checks);
+        best.solves += fixed.as_ref().map_or(0, |p| p.solves);
     }
+    best.start_method = Some(start);
     Ok(best)
 }
 
@@ -122,6 +130,7 @@ pub(super) fn slp_rounds(
     // Time steps only with a hoist limit (module docs, "T").
     radius.no_time =
         !Quantity::time_bounding_hoist().any(|q| setup.problem.limits.get(q).is_some());
+    radius.usage_only = radius.no_time;
     for round in 0..=MAX_POINT_REFINEMENTS {
         crate::cancel::check(crate::cancel::Loop::Slp)?;
         let (next, tn) = setup.optimize(sh, t, &mut radius, TimeMode::Shortest);

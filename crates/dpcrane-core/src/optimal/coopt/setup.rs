@@ -235,6 +235,9 @@ impl<'a> Setup<'a> {
             usage: check.usage,
             active_constraint: check.usage.active(),
             feasibility_checks: checks,
+            solves: checks,
+            // Set by the caller, which knows the start (`plan.rs`).
+            start_method: None,
             infeasible_below: 0.0,
             bracket_contains_optimum: false,
             profile,

@@ -65,6 +65,7 @@ impl Setup<'_> {
                     }
                 })
                 .collect();
+            let prox = proximal_weights(&rad, radius, time_step);
             self.solves += 1;
             let objective = if time_step {
                 Objective::Column(lam)
@@ -77,7 +78,7 @@ impl Setup<'_> {
             } else {
                 &mut self.hint
             };
-            let Some(sol) = slp::solve(&prog, &rad, PENALTY, hint, objective) else {
+            let Some(sol) = slp::solve(&prog, &rad, &prox, PENALTY, hint, objective) else {
                 if time_step {
                     radius.time.iter_mut().for_each(|r| *r *= 0.3);
                     time_step = false;
@@ -90,6 +91,7 @@ impl Setup<'_> {
             if time_step {
                 let m0 = time_merit(&cur, t);
                 let predicted = m0 - (t.ln() + sol.step[lam] + PENALTY * sol.slack);
+                radius.predicted[1] = predicted.max(MIN_PREDICTED);
                 if predicted <= STEP_TOLERANCE {
                     time_step = false;
                     continue;
@@ -121,6 +123,7 @@ impl Setup<'_> {
             } else {
                 let m0 = cur.merit();
                 let predicted = m0 - (sol.usage + PENALTY * sol.slack);
+                radius.predicted[0] = predicted.max(MIN_PREDICTED);
                 if predicted <= STEP_TOLERANCE * m0 {
                     break;
                 }
@@ -294,6 +297,20 @@ impl Setup<'_> {
         }
         b.exp()
     }
+}
+
+/// The diagonal of the step program's proximal term ½ ρ Σ (δ_j/Δ_j)² (module docs of
+/// [`super`], "Unique steps"): ρ = [`PROXIMAL_WEIGHT`] in an SLP of usage steps only (no
+/// hoist limit), else [`PROXIMAL_FRACTION`] of the last predicted decrease of the same
+/// kind of step, per column, so that the term costs at most that fraction of it at the
+/// trust region's corner.
+fn proximal_weights(rad: &[f64], radius: &Radii, time_step: bool) -> Vec<f64> {
+    let rho = if radius.usage_only {
+        PROXIMAL_WEIGHT
+    } else {
+        PROXIMAL_FRACTION * radius.predicted[time_step as usize] / rad.len() as f64
+    };
+    rad.iter().map(|r| rho / (r * r)).collect()
 }
 
 /// The trust region after an accepted step with this ratio of actual to predicted
