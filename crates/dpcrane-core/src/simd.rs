@@ -167,9 +167,56 @@ pub fn baseline_has_avx2() -> bool {
 /// the copy's instructions; what it calls without inlining runs in the baseline copy
 /// (itself a dispatching entry point where it is hot).
 ///
-/// Only free functions, with const generic parameters or type parameters of one bound
-/// each (no `self`, no `Self`): methods wrap one.
+/// Only free functions, with const generic parameters, type parameters of one bound
+/// each, or one type parameter followed by const ones (no `self`, no `Self`): methods wrap
+/// one.
 macro_rules! multiversion {
+    // One type parameter with one bound, then const ones
+    // (`fn f<D: Drive<S>, const S: usize>(...)`).
+    (
+        $(#[$attr:meta])*
+        $vis:vis fn $name:ident <$g:ident: $bound:path, $(const $c:ident: $ct:ty),+ $(,)?>
+            ($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block
+    ) => {
+        $(#[$attr])*
+        #[inline]
+        $vis fn $name <$g: $bound, $(const $c: $ct),+> ($($arg: $ty),*) $(-> $ret)? {
+            #[inline(always)]
+            fn body <$g: $bound, $(const $c: $ct),+> ($($arg: $ty),*) $(-> $ret)? $body
+
+            #[inline(never)]
+            fn generic <$g: $bound, $(const $c: $ct),+> ($($arg: $ty),*) $(-> $ret)? {
+                body::<$g, $($c),+>($($arg),*)
+            }
+
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2,fma")]
+                #[inline(never)]
+                unsafe fn avx2 <$g: $bound, $(const $c: $ct),+> ($($arg: $ty),*) $(-> $ret)? {
+                    body::<$g, $($c),+>($($arg),*)
+                }
+
+                #[target_feature(enable = "avx2,fma,avx512f")]
+                #[inline(never)]
+                unsafe fn avx512 <$g: $bound, $(const $c: $ct),+> ($($arg: $ty),*) $(-> $ret)? {
+                    body::<$g, $($c),+>($($arg),*)
+                }
+
+                match $crate::simd::active() {
+                    // SAFETY: as in the const-generic arm below.
+                    $crate::simd::SimdPath::Avx512 => {
+                        return unsafe { avx512::<$g, $($c),+>($($arg),*) }
+                    }
+                    $crate::simd::SimdPath::Avx2 => {
+                        return unsafe { avx2::<$g, $($c),+>($($arg),*) }
+                    }
+                    $crate::simd::SimdPath::Generic => {}
+                }
+            }
+            generic::<$g, $($c),+>($($arg),*)
+        }
+    };
     (
         $(#[$attr:meta])*
         $vis:vis fn $name:ident $(<$(const $g:ident: $gt:ty),* $(,)?>)?
@@ -248,7 +295,7 @@ macro_rules! multiversion {
                 }
 
                 match $crate::simd::active() {
-                    // SAFETY: as in the const-generic arm above.
+                    // SAFETY: as in the const-generic arm.
                     $crate::simd::SimdPath::Avx512 => {
                         return unsafe { avx512::<$($g),+>($($arg),*) }
                     }

@@ -22,8 +22,8 @@
 //!
 //! A single pendulum ([`crate::single`]) is linearized the same way in its own
 //! coordinates (x, ẋ, l, l̇, θ, θ̇) ([`linearize_single`]), weighted by the trolley, rope
-//! and payload-swing weights; its gain fills the 8-state order with zero θ1 columns
-//! (θ1 ≡ θ2 in the simulator's layout).
+//! and payload-swing weights; the simulator's schedule holds its 2×6 gains
+//! (`Schedule<6>`), and [`gain`] shows them in the 8-state order with zero θ1 columns.
 //!
 //! **Riccati solve** ([`care`]). The matrix sign function of the Hamiltonian
 //! H = [[A, −G], [−Q, −Aᵀ]], G = B R⁻¹ Bᵀ, by Newton's iteration with determinant scaling
@@ -37,14 +37,20 @@
 //! over the plan's rope range [min l1_r, max l1_r] (one point for a constant rope),
 //! interpolated linearly in the measured l1 and held at the end values outside; computed
 //! once per simulation or [`super::Tracker`], from the plan's crane (the model the
-//! planner used, as the feedforward does).
+//! planner used, as the feedforward does). `Schedule<S>` holds the gains in the LQR order
+//! of a model with `S` states; `Schedule` (= `Schedule<8>`) is the 8-state view of either
+//! model.
 
 use nalgebra::{DMatrix, SMatrix};
 
+use std::marker::PhantomData;
+
+use super::state::SimModel;
 use super::{force_stage, force_stage_loaded, forced_admissible, Drive, Env, Stage};
 use crate::dynamics::{self, Loads, Params};
 use crate::error::{format_rounded, Error, Result, Violation};
 use crate::plan::{Plan, Reference};
+use crate::model::{double, single};
 use crate::scenario::{Control, CraneModel};
 
 /// Rope lengths of the gain schedule across the plan's rope range.
@@ -197,11 +203,6 @@ fn hanging_single(p: &Params, l: f64) -> (nalgebra::Matrix3<f64>, nalgebra::Matr
     let stiff = -(inv * kg);
     (inv, stiff)
 }
-
-/// The columns of the 8-state order (x, ẋ, l1, l̇1, θ1, θ̇1, θ2, θ̇2) that a single
-/// pendulum's six states (x, ẋ, l, l̇, θ, θ̇) take: θ is the payload's swing (θ1 ≡ θ2 in
-/// the simulator's layout, so the θ1 columns of its gain are 0).
-const SINGLE_COLUMNS: [usize; 6] = [0, 1, 2, 3, 6, 7];
 
 /// Why [`care`] found no accurate stabilizing solution.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -360,35 +361,38 @@ pub fn weights(k: &Control) -> (DMatrix<f64>, DMatrix<f64>) {
     )
 }
 
-/// The LQR gain K (2×8, rows fx and fl, the state order) at rope length `l1`.
+/// The LQR gain K (2×8, rows fx and fl, the state order) at rope length `l1`; a single
+/// pendulum's six columns in their places of the 8-state order (θ1's are 0).
 ///
 /// Errors ([`Error::Invalid`] of `control`): weights for which no accurate stabilizing
 /// Riccati solution exists in f64 (ratios of the weights far beyond 1e12).
 pub fn gain(p: &Params, l1: f64, k: &Control) -> Result<[[f64; 8]; 2]> {
-    let (mut q, r) = weights(k);
-    let (ad, bd, columns) = match p.model {
-        CraneModel::Double => {
-            let (a, b) = linearize(p, l1);
-            (
-                DMatrix::from_column_slice(8, 8, a.as_slice()),
-                DMatrix::from_column_slice(8, 2, b.as_slice()),
-                std::array::from_fn::<usize, 8, _>(|i| i).to_vec(),
-            )
+    fn spread<M: SimModel<S>, const S: usize>(g: [[f64; S]; 2]) -> [[f64; 8]; 2] {
+        let mut out = [[0.0; 8]; 2];
+        for (o, g) in out.iter_mut().zip(&g) {
+            for (j, &col) in M::LQR_WEIGHTS.iter().enumerate() {
+                o[col] = g[j];
+            }
         }
-        // The single pendulum's six states, weighted as the double pendulum's trolley,
-        // rope and payload swing (no hook).
-        CraneModel::Single => {
-            let (a, b) = linearize_single(p, l1);
-            q = q
-                .select_rows(&SINGLE_COLUMNS)
-                .select_columns(&SINGLE_COLUMNS);
-            (
-                DMatrix::from_column_slice(6, 6, a.as_slice()),
-                DMatrix::from_column_slice(6, 2, b.as_slice()),
-                SINGLE_COLUMNS.to_vec(),
-            )
-        }
-    };
+        out
+    }
+    Ok(match p.model {
+        CraneModel::Double => spread::<double::Solver, 8>(model_gain::<double::Solver, 8>(p, l1, k)?),
+        CraneModel::Single => spread::<single::Solver, 6>(model_gain::<single::Solver, 6>(p, l1, k)?),
+    })
+}
+
+/// The LQR gain K (2×S, the LQR order of model `M`) at rope length `l1` ([`gain`]).
+fn model_gain<M: SimModel<S>, const S: usize>(
+    p: &Params,
+    l1: f64,
+    k: &Control,
+) -> Result<[[f64; S]; 2]> {
+    let (q, r) = weights(k);
+    let q = q
+        .select_rows(&M::LQR_WEIGHTS)
+        .select_columns(&M::LQR_WEIGHTS);
+    let (ad, bd) = M::linearize(p, l1);
     let pm = care(&ad, &bd, &q, &r).map_err(|why| {
         let (qd, rd) = weight_diagonals(k);
         let shown = |v: &[f64]| {
@@ -407,13 +411,7 @@ pub fn gain(p: &Params, l1: f64, k: &Control) -> Result<[[f64; 8]; 2]> {
         }])
     })?;
     let kk = r.try_inverse().unwrap_or_else(|| DMatrix::zeros(2, 2)) * bd.transpose() * pm;
-    let mut out = [[0.0; 8]; 2];
-    for (row, o) in out.iter_mut().enumerate() {
-        for (j, &col) in columns.iter().enumerate() {
-            o[col] = kk[(row, j)];
-        }
-    }
-    Ok(out)
+    Ok(std::array::from_fn(|row| std::array::from_fn(|j| kk[(row, j)])))
 }
 
 /// The shortest and longest rope length of `plan` over [0, T*] (from `RANGE_SAMPLES`
@@ -428,15 +426,17 @@ pub fn rope_range(plan: &Plan) -> (f64, f64) {
     (lo, hi)
 }
 
-/// The gain schedule of one plan: K at [`SCHEDULE_POINTS`] rope lengths (module docs).
+/// The gain schedule of one plan: K at [`SCHEDULE_POINTS`] rope lengths (module docs),
+/// in the LQR order of a model with `S` states (`Schedule` = `Schedule<8>`: the 8-state
+/// order of [`gain`], either model).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Schedule {
+pub struct Schedule<const S: usize = 8> {
     /// The shortest rope length of the grid, m.
     lo: f64,
     /// 1 / grid spacing, 1/m (0 for a one-point grid).
     inv_step: f64,
     /// K at lo + i / inv_step.
-    gains: Vec<[[f64; 8]; 2]>,
+    gains: Vec<[[f64; S]; 2]>,
 }
 
 impl Schedule {
@@ -448,6 +448,19 @@ impl Schedule {
 
     /// The schedule over rope lengths [lo, hi] for crane `p`.
     pub fn over(p: &Params, lo: f64, hi: f64, k: &Control) -> Result<Self> {
+        Self::build(lo, hi, |l| gain(p, l, k))
+    }
+}
+
+impl<const S: usize> Schedule<S> {
+    /// The schedule of `plan` in the LQR order of its model `M` ([`Schedule::for_plan`]).
+    pub(crate) fn for_model<M: SimModel<S>>(plan: &Plan, k: &Control) -> Result<Self> {
+        let (lo, hi) = rope_range(plan);
+        Self::build(lo, hi, |l| model_gain::<M, S>(&plan.params, l, k))
+    }
+
+    /// The schedule over rope lengths [lo, hi] with the gains of `gain_at`.
+    fn build(lo: f64, hi: f64, gain_at: impl Fn(f64) -> Result<[[f64; S]; 2]>) -> Result<Self> {
         let points = if hi - lo > 1e-9 * hi.abs() {
             SCHEDULE_POINTS
         } else {
@@ -459,7 +472,7 @@ impl Schedule {
             0.0
         };
         let gains = (0..points)
-            .map(|i| gain(p, lo + i as f64 * step, k))
+            .map(|i| gain_at(lo + i as f64 * step))
             .collect::<Result<Vec<_>>>()?;
         Ok(Self {
             lo,
@@ -484,10 +497,10 @@ impl Schedule {
 
     /// K at rope length `l1`: linear in l1 between grid points, the end values outside.
     #[inline(always)]
-    pub fn at(&self, l1: f64) -> [[f64; 8]; 2] {
+    pub fn at(&self, l1: f64) -> [[f64; S]; 2] {
         let n = self.gains.len();
         if n < 2 {
-            return self.gains.first().copied().unwrap_or([[0.0; 8]; 2]);
+            return self.gains.first().copied().unwrap_or([[0.0; S]; 2]);
         }
         let u = ((l1 - self.lo) * self.inv_step).clamp(0.0, (n - 1) as f64);
         // NaN l1 clamps to NaN; `as usize` makes it 0 and the forces come out NaN.
@@ -512,9 +525,22 @@ pub fn forces(s: &Schedule, k: &Control, q: [f64; 4], qd: [f64; 4], r: &Referenc
         q[3] - r.theta2[0],
         qd[3] - r.theta2[1],
     ];
-    let g = s.at(q[1]);
+    error_forces(s, k, &e, q[1], r)
+}
+
+/// The forces (fx, fl) of the `lqr` law on the error `e` (the schedule's LQR order) at
+/// rope length `l1`: the feedforward minus K(l1) e, clamped to the saturations of `k`.
+#[inline(always)]
+pub(crate) fn error_forces<const S: usize>(
+    s: &Schedule<S>,
+    k: &Control,
+    e: &[f64; S],
+    l1: f64,
+    r: &Reference,
+) -> (f64, f64) {
+    let g = s.at(l1);
     let (mut fx, mut fl) = (r.force[0], r.force[1]);
-    for i in 0..8 {
+    for i in 0..S {
         fx = (-g[0][i]).mul_add(e[i], fx);
         fl = (-g[1][i]).mul_add(e[i], fl);
     }
@@ -527,34 +553,43 @@ pub fn forces(s: &Schedule, k: &Control, q: [f64; 4], qd: [f64; 4], r: &Referenc
     (fx, fl)
 }
 
-/// The `lqr` controller in the simulator's step loop: the forces of [`forces`] drive
-/// eqs (1)–(4), admissible as every force law's (l1 > 0, finite accelerations).
-pub(super) struct Lqr;
+/// The forces of the `lqr` law on model `M` at state z on reference r.
+#[inline(always)]
+pub(crate) fn model_forces<M: SimModel<S>, const S: usize>(
+    s: &Schedule<S>,
+    k: &Control,
+    z: &[f64; S],
+    r: &Reference,
+) -> (f64, f64) {
+    error_forces(s, k, &M::lqr_error(z, r), z[1], r)
+}
 
-impl Drive for Lqr {
+/// The `lqr` controller in the simulator's step loop on model `M`: the forces of
+/// [`model_forces`] drive it, admissible as every force law's (l1 > 0, finite
+/// accelerations).
+pub(super) struct Lqr<M>(PhantomData<M>);
+
+impl<M: SimModel<S>, const S: usize> Drive<S> for Lqr<M> {
+    type M = M;
     const FEEDFORWARD: bool = true;
 
-    fn prepare(e: &mut Env, plan: &Plan, control: &Control) -> Result<()> {
-        e.lqr = Schedule::for_plan(plan, control)?;
+    fn prepare(e: &mut Env<M, S>, plan: &Plan, control: &Control) -> Result<()> {
+        e.lqr = Schedule::for_model::<M>(plan, control)?;
         Ok(())
     }
 
     #[inline(always)]
-    fn stage(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
-        let q = [z[0], z[1], z[2], z[3]];
-        let qd = [z[4], z[5], z[6], z[7]];
-        force_stage(e, z, forces(&e.lqr, &e.gains, q, qd, r))
+    fn stage(e: &Env<M, S>, z: &[f64; S], r: &Reference) -> Stage<S> {
+        force_stage(e, z, model_forces::<M, S>(&e.lqr, &e.gains, z, r))
     }
 
     #[inline(always)]
-    fn stage_loaded(e: &Env, z: &[f64; 8], r: &Reference) -> Stage {
-        let q = [z[0], z[1], z[2], z[3]];
-        let qd = [z[4], z[5], z[6], z[7]];
-        force_stage_loaded(e, z, forces(&e.lqr, &e.gains, q, qd, r))
+    fn stage_loaded(e: &Env<M, S>, z: &[f64; S], r: &Reference) -> Stage<S> {
+        force_stage_loaded(e, z, model_forces::<M, S>(&e.lqr, &e.gains, z, r))
     }
 
     #[inline(always)]
-    fn admissible(s: &Stage) -> bool {
+    fn admissible(s: &Stage<S>) -> bool {
         forced_admissible(s)
     }
 }

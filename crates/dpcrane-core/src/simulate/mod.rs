@@ -1,7 +1,7 @@
 //! Closed-loop simulation of the nonlinear crane, eqs (1)–(4), with fixed-step RK4.
 //!
-//! State z = (x, l1, θ1, θ2, ẋ, l̇1, θ̇1, θ̇2); ż = (q̇, M(q)⁻¹ f(q, q̇, fx, fl)) with M and f
-//! from [`crate::dynamics`]. The classic RK4 step
+//! State z = (q, q̇), for the double pendulum (x, l1, θ1, θ2, ẋ, l̇1, θ̇1, θ̇2); ż = (q̇,
+//! M(q)⁻¹ f(q, q̇, fx, fl)) with M and f from [`crate::dynamics`]. The classic RK4 step
 //!
 //! z_{n+1} = z_n + h/6 (k1 + 2k2 + 2k3 + k4), k1 = F(t, z), k2 = F(t + h/2, z + h/2 k1), …
 //!
@@ -35,10 +35,16 @@
 //! plan's start state.
 
 //!
+//! **Models.** The step loop, the drives, the `lqr` schedule and the step check are
+//! generic over the crane model's simulator form (`state::SimModel`: its state of
+//! 2·DOF values, the observation map onto the series' columns); the run picks the model
+//! once (`state::for_model`) and then the controller. A single pendulum integrates its
+//! own six states (x, l, θ and rates).
+//!
 //! **Files.** `options` (the controller and the options), `series` (what a run returns),
-//! `stream` (the references at half steps), `drive` (a controller's stage: the
-//! `Drive` trait and the double pendulum's drives), `rk4` (the step and its checks),
-//! `lqr`, `tracker`, `single` (the single pendulum's drives), `metrics`, `gust`,
+//! `stream` (the references at half steps), `state` (each model's state, observation
+//! map and linearization), `drive` (a controller's stage: the `Drive` trait and the
+//! drives), `rk4` (the step and its checks), `lqr`, `tracker`, `metrics`, `gust`,
 //! `stability`; this file holds the plant of a scenario and the entry points, with the
 //! step loop of one controller in the process's SIMD path.
 
@@ -49,8 +55,8 @@ mod metrics;
 mod options;
 mod rk4;
 mod series;
-mod single;
 mod stability;
+mod state;
 mod stream;
 #[cfg(test)]
 mod tests;
@@ -68,41 +74,21 @@ pub use tracker::{Tracker, REFERENCE_COLUMNS};
 
 use crate::dynamics::{Loads, Params};
 use crate::error::Result;
-use crate::plan::{Plan, Reference, ReferenceBlock};
-use crate::scenario::{CraneModel, Scenario};
+use crate::plan::{Plan, ReferenceBlock};
+use crate::scenario::Scenario;
 use crate::simd::multiversion;
 use drive::{Drive, Env, Forced, Loaded, Prescribed};
 use rk4::Run;
+use state::{for_model, ForModel, SimModel};
 use stream::{RefStream, BUF};
 use tracker::{FlatnessPdLaw, PdLaw};
-// For the drives of `lqr` and `single` (`super::…`).
+// For the drive of `lqr` (`super::…`).
 use drive::{force_stage, force_stage_loaded, forced_admissible, Stage};
 
-/// The state z = (q, q̇) on the reference `r` (the plan's start), with the plant's
-/// initial swing angles `swing` (rad) added where they are not 0.
-fn initial_state(r: &Reference, swing: [f64; 2]) -> [f64; 8] {
-    let tilt = |a: f64, b: f64| if b == 0.0 { a } else { a + b };
-    [
-        r.x[0],
-        r.l1[0],
-        tilt(r.theta1[0], swing[0]),
-        tilt(r.theta2[0], swing[1]),
-        r.x[1],
-        r.l1[1],
-        r.theta1[1],
-        r.theta2[1],
-    ]
-}
-
 /// The plant of a scenario: its parameters, loads (payload force: `wind_force`) and
-/// initial swing angles in rad.
+/// initial swing angles (hook, payload) in rad (a single pendulum's is the payload's).
 fn plant_of(s: &Scenario) -> (Params, Loads, [f64; 2]) {
     let pl = &s.plant;
-    // A single pendulum has one swing angle, θ1 = θ2 = θ: the payload's.
-    let hook_swing = match s.crane.model {
-        CraneModel::Double => pl.initial_hook_swing_deg,
-        CraneModel::Single => pl.initial_payload_swing_deg,
-    };
     let loads = Loads {
         trolley_damping: pl.trolley_damping,
         hoist_damping: pl.hoist_damping,
@@ -110,7 +96,10 @@ fn plant_of(s: &Scenario) -> (Params, Loads, [f64; 2]) {
         payload_force: pl.wind_force,
     };
     let rad = std::f64::consts::PI / 180.0;
-    let swing = [hook_swing * rad, pl.initial_payload_swing_deg * rad];
+    let swing = [
+        pl.initial_hook_swing_deg * rad,
+        pl.initial_payload_swing_deg * rad,
+    ];
     (Params::from(&pl.crane(&s.crane)), loads, swing)
 }
 
@@ -155,32 +144,48 @@ fn simulate_guarded(
 ) -> Result<Simulation> {
     scenario.validate()?;
     opts.validate(plan)?;
-    let loaded = scenario.plant.loaded();
-    if scenario.crane.model == CraneModel::Single {
-        use single::{SingleForced, SingleLqr, SinglePrescribed};
-        return match opts.controller {
-            Controller::Pd => on_plant::<SingleForced<PdLaw>>(loaded, scenario, plan, opts, sink),
-            Controller::FlatnessPd => {
-                on_plant::<SingleForced<FlatnessPdLaw>>(loaded, scenario, plan, opts, sink)
-            }
-            Controller::Prescribed => {
-                on_plant::<SinglePrescribed>(loaded, scenario, plan, opts, sink)
-            }
-            Controller::Lqr => on_plant::<SingleLqr>(loaded, scenario, plan, opts, sink),
-        };
-    }
-    match opts.controller {
-        Controller::Pd => on_plant::<Forced<PdLaw>>(loaded, scenario, plan, opts, sink),
-        Controller::FlatnessPd => {
-            on_plant::<Forced<FlatnessPdLaw>>(loaded, scenario, plan, opts, sink)
+    for_model(
+        scenario.crane.model,
+        Run1 {
+            scenario,
+            plan,
+            opts,
+            sink,
+        },
+    )
+}
+
+/// One run's arguments, handed to the model picked ([`for_model`]).
+struct Run1<'a, 's> {
+    scenario: &'a Scenario,
+    plan: &'a Plan,
+    opts: &'a SimOptions,
+    sink: Option<RowSink<'s>>,
+}
+
+impl ForModel for Run1<'_, '_> {
+    type Out = Result<Simulation>;
+
+    /// The controller's drive on model `M`: one arm per controller.
+    fn run<M: SimModel<S>, const S: usize>(self) -> Result<Simulation> {
+        let Run1 {
+            scenario: s,
+            plan: p,
+            opts: o,
+            sink: k,
+        } = self;
+        let l = s.plant.loaded();
+        match o.controller {
+            Controller::Pd => on_plant::<Forced<M, PdLaw>, S>(l, s, p, o, k),
+            Controller::FlatnessPd => on_plant::<Forced<M, FlatnessPdLaw>, S>(l, s, p, o, k),
+            Controller::Prescribed => on_plant::<Prescribed<M>, S>(l, s, p, o, k),
+            Controller::Lqr => on_plant::<lqr::Lqr<M>, S>(l, s, p, o, k),
         }
-        Controller::Prescribed => on_plant::<Prescribed>(loaded, scenario, plan, opts, sink),
-        Controller::Lqr => on_plant::<lqr::Lqr>(loaded, scenario, plan, opts, sink),
     }
 }
 
 /// The run of drive `D` on the ideal plant, or on the loaded one ([`Loaded`]).
-fn on_plant<D: Drive>(
+fn on_plant<D: Drive<S>, const S: usize>(
     loaded: bool,
     scenario: &Scenario,
     plan: &Plan,
@@ -188,27 +193,27 @@ fn on_plant<D: Drive>(
     sink: Option<RowSink<'_>>,
 ) -> Result<Simulation> {
     if loaded {
-        simulate_with::<Loaded<D>>(scenario, plan, opts, sink)
+        simulate_with::<Loaded<D>, S>(scenario, plan, opts, sink)
     } else {
-        simulate_with::<D>(scenario, plan, opts, sink)
+        simulate_with::<D, S>(scenario, plan, opts, sink)
     }
 }
 
 multiversion! {
     /// The run of one controller, in the process's SIMD path ([`crate::simd`]): the step
     /// loop and everything it inlines.
-    fn simulate_with<D: Drive>(
+    fn simulate_with<D: Drive<S>, const S: usize>(
         scenario: &Scenario,
         plan: &Plan,
         opts: &SimOptions,
         sink: Option<RowSink<'_>>,
     ) -> Result<Simulation> {
-        simulate_with_inline::<D>(scenario, plan, opts, sink)
+        simulate_with_inline::<D, S>(scenario, plan, opts, sink)
     }
 }
 
 #[inline(always)]
-fn simulate_with_inline<D: Drive>(
+fn simulate_with_inline<D: Drive<S>, const S: usize>(
     scenario: &Scenario,
     plan: &Plan,
     opts: &SimOptions,
@@ -227,9 +232,9 @@ fn simulate_with_inline<D: Drive>(
     let mut refs = RefStream::new(plan, half, 2 * steps + 1, forces);
     let r0 = refs.buf.get(0);
     let streaming = sink.is_some();
-    let mut env = Env::new(&p, &Params::from(&scenario.crane), &scenario.control, loads);
+    let mut env = Env::<D::M, S>::new(&p, &Params::from(&scenario.crane), &scenario.control, loads);
     D::prepare(&mut env, plan, &scenario.control)?;
-    stability::check_step(scenario, plan, opts, &env.lqr)?;
+    stability::check_step::<D::M, S>(scenario, plan, opts, &env.lqr)?;
     let mut run = Run {
         sink,
         env,
@@ -238,7 +243,7 @@ fn simulate_with_inline<D: Drive>(
             .then(|| Gusts::new(pl.gust_intensity, pl.gust_time_constant, dt, pl.seed)),
         dt,
         steps,
-        z: initial_state(&r0, swing),
+        z: D::M::initial(&r0, swing),
         acc: metrics::Accumulator::new(scenario, tt),
         rows: Vec::with_capacity(match steps.checked_div(record) {
             Some(n) if streaming => (n + 2).min(STREAM_ROWS),

@@ -2,7 +2,8 @@
 //! divergence checks ([`Run::step`], the fast path, and `check_step`, the replay that
 //! names the failure), and [`integrate_free`], RK4 on the unforced crane for physics tests.
 
-use super::drive::{coords, Drive, Env, Stage};
+use super::drive::{Drive, Env, Stage};
+use super::state::SimModel;
 use super::gust::Gusts;
 use super::metrics;
 use super::series::{RowSink, STREAM_ROWS};
@@ -12,9 +13,9 @@ use crate::model::{Model, Params};
 use crate::plan::{Reference, ReferenceBlock};
 
 #[inline(always)]
-pub(super) fn axpy(z: &[f64; 8], h: f64, k: &[f64; 8]) -> [f64; 8] {
-    let mut o = [0.0; 8];
-    for i in 0..8 {
+pub(super) fn axpy<const S: usize>(z: &[f64; S], h: f64, k: &[f64; S]) -> [f64; S] {
+    let mut o = [0.0; S];
+    for i in 0..S {
         o[i] = h.mul_add(k[i], z[i]);
     }
     o
@@ -43,28 +44,28 @@ pub(super) fn all_finite<const N: usize>(v: &[f64; N]) -> bool {
 /// [`Stage::ok`] and whether each stage is [`Drive::admissible`] (unused by the fast path,
 /// which lets the compiler drop it there).
 #[inline(always)]
-pub(super) fn rk4_rest<D: Drive>(
-    e: &Env,
-    z: &[f64; 8],
-    s1: &Stage,
+pub(super) fn rk4_rest<D: Drive<S>, const S: usize>(
+    e: &Env<D::M, S>,
+    z: &[f64; S],
+    s1: &Stage<S>,
     rm: &Reference,
     re: &Reference,
     dt: f64,
-) -> ([f64; 8], bool, [bool; 3]) {
+) -> ([f64; S], bool, [bool; 3]) {
     // The weighted sum k1 + 2 k2 + 2 k3 + k4, accumulated stage by stage (only one
     // stage's derivative is live at a time).
     let s2 = D::stage(e, &axpy(z, 0.5 * dt, &s1.k), rm);
-    let mut sum = [0.0; 8];
-    for i in 0..8 {
+    let mut sum = [0.0; S];
+    for i in 0..S {
         sum[i] = 2.0f64.mul_add(s2.k[i], s1.k[i]);
     }
     let s3 = D::stage(e, &axpy(z, 0.5 * dt, &s2.k), rm);
-    for i in 0..8 {
+    for i in 0..S {
         sum[i] = 2.0f64.mul_add(s3.k[i], sum[i]);
     }
     let s4 = D::stage(e, &axpy(z, dt, &s3.k), re);
-    let mut zn = [0.0; 8];
-    for i in 0..8 {
+    let mut zn = [0.0; S];
+    for i in 0..S {
         zn[i] = (dt / 6.0).mul_add(sum[i] + s4.k[i], z[i]);
     }
     D::pin(&mut zn, re);
@@ -73,7 +74,7 @@ pub(super) fn rk4_rest<D: Drive>(
 }
 
 /// Why a stage failed, judged from the state it started from.
-pub(super) fn divergence_reason(z: &[f64; 8]) -> &'static str {
+pub(super) fn divergence_reason(z: &[f64]) -> &'static str {
     if !z.iter().all(|v| v.is_finite()) {
         "non-finite state"
     } else if z[1] <= 0.0 {
@@ -95,9 +96,9 @@ pub(super) fn diverged(time: f64, reason: &str) -> Error {
 /// The checks of one step in their order (first stage, observables, later stages), for a
 /// step whose fast path flagged a problem: the error it ends with, if any.
 #[inline(never)]
-pub(super) fn check_step<D: Drive, const N: usize>(
-    e: &Env,
-    z: &[f64; 8],
+pub(super) fn check_step<D: Drive<S>, const S: usize, const N: usize>(
+    e: &Env<D::M, S>,
+    z: &[f64; S],
     refs: (&ReferenceBlock<N>, usize),
     dt: f64,
     t: f64,
@@ -124,7 +125,7 @@ pub(super) fn check_step<D: Drive, const N: usize>(
         return Err(diverged(t, "rope length l1 <= 0"));
     }
     if !last {
-        let (_, _, adm) = rk4_rest::<D>(e, z, &s1, &rm, &re, dt);
+        let (_, _, adm) = rk4_rest::<D, S>(e, z, &s1, &rm, &re, dt);
         if adm.contains(&false) {
             return Err(diverged(t, divergence_reason(z)));
         }
@@ -132,24 +133,24 @@ pub(super) fn check_step<D: Drive, const N: usize>(
     Ok(())
 }
 
-/// The state of a run between steps.
-pub(super) struct Run<'s> {
+/// The state of a run of model `M` (states of `S` values) between steps.
+pub(super) struct Run<'s, M, const S: usize> {
     pub(super) sink: Option<RowSink<'s>>,
-    pub(super) env: Env,
+    pub(super) env: Env<M, S>,
     /// The plant's constant payload force (`wind_force`), N.
     pub(super) wind: f64,
     /// The gust record, when `gust_intensity` > 0.
     pub(super) gusts: Option<Gusts>,
     pub(super) dt: f64,
     pub(super) steps: usize,
-    pub(super) z: [f64; 8],
+    pub(super) z: [f64; S],
     pub(super) acc: metrics::Accumulator,
     pub(super) rows: Vec<[f64; 24]>,
     pub(super) record: usize,
     pub(super) next_record: usize,
 }
 
-impl Run<'_> {
+impl<M: SimModel<S>, const S: usize> Run<'_, M, S> {
     /// Step n from t = n·dt with the references at t, t + dt/2, t + dt (entries i, i + 1,
     /// i + 2 of `blk`): observes the state at t and (unless n is the last step) advances z.
     ///
@@ -160,7 +161,7 @@ impl Run<'_> {
     /// with the same reason. A non-finite stage always shows in the new state (every
     /// stage enters the update with a nonzero weight), so nothing is missed.
     #[inline(always)]
-    pub(super) fn step<D: Drive, const N: usize>(
+    pub(super) fn step<D: Drive<S, M = M>, const N: usize>(
         &mut self,
         n: usize,
         blk: &ReferenceBlock<N>,
@@ -188,10 +189,10 @@ impl Run<'_> {
         }
         let s1 = D::stage(&self.env, &z, r0);
         let (q, qd) = D::observed(&z, r0);
-        let pos = self.env.solver.positions(&s1.trig, &q);
-        self.acc.observe(
-            t, &q, &qd, s1.k[4], s1.k[5], s1.fx, s1.fl, pos[2], pos[3], r0,
-        );
+        let pos = self.env.solver.payload(&s1.trig, &q);
+        let (xdd, l1dd) = (s1.k[S / 2], s1.k[S / 2 + 1]);
+        self.acc
+            .observe(t, &q, &qd, xdd, l1dd, s1.fx, s1.fl, pos[0], pos[1], r0);
         if n == self.next_record {
             self.next_record = self.next_record.saturating_add(self.record);
             let deg = 180.0 / std::f64::consts::PI;
@@ -199,7 +200,7 @@ impl Run<'_> {
                 t,
                 q[0],
                 qd[0],
-                s1.k[4],
+                xdd,
                 q[1],
                 qd[1],
                 q[2] * deg,
@@ -208,8 +209,8 @@ impl Run<'_> {
                 qd[3] * deg,
                 s1.fx,
                 s1.fl,
-                pos[2],
-                pos[3],
+                pos[0],
+                pos[1],
                 r0.x[0],
                 r0.x[1],
                 r0.l1[0],
@@ -232,13 +233,13 @@ impl Run<'_> {
         let first_ok = s1.ok & (q[1] > 0.0) & all_finite(&[s1.fx, s1.fl]);
         if last {
             if !(first_ok && all_finite(&q) && all_finite(&qd) && all_finite(&s1.k)) {
-                check_step::<D, N>(&self.env, &z, (blk, i), dt, t, true)?;
+                check_step::<D, S, N>(&self.env, &z, (blk, i), dt, t, true)?;
             }
             return Ok(());
         }
-        let (zn, ok, _) = rk4_rest::<D>(&self.env, &z, &s1, rm, re, dt);
+        let (zn, ok, _) = rk4_rest::<D, S>(&self.env, &z, &s1, rm, re, dt);
         if !(first_ok & ok & all_finite(&zn)) {
-            check_step::<D, N>(&self.env, &z, (blk, i), dt, t, false)?;
+            check_step::<D, S, N>(&self.env, &z, (blk, i), dt, t, false)?;
         }
         self.z = zn;
         Ok(())
@@ -260,7 +261,7 @@ pub fn integrate_free(
         if z[1].is_nan() || z[1] <= 0.0 {
             return None;
         }
-        let (q, qd) = coords(z);
+        let (q, qd) = <Solver as SimModel<8>>::coords(z);
         let t = Solver::trig(&q);
         let a = solver.accel(&t, &q, &qd, 0.0, 0.0);
         a.iter()

@@ -2,11 +2,12 @@
 //! runs, the simulator refuses a step `dt` at which RK4 is unstable on the closed loop,
 //! for either crane model, naming the field that puts a pole out of RK4's reach.
 
-use nalgebra::{Complex, DMatrix};
+use nalgebra::Complex;
 
 use super::lqr::Schedule;
+use super::state::SimModel;
 use super::{Controller, SimOptions};
-use crate::dynamics::{Loads, Params};
+use crate::dynamics::Loads;
 use crate::error::{format_rounded, format_value, Error, Result, Violation};
 use crate::plan::Plan;
 use crate::scenario::{CraneModel, Scenario};
@@ -53,40 +54,9 @@ fn damping(loads: &Loads) -> [f64; 3] {
     ]
 }
 
-/// A − B K of the plant `p` (model `model`) linearized about hanging at rope length `l`
-/// with the damping of `loads`, under gains `g` in the 8-state order (x, ẋ, l1, l̇1, θ1,
-/// θ̇1, θ2, θ̇2).
-fn closed_loop(
-    model: CraneModel,
-    p: &Params,
-    l: f64,
-    loads: &Loads,
-    g: &[[f64; 8]; 2],
-) -> DMatrix<f64> {
-    match model {
-        CraneModel::Double => {
-            let (a, b) = super::lqr::linearize_damped(p, l, loads);
-            let k = nalgebra::SMatrix::<f64, 2, 8>::from_fn(|r, c| g[r][c]);
-            let closed = a - b * k;
-            DMatrix::from_column_slice(8, 8, closed.as_slice())
-        }
-        CraneModel::Single => {
-            let (a, b) = super::lqr::linearize_single_damped(p, l, loads);
-            // θ1 ≡ θ2 = θ in the simulator: θ's gain is the sum of both angles' columns.
-            let k = nalgebra::SMatrix::<f64, 2, 6>::from_fn(|r, c| match c {
-                4 => g[r][4] + g[r][6],
-                5 => g[r][5] + g[r][7],
-                _ => g[r][c],
-            });
-            let closed = a - b * k;
-            DMatrix::from_column_slice(6, 6, closed.as_slice())
-        }
-    }
-}
-
 /// Refuses a step `dt` at which RK4 is unstable on the closed loop of a force-driven
-/// controller, linearized about hanging (A − B K of [`super::lqr::linearize_damped`] or
-/// [`super::lqr::linearize_single_damped`], with the plant's damping) at the plan's
+/// controller on model `M`, linearized about hanging (A − B K of
+/// [`SimModel::closed_loop`], with the plant's damping) at the plan's
 /// shortest and longest rope, and at every rope length of the `lqr` schedule. The
 /// message names `dt`, the largest stable step and what makes the step unstable: a
 /// damping field of `[plant]` when the step is stable without it, else the gains on the
@@ -104,11 +74,11 @@ fn closed_loop(
 /// doing. With a force saturation (`control.max_trolley_force`,
 /// `max_hoist_force`) the loop is not linear and nothing is refused; `prescribed` has no
 /// force loop.
-pub(super) fn check_step(
+pub(super) fn check_step<M: SimModel<S>, const S: usize>(
     scenario: &Scenario,
     plan: &Plan,
     opts: &SimOptions,
-    schedule: &Schedule,
+    schedule: &Schedule<S>,
 ) -> Result<()> {
     let k = &scenario.control;
     if opts.controller == Controller::Prescribed
@@ -120,12 +90,12 @@ pub(super) fn check_step(
     let model = scenario.crane.model;
     let (p, loads, _) = super::plant_of(scenario);
     let (lo, hi) = super::lqr::rope_range(plan);
-    // Gains in the 8-state order at each rope length.
-    let gains: Vec<(f64, [[f64; 8]; 2])> = if opts.controller == Controller::Lqr {
+    // Gains in the model's LQR order at each rope length.
+    let gains: Vec<(f64, [[f64; S]; 2])> = if opts.controller == Controller::Lqr {
         let s = schedule;
         s.lengths().into_iter().map(|l| (l, s.at(l))).collect()
     } else {
-        let mut pd = [[0.0; 8]; 2];
+        let mut pd = [[0.0; S]; 2];
         (pd[0][0], pd[0][1], pd[1][2], pd[1][3]) = (k.kp1, k.kd1, k.kp2, k.kd2);
         vec![(lo, pd), (hi, pd)]
     };
@@ -133,7 +103,7 @@ pub(super) fn check_step(
     let worst = |loads: &Loads| {
         let mut worst: Option<(f64, Complex<f64>)> = None;
         for (l, g) in &gains {
-            let closed = closed_loop(model, &p, *l, loads, g);
+            let closed = M::closed_loop(&p, *l, loads, g);
             if !closed.iter().all(|v| v.is_finite()) {
                 continue;
             }

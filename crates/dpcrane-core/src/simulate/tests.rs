@@ -5,6 +5,7 @@ use super::rk4::{axpy, diverged, divergence_reason};
 use super::*;
 use crate::dynamics;
 use crate::error::Error;
+use crate::model::double::Solver as Double;
 
 #[test]
 fn option_messages_are_short_for_extreme_numbers() {
@@ -128,14 +129,18 @@ fn streamed_references_are_the_reference_table() {
 
 /// The step loop read plainly: the whole reference table up front, every stage
 /// checked as soon as it is made, in order (the simulator before the fast path).
-fn simulate_checked<D: Drive>(s: &Scenario, plan: &Plan, opts: &SimOptions) -> Result<Metrics> {
+fn simulate_checked<D: Drive<S>, const S: usize>(
+    s: &Scenario,
+    plan: &Plan,
+    opts: &SimOptions,
+) -> Result<Metrics> {
     let (p, loads, swing) = plant_of(s);
     let dt = opts.dt;
     let tt = plan.transport_time;
     let steps = (opts.duration.unwrap_or(tt + opts.settle) / dt).ceil() as usize;
     let refs = plan.reference_table(0.5 * dt, 2 * steps + 1);
-    let mut z = initial_state(&refs[0], swing);
-    let mut env = Env::new(&p, &Params::from(&s.crane), &s.control, loads);
+    let mut z = D::M::initial(&refs[0], swing);
+    let mut env = Env::<D::M, S>::new(&p, &Params::from(&s.crane), &s.control, loads);
     D::prepare(&mut env, plan, &s.control)?;
     let mut gusts = Gusts::new(
         s.plant.gust_intensity,
@@ -166,9 +171,8 @@ fn simulate_checked<D: Drive>(s: &Scenario, plan: &Plan, opts: &SimOptions) -> R
             return Err(diverged(t, "rope length l1 <= 0"));
         }
         let pos = dynamics::positions(&p, &q);
-        acc.observe(
-            t, &q, &qd, s1.k[4], s1.k[5], s1.fx, s1.fl, pos[2], pos[3], r,
-        );
+        let (xdd, l1dd) = (s1.k[S / 2], s1.k[S / 2 + 1]);
+        acc.observe(t, &q, &qd, xdd, l1dd, s1.fx, s1.fl, pos[2], pos[3], r);
         if n == steps {
             break;
         }
@@ -186,7 +190,7 @@ fn simulate_checked<D: Drive>(s: &Scenario, plan: &Plan, opts: &SimOptions) -> R
         if !D::admissible(&s4) {
             return Err(fail());
         }
-        for i in 0..8 {
+        for i in 0..S {
             let sum = 2.0f64.mul_add(s3.k[i], 2.0f64.mul_add(s2.k[i], s1.k[i]));
             z[i] = (dt / 6.0).mul_add(sum + s4.k[i], z[i]);
         }
@@ -232,12 +236,12 @@ fn fast_path_gives_the_checked_loops_metrics_and_errors() {
                 let s = &unchecked_if_refused(&s, &plan, &opts);
                 let fast = simulate(s, &plan, &opts).map(|sim| sim.metrics);
                 let checked = match ctl {
-                    Controller::Pd => simulate_checked::<Forced<PdLaw>>(s, &plan, &opts),
+                    Controller::Pd => simulate_checked::<Forced<Double, PdLaw>, 8>(s, &plan, &opts),
                     Controller::FlatnessPd => {
-                        simulate_checked::<Forced<FlatnessPdLaw>>(s, &plan, &opts)
+                        simulate_checked::<Forced<Double, FlatnessPdLaw>, 8>(s, &plan, &opts)
                     }
-                    Controller::Prescribed => simulate_checked::<Prescribed>(s, &plan, &opts),
-                    Controller::Lqr => simulate_checked::<lqr::Lqr>(s, &plan, &opts),
+                    Controller::Prescribed => simulate_checked::<Prescribed<Double>, 8>(s, &plan, &opts),
+                    Controller::Lqr => simulate_checked::<lqr::Lqr<Double>, 8>(s, &plan, &opts),
                 };
                 diverged_runs += usize::from(checked.is_err());
                 assert_eq!(fast, checked, "{name}, {ctl:?}, dt {dt}");
@@ -303,12 +307,12 @@ fn loaded_fast_path_gives_the_checked_loops_metrics_and_errors() {
             let s = &unchecked_if_refused(&s, &plan, &opts);
             let fast = simulate(s, &plan, &opts).map(|sim| sim.metrics);
             let checked = match ctl {
-                Controller::Pd => simulate_checked::<Loaded<Forced<PdLaw>>>(s, &plan, &opts),
+                Controller::Pd => simulate_checked::<Loaded<Forced<Double, PdLaw>>, 8>(s, &plan, &opts),
                 Controller::FlatnessPd => {
-                    simulate_checked::<Loaded<Forced<FlatnessPdLaw>>>(s, &plan, &opts)
+                    simulate_checked::<Loaded<Forced<Double, FlatnessPdLaw>>, 8>(s, &plan, &opts)
                 }
-                Controller::Prescribed => simulate_checked::<Loaded<Prescribed>>(s, &plan, &opts),
-                Controller::Lqr => simulate_checked::<Loaded<lqr::Lqr>>(s, &plan, &opts),
+                Controller::Prescribed => simulate_checked::<Loaded<Prescribed<Double>>, 8>(s, &plan, &opts),
+                Controller::Lqr => simulate_checked::<Loaded<lqr::Lqr<Double>>, 8>(s, &plan, &opts),
             };
             diverged_runs += usize::from(checked.is_err());
             assert_eq!(fast, checked, "{name}, {ctl:?}");

@@ -11,12 +11,14 @@
 //! of that law: the simulator's RK4 stages call it (monomorphized per law) and so does
 //! [`Tracker`], which evaluates the reference at any time and hands the forces to
 //! someone else's integrator. The `lqr` law ([`super::lqr`]) feeds back every state,
-//! the angles included, and the tracker calls its [`super::lqr::forces`] the same way.
+//! the angles included, and the tracker calls it the same way, on the plan's crane model
+//! (its state read from the tracker's 8-state order, a single pendulum's θ from θ2).
 
 use crate::error::{format_value, Error, Result, Violation};
 use crate::plan::{Plan, Reference};
 use crate::scenario::{Control, Scenario};
 
+use super::state::{for_model, ForModel, SimModel};
 use super::{lqr, Controller};
 
 /// A force-driven tracking law: what it adds to the shared PD terms (see the module docs).
@@ -157,11 +159,56 @@ pub const STATE_NAMES: [&str; 8] = [
 
 type LawFn = fn(&Control, f64, [f64; 2], [f64; 2], &Reference) -> (f64, f64);
 
-/// The law of a tracker: a PD-form [`ForceLaw`], or `lqr` with its gain schedule.
+/// The law of a tracker: a PD-form [`ForceLaw`], or `lqr` with its gain schedule on the
+/// plan's model.
 #[derive(Debug, Clone)]
 enum Law {
     Force(LawFn),
-    Lqr(lqr::Schedule),
+    Lqr(std::sync::Arc<dyn StateLaw>),
+}
+
+/// A state-feedback law of one crane model on the tracker's state.
+trait StateLaw: std::fmt::Debug + Send + Sync {
+    /// The forces at `state` (the tracker's order) on reference `r` with saturations `k`.
+    fn forces(&self, k: &Control, state: &[f64; 8], r: &Reference) -> (f64, f64);
+}
+
+/// The `lqr` law on model `M`: the simulator's schedule and forces.
+struct ModelLqr<M, const S: usize> {
+    schedule: lqr::Schedule<S>,
+    model: std::marker::PhantomData<fn() -> M>,
+}
+
+impl<M, const S: usize> std::fmt::Debug for ModelLqr<M, S> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ModelLqr")
+            .field("schedule", &self.schedule)
+            .finish()
+    }
+}
+
+impl<M: SimModel<S>, const S: usize> StateLaw for ModelLqr<M, S> {
+    fn forces(&self, k: &Control, state: &[f64; 8], r: &Reference) -> (f64, f64) {
+        lqr::model_forces::<M, S>(&self.schedule, k, &M::from_tracker(state), r)
+    }
+}
+
+/// Builds the `lqr` law of `plan` with `gains` on the plan's model.
+struct LqrOf<'a> {
+    plan: &'a Plan,
+    gains: &'a Control,
+}
+
+impl ForModel for LqrOf<'_> {
+    type Out = Result<std::sync::Arc<dyn StateLaw>>;
+
+    fn run<M: SimModel<S>, const S: usize>(self) -> Self::Out {
+        let schedule = lqr::Schedule::<S>::for_model::<M>(self.plan, self.gains)?;
+        Ok(std::sync::Arc::new(ModelLqr::<M, S> {
+            schedule,
+            model: std::marker::PhantomData,
+        }))
+    }
 }
 
 /// A plan as a controller: the reference at any time (the rest state from T* on, as the
@@ -197,7 +244,7 @@ impl Tracker {
     /// A tracker of `plan` with `controller` (`pd`, `flatness_pd` or `lqr`) and the gains
     /// and saturations `gains` (the simulator's are the scenario's `control` section).
     /// The static compensation of `pd` and the gain schedule of `lqr` use the plan's
-    /// crane; the schedule is the simulator's ([`lqr::Schedule::for_plan`]).
+    /// crane (and model); the schedule is the simulator's.
     ///
     /// Errors ([`Error::Invalid`]): `prescribed` (not a force law), or gains that break
     /// the scenario's rules for `control.*` (or, for `lqr`, weights without an accurate
@@ -213,7 +260,7 @@ impl Tracker {
         let law = match controller {
             Controller::Pd => Law::Force(forces::<PdLaw>),
             Controller::FlatnessPd => Law::Force(forces::<FlatnessPdLaw>),
-            Controller::Lqr => Law::Lqr(lqr::Schedule::for_plan(plan, gains)?),
+            Controller::Lqr => Law::Lqr(for_model(plan.params.model, LqrOf { plan, gains })?),
             Controller::Prescribed => {
                 return Err(Error::Invalid(vec![Violation {
                     field: "controller".into(),
@@ -287,13 +334,7 @@ impl Tracker {
                 [state[1], state[3]],
                 &r,
             ),
-            Law::Lqr(schedule) => lqr::forces(
-                schedule,
-                &self.gains,
-                [state[0], state[2], state[4], state[6]],
-                [state[1], state[3], state[5], state[7]],
-                &r,
-            ),
+            Law::Lqr(law) => law.forces(&self.gains, state, &r),
         };
         if !(fx.is_finite() && fl.is_finite()) {
             // A force past the f64 range is "unbounded" (the state is too large for the
