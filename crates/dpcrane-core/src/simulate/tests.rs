@@ -320,3 +320,78 @@ fn loaded_fast_path_gives_the_checked_loops_metrics_and_errors() {
     }
     assert!(diverged_runs >= 2, "only {diverged_runs} runs diverged");
 }
+
+/// The checked loop of `controller` on model `M`, on the loaded plant if `s` has loads.
+fn checked_on<M: state::SimModel<S>, const S: usize>(
+    s: &Scenario,
+    plan: &Plan,
+    opts: &SimOptions,
+) -> Result<Metrics> {
+    let loaded = s.plant.loaded();
+    macro_rules! pick {
+        ($d:ty) => {
+            if loaded {
+                simulate_checked::<Loaded<$d>, S>(s, plan, opts)
+            } else {
+                simulate_checked::<$d, S>(s, plan, opts)
+            }
+        };
+    }
+    match opts.controller {
+        Controller::Pd => pick!(Forced<M, PdLaw>),
+        Controller::FlatnessPd => pick!(Forced<M, FlatnessPdLaw>),
+        Controller::Prescribed => pick!(Prescribed<M>),
+        Controller::Lqr => pick!(lqr::Lqr<M>),
+    }
+}
+
+#[test]
+fn single_pendulum_runs_its_own_six_states_as_the_checked_loop_does() {
+    use crate::model::single::Solver as Single;
+    type Tweak = fn(&mut Scenario);
+    let tweaks: [(&str, Tweak); 5] = [
+        ("single", |_| {}),
+        ("wind and gusts", |s| {
+            s.plant.wind_force = 0.8;
+            s.plant.gust_intensity = 0.4;
+            s.plant.seed = 5;
+        }),
+        ("damping, tilted start", |s| {
+            s.plant.trolley_damping = 5.0;
+            s.plant.swing_damping = 0.1;
+            s.plant.initial_payload_swing_deg = 3.0;
+        }),
+        ("saturated", |s| {
+            s.control.max_trolley_force = Some(4.0);
+            s.control.max_hoist_force = Some(40.0);
+        }),
+        ("diverging", |s| s.control.kp1 = 1e9),
+    ];
+    let mut base = Scenario::paper();
+    base.crane.model = crate::scenario::CraneModel::Single;
+    let plan = crate::plan(&base).unwrap();
+    let mut diverged_runs = 0;
+    for (name, tweak) in tweaks {
+        let mut s = base.clone();
+        tweak(&mut s);
+        for ctl in Controller::ALL {
+            let opts = SimOptions {
+                controller: ctl,
+                record_every: 0,
+                ..SimOptions::default()
+            };
+            let s = &unchecked_if_refused(&s, &plan, &opts);
+            let fast = simulate(s, &plan, &opts).map(|sim| sim.metrics);
+            let checked = checked_on::<Single, 6>(s, &plan, &opts);
+            diverged_runs += usize::from(checked.is_err());
+            assert_eq!(fast, checked, "{name}, {ctl:?}");
+        }
+    }
+    assert!(diverged_runs >= 1, "only {diverged_runs} runs diverged");
+    // The observation map: the hook columns of the series are the payload's, bit for bit.
+    let sim = simulate(&base, &plan, &SimOptions::default()).unwrap();
+    let col = |n: &str| sim.column(n).unwrap();
+    assert!(col("theta2_deg").iter().any(|v| v.abs() > 0.1));
+    assert_eq!(col("theta1_deg"), col("theta2_deg"));
+    assert_eq!(col("theta1dot_deg"), col("theta2dot_deg"));
+}

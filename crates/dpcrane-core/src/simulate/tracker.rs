@@ -441,6 +441,34 @@ mod tests {
     }
 
     #[test]
+    fn a_single_pendulum_trackers_forces_are_the_simulators() {
+        // The plan's model picks the law's state: a single pendulum's θ is θ2 (θ1, the
+        // hook the crane does not have, is not read).
+        let mut s = Scenario::paper();
+        s.crane.model = crate::scenario::CraneModel::Single;
+        s.plant.wind_force = 0.5;
+        let p = crate::plan(&s).unwrap();
+        for c in [Controller::Pd, Controller::FlatnessPd, Controller::Lqr] {
+            let o = SimOptions {
+                controller: c,
+                ..SimOptions::default()
+            };
+            let sim = simulate(&s, &p, &o).unwrap();
+            let tr = Tracker::new(&p, c, &s.control).unwrap();
+            let mut worst = 0.0f64;
+            for r in &sim.rows {
+                let mut z = row_state(r);
+                let (fx, fl) = tr.control(r[0], &z).unwrap();
+                worst = worst.max((fx - r[10]).abs()).max((fl - r[11]).abs());
+                z[4] += 0.3;
+                z[5] -= 2.0;
+                assert_eq!(tr.control(r[0], &z).unwrap(), (fx, fl), "{c:?}");
+            }
+            assert!(worst < 1e-9, "{c:?}: {worst}");
+        }
+    }
+
+    #[test]
     fn an_rk4_loop_driven_by_the_tracker_reproduces_simulate() {
         // Classic RK4 with the controller evaluated at every stage, written out plainly
         // on the public dynamics: the simulator's scheme, so equal to rounding.
