@@ -106,13 +106,13 @@ impl<M: SimModel<S>, L: ForceLaw, const S: usize> Drive<S> for Forced<M, L> {
     #[inline(always)]
     fn stage(e: &Env<M, S>, z: &[f64; S], r: &Reference) -> Stage<S> {
         let f = tracker::forces::<L>(&e.gains, e.m12g, [z[0], z[1]], rates(z), r);
-        force_stage(e, z, f)
+        force_stage(e, z, f, false)
     }
 
     #[inline(always)]
     fn stage_loaded(e: &Env<M, S>, z: &[f64; S], r: &Reference) -> Stage<S> {
         let f = tracker::forces::<L>(&e.gains, e.m12g, [z[0], z[1]], rates(z), r);
-        force_stage_loaded(e, z, f)
+        force_stage(e, z, f, true)
     }
 
     #[inline(always)]
@@ -127,35 +127,22 @@ fn rates<const S: usize>(z: &[f64; S]) -> [f64; 2] {
     [z[S / 2], z[S / 2 + 1]]
 }
 
-/// The stage of a force-driven controller applying `(fx, fl)` at state z.
+/// The stage of a force-driven controller applying `(fx, fl)` at state z, with the
+/// generalized forces of [`Env::loads`] if `loaded` (a constant where it is inlined).
 #[inline(always)]
 pub(super) fn force_stage<M: SimModel<S>, const S: usize>(
     e: &Env<M, S>,
     z: &[f64; S],
     (fx, fl): (f64, f64),
+    loaded: bool,
 ) -> Stage<S> {
     let (q, qd) = M::coords(z);
     let trig = M::trig(&q);
-    let a = e.solver.accel(&trig, &q, &qd, fx, fl);
-    Stage {
-        k: M::derivative(&qd, &a),
-        fx,
-        fl,
-        trig,
-        ok: M::force_ok(z),
-    }
-}
-
-/// [`force_stage`] with the generalized forces of [`Env::loads`].
-#[inline(always)]
-pub(super) fn force_stage_loaded<M: SimModel<S>, const S: usize>(
-    e: &Env<M, S>,
-    z: &[f64; S],
-    (fx, fl): (f64, f64),
-) -> Stage<S> {
-    let (q, qd) = M::coords(z);
-    let trig = M::trig(&q);
-    let a = e.solver.accel_loaded(&trig, &q, &qd, fx, fl, &e.loads);
+    let a = if loaded {
+        e.solver.accel_loaded(&trig, &q, &qd, fx, fl, &e.loads)
+    } else {
+        e.solver.accel(&trig, &q, &qd, fx, fl)
+    };
     Stage {
         k: M::derivative(&qd, &a),
         fx,

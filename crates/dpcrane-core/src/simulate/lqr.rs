@@ -46,11 +46,11 @@ use nalgebra::{DMatrix, SMatrix};
 use std::marker::PhantomData;
 
 use super::state::SimModel;
-use super::{force_stage, force_stage_loaded, forced_admissible, Drive, Env, Stage};
+use super::{force_stage, forced_admissible, Drive, Env, Stage};
 use crate::dynamics::{self, Loads, Params};
 use crate::error::{format_rounded, Error, Result, Violation};
-use crate::plan::{Plan, Reference};
 use crate::model::{double, single};
+use crate::plan::{Plan, Reference};
 use crate::scenario::{Control, CraneModel};
 
 /// Rope lengths of the gain schedule across the plan's rope range.
@@ -377,8 +377,12 @@ pub fn gain(p: &Params, l1: f64, k: &Control) -> Result<[[f64; 8]; 2]> {
         out
     }
     Ok(match p.model {
-        CraneModel::Double => spread::<double::Solver, 8>(model_gain::<double::Solver, 8>(p, l1, k)?),
-        CraneModel::Single => spread::<single::Solver, 6>(model_gain::<single::Solver, 6>(p, l1, k)?),
+        CraneModel::Double => {
+            spread::<double::Solver, 8>(model_gain::<double::Solver, 8>(p, l1, k)?)
+        }
+        CraneModel::Single => {
+            spread::<single::Solver, 6>(model_gain::<single::Solver, 6>(p, l1, k)?)
+        }
     })
 }
 
@@ -411,7 +415,9 @@ fn model_gain<M: SimModel<S>, const S: usize>(
         }])
     })?;
     let kk = r.try_inverse().unwrap_or_else(|| DMatrix::zeros(2, 2)) * bd.transpose() * pm;
-    Ok(std::array::from_fn(|row| std::array::from_fn(|j| kk[(row, j)])))
+    Ok(std::array::from_fn(|row| {
+        std::array::from_fn(|j| kk[(row, j)])
+    }))
 }
 
 /// The shortest and longest rope length of `plan` over [0, T*] (from `RANGE_SAMPLES`
@@ -515,17 +521,8 @@ impl<const S: usize> Schedule<S> {
 /// schedule `s` and saturations of `k`.
 #[inline(always)]
 pub fn forces(s: &Schedule, k: &Control, q: [f64; 4], qd: [f64; 4], r: &Reference) -> (f64, f64) {
-    let e = [
-        q[0] - r.x[0],
-        qd[0] - r.x[1],
-        q[1] - r.l1[0],
-        qd[1] - r.l1[1],
-        q[2] - r.theta1[0],
-        qd[2] - r.theta1[1],
-        q[3] - r.theta2[0],
-        qd[3] - r.theta2[1],
-    ];
-    error_forces(s, k, &e, q[1], r)
+    let z = [q[0], q[1], q[2], q[3], qd[0], qd[1], qd[2], qd[3]];
+    model_forces::<double::Solver, 8>(s, k, &z, r)
 }
 
 /// The forces (fx, fl) of the `lqr` law on the error `e` (the schedule's LQR order) at
@@ -580,12 +577,12 @@ impl<M: SimModel<S>, const S: usize> Drive<S> for Lqr<M> {
 
     #[inline(always)]
     fn stage(e: &Env<M, S>, z: &[f64; S], r: &Reference) -> Stage<S> {
-        force_stage(e, z, model_forces::<M, S>(&e.lqr, &e.gains, z, r))
+        force_stage(e, z, model_forces::<M, S>(&e.lqr, &e.gains, z, r), false)
     }
 
     #[inline(always)]
     fn stage_loaded(e: &Env<M, S>, z: &[f64; S], r: &Reference) -> Stage<S> {
-        force_stage_loaded(e, z, model_forces::<M, S>(&e.lqr, &e.gains, z, r))
+        force_stage(e, z, model_forces::<M, S>(&e.lqr, &e.gains, z, r), true)
     }
 
     #[inline(always)]

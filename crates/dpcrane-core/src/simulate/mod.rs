@@ -83,7 +83,7 @@ use state::{for_model, ForModel, SimModel};
 use stream::{RefStream, BUF};
 use tracker::{FlatnessPdLaw, PdLaw};
 // For the drive of `lqr` (`super::…`).
-use drive::{force_stage, force_stage_loaded, forced_admissible, Stage};
+use drive::{force_stage, forced_admissible, Stage};
 
 /// The plant of a scenario: its parameters, loads (payload force: `wind_force`) and
 /// initial swing angles (hook, payload) in rad (a single pendulum's is the payload's).

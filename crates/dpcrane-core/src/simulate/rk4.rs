@@ -3,10 +3,10 @@
 //! names the failure), and [`integrate_free`], RK4 on the unforced crane for physics tests.
 
 use super::drive::{Drive, Env, Stage};
-use super::state::SimModel;
 use super::gust::Gusts;
 use super::metrics;
 use super::series::{RowSink, STREAM_ROWS};
+use super::state::SimModel;
 use crate::error::{Error, Result};
 use crate::model::double::Solver;
 use crate::model::{Model, Params};

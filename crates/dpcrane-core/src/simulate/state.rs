@@ -127,8 +127,7 @@ impl SimModel<8> for double::Solver {
         let qd = [r.x[1], l1d, z[6], z[7]];
         let ((a, ok), (fx, fl)) = match loads {
             None => {
-                let (a, ok) =
-                    self.swing_accelerations(&trig, l1, l1d, z[6], z[7], r.x[2], r.l1[2]);
+                let (a, ok) = self.swing_accelerations(&trig, l1, l1d, z[6], z[7], r.x[2], r.l1[2]);
                 let f = self.inverse_dynamics(&trig, &q, &qd, &[r.x[2], r.l1[2], a[0], a[1]]);
                 ((a, ok), f)
             }

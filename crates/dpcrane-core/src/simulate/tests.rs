@@ -240,7 +240,9 @@ fn fast_path_gives_the_checked_loops_metrics_and_errors() {
                     Controller::FlatnessPd => {
                         simulate_checked::<Forced<Double, FlatnessPdLaw>, 8>(s, &plan, &opts)
                     }
-                    Controller::Prescribed => simulate_checked::<Prescribed<Double>, 8>(s, &plan, &opts),
+                    Controller::Prescribed => {
+                        simulate_checked::<Prescribed<Double>, 8>(s, &plan, &opts)
+                    }
                     Controller::Lqr => simulate_checked::<lqr::Lqr<Double>, 8>(s, &plan, &opts),
                 };
                 diverged_runs += usize::from(checked.is_err());
@@ -307,11 +309,15 @@ fn loaded_fast_path_gives_the_checked_loops_metrics_and_errors() {
             let s = &unchecked_if_refused(&s, &plan, &opts);
             let fast = simulate(s, &plan, &opts).map(|sim| sim.metrics);
             let checked = match ctl {
-                Controller::Pd => simulate_checked::<Loaded<Forced<Double, PdLaw>>, 8>(s, &plan, &opts),
+                Controller::Pd => {
+                    simulate_checked::<Loaded<Forced<Double, PdLaw>>, 8>(s, &plan, &opts)
+                }
                 Controller::FlatnessPd => {
                     simulate_checked::<Loaded<Forced<Double, FlatnessPdLaw>>, 8>(s, &plan, &opts)
                 }
-                Controller::Prescribed => simulate_checked::<Loaded<Prescribed<Double>>, 8>(s, &plan, &opts),
+                Controller::Prescribed => {
+                    simulate_checked::<Loaded<Prescribed<Double>>, 8>(s, &plan, &opts)
+                }
                 Controller::Lqr => simulate_checked::<Loaded<lqr::Lqr<Double>>, 8>(s, &plan, &opts),
             };
             diverged_runs += usize::from(checked.is_err());
