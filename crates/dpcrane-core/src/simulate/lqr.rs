@@ -45,13 +45,13 @@ use nalgebra::{DMatrix, SMatrix};
 
 use std::marker::PhantomData;
 
-use super::state::SimModel;
+use super::state::{for_model, ForModel, SimModel};
 use super::{force_stage, forced_admissible, Drive, Env, Stage};
 use crate::dynamics::{self, Loads, Params};
 use crate::error::{format_rounded, Error, Result, Violation};
-use crate::model::{double, single};
+use crate::model::double;
 use crate::plan::{Plan, Reference};
-use crate::scenario::{Control, CraneModel};
+use crate::scenario::Control;
 
 /// Rope lengths of the gain schedule across the plan's rope range.
 pub const SCHEDULE_POINTS: usize = 17;
@@ -367,23 +367,26 @@ pub fn weights(k: &Control) -> (DMatrix<f64>, DMatrix<f64>) {
 /// Errors ([`Error::Invalid`] of `control`): weights for which no accurate stabilizing
 /// Riccati solution exists in f64 (ratios of the weights far beyond 1e12).
 pub fn gain(p: &Params, l1: f64, k: &Control) -> Result<[[f64; 8]; 2]> {
-    fn spread<M: SimModel<S>, const S: usize>(g: [[f64; S]; 2]) -> [[f64; 8]; 2] {
-        let mut out = [[0.0; 8]; 2];
-        for (o, g) in out.iter_mut().zip(&g) {
-            for (j, &col) in M::LQR_WEIGHTS.iter().enumerate() {
-                o[col] = g[j];
-            }
-        }
-        out
+    /// The gain of the model picked, spread over the 8-state order.
+    struct Spread<'a> {
+        p: &'a Params,
+        l1: f64,
+        k: &'a Control,
     }
-    Ok(match p.model {
-        CraneModel::Double => {
-            spread::<double::Solver, 8>(model_gain::<double::Solver, 8>(p, l1, k)?)
+    impl ForModel for Spread<'_> {
+        type Out = Result<[[f64; 8]; 2]>;
+        fn run<M: SimModel<S>, const S: usize>(self) -> Self::Out {
+            let g = model_gain::<M, S>(self.p, self.l1, self.k)?;
+            let mut out = [[0.0; 8]; 2];
+            for (o, g) in out.iter_mut().zip(&g) {
+                for (j, &col) in M::LQR_WEIGHTS.iter().enumerate() {
+                    o[col] = g[j];
+                }
+            }
+            Ok(out)
         }
-        CraneModel::Single => {
-            spread::<single::Solver, 6>(model_gain::<single::Solver, 6>(p, l1, k)?)
-        }
-    })
+    }
+    for_model(p.model, Spread { p, l1, k })
 }
 
 /// The LQR gain K (2×S, the LQR order of model `M`) at rope length `l1` ([`gain`]).

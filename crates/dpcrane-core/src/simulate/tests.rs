@@ -231,22 +231,8 @@ fn fast_path_gives_the_checked_loops_metrics_and_errors() {
                     record_every: 0,
                     ..SimOptions::default()
                 };
-                // A step the stability check refuses: the same run behind force caps
-                // that never bind (they switch the check off), to compare divergence.
-                let s = &unchecked_if_refused(&s, &plan, &opts);
-                let fast = simulate(s, &plan, &opts).map(|sim| sim.metrics);
-                let checked = match ctl {
-                    Controller::Pd => simulate_checked::<Forced<Double, PdLaw>, 8>(s, &plan, &opts),
-                    Controller::FlatnessPd => {
-                        simulate_checked::<Forced<Double, FlatnessPdLaw>, 8>(s, &plan, &opts)
-                    }
-                    Controller::Prescribed => {
-                        simulate_checked::<Prescribed<Double>, 8>(s, &plan, &opts)
-                    }
-                    Controller::Lqr => simulate_checked::<lqr::Lqr<Double>, 8>(s, &plan, &opts),
-                };
-                diverged_runs += usize::from(checked.is_err());
-                assert_eq!(fast, checked, "{name}, {ctl:?}, dt {dt}");
+                let what = format!("{name}, {ctl:?}, dt {dt}");
+                diverged_runs += usize::from(fast_is_checked::<Double, 8>(&what, &s, &plan, &opts));
             }
         }
     }
@@ -306,22 +292,8 @@ fn loaded_fast_path_gives_the_checked_loops_metrics_and_errors() {
                 record_every: 0,
                 ..SimOptions::default()
             };
-            let s = &unchecked_if_refused(&s, &plan, &opts);
-            let fast = simulate(s, &plan, &opts).map(|sim| sim.metrics);
-            let checked = match ctl {
-                Controller::Pd => {
-                    simulate_checked::<Loaded<Forced<Double, PdLaw>>, 8>(s, &plan, &opts)
-                }
-                Controller::FlatnessPd => {
-                    simulate_checked::<Loaded<Forced<Double, FlatnessPdLaw>>, 8>(s, &plan, &opts)
-                }
-                Controller::Prescribed => {
-                    simulate_checked::<Loaded<Prescribed<Double>>, 8>(s, &plan, &opts)
-                }
-                Controller::Lqr => simulate_checked::<Loaded<lqr::Lqr<Double>>, 8>(s, &plan, &opts),
-            };
-            diverged_runs += usize::from(checked.is_err());
-            assert_eq!(fast, checked, "{name}, {ctl:?}");
+            let what = format!("{name}, {ctl:?}");
+            diverged_runs += usize::from(fast_is_checked::<Double, 8>(&what, &s, &plan, &opts));
         }
     }
     assert!(diverged_runs >= 2, "only {diverged_runs} runs diverged");
@@ -349,6 +321,23 @@ fn checked_on<M: state::SimModel<S>, const S: usize>(
         Controller::Prescribed => pick!(Prescribed<M>),
         Controller::Lqr => pick!(lqr::Lqr<M>),
     }
+}
+
+/// Asserts that the fast loop on model `M` gives the checked loop's metrics or error
+/// (`what` names the run in the message); whether the run diverged. A step the stability
+/// check refuses runs behind force caps that never bind (they switch the check off), to
+/// compare divergence.
+fn fast_is_checked<M: state::SimModel<S>, const S: usize>(
+    what: &str,
+    s: &Scenario,
+    plan: &Plan,
+    opts: &SimOptions,
+) -> bool {
+    let s = &unchecked_if_refused(s, plan, opts);
+    let fast = simulate(s, plan, opts).map(|sim| sim.metrics);
+    let checked = checked_on::<M, S>(s, plan, opts);
+    assert_eq!(fast, checked, "{what}");
+    checked.is_err()
 }
 
 #[test]
@@ -386,11 +375,8 @@ fn single_pendulum_runs_its_own_six_states_as_the_checked_loop_does() {
                 record_every: 0,
                 ..SimOptions::default()
             };
-            let s = &unchecked_if_refused(&s, &plan, &opts);
-            let fast = simulate(s, &plan, &opts).map(|sim| sim.metrics);
-            let checked = checked_on::<Single, 6>(s, &plan, &opts);
-            diverged_runs += usize::from(checked.is_err());
-            assert_eq!(fast, checked, "{name}, {ctl:?}");
+            let what = format!("{name}, {ctl:?}");
+            diverged_runs += usize::from(fast_is_checked::<Single, 6>(&what, &s, &plan, &opts));
         }
     }
     assert!(diverged_runs >= 1, "only {diverged_runs} runs diverged");
