@@ -5,6 +5,7 @@ use super::rk4::{axpy, diverged, divergence_reason};
 use super::*;
 use crate::dynamics;
 use crate::error::Error;
+use crate::model::double::Solver as Double;
 
 #[test]
 fn option_messages_are_short_for_extreme_numbers() {
@@ -128,14 +129,18 @@ fn streamed_references_are_the_reference_table() {
 
 /// The step loop read plainly: the whole reference table up front, every stage
 /// checked as soon as it is made, in order (the simulator before the fast path).
-fn simulate_checked<D: Drive>(s: &Scenario, plan: &Plan, opts: &SimOptions) -> Result<Metrics> {
+fn simulate_checked<D: Drive<S>, const S: usize>(
+    s: &Scenario,
+    plan: &Plan,
+    opts: &SimOptions,
+) -> Result<Metrics> {
     let (p, loads, swing) = plant_of(s);
     let dt = opts.dt;
     let tt = plan.transport_time;
     let steps = (opts.duration.unwrap_or(tt + opts.settle) / dt).ceil() as usize;
     let refs = plan.reference_table(0.5 * dt, 2 * steps + 1);
-    let mut z = initial_state(&refs[0], swing);
-    let mut env = Env::new(&p, &Params::from(&s.crane), &s.control, loads);
+    let mut z = D::M::initial(&refs[0], swing);
+    let mut env = Env::<D::M, S>::new(&p, &Params::from(&s.crane), &s.control, loads);
     D::prepare(&mut env, plan, &s.control)?;
     let mut gusts = Gusts::new(
         s.plant.gust_intensity,
@@ -166,9 +171,8 @@ fn simulate_checked<D: Drive>(s: &Scenario, plan: &Plan, opts: &SimOptions) -> R
             return Err(diverged(t, "rope length l1 <= 0"));
         }
         let pos = dynamics::positions(&p, &q);
-        acc.observe(
-            t, &q, &qd, s1.k[4], s1.k[5], s1.fx, s1.fl, pos[2], pos[3], r,
-        );
+        let (xdd, l1dd) = (s1.k[S / 2], s1.k[S / 2 + 1]);
+        acc.observe(t, &q, &qd, xdd, l1dd, s1.fx, s1.fl, pos[2], pos[3], r);
         if n == steps {
             break;
         }
@@ -186,7 +190,7 @@ fn simulate_checked<D: Drive>(s: &Scenario, plan: &Plan, opts: &SimOptions) -> R
         if !D::admissible(&s4) {
             return Err(fail());
         }
-        for i in 0..8 {
+        for i in 0..S {
             let sum = 2.0f64.mul_add(s3.k[i], 2.0f64.mul_add(s2.k[i], s1.k[i]));
             z[i] = (dt / 6.0).mul_add(sum + s4.k[i], z[i]);
         }
@@ -227,20 +231,8 @@ fn fast_path_gives_the_checked_loops_metrics_and_errors() {
                     record_every: 0,
                     ..SimOptions::default()
                 };
-                // A step the stability check refuses: the same run behind force caps
-                // that never bind (they switch the check off), to compare divergence.
-                let s = &unchecked_if_refused(&s, &plan, &opts);
-                let fast = simulate(s, &plan, &opts).map(|sim| sim.metrics);
-                let checked = match ctl {
-                    Controller::Pd => simulate_checked::<Forced<PdLaw>>(s, &plan, &opts),
-                    Controller::FlatnessPd => {
-                        simulate_checked::<Forced<FlatnessPdLaw>>(s, &plan, &opts)
-                    }
-                    Controller::Prescribed => simulate_checked::<Prescribed>(s, &plan, &opts),
-                    Controller::Lqr => simulate_checked::<lqr::Lqr>(s, &plan, &opts),
-                };
-                diverged_runs += usize::from(checked.is_err());
-                assert_eq!(fast, checked, "{name}, {ctl:?}, dt {dt}");
+                let what = format!("{name}, {ctl:?}, dt {dt}");
+                diverged_runs += usize::from(fast_is_checked::<Double, 8>(&what, &s, &plan, &opts));
             }
         }
     }
@@ -300,19 +292,98 @@ fn loaded_fast_path_gives_the_checked_loops_metrics_and_errors() {
                 record_every: 0,
                 ..SimOptions::default()
             };
-            let s = &unchecked_if_refused(&s, &plan, &opts);
-            let fast = simulate(s, &plan, &opts).map(|sim| sim.metrics);
-            let checked = match ctl {
-                Controller::Pd => simulate_checked::<Loaded<Forced<PdLaw>>>(s, &plan, &opts),
-                Controller::FlatnessPd => {
-                    simulate_checked::<Loaded<Forced<FlatnessPdLaw>>>(s, &plan, &opts)
-                }
-                Controller::Prescribed => simulate_checked::<Loaded<Prescribed>>(s, &plan, &opts),
-                Controller::Lqr => simulate_checked::<Loaded<lqr::Lqr>>(s, &plan, &opts),
-            };
-            diverged_runs += usize::from(checked.is_err());
-            assert_eq!(fast, checked, "{name}, {ctl:?}");
+            let what = format!("{name}, {ctl:?}");
+            diverged_runs += usize::from(fast_is_checked::<Double, 8>(&what, &s, &plan, &opts));
         }
     }
     assert!(diverged_runs >= 2, "only {diverged_runs} runs diverged");
+}
+
+/// The checked loop of `controller` on model `M`, on the loaded plant if `s` has loads.
+fn checked_on<M: state::SimModel<S>, const S: usize>(
+    s: &Scenario,
+    plan: &Plan,
+    opts: &SimOptions,
+) -> Result<Metrics> {
+    let loaded = s.plant.loaded();
+    macro_rules! pick {
+        ($d:ty) => {
+            if loaded {
+                simulate_checked::<Loaded<$d>, S>(s, plan, opts)
+            } else {
+                simulate_checked::<$d, S>(s, plan, opts)
+            }
+        };
+    }
+    match opts.controller {
+        Controller::Pd => pick!(Forced<M, PdLaw>),
+        Controller::FlatnessPd => pick!(Forced<M, FlatnessPdLaw>),
+        Controller::Prescribed => pick!(Prescribed<M>),
+        Controller::Lqr => pick!(lqr::Lqr<M>),
+    }
+}
+
+/// Asserts that the fast loop on model `M` gives the checked loop's metrics or error
+/// (`what` names the run in the message); whether the run diverged. A step the stability
+/// check refuses runs behind force caps that never bind (they switch the check off), to
+/// compare divergence.
+fn fast_is_checked<M: state::SimModel<S>, const S: usize>(
+    what: &str,
+    s: &Scenario,
+    plan: &Plan,
+    opts: &SimOptions,
+) -> bool {
+    let s = &unchecked_if_refused(s, plan, opts);
+    let fast = simulate(s, plan, opts).map(|sim| sim.metrics);
+    let checked = checked_on::<M, S>(s, plan, opts);
+    assert_eq!(fast, checked, "{what}");
+    checked.is_err()
+}
+
+#[test]
+fn single_pendulum_runs_its_own_six_states_as_the_checked_loop_does() {
+    use crate::model::single::Solver as Single;
+    type Tweak = fn(&mut Scenario);
+    let tweaks: [(&str, Tweak); 5] = [
+        ("single", |_| {}),
+        ("wind and gusts", |s| {
+            s.plant.wind_force = 0.8;
+            s.plant.gust_intensity = 0.4;
+            s.plant.seed = 5;
+        }),
+        ("damping, tilted start", |s| {
+            s.plant.trolley_damping = 5.0;
+            s.plant.swing_damping = 0.1;
+            s.plant.initial_payload_swing_deg = 3.0;
+        }),
+        ("saturated", |s| {
+            s.control.max_trolley_force = Some(4.0);
+            s.control.max_hoist_force = Some(40.0);
+        }),
+        ("diverging", |s| s.control.kp1 = 1e9),
+    ];
+    let mut base = Scenario::paper();
+    base.crane.model = crate::scenario::CraneModel::Single;
+    let plan = crate::plan(&base).unwrap();
+    let mut diverged_runs = 0;
+    for (name, tweak) in tweaks {
+        let mut s = base.clone();
+        tweak(&mut s);
+        for ctl in Controller::ALL {
+            let opts = SimOptions {
+                controller: ctl,
+                record_every: 0,
+                ..SimOptions::default()
+            };
+            let what = format!("{name}, {ctl:?}");
+            diverged_runs += usize::from(fast_is_checked::<Single, 6>(&what, &s, &plan, &opts));
+        }
+    }
+    assert!(diverged_runs >= 1, "only {diverged_runs} runs diverged");
+    // The observation map: the hook columns of the series are the payload's, bit for bit.
+    let sim = simulate(&base, &plan, &SimOptions::default()).unwrap();
+    let col = |n: &str| sim.column(n).unwrap();
+    assert!(col("theta2_deg").iter().any(|v| v.abs() > 0.1));
+    assert_eq!(col("theta1_deg"), col("theta2_deg"));
+    assert_eq!(col("theta1dot_deg"), col("theta2dot_deg"));
 }
