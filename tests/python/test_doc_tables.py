@@ -249,5 +249,4 @@ def test_performance_md_lp_counts():
         # The solver count is the plan's `solves`, which the optimal planners also report
         # as their feasibility decisions.
         assert p.solves == p.feasibility_checks, (key, p.solves, p.feasibility_checks)
-        kind = "LP" if p is fixed else "LP and QP"
-        assert rows[key].startswith(f"{p.solves} {kind} solves;"), (key, rows[key])
+        assert rows[key].startswith(f"{p.solves} LP solves;"), (key, rows[key])

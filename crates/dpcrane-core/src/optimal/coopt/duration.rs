@@ -152,7 +152,7 @@ pub(in crate::optimal) fn plan_at(
         // Only a start plan (or, without one, the fixed-hoist planner's error).
         return best.map_or(fixed, Ok);
     }
-    let mut radius = INITIAL_RADIUS;
+    let mut radius = Radii::initial(&setup);
     for round in 0..=MAX_POINT_REFINEMENTS {
         crate::cancel::check(crate::cancel::Loop::Slp)?;
         (sh, _) = setup.optimize(sh, t, &mut radius, TimeMode::Fixed);

@@ -36,16 +36,17 @@
 //! **Unique steps.** The optimum of a step LP is often a face, not a point (in 57 of 355
 //! LPs of the vh = 1 plan an interior-point and a simplex solver returned steps up to
 //! twice the radius apart at the same objective), and which point of it the solver
-//! returned decided the SLP's path: an input changed in its 12th digit moved the paper
-//! scenario's plan by 1.3 %. So the step program minimizes u + μ s + ½ ρ Σ (δ_j/Δ_j)²: a
-//! strictly convex QP, whose one optimum is continuous in the data. With time steps ρ is
-//! [`PROXIMAL_FRACTION`] of the last predicted decrease of the same kind of step, per
-//! column: at the trust region's corner the term costs a tenth of that decrease, and the
-//! step's length stays the trust region's. In an SLP of usage steps only (no hoist limit
-//! bounds T) ρ = [`PROXIMAL_WEIGHT`]: the stronger term keeps the shape from exploiting
-//! the gaps between LP points, which the dense check then refuses (with ρ = 1e-4, or the
-//! adaptive ρ, the paper scenario's SLP certifies nothing shorter than the fixed hoist's
-//! 5.5405 s). The merit test compares the actual decrease with the linear model's.
+//! returned decided the SLP's path: an input changed in its 12th digit moved a plan by up
+//! to 1.3 %. So with time steps (a hoist limit bounds T) the step program minimizes
+//! u + μ s + ½ ρ Σ (δ_j/Δ_j)²: a strictly convex QP, whose one optimum is continuous in
+//! the data, with ρ [`PROXIMAL_FRACTION`] of the last predicted decrease of the same kind
+//! of step, per column: at the trust region's corner the term costs a tenth of that
+//! decrease, and the step's length stays the trust region's. An SLP of usage steps only
+//! (no hoist limit) solves the plain LP and stays sensitive to the last bits: no weight
+//! found keeps its plans (ρ = 0.001: the paper scenario 5.4563 s, unchanged by such
+//! perturbations, but the README's two boxes 8.3757 s against 6.5193 s; ρ = 1e-4 or the
+//! adaptive ρ: nothing shorter than the fixed hoist's 5.5405 s on the paper scenario).
+//! The merit test compares the actual decrease with the linear model's.
 //!
 //! **T.** The SLP takes two kinds of step ([`Setup::optimize`]). A *usage step* at the
 //! iterate's T is the program above (minimize u); an accepted shape is then time-rescaled
@@ -188,12 +189,25 @@ struct Radii {
     tail: bool,
     /// A time step's rescale jumped to a far root: no more time steps in this plan.
     no_time: bool,
-    /// No hoist limit bounds T: usage steps only, from the start (the proximal weight,
-    /// [`PROXIMAL_WEIGHT`]).
-    usage_only: bool,
+    /// No hoist limit bounds T: the step programs are plain LPs (no proximal term).
+    plain_lp: bool,
     /// The last predicted decrease of a usage step and of a time step (the proximal
     /// weight, [`PROXIMAL_FRACTION`]).
     predicted: [f64; 2],
+}
+
+impl Radii {
+    /// The initial trust regions of an SLP of `setup`: time steps and the proximal term
+    /// only when a hoist limit bounds T (module docs, "T" and "Unique steps").
+    fn initial(setup: &Setup<'_>) -> Radii {
+        let hoist_bounds_t =
+            Quantity::time_bounding_hoist().any(|q| setup.problem.limits.get(q).is_some());
+        Radii {
+            no_time: !hoist_bounds_t,
+            plain_lp: !hoist_bounds_t,
+            ..INITIAL_RADIUS
+        }
+    }
 }
 
 /// A time step whose trial rescales to a T more than this (in ln T) from the predicted
@@ -211,10 +225,6 @@ pub const MAX_TIME_REJECTIONS: usize = 3;
 /// of the previous step's predicted decrease (module docs, "Unique steps").
 pub const PROXIMAL_FRACTION: f64 = 0.1;
 
-/// In an SLP of usage steps only (no hoist limit bounds T), the proximal weight ρ (module
-/// docs, "Unique steps").
-pub const PROXIMAL_WEIGHT: f64 = 1e-3;
-
 /// A predicted decrease is taken as at least this in the proximal weight (the term stays
 /// positive, the step unique).
 pub const MIN_PREDICTED: f64 = 1e-9;
@@ -225,7 +235,7 @@ const INITIAL_RADIUS: Radii = Radii {
     usage: [0.02, 0.02],
     tail: false,
     no_time: false,
-    usage_only: false,
+    plain_lp: false,
     predicted: [1e-2, 1e-2],
 };
 

@@ -126,11 +126,7 @@ pub(super) fn slp_rounds(
     best: &mut Option<Plan>,
 ) -> Result<()> {
     let upper = setup.o.search.upper;
-    let mut radius = INITIAL_RADIUS;
-    // Time steps only with a hoist limit (module docs, "T").
-    radius.no_time =
-        !Quantity::time_bounding_hoist().any(|q| setup.problem.limits.get(q).is_some());
-    radius.usage_only = radius.no_time;
+    let mut radius = Radii::initial(setup);
     for round in 0..=MAX_POINT_REFINEMENTS {
         crate::cancel::check(crate::cancel::Loop::Slp)?;
         let (next, tn) = setup.optimize(sh, t, &mut radius, TimeMode::Shortest);

@@ -300,16 +300,15 @@ impl Setup<'_> {
 }
 
 /// The diagonal of the step program's proximal term ½ ρ Σ (δ_j/Δ_j)² (module docs of
-/// [`super`], "Unique steps"): ρ = [`PROXIMAL_WEIGHT`] in an SLP of usage steps only (no
-/// hoist limit), else [`PROXIMAL_FRACTION`] of the last predicted decrease of the same
-/// kind of step, per column, so that the term costs at most that fraction of it at the
-/// trust region's corner.
+/// [`super`], "Unique steps"): with time steps ρ is [`PROXIMAL_FRACTION`] of the last
+/// predicted decrease of the same kind of step, per column, so that the term costs at
+/// most that fraction of it at the trust region's corner; an SLP of usage steps only (no
+/// hoist limit bounds T) solves the plain LP (empty).
 fn proximal_weights(rad: &[f64], radius: &Radii, time_step: bool) -> Vec<f64> {
-    let rho = if radius.usage_only {
-        PROXIMAL_WEIGHT
-    } else {
-        PROXIMAL_FRACTION * radius.predicted[time_step as usize] / rad.len() as f64
-    };
+    if radius.plain_lp {
+        return Vec::new();
+    }
+    let rho = PROXIMAL_FRACTION * radius.predicted[time_step as usize] / rad.len() as f64;
     rad.iter().map(|r| rho / (r * r)).collect()
 }
 
