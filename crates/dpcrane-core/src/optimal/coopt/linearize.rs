@@ -48,14 +48,14 @@ impl Setup<'_> {
     /// The program linearized at a shape and T; with `time_column`, the usage rows carry
     /// their derivative in ln T in the column after the shape's.
     pub(super) fn linearize(&self, sh: &Shape, t: f64, time_column: bool) -> Program {
-        let big_g = self.problem.consts().gravity * t * t;
-        let lim = tau_limits(&self.problem.limits, t);
-        let hoist = self.hoist_rows(t);
-        let jerk = self.jerk_limit(t);
-        let (c, l2) = (
-            self.problem.consts().hook_ratio,
-            self.problem.consts().sling_length,
-        );
+        let AtT {
+            big_g,
+            lim,
+            hoist,
+            jerk,
+            c,
+            l2,
+        } = self.at(t);
         let (nx, ny) = ((self.xb.len(), FIXED_PER_END), (self.yb.len(), self.yfix));
         let yoff = self.nxf;
         let ncols = self.nxf + self.nyf;

@@ -282,6 +282,21 @@ struct Setup<'a> {
     time_hint: Vec<slp::RowRef>,
 }
 
+/// The T-dependent constants of the LP grid's rows ([`Setup::at`]).
+struct AtT {
+    /// G = g T².
+    big_g: f64,
+    /// Each map quantity's limit in τ units ([`tau_limits`]).
+    lim: crate::quantity::PerQuantity<f64>,
+    /// The hoist rows ([`Setup::hoist_rows`]).
+    hoist: Vec<(usize, f64, f64)>,
+    /// The trolley jerk limit in τ units ([`Setup::jerk_limit`]).
+    jerk: Option<f64>,
+    /// c = m1 l2/(m1 + m2) and the sling length l2.
+    c: f64,
+    l2: f64,
+}
+
 /// One iterate: every coefficient of ξ (travel units) and of y2 (m).
 #[derive(Debug, Clone, PartialEq)]
 struct Shape {

@@ -86,6 +86,20 @@ impl<'a> Setup<'a> {
         out
     }
 
+    /// What the rows of the LP grid need at T ([`AtT`]): formed once per linearization or
+    /// usage evaluation.
+    pub(super) fn at(&self, t: f64) -> AtT {
+        let consts = self.problem.consts();
+        AtT {
+            big_g: consts.gravity * t * t,
+            lim: tau_limits(&self.problem.limits, t),
+            hoist: self.hoist_rows(t),
+            jerk: self.jerk_limit(t),
+            c: consts.hook_ratio,
+            l2: consts.sling_length,
+        }
+    }
+
     /// The hoist limits in τ units at T: (Taylor order k, factor k!, limit · Tᵏ).
     pub(super) fn hoist_rows(&self, t: f64) -> Vec<(usize, f64, f64)> {
         Quantity::time_bounding_hoist()
@@ -137,14 +151,14 @@ impl<'a> Setup<'a> {
     /// Peak usage at T on the LP grid (exact) of a shape given by its [`Setup::taylors`];
     /// +∞ where the maps are singular.
     pub(super) fn usage_at(&self, tay: &[([f64; 8], [f64; 8])], t: f64) -> f64 {
-        let big_g = self.problem.consts().gravity * t * t;
-        let lim = tau_limits(&self.problem.limits, t);
-        let hoist = self.hoist_rows(t);
-        let jerk = self.jerk_limit(t);
-        let (c, l2) = (
-            self.problem.consts().hook_ratio,
-            self.problem.consts().sling_length,
-        );
+        let AtT {
+            big_g,
+            lim,
+            hoist,
+            jerk,
+            c,
+            l2,
+        } = self.at(t);
         let mut usage = 0.0f64;
         for (xt, yt) in tay {
             let x: [f64; 8] = std::array::from_fn(|k| xt[k] * self.span);
