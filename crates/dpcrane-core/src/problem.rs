@@ -16,7 +16,7 @@ use crate::dynamics::Params;
 use crate::error::Result;
 use crate::obstacle::ObstacleSpan;
 use crate::quantity::Quantity;
-use crate::scenario::{HoistMode, Limits, Method, OptimalOptions, Scenario, Search};
+use crate::scenario::{HoistMode, Limits, Method, OptimalOptions, RobustOptions, Scenario, Search};
 
 /// What a planner is asked to do besides the problem: the scenario's `[planner]` and
 /// `[search]` options as a plain struct, which planners edit when they call each other.
@@ -32,6 +32,9 @@ pub(crate) struct PlanOptions {
     pub search: Search,
     /// `[planner.optimal]`: the optimal planner's options (hoist mode, spline sizes…).
     pub optimal: OptimalOptions,
+    /// `[planner.robust]`: the parameter ranges the plan must hold for (`None`: the
+    /// crane's own values only).
+    pub robust: Option<RobustOptions>,
 }
 
 impl PlanOptions {
@@ -42,6 +45,7 @@ impl PlanOptions {
             duration: s.planner.duration,
             search: s.search.clone(),
             optimal: s.planner.optimal.clone(),
+            robust: s.planner.robust.clone(),
         }
     }
 
@@ -233,6 +237,12 @@ mod tests {
         assert_eq!(o.with_method(Method::Optimal).method, Method::Optimal);
         assert_eq!(o.with_upper(77.0).search.upper, 77.0);
         assert_eq!(o.with_upper(77.0).search.lower, o.search.lower);
+        assert_eq!(o.robust, None);
+        let mut r = s.clone();
+        r.set("planner.robust.payload_mass", "0.5,5").unwrap();
+        let o = PlanOptions::from_scenario(&r);
+        assert_eq!(o.robust.as_ref().unwrap().payload_mass, Some([0.5, 5.0]));
+        assert_eq!(o.robust, r.planner.robust);
     }
 
     /// The co-optimizer's polynomial start is validated as the polynomial planner would

@@ -5,7 +5,7 @@
 
 use super::sections::integer;
 use super::Scenario;
-use super::{CraneModel, HoistMode, Method, SearchAlgorithm};
+use super::{CraneModel, HoistMode, Method, RobustOptions, SearchAlgorithm, MAX_ROBUST_MODELS};
 use crate::error::Violation;
 
 /// What kind of value a scenario field holds (and how [`Scenario::set`] reads its text).
@@ -19,6 +19,9 @@ pub enum FieldKind {
     Integer,
     /// One of these names.
     Choice(&'static [&'static str]),
+    /// An optional range `[lo, hi]` of two numbers: [`Scenario::set`] reads `lo,hi` or
+    /// `[lo, hi]` (the TOML array); `none` unsets it.
+    Range,
 }
 
 /// The rule a field's value keeps by itself (the rules that relate fields are in
@@ -56,6 +59,7 @@ pub(super) enum Access {
     ),
     Integer(fn(&Scenario) -> usize),
     Choice(&'static [&'static str]),
+    Range(fn(&Scenario) -> Option<[f64; 2]>),
 }
 
 /// One scenario field: its dotted path, its rule and its place. [`FIELDS`] lists them.
@@ -92,24 +96,37 @@ impl Field {
             Access::OptionalNumber(..) => FieldKind::OptionalNumber,
             Access::Integer(_) => FieldKind::Integer,
             Access::Choice(names) => FieldKind::Choice(names),
+            Access::Range(_) => FieldKind::Range,
         }
     }
 
-    /// The field's value in `s` as a number (`None` for a choice or an unset optional
-    /// number; integers as `f64`).
+    /// The field's value in `s` as a number (`None` for a choice, a range or an unset
+    /// optional number; integers as `f64`). A field of `[planner.robust]` reads its
+    /// default while the section is unset.
     pub fn number(&self, s: &Scenario) -> Option<f64> {
         match self.access {
             Access::Number(get, _) => Some(get(s)),
             Access::OptionalNumber(get, _) => get(s),
             Access::Integer(get) => Some(get(s) as f64),
-            Access::Choice(_) => None,
+            Access::Choice(_) | Access::Range(_) => None,
+        }
+    }
+
+    /// The field's value in `s` as a range `[lo, hi]` (`None` for any other kind and an
+    /// unset range).
+    pub fn range(&self, s: &Scenario) -> Option<[f64; 2]> {
+        match self.access {
+            Access::Range(get) => get(s),
+            _ => None,
         }
     }
 
     /// Appends the violation of the field's own rule in `s`, if it breaks it.
     pub(super) fn check(&self, s: &Scenario, v: &mut Vec<Violation>) {
         let rule: String = match (self.rule, self.access) {
-            (Rule::Free, _) | (_, Access::Choice(_)) => return,
+            // A range's rules relate its ends and the crane's value
+            // (`Scenario::violations`).
+            (Rule::Free, _) | (_, Access::Choice(_) | Access::Range(_)) => return,
             (Rule::Integer { lo, hi, odd, why }, Access::Integer(get)) => {
                 let n = get(s);
                 if (odd && n.is_multiple_of(2)) || !(lo..=hi).contains(&n) {
@@ -203,6 +220,52 @@ macro_rules! field {
             copy: |from, to| to.$($f).+ = from.$($f).+,
         }
     };
+    // A field of the optional `[planner.robust]` section: read as its default while the
+    // section is unset, which a write (a value its serde type accepts) creates.
+    (@robust_set $f:ident, $read:expr) => {
+        |s: &mut Scenario, v: serde_json::Value| {
+            let x = $read(v)?;
+            robust_mut(s).$f = x;
+            Ok(())
+        }
+    };
+    (@robust_copy $f:ident) => {
+        |from: &Scenario, to: &mut Scenario| {
+            if let Some(r) = &from.planner.robust {
+                robust_mut(to).$f = r.$f;
+            }
+        }
+    };
+    (Robust Number, $rule:expr, $f:ident) => {
+        Field {
+            path: concat!("planner.robust.", stringify!($f)),
+            rule: $rule,
+            access: Access::Number(
+                |s| robust(s).$f,
+                |s| &mut robust_mut(s).$f,
+            ),
+            set: field!(@robust_set $f, serde_json::from_value),
+            copy: field!(@robust_copy $f),
+        }
+    };
+    (Robust Integer, $rule:expr, $f:ident) => {
+        Field {
+            path: concat!("planner.robust.", stringify!($f)),
+            rule: $rule,
+            access: Access::Integer(|s| robust(s).$f),
+            set: field!(@robust_set $f, integer),
+            copy: field!(@robust_copy $f),
+        }
+    };
+    (Robust Range, $f:ident) => {
+        Field {
+            path: concat!("planner.robust.", stringify!($f)),
+            rule: Rule::Free,
+            access: Access::Range(|s| robust(s).$f),
+            set: field!(@robust_set $f, serde_json::from_value),
+            copy: field!(@robust_copy $f),
+        }
+    };
     (Choice($ty:ty), $($f:ident).+) => {
         Field {
             path: field!(@path $($f).+),
@@ -212,6 +275,16 @@ macro_rules! field {
             copy: |from, to| to.$($f).+ = from.$($f).+,
         }
     };
+}
+
+/// `[planner.robust]` of `s`, or its defaults while it is unset.
+fn robust(s: &Scenario) -> RobustOptions {
+    s.planner.robust.clone().unwrap_or_default()
+}
+
+/// `[planner.robust]` of `s`, created with its defaults if it is unset.
+fn robust_mut(s: &mut Scenario) -> &mut RobustOptions {
+    s.planner.robust.get_or_insert_with(RobustOptions::default)
 }
 
 /// Why a dotted path names no field ([`Scenario::unknown_field`] adds the nearest one).
@@ -344,6 +417,22 @@ pub static FIELDS: &[Field] = {
             Integer,
             int_in(101, 4001, ""),
             planner.optimal.hoist_grid_points
+        ),
+        // The ranges' rules (lo <= hi, both > 0, the crane's value inside, none for a
+        // single pendulum's sling and hook) relate fields (in `Scenario::violations`).
+        field!(Robust Range, sling_length),
+        field!(Robust Range, payload_mass),
+        field!(Robust Range, hook_mass),
+        field!(Robust Number, Positive, residual_swing_deg),
+        field!(
+            Robust Integer,
+            int_in(2, MAX_ROBUST_MODELS, " (per range; the corners are 2)"),
+            models
+        ),
+        field!(
+            Robust Integer,
+            int_in(2, MAX_ROBUST_MODELS, " (per range; the corners are 2)"),
+            verification_models
         ),
         field!(OptionalNumber, Positive, plant.trolley_mass),
         field!(OptionalNumber, Positive, plant.hook_mass),

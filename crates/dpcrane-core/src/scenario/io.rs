@@ -4,7 +4,8 @@
 //! that the text's top-level `base = "FILE"` names (read by the CLI or Python through
 //! [`Scenario::from_text_over_files`]; the core reads no files). A text is merged over
 //! its base field by field: every field it writes replaces the base's, `[[obstacles]]`
-//! replaces the base's list as a whole (JSON `null` unsets an optional field). One
+//! replaces the base's list as a whole (JSON `null` unsets an optional field), and the
+//! optional `[planner.robust]` written (even empty) is set over a base without it. One
 //! exception keeps a complete file complete: over the paper's scenario, a text that
 //! writes `[task]` or `[[obstacles]]` has the paper's wall (`task.obstacle_position`,
 //! `task.obstacle_top`) only if it writes those fields itself — `dpcrane scenario` leaves
@@ -476,6 +477,18 @@ impl Parsed {
     /// the rest (the wall too) from `base`.
     fn over(&self, base: &Scenario) -> Scenario {
         let mut s = base.clone();
+        // The optional `[planner.robust]`: written, it is the text's (created with its
+        // defaults over a base without it, then its fields copied as any field's);
+        // written as JSON `null`, it is unset.
+        if self.written.contains("planner.robust") {
+            match &self.own.planner.robust {
+                None => s.planner.robust = None,
+                Some(_) if s.planner.robust.is_none() => {
+                    s.planner.robust = Some(Default::default());
+                }
+                Some(_) => {}
+            }
+        }
         for f in FIELDS.iter().filter(|f| self.written.contains(f.path)) {
             (f.copy)(&self.own, &mut s);
         }

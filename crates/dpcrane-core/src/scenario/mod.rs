@@ -30,9 +30,9 @@ pub use fields::{Field, FieldKind, Rule, FIELDS, MIN_TRANSPORT_TIME};
 pub use io::{BaseReader, TextFormat, BASE_KEY, MAX_BASE_DEPTH};
 use sections::{paper_crane, paper_limits, paper_task};
 pub use sections::{
-    Control, Crane, CraneModel, HoistMode, Limits, Method, OptimalOptions, Planner, Plant, Search,
-    SearchAlgorithm, Task, MIN_JERK_HOIST_ORDER, MIN_SINGLE_HOIST_JERK_ORDER,
-    MIN_SINGLE_HOIST_ORDER, SINGLE_UNUSED_FIELDS,
+    Control, Crane, CraneModel, HoistMode, Limits, Method, OptimalOptions, Planner, Plant,
+    RobustOptions, Search, SearchAlgorithm, Task, MAX_ROBUST_MODELS, MIN_JERK_HOIST_ORDER,
+    MIN_SINGLE_HOIST_JERK_ORDER, MIN_SINGLE_HOIST_ORDER, SINGLE_UNUSED_FIELDS,
 };
 pub use template::{OptionalField, OPTIONAL_FIELDS};
 
@@ -131,8 +131,15 @@ impl Scenario {
     /// The same scenario on the ideal plant (`[plant]` at its defaults: the planner's
     /// model without damping, loads, initial swing or parameter errors).
     pub(crate) fn with_ideal_plant(&self) -> Self {
+        self.with_plant(Plant::default())
+    }
+
+    /// The same scenario with the true crane `plant` (`[plant]`): the robust planner's
+    /// nonlinear verification simulates its plan on each model of the verification grid
+    /// this way.
+    pub fn with_plant(&self, plant: Plant) -> Self {
         Self {
-            plant: Plant::default(),
+            plant,
             ..self.clone()
         }
     }

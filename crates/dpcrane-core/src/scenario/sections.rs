@@ -1,6 +1,7 @@
 //! The sections of a scenario file — `[crane]`, `[task]`, `[limits]`, `[search]`,
-//! `[planner]` (with `[planner.optimal]`), `[control]`, `[plant]` — as typed values with
-//! their serde rules and defaults (the paper's numbers where the paper gives them).
+//! `[planner]` (with `[planner.optimal]` and the optional `[planner.robust]`),
+//! `[control]`, `[plant]` — as typed values with their serde rules and defaults (the
+//! paper's numbers where the paper gives them).
 //!
 //! Each section's own validation rules live with the field table ([`super::FIELDS`]) and
 //! in [`Scenario::violations`](super::Scenario::violations) (the rules that relate fields).
@@ -298,6 +299,12 @@ pub struct Planner {
     /// ([`crate::InfeasibleReason::Duration`]).
     #[serde(default)]
     pub duration: Option<f64>,
+    /// Robust planning (`[planner.robust]`, [`RobustOptions`]): the plan keeps its
+    /// residual swing bound for every crane in the given parameter ranges. Unset (the
+    /// default): the plan is for the crane's own values only. Left out of the TOML and
+    /// JSON texts when unset.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<RobustOptions>,
 }
 
 impl Default for Planner {
@@ -307,6 +314,62 @@ impl Default for Planner {
             hoist_order: 7,
             optimal: OptimalOptions::default(),
             duration: None,
+            robust: None,
+        }
+    }
+}
+
+/// The most grid points per range of `planner.robust.models` and
+/// `planner.robust.verification_models`: with three ranges the grid has up to 33³ =
+/// 35,937 models, each a nonlinear simulation (and, in the design set, LP rows).
+pub const MAX_ROBUST_MODELS: usize = 33;
+
+/// Settings of robust planning (`[planner.robust]`, optional): ranges `[lo, hi]` of the
+/// crane's sling length and masses that the plan must hold for, and the bound on the
+/// residual swing it keeps on all of them. Each range contains the crane's own value
+/// (`crane.sling_length`, …); a range left out is the crane's value only, and a section
+/// without any range only verifies the crane's own model.
+///
+/// Defaults: no ranges, `residual_swing_deg = 0.05`, `models = 5`,
+/// `verification_models = 9`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobustOptions {
+    /// Range `[lo, hi]` of the sling length l2, m (0 < lo ≤ hi, containing
+    /// `crane.sling_length`). Default: none (the crane's value only). Refused with
+    /// `crane.model = "single"` (no sling).
+    #[serde(deserialize_with = "range")]
+    pub sling_length: Option<[f64; 2]>,
+    /// Range `[lo, hi]` of the payload mass m2, kg (containing `crane.payload_mass`).
+    /// Default: none.
+    #[serde(deserialize_with = "range")]
+    pub payload_mass: Option<[f64; 2]>,
+    /// Range `[lo, hi]` of the hook mass m1, kg (containing `crane.hook_mass`). Default:
+    /// none. Refused with `crane.model = "single"` (no hook).
+    #[serde(deserialize_with = "range")]
+    pub hook_mass: Option<[f64; 2]>,
+    /// Bound on the residual swing amplitude of both angles (hook and payload) after the
+    /// move, for every crane in the ranges, degrees. Default 0.05; finite and > 0.
+    pub residual_swing_deg: f64,
+    /// Points per range of the design grid whose models the planner's program holds
+    /// (the corners always included). Default 5; must be in 2..=[`MAX_ROBUST_MODELS`].
+    #[serde(deserialize_with = "integer")]
+    pub models: usize,
+    /// Points per range of the verification grid on which the plan's nonlinear residual
+    /// is checked. Default 9; must be in 2..=[`MAX_ROBUST_MODELS`].
+    #[serde(deserialize_with = "integer")]
+    pub verification_models: usize,
+}
+
+impl Default for RobustOptions {
+    fn default() -> Self {
+        Self {
+            sling_length: None,
+            payload_mass: None,
+            hook_mass: None,
+            residual_swing_deg: 0.05,
+            models: 5,
+            verification_models: 9,
         }
     }
 }
@@ -615,6 +678,24 @@ pub(super) fn paper_limits() -> Limits {
         min_rope_length: None,
         trolley_jerk: None,
         hoist_jerk: None,
+    }
+}
+
+/// Reads a range `[lo, hi]` of `[planner.robust]` (`null`: unset): exactly two numbers
+/// (the TOML reader, unlike JSON's, would drop a third one silently for `[f64; 2]`).
+fn range<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<[f64; 2]>, D::Error> {
+    use serde::de::Error;
+    match Option::<Vec<f64>>::deserialize(d)? {
+        None => Ok(None),
+        Some(v) => match v[..] {
+            [lo, hi] => Ok(Some([lo, hi])),
+            _ => Err(D::Error::invalid_length(
+                v.len(),
+                &"a range [lo, hi] of two numbers",
+            )),
+        },
     }
 }
 

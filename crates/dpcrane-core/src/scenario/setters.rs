@@ -50,6 +50,38 @@ pub(super) fn leaf_value(
     )
 }
 
+/// The JSON value of a range override's text ([`FieldKind::Range`](super::FieldKind::Range)):
+/// `none`/`null` for an unset range, else two numbers `lo,hi`, optionally in brackets as
+/// the TOML array writes them (`[lo, hi]`), each read as [`leaf_value`] reads a number.
+pub(super) fn range_value(text: &str) -> std::result::Result<serde_json::Value, String> {
+    use serde_json::Value;
+    if text.eq_ignore_ascii_case("none") || text.eq_ignore_ascii_case("null") {
+        return Ok(Value::Null);
+    }
+    let not_range = || {
+        format!(
+            "value `{}` is not a range: expected two numbers `lo,hi` or `[lo, hi]`",
+            echo(text)
+        )
+    };
+    let inner = match text.strip_prefix('[') {
+        Some(rest) => rest.strip_suffix(']').ok_or_else(not_range)?,
+        None => text,
+    };
+    let ends: Vec<&str> = inner.split(',').map(str::trim).collect();
+    if ends.len() != 2 {
+        return Err(not_range());
+    }
+    let mut out = Vec::with_capacity(2);
+    for end in ends {
+        match leaf_value(end, false)? {
+            v @ Value::Number(_) => out.push(v),
+            _ => return Err(not_range()),
+        }
+    }
+    Ok(Value::Array(out))
+}
+
 impl Scenario {
     /// All dotted field paths that [`Scenario::set`] accepts (for help texts): the
     /// [`FIELDS`] and `obstacles.<i>.<name>` for every obstacle, in sorted order (each
@@ -140,9 +172,11 @@ impl Scenario {
     }
 
     /// Overrides one field by its dotted path, e.g. `crane.payload_mass` = `"5"`, or
-    /// `obstacles.0.top`. Numbers, `none` (unsets an optional field) and enum names are
-    /// accepted. An unknown path or an unparsable value is an [`Error::Override`].
-    /// Does not validate the result; no other field changes.
+    /// `obstacles.0.top`. Numbers, `none` (unsets an optional field), enum names and
+    /// ranges (`0.3,0.5` or `[0.3, 0.5]`) are accepted. An unknown path or an
+    /// unparsable value is an [`Error::Override`]. Does not validate the result; no other
+    /// field changes, except that a field of `[planner.robust]` creates that section
+    /// (with its defaults) when it is unset.
     pub fn set(&mut self, path: &str, value: &str) -> Result<()> {
         let err = |message: String| Error::Override {
             path: echo(path),
@@ -156,7 +190,13 @@ impl Scenario {
             })
         })?;
         let choice = matches!(slot, Slot::Field(f) if matches!(f.access, Access::Choice(_)));
-        let leaf = leaf_value(value.trim(), choice).map_err(err)?;
+        let range = matches!(slot, Slot::Field(f) if matches!(f.access, Access::Range(_)));
+        let leaf = if range {
+            range_value(value.trim())
+        } else {
+            leaf_value(value.trim(), choice)
+        }
+        .map_err(err)?;
         // The field's own serde type reads the value (so `2.5` for an integer and an
         // unknown enum name are refused in serde's words, as in a file).
         let set = match slot {
@@ -188,7 +228,7 @@ impl Scenario {
                     *place(self) = Some(v);
                     true
                 }
-                Access::Integer(_) | Access::Choice(_) => false,
+                Access::Integer(_) | Access::Choice(_) | Access::Range(_) => false,
             },
             // Only a plain index (digits) takes the fast path.
             Ok(Slot::Obstacle(i, f)) if path.split('.').nth(1).is_some_and(digits) => {

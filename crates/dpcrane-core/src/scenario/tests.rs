@@ -1,6 +1,6 @@
 //! Unit tests of the scenario: round trips, overrides, the field table and the rules.
 
-use super::setters::leaf_value;
+use super::setters::{leaf_value, range_value};
 use super::*;
 use crate::error::{Error, Result};
 use crate::quantity::SPECS;
@@ -84,6 +84,10 @@ fn json_leaves(s: &Scenario) -> Vec<String> {
         };
         match v {
             serde_json::Value::Object(m) => m.iter().for_each(|(k, x)| walk(&join(k), x, out)),
+            // A range `[lo, hi]` is one field.
+            serde_json::Value::Array(a) if a.iter().all(|x| x.is_number()) => {
+                out.push(prefix.to_string())
+            }
             serde_json::Value::Array(a) => a
                 .iter()
                 .enumerate()
@@ -104,6 +108,14 @@ fn set_by_reparse(s: &Scenario, path: &str, value: &str) -> Result<Scenario> {
         message,
     };
     let mut root = serde_json::to_value(s).unwrap();
+    // A path into the unset `[planner.robust]` finds the section with its defaults.
+    if path == "planner.robust" || path.starts_with("planner.robust.") {
+        let planner = root["planner"].as_object_mut().unwrap();
+        if !planner.contains_key("robust") {
+            let defaults = serde_json::to_value(RobustOptions::default()).unwrap();
+            planner.insert("robust".into(), defaults);
+        }
+    }
     let mut node = &mut root;
     for part in path.split('.') {
         node = match node {
@@ -113,10 +125,18 @@ fn set_by_reparse(s: &Scenario, path: &str, value: &str) -> Result<Scenario> {
         }
         .ok_or_else(|| err(s.unknown_field(path)))?;
     }
-    if node.is_object() || node.is_array() {
+    let range = FIELDS
+        .iter()
+        .any(|f| f.path == path && f.kind() == FieldKind::Range);
+    if node.is_object() || (node.is_array() && !range) {
         return Err(err("names a section, not a field".into()));
     }
-    *node = leaf_value(value.trim(), node.is_string()).map_err(err)?;
+    *node = if range {
+        range_value(value.trim())
+    } else {
+        leaf_value(value.trim(), node.is_string())
+    }
+    .map_err(err)?;
     serde_json::from_value(root).map_err(|e| {
         err(format!(
             "value `{}` is not accepted: {}",
@@ -134,6 +154,14 @@ fn shapes() -> Vec<Scenario> {
     full.limits.min_rope_length = Some(0.3);
     full.control.max_trolley_force = Some(100.0);
     full.control.max_hoist_force = Some(200.0);
+    full.planner.robust = Some(RobustOptions {
+        sling_length: Some([0.3, 0.5]),
+        payload_mass: Some([0.5, 5.0]),
+        hook_mass: Some([4.0, 6.0]),
+        residual_swing_deg: 0.02,
+        models: 3,
+        verification_models: 7,
+    });
     let mut boxes = Scenario::paper();
     boxes.task.obstacle_position = None;
     boxes.task.obstacle_top = None;
@@ -152,7 +180,13 @@ fn shapes() -> Vec<Scenario> {
 #[test]
 fn field_paths_are_the_serialized_leaves() {
     for s in shapes() {
-        assert_eq!(s.field_paths(), json_leaves(&s));
+        // An unset `[planner.robust]` is not in the text, but its fields are paths.
+        let paths: Vec<String> = s
+            .field_paths()
+            .into_iter()
+            .filter(|p| s.planner.robust.is_some() || !p.starts_with("planner.robust."))
+            .collect();
+        assert_eq!(paths, json_leaves(&s));
     }
     // Every field of the table is a distinct leaf, and its kind is its JSON form.
     let s = &shapes()[1];
@@ -166,6 +200,14 @@ fn field_paths_are_the_serialized_leaves() {
             }
             FieldKind::Integer => leaf.is_u64() && leaf.as_f64() == f.number(s),
             FieldKind::Choice(names) => names.contains(&leaf.as_str().unwrap()),
+            FieldKind::Range => {
+                let [lo, hi] = f.range(s).unwrap();
+                leaf.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64())
+                    .eq([Some(lo), Some(hi)])
+            }
         };
         assert!(ok, "{}: {leaf}", f.path);
     }
@@ -200,6 +242,13 @@ fn set_agrees_with_setting_the_json_tree() {
         "4001",
         "15",
         "1_000",
+        "0.3,0.5",
+        " [0.3, 0.5] ",
+        "[2, 1e400]",
+        "1,2,3",
+        "[0.3,0.5",
+        "0.3,",
+        "a,b",
     ];
     let mut checked = 0;
     for base in shapes() {
@@ -213,6 +262,8 @@ fn set_agrees_with_setting_the_json_tree() {
                 "planner",
                 "planner.optimal",
                 "planner.optimal.",
+                "planner.robust",
+                "planner.robust.nope",
                 "obstacles",
                 "obstacles.0",
                 "obstacles.+0.left",
@@ -522,4 +573,323 @@ fn parse_errors_name_the_field_path_and_texts_are_capped() {
     // Trailing text after the JSON document is still an error.
     let e = Scenario::from_json_str(&format!("{} x", Scenario::paper().to_json_string()));
     assert!(e.is_err());
+}
+
+/// The robust section of [`shapes`]' full scenario, on the paper's scenario.
+fn robust_paper() -> Scenario {
+    let mut s = Scenario::paper();
+    s.planner.robust = shapes()[1].planner.robust.clone();
+    s
+}
+
+/// Issue 29: `[planner.robust]` is optional; unset, the texts are those of before (no
+/// key at all); set, it round trips through TOML and JSON, and a text that writes only
+/// its header or one range gets the defaults for the rest.
+#[test]
+fn robust_section_round_trips_and_is_absent_when_unset() {
+    let paper = Scenario::paper();
+    assert!(!paper.to_toml_string().contains("robust"));
+    assert!(!paper.to_json_string().contains("robust"));
+    assert!(!paper.to_toml_template().contains("robust"));
+    let s = robust_paper();
+    s.validate().unwrap();
+    let t = s.to_toml_string();
+    assert!(
+        t.contains("[planner.robust]\nsling_length = [0.3, 0.5]\n"),
+        "{t}"
+    );
+    assert_eq!(Scenario::from_toml_str(&t).unwrap(), s);
+    assert_eq!(Scenario::from_toml_str(&s.to_toml_template()).unwrap(), s);
+    assert_eq!(Scenario::from_json_str(&s.to_json_string()).unwrap(), s);
+    // A range unset is left out of TOML and `null` in JSON.
+    let mut one = s.clone();
+    one.planner.robust.as_mut().unwrap().hook_mass = None;
+    assert!(!one.to_toml_string().contains("hook_mass = ["));
+    assert!(one.to_json_string().contains("\"hook_mass\": null"));
+    assert_eq!(Scenario::from_toml_str(&one.to_toml_string()).unwrap(), one);
+    assert_eq!(Scenario::from_json_str(&one.to_json_string()).unwrap(), one);
+
+    let empty = Scenario::from_toml_str("[planner.robust]\n").unwrap();
+    assert_eq!(empty.planner.robust, Some(RobustOptions::default()));
+    assert_eq!(
+        RobustOptions::default(),
+        RobustOptions {
+            sling_length: None,
+            payload_mass: None,
+            hook_mass: None,
+            residual_swing_deg: 0.05,
+            models: 5,
+            verification_models: 9,
+        }
+    );
+    let r = Scenario::from_toml_str("[planner.robust]\npayload_mass = [0.5, 5]\nmodels = 3\n")
+        .unwrap()
+        .planner
+        .robust
+        .unwrap();
+    assert_eq!((r.payload_mass, r.models), (Some([0.5, 5.0]), 3));
+    assert_eq!(r.residual_swing_deg, 0.05);
+    for (bad, want) in [
+        (
+            "sling_length = [0.3]",
+            "`planner.robust.sling_length`: invalid length 1",
+        ),
+        (
+            "sling_length = [0.3, 0.4, 0.5]",
+            "`planner.robust.sling_length`: invalid length 3",
+        ),
+        (
+            "sling_length = []",
+            "`planner.robust.sling_length`: invalid length 0",
+        ),
+        ("sling_length = 0.3", "`planner.robust.sling_length`"),
+        ("models = 2.5", "`planner.robust.models`"),
+        ("model = 5", "`planner.robust.model`"),
+    ] {
+        let e = Scenario::from_toml_str(&format!("[planner.robust]\n{bad}\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(want), "{bad}: {e}");
+    }
+    let e = Scenario::from_json_str(r#"{"planner": {"robust": {"hook_mass": [1, 2, 3]}}}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`planner.robust.hook_mass`: invalid length 3"),
+        "{e}"
+    );
+}
+
+/// Over a base file, a text that writes `[planner.robust]` (even empty) has the section;
+/// JSON `null` unsets the base's; a text that does not write it keeps the base's.
+#[test]
+fn robust_section_merges_over_a_base_file() {
+    use std::path::{Path, PathBuf};
+    let over = |base: &Scenario, text: &str, format: TextFormat| {
+        let base_text = base.to_toml_string();
+        let mut reader = |_: &Path| Ok((PathBuf::from("base.toml"), base_text.clone()));
+        Scenario::from_text_over_files(text, format, Path::new(""), None, &mut reader).unwrap()
+    };
+    let toml = TextFormat::Toml;
+    let paper = Scenario::paper();
+    let s = over(&paper, "base = \"b.toml\"\n[planner.robust]\n", toml);
+    assert_eq!(s.planner.robust, Some(RobustOptions::default()));
+    let s = over(
+        &paper,
+        "base = \"b.toml\"\n[planner.robust]\nsling_length = [0.35, 0.45]\n",
+        toml,
+    );
+    let r = s.planner.robust.unwrap();
+    assert_eq!((r.sling_length, r.models), (Some([0.35, 0.45]), 5));
+    let base = robust_paper();
+    let s = over(
+        &base,
+        "base = \"b.toml\"\n[planner.robust]\nmodels = 4\n",
+        toml,
+    );
+    let r = s.planner.robust.unwrap();
+    assert_eq!(r.models, 4);
+    assert_eq!(
+        r.sling_length,
+        Some([0.3, 0.5]),
+        "the base's other fields stay"
+    );
+    assert_eq!(over(&base, "base = \"b.toml\"\n", toml), base);
+    let json = TextFormat::Json;
+    let s = over(
+        &base,
+        r#"{"base": "b.toml", "planner": {"robust": null}}"#,
+        json,
+    );
+    assert_eq!(s.planner.robust, None);
+    let s = over(
+        &base,
+        r#"{"base": "b.toml", "planner": {"robust": {"hook_mass": null}}}"#,
+        json,
+    );
+    assert_eq!(s.planner.robust.unwrap().hook_mass, None);
+}
+
+/// Every field of `[planner.robust]` is a row of the field table: `set` creates the
+/// section with its defaults, a range reads `lo,hi` or `[lo, hi]` and `none` unsets it.
+#[test]
+fn robust_fields_are_set_by_their_paths() {
+    let paths = [
+        "planner.robust.sling_length",
+        "planner.robust.payload_mass",
+        "planner.robust.hook_mass",
+        "planner.robust.residual_swing_deg",
+        "planner.robust.models",
+        "planner.robust.verification_models",
+    ];
+    let listed = Scenario::paper().field_paths();
+    for p in paths {
+        assert!(listed.iter().any(|l| l == p), "{p}");
+    }
+    let get = |s: &Scenario| s.planner.robust.clone().unwrap();
+    for (path, text, want) in [
+        ("planner.robust.sling_length", "0.3,0.5", Some([0.3, 0.5])),
+        (
+            "planner.robust.payload_mass",
+            " [0.5, 5] ",
+            Some([0.5, 5.0]),
+        ),
+        ("planner.robust.hook_mass", "[1,1.5]", Some([1.0, 1.5])),
+        ("planner.robust.sling_length", "none", None),
+    ] {
+        let mut s = Scenario::paper();
+        s.set(path, text).unwrap();
+        let r = get(&s);
+        let f = FIELDS.iter().find(|f| f.path == path).unwrap();
+        assert_eq!(
+            (f.kind(), f.range(&s), f.number(&s)),
+            (FieldKind::Range, want, None)
+        );
+        let mut d = RobustOptions::default();
+        match path.rsplit('.').next().unwrap() {
+            "sling_length" => d.sling_length = want,
+            "payload_mass" => d.payload_mass = want,
+            _ => d.hook_mass = want,
+        }
+        assert_eq!(r, d, "{path} = {text}");
+    }
+    let mut s = Scenario::paper();
+    s.set("planner.robust.residual_swing_deg", "0.02").unwrap();
+    assert_eq!(get(&s).residual_swing_deg, 0.02);
+    s.set("planner.robust.models", "7").unwrap();
+    s.set("planner.robust.verification_models", "11").unwrap();
+    let r = get(&s);
+    assert_eq!(
+        (r.residual_swing_deg, r.models, r.verification_models),
+        (0.02, 7, 11)
+    );
+    // The numeric fast path (sweeps, Python) creates the section too.
+    let mut n = Scenario::paper();
+    n.set_number("planner.robust.residual_swing_deg", 0.03)
+        .unwrap();
+    assert_eq!(get(&n).residual_swing_deg, 0.03);
+    n.set_number("planner.robust.models", 4.0).unwrap();
+    assert_eq!(get(&n).models, 4);
+    // Unset, the section reads its defaults and `set` of a refused value leaves it unset.
+    let paper = Scenario::paper();
+    let f = FIELDS
+        .iter()
+        .find(|f| f.path == "planner.robust.models")
+        .unwrap();
+    assert_eq!(f.number(&paper), Some(5.0));
+    for (path, text, want) in [
+        ("planner.robust.sling_length", "0.3", "is not a range"),
+        (
+            "planner.robust.sling_length",
+            "0.3,0.4,0.5",
+            "is not a range",
+        ),
+        ("planner.robust.sling_length", "[0.3,0.5", "is not a range"),
+        ("planner.robust.sling_length", "a,b", "is not a number"),
+        ("planner.robust.sling_length", "nan,0.5", "finite number"),
+        ("planner.robust.sling_length", "none,0.5", "is not a range"),
+        ("planner.robust.models", "2.5", "not accepted"),
+        (
+            "planner.robust.residual_swing_deg",
+            "small",
+            "is not a number",
+        ),
+        (
+            "planner.robust.sling_length.0",
+            "0.2",
+            "unknown scenario field",
+        ),
+        ("planner.robust", "none", "names a section"),
+    ] {
+        let mut s = Scenario::paper();
+        let e = s.set(path, text).unwrap_err().to_string();
+        assert!(e.contains(path) && e.contains(want), "{path} = {text}: {e}");
+        assert_eq!(s, paper, "{path} = {text}");
+    }
+    let mut s = Scenario::paper();
+    assert!(s.set_number("planner.robust.sling_length", 0.4).is_err());
+    assert_eq!(s, paper);
+}
+
+/// Each rule of `[planner.robust]` names the field, its value and the rule.
+#[test]
+fn robust_rules_name_field_value_and_rule() {
+    let cases = [
+        ("planner.robust.sling_length", "0.5,0.3", "planner.robust.sling_length = [0.5, 0.3]: lo must be <= hi"),
+        ("planner.robust.payload_mass", "0,5", "planner.robust.payload_mass = [0, 5]: lo and hi must be finite and > 0"),
+        ("planner.robust.hook_mass", "-1,6", "planner.robust.hook_mass = [-1, 6]: lo and hi must be finite and > 0"),
+        ("planner.robust.sling_length", "0.3,0.35", "crane.sling_length = 0.4: is outside planner.robust.sling_length = [0.3, 0.35] (the range must contain the crane's own value)"),
+        ("planner.robust.payload_mass", "2,5", "crane.payload_mass = 1: is outside planner.robust.payload_mass = [2, 5]"),
+        ("planner.robust.hook_mass", "1,1.5", "crane.hook_mass = 5: is outside planner.robust.hook_mass = [1, 1.5]"),
+        ("planner.robust.residual_swing_deg", "0", "planner.robust.residual_swing_deg = 0: must be finite and > 0"),
+        ("planner.robust.residual_swing_deg", "-0.1", "planner.robust.residual_swing_deg = -0.1: must be finite and > 0"),
+        ("planner.robust.residual_swing_deg", "5e-324", "planner.robust.residual_swing_deg = 5e-324: underflows to 0 in radians"),
+        ("planner.robust.models", "1", "planner.robust.models = 1: must be in 2..=33 (per range; the corners are 2)"),
+        ("planner.robust.verification_models", "34", "planner.robust.verification_models = 34: must be in 2..=33"),
+    ];
+    for (path, value, want) in cases {
+        let mut s = Scenario::paper();
+        s.set(path, value).unwrap();
+        let m = messages(&s);
+        assert!(
+            m.starts_with(want) && !m.contains('\n'),
+            "{path} = {value}: {m}"
+        );
+        assert!(s.validate().is_err());
+    }
+    // Non-finite ends come from a file (an override refuses them).
+    let mut s = robust_paper();
+    s.planner.robust.as_mut().unwrap().sling_length = Some([0.3, f64::INFINITY]);
+    s.planner.robust.as_mut().unwrap().residual_swing_deg = f64::NAN;
+    assert_eq!(
+        messages(&s),
+        "planner.robust.residual_swing_deg = NaN: must be finite and > 0\n\
+         planner.robust.sling_length = [0.3, inf]: lo and hi must be finite and > 0"
+    );
+    let s = Scenario::from_toml_str("[planner.robust]\npayload_mass = [nan, 5]\n").unwrap();
+    assert!(messages(&s).contains("planner.robust.payload_mass = [NaN, 5]: lo and hi"));
+    // The ends of a range may be equal, and on the crane's value; no range is valid.
+    for ok in [
+        "[planner.robust]\n",
+        "[planner.robust]\nsling_length = [0.4, 0.4]\npayload_mass = [1, 1]\n",
+    ] {
+        Scenario::from_toml_str(ok).unwrap().validate().unwrap();
+    }
+    // A single pendulum has no sling or hook: their ranges are refused, the mass range
+    // is not (nor its hook and sling values, which it does not use).
+    let mut s = robust_paper();
+    s.crane.model = CraneModel::Single;
+    s.crane.sling_length = 0.9;
+    assert_eq!(
+        messages(&s),
+        "planner.robust.sling_length = [0.3, 0.5]: must be unset with crane.model = single (a single pendulum has no sling)\n\
+         planner.robust.hook_mass = [4, 6]: must be unset with crane.model = single (a single pendulum has no hook)"
+    );
+    s.planner.robust.as_mut().unwrap().sling_length = None;
+    s.planner.robust.as_mut().unwrap().hook_mass = None;
+    s.validate().unwrap();
+}
+
+/// `with_plant` changes the plant and nothing else; `with_ideal_plant` is it with the
+/// default plant.
+#[test]
+fn with_plant_replaces_only_the_plant() {
+    let mut s = robust_paper();
+    s.plant.wind_force = 3.0;
+    let plant = Plant {
+        sling_length: Some(0.5),
+        payload_mass: Some(5.0),
+        ..Plant::default()
+    };
+    let w = s.with_plant(plant.clone());
+    assert_eq!(w.plant, plant);
+    assert_eq!(
+        Scenario {
+            plant: s.plant.clone(),
+            ..w.clone()
+        },
+        s
+    );
+    assert_eq!(w.plant.crane(&w.crane).sling_length, 0.5);
+    assert_eq!(s.with_ideal_plant(), s.with_plant(Plant::default()));
 }

@@ -143,6 +143,8 @@ impl Scenario {
         rows.through("planner.duration");
         self.duration_violations(&mut rows.v);
         rows.through("planner.optimal.hoist");
+        rows.through("planner.robust.verification_models");
+        self.robust_violations(&mut rows.v);
         rows.through("plant.initial_payload_swing_deg");
         self.plant_violations(&mut rows.v);
         rows.through("plant.seed");
@@ -444,6 +446,60 @@ impl Scenario {
                     MIN_TRANSPORT_TIME_RULE,
                 ));
             }
+        }
+    }
+
+    /// `[planner.robust]`: each range's ends finite and > 0 with lo <= hi, the crane's own
+    /// value inside it, no sling or hook range for a single pendulum (it has neither), and
+    /// a residual bound that does not underflow in radians. A section without ranges is
+    /// valid (it verifies the crane's own model only).
+    fn robust_violations(&self, v: &mut Vec<Violation>) {
+        let Some(r) = &self.planner.robust else {
+            return;
+        };
+        let c = &self.crane;
+        let ranges = [
+            (
+                "sling_length",
+                r.sling_length,
+                c.sling_length,
+                Some("sling"),
+            ),
+            ("payload_mass", r.payload_mass, c.payload_mass, None),
+            ("hook_mass", r.hook_mass, c.hook_mass, Some("hook")),
+        ];
+        for (name, range, nominal, part) in ranges {
+            let Some([lo, hi]) = range else { continue };
+            let field = format!("planner.robust.{name}");
+            let shown = format!("[{}, {}]", format_value(lo), format_value(hi));
+            let broken = |rule: String| Violation {
+                field: field.clone(),
+                value: shown.clone(),
+                rule,
+            };
+            if let (true, Some(part)) = (self.single(), part) {
+                v.push(broken(format!(
+                    "must be unset with crane.model = single (a single pendulum has no {part})"
+                )));
+            } else if !(lo.is_finite() && lo > 0.0 && hi.is_finite() && hi > 0.0) {
+                v.push(broken("lo and hi must be finite and > 0".into()));
+            } else if lo > hi {
+                v.push(broken("lo must be <= hi".into()));
+            } else if nominal.is_finite() && nominal > 0.0 && !(lo..=hi).contains(&nominal) {
+                v.push(Violation::number(
+                    format!("crane.{name}"),
+                    nominal,
+                    format!("is outside {field} = {shown} (the range must contain the crane's own value)"),
+                ));
+            }
+        }
+        let x = r.residual_swing_deg;
+        if x.is_finite() && x > 0.0 && x * (std::f64::consts::PI / 180.0) == 0.0 {
+            v.push(Violation::number(
+                "planner.robust.residual_swing_deg",
+                x,
+                "underflows to 0 in radians",
+            ));
         }
     }
 
