@@ -267,3 +267,37 @@ def test_plan_html_lists_the_usage_the_active_limit_and_the_hoist():
         assert f"usage {k}" in h
     assert h.count(">active<") == 1 and "least rope tension" in h
     assert "8.888931" in h
+
+
+def test_robust_report_from_a_plan_file(paper):
+    """Issue 29: a plan file's ``robust`` report reads as ``robust_residual_deg``,
+    ``robust_design_models`` and ``robust``, and ``to_dict`` has the CLI's ``robust_``
+    keys; without one they are None and the keys are absent."""
+    import json
+
+    s = paper.replace({"planner.robust.payload_mass": [0.5, 5.0]})
+    p = dpcrane.plan(s)
+    assert p.robust_residual_deg is None and p.robust_design_models is None
+    assert p.robust is None
+    assert not any(k.startswith("robust") for k in p.to_dict())
+    report = {
+        "residual_deg": 0.048,
+        "worst": {"sling_length": 0.4, "hook_mass": 5.0, "payload_mass": 5.0},
+        "design_models": 5,
+        "verification_models": 9,
+        "bound_deg": 0.046,
+    }
+    d = json.loads(p.to_json())
+    d["plan"]["robust"] = report
+    q = dpcrane.Plan.from_json(json.dumps(d))
+    assert q.robust_residual_deg == 0.048 and q.robust_design_models == 5
+    assert q.robust == report
+    t = q.to_dict()
+    assert t["robust_residual_deg"] == 0.048 and t["robust_design_models"] == 5
+    assert t["robust_verification_models"] == 9 and t["robust_bound_deg"] == 0.046
+    assert t["robust_worst"] == report["worst"]
+    assert "robust worst residual" in q._repr_html_()
+    assert dpcrane.Plan.from_json(q.to_json()).robust == report
+    d["plan"]["robust"]["residual_deg"] = -1.0
+    with pytest.raises(ValueError, match=r"plan\.robust\.residual_deg = -1"):
+        dpcrane.Plan.from_json(json.dumps(d))

@@ -269,3 +269,33 @@ def test_plant_section_defaults_replace_and_errors(paper):
         paper.replace({"plant.swing_damping": -1.0}).validate()
     with pytest.raises(ValueError, match=r"plant\.gust_time_constant = 0"):
         dpcrane.simulate(paper.replace({"plant.gust_time_constant": 0.0}), plan)
+
+
+def test_robust_section_replace_and_bad_range(paper):
+    """Issue 29: ``planner.robust`` fields by ``replace`` (a range as a list, a tuple or
+    ``"lo,hi"``); a bad range is a ValueError naming the field, its value and the rule."""
+    s = paper.replace(
+        {
+            "planner.robust.sling_length": [0.3, 0.5],
+            "planner.robust.payload_mass": (0.5, 5),
+            "planner.robust.hook_mass": "4,6",
+            "planner.robust.residual_swing_deg": 0.02,
+            "planner.robust.models": 3,
+        }
+    )
+    r = s.planner.robust
+    assert r.sling_length == [0.3, 0.5] and r.payload_mass == [0.5, 5.0]
+    assert r.hook_mass == [4.0, 6.0] and r.residual_swing_deg == 0.02
+    assert r.models == 3 and r.verification_models == 9
+    s.validate()
+    assert Scenario.from_toml(s.to_toml()) == s
+    assert "robust" not in paper.to_dict()["planner"]
+    assert "planner.robust.sling_length" in paper.field_paths()
+    with pytest.raises(ValueError, match=r"planner\.robust\.sling_length = \[0\.5, 0\.3\]: lo must be <= hi"):
+        paper.replace({"planner.robust.sling_length": [0.5, 0.3]}).validate()
+    with pytest.raises(ValueError, match=r"crane\.sling_length = 0\.4: is outside planner\.robust\.sling_length"):
+        dpcrane.plan(paper.replace({"planner.robust.sling_length": [0.45, 0.5]}))
+    with pytest.raises(ValueError, match=r"planner\.robust\.payload_mass.*is not a range"):
+        paper.replace({"planner.robust.payload_mass": [1, 2, 3]})
+    with pytest.raises(TypeError, match="planner.robust.payload_mass"):
+        paper.replace({"planner.robust.payload_mass": ["a", "b"]})

@@ -376,6 +376,9 @@ fn plan_table(p: &Plan, h: &HoistPhysics, prescribed: bool) -> String {
     } else if r.solves > 0 {
         let _ = writeln!(t, "  solves               {}", r.solves);
     }
+    if let Some(robust) = &p.robust {
+        let _ = writeln!(t, "  robust               {}", robust.summary());
+    }
     let _ = writeln!(t, "  usage (peak / limit):");
     for (k, u) in r.usage.iter() {
         let mark = if k == p.active_constraint {

@@ -381,3 +381,53 @@ fn an_unlimited_optimal_hoist_gets_a_note_on_stderr() {
         .unwrap_or_else(|| panic!("{}", o.stderr));
     assert!(note.contains("m/s and") && note.contains("m/s^2"), "{note}");
 }
+
+/// Issue 29: `[planner.robust]` by `--set` (a range as `lo,hi` or `[lo, hi]`), listed by
+/// `--fields`, written by `scenario --resolved`; a bad range is a usage error (exit 2)
+/// naming the field, its value and the rule.
+#[test]
+fn robust_section_is_set_listed_and_checked() {
+    let fields = ok(&["scenario", "--fields"]);
+    for f in [
+        "planner.robust.sling_length",
+        "planner.robust.payload_mass",
+        "planner.robust.hook_mass",
+        "planner.robust.residual_swing_deg",
+        "planner.robust.models",
+        "planner.robust.verification_models",
+    ] {
+        assert!(fields.lines().any(|l| l == f), "{f}: {fields}");
+    }
+    let text = ok(&[
+        "scenario",
+        "--resolved",
+        "--set",
+        "planner.robust.sling_length=0.3,0.5",
+        "--set",
+        "planner.robust.payload_mass=[0.5, 5]",
+        "--set",
+        "planner.robust.models=3",
+    ]);
+    assert!(text.contains("[planner.robust]\n"), "{text}");
+    let r = Scenario::from_toml_str(&text).unwrap().planner.robust.unwrap();
+    assert_eq!(
+        (r.sling_length, r.payload_mass, r.models),
+        (Some([0.3, 0.5]), Some([0.5, 5.0]), 3)
+    );
+    assert!(!ok(&["scenario", "--resolved"]).contains("robust"));
+    let e = usage(&["plan", "--set", "planner.robust.sling_length=0.5,0.3"]);
+    assert!(
+        e.contains("planner.robust.sling_length = [0.5, 0.3]: lo must be <= hi"),
+        "{e}"
+    );
+    let e = usage(&["plan", "--set", "planner.robust.payload_mass=2,5"]);
+    assert!(
+        e.contains("crane.payload_mass = 1: is outside planner.robust.payload_mass = [2, 5]"),
+        "{e}"
+    );
+    let e = usage(&["plan", "--set", "planner.robust.hook_mass=1"]);
+    assert!(
+        e.contains("planner.robust.hook_mass") && e.contains("is not a range"),
+        "{e}"
+    );
+}

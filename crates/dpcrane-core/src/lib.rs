@@ -66,8 +66,5 @@ pub use simulate::{simulate, simulate_streaming, Controller, SimOptions, Simulat
 /// Plans a scenario with the method it names (`planner.method`). Validates first.
 /// Returns [`Error::Cancelled`] when the caller's stop flag ([`cancel::scoped`]) is set.
 pub fn plan(scenario: &Scenario) -> Result<Plan> {
-    cancel::guarded(|| match scenario.planner.method {
-        Method::Polynomial => plan::plan_polynomial(scenario),
-        Method::Optimal => optimal::plan_optimal(scenario),
-    })
+    cancel::guarded(|| plan::plan_scenario(scenario))
 }

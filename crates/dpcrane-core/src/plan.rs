@@ -5,7 +5,7 @@
 //! Before 0 and after T* the flat outputs are held (the bases are constant outside
 //! [0, 1]), which gives x_r = xi / xd, l1_r = li − l2 and zero swing — the hold of (46)–(47).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::basis::Smoothstep;
 use crate::constraints::{ConstraintKind, FlatProfile, Grid, GridSpec, Usage, X2Profile};
@@ -156,6 +156,59 @@ pub struct Plan {
     pub profile: FlatProfile,
     /// Crane parameters of the maps.
     pub params: Params,
+    /// What robust planning (`[planner.robust]`) reports about the plan; `None` without
+    /// robust planning.
+    pub robust: Option<RobustReport>,
+}
+
+/// One crane model of robust planning: the values that differ between models.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobustModel {
+    /// Sling length l2, m.
+    pub sling_length: f64,
+    /// Hook mass m1, kg.
+    pub hook_mass: f64,
+    /// Payload mass m2, kg.
+    pub payload_mass: f64,
+}
+
+/// What robust planning ([planner.robust]) reports about a plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobustReport {
+    /// The worst residual swing amplitude (hook or payload, prescribed to the nonlinear model,
+    /// over 10 s after the move) over the verification grid, degrees.
+    pub residual_deg: f64,
+    /// The model where it occurs.
+    pub worst: RobustModel,
+    /// Models in the design set of the final program (0 for the polynomial method: it has no freedom).
+    pub design_models: usize,
+    /// Models of the verification grid.
+    pub verification_models: usize,
+    /// The residual bound the final program kept on its design models (after the
+    /// nonlinear/linear correction), degrees.
+    pub bound_deg: f64,
+}
+
+impl RobustReport {
+    /// The report in one line, as `dpcrane plan` prints it: `worst residual 0.048 deg
+    /// over 81 models (sling 0.5 m, hook 5 kg, payload 5 kg); design set 27 models;
+    /// bound 0.046 deg` (the degrees to 3 significant digits, the model to 6).
+    pub fn summary(&self) -> String {
+        use crate::error::format_rounded;
+        let w = &self.worst;
+        format!(
+            "worst residual {} deg over {} models (sling {} m, hook {} kg, payload {} kg); design set {} models; bound {} deg",
+            format_rounded(self.residual_deg, 3),
+            self.verification_models,
+            format_rounded(w.sling_length, 6),
+            format_rounded(w.hook_mass, 6),
+            format_rounded(w.payload_mass, 6),
+            self.design_models,
+            format_rounded(self.bound_deg, 3),
+        )
+    }
 }
 
 /// The reference signals a controller needs at one time.
@@ -344,6 +397,11 @@ impl Plan {
             crossings: self.crossings.clone(),
             infeasible_below: self.infeasible_below,
             bracket_contains_optimum: self.bracket_contains_optimum,
+            robust_residual_deg: self.robust.as_ref().map(|r| r.residual_deg),
+            robust_design_models: self.robust.as_ref().map(|r| r.design_models),
+            robust_verification_models: self.robust.as_ref().map(|r| r.verification_models),
+            robust_bound_deg: self.robust.as_ref().map(|r| r.bound_deg),
+            robust_worst: self.robust.as_ref().map(|r| r.worst),
         }
     }
 }
@@ -708,6 +766,23 @@ pub struct PlanReport {
     /// of a search whose bracket contained T* has the same keys as always.
     #[serde(skip_serializing_if = "is_true")]
     pub bracket_contains_optimum: bool,
+    /// Robust planning ([`RobustReport::residual_deg`]): the worst nonlinear residual swing
+    /// over the verification grid, degrees. This and the four `robust_` keys below are
+    /// serialized only for a plan with a robust report.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust_residual_deg: Option<f64>,
+    /// Models in the robust program's final design set ([`RobustReport::design_models`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust_design_models: Option<usize>,
+    /// Models of the verification grid ([`RobustReport::verification_models`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust_verification_models: Option<usize>,
+    /// The residual bound kept on the design models, degrees ([`RobustReport::bound_deg`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust_bound_deg: Option<f64>,
+    /// The model of the worst residual ([`RobustReport::worst`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust_worst: Option<RobustModel>,
 }
 
 /// For `skip_serializing_if`: the usual value of a flag.
@@ -729,6 +804,31 @@ fn crossings_through(spans: &[ObstacleSpan], x2: &X2Profile, transport_time: f64
             exit_time: x2.crossing(sp.exit) * transport_time,
         })
         .collect()
+}
+
+/// Plans a scenario with the method it names (`planner.method`), validated first: the
+/// body of [`crate::plan`].
+pub(crate) fn plan_scenario(s: &Scenario) -> Result<Plan> {
+    s.validate()?;
+    let p = Problem::new(s);
+    plan_on(&p, &p.options)
+}
+
+/// The plan of a problem (validated) for options `o`, by the method they name, and the
+/// one place where robust planning (`[planner.robust]`, issue 29) joins in.
+pub(crate) fn plan_on(p: &Problem<'_>, o: &PlanOptions) -> Result<Plan> {
+    let nominal = |o: &PlanOptions| match o.method {
+        Method::Polynomial => plan_polynomial_on(p, o, &mut None),
+        Method::Optimal => crate::optimal::plan_optimal_on(p, o),
+    };
+    match &o.robust {
+        None => nominal(o),
+        // robust planning (issue 29): crate::optimal::robust::plan(...) — the robust
+        // planner replaces this arm (for the polynomial method it reports the worst
+        // residual of the nominal plan over the ranges). Until then the plan is the
+        // nominal one, without a report (`Plan::robust` = None).
+        Some(_robust) => nominal(o),
+    }
 }
 
 /// The paper's method: order-15 x2, piecewise y2, Algorithm 1 over T (or T =
@@ -821,5 +921,6 @@ fn polynomial_plan(p: &Problem<'_>, out: &SearchOutcome, profile: FlatProfile) -
         bracket_contains_optimum: out.bracket_contains_optimum,
         profile,
         params: p.params,
+        robust: None,
     }
 }

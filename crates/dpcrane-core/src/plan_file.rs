@@ -29,7 +29,7 @@ use crate::basis::smoothstep::{Smoothstep, MAX_K};
 use crate::constraints::{FlatProfile, X2Profile};
 use crate::dynamics::Params;
 use crate::hoist::HoistProfile;
-use crate::plan::{Crossing, Plan, StartMethod};
+use crate::plan::{Crossing, Plan, RobustReport, StartMethod};
 use crate::quantity::{ConstraintKind, Usage};
 use crate::scenario::io::{strict_json, StrictJsonError};
 use crate::scenario::{Method, Scenario};
@@ -71,6 +71,10 @@ struct PlanData {
     bracket_contains_optimum: bool,
     x2: X2Data,
     y2: HoistData,
+    /// Robust planning's report; absent for a plan without one (and in files written
+    /// before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    robust: Option<RobustReport>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -206,6 +210,7 @@ pub fn to_json(plan: &Plan, scenario: &Scenario) -> String {
             bracket_contains_optimum: plan.bracket_contains_optimum,
             x2,
             y2,
+            robust: plan.robust.clone(),
         },
     };
     let mut text = serde_json::to_string_pretty(&file).expect("a plan always serializes");
@@ -518,6 +523,9 @@ fn build(d: PlanData, s: &Scenario) -> Result<Plan> {
             ))
         })?),
     };
+    if let Some(r) = &d.robust {
+        robust_report(r)?;
+    }
     let t = d.transport_time;
     if !(t.is_finite() && t > 0.0) {
         return Err(bad(format!(
@@ -658,5 +666,21 @@ fn build(d: PlanData, s: &Scenario) -> Result<Plan> {
         bracket_contains_optimum: d.bracket_contains_optimum,
         profile,
         params: Params::from(&s.crane),
+        robust: d.robust,
     })
+}
+
+/// A file's robust report holds numbers a report can have: the residual and the bound
+/// >= 0 (JSON numbers are finite; the worst model is any crane's values, a single
+/// pendulum's hook mass unused).
+fn robust_report(r: &RobustReport) -> Result<()> {
+    use crate::error::format_value as v;
+    let checks = [("residual_deg", r.residual_deg), ("bound_deg", r.bound_deg)];
+    match checks.iter().find(|(_, x)| !(x.is_finite() && *x >= 0.0)) {
+        Some((key, x)) => Err(bad(format!(
+            "plan.robust.{key} = {}: must be finite and >= 0",
+            v(*x)
+        ))),
+        None => Ok(()),
+    }
 }

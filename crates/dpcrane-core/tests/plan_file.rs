@@ -291,3 +291,100 @@ fn edited_summary_fields_are_refused() {
     // Untouched, it is read.
     assert!(from_json(&to_json(&p, &s)).is_ok());
 }
+
+/// A robust report as the robust planner will give it (issue 29), on a scenario with
+/// `[planner.robust]`: the plan without one (what `plan` returns until the planner
+/// exists) and the same plan with it.
+fn robust_plans() -> (Scenario, Plan, Plan) {
+    use dpcrane_core::plan::{RobustModel, RobustReport};
+    let mut s = Scenario::paper();
+    s.set("planner.robust.sling_length", "0.3,0.5").unwrap();
+    s.set("planner.robust.payload_mass", "[0.5, 5]").unwrap();
+    let nominal = plan(&s).unwrap();
+    assert_eq!(nominal.robust, None);
+    // Until the robust planner exists, the plan is the nominal one.
+    let paper = plan(&Scenario::paper()).unwrap();
+    assert_eq!(
+        nominal.transport_time.to_bits(),
+        paper.transport_time.to_bits()
+    );
+    let mut p = nominal.clone();
+    p.robust = Some(RobustReport {
+        residual_deg: 0.0481,
+        worst: RobustModel {
+            sling_length: 0.5,
+            hook_mass: 5.0,
+            payload_mass: 5.0,
+        },
+        design_models: 27,
+        verification_models: 81,
+        bound_deg: 0.0462,
+    });
+    (s, nominal, p)
+}
+
+/// Issue 29 item 4: the robust report's keys in the plan summary (`plan --format json`,
+/// Python's `to_dict`) only with a report, its text line, and the plan file's `robust`
+/// (only with a report) read back as written; a bad report is refused naming the key.
+#[test]
+fn a_robust_report_is_in_the_summary_the_text_and_the_plan_file() {
+    let (s, nominal, p) = robust_plans();
+    let keys = |p: &Plan| {
+        let v = serde_json::to_value(p.summary()).unwrap();
+        v.as_object().unwrap().keys().cloned().collect::<Vec<_>>()
+    };
+    let robust_keys = [
+        "robust_bound_deg",
+        "robust_design_models",
+        "robust_residual_deg",
+        "robust_verification_models",
+        "robust_worst",
+    ];
+    assert!(keys(&nominal).iter().all(|k| !k.starts_with("robust")));
+    let mut with: Vec<String> = keys(&p);
+    with.retain(|k| !keys(&nominal).contains(k));
+    assert_eq!(with, robust_keys);
+    let v = serde_json::to_value(p.summary()).unwrap();
+    assert_eq!(v["robust_residual_deg"], 0.0481);
+    assert_eq!(v["robust_design_models"], 27);
+    assert_eq!(v["robust_verification_models"], 81);
+    assert_eq!(v["robust_bound_deg"], 0.0462);
+    assert_eq!(
+        v["robust_worst"],
+        serde_json::json!({"sling_length": 0.5, "hook_mass": 5.0, "payload_mass": 5.0})
+    );
+    assert_eq!(
+        p.robust.as_ref().unwrap().summary(),
+        "worst residual 0.0481 deg over 81 models (sling 0.5 m, hook 5 kg, payload 5 kg); design set 27 models; bound 0.0462 deg"
+    );
+
+    let text = to_json(&p, &s);
+    let file: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(file["plan"]["robust"]["design_models"], 27);
+    let (q, s2) = from_json(&text).unwrap();
+    assert_eq!((&q.robust, &s2), (&p.robust, &s));
+    assert_eq!(to_json(&q, &s2), text);
+    let plain = to_json(&nominal, &s);
+    let file: serde_json::Value = serde_json::from_str(&plain).unwrap();
+    assert!(file["plan"].get("robust").is_none(), "{plain}");
+    assert_eq!(from_json(&plain).unwrap().0.robust, None);
+
+    let edit = |from: &str, to: &str| {
+        assert!(text.contains(from), "{from}");
+        message(&text.replacen(from, to, 1))
+    };
+    let m = edit("\"residual_deg\": 0.0481", "\"residual_deg\": -1.0");
+    assert!(
+        m.contains("plan.robust.residual_deg = -1: must be finite and >= 0"),
+        "{m}"
+    );
+    let m = edit("\"bound_deg\": 0.0462", "\"bound_deg\": -0.5");
+    assert!(m.contains("plan.robust.bound_deg = -0.5"), "{m}");
+    let m = edit("\"design_models\": 27", "\"design_model\": 27");
+    assert!(m.contains("design_model"), "{m}");
+    let m = edit(
+        "\"verification_models\": 81",
+        "\"verification_models\": -81",
+    );
+    assert!(m.contains("verification_models"), "{m}");
+}

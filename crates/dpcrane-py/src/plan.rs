@@ -202,6 +202,32 @@ impl PyPlan {
         self.inner.infeasible_below
     }
 
+    /// Robust planning (``[planner.robust]``): the worst nonlinear residual swing over the
+    /// verification grid, degrees; ``None`` for a plan without a robust report.
+    #[getter]
+    fn robust_residual_deg(&self) -> Option<f64> {
+        self.inner.robust.as_ref().map(|r| r.residual_deg)
+    }
+
+    /// Robust planning: models in the final design set (0 for the polynomial method);
+    /// ``None`` without a robust report.
+    #[getter]
+    fn robust_design_models(&self) -> Option<usize> {
+        self.inner.robust.as_ref().map(|r| r.design_models)
+    }
+
+    /// Robust planning's report as a dict (``residual_deg``, ``worst``: ``{sling_length,
+    /// hook_mass, payload_mass}``, ``design_models``, ``verification_models``,
+    /// ``bound_deg``); ``None`` without one.
+    #[getter]
+    fn robust<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.inner
+            .robust
+            .as_ref()
+            .map(|r| serialize_to_py(py, r))
+            .transpose()
+    }
+
     /// The scenario the plan was made for.
     #[getter]
     fn scenario(&self) -> PyScenario {
@@ -236,6 +262,14 @@ impl PyPlan {
         match p.obstacle_time {
             Some(ts) => row("obstacle time ts", format_rounded(ts, 7), "s", ""),
             None => row("obstacle time ts", "-".into(), "", "no obstacle"),
+        }
+        if let Some(r) = &p.robust {
+            row(
+                "robust worst residual",
+                format_rounded(r.residual_deg, 3),
+                "deg",
+                &format!("{} models", r.verification_models),
+            );
         }
         for (k, u) in p.usage.iter() {
             let note = if k == p.active_constraint {

@@ -6,7 +6,7 @@ use dpcrane_core::scenario::{echo, TextFormat, MAX_SCENARIO_BYTES};
 use dpcrane_core::Scenario;
 use pyo3::exceptions::{PyAttributeError, PyKeyError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
 use crate::convert::py_to_json;
 use crate::errors::OrRaise;
@@ -116,10 +116,19 @@ pub(crate) fn apply(
     if let Ok(v) = value.extract::<f64>() {
         return s.set_number(path, v).or_raise(py);
     }
+    // A range `[lo, hi]` (`planner.robust.*`): a list or tuple of numbers, written as the
+    // text the core reads (each number in its shortest round-trip form), so that the
+    // core's setter checks its length and the field.
+    if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
+        if let Ok(v) = value.extract::<Vec<f64>>() {
+            let ends: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
+            return s.set(path, &format!("[{}]", ends.join(", "))).or_raise(py);
+        }
+    }
     // The type, not the repr: a list nested 100,000 deep has no repr (RecursionError),
     // and a long one would flood the message.
     Err(PyTypeError::new_err(format!(
-        "cannot set `{}` to a {}: expected a number, str, bool or None",
+        "cannot set `{}` to a {}: expected a number, str, bool, None or a [lo, hi] list",
         echo(path),
         echo(&value.get_type().name()?.to_string())
     )))
@@ -255,7 +264,8 @@ impl PyScenario {
     /// A copy with fields overridden by dotted path, e.g.
     /// ``s.replace(**{"crane.payload_mass": 5.0, "search.algorithm": "itp"})`` or
     /// ``s.replace({"limits.hoist_velocity": None})``. Numbers, enum names (str),
-    /// booleans and ``None`` (unsets an optional field) are accepted. An unknown path
+    /// booleans, ``None`` (unsets an optional field) and, for a range of
+    /// ``planner.robust``, a ``[lo, hi]`` list or tuple are accepted. An unknown path
     /// raises ``ValueError`` naming it. The result is not validated: invalid values are
     /// reported, with their field, when the scenario is used.
     #[pyo3(signature = (changes=None, /, **kwargs))]

@@ -527,6 +527,7 @@ impl Certification {
                 bracket_contains_optimum: false,
                 profile: profile.clone(),
                 params: p.problem.params,
+                robust: None,
             });
             if !self.fixed {
                 return Ok(Step::Done(Termination::Certified(plan)));

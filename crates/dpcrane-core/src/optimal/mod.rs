@@ -166,7 +166,7 @@ pub fn plan_optimal(s: &Scenario) -> Result<Plan> {
 }
 
 /// [`plan_optimal`] of a problem (validated) with options `o`.
-fn plan_optimal_on(p: &Problem<'_>, o: &PlanOptions) -> Result<Plan> {
+pub(crate) fn plan_optimal_on(p: &Problem<'_>, o: &PlanOptions) -> Result<Plan> {
     let Some(duration) = o.duration else {
         return plan_searched_or_fixed(p, o);
     };

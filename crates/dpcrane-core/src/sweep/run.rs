@@ -140,9 +140,13 @@ const PLANT_SEED: &str = "plant.seed";
 type Planned = std::result::Result<Plan, (Status, String)>;
 
 fn plan_point(s: &Scenario, grid: &mut Option<Grid>) -> Planned {
+    // The grid is reused by the nominal polynomial planner; robust planning goes
+    // through the one entry point.
     let planned = crate::cancel::guarded(|| match s.planner.method {
-        Method::Polynomial => crate::plan::plan_polynomial_reusing(s, grid),
-        Method::Optimal => crate::plan(s),
+        Method::Polynomial if s.planner.robust.is_none() => {
+            crate::plan::plan_polynomial_reusing(s, grid)
+        }
+        _ => crate::plan(s),
     });
     planned.map_err(|e| {
         let status = if e.is_infeasible() {

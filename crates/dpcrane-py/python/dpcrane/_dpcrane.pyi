@@ -51,7 +51,7 @@ _ControllerName: TypeAlias = Literal["pd", "flatness_pd", "prescribed", "lqr"]
 
 #: Controller names accepted by :func:`simulate` and :func:`sweep`.
 CONTROLLERS: Tuple[_ControllerName, ...]
-_Value: TypeAlias = Union[float, int, str, bool, None]
+_Value: TypeAlias = Union[float, int, str, bool, None, Sequence[float]]
 _ArrayLike: TypeAlias = Union[float, Sequence[float], npt.NDArray[np.floating[Any]]]
 
 class InfeasibleError(ValueError):
@@ -175,6 +175,17 @@ class Plan:
     @property
     def infeasible_below(self) -> float:
         """The infeasible end of the final bracket, s."""
+    @property
+    def robust_residual_deg(self) -> Optional[float]:
+        """Robust planning: the worst nonlinear residual swing over the verification
+        grid, deg (None without a robust report)."""
+    @property
+    def robust_design_models(self) -> Optional[int]:
+        """Robust planning: models in the final design set (None without a report)."""
+    @property
+    def robust(self) -> Optional[Dict[str, Any]]:
+        """Robust planning's report (``residual_deg``, ``worst``, ``design_models``,
+        ``verification_models``, ``bound_deg``); None without one."""
     @property
     def scenario(self) -> Scenario:
         """The scenario planned."""

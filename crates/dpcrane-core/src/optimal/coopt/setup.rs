@@ -256,6 +256,7 @@ impl<'a> Setup<'a> {
             bracket_contains_optimum: false,
             profile,
             params: self.problem.params,
+            robust: None,
         }
     }
 }
