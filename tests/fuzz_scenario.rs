@@ -794,15 +794,17 @@ proptest! {
         for (i, new, unknown) in &changes {
             let path = &paths[i % paths.len()];
             let (parent, leaf) = path.rsplit_once('.').unwrap();
-            let mut node = &mut tree;
+            let mut node = Some(&mut tree);
             for part in parent.split('.') {
                 node = match node {
-                    Value::Object(m) => m.get_mut(part).unwrap(),
-                    Value::Array(a) => &mut a[part.parse::<usize>().unwrap()],
-                    _ => unreachable!(),
+                    // An unset optional section ([planner.robust]): its fields are paths
+                    // without a node in the tree; the change is skipped.
+                    Some(Value::Object(m)) => m.get_mut(part),
+                    Some(Value::Array(a)) => Some(&mut a[part.parse::<usize>().unwrap()]),
+                    _ => None,
                 };
             }
-            if let Value::Object(m) = node {
+            if let Some(Value::Object(m)) = node {
                 let key = if *unknown { format!("{leaf}_x") } else { leaf.to_string() };
                 match new {
                     Some(v) => { m.insert(key, v.clone()); }

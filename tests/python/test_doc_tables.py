@@ -250,3 +250,36 @@ def test_performance_md_lp_counts():
         # as their feasibility decisions.
         assert p.solves == p.feasibility_checks, (key, p.solves, p.feasibility_checks)
         assert rows[key].startswith(f"{p.solves} LP solves;"), (key, rows[key])
+
+
+def test_robust_md_results_table():
+    # docs/robust.md: robust plans over sling 0.3-0.5 m x payload 0.5-5 kg, recomputed.
+    rows = _rows("robust.md", "| case | hoist | T | worst residual |")
+    assert len(rows) == 5
+    for case, hoist, t, residual, design, bound, solves in rows:
+        over = {
+            "planner.method": "optimal",
+            "planner.optimal.hoist": hoist,
+            "planner.robust.sling_length": [0.3, 0.5],
+            "planner.robust.payload_mass": [0.5, 5.0],
+        }
+        d = dpcrane.Scenario.paper().to_dict()
+        if "no obstacle" in case:
+            d["task"]["obstacle_position"] = None
+            d["task"]["obstacle_top"] = None
+        if "0.02" in case:
+            over["planner.robust.residual_swing_deg"] = 0.02
+        if "trolley_jerk = 5" in case:
+            over["limits.trolley_jerk"] = 5.0
+        p = dpcrane.plan(dpcrane.Scenario.from_dict(d).replace(over))
+        r = p.robust
+        got = [
+            f"{p.transport_time:.4f} s",
+            f"{r['residual_deg']:.4f}°",
+            str(r["design_models"]),
+            f"{r['bound_deg']:.4f}°",
+            str(p.solves),
+        ]
+        assert got == [t, residual, design, bound, solves], case
+        assert r["verification_models"] == 81
+        assert r["residual_deg"] <= (0.02 if "0.02" in case else 0.05), case

@@ -275,8 +275,7 @@ def test_robust_report_from_a_plan_file(paper):
     keys; without one they are None and the keys are absent."""
     import json
 
-    s = paper.replace({"planner.robust.payload_mass": [0.5, 5.0]})
-    p = dpcrane.plan(s)
+    p = dpcrane.plan(paper)
     assert p.robust_residual_deg is None and p.robust_design_models is None
     assert p.robust is None
     assert not any(k.startswith("robust") for k in p.to_dict())

@@ -165,7 +165,8 @@ def test_replace_returns_new_scenario(paper):
         paper.replace(**{"crane.payload_mas": 1.0})
     with pytest.raises(ValueError, match="search.grid_points"):
         paper.replace(**{"search.grid_points": 2.5})
-    with pytest.raises(TypeError):
+    # A list is a value only for a range field ([planner.robust]).
+    with pytest.raises(ValueError, match="crane.payload_mass"):
         paper.replace(**{"crane.payload_mass": [1.0]})
 
 
@@ -201,6 +202,9 @@ def test_field_paths(paper):
     assert "crane.payload_mass" in paths and "planner.optimal.degree" in paths
     d = paper.to_dict()
     for path in paths:
+        if path.startswith("planner.robust.") and "robust" not in d["planner"]:
+            # An unset optional section: its fields are paths to set, with no value yet.
+            continue
         section, *rest = path.split(".")
         node = getattr(paper, section)
         value = d[section]

@@ -385,3 +385,106 @@ fn an_optimal_plan_without_hoist_limits_notes_what_the_rope_does() {
     assert!(!both.stderr.contains("note:"), "{}", both.stderr);
     assert!(!succeeds(&["plan"]).stderr.contains("note:"));
 }
+
+/// Issue 29: with `[planner.robust]` the plan report has the `robust_` keys (the
+/// polynomial method: its own plan verified over the ranges, design set 0) and the table
+/// a `robust` line.
+#[test]
+fn a_robust_report_is_in_the_json_and_the_table() {
+    let ranges = [
+        "--set",
+        "planner.robust.sling_length=0.3,0.5",
+        "--set",
+        "planner.robust.payload_mass=0.5,5",
+        "--set",
+        "planner.robust.verification_models=3",
+    ];
+    let v = json(&ok(&[&["plan", "--format", "json"][..], &ranges].concat()));
+    let plain = json(&ok(&["plan", "--format", "json"]));
+    assert_eq!(v["transport_time"], plain["transport_time"]);
+    assert_eq!(v["robust_design_models"], 0);
+    assert_eq!(v["robust_verification_models"], 9);
+    assert_eq!(v["robust_bound_deg"], 0.05);
+    let worst = &v["robust_worst"];
+    assert_eq!(
+        keys(worst),
+        set(&["sling_length", "hook_mass", "payload_mass"])
+    );
+    // The residual is the simulator's at the worst model (an independent front end).
+    let sim = json(&ok(&[
+        "simulate",
+        "--controller",
+        "prescribed",
+        "--settle",
+        "10",
+        "--format",
+        "json",
+        "--set",
+        &format!("plant.sling_length={}", worst["sling_length"]),
+        "--set",
+        &format!("plant.payload_mass={}", worst["payload_mass"]),
+    ]));
+    let m = &sim;
+    let direct = m["residual_hook_swing_amplitude_deg"]
+        .as_f64()
+        .unwrap()
+        .max(m["residual_payload_swing_amplitude_deg"].as_f64().unwrap());
+    let r = v["robust_residual_deg"].as_f64().unwrap();
+    assert!((r - direct).abs() <= 1e-12 * r, "{r} vs {direct}");
+    let table = ok(&[&["plan"][..], &ranges].concat());
+    let line = table
+        .lines()
+        .find(|l| l.trim_start().starts_with("robust "))
+        .unwrap_or_else(|| panic!("{table}"));
+    assert!(
+        line.contains("over 9 models") && line.contains("design set 0 models"),
+        "{line}"
+    );
+}
+
+/// Issue 29, hostile findings: a robust grid too large, a longest sling that does not fit
+/// the obstacle (usage errors naming the field), and a robust duration below T* refused
+/// with its usage as a nominal one is.
+#[test]
+fn robust_edges_are_refused_naming_the_field() {
+    let e = usage(&[
+        "plan",
+        "--set",
+        "planner.robust.sling_length=0.3,0.5",
+        "--set",
+        "planner.robust.payload_mass=0.5,5",
+        "--set",
+        "planner.robust.hook_mass=4,6",
+        "--set",
+        "planner.robust.models=33",
+    ]);
+    assert!(
+        e.contains("planner.robust.models = 33: gives 35937 models over 3 ranges; at most 1089"),
+        "{e}"
+    );
+    let e = usage(&["plan", "--set", "planner.robust.sling_length=0.2,1"]);
+    assert!(
+        e.contains("planner.robust.sling_length = [0.2, 1]: the longest sling must fit the task: with crane.sling_length = 1, task.obstacle_top = 0.8"),
+        "{e}"
+    );
+    let e = fails(
+        &[
+            "plan",
+            "--method",
+            "optimal",
+            "--set",
+            "planner.optimal.hoist=fixed",
+            "--set",
+            "planner.robust.sling_length=0.3,0.5",
+            "--set",
+            "planner.robust.payload_mass=0.5,5",
+            "--duration",
+            "6.5",
+        ],
+        1,
+    );
+    assert!(
+        e.contains("infeasible: planner.duration = 6.5 s breaks a limit"),
+        "{e}"
+    );
+}

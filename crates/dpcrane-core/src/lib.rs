@@ -30,6 +30,7 @@
 pub mod basis;
 pub mod cancel;
 pub mod constraints;
+mod dispatch;
 pub mod dynamics;
 pub mod error;
 pub mod export;
@@ -66,5 +67,5 @@ pub use simulate::{simulate, simulate_streaming, Controller, SimOptions, Simulat
 /// Plans a scenario with the method it names (`planner.method`). Validates first.
 /// Returns [`Error::Cancelled`] when the caller's stop flag ([`cancel::scoped`]) is set.
 pub fn plan(scenario: &Scenario) -> Result<Plan> {
-    cancel::guarded(|| plan::plan_scenario(scenario))
+    cancel::guarded(|| dispatch::plan_scenario(scenario))
 }

@@ -806,31 +806,6 @@ fn crossings_through(spans: &[ObstacleSpan], x2: &X2Profile, transport_time: f64
         .collect()
 }
 
-/// Plans a scenario with the method it names (`planner.method`), validated first: the
-/// body of [`crate::plan`].
-pub(crate) fn plan_scenario(s: &Scenario) -> Result<Plan> {
-    s.validate()?;
-    let p = Problem::new(s);
-    plan_on(&p, &p.options)
-}
-
-/// The plan of a problem (validated) for options `o`, by the method they name, and the
-/// one place where robust planning (`[planner.robust]`, issue 29) joins in.
-pub(crate) fn plan_on(p: &Problem<'_>, o: &PlanOptions) -> Result<Plan> {
-    let nominal = |o: &PlanOptions| match o.method {
-        Method::Polynomial => plan_polynomial_on(p, o, &mut None),
-        Method::Optimal => crate::optimal::plan_optimal_on(p, o),
-    };
-    match &o.robust {
-        None => nominal(o),
-        // robust planning (issue 29): crate::optimal::robust::plan(...) — the robust
-        // planner replaces this arm (for the polynomial method it reports the worst
-        // residual of the nominal plan over the ranges). Until then the plan is the
-        // nominal one, without a report (`Plan::robust` = None).
-        Some(_robust) => nominal(o),
-    }
-}
-
 /// The paper's method: order-15 x2, piecewise y2, Algorithm 1 over T (or T =
 /// `planner.duration` when it is set: the same profile scaled to it, refused with its
 /// usage when a limit is broken there). Validates first.

@@ -185,6 +185,46 @@ impl<'a> Problem<'a> {
     pub fn ideal_plant(&self) -> Scenario {
         self.scenario.with_ideal_plant()
     }
+
+    /// The scenario on the ideal plant with sling length `sling_length`, hook mass
+    /// `hook_mass` and payload mass `payload_mass` (m, kg): robust planning's nonlinear
+    /// verification of one crane model.
+    pub fn model_plant(&self, sling_length: f64, hook_mass: f64, payload_mass: f64) -> Scenario {
+        self.scenario.with_plant(crate::scenario::Plant {
+            sling_length: Some(sling_length),
+            hook_mass: Some(hook_mass),
+            payload_mass: Some(payload_mass),
+            ..crate::scenario::Plant::default()
+        })
+    }
+
+    /// The margin the payload keeps over the obstacle tops: `task.clearance` with
+    /// `[[obstacles]]`, 0 for the paper form's wall, m. The simulator's
+    /// `min_obstacle_clearance` is measured to the tops.
+    pub fn clearance_margin(&self) -> f64 {
+        if self.scenario.obstacles.is_empty() {
+            0.0
+        } else {
+            self.scenario.task.clearance
+        }
+    }
+
+    /// The same problem with every obstacle span's required level `lift` metres higher
+    /// (depth − `lift`): the payload of a sling `lift` longer than the planned one then
+    /// clears the obstacles as the planned one would (robust planning).
+    pub fn with_spans_raised(&self, lift: f64) -> Self {
+        Self {
+            spans: self
+                .spans
+                .iter()
+                .map(|s| crate::obstacle::ObstacleSpan {
+                    level: s.level - lift,
+                    ..*s
+                })
+                .collect(),
+            ..self.clone()
+        }
+    }
 }
 
 #[cfg(test)]

@@ -292,22 +292,25 @@ fn edited_summary_fields_are_refused() {
     assert!(from_json(&to_json(&p, &s)).is_ok());
 }
 
-/// A robust report as the robust planner will give it (issue 29), on a scenario with
-/// `[planner.robust]`: the plan without one (what `plan` returns until the planner
-/// exists) and the same plan with it.
+/// A robust report (issue 29), on a scenario with `[planner.robust]`: the plan without
+/// one and the same plan with a made-up one. The polynomial method's plan there is the
+/// paper's, with the report of its verification (no design set).
 fn robust_plans() -> (Scenario, Plan, Plan) {
     use dpcrane_core::plan::{RobustModel, RobustReport};
     let mut s = Scenario::paper();
     s.set("planner.robust.sling_length", "0.3,0.5").unwrap();
     s.set("planner.robust.payload_mass", "[0.5, 5]").unwrap();
-    let nominal = plan(&s).unwrap();
-    assert_eq!(nominal.robust, None);
-    // Until the robust planner exists, the plan is the nominal one.
+    let verified = plan(&s).unwrap();
+    assert_eq!(verified.robust.as_ref().map(|r| r.design_models), Some(0));
     let paper = plan(&Scenario::paper()).unwrap();
     assert_eq!(
-        nominal.transport_time.to_bits(),
+        verified.transport_time.to_bits(),
         paper.transport_time.to_bits()
     );
+    let nominal = Plan {
+        robust: None,
+        ..verified
+    };
     let mut p = nominal.clone();
     p.robust = Some(RobustReport {
         residual_deg: 0.0481,

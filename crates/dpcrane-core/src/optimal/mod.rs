@@ -128,6 +128,7 @@ mod coopt;
 mod crossing_search;
 mod fixed;
 pub mod lp;
+pub(crate) mod robust;
 mod row_exchange;
 pub mod sensitivity;
 mod slp;

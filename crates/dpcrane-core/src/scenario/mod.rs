@@ -31,8 +31,9 @@ pub use io::{BaseReader, TextFormat, BASE_KEY, MAX_BASE_DEPTH};
 use sections::{paper_crane, paper_limits, paper_task};
 pub use sections::{
     Control, Crane, CraneModel, HoistMode, Limits, Method, OptimalOptions, Planner, Plant,
-    RobustOptions, Search, SearchAlgorithm, Task, MAX_ROBUST_MODELS, MIN_JERK_HOIST_ORDER,
-    MIN_SINGLE_HOIST_JERK_ORDER, MIN_SINGLE_HOIST_ORDER, SINGLE_UNUSED_FIELDS,
+    RobustOptions, Search, SearchAlgorithm, Task, MAX_ROBUST_GRID, MAX_ROBUST_MODELS,
+    MIN_JERK_HOIST_ORDER, MIN_SINGLE_HOIST_JERK_ORDER, MIN_SINGLE_HOIST_ORDER,
+    SINGLE_UNUSED_FIELDS,
 };
 pub use template::{OptionalField, OPTIONAL_FIELDS};
 

@@ -324,6 +324,11 @@ impl Default for Planner {
 /// 35,937 models, each a nonlinear simulation (and, in the design set, LP rows).
 pub const MAX_ROBUST_MODELS: usize = 33;
 
+/// The most models of either robust grid (points per range to the power of the ranges):
+/// 33 × 33. A plan with 1,089 design models takes about a minute and 200 MB; 33³ took
+/// over 6 GB.
+pub const MAX_ROBUST_GRID: usize = 1089;
+
 /// Settings of robust planning (`[planner.robust]`, optional): ranges `[lo, hi]` of the
 /// crane's sling length and masses that the plan must hold for, and the bound on the
 /// residual swing it keeps on all of them. Each range contains the crane's own value

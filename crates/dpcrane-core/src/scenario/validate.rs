@@ -6,8 +6,8 @@
 use super::fields::{Field, FIELDS, MIN_TRANSPORT_TIME, MIN_TRANSPORT_TIME_RULE};
 use super::{
     CraneModel, Method, OptimalOptions, Scenario, GRID_POINT_BYTES, MAX_COEFFICIENTS,
-    MAX_GRID_POINTS, MIN_GRID_POINTS, MIN_JERK_HOIST_ORDER, MIN_SINGLE_HOIST_JERK_ORDER,
-    MIN_SINGLE_HOIST_ORDER, SINGLE_UNUSED_FIELDS,
+    MAX_GRID_POINTS, MAX_ROBUST_GRID, MAX_ROBUST_MODELS, MIN_GRID_POINTS, MIN_JERK_HOIST_ORDER,
+    MIN_SINGLE_HOIST_JERK_ORDER, MIN_SINGLE_HOIST_ORDER, SINGLE_UNUSED_FIELDS,
 };
 use crate::error::{format_value, Error, Result, Violation};
 use crate::obstacle::obstacle_violations;
@@ -491,6 +491,53 @@ impl Scenario {
                     nominal,
                     format!("is outside {field} = {shown} (the range must contain the crane's own value)"),
                 ));
+            }
+        }
+        // The grids' sizes: points per range to the power of the ranges that are ranges.
+        let spread = [r.sling_length, r.payload_mass, r.hook_mass]
+            .iter()
+            .filter(|x| x.is_some_and(|[lo, hi]| hi > lo))
+            .count() as u32;
+        for (name, k) in [
+            ("models", r.models),
+            ("verification_models", r.verification_models),
+        ] {
+            let total = k.saturating_pow(spread);
+            if (2..=MAX_ROBUST_MODELS).contains(&k) && total > MAX_ROBUST_GRID {
+                v.push(Violation::number(
+                    format!("planner.robust.{name}"),
+                    k as f64,
+                    format!("gives {total} models over {spread} ranges; at most {MAX_ROBUST_GRID} (fewer points per range)"),
+                ));
+            }
+        }
+        // The longest sling must fit the obstacles as the crane's own does: the scenario
+        // with crane.sling_length = hi has no violation the scenario itself has not.
+        if let Some([lo, hi]) = r.sling_length {
+            if !self.single() && lo.is_finite() && hi.is_finite() && 0.0 < lo && lo <= hi {
+                let with = |l2: f64| {
+                    let mut t = self.clone();
+                    t.crane.sling_length = l2;
+                    t.planner.robust = None;
+                    t.violations()
+                };
+                let own = with(c.sling_length);
+                for x in with(hi)
+                    .into_iter()
+                    .filter(|x| !own.iter().any(|o| o.field == x.field))
+                {
+                    v.push(Violation {
+                        field: "planner.robust.sling_length".into(),
+                        value: format!("[{}, {}]", format_value(lo), format_value(hi)),
+                        rule: format!(
+                            "the longest sling must fit the task: with crane.sling_length = {}, {} = {}: {}",
+                            format_value(hi),
+                            x.field,
+                            x.value,
+                            x.rule
+                        ),
+                    });
+                }
             }
         }
         let x = r.residual_swing_deg;

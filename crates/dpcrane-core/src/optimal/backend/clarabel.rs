@@ -1,13 +1,14 @@
 //! The clarabel adapter of the solver seam ([`super::LpBackend`]): a [`LinearProgram`]
 //! as clarabel's conic form (A in compressed sparse columns, P the diagonal quadratic term, a zero cone for each
-//! run of equality rows and a nonnegative cone for each run of the others, in row order),
+//! run of equality rows, a nonnegative cone for each run of inequalities and a
+//! second-order cone for each cone block, in row order),
 //! solved by its interior-point method, first with quick settings and, when the outcome
 //! is not one the caller accepts, again with robust ones.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT,
-    SolverStatus, SupportedConeT, ZeroConeT,
+    SecondOrderConeT, SolverStatus, SupportedConeT, ZeroConeT,
 };
 
 use super::{Accept, LinearProgram, LpAnswer, LpBackend, LpStatus, RowKind};
@@ -50,16 +51,27 @@ impl ClarabelBackend {
     }
 }
 
-/// The cones of the rows: one per run of equal kind (equality rows: zero cone; the
-/// others: nonnegative cone), in row order.
+/// The cones of the rows: one per run of equal kind (equality rows: zero cone;
+/// inequalities and bounds: nonnegative cone) and one per second-order cone block, in
+/// row order.
 fn cones(kinds: &[RowKind]) -> Vec<SupportedConeT<f64>> {
     let mut out: Vec<SupportedConeT<f64>> = Vec::new();
     let mut k = 0;
+    let soc = |r: &RowKind| matches!(r, RowKind::SecondOrderCone { .. });
     while k < kinds.len() {
+        if let RowKind::SecondOrderCone { dim, .. } = kinds[k] {
+            debug_assert!(
+                (0..dim).all(|i| kinds[k + i] == RowKind::SecondOrderCone { index: i, dim }),
+                "a cone block is written whole, row 0 first"
+            );
+            out.push(SecondOrderConeT(dim));
+            k += dim;
+            continue;
+        }
         let eq = kinds[k] == RowKind::Equality;
         let run = kinds[k..]
             .iter()
-            .take_while(|&&r| (r == RowKind::Equality) == eq)
+            .take_while(|&r| !soc(r) && (*r == RowKind::Equality) == eq)
             .count();
         out.push(if eq {
             ZeroConeT(run)

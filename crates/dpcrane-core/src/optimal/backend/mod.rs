@@ -9,7 +9,8 @@
 //!
 //! **The program.** Minimize c·x + ½ Σ q_j x_j² over `columns` unknowns (q ≥ 0 diagonal,
 //! zero unless set: a linear program, or a proximal one whose optimum is unique) subject to
-//! rows a·x = b or a·x ≤ b, kept in the order they are pushed (the order is part of the program: an
+//! rows a·x = b or a·x ≤ b, and blocks of rows whose slacks b − a·x lie in a
+//! second-order cone ([`RowKind::SecondOrderCone`]), kept in the order they are pushed (the order is part of the program: an
 //! interior-point solver's answer depends on it in its last bits). Column bounds are rows
 //! too, pushed where the planner wants them and marked ([`RowKind::Bound`]), so a
 //! solver with native bounds can take them as such and one without (clarabel) solves
@@ -45,6 +46,14 @@ pub enum RowKind {
         column: usize,
         /// An upper bound (+x ≤ b) or a lower one (−x ≤ b).
         upper: bool,
+    },
+    /// Row `index` of a second-order cone of `dim` consecutive rows: with s_k = b_k − a_k·x
+    /// for each, s_0 ≥ ‖(s_1, …, s_{dim−1})‖ (a block is written row 0 first; `dim` ≥ 2).
+    SecondOrderCone {
+        /// Position of the row in its cone, 0 for the bound s_0.
+        index: usize,
+        /// Rows of the cone.
+        dim: usize,
     },
 }
 
@@ -216,6 +225,35 @@ mod tests {
         lp.push_bound(0, false, 0.0);
         lp.push_bound(1, false, 0.0);
         lp
+    }
+
+    /// A second-order cone between inequality runs: min t + y s.t. ‖(x − 3, 4)‖ ≤ t,
+    /// x ≤ 1 and y ≥ 2 (rows before and after the cone): x = 1, t = ‖(−2, 4)‖ = √20.
+    #[test]
+    fn a_second_order_cone_block_is_solved_with_the_rows_around_it() {
+        let mut lp = LinearProgram::new(3);
+        lp.set_objective(0, 1.0);
+        lp.set_objective(2, 1.0);
+        lp.push_bound(1, true, 1.0);
+        // s_0 = t, s_1 = x − 3 (= −3 − (−x)), s_2 = 4.
+        let dim = 3;
+        lp.push_entry(0, -1.0);
+        lp.end_row(RowKind::SecondOrderCone { index: 0, dim }, 0.0);
+        lp.push_entry(1, -1.0);
+        lp.end_row(RowKind::SecondOrderCone { index: 1, dim }, -3.0);
+        lp.end_row(RowKind::SecondOrderCone { index: 2, dim }, 4.0);
+        lp.push_bound(2, false, -2.0);
+        let a = DefaultBackend::default()
+            .solve(&lp, Accept::Solution, &mut ())
+            .unwrap();
+        assert_eq!(a.status, LpStatus::Solved);
+        assert!((a.x[0] - 20f64.sqrt()).abs() < 1e-7, "{:?}", a.x);
+        assert!(
+            (a.x[1] - 1.0).abs() < 1e-7 && (a.x[2] - 2.0).abs() < 1e-7,
+            "{:?}",
+            a.x
+        );
+        assert_eq!(a.duals.len(), 5);
     }
 
     #[test]

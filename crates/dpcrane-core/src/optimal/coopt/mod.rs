@@ -104,6 +104,7 @@ mod step;
 
 pub(super) use duration::{held, plan_at};
 pub(super) use plan::plan;
+pub(super) use plan::NONLINEAR_TOLERANCE;
 
 use nalgebra::{DMatrix, DVector};
 

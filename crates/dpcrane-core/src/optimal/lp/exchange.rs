@@ -11,6 +11,7 @@ use crate::optimal::row_exchange::{exchange, End, Groups, Rules};
 use crate::quantity::PerQuantity;
 
 use super::rows::{peak_value, RowMask};
+use super::subset::Subset;
 use super::*;
 
 impl LpSetup {
@@ -37,6 +38,28 @@ impl LpSetup {
         backend: &mut B,
         t: f64,
         hint: Option<&Hint>,
+    ) -> Result<(LpOutcome, usize)> {
+        self.solve_inner(backend, t, hint, None)
+    }
+
+    /// [`LpSetup::solve`] with `extra` rows and columns in every subset program
+    /// ([`ExtraRows`]). The reported usage is that of the quantity rows (the caller
+    /// evaluates its own rows at the coefficients).
+    pub fn solve_extended(
+        &self,
+        t: f64,
+        hint: Option<&Hint>,
+        extra: &ExtraRows,
+    ) -> Result<(LpOutcome, usize)> {
+        self.solve_inner(&mut DefaultBackend::default(), t, hint, Some(extra))
+    }
+
+    fn solve_inner<B: LpBackend>(
+        &self,
+        backend: &mut B,
+        t: f64,
+        hint: Option<&Hint>,
+        extra: Option<&ExtraRows>,
     ) -> Result<(LpOutcome, usize)> {
         let mut warm = B::Warm::default();
         let big_g = self.consts.gravity * t * t;
@@ -101,10 +124,14 @@ impl LpSetup {
         // coefficient, which clarabel solves but only loosely (see `solve_subset`); the
         // usage is recomputed from the coefficients either way.
         let solve = |mask: &[bool]| {
-            let out = match self.solve_subset(backend, &mut warm, t, &rows, mask, false) {
-                Ok(LpOutcome::Failed(_)) => {
-                    self.solve_subset(backend, &mut warm, t, &rows, mask, true)
-                }
+            let subset = Subset {
+                t,
+                rows: &rows,
+                mask,
+                extra,
+            };
+            let out = match self.solve_subset(backend, &mut warm, &subset, false) {
+                Ok(LpOutcome::Failed(_)) => self.solve_subset(backend, &mut warm, &subset, true),
                 out => out,
             };
             match out {

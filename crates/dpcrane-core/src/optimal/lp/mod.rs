@@ -62,12 +62,14 @@
 //! outcomes and the constants.
 
 mod exchange;
+mod extra;
 mod rows;
 mod setup;
 mod subset;
 #[cfg(test)]
 mod tests;
 
+pub use extra::{ExtraCone, ExtraRow, ExtraRows};
 pub use rows::{QuantityRow, Row, RowKey, Side};
 pub use setup::LpSetup;
 

@@ -10,6 +10,16 @@ use crate::quantity::PerQuantity;
 use super::rows::{PointRows, RowMask};
 use super::*;
 
+/// The program of one subset solve: T, the point rows, which of them are in it, and the
+/// caller's extra rows ([`ExtraRows`]).
+#[derive(Clone, Copy)]
+pub(super) struct Subset<'a> {
+    pub t: f64,
+    pub rows: &'a [PointRows],
+    pub mask: &'a [bool],
+    pub extra: Option<&'a ExtraRows>,
+}
+
 impl LpSetup {
     /// One solve of the rows selected by `mask` (through the solver seam,
     /// [`super::backend`]).
@@ -17,14 +27,18 @@ impl LpSetup {
         &self,
         backend: &mut B,
         warm: &mut B::Warm,
-        t: f64,
-        rows: &[PointRows],
-        mask: &[bool],
+        subset: &Subset<'_>,
         scaled: bool,
     ) -> Result<LpOutcome> {
+        let Subset {
+            t,
+            rows,
+            mask,
+            extra,
+        } = *subset;
         let nf = self.nfree;
         let ucol = nf;
-        let mut lp = LinearProgram::new(nf + 1);
+        let mut lp = LinearProgram::new(nf + 1 + extra.map_or(0, |e| e.columns));
         let mut refs: Vec<Option<DualRow>> = Vec::new();
         // Factor each row was multiplied by (duals of the original rows are z / factor).
         let mut row_scale: Vec<f64> = Vec::new();
@@ -139,6 +153,40 @@ impl LpSetup {
             refs.push(None);
             refs.push(None);
             row_scale.extend([1.0, 1.0]);
+        }
+        // The caller's rows (robust planning): fixed coefficients to the right-hand side.
+        let mut push_extra = |lp: &mut LinearProgram, row: &ExtraRow, kind: RowKind| {
+            let mut rhs = row.rhs;
+            for (j, &a) in row.basis.iter().enumerate() {
+                if a == 0.0 {
+                    continue;
+                }
+                match (self.fixed_xi[j], self.column[j]) {
+                    (Some(c), _) => rhs -= a * c,
+                    (None, Some(col)) => lp.push_entry(col, a),
+                    _ => {}
+                }
+            }
+            if row.usage != 0.0 {
+                lp.push_entry(ucol, row.usage);
+            }
+            for &(k, a) in &row.aux {
+                lp.push_entry(ucol + 1 + k, a);
+            }
+            lp.end_row(kind, rhs);
+            refs.push(None);
+            row_scale.push(1.0);
+        };
+        if let Some(e) = extra {
+            for row in &e.rows {
+                push_extra(&mut lp, row, RowKind::Inequality);
+            }
+            for cone in &e.cones {
+                let dim = cone.rows.len();
+                for (index, row) in cone.rows.iter().enumerate() {
+                    push_extra(&mut lp, row, RowKind::SecondOrderCone { index, dim });
+                }
+            }
         }
         lp.set_objective(ucol, 1.0);
         let answer = backend.solve(&lp, Accept::SolutionOrInfeasibility, warm)?;
