@@ -499,8 +499,13 @@ impl Accumulator {
     }
 
     pub(crate) fn finish(self, plan: &Plan) -> Metrics {
-        let deg = 180.0 / std::f64::consts::PI;
         let target = plan.reference(plan.transport_time * 2.0).x[0];
+        self.finish_at(target)
+    }
+
+    /// The metrics of the run, `final_trolley_error` against the trolley target `target`.
+    pub(crate) fn finish_at(self, target: f64) -> Metrics {
+        let deg = 180.0 / std::f64::consts::PI;
         let min_c = self
             .clearance
             .iter()

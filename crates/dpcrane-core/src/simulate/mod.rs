@@ -48,6 +48,7 @@
 //! `stability`; this file holds the plant of a scenario and the entry points, with the
 //! step loop of one controller in the process's SIMD path.
 
+mod command;
 mod drive;
 mod gust;
 pub mod lqr;
@@ -62,6 +63,7 @@ mod stream;
 mod tests;
 pub mod tracker;
 
+pub use command::{simulate_command, Command};
 pub use gust::{Gusts, GUST_STREAM};
 pub use metrics::{
     BrokenLimit, MetricKind, MetricLimit, MetricSpec, Metrics, METRICS, METRIC_COLUMNS,

@@ -101,18 +101,20 @@ impl SimOptions {
 
     /// Checks the options against a plan; lists every violation.
     pub fn validate(&self, plan: &Plan) -> Result<()> {
+        self.validate_span(plan.transport_time, "plan's transport time")
+    }
+
+    /// [`SimOptions::validate`] against a motion of length `t` (s) that the messages call
+    /// `what` (`plan's transport time`, `command's duration`).
+    pub(crate) fn validate_span(&self, t: f64, what: &str) -> Result<()> {
         let mut v = Vec::new();
-        let t = plan.transport_time;
         if !(self.dt.is_finite() && self.dt > 0.0) {
             v.push(Violation::number("dt", self.dt, "must be finite and > 0"));
         } else if self.dt > t {
             v.push(Violation::number(
                 "dt",
                 self.dt,
-                format!(
-                    "must not exceed the plan's transport time {} s",
-                    format_value(t)
-                ),
+                format!("must not exceed the {what} {} s", format_value(t)),
             ));
         }
         if !(self.settle.is_finite() && self.settle >= 0.0) {
@@ -127,10 +129,7 @@ impl SimOptions {
                 v.push(Violation::number(
                     "duration",
                     d,
-                    format!(
-                        "must be finite and >= the plan's transport time {} s",
-                        format_value(t)
-                    ),
+                    format!("must be finite and >= the {what} {} s", format_value(t)),
                 ));
             } else if d > 1e5 {
                 v.push(Violation::number("duration", d, "must be <= 1e5 s"));
