@@ -9,6 +9,7 @@
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
+pub mod command;
 pub mod convert;
 pub mod errors;
 pub mod html;
@@ -43,6 +44,7 @@ fn _dpcrane(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(plan::load_plan, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(command::simulate_command, m)?)?;
     sweep::register(m)?;
     m.add("InfeasibleError", py.get_type::<errors::InfeasibleError>())?;
     m.add("DivergedError", py.get_type::<errors::DivergedError>())?;

@@ -67,6 +67,7 @@ from ._dpcrane import (
     load_plan,
     plan,
     simulate,
+    simulate_command,
     validate_axes,
 )
 
@@ -99,6 +100,7 @@ __all__ = [
     "load_plan",
     "plan",
     "simulate",
+    "simulate_command",
     "summary",
     "sweep",
     "SweepTable",

@@ -403,3 +403,23 @@ __all__ += [
     "_sweep_csv_start",
     "_summary",
 ]
+
+def simulate_command(
+    scenario: Optional[Scenario],
+    t: _ArrayLike,
+    x: _ArrayLike,
+    xdot: _ArrayLike,
+    xddot: _ArrayLike,
+    l1: _ArrayLike,
+    l1dot: _ArrayLike,
+    l1ddot: _ArrayLike,
+    dt: float = 1e-3,
+    settle: float = 5.0,
+    duration: Optional[float] = None,
+    record_every: int = 1,
+) -> Dict[str, Any]:
+    """Simulates a prescribed trolley and rope command (samples, quintic Hermite between
+    them) on the scenario's plant; returns ``metrics``, ``series``, ``broken_limits``,
+    ``units``, ``controller`` and ``dt``."""
+
+__all__ += ["simulate_command"]
