@@ -671,7 +671,7 @@ fn build(d: PlanData, s: &Scenario) -> Result<Plan> {
 }
 
 /// A file's robust report holds numbers a report can have: the residual and the bound
-/// >= 0 (JSON numbers are finite; the worst model is any crane's values, a single
+/// ≥ 0 (JSON numbers are finite; the worst model is any crane's values, a single
 /// pendulum's hook mass unused).
 fn robust_report(r: &RobustReport) -> Result<()> {
     use crate::error::format_value as v;
