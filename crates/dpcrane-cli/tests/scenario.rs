@@ -409,7 +409,11 @@ fn robust_section_is_set_listed_and_checked() {
         "planner.robust.models=3",
     ]);
     assert!(text.contains("[planner.robust]\n"), "{text}");
-    let r = Scenario::from_toml_str(&text).unwrap().planner.robust.unwrap();
+    let r = Scenario::from_toml_str(&text)
+        .unwrap()
+        .planner
+        .robust
+        .unwrap();
     assert_eq!(
         (r.sling_length, r.payload_mass, r.models),
         (Some([0.3, 0.5]), Some([0.5, 5.0]), 3)
