@@ -188,8 +188,12 @@ def test_readme_planner_figures():
     text = _text("README.md")
     assert (f"takes {optimal.transport_time:.2f} s instead of {poly.transport_time:.2f} s."
             in text)
+    robust = dpcrane.plan(paper.replace(**{
+        "planner.method": "optimal", "planner.optimal.hoist": "fixed",
+        "planner.robust.sling_length": [0.3, 0.5], "planner.robust.payload_mass": [0.5, 5.0]}))
     rows = _rows("../README.md", "| method | what it does | paper scenario T* |")
-    assert [r[2] for r in rows] == [f"{p.transport_time:.4f} s" for p in (poly, optimal, fixed)], rows
+    assert [r[2] for r in rows] == [
+        f"{p.transport_time:.4f} s" for p in (poly, optimal, fixed, robust)], rows
     peak = optimal.to_dict()["hoist"]["peak_hoist_velocity"]
     assert f"optimal plan reaches {peak:.1f} m/s" in text, peak
 

@@ -43,6 +43,18 @@ def test_robustness_table_is_the_scripts(methods):
         assert got == line
 
 
+def test_the_readme_table_is_the_pages():
+    # The README's Robustness table is the page's (which the test above recomputes).
+    lines = (REPO / "README.md").read_text(encoding="utf-8").splitlines()
+    i = lines.index(robustness.HEADER)
+    readme = []
+    for line in lines[i:]:
+        if not line.startswith("|"):
+            break
+        readme.append(line)
+    assert readme == _table(robustness.HEADER)
+
+
 def test_the_plot_is_written(methods, tmp_path):
     pytest.importorskip("matplotlib")
     out = tmp_path / "robustness.png"
