@@ -19,7 +19,7 @@
 //!    design set, the rows of its residual swing amplitude ≤ ε u (`residual.rs`, from
 //!    the linearized swing along the planned rope, `ltv.rs`) and the rows of its swing
 //!    limits at the nodes where they bind (added as they are found violated, like the
-//!    LP's own row generation). T* = the shortest T with u* ≤ 1, by bisection to
+//!    LP's own row generation). T* = the shortest T with u* ≤ 1, by false position to
 //!    `search.tolerance` (or T = `planner.duration`).
 //! 4. **Certification.** The plan at T* is checked densely on the planning crane
 //!    ([`crate::constraints::Grid::check`]); a limit above 1 there gets its LP limit
@@ -71,6 +71,9 @@ pub const MAX_CERTIFICATION_ROUNDS: usize = 4;
 
 /// Factor by which T grows while no feasible T is known.
 const GROWTH: f64 = 1.2;
+
+/// Trials of the false-position search on T at most (it stops at `search.tolerance`).
+const MAX_SEARCH_STEPS: usize = 60;
 
 /// Factor by which T grows from the last T* in a search after a correction.
 const RESEARCH_GROWTH: f64 = 1.01;
@@ -500,7 +503,7 @@ impl<'a> Robust<'a> {
             let setup = self.setup();
             let solved = match self.o.duration {
                 Some(d) => self.at_duration(&setup, d)?,
-                None => self.bisect(&setup, t0)?,
+                None => self.shortest(&setup, t0)?,
             };
             let plan = self.plan_of(&solved)?;
             // Dense certification of the planning crane's limits.
@@ -558,43 +561,81 @@ impl<'a> Robust<'a> {
         Err(refused(solved.usage))
     }
 
-    /// The shortest feasible T ≥ `t0` (bisection to `search.tolerance`). After a first
+    /// The shortest feasible T ≥ `t0` (false position to `search.tolerance`). After a first
     /// search the program only gains rows and tightens its bounds (models join, the bound
     /// and the limit targets fall), so T* cannot fall: the search starts at the last T*
     /// and grows by [`RESEARCH_GROWTH`].
-    fn bisect(&mut self, setup: &LpSetup, t0: f64) -> Result<Solved> {
+    fn shortest(&mut self, setup: &LpSetup, t0: f64) -> Result<Solved> {
         let upper = self.o.search.upper;
         let (t0, growth) = match self.last_t {
             Some(t) => (t.max(t0), RESEARCH_GROWTH),
             None => (t0, GROWTH),
         };
-        if let Some(s) = self.solve(setup, t0)?.filter(|s| s.usage <= 1.0) {
-            self.last_t = Some(s.t);
-            return Ok(s);
-        }
+        // u(T) − 1 of an infeasible T (None: the program failed there).
+        let excess = |s: &Option<Solved>| s.as_ref().map(|s| s.usage - 1.0);
+        let first = match self.solve(setup, t0)? {
+            Some(s) if s.usage <= 1.0 => {
+                self.last_t = Some(s.t);
+                return Ok(s);
+            }
+            other => other,
+        };
         let mut lo = t0;
+        let mut f_lo = excess(&first);
         let mut hi = t0;
         let mut best = loop {
             hi = (hi * growth).min(upper);
-            if let Some(s) = self.solve(setup, hi)?.filter(|s| s.usage <= 1.0) {
-                break s;
-            }
-            if hi >= upper {
-                return Err(Error::Solver(format!(
-                    "no robust plan for any T up to search.upper = {upper} s"
-                )));
-            }
-            lo = hi;
-        };
-        while hi - lo > self.o.search.tolerance {
-            crate::cancel::check(crate::cancel::Loop::TimeSearch)?;
-            let mid = 0.5 * (lo + hi);
-            match self.solve(setup, mid)?.filter(|s| s.usage <= 1.0) {
-                Some(s) => {
-                    hi = mid;
-                    best = s;
+            match self.solve(setup, hi)? {
+                Some(s) if s.usage <= 1.0 => break s,
+                other => {
+                    if hi >= upper {
+                        return Err(Error::Solver(format!(
+                            "no robust plan for any T up to search.upper = {upper} s"
+                        )));
+                    }
+                    lo = hi;
+                    f_lo = excess(&other);
                 }
-                None => lo = mid,
+            }
+        };
+        // The Illinois variant of false position on u(T) − 1 (the program's usage falls
+        // with T), each trial kept a quarter tolerance inside the bracket; bisection where
+        // the lower end's usage is unknown.
+        let tol = self.o.search.tolerance;
+        let mut f_hi = best.usage - 1.0;
+        let mut kept: Option<bool> = None;
+        for _ in 0..MAX_SEARCH_STEPS {
+            if hi - lo <= tol {
+                break;
+            }
+            crate::cancel::check(crate::cancel::Loop::TimeSearch)?;
+            let guess = match f_lo {
+                Some(fl) if fl > 0.0 && f_hi <= 0.0 => (lo * f_hi - hi * fl) / (f_hi - fl),
+                _ => 0.5 * (lo + hi),
+            };
+            let mid = if guess.is_finite() {
+                guess.clamp(lo + 0.25 * tol, hi - 0.25 * tol)
+            } else {
+                0.5 * (lo + hi)
+            };
+            match self.solve(setup, mid)? {
+                Some(s) if s.usage <= 1.0 => {
+                    hi = mid;
+                    f_hi = s.usage - 1.0;
+                    best = s;
+                    if kept == Some(true) {
+                        f_lo = f_lo.map(|f| 0.5 * f);
+                    }
+                    kept = Some(true);
+                }
+                other => {
+                    lo = mid;
+                    f_lo = excess(&other);
+                    if kept == Some(false) {
+                        f_hi *= 0.5;
+                    }
+                    kept = Some(false);
+                }
             }
         }
         self.last_t = Some(best.t);
