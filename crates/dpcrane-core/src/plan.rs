@@ -198,14 +198,15 @@ impl RobustReport {
     pub fn summary(&self) -> String {
         use crate::error::format_rounded;
         let w = &self.worst;
+        let models = |n: usize| format!("{n} model{}", if n == 1 { "" } else { "s" });
         format!(
-            "worst residual {} deg over {} models (sling {} m, hook {} kg, payload {} kg); design set {} models; bound {} deg",
+            "worst residual {} deg over {} (sling {} m, hook {} kg, payload {} kg); design set {}; bound {} deg",
             format_rounded(self.residual_deg, 3),
-            self.verification_models,
+            models(self.verification_models),
             format_rounded(w.sling_length, 6),
             format_rounded(w.hook_mass, 6),
             format_rounded(w.payload_mass, 6),
-            self.design_models,
+            models(self.design_models),
             format_rounded(self.bound_deg, 3),
         )
     }

@@ -360,6 +360,13 @@ fn a_robust_report_is_in_the_summary_the_text_and_the_plan_file() {
         p.robust.as_ref().unwrap().summary(),
         "worst residual 0.0481 deg over 81 models (sling 0.5 m, hook 5 kg, payload 5 kg); design set 27 models; bound 0.0462 deg"
     );
+    let mut one = p.robust.clone().unwrap();
+    (one.verification_models, one.design_models) = (1, 0);
+    assert!(
+        one.summary().contains("over 1 model (") && one.summary().contains("design set 0 models;"),
+        "{}",
+        one.summary()
+    );
 
     let text = to_json(&p, &s);
     let file: serde_json::Value = serde_json::from_str(&text).unwrap();
