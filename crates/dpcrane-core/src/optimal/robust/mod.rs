@@ -850,8 +850,10 @@ impl<'a> Robust<'a> {
                 .to_degrees();
             let design = self.design.contains(&v.model);
             if v.residual_deg > eps_deg && linear <= self.bound.to_degrees() * (1.0 + 1e-3) {
-                // The linearization's error: scale the bound by the ratio.
-                scale = scale.min(self.bound.to_degrees() / v.residual_deg * (1.0 - 1e-3));
+                // The linearization's error: the bound that would have mapped this model's
+                // linear residual onto ε (linear · ε / nonlinear), as a factor on the bound.
+                let wanted = linear * eps_deg / v.residual_deg;
+                scale = scale.min(wanted / self.bound.to_degrees() * (1.0 - 1e-3));
             }
             if design {
                 for (s, &u) in v.swing.iter().enumerate() {
