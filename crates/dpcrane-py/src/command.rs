@@ -2,9 +2,9 @@
 //! `prescribed` on the scenario's plant (the core's [`simulate_command`]).
 
 use dpcrane_core::error::MAX_SAMPLES;
-use dpcrane_core::simulate::{simulate_command as core_simulate_command, Command, SERIES_COLUMNS};
+use dpcrane_core::simulate::{simulate_command as core_simulate_command, Command};
 use dpcrane_core::{Controller, Scenario, SimOptions};
-use numpy::{PyArray1, PyUntypedArrayMethods};
+use numpy::PyUntypedArrayMethods;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -98,20 +98,12 @@ pub fn simulate_command<'py>(
     let quick = crate::interrupt::simulation_is_quick(span, dt);
     let (sim, s) = crate::interrupt::run_if(py, quick, move || {
         let sim = core_simulate_command(&s, &command, &opts)?;
-        let mut cols = vec![Vec::with_capacity(sim.rows.len()); SERIES_COLUMNS.len()];
-        for row in &sim.rows {
-            for (c, v) in cols.iter_mut().zip(row) {
-                c.push(*v);
-            }
-        }
+        let cols = crate::simulate::columns(&sim.rows);
         dpcrane_core::Result::Ok(((sim.metrics, cols, sim.controller, sim.dt), s))
     })?
     .or_raise(py)?;
     let (metrics, cols, controller, dt) = sim;
-    let series = PyDict::new(py);
-    for (name, col) in SERIES_COLUMNS.iter().zip(cols) {
-        series.set_item(name, PyArray1::from_vec(py, col))?;
-    }
+    let series = crate::simulate::series_dict(py, cols)?;
     let broken = PyDict::new(py);
     for b in metrics.broken_limits(&s) {
         broken.set_item(b.metric.name, b.limit)?;

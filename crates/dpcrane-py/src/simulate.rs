@@ -91,12 +91,7 @@ pub fn simulate(
                 None => dpcrane_core::plan(&s)?,
             };
             let sim = dpcrane_core::simulate(&s, &p, &opts)?;
-            let mut cols = vec![Vec::with_capacity(sim.rows.len()); SERIES_COLUMNS.len()];
-            for row in &sim.rows {
-                for (c, v) in cols.iter_mut().zip(row) {
-                    c.push(*v);
-                }
-            }
+            let cols = columns(&sim.rows);
             Ok((
                 (sim.metrics, cols, sim.controller, sim.dt),
                 planned_here.then_some(p),
@@ -105,10 +100,7 @@ pub fn simulate(
         })?
         .or_raise(py)?;
     let (metrics, cols, controller, dt) = sim;
-    let series = PyDict::new(py);
-    for (name, col) in SERIES_COLUMNS.iter().zip(cols) {
-        series.set_item(name, PyArray1::from_vec(py, col))?;
-    }
+    let series = series_dict(py, cols)?;
     let plan = match (plan, new_plan) {
         (Some(p), _) => p.clone().unbind(),
         (None, new_plan) => Py::new(
@@ -383,4 +375,27 @@ fn metrics_html(s: &Scenario, controller: Controller, dt: f64, m: &Metrics) -> S
 /// A plan's plan-file text (its bits and its scenario's).
 fn plan_json(p: &PyPlan) -> String {
     dpcrane_core::plan_file::to_json(&p.inner, &p.scenario)
+}
+
+/// The series rows as one vector per column of [`SERIES_COLUMNS`] (built off the GIL).
+pub(crate) fn columns(rows: &[[f64; SERIES_COLUMNS.len()]]) -> Vec<Vec<f64>> {
+    let mut cols = vec![Vec::with_capacity(rows.len()); SERIES_COLUMNS.len()];
+    for row in rows {
+        for (c, v) in cols.iter_mut().zip(row) {
+            c.push(*v);
+        }
+    }
+    cols
+}
+
+/// The columns as a dict of NumPy arrays by [`SERIES_COLUMNS`] name.
+pub(crate) fn series_dict<'py>(
+    py: Python<'py>,
+    cols: Vec<Vec<f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let series = PyDict::new(py);
+    for (name, col) in SERIES_COLUMNS.iter().zip(cols) {
+        series.set_item(name, PyArray1::from_vec(py, col))?;
+    }
+    Ok(series)
 }
