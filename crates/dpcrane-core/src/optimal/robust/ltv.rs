@@ -157,10 +157,22 @@ pub(super) fn respond(f: &Forcing, model: &Model) -> Response {
             }
         }
     };
+    // A basis function's response is exactly 0 before its support begins (from rest,
+    // unforced): its integration starts at the step whose first stage sees its forcing.
+    let first: Vec<usize> = (0..n)
+        .map(|j| {
+            (0..=2 * STEPS)
+                .find(|&k| f.acc[k * n + j] != 0.0)
+                .map_or(STEPS, |k| k.saturating_sub(1) / 2)
+        })
+        .collect();
     store(&mut out, &y, 0);
     for step in 0..STEPS {
         let k = 2 * step;
         for (j, yj) in y.iter_mut().enumerate() {
+            if step < first[j] {
+                continue;
+            }
             let d1 = deriv(yj, k, j);
             let y2 = add(yj, &d1, 0.5 * h);
             let d2 = deriv(&y2, k + 1, j);
