@@ -5,10 +5,15 @@
 //!
 //! * [`double`]: the double pendulum of the paper, eqs (1)–(4), q = (x, l1, θ1, θ2);
 //! * [`single`]: the single pendulum (no hook), q = (x, l, θ);
+//! * [`bridge`]: the bridge crane in 3D (trolley x, bridge z, hoist), double pendulum
+//!   q = (x, z, l1, a1, b1, a2, b2) or single q = (x, z, l, a, b), each rope's direction
+//!   (sin a cos b, cos a cos b, sin b); its own value type with three inputs, not (yet)
+//!   behind the `Model` seam;
 //! * [`trig`]: the swing angles' trigonometry both use.
 //!
 //! [`crate::dynamics`] is the double pendulum's older path (every item re-exported).
 
+pub mod bridge;
 pub mod double;
 pub mod single;
 pub mod trig;
