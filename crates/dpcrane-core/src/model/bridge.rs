@@ -35,7 +35,7 @@
 //! T = ½ m_t (ẋ² + ż²) + ½ m_b ż² + ½ Σ_k m_k |ṗ_k|², V = −g Σ_k m_k y_k, write each
 //! point's velocity as ṗ_k = J_k(q) q̇ (J_k = ∂p_k/∂q, 3 × N). Then
 //! ∂T/∂q̇ = Σ m_k J_kᵀ J_k q̇ (plus the drives' diagonal), and the standard identity
-//! d/dt ∂T/∂q̇ − ∂T/∂q = Σ_k m_k J_kᵀ p̈_k (the terms in ∂J/∂q cancel pairwise) with
+//! d/dt ∂T/∂q̇ − ∂T/∂q = Σ_k m_k J_kᵀ p̈_k (∂T/∂q = Σ m_k J̇_kᵀ ṗ_k cancels the J̇ term) with
 //! p̈_k = J_k q̈ + c_k(q, q̇) gives the Euler–Lagrange equations (eq B2)
 //!
 //! ```text
@@ -55,7 +55,7 @@
 //! ```
 //!
 //! (L̇ = 0 for the sling), and c_k sums the links from the trolley to point k. The hoist
-//! force fl acts along increasing l1 (fl = −(m1 + m2) g cos φ1 at rest, as in eqs 1–2).
+//! force fl acts along increasing l1 (fl = −(m1 + m2) g at rest, as in eqs 1–2).
 //! q̈ = M⁻¹ (τ − h) by a Cholesky factorization of M (N ≤ 7: no closed form is needed for
 //! correctness; `model/bridge_tests.rs` checks the equations against finite differences
 //! of L, the planar models on both axes, a rotated planar motion and energy
