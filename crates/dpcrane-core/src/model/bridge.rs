@@ -65,7 +65,7 @@
 //! model with m = m_t + m_b.
 //!
 //! [`simulate_bridge`] integrates the model with fixed-step RK4 under inputs given as a
-//! function of (t, q, q̇); the planar simulator ([`mod@crate::simulate`]) does not take this
+//! function of (t, q, q̇); the planar simulator (the `simulate` module) does not take this
 //! model (its seam, `Model`, has two inputs and planar trigonometry).
 
 use super::trig::sin_cos;

@@ -482,8 +482,9 @@ fn planar_rk4(p: &Params, z0: [f64; 8], dt: f64, steps: usize, fl: f64) -> [f64;
 fn the_integrator_along_x_is_the_planar_one() {
     // The crane swinging in the x–y plane: simulate_bridge against RK4 on the planar
     // model at the same step, over 20 s with the hoist held at the static force (a live
-    // swing), and over 10 s fully unforced against the crate's `integrate_free` (the load
-    // falls: l1 ≈ 490 m at the end, a weaker test of the swing).
+    // swing), and over 10 s fully unforced (the load falls: l1 ≈ 490 m at the end, a
+    // weaker test of the swing). The planar RK4 is local: the model layer does not import
+    // the simulator (no import cycle).
     let p = paper();
     let pd = Params::double(p.trolley_mass, p.m1, p.m2, p.l2, p.g);
     let d3 = Bridge::double(p);
@@ -496,7 +497,7 @@ fn the_integrator_along_x_is_the_planar_one() {
         let planar = if held {
             planar_rk4(&pd, z0, dt, steps, fl)
         } else {
-            crate::simulate::integrate_free(&pd, z0, dt, steps, |_| {}).unwrap()
+            planar_rk4(&pd, z0, dt, steps, 0.0)
         };
         let u = [0.0, 0.0, if held { fl } else { 0.0 }];
         let run = simulate_bridge(&d3, q0, qd0, dt, steps, |_, _, _| u).unwrap();
