@@ -283,3 +283,44 @@ fn the_json_keys_are_the_metric_table_in_order_and_gain_no_marks() {
     assert!(v["max_payload_swing_deg"].as_f64().unwrap() > 2.0);
     assert!(!text.contains("limit"));
 }
+
+#[test]
+fn drive_friction_is_set_compensated_and_refused_by_its_field_paths() {
+    // A negative or non-finite friction is one line naming the field, exit 2, from
+    // `--set` and from a file.
+    let e = fails(&["simulate", "--set", "plant.trolley_friction=-5"], 2);
+    assert!(
+        e.contains("plant.trolley_friction = -5: must be finite and >= 0"),
+        "{e}"
+    );
+    let e = fails(&["simulate", "--set", "plant.hoist_friction=nan"], 2);
+    assert!(
+        e.contains("plant.hoist_friction") && e.contains("finite"),
+        "{e}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("friction.toml");
+    fs::write(&f, "[plant]\ntrolley_friction = nan\n").unwrap();
+    let e = fails(&["simulate", "--scenario", p(&f)], 2);
+    assert!(e.contains("plant.trolley_friction"), "{e}");
+    let e = fails(&["simulate", "--set", "control.friction_compensation=2"], 2);
+    assert!(e.contains("control.friction_compensation"), "{e}");
+    // With 5 N on the trolley, the compensation brings flatness_pd to the target.
+    let miss = |compensate: &str| {
+        json(&ok(&[
+            "simulate",
+            "--controller",
+            "flatness_pd",
+            "--set",
+            "plant.trolley_friction=5",
+            "--set",
+            &format!("control.friction_compensation={compensate}"),
+            "--format",
+            "json",
+        ]))["final_trolley_error"]
+            .as_f64()
+            .unwrap()
+    };
+    let (on, off) = (miss("true"), miss("false"));
+    assert!(on < 1e-3 && off > 1e-3, "{on} vs {off}");
+}

@@ -368,6 +368,12 @@ fn bad_plant_values_are_refused_with_the_field_named() {
         ("plant.swing_damping", "inf", ""),
         ("plant.wind_force", "nan", ""),
         (
+            "plant.trolley_friction",
+            "-5",
+            "plant.trolley_friction = -5: must be finite and >= 0",
+        ),
+        ("plant.hoist_friction", "nan", ""),
+        (
             "plant.gust_intensity",
             "-1",
             "plant.gust_intensity = -1: must be finite and >= 0",
@@ -485,4 +491,169 @@ fn a_step_unstable_through_the_damping_is_refused_naming_the_field() {
     for c in [Controller::Pd, Controller::FlatnessPd, Controller::Lqr] {
         assert!(simulate(&Scenario::paper(), &p, &opts(c, 1e-3)).is_ok());
     }
+}
+
+/// The paper's plan under `controller` on the paper's crane with Coulomb friction
+/// `friction` N on the trolley, compensated or not; the default settle.
+fn with_friction(friction: &str, compensate: &str, controller: Controller) -> Simulation {
+    let s = with(&[
+        ("plant.trolley_friction", friction),
+        ("control.friction_compensation", compensate),
+    ]);
+    let p = plan(&Scenario::paper()).unwrap();
+    let opts = SimOptions {
+        controller,
+        record_every: 0,
+        ..SimOptions::default()
+    };
+    simulate(&s, &p, &opts).unwrap()
+}
+
+#[test]
+fn trolley_friction_is_compensated_by_the_feedforward() {
+    // Coulomb friction 5 N on the trolley (the smooth model, v_s = 1 cm/s): with the
+    // friction feedforward `flatness_pd` ends within 1 mm of the target and keeps the
+    // swing limits; without it the trolley lags the plan and ends short.
+    let lim = Scenario::paper().limits;
+    let on = with_friction("5", "true", Controller::FlatnessPd).metrics;
+    let off = with_friction("5", "false", Controller::FlatnessPd).metrics;
+    let ideal = with_friction("0", "false", Controller::FlatnessPd).metrics;
+    for (name, m) in [("compensated", &on), ("ideal", &ideal)] {
+        assert!(
+            m.final_trolley_error < 1e-3,
+            "{name}: {}",
+            m.final_trolley_error
+        );
+        assert!(m.max_hook_swing_deg <= lim.hook_swing_deg, "{name}");
+        assert!(m.max_payload_swing_deg <= lim.payload_swing_deg, "{name}");
+        assert!(
+            m.max_hook_swing_rate_deg <= lim.hook_swing_rate_deg,
+            "{name}"
+        );
+        assert!(
+            m.max_payload_swing_rate_deg <= lim.payload_swing_rate_deg,
+            "{name}"
+        );
+    }
+    println!(
+        "final miss: compensated {:.3e} m, uncompensated {:.3e} m, no friction {:.3e} m; \
+         tracking error {:.3e} / {:.3e} m; residual payload swing {:.4} / {:.4} deg; \
+         max payload swing {:.4} / {:.4} deg",
+        on.final_trolley_error,
+        off.final_trolley_error,
+        ideal.final_trolley_error,
+        on.max_trolley_tracking_error,
+        off.max_trolley_tracking_error,
+        on.residual_payload_swing_deg,
+        off.residual_payload_swing_deg,
+        on.max_payload_swing_deg,
+        off.max_payload_swing_deg,
+    );
+    assert!(off.final_trolley_error > 1e3 * on.final_trolley_error);
+    assert!(off.final_trolley_error > 1e-3);
+    assert!(off.max_trolley_tracking_error > 100.0 * on.max_trolley_tracking_error);
+    assert!(off.residual_payload_swing_deg > 10.0 * on.residual_payload_swing_deg);
+    assert!(off.max_payload_swing_deg > lim.payload_swing_deg);
+    assert_doc_says(
+        "plant.md",
+        &format!(
+            "The payload swings up to {:.2}° with it and {:.2}° without it, past the {}° limit.",
+            on.max_payload_swing_deg, off.max_payload_swing_deg, lim.payload_swing_deg
+        ),
+    );
+    assert_doc_says(
+        "plant.md",
+        &format!(
+            "`flatness_pd` ends {:.1e} m from the target with the compensation and {:.1e} m \
+             without it. The largest trolley tracking error is {:.1e} m with it and {:.1e} m \
+             without it, and the residual payload swing is {:.4}° with it and {:.4}° without it.",
+            on.final_trolley_error,
+            off.final_trolley_error,
+            on.max_trolley_tracking_error,
+            off.max_trolley_tracking_error,
+            on.residual_payload_swing_deg,
+            off.residual_payload_swing_deg,
+        ),
+    );
+    // lqr's feedforward is compensated the same way.
+    let lqr_on = with_friction("5", "true", Controller::Lqr).metrics;
+    let lqr_off = with_friction("5", "false", Controller::Lqr).metrics;
+    assert!(lqr_on.max_trolley_tracking_error < lqr_off.max_trolley_tracking_error);
+    assert!(
+        lqr_on.final_trolley_error < 1e-3,
+        "{}",
+        lqr_on.final_trolley_error
+    );
+}
+
+#[test]
+fn friction_compensation_without_friction_or_feedforward_changes_nothing() {
+    // Nothing to compensate: the bits of the ideal plant; `pd` and `prescribed` have no
+    // feedforward and ignore the switch.
+    let p = plan(&Scenario::paper()).unwrap();
+    for c in Controller::ALL {
+        let want = bits(&run(&Scenario::paper(), &p, c, 5.0, 7));
+        let s = with(&[("control.friction_compensation", "true")]);
+        assert_eq!(bits(&run(&s, &p, c, 5.0, 7)), want, "{c:?}");
+    }
+    for c in [Controller::Pd, Controller::Prescribed] {
+        let on = with(&[
+            ("plant.trolley_friction", "5"),
+            ("control.friction_compensation", "true"),
+        ]);
+        let off = with(&[("plant.trolley_friction", "5")]);
+        assert_eq!(
+            bits(&run(&on, &p, c, 5.0, 7)),
+            bits(&run(&off, &p, c, 5.0, 7)),
+            "{c:?}"
+        );
+    }
+}
+
+#[test]
+fn coulomb_friction_is_the_smooth_model_and_opposes_the_motion() {
+    // Q0 and Q1 of the loads: −Fc tanh(v / v_s) on each drive, with v_s = 0.01 m/s.
+    use dpcrane_core::model::{coulomb, FRICTION_VELOCITY};
+    assert_eq!(FRICTION_VELOCITY, 0.01);
+    let p = Params::from(&Scenario::paper().crane);
+    let loads = dynamics::Loads {
+        trolley_friction: 5.0,
+        hoist_friction: 3.0,
+        ..Default::default()
+    };
+    let q = [0.3, 2.1, 0.07, -0.12];
+    for (xd, l1d) in [(0.2, -0.3), (-0.004, 0.01), (0.0, 0.0)] {
+        let gq = loads.generalized_force(&p, &q, &[xd, l1d, 0.1, 0.4]);
+        assert!(
+            (gq[0] + 5.0 * (xd / 0.01f64).tanh()).abs() < 1e-14,
+            "{gq:?}"
+        );
+        assert!(
+            (gq[1] + 3.0 * (l1d / 0.01f64).tanh()).abs() < 1e-14,
+            "{gq:?}"
+        );
+        assert_eq!([gq[2], gq[3]], [0.0, 0.0]);
+        assert!(gq[0] * xd <= 0.0 && gq[1] * l1d <= 0.0);
+    }
+    // Near full speed the force is the Coulomb force; at 3 v_s within 0.5 %.
+    assert!((coulomb(5.0, 0.5) - 5.0).abs() < 1e-12);
+    assert!(coulomb(5.0, 0.03) > 0.995 * 5.0);
+    assert_eq!(coulomb(0.0, 0.3).to_bits(), 0.0f64.to_bits());
+}
+
+#[test]
+fn a_step_unstable_through_the_friction_is_refused_naming_it() {
+    // Near rest the smooth friction is a viscous damping Fc / v_s: 1000 N is 1e5 N·s/m,
+    // beyond RK4's reach at dt = 1 ms on the 20 kg trolley.
+    let s = with(&[("plant.trolley_friction", "1000")]);
+    let p = plan(&Scenario::paper()).unwrap();
+    let opts = SimOptions {
+        controller: Controller::FlatnessPd,
+        ..SimOptions::default()
+    };
+    let e = simulate(&s, &p, &opts).unwrap_err().to_string();
+    assert!(
+        e.contains("set by plant.trolley_friction = 1000; lower dt, or the friction"),
+        "{e}"
+    );
 }

@@ -47,7 +47,9 @@
 //! J = ∂x2/∂q = (1, sθ1, l1 cθ1, l2 cθ2)
 //! ```
 //!
-//! cx, cl: viscous friction of trolley and hoist (N·s/m); cs: viscous damping of each
+//! cx, cl: viscous friction of trolley and hoist (N·s/m), to which the Coulomb friction
+//! of each drive adds −Fx tanh(ẋ / v_s) to Q0 and −Fl tanh(l̇1 / v_s) to Q1
+//! ([`super::coulomb`], v_s = [`super::FRICTION_VELOCITY`]); cs: viscous damping of each
 //! joint (N·m·s/rad: torque −cs θ̇1 at the trolley joint, −cs (θ̇2 − θ̇1) at the hook
 //! joint, so that the dissipated power is cs (θ̇1² + (θ̇2 − θ̇1)²)); F: the horizontal
 //! force on the payload (wind and gusts), through the Jacobian of the payload position
@@ -67,7 +69,7 @@
 use nalgebra::{Matrix4, Vector4};
 
 use super::trig::{trig, trig_lanes, Trig};
-use super::{Loads, Model, Params};
+use super::{coulomb, Loads, Model, Params};
 
 /// Mass matrix M(q) and the right-hand side without the forces (f(q, q̇, 0, 0)).
 #[inline(always)]
@@ -113,8 +115,8 @@ impl Loads {
         let f = self.payload_force;
         let rel = w2 - w1;
         [
-            (-self.trolley_damping).mul_add(xd, f),
-            (-self.hoist_damping).mul_add(l1d, f * t.s1),
+            (-self.trolley_damping).mul_add(xd, f) - coulomb(self.trolley_friction, xd),
+            (-self.hoist_damping).mul_add(l1d, f * t.s1) - coulomb(self.hoist_friction, l1d),
             self.swing_damping.mul_add(rel - w1, f * (l1 * t.c1)),
             (-self.swing_damping).mul_add(rel, f * (l2 * t.c2)),
         ]
@@ -697,6 +699,8 @@ mod tests {
                 trolley_damping: rng.next(0.0, 20.0),
                 hoist_damping: rng.next(0.0, 20.0),
                 swing_damping: rng.next(0.0, 5.0),
+                trolley_friction: rng.next(0.0, 10.0),
+                hoist_friction: rng.next(0.0, 10.0),
                 payload_force: rng.next(-10.0, 10.0),
             };
             let (fx, fl) = (rng.next(-20.0, 20.0), rng.next(-400.0, 0.0));
@@ -765,14 +769,19 @@ mod tests {
             trolley_damping: 3.0,
             hoist_damping: 5.0,
             swing_damping: 0.7,
+            trolley_friction: 4.0,
+            hoist_friction: 6.0,
             payload_force: -1.1,
         };
         let gq = loads.generalized_force(&p, &q, &qd);
         let power: f64 = gq.iter().zip(&qd).map(|(a, b)| a * b).sum();
         let [xd, l1d, w1, w2] = qd;
+        let v_s = crate::model::FRICTION_VELOCITY;
         let want = -3.0 * xd * xd
             - 5.0 * l1d * l1d
             - 0.7 * (w1 * w1 + (w2 - w1) * (w2 - w1))
+            - 4.0 * (xd / v_s).tanh() * xd
+            - 6.0 * (l1d / v_s).tanh() * l1d
             - 1.1 * payload_velocity(&p, &q, &qd)[0];
         assert!((power - want).abs() < 1e-14, "{power} vs {want}");
     }

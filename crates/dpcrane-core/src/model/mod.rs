@@ -77,7 +77,8 @@ impl From<&Crane> for Params {
 }
 
 /// Generalized forces beyond the actuators (module docs): viscous damping of trolley,
-/// hoist and joints, and a horizontal force on the payload. All zero: the ideal crane.
+/// hoist and joints, Coulomb friction of trolley and hoist, and a horizontal force on the
+/// payload. All zero: the ideal crane.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Loads {
     /// cx: trolley friction, N·s/m.
@@ -86,8 +87,34 @@ pub struct Loads {
     pub hoist_damping: f64,
     /// cs: damping of each joint, N·m·s/rad.
     pub swing_damping: f64,
+    /// Fx: Coulomb friction of the trolley, N (the force −Fx tanh(ẋ / v_s), [`coulomb`]).
+    pub trolley_friction: f64,
+    /// Fl: Coulomb friction of the hoist, N (the force −Fl tanh(l̇1 / v_s) on the rope).
+    pub hoist_friction: f64,
     /// F: horizontal force on the payload, N.
     pub payload_force: f64,
+}
+
+/// v_s of the smooth Coulomb friction model (m/s): the friction force of a drive of
+/// Coulomb force Fc at velocity v is Fc tanh(v / v_s) against the motion ([`coulomb`]).
+/// At |v| ≥ 3 v_s (3 cm/s) it is within 0.5 % of Fc; near rest it acts as a viscous
+/// damping Fc / v_s, which the simulator's step check counts. A smooth model, not
+/// stick–slip: the fixed-step RK4 integrates it without events, and a drive at rest
+/// under a force below Fc creeps (at the speed where Fc tanh(v / v_s) balances it)
+/// instead of sticking.
+pub const FRICTION_VELOCITY: f64 = 0.01;
+
+/// The magnitude-signed Coulomb friction Fc tanh(v / v_s) ([`FRICTION_VELOCITY`]) of a
+/// drive at velocity v: the force it takes away along v (0 exactly when Fc = 0, so that a
+/// plant without friction gives the bits it gives without this term). `libm`'s tanh, the
+/// same bits on every platform.
+#[inline(always)]
+pub fn coulomb(fc: f64, v: f64) -> f64 {
+    if fc == 0.0 {
+        0.0
+    } else {
+        fc * libm::tanh(v / FRICTION_VELOCITY)
+    }
 }
 
 /// A crane model's equations of motion on its own generalized coordinates q (the trolley
@@ -186,6 +213,8 @@ mod tests {
                 trolley_damping: rng.uniform_in(0.0, 20.0),
                 hoist_damping: rng.uniform_in(0.0, 20.0),
                 swing_damping: rng.uniform_in(0.0, 5.0),
+                trolley_friction: rng.uniform_in(0.0, 10.0),
+                hoist_friction: rng.uniform_in(0.0, 10.0),
                 payload_force: rng.uniform_in(-10.0, 10.0),
             };
             let (fx, fl) = (rng.uniform_in(-20.0, 20.0), rng.uniform_in(-400.0, 0.0));

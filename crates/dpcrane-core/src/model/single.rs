@@ -20,13 +20,14 @@
 //! θ̈ = (Qθ / (m2 l) − 2 l̇ θ̇ − g sθ − cθ ẍ) / l
 //! ```
 //!
-//! The loads of [`Loads`] enter as for the double pendulum: Q = (−cx ẋ + F, −cl l̇ + F sθ,
-//! −cs θ̇ + F l cθ), with F the horizontal force on the payload through the Jacobian
-//! ∂x2/∂q = (1, sθ, l cθ) and cs the damping of the one joint. With fx = fl = 0 and no
+//! The loads of [`Loads`] enter as for the double pendulum:
+//! Q = (−cx ẋ − Fx tanh(ẋ / v_s) + F, −cl l̇ − Fl tanh(l̇ / v_s) + F sθ, −cs θ̇ + F l cθ),
+//! with F the horizontal force on the payload through the Jacobian ∂x2/∂q = (1, sθ, l cθ)
+//! and cs the damping of the one joint. With fx = fl = 0 and no
 //! loads, the energy ½ m ẋ² + ½ m2 |ṗ2|² − m2 g l cθ is conserved.
 
 use super::trig::{trig, Trig};
-use super::{Loads, Model, Params};
+use super::{coulomb, Loads, Model, Params};
 
 /// The single pendulum's equations of motion (module docs), with the constants of one
 /// parameter set.
@@ -56,8 +57,8 @@ impl Solver {
     pub(crate) fn generalized(t: &Trig, l: f64, qd: &[f64; 3], loads: &Loads) -> [f64; 3] {
         let f = loads.payload_force;
         [
-            (-loads.trolley_damping).mul_add(qd[0], f),
-            (-loads.hoist_damping).mul_add(qd[1], f * t.s1),
+            (-loads.trolley_damping).mul_add(qd[0], f) - coulomb(loads.trolley_friction, qd[0]),
+            (-loads.hoist_damping).mul_add(qd[1], f * t.s1) - coulomb(loads.hoist_friction, qd[1]),
             (-loads.swing_damping).mul_add(qd[2], f * (l * t.c1)),
         ]
     }

@@ -19,6 +19,8 @@ pub enum FieldKind {
     Integer,
     /// One of these names.
     Choice(&'static [&'static str]),
+    /// `true` or `false`.
+    Bool,
     /// An optional range `[lo, hi]` of two numbers: [`Scenario::set`] reads `lo,hi` or
     /// `[lo, hi]` (the TOML array); `none` unsets it.
     Range,
@@ -59,6 +61,7 @@ pub(super) enum Access {
     ),
     Integer(fn(&Scenario) -> usize),
     Choice(&'static [&'static str]),
+    Bool(fn(&Scenario) -> bool),
     Range(fn(&Scenario) -> Option<[f64; 2]>),
 }
 
@@ -96,19 +99,28 @@ impl Field {
             Access::OptionalNumber(..) => FieldKind::OptionalNumber,
             Access::Integer(_) => FieldKind::Integer,
             Access::Choice(names) => FieldKind::Choice(names),
+            Access::Bool(_) => FieldKind::Bool,
             Access::Range(_) => FieldKind::Range,
         }
     }
 
-    /// The field's value in `s` as a number (`None` for a choice, a range or an unset
-    /// optional number; integers as `f64`). A field of `[planner.robust]` reads its
+    /// The field's value in `s` as a number (`None` for a choice, a boolean, a range or
+    /// an unset optional number; integers as `f64`). A field of `[planner.robust]` reads its
     /// default while the section is unset.
     pub fn number(&self, s: &Scenario) -> Option<f64> {
         match self.access {
             Access::Number(get, _) => Some(get(s)),
             Access::OptionalNumber(get, _) => get(s),
             Access::Integer(get) => Some(get(s) as f64),
-            Access::Choice(_) | Access::Range(_) => None,
+            Access::Choice(_) | Access::Bool(_) | Access::Range(_) => None,
+        }
+    }
+
+    /// The field's value in `s` as a boolean (`None` for any other kind).
+    pub fn boolean(&self, s: &Scenario) -> Option<bool> {
+        match self.access {
+            Access::Bool(get) => Some(get(s)),
+            _ => None,
         }
     }
 
@@ -126,7 +138,7 @@ impl Field {
         let rule: String = match (self.rule, self.access) {
             // A range's rules relate its ends and the crane's value
             // (`Scenario::violations`).
-            (Rule::Free, _) | (_, Access::Choice(_) | Access::Range(_)) => return,
+            (Rule::Free, _) | (_, Access::Choice(_) | Access::Bool(_) | Access::Range(_)) => return,
             (Rule::Integer { lo, hi, odd, why }, Access::Integer(get)) => {
                 let n = get(s);
                 if (odd && n.is_multiple_of(2)) || !(lo..=hi).contains(&n) {
@@ -266,6 +278,15 @@ macro_rules! field {
             copy: field!(@robust_copy $f),
         }
     };
+    (Bool, $($f:ident).+) => {
+        Field {
+            path: field!(@path $($f).+),
+            rule: Rule::Free,
+            access: Access::Bool(|s| s.$($f).+),
+            set: field!(@set $($f).+),
+            copy: |from, to| to.$($f).+ = from.$($f).+,
+        }
+    };
     (Choice($ty:ty), $($f:ident).+) => {
         Field {
             path: field!(@path $($f).+),
@@ -360,6 +381,7 @@ pub static FIELDS: &[Field] = {
         field!(Number, Positive, control.lqr_q_payload_swing_rate),
         field!(Number, Positive, control.lqr_r_trolley),
         field!(Number, Positive, control.lqr_r_hoist),
+        field!(Bool, control.friction_compensation),
         field!(Number, Finite, task.start),
         field!(Number, Finite, task.target),
         field!(Number, Finite, task.depth),
@@ -442,6 +464,8 @@ pub static FIELDS: &[Field] = {
         field!(Number, NonNegative, plant.trolley_damping),
         field!(Number, NonNegative, plant.hoist_damping),
         field!(Number, NonNegative, plant.swing_damping),
+        field!(Number, NonNegative, plant.trolley_friction),
+        field!(Number, NonNegative, plant.hoist_friction),
         // The initial swing angles also stay below 90° (in `Scenario::violations`).
         field!(Number, Finite, plant.initial_hook_swing_deg),
         field!(Number, Finite, plant.initial_payload_swing_deg),

@@ -526,6 +526,12 @@ pub struct Control {
     pub lqr_r_trolley: f64,
     /// `lqr` input weight on (fl − fl_ff)², 1/N².
     pub lqr_r_hoist: f64,
+    /// Friction feedforward: `flatness_pd` and `lqr` add to their feedforward (fx_ff,
+    /// fl_ff) the Coulomb friction of the planned velocities, Fc tanh(ẋ_r / v_s) and
+    /// Fc tanh(l̇1_r / v_s), with the plant's `trolley_friction` and `hoist_friction` as
+    /// the estimate of Fc (the model of [`Plant::trolley_friction`]). `pd` and
+    /// `prescribed` have no feedforward and ignore it. Default false.
+    pub friction_compensation: bool,
 }
 
 impl Default for Control {
@@ -547,6 +553,7 @@ impl Default for Control {
             lqr_q_payload_swing_rate: 1e2,
             lqr_r_trolley: 0.1,
             lqr_r_hoist: 1e-3,
+            friction_compensation: false,
         }
     }
 }
@@ -554,8 +561,8 @@ impl Default for Control {
 /// The true crane that `simulate` and `sweep --simulate` integrate (the `[plant]`
 /// section, optional): the planner and the controllers' models never see it. Each mass,
 /// the sling length and gravity default to the planning [`Crane`]'s value
-/// ([`Plant::crane`] resolves them, the one place); damping, the initial swing, the wind
-/// and the gusts default to 0, `gust_time_constant` to 1 s and `seed` to 0. Damping and
+/// ([`Plant::crane`] resolves them, the one place); damping, friction, the initial swing,
+/// the wind and the gusts default to 0, `gust_time_constant` to 1 s and `seed` to 0. Damping and
 /// the disturbance are generalized forces of eqs (1)–(4) ([`crate::dynamics`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -577,6 +584,14 @@ pub struct Plant {
     /// Viscous damping of each joint, N·m·s/rad: torque −c θ̇1 at the trolley joint and
     /// −c (θ̇2 − θ̇1) at the hook joint. Default 0.
     pub swing_damping: f64,
+    /// Coulomb (dry) friction of the trolley drive, N: the force
+    /// −Fc tanh(ẋ / v_s) with v_s = [`crate::model::FRICTION_VELOCITY`] (0.01 m/s), a
+    /// smooth model that the fixed-step integrator steps through the reversals of ẋ.
+    /// Default 0.
+    pub trolley_friction: f64,
+    /// Coulomb friction of the hoist, N: the force −Fc tanh(l̇1 / v_s) on the rope, the
+    /// model of `trolley_friction`. Default 0.
+    pub hoist_friction: f64,
     /// Hook swing θ1 at t = 0, degrees (the plan starts at rest). Default 0.
     pub initial_hook_swing_deg: f64,
     /// Payload swing θ2 at t = 0, degrees. Default 0.
@@ -605,6 +620,8 @@ impl Default for Plant {
             trolley_damping: 0.0,
             hoist_damping: 0.0,
             swing_damping: 0.0,
+            trolley_friction: 0.0,
+            hoist_friction: 0.0,
             initial_hook_swing_deg: 0.0,
             initial_payload_swing_deg: 0.0,
             wind_force: 0.0,
@@ -629,13 +646,15 @@ impl Plant {
         }
     }
 
-    /// Whether any generalized force beyond the actuators acts (damping, wind, gusts):
-    /// without, the simulator runs the ideal model's step loop.
+    /// Whether any generalized force beyond the actuators acts (damping, friction, wind,
+    /// gusts): without, the simulator runs the ideal model's step loop.
     pub fn loaded(&self) -> bool {
         [
             self.trolley_damping,
             self.hoist_damping,
             self.swing_damping,
+            self.trolley_friction,
+            self.hoist_friction,
             self.wind_force,
             self.gust_intensity,
         ]

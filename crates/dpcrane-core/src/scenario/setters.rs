@@ -228,7 +228,9 @@ impl Scenario {
                     *place(self) = Some(v);
                     true
                 }
-                Access::Integer(_) | Access::Choice(_) | Access::Range(_) => false,
+                Access::Integer(_) | Access::Choice(_) | Access::Bool(_) | Access::Range(_) => {
+                    false
+                }
             },
             // Only a plain index (digits) takes the fast path.
             Ok(Slot::Obstacle(i, f)) if path.split('.').nth(1).is_some_and(digits) => {

@@ -200,6 +200,7 @@ fn field_paths_are_the_serialized_leaves() {
             }
             FieldKind::Integer => leaf.is_u64() && leaf.as_f64() == f.number(s),
             FieldKind::Choice(names) => names.contains(&leaf.as_str().unwrap()),
+            FieldKind::Bool => leaf.as_bool() == f.boolean(s),
             FieldKind::Range => {
                 let [lo, hi] = f.range(s).unwrap();
                 leaf.as_array()

@@ -27,8 +27,10 @@
 //! **The plant.** The crane integrated is the scenario's `[plant]`
 //! ([`crate::scenario::Plant::crane`]: the planning crane where a value is not given);
 //! the plan and the controllers' models (the feedforward of `flatness_pd`, the static
-//! compensation of `pd`) are the planning crane's. Damping, wind and gusts are the
-//! generalized forces of [`crate::dynamics::Loads`]; with none of them the step loop is the
+//! compensation of `pd`) are the planning crane's. Damping, Coulomb friction, wind and
+//! gusts are the generalized forces of [`crate::dynamics::Loads`]; with
+//! `control.friction_compensation`, the feedforward of `flatness_pd` and `lqr` adds the
+//! plant's Coulomb friction at the planned velocities ([`crate::model::coulomb`]); with none of them the step loop is the
 //! ideal model's (the loaded one is a separate monomorphization, `Loaded`). The
 //! payload force of step n is `wind_force` plus the gust g_n of [`Gusts`], held over
 //! the step's four stages. The initial swing angles of the plant are added to the
@@ -95,6 +97,8 @@ fn plant_of(s: &Scenario) -> (Params, Loads, [f64; 2]) {
         trolley_damping: pl.trolley_damping,
         hoist_damping: pl.hoist_damping,
         swing_damping: pl.swing_damping,
+        trolley_friction: pl.trolley_friction,
+        hoist_friction: pl.hoist_friction,
         payload_force: pl.wind_force,
     };
     let rad = std::f64::consts::PI / 180.0;
@@ -103,6 +107,14 @@ fn plant_of(s: &Scenario) -> (Params, Loads, [f64; 2]) {
         pl.initial_payload_swing_deg * rad,
     ];
     (Params::from(&pl.crane(&s.crane)), loads, swing)
+}
+
+/// The Coulomb forces (trolley, hoist) that the feedforward of `flatness_pd` and `lqr`
+/// compensates: the plant's, with `control.friction_compensation` and a friction to
+/// compensate, else none.
+fn friction_feedforward(s: &Scenario) -> Option<[f64; 2]> {
+    let f = [s.plant.trolley_friction, s.plant.hoist_friction];
+    (s.control.friction_compensation && f != [0.0, 0.0]).then_some(f)
 }
 
 /// Simulates `plan` on the nonlinear model of `scenario` with `opts`.
@@ -231,7 +243,11 @@ fn simulate_with_inline<D: Drive<S>, const S: usize>(
     let record = opts.record_every;
     // Feedforward forces: the `flatness_pd` law, and the recorded series.
     let forces = D::FEEDFORWARD || record > 0;
-    let mut refs = RefStream::new(plan, half, 2 * steps + 1, forces);
+    let mut refs = RefStream::new(plan, half, 2 * steps + 1, forces).with_friction(
+        D::FEEDFORWARD
+            .then(|| friction_feedforward(scenario))
+            .flatten(),
+    );
     let r0 = refs.buf.get(0);
     let streaming = sink.is_some();
     let mut env = Env::<D::M, S>::new(&p, &Params::from(&scenario.crane), &scenario.control, loads);

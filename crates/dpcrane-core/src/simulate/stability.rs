@@ -9,6 +9,7 @@ use super::state::SimModel;
 use super::{Controller, SimOptions};
 use crate::dynamics::Loads;
 use crate::error::{format_rounded, format_value, Error, Result, Violation};
+use crate::model::FRICTION_VELOCITY;
 use crate::plan::Plan;
 use crate::scenario::{CraneModel, Scenario};
 
@@ -38,25 +39,44 @@ fn format_pole(lam: Complex<f64>) -> String {
     }
 }
 
-/// The damping fields of `[plant]`, in the order of [`damping`].
-const DAMPING_FIELDS: [&str; 3] = [
+/// The fields of `[plant]` that damp the drives and joints near rest, in the order of
+/// [`damping`]: the viscous damping, and the Coulomb friction, which the smooth model
+/// linearizes about rest to a viscous damping Fc / v_s ([`FRICTION_VELOCITY`]).
+const DAMPING_FIELDS: [&str; 5] = [
     "plant.trolley_damping",
     "plant.hoist_damping",
     "plant.swing_damping",
+    "plant.trolley_friction",
+    "plant.hoist_friction",
 ];
 
-/// cx, cl, cs of `loads`.
-fn damping(loads: &Loads) -> [f64; 3] {
+/// cx, cl, cs, Fx, Fl of `loads`.
+fn damping(loads: &Loads) -> [f64; 5] {
     [
         loads.trolley_damping,
         loads.hoist_damping,
         loads.swing_damping,
+        loads.trolley_friction,
+        loads.hoist_friction,
     ]
+}
+
+/// `loads` linearized about rest: each drive's Coulomb friction as the viscous damping
+/// Fc / v_s of its slope at v = 0, added to the drive's damping.
+fn linearized(loads: &Loads) -> Loads {
+    Loads {
+        trolley_damping: loads.trolley_damping + loads.trolley_friction / FRICTION_VELOCITY,
+        hoist_damping: loads.hoist_damping + loads.hoist_friction / FRICTION_VELOCITY,
+        trolley_friction: 0.0,
+        hoist_friction: 0.0,
+        ..*loads
+    }
 }
 
 /// Refuses a step `dt` at which RK4 is unstable on the closed loop of a force-driven
 /// controller on model `M`, linearized about hanging (A − B K of
-/// [`SimModel::closed_loop`], with the plant's damping) at the plan's
+/// [`SimModel::closed_loop`], with the plant's damping and its Coulomb friction as the
+/// damping Fc / v_s of the smooth model's slope at rest) at the plan's
 /// shortest and longest rope, and at every rope length of the `lqr` schedule. The
 /// message names `dt`, the largest stable step and what makes the step unstable: a
 /// damping field of `[plant]` when the step is stable without it, else the gains on the
@@ -70,7 +90,8 @@ fn damping(loads: &Loads) -> [f64; 3] {
 /// −kd2 / m2), from a stiff gain without damping (`control.kp2 = 1e9`, `kd2 = 0`: an
 /// undamped pole pair near ±i·(kp2 / (m1 + m2))^½), or from a large viscous damping
 /// (`plant.trolley_damping = 1e5` on the paper's crane: a pole near −cx / (m + m1 + m2)
-/// = −5000 1/s). Only stable or marginal poles are judged: an unstable loop is not RK4's
+/// = −5000 1/s), or the Coulomb friction's slope at rest (`plant.trolley_friction = 1000`:
+/// the damping 1e5 N·s/m). Only stable or marginal poles are judged: an unstable loop is not RK4's
 /// doing. With a force saturation (`control.max_trolley_force`,
 /// `max_hoist_force`) the loop is not linear and nothing is refused; `prescribed` has no
 /// force loop.
@@ -102,8 +123,9 @@ pub(super) fn check_step<M: SimModel<S>, const S: usize>(
     // The stable pole with the largest amplification above 1, if any.
     let worst = |loads: &Loads| {
         let mut worst: Option<(f64, Complex<f64>)> = None;
+        let loads = linearized(loads);
         for (l, g) in &gains {
-            let closed = M::closed_loop(&p, *l, loads, g);
+            let closed = M::closed_loop(&p, *l, &loads, g);
             if !closed.iter().all(|v| v.is_finite()) {
                 continue;
             }
@@ -138,12 +160,14 @@ pub(super) fn check_step<M: SimModel<S>, const S: usize>(
     let ok = inside / size;
     // The damping field without which the step is stable, if one is.
     let values = damping(&loads);
-    let culprit = (0..3).find(|&i| {
+    let culprit = (0..DAMPING_FIELDS.len()).find(|&i| {
         let mut without = loads;
         match i {
             0 => without.trolley_damping = 0.0,
             1 => without.hoist_damping = 0.0,
-            _ => without.swing_damping = 0.0,
+            2 => without.swing_damping = 0.0,
+            3 => without.trolley_friction = 0.0,
+            _ => without.hoist_friction = 0.0,
         }
         values[i] != 0.0 && worst(&without).is_none()
     });
@@ -164,9 +188,10 @@ pub(super) fn check_step<M: SimModel<S>, const S: usize>(
     };
     let cause = match culprit {
         Some(i) => format!(
-            "set by {} = {}; lower dt, or the damping",
+            "set by {} = {}; lower dt, or the {}",
             DAMPING_FIELDS[i],
-            format_value(values[i])
+            format_value(values[i]),
+            if i < 3 { "damping" } else { "friction" }
         ),
         None => format!(
             "the gains and the plant's damping on {masses}; lower dt, or soften the gains or the damping"

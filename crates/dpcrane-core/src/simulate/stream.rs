@@ -2,6 +2,7 @@
 //! lanes while the plan runs ([`RefStream`]), so that the step loop never holds the whole
 //! reference table.
 
+use crate::model::coulomb;
 use crate::plan::{Plan, ReferenceBlock, ReferenceLanes};
 
 /// References streamed per refill of the buffer (32 steps), and the buffer length: a
@@ -23,6 +24,9 @@ pub(super) struct RefStream<'a> {
     pub(super) base: usize,
     /// The first k with k·step ≥ T*.
     pub(super) hold_from: usize,
+    /// The Coulomb forces (trolley, hoist) added to the feedforward forces
+    /// ([`RefStream::with_friction`]).
+    friction: Option<[f64; 2]>,
 }
 
 impl<'a> RefStream<'a> {
@@ -46,6 +50,32 @@ impl<'a> RefStream<'a> {
             buf,
             base: 0,
             hold_from,
+            friction: None,
+        }
+    }
+
+    /// The stream whose feedforward forces add the Coulomb friction `friction` =
+    /// (Fx, Fl) of the planned velocities, Fx tanh(ẋ_r / v_s) and Fl tanh(l̇1_r / v_s)
+    /// ([`coulomb`]): the friction compensation of `flatness_pd` and `lqr`. `None`
+    /// leaves the forces as the plan gives them.
+    pub(super) fn with_friction(mut self, friction: Option<[f64; 2]>) -> Self {
+        self.friction = friction;
+        self.compensate(0);
+        self
+    }
+
+    /// Adds the friction feedforward to the buffer's entries from `from` on (those below
+    /// `count`).
+    fn compensate(&mut self, from: usize) {
+        let Some([fx, fl]) = self.friction else {
+            return;
+        };
+        let end = BUF.min(self.count.saturating_sub(self.base));
+        for i in from..end {
+            let mut r = self.buf.get(i);
+            r.force[0] += coulomb(fx, r.x[1]);
+            r.force[1] += coulomb(fl, r.l1[1]);
+            self.buf.set(i, &r);
         }
     }
 
@@ -69,5 +99,6 @@ impl<'a> RefStream<'a> {
         let (step, count, forces) = (self.step, self.count, self.forces);
         self.lanes
             .fill(step, count, self.base + keep, &mut self.buf, keep, forces);
+        self.compensate(keep);
     }
 }
