@@ -260,7 +260,7 @@ def test_replace_sets_one_field_and_keeps_non_finite_ones(paper):
 
 def test_plant_section_defaults_replace_and_errors(paper):
     p = paper.plant
-    assert p.name == "plant" and len(p) == 14
+    assert p.name == "plant" and len(p) == 16
     s = paper.replace({"plant.sling_length": 0.5, "plant.wind_force": 1.0, "plant.seed": 7})
     assert s.plant.sling_length == 0.5 and s.plant.wind_force == 1.0 and s.plant.seed == 7
     assert s.crane.sling_length == 0.4
@@ -273,6 +273,27 @@ def test_plant_section_defaults_replace_and_errors(paper):
         paper.replace({"plant.swing_damping": -1.0}).validate()
     with pytest.raises(ValueError, match=r"plant\.gust_time_constant = 0"):
         dpcrane.simulate(paper.replace({"plant.gust_time_constant": 0.0}), plan)
+
+
+def test_drive_friction_replace_compensate_and_errors(paper):
+    """Issue 31 item 6: Coulomb friction of the drives and its feedforward, by the field
+    table (``replace`` with a bool for ``control.friction_compensation``)."""
+    assert paper.plant.trolley_friction == 0.0 and paper.plant.hoist_friction == 0.0
+    assert paper.control.friction_compensation is False
+    plan = dpcrane.plan(paper)
+    miss = {}
+    for on in (True, False):
+        s = paper.replace(
+            {"plant.trolley_friction": 5.0, "control.friction_compensation": on}
+        )
+        assert s.control.friction_compensation is on
+        sim = dpcrane.simulate(s, plan, controller="flatness_pd", record_every=0)
+        miss[on] = sim.metrics["final_trolley_error"]
+    assert miss[True] < 1e-3 < miss[False], miss
+    with pytest.raises(ValueError, match=r"plant\.trolley_friction = -5: must be finite and >= 0"):
+        paper.replace({"plant.trolley_friction": -5.0}).validate()
+    with pytest.raises(ValueError, match=r"plant\.hoist_friction"):
+        paper.replace({"plant.hoist_friction": float("nan")}).validate()
 
 
 def test_robust_section_replace_and_bad_range(paper):

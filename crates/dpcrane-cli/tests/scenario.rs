@@ -79,11 +79,11 @@ fn fields_and_choices_come_from_the_core() {
     let fields = ok(&["scenario", "--scenario", path.to_str().unwrap(), "--fields"]);
     let want: Vec<String> = s.field_paths();
     assert_eq!(fields.lines().collect::<Vec<_>>(), want);
-    // Sorted by name at each level, obstacles by index (10 after 9); 14 plant fields,
-    // crane.model and the 6 of [planner.robust].
+    // Sorted by name at each level, obstacles by index (10 after 9); 16 plant fields,
+    // crane.model, control.friction_compensation and the 6 of [planner.robust].
     let nine = want.iter().position(|p| p == "obstacles.9.top").unwrap();
     assert_eq!(want[nine + 1], "obstacles.10.left");
-    assert!(want.iter().all(|p| !p.is_empty()) && want.len() == 60 + 14 + 1 + 33 + 6);
+    assert!(want.iter().all(|p| !p.is_empty()) && want.len() == 60 + 16 + 1 + 1 + 33 + 6);
 
     for m in Method::ALL {
         let text = ok(&["scenario", "--method", m.name(), "--format", "json"]);

@@ -657,3 +657,34 @@ fn a_step_unstable_through_the_friction_is_refused_naming_it() {
         "{e}"
     );
 }
+
+#[test]
+fn the_recorded_feedforward_includes_the_friction_compensation() {
+    // fx_ff of the compensated run = the plan's fx_ff + Fc tanh(ẋ_r / v_s), row by row;
+    // fl_ff is the plan's (no hoist friction).
+    let col = |name: &str| {
+        dpcrane_core::simulate::SERIES_COLUMNS
+            .iter()
+            .position(|c| *c == name)
+            .unwrap()
+    };
+    let (fx_ff, fl_ff, xdot_r) = (col("fx_ff"), col("fl_ff"), col("xdot_r"));
+    let p = plan(&Scenario::paper()).unwrap();
+    let s = |on: &str| {
+        with(&[
+            ("plant.trolley_friction", "5"),
+            ("control.friction_compensation", on),
+        ])
+    };
+    let on = run(&s("true"), &p, Controller::FlatnessPd, 1.0, 50);
+    let off = run(&s("false"), &p, Controller::FlatnessPd, 1.0, 50);
+    assert_eq!(on.rows.len(), off.rows.len());
+    let mut moving = 0;
+    for (a, b) in on.rows.iter().zip(&off.rows) {
+        let want = 5.0 * (a[xdot_r] / 0.01).tanh();
+        assert!((a[fx_ff] - b[fx_ff] - want).abs() < 1e-12, "t = {}", a[0]);
+        assert_eq!(a[fl_ff], b[fl_ff]);
+        moving += usize::from(want.abs() > 4.9);
+    }
+    assert!(moving > on.rows.len() / 2, "{moving} of {}", on.rows.len());
+}

@@ -350,8 +350,8 @@ impl PyScenario {
 
     /// The true crane of simulations (``[plant]``): ``trolley_mass``, ``hook_mass``,
     /// ``payload_mass``, ``sling_length``, ``gravity`` (``None``: the planning crane's),
-    /// ``trolley_damping``, ``hoist_damping``, ``swing_damping``,
-    /// ``initial_hook_swing_deg``, ``initial_payload_swing_deg``, ``wind_force``,
+    /// ``trolley_damping``, ``hoist_damping``, ``swing_damping``, ``trolley_friction``,
+    /// ``hoist_friction``, ``initial_hook_swing_deg``, ``initial_payload_swing_deg``, ``wind_force``,
     /// ``gust_intensity``, ``gust_time_constant``, ``seed``.
     #[getter]
     fn plant(&self, py: Python<'_>) -> PyResult<Section> {

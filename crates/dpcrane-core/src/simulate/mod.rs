@@ -28,10 +28,11 @@
 //! ([`crate::scenario::Plant::crane`]: the planning crane where a value is not given);
 //! the plan and the controllers' models (the feedforward of `flatness_pd`, the static
 //! compensation of `pd`) are the planning crane's. Damping, Coulomb friction, wind and
-//! gusts are the generalized forces of [`crate::dynamics::Loads`]; with
-//! `control.friction_compensation`, the feedforward of `flatness_pd` and `lqr` adds the
-//! plant's Coulomb friction at the planned velocities ([`crate::model::coulomb`]); with none of them the step loop is the
-//! ideal model's (the loaded one is a separate monomorphization, `Loaded`). The
+//! gusts are the generalized forces of [`crate::dynamics::Loads`]; with none of them the
+//! step loop is the ideal model's (the loaded one is a separate monomorphization,
+//! `Loaded`). With `control.friction_compensation` the feedforward of `flatness_pd` and
+//! `lqr` adds the plant's Coulomb friction at the planned velocities
+//! ([`crate::model::coulomb`]; the plan's own forces stay without it). The
 //! payload force of step n is `wind_force` plus the gust g_n of [`Gusts`], held over
 //! the step's four stages. The initial swing angles of the plant are added to the
 //! plan's start state.
