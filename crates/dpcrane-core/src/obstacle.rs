@@ -236,6 +236,91 @@ pub fn obstacle_violations(
     }
 }
 
+/// Signed distance from the point `p` = (x, depth) to the box `[left, right]` from `top`
+/// down (depth grows downward; a box is everything at or below its top between its
+/// edges, down to the floor): the Euclidean distance to the box outside it, minus the
+/// distance to the nearest of its sides and top inside it (0 on its boundary). A
+/// zero-width box (`left == right`, the paper form) is a wall.
+pub fn point_box_distance(o: &Obstacle, p: [f64; 2]) -> f64 {
+    let dx = (o.left - p[0]).max(p[0] - o.right);
+    let dy = o.top - p[1];
+    let (ox, oy) = (dx.max(0.0), dy.max(0.0));
+    (ox * ox + oy * oy).sqrt() + dx.max(dy).min(0.0)
+}
+
+/// The smallest [`point_box_distance`] over the segment from `a` to `b`, exactly.
+///
+/// Inside or on the box the signed distance is g(p) = max(left − x, x − right, top − y)
+/// (and g is below it everywhere else), so where the segment meets the box the minimum is
+/// the minimum of the piecewise linear, convex g along it: at an end or where two of its
+/// three terms are equal. Otherwise the segment and the box are disjoint convex sets and
+/// their distance is reached at an end of the segment (its distance to the box) or at one
+/// of the box's two top corners (its distance to the segment); a segment that meets a side
+/// or the top only where g rounds to just above 0 is at distance 0.
+pub fn segment_box_distance(o: &Obstacle, a: [f64; 2], b: [f64; 2]) -> f64 {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    // The three terms of g along p(s) = a + s d: value at s = 0 and slope.
+    let terms = [
+        (o.left - a[0], -d[0]),
+        (a[0] - o.right, d[0]),
+        (o.top - a[1], -d[1]),
+    ];
+    let g = |s: f64| {
+        terms
+            .iter()
+            .map(|&(c, k)| c + k * s)
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let mut inside = g(0.0).min(g(1.0));
+    for i in 0..3 {
+        for j in i + 1..3 {
+            let (ci, ki) = terms[i];
+            let (cj, kj) = terms[j];
+            if ki != kj {
+                let s = (cj - ci) / (ki - kj);
+                if s > 0.0 && s < 1.0 {
+                    inside = inside.min(g(s));
+                }
+            }
+        }
+    }
+    if inside <= 0.0 {
+        return inside;
+    }
+    let corner = |cx: f64| {
+        let (px, py) = (cx - a[0], o.top - a[1]);
+        let dd = d[0] * d[0] + d[1] * d[1];
+        let s = if dd > 0.0 {
+            ((px * d[0] + py * d[1]) / dd).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let (ex, ey) = (px - s * d[0], py - s * d[1]);
+        (ex * ex + ey * ey).sqrt()
+    };
+    // A segment that meets a side or the top is at distance 0 (rounding can leave g a
+    // few ulps above 0 there, e.g. through a zero-width wall).
+    let crosses = |u0: f64, u1: f64, e: f64| (u0 - e) * (u1 - e) <= 0.0 && u0 != u1;
+    let mut touch = false;
+    for e in [o.left, o.right] {
+        if crosses(a[0], b[0], e) {
+            let y = a[1] + (e - a[0]) / d[0] * d[1];
+            touch |= y >= o.top;
+        }
+    }
+    if crosses(a[1], b[1], o.top) {
+        let x = a[0] + (o.top - a[1]) / d[1] * d[0];
+        touch |= x >= o.left && x <= o.right;
+    }
+    if touch {
+        return 0.0;
+    }
+    point_box_distance(o, a)
+        .min(point_box_distance(o, b))
+        .min(corner(o.left))
+        .min(corner(o.right))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -273,5 +358,84 @@ mod tests {
         let levels: Vec<f64> = back.iter().map(|x| x.level).collect();
         assert_eq!(levels, vec![1.8, 1.8, 1.0, 1.5]);
         assert_eq!((back[0].entry, back[0].exit), (1.2, 1.1));
+    }
+
+    /// The smallest signed distance over `n + 1` evenly spaced points of the segment.
+    fn sampled(o: &Obstacle, a: [f64; 2], b: [f64; 2], n: usize) -> f64 {
+        (0..=n)
+            .map(|i| {
+                let s = i as f64 / n as f64;
+                point_box_distance(o, [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])])
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn point_and_segment_distances_in_closed_form() {
+        let o = Obstacle {
+            left: 1.0,
+            right: 2.0,
+            top: 1.5,
+        };
+        // Above the top, beside a side, off a corner, inside (nearest: the top).
+        assert_eq!(point_box_distance(&o, [1.5, 1.0]), 0.5);
+        assert_eq!(point_box_distance(&o, [0.75, 3.0]), 0.25);
+        assert!((point_box_distance(&o, [2.3, 1.1]) - 0.5).abs() < 1e-15);
+        assert_eq!(point_box_distance(&o, [1.2, 1.6]), 1.5 - 1.6);
+        assert_eq!(point_box_distance(&o, [1.9, 2.5]), 1.9 - 2.0);
+        // A vertical rope 0.25 m left of the box reaching below its top.
+        assert_eq!(segment_box_distance(&o, [0.75, 0.0], [0.75, 2.0]), 0.25);
+        // A rope from a trolley left of the box to a payload right of it, over the top:
+        // nearest the right corner (2, 1.5), at the distance of that point to the line.
+        let (a, b) = ([0.0, 0.0], [3.0, 1.5]);
+        let want = (2.0_f64 * 1.5 - 1.5 * 3.0).abs() / (9.0_f64 + 2.25).sqrt();
+        assert!((segment_box_distance(&o, a, b) - want).abs() < 1e-15);
+        // Across the box: the deepest point is where the rope crosses the middle line.
+        let d = segment_box_distance(&o, [1.5, 0.0], [1.5, 4.0]);
+        assert_eq!(d, -0.5);
+        // A zero-width wall (the paper form) crossed by a tilted segment below its top.
+        let wall = Obstacle {
+            left: 1.0,
+            right: 1.0,
+            top: 1.0,
+        };
+        assert!(segment_box_distance(&wall, [0.9, 2.0], [1.1, 2.2]).abs() < 1e-15);
+        assert_eq!(segment_box_distance(&wall, [1.0, 0.2], [1.0, 0.2]), 0.8);
+    }
+
+    #[test]
+    fn segment_distance_is_the_minimum_over_the_segment() {
+        // Seeded random boxes and segments (ends inside, beside, above, far): the exact
+        // value is at most every sample (the segment's minimum) and within the sampling
+        // spacing of the smallest one (the distance is 1-Lipschitz).
+        let mut r = crate::random::Stream::new(31, 5);
+        let n = 4000;
+        for _ in 0..2000 {
+            let left = r.uniform_in(-1.0, 1.0);
+            let width = if r.uniform() < 0.2 {
+                0.0
+            } else {
+                r.uniform_in(0.0, 1.0)
+            };
+            let o = Obstacle {
+                left,
+                right: left + width,
+                top: r.uniform_in(0.5, 2.0),
+            };
+            let mut pt = || [r.uniform_in(-2.0, 3.0), r.uniform_in(-0.5, 3.0)];
+            let (a, b) = (pt(), pt());
+            let exact = segment_box_distance(&o, a, b);
+            let lo = sampled(&o, a, b, n);
+            let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+            assert!(exact <= lo + 1e-12, "{o:?} {a:?} {b:?}: {exact} > {lo}");
+            assert!(
+                exact >= lo - len / n as f64 - 1e-12,
+                "{o:?} {a:?} {b:?}: {exact} < {lo}"
+            );
+            // The ends are points of the segment; a point is a segment of length 0.
+            let ends = point_box_distance(&o, a).min(point_box_distance(&o, b));
+            assert!(exact <= ends + 1e-12, "{o:?} {a:?} {b:?}: {exact} > {ends}");
+            assert_eq!(segment_box_distance(&o, a, a), point_box_distance(&o, a));
+        }
     }
 }
