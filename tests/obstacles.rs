@@ -156,3 +156,104 @@ fn sweeps_can_vary_obstacle_fields() {
     assert_eq!(st, vec!["ok", "ok", "invalid"]);
     assert!(rows[2].error.contains("obstacles.0.top"));
 }
+
+/// A tall thin box 10 cm before the target (issue 31 item 5): the optimal plan lowers the
+/// payload right past it, and the end of its rope passes the box's side closer than
+/// `task.clearance`; the payload clears the box's top.
+fn rope_clipping_box(clearance: f64) -> Scenario {
+    let mut s = Scenario::paper();
+    s.task.obstacle_position = None;
+    s.task.obstacle_top = None;
+    s.task.payload_half_height = 0.05;
+    s.task.clearance = clearance;
+    s.planner.method = dpcrane_core::Method::Optimal;
+    s.obstacles = vec![Obstacle {
+        left: 1.38,
+        right: 1.40,
+        top: 1.5,
+    }];
+    s
+}
+
+/// The metrics of `plan` run `prescribed` (the planned trolley and hoist, the nonlinear
+/// swing).
+fn prescribed(s: &Scenario, p: &dpcrane_core::Plan) -> dpcrane_core::simulate::Metrics {
+    let o = SimOptions {
+        controller: Controller::Prescribed,
+        record_every: 0,
+        ..SimOptions::default()
+    };
+    simulate(s, p, &o).unwrap().metrics
+}
+
+#[test]
+fn a_plan_whose_rope_clips_a_box_edge_is_planned_again_clear() {
+    use dpcrane_core::constraints::rope::rope_clearance;
+    let s = rope_clipping_box(0.05);
+    let c = s.task.clearance;
+    // The payload-only plan: the payload clears the box, the rope does not, both in the
+    // planner's dense check and in the simulator.
+    let old = dpcrane_core::plan_payload_clearance_only(&s).unwrap();
+    let checked = rope_clearance(&old, &s).unwrap();
+    let m = prescribed(&s, &old);
+    eprintln!(
+        "payload-only plan: T = {} s, planned rope {:.4} m at t/T = {:.4}, hook {:.4} m; simulated payload {:.4}, rope {:.4}, hook {:.4} m",
+        old.transport_time,
+        checked.rope,
+        checked.rope_tau,
+        checked.hook,
+        m.min_obstacle_clearance.unwrap(),
+        m.min_rope_clearance.unwrap(),
+        m.min_hook_clearance.unwrap()
+    );
+    assert!(checked.rope < c, "{checked:?}");
+    // The nearest point of the rope is its end, the payload centre, lowered past the
+    // box's corner with the payload's bottom below the top: the payload check, which
+    // looks only over the box, does not see it.
+    let [_, _, payload] = dpcrane_core::constraints::rope::planned_points(&old, checked.rope_tau);
+    let o = &s.obstacles[0];
+    let centre = dpcrane_core::obstacle::point_box_distance(o, payload);
+    eprintln!("payload centre then: {payload:?}, {centre:.4} m from the box");
+    assert!((centre - checked.rope).abs() < 1e-12);
+    assert!(payload[0] > o.right && payload[1] + s.task.payload_half_height > o.top);
+    assert!(m.min_obstacle_clearance.unwrap() >= c);
+    assert!(m.min_rope_clearance.unwrap() < c);
+    // The planner and the simulator agree on it (the swing of the prescribed run is the
+    // nonlinear model's, the plan's the linearized maps').
+    assert!((m.min_rope_clearance.unwrap() - checked.rope).abs() < 2e-3);
+    // The plan: the box widened for the planner until the rope keeps the clearance.
+    let new = plan(&s).unwrap();
+    let checked = rope_clearance(&new, &s).unwrap();
+    let m = prescribed(&s, &new);
+    eprintln!(
+        "plan: T = {} s, planned rope {:.4} m, hook {:.4} m; simulated payload {:.4}, rope {:.4}, hook {:.4} m",
+        new.transport_time,
+        checked.rope,
+        checked.hook,
+        m.min_obstacle_clearance.unwrap(),
+        m.min_rope_clearance.unwrap(),
+        m.min_hook_clearance.unwrap()
+    );
+    assert!(checked.rope >= c && checked.hook >= c, "{checked:?}");
+    assert!(m.min_obstacle_clearance.unwrap() >= c);
+    assert!(m.min_rope_clearance.unwrap() >= c);
+    assert!(m.min_hook_clearance.unwrap() >= c);
+    assert!(new.transport_time > old.transport_time);
+    // Without a violation the plan is the payload-only plan, bit for bit.
+    let two = two_obstacles();
+    let (a, b) = (
+        plan(&two).unwrap(),
+        dpcrane_core::plan_payload_clearance_only(&two).unwrap(),
+    );
+    assert_eq!(a.transport_time.to_bits(), b.transport_time.to_bits());
+    assert!(rope_clearance(&a, &two).unwrap().rope >= two.task.clearance);
+}
+
+#[test]
+fn a_rope_clearance_that_widening_cannot_reach_is_refused() {
+    // 0.1 m of clearance from a box whose right edge is 0.1 m before the target: the
+    // widened box would reach the target.
+    let e = plan(&rope_clipping_box(0.1)).unwrap_err().to_string();
+    assert!(e.contains("the plan breaks the rope clearance"), "{e}");
+    assert!(e.contains("must lie strictly between"), "{e}");
+}

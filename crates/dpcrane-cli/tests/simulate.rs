@@ -51,6 +51,8 @@ fn simulate_json_keys_are_the_metric_names_and_output_is_the_series() {
             "duration",
             "max_trolley_jerk",
             "max_hoist_jerk",
+            "min_rope_clearance",
+            "min_hook_clearance",
         ])
     );
     let s = Scenario::paper();

@@ -69,3 +69,11 @@ pub use simulate::{simulate, simulate_streaming, Controller, SimOptions, Simulat
 pub fn plan(scenario: &Scenario) -> Result<Plan> {
     cancel::guarded(|| dispatch::plan_scenario(scenario))
 }
+
+/// The plan of [`plan`] before its rope and hook clearance step (issue 31 item 5): the
+/// planner's plan as it keeps the payload's clearance only, for comparison. [`plan`]
+/// returns this plan unchanged when its rope and hook keep `task.clearance`
+/// ([`constraints::rope::rope_clearance`]).
+pub fn plan_payload_clearance_only(scenario: &Scenario) -> Result<Plan> {
+    cancel::guarded(|| dispatch::plan_payload_only(scenario))
+}

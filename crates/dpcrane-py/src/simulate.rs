@@ -128,7 +128,8 @@ impl PySimulation {
     /// Summary metrics as a dict with the keys of the CLI's ``simulate --format json``
     /// (``final_trolley_error``, ``max_payload_swing_deg``, ``residual_payload_swing_deg``,
     /// ``min_obstacle_clearance`` (None without obstacle), ``obstacle_clearance`` (list),
-    /// ``duration``, …; angles in degrees).
+    /// ``duration``, ``min_rope_clearance`` and ``min_hook_clearance`` (None without
+    /// obstacle), …; angles in degrees).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         serialize_to_py(py, &self.metrics)

@@ -34,6 +34,7 @@ mod peaks;
 mod probe;
 mod profile;
 mod reference;
+pub mod rope;
 #[cfg(test)]
 mod tests;
 

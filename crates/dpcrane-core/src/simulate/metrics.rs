@@ -11,6 +11,7 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use crate::error::format_value;
+use crate::obstacle::{point_box_distance, segment_box_distance, Obstacle};
 use crate::plan::{Plan, Reference};
 use crate::quantity::{Bound, Quantity};
 use crate::scenario::{CraneModel, Scenario};
@@ -223,6 +224,14 @@ metric_table! {
     max_trolley_jerk: f64, "m/s³", Some(Limit(Quantity::TrolleyJerk));
     /// The same for the rope acceleration l̈1.
     max_hoist_jerk: f64, "m/s³", Some(Limit(Quantity::HoistJerk));
+    /// Smallest signed distance from the rope — the segments trolley–hook and
+    /// hook–payload (centre; a single pendulum's one segment trolley–payload) — to any
+    /// obstacle over the run, at every step; negative means the rope passes through a
+    /// box; `null` without obstacle.
+    min_rope_clearance: Option<f64>, "m", Some(NoCollision);
+    /// The same for the hook (the end of the rope; a single pendulum's is the payload
+    /// centre).
+    min_hook_clearance: Option<f64>, "m", Some(NoCollision);
 }
 
 /// The number of scalar metrics ([`MetricKind::Scalar`] rows of [`METRICS`]).
@@ -330,6 +339,16 @@ struct Box2 {
     top: f64,
 }
 
+impl Box2 {
+    fn solid(self) -> Obstacle {
+        Obstacle {
+            left: self.lo,
+            right: self.hi,
+            top: self.top,
+        }
+    }
+}
+
 /// `m[i] = v[i]` where `v[i] > m[i]` (a NaN never replaces a maximum): one vector max.
 #[inline(always)]
 fn update_max<const N: usize>(m: &mut [f64; N], v: [f64; N]) {
@@ -351,6 +370,10 @@ pub(crate) struct Accumulator {
     /// stays on one side of that span cannot touch or cross any box.
     span: (f64, f64),
     clearance: Vec<Option<f64>>,
+    /// Smallest distance of the rope and of the hook to any box so far (`None` before the
+    /// first sample and without boxes).
+    rope: Option<f64>,
+    hook: Option<f64>,
     /// Previous payload sample (NaN before the first: no edge crossing).
     prev_payload: (f64, f64),
     /// max |x − x_r|, |l1 − l1_r|, |θ1|, |θ2|.
@@ -406,6 +429,8 @@ impl Accumulator {
                 s.task.payload_half_height
             },
             clearance: vec![None; boxes.len()],
+            rope: None,
+            hook: None,
             boxes,
             span,
             prev_payload: (f64::NAN, f64::NAN),
@@ -429,7 +454,7 @@ impl Accumulator {
     }
 
     /// One sample at time t: coordinates q, velocities q̇, ẍ and l̈1 (of the first
-    /// stage), the forces, the payload position and the reference.
+    /// stage), the forces, the hook position, the payload position and the reference.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub(crate) fn observe(
@@ -441,6 +466,7 @@ impl Accumulator {
         l1dd: f64,
         fx: f64,
         fl: f64,
+        hook: [f64; 2],
         x2: f64,
         y2: f64,
         r: &Reference,
@@ -477,6 +503,9 @@ impl Accumulator {
         self.prev_dd = [xdd, l1dd];
         self.last_x = q[0];
         self.last_t = t;
+        if !self.boxes.is_empty() {
+            self.rope_and_hook(q[0], hook, [x2, y2]);
+        }
         // Collision check: samples over each box, plus interpolated edge crossings.
         let (px, py) = self.prev_payload;
         self.prev_payload = (x2, y2);
@@ -496,6 +525,30 @@ impl Accumulator {
                 }
             }
         }
+    }
+
+    /// The rope (trolley at (x, 0) – hook – payload) and the hook against every box. A box
+    /// farther horizontally from all three points than both minima so far cannot lower
+    /// them and is skipped.
+    #[inline(never)]
+    fn rope_and_hook(&mut self, x: f64, hook: [f64; 2], payload: [f64; 2]) {
+        let trolley = [x, 0.0];
+        let lo = x.min(hook[0]).min(payload[0]);
+        let hi = x.max(hook[0]).max(payload[0]);
+        let (mut rope, mut hk) = (self.rope, self.hook);
+        for b in &self.boxes {
+            let gap = (b.lo - hi).max(lo - b.hi);
+            if rope.is_some_and(|r| gap > r) && hk.is_some_and(|h| gap > h) {
+                continue;
+            }
+            let o = b.solid();
+            let r = segment_box_distance(&o, trolley, hook)
+                .min(segment_box_distance(&o, hook, payload));
+            let h = point_box_distance(&o, hook);
+            rope = Some(rope.map_or(r, |v| v.min(r)));
+            hk = Some(hk.map_or(h, |v| v.min(h)));
+        }
+        (self.rope, self.hook) = (rope, hk);
     }
 
     pub(crate) fn finish(self, plan: &Plan) -> Metrics {
@@ -550,6 +603,8 @@ impl Accumulator {
             duration: self.last_t,
             max_trolley_jerk: self.m_jerk[0],
             max_hoist_jerk: self.m_jerk[1],
+            min_rope_clearance: self.rope,
+            min_hook_clearance: self.hook,
         }
     }
 }
@@ -590,8 +645,8 @@ mod tests {
             .map(|r| r.name)
             .collect();
         assert_eq!(METRIC_COLUMNS.to_vec(), scalars);
-        assert_eq!(METRIC_COLUMNS.len(), 22);
-        assert_eq!(m.values(), [Some(1.5); 22]);
+        assert_eq!(METRIC_COLUMNS.len(), 24);
+        assert_eq!(m.values(), [Some(1.5); 24]);
         assert_eq!((METRICS[3].get)(&m), Some(m.max_hook_swing_deg));
         assert_eq!(
             METRICS[0].description(),

@@ -190,9 +190,12 @@ impl<M: SimModel<S>, const S: usize> Run<'_, M, S> {
         let s1 = D::stage(&self.env, &z, r0);
         let (q, qd) = D::observed(&z, r0);
         let pos = self.env.solver.payload(&s1.trig, &q);
+        // The end of the rope l1 (both models: the single pendulum's is the payload).
+        let hook = [q[0] + q[1] * s1.trig.s1, q[1] * s1.trig.c1];
         let (xdd, l1dd) = (s1.k[S / 2], s1.k[S / 2 + 1]);
-        self.acc
-            .observe(t, &q, &qd, xdd, l1dd, s1.fx, s1.fl, pos[0], pos[1], r0);
+        self.acc.observe(
+            t, &q, &qd, xdd, l1dd, s1.fx, s1.fl, hook, pos[0], pos[1], r0,
+        );
         if n == self.next_record {
             self.next_record = self.next_record.saturating_add(self.record);
             let deg = 180.0 / std::f64::consts::PI;

@@ -172,7 +172,19 @@ fn simulate_checked<D: Drive<S>, const S: usize>(
         }
         let pos = dynamics::positions(&p, &q);
         let (xdd, l1dd) = (s1.k[S / 2], s1.k[S / 2 + 1]);
-        acc.observe(t, &q, &qd, xdd, l1dd, s1.fx, s1.fl, pos[2], pos[3], r);
+        acc.observe(
+            t,
+            &q,
+            &qd,
+            xdd,
+            l1dd,
+            s1.fx,
+            s1.fl,
+            [pos[0], pos[1]],
+            pos[2],
+            pos[3],
+            r,
+        );
         if n == steps {
             break;
         }

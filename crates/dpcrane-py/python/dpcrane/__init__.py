@@ -229,8 +229,9 @@ def sweep(
     Numeric columns are float64; NaN marks a value that does not exist, exactly where the
     CLI's CSV has an empty field: plan and metric columns of points that were not planned
     (``invalid``, ``infeasible``) or not simulated (``diverged``), usage of limits that are
-    not set (``usage_hoist_velocity`` …), ``obstacle_time`` and
-    ``min_obstacle_clearance`` without obstacle. ``status``, ``error`` and
+    not set (``usage_hoist_velocity`` …), ``obstacle_time``,
+    ``min_obstacle_clearance``, ``min_rope_clearance`` and ``min_hook_clearance``
+    without obstacle. ``status``, ``error`` and
     ``active_constraint`` (:data:`TEXT_COLUMNS`) are object arrays of str.
 
     ``jobs`` threads run the points (1 to 1024, default: one per core, never more than the
