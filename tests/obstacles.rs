@@ -175,6 +175,17 @@ fn rope_clipping_box(clearance: f64) -> Scenario {
     s
 }
 
+/// Asserts that `docs/<page>` contains `text` (whitespace squashed).
+fn assert_doc_says(page: &str, text: &str) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("docs")
+        .join(page);
+    let doc = std::fs::read_to_string(&path).unwrap();
+    let squash = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+    let (doc, text) = (squash(&doc), squash(text));
+    assert!(doc.contains(&text), "docs/{page} does not say: {text}");
+}
+
 /// The metrics of `plan` run `prescribed` (the planned trolley and hoist, the nonlinear
 /// swing).
 fn prescribed(s: &Scenario, p: &dpcrane_core::Plan) -> dpcrane_core::simulate::Metrics {
@@ -207,6 +218,16 @@ fn a_plan_whose_rope_clips_a_box_edge_is_planned_again_clear() {
         m.min_hook_clearance.unwrap()
     );
     assert!(checked.rope < c, "{checked:?}");
+    assert_doc_says(
+        "guide.md",
+        &format!(
+            "the payload-only plan (`plan_payload_clearance_only`) takes {:.4} s and keeps {:.4} m over the top in the simulator, but its rope comes within {:.4} m of the box (simulated, prescribed: {:.4} m)",
+            old.transport_time,
+            m.min_obstacle_clearance.unwrap(),
+            checked.rope,
+            m.min_rope_clearance.unwrap()
+        ),
+    );
     // The nearest point of the rope is its end, the payload centre, lowered past the
     // box's corner with the payload's bottom below the top: the payload check, which
     // looks only over the box, does not see it.
@@ -239,6 +260,15 @@ fn a_plan_whose_rope_clips_a_box_edge_is_planned_again_clear() {
     assert!(m.min_rope_clearance.unwrap() >= c);
     assert!(m.min_hook_clearance.unwrap() >= c);
     assert!(new.transport_time > old.transport_time);
+    assert_doc_says(
+        "guide.md",
+        &format!(
+            "The plan takes {:.4} s with the rope {:.4} m and the hook {:.4} m from the box in the simulator.",
+            new.transport_time,
+            m.min_rope_clearance.unwrap(),
+            m.min_hook_clearance.unwrap()
+        ),
+    );
     // Without a violation the plan is the payload-only plan, bit for bit.
     let two = two_obstacles();
     let (a, b) = (

@@ -303,7 +303,9 @@ pub const ARRIVAL_TOLERANCE: f64 = 0.01;
 /// - the run arrived: `final_trolley_error` ≤ [`ARRIVAL_TOLERANCE`] · |target − start|;
 /// - the payload passed over every obstacle (all lie strictly between start and target,
 ///   so a run that arrives passes each) with a clearance ≥ 0: an obstacle the payload
-///   never reached (`obstacle_clearance` entry `None`) fails.
+///   never reached (`obstacle_clearance` entry `None`) fails;
+/// - the rope and the hook kept out of every box (`min_rope_clearance`,
+///   `min_hook_clearance` ≥ 0: their rows of the metric table, limit "no collision").
 ///
 /// The residual swing is not checked: the swing limits hold over the settle window too.
 /// A NaN fails.
