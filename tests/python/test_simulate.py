@@ -17,7 +17,11 @@ def test_metrics_keys_and_values(paper_sim, paper_plan):
     # every scalar a METRIC_COLUMNS column, in CSV order.
     assert list(m) == list(paper_sim.units)
     assert list(dpcrane.METRIC_COLUMNS) == [k for k in m if k != "obstacle_clearance"]
-    assert len(m) == 23
+    assert len(m) == 25
+    # The rope reaches the paper's wall no closer than the payload's path over it, the
+    # hook (0.4 m above the payload) not at all.
+    assert 0.0 <= m["min_rope_clearance"] < m["min_hook_clearance"]
+    assert m["min_hook_clearance"] > 0.3
     assert m["duration"] == pytest.approx(paper_plan.transport_time + 5.0, abs=2e-3)
     assert m["final_trolley_error"] < 1e-2
     assert m["residual_payload_swing_deg"] < m["max_payload_swing_deg"]
@@ -164,7 +168,7 @@ def test_units_and_broken_limits(paper_sim):
 def test_repr_html_marks_broken_limits(paper_sim):
     html = paper_sim._repr_html_()
     assert html.startswith("<table>") and html.endswith("</table>")
-    assert html.count("<tr>") == 1 + 22  # header + the metrics (one obstacle: no rows per obstacle)
+    assert html.count("<tr>") == 1 + 24  # header + the metrics (one obstacle: no rows per obstacle)
     row = next(r for r in html.split("<tr>") if r.startswith("<td>max_payload_swing_deg<"))
     assert "<td>deg</td>" in row
     assert "&gt; limit 2 deg (limits.payload_swing_deg)" in row
