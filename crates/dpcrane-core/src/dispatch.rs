@@ -29,7 +29,8 @@ pub const ROPE_ROUNDS: usize = 8;
 
 /// The rope and hook clearance of a plan (issue 31 item 5): the plan is checked densely
 /// ([`rope_clearance`]) against the scenario's boxes, and a plan whose rope or hook comes
-/// closer to a box than `task.clearance` is planned again with that box widened (for
+/// closer to a box than `task.clearance` (0 for the paper form, whose wall the payload
+/// passes at its top) is planned again with that box widened (for
 /// the planner only) on the side where the payload is at that moment — by twice the
 /// deficit plus 5 mm times the round — so that the payload keeps its level farther past
 /// the edge before it is lowered. A plan that still breaks the rope clearance after
@@ -37,7 +38,13 @@ pub const ROPE_ROUNDS: usize = 8;
 /// the paper form (a wall, not widened), is refused with an [`Error::Solver`] naming the
 /// rope clearance. A plan that keeps it is returned unchanged.
 fn keep_rope_clear(s: &Scenario, mut plan: Plan) -> Result<Plan> {
-    let need = s.task.clearance;
+    // The margin the planner keeps (`Problem::clearance_margin`): `task.clearance` with
+    // boxes, 0 for the paper form's wall.
+    let need = if s.obstacles.is_empty() {
+        0.0
+    } else {
+        s.task.clearance
+    };
     let mut widened = s.clone();
     for round in 0..=ROPE_ROUNDS {
         let Some(c) = rope_clearance(&plan, s) else {
@@ -87,9 +94,10 @@ fn keep_rope_clear(s: &Scenario, mut plan: Plan) -> Result<Plan> {
     unreachable!("the last round returns")
 }
 
-/// A rope or hook clearance this far (m) below `task.clearance` counts as kept (the
-/// rounding of the distances).
-pub const ROPE_TOLERANCE: f64 = 1e-9;
+/// A rope or hook clearance this far (m) below the required one counts as kept: the
+/// rounding of the distances and of the planner's clearance (a payload planned exactly at
+/// a level ends the rope there).
+pub const ROPE_TOLERANCE: f64 = 1e-6;
 
 /// The plan of a problem (validated) for options `o`, by the method they name, and the
 /// one place where robust planning (`[planner.robust]`, issue 29) joins in.
