@@ -199,7 +199,7 @@ fn prescribed(s: &Scenario, p: &dpcrane_core::Plan) -> dpcrane_core::simulate::M
 
 #[test]
 fn a_plan_whose_rope_clips_a_box_edge_is_planned_again_clear() {
-    use dpcrane_core::constraints::rope::rope_clearance;
+    use dpcrane_core::rope::rope_clearance;
     let s = rope_clipping_box(0.05);
     let c = s.task.clearance;
     // The payload-only plan: the payload clears the box, the rope does not, both in the
@@ -231,7 +231,7 @@ fn a_plan_whose_rope_clips_a_box_edge_is_planned_again_clear() {
     // The nearest point of the rope is its end, the payload centre, lowered past the
     // box's corner with the payload's bottom below the top: the payload check, which
     // looks only over the box, does not see it.
-    let [_, _, payload] = dpcrane_core::constraints::rope::planned_points(&old, checked.rope_tau);
+    let [_, _, payload] = dpcrane_core::rope::planned_points(&old, checked.rope_tau);
     let o = &s.obstacles[0];
     let centre = dpcrane_core::obstacle::point_box_distance(o, payload);
     eprintln!("payload centre then: {payload:?}, {centre:.4} m from the box");

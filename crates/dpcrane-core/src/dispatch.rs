@@ -3,11 +3,11 @@
 //! polynomial planner and the plan value) and `optimal/` (which returns plans) do not
 //! import each other.
 
-use crate::constraints::rope::rope_clearance;
 use crate::error::Result;
 use crate::error::{format_rounded, format_value, Error};
 use crate::plan::Plan;
 use crate::problem::{PlanOptions, Problem};
+use crate::rope::rope_clearance;
 use crate::scenario::{Method, Scenario};
 
 /// Plans a scenario with the method it names (`planner.method`), validated first: the

@@ -49,6 +49,7 @@ pub mod plan_file;
 pub(crate) mod problem;
 pub mod quantity;
 pub mod random;
+pub mod rope;
 pub mod sample;
 pub mod scenario;
 pub mod search;
@@ -73,7 +74,7 @@ pub fn plan(scenario: &Scenario) -> Result<Plan> {
 /// The plan of [`plan`] before its rope and hook clearance step (issue 31 item 5): the
 /// planner's plan as it keeps the payload's clearance only, for comparison. [`plan`]
 /// returns this plan unchanged when its rope and hook keep `task.clearance`
-/// ([`constraints::rope::rope_clearance`]).
+/// ([`rope::rope_clearance`]).
 pub fn plan_payload_clearance_only(scenario: &Scenario) -> Result<Plan> {
     cancel::guarded(|| dispatch::plan_payload_only(scenario))
 }

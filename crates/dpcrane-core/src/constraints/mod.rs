@@ -34,7 +34,6 @@ mod peaks;
 mod probe;
 mod profile;
 mod reference;
-pub mod rope;
 #[cfg(test)]
 mod tests;
 
