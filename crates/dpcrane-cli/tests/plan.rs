@@ -488,3 +488,36 @@ fn robust_edges_are_refused_naming_the_field() {
         "{e}"
     );
 }
+
+/// A box closer than `task.clearance` to the rope at rest (hanging straight down at the
+/// start or the target) is refused with the scenario, naming the box's edge: no motion
+/// keeps the rope clearance there (the fuzz test's box 1 nm from the start was planned,
+/// then refused as a solver failure by the rope check).
+#[test]
+fn a_box_at_the_resting_rope_is_refused_naming_its_edge() {
+    let dir = tempfile::tempdir().unwrap();
+    for (left, right, field) in [
+        ("1e-9", "0.7", "obstacles.0.left = 1e-9"),
+        ("0.8", "1.49", "obstacles.0.right = 1.49"),
+    ] {
+        let f = dir.path().join("adjacent.toml");
+        fs::write(
+            &f,
+            format!("[task]\nclearance = 0.02\npayload_half_height = 0.05\n[[obstacles]]\nleft = {left}\nright = {right}\ntop = 1.2\n"),
+        )
+        .unwrap();
+        let e = fails(&["plan", "--scenario", p(&f)], 2);
+        assert!(
+            e.contains(field) && e.contains("must be at least task.clearance = 0.02"),
+            "{e}"
+        );
+    }
+    // 2 cm from the start is allowed (the rope at rest keeps exactly the clearance).
+    let f = dir.path().join("near.toml");
+    fs::write(
+        &f,
+        "[task]\nclearance = 0.02\npayload_half_height = 0.05\n[[obstacles]]\nleft = 0.03\nright = 0.7\ntop = 1.2\n",
+    )
+    .unwrap();
+    ok(&["plan", "--scenario", p(&f)]);
+}

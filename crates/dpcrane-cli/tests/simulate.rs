@@ -307,6 +307,42 @@ fn drive_friction_is_set_compensated_and_refused_by_its_field_paths() {
     assert!(e.contains("plant.trolley_friction"), "{e}");
     let e = fails(&["simulate", "--set", "control.friction_compensation=2"], 2);
     assert!(e.contains("control.friction_compensation"), "{e}");
+    // A boolean's rule is true or false (not "a number").
+    for bad in ["yes", "TRUE", "\"true\""] {
+        let e = fails(
+            &[
+                "simulate",
+                "--set",
+                &format!("control.friction_compensation={bad}"),
+            ],
+            2,
+        );
+        assert!(
+            e.contains("control.friction_compensation") && e.contains("must be true or false"),
+            "{e}"
+        );
+    }
+    // Under a force saturation the friction's stiff slope at rest is still RK4's pole:
+    // refused naming the friction, not run to a wrong answer (3000 N under 1e4 N moved
+    // the trolley 30 times faster than the friction allows at dt = 1 ms).
+    for (controller, sat) in [
+        ("pd", "control.max_trolley_force=1e4"),
+        ("lqr", "control.max_hoist_force=1e6"),
+    ] {
+        let e = fails(
+            &[
+                "simulate",
+                "--controller",
+                controller,
+                "--set",
+                "plant.trolley_friction=3000",
+                "--set",
+                sat,
+            ],
+            2,
+        );
+        assert!(e.contains("plant.trolley_friction = 3000"), "{e}");
+    }
     // With 5 N on the trolley, the compensation brings flatness_pd to the target.
     let miss = |compensate: &str| {
         json(&ok(&[

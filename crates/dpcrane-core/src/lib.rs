@@ -71,8 +71,8 @@ pub fn plan(scenario: &Scenario) -> Result<Plan> {
     cancel::guarded(|| dispatch::plan_scenario(scenario))
 }
 
-/// The plan of [`plan`] before its rope and hook clearance step (issue 31 item 5): the
-/// planner's plan as it keeps the payload's clearance only, for comparison. [`plan`]
+/// The plan of [`plan()`] before its rope and hook clearance step (issue 31 item 5): the
+/// planner's plan as it keeps the payload's clearance only, for comparison. [`plan()`]
 /// returns this plan unchanged when its rope and hook keep `task.clearance`
 /// ([`rope::rope_clearance`]).
 pub fn plan_payload_clearance_only(scenario: &Scenario) -> Result<Plan> {

@@ -13,7 +13,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{format_value, Violation};
+use crate::error::{format_rounded, format_value, Violation};
 
 /// A box-shaped obstacle on the floor (general form, `[[obstacles]]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -70,6 +70,8 @@ pub struct Corridor {
     /// `task.payload_half_height + task.clearance`: how far above each top the payload
     /// centre must pass, m.
     pub margin: f64,
+    /// `task.clearance`: how far the rope and hook keep from every box, m.
+    pub clearance: f64,
 }
 
 /// One obstacle as the planner sees it, in the direction of travel.
@@ -197,6 +199,30 @@ pub fn obstacle_violations(
                 o.left,
                 format!("obstacle [{}, {}] must lie strictly between task.start = {} and task.target = {}", format_value(o.left), format_value(o.right), format_value(c.start), format_value(c.target)),
             ));
+        }
+        // At rest at the start and the target the rope hangs straight down to the
+        // payload: a box closer to it than `task.clearance` breaks the rope clearance
+        // before anything moves (no plan keeps it).
+        for (end, x) in [("task.start", c.start), ("task.target", c.target)] {
+            let d = segment_box_distance(o, [x, 0.0], [x, c.depth]);
+            if c.depth.is_finite() && d < c.clearance {
+                let (name, value) = if (x - o.left).abs() <= (x - o.right).abs() {
+                    ("left", o.left)
+                } else {
+                    ("right", o.right)
+                };
+                v.push(Violation::number(
+                    f(name),
+                    value,
+                    format!(
+                        "the rope at rest at {end} = {} (hanging to task.depth = {}) is {} m from this box: must be at least task.clearance = {}",
+                        format_value(x),
+                        format_value(c.depth),
+                        format_rounded(d, 6),
+                        format_value(c.clearance)
+                    ),
+                ));
+            }
         }
         let level = o.top - margin;
         if l2.is_finite() && level <= l2 {
@@ -340,6 +366,7 @@ mod tests {
             target: 1.5,
             depth: 2.6,
             margin: 0.0,
+            clearance: 0.0,
         };
         let sp = obstacle_spans(&c, None, &boxes);
         assert_eq!(sp.len(), 4);

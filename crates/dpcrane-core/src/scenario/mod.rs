@@ -126,6 +126,7 @@ impl Scenario {
             target: t.target,
             depth: t.depth,
             margin: t.payload_half_height + t.clearance,
+            clearance: t.clearance,
         }
     }
 

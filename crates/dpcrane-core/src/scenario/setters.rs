@@ -50,6 +50,15 @@ pub(super) fn leaf_value(
     )
 }
 
+/// The JSON value of a boolean override's text: `true` or `false`, as TOML writes them.
+pub(super) fn bool_value(text: &str) -> std::result::Result<serde_json::Value, String> {
+    match text {
+        "true" => Ok(serde_json::Value::Bool(true)),
+        "false" => Ok(serde_json::Value::Bool(false)),
+        _ => Err(format!("value `{}` must be true or false", echo(text))),
+    }
+}
+
 /// The JSON value of a range override's text ([`FieldKind::Range`](super::FieldKind::Range)):
 /// `none`/`null` for an unset range, else two numbers `lo,hi`, optionally in brackets as
 /// the TOML array writes them (`[lo, hi]`), each read as [`leaf_value`] reads a number.
@@ -191,8 +200,11 @@ impl Scenario {
         })?;
         let choice = matches!(slot, Slot::Field(f) if matches!(f.access, Access::Choice(_)));
         let range = matches!(slot, Slot::Field(f) if matches!(f.access, Access::Range(_)));
+        let boolean = matches!(slot, Slot::Field(f) if matches!(f.access, Access::Bool(_)));
         let leaf = if range {
             range_value(value.trim())
+        } else if boolean {
+            bool_value(value.trim())
         } else {
             leaf_value(value.trim(), choice)
         }

@@ -1,6 +1,6 @@
 //! Unit tests of the scenario: round trips, overrides, the field table and the rules.
 
-use super::setters::{leaf_value, range_value};
+use super::setters::{bool_value, leaf_value, range_value};
 use super::*;
 use crate::error::{Error, Result};
 use crate::quantity::SPECS;
@@ -133,6 +133,8 @@ fn set_by_reparse(s: &Scenario, path: &str, value: &str) -> Result<Scenario> {
     }
     *node = if range {
         range_value(value.trim())
+    } else if node.is_boolean() {
+        bool_value(value.trim())
     } else {
         leaf_value(value.trim(), node.is_string())
     }

@@ -92,9 +92,12 @@ fn linearized(loads: &Loads) -> Loads {
 /// (`plant.trolley_damping = 1e5` on the paper's crane: a pole near −cx / (m + m1 + m2)
 /// = −5000 1/s), or the Coulomb friction's slope at rest (`plant.trolley_friction = 1000`:
 /// the damping 1e5 N·s/m). Only stable or marginal poles are judged: an unstable loop is not RK4's
-/// doing. With a force saturation (`control.max_trolley_force`,
-/// `max_hoist_force`) the loop is not linear and nothing is refused; `prescribed` has no
-/// force loop.
+/// doing. With a force saturation (`control.max_trolley_force`, `max_hoist_force`) the
+/// loop is not linear and is not judged, except that a damping or friction field which
+/// alone makes the plant's own poles (gains 0) unstable at the step is refused: they act
+/// whatever force the saturated controller commands (friction 3000 N under a 1e4 N
+/// saturation ran at 1 ms and moved the trolley 30 times faster than the friction
+/// allows); `prescribed` has no force loop.
 pub(super) fn check_step<M: SimModel<S>, const S: usize>(
     scenario: &Scenario,
     plan: &Plan,
@@ -102,17 +105,20 @@ pub(super) fn check_step<M: SimModel<S>, const S: usize>(
     schedule: &Schedule<S>,
 ) -> Result<()> {
     let k = &scenario.control;
-    if opts.controller == Controller::Prescribed
-        || k.max_trolley_force.is_some()
-        || k.max_hoist_force.is_some()
-    {
+    if opts.controller == Controller::Prescribed {
         return Ok(());
     }
+    // With a force saturation the loop is not linear, but the plant's own drive poles
+    // (its damping and the friction's slope at rest, gains 0) are there whatever the
+    // controller commands: a bounded force does not make them less stiff.
+    let saturated = k.max_trolley_force.is_some() || k.max_hoist_force.is_some();
     let model = scenario.crane.model;
     let (p, loads, _) = super::plant_of(scenario);
     let (lo, hi) = super::lqr::rope_range(plan);
     // Gains in the model's LQR order at each rope length.
-    let gains: Vec<(f64, [[f64; S]; 2])> = if opts.controller == Controller::Lqr {
+    let gains: Vec<(f64, [[f64; S]; 2])> = if saturated {
+        vec![(lo, [[0.0; S]; 2]), (hi, [[0.0; S]; 2])]
+    } else if opts.controller == Controller::Lqr {
         let s = schedule;
         s.lengths().into_iter().map(|l| (l, s.at(l))).collect()
     } else {
@@ -171,6 +177,12 @@ pub(super) fn check_step<M: SimModel<S>, const S: usize>(
         }
         values[i] != 0.0 && worst(&without).is_none()
     });
+    if saturated && culprit.is_none() {
+        // A saturated loop is not judged (its gains are not the force it applies): only
+        // a damping or friction field that alone makes the plant's own poles unstable at
+        // this step is refused.
+        return Ok(());
+    }
     let (crane, masses) = match model {
         CraneModel::Double => (
             "crane",

@@ -118,7 +118,7 @@ impl Axis {
             let v: f64 = t
                 .trim()
                 .parse()
-                .map_err(|_| bad(&format!("`{}` is not a number", echo(t.trim()))))?;
+                .map_err(|_| bad(&format!("`{}` is not a number (an axis takes numbers; a true/false or named field is set with --set)", echo(t.trim()))))?;
             // An integer the f64 of a sweep value would round (past 2^53): refused as
             // written, so that an integer field never runs a neighbour of what was asked.
             let exact = t.trim().parse::<i128>().map_or(true, |i| v as i128 == i);
