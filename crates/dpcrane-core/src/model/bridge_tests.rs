@@ -53,6 +53,18 @@ fn planar(p: &BridgeParams, m: f64) -> (Params, Params) {
     )
 }
 
+/// A random planar state (x, l1, θ1, θ2) and its rates, the angles within ±`r` rad.
+fn planar_state(rng: &mut Stream, r: f64) -> ([f64; 4], [f64; 4]) {
+    let q = [
+        rng.uniform_in(-1.0, 3.0),
+        rng.uniform_in(0.2, 5.0),
+        rng.uniform_in(-r, r),
+        rng.uniform_in(-r, r),
+    ];
+    let qd: [f64; 4] = std::array::from_fn(|_| rng.uniform_in(-1.0, 1.0));
+    (q, qd)
+}
+
 #[test]
 fn motion_along_x_is_the_planar_model() {
     // b = ḃ = ż = fz = 0: q̈ of the 3D models on (x, l1, a1, a2) is the planar q̈ of
@@ -63,14 +75,7 @@ fn motion_along_x_is_the_planar_model() {
     for i in 0..20_000 {
         let p = random_params(&mut rng);
         let (pd, ps) = planar(&p, p.trolley_mass);
-        let r = [0.05, 0.2, 0.6][i % 3];
-        let q = [
-            rng.uniform_in(-1.0, 3.0),
-            rng.uniform_in(0.2, 5.0),
-            rng.uniform_in(-r, r),
-            rng.uniform_in(-r, r),
-        ];
-        let qd: [f64; 4] = std::array::from_fn(|_| rng.uniform_in(-1.0, 1.0));
+        let (q, qd) = planar_state(&mut rng, [0.05, 0.2, 0.6][i % 3]);
         let (fx, fl) = (rng.uniform_in(-20.0, 20.0), rng.uniform_in(-400.0, 0.0));
         let z = rng.uniform_in(-2.0, 2.0);
         let d3 = Bridge::double(p);
@@ -104,14 +109,7 @@ fn motion_along_z_is_the_planar_model_with_the_bridge_mass() {
     for i in 0..20_000 {
         let p = random_params(&mut rng);
         let (pd, ps) = planar(&p, p.trolley_mass + p.bridge_mass);
-        let r = [0.05, 0.2, 0.6][i % 3];
-        let q = [
-            rng.uniform_in(-1.0, 3.0),
-            rng.uniform_in(0.2, 5.0),
-            rng.uniform_in(-r, r),
-            rng.uniform_in(-r, r),
-        ];
-        let qd: [f64; 4] = std::array::from_fn(|_| rng.uniform_in(-1.0, 1.0));
+        let (q, qd) = planar_state(&mut rng, [0.05, 0.2, 0.6][i % 3]);
         let (fz, fl) = (rng.uniform_in(-20.0, 20.0), rng.uniform_in(-400.0, 0.0));
         let x = rng.uniform_in(-2.0, 2.0);
         let d3 = Bridge::double(p);
