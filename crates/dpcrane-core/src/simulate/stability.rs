@@ -93,11 +93,11 @@ fn linearized(loads: &Loads) -> Loads {
 /// = −5000 1/s), or the Coulomb friction's slope at rest (`plant.trolley_friction = 1000`:
 /// the damping 1e5 N·s/m). Only stable or marginal poles are judged: an unstable loop is not RK4's
 /// doing. With a force saturation (`control.max_trolley_force`, `max_hoist_force`) the
-/// loop is not linear and is not judged, except that a damping or friction field which
-/// alone makes the plant's own poles (gains 0) unstable at the step is refused: they act
-/// whatever force the saturated controller commands (friction 3000 N under a 1e4 N
-/// saturation ran at 1 ms and moved the trolley 30 times faster than the friction
-/// allows); `prescribed` has no force loop.
+/// loop is not linear and is not judged, except that a friction field which alone makes
+/// the plant's own poles (gains 0) unstable at the step is refused: it acts whatever force
+/// the saturated controller commands and, bounded, does not blow the run up (friction
+/// 3000 N under a 1e4 N saturation ran at 1 ms and moved the trolley 30 times faster than
+/// the friction allows); `prescribed` has no force loop.
 pub(super) fn check_step<M: SimModel<S>, const S: usize>(
     scenario: &Scenario,
     plan: &Plan,
@@ -177,10 +177,11 @@ pub(super) fn check_step<M: SimModel<S>, const S: usize>(
         }
         values[i] != 0.0 && worst(&without).is_none()
     });
-    if saturated && culprit.is_none() {
-        // A saturated loop is not judged (its gains are not the force it applies): only
-        // a damping or friction field that alone makes the plant's own poles unstable at
-        // this step is refused.
+    if saturated && !culprit.is_some_and(|i| i >= 3) {
+        // A saturated loop is not judged (its gains are not the force it applies), and a
+        // stiff viscous damping blows the run up where it is caught as diverged; only a
+        // friction field that alone makes the plant's own poles unstable at this step is
+        // refused: its force is bounded (tanh), so the run stays finite and wrong.
         return Ok(());
     }
     let (crane, masses) = match model {
