@@ -177,7 +177,7 @@ pub(super) fn check_step<M: SimModel<S>, const S: usize>(
         }
         values[i] != 0.0 && worst(&without).is_none()
     });
-    if saturated && !culprit.is_some_and(|i| i >= 3) {
+    if saturated && culprit.is_none_or(|i| i < 3) {
         // A saturated loop is not judged (its gains are not the force it applies), and a
         // stiff viscous damping blows the run up where it is caught as diverged; only a
         // friction field that alone makes the plant's own poles unstable at this step is
